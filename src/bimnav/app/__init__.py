@@ -1,0 +1,1 @@
+"""The edges of bimnav: command line, web GUI and API, reports and exports."""

@@ -1,0 +1,214 @@
+"""Frozen dataclasses describing a building as a robot needs it.
+
+Coordinates are world metres in the model's own frame, projected to the plane of each storey
+(``x``, ``y``); heights are absolute metres (``z``) in the same frame. Keys are IFC GlobalIds.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from shapely.geometry import MultiPolygon, Polygon
+
+from bimnav.errors import UnknownRoomError
+
+Footprint = Polygon | MultiPolygon
+
+
+class LinkSource(str, enum.Enum):
+    """How the spaces a door joins were found."""
+
+    SPACE_BOUNDARY = "space_boundary"  # the model's own IfcRelSpaceBoundary
+    GEOMETRY = "geometry"  # probing both sides of the door against space footprints
+    NONE = "none"  # no space found on either side
+
+
+class WallKind(str, enum.Enum):
+    WALL = "wall"
+    CURTAIN_PANEL = "curtain_panel"  # an IfcPlate of an IfcCurtainWall
+    CURTAIN_MULLION = "curtain_mullion"  # an IfcMember of an IfcCurtainWall
+
+
+@dataclass(frozen=True)
+class Storey:
+    """A building storey; ``elevation_m`` is the height of its floor."""
+
+    id: str
+    name: str
+    elevation_m: float
+
+
+@dataclass(frozen=True)
+class Space:
+    """A room, corridor or open area (an IfcSpace).
+
+    ``name`` is IFC's Name (often a room number), ``long_name`` its LongName (often the
+    room's name); ``wall_materials`` are the materials of the walls along its boundary,
+    ``glazed_fraction`` the share (0–1) of its boundary length that runs along glass.
+    """
+
+    id: str
+    name: str
+    long_name: str
+    storey: str | None
+    footprint: Footprint
+    wall_materials: tuple[str, ...] = ()
+    glazed_fraction: float = 0.0
+    properties: Mapping[str, Any] = field(default_factory=dict, compare=False)
+
+    @property
+    def label(self) -> str:
+        """What to call the room in front of a person: LongName, else Name, else the id."""
+        return self.long_name or self.name or self.id
+
+    @property
+    def area_m2(self) -> float:
+        return float(self.footprint.area)
+
+    @property
+    def centroid(self) -> tuple[float, float]:
+        c = self.footprint.centroid
+        return (float(c.x), float(c.y))
+
+    @property
+    def interior_point(self) -> tuple[float, float]:
+        """A point surely inside the footprint (the centroid when it is inside, as it usually is)."""
+        c = self.footprint.centroid
+        if not self.footprint.contains(c):
+            c = self.footprint.representative_point()
+        return (float(c.x), float(c.y))
+
+
+@dataclass(frozen=True)
+class Door:
+    """A door (an IfcDoor) and the spaces it joins.
+
+    ``normal`` is the unit vector of the door's local +Y axis in plan: by IFC convention the
+    side its panels swing to. ``swing_space`` is the joined space on that side, when known.
+    ``operation`` is IFC's operation type (SINGLE_SWING_LEFT, SLIDING_TO_LEFT, …), taken from
+    the door, else from its IfcDoorType (IFC4) or IfcDoorStyle (IFC2X3). A ``one_way`` door may
+    only be passed in the direction its panels swing: from the other space into ``swing_space``.
+    """
+
+    id: str
+    name: str
+    storey: str | None
+    centre: tuple[float, float]
+    width_m: float
+    height_m: float
+    normal: tuple[float, float]
+    operation: str
+    spaces: tuple[str, ...]
+    link_source: LinkSource
+    swing_space: str | None = None
+    one_way: bool = False
+    host_wall: str | None = None
+    footprint: Footprint = field(default_factory=Polygon, compare=False)
+
+
+@dataclass(frozen=True)
+class Wall:
+    """A wall, or one part of a curtain wall (a panel or a mullion), as a prism.
+
+    The footprint ignores openings: door openings are carved by whoever rasterizes walls,
+    because whether a door is open is site state, not geometry.
+    """
+
+    id: str
+    name: str
+    storey: str | None
+    footprint: Footprint
+    z_min_m: float
+    z_max_m: float
+    materials: tuple[str, ...]
+    is_glass: bool
+    kind: WallKind = WallKind.WALL
+    parent: str | None = None  # the IfcCurtainWall a panel or mullion belongs to
+
+
+@dataclass(frozen=True)
+class Window:
+    """A window (an IfcWindow): glass, as far as a lidar is concerned."""
+
+    id: str
+    name: str
+    storey: str | None
+    footprint: Footprint
+    z_min_m: float
+    z_max_m: float
+
+
+@dataclass(frozen=True)
+class Column:
+    id: str
+    name: str
+    storey: str | None
+    footprint: Footprint
+    z_min_m: float
+    z_max_m: float
+    materials: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class VerticalConnection:
+    """A stair, ramp or elevator: kept on the map for multi-storey work, not driven by the robot."""
+
+    id: str
+    name: str
+    kind: str  # "stair", "ramp" or "elevator"
+    storey: str | None
+    footprint: Footprint
+
+
+@dataclass(frozen=True)
+class Building:
+    """Everything read from one IFC file, plus the warnings about what it lacked."""
+
+    name: str
+    schema: str
+    source: str
+    storeys: tuple[Storey, ...]
+    spaces: tuple[Space, ...]
+    doors: tuple[Door, ...]
+    walls: tuple[Wall, ...]
+    windows: tuple[Window, ...] = ()
+    columns: tuple[Column, ...] = ()
+    vertical_connections: tuple[VerticalConnection, ...] = ()
+    warnings: tuple[str, ...] = ()
+
+    def space(self, key: str) -> Space:
+        """The space whose GlobalId, Name or LongName is ``key`` (case-insensitive for names).
+
+        Raises :class:`UnknownRoomError` naming the key when no space, or more than one by
+        name, matches.
+        """
+        for space in self.spaces:
+            if space.id == key:
+                return space
+        folded = key.strip().casefold()
+        matches = [s for s in self.spaces if folded in (s.name.casefold(), s.long_name.casefold())]
+        if len(matches) == 1:
+            return matches[0]
+        if not matches:
+            raise UnknownRoomError(f"no room called {key!r} in {self.name or 'this building'}")
+        ids = ", ".join(s.id for s in matches)
+        raise UnknownRoomError(f"{len(matches)} rooms are called {key!r}; use one of their ids: {ids}")
+
+    def storey(self, key: str) -> Storey:
+        for storey in self.storeys:
+            if key in (storey.id, storey.name):
+                return storey
+        raise UnknownRoomError(f"no storey called {key!r} in {self.name or 'this building'}")
+
+    def spaces_on(self, storey_id: str | None) -> Iterator[Space]:
+        return (s for s in self.spaces if s.storey == storey_id)
+
+    def doors_of(self, space_id: str) -> Iterator[Door]:
+        return (d for d in self.doors if space_id in d.spaces)
+
+    @property
+    def glass_walls(self) -> tuple[Wall, ...]:
+        return tuple(w for w in self.walls if w.is_glass)

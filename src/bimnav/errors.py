@@ -1,0 +1,27 @@
+"""The bimnav error hierarchy.
+
+Every error a user can cause (a bad file, an unknown room, a malformed request) is a
+:class:`BimnavError`; the CLI prints its message as one line and exits with status 2,
+the HTTP API answers it with a 4xx status. Anything else is a bug and may show a traceback.
+"""
+
+from __future__ import annotations
+
+
+class BimnavError(Exception):
+    """Base class of every error bimnav raises on purpose."""
+
+
+class IfcFileError(BimnavError):
+    """An IFC file cannot be read: missing, not IFC, truncated or corrupted."""
+
+
+class UnsupportedSchemaError(IfcFileError):
+    """The file is IFC, but of a schema bimnav (or IfcOpenShell) cannot read."""
+
+
+class UnknownRoomError(BimnavError, KeyError):
+    """A room named by the user matches no space of the building."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""

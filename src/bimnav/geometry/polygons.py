@@ -1,0 +1,38 @@
+"""Helpers around shapely polygons, the footprint type of every building element."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import shapely
+from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry.base import BaseGeometry
+
+Footprint = Polygon | MultiPolygon
+
+
+def as_polygon(geometry: BaseGeometry) -> Footprint:
+    """Keep only the areal part of ``geometry`` (a union can leave slivers of lines and points)."""
+    if isinstance(geometry, (Polygon, MultiPolygon)):
+        return geometry
+    parts = [g for g in getattr(geometry, "geoms", []) if isinstance(g, (Polygon, MultiPolygon))]
+    polygons: list[Polygon] = []
+    for part in parts:
+        polygons.extend(part.geoms if isinstance(part, MultiPolygon) else [part])
+    if not polygons:
+        return Polygon()
+    return polygons[0] if len(polygons) == 1 else MultiPolygon(polygons)
+
+
+def union_footprints(footprints: Iterable[BaseGeometry]) -> Footprint:
+    """Union of footprints, repaired and reduced to its areal part."""
+    geoms = [shapely.make_valid(g) for g in footprints if g is not None and not g.is_empty]
+    if not geoms:
+        return Polygon()
+    return as_polygon(shapely.union_all(geoms))
+
+
+def polygon_to_coords(footprint: Footprint) -> list[list[list[float]]]:
+    """Exterior rings of a (multi)polygon as nested lists of ``[x, y]`` (for JSON)."""
+    polygons: Sequence[Polygon] = footprint.geoms if isinstance(footprint, MultiPolygon) else [footprint]
+    return [[[round(x, 4), round(y, 4)] for x, y in p.exterior.coords] for p in polygons if not p.is_empty]

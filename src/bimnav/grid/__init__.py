@@ -1,0 +1,1 @@
+"""Occupancy grids rasterized from the building, and metric planning on them."""

@@ -1,0 +1,390 @@
+"""``load_building``: an IFC file in, a :class:`bimnav.building.Building` out."""
+
+from __future__ import annotations
+
+import sys
+from collections import defaultdict
+from collections.abc import Iterable
+from dataclasses import replace
+from pathlib import Path
+
+import ifcopenshell
+import ifcopenshell.util.element
+import ifcopenshell.util.unit
+from shapely import STRtree
+from tqdm import tqdm
+
+from bimnav.building.boundaries import Boundary, bounding_summary
+from bimnav.building.model import (
+    Building,
+    Column,
+    Door,
+    LinkSource,
+    Space,
+    Storey,
+    VerticalConnection,
+    Wall,
+    WallKind,
+    Window,
+)
+from bimnav.geometry.polygons import union_footprints
+from bimnav.ifc import relations
+from bimnav.ifc.doors import SpaceIndex, door_frame, probe_sides, wall_thickness_at
+from bimnav.ifc.shapes import Prism, extruded_prism, kernel_meshes, placement_matrix
+from bimnav.ifc.source import open_ifc
+
+_VERTICAL_CLASSES = {"IfcStair": "stair", "IfcRamp": "ramp", "IfcTransportElement": "elevator"}
+_NO_SWING = ("SLIDING", "ROLLINGUP", "REVOLVING", "FOLDING", "DOUBLE_SWING", "DOUBLE_DOOR_DOUBLE_SWING")
+
+
+def load_building(
+    path: str | Path, *, use_space_boundaries: bool = True, progress: bool | None = None
+) -> Building:
+    """Read an IFC2X3 or IFC4 file into a :class:`Building` (metres, world coordinates).
+
+    Door–space links come from the model's IfcRelSpaceBoundary where it has them (unless
+    ``use_space_boundaries`` is False), else from geometry: both sides of the door, across its
+    host wall, are probed against the space footprints of its storey. What the model lacks is
+    reported in ``Building.warnings``; only an unreadable file raises (:class:`IfcFileError`).
+    ``progress`` shows a progress bar on stderr for imports longer than a second and a half
+    (None: only when stderr is a terminal).
+    """
+    ifc_file = open_ifc(path)
+    return _Reader(ifc_file, Path(path), use_space_boundaries, progress).read()
+
+
+class _Reader:
+    def __init__(self, ifc_file: ifcopenshell.file, path: Path, use_sb: bool, progress: bool | None):
+        self.file = ifc_file
+        self.path = path
+        self.use_sb = use_sb
+        self.progress = progress
+        self.problems: dict[str, list[str]] = defaultdict(list)
+        self.notes: list[str] = []
+        self.scale = self._unit_scale()
+
+    # -- orchestration ---------------------------------------------------------------------
+    def read(self) -> Building:
+        f = self.file
+        spaces = f.by_type("IfcSpace")
+        doors = f.by_type("IfcDoor")
+        walls = f.by_type("IfcWall")
+        parts = self._curtain_parts()
+        columns = f.by_type("IfcColumn")
+        windows = f.by_type("IfcWindow")
+        verticals = [e for cls in _VERTICAL_CLASSES for e in f.by_type(cls)]
+        products = [*spaces, *walls, *(p for p, _, _ in parts), *columns, *windows, *verticals, *doors]
+
+        bar = tqdm(
+            total=len(products), desc=f"Reading {self.path.name}", unit="element", delay=1.5,
+            disable=(not sys.stderr.isatty()) if self.progress is None else not self.progress,
+            file=sys.stderr, leave=False,
+        )
+        with bar:
+            self.prisms = self._shapes(products, doors, windows, verticals, bar)
+
+        storeys = self._storeys()
+        space_models = self._spaces(spaces)
+        wall_models = self._walls(walls, parts)
+        window_models = self._windows(windows)
+        column_models = self._columns(columns)
+        vertical_models = self._verticals(verticals)
+        space_models = self._bounded(space_models, wall_models, window_models)
+        door_models = self._doors(doors, space_models, {w.id: w for w in wall_models})
+
+        if not spaces:
+            self.notes.append(
+                "the model has no IfcSpace: rooms are missing, so room routes are not possible "
+                f"(walls are still read: {len(wall_models)})"
+            )
+        return Building(
+            name=self._building_name(),
+            schema=f.schema,
+            source=str(self.path),
+            storeys=tuple(storeys),
+            spaces=tuple(space_models),
+            doors=tuple(door_models),
+            walls=tuple(wall_models),
+            windows=tuple(window_models),
+            columns=tuple(column_models),
+            vertical_connections=tuple(vertical_models),
+            warnings=tuple(self.notes + [self._problem_line(k, v) for k, v in self.problems.items()]),
+        )
+
+    # -- geometry ----------------------------------------------------------------------------
+    def _shapes(self, products, doors, windows, verticals, bar) -> dict[int, Prism]:
+        """Prisms of every product: the fast path first, the kernel for the rest."""
+        prisms: dict[int, Prism] = {}
+        for_kernel: list[ifcopenshell.entity_instance] = []
+        kernel_only = {e.id() for e in doors}
+        for vertical in verticals:
+            products = [*products, *_vertical_parts(vertical)]
+        for product in products:
+            prism = None
+            if product.id() not in kernel_only:
+                prism = extruded_prism(product, self.scale)
+                if prism is None and product in windows:
+                    prism = self._opening_prism(product)
+            if prism is None:
+                for_kernel.append(product)
+            else:
+                prisms[product.id()] = prism
+                bar.update()
+        self.meshes = kernel_meshes(self.file, for_kernel, on_shape=bar.update)
+        for product in for_kernel:
+            mesh = self.meshes.get(product.id())
+            prism = mesh.prism() if mesh is not None else None
+            if prism is not None:
+                prisms[product.id()] = prism
+        return prisms
+
+    def _opening_prism(self, element: ifcopenshell.entity_instance) -> Prism | None:
+        # A window's opening is a plain box: its plan is the window's plan, for free.
+        for fills in getattr(element, "FillsVoids", None) or ():
+            return extruded_prism(fills.RelatingOpeningElement, self.scale)
+        return None
+
+    def _curtain_parts(self) -> list[tuple[ifcopenshell.entity_instance, WallKind, ifcopenshell.entity_instance]]:
+        """Panels (IfcPlate) and mullions (IfcMember) of curtain walls, with their curtain wall.
+
+        Curtain walls carry no body of their own: it lives in the aggregated parts.
+        """
+        parts = []
+        for curtain in self.file.by_type("IfcCurtainWall"):
+            for part in ifcopenshell.util.element.get_decomposition(curtain):
+                if part.is_a("IfcPlate"):
+                    parts.append((part, WallKind.CURTAIN_PANEL, curtain))
+                elif part.is_a("IfcMember"):
+                    parts.append((part, WallKind.CURTAIN_MULLION, curtain))
+        return parts
+
+    # -- elements ------------------------------------------------------------------------------
+    def _storeys(self) -> list[Storey]:
+        storeys = []
+        for storey in self.file.by_type("IfcBuildingStorey"):
+            if storey.ObjectPlacement is not None:
+                elevation = float(placement_matrix(storey, self.scale)[2, 3])
+            else:
+                elevation = float(storey.Elevation or 0.0) * self.scale
+            storeys.append(Storey(storey.GlobalId, storey.Name or storey.GlobalId, round(elevation, 4)))
+        return sorted(storeys, key=lambda s: s.elevation_m)
+
+    def _storey_id(self, element) -> str | None:
+        storey = relations.storey_of(element)
+        if storey is None:
+            self.problems["not on any storey"].append(_label(element))
+            return None
+        return storey.GlobalId
+
+    def _prism(self, element, what: str) -> Prism | None:
+        prism = self.prisms.get(element.id())
+        if prism is None or prism.footprint.is_empty:
+            self.problems[f"{what} without geometry (skipped)"].append(_label(element))
+            return None
+        return prism
+
+    def _spaces(self, spaces) -> list[Space]:
+        out = []
+        for space in spaces:
+            prism = self._prism(space, "spaces")
+            if prism is None:
+                continue
+            out.append(
+                Space(
+                    id=space.GlobalId,
+                    name=(space.Name or "").strip(),
+                    long_name=(space.LongName or "").strip(),
+                    storey=self._storey_id(space),
+                    footprint=prism.footprint,
+                    properties=relations.properties(space),
+                )
+            )
+        return out
+
+    def _walls(self, walls, parts) -> list[Wall]:
+        out = []
+        for wall in walls:
+            prism = self._prism(wall, "walls")
+            if prism is None:
+                continue
+            out.append(
+                Wall(
+                    id=wall.GlobalId,
+                    name=wall.Name or "",
+                    storey=self._storey_id(wall),
+                    footprint=prism.footprint,
+                    z_min_m=prism.z_min_m,
+                    z_max_m=prism.z_max_m,
+                    materials=relations.material_names(wall),
+                    is_glass=relations.has_glass_material(wall),
+                )
+            )
+        for part, kind, curtain in parts:
+            prism = self._prism(part, "curtain-wall parts")
+            if prism is None:
+                continue
+            materials = relations.material_names(part)
+            # A panel is glazing unless its material says otherwise (an opaque spandrel).
+            glass = relations.has_glass_material(part) or (kind is WallKind.CURTAIN_PANEL and not materials)
+            out.append(
+                Wall(
+                    id=part.GlobalId,
+                    name=part.Name or curtain.Name or "",
+                    storey=self._storey_id(curtain),
+                    footprint=prism.footprint,
+                    z_min_m=prism.z_min_m,
+                    z_max_m=prism.z_max_m,
+                    materials=materials,
+                    is_glass=glass,
+                    kind=kind,
+                    parent=curtain.GlobalId,
+                )
+            )
+        return out
+
+    def _windows(self, windows) -> list[Window]:
+        out = []
+        for window in windows:
+            prism = self._prism(window, "windows")
+            if prism is not None:
+                out.append(
+                    Window(window.GlobalId, window.Name or "", self._storey_id(window), prism.footprint,
+                           prism.z_min_m, prism.z_max_m)
+                )
+        return out
+
+    def _columns(self, columns) -> list[Column]:
+        out = []
+        for column in columns:
+            prism = self._prism(column, "columns")
+            if prism is not None:
+                out.append(
+                    Column(column.GlobalId, column.Name or "", self._storey_id(column), prism.footprint,
+                           prism.z_min_m, prism.z_max_m, relations.material_names(column))
+                )
+        return out
+
+    def _verticals(self, verticals) -> list[VerticalConnection]:
+        out = []
+        for element in verticals:
+            pieces = [element, *_vertical_parts(element)]
+            footprint = union_footprints(self.prisms[p.id()].footprint for p in pieces if p.id() in self.prisms)
+            if footprint.is_empty:
+                self.problems["stairs, ramps and elevators without geometry (skipped)"].append(_label(element))
+                continue
+            kind = next(k for cls, k in _VERTICAL_CLASSES.items() if element.is_a(cls))
+            out.append(VerticalConnection(element.GlobalId, element.Name or "", kind,
+                                          self._storey_id(element), footprint))
+        return out
+
+    def _bounded(self, spaces: list[Space], walls: list[Wall], windows: list[Window]) -> list[Space]:
+        """Spaces with the materials and glazing of what bounds them, storey by storey."""
+        by_storey: dict[str | None, list[Boundary]] = defaultdict(list)
+        for wall in walls:
+            by_storey[wall.storey].append(Boundary(wall.footprint, wall.materials, wall.is_glass))
+        for window in windows:
+            by_storey[window.storey].append(Boundary(window.footprint, (), True))
+        trees = {k: STRtree([b.footprint for b in v]) for k, v in by_storey.items()}
+        out = []
+        for space in spaces:
+            boundaries = by_storey.get(space.storey, [])
+            if not boundaries:
+                out.append(space)
+                continue
+            materials, glazed = bounding_summary(space.footprint, boundaries, trees[space.storey])
+            out.append(replace(space, wall_materials=materials, glazed_fraction=glazed))
+        return out
+
+    def _doors(self, doors, spaces: list[Space], walls: dict[str, Wall]) -> list[Door]:
+        sb_links = relations.space_boundary_links(self.file) if self.use_sb else {}
+        known = {s.id for s in spaces}
+        by_storey: dict[str | None, list[Space]] = defaultdict(list)
+        for space in spaces:
+            by_storey[space.storey].append(space)
+        indexes = {k: SpaceIndex(v) for k, v in by_storey.items()}
+        everywhere = SpaceIndex(spaces)
+        out = []
+        for door in doors:
+            storey = self._storey_id(door)
+            matrix = placement_matrix(door, self.scale)
+            mesh = self.meshes.get(door.id())
+            if mesh is None:
+                self.problems["doors without geometry (placed from their attributes)"].append(_label(door))
+            width = (door.OverallWidth or 0.0) * self.scale or None
+            height = (door.OverallHeight or 0.0) * self.scale or None
+            frame = door_frame(matrix, mesh, width, height)
+            host = relations.host_element(door)
+            if host is None:
+                self.problems["doors in no wall opening (no host wall)"].append(_label(door))
+            host_wall = walls.get(host.GlobalId) if host is not None else None
+            thickness = wall_thickness_at(frame, host_wall.footprint if host_wall else None)
+            behind, front = probe_sides(frame, thickness, indexes.get(storey, everywhere) if spaces else everywhere)
+            probed = _unique([s.id for s in (behind, front) if s is not None])
+            boundary = sorted(known & sb_links.get(door.id(), set()))
+            if len(boundary) >= 2 or (boundary and len(probed) < 2):
+                linked, source = _unique([*(p for p in probed if p in boundary), *boundary]), LinkSource.SPACE_BOUNDARY
+            elif probed:
+                linked, source = probed, LinkSource.GEOMETRY
+            else:
+                linked, source = [], LinkSource.NONE
+            if len(linked) < 2 and spaces:
+                self.problems["doors joining fewer than two spaces"].append(_label(door))
+            operation = relations.door_operation(door)
+            swings = not any(tag in operation for tag in _NO_SWING)
+            props = relations.properties(door)
+            out.append(
+                Door(
+                    id=door.GlobalId,
+                    name=door.Name or "",
+                    storey=storey,
+                    centre=(round(frame.centre[0], 4), round(frame.centre[1], 4)),
+                    width_m=round(frame.width_m, 4),
+                    height_m=round(frame.height_m, 4),
+                    normal=frame.normal,
+                    operation=operation,
+                    spaces=tuple(linked),
+                    link_source=source,
+                    swing_space=front.id if swings and front is not None and front.id in linked else None,
+                    one_way=relations.is_one_way(props),
+                    host_wall=host.GlobalId if host is not None else None,
+                    footprint=frame.footprint,
+                )
+            )
+        return out
+
+    # -- file-level ------------------------------------------------------------------------------
+    def _unit_scale(self) -> float:
+        try:
+            return float(ifcopenshell.util.unit.calculate_unit_scale(self.file))
+        except Exception:  # a missing or malformed IfcUnitAssignment
+            self.notes.append("the model's length unit cannot be read; assuming metres")
+            return 1.0
+
+    def _building_name(self) -> str:
+        for cls in ("IfcBuilding", "IfcProject"):
+            for entity in self.file.by_type(cls):
+                if entity.Name:
+                    return str(entity.Name)
+        return self.path.stem
+
+    @staticmethod
+    def _problem_line(what: str, names: list[str]) -> str:
+        shown = ", ".join(names[:5]) + (f" (+{len(names) - 5} more)" if len(names) > 5 else "")
+        return f"{len(names)} {what}: {shown}"
+
+
+def _vertical_parts(element: ifcopenshell.entity_instance) -> list[ifcopenshell.entity_instance]:
+    """The parts of a stair or ramp that make its plan: flights and landings, not railings."""
+    return [
+        part for part in ifcopenshell.util.element.get_decomposition(element)
+        if part.is_a("IfcStairFlight") or part.is_a("IfcRampFlight") or part.is_a("IfcSlab")
+    ]
+
+
+def _label(element: ifcopenshell.entity_instance) -> str:
+    name = getattr(element, "Name", None)
+    return f"{element.is_a()} {name!r} ({element.GlobalId})" if name else f"{element.is_a()} {element.GlobalId}"
+
+
+def _unique(items: Iterable[str]) -> list[str]:
+    return list(dict.fromkeys(items))

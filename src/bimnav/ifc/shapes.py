@@ -1,0 +1,242 @@
+"""Plan footprints and height ranges of IFC products, in world metres.
+
+Most building elements in real models are vertical extrusions of a planar profile
+(IfcExtrudedAreaSolid of a rectangle or polyline): their footprint is the profile itself, put
+through the placement chain, with no geometry kernel at all. That fast path covers almost every
+wall, column and space in the models we meet. Everything else (breps, tessellations, mapped
+items, clippings that cut the plan) goes through ``ifcopenshell.geom``'s iterator, with opening
+subtraction disabled: openings dominate kernel time in real files, and a plan footprint of a
+wall keeps its door openings closed anyway (doors are carved by the grid from site state).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+
+import ifcopenshell
+import ifcopenshell.geom
+import ifcopenshell.util.placement
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from bimnav.geometry.polygons import Footprint, union_footprints
+
+# Representation identifiers that are not the solid body of an element.
+_NOT_BODY = {"Axis", "FootPrint", "Box", "Annotation", "Profile", "Reference", "Clearance", "CoG"}
+_VERTICAL = 0.999  # |cos| above which a direction counts as vertical
+
+
+@dataclass(frozen=True)
+class Prism:
+    """A plan footprint and the heights it spans (absolute world metres)."""
+
+    footprint: Footprint
+    z_min_m: float
+    z_max_m: float
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """Triangles from the geometry kernel, world metres: ``verts`` N×3, ``faces`` M×3."""
+
+    verts: np.ndarray
+    faces: np.ndarray
+
+    def prism(self) -> Prism | None:
+        if len(self.faces) == 0:
+            return None
+        tri = self.verts[self.faces][:, :, :2]
+        # Faces seen edge-on from above (the sides of a wall) project to slivers; skip them.
+        area = 0.5 * np.abs(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]))
+        tri = tri[area > 1e-8]
+        if len(tri) == 0:
+            return None
+        rings = np.concatenate([tri, tri[:, :1]], axis=1)
+        footprint = union_footprints(shapely.polygons(rings))
+        return Prism(footprint, float(self.verts[:, 2].min()), float(self.verts[:, 2].max()))
+
+
+def placement_matrix(product: ifcopenshell.entity_instance, unit_scale: float) -> np.ndarray:
+    """The 4×4 world transform of a product's ObjectPlacement, translation in metres."""
+    placement = getattr(product, "ObjectPlacement", None)
+    matrix = ifcopenshell.util.placement.get_local_placement(placement) if placement else np.eye(4)
+    matrix = np.array(matrix, dtype=float)
+    matrix[:3, 3] *= unit_scale
+    return matrix
+
+
+def body_representation(product: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
+    """The 'Body' shape representation of a product, or its first solid-looking one."""
+    shape = getattr(product, "Representation", None)
+    if shape is None:
+        return None
+    candidates = [r for r in shape.Representations if r.RepresentationIdentifier not in _NOT_BODY]
+    for rep in candidates:
+        if rep.RepresentationIdentifier == "Body":
+            return rep
+    return candidates[0] if candidates else None
+
+
+def extruded_prism(product: ifcopenshell.entity_instance, unit_scale: float) -> Prism | None:
+    """The prism of a product whose body is made only of vertical extrusions, else None.
+
+    None means "ask the geometry kernel", never "no geometry".
+    """
+    rep = body_representation(product)
+    if rep is None or not rep.Items:
+        return None
+    matrix = placement_matrix(product, unit_scale)
+    prisms = [_item_prism(item, matrix, unit_scale) for item in rep.Items]
+    if any(p is None for p in prisms):
+        return None
+    footprint = union_footprints(p.footprint for p in prisms)
+    if footprint.is_empty:
+        return None
+    return Prism(footprint, min(p.z_min_m for p in prisms), max(p.z_max_m for p in prisms))
+
+
+def _item_prism(item: ifcopenshell.entity_instance, matrix: np.ndarray, scale: float) -> Prism | None:
+    if item.is_a("IfcBooleanClippingResult"):
+        # A clipping by planes that face up or down (a sloped roof, a floor) trims heights, not
+        # the plan; any other clipping may cut the plan and goes to the kernel.
+        if not _clips_only_heights(item, matrix):
+            return None
+        return _item_prism(item.FirstOperand, matrix, scale)
+    if item.is_a() != "IfcExtrudedAreaSolid":
+        return None
+    position = _axis2placement(item.Position, scale)
+    world = matrix @ position
+    if abs(world[2, 2]) < _VERTICAL:  # the profile plane is not horizontal
+        return None
+    direction = world[:3, :3] @ _unit(item.ExtrudedDirection.DirectionRatios)
+    if abs(direction[2]) < _VERTICAL:
+        return None
+    rings = _profile_rings(item.SweptArea)
+    if rings is None:
+        return None
+    world_rings = []
+    for ring in rings:
+        pts = np.asarray(ring, dtype=float)[:, :2] * scale
+        homo = np.column_stack([pts, np.zeros(len(pts)), np.ones(len(pts))])
+        world_rings.append((homo @ world.T)[:, :2])
+    if len(world_rings[0]) < 3:
+        return None
+    footprint = shapely.make_valid(Polygon(world_rings[0], [r for r in world_rings[1:] if len(r) >= 3]))
+    z0 = float(world[2, 3])
+    z1 = z0 + float(item.Depth) * scale * float(direction[2])
+    return Prism(union_footprints([footprint]), min(z0, z1), max(z0, z1))
+
+
+def _clips_only_heights(item: ifcopenshell.entity_instance, matrix: np.ndarray) -> bool:
+    while item.is_a("IfcBooleanClippingResult"):
+        half_space = item.SecondOperand
+        if not half_space.is_a("IfcHalfSpaceSolid") or half_space.is_a("IfcPolygonalBoundedHalfSpace"):
+            return False
+        surface = half_space.BaseSurface
+        if not surface.is_a("IfcPlane"):
+            return False
+        normal = matrix[:3, :3] @ _axis2placement(surface.Position, 1.0)[:3, 2]
+        if abs(normal[2]) < 0.7:
+            return False
+        item = item.FirstOperand
+    return True
+
+
+def _axis2placement(placement: ifcopenshell.entity_instance | None, scale: float) -> np.ndarray:
+    if placement is None:
+        return np.eye(4)
+    if placement.is_a("IfcAxis2Placement2D"):
+        matrix = np.eye(4)
+        x = _unit(placement.RefDirection.DirectionRatios[:2] if placement.RefDirection else (1.0, 0.0))
+        matrix[:2, 0] = x[:2]
+        matrix[:2, 1] = (-x[1], x[0])
+        matrix[:2, 3] = np.asarray(placement.Location.Coordinates[:2], dtype=float)
+    else:
+        matrix = np.array(ifcopenshell.util.placement.get_axis2placement(placement), dtype=float)
+    matrix[:3, 3] *= scale
+    return matrix
+
+
+def _unit(vector: Sequence[float]) -> np.ndarray:
+    v = np.zeros(3)
+    v[: len(vector)] = vector
+    return v / np.linalg.norm(v)
+
+
+def _profile_rings(profile: ifcopenshell.entity_instance) -> list[np.ndarray] | None:
+    """Outer ring then inner rings of a profile, in profile coordinates (file units)."""
+    kind = profile.is_a()
+    if kind == "IfcRectangleProfileDef":
+        hx, hy = profile.XDim / 2.0, profile.YDim / 2.0
+        corners = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+        return [_place_2d(corners, profile.Position)]
+    if kind == "IfcCircleProfileDef":
+        angles = np.linspace(0.0, 2.0 * np.pi, 32, endpoint=False)
+        circle = profile.Radius * np.column_stack([np.cos(angles), np.sin(angles)])
+        return [_place_2d(circle, profile.Position)]
+    if kind in ("IfcArbitraryClosedProfileDef", "IfcArbitraryProfileDefWithVoids"):
+        curves = [profile.OuterCurve, *(getattr(profile, "InnerCurves", None) or ())]
+        rings = [_curve_points(c) for c in curves]
+        return None if any(r is None for r in rings) else rings
+    return None
+
+
+def _place_2d(points: np.ndarray, position: ifcopenshell.entity_instance | None) -> np.ndarray:
+    matrix = _axis2placement(position, 1.0)
+    return points @ matrix[:2, :2].T + matrix[:2, 3]
+
+
+def _curve_points(curve: ifcopenshell.entity_instance) -> np.ndarray | None:
+    if curve.is_a("IfcPolyline"):
+        return np.array([p.Coordinates[:2] for p in curve.Points], dtype=float)
+    if curve.is_a("IfcIndexedPolyCurve"):
+        coords = np.asarray(curve.Points.CoordList, dtype=float)[:, :2]
+        segments = curve.Segments
+        if segments is None:
+            return coords
+        if not all(s.is_a("IfcLineIndex") for s in segments):
+            return None  # arcs: leave them to the kernel
+        indices = [i for s in segments for i in s.wrappedValue]
+        return coords[np.asarray(indices, dtype=int) - 1]
+    return None
+
+
+def kernel_meshes(
+    ifc_file: ifcopenshell.file,
+    products: Iterable[ifcopenshell.entity_instance],
+    *,
+    on_shape: Callable[[], None] | None = None,
+) -> dict[int, Mesh]:
+    """Triangle meshes (world metres) of ``products`` from ifcopenshell's multi-threaded iterator.
+
+    Keys are STEP ids. Products the kernel cannot mesh are absent.
+    """
+    products = list(products)
+    if not products:
+        return {}
+    settings = ifcopenshell.geom.settings()
+    # Local coordinates keep the kernel's cache of shared representations working (world
+    # coordinates made it several times slower on real files); we place the vertices ourselves.
+    settings.set("disable-opening-subtractions", True)
+    settings.set("no-normals", True)
+    iterator = ifcopenshell.geom.iterator(settings, ifc_file, os.cpu_count() or 1, include=products)
+    meshes: dict[int, Mesh] = {}
+    if not iterator.initialize():
+        return meshes
+    while True:
+        shape = iterator.get()
+        geometry = shape.geometry
+        local = np.asarray(geometry.verts, dtype=float).reshape(-1, 3)
+        transform = np.asarray(shape.transformation.matrix, dtype=float).reshape(4, 4).T  # column-major
+        meshes[shape.id] = Mesh(
+            local @ transform[:3, :3].T + transform[:3, 3],
+            np.asarray(geometry.faces, dtype=int).reshape(-1, 3),
+        )
+        if on_shape is not None:
+            on_shape()
+        if not iterator.next():
+            break
+    return meshes

@@ -1,0 +1,1 @@
+"""Pose estimation: particle filter on the BIM grid, EKF, and the glass-zone bridge."""

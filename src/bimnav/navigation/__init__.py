@@ -1,0 +1,1 @@
+"""The navigation runtime: cascade planning, path following, missions, site state."""

@@ -1,0 +1,1 @@
+"""The 2D digital twin built from a Building: robot, lidar, odometry, IMU, UWB radio."""

@@ -1,0 +1,1 @@
+"""UWB asset localization by inverted trilateration from the robot's own poses."""
