@@ -2,23 +2,29 @@
 
 Derived from geometry alone (space footprints against wall, curtain-wall and window
 footprints of the same storey), so it works the same on models with and without space
-boundaries. Walls are found within ``reach_m`` of the space outline: a space is usually drawn
-to the wall faces, and a window sits somewhere inside the wall's thickness.
+boundaries. An element bounds a stretch of the space outline when it lies within ``reach``
+of it and runs alongside it: a space is usually drawn to the wall faces, and a window sits
+somewhere inside the wall's thickness; a wall that meets the outline end-on, at a corner,
+does not bound it.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import shapely
 from shapely import STRtree
+from shapely.geometry import LineString
 
 from bimnav.geometry.polygons import Footprint
 
 WALL_REACH_M = 0.25
-GLASS_REACH_M = 0.4
-MIN_SHARED_LENGTH_M = 0.8  # shorter contacts are walls meeting the outline end-on, at a corner
+GLASS_REACH_M = 0.35
+MIN_SHARED_LENGTH_M = 0.5  # shorter contacts are ends of walls lined up with an edge
+_ALONGSIDE_COS = 0.7  # an outline edge within 45° of an element's long axis runs alongside it
+_ELONGATED = 3.0  # below this aspect ratio (a column) an element has no long axis
 
 
 @dataclass(frozen=True)
@@ -35,26 +41,72 @@ def bounding_summary(
 ) -> tuple[tuple[str, ...], float]:
     """``(materials, glazed_fraction)`` of a space footprint against the elements around it.
 
-    ``materials`` lists, in order of shared length, the materials of walls sharing at least
-    ``MIN_SHARED_LENGTH_M`` of the outline; ``glazed_fraction`` is the share of the outline
-    (0–1) that runs along glass. ``tree`` may be a prebuilt STRtree over the footprints.
+    ``materials`` lists, longest shared stretch first, the materials of elements that bound at
+    least ``MIN_SHARED_LENGTH_M`` of the outline; ``glazed_fraction`` is the share of the
+    outline (0–1) bounded by glass elements.
+
+    >>> from shapely.geometry import box
+    >>> bounding_summary(box(0, 0, 4, 3), [Boundary(box(0, -0.2, 4, 0), ("Glass",), True)])
+    (('Glass',), 0.2857)
     """
     ring = outline.boundary
     if ring.is_empty or ring.length == 0:
         return (), 0.0
+    edges = _edges(ring)
     tree = tree or STRtree([b.footprint for b in boundaries])
     shared: dict[str, float] = {}
-    glass_zones = []
+    glazed_parts = []
     for i in tree.query(ring.buffer(GLASS_REACH_M)):
         element = boundaries[int(i)]
+        contact = _contact(edges, element.footprint, GLASS_REACH_M if element.is_glass else WALL_REACH_M)
+        if contact is None or contact.length < MIN_SHARED_LENGTH_M:
+            continue
         if element.is_glass:
-            glass_zones.append(element.footprint.buffer(GLASS_REACH_M))
-        length = ring.intersection(element.footprint.buffer(WALL_REACH_M)).length
-        if length >= MIN_SHARED_LENGTH_M:
-            for material in element.materials:
-                shared[material] = shared.get(material, 0.0) + length
+            glazed_parts.append(contact)
+        for material in element.materials:
+            shared[material] = shared.get(material, 0.0) + contact.length
     glazed = 0.0
-    if glass_zones:
-        glazed = min(1.0, ring.intersection(shapely.union_all(glass_zones)).length / ring.length)
+    if glazed_parts:
+        glazed = min(1.0, shapely.union_all(glazed_parts).length / ring.length)
     materials = tuple(sorted(shared, key=lambda m: (-shared[m], m)))
     return materials, round(glazed, 4)
+
+
+def _edges(ring) -> list[tuple[LineString, tuple[float, float]]]:
+    lines = getattr(ring, "geoms", [ring])
+    out = []
+    for line in lines:
+        coords = list(line.coords)
+        for a, b in zip(coords, coords[1:]):
+            length = math.dist(a, b)
+            if length > 1e-9:
+                out.append((LineString([a, b]), ((b[0] - a[0]) / length, (b[1] - a[1]) / length)))
+    return out
+
+
+def _contact(edges, footprint: Footprint, reach: float):
+    """The stretches of the outline that run alongside ``footprint`` within ``reach``."""
+    axis = _long_axis(footprint)
+    zone = footprint.buffer(reach)
+    parts = [
+        edge.intersection(zone)
+        for edge, direction in edges
+        if (axis is None or abs(direction[0] * axis[0] + direction[1] * axis[1]) >= _ALONGSIDE_COS)
+        and edge.intersects(zone)
+    ]
+    parts = [p for p in parts if not p.is_empty]
+    return shapely.union_all(parts) if parts else None
+
+
+def _long_axis(footprint: Footprint) -> tuple[float, float] | None:
+    rectangle = footprint.minimum_rotated_rectangle
+    coords = list(getattr(rectangle, "exterior", rectangle).coords)
+    if len(coords) < 4:
+        return None
+    (x0, y0), (x1, y1), (x2, y2) = coords[:3]
+    a, b = math.hypot(x1 - x0, y1 - y0), math.hypot(x2 - x1, y2 - y1)
+    if min(a, b) == 0 or max(a, b) / min(a, b) < _ELONGATED:
+        return None
+    dx, dy = (x1 - x0, y1 - y0) if a >= b else (x2 - x1, y2 - y1)
+    norm = math.hypot(dx, dy)
+    return (dx / norm, dy / norm)

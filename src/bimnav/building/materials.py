@@ -57,7 +57,7 @@ def is_glass_material(name: str | None) -> bool:
             pattern = rf"{stem}" if len(stem) >= 5 else rf"(?:^|[^a-z]){stem}|{stem}(?:$|[^a-z])"
             if re.search(pattern, folded):
                 return True
-        elif stem in folded:
+        elif _fold(stem) in folded:
             return True
     return False
 

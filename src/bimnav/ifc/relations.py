@@ -34,7 +34,7 @@ def material_names(element: ifcopenshell.entity_instance) -> tuple[str, ...]:
     names: list[str] = []
     for material in ifcopenshell.util.element.get_materials(element, should_inherit=True):
         name = (material.Name or "").strip()
-        if name and name not in names:
+        if name and name != "<Unnamed>" and name not in names:
             names.append(name)
     return tuple(names)
 

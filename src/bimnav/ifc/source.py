@@ -45,7 +45,7 @@ def open_ifc(path: str | Path) -> ifcopenshell.file:
     try:
         return ifcopenshell.open(str(path))
     except Exception as exc:  # IfcOpenShell raises bare RuntimeErrors and its own Error
-        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        detail = str(exc).strip().splitlines()[0].removesuffix(", check logs") if str(exc).strip() else type(exc).__name__
         if "schema" in detail.lower():
             raise UnsupportedSchemaError(f"{path}: IFC schema {schema} cannot be read: {detail}") from None
         raise IfcFileError(f"{path}: the IFC file is corrupted and cannot be parsed: {detail}") from None

@@ -1,0 +1,3 @@
+from bimnav.app.cli import main
+
+raise SystemExit(main())

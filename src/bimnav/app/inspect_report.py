@@ -1,0 +1,101 @@
+"""What ``bimnav inspect`` reports: a Building as JSON-able data and as a readable table."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from bimnav.building import Building
+
+
+def building_summary(building: Building) -> dict[str, Any]:
+    """The ``inspect --json`` document (see the CLI reference for its fields)."""
+    return {
+        "building": building.name,
+        "source": building.source,
+        "schema": building.schema,
+        "storeys": [{"id": s.id, "name": s.name, "elevation_m": s.elevation_m} for s in building.storeys],
+        "spaces": [
+            {
+                "id": s.id,
+                "name": s.name,
+                "long_name": s.long_name,
+                "storey": s.storey,
+                "area_m2": round(s.area_m2, 2),
+                "centroid": [round(c, 3) for c in s.centroid],
+                "materials": list(s.wall_materials),
+                "glazed": s.glazed_fraction,
+            }
+            for s in building.spaces
+        ],
+        "doors": [
+            {
+                "id": d.id,
+                "name": d.name,
+                "storey": d.storey,
+                "spaces": list(d.spaces),
+                "link_source": d.link_source.value,
+                "centre": [round(c, 3) for c in d.centre],
+                "width_m": round(d.width_m, 3),
+                "operation": d.operation,
+                "swing_space": d.swing_space,
+                "one_way": d.one_way,
+            }
+            for d in building.doors
+        ],
+        "walls": {
+            "count": len(building.walls),
+            "glass_count": len(building.glass_walls),
+            "curtain_wall_parts": sum(1 for w in building.walls if w.parent is not None),
+        },
+        "windows": len(building.windows),
+        "columns": len(building.columns),
+        "vertical_connections": [
+            {"id": v.id, "name": v.name, "kind": v.kind, "storey": v.storey} for v in building.vertical_connections
+        ],
+        "warnings": list(building.warnings),
+    }
+
+
+def building_table(building: Building) -> str:
+    """A plain-text report for a person at a terminal."""
+    storey_names = {s.id: s.name for s in building.storeys}
+    labels = {s.id: s.label for s in building.spaces}
+    lines = [f"{building.name}  ({building.schema}, {building.source})", ""]
+    lines.append(f"Storeys ({len(building.storeys)})")
+    for storey in building.storeys:
+        n_spaces = sum(1 for _ in building.spaces_on(storey.id))
+        n_doors = sum(1 for d in building.doors if d.storey == storey.id)
+        lines.append(f"  {storey.name:<24} {storey.elevation_m:8.2f} m  {n_spaces:4d} spaces  {n_doors:4d} doors")
+    lines += ["", f"Spaces ({len(building.spaces)})"]
+    if building.spaces:
+        lines.append(_row(("Name", "Long name", "Storey", "Area m²", "Glazed", "Wall materials"), (10, 28, 14, 8, 7)))
+        for s in building.spaces:
+            lines.append(_row((s.name, s.long_name, storey_names.get(s.storey, "-"), f"{s.area_m2:.1f}",
+                               f"{s.glazed_fraction:.0%}", ", ".join(s.wall_materials) or "-"), (10, 28, 14, 8, 7)))
+    else:
+        lines.append("  none: this model has no rooms (IfcSpace)")
+    lines += ["", f"Doors ({len(building.doors)})"]
+    if building.doors:
+        lines.append(_row(("Name", "Joins", "Found by", "Width m", "Operation"), (24, 46, 15, 8)))
+        for d in building.doors:
+            joins = " <-> ".join(labels.get(s, s) for s in d.spaces) or "-"
+            operation = d.operation + (" (one-way)" if d.one_way else "")
+            lines.append(_row((d.name, joins, d.link_source.value, f"{d.width_m:.2f}", operation), (24, 46, 15, 8)))
+    glass = len(building.glass_walls)
+    parts = sum(1 for w in building.walls if w.parent is not None)
+    lines += ["", f"Walls: {len(building.walls)} ({glass} glass, {parts} curtain-wall parts); "
+                  f"windows: {len(building.windows)}; columns: {len(building.columns)}; "
+                  f"stairs/ramps/elevators: {len(building.vertical_connections)}"]
+    if building.warnings:
+        lines += ["", f"Warnings ({len(building.warnings)})"]
+        lines += [f"  - {w}" for w in building.warnings]
+    return "\n".join(lines)
+
+
+def _row(cells: tuple[str, ...], widths: tuple[int, ...]) -> str:
+    padded = [_fit(cell, width) for cell, width in zip(cells, widths)]
+    return "  " + " ".join(padded + list(cells[len(widths):]))
+
+
+def _fit(text: str, width: int) -> str:
+    return text.ljust(width) if len(text) <= width else text[: width - 1] + "…"

@@ -1,0 +1,196 @@
+"""The demo building, as plain data: the floor the IFC author in :mod:`bimnav.ifc.demo` writes.
+
+It mirrors the test floor of Gomes Braga et al. 2025: a west corridor ``CORRIDOR OUEST`` and an
+east open area ``CORRIDOR EST`` joined by three routes (the north corridor, the central hall,
+and the south corridor along a glass curtain wall), a dozen rooms with doors of several swing
+and operation types, walls of concrete, gypsum and glass, a hall that can be flagged as a
+construction zone, and a test room with boxes and four UWB beacons on equipment.
+
+Plan (metres; wall centre lines; north is +y)::
+
+    y=24 +----+--------------------------------------+------------+
+         |    |  CORRIDOR NORD                        |            |
+    y=21 |    +--D07--+--D08--+---D09--+---D10--------+            |
+         |    | B201  | B202  | B203   | B204         |  CORRIDOR  |
+         |    |       |       |        |              |    EST     |
+    y=13 | C  +-------+--D15--+--------+--------------+ (open area)|
+         | O  D02   HALL CENTRAL                     D05            |
+    y=8  | R  +----------+---------+=====glass==D14===+            |
+         | . |SALLE D'ESSAI| LOCAL | SALLE DE REUNION |            |
+    y=3  |    +----D11-----+--D12--+-------D13--------+            |
+         |    D03  CORRIDOR SUD (glass curtain wall south)  D06      |
+    y=0  +----+~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~+------------+
+        x=0   4           14      20                  30           42
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+STOREY_NAME = "RDC"
+STOREY_HEIGHT_M = 3.0
+WALL_HEIGHT_M = 3.0
+EXTERIOR_THICKNESS_M = 0.3
+PARTITION_THICKNESS_M = 0.15
+
+
+@dataclass(frozen=True)
+class DemoRoom:
+    number: str  # IFC Name
+    name: str  # IFC LongName
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+
+
+@dataclass(frozen=True)
+class DemoWall:
+    name: str
+    start: tuple[float, float]
+    end: tuple[float, float]
+    thickness_m: float
+    material: str  # key of MATERIALS
+
+
+@dataclass(frozen=True)
+class DemoDoor:
+    name: str
+    wall: str  # DemoWall.name that hosts it
+    centre: tuple[float, float]
+    width_m: float
+    swing_room: str | None  # number of the room the panel swings into (None: sliding)
+    operation: str
+    operation_on_type: bool  # IFC4 allows both: exercise the door and its IfcDoorType
+    rooms: tuple[str, str]
+    one_way: bool = False
+    height_m: float = 2.1
+
+
+@dataclass(frozen=True)
+class DemoBox:
+    """An obstacle on site that is not in the BIM."""
+
+    name: str
+    centre: tuple[float, float]
+    size_m: tuple[float, float]
+    height_m: float
+
+
+@dataclass(frozen=True)
+class DemoBeacon:
+    """A UWB beacon on a piece of equipment: the ground truth the robot must find."""
+
+    id: str
+    position_m: tuple[float, float, float]
+
+
+# Materials: name -> (layers). A single-layer set is written as one IfcMaterial layer.
+MATERIALS: dict[str, tuple[str, ...]] = {
+    "concrete": ("Concrete",),
+    "gypsum": ("Gypsum board", "Steel stud", "Gypsum board"),
+    "glass": ("Verre trempé",),  # tempered glass, named in French as on the paper's site
+}
+
+ROOMS: tuple[DemoRoom, ...] = (
+    DemoRoom("B-100", "CORRIDOR OUEST", 0, 0, 4, 24),
+    DemoRoom("B-101", "CORRIDOR EST", 30, 0, 42, 24),
+    DemoRoom("B-102", "CORRIDOR NORD", 4, 21, 30, 24),
+    DemoRoom("B-103", "CORRIDOR SUD", 4, 0, 30, 3),
+    DemoRoom("B-104", "HALL CENTRAL", 4, 8, 30, 13),
+    DemoRoom("B-201", "BUREAU 201", 4, 13, 11, 21),
+    DemoRoom("B-202", "BUREAU 202", 11, 13, 18, 21),
+    DemoRoom("B-203", "BUREAU 203", 18, 13, 24, 21),
+    DemoRoom("B-204", "BUREAU 204", 24, 13, 30, 21),
+    DemoRoom("B-105", "SALLE D'ESSAI", 4, 3, 14, 8),
+    DemoRoom("B-106", "LOCAL TECHNIQUE", 14, 3, 20, 8),
+    DemoRoom("B-107", "SALLE DE REUNION", 20, 3, 30, 8),
+)
+
+_E, _P = EXTERIOR_THICKNESS_M, PARTITION_THICKNESS_M
+WALLS: tuple[DemoWall, ...] = (
+    # The envelope (the south side between x=4 and x=30 is the curtain wall).
+    DemoWall("W-EXT-W", (0, 0), (0, 24), _E, "concrete"),
+    DemoWall("W-EXT-N", (0, 24), (42, 24), _E, "concrete"),
+    DemoWall("W-EXT-E", (42, 24), (42, 0), _E, "concrete"),
+    DemoWall("W-EXT-S1", (42, 0), (30, 0), _E, "concrete"),
+    DemoWall("W-EXT-S2", (4, 0), (0, 0), _E, "concrete"),
+    # Corridor walls, concrete (structural core).
+    DemoWall("W-OUEST", (4, 0), (4, 24), _E, "concrete"),
+    DemoWall("W-EST", (30, 0), (30, 24), _E, "concrete"),
+    DemoWall("W-NORD", (4, 21), (30, 21), _P, "gypsum"),
+    DemoWall("W-SUD", (4, 3), (30, 3), _P, "gypsum"),
+    DemoWall("W-HALL-N", (4, 13), (30, 13), _P, "gypsum"),
+    DemoWall("W-HALL-S", (4, 8), (20, 8), _P, "gypsum"),
+    DemoWall("W-HALL-S-GLASS", (20, 8), (30, 8), _P, "glass"),
+    # Partitions between rooms.
+    DemoWall("W-B201-B202", (11, 13), (11, 21), _P, "gypsum"),
+    DemoWall("W-B202-B203", (18, 13), (18, 21), _P, "gypsum"),
+    DemoWall("W-B203-B204", (24, 13), (24, 21), _P, "gypsum"),
+    DemoWall("W-ESSAI-LOCAL", (14, 3), (14, 8), _P, "gypsum"),
+    DemoWall("W-LOCAL-REUNION", (20, 3), (20, 8), _P, "gypsum"),
+)
+
+# The curtain wall along CORRIDOR SUD: glass panels between aluminium mullions.
+CURTAIN_WALL_X = (4.0, 30.0)
+CURTAIN_WALL_Y = 0.0
+CURTAIN_PANEL_WIDTH_M = 1.3
+CURTAIN_PANEL_THICKNESS_M = 0.03
+CURTAIN_MULLION_SIZE_M = (0.06, 0.15)
+CURTAIN_PANEL_MATERIAL = "Glass"
+CURTAIN_MULLION_MATERIAL = "Aluminium"
+
+DOORS: tuple[DemoDoor, ...] = (
+    DemoDoor("D01", "W-OUEST", (4, 22.5), 1.0, "B-102", "SINGLE_SWING_LEFT", False, ("B-100", "B-102")),
+    DemoDoor("D02", "W-OUEST", (4, 10.5), 1.8, "B-104", "DOUBLE_DOOR_SINGLE_SWING", True, ("B-100", "B-104")),
+    DemoDoor("D03", "W-OUEST", (4, 1.5), 1.0, "B-100", "SINGLE_SWING_RIGHT", False, ("B-100", "B-103")),
+    DemoDoor("D04", "W-EST", (30, 22.5), 1.0, "B-101", "SINGLE_SWING_RIGHT", True, ("B-102", "B-101")),
+    DemoDoor("D05", "W-EST", (30, 10.5), 1.8, "B-101", "DOUBLE_DOOR_SINGLE_SWING", False, ("B-104", "B-101")),
+    DemoDoor("D06", "W-EST", (30, 1.5), 1.2, None, "SLIDING_TO_LEFT", True, ("B-103", "B-101")),
+    DemoDoor("D07", "W-NORD", (7.5, 21), 0.9, "B-201", "SINGLE_SWING_LEFT", False, ("B-102", "B-201")),
+    DemoDoor("D08", "W-NORD", (14.5, 21), 0.9, "B-202", "SINGLE_SWING_RIGHT", True, ("B-102", "B-202")),
+    DemoDoor("D09", "W-NORD", (21.0, 21), 0.9, "B-102", "SINGLE_SWING_LEFT", False, ("B-102", "B-203")),
+    DemoDoor("D10", "W-NORD", (27.0, 21), 0.9, "B-204", "SINGLE_SWING_RIGHT", True, ("B-102", "B-204")),
+    DemoDoor("D11", "W-SUD", (9.0, 3), 1.2, "B-105", "SINGLE_SWING_LEFT", False, ("B-103", "B-105")),
+    DemoDoor("D12", "W-SUD", (17.0, 3), 0.6, "B-106", "SINGLE_SWING_RIGHT", True, ("B-103", "B-106")),
+    DemoDoor("D13", "W-SUD", (25.0, 3), 0.9, "B-107", "SINGLE_SWING_LEFT", False, ("B-103", "B-107")),
+    DemoDoor("D14", "W-HALL-S-GLASS", (25.0, 8), 1.0, "B-104", "DOUBLE_SWING_LEFT", True, ("B-107", "B-104")),
+    # A fire-exit style door: it only opens from BUREAU 202 into the hall.
+    DemoDoor("D15", "W-HALL-N", (14.5, 13), 0.9, "B-104", "SINGLE_SWING_LEFT", False, ("B-202", "B-104"),
+             one_way=True),
+)
+
+COLUMNS: tuple[tuple[float, float], ...] = ((34.0, 8.0), (34.0, 16.0), (38.0, 8.0), (38.0, 16.0))
+COLUMN_SIZE_M = 0.4
+
+STAIR_FOOTPRINT = (39.0, 20.5, 41.7, 23.7)  # x0, y0, x1, y1 in CORRIDOR EST's north-east corner
+
+WINDOWS: tuple[tuple[str, float, float], ...] = (  # (host wall, centre along y on the east facade, width)
+    ("W-EXT-E", 5.0, 2.0),
+    ("W-EXT-E", 12.0, 2.0),
+    ("W-EXT-E", 19.0, 2.0),
+)
+
+# Construction-zone candidate: on the shortest way from CORRIDOR OUEST to CORRIDOR EST.
+HAZARD_CANDIDATE = "HALL CENTRAL"
+TEST_ROOM = "SALLE D'ESSAI"
+
+BOXES: tuple[DemoBox, ...] = (
+    DemoBox("BOX-HIGH", (7.0, 5.5), (1.0, 0.8), 1.65),
+    DemoBox("BOX-LOW", (11.0, 6.0), (0.8, 0.6), 0.70),
+)
+
+BEACONS: tuple[DemoBeacon, ...] = (
+    DemoBeacon("A1", (5.0, 4.0, 0.25)),
+    DemoBeacon("A2", (13.2, 4.2, 1.0)),
+    DemoBeacon("A3", (12.6, 7.4, 1.5)),
+    DemoBeacon("A4", (6.0, 7.3, 0.5)),
+)
+
+
+def room(number: str) -> DemoRoom:
+    return next(r for r in ROOMS if r.number == number)
+
+
+def wall(name: str) -> DemoWall:
+    return next(w for w in WALLS if w.name == name)

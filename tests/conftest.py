@@ -1,0 +1,67 @@
+"""Shared fixtures: the real models in ../shared/ifc, read once per session, and the demo building."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = ROOT.parent / "shared"
+IFC_DIR = SHARED / "ifc"
+
+
+def shared_ifc(name: str) -> Path:
+    path = IFC_DIR / name
+    if not path.exists():
+        pytest.fail(f"test data missing: {path} (the shared/ folder must sit beside the project)")
+    return path
+
+
+def catalog_rows() -> dict[str, dict[str, str]]:
+    """The 'Measured content' table of shared/ifc/CATALOG.md, by file name: column -> cell."""
+    text = (IFC_DIR / "CATALOG.md").read_text(encoding="utf-8")
+    section = text.split("## 2. Measured content", 1)[1].split("\n## ", 1)[0]
+    lines = [line for line in section.splitlines() if line.startswith("|")]
+    header = [c.strip() for c in lines[0].strip("|").split("|")]
+    rows = {}
+    for line in lines[2:]:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        row = dict(zip(header, cells))
+        rows[row["File"].strip("`")] = row
+    return rows
+
+
+def leading_int(cell: str) -> int:
+    return int(re.match(r"\s*([\d,]+)", cell).group(1).replace(",", ""))
+
+
+@pytest.fixture(scope="session")
+def load_real():
+    """``load_real(name, use_space_boundaries=True)``: a shared model, read once per session."""
+    from bimnav.ifc import load_building
+
+    cache = {}
+
+    def load(name: str, use_space_boundaries: bool = True):
+        key = (name, use_space_boundaries)
+        if key not in cache:
+            cache[key] = load_building(shared_ifc(name), use_space_boundaries=use_space_boundaries)
+        return cache[key]
+
+    return load
+
+
+@pytest.fixture(scope="session")
+def demo_ifc(tmp_path_factory) -> Path:
+    from bimnav.ifc.demo import write_demo_building
+
+    return write_demo_building(tmp_path_factory.mktemp("demo") / "demo.ifc")
+
+
+@pytest.fixture(scope="session")
+def demo_building(demo_ifc):
+    from bimnav.ifc import load_building
+
+    return load_building(demo_ifc)
