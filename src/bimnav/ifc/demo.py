@@ -45,14 +45,20 @@ def write_demo_building(path: str | Path) -> Path:
     return path
 
 
+def _guid(key: str) -> str:
+    return ifcopenshell.guid.compress(uuid.uuid5(_NAMESPACE, key).hex)
+
+
 class _DemoAuthor:
     def __init__(self) -> None:
         self.f = ifcopenshell.api.project.create_file(version="IFC4")
         self.shape = ifcopenshell.util.shape_builder.ShapeBuilder(self.f)
+        self.keyed: set[str] = set()
 
     def _entity(self, ifc_class: str, key: str, **attributes) -> ifcopenshell.entity_instance:
         entity = ifcopenshell.api.root.create_entity(self.f, ifc_class=ifc_class, name=attributes.pop("Name", None))
-        entity.GlobalId = ifcopenshell.guid.compress(uuid.uuid5(_NAMESPACE, f"{ifc_class}:{key}").hex)
+        entity.GlobalId = _guid(f"{ifc_class}:{key}")
+        self.keyed.add(entity.GlobalId)
         for name, value in attributes.items():
             setattr(entity, name, value)
         return entity
@@ -63,6 +69,7 @@ class _DemoAuthor:
         units = [ifcopenshell.api.unit.add_si_unit(f, unit_type=t)
                  for t in ("LENGTHUNIT", "AREAUNIT", "VOLUMEUNIT", "PLANEANGLEUNIT")]
         ifcopenshell.api.unit.assign_unit(f, units=units)
+        f.by_type("IfcUnitAssignment")[0].Units = tuple(units)  # the API keeps them in a set
         model = ifcopenshell.api.context.add_context(f, context_type="Model")
         self.body = ifcopenshell.api.context.add_context(
             f, context_type="Model", context_identifier="Body", target_view="MODEL_VIEW", parent=model
@@ -85,7 +92,20 @@ class _DemoAuthor:
         self._columns()
         self._windows()
         self._stair()
+        self._settle_global_ids()
         return f
+
+    def _settle_global_ids(self) -> None:
+        """Make the file byte-stable: GlobalIds for what the API created on its own (relationships),
+        and relationship members in creation order (the API keeps them in sets)."""
+        for entity in self.f.by_type("IfcRoot"):
+            if entity.GlobalId not in self.keyed:
+                entity.GlobalId = _guid(f"{entity.is_a()}#{entity.id()}")
+        for rel in self.f.by_type("IfcRelationship"):
+            for attribute in ("RelatedObjects", "RelatedElements"):
+                members = getattr(rel, attribute, None)
+                if members:
+                    setattr(rel, attribute, tuple(sorted(members, key=lambda e: e.id())))
 
     # -- materials ---------------------------------------------------------------------------
     def _material_sets(self) -> dict[str, ifcopenshell.entity_instance]:
@@ -125,7 +145,8 @@ class _DemoAuthor:
         ifcopenshell.api.geometry.assign_representation(self.f, product=product, representation=rep)
 
     def _contain(self, *products) -> None:
-        ifcopenshell.api.spatial.assign_container(self.f, products=list(products), relating_structure=self.storey)
+        for product in products:  # one at a time: the API re-places a batch in set order
+            ifcopenshell.api.spatial.assign_container(self.f, products=[product], relating_structure=self.storey)
 
     # -- elements ------------------------------------------------------------------------------
     def _space(self, room: layout.DemoRoom) -> ifcopenshell.entity_instance:
@@ -239,7 +260,8 @@ class _DemoAuthor:
                 self._box(panel, x + mw / 2, y - pt / 2, x + step - mw / 2, y + pt / 2, 0.0, layout.WALL_HEIGHT_M)
                 parts.append(panel)
                 panels.append(panel)
-        ifcopenshell.api.aggregate.assign_object(self.f, products=parts, relating_object=curtain)
+        for part in parts:  # one at a time: the API re-places a batch in set order
+            ifcopenshell.api.aggregate.assign_object(self.f, products=[part], relating_object=curtain)
         ifcopenshell.api.material.assign_material(self.f, products=panels, type="IfcMaterial", material=glass)
         ifcopenshell.api.material.assign_material(self.f, products=mullions, type="IfcMaterial", material=aluminium)
 

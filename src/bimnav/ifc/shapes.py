@@ -50,7 +50,8 @@ class Mesh:
             return None
         tri = self.verts[self.faces][:, :, :2]
         # Faces seen edge-on from above (the sides of a wall) project to slivers; skip them.
-        area = 0.5 * np.abs(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]))
+        u, v = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+        area = 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
         tri = tri[area > 1e-8]
         if len(tri) == 0:
             return None
