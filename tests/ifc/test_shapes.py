@@ -6,7 +6,7 @@ import ifcopenshell
 import ifcopenshell.util.unit
 import pytest
 
-from bimnav.ifc.shapes import extruded_prism, kernel_meshes
+from bimnav.ifc.shapes import Placements, extruded_prism, kernel_meshes
 from conftest import shared_ifc
 
 
@@ -20,7 +20,8 @@ def test_fast_footprints_match_the_kernel(name, share_fast):
     model = ifcopenshell.open(str(shared_ifc(name)))
     scale = ifcopenshell.util.unit.calculate_unit_scale(model)
     products = [*model.by_type("IfcWall"), *model.by_type("IfcSpace"), *model.by_type("IfcColumn")]
-    fast = {p.id(): extruded_prism(p, scale) for p in products}
+    placements = Placements(scale)
+    fast = {p.id(): extruded_prism(p, placements) for p in products}
     covered = [p for p in products if fast[p.id()] is not None]
     assert len(covered) >= share_fast * len(products)  # the fast path must actually be taken
     meshes = kernel_meshes(model, covered)

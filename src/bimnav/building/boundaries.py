@@ -59,12 +59,13 @@ def bounding_summary(
     for i in tree.query(ring.buffer(GLASS_REACH_M)):
         element = boundaries[int(i)]
         contact = _contact(edges, element.footprint, GLASS_REACH_M if element.is_glass else WALL_REACH_M)
-        if contact is None or contact.length < MIN_SHARED_LENGTH_M:
+        length = sum(part.length for part in contact)  # pieces of distinct edges never overlap
+        if length < MIN_SHARED_LENGTH_M:
             continue
         if element.is_glass:
-            glazed_parts.append(contact)
+            glazed_parts.extend(contact)
         for material in element.materials:
-            shared[material] = shared.get(material, 0.0) + contact.length
+            shared[material] = shared.get(material, 0.0) + length
     glazed = 0.0
     if glazed_parts:
         glazed = min(1.0, shapely.union_all(glazed_parts).length / ring.length)
@@ -84,8 +85,8 @@ def _edges(ring) -> list[tuple[LineString, tuple[float, float]]]:
     return out
 
 
-def _contact(edges, footprint: Footprint, reach: float):
-    """The stretches of the outline that run alongside ``footprint`` within ``reach``."""
+def _contact(edges, footprint: Footprint, reach: float) -> list:
+    """The stretches of the outline (one piece per edge) that run alongside ``footprint`` within ``reach``."""
     axis = _long_axis(footprint)
     zone = footprint.buffer(reach)
     parts = [
@@ -94,8 +95,7 @@ def _contact(edges, footprint: Footprint, reach: float):
         if (axis is None or abs(direction[0] * axis[0] + direction[1] * axis[1]) >= _ALONGSIDE_COS)
         and edge.intersects(zone)
     ]
-    parts = [p for p in parts if not p.is_empty]
-    return shapely.union_all(parts) if parts else None
+    return [p for p in parts if not p.is_empty]
 
 
 def _long_axis(footprint: Footprint) -> tuple[float, float] | None:

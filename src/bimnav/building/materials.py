@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import re
 import unicodedata
+from functools import lru_cache
 
 # Word stems meaning glass or glazing, in the languages of the authoring tools we meet.
 _GLASS_STEMS = (
@@ -39,6 +40,7 @@ def _fold(name: str) -> str:
     return "".join(c for c in decomposed if not unicodedata.combining(c)).replace("ł", "l")
 
 
+@lru_cache(maxsize=4096)
 def is_glass_material(name: str | None) -> bool:
     """Whether a material name denotes glass, in any of the languages above.
 

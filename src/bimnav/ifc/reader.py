@@ -30,7 +30,7 @@ from bimnav.building.model import (
 from bimnav.geometry.polygons import union_footprints
 from bimnav.ifc import relations
 from bimnav.ifc.doors import SpaceIndex, door_frame, probe_sides, wall_thickness_at
-from bimnav.ifc.shapes import Prism, extruded_prism, kernel_meshes, placement_matrix
+from bimnav.ifc.shapes import Placements, Prism, extruded_prism, kernel_meshes
 from bimnav.ifc.source import open_ifc
 
 _VERTICAL_CLASSES = {"IfcStair": "stair", "IfcRamp": "ramp", "IfcTransportElement": "elevator"}
@@ -62,6 +62,7 @@ class _Reader:
         self.problems: dict[str, list[str]] = defaultdict(list)
         self.notes: list[str] = []
         self.scale = self._unit_scale()
+        self.placements = Placements(self.scale)
 
     # -- orchestration ---------------------------------------------------------------------
     def read(self) -> Building:
@@ -122,7 +123,7 @@ class _Reader:
         for product in products:
             prism = None
             if product.id() not in kernel_only:
-                prism = extruded_prism(product, self.scale)
+                prism = extruded_prism(product, self.placements)
                 if prism is None and product in windows:
                     prism = self._opening_prism(product)
             if prism is None:
@@ -132,6 +133,8 @@ class _Reader:
                 bar.update()
         self.meshes = kernel_meshes(self.file, for_kernel, on_shape=bar.update)
         for product in for_kernel:
+            if product.id() in kernel_only:
+                continue  # doors are read from their meshes in their own frame
             mesh = self.meshes.get(product.id())
             prism = mesh.prism() if mesh is not None else None
             if prism is not None:
@@ -141,7 +144,7 @@ class _Reader:
     def _opening_prism(self, element: ifcopenshell.entity_instance) -> Prism | None:
         # A window's opening is a plain box: its plan is the window's plan, for free.
         for fills in getattr(element, "FillsVoids", None) or ():
-            return extruded_prism(fills.RelatingOpeningElement, self.scale)
+            return extruded_prism(fills.RelatingOpeningElement, self.placements)
         return None
 
     def _curtain_parts(self) -> list[tuple[ifcopenshell.entity_instance, WallKind, ifcopenshell.entity_instance]]:
@@ -163,7 +166,7 @@ class _Reader:
         storeys = []
         for storey in self.file.by_type("IfcBuildingStorey"):
             if storey.ObjectPlacement is not None:
-                elevation = float(placement_matrix(storey, self.scale)[2, 3])
+                elevation = float(self.placements.of(storey)[2, 3])
             else:
                 elevation = float(storey.Elevation or 0.0) * self.scale
             storeys.append(Storey(storey.GlobalId, storey.Name or storey.GlobalId, round(elevation, 4)))
@@ -207,6 +210,7 @@ class _Reader:
             prism = self._prism(wall, "walls")
             if prism is None:
                 continue
+            materials, glass = relations.materials_of(wall)
             out.append(
                 Wall(
                     id=wall.GlobalId,
@@ -215,17 +219,17 @@ class _Reader:
                     footprint=prism.footprint,
                     z_min_m=prism.z_min_m,
                     z_max_m=prism.z_max_m,
-                    materials=relations.material_names(wall),
-                    is_glass=relations.has_glass_material(wall),
+                    materials=materials,
+                    is_glass=glass,
                 )
             )
         for part, kind, curtain in parts:
             prism = self._prism(part, "curtain-wall parts")
             if prism is None:
                 continue
-            materials = relations.material_names(part)
+            materials, glass = relations.materials_of(part)
             # A panel is glazing unless its material says otherwise (an opaque spandrel).
-            glass = relations.has_glass_material(part) or (kind is WallKind.CURTAIN_PANEL and not materials)
+            glass = glass or (kind is WallKind.CURTAIN_PANEL and not materials)
             out.append(
                 Wall(
                     id=part.GlobalId,
@@ -260,7 +264,7 @@ class _Reader:
             if prism is not None:
                 out.append(
                     Column(column.GlobalId, column.Name or "", self._storey_id(column), prism.footprint,
-                           prism.z_min_m, prism.z_max_m, relations.material_names(column))
+                           prism.z_min_m, prism.z_max_m, relations.materials_of(column)[0])
                 )
         return out
 
@@ -306,7 +310,7 @@ class _Reader:
         out = []
         for door in doors:
             storey = self._storey_id(door)
-            matrix = placement_matrix(door, self.scale)
+            matrix = self.placements.of(door)
             mesh = self.meshes.get(door.id())
             if mesh is None:
                 self.problems["doors without geometry (placed from their attributes)"].append(_label(door))
@@ -331,7 +335,6 @@ class _Reader:
                 self.problems["doors joining fewer than two spaces"].append(_label(door))
             operation = relations.door_operation(door)
             swings = not any(tag in operation for tag in _NO_SWING)
-            props = relations.properties(door)
             out.append(
                 Door(
                     id=door.GlobalId,
@@ -345,7 +348,7 @@ class _Reader:
                     spaces=tuple(linked),
                     link_source=source,
                     swing_space=front.id if swings and front is not None and front.id in linked else None,
-                    one_way=relations.is_one_way(props),
+                    one_way=relations.is_one_way(door),
                     host_wall=host.GlobalId if host is not None else None,
                     footprint=frame.footprint,
                 )

@@ -29,21 +29,20 @@ def storey_of(element: ifcopenshell.entity_instance) -> ifcopenshell.entity_inst
     return None
 
 
-def material_names(element: ifcopenshell.entity_instance) -> tuple[str, ...]:
-    """Names of every material of an element or its type: single, layer, constituent, profile sets."""
+def materials_of(element: ifcopenshell.entity_instance) -> tuple[tuple[str, ...], bool]:
+    """``(names, is_glass)`` of every material of an element or its type.
+
+    Single materials, layer, constituent and profile sets all count; an element is glass when
+    one of its materials is, by name or (IFC4) by category.
+    """
     names: list[str] = []
+    glass = False
     for material in ifcopenshell.util.element.get_materials(element, should_inherit=True):
         name = (material.Name or "").strip()
         if name and name != "<Unnamed>" and name not in names:
             names.append(name)
-    return tuple(names)
-
-
-def has_glass_material(element: ifcopenshell.entity_instance) -> bool:
-    for material in ifcopenshell.util.element.get_materials(element, should_inherit=True):
-        if is_glass_material(material.Name) or is_glass_material(getattr(material, "Category", None)):
-            return True
-    return False
+        glass = glass or is_glass_material(name) or is_glass_material(getattr(material, "Category", None))
+    return tuple(names), glass
 
 
 def door_operation(door: ifcopenshell.entity_instance) -> str:
@@ -66,9 +65,18 @@ def properties(element: ifcopenshell.entity_instance) -> dict[str, dict[str, Any
     return out
 
 
-def is_one_way(element_properties: dict[str, dict[str, Any]]) -> bool:
-    """A door is one-way when any of its property sets says ``OneWay`` is true."""
-    return any(values.get("OneWay") is True for values in element_properties.values())
+def is_one_way(element: ifcopenshell.entity_instance) -> bool:
+    """A door is one-way when a property ``OneWay`` of it or its type is true (any property set)."""
+    definitions = [rel.RelatingPropertyDefinition for rel in getattr(element, "IsDefinedBy", None) or ()
+                   if rel.is_a("IfcRelDefinesByProperties")]
+    element_type = ifcopenshell.util.element.get_type(element)
+    definitions += list(getattr(element_type, "HasPropertySets", None) or ())
+    for pset in definitions:
+        for prop in getattr(pset, "HasProperties", None) or ():
+            if prop.Name == "OneWay" and prop.is_a("IfcPropertySingleValue") and prop.NominalValue is not None:
+                if prop.NominalValue.wrappedValue is True:
+                    return True
+    return False
 
 
 def host_element(door: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:

@@ -11,6 +11,7 @@ wall keeps its door openings closed anyway (doors are carved by the grid from si
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
@@ -60,13 +61,48 @@ class Mesh:
         return Prism(footprint, float(self.verts[:, 2].min()), float(self.verts[:, 2].max()))
 
 
-def placement_matrix(product: ifcopenshell.entity_instance, unit_scale: float) -> np.ndarray:
-    """The 4×4 world transform of a product's ObjectPlacement, translation in metres."""
-    placement = getattr(product, "ObjectPlacement", None)
-    matrix = ifcopenshell.util.placement.get_local_placement(placement) if placement else np.eye(4)
-    matrix = np.array(matrix, dtype=float)
-    matrix[:3, 3] *= unit_scale
-    return matrix
+class Placements:
+    """World transforms of IFC placements, in metres, each computed once.
+
+    Real files share placements along deep chains (site, building, storey, element); walking
+    each chain again for every product dominated import time.
+    """
+
+    def __init__(self, unit_scale: float):
+        self.unit_scale = unit_scale
+        self._local: dict[int, np.ndarray] = {}
+        self._axis: dict[int, np.ndarray] = {}
+
+    def of(self, product: ifcopenshell.entity_instance) -> np.ndarray:
+        """The 4×4 world transform of a product's ObjectPlacement (identity when it has none)."""
+        placement = getattr(product, "ObjectPlacement", None)
+        return self.local(placement) if placement is not None else np.eye(4)
+
+    def local(self, placement: ifcopenshell.entity_instance) -> np.ndarray:
+        key = placement.id()
+        cached = self._local.get(key)
+        if cached is not None:
+            return cached
+        if placement.is_a("IfcLocalPlacement"):
+            matrix = self.axis(placement.RelativePlacement)
+            if placement.PlacementRelTo is not None:
+                matrix = self.local(placement.PlacementRelTo) @ matrix
+        else:  # IfcGridPlacement and other rarities
+            matrix = np.array(ifcopenshell.util.placement.get_local_placement(placement), dtype=float)
+            matrix[:3, 3] *= self.unit_scale
+        self._local[key] = matrix
+        return matrix
+
+    def axis(self, placement: ifcopenshell.entity_instance | None) -> np.ndarray:
+        """An IfcAxis2Placement2D/3D as a 4×4 matrix, translation in metres."""
+        if placement is None:
+            return np.eye(4)
+        key = placement.id()
+        cached = self._axis.get(key)
+        if cached is None:
+            cached = _axis2placement(placement, self.unit_scale)
+            self._axis[key] = cached
+        return cached
 
 
 def body_representation(product: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
@@ -81,7 +117,7 @@ def body_representation(product: ifcopenshell.entity_instance) -> ifcopenshell.e
     return candidates[0] if candidates else None
 
 
-def extruded_prism(product: ifcopenshell.entity_instance, unit_scale: float) -> Prism | None:
+def extruded_prism(product: ifcopenshell.entity_instance, placements: Placements) -> Prism | None:
     """The prism of a product whose body is made only of vertical extrusions, else None.
 
     None means "ask the geometry kernel", never "no geometry".
@@ -89,30 +125,31 @@ def extruded_prism(product: ifcopenshell.entity_instance, unit_scale: float) -> 
     rep = body_representation(product)
     if rep is None or not rep.Items:
         return None
-    matrix = placement_matrix(product, unit_scale)
-    prisms = [_item_prism(item, matrix, unit_scale) for item in rep.Items]
+    matrix = placements.of(product)
+    prisms = [_item_prism(item, matrix, placements) for item in rep.Items]
     if any(p is None for p in prisms):
         return None
-    footprint = union_footprints(p.footprint for p in prisms)
+    footprint = prisms[0].footprint if len(prisms) == 1 else union_footprints(p.footprint for p in prisms)
     if footprint.is_empty:
         return None
     return Prism(footprint, min(p.z_min_m for p in prisms), max(p.z_max_m for p in prisms))
 
 
-def _item_prism(item: ifcopenshell.entity_instance, matrix: np.ndarray, scale: float) -> Prism | None:
+def _item_prism(item: ifcopenshell.entity_instance, matrix: np.ndarray, placements: Placements) -> Prism | None:
     if item.is_a("IfcBooleanClippingResult"):
         # A clipping by planes that face up or down (a sloped roof, a floor) trims heights, not
         # the plan; any other clipping may cut the plan and goes to the kernel.
-        if not _clips_only_heights(item, matrix):
+        if not _clips_only_heights(item, matrix, placements):
             return None
-        return _item_prism(item.FirstOperand, matrix, scale)
+        return _item_prism(item.FirstOperand, matrix, placements)
     if item.is_a() != "IfcExtrudedAreaSolid":
         return None
-    position = _axis2placement(item.Position, scale)
+    scale = placements.unit_scale
+    position = placements.axis(item.Position)
     world = matrix @ position
     if abs(world[2, 2]) < _VERTICAL:  # the profile plane is not horizontal
         return None
-    direction = world[:3, :3] @ _unit(item.ExtrudedDirection.DirectionRatios)
+    direction = world[:3, :3] @ np.array(_unit(item.ExtrudedDirection.DirectionRatios))
     if abs(direction[2]) < _VERTICAL:
         return None
     rings = _profile_rings(item.SweptArea)
@@ -125,13 +162,15 @@ def _item_prism(item: ifcopenshell.entity_instance, matrix: np.ndarray, scale: f
         world_rings.append((homo @ world.T)[:, :2])
     if len(world_rings[0]) < 3:
         return None
-    footprint = shapely.make_valid(Polygon(world_rings[0], [r for r in world_rings[1:] if len(r) >= 3]))
+    footprint = Polygon(world_rings[0], [r for r in world_rings[1:] if len(r) >= 3])
+    if not footprint.is_valid:
+        footprint = union_footprints([footprint])
     z0 = float(world[2, 3])
     z1 = z0 + float(item.Depth) * scale * float(direction[2])
-    return Prism(union_footprints([footprint]), min(z0, z1), max(z0, z1))
+    return Prism(footprint, min(z0, z1), max(z0, z1))
 
 
-def _clips_only_heights(item: ifcopenshell.entity_instance, matrix: np.ndarray) -> bool:
+def _clips_only_heights(item: ifcopenshell.entity_instance, matrix: np.ndarray, placements: Placements) -> bool:
     while item.is_a("IfcBooleanClippingResult"):
         half_space = item.SecondOperand
         if not half_space.is_a("IfcHalfSpaceSolid") or half_space.is_a("IfcPolygonalBoundedHalfSpace"):
@@ -139,7 +178,7 @@ def _clips_only_heights(item: ifcopenshell.entity_instance, matrix: np.ndarray) 
         surface = half_space.BaseSurface
         if not surface.is_a("IfcPlane"):
             return False
-        normal = matrix[:3, :3] @ _axis2placement(surface.Position, 1.0)[:3, 2]
+        normal = matrix[:3, :3] @ placements.axis(surface.Position)[:3, 2]
         if abs(normal[2]) < 0.7:
             return False
         item = item.FirstOperand
@@ -147,24 +186,38 @@ def _clips_only_heights(item: ifcopenshell.entity_instance, matrix: np.ndarray) 
 
 
 def _axis2placement(placement: ifcopenshell.entity_instance | None, scale: float) -> np.ndarray:
+    # Plain floats, not numpy: thousands of tiny 3-vectors per file, where numpy's call overhead
+    # dominated the import.
+    matrix = np.eye(4)
     if placement is None:
-        return np.eye(4)
+        return matrix
+    location = tuple(placement.Location.Coordinates) + (0.0, 0.0)
     if placement.is_a("IfcAxis2Placement2D"):
-        matrix = np.eye(4)
         x = _unit(placement.RefDirection.DirectionRatios[:2] if placement.RefDirection else (1.0, 0.0))
         matrix[:2, 0] = x[:2]
         matrix[:2, 1] = (-x[1], x[0])
-        matrix[:2, 3] = np.asarray(placement.Location.Coordinates[:2], dtype=float)
+        matrix[:2, 3] = location[:2]
     else:
-        matrix = np.array(ifcopenshell.util.placement.get_axis2placement(placement), dtype=float)
+        z = _unit(placement.Axis.DirectionRatios if getattr(placement, "Axis", None) else (0.0, 0.0, 1.0))
+        ref = _unit(placement.RefDirection.DirectionRatios if placement.RefDirection else (1.0, 0.0, 0.0))
+        d = ref[0] * z[0] + ref[1] * z[1] + ref[2] * z[2]
+        x = (ref[0] - d * z[0], ref[1] - d * z[1], ref[2] - d * z[2])
+        if math.hypot(*x) < 1e-9:  # a RefDirection along the axis: IFC's default x instead
+            ref = (1.0, 0.0, 0.0) if abs(z[0]) < 0.9 else (0.0, 1.0, 0.0)
+            d = ref[0] * z[0] + ref[1] * z[1] + ref[2] * z[2]
+            x = (ref[0] - d * z[0], ref[1] - d * z[1], ref[2] - d * z[2])
+        x = _unit(x)
+        y = (z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0])
+        matrix[:3, :3] = np.array((x, y, z)).T
+        matrix[:3, 3] = location[:3]
     matrix[:3, 3] *= scale
     return matrix
 
 
-def _unit(vector: Sequence[float]) -> np.ndarray:
-    v = np.zeros(3)
-    v[: len(vector)] = vector
-    return v / np.linalg.norm(v)
+def _unit(vector: Sequence[float]) -> tuple[float, float, float]:
+    v = (tuple(vector) + (0.0, 0.0, 0.0))[:3]
+    norm = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return (v[0] / norm, v[1] / norm, v[2] / norm)
 
 
 def _profile_rings(profile: ifcopenshell.entity_instance) -> list[np.ndarray] | None:

@@ -1,0 +1,57 @@
+"""Import speed: ``bimnav.load_building`` against a plain ``ifcopenshell.geom.iterator``.
+
+The peer opens the file and meshes the same walls, spaces and doors with IfcOpenShell's default
+settings (one thread, openings subtracted) — what a straightforward importer would do. bimnav
+reads everything (also windows, columns, stairs, curtain walls, materials, links) from the same
+path. Goal: bimnav's median ≤ 0.5 × the peer's.
+
+    python benchmarks/bench_import.py [FILE.ifc] [--repeat N]
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import ifcopenshell
+import ifcopenshell.geom
+
+from _timing import compare, print_table
+
+from bimnav.ifc import load_building
+
+DEFAULT = Path(__file__).resolve().parents[2] / "shared" / "ifc" / "Office_A_20110811.ifc"
+
+
+def plain_iterator(path: Path) -> int:
+    model = ifcopenshell.open(str(path))
+    products = [*model.by_type("IfcWall"), *model.by_type("IfcSpace"), *model.by_type("IfcDoor")]
+    iterator = ifcopenshell.geom.iterator(ifcopenshell.geom.settings(), model, include=products)
+    count = 0
+    if iterator.initialize():
+        while True:
+            iterator.get()
+            count += 1
+            if not iterator.next():
+                break
+    return count
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("file", nargs="?", type=Path, default=DEFAULT)
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    medians = compare(
+        {
+            "peer: ifcopenshell.geom.iterator (walls, spaces, doors)": lambda: plain_iterator(args.file),
+            "bimnav.load_building (whole building)": lambda: load_building(args.file, progress=False),
+        },
+        repeat=args.repeat,
+    )
+    print_table(f"Import of {args.file.name}", medians,
+                reference="peer: ifcopenshell.geom.iterator (walls, spaces, doors)", goal="bimnav ratio <= 0.5")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,68 @@
+"""The command line, run as a user runs it: a real process, real files."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+from bimnav.ifc import load_building
+
+
+def bimnav(*args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "bimnav", *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def test_help_lists_the_commands():
+    out = bimnav("--help")
+    assert out.returncode == 0
+    for command in ("demo", "inspect", "demo-building"):
+        assert command in out.stdout
+
+
+def test_demo_building_writes_a_file_that_reads_back(tmp_path):
+    out = bimnav("demo-building", tmp_path / "sub" / "demo.ifc")
+    assert out.returncode == 0, out.stderr
+    building = load_building(tmp_path / "sub" / "demo.ifc")
+    assert {"CORRIDOR OUEST", "CORRIDOR EST"} <= {s.long_name for s in building.spaces}
+
+
+def test_demo_building_refuses_a_name_that_is_not_ifc(tmp_path):
+    out = bimnav("demo-building", tmp_path / "demo.txt")
+    assert out.returncode == 2 and "must end in .ifc" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_inspect_json_has_the_documented_fields(demo_ifc):
+    out = bimnav("inspect", demo_ifc, "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert {"schema", "storeys", "spaces", "doors", "walls", "warnings"} <= set(report)
+    assert set(report["storeys"][0]) >= {"id", "name", "elevation_m"}
+    assert set(report["spaces"][0]) >= {"id", "name", "long_name", "storey", "area_m2", "centroid", "materials",
+                                        "glazed"}
+    assert set(report["doors"][0]) >= {"id", "name", "spaces", "link_source", "width_m", "operation", "one_way"}
+    assert set(report["walls"]) >= {"count", "glass_count"}
+    space_ids = {s["id"] for s in report["spaces"]}
+    assert all(set(d["spaces"]) <= space_ids for d in report["doors"])
+    assert report["walls"]["glass_count"] == 21
+
+
+def test_inspect_table_is_readable(demo_ifc):
+    out = bimnav("inspect", demo_ifc)
+    assert out.returncode == 0
+    assert "CORRIDOR OUEST <-> HALL CENTRAL" in out.stdout
+    assert "Spaces (12)" in out.stdout and "Doors (15)" in out.stdout
+    assert "(one-way)" in out.stdout
+
+
+def test_demo_prints_the_demo_building():
+    out = bimnav("demo", "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert len(report["spaces"]) == 12 and len(report["doors"]) == 15
+
+
+def test_a_usage_error_exits_2_without_traceback():
+    out = bimnav("inspect")
+    assert out.returncode == 2 and "Traceback" not in out.stderr
