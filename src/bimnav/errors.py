@@ -21,7 +21,15 @@ class UnsupportedSchemaError(IfcFileError):
 
 
 class UnknownRoomError(BimnavError, KeyError):
-    """A room named by the user matches no space of the building."""
+    """A room named by the user matches no space of the building (or several)."""
 
     def __str__(self) -> str:  # KeyError would quote the message
         return str(self.args[0]) if self.args else ""
+
+
+class UnknownDoorError(UnknownRoomError):
+    """A door named by the user matches no door of the building."""
+
+
+class NoRouteError(BimnavError):
+    """No route joins two rooms; the message says what cuts them apart."""

@@ -6,6 +6,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from bimnav.ifc import load_building
 
 
@@ -66,3 +68,39 @@ def test_demo_prints_the_demo_building():
 def test_a_usage_error_exits_2_without_traceback():
     out = bimnav("inspect")
     assert out.returncode == 2 and "Traceback" not in out.stderr
+
+
+def test_plan_json_has_the_documented_fields(demo_ifc):
+    out = bimnav("plan", demo_ifc, "--from", "corridor ouest", "--to", "CORRIDOR EST", "--json")
+    assert out.returncode == 0, out.stderr
+    route = json.loads(out.stdout)
+    assert {"rooms", "doors", "waypoints", "total_weight", "weights", "hazards_touched"} <= set(route)
+    assert route["rooms"][0]["label"] == "CORRIDOR OUEST" and route["rooms"][-1]["label"] == "CORRIDOR EST"
+    assert all(len(p) == 2 for p in route["waypoints"])
+    assert route["total_weight"] == pytest.approx(sum(route["weights"].values()), abs=1e-3)
+
+
+def test_plan_avoids_a_hazard_and_comes_back_another_way(demo_ifc):
+    plain = json.loads(bimnav("plan", demo_ifc, "--from", "B-100", "--to", "B-101", "--json").stdout)
+    middle = plain["rooms"][1]["label"]
+    detour = json.loads(bimnav("plan", demo_ifc, "--from", "B-100", "--to", "B-101", "--hazard", middle,
+                               "--json").stdout)
+    assert middle not in [r["label"] for r in detour["rooms"]] and detour["hazards_touched"] == []
+    trip = json.loads(bimnav("plan", demo_ifc, "--from", "B-100", "--to", "B-101", "--return", "--json").stdout)
+    assert trip["new_rooms_on_return"]
+
+
+def test_plan_errors_are_one_line(demo_ifc):
+    cases = [
+        (["--from", "corridor oust", "--to", "B-101"], 2, "did you mean 'CORRIDOR OUEST'"),
+        (["--from", "B-100", "--to", "B-101", "--weight", "speed=2"], 2, "unknown weight 'speed'"),
+        (["--from", "B-100", "--to", "B-101", "--weight", "door"], 2, "expected TERM=VALUE"),
+        (["--from", "B-100", "--to", "B-101", "--closed-door", "D99"], 2, "no door called 'D99'"),
+        (["--from", "B-100", "--to", "B-101", "--closed-door", "D01", "--closed-door", "D02", "--closed-door",
+          "D03"], 3, "closed doors cut the way"),
+    ]
+    for args, code, message in cases:
+        out = bimnav("plan", demo_ifc, *args)
+        assert out.returncode == code, (args, out.stderr)
+        assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1
+        assert "Traceback" not in out.stderr

@@ -24,7 +24,9 @@ def test_unknown_and_ambiguous_rooms_name_the_problem():
     building = _building(a, b)
     with pytest.raises(UnknownRoomError, match="no room called 'Attic'"):
         building.space("Attic")
-    with pytest.raises(UnknownRoomError, match="2 rooms are called 'Bedroom'.*id-a, id-b"):
+    with pytest.raises(UnknownRoomError, match="did you mean 'Bedroom'"):
+        building.space("Bedrom")
+    with pytest.raises(UnknownRoomError, match="2 rooms are called 'Bedroom'.*id-a.*id-b"):
         building.space("Bedroom")
 
 

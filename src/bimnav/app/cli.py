@@ -8,15 +8,18 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
 from bimnav._version import __version__
-from bimnav.errors import BimnavError
+from bimnav.errors import BimnavError, NoRouteError
+from bimnav.semantic.weights import TERMS
 
 EXIT_USER_ERROR = 2
+EXIT_NO_ROUTE = 3
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -40,6 +43,26 @@ def build_parser() -> argparse.ArgumentParser:
     )
     inspect.set_defaults(run=_inspect)
 
+    plan = commands.add_parser(
+        "plan", help="the semantic room route between two rooms",
+        description="Plan a route by rooms and doors (Gallo's Shortest Sum B-Tree over the building's "
+                    "hypergraph). Rooms match by GlobalId, Name or LongName, case-insensitive.",
+    )
+    plan.add_argument("file", metavar="FILE.ifc", type=Path)
+    plan.add_argument("--from", dest="start", required=True, metavar="ROOM")
+    plan.add_argument("--to", dest="goal", required=True, metavar="ROOM")
+    plan.add_argument("--via", action="append", default=[], metavar="ROOM", help="pass through ROOM (repeatable)")
+    plan.add_argument("--hazard", action="append", default=[], metavar="ROOM",
+                      help="flag ROOM as a construction zone (repeatable)")
+    plan.add_argument("--closed-door", action="append", default=[], metavar="ID",
+                      help="treat a door (GlobalId or Name) as closed (repeatable)")
+    plan.add_argument("--weight", action="append", default=[], metavar="TERM=VALUE",
+                      help=f"set a planner weight; terms: {', '.join(TERMS)} (repeatable)")
+    plan.add_argument("--return", dest="round_trip", action="store_true",
+                      help="plan the way back too, preferring rooms the way there did not scan")
+    plan.add_argument("--json", action="store_true", help="print JSON")
+    plan.set_defaults(run=_plan)
+
     demo_building = commands.add_parser("demo-building", help="write the demo building as an IFC4 file")
     demo_building.add_argument("out", metavar="OUT.ifc", type=Path)
     demo_building.set_defaults(run=_demo_building)
@@ -50,20 +73,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.run(args) or 0)
+    except NoRouteError as exc:
+        print(f"bimnav: {exc}", file=sys.stderr)
+        return EXIT_NO_ROUTE
     except BimnavError as exc:
         print(f"bimnav: error: {exc}", file=sys.stderr)
         return EXIT_USER_ERROR
     except KeyboardInterrupt:
         print("bimnav: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (`bimnav ... | head`): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 def _print_building(building, as_json: bool) -> None:
     from bimnav.app.inspect_report import building_summary, building_table
 
     if as_json:
-        json.dump(building_summary(building), sys.stdout, indent=2, ensure_ascii=False)
-        sys.stdout.write("\n")
+        _print_json(building_summary(building))
     else:
         print(building_table(building))
 
@@ -95,3 +123,44 @@ def _demo(args: argparse.Namespace) -> int:
         building = load_building(write_demo_building(Path(folder) / "bimnav-demo.ifc"))
     _print_building(building, args.json)
     return 0
+
+
+def _plan(args: argparse.Namespace) -> int:
+    from bimnav.app.route_report import route_text
+    from bimnav.ifc import load_building
+    from bimnav.semantic import DEFAULT_PROFILE, RoomPlanner, build_semantic_map
+
+    profile = DEFAULT_PROFILE
+    for spec in args.weight:
+        term, sep, value = spec.partition("=")
+        try:
+            profile = profile.with_weight(term.strip(), float(value))
+        except (KeyError, ValueError) as exc:
+            reason = exc.args[0] if isinstance(exc, KeyError) else f"{value!r} is not a non-negative number"
+            raise BimnavError(f"--weight {spec!r}: {reason}" if sep else f"--weight {spec!r}: expected TERM=VALUE") from None
+    building = load_building(args.file)
+    planner = RoomPlanner(build_semantic_map(building), profile=profile)
+    for room in args.hazard:
+        planner.set_hazard(building.space(room).id)
+    for door in args.closed_door:
+        planner.set_door_closed(building.door(door).id)
+    if args.round_trip:
+        outbound, back = planner.round_trip(args.start, args.goal)
+        new_rooms = [label for room, label in zip(back.rooms, back.room_labels) if room not in outbound.rooms]
+        if args.json:
+            _print_json({"outbound": outbound.to_dict(), "return": back.to_dict(), "new_rooms_on_return": new_rooms})
+        else:
+            print("There:\n" + route_text(outbound) + "\n\nBack:\n" + route_text(back))
+            print(f"\nRooms seen only on the way back: {', '.join(new_rooms) or 'none'}")
+        return 0
+    route = planner.route(args.start, args.goal, via=args.via)
+    if args.json:
+        _print_json(route.to_dict())
+    else:
+        print(route_text(route))
+    return 0
+
+
+def _print_json(document) -> None:
+    json.dump(document, sys.stdout, indent=2, ensure_ascii=False)
+    sys.stdout.write("\n")

@@ -6,14 +6,17 @@ Coordinates are world metres in the model's own frame, projected to the plane of
 
 from __future__ import annotations
 
+import difflib
 import enum
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 from shapely.geometry import MultiPolygon, Polygon
+from shapely.ops import polylabel
 
-from bimnav.errors import UnknownRoomError
+from bimnav.errors import UnknownDoorError, UnknownRoomError
 
 Footprint = Polygon | MultiPolygon
 
@@ -73,13 +76,20 @@ class Space:
         c = self.footprint.centroid
         return (float(c.x), float(c.y))
 
-    @property
+    @cached_property
     def interior_point(self) -> tuple[float, float]:
-        """A point surely inside the footprint (the centroid when it is inside, as it usually is)."""
-        c = self.footprint.centroid
-        if not self.footprint.contains(c):
-            c = self.footprint.representative_point()
-        return (float(c.x), float(c.y))
+        """A point well inside the room, for a robot to drive through.
+
+        The centroid when it lies comfortably inside; otherwise (an L-shaped corridor, a ring
+        around a core) the pole of inaccessibility, the point farthest from the walls.
+        """
+        largest = max(getattr(self.footprint, "geoms", [self.footprint]), key=lambda p: p.area)
+        pole = polylabel(largest, tolerance=0.05)
+        centroid = largest.centroid
+        clearance = largest.boundary.distance(pole)
+        if largest.contains(centroid) and largest.boundary.distance(centroid) >= 0.5 * clearance:
+            return (float(centroid.x), float(centroid.y))
+        return (float(pole.x), float(pole.y))
 
 
 @dataclass(frozen=True)
@@ -106,6 +116,7 @@ class Door:
     swing_space: str | None = None
     one_way: bool = False
     host_wall: str | None = None
+    wall_thickness_m: float = 0.2  # of the host wall across the door
     footprint: Footprint = field(default_factory=Polygon, compare=False)
 
 
@@ -180,22 +191,44 @@ class Building:
     warnings: tuple[str, ...] = ()
 
     def space(self, key: str) -> Space:
-        """The space whose GlobalId, Name or LongName is ``key`` (case-insensitive for names).
+        """The space whose GlobalId, Name or LongName is ``key`` (names case-insensitive).
 
-        Raises :class:`UnknownRoomError` naming the key when no space, or more than one by
-        name, matches.
+        Raises :class:`UnknownRoomError` naming the key, with the closest names when none
+        matches, and the candidates' storeys and ids when several do.
         """
-        for space in self.spaces:
-            if space.id == key:
-                return space
-        folded = key.strip().casefold()
-        matches = [s for s in self.spaces if folded in (s.name.casefold(), s.long_name.casefold())]
+        spaces_by_id, spaces_by_name, _ = self._index
+        if key in spaces_by_id:
+            return spaces_by_id[key]
+        matches = spaces_by_name.get(key.strip().casefold(), [])
         if len(matches) == 1:
             return matches[0]
+        where = self.name or "this building"
         if not matches:
-            raise UnknownRoomError(f"no room called {key!r} in {self.name or 'this building'}")
-        ids = ", ".join(s.id for s in matches)
-        raise UnknownRoomError(f"{len(matches)} rooms are called {key!r}; use one of their ids: {ids}")
+            close = difflib.get_close_matches(key.strip().casefold(), list(spaces_by_name), n=3, cutoff=0.6)
+            hint = f"; did you mean {' or '.join(repr(spaces_by_name[c][0].label) for c in close)}?" if close else ""
+            raise UnknownRoomError(f"no room called {key!r} in {where}{hint}")
+        storeys = {s.id: s.name for s in self.storeys}
+        options = "; ".join(f"{storeys.get(s.storey, '?')}: {s.id} (Name {s.name!r})" for s in matches)
+        raise UnknownRoomError(f"{len(matches)} rooms are called {key!r} in {where}; give the id or Name of one: {options}")
+
+    def door(self, key: str) -> Door:
+        """The door whose GlobalId or Name is ``key``."""
+        _, _, doors = self._index
+        if key in doors:
+            return doors[key]
+        named = [d for d in self.doors if d.name == key]
+        if len(named) == 1:
+            return named[0]
+        raise UnknownDoorError(f"no door called {key!r} in {self.name or 'this building'}"
+                               + (f" ({len(named)} doors have that Name; give the GlobalId)" if named else ""))
+
+    @cached_property
+    def _index(self) -> tuple[dict[str, Space], dict[str, list[Space]], dict[str, Door]]:
+        by_name: dict[str, list[Space]] = {}
+        for space in self.spaces:
+            for name in {space.name.casefold(), space.long_name.casefold()} - {""}:
+                by_name.setdefault(name, []).append(space)
+        return {s.id: s for s in self.spaces}, by_name, {d.id: d for d in self.doors}
 
     def storey(self, key: str) -> Storey:
         for storey in self.storeys:

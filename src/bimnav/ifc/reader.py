@@ -350,6 +350,7 @@ class _Reader:
                     swing_space=front.id if swings and front is not None and front.id in linked else None,
                     one_way=relations.is_one_way(door),
                     host_wall=host.GlobalId if host is not None else None,
+                    wall_thickness_m=round(thickness, 4),
                     footprint=frame.footprint,
                 )
             )

@@ -1,1 +1,26 @@
 """Room-level semantic map: directed B-hypergraph of spaces and doors, and its planner."""
+
+from bimnav.semantic.hypergraph import Hyperedge, Hypergraph
+from bimnav.semantic.planner import RoomPlanner, SiteConditions
+from bimnav.semantic.route import RoomRoute, Waypoint
+from bimnav.semantic.sbt import b_tree_edges, shortest_b_tree
+from bimnav.semantic.semantic_map import Passage, RobotClearance, SemanticMap, build_semantic_map
+from bimnav.semantic.weights import DEFAULT_PROFILE, TERMS, WeightProfile
+
+__all__ = [
+    "DEFAULT_PROFILE",
+    "TERMS",
+    "Hyperedge",
+    "Hypergraph",
+    "Passage",
+    "RobotClearance",
+    "RoomPlanner",
+    "RoomRoute",
+    "SemanticMap",
+    "SiteConditions",
+    "Waypoint",
+    "WeightProfile",
+    "b_tree_edges",
+    "build_semantic_map",
+    "shortest_b_tree",
+]

@@ -1,0 +1,112 @@
+"""Files for other tools: the semantic map as JSON, and as a Nav2 Route Server graph (GeoJSON)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from bimnav.geometry.polygons import polygon_to_coords
+from bimnav.semantic import RoomPlanner
+from bimnav.semantic.weights import distance_term
+
+
+def semantic_map_json(planner: RoomPlanner) -> dict[str, Any]:
+    """The rooms, door passages and their current weights, as plain JSON."""
+    smap = planner.map
+    building = smap.building
+    return {
+        "building": building.name,
+        "source": building.source,
+        "weights": planner.profile.as_dict(),
+        "typical_travel_m": round(smap.typical_travel_m, 3),
+        "rooms": [
+            {
+                "id": space.id, "name": space.name, "long_name": space.long_name, "storey": space.storey,
+                "interior": [round(c, 3) for c in space.interior_point], "area_m2": round(space.area_m2, 2),
+                "materials": list(space.wall_materials), "glazed": space.glazed_fraction,
+                "hazard": space.id in planner.conditions.hazards,
+                "last_scanned_s": planner.conditions.last_scanned_s.get(space.id),
+                "outline": polygon_to_coords(space.footprint),
+            }
+            for space in (smap.space(n) for n in smap.graph.nodes)
+        ],
+        "passages": [
+            {
+                "edge": edge_id, "door": p.door, "from": p.tail, "to": p.head, "approach": p.approach,
+                "travel_m": round(p.travel_m, 3),
+                "weight": None if math.isinf(planner.passage_weight(edge_id)) else round(planner.passage_weight(edge_id), 4),
+                "closed": p.door in planner.conditions.closed_doors,
+            }
+            for edge_id, p in smap.passages.items()
+        ],
+        "impassable_doors": [
+            {"id": d, "name": building.door(d).name, "reason": why} for d, why in smap.impassable.items()
+        ],
+        "vertical_connections": [
+            {"id": v.id, "name": v.name, "kind": v.kind, "storey": v.storey, "space": space}
+            for v, space in smap.vertical_connections
+        ],
+        "notes": list(smap.notes),
+    }
+
+
+def route_graph_geojson(planner: RoomPlanner) -> dict[str, Any]:
+    """A Nav2 Route Server graph: Point nodes at room interiors and door centres, directed
+    MultiLineString edges room → door → room, costs split so that both halves of a passage add
+    up to its weight. Passages that are closed now, or lead into a construction zone, are left out.
+    IDs are unique unsigned integers across nodes and edges, as the route server requires.
+    """
+    smap = planner.map
+    building = smap.building
+    weights = planner.profile.as_dict()
+    features: list[dict[str, Any]] = []
+    node_ids: dict[str, int] = {}
+    positions: dict[str, tuple[float, float]] = {}
+
+    def add_node(key: str, xy: tuple[float, float], metadata: dict[str, Any]) -> None:
+        node_ids[key] = len(node_ids)
+        positions[key] = xy
+        features.append({
+            "type": "Feature",
+            "geometry": {"type": "Point", "coordinates": [round(xy[0], 4), round(xy[1], 4)]},
+            "properties": {"id": node_ids[key], "frame": "map", "metadata": metadata},
+        })
+
+    for space_id in smap.graph.nodes:
+        space = smap.space(space_id)
+        add_node(space_id, space.interior_point, {
+            "kind": "room", "global_id": space.id, "name": space.name, "long_name": space.long_name,
+            "storey": space.storey or "", "area_m2": round(space.area_m2, 2), "glazed": space.glazed_fraction,
+            "materials": list(space.wall_materials),
+        })
+    for door_id in smap.door_passages:
+        door = building.door(door_id)
+        add_node(door_id, door.centre, {
+            "kind": "door", "global_id": door.id, "name": door.name, "operation": door.operation,
+            "width_m": round(door.width_m, 3), "one_way": door.one_way,
+        })
+
+    halves: dict[tuple[str, str], tuple[float, dict[str, Any]]] = {}
+    for edge_id, passage in smap.passages.items():
+        total = planner.passage_weight(edge_id)
+        if math.isinf(total):
+            continue
+        door_xy = positions[passage.door]
+        first_leg = math.dist(smap.interior(passage.tail), passage.before) + math.dist(passage.before, door_xy)
+        entry = weights["distance"] * distance_term(first_leg, smap.typical_travel_m) + weights["door"] * passage.door_cost
+        metadata = {"door": passage.door, "approach": passage.approach, "passage_weight": round(total, 4)}
+        for key, cost in (((passage.tail, passage.door), entry), ((passage.door, passage.head), total - entry)):
+            if key not in halves or cost < halves[key][0]:
+                halves[key] = (max(0.0, cost), metadata)
+    next_id = len(node_ids)
+    for (start, end), (cost, metadata) in halves.items():
+        a, b = positions[start], positions[end]
+        features.append({
+            "type": "Feature",
+            "geometry": {"type": "MultiLineString",
+                         "coordinates": [[[round(a[0], 4), round(a[1], 4)], [round(b[0], 4), round(b[1], 4)]]]},
+            "properties": {"id": next_id, "startid": node_ids[start], "endid": node_ids[end],
+                           "cost": round(cost, 4), "overridable": True, "metadata": metadata},
+        })
+        next_id += 1
+    return {"type": "FeatureCollection", "name": f"bimnav route graph: {building.name}", "features": features}

@@ -1,0 +1,22 @@
+"""A room route as text for a person at a terminal."""
+
+from __future__ import annotations
+
+from bimnav.semantic import RoomRoute
+
+
+def route_text(route: RoomRoute) -> str:
+    steps = [route.room_labels[0]]
+    for door, room in zip(route.door_labels, route.room_labels[1:]):
+        steps += [f"[{door}]", room]
+    breakdown = ", ".join(f"{term} {value:.2f}" for term, value in route.weights.items() if value)
+    lines = [
+        " -> ".join(steps),
+        f"total weight {route.total_weight:.2f} ({breakdown or 'nothing'}); {route.length_m:.1f} m through "
+        f"{len(route.waypoints)} waypoints",
+    ]
+    if route.hazards_touched:
+        lines.append("WARNING: " + "; ".join(route.notes))
+    else:
+        lines += [f"note: {n}" for n in route.notes]
+    return "\n".join(lines)

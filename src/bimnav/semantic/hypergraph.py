@@ -1,0 +1,132 @@
+"""A directed B-hypergraph: hyperedges with a set of tail nodes and one head node.
+
+Nodes are any hashable values; hyperedges get integer ids in insertion order and may be
+parallel (same tail and head). Weights are mutable, so live site changes re-weight the graph
+in place instead of rebuilding it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Hashable, Iterable, Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+Node = Hashable
+
+
+@dataclass(frozen=True)
+class Hyperedge:
+    """A read-only view of one hyperedge."""
+
+    tail: frozenset
+    head: Node
+    weight: float
+    attrs: dict[str, Any] = field(default_factory=dict)
+
+
+class Hypergraph:
+    """A directed B-hypergraph (Gallo, Longo, Pallottino & Nguyen 1993).
+
+    >>> H = Hypergraph()
+    >>> e = H.add_hyperedge({"a", "b"}, "c", weight=2.0, door="D1")
+    >>> sorted(H.edge(e).tail), H.edge(e).head, H.edge(e).attrs["door"]
+    (['a', 'b'], 'c', 'D1')
+    """
+
+    def __init__(self) -> None:
+        self.nodes: dict[Node, dict[str, Any]] = {}
+        # Hyperedges live in parallel lists indexed by id: the planner's inner loop reads them
+        # millions of times, and list indexing is the cheapest read Python has.
+        self._tail: list[frozenset | None] = []
+        self._tail_size: list[int] = []
+        self._head: list[Node] = []
+        self._weight: list[float] = []
+        self._attrs: list[dict[str, Any]] = []
+        self._in: dict[Node, list[int]] = {}
+        self._out: dict[Node, list[int]] = {}
+
+    # -- building -----------------------------------------------------------------------------
+    def add_node(self, node: Node, **attrs: Any) -> None:
+        """Add ``node`` (or update its attributes)."""
+        if node not in self.nodes:
+            self.nodes[node] = {}
+            self._in[node] = []
+            self._out[node] = []
+        self.nodes[node].update(attrs)
+
+    def add_hyperedge(self, tail: Iterable[Node], head: Node, weight: float = 1.0, **attrs: Any) -> int:
+        """Add a hyperedge from the set ``tail`` to ``head``; return its id. Missing nodes are added."""
+        tail_set = frozenset(tail)
+        if not tail_set:
+            raise ValueError("a hyperedge needs at least one tail node")
+        if head in tail_set:
+            raise ValueError(f"hyperedge head {head!r} is also in its tail")
+        _check_weight(weight)
+        for node in (*tail_set, head):
+            self.add_node(node)
+        edge_id = len(self._head)
+        self._tail.append(tail_set)
+        self._tail_size.append(len(tail_set))
+        self._head.append(head)
+        self._weight.append(float(weight))
+        self._attrs.append(dict(attrs))
+        self._in[head].append(edge_id)
+        for node in tail_set:
+            self._out[node].append(edge_id)
+        return edge_id
+
+    def set_weight(self, edge_id: int, weight: float) -> None:
+        """Change a hyperedge's weight; ``math.inf`` makes it unusable until changed back."""
+        self._check_id(edge_id)
+        _check_weight(weight)
+        self._weight[edge_id] = float(weight)
+
+    def remove_hyperedge(self, edge_id: int) -> None:
+        self._check_id(edge_id)
+        self._in[self._head[edge_id]].remove(edge_id)
+        for node in self._tail[edge_id]:
+            self._out[node].remove(edge_id)
+        self._tail[edge_id] = None
+        self._weight[edge_id] = math.inf
+
+    # -- reading ------------------------------------------------------------------------------
+    def edge(self, edge_id: int) -> Hyperedge:
+        self._check_id(edge_id)
+        return Hyperedge(self._tail[edge_id], self._head[edge_id], self._weight[edge_id], self._attrs[edge_id])
+
+    def weight(self, edge_id: int) -> float:
+        self._check_id(edge_id)
+        return self._weight[edge_id]
+
+    def edges(self) -> Iterator[tuple[int, Hyperedge]]:
+        return ((i, self.edge(i)) for i, tail in enumerate(self._tail) if tail is not None)
+
+    def in_edges(self, node: Node) -> list[int]:
+        """Ids of the hyperedges whose head is ``node``."""
+        return list(self._in[node])
+
+    def out_edges(self, node: Node) -> list[int]:
+        """Ids of the hyperedges with ``node`` in their tail (its forward star)."""
+        return list(self._out[node])
+
+    def number_of_nodes(self) -> int:
+        return len(self.nodes)
+
+    def number_of_edges(self) -> int:
+        return sum(1 for t in self._tail if t is not None)
+
+    def has_multi_tail_edges(self) -> bool:
+        return any(size > 1 for size, t in zip(self._tail_size, self._tail) if t is not None)
+
+    def __contains__(self, node: object) -> bool:
+        return node in self.nodes
+
+    def _check_id(self, edge_id: int) -> None:
+        if not (0 <= edge_id < len(self._tail)) or self._tail[edge_id] is None:
+            raise KeyError(f"no hyperedge {edge_id}")
+
+
+def _check_weight(weight: float) -> None:
+    if not (weight >= 0.0) or math.isnan(weight):
+        raise ValueError(f"hyperedge weights must be non-negative, got {weight!r}")

@@ -1,0 +1,50 @@
+"""RoomRoute: what the room planner answers."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A point the robot drives through: a room's interior point, or before / at / after a door."""
+
+    x: float
+    y: float
+    kind: str  # 'room', 'door_before', 'door', 'door_after'
+    ref: str  # the space or door GlobalId
+
+
+@dataclass(frozen=True)
+class RoomRoute:
+    """A semantic path: rooms and the doors between them, in order, with waypoints and weights.
+
+    ``rooms[i]`` and ``rooms[i + 1]`` are joined by ``doors[i]``. ``weights`` breaks
+    ``total_weight`` down by term; ``hazards_touched`` lists the flagged rooms the route enters
+    (only when no other route exists, or when the start or goal is one), with a note saying so.
+    """
+
+    rooms: tuple[str, ...]
+    room_labels: tuple[str, ...]
+    doors: tuple[str, ...]
+    door_labels: tuple[str, ...]
+    waypoints: tuple[Waypoint, ...]
+    total_weight: float
+    weights: dict[str, float]
+    hazards_touched: tuple[str, ...] = ()
+    notes: tuple[str, ...] = field(default=())
+    length_m: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "rooms": [{"id": i, "label": label} for i, label in zip(self.rooms, self.room_labels)],
+            "doors": [{"id": i, "label": label} for i, label in zip(self.doors, self.door_labels)],
+            "waypoints": [[round(w.x, 3), round(w.y, 3)] for w in self.waypoints],
+            "waypoint_kinds": [w.kind for w in self.waypoints],
+            "total_weight": round(self.total_weight, 4),
+            "weights": {k: round(v, 4) for k, v in self.weights.items()},
+            "hazards_touched": list(self.hazards_touched),
+            "length_m": round(self.length_m, 2),
+            "notes": list(self.notes),
+        }

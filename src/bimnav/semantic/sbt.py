@@ -1,0 +1,115 @@
+"""Shortest Sum B-Tree: Gallo, Longo, Pallottino & Nguyen (1993), "Directed hypergraphs and
+applications", Discrete Applied Mathematics 42, procedure SBT with the additive weighting function.
+
+With the sum weighting, the weight of a node is ``d(v) = min over hyperedges e into v of
+w(e) + Σ_{u ∈ tail(e)} d(u)``, and a hyperedge can be used only once every node of its tail has
+been reached. SBT is Dijkstra's label-setting method generalised to hyperedges: each hyperedge
+keeps a count of tail nodes not yet settled, and is relaxed when the count reaches zero, at which
+point the sum of its tail labels is final.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Callable, Hashable
+from itertools import count
+
+from bimnav.semantic.hypergraph import Hypergraph, Node
+
+WeightFn = Callable[[int], float | None]
+
+
+def shortest_b_tree(
+    H: Hypergraph,
+    source: Node,
+    *,
+    target: Node | None = None,
+    weight: WeightFn | None = None,
+    potential: Callable[[Node], float] | None = None,
+) -> tuple[dict[Node, float], dict[Node, int | None]]:
+    """Shortest sum B-tree from ``source``: ``(distance, predecessor)``.
+
+    ``distance[source] == 0``; for every other node ``v`` reached, ``distance[v]`` is the least
+    ``w(e) + Σ distance[u] for u in tail(e)`` over hyperedges ``e`` into ``v``, and
+    ``predecessor[v]`` the id of that hyperedge (None for the source). Unreachable nodes are absent.
+    Runs in O(size · log n) with a binary heap.
+
+    ``weight(edge_id)`` overrides the stored weights (None or inf: the hyperedge is unusable).
+    With ``target``, the search stops once the target's label is final, and only final labels are
+    returned. ``potential(v)``, a consistent lower bound on the distance from ``v`` to ``target``,
+    steers the search towards it (A*); it is only valid when every hyperedge has a single tail.
+
+    >>> H = Hypergraph()
+    >>> _ = H.add_hyperedge(["s"], "a", 1.0); _ = H.add_hyperedge(["s"], "b", 2.0)
+    >>> _ = H.add_hyperedge(["a", "b"], "t", 0.5)
+    >>> shortest_b_tree(H, "s")[0]["t"]  # 0.5 + d(a) + d(b)
+    3.5
+    """
+    if source not in H:
+        raise KeyError(f"source {source!r} is not in the hypergraph")
+    if potential is not None and H.has_multi_tail_edges():
+        raise ValueError("a potential (A*) is only valid when every hyperedge has a single tail")
+    out, heads, tail_size, weights = H._out, H._head, H._tail_size, H._weight
+    inf = math.inf
+    distance: dict[Node, float] = {source: 0.0}
+    predecessor: dict[Node, int | None] = {source: None}
+    settled: set[Hashable] = set()
+    waiting: dict[int, list[float]] = {}  # multi-tail edge -> [unsettled tails, sum of settled labels]
+    tie = count()  # equal keys must never compare nodes, which may not be orderable
+    push, pop, label_of = heapq.heappush, heapq.heappop, distance.get
+    heap = [(potential(source) if potential else 0.0, next(tie), source)]
+    while heap:
+        u = pop(heap)[2]
+        if u in settled:
+            continue
+        settled.add(u)
+        if u == target:
+            break
+        du = distance[u]
+        for edge_id in out[u]:
+            w = weights[edge_id] if weight is None else weight(edge_id)
+            if w is None or w == inf:
+                continue
+            if tail_size[edge_id] > 1:
+                state = waiting.setdefault(edge_id, [tail_size[edge_id], 0.0])
+                state[0] -= 1
+                state[1] += du
+                if state[0]:
+                    continue
+                label = w + state[1]
+            else:
+                label = w + du
+            v = heads[edge_id]
+            if label < label_of(v, inf) and v not in settled:
+                distance[v] = label
+                predecessor[v] = edge_id
+                push(heap, (label + potential(v) if potential else label, next(tie), v))
+    if target is not None:
+        distance = {v: d for v, d in distance.items() if v in settled}
+        predecessor = {v: p for v, p in predecessor.items() if v in settled}
+    return distance, predecessor
+
+
+def b_tree_edges(H: Hypergraph, predecessor: dict[Node, int | None], target: Node) -> list[int]:
+    """The hyperedges of the B-tree that reaches ``target``, tails before heads.
+
+    For a hypergraph whose hyperedges all have one tail this is the path from the source.
+    """
+    if target not in predecessor:
+        raise KeyError(f"{target!r} was not reached")
+    order: list[int] = []
+    seen: set[Hashable] = set()
+    stack: list[tuple[Node, bool]] = [(target, False)]
+    while stack:
+        node, expanded = stack.pop()
+        edge_id = predecessor[node]
+        if expanded:
+            order.append(edge_id)
+            continue
+        if node in seen or edge_id is None:
+            continue
+        seen.add(node)
+        stack.append((node, True))
+        stack.extend((tail, False) for tail in H.edge(edge_id).tail)
+    return order

@@ -1,0 +1,174 @@
+"""Building → SemanticMap: the directed B-hypergraph the room planner searches.
+
+The mapping (paper §3.1.1, extended):
+
+- **Nodes** are spaces, keyed by GlobalId, carrying name, long name, storey, interior point,
+  area, wall materials and glazed share. Scan age and hazards are site state, applied by the
+  planner, not baked into the map.
+- **Hyperedges** are door passages, each with one tail (the room left) and one head (the room
+  entered): a two-way door gives two, one per direction, priced differently when its panel is
+  pushed one way and pulled the other; a one-way door gives only the passage into the space its
+  panel swings to. A door that touches more than two spaces (a model artefact, or a door onto a
+  space drawn inside another) gives a passage between every ordered pair of them, and a note.
+- **Impassable doors** — narrower than the robot plus its margin on both sides, or revolving —
+  give no passage; the map lists them with the reason.
+- **Vertical connections** (stairs, ramps, elevators) are kept with the space they stand in, for
+  multi-storey work; the wheeled robot does not use them, so they give no passage.
+
+Weights are not stored here: :class:`bimnav.semantic.planner.RoomPlanner` prices each passage
+from the static terms precomputed here and the site state of the moment.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from shapely.geometry import Point
+
+from bimnav.building import Building, Door, Space, VerticalConnection
+from bimnav.semantic.hypergraph import Hypergraph
+from bimnav.semantic.weights import area_term, door_term, material_term
+
+DOOR_APPROACH_M = 0.4  # the waypoints before and after a door stand this far past the wall faces
+
+
+@dataclass(frozen=True)
+class RobotClearance:
+    """What fits through a door: the robot's width plus a margin on each side (a Clearpath Jackal)."""
+
+    width_m: float = 0.43
+    margin_m: float = 0.1
+
+    @property
+    def min_door_width_m(self) -> float:
+        return self.width_m + 2 * self.margin_m
+
+
+@dataclass(frozen=True)
+class Passage:
+    """Going from one space into another through a door: one hyperedge of the map."""
+
+    door: str
+    tail: str
+    head: str
+    approach: str  # 'push', 'pull' or 'none'
+    travel_m: float  # tail's interior point -> door centre -> head's interior point
+    before: tuple[float, float]  # a waypoint just before the door, on the tail's side
+    after: tuple[float, float]  # and just after it, on the head's side
+    door_cost: float  # door_term, precomputed
+
+
+@dataclass
+class SemanticMap:
+    """The rooms-and-doors hypergraph of one building, with what the planner needs to price it."""
+
+    building: Building
+    graph: Hypergraph
+    passages: dict[int, Passage]
+    door_passages: dict[str, list[int]]
+    impassable: dict[str, str]
+    vertical_connections: list[tuple[VerticalConnection, str | None]]
+    typical_travel_m: float
+    large_room_m2: float
+    notes: list[str] = field(default_factory=list)
+
+    def space(self, space_id: str) -> Space:
+        return self.graph.nodes[space_id]["space"]
+
+    def interior(self, space_id: str) -> tuple[float, float]:
+        return self.graph.nodes[space_id]["interior"]
+
+
+def build_semantic_map(building: Building, *, clearance: RobotClearance = RobotClearance()) -> SemanticMap:
+    """The semantic map of ``building`` for a robot of the given ``clearance``."""
+    graph = Hypergraph()
+    areas = [s.area_m2 for s in building.spaces] or [1.0]
+    large_room = _percentile(areas, 95) or 1.0
+    for space in building.spaces:
+        graph.add_node(
+            space.id, space=space, name=space.name, long_name=space.long_name, label=space.label,
+            storey=space.storey, interior=space.interior_point, area_m2=space.area_m2,
+            materials=space.wall_materials, glazed=space.glazed_fraction,
+            material_cost=material_term(space.glazed_fraction), area_cost=area_term(space.area_m2, large_room),
+        )
+    passages: dict[int, Passage] = {}
+    door_passages: dict[str, list[int]] = {}
+    impassable: dict[str, str] = {}
+    notes: list[str] = []
+    for door in building.doors:
+        reason = _impassable_reason(door, clearance)
+        spaces = [s for s in door.spaces if s in graph]
+        if len(spaces) < 2:
+            continue
+        if reason:
+            impassable[door.id] = reason
+            continue
+        if len(spaces) > 2:
+            labels = ", ".join(graph.nodes[s]["label"] for s in spaces)
+            notes.append(f"door {door.name or door.id} joins {len(spaces)} spaces ({labels}): "
+                         "passable between each pair")
+        for tail, head in _directions(door, spaces, notes):
+            passage = _passage(door, tail, head, graph)
+            edge_id = graph.add_hyperedge([tail], head, 1.0, door=door.id)
+            passages[edge_id] = passage
+            door_passages.setdefault(door.id, []).append(edge_id)
+    typical = statistics.median(p.travel_m for p in passages.values()) if passages else 1.0
+    verticals = [(v, _space_at(building.spaces, v)) for v in building.vertical_connections]
+    return SemanticMap(building, graph, passages, door_passages, impassable, verticals,
+                       typical_travel_m=max(typical, 1e-6), large_room_m2=large_room, notes=notes)
+
+
+def _impassable_reason(door: Door, clearance: RobotClearance) -> str | None:
+    if door.width_m < clearance.min_door_width_m:
+        return (f"{door.width_m:.2f} m wide, narrower than the robot's {clearance.width_m:.2f} m "
+                f"plus {clearance.margin_m:.2f} m on each side")
+    if "REVOLVING" in door.operation:
+        return "a revolving door"
+    return None
+
+
+def _directions(door: Door, spaces: Sequence[str], notes: list[str]) -> list[tuple[str, str]]:
+    pairs = [(a, b) for a in spaces for b in spaces if a != b]
+    if not door.one_way:
+        return pairs
+    if door.swing_space in spaces:
+        # A one-way door opens only one way: it is passed by pushing it, into the swing side.
+        return [(a, b) for a, b in pairs if b == door.swing_space]
+    notes.append(f"door {door.name or door.id} is one-way but its swing side is unknown: treated as two-way")
+    return pairs
+
+
+def _passage(door: Door, tail: str, head: str, graph: Hypergraph) -> Passage:
+    a = graph.nodes[tail]["interior"]
+    b = graph.nodes[head]["interior"]
+    cx, cy = door.centre
+    nx, ny = door.normal
+    # Travel crosses the door towards the head's side of it.
+    side = (b[0] - cx) * nx + (b[1] - cy) * ny - ((a[0] - cx) * nx + (a[1] - cy) * ny)
+    sign = 1.0 if side >= 0 else -1.0
+    reach = door.wall_thickness_m / 2 + DOOR_APPROACH_M
+    before = (cx - sign * reach * nx, cy - sign * reach * ny)
+    after = (cx + sign * reach * nx, cy + sign * reach * ny)
+    if door.swing_space is None:
+        approach = "none"
+    else:
+        approach = "push" if head == door.swing_space else "pull"
+    travel = math.dist(a, before) + math.dist(before, after) + math.dist(after, b)
+    return Passage(door.id, tail, head, approach, travel, before, after, door_term(door.operation, approach))
+
+
+def _space_at(spaces: Sequence[Space], vertical: VerticalConnection) -> str | None:
+    point = vertical.footprint.representative_point()
+    for space in spaces:
+        if space.storey == vertical.storey and space.footprint.buffer(0.5).contains(Point(point)):
+            return space.id
+    return None
+
+
+def _percentile(values: Sequence[float], q: float) -> float:
+    ordered = sorted(values)
+    index = min(len(ordered) - 1, max(0, math.ceil(q / 100 * len(ordered)) - 1))
+    return ordered[index]
