@@ -130,3 +130,18 @@ def test_bad_input_is_refused_with_the_value_named():
     H.add_hyperedge(["a", "b"], "c")
     with pytest.raises(ValueError, match="single tail"):
         shortest_b_tree(H, "a", potential=lambda v: 0.0)
+
+
+def test_dead_ends_are_skipped_when_searching_for_one_target():
+    H = Hypergraph()
+    for i in range(10):  # a corridor of 10 cells, each with an office off it
+        if i:
+            H.add_hyperedge([f"c{i - 1}"], f"c{i}", 1.0)
+            H.add_hyperedge([f"c{i}"], f"c{i - 1}", 1.0)
+        H.add_hyperedge([f"c{i}"], f"o{i}", 0.5)
+        H.add_hyperedge([f"o{i}"], f"c{i}", 0.5)
+    full, _ = shortest_b_tree(H, "o0")
+    targeted, predecessor = shortest_b_tree(H, "o0", target="o9")
+    assert targeted["o9"] == full["o9"] == 10.0
+    assert not any(v.startswith("o") for v in targeted if v not in ("o0", "o9"))
+    assert [H.edge(e).head for e in b_tree_edges(H, predecessor, "o9")] == [f"c{i}" for i in range(10)] + ["o9"]

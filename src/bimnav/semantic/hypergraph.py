@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 Node = Hashable
+NO_EXIT = object()  # a dead end with no way out at all
 
 
 @dataclass(frozen=True)
@@ -45,6 +46,8 @@ class Hypergraph:
         self._attrs: list[dict[str, Any]] = []
         self._in: dict[Node, list[int]] = {}
         self._out: dict[Node, list[int]] = {}
+        self._multi_tail_edges = 0
+        self._dead_ends: dict[Node, object] | None = None
 
     # -- building -----------------------------------------------------------------------------
     def add_node(self, node: Node, **attrs: Any) -> None:
@@ -74,6 +77,8 @@ class Hypergraph:
         self._in[head].append(edge_id)
         for node in tail_set:
             self._out[node].append(edge_id)
+        self._multi_tail_edges += len(tail_set) > 1
+        self._dead_ends = None
         return edge_id
 
     def set_weight(self, edge_id: int, weight: float) -> None:
@@ -87,6 +92,8 @@ class Hypergraph:
         self._in[self._head[edge_id]].remove(edge_id)
         for node in self._tail[edge_id]:
             self._out[node].remove(edge_id)
+        self._multi_tail_edges -= self._tail_size[edge_id] > 1
+        self._dead_ends = None
         self._tail[edge_id] = None
         self._weight[edge_id] = math.inf
 
@@ -117,7 +124,22 @@ class Hypergraph:
         return sum(1 for t in self._tail if t is not None)
 
     def has_multi_tail_edges(self) -> bool:
-        return any(size > 1 for size, t in zip(self._tail_size, self._tail) if t is not None)
+        return self._multi_tail_edges > 0
+
+    def dead_ends(self) -> dict[Node, object]:
+        """Nodes that lead back only to one neighbour (or nowhere): node -> that neighbour, or NO_EXIT.
+
+        On a single-tail hypergraph such a node cannot lie inside a shortest path to any other node,
+        so a search for one target need not expand it (most offices off a corridor are such nodes).
+        """
+        if self._dead_ends is None:
+            dead: dict[Node, object] = {}
+            for node, edge_ids in self._out.items():
+                exits = {self._head[e] for e in edge_ids}
+                if len(exits) <= 1:
+                    dead[node] = exits.pop() if exits else NO_EXIT
+            self._dead_ends = dead
+        return self._dead_ends
 
     def __contains__(self, node: object) -> bool:
         return node in self.nodes

@@ -7,6 +7,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 from bimnav.errors import NoRouteError, UnknownRoomError
+from bimnav.semantic.landmarks import Landmarks
 from bimnav.semantic.route import RoomRoute, Waypoint
 from bimnav.semantic.sbt import b_tree_edges, shortest_b_tree
 from bimnav.semantic.semantic_map import SemanticMap
@@ -51,11 +52,13 @@ class RoomPlanner:
         self.scan_half_life_s = scan_half_life_s
         self._now_s = 0.0
         self._finite: dict[int, float] = {}
+        self._landmarks: Landmarks | None = None
         self._reprice(self.map.passages)
 
     # -- live changes ---------------------------------------------------------------------------
     def set_profile(self, profile: WeightProfile) -> None:
         self.profile = profile
+        self._landmarks = None  # their bounds hold for one profile's weights
         self._reprice(self.map.passages)
 
     def set_weight(self, term: str, value: float) -> None:
@@ -104,23 +107,24 @@ class RoomPlanner:
         return self.map.graph.weight(edge_id)
 
     # -- pricing ------------------------------------------------------------------------------------
-    def _terms(self, edge_id: int) -> dict[str, float]:
+    def _terms(self, edge_id: int, *, static_only: bool = False) -> dict[str, float]:
         passage = self.map.passages[edge_id]
         head = self.map.graph.nodes[passage.head]
         return {
             "distance": distance_term(passage.travel_m, self.map.typical_travel_m),
             "door": passage.door_cost,
-            **self._room_terms(passage.head, head),
+            **self._room_terms(passage.head, head, static_only=static_only),
         }
 
-    def _room_terms(self, space_id: str, node: dict) -> dict[str, float]:
+    def _room_terms(self, space_id: str, node: dict, *, static_only: bool = False) -> dict[str, float]:
+        """A room's node terms (Eq. 1); ``static_only`` leaves out site state (scans, hazards)."""
+        terms = {"material": node["material_cost"], "area": node["area_cost"]}
+        if static_only:
+            return terms
         scanned = self.conditions.last_scanned_s.get(space_id)
-        return {
-            "material": node["material_cost"],
-            "area": node["area_cost"],
-            "scan_age": scan_age_term(None if scanned is None else self._now_s - scanned, self.scan_half_life_s),
-            "hazard": hazard_term(space_id in self.conditions.hazards),
-        }
+        terms["scan_age"] = scan_age_term(None if scanned is None else self._now_s - scanned, self.scan_half_life_s)
+        terms["hazard"] = hazard_term(space_id in self.conditions.hazards)
+        return terms
 
     def _reprice(self, edge_ids: Iterable[int]) -> None:
         weights = self.profile.as_dict()
@@ -142,7 +146,7 @@ class RoomPlanner:
     def _leg(self, start: str, goal: str, *, count_start: bool = True) -> RoomRoute:
         if start == goal:
             return self._route_of(start, [], notes=(), count_start=count_start)
-        potential = self._potential(goal)
+        potential = self._potential(goal, start)
         distance, predecessor = shortest_b_tree(self.map.graph, start, target=goal, potential=potential)
         notes: list[str] = []
         if goal not in distance:
@@ -159,15 +163,20 @@ class RoomPlanner:
         edges = b_tree_edges(self.map.graph, predecessor, goal)
         return self._route_of(start, edges, notes=tuple(notes), count_start=count_start)
 
-    def _potential(self, goal: str):
-        # Travel through a passage is at least the straight line between the two rooms' interior
-        # points, and every other term is non-negative: a consistent A* potential.
-        if self.profile.distance == 0 or self.map.graph.has_multi_tail_edges():
+    def _potential(self, goal: str, start: str):
+        """A consistent lower bound on the weight still to go, to steer SBT towards the goal (A*).
+
+        Landmark bounds (ALT) on the weights without site state — which only ever adds cost —
+        computed once per profile; on maps with multi-tail hyperedges, no potential at all.
+        """
+        if self.map.graph.has_multi_tail_edges():
             return None
-        gx, gy = self.map.interior(goal)
-        scale = self.profile.distance / self.map.typical_travel_m
-        nodes = self.map.graph.nodes
-        return lambda v: scale * math.hypot(nodes[v]["interior"][0] - gx, nodes[v]["interior"][1] - gy)
+        if self._landmarks is None:
+            weights = self.profile.as_dict()
+            base = {e: sum(weights[t] * v for t, v in self._terms(e, static_only=True).items())
+                    for e in self.map.passages}
+            self._landmarks = Landmarks(self.map.graph, base.__getitem__)
+        return self._landmarks.potential(goal, start)
 
     def _hazards_on(self, predecessor, goal: str, start: str) -> list[str]:
         rooms = [start] + [self.map.passages[e].head for e in b_tree_edges(self.map.graph, predecessor, goal)]

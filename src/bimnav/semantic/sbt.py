@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import heapq
 import math
-from collections.abc import Callable, Hashable
+from collections.abc import Callable
 from itertools import count
 
-from bimnav.semantic.hypergraph import Hypergraph, Node
+from bimnav.semantic.hypergraph import NO_EXIT, Hypergraph, Node
 
 WeightFn = Callable[[int], float | None]
 
@@ -36,8 +36,8 @@ def shortest_b_tree(
     Runs in O(size · log n) with a binary heap.
 
     ``weight(edge_id)`` overrides the stored weights (None or inf: the hyperedge is unusable).
-    With ``target``, the search stops once the target's label is final, and only final labels are
-    returned. ``potential(v)``, a consistent lower bound on the distance from ``v`` to ``target``,
+    With ``target``, the search stops once the target's label is final, only final labels are
+    returned, and (on single-tail hypergraphs) dead ends that cannot lead to the target are skipped. ``potential(v)``, a consistent lower bound on the distance from ``v`` to ``target``,
     steers the search towards it (A*); it is only valid when every hyperedge has a single tail.
 
     >>> H = Hypergraph()
@@ -52,21 +52,25 @@ def shortest_b_tree(
         raise ValueError("a potential (A*) is only valid when every hyperedge has a single tail")
     out, heads, tail_size, weights = H._out, H._head, H._tail_size, H._weight
     inf = math.inf
-    distance: dict[Node, float] = {source: 0.0}
-    predecessor: dict[Node, int | None] = {source: None}
-    settled: set[Hashable] = set()
+    label_of: dict[Node, float] = {source: 0.0}  # tentative labels
+    via: dict[Node, int | None] = {source: None}
+    distance: dict[Node, float] = {}  # final labels, in the order nodes are settled
+    predecessor: dict[Node, int | None] = {}
     waiting: dict[int, list[float]] = {}  # multi-tail edge -> [unsettled tails, sum of settled labels]
     tie = count()  # equal keys must never compare nodes, which may not be orderable
-    push, pop, label_of = heapq.heappush, heapq.heappop, distance.get
+    push, pop, tentative = heapq.heappush, heapq.heappop, label_of.get
     heap = [(potential(source) if potential else 0.0, next(tie), source)]
+    # Searching for one target on single-tail edges, a dead end (a room whose only way out is the
+    # way in) is never worth expanding; with multi-tail edges its label may be a tail's.
+    dead_ends = H.dead_ends() if target is not None and not H.has_multi_tail_edges() else {}
     while heap:
         u = pop(heap)[2]
-        if u in settled:
+        if u in distance:
             continue
-        settled.add(u)
+        du = distance[u] = label_of[u]
+        predecessor[u] = via[u]
         if u == target:
             break
-        du = distance[u]
         for edge_id in out[u]:
             w = weights[edge_id] if weight is None else weight(edge_id)
             if w is None or w == inf:
@@ -81,13 +85,12 @@ def shortest_b_tree(
             else:
                 label = w + du
             v = heads[edge_id]
-            if label < label_of(v, inf) and v not in settled:
-                distance[v] = label
-                predecessor[v] = edge_id
+            if label < tentative(v, inf) and v not in distance:
+                if dead_ends and v != target and dead_ends.get(v, v) in (u, NO_EXIT):
+                    continue
+                label_of[v] = label
+                via[v] = edge_id
                 push(heap, (label + potential(v) if potential else label, next(tie), v))
-    if target is not None:
-        distance = {v: d for v, d in distance.items() if v in settled}
-        predecessor = {v: p for v, p in predecessor.items() if v in settled}
     return distance, predecessor
 
 

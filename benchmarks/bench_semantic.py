@@ -1,0 +1,142 @@
+"""Room planner speed, side by side with named peers in the same run.
+
+1. SBT on a 20,000-node, 100,000-hyperedge single-tail hypergraph vs networkx.single_source_dijkstra
+   on the equivalent digraph. Goal: ratio ≤ 1.0.
+2. One route query on a 10,125-room building-like map (already built): a grid of corridor cells,
+   four offices off each. Peer: networkx.dijkstra_path on the same passages and weights. Goal: ≤ 2 ms.
+3. A live change and re-plan on Office_A (flag the middle room of a route as a hazard, plan again).
+   Peer: rebuilding the semantic map from the Building and planning. Goal: ≤ 5 ms.
+
+    python benchmarks/bench_semantic.py [--repeat N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+from pathlib import Path
+
+import networkx as nx
+import numpy as np
+from shapely.geometry import box
+
+from _timing import compare, print_table
+
+from bimnav.building import Building, Door, LinkSource, Space, Storey
+from bimnav.ifc import load_building
+from bimnav.semantic import Hypergraph, RoomPlanner, build_semantic_map, shortest_b_tree
+
+OFFICE_A = Path(__file__).resolve().parents[2] / "shared" / "ifc" / "Office_A_20110811.ifc"
+
+
+def random_hypergraph(n: int, m: int, seed: int = 0) -> tuple[Hypergraph, nx.DiGraph]:
+    rng = np.random.default_rng(seed)
+    tails = rng.integers(n, size=m)
+    heads = (tails + rng.integers(1, n, size=m)) % n
+    weights = rng.random(m)
+    H, G = Hypergraph(), nx.DiGraph()
+    for v in range(n):
+        H.add_node(v)
+    G.add_nodes_from(range(n))
+    for a, b, w in zip(tails.tolist(), heads.tolist(), weights.tolist()):
+        H.add_hyperedge([a], b, w)
+        if not G.has_edge(a, b) or G[a][b]["weight"] > w:
+            G.add_edge(a, b, weight=w)
+    return H, G
+
+
+def campus(cells: int = 45, spacing_m: float = 12.0) -> Building:
+    """A building-like floor: a cells × cells grid of corridor spaces, each with four offices off it."""
+    storey = Storey("S0", "Level 0", 0.0)
+    spaces, doors = [], []
+
+    def door(name, centre, normal, a, b):
+        doors.append(Door(f"D{len(doors)}", name, "S0", centre, 1.0, 2.1, normal, "SINGLE_SWING_LEFT", (a, b),
+                          LinkSource.GEOMETRY, swing_space=b))
+
+    half = 2.0  # corridor cells are 4 m squares, offices 3 m squares beside them
+    for i in range(cells):
+        for j in range(cells):
+            x, y = i * spacing_m, j * spacing_m
+            cid = f"C{i}_{j}"
+            spaces.append(Space(cid, cid, f"Corridor {i}-{j}", "S0", box(x - half, y - half, x + half, y + half)))
+            if i:
+                door(f"{cid}-W", (x - spacing_m / 2, y), (1.0, 0.0), f"C{i - 1}_{j}", cid)
+            if j:
+                door(f"{cid}-S", (x, y - spacing_m / 2), (0.0, 1.0), f"C{i}_{j - 1}", cid)
+            for k, (dx, dy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1))):
+                oid = f"O{i}_{j}_{k}"
+                ox, oy = x + dx * 3.5, y + dy * 3.5
+                spaces.append(Space(oid, oid, f"Office {i}-{j}-{k}", "S0", box(ox - 1.5, oy - 1.5, ox + 1.5, oy + 1.5)))
+                door(f"{oid}-door", (x + dx * half, oy), (float(dx), 0.0), cid, oid)
+    return Building("campus", "synthetic", "-", (storey,), tuple(spaces), tuple(doors), ())
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+
+    H, G = random_hypergraph(20_000, 100_000)
+    medians = compare({
+        "peer: networkx.single_source_dijkstra": lambda: nx.single_source_dijkstra(G, 0),
+        "bimnav shortest_b_tree": lambda: shortest_b_tree(H, 0),
+    }, repeat=args.repeat)
+    print_table("SBT, 20,000 nodes / 100,000 single-tail hyperedges", medians,
+                "peer: networkx.single_source_dijkstra", "bimnav ratio <= 1.0")
+
+    building = campus()
+    started = time.perf_counter()
+    planner = RoomPlanner(build_semantic_map(building))
+    print(f"\n(campus map of {len(building.spaces)} rooms and {len(planner.map.passages)} passages "
+          f"built in {time.perf_counter() - started:.2f} s)")
+    digraph = nx.DiGraph()
+    for edge_id, passage in planner.map.passages.items():
+        digraph.add_edge(passage.tail, passage.head, weight=planner.passage_weight(edge_id))
+    offices = [s.id for s in building.spaces if s.id.startswith("O")]
+    rng = np.random.default_rng(1)
+    pairs = [tuple(rng.choice(offices, size=2, replace=False)) for _ in range(60)]
+    ours, peer = [], []
+    for a, b in pairs:
+        started = time.perf_counter()
+        route = planner.route(a, b)
+        ours.append(time.perf_counter() - started)
+        started = time.perf_counter()
+        nx.dijkstra_path(digraph, a, b)
+        peer.append(time.perf_counter() - started)
+        expected = nx.dijkstra_path_length(digraph, a, b)
+        assert expected <= route.total_weight + 1e-9
+    print_table(f"One route query, {len(building.spaces):,}-room campus, {len(pairs)} random office pairs",
+                {"peer: networkx.dijkstra_path": statistics.median(peer),
+                 "bimnav RoomPlanner.route": statistics.median(ours)},
+                "peer: networkx.dijkstra_path", "bimnav median <= 0.002 s")
+
+    office = load_building(OFFICE_A)
+    office_planner = RoomPlanner(build_semantic_map(office))
+    start = max(office_planner.map.graph.nodes, key=lambda v: len(office_planner.map.graph.out_edges(v)))
+    reach, _ = shortest_b_tree(office_planner.map.graph, start)
+    goal = max(reach, key=reach.get)  # the far end of the building from its best-connected room
+    base = office_planner.route(start, goal)
+    middle = base.rooms[len(base.rooms) // 2]
+    flagged = [False]
+
+    def live_change_and_replan():
+        flagged[0] = not flagged[0]
+        office_planner.set_hazard(middle, flagged[0])
+        return office_planner.route(start, goal)
+
+    def rebuild_and_replan():
+        fresh = RoomPlanner(build_semantic_map(office))
+        fresh.set_hazard(middle)
+        return fresh.route(start, goal)
+
+    medians = compare({"peer: rebuild the semantic map, then plan": rebuild_and_replan,
+                       "bimnav set_hazard + route (live)": live_change_and_replan}, repeat=max(args.repeat, 21))
+    print_table(f"Live change + re-plan on Office_A ({len(base.rooms)}-room route)", medians,
+                "peer: rebuild the semantic map, then plan", "bimnav median <= 0.005 s")
+
+
+if __name__ == "__main__":
+    main()
