@@ -33,3 +33,11 @@ class UnknownDoorError(UnknownRoomError):
 
 class NoRouteError(BimnavError):
     """No route joins two rooms; the message says what cuts them apart."""
+
+
+class GridError(BimnavError):
+    """A grid query that cannot be answered: a point outside the grid, or on an obstacle."""
+
+
+class NoPathError(GridError):
+    """No free path joins two cells of a grid."""

@@ -1,1 +1,20 @@
 """Occupancy grids rasterized from the building, and metric planning on them."""
+
+from bimnav.grid.astar import GridPath, astar, simplify_path
+from bimnav.grid.frame import GridFrame
+from bimnav.grid.inflation import inflate, obstacle_distance_m, planning_costs
+from bimnav.grid.occupancy import OccupancyGrid, build_occupancy_grid, door_opening, rasterize
+
+__all__ = [
+    "GridFrame",
+    "GridPath",
+    "OccupancyGrid",
+    "astar",
+    "build_occupancy_grid",
+    "door_opening",
+    "inflate",
+    "obstacle_distance_m",
+    "planning_costs",
+    "rasterize",
+    "simplify_path",
+]

@@ -1,0 +1,55 @@
+"""Where a grid sits in the world: the one place that converts world points and grid cells.
+
+World points are ``(x, y)`` in metres; cells are ``(row, col)`` with row 0 at the lowest y and
+col 0 at the lowest x, so that row grows with y (a map image flips this when it is written).
+A cell's world position is its centre.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bimnav.errors import GridError
+
+
+@dataclass(frozen=True)
+class GridFrame:
+    origin_x_m: float  # world x of the lower-left corner of cell (0, 0)
+    origin_y_m: float
+    resolution_m: float
+    rows: int
+    cols: int
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.rows, self.cols)
+
+    def to_cell(self, x: float, y: float) -> tuple[int, int]:
+        """The cell containing world point ``(x, y)`` (it may lie outside the grid)."""
+        return (int(np.floor((y - self.origin_y_m) / self.resolution_m)),
+                int(np.floor((x - self.origin_x_m) / self.resolution_m)))
+
+    def to_cells(self, points: np.ndarray) -> np.ndarray:
+        """N×2 world points → N×2 ``(row, col)`` cells."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        rows = np.floor((points[:, 1] - self.origin_y_m) / self.resolution_m)
+        cols = np.floor((points[:, 0] - self.origin_x_m) / self.resolution_m)
+        return np.column_stack([rows, cols]).astype(np.int64)
+
+    def to_world(self, cells: np.ndarray) -> np.ndarray:
+        """N×2 ``(row, col)`` cells → N×2 world points at the cell centres."""
+        cells = np.asarray(cells, dtype=float).reshape(-1, 2)
+        x = self.origin_x_m + (cells[:, 1] + 0.5) * self.resolution_m
+        y = self.origin_y_m + (cells[:, 0] + 0.5) * self.resolution_m
+        return np.column_stack([x, y])
+
+    def contains(self, cell: tuple[int, int]) -> bool:
+        return 0 <= cell[0] < self.rows and 0 <= cell[1] < self.cols
+
+    def check(self, cell: tuple[int, int], what: str) -> None:
+        if not self.contains(cell):
+            x, y = self.to_world(np.array([cell]))[0]
+            raise GridError(f"{what} {tuple(cell)} (x={x:.2f} m, y={y:.2f} m) is outside the "
+                            f"{self.rows}×{self.cols} grid")

@@ -1,0 +1,218 @@
+"""Occupancy grids rasterized from the building, one per storey, with their layers.
+
+- ``occupied``: walls, curtain-wall panels and mullions, columns, windows and stairs whose
+  height range meets the robot's band (default 0.05–1.0 m above the storey floor). Door
+  openings are carved free — wall footprints keep their openings closed, because whether a door
+  is open is site state — and closed doors are filled again.
+- ``unknown``: outside the building (outside every space and wall, holes filled).
+- layers: ``keepout`` (spaces flagged as construction zones), ``glass_zone`` (cells within
+  ``glass_distance_m`` of glass, where the lidar cannot be trusted), ``speed`` (a speed factor:
+  slower near glass, in doorways and in keep-out zones).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from PIL import Image, ImageDraw
+from scipy import ndimage
+from shapely.geometry import MultiPolygon, Polygon
+
+from bimnav.building import Building, Door
+from bimnav.errors import GridError
+from bimnav.geometry.polygons import Footprint, union_footprints
+from bimnav.grid.frame import GridFrame
+
+ROBOT_BAND_M = (0.05, 1.0)
+SPEED_NEAR_GLASS = 0.6
+SPEED_IN_DOORWAY = 0.5
+SPEED_IN_KEEPOUT = 0.4
+DOORWAY_RADIUS_M = 1.0
+
+
+@dataclass
+class OccupancyGrid:
+    """One storey's grid and its layers; arrays are indexed ``[row, col]`` (see GridFrame)."""
+
+    frame: GridFrame
+    storey: str | None
+    occupied: np.ndarray
+    unknown: np.ndarray
+    keepout: np.ndarray
+    glass_zone: np.ndarray
+    speed: np.ndarray
+    door_cells: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    closed_doors: set[str] = field(default_factory=set)
+
+    @property
+    def blocked(self) -> np.ndarray:
+        """Cells a robot cannot be in: occupied or outside the building."""
+        return self.occupied | self.unknown
+
+    def set_door_closed(self, door_id: str, closed: bool = True) -> None:
+        """Close (fill) or open (carve) a door's opening."""
+        if door_id not in self.door_cells:
+            raise GridError(f"door {door_id!r} has no opening on this grid")
+        rows, cols = self.door_cells[door_id]
+        self.occupied[rows, cols] = closed
+        (self.closed_doors.add if closed else self.closed_doors.discard)(door_id)
+
+    def set_keepout(self, footprints: Iterable[Footprint]) -> None:
+        self.keepout = rasterize(self.frame, footprints)
+        self.speed = _speed(self.frame, self.glass_zone, self.keepout, self.door_cells)
+
+
+def build_occupancy_grid(
+    building: Building,
+    storey: str | None = None,
+    *,
+    resolution_m: float = 0.05,
+    band_m: tuple[float, float] = ROBOT_BAND_M,
+    closed_doors: Iterable[str] = (),
+    hazards: Iterable[str] = (),
+    glass_distance_m: float = 1.5,
+    padding_m: float = 1.0,
+) -> OccupancyGrid:
+    """Rasterize one storey of ``building`` (its id or name; default: the storey with most rooms)."""
+    if resolution_m <= 0:
+        raise GridError(f"resolution must be positive, got {resolution_m!r} m")
+    storey_id, elevation = _pick_storey(building, storey)
+    low, high = elevation + band_m[0], elevation + band_m[1]
+
+    def on_storey(element) -> bool:
+        return element.storey == storey_id or element.storey is None
+
+    def in_band(element) -> bool:
+        return on_storey(element) and element.z_max_m > low and element.z_min_m < high
+
+    obstacles = [w.footprint for w in building.walls if in_band(w)]
+    obstacles += [c.footprint for c in building.columns if in_band(c)]
+    obstacles += [w.footprint for w in building.windows if in_band(w)]
+    obstacles += [v.footprint for v in building.vertical_connections if on_storey(v)]
+    glass = [w.footprint for w in building.walls if w.is_glass and in_band(w)]
+    glass += [w.footprint for w in building.windows if on_storey(w)]
+    spaces = [s for s in building.spaces if s.storey == storey_id]
+    doors = [d for d in building.doors if on_storey(d)]
+    openings = {d.id: door_opening(d) for d in doors}
+    everything = [s.footprint for s in spaces] + obstacles + list(openings.values())
+    if not everything:
+        raise GridError(f"storey {storey!r} has nothing to rasterize (no walls, spaces or doors)")
+    frame = _frame(everything, resolution_m, padding_m)
+    if frame.rows * frame.cols > 60_000_000:
+        raise GridError(f"a {frame.rows}×{frame.cols} grid is too large: use a coarser resolution")
+
+    occupied = rasterize(frame, obstacles, touching=True)
+    door_cells = {}
+    for door_id, opening in openings.items():
+        cells = np.nonzero(rasterize(frame, [opening]))
+        door_cells[door_id] = cells
+        occupied[cells] = False
+    if spaces:
+        inside = rasterize(frame, [s.footprint for s in spaces]) | occupied | rasterize(frame, openings.values())
+        inside = ndimage.binary_closing(inside, structure=np.ones((3, 3)), iterations=2)
+    else:  # a model without rooms: take the hull of what it has
+        inside = rasterize(frame, [union_footprints(obstacles).convex_hull])
+    inside = ndimage.binary_fill_holes(inside)
+    unknown = ~inside & ~occupied
+
+    glass_cells = rasterize(frame, glass, touching=True)
+    if glass_cells.any():
+        distance = ndimage.distance_transform_edt(~glass_cells) * resolution_m
+        glass_zone = distance <= glass_distance_m
+    else:
+        glass_zone = np.zeros(frame.shape, bool)
+    hazard_ids = set(hazards)
+    keepout = rasterize(frame, [s.footprint for s in spaces if s.id in hazard_ids])
+    grid = OccupancyGrid(frame, storey_id, occupied, unknown, keepout, glass_zone,
+                         _speed(frame, glass_zone, keepout, door_cells), door_cells)
+    for door_id in closed_doors:
+        if door_id in door_cells:
+            grid.set_door_closed(door_id)
+    return grid
+
+
+def door_opening(door: Door) -> Polygon:
+    """The door's opening in plan: its width along the wall, the wall's thickness (and a cell) across."""
+    cx, cy = door.centre
+    nx, ny = door.normal
+    ax, ay = ny, -nx
+    half_w = door.width_m / 2
+    half_d = door.wall_thickness_m / 2 + 0.1
+    return Polygon([
+        (cx - ax * half_w - nx * half_d, cy - ay * half_w - ny * half_d),
+        (cx + ax * half_w - nx * half_d, cy + ay * half_w - ny * half_d),
+        (cx + ax * half_w + nx * half_d, cy + ay * half_w + ny * half_d),
+        (cx - ax * half_w + nx * half_d, cy - ay * half_w + ny * half_d),
+    ])
+
+
+def rasterize(frame: GridFrame, footprints: Iterable[Footprint], *, touching: bool = False) -> np.ndarray:
+    """Boolean cells covered by footprints (scanline fill of each polygon, holes cut out).
+
+    With ``touching``, every cell a footprint touches counts, not only those whose centre it
+    covers: a 3 cm glass panel must not slip between the cell centres of a 5 cm grid.
+    """
+    image = Image.new("1", (frame.cols, frame.rows), 0)
+    draw = ImageDraw.Draw(image)
+    scale = 1.0 / frame.resolution_m
+
+    def pixels(ring) -> list[tuple[float, float]]:
+        coords = np.asarray(ring.coords)
+        # pixel (col, row) has its centre at integer coordinates in PIL
+        return list(zip((coords[:, 0] - frame.origin_x_m) * scale - 0.5, (coords[:, 1] - frame.origin_y_m) * scale - 0.5))
+
+    for footprint in footprints:
+        if footprint is None or footprint.is_empty:
+            continue
+        if touching:
+            footprint = footprint.buffer(frame.resolution_m / 2, join_style="mitre")
+        for polygon in _polygons(footprint):
+            draw.polygon(pixels(polygon.exterior), fill=1, outline=1)
+            for hole in polygon.interiors:
+                draw.polygon(pixels(hole), fill=0, outline=0)
+    return np.array(image, dtype=bool)
+
+
+def _polygons(footprint: Footprint) -> Sequence[Polygon]:
+    if isinstance(footprint, MultiPolygon):
+        return list(footprint.geoms)
+    return [footprint] if isinstance(footprint, Polygon) else []
+
+
+def _pick_storey(building: Building, storey: str | None) -> tuple[str | None, float]:
+    if storey is not None:
+        chosen = building.storey(storey)
+        return chosen.id, chosen.elevation_m
+    if not building.storeys:
+        return None, 0.0
+    rooms = {s.id: sum(1 for _ in building.spaces_on(s.id)) for s in building.storeys}
+    walls = {s.id: sum(1 for w in building.walls if w.storey == s.id) for s in building.storeys}
+    chosen = max(building.storeys, key=lambda s: (rooms[s.id], walls[s.id]))
+    return chosen.id, chosen.elevation_m
+
+
+def _frame(footprints: Sequence[Footprint], resolution_m: float, padding_m: float) -> GridFrame:
+    bounds = np.array([f.bounds for f in footprints if not f.is_empty])
+    x0, y0 = bounds[:, 0].min() - padding_m, bounds[:, 1].min() - padding_m
+    x1, y1 = bounds[:, 2].max() + padding_m, bounds[:, 3].max() + padding_m
+    # Snap the origin to the resolution, so that grids of one building line up.
+    x0 = np.floor(x0 / resolution_m) * resolution_m
+    y0 = np.floor(y0 / resolution_m) * resolution_m
+    cols = int(np.ceil((x1 - x0) / resolution_m))
+    rows = int(np.ceil((y1 - y0) / resolution_m))
+    return GridFrame(float(x0), float(y0), resolution_m, rows, cols)
+
+
+def _speed(frame: GridFrame, glass_zone: np.ndarray, keepout: np.ndarray, door_cells) -> np.ndarray:
+    speed = np.ones(frame.shape, np.float32)
+    speed[glass_zone] = SPEED_NEAR_GLASS
+    near_door = np.zeros(frame.shape, bool)
+    for rows, cols in door_cells.values():
+        near_door[rows, cols] = True
+    if near_door.any():
+        reach = ndimage.distance_transform_edt(~near_door) * frame.resolution_m
+        speed[reach <= DOORWAY_RADIUS_M] = np.minimum(speed[reach <= DOORWAY_RADIUS_M], SPEED_IN_DOORWAY)
+    speed[keepout] = np.minimum(speed[keepout], SPEED_IN_KEEPOUT)
+    return speed
