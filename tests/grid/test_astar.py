@@ -72,6 +72,38 @@ def test_equals_scipy_dijkstra_on_random_maps(connectivity):
     assert compared > 20
 
 
+def test_uniform_cost_search_equals_scipy_dijkstra_on_random_maps():
+    """Without a cost array, astar runs jump point search: it must find the same optimum."""
+    rng = np.random.default_rng(2011)
+    compared = 0
+    for trial in range(150):
+        rows, cols = rng.integers(3, 45, size=2)
+        blocked = rng.random((rows, cols)) < rng.uniform(0.0, 0.45)
+        if trial % 5 == 0:  # rooms and doors rather than noise
+            blocked[:, cols // 2] = True
+            blocked[rng.integers(rows), cols // 2] = False
+        free = np.argwhere(~blocked)
+        if len(free) < 2:
+            continue
+        start, goal = (tuple(int(v) for v in free[i]) for i in rng.choice(len(free), 2, replace=False))
+        expected = dijkstra(grid_graph(blocked, np.ones((rows, cols))), indices=start[0] * cols + start[1])[
+            goal[0] * cols + goal[1]]
+        if np.isinf(expected):
+            with pytest.raises(NoPathError):
+                astar(blocked, start, goal)
+            continue
+        path = astar(blocked, start, goal)
+        assert path.cost == pytest.approx(expected, rel=1e-9), trial
+        cells = path.cells
+        steps = np.diff(cells, axis=0)
+        assert np.abs(steps).max() == 1 and not blocked[cells[:, 0], cells[:, 1]].any()
+        for (r, c), (dr, dc) in zip(cells[:-1], steps):
+            assert not (dr and dc and (blocked[r + dr, c] or blocked[r, c + dc])), "cut a corner"
+        assert np.hypot(steps[:, 0], steps[:, 1]).sum() == pytest.approx(path.cost)
+        compared += 1
+    assert compared > 80
+
+
 def test_equals_scipy_dijkstra_on_the_demo_grid(demo_building):
     from bimnav.grid import build_occupancy_grid, planning_costs
 

@@ -63,6 +63,22 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--json", action="store_true", help="print JSON")
     plan.set_defaults(run=_plan)
 
+    maps = commands.add_parser(
+        "map", help="Nav2 map, keep-out and glass masks, semantic map, route graph and a preview",
+        description="Export one storey: map.yaml/.pgm (Nav2 map_server), keepout_mask and glass_mask "
+                    "(Nav2 costmap filter masks), semantic_map.json, route_graph.geojson (Nav2 Route "
+                    "Server) and preview.png.",
+    )
+    maps.add_argument("file", metavar="FILE.ifc", type=Path)
+    maps.add_argument("-o", "--out", required=True, type=Path, metavar="DIR")
+    maps.add_argument("--storey", metavar="NAME", help="storey name or id (default: the one with most rooms)")
+    maps.add_argument("--resolution", type=float, default=0.05, metavar="M", help="cell size in metres")
+    maps.add_argument("--hazard", action="append", default=[], metavar="ROOM",
+                      help="mark ROOM as a construction zone in the keep-out mask (repeatable)")
+    maps.add_argument("--closed-door", action="append", default=[], metavar="ID", help="a closed door (repeatable)")
+    maps.add_argument("--json", action="store_true", help="print the written files as JSON")
+    maps.set_defaults(run=_map)
+
     demo_building = commands.add_parser("demo-building", help="write the demo building as an IFC4 file")
     demo_building.add_argument("out", metavar="OUT.ifc", type=Path)
     demo_building.set_defaults(run=_demo_building)
@@ -164,3 +180,22 @@ def _plan(args: argparse.Namespace) -> int:
 def _print_json(document) -> None:
     json.dump(document, sys.stdout, indent=2, ensure_ascii=False)
     sys.stdout.write("\n")
+
+
+def _map(args: argparse.Namespace) -> int:
+    from bimnav.app.map_export import export_maps
+    from bimnav.ifc import load_building
+
+    if not args.resolution > 0:
+        raise BimnavError(f"--resolution must be a positive number of metres, got {args.resolution}")
+    building = load_building(args.file)
+    written = export_maps(
+        building, args.out, storey=args.storey, resolution_m=args.resolution,
+        hazards=[building.space(room).id for room in args.hazard],
+        closed_doors=[building.door(door).id for door in args.closed_door],
+    )
+    if args.json:
+        _print_json({"files": [str(p) for p in written]})
+    else:
+        print("\n".join(str(p) for p in written))
+    return 0

@@ -36,3 +36,10 @@ def polygon_to_coords(footprint: Footprint) -> list[list[list[float]]]:
     """Exterior rings of a (multi)polygon as nested lists of ``[x, y]`` (for JSON)."""
     polygons: Sequence[Polygon] = footprint.geoms if isinstance(footprint, MultiPolygon) else [footprint]
     return [[[round(x, 4), round(y, 4)] for x, y in p.exterior.coords] for p in polygons if not p.is_empty]
+
+
+def polygon_parts(footprint: Footprint) -> list[Polygon]:
+    """The polygons of a footprint (one for a Polygon, each part of a MultiPolygon)."""
+    if isinstance(footprint, MultiPolygon):
+        return list(footprint.geoms)
+    return [footprint] if isinstance(footprint, Polygon) and not footprint.is_empty else []

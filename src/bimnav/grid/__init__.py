@@ -1,6 +1,6 @@
 """Occupancy grids rasterized from the building, and metric planning on them."""
 
-from bimnav.grid.astar import GridPath, astar, simplify_path
+from bimnav.grid.astar import GridPath, astar, astar_on_costs, simplify_path
 from bimnav.grid.frame import GridFrame
 from bimnav.grid.inflation import inflate, obstacle_distance_m, planning_costs
 from bimnav.grid.occupancy import OccupancyGrid, build_occupancy_grid, door_opening, rasterize
@@ -10,6 +10,7 @@ __all__ = [
     "GridPath",
     "OccupancyGrid",
     "astar",
+    "astar_on_costs",
     "build_occupancy_grid",
     "door_opening",
     "inflate",

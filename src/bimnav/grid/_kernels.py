@@ -141,3 +141,169 @@ def shortcut(blocked, cells):
         keep[j] = True
         i = j
     return cells[keep]
+
+
+# -- Jump point search (Harabor & Grastien 2011), for uniform costs and no corner cutting --------
+# The grid arrives padded with a blocked border, so no step needs a bounds check; cells are
+# (x = col, y = row) as in the literature. A diagonal step needs both of the cells it passes
+# between free; a straight jump stops where a cell beside it opens up behind a wall (a "forced
+# neighbour" under that rule: only the current cell leads there at the least cost). Vertical jumps
+# scan the transposed grid, so that every scan reads memory in order.
+
+
+@njit(cache=True)
+def _scan(a, r, c, d, gr, gc):
+    """Along row ``r`` of ``a`` from column ``c`` in step ``d``: the column of the next jump point
+    (the goal, or a cell with a forced neighbour), or -1 at a wall."""
+    row, up, down = a[r], a[r - 1], a[r + 1]
+    while True:
+        c += d
+        if row[c]:
+            return -1
+        if r == gr and c == gc:
+            return c
+        if (not up[c] and up[c - d]) or (not down[c] and down[c - d]):
+            return c
+
+
+@njit(cache=True)
+def _jump(blocked, transposed, x, y, dx, dy, gx, gy):
+    """The next jump point from (x, y) along (dx, dy), as a flat index of the padded grid, or -1."""
+    cols = blocked.shape[1]
+    if dy == 0:
+        found = _scan(blocked, y, x, dx, gy, gx)
+        return -1 if found < 0 else y * cols + found
+    if dx == 0:
+        found = _scan(transposed, x, y, dy, gx, gy)
+        return -1 if found < 0 else found * cols + x
+    while True:
+        if blocked[y, x + dx] or blocked[y + dy, x]:
+            return -1  # no cutting the corner
+        x += dx
+        y += dy
+        if blocked[y, x]:
+            return -1
+        if x == gx and y == gy:
+            return y * cols + x
+        if _scan(blocked, y, x, dx, gy, gx) != -1 or _scan(transposed, x, y, dy, gx, gy) != -1:
+            return y * cols + x
+
+
+@njit(cache=True)
+def jps_kernel(blocked, transposed, start, goal):
+    """Exact shortest path cost and parents (over jump points) on a uniform-cost 8-connected grid.
+
+    ``blocked`` is padded with a blocked border and ``transposed`` is its transpose; ``start`` and
+    ``goal`` are flat indices of the padded grid.
+    """
+    rows, cols = blocked.shape
+    n = rows * cols
+    g = np.full(n, np.inf)
+    parent = np.full(n, -1, np.int64)
+    closed = np.zeros(n, np.bool_)
+    gx, gy = goal % cols, goal // cols
+    g[start] = 0.0
+    heap = [(0.0, 0.0, start)]
+    dirs_x = np.empty(8, np.int64)
+    dirs_y = np.empty(8, np.int64)
+    while len(heap) > 0:
+        _, _, u = heapq.heappop(heap)
+        if closed[u]:
+            continue
+        closed[u] = True
+        if u == goal:
+            break
+        x, y = u % cols, u // cols
+        count = 0
+        p = parent[u]
+        if p < 0:  # the start: every direction the corner rule allows
+            for dx in (-1, 0, 1):
+                for dy in (-1, 0, 1):
+                    if (dx == 0 and dy == 0) or blocked[y + dy, x + dx]:
+                        continue
+                    if dx != 0 and dy != 0 and (blocked[y, x + dx] or blocked[y + dy, x]):
+                        continue
+                    dirs_x[count] = dx
+                    dirs_y[count] = dy
+                    count += 1
+        else:
+            px, py = p % cols, p // cols
+            dx = (x > px) - (x < px)
+            dy = (y > py) - (y < py)
+            if dx != 0 and dy != 0:
+                # a diagonal move has no forced neighbours when corners cannot be cut
+                vertical = not blocked[y + dy, x]
+                horizontal = not blocked[y, x + dx]
+                if vertical:
+                    dirs_x[count] = 0
+                    dirs_y[count] = dy
+                    count += 1
+                if horizontal:
+                    dirs_x[count] = dx
+                    dirs_y[count] = 0
+                    count += 1
+                if vertical and horizontal and not blocked[y + dy, x + dx]:
+                    dirs_x[count] = dx
+                    dirs_y[count] = dy
+                    count += 1
+            else:
+                # a straight move: ahead is natural; a side cell is forced when the cell behind it
+                # is blocked (else the parent reaches it diagonally, cheaper), and so is the
+                # diagonal past it
+                ahead = not blocked[y + dy, x + dx]
+                if ahead:
+                    dirs_x[count] = dx
+                    dirs_y[count] = dy
+                    count += 1
+                for side in (-1, 1):
+                    sx, sy = (0, side) if dx != 0 else (side, 0)
+                    if not blocked[y + sy, x + sx] and blocked[y + sy - dy, x + sx - dx]:
+                        dirs_x[count] = sx
+                        dirs_y[count] = sy
+                        count += 1
+                        if ahead and not blocked[y + dy + sy, x + dx + sx]:
+                            dirs_x[count] = dx + sx
+                            dirs_y[count] = dy + sy
+                            count += 1
+        gu = g[u]
+        for k in range(count):
+            j = _jump(blocked, transposed, x, y, dirs_x[k], dirs_y[k], gx, gy)
+            if j < 0 or closed[j]:
+                continue
+            jx, jy = j % cols, j // cols
+            ax, ay = abs(jx - x), abs(jy - y)
+            ng = gu + (SQRT2 * ax if ax == ay else float(ax + ay))
+            if ng < g[j]:
+                g[j] = ng
+                parent[j] = u
+                hx, hy = abs(jx - gx), abs(jy - gy)
+                heapq.heappush(heap, (ng + hx + hy + (SQRT2 - 2.0) * min(hx, hy), -ng, j))
+    return g[goal], parent
+
+
+@njit(cache=True)
+def trace_jumps(parent, start, goal, cols):
+    """Every cell (row, col) of the path through the jump points, start to goal, in padded
+    coordinates of a grid ``cols`` wide."""
+    total = 1
+    v = goal
+    while v != start:  # count the cells: each hop is a straight or diagonal run
+        p = parent[v]
+        total += max(abs(v % cols - p % cols), abs(v // cols - p // cols))
+        v = p
+    out = np.empty((total, 2), np.int64)
+    i = total - 1
+    v = goal
+    out[i, 0] = v // cols
+    out[i, 1] = v % cols
+    while v != start:
+        p = parent[v]
+        vx, vy, px, py = v % cols, v // cols, p % cols, p // cols
+        sx = (vx > px) - (vx < px)
+        sy = (vy > py) - (vy < py)
+        for step in range(1, max(abs(vx - px), abs(vy - py)) + 1):
+            i -= 1
+            out[i, 0] = vy - sy * step
+            out[i, 1] = vx - sx * step
+        v = p
+    return out

@@ -56,23 +56,43 @@ def astar(
     >>> round(astar(np.zeros((3, 3), bool), (0, 0), (2, 2)).cost, 3)  # two diagonal steps
     2.828
     """
-    occupied = np.asarray(occupied, dtype=bool)
+    occupied = np.ascontiguousarray(occupied, dtype=bool)
     if occupied.ndim != 2:
         raise GridError(f"occupied must be a 2-D array, got shape {occupied.shape}")
     if connectivity not in (4, 8):
         raise GridError(f"connectivity must be 4 or 8, got {connectivity!r}")
-    costs = _cost_array(occupied, cost)
+    costs = _cost_array(occupied, cost) if cost is not None or connectivity == 4 else None
     rows, cols = occupied.shape
     for name, cell in (("start", start), ("goal", goal)):
         if not (0 <= cell[0] < rows and 0 <= cell[1] < cols):
             raise GridError(f"{name} cell {tuple(cell)} is outside the {rows}×{cols} grid")
-        if not np.isfinite(costs[cell[0], cell[1]]):
+        if occupied[cell[0], cell[1]] or (costs is not None and not np.isfinite(costs[cell[0], cell[1]])):
             raise GridError(f"{name} cell {tuple(cell)} is on an obstacle")
+    if cost is None and connectivity == 8:
+        # Uniform costs: jump point search finds the same optimal paths with far fewer heap moves.
+        # It runs on the grid padded with a blocked border, which spares every step a bounds check.
+        padded = np.pad(occupied, 1, constant_values=True)
+        width = cols + 2
+        s = (int(start[0]) + 1) * width + int(start[1]) + 1
+        t = (int(goal[0]) + 1) * width + int(goal[1]) + 1
+        total, parent = _kernels.jps_kernel(padded, np.ascontiguousarray(padded.T), s, t)
+        cells = _kernels.trace_jumps(parent, s, t, width) - 1 if np.isfinite(total) else None
+        if cells is None:
+            raise NoPathError(f"no free path from cell {tuple(start)} to cell {tuple(goal)}")
+        return GridPath(cells, float(total), frame)
     finite = costs[np.isfinite(costs)]
-    h_scale = float(finite.min()) if finite.size else 1.0
+    return astar_on_costs(costs, start, goal, min_cost=float(finite.min()) if finite.size else 1.0,
+                          connectivity=connectivity, frame=frame)
+
+
+def astar_on_costs(costs: np.ndarray, start: tuple[int, int], goal: tuple[int, int], *, min_cost: float,
+                   connectivity: int = 8, frame: GridFrame | None = None) -> GridPath:
+    """:func:`astar` on a cost field already checked (C-contiguous float64, ``inf`` = blocked, finite
+    costs ≥ ``min_cost`` > 0), start and goal free: the cascade's many small searches skip the checks."""
+    cols = costs.shape[1]
     s = int(start[0]) * cols + int(start[1])
     t = int(goal[0]) * cols + int(goal[1])
-    total, parent = _kernels.astar_kernel(costs, s, t, connectivity == 8, h_scale)
+    total, parent = _kernels.astar_kernel(costs, s, t, connectivity == 8, min_cost)
     if not np.isfinite(total):
         raise NoPathError(f"no free path from cell {tuple(start)} to cell {tuple(goal)}")
     return GridPath(_kernels.trace_path(parent, s, t, cols), float(total), frame)

@@ -18,11 +18,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from PIL import Image, ImageDraw
 from scipy import ndimage
-from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry import Polygon
 
 from bimnav.building import Building, Door
 from bimnav.errors import GridError
-from bimnav.geometry.polygons import Footprint, union_footprints
+from bimnav.geometry.polygons import Footprint, polygon_parts, union_footprints
 from bimnav.grid.frame import GridFrame
 
 ROBOT_BAND_M = (0.05, 1.0)
@@ -168,17 +168,11 @@ def rasterize(frame: GridFrame, footprints: Iterable[Footprint], *, touching: bo
             continue
         if touching:
             footprint = footprint.buffer(frame.resolution_m / 2, join_style="mitre")
-        for polygon in _polygons(footprint):
+        for polygon in polygon_parts(footprint):
             draw.polygon(pixels(polygon.exterior), fill=1, outline=1)
             for hole in polygon.interiors:
                 draw.polygon(pixels(hole), fill=0, outline=0)
     return np.array(image, dtype=bool)
-
-
-def _polygons(footprint: Footprint) -> Sequence[Polygon]:
-    if isinstance(footprint, MultiPolygon):
-        return list(footprint.geoms)
-    return [footprint] if isinstance(footprint, Polygon) else []
 
 
 def _pick_storey(building: Building, storey: str | None) -> tuple[str | None, float]:

@@ -1,0 +1,120 @@
+"""`bimnav map`: Nav2 files read back the way map_server reads them, and the other exports."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bimnav.grid import build_occupancy_grid
+
+
+def read_map_yaml(path: Path) -> dict:
+    """The flat YAML of a Nav2 map: ``key: value`` lines, origin as a [x, y, yaw] list."""
+    fields = {}
+    for line in path.read_text().splitlines():
+        key, _, value = line.partition(":")
+        value = value.strip()
+        if value.startswith("["):
+            fields[key.strip()] = [float(v) for v in value.strip("[]").split(",")]
+        else:
+            try:
+                fields[key.strip()] = float(value)
+            except ValueError:
+                fields[key.strip()] = value
+    return fields
+
+
+def read_pgm(path: Path) -> np.ndarray:
+    """A binary P5 PGM (comments allowed in the header)."""
+    data = path.read_bytes()
+    tokens, position = [], 0
+    while len(tokens) < 4:
+        while data[position:position + 1].isspace():
+            position += 1
+        if data[position:position + 1] == b"#":
+            position = data.index(b"\n", position) + 1
+            continue
+        end = position
+        while not data[end:end + 1].isspace():
+            end += 1
+        tokens.append(data[position:end].decode())
+        position = end
+    assert tokens[0] == "P5"
+    width, height, maxval = int(tokens[1]), int(tokens[2]), int(tokens[3])
+    assert maxval == 255
+    pixels = np.frombuffer(data[position + 1: position + 1 + width * height], np.uint8)
+    return pixels.reshape(height, width)
+
+
+def load_like_map_server(yaml_path: Path):
+    """map_server's trinary reading: p = (255 - x) / 255 (negate 0, or x / 255 with negate 1);
+    p > occupied_thresh → occupied, p < free_thresh → free, else unknown. The image's first row
+    is the top of the map; origin is the lower-left pixel's pose."""
+    meta = read_map_yaml(yaml_path)
+    assert meta["mode"] == "trinary"
+    pixels = read_pgm(yaml_path.parent / meta["image"]).astype(float)
+    p = pixels / 255.0 if meta["negate"] else (255.0 - pixels) / 255.0
+    occupied = p > meta["occupied_thresh"]
+    free = p < meta["free_thresh"]
+    unknown = ~occupied & ~free
+    return meta, np.flipud(occupied), np.flipud(free), np.flipud(unknown)
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory, demo_ifc):
+    out = tmp_path_factory.mktemp("maps")
+    result = subprocess.run([sys.executable, "-m", "bimnav", "map", str(demo_ifc), "-o", str(out),
+                             "--hazard", "HALL CENTRAL", "--json"], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    return out, json.loads(result.stdout)
+
+
+def test_every_file_is_written(exported):
+    out, report = exported
+    names = {Path(p).name for p in report["files"]}
+    assert names == {"map.yaml", "keepout_mask.yaml", "glass_mask.yaml", "semantic_map.json",
+                     "route_graph.geojson", "preview.png"}
+    for stem in ("map", "keepout_mask", "glass_mask"):
+        assert (out / f"{stem}.pgm").exists()
+    assert (out / "preview.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_map_round_trips_through_a_map_server_reader(exported, demo_building):
+    out, _ = exported
+    meta, occupied, free, unknown = load_like_map_server(out / "map.yaml")
+    grid = build_occupancy_grid(demo_building)
+    assert meta["resolution"] == pytest.approx(grid.frame.resolution_m)
+    assert meta["origin"][:2] == pytest.approx([grid.frame.origin_x_m, grid.frame.origin_y_m])
+    assert np.array_equal(occupied, grid.occupied)
+    assert np.array_equal(unknown, grid.unknown & ~grid.occupied)
+    assert np.array_equal(free, ~grid.occupied & ~grid.unknown)
+    # and a world point maps to the same place: the west exterior wall at x = 0 is occupied
+    col = int((0.0 - meta["origin"][0]) / meta["resolution"])
+    row = int((12.0 - meta["origin"][1]) / meta["resolution"])
+    assert occupied[row, col] and free[row, col + 20]
+
+
+def test_the_keepout_mask_covers_the_hazard_and_the_glass_mask_the_curtain_wall(exported, demo_building):
+    out, _ = exported
+    meta, keepout, _, _ = load_like_map_server(out / "keepout_mask.yaml")
+    hall = demo_building.space("HALL CENTRAL")
+    x, y = hall.interior_point
+    res, (ox, oy, _) = meta["resolution"], meta["origin"]
+    assert keepout[int((y - oy) / res), int((x - ox) / res)]
+    assert keepout.sum() * res * res == pytest.approx(hall.area_m2, rel=0.05)
+    _, glass, _, _ = load_like_map_server(out / "glass_mask.yaml")
+    assert glass[int((1.0 - oy) / res), int((15.0 - ox) / res)]  # CORRIDOR SUD, by the curtain wall
+    assert not glass[int((17.0 - oy) / res), int((8.0 - ox) / res)]  # BUREAU 201
+
+
+def test_map_refuses_bad_options(demo_ifc, tmp_path):
+    for args, message in ((["--resolution", "0"], "must be a positive"), (["--storey", "Attic"], "no storey called"),
+                          (["--hazard", "Nowhere"], "no room called")):
+        result = subprocess.run([sys.executable, "-m", "bimnav", "map", str(demo_ifc), "-o", str(tmp_path), *args],
+                                capture_output=True, text=True, timeout=120)
+        assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
