@@ -96,7 +96,9 @@ def build_occupancy_grid(
     spaces = [s for s in building.spaces if s.storey == storey_id]
     doors = [d for d in building.doors if on_storey(d)]
     openings = {d.id: door_opening(d) for d in doors}
-    everything = [s.footprint for s in spaces] + obstacles + list(openings.values())
+    # The extent covers the whole storey, whatever the band: maps of one storey line up.
+    everything = [s.footprint for s in spaces] + list(openings.values()) + obstacles + [
+        w.footprint for w in building.walls if on_storey(w)]
     if not everything:
         raise GridError(f"storey {storey!r} has nothing to rasterize (no walls, spaces or doors)")
     frame = _frame(everything, resolution_m, padding_m)
