@@ -1,6 +1,7 @@
 """Occupancy grids rasterized from the building, and metric planning on them."""
 
 from bimnav.grid.astar import GridPath, astar, astar_on_costs, simplify_path
+from bimnav.grid.coverage import mark_seen
 from bimnav.grid.frame import GridFrame
 from bimnav.grid.inflation import inflate, obstacle_distance_m, planning_costs
 from bimnav.grid.occupancy import OccupancyGrid, build_occupancy_grid, door_opening, rasterize
@@ -14,6 +15,7 @@ __all__ = [
     "build_occupancy_grid",
     "door_opening",
     "inflate",
+    "mark_seen",
     "obstacle_distance_m",
     "planning_costs",
     "rasterize",

@@ -143,6 +143,26 @@ def shortcut(blocked, cells):
     return cells[keep]
 
 
+@njit(cache=True)
+def mark_seen_kernel(seen, free, x0, y0, res, angles, ranges, max_range):
+    """Mark the free cells each beam crossed (up to its return, or its maximum range)."""
+    rows, cols = seen.shape
+    count = 0
+    for i in range(angles.shape[0]):
+        reach = ranges[i] if ranges[i] < max_range else max_range
+        dx, dy = math.cos(angles[i]), math.sin(angles[i])
+        n = int(reach / res)
+        for k in range(n):
+            cx = int(math.floor((x0 + dx * k * res) / res))
+            cy = int(math.floor((y0 + dy * k * res) / res))
+            if cx < 0 or cy < 0 or cx >= cols or cy >= rows:
+                break
+            if free[cy, cx] and not seen[cy, cx]:
+                seen[cy, cx] = True
+                count += 1
+    return count
+
+
 # -- Jump point search (Harabor & Grastien 2011), for uniform costs and no corner cutting --------
 # The grid arrives padded with a blocked border, so no step needs a bounds check; cells are
 # (x = col, y = row) as in the literature. A diagonal step needs both of the cells it passes

@@ -1,0 +1,96 @@
+"""Path following: a regulated pure pursuit controller (Macenski et al. 2023, as in Nav2's RPP)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from bimnav.geometry import Pose2D
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    max_speed_mps: float = 0.8
+    max_turn_radps: float = 1.5
+    lookahead_m: float = 0.6
+    min_turn_radius_m: float = 0.9  # tighter curves slow the robot down (curvature regulation)
+    rotate_in_place_rad: float = math.radians(60)
+    goal_tolerance_m: float = 0.25
+    decel_mps2: float = 0.8  # approaching the goal
+    stop_distance_m: float = 0.35  # an obstacle on the path this close ahead: stop
+    path_corridor_m: float = 0.22  # a return this close to the path ahead is in the way
+    front_m: float = 0.255  # from the robot's centre to its front (depth ranges start there)
+    slow_distance_m: float = 1.5  # and from here on, slow down
+
+
+class PurePursuit:
+    """Follows a world path; ``command`` returns (v, w) for one control period."""
+
+    def __init__(self, path_xy: np.ndarray, config: ControllerConfig = ControllerConfig()):
+        self.path = np.asarray(path_xy, dtype=float)
+        self.config = config
+        self._index = 0  # progress along the path, never going back
+
+    @property
+    def remaining_m(self) -> float:
+        rest = self.path[self._index:]
+        return float(np.linalg.norm(np.diff(rest, axis=0), axis=1).sum()) if len(rest) > 1 else 0.0
+
+    def goal_reached(self, pose: Pose2D) -> bool:
+        end = self.path[-1]
+        return math.hypot(end[0] - pose.x_m, end[1] - pose.y_m) <= self.config.goal_tolerance_m
+
+    def command(self, pose: Pose2D, *, speed_factor: float = 1.0, obstacle_m: float = math.inf) -> tuple[float, float]:
+        c = self.config
+        here = np.array([pose.x_m, pose.y_m])
+        window = self.path[self._index: self._index + 200]
+        self._index += int(np.argmin(np.linalg.norm(window - here, axis=1)))
+        target = self._lookahead(here)
+        dx, dy = target - here
+        cos, sin = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+        x_r, y_r = cos * dx + sin * dy, -sin * dx + cos * dy  # the target in the robot's frame
+        heading_error = math.atan2(y_r, x_r)
+        if abs(heading_error) > c.rotate_in_place_rad:
+            return 0.0, math.copysign(c.max_turn_radps * 0.8, heading_error)
+        distance_sq = max(x_r * x_r + y_r * y_r, 1e-9)
+        curvature = 2.0 * y_r / distance_sq
+        v = c.max_speed_mps * speed_factor
+        if abs(curvature) > 1.0 / c.min_turn_radius_m:
+            v *= 1.0 / (c.min_turn_radius_m * abs(curvature))
+        v = min(v, math.sqrt(2.0 * c.decel_mps2 * max(self.remaining_m, 0.0)) + 0.05)
+        if obstacle_m <= c.stop_distance_m:
+            v = 0.0
+        elif obstacle_m < c.slow_distance_m:
+            v *= (obstacle_m - c.stop_distance_m) / (c.slow_distance_m - c.stop_distance_m)
+        w = float(np.clip(v * curvature, -c.max_turn_radps, c.max_turn_radps))
+        if v == 0.0 and obstacle_m <= c.stop_distance_m:
+            w = 0.0
+        return v, w
+
+    def blocking_m(self, pose: Pose2D, view) -> float:
+        """How far ahead the path is blocked, by what the depth camera sees on it.
+
+        Walls beside the path are not in the way (the path keeps its clearance from what the BIM
+        knows); a box or a person standing on it is.
+        """
+        c = self.config
+        ok = np.isfinite(view.ranges_m)
+        if not ok.any():
+            return math.inf
+        reach = view.ranges_m[ok] + c.front_m
+        angles = view.angles_rad[ok] + pose.yaw_rad
+        points = np.column_stack([pose.x_m + reach * np.cos(angles), pose.y_m + reach * np.sin(angles)])
+        ahead = self.path[self._index:]
+        steps = np.linalg.norm(np.diff(ahead, axis=0), axis=1)
+        ahead = ahead[: int(np.searchsorted(np.cumsum(steps), c.slow_distance_m + 1.0)) + 2]
+        gaps = np.linalg.norm(points[:, None, :] - ahead[None, :, :], axis=2).min(axis=1)
+        in_way = gaps <= c.path_corridor_m
+        return float(view.ranges_m[ok][in_way].min()) if in_way.any() else math.inf
+
+    def _lookahead(self, here: np.ndarray) -> np.ndarray:
+        rest = self.path[self._index:]
+        distance = np.linalg.norm(rest - here, axis=1)
+        beyond = np.nonzero(distance >= self.config.lookahead_m)[0]
+        return rest[beyond[0]] if len(beyond) else rest[-1]

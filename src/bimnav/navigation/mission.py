@@ -1,0 +1,331 @@
+"""The mission runtime: plan, follow, react, report — one control tick at a time.
+
+A mission goes ``IDLE → PLANNING → MOVING → SUCCEEDED``, or ends ``FAILED`` (with a reason)
+or ``CANCELED`` (by :meth:`MissionRuntime.stop`, which takes effect at the next control tick);
+``PAUSED`` holds the robot until :meth:`resume`. The runtime steers on a :class:`PoseSource`
+and never on the simulator's truth, which it only uses, when given, to score.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from bimnav.building import Building
+from bimnav.errors import BimnavError, GridError, NoPathError, NoRouteError
+from bimnav.geometry import Pose2D
+from bimnav.grid import OccupancyGrid, astar_on_costs, mark_seen, planning_costs, rasterize
+from bimnav.navigation.cascade import MetricPath, PlanningGrid, plan_basic, plan_cascade
+from bimnav.navigation.controller import ControllerConfig, PurePursuit
+from bimnav.navigation.robot import PoseSource, Robot
+from bimnav.navigation.site_store import SiteStore
+from bimnav.semantic import RoomPlanner, RoomRoute
+
+
+class MissionState(str, enum.Enum):
+    IDLE = "IDLE"
+    PLANNING = "PLANNING"
+    MOVING = "MOVING"
+    PAUSED = "PAUSED"
+    SUCCEEDED = "SUCCEEDED"
+    FAILED = "FAILED"
+    CANCELED = "CANCELED"
+
+
+TERMINAL = {MissionState.SUCCEEDED, MissionState.FAILED, MissionState.CANCELED}
+
+
+@dataclass(frozen=True)
+class MissionConfig:
+    control_rate_hz: float = 20.0
+    room_scanned_share: float = 0.3  # a room counts as scanned once the lidar has seen this much of its floor
+    blocked_replan_s: float = 2.0  # stopped by an unknown obstacle this long: plan around it
+    obstacle_memory_m: float = 3.0  # scan points this close that the BIM does not explain become obstacles
+    max_replans: int = 5
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+
+
+@dataclass(frozen=True)
+class MissionReport:
+    outcome: str
+    reason: str
+    sim_time_s: float
+    wall_time_s: float
+    distance_m: float
+    explored_area_m2: float
+    hazard_crossings: int
+    collisions: int
+    rooms_visited: list[str]
+    replans: int
+
+    def to_dict(self) -> dict:
+        return {
+            "outcome": self.outcome, "reason": self.reason, "sim_time_s": round(self.sim_time_s, 2),
+            "wall_time_s": round(self.wall_time_s, 3), "distance_m": round(self.distance_m, 2),
+            "explored_area_m2": round(self.explored_area_m2, 1), "hazard_crossings": self.hazard_crossings,
+            "collisions": self.collisions, "rooms_visited": self.rooms_visited, "replans": self.replans,
+        }
+
+
+class MissionRuntime:
+    """Drives one robot on one storey of a building."""
+
+    def __init__(self, building: Building, grid: OccupancyGrid, robot: Robot, pose_source: PoseSource, *,
+                 planner: RoomPlanner, site: SiteStore | None = None, config: MissionConfig = MissionConfig(),
+                 truth: Callable[[], Pose2D] | None = None, clock_offset_s: float = 0.0):
+        self.building, self.grid, self.robot, self.poses = building, grid, robot, pose_source
+        self.planner, self.site, self.config = planner, site, config
+        self.truth = truth
+        self.clock_offset_s = clock_offset_s
+        self.planning = PlanningGrid.from_grid(grid)
+        self.state = MissionState.IDLE
+        self.reason = ""
+        self.route: RoomRoute | None = None
+        self.path: MetricPath | None = None
+        self.mode = "semantic"
+        self._controller: PurePursuit | None = None
+        self._stop_requested = False
+        self._spaces = [s for s in building.spaces if s.storey == grid.storey]
+        self._room_of = np.full(grid.frame.shape, -1, np.int32)
+        for i, space in enumerate(self._spaces):
+            self._room_of[rasterize(grid.frame, [space.footprint])] = i
+        self._room_cells = np.bincount(self._room_of[self._room_of >= 0], minlength=len(self._spaces))
+        self.seen = np.zeros(grid.frame.shape, bool)
+        self._free = ~(grid.occupied | grid.unknown)
+        self._scanned_rooms: set[int] = set()
+        self._scans_since_coverage = 0
+        self._blocked_since: float | None = None
+        self._obstacles = np.zeros(grid.frame.shape, bool)
+        self._goal_xy: tuple[float, float] | None = None
+        self.replans = 0
+        self.rooms_visited: list[str] = []
+        self.hazard_crossings = 0
+        self._last_room: int | None = None
+        self._started_wall = time.perf_counter()
+        self._started_distance = getattr(robot, "distance_m", 0.0)
+
+    # -- commands -------------------------------------------------------------------------------------
+    def move(self, goal: str | tuple[float, float], *, mode: str = "semantic") -> None:
+        """Plan to a room (GlobalId, Name or LongName) or a point, and start moving."""
+        if mode not in ("semantic", "basic"):
+            raise BimnavError(f"mode must be 'semantic' or 'basic', got {mode!r}")
+        self.mode = mode
+        self._stop_requested = False
+        self.state = MissionState.PLANNING
+        pose = self.poses.pose()
+        try:
+            if isinstance(goal, str):
+                target = self.building.space(goal)
+                goal_xy = target.interior_point
+            else:
+                target, goal_xy = None, (float(goal[0]), float(goal[1]))
+            if mode == "semantic":
+                if target is None:
+                    raise BimnavError("semantic mode plans to a room: give a room, not a point")
+                here = self.room_at(pose.x_m, pose.y_m)
+                if here is None:
+                    raise BimnavError(f"the robot at x={pose.x_m:.2f}, y={pose.y_m:.2f} is in no room")
+                self.route = self.planner.route(here.id, target.id, now_s=self.now_s())
+                path = self._from_here(pose, plan_cascade(self.route, self.building, self.planning))
+            else:
+                self.route = None
+                path = plan_basic(self.planning, (pose.x_m, pose.y_m), goal_xy)
+        except (NoRouteError, NoPathError, GridError, BimnavError) as exc:
+            self._fail(str(exc))
+            return
+        self._goal_xy = goal_xy
+        self._start_following(path)
+
+    def stop(self) -> None:
+        """Stop: the robot is told to halt at the next control tick, and the mission ends CANCELED."""
+        self._stop_requested = True
+
+    def pause(self) -> None:
+        if self.state == MissionState.MOVING:
+            self.state = MissionState.PAUSED
+            self.robot.stop()
+
+    def resume(self) -> None:
+        if self.state == MissionState.PAUSED:
+            self.state = MissionState.MOVING
+
+    # -- the control loop -----------------------------------------------------------------------------
+    @property
+    def dt_s(self) -> float:
+        return 1.0 / self.config.control_rate_hz
+
+    def now_s(self) -> float:
+        return self.clock_offset_s + self.robot.time_s
+
+    def tick(self) -> None:
+        """One control period: sense, bookkeep, steer."""
+        self.poses.update(self.robot)
+        pose = self.poses.pose()
+        scan = self.robot.scan()
+        if scan is not None:
+            self._cover(pose, scan)
+        self._score()
+        if self._stop_requested and self.state not in TERMINAL:
+            self.robot.stop()
+            self.state = MissionState.CANCELED
+            self.reason = "stopped by the operator"
+            return
+        if self.state != MissionState.MOVING:
+            return
+        controller = self._controller
+        if controller.goal_reached(pose):
+            self.robot.stop()
+            self.state = MissionState.SUCCEEDED
+            return
+        view = self.robot.obstacle_view()
+        cell = self.grid.frame.to_cell(pose.x_m, pose.y_m)
+        speed = float(self.grid.speed[cell]) if self.grid.frame.contains(cell) else 1.0
+        ahead = controller.blocking_m(pose, view)
+        v, w = controller.command(pose, speed_factor=speed, obstacle_m=ahead)
+        if ahead <= controller.config.stop_distance_m:
+            self._blocked_since = self._blocked_since if self._blocked_since is not None else self.robot.time_s
+            if self.robot.time_s - self._blocked_since >= self.config.blocked_replan_s:
+                self._replan_around(pose, scan)
+        else:
+            self._blocked_since = None
+        self.robot.send_velocity(v, w)
+
+    def run(self, *, max_time_s: float = 900.0, on_tick: Callable[[MissionRuntime], None] | None = None,
+            realtime: bool = False) -> MissionReport:
+        """Tick until the mission ends (or ``max_time_s`` of robot time passes: FAILED)."""
+        started = self.robot.time_s
+        wall_start = self._started_wall = time.perf_counter()
+        while self.state not in TERMINAL:
+            self.tick()
+            if on_tick is not None:
+                on_tick(self)
+            if self.state in TERMINAL:
+                break
+            if self.robot.time_s - started > max_time_s:
+                self.robot.stop()
+                self._fail(f"not there after {max_time_s:.0f} s")
+                break
+            self.robot.advance(self.dt_s)
+            if realtime:
+                ahead = (self.robot.time_s - started) - (time.perf_counter() - wall_start)
+                if ahead > 0:
+                    time.sleep(ahead)
+        return self.report()
+
+    # -- progress and metrics ---------------------------------------------------------------------------
+    def room_at(self, x: float, y: float):
+        cell = self.grid.frame.to_cell(x, y)
+        if not self.grid.frame.contains(cell) or self._room_of[cell] < 0:
+            return None
+        return self._spaces[int(self._room_of[cell])]
+
+    def progress(self) -> dict:
+        """Where the robot is and what comes next, for the operator."""
+        pose = self.poses.pose()
+        room = self.room_at(pose.x_m, pose.y_m)
+        next_door = None
+        if self.route is not None and room is not None and room.id in self.route.rooms:
+            i = self.route.rooms.index(room.id)
+            next_door = self.route.door_labels[i] if i < len(self.route.doors) else None
+        remaining = self._controller.remaining_m if self._controller is not None else 0.0
+        return {"state": self.state.value, "reason": self.reason, "room": room.label if room else None,
+                "next_door": next_door, "remaining_m": round(remaining, 2)}
+
+    def report(self) -> MissionReport:
+        distance = getattr(self.robot, "distance_m", 0.0) - self._started_distance
+        collisions = getattr(self.robot, "collisions", 0)
+        area = float(self.seen.sum()) * self.grid.frame.resolution_m ** 2
+        return MissionReport(self.state.value, self.reason, self.robot.time_s,
+                             time.perf_counter() - self._started_wall, distance, area, self.hazard_crossings,
+                             collisions, list(self.rooms_visited), self.replans)
+
+    # -- internals ---------------------------------------------------------------------------------------
+    def _from_here(self, pose: Pose2D, path: MetricPath) -> MetricPath:
+        """The route's path starts at the room's centre: lead the robot there from where it is."""
+        start = self.planning.free_cell_near(pose.x_m, pose.y_m, "the robot")
+        lead = astar_on_costs(self.planning.costs, start, tuple(path.cells[0]), min_cost=1.0)
+        cells = np.vstack([lead.cells[:-1], path.cells])
+        return MetricPath(cells, self.grid.frame.to_world(cells), lead.cost + path.cost, path.searched_cells,
+                          path.widened)
+
+    def _start_following(self, path: MetricPath) -> None:
+        self.path = path
+        self._controller = PurePursuit(path.points, self.config.controller)
+        self.state = MissionState.MOVING
+        self._blocked_since = None
+
+    def _fail(self, reason: str) -> None:
+        self.robot.stop()
+        self.state = MissionState.FAILED
+        self.reason = reason
+
+    def _cover(self, pose: Pose2D, scan) -> None:
+        """The lidar's view: floor seen, and rooms whose floor is seen enough are marked scanned."""
+        frame = self.grid.frame
+        mark_seen(self.seen, self._free, frame, pose.x_m, pose.y_m, scan.angles_rad + pose.yaw_rad,
+                  scan.ranges_m, scan.range_max_m)
+        self._scans_since_coverage += 1
+        if self._scans_since_coverage < 10:  # once a second at 10 Hz
+            return
+        self._scans_since_coverage = 0
+        seen = np.bincount(self._room_of[self.seen & (self._room_of >= 0)], minlength=len(self._spaces))
+        for i in np.nonzero(seen >= self.config.room_scanned_share * np.maximum(self._room_cells, 1))[0]:
+            if int(i) in self._scanned_rooms:
+                continue
+            self._scanned_rooms.add(int(i))
+            space = self._spaces[int(i)]
+            self.planner.mark_scanned(space.id, self.now_s())
+            if self.site is not None:
+                self.site.mark_scanned(space.id, self.now_s())
+
+    def _score(self) -> None:
+        pose = self.truth() if self.truth is not None else self.poses.pose()
+        room = self.room_at(pose.x_m, pose.y_m)
+        index = None if room is None else self._spaces.index(room)
+        if index is not None and index != self._last_room:
+            if not self.rooms_visited or self.rooms_visited[-1] != room.label:
+                self.rooms_visited.append(room.label)
+            if room.id in self.planner.conditions.hazards:
+                self.hazard_crossings += 1
+        self._last_room = index
+
+    def _replan_around(self, pose: Pose2D, scan) -> None:
+        """Something the BIM lacks blocks the way: remember it, and plan around it."""
+        self._blocked_since = None
+        if self.replans >= self.config.max_replans:
+            self._fail("the way stays blocked by an obstacle that is not in the BIM")
+            return
+        self.replans += 1
+        scan = scan or self.robot.scan()
+        if scan is not None:
+            ok = np.isfinite(scan.ranges_m) & (scan.ranges_m < self.config.obstacle_memory_m)
+            angles = scan.angles_rad[ok] + pose.yaw_rad
+            points = np.column_stack([pose.x_m + scan.ranges_m[ok] * np.cos(angles),
+                                      pose.y_m + scan.ranges_m[ok] * np.sin(angles)])
+            cells = self.grid.frame.to_cells(points)
+            inside = (cells[:, 0] >= 0) & (cells[:, 0] < self.grid.frame.rows) & (cells[:, 1] >= 0) & (
+                cells[:, 1] < self.grid.frame.cols)
+            cells = cells[inside]
+            unexplained = ~self.grid.occupied[cells[:, 0], cells[:, 1]]
+            self._obstacles[cells[unexplained, 0], cells[unexplained, 1]] = True
+        grid = self.grid
+        saved = grid.occupied
+        grid.occupied = saved | self._obstacles
+        try:
+            costs = planning_costs(grid, keepout=self.mode == "semantic")
+        finally:
+            grid.occupied = saved
+        planning = PlanningGrid(grid, costs)
+        try:
+            start = planning.free_cell_near(pose.x_m, pose.y_m, "the robot")
+            goal = planning.free_cell_near(*self._goal_xy, "the goal")
+            found = astar_on_costs(planning.costs, start, goal, min_cost=1.0, frame=grid.frame)
+        except (GridError, NoPathError) as exc:
+            self._fail(f"blocked by an obstacle that is not in the BIM, and no way around it: {exc}")
+            return
+        self._start_following(MetricPath(found.cells, found.world, found.cost, 0))

@@ -1,0 +1,81 @@
+"""The site state, in SQLite (WAL): scan times per room, hazards, closed doors, assets, weights.
+
+Every change is committed when it is made, so what was written survives a crash of the process.
+The planner reads its conditions and weight profile from here.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+from pathlib import Path
+
+from bimnav.errors import BimnavError
+from bimnav.semantic import DEFAULT_PROFILE, SiteConditions, WeightProfile
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS scans (space_id TEXT PRIMARY KEY, last_scanned_s REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS hazards (space_id TEXT PRIMARY KEY);
+CREATE TABLE IF NOT EXISTS closed_doors (door_id TEXT PRIMARY KEY);
+CREATE TABLE IF NOT EXISTS weights (term TEXT PRIMARY KEY, value REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS assets (
+    asset_id TEXT PRIMARY KEY, x_m REAL, y_m REAL, z_m REAL, std_x_m REAL, std_y_m REAL,
+    space_id TEXT, detections INTEGER, updated_s REAL
+);
+"""
+
+
+class SiteStore:
+    """One site's state in one SQLite file (or ``:memory:``)."""
+
+    def __init__(self, path: str | Path = ":memory:"):
+        self.path = str(path)
+        try:
+            self._db = sqlite3.connect(self.path, isolation_level=None, check_same_thread=False)
+            self._db.execute("PRAGMA journal_mode=WAL")
+            self._db.execute("PRAGMA synchronous=NORMAL")
+            self._db.executescript(_SCHEMA)
+        except sqlite3.DatabaseError as exc:
+            raise BimnavError(f"{self.path}: not a bimnav site state file ({exc})") from None
+
+    def close(self) -> None:
+        self._db.close()
+
+    # -- writes (each one committed) ----------------------------------------------------------------
+    def mark_scanned(self, space_id: str, when_s: float) -> None:
+        self._db.execute("INSERT INTO scans VALUES (?, ?) ON CONFLICT(space_id) DO UPDATE SET "
+                         "last_scanned_s = MAX(last_scanned_s, excluded.last_scanned_s)", (space_id, when_s))
+
+    def set_hazard(self, space_id: str, flagged: bool = True) -> None:
+        sql = "INSERT OR IGNORE INTO hazards VALUES (?)" if flagged else "DELETE FROM hazards WHERE space_id = ?"
+        self._db.execute(sql, (space_id,))
+
+    def set_door_closed(self, door_id: str, closed: bool = True) -> None:
+        sql = "INSERT OR IGNORE INTO closed_doors VALUES (?)" if closed else "DELETE FROM closed_doors WHERE door_id = ?"
+        self._db.execute(sql, (door_id,))
+
+    def set_profile(self, profile: WeightProfile) -> None:
+        self._db.executemany("INSERT OR REPLACE INTO weights VALUES (?, ?)", profile.as_dict().items())
+
+    def record_asset(self, asset_id: str, x_m: float, y_m: float, z_m: float, *, std_x_m: float = 0.0,
+                     std_y_m: float = 0.0, space_id: str | None = None, detections: int = 1,
+                     when_s: float = 0.0) -> None:
+        self._db.execute("INSERT OR REPLACE INTO assets VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                         (asset_id, x_m, y_m, z_m, std_x_m, std_y_m, space_id, detections, when_s))
+
+    # -- reads ------------------------------------------------------------------------------------------
+    def conditions(self) -> SiteConditions:
+        return SiteConditions(
+            hazards={r[0] for r in self._db.execute("SELECT space_id FROM hazards")},
+            closed_doors={r[0] for r in self._db.execute("SELECT door_id FROM closed_doors")},
+            last_scanned_s=dict(self._db.execute("SELECT space_id, last_scanned_s FROM scans")),
+        )
+
+    def profile(self) -> WeightProfile:
+        profile = DEFAULT_PROFILE
+        for term, value in self._db.execute("SELECT term, value FROM weights"):
+            profile = profile.with_weight(term, value)
+        return profile
+
+    def assets(self) -> list[dict]:
+        columns = ("id", "x", "y", "z", "std_x", "std_y", "space", "detections", "updated_s")
+        return [dict(zip(columns, row)) for row in self._db.execute("SELECT * FROM assets ORDER BY asset_id")]

@@ -1,0 +1,96 @@
+"""Compiled ray marching on the world grid (numba), with the lidar's glass model."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+FREE, WALL, GLASS = 0, 1, 2
+
+
+@njit(cache=True)
+def cast(world, normals, x0, y0, res, angles, max_range, draws, p_normal_return, p_oblique_pass,
+         normal_incidence_rad, spurious_spread):
+    """Ranges along ``angles`` from world point ``(x0, y0)`` (grid frame: origin at 0, 0).
+
+    ``world`` holds FREE / WALL / GLASS per cell; ``normals`` the surface normal angle of glass
+    cells. A beam stops at a wall. At glass it returns with probability ``p_normal_return`` when
+    it meets the pane within ``normal_incidence_rad`` of its normal (specular reflection back to
+    the sensor); at oblique incidence it passes through with probability ``p_oblique_pass`` and
+    otherwise returns spuriously, up to ``spurious_spread`` times the pane's distance (multipath).
+    ``draws`` holds three uniform numbers per beam. Beams that hit nothing return ``inf``.
+    """
+    rows, cols = world.shape
+    out = np.full(angles.shape[0], np.inf)
+    for i in range(angles.shape[0]):
+        dx, dy = math.cos(angles[i]), math.sin(angles[i])
+        # Amanatides & Woo traversal, in cell units
+        gx, gy = x0 / res, y0 / res
+        cx, cy = int(math.floor(gx)), int(math.floor(gy))
+        step_x = 1 if dx > 0 else -1
+        step_y = 1 if dy > 0 else -1
+        t_dx = abs(1.0 / dx) if dx != 0 else np.inf
+        t_dy = abs(1.0 / dy) if dy != 0 else np.inf
+        t_x = ((cx + 1 - gx) if dx > 0 else (gx - cx)) * t_dx if dx != 0 else np.inf
+        t_y = ((cy + 1 - gy) if dy > 0 else (gy - cy)) * t_dy if dy != 0 else np.inf
+        limit = max_range / res
+        t = 0.0
+        passed_glass = False
+        while t <= limit:
+            if cx < 0 or cy < 0 or cx >= cols or cy >= rows:
+                break
+            kind = world[cy, cx]
+            if kind == WALL:
+                out[i] = t * res
+                break
+            if kind == GLASS and not passed_glass:
+                # angle between the beam and the pane's normal line: 0 head on, pi/2 grazing
+                incidence = abs((angles[i] - normals[cy, cx] + math.pi / 2) % math.pi - math.pi / 2)
+                if incidence <= normal_incidence_rad:
+                    if draws[i, 0] < p_normal_return:
+                        out[i] = t * res
+                        break
+                elif draws[i, 1] >= p_oblique_pass:
+                    out[i] = t * res * (1.0 + spurious_spread * draws[i, 2])
+                    break
+                passed_glass = True  # through the pane: the rest of it is the same glass
+            elif kind != GLASS:
+                passed_glass = False
+            if t_x < t_y:
+                t = t_x
+                t_x += t_dx
+                cx += step_x
+            else:
+                t = t_y
+                t_y += t_dy
+                cy += step_y
+    return out
+
+
+@njit(cache=True)
+def line_blocked(world, x0, y0, x1, y1, res):
+    """Whether the straight line between two points crosses a wall or glass cell."""
+    length = math.hypot(x1 - x0, y1 - y0)
+    n = int(length / (res * 0.5)) + 1
+    rows, cols = world.shape
+    for k in range(1, n):
+        f = k / n
+        cx = int(math.floor((x0 + (x1 - x0) * f) / res))
+        cy = int(math.floor((y0 + (y1 - y0) * f) / res))
+        if 0 <= cx < cols and 0 <= cy < rows and world[cy, cx] != FREE:
+            return True
+    return False
+
+
+@njit(cache=True)
+def footprint_hits(occupied, xs, ys, res):
+    """Whether any of the footprint sample points (grid frame) lies on an occupied cell."""
+    rows, cols = occupied.shape
+    for k in range(xs.shape[0]):
+        cx = int(math.floor(xs[k] / res))
+        cy = int(math.floor(ys[k] / res))
+        if cx < 0 or cy < 0 or cx >= cols or cy >= rows or occupied[cy, cx]:
+            return True
+    return False

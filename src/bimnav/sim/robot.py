@@ -1,0 +1,239 @@
+"""A differential-drive robot the size of a Clearpath Jackal, its sensors, and the simulator
+that steps them: the first backend of :class:`bimnav.navigation.Robot`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from bimnav.geometry import Pose2D
+from bimnav.geometry.messages import ImuReading, LaserScan, ObstacleView, Odometry, UwbRange
+from bimnav.sim import _raycast
+from bimnav.sim.world import SimWorld
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """Clearpath Jackal: 0.51 × 0.43 m; limits as its controller applies them."""
+
+    length_m: float = 0.51
+    width_m: float = 0.43
+    max_speed_mps: float = 1.0
+    max_turn_radps: float = 2.0
+    max_accel_mps2: float = 1.0
+    max_turn_accel_radps2: float = 4.0
+    uwb_tag_height_m: float = 0.78  # the paper's Pozyx tag
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """Sensor rates and noise; the glass model of the lidar (see ``_raycast.cast``)."""
+
+    lidar_beams: int = 360
+    lidar_range_m: tuple[float, float] = (0.1, 30.0)
+    lidar_rate_hz: float = 10.0
+    lidar_noise_m: float = 0.01
+    # Glass: a pane seen within 12° of its normal reflects the beam back (a strong specular
+    # return); at oblique incidence most of the beam is transmitted and the lidar sees through,
+    # and the rest comes back late by multipath — "sometimes detecting the glass as an obstacle
+    # and other times ignoring it" (paper §4.2).
+    glass_normal_incidence_deg: float = 12.0
+    glass_normal_return_p: float = 0.9
+    glass_oblique_pass_p: float = 0.75
+    glass_spurious_spread: float = 0.8
+    depth_fov_deg: float = 87.0  # Realsense D435
+    depth_beams: int = 29
+    depth_range_m: float = 4.0
+    odom_scale_error: float = 0.01
+    odom_noise_mps: float = 0.01
+    odom_turn_noise_radps: float = 0.01
+    odom_slip_p: float = 0.002  # per control step: a wheel slips
+    imu_bias_radps: float = 0.003
+    imu_noise_radps: float = 0.005
+    uwb_rate_hz: float = 10.0
+    uwb_noise_m: float = 0.05
+    uwb_bias_m: float = 0.2  # a constant TWR device bias (0.1–0.35 m in real logs)
+    uwb_nlos_bias_m: tuple[float, float] = (0.1, 0.6)
+    uwb_outlier_p: float = 0.03
+    uwb_dropout_p: float = 0.05
+
+
+@dataclass
+class _State:
+    x: float
+    y: float
+    yaw: float
+    v: float = 0.0
+    w: float = 0.0
+
+
+@dataclass
+class Simulator:
+    """Deterministic under ``seed``; :meth:`advance` steps it as fast as the machine allows."""
+
+    world: SimWorld
+    start: Pose2D
+    seed: int = 0
+    robot: RobotSpec = field(default_factory=RobotSpec)
+    sensors: SensorSpec = field(default_factory=SensorSpec)
+    physics_dt_s: float = 0.05
+
+    def __post_init__(self) -> None:
+        self.rng = np.random.default_rng(self.seed)
+        self.time_s = 0.0
+        self.state = _State(self.start.x_m, self.start.y_m, self.start.yaw_rad)
+        self._command = (0.0, 0.0)
+        self._odom = [self.start.x_m, self.start.y_m, self.start.yaw_rad]
+        self._odom_scale = 1.0 + self.rng.normal(0.0, self.sensors.odom_scale_error)
+        self._measured = (0.0, 0.0)
+        self._scan: LaserScan | None = None
+        self._next_scan_s = 0.0
+        self._next_uwb_s = 0.0
+        self._uwb: list[UwbRange] = []
+        self.collisions = 0
+        self._in_contact = False
+        self.distance_m = 0.0
+        s = self.sensors
+        self._lidar_angles = np.linspace(-math.pi, math.pi, s.lidar_beams, endpoint=False)
+        half = math.radians(s.depth_fov_deg) / 2
+        self._depth_angles = np.linspace(-half, half, s.depth_beams)
+        # the footprint's outline and inside, sampled every 5 cm, in the robot frame
+        xs = np.linspace(-self.robot.length_m / 2, self.robot.length_m / 2, 11)
+        ys = np.linspace(-self.robot.width_m / 2, self.robot.width_m / 2, 9)
+        gx, gy = np.meshgrid(xs, ys)
+        self._footprint = np.column_stack([gx.ravel(), gy.ravel()])
+        self.world.update(0.0)
+        if self._collides(self.state.x, self.state.y, self.state.yaw):
+            raise ValueError(f"the robot cannot start at {self.start}: it overlaps an obstacle")
+        self._sense()
+
+    # -- the Robot protocol ------------------------------------------------------------------------
+    def send_velocity(self, v_mps: float, w_radps: float) -> None:
+        r = self.robot
+        self._command = (float(np.clip(v_mps, -r.max_speed_mps, r.max_speed_mps)),
+                         float(np.clip(w_radps, -r.max_turn_radps, r.max_turn_radps)))
+
+    def stop(self) -> None:
+        self._command = (0.0, 0.0)
+
+    def advance(self, dt_s: float) -> None:
+        steps = max(1, int(round(dt_s / self.physics_dt_s)))
+        for _ in range(steps):
+            self._step(dt_s / steps)
+
+    def odometry(self) -> Odometry:
+        v, w = self._measured
+        return Odometry(self.time_s, self._odom[0], self._odom[1], self._odom[2], v, w)
+
+    def imu(self) -> ImuReading:
+        s = self.sensors
+        return ImuReading(self.time_s, self.state.w + s.imu_bias_radps + self.rng.normal(0.0, s.imu_noise_radps))
+
+    def scan(self) -> LaserScan | None:
+        """The newest lidar sweep not read yet, or None."""
+        scan, self._scan = self._scan, None
+        return scan
+
+    def obstacle_view(self) -> ObstacleView:
+        s = self.sensors
+        x, y = self.world.local(self.state.x, self.state.y)
+        ranges = self._cast(x, y, self.state.yaw + self._depth_angles, s.depth_range_m, glass_visible=True)
+        front = self.robot.length_m / 2
+        return ObstacleView(self.time_s, self._depth_angles, np.maximum(ranges - front, 0.0))
+
+    def uwb_ranges(self) -> list[UwbRange]:
+        ranges, self._uwb = self._uwb, []
+        return ranges
+
+    # -- the truth, for scoring only ---------------------------------------------------------------
+    def true_pose(self) -> Pose2D:
+        return Pose2D(self.state.x, self.state.y, self.state.yaw)
+
+    @property
+    def speed_mps(self) -> float:
+        return self.state.v
+
+    # -- physics ------------------------------------------------------------------------------------
+    def _step(self, dt: float) -> None:
+        r, st = self.robot, self.state
+        v_cmd, w_cmd = self._command
+        st.v += float(np.clip(v_cmd - st.v, -r.max_accel_mps2 * dt, r.max_accel_mps2 * dt))
+        st.w += float(np.clip(w_cmd - st.w, -r.max_turn_accel_radps2 * dt, r.max_turn_accel_radps2 * dt))
+        yaw = st.yaw + st.w * dt
+        x = st.x + st.v * math.cos(st.yaw + st.w * dt / 2) * dt
+        y = st.y + st.v * math.sin(st.yaw + st.w * dt / 2) * dt
+        self.time_s += dt
+        self.world.update(self.time_s)
+        if self._collides(x, y, yaw):
+            # it stops at the wall: no pose inside an obstacle, ever
+            if not self._in_contact:
+                self.collisions += 1
+            self._in_contact = True
+            st.v = st.w = 0.0
+        else:
+            self._in_contact = False
+            self.distance_m += math.hypot(x - st.x, y - st.y)
+            st.x, st.y, st.yaw = x, y, math.atan2(math.sin(yaw), math.cos(yaw))
+        self._integrate_odometry(dt)
+        self._sense()
+
+    def _collides(self, x: float, y: float, yaw: float) -> bool:
+        c, s = math.cos(yaw), math.sin(yaw)
+        px = x + self._footprint[:, 0] * c - self._footprint[:, 1] * s
+        py = y + self._footprint[:, 0] * s + self._footprint[:, 1] * c
+        lx, ly = self.world.local(0.0, 0.0)
+        return _raycast.footprint_hits(self.world.cells != 0, px + lx, py + ly, self.world.resolution_m)
+
+    def _integrate_odometry(self, dt: float) -> None:
+        s, st = self.sensors, self.state
+        v = st.v * self._odom_scale + self.rng.normal(0.0, s.odom_noise_mps)
+        w = st.w * self._odom_scale + self.rng.normal(0.0, s.odom_turn_noise_radps)
+        if self.rng.random() < s.odom_slip_p:  # a wheel slips: the wheels turn, the robot does not
+            v *= 1.0 + self.rng.uniform(0.1, 0.4)
+        self._measured = (v, w)
+        ox, oy, oyaw = self._odom
+        self._odom = [ox + v * math.cos(oyaw + w * dt / 2) * dt, oy + v * math.sin(oyaw + w * dt / 2) * dt,
+                      math.atan2(math.sin(oyaw + w * dt), math.cos(oyaw + w * dt))]
+
+    def _sense(self) -> None:
+        s, st = self.sensors, self.state
+        if self.time_s + 1e-9 >= self._next_scan_s:
+            self._next_scan_s += 1.0 / s.lidar_rate_hz
+            x, y = self.world.local(st.x, st.y)
+            ranges = self._cast(x, y, st.yaw + self._lidar_angles, s.lidar_range_m[1], glass_visible=False)
+            ranges = ranges + self.rng.normal(0.0, s.lidar_noise_m, ranges.shape)
+            ranges[(ranges < s.lidar_range_m[0]) | (ranges > s.lidar_range_m[1])] = np.inf
+            self._scan = LaserScan(self.time_s, self._lidar_angles.copy(), ranges, *s.lidar_range_m)
+        if self.world.beacons and self.time_s + 1e-9 >= self._next_uwb_s:
+            self._next_uwb_s += 1.0 / s.uwb_rate_hz
+            self._uwb += self._uwb_sweep()
+
+    def _cast(self, x: float, y: float, angles: np.ndarray, max_range: float, *, glass_visible: bool) -> np.ndarray:
+        s = self.sensors
+        draws = self.rng.random((len(angles), 3))
+        return _raycast.cast(
+            self.world.cells, self.world.glass_normal, x, y, self.world.resolution_m, angles, max_range, draws,
+            1.0 if glass_visible else s.glass_normal_return_p, 0.0 if glass_visible else s.glass_oblique_pass_p,
+            math.radians(s.glass_normal_incidence_deg), 0.0 if glass_visible else s.glass_spurious_spread,
+        )
+
+    def _uwb_sweep(self) -> list[UwbRange]:
+        s, st = self.sensors, self.state
+        tag = (st.x, st.y, self.robot.uwb_tag_height_m)
+        out = []
+        tx, ty = self.world.local(st.x, st.y)
+        for beacon in self.world.beacons:
+            if self.rng.random() < s.uwb_dropout_p:
+                continue
+            bx, by, bz = beacon.position_m
+            true_range = math.dist(tag, beacon.position_m)
+            measured = true_range + s.uwb_bias_m + self.rng.normal(0.0, s.uwb_noise_m)
+            lx, ly = self.world.local(bx, by)
+            if _raycast.line_blocked(self.world.cells, tx, ty, lx, ly, self.world.resolution_m):
+                measured += self.rng.uniform(*s.uwb_nlos_bias_m)  # the signal goes through or around
+            if self.rng.random() < s.uwb_outlier_p:
+                measured += self.rng.uniform(0.5, 3.0)
+            out.append(UwbRange(self.time_s, beacon.id, measured, *tag))
+        return out

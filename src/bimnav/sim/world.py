@@ -1,0 +1,122 @@
+"""The simulated world: the BIM's walls and glass on a grid, plus what the BIM lacks."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from shapely.geometry import box
+
+from bimnav.building import Building
+from bimnav.grid import OccupancyGrid, rasterize
+from bimnav.sim._raycast import FREE, GLASS, WALL
+
+
+@dataclass(frozen=True)
+class Box:
+    """A box on site, not in the BIM."""
+
+    name: str
+    centre: tuple[float, float]
+    size_m: tuple[float, float]
+    height_m: float
+
+
+@dataclass
+class Walker:
+    """A person walking back and forth between two points, as a 0.25 m disc."""
+
+    a: tuple[float, float]
+    b: tuple[float, float]
+    speed_mps: float = 1.0
+    radius_m: float = 0.25
+    phase_m: float = 0.0
+
+    def position(self, time_s: float) -> tuple[float, float]:
+        length = math.dist(self.a, self.b)
+        s = (self.phase_m + self.speed_mps * time_s) % (2 * length)
+        f = s / length if s <= length else 2 - s / length
+        return (self.a[0] + (self.b[0] - self.a[0]) * f, self.a[1] + (self.b[1] - self.a[1]) * f)
+
+
+@dataclass(frozen=True)
+class Beacon:
+    id: str
+    position_m: tuple[float, float, float]
+
+
+@dataclass
+class SimWorld:
+    """Cells as FREE, WALL or GLASS in the frame of the storey's occupancy grid.
+
+    ``static`` holds the BIM (walls, glass) and the boxes; outside the building is open air, where
+    a beam returns nothing;
+    ``cells`` adds the walkers where they are now. ``glass_normal`` is each glass cell's surface
+    normal angle, for the lidar's glass model.
+    """
+
+    building: Building
+    grid: OccupancyGrid
+    static: np.ndarray
+    glass_normal: np.ndarray
+    boxes: tuple[Box, ...] = ()
+    walkers: list[Walker] = field(default_factory=list)
+    beacons: tuple[Beacon, ...] = ()
+
+    def __post_init__(self) -> None:
+        self.cells = self.static.copy()
+        self._walker_cells: list[tuple[np.ndarray, np.ndarray]] = []
+
+    @property
+    def resolution_m(self) -> float:
+        return self.grid.frame.resolution_m
+
+    def local(self, x: float, y: float) -> tuple[float, float]:
+        """World metres → metres from the grid's origin (what the compiled kernels take)."""
+        return (x - self.grid.frame.origin_x_m, y - self.grid.frame.origin_y_m)
+
+    def update(self, time_s: float) -> None:
+        """Move the walkers to where they are at ``time_s``."""
+        if not self.walkers:
+            return
+        for rows, cols in self._walker_cells:
+            self.cells[rows, cols] = self.static[rows, cols]
+        self._walker_cells = []
+        frame = self.grid.frame
+        for walker in self.walkers:
+            r, c = frame.to_cell(*walker.position(time_s))
+            n = int(np.ceil(walker.radius_m / frame.resolution_m))
+            dr, dc = np.mgrid[-n:n + 1, -n:n + 1]
+            disc = (dr * dr + dc * dc) * frame.resolution_m ** 2 <= walker.radius_m ** 2
+            rows, cols = r + dr[disc], c + dc[disc]
+            keep = (rows >= 0) & (rows < frame.rows) & (cols >= 0) & (cols < frame.cols)
+            cells = (rows[keep], cols[keep])
+            self.cells[cells] = WALL
+            self._walker_cells.append(cells)
+
+
+def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=(), beacons=()) -> SimWorld:
+    frame = grid.frame
+    static = np.where(grid.occupied, WALL, FREE).astype(np.uint8)
+    normals = np.zeros(frame.shape)
+    for element in [w for w in building.walls if w.is_glass and w.storey == grid.storey] + [
+            w for w in building.windows if w.storey == grid.storey]:
+        cells = np.nonzero(rasterize(frame, [element.footprint], touching=True) & grid.occupied)
+        static[cells] = GLASS
+        normals[cells] = _normal_angle(element.footprint)
+    for item in boxes:
+        (cx, cy), (sx, sy) = item.centre, item.size_m
+        static[rasterize(frame, [box(cx - sx / 2, cy - sy / 2, cx + sx / 2, cy + sy / 2)], touching=True)] = WALL
+    return SimWorld(building, grid, static, normals, tuple(boxes), list(walkers), tuple(beacons))
+
+
+def _normal_angle(footprint) -> float:
+    """The normal of a pane: perpendicular to the long side of its minimum rotated rectangle."""
+    coords = list(footprint.minimum_rotated_rectangle.exterior.coords)
+    (x0, y0), (x1, y1), (x2, y2) = coords[:3]
+    if math.hypot(x1 - x0, y1 - y0) >= math.hypot(x2 - x1, y2 - y1):
+        along = math.atan2(y1 - y0, x1 - x0)
+    else:
+        along = math.atan2(y2 - y1, x2 - x1)
+    return along + math.pi / 2
