@@ -79,6 +79,27 @@ def build_parser() -> argparse.ArgumentParser:
     maps.add_argument("--json", action="store_true", help="print the written files as JSON")
     maps.set_defaults(run=_map)
 
+    sim = commands.add_parser(
+        "simulate", help="one whole mission in the digital twin, headless",
+        description="Drive the simulated Jackal from one room to another in the building's digital twin "
+                    "(lidar with glass effects, odometry, depth camera; the demo building adds boxes, "
+                    "a person walking and UWB beacons) and report how it went.",
+    )
+    sim.add_argument("file", metavar="FILE.ifc", type=Path)
+    sim.add_argument("--from", dest="start", required=True, metavar="ROOM")
+    sim.add_argument("--to", dest="goal", required=True, metavar="ROOM")
+    sim.add_argument("--mode", choices=("semantic", "basic"), default="semantic",
+                     help="semantic: the room route and the cascade; basic: one A* to the goal's centre")
+    sim.add_argument("--hazard", action="append", default=[], metavar="ROOM", help="a construction zone (repeatable)")
+    sim.add_argument("--closed-door", action="append", default=[], metavar="ID", help="a closed door (repeatable)")
+    sim.add_argument("--seed", type=int, default=0)
+    sim.add_argument("--realtime", action="store_true", help="run at the pace of the robot's clock")
+    sim.add_argument("--log", type=Path, metavar="RUN.mcap", help="write pose, plan, scans and map as MCAP")
+    sim.add_argument("--state", type=Path, metavar="SITE.db", help="the site state (SQLite) to read and update")
+    sim.add_argument("--max-time", type=float, default=900.0, metavar="S", help="give up after S simulated seconds")
+    sim.add_argument("--json", action="store_true", help="print JSON")
+    sim.set_defaults(run=_simulate)
+
     demo_building = commands.add_parser("demo-building", help="write the demo building as an IFC4 file")
     demo_building.add_argument("out", metavar="OUT.ifc", type=Path)
     demo_building.set_defaults(run=_demo_building)
@@ -199,3 +220,25 @@ def _map(args: argparse.Namespace) -> int:
     else:
         print("\n".join(str(p) for p in written))
     return 0
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from bimnav.app.simulate import SimulationRequest, simulate
+    from bimnav.ifc import load_building
+
+    building = load_building(args.file)
+    report, _ = simulate(building, SimulationRequest(
+        start=args.start, goal=args.goal, mode=args.mode, hazards=tuple(args.hazard),
+        closed_doors=tuple(args.closed_door), seed=args.seed, realtime=args.realtime, log=args.log,
+        state=args.state, max_time_s=args.max_time,
+    ))
+    if args.json:
+        _print_json(report.to_dict())
+    else:
+        result = report.to_dict()
+        print(f"{result['outcome']}{': ' + result['reason'] if result['reason'] else ''}")
+        print(f"{result['distance_m']} m in {result['sim_time_s']} s simulated ({result['wall_time_s']} s of wall time); "
+              f"explored {result['explored_area_m2']} m²; hazard crossings {result['hazard_crossings']}; "
+              f"collisions {result['collisions']}")
+        print("rooms: " + " -> ".join(result["rooms_visited"]))
+    return 0 if report.outcome == "SUCCEEDED" else 4

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+BUILDING_NAME = "Pavillon B (bimnav demo)"
 STOREY_NAME = "RDC"
 STOREY_HEIGHT_M = 3.0
 WALL_HEIGHT_M = 3.0

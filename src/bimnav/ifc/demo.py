@@ -75,7 +75,7 @@ class _DemoAuthor:
             f, context_type="Model", context_identifier="Body", target_view="MODEL_VIEW", parent=model
         )
         site = self._entity("IfcSite", "site", Name="Site")
-        building = self._entity("IfcBuilding", "building", Name="Pavillon B (bimnav demo)")
+        building = self._entity("IfcBuilding", "building", Name=layout.BUILDING_NAME)
         self.storey = self._entity("IfcBuildingStorey", "storey", Name=layout.STOREY_NAME, Elevation=0.0)
         ifcopenshell.api.aggregate.assign_object(f, products=[site], relating_object=project)
         ifcopenshell.api.aggregate.assign_object(f, products=[building], relating_object=site)

@@ -23,6 +23,7 @@ class ControllerConfig:
     path_corridor_m: float = 0.22  # a return this close to the path ahead is in the way
     front_m: float = 0.255  # from the robot's centre to its front (depth ranges start there)
     slow_distance_m: float = 1.5  # and from here on, slow down
+    creep_fraction: float = 0.15
 
 
 class PurePursuit:
@@ -63,7 +64,9 @@ class PurePursuit:
         if obstacle_m <= c.stop_distance_m:
             v = 0.0
         elif obstacle_m < c.slow_distance_m:
-            v *= (obstacle_m - c.stop_distance_m) / (c.slow_distance_m - c.stop_distance_m)
+            # slow down towards it, but keep creeping: only at the stop distance does the robot
+            # stop, and the runtime then knows the way is blocked
+            v *= max((obstacle_m - c.stop_distance_m) / (c.slow_distance_m - c.stop_distance_m), c.creep_fraction)
         w = float(np.clip(v * curvature, -c.max_turn_radps, c.max_turn_radps))
         if v == 0.0 and obstacle_m <= c.stop_distance_m:
             w = 0.0

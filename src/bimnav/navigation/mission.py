@@ -15,6 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import ndimage
 
 from bimnav.building import Building
 from bimnav.errors import BimnavError, GridError, NoPathError, NoRouteError
@@ -46,6 +47,7 @@ class MissionConfig:
     room_scanned_share: float = 0.3  # a room counts as scanned once the lidar has seen this much of its floor
     blocked_replan_s: float = 2.0  # stopped by an unknown obstacle this long: plan around it
     obstacle_memory_m: float = 3.0  # scan points this close that the BIM does not explain become obstacles
+    obstacle_margin_m: float = 0.15
     max_replans: int = 5
     controller: ControllerConfig = field(default_factory=ControllerConfig)
 
@@ -103,6 +105,7 @@ class MissionRuntime:
         self._obstacles = np.zeros(grid.frame.shape, bool)
         self._goal_xy: tuple[float, float] | None = None
         self.replans = 0
+        self.last_scan = None
         self.rooms_visited: list[str] = []
         self.hazard_crossings = 0
         self._last_room: int | None = None
@@ -168,6 +171,7 @@ class MissionRuntime:
         pose = self.poses.pose()
         scan = self.robot.scan()
         if scan is not None:
+            self.last_scan = scan
             self._cover(pose, scan)
         self._score()
         if self._stop_requested and self.state not in TERMINAL:
@@ -312,7 +316,11 @@ class MissionRuntime:
                 cells[:, 1] < self.grid.frame.cols)
             cells = cells[inside]
             unexplained = ~self.grid.occupied[cells[:, 0], cells[:, 1]]
-            self._obstacles[cells[unexplained, 0], cells[unexplained, 1]] = True
+            seen = np.zeros(self.grid.frame.shape, bool)
+            seen[cells[unexplained, 0], cells[unexplained, 1]] = True
+            # the scan shows only the obstacle's near side: give what it saw some depth
+            grow = int(round(self.config.obstacle_margin_m / self.grid.frame.resolution_m))
+            self._obstacles |= ndimage.binary_dilation(seen, iterations=grow) if grow else seen
         grid = self.grid
         saved = grid.occupied
         grid.occupied = saved | self._obstacles

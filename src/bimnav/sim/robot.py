@@ -93,7 +93,7 @@ class Simulator:
         self._next_uwb_s = 0.0
         self._uwb: list[UwbRange] = []
         self.collisions = 0
-        self._in_contact = False
+        self._contact_at: tuple[float, float] | None = None
         self.distance_m = 0.0
         s = self.sensors
         self._lidar_angles = np.linspace(-math.pi, math.pi, s.lidar_beams, endpoint=False)
@@ -167,13 +167,15 @@ class Simulator:
         self.time_s += dt
         self.world.update(self.time_s)
         if self._collides(x, y, yaw):
-            # it stops at the wall: no pose inside an obstacle, ever
-            if not self._in_contact:
+            # it stops at the wall: no pose inside an obstacle, ever. One contact is one collision,
+            # however long the robot keeps pushing.
+            if self._contact_at is None:
                 self.collisions += 1
-            self._in_contact = True
+            self._contact_at = (st.x, st.y)
             st.v = st.w = 0.0
         else:
-            self._in_contact = False
+            if self._contact_at is not None and math.dist(self._contact_at, (x, y)) > 0.1:
+                self._contact_at = None
             self.distance_m += math.hypot(x - st.x, y - st.y)
             st.x, st.y, st.yaw = x, y, math.atan2(math.sin(yaw), math.cos(yaw))
         self._integrate_odometry(dt)

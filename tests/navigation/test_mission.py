@@ -1,0 +1,208 @@
+"""Missions in the digital twin: the demo building, a real model, stop, crash and logs."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import pytest
+
+from bimnav.app.simulate import SimulationRequest, simulate
+from bimnav.geometry import Pose2D
+from bimnav.grid import build_occupancy_grid
+from bimnav.navigation import GroundTruthPose, MissionRuntime, MissionState, SiteStore
+from bimnav.semantic import RoomPlanner, build_semantic_map
+from bimnav.sim import Box, Simulator, build_world, demo_world
+
+
+def test_twenty_seeds_from_corridor_ouest_to_corridor_est_all_succeed(demo_building):
+    outcomes = [simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST", seed=s))[0]
+                for s in range(20)]
+    assert [r.outcome for r in outcomes] == ["SUCCEEDED"] * 20
+    assert sum(r.collisions for r in outcomes) == 0
+    assert all(r.rooms_visited[0] == "CORRIDOR OUEST" and r.rooms_visited[-1] == "CORRIDOR EST" for r in outcomes)
+    # steering on the true pose (until a localizer takes over), the seeds differ in what the sensors saw
+    assert len({r.explored_area_m2 for r in outcomes}) > 1
+
+
+def test_semantic_mode_keeps_out_of_the_hazard_and_basic_mode_crosses_it(demo_building):
+    plain, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST"))
+    hazard = plain.rooms_visited[1]  # the room the shortest route passes through
+    for seed in (1, 2):
+        semantic, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST", hazards=(hazard,),
+                                                               seed=seed))
+        basic, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST", mode="basic",
+                                                            hazards=(hazard,), seed=seed))
+        assert semantic.outcome == basic.outcome == "SUCCEEDED"
+        assert semantic.hazard_crossings == 0 and hazard not in semantic.rooms_visited
+        assert basic.hazard_crossings >= 1 and hazard in basic.rooms_visited  # the paper's Fig. 11
+        assert semantic.collisions == basic.collisions == 0
+
+
+def test_a_mission_between_far_apart_rooms_of_office_a_succeeds(load_real):
+    building = load_real("Office_A_20110811.ifc")
+    planner = RoomPlanner(build_semantic_map(building))
+    from bimnav.semantic import shortest_b_tree
+
+    start = max(planner.map.graph.nodes, key=lambda v: len(planner.map.graph.out_edges(v)))
+    reach, _ = shortest_b_tree(planner.map.graph, start)
+    goal = max(reach, key=reach.get)
+    report, runtime = simulate(building, SimulationRequest(start, goal, seed=3))
+    assert report.outcome == "SUCCEEDED", report.reason
+    assert report.collisions == 0 and len(runtime.route.rooms) >= 4
+    assert report.distance_m > 20
+
+
+def _demo_runtime(demo_building, *, boxes=(), hazards=(), seed=0):
+    grid = build_occupancy_grid(demo_building, hazards=hazards)
+    world = build_world(demo_building, grid, boxes=boxes)
+    sim = Simulator(world, Pose2D(2.0, 12.0, 0.0), seed=seed)
+    planner = RoomPlanner(build_semantic_map(demo_building))
+    for h in hazards:
+        planner.set_hazard(h)
+    return sim, MissionRuntime(demo_building, grid, sim, GroundTruthPose(sim), planner=planner, truth=sim.true_pose)
+
+
+def test_stop_halts_the_robot_within_one_control_period_and_its_braking_distance(demo_building):
+    sim, runtime = _demo_runtime(demo_building)
+    runtime.move("CORRIDOR EST")
+    while sim.speed_mps < 0.6:
+        runtime.tick()
+        sim.advance(runtime.dt_s)
+    speed = sim.speed_mps
+    at_stop = sim.true_pose()
+    runtime.stop()
+    for _ in range(200):
+        runtime.tick()
+        sim.advance(runtime.dt_s)
+        if sim.speed_mps == 0.0:
+            break
+    travelled = math.dist(at_stop.xy, sim.true_pose().xy)
+    allowed = speed * runtime.dt_s + speed ** 2 / (2 * sim.robot.max_accel_mps2) + 0.02
+    assert runtime.state is MissionState.CANCELED
+    assert sim.speed_mps == 0.0 and travelled <= allowed
+
+
+def test_an_obstacle_the_bim_lacks_is_passed_around(demo_building):
+    hall = demo_building.space("HALL CENTRAL").id
+    box = Box("pallet", (17.0, 22.5), (1.2, 1.2), 1.0)  # in the middle of CORRIDOR NORD, on the route
+    sim, runtime = _demo_runtime(demo_building, boxes=[box], hazards=[hall])
+    runtime.move("CORRIDOR EST")
+    report = runtime.run(max_time_s=400)
+    assert report.outcome == "SUCCEEDED", report.reason
+    assert report.collisions == 0 and report.replans >= 1
+
+
+def test_the_robot_stops_at_a_wall_and_never_enters_it(demo_building):
+    sim, _ = _demo_runtime(demo_building)
+    grid_occupied = sim.world.cells != 0
+    sim.send_velocity(1.0, 0.0)  # straight west into the facade at x = 0
+    sim.state.yaw = math.pi
+    for _ in range(100):
+        sim.advance(0.05)
+        pose = sim.true_pose()
+        assert not grid_occupied[sim.world.grid.frame.to_cell(pose.x_m, pose.y_m)]
+    assert sim.collisions == 1 and sim.true_pose().x_m > 0.15
+
+
+def test_the_simulator_is_deterministic_under_a_seed(demo_building):
+    a, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "BUREAU 201", seed=7))
+    b, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "BUREAU 201", seed=7))
+    assert a.to_dict() | {"wall_time_s": 0} == b.to_dict() | {"wall_time_s": 0}
+
+
+def test_rooms_are_marked_scanned_as_the_lidar_covers_them(demo_building):
+    report, runtime = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST"))
+    scanned = runtime.planner.conditions.last_scanned_s
+    labels = {demo_building.space(s).label for s in scanned}
+    assert {"CORRIDOR OUEST", "CORRIDOR EST"} <= labels
+    assert "BUREAU 203" not in labels  # behind closed walls: never in sight
+    assert 300 < report.explored_area_m2 < 900
+
+
+def test_site_state_survives_a_sigkill_mid_mission(demo_ifc, tmp_path):
+    state = tmp_path / "site.db"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "bimnav", "simulate", str(demo_ifc), "--from", "CORRIDOR OUEST", "--to",
+         "CORRIDOR EST", "--hazard", "BUREAU 204", "--realtime", "--state", str(state), "--json"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        seen = {}
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and len(seen) < 2:
+            time.sleep(0.5)
+            if state.exists():
+                try:
+                    with sqlite3.connect(state, timeout=1) as db:
+                        seen = dict(db.execute("SELECT space_id, last_scanned_s FROM scans"))
+                except sqlite3.OperationalError:
+                    continue
+        assert len(seen) >= 2, "the mission wrote no scans"
+        assert process.poll() is None, "the mission ended before it could be killed"
+    finally:
+        os.kill(process.pid, signal.SIGKILL)
+        process.wait()
+    assert process.returncode == -signal.SIGKILL
+    store = SiteStore(state)
+    conditions = store.conditions()
+    assert {_id for _id in conditions.hazards} and len(conditions.hazards) == 1
+    for space_id, when in seen.items():
+        assert conditions.last_scanned_s[space_id] >= when
+
+
+def test_the_mcap_log_reads_back_with_its_four_topics(demo_ifc, tmp_path):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    log = tmp_path / "run.mcap"
+    out = subprocess.run([sys.executable, "-m", "bimnav", "simulate", str(demo_ifc), "--from", "B-100", "--to",
+                          "B-102", "--log", str(log), "--json"], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    with log.open("rb") as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        schemas = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+        assert schemas == {"/robot/pose": "geometry_msgs/PoseStamped", "/plan": "nav_msgs/Path",
+                           "/scan": "sensor_msgs/LaserScan", "/map": "nav_msgs/OccupancyGrid"}
+        counts = {}
+        last = {}
+        for _, channel, _, message in reader.iter_decoded_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            last[channel.topic] = message
+    assert counts["/robot/pose"] > 100 and counts["/scan"] > 50 and counts["/map"] == 1
+    grid = last["/map"]
+    assert len(grid.data) == grid.info.width * grid.info.height
+    assert len(last["/scan"].ranges) == 360
+
+
+def test_simulate_reports_bad_requests_in_one_line(demo_ifc):
+    out = subprocess.run([sys.executable, "-m", "bimnav", "simulate", str(demo_ifc), "--from", "Nowhere", "--to",
+                          "B-101"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2 and "no room called 'Nowhere'" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_site_store_keeps_what_it_is_told(tmp_path):
+    from bimnav.semantic import DEFAULT_PROFILE
+
+    store = SiteStore(tmp_path / "s.db")
+    store.set_hazard("A")
+    store.set_door_closed("D")
+    store.mark_scanned("R", 10.0)
+    store.mark_scanned("R", 5.0)  # an older scan does not overwrite a newer one
+    store.set_profile(DEFAULT_PROFILE.with_weight("door", 0.7))
+    store.record_asset("A1", 1.0, 2.0, 0.5, space_id="R")
+    store.close()
+    again = SiteStore(tmp_path / "s.db")
+    conditions = again.conditions()
+    assert conditions.hazards == {"A"} and conditions.closed_doors == {"D"}
+    assert conditions.last_scanned_s == {"R": 10.0}
+    assert again.profile().door == 0.7
+    assert again.assets()[0]["x"] == 1.0
+    (tmp_path / "junk.db").write_bytes(b"not a database at all" * 100)
+    with pytest.raises(Exception, match="not a bimnav site state file"):
+        SiteStore(tmp_path / "junk.db")
