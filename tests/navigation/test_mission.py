@@ -206,3 +206,13 @@ def test_site_store_keeps_what_it_is_told(tmp_path):
     (tmp_path / "junk.db").write_bytes(b"not a database at all" * 100)
     with pytest.raises(Exception, match="not a bimnav site state file"):
         SiteStore(tmp_path / "junk.db")
+
+
+def test_progress_names_the_room_and_the_next_door(demo_building):
+    sim, runtime = _demo_runtime(demo_building)
+    runtime.move("CORRIDOR EST")
+    runtime.tick()
+    progress = runtime.progress()
+    assert progress["state"] == "MOVING" and progress["room"] == "CORRIDOR OUEST"
+    assert progress["next_door"] == runtime.route.door_labels[0]
+    assert progress["remaining_m"] > 20
