@@ -100,6 +100,28 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--json", action="store_true", help="print JSON")
     sim.set_defaults(run=_simulate)
 
+    assets = commands.add_parser(
+        "locate-assets", help="UWB beacon positions from a recorded log (inverted trilateration)",
+        description="Locate every anchor (beacon) of a UWB log from the tag's own positions: windows of 70 "
+                    "positions at least 10 cm apart, linear least squares refined by Trust Region Reflective, "
+                    "degenerate windows (a straight line, a narrow view, a mirror ambiguity) rejected with "
+                    "their reason, the rest combined robustly.",
+    )
+    assets.add_argument("ranges", metavar="RANGES.csv", type=Path)
+    height = assets.add_mutually_exclusive_group(required=True)
+    height.add_argument("--anchors-z", type=Path, metavar="FILE", help="CSV with anchor_id and z (other columns ignored)")
+    height.add_argument("--anchor-height", type=float, metavar="Z", help="one height for every beacon, metres")
+    assets.add_argument("--bias", type=float, default=0.0, metavar="B", help="the tag's known range bias, metres")
+    assets.add_argument("--json", action="store_true", help="print JSON")
+    assets.set_defaults(run=_locate_assets)
+
+    calibrate = commands.add_parser("uwb-calibrate", help="a UWB tag's constant range bias, from known beacons")
+    calibrate.add_argument("ranges", metavar="RANGES.csv", type=Path)
+    calibrate.add_argument("--anchors", required=True, type=Path, metavar="ANCHORS.csv")
+    calibrate.add_argument("--use", action="append", required=True, metavar="ID", help="a beacon at a known position")
+    calibrate.add_argument("--json", action="store_true", help="print JSON")
+    calibrate.set_defaults(run=_uwb_calibrate)
+
     demo_building = commands.add_parser("demo-building", help="write the demo building as an IFC4 file")
     demo_building.add_argument("out", metavar="OUT.ifc", type=Path)
     demo_building.set_defaults(run=_demo_building)
@@ -242,3 +264,34 @@ def _simulate(args: argparse.Namespace) -> int:
               f"collisions {result['collisions']}")
         print("rooms: " + " -> ".join(result["rooms_visited"]))
     return 0 if report.outcome == "SUCCEEDED" else 4
+
+
+def _locate_assets(args: argparse.Namespace) -> int:
+    from bimnav.app.locate_assets import locate_assets
+    from bimnav.app.uwb_files import read_anchors
+
+    anchors_z = None
+    if args.anchors_z is not None:
+        anchors_z = {k: v[0] for k, v in read_anchors(args.anchors_z, z_only=True).items()}
+    result = locate_assets(args.ranges, anchors_z=anchors_z, anchor_height=args.anchor_height, bias_m=args.bias)
+    if args.json:
+        _print_json(result)
+    else:
+        print(f"{'anchor':<24} {'x m':>9} {'y m':>9} {'z m':>7} {'windows':>8} {'std x':>7} {'std y':>7}")
+        for a in result["anchors"]:
+            print(f"{a['id']:<24} {a['x']:9.3f} {a['y']:9.3f} {a['z']:7.2f} {a['detections']:8d} "
+                  f"{a['std_x']:7.3f} {a['std_y']:7.3f}")
+        rejected = ", ".join(f"{k}: {v}" for k, v in result["rejected_windows"].items()) or "none"
+        print(f"rejected: {rejected}; malformed rows: {result['malformed_rows']} of {result['rows']}")
+    return 0
+
+
+def _uwb_calibrate(args: argparse.Namespace) -> int:
+    from bimnav.app.locate_assets import calibrate
+
+    result = calibrate(args.ranges, args.anchors, args.use)
+    if args.json:
+        _print_json(result)
+    else:
+        print(f"bias {result['bias_m']:+.3f} m from {result['samples']} ranges to {', '.join(result['anchors'])}")
+    return 0

@@ -1,0 +1,61 @@
+"""``bimnav locate-assets`` and ``bimnav uwb-calibrate`` over recorded UWB logs."""
+
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from bimnav.app.uwb_files import RangeLog, read_anchors, read_ranges
+from bimnav.errors import BimnavError
+from bimnav.uwb import calibrate_bias, combine, locate
+
+
+def locate_assets(ranges_csv: Path, *, anchors_z: dict[str, float] | None = None, anchor_height: float | None = None,
+                  bias_m: float = 0.0) -> dict:
+    """Every anchor (beacon) of a log, located from the tag's positions: the ``--json`` document."""
+    log = read_ranges(ranges_csv)
+    rejected: Counter = Counter()
+    found = []
+    for anchor in log.anchors():
+        if anchors_z is not None:
+            if anchor not in anchors_z:
+                rejected["anchor height unknown"] += 1
+                continue
+            z = anchors_z[anchor]
+        else:
+            z = float(anchor_height)
+        # a window never spans two sequences or two tags: each (seq, tag) stream is windowed alone
+        estimates = []
+        for (seq, tag, name), (_, positions, ranges) in log.groups.items():
+            if name != anchor:
+                continue
+            detection = locate(anchor, positions, ranges, anchor_z=z, bias_m=bias_m, rejected=rejected)
+            if detection is not None:
+                estimates.extend(detection.windows)
+        if estimates:
+            d = combine(anchor, estimates)
+            found.append({"id": anchor, "x": round(d.x_m, 4), "y": round(d.y_m, 4), "z": round(d.z_m, 4),
+                          "detections": d.detections, "std_x": round(d.std_x_m, 4), "std_y": round(d.std_y_m, 4)})
+    return {"anchors": found, "rejected_windows": {k: v for k, v in sorted(rejected.items()) if v},
+            "malformed_rows": log.malformed_rows, "rows": log.rows}
+
+
+def calibrate(ranges_csv: Path, anchors_csv: Path, use: list[str]) -> dict:
+    """The tag's constant range bias, from the ranges to beacons at known positions."""
+    log: RangeLog = read_ranges(ranges_csv)
+    anchors = read_anchors(anchors_csv)
+    unknown = [a for a in use if a not in anchors]
+    if unknown:
+        raise BimnavError(f"{anchors_csv}: no anchor {', '.join(map(repr, unknown))}")
+    positions, ranges, truth = [], [], []
+    for (_, _, anchor), (_, p, r) in log.groups.items():
+        if anchor in use:
+            positions.append(p)
+            ranges.append(r)
+            truth.append(np.tile(anchors[anchor], (len(r), 1)))
+    if not positions:
+        raise BimnavError(f"{ranges_csv}: no ranges to {', '.join(use)}")
+    bias = calibrate_bias(np.vstack(positions), np.concatenate(ranges), np.vstack(truth))
+    return {"bias_m": round(bias, 4), "anchors": list(use), "samples": int(sum(len(r) for r in ranges))}

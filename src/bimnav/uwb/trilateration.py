@@ -1,0 +1,161 @@
+"""Inverted trilateration: a beacon's position from the robot's own poses and ranges (paper §3.2).
+
+The beacon's height is known (it stands on equipment), so only its plan position is unknown.
+The paper's linear least squares (Eq. 4–6: square the range equations, subtract the last one,
+solve with the pseudo-inverse) gives the start; ``scipy.optimize.least_squares`` with the
+Trust Region Reflective method refines it on the range residuals (Eq. 7).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from bimnav.errors import BimnavError
+
+
+class DegenerateGeometryError(BimnavError):
+    """The robot's positions do not pin the beacon down (too few, a straight line, too narrow a view)."""
+
+    def __init__(self, reason: str, detail: str = ""):
+        super().__init__(f"{reason}: {detail}" if detail else reason)
+        self.reason = reason
+
+
+@dataclass(frozen=True)
+class Trilateration:
+    """A beacon estimate: plan position, its 2×2 covariance (m²), and how well it is determined."""
+
+    x_m: float
+    y_m: float
+    z_m: float
+    covariance: np.ndarray
+    residual_rms_m: float
+    residual_max_m: float
+    bearing_spread_deg: float  # the widest angle between the robot positions, seen from the beacon
+    condition_number: float
+    n_used: int
+
+    @property
+    def std_m(self) -> tuple[float, float]:
+        return (math.sqrt(max(self.covariance[0, 0], 0.0)), math.sqrt(max(self.covariance[1, 1], 0.0)))
+
+
+MIN_POSITIONS = 6
+MIN_BEARING_SPREAD_DEG = 25.0
+MAX_CONDITION = 1e3
+
+
+def trilaterate(
+    positions: np.ndarray,
+    ranges: np.ndarray,
+    *,
+    anchor_z: float,
+    loss: str = "soft_l1",
+    bias_m: float = 0.0,
+    f_scale_m: float = 0.1,
+    prefer: Callable[[float, float], bool] | None = None,
+    min_bearing_spread_deg: float = MIN_BEARING_SPREAD_DEG,
+) -> Trilateration:
+    """The beacon at height ``anchor_z`` that best explains ``ranges`` (N) from tag ``positions`` (N×3).
+
+    ``bias_m`` is the device's known constant range bias (subtracted); ``loss`` is passed to
+    ``least_squares`` (``linear``, ``soft_l1``, ``huber``…) with ``f_scale_m``. Geometry is judged
+    relative to range, not by a fixed spread: a straight trajectory leaves a mirror solution at any
+    length, so it is refused. When a mirror solution fits about as well, ``prefer(x, y)`` (is this
+    spot possible in the building?) chooses. Raises :class:`DegenerateGeometryError` with its reason.
+
+    >>> angles = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    >>> tags = np.column_stack([3 + 2 * np.cos(angles), 1 + 2 * np.sin(angles), np.full(12, 0.8)])
+    >>> ranges = np.linalg.norm(tags - [4.0, 1.5, 1.2], axis=1)
+    >>> fit = trilaterate(tags, ranges, anchor_z=1.2)
+    >>> round(fit.x_m, 3), round(fit.y_m, 3)
+    (4.0, 1.5)
+    """
+    positions = np.asarray(positions, dtype=float)
+    ranges = np.asarray(ranges, dtype=float) - bias_m
+    if positions.ndim != 2 or positions.shape[1] != 3 or len(positions) != len(ranges):
+        raise BimnavError(f"positions must be N×3 and ranges N, got {positions.shape} and {ranges.shape}")
+    if len(positions) < MIN_POSITIONS:
+        raise DegenerateGeometryError("too few positions", f"{len(positions)} < {MIN_POSITIONS}")
+    if not np.isfinite(positions).all() or not np.isfinite(ranges).all():
+        raise BimnavError("positions and ranges must be finite")
+    xy = positions[:, :2]
+    spread = xy - xy.mean(axis=0)
+    singular = np.linalg.svd(spread, compute_uv=False)
+    if singular[0] == 0 or singular[-1] / singular[0] < 0.05:
+        raise DegenerateGeometryError("straight-line trajectory",
+                                      "the positions lie on a line, which leaves a mirror solution")
+    horizontal = np.sqrt(np.clip(ranges ** 2 - (anchor_z - positions[:, 2]) ** 2, 0.0, None))
+    start = _linear_estimate(xy, horizontal)
+
+    def residuals(p: np.ndarray) -> np.ndarray:
+        return ranges - np.sqrt(((xy - p) ** 2).sum(axis=1) + (anchor_z - positions[:, 2]) ** 2)
+
+    fit = least_squares(residuals, start, method="trf", loss=loss, f_scale=f_scale_m)
+    if not fit.success:
+        raise DegenerateGeometryError("did not converge", fit.message)
+    best = _resolve_mirror(fit.x, xy, residuals, loss, f_scale_m, prefer)
+    final = least_squares(residuals, best, method="trf", loss=loss, f_scale=f_scale_m)
+    estimate = final.x
+    jacobian = final.jac
+    condition = float(np.linalg.cond(jacobian))
+    if not np.isfinite(condition) or condition > MAX_CONDITION:
+        raise DegenerateGeometryError("ill-conditioned", f"condition number {condition:.3g} > {MAX_CONDITION:g}")
+    bearing = _bearing_spread_deg(xy, estimate)
+    if bearing < min_bearing_spread_deg:
+        raise DegenerateGeometryError("narrow view", f"the positions span {bearing:.1f}° seen from the beacon "
+                                                     f"(< {min_bearing_spread_deg:g}°)")
+    res = residuals(estimate)
+    dof = max(len(res) - 2, 1)
+    sigma2 = float((res ** 2).sum() / dof)
+    covariance = np.linalg.pinv(jacobian.T @ jacobian) * sigma2
+    return Trilateration(float(estimate[0]), float(estimate[1]), float(anchor_z), covariance,
+                         float(np.sqrt(np.mean(res ** 2))), float(np.abs(res).max()), bearing, condition, len(res))
+
+
+def _linear_estimate(xy: np.ndarray, horizontal: np.ndarray) -> np.ndarray:
+    """Eq. 4–6: d_i² − d_N² is linear in (x, y) once the last equation is subtracted."""
+    last = xy[-1]
+    a = 2.0 * (xy[:-1] - last)
+    b = (xy[:-1] ** 2).sum(axis=1) - (last ** 2).sum() - horizontal[:-1] ** 2 + horizontal[-1] ** 2
+    return np.linalg.pinv(a) @ b
+
+
+MIRROR_COST_RATIO = 2.0  # the mirror image must fit this much worse for the estimate to stand
+
+
+def _resolve_mirror(estimate, xy, residuals, loss, f_scale, prefer) -> np.ndarray:
+    """Reflect the estimate across the trajectory's main axis and fit from there too. If the mirror
+    fits about as well, the trajectory cannot tell the two sides apart: keep the side the building
+    allows (``prefer``), or refuse."""
+    centre = xy.mean(axis=0)
+    _, _, vt = np.linalg.svd(xy - centre)
+    axis = vt[0]
+    offset = estimate - centre
+    mirrored = centre + 2 * np.dot(offset, axis) * axis - offset
+    other = least_squares(residuals, mirrored, method="trf", loss=loss, f_scale=f_scale).x
+    cost = float((residuals(estimate) ** 2).sum())
+    other_cost = float((residuals(other) ** 2).sum())
+    if other_cost < cost:
+        estimate, other, cost, other_cost = other, estimate, other_cost, cost
+    if np.linalg.norm(other - estimate) < 0.05 or other_cost > MIRROR_COST_RATIO * cost + 1e-9:
+        return estimate
+    if prefer is not None:
+        ok, other_ok = prefer(*estimate), prefer(*other)
+        if ok != other_ok:
+            return estimate if ok else other
+    raise DegenerateGeometryError(
+        "mirror ambiguity",
+        f"({estimate[0]:.2f}, {estimate[1]:.2f}) and its mirror ({other[0]:.2f}, {other[1]:.2f}) fit about as well")
+
+
+def _bearing_spread_deg(xy: np.ndarray, beacon: np.ndarray) -> float:
+    """The smallest arc that holds every bearing from the beacon to the positions."""
+    bearings = np.sort(np.arctan2(xy[:, 1] - beacon[1], xy[:, 0] - beacon[0]))
+    gaps = np.diff(np.concatenate([bearings, bearings[:1] + 2 * np.pi]))
+    return float(np.degrees(2 * np.pi - gaps.max()))

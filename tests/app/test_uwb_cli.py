@@ -1,0 +1,68 @@
+"""`bimnav locate-assets` and `bimnav uwb-calibrate` on real logs, and on broken ones."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+from conftest import SHARED
+
+RCV = SHARED / "uwb" / "rcv_uwb"
+
+
+def bimnav(*args):
+    return subprocess.run([sys.executable, "-m", "bimnav", *map(str, args)], capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_locate_assets_json_on_a_real_log():
+    calibration = json.loads(bimnav("uwb-calibrate", RCV / "ranges.csv", "--anchors", RCV / "anchors.csv",
+                                    "--use", "s1_a1", "--use", "s1_a2", "--json").stdout)
+    assert 0.1 < calibration["bias_m"] < 0.35  # the README: +0.16 … +0.35 m per anchor
+    out = bimnav("locate-assets", RCV / "ranges.csv", "--anchors-z", RCV / "anchors.csv",
+                 "--bias", calibration["bias_m"], "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    truth = {}
+    for line in (RCV / "anchors.csv").read_text().splitlines()[1:]:
+        name, x, y, z = line.split(",")
+        truth[name] = (float(x), float(y))
+    found = {a["id"]: a for a in report["anchors"]}
+    assert {"s1_a3", "s1_a4", "s6_a1"} <= set(found)
+    for anchor in ("s1_a3", "s1_a4"):  # not used for the calibration
+        a = found[anchor]
+        assert set(a) == {"id", "x", "y", "z", "detections", "std_x", "std_y"}
+        assert np.hypot(a["x"] - truth[anchor][0], a["y"] - truth[anchor][1]) < 0.25
+    assert report["rejected_windows"]["straight-line trajectory"] > 0
+
+
+def test_malformed_rows_are_counted_not_fatal(tmp_path):
+    lines = (RCV / "ranges.csv").read_text().splitlines()
+    broken = lines[:1] + lines[1:3000] + [
+        "1.0,s1_a1,-3.0,0,0,0,sequence1,0",  # negative range
+        "1.0,s1_a1,nan,0,0,0,sequence1,0",  # NaN
+        "1.0,s1_a1,abc,0,0,0,sequence1,0",  # not a number
+        "1.0,s1_a1",  # missing columns
+    ]
+    path = tmp_path / "ranges.csv"
+    path.write_text("\n".join(broken) + "\n")
+    out = bimnav("locate-assets", path, "--anchor-height", 0.57, "--json")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["malformed_rows"] == 4
+
+
+def test_unusable_inputs_get_one_line_and_status_2(tmp_path):
+    (tmp_path / "wrong.csv").write_text("time,range\n1,2\n")
+    cases = [
+        (["locate-assets", tmp_path / "wrong.csv", "--anchor-height", "1"], "missing column(s) t, anchor_id"),
+        (["locate-assets", tmp_path / "none.csv", "--anchor-height", "1"], "no such file"),
+        (["uwb-calibrate", RCV / "ranges.csv", "--anchors", RCV / "anchors.csv", "--use", "zz"], "no anchor 'zz'"),
+    ]
+    for args, message in cases:
+        out = bimnav(*args)
+        assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr, out.stderr
+    out = bimnav("locate-assets", RCV / "ranges.csv")  # neither height option
+    assert out.returncode == 2 and "Traceback" not in out.stderr

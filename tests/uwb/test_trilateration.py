@@ -1,0 +1,79 @@
+"""trilaterate on synthetic geometry, where the answer is known exactly."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bimnav.uwb import DegenerateGeometryError, gate_spikes, locate, trilaterate, windows_of
+
+BEACON = np.array([4.0, 1.5, 1.2])
+
+
+def _ring(n=70, centre=(3.0, 1.0), radius=2.0, z=0.78):
+    a = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.column_stack([centre[0] + radius * np.cos(a), centre[1] + radius * np.sin(a), np.full(n, z)])
+
+
+def test_exact_ranges_give_the_exact_position():
+    tags = _ring()
+    fit = trilaterate(tags, np.linalg.norm(tags - BEACON, axis=1), anchor_z=BEACON[2], loss="linear")
+    assert (fit.x_m, fit.y_m) == pytest.approx((4.0, 1.5), abs=1e-6)
+    assert fit.residual_rms_m < 1e-6 and fit.bearing_spread_deg > 300
+
+
+def test_noise_bias_and_outliers():
+    rng = np.random.default_rng(0)
+    tags = _ring()
+    truth = np.linalg.norm(tags - BEACON, axis=1)
+    noisy = truth + 0.2 + rng.normal(0, 0.05, len(truth))
+    noisy[::10] += rng.uniform(0.5, 2.0, 7)  # NLOS outliers
+    robust = trilaterate(tags, noisy, anchor_z=1.2, bias_m=0.2, loss="soft_l1")
+    plain = trilaterate(tags, noisy, anchor_z=1.2, bias_m=0.2, loss="linear")
+    robust_error = np.hypot(robust.x_m - 4.0, robust.y_m - 1.5)
+    assert robust_error < 0.05
+    assert robust_error < np.hypot(plain.x_m - 4.0, plain.y_m - 1.5)
+    assert 0.0 < robust.std_m[0] < 0.1  # the covariance is finite and small
+
+
+def test_a_straight_line_is_refused_at_any_length():
+    for length in (1.0, 5.0, 30.0):
+        xs = np.linspace(0, length, 70)
+        tags = np.column_stack([xs, np.zeros(70), np.full(70, 0.78)])
+        with pytest.raises(DegenerateGeometryError) as caught:
+            trilaterate(tags, np.linalg.norm(tags - BEACON, axis=1), anchor_z=1.2)
+        assert caught.value.reason == "straight-line trajectory"
+
+
+def test_a_nearly_straight_path_never_gives_a_confident_wrong_answer():
+    rng = np.random.default_rng(1)
+    wrong = answered = 0
+    for trial in range(60):
+        xs = np.linspace(0, rng.uniform(2, 10), 70)
+        wobble = rng.uniform(0.0, 0.3) * np.sin(np.linspace(0, rng.uniform(1, 6), 70))
+        tags = np.column_stack([xs, wobble, np.full(70, 0.78)])
+        ranges = np.linalg.norm(tags - BEACON, axis=1) + rng.normal(0, 0.05, 70)
+        try:
+            fit = trilaterate(tags, ranges, anchor_z=1.2)
+        except DegenerateGeometryError as exc:
+            assert exc.reason in {"straight-line trajectory", "mirror ambiguity", "narrow view", "ill-conditioned"}
+            continue
+        answered += 1
+        wrong += np.hypot(fit.x_m - 4.0, fit.y_m - 1.5) > 0.5
+    assert wrong == 0
+
+
+def test_windows_spikes_and_detections():
+    rng = np.random.default_rng(2)
+    laps = np.vstack([_ring(140, radius=1.5 + 0.1 * k) for k in range(4)])
+    ranges = np.linalg.norm(laps - BEACON, axis=1) + rng.normal(0, 0.03, len(laps))
+    ranges[50] += 5.0  # a glitch
+    keep = gate_spikes(laps, ranges)
+    assert not keep[50] and keep.sum() >= len(laps) - 3
+    windows = windows_of(laps, ranges)
+    assert windows and all(len(r) == 70 for _, r in windows)
+    steps = np.linalg.norm(np.diff(windows[0][0][:, :2], axis=0), axis=1)
+    assert steps.min() >= 0.1 - 1e-9
+    detection = locate("A1", laps, ranges, anchor_z=1.2)
+    assert detection.detections == len(windows_of(laps[keep], ranges[keep]))
+    assert np.hypot(detection.x_m - 4.0, detection.y_m - 1.5) < 0.03
