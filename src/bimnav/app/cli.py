@@ -122,6 +122,12 @@ def build_parser() -> argparse.ArgumentParser:
     calibrate.add_argument("--json", action="store_true", help="print JSON")
     calibrate.set_defaults(run=_uwb_calibrate)
 
+    experiment = commands.add_parser("experiment", help="reproduce one of the paper's experiments as a report")
+    experiment.add_argument("name", choices=("uwb",), help="uwb: Table 1 and Fig. 9 in the simulated test room")
+    experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
+    experiment.add_argument("--seed", type=int, default=0)
+    experiment.set_defaults(run=_experiment)
+
     demo_building = commands.add_parser("demo-building", help="write the demo building as an IFC4 file")
     demo_building.add_argument("out", metavar="OUT.ifc", type=Path)
     demo_building.set_defaults(run=_demo_building)
@@ -294,4 +300,18 @@ def _uwb_calibrate(args: argparse.Namespace) -> int:
         _print_json(result)
     else:
         print(f"bias {result['bias_m']:+.3f} m from {result['samples']} ranges to {', '.join(result['anchors'])}")
+    return 0
+
+
+def _experiment(args: argparse.Namespace) -> int:
+    from bimnav.app.experiments.uwb import write_uwb_experiment
+    from bimnav.ifc import load_building
+    from bimnav.ifc.demo import write_demo_building
+
+    with tempfile.TemporaryDirectory(prefix="bimnav-demo-") as folder:
+        building = load_building(write_demo_building(Path(folder) / "bimnav-demo.ifc"))
+    print(f"running the UWB survey of the demo test room (seed {args.seed})…", file=sys.stderr)
+    summary = write_uwb_experiment(building, args.out, seed=args.seed)
+    print(f"mean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "
+          f"(paper: 0.119 / 0.115 m); report in {args.out / 'uwb.md'}")
     return 0

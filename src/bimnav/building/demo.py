@@ -182,7 +182,7 @@ BOXES: tuple[DemoBox, ...] = (
 )
 
 BEACONS: tuple[DemoBeacon, ...] = (
-    DemoBeacon("A1", (5.0, 4.0, 0.25)),
+    DemoBeacon("A1", (5.0, 4.0, 0.5)),
     DemoBeacon("A2", (13.2, 4.2, 1.0)),
     DemoBeacon("A3", (12.6, 7.4, 1.5)),
     DemoBeacon("A4", (6.0, 7.3, 0.5)),

@@ -70,16 +70,17 @@ def cast(world, normals, x0, y0, res, angles, max_range, draws, p_normal_return,
 
 
 @njit(cache=True)
-def line_blocked(world, x0, y0, x1, y1, res):
-    """Whether the straight line between two points crosses a wall or glass cell."""
+def line_blocked(heights, x0, y0, z0, x1, y1, z1, res):
+    """Whether the 3-D segment between two points passes through something: a cell whose obstacle
+    height (0 free, inf a wall, a box's height) is above the segment where it crosses the cell."""
     length = math.hypot(x1 - x0, y1 - y0)
     n = int(length / (res * 0.5)) + 1
-    rows, cols = world.shape
+    rows, cols = heights.shape
     for k in range(1, n):
         f = k / n
         cx = int(math.floor((x0 + (x1 - x0) * f) / res))
         cy = int(math.floor((y0 + (y1 - y0) * f) / res))
-        if 0 <= cx < cols and 0 <= cy < rows and world[cy, cx] != FREE:
+        if 0 <= cx < cols and 0 <= cy < rows and heights[cy, cx] > z0 + (z1 - z0) * f:
             return True
     return False
 

@@ -233,7 +233,7 @@ class Simulator:
             true_range = math.dist(tag, beacon.position_m)
             measured = true_range + s.uwb_bias_m + self.rng.normal(0.0, s.uwb_noise_m)
             lx, ly = self.world.local(bx, by)
-            if _raycast.line_blocked(self.world.cells, tx, ty, lx, ly, self.world.resolution_m):
+            if _raycast.line_blocked(self.world.heights, tx, ty, tag[2], lx, ly, bz, self.world.resolution_m):
                 measured += self.rng.uniform(*s.uwb_nlos_bias_m)  # the signal goes through or around
             if self.rng.random() < s.uwb_outlier_p:
                 measured += self.rng.uniform(0.5, 3.0)

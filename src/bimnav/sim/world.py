@@ -51,7 +51,7 @@ class SimWorld:
     """Cells as FREE, WALL or GLASS in the frame of the storey's occupancy grid.
 
     ``static`` holds the BIM (walls, glass) and the boxes; outside the building is open air, where
-    a beam returns nothing;
+    a beam returns nothing; ``heights`` the obstacle height per cell (walls: inf), for radio paths;
     ``cells`` adds the walkers where they are now. ``glass_normal`` is each glass cell's surface
     normal angle, for the lidar's glass model.
     """
@@ -60,6 +60,7 @@ class SimWorld:
     grid: OccupancyGrid
     static: np.ndarray
     glass_normal: np.ndarray
+    heights: np.ndarray
     boxes: tuple[Box, ...] = ()
     walkers: list[Walker] = field(default_factory=list)
     beacons: tuple[Beacon, ...] = ()
@@ -105,10 +106,13 @@ def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=()
         cells = np.nonzero(rasterize(frame, [element.footprint], touching=True) & grid.occupied)
         static[cells] = GLASS
         normals[cells] = _normal_angle(element.footprint)
+    heights = np.where(static != FREE, np.inf, 0.0)
     for item in boxes:
         (cx, cy), (sx, sy) = item.centre, item.size_m
-        static[rasterize(frame, [box(cx - sx / 2, cy - sy / 2, cx + sx / 2, cy + sy / 2)], touching=True)] = WALL
-    return SimWorld(building, grid, static, normals, tuple(boxes), list(walkers), tuple(beacons))
+        cells = rasterize(frame, [box(cx - sx / 2, cy - sy / 2, cx + sx / 2, cy + sy / 2)], touching=True)
+        static[cells] = WALL
+        heights[cells] = item.height_m
+    return SimWorld(building, grid, static, normals, heights, tuple(boxes), list(walkers), tuple(beacons))
 
 
 def _normal_angle(footprint) -> float:

@@ -46,6 +46,7 @@ class Trilateration:
 
 
 MIN_POSITIONS = 6
+NLOS_SIGMAS = 3.0
 MIN_BEARING_SPREAD_DEG = 25.0
 MAX_CONDITION = 1e3
 
@@ -100,6 +101,13 @@ def trilaterate(
     if not fit.success:
         raise DegenerateGeometryError("did not converge", fit.message)
     best = _resolve_mirror(fit.x, xy, residuals, loss, f_scale_m, prefer)
+    # A blocked line of sight only ever lengthens a range: drop the ranges far longer than the fit
+    # says (NLOS, outliers), and fit the rest again.
+    res = residuals(best)
+    spread = max(1.4826 * float(np.median(np.abs(res - np.median(res)))), 0.03)
+    keep = res <= np.median(res) + NLOS_SIGMAS * spread
+    if keep.sum() >= MIN_POSITIONS and not keep.all():
+        xy, positions, ranges = xy[keep], positions[keep], ranges[keep]
     final = least_squares(residuals, best, method="trf", loss=loss, f_scale=f_scale_m)
     estimate = final.x
     jacobian = final.jac

@@ -1,0 +1,1 @@
+"""Reproductions of the paper's experiments: each writes a Markdown section, figures and summary.json."""

@@ -1,0 +1,157 @@
+"""Paper Table 1 and Fig. 9, in the digital twin: four beacons on equipment in the test room.
+
+The robot laps the test room (its boxes leave the line of sight to one beacon grazing a box, as
+the paper's tag 36 was partly occluded); ranges come from the simulator's radio, whose noise
+model follows the real logs in ``shared/uwb`` (5 cm noise, a 0.2 m device bias, NLOS bias and
+outliers, dropouts). The device bias is calibrated on one beacon at a known position (A2, in
+clear view), the other three are located: 20 detections of 70 positions each.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+from shapely.geometry import Point
+
+from bimnav.building import Building
+from bimnav.building import demo as layout
+from bimnav.geometry import Pose2D
+from bimnav.grid import build_occupancy_grid
+from bimnav.navigation import ControllerConfig, PurePursuit
+from bimnav.sim import Simulator, demo_world
+from bimnav.uwb import calibrate_bias, ellipse, locate
+
+LOOP = [(5.8, 4.6), (12.4, 4.6), (12.4, 6.7), (5.8, 6.7)]  # in SALLE D'ESSAI, clear of boxes and beacons
+PAPER_TABLE_1 = {"mean_error_x_m": 0.119, "mean_error_y_m": 0.115}
+
+
+def _loop_path(laps: int, step_m: float = 0.05) -> np.ndarray:
+    corners = LOOP * laps + [LOOP[0]]
+    points = []
+    for (x0, y0), (x1, y1) in zip(corners, corners[1:]):
+        n = max(1, int(math.dist((x0, y0), (x1, y1)) / step_m))
+        points += [(x0 + (x1 - x0) * k / n, y0 + (y1 - y0) * k / n) for k in range(n)]
+    return np.array(points + [corners[-1]])
+
+
+def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20, calibration_beacon: str = "A2",
+                     speed_mps: float = 0.5, min_step_m: float = 0.25) -> dict:
+    """Lap the test room until every beacon has ``detections`` windows; locate the beacons.
+
+    Window positions are ``min_step_m`` apart (the paper's minimum is 10 cm): at 25 cm a window of 70
+    spans a whole lap of this small room, so every window sees each beacon from all round.
+    """
+    grid = build_occupancy_grid(building)
+    world = demo_world(building, grid, walker=False)
+    start = LOOP[0]
+    simulator = Simulator(world, Pose2D(start[0], start[1], 0.0), seed=seed)
+    perimeter = sum(math.dist(a, b) for a, b in zip(LOOP, LOOP[1:] + LOOP[:1]))
+    laps = 1 + int(math.ceil(detections * 70 * min_step_m / perimeter * 1.4))  # spikes and dropouts cost samples
+    controller = PurePursuit(_loop_path(laps), ControllerConfig(max_speed_mps=speed_mps, goal_tolerance_m=0.3))
+    samples: dict[str, list[tuple[float, float, float, float]]] = {b.id: [] for b in world.beacons}
+    dt = 0.05
+    while controller.remaining_m > 0.3 and simulator.time_s < 3600:  # the loop ends where it starts
+        v, w = controller.command(simulator.true_pose())
+        simulator.send_velocity(v, w)
+        simulator.advance(dt)
+        for r in simulator.uwb_ranges():
+            samples[r.beacon_id].append((r.tag_x_m, r.tag_y_m, r.tag_z_m, r.range_m))
+    truth = {b.id: b.position_m for b in world.beacons}
+    arrays = {k: np.array(v) for k, v in samples.items()}
+    cal = arrays[calibration_beacon]
+    bias = calibrate_bias(cal[:, :3], cal[:, 3], np.tile(truth[calibration_beacon], (len(cal), 1)))
+    results, rejected = [], Counter()
+    for beacon_id, data in arrays.items():
+        if beacon_id == calibration_beacon:
+            continue
+        found = locate(beacon_id, data[:, :3], data[:, 3], anchor_z=truth[beacon_id][2], bias_m=bias,
+                       rejected=rejected, min_step_m=min_step_m)
+        if found is None:
+            results.append({"id": beacon_id, "found": False})
+            continue
+        windows = found.windows[:detections]
+        xs = np.array([w.x_m for w in windows])
+        ys = np.array([w.y_m for w in windows])
+        ex, ey = np.abs(xs - truth[beacon_id][0]), np.abs(ys - truth[beacon_id][1])
+        ed = np.hypot(xs - truth[beacon_id][0], ys - truth[beacon_id][1])
+        a, b, angle = ellipse(np.cov(np.vstack([xs, ys])))
+        room = next((sp.label for sp in building.spaces
+                     if sp.footprint.contains(Point(float(xs.mean()), float(ys.mean())))), None)
+        results.append({
+            "id": beacon_id, "found": True, "truth": list(truth[beacon_id]), "detections": len(windows),
+            "mean_estimate": [float(xs.mean()), float(ys.mean())],
+            "error_x_m": {"mean": float(ex.mean()), "min": float(ex.min()), "max": float(ex.max())},
+            "error_y_m": {"mean": float(ey.mean()), "min": float(ey.min()), "max": float(ey.max())},
+            "error_m": {"mean": float(ed.mean()), "min": float(ed.min()), "max": float(ed.max())},
+            "ellipse_1sigma_m": [a, b, angle], "room": room,
+            "estimates": [[float(x), float(y)] for x, y in zip(xs, ys)],
+        })
+    located = [r for r in results if r["found"]]
+    return {
+        "seed": seed, "calibration_beacon": calibration_beacon, "bias_m": bias, "sim_time_s": simulator.time_s,
+        "beacons": results, "rejected_windows": dict(rejected),
+        "mean_error_x_m": float(np.mean([r["error_x_m"]["mean"] for r in located])) if located else None,
+        "mean_error_y_m": float(np.mean([r["error_y_m"]["mean"] for r in located])) if located else None,
+        "paper": PAPER_TABLE_1,
+    }
+
+
+def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) -> dict:
+    """``bimnav experiment uwb``: summary.json, a Table-1-style Markdown section, a Fig-9-style plot."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Ellipse, Rectangle
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    summary = survey_test_room(building, seed=seed)
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
+    fig, ax = plt.subplots(figsize=(8, 4.6))
+    room = building.space(layout.TEST_ROOM)
+    ax.fill(*room.footprint.exterior.xy, color=(0.93, 0.95, 1.0))
+    for item in layout.BOXES:
+        (cx, cy), (sx, sy) = item.centre, item.size_m
+        ax.add_patch(Rectangle((cx - sx / 2, cy - sy / 2), sx, sy, color="peru", alpha=0.7))
+        ax.text(cx, cy, f"box {item.height_m} m", ha="center", va="center", fontsize=7)
+    loop = np.array(LOOP + LOOP[:1])
+    ax.plot(loop[:, 0], loop[:, 1], ":", color="grey", label="robot laps")
+    for r in summary["beacons"]:
+        if not r["found"]:
+            continue
+        tx, ty = r["truth"][:2]
+        ax.plot(tx, ty, "k+", markersize=12)
+        est = np.array(r["estimates"])
+        ax.plot(est[:, 0], est[:, 1], ".", color="tab:blue", alpha=0.4)
+        mx, my = r["mean_estimate"]
+        ax.plot(mx, my, "o", color="tab:red")
+        a, b, angle = r["ellipse_1sigma_m"]
+        ax.add_patch(Ellipse((mx, my), 2 * a, 2 * b, angle=math.degrees(angle), fill=False, color="tab:red"))
+        ax.annotate(r["id"], (tx, ty), textcoords="offset points", xytext=(6, 6), fontsize=8)
+    ax.set_aspect("equal")
+    ax.set_title("UWB beacons in SALLE D'ESSAI: truth (+), window estimates (·), mean (o) and 1-σ ellipse")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "uwb_fig9.png", dpi=120)
+    plt.close(fig)
+    rows = ["| beacon | mean err x (m) | min | max | mean err y (m) | min | max | mean dist (m) | min | max |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in summary["beacons"]:
+        if r["found"]:
+            ex, ey, ed = r["error_x_m"], r["error_y_m"], r["error_m"]
+            rows.append(f"| {r['id']} | {ex['mean']:.3f} | {ex['min']:.3f} | {ex['max']:.3f} | {ey['mean']:.3f} | "
+                        f"{ey['min']:.3f} | {ey['max']:.3f} | {ed['mean']:.3f} | {ed['min']:.3f} | {ed['max']:.3f} |")
+    (out_dir / "uwb.md").write_text(
+        "## UWB asset localization (paper Table 1, Fig. 9)\n\n"
+        f"Simulated test room, seed {seed}; device bias calibrated on beacon {summary['calibration_beacon']}: "
+        f"{summary['bias_m']:.3f} m. Steering and tag positions use the simulator's true pose.\n\n"
+        + "\n".join(rows)
+        + f"\n\nMean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "
+          f"(paper: {PAPER_TABLE_1['mean_error_x_m']} / {PAPER_TABLE_1['mean_error_y_m']} m).\n\n"
+          "![UWB estimates](uwb_fig9.png)\n")
+    return summary

@@ -1,0 +1,26 @@
+"""The simulated test-room survey (paper Table 1 / Fig. 9) beats the paper's errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+
+def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "bimnav", "experiment", "uwb", "--out", str(tmp_path / "report")],
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    summary = json.loads((tmp_path / "report" / "summary.json").read_text())
+    located = [b for b in summary["beacons"] if b["found"]]
+    assert len(located) == 3  # A2 calibrates the device bias; A1, A3, A4 are found
+    assert all(b["detections"] >= 18 for b in located)
+    assert summary["mean_error_x_m"] <= 0.08 and summary["mean_error_y_m"] <= 0.08
+    assert abs(summary["bias_m"] - 0.2) < 0.03  # the simulator's device bias
+    for beacon in located:  # every estimate falls in the room the beacon stands in
+        assert beacon["room"] == "SALLE D'ESSAI"
+        assert np.hypot(*(np.array(beacon["mean_estimate"]) - beacon["truth"][:2])) < 0.15
+    assert (tmp_path / "report" / "uwb_fig9.png").read_bytes()[:4] == b"\x89PNG"
+    assert "| A1 |" in (tmp_path / "report" / "uwb.md").read_text()
