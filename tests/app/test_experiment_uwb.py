@@ -24,3 +24,16 @@ def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_pat
         assert np.hypot(*(np.array(beacon["mean_estimate"]) - beacon["truth"][:2])) < 0.15
     assert (tmp_path / "report" / "uwb_fig9.png").read_bytes()[:4] == b"\x89PNG"
     assert "| A1 |" in (tmp_path / "report" / "uwb.md").read_text()
+    # the beacons are written back into a copy of the model, and inspect lists them with their rooms
+    listed = subprocess.run([sys.executable, "-m", "bimnav", "inspect", str(tmp_path / "report" / "with_assets.ifc"),
+                             "--json"], capture_output=True, text=True, timeout=300)
+    assert listed.returncode == 0, listed.stderr
+    report = json.loads(listed.stdout)
+    rooms = {s["id"]: s["long_name"] for s in report["spaces"]}
+    assets = {a["id"]: a for a in report["assets"]}
+    assert set(assets) == {b["id"] for b in located}
+    for beacon in located:
+        asset = assets[beacon["id"]]
+        assert rooms[asset["space"]] == "SALLE D'ESSAI"
+        assert np.allclose([asset["x"], asset["y"]], beacon["mean_estimate"], atol=1e-6)
+        assert asset["detections"] == beacon["detections"] and asset["detected_at"]

@@ -87,3 +87,12 @@ def test_what_a_model_lacks_is_a_warning_naming_the_elements(tmp_path):
     assert len(building.doors) == 1 and building.spaces == ()
     out = _inspect(tmp_path / "incomplete.ifc")
     assert out.returncode == 0 and "Ghost room" in out.stdout
+
+
+def test_assets_are_never_written_over_the_model_itself(demo_ifc):
+    from bimnav.building import Asset
+    from bimnav.errors import BimnavError
+    from bimnav.ifc.assets import write_assets
+
+    with pytest.raises(BimnavError, match="into a copy"):
+        write_assets(demo_ifc, demo_ifc, [Asset("A9", "x", None, None, (1.0, 1.0, 1.0))])

@@ -308,8 +308,7 @@ def _experiment(args: argparse.Namespace) -> int:
     from bimnav.ifc import load_building
     from bimnav.ifc.demo import write_demo_building
 
-    with tempfile.TemporaryDirectory(prefix="bimnav-demo-") as folder:
-        building = load_building(write_demo_building(Path(folder) / "bimnav-demo.ifc"))
+    building = load_building(write_demo_building(args.out / "demo.ifc"))
     print(f"running the UWB survey of the demo test room (seed {args.seed})…", file=sys.stderr)
     summary = write_uwb_experiment(building, args.out, seed=args.seed)
     print(f"mean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "

@@ -49,6 +49,12 @@ def building_summary(building: Building) -> dict[str, Any]:
         },
         "windows": len(building.windows),
         "columns": len(building.columns),
+        "assets": [
+            {"id": a.id, "name": a.name, "space": a.space, "storey": a.storey,
+             "x": a.position[0], "y": a.position[1], "z": a.position[2], "std_x": a.std_m[0], "std_y": a.std_m[1],
+             "detections": a.detections, "detected_at": a.detected_at}
+            for a in building.assets
+        ],
         "vertical_connections": [
             {"id": v.id, "name": v.name, "kind": v.kind, "storey": v.storey} for v in building.vertical_connections
         ],
@@ -86,6 +92,11 @@ def building_table(building: Building) -> str:
     lines += ["", f"Walls: {len(building.walls)} ({glass} glass, {parts} curtain-wall parts); "
                   f"windows: {len(building.windows)}; columns: {len(building.columns)}; "
                   f"stairs/ramps/elevators: {len(building.vertical_connections)}"]
+    if building.assets:
+        lines += ["", f"Assets ({len(building.assets)})"]
+        for a in building.assets:
+            lines.append(f"  {a.id:<12} in {labels.get(a.space, '-'):<28} x {a.position[0]:8.3f}  y {a.position[1]:8.3f}"
+                         f"  z {a.position[2]:6.2f}  ± {a.std_m[0]:.3f} / {a.std_m[1]:.3f} m")
     if building.warnings:
         lines += ["", f"Warnings ({len(building.warnings)})"]
         lines += [f"  - {w}" for w in building.warnings]

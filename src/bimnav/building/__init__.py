@@ -7,6 +7,7 @@ every algorithm; nothing in this package knows how it was read.
 
 from bimnav.building.materials import is_glass_material, material_class
 from bimnav.building.model import (
+    Asset,
     Building,
     Column,
     Door,
@@ -20,6 +21,7 @@ from bimnav.building.model import (
 )
 
 __all__ = [
+    "Asset",
     "Building",
     "Column",
     "Door",

@@ -175,6 +175,21 @@ class VerticalConnection:
 
 
 @dataclass(frozen=True)
+class Asset:
+    """A piece of equipment located on site (a UWB beacon on it), as written back into the model."""
+
+    id: str  # the beacon's id
+    name: str
+    storey: str | None
+    space: str | None  # the GlobalId of the space it stands in
+    position: tuple[float, float, float]
+    std_m: tuple[float, float] = (0.0, 0.0)
+    detections: int = 0
+    detected_at: str = ""
+    global_id: str = ""
+
+
+@dataclass(frozen=True)
 class Building:
     """Everything read from one IFC file, plus the warnings about what it lacked."""
 
@@ -188,6 +203,7 @@ class Building:
     windows: tuple[Window, ...] = ()
     columns: tuple[Column, ...] = ()
     vertical_connections: tuple[VerticalConnection, ...] = ()
+    assets: tuple[Asset, ...] = ()
     warnings: tuple[str, ...] = ()
 
     def space(self, key: str) -> Space:

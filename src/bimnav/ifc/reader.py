@@ -29,6 +29,7 @@ from bimnav.building.model import (
 )
 from bimnav.geometry.polygons import union_footprints
 from bimnav.ifc import relations
+from bimnav.ifc.assets import read_assets
 from bimnav.ifc.doors import SpaceIndex, door_frame, probe_sides, wall_thickness_at
 from bimnav.ifc.shapes import Placements, Prism, extruded_prism, kernel_meshes
 from bimnav.ifc.source import open_ifc
@@ -92,6 +93,7 @@ class _Reader:
         vertical_models = self._verticals(verticals)
         space_models = self._bounded(space_models, wall_models, window_models)
         door_models = self._doors(doors, space_models, {w.id: w for w in wall_models})
+        asset_models = read_assets(f, relations.storey_of, {s.id for s in space_models})
 
         if not spaces:
             self.notes.append(
@@ -109,6 +111,7 @@ class _Reader:
             windows=tuple(window_models),
             columns=tuple(column_models),
             vertical_connections=tuple(vertical_models),
+            assets=tuple(asset_models),
             warnings=tuple(self.notes + [self._problem_line(k, v) for k, v in self.problems.items()]),
         )
 

@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import json
 import math
+from datetime import datetime, timezone
 from collections import Counter
 from pathlib import Path
 
 import numpy as np
 from shapely.geometry import Point
 
-from bimnav.building import Building
+from bimnav.building import Asset, Building
 from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
@@ -100,17 +101,37 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
     }
 
 
+def found_assets(building: Building, summary: dict) -> list[Asset]:
+    """The located beacons as assets: in the space that holds their estimate."""
+    assets = []
+    for r in summary["beacons"]:
+        if not r["found"]:
+            continue
+        x, y = r["mean_estimate"]
+        space = next((s for s in building.spaces if s.footprint.contains(Point(x, y))), None)
+        a, b, _ = r["ellipse_1sigma_m"]
+        assets.append(Asset(r["id"], f"Beacon {r['id']}", space.storey if space else None,
+                            space.id if space else None, (x, y, r["truth"][2]), (a, b), r["detections"],
+                            summary.get("detected_at", "")))
+    return assets
+
+
 def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) -> dict:
-    """``bimnav experiment uwb``: summary.json, a Table-1-style Markdown section, a Fig-9-style plot."""
+    """``bimnav experiment uwb``: summary.json, a Table-1-style Markdown section, a Fig-9-style plot,
+    and a copy of the model with the beacons written back (``with_assets.ifc``)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.patches import Ellipse, Rectangle
 
+    from bimnav.ifc.assets import write_assets
+
     out_dir.mkdir(parents=True, exist_ok=True)
     summary = survey_test_room(building, seed=seed)
+    summary["detected_at"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
+    write_assets(building.source, out_dir / "with_assets.ifc", found_assets(building, summary))
     fig, ax = plt.subplots(figsize=(8, 4.6))
     room = building.space(layout.TEST_ROOM)
     ax.fill(*room.footprint.exterior.xy, color=(0.93, 0.95, 1.0))
