@@ -47,23 +47,23 @@ def test_glass_returns_head_on_and_is_often_seen_through_at_an_angle(demo_buildi
 
 def test_uwb_ranges_carry_the_device_bias_and_extra_bias_through_walls(demo_building, grid):
     world = demo_world(demo_building, grid, walker=False)
-    sim = Simulator(world, Pose2D(9.0, 5.5, 0.0), seed=5)  # in SALLE D'ESSAI with the beacons
+    sim = Simulator(world, Pose2D(9.0, 6.5, 0.0), seed=5)  # in SALLE D'ESSAI with the beacons
     ranges = []
     for _ in range(600):
         sim.advance(0.1)
         ranges += sim.uwb_ranges()
     spec = sim.sensors
     beacons = {b.id: b.position_m for b in world.beacons}
-    tag = (9.0, 5.5, sim.robot.uwb_tag_height_m)
+    tag = (9.0, 6.5, sim.robot.uwb_tag_height_m)
     errors = {}
     for r in ranges:
         errors.setdefault(r.beacon_id, []).append(r.range_m - math.dist(tag, beacons[r.beacon_id]))
     expected_count = 600 * len(beacons)
     assert abs(len(ranges) / expected_count - (1 - spec.uwb_dropout_p)) < 0.02
-    los = [e for bid, es in errors.items() for e in es if bid in ("A1", "A2", "A4")]
+    los = [e for bid, es in errors.items() for e in es if bid in ("A2", "A3", "A4")]
     assert np.median(los) == pytest.approx(spec.uwb_bias_m, abs=0.02)
-    # the line of sight to A3 (12.6, 7.4) grazes the corner of the low box: NLOS, its ranges run longer
-    assert np.median(errors["A3"]) > spec.uwb_bias_m + 0.1
+    # A1 (5, 4, 0.5 m) is behind the 1.65 m box from here: NLOS, its ranges run longer
+    assert np.median(errors["A1"]) > spec.uwb_bias_m + 0.1
 
 
 def test_odometry_drifts_from_the_truth(demo_building, grid):

@@ -28,12 +28,11 @@ def test_noise_bias_and_outliers():
     truth = np.linalg.norm(tags - BEACON, axis=1)
     noisy = truth + 0.2 + rng.normal(0, 0.05, len(truth))
     noisy[::10] += rng.uniform(0.5, 2.0, 7)  # NLOS outliers
-    robust = trilaterate(tags, noisy, anchor_z=1.2, bias_m=0.2, loss="soft_l1")
-    plain = trilaterate(tags, noisy, anchor_z=1.2, bias_m=0.2, loss="linear")
-    robust_error = np.hypot(robust.x_m - 4.0, robust.y_m - 1.5)
-    assert robust_error < 0.05
-    assert robust_error < np.hypot(plain.x_m - 4.0, plain.y_m - 1.5)
-    assert 0.0 < robust.std_m[0] < 0.1  # the covariance is finite and small
+    for loss in ("soft_l1", "huber", "linear"):
+        fit = trilaterate(tags, noisy, anchor_z=1.2, bias_m=0.2, loss=loss)
+        assert np.hypot(fit.x_m - 4.0, fit.y_m - 1.5) < 0.05, loss
+        assert fit.n_used <= 70 - 6  # the NLOS-long ranges were dropped before the final fit
+        assert 0.0 < fit.std_m[0] < 0.1  # the covariance is finite and small
 
 
 def test_a_straight_line_is_refused_at_any_length():
