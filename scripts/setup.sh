@@ -22,6 +22,15 @@ if [ ! -x .venv/bin/python ]; then
         python3 -m venv .venv
     fi
 fi
+if [ "$extras" = "test" ] && [ ! -x /usr/bin/chromium ]; then
+    # The browser tests drive Debian's Chromium (Playwright must not download a browser).
+    if [ "$(id -u)" = 0 ]; then
+        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+    else
+        echo "the browser tests need Debian's chromium: sudo apt-get install chromium" >&2
+        exit 1
+    fi
+fi
 stamp=".venv/.bimnav-installed${extras:+-$extras}"
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
     .venv/bin/python -m pip install -q --upgrade pip

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import re
+import socket
+import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -65,3 +68,31 @@ def demo_building(demo_ifc):
     from bimnav.ifc import load_building
 
     return load_building(demo_ifc)
+
+
+@pytest.fixture
+def server(demo_building):
+    """``(base_url, token, session)`` of a running server on the demo building (robot clock × 4)."""
+    import uvicorn
+
+    from bimnav.app.server.api import create_app
+    from bimnav.app.server.session import OperatorSession
+
+    session = OperatorSession(demo_building, speedup=4.0)
+    app = create_app(session, token="test-token")
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    config = uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning")
+    server = uvicorn.Server(config)
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 20
+    while not server.started and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert server.started, "the server did not start"
+    session.start()
+    yield f"http://127.0.0.1:{port}", "test-token", session
+    server.should_exit = True
+    thread.join(timeout=5)
+    session.close()

@@ -30,9 +30,16 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"bimnav {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    demo = commands.add_parser("demo", help="the main job, on the built-in demo building")
-    demo.add_argument("--json", action="store_true", help="print the demo building's summary as JSON")
+    demo = commands.add_parser("demo", help="the main job: the operator GUI on the built-in demo building",
+                               description="Open the operator GUI on the demo building with the simulated robot.")
+    _server_options(demo)
+    demo.add_argument("--json", action="store_true", help="only print the demo building's summary as JSON")
     demo.set_defaults(run=_demo)
+
+    serve = commands.add_parser("serve", help="the operator GUI and its API on a building, with the simulated robot")
+    serve.add_argument("file", metavar="FILE.ifc", type=Path)
+    _server_options(serve)
+    serve.set_defaults(run=_serve)
 
     inspect = commands.add_parser("inspect", help="what bimnav extracted from an IFC file")
     inspect.add_argument("file", metavar="FILE.ifc", type=Path)
@@ -134,6 +141,12 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _server_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    parser.add_argument("--port", type=int, default=8765)
+    parser.add_argument("--state", type=Path, metavar="SITE.db", help="the site state (SQLite) to keep")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
@@ -180,13 +193,25 @@ def _demo_building(args: argparse.Namespace) -> int:
 
 
 def _demo(args: argparse.Namespace) -> int:
-    """Until the operator GUI lands: write the demo building, read it back, show what it holds."""
+    """The demo building, written as IFC and read back like any model, in the operator GUI."""
+    from bimnav.app.server.serve import serve
     from bimnav.ifc import load_building
     from bimnav.ifc.demo import write_demo_building
 
     with tempfile.TemporaryDirectory(prefix="bimnav-demo-") as folder:
         building = load_building(write_demo_building(Path(folder) / "bimnav-demo.ifc"))
-    _print_building(building, args.json)
+        if args.json:
+            _print_building(building, True)
+            return 0
+        serve(building, host=args.host, port=args.port, state=args.state)
+    return 0
+
+
+def _serve(args: argparse.Namespace) -> int:
+    from bimnav.app.server.serve import serve
+    from bimnav.ifc import load_building
+
+    serve(load_building(args.file), host=args.host, port=args.port, state=args.state)
     return 0
 
 

@@ -113,20 +113,22 @@ class MissionRuntime:
         self._started_distance = getattr(robot, "distance_m", 0.0)
 
     # -- commands -------------------------------------------------------------------------------------
-    def move(self, goal: str | tuple[float, float], *, mode: str = "semantic") -> None:
-        """Plan to a room (GlobalId, Name or LongName) or a point, and start moving."""
+    def plan(self, goal: str | tuple[float, float], *, mode: str = "semantic") -> MetricPath | None:
+        """Plan to a room (GlobalId, Name or LongName) or a point without moving; the plan waits for
+        :meth:`move`. Returns the path, or None with the mission FAILED and the reason set."""
         if mode not in ("semantic", "basic"):
             raise BimnavError(f"mode must be 'semantic' or 'basic', got {mode!r}")
+        if isinstance(goal, str):  # an unknown room is the caller's mistake, not a failed mission
+            target = self.building.space(goal)
+            goal_xy = target.interior_point
+        else:
+            target, goal_xy = None, (float(goal[0]), float(goal[1]))
+        moving = self.state == MissionState.MOVING
         self.mode = mode
-        self._stop_requested = False
         self.state = MissionState.PLANNING
+        self.reason = ""
         pose = self.poses.pose()
         try:
-            if isinstance(goal, str):
-                target = self.building.space(goal)
-                goal_xy = target.interior_point
-            else:
-                target, goal_xy = None, (float(goal[0]), float(goal[1]))
             if mode == "semantic":
                 if target is None:
                     raise BimnavError("semantic mode plans to a room: give a room, not a point")
@@ -140,9 +142,26 @@ class MissionRuntime:
                 path = plan_basic(self.planning, (pose.x_m, pose.y_m), goal_xy)
         except (NoRouteError, NoPathError, GridError, BimnavError) as exc:
             self._fail(str(exc))
-            return
+            return None
         self._goal_xy = goal_xy
-        self._start_following(path)
+        self.path = path
+        if moving:  # a new goal while moving: go there instead, without stopping first
+            self._start_following(path)
+        else:
+            self.state = MissionState.IDLE
+        return path
+
+    def move(self, goal: str | tuple[float, float] | None = None, *, mode: str | None = None) -> None:
+        """Start moving: to ``goal`` (planning first), or along the plan made by :meth:`plan`.
+        Called while moving with a new goal, the robot turns to it at once."""
+        self._stop_requested = False
+        if goal is not None:
+            if self.plan(goal, mode=mode or self.mode) is None:
+                return
+        elif self.path is None:
+            raise BimnavError("nothing to move along: plan a route first")
+        if self.state != MissionState.MOVING:
+            self._start_following(self.path)
 
     def stop(self) -> None:
         """Stop: the robot is told to halt at the next control tick, and the mission ends CANCELED."""

@@ -1,0 +1,227 @@
+"""The HTTP API (documented at /docs by OpenAPI), the WebSocket of live state, and the GUI page.
+
+Viewing needs no token; every control request needs the session token, in the ``X-Bimnav-Token``
+header or a ``token`` query parameter (the GUI takes it from the URL it was opened with).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import secrets
+import time
+from importlib import resources
+from typing import Literal
+
+from fastapi import Depends, FastAPI, Header, HTTPException, Query, Request, WebSocket, WebSocketDisconnect
+from fastapi.responses import HTMLResponse, JSONResponse
+from fastapi.staticfiles import StaticFiles
+from pydantic import BaseModel, Field
+
+from bimnav.app.server.session import OperatorSession
+from bimnav.navigation import PlanningGrid
+from bimnav.errors import BimnavError, NoRouteError, UnknownRoomError
+from bimnav.geometry.polygons import polygon_to_coords
+from bimnav.semantic.weights import TERMS
+
+
+class PlanRequest(BaseModel):
+    mode: Literal["semantic", "basic"] = "semantic"
+    goal: str | None = Field(None, description="a room: GlobalId, Name or LongName (semantic mode)")
+    goal_xy: tuple[float, float] | None = Field(None, description="a point on the map, metres (basic mode)")
+
+
+class MoveRequest(BaseModel):
+    mode: Literal["semantic", "basic"] | None = None
+    goal: str | None = None
+    goal_xy: tuple[float, float] | None = None
+
+
+class HazardRequest(BaseModel):
+    room: str
+    flagged: bool = True
+
+
+class DoorRequest(BaseModel):
+    door: str
+    closed: bool = True
+
+
+class WeightsRequest(BaseModel):
+    weights: dict[str, float] = Field(..., description=f"any of {', '.join(TERMS)}")
+
+
+def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI:
+    token = token or secrets.token_urlsafe(16)
+    app = FastAPI(title="bimnav operator API", version="1",
+                  description="Semantic navigation of a robot in a BIM-modelled building.")
+    app.state.token = token
+    app.state.session = session
+    static = resources.files("bimnav.app.server") / "static"
+    app.mount("/static", StaticFiles(directory=str(static)), name="static")
+
+    def control(x_bimnav_token: str | None = Header(None), token_q: str | None = Query(None, alias="token")) -> None:
+        given = x_bimnav_token or token_q
+        if not given:
+            raise HTTPException(401, "this request changes the robot or the site: give the session token")
+        if not secrets.compare_digest(given, token):
+            raise HTTPException(403, "wrong session token")
+
+    @app.exception_handler(UnknownRoomError)
+    async def unknown(_: Request, exc: UnknownRoomError) -> JSONResponse:
+        return JSONResponse({"detail": str(exc)}, status_code=404)
+
+    @app.exception_handler(NoRouteError)
+    async def no_route(_: Request, exc: NoRouteError) -> JSONResponse:
+        return JSONResponse({"detail": str(exc)}, status_code=409)
+
+    @app.exception_handler(BimnavError)
+    async def bad(_: Request, exc: BimnavError) -> JSONResponse:
+        return JSONResponse({"detail": str(exc)}, status_code=400)
+
+    @app.get("/", response_class=HTMLResponse, include_in_schema=False)
+    def index() -> str:
+        return (static / "index.html").read_text(encoding="utf-8")
+
+    @app.get("/api/state", summary="The robot's pose, the mission and the route")
+    def state() -> dict:
+        return session.state()
+
+    @app.get("/api/path", summary="The metric path the robot follows, world metres")
+    def path() -> dict:
+        return {"points": session.path(), "version": session.version}
+
+    @app.get("/api/trail", summary="Where the robot has been")
+    def trail() -> dict:
+        with session.lock:
+            return {"points": [[round(x, 3), round(y, 3)] for x, y in session.trail]}
+
+    @app.get("/api/map", summary="What to draw: walls, glass, doors and rooms of the storey")
+    def map_() -> dict:
+        b, grid = session.building, session.grid
+        frame = grid.frame
+        walls = [w for w in b.walls if w.storey == session.storey]
+        return {
+            "building": b.name, "storey": session.storey,
+            "bounds": [frame.origin_x_m, frame.origin_y_m, frame.origin_x_m + frame.cols * frame.resolution_m,
+                       frame.origin_y_m + frame.rows * frame.resolution_m],
+            "walls": [polygon_to_coords(w.footprint) for w in walls if not w.is_glass],
+            "glass": [polygon_to_coords(w.footprint) for w in walls if w.is_glass]
+                     + [polygon_to_coords(w.footprint) for w in b.windows if w.storey == session.storey],
+            "columns": [polygon_to_coords(c.footprint) for c in b.columns if c.storey == session.storey],
+            "doors": [{"id": d.id, "name": d.name, "centre": list(d.centre), "width_m": d.width_m,
+                       "closed": d.id in session.planner.conditions.closed_doors}
+                      for d in b.doors if d.storey == session.storey],
+            "storeys": [{"id": s.id, "name": s.name} for s in b.storeys],
+        }
+
+    @app.get("/api/rooms", summary="Rooms with their attributes: area, materials, scan age, hazards, assets")
+    def rooms() -> dict:
+        with session.lock:
+            now = session.runtime.now_s()
+            conditions = session.planner.conditions
+            assets = session.site.assets()
+            out = []
+            for space in session.building.spaces:
+                scanned = conditions.last_scanned_s.get(space.id)
+                out.append({
+                    "id": space.id, "name": space.name, "long_name": space.long_name, "label": space.label,
+                    "storey": space.storey, "area_m2": round(space.area_m2, 1), "materials": list(space.wall_materials),
+                    "glazed": space.glazed_fraction, "interior": [round(c, 3) for c in space.interior_point],
+                    "outline": polygon_to_coords(space.footprint), "hazard": space.id in conditions.hazards,
+                    "scan_age_s": None if scanned is None else round(now - scanned, 1),
+                    "assets": [a["id"] for a in assets if a["space"] == space.id],
+                })
+            return {"rooms": sorted(out, key=lambda r: r["label"]), "version": session.version}
+
+    @app.get("/api/weights", summary="The planner's weight profile")
+    def weights() -> dict:
+        return {"weights": session.planner.profile.as_dict(), "profile": session.planner.profile.name}
+
+    @app.post("/api/mission/plan", dependencies=[Depends(control)], summary="Plan without moving")
+    def plan(request: PlanRequest) -> dict:
+        goal = _goal(request)
+        with session.lock:
+            path = session.runtime.plan(goal, mode=request.mode)
+            session.bump()
+            if path is None:
+                raise HTTPException(409, session.runtime.reason)
+            return session.state()
+
+    @app.post("/api/mission/move", dependencies=[Depends(control)],
+              summary="Move along the plan, or to a new goal (while moving: turn to the new goal at once)")
+    def move(request: MoveRequest | None = None) -> dict:
+        request = request or MoveRequest()
+        goal = _goal(request) if (request.goal or request.goal_xy) else None
+        with session.lock:
+            session.runtime.move(goal, mode=request.mode)
+            session.bump()
+            if session.runtime.state.value == "FAILED":
+                raise HTTPException(409, session.runtime.reason)
+            return session.state()
+
+    @app.post("/api/mission/stop", dependencies=[Depends(control)], summary="Stop at the next control tick")
+    def stop() -> dict:
+        with session.lock:
+            session.runtime.stop()
+            return session.state()
+
+    @app.post("/api/hazards", dependencies=[Depends(control)], summary="Flag or clear a construction zone")
+    def hazards(request: HazardRequest) -> dict:
+        with session.lock:
+            space = session.building.space(request.room)
+            session.planner.set_hazard(space.id, request.flagged)
+            session.site.set_hazard(space.id, request.flagged)
+            session.grid.set_keepout([s.footprint for s in session.building.spaces
+                                      if s.id in session.planner.conditions.hazards])
+            session.bump()
+            return {"room": space.id, "hazard": request.flagged}
+
+    @app.post("/api/doors", dependencies=[Depends(control)], summary="Close or open a door")
+    def doors(request: DoorRequest) -> dict:
+        with session.lock:
+            door = session.building.door(request.door)
+            session.planner.set_door_closed(door.id, request.closed)
+            session.site.set_door_closed(door.id, request.closed)
+            if door.id in session.grid.door_cells:
+                session.grid.set_door_closed(door.id, request.closed)
+                session.runtime.planning = PlanningGrid.from_grid(session.grid)
+            session.bump()
+            return {"door": door.id, "closed": request.closed}
+
+    @app.post("/api/weights", dependencies=[Depends(control)], summary="Change planner weights")
+    def set_weights(request: WeightsRequest) -> dict:
+        with session.lock:
+            profile = session.planner.profile
+            for term, value in request.weights.items():
+                try:
+                    profile = profile.with_weight(term, value)
+                except KeyError as exc:
+                    raise HTTPException(422, exc.args[0]) from None
+                except ValueError as exc:
+                    raise HTTPException(422, str(exc)) from None
+            session.planner.set_profile(profile)
+            session.site.set_profile(profile)
+            session.bump()
+            return {"weights": profile.as_dict()}
+
+    @app.websocket("/ws")
+    async def live(socket: WebSocket) -> None:
+        """Live state at 20 Hz (the control rate), as JSON messages."""
+        await socket.accept()
+        try:
+            while True:
+                started = time.perf_counter()
+                await socket.send_json(session.state())
+                await asyncio.sleep(max(0.0, 0.05 - (time.perf_counter() - started)))
+        except (WebSocketDisconnect, RuntimeError):
+            return
+
+    return app
+
+
+def _goal(request) -> str | tuple[float, float]:
+    if request.goal_xy is not None:
+        return (float(request.goal_xy[0]), float(request.goal_xy[1]))
+    if request.goal:
+        return request.goal
+    raise HTTPException(422, "give a goal: a room (goal) or a point (goal_xy)")

@@ -1,0 +1,110 @@
+"""One operator session: a building, its digital twin, the mission runtime and its control loop."""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections import deque
+
+from bimnav.building import Building
+from bimnav.building import demo as demo_layout
+from bimnav.geometry import Pose2D
+from bimnav.grid import build_occupancy_grid
+from bimnav.navigation import GroundTruthPose, MissionRuntime, PlanningGrid, SiteStore
+from bimnav.semantic import RoomPlanner, build_semantic_map
+from bimnav.sim import Simulator, build_world, demo_world
+
+
+class OperatorSession:
+    """Everything the GUI drives, behind one lock; :meth:`start` runs the control loop in a thread.
+
+    The robot is the simulated one (the digital twin of the building); a real robot backend would
+    take the simulator's place behind the same runtime.
+    """
+
+    def __init__(self, building: Building, *, site: SiteStore | None = None, start_room: str | None = None,
+                 seed: int = 0, speedup: float = 1.0):
+        self.building = building
+        self.site = site or SiteStore()
+        self.lock = threading.RLock()
+        self.speedup = speedup
+        conditions = self.site.conditions()
+        self.planner = RoomPlanner(build_semantic_map(building), profile=self.site.profile(), conditions=conditions)
+        rooms = [s for s in building.spaces if s.storey is not None]
+        if start_room is None:
+            start_room = "CORRIDOR OUEST" if building.name == demo_layout.BUILDING_NAME else rooms[0].id
+        self.start_space = building.space(start_room)
+        self.storey = self.start_space.storey
+        self.grid = build_occupancy_grid(building, self.storey, hazards=sorted(conditions.hazards),
+                                         closed_doors=sorted(conditions.closed_doors))
+        is_demo = building.name == demo_layout.BUILDING_NAME
+        self.world = demo_world(building, self.grid) if is_demo else build_world(building, self.grid)
+        x, y = self.grid.frame.to_world(
+            [PlanningGrid.from_grid(self.grid).free_cell_near(*self.start_space.interior_point, "the start")])[0]
+        self.simulator = Simulator(self.world, Pose2D(float(x), float(y), 0.0), seed=seed)
+        self.runtime = MissionRuntime(building, self.grid, self.simulator, GroundTruthPose(self.simulator),
+                                      planner=self.planner, site=self.site, truth=self.simulator.true_pose,
+                                      clock_offset_s=time.time())
+        self.trail: deque[tuple[float, float]] = deque(maxlen=4000)
+        self.loop_rate_hz = 0.0
+        self._thread: threading.Thread | None = None
+        self._running = False
+        self.version = 0  # bumped whenever the plan or the site changes, so viewers refetch
+
+    # -- the control loop ---------------------------------------------------------------------------
+    def start(self) -> None:
+        self._running = True
+        self._thread = threading.Thread(target=self._loop, name="bimnav-control", daemon=True)
+        self._thread.start()
+
+    def close(self) -> None:
+        self._running = False
+        if self._thread is not None:
+            self._thread.join(timeout=2)
+
+    def _loop(self) -> None:
+        dt = self.runtime.dt_s
+        next_tick = time.perf_counter()
+        ticks, window_start = 0, time.perf_counter()
+        while self._running:
+            with self.lock:
+                self.runtime.tick()  # when no mission moves, it keeps sensing and commands nothing
+                self.simulator.advance(dt)
+                pose = self.simulator.true_pose()
+                if not self.trail or math.dist(self.trail[-1], pose.xy) > 0.05:
+                    self.trail.append(pose.xy)
+            ticks += 1
+            now = time.perf_counter()
+            if now - window_start >= 1.0:
+                self.loop_rate_hz = ticks / (now - window_start)
+                ticks, window_start = 0, now
+            next_tick += dt / self.speedup
+            delay = next_tick - time.perf_counter()
+            if delay > 0:
+                time.sleep(delay)
+            else:
+                next_tick = time.perf_counter()
+
+    # -- what viewers see -------------------------------------------------------------------------
+    def state(self) -> dict:
+        with self.lock:
+            pose = self.runtime.poses.pose()
+            route = self.runtime.route
+            return {
+                "time_s": round(self.simulator.time_s, 3),
+                "robot": {"x": round(pose.x_m, 3), "y": round(pose.y_m, 3), "yaw": round(pose.yaw_rad, 4),
+                          "speed": round(self.simulator.speed_mps, 3)},
+                "mission": self.runtime.progress() | {"mode": self.runtime.mode},
+                "route": route.to_dict() if route is not None else None,
+                "version": self.version,
+                "loop_rate_hz": round(self.loop_rate_hz, 1),
+            }
+
+    def path(self) -> list[list[float]]:
+        with self.lock:
+            path = self.runtime.path
+            return [] if path is None else [[round(x, 3), round(y, 3)] for x, y in path.points[::4]]
+
+    def bump(self) -> None:
+        self.version += 1

@@ -1,0 +1,91 @@
+"""The HTTP API against a real server on 127.0.0.1."""
+
+from __future__ import annotations
+
+import time
+
+import httpx
+
+
+def _wait(base, predicate, timeout=20.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        state = httpx.get(f"{base}/api/state").json()
+        if predicate(state):
+            return state
+        time.sleep(0.1)
+    raise AssertionError(f"not reached in {timeout} s; last state {state}")
+
+
+def test_viewing_is_open_and_control_needs_the_token(server):
+    base, token, _ = server
+    state = httpx.get(f"{base}/api/state").json()
+    assert {"x", "y", "yaw"} <= set(state["robot"]) and state["mission"]["state"] == "IDLE"
+    rooms = httpx.get(f"{base}/api/rooms").json()["rooms"]
+    assert "CORRIDOR EST" in {r["label"] for r in rooms}
+    assert httpx.post(f"{base}/api/mission/plan", json={"goal": "CORRIDOR EST"}).status_code == 401
+    assert httpx.post(f"{base}/api/mission/plan", json={"goal": "CORRIDOR EST"},
+                      headers={"X-Bimnav-Token": "nope"}).status_code == 403
+    assert httpx.post(f"{base}/api/mission/stop").status_code == 401
+    assert httpx.get(f"{base}/openapi.json").json()["info"]["title"] == "bimnav operator API"
+
+
+def test_bad_requests_get_4xx_with_a_message(server):
+    base, token, _ = server
+    headers = {"X-Bimnav-Token": token}
+    unknown = httpx.post(f"{base}/api/mission/plan", json={"goal": "Nowhere"}, headers=headers)
+    assert unknown.status_code == 404 and "no room called 'Nowhere'" in unknown.json()["detail"]
+    assert httpx.post(f"{base}/api/mission/plan", json={"mode": "fly"}, headers=headers).status_code == 422
+    assert httpx.post(f"{base}/api/mission/plan", content=b"{not json", headers=headers | {
+        "Content-Type": "application/json"}).status_code == 422
+    assert httpx.post(f"{base}/api/weights", json={"weights": {"speed": 1}}, headers=headers).status_code == 422
+    assert httpx.post(f"{base}/api/hazards", json={"room": "Attic"}, headers=headers).status_code == 404
+    nothing = httpx.post(f"{base}/api/mission/move", json={}, headers=headers)
+    assert nothing.status_code == 400 and "plan a route first" in nothing.json()["detail"]
+
+
+def test_plan_move_retarget_and_stop(server):
+    base, token, session = server
+    headers = {"X-Bimnav-Token": token}
+    planned = httpx.post(f"{base}/api/mission/plan", json={"goal": "CORRIDOR EST"}, headers=headers).json()
+    assert planned["mission"]["state"] == "IDLE" and planned["route"]["rooms"][-1]["label"] == "CORRIDOR EST"
+    assert len(httpx.get(f"{base}/api/path").json()["points"]) > 10
+    httpx.post(f"{base}/api/mission/move", json={}, headers=headers).raise_for_status()
+    start = _wait(base, lambda s: s["robot"]["speed"] > 0.2)
+    # Move while moving: the robot turns to the new goal at once, without stopping first
+    retarget = httpx.post(f"{base}/api/mission/move", json={"goal": "CORRIDOR NORD"}, headers=headers).json()
+    assert retarget["mission"]["state"] == "MOVING" and retarget["route"]["rooms"][-1]["label"] == "CORRIDOR NORD"
+    httpx.post(f"{base}/api/mission/stop", headers=headers).raise_for_status()
+    stopped = _wait(base, lambda s: s["mission"]["state"] == "CANCELED" and s["robot"]["speed"] == 0.0, 5)
+    assert stopped["robot"]["x"] != start["robot"]["x"] or stopped["robot"]["y"] != start["robot"]["y"]
+
+
+def test_site_changes_reach_the_route(server):
+    base, token, _ = server
+    headers = {"X-Bimnav-Token": token}
+    first = httpx.post(f"{base}/api/mission/plan", json={"goal": "CORRIDOR EST"}, headers=headers).json()["route"]
+    middle = first["rooms"][1]["label"]
+    httpx.post(f"{base}/api/hazards", json={"room": middle, "flagged": True}, headers=headers).raise_for_status()
+    rooms = {r["label"]: r for r in httpx.get(f"{base}/api/rooms").json()["rooms"]}
+    assert rooms[middle]["hazard"]
+    detour = httpx.post(f"{base}/api/mission/plan", json={"goal": "CORRIDOR EST"}, headers=headers).json()["route"]
+    assert middle not in [r["label"] for r in detour["rooms"]]
+    door = detour["doors"][0]["id"]
+    httpx.post(f"{base}/api/doors", json={"door": door, "closed": True}, headers=headers).raise_for_status()
+    again = httpx.post(f"{base}/api/mission/plan", json={"goal": "CORRIDOR EST"}, headers=headers).json()["route"]
+    assert door not in [d["id"] for d in again["doors"]]
+    weights = httpx.post(f"{base}/api/weights", json={"weights": {"door": 2.5}}, headers=headers).json()
+    assert weights["weights"]["door"] == 2.5
+
+
+def test_live_state_arrives_over_the_websocket_at_10_hz_or_more(server):
+    from websockets.sync.client import connect
+
+    base, _, _ = server
+    with connect(base.replace("http", "ws") + "/ws") as socket:
+        socket.recv()
+        started = time.perf_counter()
+        for _ in range(20):
+            socket.recv()
+        rate = 20 / (time.perf_counter() - started)
+    assert rate >= 10

@@ -1,0 +1,97 @@
+"""The operator GUI in Debian's Chromium (driven by Playwright) against a real server on 127.0.0.1."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+
+from conftest import ROOT
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync"]
+ARTIFACTS = ROOT / "test-artifacts"
+
+
+@pytest.fixture
+def page(server):
+    if not Path(CHROMIUM).exists():
+        pytest.fail(f"{CHROMIUM} is missing: install Debian's chromium (scripts/setup.sh does, as root)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+        tab = browser.new_page(viewport={"width": 1280, "height": 800})
+        base, token, _ = server
+        tab.goto(f"{base}/?token={token}")
+        tab.wait_for_function("document.body.dataset.missionState !== undefined", timeout=15000)
+        yield tab
+        browser.close()
+
+
+def _state(server):
+    return httpx.get(f"{server[0]}/api/state").json()
+
+
+def _until(predicate, timeout=15.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_semantic_mode_generate_move_stop(server, page):
+    page.get_by_label("Destination").fill("CORRIDOR EST")
+    page.get_by_role("button", name="Generate path").click()
+    page.wait_for_function("document.querySelectorAll('#route-rooms li').length >= 2")
+    assert page.locator("#route-rooms li").last.inner_text() == "CORRIDOR EST"
+    assert page.evaluate("view.path.length") > 10  # the path is drawn
+    before = _state(server)["robot"]
+    page.get_by_role("button", name="Move Robot").click()
+    assert _until(lambda: _state(server)["robot"]["speed"] > 0.3)
+    page.wait_for_timeout(800)
+    moved = _state(server)["robot"]
+    assert (moved["x"], moved["y"]) != (before["x"], before["y"])
+    drawn = page.evaluate("view.state.robot")  # the page's arrow follows the live pose
+    assert abs(drawn["x"] - moved["x"]) < 1.0
+    ARTIFACTS.mkdir(exist_ok=True)
+    page.screenshot(path=str(ARTIFACTS / "gui-semantic.png"))
+    print(f"screenshot: {ARTIFACTS / 'gui-semantic.png'}")
+    page.get_by_role("button", name="Stop").click()
+    asked = time.monotonic()
+    assert _until(lambda: _state(server)["robot"]["speed"] == 0.0, timeout=1.0)
+    assert time.monotonic() - asked < 1.0
+    assert _until(lambda: page.evaluate("document.body.dataset.missionState") == "CANCELED", timeout=2.0)
+
+
+def test_a_slider_replans_around_a_hazard(server, page):
+    base, token, _ = server
+    httpx.post(f"{base}/api/hazards", json={"room": "CORRIDOR NORD"}, headers={"X-Bimnav-Token": token})
+    page.get_by_label("Destination").fill("CORRIDOR EST")
+    page.get_by_role("button", name="Generate path").click()
+    page.wait_for_function("[...document.querySelectorAll('#route-rooms li')].some(li => li.innerText === 'HALL CENTRAL')")
+    slider = page.locator("#w-area")
+    slider.fill("10")
+    slider.dispatch_event("change")
+    page.wait_for_function("[...document.querySelectorAll('#route-rooms li')].some(li => li.innerText === 'CORRIDOR SUD')")
+    rooms = page.locator("#route-rooms li").all_inner_texts()
+    assert "CORRIDOR NORD" not in rooms and "HALL CENTRAL" not in rooms
+
+
+def test_basic_mode_click_plan_move(server, page):
+    page.get_by_role("tab", name="Basic").click()
+    box = page.locator("#map").bounding_box()
+    page.mouse.click(box["x"] + box["width"] * 0.8, box["y"] + box["height"] * 0.5)  # in CORRIDOR EST
+    page.get_by_role("button", name="Plan", exact=True).click()
+    assert _until(lambda: len(httpx.get(f"{server[0]}/api/path").json()["points"]) > 10)
+    page.get_by_role("button", name="Move", exact=True).click()
+    assert _until(lambda: _state(server)["mission"]["state"] == "MOVING")
+    assert _state(server)["mission"]["mode"] == "basic"
+    assert _state(server)["route"] is None  # basic mode: A* only, no rooms
+    page.get_by_role("button", name="Stop", exact=True).click()
+    assert _until(lambda: _state(server)["robot"]["speed"] == 0.0, timeout=2.0)
