@@ -95,3 +95,15 @@ def test_basic_mode_click_plan_move(server, page):
     assert _state(server)["route"] is None  # basic mode: A* only, no rooms
     page.get_by_role("button", name="Stop", exact=True).click()
     assert _until(lambda: _state(server)["robot"]["speed"] == 0.0, timeout=2.0)
+
+
+def test_hybrid_mode_routes_through_an_added_room(server, page):
+    page.get_by_label("Destination").fill("CORRIDOR EST")
+    page.get_by_label("Destination").dispatch_event("change")
+    page.get_by_role("button", name="Generate path").click()
+    page.wait_for_function("[...document.querySelectorAll('#route-rooms li')].some(li => li.innerText === 'HALL CENTRAL')")
+    page.evaluate("showRoom(view.rooms.find(r => r.label === 'BUREAU 201').id)")  # as a click on the room does
+    page.get_by_role("button", name="Go via this room").click()
+    page.wait_for_function("[...document.querySelectorAll('#route-rooms li')].some(li => li.innerText === 'BUREAU 201')")
+    rooms = page.locator("#route-rooms li").all_inner_texts()
+    assert rooms[0] == "CORRIDOR OUEST" and rooms[-1] == "CORRIDOR EST" and "BUREAU 201" in rooms

@@ -113,9 +113,10 @@ class MissionRuntime:
         self._started_distance = getattr(robot, "distance_m", 0.0)
 
     # -- commands -------------------------------------------------------------------------------------
-    def plan(self, goal: str | tuple[float, float], *, mode: str = "semantic") -> MetricPath | None:
-        """Plan to a room (GlobalId, Name or LongName) or a point without moving; the plan waits for
-        :meth:`move`. Returns the path, or None with the mission FAILED and the reason set."""
+    def plan(self, goal: str | tuple[float, float], *, mode: str = "semantic", via: tuple[str, ...] = ()) -> MetricPath | None:
+        """Plan to a room (GlobalId, Name or LongName) or a point without moving, through the rooms
+        ``via`` in order (semantic mode); the plan waits for :meth:`move`. Returns the path, or None
+        with the mission FAILED and the reason set."""
         if mode not in ("semantic", "basic"):
             raise BimnavError(f"mode must be 'semantic' or 'basic', got {mode!r}")
         if isinstance(goal, str):  # an unknown room is the caller's mistake, not a failed mission
@@ -135,7 +136,8 @@ class MissionRuntime:
                 here = self.room_at(pose.x_m, pose.y_m)
                 if here is None:
                     raise BimnavError(f"the robot at x={pose.x_m:.2f}, y={pose.y_m:.2f} is in no room")
-                self.route = self.planner.route(here.id, target.id, now_s=self.now_s())
+                self.route = self.planner.route(here.id, target.id, now_s=self.now_s(),
+                                                via=[self.building.space(v).id for v in via])
                 path = self._from_here(pose, plan_cascade(self.route, self.building, self.planning))
             else:
                 self.route = None

@@ -28,6 +28,7 @@ class PlanRequest(BaseModel):
     mode: Literal["semantic", "basic"] = "semantic"
     goal: str | None = Field(None, description="a room: GlobalId, Name or LongName (semantic mode)")
     goal_xy: tuple[float, float] | None = Field(None, description="a point on the map, metres (basic mode)")
+    via: list[str] = Field(default_factory=list, description="rooms to pass through, in order (hybrid mode)")
 
 
 class MoveRequest(BaseModel):
@@ -141,7 +142,9 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
     def plan(request: PlanRequest) -> dict:
         goal = _goal(request)
         with session.lock:
-            path = session.runtime.plan(goal, mode=request.mode)
+            for room in request.via:
+                session.building.space(room)  # an unknown via room is a 404, not a failed mission
+            path = session.runtime.plan(goal, mode=request.mode, via=tuple(request.via))
             session.bump()
             if path is None:
                 raise HTTPException(409, session.runtime.reason)

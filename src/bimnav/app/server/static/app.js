@@ -6,7 +6,7 @@ const $ = (id) => document.getElementById(id);
 const canvas = $("map");
 const ctx = canvas.getContext("2d");
 const view = { map: null, rooms: [], path: [], trail: [], state: null, version: -1, mode: "semantic",
-               selected: null, basicGoal: null, weights: {}, pendingGo: null };
+               selected: null, basicGoal: null, weights: {}, via: [] };
 
 async function api(method, url, body) {
   const response = await fetch(url, {
@@ -116,7 +116,12 @@ function showRoom(id) {
     <dt>Materials</dt><dd>${room.materials.join(", ") || "–"}</dd><dt>Glass</dt><dd>${Math.round(room.glazed * 100)} % of its outline</dd>
     <dt>Scanned</dt><dd>${age}</dd><dt>Hazard</dt><dd>${room.hazard ? "construction zone" : "none"}</dd>
     <dt>Assets</dt><dd>${room.assets.join(", ") || "none"}</dd></dl>
-    <button id="toggle-hazard">${room.hazard ? "Clear construction zone" : "Mark construction zone"}</button>`;
+    <button id="toggle-hazard">${room.hazard ? "Clear construction zone" : "Mark construction zone"}</button>
+    <button id="add-via">Go via this room</button>`;
+  $("add-via").onclick = async () => {  // hybrid mode: an intermediate waypoint, the route re-plans through it
+    if (!view.via.includes(room.id)) view.via.push(room.id);
+    if ($("destination").value) await generate();
+  };
   $("toggle-hazard").onclick = () => act(() => api("POST", "/api/hazards", { room: room.id, flagged: !room.hazard }),
                                           room.hazard ? "zone cleared" : "zone marked");
   draw();
@@ -161,7 +166,8 @@ async function generate() {
   if (!goal) { say("choose a destination first", true); return; }
   const room = view.rooms.find((r) => r.label === goal || r.name === goal || r.id === goal);
   if (room) showRoom(room.id);
-  const state = await act(() => api("POST", "/api/mission/plan", { mode: "semantic", goal: room ? room.id : goal }), "path ready");
+  const state = await act(() => api("POST", "/api/mission/plan", { mode: "semantic", goal: room ? room.id : goal, via: view.via }),
+                          view.via.length ? `path ready, via ${view.via.length} room(s)` : "path ready");
   if (state && state.route && state.route.hazards_touched.length) {
     warn(state.route.notes.join("; ") || "this route crosses a construction zone");
   }
@@ -225,6 +231,7 @@ $("mode-basic").onclick = () => setMode("basic");
 $("warning-go").onclick = () => { $("warning").hidden = true; act(() => api("POST", "/api/mission/move", {}), "moving"); };
 $("warning-cancel").onclick = () => { $("warning").hidden = true; say("not going"); };
 $("destination").addEventListener("change", () => {
+  view.via = [];  // a new destination starts a new route
   const room = view.rooms.find((r) => r.label === $("destination").value);
   if (room) showRoom(room.id);
 });
