@@ -89,3 +89,24 @@ def test_live_state_arrives_over_the_websocket_at_10_hz_or_more(server):
             socket.recv()
         rate = 20 / (time.perf_counter() - started)
     assert rate >= 10
+
+
+def test_the_storey_selector_moves_the_operator_to_another_storey(load_real):
+    from fastapi.testclient import TestClient  # the app in-process: this test is about the switch
+
+    from bimnav.app.server.api import create_app
+    from bimnav.app.server.session import OperatorSession
+
+    building = load_real("Office_A_20110811.ifc")
+    session = OperatorSession(building)
+    app = create_app(session, token="t")
+    with TestClient(app) as client:
+        storeys = client.get("/api/map").json()["storeys"]
+        assert len(storeys) >= 2
+        other = next(s for s in storeys if s["id"] != session.storey)
+        switched = client.post("/api/storey", json={"storey": other["name"]}, headers={"X-Bimnav-Token": "t"})
+        assert switched.status_code == 200 and switched.json()["storey"] == other["id"]
+        assert client.get("/api/map").json()["storey"] == other["id"]
+        room = client.get("/api/state").json()["mission"]["room"]
+        assert room in {s.label for s in building.spaces_on(other["id"])}
+        assert client.post("/api/storey", json={"storey": "Attic"}, headers={"X-Bimnav-Token": "t"}).status_code == 404

@@ -47,6 +47,10 @@ class DoorRequest(BaseModel):
     closed: bool = True
 
 
+class StoreyRequest(BaseModel):
+    storey: str = Field(..., description="storey GlobalId or name")
+
+
 class WeightsRequest(BaseModel):
     weights: dict[str, float] = Field(..., description=f"any of {', '.join(TERMS)}")
 
@@ -112,7 +116,7 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
             "doors": [{"id": d.id, "name": d.name, "centre": list(d.centre), "width_m": d.width_m,
                        "closed": d.id in session.planner.conditions.closed_doors}
                       for d in b.doors if d.storey == session.storey],
-            "storeys": [{"id": s.id, "name": s.name} for s in b.storeys],
+            "storeys": [{"id": s.id, "name": s.name} for s in b.storeys if any(True for _ in b.spaces_on(s.id))],
         }
 
     @app.get("/api/rooms", summary="Rooms with their attributes: area, materials, scan age, hazards, assets")
@@ -190,6 +194,11 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
                 session.runtime.planning = PlanningGrid.from_grid(session.grid)
             session.bump()
             return {"door": door.id, "closed": request.closed}
+
+    @app.post("/api/storey", dependencies=[Depends(control)], summary="Show and drive another storey")
+    def storey(request: StoreyRequest) -> dict:
+        session.switch_storey(request.storey)
+        return session.state() | {"storey": session.storey}
 
     @app.post("/api/weights", dependencies=[Depends(control)], summary="Change planner weights")
     def set_weights(request: WeightsRequest) -> dict:

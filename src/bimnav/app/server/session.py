@@ -8,6 +8,7 @@ import time
 from collections import deque
 
 from bimnav.building import Building
+from bimnav.errors import BimnavError
 from bimnav.building import demo as demo_layout
 from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
@@ -31,26 +32,47 @@ class OperatorSession:
         self.speedup = speedup
         conditions = self.site.conditions()
         self.planner = RoomPlanner(build_semantic_map(building), profile=self.site.profile(), conditions=conditions)
+        self.seed = seed
         rooms = [s for s in building.spaces if s.storey is not None]
+        if not rooms:
+            raise BimnavError(f"{building.name} has no rooms (IfcSpace) on any storey: nothing to navigate")
         if start_room is None:
             start_room = "CORRIDOR OUEST" if building.name == demo_layout.BUILDING_NAME else rooms[0].id
-        self.start_space = building.space(start_room)
-        self.storey = self.start_space.storey
-        self.grid = build_occupancy_grid(building, self.storey, hazards=sorted(conditions.hazards),
-                                         closed_doors=sorted(conditions.closed_doors))
-        is_demo = building.name == demo_layout.BUILDING_NAME
-        self.world = demo_world(building, self.grid) if is_demo else build_world(building, self.grid)
-        x, y = self.grid.frame.to_world(
-            [PlanningGrid.from_grid(self.grid).free_cell_near(*self.start_space.interior_point, "the start")])[0]
-        self.simulator = Simulator(self.world, Pose2D(float(x), float(y), 0.0), seed=seed)
-        self.runtime = MissionRuntime(building, self.grid, self.simulator, GroundTruthPose(self.simulator),
-                                      planner=self.planner, site=self.site, truth=self.simulator.true_pose,
-                                      clock_offset_s=time.time())
+        self._place(building.space(start_room))
         self.trail: deque[tuple[float, float]] = deque(maxlen=4000)
         self.loop_rate_hz = 0.0
         self._thread: threading.Thread | None = None
         self._running = False
         self.version = 0  # bumped whenever the plan or the site changes, so viewers refetch
+
+    def _place(self, start_space) -> None:
+        """The robot, the grid and the twin for the storey of ``start_space``; the robot in that room."""
+        building, conditions = self.building, self.planner.conditions
+        self.start_space = start_space
+        self.storey = start_space.storey
+        self.grid = build_occupancy_grid(building, self.storey, hazards=sorted(conditions.hazards),
+                                         closed_doors=sorted(conditions.closed_doors))
+        is_demo = building.name == demo_layout.BUILDING_NAME
+        self.world = demo_world(building, self.grid) if is_demo else build_world(building, self.grid)
+        x, y = self.grid.frame.to_world(
+            [PlanningGrid.from_grid(self.grid).free_cell_near(*start_space.interior_point, "the start")])[0]
+        self.simulator = Simulator(self.world, Pose2D(float(x), float(y), 0.0), seed=self.seed)
+        self.runtime = MissionRuntime(building, self.grid, self.simulator, GroundTruthPose(self.simulator),
+                                      planner=self.planner, site=self.site, truth=self.simulator.true_pose,
+                                      clock_offset_s=time.time())
+
+    def switch_storey(self, storey: str) -> None:
+        """Move the operator (and the simulated robot) to another storey: the robot starts in its
+        first room. The robot does not take stairs; a real one would be carried."""
+        with self.lock:
+            target = self.building.storey(storey)
+            rooms = [s for s in self.building.spaces_on(target.id)]
+            if not rooms:
+                raise BimnavError(f"storey {target.name} has no rooms to navigate")
+            self.runtime.stop()
+            self._place(rooms[0])
+            self.trail.clear()
+            self.bump()
 
     # -- the control loop ---------------------------------------------------------------------------
     def start(self) -> None:

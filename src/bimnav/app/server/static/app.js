@@ -253,6 +253,11 @@ function live() {
 (async function main() {
   await refresh(true);
   $("building").textContent = view.map.building;
+  const storeys = view.map.storeys;
+  $("storey").innerHTML = storeys.map((s) => `<option value="${s.id}">${s.name}</option>`).join("");
+  $("storey").value = view.map.storey;
+  $("storey").hidden = storeys.length < 2;
+  $("storey").onchange = () => act(() => api("POST", "/api/storey", { storey: $("storey").value }), "storey changed");
   view.weights = (await api("GET", "/api/weights")).weights;
   sliders();
   live();
