@@ -104,3 +104,12 @@ def test_plan_errors_are_one_line(demo_ifc):
         assert out.returncode == code, (args, out.stderr)
         assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1
         assert "Traceback" not in out.stderr
+
+
+def test_study_analyze_refuses_a_file_that_is_not_a_study_log(tmp_path):
+    (tmp_path / "x.csv").write_text("a,b\n1,2\n")
+    out = bimnav("study", "analyze", tmp_path / "x.csv")
+    assert out.returncode == 2 and "not a bimnav study log" in out.stderr and "Traceback" not in out.stderr
+    (tmp_path / "y.csv").write_text("participant,mode,t_s,kind,name,value\nP1,basic,abc,click,map,1\n")
+    out = bimnav("study", "analyze", tmp_path / "y.csv")
+    assert out.returncode == 2 and "malformed row" in out.stderr

@@ -107,3 +107,44 @@ def test_hybrid_mode_routes_through_an_added_room(server, page):
     page.wait_for_function("[...document.querySelectorAll('#route-rooms li')].some(li => li.innerText === 'BUREAU 201')")
     rooms = page.locator("#route-rooms li").all_inner_texts()
     assert rooms[0] == "CORRIDOR OUEST" and rooms[-1] == "CORRIDOR EST" and "BUREAU 201" in rooms
+
+
+def test_a_scripted_study_in_both_modes_gives_both_tables(server, page, tmp_path):
+    """Two scripted participants (Playwright clicking, not people) do the task in both modes."""
+    import subprocess
+    import sys
+
+    base = server[0]
+    assert "Visit BUREAU 201" in page.locator("#study-task").inner_text()
+    for participant in ("P01", "P02"):
+        for mode in ("semantic", "basic"):
+            page.get_by_role("tab", name=mode.capitalize()).click()
+            page.locator("#participant").fill(participant)
+            page.get_by_role("button", name="Start task").click()
+            page.wait_for_function("view.study !== null")
+            if mode == "semantic":
+                page.get_by_label("Destination").fill("BUREAU 201")
+                page.get_by_role("button", name="Generate path").click()
+                page.wait_for_function("document.querySelectorAll('#route-rooms li').length >= 2")
+                page.get_by_role("button", name="Move Robot").click()
+            else:
+                box = page.locator("#map").bounding_box()
+                page.mouse.click(box["x"] + box["width"] * (0.25 if participant == "P01" else 0.3),
+                                 box["y"] + box["height"] * 0.35)
+                page.get_by_role("button", name="Plan", exact=True).click()
+                page.wait_for_timeout(300)
+                page.get_by_role("button", name="Move", exact=True).click()
+            page.wait_for_timeout(1500 if participant == "P01" else 2500)
+            page.get_by_role("button", name="Stop", exact=True if mode == "basic" else False).first.click()
+            page.get_by_role("button", name="Finish task").click()
+            page.wait_for_function("view.study === null")
+    log = tmp_path / "study.csv"
+    log.write_text(httpx.get(f"{base}/api/study/log.csv").text)
+    rows = log.read_text().splitlines()
+    assert rows[0] == "participant,mode,t_s,kind,name,value"
+    assert any(",click,generate," in r for r in rows) and any(",click,map," in r for r in rows)
+    out = subprocess.run([sys.executable, "-m", "bimnav", "study", "analyze", str(log)], capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "Table 2: clicks per minute" in out.stdout and "Table 3: semantic − basic" in out.stdout
+    assert "Wilcoxon p =" in out.stdout and "2 participants" in out.stdout

@@ -135,6 +135,13 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--seed", type=int, default=0)
     experiment.set_defaults(run=_experiment)
 
+    study = commands.add_parser("study", help="the user study: analyse a study log")
+    study_commands = study.add_subparsers(dest="study_command", metavar="STUDY_COMMAND", required=True)
+    analyze = study_commands.add_parser("analyze", help="the paper's Table 2 and Table 3 from a study log CSV")
+    analyze.add_argument("log", metavar="FILE.csv", type=Path)
+    analyze.add_argument("--json", action="store_true", help="print JSON")
+    analyze.set_defaults(run=_study_analyze)
+
     demo_building = commands.add_parser("demo-building", help="write the demo building as an IFC4 file")
     demo_building.add_argument("out", metavar="OUT.ifc", type=Path)
     demo_building.set_defaults(run=_demo_building)
@@ -338,4 +345,15 @@ def _experiment(args: argparse.Namespace) -> int:
     summary = write_uwb_experiment(building, args.out, seed=args.seed)
     print(f"mean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "
           f"(paper: 0.119 / 0.115 m); report in {args.out / 'uwb.md'}")
+    return 0
+
+
+def _study_analyze(args: argparse.Namespace) -> int:
+    from bimnav.app.study import analyze, format_tables, read_log
+
+    analysis = analyze(read_log(args.log))
+    if args.json:
+        _print_json(analysis)
+    else:
+        print(format_tables(analysis))
     return 0

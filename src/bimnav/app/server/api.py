@@ -13,7 +13,7 @@ from importlib import resources
 from typing import Literal
 
 from fastapi import Depends, FastAPI, Header, HTTPException, Query, Request, WebSocket, WebSocketDisconnect
-from fastapi.responses import HTMLResponse, JSONResponse
+from fastapi.responses import HTMLResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel, Field
 
@@ -45,6 +45,15 @@ class HazardRequest(BaseModel):
 class DoorRequest(BaseModel):
     door: str
     closed: bool = True
+
+
+class StudyStart(BaseModel):
+    participant: str = Field(..., min_length=1, max_length=64)
+    mode: Literal["semantic", "basic"]
+
+
+class StudyClick(BaseModel):
+    name: str = Field(..., min_length=1, max_length=64)
 
 
 class StoreyRequest(BaseModel):
@@ -215,6 +224,29 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
             session.site.set_profile(profile)
             session.bump()
             return {"weights": profile.as_dict()}
+
+    @app.get("/api/study", summary="The study task, and whether a run is going on")
+    def study() -> dict:
+        return {"task": session.task.describe() if session.task else None, "running": session.study is not None,
+                "participant": (session.study or {}).get("participant"), "mode": (session.study or {}).get("mode")}
+
+    @app.post("/api/study/start", dependencies=[Depends(control)], summary="Start the study task for a participant")
+    def study_start(request: StudyStart) -> dict:
+        return session.study_start(request.participant, request.mode)
+
+    @app.post("/api/study/click", dependencies=[Depends(control)], summary="Log one click of the participant")
+    def study_click(request: StudyClick) -> dict:
+        session.study_click(request.name)
+        return {"logged": session.study is not None}
+
+    @app.post("/api/study/finish", dependencies=[Depends(control)], summary="End the task: completion time, area…")
+    def study_finish() -> dict:
+        return session.study_finish()
+
+    @app.get("/api/study/log.csv", summary="Every click and result so far, as CSV")
+    def study_log() -> Response:
+        return Response(session.study_log.csv(), media_type="text/csv",
+                        headers={"Content-Disposition": "attachment; filename=bimnav-study.csv"})
 
     @app.websocket("/ws")
     async def live(socket: WebSocket) -> None:

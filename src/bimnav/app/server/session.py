@@ -9,6 +9,7 @@ from collections import deque
 
 from bimnav.building import Building
 from bimnav.errors import BimnavError
+from bimnav.app.study import StudyLog, StudyTask
 from bimnav.building import demo as demo_layout
 from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
@@ -40,6 +41,11 @@ class OperatorSession:
             start_room = "CORRIDOR OUEST" if building.name == demo_layout.BUILDING_NAME else rooms[0].id
         self._place(building.space(start_room))
         self.trail: deque[tuple[float, float]] = deque(maxlen=4000)
+        self.study_log = StudyLog()
+        self.study: dict | None = None
+        self.task = StudyTask(
+            visit=("BUREAU 201", "SALLE DE REUNION", "BUREAU 204", "SALLE D'ESSAI"), avoid="HALL CENTRAL",
+            start="CORRIDOR OUEST") if building.name == demo_layout.BUILDING_NAME else None
         self.loop_rate_hz = 0.0
         self._thread: threading.Thread | None = None
         self._running = False
@@ -73,6 +79,44 @@ class OperatorSession:
             self._place(rooms[0])
             self.trail.clear()
             self.bump()
+
+    # -- study mode -----------------------------------------------------------------------------------
+    def study_start(self, participant: str, mode: str) -> dict:
+        if self.task is None:
+            raise BimnavError("study mode has a task for the demo building only")
+        with self.lock:
+            avoid = self.building.space(self.task.avoid)
+            self.planner.set_hazard(avoid.id)
+            self.grid.set_keepout([s.footprint for s in self.building.spaces if s.id in self.planner.conditions.hazards])
+            self.runtime.seen[:] = False
+            self.study = {"participant": participant, "mode": mode, "t0": self.simulator.time_s,
+                          "crossings0": self.runtime.hazard_crossings, "visited0": len(self.runtime.rooms_visited)}
+            self.bump()
+            return {"task": self.task.describe(), "participant": participant, "mode": mode}
+
+    def study_click(self, name: str) -> None:
+        with self.lock:
+            if self.study is not None:
+                self.study_log.click(self.study["participant"], self.study["mode"],
+                                     self.simulator.time_s - self.study["t0"], name)
+
+    def study_finish(self) -> dict:
+        with self.lock:
+            if self.study is None:
+                raise BimnavError("no study task is running")
+            run, self.study = self.study, None
+            elapsed = self.simulator.time_s - run["t0"]
+            visited = set(self.runtime.rooms_visited[run["visited0"]:])
+            results = {
+                "completion_time_s": round(elapsed, 2),
+                "explored_area_m2": round(float(self.runtime.seen.sum()) * self.grid.frame.resolution_m ** 2, 1),
+                "hazard_crossings": self.runtime.hazard_crossings - run["crossings0"],
+                "rooms_visited": sum(1 for room in self.task.visit if room in visited),
+            }
+            for name, value in results.items():
+                self.study_log.result(run["participant"], run["mode"], elapsed, name, value)
+            self.bump()
+            return results | {"participant": run["participant"], "mode": run["mode"]}
 
     # -- the control loop ---------------------------------------------------------------------------
     def start(self) -> None:

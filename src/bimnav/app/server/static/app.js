@@ -6,7 +6,7 @@ const $ = (id) => document.getElementById(id);
 const canvas = $("map");
 const ctx = canvas.getContext("2d");
 const view = { map: null, rooms: [], path: [], trail: [], state: null, version: -1, mode: "semantic",
-               selected: null, basicGoal: null, weights: {}, via: [] };
+               selected: null, basicGoal: null, weights: {}, via: [], study: null };
 
 async function api(method, url, body) {
   const response = await fetch(url, {
@@ -237,6 +237,28 @@ $("destination").addEventListener("change", () => {
 });
 window.addEventListener("resize", draw);
 
+// study mode: every click on a control or on the map is logged, by type, while a task runs
+document.addEventListener("click", (event) => {
+  if (!view.study) return;
+  const target = event.target.closest("button, canvas, input[type=range]");
+  if (!target || target.id.startsWith("study-")) return;
+  api("POST", "/api/study/click", { name: target.id || target.tagName.toLowerCase() }).catch(() => {});
+}, true);
+$("study-start").onclick = async () => {
+  const participant = $("participant").value.trim();
+  if (!participant) { say("enter the participant's id", true); return; }
+  const started = await act(() => api("POST", "/api/study/start", { participant, mode: view.mode }), `task started (${view.mode})`);
+  if (started) { view.study = started; $("study-result").textContent = started.task; }
+};
+$("study-finish").onclick = async () => {
+  const result = await act(() => api("POST", "/api/study/finish"), "task finished");
+  if (result) {
+    view.study = null;
+    $("study-result").textContent = `${result.participant} (${result.mode}): ${result.completion_time_s} s, ` +
+      `${result.explored_area_m2} m² explored, ${result.rooms_visited} rooms of the task, ${result.hazard_crossings} hazard crossings`;
+  }
+};
+
 function live() {
   const socket = new WebSocket(`${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws`);
   socket.onmessage = async (message) => {
@@ -259,6 +281,8 @@ function live() {
   $("storey").hidden = storeys.length < 2;
   $("storey").onchange = () => act(() => api("POST", "/api/storey", { storey: $("storey").value }), "storey changed");
   view.weights = (await api("GET", "/api/weights")).weights;
+  const study = await api("GET", "/api/study");
+  if (study.task) { $("study-panel").hidden = false; $("study-task").textContent = study.task; }
   sliders();
   live();
   setInterval(async () => { view.trail = (await api("GET", "/api/trail")).points; }, 1000);
