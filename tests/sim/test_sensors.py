@@ -22,7 +22,7 @@ def _scans(sim, n):
     while len(out) < n:
         sim.advance(0.1)
         scan = sim.scan()
-        if scan is not None:
+        if scan is not None and (not out or scan.time_s > out[-1].time_s):
             out.append(scan)
     return out
 

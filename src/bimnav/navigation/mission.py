@@ -191,9 +191,11 @@ class MissionRuntime:
         self.poses.update(self.robot)
         pose = self.poses.pose()
         scan = self.robot.scan()
-        if scan is not None:
+        if scan is not None and (self.last_scan is None or scan.time_s > self.last_scan.time_s):
             self.last_scan = scan
             self._cover(pose, scan)
+        else:
+            scan = None
         self._score()
         if self._stop_requested and self.state not in TERMINAL:
             self.robot.stop()

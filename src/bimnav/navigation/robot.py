@@ -19,7 +19,7 @@ class Robot(Protocol):
     def imu(self) -> ImuReading: ...
 
     def scan(self) -> LaserScan | None:
-        """The newest lidar sweep not read yet, or None."""
+        """The newest lidar sweep, or None before the first; readers tell new ones by their time."""
 
     def obstacle_view(self) -> ObstacleView:
         """What the forward depth camera sees now."""

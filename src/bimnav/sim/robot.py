@@ -132,9 +132,8 @@ class Simulator:
         return ImuReading(self.time_s, self.state.w + s.imu_bias_radps + self.rng.normal(0.0, s.imu_noise_radps))
 
     def scan(self) -> LaserScan | None:
-        """The newest lidar sweep not read yet, or None."""
-        scan, self._scan = self._scan, None
-        return scan
+        """The newest lidar sweep (None before the first); readers tell new ones by their time."""
+        return self._scan
 
     def obstacle_view(self) -> ObstacleView:
         s = self.sensors

@@ -1,0 +1,128 @@
+"""The BIM-aware localization bridge (paper §3.1.4, Fig. 4/10), and the two baselines it beats.
+
+``mode``:
+
+- ``pf`` — the particle filter alone (AMCL), its pose carried forward by odometry between updates;
+- ``naive`` — an EKF on odometry and IMU that fuses every particle-filter pose;
+- ``bridge`` — the same EKF, but where the BIM says the lidar cannot be trusted (the robot is in a
+  glass zone, or its planned path enters one within ``lookahead_m``: the trigger at the corner
+  before the glass wall), it stops fusing and runs on dead reckoning; on leaving, it re-seeds the
+  particle filter around the EKF pose and fuses again only after consistent updates. At all times
+  a pose whose Mahalanobis distance to the EKF prediction is too large is rejected and counted as
+  a jump.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from bimnav.geometry import Pose2D
+from bimnav.grid import OccupancyGrid
+from bimnav.localization.ekf import PoseEkf
+from bimnav.localization.particle_filter import AmclConfig, ParticleFilter
+
+JUMP_CHI2 = 11.34  # chi-square, 3 degrees of freedom, 99 %
+PF_FLOOR = np.diag([0.05 ** 2, 0.05 ** 2, 0.03 ** 2])
+
+
+class LocalizedPose:
+    """A :class:`bimnav.navigation.PoseSource` that localizes from the robot's own sensors."""
+
+    def __init__(self, grid: OccupancyGrid, start: Pose2D, *, mode: str = "bridge", seed: int = 0,
+                 lookahead_m: float = 2.0, consistent_updates: int = 2, config: AmclConfig = AmclConfig()):
+        if mode not in ("pf", "naive", "bridge"):
+            raise ValueError(f"mode must be 'pf', 'naive' or 'bridge', got {mode!r}")
+        self.mode, self.grid, self.lookahead_m = mode, grid, lookahead_m
+        self.pf = ParticleFilter(grid, config=config, seed=seed)
+        self.pf.initialize(start)
+        self.ekf = PoseEkf(start)
+        self.path_ahead: Callable[[], np.ndarray | None] = lambda: None
+        self.dead_reckoning = False
+        self.jumps = 0
+        self.rejected = 0
+        self._consistent = consistent_updates
+        self._needed = consistent_updates
+        self._last_time: float | None = None
+        self._last_scan_time = -1.0
+        self._pf_pose = start
+        self._odom_at_fix: tuple[float, float, float] | None = None
+        self._odom = (0.0, 0.0, 0.0)
+
+    # -- PoseSource -----------------------------------------------------------------------------------
+    def update(self, robot) -> None:
+        odometry, imu = robot.odometry(), robot.imu()
+        self._odom = (odometry.x_m, odometry.y_m, odometry.yaw_rad)
+        dt = 0.0 if self._last_time is None else odometry.time_s - self._last_time
+        self._last_time = odometry.time_s
+        self.ekf.predict(dt)
+        self.ekf.update_speed(odometry.v_mps)
+        self.ekf.update_yaw_rate(imu.yaw_rate_radps)
+        self.pf.predict(*self._odom)
+        scan = robot.scan()
+        if scan is None or scan.time_s <= self._last_scan_time:
+            return
+        self._last_scan_time = scan.time_s
+        distrusted = self.mode == "bridge" and self._lidar_distrusted()
+        if distrusted and not self.dead_reckoning:
+            self.dead_reckoning = True
+        elif not distrusted and self.dead_reckoning:
+            self.dead_reckoning = False  # leaving the zone: start the filter again from dead reckoning
+            self.pf.initialize(self.ekf.pose(), std_xy_m=0.15, std_yaw_rad=0.05)
+            self._consistent = 0
+        if not self.pf.correct(scan):
+            return
+        pose, covariance = self.pf.estimate()
+        self._pf_pose, self._odom_at_fix = pose, self._odom
+        if self.mode == "pf":
+            return
+        if self.dead_reckoning:
+            return
+        measured = covariance + PF_FLOOR
+        _, _, d2 = self.ekf.innovation(pose, measured)
+        if self.mode == "bridge":
+            if d2 > JUMP_CHI2:
+                self.jumps += 1
+                self.rejected += 1
+                self._consistent = 0
+                return
+            if self._consistent < self._needed:
+                self._consistent += 1
+                return
+        self.ekf.update_pose(pose, measured)
+
+    def pose(self) -> Pose2D:
+        if self.mode != "pf":
+            return self.ekf.pose()
+        if self._odom_at_fix is None:
+            return self._pf_pose
+        # AMCL publishes map→odom at its updates; between them the pose follows odometry
+        x0, y0, yaw0 = self._odom_at_fix
+        x1, y1, yaw1 = self._odom
+        c, s = math.cos(yaw0), math.sin(yaw0)
+        fx, fy = c * (x1 - x0) + s * (y1 - y0), -s * (x1 - x0) + c * (y1 - y0)
+        p = self._pf_pose
+        cp, sp = math.cos(p.yaw_rad), math.sin(p.yaw_rad)
+        return Pose2D(p.x_m + cp * fx - sp * fy, p.y_m + sp * fx + cp * fy,
+                      math.atan2(math.sin(p.yaw_rad + yaw1 - yaw0), math.cos(p.yaw_rad + yaw1 - yaw0)))
+
+    # -- the BIM's say ---------------------------------------------------------------------------------
+    def _lidar_distrusted(self) -> bool:
+        pose = self.ekf.pose()
+        if self._in_glass(pose.x_m, pose.y_m):
+            return True
+        ahead = self.path_ahead()
+        if ahead is None or len(ahead) == 0:
+            return False
+        here = np.array([pose.x_m, pose.y_m])
+        gaps = np.linalg.norm(ahead - here, axis=1)
+        start = int(np.argmin(gaps))
+        steps = np.linalg.norm(np.diff(ahead[start:], axis=0), axis=1)
+        reach = ahead[start: start + 1 + int(np.searchsorted(np.cumsum(steps), self.lookahead_m))]
+        return any(self._in_glass(x, y) for x, y in reach[::4])
+
+    def _in_glass(self, x: float, y: float) -> bool:
+        cell = self.grid.frame.to_cell(x, y)
+        return bool(self.grid.frame.contains(cell) and self.grid.glass_zone[cell])
