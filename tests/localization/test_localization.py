@@ -76,3 +76,19 @@ def test_the_bridge_goes_to_dead_reckoning_in_the_glass_corridor(demo_building):
         sim.advance(0.05)
         pose.update(sim)
     assert pose.dead_reckoning
+
+
+def test_the_glass_experiment_scores_every_mode(demo_building):
+    """Two seeds of the Fig. 10 experiment: it runs every mode and scores it against the truth.
+
+    (What it measures today, over 10 seeds, is in the localization issue's note: the bridge
+    roughly halves the filter's error along the glass, but not in every seed.)"""
+    from bimnav.app.experiments.glass import MODES, run_glass_experiment
+
+    summary = run_glass_experiment(demo_building, seeds=2)["summary"]
+    assert set(summary) == set(MODES)
+    for mode in MODES:
+        s = summary[mode]
+        assert s["missions_succeeded"] == 2 and s["jumps_over_0_5m"] == 0
+        assert 0 < s["rmse_elsewhere_m"] < 0.3 and s["rmse_glass_m"] > 0
+    assert summary["bridge"]["rmse_glass_m"] < summary["pf"]["rmse_glass_m"]

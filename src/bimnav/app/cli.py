@@ -130,9 +130,11 @@ def build_parser() -> argparse.ArgumentParser:
     calibrate.set_defaults(run=_uwb_calibrate)
 
     experiment = commands.add_parser("experiment", help="reproduce one of the paper's experiments as a report")
-    experiment.add_argument("name", choices=("uwb",), help="uwb: Table 1 and Fig. 9 in the simulated test room")
+    experiment.add_argument("name", choices=("uwb", "glass"),
+                            help="uwb: Table 1 and Fig. 9 in the simulated test room; glass: Fig. 10")
     experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
-    experiment.add_argument("--seed", type=int, default=0)
+    experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
+    experiment.add_argument("--seeds", type=int, default=10, help="glass: how many seeds per mode")
     experiment.set_defaults(run=_experiment)
 
     study = commands.add_parser("study", help="the user study: analyse a study log")
@@ -336,11 +338,21 @@ def _uwb_calibrate(args: argparse.Namespace) -> int:
 
 
 def _experiment(args: argparse.Namespace) -> int:
-    from bimnav.app.experiments.uwb import write_uwb_experiment
     from bimnav.ifc import load_building
     from bimnav.ifc.demo import write_demo_building
 
     building = load_building(write_demo_building(args.out / "demo.ifc"))
+    if args.name == "glass":
+        from bimnav.app.experiments.glass import write_glass_experiment
+
+        print(f"running {args.seeds} seeds × 3 localization modes along the glass corridor…", file=sys.stderr)
+        summary = write_glass_experiment(building, args.out, seeds=args.seeds)
+        for mode, s in summary.items():
+            print(f"{mode:<7} RMSE glass {s['rmse_glass_m']:.3f} m, elsewhere {s['rmse_elsewhere_m']:.3f} m, "
+                  f"jumps > 0.5 m: {s['jumps_over_0_5m']}, missions {s['missions_succeeded']}/{s['seeds']}")
+        return 0
+    from bimnav.app.experiments.uwb import write_uwb_experiment
+
     print(f"running the UWB survey of the demo test room (seed {args.seed})…", file=sys.stderr)
     summary = write_uwb_experiment(building, args.out, seed=args.seed)
     print(f"mean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "

@@ -72,7 +72,7 @@ def build_occupancy_grid(
     band_m: tuple[float, float] = ROBOT_BAND_M,
     closed_doors: Iterable[str] = (),
     hazards: Iterable[str] = (),
-    glass_distance_m: float = 1.5,
+    glass_distance_m: float = 2.5,
     padding_m: float = 1.0,
 ) -> OccupancyGrid:
     """Rasterize one storey of ``building`` (its id or name; default: the storey with most rooms)."""

@@ -6,8 +6,9 @@
 - ``naive`` — an EKF on odometry and IMU that fuses every particle-filter pose;
 - ``bridge`` — the same EKF, but where the BIM says the lidar cannot be trusted (the robot is in a
   glass zone, or its planned path enters one within ``lookahead_m``: the trigger at the corner
-  before the glass wall), it stops fusing and runs on dead reckoning; on leaving, it re-seeds the
-  particle filter around the EKF pose and fuses again only after consistent updates. At all times
+  before the glass wall), it stops fusing and runs on dead reckoning; on leaving, it re-seeds half
+  the particle filter's cloud around the EKF pose (the other half keeps what the filter tracked),
+  lets it take every scan until it settles, and fuses again only after consistent updates. At all times
   a pose whose Mahalanobis distance to the EKF prediction is too large is rejected and counted as
   a jump.
 """
@@ -26,13 +27,15 @@ from bimnav.localization.particle_filter import AmclConfig, ParticleFilter
 
 JUMP_CHI2 = 11.34  # chi-square, 3 degrees of freedom, 99 %
 PF_FLOOR = np.diag([0.05 ** 2, 0.05 ** 2, 0.03 ** 2])
+DEAD_RECKONING_DRIFT = 0.01  # metres of position error per metre driven on wheels and gyro
+SETTLING_SCANS = 10
 
 
 class LocalizedPose:
     """A :class:`bimnav.navigation.PoseSource` that localizes from the robot's own sensors."""
 
     def __init__(self, grid: OccupancyGrid, start: Pose2D, *, mode: str = "bridge", seed: int = 0,
-                 lookahead_m: float = 2.0, consistent_updates: int = 2, config: AmclConfig = AmclConfig()):
+                 lookahead_m: float = 1.0, consistent_updates: int = 1, config: AmclConfig = AmclConfig()):
         if mode not in ("pf", "naive", "bridge"):
             raise ValueError(f"mode must be 'pf', 'naive' or 'bridge', got {mode!r}")
         self.mode, self.grid, self.lookahead_m = mode, grid, lookahead_m
@@ -50,6 +53,8 @@ class LocalizedPose:
         self._pf_pose = start
         self._odom_at_fix: tuple[float, float, float] | None = None
         self._odom = (0.0, 0.0, 0.0)
+        self._dr_distance = 0.0
+        self._settling = 0
 
     # -- PoseSource -----------------------------------------------------------------------------------
     def update(self, robot) -> None:
@@ -59,8 +64,11 @@ class LocalizedPose:
         self._last_time = odometry.time_s
         self.ekf.predict(dt)
         self.ekf.update_speed(odometry.v_mps)
+        self.ekf.update_wheel_yaw_rate(odometry.w_radps)
         self.ekf.update_yaw_rate(imu.yaw_rate_radps)
         self.pf.predict(*self._odom)
+        if self.dead_reckoning:
+            self._dr_distance += abs(odometry.v_mps) * dt
         scan = robot.scan()
         if scan is None or scan.time_s <= self._last_scan_time:
             return
@@ -68,12 +76,21 @@ class LocalizedPose:
         distrusted = self.mode == "bridge" and self._lidar_distrusted()
         if distrusted and not self.dead_reckoning:
             self.dead_reckoning = True
+            self._dr_distance = 0.0
         elif not distrusted and self.dead_reckoning:
-            self.dead_reckoning = False  # leaving the zone: start the filter again from dead reckoning
-            self.pf.initialize(self.ekf.pose(), std_xy_m=0.15, std_yaw_rad=0.05)
+            # leaving the zone: dead reckoning drifts with distance (wheel scale, gyro) — say so in
+            # the EKF's covariance, and start the particle filter again around its pose
+            self.dead_reckoning = False
+            drift = DEAD_RECKONING_DRIFT * self._dr_distance + 0.05
+            self.ekf.covariance[:2, :2] += np.eye(2) * drift ** 2
+            self.pf.reseed(self.ekf.pose(), share=0.5, std_xy_m=max(0.15, drift), std_yaw_rad=0.05)
             self._consistent = 0
-        if not self.pf.correct(scan):
+            self._dr_distance = 0.0
+            self._settling = SETTLING_SCANS
+        # a freshly seeded filter takes every scan until it has settled, not only every 0.25 m
+        if not self.pf.correct(scan, force=self._settling > 0):
             return
+        self._settling = max(0, self._settling - 1)
         pose, covariance = self.pf.estimate()
         self._pf_pose, self._odom_at_fix = pose, self._odom
         if self.mode == "pf":

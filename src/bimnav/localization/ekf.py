@@ -1,7 +1,7 @@
 """An extended Kalman filter on (x, y, yaw, v, yaw rate, gyro bias): predicts with the motion model,
-fuses wheel odometry's speed, the IMU's yaw rate (which carries the bias) and, when trusted, the
-particle filter's pose — which is what makes the gyro's bias observable, so that dead reckoning
-through a glass zone starts with a calibrated gyro."""
+fuses wheel odometry's speed and yaw rate, the IMU's yaw rate (which carries the bias) and, when
+trusted, the particle filter's pose. Gyro and wheels together make the bias observable, so that
+dead reckoning through a glass zone runs on a calibrated gyro."""
 
 from __future__ import annotations
 
@@ -38,6 +38,10 @@ class PoseEkf:
 
     def update_speed(self, v_mps: float, std: float = 0.02) -> None:
         self._update(np.array([v_mps]), np.array([[0, 0, 0, 1.0, 0, 0]]), np.array([[std ** 2]]))
+
+    def update_wheel_yaw_rate(self, w_radps: float, std: float = 0.03) -> None:
+        """The wheels' yaw rate: noisier and scaled, but free of the gyro's bias (so the two tell it)."""
+        self._update(np.array([w_radps]), np.array([[0, 0, 0, 0, 1.0, 0]]), np.array([[std ** 2]]))
 
     def update_yaw_rate(self, w_radps: float, std: float = 0.01) -> None:
         """The gyro measures the yaw rate plus its bias."""

@@ -65,6 +65,17 @@ class ParticleFilter:
             self.rng.normal(pose.yaw_rad, std_yaw_rad, n)])
         self.weights = np.full(n, 1.0 / n)
 
+    def reseed(self, pose: Pose2D, *, share: float, std_xy_m: float, std_yaw_rad: float) -> None:
+        """Replace ``share`` of the cloud with particles around ``pose``, keeping the rest: the
+        measurements then tell which hypothesis holds."""
+        n = len(self.particles)
+        k = int(round(share * n))
+        keep = self.particles[_kernels.low_variance_indices(self.weights, n - k, float(self.rng.uniform(0, 1.0 / max(n - k, 1))))]
+        fresh = np.column_stack([self.rng.normal(pose.x_m, std_xy_m, k), self.rng.normal(pose.y_m, std_xy_m, k),
+                                 self.rng.normal(pose.yaw_rad, std_yaw_rad, k)])
+        self.particles = np.vstack([keep, fresh])
+        self.weights = np.full(n, 1.0 / n)
+
     def initialize_global(self) -> None:
         """A uniform cloud over the free cells of the map (AMCL's global localization)."""
         n = self.config.max_particles
