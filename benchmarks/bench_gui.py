@@ -75,7 +75,7 @@ def main() -> None:
     stop.set()
     server.should_exit = True
     session.close()
-    print(f"\nControl loop with live viewers (target 20 Hz)")
+    print("\nControl loop with live viewers (target 20 Hz)")
     print(f"  {'case':<40} {'median Hz':>10} {'ratio':>8}")
     print(f"  {'peer: no viewer':<40} {alone:10.1f} {1.0:8.3f}")
     print(f"  {f'{args.viewers} WebSocket viewers':<40} {watched:10.1f} {watched / alone:8.3f}")

@@ -13,7 +13,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 import time
 from pathlib import Path

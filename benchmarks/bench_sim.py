@@ -42,7 +42,7 @@ def main() -> None:
             speedups.append(speedup)
             print(f"{start + ' -> ' + goal:<44} {seed:>4} {report.sim_time_s:8.1f} {report.wall_time_s:8.3f} "
                   f"{speedup:12.1f}   {report.outcome}")
-    print(f"\n  peer: the wall clock (1.0× real time)")
+    print("\n  peer: the wall clock (1.0× real time)")
     print(f"  bimnav simulator, median over {len(speedups)} missions: {statistics.median(speedups):.1f}× real time")
     print("  goal: >= 50× real time on one core")
 

@@ -55,7 +55,7 @@ def test_a_grid_path_joins_every_two_rooms_a_door_links(load_real, name):
     for passage in planner.map.passages.values():
         pairs.setdefault(frozenset((passage.tail, passage.head)), passage)
     by_storey = {}
-    for pair, passage in pairs.items():
+    for passage in pairs.values():
         by_storey.setdefault(building.space(passage.tail).storey, []).append(passage)
     checked = 0
     for storey, passages in by_storey.items():

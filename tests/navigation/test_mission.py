@@ -17,7 +17,7 @@ from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
 from bimnav.navigation import GroundTruthPose, MissionRuntime, MissionState, SiteStore
 from bimnav.semantic import RoomPlanner, build_semantic_map
-from bimnav.sim import Box, Simulator, build_world, demo_world
+from bimnav.sim import Box, Simulator, build_world
 
 
 def test_twenty_seeds_from_corridor_ouest_to_corridor_est_all_succeed(demo_building):

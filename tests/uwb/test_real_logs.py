@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections import Counter, defaultdict
 
 import numpy as np
-import pytest
 
 from bimnav.app.uwb_files import read_anchors, read_ranges
 from bimnav.uwb import DegenerateGeometryError, calibrate_bias, gate_spikes, locate, trilaterate, windows_of

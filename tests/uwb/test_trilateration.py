@@ -47,7 +47,7 @@ def test_a_straight_line_is_refused_at_any_length():
 def test_a_nearly_straight_path_never_gives_a_confident_wrong_answer():
     rng = np.random.default_rng(1)
     wrong = answered = 0
-    for trial in range(60):
+    for _ in range(60):
         xs = np.linspace(0, rng.uniform(2, 10), 70)
         wobble = rng.uniform(0.0, 0.3) * np.sin(np.linspace(0, rng.uniform(1, 6), 70))
         tags = np.column_stack([xs, wobble, np.full(70, 0.78)])
@@ -59,7 +59,7 @@ def test_a_nearly_straight_path_never_gives_a_confident_wrong_answer():
             continue
         answered += 1
         wrong += np.hypot(fit.x_m - 4.0, fit.y_m - 1.5) > 0.5
-    assert wrong == 0
+    assert wrong == 0 and answered > 0  # some wobbly paths do pin the beacon down, and rightly
 
 
 def test_windows_spikes_and_detections():

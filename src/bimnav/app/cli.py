@@ -55,14 +55,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Plan a route by rooms and doors (Gallo's Shortest Sum B-Tree over the building's "
                     "hypergraph). Rooms match by GlobalId, Name or LongName, case-insensitive.",
     )
-    plan.add_argument("file", metavar="FILE.ifc", type=Path)
-    plan.add_argument("--from", dest="start", required=True, metavar="ROOM")
-    plan.add_argument("--to", dest="goal", required=True, metavar="ROOM")
+    _trip_options(plan)
     plan.add_argument("--via", action="append", default=[], metavar="ROOM", help="pass through ROOM (repeatable)")
-    plan.add_argument("--hazard", action="append", default=[], metavar="ROOM",
-                      help="flag ROOM as a construction zone (repeatable)")
-    plan.add_argument("--closed-door", action="append", default=[], metavar="ID",
-                      help="treat a door (GlobalId or Name) as closed (repeatable)")
+    _site_options(plan)
     plan.add_argument("--weight", action="append", default=[], metavar="TERM=VALUE",
                       help=f"set a planner weight; terms: {', '.join(TERMS)} (repeatable)")
     plan.add_argument("--return", dest="round_trip", action="store_true",
@@ -80,9 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     maps.add_argument("-o", "--out", required=True, type=Path, metavar="DIR")
     maps.add_argument("--storey", metavar="NAME", help="storey name or id (default: the one with most rooms)")
     maps.add_argument("--resolution", type=float, default=0.05, metavar="M", help="cell size in metres")
-    maps.add_argument("--hazard", action="append", default=[], metavar="ROOM",
-                      help="mark ROOM as a construction zone in the keep-out mask (repeatable)")
-    maps.add_argument("--closed-door", action="append", default=[], metavar="ID", help="a closed door (repeatable)")
+    _site_options(maps)
     maps.add_argument("--json", action="store_true", help="print the written files as JSON")
     maps.set_defaults(run=_map)
 
@@ -92,13 +85,10 @@ def build_parser() -> argparse.ArgumentParser:
                     "(lidar with glass effects, odometry, depth camera; the demo building adds boxes, "
                     "a person walking and UWB beacons) and report how it went.",
     )
-    sim.add_argument("file", metavar="FILE.ifc", type=Path)
-    sim.add_argument("--from", dest="start", required=True, metavar="ROOM")
-    sim.add_argument("--to", dest="goal", required=True, metavar="ROOM")
+    _trip_options(sim)
     sim.add_argument("--mode", choices=("semantic", "basic"), default="semantic",
                      help="semantic: the room route and the cascade; basic: one A* to the goal's centre")
-    sim.add_argument("--hazard", action="append", default=[], metavar="ROOM", help="a construction zone (repeatable)")
-    sim.add_argument("--closed-door", action="append", default=[], metavar="ID", help="a closed door (repeatable)")
+    _site_options(sim)
     sim.add_argument("--seed", type=int, default=0)
     sim.add_argument("--realtime", action="store_true", help="run at the pace of the robot's clock")
     sim.add_argument("--log", type=Path, metavar="RUN.mcap", help="write pose, plan, scans and map as MCAP")
@@ -148,6 +138,19 @@ def build_parser() -> argparse.ArgumentParser:
     demo_building.add_argument("out", metavar="OUT.ifc", type=Path)
     demo_building.set_defaults(run=_demo_building)
     return parser
+
+
+def _trip_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", metavar="FILE.ifc", type=Path)
+    parser.add_argument("--from", dest="start", required=True, metavar="ROOM")
+    parser.add_argument("--to", dest="goal", required=True, metavar="ROOM")
+
+
+def _site_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--hazard", action="append", default=[], metavar="ROOM",
+                        help="flag ROOM as a construction zone (repeatable)")
+    parser.add_argument("--closed-door", action="append", default=[], metavar="ID",
+                        help="treat a door (GlobalId or Name) as closed (repeatable)")
 
 
 def _server_options(parser: argparse.ArgumentParser) -> None:

@@ -28,7 +28,7 @@ def locate_assets(ranges_csv: Path, *, anchors_z: dict[str, float] | None = None
             z = float(anchor_height)
         # a window never spans two sequences or two tags: each (seq, tag) stream is windowed alone
         estimates = []
-        for (seq, tag, name), (_, positions, ranges) in log.groups.items():
+        for (_, _, name), (_, positions, ranges) in log.groups.items():
             if name != anchor:
                 continue
             detection = locate(anchor, positions, ranges, anchor_z=z, bias_m=bias_m, rejected=rejected)

@@ -9,7 +9,6 @@ and never on the simulator's truth, which it only uses, when given, to score.
 from __future__ import annotations
 
 import enum
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field

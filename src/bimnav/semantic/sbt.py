@@ -102,7 +102,7 @@ def b_tree_edges(H: Hypergraph, predecessor: dict[Node, int | None], target: Nod
     if target not in predecessor:
         raise KeyError(f"{target!r} was not reached")
     order: list[int] = []
-    seen: set[Hashable] = set()
+    seen: set[Node] = set()
     stack: list[tuple[Node, bool]] = [(target, False)]
     while stack:
         node, expanded = stack.pop()
