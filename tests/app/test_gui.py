@@ -148,3 +148,28 @@ def test_a_scripted_study_in_both_modes_gives_both_tables(server, page, tmp_path
     assert out.returncode == 0, out.stderr
     assert "Table 2: clicks per minute" in out.stdout and "Table 3: semantic − basic" in out.stdout
     assert "Wilcoxon p =" in out.stdout and "2 participants" in out.stdout
+
+
+def test_closing_a_door_from_the_room_panel_reroutes(server, page):
+    page.get_by_label("Destination").fill("CORRIDOR EST")
+    page.get_by_role("button", name="Generate path").click()
+    page.wait_for_function("[...document.querySelectorAll('#route-rooms li')].some(li => li.innerText === 'HALL CENTRAL')")
+    page.evaluate("showRoom(view.rooms.find(r => r.label === 'HALL CENTRAL').id)")
+    page.locator(".door-toggle[data-closed='false']").first.click()  # close the hall's first door
+    page.wait_for_function("view.map.doors.some(d => d.closed)")
+    page.get_by_role("button", name="Generate path").click()
+    page.wait_for_function("![...document.querySelectorAll('#route-rooms li')].some(li => li.innerText === 'HALL CENTRAL')")
+    closed = [d for d in httpx.get(f"{server[0]}/api/map").json()["doors"] if d["closed"]]
+    assert len(closed) == 1
+
+
+def test_the_page_is_usable_on_a_1024_by_768_tablet(server, page):
+    page.set_viewport_size({"width": 1024, "height": 768})
+    page.wait_for_timeout(300)
+    for name in ("Generate path", "Move Robot", "Stop"):
+        box = page.get_by_role("button", name=name, exact=True).bounding_box()
+        assert box and box["x"] + box["width"] <= 1024 and box["y"] + box["height"] <= 768
+    canvas = page.locator("#map").bounding_box()
+    assert canvas["width"] > 400 and canvas["height"] > 400
+    ARTIFACTS.mkdir(exist_ok=True)
+    page.screenshot(path=str(ARTIFACTS / "gui-tablet.png"))

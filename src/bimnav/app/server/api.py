@@ -123,7 +123,7 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
                      + [polygon_to_coords(w.footprint) for w in b.windows if w.storey == session.storey],
             "columns": [polygon_to_coords(c.footprint) for c in b.columns if c.storey == session.storey],
             "doors": [{"id": d.id, "name": d.name, "centre": list(d.centre), "width_m": d.width_m,
-                       "closed": d.id in session.planner.conditions.closed_doors}
+                       "spaces": list(d.spaces), "closed": d.id in session.planner.conditions.closed_doors}
                       for d in b.doors if d.storey == session.storey],
             "storeys": [{"id": s.id, "name": s.name} for s in b.storeys if any(True for _ in b.spaces_on(s.id))],
         }

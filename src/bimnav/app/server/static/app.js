@@ -117,7 +117,14 @@ function showRoom(id) {
     <dt>Scanned</dt><dd>${age}</dd><dt>Hazard</dt><dd>${room.hazard ? "construction zone" : "none"}</dd>
     <dt>Assets</dt><dd>${room.assets.join(", ") || "none"}</dd></dl>
     <button id="toggle-hazard">${room.hazard ? "Clear construction zone" : "Mark construction zone"}</button>
-    <button id="add-via">Go via this room</button>`;
+    <button id="add-via">Go via this room</button>
+    <h2>Doors</h2>
+    <ul class="doors">${view.map.doors.filter((d) => d.spaces.includes(room.id)).map((d) =>
+      `<li>${d.name || d.id} <button class="door-toggle" data-door="${d.id}" data-closed="${d.closed}">${d.closed ? "Open" : "Close"}</button></li>`).join("")}</ul>`;
+  document.querySelectorAll(".door-toggle").forEach((button) => {
+    button.onclick = () => act(() => api("POST", "/api/doors", { door: button.dataset.door, closed: button.dataset.closed !== "true" }),
+                               button.dataset.closed === "true" ? "door opened" : "door closed");
+  });
   $("add-via").onclick = async () => {  // hybrid mode: an intermediate waypoint, the route re-plans through it
     if (!view.via.includes(room.id)) view.via.push(room.id);
     if ($("destination").value) await generate();
