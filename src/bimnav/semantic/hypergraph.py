@@ -48,6 +48,7 @@ class Hypergraph:
         self._out: dict[Node, list[int]] = {}
         self._multi_tail_edges = 0
         self._dead_ends: dict[Node, object] | None = None
+        self._live_out: dict[Node, list[int]] | None = None
 
     # -- building -----------------------------------------------------------------------------
     def add_node(self, node: Node, **attrs: Any) -> None:
@@ -78,7 +79,7 @@ class Hypergraph:
         for node in tail_set:
             self._out[node].append(edge_id)
         self._multi_tail_edges += len(tail_set) > 1
-        self._dead_ends = None
+        self._dead_ends = self._live_out = None
         return edge_id
 
     def set_weight(self, edge_id: int, weight: float) -> None:
@@ -93,7 +94,7 @@ class Hypergraph:
         for node in self._tail[edge_id]:
             self._out[node].remove(edge_id)
         self._multi_tail_edges -= self._tail_size[edge_id] > 1
-        self._dead_ends = None
+        self._dead_ends = self._live_out = None
         self._tail[edge_id] = None
         self._weight[edge_id] = math.inf
 
@@ -140,6 +141,17 @@ class Hypergraph:
                     dead[node] = exits.pop() if exits else NO_EXIT
             self._dead_ends = dead
         return self._dead_ends
+
+    def live_out(self) -> dict[Node, list[int]]:
+        """Each node's forward star less the hyperedges into dead ends that lead straight back to it:
+        what a single-target search needs to look at (the target's own in-edges aside)."""
+        if self._live_out is None:
+            dead = self.dead_ends()
+            self._live_out = {
+                node: [e for e in edges if dead.get(self._head[e], self._head[e]) not in (node, NO_EXIT)]
+                for node, edges in self._out.items()
+            }
+        return self._live_out
 
     def __contains__(self, node: object) -> bool:
         return node in self.nodes

@@ -15,7 +15,7 @@ import math
 from collections.abc import Callable
 from itertools import count
 
-from bimnav.semantic.hypergraph import NO_EXIT, Hypergraph, Node
+from bimnav.semantic.hypergraph import Hypergraph, Node
 
 WeightFn = Callable[[int], float | None]
 
@@ -61,8 +61,16 @@ def shortest_b_tree(
     push, pop, tentative = heapq.heappush, heapq.heappop, label_of.get
     heap = [(potential(source) if potential else 0.0, next(tie), source)]
     # Searching for one target on single-tail edges, a dead end (a room whose only way out is the
-    # way in) is never worth expanding; with multi-tail edges its label may be a tail's.
-    dead_ends = H.dead_ends() if target is not None and not H.has_multi_tail_edges() else {}
+    # way in) is never worth expanding; with multi-tail edges its label may be a tail's. Such
+    # edges are left out of the forward stars up front, the target's own in-edges excepted.
+    if target is not None and not H.has_multi_tail_edges():
+        out = H.live_out()
+        into_target: dict[Node, list[int]] = {}
+        for edge_id in H._in.get(target, ()):
+            for tail in H._tail[edge_id]:
+                into_target.setdefault(tail, []).append(edge_id)
+    else:
+        into_target = {}
     while heap:
         u = pop(heap)[2]
         if u in distance:
@@ -71,7 +79,8 @@ def shortest_b_tree(
         predecessor[u] = via[u]
         if u == target:
             break
-        for edge_id in out[u]:
+        extra = into_target.get(u)
+        for edge_id in (out[u] + extra if extra else out[u]):
             w = weights[edge_id] if weight is None else weight(edge_id)
             if w is None or w == inf:
                 continue
@@ -86,8 +95,6 @@ def shortest_b_tree(
                 label = w + du
             v = heads[edge_id]
             if label < tentative(v, inf) and v not in distance:
-                if dead_ends and v != target and dead_ends.get(v, v) in (u, NO_EXIT):
-                    continue
                 label_of[v] = label
                 via[v] = edge_id
                 push(heap, (label + potential(v) if potential else label, next(tie), v))
