@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import re
 import socket
 import threading
@@ -70,21 +71,20 @@ def demo_building(demo_ifc):
     return load_building(demo_ifc)
 
 
-@pytest.fixture
-def server(demo_building):
-    """``(base_url, token, session)`` of a running server on the demo building (robot clock × 4)."""
+@contextlib.contextmanager
+def running_server(building, *, speedup: float = 4.0):
+    """``(base_url, token, session)`` of a real operator server on 127.0.0.1 for ``building``."""
     import uvicorn
 
     from bimnav.app.server.api import create_app
     from bimnav.app.server.session import OperatorSession
 
-    session = OperatorSession(demo_building, speedup=4.0)
+    session = OperatorSession(building, speedup=speedup)
     app = create_app(session, token="test-token")
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
-    config = uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning")
-    server = uvicorn.Server(config)
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()
     deadline = time.monotonic() + 20
@@ -92,7 +92,16 @@ def server(demo_building):
         time.sleep(0.05)
     assert server.started, "the server did not start"
     session.start()
-    yield f"http://127.0.0.1:{port}", "test-token", session
-    server.should_exit = True
-    thread.join(timeout=5)
-    session.close()
+    try:
+        yield f"http://127.0.0.1:{port}", "test-token", session
+    finally:
+        server.should_exit = True
+        thread.join(timeout=5)
+        session.close()
+
+
+@pytest.fixture
+def server(demo_building):
+    """A running server on the demo building (robot clock × 4)."""
+    with running_server(demo_building) as running:
+        yield running

@@ -92,21 +92,17 @@ def test_live_state_arrives_over_the_websocket_at_10_hz_or_more(server):
 
 
 def test_the_storey_selector_moves_the_operator_to_another_storey(load_real):
-    from fastapi.testclient import TestClient  # the app in-process: this test is about the switch
-
-    from bimnav.app.server.api import create_app
-    from bimnav.app.server.session import OperatorSession
+    from conftest import running_server
 
     building = load_real("Office_A_20110811.ifc")
-    session = OperatorSession(building)
-    app = create_app(session, token="t")
-    with TestClient(app) as client:
-        storeys = client.get("/api/map").json()["storeys"]
+    with running_server(building) as (base, token, session):
+        headers = {"X-Bimnav-Token": token}
+        storeys = httpx.get(f"{base}/api/map").json()["storeys"]
         assert len(storeys) >= 2
         other = next(s for s in storeys if s["id"] != session.storey)
-        switched = client.post("/api/storey", json={"storey": other["name"]}, headers={"X-Bimnav-Token": "t"})
+        switched = httpx.post(f"{base}/api/storey", json={"storey": other["name"]}, headers=headers)
         assert switched.status_code == 200 and switched.json()["storey"] == other["id"]
-        assert client.get("/api/map").json()["storey"] == other["id"]
-        room = client.get("/api/state").json()["mission"]["room"]
+        assert httpx.get(f"{base}/api/map").json()["storey"] == other["id"]
+        room = httpx.get(f"{base}/api/state").json()["mission"]["room"]
         assert room in {s.label for s in building.spaces_on(other["id"])}
-        assert client.post("/api/storey", json={"storey": "Attic"}, headers={"X-Bimnav-Token": "t"}).status_code == 404
+        assert httpx.post(f"{base}/api/storey", json={"storey": "Attic"}, headers=headers).status_code == 404
