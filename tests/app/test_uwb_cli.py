@@ -66,3 +66,36 @@ def test_unusable_inputs_get_one_line_and_status_2(tmp_path):
         assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr, out.stderr
     out = bimnav("locate-assets", RCV / "ranges.csv")  # neither height option
     assert out.returncode == 2 and "Traceback" not in out.stderr
+
+
+def test_located_assets_go_into_the_site_state_and_a_copy_of_the_model(tmp_path, demo_ifc):
+    """A log recorded in the demo building (written here from the simulator's radio) → assets with rooms."""
+    from bimnav.app.experiments.uwb import loop_path
+    from bimnav.geometry import Pose2D
+    from bimnav.grid import build_occupancy_grid
+    from bimnav.ifc import load_building
+    from bimnav.navigation import ControllerConfig, PurePursuit, SiteStore
+    from bimnav.sim import Simulator, demo_world
+
+    building = load_building(demo_ifc)
+    world = demo_world(building, build_occupancy_grid(building), walker=False)
+    sim = Simulator(world, Pose2D(5.8, 4.6, 0.0), seed=4)
+    controller = PurePursuit(loop_path(4), ControllerConfig(max_speed_mps=0.5))
+    lines = ["t,anchor_id,range_m,tag_x,tag_y,tag_z"]
+    while controller.remaining_m > 0.3:
+        sim.send_velocity(*controller.command(sim.true_pose()))
+        sim.advance(0.05)
+        lines += [f"{r.time_s:.3f},{r.beacon_id},{r.range_m:.4f},{r.tag_x_m:.4f},{r.tag_y_m:.4f},{r.tag_z_m:.4f}"
+                  for r in sim.uwb_ranges()]
+    (tmp_path / "ranges.csv").write_text("\n".join(lines) + "\n")
+    (tmp_path / "z.csv").write_text("anchor_id,z\n" + "".join(f"{b.id},{b.position_m[2]}\n" for b in world.beacons))
+    out = bimnav("locate-assets", tmp_path / "ranges.csv", "--anchors-z", tmp_path / "z.csv", "--bias", "0.2",
+                 "--ifc", demo_ifc, "--write-ifc", tmp_path / "with.ifc", "--state", tmp_path / "site.db", "--json")
+    assert out.returncode == 0, out.stderr
+    found = {a["id"]: a for a in json.loads(out.stdout)["anchors"]}
+    assert len(found) >= 3 and all(a["room"] == "SALLE D'ESSAI" for a in found.values())
+    stored = {a["id"]: a for a in SiteStore(tmp_path / "site.db").assets()}
+    assert set(stored) == set(found)
+    assert {a.id for a in load_building(tmp_path / "with.ifc").assets} == set(found)
+    refused = bimnav("locate-assets", tmp_path / "ranges.csv", "--anchor-height", "1", "--state", tmp_path / "s.db")
+    assert refused.returncode == 2 and "give --ifc" in refused.stderr

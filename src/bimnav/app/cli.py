@@ -109,6 +109,9 @@ def build_parser() -> argparse.ArgumentParser:
     height.add_argument("--anchors-z", type=Path, metavar="FILE", help="CSV with anchor_id and z (other columns ignored)")
     height.add_argument("--anchor-height", type=float, metavar="Z", help="one height for every beacon, metres")
     assets.add_argument("--bias", type=float, default=0.0, metavar="B", help="the tag's known range bias, metres")
+    assets.add_argument("--ifc", type=Path, metavar="MODEL.ifc", help="the building: name the room each asset is in")
+    assets.add_argument("--write-ifc", type=Path, metavar="OUT.ifc", help="with --ifc: a copy of it with the assets")
+    assets.add_argument("--state", type=Path, metavar="SITE.db", help="with --ifc: record the assets in the site state")
     assets.add_argument("--json", action="store_true", help="print JSON")
     assets.set_defaults(run=_locate_assets)
 
@@ -317,6 +320,20 @@ def _locate_assets(args: argparse.Namespace) -> int:
     if args.anchors_z is not None:
         anchors_z = {k: v[0] for k, v in read_anchors(args.anchors_z, z_only=True).items()}
     result = locate_assets(args.ranges, anchors_z=anchors_z, anchor_height=args.anchor_height, bias_m=args.bias)
+    if (args.write_ifc or args.state) and not args.ifc:
+        raise BimnavError("--write-ifc and --state need the building: give --ifc MODEL.ifc")
+    if args.ifc:
+        from datetime import datetime, timezone
+
+        from bimnav.app.locate_assets import record_assets
+        from bimnav.ifc import load_building
+        from bimnav.navigation import SiteStore
+
+        site = SiteStore(args.state) if args.state else None
+        result["anchors"] = record_assets(result, load_building(args.ifc), site=site, write_ifc=args.write_ifc,
+                                          detected_at=datetime.now(timezone.utc).isoformat(timespec="seconds"))
+        if site is not None:
+            site.close()
     if args.json:
         _print_json(result)
     else:

@@ -42,6 +42,31 @@ def locate_assets(ranges_csv: Path, *, anchors_z: dict[str, float] | None = None
             "malformed_rows": log.malformed_rows, "rows": log.rows}
 
 
+def record_assets(result: dict, building, *, site=None, write_ifc: Path | None = None,
+                  detected_at: str = "") -> list[dict]:
+    """Put located anchors in their rooms: into the site state and/or a copy of the IFC model."""
+    from shapely.geometry import Point
+
+    from bimnav.building import Asset
+
+    placed = []
+    assets = []
+    for a in result["anchors"]:
+        space = next((s for s in building.spaces if s.footprint.contains(Point(a["x"], a["y"]))), None)
+        placed.append(a | {"room": space.label if space else None, "space": space.id if space else None})
+        assets.append(Asset(a["id"], f"Beacon {a['id']}", space.storey if space else
+                            (building.storeys[0].id if building.storeys else None), space.id if space else None,
+                            (a["x"], a["y"], a["z"]), (a["std_x"], a["std_y"]), a["detections"], detected_at))
+        if site is not None:
+            site.record_asset(a["id"], a["x"], a["y"], a["z"], std_x_m=a["std_x"], std_y_m=a["std_y"],
+                              space_id=space.id if space else None, detections=a["detections"])
+    if write_ifc is not None:
+        from bimnav.ifc.assets import write_assets
+
+        write_assets(building.source, write_ifc, assets)
+    return placed
+
+
 def calibrate(ranges_csv: Path, anchors_csv: Path, use: list[str]) -> dict:
     """The tag's constant range bias, from the ranges to beacons at known positions."""
     log: RangeLog = read_ranges(ranges_csv)

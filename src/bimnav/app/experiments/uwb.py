@@ -30,7 +30,7 @@ LOOP = [(5.8, 4.6), (12.4, 4.6), (12.4, 6.7), (5.8, 6.7)]  # in SALLE D'ESSAI, c
 PAPER_TABLE_1 = {"mean_error_x_m": 0.119, "mean_error_y_m": 0.115}
 
 
-def _loop_path(laps: int, step_m: float = 0.05) -> np.ndarray:
+def loop_path(laps: int, step_m: float = 0.05) -> np.ndarray:
     corners = LOOP * laps + [LOOP[0]]
     points = []
     for (x0, y0), (x1, y1) in zip(corners, corners[1:]):
@@ -52,7 +52,7 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
     simulator = Simulator(world, Pose2D(start[0], start[1], 0.0), seed=seed)
     perimeter = sum(math.dist(a, b) for a, b in zip(LOOP, LOOP[1:] + LOOP[:1]))
     laps = 1 + int(math.ceil(detections * 70 * min_step_m / perimeter * 1.4))  # spikes and dropouts cost samples
-    controller = PurePursuit(_loop_path(laps), ControllerConfig(max_speed_mps=speed_mps, goal_tolerance_m=0.3))
+    controller = PurePursuit(loop_path(laps), ControllerConfig(max_speed_mps=speed_mps, goal_tolerance_m=0.3))
     samples: dict[str, list[tuple[float, float, float, float]]] = {b.id: [] for b in world.beacons}
     dt = 0.05
     while controller.remaining_m > 0.3 and simulator.time_s < 3600:  # the loop ends where it starts
