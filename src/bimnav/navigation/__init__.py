@@ -5,10 +5,12 @@ from bimnav.navigation.controller import ControllerConfig, PurePursuit
 from bimnav.navigation.mission import MissionConfig, MissionReport, MissionRuntime, MissionState
 from bimnav.navigation.robot import GroundTruthPose, PoseSource, Robot
 from bimnav.navigation.site_store import SiteStore
+from bimnav.navigation.survey import BeaconSurvey, rough_position
 
 __all__ = [
     "ControllerConfig",
     "GroundTruthPose",
+    "BeaconSurvey",
     "MetricPath",
     "MissionConfig",
     "MissionReport",
@@ -21,4 +23,5 @@ __all__ = [
     "SiteStore",
     "plan_basic",
     "plan_cascade",
+    "rough_position",
 ]

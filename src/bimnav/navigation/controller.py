@@ -40,8 +40,10 @@ class PurePursuit:
         return float(np.linalg.norm(np.diff(rest, axis=0), axis=1).sum()) if len(rest) > 1 else 0.0
 
     def goal_reached(self, pose: Pose2D) -> bool:
+        """At the end of the path — and having come along it: a loop ends where it starts."""
         end = self.path[-1]
-        return math.hypot(end[0] - pose.x_m, end[1] - pose.y_m) <= self.config.goal_tolerance_m
+        near_end = self.remaining_m <= self.config.goal_tolerance_m + self.config.lookahead_m
+        return near_end and math.hypot(end[0] - pose.x_m, end[1] - pose.y_m) <= self.config.goal_tolerance_m
 
     def command(self, pose: Pose2D, *, speed_factor: float = 1.0, obstacle_m: float = math.inf) -> tuple[float, float]:
         c = self.config

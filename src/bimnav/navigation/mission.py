@@ -164,6 +164,14 @@ class MissionRuntime:
         if self.state != MissionState.MOVING:
             self._start_following(self.path)
 
+    def follow(self, path: MetricPath) -> None:
+        """Drive along a given path (a survey pattern, say) rather than a planned route."""
+        self._stop_requested = False
+        self.route = None
+        self.mode = "basic"
+        self._goal_xy = tuple(path.points[-1])
+        self._start_following(path)
+
     def stop(self) -> None:
         """Stop: the robot is told to halt at the next control tick, and the mission ends CANCELED."""
         self._stop_requested = True

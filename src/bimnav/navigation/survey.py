@@ -1,0 +1,127 @@
+"""Active UWB survey (beyond the paper, which needed a winding path driven by hand): once a beacon
+is heard, find its rough position from the ranges so far, drive a loop around it — the geometry a
+trilateration wants — and locate it."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from bimnav.errors import GridError, NoPathError
+from bimnav.grid import astar_on_costs
+from bimnav.navigation.cascade import MetricPath
+from bimnav.navigation.mission import MissionRuntime, MissionState
+from bimnav.uwb import Detection, locate
+
+TAG_HEIGHT_M = 0.78
+
+
+def rough_position(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float, candidates: np.ndarray) -> np.ndarray:
+    """The candidate point (N×2 world points, e.g. the free cells) that best explains the ranges:
+    a coarse search that needs no geometry, only to be near. Each candidate is judged on the half
+    of the ranges it explains best: the others may have gone through walls (NLOS, too long)."""
+    horizontal = np.sqrt(np.clip(ranges ** 2 - (anchor_z - positions[:, 2]) ** 2, 0, None))
+    gaps = np.linalg.norm(candidates[:, None, :] - positions[None, :, :2], axis=2)
+    misfit = np.sort(np.abs(gaps - horizontal[None, :]), axis=1)
+    cost = misfit[:, : max(1, misfit.shape[1] // 2)].mean(axis=1)
+    return candidates[int(np.argmin(cost))]
+
+
+@dataclass
+class BeaconSurvey:
+    """Drives ``runtime`` round one beacon and locates it. Call :meth:`step` once per control tick."""
+
+    runtime: MissionRuntime
+    beacon_id: str
+    anchor_z: float
+    radius_m: float = 1.2
+    laps: int = 3
+    bias_m: float = 0.0
+    min_samples: int = 30
+    samples: list[tuple[float, float, float, float]] = field(default_factory=list)
+    phase: str = "listening"  # listening → surveying → done | failed
+    centre: np.ndarray | None = None
+    result: Detection | None = None
+    reason: str = ""
+    _first_survey_sample: int = 0
+
+    def step(self) -> None:
+        pose = self.runtime.poses.pose()
+        for r in self.runtime.robot.uwb_ranges():
+            if r.beacon_id == self.beacon_id:
+                self.samples.append((pose.x_m, pose.y_m, TAG_HEIGHT_M, r.range_m))
+        if self.phase == "listening" and len(self.samples) >= self.min_samples:
+            self._start_pattern()
+        elif self.phase == "surveying" and self.runtime.state in (MissionState.SUCCEEDED, MissionState.FAILED,
+                                                                   MissionState.CANCELED):
+            self._finish()
+
+    def _start_pattern(self) -> None:
+        data = np.array(self.samples)
+        planning = self.runtime.planning
+        free = np.argwhere(~planning.blocked[::5, ::5]) * 5  # every 25 cm at 5 cm cells
+        candidates = planning.frame.to_world(free)
+        self.centre = rough_position(data[:, :3], data[:, 3] - self.bias_m, anchor_z=self.anchor_z,
+                                     candidates=candidates)
+        try:
+            path = self._loop(self.centre)
+        except (GridError, NoPathError) as exc:
+            self.phase, self.reason = "failed", f"no loop can be driven round {self.beacon_id}: {exc}"
+            return
+        self.runtime.follow(path)
+        self.phase = "surveying"
+        self._first_survey_sample = len(self.samples)
+
+    def _loop(self, centre: np.ndarray) -> MetricPath:
+        """Laps through points round the rough position: in each 45° sector the free point of the
+        beacon's room nearest ``radius_m`` from it (a beacon in a corner gets an arc, not a circle),
+        joined by A*, starting from the robot."""
+        planning = self.runtime.planning
+        free = np.argwhere(~planning.blocked[::5, ::5]) * 5
+        points = planning.frame.to_world(free)
+        room = self.runtime.room_at(*centre)
+        if room is not None:
+            inside = np.array([self.runtime.room_at(x, y) is room for x, y in points])
+            points = points[inside]
+        offsets = points - centre
+        distance = np.linalg.norm(offsets, axis=1)
+        ring = (distance >= 0.6 * self.radius_m) & (distance <= 2.0 * self.radius_m)
+        points, offsets, distance = points[ring], offsets[ring], distance[ring]
+        if len(points) == 0:
+            raise GridError("no free floor round the beacon's rough position")
+        sector = np.floor((np.arctan2(offsets[:, 1], offsets[:, 0]) + math.pi) / (math.pi / 4)).astype(int) % 8
+        stops = []
+        for k in range(8):
+            mine = np.nonzero(sector == k)[0]
+            if len(mine):
+                stops.append(points[mine[np.argmin(np.abs(distance[mine] - self.radius_m))]])
+        pose = self.runtime.poses.pose()
+        cells = [planning.free_cell_near(pose.x_m, pose.y_m, "the robot")]
+        cells += [planning.free_cell_near(x, y, "a survey point") for x, y in stops * self.laps]
+        pieces = []
+        for a, b in zip(cells, cells[1:]):
+            if a == b:
+                continue
+            found = astar_on_costs(planning.costs, a, b, min_cost=1.0)
+            pieces.append(found.cells if not pieces else found.cells[1:])
+        joined = np.concatenate(pieces)
+        return MetricPath(joined, planning.frame.to_world(joined), 0.0, 0)
+
+    def _finish(self) -> None:
+        # only what the loop heard: the ranges from before came from wherever the robot happened to be
+        data = np.array(self.samples[self._first_survey_sample:])
+        found = locate(self.beacon_id, data[:, :3], data[:, 3], anchor_z=self.anchor_z, bias_m=self.bias_m,
+                       min_step_m=0.1)
+        if found is None:
+            self.phase, self.reason = "failed", f"the loop round {self.beacon_id} gave no usable window"
+            return
+        self.result = found
+        self.phase = "done"
+        site = self.runtime.site
+        room = self.runtime.room_at(found.x_m, found.y_m)
+        if site is not None:
+            site.record_asset(self.beacon_id, found.x_m, found.y_m, found.z_m, std_x_m=found.std_x_m,
+                              std_y_m=found.std_y_m, space_id=room.id if room else None,
+                              detections=found.detections, when_s=self.runtime.now_s())
