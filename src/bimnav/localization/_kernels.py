@@ -9,32 +9,36 @@ from numba import njit
 
 
 @njit(cache=True)
-def likelihood_weights(particles, distance, res, ox, oy, ranges, angles, max_range, z_hit, z_rand, sigma_hit):
+def likelihood_weights(particles, pz_cubed, res, ox, oy, ranges, angles, max_range, off_map):
     """AMCL's likelihood field model (Thrun et al., Probabilistic Robotics §6.4, as Nav2 AMCL
     combines it): for each particle, p = 1 + Σ pz³ over the beams, with
     pz = z_hit · exp(−d² / 2σ²) + z_rand / max_range, d the distance from the beam's end to the
-    nearest obstacle. Beams at maximum range say nothing and are skipped."""
+    nearest obstacle — precomputed per cell as ``pz_cubed`` (``off_map`` beyond the map). Beams at
+    maximum range say nothing and are skipped."""
     n = particles.shape[0]
-    rows, cols = distance.shape
+    rows, cols = pz_cubed.shape
     out = np.empty(n)
-    denom = 2.0 * sigma_hit * sigma_hit
-    rand = z_rand / max_range
+    m = ranges.shape[0]
+    bx = np.empty(m)
+    by = np.empty(m)
+    used = 0
+    for k in range(m):  # each beam's end in the sensor frame, once
+        if ranges[k] < max_range:
+            bx[used] = ranges[k] * math.cos(angles[k])
+            by[used] = ranges[k] * math.sin(angles[k])
+            used += 1
+    inv = 1.0 / res
     for i in range(n):
-        x, y, yaw = particles[i, 0], particles[i, 1], particles[i, 2]
+        x, y = particles[i, 0], particles[i, 1]
+        c, s = math.cos(particles[i, 2]), math.sin(particles[i, 2])
         p = 1.0
-        for k in range(ranges.shape[0]):
-            r = ranges[k]
-            if not r < max_range:
-                continue
-            a = yaw + angles[k]
-            cx = int(math.floor((x + r * math.cos(a) - ox) / res))
-            cy = int(math.floor((y + r * math.sin(a) - oy) / res))
+        for k in range(used):
+            cx = int(math.floor((x + c * bx[k] - s * by[k] - ox) * inv))
+            cy = int(math.floor((y + s * bx[k] + c * by[k] - oy) * inv))
             if 0 <= cx < cols and 0 <= cy < rows:
-                d = distance[cy, cx]
+                p += pz_cubed[cy, cx]
             else:
-                d = 2.0  # off the map: as far from any wall as the field is clipped
-            pz = z_hit * math.exp(-(d * d) / denom) + rand
-            p += pz * pz * pz
+                p += off_map
         out[i] = p
     return out
 

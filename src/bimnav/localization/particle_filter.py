@@ -49,6 +49,9 @@ class ParticleFilter:
         frame = grid.frame
         distance = ndimage.distance_transform_edt(~grid.occupied) * frame.resolution_m
         self.distance = np.minimum(distance, config.field_clip_m)
+        # the likelihood field itself, per cell, as AMCL precomputes it: pz³ for a beam ending there
+        self.pz_cubed = self._pz(self.distance) ** 3
+        self._off_map = float(self._pz(np.array(config.field_clip_m)) ** 3)
         self.free_cells = np.argwhere(~(grid.occupied | grid.unknown))
         self.particles = np.zeros((config.max_particles, 3))
         self.weights = np.full(config.max_particles, 1.0 / config.max_particles)
@@ -56,6 +59,10 @@ class ParticleFilter:
         self._pending = np.zeros(3)  # odometry since the last filter update
         self.w_slow = self.w_fast = 0.0
         self.updates = 0
+
+    def _pz(self, distance: np.ndarray) -> np.ndarray:
+        c = self.config
+        return c.z_hit * np.exp(-(distance ** 2) / (2 * c.sigma_hit ** 2)) + c.z_rand / c.laser_max_range_m
 
     # -- initialisation ---------------------------------------------------------------------------
     def initialize(self, pose: Pose2D, *, std_xy_m: float = 0.25, std_yaw_rad: float = 0.15) -> None:
@@ -120,9 +127,9 @@ class ParticleFilter:
         ranges = np.ascontiguousarray(scan.ranges_m[::step], dtype=float)
         angles = np.ascontiguousarray(scan.angles_rad[::step], dtype=float)
         frame = self.grid.frame
-        likelihood = _kernels.likelihood_weights(self.particles, self.distance, frame.resolution_m, frame.origin_x_m,
-                                                 frame.origin_y_m, ranges, angles, min(c.laser_max_range_m,
-                                                 scan.range_max_m), c.z_hit, c.z_rand, c.sigma_hit)
+        likelihood = _kernels.likelihood_weights(self.particles, self.pz_cubed, frame.resolution_m, frame.origin_x_m,
+                                                 frame.origin_y_m, ranges, angles,
+                                                 min(c.laser_max_range_m, scan.range_max_m), self._off_map)
         weights = self.weights * likelihood
         total = weights.sum()
         mean_likelihood = float(np.mean(likelihood))
@@ -152,9 +159,11 @@ class ParticleFilter:
     def _kld_count(self) -> int:
         """KLD sampling (Fox 2003): enough particles that the histogram's KL error stays under kld_err."""
         c = self.config
-        bins = np.column_stack([np.floor(self.particles[:, 0] / 0.5), np.floor(self.particles[:, 1] / 0.5),
-                                np.floor(self.particles[:, 2] / math.radians(10))])
-        k = len(np.unique(bins[self.weights > 0.1 / len(self.weights)], axis=0))
+        bx = np.floor(self.particles[:, 0] / 0.5).astype(np.int64)
+        by = np.floor(self.particles[:, 1] / 0.5).astype(np.int64)
+        bt = np.floor(self.particles[:, 2] / math.radians(10)).astype(np.int64)
+        keys = (bx * 1_000_003 + by) * 64 + (bt % 64)  # one integer per histogram bin
+        k = len(np.unique(keys[self.weights > 0.1 / len(self.weights)]))
         if k <= 1:
             return c.min_particles
         z = stats.norm.ppf(c.kld_z)
