@@ -7,15 +7,13 @@ import threading
 import time
 from collections import deque
 
-from bimnav.building import Building
-from bimnav.errors import BimnavError
 from bimnav.app.study import StudyLog, StudyTask
+from bimnav.app.twin import digital_twin
+from bimnav.building import Building
 from bimnav.building import demo as demo_layout
-from bimnav.geometry import Pose2D
-from bimnav.grid import build_occupancy_grid
-from bimnav.navigation import GroundTruthPose, MissionRuntime, PlanningGrid, SiteStore
+from bimnav.errors import BimnavError
+from bimnav.navigation import SiteStore
 from bimnav.semantic import RoomPlanner, build_semantic_map
-from bimnav.sim import Simulator, build_world, demo_world
 
 
 class OperatorSession:
@@ -53,19 +51,11 @@ class OperatorSession:
 
     def _place(self, start_space) -> None:
         """The robot, the grid and the twin for the storey of ``start_space``; the robot in that room."""
-        building, conditions = self.building, self.planner.conditions
         self.start_space = start_space
         self.storey = start_space.storey
-        self.grid = build_occupancy_grid(building, self.storey, hazards=sorted(conditions.hazards),
-                                         closed_doors=sorted(conditions.closed_doors))
-        is_demo = building.name == demo_layout.BUILDING_NAME
-        self.world = demo_world(building, self.grid) if is_demo else build_world(building, self.grid)
-        x, y = self.grid.frame.to_world(
-            [PlanningGrid.from_grid(self.grid).free_cell_near(*start_space.interior_point, "the start")])[0]
-        self.simulator = Simulator(self.world, Pose2D(float(x), float(y), 0.0), seed=self.seed)
-        self.runtime = MissionRuntime(building, self.grid, self.simulator, GroundTruthPose(self.simulator),
-                                      planner=self.planner, site=self.site, truth=self.simulator.true_pose,
-                                      clock_offset_s=time.time())
+        self.runtime = digital_twin(self.building, start_space, self.planner, self.site, seed=self.seed,
+                                    clock_offset_s=time.time())
+        self.grid, self.simulator = self.runtime.grid, self.runtime.robot
 
     def switch_storey(self, storey: str) -> None:
         """Move the operator (and the simulated robot) to another storey: the robot starts in its
