@@ -92,3 +92,12 @@ def test_the_glass_experiment_scores_every_mode(demo_building):
         assert s["missions_succeeded"] == 2 and s["jumps_over_0_5m"] == 0
         assert 0 < s["rmse_elsewhere_m"] < 0.3 and s["rmse_glass_m"] > 0
     assert summary["bridge"]["rmse_glass_m"] < summary["pf"]["rmse_glass_m"]
+
+
+def test_twenty_missions_steered_by_the_bridge_all_succeed(demo_building):
+    from bimnav.app.simulate import SimulationRequest, simulate
+
+    reports = [simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST", seed=seed,
+                                                         localization="bridge"))[0] for seed in range(20)]
+    assert [r.outcome for r in reports] == ["SUCCEEDED"] * 20
+    assert sum(r.collisions for r in reports) == 0

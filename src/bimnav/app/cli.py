@@ -90,6 +90,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="semantic: the room route and the cascade; basic: one A* to the goal's centre")
     _site_options(sim)
     sim.add_argument("--seed", type=int, default=0)
+    sim.add_argument("--localization", choices=("truth", "pf", "naive", "bridge"), default="truth",
+                     help="steer on the simulator's truth, or on the robot's own estimate: the particle filter "
+                          "alone, an EKF fusing it, or the BIM-aware bridge")
     sim.add_argument("--realtime", action="store_true", help="run at the pace of the robot's clock")
     sim.add_argument("--log", type=Path, metavar="RUN.mcap", help="write pose, plan, scans and map as MCAP")
     sim.add_argument("--state", type=Path, metavar="SITE.db", help="the site state (SQLite) to read and update")
@@ -298,7 +301,7 @@ def _simulate(args: argparse.Namespace) -> int:
     report, _ = simulate(building, SimulationRequest(
         start=args.start, goal=args.goal, mode=args.mode, hazards=tuple(args.hazard),
         closed_doors=tuple(args.closed_door), seed=args.seed, realtime=args.realtime, log=args.log,
-        state=args.state, max_time_s=args.max_time,
+        state=args.state, max_time_s=args.max_time, localization=args.localization,
     ))
     if args.json:
         _print_json(report.to_dict())
