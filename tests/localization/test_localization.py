@@ -81,17 +81,81 @@ def test_the_bridge_goes_to_dead_reckoning_in_the_glass_corridor(demo_building):
 def test_the_glass_experiment_scores_every_mode(demo_building):
     """Two seeds of the Fig. 10 experiment: it runs every mode and scores it against the truth.
 
-    (What it measures today, over 10 seeds, is in the localization issue's note: the bridge
-    roughly halves the filter's error along the glass, but not in every seed.)"""
+    (What it measures over 10 seeds is in the localization issue's note: against AMCL's
+    best-cluster estimate the bridge's gain along the glass is small, and not in every seed.)"""
     from bimnav.app.experiments.glass import MODES, run_glass_experiment
 
-    summary = run_glass_experiment(demo_building, seeds=2)["summary"]
+    result = run_glass_experiment(demo_building, seeds=2)
+    summary = result["summary"]
     assert set(summary) == set(MODES)
     for mode in MODES:
         s = summary[mode]
         assert s["missions_succeeded"] == 2 and s["jumps_over_0_5m"] == 0
-        assert 0 < s["rmse_elsewhere_m"] < 0.3 and s["rmse_glass_m"] > 0
-    assert summary["bridge"]["rmse_glass_m"] < summary["pf"]["rmse_glass_m"]
+        assert 0 < s["rmse_elsewhere_m"] < 0.3 and 0 < s["rmse_glass_m"] < 0.3
+        assert all(r["kidnaps"] == 0 for r in s["per_seed"])  # glass is not mistaken for a kidnapping
+    trace = result["runs"]["bridge"][0]["trace"]
+    in_glass = [dr for dr, glass in zip(trace["dead_reckoning"], trace["glass"], strict=True) if glass]
+    assert sum(in_glass) > 0.9 * len(in_glass)  # the bridge ran on dead reckoning along the glass
+
+
+def _drive_on_truth(building, seed, pose_source, on_tick, *, goal="CORRIDOR EST"):
+    """A mission steered on the simulator's truth, while ``pose_source`` localizes from the sensors."""
+    grid = pose_source.grid
+    sim = Simulator(demo_world(building, grid), START, seed=seed)
+
+    class Truth:
+        def update(self, robot):
+            pose_source.update(robot)
+
+        def pose(self):
+            return sim.true_pose()
+
+    runtime = MissionRuntime(building, grid, sim, Truth(), planner=RoomPlanner(build_semantic_map(building)),
+                             truth=sim.true_pose)
+    pose_source.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
+    runtime.move(goal)
+    runtime.run(max_time_s=300, on_tick=lambda rt: on_tick(sim, rt))
+    return sim
+
+
+START = Pose2D(2.0, 12.0, 0.0)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_global_initialization_from_a_uniform_cloud_finds_the_robot(demo_building, seed):
+    grid = build_occupancy_grid(demo_building)
+    pose = LocalizedPose(grid, START, mode="pf", seed=seed)
+    pose.pf.initialize_global()
+    assert len(pose.pf.particles) > 10 * pose.pf.config.max_particles
+    assert np.std(pose.pf.particles[:, 0]) > 5 and not pose.pf.gathered  # spread over the building
+    errors = []
+    sim = _drive_on_truth(demo_building, seed, pose, lambda sim, rt: errors.append(
+        math.dist(sim.true_pose().xy, pose.pf.estimate()[0].xy)) if pose.pf.gathered else None)
+    assert errors and max(errors[-100:]) < 0.3  # found, and kept, by the end of the mission
+    assert len(pose.pf.particles) <= pose.pf.config.max_particles  # back within AMCL's bounds
+    assert sim.distance_m > 20
+
+
+@pytest.mark.parametrize("seed", [2, 3])
+def test_a_kidnapped_robot_is_detected(demo_building, seed):
+    """Teleported back to the start mid-mission: the bridge notices within seconds and restarts the
+    filter globally. (Recovering the right pose afterwards works in some seeds only: see the issue.)"""
+    grid = build_occupancy_grid(demo_building)
+    pose = LocalizedPose(grid, START, mode="bridge", seed=seed)
+    state = {"teleported_at": None, "detected_after": None}
+
+    def kidnap(sim, runtime):
+        if state["teleported_at"] is None and sim.time_s > 25:
+            assert pose.kidnaps == 0  # no false alarm while tracking
+            sim.state.x, sim.state.y, sim.state.yaw = START.x_m, START.y_m, START.yaw_rad
+            state["teleported_at"] = sim.time_s
+            runtime.move("CORRIDOR EST")
+        elif state["teleported_at"] is not None and state["detected_after"] is None and pose.kidnaps:
+            state["detected_after"] = sim.time_s - state["teleported_at"]
+
+    _drive_on_truth(demo_building, seed, pose, kidnap)
+    assert state["detected_after"] is not None and state["detected_after"] < 10.0
+    assert pose.kidnaps >= 1
 
 
 def test_twenty_missions_steered_by_the_bridge_all_succeed(demo_building):

@@ -10,7 +10,10 @@
   the particle filter's cloud around the EKF pose (the other half keeps what the filter tracked),
   lets it take every scan until it settles, and fuses again only after consistent updates. At all times
   a pose whose Mahalanobis distance to the EKF prediction is too large is rejected and counted as
-  a jump.
+  a jump. When the scans stop fitting the map outside any glass zone (the filter's short-term
+  likelihood falls far below its long-term one, as when the robot is picked up and put down
+  elsewhere), the bridge declares a kidnapping, restarts the filter from a uniform cloud over the
+  building, and once that cloud has gathered puts the EKF where the filter says.
 """
 
 from __future__ import annotations
@@ -27,8 +30,12 @@ from bimnav.localization.particle_filter import AmclConfig, ParticleFilter
 
 JUMP_CHI2 = 11.34  # chi-square, 3 degrees of freedom, 99 %
 PF_FLOOR = np.diag([0.05 ** 2, 0.05 ** 2, 0.03 ** 2])
-DEAD_RECKONING_DRIFT = 0.01  # metres of position error per metre driven on wheels and gyro
+DEAD_RECKONING_DRIFT = 0.005  # metres of position error per metre driven on calibrated wheels and gyro
 SETTLING_SCANS = 10
+KIDNAP_FIT = 0.6  # the particle filter's w_fast / w_slow below this, outside glass zones …
+KIDNAP_UPDATES = 3  # … this many updates running: the robot is not where the filter thinks
+RELOCALIZED_STD_M = 0.25  # a global cloud gathered this tight …
+RELOCALIZED_UPDATES = 3  # … this many updates running: the robot is found again
 
 
 class LocalizedPose:
@@ -46,6 +53,10 @@ class LocalizedPose:
         self.dead_reckoning = False
         self.jumps = 0
         self.rejected = 0
+        self.kidnaps = 0
+        self.lost = False
+        self._poor_fit = 0
+        self._found = 0
         self._consistent = consistent_updates
         self._needed = consistent_updates
         self._last_time: float | None = None
@@ -73,6 +84,9 @@ class LocalizedPose:
         if scan is None or scan.time_s <= self._last_scan_time:
             return
         self._last_scan_time = scan.time_s
+        if self.lost:
+            self._relocalize(scan)
+            return
         distrusted = self.mode == "bridge" and self._lidar_distrusted()
         if distrusted and not self.dead_reckoning:
             self.dead_reckoning = True
@@ -97,6 +111,8 @@ class LocalizedPose:
             return
         if self.dead_reckoning:
             return
+        if self.mode == "bridge" and self._kidnapped():
+            return
         measured = covariance + PF_FLOOR
         _, _, d2 = self.ekf.innovation(pose, measured)
         if self.mode == "bridge":
@@ -109,6 +125,27 @@ class LocalizedPose:
                 self._consistent += 1
                 return
         self.ekf.update_pose(pose, measured)
+
+    def _kidnapped(self) -> bool:
+        self._poor_fit = self._poor_fit + 1 if self._settling == 0 and self.pf.fit < KIDNAP_FIT else 0
+        if self._poor_fit < KIDNAP_UPDATES:
+            return False
+        self.kidnaps += 1
+        self.lost = True
+        self._poor_fit = self._found = 0
+        self.pf.initialize_global()
+        return True
+
+    def _relocalize(self, scan) -> None:
+        if not self.pf.correct(scan):
+            return
+        pose, covariance = self.pf.estimate()
+        tight = self.pf.gathered and float(np.linalg.eigvalsh(covariance[:2, :2])[-1]) < RELOCALIZED_STD_M ** 2
+        self._found = self._found + 1 if tight else 0
+        if self._found >= RELOCALIZED_UPDATES:
+            self.lost = False
+            self.ekf.reset_pose(pose, covariance + PF_FLOOR)
+            self._pf_pose, self._odom_at_fix = pose, self._odom
 
     def pose(self) -> Pose2D:
         if self.mode != "pf":

@@ -39,6 +39,11 @@ class AmclConfig:
     field_clip_m: float = 2.0  # the likelihood field's distances stop growing here
 
 
+CLUSTER_RADIUS_M = 1.0
+CLUSTER_YAW_RAD = 0.6
+GATHERED_SHARE = 0.9  # a global cloud has gathered when its strongest cluster holds this much weight
+
+
 class ParticleFilter:
     """Particles ``(x, y, yaw)`` with weights; update with odometry and laser scans."""
 
@@ -59,6 +64,7 @@ class ParticleFilter:
         self._pending = np.zeros(3)  # odometry since the last filter update
         self.w_slow = self.w_fast = 0.0
         self.updates = 0
+        self._ceiling = config.max_particles
 
     def _pz(self, distance: np.ndarray) -> np.ndarray:
         c = self.config
@@ -82,10 +88,14 @@ class ParticleFilter:
                                  self.rng.normal(pose.yaw_rad, std_yaw_rad, k)])
         self.particles = np.vstack([keep, fresh])
         self.weights = np.full(n, 1.0 / n)
+        self.w_fast = self.w_slow  # a fresh start: the short-term fit is measured again from here
 
-    def initialize_global(self) -> None:
-        """A uniform cloud over the free cells of the map (AMCL's global localization)."""
-        n = self.config.max_particles
+    def initialize_global(self, count: int | None = None) -> None:
+        """A uniform cloud over the free cells of the map (AMCL's global localization). A whole
+        building needs more than ``max_particles`` to cover it: ``count`` of them (50× by default);
+        the first resampling brings the cloud back within KLD's bounds."""
+        n = count or 50 * self.config.max_particles
+        self._ceiling = n  # KLD may keep them all until the cloud has gathered
         self.particles = self._random_particles(n)
         self.weights = np.full(n, 1.0 / n)
 
@@ -159,29 +169,66 @@ class ParticleFilter:
     def _kld_count(self) -> int:
         """KLD sampling (Fox 2003): enough particles that the histogram's KL error stays under kld_err."""
         c = self.config
-        bx = np.floor(self.particles[:, 0] / 0.5).astype(np.int64)
-        by = np.floor(self.particles[:, 1] / 0.5).astype(np.int64)
-        bt = np.floor(self.particles[:, 2] / math.radians(10)).astype(np.int64)
-        keys = (bx * 1_000_003 + by) * 64 + (bt % 64)  # one integer per histogram bin
+        keys = _bin_keys(self.particles)
         k = len(np.unique(keys[self.weights > 0.1 / len(self.weights)]))
         if k <= 1:
             return c.min_particles
         z = stats.norm.ppf(c.kld_z)
         a = 2.0 / (9.0 * (k - 1))
         n = (k - 1) / (2.0 * c.kld_err) * (1.0 - a + math.sqrt(a) * z) ** 3
-        return int(np.clip(math.ceil(n), c.min_particles, c.max_particles))
+        if self._ceiling > c.max_particles and self.weights[self._strongest_cluster()].sum() > GATHERED_SHARE:
+            # gathered: back to AMCL's bounds, and the recovery's averages start again from here
+            # (the uniform cloud's low likelihoods would keep w_slow too low to ever trigger it)
+            self._ceiling = c.max_particles
+            self.w_slow = self.w_fast = 0.0
+        return int(np.clip(math.ceil(n), c.min_particles, self._ceiling))
 
     # -- the estimate --------------------------------------------------------------------------------
     def estimate(self) -> tuple[Pose2D, np.ndarray]:
-        """The weighted mean pose and its 3×3 covariance."""
-        w = self.weights
-        x = float(np.sum(w * self.particles[:, 0]))
-        y = float(np.sum(w * self.particles[:, 1]))
-        yaw = math.atan2(float(np.sum(w * np.sin(self.particles[:, 2]))), float(np.sum(w * np.cos(self.particles[:, 2]))))
-        d = self.particles - (x, y, yaw)
+        """The pose and 3×3 covariance of the strongest cluster of particles (as AMCL publishes the
+        best of its clusters): the weighted mean of the particles within ``CLUSTER_RADIUS_M`` and
+        ``CLUSTER_YAW_RAD`` of the fullest histogram bin. Randomly injected particles and a rival
+        hypothesis elsewhere in the building do not drag it."""
+        w, p = self.weights, self.particles
+        member = self._strongest_cluster()
+        cw = w[member] / w[member].sum()
+        cp = p[member]
+        x, y = float(cw @ cp[:, 0]), float(cw @ cp[:, 1])
+        yaw = math.atan2(float(cw @ np.sin(cp[:, 2])), float(cw @ np.cos(cp[:, 2])))
+        d = cp - (x, y, yaw)
         d[:, 2] = np.arctan2(np.sin(d[:, 2]), np.cos(d[:, 2]))
-        covariance = (d * w[:, None]).T @ d
+        covariance = (d * cw[:, None]).T @ d
         return Pose2D(x, y, yaw), covariance
+
+    def _strongest_cluster(self) -> np.ndarray:
+        """Which particles lie within the cluster radius of the fullest histogram bin."""
+        w, p = self.weights, self.particles
+        uniq, inverse = np.unique(_bin_keys(p), return_inverse=True)
+        best = int(np.argmax(np.bincount(inverse, weights=w)))
+        seed = p[inverse == best]
+        cx, cy = float(np.mean(seed[:, 0])), float(np.mean(seed[:, 1]))
+        cyaw = math.atan2(float(np.mean(np.sin(seed[:, 2]))), float(np.mean(np.cos(seed[:, 2]))))
+        d_yaw = np.arctan2(np.sin(p[:, 2] - cyaw), np.cos(p[:, 2] - cyaw))
+        return (np.hypot(p[:, 0] - cx, p[:, 1] - cy) < CLUSTER_RADIUS_M) & (np.abs(d_yaw) < CLUSTER_YAW_RAD)
+
+    @property
+    def fit(self) -> float:
+        """How well the latest scans fit the map against the long run: AMCL's w_fast / w_slow (1 while
+        tracking; well below 1 when the scans stop matching — a kidnapped or lost robot)."""
+        return self.w_fast / self.w_slow if self.w_slow > 0 else 1.0
+
+    @property
+    def gathered(self) -> bool:
+        """False while a global cloud is still spread over the building."""
+        return self._ceiling <= self.config.max_particles
+
+
+def _bin_keys(particles: np.ndarray) -> np.ndarray:
+    """One integer per KLD histogram bin (0.5 m × 0.5 m × 10°)."""
+    bx = np.floor(particles[:, 0] / 0.5).astype(np.int64)
+    by = np.floor(particles[:, 1] / 0.5).astype(np.int64)
+    bt = np.floor(particles[:, 2] / math.radians(10)).astype(np.int64)
+    return (bx * 1_000_003 + by) * 64 + (bt % 64)
 
 
 def _wrap(angle: float) -> float:

@@ -65,7 +65,7 @@ def glass_mission(building: Building, mode: str, seed: int) -> dict:
         "rmse_glass_m": float(np.sqrt(np.mean(errors[glass] ** 2))) if glass.any() else None,
         "rmse_elsewhere_m": float(np.sqrt(np.mean(errors[~glass] ** 2))),
         "max_error_m": float(errors.max()), "jumps_over_0_5m": int(jumps[0]),
-        "rejected_poses": pose.rejected, "trace": trace,
+        "rejected_poses": pose.rejected, "kidnaps": pose.kidnaps, "trace": trace,
     }
 
 
