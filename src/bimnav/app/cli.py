@@ -126,11 +126,16 @@ def build_parser() -> argparse.ArgumentParser:
     calibrate.set_defaults(run=_uwb_calibrate)
 
     experiment = commands.add_parser("experiment", help="reproduce one of the paper's experiments as a report")
-    experiment.add_argument("name", choices=("uwb", "glass"),
-                            help="uwb: Table 1 and Fig. 9 in the simulated test room; glass: Fig. 10")
+    experiment.add_argument("name", choices=("uwb", "glass", "hazard", "coverage", "study", "all"),
+                            help="uwb: Table 1 and Fig. 9 in the simulated test room; glass: Fig. 10; hazard: "
+                                 "Fig. 11; coverage: Fig. 12; study: Tables 2-3 with simulated operators; all: "
+                                 "every one, into DIR/<name>/ with DIR/README.md")
     experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
     experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
     experiment.add_argument("--seeds", type=int, default=10, help="glass: how many seeds per mode")
+    experiment.add_argument("--operators", type=int, default=8, help="study: how many simulated operators")
+    experiment.add_argument("--office-a", type=Path, metavar="IFC",
+                            help="hazard, coverage: Office_A_20110811.ifc (found in ../shared/ifc if omitted)")
     experiment.set_defaults(run=_experiment)
 
     study = commands.add_parser("study", help="the user study: analyse a study log")
@@ -361,25 +366,25 @@ def _uwb_calibrate(args: argparse.Namespace) -> int:
 
 
 def _experiment(args: argparse.Namespace) -> int:
-    from bimnav.ifc import load_building
-    from bimnav.ifc.demo import write_demo_building
+    from bimnav.app.experiments.runner import run_all, run_experiment
 
-    building = load_building(write_demo_building(args.out / "demo.ifc"))
+    if args.office_a is not None and not args.office_a.exists():
+        raise BimnavError(f"{args.office_a}: no such file")
+    options = {"seeds": args.seeds, "seed": args.seed, "operators": args.operators, "office_a": args.office_a}
+    if args.name == "all":
+        run_all(args.out, **options)
+        print(f"report in {args.out / 'README.md'}")
+        return 0
+    print(f"running the {args.name} experiment…", file=sys.stderr)
+    summary = run_experiment(args.name, args.out, **options)
     if args.name == "glass":
-        from bimnav.app.experiments.glass import write_glass_experiment
-
-        print(f"running {args.seeds} seeds × 3 localization modes along the glass corridor…", file=sys.stderr)
-        summary = write_glass_experiment(building, args.out, seeds=args.seeds)
         for mode, s in summary.items():
             print(f"{mode:<7} RMSE glass {s['rmse_glass_m']:.3f} m, elsewhere {s['rmse_elsewhere_m']:.3f} m, "
                   f"jumps > 0.5 m: {s['jumps_over_0_5m']}, missions {s['missions_succeeded']}/{s['seeds']}")
-        return 0
-    from bimnav.app.experiments.uwb import write_uwb_experiment
-
-    print(f"running the UWB survey of the demo test room (seed {args.seed})…", file=sys.stderr)
-    summary = write_uwb_experiment(building, args.out, seed=args.seed)
-    print(f"mean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "
-          f"(paper: 0.119 / 0.115 m); report in {args.out / 'uwb.md'}")
+    elif args.name == "uwb":
+        print(f"mean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "
+              f"(paper: 0.119 / 0.115 m)")
+    print(f"report in {args.out / (args.name + '.md')}")
     return 0
 
 
@@ -392,3 +397,29 @@ def _study_analyze(args: argparse.Namespace) -> int:
     else:
         print(format_tables(analysis))
     return 0
+
+
+def cli_reference() -> str:
+    """docs/cli.md: every command's ``--help``, at a fixed width (``scripts/cli_docs.sh`` writes it,
+    and a test fails when it drifts from the parser)."""
+    import os
+
+    previous = os.environ.get("COLUMNS")
+    os.environ["COLUMNS"] = "100"
+    try:
+        parser = build_parser()
+        parts = ["# CLI reference", "", "Generated from `bimnav --help` by `bash scripts/cli_docs.sh`; "
+                 "`tests/app/test_docs.py` fails when it drifts.", "", "```", parser.format_help().rstrip(), "```"]
+        actions = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        for action in actions:
+            for name, sub in action.choices.items():
+                parts += ["", f"## bimnav {name}", "", "```", sub.format_help().rstrip(), "```"]
+                for nested in (a for a in sub._actions if isinstance(a, argparse._SubParsersAction)):
+                    for subname, subsub in nested.choices.items():
+                        parts += ["", f"## bimnav {name} {subname}", "", "```", subsub.format_help().rstrip(), "```"]
+        return "\n".join(parts) + "\n"
+    finally:
+        if previous is None:
+            os.environ.pop("COLUMNS", None)
+        else:
+            os.environ["COLUMNS"] = previous

@@ -17,7 +17,8 @@ from bimnav.geometry.polygons import polygon_parts  # noqa: E402
 
 
 def write_preview(path: Path, building: Building, grid: OccupancyGrid, *, hazards=(), title: str | None = None,
-                  route_xy: np.ndarray | None = None) -> Path:
+                  route_xy: np.ndarray | None = None, routes=()) -> Path:
+    """``routes``: more paths to draw, each ``(xy, colour, label)``, with a legend."""
     frame = grid.frame
     extent = (frame.origin_x_m, frame.origin_x_m + frame.cols * frame.resolution_m,
               frame.origin_y_m, frame.origin_y_m + frame.rows * frame.resolution_m)
@@ -51,6 +52,10 @@ def write_preview(path: Path, building: Building, grid: OccupancyGrid, *, hazard
         ax.plot(*door.centre, marker="s", markersize=4, color="red" if closed else "darkorange")
     if route_xy is not None and len(route_xy):
         ax.plot(route_xy[:, 0], route_xy[:, 1], color="gold", linewidth=2)
+    for xy, colour, label in routes:
+        ax.plot(xy[:, 0], xy[:, 1], color=colour, linewidth=2, label=label)
+    if routes:
+        ax.legend(loc="best", fontsize=8)
     storey = next((s.name for s in building.storeys if s.id == grid.storey), "")
     ax.set_title(title or f"{building.name} — {storey}", fontsize=10)
     ax.set_xlabel("x (m)")

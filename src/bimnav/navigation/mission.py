@@ -9,6 +9,7 @@ and never on the simulator's truth, which it only uses, when given, to score.
 from __future__ import annotations
 
 import enum
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -107,6 +108,7 @@ class MissionRuntime:
         self.last_scan = None
         self.rooms_visited: list[str] = []
         self.hazard_crossings = 0
+        self._trail: list[tuple[float, float]] = []  # where the robot truly went, every 5 cm
         self._last_room: int | None = None
         self._started_wall = time.perf_counter()
         self._started_distance = getattr(robot, "distance_m", 0.0)
@@ -252,6 +254,10 @@ class MissionRuntime:
         return self.report()
 
     # -- progress and metrics ---------------------------------------------------------------------------
+    def trail(self) -> np.ndarray:
+        """The robot's path so far (the truth where there is one), N×2."""
+        return np.array(self._trail, dtype=float).reshape(-1, 2)
+
     def room_at(self, x: float, y: float):
         cell = self.grid.frame.to_cell(x, y)
         if not self.grid.frame.contains(cell) or self._room_of[cell] < 0:
@@ -319,6 +325,8 @@ class MissionRuntime:
 
     def _score(self) -> None:
         pose = self.truth() if self.truth is not None else self.poses.pose()
+        if not self._trail or math.dist(self._trail[-1], pose.xy) > 0.05:
+            self._trail.append(pose.xy)
         room = self.room_at(pose.x_m, pose.y_m)
         index = None if room is None else self._spaces.index(room)
         if index is not None and index != self._last_room:

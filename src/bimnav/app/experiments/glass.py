@@ -10,12 +10,12 @@ period, missions that arrived.
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
+from bimnav.app.experiments.report import write_section
 from bimnav.building import Building
 from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
@@ -27,6 +27,10 @@ from bimnav.sim import Simulator, demo_world
 MODES = ("pf", "naive", "bridge")
 START = Pose2D(2.0, 12.0, 0.0)
 CLOSED_ROUTES = ("HALL CENTRAL", "CORRIDOR NORD")
+PAPER = ("Fig. 10 (the paper, the real robot along a glass wall): AMCL's error grows along the glass, "
+         "and the BIM-aware bridge, switched at the corner before the wall, keeps it low. The paper plots "
+         "the two traces and gives no RMSE; in our twin the particle filter reports AMCL's best cluster, "
+         "which copes with our glass model better than the paper's AMCL did with real glass.")
 
 
 def glass_mission(building: Building, mode: str, seed: int) -> dict:
@@ -95,7 +99,6 @@ def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10
     out_dir.mkdir(parents=True, exist_ok=True)
     result = run_glass_experiment(building, seeds=seeds)
     summary = result["summary"]
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
     fig, ax = plt.subplots(figsize=(9, 4))
     labels = {"pf": "particle filter alone", "naive": "EKF fusing every pose", "bridge": "BIM-aware bridge"}
     for mode in MODES:
@@ -120,6 +123,6 @@ def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10
         s = summary[mode]
         rows.append(f"| {labels[mode]} | {s['rmse_glass_m']:.3f} | {s['rmse_elsewhere_m']:.3f} | {s['max_error_m']:.2f} | "
                     f"{s['jumps_over_0_5m']} | {s['missions_succeeded']}/{s['seeds']} |")
-    (out_dir / "glass.md").write_text("## Localization near glass (paper Fig. 10)\n\n" + "\n".join(rows)
-                                      + "\n\n![error over time](glass_fig10.png)\n")
+    write_section(out_dir, "glass", "## Localization near glass (paper Fig. 10)\n\n" + "\n".join(rows)
+                  + "\n\n![error over time](glass_fig10.png)\n", summary, paper=PAPER)
     return summary

@@ -9,7 +9,6 @@ clear view), the other three are located: 20 detections of 70 positions each.
 
 from __future__ import annotations
 
-import json
 import math
 from datetime import datetime, timezone
 from collections import Counter
@@ -18,6 +17,7 @@ from pathlib import Path
 import numpy as np
 from shapely.geometry import Point
 
+from bimnav.app.experiments.report import write_section
 from bimnav.building import Asset, Building
 from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D
@@ -28,6 +28,9 @@ from bimnav.uwb import calibrate_bias, ellipse, locate
 
 LOOP = [(5.8, 4.6), (12.4, 4.6), (12.4, 6.7), (5.8, 6.7)]  # in SALLE D'ESSAI, clear of boxes and beacons
 PAPER_TABLE_1 = {"mean_error_x_m": 0.119, "mean_error_y_m": 0.115}
+PAPER = ("Table 1 (the paper, four beacons, 20 detections each): mean error X 0.119 m (min 0.0116, max "
+         "0.489), Y 0.115 m (min 0.0119, max 0.638); the partly occluded tag 36 was the worst. Fig. 9 shows "
+         "truth, mean estimates and 1-σ ellipses, as ours does.")
 
 
 def loop_path(laps: int, step_m: float = 0.05) -> np.ndarray:
@@ -130,7 +133,6 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) ->
     out_dir.mkdir(parents=True, exist_ok=True)
     summary = survey_test_room(building, seed=seed)
     summary["detected_at"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
     write_assets(building.source, out_dir / "with_assets.ifc", found_assets(building, summary))
     fig, ax = plt.subplots(figsize=(8, 4.6))
     room = building.space(layout.TEST_ROOM)
@@ -167,12 +169,12 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) ->
             ex, ey, ed = r["error_x_m"], r["error_y_m"], r["error_m"]
             rows.append(f"| {r['id']} | {ex['mean']:.3f} | {ex['min']:.3f} | {ex['max']:.3f} | {ey['mean']:.3f} | "
                         f"{ey['min']:.3f} | {ey['max']:.3f} | {ed['mean']:.3f} | {ed['min']:.3f} | {ed['max']:.3f} |")
-    (out_dir / "uwb.md").write_text(
+    write_section(out_dir, "uwb",
         "## UWB asset localization (paper Table 1, Fig. 9)\n\n"
         f"Simulated test room, seed {seed}; device bias calibrated on beacon {summary['calibration_beacon']}: "
         f"{summary['bias_m']:.3f} m. Steering and tag positions use the simulator's true pose.\n\n"
         + "\n".join(rows)
         + f"\n\nMean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "
           f"(paper: {PAPER_TABLE_1['mean_error_x_m']} / {PAPER_TABLE_1['mean_error_y_m']} m).\n\n"
-          "![UWB estimates](uwb_fig9.png)\n")
+          "![UWB estimates](uwb_fig9.png)\n", summary, paper=PAPER)
     return summary

@@ -1,0 +1,103 @@
+"""Paper Fig. 11, in the digital twin: the A* path and the semantic route, without and with a
+construction zone.
+
+For each building: a mission in each mode from a start room to a far goal; then the largest room
+the A* path crossed (neither start nor goal) that some route can avoid is flagged as a construction zone, and both
+modes drive again. The semantic planner goes round it; A*, which knows only geometry, does not.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from bimnav.app.experiments.report import OFFICE_A, demo_model, find_model, write_section
+from bimnav.app.preview import write_preview
+from bimnav.app.simulate import SimulationRequest, simulate
+from bimnav.building import Building
+from bimnav.semantic import RoomPlanner, build_semantic_map, shortest_b_tree
+
+PAPER = ("Fig. 11 (the paper's robot, its demo site): without hazards A* (red) and the semantic "
+         "planner (yellow) take comparable paths from CORRIDOR OUEST to CORRIDOR EST; with a construction "
+         "zone marked, the semantic planner goes round it while A* would cross it. The paper gives no "
+         "numbers for this figure; ours are the crossings, lengths and times above.")
+
+
+def far_pair(building: Building) -> tuple[str, str]:
+    """The best-connected room and the room farthest from it by route weight (as the Office_A test)."""
+    planner = RoomPlanner(build_semantic_map(building))
+    graph = planner.map.graph
+    start = max(graph.nodes, key=lambda v: len(graph.out_edges(v)))
+    reach, _ = shortest_b_tree(graph, start)
+    return start, max(reach, key=reach.get)
+
+
+def hazard_runs(building: Building, start: str, goal: str, *, seed: int = 0) -> dict:
+    runs = {}
+    for mode in ("basic", "semantic"):
+        report, runtime = simulate(building, SimulationRequest(start, goal, mode=mode, seed=seed))
+        runs[f"{mode}"] = (report, runtime)
+    basic_rooms = runs["basic"][1].rooms_visited
+    ends = {building.space(start).label, building.space(goal).label}
+    crossed = sorted((s for s in building.spaces if s.label in basic_rooms and s.label not in ends),
+                     key=lambda s: -s.area_m2)
+    hazard = next((s for s in crossed if _avoidable(building, start, goal, s.id)), None)
+    if hazard is None:
+        return {"runs": runs, "hazard": None}
+    for mode in ("basic", "semantic"):
+        runs[f"{mode}+hazard"] = simulate(building, SimulationRequest(start, goal, mode=mode, seed=seed,
+                                                                      hazards=(hazard.id,)))
+    return {"runs": runs, "hazard": hazard}
+
+
+def _avoidable(building: Building, start: str, goal: str, space_id: str) -> bool:
+    """Whether some room route reaches the goal without entering ``space_id``."""
+    planner = RoomPlanner(build_semantic_map(building))
+    planner.set_hazard(space_id)
+    return not planner.route(start, goal).hazards_touched
+
+
+def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None) -> dict:
+    from bimnav.ifc import load_building
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    cases = [("demo", demo_model(out_dir), "CORRIDOR OUEST", "CORRIDOR EST")]
+    office_a = office_a or find_model(OFFICE_A)
+    skipped = None
+    if office_a is not None and office_a.exists():
+        office = load_building(office_a)
+        cases.append(("office_a", office, *far_pair(office)))
+    else:
+        skipped = f"{OFFICE_A} not found (pass --office-a PATH)"
+    summary: dict = {"buildings": {}}
+    lines = ["## A* and the semantic planner with a construction zone (paper Fig. 11)", ""]
+    if skipped:
+        summary["skipped"] = skipped
+        lines += [f"*Office_A skipped: {skipped}.*", ""]
+    for key, building, start, goal in cases:
+        result = hazard_runs(building, start, goal)
+        hazard = result["hazard"]
+        rows = {}
+        for name, (report, runtime) in result["runs"].items():
+            rows[name] = report.to_dict() | {"rooms": runtime.rooms_visited}
+        summary["buildings"][key] = {"building": building.name, "start": building.space(start).label,
+                                     "goal": building.space(goal).label,
+                                     "hazard": hazard.label if hazard else None, "runs": rows}
+        lines += [f"### {building.name}: {building.space(start).label} → {building.space(goal).label}", ""]
+        if hazard is not None:
+            lines += [f"Construction zone: **{hazard.label}** (the largest room the A* path crossed that a route can avoid).", ""]
+        lines += ["| run | outcome | distance (m) | time (s) | hazard crossings | rooms |", "|---|---|---|---|---|---|"]
+        for name, r in rows.items():
+            lines.append(f"| {name} | {r['outcome']} | {r['distance_m']:.1f} | {r['sim_time_s']:.0f} | "
+                         f"{r['hazard_crossings']} | {len(r['rooms'])} |")
+        for suffix, hazards in (("", ()), ("+hazard", (hazard.id,) if hazard else ())):
+            if f"basic{suffix}" not in result["runs"]:
+                continue
+            grid = result["runs"][f"semantic{suffix}"][1].grid
+            routes = [(result["runs"][f"basic{suffix}"][1].trail(), "red", "A* (basic mode)"),
+                      (result["runs"][f"semantic{suffix}"][1].trail(), "gold", "semantic planner")]
+            picture = f"hazard_{key}{suffix.replace('+', '_')}.png"
+            write_preview(out_dir / picture, building, grid, hazards=hazards, routes=routes,
+                          title=f"{building.name}: driven paths{' with the construction zone' if hazards else ''}")
+            lines += ["", f"![{key}{suffix}]({picture})"]
+        lines.append("")
+    return write_section(out_dir, "hazard", "\n".join(lines), summary, paper=PAPER)

@@ -1,0 +1,57 @@
+"""``bimnav experiment NAME --out DIR``: one experiment, or ``all`` of them into ``DIR/<name>/``
+with ``DIR/README.md`` joining their sections and ``DIR/summary.json`` their summaries."""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+import time
+from pathlib import Path
+
+from bimnav.app.experiments.report import demo_model
+
+NAMES = ("uwb", "glass", "hazard", "coverage", "study")
+
+
+def run_experiment(name: str, out_dir: Path, *, seeds: int = 10, seed: int = 0, operators: int = 8,
+                   office_a: Path | None = None) -> dict:
+    if name == "uwb":
+        from bimnav.app.experiments.uwb import write_uwb_experiment
+
+        return write_uwb_experiment(demo_model(out_dir), out_dir, seed=seed)
+    if name == "glass":
+        from bimnav.app.experiments.glass import write_glass_experiment
+
+        return write_glass_experiment(demo_model(out_dir), out_dir, seeds=seeds)
+    if name == "hazard":
+        from bimnav.app.experiments.hazard import run_hazard_experiment
+
+        return run_hazard_experiment(out_dir, office_a=office_a)
+    if name == "coverage":
+        from bimnav.app.experiments.coverage import run_coverage_experiment
+
+        return run_coverage_experiment(out_dir, office_a=office_a)
+    from bimnav.app.experiments.study_sim import run_study_experiment
+
+    return run_study_experiment(out_dir, operators=operators)
+
+
+def run_all(out_dir: Path, **options) -> dict:
+    summaries, sections, times = {}, [], {}
+    for number, name in enumerate(NAMES, start=1):
+        print(f"[{number}/{len(NAMES)}] {name}…", file=sys.stderr, flush=True)
+        started = time.perf_counter()
+        summaries[name] = run_experiment(name, out_dir / name, **options)
+        times[name] = round(time.perf_counter() - started, 1)
+        print(f"      done in {times[name]:.0f} s", file=sys.stderr, flush=True)
+        text = (out_dir / name / f"{name}.md").read_text()
+        sections.append(re.sub(r"!\[([^\]]*)\]\(([^)]+)\)", rf"![\1]({name}/\2)", text))
+    summaries["wall_time_s"] = times
+    (out_dir / "summary.json").write_text(json.dumps(summaries, indent=1))
+    header = ("# bimnav: the paper's results, reproduced in the digital twin\n\n"
+              "Gomes Braga et al. 2025, *Intuitive BIM-aided robotic navigation and assets localization with "
+              "semantic user interfaces*. Every number below was computed by `bimnav experiment all` "
+              f"(wall time per section: {', '.join(f'{k} {v:.0f} s' for k, v in times.items())}).\n\n")
+    (out_dir / "README.md").write_text(header + "\n\n".join(sections))
+    return summaries

@@ -1,0 +1,130 @@
+"""Paper Tables 2–3 with simulated operators — scripted models, **not people**.
+
+Each simulated operator does the study task (visit four rooms, keep out of HALL CENTRAL, come
+back) twice in the digital twin, once per mode, and every click is logged as the GUI logs a
+person's. A *semantic-mode operator* picks each room from the list, generates the path, moves.
+A *basic-mode operator* clicks a point in the room, plans, sometimes tries another point first,
+and — when they notice that the A* path crosses the construction zone (not always) — adds an
+intermediate point in a room the detour passes. Thinking time per click is drawn per operator.
+The log goes through the same analysis as a real study (`bimnav study analyze`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from bimnav.app.experiments.report import demo_model, write_section
+from bimnav.app.study import StudyLog, StudyTask, analyze, format_tables
+from bimnav.app.twin import digital_twin
+from bimnav.building import Building
+from bimnav.navigation import SiteStore
+from bimnav.semantic import RoomPlanner, build_semantic_map
+
+TASK = StudyTask(visit=("BUREAU 201", "SALLE DE REUNION", "BUREAU 204", "SALLE D'ESSAI"), avoid="HALL CENTRAL",
+                 start="CORRIDOR OUEST")
+NOTICE_HAZARD_P = 0.7  # a basic-mode operator sees that the A* line crosses the red room
+RETRY_P = 0.35  # … or tries another point before moving
+PAPER = ("Tables 2–3 (the paper, 22 people): basic mode took 1.37× the clicks per minute of semantic mode "
+         "(p = 3.9 × 10⁻⁶), 47 s longer on average (not significant), and explored 80.79 m² less "
+         "(significant); basic-mode paths crossed the red room in 31.8 % of runs, semantic mode never did. "
+         "Ours come from scripted operators, not people: they show what the interface's mechanics imply, "
+         "not how people behave.")
+
+
+def operator_run(building: Building, mode: str, participant: int, log: StudyLog, *, seed: int) -> dict:
+    rng = np.random.default_rng(seed * 7919 + participant)
+    think = rng.uniform(2.0, 6.0)  # this operator's seconds per decision
+    hazard = building.space(TASK.avoid).id
+    site = SiteStore(":memory:")
+    site.set_hazard(hazard)
+    planner = RoomPlanner(build_semantic_map(building), conditions=site.conditions())
+    runtime = digital_twin(building, building.space(TASK.start), planner, site, seed=seed)
+    pid = f"sim-{participant:02d}"
+    clock = 0.0
+
+    def click(name: str) -> None:
+        nonlocal clock
+        clock += rng.gamma(4.0, think / 4.0)
+        log.click(pid, mode, clock, name)
+
+    for room in (*TASK.visit, TASK.start):
+        space = building.space(room)
+        if mode == "semantic":
+            click("room_select")
+            click("generate_path")
+            click("move")
+            runtime.move(space.id, mode="semantic")
+            start_time = runtime.robot.time_s
+            runtime.run(max_time_s=TASK.limit_s)
+            clock += runtime.robot.time_s - start_time
+            continue
+        target = _point_in(space, rng)
+        click("map_click")
+        click("plan")
+        if rng.random() < RETRY_P:
+            target = _point_in(space, rng)
+            click("map_click")
+            click("plan")
+        legs = [target]
+        path = runtime.plan(target, mode="basic")
+        if path is not None and _crosses(runtime, path.points, hazard) and rng.random() < NOTICE_HAZARD_P:
+            here = runtime.room_at(*runtime.poses.pose().xy)
+            detour = planner.route(here.id, space.id) if here is not None else None
+            via = next((building.space(r) for r in detour.rooms[1:-1]), None) if detour else None
+            if via is not None:
+                legs = [_point_in(via, rng), target]
+                click("map_click")
+                click("plan")
+        click("move")
+        for leg in legs:
+            start_time = runtime.robot.time_s
+            runtime.move(leg, mode="basic")
+            runtime.run(max_time_s=TASK.limit_s)
+            clock += runtime.robot.time_s - start_time
+    report = runtime.report()
+    site.close()
+    for name, value in (("completion_time_s", clock), ("explored_area_m2", report.explored_area_m2),
+                        ("hazard_crossings", report.hazard_crossings), ("rooms_visited", len(set(runtime.rooms_visited)))):
+        log.result(pid, mode, clock, name, float(value))
+    return {"participant": pid, "mode": mode, "completion_time_s": clock, "hazard_crossings": report.hazard_crossings,
+            "explored_area_m2": report.explored_area_m2}
+
+
+def _point_in(space, rng) -> tuple[float, float]:
+    """Where a person clicks in a room: near its interior point, a little off."""
+    x, y = space.interior_point
+    return float(x + rng.normal(0, 0.4)), float(y + rng.normal(0, 0.4))
+
+
+def _crosses(runtime, points: np.ndarray, space_id: str) -> bool:
+    return any((room := runtime.room_at(x, y)) is not None and room.id == space_id for x, y in points[::10])
+
+
+def run_study_experiment(out_dir: Path, *, operators: int = 8) -> dict:
+    building = demo_model(out_dir)
+    log = StudyLog()
+    runs = []
+    for participant in range(operators):
+        order = ("semantic", "basic") if participant % 2 else ("basic", "semantic")
+        for mode in order:
+            runs.append(operator_run(building, mode, participant, log, seed=participant))
+    (out_dir / "study_simulated.csv").write_text(log.csv())
+    analysis = analyze([row | {"t_s": float(row["t_s"]), "value": float(row["value"])} for row in _rows(log)])
+    crossed = {m: float(np.mean([r["hazard_crossings"] > 0 for r in runs if r["mode"] == m])) for m in ("basic", "semantic")}
+    summary = {"operators": operators, "simulated": True, "analysis": analysis, "runs_crossing_hazard": crossed}
+    text = ["## The user study with simulated operators (paper Tables 2–3)", "",
+            "**These are scripted operator models, not people.** " + __doc__.split("\n\n")[1].replace("\n", " "), "",
+            f"{operators} simulated operators, each in both modes (order alternating). The click log is "
+            "`study_simulated.csv`; `bimnav study analyze study_simulated.csv` prints the same tables.", "",
+            "```", format_tables(analysis), "```", "",
+            f"Runs whose path crossed HALL CENTRAL: basic {crossed['basic']:.0%}, semantic {crossed['semantic']:.0%}."]
+    return write_section(out_dir, "study", "\n".join(text), summary, paper=PAPER)
+
+
+def _rows(log: StudyLog) -> list[dict]:
+    import csv
+    import io
+
+    return list(csv.DictReader(io.StringIO(log.csv())))

@@ -1,0 +1,62 @@
+"""The paper's experiments (Fig. 11, Fig. 12, Tables 2–3) as bimnav reproduces them, on the demo
+building and Office_A; the answers are checked, not only that files appear."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from bimnav.app.experiments.coverage import run_coverage_experiment
+from bimnav.app.experiments.hazard import run_hazard_experiment
+from bimnav.app.experiments.study_sim import run_study_experiment
+
+
+@pytest.fixture
+def office_a():
+    from conftest import shared_ifc
+
+    return shared_ifc("Office_A_20110811.ifc")
+
+
+def test_the_semantic_planner_keeps_out_of_the_construction_zone_and_a_star_does_not(tmp_path, office_a):
+    summary = run_hazard_experiment(tmp_path, office_a=office_a)
+    assert set(summary["buildings"]) == {"demo", "office_a"}
+    for key, b in summary["buildings"].items():
+        runs = b["runs"]
+        assert b["hazard"] is not None
+        assert all(r["outcome"] == "SUCCEEDED" and r["collisions"] == 0 for r in runs.values()), key
+        assert runs["semantic+hazard"]["hazard_crossings"] == 0 and b["hazard"] not in runs["semantic+hazard"]["rooms"]
+        assert runs["basic+hazard"]["hazard_crossings"] >= 1  # geometry alone walks through it
+        assert runs["basic"]["rooms"] == runs["basic+hazard"]["rooms"]  # A* does not even see it
+        assert (tmp_path / f"hazard_{key}_hazard.png").stat().st_size > 10_000
+    assert summary["buildings"]["demo"]["hazard"] == "HALL CENTRAL"  # the paper's Fig. 11 scenario
+    assert "beside ours" in (tmp_path / "hazard.md").read_text()
+    assert json.loads((tmp_path / "summary.json").read_text()) == json.loads(json.dumps(summary))
+
+
+def test_the_semantic_return_trip_sees_more_of_the_site_than_a_star(tmp_path, office_a):
+    summary = run_coverage_experiment(tmp_path, office_a=office_a)
+    for key, b in summary["buildings"].items():
+        assert b["basic"]["outcomes"] == b["semantic"]["outcomes"] == ["SUCCEEDED", "SUCCEEDED"], key
+        assert b["semantic"]["explored_area_m2"] > b["basic"]["explored_area_m2"] + 50, key
+        # A* comes back the way it went: the rooms on the way back mirror the way out
+        rooms = b["basic"]["rooms_visited"]
+        assert rooms == rooms[::-1], key
+        assert (tmp_path / f"coverage_{key}.png").exists()
+
+
+def test_simulated_operators_reproduce_the_tables_and_say_they_are_not_people(tmp_path):
+    summary = run_study_experiment(tmp_path, operators=2)
+    analysis = summary["analysis"]
+    table2 = analysis["table2_clicks_per_minute"]
+    assert table2["basic"]["all"]["mean"] > table2["semantic"]["all"]["mean"]
+    assert table2["semantic"]["map_click"]["mean"] == 0 and table2["basic"]["room_select"]["mean"] == 0
+    assert summary["runs_crossing_hazard"]["semantic"] == 0
+    assert analysis["table3_differences"]["hazard_crossings"]["mean_semantic"] == 0
+    text = (tmp_path / "study.md").read_text()
+    assert "not people" in text and "Table 2" in text
+    # the log is the GUI's format: the CLI reads it back to the same tables
+    from bimnav.app.study import analyze, read_log
+
+    assert analyze(read_log(tmp_path / "study_simulated.csv")) == analysis
