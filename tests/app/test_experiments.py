@@ -46,7 +46,7 @@ def test_the_semantic_return_trip_sees_more_of_the_site_than_a_star(tmp_path, of
         assert (tmp_path / f"coverage_{key}.png").exists()
 
 
-def test_simulated_operators_reproduce_the_tables_and_say_they_are_not_people(tmp_path):
+def test_simulated_operators_reproduce_the_tables_and_say_they_are_not_people(tmp_path, capsys):
     summary = run_study_experiment(tmp_path, operators=2)
     analysis = summary["analysis"]
     table2 = analysis["table2_clicks_per_minute"]
@@ -56,7 +56,10 @@ def test_simulated_operators_reproduce_the_tables_and_say_they_are_not_people(tm
     assert analysis["table3_differences"]["hazard_crossings"]["mean_semantic"] == 0
     text = (tmp_path / "study.md").read_text()
     assert "not people" in text and "Table 2" in text
-    # the log is the GUI's format: the CLI reads it back to the same tables
-    from bimnav.app.study import analyze, read_log
+    # the log is the GUI's format: the CLI prints the same tables from it
+    from bimnav.app.cli import main
+    from bimnav.app.study import format_tables
 
-    assert analyze(read_log(tmp_path / "study_simulated.csv")) == analysis
+    capsys.readouterr()
+    assert main(["study", "analyze", str(tmp_path / "study_simulated.csv")]) == 0
+    assert format_tables(analysis) in capsys.readouterr().out

@@ -203,7 +203,7 @@ class ParticleFilter:
     def _strongest_cluster(self) -> np.ndarray:
         """Which particles lie within the cluster radius of the fullest histogram bin."""
         w, p = self.weights, self.particles
-        uniq, inverse = np.unique(_bin_keys(p), return_inverse=True)
+        _, inverse = np.unique(_bin_keys(p), return_inverse=True)
         best = int(np.argmax(np.bincount(inverse, weights=w)))
         seed = p[inverse == best]
         cx, cy = float(np.mean(seed[:, 0])), float(np.mean(seed[:, 1]))

@@ -35,7 +35,7 @@ def hazard_runs(building: Building, start: str, goal: str, *, seed: int = 0) -> 
     runs = {}
     for mode in ("basic", "semantic"):
         report, runtime = simulate(building, SimulationRequest(start, goal, mode=mode, seed=seed))
-        runs[f"{mode}"] = (report, runtime)
+        runs[mode] = (report, runtime)
     basic_rooms = runs["basic"][1].rooms_visited
     ends = {building.space(start).label, building.space(goal).label}
     crossed = sorted((s for s in building.spaces if s.label in basic_rooms and s.label not in ends),

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from bimnav.app.experiments.report import demo_model, write_section
-from bimnav.app.study import StudyLog, StudyTask, analyze, format_tables
+from bimnav.app.study import StudyLog, StudyTask, analyze, format_tables, read_log
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.navigation import SiteStore
@@ -111,7 +111,7 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8) -> dict:
         for mode in order:
             runs.append(operator_run(building, mode, participant, log, seed=participant))
     (out_dir / "study_simulated.csv").write_text(log.csv())
-    analysis = analyze([row | {"t_s": float(row["t_s"]), "value": float(row["value"])} for row in _rows(log)])
+    analysis = analyze(read_log(out_dir / "study_simulated.csv"))  # as `bimnav study analyze` reads it
     crossed = {m: float(np.mean([r["hazard_crossings"] > 0 for r in runs if r["mode"] == m])) for m in ("basic", "semantic")}
     summary = {"operators": operators, "simulated": True, "analysis": analysis, "runs_crossing_hazard": crossed}
     text = ["## The user study with simulated operators (paper Tables 2–3)", "",
@@ -122,9 +122,3 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8) -> dict:
             f"Runs whose path crossed HALL CENTRAL: basic {crossed['basic']:.0%}, semantic {crossed['semantic']:.0%}."]
     return write_section(out_dir, "study", "\n".join(text), summary, paper=PAPER)
 
-
-def _rows(log: StudyLog) -> list[dict]:
-    import csv
-    import io
-
-    return list(csv.DictReader(io.StringIO(log.csv())))
