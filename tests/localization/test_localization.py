@@ -1,5 +1,4 @@
-"""The particle filter, the EKF and the bridge in the digital twin (the issue's full acceptance is
-not met yet: see the localization issue's note)."""
+"""The particle filter, the EKF and the bridge in the digital twin."""
 
 from __future__ import annotations
 
@@ -82,7 +81,8 @@ def test_the_glass_experiment_scores_every_mode(demo_building):
     """Two seeds of the Fig. 10 experiment: it runs every mode and scores it against the truth.
 
     (What it measures over 10 seeds is in the localization issue's note: against AMCL's
-    best-cluster estimate the bridge's gain along the glass is small, and not in every seed.)"""
+    best-cluster estimate the bridge's gain along the glass is small, and the paper's pure dead
+    reckoning is worse than the filter there.)"""
     from bimnav.app.experiments.glass import MODES, run_glass_experiment
 
     result = run_glass_experiment(demo_building, seeds=2)
@@ -137,12 +137,12 @@ def test_global_initialization_from_a_uniform_cloud_finds_the_robot(demo_buildin
 
 
 @pytest.mark.parametrize("seed", [2, 3])
-def test_a_kidnapped_robot_is_detected(demo_building, seed):
-    """Teleported back to the start mid-mission: the bridge notices within seconds and restarts the
-    filter globally. (Recovering the right pose afterwards works in some seeds only: see the issue.)"""
+def test_a_kidnapped_robot_is_detected_and_recovered(demo_building, seed):
+    """Teleported back to the start mid-mission: the bridge notices within seconds, restarts the
+    filter globally, and puts the EKF where the robot really is once the cloud has gathered."""
     grid = build_occupancy_grid(demo_building)
     pose = LocalizedPose(grid, START, mode="bridge", seed=seed)
-    state = {"teleported_at": None, "detected_after": None}
+    state = {"teleported_at": None, "detected_after": None, "found_after": None, "error_when_found": None}
 
     def kidnap(sim, runtime):
         if state["teleported_at"] is None and sim.time_s > 25:
@@ -150,12 +150,19 @@ def test_a_kidnapped_robot_is_detected(demo_building, seed):
             sim.state.x, sim.state.y, sim.state.yaw = START.x_m, START.y_m, START.yaw_rad
             state["teleported_at"] = sim.time_s
             runtime.move("CORRIDOR EST")
-        elif state["teleported_at"] is not None and state["detected_after"] is None and pose.kidnaps:
-            state["detected_after"] = sim.time_s - state["teleported_at"]
+        elif state["teleported_at"] is not None:
+            if state["detected_after"] is None and pose.kidnaps:
+                state["detected_after"] = sim.time_s - state["teleported_at"]
+            elif state["detected_after"] is not None and state["found_after"] is None and not pose.lost:
+                state["found_after"] = sim.time_s - state["teleported_at"]
+                state["error_when_found"] = math.dist(sim.true_pose().xy, pose.pose().xy)
 
-    _drive_on_truth(demo_building, seed, pose, kidnap)
+    sim = _drive_on_truth(demo_building, seed, pose, kidnap)
     assert state["detected_after"] is not None and state["detected_after"] < 10.0
-    assert pose.kidnaps >= 1
+    assert pose.kidnaps == 1
+    assert state["found_after"] is not None and state["found_after"] < 40.0
+    assert state["error_when_found"] < 0.3
+    assert math.dist(sim.true_pose().xy, pose.pose().xy) < 0.3  # and still right at the goal
 
 
 def test_twenty_missions_steered_by_the_bridge_all_succeed(demo_building):

@@ -6,7 +6,10 @@
 - ``naive`` — an EKF on odometry and IMU that fuses every particle-filter pose;
 - ``bridge`` — the same EKF, but where the BIM says the lidar cannot be trusted (the robot is in a
   glass zone, or its planned path enters one within ``lookahead_m``: the trigger at the corner
-  before the glass wall), it stops fusing and runs on dead reckoning; on leaving, it re-seeds half
+  before the glass wall), it runs on dead reckoning: it fuses the filter's poses there only with
+  their covariance divided by ``glass_trust`` and only through the jump gate (``glass_trust=0``
+  stops fusing altogether, the paper's switch; over a long glass corridor calibrated wheels and gyro
+  still drift more than a filter that the glass fools only now and then); on leaving, it re-seeds half
   the particle filter's cloud around the EKF pose (the other half keeps what the filter tracked),
   lets it take every scan until it settles, and fuses again only after consistent updates. At all times
   a pose whose Mahalanobis distance to the EKF prediction is too large is rejected and counted as
@@ -42,10 +45,13 @@ class LocalizedPose:
     """A :class:`bimnav.navigation.PoseSource` that localizes from the robot's own sensors."""
 
     def __init__(self, grid: OccupancyGrid, start: Pose2D, *, mode: str = "bridge", seed: int = 0,
-                 lookahead_m: float = 1.0, consistent_updates: int = 1, config: AmclConfig = AmclConfig()):
+                 lookahead_m: float = 1.0, consistent_updates: int = 1, glass_trust: float = 0.1,
+                 config: AmclConfig = AmclConfig()):
         if mode not in ("pf", "naive", "bridge"):
             raise ValueError(f"mode must be 'pf', 'naive' or 'bridge', got {mode!r}")
-        self.mode, self.grid, self.lookahead_m = mode, grid, lookahead_m
+        if not 0.0 <= glass_trust <= 1.0:
+            raise ValueError(f"glass_trust must lie in [0, 1], got {glass_trust}")
+        self.mode, self.grid, self.lookahead_m, self.glass_trust = mode, grid, lookahead_m, glass_trust
         self.pf = ParticleFilter(grid, config=config, seed=seed)
         self.pf.initialize(start)
         self.ekf = PoseEkf(start)
@@ -109,11 +115,13 @@ class LocalizedPose:
         self._pf_pose, self._odom_at_fix = pose, self._odom
         if self.mode == "pf":
             return
-        if self.dead_reckoning:
+        if self.dead_reckoning and self.glass_trust == 0.0:
             return
-        if self.mode == "bridge" and self._kidnapped():
+        if self.mode == "bridge" and not self.dead_reckoning and self._kidnapped():
             return
         measured = covariance + PF_FLOOR
+        if self.dead_reckoning:
+            measured = measured / self.glass_trust
         _, _, d2 = self.ekf.innovation(pose, measured)
         if self.mode == "bridge":
             if d2 > JUMP_CHI2:

@@ -98,6 +98,9 @@ class ParticleFilter:
         self._ceiling = n  # KLD may keep them all until the cloud has gathered
         self.particles = self._random_particles(n)
         self.weights = np.full(n, 1.0 / n)
+        # the uniform cloud is its own recovery: averages from before (a kidnapped robot's good fit)
+        # would have random injection scatter the cloud at every resampling, so it never gathers
+        self.w_slow = self.w_fast = 0.0
 
     def _random_particles(self, n: int) -> np.ndarray:
         frame = self.grid.frame

@@ -12,60 +12,79 @@ FREE, WALL, GLASS = 0, 1, 2
 
 @njit(cache=True)
 def cast(world, normals, x0, y0, res, angles, max_range, draws, p_normal_return, p_oblique_pass,
-         normal_incidence_rad, spurious_spread):
+         normal_incidence_rad, spurious_spread, p_mirror):
     """Ranges along ``angles`` from world point ``(x0, y0)`` (grid frame: origin at 0, 0).
 
     ``world`` holds FREE / WALL / GLASS per cell; ``normals`` the surface normal angle of glass
     cells. A beam stops at a wall. At glass it returns with probability ``p_normal_return`` when
     it meets the pane within ``normal_incidence_rad`` of its normal (specular reflection back to
-    the sensor); at oblique incidence it passes through with probability ``p_oblique_pass`` and
-    otherwise returns spuriously, up to ``spurious_spread`` times the pane's distance (multipath).
-    ``draws`` holds three uniform numbers per beam. Beams that hit nothing return ``inf``.
+    the sensor). At oblique incidence it passes through with probability ``p_oblique_pass``;
+    otherwise, with probability ``p_mirror``, the pane mirrors it (it goes on along the reflected
+    direction, and the lidar reports the whole path's length along the beam it sent: a phantom
+    point behind the glass, where the mirror image of what it hit would be), and else it returns
+    spuriously, up to ``spurious_spread`` times the pane's distance (multipath). A beam is mirrored
+    once at most. ``draws`` holds four uniform numbers per beam. Beams that hit nothing return ``inf``.
     """
     rows, cols = world.shape
     out = np.full(angles.shape[0], np.inf)
+    limit = max_range / res
     for i in range(angles.shape[0]):
-        dx, dy = math.cos(angles[i]), math.sin(angles[i])
-        # Amanatides & Woo traversal, in cell units
         gx, gy = x0 / res, y0 / res
-        cx, cy = int(math.floor(gx)), int(math.floor(gy))
-        step_x = 1 if dx > 0 else -1
-        step_y = 1 if dy > 0 else -1
-        t_dx = abs(1.0 / dx) if dx != 0 else np.inf
-        t_dy = abs(1.0 / dy) if dy != 0 else np.inf
-        t_x = ((cx + 1 - gx) if dx > 0 else (gx - cx)) * t_dx if dx != 0 else np.inf
-        t_y = ((cy + 1 - gy) if dy > 0 else (gy - cy)) * t_dy if dy != 0 else np.inf
-        limit = max_range / res
-        t = 0.0
+        angle = angles[i]
+        travelled = 0.0  # cell units, on the legs before this one
+        mirrored = False
         passed_glass = False
-        while t <= limit:
-            if cx < 0 or cy < 0 or cx >= cols or cy >= rows:
-                break
-            kind = world[cy, cx]
-            if kind == WALL:
-                out[i] = t * res
-                break
-            if kind == GLASS and not passed_glass:
-                # angle between the beam and the pane's normal line: 0 head on, pi/2 grazing
-                incidence = abs((angles[i] - normals[cy, cx] + math.pi / 2) % math.pi - math.pi / 2)
-                if incidence <= normal_incidence_rad:
-                    if draws[i, 0] < p_normal_return:
-                        out[i] = t * res
-                        break
-                elif draws[i, 1] >= p_oblique_pass:
-                    out[i] = t * res * (1.0 + spurious_spread * draws[i, 2])
+        done = False
+        while not done:
+            dx, dy = math.cos(angle), math.sin(angle)
+            # Amanatides & Woo traversal, in cell units
+            cx, cy = int(math.floor(gx)), int(math.floor(gy))
+            step_x = 1 if dx > 0 else -1
+            step_y = 1 if dy > 0 else -1
+            t_dx = abs(1.0 / dx) if dx != 0 else np.inf
+            t_dy = abs(1.0 / dy) if dy != 0 else np.inf
+            t_x = ((cx + 1 - gx) if dx > 0 else (gx - cx)) * t_dx if dx != 0 else np.inf
+            t_y = ((cy + 1 - gy) if dy > 0 else (gy - cy)) * t_dy if dy != 0 else np.inf
+            t = 0.0
+            done = True
+            while travelled + t <= limit:
+                if cx < 0 or cy < 0 or cx >= cols or cy >= rows:
                     break
-                passed_glass = True  # through the pane: the rest of it is the same glass
-            elif kind != GLASS:
-                passed_glass = False
-            if t_x < t_y:
-                t = t_x
-                t_x += t_dx
-                cx += step_x
-            else:
-                t = t_y
-                t_y += t_dy
-                cy += step_y
+                kind = world[cy, cx]
+                if kind == WALL:
+                    out[i] = (travelled + t) * res
+                    break
+                if kind == GLASS and not passed_glass:
+                    # angle between the beam and the pane's normal line: 0 head on, pi/2 grazing
+                    incidence = abs((angle - normals[cy, cx] + math.pi / 2) % math.pi - math.pi / 2)
+                    if incidence <= normal_incidence_rad:
+                        if draws[i, 0] < p_normal_return:
+                            out[i] = (travelled + t) * res
+                            break
+                    elif draws[i, 1] >= p_oblique_pass:
+                        if not mirrored and draws[i, 3] < p_mirror:
+                            # on along the reflected direction, from where it met the pane
+                            gx, gy = gx + dx * t, gy + dy * t
+                            travelled += t
+                            angle = 2.0 * normals[cy, cx] - math.pi - angle
+                            mirrored = True
+                            done = False
+                            break
+                        out[i] = (travelled + t) * res * (1.0 + spurious_spread * draws[i, 2])
+                        break
+                    passed_glass = True  # through the pane: the rest of it is the same glass
+                elif kind != GLASS:
+                    passed_glass = False
+                if t_x < t_y:
+                    t = t_x
+                    t_x += t_dx
+                    cx += step_x
+                else:
+                    t = t_y
+                    t_y += t_dy
+                    cy += step_y
+            # a mirrored leg starts inside the pane: it must leave the glass before meeting it again
+            passed_glass = not done
     return out
 
 

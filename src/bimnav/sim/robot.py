@@ -36,13 +36,15 @@ class SensorSpec:
     lidar_rate_hz: float = 10.0
     lidar_noise_m: float = 0.01
     # Glass: a pane seen within 12° of its normal reflects the beam back (a strong specular
-    # return); at oblique incidence most of the beam is transmitted and the lidar sees through,
-    # and the rest comes back late by multipath — "sometimes detecting the glass as an obstacle
-    # and other times ignoring it" (paper §4.2).
+    # return); at oblique incidence most of the beam is transmitted and the lidar sees through;
+    # of the rest, most is mirrored (a phantom point behind the pane, where the mirror image of
+    # what the reflected beam hit would be) and some comes back late by multipath — "sometimes
+    # detecting the glass as an obstacle and other times ignoring it" (paper §4.2).
     glass_normal_incidence_deg: float = 12.0
     glass_normal_return_p: float = 0.9
     glass_oblique_pass_p: float = 0.75
     glass_spurious_spread: float = 0.8
+    glass_mirror_p: float = 0.6
     depth_fov_deg: float = 87.0  # Realsense D435
     depth_beams: int = 29
     depth_range_m: float = 4.0
@@ -213,11 +215,12 @@ class Simulator:
 
     def _cast(self, x: float, y: float, angles: np.ndarray, max_range: float, *, glass_visible: bool) -> np.ndarray:
         s = self.sensors
-        draws = self.rng.random((len(angles), 3))
+        draws = self.rng.random((len(angles), 4))
         return _raycast.cast(
             self.world.cells, self.world.glass_normal, x, y, self.world.resolution_m, angles, max_range, draws,
             1.0 if glass_visible else s.glass_normal_return_p, 0.0 if glass_visible else s.glass_oblique_pass_p,
             math.radians(s.glass_normal_incidence_deg), 0.0 if glass_visible else s.glass_spurious_spread,
+            0.0 if glass_visible else s.glass_mirror_p,
         )
 
     def _uwb_sweep(self) -> list[UwbRange]:

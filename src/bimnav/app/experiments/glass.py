@@ -2,10 +2,11 @@
 
 The demo building's CORRIDOR SUD runs along a glass curtain wall; with HALL CENTRAL and CORRIDOR
 NORD flagged as construction zones, every mission from CORRIDOR OUEST to CORRIDOR EST takes it.
-Three ways of steering — the particle filter alone, an EKF fusing every particle-filter pose, and
-the BIM-aware bridge — each over several seeds, scored against the simulator's truth: RMSE in the
-glass zone and elsewhere, the largest error, estimate jumps of more than 0.5 m in one control
-period, missions that arrived.
+Four ways of steering — the particle filter alone, an EKF fusing every particle-filter pose, the
+BIM-aware bridge (in glass zones it fuses the filter's poses at a tenth of their weight and only
+through the jump gate), and the paper's switch (pure dead reckoning in glass zones) — each over
+several seeds, scored against the simulator's truth: RMSE in the glass zone and elsewhere, the
+largest error, estimate jumps of more than 0.5 m in one control period, missions that arrived.
 """
 
 from __future__ import annotations
@@ -24,24 +25,33 @@ from bimnav.navigation import MissionRuntime
 from bimnav.semantic import RoomPlanner, build_semantic_map
 from bimnav.sim import Simulator, demo_world
 
-MODES = ("pf", "naive", "bridge")
+# summary key → (LocalizedPose mode, glass_trust, label)
+MODES = {
+    "pf": ("pf", 0.0, "particle filter alone"),
+    "naive": ("naive", 0.0, "EKF fusing every pose"),
+    "bridge": ("bridge", 0.1, "BIM-aware bridge"),
+    "bridge_dead_reckoning": ("bridge", 0.0, "the paper's switch: dead reckoning in glass"),
+}
 START = Pose2D(2.0, 12.0, 0.0)
 CLOSED_ROUTES = ("HALL CENTRAL", "CORRIDOR NORD")
 PAPER = ("Fig. 10 (the paper, the real robot along a glass wall): AMCL's error grows along the glass, "
          "and the BIM-aware bridge, switched at the corner before the wall, keeps it low. The paper plots "
          "the two traces and gives no RMSE; in our twin the particle filter reports AMCL's best cluster, "
-         "which copes with our glass model better than the paper's AMCL did with real glass.")
+         "which copes with our glass model (transmission, specular returns, mirror images, multipath) far better "
+         "than the paper's AMCL did with real glass. With the filter this good, dead reckoning through the "
+         "26 m corridor drifts more than the filter errs, so the bridge keeps fusing it there, weakly and gated.")
 
 
 def glass_mission(building: Building, mode: str, seed: int) -> dict:
-    """One mission on the estimated pose; the error trace and its scores."""
+    """One mission on the estimated pose, ``mode`` a key of :data:`MODES`; the error trace and its scores."""
     hazards = [building.space(name).id for name in CLOSED_ROUTES]
     grid = build_occupancy_grid(building, hazards=hazards)
     simulator = Simulator(demo_world(building, grid), START, seed=seed)
     planner = RoomPlanner(build_semantic_map(building))
     for space_id in hazards:
         planner.set_hazard(space_id)
-    pose = LocalizedPose(grid, START, mode=mode, seed=seed)
+    kind, trust, _ = MODES[mode]
+    pose = LocalizedPose(grid, START, mode=kind, seed=seed, glass_trust=trust)
     runtime = MissionRuntime(building, grid, simulator, pose, planner=planner, truth=simulator.true_pose)
     pose.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
     trace = {"t": [], "error": [], "glass": [], "dead_reckoning": []}
@@ -100,10 +110,9 @@ def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10
     result = run_glass_experiment(building, seeds=seeds)
     summary = result["summary"]
     fig, ax = plt.subplots(figsize=(9, 4))
-    labels = {"pf": "particle filter alone", "naive": "EKF fusing every pose", "bridge": "BIM-aware bridge"}
-    for mode in MODES:
+    for mode, (_, _, label) in MODES.items():
         trace = result["runs"][mode][0]["trace"]
-        ax.plot(trace["t"], trace["error"], label=labels[mode])
+        ax.plot(trace["t"], trace["error"], label=label)
     trace = result["runs"]["bridge"][0]["trace"]
     glass = np.array(trace["glass"])
     t = np.array(trace["t"])
@@ -119,9 +128,9 @@ def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10
     plt.close(fig)
     rows = ["| mode | RMSE glass (m) | RMSE elsewhere (m) | max error (m) | jumps > 0.5 m | missions |",
             "|---|---|---|---|---|---|"]
-    for mode in MODES:
+    for mode, (_, _, label) in MODES.items():
         s = summary[mode]
-        rows.append(f"| {labels[mode]} | {s['rmse_glass_m']:.3f} | {s['rmse_elsewhere_m']:.3f} | {s['max_error_m']:.2f} | "
+        rows.append(f"| {label} | {s['rmse_glass_m']:.3f} | {s['rmse_elsewhere_m']:.3f} | {s['max_error_m']:.2f} | "
                     f"{s['jumps_over_0_5m']} | {s['missions_succeeded']}/{s['seeds']} |")
     write_section(out_dir, "glass", "## Localization near glass (paper Fig. 10)\n\n" + "\n".join(rows)
                   + "\n\n![error over time](glass_fig10.png)\n", summary, paper=PAPER)
