@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 
 import httpx
+import pytest
 
 
 def _wait(base, predicate, timeout=20.0):
@@ -58,6 +59,24 @@ def test_plan_move_retarget_and_stop(server):
     httpx.post(f"{base}/api/mission/stop", headers=headers).raise_for_status()
     stopped = _wait(base, lambda s: s["mission"]["state"] == "CANCELED" and s["robot"]["speed"] == 0.0, 5)
     assert stopped["robot"]["x"] != start["robot"]["x"] or stopped["robot"]["y"] != start["robot"]["y"]
+
+
+def test_the_robot_steers_on_its_own_estimate_and_the_truth_is_shown_beside_it(server):
+    import math
+
+    base, token, _ = server
+    headers = {"X-Bimnav-Token": token}
+    httpx.post(f"{base}/api/mission/move", json={"goal": "CORRIDOR NORD"}, headers=headers).raise_for_status()
+    state = _wait(base, lambda s: s["robot"]["speed"] > 0.3)
+    moving = _wait(base, lambda s: math.dist((s["robot"]["x"], s["robot"]["y"]),
+                                             (state["robot"]["x"], state["robot"]["y"])) > 2.0)
+    httpx.post(f"{base}/api/mission/stop", headers=headers).raise_for_status()
+    loc, robot = moving["localization"], moving["robot"]
+    assert loc["source"] == "bridge" and not loc["lost"] and loc["kidnaps"] == 0
+    truth = loc["truth"]
+    error = math.dist((robot["x"], robot["y"]), (truth["x"], truth["y"]))
+    assert loc["error_m"] == pytest.approx(error, abs=0.002)
+    assert 0.0 < error < 0.5  # an estimate, not the truth under another name, and a good one
 
 
 def test_site_changes_reach_the_route(server):

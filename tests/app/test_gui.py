@@ -59,6 +59,7 @@ def test_semantic_mode_generate_move_stop(server, page):
     assert (moved["x"], moved["y"]) != (before["x"], before["y"])
     drawn = page.evaluate("view.state.robot")  # the page's arrow follows the live pose
     assert abs(drawn["x"] - moved["x"]) < 1.0
+    assert page.locator("#localization").inner_text().startswith("bridge · lidar ·")  # what it steers on
     ARTIFACTS.mkdir(exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "gui-semantic.png"))
     print(f"screenshot: {ARTIFACTS / 'gui-semantic.png'}")

@@ -1,24 +1,32 @@
-"""The active UWB survey: hear a beacon, loop round its rough position, locate it."""
+"""The active UWB survey: hear a beacon, loop round its rough position, locate it — on the robot's
+own pose estimate, as a real robot would."""
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+import pytest
+
 from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
-from bimnav.navigation import BeaconSurvey, GroundTruthPose, MissionRuntime, SiteStore
+from bimnav.localization import LocalizedPose
+from bimnav.navigation import BeaconSurvey, MissionRuntime, SiteStore, rough_position
 from bimnav.semantic import RoomPlanner, build_semantic_map
 from bimnav.sim import Simulator, demo_world
 
 
-def test_a_beacon_heard_is_surveyed_and_located(demo_building):
+@pytest.mark.parametrize("beacon_id", ["A2", "A4"])  # A4 stands by the tall box, in a corner
+def test_a_beacon_heard_is_surveyed_and_located(demo_building, beacon_id):
     grid = build_occupancy_grid(demo_building)
     world = demo_world(demo_building, grid, walker=False)
-    beacon = next(b for b in world.beacons if b.id == "A2")
+    beacon = next(b for b in world.beacons if b.id == beacon_id)
     sim = Simulator(world, Pose2D(15.0, 1.5, 0.0), seed=3)  # in CORRIDOR SUD, heading for the test room
     site = SiteStore()
-    runtime = MissionRuntime(demo_building, grid, sim, GroundTruthPose(sim),
+    poses = LocalizedPose(grid, sim.true_pose(), mode="bridge", seed=3)
+    runtime = MissionRuntime(demo_building, grid, sim, poses,
                              planner=RoomPlanner(build_semantic_map(demo_building)), site=site, truth=sim.true_pose)
+    poses.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
     survey = BeaconSurvey(runtime, beacon.id, anchor_z=beacon.position_m[2], bias_m=sim.sensors.uwb_bias_m)
     runtime.move("SALLE D'ESSAI")  # on the way the beacon is heard, and the survey takes over
     for _ in range(20 * 400):
@@ -30,7 +38,21 @@ def test_a_beacon_heard_is_surveyed_and_located(demo_building):
     assert survey.phase == "done", survey.reason
     assert math.dist(survey.centre, beacon.position_m[:2]) < 1.5  # the rough position was rough, but near
     error = math.hypot(survey.result.x_m - beacon.position_m[0], survey.result.y_m - beacon.position_m[1])
-    assert error < 0.3  # what the survey achieves today (the lapped test room does better: test_experiment_uwb)
+    assert error < 0.3  # single windows: 0.03–0.5 m over the seeds tried (the lapped test room does better)
     assert sim.collisions == 0
     (asset,) = site.assets()
-    assert asset["id"] == "A2" and asset["space"] == demo_building.space("SALLE D'ESSAI").id
+    assert asset["id"] == beacon_id and asset["space"] == demo_building.space("SALLE D'ESSAI").id
+
+
+def test_ranges_heard_along_a_straight_stretch_leave_the_rough_position_open():
+    """Along a line, a whole arc of points fits the ranges: the survey must listen on, not guess."""
+    beacon = np.array([3.0, 2.0])
+    candidates = np.stack(np.meshgrid(np.arange(-6, 6.01, 0.25), np.arange(-6, 6.01, 0.25)), -1).reshape(-1, 2)
+    line = np.column_stack([np.linspace(-1, 1, 30), np.zeros(30), np.full(30, 0.78)])
+    ranges = np.linalg.norm(line[:, :2] - beacon, axis=1)
+    _, spread = rough_position(line, ranges, anchor_z=0.78, candidates=candidates)
+    assert spread > 3.0  # the mirror image across the line fits as well
+    turned = np.vstack([line, np.column_stack([np.ones(30), np.linspace(0, 2, 30), np.full(30, 0.78)])])
+    ranges = np.linalg.norm(turned[:, :2] - beacon, axis=1)
+    best, spread = rough_position(turned, ranges, anchor_z=0.78, candidates=candidates)
+    assert spread < 2.0 and math.dist(best, beacon) < 0.3  # after a turn it is pinned

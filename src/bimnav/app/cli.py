@@ -90,9 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="semantic: the room route and the cascade; basic: one A* to the goal's centre")
     _site_options(sim)
     sim.add_argument("--seed", type=int, default=0)
-    sim.add_argument("--localization", choices=("truth", "pf", "naive", "bridge"), default="truth",
-                     help="steer on the simulator's truth, or on the robot's own estimate: the particle filter "
-                          "alone, an EKF fusing it, or the BIM-aware bridge")
+    _localization_option(sim)
     sim.add_argument("--realtime", action="store_true", help="run at the pace of the robot's clock")
     sim.add_argument("--log", type=Path, metavar="RUN.mcap", help="write pose, plan, scans and map as MCAP")
     sim.add_argument("--state", type=Path, metavar="SITE.db", help="the site state (SQLite) to read and update")
@@ -168,6 +166,13 @@ def _server_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
     parser.add_argument("--port", type=int, default=8765)
     parser.add_argument("--state", type=Path, metavar="SITE.db", help="the site state (SQLite) to keep")
+    _localization_option(parser)
+
+
+def _localization_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--localization", choices=("bridge", "pf", "naive", "truth"), default="bridge",
+                        help="what the robot steers on: the BIM-aware bridge (default), the particle filter "
+                             "alone, an EKF fusing every filter pose, or the simulator's truth")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -226,7 +231,7 @@ def _demo(args: argparse.Namespace) -> int:
         if args.json:
             _print_building(building, True)
             return 0
-        serve(building, host=args.host, port=args.port, state=args.state)
+        serve(building, host=args.host, port=args.port, state=args.state, localization=args.localization)
     return 0
 
 
@@ -234,7 +239,8 @@ def _serve(args: argparse.Namespace) -> int:
     from bimnav.app.server.serve import serve
     from bimnav.ifc import load_building
 
-    serve(load_building(args.file), host=args.host, port=args.port, state=args.state)
+    serve(load_building(args.file), host=args.host, port=args.port, state=args.state,
+          localization=args.localization)
     return 0
 
 

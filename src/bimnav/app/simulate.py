@@ -9,7 +9,6 @@ from pathlib import Path
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.errors import BimnavError
-from bimnav.localization import LocalizedPose
 from bimnav.navigation import MissionReport, MissionRuntime, SiteStore
 from bimnav.semantic import RoomPlanner, build_semantic_map
 
@@ -26,7 +25,7 @@ class SimulationRequest:
     log: Path | None = None
     state: Path | None = None
     max_time_s: float = 900.0
-    localization: str = "truth"  # or the robot's own estimate: "pf", "naive" or "bridge"
+    localization: str = "bridge"  # the robot's own estimate ("pf", "naive"), or "truth"
 
 
 def simulate(building: Building, request: SimulationRequest) -> tuple[MissionReport, MissionRuntime]:
@@ -46,13 +45,8 @@ def simulate(building: Building, request: SimulationRequest) -> tuple[MissionRep
                           f"{storeys.get(start.storey)}: the simulator drives one storey")
     planner = RoomPlanner(build_semantic_map(building), profile=site.profile(), conditions=site.conditions())
     runtime = digital_twin(building, start, planner, site, seed=request.seed,
-                           clock_offset_s=time.time() if request.state else 0.0)
+                           clock_offset_s=time.time() if request.state else 0.0, localization=request.localization)
     simulator = runtime.robot
-    if request.localization != "truth":
-        # steer on the robot's own estimate; the truth only scores
-        pose = LocalizedPose(runtime.grid, simulator.true_pose(), mode=request.localization, seed=request.seed)
-        pose.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
-        runtime.poses = pose
     log = None
     if request.log is not None:
         from bimnav.app.mcap_log import MissionLog

@@ -52,8 +52,14 @@ class ParticleFilter:
         self.grid = grid
         self.rng = np.random.default_rng(seed)
         frame = grid.frame
-        distance = ndimage.distance_transform_edt(~grid.occupied) * frame.resolution_m
-        self.distance = np.minimum(distance, config.field_clip_m)
+        # distance from each cell's centre to the nearest obstacle surface, on either side of it: a
+        # beam's end inside a wall is as far off as one short of it (AMCL measures to obstacle cell
+        # centres and calls every cell of a wall 0, so a pose pushed towards the nearer wall, its beams'
+        # ends sinking into it, costs nothing — a bias of up to a wall's thickness)
+        half = frame.resolution_m / 2
+        outside = ndimage.distance_transform_edt(~grid.occupied) * frame.resolution_m - half
+        inside = ndimage.distance_transform_edt(grid.occupied) * frame.resolution_m - half
+        self.distance = np.clip(np.where(grid.occupied, inside, outside), 0.0, config.field_clip_m)
         # the likelihood field itself, per cell, as AMCL precomputes it: pz³ for a beam ending there
         self.pz_cubed = self._pz(self.distance) ** 3
         self._off_map = float(self._pz(np.array(config.field_clip_m)) ** 3)

@@ -35,6 +35,11 @@ class PurePursuit:
         self._index = 0  # progress along the path, never going back
 
     @property
+    def progress_index(self) -> int:
+        """The path point the robot has come to (it never goes back)."""
+        return self._index
+
+    @property
     def remaining_m(self) -> float:
         rest = self.path[self._index:]
         return float(np.linalg.norm(np.diff(rest, axis=0), axis=1).sum()) if len(rest) > 1 else 0.0

@@ -49,6 +49,10 @@ class MissionConfig:
     obstacle_memory_m: float = 3.0  # scan points this close that the BIM does not explain become obstacles
     obstacle_margin_m: float = 0.15
     max_replans: int = 5
+    # Nav2's SimpleProgressChecker: not this far from where it was this long ago, the robot is stuck
+    # (against something its cameras do not see, say) and plans around what its lidar shows
+    progress_radius_m: float = 0.5
+    progress_timeout_s: float = 10.0
     controller: ControllerConfig = field(default_factory=ControllerConfig)
 
 
@@ -104,6 +108,7 @@ class MissionRuntime:
         self._blocked_since: float | None = None
         self._obstacles = np.zeros(grid.frame.shape, bool)
         self._goal_xy: tuple[float, float] | None = None
+        self._progress: tuple[float, float, float] | None = None  # (x, y, time) the progress checker measures from
         self.replans = 0
         self.last_scan = None
         self.rooms_visited: list[str] = []
@@ -186,6 +191,7 @@ class MissionRuntime:
     def resume(self) -> None:
         if self.state == MissionState.PAUSED:
             self.state = MissionState.MOVING
+            self._progress = None  # a pause is not being stuck
 
     # -- the control loop -----------------------------------------------------------------------------
     @property
@@ -229,6 +235,14 @@ class MissionRuntime:
                 self._replan_around(pose, scan)
         else:
             self._blocked_since = None
+        if self._progress is None or math.dist(self._progress[:2], pose.xy) > self.config.progress_radius_m:
+            self._progress = (pose.x_m, pose.y_m, self.robot.time_s)
+        elif self.robot.time_s - self._progress[2] > self.config.progress_timeout_s:
+            self._progress = None
+            self._replan_around(pose, scan)
+            if self.state != MissionState.MOVING:
+                return
+            v, w = 0.0, 0.0  # the new path's commands start next period
         self.robot.send_velocity(v, w)
 
     def run(self, *, max_time_s: float = 900.0, on_tick: Callable[[MissionRuntime], None] | None = None,
@@ -298,6 +312,7 @@ class MissionRuntime:
         self._controller = PurePursuit(path.points, self.config.controller)
         self.state = MissionState.MOVING
         self._blocked_since = None
+        self._progress = None
 
     def _fail(self, reason: str) -> None:
         self.robot.stop()
@@ -369,9 +384,32 @@ class MissionRuntime:
         planning = PlanningGrid(grid, costs)
         try:
             start = planning.free_cell_near(pose.x_m, pose.y_m, "the robot")
-            goal = planning.free_cell_near(*self._goal_xy, "the goal")
-            found = astar_on_costs(planning.costs, start, goal, min_cost=1.0, frame=grid.frame)
+            cells = self._detour(planning, start)
         except (GridError, NoPathError) as exc:
             self._fail(f"blocked by an obstacle that is not in the BIM, and no way around it: {exc}")
             return
-        self._start_following(MetricPath(found.cells, found.world, found.cost, 0))
+        self._start_following(MetricPath(cells, grid.frame.to_world(cells), 0.0, 0))
+
+    def _detour(self, planning: PlanningGrid, start: tuple[int, int]) -> np.ndarray:
+        """The rest of the path, with every stretch that the remembered obstacles now block replaced
+        by an A* detour from the free point before it to the free point after it: the detour keeps
+        the room route, or the survey loop, it was on. A path that ends blocked ends at the goal's
+        nearest free cell instead."""
+        rest = self.path.cells[self._controller.progress_index:]
+        free = np.isfinite(planning.costs[rest[:, 0], rest[:, 1]])
+        pieces, here, i = [np.array([start])], start, 0
+        while i < len(rest):
+            if not free[i:].any():  # the path ends among the obstacles
+                pieces.append(astar_on_costs(planning.costs, here, planning.free_cell_near(*self._goal_xy, "the goal"),
+                                             min_cost=1.0).cells[1:])
+                break
+            run = i + int(np.argmax(free[i:]))  # the next free stretch of the path …
+            end = run + (int(np.argmin(free[run:])) if not free[run:].all() else len(rest) - run)
+            try:  # … joined from where the robot is, or the last stretch ends
+                pieces.append(astar_on_costs(planning.costs, here, tuple(rest[run]), min_cost=1.0).cells[1:])
+            except NoPathError:  # a stretch the obstacles cut off: on to the next
+                i = end
+                continue
+            pieces.append(rest[run + 1:end])
+            here, i = tuple(rest[end - 1]), end
+        return np.vstack([piece for piece in pieces if len(piece)])

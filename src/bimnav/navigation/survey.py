@@ -18,25 +18,38 @@ from bimnav.uwb import Detection, locate
 TAG_HEIGHT_M = 0.78
 
 
-def rough_position(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float, candidates: np.ndarray) -> np.ndarray:
-    """The candidate point (N×2 world points, e.g. the free cells) that best explains the ranges:
-    a coarse search that needs no geometry, only to be near. Each candidate is judged on the half
-    of the ranges it explains best: the others may have gone through walls (NLOS, too long)."""
+AMBIGUITY_M = 0.1  # candidates whose misfit is within this of the best are as good as it …
+COMPACT_M = 2.0  # … and while they spread further than this from it, the rough position is not known yet
+
+
+def rough_position(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float,
+                   candidates: np.ndarray) -> tuple[np.ndarray, float]:
+    """The candidate point (N×2 world points, e.g. the free cells) that best explains the ranges —
+    a coarse search that needs no geometry, only to be near — and how far from it the candidates
+    that explain them about as well spread (ranges heard along a straight stretch fit a whole arc).
+    Each candidate is judged on the two thirds of the ranges it explains best: the others may have gone
+    through walls (NLOS, too long)."""
     horizontal = np.sqrt(np.clip(ranges ** 2 - (anchor_z - positions[:, 2]) ** 2, 0, None))
     gaps = np.linalg.norm(candidates[:, None, :] - positions[None, :, :2], axis=2)
     misfit = np.sort(np.abs(gaps - horizontal[None, :]), axis=1)
-    cost = misfit[:, : max(1, misfit.shape[1] // 2)].mean(axis=1)
-    return candidates[int(np.argmin(cost))]
+    cost = misfit[:, : max(1, 2 * misfit.shape[1] // 3)].mean(axis=1)
+    best = candidates[int(np.argmin(cost))]
+    rivals = candidates[cost <= cost.min() + AMBIGUITY_M]
+    return best, float(np.linalg.norm(rivals - best, axis=1).max())
 
 
 @dataclass
 class BeaconSurvey:
-    """Drives ``runtime`` round one beacon and locates it. Call :meth:`step` once per control tick."""
+    """Drives ``runtime`` round one beacon and locates it. Call :meth:`step` once per control tick.
+
+    It listens while the robot goes its way until the ranges pin a rough position (not a whole arc
+    of them), then drives the survey pattern round it."""
 
     runtime: MissionRuntime
     beacon_id: str
     anchor_z: float
-    radius_m: float = 1.2
+    radius_m: float = 1.0
+    far_radius_m: float = 2.5
     laps: int = 3
     bias_m: float = 0.0
     min_samples: int = 30
@@ -46,13 +59,18 @@ class BeaconSurvey:
     result: Detection | None = None
     reason: str = ""
     _first_survey_sample: int = 0
+    _next_look: int = 0
+
+    def __post_init__(self) -> None:
+        self._next_look = self.min_samples
 
     def step(self) -> None:
         pose = self.runtime.poses.pose()
         for r in self.runtime.robot.uwb_ranges():
             if r.beacon_id == self.beacon_id:
                 self.samples.append((pose.x_m, pose.y_m, TAG_HEIGHT_M, r.range_m))
-        if self.phase == "listening" and len(self.samples) >= self.min_samples:
+        if self.phase == "listening" and len(self.samples) >= self._next_look:
+            self._next_look = len(self.samples) + 10  # look again in a second of ranges
             self._start_pattern()
         elif self.phase == "surveying" and self.runtime.state in (MissionState.SUCCEEDED, MissionState.FAILED,
                                                                    MissionState.CANCELED):
@@ -63,8 +81,10 @@ class BeaconSurvey:
         planning = self.runtime.planning
         free = np.argwhere(~planning.blocked[::5, ::5]) * 5  # every 25 cm at 5 cm cells
         candidates = planning.frame.to_world(free)
-        self.centre = rough_position(data[:, :3], data[:, 3] - self.bias_m, anchor_z=self.anchor_z,
-                                     candidates=candidates)
+        self.centre, spread = rough_position(data[:, :3], data[:, 3] - self.bias_m, anchor_z=self.anchor_z,
+                                             candidates=candidates)
+        if spread > COMPACT_M and self.runtime.state == MissionState.MOVING:
+            return  # not known yet: listen on while the robot goes on its way (it stops: take the best)
         try:
             path = self._loop(self.centre)
         except (GridError, NoPathError) as exc:
@@ -75,9 +95,11 @@ class BeaconSurvey:
         self._first_survey_sample = len(self.samples)
 
     def _loop(self, centre: np.ndarray) -> MetricPath:
-        """Laps through points round the rough position: in each 45° sector the free point of the
-        beacon's room nearest ``radius_m`` from it (a beacon in a corner gets an arc, not a circle),
-        joined by A*, starting from the robot."""
+        """Laps through stops round the rough position, joined by A*, starting from the robot: in
+        each 22.5° sector of the beacon's room that has free floor, a stop near ``radius_m`` and one
+        near ``far_radius_m`` from it, taken in turn as the laps go round — a zigzag that varies the
+        bearing and the range together. A beacon on equipment stands by a wall or in a corner, where
+        a circle of one radius gets only an arc, and an arc of equal ranges pins its centre badly."""
         planning = self.runtime.planning
         free = np.argwhere(~planning.blocked[::5, ::5]) * 5
         points = planning.frame.to_world(free)
@@ -87,19 +109,23 @@ class BeaconSurvey:
             points = points[inside]
         offsets = points - centre
         distance = np.linalg.norm(offsets, axis=1)
-        ring = (distance >= 0.6 * self.radius_m) & (distance <= 2.0 * self.radius_m)
+        ring = (distance >= 0.6 * self.radius_m) & (distance <= 1.2 * self.far_radius_m)
         points, offsets, distance = points[ring], offsets[ring], distance[ring]
         if len(points) == 0:
             raise GridError("no free floor round the beacon's rough position")
-        sector = np.floor((np.arctan2(offsets[:, 1], offsets[:, 0]) + math.pi) / (math.pi / 4)).astype(int) % 8
+        sector = np.floor((np.arctan2(offsets[:, 1], offsets[:, 0]) + math.pi) / (math.pi / 8)).astype(int) % 16
         stops = []
-        for k in range(8):
+        for k in range(16):
             mine = np.nonzero(sector == k)[0]
             if len(mine):
-                stops.append(points[mine[np.argmin(np.abs(distance[mine] - self.radius_m))]])
+                radius = self.radius_m if len(stops) % 2 == 0 else self.far_radius_m
+                stops.append(points[mine[np.argmin(np.abs(distance[mine] - radius))]])
+        # round and back: the second lap takes the sectors the other way, so no lap ends with a
+        # long jump across the beacon's free floor back to where it started
+        laps = [stops if lap % 2 == 0 else stops[::-1] for lap in range(self.laps)]
         pose = self.runtime.poses.pose()
         cells = [planning.free_cell_near(pose.x_m, pose.y_m, "the robot")]
-        cells += [planning.free_cell_near(x, y, "a survey point") for x, y in stops * self.laps]
+        cells += [planning.free_cell_near(x, y, "a survey point") for lap in laps for x, y in lap]
         pieces = []
         for a, b in zip(cells, cells[1:]):
             if a == b:

@@ -4,7 +4,10 @@ The robot laps the test room (its boxes leave the line of sight to one beacon gr
 the paper's tag 36 was partly occluded); ranges come from the simulator's radio, whose noise
 model follows the real logs in ``shared/uwb`` (5 cm noise, a 0.2 m device bias, NLOS bias and
 outliers, dropouts). The device bias is calibrated on one beacon at a known position (A2, in
-clear view), the other three are located: 20 detections of 70 positions each.
+clear view), the other three are located: 20 detections of 70 positions each. As on the real robot,
+the tag's positions are the robot's own estimate (the BIM-aware bridge), which it also steers on;
+the simulator's truth only scores — and, for comparison, a second survey on the true poses shows
+how much of the error localization adds.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from bimnav.building import Asset, Building
 from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
+from bimnav.localization import LocalizedPose
 from bimnav.navigation import ControllerConfig, PurePursuit
 from bimnav.sim import Simulator, demo_world
 from bimnav.uwb import calibrate_bias, ellipse, locate
@@ -43,11 +47,13 @@ def loop_path(laps: int, step_m: float = 0.05) -> np.ndarray:
 
 
 def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20, calibration_beacon: str = "A2",
-                     speed_mps: float = 0.5, min_step_m: float = 0.25) -> dict:
+                     speed_mps: float = 0.5, min_step_m: float = 0.25, localization: str = "bridge") -> dict:
     """Lap the test room until every beacon has ``detections`` windows; locate the beacons.
 
     Window positions are ``min_step_m`` apart (the paper's minimum is 10 cm): at 25 cm a window of 70
-    spans a whole lap of this small room, so every window sees each beacon from all round.
+    spans a whole lap of this small room, so every window sees each beacon from all round. The robot
+    steers on, and the windows use, its own pose estimate (``localization``, a
+    :class:`~bimnav.localization.LocalizedPose` mode), or ``"truth"``.
     """
     grid = build_occupancy_grid(building)
     world = demo_world(building, grid, walker=False)
@@ -56,14 +62,22 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
     perimeter = sum(math.dist(a, b) for a, b in zip(LOOP, LOOP[1:] + LOOP[:1]))
     laps = 1 + int(math.ceil(detections * 70 * min_step_m / perimeter * 1.4))  # spikes and dropouts cost samples
     controller = PurePursuit(loop_path(laps), ControllerConfig(max_speed_mps=speed_mps, goal_tolerance_m=0.3))
+    poses = None if localization == "truth" else LocalizedPose(grid, simulator.true_pose(), mode=localization,
+                                                                 seed=seed)
     samples: dict[str, list[tuple[float, float, float, float]]] = {b.id: [] for b in world.beacons}
+    errors = []
     dt = 0.05
+    tag_z = simulator.robot.uwb_tag_height_m
     while controller.remaining_m > 0.3 and simulator.time_s < 3600:  # the loop ends where it starts
-        v, w = controller.command(simulator.true_pose())
+        if poses is not None:
+            poses.update(simulator)
+        pose = simulator.true_pose() if poses is None else poses.pose()
+        errors.append(math.dist(pose.xy, simulator.true_pose().xy))
+        v, w = controller.command(pose)
         simulator.send_velocity(v, w)
         simulator.advance(dt)
-        for r in simulator.uwb_ranges():
-            samples[r.beacon_id].append((r.tag_x_m, r.tag_y_m, r.tag_z_m, r.range_m))
+        for r in simulator.uwb_ranges():  # the message's own tag position is the simulator's truth
+            samples[r.beacon_id].append((pose.x_m, pose.y_m, tag_z, r.range_m))
     truth = {b.id: b.position_m for b in world.beacons}
     arrays = {k: np.array(v) for k, v in samples.items()}
     cal = arrays[calibration_beacon]
@@ -96,7 +110,8 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
         })
     located = [r for r in results if r["found"]]
     return {
-        "seed": seed, "calibration_beacon": calibration_beacon, "bias_m": bias, "sim_time_s": simulator.time_s,
+        "seed": seed, "localization": localization, "pose_rmse_m": float(np.sqrt(np.mean(np.square(errors)))),
+        "calibration_beacon": calibration_beacon, "bias_m": bias, "sim_time_s": simulator.time_s,
         "beacons": results, "rejected_windows": dict(rejected),
         "mean_error_x_m": float(np.mean([r["error_x_m"]["mean"] for r in located])) if located else None,
         "mean_error_y_m": float(np.mean([r["error_y_m"]["mean"] for r in located])) if located else None,
@@ -132,6 +147,8 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) ->
 
     out_dir.mkdir(parents=True, exist_ok=True)
     summary = survey_test_room(building, seed=seed)
+    on_truth = survey_test_room(building, seed=seed, localization="truth")
+    summary["on_true_poses"] = {k: on_truth[k] for k in ("mean_error_x_m", "mean_error_y_m", "bias_m")}
     summary["detected_at"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
     write_assets(building.source, out_dir / "with_assets.ifc", found_assets(building, summary))
     fig, ax = plt.subplots(figsize=(8, 4.6))
@@ -172,9 +189,12 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) ->
     write_section(out_dir, "uwb",
         "## UWB asset localization (paper Table 1, Fig. 9)\n\n"
         f"Simulated test room, seed {seed}; device bias calibrated on beacon {summary['calibration_beacon']}: "
-        f"{summary['bias_m']:.3f} m. Steering and tag positions use the simulator's true pose.\n\n"
+        f"{summary['bias_m']:.3f} m. The robot steers on, and the tag positions are, its own estimate "
+        f"({summary['localization']}; {summary['pose_rmse_m']:.3f} m RMSE against the truth during the survey).\n\n"
         + "\n".join(rows)
         + f"\n\nMean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "
-          f"(paper: {PAPER_TABLE_1['mean_error_x_m']} / {PAPER_TABLE_1['mean_error_y_m']} m).\n\n"
+          f"(paper: {PAPER_TABLE_1['mean_error_x_m']} / {PAPER_TABLE_1['mean_error_y_m']} m). The same survey "
+          f"on the simulator's true poses: x {on_truth['mean_error_x_m']:.3f} m, y {on_truth['mean_error_y_m']:.3f} m."
+          "\n\n"
           "![UWB estimates](uwb_fig9.png)\n", summary, paper=PAPER)
     return summary

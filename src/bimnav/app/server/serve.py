@@ -9,14 +9,16 @@ from bimnav.building import Building
 from bimnav.navigation import SiteStore
 
 
-def serve(building: Building, *, host: str = "127.0.0.1", port: int = 8765, state=None, speedup: float = 1.0) -> None:
+def serve(building: Building, *, host: str = "127.0.0.1", port: int = 8765, state=None, speedup: float = 1.0,
+          localization: str = "bridge") -> None:
     import uvicorn
 
     from bimnav.app.server.api import create_app
     from bimnav.app.server.session import OperatorSession
 
     token = os.environ.get("BIMNAV_TOKEN") or secrets.token_urlsafe(16)
-    session = OperatorSession(building, site=SiteStore(state) if state else None, speedup=speedup)
+    session = OperatorSession(building, site=SiteStore(state) if state else None, speedup=speedup,
+                              localization=localization)
     app = create_app(session, token=token)
     session.start()
     shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host

@@ -12,6 +12,7 @@ from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.building import demo as demo_layout
 from bimnav.errors import BimnavError
+from bimnav.localization import LocalizedPose
 from bimnav.navigation import SiteStore
 from bimnav.semantic import RoomPlanner, build_semantic_map
 
@@ -20,11 +21,12 @@ class OperatorSession:
     """Everything the GUI drives, behind one lock; :meth:`start` runs the control loop in a thread.
 
     The robot is the simulated one (the digital twin of the building); a real robot backend would
-    take the simulator's place behind the same runtime.
+    take the simulator's place behind the same runtime. It steers on its own estimate
+    (``localization``, see :func:`bimnav.app.twin.digital_twin`); the truth is shown beside it.
     """
 
     def __init__(self, building: Building, *, site: SiteStore | None = None, start_room: str | None = None,
-                 seed: int = 0, speedup: float = 1.0):
+                 seed: int = 0, speedup: float = 1.0, localization: str = "bridge"):
         self.building = building
         self.site = site or SiteStore()
         self.lock = threading.RLock()
@@ -32,6 +34,7 @@ class OperatorSession:
         conditions = self.site.conditions()
         self.planner = RoomPlanner(build_semantic_map(building), profile=self.site.profile(), conditions=conditions)
         self.seed = seed
+        self.localization = localization
         rooms = [s for s in building.spaces if s.storey is not None]
         if not rooms:
             raise BimnavError(f"{building.name} has no rooms (IfcSpace) on any storey: nothing to navigate")
@@ -54,7 +57,7 @@ class OperatorSession:
         self.start_space = start_space
         self.storey = start_space.storey
         self.runtime = digital_twin(self.building, start_space, self.planner, self.site, seed=self.seed,
-                                    clock_offset_s=time.time())
+                                    clock_offset_s=time.time(), localization=self.localization)
         self.grid, self.simulator = self.runtime.grid, self.runtime.robot
 
     def switch_storey(self, storey: str) -> None:
@@ -127,7 +130,7 @@ class OperatorSession:
             with self.lock:
                 self.runtime.tick()  # when no mission moves, it keeps sensing and commands nothing
                 self.simulator.advance(dt)
-                pose = self.simulator.true_pose()
+                pose = self.runtime.poses.pose()  # the trail the robot believes it drove, as a real one shows
                 if not self.trail or math.dist(self.trail[-1], pose.xy) > 0.05:
                     self.trail.append(pose.xy)
             ticks += 1
@@ -151,11 +154,23 @@ class OperatorSession:
                 "time_s": round(self.simulator.time_s, 3),
                 "robot": {"x": round(pose.x_m, 3), "y": round(pose.y_m, 3), "yaw": round(pose.yaw_rad, 4),
                           "speed": round(self.simulator.speed_mps, 3)},
+                "localization": self._localization(pose),
                 "mission": self.runtime.progress() | {"mode": self.runtime.mode},
                 "route": route.to_dict() if route is not None else None,
                 "version": self.version,
                 "loop_rate_hz": round(self.loop_rate_hz, 1),
             }
+
+    def _localization(self, estimate) -> dict:
+        """What the robot steers on, how it is doing, and (the robot being simulated) its true pose."""
+        poses, truth = self.runtime.poses, self.simulator.true_pose()
+        out = {"source": self.localization,
+               "truth": {"x": round(truth.x_m, 3), "y": round(truth.y_m, 3), "yaw": round(truth.yaw_rad, 4)},
+               "error_m": round(math.dist(truth.xy, estimate.xy), 3)}
+        if isinstance(poses, LocalizedPose):
+            out |= {"dead_reckoning": poses.dead_reckoning, "lost": poses.lost, "kidnaps": poses.kidnaps,
+                    "jumps_rejected": poses.rejected}
+        return out
 
     def path(self) -> list[list[float]]:
         with self.lock:

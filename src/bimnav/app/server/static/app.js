@@ -89,13 +89,27 @@ function draw() {
     ctx.beginPath(); ctx.moveTo(px - 7, py - 7); ctx.lineTo(px + 7, py + 7); ctx.moveTo(px + 7, py - 7); ctx.lineTo(px - 7, py + 7); ctx.stroke();
   }
   if (view.state) {
-    const { x, y, yaw } = view.state.robot;
-    const [px, py] = t.to(x, y);
     const s = Math.max(8, 0.5 * t.scale);
-    ctx.save(); ctx.translate(px, py); ctx.rotate(-yaw);
-    ctx.beginPath(); ctx.moveTo(s, 0); ctx.lineTo(-s * 0.6, s * 0.55); ctx.lineTo(-s * 0.3, 0); ctx.lineTo(-s * 0.6, -s * 0.55); ctx.closePath();
-    ctx.fillStyle = "#e74c3c"; ctx.fill(); ctx.restore();
+    const loc = view.state.localization;
+    // the simulator's truth as a hollow outline, the robot's own estimate (what it steers on) filled
+    if (loc.source !== "truth") robotMark(t, loc.truth, s, null, "rgba(44,62,80,0.7)");
+    robotMark(t, view.state.robot, s, loc.lost ? "#7f8c8d" : "#e74c3c", null);
   }
+}
+
+function robotMark(t, { x, y, yaw }, s, fill, stroke) {
+  const [px, py] = t.to(x, y);
+  ctx.save(); ctx.translate(px, py); ctx.rotate(-yaw);
+  ctx.beginPath(); ctx.moveTo(s, 0); ctx.lineTo(-s * 0.6, s * 0.55); ctx.lineTo(-s * 0.3, 0); ctx.lineTo(-s * 0.6, -s * 0.55); ctx.closePath();
+  if (fill) { ctx.fillStyle = fill; ctx.fill(); }
+  if (stroke) { ctx.strokeStyle = stroke; ctx.lineWidth = 1.5; ctx.stroke(); }
+  ctx.restore();
+}
+
+function localizationText(loc) {
+  if (loc.source === "truth") return "steering on the simulator's truth";
+  const how = loc.lost ? "lost: relocalizing" : loc.dead_reckoning ? "dead reckoning (glass)" : "lidar";
+  return `${loc.source} · ${how} · ${loc.error_m.toFixed(2)} m from the truth`;
 }
 
 function line(t, points, color, width) {
@@ -272,6 +286,7 @@ function live() {
     view.state = JSON.parse(message.data);
     const m = view.state.mission;
     say(`${m.state}${m.room ? " · " + m.room : ""}${m.next_door ? " → " + m.next_door : ""}${m.reason ? " · " + m.reason : ""}`);
+    $("localization").textContent = localizationText(view.state.localization);
     document.body.dataset.missionState = m.state;
     if (view.state.version !== view.version) await refresh(false);
     draw();
