@@ -79,10 +79,13 @@ class LocalizedPose:
         self._odom = (odometry.x_m, odometry.y_m, odometry.yaw_rad)
         dt = 0.0 if self._last_time is None else odometry.time_s - self._last_time
         self._last_time = odometry.time_s
-        self.ekf.predict(dt)
+        # the readings are the speeds of the period just gone: take them in first, then move the
+        # pose through that period with them (predicting first would integrate the period before's,
+        # a period's lag in yaw all through every turn, and the path swung outwards)
         self.ekf.update_speed(odometry.v_mps)
         self.ekf.update_wheel_yaw_rate(odometry.w_radps)
         self.ekf.update_yaw_rate(imu.yaw_rate_radps)
+        self.ekf.predict(dt)
         self.pf.predict(*self._odom)
         if self.dead_reckoning:
             self._dr_distance += abs(odometry.v_mps) * dt
