@@ -48,6 +48,32 @@ def test_the_ekf_fuses_a_pose_and_reports_its_mahalanobis_distance():
     assert far > 11.34  # what the bridge rejects as a pose jump
 
 
+def test_the_ekf_does_not_walk_the_wheel_scale_off_at_standstill():
+    """Jittering wheel readings around zero say nothing of the wheels' scale."""
+    rng = np.random.default_rng(0)
+    ekf = PoseEkf(Pose2D(0.0, 0.0, 0.0))
+    for _ in range(4000):  # 200 s at 20 Hz
+        ekf.update_speed(rng.normal(0.0, 0.01))
+        ekf.update_wheel_yaw_rate(rng.normal(0.0, 0.01))
+        ekf.update_yaw_rate(0.003 + rng.normal(0.0, 0.005))
+        ekf.predict(0.05)
+    assert ekf.wheel_scale == pytest.approx(1.0, abs=0.005)
+    assert math.hypot(ekf.state[0], ekf.state[1]) < 0.1
+    assert ekf.state[5] == pytest.approx(0.003, abs=0.001)  # the gyro bias, learnt standing still
+
+
+def test_a_robot_standing_still_stays_where_it_is(demo_building):
+    """The operator GUI's robot waits for minutes at a time: its estimate must not wander off."""
+    grid = build_occupancy_grid(demo_building)
+    sim = Simulator(demo_world(demo_building, grid), START, seed=0)
+    pose = LocalizedPose(grid, START, mode="bridge", seed=0)
+    for _ in range(20 * 120):
+        pose.update(sim)
+        sim.advance(0.05)
+    assert math.dist(pose.pose().xy, sim.true_pose().xy) < 0.05
+    assert pose.kidnaps == 0
+
+
 @pytest.mark.parametrize("mode", ["naive", "bridge"])
 def test_a_mission_on_the_estimated_pose(demo_building, mode):
     grid = build_occupancy_grid(demo_building)

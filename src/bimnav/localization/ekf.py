@@ -13,6 +13,7 @@ import numpy as np
 from bimnav.geometry import Pose2D
 
 X, Y, YAW, V, W, BIAS, SCALE = range(7)
+SCALE_MIN_SPEED = 0.05  # m/s or rad/s: slower wheels do not inform their scale
 _POSE_H = np.hstack([np.eye(3), np.zeros((3, 4))])
 
 
@@ -46,14 +47,15 @@ class PoseEkf:
         self.covariance = f @ self.covariance @ f.T + q
 
     def update_speed(self, v_mps: float, std: float = 0.02) -> None:
-        """The wheels' speed: the true speed times the wheel scale."""
+        """The wheels' speed: the true speed times the wheel scale. Near standstill the reading
+        says nothing of the scale, and linearizing the product there would walk it off."""
         v, k = self.state[V], self.state[SCALE]
-        self._update(v_mps - k * v, _row({V: k, SCALE: v}), std)
+        self._update(v_mps - k * v, _row({V: k, SCALE: v} if abs(v_mps) >= SCALE_MIN_SPEED else {V: k}), std)
 
     def update_wheel_yaw_rate(self, w_radps: float, std: float = 0.015) -> None:
         """The wheels' yaw rate: noisier and scaled, but free of the gyro's bias (so the two tell it)."""
         w, k = self.state[W], self.state[SCALE]
-        self._update(w_radps - k * w, _row({W: k, SCALE: w}), std)
+        self._update(w_radps - k * w, _row({W: k, SCALE: w} if abs(w_radps) >= SCALE_MIN_SPEED else {W: k}), std)
 
     def update_yaw_rate(self, w_radps: float, std: float = 0.01) -> None:
         """The gyro measures the yaw rate plus its bias."""

@@ -358,37 +358,42 @@ class MissionRuntime:
             self._fail("the way stays blocked by an obstacle that is not in the BIM")
             return
         self.replans += 1
-        scan = scan or self.robot.scan()
-        if scan is not None:
-            ok = np.isfinite(scan.ranges_m) & (scan.ranges_m < self.config.obstacle_memory_m)
-            angles = scan.angles_rad[ok] + pose.yaw_rad
-            points = np.column_stack([pose.x_m + scan.ranges_m[ok] * np.cos(angles),
-                                      pose.y_m + scan.ranges_m[ok] * np.sin(angles)])
-            cells = self.grid.frame.to_cells(points)
-            inside = (cells[:, 0] >= 0) & (cells[:, 0] < self.grid.frame.rows) & (cells[:, 1] >= 0) & (
-                cells[:, 1] < self.grid.frame.cols)
-            cells = cells[inside]
-            unexplained = ~self.grid.occupied[cells[:, 0], cells[:, 1]]
-            seen = np.zeros(self.grid.frame.shape, bool)
-            seen[cells[unexplained, 0], cells[unexplained, 1]] = True
-            # the scan shows only the obstacle's near side: give what it saw some depth
-            grow = int(round(self.config.obstacle_margin_m / self.grid.frame.resolution_m))
-            self._obstacles |= ndimage.binary_dilation(seen, iterations=grow) if grow else seen
-        grid = self.grid
-        saved = grid.occupied
-        grid.occupied = saved | self._obstacles
-        try:
-            costs = planning_costs(grid, keepout=self.mode == "semantic")
-        finally:
-            grid.occupied = saved
-        planning = PlanningGrid(grid, costs)
+        planning = self.planning_around_obstacles(pose, scan)
         try:
             start = planning.free_cell_near(pose.x_m, pose.y_m, "the robot")
             cells = self._detour(planning, start)
         except (GridError, NoPathError) as exc:
             self._fail(f"blocked by an obstacle that is not in the BIM, and no way around it: {exc}")
             return
-        self._start_following(MetricPath(cells, grid.frame.to_world(cells), 0.0, 0))
+        self._start_following(MetricPath(cells, self.grid.frame.to_world(cells), 0.0, 0))
+
+    def planning_around_obstacles(self, pose: Pose2D, scan=None, *, within_m: float | None = None) -> PlanningGrid:
+        """The planning grid with what the lidar shows that the BIM lacks (boxes, people) within
+        ``within_m`` (default ``obstacle_memory_m``) of ``pose``, remembered from now on, as obstacles."""
+        scan = scan or self.robot.scan()
+        frame = self.grid.frame
+        if scan is not None:
+            reach = self.config.obstacle_memory_m if within_m is None else within_m
+            ok = np.isfinite(scan.ranges_m) & (scan.ranges_m < reach)
+            angles = scan.angles_rad[ok] + pose.yaw_rad
+            points = np.column_stack([pose.x_m + scan.ranges_m[ok] * np.cos(angles),
+                                      pose.y_m + scan.ranges_m[ok] * np.sin(angles)])
+            cells = frame.to_cells(points)
+            inside = (cells[:, 0] >= 0) & (cells[:, 0] < frame.rows) & (cells[:, 1] >= 0) & (cells[:, 1] < frame.cols)
+            cells = cells[inside]
+            unexplained = ~self.grid.occupied[cells[:, 0], cells[:, 1]]
+            seen = np.zeros(frame.shape, bool)
+            seen[cells[unexplained, 0], cells[unexplained, 1]] = True
+            # the scan shows only the obstacle's near side: give what it saw some depth
+            grow = int(round(self.config.obstacle_margin_m / frame.resolution_m))
+            self._obstacles |= ndimage.binary_dilation(seen, iterations=grow) if grow else seen
+        saved = self.grid.occupied
+        self.grid.occupied = saved | self._obstacles
+        try:
+            costs = planning_costs(self.grid, keepout=self.mode == "semantic")
+        finally:
+            self.grid.occupied = saved
+        return PlanningGrid(self.grid, costs)
 
     def _detour(self, planning: PlanningGrid, start: tuple[int, int]) -> np.ndarray:
         """The rest of the path, with every stretch that the remembered obstacles now block replaced

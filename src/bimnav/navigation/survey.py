@@ -100,7 +100,10 @@ class BeaconSurvey:
         near ``far_radius_m`` from it, taken in turn as the laps go round — a zigzag that varies the
         bearing and the range together. A beacon on equipment stands by a wall or in a corner, where
         a circle of one radius gets only an arc, and an arc of equal ranges pins its centre badly."""
-        planning = self.runtime.planning
+        # round the boxes the lidar sees from here too, not only the BIM's walls: all of them that
+        # stand where the pattern may go
+        planning = self.runtime.planning_around_obstacles(self.runtime.poses.pose(),
+                                                          within_m=2 * self.far_radius_m + 3.0)
         free = np.argwhere(~planning.blocked[::5, ::5]) * 5
         points = planning.frame.to_world(free)
         room = self.runtime.room_at(*centre)

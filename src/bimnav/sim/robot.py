@@ -191,6 +191,9 @@ class Simulator:
 
     def _integrate_odometry(self, dt: float) -> None:
         s, st = self.sensors, self.state
+        if st.v == 0.0 and st.w == 0.0:  # wheels that do not turn count no ticks
+            self._measured = (0.0, 0.0)
+            return
         v = st.v * self._odom_scale + self.rng.normal(0.0, s.odom_noise_mps)
         w = st.w * self._odom_scale + self.rng.normal(0.0, s.odom_turn_noise_radps)
         if self.rng.random() < s.odom_slip_p:  # a wheel slips: the wheels turn, the robot does not
