@@ -79,6 +79,31 @@ def test_the_robot_steers_on_its_own_estimate_and_the_truth_is_shown_beside_it(s
     assert 0.0 < error < 0.5  # an estimate, not the truth under another name, and a good one
 
 
+def test_the_operator_tells_a_lost_robot_where_it_is(server):
+    import math
+
+    base, token, _ = server
+    headers = {"X-Bimnav-Token": token}
+    truth = httpx.get(f"{base}/api/state").json()["localization"]["truth"]
+    # a wrong pose estimate (2 m off, in the same corridor): the robot believes it
+    wrong = httpx.post(f"{base}/api/localization", json={"x": truth["x"], "y": truth["y"] + 2.0, "yaw": 0.0},
+                       headers=headers)
+    assert wrong.status_code == 200, wrong.text
+    assert math.dist((wrong.json()["robot"]["x"], wrong.json()["robot"]["y"]), (truth["x"], truth["y"] + 2.0)) < 0.01
+    assert wrong.json()["localization"]["error_m"] > 1.9
+    right = httpx.post(f"{base}/api/localization", json={"x": truth["x"], "y": truth["y"]}, headers=headers).json()
+    assert right["localization"]["error_m"] < 0.05 and not right["localization"]["lost"]
+    # a point in a wall or off the map is refused, and changes nothing
+    for x, y in ((0.0, 0.0), (500.0, 500.0)):
+        refused = httpx.post(f"{base}/api/localization", json={"x": x, "y": y}, headers=headers)
+        assert refused.status_code == 400 and "free floor" in refused.json()["detail"]
+    assert httpx.get(f"{base}/api/state").json()["localization"]["error_m"] < 0.05
+    assert httpx.post(f"{base}/api/localization", json={}, headers=headers).status_code == 400
+    assert httpx.post(f"{base}/api/localization", json={"x": 3.0, "y": 12.0}).status_code == 401
+    lost = httpx.post(f"{base}/api/localization", json={"relocalize": True}, headers=headers).json()
+    assert lost["localization"]["lost"]
+
+
 def test_site_changes_reach_the_route(server):
     base, token, _ = server
     headers = {"X-Bimnav-Token": token}
@@ -125,3 +150,14 @@ def test_the_storey_selector_moves_the_operator_to_another_storey(load_real):
         room = httpx.get(f"{base}/api/state").json()["mission"]["room"]
         assert room in {s.label for s in building.spaces_on(other["id"])}
         assert httpx.post(f"{base}/api/storey", json={"storey": "Attic"}, headers=headers).status_code == 404
+
+
+def test_a_robot_steered_on_the_truth_has_no_estimate_to_set(demo_building):
+    from bimnav.app.server.session import OperatorSession
+    from bimnav.errors import BimnavError
+
+    session = OperatorSession(demo_building, localization="truth")
+    with pytest.raises(BimnavError, match="--localization truth"):
+        session.set_pose(3.0, 16.0, 0.0)
+    localization = session.state()["localization"]
+    assert localization["source"] == "truth" and localization["error_m"] == 0.0 and "lost" not in localization

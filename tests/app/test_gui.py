@@ -174,3 +174,22 @@ def test_the_page_is_usable_on_a_1024_by_768_tablet(server, page):
     assert canvas["width"] > 400 and canvas["height"] > 400
     ARTIFACTS.mkdir(exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "gui-tablet.png"))
+
+
+def test_set_robot_pose_by_pressing_and_dragging_on_the_map(server, page):
+    """Nav2's "2D Pose Estimate": press where the robot is, drag the way it faces."""
+    import math
+
+    target = (3.0, 16.0)  # in CORRIDOR OUEST, 4 m north of the robot
+    page.get_by_role("button", name="Set robot pose").click()
+    box = page.locator("#map").bounding_box()
+    px, py = page.evaluate(f"transform().to({target[0]}, {target[1]})")
+    qx, qy = page.evaluate(f"transform().to({target[0]}, {target[1] + 1.0})")  # facing north
+    page.mouse.move(box["x"] + px, box["y"] + py)
+    page.mouse.down()
+    page.mouse.move(box["x"] + qx, box["y"] + qy, steps=5)
+    page.mouse.up()
+    assert _until(lambda: math.dist((_state(server)["robot"]["x"], _state(server)["robot"]["y"]), target) < 0.15)
+    robot = _state(server)["robot"]
+    assert abs(math.remainder(robot["yaw"] - math.pi / 2, 2 * math.pi)) < 0.1
+    assert _state(server)["localization"]["error_m"] > 3.5  # the robot believes the operator, who was wrong

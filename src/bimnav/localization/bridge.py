@@ -158,6 +158,24 @@ class LocalizedPose:
             self.ekf.reset_pose(pose, covariance + PF_FLOOR)
             self._pf_pose, self._odom_at_fix = pose, self._odom
 
+    # -- the operator's say (Nav2's "2D Pose Estimate", AMCL's global localization service) --------------
+    def set_pose(self, pose: Pose2D, *, std_xy_m: float = 0.25, std_yaw_rad: float = 0.15) -> None:
+        """The robot is at ``pose`` (give or take the spreads): the filter starts again around it,
+        and the EKF is put there."""
+        self.pf.initialize(pose, std_xy_m=std_xy_m, std_yaw_rad=std_yaw_rad)
+        self.pf.w_slow = self.pf.w_fast = 0.0
+        self.ekf.reset_pose(pose, np.diag([std_xy_m ** 2, std_xy_m ** 2, std_yaw_rad ** 2]))
+        self._pf_pose, self._odom_at_fix = pose, self._odom
+        self.lost = self.dead_reckoning = False
+        self._poor_fit = self._found = 0
+        self._settling = SETTLING_SCANS
+
+    def relocalize(self) -> None:
+        """Where the robot is is not known: search the whole storey, as after a kidnapping."""
+        self.lost = True
+        self._poor_fit = self._found = 0
+        self.pf.initialize_global()
+
     def pose(self) -> Pose2D:
         if self.mode != "pf":
             return self.ekf.pose()

@@ -60,6 +60,13 @@ class StoreyRequest(BaseModel):
     storey: str = Field(..., description="storey GlobalId or name")
 
 
+class PoseRequest(BaseModel):
+    x: float | None = Field(None, description="where the robot is, world metres")
+    y: float | None = None
+    yaw: float | None = Field(None, description="its heading, radians (none: keep the estimate's)")
+    relocalize: bool = Field(False, description="instead: search the whole storey for the robot")
+
+
 class WeightsRequest(BaseModel):
     weights: dict[str, float] = Field(..., description=f"any of {', '.join(TERMS)}")
 
@@ -203,6 +210,17 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
                 session.runtime.planning = PlanningGrid.from_grid(session.grid)
             session.bump()
             return {"door": door.id, "closed": request.closed}
+
+    @app.post("/api/localization", dependencies=[Depends(control)],
+              summary="Tell the robot where it is (Nav2's 2D Pose Estimate), or have it search the storey")
+    def localization(request: PoseRequest) -> dict:
+        if request.relocalize:
+            session.relocalize()
+        elif request.x is None or request.y is None:
+            raise HTTPException(400, "give x and y (and yaw if you know it), or relocalize: true")
+        else:
+            session.set_pose(request.x, request.y, request.yaw)
+        return session.state()
 
     @app.post("/api/storey", dependencies=[Depends(control)], summary="Show and drive another storey")
     def storey(request: StoreyRequest) -> dict:

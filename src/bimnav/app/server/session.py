@@ -12,6 +12,7 @@ from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.building import demo as demo_layout
 from bimnav.errors import BimnavError
+from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import SiteStore
 from bimnav.semantic import RoomPlanner, build_semantic_map
@@ -171,6 +172,28 @@ class OperatorSession:
             out |= {"dead_reckoning": poses.dead_reckoning, "lost": poses.lost, "kidnaps": poses.kidnaps,
                     "jumps_rejected": poses.rejected}
         return out
+
+    def set_pose(self, x: float, y: float, yaw: float | None) -> None:
+        """The operator says where the robot is (``yaw`` None: keep the estimate's heading)."""
+        with self.lock:
+            poses = self._estimator()
+            cell = self.grid.frame.to_cell(x, y)
+            if not self.grid.frame.contains(cell) or self.grid.occupied[cell] or self.grid.unknown[cell]:
+                raise BimnavError(f"({x:.2f}, {y:.2f}) is not on the free floor of this storey: the robot cannot stand there")
+            heading = poses.pose().yaw_rad if yaw is None else yaw
+            poses.set_pose(Pose2D(x, y, heading))
+            self.bump()
+
+    def relocalize(self) -> None:
+        with self.lock:
+            self._estimator().relocalize()
+            self.bump()
+
+    def _estimator(self) -> LocalizedPose:
+        if not isinstance(self.runtime.poses, LocalizedPose):
+            raise BimnavError("the robot steers on the simulator's truth (--localization truth): there is no "
+                              "estimate to set")
+        return self.runtime.poses
 
     def path(self) -> list[list[float]]:
         with self.lock:

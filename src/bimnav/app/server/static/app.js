@@ -221,7 +221,34 @@ function setMode(mode) {
   showRoute(); draw();
 }
 
+// Set robot pose (Nav2's "2D Pose Estimate"): press where the robot is, drag the way it faces
+function worldAt(event) {
+  const rect = canvas.getBoundingClientRect();
+  return transform().from(event.clientX - rect.left, event.clientY - rect.top);
+}
+canvas.addEventListener("mousedown", (event) => {
+  if (view.settingPose) { view.poseStart = { world: worldAt(event), px: [event.clientX, event.clientY] }; }
+});
+canvas.addEventListener("mouseup", (event) => {
+  const start = view.poseStart;
+  if (!view.settingPose || !start) return;
+  view.settingPose = false; view.poseStart = null; view.poseJustSet = true;
+  canvas.classList.remove("setting-pose");
+  const [x, y] = start.world;
+  const dragged = Math.hypot(event.clientX - start.px[0], event.clientY - start.px[1]) > 8;
+  const [tx, ty] = worldAt(event);
+  const yaw = dragged ? Math.atan2(ty - y, tx - x) : null;
+  act(() => api("POST", "/api/localization", { x, y, yaw }), `robot pose set at x ${x.toFixed(2)}, y ${y.toFixed(2)}`);
+});
+$("set-pose").onclick = () => {
+  view.settingPose = true; canvas.classList.add("setting-pose");
+  say("press where the robot is, and drag the way it faces");
+};
+$("relocalize").onclick = () => act(() => api("POST", "/api/localization", { relocalize: true }),
+                                    "relocalizing: the robot searches the storey as it moves");
+
 canvas.addEventListener("click", (event) => {
+  if (view.poseJustSet) { view.poseJustSet = false; return; }
   if (!view.map) return;
   const rect = canvas.getBoundingClientRect();
   const [x, y] = transform().from(event.clientX - rect.left, event.clientY - rect.top);
