@@ -21,10 +21,10 @@ def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_pat
     on_truth = summary["on_true_poses"]
     assert on_truth["mean_error_x_m"] <= 0.08 and on_truth["mean_error_y_m"] <= 0.08
     assert abs(on_truth["bias_m"] - 0.2) < 0.03  # the simulator's device bias
-    # … and on the robot's own estimate, as on the real robot, localization adds its error (the
-    # issue's ≤ 0.08 m is not met there: see the UWB issue's note)
-    assert summary["localization"] == "bridge" and 0.03 < summary["pose_rmse_m"] < 0.15
-    assert summary["mean_error_x_m"] <= 0.2 and summary["mean_error_y_m"] <= 0.2
+    # … and on the robot's own estimate, as the paper's robot had, localization adds its error but
+    # it still beats the paper (the issue's ≤ 0.08 m is not met there in y: see the UWB issue's note)
+    assert summary["localization"] == "bridge" and 0.03 < summary["pose_rmse_m"] < 0.1
+    assert summary["mean_error_x_m"] < 0.119 and summary["mean_error_y_m"] < 0.115
     assert abs(summary["bias_m"] - 0.2) < 0.05
     for beacon in located:  # every estimate falls in the room the beacon stands in
         assert beacon["room"] == "SALLE D'ESSAI"
