@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 
 import httpx
@@ -43,6 +44,16 @@ def test_bad_requests_get_4xx_with_a_message(server):
     assert httpx.post(f"{base}/api/hazards", json={"room": "Attic"}, headers=headers).status_code == 404
     nothing = httpx.post(f"{base}/api/mission/move", json={}, headers=headers)
     assert nothing.status_code == 400 and "plan a route first" in nothing.json()["detail"]
+    # numbers that are not numbers (Python's JSON reads NaN and Infinity), or far off the map
+    as_json = headers | {"Content-Type": "application/json"}
+    for path, body in (("/api/localization", b'{"x": NaN, "y": 1.0}'),
+                       ("/api/localization", b'{"x": 3.0, "y": 16.0, "yaw": Infinity}'),
+                       ("/api/mission/plan", b'{"mode": "basic", "goal_xy": [NaN, 2.0]}')):
+        refused = httpx.post(f"{base}{path}", content=body, headers=as_json)
+        assert refused.status_code == 422 and "finite number" in refused.json()["detail"], refused.text
+    far = httpx.post(f"{base}/api/mission/plan", json={"mode": "basic", "goal_xy": [1e308, 2.0]}, headers=headers)
+    assert far.status_code == 409 and "x=1e+308 m, y=2 m is outside the storey's map" in far.json()["detail"]
+    assert math.isfinite(httpx.get(f"{base}/api/state").json()["robot"]["yaw"])  # nothing of it got in
 
 
 def test_plan_move_retarget_and_stop(server):
@@ -62,8 +73,6 @@ def test_plan_move_retarget_and_stop(server):
 
 
 def test_the_robot_steers_on_its_own_estimate_and_the_truth_is_shown_beside_it(server):
-    import math
-
     base, token, _ = server
     headers = {"X-Bimnav-Token": token}
     httpx.post(f"{base}/api/mission/move", json={"goal": "CORRIDOR NORD"}, headers=headers).raise_for_status()
@@ -80,8 +89,6 @@ def test_the_robot_steers_on_its_own_estimate_and_the_truth_is_shown_beside_it(s
 
 
 def test_the_operator_tells_a_lost_robot_where_it_is(server):
-    import math
-
     base, token, _ = server
     headers = {"X-Bimnav-Token": token}
     truth = httpx.get(f"{base}/api/state").json()["localization"]["truth"]

@@ -113,7 +113,8 @@ def test_the_keepout_mask_covers_the_hazard_and_the_glass_mask_the_curtain_wall(
 
 
 def test_map_refuses_bad_options(demo_ifc, tmp_path):
-    for args, message in ((["--resolution", "0"], "must be a positive"), (["--storey", "Attic"], "no storey called"),
+    for args, message in ((["--resolution", "0"], "is not a positive number"), (["--resolution", "nan"], "not a finite"),
+                          (["--storey", "Attic"], "no storey called"),
                           (["--hazard", "Nowhere"], "no room called")):
         result = subprocess.run([sys.executable, "-m", "bimnav", "map", str(demo_ifc), "-o", str(tmp_path), *args],
                                 capture_output=True, text=True, timeout=120)

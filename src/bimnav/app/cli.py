@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import tempfile
@@ -74,7 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     maps.add_argument("file", metavar="FILE.ifc", type=Path)
     maps.add_argument("-o", "--out", required=True, type=Path, metavar="DIR")
     maps.add_argument("--storey", metavar="NAME", help="storey name or id (default: the one with most rooms)")
-    maps.add_argument("--resolution", type=float, default=0.05, metavar="M", help="cell size in metres")
+    maps.add_argument("--resolution", type=_positive, default=0.05, metavar="M", help="cell size in metres")
     _site_options(maps)
     maps.add_argument("--json", action="store_true", help="print the written files as JSON")
     maps.set_defaults(run=_map)
@@ -94,7 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--realtime", action="store_true", help="run at the pace of the robot's clock")
     sim.add_argument("--log", type=Path, metavar="RUN.mcap", help="write pose, plan, scans and map as MCAP")
     sim.add_argument("--state", type=Path, metavar="SITE.db", help="the site state (SQLite) to read and update")
-    sim.add_argument("--max-time", type=float, default=900.0, metavar="S", help="give up after S simulated seconds")
+    sim.add_argument("--max-time", type=_positive, default=900.0, metavar="S", help="give up after S simulated seconds")
     sim.add_argument("--json", action="store_true", help="print JSON")
     sim.set_defaults(run=_simulate)
 
@@ -108,8 +109,8 @@ def build_parser() -> argparse.ArgumentParser:
     assets.add_argument("ranges", metavar="RANGES.csv", type=Path)
     height = assets.add_mutually_exclusive_group(required=True)
     height.add_argument("--anchors-z", type=Path, metavar="FILE", help="CSV with anchor_id and z (other columns ignored)")
-    height.add_argument("--anchor-height", type=float, metavar="Z", help="one height for every beacon, metres")
-    assets.add_argument("--bias", type=float, default=0.0, metavar="B", help="the tag's known range bias, metres")
+    height.add_argument("--anchor-height", type=_finite, metavar="Z", help="one height for every beacon, metres")
+    assets.add_argument("--bias", type=_finite, default=0.0, metavar="B", help="the tag's known range bias, metres")
     assets.add_argument("--ifc", type=Path, metavar="MODEL.ifc", help="the building: name the room each asset is in")
     assets.add_argument("--write-ifc", type=Path, metavar="OUT.ifc", help="with --ifc: a copy of it with the assets")
     assets.add_argument("--state", type=Path, metavar="SITE.db", help="with --ifc: record the assets in the site state")
@@ -153,6 +154,23 @@ def _trip_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", metavar="FILE.ifc", type=Path)
     parser.add_argument("--from", dest="start", required=True, metavar="ROOM")
     parser.add_argument("--to", dest="goal", required=True, metavar="ROOM")
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def _positive(text: str) -> float:
+    value = _finite(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive number")
+    return value
 
 
 def _site_options(parser: argparse.ArgumentParser) -> None:
@@ -289,8 +307,6 @@ def _map(args: argparse.Namespace) -> int:
     from bimnav.app.map_export import export_maps
     from bimnav.ifc import load_building
 
-    if not args.resolution > 0:
-        raise BimnavError(f"--resolution must be a positive number of metres, got {args.resolution}")
     building = load_building(args.file)
     written = export_maps(
         building, args.out, storey=args.storey, resolution_m=args.resolution,

@@ -27,9 +27,10 @@ class GridFrame:
         return (self.rows, self.cols)
 
     def to_cell(self, x: float, y: float) -> tuple[int, int]:
-        """The cell containing world point ``(x, y)`` (it may lie outside the grid)."""
-        return (int(np.floor((y - self.origin_y_m) / self.resolution_m)),
-                int(np.floor((x - self.origin_x_m) / self.resolution_m)))
+        """The cell containing world point ``(x, y)`` (it may lie outside the grid: a point far
+        outside, or not a number, gives a cell just outside it)."""
+        return (_index((y - self.origin_y_m) / self.resolution_m, self.rows),
+                _index((x - self.origin_x_m) / self.resolution_m, self.cols))
 
     def to_cells(self, points: np.ndarray) -> np.ndarray:
         """N×2 world points → N×2 ``(row, col)`` cells."""
@@ -53,3 +54,9 @@ class GridFrame:
             x, y = self.to_world(np.array([cell]))[0]
             raise GridError(f"{what} {tuple(cell)} (x={x:.2f} m, y={y:.2f} m) is outside the "
                             f"{self.rows}×{self.cols} grid")
+
+
+def _index(value: float, size: int) -> int:
+    if not np.isfinite(value):
+        return -1
+    return int(np.floor(min(max(value, -1.0), float(size))))

@@ -10,9 +10,10 @@ import asyncio
 import secrets
 import time
 from importlib import resources
-from typing import Literal
+from typing import Annotated, Literal
 
 from fastapi import Depends, FastAPI, Header, HTTPException, Query, Request, WebSocket, WebSocketDisconnect
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import HTMLResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel, Field
@@ -24,17 +25,20 @@ from bimnav.geometry.polygons import polygon_to_coords
 from bimnav.semantic.weights import TERMS
 
 
+Metres = Annotated[float, Field(allow_inf_nan=False)]
+
+
 class PlanRequest(BaseModel):
     mode: Literal["semantic", "basic"] = "semantic"
     goal: str | None = Field(None, description="a room: GlobalId, Name or LongName (semantic mode)")
-    goal_xy: tuple[float, float] | None = Field(None, description="a point on the map, metres (basic mode)")
+    goal_xy: tuple[Metres, Metres] | None = Field(None, description="a point on the map, metres (basic mode)")
     via: list[str] = Field(default_factory=list, description="rooms to pass through, in order (hybrid mode)")
 
 
 class MoveRequest(BaseModel):
     mode: Literal["semantic", "basic"] | None = None
     goal: str | None = None
-    goal_xy: tuple[float, float] | None = None
+    goal_xy: tuple[Metres, Metres] | None = None
 
 
 class HazardRequest(BaseModel):
@@ -61,9 +65,10 @@ class StoreyRequest(BaseModel):
 
 
 class PoseRequest(BaseModel):
-    x: float | None = Field(None, description="where the robot is, world metres")
-    y: float | None = None
-    yaw: float | None = Field(None, description="its heading, radians (none: keep the estimate's)")
+    x: Metres | None = Field(None, description="where the robot is, world metres")
+    y: Metres | None = None
+    yaw: Annotated[float, Field(allow_inf_nan=False)] | None = Field(
+        None, description="its heading, radians (none: keep the estimate's)")
     relocalize: bool = Field(False, description="instead: search the whole storey for the robot")
 
 
@@ -86,6 +91,13 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
             raise HTTPException(401, "this request changes the robot or the site: give the session token")
         if not secrets.compare_digest(given, token):
             raise HTTPException(403, "wrong session token")
+
+    @app.exception_handler(RequestValidationError)
+    async def malformed(_: Request, exc: RequestValidationError) -> JSONResponse:
+        # one line per problem, without echoing the input (a NaN in it is not even JSON)
+        problems = ["%s: %s" % (".".join(str(part) for part in error["loc"] if part != "body") or "body",
+                                error["msg"]) for error in exc.errors()]
+        return JSONResponse({"detail": "malformed request: " + "; ".join(problems)}, status_code=422)
 
     @app.exception_handler(UnknownRoomError)
     async def unknown(_: Request, exc: UnknownRoomError) -> JSONResponse:
