@@ -94,7 +94,7 @@ class LocalizedPose:
             return
         self._last_scan_time = scan.time_s
         if self.lost:
-            self._relocalize(scan)
+            self._search(scan)
             return
         distrusted = self.mode == "bridge" and self._lidar_distrusted()
         if distrusted and not self.dead_reckoning:
@@ -142,12 +142,10 @@ class LocalizedPose:
         if self._poor_fit < KIDNAP_UPDATES:
             return False
         self.kidnaps += 1
-        self.lost = True
-        self._poor_fit = self._found = 0
-        self.pf.initialize_global()
+        self.relocalize()
         return True
 
-    def _relocalize(self, scan) -> None:
+    def _search(self, scan) -> None:
         if not self.pf.correct(scan):
             return
         pose, covariance = self.pf.estimate()
