@@ -17,15 +17,15 @@ def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_pat
     located = [b for b in summary["beacons"] if b["found"]]
     assert len(located) == 3  # A2 calibrates the device bias; A1, A3, A4 are found
     assert all(b["detections"] >= 18 for b in located)
-    # on the simulator's true poses the survey beats the paper's 0.119 / 0.115 m by a margin …
-    on_truth = summary["on_true_poses"]
-    assert on_truth["mean_error_x_m"] <= 0.08 and on_truth["mean_error_y_m"] <= 0.08
-    assert abs(on_truth["bias_m"] - 0.2) < 0.03  # the simulator's device bias
-    # … and on the robot's own estimate, as the paper's robot had, localization adds its error but
-    # it still beats the paper (the issue's ≤ 0.08 m is not met there in y: see the UWB issue's note)
+    # on the robot's own estimate, as the paper's robot had, the survey beats the paper's 0.119 /
+    # 0.115 m and meets the 0.08 m per axis …
     assert summary["localization"] == "bridge" and 0.03 < summary["pose_rmse_m"] < 0.1
-    assert summary["mean_error_x_m"] < 0.119 and summary["mean_error_y_m"] < 0.115
+    assert summary["mean_error_x_m"] <= 0.08 and summary["mean_error_y_m"] <= 0.08
     assert abs(summary["bias_m"] - 0.2) < 0.05
+    # … and on the simulator's true poses it does better still: localization's share of the error
+    on_truth = summary["on_true_poses"]
+    assert on_truth["mean_error_x_m"] <= 0.05 and on_truth["mean_error_y_m"] <= 0.05
+    assert abs(on_truth["bias_m"] - 0.2) < 0.03  # the simulator's device bias
     for beacon in located:  # every estimate falls in the room the beacon stands in
         assert beacon["room"] == "SALLE D'ESSAI"
         assert np.hypot(*(np.array(beacon["mean_estimate"]) - beacon["truth"][:2])) < 0.3

@@ -73,11 +73,13 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
             poses.update(simulator)
         pose = simulator.true_pose() if poses is None else poses.pose()
         errors.append(math.dist(pose.xy, simulator.true_pose().xy))
+        # each range is paired with the pose of its own instant (the message's own tag position is the
+        # simulator's truth, which only scores)
+        for r in simulator.uwb_ranges():
+            samples[r.beacon_id].append((pose.x_m, pose.y_m, tag_z, r.range_m))
         v, w = controller.command(pose)
         simulator.send_velocity(v, w)
         simulator.advance(dt)
-        for r in simulator.uwb_ranges():  # the message's own tag position is the simulator's truth
-            samples[r.beacon_id].append((pose.x_m, pose.y_m, tag_z, r.range_m))
     truth = {b.id: b.position_m for b in world.beacons}
     arrays = {k: np.array(v) for k, v in samples.items()}
     cal = arrays[calibration_beacon]
