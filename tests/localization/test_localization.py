@@ -198,3 +198,35 @@ def test_twenty_missions_steered_by_the_bridge_all_succeed(demo_building):
                                                          localization="bridge"))[0] for seed in range(20)]
     assert [r.outcome for r in reports] == ["SUCCEEDED"] * 20
     assert sum(r.collisions for r in reports) == 0
+
+
+def test_a_lost_robot_turns_on_the_spot_until_found_then_goes_on_to_its_goal(demo_building):
+    """Steered on the estimate and kidnapped: once the bridge says lost, the runtime does not drive
+    on a pose nobody trusts; it turns on the spot for the search, plans again from where the robot
+    was found, and still gets there."""
+    grid = build_occupancy_grid(demo_building)
+    sim = Simulator(demo_world(demo_building, grid), START, seed=2)
+    pose = LocalizedPose(grid, START, mode="bridge", seed=2)
+    runtime = MissionRuntime(demo_building, grid, sim, pose, planner=RoomPlanner(build_semantic_map(demo_building)),
+                             truth=sim.true_pose)
+    pose.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
+    state = {"teleported": False, "lost_ticks": 0, "moved_while_lost": 0.0, "last": None, "reasons": set()}
+
+    def kidnap(runtime):
+        if not state["teleported"] and sim.time_s > 12 and not pose.dead_reckoning:  # kidnapped off the glass
+            sim.state.x, sim.state.y, sim.state.yaw = START.x_m, START.y_m, START.yaw_rad
+            state["teleported"] = True
+        if pose.lost:
+            state["lost_ticks"] += 1
+            state["moved_while_lost"] += math.dist(state["last"], sim.true_pose().xy)
+            state["reasons"].add(runtime.reason)
+        state["last"] = sim.true_pose().xy
+
+    runtime.move("CORRIDOR EST")
+    report = runtime.run(max_time_s=300, on_tick=kidnap)
+    assert pose.kidnaps == 1 and state["lost_ticks"] > 20 * 5  # lost for a while …
+    assert state["moved_while_lost"] < 0.5  # … and in that time it stopped and turned on the spot
+    assert any("localization lost" in r for r in state["reasons"])
+    assert report.outcome == "SUCCEEDED" and report.collisions == 0
+    assert runtime.room_at(*sim.true_pose().xy).label == "CORRIDOR EST"
+    assert math.dist(sim.true_pose().xy, pose.pose().xy) < 0.3

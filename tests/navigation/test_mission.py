@@ -88,6 +88,29 @@ def test_stop_halts_the_robot_within_one_control_period_and_its_braking_distance
     assert sim.speed_mps == 0.0 and travelled <= allowed
 
 
+def test_a_robot_that_stays_lost_gives_up_in_place_with_a_reason(demo_building):
+    from bimnav.navigation import MissionConfig
+
+    sim, runtime = _demo_runtime(demo_building)
+    runtime.config = MissionConfig(lost_timeout_s=5.0)
+
+    class LostAfterAWhile(GroundTruthPose):  # a localizer that loses the robot 3 s in, for good
+        @property
+        def lost(self):
+            return sim.time_s > 3.0
+
+    runtime.poses = LostAfterAWhile(sim)
+    runtime.move("CORRIDOR EST")
+    at = {}
+    report = runtime.run(max_time_s=60, on_tick=lambda rt: at.setdefault("lost", sim.true_pose()) if sim.time_s > 3.0
+                         else None)
+    assert report.outcome == "FAILED" and "localization lost for 5 s" in report.reason
+    assert 8.0 <= report.sim_time_s <= 9.0
+    # it braked and turned on the spot; it did not go on along the route
+    assert math.dist(at["lost"].xy, sim.true_pose().xy) < 0.3 and sim.speed_mps == 0.0
+    assert abs(math.remainder(sim.true_pose().yaw_rad - at["lost"].yaw_rad, math.tau)) > 0.5
+
+
 def test_an_obstacle_the_bim_lacks_is_passed_around(demo_building):
     hall = demo_building.space("HALL CENTRAL").id
     box = Box("pallet", (17.0, 22.5), (1.2, 1.2), 1.0)  # in the middle of CORRIDOR NORD, on the route

@@ -53,6 +53,11 @@ class MissionConfig:
     # (against something its cameras do not see, say) and plans around what its lidar shows
     progress_radius_m: float = 0.5
     progress_timeout_s: float = 10.0
+    # a localizer that has lost the robot: no driving on a pose nobody trusts — turn on the spot
+    # (every 0.2 rad is a new view for the search) where nothing is this near, and give up after a while
+    lost_spin_radps: float = 0.4
+    lost_clearance_m: float = 0.45
+    lost_timeout_s: float = 60.0
     controller: ControllerConfig = field(default_factory=ControllerConfig)
 
 
@@ -108,6 +113,8 @@ class MissionRuntime:
         self._blocked_since: float | None = None
         self._obstacles = np.zeros(grid.frame.shape, bool)
         self._goal_xy: tuple[float, float] | None = None
+        self._goal: tuple | None = None  # what plan() was asked for, to plan again once relocalized
+        self._lost_since: float | None = None
         self._progress: tuple[float, float, float] | None = None  # (x, y, time) the progress checker measures from
         self.replans = 0
         self.last_scan = None
@@ -152,6 +159,7 @@ class MissionRuntime:
             self._fail(str(exc))
             return None
         self._goal_xy = goal_xy
+        self._goal = (goal, mode, via)
         self.path = path
         if moving:  # a new goal while moving: go there instead, without stopping first
             self._start_following(path)
@@ -177,6 +185,7 @@ class MissionRuntime:
         self.route = None
         self.mode = "basic"
         self._goal_xy = tuple(path.points[-1])
+        self._goal = None
         self._start_following(path)
 
     def stop(self) -> None:
@@ -219,6 +228,13 @@ class MissionRuntime:
             return
         if self.state != MissionState.MOVING:
             return
+        if getattr(self.poses, "lost", False):
+            self._search_in_place()
+            return
+        if self._lost_since is not None:
+            self._found_again(pose, scan)
+            if self.state != MissionState.MOVING:
+                return
         controller = self._controller
         if controller.goal_reached(pose):
             self.robot.stop()
@@ -350,6 +366,39 @@ class MissionRuntime:
             if room.id in self.planner.conditions.hazards:
                 self.hazard_crossings += 1
         self._last_room = index
+
+    def _search_in_place(self) -> None:
+        """The localizer has lost the robot: stay put but turn, so the global search gets new views."""
+        now = self.robot.time_s
+        if self._lost_since is None:
+            self._lost_since = now
+            self.reason = "localization lost: turning on the spot to find where it is"
+        if now - self._lost_since > self.config.lost_timeout_s:
+            self._lost_since = None
+            self._fail(f"localization lost for {self.config.lost_timeout_s:.0f} s: set the robot's pose, "
+                       "or relocalize")
+            return
+        scan = self.last_scan
+        clear = scan is not None and not np.any(scan.ranges_m < self.config.lost_clearance_m)
+        self.robot.send_velocity(0.0, self.config.lost_spin_radps if clear else 0.0)
+
+    def _found_again(self, pose: Pose2D, scan) -> None:
+        """Localized again, perhaps far from where the robot last thought it was: plan again from
+        here to what the mission was asked for, or rejoin the path it was given."""
+        self._lost_since = None
+        self.reason = ""
+        self._progress = None
+        if self._goal is not None:
+            goal, mode, via = self._goal
+            self.plan(goal, mode=mode, via=via)
+            return
+        try:
+            start = self.planning.free_cell_near(pose.x_m, pose.y_m, "the robot")
+            cells = self._detour(self.planning_around_obstacles(pose, scan), start)
+        except (GridError, NoPathError) as exc:
+            self._fail(f"localized again, but no way back to the path from here: {exc}")
+            return
+        self._start_following(MetricPath(cells, self.grid.frame.to_world(cells), 0.0, 0))
 
     def _replan_around(self, pose: Pose2D, scan) -> None:
         """Something the BIM lacks blocks the way: remember it, and plan around it."""

@@ -36,7 +36,11 @@ class Robot(Protocol):
 
 
 class PoseSource(Protocol):
-    """Where the runtime reads the robot's pose: a localizer, or (in simulation) the truth."""
+    """Where the runtime reads the robot's pose: a localizer, or (in simulation) the truth.
+
+    A localizer may also say ``lost`` (a bool attribute): while it is true the runtime does not
+    drive on :meth:`pose`, but turns on the spot until the localizer has found the robot again.
+    """
 
     def update(self, robot: Robot) -> None:
         """Take in what the robot reported since the last control tick."""
