@@ -16,14 +16,14 @@ from bimnav.semantic import RoomPlanner, build_semantic_map
 from bimnav.sim import Simulator, demo_world
 
 
-@pytest.mark.parametrize("beacon_id", ["A2", "A4"])  # A4 stands by the tall box, in a corner
+@pytest.mark.parametrize("beacon_id", ["A1", "A2", "A3", "A4"])  # by walls and boxes, in corners
 def test_a_beacon_heard_is_surveyed_and_located(demo_building, beacon_id):
     grid = build_occupancy_grid(demo_building)
     world = demo_world(demo_building, grid, walker=False)
     beacon = next(b for b in world.beacons if b.id == beacon_id)
-    sim = Simulator(world, Pose2D(15.0, 1.5, 0.0), seed=3)  # in CORRIDOR SUD, heading for the test room
+    sim = Simulator(world, Pose2D(15.0, 1.5, 0.0), seed=4)  # in CORRIDOR SUD, heading for the test room
     site = SiteStore()
-    poses = LocalizedPose(grid, sim.true_pose(), mode="bridge", seed=3)
+    poses = LocalizedPose(grid, sim.true_pose(), mode="bridge", seed=4)
     runtime = MissionRuntime(demo_building, grid, sim, poses,
                              planner=RoomPlanner(build_semantic_map(demo_building)), site=site, truth=sim.true_pose)
     poses.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
@@ -38,8 +38,11 @@ def test_a_beacon_heard_is_surveyed_and_located(demo_building, beacon_id):
     assert survey.phase == "done", survey.reason
     assert math.dist(survey.centre, beacon.position_m[:2]) < 1.5  # the rough position was rough, but near
     error = math.hypot(survey.result.x_m - beacon.position_m[0], survey.result.y_m - beacon.position_m[1])
-    assert error < 0.3  # single windows: 0.03–0.5 m over the seeds tried (the lapped test room does better)
-    assert sim.collisions == 0
+    # 0.02–0.10 m on the robot's estimate over the seeds tried (0.003–0.03 m on the true poses):
+    # the ranges heard on the way in, through walls, are left out, and the pattern is long enough
+    # for two or more windows
+    assert error < 0.15 and survey.result.detections >= 1
+    assert sim.collisions == 0  # past the boxes the BIM does not know, turning included
     (asset,) = site.assets()
     assert asset["id"] == beacon_id and asset["space"] == demo_building.space("SALLE D'ESSAI").id
 

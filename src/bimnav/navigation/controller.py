@@ -22,8 +22,13 @@ class ControllerConfig:
     stop_distance_m: float = 0.35  # an obstacle on the path this close ahead: stop
     path_corridor_m: float = 0.22  # a return this close to the path ahead is in the way
     front_m: float = 0.255  # from the robot's centre to its front (depth ranges start there)
+    width_m: float = 0.43  # the footprint is 2·front_m long and this wide, centred on the robot
     slow_distance_m: float = 1.5  # and from here on, slow down
     creep_fraction: float = 0.15
+    # how far along the path, from where the robot has come to, it looks for the point nearest it
+    # (Nav2 RPP's max_robot_pose_search_dist): a loop or a lap back the same way, passing near, is
+    # not taken for progress
+    search_m: float = 2.0
 
 
 class PurePursuit:
@@ -33,6 +38,7 @@ class PurePursuit:
         self.path = np.asarray(path_xy, dtype=float)
         self.config = config
         self._index = 0  # progress along the path, never going back
+        self._along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(self.path, axis=0), axis=1))])
 
     @property
     def progress_index(self) -> int:
@@ -41,8 +47,7 @@ class PurePursuit:
 
     @property
     def remaining_m(self) -> float:
-        rest = self.path[self._index:]
-        return float(np.linalg.norm(np.diff(rest, axis=0), axis=1).sum()) if len(rest) > 1 else 0.0
+        return float(self._along[-1] - self._along[self._index])
 
     def goal_reached(self, pose: Pose2D) -> bool:
         """At the end of the path — and having come along it: a loop ends where it starts."""
@@ -53,7 +58,8 @@ class PurePursuit:
     def command(self, pose: Pose2D, *, speed_factor: float = 1.0, obstacle_m: float = math.inf) -> tuple[float, float]:
         c = self.config
         here = np.array([pose.x_m, pose.y_m])
-        window = self.path[self._index: self._index + 200]
+        end = int(np.searchsorted(self._along, self._along[self._index] + c.search_m, side="right"))
+        window = self.path[self._index: max(end, self._index + 1)]
         self._index += int(np.argmin(np.linalg.norm(window - here, axis=1)))
         target = self._lookahead(here)
         dx, dy = target - here
@@ -104,3 +110,28 @@ class PurePursuit:
         distance = np.linalg.norm(rest - here, axis=1)
         beyond = np.nonzero(distance >= self.config.lookahead_m)[0]
         return rest[beyond[0]] if len(beyond) else rest[-1]
+
+
+def touches(scan, v: float, w: float, config: ControllerConfig = ControllerConfig(), *, horizon_s: float = 0.5,
+            margin_m: float = 0.03, steps: int = 5) -> bool:
+    """Whether the footprint, driven at ``(v, w)`` for ``horizon_s``, would touch a point the lidar
+    sees (Nav2's collision monitor, in the robot's own frame: no map, no pose estimate needed). It
+    catches what the forward depth camera cannot: a box corner beside the robot as it turns."""
+    if scan is None:
+        return False
+    near = np.isfinite(scan.ranges_m) & (scan.ranges_m < 1.5)
+    px = scan.ranges_m[near] * np.cos(scan.angles_rad[near])
+    py = scan.ranges_m[near] * np.sin(scan.angles_rad[near])
+    half_l, half_w = config.front_m + margin_m, config.width_m / 2 + margin_m
+    for k in range(steps + 1):
+        t = horizon_s * k / steps
+        yaw = w * t
+        if abs(w) > 1e-6:  # along the arc
+            x, y = v / w * math.sin(yaw), v / w * (1.0 - math.cos(yaw))
+        else:
+            x, y = v * t, 0.0
+        c, s = math.cos(yaw), math.sin(yaw)
+        dx, dy = px - x, py - y
+        if np.any((np.abs(c * dx + s * dy) <= half_l) & (np.abs(-s * dx + c * dy) <= half_w)):
+            return True
+    return False

@@ -22,7 +22,7 @@ from bimnav.errors import BimnavError, GridError, NoPathError, NoRouteError
 from bimnav.geometry import Pose2D
 from bimnav.grid import OccupancyGrid, astar_on_costs, mark_seen, planning_costs, rasterize
 from bimnav.navigation.cascade import MetricPath, PlanningGrid, plan_basic, plan_cascade
-from bimnav.navigation.controller import ControllerConfig, PurePursuit
+from bimnav.navigation.controller import ControllerConfig, PurePursuit, touches
 from bimnav.navigation.robot import PoseSource, Robot
 from bimnav.navigation.site_store import SiteStore
 from bimnav.semantic import RoomPlanner, RoomRoute
@@ -245,7 +245,8 @@ class MissionRuntime:
         speed = float(self.grid.speed[cell]) if self.grid.frame.contains(cell) else 1.0
         ahead = controller.blocking_m(pose, view)
         v, w = controller.command(pose, speed_factor=speed, obstacle_m=ahead)
-        if ahead <= controller.config.stop_distance_m:
+        v, w, held = self._monitored(v, w)
+        if ahead <= controller.config.stop_distance_m or held:
             self._blocked_since = self._blocked_since if self._blocked_since is not None else self.robot.time_s
             if self.robot.time_s - self._blocked_since >= self.config.blocked_replan_s:
                 self._replan_around(pose, scan)
@@ -366,6 +367,15 @@ class MissionRuntime:
             if room.id in self.planner.conditions.hazards:
                 self.hazard_crossings += 1
         self._last_room = index
+
+    def _monitored(self, v: float, w: float) -> tuple[float, float, bool]:
+        """The command, or the nearest one whose footprint touches nothing the lidar sees: slower,
+        turning on the spot, backing off a little, or standing still. Whether it was held back."""
+        config = self._controller.config
+        for candidate in ((v, w), (v / 2, w), (0.0, w), (-0.1, 0.0)):
+            if not touches(self.last_scan, *candidate, config):
+                return (*candidate, candidate != (v, w))
+        return 0.0, 0.0, True
 
     def _search_in_place(self) -> None:
         """The localizer has lost the robot: stay put but turn, so the global search gets new views."""

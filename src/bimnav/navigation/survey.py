@@ -51,6 +51,7 @@ class BeaconSurvey:
     radius_m: float = 1.0
     far_radius_m: float = 2.5
     laps: int = 3
+    min_pattern_m: float = 20.0  # two windows of 70 positions 10 cm apart, with room for gaps
     bias_m: float = 0.0
     min_samples: int = 30
     samples: list[tuple[float, float, float, float]] = field(default_factory=list)
@@ -124,23 +125,34 @@ class BeaconSurvey:
                 radius = self.radius_m if len(stops) % 2 == 0 else self.far_radius_m
                 stops.append(points[mine[np.argmin(np.abs(distance[mine] - radius))]])
         # round and back: the second lap takes the sectors the other way, so no lap ends with a
-        # long jump across the beacon's free floor back to where it started
-        laps = [stops if lap % 2 == 0 else stops[::-1] for lap in range(self.laps)]
+        # long jump across the beacon's free floor back to where it started; and laps enough that
+        # the pattern gives the windows it needs (a beacon in a corner has few sectors to go round)
+        stop_cells = [planning.free_cell_near(x, y, "a survey point") for x, y in stops]
         pose = self.runtime.poses.pose()
         cells = [planning.free_cell_near(pose.x_m, pose.y_m, "the robot")]
-        cells += [planning.free_cell_near(x, y, "a survey point") for lap in laps for x, y in lap]
-        pieces = []
-        for a, b in zip(cells, cells[1:]):
-            if a == b:
-                continue
-            found = astar_on_costs(planning.costs, a, b, min_cost=1.0)
-            pieces.append(found.cells if not pieces else found.cells[1:])
-        joined = np.concatenate(pieces)
+
+        def go(cell) -> float:
+            if cell == cells[-1]:
+                return 0.0
+            found = astar_on_costs(planning.costs, cells[-1], cell, min_cost=1.0).cells
+            cells.extend(tuple(c) for c in found[1:])
+            return float(np.linalg.norm(np.diff(found, axis=0), axis=1).sum()) * planning.frame.resolution_m
+
+        go(stop_cells[0])  # the way in is not the pattern
+        pattern_m, lap = 0.0, 0
+        while lap < self.laps or (pattern_m < self.min_pattern_m and lap < 4 * self.laps):
+            for cell in stop_cells if lap % 2 == 0 else stop_cells[::-1]:
+                pattern_m += go(cell)
+            lap += 1
+        joined = np.array(cells)
         return MetricPath(joined, planning.frame.to_world(joined), 0.0, 0)
 
     def _finish(self) -> None:
-        # only what the loop heard: the ranges from before came from wherever the robot happened to be
-        data = np.array(self.samples[self._first_survey_sample:])
+        # only what the loop heard in the beacon's room: the ranges from before came from wherever the
+        # robot happened to be, and those from the way in went through the BIM's walls (NLOS: too long)
+        room = self.runtime.room_at(*self.centre)
+        data = np.array([s for s in self.samples[self._first_survey_sample:]
+                         if room is None or self.runtime.room_at(s[0], s[1]) is room]).reshape(-1, 4)
         found = locate(self.beacon_id, data[:, :3], data[:, 3], anchor_z=self.anchor_z, bias_m=self.bias_m,
                        min_step_m=0.1)
         if found is None:
