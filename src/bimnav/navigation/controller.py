@@ -119,10 +119,12 @@ def touches(scan, v: float, w: float, config: ControllerConfig = ControllerConfi
     catches what the forward depth camera cannot: a box corner beside the robot as it turns."""
     if scan is None:
         return False
-    near = np.isfinite(scan.ranges_m) & (scan.ranges_m < 1.5)
+    half_l, half_w = config.front_m + margin_m, config.width_m / 2 + margin_m
+    near = scan.ranges_m < math.hypot(half_l, half_w) + abs(v) * horizon_s  # all the footprint can reach
+    if not near.any():
+        return False
     px = scan.ranges_m[near] * np.cos(scan.angles_rad[near])
     py = scan.ranges_m[near] * np.sin(scan.angles_rad[near])
-    half_l, half_w = config.front_m + margin_m, config.width_m / 2 + margin_m
     for k in range(steps + 1):
         t = horizon_s * k / steps
         yaw = w * t
