@@ -168,3 +168,44 @@ def test_a_robot_steered_on_the_truth_has_no_estimate_to_set(demo_building):
         session.set_pose(3.0, 16.0, 0.0)
     localization = session.state()["localization"]
     assert localization["source"] == "truth" and localization["error_m"] == 0.0 and "lost" not in localization
+
+
+def test_a_heard_beacon_is_located_from_the_gui_and_becomes_an_asset_in_its_room(demo_building):
+    from conftest import running_server
+
+    with running_server(demo_building, speedup=16.0) as (base, token, session):
+        headers = {"X-Bimnav-Token": token}
+        deadline = time.monotonic() + 10
+        while len(httpx.get(f"{base}/api/beacons").json()["beacons"]) < 4 and time.monotonic() < deadline:
+            time.sleep(0.2)
+        heard = {b["id"]: b for b in httpx.get(f"{base}/api/beacons").json()["beacons"]}
+        assert set(heard) == {"A1", "A2", "A3", "A4"}  # the test room's beacons, through the walls
+        assert all(b["ranges"] > 0 and b["last_range_m"] > 0 and b["asset"] is None for b in heard.values())
+        assert heard["A4"]["height_m"] == 0.5  # the demo's equipment register
+        # bad requests change nothing
+        assert httpx.post(f"{base}/api/beacons/locate", json={"id": "A4"}).status_code == 401
+        unknown = httpx.post(f"{base}/api/beacons/locate", json={"id": "Z9"}, headers=headers)
+        assert unknown.status_code == 400 and "has not been heard" in unknown.json()["detail"]
+        nowhere = httpx.post(f"{base}/api/beacons/locate", json={"id": "A4", "room": "ATTIC"}, headers=headers)
+        assert nowhere.status_code == 404
+        assert httpx.post(f"{base}/api/beacons/locate", json={"id": "A4", "height_m": -1},
+                          headers=headers).status_code == 422
+        assert httpx.get(f"{base}/api/state").json()["survey"] is None
+        # standing still, the robot hears an arc: the survey says so instead of guessing
+        assert httpx.post(f"{base}/api/beacons/locate", json={"id": "A2"}, headers=headers).status_code == 200
+        failed = _wait(base, lambda s: s["survey"]["phase"] != "listening", timeout=20)
+        assert failed["survey"]["phase"] == "failed" and "from where it stands" in failed["survey"]["reason"]
+        # named with its room, the robot drives there, surveys it and records it
+        started = httpx.post(f"{base}/api/beacons/locate", json={"id": "A4", "room": "SALLE D'ESSAI"}, headers=headers)
+        assert started.status_code == 200 and started.json()["survey"]["phase"] == "listening"
+        assert started.json()["mission"]["state"] == "MOVING"
+        done = _wait(base, lambda s: s["survey"]["phase"] in ("done", "failed"), timeout=90)
+        assert done["survey"]["phase"] == "done", done["survey"]["reason"]
+        truth = next(b.position_m for b in session.simulator.world.beacons if b.id == "A4")
+        assert math.dist((done["survey"]["x"], done["survey"]["y"]), truth[:2]) < 0.3
+        beacons = httpx.get(f"{base}/api/beacons").json()
+        (asset,) = beacons["assets"]
+        assert asset["id"] == "A4" and asset["room"] == "SALLE D'ESSAI" and asset["detections"] >= 1
+        assert (asset["x"], asset["y"]) == pytest.approx((done["survey"]["x"], done["survey"]["y"]), abs=1e-3)
+        rooms = {r["label"]: r for r in httpx.get(f"{base}/api/rooms").json()["rooms"]}
+        assert rooms["SALLE D'ESSAI"]["assets"] == ["A4"]

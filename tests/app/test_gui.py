@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import time
 from pathlib import Path
 
 import httpx
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, running_server
 
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
@@ -16,8 +17,9 @@ ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--
 ARTIFACTS = ROOT / "test-artifacts"
 
 
-@pytest.fixture
-def page(server):
+@contextlib.contextmanager
+def opened(server):
+    """The operator page of ``server`` in Chromium, loaded and live."""
     if not Path(CHROMIUM).exists():
         pytest.fail(f"{CHROMIUM} is missing: install Debian's chromium (scripts/setup.sh does, as root)")
     from playwright.sync_api import sync_playwright
@@ -30,6 +32,12 @@ def page(server):
         tab.wait_for_function("document.body.dataset.missionState !== undefined", timeout=15000)
         yield tab
         browser.close()
+
+
+@pytest.fixture
+def page(server):
+    with opened(server) as tab:
+        yield tab
 
 
 def _state(server):
@@ -193,3 +201,22 @@ def test_set_robot_pose_by_pressing_and_dragging_on_the_map(server, page):
     robot = _state(server)["robot"]
     assert abs(math.remainder(robot["yaw"] - math.pi / 2, 2 * math.pi)) < 0.1
     assert _state(server)["localization"]["error_m"] > 3.5  # the robot believes the operator, who was wrong
+
+
+def test_a_beacon_is_located_from_its_row_and_drawn_on_the_map(demo_building):
+    with running_server(demo_building, speedup=16.0) as server, opened(server) as page:
+        page.wait_for_selector("#locate-A4", timeout=10000)  # the robot hears the test room's beacons
+        assert page.locator("#beacons li").count() == 4
+        page.get_by_label("Destination").fill("SALLE D'ESSAI")  # the room it stands in, selected
+        page.get_by_label("Destination").dispatch_event("change")
+        assert page.evaluate("view.selected") == demo_building.space("SALLE D'ESSAI").id
+        page.locator("#locate-A4").click()
+        assert _until(lambda: "listening" in page.locator("#survey-status").inner_text()
+                      or "surveying" in page.locator("#survey-status").inner_text(), timeout=5)
+        page.wait_for_function("document.querySelector('#survey-status').textContent.includes('located')",
+                               timeout=90000)
+        page.wait_for_function("view.beacons.assets.length > 0", timeout=5000)
+        asset = page.evaluate("view.beacons.assets[0]")
+        assert asset["id"] == "A4" and abs(asset["x"] - 6.0) < 0.3 and abs(asset["y"] - 7.3) < 0.3
+        assert "◆" in page.locator("#beacons li[data-beacon='A4']").inner_text()
+        page.screenshot(path=str(ARTIFACTS / "gui-beacon.png"))

@@ -30,8 +30,8 @@ def test_a_beacon_heard_is_surveyed_and_located(demo_building, beacon_id):
     survey = BeaconSurvey(runtime, beacon.id, anchor_z=beacon.position_m[2], bias_m=sim.sensors.uwb_bias_m)
     runtime.move("SALLE D'ESSAI")  # on the way the beacon is heard, and the survey takes over
     for _ in range(20 * 400):
-        survey.step()
         runtime.tick()
+        survey.step()
         if survey.phase in ("done", "failed"):
             break
         sim.advance(runtime.dt_s)

@@ -184,6 +184,9 @@ def _server_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
     parser.add_argument("--port", type=int, default=8765)
     parser.add_argument("--state", type=Path, metavar="SITE.db", help="the site state (SQLite) to keep")
+    parser.add_argument("--uwb-bias", type=_finite, default=0.2, metavar="B",
+                        help="the UWB tag's constant range bias in metres, as `bimnav uwb-calibrate` finds it, for "
+                             "locating beacons (default 0.2: the simulated tag's)")
     _localization_option(parser)
 
 
@@ -249,7 +252,8 @@ def _demo(args: argparse.Namespace) -> int:
         if args.json:
             _print_building(building, True)
             return 0
-        serve(building, host=args.host, port=args.port, state=args.state, localization=args.localization)
+        serve(building, host=args.host, port=args.port, state=args.state, localization=args.localization,
+              uwb_bias_m=args.uwb_bias)
     return 0
 
 
@@ -258,7 +262,7 @@ def _serve(args: argparse.Namespace) -> int:
     from bimnav.ifc import load_building
 
     serve(load_building(args.file), host=args.host, port=args.port, state=args.state,
-          localization=args.localization)
+          localization=args.localization, uwb_bias_m=args.uwb_bias)
     return 0
 
 

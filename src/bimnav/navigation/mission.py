@@ -171,6 +171,7 @@ class MissionRuntime:
         """Start moving: to ``goal`` (planning first), or along the plan made by :meth:`plan`.
         Called while moving with a new goal, the robot turns to it at once."""
         self._stop_requested = False
+        self.replans = 0  # a new mission: it may plan round what blocks it again
         if goal is not None:
             if self.plan(goal, mode=mode or self.mode) is None:
                 return
@@ -182,6 +183,7 @@ class MissionRuntime:
     def follow(self, path: MetricPath) -> None:
         """Drive along a given path (a survey pattern, say) rather than a planned route."""
         self._stop_requested = False
+        self.replans = 0
         self.route = None
         self.mode = "basic"
         self._goal_xy = tuple(path.points[-1])
@@ -325,6 +327,8 @@ class MissionRuntime:
                           path.widened)
 
     def _start_following(self, path: MetricPath) -> None:
+        """Follow ``path``: a new mission's, or a detour of the one going on (which keeps its count of
+        replans: a way that stays blocked ends the mission)."""
         self.path = path
         self._controller = PurePursuit(path.points, self.config.controller)
         self.state = MissionState.MOVING
@@ -370,11 +374,12 @@ class MissionRuntime:
 
     def _monitored(self, v: float, w: float) -> tuple[float, float, bool]:
         """The command, or the nearest one whose footprint touches nothing the lidar sees: slower,
-        turning on the spot, backing off a little, or standing still. Whether it was held back."""
+        turning on the spot, backing off a little, or standing still. Whether it is held from going
+        on (slower is still going on)."""
         config = self._controller.config
-        for candidate in ((v, w), (v / 2, w), (0.0, w), (-0.1, 0.0)):
+        for rank, candidate in enumerate(((v, w), (v / 2, w), (0.0, w), (-0.1, 0.0))):
             if not touches(self.last_scan, *candidate, config):
-                return (*candidate, candidate != (v, w))
+                return (*candidate, rank >= 2)
         return 0.0, 0.0, True
 
     def _search_in_place(self) -> None:

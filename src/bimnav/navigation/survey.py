@@ -8,8 +8,11 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from shapely.geometry import Point
 
+from bimnav.building import Space
 from bimnav.errors import GridError, NoPathError
+from bimnav.geometry.messages import UwbRange
 from bimnav.grid import astar_on_costs
 from bimnav.navigation.cascade import MetricPath
 from bimnav.navigation.mission import MissionRuntime, MissionState
@@ -20,6 +23,7 @@ TAG_HEIGHT_M = 0.78
 
 AMBIGUITY_M = 0.1  # candidates whose misfit is within this of the best are as good as it …
 COMPACT_M = 2.0  # … and while they spread further than this from it, the rough position is not known yet
+STANDING_M = 1.0  # ranges heard from within this of one another come from one place: an arc
 
 
 def rough_position(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float,
@@ -40,10 +44,13 @@ def rough_position(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float
 
 @dataclass
 class BeaconSurvey:
-    """Drives ``runtime`` round one beacon and locates it. Call :meth:`step` once per control tick.
+    """Drives ``runtime`` round one beacon and locates it. Call :meth:`step` once per control tick,
+    after the runtime's tick (so the pose it reads is the one of the ranges' instant).
 
     It listens while the robot goes its way until the ranges pin a rough position (not a whole arc
-    of them), then drives the survey pattern round it."""
+    of them), then drives the survey pattern round it. ``room``, when the operator knows it, keeps
+    the rough position inside that room. A robot standing still hears an arc: if it stops before
+    the rough position is known, the survey fails, saying so."""
 
     runtime: MissionRuntime
     beacon_id: str
@@ -53,6 +60,7 @@ class BeaconSurvey:
     laps: int = 3
     min_pattern_m: float = 20.0  # two windows of 70 positions 10 cm apart, with room for gaps
     bias_m: float = 0.0
+    room: Space | None = None
     min_samples: int = 30
     samples: list[tuple[float, float, float, float]] = field(default_factory=list)
     phase: str = "listening"  # listening → surveying → done | failed
@@ -65,9 +73,11 @@ class BeaconSurvey:
     def __post_init__(self) -> None:
         self._next_look = self.min_samples
 
-    def step(self) -> None:
+    def step(self, ranges: list[UwbRange] | None = None) -> None:
+        """Take in the ranges received since the last tick (by default: read them from the robot,
+        which then hands them to no one else)."""
         pose = self.runtime.poses.pose()
-        for r in self.runtime.robot.uwb_ranges():
+        for r in self.runtime.robot.uwb_ranges() if ranges is None else ranges:
             if r.beacon_id == self.beacon_id:
                 self.samples.append((pose.x_m, pose.y_m, TAG_HEIGHT_M, r.range_m))
         if self.phase == "listening" and len(self.samples) >= self._next_look:
@@ -82,10 +92,21 @@ class BeaconSurvey:
         planning = self.runtime.planning
         free = np.argwhere(~planning.blocked[::5, ::5]) * 5  # every 25 cm at 5 cm cells
         candidates = planning.frame.to_world(free)
+        if self.room is not None:
+            candidates = candidates[[self.room.footprint.contains(Point(x, y)) for x, y in candidates]]
+            if not len(candidates):
+                self.phase, self.reason = "failed", f"{self.room.label} has no free floor to look in"
+                return
         self.centre, spread = rough_position(data[:, :3], data[:, 3] - self.bias_m, anchor_z=self.anchor_z,
                                              candidates=candidates)
         if spread > COMPACT_M and self.runtime.state == MissionState.MOVING:
-            return  # not known yet: listen on while the robot goes on its way (it stops: take the best)
+            return  # not known yet: listen on while the robot goes on its way
+        heard_from = np.ptp(data[:, :2], axis=0).max()
+        if spread > COMPACT_M and heard_from < STANDING_M:  # it stopped (it takes the best) — or never moved
+            self.phase = "failed"
+            self.reason = (f"the robot has heard {self.beacon_id} from where it stands only, and a whole arc fits "
+                           "those ranges: drive it, or name the beacon's room")
+            return
         try:
             path = self._loop(self.centre)
         except (GridError, NoPathError) as exc:

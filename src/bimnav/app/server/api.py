@@ -72,6 +72,14 @@ class PoseRequest(BaseModel):
     relocalize: bool = Field(False, description="instead: search the whole storey for the robot")
 
 
+class LocateRequest(BaseModel):
+    id: str = Field(..., min_length=1, max_length=64, description="the beacon, as the robot hears it")
+    room: str | None = Field(None, description="the room it stands in, if known: the robot drives there and "
+                                                "looks for it inside only")
+    height_m: Metres | None = Field(None, ge=0.0, le=50.0,
+                                    description="its mounting height (default: the equipment register's)")
+
+
 class WeightsRequest(BaseModel):
     weights: dict[str, float] = Field(..., description=f"any of {', '.join(TERMS)}")
 
@@ -232,6 +240,16 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
             raise HTTPException(400, "give x and y (and yaw if you know it), or relocalize: true")
         else:
             session.set_pose(request.x, request.y, request.yaw)
+        return session.state()
+
+    @app.get("/api/beacons", summary="The UWB beacons heard, the assets located, and the survey going on")
+    def beacons() -> dict:
+        return session.beacons()
+
+    @app.post("/api/beacons/locate", dependencies=[Depends(control)],
+              summary="Locate a heard beacon: an active survey round it; it becomes an asset on the map")
+    def locate(request: LocateRequest) -> dict:
+        session.locate(request.id, room=request.room, height_m=request.height_m)
         return session.state()
 
     @app.post("/api/storey", dependencies=[Depends(control)], summary="Show and drive another storey")

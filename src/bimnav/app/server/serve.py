@@ -10,7 +10,7 @@ from bimnav.navigation import SiteStore
 
 
 def serve(building: Building, *, host: str = "127.0.0.1", port: int = 8765, state=None, speedup: float = 1.0,
-          localization: str = "bridge") -> None:
+          localization: str = "bridge", uwb_bias_m: float = 0.2) -> None:
     import uvicorn
 
     from bimnav.app.server.api import create_app
@@ -18,7 +18,7 @@ def serve(building: Building, *, host: str = "127.0.0.1", port: int = 8765, stat
 
     token = os.environ.get("BIMNAV_TOKEN") or secrets.token_urlsafe(16)
     session = OperatorSession(building, site=SiteStore(state) if state else None, speedup=speedup,
-                              localization=localization)
+                              localization=localization, uwb_bias_m=uwb_bias_m)
     app = create_app(session, token=token)
     session.start()
     shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host

@@ -14,7 +14,7 @@ from bimnav.building import demo as demo_layout
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
-from bimnav.navigation import SiteStore
+from bimnav.navigation import BeaconSurvey, SiteStore
 from bimnav.semantic import RoomPlanner, build_semantic_map
 
 
@@ -24,10 +24,16 @@ class OperatorSession:
     The robot is the simulated one (the digital twin of the building); a real robot backend would
     take the simulator's place behind the same runtime. It steers on its own estimate
     (``localization``, see :func:`bimnav.app.twin.digital_twin`); the truth is shown beside it.
+
+    The UWB beacons the robot hears are listed; one of them can be located by an active survey
+    (:class:`bimnav.navigation.BeaconSurvey`), with the tag's range bias ``uwb_bias_m`` (from
+    ``bimnav uwb-calibrate``) and the beacon's mounting height, from ``beacon_heights_m`` (the
+    equipment register; the demo building's is built in) or given with the request.
     """
 
     def __init__(self, building: Building, *, site: SiteStore | None = None, start_room: str | None = None,
-                 seed: int = 0, speedup: float = 1.0, localization: str = "bridge"):
+                 seed: int = 0, speedup: float = 1.0, localization: str = "bridge", uwb_bias_m: float = 0.2,
+                 beacon_heights_m: dict[str, float] | None = None):
         self.building = building
         self.site = site or SiteStore()
         self.lock = threading.RLock()
@@ -36,6 +42,12 @@ class OperatorSession:
         self.planner = RoomPlanner(build_semantic_map(building), profile=self.site.profile(), conditions=conditions)
         self.seed = seed
         self.localization = localization
+        self.uwb_bias_m = uwb_bias_m
+        if beacon_heights_m is None and building.name == demo_layout.BUILDING_NAME:
+            beacon_heights_m = {b.id: b.position_m[2] for b in demo_layout.BEACONS}
+        self.beacon_heights_m = dict(beacon_heights_m or {})
+        self.heard: dict[str, dict] = {}  # beacon id → how often and how far, last
+        self.survey: BeaconSurvey | None = None
         rooms = [s for s in building.spaces if s.storey is not None]
         if not rooms:
             raise BimnavError(f"{building.name} has no rooms (IfcSpace) on any storey: nothing to navigate")
@@ -72,6 +84,8 @@ class OperatorSession:
             self.runtime.stop()
             self._place(rooms[0])
             self.trail.clear()
+            self.heard.clear()
+            self.survey = None
             self.bump()
 
     # -- study mode -----------------------------------------------------------------------------------
@@ -130,6 +144,7 @@ class OperatorSession:
         while self._running:
             with self.lock:
                 self.runtime.tick()  # when no mission moves, it keeps sensing and commands nothing
+                self._listen()
                 self.simulator.advance(dt)
                 pose = self.runtime.poses.pose()  # the trail the robot believes it drove, as a real one shows
                 if not self.trail or math.dist(self.trail[-1], pose.xy) > 0.05:
@@ -146,6 +161,59 @@ class OperatorSession:
             else:
                 next_tick = time.perf_counter()
 
+    # -- UWB beacons -----------------------------------------------------------------------------------
+    def _listen(self) -> None:
+        """The ranges since the last tick: who was heard, and the survey's share of them."""
+        ranges = self.simulator.uwb_ranges()
+        for r in ranges:
+            heard = self.heard.setdefault(r.beacon_id, {"id": r.beacon_id, "ranges": 0})
+            heard.update(ranges=heard["ranges"] + 1, last_range_m=round(r.range_m, 3), last_heard_s=round(r.time_s, 2))
+        survey = self.survey
+        if survey is not None and survey.phase in ("listening", "surveying"):
+            survey.step(ranges)
+            if survey.phase in ("done", "failed"):
+                self.bump()  # a new asset on the map, or a reason to show
+
+    def locate(self, beacon_id: str, *, room: str | None = None, height_m: float | None = None) -> None:
+        """Survey one heard beacon: listen while the robot drives (to ``room``, when given and the
+        robot stands still), loop round the beacon's rough position, and record it as an asset."""
+        with self.lock:
+            if beacon_id not in self.heard:
+                heard = ", ".join(sorted(self.heard)) or "none yet"
+                raise BimnavError(f"beacon {beacon_id!r} has not been heard (heard: {heard})")
+            height = self.beacon_heights_m.get(beacon_id) if height_m is None else height_m
+            if height is None:
+                raise BimnavError(f"the mounting height of beacon {beacon_id!r} is not known: give height_m")
+            space = self.building.space(room) if room is not None else None
+            self.survey = BeaconSurvey(self.runtime, beacon_id, anchor_z=height, bias_m=self.uwb_bias_m, room=space)
+            if space is not None and self.runtime.state.value not in ("MOVING", "PAUSED"):
+                self.runtime.move(space.id, mode="semantic")
+            self.bump()
+
+    def beacons(self) -> dict:
+        with self.lock:
+            rooms = {s.id: s.label for s in self.building.spaces}
+            assets = {a["id"]: a | {"room": rooms.get(a["space"])} for a in self.site.assets()}
+            on_storey = {s.id for s in self.building.spaces if s.storey == self.storey}
+            return {
+                "beacons": [b | {"height_m": self.beacon_heights_m.get(b["id"]), "asset": assets.get(b["id"])}
+                            for b in sorted(self.heard.values(), key=lambda b: b["id"])],
+                "assets": [a for a in assets.values() if a["space"] in on_storey],
+                "survey": self._survey_state(), "uwb_bias_m": self.uwb_bias_m,
+            }
+
+    def _survey_state(self) -> dict | None:
+        survey = self.survey
+        if survey is None:
+            return None
+        out = {"beacon": survey.beacon_id, "phase": survey.phase, "reason": survey.reason,
+               "ranges": len(survey.samples)}
+        if survey.result is not None:
+            r = survey.result
+            out |= {"x": round(r.x_m, 3), "y": round(r.y_m, 3), "std_x": round(r.std_x_m, 3),
+                    "std_y": round(r.std_y_m, 3), "windows": r.detections}
+        return out
+
     # -- what viewers see -------------------------------------------------------------------------
     def state(self) -> dict:
         with self.lock:
@@ -158,6 +226,7 @@ class OperatorSession:
                 "localization": self._localization(pose),
                 "mission": self.runtime.progress() | {"mode": self.runtime.mode},
                 "route": route.to_dict() if route is not None else None,
+                "survey": self._survey_state(),
                 "version": self.version,
                 "loop_rate_hz": round(self.loop_rate_hz, 1),
             }

@@ -6,7 +6,7 @@ const $ = (id) => document.getElementById(id);
 const canvas = $("map");
 const ctx = canvas.getContext("2d");
 const view = { map: null, rooms: [], path: [], trail: [], state: null, version: -1, mode: "semantic",
-               selected: null, basicGoal: null, weights: {}, via: [], study: null };
+               selected: null, basicGoal: null, weights: {}, via: [], study: null, beacons: null };
 
 async function api(method, url, body) {
   const response = await fetch(url, {
@@ -62,7 +62,6 @@ function draw() {
     const [px, py] = t.to(room.interior[0], room.interior[1]);
     ctx.fillStyle = room.hazard ? "#9e2a2a" : "#34495e";
     ctx.font = "11px system-ui"; ctx.textAlign = "center"; ctx.fillText(room.label, px, py);
-    room.assets.forEach((id, i) => { ctx.fillStyle = "#8e44ad"; ctx.fillText("◆ " + id, px, py + 13 * (i + 1)); });
   }
   for (const wall of view.map.walls) polygon(t, wall, "#2c3e50");
   for (const column of view.map.columns) polygon(t, column, "#2c3e50");
@@ -71,6 +70,7 @@ function draw() {
     const [px, py] = t.to(door.centre[0], door.centre[1]);
     ctx.fillStyle = door.closed ? "#c93838" : "#f39c12"; ctx.fillRect(px - 3, py - 3, 6, 6);
   }
+  if (view.beacons) for (const asset of view.beacons.assets) assetMark(t, asset);
   if (view.trail.length > 1) line(t, view.trail, "rgba(142,68,173,0.55)", 2);
   if (view.path.length > 1) line(t, view.path, "#f1c40f", 3);
   const route = view.state && view.state.route;
@@ -104,6 +104,58 @@ function robotMark(t, { x, y, yaw }, s, fill, stroke) {
   if (fill) { ctx.fillStyle = fill; ctx.fill(); }
   if (stroke) { ctx.strokeStyle = stroke; ctx.lineWidth = 1.5; ctx.stroke(); }
   ctx.restore();
+}
+
+function assetMark(t, { id, x, y, std_x, std_y }) {
+  // a located beacon: where it is, and its 1-σ uncertainty (drawn no smaller than 3 px)
+  const [px, py] = t.to(x, y);
+  ctx.beginPath();
+  ctx.ellipse(px, py, Math.max(3, std_x * t.scale), Math.max(3, std_y * t.scale), 0, 0, 2 * Math.PI);
+  ctx.strokeStyle = "#8e44ad"; ctx.lineWidth = 1.5; ctx.stroke(); ctx.lineWidth = 1;
+  ctx.fillStyle = "#8e44ad"; ctx.font = "12px system-ui"; ctx.textAlign = "left";
+  ctx.fillText("◆ " + id, px + 6, py - 6);
+}
+
+function showBeacons() {
+  // one row per beacon, made once (so a refresh never swaps a button from under a click); its text updates
+  const data = view.beacons;
+  if (!data) return;
+  const list = $("beacons");
+  list.querySelectorAll("li[data-beacon]").forEach((row) => {  // another storey: other beacons
+    if (!data.beacons.some((b) => b.id === row.dataset.beacon)) row.remove();
+  });
+  if (!data.beacons.length) { list.innerHTML = '<li class="muted">none heard yet</li>'; return; }
+  list.querySelector(".muted")?.remove();
+  for (const b of data.beacons) {
+    let row = list.querySelector(`li[data-beacon="${b.id}"]`);
+    if (!row) {
+      row = document.createElement("li");
+      row.dataset.beacon = b.id;
+      row.innerHTML = '<span></span> <button class="locate">Locate</button>';
+      row.querySelector("button").id = "locate-" + b.id;
+      row.querySelector("button").onclick = () => {
+        const room = view.rooms.find((r) => r.id === view.selected);
+        act(() => api("POST", "/api/beacons/locate", { id: b.id, room: room ? room.id : null }),
+            `locating ${b.id}` + (room ? ` in ${room.label}` : ""));
+      };
+      list.appendChild(row);
+    }
+    const found = b.asset ? ` · ◆ ${b.asset.x.toFixed(2)}, ${b.asset.y.toFixed(2)} ± ${Math.max(b.asset.std_x, b.asset.std_y).toFixed(2)} m` : "";
+    row.querySelector("span").textContent = `${b.id} · ${b.last_range_m.toFixed(1)} m${found}`;
+  }
+}
+
+function surveyText(survey) {
+  if (!survey) return "";
+  if (survey.phase === "done") return `${survey.beacon} located at ${survey.x.toFixed(2)}, ${survey.y.toFixed(2)} ` +
+    `(± ${Math.max(survey.std_x, survey.std_y).toFixed(2)} m, ${survey.windows} window${survey.windows > 1 ? "s" : ""})`;
+  if (survey.phase === "failed") return `${survey.beacon}: ${survey.reason}`;
+  return `${survey.beacon}: ${survey.phase} (${survey.ranges} ranges)`;
+}
+
+async function refreshBeacons() {
+  view.beacons = await api("GET", "/api/beacons");
+  showBeacons();
 }
 
 function localizationText(loc) {
@@ -207,6 +259,7 @@ async function refresh(force) {
   view.path = (await api("GET", "/api/path")).points;
   view.state = await api("GET", "/api/state");
   view.version = view.state.version;
+  await refreshBeacons();
   if (view.selected) showRoom(view.selected);
   showRoute();
   draw();
@@ -314,6 +367,7 @@ function live() {
     const m = view.state.mission;
     say(`${m.state}${m.room ? " · " + m.room : ""}${m.next_door ? " → " + m.next_door : ""}${m.reason ? " · " + m.reason : ""}`);
     $("localization").textContent = localizationText(view.state.localization);
+    $("survey-status").textContent = surveyText(view.state.survey);
     document.body.dataset.missionState = m.state;
     if (view.state.version !== view.version) await refresh(false);
     draw();
@@ -334,5 +388,5 @@ function live() {
   if (study.task) { $("study-panel").hidden = false; $("study-task").textContent = study.task; }
   sliders();
   live();
-  setInterval(async () => { view.trail = (await api("GET", "/api/trail")).points; }, 1000);
+  setInterval(async () => { view.trail = (await api("GET", "/api/trail")).points; await refreshBeacons(); }, 1000);
 })();
