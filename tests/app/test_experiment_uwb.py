@@ -29,6 +29,10 @@ def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_pat
     for beacon in located:  # every estimate falls in the room the beacon stands in
         assert beacon["room"] == "SALLE D'ESSAI"
         assert np.hypot(*(np.array(beacon["mean_estimate"]) - beacon["truth"][:2])) < 0.3
+    # beyond the paper: each beacon found by the active survey, from the corridor, on the estimate
+    survey = summary["active_survey"]
+    assert [r["id"] for r in survey] == ["A1", "A2", "A3", "A4"] and all(r["phase"] == "done" for r in survey)
+    assert all(r["error_m"] < 0.15 and r["collisions"] == 0 for r in survey)
     assert (tmp_path / "report" / "uwb_fig9.png").read_bytes()[:4] == b"\x89PNG"
     assert "| A1 |" in (tmp_path / "report" / "uwb.md").read_text()
     # the beacons are written back into a copy of the model, and inspect lists them with their rooms

@@ -8,43 +8,26 @@ import math
 import numpy as np
 import pytest
 
-from bimnav.geometry import Pose2D
-from bimnav.grid import build_occupancy_grid
-from bimnav.localization import LocalizedPose
-from bimnav.navigation import BeaconSurvey, MissionRuntime, SiteStore, rough_position
-from bimnav.semantic import RoomPlanner, build_semantic_map
-from bimnav.sim import Simulator, demo_world
+from bimnav.navigation import SiteStore, rough_position
 
 
 @pytest.mark.parametrize("beacon_id", ["A1", "A2", "A3", "A4"])  # by walls and boxes, in corners
 def test_a_beacon_heard_is_surveyed_and_located(demo_building, beacon_id):
-    grid = build_occupancy_grid(demo_building)
-    world = demo_world(demo_building, grid, walker=False)
-    beacon = next(b for b in world.beacons if b.id == beacon_id)
-    sim = Simulator(world, Pose2D(15.0, 1.5, 0.0), seed=4)  # in CORRIDOR SUD, heading for the test room
+    from bimnav.app.experiments.uwb import survey_beacon
+
     site = SiteStore()
-    poses = LocalizedPose(grid, sim.true_pose(), mode="bridge", seed=4)
-    runtime = MissionRuntime(demo_building, grid, sim, poses,
-                             planner=RoomPlanner(build_semantic_map(demo_building)), site=site, truth=sim.true_pose)
-    poses.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
-    survey = BeaconSurvey(runtime, beacon.id, anchor_z=beacon.position_m[2], bias_m=sim.sensors.uwb_bias_m)
-    runtime.move("SALLE D'ESSAI")  # on the way the beacon is heard, and the survey takes over
-    for _ in range(20 * 400):
-        runtime.tick()
-        survey.step()
-        if survey.phase in ("done", "failed"):
-            break
-        sim.advance(runtime.dt_s)
-    assert survey.phase == "done", survey.reason
-    assert math.dist(survey.centre, beacon.position_m[:2]) < 1.5  # the rough position was rough, but near
-    error = math.hypot(survey.result.x_m - beacon.position_m[0], survey.result.y_m - beacon.position_m[1])
+    # from CORRIDOR SUD, heading for the test room: on the way the beacon is heard, the survey takes over
+    result = survey_beacon(demo_building, beacon_id, seed=4, site=site)
+    assert result["phase"] == "done", result["reason"]
+    assert result["rough_error_m"] < 1.5  # the rough position was rough, but near
     # 0.02–0.10 m on the robot's estimate over the seeds tried (0.003–0.03 m on the true poses):
     # the ranges heard on the way in, through walls, are left out, and the pattern is long enough
     # for two or more windows
-    assert error < 0.15 and survey.result.detections >= 1
-    assert sim.collisions == 0  # past the boxes the BIM does not know, turning included
+    assert result["error_m"] < 0.15 and result["windows"] >= 1
+    assert result["collisions"] == 0  # past the boxes the BIM does not know, turning included
     (asset,) = site.assets()
     assert asset["id"] == beacon_id and asset["space"] == demo_building.space("SALLE D'ESSAI").id
+    assert math.dist((asset["x"], asset["y"]), result["estimate"]) < 1e-9
 
 
 def test_ranges_heard_along_a_straight_stretch_leave_the_rough_position_open():

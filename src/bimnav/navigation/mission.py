@@ -170,8 +170,7 @@ class MissionRuntime:
     def move(self, goal: str | tuple[float, float] | None = None, *, mode: str | None = None) -> None:
         """Start moving: to ``goal`` (planning first), or along the plan made by :meth:`plan`.
         Called while moving with a new goal, the robot turns to it at once."""
-        self._stop_requested = False
-        self.replans = 0  # a new mission: it may plan round what blocks it again
+        self._new_mission()
         if goal is not None:
             if self.plan(goal, mode=mode or self.mode) is None:
                 return
@@ -182,8 +181,7 @@ class MissionRuntime:
 
     def follow(self, path: MetricPath) -> None:
         """Drive along a given path (a survey pattern, say) rather than a planned route."""
-        self._stop_requested = False
-        self.replans = 0
+        self._new_mission()
         self.route = None
         self.mode = "basic"
         self._goal_xy = tuple(path.points[-1])
@@ -325,6 +323,12 @@ class MissionRuntime:
         cells = np.vstack([lead.cells[:-1], path.cells])
         return MetricPath(cells, self.grid.frame.to_world(cells), lead.cost + path.cost, path.searched_cells,
                           path.widened)
+
+    def _new_mission(self) -> None:
+        """What one mission counted or was waiting for does not carry over to the next."""
+        self._stop_requested = False
+        self.replans = 0  # it may plan round what blocks it again
+        self._lost_since = None
 
     def _start_following(self, path: MetricPath) -> None:
         """Follow ``path``: a new mission's, or a detour of the one going on (which keeps its count of

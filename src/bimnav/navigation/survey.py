@@ -49,8 +49,9 @@ class BeaconSurvey:
 
     It listens while the robot goes its way until the ranges pin a rough position (not a whole arc
     of them), then drives the survey pattern round it. ``room``, when the operator knows it, keeps
-    the rough position inside that room. A robot standing still hears an arc: if it stops before
-    the rough position is known, the survey fails, saying so."""
+    the rough position inside that room. Should the robot stop before the rough position is
+    pinned, the best candidate is taken — unless all it heard came from one spot, which fits a
+    whole arc: then the survey fails, saying so."""
 
     runtime: MissionRuntime
     beacon_id: str
@@ -101,8 +102,7 @@ class BeaconSurvey:
                                              candidates=candidates)
         if spread > COMPACT_M and self.runtime.state == MissionState.MOVING:
             return  # not known yet: listen on while the robot goes on its way
-        heard_from = np.ptp(data[:, :2], axis=0).max()
-        if spread > COMPACT_M and heard_from < STANDING_M:  # it stopped (it takes the best) — or never moved
+        if spread > COMPACT_M and np.ptp(data[:, :2], axis=0).max() < STANDING_M:
             self.phase = "failed"
             self.reason = (f"the robot has heard {self.beacon_id} from where it stands only, and a whole arc fits "
                            "those ranges: drive it, or name the beacon's room")

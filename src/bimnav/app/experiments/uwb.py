@@ -26,7 +26,8 @@ from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
 from bimnav.localization import LocalizedPose
-from bimnav.navigation import ControllerConfig, PurePursuit
+from bimnav.navigation import BeaconSurvey, ControllerConfig, MissionRuntime, PurePursuit, SiteStore
+from bimnav.semantic import RoomPlanner, build_semantic_map
 from bimnav.sim import Simulator, demo_world
 from bimnav.uwb import calibrate_bias, ellipse, locate
 
@@ -121,6 +122,35 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
     }
 
 
+def survey_beacon(building: Building, beacon_id: str, *, seed: int = 0, site: SiteStore | None = None) -> dict:
+    """Beyond the paper: the active survey of one beacon, from CORRIDOR SUD. The robot heads for the
+    test room on the bridge's estimate; once the ranges pin the beacon's rough position it drives
+    the survey pattern round it, and locates it from what it heard there (single windows, not the
+    lapped room's twenty)."""
+    grid = build_occupancy_grid(building)
+    world = demo_world(building, grid, walker=False)
+    beacon = next(b for b in world.beacons if b.id == beacon_id)
+    simulator = Simulator(world, Pose2D(15.0, 1.5, 0.0), seed=seed)
+    poses = LocalizedPose(grid, simulator.true_pose(), mode="bridge", seed=seed)
+    runtime = MissionRuntime(building, grid, simulator, poses, planner=RoomPlanner(build_semantic_map(building)),
+                             site=site, truth=simulator.true_pose)
+    poses.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
+    survey = BeaconSurvey(runtime, beacon_id, anchor_z=beacon.position_m[2], bias_m=simulator.sensors.uwb_bias_m)
+    runtime.move(layout.TEST_ROOM)
+    while survey.phase not in ("done", "failed") and simulator.time_s < 400:
+        runtime.tick()
+        survey.step()
+        simulator.advance(runtime.dt_s)
+    out = {"id": beacon_id, "seed": seed, "phase": survey.phase, "reason": survey.reason,
+           "sim_time_s": round(simulator.time_s, 1), "collisions": simulator.collisions,
+           "rough_error_m": None if survey.centre is None else math.dist(survey.centre, beacon.position_m[:2])}
+    if survey.result is not None:
+        r = survey.result
+        out |= {"estimate": [r.x_m, r.y_m], "windows": r.detections,
+                "error_m": math.dist((r.x_m, r.y_m), beacon.position_m[:2])}
+    return out
+
+
 def found_assets(building: Building, summary: dict) -> list[Asset]:
     """The located beacons as assets: in the space that holds their estimate."""
     assets = []
@@ -151,6 +181,7 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) ->
     summary = survey_test_room(building, seed=seed)
     on_truth = survey_test_room(building, seed=seed, localization="truth")
     summary["on_true_poses"] = {k: on_truth[k] for k in ("mean_error_x_m", "mean_error_y_m", "bias_m")}
+    summary["active_survey"] = [survey_beacon(building, b.id, seed=seed) for b in layout.BEACONS]
     summary["detected_at"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
     write_assets(building.source, out_dir / "with_assets.ifc", found_assets(building, summary))
     fig, ax = plt.subplots(figsize=(8, 4.6))
@@ -198,5 +229,16 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) ->
           f"(paper: {PAPER_TABLE_1['mean_error_x_m']} / {PAPER_TABLE_1['mean_error_y_m']} m). The same survey "
           f"on the simulator's true poses: x {on_truth['mean_error_x_m']:.3f} m, y {on_truth['mean_error_y_m']:.3f} m."
           "\n\n"
-          "![UWB estimates](uwb_fig9.png)\n", summary, paper=PAPER)
+          "![UWB estimates](uwb_fig9.png)\n\n"
+          "**Beyond the paper: the active survey.** From CORRIDOR SUD the robot heads for the test room; "
+          "once the ranges pin a beacon's rough position it drives a zigzag round it and locates it from "
+          "what it heard in the beacon's room (on its own estimate, with the device bias known):\n\n"
+          "| beacon | result | error (m) | windows | robot time (s) | collisions |\n|---|---|---|---|---|---|\n"
+          + "\n".join(_survey_row(r) for r in summary["active_survey"]) + "\n", summary, paper=PAPER)
     return summary
+
+
+def _survey_row(r: dict) -> str:
+    found = (f"done | {r['error_m']:.3f} | {r['windows']}" if r["phase"] == "done"
+             else f"{r['phase']}: {r['reason']} | – | –")
+    return f"| {r['id']} | {found} | {r['sim_time_s']:.0f} | {r['collisions']} |"
