@@ -61,7 +61,8 @@ class ParticleFilter:
         inside = ndimage.distance_transform_edt(grid.occupied) * frame.resolution_m - half
         self.distance = np.clip(np.where(grid.occupied, inside, outside), 0.0, config.field_clip_m)
         # the likelihood field itself, per cell, as AMCL precomputes it: pz³ for a beam ending there
-        self.pz_cubed = self._pz(self.distance) ** 3
+        # (single precision: half the memory the beams' random lookups go through, twice as fast)
+        self.pz_cubed = (self._pz(self.distance) ** 3).astype(np.float32)
         self._off_map = float(self._pz(np.array(config.field_clip_m)) ** 3)
         self.free_cells = np.argwhere(~(grid.occupied | grid.unknown))
         self.particles = np.zeros((config.max_particles, 3))
@@ -179,7 +180,7 @@ class ParticleFilter:
         """KLD sampling (Fox 2003): enough particles that the histogram's KL error stays under kld_err."""
         c = self.config
         keys = _bin_keys(self.particles)
-        k = len(np.unique(keys[self.weights > 0.1 / len(self.weights)]))
+        k = len(set(keys[self.weights > 0.1 / len(self.weights)].tolist()))  # occupied bins (a set: no sort)
         if k <= 1:
             return c.min_particles
         z = stats.norm.ppf(c.kld_z)
