@@ -298,7 +298,7 @@ $("set-pose").onclick = () => {
   say("press where the robot is, and drag the way it faces");
 };
 $("relocalize").onclick = () => act(() => api("POST", "/api/localization", { relocalize: true }),
-                                    "relocalizing: the robot searches the storey as it moves");
+                                    "relocalizing: the robot searches the storey (on a mission it turns on the spot until found)");
 
 canvas.addEventListener("click", (event) => {
   if (view.poseJustSet) { view.poseJustSet = false; return; }
