@@ -103,7 +103,6 @@ def main() -> None:
         pose = LocalizedPose(grid, start, mode="bridge", seed=seed)
         runtime = MissionRuntime(building, grid, sim, pose, planner=RoomPlanner(build_semantic_map(building)),
                                  truth=sim.true_pose)
-        pose.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
         runtime.move("CORRIDOR EST")
         started = time.perf_counter()
         report = runtime.run(max_time_s=300)

@@ -82,7 +82,6 @@ def test_a_mission_on_the_estimated_pose(demo_building, mode):
     pose = LocalizedPose(grid, start, mode=mode, seed=1)
     runtime = MissionRuntime(demo_building, grid, sim, pose, planner=RoomPlanner(build_semantic_map(demo_building)),
                              truth=sim.true_pose)
-    pose.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
     runtime.move("CORRIDOR EST")
     errors = []
     report = runtime.run(max_time_s=300, on_tick=lambda rt: errors.append(
@@ -138,7 +137,7 @@ def _drive_on_truth(building, seed, pose_source, on_tick, *, goal="CORRIDOR EST"
 
     runtime = MissionRuntime(building, grid, sim, Truth(), planner=RoomPlanner(build_semantic_map(building)),
                              truth=sim.true_pose)
-    pose_source.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
+    pose_source.path_ahead = runtime.path_points
     runtime.move(goal)
     runtime.run(max_time_s=300, on_tick=lambda rt: on_tick(sim, rt))
     return sim
@@ -209,7 +208,6 @@ def test_a_lost_robot_turns_on_the_spot_until_found_then_goes_on_to_its_goal(dem
     pose = LocalizedPose(grid, START, mode="bridge", seed=2)
     runtime = MissionRuntime(demo_building, grid, sim, pose, planner=RoomPlanner(build_semantic_map(demo_building)),
                              truth=sim.true_pose)
-    pose.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
     state = {"teleported": False, "lost_ticks": 0, "moved_while_lost": 0.0, "last": None, "reasons": set()}
 
     def kidnap(runtime):

@@ -20,8 +20,8 @@ def write_preview(path: Path, building: Building, grid: OccupancyGrid, *, hazard
                   route_xy: np.ndarray | None = None, routes=()) -> Path:
     """``routes``: more paths to draw, each ``(xy, colour, label)``, with a legend."""
     frame = grid.frame
-    extent = (frame.origin_x_m, frame.origin_x_m + frame.cols * frame.resolution_m,
-              frame.origin_y_m, frame.origin_y_m + frame.rows * frame.resolution_m)
+    x0, y0, x1, y1 = frame.bounds
+    extent = (x0, x1, y0, y1)
     width = extent[1] - extent[0]
     height = extent[3] - extent[2]
     fig, ax = plt.subplots(figsize=(min(16, max(6, width / 3)), min(12, max(4, height / 3)) + 0.6))

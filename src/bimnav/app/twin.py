@@ -36,8 +36,5 @@ def digital_twin(building: Building, start: Space, planner: RoomPlanner, site: S
         poses = GroundTruthPose(simulator)
     else:
         poses = LocalizedPose(grid, simulator.true_pose(), mode=localization, seed=seed)
-    runtime = MissionRuntime(building, grid, simulator, poses, planner=planner, site=site,
-                             truth=simulator.true_pose, clock_offset_s=clock_offset_s)
-    if isinstance(poses, LocalizedPose):
-        poses.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
-    return runtime
+    return MissionRuntime(building, grid, simulator, poses, planner=planner, site=site,
+                          truth=simulator.true_pose, clock_offset_s=clock_offset_s)

@@ -26,6 +26,12 @@ class GridFrame:
     def shape(self) -> tuple[int, int]:
         return (self.rows, self.cols)
 
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """``(x_min, y_min, x_max, y_max)`` of the area the grid covers, world metres."""
+        return (self.origin_x_m, self.origin_y_m, self.origin_x_m + self.cols * self.resolution_m,
+                self.origin_y_m + self.rows * self.resolution_m)
+
     def to_cell(self, x: float, y: float) -> tuple[int, int]:
         """The cell containing world point ``(x, y)`` (it may lie outside the grid: a point far
         outside, or not a number, gives a cell just outside it)."""

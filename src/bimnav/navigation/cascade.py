@@ -51,10 +51,9 @@ class PlanningGrid:
         """The cell of a world point, moved to the nearest free cell if it is blocked."""
         cell = self.frame.to_cell(x, y)
         if not self.frame.contains(cell):
-            f = self.frame
-            raise GridError(f"{what} at x={x:.6g} m, y={y:.6g} m is outside the storey's map (x {f.origin_x_m:.1f} to "
-                            f"{f.origin_x_m + f.cols * f.resolution_m:.1f} m, y {f.origin_y_m:.1f} to "
-                            f"{f.origin_y_m + f.rows * f.resolution_m:.1f} m)")
+            x0, y0, x1, y1 = self.frame.bounds
+            raise GridError(f"{what} at x={x:.6g} m, y={y:.6g} m is outside the storey's map "
+                            f"(x {x0:.1f} to {x1:.1f} m, y {y0:.1f} to {y1:.1f} m)")
         if not self.blocked[cell]:
             return cell
         near = (int(self._nearest[0][cell]), int(self._nearest[1][cell]))

@@ -90,6 +90,8 @@ class MissionRuntime:
                  planner: RoomPlanner, site: SiteStore | None = None, config: MissionConfig = MissionConfig(),
                  truth: Callable[[], Pose2D] | None = None, clock_offset_s: float = 0.0):
         self.building, self.grid, self.robot, self.poses = building, grid, robot, pose_source
+        if hasattr(pose_source, "path_ahead"):  # a localizer that looks ahead along the plan (the bridge's trigger)
+            pose_source.path_ahead = self.path_points
         self.planner, self.site, self.config = planner, site, config
         self.truth = truth
         self.clock_offset_s = clock_offset_s
@@ -289,6 +291,10 @@ class MissionRuntime:
         """The robot's path so far (the truth where there is one), N×2."""
         return np.array(self._trail, dtype=float).reshape(-1, 2)
 
+    def path_points(self) -> np.ndarray | None:
+        """The metric path being followed, N×2 world points, or None."""
+        return self.path.points if self.path is not None else None
+
     def room_at(self, x: float, y: float):
         cell = self.grid.frame.to_cell(x, y)
         if not self.grid.frame.contains(cell) or self._room_of[cell] < 0:
@@ -411,13 +417,7 @@ class MissionRuntime:
             goal, mode, via = self._goal
             self.plan(goal, mode=mode, via=via)
             return
-        try:
-            start = self.planning.free_cell_near(pose.x_m, pose.y_m, "the robot")
-            cells = self._detour(self.planning_around_obstacles(pose, scan), start)
-        except (GridError, NoPathError) as exc:
-            self._fail(f"localized again, but no way back to the path from here: {exc}")
-            return
-        self._start_following(MetricPath(cells, self.grid.frame.to_world(cells), 0.0, 0))
+        self._rejoin(pose, scan, "localized again, but no way back to the path from here")
 
     def _replan_around(self, pose: Pose2D, scan) -> None:
         """Something the BIM lacks blocks the way: remember it, and plan around it."""
@@ -426,12 +426,17 @@ class MissionRuntime:
             self._fail("the way stays blocked by an obstacle that is not in the BIM")
             return
         self.replans += 1
+        self._rejoin(pose, scan, "blocked by an obstacle that is not in the BIM, and no way around it")
+
+    def _rejoin(self, pose: Pose2D, scan, failure: str) -> None:
+        """Follow the rest of the path from where the robot is, round what the lidar shows (see
+        :meth:`_detour`); if there is no way, the mission fails with ``failure`` and why."""
         planning = self.planning_around_obstacles(pose, scan)
         try:
             start = planning.free_cell_near(pose.x_m, pose.y_m, "the robot")
             cells = self._detour(planning, start)
         except (GridError, NoPathError) as exc:
-            self._fail(f"blocked by an obstacle that is not in the BIM, and no way around it: {exc}")
+            self._fail(f"{failure}: {exc}")
             return
         self._start_following(MetricPath(cells, self.grid.frame.to_world(cells), 0.0, 0))
 

@@ -40,6 +40,7 @@ class PoseSource(Protocol):
 
     A localizer may also say ``lost`` (a bool attribute): while it is true the runtime does not
     drive on :meth:`pose`, but turns on the spot until the localizer has found the robot again.
+    One with a ``path_ahead`` attribute is given the runtime's :meth:`MissionRuntime.path_points`.
     """
 
     def update(self, robot: Robot) -> None:

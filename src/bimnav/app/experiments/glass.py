@@ -53,7 +53,6 @@ def glass_mission(building: Building, mode: str, seed: int) -> dict:
     kind, trust, _ = MODES[mode]
     pose = LocalizedPose(grid, START, mode=kind, seed=seed, glass_trust=trust)
     runtime = MissionRuntime(building, grid, simulator, pose, planner=planner, truth=simulator.true_pose)
-    pose.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
     trace = {"t": [], "error": [], "glass": [], "dead_reckoning": []}
     last = {"truth": None, "estimate": None}
     jumps = [0]

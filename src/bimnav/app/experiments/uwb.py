@@ -134,7 +134,6 @@ def survey_beacon(building: Building, beacon_id: str, *, seed: int = 0, site: Si
     poses = LocalizedPose(grid, simulator.true_pose(), mode="bridge", seed=seed)
     runtime = MissionRuntime(building, grid, simulator, poses, planner=RoomPlanner(build_semantic_map(building)),
                              site=site, truth=simulator.true_pose)
-    poses.path_ahead = lambda: runtime.path.points if runtime.path is not None else None
     survey = BeaconSurvey(runtime, beacon_id, anchor_z=beacon.position_m[2], bias_m=simulator.sensors.uwb_bias_m)
     runtime.move(layout.TEST_ROOM)
     while survey.phase not in ("done", "failed") and simulator.time_s < 400:

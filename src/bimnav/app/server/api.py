@@ -25,7 +25,8 @@ from bimnav.geometry.polygons import polygon_to_coords
 from bimnav.semantic.weights import TERMS
 
 
-Metres = Annotated[float, Field(allow_inf_nan=False)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]  # JSON as Python reads it allows NaN and Infinity
+Metres = Finite
 
 
 class PlanRequest(BaseModel):
@@ -67,7 +68,7 @@ class StoreyRequest(BaseModel):
 class PoseRequest(BaseModel):
     x: Metres | None = Field(None, description="where the robot is, world metres")
     y: Metres | None = None
-    yaw: Annotated[float, Field(allow_inf_nan=False)] | None = Field(
+    yaw: Finite | None = Field(
         None, description="its heading, radians (none: keep the estimate's)")
     relocalize: bool = Field(False, description="instead: search the whole storey for the robot")
 
@@ -138,13 +139,11 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
 
     @app.get("/api/map", summary="What to draw: walls, glass, doors and rooms of the storey")
     def map_() -> dict:
-        b, grid = session.building, session.grid
-        frame = grid.frame
+        b = session.building
         walls = [w for w in b.walls if w.storey == session.storey]
         return {
             "building": b.name, "storey": session.storey,
-            "bounds": [frame.origin_x_m, frame.origin_y_m, frame.origin_x_m + frame.cols * frame.resolution_m,
-                       frame.origin_y_m + frame.rows * frame.resolution_m],
+            "bounds": list(session.grid.frame.bounds),
             "walls": [polygon_to_coords(w.footprint) for w in walls if not w.is_glass],
             "glass": [polygon_to_coords(w.footprint) for w in walls if w.is_glass]
                      + [polygon_to_coords(w.footprint) for w in b.windows if w.storey == session.storey],
