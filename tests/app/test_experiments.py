@@ -63,3 +63,19 @@ def test_simulated_operators_reproduce_the_tables_and_say_they_are_not_people(tm
     capsys.readouterr()
     assert main(["study", "analyze", str(tmp_path / "study_simulated.csv")]) == 0
     assert format_tables(analysis) in capsys.readouterr().out
+
+
+def test_a_basic_operator_who_notices_the_red_room_keeps_out_of_it(tmp_path, monkeypatch):
+    # the way round from BUREAU 201 to SALLE DE REUNION needs two points (CORRIDOR NORD, CORRIDOR
+    # EST): one point in the first corridor still leaves a straight A* line through the hall
+    from bimnav.app.experiments import study_sim
+    from bimnav.app.experiments.report import demo_model
+    from bimnav.app.study import StudyLog
+
+    building = demo_model(tmp_path)
+    log = StudyLog()
+    monkeypatch.setattr(study_sim, "NOTICE_HAZARD_P", 1.0)
+    run = study_sim.operator_run(building, "basic", 0, log, seed=0)
+    assert run["hazard_crossings"] == 0
+    monkeypatch.setattr(study_sim, "NOTICE_HAZARD_P", 0.0)
+    assert study_sim.operator_run(building, "basic", 0, log, seed=0)["hazard_crossings"] >= 1

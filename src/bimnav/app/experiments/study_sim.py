@@ -4,8 +4,8 @@ Each simulated operator does the study task (visit four rooms, keep out of HALL 
 back) twice in the digital twin, once per mode, and every click is logged as the GUI logs a
 person's. A *semantic-mode operator* picks each room from the list, generates the path, moves.
 A *basic-mode operator* clicks a point in the room, plans, sometimes tries another point first,
-and — when they notice that the A* path crosses the construction zone (not always) — adds an
-intermediate point in a room the detour passes. Thinking time per click is drawn per operator.
+and — when they notice that the A* path crosses the construction zone (not always) — adds
+intermediate points in the rooms the way round passes, one by one, until the new line keeps out. Thinking time per click is drawn per operator.
 The log goes through the same analysis as a real study (`bimnav study analyze`).
 """
 
@@ -19,7 +19,8 @@ from bimnav.app.experiments.report import demo_model, write_section
 from bimnav.app.study import StudyLog, StudyTask, analyze, format_tables, read_log
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
-from bimnav.navigation import SiteStore
+from bimnav.errors import GridError, NoPathError, NoRouteError
+from bimnav.navigation import SiteStore, plan_basic
 from bimnav.semantic import RoomPlanner, build_semantic_map
 
 TASK = StudyTask(visit=("BUREAU 201", "SALLE DE REUNION", "BUREAU 204", "SALLE D'ESSAI"), avoid="HALL CENTRAL",
@@ -70,13 +71,7 @@ def operator_run(building: Building, mode: str, participant: int, log: StudyLog,
         legs = [target]
         path = runtime.plan(target, mode="basic")
         if path is not None and _crosses(runtime, path.points, hazard) and rng.random() < NOTICE_HAZARD_P:
-            here = runtime.room_at(*runtime.poses.pose().xy)
-            detour = planner.route(here.id, space.id) if here is not None else None
-            via = next((building.space(r) for r in detour.rooms[1:-1]), None) if detour else None
-            if via is not None:
-                legs = [_point_in(via, rng), target]
-                click("map_click")
-                click("plan")
+            legs = _detour(runtime, planner, space, target, hazard, rng, click)
         click("move")
         for leg in legs:
             start_time = runtime.robot.time_s
@@ -90,6 +85,31 @@ def operator_run(building: Building, mode: str, participant: int, log: StudyLog,
         log.result(pid, mode, clock, name, float(value))
     return {"participant": pid, "mode": mode, "completion_time_s": clock, "hazard_crossings": report.hazard_crossings,
             "explored_area_m2": report.explored_area_m2}
+
+
+def _detour(runtime, planner, space, target, hazard: str, rng, click) -> list[tuple[float, float]]:
+    """A noticing operator's fix: a point in the next room the way round passes (the semantic
+    route's rooms, as the map shows them), planned again, until the line from the last point to
+    the target keeps out of the red room — a person looks at the new line before moving."""
+    here = runtime.room_at(*runtime.poses.pose().xy)
+    if here is None:
+        return [target]
+    try:
+        rooms = planner.route(here.id, space.id).rooms[1:-1]
+    except NoRouteError:
+        return [target]
+    legs: list[tuple[float, float]] = []
+    for room_id in rooms:
+        legs.append(_point_in(runtime.building.space(room_id), rng))
+        click("map_click")
+        click("plan")
+        try:
+            rest = plan_basic(runtime.planning, legs[-1], target)
+        except (NoPathError, GridError):
+            continue
+        if not _crosses(runtime, rest.points, hazard):
+            break
+    return [*legs, target]
 
 
 def _point_in(space, rng) -> tuple[float, float]:
