@@ -113,3 +113,9 @@ def test_study_analyze_refuses_a_file_that_is_not_a_study_log(tmp_path):
     (tmp_path / "y.csv").write_text("participant,mode,t_s,kind,name,value\nP1,basic,abc,click,map,1\n")
     out = bimnav("study", "analyze", tmp_path / "y.csv")
     assert out.returncode == 2 and "malformed row" in out.stderr
+
+
+def test_the_localization_choices_are_the_twins():
+    from bimnav.app import cli, twin
+
+    assert cli.LOCALIZATION == twin.LOCALIZATION

@@ -190,8 +190,13 @@ def _server_options(parser: argparse.ArgumentParser) -> None:
     _localization_option(parser)
 
 
+# bimnav.app.twin.LOCALIZATION, written out so that parsing arguments imports no numerics (a test
+# checks that the two agree)
+LOCALIZATION = ("bridge", "pf", "naive", "truth")
+
+
 def _localization_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--localization", choices=("bridge", "pf", "naive", "truth"), default="bridge",
+    parser.add_argument("--localization", choices=LOCALIZATION, default="bridge",
                         help="what the robot steers on: the BIM-aware bridge (default), the particle filter "
                              "alone, an EKF fusing every filter pose, or the simulator's truth")
 
