@@ -10,10 +10,11 @@ import numpy as np
 
 
 def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "bimnav", "experiment", "uwb", "--out", str(tmp_path / "report")],
-                         capture_output=True, text=True, timeout=600)
+    out = subprocess.run([sys.executable, "-m", "bimnav", "experiment", "uwb", "--out", str(tmp_path / "report"),
+                          "--json"], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr
     summary = json.loads((tmp_path / "report" / "summary.json").read_text())
+    assert json.loads(out.stdout) == summary  # --json prints what the report keeps
     located = [b for b in summary["beacons"] if b["found"]]
     assert len(located) == 3  # A2 calibrates the device bias; A1, A3, A4 are found
     assert all(b["detections"] >= 18 for b in located)

@@ -135,6 +135,7 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--operators", type=int, default=8, help="study: how many simulated operators")
     experiment.add_argument("--office-a", type=Path, metavar="IFC",
                             help="hazard, coverage: Office_A_20110811.ifc (found in ../shared/ifc if omitted)")
+    experiment.add_argument("--json", action="store_true", help="print the summary (DIR/summary.json) as JSON")
     experiment.set_defaults(run=_experiment)
 
     study = commands.add_parser("study", help="the user study: analyse a study log")
@@ -403,11 +404,17 @@ def _experiment(args: argparse.Namespace) -> int:
         raise BimnavError(f"{args.office_a}: no such file")
     options = {"seeds": args.seeds, "seed": args.seed, "operators": args.operators, "office_a": args.office_a}
     if args.name == "all":
-        run_all(args.out, **options)
-        print(f"report in {args.out / 'README.md'}")
+        summary = run_all(args.out, **options)
+        if args.json:
+            _print_json(summary)
+        else:
+            print(f"report in {args.out / 'README.md'}")
         return 0
     print(f"running the {args.name} experiment…", file=sys.stderr)
     summary = run_experiment(args.name, args.out, **options)
+    if args.json:
+        _print_json(summary)
+        return 0
     if args.name == "glass":
         for mode, s in summary.items():
             print(f"{mode:<7} RMSE glass {s['rmse_glass_m']:.3f} m, elsewhere {s['rmse_elsewhere_m']:.3f} m, "
