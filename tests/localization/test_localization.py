@@ -228,3 +228,19 @@ def test_a_lost_robot_turns_on_the_spot_until_found_then_goes_on_to_its_goal(dem
     assert report.outcome == "SUCCEEDED" and report.collisions == 0
     assert runtime.room_at(*sim.true_pose().xy).label == "CORRIDOR EST"
     assert math.dist(sim.true_pose().xy, pose.pose().xy) < 0.3
+
+
+def test_backing_up_is_not_a_half_turn_to_the_motion_model(demo_building):
+    # rot1 of a straight reverse is π by the formula; AMCL measures a turn's noise from straight
+    # back as well as from straight ahead, so 0.2 m backwards spreads the headings as little as 0.2 m
+    # forwards does (not by sqrt(alpha1)·π ≈ 1.4 rad)
+    grid = build_occupancy_grid(demo_building)
+    spreads = {}
+    for direction in (1.0, -1.0):
+        pf = ParticleFilter(grid, seed=0)
+        pf.initialize(Pose2D(6.0, 22.5, 0.0), std_xy_m=0.0, std_yaw_rad=0.0)
+        pf.predict(6.0, 22.5, 0.0)
+        pf.predict(6.0 + 0.2 * direction, 22.5, 0.0)
+        spreads[direction] = (float(np.std(pf.particles[:, 2])), float(np.mean(pf.particles[:, 0])))
+    assert spreads[-1.0][0] == pytest.approx(spreads[1.0][0], rel=0.1) and spreads[-1.0][0] < 0.15
+    assert spreads[1.0][1] == pytest.approx(6.2, abs=0.01) and spreads[-1.0][1] == pytest.approx(5.8, abs=0.01)

@@ -45,11 +45,15 @@ def likelihood_weights(particles, pz_cubed, res, ox, oy, ranges, angles, max_ran
 
 @njit(cache=True)
 def sample_odometry(particles, d_rot1, d_trans, d_rot2, a1, a2, a3, a4, noise):
-    """Thrun's sample_motion_model_odometry, applied in place; ``noise`` holds N×3 standard normals."""
+    """Thrun's sample_motion_model_odometry, applied in place; ``noise`` holds N×3 standard normals.
+    As in AMCL, a turn's noise is measured from straight ahead or straight back, whichever is
+    nearer: backing up is a turn of π by the formula, not by the wheels."""
+    n1 = min(abs(d_rot1), math.pi - abs(d_rot1))
+    n2 = min(abs(d_rot2), math.pi - abs(d_rot2))
+    s1 = math.sqrt(a1 * n1 * n1 + a2 * d_trans * d_trans)
+    st = math.sqrt(a3 * d_trans * d_trans + a4 * (n1 * n1 + n2 * n2))
+    s2 = math.sqrt(a1 * n2 * n2 + a2 * d_trans * d_trans)
     for i in range(particles.shape[0]):
-        s1 = math.sqrt(a1 * d_rot1 * d_rot1 + a2 * d_trans * d_trans)
-        st = math.sqrt(a3 * d_trans * d_trans + a4 * (d_rot1 * d_rot1 + d_rot2 * d_rot2))
-        s2 = math.sqrt(a1 * d_rot2 * d_rot2 + a2 * d_trans * d_trans)
         r1 = d_rot1 - s1 * noise[i, 0]
         t = d_trans - st * noise[i, 1]
         r2 = d_rot2 - s2 * noise[i, 2]
