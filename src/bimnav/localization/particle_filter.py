@@ -117,7 +117,9 @@ class ParticleFilter:
 
     # -- updates --------------------------------------------------------------------------------------
     def predict(self, odom_x: float, odom_y: float, odom_yaw: float) -> None:
-        """Move the particles by the odometry increment since the last call."""
+        """Move the particles by the odometry increment since the last call. (AMCL moves them only
+        at its updates, by the whole increment since the last one, with that increment's noise:
+        called every control period, this spreads the cloud less — see docs/limitations.md.)"""
         if self._last_odom is None:
             self._last_odom = (odom_x, odom_y, odom_yaw)
             return
