@@ -40,9 +40,10 @@ def numpy_update(pf: ParticleFilter, rng, step, ranges, angles) -> None:
     d_rot1, d_trans, d_rot2 = step
     n = len(p)
     noise = rng.standard_normal((n, 3))
-    r1 = d_rot1 - math.sqrt(c.alpha1 * d_rot1 ** 2 + c.alpha2 * d_trans ** 2) * noise[:, 0]
-    t = d_trans - math.sqrt(c.alpha3 * d_trans ** 2 + c.alpha4 * (d_rot1 ** 2 + d_rot2 ** 2)) * noise[:, 1]
-    r2 = d_rot2 - math.sqrt(c.alpha1 * d_rot2 ** 2 + c.alpha2 * d_trans ** 2) * noise[:, 2]
+    n1, n2 = (min(abs(r), math.pi - abs(r)) for r in (d_rot1, d_rot2))  # backing up is no half turn
+    r1 = d_rot1 - math.sqrt(c.alpha1 * n1 ** 2 + c.alpha2 * d_trans ** 2) * noise[:, 0]
+    t = d_trans - math.sqrt(c.alpha3 * d_trans ** 2 + c.alpha4 * (n1 ** 2 + n2 ** 2)) * noise[:, 1]
+    r2 = d_rot2 - math.sqrt(c.alpha1 * n2 ** 2 + c.alpha2 * d_trans ** 2) * noise[:, 2]
     yaw = p[:, 2] + r1
     p[:, 0] += t * np.cos(yaw)
     p[:, 1] += t * np.sin(yaw)

@@ -5,8 +5,9 @@ back) twice in the digital twin, once per mode, and every click is logged as the
 person's. A *semantic-mode operator* picks each room from the list, generates the path, moves.
 A *basic-mode operator* clicks a point in the room, plans, sometimes tries another point first,
 and — when they notice that the A* path crosses the construction zone (not always) — adds
-intermediate points in the rooms the way round passes, one by one, until the new line keeps out. Thinking time per click is drawn per operator.
-The log goes through the same analysis as a real study (`bimnav study analyze`).
+intermediate points in the rooms the way round passes, one by one, until the new line keeps out.
+Thinking time per click is drawn per operator. The log goes through the same analysis as a real
+study (`bimnav study analyze`).
 """
 
 from __future__ import annotations
@@ -71,7 +72,7 @@ def operator_run(building: Building, mode: str, participant: int, log: StudyLog,
         legs = [target]
         path = runtime.plan(target, mode="basic")
         if path is not None and _crosses(runtime, path.points, hazard) and rng.random() < NOTICE_HAZARD_P:
-            legs = _detour(runtime, planner, space, target, hazard, rng, click)
+            legs = _detour(runtime, space, target, hazard, rng, click)
         click("move")
         for leg in legs:
             start_time = runtime.robot.time_s
@@ -87,7 +88,7 @@ def operator_run(building: Building, mode: str, participant: int, log: StudyLog,
             "explored_area_m2": report.explored_area_m2}
 
 
-def _detour(runtime, planner, space, target, hazard: str, rng, click) -> list[tuple[float, float]]:
+def _detour(runtime, space, target, hazard: str, rng, click) -> list[tuple[float, float]]:
     """A noticing operator's fix: a point in the next room the way round passes (the semantic
     route's rooms, as the map shows them), planned again, until the line from the last point to
     the target keeps out of the red room — a person looks at the new line before moving."""
@@ -95,7 +96,7 @@ def _detour(runtime, planner, space, target, hazard: str, rng, click) -> list[tu
     if here is None:
         return [target]
     try:
-        rooms = planner.route(here.id, space.id).rooms[1:-1]
+        rooms = runtime.planner.route(here.id, space.id).rooms[1:-1]
     except NoRouteError:
         return [target]
     legs: list[tuple[float, float]] = []
