@@ -14,7 +14,7 @@ from bimnav.building import demo as demo_layout
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
-from bimnav.navigation import BeaconSurvey, SiteStore
+from bimnav.navigation import BeaconSurvey, MissionState, SiteStore
 from bimnav.semantic import RoomPlanner, build_semantic_map
 
 
@@ -186,7 +186,7 @@ class OperatorSession:
                 raise BimnavError(f"the mounting height of beacon {beacon_id!r} is not known: give height_m")
             space = self.building.space(room) if room is not None else None
             self.survey = BeaconSurvey(self.runtime, beacon_id, anchor_z=height, bias_m=self.uwb_bias_m, room=space)
-            if space is not None and self.runtime.state.value not in ("MOVING", "PAUSED"):
+            if space is not None and self.runtime.state not in (MissionState.MOVING, MissionState.PAUSED):
                 self.runtime.move(space.id, mode="semantic")
             self.bump()
 
