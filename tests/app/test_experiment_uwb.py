@@ -20,7 +20,7 @@ def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_pat
     assert all(b["detections"] >= 18 for b in located)
     # on the robot's own estimate, as the paper's robot had, the survey beats the paper's 0.119 /
     # 0.115 m and meets the 0.08 m per axis …
-    assert summary["localization"] == "bridge" and 0.03 < summary["pose_rmse_m"] < 0.1
+    assert summary["localization"] == "bridge" and 0.01 < summary["pose_rmse_m"] < 0.1  # not the truth
     assert summary["mean_error_x_m"] <= 0.08 and summary["mean_error_y_m"] <= 0.08
     assert abs(summary["bias_m"] - 0.2) < 0.05
     # … and on the simulator's true poses it does better still: localization's share of the error

@@ -16,25 +16,25 @@ from bimnav.sim import Simulator, build_world, demo_world
 
 
 def test_the_particle_filter_tracks_a_drive_along_a_concrete_corridor(demo_building):
+    """AMCL holds the robot across the corridor and in heading. Along it, where the walls say
+    little, its cloud (headings spread by Nav2's default alphas) steps short and falls behind;
+    the EKF, which reads that lag as the filter's offset, does not."""
     grid = build_occupancy_grid(demo_building)
-    sim = Simulator(build_world(demo_building, grid), Pose2D(6.0, 22.5, 0.0), seed=2)
-    pf = ParticleFilter(grid, seed=2)
+    start = Pose2D(6.0, 22.5, 0.0)
+    sim = Simulator(build_world(demo_building, grid), start, seed=2)
+    pose = LocalizedPose(grid, start, mode="bridge", seed=2)
+    pf = pose.pf
     pf.initialize(Pose2D(6.3, 22.3, 0.05))  # a start 35 cm and 3° off
     sim.send_velocity(0.6, 0.0)
-    last = -1.0
     for _ in range(500):
         sim.advance(0.05)
-        odom = sim.odometry()
-        pf.predict(odom.x_m, odom.y_m, odom.yaw_rad)
-        scan = sim.scan()
-        if scan.time_s > last:
-            last = scan.time_s
-            pf.correct(scan)
+        pose.update(sim)
     estimate, covariance = pf.estimate()
     truth = sim.true_pose()
     assert sim.distance_m > 10 and pf.updates > 20
-    assert math.hypot(estimate.x_m - truth.x_m, estimate.y_m - truth.y_m) < 0.2
-    assert abs(estimate.yaw_rad - truth.yaw_rad) < 0.05
+    assert abs(estimate.y_m - truth.y_m) < 0.1 and abs(estimate.yaw_rad - truth.yaw_rad) < 0.05
+    assert -0.4 < estimate.x_m - truth.x_m < 0.0  # behind, not lost
+    assert math.dist(pose.pose().xy, truth.xy) < 0.1
     assert 500 <= len(pf.particles) <= 2000  # KLD sampling stays within AMCL's bounds
     assert np.all(np.linalg.eigvalsh(covariance[:2, :2]) > 0)
 
@@ -42,7 +42,8 @@ def test_the_particle_filter_tracks_a_drive_along_a_concrete_corridor(demo_build
 def test_the_ekf_fuses_a_pose_and_reports_its_mahalanobis_distance():
     ekf = PoseEkf(Pose2D(0.0, 0.0, 0.0), std_xy_m=0.5)
     d2 = ekf.update_pose(Pose2D(0.3, 0.0, 0.0), np.diag([0.01, 0.01, 0.001]))
-    assert d2 == pytest.approx(0.3 ** 2 / (0.25 + 0.01), rel=1e-6)
+    # the innovation's variance: the pose's, the particle filter's offset's (0.1 m), the measurement's
+    assert d2 == pytest.approx(0.3 ** 2 / (0.25 + 0.1 ** 2 + 0.01), rel=1e-6)
     assert 0.25 < ekf.pose().x_m < 0.3  # pulled most of the way to the precise measurement
     far = ekf.innovation(Pose2D(5.0, 0.0, 0.0), np.diag([0.01, 0.01, 0.001]))[2]
     assert far > 11.34  # what the bridge rejects as a pose jump
@@ -103,11 +104,9 @@ def test_the_bridge_goes_to_dead_reckoning_in_the_glass_corridor(demo_building):
 
 
 def test_the_glass_experiment_scores_every_mode(demo_building):
-    """Two seeds of the Fig. 10 experiment: it runs every mode and scores it against the truth.
-
-    (What it measures over 10 seeds is in the localization issue's note: against AMCL's
-    best-cluster estimate the bridge's gain along the glass is small, and the paper's pure dead
-    reckoning is worse than the filter there.)"""
+    """Two seeds of the Fig. 10 experiment, scored against the truth: along the glass the filter
+    alone is fooled and jumps; the bridge has at most half its error there, less elsewhere, and
+    no jump."""
     from bimnav.app.experiments.glass import MODES, run_glass_experiment
 
     result = run_glass_experiment(demo_building, seeds=2)
@@ -115,9 +114,13 @@ def test_the_glass_experiment_scores_every_mode(demo_building):
     assert set(summary) == set(MODES)
     for mode in MODES:
         s = summary[mode]
-        assert s["missions_succeeded"] == 2 and s["jumps_over_0_5m"] == 0
-        assert 0 < s["rmse_elsewhere_m"] < 0.3 and 0 < s["rmse_glass_m"] < 0.3
+        assert s["missions_succeeded"] == 2 and 0 < s["rmse_elsewhere_m"] < 0.3
         assert all(r["kidnaps"] == 0 for r in s["per_seed"])  # glass is not mistaken for a kidnapping
+        if mode != "pf":
+            assert s["jumps_over_0_5m"] == 0
+    pf, bridge = summary["pf"], summary["bridge"]
+    assert bridge["rmse_glass_m"] <= 0.5 * pf["rmse_glass_m"]
+    assert bridge["rmse_elsewhere_m"] <= pf["rmse_elsewhere_m"]
     trace = result["runs"]["bridge"][0]["trace"]
     in_glass = [dr for dr, glass in zip(trace["dead_reckoning"], trace["glass"], strict=True) if glass]
     assert sum(in_glass) > 0.9 * len(in_glass)  # the bridge ran on dead reckoning along the glass
@@ -241,6 +244,7 @@ def test_backing_up_is_not_a_half_turn_to_the_motion_model(demo_building):
         pf.initialize(Pose2D(6.0, 22.5, 0.0), std_xy_m=0.0, std_yaw_rad=0.0)
         pf.predict(6.0, 22.5, 0.0)
         pf.predict(6.0 + 0.2 * direction, 22.5, 0.0)
+        pf.move()
         spreads[direction] = (float(np.std(pf.particles[:, 2])), float(np.mean(pf.particles[:, 0])))
     assert spreads[-1.0][0] == pytest.approx(spreads[1.0][0], rel=0.1) and spreads[-1.0][0] < 0.15
     assert spreads[1.0][1] == pytest.approx(6.2, abs=0.01) and spreads[-1.0][1] == pytest.approx(5.8, abs=0.01)

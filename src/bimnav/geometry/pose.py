@@ -21,3 +21,13 @@ class Pose2D:
     def heading(self) -> tuple[float, float]:
         """Unit vector the pose faces."""
         return (math.cos(self.yaw_rad), math.sin(self.yaw_rad))
+
+    def carried(self, odom_from: Pose2D, odom_to: Pose2D) -> Pose2D:
+        """This pose moved as odometry moved from ``odom_from`` to ``odom_to`` (the same motion in
+        the robot's own frame): how a localizer's last fix is carried on between its updates."""
+        c, s = math.cos(odom_from.yaw_rad), math.sin(odom_from.yaw_rad)
+        dx, dy = odom_to.x_m - odom_from.x_m, odom_to.y_m - odom_from.y_m
+        fx, fy = c * dx + s * dy, -s * dx + c * dy
+        cp, sp = math.cos(self.yaw_rad), math.sin(self.yaw_rad)
+        yaw = self.yaw_rad + odom_to.yaw_rad - odom_from.yaw_rad
+        return Pose2D(self.x_m + cp * fx - sp * fy, self.y_m + sp * fx + cp * fy, math.atan2(math.sin(yaw), math.cos(yaw)))

@@ -33,11 +33,15 @@ from bimnav.localization.particle_filter import AmclConfig, ParticleFilter
 
 JUMP_CHI2 = 11.34  # chi-square, 3 degrees of freedom, 99 %
 PF_FLOOR = np.diag([0.05 ** 2, 0.05 ** 2, 0.03 ** 2])
+# Successive particle-filter poses are not independent fixes: its error, less its steady offset,
+# stays correlated over about 11 updates (measured in the test room). Fusing each as if it were one
+# would trust the filter that many times too much; each counts as a tenth of one.
+PF_CORRELATED_UPDATES = 10.0
 DEAD_RECKONING_DRIFT = 0.005  # metres of position error per metre driven on calibrated wheels and gyro
 SETTLING_SCANS = 10
 KIDNAP_FIT = 0.6  # the particle filter's w_fast / w_slow below this, outside glass zones …
 KIDNAP_UPDATES = 3  # … this many updates running: the robot is not where the filter thinks
-RELOCALIZED_STD_M = 0.25  # a global cloud gathered this tight …
+RELOCALIZED_STD_M = 0.5  # a global cloud gathered this tight …
 RELOCALIZED_UPDATES = 3  # … this many updates running: the robot is found again
 
 
@@ -122,7 +126,7 @@ class LocalizedPose:
             return
         if self.mode == "bridge" and not self.dead_reckoning and self._kidnapped():
             return
-        measured = covariance + PF_FLOOR
+        measured = (covariance + PF_FLOOR) * PF_CORRELATED_UPDATES
         if self.dead_reckoning:
             measured = measured / self.glass_trust
         _, _, d2 = self.ekf.innovation(pose, measured)
@@ -180,14 +184,7 @@ class LocalizedPose:
         if self._odom_at_fix is None:
             return self._pf_pose
         # AMCL publishes map→odom at its updates; between them the pose follows odometry
-        x0, y0, yaw0 = self._odom_at_fix
-        x1, y1, yaw1 = self._odom
-        c, s = math.cos(yaw0), math.sin(yaw0)
-        fx, fy = c * (x1 - x0) + s * (y1 - y0), -s * (x1 - x0) + c * (y1 - y0)
-        p = self._pf_pose
-        cp, sp = math.cos(p.yaw_rad), math.sin(p.yaw_rad)
-        return Pose2D(p.x_m + cp * fx - sp * fy, p.y_m + sp * fx + cp * fy,
-                      math.atan2(math.sin(p.yaw_rad + yaw1 - yaw0), math.cos(p.yaw_rad + yaw1 - yaw0)))
+        return self._pf_pose.carried(Pose2D(*self._odom_at_fix), Pose2D(*self._odom))
 
     # -- the BIM's say ---------------------------------------------------------------------------------
     def _lidar_distrusted(self) -> bool:

@@ -1,8 +1,14 @@
-"""An extended Kalman filter on (x, y, yaw, v, yaw rate, gyro bias, wheel scale): predicts with the
-motion model, fuses wheel odometry's speed and yaw rate (both carry the wheels' scale error), the
-IMU's yaw rate (which carries the gyro bias) and, when trusted, the particle filter's pose. Gyro and
-wheels together make the bias observable, and pose fixes the wheel scale, so that dead reckoning
-through a glass zone runs on calibrated sensors."""
+"""An extended Kalman filter on (x, y, yaw, v, yaw rate, gyro bias, wheel scale, and the particle
+filter's offset): predicts with the motion model, fuses wheel odometry's speed and yaw rate (both
+carry the wheels' scale error), the IMU's yaw rate (which carries the gyro bias) and, when trusted,
+the particle filter's pose. Gyro and wheels together make the bias observable, and pose fixes the
+wheel scale, so that dead reckoning through a glass zone runs on calibrated sensors.
+
+The particle filter's pose is read as the robot's pose plus an offset in the robot's frame, a slowly
+changing state of its own: AMCL's cloud, its headings spread by the motion model's noise, steps
+short along the heading (its mean lags the robot by some 8 cm at Nav2's default alphas), and
+clutter the BIM does not have pushes it sideways. As the robot turns, odometry tells the offset
+from the pose, and the EKF stops following it."""
 
 from __future__ import annotations
 
@@ -12,17 +18,19 @@ import numpy as np
 
 from bimnav.geometry import Pose2D
 
-X, Y, YAW, V, W, BIAS, SCALE = range(7)
+X, Y, YAW, V, W, BIAS, SCALE, LAG_X, LAG_Y = range(9)
+N = 9
 SCALE_MIN_SPEED = 0.05  # m/s or rad/s: slower wheels do not inform their scale
-_POSE_H = np.hstack([np.eye(3), np.zeros((3, 4))])
+LAG_WALK = 1e-4  # m/√s: how fast the particle filter's offset may change
 
 
 class PoseEkf:
     def __init__(self, pose: Pose2D, *, std_xy_m: float = 0.1, std_yaw_rad: float = 0.05,
-                 accel_noise: float = 1.0, turn_accel_noise: float = 2.0, std_scale: float = 0.03):
-        self.state = np.array([pose.x_m, pose.y_m, pose.yaw_rad, 0.0, 0.0, 0.0, 1.0])
+                 accel_noise: float = 1.0, turn_accel_noise: float = 2.0, std_scale: float = 0.03,
+                 std_lag_m: float = 0.1):
+        self.state = np.array([pose.x_m, pose.y_m, pose.yaw_rad, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0])
         self.covariance = np.diag([std_xy_m ** 2, std_xy_m ** 2, std_yaw_rad ** 2, 0.1, 0.1, 0.01 ** 2,
-                                   std_scale ** 2])
+                                   std_scale ** 2, std_lag_m ** 2, std_lag_m ** 2])
         self.accel_noise, self.turn_accel_noise = accel_noise, turn_accel_noise
 
     def pose(self) -> Pose2D:
@@ -38,12 +46,12 @@ class PoseEkf:
             return
         x, y, yaw, v, w = self.state[:5]
         self.state[:3] = (x + v * math.cos(yaw) * dt_s, y + v * math.sin(yaw) * dt_s, _wrap(yaw + w * dt_s))
-        f = np.eye(7)
+        f = np.eye(N)
         f[X, YAW], f[X, V] = -v * math.sin(yaw) * dt_s, math.cos(yaw) * dt_s
         f[Y, YAW], f[Y, V] = v * math.cos(yaw) * dt_s, math.sin(yaw) * dt_s
         f[YAW, W] = dt_s
-        q = np.diag([1e-5, 1e-5, 1e-6, (self.accel_noise * dt_s) ** 2, (self.turn_accel_noise * dt_s) ** 2,
-                     (1e-5) ** 2 * dt_s, (1e-5) ** 2 * dt_s])
+        q = np.diag([1e-6, 1e-6, 1e-6, (self.accel_noise * dt_s) ** 2, (self.turn_accel_noise * dt_s) ** 2,
+                     (1e-5) ** 2 * dt_s, (1e-5) ** 2 * dt_s, LAG_WALK ** 2 * dt_s, LAG_WALK ** 2 * dt_s])
         self.covariance = f @ self.covariance @ f.T + q
 
     def update_speed(self, v_mps: float, std: float = 0.02) -> None:
@@ -61,20 +69,34 @@ class PoseEkf:
         """The gyro measures the yaw rate plus its bias."""
         self._update(w_radps - self.state[W] - self.state[BIAS], _row({W: 1.0, BIAS: 1.0}), std)
 
+    def _pose_model(self) -> tuple[np.ndarray, np.ndarray]:
+        """What a particle-filter pose should read, and its Jacobian: the pose, offset by the
+        filter's own lag in the robot's frame."""
+        yaw, bx, by = self.state[YAW], self.state[LAG_X], self.state[LAG_Y]
+        c, s = math.cos(yaw), math.sin(yaw)
+        h = np.zeros((3, N))
+        h[0, X] = h[1, Y] = h[2, YAW] = 1.0
+        h[0, YAW], h[1, YAW] = -s * bx - c * by, c * bx - s * by
+        h[0, LAG_X], h[0, LAG_Y], h[1, LAG_X], h[1, LAG_Y] = c, -s, s, c
+        expected = np.array([self.state[X] + c * bx - s * by, self.state[Y] + s * bx + c * by, yaw])
+        return expected, h
+
     def innovation(self, pose: Pose2D, covariance: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         """The pose innovation, its covariance, and its squared Mahalanobis distance."""
-        nu = np.array([pose.x_m, pose.y_m, pose.yaw_rad]) - self.state[:3]
+        expected, h = self._pose_model()
+        nu = np.array([pose.x_m, pose.y_m, pose.yaw_rad]) - expected
         nu[2] = _wrap(nu[2])
-        s = _POSE_H @ self.covariance @ _POSE_H.T + covariance
+        s = h @ self.covariance @ h.T + covariance
         return nu, s, float(nu @ np.linalg.solve(s, nu))
 
     def update_pose(self, pose: Pose2D, covariance: np.ndarray) -> float:
         """Fuse a pose measurement; return its squared Mahalanobis distance before the update."""
         nu, s, d2 = self.innovation(pose, covariance)
-        gain = self.covariance @ _POSE_H.T @ np.linalg.inv(s)
+        _, h = self._pose_model()
+        gain = self.covariance @ h.T @ np.linalg.inv(s)
         self.state = self.state + gain @ nu
         self.state[YAW] = _wrap(self.state[YAW])
-        self.covariance = (np.eye(7) - gain @ _POSE_H) @ self.covariance
+        self.covariance = (np.eye(N) - gain @ h) @ self.covariance
         return d2
 
     def reset_pose(self, pose: Pose2D, covariance: np.ndarray) -> None:
@@ -93,7 +115,7 @@ class PoseEkf:
 
 
 def _row(entries: dict[int, float]) -> np.ndarray:
-    h = np.zeros(7)
+    h = np.zeros(N)
     for index, value in entries.items():
         h[index] = value
     return h

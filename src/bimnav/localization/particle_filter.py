@@ -41,7 +41,7 @@ class AmclConfig:
 
 CLUSTER_RADIUS_M = 1.0
 CLUSTER_YAW_RAD = 0.6
-GATHERED_SHARE = 0.9  # a global cloud has gathered when its strongest cluster holds this much weight
+GATHERED_SHARE = 0.8  # a global cloud has gathered when its strongest cluster holds this much weight
 
 
 class ParticleFilter:
@@ -67,8 +67,8 @@ class ParticleFilter:
         self.free_cells = np.argwhere(~(grid.occupied | grid.unknown))
         self.particles = np.zeros((config.max_particles, 3))
         self.weights = np.full(config.max_particles, 1.0 / config.max_particles)
-        self._last_odom: tuple[float, float, float] | None = None
-        self._pending = np.zeros(3)  # odometry since the last filter update
+        self._odom: tuple[float, float, float] | None = None  # the latest odometry
+        self._odom_at_update: tuple[float, float, float] | None = None  # where the particles were moved to
         self.w_slow = self.w_fast = 0.0
         self.updates = 0
         self._ceiling = config.max_particles
@@ -84,10 +84,12 @@ class ParticleFilter:
             self.rng.normal(pose.x_m, std_xy_m, n), self.rng.normal(pose.y_m, std_xy_m, n),
             self.rng.normal(pose.yaw_rad, std_yaw_rad, n)])
         self.weights = np.full(n, 1.0 / n)
+        self._odom_at_update = self._odom  # the pose is where the robot is now
 
     def reseed(self, pose: Pose2D, *, share: float, std_xy_m: float, std_yaw_rad: float) -> None:
         """Replace ``share`` of the cloud with particles around ``pose``, keeping the rest: the
         measurements then tell which hypothesis holds."""
+        self.move()  # the kept particles first catch up with the robot
         n = len(self.particles)
         k = int(round(share * n))
         keep = self.particles[_kernels.low_variance_indices(self.weights, n - k, float(self.rng.uniform(0, 1.0 / max(n - k, 1))))]
@@ -105,6 +107,7 @@ class ParticleFilter:
         self._ceiling = n  # KLD may keep them all until the cloud has gathered
         self.particles = self._random_particles(n)
         self.weights = np.full(n, 1.0 / n)
+        self._odom_at_update = self._odom
         # the uniform cloud is its own recovery: averages from before (a kidnapped robot's good fit)
         # would have random injection scatter the cloud at every resampling, so it never gathers
         self.w_slow = self.w_fast = 0.0
@@ -117,33 +120,46 @@ class ParticleFilter:
 
     # -- updates --------------------------------------------------------------------------------------
     def predict(self, odom_x: float, odom_y: float, odom_yaw: float) -> None:
-        """Move the particles by the odometry increment since the last call. (AMCL moves them only
-        at its updates, by the whole increment since the last one, with that increment's noise:
-        called every control period, this spreads the cloud less — see docs/limitations.md.)"""
-        if self._last_odom is None:
-            self._last_odom = (odom_x, odom_y, odom_yaw)
-            return
-        x0, y0, yaw0 = self._last_odom
-        self._last_odom = (odom_x, odom_y, odom_yaw)
-        dx, dy = odom_x - x0, odom_y - y0
+        """Take in the odometry. As in AMCL, the particles move only at the next update (or
+        :meth:`move`), by the whole increment since the last one, with that increment's noise."""
+        self._odom = (odom_x, odom_y, odom_yaw)
+        if self._odom_at_update is None:
+            self._odom_at_update = self._odom
+
+    def _increment(self) -> tuple[float, float, float]:
+        """The odometry since the particles last moved: (rot1, trans, rot2), Thrun's decomposition."""
+        if self._odom is None or self._odom_at_update is None:
+            return 0.0, 0.0, 0.0
+        (x0, y0, yaw0), (x1, y1, yaw1) = self._odom_at_update, self._odom
+        dx, dy = x1 - x0, y1 - y0
         d_trans = math.hypot(dx, dy)
         # turning on the spot, the heading of a millimetre of wheel noise means nothing (AMCL: 1 cm)
         d_rot1 = _wrap(math.atan2(dy, dx) - yaw0) if d_trans > 0.01 else 0.0
-        d_rot2 = _wrap(odom_yaw - yaw0 - d_rot1)
+        return d_rot1, d_trans, _wrap(yaw1 - yaw0 - d_rot1)
+
+    def move(self) -> None:
+        """Sample the odometry motion model for the increment since the particles last moved."""
+        d_rot1, d_trans, d_rot2 = self._increment()
+        self._odom_at_update = self._odom
+        if d_trans == 0.0 and d_rot2 == 0.0:
+            return
         c = self.config
         _kernels.sample_odometry(self.particles, d_rot1, d_trans, d_rot2, c.alpha1, c.alpha2, c.alpha3, c.alpha4,
                                  self.rng.standard_normal((len(self.particles), 3)))
-        self._pending += (d_trans, abs(_wrap(odom_yaw - yaw0)), 0.0)
 
     def ready(self) -> bool:
-        """AMCL updates only after enough motion (0.25 m or 0.2 rad)."""
-        return self._pending[0] >= self.config.update_min_d_m or self._pending[1] >= self.config.update_min_a_rad
+        """AMCL updates only after enough motion since the last update (0.25 m or 0.2 rad)."""
+        if self._odom is None or self._odom_at_update is None:
+            return False
+        (x0, y0, yaw0), (x1, y1, yaw1) = self._odom_at_update, self._odom
+        return (math.hypot(x1 - x0, y1 - y0) >= self.config.update_min_d_m
+                or abs(_wrap(yaw1 - yaw0)) >= self.config.update_min_a_rad)
 
     def correct(self, scan: LaserScan, *, force: bool = False) -> bool:
         """Weigh the particles by the scan, then resample (adaptively). Returns whether it updated."""
         if not (force or self.ready()):
             return False
-        self._pending[:] = 0.0
+        self.move()
         c = self.config
         step = max(1, len(scan.ranges_m) // c.max_beams)
         ranges = np.ascontiguousarray(scan.ranges_m[::step], dtype=float)
@@ -210,7 +226,10 @@ class ParticleFilter:
         d = cp - (x, y, yaw)
         d[:, 2] = np.arctan2(np.sin(d[:, 2]), np.cos(d[:, 2]))
         covariance = (d * cw[:, None]).T @ d
-        return Pose2D(x, y, yaw), covariance
+        pose = Pose2D(x, y, yaw)
+        if self._odom is not None and self._odom_at_update is not None:  # carried on since the update
+            pose = pose.carried(Pose2D(*self._odom_at_update), Pose2D(*self._odom))
+        return pose, covariance
 
     def _strongest_cluster(self) -> np.ndarray:
         """Which particles lie within the cluster radius of the fullest histogram bin."""

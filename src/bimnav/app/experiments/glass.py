@@ -36,10 +36,10 @@ START = Pose2D(2.0, 12.0, 0.0)
 CLOSED_ROUTES = ("HALL CENTRAL", "CORRIDOR NORD")
 PAPER = ("Fig. 10 (the paper, the real robot along a glass wall): AMCL's error grows along the glass, "
          "and the BIM-aware bridge, switched at the corner before the wall, keeps it low. The paper plots "
-         "the two traces and gives no RMSE; in our twin the particle filter reports AMCL's best cluster, "
-         "which copes with our glass model (transmission, specular returns, mirror images, multipath) far better "
-         "than the paper's AMCL did with real glass. With the filter this good, dead reckoning through the "
-         "26 m corridor drifts more than the filter errs, so the bridge keeps fusing it there, weakly and gated.")
+         "the two traces and gives no RMSE. In our twin the same happens: the filter alone (Nav2's defaults) "
+         "is pulled by the panes' spurious returns and jumps, while the bridge runs on calibrated dead "
+         "reckoning there and fuses the filter only weakly and through the jump gate. The paper's pure switch "
+         "drifts over the 26 m corridor more than the gated bridge does.")
 
 
 def glass_mission(building: Building, mode: str, seed: int) -> dict:
