@@ -21,7 +21,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
 import numpy as np
@@ -41,7 +40,7 @@ DEAD_RECKONING_DRIFT = 0.005  # metres of position error per metre driven on cal
 SETTLING_SCANS = 10
 KIDNAP_FIT = 0.6  # the particle filter's w_fast / w_slow below this, outside glass zones …
 KIDNAP_UPDATES = 3  # … this many updates running: the robot is not where the filter thinks
-RELOCALIZED_STD_M = 0.5  # a global cloud gathered this tight …
+RELOCALIZED_STD_M = 0.5  # a global cloud gathered this tight (a tracking one is some 0.3 m) …
 RELOCALIZED_UPDATES = 3  # … this many updates running: the robot is found again
 
 

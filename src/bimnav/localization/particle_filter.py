@@ -41,7 +41,9 @@ class AmclConfig:
 
 CLUSTER_RADIUS_M = 1.0
 CLUSTER_YAW_RAD = 0.6
-GATHERED_SHARE = 0.8  # a global cloud has gathered when its strongest cluster holds this much weight
+# a global cloud has gathered when its strongest cluster holds this much weight (at Nav2's alphas a
+# tracking cloud is some 0.3 m and 0.2 rad wide: a tenth of it lies outside the cluster's bounds)
+GATHERED_SHARE = 0.8
 
 
 class ParticleFilter:
@@ -149,11 +151,8 @@ class ParticleFilter:
 
     def ready(self) -> bool:
         """AMCL updates only after enough motion since the last update (0.25 m or 0.2 rad)."""
-        if self._odom is None or self._odom_at_update is None:
-            return False
-        (x0, y0, yaw0), (x1, y1, yaw1) = self._odom_at_update, self._odom
-        return (math.hypot(x1 - x0, y1 - y0) >= self.config.update_min_d_m
-                or abs(_wrap(yaw1 - yaw0)) >= self.config.update_min_a_rad)
+        d_rot1, d_trans, d_rot2 = self._increment()
+        return d_trans >= self.config.update_min_d_m or abs(_wrap(d_rot1 + d_rot2)) >= self.config.update_min_a_rad
 
     def correct(self, scan: LaserScan, *, force: bool = False) -> bool:
         """Weigh the particles by the scan, then resample (adaptively). Returns whether it updated."""
