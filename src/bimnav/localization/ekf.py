@@ -6,9 +6,9 @@ wheel scale, so that dead reckoning through a glass zone runs on calibrated sens
 
 The particle filter's pose is read as the robot's pose plus an offset in the robot's frame, a slowly
 changing state of its own: AMCL's cloud, its headings spread by the motion model's noise, steps
-short along the heading (its mean lags the robot by some 8 cm at Nav2's default alphas), and
-clutter the BIM does not have pushes it sideways. As the robot turns, odometry tells the offset
-from the pose, and the EKF stops following it."""
+short along the heading (its mean lags the robot by some 8 cm at Nav2's default alphas), and in
+turns it sits to one side. As the robot turns, odometry tells the offset from the pose, and the
+EKF stops following it."""
 
 from __future__ import annotations
 
