@@ -49,6 +49,29 @@ def test_the_ekf_fuses_a_pose_and_reports_its_mahalanobis_distance():
     assert far > 11.34  # what the bridge rejects as a pose jump
 
 
+def test_the_ekf_learns_the_particle_filters_offset_and_does_not_follow_it():
+    """Driving circles, fed poses that sit 8 cm behind and 5 cm to the right of the robot (in its
+    own frame, as AMCL's cloud does), the EKF finds that offset and keeps the robot where it is."""
+    rng = np.random.default_rng(1)
+    ekf = PoseEkf(Pose2D(0.0, 0.0, 0.0))
+    x = y = yaw = 0.0
+    v, w, dt = 0.5, 0.4, 0.05
+    for k in range(20 * 120):  # two minutes, some eight circles
+        ekf.update_speed(v + rng.normal(0.0, 0.01))
+        ekf.update_wheel_yaw_rate(w + rng.normal(0.0, 0.01))
+        ekf.update_yaw_rate(w + rng.normal(0.0, 0.005))
+        ekf.predict(dt)
+        x, y, yaw = x + v * math.cos(yaw) * dt, y + v * math.sin(yaw) * dt, yaw + w * dt
+        if k % 10 == 0:  # a particle-filter pose every 0.25 m, noisy, and offset
+            c, s = math.cos(yaw), math.sin(yaw)
+            fx, fy = x - 0.08 * c + 0.05 * s, y - 0.08 * s - 0.05 * c
+            ekf.update_pose(Pose2D(fx + rng.normal(0.0, 0.03), fy + rng.normal(0.0, 0.03), yaw),
+                            np.diag([0.1 ** 2, 0.1 ** 2, 0.2 ** 2]) * 10)
+    along, across = ekf.pf_offset
+    assert along == pytest.approx(-0.08, abs=0.02) and across == pytest.approx(-0.05, abs=0.02)
+    assert math.hypot(ekf.state[0] - x, ekf.state[1] - y) < 0.03  # the filter is 9.4 cm off
+
+
 def test_the_ekf_does_not_walk_the_wheel_scale_off_at_standstill():
     """Jittering wheel readings around zero say nothing of the wheels' scale."""
     rng = np.random.default_rng(0)

@@ -18,23 +18,28 @@ import numpy as np
 
 from bimnav.geometry import Pose2D
 
-X, Y, YAW, V, W, BIAS, SCALE, LAG_X, LAG_Y = range(9)
+X, Y, YAW, V, W, BIAS, SCALE, PF_ALONG, PF_ACROSS = range(9)
 N = 9
 SCALE_MIN_SPEED = 0.05  # m/s or rad/s: slower wheels do not inform their scale
-LAG_WALK = 1e-4  # m/√s: how fast the particle filter's offset may change
+PF_OFFSET_WALK = 1e-4  # m/√s: how fast the particle filter's offset may change
 
 
 class PoseEkf:
     def __init__(self, pose: Pose2D, *, std_xy_m: float = 0.1, std_yaw_rad: float = 0.05,
                  accel_noise: float = 1.0, turn_accel_noise: float = 2.0, std_scale: float = 0.03,
-                 std_lag_m: float = 0.1):
+                 std_pf_offset_m: float = 0.1):
         self.state = np.array([pose.x_m, pose.y_m, pose.yaw_rad, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0])
         self.covariance = np.diag([std_xy_m ** 2, std_xy_m ** 2, std_yaw_rad ** 2, 0.1, 0.1, 0.01 ** 2,
-                                   std_scale ** 2, std_lag_m ** 2, std_lag_m ** 2])
+                                   std_scale ** 2, std_pf_offset_m ** 2, std_pf_offset_m ** 2])
         self.accel_noise, self.turn_accel_noise = accel_noise, turn_accel_noise
 
     def pose(self) -> Pose2D:
         return Pose2D(float(self.state[X]), float(self.state[Y]), float(self.state[YAW]))
+
+    @property
+    def pf_offset(self) -> tuple[float, float]:
+        """The particle filter's offset from the robot, along its heading and across it (m)."""
+        return float(self.state[PF_ALONG]), float(self.state[PF_ACROSS])
 
     @property
     def wheel_scale(self) -> float:
@@ -51,7 +56,7 @@ class PoseEkf:
         f[Y, YAW], f[Y, V] = v * math.cos(yaw) * dt_s, math.sin(yaw) * dt_s
         f[YAW, W] = dt_s
         q = np.diag([1e-6, 1e-6, 1e-6, (self.accel_noise * dt_s) ** 2, (self.turn_accel_noise * dt_s) ** 2,
-                     (1e-5) ** 2 * dt_s, (1e-5) ** 2 * dt_s, LAG_WALK ** 2 * dt_s, LAG_WALK ** 2 * dt_s])
+                     (1e-5) ** 2 * dt_s, (1e-5) ** 2 * dt_s, PF_OFFSET_WALK ** 2 * dt_s, PF_OFFSET_WALK ** 2 * dt_s])
         self.covariance = f @ self.covariance @ f.T + q
 
     def update_speed(self, v_mps: float, std: float = 0.02) -> None:
@@ -70,14 +75,14 @@ class PoseEkf:
         self._update(w_radps - self.state[W] - self.state[BIAS], _row({W: 1.0, BIAS: 1.0}), std)
 
     def _pose_model(self) -> tuple[np.ndarray, np.ndarray]:
-        """What a particle-filter pose should read, and its Jacobian: the pose, offset by the
-        filter's own lag in the robot's frame."""
-        yaw, bx, by = self.state[YAW], self.state[LAG_X], self.state[LAG_Y]
+        """What a particle-filter pose should read, and its Jacobian: the pose, moved by the
+        filter's own offset in the robot's frame (along the heading, and across it)."""
+        yaw, bx, by = self.state[YAW], self.state[PF_ALONG], self.state[PF_ACROSS]
         c, s = math.cos(yaw), math.sin(yaw)
         h = np.zeros((3, N))
         h[0, X] = h[1, Y] = h[2, YAW] = 1.0
         h[0, YAW], h[1, YAW] = -s * bx - c * by, c * bx - s * by
-        h[0, LAG_X], h[0, LAG_Y], h[1, LAG_X], h[1, LAG_Y] = c, -s, s, c
+        h[0, PF_ALONG], h[0, PF_ACROSS], h[1, PF_ALONG], h[1, PF_ACROSS] = c, -s, s, c
         expected = np.array([self.state[X] + c * bx - s * by, self.state[Y] + s * bx + c * by, yaw])
         return expected, h
 
@@ -101,7 +106,7 @@ class PoseEkf:
 
     def reset_pose(self, pose: Pose2D, covariance: np.ndarray) -> None:
         """Put the robot at ``pose`` (a relocalization): the pose and its covariance are replaced;
-        speed, yaw rate and the calibrated bias and scale are kept."""
+        speed, yaw rate, the calibrated bias and scale, and the filter's offset are kept."""
         self.state[:3] = (pose.x_m, pose.y_m, pose.yaw_rad)
         self.covariance[:3, :] = 0.0
         self.covariance[:, :3] = 0.0
