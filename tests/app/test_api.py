@@ -150,6 +150,8 @@ def test_the_storey_selector_moves_the_operator_to_another_storey(load_real):
         headers = {"X-Bimnav-Token": token}
         storeys = httpx.get(f"{base}/api/map").json()["storeys"]
         assert len(storeys) >= 2
+        # the operator starts on the ground floor (the tutorial's Level 1), not in the file's first room
+        assert building.storey(session.storey).name == "Level 1"
         other = next(s for s in storeys if s["id"] != session.storey)
         switched = httpx.post(f"{base}/api/storey", json={"storey": other["name"]}, headers=headers)
         assert switched.status_code == 200 and switched.json()["storey"] == other["id"]

@@ -51,8 +51,9 @@ class OperatorSession:
         rooms = [s for s in building.spaces if s.storey is not None]
         if not rooms:
             raise BimnavError(f"{building.name} has no rooms (IfcSpace) on any storey: nothing to navigate")
-        if start_room is None:
-            start_room = "CORRIDOR OUEST" if building.name == demo_layout.BUILDING_NAME else rooms[0].id
+        if start_room is None:  # the demo's west corridor; elsewhere the first room of the lowest storey
+            lowest = min(rooms, key=lambda s: building.storey(s.storey).elevation_m)
+            start_room = "CORRIDOR OUEST" if building.name == demo_layout.BUILDING_NAME else lowest.id
         self._place(building.space(start_room))
         self.trail: deque[tuple[float, float]] = deque(maxlen=4000)
         self.study_log = StudyLog()
