@@ -76,3 +76,15 @@ def test_windows_spikes_and_detections():
     detection = locate("A1", laps, ranges, anchor_z=1.2)
     assert detection.detections == len(windows_of(laps[keep], ranges[keep]))
     assert np.hypot(detection.x_m - 4.0, detection.y_m - 1.5) < 0.03
+
+
+def test_a_long_first_range_or_a_short_nlos_stretch_is_dropped_and_the_rest_kept():
+    # judged against the last range kept, one long first range had every later one thrown out
+    rng = np.random.default_rng(3)
+    tags = _ring(140, radius=1.5)
+    ranges = np.linalg.norm(tags - BEACON, axis=1) + rng.normal(0, 0.03, len(tags))
+    ranges[0] += 1.1  # an NLOS path round a box
+    ranges[60:63] += 0.6  # three in a row
+    keep = gate_spikes(tags, ranges)
+    assert not keep[0] and not keep[60:63].any()
+    assert keep.sum() == len(tags) - 4

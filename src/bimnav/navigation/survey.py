@@ -5,6 +5,7 @@ trilateration wants — and locate it."""
 from __future__ import annotations
 
 import math
+from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -174,10 +175,13 @@ class BeaconSurvey:
         room = self.runtime.room_at(*self.centre)
         data = np.array([s for s in self.samples[self._first_survey_sample:]
                          if room is None or self.runtime.room_at(s[0], s[1]) is room]).reshape(-1, 4)
+        rejected: Counter = Counter()
         found = locate(self.beacon_id, data[:, :3], data[:, 3], anchor_z=self.anchor_z, bias_m=self.bias_m,
-                       min_step_m=0.1)
+                       min_step_m=0.1, rejected=rejected)
         if found is None:
-            self.phase, self.reason = "failed", f"the loop round {self.beacon_id} gave no usable window"
+            why = "; ".join(f"{reason} ({count})" for reason, count in rejected.most_common() if count)
+            self.phase, self.reason = "failed", (f"the loop round {self.beacon_id} gave no usable window"
+                                                 + (f": {why}" if why else f" ({len(data)} positions heard there)"))
             return
         self.result = found
         self.phase = "done"

@@ -14,6 +14,7 @@ from bimnav.uwb.trilateration import DegenerateGeometryError, Trilateration, tri
 MIN_STEP_M = 0.10  # the paper's: positions at least 10 cm apart
 WINDOW_SIZE = 70  # the paper's: 70 positions per window
 SPIKE_TOLERANCE_M = 0.3
+SPIKE_NEIGHBOURS = 5  # a range is judged against this many on either side
 
 
 @dataclass(frozen=True)
@@ -31,17 +32,26 @@ class Detection:
     windows: tuple[Trilateration, ...] = field(repr=False, default=())
 
 
-def gate_spikes(positions: np.ndarray, ranges: np.ndarray, *, tolerance_m: float = SPIKE_TOLERANCE_M) -> np.ndarray:
-    """A mask of ranges to keep: a range cannot change by more than the tag moved (plus noise)."""
-    keep = np.ones(len(ranges), bool)
-    last = 0
-    for i in range(1, len(ranges)):
-        moved = float(np.linalg.norm(positions[i] - positions[last]))
-        if abs(ranges[i] - ranges[last]) > moved + tolerance_m:
-            keep[i] = False
-        else:
-            last = i
-    return keep
+def gate_spikes(positions: np.ndarray, ranges: np.ndarray, *, tolerance_m: float = SPIKE_TOLERANCE_M,
+                neighbours: int = SPIKE_NEIGHBOURS) -> np.ndarray:
+    """A mask of ranges to keep: a range cannot change by more than the tag moved (plus noise).
+
+    Each range is judged against its ``neighbours`` on either side, and kept when it agrees with
+    most of them: a spike, or an NLOS stretch shorter than that, disagrees with the rest, whichever
+    sample it falls on (judged against the last range kept, one long first range would have had
+    every later one thrown out)."""
+    n = len(ranges)
+    agree, judged = np.zeros(n), np.zeros(n)
+    for offset in range(1, neighbours + 1):
+        if offset >= n:
+            break
+        moved = np.linalg.norm(positions[offset:] - positions[:-offset], axis=1)
+        ok = np.abs(ranges[offset:] - ranges[:-offset]) <= moved + tolerance_m
+        agree[offset:] += ok
+        agree[:-offset] += ok
+        judged[offset:] += 1
+        judged[:-offset] += 1
+    return agree * 2 > judged if n > 1 else np.ones(n, bool)
 
 
 def windows_of(positions: np.ndarray, ranges: np.ndarray, *, min_step_m: float = MIN_STEP_M,
