@@ -56,6 +56,7 @@ def test_simulated_operators_reproduce_the_tables_and_say_they_are_not_people(tm
     assert analysis["table3_differences"]["hazard_crossings"]["mean_semantic"] == 0
     text = (tmp_path / "study.md").read_text()
     assert "not people" in text and "Table 2" in text
+    assert "(study_tables.png)" in text and (tmp_path / "study_tables.png").read_bytes()[:4] == b"\x89PNG"
     # the log is the GUI's format: the CLI prints the same tables from it
     from bimnav.app.cli import main
     from bimnav.app.study import format_tables

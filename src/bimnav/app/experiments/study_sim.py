@@ -140,6 +140,49 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8) -> dict:
             f"{operators} simulated operators, each in both modes (order alternating). The click log is "
             "`study_simulated.csv`; `bimnav study analyze study_simulated.csv` prints the same tables.", "",
             "```", format_tables(analysis), "```", "",
-            f"Runs whose path crossed HALL CENTRAL: basic {crossed['basic']:.0%}, semantic {crossed['semantic']:.0%}."]
+            f"Runs whose path crossed HALL CENTRAL: basic {crossed['basic']:.0%}, semantic {crossed['semantic']:.0%}.",
+            "", "![clicks per minute, and each operator's two runs](study_tables.png)"]
+    _plot(analysis, runs, out_dir / "study_tables.png")
     return write_section(out_dir, "study", "\n".join(text), summary, paper=PAPER)
+
+
+def _plot(analysis: dict, runs: list[dict], path: Path) -> None:
+    """Table 2 as bars (clicks per minute by type, mean ± sd), and Table 3 as each simulated
+    operator's two completion times, a run that crossed the red room marked red."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    modes = ("basic", "semantic")
+    table2 = analysis["table2_clicks_per_minute"]
+    kinds = [k for k in table2["basic"] if any(table2[m][k]["mean"] > 0 for m in modes)]
+    fig, (clicks, times) = plt.subplots(1, 2, figsize=(11, 4))
+    x = np.arange(len(kinds))
+    for i, mode in enumerate(modes):
+        clicks.bar(x + (i - 0.5) * 0.4, [table2[mode][k]["mean"] for k in kinds], 0.4,
+                   yerr=[table2[mode][k]["sd"] for k in kinds], capsize=3, label=f"{mode} mode")
+    clicks.set_xticks(x, [k.replace("_", " ") for k in kinds], rotation=20)
+    clicks.set_ylabel("clicks per minute")
+    clicks.set_title("Table 2: clicks per minute (simulated operators)")
+    clicks.legend()
+    for participant in sorted({r["participant"] for r in runs}):
+        pair = {r["mode"]: r for r in runs if r["participant"] == participant}
+        if set(pair) != set(modes):
+            continue
+        minutes = [pair[m]["completion_time_s"] / 60 for m in modes]
+        times.plot([0, 1], minutes, color="0.6", zorder=1)
+        for j, mode in enumerate(modes):
+            crossed = pair[mode]["hazard_crossings"] > 0
+            times.scatter(j, minutes[j], color="tab:red" if crossed else "tab:blue", zorder=2)
+    times.scatter([], [], color="tab:red", label="crossed the red room")
+    times.scatter([], [], color="tab:blue", label="kept out")
+    times.set_xticks([0, 1], [f"{m} mode" for m in modes])
+    times.set_xlim(-0.4, 1.4)
+    times.set_ylabel("completion time (min)")
+    times.set_title("Table 3: each operator's two runs")
+    times.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
