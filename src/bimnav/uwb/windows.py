@@ -37,21 +37,19 @@ def gate_spikes(positions: np.ndarray, ranges: np.ndarray, *, tolerance_m: float
     """A mask of ranges to keep: a range cannot change by more than the tag moved (plus noise).
 
     Each range is judged against its ``neighbours`` on either side, and kept when it agrees with
-    most of them: a spike, or an NLOS stretch shorter than that, disagrees with the rest, whichever
+    most of them: a spike, or an NLOS stretch about as long as that or shorter, disagrees with the rest, whichever
     sample it falls on (judged against the last range kept, one long first range would have had
     every later one thrown out)."""
     n = len(ranges)
     agree, judged = np.zeros(n), np.zeros(n)
-    for offset in range(1, neighbours + 1):
-        if offset >= n:
-            break
+    for offset in range(1, min(neighbours, n - 1) + 1):
         moved = np.linalg.norm(positions[offset:] - positions[:-offset], axis=1)
         ok = np.abs(ranges[offset:] - ranges[:-offset]) <= moved + tolerance_m
         agree[offset:] += ok
         agree[:-offset] += ok
         judged[offset:] += 1
         judged[:-offset] += 1
-    return agree * 2 > judged if n > 1 else np.ones(n, bool)
+    return (agree * 2 > judged) | (judged == 0)
 
 
 def windows_of(positions: np.ndarray, ranges: np.ndarray, *, min_step_m: float = MIN_STEP_M,
