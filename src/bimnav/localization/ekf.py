@@ -19,7 +19,7 @@ import numpy as np
 from bimnav.geometry import Pose2D
 
 X, Y, YAW, V, W, BIAS, SCALE, PF_ALONG, PF_ACROSS = range(9)
-N = 9
+N = PF_ACROSS + 1
 SCALE_MIN_SPEED = 0.05  # m/s or rad/s: slower wheels do not inform their scale
 PF_OFFSET_WALK = 1e-4  # m/√s: how fast the particle filter's offset may change
 
@@ -88,21 +88,24 @@ class PoseEkf:
 
     def innovation(self, pose: Pose2D, covariance: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         """The pose innovation, its covariance, and its squared Mahalanobis distance."""
-        expected, h = self._pose_model()
-        nu = np.array([pose.x_m, pose.y_m, pose.yaw_rad]) - expected
-        nu[2] = _wrap(nu[2])
-        s = h @ self.covariance @ h.T + covariance
-        return nu, s, float(nu @ np.linalg.solve(s, nu))
+        nu, _, s, d2 = self._innovation(pose, covariance)
+        return nu, s, d2
 
     def update_pose(self, pose: Pose2D, covariance: np.ndarray) -> float:
         """Fuse a pose measurement; return its squared Mahalanobis distance before the update."""
-        nu, s, d2 = self.innovation(pose, covariance)
-        _, h = self._pose_model()
+        nu, h, s, d2 = self._innovation(pose, covariance)
         gain = self.covariance @ h.T @ np.linalg.inv(s)
         self.state = self.state + gain @ nu
         self.state[YAW] = _wrap(self.state[YAW])
         self.covariance = (np.eye(N) - gain @ h) @ self.covariance
         return d2
+
+    def _innovation(self, pose: Pose2D, covariance: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        expected, h = self._pose_model()
+        nu = np.array([pose.x_m, pose.y_m, pose.yaw_rad]) - expected
+        nu[2] = _wrap(nu[2])
+        s = h @ self.covariance @ h.T + covariance
+        return nu, h, s, float(nu @ np.linalg.solve(s, nu))
 
     def reset_pose(self, pose: Pose2D, covariance: np.ndarray) -> None:
         """Put the robot at ``pose`` (a relocalization): the pose and its covariance are replaced;
