@@ -41,10 +41,18 @@ def shortest_b_tree(
     steers the search towards it (A*); it is only valid when every hyperedge has a single tail.
 
     >>> H = Hypergraph()
-    >>> _ = H.add_hyperedge(["s"], "a", 1.0); _ = H.add_hyperedge(["s"], "b", 2.0)
-    >>> _ = H.add_hyperedge(["a", "b"], "t", 0.5)
-    >>> shortest_b_tree(H, "s")[0]["t"]  # 0.5 + d(a) + d(b)
-    3.5
+    >>> for tail, head, w in [(["s"], "a", 1.0), (["s"], "b", 2.0), (["a", "b"], "t", 0.5), (["s"], "t", 4.0)]:
+    ...     _ = H.add_hyperedge(tail, head, w)
+    >>> distance, predecessor = shortest_b_tree(H, "s")
+    >>> distance  # d(t) = 0.5 + d(a) + d(b) = 3.5 beats the direct hyperedge's 4.0
+    {'s': 0.0, 'a': 1.0, 'b': 2.0, 't': 3.5}
+    >>> predecessor
+    {'s': None, 'a': 0, 'b': 1, 't': 2}
+
+    Without ``b`` (its only hyperedge made unusable) the two-tail hyperedge never fires:
+
+    >>> shortest_b_tree(H, "s", weight=lambda e: math.inf if e == 1 else H.weight(e))[0]
+    {'s': 0.0, 'a': 1.0, 't': 4.0}
     """
     if source not in H:
         raise KeyError(f"source {source!r} is not in the hypergraph")
@@ -105,6 +113,11 @@ def b_tree_edges(H: Hypergraph, predecessor: dict[Node, int | None], target: Nod
     """The hyperedges of the B-tree that reaches ``target``, tails before heads.
 
     For a hypergraph whose hyperedges all have one tail this is the path from the source.
+
+    >>> H = Hypergraph()
+    >>> ids = [H.add_hyperedge(["s"], "a", 1.0), H.add_hyperedge(["a"], "b", 1.0), H.add_hyperedge(["s"], "b", 3.0)]
+    >>> b_tree_edges(H, shortest_b_tree(H, "s")[1], "b")  # s -> a -> b (2.0), not s -> b (3.0)
+    [0, 1]
     """
     if target not in predecessor:
         raise KeyError(f"{target!r} was not reached")
