@@ -65,7 +65,11 @@ def is_glass_material(name: str | None) -> bool:
 
 
 def material_class(name: str | None) -> str:
-    """One of ``glass, metal, concrete, masonry, gypsum, wood, other`` for a material name."""
+    """One of ``glass, metal, concrete, masonry, gypsum, wood, other`` for a material name.
+
+    >>> [material_class(n) for n in ("Verre feuilleté", "Béton armé", "Plaque de plâtre BA13", "Mineral wool", None)]
+    ['glass', 'concrete', 'gypsum', 'other', 'other']
+    """
     if is_glass_material(name):
         return "glass"
     folded = _fold(name or "")

@@ -25,7 +25,13 @@ def as_polygon(geometry: BaseGeometry) -> Footprint:
 
 
 def union_footprints(footprints: Iterable[BaseGeometry]) -> Footprint:
-    """Union of footprints, repaired and reduced to its areal part."""
+    """Union of footprints, repaired and reduced to its areal part.
+
+    >>> from shapely.geometry import box
+    >>> union = union_footprints([box(0, 0, 1, 1), box(1, 0, 2, 1), box(5, 0, 6, 1), None])
+    >>> union.geom_type, union.area, len(polygon_parts(union))  # the touching two merge
+    ('MultiPolygon', 3.0, 2)
+    """
     geoms = [shapely.make_valid(g) for g in footprints if g is not None and not g.is_empty]
     if not geoms:
         return Polygon()
@@ -33,7 +39,12 @@ def union_footprints(footprints: Iterable[BaseGeometry]) -> Footprint:
 
 
 def polygon_to_coords(footprint: Footprint) -> list[list[list[float]]]:
-    """Exterior rings of a (multi)polygon as nested lists of ``[x, y]`` (for JSON)."""
+    """Exterior rings of a (multi)polygon as nested lists of ``[x, y]`` (for JSON).
+
+    >>> from shapely.geometry import box
+    >>> polygon_to_coords(box(0, 0, 1, 1))
+    [[[1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 0.0], [1.0, 0.0]]]
+    """
     polygons: Sequence[Polygon] = footprint.geoms if isinstance(footprint, MultiPolygon) else [footprint]
     return [[[round(x, 4), round(y, 4)] for x, y in p.exterior.coords] for p in polygons if not p.is_empty]
 

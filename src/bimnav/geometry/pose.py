@@ -24,7 +24,20 @@ class Pose2D:
 
     def carried(self, odom_from: Pose2D, odom_to: Pose2D) -> Pose2D:
         """This pose moved as odometry moved from ``odom_from`` to ``odom_to`` (the same motion in
-        the robot's own frame): how a localizer's last fix is carried on between its updates."""
+        the robot's own frame): how a localizer's last fix is carried on between its updates.
+
+        Odometry says the robot drove 1 m straight ahead; a fix facing +y moves 1 m along +y:
+
+        >>> Pose2D(1.0, 2.0, math.pi / 2).carried(Pose2D(0.0, 0.0), Pose2D(1.0, 0.0))
+        Pose2D(x_m=1.0, y_m=3.0, yaw_rad=1.5707963267948966)
+
+        The motion is taken in the robot's frame, whatever frame odometry counts it in: 1 m ahead
+        and a quarter turn left, from a fix at the origin facing +x:
+
+        >>> moved = Pose2D(0.0, 0.0).carried(Pose2D(2.0, 1.0, math.pi / 2), Pose2D(2.0, 2.0, math.pi))
+        >>> round(moved.x_m, 9), round(moved.y_m, 9), round(math.degrees(moved.yaw_rad), 9)
+        (1.0, 0.0, 90.0)
+        """
         c, s = math.cos(odom_from.yaw_rad), math.sin(odom_from.yaw_rad)
         dx, dy = odom_to.x_m - odom_from.x_m, odom_to.y_m - odom_from.y_m
         fx, fy = c * dx + s * dy, -s * dx + c * dy

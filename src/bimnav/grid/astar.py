@@ -55,6 +55,13 @@ def astar(
     4.0
     >>> round(astar(np.zeros((3, 3), bool), (0, 0), (2, 2)).cost, 3)  # two diagonal steps
     2.828
+    >>> wall = np.array([[0, 0, 0], [1, 1, 0], [0, 0, 0]], bool)  # one gap, at the east end
+    >>> path = astar(wall, (0, 0), (2, 0), frame=GridFrame(0.0, 0.0, 0.5, rows=3, cols=3))
+    >>> path.cells.tolist(), path.cost, path.length_m  # no diagonal into or out of the gap
+    ([[0, 0], [0, 1], [0, 2], [1, 2], [2, 2], [2, 1], [2, 0]], 6.0, 3.0)
+    >>> slow = np.ones((3, 3)); slow[0, 1] = 5.0  # a costly cell is worth a detour
+    >>> astar(np.zeros((3, 3), bool), (0, 0), (0, 2), cost=slow).cells.tolist()
+    [[0, 0], [1, 1], [0, 2]]
     """
     occupied = np.ascontiguousarray(occupied, dtype=bool)
     if occupied.ndim != 2:

@@ -16,6 +16,17 @@ from bimnav.errors import GridError
 
 @dataclass(frozen=True)
 class GridFrame:
+    """A grid of ``rows`` × ``cols`` square cells of ``resolution_m``, its cell (0, 0) at the origin.
+
+    >>> frame = GridFrame(origin_x_m=-1.0, origin_y_m=2.0, resolution_m=0.5, rows=4, cols=6)
+    >>> frame.to_cell(0.2, 2.9)  # row from y, col from x
+    (1, 2)
+    >>> frame.to_world([(1, 2)]).tolist()  # back to the centre of that cell
+    [[0.25, 2.75]]
+    >>> frame.to_cell(100.0, 0.0), frame.contains(frame.to_cell(100.0, 0.0))  # just outside, never wrapped
+    ((-1, 6), False)
+    """
+
     origin_x_m: float  # world x of the lower-left corner of cell (0, 0)
     origin_y_m: float
     resolution_m: float

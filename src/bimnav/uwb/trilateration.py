@@ -76,6 +76,15 @@ def trilaterate(
     >>> fit = trilaterate(tags, ranges, anchor_z=1.2)
     >>> round(fit.x_m, 3), round(fit.y_m, 3)
     (4.0, 1.5)
+
+    Positions along a straight line cannot tell the beacon from its mirror image across the line:
+
+    >>> line = np.column_stack([np.arange(8.0), np.zeros(8), np.full(8, 0.8)])
+    >>> try:
+    ...     trilaterate(line, np.linalg.norm(line - [3.0, 2.0, 1.2], axis=1), anchor_z=1.2)
+    ... except DegenerateGeometryError as refused:
+    ...     print(refused.reason)
+    straight-line trajectory
     """
     positions = np.asarray(positions, dtype=float)
     ranges = np.asarray(ranges, dtype=float) - bias_m
