@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import difflib
 import enum
-from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, field
+from collections import Counter
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Any
 
@@ -19,6 +20,11 @@ from shapely.ops import polylabel
 from bimnav.errors import UnknownDoorError, UnknownRoomError
 
 Footprint = Polygon | MultiPolygon
+
+# A LongName held by at least this share of a building's spaces (three or more) names no room:
+# it is an exporting tool's artefact (58 of 58 spaces called "oldSpaceGuids_"), not a room type.
+ARTEFACT_SHARE = 0.9
+JOIN = " · "
 
 
 class LinkSource(str, enum.Enum):
@@ -64,8 +70,16 @@ class Space:
 
     @property
     def label(self) -> str:
-        """What to call the room in front of a person: LongName, else Name, else the id."""
-        return self.long_name or self.name or self.id
+        """What to call the room in front of a person, told apart from every other room.
+
+        In a :class:`Building` the building decides it over all its spaces (:func:`space_labels`);
+        a space on its own is called by its LongName, else its Name, else its id.
+        """
+        return self.__dict__.get("_label") or self.long_name or self.name or self.id
+
+    def labelled(self, label: str) -> Space:
+        """A copy of this space called ``label`` (what :class:`Building` does with its spaces)."""
+        return _labelled(self, label)
 
     @property
     def area_m2(self) -> float:
@@ -118,6 +132,20 @@ class Door:
     host_wall: str | None = None
     wall_thickness_m: float = 0.2  # of the host wall across the door
     footprint: Footprint = field(default_factory=Polygon, compare=False)
+    tag: str = ""  # IFC's Tag: often the authoring tool's element number
+
+    @property
+    def label(self) -> str:
+        """What to call the door in front of a person: its Name (else Tag) and the rooms it joins.
+
+        In a :class:`Building` the building decides it (:func:`door_labels`); a door on its own
+        is called by its Name, else its Tag, else its id.
+        """
+        return self.__dict__.get("_label") or self.name or self.tag or self.id
+
+    def labelled(self, label: str) -> Door:
+        """A copy of this door called ``label``."""
+        return _labelled(self, label)
 
 
 @dataclass(frozen=True)
@@ -206,45 +234,68 @@ class Building:
     assets: tuple[Asset, ...] = ()
     warnings: tuple[str, ...] = ()
 
-    def space(self, key: str) -> Space:
-        """The space whose GlobalId, Name or LongName is ``key`` (names case-insensitive).
+    def __post_init__(self) -> None:
+        # a label must tell a room from every other room of the building, so the building decides
+        # it, once, over all of them; each space and door then carries its own
+        rooms = space_labels(self.spaces, self.storeys)
+        spaces = tuple(s if s.label == label else s.labelled(label) for s, label in zip(self.spaces, rooms))
+        doors = door_labels(self.doors, {s.id: s.label for s in spaces})
+        object.__setattr__(self, "spaces", spaces)
+        object.__setattr__(self, "doors", tuple(d if d.label == label else d.labelled(label)
+                                                for d, label in zip(self.doors, doors)))
 
-        Raises :class:`UnknownRoomError` naming the key, with the closest names when none
-        matches, and the candidates' storeys and ids when several do.
+    def space(self, key: str) -> Space:
+        """The space whose GlobalId, label, Name or LongName is ``key`` (all but the id case-insensitive).
+
+        Raises :class:`UnknownRoomError` naming the key, with the closest labels when none
+        matches, and the candidates' labels, storeys and ids when several do.
         """
-        spaces_by_id, spaces_by_name, _ = self._index
-        if key in spaces_by_id:
-            return spaces_by_id[key]
-        matches = spaces_by_name.get(key.strip().casefold(), [])
+        index = self._index
+        if key in index.spaces_by_id:
+            return index.spaces_by_id[key]
+        folded = _fold(key)
+        if folded in index.spaces_by_label:
+            return index.spaces_by_label[folded]
+        matches = index.spaces_by_name.get(folded, [])
         if len(matches) == 1:
             return matches[0]
         where = self.name or "this building"
         if not matches:
-            close = difflib.get_close_matches(key.strip().casefold(), list(spaces_by_name), n=3, cutoff=0.6)
-            hint = f"; did you mean {' or '.join(repr(spaces_by_name[c][0].label) for c in close)}?" if close else ""
+            # what the key resembles, as the model or the page writes it
+            known = {name: next(n for s in found for n in (s.name, s.long_name) if _fold(n) == name)
+                     for name, found in index.spaces_by_name.items()}
+            known |= {label: s.label for label, s in index.spaces_by_label.items()}
+            close = difflib.get_close_matches(folded, list(known), n=3, cutoff=0.6)
+            hint = f"; did you mean {' or '.join(dict.fromkeys(repr(known[c]) for c in close))}?" if close else ""
             raise UnknownRoomError(f"no room called {key!r} in {where}{hint}")
         storeys = {s.id: s.name for s in self.storeys}
-        options = "; ".join(f"{storeys.get(s.storey, '?')}: {s.id} (Name {s.name!r})" for s in matches)
-        raise UnknownRoomError(f"{len(matches)} rooms are called {key!r} in {where}; give the id or Name of one: {options}")
+        options = "; ".join(f"{s.label!r} on {storeys.get(s.storey, '?')} (id {s.id}, Name {s.name!r})" for s in matches)
+        raise UnknownRoomError(f"{len(matches)} rooms are called {key!r} in {where}; "
+                               f"give the id or Name of one, or its label: {options}")
 
     def door(self, key: str) -> Door:
-        """The door whose GlobalId or Name is ``key``."""
-        _, _, doors = self._index
-        if key in doors:
-            return doors[key]
+        """The door whose GlobalId, label (case-insensitive) or Name is ``key``."""
+        index = self._index
+        if key in index.doors_by_id:
+            return index.doors_by_id[key]
+        if _fold(key) in index.doors_by_label:
+            return index.doors_by_label[_fold(key)]
         named = [d for d in self.doors if d.name == key]
         if len(named) == 1:
             return named[0]
         raise UnknownDoorError(f"no door called {key!r} in {self.name or 'this building'}"
-                               + (f" ({len(named)} doors have that Name; give the GlobalId)" if named else ""))
+                               + (f" ({len(named)} doors have that Name; give the label or GlobalId)" if named else ""))
 
     @cached_property
-    def _index(self) -> tuple[dict[str, Space], dict[str, list[Space]], dict[str, Door]]:
+    def _index(self) -> _Index:
         by_name: dict[str, list[Space]] = {}
         for space in self.spaces:
-            for name in {space.name.casefold(), space.long_name.casefold()} - {""}:
+            for name in {_fold(space.name), _fold(space.long_name)} - {""}:
                 by_name.setdefault(name, []).append(space)
-        return {s.id: s for s in self.spaces}, by_name, {d.id: d for d in self.doors}
+        return _Index(spaces_by_id={s.id: s for s in self.spaces}, spaces_by_name=by_name,
+                      spaces_by_label={_fold(s.label): s for s in self.spaces},
+                      doors_by_id={d.id: d for d in self.doors},
+                      doors_by_label={_fold(d.label): d for d in self.doors})
 
     def storey(self, key: str) -> Storey:
         for storey in self.storeys:
@@ -261,3 +312,96 @@ class Building:
     @property
     def glass_walls(self) -> tuple[Wall, ...]:
         return tuple(w for w in self.walls if w.is_glass)
+
+
+@dataclass(frozen=True)
+class _Index:
+    spaces_by_id: dict[str, Space]
+    spaces_by_name: dict[str, list[Space]]  # by folded Name and LongName; several spaces may share one
+    spaces_by_label: dict[str, Space]  # by folded label: one each
+    doors_by_id: dict[str, Door]
+    doors_by_label: dict[str, Door]
+
+
+def space_labels(spaces: Sequence[Space], storeys: Sequence[Storey] = ()) -> list[str]:
+    """A label for each of ``spaces``, no two alike (ignoring case), that tells a person which room it is.
+
+    The LongName when no other space has it; the Name and the LongName when several share the
+    LongName (``"12 · Office"``); the Name alone when the LongName is empty or held by nearly
+    every space (a tool's artefact such as ``oldSpaceGuids_``, see :data:`ARTEFACT_SHARE`).
+    Labels that still read alike get the Name, then their storey's name, then their GlobalId:
+
+    >>> from shapely.geometry import box
+    >>> rooms = [Space("a", "11", "Office", None, box(0, 0, 1, 1)), Space("b", "12", "Office", None, box(1, 0, 2, 1)),
+    ...          Space("c", "13", "Kitchen", None, box(2, 0, 3, 1))]
+    >>> space_labels(rooms)
+    ['11 · Office', '12 · Office', 'Kitchen']
+    """
+    held_by = Counter(_fold(s.long_name) for s in spaces)
+    storey_names = {storey.id: storey.name for storey in storeys}
+
+    def first(space: Space) -> str:
+        long_name, name = space.long_name.strip(), space.name.strip()
+        sharing = held_by[_fold(long_name)]
+        if not long_name or (len(spaces) >= 3 and sharing >= ARTEFACT_SHARE * len(spaces)):
+            return name or space.id
+        return _with_name(space, long_name) if sharing > 1 else long_name
+
+    def with_storey(space: Space, label: str) -> str:
+        storey = storey_names.get(space.storey, "").strip()
+        return f"{label} ({storey})" if storey else label
+
+    return _told_apart(spaces, [first(s) for s in spaces], (_with_name, with_storey, _with_id))
+
+
+def door_labels(doors: Sequence[Door], room_labels: Mapping[str, str]) -> list[str]:
+    """A label for each of ``doors``, no two alike (ignoring case): its Name (else Tag) and the rooms it joins.
+
+    ``room_labels`` maps space GlobalIds to the rooms' labels. Doors that still read alike
+    (two leaves between the same rooms, both called "Door") get their GlobalId:
+
+    >>> door = Door("d1", "D01", None, (0, 0), 0.9, 2.1, (0, 1), "SINGLE_SWING_LEFT", ("a", "b"), LinkSource.GEOMETRY)
+    >>> door_labels([door], {"a": "Hall", "b": "Kitchen"})
+    ['D01: Hall ↔ Kitchen']
+    """
+    def first(door: Door) -> str:
+        rooms = " ↔ ".join(room_labels.get(s, s) for s in door.spaces)
+        own = door.name.strip() or door.tag.strip() or "door"
+        return f"{own}: {rooms}" if rooms else own
+
+    return _told_apart(doors, [first(d) for d in doors], (_with_id,))
+
+
+def _told_apart(things: Sequence, labels: list[str], refinements: Sequence[Callable[[Any, str], str]]) -> list[str]:
+    """``labels``, where each refinement in turn rewrites the labels that still read alike."""
+    labels = list(labels)
+    for refine in refinements:
+        counts = Counter(map(_fold, labels))
+        alike = [i for i, label in enumerate(labels) if counts[_fold(label)] > 1]
+        if not alike:
+            break
+        for i in alike:
+            labels[i] = refine(things[i], labels[i])
+    return labels
+
+
+def _with_name(space: Space, label: str) -> str:
+    name = space.name.strip()
+    return f"{name}{JOIN}{label}" if name and label == space.long_name.strip() and _fold(name) != _fold(label) else label
+
+
+def _with_id(thing: Space | Door, label: str) -> str:
+    return f"{label} [{thing.id}]"
+
+
+def _fold(text: str) -> str:
+    """A name as a lookup compares it: case and runs of spaces ignored."""
+    return " ".join(text.split()).casefold()
+
+
+def _labelled(thing, label: str):
+    # the label is not a field: a copy made with dataclasses.replace (other names) is relabelled by
+    # the building it goes into, never carries a stale one
+    copy = replace(thing)
+    object.__setattr__(copy, "_label", label)
+    return copy
