@@ -27,11 +27,14 @@ def opened(server):
     with sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
         tab = browser.new_page(viewport={"width": 1280, "height": 800})
+        errors = []
+        tab.on("pageerror", lambda error: errors.append(str(error)))
         base, token, _ = server
         tab.goto(f"{base}/?token={token}")
         tab.wait_for_function("document.body.dataset.missionState !== undefined", timeout=15000)
         yield tab
         browser.close()
+        assert not errors, f"the page's scripts failed: {errors}"
 
 
 @pytest.fixture
@@ -58,14 +61,14 @@ def test_semantic_mode_generate_move_stop(server, page):
     page.get_by_role("button", name="Generate path").click()
     page.wait_for_function("document.querySelectorAll('#route-rooms li').length >= 2")
     assert page.locator("#route-rooms li").last.inner_text() == "CORRIDOR EST"
-    assert page.evaluate("view.path.length") > 10  # the path is drawn
+    assert page.evaluate("bimnav.view.path.length") > 10  # the path is drawn
     before = _state(server)["robot"]
     page.get_by_role("button", name="Move Robot").click()
     assert _until(lambda: _state(server)["robot"]["speed"] > 0.3)
     page.wait_for_timeout(800)
     moved = _state(server)["robot"]
     assert (moved["x"], moved["y"]) != (before["x"], before["y"])
-    drawn = page.evaluate("view.state.robot")  # the page's arrow follows the live pose
+    drawn = page.evaluate("bimnav.view.state.robot")  # the page's arrow follows the live pose
     assert abs(drawn["x"] - moved["x"]) < 1.0
     assert page.locator("#localization").inner_text().startswith("bridge · lidar ·")  # what it steers on
     ARTIFACTS.mkdir(exist_ok=True)
@@ -111,7 +114,7 @@ def test_hybrid_mode_routes_through_an_added_room(server, page):
     page.get_by_label("Destination").dispatch_event("change")
     page.get_by_role("button", name="Generate path").click()
     page.wait_for_function("[...document.querySelectorAll('#route-rooms li')].some(li => li.innerText === 'HALL CENTRAL')")
-    page.evaluate("showRoom(view.rooms.find(r => r.label === 'BUREAU 201').id)")  # as a click on the room does
+    page.evaluate("bimnav.showRoom(bimnav.view.rooms.find(r => r.label === 'BUREAU 201').id)")  # as a click on the room does
     page.get_by_role("button", name="Go via this room").click()
     page.wait_for_function("[...document.querySelectorAll('#route-rooms li')].some(li => li.innerText === 'BUREAU 201')")
     rooms = page.locator("#route-rooms li").all_inner_texts()
@@ -130,7 +133,7 @@ def test_a_scripted_study_in_both_modes_gives_both_tables(server, page, tmp_path
             page.get_by_role("tab", name=mode.capitalize()).click()
             page.locator("#participant").fill(participant)
             page.get_by_role("button", name="Start task").click()
-            page.wait_for_function("view.study !== null")
+            page.wait_for_function("bimnav.view.study !== null")
             if mode == "semantic":
                 page.get_by_label("Destination").fill("BUREAU 201")
                 page.get_by_role("button", name="Generate path").click()
@@ -146,7 +149,7 @@ def test_a_scripted_study_in_both_modes_gives_both_tables(server, page, tmp_path
             page.wait_for_timeout(1500 if participant == "P01" else 2500)
             page.get_by_role("button", name="Stop", exact=True if mode == "basic" else False).first.click()
             page.get_by_role("button", name="Finish task").click()
-            page.wait_for_function("view.study === null")
+            page.wait_for_function("bimnav.view.study === null")
     log = tmp_path / "study.csv"
     log.write_text(httpx.get(f"{base}/api/study/log.csv").text)
     rows = log.read_text().splitlines()
@@ -163,9 +166,9 @@ def test_closing_a_door_from_the_room_panel_reroutes(server, page):
     page.get_by_label("Destination").fill("CORRIDOR EST")
     page.get_by_role("button", name="Generate path").click()
     page.wait_for_function("[...document.querySelectorAll('#route-rooms li')].some(li => li.innerText === 'HALL CENTRAL')")
-    page.evaluate("showRoom(view.rooms.find(r => r.label === 'HALL CENTRAL').id)")
+    page.evaluate("bimnav.showRoom(bimnav.view.rooms.find(r => r.label === 'HALL CENTRAL').id)")
     page.locator(".door-toggle[data-closed='false']").first.click()  # close the hall's first door
-    page.wait_for_function("view.map.doors.some(d => d.closed)")
+    page.wait_for_function("bimnav.view.map.doors.some(d => d.closed)")
     page.get_by_role("button", name="Generate path").click()
     page.wait_for_function("![...document.querySelectorAll('#route-rooms li')].some(li => li.innerText === 'HALL CENTRAL')")
     closed = [d for d in httpx.get(f"{server[0]}/api/map").json()["doors"] if d["closed"]]
@@ -191,8 +194,8 @@ def test_set_robot_pose_by_pressing_and_dragging_on_the_map(server, page):
     target = (3.0, 16.0)  # in CORRIDOR OUEST, 4 m north of the robot
     page.get_by_role("button", name="Set robot pose").click()
     box = page.locator("#map").bounding_box()
-    px, py = page.evaluate(f"transform().to({target[0]}, {target[1]})")
-    qx, qy = page.evaluate(f"transform().to({target[0]}, {target[1] + 1.0})")  # facing north
+    px, py = page.evaluate(f"bimnav.transform().to({target[0]}, {target[1]})")
+    qx, qy = page.evaluate(f"bimnav.transform().to({target[0]}, {target[1] + 1.0})")  # facing north
     page.mouse.move(box["x"] + px, box["y"] + py)
     page.mouse.down()
     page.mouse.move(box["x"] + qx, box["y"] + qy, steps=5)
@@ -209,14 +212,14 @@ def test_a_beacon_is_located_from_its_row_and_drawn_on_the_map(demo_building):
         assert page.locator("#beacons li").count() == 4
         page.get_by_label("Destination").fill("SALLE D'ESSAI")  # the room it stands in, selected
         page.get_by_label("Destination").dispatch_event("change")
-        assert page.evaluate("view.selected") == demo_building.space("SALLE D'ESSAI").id
+        assert page.evaluate("bimnav.view.selected") == demo_building.space("SALLE D'ESSAI").id
         page.locator("#locate-A4").click()
         assert _until(lambda: "listening" in page.locator("#survey-status").inner_text()
                       or "surveying" in page.locator("#survey-status").inner_text(), timeout=5)
         page.wait_for_function("document.querySelector('#survey-status').textContent.includes('located')",
                                timeout=90000)
-        page.wait_for_function("view.beacons.assets.length > 0", timeout=5000)
-        asset = page.evaluate("view.beacons.assets[0]")
+        page.wait_for_function("bimnav.view.beacons.assets.length > 0", timeout=5000)
+        asset = page.evaluate("bimnav.view.beacons.assets[0]")
         assert asset["id"] == "A4" and abs(asset["x"] - 6.0) < 0.3 and abs(asset["y"] - 7.3) < 0.3
         assert "◆" in page.locator("#beacons li[data-beacon='A4']").inner_text()
         page.screenshot(path=str(ARTIFACTS / "gui-beacon.png"))

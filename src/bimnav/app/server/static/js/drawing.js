@@ -1,0 +1,126 @@
+// The map: rooms, walls, glass, doors, beacons, the path and the robot, drawn on the canvas.
+
+import { $ } from "./dom.js";
+import { view } from "./view.js";
+
+export const canvas = $("map");
+const ctx = canvas.getContext("2d");
+
+/** World metres ↔ canvas pixels for the storey's bounds, the whole storey in view. */
+export function transform() {
+  const [x0, y0, x1, y1] = view.map.bounds;
+  const w = canvas.clientWidth, h = canvas.clientHeight;
+  const scale = Math.min(w / (x1 - x0), h / (y1 - y0));
+  const ox = (w - scale * (x1 - x0)) / 2, oy = (h - scale * (y1 - y0)) / 2;
+  return {
+    scale,
+    to: (x, y) => [ox + (x - x0) * scale, h - oy - (y - y0) * scale],
+    from: (px, py) => [x0 + (px - ox) / scale, y0 + (h - oy - py) / scale],
+  };
+}
+
+/** The world point under a mouse event. */
+export function worldAt(event) {
+  const rect = canvas.getBoundingClientRect();
+  return transform().from(event.clientX - rect.left, event.clientY - rect.top);
+}
+
+/** The room of the shown storey whose outline holds the world point `xy`, if any. */
+export function roomAt(xy) {
+  return view.rooms.find((r) => r.storey === view.map.storey && inside(xy, r.outline[0]));
+}
+
+function inside([x, y], ring) {
+  let hit = false;
+  for (let i = 0, j = ring.length - 1; i < ring.length; j = i++) {
+    const [xi, yi] = ring[i], [xj, yj] = ring[j];
+    if ((yi > y) !== (yj > y) && x < ((xj - xi) * (y - yi)) / (yj - yi) + xi) hit = !hit;
+  }
+  return hit;
+}
+
+function polygon(t, rings, fill, stroke) {
+  for (const ring of rings) {
+    ctx.beginPath();
+    ring.forEach(([x, y], i) => { const [px, py] = t.to(x, y); i ? ctx.lineTo(px, py) : ctx.moveTo(px, py); });
+    ctx.closePath();
+    if (fill) { ctx.fillStyle = fill; ctx.fill(); }
+    if (stroke) { ctx.strokeStyle = stroke; ctx.stroke(); }
+  }
+}
+
+function line(t, points, color, width) {
+  ctx.beginPath();
+  points.forEach(([x, y], i) => { const [px, py] = t.to(x, y); i ? ctx.lineTo(px, py) : ctx.moveTo(px, py); });
+  ctx.strokeStyle = color; ctx.lineWidth = width; ctx.stroke(); ctx.lineWidth = 1;
+}
+
+export function draw() {
+  if (!view.map) return;
+  const ratio = window.devicePixelRatio || 1;
+  canvas.width = canvas.clientWidth * ratio; canvas.height = canvas.clientHeight * ratio;
+  ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
+  ctx.clearRect(0, 0, canvas.clientWidth, canvas.clientHeight);
+  const t = transform();
+  for (const room of view.rooms) {
+    if (room.storey !== view.map.storey) continue;
+    let fill = "rgba(70,120,200,0.06)";
+    if (room.scan_age_s !== null) fill = `rgba(46,157,91,${Math.max(0.08, 0.45 * Math.exp(-room.scan_age_s / 1800))})`;
+    if (room.hazard) fill = "rgba(201,56,56,0.35)";
+    polygon(t, room.outline, fill, view.selected === room.id ? "#16324f" : "rgba(70,120,200,0.3)");
+    const [px, py] = t.to(room.interior[0], room.interior[1]);
+    ctx.fillStyle = room.hazard ? "#9e2a2a" : "#34495e";
+    ctx.font = "11px system-ui"; ctx.textAlign = "center"; ctx.fillText(room.label, px, py);
+  }
+  for (const wall of view.map.walls) polygon(t, wall, "#2c3e50");
+  for (const column of view.map.columns) polygon(t, column, "#2c3e50");
+  for (const pane of view.map.glass) polygon(t, pane, "#3fa9f5", "#3fa9f5");
+  for (const door of view.map.doors) {
+    const [px, py] = t.to(door.centre[0], door.centre[1]);
+    ctx.fillStyle = door.closed ? "#c93838" : "#f39c12"; ctx.fillRect(px - 3, py - 3, 6, 6);
+  }
+  if (view.beacons) for (const asset of view.beacons.assets) assetMark(t, asset);
+  if (view.trail.length > 1) line(t, view.trail, "rgba(142,68,173,0.55)", 2);
+  if (view.path.length > 1) line(t, view.path, "#f1c40f", 3);
+  const route = view.state && view.state.route;
+  if (route && view.mode === "semantic") {
+    route.waypoints.forEach(([x, y], i) => {
+      const kind = route.waypoint_kinds[i];
+      if (kind !== "room" && kind !== "door") return;
+      const [px, py] = t.to(x, y);
+      ctx.beginPath(); ctx.arc(px, py, kind === "room" ? 6 : 4, 0, 2 * Math.PI);
+      ctx.strokeStyle = "#d35400"; ctx.lineWidth = 2; ctx.stroke();
+    });
+  }
+  if (view.basicGoal && view.mode === "basic") {
+    const [px, py] = t.to(view.basicGoal[0], view.basicGoal[1]);
+    ctx.strokeStyle = "#c0392b"; ctx.lineWidth = 2;
+    ctx.beginPath(); ctx.moveTo(px - 7, py - 7); ctx.lineTo(px + 7, py + 7); ctx.moveTo(px + 7, py - 7); ctx.lineTo(px - 7, py + 7); ctx.stroke();
+  }
+  if (view.state) {
+    const s = Math.max(8, 0.5 * t.scale);
+    const loc = view.state.localization;
+    // the simulator's truth as a hollow outline, the robot's own estimate (what it steers on) filled
+    if (loc.source !== "truth") robotMark(t, loc.truth, s, null, "rgba(44,62,80,0.7)");
+    robotMark(t, view.state.robot, s, loc.lost ? "#7f8c8d" : "#e74c3c", null);
+  }
+}
+
+function robotMark(t, { x, y, yaw }, s, fill, stroke) {
+  const [px, py] = t.to(x, y);
+  ctx.save(); ctx.translate(px, py); ctx.rotate(-yaw);
+  ctx.beginPath(); ctx.moveTo(s, 0); ctx.lineTo(-s * 0.6, s * 0.55); ctx.lineTo(-s * 0.3, 0); ctx.lineTo(-s * 0.6, -s * 0.55); ctx.closePath();
+  if (fill) { ctx.fillStyle = fill; ctx.fill(); }
+  if (stroke) { ctx.strokeStyle = stroke; ctx.lineWidth = 1.5; ctx.stroke(); }
+  ctx.restore();
+}
+
+function assetMark(t, { id, x, y, std_x, std_y }) {
+  // a located beacon: where it is, and its 1-σ uncertainty (drawn no smaller than 3 px)
+  const [px, py] = t.to(x, y);
+  ctx.beginPath();
+  ctx.ellipse(px, py, Math.max(3, std_x * t.scale), Math.max(3, std_y * t.scale), 0, 0, 2 * Math.PI);
+  ctx.strokeStyle = "#8e44ad"; ctx.lineWidth = 1.5; ctx.stroke(); ctx.lineWidth = 1;
+  ctx.fillStyle = "#8e44ad"; ctx.font = "12px system-ui"; ctx.textAlign = "left";
+  ctx.fillText("◆ " + id, px + 6, py - 6);
+}

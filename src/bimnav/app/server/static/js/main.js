@@ -1,0 +1,112 @@
+// The bimnav operator page: ES modules over the HTTP API and the live WebSocket; this one wires them up.
+
+import { act, afterEachAction } from "./actions.js";
+import { api, live } from "./api.js";
+import { $, say } from "./dom.js";
+import { canvas, draw, roomAt, transform, worldAt } from "./drawing.js";
+import {
+  generate, localizationText, showBeacons, showRoom, showRoomList, showRoute, showSliders, showStoreys, surveyText,
+} from "./panels.js";
+import { setUpStudy } from "./study.js";
+import { view } from "./view.js";
+
+// for a person at the browser's console, and for the browser tests
+window.bimnav = { view, showRoom, transform };
+
+async function refresh(force) {
+  if (force || !view.map) view.map = await api("GET", "/api/map");
+  view.rooms = (await api("GET", "/api/rooms")).rooms;
+  showRoomList();
+  view.path = (await api("GET", "/api/path")).points;
+  view.state = await api("GET", "/api/state");
+  view.version = view.state.version;
+  await refreshBeacons();
+  if (view.selected) showRoom(view.selected);
+  showRoute();
+  draw();
+}
+afterEachAction(refresh);
+
+async function refreshBeacons() {
+  view.beacons = await api("GET", "/api/beacons");
+  showBeacons();
+}
+
+function setMode(mode) {
+  view.mode = mode;
+  $("mode-semantic").classList.toggle("active", mode === "semantic");
+  $("mode-basic").classList.toggle("active", mode === "basic");
+  $("semantic-controls").hidden = mode !== "semantic";
+  $("basic-controls").hidden = mode !== "basic";
+  showRoute(); draw();
+}
+
+async function onLiveState(state) {
+  view.state = state;
+  const m = state.mission;
+  say(`${m.state}${m.room ? " · " + m.room : ""}${m.next_door ? " → " + m.next_door : ""}${m.reason ? " · " + m.reason : ""}`);
+  $("localization").textContent = localizationText(state.localization);
+  $("survey-status").textContent = surveyText(state.survey);
+  document.body.dataset.missionState = m.state;
+  if (state.version !== view.version) await refresh(false);
+  draw();
+}
+
+// Set robot pose (Nav2's "2D Pose Estimate"): press where the robot is, drag the way it faces
+canvas.addEventListener("mousedown", (event) => {
+  if (view.settingPose) view.poseStart = { world: worldAt(event), px: [event.clientX, event.clientY] };
+});
+canvas.addEventListener("mouseup", (event) => {
+  const start = view.poseStart;
+  if (!view.settingPose || !start) return;
+  view.settingPose = false; view.poseStart = null; view.poseJustSet = true;
+  canvas.classList.remove("setting-pose");
+  const [x, y] = start.world;
+  const dragged = Math.hypot(event.clientX - start.px[0], event.clientY - start.px[1]) > 8;
+  const [tx, ty] = worldAt(event);
+  const yaw = dragged ? Math.atan2(ty - y, tx - x) : null;
+  act(() => api("POST", "/api/localization", { x, y, yaw }), `robot pose set at x ${x.toFixed(2)}, y ${y.toFixed(2)}`);
+});
+canvas.addEventListener("click", (event) => {
+  if (view.poseJustSet) { view.poseJustSet = false; return; }
+  if (!view.map) return;
+  const [x, y] = worldAt(event);
+  if (view.mode === "basic") { view.basicGoal = [x, y]; say(`goal x ${x.toFixed(2)}, y ${y.toFixed(2)}`); draw(); return; }
+  const room = roomAt([x, y]);
+  if (room) showRoom(room.id);
+});
+$("set-pose").onclick = () => {
+  view.settingPose = true; canvas.classList.add("setting-pose");
+  say("press where the robot is, and drag the way it faces");
+};
+$("relocalize").onclick = () => act(() => api("POST", "/api/localization", { relocalize: true }),
+                                    "relocalizing: the robot searches the storey (on a mission it turns on the spot until found)");
+
+$("generate").onclick = generate;
+$("move").onclick = () => act(() => api("POST", "/api/mission/move", {}), "moving");
+$("stop").onclick = () => act(() => api("POST", "/api/mission/stop"), "stopping");
+$("basic-plan").onclick = () => view.basicGoal
+  ? act(() => api("POST", "/api/mission/plan", { mode: "basic", goal_xy: view.basicGoal }), "path ready")
+  : say("click the map to set a goal", true);
+$("basic-move").onclick = () => act(() => api("POST", "/api/mission/move", {}), "moving");
+$("basic-stop").onclick = () => act(() => api("POST", "/api/mission/stop"), "stopping");
+$("mode-semantic").onclick = () => setMode("semantic");
+$("mode-basic").onclick = () => setMode("basic");
+$("warning-go").onclick = () => { $("warning").hidden = true; act(() => api("POST", "/api/mission/move", {}), "moving"); };
+$("warning-cancel").onclick = () => { $("warning").hidden = true; say("not going"); };
+$("destination").addEventListener("change", () => {
+  view.via = [];  // a new destination starts a new route
+  const room = view.rooms.find((r) => r.label === $("destination").value);
+  if (room) showRoom(room.id);
+});
+$("storey").onchange = () => act(() => api("POST", "/api/storey", { storey: $("storey").value }), "storey changed");
+window.addEventListener("resize", draw);
+
+await refresh(true);
+$("building").textContent = view.map.building;
+showStoreys();
+view.weights = (await api("GET", "/api/weights")).weights;
+await setUpStudy();
+showSliders();
+live(onLiveState, () => say("connection lost; retrying…", true));
+setInterval(async () => { view.trail = (await api("GET", "/api/trail")).points; await refreshBeacons(); }, 1000);
