@@ -11,6 +11,8 @@ from bimnav.app.experiments.coverage import run_coverage_experiment
 from bimnav.app.experiments.hazard import run_hazard_experiment
 from bimnav.app.experiments.study_sim import run_study_experiment
 
+pytestmark = pytest.mark.slow  # each experiment flies whole simulated missions
+
 
 @pytest.fixture
 def office_a():
