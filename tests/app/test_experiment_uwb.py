@@ -7,6 +7,9 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
+
+pytestmark = pytest.mark.slow  # the whole test-room survey, as a subprocess
 
 
 def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_path):
