@@ -11,6 +11,8 @@ import pytest
 
 from conftest import ROOT, running_server
 
+pytestmark = pytest.mark.slow  # a real Chromium against a real server
+
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
         "--disable-component-update", "--disable-sync"]
