@@ -20,6 +20,7 @@ from bimnav.semantic import RoomPlanner, build_semantic_map
 from bimnav.sim import Box, Simulator, build_world
 
 
+@pytest.mark.slow
 def test_twenty_seeds_from_corridor_ouest_to_corridor_est_all_succeed(demo_building):
     outcomes = [simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST", seed=s))[0]
                 for s in range(20)]
@@ -30,6 +31,7 @@ def test_twenty_seeds_from_corridor_ouest_to_corridor_est_all_succeed(demo_build
     assert len({r.explored_area_m2 for r in outcomes}) > 1
 
 
+@pytest.mark.slow
 def test_semantic_mode_keeps_out_of_the_hazard_and_basic_mode_crosses_it(demo_building):
     plain, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST"))
     hazard = plain.rooms_visited[1]  # the room the shortest route passes through
