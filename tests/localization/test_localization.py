@@ -126,6 +126,7 @@ def test_the_bridge_goes_to_dead_reckoning_in_the_glass_corridor(demo_building):
     assert pose.dead_reckoning
 
 
+@pytest.mark.slow
 def test_the_glass_experiment_scores_every_mode(demo_building):
     """Two seeds of the Fig. 10 experiment, scored against the truth: along the glass the filter
     alone is fooled and jumps; the bridge has at most half its error there, less elsewhere, and
@@ -187,6 +188,7 @@ def test_global_initialization_from_a_uniform_cloud_finds_the_robot(demo_buildin
     assert sim.distance_m > 20
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [2, 3])
 def test_a_kidnapped_robot_is_detected_and_recovered(demo_building, seed):
     """Teleported back to the start mid-mission: the bridge notices within seconds, restarts the
@@ -216,6 +218,7 @@ def test_a_kidnapped_robot_is_detected_and_recovered(demo_building, seed):
     assert math.dist(sim.true_pose().xy, pose.pose().xy) < 0.3  # and still right at the goal
 
 
+@pytest.mark.slow
 def test_twenty_missions_steered_by_the_bridge_all_succeed(demo_building):
     from bimnav.app.simulate import SimulationRequest, simulate
 
