@@ -11,6 +11,7 @@ import pytest
 from bimnav.navigation import SiteStore, rough_position
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("beacon_id", ["A1", "A2", "A3", "A4"])  # by walls and boxes, in corners
 def test_a_beacon_heard_is_surveyed_and_located(demo_building, beacon_id):
     from bimnav.app.experiments.uwb import survey_beacon
