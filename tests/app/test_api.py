@@ -172,6 +172,7 @@ def test_a_robot_steered_on_the_truth_has_no_estimate_to_set(demo_building):
     assert localization["source"] == "truth" and localization["error_m"] == 0.0 and "lost" not in localization
 
 
+@pytest.mark.slow
 def test_a_heard_beacon_is_located_from_the_gui_and_becomes_an_asset_in_its_room(demo_building):
     from conftest import running_server
 
