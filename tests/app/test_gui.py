@@ -20,8 +20,12 @@ ARTIFACTS = ROOT / "test-artifacts"
 
 
 @contextlib.contextmanager
-def opened(server):
-    """The operator page of ``server`` in Chromium, loaded and live."""
+def opened(server, *, dialogs=None):
+    """The operator page of ``server`` in Chromium, loaded and live.
+
+    The page must neither fail in its scripts nor open a dialog (``alert``…); the dialogs it
+    opens are dismissed and listed in ``dialogs``, when given.
+    """
     if not Path(CHROMIUM).exists():
         pytest.fail(f"{CHROMIUM} is missing: install Debian's chromium (scripts/setup.sh does, as root)")
     from playwright.sync_api import sync_playwright
@@ -30,13 +34,16 @@ def opened(server):
         browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
         tab = browser.new_page(viewport={"width": 1280, "height": 800})
         errors = []
+        dialogs = [] if dialogs is None else dialogs
         tab.on("pageerror", lambda error: errors.append(str(error)))
+        tab.on("dialog", lambda dialog: (dialogs.append(dialog.message), dialog.dismiss()))
         base, token, _ = server
         tab.goto(f"{base}/?token={token}")
         tab.wait_for_function("document.body.dataset.missionState !== undefined", timeout=15000)
         yield tab
         browser.close()
         assert not errors, f"the page's scripts failed: {errors}"
+        assert not dialogs, f"the page opened dialogs: {dialogs}"
 
 
 @pytest.fixture
