@@ -122,7 +122,8 @@ def test_doors_that_read_alike_get_their_ids():
     assert labels == ["Door: Hall ↔ Kitchen [d1]", "Door: Hall ↔ Kitchen [d2]", "Door: Hall"]
 
 
-@pytest.mark.parametrize("name", ["duplex.ifc", "AC90R1-niedriha-V2-2x3.ifc", "ExampleHOM.ifc"])
+@pytest.mark.parametrize("name", ["duplex.ifc", "AC90R1-niedriha-V2-2x3.ifc", "ExampleHOM.ifc", "Office_A_20110811.ifc",
+                                  "AC11-Institute-Var-2-IFC.ifc"])
 def test_every_room_and_door_of_a_real_model_has_its_own_label(load_real, name):
     building = load_real(name)
     labels = [s.label for s in building.spaces]
