@@ -219,7 +219,11 @@ class Asset:
 
 @dataclass(frozen=True)
 class Building:
-    """Everything read from one IFC file, plus the warnings about what it lacked."""
+    """Everything read from one IFC file, plus the warnings about what it lacked.
+
+    Its spaces and doors carry labels decided over the whole building, no two alike
+    (:func:`space_labels`, :func:`door_labels`): a space given to it may come back as a copy.
+    """
 
     name: str
     schema: str
@@ -247,8 +251,8 @@ class Building:
     def space(self, key: str) -> Space:
         """The space whose GlobalId, label, Name or LongName is ``key`` (all but the id case-insensitive).
 
-        Raises :class:`UnknownRoomError` naming the key, with the closest labels when none
-        matches, and the candidates' labels, storeys and ids when several do.
+        Raises :class:`UnknownRoomError` naming the key, with the closest names or labels when
+        none matches, and the candidates' labels, storeys and ids when several do.
         """
         index = self._index
         if key in index.spaces_by_id:
