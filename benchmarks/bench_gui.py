@@ -24,6 +24,7 @@ from bimnav.app.server.api import create_app
 from bimnav.app.server.session import OperatorSession
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
+from bimnav.navigation import Site
 
 
 def sample_rate(session: OperatorSession, seconds: float) -> float:
@@ -42,7 +43,7 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
         building = load_building(write_demo_building(Path(folder) / "demo.ifc"))
-    session = OperatorSession(building)
+    session = OperatorSession(Site(building))
     app = create_app(session, token="bench")
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))

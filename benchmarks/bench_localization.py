@@ -28,8 +28,7 @@ from bimnav.grid import build_occupancy_grid  # noqa: E402
 from bimnav.ifc import load_building  # noqa: E402
 from bimnav.ifc.demo import write_demo_building  # noqa: E402
 from bimnav.localization import AmclConfig, LocalizedPose, ParticleFilter  # noqa: E402
-from bimnav.navigation import MissionRuntime  # noqa: E402
-from bimnav.semantic import RoomPlanner, build_semantic_map  # noqa: E402
+from bimnav.navigation import MissionRuntime, Site  # noqa: E402
 from bimnav.sim import Simulator, demo_world  # noqa: E402
 
 
@@ -102,8 +101,7 @@ def main() -> None:
         start = Pose2D(2.0, 12.0, 0.0)
         sim = Simulator(demo_world(building, grid), start, seed=seed)
         pose = LocalizedPose(grid, start, mode="bridge", seed=seed)
-        runtime = MissionRuntime(building, grid, sim, pose, planner=RoomPlanner(build_semantic_map(building)),
-                                 truth=sim.true_pose)
+        runtime = MissionRuntime(Site(building), grid, sim, pose)
         runtime.move("CORRIDOR EST")
         started = time.perf_counter()
         report = runtime.run(max_time_s=300)

@@ -78,8 +78,9 @@ def running_server(building, *, speedup: float = 4.0):
 
     from bimnav.app.server.api import create_app
     from bimnav.app.server.session import OperatorSession
+    from bimnav.navigation import Site
 
-    session = OperatorSession(building, speedup=speedup)
+    session = OperatorSession(Site(building), speedup=speedup)
     app = create_app(session, token="test-token")
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))

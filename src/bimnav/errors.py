@@ -41,3 +41,7 @@ class GridError(BimnavError):
 
 class NoPathError(GridError):
     """No free path joins two cells of a grid."""
+
+
+class WeightError(BimnavError):
+    """A planner weight that does not exist, or a value it cannot take."""

@@ -165,7 +165,9 @@ def test_a_robot_steered_on_the_truth_has_no_estimate_to_set(demo_building):
     from bimnav.app.server.session import OperatorSession
     from bimnav.errors import BimnavError
 
-    session = OperatorSession(demo_building, localization="truth")
+    from bimnav.navigation import Site
+
+    session = OperatorSession(Site(demo_building), localization="truth")
     with pytest.raises(BimnavError, match="--localization truth"):
         session.set_pose(3.0, 16.0, 0.0)
     localization = session.state()["localization"]

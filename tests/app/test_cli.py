@@ -116,6 +116,7 @@ def test_study_analyze_refuses_a_file_that_is_not_a_study_log(tmp_path):
 
 
 def test_the_localization_choices_are_the_twins():
-    from bimnav.app import cli, twin
+    from bimnav.app import cli
+    from bimnav.navigation import Localization
 
-    assert cli.LOCALIZATION == twin.LOCALIZATION
+    assert cli.LOCALIZATION == tuple(m.value for m in Localization)

@@ -10,8 +10,7 @@ import pytest
 from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
 from bimnav.localization import LocalizedPose, ParticleFilter, PoseEkf
-from bimnav.navigation import MissionRuntime
-from bimnav.semantic import RoomPlanner, build_semantic_map
+from bimnav.navigation import MissionRuntime, Site
 from bimnav.sim import Simulator, build_world, demo_world
 
 
@@ -104,13 +103,12 @@ def test_a_mission_on_the_estimated_pose(demo_building, mode):
     start = Pose2D(2.0, 12.0, 0.0)
     sim = Simulator(demo_world(demo_building, grid), start, seed=1)
     pose = LocalizedPose(grid, start, mode=mode, seed=1)
-    runtime = MissionRuntime(demo_building, grid, sim, pose, planner=RoomPlanner(build_semantic_map(demo_building)),
-                             truth=sim.true_pose)
+    runtime = MissionRuntime(Site(demo_building), grid, sim, pose)
     runtime.move("CORRIDOR EST")
     errors = []
     report = runtime.run(max_time_s=300, on_tick=lambda rt: errors.append(
         math.dist(sim.true_pose().xy, pose.pose().xy)))
-    assert report.outcome == "SUCCEEDED" and report.collisions == 0
+    assert report.outcome == "SUCCEEDED" and sim.collisions == 0
     assert max(errors) < 0.5
 
 
@@ -156,15 +154,18 @@ def _drive_on_truth(building, seed, pose_source, on_tick, *, goal="CORRIDOR EST"
     sim = Simulator(demo_world(building, grid), START, seed=seed)
 
     class Truth:
+        lost = False
+
         def update(self, robot):
             pose_source.update(robot)
 
         def pose(self):
             return sim.true_pose()
 
-    runtime = MissionRuntime(building, grid, sim, Truth(), planner=RoomPlanner(build_semantic_map(building)),
-                             truth=sim.true_pose)
-    pose_source.path_ahead = runtime.path_points
+        def set_path(self, points):
+            pose_source.set_path(points)
+
+    runtime = MissionRuntime(Site(building), grid, sim, Truth())
     runtime.move(goal)
     runtime.run(max_time_s=300, on_tick=lambda rt: on_tick(sim, rt))
     return sim
@@ -235,8 +236,7 @@ def test_a_lost_robot_turns_on_the_spot_until_found_then_goes_on_to_its_goal(dem
     grid = build_occupancy_grid(demo_building)
     sim = Simulator(demo_world(demo_building, grid), START, seed=2)
     pose = LocalizedPose(grid, START, mode="bridge", seed=2)
-    runtime = MissionRuntime(demo_building, grid, sim, pose, planner=RoomPlanner(build_semantic_map(demo_building)),
-                             truth=sim.true_pose)
+    runtime = MissionRuntime(Site(demo_building), grid, sim, pose)
     state = {"teleported": False, "lost_ticks": 0, "moved_while_lost": 0.0, "last": None, "reasons": set()}
 
     def kidnap(runtime):
@@ -254,7 +254,7 @@ def test_a_lost_robot_turns_on_the_spot_until_found_then_goes_on_to_its_goal(dem
     assert pose.kidnaps == 1 and state["lost_ticks"] > 20 * 5  # lost for a while …
     assert state["moved_while_lost"] < 0.5  # … and in that time it stopped and turned on the spot
     assert any("localization lost" in r for r in state["reasons"])
-    assert report.outcome == "SUCCEEDED" and report.collisions == 0
+    assert report.outcome == "SUCCEEDED" and sim.collisions == 0
     assert runtime.room_at(*sim.true_pose().xy).label == "CORRIDOR EST"
     assert math.dist(sim.true_pose().xy, pose.pose().xy) < 0.3
 

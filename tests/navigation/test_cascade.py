@@ -9,7 +9,7 @@ import shapely
 from bimnav.geometry.polygons import union_footprints
 from bimnav.grid import build_occupancy_grid, door_opening
 from bimnav.navigation.cascade import PlanningGrid, plan_basic, plan_cascade
-from bimnav.semantic import RoomPlanner, build_semantic_map
+from bimnav.navigation import Site
 
 
 def _walls_without_openings(building, storey):
@@ -29,10 +29,9 @@ def _assert_clear(path, planning, solid):
 
 
 def test_demo_cascade_follows_the_route_and_basic_mode_crosses_the_hazard(demo_building):
-    planner = RoomPlanner(build_semantic_map(demo_building))
-    hall = demo_building.space("HALL CENTRAL")
-    planner.set_hazard(hall.id)
-    route = planner.route("CORRIDOR OUEST", "CORRIDOR EST")
+    site = Site(demo_building)
+    hall = site.set_hazard("HALL CENTRAL")
+    route = site.planner.route("CORRIDOR OUEST", "CORRIDOR EST")
     planning = PlanningGrid.from_grid(build_occupancy_grid(demo_building))
     solid = _walls_without_openings(demo_building, hall.storey)
     semantic = plan_cascade(route, demo_building, planning)
@@ -50,7 +49,7 @@ def test_demo_cascade_follows_the_route_and_basic_mode_crosses_the_hazard(demo_b
 @pytest.mark.parametrize("name", ["Office_A_20110811.ifc", "AC11-Institute-Var-2-IFC.ifc", "AC20-FZK-Haus.ifc"])
 def test_a_grid_path_joins_every_two_rooms_a_door_links(load_real, name):
     building = load_real(name)
-    planner = RoomPlanner(build_semantic_map(building))
+    planner = Site(building).planner
     pairs = {}
     for passage in planner.map.passages.values():
         pairs.setdefault(frozenset((passage.tail, passage.head)), passage)

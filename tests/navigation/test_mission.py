@@ -14,9 +14,7 @@ import pytest
 
 from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.geometry import Pose2D
-from bimnav.grid import build_occupancy_grid
-from bimnav.navigation import GroundTruthPose, MissionRuntime, MissionState, SiteStore
-from bimnav.semantic import RoomPlanner, build_semantic_map
+from bimnav.navigation import GroundTruthPose, MissionConfig, MissionRuntime, MissionState, RecoveryPolicy, Site, SiteStore
 from bimnav.sim import Box, Simulator, build_world
 
 
@@ -48,26 +46,26 @@ def test_semantic_mode_keeps_out_of_the_hazard_and_basic_mode_crosses_it(demo_bu
 
 def test_a_mission_between_far_apart_rooms_of_office_a_succeeds(load_real):
     building = load_real("Office_A_20110811.ifc")
-    planner = RoomPlanner(build_semantic_map(building))
+    planner = Site(building).planner
     from bimnav.semantic import shortest_b_tree
 
     start = max(planner.map.graph.nodes, key=lambda v: len(planner.map.graph.out_edges(v)))
     reach, _ = shortest_b_tree(planner.map.graph, start)
     goal = max(reach, key=reach.get)
-    report, runtime = simulate(building, SimulationRequest(start, goal, seed=3))
+    report, twin = simulate(building, SimulationRequest(start, goal, seed=3))
     assert report.outcome == "SUCCEEDED", report.reason
-    assert report.collisions == 0 and len(runtime.route.rooms) >= 4
+    assert report.collisions == 0 and len(twin.runtime.route.rooms) >= 4
     assert report.distance_m > 20
 
 
-def _demo_runtime(demo_building, *, boxes=(), hazards=(), seed=0):
-    grid = build_occupancy_grid(demo_building, hazards=hazards)
+def _demo_runtime(demo_building, *, boxes=(), hazards=(), seed=0, config=MissionConfig()):
+    site = Site(demo_building)
+    for h in hazards:
+        site.set_hazard(h)
+    grid = site.grid()
     world = build_world(demo_building, grid, boxes=boxes)
     sim = Simulator(world, Pose2D(2.0, 12.0, 0.0), seed=seed)
-    planner = RoomPlanner(build_semantic_map(demo_building))
-    for h in hazards:
-        planner.set_hazard(h)
-    return sim, MissionRuntime(demo_building, grid, sim, GroundTruthPose(sim), planner=planner, truth=sim.true_pose)
+    return sim, MissionRuntime(site, grid, sim, GroundTruthPose(sim), config=config)
 
 
 def test_stop_halts_the_robot_within_one_control_period_and_its_braking_distance(demo_building):
@@ -91,10 +89,8 @@ def test_stop_halts_the_robot_within_one_control_period_and_its_braking_distance
 
 
 def test_a_robot_that_stays_lost_gives_up_in_place_with_a_reason(demo_building):
-    from bimnav.navigation import MissionConfig
-
-    sim, runtime = _demo_runtime(demo_building)
-    runtime.config = MissionConfig(lost_timeout_s=5.0)
+    policy = RecoveryPolicy().changed("lost", give_up_s=5.0)
+    sim, runtime = _demo_runtime(demo_building, config=MissionConfig(recovery=policy))
 
     class LostAfterAWhile(GroundTruthPose):  # a localizer that loses the robot 3 s in, for good
         @property
@@ -120,7 +116,7 @@ def test_an_obstacle_the_bim_lacks_is_passed_around(demo_building):
     runtime.move("CORRIDOR EST")
     report = runtime.run(max_time_s=400)
     assert report.outcome == "SUCCEEDED", report.reason
-    assert report.collisions == 0 and report.replans >= 1
+    assert sim.collisions == 0 and report.replans >= 1
 
 
 def test_the_robot_stops_at_a_wall_and_never_enters_it(demo_building):
@@ -142,8 +138,8 @@ def test_the_simulator_is_deterministic_under_a_seed(demo_building):
 
 
 def test_rooms_are_marked_scanned_as_the_lidar_covers_them(demo_building):
-    report, runtime = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST"))
-    scanned = runtime.planner.conditions.last_scanned_s
+    report, twin = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST"))
+    scanned = twin.site.conditions.last_scanned_s
     labels = {demo_building.space(s).label for s in scanned}
     assert {"CORRIDOR OUEST", "CORRIDOR EST"} <= labels
     assert "BUREAU 203" not in labels  # behind closed walls: never in sight

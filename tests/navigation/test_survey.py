@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from bimnav.navigation import SiteStore, rough_position
+from bimnav.navigation import Site, rough_position
 
 
 @pytest.mark.slow
@@ -16,7 +16,7 @@ from bimnav.navigation import SiteStore, rough_position
 def test_a_beacon_heard_is_surveyed_and_located(demo_building, beacon_id):
     from bimnav.app.experiments.uwb import survey_beacon
 
-    site = SiteStore()
+    site = Site(demo_building)
     # from CORRIDOR SUD, heading for the test room: on the way the beacon is heard, the survey takes over
     result = survey_beacon(demo_building, beacon_id, seed=4, site=site)
     assert result["phase"] == "done", result["reason"]

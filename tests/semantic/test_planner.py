@@ -9,7 +9,8 @@ import networkx as nx
 import pytest
 
 from bimnav.errors import NoRouteError, UnknownDoorError, UnknownRoomError
-from bimnav.semantic import DEFAULT_PROFILE, RobotClearance, RoomPlanner, build_semantic_map
+from bimnav.building.robot import JACKAL
+from bimnav.semantic import DEFAULT_PROFILE, RoomPlanner, build_semantic_map
 
 
 @pytest.fixture
@@ -136,7 +137,7 @@ def _door_link_graph(building, min_width_m):
 def test_every_linked_pair_of_rooms_on_a_storey_gets_a_valid_optimal_route(load_real, name):
     building = load_real(name)
     planner = RoomPlanner(build_semantic_map(building))
-    links = _door_link_graph(building, RobotClearance().min_door_width_m)
+    links = _door_link_graph(building, JACKAL.min_door_width_m)
     oracle = _oracle_digraph(planner)
     checked = 0
     for storey in building.storeys:

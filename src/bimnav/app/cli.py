@@ -59,6 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     _trip_options(plan)
     plan.add_argument("--via", action="append", default=[], metavar="ROOM", help="pass through ROOM (repeatable)")
     _site_options(plan)
+    _robot_option(plan)
     plan.add_argument("--weight", action="append", default=[], metavar="TERM=VALUE",
                       help=f"set a planner weight; terms: {', '.join(TERMS)} (repeatable)")
     plan.add_argument("--return", dest="round_trip", action="store_true",
@@ -77,6 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
     maps.add_argument("--storey", metavar="NAME", help="storey name or id (default: the one with most rooms)")
     maps.add_argument("--resolution", type=_positive, default=0.05, metavar="M", help="cell size in metres")
     _site_options(maps)
+    _robot_option(maps)
     maps.add_argument("--json", action="store_true", help="print the written files as JSON")
     maps.set_defaults(run=_map)
 
@@ -90,6 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--mode", choices=("semantic", "basic"), default="semantic",
                      help="semantic: the room route and the cascade; basic: one A* to the goal's centre")
     _site_options(sim)
+    _robot_option(sim)
     sim.add_argument("--seed", type=int, default=0)
     _localization_option(sim)
     sim.add_argument("--realtime", action="store_true", help="run at the pace of the robot's clock")
@@ -174,6 +177,12 @@ def _positive(text: str) -> float:
     return value
 
 
+def _robot_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--robot-profile", metavar="NAME|FILE",
+                        help="the robot's size, limits and sensors: a built-in profile (jackal, the default) or a "
+                             "TOML file of RobotSpec fields")
+
+
 def _site_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--hazard", action="append", default=[], metavar="ROOM",
                         help="flag ROOM as a construction zone (repeatable)")
@@ -189,10 +198,11 @@ def _server_options(parser: argparse.ArgumentParser) -> None:
                         help="the UWB tag's constant range bias in metres, as `bimnav uwb-calibrate` finds it, for "
                              "locating beacons (default 0.2: the simulated tag's)")
     _localization_option(parser)
+    _robot_option(parser)
 
 
-# bimnav.app.twin.LOCALIZATION, written out so that parsing arguments imports no numerics (a test
-# checks that the two agree)
+# bimnav.navigation.Localization's values, written out so that parsing arguments imports no numerics
+# (a test checks that the two agree)
 LOCALIZATION = ("bridge", "pf", "naive", "truth")
 
 
@@ -259,7 +269,7 @@ def _demo(args: argparse.Namespace) -> int:
             _print_building(building, True)
             return 0
         serve(building, host=args.host, port=args.port, state=args.state, localization=args.localization,
-              uwb_bias_m=args.uwb_bias)
+              uwb_bias_m=args.uwb_bias, robot=_robot(args))
     return 0
 
 
@@ -268,29 +278,28 @@ def _serve(args: argparse.Namespace) -> int:
     from bimnav.ifc import load_building
 
     serve(load_building(args.file), host=args.host, port=args.port, state=args.state,
-          localization=args.localization, uwb_bias_m=args.uwb_bias)
+          localization=args.localization, uwb_bias_m=args.uwb_bias, robot=_robot(args))
     return 0
 
 
 def _plan(args: argparse.Namespace) -> int:
     from bimnav.app.route_report import route_text
     from bimnav.ifc import load_building
-    from bimnav.semantic import DEFAULT_PROFILE, RoomPlanner, build_semantic_map
+    from bimnav.semantic import DEFAULT_PROFILE
 
-    profile = DEFAULT_PROFILE
+    weights = {}
     for spec in args.weight:
         term, sep, value = spec.partition("=")
         try:
-            profile = profile.with_weight(term.strip(), float(value))
+            DEFAULT_PROFILE.with_weight(term.strip(), float(value))
         except (KeyError, ValueError) as exc:
             reason = exc.args[0] if isinstance(exc, KeyError) else f"{value!r} is not a non-negative number"
             raise BimnavError(f"--weight {spec!r}: {reason}" if sep else f"--weight {spec!r}: expected TERM=VALUE") from None
-    building = load_building(args.file)
-    planner = RoomPlanner(build_semantic_map(building), profile=profile)
-    for room in args.hazard:
-        planner.set_hazard(building.space(room).id)
-    for door in args.closed_door:
-        planner.set_door_closed(building.door(door).id)
+        weights[term.strip()] = float(value)
+    site = _site(load_building(args.file), args)
+    if weights:
+        site.set_weights(weights)
+    planner = site.planner
     if args.round_trip:
         outbound, back = planner.round_trip(args.start, args.goal)
         new_rooms = [label for room, label in zip(back.rooms, back.room_labels) if room not in outbound.rooms]
@@ -308,6 +317,25 @@ def _plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _site(building, args: argparse.Namespace, state: Path | None = None):
+    """The site of ``building`` for the command's robot, with its --hazard and --closed-door."""
+    from bimnav.navigation import Site, SiteStore
+
+    site = Site(building, store=SiteStore(state) if state else None, robot=_robot(args))
+    for room in getattr(args, "hazard", ()):
+        site.set_hazard(room)
+    for door in getattr(args, "closed_door", ()):
+        site.set_door_closed(door)
+    return site
+
+
+def _robot(args: argparse.Namespace):
+    from bimnav.building.robot import JACKAL, load_robot_profile
+
+    profile = getattr(args, "robot_profile", None)
+    return JACKAL if profile is None else load_robot_profile(profile)
+
+
 def _print_json(document) -> None:
     json.dump(document, sys.stdout, indent=2, ensure_ascii=False)
     sys.stdout.write("\n")
@@ -318,11 +346,8 @@ def _map(args: argparse.Namespace) -> int:
     from bimnav.ifc import load_building
 
     building = load_building(args.file)
-    written = export_maps(
-        building, args.out, storey=args.storey, resolution_m=args.resolution,
-        hazards=[building.space(room).id for room in args.hazard],
-        closed_doors=[building.door(door).id for door in args.closed_door],
-    )
+    written = export_maps(building, args.out, storey=args.storey, resolution_m=args.resolution,
+                          hazards=args.hazard, closed_doors=args.closed_door, robot=_robot(args))
     if args.json:
         _print_json({"files": [str(p) for p in written]})
     else:
@@ -338,7 +363,7 @@ def _simulate(args: argparse.Namespace) -> int:
     report, _ = simulate(building, SimulationRequest(
         start=args.start, goal=args.goal, mode=args.mode, hazards=tuple(args.hazard),
         closed_doors=tuple(args.closed_door), seed=args.seed, realtime=args.realtime, log=args.log,
-        state=args.state, max_time_s=args.max_time, localization=args.localization,
+        state=args.state, max_time_s=args.max_time, localization=args.localization, robot=_robot(args),
     ))
     if args.json:
         _print_json(report.to_dict())
@@ -367,10 +392,9 @@ def _locate_assets(args: argparse.Namespace) -> int:
 
         from bimnav.app.locate_assets import record_assets
         from bimnav.ifc import load_building
-        from bimnav.navigation import SiteStore
-
-        site = SiteStore(args.state) if args.state else None
-        result["anchors"] = record_assets(result, load_building(args.ifc), site=site, write_ifc=args.write_ifc,
+        building = load_building(args.ifc)
+        site = _site(building, args, args.state) if args.state else None
+        result["anchors"] = record_assets(result, building, site=site, write_ifc=args.write_ifc,
                                           detected_at=datetime.now(timezone.utc).isoformat(timespec="seconds"))
         if site is not None:
             site.close()

@@ -10,21 +10,22 @@ from bimnav.app.exports import route_graph_geojson, semantic_map_json
 from bimnav.app.nav2_map import write_map
 from bimnav.app.preview import write_preview
 from bimnav.building import Building
-from bimnav.grid import build_occupancy_grid
-from bimnav.semantic import RoomPlanner, build_semantic_map
+from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.navigation import Site
 
 
 def export_maps(building: Building, out_dir: Path, *, storey: str | None = None, resolution_m: float = 0.05,
-                hazards: Iterable[str] = (), closed_doors: Iterable[str] = ()) -> list[Path]:
-    """Write the Nav2 map, keep-out and glass masks, semantic map, route graph and preview; return the paths."""
+                hazards: Iterable[str] = (), closed_doors: Iterable[str] = (), robot: RobotSpec = JACKAL) -> list[Path]:
+    """Write the Nav2 map, keep-out and glass masks, semantic map, route graph and preview for ``robot``,
+    with the rooms ``hazards`` flagged and the doors ``closed_doors`` closed; return the paths."""
+    site = Site(building, robot=robot)
+    for room in hazards:
+        site.set_hazard(room)
+    for door in closed_doors:
+        site.set_door_closed(door)
+    grid = site.grid(storey, resolution_m=resolution_m)
+    planner = site.planner
     out_dir.mkdir(parents=True, exist_ok=True)
-    hazards, closed_doors = list(hazards), list(closed_doors)
-    grid = build_occupancy_grid(building, storey, resolution_m=resolution_m, hazards=hazards, closed_doors=closed_doors)
-    planner = RoomPlanner(build_semantic_map(building))
-    for space_id in hazards:
-        planner.set_hazard(space_id)
-    for door_id in closed_doors:
-        planner.set_door_closed(door_id)
     written = [
         write_map(out_dir, "map", grid.frame, grid.occupied, grid.unknown),
         write_map(out_dir, "keepout_mask", grid.frame, grid.keepout),
@@ -35,5 +36,5 @@ def export_maps(building: Building, out_dir: Path, *, storey: str | None = None,
         path = out_dir / name
         path.write_text(json.dumps(document, indent=1, ensure_ascii=False), encoding="utf-8")
         written.append(path)
-    written.append(write_preview(out_dir / "preview.png", building, grid, hazards=hazards))
+    written.append(write_preview(out_dir / "preview.png", building, grid, hazards=sorted(site.conditions.hazards)))
     return written

@@ -111,3 +111,19 @@ class MissionLog:
                      "height": frame.rows, "origin": _pose(frame.origin_x_m, frame.origin_y_m, 0.0)},
             # row-major from the origin cell, rows growing with y: the grid's own layout
             "data": data.ravel().tolist()})
+
+    def recorder(self):
+        """A ``MissionRuntime.run`` ``on_tick`` callback: the pose every tick, each new plan and scan."""
+        logged = {"path": None, "scan": None}
+
+        def record(runtime) -> None:
+            time_s = runtime.robot.time_s
+            self.pose(time_s, runtime.poses.pose())
+            if runtime.path is not None and runtime.path is not logged["path"]:
+                logged["path"] = runtime.path
+                self.path(time_s, runtime.path.points)
+            if runtime.last_scan is not None and runtime.last_scan is not logged["scan"]:
+                logged["scan"] = runtime.last_scan
+                self.scan(runtime.last_scan)
+
+        return record

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
+from bimnav.building.robot import JACKAL
 from bimnav.grid.occupancy import OccupancyGrid
 
-INSCRIBED_RADIUS_M = 0.215  # half a Clearpath Jackal's width (0.43 m)
+INSCRIBED_RADIUS_M = JACKAL.inscribed_radius_m  # the default robot's; callers pass their robot's
 SAFETY_MARGIN_M = 0.05
 COST_SCALE = 3.0  # extra cost right at the inflation edge, decaying away from it
 COST_DECAY_PER_M = 4.0

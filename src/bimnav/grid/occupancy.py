@@ -21,11 +21,12 @@ from scipy import ndimage
 from shapely.geometry import Polygon
 
 from bimnav.building import Building, Door
+from bimnav.building.robot import JACKAL
 from bimnav.errors import GridError
 from bimnav.geometry.polygons import Footprint, polygon_parts, union_footprints
 from bimnav.grid.frame import GridFrame
 
-ROBOT_BAND_M = (0.05, 1.0)
+ROBOT_BAND_M = JACKAL.obstacle_band_m  # the default robot's; callers pass their robot's
 SPEED_NEAR_GLASS = 0.6
 SPEED_IN_DOORWAY = 0.5
 SPEED_IN_KEEPOUT = 0.4

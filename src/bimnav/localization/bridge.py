@@ -21,7 +21,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 
 import numpy as np
 
@@ -58,7 +57,7 @@ class LocalizedPose:
         self.pf = ParticleFilter(grid, config=config, seed=seed)
         self.pf.initialize(start)
         self.ekf = PoseEkf(start)
-        self.path_ahead: Callable[[], np.ndarray | None] = lambda: None
+        self._path_ahead: np.ndarray | None = None
         self.dead_reckoning = False
         self.jumps = 0
         self.rejected = 0
@@ -177,6 +176,10 @@ class LocalizedPose:
         self._poor_fit = self._found = 0
         self.pf.initialize_global()
 
+    def set_path(self, points: np.ndarray) -> None:
+        """The path the robot is about to follow: the bridge looks ``lookahead_m`` along it for glass."""
+        self._path_ahead = points
+
     def pose(self) -> Pose2D:
         if self.mode != "pf":
             return self.ekf.pose()
@@ -190,7 +193,7 @@ class LocalizedPose:
         pose = self.ekf.pose()
         if self._in_glass(pose.x_m, pose.y_m):
             return True
-        ahead = self.path_ahead()
+        ahead = self._path_ahead
         if ahead is None or len(ahead) == 0:
             return False
         here = np.array([pose.x_m, pose.y_m])

@@ -18,6 +18,7 @@ from shapely.geometry import box
 from bimnav.building import Building
 from bimnav.errors import GridError, NoPathError
 from bimnav.grid import GridFrame, GridPath, OccupancyGrid, astar_on_costs, planning_costs
+from bimnav.grid.inflation import INSCRIBED_RADIUS_M
 from bimnav.semantic import RoomRoute, Waypoint
 
 SEARCH_MARGIN_M = 1.0
@@ -40,8 +41,10 @@ class PlanningGrid:
         self.blocked = blocked
 
     @classmethod
-    def from_grid(cls, grid: OccupancyGrid, *, keepout: bool = False) -> PlanningGrid:
-        return cls(grid, planning_costs(grid, keepout=keepout))
+    def from_grid(cls, grid: OccupancyGrid, *, keepout: bool = False,
+                  radius_m: float = INSCRIBED_RADIUS_M) -> PlanningGrid:
+        """Costs for a robot of inscribed radius ``radius_m`` (a :class:`RobotSpec`'s)."""
+        return cls(grid, planning_costs(grid, keepout=keepout, radius_m=radius_m))
 
     @property
     def frame(self) -> GridFrame:

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.geometry import Pose2D
 
 
@@ -21,14 +22,21 @@ class ControllerConfig:
     decel_mps2: float = 0.8  # approaching the goal
     stop_distance_m: float = 0.35  # an obstacle on the path this close ahead: stop
     path_corridor_m: float = 0.22  # a return this close to the path ahead is in the way
-    front_m: float = 0.255  # from the robot's centre to its front (depth ranges start there)
-    width_m: float = 0.43  # the footprint is 2·front_m long and this wide, centred on the robot
+    front_m: float = JACKAL.front_m  # from the robot's centre to its front (depth ranges start there)
+    width_m: float = JACKAL.width_m  # the footprint is 2·front_m long and this wide, centred on the robot
     slow_distance_m: float = 1.5  # and from here on, slow down
     creep_fraction: float = 0.15
     # how far along the path, from where the robot has come to, it looks for the point nearest it
     # (Nav2 RPP's max_robot_pose_search_dist): a loop or a lap back the same way, passing near, is
     # not taken for progress
     search_m: float = 2.0
+
+    @classmethod
+    def for_robot(cls, robot: RobotSpec, **options) -> ControllerConfig:
+        """The defaults, with ``robot``'s footprint and speed limits (the controller's own, lower ones kept)."""
+        return cls(front_m=robot.front_m, width_m=robot.width_m,
+                   max_speed_mps=min(cls.max_speed_mps, robot.max_speed_mps),
+                   max_turn_radps=min(cls.max_turn_radps, robot.max_turn_radps), **options)
 
 
 class PurePursuit:

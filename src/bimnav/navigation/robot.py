@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import enum
 from typing import Protocol
 
+import numpy as np
+
+from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import ImuReading, LaserScan, ObstacleView, Odometry, UwbRange
 
@@ -35,22 +39,47 @@ class Robot(Protocol):
         """Let ``dt_s`` of robot time pass: a simulator steps, a real robot's bridge waits."""
 
 
+class Localization(str, enum.Enum):
+    """What the runtime steers on: the BIM-aware bridge, the particle filter alone, an EKF fusing
+    every filter pose (see :class:`bimnav.localization.LocalizedPose`), or a simulator's truth."""
+
+    BRIDGE = "bridge"
+    PF = "pf"
+    NAIVE = "naive"
+    TRUTH = "truth"
+
+    @classmethod
+    def parse(cls, value: str | Localization) -> Localization:
+        try:
+            return cls(value)
+        except ValueError:
+            raise BimnavError(f"localization must be one of {', '.join(m.value for m in cls)}, "
+                              f"got {value!r}") from None
+
+
 class PoseSource(Protocol):
     """Where the runtime reads the robot's pose: a localizer, or (in simulation) the truth.
 
-    A localizer may also say ``lost`` (a bool attribute): while it is true the runtime does not
-    drive on :meth:`pose`, but turns on the spot until the localizer has found the robot again.
-    One with a ``path_ahead`` attribute is given the runtime's :meth:`MissionRuntime.path_points`.
+    While ``lost`` is true the runtime does not drive on :meth:`pose`: its recovery policy turns
+    the robot on the spot until the localizer has found it again.
     """
+
+    lost: bool
 
     def update(self, robot: Robot) -> None:
         """Take in what the robot reported since the last control tick."""
 
     def pose(self) -> Pose2D: ...
 
+    def set_path(self, points: np.ndarray) -> None:
+        """The path the robot is about to follow (N×2 world points): a localizer may look ahead
+        along it (the BIM-aware bridge distrusts the lidar before a glass zone)."""
+
 
 class GroundTruthPose:
     """The simulator's true pose: a stand-in until a localizer steers the robot instead."""
+
+    lost = False
 
     def __init__(self, simulator) -> None:
         self._simulator = simulator
@@ -60,3 +89,6 @@ class GroundTruthPose:
 
     def pose(self) -> Pose2D:
         return self._simulator.true_pose()
+
+    def set_path(self, points: np.ndarray) -> None:
+        pass

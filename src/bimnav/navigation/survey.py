@@ -19,9 +19,6 @@ from bimnav.navigation.cascade import MetricPath
 from bimnav.navigation.mission import MissionRuntime, MissionState
 from bimnav.uwb import Detection, locate
 
-TAG_HEIGHT_M = 0.78
-
-
 AMBIGUITY_M = 0.1  # candidates whose misfit is within this of the best are as good as it …
 COMPACT_M = 2.0  # … and while they spread further than this from it, the rough position is not known yet
 STANDING_M = 1.0  # ranges heard from within this of one another come from one place: an arc
@@ -79,9 +76,10 @@ class BeaconSurvey:
         """Take in the ranges received since the last tick (by default: read them from the robot,
         which then hands them to no one else)."""
         pose = self.runtime.poses.pose()
+        tag_z = self.runtime.site.robot.uwb_tag_height_m
         for r in self.runtime.robot.uwb_ranges() if ranges is None else ranges:
             if r.beacon_id == self.beacon_id:
-                self.samples.append((pose.x_m, pose.y_m, TAG_HEIGHT_M, r.range_m))
+                self.samples.append((pose.x_m, pose.y_m, tag_z, r.range_m))
         if self.phase == "listening" and len(self.samples) >= self._next_look:
             self._next_look = len(self.samples) + 10  # look again in a second of ranges
             self._start_pattern()
@@ -185,9 +183,7 @@ class BeaconSurvey:
             return
         self.result = found
         self.phase = "done"
-        site = self.runtime.site
         room = self.runtime.room_at(found.x_m, found.y_m)
-        if site is not None:
-            site.record_asset(self.beacon_id, found.x_m, found.y_m, found.z_m, std_x_m=found.std_x_m,
-                              std_y_m=found.std_y_m, space_id=room.id if room else None,
-                              detections=found.detections, when_s=self.runtime.now_s())
+        self.runtime.site.record_asset(self.beacon_id, found.x_m, found.y_m, found.z_m, std_x_m=found.std_x_m,
+                                       std_y_m=found.std_y_m, space_id=room.id if room else None,
+                                       detections=found.detections, when_s=self.runtime.now_s())

@@ -4,7 +4,7 @@ from bimnav.semantic.hypergraph import Hyperedge, Hypergraph
 from bimnav.semantic.planner import RoomPlanner, SiteConditions
 from bimnav.semantic.route import RoomRoute, Waypoint
 from bimnav.semantic.sbt import b_tree_edges, shortest_b_tree
-from bimnav.semantic.semantic_map import Passage, RobotClearance, SemanticMap, build_semantic_map
+from bimnav.semantic.semantic_map import Passage, SemanticMap, build_semantic_map
 from bimnav.semantic.weights import DEFAULT_PROFILE, TERMS, WeightProfile
 
 __all__ = [
@@ -13,7 +13,6 @@ __all__ = [
     "Hyperedge",
     "Hypergraph",
     "Passage",
-    "RobotClearance",
     "RoomPlanner",
     "RoomRoute",
     "SemanticMap",

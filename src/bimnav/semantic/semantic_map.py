@@ -29,22 +29,11 @@ from dataclasses import dataclass, field
 from shapely.geometry import Point
 
 from bimnav.building import Building, Door, Space, VerticalConnection
+from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.semantic.hypergraph import Hypergraph
 from bimnav.semantic.weights import area_term, door_term, material_term
 
 DOOR_APPROACH_M = 0.4  # the waypoints before and after a door stand this far past the wall faces
-
-
-@dataclass(frozen=True)
-class RobotClearance:
-    """What fits through a door: the robot's width plus a margin on each side (a Clearpath Jackal)."""
-
-    width_m: float = 0.43
-    margin_m: float = 0.1
-
-    @property
-    def min_door_width_m(self) -> float:
-        return self.width_m + 2 * self.margin_m
 
 
 @dataclass(frozen=True)
@@ -82,8 +71,8 @@ class SemanticMap:
         return self.graph.nodes[space_id]["interior"]
 
 
-def build_semantic_map(building: Building, *, clearance: RobotClearance = RobotClearance()) -> SemanticMap:
-    """The semantic map of ``building`` for a robot of the given ``clearance``."""
+def build_semantic_map(building: Building, *, robot: RobotSpec = JACKAL) -> SemanticMap:
+    """The semantic map of ``building`` for ``robot`` (the doors it fits through)."""
     graph = Hypergraph()
     areas = [s.area_m2 for s in building.spaces] or [1.0]
     large_room = _percentile(areas, 95) or 1.0
@@ -99,7 +88,7 @@ def build_semantic_map(building: Building, *, clearance: RobotClearance = RobotC
     impassable: dict[str, str] = {}
     notes: list[str] = []
     for door in building.doors:
-        reason = _impassable_reason(door, clearance)
+        reason = _impassable_reason(door, robot)
         spaces = [s for s in door.spaces if s in graph]
         if len(spaces) < 2:
             continue
@@ -121,10 +110,10 @@ def build_semantic_map(building: Building, *, clearance: RobotClearance = RobotC
                        typical_travel_m=max(typical, 1e-6), large_room_m2=large_room, notes=notes)
 
 
-def _impassable_reason(door: Door, clearance: RobotClearance) -> str | None:
-    if door.width_m < clearance.min_door_width_m:
-        return (f"{door.width_m:.2f} m wide, narrower than the robot's {clearance.width_m:.2f} m "
-                f"plus {clearance.margin_m:.2f} m on each side")
+def _impassable_reason(door: Door, robot: RobotSpec) -> str | None:
+    if door.width_m < robot.min_door_width_m:
+        return (f"{door.width_m:.2f} m wide, narrower than the robot's {robot.width_m:.2f} m "
+                f"plus {robot.door_margin_m:.2f} m on each side")
     if "REVOLVING" in door.operation:
         return "a revolving door"
     return None

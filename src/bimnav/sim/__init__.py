@@ -1,7 +1,10 @@
-"""The 2D digital twin built from a Building: robot, lidar, odometry, IMU, UWB radio."""
+"""The 2D digital twin built from a Building: robot, lidar, odometry, IMU, UWB radio, and the score
+of a run against its truth."""
 
-from bimnav.sim.robot import RobotSpec, SensorSpec, Simulator
+from bimnav.sim.robot import SensorSpec, Simulator
 from bimnav.sim.scenario import demo_world
+from bimnav.sim.scoring import TrialScore
 from bimnav.sim.world import Beacon, Box, SimWorld, Walker, build_world
 
-__all__ = ["Beacon", "Box", "RobotSpec", "SensorSpec", "SimWorld", "Simulator", "Walker", "build_world", "demo_world"]
+__all__ = ["Beacon", "Box", "SensorSpec", "SimWorld", "Simulator", "TrialScore", "Walker", "build_world",
+           "demo_world"]

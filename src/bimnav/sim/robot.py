@@ -4,10 +4,12 @@ that steps them: the first backend of :class:`bimnav.navigation.Robot`."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import ImuReading, LaserScan, ObstacleView, Odometry, UwbRange
 from bimnav.sim import _raycast
@@ -15,24 +17,9 @@ from bimnav.sim.world import SimWorld
 
 
 @dataclass(frozen=True)
-class RobotSpec:
-    """Clearpath Jackal: 0.51 × 0.43 m; limits as its controller applies them."""
-
-    length_m: float = 0.51
-    width_m: float = 0.43
-    max_speed_mps: float = 1.0
-    max_turn_radps: float = 2.0
-    max_accel_mps2: float = 1.0
-    max_turn_accel_radps2: float = 4.0
-    uwb_tag_height_m: float = 0.78  # the paper's Pozyx tag
-
-
-@dataclass(frozen=True)
 class SensorSpec:
-    """Sensor rates and noise; the glass model of the lidar (see ``_raycast.cast``)."""
+    """Sensor rates and noise (the lidar's beams and range are the robot's); the glass model of the lidar (see ``_raycast.cast``)."""
 
-    lidar_beams: int = 360
-    lidar_range_m: tuple[float, float] = (0.1, 30.0)
     lidar_rate_hz: float = 10.0
     lidar_noise_m: float = 0.01
     # Glass: a pane seen within 12° of its normal reflects the beam back (a strong specular
@@ -78,7 +65,7 @@ class Simulator:
     world: SimWorld
     start: Pose2D
     seed: int = 0
-    robot: RobotSpec = field(default_factory=RobotSpec)
+    robot: RobotSpec = JACKAL
     sensors: SensorSpec = field(default_factory=SensorSpec)
     physics_dt_s: float = 0.05
 
@@ -97,8 +84,9 @@ class Simulator:
         self.collisions = 0
         self._contact_at: tuple[float, float] | None = None
         self.distance_m = 0.0
+        self._watchers: list[Callable[[Pose2D], None]] = []
         s = self.sensors
-        self._lidar_angles = np.linspace(-math.pi, math.pi, s.lidar_beams, endpoint=False)
+        self._lidar_angles = np.linspace(-math.pi, math.pi, self.robot.lidar_beams, endpoint=False)
         half = math.radians(s.depth_fov_deg) / 2
         self._depth_angles = np.linspace(-half, half, s.depth_beams)
         # the footprint's outline and inside, sampled every 5 cm, in the robot frame
@@ -124,6 +112,13 @@ class Simulator:
         steps = max(1, int(round(dt_s / self.physics_dt_s)))
         for _ in range(steps):
             self._step(dt_s / steps)
+        for watcher in self._watchers:
+            watcher(self.true_pose())
+
+    def watch(self, watcher: Callable[[Pose2D], None]) -> None:
+        """Call ``watcher`` with the true pose now and after every :meth:`advance` (to score a run)."""
+        self._watchers.append(watcher)
+        watcher(self.true_pose())
 
     def odometry(self) -> Odometry:
         v, w = self._measured
@@ -208,10 +203,10 @@ class Simulator:
         if self.time_s + 1e-9 >= self._next_scan_s:
             self._next_scan_s += 1.0 / s.lidar_rate_hz
             x, y = self.world.local(st.x, st.y)
-            ranges = self._cast(x, y, st.yaw + self._lidar_angles, s.lidar_range_m[1], glass_visible=False)
+            ranges = self._cast(x, y, st.yaw + self._lidar_angles, self.robot.lidar_range_m[1], glass_visible=False)
             ranges = ranges + self.rng.normal(0.0, s.lidar_noise_m, ranges.shape)
-            ranges[(ranges < s.lidar_range_m[0]) | (ranges > s.lidar_range_m[1])] = np.inf
-            self._scan = LaserScan(self.time_s, self._lidar_angles.copy(), ranges, *s.lidar_range_m)
+            ranges[(ranges < self.robot.lidar_range_m[0]) | (ranges > self.robot.lidar_range_m[1])] = np.inf
+            self._scan = LaserScan(self.time_s, self._lidar_angles.copy(), ranges, *self.robot.lidar_range_m)
         if self.world.beacons and self.time_s + 1e-9 >= self._next_uwb_s:
             self._next_uwb_s += 1.0 / s.uwb_rate_hz
             self._uwb += self._uwb_sweep()

@@ -14,8 +14,7 @@ from bimnav.app.experiments.report import OFFICE_A, demo_model, find_model, writ
 from bimnav.app.preview import write_preview
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
-from bimnav.navigation import SiteStore
-from bimnav.semantic import RoomPlanner, build_semantic_map
+from bimnav.navigation import Site
 
 PAPER = ("Fig. 12 (the paper): on the return trip A* (left) retraces the same corridor, while the "
          "semantic planner (right) comes back through rooms not visited on the way out, so the robot "
@@ -24,18 +23,17 @@ PAPER = ("Fig. 12 (the paper): on the return trip A* (left) retraces the same co
 
 
 def round_trip(building: Building, start: str, goal: str, mode: str, *, seed: int = 0) -> dict:
-    site = SiteStore(":memory:")
-    planner = RoomPlanner(build_semantic_map(building))
-    runtime = digital_twin(building, building.space(start), planner, site, seed=seed)
+    site = Site(building)
+    twin = digital_twin(site, building.space(start), seed=seed)
     outcomes = []
     for target in (goal, start):
-        runtime.move(building.space(target).id, mode=mode)
-        outcomes.append(runtime.run(max_time_s=900).outcome)
-    report = runtime.report()
+        twin.runtime.move(building.space(target).id, mode=mode)
+        outcomes.append(twin.run(max_time_s=900).outcome.value)
+    report = twin.report()
     site.close()
     return {"mode": mode, "outcomes": outcomes, "explored_area_m2": round(report.explored_area_m2, 1),
             "distance_m": round(report.distance_m, 1), "sim_time_s": round(report.sim_time_s, 1),
-            "rooms_visited": list(runtime.rooms_visited), "trail": runtime.trail(), "grid": runtime.grid}
+            "rooms_visited": report.rooms_visited, "trail": twin.score.trail(), "grid": twin.grid}
 
 
 def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None) -> dict:

@@ -19,10 +19,8 @@ import numpy as np
 from bimnav.app.experiments.report import write_section
 from bimnav.building import Building
 from bimnav.geometry import Pose2D
-from bimnav.grid import build_occupancy_grid
 from bimnav.localization import LocalizedPose
-from bimnav.navigation import MissionRuntime
-from bimnav.semantic import RoomPlanner, build_semantic_map
+from bimnav.navigation import MissionRuntime, Site
 from bimnav.sim import Simulator, demo_world
 
 # summary key → (LocalizedPose mode, glass_trust, label)
@@ -44,15 +42,14 @@ PAPER = ("Fig. 10 (the paper, the real robot along a glass wall): AMCL's error g
 
 def glass_mission(building: Building, mode: str, seed: int) -> dict:
     """One mission on the estimated pose, ``mode`` a key of :data:`MODES`; the error trace and its scores."""
-    hazards = [building.space(name).id for name in CLOSED_ROUTES]
-    grid = build_occupancy_grid(building, hazards=hazards)
+    site = Site(building)
+    for name in CLOSED_ROUTES:
+        site.set_hazard(name)
+    grid = site.grid()
     simulator = Simulator(demo_world(building, grid), START, seed=seed)
-    planner = RoomPlanner(build_semantic_map(building))
-    for space_id in hazards:
-        planner.set_hazard(space_id)
     kind, trust, _ = MODES[mode]
     pose = LocalizedPose(grid, START, mode=kind, seed=seed, glass_trust=trust)
-    runtime = MissionRuntime(building, grid, simulator, pose, planner=planner, truth=simulator.true_pose)
+    runtime = MissionRuntime(site, grid, simulator, pose)
     trace = {"t": [], "error": [], "glass": [], "dead_reckoning": []}
     last = {"truth": None, "estimate": None}
     jumps = [0]
@@ -74,7 +71,7 @@ def glass_mission(building: Building, mode: str, seed: int) -> dict:
     report = runtime.run(max_time_s=300, on_tick=record)
     errors, glass = np.array(trace["error"]), np.array(trace["glass"])
     return {
-        "mode": mode, "seed": seed, "outcome": report.outcome,
+        "mode": mode, "seed": seed, "outcome": report.outcome.value,
         "rmse_glass_m": float(np.sqrt(np.mean(errors[glass] ** 2))) if glass.any() else None,
         "rmse_elsewhere_m": float(np.sqrt(np.mean(errors[~glass] ** 2))),
         "max_error_m": float(errors.max()), "jumps_over_0_5m": int(jumps[0]),

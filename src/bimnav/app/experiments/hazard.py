@@ -14,7 +14,8 @@ from bimnav.app.experiments.report import OFFICE_A, demo_model, find_model, writ
 from bimnav.app.preview import write_preview
 from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.building import Building
-from bimnav.semantic import RoomPlanner, build_semantic_map, shortest_b_tree
+from bimnav.navigation import Site
+from bimnav.semantic import shortest_b_tree
 
 PAPER = ("Fig. 11 (the paper's robot, its demo site): without hazards A* (red) and the semantic "
          "planner (yellow) take comparable paths from CORRIDOR OUEST to CORRIDOR EST; with a construction "
@@ -24,8 +25,7 @@ PAPER = ("Fig. 11 (the paper's robot, its demo site): without hazards A* (red) a
 
 def far_pair(building: Building) -> tuple[str, str]:
     """The best-connected room and the room farthest from it by route weight (as the Office_A test)."""
-    planner = RoomPlanner(build_semantic_map(building))
-    graph = planner.map.graph
+    graph = Site(building).planner.map.graph
     start = max(graph.nodes, key=lambda v: len(graph.out_edges(v)))
     reach, _ = shortest_b_tree(graph, start)
     return start, max(reach, key=reach.get)
@@ -34,9 +34,8 @@ def far_pair(building: Building) -> tuple[str, str]:
 def hazard_runs(building: Building, start: str, goal: str, *, seed: int = 0) -> dict:
     runs = {}
     for mode in ("basic", "semantic"):
-        report, runtime = simulate(building, SimulationRequest(start, goal, mode=mode, seed=seed))
-        runs[mode] = (report, runtime)
-    basic_rooms = runs["basic"][1].rooms_visited
+        runs[mode] = simulate(building, SimulationRequest(start, goal, mode=mode, seed=seed))
+    basic_rooms = runs["basic"][0].rooms_visited
     ends = {building.space(start).label, building.space(goal).label}
     crossed = sorted((s for s in building.spaces if s.label in basic_rooms and s.label not in ends),
                      key=lambda s: -s.area_m2)
@@ -51,9 +50,9 @@ def hazard_runs(building: Building, start: str, goal: str, *, seed: int = 0) -> 
 
 def _avoidable(building: Building, start: str, goal: str, space_id: str) -> bool:
     """Whether some room route reaches the goal without entering ``space_id``."""
-    planner = RoomPlanner(build_semantic_map(building))
-    planner.set_hazard(space_id)
-    return not planner.route(start, goal).hazards_touched
+    site = Site(building)
+    site.set_hazard(space_id)
+    return not site.planner.route(start, goal).hazards_touched
 
 
 def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None) -> dict:
@@ -77,8 +76,8 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None) -> dic
         result = hazard_runs(building, start, goal)
         hazard = result["hazard"]
         rows = {}
-        for name, (report, runtime) in result["runs"].items():
-            rows[name] = report.to_dict() | {"rooms": runtime.rooms_visited}
+        for name, (report, _) in result["runs"].items():
+            rows[name] = report.to_dict() | {"rooms": report.rooms_visited}
         summary["buildings"][key] = {"building": building.name, "start": building.space(start).label,
                                      "goal": building.space(goal).label,
                                      "hazard": hazard.label if hazard else None, "runs": rows}
@@ -93,8 +92,8 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None) -> dic
             if f"basic{suffix}" not in result["runs"]:
                 continue
             grid = result["runs"][f"semantic{suffix}"][1].grid
-            routes = [(result["runs"][f"basic{suffix}"][1].trail(), "red", "A* (basic mode)"),
-                      (result["runs"][f"semantic{suffix}"][1].trail(), "gold", "semantic planner")]
+            routes = [(result["runs"][f"basic{suffix}"][1].score.trail(), "red", "A* (basic mode)"),
+                      (result["runs"][f"semantic{suffix}"][1].score.trail(), "gold", "semantic planner")]
             picture = f"hazard_{key}{suffix.replace('+', '_')}.png"
             write_preview(out_dir / picture, building, grid, hazards=hazards, routes=routes,
                           title=f"{building.name}: driven paths{' with the construction zone' if hazards else ''}")

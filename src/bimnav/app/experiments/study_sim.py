@@ -21,8 +21,7 @@ from bimnav.app.study import StudyLog, StudyTask, analyze, format_tables, read_l
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.errors import GridError, NoPathError, NoRouteError
-from bimnav.navigation import SiteStore, plan_basic
-from bimnav.semantic import RoomPlanner, build_semantic_map
+from bimnav.navigation import Site, plan_basic
 
 TASK = StudyTask(visit=("BUREAU 201", "SALLE DE REUNION", "BUREAU 204", "SALLE D'ESSAI"), avoid="HALL CENTRAL",
                  start="CORRIDOR OUEST")
@@ -38,11 +37,10 @@ PAPER = ("Tables 2–3 (the paper, 22 people): basic mode took 1.37× the clicks
 def operator_run(building: Building, mode: str, participant: int, log: StudyLog, *, seed: int) -> dict:
     rng = np.random.default_rng(seed * 7919 + participant)
     think = rng.uniform(2.0, 6.0)  # this operator's seconds per decision
-    hazard = building.space(TASK.avoid).id
-    site = SiteStore(":memory:")
-    site.set_hazard(hazard)
-    planner = RoomPlanner(build_semantic_map(building), conditions=site.conditions())
-    runtime = digital_twin(building, building.space(TASK.start), planner, site, seed=seed)
+    site = Site(building)
+    hazard = site.set_hazard(TASK.avoid).id
+    twin = digital_twin(site, building.space(TASK.start), seed=seed)
+    runtime = twin.runtime
     pid = f"sim-{participant:02d}"
     clock = 0.0
 
@@ -79,10 +77,10 @@ def operator_run(building: Building, mode: str, participant: int, log: StudyLog,
             runtime.move(leg, mode="basic")
             runtime.run(max_time_s=TASK.limit_s)
             clock += runtime.robot.time_s - start_time
-    report = runtime.report()
+    report = twin.report()
     site.close()
     for name, value in (("completion_time_s", clock), ("explored_area_m2", report.explored_area_m2),
-                        ("hazard_crossings", report.hazard_crossings), ("rooms_visited", len(set(runtime.rooms_visited)))):
+                        ("hazard_crossings", report.hazard_crossings), ("rooms_visited", len(set(report.rooms_visited)))):
         log.result(pid, mode, clock, name, float(value))
     return {"participant": pid, "mode": mode, "completion_time_s": clock, "hazard_crossings": report.hazard_crossings,
             "explored_area_m2": report.explored_area_m2}
@@ -96,7 +94,7 @@ def _detour(runtime, space, target, hazard: str, rng, click) -> list[tuple[float
     if here is None:
         return [target]
     try:
-        rooms = runtime.planner.route(here.id, space.id).rooms[1:-1]
+        rooms = runtime.site.planner.route(here.id, space.id).rooms[1:-1]
     except NoRouteError:
         return [target]
     legs: list[tuple[float, float]] = []

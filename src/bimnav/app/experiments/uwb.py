@@ -26,8 +26,7 @@ from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
 from bimnav.localization import LocalizedPose
-from bimnav.navigation import BeaconSurvey, ControllerConfig, MissionRuntime, PurePursuit, SiteStore
-from bimnav.semantic import RoomPlanner, build_semantic_map
+from bimnav.navigation import BeaconSurvey, ControllerConfig, MissionRuntime, PurePursuit, Site
 from bimnav.sim import Simulator, demo_world
 from bimnav.uwb import calibrate_bias, ellipse, locate
 
@@ -122,18 +121,18 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
     }
 
 
-def survey_beacon(building: Building, beacon_id: str, *, seed: int = 0, site: SiteStore | None = None) -> dict:
+def survey_beacon(building: Building, beacon_id: str, *, seed: int = 0, site: Site | None = None) -> dict:
     """Beyond the paper: the active survey of one beacon, from CORRIDOR SUD. The robot heads for the
     test room on the bridge's estimate; once the ranges pin the beacon's rough position it drives
     the survey pattern round it, and locates it from what it heard there (single windows, not the
     lapped room's twenty)."""
-    grid = build_occupancy_grid(building)
+    site = site or Site(building)
+    grid = site.grid()
     world = demo_world(building, grid, walker=False)
     beacon = next(b for b in world.beacons if b.id == beacon_id)
-    simulator = Simulator(world, Pose2D(15.0, 1.5, 0.0), seed=seed)
+    simulator = Simulator(world, Pose2D(15.0, 1.5, 0.0), seed=seed, robot=site.robot)
     poses = LocalizedPose(grid, simulator.true_pose(), mode="bridge", seed=seed)
-    runtime = MissionRuntime(building, grid, simulator, poses, planner=RoomPlanner(build_semantic_map(building)),
-                             site=site, truth=simulator.true_pose)
+    runtime = MissionRuntime(site, grid, simulator, poses)
     survey = BeaconSurvey(runtime, beacon_id, anchor_z=beacon.position_m[2], bias_m=simulator.sensors.uwb_bias_m)
     runtime.move(layout.TEST_ROOM)
     while survey.phase not in ("done", "failed") and simulator.time_s < 400:

@@ -19,8 +19,7 @@ from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel, Field
 
 from bimnav.app.server.session import OperatorSession
-from bimnav.navigation import PlanningGrid
-from bimnav.errors import BimnavError, NoRouteError, UnknownRoomError
+from bimnav.errors import BimnavError, NoRouteError, UnknownRoomError, WeightError
 from bimnav.geometry.polygons import polygon_to_coords
 from bimnav.semantic.weights import TERMS
 
@@ -111,6 +110,10 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
     @app.exception_handler(UnknownRoomError)
     async def unknown(_: Request, exc: UnknownRoomError) -> JSONResponse:
         return JSONResponse({"detail": str(exc)}, status_code=404)
+
+    @app.exception_handler(WeightError)
+    async def bad_weight(_: Request, exc: WeightError) -> JSONResponse:
+        return JSONResponse({"detail": str(exc)}, status_code=422)
 
     @app.exception_handler(NoRouteError)
     async def no_route(_: Request, exc: NoRouteError) -> JSONResponse:
@@ -210,24 +213,13 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
     @app.post("/api/hazards", dependencies=[Depends(control)], summary="Flag or clear a construction zone")
     def hazards(request: HazardRequest) -> dict:
         with session.lock:
-            space = session.building.space(request.room)
-            session.planner.set_hazard(space.id, request.flagged)
-            session.site.set_hazard(space.id, request.flagged)
-            session.grid.set_keepout([s.footprint for s in session.building.spaces
-                                      if s.id in session.planner.conditions.hazards])
-            session.bump()
+            space = session.site.set_hazard(request.room, request.flagged)
             return {"room": space.id, "hazard": request.flagged}
 
     @app.post("/api/doors", dependencies=[Depends(control)], summary="Close or open a door")
     def doors(request: DoorRequest) -> dict:
         with session.lock:
-            door = session.building.door(request.door)
-            session.planner.set_door_closed(door.id, request.closed)
-            session.site.set_door_closed(door.id, request.closed)
-            if door.id in session.grid.door_cells:
-                session.grid.set_door_closed(door.id, request.closed)
-                session.runtime.planning = PlanningGrid.from_grid(session.grid)
-            session.bump()
+            door = session.site.set_door_closed(request.door, request.closed)
             return {"door": door.id, "closed": request.closed}
 
     @app.post("/api/localization", dependencies=[Depends(control)],
@@ -259,18 +251,7 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
     @app.post("/api/weights", dependencies=[Depends(control)], summary="Change planner weights")
     def set_weights(request: WeightsRequest) -> dict:
         with session.lock:
-            profile = session.planner.profile
-            for term, value in request.weights.items():
-                try:
-                    profile = profile.with_weight(term, value)
-                except KeyError as exc:
-                    raise HTTPException(422, exc.args[0]) from None
-                except ValueError as exc:
-                    raise HTTPException(422, str(exc)) from None
-            session.planner.set_profile(profile)
-            session.site.set_profile(profile)
-            session.bump()
-            return {"weights": profile.as_dict()}
+            return {"weights": session.site.set_weights(request.weights).as_dict()}
 
     @app.get("/api/study", summary="The study task, and whether a run is going on")
     def study() -> dict:

@@ -6,19 +6,20 @@ import os
 import secrets
 
 from bimnav.building import Building
-from bimnav.navigation import SiteStore
+from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.navigation import Site, SiteStore
 
 
 def serve(building: Building, *, host: str = "127.0.0.1", port: int = 8765, state=None, speedup: float = 1.0,
-          localization: str = "bridge", uwb_bias_m: float = 0.2) -> None:
+          localization: str = "bridge", uwb_bias_m: float = 0.2, robot: RobotSpec = JACKAL) -> None:
     import uvicorn
 
     from bimnav.app.server.api import create_app
     from bimnav.app.server.session import OperatorSession
 
     token = os.environ.get("BIMNAV_TOKEN") or secrets.token_urlsafe(16)
-    session = OperatorSession(building, site=SiteStore(state) if state else None, speedup=speedup,
-                              localization=localization, uwb_bias_m=uwb_bias_m)
+    site = Site(building, store=SiteStore(state) if state else None, robot=robot)
+    session = OperatorSession(site, speedup=speedup, localization=localization, uwb_bias_m=uwb_bias_m)
     app = create_app(session, token=token)
     session.start()
     shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host

@@ -9,13 +9,11 @@ from collections import deque
 
 from bimnav.app.study import StudyLog, StudyTask
 from bimnav.app.twin import digital_twin
-from bimnav.building import Building
 from bimnav.building import demo as demo_layout
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
-from bimnav.navigation import BeaconSurvey, MissionState, SiteStore
-from bimnav.semantic import RoomPlanner, build_semantic_map
+from bimnav.navigation import BeaconSurvey, MissionState, Site
 
 
 class OperatorSession:
@@ -31,15 +29,14 @@ class OperatorSession:
     equipment register; the demo building's is built in) or given with the request.
     """
 
-    def __init__(self, building: Building, *, site: SiteStore | None = None, start_room: str | None = None,
-                 seed: int = 0, speedup: float = 1.0, localization: str = "bridge", uwb_bias_m: float = 0.2,
+    def __init__(self, site: Site, *, start_room: str | None = None, seed: int = 0, speedup: float = 1.0,
+                 localization: str = "bridge", uwb_bias_m: float = 0.2,
                  beacon_heights_m: dict[str, float] | None = None):
-        self.building = building
-        self.site = site or SiteStore()
+        building = self.building = site.building
+        self.site = site
+        self.planner = site.planner
         self.lock = threading.RLock()
         self.speedup = speedup
-        conditions = self.site.conditions()
-        self.planner = RoomPlanner(build_semantic_map(building), profile=self.site.profile(), conditions=conditions)
         self.seed = seed
         self.localization = localization
         self.uwb_bias_m = uwb_bias_m
@@ -65,14 +62,17 @@ class OperatorSession:
         self._thread: threading.Thread | None = None
         self._running = False
         self.version = 0  # bumped whenever the plan or the site changes, so viewers refetch
+        site.subscribe(lambda change: self.bump())
 
     def _place(self, start_space) -> None:
         """The robot, the grid and the twin for the storey of ``start_space``; the robot in that room."""
         self.start_space = start_space
         self.storey = start_space.storey
-        self.runtime = digital_twin(self.building, start_space, self.planner, self.site, seed=self.seed,
-                                    clock_offset_s=time.time(), localization=self.localization)
-        self.grid, self.simulator = self.runtime.grid, self.runtime.robot
+        if getattr(self, "twin", None) is not None:
+            self.twin.runtime.close()
+        self.twin = digital_twin(self.site, start_space, seed=self.seed, clock_offset_s=time.time(),
+                                 localization=self.localization)
+        self.runtime, self.grid, self.simulator = self.twin.runtime, self.twin.grid, self.twin.simulator
 
     def switch_storey(self, storey: str) -> None:
         """Move the operator (and the simulated robot) to another storey: the robot starts in its
@@ -94,12 +94,11 @@ class OperatorSession:
         if self.task is None:
             raise BimnavError("study mode has a task for the demo building only")
         with self.lock:
-            avoid = self.building.space(self.task.avoid)
-            self.planner.set_hazard(avoid.id)
-            self.grid.set_keepout([s.footprint for s in self.building.spaces if s.id in self.planner.conditions.hazards])
-            self.runtime.seen[:] = False
+            self.site.set_hazard(self.task.avoid)
+            self.runtime.coverage.seen[:] = False
+            score = self.twin.score
             self.study = {"participant": participant, "mode": mode, "t0": self.simulator.time_s,
-                          "crossings0": self.runtime.hazard_crossings, "visited0": len(self.runtime.rooms_visited)}
+                          "crossings0": score.hazard_crossings, "visited0": len(score.rooms_visited)}
             self.bump()
             return {"task": self.task.describe(), "participant": participant, "mode": mode}
 
@@ -115,11 +114,12 @@ class OperatorSession:
                 raise BimnavError("no study task is running")
             run, self.study = self.study, None
             elapsed = self.simulator.time_s - run["t0"]
-            visited = set(self.runtime.rooms_visited[run["visited0"]:])
+            score = self.twin.score
+            visited = set(score.rooms_visited[run["visited0"]:])
             results = {
                 "completion_time_s": round(elapsed, 2),
-                "explored_area_m2": round(float(self.runtime.seen.sum()) * self.grid.frame.resolution_m ** 2, 1),
-                "hazard_crossings": self.runtime.hazard_crossings - run["crossings0"],
+                "explored_area_m2": round(self.runtime.coverage.explored_m2, 1),
+                "hazard_crossings": score.hazard_crossings - run["crossings0"],
                 "rooms_visited": sum(1 for room in self.task.visit if room in visited),
             }
             for name, value in results.items():
@@ -225,7 +225,7 @@ class OperatorSession:
                 "robot": {"x": round(pose.x_m, 3), "y": round(pose.y_m, 3), "yaw": round(pose.yaw_rad, 4),
                           "speed": round(self.simulator.speed_mps, 3)},
                 "localization": self._localization(pose),
-                "mission": self.runtime.progress() | {"mode": self.runtime.mode},
+                "mission": self.runtime.progress() | {"mode": self.runtime.mode.value},
                 "route": route.to_dict() if route is not None else None,
                 "survey": self._survey_state(),
                 "version": self.version,

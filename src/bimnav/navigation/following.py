@@ -1,0 +1,82 @@
+"""Following one path: regulated pure pursuit, the grid's speed zones, the collision monitor, and
+the progress checker."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from bimnav.geometry import Pose2D
+from bimnav.geometry.messages import LaserScan, ObstacleView
+from bimnav.grid import OccupancyGrid
+from bimnav.navigation.cascade import MetricPath
+from bimnav.navigation.controller import ControllerConfig, PurePursuit, touches
+
+
+@dataclass(frozen=True)
+class Steering:
+    """One control period's command, and whether the robot is held from going on."""
+
+    v_mps: float
+    w_radps: float
+    blocked: bool  # an obstacle on the path within the stop distance, or the monitor holds the robot
+
+
+class PathFollower:
+    """Follows ``path`` on ``grid``: pure pursuit slowed in the grid's speed zones and before what
+    the depth camera sees on the path, every command checked against the lidar by the collision
+    monitor."""
+
+    def __init__(self, path: MetricPath, grid: OccupancyGrid, config: ControllerConfig):
+        self.path = path
+        self.grid = grid
+        self.config = config
+        self._controller = PurePursuit(path.points, config)
+
+    @property
+    def progress_index(self) -> int:
+        return self._controller.progress_index
+
+    @property
+    def remaining_m(self) -> float:
+        return self._controller.remaining_m
+
+    def arrived(self, pose: Pose2D) -> bool:
+        return self._controller.goal_reached(pose)
+
+    def steer(self, pose: Pose2D, view: ObstacleView, scan: LaserScan | None) -> Steering:
+        frame = self.grid.frame
+        cell = frame.to_cell(pose.x_m, pose.y_m)
+        speed = float(self.grid.speed[cell]) if frame.contains(cell) else 1.0
+        ahead = self._controller.blocking_m(pose, view)
+        v, w = self._controller.command(pose, speed_factor=speed, obstacle_m=ahead)
+        v, w, held = monitored(scan, v, w, self.config)
+        return Steering(v, w, ahead <= self.config.stop_distance_m or held)
+
+
+def monitored(scan: LaserScan | None, v: float, w: float, config: ControllerConfig) -> tuple[float, float, bool]:
+    """The command, or the nearest one whose footprint touches nothing the lidar sees: slower,
+    turning on the spot, backing off a little, or standing still (Nav2's collision monitor). Whether
+    it is held from going on (slower is still going on)."""
+    for rank, candidate in enumerate(((v, w), (v / 2, w), (0.0, w), (-0.1, 0.0))):
+        if not touches(scan, *candidate, config):
+            return (*candidate, rank >= 2)
+    return 0.0, 0.0, True
+
+
+class ProgressChecker:
+    """Nav2's SimpleProgressChecker: how long the robot has stayed within ``radius_m`` of where it
+    was when this began (None when it has just moved on)."""
+
+    def __init__(self, radius_m: float):
+        self.radius_m = radius_m
+        self._anchor: tuple[float, float, float] | None = None
+
+    def stalled_s(self, pose: Pose2D, now_s: float) -> float | None:
+        if self._anchor is None or math.dist(self._anchor[:2], pose.xy) > self.radius_m:
+            self._anchor = (pose.x_m, pose.y_m, now_s)
+            return None
+        return now_s - self._anchor[2]
+
+    def reset(self) -> None:
+        self._anchor = None

@@ -1,0 +1,145 @@
+"""The site: the one way to change the conditions on site, and everything that follows them.
+
+A hazard flagged, a door closed, the weights moved, a room scanned, an asset found: each is one
+method of :class:`Site`, which writes it to the site store (SQLite, so it survives a crash),
+re-prices the room planner, updates the zone layers of every grid it has handed out, bumps its
+version and tells its subscribers. The API, the CLI, the simulator runs, the exports and the
+experiments all change the site through it, so none of them can forget one of those steps.
+"""
+
+from __future__ import annotations
+
+import weakref
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
+
+from bimnav.building import Building, Door, Space
+from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.errors import WeightError
+from bimnav.grid import OccupancyGrid, build_occupancy_grid
+from bimnav.navigation.site_store import SiteStore
+from bimnav.semantic import RoomPlanner, SiteConditions, WeightProfile, build_semantic_map
+
+
+@dataclass(frozen=True)
+class SiteChange:
+    """What changed: ``kind`` is ``hazard``, ``door``, ``weights``, ``scan`` or ``asset``; ``ref``
+    the room, door or asset id (None for the weights)."""
+
+    kind: str
+    ref: str | None
+    version: int
+
+
+class Site:
+    """One building's site conditions: the store, the planner's live weights, the grids' zone layers.
+
+    >>> from bimnav.building import Building
+    >>> site = Site(Building("empty", "IFC4", "", (), (), (), ()))
+    >>> site.version, sorted(site.conditions.hazards)
+    (0, [])
+    """
+
+    def __init__(self, building: Building, *, store: SiteStore | None = None, robot: RobotSpec = JACKAL):
+        self.building = building
+        self.robot = robot
+        self.store = store if store is not None else SiteStore()
+        self.planner = RoomPlanner(build_semantic_map(building, robot=robot), profile=self.store.profile(),
+                                   conditions=self.store.conditions())
+        self.version = 0
+        self._grids: list[weakref.ref[OccupancyGrid]] = []  # the site does not keep a storey's grid alive
+        self._subscribers: list[Callable[[SiteChange], None]] = []
+
+    @property
+    def conditions(self) -> SiteConditions:
+        return self.planner.conditions
+
+    @property
+    def profile(self) -> WeightProfile:
+        return self.planner.profile
+
+    def close(self) -> None:
+        self.store.close()
+
+    # -- what follows the site ----------------------------------------------------------------------
+    def grid(self, storey: str | None = None, *, resolution_m: float = 0.05) -> OccupancyGrid:
+        """A new occupancy grid of ``storey`` (default: the one with most rooms) for the site's robot,
+        with today's construction zones and closed doors; it stays in step with later changes."""
+        conditions = self.conditions
+        grid = build_occupancy_grid(self.building, storey, resolution_m=resolution_m,
+                                    band_m=self.robot.obstacle_band_m, hazards=sorted(conditions.hazards),
+                                    closed_doors=sorted(conditions.closed_doors))
+        self._grids = [ref for ref in self._grids if ref() is not None] + [weakref.ref(grid)]
+        return grid
+
+    def _live_grids(self) -> Iterator[OccupancyGrid]:
+        return (grid for grid in (ref() for ref in self._grids) if grid is not None)
+
+    def subscribe(self, listener: Callable[[SiteChange], None]) -> Callable[[], None]:
+        """Call ``listener`` after every change; returns the function that unsubscribes it."""
+        self._subscribers.append(listener)
+        return lambda: self._subscribers.remove(listener) if listener in self._subscribers else None
+
+    # -- changes ------------------------------------------------------------------------------------
+    def set_hazard(self, room: str, flagged: bool = True) -> Space:
+        """Flag (or clear) a room, by GlobalId, Name or LongName, as a construction zone."""
+        space = self.building.space(room)
+        self.planner.set_hazard(space.id, flagged)
+        self.store.set_hazard(space.id, flagged)
+        for grid in self._live_grids():
+            grid.set_keepout([s.footprint for s in self.building.spaces
+                              if s.storey == grid.storey and s.id in self.conditions.hazards])
+        self._changed("hazard", space.id)
+        return space
+
+    def set_door_closed(self, door: str, closed: bool = True) -> Door:
+        """Close (or open) a door, by GlobalId or Name."""
+        found = self.building.door(door)
+        self.planner.set_door_closed(found.id, closed)
+        self.store.set_door_closed(found.id, closed)
+        for grid in self._live_grids():
+            if found.id in grid.door_cells:
+                grid.set_door_closed(found.id, closed)
+        self._changed("door", found.id)
+        return found
+
+    def set_profile(self, profile: WeightProfile) -> None:
+        self.planner.set_profile(profile)
+        self.store.set_profile(profile)
+        self._changed("weights", None)
+
+    def set_weights(self, weights: Mapping[str, float]) -> WeightProfile:
+        """Set some of the planner's weights (term → value); the others keep theirs."""
+        profile = self.profile
+        for term, value in weights.items():
+            try:
+                profile = profile.with_weight(term, value)
+            except KeyError as exc:
+                raise WeightError(exc.args[0]) from None
+            except ValueError as exc:
+                raise WeightError(f"weight {term}: {exc}") from None
+        self.set_profile(profile)
+        return profile
+
+    def mark_scanned(self, room: str, when_s: float) -> None:
+        """The robot's lidar has covered the room (a GlobalId) at ``when_s``."""
+        self.planner.mark_scanned(room, when_s)
+        self.store.mark_scanned(room, when_s)
+        self._changed("scan", room)
+
+    def record_asset(self, asset_id: str, x_m: float, y_m: float, z_m: float, *, std_x_m: float = 0.0,
+                     std_y_m: float = 0.0, space_id: str | None = None, detections: int = 1,
+                     when_s: float = 0.0) -> None:
+        """An asset found (or found again, elsewhere) at a world point."""
+        self.store.record_asset(asset_id, x_m, y_m, z_m, std_x_m=std_x_m, std_y_m=std_y_m, space_id=space_id,
+                                detections=detections, when_s=when_s)
+        self._changed("asset", asset_id)
+
+    def assets(self) -> list[dict]:
+        return self.store.assets()
+
+    def _changed(self, kind: str, ref: str | None) -> None:
+        self.version += 1
+        change = SiteChange(kind, ref, self.version)
+        for listener in list(self._subscribers):
+            listener(change)
