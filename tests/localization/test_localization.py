@@ -174,6 +174,7 @@ def _drive_on_truth(building, seed, pose_source, on_tick, *, goal="CORRIDOR EST"
 START = Pose2D(2.0, 12.0, 0.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_global_initialization_from_a_uniform_cloud_finds_the_robot(demo_building, seed):
     grid = build_occupancy_grid(demo_building)
@@ -229,6 +230,7 @@ def test_twenty_missions_steered_by_the_bridge_all_succeed(demo_building):
     assert sum(r.collisions for r in reports) == 0
 
 
+@pytest.mark.slow
 def test_a_lost_robot_turns_on_the_spot_until_found_then_goes_on_to_its_goal(demo_building):
     """Steered on the estimate and kidnapped: once the bridge says lost, the runtime does not drive
     on a pose nobody trusts; it turns on the spot for the search, plans again from where the robot
