@@ -22,21 +22,6 @@ from scipy import stats
 from bimnav.errors import BimnavError
 
 COLUMNS = ("participant", "mode", "t_s", "kind", "name", "value")
-TASK_LIMIT_S = 15 * 60
-
-
-@dataclass
-class StudyTask:
-    """Visit these rooms, keep out of that one, come back to the start, within the time limit."""
-
-    visit: tuple[str, ...]
-    avoid: str
-    start: str
-    limit_s: float = TASK_LIMIT_S
-
-    def describe(self) -> str:
-        return (f"Visit {', '.join(self.visit)}; do not enter {self.avoid}; return to {self.start}; "
-                f"{self.limit_s / 60:.0f} minutes at most.")
 
 
 @dataclass

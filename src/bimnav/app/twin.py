@@ -6,12 +6,11 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 from bimnav.building import Space
-from bimnav.building import demo as demo_layout
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import GroundTruthPose, Localization, MissionReport, MissionRuntime, PlanningGrid, Site
 from bimnav.navigation.mission import MissionState
-from bimnav.sim import Simulator, TrialScore, build_world, demo_world
+from bimnav.sim import Simulator, TrialScore, scenario_world
 
 
 @dataclass(frozen=True)
@@ -61,7 +60,8 @@ class Twin:
 def digital_twin(site: Site, start: Space, *, seed: int = 0, clock_offset_s: float = 0.0,
                  localization: str | Localization = Localization.BRIDGE) -> Twin:
     """A runtime driving a simulated robot (the site's robot profile) that stands in ``start``'s
-    room; the demo building comes with its boxes, its beacons and a person walking.
+    room, in the world of the building's scenario (the demo building's boxes, beacons and a person
+    walking).
 
     The runtime steers on the robot's own estimate (``localization``: the BIM-aware bridge, the
     particle filter alone or the naive EKF; see :class:`bimnav.localization.LocalizedPose`), and the
@@ -69,8 +69,7 @@ def digital_twin(site: Site, start: Space, *, seed: int = 0, clock_offset_s: flo
     localization = Localization.parse(localization)
     building = site.building
     grid = site.grid(start.storey)
-    is_demo = building.name == demo_layout.BUILDING_NAME
-    world = demo_world(building, grid) if is_demo else build_world(building, grid)
+    world = scenario_world(building, grid)
     planning = PlanningGrid.from_grid(grid, radius_m=site.robot.inscribed_radius_m)
     x, y = grid.frame.to_world([planning.free_cell_near(*start.interior_point, "the start")])[0]
     simulator = Simulator(world, Pose2D(float(x), float(y), 0.0), seed=seed, robot=site.robot)

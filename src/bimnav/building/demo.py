@@ -27,6 +27,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from bimnav.building.scenario import Beacon, Box, Scenario, StudyTask, Walker
+
 BUILDING_NAME = "Pavillon B (bimnav demo)"
 STOREY_NAME = "RDC"
 STOREY_HEIGHT_M = 3.0
@@ -66,24 +68,6 @@ class DemoDoor:
     rooms: tuple[str, str]
     one_way: bool = False
     height_m: float = 2.1
-
-
-@dataclass(frozen=True)
-class DemoBox:
-    """An obstacle on site that is not in the BIM."""
-
-    name: str
-    centre: tuple[float, float]
-    size_m: tuple[float, float]
-    height_m: float
-
-
-@dataclass(frozen=True)
-class DemoBeacon:
-    """A UWB beacon on a piece of equipment: the ground truth the robot must find."""
-
-    id: str
-    position_m: tuple[float, float, float]
 
 
 # Materials: name -> (layers). A single-layer set is written as one IfcMaterial layer.
@@ -176,16 +160,29 @@ WINDOWS: tuple[tuple[str, float, float], ...] = (  # (host wall, centre along y 
 HAZARD_CANDIDATE = "HALL CENTRAL"
 TEST_ROOM = "SALLE D'ESSAI"
 
-BOXES: tuple[DemoBox, ...] = (
-    DemoBox("BOX-HIGH", (7.0, 5.5), (1.0, 0.8), 1.65),
-    DemoBox("BOX-LOW", (11.0, 6.0), (0.8, 0.6), 0.70),
+BOXES: tuple[Box, ...] = (
+    Box("BOX-HIGH", (7.0, 5.5), (1.0, 0.8), 1.65),
+    Box("BOX-LOW", (11.0, 6.0), (0.8, 0.6), 0.70),
 )
 
-BEACONS: tuple[DemoBeacon, ...] = (
-    DemoBeacon("A1", (5.0, 4.0, 0.5)),
-    DemoBeacon("A2", (13.2, 4.2, 1.0)),
-    DemoBeacon("A3", (12.6, 7.4, 1.5)),
-    DemoBeacon("A4", (6.0, 7.3, 0.5)),
+BEACONS: tuple[Beacon, ...] = (
+    Beacon("A1", (5.0, 4.0, 0.5)),
+    Beacon("A2", (13.2, 4.2, 1.0)),
+    Beacon("A3", (12.6, 7.4, 1.5)),
+    Beacon("A4", (6.0, 7.3, 0.5)),
+)
+
+WALKER = Walker((39.0, 3.0), (39.0, 18.0), speed_mps=0.8)  # pacing the east side of CORRIDOR EST
+
+SCENARIO = Scenario(
+    name="bimnav demo",
+    start_room="CORRIDOR OUEST",
+    test_room=TEST_ROOM,
+    study=StudyTask(visit=("BUREAU 201", "SALLE DE REUNION", "BUREAU 204", "SALLE D'ESSAI"), avoid=HAZARD_CANDIDATE,
+                    start="CORRIDOR OUEST"),
+    boxes=BOXES,
+    walkers=(WALKER,),
+    beacons=BEACONS,
 )
 
 

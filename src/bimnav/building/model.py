@@ -17,6 +17,7 @@ from typing import Any
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.ops import polylabel
 
+from bimnav.building.scenario import Scenario
 from bimnav.errors import UnknownDoorError, UnknownRoomError
 
 Footprint = Polygon | MultiPolygon
@@ -237,6 +238,7 @@ class Building:
     vertical_connections: tuple[VerticalConnection, ...] = ()
     assets: tuple[Asset, ...] = ()
     warnings: tuple[str, ...] = ()
+    scenario: Scenario | None = None  # what comes with the model for the twin and the operator
 
     def __post_init__(self) -> None:
         # a label must tell a room from every other room of the building, so the building decides

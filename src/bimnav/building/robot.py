@@ -94,22 +94,32 @@ def load_robot_profile(name_or_path: str | Path) -> RobotSpec:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise BimnavError(f"{path}: not a TOML robot profile ({exc})") from None
-    known = {f.name: f for f in fields(RobotSpec)}
+    known = [f.name for f in fields(RobotSpec)]
     unknown = sorted(set(data) - set(known))
     if unknown:
         raise BimnavError(f"{path}: unknown robot profile field(s) {', '.join(unknown)}; "
                           f"known: {', '.join(known)}")
-    values = {}
-    for key, value in data.items():
-        default = getattr(JACKAL, key)
-        if isinstance(default, tuple):
-            if not isinstance(value, list):
-                raise BimnavError(f"{path}: {key} must be a list, got {value!r}")
-            value = tuple(value)
-        elif isinstance(default, str):
-            if not isinstance(value, str):
-                raise BimnavError(f"{path}: {key} must be text, got {value!r}")
-        elif isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise BimnavError(f"{path}: {key} must be a number, got {value!r}")
-        values[key] = type(default)(value) if not isinstance(default, tuple) else value
-    return replace(JACKAL, name=path.stem, **values) if "name" not in values else replace(JACKAL, **values)
+    values = {key: _field_value(path, key, value, getattr(JACKAL, key)) for key, value in data.items()}
+    return replace(JACKAL, **({"name": path.stem} | values))
+
+
+def _field_value(path: Path, key: str, value, default):
+    """``value`` from the file, of the type of the field's ``default``, or an error naming it."""
+    def number(v) -> bool:
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise BimnavError(f"{path}: {key} must be text, got {value!r}")
+        return value
+    if isinstance(default, tuple):
+        if not isinstance(value, list):
+            raise BimnavError(f"{path}: {key} must be a list, got {value!r}")
+        kind = str if key == "climbs" else (int, float)
+        if not all(isinstance(v, kind) and (kind is str or number(v)) for v in value):
+            raise BimnavError(f"{path}: {key} must be a list of {'names' if kind is str else 'numbers'}, "
+                              f"got {value!r}")
+        return tuple(float(v) if kind is not str else v for v in value)
+    if not number(value):
+        raise BimnavError(f"{path}: {key} must be a number, got {value!r}")
+    return type(default)(value)

@@ -32,6 +32,7 @@ import ifcopenshell.util.shape_builder
 import numpy as np
 
 from bimnav.building import demo as layout
+from bimnav.ifc.scenario import write_scenario
 
 _NAMESPACE = uuid.UUID("9f6c1a52-4c1e-4a8e-9b0e-6d3b2f1e7a10")
 ROOM_INSET_M = layout.EXTERIOR_THICKNESS_M / 2.0  # spaces are drawn to the wall faces
@@ -76,6 +77,7 @@ class _DemoAuthor:
         )
         site = self._entity("IfcSite", "site", Name="Site")
         building = self._entity("IfcBuilding", "building", Name=layout.BUILDING_NAME)
+        write_scenario(f, building, layout.SCENARIO)
         self.storey = self._entity("IfcBuildingStorey", "storey", Name=layout.STOREY_NAME, Elevation=0.0)
         ifcopenshell.api.aggregate.assign_object(f, products=[site], relating_object=project)
         ifcopenshell.api.aggregate.assign_object(f, products=[building], relating_object=site)

@@ -31,6 +31,7 @@ from bimnav.geometry.polygons import union_footprints
 from bimnav.ifc import relations
 from bimnav.ifc.assets import read_assets
 from bimnav.ifc.doors import SpaceIndex, door_frame, probe_sides, wall_thickness_at
+from bimnav.ifc.scenario import read_scenario
 from bimnav.ifc.shapes import Placements, Prism, extruded_prism, kernel_meshes
 from bimnav.ifc.source import open_ifc
 
@@ -112,6 +113,7 @@ class _Reader:
             columns=tuple(column_models),
             vertical_connections=tuple(vertical_models),
             assets=tuple(asset_models),
+            scenario=read_scenario(f, self.notes),
             warnings=tuple(self.notes + [self._problem_line(k, v) for k, v in self.problems.items()]),
         )
 

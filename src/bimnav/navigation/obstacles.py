@@ -56,13 +56,15 @@ def detour(planning: PlanningGrid, rest: np.ndarray, start: tuple[int, int],
     """The cells of ``rest`` (the path still to go), with every stretch that ``planning`` now blocks
     replaced by an A* detour from the free point before it to the free point after it, starting
     at ``start``: the detour keeps the room route, or the survey loop, it was on. A path that ends
-    blocked ends at the goal's nearest free cell instead."""
+    blocked ends at the goal's nearest free cell instead. Raises :class:`NoPathError` when the
+    obstacles cut off the end of the path."""
     free = np.isfinite(planning.costs[rest[:, 0], rest[:, 1]])
-    pieces, here, i = [np.array([start])], start, 0
+    pieces, here, i, arrives = [np.array([start])], start, 0, False
     while i < len(rest):
         if not free[i:].any():  # the path ends among the obstacles
             pieces.append(astar_on_costs(planning.costs, here, planning.free_cell_near(*goal_xy, "the goal"),
                                          min_cost=1.0).cells[1:])
+            arrives = True
             break
         run = i + int(np.argmax(free[i:]))  # the next free stretch of the path …
         end = run + (int(np.argmin(free[run:])) if not free[run:].all() else len(rest) - run)
@@ -72,5 +74,7 @@ def detour(planning: PlanningGrid, rest: np.ndarray, start: tuple[int, int],
             i = end
             continue
         pieces.append(rest[run + 1:end])
-        here, i = tuple(rest[end - 1]), end
+        here, i, arrives = tuple(rest[end - 1]), end, end == len(rest)
+    if not arrives:  # joining only what comes before the cut would end the mission short of its goal
+        raise NoPathError("what the lidar shows cuts off the rest of the path")
     return np.vstack([piece for piece in pieces if len(piece)])

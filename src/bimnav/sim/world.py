@@ -9,41 +9,9 @@ import numpy as np
 from shapely.geometry import box
 
 from bimnav.building import Building
+from bimnav.building.scenario import Beacon, Box, Walker
 from bimnav.grid import OccupancyGrid, rasterize
 from bimnav.sim._raycast import FREE, GLASS, WALL
-
-
-@dataclass(frozen=True)
-class Box:
-    """A box on site, not in the BIM."""
-
-    name: str
-    centre: tuple[float, float]
-    size_m: tuple[float, float]
-    height_m: float
-
-
-@dataclass
-class Walker:
-    """A person walking back and forth between two points, as a 0.25 m disc."""
-
-    a: tuple[float, float]
-    b: tuple[float, float]
-    speed_mps: float = 1.0
-    radius_m: float = 0.25
-    phase_m: float = 0.0
-
-    def position(self, time_s: float) -> tuple[float, float]:
-        length = math.dist(self.a, self.b)
-        s = (self.phase_m + self.speed_mps * time_s) % (2 * length)
-        f = s / length if s <= length else 2 - s / length
-        return (self.a[0] + (self.b[0] - self.a[0]) * f, self.a[1] + (self.b[1] - self.a[1]) * f)
-
-
-@dataclass(frozen=True)
-class Beacon:
-    id: str
-    position_m: tuple[float, float, float]
 
 
 @dataclass

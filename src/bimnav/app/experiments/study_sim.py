@@ -17,14 +17,14 @@ from pathlib import Path
 import numpy as np
 
 from bimnav.app.experiments.report import demo_model, write_section
-from bimnav.app.study import StudyLog, StudyTask, analyze, format_tables, read_log
+from bimnav.app.study import StudyLog, analyze, format_tables, read_log
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
+from bimnav.building import demo as layout
 from bimnav.errors import GridError, NoPathError, NoRouteError
 from bimnav.navigation import Site, plan_basic
 
-TASK = StudyTask(visit=("BUREAU 201", "SALLE DE REUNION", "BUREAU 204", "SALLE D'ESSAI"), avoid="HALL CENTRAL",
-                 start="CORRIDOR OUEST")
+TASK = layout.SCENARIO.study
 NOTICE_HAZARD_P = 0.7  # a basic-mode operator sees that the A* line crosses the red room
 RETRY_P = 0.35  # … or tries another point before moving
 PAPER = ("Tables 2–3 (the paper, 22 people): basic mode took 1.37× the clicks per minute of semantic mode "

@@ -7,9 +7,8 @@ import threading
 import time
 from collections import deque
 
-from bimnav.app.study import StudyLog, StudyTask
+from bimnav.app.study import StudyLog
 from bimnav.app.twin import digital_twin
-from bimnav.building import demo as demo_layout
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
@@ -40,24 +39,23 @@ class OperatorSession:
         self.seed = seed
         self.localization = localization
         self.uwb_bias_m = uwb_bias_m
-        if beacon_heights_m is None and building.name == demo_layout.BUILDING_NAME:
-            beacon_heights_m = {b.id: b.position_m[2] for b in demo_layout.BEACONS}
+        scenario = building.scenario
+        if beacon_heights_m is None and scenario is not None:
+            beacon_heights_m = scenario.beacon_heights_m
         self.beacon_heights_m = dict(beacon_heights_m or {})
         self.heard: dict[str, dict] = {}  # beacon id → how often and how far, last
         self.survey: BeaconSurvey | None = None
         rooms = [s for s in building.spaces if s.storey is not None]
         if not rooms:
             raise BimnavError(f"{building.name} has no rooms (IfcSpace) on any storey: nothing to navigate")
-        if start_room is None:  # the demo's west corridor; elsewhere the first room of the lowest storey
+        if start_room is None:  # the scenario's; else the first room of the lowest storey
             lowest = min(rooms, key=lambda s: building.storey(s.storey).elevation_m)
-            start_room = "CORRIDOR OUEST" if building.name == demo_layout.BUILDING_NAME else lowest.id
+            start_room = scenario.start_room if scenario is not None and scenario.start_room else lowest.id
         self._place(building.space(start_room))
         self.trail: deque[tuple[float, float]] = deque(maxlen=4000)
         self.study_log = StudyLog()
         self.study: dict | None = None
-        self.task = StudyTask(
-            visit=("BUREAU 201", "SALLE DE REUNION", "BUREAU 204", "SALLE D'ESSAI"), avoid="HALL CENTRAL",
-            start="CORRIDOR OUEST") if building.name == demo_layout.BUILDING_NAME else None
+        self.task = scenario.study if scenario is not None else None
         self.loop_rate_hz = 0.0
         self._thread: threading.Thread | None = None
         self._running = False
@@ -92,7 +90,7 @@ class OperatorSession:
     # -- study mode -----------------------------------------------------------------------------------
     def study_start(self, participant: str, mode: str) -> dict:
         if self.task is None:
-            raise BimnavError("study mode has a task for the demo building only")
+            raise BimnavError("this building's scenario has no study task (the demo building has one)")
         with self.lock:
             self.site.set_hazard(self.task.avoid)
             self.runtime.coverage.seen[:] = False
