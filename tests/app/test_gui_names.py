@@ -13,6 +13,8 @@ import pytest
 from conftest import running_server
 from test_gui import opened
 
+pytestmark = pytest.mark.slow  # a real Chromium against a real server
+
 IMG = "<img src=x onerror=alert(1)>"  # CORRIDOR EST, Name and LongName
 BOLD = "<b>bold</b>"  # CORRIDOR NORD
 DOOR = "<i>D05</i>"  # D05: HALL CENTRAL ↔ CORRIDOR EST
