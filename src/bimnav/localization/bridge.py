@@ -98,7 +98,24 @@ class LocalizedPose:
         if self.lost:
             self._search(scan)
             return
-        distrusted = self.mode == "bridge" and self._lidar_distrusted()
+        self._switch(self.mode == "bridge" and self._lidar_distrusted())
+        # a freshly seeded filter takes every scan until it has settled, not only every 0.25 m
+        if not self.pf.correct(scan, force=self._settling > 0):
+            return
+        self._settling = max(0, self._settling - 1)
+        pose, covariance = self.pf.estimate()
+        self._pf_pose, self._odom_at_fix = pose, self._odom
+        if self.mode == "pf":
+            return
+        if self.dead_reckoning and self.glass_trust == 0.0:
+            return
+        if self.mode == "bridge" and not self.dead_reckoning and self._kidnapped():
+            return
+        self._fuse(pose, covariance)
+
+    def _switch(self, distrusted: bool) -> None:
+        """Into dead reckoning where the lidar is distrusted; out of it, the drift said and the filter
+        seeded again."""
         if distrusted and not self.dead_reckoning:
             self.dead_reckoning = True
             self._dr_distance = 0.0
@@ -112,18 +129,10 @@ class LocalizedPose:
             self._consistent = 0
             self._dr_distance = 0.0
             self._settling = SETTLING_SCANS
-        # a freshly seeded filter takes every scan until it has settled, not only every 0.25 m
-        if not self.pf.correct(scan, force=self._settling > 0):
-            return
-        self._settling = max(0, self._settling - 1)
-        pose, covariance = self.pf.estimate()
-        self._pf_pose, self._odom_at_fix = pose, self._odom
-        if self.mode == "pf":
-            return
-        if self.dead_reckoning and self.glass_trust == 0.0:
-            return
-        if self.mode == "bridge" and not self.dead_reckoning and self._kidnapped():
-            return
+
+    def _fuse(self, pose: Pose2D, covariance: np.ndarray) -> None:
+        """The filter's pose into the EKF, as a tenth of an independent fix (weaker in glass), through
+        the bridge's jump gate."""
         measured = (covariance + PF_FLOOR) * PF_CORRELATED_UPDATES
         if self.dead_reckoning:
             measured = measured / self.glass_trust

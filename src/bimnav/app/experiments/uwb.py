@@ -93,23 +93,7 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
         if found is None:
             results.append({"id": beacon_id, "found": False})
             continue
-        windows = found.windows[:detections]
-        xs = np.array([w.x_m for w in windows])
-        ys = np.array([w.y_m for w in windows])
-        ex, ey = np.abs(xs - truth[beacon_id][0]), np.abs(ys - truth[beacon_id][1])
-        ed = np.hypot(xs - truth[beacon_id][0], ys - truth[beacon_id][1])
-        a, b, angle = ellipse(np.cov(np.vstack([xs, ys])))
-        room = next((sp.label for sp in building.spaces
-                     if sp.footprint.contains(Point(float(xs.mean()), float(ys.mean())))), None)
-        results.append({
-            "id": beacon_id, "found": True, "truth": list(truth[beacon_id]), "detections": len(windows),
-            "mean_estimate": [float(xs.mean()), float(ys.mean())],
-            "error_x_m": {"mean": float(ex.mean()), "min": float(ex.min()), "max": float(ex.max())},
-            "error_y_m": {"mean": float(ey.mean()), "min": float(ey.min()), "max": float(ey.max())},
-            "error_m": {"mean": float(ed.mean()), "min": float(ed.min()), "max": float(ed.max())},
-            "ellipse_1sigma_m": [a, b, angle], "room": room,
-            "estimates": [[float(x), float(y)] for x, y in zip(xs, ys)],
-        })
+        results.append(_beacon_result(building, beacon_id, found.windows[:detections], truth[beacon_id]))
     located = [r for r in results if r["found"]]
     return {
         "seed": seed, "localization": localization, "pose_rmse_m": float(np.sqrt(np.mean(np.square(errors)))),
@@ -118,6 +102,26 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
         "mean_error_x_m": float(np.mean([r["error_x_m"]["mean"] for r in located])) if located else None,
         "mean_error_y_m": float(np.mean([r["error_y_m"]["mean"] for r in located])) if located else None,
         "paper": PAPER_TABLE_1,
+    }
+
+
+def _beacon_result(building: Building, beacon_id: str, windows, truth) -> dict:
+    """One beacon's windows against its true position: errors, their mean, the 1-σ ellipse, the room."""
+    xs = np.array([w.x_m for w in windows])
+    ys = np.array([w.y_m for w in windows])
+    ex, ey = np.abs(xs - truth[0]), np.abs(ys - truth[1])
+    ed = np.hypot(xs - truth[0], ys - truth[1])
+    a, b, angle = ellipse(np.cov(np.vstack([xs, ys])))
+    room = next((sp.label for sp in building.spaces
+                 if sp.footprint.contains(Point(float(xs.mean()), float(ys.mean())))), None)
+    return {
+        "id": beacon_id, "found": True, "truth": list(truth), "detections": len(windows),
+        "mean_estimate": [float(xs.mean()), float(ys.mean())],
+        "error_x_m": {"mean": float(ex.mean()), "min": float(ex.min()), "max": float(ex.max())},
+        "error_y_m": {"mean": float(ey.mean()), "min": float(ey.min()), "max": float(ey.max())},
+        "error_m": {"mean": float(ed.mean()), "min": float(ed.min()), "max": float(ed.max())},
+        "ellipse_1sigma_m": [a, b, angle], "room": room,
+        "estimates": [[float(x), float(y)] for x, y in zip(xs, ys)],
     }
 
 
@@ -167,12 +171,6 @@ def found_assets(building: Building, summary: dict) -> list[Asset]:
 def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) -> dict:
     """``bimnav experiment uwb``: summary.json, a Table-1-style Markdown section, a Fig-9-style plot,
     and a copy of the model with the beacons written back (``with_assets.ifc``)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Ellipse, Rectangle
-
     from bimnav.ifc.assets import write_assets
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -182,6 +180,42 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) ->
     summary["active_survey"] = [survey_beacon(building, b.id, seed=seed) for b in layout.BEACONS]
     summary["detected_at"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
     write_assets(building.source, out_dir / "with_assets.ifc", found_assets(building, summary))
+    _plot_fig9(building, summary, out_dir / "uwb_fig9.png")
+    rows = ["| beacon | mean err x (m) | min | max | mean err y (m) | min | max | mean dist (m) | min | max |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in summary["beacons"]:
+        if r["found"]:
+            ex, ey, ed = r["error_x_m"], r["error_y_m"], r["error_m"]
+            rows.append(f"| {r['id']} | {ex['mean']:.3f} | {ex['min']:.3f} | {ex['max']:.3f} | {ey['mean']:.3f} | "
+                        f"{ey['min']:.3f} | {ey['max']:.3f} | {ed['mean']:.3f} | {ed['min']:.3f} | {ed['max']:.3f} |")
+    write_section(out_dir, "uwb",
+        "## UWB asset localization (paper Table 1, Fig. 9)\n\n"
+        f"Simulated test room, seed {seed}; device bias calibrated on beacon {summary['calibration_beacon']}: "
+        f"{summary['bias_m']:.3f} m. The robot steers on, and the tag positions are, its own estimate "
+        f"({summary['localization']}; {summary['pose_rmse_m']:.3f} m RMSE against the truth during the survey).\n\n"
+        + "\n".join(rows)
+        + f"\n\nMean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "
+          f"(paper: {PAPER_TABLE_1['mean_error_x_m']} / {PAPER_TABLE_1['mean_error_y_m']} m). The same survey "
+          f"on the simulator's true poses: x {on_truth['mean_error_x_m']:.3f} m, y {on_truth['mean_error_y_m']:.3f} m."
+          "\n\n"
+          "![UWB estimates](uwb_fig9.png)\n\n"
+          "**Beyond the paper: the active survey.** From CORRIDOR SUD the robot heads for the test room; "
+          "once the ranges pin a beacon's rough position it drives a zigzag round it and locates it from "
+          "what it heard in the beacon's room (on its own estimate, with the device bias known):\n\n"
+          "| beacon | result | error (m) | windows | robot time (s) | collisions |\n|---|---|---|---|---|---|\n"
+          + "\n".join(_survey_row(r) for r in summary["active_survey"]) + "\n", summary, paper=PAPER)
+    return summary
+
+
+def _plot_fig9(building: Building, summary: dict, path: Path) -> None:
+    """Fig. 9's picture: the test room, its boxes, the laps, and per beacon the truth, the window
+    estimates, their mean and 1-σ ellipse."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Ellipse, Rectangle
+
     fig, ax = plt.subplots(figsize=(8, 4.6))
     room = building.space(layout.TEST_ROOM)
     ax.fill(*room.footprint.exterior.xy, color=(0.93, 0.95, 1.0))
@@ -208,32 +242,8 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) ->
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     fig.tight_layout()
-    fig.savefig(out_dir / "uwb_fig9.png", dpi=120)
+    fig.savefig(path, dpi=120)
     plt.close(fig)
-    rows = ["| beacon | mean err x (m) | min | max | mean err y (m) | min | max | mean dist (m) | min | max |",
-            "|---|---|---|---|---|---|---|---|---|---|"]
-    for r in summary["beacons"]:
-        if r["found"]:
-            ex, ey, ed = r["error_x_m"], r["error_y_m"], r["error_m"]
-            rows.append(f"| {r['id']} | {ex['mean']:.3f} | {ex['min']:.3f} | {ex['max']:.3f} | {ey['mean']:.3f} | "
-                        f"{ey['min']:.3f} | {ey['max']:.3f} | {ed['mean']:.3f} | {ed['min']:.3f} | {ed['max']:.3f} |")
-    write_section(out_dir, "uwb",
-        "## UWB asset localization (paper Table 1, Fig. 9)\n\n"
-        f"Simulated test room, seed {seed}; device bias calibrated on beacon {summary['calibration_beacon']}: "
-        f"{summary['bias_m']:.3f} m. The robot steers on, and the tag positions are, its own estimate "
-        f"({summary['localization']}; {summary['pose_rmse_m']:.3f} m RMSE against the truth during the survey).\n\n"
-        + "\n".join(rows)
-        + f"\n\nMean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "
-          f"(paper: {PAPER_TABLE_1['mean_error_x_m']} / {PAPER_TABLE_1['mean_error_y_m']} m). The same survey "
-          f"on the simulator's true poses: x {on_truth['mean_error_x_m']:.3f} m, y {on_truth['mean_error_y_m']:.3f} m."
-          "\n\n"
-          "![UWB estimates](uwb_fig9.png)\n\n"
-          "**Beyond the paper: the active survey.** From CORRIDOR SUD the robot heads for the test room; "
-          "once the ranges pin a beacon's rough position it drives a zigzag round it and locates it from "
-          "what it heard in the beacon's room (on its own estimate, with the device bias known):\n\n"
-          "| beacon | result | error (m) | windows | robot time (s) | collisions |\n|---|---|---|---|---|---|\n"
-          + "\n".join(_survey_row(r) for r in summary["active_survey"]) + "\n", summary, paper=PAPER)
-    return summary
 
 
 def _survey_row(r: dict) -> str:

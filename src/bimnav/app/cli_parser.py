@@ -1,0 +1,247 @@
+"""The ``bimnav`` command line's parser: every command, its options and their help.
+
+Parsing imports no numerics, so ``bimnav --help`` is instant; :mod:`bimnav.app.cli` runs the
+command the parser names (``args.run``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from bimnav._version import __version__
+from bimnav.semantic.weights import TERMS
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="bimnav",
+        description="BIM-aided robot navigation: read an IFC model, plan by rooms, drive a robot.",
+    )
+    parser.add_argument("--version", action="version", version=f"bimnav {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    _viewing_commands(commands)
+    _planning_commands(commands)
+    _uwb_commands(commands)
+    _report_commands(commands)
+    return parser
+
+
+def _viewing_commands(commands) -> None:
+    """The operator GUI and what bimnav reads from a model."""
+    demo = commands.add_parser("demo", help="the main job: the operator GUI on the built-in demo building",
+                               description="Open the operator GUI on the demo building with the simulated robot.")
+    _server_options(demo)
+    demo.add_argument("--json", action="store_true", help="only print the demo building's summary as JSON")
+    demo.set_defaults(run="demo")
+
+    serve = commands.add_parser("serve", help="the operator GUI and its API on a building, with the simulated robot")
+    serve.add_argument("file", metavar="FILE.ifc", type=Path)
+    _server_options(serve)
+    serve.set_defaults(run="serve")
+
+    inspect = commands.add_parser("inspect", help="what bimnav extracted from an IFC file")
+    inspect.add_argument("file", metavar="FILE.ifc", type=Path)
+    inspect.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    inspect.add_argument(
+        "--no-space-boundaries", action="store_true",
+        help="link doors to spaces from geometry only, ignoring the model's IfcRelSpaceBoundary",
+    )
+    inspect.set_defaults(run="inspect")
+
+
+def _planning_commands(commands) -> None:
+    """Routes, maps and missions."""
+    plan = commands.add_parser(
+        "plan", help="the semantic room route between two rooms",
+        description="Plan a route by rooms and doors (Gallo's Shortest Sum B-Tree over the building's "
+                    "hypergraph). Rooms match by GlobalId, Name or LongName, case-insensitive.",
+    )
+    _trip_options(plan)
+    plan.add_argument("--via", action="append", default=[], metavar="ROOM", help="pass through ROOM (repeatable)")
+    _site_options(plan)
+    _robot_option(plan)
+    plan.add_argument("--weight", action="append", default=[], metavar="TERM=VALUE",
+                      help=f"set a planner weight; terms: {', '.join(TERMS)} (repeatable)")
+    plan.add_argument("--return", dest="round_trip", action="store_true",
+                      help="plan the way back too, preferring rooms the way there did not scan")
+    plan.add_argument("--json", action="store_true", help="print JSON")
+    plan.set_defaults(run="plan")
+
+    maps = commands.add_parser(
+        "map", help="Nav2 map, keep-out and glass masks, semantic map, route graph and a preview",
+        description="Export one storey: map.yaml/.pgm (Nav2 map_server), keepout_mask and glass_mask "
+                    "(Nav2 costmap filter masks), semantic_map.json, route_graph.geojson (Nav2 Route "
+                    "Server) and preview.png.",
+    )
+    maps.add_argument("file", metavar="FILE.ifc", type=Path)
+    maps.add_argument("-o", "--out", required=True, type=Path, metavar="DIR")
+    maps.add_argument("--storey", metavar="NAME", help="storey name or id (default: the one with most rooms)")
+    maps.add_argument("--resolution", type=_positive, default=0.05, metavar="M", help="cell size in metres")
+    _site_options(maps)
+    _robot_option(maps)
+    maps.add_argument("--json", action="store_true", help="print the written files as JSON")
+    maps.set_defaults(run="map")
+
+    sim = commands.add_parser(
+        "simulate", help="one whole mission in the digital twin, headless",
+        description="Drive the simulated Jackal from one room to another in the building's digital twin "
+                    "(lidar with glass effects, odometry, depth camera; the demo building adds boxes, "
+                    "a person walking and UWB beacons) and report how it went.",
+    )
+    _trip_options(sim)
+    sim.add_argument("--mode", choices=("semantic", "basic"), default="semantic",
+                     help="semantic: the room route and the cascade; basic: one A* to the goal's centre")
+    _site_options(sim)
+    _robot_option(sim)
+    sim.add_argument("--seed", type=int, default=0)
+    _localization_option(sim)
+    sim.add_argument("--realtime", action="store_true", help="run at the pace of the robot's clock")
+    sim.add_argument("--log", type=Path, metavar="RUN.mcap", help="write pose, plan, scans and map as MCAP")
+    sim.add_argument("--state", type=Path, metavar="SITE.db", help="the site state (SQLite) to read and update")
+    sim.add_argument("--max-time", type=_positive, default=900.0, metavar="S", help="give up after S simulated seconds")
+    sim.add_argument("--json", action="store_true", help="print JSON")
+    sim.set_defaults(run="simulate")
+
+
+def _uwb_commands(commands) -> None:
+    """UWB beacons from recorded logs."""
+    assets = commands.add_parser(
+        "locate-assets", help="UWB beacon positions from a recorded log (inverted trilateration)",
+        description="Locate every anchor (beacon) of a UWB log from the tag's own positions: windows of 70 "
+                    "positions at least 10 cm apart, linear least squares refined by Trust Region Reflective, "
+                    "degenerate windows (a straight line, a narrow view, a mirror ambiguity) rejected with "
+                    "their reason, the rest combined robustly.",
+    )
+    assets.add_argument("ranges", metavar="RANGES.csv", type=Path)
+    height = assets.add_mutually_exclusive_group(required=True)
+    height.add_argument("--anchors-z", type=Path, metavar="FILE", help="CSV with anchor_id and z (other columns ignored)")
+    height.add_argument("--anchor-height", type=_finite, metavar="Z", help="one height for every beacon, metres")
+    assets.add_argument("--bias", type=_finite, default=0.0, metavar="B", help="the tag's known range bias, metres")
+    assets.add_argument("--ifc", type=Path, metavar="MODEL.ifc", help="the building: name the room each asset is in")
+    assets.add_argument("--write-ifc", type=Path, metavar="OUT.ifc", help="with --ifc: a copy of it with the assets")
+    assets.add_argument("--state", type=Path, metavar="SITE.db", help="with --ifc: record the assets in the site state")
+    assets.add_argument("--json", action="store_true", help="print JSON")
+    assets.set_defaults(run="locate_assets")
+
+    calibrate = commands.add_parser("uwb-calibrate", help="a UWB tag's constant range bias, from known beacons")
+    calibrate.add_argument("ranges", metavar="RANGES.csv", type=Path)
+    calibrate.add_argument("--anchors", required=True, type=Path, metavar="ANCHORS.csv")
+    calibrate.add_argument("--use", action="append", required=True, metavar="ID", help="a beacon at a known position")
+    calibrate.add_argument("--json", action="store_true", help="print JSON")
+    calibrate.set_defaults(run="uwb_calibrate")
+
+
+def _report_commands(commands) -> None:
+    """The paper's experiments, the user study, the demo building."""
+    experiment = commands.add_parser("experiment", help="reproduce one of the paper's experiments as a report")
+    experiment.add_argument("name", choices=("uwb", "glass", "hazard", "coverage", "study", "all"),
+                            help="uwb: Table 1 and Fig. 9 in the simulated test room; glass: Fig. 10; hazard: "
+                                 "Fig. 11; coverage: Fig. 12; study: Tables 2-3 with simulated operators; all: "
+                                 "every one, into DIR/<name>/ with DIR/README.md")
+    experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
+    experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
+    experiment.add_argument("--seeds", type=int, default=10, help="glass: how many seeds per mode")
+    experiment.add_argument("--operators", type=int, default=8, help="study: how many simulated operators")
+    experiment.add_argument("--office-a", type=Path, metavar="IFC",
+                            help="hazard, coverage: Office_A_20110811.ifc (found in ../shared/ifc if omitted)")
+    experiment.add_argument("--json", action="store_true", help="print the summary (DIR/summary.json) as JSON")
+    experiment.set_defaults(run="experiment")
+
+    study = commands.add_parser("study", help="the user study: analyse a study log")
+    study_commands = study.add_subparsers(dest="study_command", metavar="STUDY_COMMAND", required=True)
+    analyze = study_commands.add_parser("analyze", help="the paper's Table 2 and Table 3 from a study log CSV")
+    analyze.add_argument("log", metavar="FILE.csv", type=Path)
+    analyze.add_argument("--json", action="store_true", help="print JSON")
+    analyze.set_defaults(run="study_analyze")
+
+    demo_building = commands.add_parser("demo-building", help="write the demo building as an IFC4 file")
+    demo_building.add_argument("out", metavar="OUT.ifc", type=Path)
+    demo_building.set_defaults(run="demo_building")
+
+
+
+def _trip_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", metavar="FILE.ifc", type=Path)
+    parser.add_argument("--from", dest="start", required=True, metavar="ROOM")
+    parser.add_argument("--to", dest="goal", required=True, metavar="ROOM")
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def _positive(text: str) -> float:
+    value = _finite(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive number")
+    return value
+
+
+def _robot_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--robot-profile", metavar="NAME|FILE",
+                        help="the robot's size, limits and sensors: a built-in profile (jackal, the default) or a "
+                             "TOML file of RobotSpec fields")
+
+
+def _site_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--hazard", action="append", default=[], metavar="ROOM",
+                        help="flag ROOM as a construction zone (repeatable)")
+    parser.add_argument("--closed-door", action="append", default=[], metavar="ID",
+                        help="treat a door (GlobalId or Name) as closed (repeatable)")
+
+
+def _server_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    parser.add_argument("--port", type=int, default=8765)
+    parser.add_argument("--state", type=Path, metavar="SITE.db", help="the site state (SQLite) to keep")
+    parser.add_argument("--uwb-bias", type=_finite, default=0.2, metavar="B",
+                        help="the UWB tag's constant range bias in metres, as `bimnav uwb-calibrate` finds it, for "
+                             "locating beacons (default 0.2: the simulated tag's)")
+    _localization_option(parser)
+    _robot_option(parser)
+
+
+# bimnav.navigation.Localization's values, written out so that parsing arguments imports no numerics
+# (a test checks that the two agree)
+LOCALIZATION = ("bridge", "pf", "naive", "truth")
+
+
+def _localization_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--localization", choices=LOCALIZATION, default="bridge",
+                        help="what the robot steers on: the BIM-aware bridge (default), the particle filter "
+                             "alone, an EKF fusing every filter pose, or the simulator's truth")
+
+
+def cli_reference() -> str:
+    """docs/cli.md: every command's ``--help``, at a fixed width (``scripts/cli_docs.sh`` writes it,
+    and a test fails when it drifts from the parser)."""
+    import os
+
+    previous = os.environ.get("COLUMNS")
+    os.environ["COLUMNS"] = "100"
+    try:
+        parser = build_parser()
+        parts = ["# CLI reference", "", "Generated from `bimnav --help` by `bash scripts/cli_docs.sh`; "
+                 "`tests/app/test_docs.py` fails when it drifts.", "", "```", parser.format_help().rstrip(), "```"]
+        actions = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        for action in actions:
+            for name, sub in action.choices.items():
+                parts += ["", f"## bimnav {name}", "", "```", sub.format_help().rstrip(), "```"]
+                for nested in (a for a in sub._actions if isinstance(a, argparse._SubParsersAction)):
+                    for subname, subsub in nested.choices.items():
+                        parts += ["", f"## bimnav {name} {subname}", "", "```", subsub.format_help().rstrip(), "```"]
+        return "\n".join(parts) + "\n"
+    finally:
+        if previous is None:
+            os.environ.pop("COLUMNS", None)
+        else:
+            os.environ["COLUMNS"] = previous
