@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import httpx
 import ifcopenshell
+import ifcopenshell.api.pset
+import ifcopenshell.util.element
 import pytest
 
 from conftest import running_server
@@ -53,7 +55,11 @@ def artefact_building(demo_ifc, tmp_path_factory):
     def edit(model):
         for space in model.by_type("IfcSpace"):
             space.LongName = ARTEFACT  # Names (B-100 …) kept
-        model.by_type("IfcBuilding")[0].Name = "Pavillon B, exported by another tool"
+        building = model.by_type("IfcBuilding")[0]
+        building.Name = "Pavillon B, exported by another tool"
+        for name, pset in ifcopenshell.util.element.get_psets(building).items():
+            if name.startswith("BIMNAV_"):  # bimnav's own notes on the demo (its scenario) name rooms by LongName
+                ifcopenshell.api.pset.remove_pset(model, product=building, pset=model.by_id(pset["id"]))
 
     return _edited_copy(demo_ifc, tmp_path_factory.mktemp("artefact") / "artefact.ifc", edit)
 
