@@ -20,7 +20,7 @@ def _wait(base, predicate, timeout=20.0):
 
 
 def test_viewing_is_open_and_control_needs_the_token(server):
-    base, token, _ = server
+    base, _, _ = server
     state = httpx.get(f"{base}/api/state").json()
     assert {"x", "y", "yaw"} <= set(state["robot"]) and state["mission"]["state"] == "IDLE"
     rooms = httpx.get(f"{base}/api/rooms").json()["rooms"]
@@ -57,7 +57,7 @@ def test_bad_requests_get_4xx_with_a_message(server):
 
 
 def test_plan_move_retarget_and_stop(server):
-    base, token, session = server
+    base, token, _ = server
     headers = {"X-Bimnav-Token": token}
     planned = httpx.post(f"{base}/api/mission/plan", json={"goal": "CORRIDOR EST"}, headers=headers).json()
     assert planned["mission"]["state"] == "IDLE" and planned["route"]["rooms"][-1]["label"] == "CORRIDOR EST"
@@ -162,15 +162,15 @@ def test_the_storey_selector_moves_the_operator_to_another_storey(load_real):
 
 
 def test_a_robot_steered_on_the_truth_has_no_estimate_to_set(demo_building):
+    from bimnav.app.server import views
     from bimnav.app.server.session import OperatorSession
     from bimnav.errors import BimnavError
-
     from bimnav.navigation import Site
 
     session = OperatorSession(Site(demo_building), localization="truth")
     with pytest.raises(BimnavError, match="--localization truth"):
         session.set_pose(3.0, 16.0, 0.0)
-    localization = session.state()["localization"]
+    localization = views.state(session).model_dump(mode="json")["localization"]
     assert localization["source"] == "truth" and localization["error_m"] == 0.0 and "lost" not in localization
 
 

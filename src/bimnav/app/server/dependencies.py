@@ -1,0 +1,53 @@
+"""What the routers' handlers take: the session of the app, and the token check of control requests.
+
+Viewing needs no token; every control request needs the session token, in the ``X-Bimnav-Token``
+header or a ``token`` query parameter (the GUI takes it from the URL it was opened with).
+"""
+
+from __future__ import annotations
+
+import secrets
+from typing import Annotated, Any
+
+from fastapi import Depends, Header, HTTPException, Query
+from starlette.requests import HTTPConnection
+
+from bimnav.app.server.models import Problem
+from bimnav.app.server.session import OperatorSession
+
+
+def session_of(connection: HTTPConnection) -> OperatorSession:
+    return connection.app.state.session
+
+
+Session = Annotated[OperatorSession, Depends(session_of)]
+
+
+def control(connection: HTTPConnection, x_bimnav_token: str | None = Header(None),
+            token: str | None = Query(None, description="the session token, if not in the header")) -> None:
+    given = x_bimnav_token or token
+    if not given:
+        raise HTTPException(401, "this request changes the robot or the site: give the session token")
+    if not secrets.compare_digest(given, connection.app.state.token):
+        raise HTTPException(403, "wrong session token")
+
+
+PROBLEMS = {
+    400: "refused: the session cannot do it now (the message says why)",
+    401: "no session token",
+    403: "a wrong session token",
+    404: "no such room, door or storey",
+    409: "no route reaches the goal",
+    422: "a malformed request, or a weight it cannot take",
+}
+
+
+def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
+    """The error responses of an operation, for OpenAPI: each a :class:`Problem`."""
+    return {code: {"model": Problem, "description": PROBLEMS[code]} for code in codes}
+
+
+def controlled(*codes: int) -> dict[str, Any]:
+    """The options of a control operation: the token check, and its error responses (the token's,
+    a malformed request's and ``codes``)."""
+    return {"dependencies": [Depends(control)], "responses": problems(401, 403, 422, *sorted(codes))}

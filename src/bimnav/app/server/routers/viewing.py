@@ -1,0 +1,35 @@
+"""What viewers read, without a token: the live state, the map, the rooms, the path and the trail."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter
+
+from bimnav.app.server import models, views
+from bimnav.app.server.dependencies import Session
+
+router = APIRouter(prefix="/api", tags=["views"])
+
+
+@router.get("/state", summary="The robot's pose, the mission and the route")
+def state(session: Session) -> models.State:
+    return views.state(session)
+
+
+@router.get("/map", summary="What to draw: walls, glass, doors and rooms of the storey")
+def site_map(session: Session) -> models.SiteMap:
+    return views.site_map(session)
+
+
+@router.get("/rooms", summary="Rooms with their attributes: area, materials, scan age, hazards, assets")
+def rooms(session: Session) -> models.Rooms:
+    return views.rooms(session)
+
+
+@router.get("/path", summary="The metric path the robot follows, world metres")
+def path(session: Session) -> models.PathView:
+    return views.path(session)
+
+
+@router.get("/trail", summary="Where the robot has been")
+def trail(session: Session) -> models.Trail:
+    return views.trail(session)

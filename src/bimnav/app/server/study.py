@@ -1,0 +1,80 @@
+"""Study mode in the operator session (paper §3.3.3): the scenario's task, timed and scored on the
+twin, every click of the participant logged (:class:`bimnav.app.study.StudyLog`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from bimnav.app.study import StudyLog
+from bimnav.building.scenario import StudyTask
+from bimnav.errors import BimnavError
+from bimnav.navigation import Mode
+
+if TYPE_CHECKING:
+    from bimnav.app.server.session import OperatorSession
+
+
+@dataclass(frozen=True)
+class StudyRun:
+    """A task going on: who, in which mode, and the twin's clock and score when it started."""
+
+    participant: str
+    mode: Mode
+    started_s: float
+    crossings_before: int
+    visited_before: int
+
+
+class StudyMode:
+    """Runs ``task`` (None: the building's scenario has none) for one participant at a time."""
+
+    def __init__(self, session: OperatorSession, task: StudyTask | None):
+        self.session = session
+        self.task = task
+        self.log = StudyLog()
+        self.run: StudyRun | None = None
+
+    def start(self, participant: str, mode: str | Mode) -> dict:
+        """Flag the room to avoid, forget the coverage so far and start the clock."""
+        if self.task is None:
+            raise BimnavError("this building's scenario has no study task (the demo building has one)")
+        session = self.session
+        with session.lock:
+            session.site.set_hazard(self.task.avoid)
+            session.runtime.coverage.seen[:] = False
+            score = session.twin.score
+            self.run = StudyRun(participant, Mode(mode), session.simulator.time_s, score.hazard_crossings,
+                                len(score.rooms_visited))
+            session.bump()
+            return {"task": self.task.describe(), "participant": participant, "mode": self.run.mode}
+
+    def click(self, name: str) -> bool:
+        """Log a click on the control ``name``; False (and nothing logged) when no task is running."""
+        with self.session.lock:
+            run = self.run
+            if run is None:
+                return False
+            self.log.click(run.participant, run.mode.value, self.session.simulator.time_s - run.started_s, name)
+            return True
+
+    def finish(self) -> dict:
+        """End the task: its completion time, explored area, hazard crossings and task rooms visited."""
+        session = self.session
+        with session.lock:
+            if self.run is None:
+                raise BimnavError("no study task is running")
+            run, self.run = self.run, None
+            elapsed = session.simulator.time_s - run.started_s
+            score = session.twin.score
+            visited = set(score.rooms_visited[run.visited_before:])
+            results = {
+                "completion_time_s": round(elapsed, 2),
+                "explored_area_m2": round(session.runtime.coverage.explored_m2, 1),
+                "hazard_crossings": score.hazard_crossings - run.crossings_before,
+                "rooms_visited": sum(1 for room in self.task.visit if room in visited),
+            }
+            for name, value in results.items():
+                self.log.result(run.participant, run.mode.value, elapsed, name, value)
+            session.bump()
+            return results | {"participant": run.participant, "mode": run.mode}

@@ -1,0 +1,141 @@
+"""What viewers see of a session: each view built from the session under its lock, as the API's
+models (:mod:`bimnav.app.server.models`), rounded for the wire."""
+
+from __future__ import annotations
+
+import math
+
+from bimnav.app.server import models
+from bimnav.app.server.session import OperatorSession
+from bimnav.geometry import Pose2D
+from bimnav.geometry.polygons import polygon_to_coords
+from bimnav.localization import LocalizedPose
+from bimnav.navigation import BeaconSurvey
+
+
+def state(session: OperatorSession) -> models.State:
+    """The robot's pose, the mission and the route."""
+    with session.lock:
+        runtime = session.runtime
+        pose = runtime.poses.pose()
+        return models.State(
+            time_s=round(session.simulator.time_s, 3),
+            robot=models.RobotPose(x=round(pose.x_m, 3), y=round(pose.y_m, 3), yaw=round(pose.yaw_rad, 4),
+                                   speed=round(session.simulator.speed_mps, 3)),
+            localization=localization(session, pose),
+            mission=models.MissionProgress(**runtime.progress(), mode=runtime.mode),
+            route=None if runtime.route is None else models.Route.model_validate(runtime.route.to_dict()),
+            survey=survey(session.beacons.survey),
+            version=session.version,
+            loop_rate_hz=round(session.loop_rate_hz, 1),
+        )
+
+
+def storey_state(session: OperatorSession) -> models.StoreyState:
+    with session.lock:
+        return models.StoreyState(**dict(state(session)), storey=session.storey)
+
+
+def localization(session: OperatorSession, estimate: Pose2D) -> models.LocalizationState:
+    """What the robot steers on, how it is doing, and (the robot being simulated) its true pose."""
+    poses, truth = session.runtime.poses, session.simulator.true_pose()
+    estimator = {}
+    if isinstance(poses, LocalizedPose):
+        estimator = {"dead_reckoning": poses.dead_reckoning, "lost": poses.lost, "kidnaps": poses.kidnaps,
+                     "jumps_rejected": poses.rejected}
+    return models.LocalizationState(source=session.localization, truth=_pose(truth),
+                                    error_m=round(math.dist(truth.xy, estimate.xy), 3), **estimator)
+
+
+def survey(survey: BeaconSurvey | None) -> models.SurveyState | None:
+    if survey is None:
+        return None
+    found = {}
+    if survey.result is not None:
+        r = survey.result
+        found = {"x": round(r.x_m, 3), "y": round(r.y_m, 3), "std_x": round(r.std_x_m, 3),
+                 "std_y": round(r.std_y_m, 3), "windows": r.detections}
+    return models.SurveyState(beacon=survey.beacon_id, phase=survey.phase, reason=survey.reason,
+                              ranges=len(survey.samples), **found)
+
+
+def path(session: OperatorSession) -> models.PathView:
+    with session.lock:
+        path = session.runtime.path
+        points = [] if path is None else [(round(x, 3), round(y, 3)) for x, y in path.points[::4]]
+        return models.PathView(points=points, version=session.version)
+
+
+def trail(session: OperatorSession) -> models.Trail:
+    with session.lock:
+        return models.Trail(points=[(round(x, 3), round(y, 3)) for x, y in session.trail])
+
+
+def site_map(session: OperatorSession) -> models.SiteMap:
+    """What to draw of the storey shown: walls, glass, columns and doors."""
+    b, storey = session.building, session.storey
+    walls = [w for w in b.walls if w.storey == storey]
+    closed = session.site.conditions.closed_doors
+    return models.SiteMap(
+        building=b.name, storey=storey, bounds=session.grid.frame.bounds,
+        walls=[polygon_to_coords(w.footprint) for w in walls if not w.is_glass],
+        glass=[polygon_to_coords(w.footprint) for w in walls if w.is_glass]
+        + [polygon_to_coords(w.footprint) for w in b.windows if w.storey == storey],
+        columns=[polygon_to_coords(c.footprint) for c in b.columns if c.storey == storey],
+        doors=[models.MapDoor(id=d.id, name=d.name, label=d.label, centre=d.centre, width_m=d.width_m,
+                              spaces=list(d.spaces), closed=d.id in closed)
+               for d in b.doors if d.storey == storey],
+        storeys=[models.StoreyRef(id=s.id, name=s.name) for s in b.storeys if any(True for _ in b.spaces_on(s.id))],
+    )
+
+
+def rooms(session: OperatorSession) -> models.Rooms:
+    """Every room with its attributes: area, materials, scan age, hazard, assets."""
+    with session.lock:
+        now = session.runtime.now_s()
+        conditions = session.site.conditions
+        assets = session.site.assets()
+        out = []
+        for space in session.building.spaces:
+            scanned = conditions.last_scanned_s.get(space.id)
+            out.append(models.Room(
+                id=space.id, name=space.name, long_name=space.long_name, label=space.label, storey=space.storey,
+                area_m2=round(space.area_m2, 1), materials=list(space.wall_materials), glazed=space.glazed_fraction,
+                interior=tuple(round(c, 3) for c in space.interior_point), outline=polygon_to_coords(space.footprint),
+                hazard=space.id in conditions.hazards,
+                scan_age_s=None if scanned is None else round(now - scanned, 1),
+                assets=[a["id"] for a in assets if a["space"] == space.id]))
+        return models.Rooms(rooms=sorted(out, key=lambda r: r.label), version=session.version)
+
+
+def weights(session: OperatorSession) -> models.Weights:
+    profile = session.site.profile
+    return models.Weights(weights=profile.as_dict(), profile=profile.name)
+
+
+def beacons(session: OperatorSession) -> models.Beacons:
+    """The beacons heard, the assets located on the storey shown, and the survey going on."""
+    with session.lock:
+        panel = session.beacons
+        labels = {s.id: s.label for s in session.building.spaces}
+        assets = {a["id"]: models.Asset(**a, room=labels.get(a["space"])) for a in session.site.assets()}
+        on_storey = {s.id for s in session.building.spaces if s.storey == session.storey}
+        return models.Beacons(
+            beacons=[models.HeardBeacon(id=h.id, ranges=h.ranges, last_range_m=h.last_range_m,
+                                        last_heard_s=h.last_heard_s, height_m=panel.heights_m.get(h.id),
+                                        asset=assets.get(h.id))
+                     for h in sorted(panel.heard.values(), key=lambda h: h.id)],
+            assets=[a for a in assets.values() if a.space in on_storey],
+            survey=survey(panel.survey), uwb_bias_m=panel.bias_m,
+        )
+
+
+def study(session: OperatorSession) -> models.StudyView:
+    mode = session.study
+    run = mode.run
+    return models.StudyView(task=mode.task.describe() if mode.task else None, running=run is not None,
+                            participant=run.participant if run else None, mode=run.mode if run else None)
+
+
+def _pose(pose: Pose2D) -> models.Pose:
+    return models.Pose(x=round(pose.x_m, 3), y=round(pose.y_m, 3), yaw=round(pose.yaw_rad, 4))

@@ -1,0 +1,61 @@
+"""The operator session's parts, in process: the session, its study mode, its beacon panel, its views."""
+
+from __future__ import annotations
+
+import pytest
+from small_buildings import two_rooms
+
+from bimnav.app.server import views
+from bimnav.app.server.session import OperatorSession
+from bimnav.errors import BimnavError, NoRouteError
+from bimnav.geometry.messages import UwbRange
+from bimnav.navigation import Mode, Site
+
+
+@pytest.fixture
+def session():
+    return OperatorSession(Site(two_rooms()), localization="truth")
+
+
+def test_a_building_without_a_scenario_starts_in_a_room_of_its_lowest_storey_and_has_no_study_task(session):
+    assert session.start_space.storey == "L0" and session.study.task is None
+    assert views.study(session).model_dump() == {"task": None, "running": False, "participant": None, "mode": None}
+    with pytest.raises(BimnavError, match="no study task"):
+        session.study.start("p1", "semantic")
+    assert session.study.click("move") is False and session.study.log.rows == []
+
+
+def test_the_beacon_panel_lists_who_was_heard_and_locates_only_a_heard_beacon_of_known_height(session):
+    before = session.version
+    session.beacons.listen([UwbRange(1.0, "B7", 3.21, 1.0, 1.0, 0.3), UwbRange(1.05, "B7", 3.2, 1.0, 1.0, 0.3)])
+    (heard,) = views.beacons(session).beacons
+    assert (heard.id, heard.ranges, heard.last_range_m, heard.height_m, heard.asset) == ("B7", 2, 3.2, None, None)
+    with pytest.raises(BimnavError, match="has not been heard"):
+        session.beacons.locate("B8")
+    with pytest.raises(BimnavError, match="give height_m"):
+        session.beacons.locate("B7")
+    session.beacons.locate("B7", height_m=1.2)
+    assert views.state(session).survey.phase == "listening" and session.version > before
+    session.beacons.reset()
+    assert views.beacons(session).beacons == [] and views.state(session).survey is None
+
+
+def test_the_session_plans_moves_and_refuses_what_it_cannot_reach(session):
+    session.plan("East")
+    state = views.state(session)
+    assert [room.label for room in state.route.rooms] == ["West", "East"] and state.mission.mode == Mode.SEMANTIC
+    session.move()
+    assert views.state(session).mission.state.value == "MOVING"
+    session.stop()
+    with pytest.raises(NoRouteError, match="outside the storey's map"):
+        session.plan((500.0, 500.0), mode="basic")
+
+
+def test_the_views_of_a_robot_on_the_truth_leave_out_the_estimator(session):
+    localization = views.state(session).model_dump(mode="json")["localization"]
+    assert localization["source"] == "truth" and "lost" not in localization and "kidnaps" not in localization
+    (door,) = views.site_map(session).doors
+    assert (door.id, door.spaces, door.closed) == ("D1", ["W", "E"], False)
+    assert door.label == session.building.door("D1").label
+    session.site.set_door_closed("D1")
+    assert views.site_map(session).doors[0].closed and views.path(session).version == session.version
