@@ -40,7 +40,7 @@ def test_a_closed_door_fills_the_grid_and_cuts_the_route(site):
     site.set_door_closed("D1")
     assert grid.occupied[grid.frame.to_cell(4.0, 2.0)]
     assert not math.isfinite(PlanningGrid.from_grid(grid).costs[grid.frame.to_cell(4.0, 2.0)])
-    with pytest.raises(NoRouteError, match="closed doors cut the way: D1"):
+    with pytest.raises(NoRouteError, match="closed doors cut the way: D1: West ↔ East"):
         site.planner.route("West", "East")
     site.set_door_closed("D1", False)
     assert not grid.occupied[grid.frame.to_cell(4.0, 2.0)] and site.planner.route("West", "East").doors == ("D1",)

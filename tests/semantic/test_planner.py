@@ -72,7 +72,7 @@ def test_closing_doors_reroutes_and_then_explains_the_cut(demo_building, demo_pl
     assert first_door not in after.doors
     for name in ("D01", "D02", "D03"):
         demo_planner.set_door_closed(demo_building.door(name).id)
-    with pytest.raises(NoRouteError, match="closed doors cut the way: D01, D02, D03"):
+    with pytest.raises(NoRouteError, match="closed doors cut the way: D01: CORRIDOR OUEST ↔ CORRIDOR NORD, D02: CORRIDOR OUEST ↔ HALL CENTRAL, D03: "):
         demo_planner.route("CORRIDOR OUEST", "CORRIDOR EST")
 
 
@@ -81,8 +81,8 @@ def test_one_way_and_narrow_doors(demo_building, demo_planner):
     d15 = demo_building.door("D15")
     assert [(smap.passages[e].tail, smap.passages[e].head) for e in smap.door_passages[d15.id]] == [
         (demo_building.space("BUREAU 202").id, demo_building.space("HALL CENTRAL").id)]
-    assert demo_planner.route("BUREAU 202", "HALL CENTRAL").door_labels == ("D15",)
-    assert "D15" not in demo_planner.route("HALL CENTRAL", "BUREAU 202").door_labels
+    assert demo_planner.route("BUREAU 202", "HALL CENTRAL").door_labels == ("D15: BUREAU 202 ↔ HALL CENTRAL",)
+    assert d15.id not in demo_planner.route("HALL CENTRAL", "BUREAU 202").doors
     assert demo_building.door("D12").id in smap.impassable
     with pytest.raises(NoRouteError, match="impassable doors on the way: D12"):
         demo_planner.route("CORRIDOR SUD", "LOCAL TECHNIQUE")

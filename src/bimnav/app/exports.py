@@ -28,7 +28,7 @@ def semantic_map_json(planner: RoomPlanner) -> dict[str, Any]:
                 "last_scanned_s": planner.conditions.last_scanned_s.get(space.id),
                 "outline": polygon_to_coords(space.footprint),
             }
-            for space in (smap.space(n) for n in smap.graph.nodes)
+            for space in (smap.space(str(n)) for n in smap.graph.nodes)
         ],
         "passages": [
             {
@@ -72,7 +72,7 @@ def route_graph_geojson(planner: RoomPlanner) -> dict[str, Any]:
             "properties": {"id": node_ids[key], "frame": "map", "metadata": metadata},
         })
 
-    for space_id in smap.graph.nodes:
+    for space_id in map(str, smap.graph.nodes):
         space = smap.space(space_id)
         add_node(space_id, space.interior_point, {
             "kind": "room", "global_id": space.id, "name": space.name, "long_name": space.long_name,

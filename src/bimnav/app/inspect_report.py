@@ -31,6 +31,8 @@ def building_summary(building: Building) -> dict[str, Any]:
             {
                 "id": d.id,
                 "name": d.name,
+                "tag": d.tag,
+                "label": d.label,
                 "storey": d.storey,
                 "spaces": list(d.spaces),
                 "link_source": d.link_source.value,
@@ -76,7 +78,7 @@ def building_table(building: Building) -> str:
     if building.spaces:
         lines.append(_row(("Name", "Long name", "Storey", "Area m²", "Glazed", "Wall materials"), (10, 28, 14, 8, 7)))
         for s in building.spaces:
-            lines.append(_row((s.name, s.long_name, storey_names.get(s.storey, "-"), f"{s.area_m2:.1f}",
+            lines.append(_row((s.name, s.long_name, storey_names.get(s.storey or "", "-"), f"{s.area_m2:.1f}",
                                f"{s.glazed_fraction:.0%}", ", ".join(s.wall_materials) or "-"), (10, 28, 14, 8, 7)))
     else:
         lines.append("  none: this model has no rooms (IfcSpace)")
@@ -86,7 +88,7 @@ def building_table(building: Building) -> str:
         for d in building.doors:
             joins = " <-> ".join(labels.get(s, s) for s in d.spaces) or "-"
             operation = d.operation + (" (one-way)" if d.one_way else "")
-            lines.append(_row((d.name, joins, d.link_source.value, f"{d.width_m:.2f}", operation), (24, 46, 15, 8)))
+            lines.append(_row((d.name or d.tag or "-", joins, d.link_source.value, f"{d.width_m:.2f}", operation), (24, 46, 15, 8)))
     glass = len(building.glass_walls)
     parts = sum(1 for w in building.walls if w.parent is not None)
     lines += ["", f"Walls: {len(building.walls)} ({glass} glass, {parts} curtain-wall parts); "
@@ -95,7 +97,7 @@ def building_table(building: Building) -> str:
     if building.assets:
         lines += ["", f"Assets ({len(building.assets)})"]
         for a in building.assets:
-            lines.append(f"  {a.id:<12} in {labels.get(a.space, '-'):<28} x {a.position[0]:8.3f}  y {a.position[1]:8.3f}"
+            lines.append(f"  {a.id:<12} in {labels.get(a.space or '', '-'):<28} x {a.position[0]:8.3f}  y {a.position[1]:8.3f}"
                          f"  z {a.position[2]:6.2f}  ± {a.std_m[0]:.3f} / {a.std_m[1]:.3f} m")
     if building.warnings:
         lines += ["", f"Warnings ({len(building.warnings)})"]

@@ -25,9 +25,9 @@ def locate_assets(ranges_csv: Path, *, anchors_z: dict[str, float] | None = None
                 continue
             z = anchors_z[anchor]
         else:
-            z = float(anchor_height)
+            z = float(anchor_height)  # type: ignore[arg-type]  # one of the two is given (the CLI's group)
         # a window never spans two sequences or two tags: each (seq, tag) stream is windowed alone
-        estimates = []
+        estimates: list = []
         for (_, _, name), (_, positions, ranges) in log.groups.items():
             if name != anchor:
                 continue

@@ -35,8 +35,8 @@ def simulate(building: Building, request: SimulationRequest) -> tuple[TrialRepor
     goal = building.space(request.goal)
     if goal.storey != start.storey:
         storeys = {s.id: s.name for s in building.storeys}
-        raise BimnavError(f"{goal.label} is on storey {storeys.get(goal.storey)} and {start.label} on "
-                          f"{storeys.get(start.storey)}: the simulator drives one storey")
+        raise BimnavError(f"{goal.label} is on storey {storeys.get(goal.storey or '')} and {start.label} on "
+                          f"{storeys.get(start.storey or '')}: the simulator drives one storey")
     site = Site(building, store=SiteStore(request.state or ":memory:"), robot=request.robot)
     try:
         for room in request.hazards:

@@ -73,9 +73,9 @@ def analyze(rows: list[dict]) -> dict:
     finished = {k for k, v in results.items() if "completion_time_s" in v}
     modes = sorted({m for _, m in finished})
     types = sorted({t for k in finished for t in clicks[k]})
-    table2 = {}
+    table2: dict[str, dict] = {}
     for mode in modes:
-        runs = [k for k in finished if k[1] == mode]
+        runs = sorted(k for k in finished if k[1] == mode)  # a set's order would move the last digit
         table2[mode] = {}
         for kind in types + ["all"]:
             per_minute = [(sum(clicks[k].values()) if kind == "all" else clicks[k].get(kind, 0))

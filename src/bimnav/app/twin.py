@@ -5,10 +5,20 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
+import numpy as np
+
 from bimnav.building import Space
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
-from bimnav.navigation import GroundTruthPose, Localization, MissionReport, MissionRuntime, PlanningGrid, Site
+from bimnav.navigation import (
+    GroundTruthPose,
+    Localization,
+    MissionReport,
+    MissionRuntime,
+    PlanningGrid,
+    PoseSource,
+    Site,
+)
 from bimnav.navigation.mission import MissionState
 from bimnav.sim import Simulator, TrialScore, scenario_world
 
@@ -71,8 +81,9 @@ def digital_twin(site: Site, start: Space, *, seed: int = 0, clock_offset_s: flo
     grid = site.grid(start.storey)
     world = scenario_world(building, grid)
     planning = PlanningGrid.from_grid(grid, radius_m=site.robot.inscribed_radius_m)
-    x, y = grid.frame.to_world([planning.free_cell_near(*start.interior_point, "the start")])[0]
+    x, y = grid.frame.to_world(np.array([planning.free_cell_near(*start.interior_point, "the start")]))[0]
     simulator = Simulator(world, Pose2D(float(x), float(y), 0.0), seed=seed, robot=site.robot)
+    poses: PoseSource
     if localization == Localization.TRUTH:
         poses = GroundTruthPose(simulator)
     else:

@@ -174,12 +174,14 @@ BEACONS: tuple[Beacon, ...] = (
 
 WALKER = Walker((39.0, 3.0), (39.0, 18.0), speed_mps=0.8)  # pacing the east side of CORRIDOR EST
 
+STUDY_TASK = StudyTask(visit=("BUREAU 201", "SALLE DE REUNION", "BUREAU 204", "SALLE D'ESSAI"),
+                       avoid=HAZARD_CANDIDATE, start="CORRIDOR OUEST")
+
 SCENARIO = Scenario(
     name="bimnav demo",
     start_room="CORRIDOR OUEST",
     test_room=TEST_ROOM,
-    study=StudyTask(visit=("BUREAU 201", "SALLE DE REUNION", "BUREAU 204", "SALLE D'ESSAI"), avoid=HAZARD_CANDIDATE,
-                    start="CORRIDOR OUEST"),
+    study=STUDY_TASK,
     boxes=BOXES,
     walkers=(WALKER,),
     beacons=BEACONS,

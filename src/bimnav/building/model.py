@@ -14,13 +14,12 @@ from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Any
 
-from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry import Polygon
 from shapely.ops import polylabel
 
 from bimnav.building.scenario import Scenario
 from bimnav.errors import UnknownDoorError, UnknownRoomError
-
-Footprint = Polygon | MultiPolygon
+from bimnav.geometry.polygons import Footprint
 
 # A LongName held by at least this share of a building's spaces (three or more) names no room:
 # it is an exporting tool's artefact (58 of 58 spaces called "oldSpaceGuids_"), not a room type.

@@ -107,11 +107,11 @@ def build_occupancy_grid(
         raise GridError(f"a {frame.rows}×{frame.cols} grid is too large: use a coarser resolution")
 
     occupied = rasterize(frame, obstacles, touching=True)
-    door_cells = {}
+    door_cells: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     for door_id, opening in openings.items():
-        cells = np.nonzero(rasterize(frame, [opening]))
-        door_cells[door_id] = cells
-        occupied[cells] = False
+        rows, cols = np.nonzero(rasterize(frame, [opening]))
+        door_cells[door_id] = (rows, cols)
+        occupied[rows, cols] = False
     if spaces:
         inside = rasterize(frame, [s.footprint for s in spaces]) | occupied | rasterize(frame, openings.values())
         inside = ndimage.binary_closing(inside, structure=np.ones((3, 3)), iterations=2)

@@ -213,8 +213,9 @@ class _DemoAuthor:
         self._place(door, origin, along)
         rep = ifcopenshell.api.geometry.add_door_representation(
             self.f, context=self.body, overall_height=spec.height_m, overall_width=spec.width_m,
-            operation_type=spec.operation,
+            operation_type=spec.operation,  # type: ignore[arg-type]  # the layout's operations are IFC's
         )
+        assert rep is not None, f"no representation for door {spec.name}"
         ifcopenshell.api.geometry.assign_representation(self.f, product=door, representation=rep)
         if spec.one_way:
             pset = ifcopenshell.api.pset.add_pset(self.f, product=door, name="BIMNAV_DoorNavigation")

@@ -357,6 +357,7 @@ class _Reader:
                     host_wall=host.GlobalId if host is not None else None,
                     wall_thickness_m=round(thickness, 4),
                     footprint=frame.footprint,
+                    tag=str(getattr(door, "Tag", None) or "").strip(),
                 )
             )
         return out

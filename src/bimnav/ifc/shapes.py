@@ -126,8 +126,9 @@ def extruded_prism(product: ifcopenshell.entity_instance, placements: Placements
     if rep is None or not rep.Items:
         return None
     matrix = placements.of(product)
-    prisms = [_item_prism(item, matrix, placements) for item in rep.Items]
-    if any(p is None for p in prisms):
+    found = [_item_prism(item, matrix, placements) for item in rep.Items]
+    prisms = [p for p in found if p is not None]
+    if len(prisms) < len(found):
         return None
     footprint = prisms[0].footprint if len(prisms) == 1 else union_footprints(p.footprint for p in prisms)
     if footprint.is_empty:
@@ -234,7 +235,8 @@ def _profile_rings(profile: ifcopenshell.entity_instance) -> list[np.ndarray] | 
     if kind in ("IfcArbitraryClosedProfileDef", "IfcArbitraryProfileDefWithVoids"):
         curves = [profile.OuterCurve, *(getattr(profile, "InnerCurves", None) or ())]
         rings = [_curve_points(c) for c in curves]
-        return None if any(r is None for r in rings) else rings
+        closed = [r for r in rings if r is not None]
+        return closed if len(closed) == len(rings) else None
     return None
 
 

@@ -122,8 +122,8 @@ def plan_cascade(route: RoomRoute, building: Building, planning: PlanningGrid,
 
 def plan_basic(planning: PlanningGrid, start_xy: Sequence[float], goal_xy: Sequence[float]) -> MetricPath:
     """One A* over the whole grid between two world points (the paper's conventional mode)."""
-    start = planning.free_cell_near(*start_xy, "start")
-    goal = planning.free_cell_near(*goal_xy, "goal")
+    start = planning.free_cell_near(start_xy[0], start_xy[1], "start")
+    goal = planning.free_cell_near(goal_xy[0], goal_xy[1], "goal")
     path = _search(planning, start, goal, None)
     return _join([path], planning.frame, planning.frame.rows * planning.frame.cols, 0)
 

@@ -155,9 +155,9 @@ class MissionRuntime:
         if goal is not None:
             if self.plan(goal, mode=mode or self.mode) is None:
                 return
-        elif self.path is None:
-            raise BimnavError("nothing to move along: plan a route first")
         if self.state != MissionState.MOVING:
+            if self.path is None:
+                raise BimnavError("nothing to move along: plan a route first")
             self._start_following(self.path)
 
     def follow(self, path: MetricPath) -> None:
@@ -291,7 +291,7 @@ class MissionRuntime:
 
     def _steering(self, tick: TickRecord) -> Steering:
         if tick.steering is None:
-            tick.steering = self._follower.steer(tick.pose, self.robot.obstacle_view(), self.last_scan)
+            tick.steering = self._following.steer(tick.pose, self.robot.obstacle_view(), self.last_scan)
         return tick.steering
 
     def _holds(self, row: Recovery, tick: TickRecord) -> bool:
@@ -301,7 +301,7 @@ class MissionRuntime:
         if row.condition == "found_again":
             return self._lost_since is not None
         if row.condition == "arrived":
-            return self._follower.arrived(tick.pose)
+            return self._following.arrived(tick.pose)
         if row.condition == "blocked":
             held = self._blocked.held_s(self._steering(tick).blocked, tick.time_s)
             return self._blocked.since_s is not None and held >= row.after_s
@@ -359,13 +359,21 @@ class MissionRuntime:
         planning = self.planning_around_obstacles(pose, tick.scan)
         try:
             start = planning.free_cell_near(pose.x_m, pose.y_m, "the robot")
-            cells = detour(planning, self.path.cells[self._follower.progress_index:], start, self._goal_xy)
+            cells = detour(planning, self._following.path.cells[self._following.progress_index:], start,
+                           self._goal_xy or tuple(self._following.path.points[-1]))
         except (GridError, NoPathError) as exc:
             self._fail(f"{failure}: {exc}")
             return
         self._start_following(MetricPath(cells, self.grid.frame.to_world(cells), 0.0, 0))
 
     # -- internals ---------------------------------------------------------------------------------------
+    @property
+    def _following(self) -> PathFollower:
+        """The path follower of the mission that is MOVING (the recoveries run only then)."""
+        if self._follower is None:
+            raise BimnavError("no path is being followed")
+        return self._follower
+
     def _planning_grid(self) -> PlanningGrid:
         return PlanningGrid.from_grid(self.grid, radius_m=self.site.robot.inscribed_radius_m)
 

@@ -138,7 +138,7 @@ class BeaconSurvey:
         if len(points) == 0:
             raise GridError("no free floor round the beacon's rough position")
         sector = np.floor((np.arctan2(offsets[:, 1], offsets[:, 0]) + math.pi) / (math.pi / 8)).astype(int) % 16
-        stops = []
+        stops: list[np.ndarray] = []
         for k in range(16):
             mine = np.nonzero(sector == k)[0]
             if len(mine):
@@ -170,7 +170,7 @@ class BeaconSurvey:
     def _finish(self) -> None:
         # only what the loop heard in the beacon's room: the ranges from before came from wherever the
         # robot happened to be, and those from the way in went through the BIM's walls (NLOS: too long)
-        room = self.runtime.room_at(*self.centre)
+        room = self.runtime.room_at(*self.centre) if self.centre is not None else None
         data = np.array([s for s in self.samples[self._first_survey_sample:]
                          if room is None or self.runtime.room_at(s[0], s[1]) is room]).reshape(-1, 4)
         rejected: Counter = Counter()

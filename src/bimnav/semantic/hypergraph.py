@@ -91,7 +91,7 @@ class Hypergraph:
     def remove_hyperedge(self, edge_id: int) -> None:
         self._check_id(edge_id)
         self._in[self._head[edge_id]].remove(edge_id)
-        for node in self._tail[edge_id]:
+        for node in self._tail[edge_id] or ():
             self._out[node].remove(edge_id)
         self._multi_tail_edges -= self._tail_size[edge_id] > 1
         self._dead_ends = self._live_out = None
@@ -101,7 +101,8 @@ class Hypergraph:
     # -- reading ------------------------------------------------------------------------------
     def edge(self, edge_id: int) -> Hyperedge:
         self._check_id(edge_id)
-        return Hyperedge(self._tail[edge_id], self._head[edge_id], self._weight[edge_id], self._attrs[edge_id])
+        return Hyperedge(self._tail[edge_id] or frozenset(), self._head[edge_id], self._weight[edge_id],
+                         self._attrs[edge_id])
 
     def weight(self, edge_id: int) -> float:
         self._check_id(edge_id)

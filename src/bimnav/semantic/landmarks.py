@@ -107,7 +107,7 @@ def _reverse_distances(H: Hypergraph, target: Node, weight: Callable[[int], floa
             w = weight(edge_id)
             if w is None or w == math.inf:
                 continue
-            (u,) = tails[edge_id]
+            (u,) = tails[edge_id] or (None,)  # a removed edge's weight is inf: never here
             label = d + w
             if label < distance.get(u, math.inf):
                 distance[u] = label

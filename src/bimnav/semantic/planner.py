@@ -200,9 +200,9 @@ class RoomPlanner:
             rooms.append(passage.head)
             door = self._door(passage.door)
             waypoints += [
-                Waypoint(*passage.before, "door_before", passage.door),
-                Waypoint(*door.centre, "door", passage.door),
-                Waypoint(*passage.after, "door_after", passage.door),
+                Waypoint(passage.before[0], passage.before[1], "door_before", passage.door),
+                Waypoint(door.centre[0], door.centre[1], "door", passage.door),
+                Waypoint(passage.after[0], passage.after[1], "door_after", passage.door),
                 Waypoint(*self.map.interior(passage.head), "room", passage.head),
             ]
         hazards = tuple(r for r in dict.fromkeys(rooms) if r in self.conditions.hazards)
@@ -213,7 +213,7 @@ class RoomPlanner:
             rooms=tuple(rooms),
             room_labels=tuple(self._label(r) for r in rooms),
             doors=tuple(doors),
-            door_labels=tuple(self._door(d).name or d for d in doors),
+            door_labels=tuple(self._door(d).label for d in doors),
             waypoints=tuple(waypoints),
             total_weight=sum(breakdown.values()),
             weights=breakdown,
@@ -233,14 +233,14 @@ class RoomPlanner:
                 return (f"no route from {a} to {b}: {b} is on storey {names.get(goal_storey, goal_storey)} and "
                         f"{a} on {names.get(start_storey, start_storey)}, and the robot cannot change storeys "
                         "(stairs and elevators are not driven)")
-            narrow = [f"{self._door(d).name or d} ({why})" for d, why in self.map.impassable.items()
+            narrow = [f"{self._door(d).label} ({why})" for d, why in self.map.impassable.items()
                       if set(self._door(d).spaces) & set(anywhere)]
             detail = f"; impassable doors on the way: {', '.join(narrow)}" if narrow else ""
             return f"no route from {a} to {b}: no passable doors join them{detail}"
         closed = self.conditions.closed_doors
         reached, _ = shortest_b_tree(graph, start, weight=lambda e: None if self.map.passages[e].door in closed else 1.0)
         cutting = sorted({
-            self._door(p.door).name or p.door
+            self._door(p.door).label
             for p in self.map.passages.values()
             if p.door in closed and p.tail in reached and p.head not in reached
         })

@@ -75,7 +75,7 @@ def shortest_b_tree(
         out = H.live_out()
         into_target: dict[Node, list[int]] = {}
         for edge_id in H._in.get(target, ()):
-            for tail in H._tail[edge_id]:
+            for tail in H._tail[edge_id] or ():
                 into_target.setdefault(tail, []).append(edge_id)
     else:
         into_target = {}
@@ -127,8 +127,8 @@ def b_tree_edges(H: Hypergraph, predecessor: dict[Node, int | None], target: Nod
     while stack:
         node, expanded = stack.pop()
         edge_id = predecessor[node]
-        if expanded:
-            order.append(edge_id)
+        if expanded:  # pushed expanded only with its edge (below)
+            order.append(edge_id)  # type: ignore[arg-type]
             continue
         if node in seen or edge_id is None:
             continue

@@ -97,7 +97,7 @@ def build_semantic_map(building: Building, *, robot: RobotSpec = JACKAL) -> Sema
             continue
         if len(spaces) > 2:
             labels = ", ".join(graph.nodes[s]["label"] for s in spaces)
-            notes.append(f"door {door.name or door.id} joins {len(spaces)} spaces ({labels}): "
+            notes.append(f"door {door.label} joins {len(spaces)} spaces ({labels}): "
                          "passable between each pair")
         for tail, head in _directions(door, spaces, notes):
             passage = _passage(door, tail, head, graph)
@@ -126,7 +126,7 @@ def _directions(door: Door, spaces: Sequence[str], notes: list[str]) -> list[tup
     if door.swing_space in spaces:
         # A one-way door opens only one way: it is passed by pushing it, into the swing side.
         return [(a, b) for a, b in pairs if b == door.swing_space]
-    notes.append(f"door {door.name or door.id} is one-way but its swing side is unknown: treated as two-way")
+    notes.append(f"door {door.label} is one-way but its swing side is unknown: treated as two-way")
     return pairs
 
 

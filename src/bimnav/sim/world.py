@@ -77,9 +77,9 @@ def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=()
     heights = np.where(static != FREE, np.inf, 0.0)
     for item in boxes:
         (cx, cy), (sx, sy) = item.centre, item.size_m
-        cells = rasterize(frame, [box(cx - sx / 2, cy - sy / 2, cx + sx / 2, cy + sy / 2)], touching=True)
-        static[cells] = WALL
-        heights[cells] = item.height_m
+        covered = rasterize(frame, [box(cx - sx / 2, cy - sy / 2, cx + sx / 2, cy + sy / 2)], touching=True)
+        static[covered] = WALL
+        heights[covered] = item.height_m
     return SimWorld(building, grid, static, normals, heights, tuple(boxes), list(walkers), tuple(beacons))
 
 

@@ -50,8 +50,8 @@ def glass_mission(building: Building, mode: str, seed: int) -> dict:
     kind, trust, _ = MODES[mode]
     pose = LocalizedPose(grid, START, mode=kind, seed=seed, glass_trust=trust)
     runtime = MissionRuntime(site, grid, simulator, pose)
-    trace = {"t": [], "error": [], "glass": [], "dead_reckoning": []}
-    last = {"truth": None, "estimate": None}
+    trace: dict[str, list] = {"t": [], "error": [], "glass": [], "dead_reckoning": []}
+    last: dict[str, tuple[float, float] | None] = {"truth": None, "estimate": None}
     jumps = [0]
 
     def record(rt: MissionRuntime) -> None:
@@ -61,7 +61,7 @@ def glass_mission(building: Building, mode: str, seed: int) -> dict:
         trace["error"].append(math.dist(truth.xy, estimate.xy))
         trace["glass"].append(bool(grid.frame.contains(cell) and grid.glass_zone[cell]))
         trace["dead_reckoning"].append(pose.dead_reckoning)
-        if last["truth"] is not None:
+        if last["truth"] is not None and last["estimate"] is not None:
             moved_estimate = math.dist(estimate.xy, last["estimate"])
             moved_truth = math.dist(truth.xy, last["truth"])
             jumps[0] += moved_estimate - moved_truth > 0.5

@@ -14,7 +14,7 @@ from bimnav.app.experiments.report import OFFICE_A, demo_model, find_model, writ
 from bimnav.app.preview import write_preview
 from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.building import Building
-from bimnav.navigation import Site
+from bimnav.navigation import Mode, Site
 from bimnav.semantic import shortest_b_tree
 
 PAPER = ("Fig. 11 (the paper's robot, its demo site): without hazards A* (red) and the semantic "
@@ -28,13 +28,13 @@ def far_pair(building: Building) -> tuple[str, str]:
     graph = Site(building).planner.map.graph
     start = max(graph.nodes, key=lambda v: len(graph.out_edges(v)))
     reach, _ = shortest_b_tree(graph, start)
-    return start, max(reach, key=reach.get)
+    return str(start), str(max(reach, key=lambda v: reach[v]))
 
 
 def hazard_runs(building: Building, start: str, goal: str, *, seed: int = 0) -> dict:
     runs = {}
     for mode in ("basic", "semantic"):
-        runs[mode] = simulate(building, SimulationRequest(start, goal, mode=mode, seed=seed))
+        runs[mode] = simulate(building, SimulationRequest(start, goal, mode=Mode(mode), seed=seed))
     basic_rooms = runs["basic"][0].rooms_visited
     ends = {building.space(start).label, building.space(goal).label}
     crossed = sorted((s for s in building.spaces if s.label in basic_rooms and s.label not in ends),
@@ -43,7 +43,7 @@ def hazard_runs(building: Building, start: str, goal: str, *, seed: int = 0) -> 
     if hazard is None:
         return {"runs": runs, "hazard": None}
     for mode in ("basic", "semantic"):
-        runs[f"{mode}+hazard"] = simulate(building, SimulationRequest(start, goal, mode=mode, seed=seed,
+        runs[f"{mode}+hazard"] = simulate(building, SimulationRequest(start, goal, mode=Mode(mode), seed=seed,
                                                                       hazards=(hazard.id,)))
     return {"runs": runs, "hazard": hazard}
 

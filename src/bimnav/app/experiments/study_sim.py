@@ -24,7 +24,7 @@ from bimnav.building import demo as layout
 from bimnav.errors import GridError, NoPathError, NoRouteError
 from bimnav.navigation import Site, plan_basic
 
-TASK = layout.SCENARIO.study
+TASK = layout.STUDY_TASK
 NOTICE_HAZARD_P = 0.7  # a basic-mode operator sees that the A* line crosses the red room
 RETRY_P = 0.35  # … or tries another point before moving
 PAPER = ("Tables 2–3 (the paper, 22 people): basic mode took 1.37× the clicks per minute of semantic mode "

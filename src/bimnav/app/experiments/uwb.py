@@ -84,7 +84,8 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
     arrays = {k: np.array(v) for k, v in samples.items()}
     cal = arrays[calibration_beacon]
     bias = calibrate_bias(cal[:, :3], cal[:, 3], np.tile(truth[calibration_beacon], (len(cal), 1)))
-    results, rejected = [], Counter()
+    results: list[dict] = []
+    rejected: Counter = Counter()
     for beacon_id, data in arrays.items():
         if beacon_id == calibration_beacon:
             continue
