@@ -18,7 +18,6 @@ import numpy as np
 import pyastar2d
 
 from _timing import compare, print_table
-
 from bimnav.grid import astar, build_occupancy_grid
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building

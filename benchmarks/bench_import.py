@@ -17,7 +17,6 @@ import ifcopenshell
 import ifcopenshell.geom
 
 from _timing import compare, print_table
-
 from bimnav.ifc import load_building
 
 DEFAULT = Path(__file__).resolve().parents[2] / "shared" / "ifc" / "Office_A_20110811.ifc"

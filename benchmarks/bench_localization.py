@@ -22,7 +22,6 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 from _timing import compare  # noqa: E402
-
 from bimnav.geometry import Pose2D  # noqa: E402
 from bimnav.grid import build_occupancy_grid  # noqa: E402
 from bimnav.ifc import load_building  # noqa: E402

@@ -22,7 +22,6 @@ import numpy as np
 from shapely.geometry import box
 
 from _timing import compare, print_table
-
 from bimnav.building import Building, Door, LinkSource, Space, Storey
 from bimnav.ifc import load_building
 from bimnav.semantic import Hypergraph, RoomPlanner, build_semantic_map, shortest_b_tree

@@ -11,9 +11,9 @@ import ifcopenshell
 import ifcopenshell.api.pset
 import ifcopenshell.util.element
 import pytest
+from test_gui import opened
 
 from conftest import running_server
-from test_gui import opened
 
 pytestmark = pytest.mark.slow  # a real Chromium against a real server
 
@@ -73,7 +73,7 @@ def _options(page):
 
 
 def _status_once_it_says(page, words):
-    # the live state rewrites the status line 20 times a second: catch the line as it appears
+    # a refusal stays on the status line for the operator to read (the live state takes it back after)
     return page.wait_for_function("(words) => { const text = document.querySelector('#status').textContent; "
                                   "return text.includes(words) ? text : null; }", arg=words).json_value()
 
@@ -103,8 +103,8 @@ def test_names_from_the_model_and_the_user_are_shown_as_text_never_as_markup(hos
 
         page.evaluate(f"bimnav.showRoom({hostile_building.space(BOLD).id!r})")  # as a click on the room does
         page.get_by_role("button", name="Go via this room").click()
-        page.wait_for_function("(bold) => [...document.querySelectorAll('#route-rooms li')].some(li => li.textContent === bold)",
-                               arg=BOLD)
+        page.wait_for_function(
+            "(bold) => [...document.querySelectorAll('#route-rooms li')].some(li => li.textContent === bold)", arg=BOLD)
         assert _texts(page, "#route-rooms li") == ["CORRIDOR OUEST", BOLD, IMG]
 
         destination.fill(NOWHERE)  # the server's refusal quotes what was typed

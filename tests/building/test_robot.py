@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from small_buildings import two_rooms
-
 from bimnav.building.robot import JACKAL, RobotSpec, load_robot_profile
 from bimnav.errors import BimnavError
 from bimnav.navigation import Site
+from small_buildings import two_rooms
 
 
 def test_the_jackal_is_the_paper_s_robot():

@@ -40,7 +40,8 @@ def _broken_files(tmp_path):
     files["text"][0].write_text("Meeting notes, not a model\n")
     files["zip"][0].write_bytes(b"PK\x03\x04" + b"\x00" * 100)
     files["truncated"][0].write_bytes(original[:half])
-    files["corrupted"][0].write_bytes(original[:half] + b"#99999=IFCWALL('x',$,#@@@@,(((;\n" + b"\x00\xff" * 50 + original[half:])
+    garbage = b"#99999=IFCWALL('x',$,#@@@@,(((;\n" + b"\x00\xff" * 50
+    files["corrupted"][0].write_bytes(original[:half] + garbage + original[half:])
     files["old schema"][0].write_bytes(original.replace(b"FILE_SCHEMA(('IFC2X3'))", b"FILE_SCHEMA(('IFC2X_FINAL'))"))
     return files
 

@@ -8,8 +8,8 @@ import shapely
 
 from bimnav.geometry.polygons import union_footprints
 from bimnav.grid import build_occupancy_grid, door_opening
-from bimnav.navigation.cascade import PlanningGrid, plan_basic, plan_cascade
 from bimnav.navigation import Site
+from bimnav.navigation.cascade import PlanningGrid, plan_basic, plan_cascade
 
 
 def _walls_without_openings(building, storey):

@@ -14,7 +14,15 @@ import pytest
 
 from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.geometry import Pose2D
-from bimnav.navigation import GroundTruthPose, MissionConfig, MissionRuntime, MissionState, RecoveryPolicy, Site, SiteStore
+from bimnav.navigation import (
+    GroundTruthPose,
+    MissionConfig,
+    MissionRuntime,
+    MissionState,
+    RecoveryPolicy,
+    Site,
+    SiteStore,
+)
 from bimnav.sim import Box, Simulator, build_world
 
 

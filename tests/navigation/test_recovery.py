@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import pytest
 
-from small_buildings import two_rooms
-
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.navigation import GroundTruthPose, MissionConfig, MissionRuntime, MissionState, RecoveryPolicy, Site
 from bimnav.navigation.recovery import DEFAULT_RECOVERIES, Recovery
 from bimnav.sim import Box, Simulator, build_world
+from small_buildings import two_rooms
 
 
 def _runtime(policy: RecoveryPolicy = RecoveryPolicy(), boxes=()):

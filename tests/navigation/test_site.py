@@ -7,11 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from small_buildings import two_rooms
-
 from bimnav.errors import NoRouteError, UnknownRoomError, WeightError
 from bimnav.navigation import Site, SiteStore
 from bimnav.navigation.cascade import PlanningGrid
+from small_buildings import two_rooms
 
 
 @pytest.fixture

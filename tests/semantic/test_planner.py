@@ -8,8 +8,8 @@ import math
 import networkx as nx
 import pytest
 
-from bimnav.errors import NoRouteError, UnknownDoorError, UnknownRoomError
 from bimnav.building.robot import JACKAL
+from bimnav.errors import NoRouteError, UnknownDoorError, UnknownRoomError
 from bimnav.semantic import DEFAULT_PROFILE, RoomPlanner, build_semantic_map
 
 
@@ -72,7 +72,8 @@ def test_closing_doors_reroutes_and_then_explains_the_cut(demo_building, demo_pl
     assert first_door not in after.doors
     for name in ("D01", "D02", "D03"):
         demo_planner.set_door_closed(demo_building.door(name).id)
-    with pytest.raises(NoRouteError, match="closed doors cut the way: D01: CORRIDOR OUEST ↔ CORRIDOR NORD, D02: CORRIDOR OUEST ↔ HALL CENTRAL, D03: "):
+    cut = "closed doors cut the way: D01: CORRIDOR OUEST ↔ CORRIDOR NORD, D02: CORRIDOR OUEST ↔ HALL CENTRAL, D03: "
+    with pytest.raises(NoRouteError, match=cut):
         demo_planner.route("CORRIDOR OUEST", "CORRIDOR EST")
 
 
@@ -116,7 +117,8 @@ def _oracle_digraph(planner):
     graph = nx.DiGraph()
     for edge_id, passage in planner.map.passages.items():
         w = planner.passage_weight(edge_id)
-        if math.isfinite(w) and (not graph.has_edge(passage.tail, passage.head) or graph[passage.tail][passage.head]["weight"] > w):
+        cheaper = not graph.has_edge(passage.tail, passage.head) or graph[passage.tail][passage.head]["weight"] > w
+        if math.isfinite(w) and cheaper:
             graph.add_edge(passage.tail, passage.head, weight=w)
     return graph
 

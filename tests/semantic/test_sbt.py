@@ -103,7 +103,7 @@ def test_target_stops_early_and_potential_keeps_the_answer():
         if target not in full:
             continue
         guided, pred = shortest_b_tree(H, 0, target=target,
-                                       potential=lambda v: float(np.linalg.norm(coords[v] - coords[target])))
+                                       potential=lambda v, t=target: float(np.linalg.norm(coords[v] - coords[t])))
         assert guided[target] == pytest.approx(full[target])
         assert len(guided) < len(full)
 

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from small_buildings import two_rooms
-
 from bimnav.geometry import Pose2D
 from bimnav.grid import RoomIndex
 from bimnav.navigation import Site
 from bimnav.sim import Simulator, TrialScore, build_world
+from small_buildings import two_rooms
 
 
 def test_driving_through_the_door_into_a_flagged_room_counts_one_crossing():

@@ -12,6 +12,7 @@ import os
 import sys
 import tempfile
 from collections.abc import Sequence
+from datetime import UTC
 from pathlib import Path
 
 from bimnav.app.cli_parser import LOCALIZATION, build_parser, cli_reference
@@ -168,12 +169,14 @@ def _map(args: argparse.Namespace) -> int:
 def _simulate(args: argparse.Namespace) -> int:
     from bimnav.app.simulate import SimulationRequest, simulate
     from bimnav.ifc import load_building
+    from bimnav.navigation import Localization, Mode
 
     building = load_building(args.file)
     report, _ = simulate(building, SimulationRequest(
-        start=args.start, goal=args.goal, mode=args.mode, hazards=tuple(args.hazard),
+        start=args.start, goal=args.goal, mode=Mode(args.mode), hazards=tuple(args.hazard),
         closed_doors=tuple(args.closed_door), seed=args.seed, realtime=args.realtime, log=args.log,
-        state=args.state, max_time_s=args.max_time, localization=args.localization, robot=_robot(args),
+        state=args.state, max_time_s=args.max_time, localization=Localization(args.localization),
+        robot=_robot(args),
     ))
     if args.json:
         _print_json(report.to_dict())
@@ -198,14 +201,14 @@ def _locate_assets(args: argparse.Namespace) -> int:
     if (args.write_ifc or args.state) and not args.ifc:
         raise BimnavError("--write-ifc and --state need the building: give --ifc MODEL.ifc")
     if args.ifc:
-        from datetime import datetime, timezone
+        from datetime import datetime
 
         from bimnav.app.locate_assets import record_assets
         from bimnav.ifc import load_building
         building = load_building(args.ifc)
         site = _site(building, args, args.state) if args.state else None
         result["anchors"] = record_assets(result, building, site=site, write_ifc=args.write_ifc,
-                                          detected_at=datetime.now(timezone.utc).isoformat(timespec="seconds"))
+                                          detected_at=datetime.now(UTC).isoformat(timespec="seconds"))
         if site is not None:
             site.close()
     if args.json:

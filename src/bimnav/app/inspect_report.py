@@ -88,7 +88,8 @@ def building_table(building: Building) -> str:
         for d in building.doors:
             joins = " <-> ".join(labels.get(s, s) for s in d.spaces) or "-"
             operation = d.operation + (" (one-way)" if d.one_way else "")
-            lines.append(_row((d.name or d.tag or "-", joins, d.link_source.value, f"{d.width_m:.2f}", operation), (24, 46, 15, 8)))
+            row = (d.name or d.tag or "-", joins, d.link_source.value, f"{d.width_m:.2f}", operation)
+            lines.append(_row(row, (24, 46, 15, 8)))
     glass = len(building.glass_walls)
     parts = sum(1 for w in building.walls if w.parent is not None)
     lines += ["", f"Walls: {len(building.walls)} ({glass} glass, {parts} curtain-wall parts); "

@@ -12,8 +12,8 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
 
 from bimnav.building import Building  # noqa: E402
-from bimnav.grid import OccupancyGrid  # noqa: E402
 from bimnav.geometry.polygons import polygon_parts  # noqa: E402
+from bimnav.grid import OccupancyGrid  # noqa: E402
 
 
 def write_preview(path: Path, building: Building, grid: OccupancyGrid, *, hazards=(), title: str | None = None,

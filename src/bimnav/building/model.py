@@ -8,8 +8,7 @@ from __future__ import annotations
 
 import difflib
 import enum
-from collections import Counter
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Any
@@ -17,17 +16,13 @@ from typing import Any
 from shapely.geometry import Polygon
 from shapely.ops import polylabel
 
+from bimnav.building.labels import door_labels, fold, space_labels
 from bimnav.building.scenario import Scenario
 from bimnav.errors import UnknownDoorError, UnknownRoomError
 from bimnav.geometry.polygons import Footprint
 
-# A LongName held by at least this share of a building's spaces (three or more) names no room:
-# it is an exporting tool's artefact (58 of 58 spaces called "oldSpaceGuids_"), not a room type.
-ARTEFACT_SHARE = 0.9
-JOIN = " · "
 
-
-class LinkSource(str, enum.Enum):
+class LinkSource(enum.StrEnum):
     """How the spaces a door joins were found."""
 
     SPACE_BOUNDARY = "space_boundary"  # the model's own IfcRelSpaceBoundary
@@ -35,7 +30,7 @@ class LinkSource(str, enum.Enum):
     NONE = "none"  # no space found on either side
 
 
-class WallKind(str, enum.Enum):
+class WallKind(enum.StrEnum):
     WALL = "wall"
     CURTAIN_PANEL = "curtain_panel"  # an IfcPlate of an IfcCurtainWall
     CURTAIN_MULLION = "curtain_mullion"  # an IfcMember of an IfcCurtainWall
@@ -258,7 +253,7 @@ class Building:
         index = self._index
         if key in index.spaces_by_id:
             return index.spaces_by_id[key]
-        folded = _fold(key)
+        folded = fold(key)
         if folded in index.spaces_by_label:
             return index.spaces_by_label[folded]
         matches = index.spaces_by_name.get(folded, [])
@@ -267,14 +262,14 @@ class Building:
         where = self.name or "this building"
         if not matches:
             # what the key resembles, as the model or the page writes it
-            known = {name: next(n for s in found for n in (s.name, s.long_name) if _fold(n) == name)
+            known = {name: next(n for s in found for n in (s.name, s.long_name) if fold(n) == name)
                      for name, found in index.spaces_by_name.items()}
             known |= {label: s.label for label, s in index.spaces_by_label.items()}
             close = difflib.get_close_matches(folded, list(known), n=3, cutoff=0.6)
             hint = f"; did you mean {' or '.join(dict.fromkeys(repr(known[c]) for c in close))}?" if close else ""
             raise UnknownRoomError(f"no room called {key!r} in {where}{hint}")
         storeys = {s.id: s.name for s in self.storeys}
-        options = "; ".join(f"{s.label!r} on {storeys.get(s.storey, '?')} (id {s.id}, Name {s.name!r})" for s in matches)
+        options = "; ".join(f"{s.label!r} on {storeys.get(s.storey or '', '?')} (id {s.id}, Name {s.name!r})" for s in matches)
         raise UnknownRoomError(f"{len(matches)} rooms are called {key!r} in {where}; "
                                f"give the id or Name of one, or its label: {options}")
 
@@ -283,8 +278,8 @@ class Building:
         index = self._index
         if key in index.doors_by_id:
             return index.doors_by_id[key]
-        if _fold(key) in index.doors_by_label:
-            return index.doors_by_label[_fold(key)]
+        if fold(key) in index.doors_by_label:
+            return index.doors_by_label[fold(key)]
         named = [d for d in self.doors if d.name == key]
         if len(named) == 1:
             return named[0]
@@ -295,12 +290,12 @@ class Building:
     def _index(self) -> _Index:
         by_name: dict[str, list[Space]] = {}
         for space in self.spaces:
-            for name in {_fold(space.name), _fold(space.long_name)} - {""}:
+            for name in {fold(space.name), fold(space.long_name)} - {""}:
                 by_name.setdefault(name, []).append(space)
         return _Index(spaces_by_id={s.id: s for s in self.spaces}, spaces_by_name=by_name,
-                      spaces_by_label={_fold(s.label): s for s in self.spaces},
+                      spaces_by_label={fold(s.label): s for s in self.spaces},
                       doors_by_id={d.id: d for d in self.doors},
-                      doors_by_label={_fold(d.label): d for d in self.doors})
+                      doors_by_label={fold(d.label): d for d in self.doors})
 
     def storey(self, key: str) -> Storey:
         for storey in self.storeys:
@@ -326,82 +321,6 @@ class _Index:
     spaces_by_label: dict[str, Space]  # by folded label: one each
     doors_by_id: dict[str, Door]
     doors_by_label: dict[str, Door]
-
-
-def space_labels(spaces: Sequence[Space], storeys: Sequence[Storey] = ()) -> list[str]:
-    """A label for each of ``spaces``, no two alike (ignoring case), that tells a person which room it is.
-
-    The LongName when no other space has it; the Name and the LongName when several share the
-    LongName (``"12 · Office"``); the Name alone when the LongName is empty or held by nearly
-    every space (a tool's artefact such as ``oldSpaceGuids_``, see :data:`ARTEFACT_SHARE`).
-    Labels that still read alike get the Name, then their storey's name, then their GlobalId:
-
-    >>> from shapely.geometry import box
-    >>> rooms = [Space("a", "11", "Office", None, box(0, 0, 1, 1)), Space("b", "12", "Office", None, box(1, 0, 2, 1)),
-    ...          Space("c", "13", "Kitchen", None, box(2, 0, 3, 1))]
-    >>> space_labels(rooms)
-    ['11 · Office', '12 · Office', 'Kitchen']
-    """
-    held_by = Counter(_fold(s.long_name) for s in spaces)
-    storey_names = {storey.id: storey.name for storey in storeys}
-
-    def first(space: Space) -> str:
-        long_name, name = space.long_name.strip(), space.name.strip()
-        sharing = held_by[_fold(long_name)]
-        if not long_name or (len(spaces) >= 3 and sharing >= ARTEFACT_SHARE * len(spaces)):
-            return name or space.id
-        return _with_name(space, long_name) if sharing > 1 else long_name
-
-    def with_storey(space: Space, label: str) -> str:
-        storey = storey_names.get(space.storey, "").strip()
-        return f"{label} ({storey})" if storey else label
-
-    return _told_apart(spaces, [first(s) for s in spaces], (_with_name, with_storey, _with_id))
-
-
-def door_labels(doors: Sequence[Door], room_labels: Mapping[str, str]) -> list[str]:
-    """A label for each of ``doors``, no two alike (ignoring case): its Name (else Tag) and the rooms it joins.
-
-    ``room_labels`` maps space GlobalIds to the rooms' labels. Doors that still read alike
-    (two leaves between the same rooms, both called "Door") get their GlobalId:
-
-    >>> door = Door("d1", "D01", None, (0, 0), 0.9, 2.1, (0, 1), "SINGLE_SWING_LEFT", ("a", "b"), LinkSource.GEOMETRY)
-    >>> door_labels([door], {"a": "Hall", "b": "Kitchen"})
-    ['D01: Hall ↔ Kitchen']
-    """
-    def first(door: Door) -> str:
-        rooms = " ↔ ".join(room_labels.get(s, s) for s in door.spaces)
-        own = door.name.strip() or door.tag.strip() or "door"
-        return f"{own}: {rooms}" if rooms else own
-
-    return _told_apart(doors, [first(d) for d in doors], (_with_id,))
-
-
-def _told_apart(things: Sequence, labels: list[str], refinements: Sequence[Callable[[Any, str], str]]) -> list[str]:
-    """``labels``, where each refinement in turn rewrites the labels that still read alike."""
-    labels = list(labels)
-    for refine in refinements:
-        counts = Counter(map(_fold, labels))
-        alike = [i for i, label in enumerate(labels) if counts[_fold(label)] > 1]
-        if not alike:
-            break
-        for i in alike:
-            labels[i] = refine(things[i], labels[i])
-    return labels
-
-
-def _with_name(space: Space, label: str) -> str:
-    name = space.name.strip()
-    return f"{name}{JOIN}{label}" if name and label == space.long_name.strip() and _fold(name) != _fold(label) else label
-
-
-def _with_id(thing: Space | Door, label: str) -> str:
-    return f"{label} [{thing.id}]"
-
-
-def _fold(text: str) -> str:
-    """A name as a lookup compares it: case and runs of spaces ignored."""
-    return " ".join(text.split()).casefold()
 
 
 def _labelled(thing, label: str):

@@ -39,15 +39,15 @@ def union_footprints(footprints: Iterable[BaseGeometry]) -> Footprint:
     return as_polygon(shapely.union_all(geoms))
 
 
-def polygon_to_coords(footprint: Footprint) -> list[list[list[float]]]:
-    """Exterior rings of a (multi)polygon as nested lists of ``[x, y]`` (for JSON).
+def polygon_to_coords(footprint: Footprint) -> list[list[tuple[float, float]]]:
+    """Exterior rings of a (multi)polygon as lists of ``(x, y)`` (JSON arrays).
 
     >>> from shapely.geometry import box
     >>> polygon_to_coords(box(0, 0, 1, 1))
-    [[[1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 0.0], [1.0, 0.0]]]
+    [[(1.0, 0.0), (1.0, 1.0), (0.0, 1.0), (0.0, 0.0), (1.0, 0.0)]]
     """
     polygons: Sequence[Polygon] = footprint.geoms if isinstance(footprint, MultiPolygon) else [footprint]
-    return [[[round(x, 4), round(y, 4)] for x, y in p.exterior.coords] for p in polygons if not p.is_empty]
+    return [[(round(x, 4), round(y, 4)) for x, y in p.exterior.coords] for p in polygons if not p.is_empty]
 
 
 def polygon_parts(footprint: Footprint) -> list[Polygon]:

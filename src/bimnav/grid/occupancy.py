@@ -112,20 +112,9 @@ def build_occupancy_grid(
         rows, cols = np.nonzero(rasterize(frame, [opening]))
         door_cells[door_id] = (rows, cols)
         occupied[rows, cols] = False
-    if spaces:
-        inside = rasterize(frame, [s.footprint for s in spaces]) | occupied | rasterize(frame, openings.values())
-        inside = ndimage.binary_closing(inside, structure=np.ones((3, 3)), iterations=2)
-    else:  # a model without rooms: take the hull of what it has
-        inside = rasterize(frame, [union_footprints(obstacles).convex_hull])
-    inside = ndimage.binary_fill_holes(inside)
-    unknown = ~inside & ~occupied
+    unknown = ~_inside(frame, spaces, occupied, openings, obstacles) & ~occupied
 
-    glass_cells = rasterize(frame, glass, touching=True)
-    if glass_cells.any():
-        distance = ndimage.distance_transform_edt(~glass_cells) * resolution_m
-        glass_zone = distance <= glass_distance_m
-    else:
-        glass_zone = np.zeros(frame.shape, bool)
+    glass_zone = _near(rasterize(frame, glass, touching=True), resolution_m, glass_distance_m)
     hazard_ids = set(hazards)
     keepout = rasterize(frame, [s.footprint for s in spaces if s.id in hazard_ids])
     grid = OccupancyGrid(frame, storey_id, occupied, unknown, keepout, glass_zone,
@@ -134,6 +123,24 @@ def build_occupancy_grid(
         if door_id in door_cells:
             grid.set_door_closed(door_id)
     return grid
+
+
+def _inside(frame: GridFrame, spaces, occupied: np.ndarray, openings: dict[str, Polygon], obstacles) -> np.ndarray:
+    """The building's inside: its rooms, walls and doorways closed over small gaps and filled; a
+    model without rooms, the hull of what it has."""
+    if spaces:
+        inside = rasterize(frame, [s.footprint for s in spaces]) | occupied | rasterize(frame, openings.values())
+        inside = ndimage.binary_closing(inside, structure=np.ones((3, 3)), iterations=2)
+    else:
+        inside = rasterize(frame, [union_footprints(obstacles).convex_hull])
+    return ndimage.binary_fill_holes(inside)
+
+
+def _near(cells: np.ndarray, resolution_m: float, distance_m: float) -> np.ndarray:
+    """The cells within ``distance_m`` of any of ``cells`` (none if there are none)."""
+    if not cells.any():
+        return np.zeros(cells.shape, bool)
+    return ndimage.distance_transform_edt(~cells) * resolution_m <= distance_m
 
 
 def door_opening(door: Door) -> Polygon:

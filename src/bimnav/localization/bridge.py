@@ -21,7 +21,6 @@
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from bimnav.geometry import Pose2D

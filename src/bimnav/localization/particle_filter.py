@@ -94,7 +94,8 @@ class ParticleFilter:
         self.move()  # the kept particles first catch up with the robot
         n = len(self.particles)
         k = int(round(share * n))
-        keep = self.particles[_kernels.low_variance_indices(self.weights, n - k, float(self.rng.uniform(0, 1.0 / max(n - k, 1))))]
+        start = float(self.rng.uniform(0, 1.0 / max(n - k, 1)))
+        keep = self.particles[_kernels.low_variance_indices(self.weights, n - k, start)]
         fresh = np.column_stack([self.rng.normal(pose.x_m, std_xy_m, k), self.rng.normal(pose.y_m, std_xy_m, k),
                                  self.rng.normal(pose.yaw_rad, std_yaw_rad, k)])
         self.particles = np.vstack([keep, fresh])
@@ -175,8 +176,8 @@ class ParticleFilter:
         else:
             weights = weights / total
         # recovery: a long-term and a short-term average of the measurement likelihood
-        self.w_slow = mean_likelihood if self.w_slow == 0 else self.w_slow + c.recovery_alpha_slow * (mean_likelihood - self.w_slow)
-        self.w_fast = mean_likelihood if self.w_fast == 0 else self.w_fast + c.recovery_alpha_fast * (mean_likelihood - self.w_fast)
+        self.w_slow = _average(self.w_slow, mean_likelihood, c.recovery_alpha_slow)
+        self.w_fast = _average(self.w_fast, mean_likelihood, c.recovery_alpha_fast)
         self.weights = weights
         self._resample()
         self.updates += 1
@@ -263,3 +264,8 @@ def _bin_keys(particles: np.ndarray) -> np.ndarray:
 
 def _wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
+
+
+def _average(average: float, value: float, alpha: float) -> float:
+    """AMCL's running average of the likelihood (the first value starts it)."""
+    return value if average == 0 else average + alpha * (value - average)

@@ -1,8 +1,9 @@
 """The navigation runtime: the site, cascade planning, path following, recovery, missions."""
 
 from bimnav.navigation.cascade import MetricPath, PlanningGrid, plan_basic, plan_cascade
+from bimnav.navigation.config import MissionConfig
 from bimnav.navigation.controller import ControllerConfig, PurePursuit
-from bimnav.navigation.mission import MissionConfig, MissionReport, MissionRuntime, MissionState
+from bimnav.navigation.mission import MissionReport, MissionRuntime, MissionState
 from bimnav.navigation.planners import BasicAStar, Mode, Plan, PlanRequest, RoutePlanner, SemanticCascade
 from bimnav.navigation.recovery import Recovery, RecoveryPolicy
 from bimnav.navigation.robot import GroundTruthPose, Localization, PoseSource, Robot

@@ -15,27 +15,28 @@ from __future__ import annotations
 import enum
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from bimnav.errors import BimnavError, GridError, NoPathError, NoRouteError
+from bimnav.errors import BimnavError, GridError, NoPathError
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
 from bimnav.grid import OccupancyGrid, RoomIndex
 from bimnav.navigation.cascade import MetricPath, PlanningGrid
+from bimnav.navigation.config import MissionConfig
 from bimnav.navigation.controller import ControllerConfig
 from bimnav.navigation.coverage import Coverage
 from bimnav.navigation.following import PathFollower, ProgressChecker, Steering
 from bimnav.navigation.obstacles import ObstacleMemory, detour
 from bimnav.navigation.planners import Mode, PlanRequest, RoutePlanner, as_mode, planners_for
-from bimnav.navigation.recovery import Recovery, RecoveryPolicy, Timer
+from bimnav.navigation.recovery import Recovery, Timer
 from bimnav.navigation.robot import PoseSource, Robot
 from bimnav.navigation.site import Site, SiteChange
 from bimnav.semantic import RoomRoute
 
 
-class MissionState(str, enum.Enum):
+class MissionState(enum.StrEnum):
     IDLE = "IDLE"
     PLANNING = "PLANNING"
     MOVING = "MOVING"
@@ -47,21 +48,6 @@ class MissionState(str, enum.Enum):
 
 TERMINAL = {MissionState.SUCCEEDED, MissionState.FAILED, MissionState.CANCELED}
 Goal = str | tuple[float, float]
-
-
-@dataclass(frozen=True)
-class MissionConfig:
-    control_rate_hz: float = 20.0
-    room_scanned_share: float = 0.3  # a room counts as scanned once the lidar has seen this much of its floor
-    obstacle_memory_m: float = 3.0  # scan points this close that the BIM does not explain become obstacles
-    obstacle_margin_m: float = 0.15
-    progress_radius_m: float = 0.5  # the progress checker's: moving less than this is not progress
-    # a localizer that has lost the robot: no driving on a pose nobody trusts — turn on the spot
-    # (every 0.2 rad is a new view for the search) where nothing is this near
-    lost_spin_radps: float = 0.4
-    lost_clearance_m: float = 0.45
-    recovery: RecoveryPolicy = field(default_factory=RecoveryPolicy)
-    controller: ControllerConfig | None = None  # None: the defaults, for the site's robot
 
 
 @dataclass(frozen=True)
@@ -136,7 +122,7 @@ class MissionRuntime:
         request = PlanRequest(self.poses.pose(), goal_room, goal_xy, via_ids, self.now_s(), self.planning)
         try:
             plan = self.planners[mode].plan(request)
-        except (NoRouteError, NoPathError, GridError, BimnavError) as exc:
+        except BimnavError as exc:  # no route, no path, a point off the map: the mission fails, saying so
             self._fail(str(exc))
             return None
         self.route = plan.route

@@ -21,7 +21,7 @@ from bimnav.navigation.site import Site
 from bimnav.semantic import RoomRoute
 
 
-class Mode(str, enum.Enum):
+class Mode(enum.StrEnum):
     """How the operator drives: by rooms (the semantic planner) or by points (plain A*)."""
 
     SEMANTIC = "semantic"

@@ -39,7 +39,7 @@ class Robot(Protocol):
         """Let ``dt_s`` of robot time pass: a simulator steps, a real robot's bridge waits."""
 
 
-class Localization(str, enum.Enum):
+class Localization(enum.StrEnum):
     """What the runtime steers on: the BIM-aware bridge, the particle filter alone, an EKF fusing
     every filter pose (see :class:`bimnav.localization.LocalizedPose`), or a simulator's truth."""
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 from shapely.geometry import Point
@@ -19,6 +20,7 @@ from bimnav.navigation.cascade import MetricPath
 from bimnav.navigation.mission import MissionRuntime, MissionState
 from bimnav.uwb import Detection, locate
 
+SurveyPhase = Literal["listening", "surveying", "done", "failed"]
 AMBIGUITY_M = 0.1  # candidates whose misfit is within this of the best are as good as it …
 COMPACT_M = 2.0  # … and while they spread further than this from it, the rough position is not known yet
 STANDING_M = 1.0  # ranges heard from within this of one another come from one place: an arc
@@ -62,7 +64,7 @@ class BeaconSurvey:
     room: Space | None = None
     min_samples: int = 30
     samples: list[tuple[float, float, float, float]] = field(default_factory=list)
-    phase: str = "listening"  # listening → surveying → done | failed
+    phase: SurveyPhase = "listening"  # listening → surveying → done | failed
     centre: np.ndarray | None = None
     result: Detection | None = None
     reason: str = ""

@@ -37,7 +37,8 @@ def shortest_b_tree(
 
     ``weight(edge_id)`` overrides the stored weights (None or inf: the hyperedge is unusable).
     With ``target``, the search stops once the target's label is final, only final labels are
-    returned, and (on single-tail hypergraphs) dead ends that cannot lead to the target are skipped. ``potential(v)``, a consistent lower bound on the distance from ``v`` to ``target``,
+    returned, and (on single-tail hypergraphs) dead ends that cannot lead to the target are skipped.
+    ``potential(v)``, a consistent lower bound on the distance from ``v`` to ``target``,
     steers the search towards it (A*); it is only valid when every hyperedge has a single tail.
 
     >>> H = Hypergraph()

@@ -18,7 +18,8 @@ from bimnav.sim.world import SimWorld
 
 @dataclass(frozen=True)
 class SensorSpec:
-    """Sensor rates and noise (the lidar's beams and range are the robot's); the glass model of the lidar (see ``_raycast.cast``)."""
+    """Sensor rates and noise (the lidar's beams and range are the robot's); the glass model of the
+    lidar (see ``_raycast.cast``)."""
 
     lidar_rate_hz: float = 10.0
     lidar_noise_m: float = 0.01

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import pytest
-from small_buildings import two_rooms
 
 from bimnav.app.server import views
 from bimnav.app.server.session import OperatorSession
 from bimnav.errors import BimnavError, NoRouteError
 from bimnav.geometry.messages import UwbRange
 from bimnav.navigation import Mode, Site
+from small_buildings import two_rooms
 
 
 @pytest.fixture

@@ -83,7 +83,8 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None) -> dic
                                      "hazard": hazard.label if hazard else None, "runs": rows}
         lines += [f"### {building.name}: {building.space(start).label} → {building.space(goal).label}", ""]
         if hazard is not None:
-            lines += [f"Construction zone: **{hazard.label}** (the largest room the A* path crossed that a route can avoid).", ""]
+            lines += [f"Construction zone: **{hazard.label}** (the largest room the A* path crossed that a route "
+                      "can avoid).", ""]
         lines += ["| run | outcome | distance (m) | time (s) | hazard crossings | rooms |", "|---|---|---|---|---|---|"]
         for name, r in rows.items():
             lines.append(f"| {name} | {r['outcome']} | {r['distance_m']:.1f} | {r['sim_time_s']:.0f} | "

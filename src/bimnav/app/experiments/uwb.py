@@ -13,8 +13,8 @@ how much of the error localization adds.
 from __future__ import annotations
 
 import math
-from datetime import datetime, timezone
 from collections import Counter
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -179,7 +179,7 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) ->
     on_truth = survey_test_room(building, seed=seed, localization="truth")
     summary["on_true_poses"] = {k: on_truth[k] for k in ("mean_error_x_m", "mean_error_y_m", "bias_m")}
     summary["active_survey"] = [survey_beacon(building, b.id, seed=seed) for b in layout.BEACONS]
-    summary["detected_at"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
+    summary["detected_at"] = datetime.now(UTC).isoformat(timespec="seconds")
     write_assets(building.source, out_dir / "with_assets.ifc", found_assets(building, summary))
     _plot_fig9(building, summary, out_dir / "uwb_fig9.png")
     rows = ["| beacon | mean err x (m) | min | max | mean err y (m) | min | max | mean dist (m) | min | max |",

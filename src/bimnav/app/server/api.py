@@ -31,8 +31,9 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
     app.state.session = session
     static = resources.files("bimnav.app.server") / "static"
     app.mount("/static", StaticFiles(directory=str(static)), name="static")
-    app.add_exception_handler(RequestValidationError, _malformed)
-    app.add_exception_handler(BimnavError, _refused)
+    # Starlette types a handler as taking any Exception; these take the one they are registered for
+    app.add_exception_handler(RequestValidationError, _malformed)  # type: ignore[arg-type]
+    app.add_exception_handler(BimnavError, _refused)  # type: ignore[arg-type]
     for router in ROUTERS:
         app.include_router(router)
 

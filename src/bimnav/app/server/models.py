@@ -56,9 +56,16 @@ class PlanRequest(GoalRequest):
 
     @model_validator(mode="after")
     def _has_a_goal(self) -> PlanRequest:
-        if self.target is None:
+        if self.goal_xy is None and not self.goal:
             raise ValueError("give a goal: a room (goal) or a point (goal_xy)")
         return self
+
+    @property
+    def target(self) -> str | tuple[float, float]:
+        """The point when one is given, else the room (one of them is: see the validator)."""
+        target = super().target
+        assert target is not None
+        return target
 
 
 class MoveRequest(GoalRequest):

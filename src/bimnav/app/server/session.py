@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 from bimnav.app.server.beacons import BeaconPanel
 from bimnav.app.server.study import StudyMode
-from bimnav.app.twin import digital_twin
+from bimnav.app.twin import Twin, digital_twin
 from bimnav.building import Building, Space
 from bimnav.errors import BimnavError, NoRouteError
 from bimnav.geometry import Pose2D
@@ -32,6 +32,8 @@ class OperatorSession:
     surveyed through ``beacons`` (:class:`BeaconPanel`, with the tag's range bias ``uwb_bias_m``
     and the mounting heights ``beacon_heights_m``, by default the scenario's equipment register).
     """
+
+    twin: Twin  # of the storey shown
 
     def __init__(self, site: Site, *, start_room: str | None = None, seed: int = 0, speedup: float = 1.0,
                  localization: str | Localization = Localization.BRIDGE, uwb_bias_m: float = 0.2,
@@ -189,4 +191,4 @@ def _start_room(building: Building, start_room: str | None) -> str:
     scenario = building.scenario
     if start_room is None and scenario is not None:
         start_room = scenario.start_room
-    return start_room or min(rooms, key=lambda s: building.storey(s.storey).elevation_m).id
+    return start_room or min(rooms, key=lambda s: building.storey(s.storey or "").elevation_m).id

@@ -62,13 +62,13 @@ class StudyMode:
         """End the task: its completion time, explored area, hazard crossings and task rooms visited."""
         session = self.session
         with session.lock:
-            if self.run is None:
+            if self.run is None or self.task is None:
                 raise BimnavError("no study task is running")
             run, self.run = self.run, None
             elapsed = session.simulator.time_s - run.started_s
             score = session.twin.score
             visited = set(score.rooms_visited[run.visited_before:])
-            results = {
+            results: dict[str, float] = {
                 "completion_time_s": round(elapsed, 2),
                 "explored_area_m2": round(session.runtime.coverage.explored_m2, 1),
                 "hazard_crossings": score.hazard_crossings - run.crossings_before,

@@ -16,8 +16,21 @@ export function el(tag, props = {}, ...children) {
   return node;
 }
 
-/** One line in the header: what just happened, or what went wrong. */
+const HOLD_MS = { said: 3000, error: 10000 };  // long enough to read before the live state takes the line back
+let heldUntil = 0;
+
+/** One line in the header: what just happened, or what went wrong; it stays while a person reads it. */
 export function say(text, error) {
+  heldUntil = Date.now() + (error ? HOLD_MS.error : HOLD_MS.said);
+  show(text, error);
+}
+
+/** The live state on the same line (20 times a second), once what was said has been read. */
+export function sayLive(text) {
+  if (Date.now() >= heldUntil) show(text, false);
+}
+
+function show(text, error) {
   $("status").textContent = text;
   $("status").style.color = error ? "#ffb3b3" : "";
 }

@@ -2,7 +2,7 @@
 
 import { act, afterEachAction } from "./actions.js";
 import { api, live } from "./api.js";
-import { $, say } from "./dom.js";
+import { $, say, sayLive } from "./dom.js";
 import { canvas, draw, roomAt, transform, worldAt } from "./drawing.js";
 import {
   generate, localizationText, showBeacons, showRoom, showRoomList, showRoute, showSliders, showStoreys, surveyText,
@@ -44,7 +44,7 @@ function setMode(mode) {
 async function onLiveState(state) {
   view.state = state;
   const m = state.mission;
-  say(`${m.state}${m.room ? " · " + m.room : ""}${m.next_door ? " → " + m.next_door : ""}${m.reason ? " · " + m.reason : ""}`);
+  sayLive(`${m.state}${m.room ? " · " + m.room : ""}${m.next_door ? " → " + m.next_door : ""}${m.reason ? " · " + m.reason : ""}`);
   $("localization").textContent = localizationText(state.localization);
   $("survey-status").textContent = surveyText(state.survey);
   document.body.dataset.missionState = m.state;

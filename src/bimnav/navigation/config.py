@@ -1,0 +1,24 @@
+"""The runtime's policy in one place: rates, thresholds and limits, with their reasons (the
+recovery table is :mod:`bimnav.navigation.recovery`'s)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from bimnav.navigation.controller import ControllerConfig
+from bimnav.navigation.recovery import RecoveryPolicy
+
+
+@dataclass(frozen=True)
+class MissionConfig:
+    control_rate_hz: float = 20.0
+    room_scanned_share: float = 0.3  # a room counts as scanned once the lidar has seen this much of its floor
+    obstacle_memory_m: float = 3.0  # scan points this close that the BIM does not explain become obstacles
+    obstacle_margin_m: float = 0.15
+    progress_radius_m: float = 0.5  # the progress checker's: moving less than this is not progress
+    # a localizer that has lost the robot: no driving on a pose nobody trusts — turn on the spot
+    # (every 0.2 rad is a new view for the search) where nothing is this near
+    lost_spin_radps: float = 0.4
+    lost_clearance_m: float = 0.45
+    recovery: RecoveryPolicy = field(default_factory=RecoveryPolicy)
+    controller: ControllerConfig | None = None  # None: the defaults, for the site's robot
