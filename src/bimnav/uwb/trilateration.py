@@ -76,30 +76,9 @@ def trilaterate(
     >>> fit = trilaterate(tags, ranges, anchor_z=1.2)
     >>> round(fit.x_m, 3), round(fit.y_m, 3)
     (4.0, 1.5)
-
-    Positions along a straight line cannot tell the beacon from its mirror image across the line:
-
-    >>> line = np.column_stack([np.arange(8.0), np.zeros(8), np.full(8, 0.8)])
-    >>> try:
-    ...     trilaterate(line, np.linalg.norm(line - [3.0, 2.0, 1.2], axis=1), anchor_z=1.2)
-    ... except DegenerateGeometryError as refused:
-    ...     print(refused.reason)
-    straight-line trajectory
     """
-    positions = np.asarray(positions, dtype=float)
-    ranges = np.asarray(ranges, dtype=float) - bias_m
-    if positions.ndim != 2 or positions.shape[1] != 3 or len(positions) != len(ranges):
-        raise BimnavError(f"positions must be N×3 and ranges N, got {positions.shape} and {ranges.shape}")
-    if len(positions) < MIN_POSITIONS:
-        raise DegenerateGeometryError("too few positions", f"{len(positions)} < {MIN_POSITIONS}")
-    if not np.isfinite(positions).all() or not np.isfinite(ranges).all():
-        raise BimnavError("positions and ranges must be finite")
+    positions, ranges = _checked(positions, ranges, bias_m)
     xy = positions[:, :2]
-    spread = xy - xy.mean(axis=0)
-    singular = np.linalg.svd(spread, compute_uv=False)
-    if singular[0] == 0 or singular[-1] / singular[0] < 0.05:
-        raise DegenerateGeometryError("straight-line trajectory",
-                                      "the positions lie on a line, which leaves a mirror solution")
     horizontal = np.sqrt(np.clip(ranges ** 2 - (anchor_z - positions[:, 2]) ** 2, 0.0, None))
     start = _linear_estimate(xy, horizontal)
 
@@ -127,9 +106,41 @@ def trilaterate(
     if bearing < min_bearing_spread_deg:
         raise DegenerateGeometryError("narrow view", f"the positions span {bearing:.1f}° seen from the beacon "
                                                      f"(< {min_bearing_spread_deg:g}°)")
-    res = residuals(estimate)
-    dof = max(len(res) - 2, 1)
-    sigma2 = float((res ** 2).sum() / dof)
+    return _result(estimate, anchor_z, residuals(estimate), jacobian, bearing, condition)
+
+
+def _checked(positions, ranges, bias_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """The positions and the ranges less the bias, as arrays, once they are known to make a fit:
+    N×3 and N, finite, enough of them, not along one line — positions along a straight line cannot
+    tell the beacon from its mirror image across the line:
+
+    >>> line = np.column_stack([np.arange(8.0), np.zeros(8), np.full(8, 0.8)])
+    >>> try:
+    ...     trilaterate(line, np.linalg.norm(line - [3.0, 2.0, 1.2], axis=1), anchor_z=1.2)
+    ... except DegenerateGeometryError as refused:
+    ...     print(refused.reason)
+    straight-line trajectory
+    """
+    positions = np.asarray(positions, dtype=float)
+    ranges = np.asarray(ranges, dtype=float) - bias_m
+    if positions.ndim != 2 or positions.shape[1] != 3 or len(positions) != len(ranges):
+        raise BimnavError(f"positions must be N×3 and ranges N, got {positions.shape} and {ranges.shape}")
+    if len(positions) < MIN_POSITIONS:
+        raise DegenerateGeometryError("too few positions", f"{len(positions)} < {MIN_POSITIONS}")
+    if not np.isfinite(positions).all() or not np.isfinite(ranges).all():
+        raise BimnavError("positions and ranges must be finite")
+    spread = positions[:, :2] - positions[:, :2].mean(axis=0)
+    singular = np.linalg.svd(spread, compute_uv=False)
+    if singular[0] == 0 or singular[-1] / singular[0] < 0.05:
+        raise DegenerateGeometryError("straight-line trajectory",
+                                      "the positions lie on a line, which leaves a mirror solution")
+    return positions, ranges
+
+
+def _result(estimate: np.ndarray, anchor_z: float, res: np.ndarray, jacobian: np.ndarray, bearing: float,
+            condition: float) -> Trilateration:
+    """The fit with its covariance (the Jacobian's, scaled by the residuals' variance)."""
+    sigma2 = float((res ** 2).sum() / max(len(res) - 2, 1))
     covariance = np.linalg.pinv(jacobian.T @ jacobian) * sigma2
     return Trilateration(float(estimate[0]), float(estimate[1]), float(anchor_z), covariance,
                          float(np.sqrt(np.mean(res ** 2))), float(np.abs(res).max()), bearing, condition, len(res))
