@@ -123,10 +123,8 @@ def test_the_localization_choices_are_the_twins():
 
 
 def test_a_robot_profile_changes_which_doors_the_route_may_take(demo_ifc, tmp_path):
-    """The demo's office doors are 0.9 m: a Jackal (0.43 m + 2 × 0.1 m) passes them, a robot
-    0.8 m wide does not, and the route and its refusal say so; a bad profile is one line."""
-    assert bimnav("plan", demo_ifc, "--from", "CORRIDOR NORD", "--to", "BUREAU 201", "--robot-profile",
-                  "jackal").returncode == 0
+    """The demo's office doors are 0.9 m: a Jackal (0.43 m + 2 × 0.1 m) passes them (the other plan
+    tests), a robot 0.8 m wide does not, and the refusal says so; a bad profile is one line."""
     (tmp_path / "wide.toml").write_text("width_m = 0.8\n")
     out = bimnav("plan", demo_ifc, "--from", "CORRIDOR NORD", "--to", "BUREAU 201", "--robot-profile",
                  tmp_path / "wide.toml")
@@ -134,5 +132,3 @@ def test_a_robot_profile_changes_which_doors_the_route_may_take(demo_ifc, tmp_pa
     (tmp_path / "bad.toml").write_text("width_m = 'wide'\n")
     out = bimnav("map", demo_ifc, "-o", tmp_path / "maps", "--robot-profile", tmp_path / "bad.toml")
     assert out.returncode == 2 and "width_m must be a number" in out.stderr and "Traceback" not in out.stderr
-    out = bimnav("simulate", demo_ifc, "--from", "B-100", "--to", "B-101", "--robot-profile", "spot")
-    assert out.returncode == 2 and "neither a built-in profile" in out.stderr

@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from conftest import SHARED
 
@@ -68,6 +69,7 @@ def test_unusable_inputs_get_one_line_and_status_2(tmp_path):
     assert out.returncode == 2 and "Traceback" not in out.stderr
 
 
+@pytest.mark.slow  # simulates the laps that record the log
 def test_located_assets_go_into_the_site_state_and_a_copy_of_the_model(tmp_path, demo_ifc):
     """A log recorded in the demo building (written here from the simulator's radio) → assets with rooms."""
     from bimnav.app.experiments.uwb import loop_path

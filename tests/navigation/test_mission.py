@@ -117,6 +117,7 @@ def test_a_robot_that_stays_lost_gives_up_in_place_with_a_reason(demo_building):
     assert abs(math.remainder(sim.true_pose().yaw_rad - at["lost"].yaw_rad, math.tau)) > 0.5
 
 
+@pytest.mark.slow  # a whole mission
 def test_an_obstacle_the_bim_lacks_is_passed_around(demo_building):
     hall = demo_building.space("HALL CENTRAL").id
     box = Box("pallet", (17.0, 22.5), (1.2, 1.2), 1.0)  # in the middle of CORRIDOR NORD, on the route
@@ -139,6 +140,7 @@ def test_the_robot_stops_at_a_wall_and_never_enters_it(demo_building):
     assert sim.collisions == 1 and sim.true_pose().x_m > 0.15
 
 
+@pytest.mark.slow  # a whole mission
 def test_the_simulator_is_deterministic_under_a_seed(demo_building):
     a, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "BUREAU 201", seed=7))
     b, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "BUREAU 201", seed=7))
@@ -154,6 +156,7 @@ def test_rooms_are_marked_scanned_as_the_lidar_covers_them(demo_building):
     assert 300 < report.explored_area_m2 < 900
 
 
+@pytest.mark.slow  # a whole mission
 def test_site_state_survives_a_sigkill_mid_mission(demo_ifc, tmp_path):
     state = tmp_path / "site.db"
     process = subprocess.Popen(
@@ -184,6 +187,7 @@ def test_site_state_survives_a_sigkill_mid_mission(demo_ifc, tmp_path):
         assert conditions.last_scanned_s[space_id] >= when
 
 
+@pytest.mark.slow  # a whole mission
 def test_the_mcap_log_reads_back_with_its_four_topics(demo_ifc, tmp_path):
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
