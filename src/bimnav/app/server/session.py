@@ -85,9 +85,7 @@ class OperatorSession:
     def plan(self, goal: Goal, *, mode: str | Mode = Mode.SEMANTIC, via: Sequence[str] = ()) -> None:
         """Plan to ``goal`` (a room, or a point in basic mode) through ``via``, without moving.
         Raises :class:`NoRouteError` with the runtime's reason when no path reaches it."""
-        with self.lock:
-            for room in via:
-                self.building.space(room)  # an unknown via room is an unknown room, not a failed mission
+        with self.lock:  # an unknown goal or via room is an unknown room (404), not a failed mission
             path = self.runtime.plan(goal, mode=mode, via=tuple(via))
             self.bump()
             if path is None:
