@@ -6,6 +6,20 @@ w(e) + Σ_{u ∈ tail(e)} d(u)``, and a hyperedge can be used only once every no
 been reached. SBT is Dijkstra's label-setting method generalised to hyperedges: each hyperedge
 keeps a count of tail nodes not yet settled, and is relaxed when the count reaches zero, at which
 point the sum of its tail labels is final.
+
+>>> H = Hypergraph()
+>>> for tail, head, w in [(["s"], "a", 1.0), (["s"], "b", 2.0), (["a", "b"], "t", 0.5), (["s"], "t", 4.0)]:
+...     _ = H.add_hyperedge(tail, head, w)
+>>> distance, predecessor = shortest_b_tree(H, "s")
+>>> distance  # d(t) = 0.5 + d(a) + d(b) = 3.5 beats the direct hyperedge's 4.0
+{'s': 0.0, 'a': 1.0, 'b': 2.0, 't': 3.5}
+>>> predecessor
+{'s': None, 'a': 0, 'b': 1, 't': 2}
+
+Without ``b`` (its only hyperedge made unusable) the two-tail hyperedge never fires:
+
+>>> shortest_b_tree(H, "s", weight=lambda e: math.inf if e == 1 else H.weight(e))[0]
+{'s': 0.0, 'a': 1.0, 't': 4.0}
 """
 
 from __future__ import annotations
@@ -20,14 +34,8 @@ from bimnav.semantic.hypergraph import Hypergraph, Node
 WeightFn = Callable[[int], float | None]
 
 
-def shortest_b_tree(
-    H: Hypergraph,
-    source: Node,
-    *,
-    target: Node | None = None,
-    weight: WeightFn | None = None,
-    potential: Callable[[Node], float] | None = None,
-) -> tuple[dict[Node, float], dict[Node, int | None]]:
+def shortest_b_tree(H: Hypergraph, source: Node, *, target: Node | None = None, weight: WeightFn | None = None,
+                    potential: Callable[[Node], float] | None = None) -> tuple[dict[Node, float], dict[Node, int | None]]:
     """Shortest sum B-tree from ``source``: ``(distance, predecessor)``.
 
     ``distance[source] == 0``; for every other node ``v`` reached, ``distance[v]`` is the least
@@ -40,26 +48,13 @@ def shortest_b_tree(
     returned, and (on single-tail hypergraphs) dead ends that cannot lead to the target are skipped.
     ``potential(v)``, a consistent lower bound on the distance from ``v`` to ``target``,
     steers the search towards it (A*); it is only valid when every hyperedge has a single tail.
-
-    >>> H = Hypergraph()
-    >>> for tail, head, w in [(["s"], "a", 1.0), (["s"], "b", 2.0), (["a", "b"], "t", 0.5), (["s"], "t", 4.0)]:
-    ...     _ = H.add_hyperedge(tail, head, w)
-    >>> distance, predecessor = shortest_b_tree(H, "s")
-    >>> distance  # d(t) = 0.5 + d(a) + d(b) = 3.5 beats the direct hyperedge's 4.0
-    {'s': 0.0, 'a': 1.0, 'b': 2.0, 't': 3.5}
-    >>> predecessor
-    {'s': None, 'a': 0, 'b': 1, 't': 2}
-
-    Without ``b`` (its only hyperedge made unusable) the two-tail hyperedge never fires:
-
-    >>> shortest_b_tree(H, "s", weight=lambda e: math.inf if e == 1 else H.weight(e))[0]
-    {'s': 0.0, 'a': 1.0, 't': 4.0}
+    The module's docstring has examples.
     """
     if source not in H:
         raise KeyError(f"source {source!r} is not in the hypergraph")
     if potential is not None and H.has_multi_tail_edges():
         raise ValueError("a potential (A*) is only valid when every hyperedge has a single tail")
-    out, heads, tail_size, weights = H._out, H._head, H._tail_size, H._weight
+    heads, tail_size, weights = H._head, H._tail_size, H._weight
     inf = math.inf
     label_of: dict[Node, float] = {source: 0.0}  # tentative labels
     via: dict[Node, int | None] = {source: None}
@@ -69,17 +64,7 @@ def shortest_b_tree(
     tie = count()  # equal keys must never compare nodes, which may not be orderable
     push, pop, tentative = heapq.heappush, heapq.heappop, label_of.get
     heap = [(potential(source) if potential else 0.0, next(tie), source)]
-    # Searching for one target on single-tail edges, a dead end (a room whose only way out is the
-    # way in) is never worth expanding; with multi-tail edges its label may be a tail's. Such
-    # edges are left out of the forward stars up front, the target's own in-edges excepted.
-    if target is not None and not H.has_multi_tail_edges():
-        out = H.live_out()
-        into_target: dict[Node, list[int]] = {}
-        for edge_id in H._in.get(target, ()):
-            for tail in H._tail[edge_id] or ():
-                into_target.setdefault(tail, []).append(edge_id)
-    else:
-        into_target = {}
+    out, into_target = _forward_stars(H, target)
     while heap:
         u = pop(heap)[2]
         if u in distance:
@@ -108,6 +93,22 @@ def shortest_b_tree(
                 via[v] = edge_id
                 push(heap, (label + potential(v) if potential else label, next(tie), v))
     return distance, predecessor
+
+
+def _forward_stars(H: Hypergraph, target: Node | None) -> tuple[dict[Node, list[int]], dict[Node, list[int]]]:
+    """Each node's out-edges, and the target's in-edges by tail (to add back).
+
+    Searching for one target on single-tail edges, a dead end (a room whose only way out is the
+    way in) is never worth expanding; with multi-tail edges its label may be a tail's. Such edges
+    are left out of the forward stars up front, the target's own in-edges excepted.
+    """
+    if target is None or H.has_multi_tail_edges():
+        return H._out, {}
+    into_target: dict[Node, list[int]] = {}
+    for edge_id in H._in.get(target, ()):
+        for tail in H._tail[edge_id] or ():
+            into_target.setdefault(tail, []).append(edge_id)
+    return H.live_out(), into_target
 
 
 def b_tree_edges(H: Hypergraph, predecessor: dict[Node, int | None], target: Node) -> list[int]:
