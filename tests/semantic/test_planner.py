@@ -124,9 +124,9 @@ def _oracle_digraph(planner):
 
 
 def _door_link_graph(building, min_width_m):
-    """Which rooms the model's door links connect, read straight off the Building (not the planner)."""
+    """Which rooms the model's door links and openings connect, read straight off the Building (not the planner)."""
     graph = nx.DiGraph()
-    for door in building.doors:
+    for door in building.passages:
         if door.width_m < min_width_m or "REVOLVING" in door.operation:
             continue
         for a, b in itertools.permutations(door.spaces, 2):

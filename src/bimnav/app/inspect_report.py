@@ -44,6 +44,12 @@ def building_summary(building: Building) -> dict[str, Any]:
             }
             for d in building.doors
         ],
+        "openings": [
+            {"id": o.id, "label": o.label, "storey": o.storey, "spaces": list(o.spaces),
+             "link_source": o.link_source.value, "centre": [round(c, 3) for c in o.centre],
+             "width_m": round(o.width_m, 3)}
+            for o in building.openings
+        ],
         "walls": {
             "count": len(building.walls),
             "glass_count": len(building.glass_walls),
@@ -90,6 +96,11 @@ def building_table(building: Building) -> str:
             operation = d.operation + (" (one-way)" if d.one_way else "")
             row = (d.name or d.tag or "-", joins, d.link_source.value, f"{d.width_m:.2f}", operation)
             lines.append(_row(row, (24, 46, 15, 8)))
+    if building.openings:
+        lines += ["", f"Openings ({len(building.openings)}): spaces that touch with no wall between them"]
+        lines.append(_row(("Joins", "Width m"), (46,)))
+        for o in building.openings:
+            lines.append(_row((" <-> ".join(labels.get(s, s) for s in o.spaces), f"{o.width_m:.2f}"), (46,)))
     glass = len(building.glass_walls)
     parts = sum(1 for w in building.walls if w.parent is not None)
     lines += ["", f"Walls: {len(building.walls)} ({glass} glass, {parts} curtain-wall parts); "

@@ -27,6 +27,7 @@ class LinkSource(enum.StrEnum):
 
     SPACE_BOUNDARY = "space_boundary"  # the model's own IfcRelSpaceBoundary
     GEOMETRY = "geometry"  # probing both sides of the door against space footprints
+    OPEN_PLAN = "open_plan"  # no door: the spaces touch along a stretch no wall stands on (building.passages)
     NONE = "none"  # no space found on either side
 
 
@@ -233,16 +234,25 @@ class Building:
     assets: tuple[Asset, ...] = ()
     warnings: tuple[str, ...] = ()
     scenario: Scenario | None = None  # what comes with the model for the twin and the operator
+    # ways between spaces that are not doors (open plan, room separation lines): see building.passages
+    openings: tuple[Door, ...] = ()
 
     def __post_init__(self) -> None:
         # a label must tell a room from every other room of the building, so the building decides
-        # it, once, over all of them; each space and door then carries its own
+        # it, once, over all of them; each space, door and opening then carries its own
         rooms = space_labels(self.spaces, self.storeys)
         spaces = tuple(s if s.label == label else s.labelled(label) for s, label in zip(self.spaces, rooms))
-        doors = door_labels(self.doors, {s.id: s.label for s in spaces})
+        passages = self.doors + self.openings
+        labelled = [d if d.label == label else d.labelled(label)
+                    for d, label in zip(passages, door_labels(passages, {s.id: s.label for s in spaces}))]
         object.__setattr__(self, "spaces", spaces)
-        object.__setattr__(self, "doors", tuple(d if d.label == label else d.labelled(label)
-                                                for d, label in zip(self.doors, doors)))
+        object.__setattr__(self, "doors", tuple(labelled[:len(self.doors)]))
+        object.__setattr__(self, "openings", tuple(labelled[len(self.doors):]))
+
+    @property
+    def passages(self) -> tuple[Door, ...]:
+        """Every way from one space into another: the doors, then the openings."""
+        return self.doors + self.openings
 
     def space(self, key: str) -> Space:
         """The space whose GlobalId, label, Name or LongName is ``key`` (all but the id case-insensitive).
@@ -274,13 +284,13 @@ class Building:
                                f"give the id or Name of one, or its label: {options}")
 
     def door(self, key: str) -> Door:
-        """The door whose GlobalId, label (case-insensitive) or Name is ``key``."""
+        """The door (or opening) whose GlobalId, label (case-insensitive) or Name is ``key``."""
         index = self._index
         if key in index.doors_by_id:
             return index.doors_by_id[key]
         if fold(key) in index.doors_by_label:
             return index.doors_by_label[fold(key)]
-        named = [d for d in self.doors if d.name == key]
+        named = [d for d in self.passages if d.name == key]
         if len(named) == 1:
             return named[0]
         raise UnknownDoorError(f"no door called {key!r} in {self.name or 'this building'}"
@@ -294,8 +304,8 @@ class Building:
                 by_name.setdefault(name, []).append(space)
         return _Index(spaces_by_id={s.id: s for s in self.spaces}, spaces_by_name=by_name,
                       spaces_by_label={fold(s.label): s for s in self.spaces},
-                      doors_by_id={d.id: d for d in self.doors},
-                      doors_by_label={fold(d.label): d for d in self.doors})
+                      doors_by_id={d.id: d for d in self.passages},
+                      doors_by_label={fold(d.label): d for d in self.passages})
 
     def storey(self, key: str) -> Storey:
         for storey in self.storeys:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 from collections import defaultdict
 from collections.abc import Iterable
@@ -27,6 +28,7 @@ from bimnav.building.model import (
     WallKind,
     Window,
 )
+from bimnav.building.passages import openings
 from bimnav.geometry.polygons import union_footprints
 from bimnav.ifc import relations
 from bimnav.ifc.assets import read_assets
@@ -94,6 +96,8 @@ class _Reader:
         vertical_models = self._verticals(verticals)
         space_models = self._bounded(space_models, wall_models, window_models)
         door_models = self._doors(doors, space_models, {w.id: w for w in wall_models})
+        opening_models = self._openings(space_models, [*wall_models, *column_models, *window_models, *vertical_models],
+                                        storeys)
         asset_models = read_assets(f, relations.storey_of, {s.id for s in space_models})
 
         if not spaces:
@@ -114,6 +118,7 @@ class _Reader:
             vertical_connections=tuple(vertical_models),
             assets=tuple(asset_models),
             scenario=read_scenario(f, self.notes),
+            openings=tuple(opening_models),
             warnings=tuple(self.notes + [self._problem_line(k, v) for k, v in self.problems.items()]),
         )
 
@@ -362,6 +367,18 @@ class _Reader:
             )
         return out
 
+    def _openings(self, spaces: list[Space], obstacles, storeys: list[Storey]) -> list[Door]:
+        """Spaces that touch with no wall between them (open plan, room separation lines). A wall
+        that starts above head height (the header over a passage) leaves the way open."""
+        floor = {s.id: s.elevation_m for s in storeys}
+        standing = [(o.storey, o.footprint) for o in obstacles
+                    if getattr(o, "z_min_m", -math.inf) < floor.get(o.storey or "", 0.0) + HEADROOM_M]
+        found = openings(spaces, standing, min_width_m=MIN_OPENING_M)
+        if found:
+            self.notes.append(f"{len(found)} openings: spaces that touch with no wall between them (open plan, "
+                              "room separation lines), passable like doors")
+        return found
+
     # -- file-level ------------------------------------------------------------------------------
     def _unit_scale(self) -> float:
         try:
@@ -381,6 +398,10 @@ class _Reader:
     def _problem_line(what: str, names: list[str]) -> str:
         shown = ", ".join(names[:5]) + (f" (+{len(names) - 5} more)" if len(names) > 5 else "")
         return f"{len(names)} {what}: {shown}"
+
+
+MIN_OPENING_M = 0.5  # narrower stretches between touching spaces are slivers, not ways through
+HEADROOM_M = 2.0  # an element starting this far above its storey's floor stands over a way, not in it
 
 
 def _vertical_parts(element: ifcopenshell.entity_instance) -> list[ifcopenshell.entity_instance]:

@@ -87,7 +87,7 @@ def build_semantic_map(building: Building, *, robot: RobotSpec = JACKAL) -> Sema
     door_passages: dict[str, list[int]] = {}
     impassable: dict[str, str] = {}
     notes: list[str] = []
-    for door in building.doors:
+    for door in building.passages:
         reason = _impassable_reason(door, robot)
         spaces = [s for s in door.spaces if s in graph]
         if len(spaces) < 2:

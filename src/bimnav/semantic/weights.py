@@ -63,7 +63,8 @@ DEFAULT_PROFILE = WeightProfile()
 # Door costs by how the robot meets the panel. Pulling a swing door towards itself is the hard
 # case for a wheeled robot (or its operator); pushing is easier; sliding and automatic doors
 # are nearly free.
-DOOR_COSTS = {"push": 0.4, "pull": 1.0, "none": 0.1, "double_acting": 0.4, "folding": 0.6, "unknown": 0.5}
+DOOR_COSTS = {"push": 0.4, "pull": 1.0, "none": 0.1, "double_acting": 0.4, "folding": 0.6, "unknown": 0.5,
+              "opening": 0.0}  # an opening (open plan, a room separation line) has nothing to open
 SCAN_HALF_LIFE_S = 1800.0  # a scan half an hour old counts half as "recent"
 
 
@@ -74,6 +75,8 @@ def distance_term(travel_m: float, typical_travel_m: float) -> float:
 
 def door_term(operation: str, approach: str) -> float:
     """Cost of getting through a door: ``approach`` is 'push', 'pull' or 'none' (no swing)."""
+    if operation == "OPENING":
+        return DOOR_COSTS["opening"]
     if "DOUBLE_SWING" in operation or "DOUBLE_ACTING" in operation:
         return DOOR_COSTS["double_acting"]
     if "FOLDING" in operation:
