@@ -9,8 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bimnav.app.experiments.hazard import far_pair
-from bimnav.app.experiments.report import OFFICE_A, demo_model, find_model, write_section
+from bimnav.app.experiments.report import OFFICE_A, OFFICE_A_TRIP, demo_model, find_model, write_section
 from bimnav.app.preview import write_preview
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
@@ -46,7 +45,7 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None) -> d
     lines = ["## Return-trip coverage, A* against the semantic planner (paper Fig. 12)", ""]
     if office_a is not None and office_a.exists():
         office = load_building(office_a)
-        cases.append(("office_a", office, *far_pair(office)))
+        cases.append(("office_a", office, *OFFICE_A_TRIP))
     else:
         summary["skipped"] = f"{OFFICE_A} not found (pass --office-a PATH)"
         lines += [f"*Office_A skipped: {summary['skipped']}.*", ""]

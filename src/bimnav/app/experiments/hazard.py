@@ -1,8 +1,9 @@
 """Paper Fig. 11, in the digital twin: the A* path and the semantic route, without and with a
 construction zone.
 
-For each building: a mission in each mode from a start room to a far goal; then the largest room
-the A* path crossed (neither start nor goal) that some route can avoid is flagged as a construction zone, and both
+For each building: a mission in each mode from a start room to a goal across the floor (the demo's
+two corridors; on Office_A the README tutorial's 121 → GEOINT); then the largest room the A* path
+crossed (neither start nor goal) that some route can avoid is flagged as a construction zone, and both
 modes drive again. The semantic planner goes round it; A*, which knows only geometry, does not.
 """
 
@@ -10,25 +11,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bimnav.app.experiments.report import OFFICE_A, demo_model, find_model, write_section
+from bimnav.app.experiments.report import OFFICE_A, OFFICE_A_TRIP, demo_model, find_model, write_section
 from bimnav.app.preview import write_preview
 from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.building import Building
 from bimnav.navigation import Mode, Site
-from bimnav.semantic import shortest_b_tree
 
 PAPER = ("Fig. 11 (the paper's robot, its demo site): without hazards A* (red) and the semantic "
          "planner (yellow) take comparable paths from CORRIDOR OUEST to CORRIDOR EST; with a construction "
          "zone marked, the semantic planner goes round it while A* would cross it. The paper gives no "
          "numbers for this figure; ours are the crossings, lengths and times above.")
-
-
-def far_pair(building: Building) -> tuple[str, str]:
-    """The best-connected room and the room farthest from it by route weight (as the Office_A test)."""
-    graph = Site(building).planner.map.graph
-    start = max(graph.nodes, key=lambda v: len(graph.out_edges(v)))
-    reach, _ = shortest_b_tree(graph, start)
-    return str(start), str(max(reach, key=lambda v: reach[v]))
 
 
 def hazard_runs(building: Building, start: str, goal: str, *, seed: int = 0) -> dict:
@@ -64,7 +56,7 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None) -> dic
     skipped = None
     if office_a is not None and office_a.exists():
         office = load_building(office_a)
-        cases.append(("office_a", office, *far_pair(office)))
+        cases.append(("office_a", office, *OFFICE_A_TRIP))
     else:
         skipped = f"{OFFICE_A} not found (pass --office-a PATH)"
     summary: dict = {"buildings": {}}

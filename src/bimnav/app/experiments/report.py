@@ -10,6 +10,8 @@ from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 
 OFFICE_A = "Office_A_20110811.ifc"
+# the README tutorial's trip on it: a corridor on Level 1 to an office across the floor
+OFFICE_A_TRIP = ("121", "GEOINT")
 
 
 def write_section(out_dir: Path, name: str, markdown: str, summary: dict, *, paper: str) -> dict:
