@@ -1,0 +1,60 @@
+"""Openings: ways between spaces that are not doors, found where two spaces touch with no wall between."""
+
+from __future__ import annotations
+
+from shapely.geometry import box
+
+from bimnav.building import LinkSource, Space
+from bimnav.building.passages import OPENING, openings
+from small_buildings import two_rooms
+
+
+def _pair(gap_m=0.0):
+    return (Space("a", "1", "Office", "L0", box(0, 0, 4, 4)), Space("b", "2", "Hall", "L0", box(4 + gap_m, 0, 8, 4)))
+
+
+def test_spaces_that_touch_with_nothing_between_are_joined_along_the_whole_stretch():
+    (found,) = openings(_pair(), [], min_width_m=0.5)
+    assert found.spaces == ("a", "b") and found.operation == OPENING and found.link_source is LinkSource.OPEN_PLAN
+    assert found.centre == (4.0, 2.0) and found.width_m == 4.0 and abs(found.normal[0]) == 1.0
+
+
+def test_a_wall_a_gap_or_another_storey_leaves_no_opening():
+    a, b = _pair()
+    assert openings([a, b], [("L0", box(3.95, 0, 4.05, 4))], min_width_m=0.5) == []  # a wall along it
+    assert openings(list(_pair(gap_m=0.2)), [], min_width_m=0.5) == []  # drawn to the faces of a wall
+    assert openings([a, Space("b", "2", "Hall", "L1", b.footprint)], [], min_width_m=0.5) == []
+    assert openings([a, b], [("L1", box(3.95, 0, 4.05, 4))], min_width_m=0.5)  # a wall upstairs: no matter
+
+
+def test_a_stretch_narrower_than_the_minimum_is_a_sliver():
+    a, b = _pair()
+    walls = [("L0", box(3.95, 0, 4.05, 1.8)), ("L0", box(3.95, 2.2, 4.05, 4))]  # a 0.4 m gap, less 2 × 5 cm
+    assert openings([a, b], walls, min_width_m=0.5) == []
+    assert [round(d.width_m, 2) for d in openings([a, b], walls, min_width_m=0.25)] == [0.3]
+
+
+def test_the_demo_and_walled_rooms_have_none(demo_building):
+    assert demo_building.openings == ()
+    assert two_rooms().openings == ()
+
+
+def test_office_a_s_corridor_opens_into_the_open_office_under_a_header(load_real):
+    """Office_A joins many spaces without a door; one wall over such a way starts at 2.6 m (a header):
+    a robot drives under it, so the two spaces are joined."""
+    building = load_real("Office_A_20110811.ifc")
+    corridor, office = building.space("121 · CORRIDOR"), building.space("140 · OPEN OFFICE")
+    joined = [o for o in building.openings if set(o.spaces) == {corridor.id, office.id}]
+    assert len(joined) == 1 and joined[0].width_m > 1.0
+    assert building.door(joined[0].id) is joined[0]  # found like a door, by id or label
+    assert any("openings" in w for w in building.warnings)
+
+
+def test_inspect_lists_the_openings_apart_from_the_doors(load_real):
+    from bimnav.app.inspect_report import building_summary, building_table
+
+    building = load_real("AC20-FZK-Haus.ifc")
+    summary = building_summary(building)
+    assert len(summary["doors"]) == len(building.doors) and len(summary["openings"]) == len(building.openings) > 0
+    assert all(o["link_source"] == "open_plan" and len(o["spaces"]) == 2 for o in summary["openings"])
+    assert f"Openings ({len(building.openings)})" in building_table(building)
