@@ -58,3 +58,9 @@ def test_inspect_lists_the_openings_apart_from_the_doors(load_real):
     assert len(summary["doors"]) == len(building.doors) and len(summary["openings"]) == len(building.openings) > 0
     assert all(o["link_source"] == "open_plan" and len(o["spaces"]) == 2 for o in summary["openings"])
     assert f"Openings ({len(building.openings)})" in building_table(building)
+
+
+def test_spaces_that_meet_at_a_corner_only_are_not_joined():
+    a = Space("a", "1", "Office", "L0", box(0, 0, 4, 4))
+    diagonal = Space("c", "3", "Store", "L0", box(4, 4, 6, 6))  # touches a at the point (4, 4)
+    assert openings([a, diagonal], [], min_width_m=0.5) == []

@@ -15,7 +15,7 @@ from collections.abc import Iterable, Sequence
 
 import shapely
 from shapely import STRtree
-from shapely.geometry import LineString
+from shapely.geometry import LineString, MultiLineString
 
 from bimnav.building.model import Door, LinkSource, Space
 from bimnav.geometry.polygons import Footprint
@@ -59,8 +59,9 @@ def _openings_between(a: Space, b: Space, blocked, min_width_m: float, touch_m: 
     shared = a.footprint.boundary.intersection(b.footprint.buffer(touch_m))
     if blocked is not None:
         shared = shared.difference(blocked)
-    pieces = [p for p in _lines(shapely.line_merge(shared) if not shared.is_empty else shared)
-              if _width_m(p) >= min_width_m]
+    lines = _lines(shared)  # an intersection may hold points too (outlines that only cross)
+    merged = shapely.line_merge(MultiLineString(lines)) if lines else shared
+    pieces = [p for p in _lines(merged) if _width_m(p) >= min_width_m]
     return [_opening(a, b, piece, k) for k, piece in enumerate(pieces)]
 
 
