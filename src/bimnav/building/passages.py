@@ -45,20 +45,22 @@ def openings(spaces: Sequence[Space], obstacles: Iterable[tuple[str | None, Foot
     found: list[Door] = []
     for storey in dict.fromkeys(s.storey for s in spaces):
         on_storey = [s for s in spaces if s.storey == storey]
-        walls = by_storey.get(storey, [])
-        blocked = shapely.union_all([w.buffer(CLEAR_M) for w in walls]) if walls else None
+        walls = [w.buffer(CLEAR_M) for w in by_storey.get(storey, [])]
+        walls_tree = STRtree(walls)
         tree = STRtree([s.footprint for s in on_storey])
         for i, a in enumerate(on_storey):
             for j in sorted(int(k) for k in tree.query(a.footprint.buffer(touch_m))):
                 if j > i:
-                    found += _openings_between(a, on_storey[j], blocked, min_width_m, touch_m)
+                    found += _openings_between(a, on_storey[j], walls, walls_tree, min_width_m, touch_m)
     return found
 
 
-def _openings_between(a: Space, b: Space, blocked, min_width_m: float, touch_m: float) -> list[Door]:
+def _openings_between(a: Space, b: Space, walls: list, walls_tree: STRtree, min_width_m: float,
+                      touch_m: float) -> list[Door]:
     shared = a.footprint.boundary.intersection(b.footprint.buffer(touch_m))
-    if blocked is not None:
-        shared = shared.difference(blocked)
+    near = walls_tree.query(shared) if not shared.is_empty else []
+    if len(near):  # only the obstacles by this stretch close it
+        shared = shared.difference(shapely.union_all([walls[int(k)] for k in near]))
     lines = _lines(shared)  # an intersection may hold points too (outlines that only cross)
     merged = shapely.line_merge(MultiLineString(lines)) if lines else shared
     pieces = [p for p in _lines(merged) if _width_m(p) >= min_width_m]
