@@ -140,17 +140,37 @@ def test_a_silent_robot_pauses_the_mission_and_moving_again_resumes_it_once_it_s
     until(lambda: session.robot.odometry().v_mps > 0.2, "the twin moving on")
 
 
-def test_a_robot_on_the_wire_has_no_truth_to_show_or_score(wired):
+def test_a_robot_on_the_wire_has_no_truth_to_show(wired):
     from bimnav.app.server import views
-    from bimnav.errors import BimnavError
 
     session, _, _ = wired
     shown = views.state(session).model_dump(mode="json")
     assert "truth" not in shown["localization"] and "error_m" not in shown["localization"]
     assert shown["link"] == {"kind": "ros2", "silent": False}
     assert shown["robot"]["speed"] == 0.0 and shown["time_s"] > 1e9  # the robot's stamps: the wall clock's
-    with pytest.raises(BimnavError, match="--robot twin"):
-        session.study.start("P1", "semantic")
+
+
+@pytest.mark.slow
+def test_the_study_scores_a_robot_on_the_wire_by_its_estimate_as_the_truth_would(wired):
+    """The twin's truth, which the session cannot see, is the oracle: the rooms the study counts from
+    the estimate are the rooms the twin really entered, and entering the room the task flags (HALL CENTRAL)
+    counts once on both."""
+    from bimnav.grid import RoomIndex
+    from bimnav.sim import TrialScore
+
+    session, twin, _ = wired
+    simulator = twin.bridge.simulator
+    truth = TrialScore(simulator, RoomIndex(session.grid.frame, session.runtime.rooms.spaces),
+                       lambda: session.site.conditions.hazards)
+    started = session.study.start("P1", "semantic")
+    assert started["mode"] == "semantic" and session.site.conditions.hazards
+    session.move("HALL CENTRAL")
+    until(lambda: session.runtime.state == MissionState.SUCCEEDED, "the mission to HALL CENTRAL done", 90)
+    results = session.study.finish()
+    assert truth.rooms_visited[-1] == "HALL CENTRAL" and session.drive.score.rooms_visited[-2:] == truth.rooms_visited[-2:]
+    assert results["hazard_crossings"] == truth.hazard_crossings == 1
+    assert results["completion_time_s"] > 5 and results["explored_area_m2"] > 0
+    assert session.drive.score.distance_m == pytest.approx(truth.distance_m, rel=0.15)
 
 
 def test_the_session_senses_nothing_before_the_robot_first_speaks(demo_building):

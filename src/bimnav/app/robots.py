@@ -30,7 +30,8 @@ from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import Localization, MissionRuntime, MissionState, Site
 from bimnav.navigation.robot import Robot
-from bimnav.sim import Simulator, TrialScore
+from bimnav.grid import RoomTrail
+from bimnav.sim import Simulator
 
 if TYPE_CHECKING:
     from bimnav.ros2.nav2 import FilterMasks, Nav2Legs, Nav2Robot
@@ -57,12 +58,13 @@ class RobotLink(Protocol):
 
 @dataclass
 class Drive:
-    """A robot driven on one storey: its runtime, and the truth (``simulator``, ``score``) only where
-    the robot is simulated in process; ``link`` where it is on a network."""
+    """A robot driven on one storey: its runtime, the truth (``simulator``) only where the robot is
+    simulated in process, ``link`` where it is on a network, and its ``score``: the truth's where there
+    is one (:class:`bimnav.sim.TrialScore`), else the estimate's (:meth:`observe`)."""
 
     runtime: MissionRuntime
     simulator: Simulator | None = None
-    score: TrialScore | None = None
+    score: RoomTrail | None = None
     link: RobotLink | None = None
 
     @property
@@ -76,6 +78,11 @@ class Drive:
     def true_pose(self) -> Pose2D | None:
         """The simulator's truth, or None: a real robot has none."""
         return None if self.simulator is None else self.simulator.true_pose()
+
+    def observe(self, estimate: Pose2D) -> None:
+        """Score a robot that has no truth on where it believes it is, after each control period."""
+        if self.simulator is None and self.score is not None:
+            self.score.observe(estimate)
 
     def advance(self, dt_s: float) -> None:
         """Let a control period pass: the twin steps; a robot on a network moves by itself while the
@@ -163,7 +170,7 @@ class Ros2Backend:
         robot.tag_position = lambda: (*poses.pose().xy, site.robot.uwb_tag_height_m)
         runtime = MissionRuntime(site, grid, robot, poses)
         self.operator.publish_map(grid, time_s=time.time())
-        return Drive(runtime, link=Ros2Link(robot, self.operator, poses))
+        return Drive(runtime, score=_estimate_score(site, runtime), link=Ros2Link(robot, self.operator, poses))
 
     def close(self) -> None:
         if self._robot is not None:
@@ -236,7 +243,8 @@ class Nav2Backend:
         if self.options.wait_s > 0 and not _wait(self._robot.heard, self.options.wait_s):
             print(f"bimnav: no pose from Nav2 on {self.node.topic_name('/tf')} or "
                   f"{self.node.topic_name('amcl_pose')} yet; waiting for it", flush=True)
-        return Drive(runtime, link=Nav2Link(self._robot, Nav2Legs(self._robot, runtime.room_at)))
+        return Drive(runtime, score=_estimate_score(site, runtime),
+                     link=Nav2Link(self._robot, Nav2Legs(self._robot, runtime.room_at)))
 
     def close(self) -> None:
         if self._robot is not None:
@@ -244,6 +252,11 @@ class Nav2Backend:
         if self._masks is not None:
             self._masks.close()
         self.node.close()
+
+
+def _estimate_score(site: Site, runtime: MissionRuntime) -> RoomTrail:
+    """The rooms and construction zones a robot with no truth enters, by its estimate."""
+    return RoomTrail(runtime.rooms, lambda: site.conditions.hazards)
 
 
 def _wait(condition: Callable[[], bool], timeout_s: float) -> bool:

@@ -5,13 +5,14 @@ from bimnav.grid.coverage import mark_seen
 from bimnav.grid.frame import GridFrame
 from bimnav.grid.inflation import inflate, obstacle_distance_m, planning_costs
 from bimnav.grid.occupancy import OccupancyGrid, build_occupancy_grid, door_opening, rasterize
-from bimnav.grid.rooms import RoomIndex
+from bimnav.grid.rooms import RoomIndex, RoomTrail
 
 __all__ = [
     "GridFrame",
     "GridPath",
     "OccupancyGrid",
     "RoomIndex",
+    "RoomTrail",
     "astar",
     "astar_on_costs",
     "build_occupancy_grid",

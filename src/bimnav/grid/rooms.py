@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Callable, Collection, Sequence
 
 import numpy as np
 
 from bimnav.building import Space
+from bimnav.geometry import Pose2D
 from bimnav.grid.frame import GridFrame
 from bimnav.grid.occupancy import rasterize
 
@@ -33,3 +35,42 @@ class RoomIndex:
         """The room a world point is in, or None (a wall, outside)."""
         index = self.index_at(x, y)
         return None if index is None else self.spaces[index]
+
+
+class RoomTrail:
+    """Follows a stream of poses (:meth:`observe`): the trail (a point every 5 cm), how far it goes, the
+    rooms entered in order (by label, a room counted again only after another) and the entries into the
+    rooms ``hazards()`` names at that moment. The simulator scores its truth with it
+    (:class:`bimnav.sim.TrialScore`); a real robot, which has no truth, is scored on its estimate."""
+
+    def __init__(self, rooms: RoomIndex, hazards: Callable[[], Collection[str]]):
+        self.rooms, self._hazards = rooms, hazards
+        self.rooms_visited: list[str] = []
+        self.hazard_crossings = 0
+        self._trail: list[tuple[float, float]] = []
+        self._last_room: int | None = None
+        self._length_m = 0.0
+
+    @property
+    def distance_m(self) -> float:
+        """The trail's length since it began."""
+        return self._length_m
+
+    def trail(self) -> np.ndarray:
+        """Where the robot went, N×2 world points."""
+        return np.array(self._trail, dtype=float).reshape(-1, 2)
+
+    def observe(self, pose: Pose2D) -> None:
+        if not self._trail:
+            self._trail.append(pose.xy)
+        elif (step := math.dist(self._trail[-1], pose.xy)) > 0.05:
+            self._length_m += step
+            self._trail.append(pose.xy)
+        index = self.rooms.index_at(pose.x_m, pose.y_m)
+        if index is not None and index != self._last_room:
+            room = self.rooms.spaces[index]
+            if not self.rooms_visited or self.rooms_visited[-1] != room.label:
+                self.rooms_visited.append(room.label)
+            if room.id in self._hazards():
+                self.hazard_crossings += 1
+        self._last_room = index

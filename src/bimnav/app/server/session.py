@@ -251,6 +251,7 @@ class OperatorSession:
                     continue
         self.drive.advance(dt_s)
         pose = self.runtime.poses.pose()  # the trail the robot believes it drove, as a real one shows
+        self.drive.observe(pose)
         if not self.trail or math.dist(self.trail[-1], pose.xy) > 0.05:
             self.trail.append(pose.xy)
 

@@ -1,5 +1,6 @@
-"""Study mode in the operator session (paper §3.3.3): the scenario's task, timed and scored on the
-twin, every click of the participant logged (:class:`bimnav.app.study.StudyLog`)."""
+"""Study mode in the operator session (paper §3.3.3): the scenario's task, timed and scored (on the
+twin's truth; on a real robot's estimate), every click of the participant logged
+(:class:`bimnav.app.study.StudyLog`)."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from bimnav.navigation import Mode
 
 if TYPE_CHECKING:
     from bimnav.app.server.session import OperatorSession
-    from bimnav.sim import TrialScore
+    from bimnav.grid import RoomTrail
 
 
 @dataclass(frozen=True)
@@ -81,9 +82,9 @@ class StudyMode:
             return results | {"participant": run.participant, "mode": run.mode}
 
 
-def _score(session: OperatorSession) -> TrialScore:
-    """The simulated robot's score: the study counts hazard crossings and rooms visited by the truth."""
+def _score(session: OperatorSession) -> RoomTrail:
+    """The hazard crossings and rooms visited so far: by the twin's truth, or a real robot's estimate."""
     score = session.drive.score
     if score is None:
-        raise BimnavError("the study task scores the simulated robot's true path: run it with --robot twin")
+        raise BimnavError("this robot keeps no score of the rooms it enters: the study cannot run on it")
     return score
