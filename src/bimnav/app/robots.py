@@ -27,10 +27,10 @@ from bimnav.app.twin import digital_twin, start_pose
 from bimnav.building import Space
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
+from bimnav.grid import RoomTrail
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import Localization, MissionRuntime, MissionState, Site
 from bimnav.navigation.robot import Robot
-from bimnav.grid import RoomTrail
 from bimnav.sim import Simulator
 
 if TYPE_CHECKING:

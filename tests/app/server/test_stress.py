@@ -51,6 +51,13 @@ def _rates_while_reading(base: str, frames: int) -> tuple[list[float], list[floa
     return clocks, rates
 
 
+def _assert_at_control_rate(rates: list[float]) -> None:
+    """The loop rates reported, past the first measured windows (0.0: none measured yet; the first one
+    may predate the stress), all at the control rate."""
+    settled = [r for r in rates if r > 0.0][5:]
+    assert settled and min(settled) >= MIN_RATE_HZ, rates
+
+
 def test_a_viewer_that_stops_reading_costs_neither_the_control_rate_nor_other_viewers_their_frames(server):
     base, _, session = server
     hanging = [_hanging_viewer(base) for _ in range(3)]
@@ -60,8 +67,7 @@ def test_a_viewer_that_stops_reading_costs_neither_the_control_rate_nor_other_vi
         for raw in hanging:
             raw.close()
     assert clocks == sorted(clocks) and clocks[-1] > clocks[0]
-    settled = [r for r in rates if r > 0.0][5:]  # the first window of the loop may predate the hang
-    assert settled and min(settled) >= MIN_RATE_HZ, rates
+    _assert_at_control_rate(rates)
     assert session.loop_rate_hz >= MIN_RATE_HZ
 
 
@@ -104,8 +110,8 @@ def test_garbage_binary_huge_and_fleeting_websocket_clients_leave_the_server_ser
     host, port = base.removeprefix("http://").split(":")
     with socket.create_connection((host, int(port))) as raw:  # not even HTTP
         raw.sendall(b"\x16\x03\x01 garbage\r\n\r\n")
-    _, rates = _rates_while_reading(base, 40)
-    assert min(r for r in rates[5:]) >= MIN_RATE_HZ, rates
+    _, rates = _rates_while_reading(base, 60)
+    _assert_at_control_rate(rates)
     assert httpx.get(f"{base}/api/state").status_code == 200
 
 
