@@ -121,6 +121,18 @@ def test_the_page_shows_hostile_names_as_the_text_they_are_and_runs_none_of_them
         # the 10 kB name stays in its panel: it wraps and is clipped, and the page does not widen
         assert page.evaluate("document.documentElement.scrollWidth <= window.innerWidth")
         assert page.evaluate("document.querySelector('#room-details dd').getBoundingClientRect().height") < 200
+        # the map's labels, drawn where no bidi isolation holds: escaped as the CLI escapes them, and cut
+        drawn = page.evaluate("""() => {
+            const texts = [], fillText = CanvasRenderingContext2D.prototype.fillText;
+            CanvasRenderingContext2D.prototype.fillText = function (text, ...rest) {
+                texts.push(text); return fillText.call(this, text, ...rest); };
+            window.dispatchEvent(new Event("resize"));  // redraws
+            CanvasRenderingContext2D.prototype.fillText = fillText;
+            return texts; }""")
+        for name in NAMES.values():
+            expected = shown(name, max_chars=40).split("… (")[0] + ("…" if len(name) > 40 else "")
+            assert expected in drawn
+        assert not any(_raw_on_a_terminal(text) for text in drawn)
         page.screenshot(path=str(ARTEFACTS / "hostile-names.png"))
         print(f"\nscreenshot: {ARTEFACTS / 'hostile-names.png'}")
         assert page.evaluate("window.pwned") is None

@@ -272,6 +272,7 @@ class Room(BaseModel):
     interior: Point = Field(..., description="a point well inside it")
     outline: Outline
     hazard: bool = Field(..., description="flagged as a construction zone")
+    derived: bool = Field(..., description="derived from the walls and doors (the model has no IfcSpace there)")
     scan_age_s: float | None = Field(..., description="since it was last scanned (null: never)")
     assets: list[str] = Field(..., description="ids of the assets located in it")
 

@@ -105,7 +105,7 @@ def rooms(session: OperatorSession) -> models.Rooms:
                 id=space.id, name=space.name, long_name=space.long_name, label=space.label, storey=space.storey,
                 area_m2=round(space.area_m2, 1), materials=list(space.wall_materials), glazed=space.glazed_fraction,
                 interior=tuple(round(c, 3) for c in space.interior_point), outline=polygon_to_coords(space.footprint),
-                hazard=space.id in conditions.hazards,
+                hazard=space.id in conditions.hazards, derived=space.derived,
                 scan_age_s=None if scanned is None else round(now - scanned, 1),
                 assets=[a["id"] for a in assets if a["space"] == space.id]))
         return models.Rooms(rooms=sorted(out, key=lambda r: r.label), version=session.version)

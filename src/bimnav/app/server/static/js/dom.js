@@ -16,6 +16,24 @@ export function el(tag, props = {}, ...children) {
   return node;
 }
 
+const INVISIBLE = /[\p{Cc}\p{Cf}\p{Cs}\p{Co}\p{Zl}\p{Zp}]/gu;
+const ESCAPES = { "\t": "\\t", "\n": "\\n", "\r": "\\r" };
+const MAX_DRAWN = 40;
+
+/** `text` as the map draws it, where no bidi isolation holds: control, format (bidi, zero-width) and
+ *  separator characters written as escapes, as the CLI writes them (bimnav.app.text.shown), and cut to
+ *  40 characters, so that a label is what the file says, visibly, and stays in its room. */
+export function drawnText(text) {
+  const chars = [...text];
+  const cut = chars.length > MAX_DRAWN ? chars.slice(0, MAX_DRAWN).join("") + "…" : text;
+  return cut.replace(INVISIBLE, (c) => {
+    if (ESCAPES[c]) return ESCAPES[c];
+    const code = c.codePointAt(0), hex = code.toString(16);
+    if (code < 0x100) return "\\x" + hex.padStart(2, "0");
+    return code < 0x10000 ? "\\u" + hex.padStart(4, "0") : "\\U" + hex.padStart(8, "0");
+  });
+}
+
 const HOLD_MS = { said: 3000, error: 10000 };  // long enough to read before the live state takes the line back
 let heldUntil = 0;
 

@@ -1,6 +1,6 @@
 // The map: rooms, walls, glass, doors, beacons, the path and the robot, drawn on the canvas.
 
-import { $ } from "./dom.js";
+import { $, drawnText } from "./dom.js";
 import { view } from "./view.js";
 
 export const canvas = $("map");
@@ -70,7 +70,7 @@ export function draw() {
     polygon(t, room.outline, fill, view.selected === room.id ? "#16324f" : "rgba(70,120,200,0.3)");
     const [px, py] = t.to(room.interior[0], room.interior[1]);
     ctx.fillStyle = room.hazard ? "#9e2a2a" : "#34495e";
-    ctx.font = "11px system-ui"; ctx.textAlign = "center"; ctx.fillText(room.label, px, py);
+    ctx.font = "11px system-ui"; ctx.textAlign = "center"; ctx.fillText(drawnText(room.label), px, py);
   }
   for (const wall of view.map.walls) polygon(t, wall, "#2c3e50");
   for (const column of view.map.columns) polygon(t, column, "#2c3e50");

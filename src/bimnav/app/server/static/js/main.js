@@ -106,7 +106,8 @@ $("storey").onchange = () => act(() => api("POST", "/api/storey", { storey: $("s
 window.addEventListener("resize", draw);
 
 await refresh(true);
-$("building").textContent = view.map.building;
+const derived = view.rooms.filter((r) => r.derived).length;
+$("building").textContent = view.map.building + (derived ? ` · ${derived} rooms derived from walls and doors` : "");
 showStoreys();
 view.weights = (await api("GET", "/api/weights")).weights;
 await setUpStudy();

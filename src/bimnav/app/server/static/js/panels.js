@@ -11,7 +11,7 @@ const roomLabel = (id) => (view.rooms.find((r) => r.id === id) || { label: id })
 /** The destination list: the rooms of the shown storey, by label. */
 export function showRoomList() {
   $("room-list").replaceChildren(...view.rooms.filter((r) => r.storey === view.map.storey)
-    .map((r) => el("option", { value: r.label })));
+    .map((r) => el("option", { value: r.label, label: r.derived ? `${r.label} (derived from walls)` : r.label })));
 }
 
 /** The storey picker, shown when there is more than one storey with rooms. */
@@ -34,7 +34,7 @@ export function showRoom(id) {
   const facts = [
     ["Name", room.label], ["Number", room.name || "–"], ["Id", el("code", {}, room.id)], ["Area", `${room.area_m2} m²`],
     ["Materials", room.materials.join(", ") || "–"], ["Glass", `${Math.round(room.glazed * 100)} % of its outline`],
-    ["Scanned", age], ["Hazard", room.hazard ? "construction zone" : "none"], ["Assets", room.assets.join(", ") || "none"],
+    ["Source", room.derived ? "derived from walls and doors (no IfcSpace)" : "IfcSpace"], ["Scanned", age], ["Hazard", room.hazard ? "construction zone" : "none"], ["Assets", room.assets.join(", ") || "none"],
   ];
   const hazard = el("button", { id: "toggle-hazard" }, room.hazard ? "Clear construction zone" : "Mark construction zone");
   hazard.onclick = () => act(() => api("POST", "/api/hazards", { room: room.id, flagged: !room.hazard }),
