@@ -74,3 +74,43 @@ def test_an_operator_picks_a_derived_room_and_the_twin_drives_there(name, load_r
             mission = _state(server)["mission"]
             assert mission["state"] == "FAILED" and "no passable doors join them" in mission["reason"]
             assert math.dist(_truth(server), room.interior_point) < 0.5  # the robot stays
+
+
+@pytest.fixture(scope="module")
+def roomless(tmp_path_factory):
+    """tested_sample_project.ifc with two of its three walls taken out: no IfcSpace, and no closed
+    region left to derive a room from."""
+    import ifcopenshell
+    import ifcopenshell.api
+
+    from bimnav.ifc import load_building
+    from conftest import shared_ifc
+
+    model = ifcopenshell.open(str(shared_ifc("tested_sample_project.ifc")))
+    for wall in model.by_type("IfcWall")[:2]:
+        ifcopenshell.api.run("root.remove_product", model, product=wall)
+    path = tmp_path_factory.mktemp("roomless") / "roomless.ifc"
+    model.write(str(path))
+    building = load_building(path)
+    assert not building.spaces and building.walls
+    return building
+
+
+def test_a_model_with_no_rooms_at_all_opens_in_basic_mode_and_says_why_not_semantic(roomless):
+    import httpx
+
+    with running_server(roomless, speedup=8.0) as server, opened(server) as page:
+        page.wait_for_function("document.querySelector('#status').textContent.includes('no rooms on this storey')")
+        assert page.locator("#basic-controls").is_visible() and page.locator("#destination").is_disabled()
+        base, token, _ = server
+        refused = httpx.post(f"{base}/api/mission/plan", json={"goal": "R-01"}, headers={"X-Bimnav-Token": token})
+        assert refused.status_code == 409 and "basic mode" in refused.json()["detail"]
+        robot = _state(server)["robot"]
+        target = (robot["x"] + 1.0, robot["y"] + 1.0)
+        box = page.locator("#map").bounding_box()
+        px, py = page.evaluate(f"bimnav.transform().to({target[0]}, {target[1]})")
+        page.mouse.click(box["x"] + px, box["y"] + py)
+        page.get_by_role("button", name="Plan", exact=True).click()
+        page.get_by_role("button", name="Move", exact=True).click()
+        assert _until(lambda: _mission_done(server), 60)
+        assert math.dist(_truth(server), target) < 0.5

@@ -23,8 +23,7 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from bimnav.app.twin import digital_twin, start_pose
-from bimnav.building import Space
+from bimnav.app.twin import Start, digital_twin, start_pose, storey_of
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.grid import RoomTrail
@@ -98,8 +97,9 @@ class RobotBackend(Protocol):
     kind: str
     realtime: bool  # the robot's clock is the wall's: the session cannot speed it up
 
-    def drive(self, site: Site, start: Space, *, seed: int, localization: Localization) -> Drive:
-        """The robot standing in ``start``'s room (its storey's grid), steered on ``localization``."""
+    def drive(self, site: Site, start: Start, *, seed: int, localization: Localization) -> Drive:
+        """The robot standing in ``start``'s room, or on its storey (its storey's grid), steered on
+        ``localization``."""
 
     def close(self) -> None: ...
 
@@ -110,7 +110,7 @@ class TwinBackend:
     kind = "twin"
     realtime = False
 
-    def drive(self, site: Site, start: Space, *, seed: int, localization: Localization) -> Drive:
+    def drive(self, site: Site, start: Start, *, seed: int, localization: Localization) -> Drive:
         twin = digital_twin(site, start, seed=seed, clock_offset_s=time.time(), localization=localization)
         return Drive(twin.runtime, twin.simulator, twin.score)
 
@@ -152,7 +152,7 @@ class Ros2Backend:
         self.operator = OperatorTopics(self.node)
         self._robot: Ros2Robot | None = None
 
-    def drive(self, site: Site, start: Space, *, seed: int, localization: Localization) -> Drive:
+    def drive(self, site: Site, start: Start, *, seed: int, localization: Localization) -> Drive:
         from bimnav.ros2.robot import Ros2Robot
 
         if localization == Localization.TRUTH:
@@ -165,7 +165,7 @@ class Ros2Backend:
                 print(f"bimnav: no odometry and scan from the robot on {self.node.topic_name(self.topics.odom)} "
                       f"and {self.node.topic_name(self.topics.scan)} yet; waiting for it", flush=True)
         robot = self._robot
-        grid = site.grid(start.storey)
+        grid = site.grid(storey_of(start))
         poses = LocalizedPose(grid, start_pose(site, grid, start), mode=localization.value, seed=seed)
         robot.tag_position = lambda: (*poses.pose().xy, site.robot.uwb_tag_height_m)
         runtime = MissionRuntime(site, grid, robot, poses)
@@ -230,10 +230,10 @@ class Nav2Backend:
         self._robot: Nav2Robot | None = None
         self._masks: FilterMasks | None = None
 
-    def drive(self, site: Site, start: Space, *, seed: int, localization: Localization) -> Drive:
+    def drive(self, site: Site, start: Start, *, seed: int, localization: Localization) -> Drive:
         from bimnav.ros2.nav2 import FilterMasks, Nav2Legs, Nav2Pose, Nav2Robot
 
-        grid = site.grid(start.storey)
+        grid = site.grid(storey_of(start))
         if self._robot is None:
             self._robot = Nav2Robot(self.node, site.robot, start=start_pose(site, grid, start))
         if self._masks is not None:

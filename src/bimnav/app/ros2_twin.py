@@ -8,7 +8,7 @@ import sys
 import threading
 from dataclasses import dataclass
 
-from bimnav.app.twin import simulated_robot, start_room_id
+from bimnav.app.twin import simulated_robot, start_name, start_place, storey_of
 from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
@@ -38,10 +38,10 @@ def run_twin(building: Building, options: TwinOptions = TwinOptions(), *, robot:
     from bimnav.ros2.twin import TwinBridge
 
     site = Site(building, robot=robot)
-    start = building.space(start_room_id(building, options.start_room))
-    if start.storey is None:
-        raise BimnavError(f"{start.label} is on no storey: the twin drives on a storey's floor")
-    simulator = simulated_robot(site, site.grid(start.storey), start, seed=options.seed)
+    start = start_place(building, options.start_room)
+    if not storey_of(start):
+        raise BimnavError(f"{start_name(start)} is on no storey: the twin drives on a storey's floor")
+    simulator = simulated_robot(site, site.grid(storey_of(start)), start, seed=options.seed)
     stop = stop or threading.Event()
     previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
@@ -51,7 +51,7 @@ def run_twin(building: Building, options: TwinOptions = TwinOptions(), *, robot:
             runner.start()
             truth = simulator.true_pose()
             _say({"ready": {"building": building.name, "namespace": node.namespace, "domain_id": node.domain_id,
-                            "start_room": start.label, "start": {"x": round(truth.x_m, 3), "y": round(truth.y_m, 3),
+                            "start_room": start_name(start), "start": {"x": round(truth.x_m, 3), "y": round(truth.y_m, 3),
                                                                  "yaw": round(truth.yaw_rad, 4)},
                             "odom": node.topic_name("odom"), "cmd_vel": node.topic_name("cmd_vel")}})
             feed = _foxglove(options, site, simulator)

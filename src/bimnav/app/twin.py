@@ -8,7 +8,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from shapely.geometry import Point
 
-from bimnav.building import Building, Space
+from bimnav.building import Building, Space, Storey
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.grid import OccupancyGrid
@@ -25,6 +25,18 @@ from bimnav.navigation import (
 from bimnav.navigation.findings import FindingsConfig
 from bimnav.navigation.mission import MissionState
 from bimnav.sim import Simulator, TrialScore, as_built_world, scenario_world
+
+Start = Space | Storey  # the room a robot is put in, or a storey with no rooms (its free floor)
+
+
+def storey_of(start: Start) -> str:
+    """The id of the storey a :data:`Start` is on."""
+    return start.id if isinstance(start, Storey) else start.storey or ""
+
+
+def start_name(start: Start) -> str:
+    """A :data:`Start` as a person reads it: the room's label, or the storey's name."""
+    return f"storey {start.name}" if isinstance(start, Storey) else start.label
 
 
 @dataclass(frozen=True)
@@ -73,31 +85,45 @@ class Twin:
                            self.site.new_elements())
 
 
-def start_room_id(building: Building, start_room: str | None) -> str:
-    """``start_room`` when given; else the scenario's; else the first room of the lowest storey."""
+def start_place(building: Building, start_room: str | None) -> Start:
+    """``start_room`` when given; else the scenario's; else the first room of the lowest storey. In a
+    model with no rooms at all (no IfcSpace, and none could be derived), the lowest storey that has
+    walls, where only the basic mode (A* to a point) can drive."""
     rooms = [s for s in building.spaces if s.storey is not None]
-    if not rooms:
-        raise BimnavError(f"{building.name} has no rooms (IfcSpace) on any storey: nothing to navigate")
     scenario = building.scenario
     if start_room is None and scenario is not None:
         start_room = scenario.start_room
-    return start_room or min(rooms, key=lambda s: building.storey(s.storey or "").elevation_m).id
+    if start_room is not None:
+        return building.space(start_room)
+    if rooms:
+        return min(rooms, key=lambda s: building.storey(s.storey or "").elevation_m)
+    walled = {w.storey for w in building.walls}
+    storeys = sorted((s for s in building.storeys if s.id in walled), key=lambda s: s.elevation_m)
+    if not storeys:
+        raise BimnavError(f"{building.name} has no rooms and no walls on any storey: nothing to navigate")
+    return storeys[0]
 
 
-def start_pose(site: Site, grid: OccupancyGrid, start: Space) -> Pose2D:
+def start_pose(site: Site, grid: OccupancyGrid, start: Start) -> Pose2D:
     """Where a robot put in ``start``'s room stands on ``grid`` (its storey's): the free cell nearest the
     room's interior point where the robot can turn on the spot (or, in a room too tight for that, where
-    it fits), facing +x. The twin starts there and the operator side assumes it."""
+    it fits), facing +x; on a storey without rooms, the free cell nearest the middle of its mapped
+    floor. The twin starts there and the operator side assumes it."""
+    if isinstance(start, Space):
+        near, inside = start.interior_point, start.footprint
+    else:
+        rows, cols = np.nonzero(~grid.unknown)
+        near, inside = tuple(grid.frame.to_world(np.array([[np.median(rows), np.median(cols)]]))[0]), None
     for radius in (site.robot.circumscribed_radius_m, site.robot.inscribed_radius_m):
         planning = PlanningGrid.from_grid(grid, radius_m=radius)
-        x, y = grid.frame.to_world(np.array([planning.free_cell_near(*start.interior_point, "the start")]))[0]
+        x, y = grid.frame.to_world(np.array([planning.free_cell_near(*near, "the start")]))[0]
         pose = Pose2D(float(x), float(y), 0.0)
-        if start.footprint.contains(Point(pose.x_m, pose.y_m)):
+        if inside is None or inside.contains(Point(pose.x_m, pose.y_m)):
             break
     return pose
 
 
-def simulated_robot(site: Site, grid: OccupancyGrid, start: Space, *, seed: int = 0,
+def simulated_robot(site: Site, grid: OccupancyGrid, start: Start, *, seed: int = 0,
                     world: Building | None = None) -> Simulator:
     """The site's robot, simulated at :func:`start_pose` in the world of the building's scenario on
     ``grid`` (the demo building's boxes, beacons and a person walking), or in ``world``, another model
@@ -107,7 +133,7 @@ def simulated_robot(site: Site, grid: OccupancyGrid, start: Space, *, seed: int 
     return Simulator(built, start_pose(site, grid, start), seed=seed, robot=site.robot)
 
 
-def digital_twin(site: Site, start: Space, *, seed: int = 0, clock_offset_s: float = 0.0,
+def digital_twin(site: Site, start: Start, *, seed: int = 0, clock_offset_s: float = 0.0,
                  localization: str | Localization = Localization.BRIDGE, world: Building | None = None,
                  elements: FindingsConfig | None = None) -> Twin:
     """A runtime driving a simulated robot (the site's robot profile) that stands in ``start``'s
@@ -120,7 +146,7 @@ def digital_twin(site: Site, start: Space, *, seed: int = 0, clock_offset_s: flo
     the robot drives in that model of the floor (see :func:`simulated_robot`); ``elements`` has the
     runtime record what it sees that the model lacks (:mod:`bimnav.navigation.findings`)."""
     localization = Localization.parse(localization)
-    grid = site.grid(start.storey)
+    grid = site.grid(storey_of(start))
     simulator = simulated_robot(site, grid, start, seed=seed, world=world)
     poses: PoseSource
     if localization == Localization.TRUTH:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bimnav.errors import BimnavError, GridError, NoPathError
+from bimnav.errors import BimnavError, GridError, NoPathError, NoRouteError
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
 from bimnav.grid import OccupancyGrid, RoomIndex
@@ -112,8 +112,13 @@ class MissionRuntime:
     def plan(self, goal: Goal, *, mode: str | Mode = Mode.SEMANTIC, via: tuple[str, ...] = ()) -> MetricPath | None:
         """Plan to a room (GlobalId, Name or LongName) or a point without moving, through the rooms
         ``via`` in order (semantic mode); the plan waits for :meth:`move`. Returns the path, or None
-        with the mission FAILED and the reason set."""
+        with the mission FAILED and the reason set. Raises :class:`NoRouteError` for the semantic mode on
+        a storey without rooms, where only the basic mode drives."""
         mode = as_mode(mode)
+        if mode == Mode.SEMANTIC and not self.rooms.spaces:
+            raise NoRouteError("the semantic mode plans through rooms, and this storey has none (no "
+                               "IfcSpace, and none could be derived from its walls and doors): drive in the basic "
+                               "mode, to a point on the map")
         if isinstance(goal, str):  # an unknown room is the caller's mistake, not a failed mission
             target = self.building.space(goal)
             goal_room, goal_xy = target.id, target.interior_point

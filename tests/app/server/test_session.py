@@ -18,7 +18,7 @@ def session():
 
 
 def test_a_building_without_a_scenario_starts_in_a_room_of_its_lowest_storey_and_has_no_study_task(session):
-    assert session.start_space.storey == "L0" and session.study.task is None
+    assert session.placed.storey == "L0" and session.study.task is None
     assert views.study(session).model_dump() == {"task": None, "running": False, "participant": None, "mode": None}
     with pytest.raises(BimnavError, match="no study task"):
         session.study.start("p1", "semantic")

@@ -12,8 +12,7 @@ from collections.abc import Callable, Sequence
 from bimnav.app.robots import Drive, RobotBackend, TwinBackend
 from bimnav.app.server.beacons import BeaconPanel
 from bimnav.app.server.study import StudyMode
-from bimnav.app.twin import start_room_id
-from bimnav.building import Space
+from bimnav.app.twin import Start, start_place, storey_of
 from bimnav.errors import BimnavError, NoRouteError
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
@@ -58,7 +57,7 @@ class OperatorSession:
             beacon_heights_m = scenario.beacon_heights_m
         self.beacons = BeaconPanel(self, heights_m=beacon_heights_m or {}, bias_m=uwb_bias_m)
         self.study = StudyMode(self, scenario.study if scenario is not None else None)
-        self._place(building.space(start_room_id(building, start_room)))
+        self._place(start_place(building, start_room))
         self.trail: deque[tuple[float, float]] = deque(maxlen=4000)
         self.loop_rate_hz = 0.0
         self.stops = 0  # Stop presses so far: a Move that waited for the lock across one of them is void
@@ -69,13 +68,14 @@ class OperatorSession:
         self._running = False
         site.subscribe(lambda change: self.bump())
 
-    def _place(self, start_space: Space) -> None:
-        """The robot, the grid and the runtime for the storey of ``start_space``; the robot in that room."""
-        self.start_space = start_space
-        self.storey = start_space.storey
+    def _place(self, start: Start) -> None:
+        """The robot, the grid and the runtime for the storey of ``start``; the robot in that room (or,
+        in a model without rooms, on that storey's free floor)."""
+        self.placed = start
+        self.storey = storey_of(start)
         if getattr(self, "drive", None) is not None:
             self.drive.close()
-        self.drive = self.backend.drive(self.site, start_space, seed=self.seed, localization=self.localization)
+        self.drive = self.backend.drive(self.site, start, seed=self.seed, localization=self.localization)
         self.runtime, self.grid, self.simulator = self.drive.runtime, self.drive.runtime.grid, self.drive.simulator
         self.robot = self.drive.robot
 

@@ -109,6 +109,15 @@ await refresh(true);
 const derived = view.rooms.filter((r) => r.derived).length;
 $("building").textContent = view.map.building + (derived ? ` · ${derived} rooms derived from walls and doors` : "");
 showStoreys();
+if (!view.rooms.some((r) => r.storey === view.map.storey)) {  // nothing to route through: A* to a point only
+  const why = "no rooms on this storey (no IfcSpace, and none could be derived from its walls and doors): " +
+    "the semantic mode cannot plan; click the map to drive in the basic mode";
+  for (const id of ["destination", "generate", "move"]) $(id).disabled = true;
+  $("destination").placeholder = "no rooms on this storey";
+  $("mode-semantic").title = why;
+  setMode("basic");
+  say(why);
+}
 view.weights = (await api("GET", "/api/weights")).weights;
 await setUpStudy();
 showSliders();
