@@ -221,16 +221,6 @@ def test_a_kidnapped_robot_is_detected_and_recovered(demo_building, seed):
 
 
 @pytest.mark.slow
-def test_twenty_missions_steered_by_the_bridge_all_succeed(demo_building):
-    from bimnav.app.simulate import SimulationRequest, simulate
-
-    reports = [simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST", seed=seed,
-                                                         localization="bridge"))[0] for seed in range(20)]
-    assert [r.outcome for r in reports] == ["SUCCEEDED"] * 20
-    assert sum(r.collisions for r in reports) == 0
-
-
-@pytest.mark.slow
 def test_a_lost_robot_turns_on_the_spot_until_found_then_goes_on_to_its_goal(demo_building):
     """Steered on the estimate and kidnapped: once the bridge says lost, the runtime does not drive
     on a pose nobody trusts; it turns on the spot for the search, plans again from where the robot

@@ -27,13 +27,13 @@ from bimnav.sim import Box, Simulator, build_world
 
 
 @pytest.mark.slow
-def test_twenty_seeds_from_corridor_ouest_to_corridor_est_all_succeed(demo_building):
-    outcomes = [simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST", seed=s))[0]
-                for s in range(20)]
+def test_twenty_seeds_from_corridor_ouest_to_corridor_est_all_succeed_steered_by_the_bridge(demo_building):
+    outcomes = [simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST", seed=s,
+                                                          localization="bridge"))[0] for s in range(20)]
     assert [r.outcome for r in outcomes] == ["SUCCEEDED"] * 20
     assert sum(r.collisions for r in outcomes) == 0
     assert all(r.rooms_visited[0] == "CORRIDOR OUEST" and r.rooms_visited[-1] == "CORRIDOR EST" for r in outcomes)
-    # steering on the true pose (until a localizer takes over), the seeds differ in what the sensors saw
+    # the seeds differ in what the sensors saw
     assert len({r.explored_area_m2 for r in outcomes}) > 1
 
 

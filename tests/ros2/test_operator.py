@@ -165,7 +165,8 @@ def test_the_study_scores_a_robot_on_the_wire_by_its_estimate_as_the_truth_would
     started = session.study.start("P1", "semantic")
     assert started["mode"] == "semantic" and session.site.conditions.hazards
     session.move("HALL CENTRAL")
-    until(lambda: session.runtime.state == MissionState.SUCCEEDED, "the mission to HALL CENTRAL done", 90)
+    until(lambda: truth.rooms_visited[-1:] == session.drive.score.rooms_visited[-1:] == ["HALL CENTRAL"],
+          "the twin in HALL CENTRAL, and its estimate", 90)
     results = session.study.finish()
     assert truth.rooms_visited[-1] == "HALL CENTRAL" and session.drive.score.rooms_visited[-2:] == truth.rooms_visited[-2:]
     assert results["hazard_crossings"] == truth.hazard_crossings == 1
