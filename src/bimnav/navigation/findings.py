@@ -22,7 +22,7 @@ from shapely.geometry import MultiPoint
 
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
-from bimnav.grid import OccupancyGrid
+from bimnav.grid import GridFrame, OccupancyGrid
 from bimnav.grid.coverage import mark_seen
 from bimnav.navigation.site import Site
 
@@ -88,27 +88,36 @@ class ElementFinder:
             self._view, self._view_pose = self._view + 1, pose
         ranges = np.asarray(scan.ranges_m, float)
         angles = np.asarray(scan.angles_rad, float) + pose.yaw_rad
+        # the beams reach at most within_m: only the window of the grid around the robot takes evidence
+        r0, c0 = frame.to_cell(pose.x_m - config.within_m, pose.y_m - config.within_m)
+        r1, c1 = frame.to_cell(pose.x_m + config.within_m, pose.y_m + config.within_m)
+        box = (slice(max(r0, 0), min(r1 + 2, frame.rows)), slice(max(c0, 0), min(c1 + 2, frame.cols)))
+        window = GridFrame(frame.origin_x_m + box[1].start * frame.resolution_m,
+                           frame.origin_y_m + box[0].start * frame.resolution_m, frame.resolution_m,
+                           box[0].stop - box[0].start, box[1].stop - box[1].start)
+        candidate = np.ascontiguousarray(self._candidate[box])
         reach = np.where(np.isfinite(ranges), np.minimum(ranges, config.within_m), config.within_m)
-        through = np.zeros(frame.shape, bool)
-        mark_seen(through, self._candidate, frame, pose.x_m, pose.y_m, angles,
+        through = np.zeros(window.shape, bool)
+        mark_seen(through, candidate, window, pose.x_m, pose.y_m, angles,
                   np.maximum(reach - 2 * frame.resolution_m, 0.0), config.within_m)
         ok = np.isfinite(ranges) & (ranges < config.within_m) & (ranges < scan.range_max_m)
         points = np.column_stack([pose.x_m + ranges[ok] * np.cos(angles[ok]), pose.y_m + ranges[ok] * np.sin(angles[ok])])
-        cells = frame.to_cells(points) if len(points) else np.zeros((0, 2), int)
-        inside = (cells[:, 0] >= 0) & (cells[:, 0] < frame.rows) & (cells[:, 1] >= 0) & (cells[:, 1] < frame.cols)
+        cells = window.to_cells(points) if len(points) else np.zeros((0, 2), int)
+        inside = (cells[:, 0] >= 0) & (cells[:, 0] < window.rows) & (cells[:, 1] >= 0) & (cells[:, 1] < window.cols)
         cells = cells[inside]
-        hit = np.zeros(frame.shape, bool)
+        hit = np.zeros(window.shape, bool)
         hit[cells[:, 0], cells[:, 1]] = True
-        hit &= self._candidate
+        hit &= candidate
         through &= ~hit
-        self.log_odds[through] += config.miss_log_odds
-        self.log_odds[hit] += config.hit_log_odds
-        np.clip(self.log_odds, -config.clamp_log_odds, config.clamp_log_odds, out=self.log_odds)
-        self.hits[hit] += 1
-        new_view = hit & (self._last_view < self._view)
-        self.views[new_view] += 1
-        self._last_view[new_view] = self._view
-        self._first_s[hit] = np.minimum(self._first_s[hit], now_s)
+        log_odds, last_view, first_s = self.log_odds[box], self._last_view[box], self._first_s[box]  # views
+        log_odds[through] += config.miss_log_odds
+        log_odds[hit] += config.hit_log_odds
+        np.clip(log_odds, -config.clamp_log_odds, config.clamp_log_odds, out=log_odds)
+        self.hits[box][hit] += 1
+        new_view = hit & (last_view < self._view)
+        self.views[box][new_view] += 1
+        last_view[new_view] = self._view
+        first_s[hit] = np.minimum(first_s[hit], now_s)
         self._scans += 1
         if self._scans % config.check_every == 0:
             self.update(now_s)
@@ -127,21 +136,28 @@ class ElementFinder:
                 self.site.clear_new_element(element.id)
         confirmed = self.confirmed()
         labels, count = ndimage.label(ndimage.binary_dilation(confirmed), structure=np.ones((3, 3), bool))
+        sizes = np.bincount(labels[confirmed], minlength=count + 1)
         min_cells = max(1, int(round(config.min_area_m2 / frame.resolution_m ** 2)))
-        for label in range(1, count + 1):
-            cells = (labels == label) & confirmed
-            if cells.sum() < min_cells:
+        # each component of the dilated evidence is exactly its confirmed cells grown by one cell, so an
+        # element touches a component where its cells lie in it
+        touches = {e.id: set(np.unique(labels[e.cells]).tolist()) for e in self.elements.values()}
+        for label, box in enumerate(ndimage.find_objects(labels), start=1):
+            if box is None or sizes[label] < min_cells:
                 continue
-            touching = [e for e in self.elements.values() if np.any(e.cells & ndimage.binary_dilation(cells))]
+            cells = np.zeros(frame.shape, bool)
+            cells[box] = (labels[box] == label) & confirmed[box]
+            touching = [e for e in self.elements.values() if label in touches[e.id]]
             if touching:
                 cells = cells | np.logical_or.reduce([e.cells for e in touching])
                 for other in touching[1:]:
                     del self.elements[other.id]
                     self.site.clear_new_element(other.id)
                 element_id = touching[0].id
+                touches[element_id] = set().union(*(touches[e.id] for e in touching))
             else:
                 element_id = f"new-{self._next_id}"
                 self._next_id += 1
+                touches[element_id] = {label}
             element = self._element(element_id, cells, now_s)
             previous = self.elements.get(element_id)
             self.elements[element_id] = element
