@@ -1,11 +1,20 @@
 #!/usr/bin/env bash
 # The whole test suite: set up (with test dependencies), lint (ruff) and type-check (mypy), then run
-# pytest (tests/ and the docstring examples of src/bimnav) with the arguments given.
-#   bash scripts/test.sh                 everything (18 minutes on 2 cores, 2026-12-17)
-#   bash scripts/test.sh -m "not slow"   without the end-to-end tests (missions, experiments, browser, DDS)
+# pytest (tests/ and the docstring examples of src/bimnav).
+#   bash scripts/test.sh                 everything: the tests that run in real time or against the wall
+#                                        clock (marked serial: DDS, the browser, the control rate) alone,
+#                                        after the rest in parallel (pytest-xdist, one worker per core)
+#   bash scripts/test.sh -m "not slow"   pytest's own arguments: one process, as given (here without the
+#                                        end-to-end tests: missions, experiments, browser, DDS)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh test
 .venv/bin/ruff check src tests benchmarks
 .venv/bin/mypy
-exec .venv/bin/python -m pytest "$@"
+if [ "$#" -gt 0 ]; then
+    exec .venv/bin/python -m pytest "$@"
+fi
+status=0
+.venv/bin/python -m pytest -m "not serial" --numprocesses=auto --maxprocesses=4 || status=$?
+.venv/bin/python -m pytest -m serial || status=$?
+exit "$status"

@@ -129,17 +129,16 @@ def test_site_changes_reach_the_route(server):
     assert weights["weights"]["door"] == 2.5
 
 
-def test_live_state_arrives_over_the_websocket_at_10_hz_or_more(server):
+def test_live_state_arrives_over_the_websocket_each_frame_newer_than_the_last(server):
+    """The frames follow the robot's clock (their rate is measured in benchmarks/bench_gui.py)."""
+    import json
+
     from websockets.sync.client import connect
 
     base, _, _ = server
     with connect(base.replace("http", "ws") + "/ws") as socket:
-        socket.recv()
-        started = time.perf_counter()
-        for _ in range(20):
-            socket.recv()
-        rate = 20 / (time.perf_counter() - started)
-    assert rate >= 10
+        clocks = [json.loads(socket.recv(timeout=10))["time_s"] for _ in range(20)]
+    assert all(later > earlier for earlier, later in zip(clocks, clocks[1:]))
 
 
 def test_the_storey_selector_moves_the_operator_to_another_storey(load_real):

@@ -99,6 +99,7 @@ def test_a_route_report_through_the_hostile_rooms_names_each_one_escaped(hostile
 
 
 @pytest.mark.slow  # a real Chromium against a real server
+@pytest.mark.serial
 def test_the_page_shows_hostile_names_as_the_text_they_are_and_runs_none_of_them(hostile_building):
     ARTEFACTS.mkdir(exist_ok=True)
     dialogs: list[str] = []

@@ -31,6 +31,8 @@ from bimnav.ros2.bag import Recorder, message_definition
 from bimnav.ros2.msgs import ros_type_name, type_hash
 from bimnav.ros2.node import Node
 
+pytestmark = pytest.mark.serial  # real time over DDS
+
 DEADLINE_S = 30.0
 JAZZY = get_typestore(Stores.ROS2_JAZZY)
 HUMBLE = get_typestore(Stores.ROS2_HUMBLE)

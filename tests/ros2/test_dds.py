@@ -22,6 +22,8 @@ from ros2_domains import fresh_domain, wait_until
 from bimnav.ros2 import msgs, qos
 from bimnav.ros2.node import Node
 
+pytestmark = pytest.mark.serial  # real time over DDS
+
 PEER = Path(__file__).with_name("dds_peer.py")
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "ros2.md"
 DEADLINE_S = 30.0

@@ -23,6 +23,8 @@ from bimnav.errors import BimnavError
 from bimnav.navigation import Localization, MissionState, Site
 from bimnav.ros2.nav2 import keepout_mask, leg_ends, leg_goal
 
+pytestmark = pytest.mark.serial  # real time over DDS
+
 PEER = Path(__file__).with_name("test_nav2_fake_peer.py")
 MISSION_DEADLINE_S = 40.0
 

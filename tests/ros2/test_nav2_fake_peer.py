@@ -26,10 +26,13 @@ import threading
 import time
 
 import numpy as np
+import pytest
 
 from bimnav.geometry import Pose2D
 from bimnav.ros2 import convert, msgs, qos
 from bimnav.ros2.node import Node
+
+pytestmark = pytest.mark.serial  # real time over DDS
 
 SPEED_MPS = 2.0
 RATE_HZ = 50.0

@@ -14,6 +14,8 @@ from bimnav.errors import BimnavError
 from bimnav.ros2 import Node, msgs, qos
 from bimnav.ros2.names import DomainIdError, Ros2NameError
 
+pytestmark = pytest.mark.serial  # real time over DDS
+
 DEADLINE_S = 30.0
 
 

@@ -17,6 +17,8 @@ from bimnav.ros2 import convert, msgs, qos
 from bimnav.ros2.node import Node
 from bimnav.ros2.twin import TwinBridge
 
+pytestmark = pytest.mark.serial  # real time over DDS
+
 DEADLINE_S = 20.0
 
 

@@ -19,6 +19,8 @@ from bimnav.ros2.node import Node
 from bimnav.ros2.robot import RobotTopics, Ros2Robot
 from bimnav.ros2.twin import TwinBridge, TwinRates
 
+pytestmark = pytest.mark.serial  # real time over DDS
+
 DEADLINE_S = 20.0
 
 

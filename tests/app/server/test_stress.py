@@ -17,6 +17,7 @@ from bimnav.app.server.session import OperatorSession
 from bimnav.navigation import MissionState, Site, SiteStore
 
 GOAL = "CORRIDOR EST"
+pytestmark = pytest.mark.serial  # the control rate, measured while viewers misbehave
 MIN_RATE_HZ = 15.0  # the control loop runs at 20 Hz
 
 
