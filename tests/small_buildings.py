@@ -28,3 +28,33 @@ def two_rooms(*, door_width_m: float = 0.9) -> Building:
                 ("W", "E"), LinkSource.SPACE_BOUNDARY, swing_space="E", host_wall="middle-s", wall_thickness_m=0.2,
                 footprint=box(3.9, 2.0 - half, 4.1, 2.0 + half))
     return Building("two rooms", "IFC4", "-", (STOREY,), (west, east), (door,), walls)
+
+
+UPPER = Storey("L1", "Upper", 3.0)
+
+
+def two_floors(*, lift: bool = True) -> Building:
+    """Two storeys 3 m apart, each a hall (0–6 m) and a stairwell (6.2–9 m) joined by a door at x = 6.1;
+    a stair in the stairwells (2.8 m high, filed on the ground floor) and, with ``lift``, a lift in the
+    halls' west corner whose shaft the upper hall is drawn over."""
+    from bimnav.building import VerticalConnection
+    from bimnav.building.connectors import land
+
+    storeys = (STOREY, UPPER)
+    spaces = tuple(
+        Space(f"{kind}{n}", f"{kind}{n}", name, storey.id, footprint)
+        for n, storey in enumerate(storeys)
+        for kind, name, footprint in (("H", ("Hall", "Office")[n], box(0.1, 0.1, 6.0, 3.9)),
+                                      ("S", f"Stair {n}", box(6.2, 0.1, 9.0, 3.9)))
+    )
+    doors = tuple(
+        Door(f"D{n}", f"D{n}", storey.id, (6.1, 3.0), 0.9, 2.1, (1.0, 0.0), "SLIDING_TO_LEFT", (f"H{n}", f"S{n}"),
+             LinkSource.SPACE_BOUNDARY, wall_thickness_m=0.2, footprint=box(6.0, 2.55, 6.2, 3.45))
+        for n, storey in enumerate(storeys)
+    )
+    connections = [VerticalConnection("ST", "Stair A", "stair", STOREY.id, box(6.5, 0.2, 8.7, 2.2), z_range_m=(0.0, 2.8))]
+    if lift:
+        connections.append(VerticalConnection("LF", "Lift 1", "lift", STOREY.id, box(0.3, 0.3, 1.5, 1.5),
+                                              z_range_m=(0.0, 2.4)))
+    landed = tuple(land(c, storeys, spaces) for c in connections)
+    return Building("two floors", "IFC4", "-", storeys, spaces, doors, (), vertical_connections=landed)

@@ -132,3 +132,39 @@ def test_a_robot_profile_changes_which_doors_the_route_may_take(demo_ifc, tmp_pa
     (tmp_path / "bad.toml").write_text("width_m = 'wide'\n")
     out = bimnav("map", demo_ifc, "-o", tmp_path / "maps", "--robot-profile", tmp_path / "bad.toml")
     assert out.returncode == 2 and "width_m must be a number" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_office_a_upstairs_by_its_stairs_for_a_legged_robot_and_a_reason_for_the_default(tmp_path):
+    """Issue #23's done-when: Level 1 → Level 2 of Office_A, a real file; the stairs are the IFC's own
+    IfcStair, and the refusal names them and the options that would allow the climb."""
+    import ifcopenshell
+
+    from conftest import shared_ifc
+
+    office = shared_ifc("Office_A_20110811.ifc")
+    stairs = {s.GlobalId: s.Name for s in ifcopenshell.open(office).by_type("IfcStair")}
+    out = bimnav("plan", office, "--from", "140", "--to", "203", "--robot-profile", "legged", "--json")
+    assert out.returncode == 0, out.stderr
+    (change,) = json.loads(out.stdout)["storey_changes"]
+    assert change["kind"] == "stair" and change["connector"] in stairs
+    assert (change["from_storey_name"], change["to_storey_name"]) == ("Level 1", "Level 2")
+    out = bimnav("plan", office, "--from", "140", "--to", "203")
+    assert out.returncode == 3 and out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
+    assert "203 · OPEN OFFICE is on Level 2" in out.stderr and "the only ways there are stairs" in out.stderr
+    assert all(name in out.stderr for name in stairs.values())
+    assert "--robot-profile legged" in out.stderr and "--allow-handover" in out.stderr
+    # a hoist declared in a site file takes the wheeled robot up; a broken file is one line, exit 2
+    (tmp_path / "site.toml").write_text('[[connector]]\nname = "Hoist A"\nkind = "lift"\n'
+                                        'storeys = ["Level 1", "Level 2"]\nat = [25.0, -20.0]\n'
+                                        'rooms = ["142", "202"]\n', encoding="utf-8")
+    out = bimnav("plan", office, "--from", "140", "--to", "203", "--connectors", tmp_path / "site.toml", "--json")
+    assert out.returncode == 0, out.stderr
+    assert [c["label"] for c in json.loads(out.stdout)["storey_changes"]] == ["Hoist A"]
+    out = bimnav("inspect", office, "--connectors", tmp_path / "site.toml", "--json")
+    listed = {v["name"]: v for v in json.loads(out.stdout)["vertical_connections"]}
+    assert {v["source"] for v in listed.values()} == {"ifc", "site file"} and len(listed) == 3
+    assert all(len(v["landings"]) == 2 for v in listed.values())
+    (tmp_path / "bad.toml").write_text('[[connector]]\nname = "Hoist A"\nkind = "crane"\n', encoding="utf-8")
+    out = bimnav("plan", office, "--from", "140", "--to", "203", "--connectors", tmp_path / "bad.toml")
+    assert out.returncode == 2 and "kind must be one of lift, ramp, stair" in out.stderr
+    assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr

@@ -8,7 +8,9 @@ import math
 import pytest
 
 from bimnav.app.exports import route_graph_geojson, semantic_map_json
+from bimnav.navigation import Site
 from bimnav.semantic import RoomPlanner, build_semantic_map
+from small_buildings import two_floors
 
 
 @pytest.fixture
@@ -80,3 +82,15 @@ def test_semantic_map_json_lists_rooms_passages_and_impassable_doors(planner, de
     assert [d["name"] for d in document["impassable_doors"]] == ["D12"]
     assert document["vertical_connections"][0]["kind"] == "stair"
     assert all(math.isfinite(p["travel_m"]) for p in document["passages"])
+
+
+def test_the_exports_list_connector_passages_and_keep_them_off_the_one_map_route_graph():
+    site = Site(two_floors())
+    document = semantic_map_json(site.planner)
+    kinds = {p["connector"] for p in document["passages"]}
+    assert kinds == {None, "lift", "handover"}  # the Jackal rides the lift; the stair is carried
+    stair = next(v for v in document["vertical_connections"] if v["id"] == "ST")
+    assert [x["space"] for x in stair["landings"]] == ["S0", "S1"] and "climbs lifts and ramps" in stair["robot_cannot"]
+    edges = [f for f in route_graph_geojson(site.planner)["features"] if f["geometry"]["type"] == "MultiLineString"]
+    assert edges and all("door" in f["properties"]["metadata"] and f["properties"]["metadata"]["door"] in ("D0", "D1")
+                         for f in edges)

@@ -42,7 +42,7 @@ def test_a_bad_profile_is_refused_naming_the_field(tmp_path, text, problem):
 
 
 def test_an_unknown_profile_name_says_what_there_is():
-    with pytest.raises(BimnavError, match="neither a built-in profile \\(jackal\\) nor a file"):
+    with pytest.raises(BimnavError, match="neither a built-in profile \\(jackal, wheeled, legged\\) nor a file"):
         load_robot_profile("spot")
 
 

@@ -52,7 +52,8 @@ def test_a_grid_path_joins_every_two_rooms_a_door_links(load_real, name):
     planner = Site(building).planner
     pairs = {}
     for passage in planner.map.passages.values():
-        pairs.setdefault(frozenset((passage.tail, passage.head)), passage)
+        if not passage.connector:  # a stair is no grid path on one storey
+            pairs.setdefault(frozenset((passage.tail, passage.head)), passage)
     by_storey = {}
     for passage in pairs.values():
         by_storey.setdefault(building.space(passage.tail).storey, []).append(passage)

@@ -170,14 +170,15 @@ def test_room_waypoints_lie_inside_their_rooms(load_real):
         assert space.footprint.contains(Point(space.interior_point)), space.label
 
 
-def test_rooms_on_another_storey_get_a_reason(load_real):
+def test_rooms_on_another_storey_get_a_reason_naming_the_stairs_and_what_would_allow_them(load_real):
     building = load_real("Office_A_20110811.ifc")
     planner = RoomPlanner(build_semantic_map(building))
     by_storey = {}
     for space in building.spaces:
         by_storey.setdefault(space.storey, space)
     a, b = list(by_storey.values())[:2]
-    with pytest.raises(NoRouteError, match="cannot change storeys"):
+    with pytest.raises(NoRouteError, match="the only ways there are stairs: Stair:.*--robot-profile legged.*"
+                                           "--allow-handover"):
         planner.route(a.id, b.id)
 
 

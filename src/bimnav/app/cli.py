@@ -53,10 +53,13 @@ def _print_building(building, as_json: bool, joined=None) -> None:
 
 def _load(args: argparse.Namespace):
     """The command's building: its file, with the model options it was given."""
+    from bimnav.building.connectors import with_connectors
     from bimnav.ifc import load_building
 
-    return load_building(args.file, use_space_boundaries=not getattr(args, "no_space_boundaries", False),
-                         derive_rooms=True if getattr(args, "derive_rooms", False) else None)
+    building = load_building(args.file, use_space_boundaries=not getattr(args, "no_space_boundaries", False),
+                             derive_rooms=True if getattr(args, "derive_rooms", False) else None)
+    connectors = getattr(args, "connectors", None)
+    return building if connectors is None else with_connectors(building, connectors)
 
 
 def _inspect(args: argparse.Namespace) -> int:
@@ -178,6 +181,10 @@ def _site(building, args: argparse.Namespace, state: Path | None = None):
         site.set_hazard(room)
     for door in getattr(args, "closed_door", ()):
         site.set_door_closed(door)
+    for connection in getattr(args, "out_of_service", ()):
+        site.set_out_of_service(connection)
+    if getattr(args, "allow_handover", False):
+        site.set_handover_allowed(True)
     return site
 
 

@@ -90,6 +90,7 @@ def _planning_commands(commands) -> None:
     _trip_options(plan)
     plan.add_argument("--via", action="append", default=[], metavar="ROOM", help="pass through ROOM (repeatable)")
     _site_options(plan)
+    _storey_options(plan)
     _robot_option(plan)
     plan.add_argument("--weight", action="append", default=[], metavar="TERM=VALUE",
                       help=f"set a planner weight; terms: {', '.join(TERMS)} (repeatable)")
@@ -227,6 +228,10 @@ def _model_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--derive-rooms", action="store_true",
                         help="find the rooms from the walls and doors on every storey, in place of the model's "
                              "IfcSpace (they are found anyway on storeys that have none)")
+    parser.add_argument("--connectors", type=Path, metavar="FILE.toml",
+                        help="a site file declaring stairs, ramps and lifts (hoists) the model lacks: [[connector]] "
+                             "tables of name, kind (lift, ramp, stair), storeys, at = [x, y], and optionally rooms "
+                             "and size_m (docs/storeys.md)")
 
 
 def _finite(text: str) -> float:
@@ -258,8 +263,9 @@ def _positive(text: str) -> float:
 
 def _robot_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--robot-profile", metavar="NAME|FILE",
-                        help="the robot's size, limits and sensors: a built-in profile (jackal, the default) or a "
-                             "TOML file of RobotSpec fields")
+                        help="the robot's size, limits, sensors and what it climbs: a built-in profile (jackal, the "
+                             "default, and wheeled: lifts and ramps; legged: stairs too) or a TOML file of RobotSpec "
+                             "fields")
 
 
 def _site_options(parser: argparse.ArgumentParser) -> None:
@@ -267,6 +273,14 @@ def _site_options(parser: argparse.ArgumentParser) -> None:
                         help="flag ROOM as a construction zone (repeatable)")
     parser.add_argument("--closed-door", action="append", default=[], metavar="ID",
                         help="treat a door (GlobalId or Name) as closed (repeatable)")
+
+
+def _storey_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out-of-service", action="append", default=[], metavar="ID",
+                        help="treat a stair, ramp or lift (GlobalId or Name) as out of service (repeatable)")
+    parser.add_argument("--allow-handover", action="store_true",
+                        help="let an operator carry the robot over the stairs (ramps, lifts) it cannot climb: a "
+                             "costly way between storeys, taken only where the robot has none of its own")
 
 
 def _foxglove_option(parser: argparse.ArgumentParser) -> None:

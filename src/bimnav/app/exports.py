@@ -33,6 +33,7 @@ def semantic_map_json(planner: RoomPlanner) -> dict[str, Any]:
         "passages": [
             {
                 "edge": edge_id, "door": p.door, "from": p.tail, "to": p.head, "approach": p.approach,
+                "connector": p.connector or None,
                 "travel_m": round(p.travel_m, 3),
                 "weight": None if math.isinf(planner.passage_weight(edge_id)) else round(planner.passage_weight(edge_id), 4),
                 "closed": p.door in planner.conditions.closed_doors,
@@ -43,7 +44,9 @@ def semantic_map_json(planner: RoomPlanner) -> dict[str, Any]:
             {"id": d, "name": building.door(d).name, "reason": why} for d, why in smap.impassable.items()
         ],
         "vertical_connections": [
-            {"id": v.id, "name": v.name, "kind": v.kind, "storey": v.storey, "space": space}
+            {"id": v.id, "name": v.name, "kind": v.kind, "storey": v.storey, "space": space,
+             "landings": [{"storey": x.storey, "space": x.space} for x in v.landings],
+             "robot_cannot": smap.unclimbable.get(v.id)}
             for v, space in smap.vertical_connections
         ],
         "notes": list(smap.notes),
@@ -89,7 +92,7 @@ def route_graph_geojson(planner: RoomPlanner) -> dict[str, Any]:
     halves: dict[tuple[str, str], tuple[float, dict[str, Any]]] = {}
     for edge_id, passage in smap.passages.items():
         total = planner.passage_weight(edge_id)
-        if math.isinf(total):
+        if math.isinf(total) or passage.connector:  # a Route Server graph lies on one map: no change of storeys
             continue
         door_xy = positions[passage.door]
         first_leg = math.dist(smap.interior(passage.tail), passage.before) + math.dist(passage.before, door_xy)

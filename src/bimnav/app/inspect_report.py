@@ -68,7 +68,10 @@ def building_summary(building: Building, joined: Connectivity | None = None) -> 
             for a in building.assets
         ],
         "vertical_connections": [
-            {"id": v.id, "name": v.name, "kind": v.kind, "storey": v.storey} for v in building.vertical_connections
+            {"id": v.id, "name": v.name, "kind": v.kind, "storey": v.storey, "source": v.source,
+             "landings": [{"storey": x.storey, "space": x.space, "point": [round(c, 3) for c in x.point]}
+                          for x in v.landings]}
+            for v in building.vertical_connections
         ],
         "warnings": list(building.warnings),
     }
@@ -85,6 +88,7 @@ def connectivity_summary(joined: Connectivity) -> dict[str, Any]:
                           for d in joined.disagreements],
         "closed_off": list(joined.closed_off),
         "impassable": [{"passage": k, "reason": v} for k, v in joined.impassable.items()],
+        "unclimbable": [{"connection": k, "reason": v} for k, v in joined.unclimbable.items()],
     }
 
 
@@ -123,13 +127,14 @@ def building_table(building: Building, joined: Connectivity | None = None) -> st
         for o in building.openings:
             lines.append(_row((" <-> ".join(labels.get(s, s) for s in o.spaces), o.link_source.value,
                                f"{o.width_m:.2f}"), (46, 17)))
+    if building.vertical_connections:
+        lines += _connection_lines(building, joined, storey_names, labels)
     if joined is not None:
         lines += _connectivity_lines(building, joined, storey_names, labels)
     glass = len(building.glass_walls)
     parts = sum(1 for w in building.walls if w.parent is not None)
     lines += ["", f"Walls: {len(building.walls)} ({glass} glass, {parts} curtain-wall parts); "
-                  f"windows: {len(building.windows)}; columns: {len(building.columns)}; "
-                  f"stairs/ramps/elevators: {len(building.vertical_connections)}"]
+                  f"windows: {len(building.windows)}; columns: {len(building.columns)}"]
     if building.assets:
         lines += ["", f"Assets ({len(building.assets)})"]
         for a in building.assets:
@@ -139,6 +144,20 @@ def building_table(building: Building, joined: Connectivity | None = None) -> st
         lines += ["", f"Warnings ({len(building.warnings)})"]
         lines += [f"  - {shown(w, max_chars=4 * MAX_CHARS)}" for w in building.warnings]
     return "\n".join(lines)
+
+
+def _connection_lines(building: Building, joined: Connectivity | None, storey_names: dict[str, str],
+                      labels: dict[str, str]) -> list[str]:
+    """Stairs, ramps and lifts: where each opens onto each storey, and whether the robot takes it."""
+    lines = ["", f"Stairs, ramps and lifts ({len(building.vertical_connections)})"]
+    lines.append(_row(("Name", "Kind", "Found by", "Opens onto"), (56, 6, 10)))
+    for v in building.vertical_connections:
+        onto = " | ".join(f"{storey_names.get(x.storey, x.storey)}: {labels.get(x.space or '', '-')}"
+                          for x in v.landings) or "-"
+        lines.append(_row((shown(v.label), v.kind, v.source, onto), (56, 6, 10)))
+        if joined is not None and v.id in joined.unclimbable:
+            lines.append(f"    not for this robot: {shown(joined.unclimbable[v.id], max_chars=4 * MAX_CHARS)}")
+    return lines
 
 
 def _connectivity_lines(building: Building, joined: Connectivity, storey_names: dict[str, str],

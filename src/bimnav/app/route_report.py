@@ -17,6 +17,11 @@ def route_text(route: RoomRoute) -> str:
         f"total weight {route.total_weight:.2f} ({breakdown or 'nothing'}); {route.length_m:.1f} m through "
         f"{len(route.waypoints)} waypoints",
     ]
+    for change in route.storey_changes:
+        how = (f"an operator carries the robot by {shown(change.label)}" if change.kind == "handover"
+               else f"takes the {change.kind} {shown(change.label)}")
+        lines.append(f"storeys: from {shown(route.room_labels[change.step])} on {shown(change.from_storey_name)} it "
+                     f"{how} to {shown(route.room_labels[change.step + 1])} on {shown(change.to_storey_name)}")
     if route.hazards_touched:
         lines.append("WARNING: " + "; ".join(map(_note, route.notes)))
     else:

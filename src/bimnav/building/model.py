@@ -199,14 +199,42 @@ class Column:
 
 
 @dataclass(frozen=True)
+class Landing:
+    """Where a vertical connection opens onto one storey: the space there (None when no space of that
+    storey holds it), and the point in plan where a robot stands to take it or steps off it."""
+
+    storey: str
+    space: str | None
+    point: tuple[float, float]
+
+
+@dataclass(frozen=True)
 class VerticalConnection:
-    """A stair, ramp or elevator: kept on the map for multi-storey work, not driven by the robot."""
+    """A stair, ramp or lift (a connector): how people, and robots that can, change storeys.
+
+    ``storey`` is the storey the model puts it on (its foot); ``landings`` the storeys it opens onto,
+    lowest first, with the space on each (:func:`bimnav.building.connectors.land` finds them). ``source``
+    says where it came from: ``ifc`` (an IfcStair, IfcRamp, flight or lift), ``stairwell`` (a stack of
+    stair spaces with no stair element in them) or ``site file`` (declared by the user, ``--connectors``).
+    ``z_range_m`` is the heights its geometry spans, when known.
+    """
 
     id: str
     name: str
-    kind: str  # "stair", "ramp" or "elevator"
+    kind: str  # "stair", "ramp" or "lift": the words of RobotSpec.climbs
     storey: str | None
     footprint: Footprint
+    landings: tuple[Landing, ...] = ()
+    source: str = "ifc"
+    z_range_m: tuple[float, float] | None = None
+
+    @property
+    def label(self) -> str:
+        return self.name or self.id
+
+    @property
+    def storeys(self) -> tuple[str, ...]:
+        return tuple(landing.storey for landing in self.landings)
 
 
 @dataclass(frozen=True)
@@ -323,6 +351,15 @@ class Building:
             if key in (storey.id, storey.name):
                 return storey
         raise UnknownRoomError(f"no storey called {key!r} in {self.name or 'this building'}")
+
+    def connection(self, key: str) -> VerticalConnection:
+        """The vertical connection (stair, ramp, lift) whose GlobalId or Name is ``key``."""
+        for found in self.vertical_connections:
+            if key in (found.id, found.name):
+                return found
+        known = ", ".join(repr(v.label) for v in self.vertical_connections[:8]) or "none"
+        raise UnknownDoorError(f"no stair, ramp or lift called {key!r} in {self.name or 'this building'} "
+                               f"(it has: {known})")
 
     def spaces_on(self, storey_id: str | None) -> Iterator[Space]:
         return (s for s in self.spaces if s.storey == storey_id)

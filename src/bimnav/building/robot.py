@@ -47,7 +47,7 @@ class RobotSpec:
     lidar_beams: int = 360
     lidar_range_m: tuple[float, float] = (0.1, 30.0)
     uwb_tag_height_m: float = 0.78  # the paper's Pozyx tag
-    climbs: tuple[str, ...] = ()  # of CLIMBABLE
+    climbs: tuple[str, ...] = ("lift", "ramp")  # of CLIMBABLE: a wheeled robot rides lifts and drives ramps
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -84,11 +84,16 @@ class RobotSpec:
 
 
 JACKAL = RobotSpec()
-PROFILES = {"jackal": JACKAL}
+WHEELED = replace(JACKAL, name="wheeled")  # the Jackal by its kind: lifts and ramps, no stairs
+# a quadruped of Spot's size: it takes stairs as well
+LEGGED = replace(JACKAL, name="legged", length_m=1.1, width_m=0.5, max_speed_mps=1.6, max_turn_radps=1.5,
+                 climbs=("lift", "ramp", "stair"))
+PROFILES = {"jackal": JACKAL, "wheeled": WHEELED, "legged": LEGGED}
 
 
 def load_robot_profile(name_or_path: str | Path) -> RobotSpec:
-    """A built-in profile by name (``jackal``), or a TOML file of :class:`RobotSpec` fields."""
+    """A built-in profile by name (``jackal``, the default; ``wheeled``, the same robot by its kind; ``legged``,
+    which also climbs stairs), or a TOML file of :class:`RobotSpec` fields."""
     key = str(name_or_path)
     if key.lower() in PROFILES:
         return PROFILES[key.lower()]

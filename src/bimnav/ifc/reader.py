@@ -16,6 +16,7 @@ from shapely import STRtree
 from tqdm import tqdm
 
 from bimnav.building.boundaries import Boundary, bounding_summary
+from bimnav.building.connectors import land, stairwells
 from bimnav.building.derived_rooms import derive_rooms
 from bimnav.building.model import (
     Building,
@@ -38,7 +39,9 @@ from bimnav.ifc.scenario import read_scenario
 from bimnav.ifc.shapes import Placements, Prism, extruded_prism, kernel_meshes, virtual_boundaries
 from bimnav.ifc.source import open_ifc
 
-_VERTICAL_CLASSES = {"IfcStair": "stair", "IfcRamp": "ramp", "IfcTransportElement": "elevator"}
+_VERTICAL_CLASSES = {"IfcStair": "stair", "IfcRamp": "ramp", "IfcStairFlight": "stair", "IfcRampFlight": "ramp",
+                     "IfcTransportElement": "lift"}
+_TRANSPORT_KINDS = {"ELEVATOR": "lift", "ESCALATOR": "stair", "NOTDEFINED": "lift", "USERDEFINED": "lift", "": "lift"}
 _NO_SWING = ("SLIDING", "ROLLINGUP", "REVOLVING", "FOLDING", "DOUBLE_SWING", "DOUBLE_DOOR_DOUBLE_SWING")
 
 
@@ -84,7 +87,7 @@ class _Reader:
         parts = self._curtain_parts()
         columns = f.by_type("IfcColumn")
         windows = f.by_type("IfcWindow")
-        verticals = [e for cls in _VERTICAL_CLASSES for e in f.by_type(cls)]
+        verticals = [e for cls in _VERTICAL_CLASSES for e in f.by_type(cls) if _connection_kind(e) is not None]
         holes = self._holes()
         products = [*spaces, *walls, *(p for p, _, _ in parts), *columns, *windows, *verticals, *doors,
                     *(hole for hole, _ in holes)]
@@ -112,6 +115,7 @@ class _Reader:
         opening_models = (self._wall_openings(holes, space_models, walls_by_id, storeys)
                           + self._openings(space_models, obstacles, storeys))
         asset_models = read_assets(f, relations.storey_of, {s.id for s in space_models})
+        connections = self._landed(vertical_models, storeys, space_models)
 
         if not space_models:
             self.notes.append(
@@ -128,7 +132,7 @@ class _Reader:
             walls=tuple(wall_models),
             windows=tuple(window_models),
             columns=tuple(column_models),
-            vertical_connections=tuple(vertical_models),
+            vertical_connections=tuple(connections),
             assets=tuple(asset_models),
             scenario=read_scenario(f, self.notes),
             openings=tuple(opening_models),
@@ -295,14 +299,26 @@ class _Reader:
         out = []
         for element in verticals:
             pieces = [element, *_vertical_parts(element)]
-            footprint = union_footprints(self.prisms[p.id()].footprint for p in pieces if p.id() in self.prisms)
+            prisms = [self.prisms[p.id()] for p in pieces if p.id() in self.prisms]
+            footprint = union_footprints(p.footprint for p in prisms)
             if footprint.is_empty:
-                self.problems["stairs, ramps and elevators without geometry (skipped)"].append(_label(element))
+                self.problems["stairs, ramps and lifts without geometry (skipped)"].append(_label(element))
                 continue
-            kind = next(k for cls, k in _VERTICAL_CLASSES.items() if element.is_a(cls))
-            out.append(VerticalConnection(element.GlobalId, element.Name or "", kind,
-                                          self._storey_id(element), footprint))
+            heights = (min(p.z_min_m for p in prisms), max(p.z_max_m for p in prisms))
+            out.append(VerticalConnection(element.GlobalId, element.Name or "", str(_connection_kind(element)),
+                                          self._storey_id(element), footprint, z_range_m=heights))
         return out
+
+    def _landed(self, connections: list[VerticalConnection], storeys: list[Storey],
+                spaces: list[Space]) -> list[VerticalConnection]:
+        """The connections with the storeys and spaces each opens onto, and the stairwells drawn only as
+        spaces; in a model of several storeys, those that reach a single one are said."""
+        landed = [land(c, storeys, spaces) for c in connections]
+        landed += stairwells(spaces, storeys, landed)
+        alone = [f"{c.kind} {c.label!r}" for c in landed if len(c.landings) < 2]
+        if alone and len(storeys) > 1:
+            self.problems["stairs, ramps and lifts that reach only one storey (no way up or down)"].extend(alone)
+        return landed
 
     def _derived(self, spaces: list[Space], storeys: list[Storey], obstacles, doors) -> list[Space]:
         """Rooms found from the walls and doors on each storey with no IfcSpace and, in a model that has
@@ -522,6 +538,21 @@ def _hole_frame(prism: Prism, wall: Wall) -> DoorFrame | None:
     frame = DoorFrame((centre.x, centre.y), along, (-along[1], along[0]), width, prism.z_max_m - prism.z_min_m,
                       0.0, cut)
     return seat_in_wall(frame, wall.footprint)
+
+
+def _connection_kind(element: ifcopenshell.entity_instance) -> str | None:
+    """``stair``, ``ramp`` or ``lift``; None for a flight that is part of a stair or ramp (read with it)
+    and for a transport element that is no lift or escalator (a crane, a moving walkway)."""
+    if element.is_a("IfcStairFlight") or element.is_a("IfcRampFlight"):
+        whole = ifcopenshell.util.element.get_aggregate(element)
+        if whole is not None and (whole.is_a("IfcStair") or whole.is_a("IfcRamp")):
+            return None
+    if element.is_a("IfcTransportElement"):
+        own = getattr(element, "PredefinedType", None) or getattr(element, "OperationType", None)
+        typed = ifcopenshell.util.element.get_type(element)
+        kind = str(own or (getattr(typed, "PredefinedType", None) if typed is not None else None) or "")
+        return _TRANSPORT_KINDS.get(kind)
+    return next(k for cls, k in _VERTICAL_CLASSES.items() if element.is_a(cls))
 
 
 def _vertical_parts(element: ifcopenshell.entity_instance) -> list[ifcopenshell.entity_instance]:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import ndimage
@@ -47,6 +47,7 @@ class Connectivity:
     disagreements: tuple[Disagreement, ...]
     closed_off: tuple[str, ...]  # spaces with no free floor on the grid (a room its stair fills)
     impassable: dict[str, str]  # passage id -> why the robot cannot take it (the semantic map's reason)
+    unclimbable: dict[str, str] = field(default_factory=dict)  # stair, ramp or lift id -> why the robot cannot
 
 
 def connectivity(site: Site) -> Connectivity:
@@ -78,7 +79,8 @@ def connectivity(site: Site) -> Connectivity:
                     "the passage joins them, the grid does not: its opening does not reach through the wall "
                     "on the map, or the robot's footprint does not fit through it"))
         disagreements += _grid_only(storey.id, groups, floors, {s.id: s for s in spaces})
-    return Connectivity(tuple(islands), tuple(disagreements), tuple(closed_off), dict(semantic.impassable))
+    return Connectivity(tuple(islands), tuple(disagreements), tuple(closed_off), dict(semantic.impassable),
+                        dict(semantic.unclimbable))
 
 
 def floor_components(site: Site, storey: str, spaces: list[Space]) -> dict[str, int]:

@@ -13,7 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
-from bimnav.errors import BimnavError
+from bimnav.errors import BimnavError, NoRouteError
 from bimnav.geometry import Pose2D
 from bimnav.grid import RoomIndex, astar_on_costs
 from bimnav.navigation.cascade import MetricPath, PlanningGrid, plan_basic, plan_cascade
@@ -64,6 +64,12 @@ class SemanticCascade:
         if here is None:
             raise BimnavError(f"the robot at x={pose.x_m:.2f}, y={pose.y_m:.2f} is in no room")
         route = self.site.planner.route(here.id, request.goal_room, now_s=request.now_s, via=list(request.via))
+        if route.storey_changes:
+            change = route.storey_changes[0]
+            how = "an operator's hand-over" if change.kind == "handover" else f"the {change.kind}"
+            raise NoRouteError(f"the route to {route.room_labels[-1]} goes from {change.from_storey_name} to "
+                               f"{change.to_storey_name} by {how} {change.label}, and this runtime drives one storey: "
+                               f"send the robot to {route.room_labels[change.step]} and change storeys there")
         path = plan_cascade(route, self.site.building, request.planning)
         return Plan(_from_here(request.planning, pose, path), route)
 

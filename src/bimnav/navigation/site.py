@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from shapely import wkt
 
-from bimnav.building import Building, Door, Space
+from bimnav.building import Building, Door, Space, VerticalConnection
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import WeightError
 from bimnav.grid import OccupancyGrid, build_occupancy_grid, rasterize
@@ -26,9 +26,9 @@ from bimnav.semantic import RoomPlanner, SiteConditions, WeightProfile, build_se
 
 @dataclass(frozen=True)
 class SiteChange:
-    """What changed: ``kind`` is ``hazard``, ``door``, ``weights``, ``scan``, ``asset`` or ``element`` (a
-    newly seen element, found or cleared); ``ref`` the room, door, asset or element id (None for the
-    weights)."""
+    """What changed: ``kind`` is ``hazard``, ``door`` (a door, or a stair, ramp or lift out of service),
+    ``handover``, ``weights``, ``scan``, ``asset`` or ``element`` (a newly seen element, found or cleared);
+    ``ref`` the room, door, connection, asset or element id (None for the weights and hand-overs)."""
 
     kind: str
     ref: str | None
@@ -112,6 +112,20 @@ class Site:
                 grid.set_door_closed(found.id, closed or found.id in self.planner.map.impassable)
         self._changed("door", found.id)
         return found
+
+    def set_out_of_service(self, connection: str, out: bool = True) -> VerticalConnection:
+        """Take a stair, ramp or lift (by GlobalId or Name) out of service (or put it back): no route takes
+        it, not even by a hand-over."""
+        found = self.building.connection(connection)
+        self.planner.set_door_closed(found.id, out)
+        self.store.set_door_closed(found.id, out)
+        self._changed("door", found.id)
+        return found
+
+    def set_handover_allowed(self, allowed: bool = True) -> None:
+        """Let an operator carry the robot over the stairs (ramps, lifts) it cannot climb, or not."""
+        self.planner.set_handover_allowed(allowed)
+        self._changed("handover", None)
 
     def set_profile(self, profile: WeightProfile) -> None:
         self.planner.set_profile(profile)

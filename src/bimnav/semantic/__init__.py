@@ -2,7 +2,7 @@
 
 from bimnav.semantic.hypergraph import Hyperedge, Hypergraph
 from bimnav.semantic.planner import RoomPlanner, SiteConditions
-from bimnav.semantic.route import RoomRoute, Waypoint
+from bimnav.semantic.route import RoomRoute, StoreyChange, Waypoint
 from bimnav.semantic.sbt import b_tree_edges, shortest_b_tree
 from bimnav.semantic.semantic_map import Passage, SemanticMap, build_semantic_map
 from bimnav.semantic.weights import DEFAULT_PROFILE, TERMS, WeightProfile
@@ -15,6 +15,7 @@ __all__ = [
     "Passage",
     "RoomPlanner",
     "RoomRoute",
+    "StoreyChange",
     "SemanticMap",
     "SiteConditions",
     "Waypoint",

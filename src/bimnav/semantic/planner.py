@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from itertools import chain
 
 from bimnav.errors import NoRouteError, UnknownRoomError
 from bimnav.semantic.landmarks import Landmarks
-from bimnav.semantic.route import RoomRoute, Waypoint
+from bimnav.semantic.route import RoomRoute, StoreyChange, Waypoint
 from bimnav.semantic.sbt import Bound, shortest_b_tree, shortest_b_tree_edges
-from bimnav.semantic.semantic_map import SemanticMap, no_cycle_collection
+from bimnav.semantic.semantic_map import Passage, SemanticMap, no_cycle_collection
 from bimnav.semantic.weights import (
     DEFAULT_PROFILE,
     SCAN_HALF_LIFE_S,
@@ -28,8 +28,9 @@ class SiteConditions:
     """What the site says right now: construction zones, closed doors, when rooms were last scanned."""
 
     hazards: set[str] = field(default_factory=set)
-    closed_doors: set[str] = field(default_factory=set)
+    closed_doors: set[str] = field(default_factory=set)  # doors, and stairs, ramps and lifts out of service
     last_scanned_s: dict[str, float] = field(default_factory=dict)
+    allow_handover: bool = False  # whether an operator may carry the robot where it cannot climb
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,7 @@ class _Step:
     head_label: str
     waypoints: tuple[Waypoint, ...]
     gaps_m: tuple[float, ...]  # from the room left to each waypoint in turn
+    change: StoreyChange | None = None  # a change of storeys (its step is set where a route lists it)
 
 
 class RoomPlanner:
@@ -89,9 +91,16 @@ class RoomPlanner:
         self._reprice(self.map.graph.in_edges(space_id))
 
     def set_door_closed(self, door_id: str, closed: bool = True) -> None:
-        self.map.building.door(door_id)  # raises UnknownDoorError
+        """Close (or open) a door, or put a stair, ramp or lift out of service (or back), by GlobalId."""
+        if door_id not in self.map.connector_passages:
+            self.map.building.door(door_id)  # raises UnknownDoorError
         (self.conditions.closed_doors.add if closed else self.conditions.closed_doors.discard)(door_id)
-        self._reprice(self.map.door_passages.get(door_id, ()))
+        self._reprice([*self.map.door_passages.get(door_id, ()), *self.map.connector_passages.get(door_id, ())])
+
+    def set_handover_allowed(self, allowed: bool = True) -> None:
+        """Let an operator carry the robot over the stairs (ramps, lifts) it cannot climb, or not."""
+        self.conditions.allow_handover = allowed
+        self._reprice(e for ids in self.map.connector_passages.values() for e in ids)
 
     def mark_scanned(self, space_id: str, when_s: float) -> None:
         self._known_space(space_id)
@@ -154,8 +163,14 @@ class RoomPlanner:
             self._finite[edge_id] = finite
             self._fixed[edge_id] = tuple(weights[t] * terms[t] for t in TERMS[:4])
             passage = self.map.passages[edge_id]
-            blocked = passage.door in self.conditions.closed_doors or passage.head in self.conditions.hazards
+            blocked = (self._shut(passage) or passage.head in self.conditions.hazards)
             graph.set_weight(edge_id, math.inf if blocked else finite)
+
+    def _shut(self, passage: Passage) -> bool:
+        """A passage closed whatever the weights: its door closed (its connection out of service), or a
+        hand-over when hand-overs are not allowed."""
+        return passage.door in self.conditions.closed_doors or (
+            passage.connector == "handover" and not self.conditions.allow_handover)
 
     def _set_time(self, now_s: float) -> None:
         """Scan ages grow with time: re-price the passages into every scanned room."""
@@ -171,10 +186,9 @@ class RoomPlanner:
         edges = shortest_b_tree_edges(self.map.graph, start, goal, bound=bound)
         notes: list[str] = []
         if edges is None:
-            closed = self.conditions.closed_doors
             edges = shortest_b_tree_edges(
                 self.map.graph, start, goal, bound=bound,
-                weight=lambda e: None if self.map.passages[e].door in closed else self._finite[e],
+                weight=lambda e: None if self._shut(self.map.passages[e]) else self._finite[e],
             )
             if edges is None:
                 raise NoRouteError(self._why_no_route(start, goal))
@@ -209,6 +223,7 @@ class RoomPlanner:
             for term, value in self._room_terms(start, self.map.graph.nodes[start]).items():
                 totals[term] += weights[term] * value
         steps = [self._steps[e] for e in edges]
+        changes = tuple(replace(step.change, step=i) for i, step in enumerate(steps) if step.change is not None)
         heads = [step.head for step in steps]
         rooms = [start, *heads]
         # Each term is summed edge after edge from the start room's share (sum() adds left to right).
@@ -237,10 +252,13 @@ class RoomPlanner:
             hazards_touched=hazards,
             notes=notes,
             length_m=sum(gaps),
+            storey_changes=changes,
         )
 
     def _make_step(self, edge_id: int) -> _Step:
         passage = self.map.passages[edge_id]
+        if passage.connector:
+            return self._connector_step(passage)
         door = self._door(passage.door)
         points = (
             Waypoint(passage.before[0], passage.before[1], "door_before", passage.door),
@@ -252,29 +270,77 @@ class RoomPlanner:
         gaps = (math.dist(xy[0], xy[1]), math.dist(xy[1], xy[2]), math.dist(xy[2], xy[3]), math.dist(xy[3], xy[4]))
         return _Step(passage.door, passage.head, door.label, self._label(passage.head), points, gaps)
 
+    def _connector_step(self, passage: Passage) -> _Step:
+        """Going up or down: to the connection's landing, over to its landing on the other storey, into
+        the room there."""
+        connection = self.map.building.connection(passage.door)
+        tail, head = self.map.graph.nodes[passage.tail], self.map.graph.nodes[passage.head]
+        label = f"{connection.label} ({passage.connector})"
+        points = (
+            Waypoint(passage.before[0], passage.before[1], "connector_start", passage.door),
+            Waypoint(passage.after[0], passage.after[1], "connector_end", passage.door),
+            Waypoint(head["interior"][0], head["interior"][1], "room", passage.head),
+        )
+        rise = passage.travel_m - math.dist(tail["interior"], passage.before) - math.dist(passage.after, head["interior"])
+        gaps = (math.dist(tail["interior"], passage.before), rise, math.dist(passage.after, head["interior"]))
+        names = {s.id: s.name for s in self.map.building.storeys}
+        change = StoreyChange(0, passage.door, passage.connector, connection.label, tail["storey"], head["storey"],
+                              passage.before, passage.after, names.get(tail["storey"], ""), names.get(head["storey"], ""))
+        return _Step(passage.door, passage.head, label, self._label(passage.head), points, gaps, change)
+
     def _why_no_route(self, start: str, goal: str) -> str:
         a, b = self._label(start), self._label(goal)
         graph = self.map.graph
-        anywhere, _ = shortest_b_tree(graph, start, weight=lambda e: 1.0)
-        if goal not in anywhere:
-            start_storey, goal_storey = graph.nodes[start]["storey"], graph.nodes[goal]["storey"]
-            if start_storey != goal_storey:
-                names = {s.id: s.name for s in self.map.building.storeys}
-                return (f"no route from {a} to {b}: {b} is on storey {names.get(goal_storey, goal_storey)} and "
-                        f"{a} on {names.get(start_storey, start_storey)}, and the robot cannot change storeys "
-                        "(stairs and elevators are not driven)")
+        passages = self.map.passages
+        carried = self.conditions.allow_handover
+        anywhere, _ = shortest_b_tree(
+            graph, start, weight=lambda e: None if passages[e].connector == "handover" and not carried else 1.0)
+        start_storey, goal_storey = graph.nodes[start]["storey"], graph.nodes[goal]["storey"]
+        if goal not in anywhere and start_storey == goal_storey:
             narrow = [f"{self._door(d).label} ({why})" for d, why in self.map.impassable.items()
                       if set(self._door(d).spaces) & set(anywhere)]
             detail = f"; impassable doors on the way: {', '.join(narrow)}" if narrow else ""
             return f"no route from {a} to {b}: no passable doors join them{detail}"
         closed = self.conditions.closed_doors
-        reached, _ = shortest_b_tree(graph, start, weight=lambda e: None if self.map.passages[e].door in closed else 1.0)
+        reached, _ = shortest_b_tree(graph, start, weight=lambda e: None if self._shut(passages[e]) else 1.0)
         cutting = sorted({
-            self._door(p.door).label
-            for p in self.map.passages.values()
+            self._passage_label(p) for p in passages.values()
             if p.door in closed and p.tail in reached and p.head not in reached
         })
+        if start_storey != goal_storey:
+            return self._why_not_there(a, b, start_storey, goal_storey, reached, cutting)
         return f"no route from {a} to {b}: closed doors cut the way: {', '.join(cutting)}"
+
+    def _why_not_there(self, a: str, b: str, start_storey: str, goal_storey: str, reached, cutting: list[str]) -> str:
+        """The robot cannot reach the goal's storey: what is closed or out of service on the way, which stairs
+        (ramps, lifts) it cannot take by itself, and what would let it."""
+        names = {s.id: s.name for s in self.map.building.storeys}
+        where = (f"no route from {a} to {b}: {b} is on {names.get(goal_storey, goal_storey)}, {a} on "
+                 f"{names.get(start_storey, start_storey)}")
+        closed = self.conditions.closed_doors
+        blocking = sorted({p.door for p in self.map.passages.values() if p.connector == "handover"
+                           and p.door not in closed and p.tail in reached and p.head not in reached})
+        parts = [f"closed or out of service on the way: {', '.join(cutting)}"] if cutting else []
+        if blocking:
+            building = self.map.building
+            connections = [building.connection(c) for c in blocking]
+            kinds = sorted({c.kind for c in connections})
+            what = " and ".join({"stair": "stairs", "lift": "lifts", "ramp": "ramps"}[k] for k in kinds)
+            listed = ", ".join(c.label for c in connections[:2]) + (
+                f" (+{len(connections) - 2} more)" if len(connections) > 2 else "")
+            reasons = "; ".join(dict.fromkeys(self.map.unclimbable[c.id] for c in connections))
+            profile = ("--robot-profile legged (it climbs stairs)" if "stair" in kinds
+                       else f"a robot profile that climbs {what}")
+            parts.append(f"the only {'other ' if cutting else ''}ways there are {what}: {listed}; {reasons}: "
+                         f"{profile} or --allow-handover (an operator carries it) would allow it")
+        if not parts:
+            parts.append("no stair, ramp or lift the robot can reach joins them")
+        return f"{where}, and " + "; ".join(parts)
+
+    def _passage_label(self, passage: Passage) -> str:
+        if passage.connector:
+            return self.map.building.connection(passage.door).label
+        return self._door(passage.door).label
 
     def _label(self, space_id: str) -> str:
         return self.map.graph.nodes[space_id]["label"]
@@ -303,5 +369,10 @@ def _join(legs: list[RoomRoute]) -> RoomRoute:
         for term, value in leg.weights.items():
             weights[term] += value
     hazards = tuple(dict.fromkeys(h for leg in legs for h in leg.hazards_touched))
+    changes, offset = [], 0
+    for leg in legs:
+        changes += [replace(c, step=c.step + offset) for c in leg.storey_changes]
+        offset += len(leg.doors)
     return RoomRoute(tuple(rooms), tuple(labels), tuple(doors), tuple(door_labels), tuple(waypoints),
-                     sum(weights.values()), weights, hazards, tuple(notes), sum(leg.length_m for leg in legs))
+                     sum(weights.values()), weights, hazards, tuple(notes), sum(leg.length_m for leg in legs),
+                     tuple(changes))

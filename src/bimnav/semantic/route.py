@@ -12,8 +12,33 @@ class Waypoint:
 
     x: float
     y: float
-    kind: str  # 'room', 'door_before', 'door', 'door_after'
-    ref: str  # the space or door GlobalId
+    kind: str  # 'room', 'door_before', 'door', 'door_after'; 'connector_start', 'connector_end' on a change of storeys
+    ref: str  # the space, door or connection GlobalId
+
+
+@dataclass(frozen=True)
+class StoreyChange:
+    """A change of storeys on a route: after ``rooms[step]`` the robot takes ``connector`` (a stair, ramp
+    or lift, the GlobalId or site id of the connection) by ``kind`` (``stair``, ``ramp``, ``lift``, or
+    ``handover``: an operator carries it), from its landing ``start_xy`` on ``from_storey`` to ``end_xy``
+    on ``to_storey``."""
+
+    step: int
+    connector: str
+    kind: str
+    label: str
+    from_storey: str
+    to_storey: str
+    start_xy: tuple[float, float]
+    end_xy: tuple[float, float]
+    from_storey_name: str = ""
+    to_storey_name: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"step": self.step, "connector": self.connector, "kind": self.kind, "label": self.label,
+                "from_storey": self.from_storey, "to_storey": self.to_storey,
+                "from_storey_name": self.from_storey_name, "to_storey_name": self.to_storey_name,
+                "start": [round(c, 3) for c in self.start_xy], "end": [round(c, 3) for c in self.end_xy]}
 
 
 @dataclass(frozen=True)
@@ -35,6 +60,7 @@ class RoomRoute:
     hazards_touched: tuple[str, ...] = ()
     notes: tuple[str, ...] = field(default=())
     length_m: float = 0.0
+    storey_changes: tuple[StoreyChange, ...] = ()  # where it goes up or down, in order
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -47,4 +73,5 @@ class RoomRoute:
             "hazards_touched": list(self.hazards_touched),
             "length_m": round(self.length_m, 2),
             "notes": list(self.notes),
+            "storey_changes": [c.to_dict() for c in self.storey_changes],
         }

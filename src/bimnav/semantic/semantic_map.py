@@ -12,8 +12,11 @@ The mapping (paper §3.1.1, extended):
   space drawn inside another) gives a passage between every ordered pair of them, and a note.
 - **Impassable doors** — narrower than the robot plus its margin on both sides, or revolving —
   give no passage; the map lists them with the reason.
-- **Vertical connections** (stairs, ramps, elevators) are kept with the space they stand in, for
-  multi-storey work; the wheeled robot does not use them, so they give no passage.
+- **Vertical connections** (stairs, ramps, lifts) join the spaces they open onto on each storey
+  (their landings): a passage each way between landings next to each other (a lift: between any two of
+  its floors), if the robot's profile climbs that kind (``RobotSpec.climbs``). One it does not climb
+  gives *hand-over* passages instead — an operator carries the robot — which the planner leaves
+  closed unless the operator allows hand-overs; the map lists such connections with the reason.
 
 Weights are not stored here: :class:`bimnav.semantic.planner.RoomPlanner` prices each passage
 from the static terms precomputed here and the site state of the moment.
@@ -33,7 +36,7 @@ from shapely.geometry import Point
 from bimnav.building import Building, Door, Space, VerticalConnection
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.semantic.hypergraph import Hypergraph
-from bimnav.semantic.weights import area_term, door_term, material_term
+from bimnav.semantic.weights import area_term, connector_term, door_term, material_term
 
 DOOR_APPROACH_M = 0.4  # the waypoints before and after a door stand this far past the wall faces
 
@@ -49,7 +52,8 @@ class Passage:
     travel_m: float  # tail's interior point -> door centre -> head's interior point
     before: tuple[float, float]  # a waypoint just before the door, on the tail's side
     after: tuple[float, float]  # and just after it, on the head's side
-    door_cost: float  # door_term, precomputed
+    door_cost: float  # door_term (connector_term for a change of storeys), precomputed
+    connector: str = ""  # a change of storeys: 'lift', 'stair', 'ramp' or 'handover' (``door`` is the connection)
 
 
 @dataclass
@@ -65,6 +69,8 @@ class SemanticMap:
     typical_travel_m: float
     large_room_m2: float
     notes: list[str] = field(default_factory=list)
+    connector_passages: dict[str, list[int]] = field(default_factory=dict)  # by connection id
+    unclimbable: dict[str, str] = field(default_factory=dict)  # connection id -> why the robot cannot take it
 
     def space(self, space_id: str) -> Space:
         return self.graph.nodes[space_id]["space"]
@@ -74,7 +80,8 @@ class SemanticMap:
 
 
 def build_semantic_map(building: Building, *, robot: RobotSpec = JACKAL) -> SemanticMap:
-    """The semantic map of ``building`` for ``robot`` (the doors it fits through)."""
+    """The semantic map of ``building`` for ``robot`` (the doors it fits through, the stairs, ramps and
+    lifts it climbs)."""
     with no_cycle_collection():
         return _build(building, robot)
 
@@ -127,8 +134,38 @@ def _build(building: Building, robot: RobotSpec) -> SemanticMap:
             door_passages.setdefault(door.id, []).append(edge_id)
     typical = statistics.median(p.travel_m for p in passages.values()) if passages else 1.0
     verticals = [(v, _space_at(building.spaces, v)) for v in building.vertical_connections]
+    connector_passages: dict[str, list[int]] = {}
+    unclimbable: dict[str, str] = {}
+    elevations = {s.id: s.elevation_m for s in building.storeys}
+    for connection in building.vertical_connections:
+        landings = [x for x in connection.landings if x.space in graph]
+        if len(landings) < 2:
+            continue
+        kind = connection.kind if connection.kind in robot.climbs else "handover"
+        if kind == "handover":
+            unclimbable[connection.id] = (f"the robot ({robot.name}) climbs "
+                                          f"{' and '.join(_plural(k) for k in robot.climbs) or 'nothing'}")
+        pairs = (list(zip(landings, landings[1:])) if connection.kind != "lift"
+                 else [(a, b) for i, a in enumerate(landings) for b in landings[i + 1:]])
+        for low, high in pairs:
+            if low.space == high.space:
+                continue
+            for a, b in ((low, high), (high, low)):
+                rise = abs(elevations.get(b.storey, 0.0) - elevations.get(a.storey, 0.0))
+                tail, head = str(a.space), str(b.space)
+                travel = (math.dist(graph.nodes[tail]["interior"], a.point) + rise
+                          + math.dist(b.point, graph.nodes[head]["interior"]))
+                edge_id = graph.add_hyperedge([tail], head, 1.0, door=connection.id)
+                passages[edge_id] = Passage(connection.id, tail, head, "none", travel, a.point, b.point,
+                                            connector_term(kind), kind)
+                connector_passages.setdefault(connection.id, []).append(edge_id)
     return SemanticMap(building, graph, passages, door_passages, impassable, verticals,
-                       typical_travel_m=max(typical, 1e-6), large_room_m2=large_room, notes=notes)
+                       typical_travel_m=max(typical, 1e-6), large_room_m2=large_room, notes=notes,
+                       connector_passages=connector_passages, unclimbable=unclimbable)
+
+
+def _plural(kind: str) -> str:
+    return {"stair": "stairs", "lift": "lifts", "ramp": "ramps"}.get(kind, kind)
 
 
 def _impassable_reason(door: Door, robot: RobotSpec) -> str | None:

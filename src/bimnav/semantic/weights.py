@@ -7,7 +7,7 @@ fully glazed room costs as much as two ordinary room-to-room moves.
 A passage from room A to room B through door d costs::
 
     distance · travel(A → d → B) / typical travel
-  + door     · door_term(operation, push | pull | none)
+  + door     · door_term(operation, push | pull | none)   (connector_term(kind) to change storeys)
   + material · glazed share of B's outline
   + area     · area(B) / large-room area
   + scan_age · 0.5 ** (age of B's last scan / half-life)   (0 if never scanned)
@@ -66,6 +66,10 @@ DEFAULT_PROFILE = WeightProfile()
 # are nearly free.
 DOOR_COSTS = {"push": 0.4, "pull": 1.0, "none": 0.1, "double_acting": 0.4, "folding": 0.6, "unknown": 0.5,
               "opening": 0.0}  # an opening (open plan, a room separation line) has nothing to open
+# Changing storeys, in the door term's units: calling a lift and waiting for it, a flight of stairs, a ramp
+# (nearly a corridor), and an operator carrying the robot (a person called away from their work: it is
+# taken only when allowed, and only when nothing the robot can do alone gets there).
+CONNECTOR_COSTS = {"lift": 1.5, "stair": 1.0, "ramp": 0.3, "handover": 20.0}
 SCAN_HALF_LIFE_S = 1800.0  # a scan half an hour old counts half as "recent"
 
 
@@ -88,6 +92,11 @@ def door_term(operation: str, approach: str) -> float:
     if approach in ("push", "pull"):
         return DOOR_COSTS[approach]
     return DOOR_COSTS["unknown"]
+
+
+def connector_term(kind: str) -> float:
+    """Cost of changing storeys by ``kind``: ``lift``, ``stair``, ``ramp`` or ``handover``."""
+    return CONNECTOR_COSTS[kind]
 
 
 def material_term(glazed_fraction: float) -> float:
