@@ -94,3 +94,18 @@ def test_office_a_level_1_to_level_2_by_its_stairs_for_a_legged_robot_and_a_reas
     assert route.total_weight == pytest.approx(_dijkstra_weight(legged, start.id, goal.id))
     with pytest.raises(NoRouteError, match="the only ways there are stairs: .*--robot-profile legged"):
         RoomPlanner(build_semantic_map(building)).route(start.id, goal.id)
+
+
+def test_villa_savoye_s_ramp_takes_a_wheeled_robot_upstairs_and_a_robot_that_climbs_nothing_is_told(load_real):
+    building = load_real("04.ifc")
+    ramps = {r.GlobalId for r in ifcopenshell.open(shared_ifc("04.ifc")).by_type("IfcRamp")}
+    levels = {s.name: s.id for s in building.storeys}
+    start = building.space("面积")  # the model's one IfcSpace, on F1; the upper floor's rooms are derived
+    goal = next(s for s in building.spaces if s.storey == levels["F2"])
+    route = RoomPlanner(build_semantic_map(building)).route(start.id, goal.id)
+    (change,) = route.storey_changes
+    assert change.kind == "ramp" and change.connector in ramps
+    assert (change.from_storey_name, change.to_storey_name) == ("F1", "F2")
+    flat = RoomPlanner(build_semantic_map(building, robot=RobotSpec(name="flat", climbs=())))
+    with pytest.raises(NoRouteError, match="ramps.*a robot profile that climbs .*ramps.* or --allow-handover"):
+        flat.route(start.id, goal.id)
