@@ -19,8 +19,8 @@ def route_text(route: RoomRoute) -> str:
     ]
     for change in route.storey_changes:
         how = (f"an operator carries the robot by {shown(change.label)}" if change.kind == "handover"
-               else f"takes the {change.kind} {shown(change.label)}")
-        lines.append(f"storeys: from {shown(route.room_labels[change.step])} on {shown(change.from_storey_name)} it "
+               else f"the robot takes the {change.kind} {shown(change.label)}")
+        lines.append(f"storeys: from {shown(route.room_labels[change.step])} on {shown(change.from_storey_name)}, "
                      f"{how} to {shown(route.room_labels[change.step + 1])} on {shown(change.to_storey_name)}")
     if route.hazards_touched:
         lines.append("WARNING: " + "; ".join(map(_note, route.notes)))
