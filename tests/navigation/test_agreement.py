@@ -19,11 +19,12 @@ MODELS = ["demo"] + [p.name for p in sorted(IFC_DIR.glob("*.ifc"))]
 
 
 def _room_islands(site: Site) -> dict[str, object]:
-    graph = site.planner.map.graph  # only passable doors and openings are hyperedges
+    graph = site.planner.map.graph  # only passable doors and openings are hyperedges on a storey
+    passages = site.planner.map.passages
     island: dict[str, object] = {}
     for node in graph.nodes:
-        if node not in island:
-            reached, _ = shortest_b_tree(graph, node, weight=lambda e: 1.0)
+        if node not in island:  # a storey's islands, as its grid sees them: not joined by way of another storey
+            reached, _ = shortest_b_tree(graph, node, weight=lambda e: None if passages[e].connector else 1.0)
             island |= {str(n): node for n in reached}
     return island
 
