@@ -1,9 +1,11 @@
 """Import speed: ``bimnav.load_building`` against a plain ``ifcopenshell.geom.iterator``.
 
-The peer opens the file and meshes the same walls, spaces and doors with IfcOpenShell's default
-settings (one thread, openings subtracted) — what a straightforward importer would do. bimnav
-reads everything (also windows, columns, stairs, curtain walls, materials, links) from the same
-path. Goal: bimnav's median ≤ 0.5 × the peer's.
+The peer opens the file and meshes the same walls, spaces and doors, in two rows: with IfcOpenShell's
+default settings (one thread, openings subtracted) — what a straightforward importer would do — and
+with the settings bimnav's own meshing uses (openings not subtracted, no normals, as many threads as
+cores), which compares like with like. bimnav reads everything (also windows, columns, stairs,
+curtain walls, materials, links) from the same path. Goal: bimnav's median ≤ 0.5 × the peer's with
+default settings; the same-settings row says how much of that is the settings.
 
     python benchmarks/bench_import.py [FILE.ifc] [--repeat N]
 """
@@ -11,6 +13,7 @@ path. Goal: bimnav's median ≤ 0.5 × the peer's.
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 
 import ifcopenshell
@@ -22,10 +25,17 @@ from bimnav.ifc import load_building
 DEFAULT = Path(__file__).resolve().parents[2] / "shared" / "ifc" / "Office_A_20110811.ifc"
 
 
-def plain_iterator(path: Path) -> int:
+def plain_iterator(path: Path, *, like_bimnav: bool = False) -> int:
+    """Mesh the walls, spaces and doors; ``like_bimnav``: with the settings of ``bimnav.ifc.shapes.kernel_meshes``."""
     model = ifcopenshell.open(str(path))
     products = [*model.by_type("IfcWall"), *model.by_type("IfcSpace"), *model.by_type("IfcDoor")]
-    iterator = ifcopenshell.geom.iterator(ifcopenshell.geom.settings(), model, include=products)
+    settings = ifcopenshell.geom.settings()
+    threads = 1
+    if like_bimnav:
+        settings.set("disable-opening-subtractions", True)
+        settings.set("no-normals", True)
+        threads = os.cpu_count() or 1
+    iterator = ifcopenshell.geom.iterator(settings, model, threads, include=products)
     count = 0
     if iterator.initialize():
         while True:
@@ -44,12 +54,17 @@ def main() -> None:
     medians = compare(
         {
             "peer: ifcopenshell.geom.iterator (walls, spaces, doors)": lambda: plain_iterator(args.file),
+            "peer, bimnav's settings (no openings, no normals, all cores)":
+                lambda: plain_iterator(args.file, like_bimnav=True),
             "bimnav.load_building (whole building)": lambda: load_building(args.file, progress=False),
         },
         repeat=args.repeat,
     )
     print_table(f"Import of {args.file.name}", medians,
                 reference="peer: ifcopenshell.geom.iterator (walls, spaces, doors)", goal="bimnav ratio <= 0.5")
+    same = medians["peer, bimnav's settings (no openings, no normals, all cores)"]
+    print(f"  like with like: bimnav / peer with bimnav's settings = "
+          f"{medians['bimnav.load_building (whole building)'] / same:.3f}")
 
 
 if __name__ == "__main__":

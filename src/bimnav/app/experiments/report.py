@@ -1,10 +1,15 @@
 """What every experiment writes: ``DIR/<name>.md`` (a Markdown section with its figures beside it),
-``DIR/summary.json``, and the paper's result beside ours at the end of the section."""
+``DIR/summary.json``, and the paper's result beside ours at the end of the section; and how each figure
+is given with its spread (:func:`spread`: N, a bootstrap 95 % interval of the mean, the worst case) and
+set beside the paper's (:func:`headline`, the rows of the report's first table)."""
 
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
+
+import numpy as np
 
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
@@ -12,6 +17,38 @@ from bimnav.ifc.demo import write_demo_building
 OFFICE_A = "Office_A_20110811.ifc"
 # the README tutorial's trip on it: a corridor on Level 1 to an office across the floor
 OFFICE_A_TRIP = ("121", "GEOINT")
+
+
+def spread(values: Sequence[float], *, worst: str = "max", resamples: int = 2000, seed: int = 0) -> dict:
+    """A figure over ``n`` seeds (or operators, or room pairs) with its spread: the mean, a percentile
+    bootstrap 95 % interval of the mean (``resamples`` draws with replacement, seeded), and the worst
+    case (``worst`` = "max" where higher is worse, "min" where lower is). One value has no interval
+    (``low`` = ``high`` = the value); none gives ``n`` = 0 and no numbers."""
+    data = np.asarray([float(v) for v in values], dtype=float)
+    if data.size == 0:
+        return {"n": 0, "mean": None, "low": None, "high": None, "worst": None, "worst_is": worst}
+    if worst not in ("max", "min"):
+        raise ValueError(f"worst must be 'max' or 'min', got {worst!r}")
+    rng = np.random.default_rng(seed)
+    means = data[rng.integers(data.size, size=(resamples, data.size))].mean(axis=1) if data.size > 1 else data
+    low, high = np.percentile(means, [2.5, 97.5])
+    return {"n": int(data.size), "mean": float(data.mean()), "low": float(low), "high": float(high),
+            "worst": float(data.max() if worst == "max" else data.min()), "worst_is": worst}
+
+
+def show(s: dict, digits: int = 2, unit: str = "") -> str:
+    """:func:`spread`'s figure as the report writes it: ``mean [low, high], worst w (N = n)``."""
+    if not s["n"]:
+        return "– (N = 0)"
+    f = f"{{:.{digits}f}}"
+    return (f"{f.format(s['mean'])}{unit} [{f.format(s['low'])}, {f.format(s['high'])}], "
+            f"worst {f.format(s['worst'])}{unit} (N = {s['n']})")
+
+
+def headline(figure: str, paper: str, ours: str, agrees: str) -> dict:
+    """One row of the report's first table: what, the paper's number, ours with its interval, and
+    whether they agree ("yes", "no: why", "partly: …", "not comparable: …")."""
+    return {"figure": figure, "paper": paper, "bimnav": ours, "agrees": agrees}
 
 
 def write_section(out_dir: Path, name: str, markdown: str, summary: dict, *, paper: str) -> dict:

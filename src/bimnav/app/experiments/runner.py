@@ -57,5 +57,21 @@ def run_all(out_dir: Path, **options) -> dict:
               "Gomes Braga et al. 2025, *Intuitive BIM-aided robotic navigation and assets localization with "
               "semantic user interfaces*. Every number below was computed by `bimnav experiment all` "
               f"(wall time per section: {', '.join(f'{k} {v:.0f} s' for k, v in times.items())}).\n\n")
-    (out_dir / "README.md").write_text(header + "\n\n".join(sections))
+    (out_dir / "README.md").write_text(header + agreement_table(summaries) + "\n\n".join(sections))
     return summaries
+
+
+def agreement_table(summaries: dict) -> str:
+    """The report's first lines: every reproduced number, the paper's beside ours (with its interval),
+    and whether they agree; the rows that do not, counted first."""
+    rows = [row for name in NAMES for row in (summaries.get(name) or {}).get("headline", [])]
+    if not rows:
+        return ""
+    disagree = [r for r in rows if not r["agrees"].startswith("yes")]
+    lines = [f"**Where this differs from the paper: {len(disagree)} of {len(rows)} reproduced numbers do not agree "
+             "(or cannot be compared)**" + (": " + "; ".join(r["figure"] for r in disagree) + "." if disagree else "."),
+             "Intervals are bootstrap 95 % intervals of the mean over the N seeds, operators or room pairs named; "
+             "*worst* is the worst single run.", "",
+             "| figure | paper | bimnav (95 % interval, worst, N) | agrees? |", "|---|---|---|---|"]
+    lines += [f"| {r['figure']} | {r['paper']} | {r['bimnav']} | {r['agrees']} |" for r in rows]
+    return "\n".join(lines) + "\n\n"
