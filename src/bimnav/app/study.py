@@ -2,7 +2,8 @@
 
 The log is one CSV of events: ``participant, mode, t_s, kind, name, value`` — ``kind`` is
 ``click`` (``name`` the control clicked) or ``result`` (``completion_time_s``,
-``explored_area_m2``, ``hazard_crossings``, ``rooms_visited``). ``bimnav study analyze`` reads it
+``explored_area_m2``, ``hazard_crossings``, ``rooms_visited``; a run that did not finish has results
+but no ``completion_time_s``, and is counted apart). ``bimnav study analyze`` reads it
 back: Table 2, clicks per minute by type and mode; Table 3, the per-participant differences in
 completion time and explored area between the modes, with Wilcoxon signed-rank and paired t-test
 p-values. With simulated operators (the experiments), say plainly that they are not people.
@@ -127,8 +128,12 @@ def analyze(rows: list[dict]) -> dict:
                 entry["wilcoxon_p"] = float(stats.wilcoxon(semantic, basic).pvalue)
                 entry["paired_t_p"] = float(stats.ttest_rel(semantic, basic).pvalue)
             table3[metric] = entry
+    unfinished: dict[str, int] = defaultdict(int)  # runs with results but no completion time: a leg failed
+    for _, mode in set(results) - finished:
+        unfinished[mode] += 1
     return {"table2_clicks_per_minute": table2, "table3_differences": table3,
-            "runs": len(finished), "participants": len({p for p, _ in finished})}
+            "runs": len(finished), "participants": len({p for p, _ in finished}),
+            "unfinished_runs": dict(sorted(unfinished.items()))}
 
 
 def format_tables(analysis: dict) -> str:
@@ -146,4 +151,7 @@ def format_tables(analysis: dict) -> str:
                      f"difference {v['mean_difference']:+9.2f}  ({v['participants']} participants; {tests})")
     if not analysis["table3_differences"]:
         lines.append("  (needs participants who did the task in both modes)")
+    if analysis.get("unfinished_runs"):
+        lines += ["", "Runs not finished (no completion time; left out of both tables): "
+                  + ", ".join(f"{mode} {n}" for mode, n in analysis["unfinished_runs"].items())]
     return "\n".join(lines)

@@ -2,14 +2,31 @@
 
 The robot goes to a goal room and comes back. A* retraces its way; the semantic planner knows which
 rooms the lidar has just scanned (the site state's scan times) and comes back through others. The
-score is the floor area the lidar saw over the whole round trip.
+score is the floor area the lidar saw over the whole round trip — and, since a longer way round sees
+more by driving more, that area per metre driven, over every room of the storey as the goal (a
+distribution, not one pair): :func:`replayed_round_trip` plans each leg as the runtime does and casts
+the lidar's scans along the planned path (no dynamics), which takes a second where driving takes a
+minute; the driven trip of the figure is replayed too, to show how close the two are.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
+from typing import Any
 
-from bimnav.app.experiments.report import OFFICE_A, OFFICE_A_TRIP, demo_model, find_model, write_section
+import numpy as np
+
+from bimnav.app.experiments.report import (
+    OFFICE_A,
+    OFFICE_A_TRIP,
+    demo_model,
+    find_model,
+    headline,
+    show,
+    spread,
+    write_section,
+)
 from bimnav.app.preview import write_preview
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
@@ -35,7 +52,122 @@ def round_trip(building: Building, start: str, goal: str, mode: str, *, seed: in
             "rooms_visited": report.rooms_visited, "trail": twin.score.trail(), "grid": twin.grid}
 
 
-def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None) -> dict:
+SCAN_STEP_M = 0.2  # a scan every 20 cm of path (the robot's lidar scans every 6 cm at 0.6 m/s)
+MIN_AREA_M2 = 4.0
+
+
+def replayed_round_trip(building: Building, start: str, goal: str, mode: str) -> dict:
+    """The round trip ``start`` → ``goal`` → ``start`` in ``mode`` planned, not driven: each leg as the
+    runtime plans it from where the last ended, the lidar's scans (glass as a wall, no noise) cast every
+    :data:`SCAN_STEP_M` along the path into the mission's own coverage bookkeeping, so rooms seen on the
+    way out are marked scanned on the site when the return is planned, as in a driven mission."""
+    from bimnav.geometry import Pose2D
+    from bimnav.geometry.messages import LaserScan
+    from bimnav.sim import _raycast
+
+    site = Site(building)
+    twin = digital_twin(site, building.space(start), localization="truth")
+    runtime, simulator = twin.runtime, twin.simulator
+    world, robot = simulator.world, simulator.robot
+    angles = np.linspace(-math.pi, math.pi, robot.lidar_beams, endpoint=False)
+    low, high = robot.lidar_range_m
+    draws = np.zeros((len(angles), 4))
+    clock = 0.0
+    legs: list[dict[str, Any]] = []
+    for target in (goal, start):
+        simulator.time_s = clock  # the planner weighs how recently each room was scanned
+        path = runtime.plan(building.space(target).id, mode=mode)
+        if path is None:
+            site.close()
+            return {"mode": mode, "ok": False, "reason": runtime.reason}
+        points = path.points
+        steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        along = np.concatenate([[0.0], np.cumsum(steps)])
+        at = np.arange(0.0, along[-1] + 1e-9, SCAN_STEP_M)
+        xs, ys = np.interp(at, along, points[:, 0]), np.interp(at, along, points[:, 1])
+        yaws = np.arctan2(np.gradient(ys), np.gradient(xs)) if len(at) > 1 else np.zeros(1)
+        rooms: list[str] = []
+        for x, y, yaw in zip(xs, ys, yaws):
+            lx, ly = world.local(float(x), float(y))
+            ranges = _raycast.cast(world.cells, world.glass_normal, lx, ly, world.resolution_m, angles + yaw, high,
+                                   draws, 1.0, 0.0, math.radians(90.0), 0.0, 0.0)
+            ranges[(ranges < low) | (ranges > high)] = np.inf
+            pose = Pose2D(float(x), float(y), float(yaw))
+            runtime.coverage.observe(pose, LaserScan(clock, angles, ranges, low, high), clock)
+            clock += SCAN_STEP_M / 0.6
+            room = runtime.room_at(float(x), float(y))
+            if room is not None and (not rooms or rooms[-1] != room.label):
+                rooms.append(room.label)
+        legs.append({"distance_m": path.length_m, "area_after_m2": runtime.coverage.explored_m2, "rooms": rooms})
+        simulator.state.x, simulator.state.y, simulator.state.yaw = float(xs[-1]), float(ys[-1]), float(yaws[-1])
+    site.close()
+    distance = sum(leg["distance_m"] for leg in legs)
+    area = legs[-1]["area_after_m2"]
+    return {"mode": mode, "ok": True, "distance_m": distance, "explored_area_m2": area, "area_per_m": area / distance
+            if distance else 0.0, "return_new_area_m2": area - legs[0]["area_after_m2"],
+            "return_new_rooms": sorted(set(legs[1]["rooms"]) - set(legs[0]["rooms"]))}
+
+
+def storey_round_trips(building: Building, start: str, *, goals: int | None = None) -> list[dict]:
+    """:func:`replayed_round_trip` in both modes from ``start`` to every other room of its storey of at
+    least :data:`MIN_AREA_M2` (those neither mode reaches are counted, not scored); ``goals``: only the
+    first so many (a test's)."""
+    here = building.space(start)
+    rooms = [s for s in building.spaces_on(here.storey or "") if s.id != here.id and s.area_m2 >= MIN_AREA_M2]
+    pairs = []
+    for space in rooms[:goals]:
+        runs = {mode: replayed_round_trip(building, here.id, space.id, mode) for mode in ("basic", "semantic")}
+        pairs.append({"goal": space.label, **runs})
+    return pairs
+
+
+def _storey_summary(pairs: list[dict]) -> dict:
+    scored = [p for p in pairs if p["basic"]["ok"] and p["semantic"]["ok"]]
+    gain = [p["semantic"]["explored_area_m2"] - p["basic"]["explored_area_m2"] for p in scored]
+    per_m = [p["semantic"]["area_per_m"] - p["basic"]["area_per_m"] for p in scored]
+    extra = [p["semantic"]["distance_m"] - p["basic"]["distance_m"] for p in scored]
+    return {"pairs": len(pairs), "scored": len(scored), "area_gain_m2": spread(gain, worst="min"),
+            "area_per_m_gain": spread(per_m, worst="min"), "extra_distance_m": spread(extra),
+            "basic_area_per_m": spread([p["basic"]["area_per_m"] for p in scored], worst="min"),
+            "semantic_area_per_m": spread([p["semantic"]["area_per_m"] for p in scored], worst="min"),
+            "semantic_return_new_room": sum(bool(p["semantic"]["return_new_rooms"]) for p in scored),
+            "semantic_more_per_m": sum(d > 0 for d in per_m)}
+
+
+def _plot_storey(pairs: list[dict], path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scored = [p for p in pairs if p["basic"]["ok"] and p["semantic"]["ok"]]
+    fig, (scatter, hist) = plt.subplots(1, 2, figsize=(10, 4))
+    b = [p["basic"]["area_per_m"] for p in scored]
+    s = [p["semantic"]["area_per_m"] for p in scored]
+    new = [bool(p["semantic"]["return_new_rooms"]) for p in scored]
+    scatter.scatter(b, s, c=["tab:orange" if n else "tab:blue" for n in new], s=18)
+    top = max([*b, *s, 1.0]) * 1.05
+    scatter.plot([0, top], [0, top], color="0.5", lw=0.8)
+    scatter.scatter([], [], c="tab:orange", label="semantic return visits a new room")
+    scatter.scatter([], [], c="tab:blue", label="it does not")
+    scatter.set_xlabel("A*: floor seen per metre driven (m²/m)")
+    scatter.set_ylabel("semantic: floor seen per metre driven (m²/m)")
+    scatter.legend(fontsize=8)
+    scatter.set_title("each goal room, one point")
+    hist.hist([q - p for p, q in zip(b, s)], bins=20, color="tab:gray")
+    hist.axvline(0.0, color="k", lw=0.8)
+    hist.set_xlabel("semantic − A*, floor seen per metre (m²/m)")
+    hist.set_ylabel("goal rooms")
+    hist.set_title("the difference, over the storey")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goals: int | None = None) -> dict:
+    """Fig. 12 driven on one pair per building, and replayed from its start to every room of the storey
+    (``goals``: only the first so many rooms)."""
     from bimnav.ifc import load_building
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -71,4 +203,42 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None) -> d
                               (semantic["trail"], "gold", "semantic there and back")],
                       title=f"{building.name}: round trips")
         lines += [f"![{key} round trips]({picture})", ""]
+        replayed = {mode: replayed_round_trip(building, start, goal, mode) for mode in ("basic", "semantic")}
+        entry["replayed"] = replayed
+        if all(r["ok"] for r in replayed.values()):
+            lines += ["Per metre driven the driven trip saw "
+                      f"{basic['explored_area_m2'] / max(basic['distance_m'], 1e-9):.1f} m²/m (A*) and "
+                      f"{semantic['explored_area_m2'] / max(semantic['distance_m'], 1e-9):.1f} m²/m (semantic). The "
+                      "same trip planned and replayed (no dynamics): A* "
+                      f"{replayed['basic']['distance_m']:.1f} m, {replayed['basic']['explored_area_m2']:.1f} m²; semantic "
+                      f"{replayed['semantic']['distance_m']:.1f} m, {replayed['semantic']['explored_area_m2']:.1f} m².", ""]
+        pairs = storey_round_trips(building, building.space(start).id, goals=goals)
+        storey = _storey_summary(pairs)
+        entry["storey"] = storey | {"pairs_detail": pairs}
+        label = building.storey(building.space(start).storey or "").name
+        picture = f"coverage_{key}_storey.png"
+        _plot_storey(pairs, out_dir / picture, f"{building.name}, {label}: round trips from {entry['start']} "
+                                                   f"to each room ({storey['scored']} rooms)")
+        lines += [f"**Every room of {label} as the goal** (round trips from {entry['start']}, planned and replayed, "
+                  f"{storey['scored']} of {storey['pairs']} rooms of ≥ {MIN_AREA_M2:g} m² reached in both modes; mean "
+                  "[95 % interval], worst room):", "",
+                  "| | A* | semantic | semantic − A* |", "|---|---|---|---|",
+                  f"| floor seen per metre (m²/m) | {show(storey['basic_area_per_m'])} | "
+                  f"{show(storey['semantic_area_per_m'])} | {show(storey['area_per_m_gain'])} |",
+                  f"| floor seen (m²) | | | {show(storey['area_gain_m2'], 1)} |",
+                  f"| distance (m) | | | {show(storey['extra_distance_m'], 1)} |", "",
+                  f"The semantic return visits a room the way out did not on {storey['semantic_return_new_room']} of "
+                  f"{storey['scored']} trips; it sees more floor per metre driven than A* on "
+                  f"{storey['semantic_more_per_m']} of {storey['scored']}.", "", f"![{key} storey]({picture})", ""]
+        if key == "office_a" or len(cases) == 1:
+            g = storey["area_per_m_gain"]
+            summary["headline"] = [
+                headline(f"Fig. 12: the semantic return sees more ({building.name}, {entry['start']} → "
+                         f"{entry['goal']})", "shown, no figure", f"{entry['area_gain_m2']:+.1f} m² (one pair, one seed; "
+                         f"{semantic['distance_m']:.0f} m driven against {basic['distance_m']:.0f} m)",
+                         "yes: more floor, by driving further"),
+                headline(f"Fig. 12 per metre driven, every room of {label} as the goal", "not given",
+                         show(g, 2, " m²/m"),
+                         f"not comparable: semantic more per metre on {storey['semantic_more_per_m']}/{storey['scored']}, "
+                         f"a new room on the return on {storey['semantic_return_new_room']}/{storey['scored']}")]
     return write_section(out_dir, "coverage", "\n".join(lines), summary, paper=PAPER)

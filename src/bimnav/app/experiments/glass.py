@@ -7,21 +7,37 @@ BIM-aware bridge (in glass zones it fuses the filter's poses at a tenth of their
 through the jump gate), and the paper's switch (pure dead reckoning in glass zones) — each over
 several seeds, scored against the simulator's truth: RMSE in the glass zone and elsewhere, the
 largest error, estimate jumps of more than 0.5 m in one control period, missions that arrived.
+
+The lidar's glass model (``SensorSpec.glass_*`` in ``sim/robot.py``) was chosen, not measured: the
+sensitivity sweep moves each of its five numbers to a lower and a higher value (the others kept) and
+drives the filter alone and the bridge again, to show how the headline — the bridge's RMSE along the
+glass against the filter's — moves, and where it stops holding.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
 import numpy as np
 
-from bimnav.app.experiments.report import write_section
+from bimnav.app.experiments.report import headline, show, spread, write_section
 from bimnav.building import Building
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import MissionRuntime, Site
 from bimnav.sim import Simulator, demo_world
+from bimnav.sim.robot import SensorSpec
+
+# each chosen number of the glass model: (the model's value, a lower and a higher one to try)
+GLASS_SWEEP = {
+    "glass_normal_incidence_deg": (4.0, 30.0),
+    "glass_normal_return_p": (0.5, 1.0),
+    "glass_oblique_pass_p": (0.4, 0.95),
+    "glass_spurious_spread": (0.2, 1.6),
+    "glass_mirror_p": (0.2, 0.95),
+}
 
 # summary key → (LocalizedPose mode, glass_trust, label)
 MODES = {
@@ -40,13 +56,14 @@ PAPER = ("Fig. 10 (the paper, the real robot along a glass wall): AMCL's error g
          "drifts over the 26 m corridor more than the gated bridge does.")
 
 
-def glass_mission(building: Building, mode: str, seed: int) -> dict:
-    """One mission on the estimated pose, ``mode`` a key of :data:`MODES`; the error trace and its scores."""
+def glass_mission(building: Building, mode: str, seed: int, sensors: SensorSpec | None = None) -> dict:
+    """One mission on the estimated pose, ``mode`` a key of :data:`MODES`; the error trace and its scores
+    (``sensors``: another lidar glass model than the simulator's default)."""
     site = Site(building)
     for name in CLOSED_ROUTES:
         site.set_hazard(name)
     grid = site.grid()
-    simulator = Simulator(demo_world(building, grid), START, seed=seed)
+    simulator = Simulator(demo_world(building, grid), START, seed=seed, sensors=sensors or SensorSpec())
     kind, trust, _ = MODES[mode]
     pose = LocalizedPose(grid, START, mode=kind, seed=seed, glass_trust=trust)
     runtime = MissionRuntime(site, grid, simulator, pose)
@@ -96,7 +113,58 @@ def run_glass_experiment(building: Building, *, seeds: int = 10) -> dict:
     return {"summary": summary, "runs": runs}
 
 
-def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10) -> dict:
+def glass_sensitivity(building: Building, *, seeds: int = 1, base: dict | None = None) -> dict:
+    """The filter alone and the bridge driven again with each glass parameter at its lower and higher
+    value (:data:`GLASS_SWEEP`), over ``seeds`` seeds; ``base``: the model's own runs (``runs`` of
+    :func:`run_glass_experiment`) for the middle point. Per value: the two RMSEs along the glass, their
+    ratio (bridge ÷ filter), the filter's jumps."""
+    default = SensorSpec()
+    out: dict = {"seeds": seeds}
+    for name, (lower, higher) in GLASS_SWEEP.items():
+        points = []
+        for value in (lower, getattr(default, name), higher):
+            if value == getattr(default, name) and base is not None:
+                runs = {mode: base[mode][:seeds] for mode in ("pf", "bridge")}
+            else:
+                sensors = dataclasses.replace(default, **{name: value})  # type: ignore[arg-type]
+                runs = {mode: [glass_mission(building, mode, seed, sensors) for seed in range(seeds)]
+                        for mode in ("pf", "bridge")}
+            pf = [r["rmse_glass_m"] or 0.0 for r in runs["pf"]]
+            bridge = [r["rmse_glass_m"] or 0.0 for r in runs["bridge"]]
+            points.append({"value": value, "pf_rmse_glass_m": float(np.mean(pf)),
+                           "bridge_rmse_glass_m": float(np.mean(bridge)),
+                           "ratio": float(np.mean(bridge) / max(np.mean(pf), 1e-9)),
+                           "pf_jumps": int(sum(r["jumps_over_0_5m"] for r in runs["pf"])),
+                           "bridge_jumps": int(sum(r["jumps_over_0_5m"] for r in runs["bridge"])),
+                           "arrived": sum(r["outcome"] == "SUCCEEDED" for m in runs.values() for r in m)})
+        out[name] = {"default": getattr(default, name), "points": points}
+    return out
+
+
+def _plot_sensitivity(sweep: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = [k for k in GLASS_SWEEP if k in sweep]
+    fig, axes = plt.subplots(1, len(names), figsize=(3.4 * len(names), 3.4), sharey=True)
+    for ax, name in zip(np.atleast_1d(axes), names):
+        points = sweep[name]["points"]
+        x = [p["value"] for p in points]
+        ax.plot(x, [p["pf_rmse_glass_m"] for p in points], "o-", label="particle filter alone")
+        ax.plot(x, [p["bridge_rmse_glass_m"] for p in points], "s-", label="BIM-aware bridge")
+        ax.axvline(sweep[name]["default"], color="0.6", ls=":", label="the model's value")
+        ax.set_xlabel(name.removeprefix("glass_"))
+    np.atleast_1d(axes)[0].set_ylabel("RMSE along the glass (m)")
+    np.atleast_1d(axes)[0].legend(fontsize=7)
+    fig.suptitle(f"Fig. 10's headline against the lidar glass model's chosen numbers ({sweep['seeds']} seed(s))")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10, sweep_seeds: int = 1) -> dict:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -122,12 +190,55 @@ def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10
     fig.tight_layout()
     fig.savefig(out_dir / "glass_fig10.png", dpi=120)
     plt.close(fig)
-    rows = ["| mode | RMSE glass (m) | RMSE elsewhere (m) | max error (m) | jumps > 0.5 m | missions |",
+    rows = ["| mode | RMSE glass (m) | RMSE elsewhere (m) | max error (m) | jumps > 0.5 m per seed | missions |",
             "|---|---|---|---|---|---|"]
     for mode, (_, _, label) in MODES.items():
         s = summary[mode]
-        rows.append(f"| {label} | {s['rmse_glass_m']:.3f} | {s['rmse_elsewhere_m']:.3f} | {s['max_error_m']:.2f} | "
-                    f"{s['jumps_over_0_5m']} | {s['missions_succeeded']}/{s['seeds']} |")
-    write_section(out_dir, "glass", "## Localization near glass (paper Fig. 10)\n\n" + "\n".join(rows)
-                  + "\n\n![error over time](glass_fig10.png)\n", summary, paper=PAPER)
+        per = s["per_seed"]
+        s["spread"] = {"rmse_glass_m": spread([r["rmse_glass_m"] for r in per if r["rmse_glass_m"] is not None]),
+                       "rmse_elsewhere_m": spread([r["rmse_elsewhere_m"] for r in per]),
+                       "jumps_over_0_5m": spread([r["jumps_over_0_5m"] for r in per])}
+        rows.append(f"| {label} | {show(s['spread']['rmse_glass_m'], 3)} | {show(s['spread']['rmse_elsewhere_m'], 3)} | "
+                    f"{s['max_error_m']:.2f} | {show(s['spread']['jumps_over_0_5m'], 1)} | "
+                    f"{s['missions_succeeded']}/{s['seeds']} |")
+    ratio = spread([b["rmse_glass_m"] / max(p["rmse_glass_m"], 1e-9) for p, b in
+                    zip(summary["pf"]["per_seed"], summary["bridge"]["per_seed"])
+                    if p["rmse_glass_m"] is not None and b["rmse_glass_m"] is not None])
+    summary["bridge_to_pf_glass_ratio"] = ratio
+    summary["headline"] = [
+        headline("Fig. 10: the bridge's error along the glass ÷ the filter's", "lower (traces only, no RMSE)",
+                 show(ratio, 2), "yes: lower on every seed" if ratio["n"] and ratio["worst"] < 1 else
+                 ("partly: lower on average, not on every seed" if ratio["n"] and ratio["mean"] < 1 else "no")),
+        headline("Fig. 10: the filter alone's RMSE along the glass", "grows along the glass (no number)",
+                 show(summary["pf"]["spread"]["rmse_glass_m"], 3, " m"), "not comparable: the paper gives no number")]
+    text = ("## Localization near glass (paper Fig. 10)\n\n"
+            f"Over {seeds} seeds per mode, mean [bootstrap 95 % interval], worst seed (N = seeds):\n\n"
+            + "\n".join(rows) + f"\n\nThe bridge's RMSE along the glass ÷ the filter's, per seed: {show(ratio, 2)}."
+            "\n\n![error over time](glass_fig10.png)\n")
+    if sweep_seeds:
+        sweep = glass_sensitivity(building, seeds=min(sweep_seeds, seeds), base=result["runs"])
+        summary["sensitivity"] = sweep
+        _plot_sensitivity(sweep, out_dir / "glass_sensitivity.png")
+        text += "\n" + _sensitivity_text(sweep) + "\n\n![the glass model's numbers swept](glass_sensitivity.png)\n"
+    write_section(out_dir, "glass", text, summary, paper=PAPER)
     return summary
+
+
+def _sensitivity_text(sweep: dict) -> str:
+    lines = ["### Sensitivity to the lidar's glass model (chosen, not measured)", "",
+             f"Each number of `SensorSpec`'s glass model at a lower, the model's, and a higher value, the others kept; "
+             f"the filter alone and the bridge, seed{'s 0–' + str(sweep['seeds'] - 1) if sweep['seeds'] > 1 else ' 0'} "
+             "(RMSE along the glass, m; bridge ÷ filter; the filter's jumps > 0.5 m):", "",
+             "| parameter | value | filter alone | bridge | ratio | filter's jumps | missions arrived |",
+             "|---|---|---|---|---|---|---|"]
+    broken = []
+    for name in GLASS_SWEEP:
+        for p in sweep[name]["points"]:
+            mark = " (the model's)" if p["value"] == sweep[name]["default"] else ""
+            lines.append(f"| `{name}` | {p['value']:g}{mark} | {p['pf_rmse_glass_m']:.3f} | {p['bridge_rmse_glass_m']:.3f} | "
+                         f"{p['ratio']:.2f} | {p['pf_jumps']} | {p['arrived']}/{2 * sweep['seeds']} |")
+            if p["ratio"] >= 1.0:
+                broken.append(f"`{name}` = {p['value']:g}")
+    lines += ["", ("The bridge stays below the filter along the glass at every value tried." if not broken else
+                   "The bridge is *not* below the filter at " + ", ".join(broken) + ".")]
+    return "\n".join(lines)

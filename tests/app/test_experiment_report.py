@@ -1,0 +1,128 @@
+"""How the reproduction report gives its figures (issue #20): each with N, a bootstrap 95 % interval
+and the worst case; the first table against the paper; the study's sweep computed from its runs; a leg
+that fails is not a finished run. Cheap: tiny inputs, the experiments themselves do the big runs."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from bimnav.app.experiments.report import headline, show, spread
+
+
+def test_spread_gives_n_the_mean_a_bootstrap_interval_and_the_worst_case():
+    rng = np.random.default_rng(3)
+    data = rng.normal(10.0, 2.0, 400)
+    s = spread(data, resamples=4000)
+    # the oracle: for a large sample the bootstrap interval of the mean is the normal one, mean ± 1.96 sd/√n
+    half = 1.96 * data.std(ddof=1) / math.sqrt(len(data))
+    assert s["n"] == 400 and s["mean"] == pytest.approx(data.mean())
+    assert s["low"] == pytest.approx(data.mean() - half, abs=0.15 * half)
+    assert s["high"] == pytest.approx(data.mean() + half, abs=0.15 * half)
+    assert s["worst"] == data.max() and spread(data, worst="min")["worst"] == data.min()
+    assert spread(data) == spread(data)  # seeded: the same interval each time
+    one = spread([4.0])
+    assert (one["n"], one["low"], one["high"], one["worst"]) == (1, 4.0, 4.0, 4.0)
+    assert spread([])["n"] == 0 and show(spread([])) == "– (N = 0)"
+    assert show(spread([1.0, 1.0, 1.0]), 1, " s") == "1.0 s [1.0, 1.0], worst 1.0 s (N = 3)"
+    with pytest.raises(ValueError):
+        spread([1.0], worst="median")
+
+
+def test_the_report_opens_with_every_number_beside_the_paper_and_counts_the_disagreements():
+    from bimnav.app.experiments.runner import agreement_table
+
+    summaries = {"glass": {"headline": [headline("Fig. 10 ratio", "lower", "0.2 [0.1, 0.3]", "yes")]},
+                 "study": {"headline": [headline("Table 3 time", "−47 s", "+80 s", "no: semantic slower"),
+                                        headline("Table 3 area", "+80.79 m²", "+0.3 m²", "partly: not significant")]}}
+    table = agreement_table(summaries)
+    first = table.splitlines()[0]
+    assert "2 of 3" in first and "Table 3 time" in first and "Table 3 area" in first and "Fig. 10" not in first
+    assert "| figure | paper | bimnav (95 % interval, worst, N) | agrees? |" in table
+    assert table.count("\n| ") == 4  # the header and the three rows
+    assert agreement_table({}) == ""
+
+
+def _run(participant: int, mode: str, think: float, drive: float, mean: float, legs=()) -> dict:
+    return {"participant": f"p{participant}", "mode": mode, "think_s": think, "drive_s": drive,
+            "think_mean_s": mean, "completion_time_s": think + drive, "finished": True, "legs": list(legs)}
+
+
+def test_the_study_sweep_moves_table_3_as_a_hand_computation_says():
+    from bimnav.app.experiments.study_sim import OperatorModel, sensitivity
+
+    def leg(crossed, noticed, t):
+        return {"crossed": crossed, "noticed": noticed, "think_s": 0.0, "drive_s": t}
+
+    # two operators; semantic thinks 30 s less and drives 100 s more than basic
+    runs = [_run(0, "semantic", 50, 500, 4.0), _run(0, "basic", 80, 400, 4.0, [leg(True, True, 150), leg(True, False, 90)]),
+            _run(1, "semantic", 70, 520, 5.0), _run(1, "basic", 100, 420, 5.0, [leg(True, False, 90), leg(False, False, 60)])]
+    model = OperatorModel(notice_hazard_p=0.5, retry_p=0.25)
+    sweep = sensitivity(runs, model)
+    think = sweep["think_scale"]
+    at = dict(zip(think["x"], think["y"]))
+    assert at[1.0]["mean"] == pytest.approx(70.0)  # (−30 + 100), both operators
+    assert at[2.0]["mean"] == pytest.approx(40.0)  # 2·(−30) + 100
+    assert think["break_even"] == pytest.approx(100 / 30)
+    retry = dict(zip(sweep["retry_p"]["x"], sweep["retry_p"]["y"]))
+    # 0.75 more retry probability: 0.75 · 5 legs (four rooms and back) · 2 decisions · the operator's mean
+    assert retry[1.0]["mean"] == pytest.approx(70.0 - 0.75 * 5 * 2 * 4.5)
+    slip = dict(zip(sweep["semantic_slip_p"]["x"], sweep["semantic_slip_p"]["y"]))
+    assert slip[0.5]["mean"] == pytest.approx(70.0 + 0.5 * 5 * 2 * 4.5)
+    notice = sweep["notice_hazard_p"]
+    assert notice["detour_extra_s"] == pytest.approx(150 - 90)  # noticed legs against direct ones
+    at = dict(zip(notice["x"], notice["y"]))
+    # operator 0: 2 crossing legs, 1 noticed; operator 1: 1 crossing, 0 noticed. At p = 1 basic gains
+    # (2 − 1)·60 and (1 − 0)·60 s, so semantic − basic falls by 60 s for each
+    assert at[1.0]["mean"] == pytest.approx(70.0 - 60.0)
+    assert dict(zip(notice["x"], notice["crossing_runs"]))[0.5] == pytest.approx(((1 - 0.25) + (1 - 0.5)) / 2)
+
+
+def test_a_leg_that_times_out_is_not_logged_as_a_finished_run(tmp_path, monkeypatch):
+    """Two seconds of robot time a leg: at most 1.6 m at the Jackal's 0.8 m/s, and BUREAU 201 is some
+    20 m from CORRIDOR OUEST, so no room is reached (the last leg, back to where it still stands, is)."""
+    from bimnav.app.experiments import study_sim
+    from bimnav.app.experiments.report import demo_model
+    from bimnav.app.study import StudyLog, analyze, format_tables
+
+    monkeypatch.setattr(study_sim, "TASK", dataclasses.replace(study_sim.TASK, limit_s=2.0))
+    log = StudyLog()
+    run = study_sim.operator_run(demo_model(tmp_path), "semantic", 0, log, seed=0, localization="truth")
+    assert not run["finished"]
+    assert [reason.split(":")[0] for reason in run["failed_legs"]] == list(study_sim.TASK.visit)
+    assert all("FAILED" in reason for reason in run["failed_legs"])
+    results = {row[4]: row[5] for row in log.rows if row[3] == "result"}
+    assert "completion_time_s" not in results and results["failed_legs"] == len(study_sim.TASK.visit)
+    rows = [dict(zip(("participant", "mode", "t_s", "kind", "name", "value"), row)) for row in log.rows]
+    analysis = analyze(rows)
+    assert analysis["runs"] == 0 and analysis["unfinished_runs"] == {"semantic": 1}
+    assert "Runs not finished" in format_tables(analysis)
+
+
+def test_a_replayed_round_trip_sees_what_its_path_passes_and_the_semantic_return_takes_another_way(tmp_path):
+    from bimnav.app.experiments.coverage import replayed_round_trip
+    from bimnav.app.experiments.report import demo_model
+    from bimnav.app.twin import digital_twin
+    from bimnav.navigation import Site
+    from bimnav.navigation.cascade import plan_basic
+
+    building = demo_model(tmp_path)
+    basic = replayed_round_trip(building, "CORRIDOR OUEST", "CORRIDOR EST", "basic")
+    semantic = replayed_round_trip(building, "CORRIDOR OUEST", "CORRIDOR EST", "semantic")
+    # the oracle for A*: there and back is twice the one A* path between the two interior points, give or
+    # take the start cell (the robot starts where it can turn, not at the interior point)
+    site = Site(building)
+    twin = digital_twin(site, building.space("CORRIDOR OUEST"), localization="truth")
+    one_way = plan_basic(twin.runtime.obstacles.planning(keepout=False), twin.simulator.true_pose().xy,
+                         building.space("CORRIDOR EST").interior_point).length_m
+    assert basic["distance_m"] == pytest.approx(2 * one_way, rel=0.05)
+    assert basic["return_new_rooms"] == []  # A* comes back the way it went
+    assert semantic["return_new_rooms"]  # the semantic planner comes back through a room not seen
+    free = float((~(twin.grid.occupied | twin.grid.unknown)).sum()) * twin.grid.frame.resolution_m ** 2
+    for r in (basic, semantic):
+        assert 0 < r["explored_area_m2"] <= free
+        assert r["area_per_m"] == pytest.approx(r["explored_area_m2"] / r["distance_m"])
+    assert semantic["return_new_area_m2"] > basic["return_new_area_m2"]
