@@ -56,16 +56,19 @@ SCAN_STEP_M = 0.2  # a scan every 20 cm of path (the robot's lidar scans every 6
 MIN_AREA_M2 = 4.0
 
 
-def replayed_round_trip(building: Building, start: str, goal: str, mode: str) -> dict:
+def replayed_round_trip(building: Building, start: str, goal: str, mode: str, *, grid=None) -> dict:
     """The round trip ``start`` → ``goal`` → ``start`` in ``mode`` planned, not driven: each leg as the
     runtime plans it from where the last ended, the lidar's scans (glass as a wall, no noise) cast every
     :data:`SCAN_STEP_M` along the path into the mission's own coverage bookkeeping, so rooms seen on the
-    way out are marked scanned on the site when the return is planned, as in a driven mission."""
+    way out are marked scanned on the site when the return is planned, as in a driven mission. ``grid``:
+    the storey's occupancy grid, built once for many trips (the replay changes nothing on it)."""
     from bimnav.geometry import Pose2D
     from bimnav.geometry.messages import LaserScan
     from bimnav.sim import _raycast
 
     site = Site(building)
+    if grid is not None:
+        site.grid = lambda storey=None, **_: grid  # type: ignore[method-assign]
     twin = digital_twin(site, building.space(start), localization="truth")
     runtime, simulator = twin.runtime, twin.simulator
     world, robot = simulator.world, simulator.robot
@@ -114,9 +117,12 @@ def storey_round_trips(building: Building, start: str, *, goals: int | None = No
     first so many (a test's)."""
     here = building.space(start)
     rooms = [s for s in building.spaces_on(here.storey or "") if s.id != here.id and s.area_m2 >= MIN_AREA_M2]
+    template = Site(building)
+    grid = template.grid(here.storey)
+    template.close()
     pairs = []
     for space in rooms[:goals]:
-        runs = {mode: replayed_round_trip(building, here.id, space.id, mode) for mode in ("basic", "semantic")}
+        runs = {mode: replayed_round_trip(building, here.id, space.id, mode, grid=grid) for mode in ("basic", "semantic")}
         pairs.append({"goal": space.label, **runs})
     return pairs
 
