@@ -137,9 +137,6 @@ def main() -> None:
     priced = time.perf_counter()
     planner._bound(building.spaces[-1].id, building.spaces[0].id)  # landmarks and CSR arrays, on first use
     bounded = time.perf_counter()
-    print(f"\n(precomputation for the campus of {len(building.spaces)} rooms and {len(planner.map.passages)} passages: "
-          f"semantic map {built - started:.2f} s, planner (prices, route steps) {priced - built:.2f} s, "
-          f"landmarks + CSR {bounded - priced:.2f} s)")
     digraph = nx.DiGraph()
     for edge_id, passage in planner.map.passages.items():
         digraph.add_edge(passage.tail, passage.head, weight=planner.passage_weight(edge_id))
@@ -160,11 +157,17 @@ def main() -> None:
         peer.append(statistics.median(times[1]))
         expected = nx.dijkstra_path_length(digraph, a, b)
         assert expected <= route.total_weight + 1e-9
-    print_table(f"One route query, {len(building.spaces):,}-room campus, {len(pairs)} random office pairs "
-                "(median over pairs of each pair's median of 3)",
+    print_table(f"One route query, {len(building.spaces):,}-room campus ({len(planner.map.passages):,} passages), "
+                f"{len(pairs)} random office pairs (median over pairs of each pair's median of 3); the "
+                "precomputation the query relies on, once, beside it",
                 {"peer: networkx.dijkstra_path": statistics.median(peer),
-                 "bimnav RoomPlanner.route": statistics.median(ours)},
+                 "bimnav RoomPlanner.route": statistics.median(ours),
+                 "  precomputation: semantic map (once)": built - started,
+                 "  precomputation: planner prices, route steps (once)": priced - built,
+                 "  precomputation: landmarks (ALT) + CSR (once, first query)": bounded - priced},
                 "peer: networkx.dijkstra_path", "bimnav median <= 0.00025 s")
+    print(f"  queries before the landmarks pay for themselves against the peer: "
+          f"{(bounded - priced) / max(statistics.median(peer) - statistics.median(ours), 1e-12):.0f}")
 
     office = load_building(OFFICE_A)
     office_planner = RoomPlanner(build_semantic_map(office))
