@@ -11,7 +11,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bimnav.app.experiments.report import OFFICE_A, OFFICE_A_TRIP, demo_model, find_model, write_section
+from bimnav.app.experiments.report import (
+    OFFICE_A,
+    OFFICE_A_TRIP,
+    demo_model,
+    find_model,
+    headline,
+    write_section,
+)
 from bimnav.app.preview import write_preview
 from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.building import Building
@@ -92,4 +99,16 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None) -> dic
                           title=f"{building.name}: driven paths{' with the construction zone' if hazards else ''}")
             lines += ["", f"![{key}{suffix}]({picture})"]
         lines.append("")
+    headlines: list[dict] = []
+    for b in summary["buildings"].values():
+        runs = b["runs"]
+        if b["hazard"] is None or "semantic+hazard" not in runs:
+            continue
+        semantic, basic = runs["semantic+hazard"]["hazard_crossings"], runs["basic+hazard"]["hazard_crossings"]
+        headlines.append(headline(f"Fig. 11 ({b['building']}, zone {b['hazard']}): crossings, semantic / A*",
+                             "0 / A* would cross (paths shown, no numbers)", f"{semantic} / {basic} (one seed)",
+                             "yes" if semantic == 0 and basic > 0 else "no"))
+    summary["headline"] = headlines
+    lines += ["One mission per mode and case (seed 0): N = 1, no interval; the missions section drives the "
+              "semantic mode over many pairs and two seeds."]
     return write_section(out_dir, "hazard", "\n".join(lines), summary, paper=PAPER)
