@@ -108,11 +108,11 @@ def run_missions_experiment(out_dir: Path, *, pairs: int = 20, seeds: tuple[int,
     if skipped:
         lines += ["", f"*Skipped (not found; set BIMNAV_SHARED): {', '.join(skipped)}.*"]
     outcomes = [float(r["outcome"] == "SUCCEEDED") for e in summary["buildings"].values() for r in e["runs_detail"]]
-    rate = spread(outcomes, worst="min")
-    summary["success_rate"] = rate
+    share = spread(outcomes, worst="min")
+    summary["success_rate"] = share
     summary["headline"] = [headline("missions between random rooms of real floors: share that succeeded",
-                                    "not in the paper", show(rate, 3),
+                                    "not in the paper", show(share, 3),
                                     "not comparable: the paper drives chosen rooms of one site")]
-    lines += ["", f"Share of missions that succeeded, over every building: {show(rate, 3)} (the interval is the "
+    lines += ["", f"Share of missions that succeeded, over every building: {show(share, 3)} (the interval is the "
               "bootstrap's over the missions, which are not independent: two seeds per pair)."]
     return write_section(out_dir, "missions", "\n".join(lines), summary, paper=PAPER)
