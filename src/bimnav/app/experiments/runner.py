@@ -74,4 +74,8 @@ def agreement_table(summaries: dict) -> str:
              "*worst* is the worst single run.", "",
              "| figure | paper | bimnav (95 % interval, worst, N) | agrees? |", "|---|---|---|---|"]
     lines += [f"| {r['figure']} | {r['paper']} | {r['bimnav']} | {r['agrees']} |" for r in rows]
+    bare = [name for name in NAMES if name in summaries and not (summaries[name] or {}).get("headline")]
+    if bare:
+        lines += ["", f"Not in this table (their sections give their own numbers, without intervals here): "
+                  f"{', '.join(bare)}."]
     return "\n".join(lines) + "\n\n"
