@@ -304,6 +304,7 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
     semantic_slower = time_diff["n"] and time_diff["low"] > 0
     extra_m = parts["semantic"]["distance_m"]["mean"] - parts["basic"]["distance_m"]["mean"] if pairs else 0.0
     think_gap = parts["basic"]["think_s"]["mean"] - parts["semantic"]["think_s"]["mean"] if pairs else 0.0
+    speeds = {m: parts[m]["speed_mps"]["mean"] or 0.0 for m in parts}
     drive_gap = parts["semantic"]["drive_s"]["mean"] - parts["basic"]["drive_s"]["mean"] if pairs else 0.0
     summary["headline"] = [
         headline("Table 2: basic ÷ semantic clicks per minute", "1.37×", show(ratio, 2, "×"),
@@ -347,9 +348,10 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
             f"Runs whose path crossed HALL CENTRAL: basic {crossed['basic']:.0%}, semantic {crossed['semantic']:.0%}.",
             "", "### Why the simulated semantic mode is slower", "",
             "Where each mode's time goes (per operator, mean [95 % interval], worst):", "", *rows, "",
-            f"The robot drives at much the same speed in either mode; the semantic mode's runs are longer because its "
-            f"route is: {extra_m:+.0f} m a run on average, {drive_gap:+.0f} s of driving, against {think_gap:.0f} s "
-            "fewer spent deciding. Each leg planned from room to room (HALL CENTRAL flagged):", "", *leg_rows, "",
+            f"The robot's mean speed is {speeds['basic']:.2f} m/s in the basic mode and {speeds['semantic']:.2f} m/s in "
+            f"the semantic mode, so speed does not explain it; the semantic runs are longer because the semantic route "
+            f"is: {extra_m:+.0f} m a run on average, {drive_gap:+.0f} s of driving, against {think_gap:.0f} s fewer "
+            "spent deciding. Each leg planned from room to room (HALL CENTRAL flagged):", "", *leg_rows, "",
             f"Over the task the semantic route is {total['semantic_m']:.0f} m, plain A* {total['astar_m']:.0f} m, and "
             f"the shortest A* path that keeps out of HALL CENTRAL {total['astar_keepout_m']:.0f} m: of the semantic "
             f"route's {total['semantic_m'] - total['astar_m']:.0f} m over A*, "
@@ -358,8 +360,9 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
             "to room centre, not the shortest way). A basic-mode operator who does not notice the red room drives "
             "straight through it, and one who does follows the semantic route's rooms (the model's choice), so the "
             "basic runs are shorter by the legs they cross on. The paper's people took longer in the basic mode; "
-            "what our model leaves out — reading the map, moving the pointer, second thoughts, learning — is all "
-            "on the basic side, which is why the think-time sweep below moves the result.", "",
+            "the costs our model leaves out (reading the map, aiming the pointer at a point, second thoughts) "
+            "would fall more on the basic mode, which takes more clicks a leg: the think-time sweep below shows "
+            "how large they would have to be.", "",
             "![clicks per minute, and each operator's two runs](study_tables.png)"]
     if sweep:
         text += ["", "### Sensitivity of Table 3 to the operator model", "", _sweep_text(sweep), "",
