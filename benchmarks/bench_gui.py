@@ -105,11 +105,11 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         building = load_building(write_demo_building(Path(folder) / "demo.ifc"))
     print("\nControl loop with live viewers")
-    print(f"  {'case':<52} {'median Hz':>10} {'ratio':>8} {'msg/s per viewer':>17}")
+    print(f"  {'case':<58} {'median Hz':>10} {'ratio':>8} {'msg/s per viewer':>17}")
     for label, speedup in (("capped at 20 Hz (the GUI's loop)", 1.0), ("uncapped (never sleeps)", 1e6)):
         alone, watched, per_viewer = measure(building, speedup=speedup, seconds=args.seconds, viewers=args.viewers)
-        print(f"  {f'{label}: peer, no viewer':<52} {alone:10.1f} {1.0:8.3f}")
-        print(f"  {f'{label}: {args.viewers} WebSocket viewers':<52} {watched:10.1f} {watched / alone:8.3f} "
+        print(f"  {f'{label}: peer, no viewer':<58} {alone:10.1f} {1.0:8.3f}")
+        print(f"  {f'{label}: {args.viewers} WebSocket viewers':<58} {watched:10.1f} {watched / alone:8.3f} "
               f"{per_viewer:17.1f}")
     print("  goal: capped ratio >= 0.90, and >= 10 messages/s per viewer; the uncapped ratio is the viewers' cost")
 
