@@ -318,7 +318,9 @@ def _experiment(args: argparse.Namespace) -> int:
         _print_json(summary)
         return 0
     if args.name == "glass":
-        for mode, s in summary.items():
+        from bimnav.app.experiments.glass import MODES
+
+        for mode, s in ((m, summary[m]) for m in MODES):
             print(f"{mode:<7} RMSE glass {s['rmse_glass_m']:.3f} m, elsewhere {s['rmse_elsewhere_m']:.3f} m, "
                   f"jumps > 0.5 m: {s['jumps_over_0_5m']}, missions {s['missions_succeeded']}/{s['seeds']}")
     elif args.name == "missions":

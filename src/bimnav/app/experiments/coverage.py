@@ -140,6 +140,18 @@ def _storey_summary(pairs: list[dict]) -> dict:
             "semantic_more_per_m": sum(d > 0 for d in per_m)}
 
 
+def _reading(storey: dict) -> str:
+    g = storey["area_per_m_gain"]
+    if not g["n"]:
+        return ""
+    if g["high"] < 0:
+        return (" **Per metre driven the semantic round trip sees less floor than A***: the extra floor it sees "
+                "comes from driving further, not from a better way back.")
+    if g["low"] > 0:
+        return " Per metre driven the semantic round trip sees more floor than A*."
+    return " Per metre driven the difference is not significant (its interval includes 0)."
+
+
 def _plot_storey(pairs: list[dict], path: Path, title: str) -> None:
     import matplotlib
 
@@ -235,16 +247,22 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goal
                   f"| distance (m) | | | {show(storey['extra_distance_m'], 1)} |", "",
                   f"The semantic return visits a room the way out did not on {storey['semantic_return_new_room']} of "
                   f"{storey['scored']} trips; it sees more floor per metre driven than A* on "
-                  f"{storey['semantic_more_per_m']} of {storey['scored']}.", "", f"![{key} storey]({picture})", ""]
+                  f"{storey['semantic_more_per_m']} of {storey['scored']}." + _reading(storey), "",
+                  f"![{key} storey]({picture})", ""]
         if key == "office_a" or len(cases) == 1:
-            g = storey["area_per_m_gain"]
+            g, area, extra = storey["area_per_m_gain"], storey["area_gain_m2"], storey["extra_distance_m"]
+            more, scored, new_room = storey["semantic_more_per_m"], storey["scored"], storey["semantic_return_new_room"]
             summary["headline"] = [
-                headline(f"Fig. 12: the semantic return sees more ({building.name}, {entry['start']} → "
-                         f"{entry['goal']})", "shown, no figure", f"{entry['area_gain_m2']:+.1f} m² (one pair, one seed; "
-                         f"{semantic['distance_m']:.0f} m driven against {basic['distance_m']:.0f} m)",
-                         "yes: more floor, by driving further"),
-                headline(f"Fig. 12 per metre driven, every room of {label} as the goal", "not given",
+                headline(f"Fig. 12 ({key}, {entry['start']} → {entry['goal']} and back): floor seen, semantic − A*",
+                         "more (paths shown, no number)", f"{entry['area_gain_m2']:+.1f} m² (one pair, one seed)",
+                         f"yes, by driving {semantic['distance_m']:.0f} m against {basic['distance_m']:.0f} m"),
+                headline(f"Fig. 12 over every room of {label} ({key}) as the goal: floor seen, semantic − A*",
+                         "more (no number)", show(area, 1, " m²"),
+                         ("yes" if area["n"] and area["low"] > 0 else "no") +
+                         f": by driving {extra['mean']:+.1f} m more; a new room on the return on {new_room}/{scored}"),
+                headline(f"Fig. 12 per metre driven, every room of {label} ({key}): semantic − A*", "not given",
                          show(g, 2, " m²/m"),
-                         f"not comparable: semantic more per metre on {storey['semantic_more_per_m']}/{storey['scored']}, "
-                         f"a new room on the return on {storey['semantic_return_new_room']}/{storey['scored']}")]
+                         ("no: less floor per metre" if g["n"] and g["high"] < 0 else
+                          "yes: more per metre" if g["n"] and g["low"] > 0 else "not significant either way")
+                         + f" (semantic more on {more}/{scored})")]
     return write_section(out_dir, "coverage", "\n".join(lines), summary, paper=PAPER)

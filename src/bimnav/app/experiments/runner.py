@@ -42,21 +42,38 @@ def run_experiment(name: str, out_dir: Path, *, seeds: int = 10, seed: int = 0, 
 
 
 def run_all(out_dir: Path, **options) -> dict:
-    summaries, sections, times = {}, [], {}
+    times = {}
     for number, name in enumerate(NAMES, start=1):
         print(f"[{number}/{len(NAMES)}] {name}…", file=sys.stderr, flush=True)
         started = time.perf_counter()
-        summaries[name] = run_experiment(name, out_dir / name, **options)
+        run_experiment(name, out_dir / name, **options)
         times[name] = round(time.perf_counter() - started, 1)
         print(f"      done in {times[name]:.0f} s", file=sys.stderr, flush=True)
-        text = (out_dir / name / f"{name}.md").read_text()
+    return assemble(out_dir, times)
+
+
+def assemble(out_dir: Path, times: dict[str, float] | None = None) -> dict:
+    """``DIR/README.md`` and ``DIR/summary.json`` from the sections in ``DIR/<name>/`` (after
+    :func:`run_all`, or after one section was run again into its folder)."""
+    summaries: dict = {}
+    sections = []
+    for name in NAMES:
+        folder = out_dir / name
+        if not (folder / f"{name}.md").exists():
+            continue
+        summaries[name] = json.loads((folder / "summary.json").read_text())
+        text = (folder / f"{name}.md").read_text()
         sections.append(re.sub(r"!\[([^\]]*)\]\(([^)]+)\)", rf"![\1]({name}/\2)", text))
+    if times is None and (out_dir / "summary.json").exists():
+        times = json.loads((out_dir / "summary.json").read_text()).get("wall_time_s")
+    times = times or {}
     summaries["wall_time_s"] = times
     (out_dir / "summary.json").write_text(json.dumps(summaries, indent=1))
+    walls = ", ".join(f"{k} {v:.0f} s" for k, v in times.items())
     header = ("# bimnav: the paper's results, reproduced in the digital twin\n\n"
               "Gomes Braga et al. 2025, *Intuitive BIM-aided robotic navigation and assets localization with "
-              "semantic user interfaces*. Every number below was computed by `bimnav experiment all` "
-              f"(wall time per section: {', '.join(f'{k} {v:.0f} s' for k, v in times.items())}).\n\n")
+              "semantic user interfaces*. Every number below was computed by `bimnav experiment all`"
+              + (f" (wall time per section: {walls})" if walls else "") + ".\n\n")
     (out_dir / "README.md").write_text(header + agreement_table(summaries) + "\n\n".join(sections))
     return summaries
 
