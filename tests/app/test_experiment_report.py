@@ -126,3 +126,21 @@ def test_a_replayed_round_trip_sees_what_its_path_passes_and_the_semantic_return
         assert 0 < r["explored_area_m2"] <= free
         assert r["area_per_m"] == pytest.approx(r["explored_area_m2"] / r["distance_m"])
     assert semantic["return_new_area_m2"] > basic["return_new_area_m2"]
+
+
+def test_the_report_is_assembled_from_its_sections_with_the_table_first(tmp_path):
+    from bimnav.app.experiments.report import write_section
+    from bimnav.app.experiments.runner import assemble
+
+    write_section(tmp_path / "glass", "glass", "## Glass\n\n![a plot](glass.png)", {
+        "headline": [headline("Fig. 10 ratio", "lower", "0.33", "yes")]}, paper="Fig. 10.")
+    write_section(tmp_path / "study", "study", "## Study", {
+        "headline": [headline("Table 3 time", "−47 s", "+83 s", "no: semantic slower")]}, paper="Tables 2–3.")
+    write_section(tmp_path / "hazard", "hazard", "## Hazard", {}, paper="Fig. 11.")
+    summaries = assemble(tmp_path, {"glass": 1.0, "study": 2.0, "hazard": 3.0})
+    text = (tmp_path / "README.md").read_text()
+    table, glass, study = text.index("| figure |"), text.index("## Glass"), text.index("## Study")
+    assert table < glass < study  # the table first, the sections in the runner's order
+    assert "1 of 2 reproduced numbers do not agree" in text and "Not in this table" in text and "hazard" in text
+    assert "![a plot](glass/glass.png)" in text  # a section's pictures found from the report's folder
+    assert summaries["study"]["headline"][0]["agrees"].startswith("no")
