@@ -137,6 +137,9 @@ def main() -> None:
     priced = time.perf_counter()
     planner._bound(building.spaces[-1].id, building.spaces[0].id)  # landmarks and CSR arrays, on first use
     bounded = time.perf_counter()
+    precomputation = {"  precomputation: semantic map (once)": built - started,
+                      "  precomputation: planner prices, route steps (once)": priced - built,
+                      "  precomputation: landmarks (ALT) + CSR (once, first query)": bounded - priced}
     digraph = nx.DiGraph()
     for edge_id, passage in planner.map.passages.items():
         digraph.add_edge(passage.tail, passage.head, weight=planner.passage_weight(edge_id))
@@ -161,13 +164,12 @@ def main() -> None:
                 f"{len(pairs)} random office pairs (median over pairs of each pair's median of 3); the "
                 "precomputation the query relies on, once, beside it",
                 {"peer: networkx.dijkstra_path": statistics.median(peer),
-                 "bimnav RoomPlanner.route": statistics.median(ours),
-                 "  precomputation: semantic map (once)": built - started,
-                 "  precomputation: planner prices, route steps (once)": priced - built,
-                 "  precomputation: landmarks (ALT) + CSR (once, first query)": bounded - priced},
+                 "bimnav RoomPlanner.route": statistics.median(ours), **precomputation},
                 "peer: networkx.dijkstra_path", "bimnav median <= 0.00025 s")
-    print(f"  queries before the landmarks pay for themselves against the peer: "
-          f"{(bounded - priced) / max(statistics.median(peer) - statistics.median(ours), 1e-12):.0f}")
+    print(f"  queries before the precomputation pays for itself against the peer: "
+          f"{sum(precomputation.values()) / max(statistics.median(peer) - statistics.median(ours), 1e-12):.0f} "
+          "(all of it), "
+          f"{(bounded - priced) / max(statistics.median(peer) - statistics.median(ours), 1e-12):.0f} (the landmarks)")
 
     office = load_building(OFFICE_A)
     office_planner = RoomPlanner(build_semantic_map(office))
