@@ -145,8 +145,8 @@ def _reading(storey: dict) -> str:
     if not g["n"]:
         return ""
     if g["high"] < 0:
-        return (" **Per metre driven the semantic round trip sees less floor than A***: the extra floor it sees "
-                "comes from driving further, not from a better way back.")
+        return (" **Per metre driven the semantic round trip sees less floor than the A\\* one**: the extra floor "
+                "it sees comes from driving further, not from a better way back.")
     if g["low"] > 0:
         return " Per metre driven the semantic round trip sees more floor than A*."
     return " Per metre driven the difference is not significant (its interval includes 0)."
