@@ -100,12 +100,12 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None) -> dic
             lines += ["", f"![{key}{suffix}]({picture})"]
         lines.append("")
     headlines: list[dict] = []
-    for b in summary["buildings"].values():
+    for key, b in summary["buildings"].items():
         runs = b["runs"]
         if b["hazard"] is None or "semantic+hazard" not in runs:
             continue
         semantic, basic = runs["semantic+hazard"]["hazard_crossings"], runs["basic+hazard"]["hazard_crossings"]
-        headlines.append(headline(f"Fig. 11 ({b['building']}, zone {b['hazard']}): crossings, semantic / A*",
+        headlines.append(headline(f"Fig. 11 ({key}, zone {b['hazard']}): crossings, semantic / A*",
                              "0 / A* would cross (paths shown, no numbers)", f"{semantic} / {basic} (one seed)",
                              "yes" if semantic == 0 and basic > 0 else "no"))
     summary["headline"] = headlines

@@ -319,7 +319,9 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
                  else ("partly: more, but the interval includes 0 (not significant)" if area_diff["n"]
                        and area_diff["mean"] > 0 and area_diff["low"] <= 0 else "no")),
         headline("basic-mode runs that crossed the red room", "31.8 %", show(crossing, 2),
-                 _agree(0.318, crossing, "no: it follows from the chosen NOTICE_HAZARD_P (see the sweep)")),
+                 "yes, within a wide interval; the chosen NOTICE_HAZARD_P sets it (see the sweep)"
+                 if crossing["n"] and crossing["low"] <= 0.318 <= crossing["high"]
+                 else "no: the chosen NOTICE_HAZARD_P sets it (see the sweep)"),
         headline("semantic-mode runs that crossed the red room", "0 %", f"{crossed['semantic']:.0%} (N = {operators})",
                  "yes" if crossed["semantic"] == 0 else "no"),
     ]
