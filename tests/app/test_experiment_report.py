@@ -144,3 +144,22 @@ def test_the_report_is_assembled_from_its_sections_with_the_table_first(tmp_path
     assert "1 of 2 reproduced numbers do not agree" in text and "Not in this table" in text and "hazard" in text
     assert "![a plot](glass/glass.png)" in text  # a section's pictures found from the report's folder
     assert summaries["study"]["headline"][0]["agrees"].startswith("no")
+
+
+def test_the_storey_sweep_scores_each_goal_room_in_both_modes_and_draws_them(tmp_path):
+    from bimnav.app.experiments.coverage import MIN_AREA_M2, _plot_storey, _storey_summary, storey_round_trips
+    from bimnav.app.experiments.report import demo_model
+
+    building = demo_model(tmp_path)
+    start = building.space("CORRIDOR OUEST")
+    pairs = storey_round_trips(building, start.id, goals=2)
+    rooms = [s for s in building.spaces_on(start.storey or "") if s.id != start.id and s.area_m2 >= MIN_AREA_M2]
+    assert [p["goal"] for p in pairs] == [s.label for s in rooms[:2]]
+    summary = _storey_summary(pairs)
+    scored = [p for p in pairs if p["basic"]["ok"] and p["semantic"]["ok"]]
+    assert summary["scored"] == len(scored) and summary["area_per_m_gain"]["n"] == len(scored)
+    gains = [p["semantic"]["area_per_m"] - p["basic"]["area_per_m"] for p in scored]
+    assert summary["area_per_m_gain"]["mean"] == pytest.approx(np.mean(gains))
+    assert summary["semantic_more_per_m"] == sum(g > 0 for g in gains)
+    _plot_storey(pairs, tmp_path / "storey.png", "two goals")
+    assert (tmp_path / "storey.png").read_bytes()[:4] == b"\x89PNG"

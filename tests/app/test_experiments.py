@@ -38,9 +38,8 @@ def test_the_semantic_planner_keeps_out_of_the_construction_zone_and_a_star_does
 
 
 def test_the_semantic_return_trip_sees_more_of_the_site_than_a_star(tmp_path, office_a):
-    summary = run_coverage_experiment(tmp_path, office_a=office_a, goals=2)  # two goal rooms of the storey sweep
+    summary = run_coverage_experiment(tmp_path, office_a=office_a, goals=0)  # the driven figure only
     for key, b in summary["buildings"].items():
-        assert b["storey"]["pairs"] == 2 and (tmp_path / f"coverage_{key}_storey.png").exists()
         assert b["basic"]["outcomes"] == b["semantic"]["outcomes"] == ["SUCCEEDED", "SUCCEEDED"], key
         assert b["semantic"]["explored_area_m2"] > b["basic"]["explored_area_m2"] + 50, key
         # A* comes back the way it went: the rooms on the way back mirror the way out

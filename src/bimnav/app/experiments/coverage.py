@@ -185,7 +185,7 @@ def _plot_storey(pairs: list[dict], path: Path, title: str) -> None:
 
 def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goals: int | None = None) -> dict:
     """Fig. 12 driven on one pair per building, and replayed from its start to every room of the storey
-    (``goals``: only the first so many rooms)."""
+    (``goals``: only the first so many rooms; 0: no replay at all, the driven figure alone)."""
     from bimnav.ifc import load_building
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -221,6 +221,8 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goal
                               (semantic["trail"], "gold", "semantic there and back")],
                       title=f"{building.name}: round trips")
         lines += [f"![{key} round trips]({picture})", ""]
+        if goals == 0:
+            continue
         replayed = {mode: replayed_round_trip(building, start, goal, mode) for mode in ("basic", "semantic")}
         entry["replayed"] = replayed
         if all(r["ok"] for r in replayed.values()):
