@@ -38,7 +38,7 @@ def test_the_semantic_planner_keeps_out_of_the_construction_zone_and_a_star_does
 
 
 def test_the_semantic_return_trip_sees_more_of_the_site_than_a_star(tmp_path, office_a):
-    summary = run_coverage_experiment(tmp_path, office_a=office_a)
+    summary = run_coverage_experiment(tmp_path, office_a=office_a, goals=0)  # the driven figure only
     for key, b in summary["buildings"].items():
         assert b["basic"]["outcomes"] == b["semantic"]["outcomes"] == ["SUCCEEDED", "SUCCEEDED"], key
         assert b["semantic"]["explored_area_m2"] > b["basic"]["explored_area_m2"] + 50, key
