@@ -36,10 +36,18 @@ def test_locate_assets_json_on_a_real_log():
     for anchor in ("s1_a3", "s1_a4"):  # not used for the calibration
         a = found[anchor]
         assert set(a) == {"id", "x", "y", "z", "detections", "std_x", "std_y", "quality", "residual_rms_m",
-                          "covariance", "gated"}
+                          "covariance", "gated", "windows_used", "windows_rejected", "ranges_used", "ranges_gated",
+                          "ranges_downweighted", "noise_m", "mirror_ambiguity"}
         assert a["quality"] == "windows" and a["residual_rms_m"] < 0.3 and len(a["covariance"]) == 2
         assert np.hypot(a["x"] - truth[anchor][0], a["y"] - truth[anchor][1]) < 0.25
     assert report["rejected_windows"]["straight-line trajectory"] > 0
+    # what was gated, and why, per anchor: s1_a4's five range spikes; sequence 5's refused windows
+    assert found["s1_a4"]["ranges_gated"] == {"range spike": 5} and found["s1_a4"]["gated"]["range spike"] == 5
+    line = found["s5_a2"]
+    assert line["quality"] == "whole log" and line["windows_used"] == 0
+    assert line["windows_rejected"]["straight-line trajectory"] > 0 and line["ranges_used"] > 1000
+    # every anchor of the log is placed, the hover and the line flight included (issue #19)
+    assert len(found) == 24
 
 
 def test_malformed_rows_are_counted_not_fatal(tmp_path):

@@ -9,12 +9,17 @@ import numpy as np
 
 from bimnav.app.uwb_files import RangeLog, read_anchors, read_ranges
 from bimnav.errors import BimnavError
-from bimnav.uwb import calibrate_bias, combine, locate
+from bimnav.uwb import calibrate_bias, locate_streams
 
 
 def locate_assets(ranges_csv: Path, *, anchors_z: dict[str, float] | None = None, anchor_height: float | None = None,
                   bias_m: float = 0.0) -> dict:
-    """Every anchor (beacon) of a log, located from the tag's positions: the ``--json`` document."""
+    """Every anchor (beacon) of a log, located from the tag's positions: the ``--json`` document.
+
+    Per anchor: the position, the windows that held (``detections``) and those refused with their
+    reasons (``windows_rejected``), the ranges used, gated (``ranges_gated``, with why) and weighted
+    down, the range noise and residual, and the covariance; ``quality`` is ``whole log`` when no
+    window of usable geometry held, so the data were poor. ``gated`` sums the refusals per reason."""
     log = read_ranges(ranges_csv)
     rejected: Counter = Counter()
     found = []
@@ -26,25 +31,18 @@ def locate_assets(ranges_csv: Path, *, anchors_z: dict[str, float] | None = None
             z = anchors_z[anchor]
         else:
             z = float(anchor_height)  # type: ignore[arg-type]  # one of the two is given (the CLI's group)
-        # a window never spans two sequences or two tags: each (seq, tag) stream is windowed alone
+        # a window never spans two sequences or two tags: each (seq, tag) stream is gated and windowed
+        # alone; the position is fitted over all of them
+        streams = [(positions, ranges) for (_, _, name), (_, positions, ranges) in log.groups.items()
+                   if name == anchor]
         mine: Counter = Counter()
-        detections = []
-        for (_, _, name), (_, positions, ranges) in log.groups.items():
-            if name != anchor:
-                continue
-            detection = locate(anchor, positions, ranges, anchor_z=z, bias_m=bias_m, rejected=mine)
-            if detection is not None:
-                detections.append(detection)
+        d = locate_streams(anchor, streams, anchor_z=z, bias_m=bias_m, rejected=mine)
         rejected.update(mine)
-        # windows that held are better evidence than whole-log fits: those only where none held
-        best = [d for d in detections if d.quality == "windows"] or detections
-        if best:
-            d = combine(anchor, [w for b in best for w in b.windows])
-            found.append({"id": anchor, "x": round(d.x_m, 4), "y": round(d.y_m, 4), "z": round(d.z_m, 4),
-                          "detections": d.detections, "std_x": round(d.std_x_m, 4), "std_y": round(d.std_y_m, 4),
-                          "quality": best[0].quality, "residual_rms_m": round(d.residual_rms_m, 4),
-                          "covariance": np.round(d.covariance, 6).tolist(),
-                          "gated": {k: v for k, v in sorted(mine.items()) if v}})
+        if d is None:
+            continue
+        found.append({"id": anchor, "x": round(d.x_m, 4), "y": round(d.y_m, 4), "z": round(d.z_m, 4),
+                      "detections": d.detections, "std_x": round(d.std_x_m, 4), "std_y": round(d.std_y_m, 4),
+                      **d.report(), "gated": {k: v for k, v in sorted(mine.items()) if v}})
     return {"anchors": found, "rejected_windows": {k: v for k, v in sorted(rejected.items()) if v},
             "malformed_rows": log.malformed_rows, "rows": log.rows}
 

@@ -119,6 +119,75 @@ def trilaterate(
     return _result(estimate, anchor_z, residuals(estimate), jacobian, bearing, condition)
 
 
+HUBER_SIGMAS = 3.0  # the whole-log fit's Huber loss is quadratic out to this many noise sigmas
+MIN_NOISE_M = 0.02  # the noise estimate's floor: no TWR range is better than this
+BIAS_STD_M = 0.05  # how far one beacon's range bias strays from the tag's calibrated one (shared/uwb: ±5 cm)
+
+
+@dataclass(frozen=True)
+class WholeFit:
+    """:func:`fit_all`'s answer: the estimate, the noise it judged the ranges by, and whether the
+    trajectory left a mirror image that fits about as well (then the covariance spans both)."""
+
+    fit: Trilateration
+    noise_m: float
+    downweighted: int  # ranges beyond the Huber threshold (weighted down, not dropped)
+    mirror: bool
+
+
+def fit_all(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float, bias_m: float = 0.0,
+            prefer: Callable[[float, float], bool] | None = None, independent: int | None = None,
+            bias_std_m: float = BIAS_STD_M) -> WholeFit:
+    """The paper's plain method over every range at once, made robust: the linear least squares of
+    Eq. 4–6 starts Trust Region Reflective on the range residuals (Eq. 7), as in the paper; then the
+    range noise σ is read off those residuals (1.4826 × their median absolute deviation, at least
+    ``MIN_NOISE_M``) and the fit is refined with a Huber loss quadratic out to ``HUBER_SIGMAS`` σ, so a
+    range far off (NLOS, a glitch) is weighted down rather than any range or window dropped. Nothing
+    is refused for its geometry: a poor one shows in the covariance, which sums the noise's part (the
+    Jacobian's, scaled by the residuals and by how many ranges share one ``independent`` position —
+    ranges heard from one spot share its multipath), the part of a range bias off by ``bias_std_m``
+    (how far a bias shifts the estimate: nothing seen from all round, metres from a hover), and, when
+    the mirror image fits about as well, the distance to it (``prefer`` chooses between the two, as in
+    :func:`trilaterate`, else the better fit is kept). Raises
+    :class:`DegenerateGeometryError` only with too few positions, or all of them at one spot.
+
+    >>> angles = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    >>> tags = np.column_stack([3 + 2 * np.cos(angles), 1 + 2 * np.sin(angles), np.full(40, 0.8)])
+    >>> noise = np.random.default_rng(0).normal(0, 0.03, 40)
+    >>> ranges = np.linalg.norm(tags - [4.0, 1.5, 1.2], axis=1) + 0.2 + noise
+    >>> ranges[::10] += 1.0  # four NLOS ranges, a metre long
+    >>> whole = fit_all(tags, ranges, anchor_z=1.2, bias_m=0.2)
+    >>> round(whole.fit.x_m, 2), round(whole.fit.y_m, 2), whole.downweighted, whole.mirror
+    (4.0, 1.51, 4, False)
+    """
+    positions, ranges = _checked(positions, ranges, bias_m, lines_allowed=True)
+    xy = positions[:, :2]
+    horizontal = np.sqrt(np.clip(ranges ** 2 - (anchor_z - positions[:, 2]) ** 2, 0.0, None))
+
+    def residuals(p: np.ndarray) -> np.ndarray:
+        return ranges - np.sqrt(((xy - p) ** 2).sum(axis=1) + (anchor_z - positions[:, 2]) ** 2)
+
+    plain = least_squares(residuals, _linear_estimate(xy, horizontal), method="trf")
+    res = residuals(plain.x)
+    noise = max(1.4826 * float(np.median(np.abs(res - np.median(res)))), MIN_NOISE_M)
+    f_scale = HUBER_SIGMAS * noise
+    fit = least_squares(residuals, plain.x, method="trf", loss="huber", f_scale=f_scale)
+    best, mirror = _resolve_mirror(fit.x, xy, residuals, "huber", f_scale, prefer, settle=True)
+    if mirror is not None:  # keep the image that fits better; the covariance spans the two
+        best = best - mirror / 2
+        fit = least_squares(residuals, best, method="trf", loss="huber", f_scale=f_scale)
+    res = residuals(fit.x)
+    downweighted = int((np.abs(res - np.median(res)) > f_scale).sum())
+    result = _result(fit.x, anchor_z, res, fit.jac, _bearing_spread_deg(xy, fit.x), float(np.linalg.cond(fit.jac)))
+    shared = len(ranges) / max(min(independent or len(ranges), len(ranges)), 1)
+    # a common range offset b moves the estimate by b·g (the Gauss–Newton step for residuals shifted by b)
+    g = np.linalg.pinv(fit.jac.T @ fit.jac) @ fit.jac.T @ np.ones(len(ranges))
+    covariance = result.covariance * shared + bias_std_m ** 2 * np.outer(g, g)
+    if mirror is not None:
+        covariance = covariance + np.outer(mirror, mirror)
+    return WholeFit(replace(result, covariance=covariance), noise, downweighted, mirror is not None)
+
+
 def _checked(positions, ranges, bias_m: float, *, lines_allowed: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """The positions and the ranges less the bias, as arrays, once they are known to make a fit:
     N×3 and N, finite, enough of them, not along one line — positions along a straight line cannot

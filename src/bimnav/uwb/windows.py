@@ -5,11 +5,11 @@ from __future__ import annotations
 import math
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from bimnav.uwb.trilateration import MIN_POSITIONS, DegenerateGeometryError, Trilateration, trilaterate
+from bimnav.uwb.trilateration import DegenerateGeometryError, Trilateration, fit_all, trilaterate
 
 MIN_STEP_M = 0.10  # the paper's: positions at least 10 cm apart
 WINDOW_SIZE = 70  # the paper's: 70 positions per window
@@ -19,7 +19,12 @@ SPIKE_NEIGHBOURS = 5  # a range is judged against this many on either side
 
 @dataclass(frozen=True)
 class Detection:
-    """A beacon found: the robust combination of its windows' estimates."""
+    """A beacon found: the robust fit over all its ranges, with what says how good the data were.
+
+    ``x_m``/``y_m`` come from :func:`~bimnav.uwb.trilateration.fit_all` over every range that passed
+    the spike gate. ``windows`` are the paper's detections (70 spaced positions each) that held;
+    ``detections`` counts them. ``covariance`` (2×2, m²) and ``std_*`` are the whole fit's: they grow
+    with a poor geometry, with a bias that may be off, and span a mirror image that fits about as well."""
 
     beacon_id: str
     x_m: float
@@ -28,12 +33,28 @@ class Detection:
     detections: int
     std_x_m: float
     std_y_m: float
-    covariance: np.ndarray  # of the window estimates, 2×2 (the uncertainty ellipse)
+    covariance: np.ndarray
     windows: tuple[Trilateration, ...] = field(repr=False, default=())
-    # "windows": the robust combination of windows that held; "whole log": no window held (a straight
-    # flight, a narrow view in each), so every spaced sample was fitted at once, the paper's plain way
+    # "windows": one or more windows of usable geometry held; "whole log": none did (a straight
+    # flight, a hover, a narrow view in each), so only the whole fit speaks — the data were poor
     quality: str = "windows"
     residual_rms_m: float = 0.0
+    noise_m: float = 0.0  # the range noise σ the whole fit judged the ranges by
+    ranges_used: int = 0
+    ranges_gated: int = 0  # dropped by the spike gate (a range that changed faster than the tag moved)
+    ranges_downweighted: int = 0  # beyond the Huber threshold: kept, weighted down
+    mirror: bool = False  # a mirror image of the estimate fits about as well (the covariance spans both)
+    windows_rejected: dict[str, int] = field(default_factory=dict)  # reason → windows refused
+
+    def report(self) -> dict:
+        """The quality figures as plain JSON: what was used, what was gated, and why."""
+        return {"quality": self.quality, "windows_used": self.detections,
+                "windows_rejected": dict(sorted(self.windows_rejected.items())),
+                "ranges_used": self.ranges_used,
+                "ranges_gated": {"range spike": self.ranges_gated} if self.ranges_gated else {},
+                "ranges_downweighted": self.ranges_downweighted, "noise_m": round(self.noise_m, 4),
+                "residual_rms_m": round(self.residual_rms_m, 4), "mirror_ambiguity": self.mirror,
+                "covariance": np.round(self.covariance, 6).tolist()}
 
 
 def gate_spikes(positions: np.ndarray, ranges: np.ndarray, *, tolerance_m: float = SPIKE_TOLERANCE_M,
@@ -77,35 +98,67 @@ def locate(
     prefer: Callable[[float, float], bool] | None = None,
     rejected: Counter | None = None,
 ) -> Detection | None:
-    """Every window of one beacon's samples, trilaterated and combined. Where no window holds, all the
-    samples at once (spaced ``min_step_m`` apart) are fitted instead, with the same robust loss, and the
-    detection says so (``quality``); None only if even that fails.
+    """One beacon from one stream of samples (N×3 tag positions, N ranges): see :func:`locate_streams`."""
+    return locate_streams(beacon_id, [(positions, ranges)], anchor_z=anchor_z, bias_m=bias_m, loss=loss,
+                          min_step_m=min_step_m, window_size=window_size, prefer=prefer, rejected=rejected)
 
-    Reasons for rejected windows are counted in ``rejected``.
+
+def locate_streams(
+    beacon_id: str,
+    streams: Sequence[tuple[np.ndarray, np.ndarray]],
+    *,
+    anchor_z: float,
+    bias_m: float = 0.0,
+    loss: str = "soft_l1",
+    min_step_m: float = MIN_STEP_M,
+    window_size: int = WINDOW_SIZE,
+    prefer: Callable[[float, float], bool] | None = None,
+    rejected: Counter | None = None,
+) -> Detection | None:
+    """A beacon from every stream of samples heard from it (one per run and tag: a window never spans
+    two). Each stream is spike-gated (:func:`gate_spikes`) and cut into the paper's windows, which
+    are trilaterated alone (with ``loss``) and kept where their geometry holds; the position is the
+    robust fit over all the gated ranges of all streams at once (:func:`~bimnav.uwb.trilateration.fit_all`),
+    so a beacon that the paper's plain least squares can place is placed, however few windows hold,
+    and :attr:`Detection.quality` says when none did. None only when even that fit cannot be made
+    (fewer than six positions, all at one spot).
+
+    Reasons for rejected windows, and ``range spike`` per range gated, are counted in ``rejected``.
     """
     rejected = rejected if rejected is not None else Counter()
-    keep = gate_spikes(positions, ranges)
-    rejected["range spike"] += int((~keep).sum())
-    estimates = []
-    for window_positions, window_ranges in windows_of(positions[keep], ranges[keep], min_step_m=min_step_m,
-                                                      size=window_size):
-        try:
-            estimates.append(trilaterate(window_positions, window_ranges, anchor_z=anchor_z, bias_m=bias_m,
-                                         loss=loss, prefer=prefer))
-        except DegenerateGeometryError as exc:
-            rejected[exc.reason] += 1
-    if estimates:
-        return combine(beacon_id, estimates)
-    spaced_positions, spaced_ranges = _spaced(positions[keep], ranges[keep], min_step_m)
-    if len(spaced_ranges) < MIN_POSITIONS:
-        return None
+    mine: Counter = Counter()
+    estimates, kept_positions, kept_ranges, gated, independent = [], [], [], 0, 0
+    for positions, ranges in streams:
+        positions, ranges = np.asarray(positions, dtype=float), np.asarray(ranges, dtype=float)
+        keep = gate_spikes(positions, ranges)
+        gated += int((~keep).sum())
+        kept_positions.append(positions[keep])
+        kept_ranges.append(ranges[keep])
+        independent += len(_spaced(positions[keep], ranges[keep], min_step_m)[1])
+        for window_positions, window_ranges in windows_of(positions[keep], ranges[keep], min_step_m=min_step_m,
+                                                          size=window_size):
+            try:
+                estimates.append(trilaterate(window_positions, window_ranges, anchor_z=anchor_z, bias_m=bias_m,
+                                             loss=loss, prefer=prefer))
+            except DegenerateGeometryError as exc:
+                mine[exc.reason] += 1
+    rejected["range spike"] += gated
+    rejected.update(mine)
+    all_positions = np.vstack(kept_positions) if kept_positions else np.zeros((0, 3))
+    all_ranges = np.concatenate(kept_ranges) if kept_ranges else np.zeros(0)
     try:
-        whole = trilaterate(spaced_positions, spaced_ranges, anchor_z=anchor_z, bias_m=bias_m, loss=loss, prefer=prefer,
-                            weak_geometry=True)
+        whole = fit_all(all_positions, all_ranges, anchor_z=anchor_z, bias_m=bias_m, prefer=prefer,
+                        independent=independent)
     except DegenerateGeometryError as exc:
         rejected[f"whole log: {exc.reason}"] += 1
         return None
-    return replace(combine(beacon_id, [whole]), quality="whole log", residual_rms_m=whole.residual_rms_m)
+    fit = whole.fit
+    covariance = fit.covariance
+    std = np.sqrt(np.clip(np.diag(covariance), 0, None))
+    return Detection(beacon_id, fit.x_m, fit.y_m, fit.z_m, len(estimates), float(std[0]), float(std[1]),
+                     np.atleast_2d(covariance), tuple(estimates), "windows" if estimates else "whole log",
+                     fit.residual_rms_m, whole.noise_m, fit.n_used, gated, whole.downweighted, whole.mirror,
+                     dict(mine))
 
 
 def _spaced(positions: np.ndarray, ranges: np.ndarray, min_step_m: float) -> tuple[np.ndarray, np.ndarray]:
