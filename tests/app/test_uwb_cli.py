@@ -37,7 +37,7 @@ def test_locate_assets_json_on_a_real_log():
         a = found[anchor]
         assert set(a) == {"id", "x", "y", "z", "detections", "std_x", "std_y", "quality", "residual_rms_m",
                           "covariance", "gated", "windows_used", "windows_rejected", "ranges_used", "ranges_gated",
-                          "ranges_downweighted", "noise_m", "mirror_ambiguity"}
+                          "ranges_downweighted", "noise_m", "mirror_ambiguity", "bias_m", "bias_std_m"}
         assert a["quality"] == "windows" and a["residual_rms_m"] < 0.3 and len(a["covariance"]) == 2
         assert np.hypot(a["x"] - truth[anchor][0], a["y"] - truth[anchor][1]) < 0.25
     assert report["rejected_windows"]["straight-line trajectory"] > 0

@@ -142,10 +142,13 @@ def _uwb_commands(commands) -> None:
     """UWB beacons from recorded logs."""
     assets = commands.add_parser(
         "locate-assets", help="UWB beacon positions from a recorded log (inverted trilateration)",
-        description="Locate every anchor (beacon) of a UWB log from the tag's own positions: windows of 70 "
-                    "positions at least 10 cm apart, linear least squares refined by Trust Region Reflective, "
-                    "degenerate windows (a straight line, a narrow view, a mirror ambiguity) rejected with "
-                    "their reason, the rest combined robustly.",
+        description="Locate every anchor (beacon) of a UWB log from the tag's own positions: ranges that "
+                    "change faster than the tag moved are gated, the rest fitted all at once (linear least "
+                    "squares refined by Trust Region Reflective, then a Huber loss at 3 sigma of the range "
+                    "noise, so far-off ranges weigh less instead of being dropped). Windows of 70 positions "
+                    "at least 10 cm apart grade the data: those of degenerate geometry (a straight line, a "
+                    "narrow view, a mirror ambiguity) are counted with their reason, and an anchor no window "
+                    "held is still placed, with quality 'whole log' and the covariance it earns.",
     )
     assets.add_argument("ranges", metavar="RANGES.csv", type=Path)
     height = assets.add_mutually_exclusive_group(required=True)

@@ -51,7 +51,12 @@ class BeaconSurvey:
     of them), then drives the survey pattern round it. ``room``, when the operator knows it, keeps
     the rough position inside that room. Should the robot stop before the rough position is
     pinned, the best candidate is taken — unless all it heard came from one spot, which fits a
-    whole arc: then the survey fails, saying so."""
+    whole arc: then the survey fails, saying so.
+
+    ``bias_m`` is the tag's range bias, as ``bimnav uwb-calibrate`` gives it; None (the default): not
+    known, so the survey estimates it from the pattern's own ranges, beside the beacon's position
+    (:attr:`Detection.bias_m` of :attr:`result`; the rough position, which needs to be only near, goes
+    without it)."""
 
     runtime: MissionRuntime
     beacon_id: str
@@ -60,7 +65,7 @@ class BeaconSurvey:
     far_radius_m: float = 2.5
     laps: int = 3
     min_pattern_m: float = 20.0  # two windows of 70 positions 10 cm apart, with room for gaps
-    bias_m: float = 0.0
+    bias_m: float | None = None
     room: Space | None = None
     min_samples: int = 30
     samples: list[tuple[float, float, float, float]] = field(default_factory=list)
@@ -99,7 +104,7 @@ class BeaconSurvey:
             if not len(candidates):
                 self.phase, self.reason = "failed", f"{self.room.label} has no free floor to look in"
                 return
-        self.centre, spread = rough_position(data[:, :3], data[:, 3] - self.bias_m, anchor_z=self.anchor_z,
+        self.centre, spread = rough_position(data[:, :3], data[:, 3] - (self.bias_m or 0.0), anchor_z=self.anchor_z,
                                              candidates=candidates)
         if spread > COMPACT_M and self.runtime.state == MissionState.MOVING:
             return  # not known yet: listen on while the robot goes on its way

@@ -133,9 +133,11 @@ class WholeFit:
     noise_m: float
     downweighted: int  # ranges beyond the Huber threshold (weighted down, not dropped)
     mirror: bool
+    bias_m: float = 0.0  # the range bias the fit used: the one given, or the one it estimated
+    bias_std_m: float = 0.0  # the estimated bias's standard deviation (0 when it was given)
 
 
-def fit_all(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float, bias_m: float = 0.0,
+def fit_all(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float, bias_m: float | None = 0.0,
             prefer: Callable[[float, float], bool] | None = None, independent: int | None = None,
             bias_std_m: float = BIAS_STD_M) -> WholeFit:
     """The paper's plain method over every range at once, made robust: the linear least squares of
@@ -151,6 +153,10 @@ def fit_all(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float, bias_
     :func:`trilaterate`, else the better fit is kept). Raises
     :class:`DegenerateGeometryError` only with too few positions, or all of them at one spot.
 
+    With ``bias_m=None`` the tag's constant range bias is not known: it is estimated first, as a third
+    unknown beside x and y (:func:`estimate_bias`), and the fit is made with it; its uncertainty then
+    takes the place of ``bias_std_m``.
+
     >>> angles = np.linspace(0, 2 * np.pi, 40, endpoint=False)
     >>> tags = np.column_stack([3 + 2 * np.cos(angles), 1 + 2 * np.sin(angles), np.full(40, 0.8)])
     >>> noise = np.random.default_rng(0).normal(0, 0.03, 40)
@@ -160,6 +166,10 @@ def fit_all(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float, bias_
     >>> round(whole.fit.x_m, 2), round(whole.fit.y_m, 2), whole.downweighted, whole.mirror
     (4.0, 1.51, 4, False)
     """
+    estimated_std = 0.0
+    if bias_m is None:
+        bias_m, estimated_std = estimate_bias(positions, ranges, anchor_z=anchor_z)
+        bias_std_m = estimated_std
     positions, ranges = _checked(positions, ranges, bias_m, lines_allowed=True)
     xy = positions[:, :2]
     horizontal = np.sqrt(np.clip(ranges ** 2 - (anchor_z - positions[:, 2]) ** 2, 0.0, None))
@@ -185,7 +195,51 @@ def fit_all(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float, bias_
     covariance = result.covariance * shared + bias_std_m ** 2 * np.outer(g, g)
     if mirror is not None:
         covariance = covariance + np.outer(mirror, mirror)
-    return WholeFit(replace(result, covariance=covariance), noise, downweighted, mirror is not None)
+    return WholeFit(replace(result, covariance=covariance), noise, downweighted, mirror is not None, float(bias_m),
+                    estimated_std)
+
+
+def plain_fit(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float, bias_m: float = 0.0) -> np.ndarray:
+    """The paper's plain method, for comparison: Eq. 4–6 on every range, refined by Trust Region
+    Reflective on the range residuals (Eq. 7) — no gate, no robust loss, no windows. The plan position."""
+    positions, ranges = _checked(positions, ranges, bias_m, lines_allowed=True)
+    xy, dz2 = positions[:, :2], (anchor_z - positions[:, 2]) ** 2
+    start = _linear_estimate(xy, np.sqrt(np.clip(ranges ** 2 - dz2, 0.0, None)))
+    return least_squares(lambda p: ranges - np.sqrt(((xy - p) ** 2).sum(axis=1) + dz2), start, method="trf").x
+
+
+def estimate_bias(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float) -> tuple[float, float]:
+    """The tag's constant range bias and its standard deviation, from one beacon's ranges alone: the
+    bias as a third unknown beside the beacon's plan position, fitted as :func:`fit_all` fits (plain
+    least squares from the linear estimate, then Huber at ``HUBER_SIGMAS`` of the noise). It needs the
+    ranges to vary across the positions otherwise than by a shift: seen from all round at one
+    distance, or from one side at several, the bias is pinned; heard from one spot it is not (a wide
+    standard deviation says so). The real logs' biases (shared/uwb) are 0.1–0.35 m.
+
+    >>> angles = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    >>> radius = np.where(np.arange(40) % 2, 1.0, 2.5)  # a zigzag of two radii round the beacon
+    >>> tags = np.column_stack([4 + radius * np.cos(angles), 1.5 + radius * np.sin(angles), np.full(40, 0.3)])
+    >>> ranges = np.linalg.norm(tags - [4.0, 1.5, 1.2], axis=1) + 0.2
+    >>> bias, std = estimate_bias(tags, ranges, anchor_z=1.2)
+    >>> round(bias, 3), std < 0.01
+    (0.2, True)
+    """
+    positions, ranges = _checked(positions, ranges, 0.0, lines_allowed=True)
+    xy = positions[:, :2]
+    dz2 = (anchor_z - positions[:, 2]) ** 2
+    horizontal = np.sqrt(np.clip(ranges ** 2 - dz2, 0.0, None))
+
+    def residuals(q: np.ndarray) -> np.ndarray:
+        return ranges - q[2] - np.sqrt(((xy - q[:2]) ** 2).sum(axis=1) + dz2)
+
+    plain = least_squares(residuals, np.r_[_linear_estimate(xy, horizontal), 0.0], method="trf")
+    res = residuals(plain.x)
+    noise = max(1.4826 * float(np.median(np.abs(res - np.median(res)))), MIN_NOISE_M)
+    fit = least_squares(residuals, plain.x, method="trf", loss="huber", f_scale=HUBER_SIGMAS * noise)
+    res = residuals(fit.x)
+    sigma2 = float((res ** 2).sum() / max(len(res) - 3, 1))
+    covariance = np.linalg.pinv(fit.jac.T @ fit.jac) * sigma2
+    return float(fit.x[2]), float(math.sqrt(max(covariance[2, 2], 0.0)))
 
 
 def _checked(positions, ranges, bias_m: float, *, lines_allowed: bool = False) -> tuple[np.ndarray, np.ndarray]:

@@ -45,6 +45,8 @@ class Detection:
     ranges_downweighted: int = 0  # beyond the Huber threshold: kept, weighted down
     mirror: bool = False  # a mirror image of the estimate fits about as well (the covariance spans both)
     windows_rejected: dict[str, int] = field(default_factory=dict)  # reason → windows refused
+    bias_m: float = 0.0  # the tag's range bias used: the one given, or the one estimated
+    bias_std_m: float | None = None  # the estimated bias's standard deviation; None when it was given
 
     def report(self) -> dict:
         """The quality figures as plain JSON: what was used, what was gated, and why."""
@@ -54,6 +56,8 @@ class Detection:
                 "ranges_gated": {"range spike": self.ranges_gated} if self.ranges_gated else {},
                 "ranges_downweighted": self.ranges_downweighted, "noise_m": round(self.noise_m, 4),
                 "residual_rms_m": round(self.residual_rms_m, 4), "mirror_ambiguity": self.mirror,
+                "bias_m": round(self.bias_m, 4),
+                "bias_std_m": None if self.bias_std_m is None else round(self.bias_std_m, 4),
                 "covariance": np.round(self.covariance, 6).tolist()}
 
 
@@ -91,7 +95,7 @@ def locate(
     ranges: np.ndarray,
     *,
     anchor_z: float,
-    bias_m: float = 0.0,
+    bias_m: float | None = 0.0,
     loss: str = "soft_l1",
     min_step_m: float = MIN_STEP_M,
     window_size: int = WINDOW_SIZE,
@@ -108,7 +112,7 @@ def locate_streams(
     streams: Sequence[tuple[np.ndarray, np.ndarray]],
     *,
     anchor_z: float,
-    bias_m: float = 0.0,
+    bias_m: float | None = 0.0,
     loss: str = "soft_l1",
     min_step_m: float = MIN_STEP_M,
     window_size: int = WINDOW_SIZE,
@@ -123,6 +127,10 @@ def locate_streams(
     and :attr:`Detection.quality` says when none did. None only when even that fit cannot be made
     (fewer than six positions, all at one spot).
 
+    ``bias_m`` is the tag's range bias (``bimnav uwb-calibrate``); None: not known, so estimated from
+    these ranges (:func:`~bimnav.uwb.trilateration.estimate_bias`) and used for the windows and the
+    fit alike (:attr:`Detection.bias_m`, :attr:`Detection.bias_std_m`).
+
     Reasons for rejected windows, and ``range spike`` per range gated, are counted in ``rejected``.
     """
     rejected = rejected if rejected is not None else Counter()
@@ -135,15 +143,7 @@ def locate_streams(
         kept_positions.append(positions[keep])
         kept_ranges.append(ranges[keep])
         independent += len(_spaced(positions[keep], ranges[keep], min_step_m)[1])
-        for window_positions, window_ranges in windows_of(positions[keep], ranges[keep], min_step_m=min_step_m,
-                                                          size=window_size):
-            try:
-                estimates.append(trilaterate(window_positions, window_ranges, anchor_z=anchor_z, bias_m=bias_m,
-                                             loss=loss, prefer=prefer))
-            except DegenerateGeometryError as exc:
-                mine[exc.reason] += 1
     rejected["range spike"] += gated
-    rejected.update(mine)
     all_positions = np.vstack(kept_positions) if kept_positions else np.zeros((0, 3))
     all_ranges = np.concatenate(kept_ranges) if kept_ranges else np.zeros(0)
     try:
@@ -152,13 +152,21 @@ def locate_streams(
     except DegenerateGeometryError as exc:
         rejected[f"whole log: {exc.reason}"] += 1
         return None
+    for positions, ranges in zip(kept_positions, kept_ranges):
+        for window_positions, window_ranges in windows_of(positions, ranges, min_step_m=min_step_m, size=window_size):
+            try:
+                estimates.append(trilaterate(window_positions, window_ranges, anchor_z=anchor_z, bias_m=whole.bias_m,
+                                             loss=loss, prefer=prefer))
+            except DegenerateGeometryError as exc:
+                mine[exc.reason] += 1
+    rejected.update(mine)
     fit = whole.fit
     covariance = fit.covariance
     std = np.sqrt(np.clip(np.diag(covariance), 0, None))
     return Detection(beacon_id, fit.x_m, fit.y_m, fit.z_m, len(estimates), float(std[0]), float(std[1]),
                      np.atleast_2d(covariance), tuple(estimates), "windows" if estimates else "whole log",
                      fit.residual_rms_m, whole.noise_m, fit.n_used, gated, whole.downweighted, whole.mirror,
-                     dict(mine))
+                     dict(mine), whole.bias_m, whole.bias_std_m if bias_m is None else None)
 
 
 def _spaced(positions: np.ndarray, ranges: np.ndarray, min_step_m: float) -> tuple[np.ndarray, np.ndarray]:

@@ -19,7 +19,7 @@ def run_experiment(name: str, out_dir: Path, *, seeds: int = 10, seed: int = 0, 
     if name == "uwb":
         from bimnav.app.experiments.uwb import write_uwb_experiment
 
-        return write_uwb_experiment(demo_model(out_dir), out_dir, seed=seed)
+        return write_uwb_experiment(demo_model(out_dir), out_dir, seed=seed, seeds=seeds)
     if name == "glass":
         from bimnav.app.experiments.glass import write_glass_experiment
 

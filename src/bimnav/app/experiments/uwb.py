@@ -82,8 +82,10 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
         simulator.advance(dt)
     truth = {b.id: b.position_m for b in world.beacons}
     arrays = {k: np.array(v) for k, v in samples.items()}
-    cal = arrays[calibration_beacon]
-    bias = calibrate_bias(cal[:, :3], cal[:, 3], np.tile(truth[calibration_beacon], (len(cal), 1)))
+    # uwb-calibrate's way, on each beacon at its known position: the active surveys take the tag's bias
+    # from one of these, never the simulator's
+    calibration = {k: calibrate_bias(v[:, :3], v[:, 3], np.tile(truth[k], (len(v), 1))) for k, v in arrays.items()}
+    bias = calibration[calibration_beacon]
     results: list[dict] = []
     rejected: Counter = Counter()
     for beacon_id, data in arrays.items():
@@ -98,7 +100,8 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
     located = [r for r in results if r["found"]]
     return {
         "seed": seed, "localization": localization, "pose_rmse_m": float(np.sqrt(np.mean(np.square(errors)))),
-        "calibration_beacon": calibration_beacon, "bias_m": bias, "sim_time_s": simulator.time_s,
+        "calibration_beacon": calibration_beacon, "bias_m": bias, "calibration_m": calibration,
+        "sim_time_s": simulator.time_s,
         "beacons": results, "rejected_windows": dict(rejected),
         "mean_error_x_m": float(np.mean([r["error_x_m"]["mean"] for r in located])) if located else None,
         "mean_error_y_m": float(np.mean([r["error_y_m"]["mean"] for r in located])) if located else None,
@@ -126,11 +129,13 @@ def _beacon_result(building: Building, beacon_id: str, windows, truth) -> dict:
     }
 
 
-def survey_beacon(building: Building, beacon_id: str, *, seed: int = 0, site: Site | None = None) -> dict:
+def survey_beacon(building: Building, beacon_id: str, *, seed: int = 0, site: Site | None = None,
+                  bias_m: float | None = None) -> dict:
     """Beyond the paper: the active survey of one beacon, from CORRIDOR SUD. The robot heads for the
     test room on the bridge's estimate; once the ranges pin the beacon's rough position it drives
     the survey pattern round it, and locates it from what it heard there (single windows, not the
-    lapped room's twenty)."""
+    lapped room's twenty). ``bias_m``: the tag's range bias as calibrated on beacons at known
+    positions (``uwb-calibrate``); None: the survey estimates it. Never the simulator's own."""
     site = site or Site(building)
     grid = site.grid()
     world = demo_world(building, grid, walker=False)
@@ -138,7 +143,7 @@ def survey_beacon(building: Building, beacon_id: str, *, seed: int = 0, site: Si
     simulator = Simulator(world, Pose2D(15.0, 1.5, 0.0), seed=seed, robot=site.robot)
     poses = LocalizedPose(grid, simulator.true_pose(), mode="bridge", seed=seed)
     runtime = MissionRuntime(site, grid, simulator, poses)
-    survey = BeaconSurvey(runtime, beacon_id, anchor_z=beacon.position_m[2], bias_m=simulator.sensors.uwb_bias_m)
+    survey = BeaconSurvey(runtime, beacon_id, anchor_z=beacon.position_m[2], bias_m=bias_m)
     runtime.move(layout.TEST_ROOM)
     while survey.phase not in ("done", "failed") and simulator.time_s < 400:
         runtime.tick()
@@ -149,7 +154,8 @@ def survey_beacon(building: Building, beacon_id: str, *, seed: int = 0, site: Si
            "rough_error_m": None if survey.centre is None else math.dist(survey.centre, beacon.position_m[:2])}
     if survey.result is not None:
         r = survey.result
-        out |= {"estimate": [r.x_m, r.y_m], "windows": r.detections,
+        out |= {"estimate": [r.x_m, r.y_m], "windows": r.detections, "quality": r.quality, "bias_m": r.bias_m,
+                "bias_estimated": r.bias_std_m is not None, "std_m": [r.std_x_m, r.std_y_m],
                 "error_m": math.dist((r.x_m, r.y_m), beacon.position_m[:2])}
     return out
 
@@ -169,16 +175,92 @@ def found_assets(building: Building, summary: dict) -> list[Asset]:
     return assets
 
 
-def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) -> dict:
+def across_seeds(values: list[float], *, resamples: int = 2000) -> dict:
+    """Median, worst and a bootstrap 95 % interval of the median (percentile method, fixed seed)."""
+    data = np.asarray(values, dtype=float)
+    rng = np.random.default_rng(0)
+    medians = np.median(rng.choice(data, size=(resamples, len(data))), axis=1)
+    return {"n": len(data), "median": float(np.median(data)), "worst": float(data.max()),
+            "ci95": [float(np.percentile(medians, 2.5)), float(np.percentile(medians, 97.5))]}
+
+
+def reference_beacon(beacon_id: str) -> str:
+    """The beacon at a known position whose calibration a survey of ``beacon_id`` uses: A2 (in clear
+    view), or A3 for A2 itself — never the beacon surveyed."""
+    return "A3" if beacon_id == "A2" else "A2"
+
+
+def survey_across_seeds(building: Building, seeds: list[int], calibration_m: dict[str, float]) -> dict:
+    """The active survey of every beacon on each seed, with the tag's bias calibrated on another
+    beacon (:func:`reference_beacon`) and with the bias estimated by the survey itself."""
+    runs: dict[str, list[dict]] = {"calibrated": [], "estimated": []}
+    for seed in seeds:
+        for b in layout.BEACONS:
+            runs["calibrated"].append(survey_beacon(building, b.id, seed=seed,
+                                                    bias_m=calibration_m[reference_beacon(b.id)]))
+            runs["estimated"].append(survey_beacon(building, b.id, seed=seed))
+    table = {}
+    for kind, results in runs.items():
+        for b in layout.BEACONS:
+            mine = [r for r in results if r["id"] == b.id]
+            errors = [r["error_m"] for r in mine if r["phase"] == "done"]
+            table[f"{kind}/{b.id}"] = {"beacon": b.id, "bias": kind, "done": len(errors), "runs": len(mine),
+                                      "within_0_15_m": sum(e <= 0.15 for e in errors),
+                                      "collisions": sum(r["collisions"] for r in mine),
+                                      **(across_seeds(errors) if errors else {})}
+    return {"seeds": list(seeds), "per_beacon": table, "runs": runs}
+
+
+def real_logs(root: Path | None = None) -> dict:
+    """Per anchor of every shared log (``shared/uwb``): bimnav's error and the paper's plain method's,
+    the bias calibrated on the run's other anchors (uwb-calibrate's way). Empty where the logs are absent."""
+    from bimnav.app.experiments.report import find_model
+    from bimnav.app.uwb_files import read_anchors, read_ranges
+    from bimnav.uwb import plain_fit
+
+    if root is None:
+        shared_ifc = find_model(".")  # the shared folder's ifc/ itself, where it is here
+        root = shared_ifc.parent / "uwb" if shared_ifc is not None else Path("/nonexistent")
+    out: dict[str, list[dict]] = {}
+    for dataset in ("rcv_uwb", "hanyang_outdoor"):
+        if not (root / dataset / "ranges.csv").exists():
+            continue
+        log = read_ranges(root / dataset / "ranges.csv")
+        anchors = read_anchors(root / dataset / "anchors.csv")
+        rows = []
+        for (seq, tag, anchor), (_, p, r) in sorted(log.groups.items()):
+            others = [k for k in log.groups if k[:2] == (seq, tag) and k[2] != anchor]
+            bias = calibrate_bias(np.vstack([log.groups[k][1] for k in others]),
+                                  np.concatenate([log.groups[k][2] for k in others]),
+                                  np.vstack([np.tile(anchors[k[2]], (len(log.groups[k][2]), 1)) for k in others]))
+            x, y, z = anchors[anchor]
+            found = locate(anchor, p, r, anchor_z=z, bias_m=bias)
+            plain = plain_fit(p, r, anchor_z=z, bias_m=bias)
+            rows.append({"anchor": anchor, "bias_m": bias, "plain_error_m": float(math.dist(plain, (x, y))),
+                         "error_m": None if found is None else float(math.dist((found.x_m, found.y_m), (x, y))),
+                         "quality": None if found is None else found.quality,
+                         "windows": 0 if found is None else found.detections,
+                         "ranges_gated": 0 if found is None else found.ranges_gated,
+                         "std_m": None if found is None else [found.std_x_m, found.std_y_m]})
+        out[dataset] = rows
+    return out
+
+
+def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, seeds: int = 10) -> dict:
     """``bimnav experiment uwb``: summary.json, a Table-1-style Markdown section, a Fig-9-style plot,
-    and a copy of the model with the beacons written back (``with_assets.ifc``)."""
+    and a copy of the model with the beacons written back (``with_assets.ifc``); the active survey of
+    each beacon over ``seeds`` seeds (0, 1, …), and the shared real logs against the paper's plain method."""
     from bimnav.ifc.assets import write_assets
 
     out_dir.mkdir(parents=True, exist_ok=True)
     summary = survey_test_room(building, seed=seed)
     on_truth = survey_test_room(building, seed=seed, localization="truth")
     summary["on_true_poses"] = {k: on_truth[k] for k in ("mean_error_x_m", "mean_error_y_m", "bias_m")}
-    summary["active_survey"] = [survey_beacon(building, b.id, seed=seed) for b in layout.BEACONS]
+    calibration = summary["calibration_m"]
+    summary["active_survey"] = [survey_beacon(building, b.id, seed=seed, bias_m=calibration[reference_beacon(b.id)])
+                                for b in layout.BEACONS]
+    summary["survey_seeds"] = survey_across_seeds(building, list(range(seeds)), calibration)
+    summary["real_logs"] = real_logs()
     summary["detected_at"] = datetime.now(UTC).isoformat(timespec="seconds")
     write_assets(building.source, out_dir / "with_assets.ifc", found_assets(building, summary))
     _plot_fig9(building, summary, out_dir / "uwb_fig9.png")
@@ -202,10 +284,40 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0) ->
           "![UWB estimates](uwb_fig9.png)\n\n"
           "**Beyond the paper: the active survey.** From CORRIDOR SUD the robot heads for the test room; "
           "once the ranges pin a beacon's rough position it drives a zigzag round it and locates it from "
-          "what it heard in the beacon's room (on its own estimate, with the device bias known):\n\n"
+          "what it heard in the beacon's room (on its own estimate; the tag's bias calibrated on another "
+          "beacon at a known position, A2, or A3 for A2):\n\n"
           "| beacon | result | error (m) | windows | robot time (s) | collisions |\n|---|---|---|---|---|---|\n"
-          + "\n".join(_survey_row(r) for r in summary["active_survey"]) + "\n", summary, paper=PAPER)
+          + "\n".join(_survey_row(r) for r in summary["active_survey"]) + "\n\n"
+          + _seeds_section(summary["survey_seeds"]) + _real_logs_section(summary["real_logs"]), summary, paper=PAPER)
     return summary
+
+
+def _seeds_section(seeds: dict) -> str:
+    rows = ["| beacon | bias | located | within 0.15 m | median (m) | bootstrap 95 % of the median | worst (m) |",
+            "|---|---|---|---|---|---|---|"]
+    for r in seeds["per_beacon"].values():
+        figures = (f"{r['median']:.3f} | {r['ci95'][0]:.3f}–{r['ci95'][1]:.3f} | {r['worst']:.3f}" if r["done"]
+                   else "– | – | –")
+        rows.append(f"| {r['beacon']} | {r['bias']} | {r['done']}/{r['runs']} | {r['within_0_15_m']}/{r['done']} | "
+                    f"{figures} |")
+    return (f"**The active survey over seeds {seeds['seeds'][0]}–{seeds['seeds'][-1]}**, per beacon: the tag's bias "
+            "calibrated on another beacon (`uwb-calibrate`'s way), or estimated by the survey from the pattern's "
+            "own ranges; the simulator's bias is never read.\n\n" + "\n".join(rows) + "\n\n")
+
+
+def _real_logs_section(logs: dict) -> str:
+    if not logs:
+        return ""
+    rows = ["| log | anchor | bimnav (m) | paper's plain LS (m) | quality | windows | ranges gated |",
+            "|---|---|---|---|---|---|---|"]
+    for dataset, anchors in logs.items():
+        for a in anchors:
+            error = "not placed" if a["error_m"] is None else f"{a['error_m']:.3f}"
+            rows.append(f"| {dataset} | {a['anchor']} | {error} | {a['plain_error_m']:.3f} | {a['quality']} | "
+                        f"{a['windows']} | {a['ranges_gated']} |")
+    return ("**Real logs** (`shared/uwb`, each anchor against its ground truth, the bias calibrated on the "
+            "run's other anchors): bimnav's robust fit over all the gated ranges, beside the paper's plain "
+            "least squares over all of them.\n\n" + "\n".join(rows) + "\n")
 
 
 def _plot_fig9(building: Building, summary: dict, path: Path) -> None:
