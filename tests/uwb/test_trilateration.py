@@ -88,3 +88,36 @@ def test_a_long_first_range_or_a_short_nlos_stretch_is_dropped_and_the_rest_kept
     keep = gate_spikes(tags, ranges)
     assert not keep[0] and not keep[60:63].any()
     assert keep.sum() == len(tags) - 4
+
+
+def test_the_bias_is_estimated_from_a_zigzag_round_the_beacon():
+    """estimate_bias, over seeds: a zigzag of two radii round the beacon (the survey's pattern) pins
+    the tag's bias to 3 cm under 5 cm noise and 10 % NLOS ranges (0.1-0.6 m long)."""
+    from bimnav.uwb import estimate_bias
+
+    for seed in range(5):
+        rng = np.random.default_rng(seed)
+        bias = rng.uniform(0.1, 0.35)  # the real logs' range (shared/uwb READMEs)
+        a = rng.uniform(0, 2 * np.pi) + np.linspace(0, 2 * np.pi, 140, endpoint=False)
+        radius = np.where(np.arange(140) % 2, 1.0, 2.5)
+        tags = np.column_stack([4 + radius * np.cos(a), 1.5 + radius * np.sin(a), np.full(140, 0.3)])
+        ranges = np.linalg.norm(tags - BEACON, axis=1) + bias + rng.normal(0, 0.05, 140)
+        nlos = rng.random(140) < 0.1
+        ranges[nlos] += rng.uniform(0.1, 0.6, nlos.sum())
+        estimated, std = estimate_bias(tags, ranges, anchor_z=BEACON[2])
+        assert abs(estimated - bias) < 0.03 and std < 0.02, (seed, estimated, bias, std)
+
+
+def test_a_beacon_no_window_places_is_placed_with_a_covariance_that_says_so():
+    """Issue #19: a straight flight (every window refused) still gives the beacon, quality "whole log",
+    near the truth on the side it fits better, with the mirror image across the line in its covariance."""
+    rng = np.random.default_rng(4)
+    xs = np.linspace(0, 8, 400)
+    line = np.column_stack([xs, 0.02 * np.sin(xs), np.full(400, 0.78)])
+    ranges = np.linalg.norm(line - BEACON, axis=1) + rng.normal(0, 0.03, 400)
+    found = locate("A1", line, ranges, anchor_z=BEACON[2])
+    assert found is not None and found.quality == "whole log" and found.detections == 0
+    assert found.windows_rejected.get("straight-line trajectory", 0) > 0
+    mirrored = min(np.hypot(found.x_m - 4.0, found.y_m - 1.5), np.hypot(found.x_m - 4.0, found.y_m + 1.5))
+    assert mirrored < 0.1  # the beacon, or its mirror image across the line: the ranges cannot tell
+    assert found.mirror and found.std_y_m > 1.0  # … and the covariance says so, across the line

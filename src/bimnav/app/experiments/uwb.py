@@ -12,8 +12,11 @@ how much of the error localization adds.
 
 from __future__ import annotations
 
+import functools
 import math
+import os
 from collections import Counter
+from concurrent.futures import ProcessPoolExecutor
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -30,6 +33,7 @@ from bimnav.navigation import BeaconSurvey, ControllerConfig, MissionRuntime, Pu
 from bimnav.sim import Simulator, demo_world
 from bimnav.uwb import calibrate_bias, ellipse, locate
 
+BEACON_IDS = tuple(b.id for b in layout.BEACONS)
 LOOP = [(5.8, 4.6), (12.4, 4.6), (12.4, 6.7), (5.8, 6.7)]  # in SALLE D'ESSAI, clear of boxes and beacons
 PAPER_TABLE_1 = {"mean_error_x_m": 0.119, "mean_error_y_m": 0.115}
 PAPER = ("Table 1 (the paper, four beacons, 20 detections each): mean error X 0.119 m (min 0.0116, max "
@@ -190,25 +194,62 @@ def reference_beacon(beacon_id: str) -> str:
     return "A3" if beacon_id == "A2" else "A2"
 
 
-def survey_across_seeds(building: Building, seeds: list[int], calibration_m: dict[str, float]) -> dict:
+CALIBRATION_SPOTS = {"A2": (9.0, 4.0), "A3": (9.0, 7.0)}  # in SALLE D'ESSAI, in clear view of the beacon
+
+
+def calibrate_tag(building: Building, reference: str, *, seed: int = 0, seconds: float = 10.0) -> float:
+    """The tag's range bias as ``bimnav uwb-calibrate`` measures it: the robot stands at a surveyed spot
+    in clear view of ``reference``, a beacon at a known position, for ``seconds``, and the median of
+    range − distance is taken. Only the ranges and the known positions: not the simulator's bias."""
+    grid = build_occupancy_grid(building)
+    world = demo_world(building, grid, walker=False)
+    spot = CALIBRATION_SPOTS[reference]
+    simulator = Simulator(world, Pose2D(spot[0], spot[1], 0.0), seed=seed)
+    known = next(b for b in world.beacons if b.id == reference).position_m
+    heard = []
+    while simulator.time_s < seconds:
+        simulator.advance(0.05)
+        heard += [r.range_m for r in simulator.uwb_ranges() if r.beacon_id == reference]
+    tag = np.tile([spot[0], spot[1], simulator.robot.uwb_tag_height_m], (len(heard), 1))
+    return calibrate_bias(tag, np.array(heard), np.tile(known, (len(heard), 1)))
+
+
+def _survey_job(job: tuple[str, str, int, float | None]) -> dict:
+    source, beacon_id, seed, bias = job
+    return survey_beacon(_building(source), beacon_id, seed=seed, bias_m=bias)
+
+
+@functools.cache
+def _building(source: str) -> Building:
+    from bimnav.ifc import load_building
+
+    return load_building(source)
+
+
+def survey_across_seeds(building: Building, seeds: list[int], *, workers: int | None = None) -> dict:
     """The active survey of every beacon on each seed, with the tag's bias calibrated on another
-    beacon (:func:`reference_beacon`) and with the bias estimated by the survey itself."""
-    runs: dict[str, list[dict]] = {"calibrated": [], "estimated": []}
-    for seed in seeds:
-        for b in layout.BEACONS:
-            runs["calibrated"].append(survey_beacon(building, b.id, seed=seed,
-                                                    bias_m=calibration_m[reference_beacon(b.id)]))
-            runs["estimated"].append(survey_beacon(building, b.id, seed=seed))
+    beacon (:func:`reference_beacon`, :func:`calibrate_tag`) and with the bias estimated by the survey
+    itself; the runs are independent, so they go on ``workers`` processes (default: the CPUs, at most 8)."""
+    calibration = {ref: calibrate_tag(building, ref) for ref in sorted(set(map(reference_beacon, BEACON_IDS)))}
+    jobs = [(str(building.source), b, seed, bias) for seed in seeds for b in BEACON_IDS
+            for bias in (calibration[reference_beacon(b)], None)]
+    workers = workers or min(8, len(os.sched_getaffinity(0)))
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            results = list(pool.map(_survey_job, jobs))
+    else:
+        results = [_survey_job(job) for job in jobs]
+    runs: dict[str, list[dict]] = {"calibrated": results[0::2], "estimated": results[1::2]}
     table = {}
-    for kind, results in runs.items():
-        for b in layout.BEACONS:
-            mine = [r for r in results if r["id"] == b.id]
+    for kind, done in runs.items():
+        for b in BEACON_IDS:
+            mine = [r for r in done if r["id"] == b]
             errors = [r["error_m"] for r in mine if r["phase"] == "done"]
-            table[f"{kind}/{b.id}"] = {"beacon": b.id, "bias": kind, "done": len(errors), "runs": len(mine),
-                                      "within_0_15_m": sum(e <= 0.15 for e in errors),
-                                      "collisions": sum(r["collisions"] for r in mine),
-                                      **(across_seeds(errors) if errors else {})}
-    return {"seeds": list(seeds), "per_beacon": table, "runs": runs}
+            table[f"{kind}/{b}"] = {"beacon": b, "bias": kind, "done": len(errors), "runs": len(mine),
+                                    "within_0_15_m": sum(e <= 0.15 for e in errors),
+                                    "collisions": sum(r["collisions"] for r in mine),
+                                    **(across_seeds(errors) if errors else {})}
+    return {"seeds": list(seeds), "calibration_m": calibration, "per_beacon": table, "runs": runs}
 
 
 def real_logs(root: Path | None = None) -> dict:
@@ -256,10 +297,10 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, se
     summary = survey_test_room(building, seed=seed)
     on_truth = survey_test_room(building, seed=seed, localization="truth")
     summary["on_true_poses"] = {k: on_truth[k] for k in ("mean_error_x_m", "mean_error_y_m", "bias_m")}
-    calibration = summary["calibration_m"]
+    calibration = {ref: calibrate_tag(building, ref, seed=seed) for ref in CALIBRATION_SPOTS}
     summary["active_survey"] = [survey_beacon(building, b.id, seed=seed, bias_m=calibration[reference_beacon(b.id)])
                                 for b in layout.BEACONS]
-    summary["survey_seeds"] = survey_across_seeds(building, list(range(seeds)), calibration)
+    summary["survey_seeds"] = survey_across_seeds(building, list(range(seeds)))
     summary["real_logs"] = real_logs()
     summary["detected_at"] = datetime.now(UTC).isoformat(timespec="seconds")
     write_assets(building.source, out_dir / "with_assets.ifc", found_assets(building, summary))
@@ -284,8 +325,8 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, se
           "![UWB estimates](uwb_fig9.png)\n\n"
           "**Beyond the paper: the active survey.** From CORRIDOR SUD the robot heads for the test room; "
           "once the ranges pin a beacon's rough position it drives a zigzag round it and locates it from "
-          "what it heard in the beacon's room (on its own estimate; the tag's bias calibrated on another "
-          "beacon at a known position, A2, or A3 for A2):\n\n"
+          "what it heard in the beacon's room (on its own estimate; the tag's bias calibrated, as "
+          "`uwb-calibrate` does, on another beacon at a known position: A2, or A3 for A2):\n\n"
           "| beacon | result | error (m) | windows | robot time (s) | collisions |\n|---|---|---|---|---|---|\n"
           + "\n".join(_survey_row(r) for r in summary["active_survey"]) + "\n\n"
           + _seeds_section(summary["survey_seeds"]) + _real_logs_section(summary["real_logs"]), summary, paper=PAPER)
