@@ -14,7 +14,7 @@ pytestmark = pytest.mark.slow  # the whole test-room survey, as a subprocess
 
 def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_path):
     out = subprocess.run([sys.executable, "-m", "bimnav", "experiment", "uwb", "--out", str(tmp_path / "report"),
-                          "--json"], capture_output=True, text=True, timeout=600)
+                          "--seeds", "1", "--json"], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr
     summary = json.loads((tmp_path / "report" / "summary.json").read_text())
     assert json.loads(out.stdout) == summary  # --json prints what the report keeps
@@ -36,7 +36,16 @@ def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_pat
     # beyond the paper: each beacon found by the active survey, from the corridor, on the estimate
     survey = summary["active_survey"]
     assert [r["id"] for r in survey] == ["A1", "A2", "A3", "A4"] and all(r["phase"] == "done" for r in survey)
-    assert all(r["error_m"] < 0.15 and r["collisions"] == 0 for r in survey)
+    assert all(r["error_m"] < 0.15 and r["collisions"] == 0 and not r["bias_estimated"] for r in survey)
+    # the surveys over seeds (here seed 0 only, the experiment's default is 0-9): both ways of the bias
+    seeds = summary["survey_seeds"]
+    assert seeds["seeds"] == [0] and len(seeds["per_beacon"]) == 8
+    assert all(abs(b - 0.2) < 0.03 for b in seeds["calibration_m"].values())  # uwb-calibrate's way
+    assert all(r["done"] == 1 and r["median"] <= r["ci95"][1] for r in seeds["per_beacon"].values())
+    # the real logs, where they are here: every anchor placed, on average better than the paper's plain LS
+    for anchors in summary["real_logs"].values():
+        assert all(a["error_m"] is not None for a in anchors)
+        assert np.mean([a["error_m"] for a in anchors]) < np.mean([a["plain_error_m"] for a in anchors])
     assert (tmp_path / "report" / "uwb_fig9.png").read_bytes()[:4] == b"\x89PNG"
     assert "| A1 |" in (tmp_path / "report" / "uwb.md").read_text()
     # the beacons are written back into a copy of the model, and inspect lists them with their rooms

@@ -14,17 +14,19 @@ from bimnav.navigation import Site, rough_position
 @pytest.mark.slow
 @pytest.mark.parametrize("beacon_id", ["A1", "A2", "A3", "A4"])  # by walls and boxes, in corners
 def test_a_beacon_heard_is_surveyed_and_located(demo_building, beacon_id):
-    from bimnav.app.experiments.uwb import survey_beacon
+    from bimnav.app.experiments.uwb import calibrate_tag, reference_beacon, survey_beacon
 
     site = Site(demo_building)
+    # the tag's bias as uwb-calibrate gives it, on another beacon at a known position: not the simulator's
+    bias = calibrate_tag(demo_building, reference_beacon(beacon_id))
+    assert abs(bias - 0.2) < 0.03
     # from CORRIDOR SUD, heading for the test room: on the way the beacon is heard, the survey takes over
-    result = survey_beacon(demo_building, beacon_id, seed=4, site=site)
+    result = survey_beacon(demo_building, beacon_id, seed=4, site=site, bias_m=bias)
     assert result["phase"] == "done", result["reason"]
     assert result["rough_error_m"] < 1.5  # the rough position was rough, but near
-    # 0.02–0.10 m on the robot's estimate over the seeds tried (0.003–0.03 m on the true poses):
-    # the ranges heard on the way in, through walls, are left out, and the pattern is long enough
-    # for two or more windows
-    assert result["error_m"] < 0.15 and result["windows"] >= 1
+    # the ranges heard on the way in, through walls, are left out; the experiment (uwb) gives the
+    # figures over seeds 0-9, and the share of them that the robot's own pose estimate adds
+    assert result["error_m"] < 0.15 and result["windows"] >= 1 and not result["bias_estimated"]
     assert result["collisions"] == 0  # past the boxes the BIM does not know, turning included
     (asset,) = site.assets()
     assert asset["id"] == beacon_id and asset["space"] == demo_building.space("SALLE D'ESSAI").id
