@@ -297,10 +297,13 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, se
     summary = survey_test_room(building, seed=seed)
     on_truth = survey_test_room(building, seed=seed, localization="truth")
     summary["on_true_poses"] = {k: on_truth[k] for k in ("mean_error_x_m", "mean_error_y_m", "bias_m")}
-    calibration = {ref: calibrate_tag(building, ref, seed=seed) for ref in CALIBRATION_SPOTS}
-    summary["active_survey"] = [survey_beacon(building, b.id, seed=seed, bias_m=calibration[reference_beacon(b.id)])
-                                for b in layout.BEACONS]
     summary["survey_seeds"] = survey_across_seeds(building, list(range(seeds)))
+    calibration = summary["survey_seeds"]["calibration_m"]
+    # the seed's own surveys, with the calibrated bias: those of the seeds' table where it is one of them
+    summary["active_survey"] = ([r for r in summary["survey_seeds"]["runs"]["calibrated"] if r["seed"] == seed]
+                                if seed < seeds else
+                                [survey_beacon(building, b, seed=seed, bias_m=calibration[reference_beacon(b)])
+                                 for b in BEACON_IDS])
     summary["real_logs"] = real_logs()
     summary["detected_at"] = datetime.now(UTC).isoformat(timespec="seconds")
     write_assets(building.source, out_dir / "with_assets.ifc", found_assets(building, summary))
