@@ -178,7 +178,8 @@ def _report_commands(commands) -> None:
                                  "trips on real floors; all: every one, into DIR/<name>/ with DIR/README.md")
     experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
     experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
-    experiment.add_argument("--seeds", type=int, default=10, help="glass: how many seeds per mode")
+    experiment.add_argument("--seeds", type=_count, default=10,
+                            help="glass: how many seeds per mode; uwb: the active survey over seeds 0 … N-1")
     experiment.add_argument("--operators", type=int, default=8, help="study: how many simulated operators")
     experiment.add_argument("--pairs", type=_count, default=20,
                             help="missions: how many random pairs of rooms per building")

@@ -7,7 +7,10 @@ outliers, dropouts). The device bias is calibrated on one beacon at a known posi
 clear view), the other three are located: 20 detections of 70 positions each. As on the real robot,
 the tag's positions are the robot's own estimate (the BIM-aware bridge), which it also steers on;
 the simulator's truth only scores — and, for comparison, a second survey on the true poses shows
-how much of the error localization adds.
+how much of the error localization adds. Beyond the paper: the active survey of each beacon over
+seeds 0–9 (``--seeds``), with the tag's bias calibrated on another beacon or estimated by the
+survey (never the simulator's), and every anchor of the shared real logs beside the paper's plain
+method.
 """
 
 from __future__ import annotations
