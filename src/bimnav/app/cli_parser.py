@@ -143,10 +143,13 @@ def _uwb_commands(commands) -> None:
     """UWB beacons from recorded logs."""
     assets = commands.add_parser(
         "locate-assets", help="UWB beacon positions from a recorded log (inverted trilateration)",
-        description="Locate every anchor (beacon) of a UWB log from the tag's own positions: windows of 70 "
-                    "positions at least 10 cm apart, linear least squares refined by Trust Region Reflective, "
-                    "degenerate windows (a straight line, a narrow view, a mirror ambiguity) rejected with "
-                    "their reason, the rest combined robustly.",
+        description="Locate every anchor (beacon) of a UWB log from the tag's own positions: ranges that "
+                    "change faster than the tag moved are gated, the rest fitted all at once (linear least "
+                    "squares refined by Trust Region Reflective, then a Huber loss at 3 sigma of the range "
+                    "noise, so far-off ranges weigh less instead of being dropped). Windows of 70 positions "
+                    "at least 10 cm apart grade the data: those of degenerate geometry (a straight line, a "
+                    "narrow view, a mirror ambiguity) are counted with their reason, and an anchor no window "
+                    "held is still placed, with quality 'whole log' and the covariance it earns.",
     )
     assets.add_argument("ranges", metavar="RANGES.csv", type=Path)
     height = assets.add_mutually_exclusive_group(required=True)
@@ -176,7 +179,8 @@ def _report_commands(commands) -> None:
                                  "trips on real floors; all: every one, into DIR/<name>/ with DIR/README.md")
     experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
     experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
-    experiment.add_argument("--seeds", type=int, default=10, help="glass: how many seeds per mode")
+    experiment.add_argument("--seeds", type=_count, default=10,
+                            help="glass: how many seeds per mode; uwb: the active survey over seeds 0 … N-1")
     experiment.add_argument("--operators", type=int, default=8, help="study: how many simulated operators")
     experiment.add_argument("--pairs", type=_count, default=20,
                             help="missions: how many random pairs of rooms per building")
