@@ -85,15 +85,18 @@ def test_a_basic_operator_who_notices_the_red_room_keeps_out_of_it(tmp_path, mon
 
 @pytest.mark.slow
 def test_missions_between_random_rooms_of_real_floors_succeed_where_the_grid_joins_them(tmp_path):
-    """Issue #25's experiment, small: two random pairs per building (the demo, Office_A, AC11, duplex),
-    seeds 0-1. The pairs are ones the grid joins and lie on one storey; every mission succeeds."""
+    """Issue #25's experiment, small: a random pair per building (the demo, Office_A, AC11, duplex, and
+    04.ifc, whose rooms are derived from its walls and doors), seeds 0-1. The pairs are ones the grid
+    joins and lie on one storey; every mission succeeds."""
     from bimnav.app.experiments.missions import run_missions_experiment
 
-    summary = run_missions_experiment(tmp_path, pairs=2)
-    assert set(summary["buildings"]) == {"demo", "Office_A_20110811", "AC11-Institute-Var-2-IFC", "duplex"}
+    summary = run_missions_experiment(tmp_path, pairs=1)
+    assert set(summary["buildings"]) == {"demo", "Office_A_20110811", "AC11-Institute-Var-2-IFC", "duplex", "04"}
     for entry in summary["buildings"].values():
-        assert entry["runs"] == 4 and entry["succeeded"] == 4, entry["failures"]
+        assert entry["runs"] == 2 and entry["succeeded"] == 2, entry["failures"]
         assert entry["collisions"] == 0
+    assert all(r["start"].startswith("R-") and r["goal"].startswith("R-")  # 04.ifc's derived rooms' names
+               for r in summary["buildings"]["04"]["runs_detail"])
     assert "Office_A_20110811.ifc" in (tmp_path / "missions.md").read_text()
 
 

@@ -22,7 +22,8 @@ from bimnav.building import Building
 from bimnav.navigation import Mode, Site
 from bimnav.navigation.connectivity import floor_components
 
-MODELS = (OFFICE_A, "AC11-Institute-Var-2-IFC.ifc", "duplex.ifc")
+# 04.ifc has no IfcSpace where it is walled: its rooms are derived from the walls and doors
+MODELS = (OFFICE_A, "AC11-Institute-Var-2-IFC.ifc", "duplex.ifc", "04.ifc")
 MIN_AREA_M2 = 4.0
 PAPER = ("The paper drives its robot on one site between chosen rooms and reports no success rate over "
          "random trips; these runs ask what a user of real models meets: any two rooms of a storey.")
