@@ -1,5 +1,6 @@
-"""The digital twin of one storey, ready to drive: grid, simulated world and robot, mission runtime,
-and the score of the run against the simulator's truth."""
+"""The digital twin, ready to drive: grid, simulated world and robot, mission runtime, and the score of
+the run against the simulator's truth. Its world is one storey's; a mission that changes storeys has the
+next storey's world built and the simulated robot set down in it at the connection's landing."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from shapely.geometry import Point
 from bimnav.building import Building, Space, Storey
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
-from bimnav.grid import OccupancyGrid
+from bimnav.grid import OccupancyGrid, RoomIndex
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import (
     GroundTruthPose,
@@ -24,6 +25,7 @@ from bimnav.navigation import (
 )
 from bimnav.navigation.findings import FindingsConfig
 from bimnav.navigation.mission import MissionState
+from bimnav.navigation.storeys import StoreySwitch
 from bimnav.sim import Simulator, TrialScore, as_built_world, scenario_world
 
 Start = Space | Storey  # the room a robot is put in, or a storey with no rooms (its free floor)
@@ -54,9 +56,12 @@ class TrialReport:
     rooms_visited: list[str]
     replans: int
     new_elements: list[dict] = field(default_factory=list)  # what the robot saw that the model lacks
+    storeys: list[str] = field(default_factory=list)  # the storeys it drove on, in order (GlobalIds)
+    connectors: list[str] = field(default_factory=list)  # the stairs, ramps, lifts (or hand-overs) between them
 
     def to_dict(self) -> dict:
-        out = asdict(self) | {"outcome": self.outcome.value, "rooms_visited": list(self.rooms_visited)}
+        out = asdict(self) | {"outcome": self.outcome.value, "rooms_visited": list(self.rooms_visited),
+                              "storeys": list(self.storeys), "connectors": list(self.connectors)}
         for key, digits in (("sim_time_s", 2), ("wall_time_s", 3), ("distance_m", 2), ("explored_area_m2", 1)):
             out[key] = round(out[key], digits)
         return out
@@ -82,7 +87,7 @@ class Twin:
         s = self.score
         return TrialReport(m.outcome, m.reason, m.sim_time_s, m.wall_time_s, s.distance_m, m.explored_area_m2,
                            s.hazard_crossings, s.collisions, list(s.rooms_visited), m.replans,
-                           self.site.new_elements())
+                           self.site.new_elements(), list(m.storeys), list(m.connectors))
 
 
 def start_place(building: Building, start_room: str | None) -> Start:
@@ -128,9 +133,30 @@ def simulated_robot(site: Site, grid: OccupancyGrid, start: Start, *, seed: int 
     """The site's robot, simulated at :func:`start_pose` in the world of the building's scenario on
     ``grid`` (the demo building's boxes, beacons and a person walking), or in ``world``, another model
     of the same floor (the site as built, which the robot plans on the design of)."""
-    built = scenario_world(site.building, grid) if world is None else \
+    return Simulator(_world(site, grid, world), start_pose(site, grid, start), seed=seed, robot=site.robot)
+
+
+def _world(site: Site, grid: OccupancyGrid, world: Building | None):
+    return scenario_world(site.building, grid) if world is None else \
         as_built_world(world, grid, band_m=site.robot.obstacle_band_m)
-    return Simulator(built, start_pose(site, grid, start), seed=seed, robot=site.robot)
+
+
+def _pose_source(localization: Localization, grid: OccupancyGrid, simulator: Simulator, start: Pose2D,
+                 seed: int) -> PoseSource:
+    if localization == Localization.TRUTH:
+        return GroundTruthPose(simulator)
+    return LocalizedPose(grid, start, mode=localization.value, seed=seed)
+
+
+def twin_storeys(site: Site, simulator: Simulator, score: TrialScore, *, seed: int = 0,
+                 localization: Localization = Localization.BRIDGE, world: Building | None = None) -> StoreySwitch:
+    """How the twin changes storeys: the next storey's world (its scenario's, or ``world``'s), the
+    simulated robot set down in it, the score's rooms that storey's, the localization started there."""
+    def switch(grid: OccupancyGrid, pose: Pose2D) -> PoseSource:
+        simulator.place(_world(site, grid, world), pose)
+        score.enter_storey(RoomIndex(grid.frame, [s for s in site.building.spaces if s.storey == grid.storey]))
+        return _pose_source(localization, grid, simulator, pose, seed)
+    return switch
 
 
 def digital_twin(site: Site, start: Start, *, seed: int = 0, clock_offset_s: float = 0.0,
@@ -148,10 +174,10 @@ def digital_twin(site: Site, start: Start, *, seed: int = 0, clock_offset_s: flo
     localization = Localization.parse(localization)
     grid = site.grid(storey_of(start))
     simulator = simulated_robot(site, grid, start, seed=seed, world=world)
-    poses: PoseSource
-    if localization == Localization.TRUTH:
-        poses = GroundTruthPose(simulator)
-    else:
-        poses = LocalizedPose(grid, simulator.true_pose(), mode=localization.value, seed=seed)
-    runtime = MissionRuntime(site, grid, simulator, poses, clock_offset_s=clock_offset_s, elements=elements)
-    return Twin(site, runtime, simulator, TrialScore(simulator, runtime.rooms, lambda: site.conditions.hazards))
+    poses = _pose_source(localization, grid, simulator, simulator.true_pose(), seed)
+    rooms = RoomIndex(grid.frame, [s for s in site.building.spaces if s.storey == grid.storey])
+    score = TrialScore(simulator, rooms, lambda: site.conditions.hazards)
+    storeys = twin_storeys(site, simulator, score, seed=seed, localization=localization, world=world)
+    runtime = MissionRuntime(site, grid, simulator, poses, clock_offset_s=clock_offset_s, elements=elements,
+                             storeys=storeys)
+    return Twin(site, runtime, simulator, score)

@@ -50,6 +50,7 @@ class RoomTrail:
         self._trail: list[tuple[float, float]] = []
         self._last_room: int | None = None
         self._length_m = 0.0
+        self._set_down = False
 
     @property
     def distance_m(self) -> float:
@@ -60,9 +61,15 @@ class RoomTrail:
         """Where the robot went, N×2 world points."""
         return np.array(self._trail, dtype=float).reshape(-1, 2)
 
+    def enter_storey(self, rooms: RoomIndex) -> None:
+        """The robot goes on on another storey (its ``rooms``), set down there by a lift, a stair or an
+        operator: the way between the two storeys is no distance on the trail."""
+        self.rooms, self._last_room, self._set_down = rooms, None, True
+
     def observe(self, pose: Pose2D) -> None:
-        if not self._trail:
+        if not self._trail or self._set_down:
             self._trail.append(pose.xy)
+            self._set_down = False
         elif (step := math.dist(self._trail[-1], pose.xy)) > 0.05:
             self._length_m += step
             self._trail.append(pose.xy)

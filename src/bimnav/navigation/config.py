@@ -10,6 +10,20 @@ from bimnav.navigation.recovery import RecoveryPolicy
 
 
 @dataclass(frozen=True)
+class StoreyChangeConfig:
+    """How long the parts of a change of storeys last (:mod:`bimnav.navigation.storeys`), in the twin
+    and in what the operator is told to expect."""
+
+    lift_call_s: float = 3.0  # pressing the call button (or calling it over the network)
+    lift_wait_s: float = 10.0  # until the cab stands at the floor with its doors open
+    lift_enter_s: float = 4.0
+    lift_ride_s_per_m: float = 1.0  # a site lift's 1 m/s
+    lift_leave_s: float = 4.0
+    ramp_speed_mps: float = 0.4  # slower than on the flat: a slope, and its landings
+    stair_speed_mps: float = 0.25  # a legged robot's pace on a flight
+
+
+@dataclass(frozen=True)
 class MissionConfig:
     control_rate_hz: float = 20.0
     room_scanned_share: float = 0.3  # a room counts as scanned once the lidar has seen this much of its floor
@@ -22,3 +36,5 @@ class MissionConfig:
     lost_clearance_m: float = 0.45
     recovery: RecoveryPolicy = field(default_factory=RecoveryPolicy)
     controller: ControllerConfig | None = None  # None: the defaults, for the site's robot
+    storey_change: StoreyChangeConfig = field(default_factory=StoreyChangeConfig)
+

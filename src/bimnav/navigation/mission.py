@@ -2,7 +2,11 @@
 
 A mission goes ``IDLE → PLANNING → MOVING → SUCCEEDED``, or ends ``FAILED`` (with a reason)
 or ``CANCELED`` (by :meth:`MissionRuntime.stop`, which takes effect at the next control tick);
-``PAUSED`` holds the robot until :meth:`resume`. The runtime is made of parts: route planners
+``PAUSED`` holds the robot until :meth:`resume`. A route across storeys is driven in legs, one per
+storey (:mod:`bimnav.navigation.storeys`): at the end of each the mission is ``CHANGING_STOREY`` (the
+reason says what the robot does: rides the lift, waits for the operator's :meth:`continue_handover`),
+then the runtime takes the new storey's grid, has the robot put there (a :class:`StoreySwitch`) with its
+localization started at the connection's landing, and drives on. The runtime is made of parts: route planners
 (:mod:`bimnav.navigation.planners`), a path follower (:mod:`bimnav.navigation.following`), the
 recovery policy as a table (:mod:`bimnav.navigation.recovery`), coverage bookkeeping
 (:mod:`bimnav.navigation.coverage`) and the obstacle memory (:mod:`bimnav.navigation.obstacles`).
@@ -30,10 +34,11 @@ from bimnav.navigation.coverage import Coverage
 from bimnav.navigation.findings import ElementFinder, FindingsConfig
 from bimnav.navigation.following import PathFollower, ProgressChecker, Steering
 from bimnav.navigation.obstacles import ObstacleMemory, detour
-from bimnav.navigation.planners import Mode, PlanRequest, RoutePlanner, as_mode, planners_for
+from bimnav.navigation.planners import Mode, PlanRequest, RoutePlanner, as_mode, leg_path, planners_for
 from bimnav.navigation.recovery import Recovery, Timer
 from bimnav.navigation.robot import PoseSource, Robot
 from bimnav.navigation.site import Site, SiteChange
+from bimnav.navigation.storeys import Leg, Phase, StoreySwitch, landing_pose, phases
 from bimnav.semantic import RoomRoute
 
 
@@ -41,6 +46,7 @@ class MissionState(enum.StrEnum):
     IDLE = "IDLE"
     PLANNING = "PLANNING"
     MOVING = "MOVING"
+    CHANGING_STOREY = "CHANGING_STOREY"  # at a stair, ramp or lift, or waiting to be carried
     PAUSED = "PAUSED"
     SUCCEEDED = "SUCCEEDED"
     FAILED = "FAILED"
@@ -61,6 +67,8 @@ class MissionReport:
     wall_time_s: float
     explored_area_m2: float
     replans: int
+    storeys: tuple[str, ...] = ()  # the storeys driven on, in order (GlobalIds)
+    connectors: tuple[str, ...] = ()  # the stairs, ramps and lifts taken between them (ids), ``handover:`` if carried
 
 
 @dataclass
@@ -74,23 +82,19 @@ class TickRecord:
 
 
 class MissionRuntime:
-    """Drives one robot on one storey of the ``site``'s building."""
+    """Drives one robot on the ``site``'s building, one storey at a time: on another storey by way of
+    ``storeys`` (None: a route that changes storeys is refused)."""
 
     def __init__(self, site: Site, grid: OccupancyGrid, robot: Robot, pose_source: PoseSource, *,
                  config: MissionConfig = MissionConfig(), clock_offset_s: float = 0.0,
-                 planners: dict[Mode, RoutePlanner] | None = None, elements: FindingsConfig | None = None):
-        self.site, self.building, self.grid, self.robot, self.poses = site, site.building, grid, robot, pose_source
+                 planners: dict[Mode, RoutePlanner] | None = None, elements: FindingsConfig | None = None,
+                 storeys: StoreySwitch | None = None):
+        self.site, self.building, self.robot = site, site.building, robot
         self.config = config
         self.controller_config = config.controller or ControllerConfig.for_robot(site.robot)
         self.clock_offset_s = clock_offset_s
-        self.rooms = RoomIndex(grid.frame, [s for s in self.building.spaces if s.storey == grid.storey])
-        self.planners = planners or planners_for(site, self.rooms)
-        self.coverage = Coverage(grid, self.rooms, site, scanned_share=config.room_scanned_share)
-        self.obstacles = ObstacleMemory(grid, margin_m=config.obstacle_margin_m,
-                                        radius_m=site.robot.inscribed_radius_m)
-        # with ``elements``: what the lidar keeps seeing where the BIM has free floor becomes site state
-        self.elements = ElementFinder(site, grid, config=elements) if elements is not None else None
-        self.planning = self._planning_grid()
+        self._given_planners, self._elements_config, self._switch = planners, elements, storeys
+        self._enter(grid, pose_source)
         self._unsubscribe = site.subscribe(self._site_changed)
         self.state = MissionState.IDLE
         self.reason = ""
@@ -107,6 +111,28 @@ class MissionRuntime:
         self._blocked = Timer()
         self._progress = ProgressChecker(config.progress_radius_m)
         self._started_wall = time.perf_counter()
+        self._legs: tuple[Leg, ...] = ()  # the legs of a route across storeys, and the one being driven
+        self._leg = 0
+        self._phases: list[Phase] = []  # what is left of the change of storeys going on
+        self._phase_since_s = 0.0
+        self._continued = False
+        self._storeys: list[str] = [grid.storey or ""]
+        self._connectors: list[str] = []
+        self._explored_before_m2 = 0.0  # on the storeys left behind
+
+    def _enter(self, grid: OccupancyGrid, pose_source: PoseSource) -> None:
+        """What the runtime keeps of one storey: its grid, rooms, planners, coverage, obstacles."""
+        site, config = self.site, self.config
+        self.grid, self.poses = grid, pose_source
+        self.rooms = RoomIndex(grid.frame, [s for s in self.building.spaces if s.storey == grid.storey])
+        self.planners = self._given_planners or planners_for(site, self.rooms)
+        self.coverage = Coverage(grid, self.rooms, site, scanned_share=config.room_scanned_share)
+        self.obstacles = ObstacleMemory(grid, margin_m=config.obstacle_margin_m,
+                                        radius_m=site.robot.inscribed_radius_m)
+        # with ``elements``: what the lidar keeps seeing where the BIM has free floor becomes site state
+        self.elements = None if self._elements_config is None else \
+            ElementFinder(site, grid, config=self._elements_config)
+        self.planning = self._planning_grid()
 
     # -- commands -------------------------------------------------------------------------------------
     def plan(self, goal: Goal, *, mode: str | Mode = Mode.SEMANTIC, via: tuple[str, ...] = ()) -> MetricPath | None:
@@ -125,6 +151,9 @@ class MissionRuntime:
         else:
             goal_room, goal_xy = None, (float(goal[0]), float(goal[1]))
         via_ids = tuple(self.building.space(v).id for v in via)
+        if self.state == MissionState.CHANGING_STOREY:
+            raise BimnavError(f"the robot is changing storeys ({self.reason}): give it a new goal once it is "
+                              "on the next storey, or Stop")
         moving = self.state == MissionState.MOVING
         self.mode, self.state, self.reason = mode, MissionState.PLANNING, ""
         request = PlanRequest(self.poses.pose(), goal_room, goal_xy, via_ids, self.now_s(), self.planning)
@@ -133,7 +162,16 @@ class MissionRuntime:
         except BimnavError as exc:  # no route, no path, a point off the map: the mission fails, saying so
             self._fail(str(exc))
             return None
+        if plan.legs and self._switch is None:
+            change = plan.legs[0].change
+            assert change is not None and plan.route is not None
+            how = "an operator's hand-over" if change.kind == "handover" else f"the {change.kind}"
+            self._fail(f"the route to {plan.route.room_labels[-1]} goes from {change.from_storey_name} to "
+                       f"{change.to_storey_name} by {how} {change.label}, and this robot drives one storey: "
+                       f"send it to {plan.route.room_labels[change.step]} and change storeys there")
+            return None
         self.route = plan.route
+        self._legs, self._leg = plan.legs, 0
         self._goal_xy, self._goal = goal_xy, (goal, mode, via)
         self.path = plan.path
         if moving:  # a new goal while moving: go there instead, without stopping first
@@ -158,6 +196,7 @@ class MissionRuntime:
         """Drive along a given path (a survey pattern, say) rather than a planned route."""
         self._new_mission()
         self.route = None
+        self._legs = ()
         self.mode = Mode.BASIC
         self._goal_xy = tuple(path.points[-1])
         self._goal = None
@@ -176,6 +215,18 @@ class MissionRuntime:
         if self.state == MissionState.PAUSED:
             self.state = MissionState.MOVING
             self._progress.reset()  # a pause is not being stuck
+
+    def continue_handover(self) -> None:
+        """The operator has carried the robot to the landing on the next storey: drive on from there."""
+        if not self.awaiting_operator:
+            raise BimnavError("no hand-over is waiting for the operator: nothing to continue")
+        self._continued = True
+
+    @property
+    def awaiting_operator(self) -> bool:
+        """Whether the mission waits for the operator to carry the robot and say Continue."""
+        return (self.state == MissionState.CHANGING_STOREY and bool(self._phases)
+                and self._phases[0].duration_s is None)
 
     def close(self) -> None:
         """Stop listening to the site (a runtime replaced by another, on another storey say)."""
@@ -196,6 +247,9 @@ class MissionRuntime:
         if self._stop_requested and self.state not in TERMINAL:
             self.robot.stop()
             self.state, self.reason = MissionState.CANCELED, "stopped by the operator"
+            return
+        if self.state == MissionState.CHANGING_STOREY:
+            self._changing_storey(tick)
             return
         if self.state != MissionState.MOVING:
             return
@@ -255,11 +309,13 @@ class MissionRuntime:
             next_door = self.route.door_labels[i] if i < len(self.route.doors) else None
         remaining = self._follower.remaining_m if self._follower is not None else 0.0
         return {"state": self.state.value, "reason": self.reason, "room": room.label if room else None,
-                "next_door": next_door, "remaining_m": round(remaining, 2)}
+                "next_door": next_door, "remaining_m": round(remaining, 2), "storey": self.grid.storey,
+                "awaiting_operator": self.awaiting_operator}
 
     def report(self) -> MissionReport:
         return MissionReport(self.state, self.reason, self.robot.time_s, time.perf_counter() - self._started_wall,
-                             self.coverage.explored_m2, self.replans)
+                             self._explored_before_m2 + self.coverage.explored_m2, self.replans,
+                             tuple(self._storeys), tuple(self._connectors))
 
     def planning_around_obstacles(self, pose: Pose2D, scan: LaserScan | None = None, *,
                                   within_m: float | None = None) -> PlanningGrid:
@@ -311,7 +367,13 @@ class MissionRuntime:
             self._found_again(tick)
         elif row.action == "succeed":
             self.robot.stop()
-            self.state = MissionState.SUCCEEDED
+            change = self._legs[self._leg].change if self._leg < len(self._legs) else None
+            if change is None:
+                self.state = MissionState.SUCCEEDED
+            else:  # at the landing: take the stair, ramp or lift
+                self._phases = list(phases(change, self.building, self.config.storey_change))
+                self._phase_since_s, self._continued = tick.time_s, False
+                self.state, self.reason = MissionState.CHANGING_STOREY, self._phases[0].what
         else:  # detour
             self._progress.reset()
             self._blocked.reset()
@@ -320,6 +382,43 @@ class MissionRuntime:
                 return
             self.replans += 1
             self._rejoin(tick, "blocked by an obstacle that is not in the BIM, and no way around it")
+
+    # -- changing storeys -------------------------------------------------------------------------
+    def _changing_storey(self, tick: TickRecord) -> None:
+        """Stand while the change's phases pass (robot time), then go on on the next storey."""
+        self.robot.send_velocity(0.0, 0.0)
+        phase = self._phases[0]
+        done = self._continued if phase.duration_s is None else tick.time_s - self._phase_since_s >= phase.duration_s
+        if not done:
+            return
+        self._phases.pop(0)
+        self._phase_since_s = tick.time_s
+        if self._phases:
+            self.reason = self._phases[0].what
+            return
+        change = self._legs[self._leg].change
+        assert change is not None and self._switch is not None
+        name = change.to_storey_name or change.to_storey
+        try:
+            grid = self.site.grid(change.to_storey)
+            pose = landing_pose(grid, change.end_xy, self.site.robot, self.poses.pose().yaw_rad)
+            poses = self._switch(grid, pose)
+        except BimnavError as exc:
+            self._fail(f"could not put the robot on {name} at {change.label}: {exc}")
+            return
+        self._explored_before_m2 += self.coverage.explored_m2
+        self._enter(grid, poses)
+        self.last_scan = None
+        self._storeys.append(change.to_storey)
+        self._connectors.append(change.connector if change.kind != "handover" else f"handover:{change.connector}")
+        self._leg += 1
+        self.reason = ""
+        try:
+            path = leg_path(self._legs[self._leg], self.building, self.planning, pose)
+        except BimnavError as exc:
+            self._fail(f"on {name}, from {change.label}: {exc}")
+            return
+        self._start_following(path)
 
     # -- recoveries ---------------------------------------------------------------------------------
     def _spin(self, row: Recovery, tick: TickRecord) -> None:
@@ -382,6 +481,8 @@ class MissionRuntime:
         self._stop_requested = False
         self.replans = 0  # it may plan round what blocks it again
         self._lost_since = None
+        self._phases = []
+        self._storeys, self._connectors = [self.grid.storey or ""], []
 
     def _start_following(self, path: MetricPath) -> None:
         """Follow ``path``: a new mission's, or a detour of the one going on (which keeps its count of

@@ -2,7 +2,9 @@
 
 A planner takes a :class:`PlanRequest` and returns a :class:`Plan`: the metric path, and the room
 route it came from, if any. :class:`SemanticCascade` is the paper's system (the room route on the
-hypergraph, joined by A* door to door); :class:`BasicAStar` its comparison, one A* to a point.
+hypergraph, joined by A* door to door); :class:`BasicAStar` its comparison, one A* to a point. A room route that changes
+storeys comes in legs (:mod:`bimnav.navigation.storeys`): the path is the first leg's, to the
+connection's landing; :func:`leg_path` joins each next one on its own storey's grid.
 """
 
 from __future__ import annotations
@@ -13,11 +15,13 @@ from typing import Protocol
 
 import numpy as np
 
-from bimnav.errors import BimnavError, NoRouteError
+from bimnav.building import Building
+from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.grid import RoomIndex, astar_on_costs
 from bimnav.navigation.cascade import MetricPath, PlanningGrid, plan_basic, plan_cascade
 from bimnav.navigation.site import Site
+from bimnav.navigation.storeys import Leg, legs_of
 from bimnav.semantic import RoomRoute
 
 
@@ -42,6 +46,7 @@ class PlanRequest:
 class Plan:
     path: MetricPath
     route: RoomRoute | None = None
+    legs: tuple[Leg, ...] = ()  # a route across storeys: one leg per storey, ``path`` the first's
 
 
 class RoutePlanner(Protocol):
@@ -64,14 +69,11 @@ class SemanticCascade:
         if here is None:
             raise BimnavError(f"the robot at x={pose.x_m:.2f}, y={pose.y_m:.2f} is in no room")
         route = self.site.planner.route(here.id, request.goal_room, now_s=request.now_s, via=list(request.via))
-        if route.storey_changes:
-            change = route.storey_changes[0]
-            how = "an operator's hand-over" if change.kind == "handover" else f"the {change.kind}"
-            raise NoRouteError(f"the route to {route.room_labels[-1]} goes from {change.from_storey_name} to "
-                               f"{change.to_storey_name} by {how} {change.label}, and this runtime drives one storey: "
-                               f"send the robot to {route.room_labels[change.step]} and change storeys there")
-        path = plan_cascade(route, self.site.building, request.planning)
-        return Plan(_from_here(request.planning, pose, path), route)
+        legs = legs_of(route, self.site.building) if route.storey_changes else ()
+        if not legs:
+            path = plan_cascade(route, self.site.building, request.planning)
+            return Plan(_from_here(request.planning, pose, path), route)
+        return Plan(leg_path(legs[0], self.site.building, request.planning, pose), route, legs)
 
 
 class BasicAStar:
@@ -79,6 +81,18 @@ class BasicAStar:
 
     def plan(self, request: PlanRequest) -> Plan:
         return Plan(plan_basic(request.planning, request.pose.xy, request.goal_xy))
+
+
+def leg_path(leg: Leg, building: Building, planning: PlanningGrid, pose: Pose2D) -> MetricPath:
+    """The path of ``leg`` on its storey's ``planning`` grid, from ``pose``: through its rooms and doors,
+    then on to the landing of the connection that ends it."""
+    path = _from_here(planning, pose, plan_cascade(leg.route, building, planning))
+    if leg.change is None:
+        return path
+    landing = planning.free_cell_near(*leg.change.start_xy, f"the landing of {leg.change.label}")
+    on = astar_on_costs(planning.costs, tuple(path.cells[-1]), landing, min_cost=1.0)
+    cells = np.vstack([path.cells, on.cells[1:]])
+    return MetricPath(cells, planning.frame.to_world(cells), path.cost + on.cost, path.searched_cells, path.widened)
 
 
 def _from_here(planning: PlanningGrid, pose: Pose2D, path: MetricPath) -> MetricPath:

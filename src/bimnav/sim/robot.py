@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import ImuReading, LaserScan, ObstacleView, Odometry, UwbRange
 from bimnav.sim import _raycast
@@ -73,18 +74,10 @@ class Simulator:
     def __post_init__(self) -> None:
         self.rng = np.random.default_rng(self.seed)
         self.time_s = 0.0
-        self.state = _State(self.start.x_m, self.start.y_m, self.start.yaw_rad)
-        self._command = (0.0, 0.0)
-        self._odom = [self.start.x_m, self.start.y_m, self.start.yaw_rad]
         self._odom_scale = 1.0 + self.rng.normal(0.0, self.sensors.odom_scale_error)
-        self._measured = (0.0, 0.0)
-        self._scan: LaserScan | None = None
-        self._next_scan_s = 0.0
-        self._next_uwb_s = 0.0
-        self._uwb: list[UwbRange] = []
         self.collisions = 0
-        self._contact_at: tuple[float, float] | None = None
         self.distance_m = 0.0
+        self._set_down(self.start)
         self._watchers: list[Callable[[Pose2D], None]] = []
         s = self.sensors
         self._lidar_angles = np.linspace(-math.pi, math.pi, self.robot.lidar_beams, endpoint=False)
@@ -99,6 +92,27 @@ class Simulator:
         if self._collides(self.state.x, self.state.y, self.state.yaw):
             raise ValueError(f"the robot cannot start at {self.start}: it overlaps an obstacle")
         self._sense()
+
+    def place(self, world: SimWorld, pose: Pose2D) -> None:
+        """Set the robot down at ``pose`` in ``world`` (another storey's, after a lift or a stair), at
+        rest, its odometry starting there; its clock, distance and collisions go on."""
+        self.world = world
+        self._set_down(pose)
+        self.world.update(self.time_s)
+        if self._collides(self.state.x, self.state.y, self.state.yaw):
+            raise BimnavError(f"the robot cannot stand at x={pose.x_m:.2f}, y={pose.y_m:.2f}: it overlaps an obstacle")
+        self._sense()
+
+    def _set_down(self, pose: Pose2D) -> None:
+        self.state = _State(pose.x_m, pose.y_m, pose.yaw_rad)
+        self._command = (0.0, 0.0)
+        self._odom = [pose.x_m, pose.y_m, pose.yaw_rad]
+        self._measured = (0.0, 0.0)
+        self._scan: LaserScan | None = None
+        self._next_scan_s = self.time_s
+        self._next_uwb_s = self.time_s
+        self._uwb: list[UwbRange] = []
+        self._contact_at: tuple[float, float] | None = None
 
     # -- the Robot protocol ------------------------------------------------------------------------
     def send_velocity(self, v_mps: float, w_radps: float) -> None:

@@ -10,9 +10,9 @@ from bimnav.navigation import Localization, MissionState, Mode
 JSON_OPERATIONS = {
     "GET /api/state", "GET /api/map", "GET /api/rooms", "GET /api/path", "GET /api/trail", "GET /api/weights",
     "GET /api/beacons", "GET /api/study", "POST /api/mission/plan", "POST /api/mission/move",
-    "POST /api/mission/stop", "POST /api/hazards", "POST /api/doors", "POST /api/weights", "POST /api/localization",
-    "POST /api/beacons/locate", "POST /api/storey", "POST /api/study/start", "POST /api/study/click",
-    "POST /api/study/finish",
+    "POST /api/mission/stop", "POST /api/mission/continue", "POST /api/hazards", "POST /api/doors",
+    "POST /api/weights", "POST /api/localization", "POST /api/beacons/locate", "POST /api/storey",
+    "POST /api/study/start", "POST /api/study/click", "POST /api/study/finish",
 }
 
 

@@ -52,3 +52,11 @@ def test_a_plan_without_a_goal_is_refused_in_one_line(server):
     refused = httpx.post(f"{base}/api/mission/plan", json={"mode": "semantic"}, headers={"X-Bimnav-Token": token})
     assert refused.status_code == 422
     assert refused.json() == {"detail": "malformed request: body: give a goal: a room (goal) or a point (goal_xy)"}
+
+
+def test_continue_with_no_hand_over_waiting_is_refused_in_one_line(server):
+    base, token, _ = server
+    refused = httpx.post(f"{base}/api/mission/continue", headers={"X-Bimnav-Token": token})
+    assert refused.status_code == 400
+    assert refused.json() == {"detail": "no hand-over is waiting for the operator: nothing to continue"}
+    assert httpx.get(f"{base}/api/state").json()["mission"]["awaiting_operator"] is False

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import pytest
+from shapely.geometry import Point
 
 from bimnav.app.server import views
 from bimnav.app.server.session import OperatorSession
 from bimnav.errors import BimnavError, NoRouteError
 from bimnav.geometry.messages import UwbRange
 from bimnav.navigation import Mode, Site
-from small_buildings import two_rooms
+from small_buildings import two_floors, two_rooms
 
 
 @pytest.fixture
@@ -59,3 +60,33 @@ def test_the_views_of_a_robot_on_the_truth_leave_out_the_estimator(session):
     assert door.label == session.building.door("D1").label
     session.site.set_door_closed("D1")
     assert views.site_map(session).doors[0].closed and views.path(session).version == session.version
+
+
+def test_the_session_follows_the_robot_upstairs_after_the_operator_carried_it_and_said_continue():
+    site = Site(two_floors())
+    site.set_out_of_service("LF")
+    site.set_handover_allowed(True)
+    session = OperatorSession(site, start_room="Hall", localization="truth")
+
+    def tick_until(done, max_ticks=4000):
+        for _ in range(max_ticks):
+            session._tick(session.runtime.dt_s)
+            if done():
+                return
+        raise AssertionError(views.state(session).mission)
+
+    session.move("Office")
+    tick_until(lambda: session.runtime.awaiting_operator)
+    mission = views.state(session).mission
+    assert (mission.state.value, mission.awaiting_operator, mission.storey) == ("CHANGING_STOREY", True, "L0")
+    assert mission.reason.startswith("waiting for the operator: carry the robot by Stair A")
+    assert views.storey_state(session).storey == "L0"
+    session.continue_handover()
+    tick_until(lambda: session.runtime.state.value == "SUCCEEDED")
+    assert views.storey_state(session).storey == session.storey == "L1" == views.site_map(session).storey
+    assert views.state(session).mission.awaiting_operator is False
+    office = session.building.space("Office").footprint.buffer(1.5)  # the trail is the new storey's only
+    assert session.trail and all(office.union(session.building.space("Stair 1").footprint).contains(Point(p))
+                                 for p in session.trail)
+    with pytest.raises(BimnavError, match="no hand-over is waiting"):
+        session.continue_handover()

@@ -166,6 +166,9 @@ class MissionProgress(BaseModel):
     room: str | None = Field(..., description="the label of the room the robot is in")
     next_door: str | None = Field(..., description="the label of the next door on the route")
     remaining_m: float
+    storey: str | None = Field(..., description="the storey the robot is on (GlobalId)")
+    awaiting_operator: bool = Field(..., description="a hand-over waits: carry the robot as the reason says, then "
+                                                     "POST /api/mission/continue")
     mode: Mode
     interrupted: InterruptedMission | SkipJsonSchema[None] = absent_when_unknown(
         "the mission cut short by a restart of the server, until the next one starts")
@@ -176,18 +179,35 @@ class Labelled(BaseModel):
     label: str = Field(..., description="the building-wide name shown to the operator")
 
 
+class StoreyChange(BaseModel):
+    """After ``rooms[step]`` the robot takes a stair, ramp or lift (``kind``; ``handover``: an operator
+    carries it) from its landing ``start`` on one storey to ``end`` on another."""
+
+    step: int
+    connector: str = Field(..., description="the stair's, ramp's or lift's GlobalId (or site id)")
+    kind: Literal["stair", "ramp", "lift", "handover"]
+    label: str
+    from_storey: str
+    to_storey: str
+    from_storey_name: str
+    to_storey_name: str
+    start: Point
+    end: Point
+
+
 class Route(BaseModel):
     """The semantic route: rooms and the doors between them (``rooms[i]``, ``doors[i]``, ``rooms[i+1]``)."""
 
     rooms: list[Labelled]
     doors: list[Labelled]
     waypoints: list[Point]
-    waypoint_kinds: list[Literal["room", "door_before", "door", "door_after"]]
+    waypoint_kinds: list[Literal["room", "door_before", "door", "door_after", "connector_start", "connector_end"]]
     total_weight: float
     weights: dict[str, float] = Field(..., description="the total weight by cost term")
     hazards_touched: list[str] = Field(..., description="GlobalIds of flagged rooms the route enters")
     length_m: float
     notes: list[str]
+    storey_changes: list[StoreyChange] = Field(..., description="where the route changes storeys, in order")
 
 
 class SurveyState(BaseModel):

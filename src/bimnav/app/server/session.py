@@ -1,5 +1,6 @@
 """One operator session: a building, its site, the robot driven on the storey shown (the digital twin,
-or a robot on the ROS 2 wire: :mod:`bimnav.app.robots`), the mission runtime and its control loop."""
+or a robot on the ROS 2 wire: :mod:`bimnav.app.robots`), the mission runtime and its control loop. The
+storey shown is the robot's: a mission that changes storeys takes the session with it."""
 
 from __future__ import annotations
 
@@ -79,6 +80,16 @@ class OperatorSession:
         self.runtime, self.grid, self.simulator = self.drive.runtime, self.drive.runtime.grid, self.drive.simulator
         self.robot = self.drive.robot
 
+    def _follow_storey(self) -> None:
+        """After a change of storeys in the mission: show (and score) the storey the robot is on now."""
+        grid = self.runtime.grid
+        if grid is self.grid:
+            return
+        self.grid, self.storey = grid, grid.storey or ""
+        self.trail.clear()
+        self.beacons.reset()
+        self.bump()
+
     def switch_storey(self, storey: str) -> None:
         """Move the operator (and the simulated robot) to another storey: the robot starts in its
         first room. The robot does not take stairs; a real one would be carried."""
@@ -134,11 +145,17 @@ class OperatorSession:
             self.stops += 1
             runtime = self.runtime
             runtime.stop()
-            if runtime.state in (MissionState.MOVING, MissionState.PAUSED):
+            if runtime.state in (MissionState.MOVING, MissionState.PAUSED, MissionState.CHANGING_STOREY):
                 self.robot.stop()
                 runtime.state, runtime.reason = MissionState.CANCELED, "stopped by the operator"
                 self.bump()
             self._record_mission()
+
+    def continue_handover(self) -> None:
+        """The operator has carried the robot to the landing the mission asked for: drive on."""
+        with self.lock:
+            self.runtime.continue_handover()
+            self.bump()
 
     # -- the mission in the site state: a restart says which one it cut short -------------------------
     def _interrupted_mission(self) -> dict | None:
@@ -151,7 +168,8 @@ class OperatorSession:
     def _record_mission(self) -> None:
         """Write the mission's state to the store when it changes between running and ended (not each tick)."""
         state = self.runtime.state
-        running = state in (MissionState.MOVING, MissionState.PAUSED, MissionState.PLANNING)
+        running = state in (MissionState.MOVING, MissionState.PAUSED, MissionState.PLANNING,
+                            MissionState.CHANGING_STOREY)
         if state == self._recorded or (not running and self._recorded is None):
             return
         self._recorded = state
@@ -237,7 +255,11 @@ class OperatorSession:
         self._watch_link()
         if self.drive.link is not None and not self.drive.link.ready():
             return  # a robot that never spoke: its placeholder readings would be taken for the first ones
+        changing = self.runtime.state == MissionState.CHANGING_STOREY
         self.runtime.tick()  # when no mission moves, it keeps sensing and commands nothing
+        if changing:
+            self.bump()  # the reason says which part of the change is going on
+            self._follow_storey()
         if self._recorded is not None:
             self._record_mission()
         for watch in self.watchers:

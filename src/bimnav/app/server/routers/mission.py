@@ -1,4 +1,4 @@
-"""The mission: plan, move, stop."""
+"""The mission: plan, move, stop; Continue after a hand-over."""
 
 from __future__ import annotations
 
@@ -22,6 +22,13 @@ def plan(request: PlanRequest, session: Session) -> State:
 def move(session: Session, request: MoveRequest | None = None) -> State:
     request = request or MoveRequest()
     session.move(request.target, mode=request.mode)
+    return views.state(session)
+
+
+@router.post("/continue", summary="The operator has carried the robot where the hand-over asked: drive on",
+             **controlled(400))
+def continue_handover(session: Session) -> State:
+    session.continue_handover()
     return views.state(session)
 
 

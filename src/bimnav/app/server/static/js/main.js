@@ -51,7 +51,11 @@ async function onLiveState(state) {
   $("link-warning").hidden = !state.link.silent;
   $("survey-status").textContent = surveyText(state.survey);
   document.body.dataset.missionState = m.state;
-  if (state.version !== view.version) await refresh(false);
+  $("continue").hidden = !m.awaiting_operator;
+  if (view.map && m.storey && m.storey !== view.map.storey) {  // the robot changed storeys: show its new one
+    await refresh(true);
+    showStoreys();
+  } else if (state.version !== view.version) await refresh(false);
   draw();
 }
 
@@ -88,6 +92,7 @@ $("relocalize").onclick = () => act(() => api("POST", "/api/localization", { rel
 $("generate").onclick = generate;
 $("move").onclick = () => act(() => api("POST", "/api/mission/move", {}), "moving");
 $("stop").onclick = () => act(() => api("POST", "/api/mission/stop"), "stopping");
+$("continue").onclick = () => act(() => api("POST", "/api/mission/continue"), "going on from the landing");
 $("basic-plan").onclick = () => view.basicGoal
   ? act(() => api("POST", "/api/mission/plan", { mode: "basic", goal_xy: view.basicGoal }), "path ready")
   : say("click the map to set a goal", true);
