@@ -168,3 +168,21 @@ def test_office_a_upstairs_by_its_stairs_for_a_legged_robot_and_a_reason_for_the
     out = bimnav("plan", office, "--from", "140", "--to", "203", "--connectors", tmp_path / "bad.toml")
     assert out.returncode == 2 and "kind must be one of lift, ramp, stair" in out.stderr
     assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
+
+
+def test_simulate_drives_a_legged_robot_up_office_a_s_stairs_and_reports_the_storeys_it_drove_on():
+    import ifcopenshell
+
+    from conftest import shared_ifc
+
+    ifc = shared_ifc("Office_A_20110811.ifc")
+    model = ifcopenshell.open(ifc)
+    levels = {s.Name: s.GlobalId for s in model.by_type("IfcBuildingStorey")}
+    out = bimnav("simulate", ifc, "--from", "121", "--to", "201", "--robot-profile", "legged",
+                 "--localization", "truth", "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert report["outcome"] == "SUCCEEDED" and report["collisions"] == 0
+    assert report["storeys"] == [levels["Level 1"], levels["Level 2"]]
+    assert report["connectors"] and set(report["connectors"]) <= {s.GlobalId for s in model.by_type("IfcStair")}
+    assert report["rooms_visited"] == ["121 · CORRIDOR", "S101 · STAIR", "S201 · STAIR", "201 · CORRIDOR"]

@@ -116,7 +116,8 @@ def _serve_building(building, args: argparse.Namespace) -> None:
     ros2 = Ros2Options(namespace=args.namespace, distro=args.distro, remaps=tuple(args.topic),
                        cmd_vel_stamped=args.cmd_vel_stamped, wait_s=5.0)
     serve(building, host=args.host, port=args.port, state=args.state, localization=args.localization,
-          uwb_bias_m=args.uwb_bias, robot=_robot(args), backend=args.robot, ros2=ros2, foxglove_port=args.foxglove)
+          uwb_bias_m=args.uwb_bias, robot=_robot(args), backend=args.robot, ros2=ros2, foxglove_port=args.foxglove,
+          out_of_service=getattr(args, "out_of_service", ()), allow_handover=getattr(args, "allow_handover", False))
 
 
 def _twin(args: argparse.Namespace) -> int:
@@ -245,7 +246,7 @@ def _simulate(args: argparse.Namespace) -> int:
         start=args.start, goal=args.goal, mode=Mode(args.mode), hazards=tuple(args.hazard),
         closed_doors=tuple(args.closed_door), seed=args.seed, realtime=args.realtime, log=args.log,
         state=args.state, max_time_s=args.max_time, localization=Localization(args.localization),
-        robot=_robot(args), world=world,
+        robot=_robot(args), world=world, out_of_service=tuple(args.out_of_service), allow_handover=args.allow_handover,
     ))
     if args.json:
         _print_json(report.to_dict())
@@ -256,9 +257,19 @@ def _simulate(args: argparse.Namespace) -> int:
               f"explored {result['explored_area_m2']} m²; hazard crossings {result['hazard_crossings']}; "
               f"collisions {result['collisions']}")
         print("rooms: " + " -> ".join(shown(r) for r in result["rooms_visited"]))
+        if len(report.storeys) > 1:
+            names = {s.id: s.name for s in building.storeys}
+            print("storeys: " + " -> ".join(shown(names.get(s, s)) for s in report.storeys)
+                  + " (" + ", ".join(shown(_connector_label(building, c)) for c in report.connectors) + ")")
         if world is not None:
             print(f"seen that the model lacks: {len(report.new_elements)} new element(s)")
     return 0 if report.outcome == "SUCCEEDED" else 4
+
+
+def _connector_label(building, connector: str) -> str:
+    carried = connector.startswith("handover:")
+    label = building.connection(connector.removeprefix("handover:")).label
+    return f"carried over {label}" if carried else f"by {label}"
 
 
 def _locate_assets(args: argparse.Namespace) -> int:

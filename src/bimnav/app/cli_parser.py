@@ -43,6 +43,7 @@ def _viewing_commands(commands) -> None:
     serve.add_argument("file", metavar="FILE.ifc", type=Path)
     _model_option(serve)
     _server_options(serve)
+    _storey_options(serve)
     serve.set_defaults(run="serve")
 
     twin = commands.add_parser(
@@ -125,6 +126,7 @@ def _planning_commands(commands) -> None:
     sim.add_argument("--mode", choices=("semantic", "basic"), default="semantic",
                      help="semantic: the room route and the cascade; basic: one A* to the goal's centre")
     _site_options(sim)
+    _storey_options(sim)
     _robot_option(sim)
     sim.add_argument("--seed", type=int, default=0)
     _localization_option(sim)

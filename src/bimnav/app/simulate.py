@@ -9,8 +9,7 @@ from pathlib import Path
 from bimnav.app.twin import TrialReport, Twin, digital_twin
 from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
-from bimnav.errors import BimnavError
-from bimnav.navigation import Localization, Mode, Site, SiteStore
+from bimnav.navigation import Localization, MissionRuntime, Mode, Site, SiteStore
 from bimnav.navigation.findings import FindingsConfig
 
 
@@ -29,32 +28,45 @@ class SimulationRequest:
     localization: Localization = Localization.BRIDGE
     robot: RobotSpec = JACKAL
     world: Building | None = None  # the floor as built, when it differs from the model planned on
+    out_of_service: tuple[str, ...] = ()  # stairs, ramps, lifts
+    allow_handover: bool = False  # headless, the simulated operator carries the robot as soon as asked
 
 
 def simulate(building: Building, request: SimulationRequest) -> tuple[TrialReport, Twin]:
-    """Run one mission from the start room's interior point to the goal; return its report."""
+    """Run one mission from the start room's interior point to the goal (on another storey, by the
+    stairs, ramps and lifts the robot takes); return its report."""
     start = building.space(request.start)
     goal = building.space(request.goal)
-    if goal.storey != start.storey:
-        storeys = {s.id: s.name for s in building.storeys}
-        raise BimnavError(f"{goal.label} is on storey {storeys.get(goal.storey or '')} and {start.label} on "
-                          f"{storeys.get(start.storey or '')}: the simulator drives one storey")
     site = Site(building, store=SiteStore(request.state or ":memory:"), robot=request.robot)
     try:
         for room in request.hazards:
             site.set_hazard(room)
         for door in request.closed_doors:
             site.set_door_closed(door)
+        for connection in request.out_of_service:
+            site.set_out_of_service(connection)
+        site.set_handover_allowed(request.allow_handover)
         twin = digital_twin(site, start, seed=request.seed, localization=request.localization,
                             clock_offset_s=time.time() if request.state else 0.0, world=request.world,
                             elements=FindingsConfig() if request.world is not None else None)
         twin.runtime.move(goal.id, mode=request.mode)
         if request.log is None:
-            return twin.run(max_time_s=request.max_time_s, realtime=request.realtime), twin
+            return twin.run(max_time_s=request.max_time_s, realtime=request.realtime, on_tick=_carry), twin
         from bimnav.app.mcap_log import MissionLog
 
         with MissionLog(request.log) as log:
             log.occupancy(0.0, twin.grid)
-            return twin.run(max_time_s=request.max_time_s, realtime=request.realtime, on_tick=log.recorder()), twin
+            record = log.recorder()
+
+            def tick(runtime: MissionRuntime) -> None:
+                _carry(runtime)
+                record(runtime)
+            return twin.run(max_time_s=request.max_time_s, realtime=request.realtime, on_tick=tick), twin
     finally:
         site.close()
+
+
+def _carry(runtime: MissionRuntime) -> None:
+    """Headless, the operator a hand-over asks for is simulated too: it carries the robot at once."""
+    if runtime.awaiting_operator:
+        runtime.continue_handover()

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import secrets
+from collections.abc import Sequence
 
 from bimnav.app import text
 from bimnav.app.robots import Ros2Options, robot_backend
@@ -15,7 +16,8 @@ from bimnav.navigation import Site, SiteStore
 
 def serve(building: Building, *, host: str = "127.0.0.1", port: int = 8765, state=None, speedup: float = 1.0,
           localization: str = "bridge", uwb_bias_m: float = 0.2, robot: RobotSpec = JACKAL,
-          backend: str = "twin", ros2: Ros2Options | None = None, foxglove_port: int | None = None) -> None:
+          backend: str = "twin", ros2: Ros2Options | None = None, foxglove_port: int | None = None,
+          out_of_service: Sequence[str] = (), allow_handover: bool = False) -> None:
     import uvicorn
 
     from bimnav.app.server.api import create_app
@@ -23,6 +25,10 @@ def serve(building: Building, *, host: str = "127.0.0.1", port: int = 8765, stat
 
     token = os.environ.get("BIMNAV_TOKEN") or secrets.token_urlsafe(16)
     site = Site(building, store=SiteStore(state) if state else None, robot=robot)
+    for connection in out_of_service:
+        site.set_out_of_service(connection)
+    if allow_handover:  # the GUI asks the operator to carry the robot, and waits for Continue
+        site.set_handover_allowed(True)
     driver = robot_backend(backend, ros2=ros2)
     try:
         session = OperatorSession(site, speedup=speedup, localization=localization, uwb_bias_m=uwb_bias_m,
