@@ -84,9 +84,10 @@ def _demo_building(args: argparse.Namespace) -> int:
             raise BimnavError(f"{out}: the output file must end in .ifc")
     if args.as_built is not None and args.as_built.resolve() == args.out.resolve():
         raise BimnavError(f"{args.as_built}: the as-built variant needs a file of its own")
-    print(f"wrote {write_demo_building(args.out)}", file=sys.stderr)
+    print(f"wrote {write_demo_building(args.out, upper_floor=args.upper_floor)}", file=sys.stderr)
     if args.as_built is not None:
-        print(f"wrote {write_demo_building(args.as_built, as_built=True)} (as built)", file=sys.stderr)
+        written = write_demo_building(args.as_built, as_built=True, upper_floor=args.upper_floor)
+        print(f"wrote {written} (as built)", file=sys.stderr)
     return 0
 
 
@@ -96,7 +97,7 @@ def _demo(args: argparse.Namespace) -> int:
     from bimnav.ifc.demo import write_demo_building
 
     with tempfile.TemporaryDirectory(prefix="bimnav-demo-") as folder:
-        building = load_building(write_demo_building(Path(folder) / "bimnav-demo.ifc"))
+        building = load_building(write_demo_building(Path(folder) / "bimnav-demo.ifc", upper_floor=args.upper_floor))
         if args.json:
             _print_building(building, True)
             return 0

@@ -35,6 +35,8 @@ def _viewing_commands(commands) -> None:
                                description="Open the operator GUI on the demo building with the simulated robot "
                                            "(or, with --robot ros2, a robot on the ROS 2 network).")
     _server_options(demo)
+    _storey_options(demo)
+    _upper_floor_option(demo)
     demo.add_argument("--json", action="store_true", help="only print the demo building's summary as JSON")
     demo.set_defaults(run="demo")
 
@@ -215,7 +217,14 @@ def _report_commands(commands) -> None:
                                help="also write the site as built, unlike its model: a partition between BUREAU 202 "
                                     "and 203 not built, an extra one across HALL CENTRAL, pallets against door D04 "
                                     "and in CORRIDOR SUD (the same GlobalIds for what both have)")
+    _upper_floor_option(demo_building)
     demo_building.set_defaults(run="demo_building")
+
+
+def _upper_floor_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--upper-floor", action="store_true",
+                        help="the demo building with a storey more (R+1: PALIER R+1 and BUREAU 301, over CORRIDOR "
+                             "EST), reached by a lift (ASCENSEUR 1) and a ramp (RAMPE 1); the ground floor is the same")
 
 
 

@@ -150,6 +150,27 @@ COLUMN_SIZE_M = 0.4
 
 STAIR_FOOTPRINT = (39.0, 20.5, 41.7, 23.7)  # x0, y0, x1, y1 in CORRIDOR EST's north-east corner
 
+# The upper floor (``bimnav demo-building --upper-floor``): over CORRIDOR EST, a landing and an office,
+# joined to the ground floor by a lift and a ramp (and the stair above, which a wheeled robot does not take).
+UPPER_STOREY_NAME = "R+1"
+UPPER_ELEVATION_M = STOREY_HEIGHT_M
+UPPER_ROOMS: tuple[DemoRoom, ...] = (
+    DemoRoom("B-301", "PALIER R+1", 30, 0, 42, 12),
+    DemoRoom("B-302", "BUREAU 301", 30, 12, 42, 24),
+)
+UPPER_WALLS: tuple[DemoWall, ...] = (
+    DemoWall("W1-EXT-W", (30, 0), (30, 24), _E, "concrete"),
+    DemoWall("W1-EXT-N", (30, 24), (42, 24), _E, "concrete"),
+    DemoWall("W1-EXT-E", (42, 24), (42, 0), _E, "concrete"),
+    DemoWall("W1-EXT-S", (42, 0), (30, 0), _E, "concrete"),
+    DemoWall("W1-PALIER", (30, 12), (42, 12), _P, "gypsum"),
+)
+UPPER_DOORS: tuple[DemoDoor, ...] = (
+    DemoDoor("D31", "W1-PALIER", (36.0, 12), 1.2, "B-302", "SINGLE_SWING_LEFT", False, ("B-301", "B-302")),
+)
+LIFT_FOOTPRINT = (32.2, 9.4, 33.8, 11.0)  # in CORRIDOR EST beside D05, under PALIER R+1: its shaft
+RAMP_FOOTPRINT = (31.0, 18.2, 38.0, 19.8)  # along CORRIDOR EST's north part, rising east to BUREAU 301
+
 WINDOWS: tuple[tuple[str, float, float], ...] = (  # (host wall, centre along y on the east facade, width)
     ("W-EXT-E", 5.0, 2.0),
     ("W-EXT-E", 12.0, 2.0),
@@ -204,8 +225,8 @@ AS_BUILT_SCENARIO = replace(SCENARIO, name="bimnav demo (as built)", boxes=BOXES
 
 
 def room(number: str) -> DemoRoom:
-    return next(r for r in ROOMS if r.number == number)
+    return next(r for r in ROOMS + UPPER_ROOMS if r.number == number)
 
 
 def wall(name: str) -> DemoWall:
-    return next(w for w in WALLS if w.name == name)
+    return next(w for w in WALLS + UPPER_WALLS if w.name == name)

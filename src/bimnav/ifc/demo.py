@@ -38,14 +38,16 @@ _NAMESPACE = uuid.UUID("9f6c1a52-4c1e-4a8e-9b0e-6d3b2f1e7a10")
 ROOM_INSET_M = layout.EXTERIOR_THICKNESS_M / 2.0  # spaces are drawn to the wall faces
 
 
-def write_demo_building(path: str | Path, *, as_built: bool = False) -> Path:
+def write_demo_building(path: str | Path, *, as_built: bool = False, upper_floor: bool = False) -> Path:
     """Write the demo building to ``path`` (IFC4) and return the path; with ``as_built``, the variant
     that differs from it as a built site does (:data:`bimnav.building.demo.AS_BUILT_WALLS` and
     :data:`~bimnav.building.demo.AS_BUILT_SCENARIO`: a wall not built, an extra partition, pallets
-    against a door and in a corridor), its elements under the same GlobalIds."""
+    against a door and in a corridor), its elements under the same GlobalIds. With ``upper_floor``,
+    the building has a storey more over CORRIDOR EST (:data:`bimnav.building.demo.UPPER_ROOMS`),
+    reached by a lift and a ramp; the ground floor is the same."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    _DemoAuthor(as_built=as_built).build().write(str(path))
+    _DemoAuthor(as_built=as_built, upper_floor=upper_floor).build().write(str(path))
     return path
 
 
@@ -54,7 +56,9 @@ def _guid(key: str) -> str:
 
 
 class _DemoAuthor:
-    def __init__(self, *, as_built: bool = False) -> None:
+    def __init__(self, *, as_built: bool = False, upper_floor: bool = False) -> None:
+        self.upper_floor = upper_floor
+        self.z0 = 0.0  # the elevation of the storey being authored
         self.wall_layout = layout.AS_BUILT_WALLS if as_built else layout.WALLS
         self.scenario = layout.AS_BUILT_SCENARIO if as_built else layout.SCENARIO
         self.f = ifcopenshell.api.project.create_file(version="IFC4")
@@ -99,6 +103,8 @@ class _DemoAuthor:
         self._columns()
         self._windows()
         self._stair()
+        if self.upper_floor:
+            self._upper_floor(building)
         self._settle_global_ids()
         return f
 
@@ -140,7 +146,7 @@ class _DemoAuthor:
         matrix = np.eye(4)
         matrix[:3, 0] = x
         matrix[:3, 1] = np.cross([0.0, 0.0, 1.0], x)
-        matrix[:3, 3] = (origin[0], origin[1], origin[2] if len(origin) > 2 else 0.0)
+        matrix[:3, 3] = (origin[0], origin[1], self.z0 + (origin[2] if len(origin) > 2 else 0.0))
         ifcopenshell.api.geometry.edit_object_placement(self.f, product=product, matrix=matrix)
 
     def _box(self, product, x0, y0, x1, y1, z0, height) -> None:
@@ -306,3 +312,30 @@ class _DemoAuthor:
         self._box(flight, x0, y0, x1, y1, 0.0, layout.STOREY_HEIGHT_M)
         ifcopenshell.api.aggregate.assign_object(self.f, products=[flight], relating_object=stair)
         self._contain(stair)
+
+    def _upper_floor(self, building) -> None:
+        """The storey over CORRIDOR EST, then the lift and the ramp from the ground floor up to it."""
+        ground = self.storey
+        upper = self._entity("IfcBuildingStorey", "storey-upper", Name=layout.UPPER_STOREY_NAME,
+                             Elevation=layout.UPPER_ELEVATION_M)
+        ifcopenshell.api.aggregate.assign_object(self.f, products=[upper], relating_object=building)
+        matrix = np.eye(4)
+        matrix[2, 3] = layout.UPPER_ELEVATION_M
+        ifcopenshell.api.geometry.edit_object_placement(self.f, product=upper, matrix=matrix)
+        self.storey, self.z0 = upper, layout.UPPER_ELEVATION_M
+        self.spaces |= {room.number: self._space(room) for room in layout.UPPER_ROOMS}
+        self.walls |= {wall.name: self._wall(wall) for wall in layout.UPPER_WALLS}
+        for door in layout.UPPER_DOORS:
+            self._door(door)
+        self.storey, self.z0 = ground, 0.0
+        x0, y0, x1, y1 = layout.LIFT_FOOTPRINT
+        lift = self._entity("IfcTransportElement", "LIFT1", Name="ASCENSEUR 1", PredefinedType="ELEVATOR")
+        self._box(lift, x0, y0, x1, y1, 0.0, 2.4)  # the cab, on the ground floor; its shaft is the spaces over it
+        self._contain(lift)
+        x0, y0, x1, y1 = layout.RAMP_FOOTPRINT
+        ramp = self._entity("IfcRamp", "RAMP1", Name="RAMPE 1", PredefinedType="STRAIGHT_RUN_RAMP")
+        self._place(ramp, (0.0, 0.0, 0.0))
+        flight = self._entity("IfcRampFlight", "RAMP1-F1", Name="Ramp flight 1", PredefinedType="STRAIGHT")
+        self._box(flight, x0, y0, x1, y1, 0.0, layout.UPPER_ELEVATION_M)
+        ifcopenshell.api.aggregate.assign_object(self.f, products=[flight], relating_object=ramp)
+        self._contain(ramp)
