@@ -127,3 +127,15 @@ def test_a_hand_over_waits_for_the_operator_s_continue_however_long_then_drives_
     report = twin.report()
     assert (report.storeys, report.connectors) == (["L0", "L1"], ["handover:ST"])
     assert report.rooms_visited == ["Hall", "Stair 0", "Stair 1", "Office"]
+
+
+def test_simulate_headless_has_the_simulated_operator_carry_the_robot_as_soon_as_a_hand_over_asks():
+    from bimnav.app.simulate import SimulationRequest, simulate
+
+    report, _ = simulate(two_floors(), SimulationRequest("Hall", "Office", localization="truth",
+                                                         out_of_service=("Lift 1",), allow_handover=True))
+    assert report.outcome == MissionState.SUCCEEDED, report.reason
+    assert (report.storeys, report.connectors) == (["L0", "L1"], ["handover:ST"])
+    refused, _ = simulate(two_floors(), SimulationRequest("Hall", "Office", localization="truth",
+                                                          out_of_service=("Lift 1",)))
+    assert refused.outcome == MissionState.FAILED and "--allow-handover" in refused.reason
