@@ -39,7 +39,7 @@ from bimnav.navigation.recovery import Recovery, Timer
 from bimnav.navigation.robot import PoseSource, Robot
 from bimnav.navigation.site import Site, SiteChange
 from bimnav.navigation.storeys import Leg, Phase, StoreySwitch, landing_pose, phases
-from bimnav.semantic import RoomRoute
+from bimnav.semantic import RoomRoute, StoreyChange
 
 
 class MissionState(enum.StrEnum):
@@ -367,7 +367,7 @@ class MissionRuntime:
             self._found_again(tick)
         elif row.action == "succeed":
             self.robot.stop()
-            change = self._legs[self._leg].change if self._leg < len(self._legs) else None
+            change = self._change_ahead
             if change is None:
                 self.state = MissionState.SUCCEEDED
             else:  # at the landing: take the stair, ramp or lift
@@ -396,7 +396,7 @@ class MissionRuntime:
         if self._phases:
             self.reason = self._phases[0].what
             return
-        change = self._legs[self._leg].change
+        change = self._change_ahead
         assert change is not None and self._switch is not None
         name = change.to_storey_name or change.to_storey
         try:
@@ -455,11 +455,22 @@ class MissionRuntime:
         try:
             start = planning.free_cell_near(pose.x_m, pose.y_m, "the robot")
             cells = detour(planning, self._following.path.cells[self._following.progress_index:], start,
-                           self._goal_xy or tuple(self._following.path.points[-1]))
+                           self._leg_goal_xy() or tuple(self._following.path.points[-1]))
         except (GridError, NoPathError) as exc:
             self._fail(f"{failure}: {exc}")
             return
         self._start_following(MetricPath(cells, self.grid.frame.to_world(cells), 0.0, 0))
+
+    @property
+    def _change_ahead(self) -> StoreyChange | None:
+        """The change of storeys that ends the leg being driven (None: the leg ends at the goal)."""
+        return self._legs[self._leg].change if self._leg < len(self._legs) else None
+
+    def _leg_goal_xy(self) -> tuple[float, float] | None:
+        """Where the path being followed ends: the landing of the stair, ramp or lift that ends this
+        storey's leg, or the goal."""
+        change = self._change_ahead
+        return change.start_xy if change is not None else self._goal_xy
 
     # -- internals ---------------------------------------------------------------------------------------
     @property
