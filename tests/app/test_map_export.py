@@ -123,3 +123,20 @@ def test_map_refuses_bad_options(demo_ifc, tmp_path):
         result = subprocess.run([sys.executable, "-m", "bimnav", "map", str(demo_ifc), "-o", str(tmp_path), *args],
                                 capture_output=True, text=True, timeout=120)
         assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
+
+
+def test_map_all_storeys_writes_each_storey_of_the_upper_floor_demo_in_a_folder_of_its_own(tmp_path):
+    from bimnav.app.map_export import export_maps
+    from bimnav.ifc import load_building
+    from bimnav.ifc.demo import write_demo_building
+
+    building = load_building(write_demo_building(tmp_path / "upper.ifc", upper_floor=True))
+    written = export_maps(building, tmp_path / "maps", all_storeys=True)
+    assert sorted({p.parent.name for p in written}) == ["R+1", "RDC"]
+    for storey in building.storeys:
+        meta, occupied, _, _ = load_like_map_server(tmp_path / "maps" / storey.name / "map.yaml")
+        walls = [w.footprint for w in building.walls if w.storey == storey.id]
+        x0 = min(w.bounds[0] for w in walls)  # the storey's own walls, read from the model: R+1 starts at x = 30
+        assert x0 - 1.5 <= meta["origin"][0] <= x0
+        col = int((x0 + 0.05 - meta["origin"][0]) / meta["resolution"])
+        assert occupied[:, col].any()  # its westmost wall is on its own map

@@ -228,7 +228,8 @@ def _map(args: argparse.Namespace) -> int:
 
     building = _load(args)
     written = export_maps(building, args.out, storey=args.storey, resolution_m=args.resolution,
-                          hazards=args.hazard, closed_doors=args.closed_door, robot=_robot(args))
+                          hazards=args.hazard, closed_doors=args.closed_door, robot=_robot(args),
+                          all_storeys=args.all_storeys)
     if args.json:
         _print_json({"files": [str(p) for p in written]})
     else:

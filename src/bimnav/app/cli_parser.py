@@ -104,14 +104,17 @@ def _planning_commands(commands) -> None:
 
     maps = commands.add_parser(
         "map", help="Nav2 map, keep-out and glass masks, semantic map, route graph and a preview",
-        description="Export one storey: map.yaml/.pgm (Nav2 map_server), keepout_mask and glass_mask "
-                    "(Nav2 costmap filter masks), semantic_map.json, route_graph.geojson (Nav2 Route "
-                    "Server) and preview.png.",
+        description="Export one storey (or, with --all-storeys, each in a folder of its own): map.yaml/.pgm "
+                    "(Nav2 map_server), keepout_mask and glass_mask (Nav2 costmap filter masks), "
+                    "semantic_map.json, route_graph.geojson (Nav2 Route Server) and preview.png.",
     )
     maps.add_argument("file", metavar="FILE.ifc", type=Path)
     maps.add_argument("-o", "--out", required=True, type=Path, metavar="DIR")
     _model_option(maps)
-    maps.add_argument("--storey", metavar="NAME", help="storey name or id (default: the one with most rooms)")
+    levels = maps.add_mutually_exclusive_group()
+    levels.add_argument("--storey", metavar="NAME", help="storey name or id (default: the one with most rooms)")
+    levels.add_argument("--all-storeys", action="store_true",
+                        help="every storey with rooms or walls, each in DIR/<storey name>/")
     maps.add_argument("--resolution", type=_positive, default=0.05, metavar="M", help="cell size in metres")
     _site_options(maps)
     _robot_option(maps)

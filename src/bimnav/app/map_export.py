@@ -1,8 +1,10 @@
-"""``bimnav map``: every file a robot stack or a person wants from one storey of a building."""
+"""``bimnav map``: every file a robot stack or a person wants from one storey of a building (or from
+each, one folder per storey)."""
 
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -15,14 +17,34 @@ from bimnav.navigation import Site
 
 
 def export_maps(building: Building, out_dir: Path, *, storey: str | None = None, resolution_m: float = 0.05,
-                hazards: Iterable[str] = (), closed_doors: Iterable[str] = (), robot: RobotSpec = JACKAL) -> list[Path]:
+                hazards: Iterable[str] = (), closed_doors: Iterable[str] = (), robot: RobotSpec = JACKAL,
+                all_storeys: bool = False) -> list[Path]:
     """Write the Nav2 map, keep-out and glass masks, semantic map, route graph and preview for ``robot``,
-    with the rooms ``hazards`` flagged and the doors ``closed_doors`` closed; return the paths."""
+    with the rooms ``hazards`` flagged and the doors ``closed_doors`` closed; return the paths. With
+    ``all_storeys``, each storey that has rooms or walls gets them in a folder of its own, named after it."""
     site = Site(building, robot=robot)
     for room in hazards:
         site.set_hazard(room)
     for door in closed_doors:
         site.set_door_closed(door)
+    if not all_storeys:
+        return _export_storey(site, out_dir, storey, resolution_m)
+    mapped = {s.storey for s in building.spaces} | {w.storey for w in building.walls}
+    written: list[Path] = []
+    taken: set[str] = set()
+    for level in sorted((s for s in building.storeys if s.id in mapped), key=lambda s: s.elevation_m):
+        name = re.sub(r"[^\w.+-]+", "_", level.name).strip("_.") or level.id
+        folder, n = name, 1
+        while folder in taken:  # two storeys of one name
+            n += 1
+            folder = f"{name}-{n}"
+        taken.add(folder)
+        written += _export_storey(site, out_dir / folder, level.id, resolution_m)
+    return written
+
+
+def _export_storey(site: Site, out_dir: Path, storey: str | None, resolution_m: float) -> list[Path]:
+    building = site.building
     grid = site.grid(storey, resolution_m=resolution_m)
     planner = site.planner
     out_dir.mkdir(parents=True, exist_ok=True)
