@@ -22,6 +22,9 @@ def test_the_operator_carries_the_robot_upstairs_presses_continue_and_the_page_f
         assert page.evaluate("bimnav.view.map.storey") == "L0"
         continue_button = page.get_by_role("button", name="Continue")
         assert continue_button.is_hidden()
+        options = page.evaluate("[...document.querySelectorAll('#room-list option')].map(o => [o.value, o.label])")
+        assert options == [["Hall", "Hall"], ["Stair 0", "Stair 0"], ["Office", "Office (Upper)"],
+                           ["Stair 1", "Stair 1 (Upper)"]]  # this storey's rooms first, then the other's
         destination = page.get_by_label("Destination")
         destination.fill("Office")
         destination.dispatch_event("change")

@@ -8,10 +8,17 @@ import { view } from "./view.js";
 
 const roomLabel = (id) => (view.rooms.find((r) => r.id === id) || { label: id }).label;
 
-/** The destination list: the rooms of the shown storey, by label. */
+/** The destination list: the rooms of the shown storey, then those of the others (named with their
+ * storey: the route changes storeys), by label. */
 export function showRoomList() {
-  $("room-list").replaceChildren(...view.rooms.filter((r) => r.storey === view.map.storey)
-    .map((r) => el("option", { value: r.label, label: r.derived ? `${r.label} (derived from walls)` : r.label })));
+  const storeys = Object.fromEntries(view.map.storeys.map((s) => [s.id, s.name]));
+  const here = view.rooms.filter((r) => r.storey === view.map.storey);
+  const elsewhere = view.rooms.filter((r) => r.storey !== view.map.storey && storeys[r.storey]);
+  $("room-list").replaceChildren(...[...here, ...elsewhere].map((r) => {
+    const derived = r.derived ? " (derived from walls)" : "";
+    const where = r.storey === view.map.storey ? "" : ` (${storeys[r.storey]})`;
+    return el("option", { value: r.label, label: `${r.label}${derived}${where}` });
+  }));
 }
 
 /** The storey picker, shown when there is more than one storey with rooms. */
