@@ -139,3 +139,18 @@ def test_simulate_headless_has_the_simulated_operator_carry_the_robot_as_soon_as
     refused, _ = simulate(two_floors(), SimulationRequest("Hall", "Office", localization="truth",
                                                           out_of_service=("Lift 1",)))
     assert refused.outcome == MissionState.FAILED and "--allow-handover" in refused.reason
+
+
+def test_a_new_goal_while_riding_the_lift_is_refused_and_stop_cancels_the_ride_on_the_storey_it_left():
+    site = Site(two_floors())
+    twin = digital_twin(site, site.building.space("Hall"), localization="truth")
+    runtime = twin.runtime
+    runtime.move("Office")
+    _drive(twin, until=lambda r: r.reason.startswith("riding lift"))
+    with pytest.raises(BimnavError, match=r"the robot is changing storeys \(riding lift Lift 1 to Upper\): give it "
+                                          "a new goal once it is on the next storey, or Stop"):
+        runtime.plan("Hall")
+    runtime.stop()
+    runtime.tick()
+    assert (runtime.state, runtime.reason, runtime.grid.storey) == (MissionState.CANCELED, "stopped by the operator", "L0")
+    assert runtime.report().storeys == ("L0",) and runtime.awaiting_operator is False
