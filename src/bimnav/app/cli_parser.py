@@ -35,6 +35,8 @@ def _viewing_commands(commands) -> None:
                                description="Open the operator GUI on the demo building with the simulated robot "
                                            "(or, with --robot ros2, a robot on the ROS 2 network).")
     _server_options(demo)
+    _storey_options(demo)
+    _upper_floor_option(demo)
     demo.add_argument("--json", action="store_true", help="only print the demo building's summary as JSON")
     demo.set_defaults(run="demo")
 
@@ -43,6 +45,7 @@ def _viewing_commands(commands) -> None:
     serve.add_argument("file", metavar="FILE.ifc", type=Path)
     _model_option(serve)
     _server_options(serve)
+    _storey_options(serve)
     serve.set_defaults(run="serve")
 
     twin = commands.add_parser(
@@ -101,14 +104,17 @@ def _planning_commands(commands) -> None:
 
     maps = commands.add_parser(
         "map", help="Nav2 map, keep-out and glass masks, semantic map, route graph and a preview",
-        description="Export one storey: map.yaml/.pgm (Nav2 map_server), keepout_mask and glass_mask "
-                    "(Nav2 costmap filter masks), semantic_map.json, route_graph.geojson (Nav2 Route "
-                    "Server) and preview.png.",
+        description="Export one storey (or, with --all-storeys, each in a folder of its own): map.yaml/.pgm "
+                    "(Nav2 map_server), keepout_mask and glass_mask (Nav2 costmap filter masks), "
+                    "semantic_map.json, route_graph.geojson (Nav2 Route Server) and preview.png.",
     )
     maps.add_argument("file", metavar="FILE.ifc", type=Path)
     maps.add_argument("-o", "--out", required=True, type=Path, metavar="DIR")
     _model_option(maps)
-    maps.add_argument("--storey", metavar="NAME", help="storey name or id (default: the one with most rooms)")
+    levels = maps.add_mutually_exclusive_group()
+    levels.add_argument("--storey", metavar="NAME", help="storey name or id (default: the one with most rooms)")
+    levels.add_argument("--all-storeys", action="store_true",
+                        help="every storey with rooms or walls, each in DIR/<storey name>/")
     maps.add_argument("--resolution", type=_positive, default=0.05, metavar="M", help="cell size in metres")
     _site_options(maps)
     _robot_option(maps)
@@ -125,6 +131,7 @@ def _planning_commands(commands) -> None:
     sim.add_argument("--mode", choices=("semantic", "basic"), default="semantic",
                      help="semantic: the room route and the cascade; basic: one A* to the goal's centre")
     _site_options(sim)
+    _storey_options(sim)
     _robot_option(sim)
     sim.add_argument("--seed", type=int, default=0)
     _localization_option(sim)
@@ -217,7 +224,14 @@ def _report_commands(commands) -> None:
                                help="also write the site as built, unlike its model: a partition between BUREAU 202 "
                                     "and 203 not built, an extra one across HALL CENTRAL, pallets against door D04 "
                                     "and in CORRIDOR SUD (the same GlobalIds for what both have)")
+    _upper_floor_option(demo_building)
     demo_building.set_defaults(run="demo_building")
+
+
+def _upper_floor_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--upper-floor", action="store_true",
+                        help="the demo building with a storey more (R+1: PALIER R+1 and BUREAU 301, over CORRIDOR "
+                             "EST), reached by a lift (ASCENSEUR 1) and a ramp (RAMPE 1); the ground floor is the same")
 
 
 
