@@ -128,11 +128,19 @@ class ElementFinder:
         confirmed = self.confirmed()
         labels, count = ndimage.label(ndimage.binary_dilation(confirmed), structure=np.ones((3, 3), bool))
         min_cells = max(1, int(round(config.min_area_m2 / frame.resolution_m ** 2)))
-        for label in range(1, count + 1):
-            cells = (labels == label) & confirmed
-            if cells.sum() < min_cells:
+        for label, where in enumerate(ndimage.find_objects(labels), start=1):
+            if where is None:
                 continue
-            touching = [e for e in self.elements.values() if np.any(e.cells & ndimage.binary_dilation(cells))]
+            # the label's box and a cell round it: its dilation stays inside (a whole-grid dilation per
+            # label and element was most of a survey's time)
+            window = tuple(slice(max(s.start - 1, 0), s.stop + 1) for s in where)
+            local = (labels[window] == label) & confirmed[window]
+            if local.sum() < min_cells:
+                continue
+            cells = np.zeros(frame.shape, bool)
+            cells[window] = local
+            grown = ndimage.binary_dilation(local)
+            touching = [e for e in self.elements.values() if np.any(e.cells[window] & grown)]
             if touching:
                 cells = cells | np.logical_or.reduce([e.cells for e in touching])
                 for other in touching[1:]:

@@ -27,6 +27,8 @@ from bimnav.navigation.cascade import MetricPath, PlanningGrid
 from bimnav.navigation.config import MissionConfig
 from bimnav.navigation.controller import ControllerConfig
 from bimnav.navigation.coverage import Coverage
+from bimnav.navigation.deviation import DOOR_KINDS
+from bimnav.navigation.deviations import DeviationConfig, DeviationFinder
 from bimnav.navigation.findings import ElementFinder, FindingsConfig
 from bimnav.navigation.following import PathFollower, ProgressChecker, Steering
 from bimnav.navigation.obstacles import ObstacleMemory, detour
@@ -78,7 +80,8 @@ class MissionRuntime:
 
     def __init__(self, site: Site, grid: OccupancyGrid, robot: Robot, pose_source: PoseSource, *,
                  config: MissionConfig = MissionConfig(), clock_offset_s: float = 0.0,
-                 planners: dict[Mode, RoutePlanner] | None = None, elements: FindingsConfig | None = None):
+                 planners: dict[Mode, RoutePlanner] | None = None, elements: FindingsConfig | None = None,
+                 deviations: DeviationConfig | None = None):
         self.site, self.building, self.grid, self.robot, self.poses = site, site.building, grid, robot, pose_source
         self.config = config
         self.controller_config = config.controller or ControllerConfig.for_robot(site.robot)
@@ -89,7 +92,11 @@ class MissionRuntime:
         self.obstacles = ObstacleMemory(grid, margin_m=config.obstacle_margin_m,
                                         radius_m=site.robot.inscribed_radius_m)
         # with ``elements``: what the lidar keeps seeing where the BIM has free floor becomes site state
+        if deviations is not None and elements is None:
+            elements = FindingsConfig()  # partitions and blocked doors are read from the newly seen elements
         self.elements = ElementFinder(site, grid, config=elements) if elements is not None else None
+        # with ``deviations``: where what the lidar sees contradicts the model (walls, partitions, doors)
+        self.deviations = DeviationFinder(site, grid, config=deviations) if deviations is not None else None
         self.planning = self._planning_grid()
         self._unsubscribe = site.subscribe(self._site_changed)
         self.state = MissionState.IDLE
@@ -261,6 +268,14 @@ class MissionRuntime:
         return MissionReport(self.state, self.reason, self.robot.time_s, time.perf_counter() - self._started_wall,
                              self.coverage.explored_m2, self.replans)
 
+    def settle_findings(self) -> None:
+        """Bring the site's newly seen elements and deviations up to the last scan (they are looked at
+        every few scans while the robot goes): at the end of a survey, before its findings are read."""
+        if self.elements is not None:
+            self.elements.update(self.now_s())
+        if self.deviations is not None:
+            self.deviations.update(self.now_s())
+
     def planning_around_obstacles(self, pose: Pose2D, scan: LaserScan | None = None, *,
                                   within_m: float | None = None) -> PlanningGrid:
         """The planning grid with what the lidar shows that the BIM lacks (boxes, people) within
@@ -281,6 +296,8 @@ class MissionRuntime:
             self.coverage.observe(pose, scan, self.now_s())
             if self.elements is not None:
                 self.elements.observe(pose, scan, self.now_s())
+            if self.deviations is not None:
+                self.deviations.observe(pose, scan, self.now_s())
         else:
             scan = None
         return TickRecord(self.robot.time_s, pose, scan)
@@ -374,7 +391,8 @@ class MissionRuntime:
         return PlanningGrid.from_grid(self.grid, radius_m=self.site.robot.inscribed_radius_m)
 
     def _site_changed(self, change: SiteChange) -> None:
-        if change.kind in ("door", "element"):  # the grid's cells were filled or freed: the costs follow
+        door_deviation = change.kind == "deviation" and (change.ref or "").split(":")[0] in DOOR_KINDS
+        if change.kind in ("door", "element") or door_deviation:  # the grid's cells were filled or freed: the costs follow
             self.planning = self._planning_grid()
 
     def _new_mission(self) -> None:

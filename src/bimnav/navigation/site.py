@@ -1,6 +1,7 @@
 """The site: the one way to change the conditions on site, and everything that follows them.
 
-A hazard flagged, a door closed, the weights moved, a room scanned, an asset found: each is one
+A hazard flagged, a door closed, the weights moved, a room scanned, an asset found, a deviation from
+the model found (a door found blocked is closed to the planner, as one closed by hand): each is one
 method of :class:`Site`, which writes it to the site store (SQLite, so it survives a crash),
 re-prices the room planner, updates the zone layers of every grid it has handed out, bumps its
 version and tells its subscribers. The API, the CLI, the simulator runs, the exports and the
@@ -20,15 +21,16 @@ from bimnav.building import Building, Door, Space
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import WeightError
 from bimnav.grid import OccupancyGrid, build_occupancy_grid, rasterize
+from bimnav.navigation.deviation import DOOR_KINDS, Deviation
 from bimnav.navigation.site_store import SiteStore
 from bimnav.semantic import RoomPlanner, SiteConditions, WeightProfile, build_semantic_map
 
 
 @dataclass(frozen=True)
 class SiteChange:
-    """What changed: ``kind`` is ``hazard``, ``door``, ``weights``, ``scan``, ``asset`` or ``element`` (a
-    newly seen element, found or cleared); ``ref`` the room, door, asset or element id (None for the
-    weights)."""
+    """What changed: ``kind`` is ``hazard``, ``door``, ``weights``, ``scan``, ``asset``, ``element`` (a
+    newly seen element, found or cleared) or ``deviation`` (an as-built deviation, found or cleared);
+    ``ref`` the room, door, asset, element or deviation id (None for the weights)."""
 
     kind: str
     ref: str | None
@@ -168,6 +170,31 @@ class Site:
 
     def new_elements(self) -> list[dict]:
         return self.store.new_elements()
+
+    def record_deviation(self, deviation: Deviation) -> None:
+        """An as-built deviation found (or its evidence grown). A door found closed or blocked is closed
+        to the planner and on every grid, until the deviation is cleared."""
+        self.store.record_deviation(deviation)
+        if deviation.kind in DOOR_KINDS and deviation.element is not None:
+            self._door_usable(deviation.element, False)
+        self._changed("deviation", deviation.id)
+
+    def clear_deviation(self, deviation_id: str) -> None:
+        """The robot saw that a deviation is no more (the wall seen after all, the door's way clear)."""
+        gone = next((d for d in self.store.deviations() if d.id == deviation_id), None)
+        self.store.clear_deviation(deviation_id)
+        if gone is not None and gone.kind in DOOR_KINDS and gone.element is not None:
+            self._door_usable(gone.element, gone.element not in self.store.conditions().closed_doors)
+        self._changed("deviation", deviation_id)
+
+    def deviations(self) -> list[Deviation]:
+        return self.store.deviations()
+
+    def _door_usable(self, door_id: str, usable: bool) -> None:
+        self.planner.set_door_closed(door_id, not usable)
+        for grid in self._live_grids():
+            if door_id in grid.door_cells:
+                grid.set_door_closed(door_id, not usable or door_id in self.planner.map.impassable)
 
     def _block_element(self, grid: OccupancyGrid, element_id: str, storey: str | None, footprint_wkt: str) -> None:
         if storey != grid.storey:

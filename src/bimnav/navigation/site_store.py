@@ -1,6 +1,6 @@
 """The site state, in SQLite (WAL): scan times per room, hazards, closed doors, assets, weights,
-the elements the robot saw that the BIM lacks, and the operator's last mission (so that a restart can say
-that one was cut short).
+the elements the robot saw that the BIM lacks, the as-built deviations, and the operator's last mission
+(so that a restart can say that one was cut short).
 
 Every change is committed when it is made, so what was written survives a crash of the process.
 The planner reads its conditions and weight profile from here.
@@ -12,6 +12,7 @@ import sqlite3
 from pathlib import Path
 
 from bimnav.errors import BimnavError
+from bimnav.navigation.deviation import DOOR_KINDS, Deviation
 from bimnav.semantic import DEFAULT_PROFILE, SiteConditions, WeightProfile
 
 _SCHEMA = """
@@ -26,6 +27,11 @@ CREATE TABLE IF NOT EXISTS assets (
 CREATE TABLE IF NOT EXISTS new_elements (
     element_id TEXT PRIMARY KEY, storey TEXT, footprint_wkt TEXT NOT NULL, x_m REAL, y_m REAL, area_m2 REAL,
     scans INTEGER, poses INTEGER, points INTEGER, first_s REAL, last_s REAL
+);
+CREATE TABLE IF NOT EXISTS deviations (
+    deviation_id TEXT PRIMARY KEY, kind TEXT NOT NULL, storey TEXT, element_id TEXT, global_ids TEXT NOT NULL,
+    footprint_wkt TEXT NOT NULL, x_m REAL, y_m REAL, confidence REAL, evidence TEXT NOT NULL, first_s REAL,
+    last_s REAL, summary TEXT NOT NULL
 );
 CREATE TABLE IF NOT EXISTS mission (
     id INTEGER PRIMARY KEY CHECK (id = 1), goal TEXT NOT NULL, mode TEXT NOT NULL, state TEXT NOT NULL
@@ -79,6 +85,13 @@ class SiteStore:
     def clear_new_element(self, element_id: str) -> None:
         self._db.execute("DELETE FROM new_elements WHERE element_id = ?", (element_id,))
 
+    def record_deviation(self, deviation: Deviation) -> None:
+        self._db.execute("INSERT OR REPLACE INTO deviations VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                         deviation.to_row())
+
+    def clear_deviation(self, deviation_id: str) -> None:
+        self._db.execute("DELETE FROM deviations WHERE deviation_id = ?", (deviation_id,))
+
     def record_mission(self, goal: str, mode: str, state: str) -> None:
         """The operator's mission now: its goal (as shown), mode and state (``RUNNING`` while it moves;
         ``INTERRUPTED`` for one that was running when the process stopped; else how it ended)."""
@@ -86,11 +99,21 @@ class SiteStore:
 
     # -- reads ------------------------------------------------------------------------------------------
     def conditions(self) -> SiteConditions:
+        """The planner's conditions: a door found closed or blocked (a deviation) is closed to it too."""
         return SiteConditions(
             hazards={r[0] for r in self._db.execute("SELECT space_id FROM hazards")},
-            closed_doors={r[0] for r in self._db.execute("SELECT door_id FROM closed_doors")},
+            closed_doors=self.closed_doors() | self.unusable_doors(),
             last_scanned_s=dict(self._db.execute("SELECT space_id, last_scanned_s FROM scans")),
         )
+
+    def closed_doors(self) -> set[str]:
+        """The doors closed by hand (the operator, ``--closed-door``)."""
+        return {r[0] for r in self._db.execute("SELECT door_id FROM closed_doors")}
+
+    def unusable_doors(self) -> set[str]:
+        """The doors a deviation found closed or blocked."""
+        marks = ",".join("?" * len(DOOR_KINDS))
+        return {r[0] for r in self._db.execute(f"SELECT element_id FROM deviations WHERE kind IN ({marks})", DOOR_KINDS)}
 
     def profile(self) -> WeightProfile:
         profile = DEFAULT_PROFILE
@@ -110,3 +133,6 @@ class SiteStore:
     def new_elements(self) -> list[dict]:
         columns = ("id", "storey", "footprint_wkt", "x", "y", "area_m2", "scans", "poses", "points", "first_s", "last_s")
         return [dict(zip(columns, row)) for row in self._db.execute("SELECT * FROM new_elements ORDER BY element_id")]
+
+    def deviations(self) -> list[Deviation]:
+        return [Deviation.from_row(row) for row in self._db.execute("SELECT * FROM deviations ORDER BY deviation_id")]
