@@ -20,11 +20,13 @@ from shapely.geometry import Point, box
 
 from bimnav.app.bcf_snapshot import FIELD_OF_VIEW_DEG, SNAPSHOT_PX
 from bimnav.navigation import Site, SiteStore
+from bimnav.navigation.deviation import WALL_NOT_BUILT, Deviation
 
 xmlschema = pytest.importorskip("xmlschema")
 bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
 
 SCHEMAS = Path(__file__).parents[1] / "data" / "bcf"
+WALL_ID = "1VDVhH$6fNkQ8dpTZ2dS2b"  # W-B202-B203's GlobalId in the demo file (derived from its name)
 PARTS = {"markup.bcf": "markup", ".bcfv": "visinfo", "bcf.version": "version", "extensions.xml": "extensions",
          "project.bcfp": "project"}
 
@@ -43,6 +45,12 @@ def survey(demo_ifc, demo_building, tmp_path_factory):
                       detections=9, when_s=41.0)
     site.record_new_element("new-1", box(16.7, 22.2, 17.3, 22.8), storey=rooms["CORRIDOR NORD"].storey, scans=30,
                             poses=6, points=400, first_s=50.0, last_s=58.0)
+    wall = next(w for w in demo_building.walls if w.name == "W-B202-B203")
+    site.record_deviation(Deviation(
+        f"wall_not_built:{wall.id}", WALL_NOT_BUILT, wall.storey, wall.id,
+        (wall.id, rooms["BUREAU 202"].id, rooms["BUREAU 203"].id), wall.footprint.wkt, 18.0, 17.0, 0.82,
+        {"points": [[18.0, 16.0], [18.0, 18.0]], "poses": [[15.0, 17.0, 0.0]], "scans": 45, "beams_through": 4180},
+        60.0, 70.0, "W-B202-B203: the lidar saw through it in 45 scans"))
     site.close()
     out = subprocess.run([sys.executable, "-m", "bimnav", "bcf", str(demo_ifc), "--state", str(where / "site.db"),
                           "-o", str(where / "findings.bcf"), "--json"], capture_output=True, text=True, timeout=300)
@@ -50,14 +58,15 @@ def survey(demo_ifc, demo_building, tmp_path_factory):
     return where / "findings.bcf", json.loads(out.stdout), rooms
 
 
-def expected_topics(rooms) -> dict[str, tuple[str, tuple[float, float] | None]]:
-    """Title → (the GlobalId it concerns, the point below its camera where that is known in advance)."""
-    expected = {"Asset beacon-7 located in HALL CENTRAL": (rooms["HALL CENTRAL"].id, (16.2, 9.8)),
-                "Construction zone: SALLE D'ESSAI": (rooms["SALLE D'ESSAI"].id, None),
-                "Element not in the model in CORRIDOR NORD (new-1)": (rooms["CORRIDOR NORD"].id, (17.0, 22.5))}
+def expected_topics(rooms) -> dict[str, tuple[list[str], tuple[float, float] | None]]:
+    """Title → (the GlobalIds it concerns, the point below its camera where that is known in advance)."""
+    expected = {"Asset beacon-7 located in HALL CENTRAL": ([rooms["HALL CENTRAL"].id], (16.2, 9.8)),
+                "Construction zone: SALLE D'ESSAI": ([rooms["SALLE D'ESSAI"].id], None),
+                "Element not in the model in CORRIDOR NORD (new-1)": ([rooms["CORRIDOR NORD"].id], (17.0, 22.5)),
+                "Wall not built: W-B202-B203": ([WALL_ID, rooms["BUREAU 202"].id, rooms["BUREAU 203"].id], (18.0, 17.0))}
     for name, space in rooms.items():
         if name not in ("CORRIDOR OUEST", "HALL CENTRAL"):
-            expected[f"Unscanned room: {name}"] = (space.id, None)
+            expected[f"Unscanned room: {name}"] = ([space.id], None)
     return expected
 
 
@@ -103,8 +112,13 @@ def test_each_topic_names_its_global_ids_and_looks_down_on_its_finding(survey, d
     assert set(seen) == set(expected)
     assert [t["title"] for t in printed["topics"]] and {t["title"] for t in printed["topics"]} == set(expected)
     for title, (ids, at, description) in seen.items():
-        global_id, point = expected[title]
-        assert ids == [global_id]
+        global_ids, point = expected[title]
+        assert ids == global_ids
+        if title.startswith("Wall not built"):  # the wall itself, then the rooms either side
+            assert model.by_guid(ids[0]).is_a("IfcWall") and model.by_guid(ids[0]).Name == "W-B202-B203"
+            assert at[:2] == pytest.approx(point) and "45 scans" in description and "confidence 0.82" in description
+            continue
+        global_id = global_ids[0]
         assert model.by_guid(global_id).is_a("IfcSpace")
         space = by_id[global_id]
         if point is not None:
@@ -130,10 +144,10 @@ def test_bcf_client_reads_back_topics_global_ids_viewpoints_and_snapshots(survey
         assert viewpoint.snapshot.startswith(b"\x89PNG")
         camera = viewpoint.visualization_info.perspective_camera
         assert camera.camera_view_point.z > 0 and camera.camera_up_vector.y == 1.0
-    assert titles == {title: [global_id] for title, (global_id, _) in expected.items()}
+    assert titles == {title: global_ids for title, (global_ids, _) in expected.items()}
 
 
-@pytest.mark.parametrize("topic_type", ["Located asset", "Element not in the model"])
+@pytest.mark.parametrize("topic_type", ["Located asset", "Element not in the model", "As-built deviation"])
 def test_the_snapshot_of_a_point_finding_marks_it_at_the_centre(survey, topic_type):
     path, _, _ = survey
     with zipfile.ZipFile(path) as bcf:

@@ -1,6 +1,6 @@
 """The site survey's findings as a BCF 3.0 file (buildingSMART's BIM Collaboration Format), which every
-BIM tool opens: a topic per newly seen element, located asset, construction zone (hazard) and unscanned
-room.
+BIM tool opens: a topic per as-built deviation (a wall not built, a partition the model lacks, a door found
+closed or blocked), newly seen element, located asset, construction zone (hazard) and unscanned room.
 
 Each topic holds its title, a description with the evidence from the site state, and one viewpoint: a
 camera above the finding looking straight down (north up), selecting the IFC GlobalIds concerned, with a
@@ -23,9 +23,11 @@ from bimnav.building import Building, Space
 from bimnav.errors import BimnavError
 from bimnav.grid import OccupancyGrid
 from bimnav.navigation import Site
+from bimnav.navigation.deviation import Deviation
 
 AUTHOR = "bimnav"
-TOPIC_TYPES = {"element": "Element not in the model", "asset": "Located asset", "hazard": "Construction zone",
+TOPIC_TYPES = {"deviation": "As-built deviation",
+               "element": "Element not in the model", "asset": "Located asset", "hazard": "Construction zone",
                "unscanned": "Unscanned room"}
 TOPIC_STATUS = "Open"
 MIN_HALF_WIDTH_M = 3.0  # the least the viewpoint and snapshot show either side of a finding
@@ -52,10 +54,12 @@ class Finding:
 
 
 def site_findings(site: Site) -> list[Finding]:
-    """The findings of ``site``'s state: the elements the robot saw that the model lacks, its located
-    assets, its hazards and its rooms never scanned, in that order (each group in the building's order)."""
+    """The findings of ``site``'s state: its as-built deviations, the elements the robot saw that the model
+    lacks, its located assets, its hazards and its rooms never scanned, in that order (each group in the
+    building's order)."""
     building, conditions = site.building, site.conditions
-    findings = [_element_finding(building, element) for element in site.new_elements()]
+    findings = [_deviation_finding(building, deviation) for deviation in site.deviations()]
+    findings += [_element_finding(building, element) for element in site.new_elements()]
     findings += [_asset_finding(building, asset) for asset in site.assets()]
     findings += [_room_finding(building, space, "hazard") for space in building.spaces if space.id in conditions.hazards]
     findings += [_room_finding(building, space, "unscanned") for space in building.spaces
@@ -109,11 +113,31 @@ def write_bcf(path: str | Path, site: Site, findings: Sequence[Finding] | None =
         handler = VisualizationInfoHandler(visualization_info=visinfo)
         handler.snapshot = snapshot_png(building, grid, (finding.x_m, finding.y_m), finding.half_width_m,
                                         highlight=finding.rooms, hazards=hazards,
-                                        cross=finding.kind in ("asset", "element"))
+                                        cross=finding.kind in ("asset", "element", "deviation"))
         topic.add_visinfo_handler(handler, snapshot_filename=SNAPSHOT)
     path.parent.mkdir(parents=True, exist_ok=True)
     bcf.save(path)
     return path
+
+
+def _deviation_finding(building: Building, deviation: Deviation) -> Finding:
+    names = {**{w.id: w.name for w in building.walls}, **{d.id: d.name for d in building.doors}}
+    footprint = wkt.loads(deviation.footprint_wkt)
+    spaces = [s for s in building.spaces if s.id in deviation.global_ids]
+    where = f" in {spaces[0].label}" if deviation.element is None and spaces else ""
+    what = f" {names.get(deviation.element, deviation.element)}" if deviation.element else ""
+    evidence = deviation.evidence
+    description = (f"{deviation.title}{what}{where} (confidence {deviation.confidence:.2f}): {deviation.summary}. "
+                   f"Evidence: {evidence.get('scans', 0)} scans, {len(evidence.get('poses', []))} robot poses kept, "
+                   f"{len(evidence.get('points', []))} points kept, between t={deviation.first_s:.1f} s and "
+                   f"t={deviation.last_s:.1f} s. Where: {deviation.footprint_wkt}.")
+    x0, y0, x1, y1 = footprint.bounds
+    title = f"{deviation.title}:{what}" if what else f"{deviation.title}{where}"
+    return Finding("deviation", title, description,
+                   deviation.global_ids, deviation.storey, deviation.x_m, deviation.y_m,
+                   _elevation(building, deviation.storey),
+                   half_width_m=max(MIN_HALF_WIDTH_M, max(x1 - x0, y1 - y0) / 2 + 1.5),
+                   rooms=tuple(s.id for s in spaces))
 
 
 def _element_finding(building: Building, element: dict) -> Finding:

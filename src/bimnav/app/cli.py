@@ -251,6 +251,8 @@ def _simulate(args: argparse.Namespace) -> int:
         print("rooms: " + " -> ".join(shown(r) for r in result["rooms_visited"]))
         if world is not None:
             print(f"seen that the model lacks: {len(report.new_elements)} new element(s)")
+            for deviation in report.deviations:
+                print(f"deviation ({deviation['confidence']:.2f}): {deviation['title']}: {shown(deviation['summary'])}")
     return 0 if report.outcome == "SUCCEEDED" else 4
 
 

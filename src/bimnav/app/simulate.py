@@ -11,6 +11,7 @@ from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.navigation import Localization, Mode, Site, SiteStore
+from bimnav.navigation.deviations import DeviationConfig
 from bimnav.navigation.findings import FindingsConfig
 
 
@@ -47,14 +48,22 @@ def simulate(building: Building, request: SimulationRequest) -> tuple[TrialRepor
             site.set_door_closed(door)
         twin = digital_twin(site, start, seed=request.seed, localization=request.localization,
                             clock_offset_s=time.time() if request.state else 0.0, world=request.world,
-                            elements=FindingsConfig() if request.world is not None else None)
+                            elements=FindingsConfig() if request.world is not None else None,
+                            deviations=DeviationConfig() if request.world is not None else None)
         twin.runtime.move(goal.id, mode=request.mode)
         if request.log is None:
-            return twin.run(max_time_s=request.max_time_s, realtime=request.realtime), twin
+            return _settled(twin, twin.run(max_time_s=request.max_time_s, realtime=request.realtime)), twin
         from bimnav.app.mcap_log import MissionLog
 
         with MissionLog(request.log) as log:
             log.occupancy(0.0, twin.grid)
-            return twin.run(max_time_s=request.max_time_s, realtime=request.realtime, on_tick=log.recorder()), twin
+            return _settled(twin, twin.run(max_time_s=request.max_time_s, realtime=request.realtime,
+                                           on_tick=log.recorder())), twin
     finally:
         site.close()
+
+
+def _settled(twin: Twin, report: TrialReport) -> TrialReport:
+    """The report with the findings brought up to the mission's last scan."""
+    twin.runtime.settle_findings()
+    return twin.report() if twin.runtime.elements is not None else report

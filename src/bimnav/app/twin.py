@@ -22,6 +22,7 @@ from bimnav.navigation import (
     PoseSource,
     Site,
 )
+from bimnav.navigation.deviations import DeviationConfig
 from bimnav.navigation.findings import FindingsConfig
 from bimnav.navigation.mission import MissionState
 from bimnav.sim import Simulator, TrialScore, as_built_world, scenario_world
@@ -54,6 +55,7 @@ class TrialReport:
     rooms_visited: list[str]
     replans: int
     new_elements: list[dict] = field(default_factory=list)  # what the robot saw that the model lacks
+    deviations: list[dict] = field(default_factory=list)  # where what it saw contradicts the model
 
     def to_dict(self) -> dict:
         out = asdict(self) | {"outcome": self.outcome.value, "rooms_visited": list(self.rooms_visited)}
@@ -82,7 +84,7 @@ class Twin:
         s = self.score
         return TrialReport(m.outcome, m.reason, m.sim_time_s, m.wall_time_s, s.distance_m, m.explored_area_m2,
                            s.hazard_crossings, s.collisions, list(s.rooms_visited), m.replans,
-                           self.site.new_elements())
+                           self.site.new_elements(), [d.to_dict() for d in self.site.deviations()])
 
 
 def start_place(building: Building, start_room: str | None) -> Start:
@@ -135,7 +137,7 @@ def simulated_robot(site: Site, grid: OccupancyGrid, start: Start, *, seed: int 
 
 def digital_twin(site: Site, start: Start, *, seed: int = 0, clock_offset_s: float = 0.0,
                  localization: str | Localization = Localization.BRIDGE, world: Building | None = None,
-                 elements: FindingsConfig | None = None) -> Twin:
+                 elements: FindingsConfig | None = None, deviations: DeviationConfig | None = None) -> Twin:
     """A runtime driving a simulated robot (the site's robot profile) that stands in ``start``'s
     room, in the world of the building's scenario (the demo building's boxes, beacons and a person
     walking).
@@ -144,7 +146,8 @@ def digital_twin(site: Site, start: Start, *, seed: int = 0, clock_offset_s: flo
     particle filter alone or the naive EKF; see :class:`bimnav.localization.LocalizedPose`), and the
     simulator's truth only scores; ``"truth"`` steers on the truth, for planning studies. With a ``world``
     the robot drives in that model of the floor (see :func:`simulated_robot`); ``elements`` has the
-    runtime record what it sees that the model lacks (:mod:`bimnav.navigation.findings`)."""
+    runtime record what it sees that the model lacks (:mod:`bimnav.navigation.findings`), ``deviations``
+    where what it sees contradicts the model (:mod:`bimnav.navigation.deviations`)."""
     localization = Localization.parse(localization)
     grid = site.grid(storey_of(start))
     simulator = simulated_robot(site, grid, start, seed=seed, world=world)
@@ -153,5 +156,6 @@ def digital_twin(site: Site, start: Start, *, seed: int = 0, clock_offset_s: flo
         poses = GroundTruthPose(simulator)
     else:
         poses = LocalizedPose(grid, simulator.true_pose(), mode=localization.value, seed=seed)
-    runtime = MissionRuntime(site, grid, simulator, poses, clock_offset_s=clock_offset_s, elements=elements)
+    runtime = MissionRuntime(site, grid, simulator, poses, clock_offset_s=clock_offset_s, elements=elements,
+                             deviations=deviations)
     return Twin(site, runtime, simulator, TrialScore(simulator, runtime.rooms, lambda: site.conditions.hazards))
