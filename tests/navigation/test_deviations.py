@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy import ndimage
 from shapely import wkt
 from shapely.geometry import Point, box
 
@@ -18,7 +19,7 @@ from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
-from bimnav.navigation import PlanningGrid, Site, SiteStore
+from bimnav.navigation import PlanningGrid, Site, SiteStore, plan_cascade
 from bimnav.navigation.deviation import DOOR_BLOCKED, DOOR_CLOSED, EXTRA_PARTITION, WALL_NOT_BUILT, Deviation
 from bimnav.navigation.deviations import DeviationFinder
 from bimnav.navigation.findings import ElementFinder
@@ -185,3 +186,30 @@ def test_an_element_across_a_doorway_is_the_door_found_closed_and_clearing_it_op
     finder.update(11.0)
     assert site.deviations() == [] and d05.id not in site.conditions.closed_doors
     assert not grid.occupied[grid.door_cells[d05.id]].any()
+
+
+def test_a_route_planned_after_the_survey_goes_round_the_blocked_door_and_the_pallets(files, surveyed):
+    """Nobody tells the planner: a site reopened on the survey's state plans round D04 and the pallets.
+    The oracle is the as-built world itself: every cell of the path leaves the robot's inscribed radius
+    clear of what stands there (walls as built, the pallets); planned before the survey, the same route
+    runs into them."""
+    _, design, as_built = files
+    door = design.door(layout.AS_BUILT_BLOCKED_DOOR).id
+    before, after = Site(design), Site(design, store=SiteStore(surveyed("as_built", 0).store.path))
+    grid = after.grid()
+    radius_m = after.robot.inscribed_radius_m
+    standing = as_built_world(as_built, grid, band_m=after.robot.obstacle_band_m, walkers=False).static != FREE
+    clearance_m = ndimage.distance_transform_edt(~standing) * grid.frame.resolution_m
+
+    def path_clear(site: Site, start: str, goal: str) -> tuple[bool, tuple[str, ...]]:
+        route = site.planner.route(start, goal)
+        planning = PlanningGrid.from_grid(site.grid(), radius_m=radius_m)
+        cells = plan_cascade(route, design, planning).cells
+        return bool(clearance_m[cells[:, 0], cells[:, 1]].min() >= radius_m - grid.frame.resolution_m), route.doors
+
+    clear, doors = path_clear(before, "CORRIDOR NORD", "CORRIDOR EST")
+    assert door in doors and not clear  # as designed, the way is through D04, and the pallets stand there
+    clear, doors = path_clear(after, "CORRIDOR NORD", "CORRIDOR EST")
+    assert door not in doors and clear
+    clear, doors = path_clear(after, "SALLE D'ESSAI", "SALLE DE REUNION")  # along CORRIDOR SUD, past PALLETS-SUD
+    assert clear and {design.door(d).name for d in doors} == {"D11", "D13"}
