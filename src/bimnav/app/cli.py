@@ -200,17 +200,26 @@ def _bcf(args: argparse.Namespace) -> int:
         raise BimnavError(f"{args.state}: no such site state file")
     if args.out.suffix.lower() != ".bcf":
         raise BimnavError(f"{args.out}: the output file must end in .bcf")
+    if args.write_ifc is not None and args.write_ifc.resolve() == args.file.resolve():
+        raise BimnavError(f"{args.write_ifc}: write the findings into a copy, not over the model itself")
     site = _site(_load(args), args, args.state)
     try:
         findings = site_findings(site)
         path = write_bcf(args.out, site, findings)
+        if args.write_ifc is not None:
+            from bimnav.ifc.findings_out import write_findings
+
+            write_findings(args.file, args.write_ifc, site.building, new_elements=site.new_elements(),
+                           deviations=[d.to_dict() for d in site.deviations()])
     finally:
         site.close()
     if args.json:
-        _print_json({"file": str(path), "topics": [{"kind": f.kind, "title": f.title, "global_ids": list(f.global_ids)}
-                                                   for f in findings]})
+        _print_json({"file": str(path), "ifc_copy": str(args.write_ifc) if args.write_ifc else None,
+                     "topics": [{"kind": f.kind, "title": f.title, "global_ids": list(f.global_ids)} for f in findings]})
     else:
         print(f"wrote {len(findings)} topics into {path}")
+        if args.write_ifc is not None:
+            print(f"wrote the deviations and new elements into {args.write_ifc}")
     return 0
 
 

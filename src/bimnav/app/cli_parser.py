@@ -193,9 +193,10 @@ def _report_commands(commands) -> None:
 
     bcf = commands.add_parser(
         "bcf", help="the site survey's findings as a BCF 3.0 file for BIM tools",
-        description="Write a BCF 3.0 file (BIM Collaboration Format) with a topic per element the robot saw that "
-                    "the model lacks, located asset, construction zone and unscanned room of the site state: its "
-                    "title, a description with the evidence, the IFC GlobalIds concerned, a viewpoint above it "
+        description="Write a BCF 3.0 file (BIM Collaboration Format) with a topic per as-built deviation (a wall "
+                    "not built, a partition the model lacks, a door found closed or blocked), element the robot saw "
+                    "that the model lacks, located asset, construction zone and unscanned room of the site state: "
+                    "its title, a description with the evidence, the IFC GlobalIds concerned, a viewpoint above it "
                     "looking down and a snapshot of the map around it. Needs bimnav[bcf].",
     )
     bcf.add_argument("file", metavar="FILE.ifc", type=Path)
@@ -203,6 +204,8 @@ def _report_commands(commands) -> None:
     bcf.add_argument("-o", "--out", required=True, type=Path, metavar="FINDINGS.bcf")
     _model_option(bcf)
     _robot_option(bcf)
+    bcf.add_argument("--write-ifc", type=Path, metavar="COPY.ifc",
+                     help="also write a copy of FILE.ifc with the deviations and new elements (never FILE.ifc itself)")
     bcf.add_argument("--json", action="store_true", help="print the topics written as JSON")
     bcf.set_defaults(run="bcf")
 
