@@ -72,15 +72,16 @@ def demo_building(demo_ifc):
 
 
 @contextlib.contextmanager
-def running_server(building, *, speedup: float = 4.0):
-    """``(base_url, token, session)`` of a real operator server on 127.0.0.1 for ``building``."""
+def running_server(building, *, speedup: float = 4.0, site=None, backend=None):
+    """``(base_url, token, session)`` of a real operator server on 127.0.0.1 for ``building`` (on ``site``,
+    by default a fresh one; with ``backend``, by default the twin in the building's own world)."""
     import uvicorn
 
     from bimnav.app.server.api import create_app
     from bimnav.app.server.session import OperatorSession
     from bimnav.navigation import Site
 
-    session = OperatorSession(Site(building), speedup=speedup)
+    session = OperatorSession(site or Site(building), speedup=speedup, backend=backend)
     app = create_app(session, token="test-token")
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))

@@ -102,18 +102,25 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _serve(args: argparse.Namespace) -> int:
-    _serve_building(_load(args), args)
+    from bimnav.ifc import load_building
+
+    building = _load(args)
+    world = load_building(args.world) if getattr(args, "world", None) is not None else None
+    if world is not None and args.robot != "twin":
+        raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {args.robot}")
+    _serve_building(building, args, world)
     return 0
 
 
-def _serve_building(building, args: argparse.Namespace) -> None:
+def _serve_building(building, args: argparse.Namespace, world=None) -> None:
     from bimnav.app.robots import Ros2Options
     from bimnav.app.server.serve import serve
 
     ros2 = Ros2Options(namespace=args.namespace, distro=args.distro, remaps=tuple(args.topic),
                        cmd_vel_stamped=args.cmd_vel_stamped, wait_s=5.0)
     serve(building, host=args.host, port=args.port, state=args.state, localization=args.localization,
-          uwb_bias_m=args.uwb_bias, robot=_robot(args), backend=args.robot, ros2=ros2, foxglove_port=args.foxglove)
+          uwb_bias_m=args.uwb_bias, robot=_robot(args), backend=args.robot, ros2=ros2, foxglove_port=args.foxglove,
+          world=world)
 
 
 def _twin(args: argparse.Namespace) -> int:

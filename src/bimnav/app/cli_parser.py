@@ -41,6 +41,9 @@ def _viewing_commands(commands) -> None:
     serve = commands.add_parser("serve", help="the operator GUI and its API on a building, with the simulated robot "
                                               "or a ROS 2 robot")
     serve.add_argument("file", metavar="FILE.ifc", type=Path)
+    serve.add_argument("--world", type=Path, metavar="ASBUILT.ifc",
+                       help="the simulated robot drives in this model of the floor (the site as built) while bimnav "
+                            "plans on FILE.ifc, and finds where they differ")
     _model_option(serve)
     _server_options(serve)
     serve.set_defaults(run="serve")

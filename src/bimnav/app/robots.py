@@ -24,11 +24,14 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from bimnav.app.twin import Start, digital_twin, start_pose, storey_of
+from bimnav.building import Building
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.grid import RoomTrail
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import Localization, MissionRuntime, MissionState, Site
+from bimnav.navigation.deviations import DeviationConfig
+from bimnav.navigation.findings import FindingsConfig
 from bimnav.navigation.robot import Robot
 from bimnav.sim import Simulator
 
@@ -110,8 +113,14 @@ class TwinBackend:
     kind = "twin"
     realtime = False
 
+    def __init__(self, world: Building | None = None):
+        self.world = world  # the floor as built, when the twin drives in another model than the one planned on
+
     def drive(self, site: Site, start: Start, *, seed: int, localization: Localization) -> Drive:
-        twin = digital_twin(site, start, seed=seed, clock_offset_s=time.time(), localization=localization)
+        finds = self.world is not None  # in a world unlike the model: what it lacks, and where it is wrong
+        twin = digital_twin(site, start, seed=seed, clock_offset_s=time.time(), localization=localization,
+                            world=self.world, elements=FindingsConfig() if finds else None,
+                            deviations=DeviationConfig() if finds else None)
         return Drive(twin.runtime, twin.simulator, twin.score)
 
     def close(self) -> None:

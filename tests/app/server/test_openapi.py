@@ -12,8 +12,9 @@ JSON_OPERATIONS = {
     "GET /api/beacons", "GET /api/study", "POST /api/mission/plan", "POST /api/mission/move",
     "POST /api/mission/stop", "POST /api/hazards", "POST /api/doors", "POST /api/weights", "POST /api/localization",
     "POST /api/beacons/locate", "POST /api/storey", "POST /api/study/start", "POST /api/study/click",
-    "POST /api/study/finish",
+    "POST /api/study/finish", "GET /api/deviations",
 }
+FILE_OPERATIONS = {"GET /api/study/log.csv": "text/csv", "GET /api/findings.bcf": "application/octet-stream"}
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +50,7 @@ def test_every_json_operation_under_api_has_a_response_schema_with_properties(sp
     for name, operation in _operations(spec):
         content = operation["responses"]["200"]["content"]
         if "application/json" not in content:
-            assert name == "GET /api/study/log.csv" and "text/csv" in content
+            assert FILE_OPERATIONS[name] in content
             continue
         json_operations.add(name)
         schema = _resolved(spec, content["application/json"]["schema"])

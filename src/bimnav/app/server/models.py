@@ -358,3 +358,27 @@ class StudyResults(BaseModel):
     rooms_visited: int = Field(..., description="rooms of the task visited")
     participant: str
     mode: Mode
+
+
+class DeviationView(BaseModel):
+    """One as-built deviation (see :class:`bimnav.navigation.deviation.Deviation`)."""
+
+    id: str
+    kind: Literal["wall_not_built", "extra_partition", "door_closed", "door_blocked"]
+    title: str
+    storey: str | None
+    element: str | None = Field(description="the IFC GlobalId of the model's element concerned (none: a partition "
+                                            "the model lacks)")
+    global_ids: list[str] = Field(description="every GlobalId it concerns, the element first, then the spaces")
+    x: float
+    y: float
+    confidence: float = Field(ge=0.0, le=1.0)
+    footprint_wkt: str
+    summary: str
+    first_s: float
+    last_s: float
+    evidence: dict = Field(description="what the robot saw: points, poses, scans, and per kind beams or elements")
+
+
+class Deviations(BaseModel):
+    deviations: list[DeviationView]

@@ -7,15 +7,19 @@ import os
 import secrets
 
 from bimnav.app import text
-from bimnav.app.robots import Ros2Options, robot_backend
+from bimnav.app.robots import Ros2Options, TwinBackend, robot_backend
 from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.errors import BimnavError
 from bimnav.navigation import Site, SiteStore
 
 
 def serve(building: Building, *, host: str = "127.0.0.1", port: int = 8765, state=None, speedup: float = 1.0,
           localization: str = "bridge", uwb_bias_m: float = 0.2, robot: RobotSpec = JACKAL,
-          backend: str = "twin", ros2: Ros2Options | None = None, foxglove_port: int | None = None) -> None:
+          backend: str = "twin", ros2: Ros2Options | None = None, foxglove_port: int | None = None,
+          world: Building | None = None) -> None:
+    """Serve the GUI and its API; with ``world`` (the site as built), the twin drives in it while bimnav
+    plans on ``building``, and finds what the model lacks and where it is wrong."""
     import uvicorn
 
     from bimnav.app.server.api import create_app
@@ -23,7 +27,9 @@ def serve(building: Building, *, host: str = "127.0.0.1", port: int = 8765, stat
 
     token = os.environ.get("BIMNAV_TOKEN") or secrets.token_urlsafe(16)
     site = Site(building, store=SiteStore(state) if state else None, robot=robot)
-    driver = robot_backend(backend, ros2=ros2)
+    if world is not None and backend != "twin":
+        raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {backend}")
+    driver = TwinBackend(world) if world is not None else robot_backend(backend, ros2=ros2)
     try:
         session = OperatorSession(site, speedup=speedup, localization=localization, uwb_bias_m=uwb_bias_m,
                                   backend=driver)

@@ -1,0 +1,39 @@
+"""The survey's findings, for the model's keepers: the as-built deviations as JSON, and every finding of
+the site state as a BCF 3.0 file (:mod:`bimnav.app.bcf`), what ``bimnav bcf`` writes."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+from fastapi import APIRouter, HTTPException
+from fastapi.responses import Response
+
+from bimnav.app.server.dependencies import Session
+from bimnav.app.server.models import Deviations, DeviationView
+from bimnav.errors import BimnavError
+
+router = APIRouter(prefix="/api", tags=["findings"])
+
+
+@router.get("/deviations", summary="Where the robot found the site unlike its model, with the evidence")
+def deviations(session: Session) -> Deviations:
+    with session.lock:
+        return Deviations(deviations=[DeviationView(**d.to_dict()) for d in session.site.deviations()])
+
+
+@router.get("/findings.bcf", summary="The findings as a BCF 3.0 file (deviations, new elements, assets, ...)",
+            response_class=Response,
+            responses={200: {"content": {"application/octet-stream": {}}, "description": "a BCF 3.0 zip"},
+                       501: {"description": "this installation cannot write BCF (bcf-client missing)"}})
+def findings_bcf(session: Session) -> Response:
+    from bimnav.app.bcf import write_bcf
+
+    with tempfile.TemporaryDirectory(prefix="bimnav-bcf-") as folder, session.lock:
+        try:
+            path = write_bcf(Path(folder) / "findings.bcf", session.site)
+        except BimnavError as exc:
+            raise HTTPException(501, str(exc)) from None
+        content = path.read_bytes()
+    return Response(content, media_type="application/octet-stream",
+                    headers={"Content-Disposition": "attachment; filename=bimnav-findings.bcf"})

@@ -1,0 +1,66 @@
+"""The findings in the operator server, on 127.0.0.1: ``serve DESIGN.ifc --world ASBUILT.ifc`` plans on the
+design and drives the twin in the as-built floor; the deviations come as JSON, every finding as a BCF file
+that bcf-client reads back, and the GUI links to it."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import httpx
+import pytest
+from shapely.geometry import box
+
+from bimnav.app.robots import TwinBackend
+from bimnav.ifc import load_building
+from bimnav.ifc.demo import write_demo_building
+from bimnav.navigation import Site
+from bimnav.navigation.deviation import DOOR_BLOCKED, Deviation
+from bimnav.sim._raycast import FREE, WALL
+
+bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
+
+
+def test_the_server_plans_on_the_design_drives_as_built_and_hands_out_the_findings(demo_building, tmp_path):
+    from conftest import running_server
+
+    as_built = load_building(write_demo_building(tmp_path / "asbuilt.ifc", as_built=True))
+    site = Site(demo_building)
+    door = demo_building.door("D04")
+    # the deviation rests on an element: a runtime that finds the element gone clears the deviation (the
+    # robot starts in CORRIDOR OUEST, too far to look at the pallets again)
+    site.record_new_element("new-1", box(30.4, 21.9, 31.6, 23.1), storey=door.storey, scans=31, poses=10,
+                            points=1600, first_s=10.0, last_s=20.0)
+    site.record_deviation(Deviation(f"{DOOR_BLOCKED}:{door.id}", DOOR_BLOCKED, door.storey, door.id,
+                                    (door.id, *door.spaces), "POINT (31 22.5)", 30.0, 22.5, 0.9,
+                                    {"scans": 31, "elements": ["new-1"]}, 10.0, 20.0, "D04: pallets before it"))
+    with running_server(demo_building, site=site, backend=TwinBackend(as_built)) as (base, _, session):
+        at = session.grid.frame.to_cell(22.0, 10.5)  # the partition across HALL CENTRAL, built but not designed
+        assert session.simulator.world.static[at] == WALL and not session.grid.occupied[at]
+        assert session.runtime.deviations is not None and session.runtime.elements is not None
+        listed = httpx.get(f"{base}/api/deviations", timeout=30).json()["deviations"]
+        assert [(d["kind"], d["element"], d["title"]) for d in listed] == [(DOOR_BLOCKED, door.id, "Door found blocked")]
+        reply = httpx.get(f"{base}/api/findings.bcf", timeout=120)
+        assert reply.status_code == 200 and "attachment" in reply.headers["content-disposition"]
+        (tmp_path / "got.bcf").write_bytes(reply.content)
+        page = httpx.get(f"{base}/", timeout=30).text
+        assert 'id="findings-bcf"' in page and 'href="/api/findings.bcf"' in page
+    read = bcf_v3.BcfXml.load(tmp_path / "got.bcf")
+    topics = {t.topic.title: t for t in read.topics.values()}
+    blocked = topics["Door found blocked: D04"]
+    (viewpoint,) = blocked.viewpoints.values()
+    assert viewpoint.get_selected_guids() == [door.id, *door.spaces] and viewpoint.snapshot.startswith(b"\x89PNG")
+    plain = Site(demo_building)  # without --world the twin drives in the design itself
+    with running_server(demo_building, site=plain) as (_, _, session):
+        assert session.simulator.world.static[session.grid.frame.to_cell(22.0, 10.5)] == FREE
+        assert session.runtime.deviations is None
+
+
+@pytest.mark.parametrize("extra, message", [(["--world", "missing.ifc"], "missing.ifc"),
+                                            (["--world", "{demo}", "--robot", "ros2"], "does not go with --robot")])
+def test_serve_refuses_a_world_it_cannot_drive_in_with_one_line(demo_ifc, tmp_path, extra, message):
+    extra = [a.replace("{demo}", str(demo_ifc)).replace("missing.ifc", str(tmp_path / "missing.ifc")) for a in extra]
+    out = subprocess.run([sys.executable, "-m", "bimnav", "serve", str(demo_ifc), "--port", "0", *extra],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
