@@ -58,7 +58,7 @@ def site_findings(site: Site) -> list[Finding]:
     lacks, its located assets, its hazards and its rooms never scanned, in that order (each group in the
     building's order)."""
     building, conditions = site.building, site.conditions
-    findings = [_deviation_finding(building, deviation) for deviation in site.deviations()]
+    findings = [deviation_finding(building, deviation) for deviation in site.deviations()]
     findings += [_element_finding(building, element) for element in site.new_elements()]
     findings += [_asset_finding(building, asset) for asset in site.assets()]
     findings += [_room_finding(building, space, "hazard") for space in building.spaces if space.id in conditions.hazards]
@@ -120,7 +120,8 @@ def write_bcf(path: str | Path, site: Site, findings: Sequence[Finding] | None =
     return path
 
 
-def _deviation_finding(building: Building, deviation: Deviation) -> Finding:
+def deviation_finding(building: Building, deviation: Deviation) -> Finding:
+    """The BCF finding of one deviation (also the survey report's)."""
     names = {**{w.id: w.name for w in building.walls}, **{d.id: d.name for d in building.doors}}
     footprint = wkt.loads(deviation.footprint_wkt)
     spaces = [s for s in building.spaces if s.id in deviation.global_ids]

@@ -230,6 +230,28 @@ def _bcf(args: argparse.Namespace) -> int:
     return 0
 
 
+def _report(args: argparse.Namespace) -> int:
+    from bimnav.app.survey_report import write_report
+
+    if not args.state.is_file():
+        raise BimnavError(f"{args.state}: no such site state file")
+    if args.out.exists() and not args.out.is_dir():
+        raise BimnavError(f"{args.out}: not a folder (the report is a page with its pictures)")
+    site = _site(_load(args), args, args.state)
+    try:
+        page = write_report(site, args.out)
+        counts = {"deviations": len(site.deviations()), "new_elements": len(site.new_elements()),
+                  "assets": len(site.assets())}
+    finally:
+        site.close()
+    if args.json:
+        _print_json({"page": str(page), **counts})
+    else:
+        print(f"wrote {page} ({counts['deviations']} deviations, {counts['new_elements']} new elements, "
+              f"{counts['assets']} assets)")
+    return 0
+
+
 def _map(args: argparse.Namespace) -> int:
     from bimnav.app.map_export import export_maps
 
@@ -369,6 +391,7 @@ RUNNERS = {
     "plan": _plan,
     "map": _map,
     "bcf": _bcf,
+    "report": _report,
     "simulate": _simulate,
     "locate_assets": _locate_assets,
     "uwb_calibrate": _uwb_calibrate,

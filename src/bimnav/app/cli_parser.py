@@ -212,6 +212,20 @@ def _report_commands(commands) -> None:
     bcf.add_argument("--json", action="store_true", help="print the topics written as JSON")
     bcf.set_defaults(run="bcf")
 
+    report = commands.add_parser(
+        "report", help="the site survey as an HTML page with pictures, for the site engineer",
+        description="Write DIR/index.html and its pictures: the coverage per room, the deviations from the model "
+                    "(with their evidence and GlobalIds), the elements the model lacks and the assets located, from "
+                    "the site state. Any browser opens it; it needs neither bimnav nor a network.",
+    )
+    report.add_argument("file", metavar="FILE.ifc", type=Path)
+    report.add_argument("--state", required=True, type=Path, metavar="SITE.db", help="the site state (SQLite) to report")
+    report.add_argument("-o", "--out", required=True, type=Path, metavar="DIR")
+    _model_option(report)
+    _robot_option(report)
+    report.add_argument("--json", action="store_true", help="print what the page holds as JSON")
+    report.set_defaults(run="report")
+
     demo_building = commands.add_parser("demo-building", help="write the demo building as an IFC4 file")
     demo_building.add_argument("out", metavar="OUT.ifc", type=Path)
     demo_building.add_argument("--as-built", type=Path, metavar="ASBUILT.ifc",
