@@ -213,3 +213,20 @@ def test_a_route_planned_after_the_survey_goes_round_the_blocked_door_and_the_pa
     assert door not in doors and clear
     clear, doors = path_clear(after, "SALLE D'ESSAI", "SALLE DE REUNION")  # along CORRIDOR SUD, past PALLETS-SUD
     assert clear and {design.door(d).name for d in doors} == {"D11", "D13"}
+
+
+def test_the_surveys_deviations_go_into_a_bcf_that_bcf_client_reads_back(files, surveyed, tmp_path):
+    """The BCF of a real survey's state: a topic per deviation, each selecting the element concerned and
+    its rooms, with a snapshot."""
+    bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
+    from bimnav.app.bcf import write_bcf
+
+    site = surveyed("as_built", 0)
+    read = bcf_v3.BcfXml.load(write_bcf(tmp_path / "survey.bcf", site))
+    topics = {t.topic.title: t for t in read.topics.values() if t.topic.topic_type == "As-built deviation"}
+    assert set(topics) == {"Wall not built: W-B202-B203", "Door found blocked: D04",
+                           "Partition not in the model in HALL CENTRAL"}
+    for deviation in site.deviations():
+        (viewpoint,) = next(t for title, t in topics.items() if title.startswith(deviation.title)).viewpoints.values()
+        assert viewpoint.get_selected_guids() == list(deviation.global_ids)
+        assert viewpoint.snapshot.startswith(b"\x89PNG")

@@ -129,7 +129,7 @@ def deviation_finding(building: Building, deviation: Deviation) -> Finding:
     what = f" {names.get(deviation.element, deviation.element)}" if deviation.element else ""
     evidence = deviation.evidence
     description = (f"{deviation.title}{what}{where} (confidence {deviation.confidence:.2f}): {deviation.summary}. "
-                   f"Evidence: {evidence.get('scans', 0)} scans, {len(evidence.get('poses', []))} robot poses kept, "
+                   f"Evidence: {evidence.get('scans', 0)} scans, {deviation.pose_count} robot poses kept, "
                    f"{len(evidence.get('points', []))} points kept, between t={deviation.first_s:.1f} s and "
                    f"t={deviation.last_s:.1f} s. Where: {deviation.footprint_wkt}.")
     x0, y0, x1, y1 = footprint.bounds

@@ -82,7 +82,7 @@ def write_report(site: Site, out_dir: str | Path) -> Path:
                   f"<p>{_e(deviation.summary)}.</p>",
                   f"<p>Confidence {deviation.confidence:.2f}; at x={deviation.x_m:.2f} m, y={deviation.y_m:.2f} m; "
                   f"seen between t={deviation.first_s:.1f} s and t={deviation.last_s:.1f} s; "
-                  f"{evidence.get('scans', 0)} scans, {len(evidence.get('poses', []))} robot poses and "
+                  f"{evidence.get('scans', 0)} scans, {deviation.pose_count} robot poses and "
                   f"{len(evidence.get('points', []))} points kept as evidence.</p>",
                   "<p>IFC GlobalIds: " + ", ".join(f"<code>{_e(g)}</code>" for g in deviation.global_ids) + "</p>",
                   f'<img src="{picture}" alt="the map round deviation D{n}"></section>']

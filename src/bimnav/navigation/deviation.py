@@ -23,8 +23,9 @@ class Deviation:
     first, then the spaces it stands in or between (and, for a partition, the walls it abuts).
     ``footprint_wkt`` is where it is (world metres), ``confidence`` in [0, 1] (see
     :mod:`bimnav.navigation.deviations`), ``evidence`` what the robot saw: ``points`` (world x, y),
-    ``poses`` (x, y, yaw of the robot), ``scans``, and per kind ``beams_through``/``beams_returned``/
-    ``bins_absent``/``bins_present`` (a wall) or ``elements`` (the newly seen elements it rests on).
+    ``scans``, and per kind ``poses`` (x, y, yaw of the robot), ``beams_through``/``beams_returned``/
+    ``bins_absent``/``bins_judged`` (a wall), or ``elements`` (the newly seen elements it rests on) and
+    ``robot_poses`` (how many distinct robot poses saw them).
 
     >>> d = Deviation("door_blocked:D", DOOR_BLOCKED, "S", "D", ("D",), "POINT (1 2)", 1.0, 2.0, 0.9,
     ...               {"scans": 3}, 0.0, 5.0, "D04 blocked")
@@ -49,6 +50,12 @@ class Deviation:
     @property
     def title(self) -> str:
         return TITLES[self.kind]
+
+    @property
+    def pose_count(self) -> int:
+        """How many distinct robot poses the evidence comes from."""
+        poses = self.evidence.get("poses")
+        return len(poses) if isinstance(poses, list) else int(self.evidence.get("robot_poses", 0))
 
     def to_row(self) -> tuple:
         return (self.id, self.kind, self.storey, self.element, json.dumps(list(self.global_ids)), self.footprint_wkt,

@@ -411,7 +411,7 @@ def _element_evidence(group: list[dict]) -> dict:
     points = [[round(x, 3), round(y, 3)] for e in group
               for x, y in wkt.loads(e["footprint_wkt"]).exterior.coords[:-1]]
     return {"elements": sorted(e["id"] for e in group), "points": points,
-            "scans": max(e["scans"] for e in group), "poses": max(e["poses"] for e in group),
+            "scans": max(e["scans"] for e in group), "robot_poses": max(e["poses"] for e in group),
             "returns": sum(e["points"] for e in group)}
 
 
