@@ -4,8 +4,10 @@ it reports are scored against the two files' known differences — the wall in t
 as-built file (by GlobalId), the wall in the as-built file and not in the design (by geometry), the door
 the layout says the pallets block — and on the as-designed world the same survey reports none.
 
-The done-when claim (precision and recall ≥ 0.9 over seeds 0–4) is checked here: seed 0 in every run,
-seeds 1–4 with the slow tests. One survey per world and seed, shared by the module's tests."""
+The done-when claim (precision and recall ≥ 0.9 over seeds 0–4) is checked here on this stop-and-look
+survey: seed 0 in every run, seeds 1–4 with the slow tests (one survey per world and seed, shared by the
+module's tests); ``bimnav experiment as-built --seeds 5`` checks it with whole survey missions. The oracle
+(:func:`bimnav.app.experiments.as_built.known_differences`) reads the two files, not the finder."""
 
 from __future__ import annotations
 
@@ -15,12 +17,13 @@ from scipy import ndimage
 from shapely import wkt
 from shapely.geometry import Point, box
 
+from bimnav.app.experiments.as_built import known_differences, precision_recall
 from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import PlanningGrid, Site, SiteStore, plan_cascade
-from bimnav.navigation.deviation import DOOR_BLOCKED, DOOR_CLOSED, EXTRA_PARTITION, WALL_NOT_BUILT, Deviation
+from bimnav.navigation.deviation import DOOR_BLOCKED, DOOR_CLOSED, EXTRA_PARTITION, WALL_NOT_BUILT
 from bimnav.navigation.deviations import DeviationFinder
 from bimnav.navigation.findings import ElementFinder
 from bimnav.sim import Simulator, as_built_world
@@ -76,32 +79,6 @@ def _stops(design, grid, fits, clear):
                     yield float(x), float(y)
 
 
-def truth(design, as_built) -> list[tuple[str, object]]:
-    """The as-built file's differences, as (kind, GlobalId or footprint)."""
-    built = {w.id for w in as_built.walls}
-    planned = {w.id for w in design.walls}
-    known = [(WALL_NOT_BUILT, w.id) for w in design.walls if w.id not in built]
-    known += [(EXTRA_PARTITION, w.footprint) for w in as_built.walls if w.id not in planned]
-    known += [(DOOR_BLOCKED, design.door(layout.AS_BUILT_BLOCKED_DOOR).id)]
-    return known
-
-
-def matches(deviation: Deviation, known: tuple[str, object]) -> bool:
-    kind, what = known
-    if kind == EXTRA_PARTITION:
-        return deviation.kind == EXTRA_PARTITION and wkt.loads(deviation.footprint_wkt).buffer(0.3).contains(
-            what.centroid) and what.buffer(0.3).contains(wkt.loads(deviation.footprint_wkt))
-    if kind == DOOR_BLOCKED:
-        return deviation.kind in (DOOR_BLOCKED, DOOR_CLOSED) and deviation.element == what
-    return deviation.kind == kind and deviation.element == what
-
-
-def precision_recall(found: list[Deviation], known) -> tuple[float, float]:
-    true_found = sum(any(matches(d, k) for k in known) for d in found)
-    recalled = sum(any(matches(d, k) for d in found) for k in known)
-    return (true_found / len(found) if found else 1.0), recalled / len(known)
-
-
 @pytest.fixture(scope="module")
 def surveyed(files, tmp_path_factory):
     """``surveyed(world, seed)``: the site after the survey of ``"as_built"`` or ``"design"``, run once."""
@@ -120,7 +97,7 @@ def surveyed(files, tmp_path_factory):
 @pytest.mark.parametrize("seed", SEEDS)
 def test_the_survey_of_the_as_built_floor_finds_its_deviations(files, surveyed, seed):
     _, design, as_built = files
-    known = truth(design, as_built)
+    known = known_differences(design, as_built)
     assert [k for k, _ in known] == [WALL_NOT_BUILT, EXTRA_PARTITION, DOOR_BLOCKED]  # the oracle is not empty
     found = surveyed("as_built", seed).deviations()
     precision, recall = precision_recall(found, known)

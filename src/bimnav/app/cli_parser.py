@@ -172,13 +172,16 @@ def _uwb_commands(commands) -> None:
 def _report_commands(commands) -> None:
     """The paper's experiments, the user study, the demo building."""
     experiment = commands.add_parser("experiment", help="reproduce one of the paper's experiments as a report")
-    experiment.add_argument("name", choices=("uwb", "glass", "hazard", "coverage", "study", "missions", "all"),
+    experiment.add_argument("name", choices=("uwb", "glass", "hazard", "coverage", "study", "missions", "as-built",
+                                             "all"),
                             help="uwb: Table 1 and Fig. 9 in the simulated test room; glass: Fig. 10; hazard: "
                                  "Fig. 11; coverage: Fig. 12; study: Tables 2-3 with simulated operators; missions: random "
-                                 "trips on real floors; all: every one, into DIR/<name>/ with DIR/README.md")
+                                 "trips on real floors; as-built: issue #22's deviations found by whole survey tours, "
+                                 "over --seeds seeds (not in all); all: every one, into DIR/<name>/ with DIR/README.md")
     experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
     experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
-    experiment.add_argument("--seeds", type=int, default=10, help="glass: how many seeds per mode")
+    experiment.add_argument("--seeds", type=int, default=10,
+                            help="glass: how many seeds per mode; as-built: how many seeds (0, 1, …; 5 for issue #22)")
     experiment.add_argument("--operators", type=int, default=8, help="study: how many simulated operators")
     experiment.add_argument("--pairs", type=_count, default=20,
                             help="missions: how many random pairs of rooms per building")

@@ -32,6 +32,10 @@ def run_experiment(name: str, out_dir: Path, *, seeds: int = 10, seed: int = 0, 
         from bimnav.app.experiments.coverage import run_coverage_experiment
 
         return run_coverage_experiment(out_dir, office_a=office_a)
+    if name == "as-built":  # not in ``all``: twenty whole survey tours
+        from bimnav.app.experiments.as_built import run_as_built_experiment
+
+        return run_as_built_experiment(out_dir, seeds=seeds)
     if name == "missions":
         from bimnav.app.experiments.missions import run_missions_experiment
 
