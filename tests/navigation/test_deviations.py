@@ -207,3 +207,19 @@ def test_the_surveys_deviations_go_into_a_bcf_that_bcf_client_reads_back(files, 
         (viewpoint,) = next(t for title, t in topics.items() if title.startswith(deviation.title)).viewpoints.values()
         assert viewpoint.get_selected_guids() == list(deviation.global_ids)
         assert viewpoint.snapshot.startswith(b"\x89PNG")
+
+
+def test_pallets_just_before_a_doorway_block_the_door_rather_than_close_it(files):
+    """Hand-made: an element 0.3 m out from D05's wall face (the pose estimate may put it 0.1 m nearer)
+    leaves no way through: blocked, not closed."""
+    _, design, _ = files
+    site = Site(design)
+    grid = site.grid()
+    d05 = design.door("D05")
+    (x, y), (nx, _) = d05.centre, d05.normal
+    near = x + nx * (d05.wall_thickness_m / 2 + 0.2)
+    far = near + nx * 1.2
+    site.record_new_element("new-1", box(min(near, far), y - 1.2, max(near, far), y + 1.2), storey=grid.storey,
+                            scans=20, poses=4, points=300, first_s=1.0, last_s=9.0)
+    DeviationFinder(site, grid).update(10.0)
+    assert [(d.kind, d.element) for d in site.deviations()] == [(DOOR_BLOCKED, d05.id)]

@@ -29,7 +29,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy import ndimage
 from shapely import wkt
-from shapely.geometry import Point, box
+from shapely.geometry import Point, Polygon, box
 from shapely.ops import unary_union
 
 from bimnav.building import Door, Wall
@@ -81,7 +81,7 @@ class DeviationFinder:
     def __init__(self, site: Site, grid: OccupancyGrid, *, config: DeviationConfig = DeviationConfig()):
         self.site, self.grid, self.config = site, grid, config
         frame = grid.frame
-        self._bim = grid.occupied.copy()
+        self._bim = grid.occupied & ~site.element_cells(grid)  # the model's, without what the robot found
         for door, cells in grid.door_cells.items():  # as designed: every door open but those closed by hand
             if door not in site.store.closed_doors() and door not in site.planner.map.impassable:
                 self._bim[cells] = False
@@ -304,7 +304,7 @@ class DeviationFinder:
                 continue
             group = [elements[i] for i in near]
             opening = door_opening(door)
-            if any(shapes[i].intersects(opening) for i in near):
+            if any(shapes[i].intersects(_leaf_zone(door)) for i in near):
                 kind, how = DOOR_CLOSED, "something stands across its opening (returns in the doorway)"
             else:
                 if door.id not in self._baseline:
@@ -362,6 +362,17 @@ class DeviationFinder:
     def _room_label(self, at: Point) -> str:
         space = next((s for s in self.site.building.spaces_on(self.grid.storey) if s.footprint.contains(at)), None)
         return f" in {space.label}" if space is not None else ""
+
+
+def _leaf_zone(door: Door):
+    """Where a closed leaf stands: the opening within the wall's thickness and a cell (what stands just
+    before the door, with the pose estimate's error, blocks it rather than closes it)."""
+    cx, cy = door.centre
+    nx, ny = door.normal
+    half_w, half_d = door.width_m / 2, door.wall_thickness_m / 2 + 0.05
+    ax, ay = ny, -nx
+    return Polygon([(cx + sa * ax * half_w + sn * nx * half_d, cy + sa * ay * half_w + sn * ny * half_d)
+                    for sa, sn in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
 
 
 def _axis(shape) -> tuple[tuple[float, float], tuple[float, float], float]:

@@ -196,6 +196,15 @@ class Site:
             if door_id in grid.door_cells:
                 grid.set_door_closed(door_id, not usable or door_id in self.planner.map.impassable)
 
+    def element_cells(self, grid: OccupancyGrid) -> np.ndarray:
+        """The cells of ``grid`` that newly seen elements block (and the model does not)."""
+        cells = np.zeros(grid.frame.shape, bool)
+        for blocks in self._element_cells.values():
+            for ref, blocked in blocks:
+                if ref() is grid:
+                    cells |= blocked
+        return cells
+
     def _block_element(self, grid: OccupancyGrid, element_id: str, storey: str | None, footprint_wkt: str) -> None:
         if storey != grid.storey:
             return
