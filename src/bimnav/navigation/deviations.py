@@ -10,9 +10,10 @@
 - **A partition the model lacks.** Newly seen elements (:mod:`bimnav.navigation.findings`) lying within
   a hand's breadth of one another are one object (the lidar sees a partition's two faces as two); one
   long and thin enough is a partition.
-- **A door found closed or blocked.** A newly seen element across a door's opening is the door leaf
-  (closed); elements before the door that leave the robot no way through it, on the grid round the
-  door inflated by the robot's radius, block it — where the design let it through.
+- **A door found closed or blocked.** Newly seen elements across half a door's width or more, within its
+  wall's thickness, are the door leaf (closed); elements before the door that leave the robot no way
+  through it, on the grid round the door inflated by the robot's radius, block it — where the design
+  let it through.
 
 The confidence of a wall not built is the share of its judged bins found absent times the share of
 its length judged; of the others, how far their elements' evidence goes past the least that makes an
@@ -68,6 +69,7 @@ class DeviationConfig:
     partition_max_width_m: float = 0.5
     merge_gap_m: float = 0.35  # elements this near one another are one object
     door_reach_m: float = 1.5  # elements this far round a door's opening may block it
+    min_leaf_share: float = 0.5  # what stands in a doorway across this share of its width: the door, closed
     sure_scans: int = 16
     sure_poses: int = 6
     max_points: int = 200  # evidence kept per deviation
@@ -304,7 +306,7 @@ class DeviationFinder:
                 continue
             group = [elements[i] for i in near]
             opening = door_opening(door)
-            if any(shapes[i].intersects(_leaf_zone(door)) for i in near):
+            if _leaf_share(door, [shapes[i] for i in near]) >= self.config.min_leaf_share:
                 kind, how = DOOR_CLOSED, "something stands across its opening (returns in the doorway)"
             else:
                 if door.id not in self._baseline:
@@ -362,6 +364,18 @@ class DeviationFinder:
     def _room_label(self, at: Point) -> str:
         space = next((s for s in self.site.building.spaces_on(self.grid.storey) if s.footprint.contains(at)), None)
         return f" in {space.label}" if space is not None else ""
+
+
+def _leaf_share(door: Door, shapes) -> float:
+    """The share of the door's width that ``shapes`` cover within its leaf zone (a closed leaf spans it;
+    returns from a jamb that the pose estimate's error puts in the doorway do not)."""
+    inside = unary_union([s.intersection(_leaf_zone(door)) for s in shapes])
+    if inside.is_empty:
+        return 0.0
+    nx, ny = door.normal
+    along = np.asarray([c for part in getattr(inside, "geoms", [inside]) if hasattr(part, "exterior")
+                        for c in part.exterior.coords]) @ np.array([ny, -nx])
+    return float((along.max() - along.min()) / door.width_m) if len(along) else 0.0
 
 
 def _leaf_zone(door: Door):
