@@ -223,3 +223,16 @@ def test_pallets_just_before_a_doorway_block_the_door_rather_than_close_it(files
                             scans=20, poses=4, points=300, first_s=1.0, last_s=9.0)
     DeviationFinder(site, grid).update(10.0)
     assert [(d.kind, d.element) for d in site.deviations()] == [(DOOR_BLOCKED, d05.id)]
+
+
+def test_a_wall_seen_where_the_estimates_drift_puts_it_is_no_partition(files):
+    """Hand-made: a thin 2 m element 0.35 m off W-B201-B202 and parallel to it (the wall's returns, the
+    pose estimate 0.3 m off) is no partition; the same element across BUREAU 201 is one."""
+    _, design, _ = files
+    for x0, y0, x1, y1, partition in ((11.3, 15.0, 11.4, 17.0, False), (6.0, 17.0, 8.0, 17.1, True)):
+        site = Site(design)
+        grid = site.grid()
+        site.record_new_element("new-1", box(x0, y0, x1, y1), storey=grid.storey, scans=20, poses=4, points=300,
+                                first_s=1.0, last_s=9.0)
+        DeviationFinder(site, grid).update(10.0)
+        assert [d.kind for d in site.deviations()] == ([EXTRA_PARTITION] if partition else [])

@@ -9,7 +9,8 @@
   bins are absent (:attr:`DeviationConfig.min_absent_share`), the bins the robot had a clear view of.
 - **A partition the model lacks.** Newly seen elements (:mod:`bimnav.navigation.findings`) lying within
   a hand's breadth of one another are one object (the lidar sees a partition's two faces as two); one
-  long and thin enough is a partition.
+  long and thin enough is a partition, unless it runs along a BIM wall close by (that wall, where the
+  pose estimate's drift put its returns).
 - **A door found closed or blocked.** Newly seen elements across half a door's width or more, within its
   wall's thickness, are the door leaf (closed); elements before the door that leave the robot no way
   through it, on the grid round the door inflated by the robot's radius, block it — where the design
@@ -68,6 +69,7 @@ class DeviationConfig:
     partition_min_length_m: float = 1.5
     partition_max_width_m: float = 0.5
     merge_gap_m: float = 0.35  # elements this near one another are one object
+    double_within_m: float = 0.6  # a wall-like element mostly this near a parallel BIM wall is that wall
     door_reach_m: float = 1.5  # elements this far round a door's opening may block it
     min_leaf_share: float = 0.5  # what stands in a doorway across this share of its width: the door, closed
     sure_scans: int = 16
@@ -275,6 +277,8 @@ class DeviationFinder:
         if length < c.partition_min_length_m or width > c.partition_max_width_m:
             return None
         outline = shape.minimum_rotated_rectangle
+        if self._doubles_a_wall(outline, u):
+            return None
         centre = outline.centroid
         spaces = tuple(s.id for s in self.site.building.spaces_on(self.grid.storey)
                        if not s.derived and s.footprint.intersects(outline))
@@ -347,6 +351,19 @@ class DeviationFinder:
         return bool(through & ahead & behind)
 
     # -- helpers ------------------------------------------------------------------------------------
+    def _doubles_a_wall(self, outline, u: tuple[float, float]) -> bool:
+        """Whether a wall-like element lies along a BIM wall, parallel to it and mostly within
+        :attr:`DeviationConfig.double_within_m` of it: that wall, seen where the pose estimate's drift
+        put it, not a partition of its own."""
+        c = self.config
+        for i, wall in enumerate(self.walls):
+            if abs(math.sin(math.atan2(u[1], u[0]) - self._axis[i])) > math.sin(math.radians(15)):
+                continue
+            near = wall.footprint.buffer(c.double_within_m)
+            if near.intersects(outline) and near.intersection(outline).area >= 0.5 * outline.area:
+                return True
+        return False
+
     def _sureness(self, group: list[dict]) -> float:
         c = self.config
         return round(max(min(1.0, e["scans"] / c.sure_scans) * min(1.0, e["poses"] / c.sure_poses) for e in group), 3)
