@@ -106,11 +106,17 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _serve(args: argparse.Namespace) -> int:
-    _serve_building(_load(args), args)
+    from bimnav.ifc import load_building
+
+    building = _load(args)
+    world = load_building(args.world) if getattr(args, "world", None) is not None else None
+    if world is not None and args.robot != "twin":
+        raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {args.robot}")
+    _serve_building(building, args, world)
     return 0
 
 
-def _serve_building(building, args: argparse.Namespace) -> None:
+def _serve_building(building, args: argparse.Namespace, world=None) -> None:
     from bimnav.app.robots import Ros2Options
     from bimnav.app.server.serve import serve
 
@@ -118,7 +124,8 @@ def _serve_building(building, args: argparse.Namespace) -> None:
                        cmd_vel_stamped=args.cmd_vel_stamped, wait_s=5.0)
     serve(building, host=args.host, port=args.port, state=args.state, localization=args.localization,
           uwb_bias_m=args.uwb_bias, robot=_robot(args), backend=args.robot, ros2=ros2, foxglove_port=args.foxglove,
-          out_of_service=getattr(args, "out_of_service", ()), allow_handover=getattr(args, "allow_handover", False))
+          out_of_service=getattr(args, "out_of_service", ()), allow_handover=getattr(args, "allow_handover", False),
+          world=world)
 
 
 def _twin(args: argparse.Namespace) -> int:
@@ -209,17 +216,48 @@ def _bcf(args: argparse.Namespace) -> int:
         raise BimnavError(f"{args.state}: no such site state file")
     if args.out.suffix.lower() != ".bcf":
         raise BimnavError(f"{args.out}: the output file must end in .bcf")
+    if args.write_ifc is not None and args.write_ifc.resolve() == args.file.resolve():
+        raise BimnavError(f"{args.write_ifc}: write the findings into a copy, not over the model itself")
     site = _site(_load(args), args, args.state)
     try:
         findings = site_findings(site)
         path = write_bcf(args.out, site, findings)
+        if args.write_ifc is not None:
+            from bimnav.ifc.findings_out import write_findings
+
+            write_findings(args.file, args.write_ifc, site.building, new_elements=site.new_elements(),
+                           deviations=[d.to_dict() for d in site.deviations()])
     finally:
         site.close()
     if args.json:
-        _print_json({"file": str(path), "topics": [{"kind": f.kind, "title": f.title, "global_ids": list(f.global_ids)}
-                                                   for f in findings]})
+        _print_json({"file": str(path), "ifc_copy": str(args.write_ifc) if args.write_ifc else None,
+                     "topics": [{"kind": f.kind, "title": f.title, "global_ids": list(f.global_ids)} for f in findings]})
     else:
         print(f"wrote {len(findings)} topics into {path}")
+        if args.write_ifc is not None:
+            print(f"wrote the deviations and new elements into {args.write_ifc}")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from bimnav.app.survey_report import write_report
+
+    if not args.state.is_file():
+        raise BimnavError(f"{args.state}: no such site state file")
+    if args.out.exists() and not args.out.is_dir():
+        raise BimnavError(f"{args.out}: not a folder (the report is a page with its pictures)")
+    site = _site(_load(args), args, args.state)
+    try:
+        page = write_report(site, args.out)
+        counts = {"deviations": len(site.deviations()), "new_elements": len(site.new_elements()),
+                  "assets": len(site.assets())}
+    finally:
+        site.close()
+    if args.json:
+        _print_json({"page": str(page), **counts})
+    else:
+        print(f"wrote {page} ({counts['deviations']} deviations, {counts['new_elements']} new elements, "
+              f"{counts['assets']} assets)")
     return 0
 
 
@@ -265,6 +303,8 @@ def _simulate(args: argparse.Namespace) -> int:
                   + " (" + ", ".join(shown(_connector_label(building, c)) for c in report.connectors) + ")")
         if world is not None:
             print(f"seen that the model lacks: {len(report.new_elements)} new element(s)")
+            for deviation in report.deviations:
+                print(f"deviation ({deviation['confidence']:.2f}): {deviation['title']}: {shown(deviation['summary'])}")
     return 0 if report.outcome == "SUCCEEDED" else 4
 
 
@@ -373,6 +413,7 @@ RUNNERS = {
     "plan": _plan,
     "map": _map,
     "bcf": _bcf,
+    "report": _report,
     "simulate": _simulate,
     "locate_assets": _locate_assets,
     "uwb_calibrate": _uwb_calibrate,

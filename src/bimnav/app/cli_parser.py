@@ -43,6 +43,9 @@ def _viewing_commands(commands) -> None:
     serve = commands.add_parser("serve", help="the operator GUI and its API on a building, with the simulated robot "
                                               "or a ROS 2 robot")
     serve.add_argument("file", metavar="FILE.ifc", type=Path)
+    serve.add_argument("--world", type=Path, metavar="ASBUILT.ifc",
+                       help="the simulated robot drives in this model of the floor (the site as built) while bimnav "
+                            "plans on FILE.ifc, and finds where they differ")
     _model_option(serve)
     _server_options(serve)
     _storey_options(serve)
@@ -180,14 +183,17 @@ def _uwb_commands(commands) -> None:
 def _report_commands(commands) -> None:
     """The paper's experiments, the user study, the demo building."""
     experiment = commands.add_parser("experiment", help="reproduce one of the paper's experiments as a report")
-    experiment.add_argument("name", choices=("uwb", "glass", "hazard", "coverage", "study", "missions", "all"),
+    experiment.add_argument("name", choices=("uwb", "glass", "hazard", "coverage", "study", "missions", "as-built",
+                                             "all"),
                             help="uwb: Table 1 and Fig. 9 in the simulated test room; glass: Fig. 10; hazard: "
                                  "Fig. 11; coverage: Fig. 12; study: Tables 2-3 with simulated operators; missions: random "
-                                 "trips on real floors; all: every one, into DIR/<name>/ with DIR/README.md")
+                                 "trips on real floors; as-built: issue #22's deviations found by whole survey tours, "
+                                 "over --seeds seeds (not in all); all: every one, into DIR/<name>/ with DIR/README.md")
     experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
     experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
     experiment.add_argument("--seeds", type=_count, default=10,
-                            help="glass: how many seeds per mode; uwb: the active survey over seeds 0 … N-1")
+                            help="glass: how many seeds per mode; uwb: the active survey over seeds 0 … N-1; "
+                                 "as-built: how many seeds (0, 1, …; 5 for issue #22)")
     experiment.add_argument("--operators", type=int, default=8, help="study: how many simulated operators")
     experiment.add_argument("--pairs", type=_count, default=20,
                             help="missions: how many random pairs of rooms per building")
@@ -205,9 +211,10 @@ def _report_commands(commands) -> None:
 
     bcf = commands.add_parser(
         "bcf", help="the site survey's findings as a BCF 3.0 file for BIM tools",
-        description="Write a BCF 3.0 file (BIM Collaboration Format) with a topic per element the robot saw that "
-                    "the model lacks, located asset, construction zone and unscanned room of the site state: its "
-                    "title, a description with the evidence, the IFC GlobalIds concerned, a viewpoint above it "
+        description="Write a BCF 3.0 file (BIM Collaboration Format) with a topic per as-built deviation (a wall "
+                    "not built, a partition the model lacks, a door found closed or blocked), element the robot saw "
+                    "that the model lacks, located asset, construction zone and unscanned room of the site state: "
+                    "its title, a description with the evidence, the IFC GlobalIds concerned, a viewpoint above it "
                     "looking down and a snapshot of the map around it. Needs bimnav[bcf].",
     )
     bcf.add_argument("file", metavar="FILE.ifc", type=Path)
@@ -215,8 +222,24 @@ def _report_commands(commands) -> None:
     bcf.add_argument("-o", "--out", required=True, type=Path, metavar="FINDINGS.bcf")
     _model_option(bcf)
     _robot_option(bcf)
+    bcf.add_argument("--write-ifc", type=Path, metavar="COPY.ifc",
+                     help="also write a copy of FILE.ifc with the deviations and new elements (never FILE.ifc itself)")
     bcf.add_argument("--json", action="store_true", help="print the topics written as JSON")
     bcf.set_defaults(run="bcf")
+
+    report = commands.add_parser(
+        "report", help="the site survey as an HTML page with pictures, for the site engineer",
+        description="Write DIR/index.html and its pictures: the coverage per room, the deviations from the model "
+                    "(with their evidence and GlobalIds), the elements the model lacks and the assets located, from "
+                    "the site state. Any browser opens it; it needs neither bimnav nor a network.",
+    )
+    report.add_argument("file", metavar="FILE.ifc", type=Path)
+    report.add_argument("--state", required=True, type=Path, metavar="SITE.db", help="the site state (SQLite) to report")
+    report.add_argument("-o", "--out", required=True, type=Path, metavar="DIR")
+    _model_option(report)
+    _robot_option(report)
+    report.add_argument("--json", action="store_true", help="print what the page holds as JSON")
+    report.set_defaults(run="report")
 
     demo_building = commands.add_parser("demo-building", help="write the demo building as an IFC4 file")
     demo_building.add_argument("out", metavar="OUT.ifc", type=Path)

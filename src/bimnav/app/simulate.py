@@ -10,6 +10,7 @@ from bimnav.app.twin import TrialReport, Twin, digital_twin
 from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.navigation import Localization, MissionRuntime, Mode, Site, SiteStore
+from bimnav.navigation.deviations import DeviationConfig
 from bimnav.navigation.findings import FindingsConfig
 
 
@@ -48,10 +49,12 @@ def simulate(building: Building, request: SimulationRequest) -> tuple[TrialRepor
         site.set_handover_allowed(request.allow_handover)
         twin = digital_twin(site, start, seed=request.seed, localization=request.localization,
                             clock_offset_s=time.time() if request.state else 0.0, world=request.world,
-                            elements=FindingsConfig() if request.world is not None else None)
+                            elements=FindingsConfig() if request.world is not None else None,
+                            deviations=DeviationConfig() if request.world is not None else None)
         twin.runtime.move(goal.id, mode=request.mode)
         if request.log is None:
-            return twin.run(max_time_s=request.max_time_s, realtime=request.realtime, on_tick=_carry), twin
+            return _settled(twin, twin.run(max_time_s=request.max_time_s, realtime=request.realtime,
+                                           on_tick=_carry)), twin
         from bimnav.app.mcap_log import MissionLog
 
         with MissionLog(request.log) as log:
@@ -61,7 +64,8 @@ def simulate(building: Building, request: SimulationRequest) -> tuple[TrialRepor
             def tick(runtime: MissionRuntime) -> None:
                 _carry(runtime)
                 record(runtime)
-            return twin.run(max_time_s=request.max_time_s, realtime=request.realtime, on_tick=tick), twin
+            return _settled(twin, twin.run(max_time_s=request.max_time_s, realtime=request.realtime,
+                                           on_tick=tick)), twin
     finally:
         site.close()
 
@@ -70,3 +74,9 @@ def _carry(runtime: MissionRuntime) -> None:
     """Headless, the operator a hand-over asks for is simulated too: it carries the robot at once."""
     if runtime.awaiting_operator:
         runtime.continue_handover()
+
+
+def _settled(twin: Twin, report: TrialReport) -> TrialReport:
+    """The report with the findings brought up to the mission's last scan."""
+    twin.runtime.settle_findings()
+    return twin.report() if twin.runtime.elements is not None else report

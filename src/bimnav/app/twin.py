@@ -23,6 +23,7 @@ from bimnav.navigation import (
     PoseSource,
     Site,
 )
+from bimnav.navigation.deviations import DeviationConfig
 from bimnav.navigation.findings import FindingsConfig
 from bimnav.navigation.mission import MissionState
 from bimnav.navigation.storeys import StoreySwitch
@@ -58,6 +59,7 @@ class TrialReport:
     new_elements: list[dict] = field(default_factory=list)  # what the robot saw that the model lacks
     storeys: list[str] = field(default_factory=list)  # the storeys it drove on, in order (GlobalIds)
     connectors: list[str] = field(default_factory=list)  # the stairs, ramps, lifts (or hand-overs) between them
+    deviations: list[dict] = field(default_factory=list)  # where what it saw contradicts the model
 
     def to_dict(self) -> dict:
         out = asdict(self) | {"outcome": self.outcome.value, "rooms_visited": list(self.rooms_visited),
@@ -87,7 +89,8 @@ class Twin:
         s = self.score
         return TrialReport(m.outcome, m.reason, m.sim_time_s, m.wall_time_s, s.distance_m, m.explored_area_m2,
                            s.hazard_crossings, s.collisions, list(s.rooms_visited), m.replans,
-                           self.site.new_elements(), list(m.storeys), list(m.connectors))
+                           self.site.new_elements(), list(m.storeys), list(m.connectors),
+                           [d.to_dict() for d in self.site.deviations()])
 
 
 def start_place(building: Building, start_room: str | None) -> Start:
@@ -161,7 +164,7 @@ def twin_storeys(site: Site, simulator: Simulator, score: TrialScore, *, seed: i
 
 def digital_twin(site: Site, start: Start, *, seed: int = 0, clock_offset_s: float = 0.0,
                  localization: str | Localization = Localization.BRIDGE, world: Building | None = None,
-                 elements: FindingsConfig | None = None) -> Twin:
+                 elements: FindingsConfig | None = None, deviations: DeviationConfig | None = None) -> Twin:
     """A runtime driving a simulated robot (the site's robot profile) that stands in ``start``'s
     room, in the world of the building's scenario (the demo building's boxes, beacons and a person
     walking).
@@ -170,7 +173,8 @@ def digital_twin(site: Site, start: Start, *, seed: int = 0, clock_offset_s: flo
     particle filter alone or the naive EKF; see :class:`bimnav.localization.LocalizedPose`), and the
     simulator's truth only scores; ``"truth"`` steers on the truth, for planning studies. With a ``world``
     the robot drives in that model of the floor (see :func:`simulated_robot`); ``elements`` has the
-    runtime record what it sees that the model lacks (:mod:`bimnav.navigation.findings`)."""
+    runtime record what it sees that the model lacks (:mod:`bimnav.navigation.findings`), ``deviations``
+    where what it sees contradicts the model (:mod:`bimnav.navigation.deviations`)."""
     localization = Localization.parse(localization)
     grid = site.grid(storey_of(start))
     simulator = simulated_robot(site, grid, start, seed=seed, world=world)
@@ -179,5 +183,5 @@ def digital_twin(site: Site, start: Start, *, seed: int = 0, clock_offset_s: flo
     score = TrialScore(simulator, rooms, lambda: site.conditions.hazards)
     storeys = twin_storeys(site, simulator, score, seed=seed, localization=localization, world=world)
     runtime = MissionRuntime(site, grid, simulator, poses, clock_offset_s=clock_offset_s, elements=elements,
-                             storeys=storeys)
+                             storeys=storeys, deviations=deviations)
     return Twin(site, runtime, simulator, score)

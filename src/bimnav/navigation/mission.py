@@ -31,6 +31,8 @@ from bimnav.navigation.cascade import MetricPath, PlanningGrid
 from bimnav.navigation.config import MissionConfig
 from bimnav.navigation.controller import ControllerConfig
 from bimnav.navigation.coverage import Coverage
+from bimnav.navigation.deviation import DOOR_KINDS
+from bimnav.navigation.deviations import DeviationConfig, DeviationFinder
 from bimnav.navigation.findings import ElementFinder, FindingsConfig
 from bimnav.navigation.following import PathFollower, ProgressChecker, Steering
 from bimnav.navigation.obstacles import ObstacleMemory, detour
@@ -88,12 +90,15 @@ class MissionRuntime:
     def __init__(self, site: Site, grid: OccupancyGrid, robot: Robot, pose_source: PoseSource, *,
                  config: MissionConfig = MissionConfig(), clock_offset_s: float = 0.0,
                  planners: dict[Mode, RoutePlanner] | None = None, elements: FindingsConfig | None = None,
-                 storeys: StoreySwitch | None = None):
+                 storeys: StoreySwitch | None = None, deviations: DeviationConfig | None = None):
         self.site, self.building, self.robot = site, site.building, robot
         self.config = config
         self.controller_config = config.controller or ControllerConfig.for_robot(site.robot)
         self.clock_offset_s = clock_offset_s
+        if deviations is not None and elements is None:
+            elements = FindingsConfig()  # partitions and blocked doors are read from the newly seen elements
         self._given_planners, self._elements_config, self._switch = planners, elements, storeys
+        self._deviations_config = deviations
         self._enter(grid, pose_source)
         self._unsubscribe = site.subscribe(self._site_changed)
         self.state = MissionState.IDLE
@@ -132,6 +137,9 @@ class MissionRuntime:
         # with ``elements``: what the lidar keeps seeing where the BIM has free floor becomes site state
         self.elements = None if self._elements_config is None else \
             ElementFinder(site, grid, config=self._elements_config)
+        # with ``deviations``: where what the lidar sees contradicts the model (walls, partitions, doors)
+        self.deviations = None if self._deviations_config is None else \
+            DeviationFinder(site, grid, config=self._deviations_config)
         self.planning = self._planning_grid()
 
     # -- commands -------------------------------------------------------------------------------------
@@ -317,6 +325,14 @@ class MissionRuntime:
                              self._explored_before_m2 + self.coverage.explored_m2, self.replans,
                              tuple(self._storeys), tuple(self._connectors))
 
+    def settle_findings(self) -> None:
+        """Bring the site's newly seen elements and deviations up to the last scan (they are looked at
+        every few scans while the robot goes): at the end of a survey, before its findings are read."""
+        if self.elements is not None:
+            self.elements.update(self.now_s())
+        if self.deviations is not None:
+            self.deviations.update(self.now_s())
+
     def planning_around_obstacles(self, pose: Pose2D, scan: LaserScan | None = None, *,
                                   within_m: float | None = None) -> PlanningGrid:
         """The planning grid with what the lidar shows that the BIM lacks (boxes, people) within
@@ -337,6 +353,8 @@ class MissionRuntime:
             self.coverage.observe(pose, scan, self.now_s())
             if self.elements is not None:
                 self.elements.observe(pose, scan, self.now_s())
+            if self.deviations is not None:
+                self.deviations.observe(pose, scan, self.now_s())
         else:
             scan = None
         return TickRecord(self.robot.time_s, pose, scan)
@@ -484,7 +502,8 @@ class MissionRuntime:
         return PlanningGrid.from_grid(self.grid, radius_m=self.site.robot.inscribed_radius_m)
 
     def _site_changed(self, change: SiteChange) -> None:
-        if change.kind in ("door", "element"):  # the grid's cells were filled or freed: the costs follow
+        door_deviation = change.kind == "deviation" and (change.ref or "").split(":")[0] in DOOR_KINDS
+        if change.kind in ("door", "element") or door_deviation:  # the grid's cells were filled or freed: the costs follow
             self.planning = self._planning_grid()
 
     def _new_mission(self) -> None:
