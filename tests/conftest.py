@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import re
 import socket
 import threading
@@ -12,6 +13,18 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+HTTP_TIMEOUT_S = 120.0  # a request to a test's server: as long as a loaded machine takes to answer it
+
+
+@pytest.fixture(autouse=True)
+def _patient_http(monkeypatch):
+    """httpx's module-level requests wait for the answer (httpx gives up after 5 s by default, which a
+    server planning on a loaded two-core machine can take): tests wait for states, not for the clock.
+    A test that gives its own ``timeout`` keeps it."""
+    import httpx
+
+    for name in ("get", "post", "put", "delete"):
+        monkeypatch.setattr(httpx, name, functools.partial(getattr(httpx, name), timeout=HTTP_TIMEOUT_S))
 SHARED = ROOT.parent / "shared"
 IFC_DIR = SHARED / "ifc"
 
