@@ -402,3 +402,18 @@ class DeviationView(BaseModel):
 
 class Deviations(BaseModel):
     deviations: list[DeviationView]
+
+
+class NewElement(BaseModel):
+    """What the robot keeps seeing where the model has free floor (see :mod:`bimnav.navigation.findings`)."""
+
+    id: str
+    storey: str | None
+    outline: Outline
+    area_m2: float
+    scans: int = Field(..., description="scans that saw it")
+    poses: int = Field(..., description="distinct robot poses it was seen from")
+
+
+class NewElements(BaseModel):
+    elements: list[NewElement]

@@ -10,8 +10,9 @@ from fastapi import APIRouter, HTTPException
 from fastapi.responses import Response
 
 from bimnav.app.server.dependencies import Session
-from bimnav.app.server.models import Deviations, DeviationView
+from bimnav.app.server.models import Deviations, DeviationView, NewElement, NewElements
 from bimnav.errors import BimnavError
+from bimnav.geometry.polygons import polygon_to_coords
 
 router = APIRouter(prefix="/api", tags=["findings"])
 
@@ -20,6 +21,17 @@ router = APIRouter(prefix="/api", tags=["findings"])
 def deviations(session: Session) -> Deviations:
     with session.lock:
         return Deviations(deviations=[DeviationView(**d.to_dict()) for d in session.site.deviations()])
+
+
+@router.get("/elements", summary="What the robot keeps seeing that the model lacks, on the storey shown")
+def elements(session: Session) -> NewElements:
+    from shapely import wkt
+
+    with session.lock:
+        found = [e for e in session.site.new_elements() if e["storey"] == session.storey]
+    return NewElements(elements=[NewElement(id=e["id"], storey=e["storey"], outline=polygon_to_coords(
+        wkt.loads(e["footprint_wkt"])), area_m2=round(e["area_m2"], 2), scans=e["scans"], poses=e["poses"])
+        for e in found])
 
 
 @router.get("/findings.bcf", summary="The findings as a BCF 3.0 file (deviations, new elements, assets, ...)",

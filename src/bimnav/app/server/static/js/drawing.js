@@ -79,6 +79,14 @@ export function draw() {
     const [px, py] = t.to(door.centre[0], door.centre[1]);
     ctx.fillStyle = door.closed ? "#c93838" : "#f39c12"; ctx.fillRect(px - 3, py - 3, 6, 6);
   }
+  // newly seen elements (hatched orange) and as-built deviations (a red mark with its title)
+  for (const element of view.elements) polygon(t, element.outline, "rgba(230,126,34,0.55)", "#d35400");
+  for (const d of view.deviations) {
+    const [px, py] = t.to(d.x, d.y);
+    ctx.fillStyle = "#c0392b"; ctx.beginPath(); ctx.arc(px, py, 6, 0, 2 * Math.PI); ctx.fill();
+    ctx.fillStyle = "#fff"; ctx.font = "bold 10px system-ui"; ctx.textAlign = "center"; ctx.fillText("!", px, py + 3.5);
+    ctx.fillStyle = "#9e2a2a"; ctx.font = "11px system-ui"; ctx.fillText(drawnText(d.title), px, py - 9);
+  }
   if (view.beacons) for (const asset of view.beacons.assets) assetMark(t, asset);
   if (view.trail.length > 1) line(t, view.trail, "rgba(142,68,173,0.55)", 2);
   if (view.path.length > 1) line(t, view.path, "#f1c40f", 3);

@@ -18,6 +18,8 @@ async function refresh(force) {
   view.rooms = (await api("GET", "/api/rooms")).rooms;
   showRoomList();
   view.path = (await api("GET", "/api/path")).points;
+  view.elements = (await api("GET", "/api/elements")).elements;  // what the robot found the model lacks
+  view.deviations = (await api("GET", "/api/deviations")).deviations.filter((d) => d.storey === view.map.storey);
   view.state = await api("GET", "/api/state");
   view.version = view.state.version;
   await refreshBeacons();
