@@ -37,7 +37,8 @@ def test_an_operator_picks_a_derived_room_and_the_twin_drives_there(name, load_r
         assert "rooms derived from walls and doors" in page.locator("#building").inner_text()
         options = page.evaluate("[...document.querySelectorAll('#room-list option')].map(o => [o.value, o.label])")
         assert start_label in [value for value, _ in options]
-        assert all(label == f"{value} (derived from walls)" for value, label in options)
+        # (a room of another storey is listed after, with its storey's name)
+        assert all(label.startswith(f"{value} (derived from walls)") for value, label in options)
 
         # first away from the room's centre, in basic mode (a click on the map, A*)
         robot = _state(server)["robot"]
