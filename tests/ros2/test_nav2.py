@@ -116,8 +116,8 @@ def test_nav2_mode_hands_each_leg_to_nav2_in_order_reads_its_pose_and_keeps_the_
             assert masks[-1]["keepout_cells"] == int(np.count_nonzero(keepout_mask(runtime.grid))) > doors_only
 
             deadline = time.monotonic() + 20.0
-            while not link.ready():
-                assert time.monotonic() < deadline, "no pose from the fake Nav2"
+            while not (link.ready() and runtime.robot.listening()):  # a goal sent before it listens is lost
+                assert time.monotonic() < deadline, "no pose from the fake Nav2, or it does not listen for goals"
                 time.sleep(0.02)
             assert math.dist(runtime.poses.pose().xy, grid_start.xy) < 0.01  # tf map→odom∘odom→base_link
             runtime.move()
@@ -187,8 +187,8 @@ def test_stop_holds_the_robot_where_it_is_with_a_goal_at_its_pose_and_no_goal_fo
         peer = FakeNav2(domain, grid_start, [])
         try:
             deadline = time.monotonic() + 20.0
-            while not link.ready():
-                assert time.monotonic() < deadline, "no pose from the fake Nav2"
+            while not (link.ready() and runtime.robot.listening()):  # a goal sent before it listens is lost
+                assert time.monotonic() < deadline, "no pose from the fake Nav2, or it does not listen for goals"
                 time.sleep(0.02)
             runtime.move("CORRIDOR EST")
             moved_at = None

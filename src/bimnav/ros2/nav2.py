@@ -230,6 +230,11 @@ class Nav2Robot:
         time.sleep(max(0.0, self._paced_until - now))
 
     # -- its link -------------------------------------------------------------------------------------
+    def listening(self) -> bool:
+        """Whether a Nav2 (bt_navigator) listens on ``goal_pose``: a goal sent before it does is lost
+        (the topic is volatile, as Nav2's is)."""
+        return self._goal_pose.subscription_count > 0
+
     def heard(self) -> bool:
         """Whether Nav2's localization has placed the robot (both tf edges, or an ``amcl_pose``)."""
         with self._lock:
