@@ -2,7 +2,7 @@
 # The whole test suite: set up (with test dependencies), lint (ruff) and type-check (mypy), then run
 # pytest (tests/ and the docstring examples of src/bimnav).
 #   bash scripts/test.sh                 everything: the tests that run in real time or against the wall
-#                                        clock (marked serial: DDS, the browser, the control rate) alone,
+#                                        clock (marked serial: DDS, the control rate) alone,
 #                                        after the rest in parallel (pytest-xdist, one worker per core)
 #   bash scripts/test.sh -m "not slow"   pytest's own arguments: one process, as given (here without the
 #                                        end-to-end tests: missions, experiments, browser, DDS)

@@ -115,6 +115,38 @@ def running_server(building, *, speedup: float = 4.0, site=None, backend=None):
         session.close()
 
 
+def scans_standing_at(sim, poses, *, dwell_s: float):
+    """Stand ``sim``'s robot at each ``(x, y, yaw)`` of ``poses`` for ``dwell_s`` of its clock; yields
+    ``(true pose, scan)`` for every new scan."""
+    last = -1.0
+    for x, y, yaw in poses:
+        sim.state.x, sim.state.y, sim.state.yaw = x, y, yaw
+        end = sim.time_s + dwell_s
+        while sim.time_s < end:
+            sim.advance(0.05)
+            scan = sim.scan()
+            if scan is None or scan.time_s <= last:
+                continue
+            last = scan.time_s
+            yield sim.true_pose(), scan
+
+
+def record_pallets_before_d04(site, building):
+    """Record in ``site`` what the finders would after seeing pallets before the demo's door D04: a new
+    element ``new-1`` and the deviation "door found blocked" that rests on it."""
+    from shapely.geometry import box
+
+    from bimnav.navigation.deviation import DOOR_BLOCKED, Deviation
+
+    door = building.door("D04")
+    site.record_new_element("new-1", box(30.4, 21.9, 31.6, 23.1), storey=door.storey, scans=31, poses=10,
+                            points=1600, first_s=10.0, last_s=20.0)
+    site.record_deviation(Deviation(f"{DOOR_BLOCKED}:{door.id}", DOOR_BLOCKED, door.storey, door.id,
+                                    (door.id, *door.spaces), "POINT (31 22.5)", 31.0, 22.5, 0.9,
+                                    {"scans": 31, "elements": ["new-1"]}, 10.0, 20.0, "D04: pallets before it"))
+    return door
+
+
 @pytest.fixture
 def server(demo_building):
     """A running server on the demo building (robot clock × 4)."""

@@ -9,9 +9,9 @@ from pathlib import Path
 import httpx
 import pytest
 
-from conftest import ROOT, running_server
+from conftest import ROOT, record_pallets_before_d04, running_server
 
-pytestmark = [pytest.mark.slow, pytest.mark.serial]  # a real Chromium against a real server
+pytestmark = pytest.mark.slow  # a real Chromium against a real server
 
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
@@ -44,6 +44,17 @@ def opened(server, *, dialogs=None):
         browser.close()
         assert not errors, f"the page's scripts failed: {errors}"
         assert not dialogs, f"the page opened dialogs: {dialogs}"
+
+
+def drawn_texts(page) -> list[str]:
+    """Every text the map's canvas draws when it redraws (``fillText``'s arguments)."""
+    return page.evaluate("""() => {
+        const texts = [], fillText = CanvasRenderingContext2D.prototype.fillText;
+        CanvasRenderingContext2D.prototype.fillText = function (text, ...rest) {
+            texts.push(text); return fillText.call(this, text, ...rest); };
+        window.dispatchEvent(new Event("resize"));  // redraws
+        CanvasRenderingContext2D.prototype.fillText = fillText;
+        return texts; }""")
 
 
 @pytest.fixture
@@ -235,30 +246,16 @@ def test_a_beacon_is_located_from_its_row_and_drawn_on_the_map(demo_building):
 def test_newly_seen_elements_and_deviations_are_drawn_on_the_map(demo_building):
     """What the site state holds (as the finders record it) reaches the map: the element's outline,
     and the deviation's mark with its title."""
-    from shapely.geometry import box
-
     from bimnav.navigation import Site
-    from bimnav.navigation.deviation import DOOR_BLOCKED, Deviation
 
     site = Site(demo_building)
-    door = demo_building.door("D04")
-    site.record_new_element("new-1", box(30.4, 21.9, 31.6, 23.1), storey=door.storey, scans=31, poses=10,
-                            points=1600, first_s=10.0, last_s=20.0)
-    site.record_deviation(Deviation(f"{DOOR_BLOCKED}:{door.id}", DOOR_BLOCKED, door.storey, door.id,
-                                    (door.id, *door.spaces), "POINT (31 22.5)", 31.0, 22.5, 0.9,
-                                    {"scans": 31, "elements": ["new-1"]}, 10.0, 20.0, "D04: pallets before it"))
+    record_pallets_before_d04(site, demo_building)
     with running_server(demo_building, site=site) as server, opened(server) as page:
         (element,) = httpx.get(f"{server[0]}/api/elements").json()["elements"]
         xs, ys = zip(*element["outline"][0])
         assert (min(xs), min(ys), max(xs), max(ys)) == pytest.approx((30.4, 21.9, 31.6, 23.1))
         page.wait_for_function("bimnav.view.elements.length === 1 && bimnav.view.deviations.length === 1")
-        drawn = page.evaluate("""() => {
-            const texts = [], fillText = CanvasRenderingContext2D.prototype.fillText;
-            CanvasRenderingContext2D.prototype.fillText = function (text, ...rest) {
-                texts.push(text); return fillText.call(this, text, ...rest); };
-            window.dispatchEvent(new Event("resize"));  // redraws
-            CanvasRenderingContext2D.prototype.fillText = fillText;
-            return texts; }""")
+        drawn = drawn_texts(page)
         assert "Door found blocked" in drawn
         ARTIFACTS.mkdir(exist_ok=True)
         page.screenshot(path=str(ARTIFACTS / "gui-findings.png"))

@@ -12,7 +12,7 @@ from test_gui import _state, _until, opened
 
 from conftest import running_server
 
-pytestmark = [pytest.mark.slow, pytest.mark.serial]  # a real Chromium against a real server
+pytestmark = pytest.mark.slow  # a real Chromium against a real server
 
 # the model, its start room, and a room of the same storey that nothing joins to it (None: it has one room)
 MODELS = {"02.ifc": ("R-01", "R-02"), "tested_sample_project.ifc": ("R-01", None)}

@@ -15,7 +15,7 @@ from test_gui import opened
 
 from conftest import running_server
 
-pytestmark = [pytest.mark.slow, pytest.mark.serial]  # a real Chromium against a real server
+pytestmark = pytest.mark.slow  # a real Chromium against a real server
 
 IMG = "<img src=x onerror=alert(1)>"  # CORRIDOR EST, Name and LongName
 BOLD = "<b>bold</b>"  # CORRIDOR NORD

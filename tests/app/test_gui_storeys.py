@@ -10,7 +10,7 @@ from test_gui import ARTIFACTS, _state, _until, opened
 from conftest import running_server
 from small_buildings import two_floors
 
-pytestmark = [pytest.mark.slow, pytest.mark.serial]  # a real Chromium against a real server
+pytestmark = pytest.mark.slow  # a real Chromium against a real server
 
 
 def test_the_operator_carries_the_robot_upstairs_presses_continue_and_the_page_follows_it():

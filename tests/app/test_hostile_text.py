@@ -14,7 +14,7 @@ import ifcopenshell
 import ifcopenshell.api.pset
 import ifcopenshell.util.element
 import pytest
-from test_gui import opened
+from test_gui import drawn_texts, opened
 
 from bimnav.app.route_report import route_text
 from bimnav.app.text import shown
@@ -99,7 +99,6 @@ def test_a_route_report_through_the_hostile_rooms_names_each_one_escaped(hostile
 
 
 @pytest.mark.slow  # a real Chromium against a real server
-@pytest.mark.serial
 def test_the_page_shows_hostile_names_as_the_text_they_are_and_runs_none_of_them(hostile_building):
     ARTEFACTS.mkdir(exist_ok=True)
     dialogs: list[str] = []
@@ -123,13 +122,7 @@ def test_the_page_shows_hostile_names_as_the_text_they_are_and_runs_none_of_them
         assert page.evaluate("document.documentElement.scrollWidth <= window.innerWidth")
         assert page.evaluate("document.querySelector('#room-details dd').getBoundingClientRect().height") < 200
         # the map's labels, drawn where no bidi isolation holds: escaped as the CLI escapes them, and cut
-        drawn = page.evaluate("""() => {
-            const texts = [], fillText = CanvasRenderingContext2D.prototype.fillText;
-            CanvasRenderingContext2D.prototype.fillText = function (text, ...rest) {
-                texts.push(text); return fillText.call(this, text, ...rest); };
-            window.dispatchEvent(new Event("resize"));  // redraws
-            CanvasRenderingContext2D.prototype.fillText = fillText;
-            return texts; }""")
+        drawn = drawn_texts(page)
         for name in NAMES.values():
             expected = shown(name, max_chars=40).split("… (")[0] + ("…" if len(name) > 40 else "")
             assert expected in drawn

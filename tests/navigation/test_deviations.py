@@ -28,6 +28,7 @@ from bimnav.navigation.deviations import DeviationFinder
 from bimnav.navigation.findings import ElementFinder
 from bimnav.sim import Simulator, as_built_world
 from bimnav.sim._raycast import FREE
+from conftest import scans_standing_at
 
 SEEDS = [0, *(pytest.param(seed, marks=pytest.mark.slow) for seed in (1, 2, 3, 4))]
 SPACING_M = 2.0
@@ -50,18 +51,10 @@ def survey(design, world, seed: int, store_path) -> Site:
     elements, deviations = ElementFinder(site, grid), DeviationFinder(site, grid)
     fits = np.isfinite(PlanningGrid.from_grid(grid, radius_m=site.robot.inscribed_radius_m).costs)
     clear = sim.world.static == FREE
-    last = -1.0
-    for i, (x, y) in enumerate(_stops(design, grid, fits, clear)):
-        sim.state.x, sim.state.y, sim.state.yaw = x, y, 0.3 * i
-        end = sim.time_s + DWELL_S
-        while sim.time_s < end:
-            sim.advance(0.05)
-            scan = sim.scan()
-            if scan is None or scan.time_s <= last:
-                continue
-            last = scan.time_s
-            elements.observe(sim.true_pose(), scan, scan.time_s)
-            deviations.observe(sim.true_pose(), scan, scan.time_s)
+    stops = ((x, y, 0.3 * i) for i, (x, y) in enumerate(_stops(design, grid, fits, clear)))
+    for pose, scan in scans_standing_at(sim, stops, dwell_s=DWELL_S):
+        elements.observe(pose, scan, scan.time_s)
+        deviations.observe(pose, scan, scan.time_s)
     elements.update(sim.time_s)
     deviations.update(sim.time_s)
     return site

@@ -19,6 +19,7 @@ from bimnav.navigation import GroundTruthPose, MissionRuntime, Site, SiteStore
 from bimnav.navigation.findings import ElementFinder, FindingsConfig
 from bimnav.sim import Simulator, build_world
 from bimnav.sim.scenario import demo_world
+from conftest import scans_standing_at
 
 BOXES = {b.name: box(b.centre[0] - b.size_m[0] / 2, b.centre[1] - b.size_m[1] / 2, b.centre[0] + b.size_m[0] / 2,
                      b.centre[1] + b.size_m[1] / 2) for b in layout.SCENARIO.boxes}
@@ -29,18 +30,10 @@ WALKER_LINE = LineString([WALKER.a, WALKER.b])
 def look(sim: Simulator, finder: ElementFinder, poses, *, dwell_s: float = 1.0) -> int:
     """Stand the robot at each pose for ``dwell_s``, giving the finder every new scan; returns how many
     scans had a return within 0.2 m of the walker's disc."""
-    last, walker_seen = -1.0, 0
-    for x, y, yaw in poses:
-        sim.state.x, sim.state.y, sim.state.yaw = x, y, yaw
-        end = sim.time_s + dwell_s
-        while sim.time_s < end:
-            sim.advance(0.05)
-            scan = sim.scan()
-            if scan is None or scan.time_s <= last:
-                continue
-            last = scan.time_s
-            finder.observe(sim.true_pose(), scan, scan.time_s)
-            walker_seen += _sees_walker(sim.true_pose(), scan)
+    walker_seen = 0
+    for pose, scan in scans_standing_at(sim, poses, dwell_s=dwell_s):
+        finder.observe(pose, scan, scan.time_s)
+        walker_seen += _sees_walker(pose, scan)
     return walker_seen
 
 

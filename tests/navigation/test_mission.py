@@ -27,14 +27,12 @@ from bimnav.sim import Box, Simulator, build_world
 
 
 @pytest.mark.slow
-def test_twenty_seeds_from_corridor_ouest_to_corridor_est_all_succeed_steered_by_the_bridge(demo_building):
-    outcomes = [simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST", seed=s,
-                                                          localization="bridge"))[0] for s in range(20)]
-    assert [r.outcome for r in outcomes] == ["SUCCEEDED"] * 20
-    assert sum(r.collisions for r in outcomes) == 0
-    assert all(r.rooms_visited[0] == "CORRIDOR OUEST" and r.rooms_visited[-1] == "CORRIDOR EST" for r in outcomes)
-    # the seeds differ in what the sensors saw
-    assert len({r.explored_area_m2 for r in outcomes}) > 1
+@pytest.mark.parametrize("seed", range(20))  # twenty seeds, a test each (they run in parallel)
+def test_twenty_seeds_from_corridor_ouest_to_corridor_est_all_succeed_steered_by_the_bridge(demo_building, seed):
+    report, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST", seed=seed,
+                                                          localization="bridge"))
+    assert report.outcome == "SUCCEEDED" and report.collisions == 0
+    assert report.rooms_visited[0] == "CORRIDOR OUEST" and report.rooms_visited[-1] == "CORRIDOR EST"
 
 
 @pytest.mark.slow
@@ -145,6 +143,8 @@ def test_the_simulator_is_deterministic_under_a_seed(demo_building):
     a, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "BUREAU 201", seed=7))
     b, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "BUREAU 201", seed=7))
     assert a.to_dict() | {"wall_time_s": 0} == b.to_dict() | {"wall_time_s": 0}
+    other, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "BUREAU 201", seed=8))
+    assert other.explored_area_m2 != a.explored_area_m2  # another seed, other sensor noise
 
 
 def test_rooms_are_marked_scanned_as_the_lidar_covers_them(demo_building):

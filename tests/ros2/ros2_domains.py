@@ -9,13 +9,17 @@ import time
 
 import pytest
 
-# 1..200: clear of 0 (everyone's default) and of the doctests' 231. Each run starts at a place of its own
-# (from its pid) and walks on, so the tests of one run never share a domain.
-_NEXT = itertools.count((os.getpid() * 37) % 200)
+# 1..200: clear of 0 (everyone's default) and of the doctests' 231. Each pytest-xdist worker has a band of
+# its own (gw0 1..50, gw1 51..100, ...; one band per worker up to 4) and each run starts at a place of its own
+# in it (from its pid) and walks on, so the tests of one run never share a domain.
+_WORKER = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+_BAND = 50
+_FIRST = 1 + _BAND * (int(_WORKER.removeprefix("gw") or 0) % 4)
+_NEXT = itertools.count((os.getpid() * 37) % _BAND)
 
 
 def fresh_domain() -> int:
-    return 1 + next(_NEXT) % 200
+    return _FIRST + next(_NEXT) % _BAND
 
 
 def wait_until(condition, what: str, timeout_s: float, every_s: float = 0.01):

@@ -6,6 +6,7 @@ Each test has a domain of its own (ros2_domains) and waits for states under dead
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -20,7 +21,7 @@ from contextlib import contextmanager
 
 import httpx
 import pytest
-from ros2_domains import fresh_domain
+from ros2_domains import fresh_domain, wait_until
 
 from bimnav.app.robots import SILENCE_S
 from bimnav.navigation.config import MissionConfig
@@ -104,14 +105,7 @@ def state(base: str) -> dict:
     return httpx.get(f"{base}/api/state", timeout=5).raise_for_status().json()
 
 
-def until(condition, what: str, timeout_s: float, every_s: float = 0.05):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = condition()
-        if value:
-            return value
-        time.sleep(every_s)
-    pytest.fail(f"no {what} within {timeout_s} s")
+until = functools.partial(wait_until, every_s=0.05)  # the server's state over HTTP: polled every 50 ms
 
 
 class Watcher:

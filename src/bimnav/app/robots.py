@@ -187,12 +187,12 @@ class Ros2Backend:
         self.node.close()
 
 
-class Ros2Link:
-    """The silence watch, the command watchdog and the operator's topics of a :class:`Ros2Backend` drive."""
+class _WireLink:
+    """What every robot on the wire shares: ready once heard, silent after :data:`SILENCE_S` without a
+    message (``robot`` has ``heard()`` and ``silent_s()``; ``SILENT`` says what went quiet)."""
 
-    def __init__(self, robot: Ros2Robot, operator: OperatorTopics, poses: LocalizedPose) -> None:
-        self.robot, self.operator, self.poses = robot, operator, poses
-        self._published_at = -float("inf")
+    SILENT = ""
+    robot: Ros2Robot | Nav2Robot
 
     def ready(self) -> bool:
         return self.robot.heard()
@@ -201,7 +201,17 @@ class Ros2Link:
         silent = self.robot.silent_s()
         if silent < SILENCE_S:
             return None
-        return f"the robot is silent: no odometry or scan for {silent:.1f} s"
+        return f"{self.SILENT} for {silent:.1f} s"
+
+
+class Ros2Link(_WireLink):
+    """The silence watch, the command watchdog and the operator's topics of a :class:`Ros2Backend` drive."""
+
+    SILENT = "the robot is silent: no odometry or scan"
+
+    def __init__(self, robot: Ros2Robot, operator: OperatorTopics, poses: LocalizedPose) -> None:
+        self.robot, self.operator, self.poses = robot, operator, poses
+        self._published_at = -float("inf")
 
     def after_tick(self, runtime: MissionRuntime) -> list[Pose2D]:
         # the watchdog: a command stream never outlives its mission
@@ -277,20 +287,13 @@ def _wait(condition: Callable[[], bool], timeout_s: float) -> bool:
     return True
 
 
-class Nav2Link:
+class Nav2Link(_WireLink):
     """The silence watch and the leg handoff of a :class:`Nav2Backend` drive."""
+
+    SILENT = "Nav2 is silent: no pose (tf or amcl_pose)"
 
     def __init__(self, robot: Nav2Robot, legs: Nav2Legs) -> None:
         self.robot, self.legs = robot, legs
-
-    def ready(self) -> bool:
-        return self.robot.heard()
-
-    def silence(self) -> str | None:
-        silent = self.robot.silent_s()
-        if silent < SILENCE_S:
-            return None
-        return f"Nav2 is silent: no pose (tf or amcl_pose) for {silent:.1f} s"
 
     def after_tick(self, runtime: MissionRuntime) -> list[Pose2D]:
         path = runtime.path

@@ -9,31 +9,25 @@ import sys
 
 import httpx
 import pytest
-from shapely.geometry import box
 
 from bimnav.app.robots import TwinBackend
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import Site
-from bimnav.navigation.deviation import DOOR_BLOCKED, Deviation
+from bimnav.navigation.deviation import DOOR_BLOCKED
 from bimnav.sim._raycast import FREE, WALL
 
 bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
 
 
 def test_the_server_plans_on_the_design_drives_as_built_and_hands_out_the_findings(demo_building, tmp_path):
-    from conftest import running_server
+    from conftest import record_pallets_before_d04, running_server
 
     as_built = load_building(write_demo_building(tmp_path / "asbuilt.ifc", as_built=True))
     site = Site(demo_building)
-    door = demo_building.door("D04")
     # the deviation rests on an element: a runtime that finds the element gone clears the deviation (the
     # robot starts in CORRIDOR OUEST, too far to look at the pallets again)
-    site.record_new_element("new-1", box(30.4, 21.9, 31.6, 23.1), storey=door.storey, scans=31, poses=10,
-                            points=1600, first_s=10.0, last_s=20.0)
-    site.record_deviation(Deviation(f"{DOOR_BLOCKED}:{door.id}", DOOR_BLOCKED, door.storey, door.id,
-                                    (door.id, *door.spaces), "POINT (31 22.5)", 30.0, 22.5, 0.9,
-                                    {"scans": 31, "elements": ["new-1"]}, 10.0, 20.0, "D04: pallets before it"))
+    door = record_pallets_before_d04(site, demo_building)
     with running_server(demo_building, site=site, backend=TwinBackend(as_built)) as (base, _, session):
         at = session.grid.frame.to_cell(22.0, 10.5)  # the partition across HALL CENTRAL, built but not designed
         assert session.simulator.world.static[at] == WALL and not session.grid.occupied[at]
