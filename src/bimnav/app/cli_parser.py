@@ -217,11 +217,7 @@ def _report_commands(commands) -> None:
                     "its title, a description with the evidence, the IFC GlobalIds concerned, a viewpoint above it "
                     "looking down and a snapshot of the map around it. Needs bimnav[bcf].",
     )
-    bcf.add_argument("file", metavar="FILE.ifc", type=Path)
-    bcf.add_argument("--state", required=True, type=Path, metavar="SITE.db", help="the site state (SQLite) to report")
-    bcf.add_argument("-o", "--out", required=True, type=Path, metavar="FINDINGS.bcf")
-    _model_option(bcf)
-    _robot_option(bcf)
+    _state_report_options(bcf, out="FINDINGS.bcf")
     bcf.add_argument("--write-ifc", type=Path, metavar="COPY.ifc",
                      help="also write a copy of FILE.ifc with the deviations and new elements (never FILE.ifc itself)")
     bcf.add_argument("--json", action="store_true", help="print the topics written as JSON")
@@ -233,11 +229,7 @@ def _report_commands(commands) -> None:
                     "(with their evidence and GlobalIds), the elements the model lacks and the assets located, from "
                     "the site state. Any browser opens it; it needs neither bimnav nor a network.",
     )
-    report.add_argument("file", metavar="FILE.ifc", type=Path)
-    report.add_argument("--state", required=True, type=Path, metavar="SITE.db", help="the site state (SQLite) to report")
-    report.add_argument("-o", "--out", required=True, type=Path, metavar="DIR")
-    _model_option(report)
-    _robot_option(report)
+    _state_report_options(report, out="DIR")
     report.add_argument("--json", action="store_true", help="print what the page holds as JSON")
     report.set_defaults(run="report")
 
@@ -263,6 +255,15 @@ def _trip_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--from", dest="start", required=True, metavar="ROOM")
     parser.add_argument("--to", dest="goal", required=True, metavar="ROOM")
     _model_option(parser)
+
+
+def _state_report_options(parser: argparse.ArgumentParser, *, out: str) -> None:
+    """The model, the site state to report on and where the report goes (``bcf``, ``report``)."""
+    parser.add_argument("file", metavar="FILE.ifc", type=Path)
+    parser.add_argument("--state", required=True, type=Path, metavar="SITE.db", help="the site state (SQLite) to report")
+    parser.add_argument("-o", "--out", required=True, type=Path, metavar=out)
+    _model_option(parser)
+    _robot_option(parser)
 
 
 def _model_option(parser: argparse.ArgumentParser) -> None:
