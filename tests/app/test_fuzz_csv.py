@@ -8,6 +8,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 import subprocess
 import sys
 
@@ -21,6 +22,10 @@ from bimnav.app.uwb_files import read_anchors, read_ranges
 from bimnav.errors import BimnavError
 from conftest import SHARED
 
+ANCHORS = ("anchor_id", "x", "y", "z")
+RANGES = ("t", "anchor_id", "range_m", "tag_x", "tag_y", "tag_z")
+STUDY = ("participant", "mode", "t_s", "kind", "name", "value")
+COLUMNS = {*ANCHORS, *RANGES, *STUDY}
 FUZZ = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture],
                 derandomize=True)
 CELLS = st.one_of(
@@ -50,12 +55,16 @@ def tables(draw, columns: tuple[str, ...], keys: dict[str, st.SearchStrategy] | 
 
 
 def _refused_in_one_line(exc: BimnavError, path) -> None:
+    """One line that starts with the file, and with the line of the file when a row is at fault, and
+    then names what is wrong (a column, the anchor, a whole-file problem)."""
     message = str(exc)
-    assert "\n" not in message and str(path) in message, message
+    assert "\n" not in message and re.match(rf"{re.escape(str(path))}(, line \d+)?: \w", message), message
+    if ", line " in message:
+        assert any(column in message for column in COLUMNS), message
 
 
 @FUZZ
-@given(text=tables(("anchor_id", "x", "y", "z"), {"id": st.sampled_from(["A1", "A2", "A1"])}))
+@given(text=tables(ANCHORS, {"id": st.sampled_from(["A1", "A2", "A1"])}))
 def test_anchor_files(text, tmp_path_factory):
     path = tmp_path_factory.mktemp("csv") / "anchors.csv"
     path.write_text(text)
@@ -69,7 +78,7 @@ def test_anchor_files(text, tmp_path_factory):
 
 
 @FUZZ
-@given(text=tables(("t", "anchor_id", "range_m", "tag_x", "tag_y", "tag_z")))
+@given(text=tables(RANGES))
 def test_range_logs(text, tmp_path_factory):
     path = tmp_path_factory.mktemp("csv") / "ranges.csv"
     path.write_text(text)
@@ -89,7 +98,7 @@ def test_range_logs(text, tmp_path_factory):
 
 
 @FUZZ
-@given(text=tables(("participant", "mode", "t_s", "kind", "name", "value"),
+@given(text=tables(STUDY,
                    {"kind": st.sampled_from(["click", "result"]), "mode": st.sampled_from(["semantic", "basic"])}))
 def test_study_logs(text, tmp_path_factory):
     path = tmp_path_factory.mktemp("csv") / "study.csv"
