@@ -24,7 +24,10 @@ def test_things_that_only_look_like_glass_are_not_glass(name):
 @pytest.mark.parametrize(
     ("name", "expected"),
     [("Béton armé", "concrete"), ("Concrete", "concrete"), ("Gypsum board", "gypsum"), ("Aluminium", "metal"),
-     ("Steel stud", "metal"), ("Brick, common", "masonry"), ("Verre trempé", "glass"), ("Mystery", "other")],
+     ("Steel stud", "metal"), ("Brick, common", "masonry"), ("Verre trempé", "glass"), ("Mystery", "other"),
+     # reinforced concrete, named after its steel: concrete, not metal
+     ("Stahlbeton 65690", "concrete"), ("Steel-reinforced concrete", "concrete"), ("钢筋混凝土", "concrete"),
+     ("Stahl S235", "metal")],
 )
 def test_material_classes(name, expected):
     assert material_class(name) == expected

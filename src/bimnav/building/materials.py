@@ -22,10 +22,12 @@ _NOT_GLASS = (
     "wool", "wolle", "laine", "fibre", "fiber", "faser", "fibra", "gfk", "grp", "reinforced plastic",
     "glaswol", "lana",
 )
+# In this order: a concrete word wins over a metal one, since reinforced concrete is named after its
+# steel ("Stahlbeton", "steel-reinforced concrete", "钢筋混凝土").
 _CLASSES = (
+    ("concrete", ("concrete", "beton", "hormigon", "calcestruzzo", "cement", "混凝土", "砼")),
     ("metal", ("steel", "stahl", "acier", "acero", "acciaio", "alumin", "metal", "iron", "eisen", "zinc",
                "copper", "kupfer", "cuivre", "钢", "铝", "金属")),
-    ("concrete", ("concrete", "beton", "hormigon", "calcestruzzo", "cement", "混凝土", "砼")),
     ("masonry", ("brick", "ziegel", "brique", "ladrillo", "masonry", "mauerwerk", "block", "stone",
                  "stein", "pierre", "kalksand", "砖", "砌")),
     ("gypsum", ("gypsum", "plaster", "gips", "platre", "yeso", "drywall", "plasterboard", "gyproc",
