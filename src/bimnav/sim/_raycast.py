@@ -114,3 +114,39 @@ def footprint_hits(occupied, xs, ys, res):
         if cx < 0 or cy < 0 or cx >= cols or cy >= rows or occupied[cy, cx]:
             return True
     return False
+
+
+@njit(cache=True)
+def footprint_collides(cells, fx, fy, x, y, c, s, lx, ly, res):
+    """Whether the footprint sample points ``(fx, fy)`` (robot frame), placed at world ``(x, y)`` with
+    heading cosine ``c`` and sine ``s`` and shifted by ``(lx, ly)`` into the grid frame, meet a cell of
+    ``cells`` that is not FREE (or leave the grid): :func:`footprint_hits` of those points on
+    ``cells != FREE``, the same arithmetic, with no array made per call."""
+    rows, cols = cells.shape
+    for k in range(fx.shape[0]):
+        px = x + fx[k] * c - fy[k] * s
+        py = y + fx[k] * s + fy[k] * c
+        cx = int(math.floor((px + lx) / res))
+        cy = int(math.floor((py + ly) / res))
+        if cx < 0 or cy < 0 or cx >= cols or cy >= rows or cells[cy, cx] != FREE:
+            return True
+    return False
+
+
+@njit(cache=True)
+def move_discs(cells, static, old_rows, old_cols, new_rows, new_cols, disc_rows, disc_cols, disc_of):
+    """Move the walkers' discs on ``cells``: every disc cell of the old centres back to ``static``,
+    then every disc cell of the new centres a WALL (cells off the grid skipped). Walker ``k`` is
+    centred on ``(rows[k], cols[k])``; its disc's cell offsets are ``disc_rows/cols[disc_of[k]:
+    disc_of[k + 1]]``."""
+    rows, cols = cells.shape
+    for k in range(old_rows.shape[0]):
+        for j in range(disc_of[k], disc_of[k + 1]):
+            r, c = old_rows[k] + disc_rows[j], old_cols[k] + disc_cols[j]
+            if 0 <= r < rows and 0 <= c < cols:
+                cells[r, c] = static[r, c]
+    for k in range(new_rows.shape[0]):
+        for j in range(disc_of[k], disc_of[k + 1]):
+            r, c = new_rows[k] + disc_rows[j], new_cols[k] + disc_cols[j]
+            if 0 <= r < rows and 0 <= c < cols:
+                cells[r, c] = WALL

@@ -88,6 +88,8 @@ class Simulator:
         ys = np.linspace(-self.robot.width_m / 2, self.robot.width_m / 2, 9)
         gx, gy = np.meshgrid(xs, ys)
         self._footprint = np.column_stack([gx.ravel(), gy.ravel()])
+        self._footprint_x = np.ascontiguousarray(self._footprint[:, 0])
+        self._footprint_y = np.ascontiguousarray(self._footprint[:, 1])
         self.world.update(0.0)
         if self._collides(self.state.x, self.state.y, self.state.yaw):
             raise ValueError(f"the robot cannot start at {self.start}: it overlaps an obstacle")
@@ -117,8 +119,8 @@ class Simulator:
     # -- the Robot protocol ------------------------------------------------------------------------
     def send_velocity(self, v_mps: float, w_radps: float) -> None:
         r = self.robot
-        self._command = (float(np.clip(v_mps, -r.max_speed_mps, r.max_speed_mps)),
-                         float(np.clip(w_radps, -r.max_turn_radps, r.max_turn_radps)))
+        self._command = (float(min(max(v_mps, -r.max_speed_mps), r.max_speed_mps)),
+                         float(min(max(w_radps, -r.max_turn_radps), r.max_turn_radps)))
 
     def stop(self) -> None:
         self._command = (0.0, 0.0)
@@ -170,8 +172,9 @@ class Simulator:
     def _step(self, dt: float) -> None:
         r, st = self.robot, self.state
         v_cmd, w_cmd = self._command
-        st.v += float(np.clip(v_cmd - st.v, -r.max_accel_mps2 * dt, r.max_accel_mps2 * dt))
-        st.w += float(np.clip(w_cmd - st.w, -r.max_turn_accel_radps2 * dt, r.max_turn_accel_radps2 * dt))
+        # np.clip's arithmetic, in plain floats
+        st.v += min(max(v_cmd - st.v, -r.max_accel_mps2 * dt), r.max_accel_mps2 * dt)
+        st.w += min(max(w_cmd - st.w, -r.max_turn_accel_radps2 * dt), r.max_turn_accel_radps2 * dt)
         yaw = st.yaw + st.w * dt
         x = st.x + st.v * math.cos(st.yaw + st.w * dt / 2) * dt
         y = st.y + st.v * math.sin(st.yaw + st.w * dt / 2) * dt
@@ -193,11 +196,9 @@ class Simulator:
         self._sense()
 
     def _collides(self, x: float, y: float, yaw: float) -> bool:
-        c, s = math.cos(yaw), math.sin(yaw)
-        px = x + self._footprint[:, 0] * c - self._footprint[:, 1] * s
-        py = y + self._footprint[:, 0] * s + self._footprint[:, 1] * c
         lx, ly = self.world.local(0.0, 0.0)
-        return _raycast.footprint_hits(self.world.cells != 0, px + lx, py + ly, self.world.resolution_m)
+        return _raycast.footprint_collides(self.world.cells, self._footprint_x, self._footprint_y, x, y,
+                                           math.cos(yaw), math.sin(yaw), lx, ly, self.world.resolution_m)
 
     def _integrate_odometry(self, dt: float) -> None:
         s, st = self.sensors, self.state

@@ -11,7 +11,7 @@ from shapely.geometry import box
 from bimnav.building import Building
 from bimnav.building.scenario import Beacon, Box, Walker
 from bimnav.grid import OccupancyGrid, rasterize
-from bimnav.sim._raycast import FREE, GLASS, WALL
+from bimnav.sim._raycast import FREE, GLASS, WALL, move_discs
 
 
 @dataclass
@@ -35,7 +35,18 @@ class SimWorld:
 
     def __post_init__(self) -> None:
         self.cells = self.static.copy()
-        self._walker_cells: list[tuple[np.ndarray, np.ndarray]] = []
+        # each walker's disc, as cell offsets from its centre cell (they depend on its radius only)
+        res = self.resolution_m
+        offsets = []
+        for walker in self.walkers:
+            n = int(np.ceil(walker.radius_m / res))
+            dr, dc = np.mgrid[-n:n + 1, -n:n + 1]
+            disc = (dr * dr + dc * dc) * res ** 2 <= walker.radius_m ** 2
+            offsets.append((dr[disc], dc[disc]))
+        self._disc_rows = np.concatenate([o[0] for o in offsets]).astype(np.int64) if offsets else np.zeros(0, np.int64)
+        self._disc_cols = np.concatenate([o[1] for o in offsets]).astype(np.int64) if offsets else np.zeros(0, np.int64)
+        self._disc_of = np.cumsum([0] + [len(o[0]) for o in offsets]).astype(np.int64)
+        self._centres: tuple[int, ...] | None = None  # the walkers' centre cells now painted on ``cells``
 
     @property
     def resolution_m(self) -> float:
@@ -49,20 +60,29 @@ class SimWorld:
         """Move the walkers to where they are at ``time_s``."""
         if not self.walkers:
             return
-        for rows, cols in self._walker_cells:
-            self.cells[rows, cols] = self.static[rows, cols]
-        self._walker_cells = []
         frame = self.grid.frame
+        centres = []
         for walker in self.walkers:
-            r, c = frame.to_cell(*walker.position(time_s))
-            n = int(np.ceil(walker.radius_m / frame.resolution_m))
-            dr, dc = np.mgrid[-n:n + 1, -n:n + 1]
-            disc = (dr * dr + dc * dc) * frame.resolution_m ** 2 <= walker.radius_m ** 2
-            rows, cols = r + dr[disc], c + dc[disc]
-            keep = (rows >= 0) & (rows < frame.rows) & (cols >= 0) & (cols < frame.cols)
-            cells = (rows[keep], cols[keep])
-            self.cells[cells] = WALL
-            self._walker_cells.append(cells)
+            x, y = walker.position(time_s)
+            # frame.to_cell(x, y), without its numpy scalars
+            centres.append(_index((y - frame.origin_y_m) / frame.resolution_m, frame.rows))
+            centres.append(_index((x - frame.origin_x_m) / frame.resolution_m, frame.cols))
+        centres = tuple(centres)
+        if centres == self._centres:
+            return  # every walker on the same cell: the same discs
+        new = np.array(centres, np.int64).reshape(-1, 2)
+        old = new[:0] if self._centres is None else np.array(self._centres, np.int64).reshape(-1, 2)
+        move_discs(self.cells, self.static, old[:, 0], old[:, 1], new[:, 0], new[:, 1], self._disc_rows,
+                   self._disc_cols, self._disc_of)
+        self._centres = centres
+
+
+def _index(value: float, size: int) -> int:
+    """``bimnav.grid.frame._index`` in plain floats: the cell index of a coordinate in cell units,
+    -1 for one not finite, clamped to just outside the grid."""
+    if not math.isfinite(value):
+        return -1
+    return math.floor(min(max(value, -1.0), float(size)))
 
 
 def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=(), beacons=()) -> SimWorld:
