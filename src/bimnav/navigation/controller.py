@@ -9,6 +9,7 @@ import numpy as np
 
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.geometry import Pose2D
+from bimnav.navigation import _kernels
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,7 @@ class PurePursuit:
     """Follows a world path; ``command`` returns (v, w) for one control period."""
 
     def __init__(self, path_xy: np.ndarray, config: ControllerConfig = ControllerConfig()):
-        self.path = np.asarray(path_xy, dtype=float)
+        self.path = np.ascontiguousarray(path_xy, dtype=np.float64)
         self.config = config
         self._index = 0  # progress along the path, never going back
         self._along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(self.path, axis=0), axis=1))])
@@ -65,12 +66,9 @@ class PurePursuit:
 
     def command(self, pose: Pose2D, *, speed_factor: float = 1.0, obstacle_m: float = math.inf) -> tuple[float, float]:
         c = self.config
-        here = np.array([pose.x_m, pose.y_m])
-        end = int(np.searchsorted(self._along, self._along[self._index] + c.search_m, side="right"))
-        window = self.path[self._index: max(end, self._index + 1)]
-        self._index += int(np.argmin(np.linalg.norm(window - here, axis=1)))
-        target = self._lookahead(here)
-        dx, dy = target - here
+        self._index, tx, ty = _kernels.pursuit_step(self.path, self._along, self._index, pose.x_m, pose.y_m,
+                                                    c.search_m, c.lookahead_m)
+        dx, dy = tx - pose.x_m, ty - pose.y_m
         cos, sin = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
         x_r, y_r = cos * dx + sin * dy, -sin * dx + cos * dy  # the target in the robot's frame
         heading_error = math.atan2(y_r, x_r)
@@ -88,7 +86,7 @@ class PurePursuit:
             # slow down towards it, but keep creeping: only at the stop distance does the robot
             # stop, and the runtime then knows the way is blocked
             v *= max((obstacle_m - c.stop_distance_m) / (c.slow_distance_m - c.stop_distance_m), c.creep_fraction)
-        w = float(np.clip(v * curvature, -c.max_turn_radps, c.max_turn_radps))
+        w = float(min(max(v * curvature, -c.max_turn_radps), c.max_turn_radps))  # np.clip's arithmetic
         if v == 0.0 and obstacle_m <= c.stop_distance_m:
             w = 0.0
         return v, w
@@ -100,24 +98,10 @@ class PurePursuit:
         knows); a box or a person standing on it is.
         """
         c = self.config
-        ok = np.isfinite(view.ranges_m)
-        if not ok.any():
-            return math.inf
-        reach = view.ranges_m[ok] + c.front_m
-        angles = view.angles_rad[ok] + pose.yaw_rad
-        points = np.column_stack([pose.x_m + reach * np.cos(angles), pose.y_m + reach * np.sin(angles)])
-        ahead = self.path[self._index:]
-        steps = np.linalg.norm(np.diff(ahead, axis=0), axis=1)
-        ahead = ahead[: int(np.searchsorted(np.cumsum(steps), c.slow_distance_m + 1.0)) + 2]
-        gaps = np.linalg.norm(points[:, None, :] - ahead[None, :, :], axis=2).min(axis=1)
-        in_way = gaps <= c.path_corridor_m
-        return float(view.ranges_m[ok][in_way].min()) if in_way.any() else math.inf
-
-    def _lookahead(self, here: np.ndarray) -> np.ndarray:
-        rest = self.path[self._index:]
-        distance = np.linalg.norm(rest - here, axis=1)
-        beyond = np.nonzero(distance >= self.config.lookahead_m)[0]
-        return rest[beyond[0]] if len(beyond) else rest[-1]
+        return float(_kernels.blocking(self.path, self._index, pose.x_m, pose.y_m, pose.yaw_rad,
+                                       np.ascontiguousarray(view.ranges_m, dtype=np.float64),
+                                       np.ascontiguousarray(view.angles_rad, dtype=np.float64), c.front_m,
+                                       c.slow_distance_m + 1.0, c.path_corridor_m))
 
 
 def touches(scan, v: float, w: float, config: ControllerConfig = ControllerConfig(), *, horizon_s: float = 0.5,
@@ -128,20 +112,7 @@ def touches(scan, v: float, w: float, config: ControllerConfig = ControllerConfi
     if scan is None:
         return False
     half_l, half_w = config.front_m + margin_m, config.width_m / 2 + margin_m
-    near = scan.ranges_m < math.hypot(half_l, half_w) + abs(v) * horizon_s  # all the footprint can reach
-    if not near.any():
-        return False
-    px = scan.ranges_m[near] * np.cos(scan.angles_rad[near])
-    py = scan.ranges_m[near] * np.sin(scan.angles_rad[near])
-    for k in range(steps + 1):
-        t = horizon_s * k / steps
-        yaw = w * t
-        if abs(w) > 1e-6:  # along the arc
-            x, y = v / w * math.sin(yaw), v / w * (1.0 - math.cos(yaw))
-        else:
-            x, y = v * t, 0.0
-        c, s = math.cos(yaw), math.sin(yaw)
-        dx, dy = px - x, py - y
-        if np.any((np.abs(c * dx + s * dy) <= half_l) & (np.abs(-s * dx + c * dy) <= half_w)):
-            return True
-    return False
+    near_m = math.hypot(half_l, half_w) + abs(v) * horizon_s  # all the footprint can reach
+    return bool(_kernels.footprint_touches(np.ascontiguousarray(scan.ranges_m, dtype=np.float64),
+                                           np.ascontiguousarray(scan.angles_rad, dtype=np.float64),
+                                           float(v), float(w), near_m, half_l, half_w, float(horizon_s), int(steps)))

@@ -46,8 +46,9 @@ class PathFollower:
 
     def steer(self, pose: Pose2D, view: ObstacleView, scan: LaserScan | None) -> Steering:
         frame = self.grid.frame
-        cell = frame.to_cell(pose.x_m, pose.y_m)
-        speed = float(self.grid.speed[cell]) if frame.contains(cell) else 1.0
+        row = _index((pose.y_m - frame.origin_y_m) / frame.resolution_m, frame.rows)  # frame.to_cell, in floats
+        col = _index((pose.x_m - frame.origin_x_m) / frame.resolution_m, frame.cols)
+        speed = float(self.grid.speed[row, col]) if 0 <= row < frame.rows and 0 <= col < frame.cols else 1.0
         ahead = self._controller.blocking_m(pose, view)
         v, w = self._controller.command(pose, speed_factor=speed, obstacle_m=ahead)
         v, w, held = monitored(scan, v, w, self.config)
@@ -62,6 +63,14 @@ def monitored(scan: LaserScan | None, v: float, w: float, config: ControllerConf
         if not touches(scan, *candidate, config):
             return (*candidate, rank >= 2)
     return 0.0, 0.0, True
+
+
+def _index(value: float, size: int) -> int:
+    """``bimnav.grid.frame._index`` in plain floats: a coordinate in cell units to its index (-1 for one
+    not finite, clamped to just outside the grid)."""
+    if not math.isfinite(value):
+        return -1
+    return math.floor(min(max(value, -1.0), float(size)))
 
 
 class ProgressChecker:

@@ -1,0 +1,98 @@
+"""Compiled inner loops of the path follower (numba): the pure pursuit's search along its path, what
+the depth camera sees on the path ahead, and the collision monitor's footprint sweep.
+
+Each does the arithmetic of the numpy code it replaced, in the same order (``np.linalg.norm`` of a 2-vector
+is ``sqrt(dx * dx + dy * dy)``, ``np.cumsum`` a running sum), so that it gives the same floats; the tests
+hold them to those numpy versions.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def pursuit_step(path, along, index, x, y, search_m, lookahead_m):
+    """The pure pursuit's progress and target: the path point nearest ``(x, y)`` among those within
+    ``search_m`` along the path from ``index`` (the first such, on a tie; never going back), and the
+    first point from there on at least ``lookahead_m`` from ``(x, y)`` (the path's end if none is).
+    Returns ``(new index, target x, target y)``."""
+    n = path.shape[0]
+    # np.searchsorted(along, along[index] + search_m, side="right")
+    limit = along[index] + search_m
+    end = index
+    while end < n and along[end] <= limit:
+        end += 1
+    stop = max(end, index + 1)
+    best, best_d = index, np.inf
+    for i in range(index, stop):
+        dx, dy = path[i, 0] - x, path[i, 1] - y
+        d = math.sqrt(dx * dx + dy * dy)
+        if d < best_d:
+            best, best_d = i, d
+    for i in range(best, n):
+        dx, dy = path[i, 0] - x, path[i, 1] - y
+        if math.sqrt(dx * dx + dy * dy) >= lookahead_m:
+            return best, path[i, 0], path[i, 1]
+    return best, path[n - 1, 0], path[n - 1, 1]
+
+
+@njit(cache=True)
+def blocking(path, index, x, y, yaw, ranges, angles, front_m, reach_m, corridor_m):
+    """The nearest depth range whose point (``front_m`` further out, from ``(x, y)`` heading ``yaw``)
+    lies within ``corridor_m`` of the path points ahead of ``index``: those up to the first at which
+    the path has run ``reach_m``, and one more; ``inf`` if none is."""
+    n = path.shape[0]
+    # the points ahead: ahead[: np.searchsorted(np.cumsum(steps), reach_m) + 2]
+    count = 0
+    run = 0.0
+    for i in range(index + 1, n):
+        dx, dy = path[i, 0] - path[i - 1, 0], path[i, 1] - path[i - 1, 1]
+        run += math.sqrt(dx * dx + dy * dy)
+        if run >= reach_m:
+            break
+        count += 1
+    last = min(index + count + 2, n)
+    nearest = np.inf
+    for k in range(ranges.shape[0]):
+        r = ranges[k]
+        if not math.isfinite(r):
+            continue
+        reach = r + front_m
+        angle = angles[k] + yaw
+        px, py = x + reach * math.cos(angle), y + reach * math.sin(angle)
+        gap = np.inf
+        for i in range(index, last):
+            dx, dy = px - path[i, 0], py - path[i, 1]
+            d = math.sqrt(dx * dx + dy * dy)
+            if d < gap:
+                gap = d
+        if gap <= corridor_m and r < nearest:
+            nearest = r
+    return nearest
+
+
+@njit(cache=True)
+def footprint_touches(ranges, angles, v, w, near_m, half_l, half_w, horizon_s, steps):
+    """Whether a footprint ``2·half_l`` × ``2·half_w``, driven at ``(v, w)`` along its arc and looked at
+    ``steps + 1`` times over ``horizon_s``, would cover a lidar point nearer than ``near_m`` (robot frame)."""
+    for j in range(ranges.shape[0]):
+        r = ranges[j]
+        if not r < near_m:
+            continue
+        px, py = r * math.cos(angles[j]), r * math.sin(angles[j])
+        for k in range(steps + 1):
+            t = horizon_s * k / steps
+            yaw = w * t
+            if abs(w) > 1e-6:  # along the arc
+                x, y = v / w * math.sin(yaw), v / w * (1.0 - math.cos(yaw))
+            else:
+                x, y = v * t, 0.0
+            c, s = math.cos(yaw), math.sin(yaw)
+            dx, dy = px - x, py - y
+            if abs(c * dx + s * dy) <= half_l and abs(-s * dx + c * dy) <= half_w:
+                return True
+    return False
