@@ -10,7 +10,9 @@ import numpy as np
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan, ObstacleView
 from bimnav.navigation import ControllerConfig, PurePursuit
+from bimnav.grid import RoomIndex, build_occupancy_grid, mark_seen
 from bimnav.navigation.controller import touches
+from bimnav.navigation.coverage import Coverage
 
 
 def _command_reference(pursuit: PurePursuit, index: int, pose: Pose2D, *, speed_factor: float = 1.0,
@@ -156,3 +158,64 @@ def test_the_collision_monitor_agrees_with_numpy():
         touched += expected
     assert 100 < touched < 1400
     assert touches(None, 0.5, 0.0, config) is False
+
+
+class _Site:
+    def __init__(self):
+        self.marked = []
+
+    def mark_scanned(self, room, now_s):
+        self.marked.append((room, now_s))
+
+
+class _CoverageReference:
+    """``Coverage`` as first written: ``mark_seen`` on the whole grid, the rooms counted from it every 10 scans."""
+
+    def __init__(self, grid, rooms, site, *, scanned_share):
+        self.grid, self.rooms, self.site, self.scanned_share = grid, rooms, site, scanned_share
+        self.seen = np.zeros(grid.frame.shape, bool)
+        self._free = ~(grid.occupied | grid.unknown)
+        self._scanned, self._scans = set(), 0
+
+    def observe(self, pose, scan, now_s):
+        mark_seen(self.seen, self._free, self.grid.frame, pose.x_m, pose.y_m, scan.angles_rad + pose.yaw_rad,
+                  scan.ranges_m, scan.range_max_m)
+        self._scans += 1
+        if self._scans < 10:
+            return
+        self._scans = 0
+        of = self.rooms.of
+        seen = np.bincount(of[self.seen & (of >= 0)], minlength=len(self.rooms.spaces))
+        for i in np.nonzero(seen >= self.scanned_share * np.maximum(self.rooms.cells, 1))[0]:
+            if int(i) not in self._scanned:
+                self._scanned.add(int(i))
+                self.site.mark_scanned(self.rooms.spaces[int(i)].id, now_s)
+
+
+def test_coverage_marks_and_counts_rooms_as_the_whole_grid_version_did(demo_building):
+    grid = build_occupancy_grid(demo_building)
+    rooms = RoomIndex(grid.frame, [s for s in demo_building.spaces if s.storey == grid.storey])
+    ours, theirs = Coverage(grid, rooms, _Site(), scanned_share=0.3), \
+        _CoverageReference(grid, rooms, _Site(), scanned_share=0.3)
+    rng = np.random.default_rng(14)
+    free = np.argwhere(~(grid.occupied | grid.unknown))
+    angles = np.linspace(-math.pi, math.pi, 360, endpoint=False)
+    for k in range(240):
+        x, y = grid.frame.to_world(free[rng.integers(len(free))][None])[0] + rng.uniform(-0.025, 0.025, 2)
+        ranges = rng.uniform(0.1, 12.0, 360) if rng.random() < 0.8 else rng.uniform(0.1, 30.0, 360)
+        ranges[rng.random(360) < 0.1] = np.inf
+        scan = LaserScan(k * 0.1, angles, ranges, 0.1, 30.0)
+        pose = Pose2D(float(x), float(y), float(rng.uniform(-math.pi, math.pi)))
+        ours.observe(pose, scan, k * 0.1)
+        theirs.observe(pose, scan, k * 0.1)
+        if k == 100:  # forgetting the coverage so far (as a study's start does)
+            ours.seen[:] = False
+            theirs.seen[:] = False
+        if k == 170:  # or changing it any other way
+            ours.seen[100:200, 100:300] = True
+            theirs.seen[100:200, 100:300] = True
+        if k % 7 == 0:
+            assert np.array_equal(ours._seen, theirs.seen)
+        assert ours.site.marked == theirs.site.marked
+    assert ours.explored_m2 == float(theirs.seen.sum()) * grid.frame.resolution_m ** 2 > 0
+    assert len(theirs.site.marked) >= 5

@@ -164,6 +164,32 @@ def mark_seen_kernel(seen, free, x0, y0, res, angles, ranges, max_range):
     return count
 
 
+@njit(cache=True)
+def mark_seen_rooms_kernel(todo, seen, of, room_seen, x0, y0, res, angles, ranges, max_range):
+    """:func:`mark_seen_kernel` (the same cells, by the same arithmetic) on ``todo``, the free cells not yet
+    seen (one array to read per step, not two): each cell it marks leaves ``todo``, joins ``seen`` and
+    counts in ``room_seen`` for its room ``of`` (-1: none). Returns how many cells were new."""
+    rows, cols = seen.shape
+    count = 0
+    for i in range(angles.shape[0]):
+        reach = ranges[i] if ranges[i] < max_range else max_range
+        dx, dy = math.cos(angles[i]), math.sin(angles[i])
+        n = int(reach / res)
+        for k in range(n):
+            cx = int(math.floor((x0 + dx * k * res) / res))
+            cy = int(math.floor((y0 + dy * k * res) / res))
+            if cx < 0 or cy < 0 or cx >= cols or cy >= rows:
+                break
+            if todo[cy, cx]:
+                todo[cy, cx] = False
+                seen[cy, cx] = True
+                count += 1
+                room = of[cy, cx]
+                if room >= 0:
+                    room_seen[room] += 1
+    return count
+
+
 # -- Jump point search (Harabor & Grastien 2011), for uniform costs and no corner cutting --------
 # The grid arrives padded with a blocked border, so no step needs a bounds check; cells are
 # (x = col, y = row) as in the literature. A diagonal step needs both of the cells it passes

@@ -6,7 +6,8 @@ import numpy as np
 
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
-from bimnav.grid import OccupancyGrid, RoomIndex, mark_seen
+from bimnav.grid import OccupancyGrid, RoomIndex
+from bimnav.grid._kernels import mark_seen_rooms_kernel
 from bimnav.navigation.site import Site
 
 SCANS_PER_CHECK = 10  # the rooms are checked once a second at the lidar's 10 Hz
@@ -14,29 +15,53 @@ SCANS_PER_CHECK = 10  # the rooms are checked once a second at the lidar's 10 Hz
 
 class Coverage:
     """Marks the free cells each scan's beams cross; a room whose floor is seen to ``scanned_share``
-    is marked scanned on the site (once per room)."""
+    is marked scanned on the site (once per room).
+
+    It counts the cells seen per room as it marks them, and keeps the free cells not yet seen, so that
+    neither a scan nor the rooms' check reads the whole grid. :attr:`seen` is the floor seen; whoever
+    takes it may change it (forget the coverage so far, say): the counts are made again from it then.
+    """
 
     def __init__(self, grid: OccupancyGrid, rooms: RoomIndex, site: Site, *, scanned_share: float):
         self.grid, self.rooms, self.site, self.scanned_share = grid, rooms, site, scanned_share
-        self.seen = np.zeros(grid.frame.shape, bool)
+        self._seen = np.zeros(grid.frame.shape, bool)
         self._free = ~(grid.occupied | grid.unknown)
+        self._of = np.ascontiguousarray(rooms.of, dtype=np.int32)
+        self._recount()
         self._scanned: set[int] = set()
         self._scans = 0
 
     @property
+    def seen(self) -> np.ndarray:
+        """The cells seen (the array itself: changing it changes the coverage)."""
+        self._handed_out = True
+        return self._seen
+
+    @property
     def explored_m2(self) -> float:
-        return float(self.seen.sum()) * self.grid.frame.resolution_m ** 2
+        return float(self._seen.sum()) * self.grid.frame.resolution_m ** 2
 
     def observe(self, pose: Pose2D, scan: LaserScan, now_s: float) -> None:
-        mark_seen(self.seen, self._free, self.grid.frame, pose.x_m, pose.y_m, scan.angles_rad + pose.yaw_rad,
-                  scan.ranges_m, scan.range_max_m)
+        if self._handed_out:
+            self._recount()
+        frame = self.grid.frame
+        mark_seen_rooms_kernel(self._todo, self._seen, self._of, self._room_seen, pose.x_m - frame.origin_x_m,
+                               pose.y_m - frame.origin_y_m, frame.resolution_m,
+                               np.ascontiguousarray(scan.angles_rad + pose.yaw_rad, dtype=float),
+                               np.ascontiguousarray(scan.ranges_m, dtype=float), scan.range_max_m)
         self._scans += 1
         if self._scans < SCANS_PER_CHECK:
             return
         self._scans = 0
-        of = self.rooms.of
-        seen = np.bincount(of[self.seen & (of >= 0)], minlength=len(self.rooms.spaces))
+        seen = self._room_seen
         for i in np.nonzero(seen >= self.scanned_share * np.maximum(self.rooms.cells, 1))[0]:
             if int(i) not in self._scanned:
                 self._scanned.add(int(i))
                 self.site.mark_scanned(self.rooms.spaces[int(i)].id, now_s)
+
+    def _recount(self) -> None:
+        """The free cells not yet seen and the cells seen per room, from :attr:`seen` as it is."""
+        of = self._of
+        self._todo = self._free & ~self._seen
+        self._room_seen = np.bincount(of[self._seen & (of >= 0)], minlength=len(self.rooms.spaces)).astype(np.int64)
+        self._handed_out = False
