@@ -105,6 +105,15 @@ def line_blocked(heights, x0, y0, z0, x1, y1, z1, res):
 
 
 @njit(cache=True)
+def lines_blocked(heights, x0, y0, z0, ends, res):
+    """:func:`line_blocked` from one point to each of the points ``ends`` (N×3, grid frame)."""
+    out = np.zeros(ends.shape[0], np.bool_)
+    for i in range(ends.shape[0]):
+        out[i] = line_blocked(heights, x0, y0, z0, ends[i, 0], ends[i, 1], ends[i, 2], res)
+    return out
+
+
+@njit(cache=True)
 def footprint_hits(occupied, xs, ys, res):
     """Whether any of the footprint sample points (grid frame) lies on an occupied cell."""
     rows, cols = occupied.shape

@@ -242,16 +242,25 @@ class Simulator:
         tag = (st.x, st.y, self.robot.uwb_tag_height_m)
         out = []
         tx, ty = self.world.local(st.x, st.y)
-        for beacon in self.world.beacons:
+        # which radio paths a wall or a box is on, all beacons at once (no draws: the draws stay in order)
+        blocked = _raycast.lines_blocked(self.world.heights, tx, ty, tag[2], self._beacons_local(),
+                                         self.world.resolution_m)
+        for beacon, through in zip(self.world.beacons, blocked):
             if self.rng.random() < s.uwb_dropout_p:
                 continue
-            bx, by, bz = beacon.position_m
             true_range = math.dist(tag, beacon.position_m)
             measured = true_range + s.uwb_bias_m + self.rng.normal(0.0, s.uwb_noise_m)
-            lx, ly = self.world.local(bx, by)
-            if _raycast.line_blocked(self.world.heights, tx, ty, tag[2], lx, ly, bz, self.world.resolution_m):
+            if through:
                 measured += self.rng.uniform(*s.uwb_nlos_bias_m)  # the signal goes through or around
             if self.rng.random() < s.uwb_outlier_p:
                 measured += self.rng.uniform(0.5, 3.0)
             out.append(UwbRange(self.time_s, beacon.id, measured, *tag))
         return out
+
+    def _beacons_local(self) -> np.ndarray:
+        """The world's beacons in its grid frame (N×3), made again only for another world."""
+        if getattr(self, "_beacons_of", None) is not self.world:
+            self._beacons_of = self.world
+            self._beacons_at = np.array([(*self.world.local(b.position_m[0], b.position_m[1]), b.position_m[2])
+                                         for b in self.world.beacons], dtype=np.float64).reshape(-1, 3)
+        return self._beacons_at
