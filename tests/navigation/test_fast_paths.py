@@ -219,3 +219,26 @@ def test_coverage_marks_and_counts_rooms_as_the_whole_grid_version_did(demo_buil
         assert ours.site.marked == theirs.site.marked
     assert ours.explored_m2 == float(theirs.seen.sum()) * grid.frame.resolution_m ** 2 > 0
     assert len(theirs.site.marked) >= 5
+
+
+def test_planning_grids_alike_share_their_costs_and_follow_the_grid_when_it_changes(demo_building):
+    from scipy import ndimage
+
+    from bimnav.grid import planning_costs
+    from bimnav.navigation import PlanningGrid
+
+    grid = build_occupancy_grid(demo_building)
+    for radius, keepout in ((0.25, False), (0.3, True), (0.25, False)):
+        planning = PlanningGrid.from_grid(grid, radius_m=radius, keepout=keepout)
+        assert np.array_equal(planning.costs, planning_costs(grid, radius_m=radius, keepout=keepout))
+        nearest = ndimage.distance_transform_edt(~np.isfinite(planning.costs), return_indices=True)[1]
+        assert np.array_equal(planning._nearest, nearest)
+        assert not planning.costs.flags.writeable  # shared: nobody may change them in place
+    again = build_occupancy_grid(demo_building)  # another grid alike: the same arrays
+    assert PlanningGrid.from_grid(again, radius_m=0.25).costs is PlanningGrid.from_grid(grid, radius_m=0.25).costs
+    door = next(iter(again.door_cells))
+    before = PlanningGrid.from_grid(again, radius_m=0.25).costs
+    again.set_door_closed(door)
+    closed = PlanningGrid.from_grid(again, radius_m=0.25)
+    assert np.array_equal(closed.costs, planning_costs(again, radius_m=0.25))
+    assert not np.array_equal(closed.costs, before)
