@@ -9,8 +9,8 @@ import numpy as np
 
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan, ObstacleView
-from bimnav.navigation import ControllerConfig, PurePursuit
 from bimnav.grid import RoomIndex, build_occupancy_grid, mark_seen
+from bimnav.navigation import ControllerConfig, PurePursuit
 from bimnav.navigation.controller import touches
 from bimnav.navigation.coverage import Coverage
 

@@ -11,8 +11,7 @@ import pytest
 from bimnav.building.scenario import Walker
 from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
-from bimnav.sim import Simulator, build_world, demo_world
-from bimnav.sim import _raycast
+from bimnav.sim import Simulator, _raycast, build_world, demo_world
 from bimnav.sim._raycast import FREE, GLASS, WALL
 
 
