@@ -125,3 +125,25 @@ def test_uwb_sweeps_draw_and_range_as_the_plain_sweep_did(demo_building, grid):
         blocked += sum(_raycast.line_blocked(ours.world.heights, lx, ly, 0.3, *ours.world.local(*b.position_m[:2]),
                                              b.position_m[2], ours.world.resolution_m) for b in ours.world.beacons)
     assert 100 < blocked < 1500  # paths in the clear and through walls, both
+
+
+def test_worlds_alike_are_made_once_and_each_twin_has_its_own_cells(demo_building, grid):
+    from bimnav.building.scenario import Box
+    from bimnav.sim.world import _world_cells
+
+    glass = [w for w in demo_building.walls if w.is_glass and w.storey == grid.storey] + [
+        w for w in demo_building.windows if w.storey == grid.storey]
+    boxes = (Box("crate", (4.0, 2.0), (0.6, 1.2), 1.0),)
+    for kind in ((), boxes, ()):
+        world = build_world(demo_building, grid, boxes=kind)
+        fresh = _world_cells(grid, glass, kind)
+        for made, expected in zip((world.static, world.glass_normal, world.heights), fresh):
+            assert np.array_equal(made, expected)
+    one, two = build_world(demo_building, grid), build_world(demo_building, grid)
+    assert one.static is not two.static and one.heights is not two.heights
+    one.static[:] = WALL  # one twin's cells are its own
+    assert not np.array_equal(two.static, one.static)
+    assert np.array_equal(build_world(demo_building, grid).static, _world_cells(grid, glass, ())[0])
+    closed = build_occupancy_grid(demo_building)  # another grid, a door closed: its own cells
+    closed.set_door_closed(next(iter(closed.door_cells)))
+    assert np.array_equal(build_world(demo_building, closed).static, _world_cells(closed, glass, ())[0])

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
 import math
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -86,11 +89,42 @@ def _index(value: float, size: int) -> int:
 
 
 def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=(), beacons=()) -> SimWorld:
+    glass = [w for w in building.walls if w.is_glass and w.storey == grid.storey] + [
+        w for w in building.windows if w.storey == grid.storey]
+    # what the cells are made from: the grid's walls, the panes and the boxes (a twin of the same
+    # storey is made again and again: each mission, each test on the demo building)
+    key = (grid.frame, hashlib.blake2b(np.packbits(grid.occupied).tobytes(), digest_size=20).digest(),
+           tuple(element.footprint.wkb for element in glass), tuple(boxes))
+    try:
+        hash(key)
+    except TypeError:  # boxes that cannot be keys: made afresh
+        key = None
+    with _WORLDS_LOCK:
+        made = None if key is None else _WORLDS.get(key)
+        if made is not None:
+            _WORLDS.move_to_end(key)
+    if made is None:
+        made = _world_cells(grid, glass, boxes)
+        with _WORLDS_LOCK:
+            if key is not None:
+                _WORLDS[key] = made
+            while len(_WORLDS) > _WORLDS_KEPT:
+                _WORLDS.popitem(last=False)
+    static, normals, heights = (a.copy() for a in made)
+    return SimWorld(building, grid, static, normals, heights, tuple(boxes), list(walkers), tuple(beacons))
+
+
+_WORLDS: OrderedDict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]] = OrderedDict()
+_WORLDS_LOCK = threading.Lock()
+_WORLDS_KEPT = 8
+
+
+def _world_cells(grid: OccupancyGrid, glass, boxes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The static cells (FREE, WALL, GLASS), the panes' normals and the obstacle heights of a world."""
     frame = grid.frame
     static = np.where(grid.occupied, WALL, FREE).astype(np.uint8)
     normals = np.zeros(frame.shape)
-    for element in [w for w in building.walls if w.is_glass and w.storey == grid.storey] + [
-            w for w in building.windows if w.storey == grid.storey]:
+    for element in glass:
         cells = np.nonzero(rasterize(frame, [element.footprint], touching=True) & grid.occupied)
         static[cells] = GLASS
         normals[cells] = _normal_angle(element.footprint)
@@ -100,7 +134,7 @@ def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=()
         covered = rasterize(frame, [box(cx - sx / 2, cy - sy / 2, cx + sx / 2, cy + sy / 2)], touching=True)
         static[covered] = WALL
         heights[covered] = item.height_m
-    return SimWorld(building, grid, static, normals, heights, tuple(boxes), list(walkers), tuple(beacons))
+    return static, normals, heights
 
 
 def _normal_angle(footprint) -> float:
