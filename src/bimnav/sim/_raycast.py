@@ -105,6 +105,15 @@ def line_blocked(heights, x0, y0, z0, x1, y1, z1, res):
 
 
 @njit(cache=True)
+def lines_blocked(heights, x0, y0, z0, ends, res):
+    """:func:`line_blocked` from one point to each of the points ``ends`` (N×3, grid frame)."""
+    out = np.zeros(ends.shape[0], np.bool_)
+    for i in range(ends.shape[0]):
+        out[i] = line_blocked(heights, x0, y0, z0, ends[i, 0], ends[i, 1], ends[i, 2], res)
+    return out
+
+
+@njit(cache=True)
 def footprint_hits(occupied, xs, ys, res):
     """Whether any of the footprint sample points (grid frame) lies on an occupied cell."""
     rows, cols = occupied.shape
@@ -114,3 +123,39 @@ def footprint_hits(occupied, xs, ys, res):
         if cx < 0 or cy < 0 or cx >= cols or cy >= rows or occupied[cy, cx]:
             return True
     return False
+
+
+@njit(cache=True)
+def footprint_collides(cells, fx, fy, x, y, c, s, lx, ly, res):
+    """Whether the footprint sample points ``(fx, fy)`` (robot frame), placed at world ``(x, y)`` with
+    heading cosine ``c`` and sine ``s`` and shifted by ``(lx, ly)`` into the grid frame, meet a cell of
+    ``cells`` that is not FREE (or leave the grid): :func:`footprint_hits` of those points on
+    ``cells != FREE``, the same arithmetic, with no array made per call."""
+    rows, cols = cells.shape
+    for k in range(fx.shape[0]):
+        px = x + fx[k] * c - fy[k] * s
+        py = y + fx[k] * s + fy[k] * c
+        cx = int(math.floor((px + lx) / res))
+        cy = int(math.floor((py + ly) / res))
+        if cx < 0 or cy < 0 or cx >= cols or cy >= rows or cells[cy, cx] != FREE:
+            return True
+    return False
+
+
+@njit(cache=True)
+def move_discs(cells, static, old_rows, old_cols, new_rows, new_cols, disc_rows, disc_cols, disc_of):
+    """Move the walkers' discs on ``cells``: every disc cell of the old centres back to ``static``,
+    then every disc cell of the new centres a WALL (cells off the grid skipped). Walker ``k`` is
+    centred on ``(rows[k], cols[k])``; its disc's cell offsets are ``disc_rows/cols[disc_of[k]:
+    disc_of[k + 1]]``."""
+    rows, cols = cells.shape
+    for k in range(old_rows.shape[0]):
+        for j in range(disc_of[k], disc_of[k + 1]):
+            r, c = old_rows[k] + disc_rows[j], old_cols[k] + disc_cols[j]
+            if 0 <= r < rows and 0 <= c < cols:
+                cells[r, c] = static[r, c]
+    for k in range(new_rows.shape[0]):
+        for j in range(disc_of[k], disc_of[k + 1]):
+            r, c = new_rows[k] + disc_rows[j], new_cols[k] + disc_cols[j]
+            if 0 <= r < rows and 0 <= c < cols:
+                cells[r, c] = WALL

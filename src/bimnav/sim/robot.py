@@ -88,6 +88,8 @@ class Simulator:
         ys = np.linspace(-self.robot.width_m / 2, self.robot.width_m / 2, 9)
         gx, gy = np.meshgrid(xs, ys)
         self._footprint = np.column_stack([gx.ravel(), gy.ravel()])
+        self._footprint_x = np.ascontiguousarray(self._footprint[:, 0])
+        self._footprint_y = np.ascontiguousarray(self._footprint[:, 1])
         self.world.update(0.0)
         if self._collides(self.state.x, self.state.y, self.state.yaw):
             raise ValueError(f"the robot cannot start at {self.start}: it overlaps an obstacle")
@@ -117,8 +119,8 @@ class Simulator:
     # -- the Robot protocol ------------------------------------------------------------------------
     def send_velocity(self, v_mps: float, w_radps: float) -> None:
         r = self.robot
-        self._command = (float(np.clip(v_mps, -r.max_speed_mps, r.max_speed_mps)),
-                         float(np.clip(w_radps, -r.max_turn_radps, r.max_turn_radps)))
+        self._command = (float(min(max(v_mps, -r.max_speed_mps), r.max_speed_mps)),
+                         float(min(max(w_radps, -r.max_turn_radps), r.max_turn_radps)))
 
     def stop(self) -> None:
         self._command = (0.0, 0.0)
@@ -170,8 +172,9 @@ class Simulator:
     def _step(self, dt: float) -> None:
         r, st = self.robot, self.state
         v_cmd, w_cmd = self._command
-        st.v += float(np.clip(v_cmd - st.v, -r.max_accel_mps2 * dt, r.max_accel_mps2 * dt))
-        st.w += float(np.clip(w_cmd - st.w, -r.max_turn_accel_radps2 * dt, r.max_turn_accel_radps2 * dt))
+        # np.clip's arithmetic, in plain floats
+        st.v += min(max(v_cmd - st.v, -r.max_accel_mps2 * dt), r.max_accel_mps2 * dt)
+        st.w += min(max(w_cmd - st.w, -r.max_turn_accel_radps2 * dt), r.max_turn_accel_radps2 * dt)
         yaw = st.yaw + st.w * dt
         x = st.x + st.v * math.cos(st.yaw + st.w * dt / 2) * dt
         y = st.y + st.v * math.sin(st.yaw + st.w * dt / 2) * dt
@@ -193,11 +196,9 @@ class Simulator:
         self._sense()
 
     def _collides(self, x: float, y: float, yaw: float) -> bool:
-        c, s = math.cos(yaw), math.sin(yaw)
-        px = x + self._footprint[:, 0] * c - self._footprint[:, 1] * s
-        py = y + self._footprint[:, 0] * s + self._footprint[:, 1] * c
         lx, ly = self.world.local(0.0, 0.0)
-        return _raycast.footprint_hits(self.world.cells != 0, px + lx, py + ly, self.world.resolution_m)
+        return _raycast.footprint_collides(self.world.cells, self._footprint_x, self._footprint_y, x, y,
+                                           math.cos(yaw), math.sin(yaw), lx, ly, self.world.resolution_m)
 
     def _integrate_odometry(self, dt: float) -> None:
         s, st = self.sensors, self.state
@@ -241,16 +242,25 @@ class Simulator:
         tag = (st.x, st.y, self.robot.uwb_tag_height_m)
         out = []
         tx, ty = self.world.local(st.x, st.y)
-        for beacon in self.world.beacons:
+        # which radio paths a wall or a box is on, all beacons at once (no draws: the draws stay in order)
+        blocked = _raycast.lines_blocked(self.world.heights, tx, ty, tag[2], self._beacons_local(),
+                                         self.world.resolution_m)
+        for beacon, through in zip(self.world.beacons, blocked):
             if self.rng.random() < s.uwb_dropout_p:
                 continue
-            bx, by, bz = beacon.position_m
             true_range = math.dist(tag, beacon.position_m)
             measured = true_range + s.uwb_bias_m + self.rng.normal(0.0, s.uwb_noise_m)
-            lx, ly = self.world.local(bx, by)
-            if _raycast.line_blocked(self.world.heights, tx, ty, tag[2], lx, ly, bz, self.world.resolution_m):
+            if through:
                 measured += self.rng.uniform(*s.uwb_nlos_bias_m)  # the signal goes through or around
             if self.rng.random() < s.uwb_outlier_p:
                 measured += self.rng.uniform(0.5, 3.0)
             out.append(UwbRange(self.time_s, beacon.id, measured, *tag))
         return out
+
+    def _beacons_local(self) -> np.ndarray:
+        """The world's beacons in its grid frame (N×3), made again only for another world."""
+        if getattr(self, "_beacons_of", None) is not self.world:
+            self._beacons_of = self.world
+            self._beacons_at = np.array([(*self.world.local(b.position_m[0], b.position_m[1]), b.position_m[2])
+                                         for b in self.world.beacons], dtype=np.float64).reshape(-1, 3)
+        return self._beacons_at

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
 import math
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -11,7 +14,7 @@ from shapely.geometry import box
 from bimnav.building import Building
 from bimnav.building.scenario import Beacon, Box, Walker
 from bimnav.grid import OccupancyGrid, rasterize
-from bimnav.sim._raycast import FREE, GLASS, WALL
+from bimnav.sim._raycast import FREE, GLASS, WALL, move_discs
 
 
 @dataclass
@@ -35,7 +38,18 @@ class SimWorld:
 
     def __post_init__(self) -> None:
         self.cells = self.static.copy()
-        self._walker_cells: list[tuple[np.ndarray, np.ndarray]] = []
+        # each walker's disc, as cell offsets from its centre cell (they depend on its radius only)
+        res = self.resolution_m
+        offsets = []
+        for walker in self.walkers:
+            n = int(np.ceil(walker.radius_m / res))
+            dr, dc = np.mgrid[-n:n + 1, -n:n + 1]
+            disc = (dr * dr + dc * dc) * res ** 2 <= walker.radius_m ** 2
+            offsets.append((dr[disc], dc[disc]))
+        self._disc_rows = np.concatenate([o[0] for o in offsets]).astype(np.int64) if offsets else np.zeros(0, np.int64)
+        self._disc_cols = np.concatenate([o[1] for o in offsets]).astype(np.int64) if offsets else np.zeros(0, np.int64)
+        self._disc_of = np.cumsum([0] + [len(o[0]) for o in offsets]).astype(np.int64)
+        self._centres: tuple[int, ...] | None = None  # the walkers' centre cells now painted on ``cells``
 
     @property
     def resolution_m(self) -> float:
@@ -49,28 +63,68 @@ class SimWorld:
         """Move the walkers to where they are at ``time_s``."""
         if not self.walkers:
             return
-        for rows, cols in self._walker_cells:
-            self.cells[rows, cols] = self.static[rows, cols]
-        self._walker_cells = []
         frame = self.grid.frame
+        centres = []
         for walker in self.walkers:
-            r, c = frame.to_cell(*walker.position(time_s))
-            n = int(np.ceil(walker.radius_m / frame.resolution_m))
-            dr, dc = np.mgrid[-n:n + 1, -n:n + 1]
-            disc = (dr * dr + dc * dc) * frame.resolution_m ** 2 <= walker.radius_m ** 2
-            rows, cols = r + dr[disc], c + dc[disc]
-            keep = (rows >= 0) & (rows < frame.rows) & (cols >= 0) & (cols < frame.cols)
-            cells = (rows[keep], cols[keep])
-            self.cells[cells] = WALL
-            self._walker_cells.append(cells)
+            x, y = walker.position(time_s)
+            # frame.to_cell(x, y), without its numpy scalars
+            centres.append(_index((y - frame.origin_y_m) / frame.resolution_m, frame.rows))
+            centres.append(_index((x - frame.origin_x_m) / frame.resolution_m, frame.cols))
+        centres = tuple(centres)
+        if centres == self._centres:
+            return  # every walker on the same cell: the same discs
+        new = np.array(centres, np.int64).reshape(-1, 2)
+        old = new[:0] if self._centres is None else np.array(self._centres, np.int64).reshape(-1, 2)
+        move_discs(self.cells, self.static, old[:, 0], old[:, 1], new[:, 0], new[:, 1], self._disc_rows,
+                   self._disc_cols, self._disc_of)
+        self._centres = centres
+
+
+def _index(value: float, size: int) -> int:
+    """``bimnav.grid.frame._index`` in plain floats: the cell index of a coordinate in cell units,
+    -1 for one not finite, clamped to just outside the grid."""
+    if not math.isfinite(value):
+        return -1
+    return math.floor(min(max(value, -1.0), float(size)))
 
 
 def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=(), beacons=()) -> SimWorld:
+    glass = [w for w in building.walls if w.is_glass and w.storey == grid.storey] + [
+        w for w in building.windows if w.storey == grid.storey]
+    # what the cells are made from: the grid's walls, the panes and the boxes (a twin of the same
+    # storey is made again and again: each mission, each test on the demo building)
+    key = (grid.frame, hashlib.blake2b(np.packbits(grid.occupied).tobytes(), digest_size=20).digest(),
+           tuple(element.footprint.wkb for element in glass), tuple(boxes))
+    try:
+        hash(key)
+    except TypeError:  # boxes that cannot be keys: made afresh
+        key = None
+    with _WORLDS_LOCK:
+        made = None if key is None else _WORLDS.get(key)
+        if made is not None:
+            _WORLDS.move_to_end(key)
+    if made is None:
+        made = _world_cells(grid, glass, boxes)
+        with _WORLDS_LOCK:
+            if key is not None:
+                _WORLDS[key] = made
+            while len(_WORLDS) > _WORLDS_KEPT:
+                _WORLDS.popitem(last=False)
+    static, normals, heights = (a.copy() for a in made)
+    return SimWorld(building, grid, static, normals, heights, tuple(boxes), list(walkers), tuple(beacons))
+
+
+_WORLDS: OrderedDict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]] = OrderedDict()
+_WORLDS_LOCK = threading.Lock()
+_WORLDS_KEPT = 8
+
+
+def _world_cells(grid: OccupancyGrid, glass, boxes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The static cells (FREE, WALL, GLASS), the panes' normals and the obstacle heights of a world."""
     frame = grid.frame
     static = np.where(grid.occupied, WALL, FREE).astype(np.uint8)
     normals = np.zeros(frame.shape)
-    for element in [w for w in building.walls if w.is_glass and w.storey == grid.storey] + [
-            w for w in building.windows if w.storey == grid.storey]:
+    for element in glass:
         cells = np.nonzero(rasterize(frame, [element.footprint], touching=True) & grid.occupied)
         static[cells] = GLASS
         normals[cells] = _normal_angle(element.footprint)
@@ -80,7 +134,7 @@ def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=()
         covered = rasterize(frame, [box(cx - sx / 2, cy - sy / 2, cx + sx / 2, cy + sy / 2)], touching=True)
         static[covered] = WALL
         heights[covered] = item.height_m
-    return SimWorld(building, grid, static, normals, heights, tuple(boxes), list(walkers), tuple(beacons))
+    return static, normals, heights
 
 
 def _normal_angle(footprint) -> float:
