@@ -146,9 +146,9 @@ def main() -> None:
     offices = [s.id for s in building.spaces if s.id.startswith("O")]
     rng = np.random.default_rng(1)
     pairs = [tuple(rng.choice(offices, size=2, replace=False)) for _ in range(60)]
-    ours, peer = [], []
+    ours, peer, read = [], [], []
     for a, b in pairs:  # each pair three times, ours and the peer's interleaved: the median per pair
-        times: tuple[list[float], list[float]] = ([], [])
+        times: tuple[list[float], list[float], list[float]] = ([], [], [])
         for _ in range(3):
             started = time.perf_counter()
             route = planner.route(a, b)
@@ -156,15 +156,21 @@ def main() -> None:
             started = time.perf_counter()
             nx.dijkstra_path(digraph, a, b)
             times[1].append(time.perf_counter() - started)
+            nx.dijkstra_path(digraph, b, a)  # caches as cold again
+            started = time.perf_counter()
+            _ = planner.route(a, b).waypoints  # a route's waypoints are made when first read
+            times[2].append(time.perf_counter() - started)
         ours.append(statistics.median(times[0]))
         peer.append(statistics.median(times[1]))
+        read.append(statistics.median(times[2]))
         expected = nx.dijkstra_path_length(digraph, a, b)
         assert expected <= route.total_weight + 1e-9
     print_table(f"One route query, {len(building.spaces):,}-room campus ({len(planner.map.passages):,} passages), "
                 f"{len(pairs)} random office pairs (median over pairs of each pair's median of 3); the "
                 "precomputation the query relies on, once, beside it",
                 {"peer: networkx.dijkstra_path": statistics.median(peer),
-                 "bimnav RoomPlanner.route": statistics.median(ours), **precomputation},
+                 "bimnav RoomPlanner.route": statistics.median(ours),
+                 "  ... and its waypoints read": statistics.median(read), **precomputation},
                 "peer: networkx.dijkstra_path", "bimnav median <= 0.00025 s")
     print(f"  queries before the precomputation pays for itself against the peer: "
           f"{sum(precomputation.values()) / max(statistics.median(peer) - statistics.median(ours), 1e-12):.0f} "

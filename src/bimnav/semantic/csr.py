@@ -59,9 +59,12 @@ class CSRHypergraph:
         return self._live
 
     def weights_of(self, weight) -> np.ndarray:
-        """The stored weights, or ``weight(edge_id)`` for each hyperedge (None or inf: unusable)."""
+        """The stored weights, or ``weight(edge_id)`` for each hyperedge (None or inf: unusable), or
+        ``weight`` itself when it is an array of them."""
         if weight is None:
             return self.weight
+        if isinstance(weight, np.ndarray):
+            return np.where(self.tail_size == 0, math.inf, weight).astype(float)
         values = [math.inf if size == 0 else weight(e) for e, size in enumerate(self.tail_size.tolist())]
         return np.array([math.inf if w is None else w for w in values], float)
 

@@ -12,6 +12,8 @@ from collections.abc import Hashable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from bimnav.semantic.csr import CSRHypergraph, build_csr
 
 Node = Hashable
@@ -93,6 +95,28 @@ class Hypergraph:
         self._weight[edge_id] = float(weight)
         if self._csr is not None:
             self._csr.weight[edge_id] = float(weight)
+
+    def set_weights(self, edge_ids, weights) -> None:
+        """:meth:`set_weight` for many hyperedges at once (arrays of ids and weights)."""
+        ids = np.asarray(edge_ids, np.int64)
+        values = np.asarray(weights, float)
+        if ids.shape != values.shape:
+            raise ValueError("one weight per hyperedge id")
+        if len(ids) and (ids.min() < 0 or ids.max() >= len(self._tail)):
+            raise KeyError(f"no hyperedge {int(ids.max() if ids.max() >= len(self._tail) else ids.min())}")
+        if not (values >= 0.0).all():  # NaN fails this too
+            raise ValueError(f"hyperedge weights must be non-negative, got {values[~(values >= 0.0)][0]!r}")
+        removed = [e for e in ids.tolist() if self._tail[e] is None]
+        if removed:
+            raise KeyError(f"no hyperedge {removed[0]}")
+        if len(ids) == len(self._weight) and (ids == np.arange(len(ids))).all():
+            self._weight = values.tolist()
+        else:
+            stored = self._weight
+            for e, w in zip(ids.tolist(), values.tolist()):
+                stored[e] = w
+        if self._csr is not None:
+            self._csr.weight[ids] = values
 
     def remove_hyperedge(self, edge_id: int) -> None:
         self._check_id(edge_id)

@@ -22,12 +22,13 @@ from bimnav.semantic.sbt import Bound
 class Landmarks:
     """Distances from and to ``k`` landmarks chosen far apart (farthest-first), computed compiled."""
 
-    def __init__(self, H: Hypergraph, weight: Callable[[int], float], *, k: int = 8):
+    def __init__(self, H: Hypergraph, weight: Callable[[int], float] | np.ndarray, *, k: int = 8):
         if H.has_multi_tail_edges():
             raise ValueError("landmark bounds need every hyperedge to have a single tail")
         self._H = H
         self._index: dict[Node, int] = {}
         self._vectors = np.zeros((0, 0))  # node index × (distances from each landmark, then to each)
+        self._k = 0
         nodes = list(H.nodes)
         if not nodes:
             self.landmarks: list[Node] = []
@@ -56,6 +57,16 @@ class Landmarks:
         self._index = csr.index
         self._vectors = np.ascontiguousarray(np.column_stack(froms + tos))
         self._k = len(chosen)
+
+    @property
+    def vectors(self) -> np.ndarray:
+        """Node index × (distances from each landmark, then to each): what the compiled queries read."""
+        return self._vectors
+
+    @property
+    def k(self) -> int:
+        """How many landmarks."""
+        return self._k
 
     def bound(self, target: Node, source: Node | None = None, *, active: int = 6) -> Bound:
         """The arrays of a consistent lower bound on the distance from any node to ``target``, for

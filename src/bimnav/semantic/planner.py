@@ -5,22 +5,27 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
-from itertools import chain
+from functools import partial
+
+import numpy as np
 
 from bimnav.errors import NoRouteError, UnknownRoomError
+from bimnav.semantic import _route_kernel
 from bimnav.semantic.landmarks import Landmarks
-from bimnav.semantic.route import RoomRoute, StoreyChange, Waypoint
+from bimnav.semantic.route import Deferred, RoomRoute, StoreyChange, Waypoint, made_route
 from bimnav.semantic.sbt import Bound, shortest_b_tree, shortest_b_tree_edges
-from bimnav.semantic.semantic_map import Passage, SemanticMap, no_cycle_collection
+from bimnav.semantic.semantic_map import DOOR, HANDOVER, Passage, PassageArrays, SemanticMap
 from bimnav.semantic.weights import (
     DEFAULT_PROFILE,
     SCAN_HALF_LIFE_S,
-    TERMS,
     WeightProfile,
     distance_term,
     hazard_term,
     scan_age_term,
 )
+
+_ACTIVE_LANDMARKS = 6  # the landmarks that bound a query's start best (Landmarks.bound's default)
+_NO_EDGES = np.zeros(0, np.int64)
 
 
 @dataclass
@@ -33,25 +38,17 @@ class SiteConditions:
     allow_handover: bool = False  # whether an operator may carry the robot where it cannot climb
 
 
-@dataclass(frozen=True)
-class _Step:
-    """One passage as a route lists it: door, room entered, labels, its four waypoints and the
-    distances along them."""
-
-    door: str
-    head: str
-    door_label: str
-    head_label: str
-    waypoints: tuple[Waypoint, ...]
-    gaps_m: tuple[float, ...]  # from the room left to each waypoint in turn
-    change: StoreyChange | None = None  # a change of storeys (its step is set where a route lists it)
-
-
 class RoomPlanner:
     """Plans room routes on a :class:`SemanticMap` and keeps its weights in step with the site.
 
     Changes (a hazard flagged, a door closed, a room scanned, a weight moved) re-price only the
     passages they touch; the next :meth:`route` reflects them, with no rebuild from the IFC file.
+
+    What a query reads is made up front, as flat arrays over the passages (:meth:`SemanticMap.passage_arrays`):
+    each passage's weighted terms that site state does not change (distance, door, material, area) under
+    the profile, the distances along its waypoints, the node and edge indices of the compiled search. A
+    query is one compiled call (:func:`bimnav.semantic._route_kernel.route_search`: the search, the walk
+    back and the sums) and a :class:`RoomRoute` built from its answer, its waypoints made when first read.
     """
 
     def __init__(
@@ -67,20 +64,55 @@ class RoomPlanner:
         self.conditions = conditions or SiteConditions()
         self.scan_half_life_s = scan_half_life_s
         self._now_s = 0.0
-        self._finite: dict[int, float] = {}
         self._landmarks: Landmarks | None = None
-        # what routes list of each passage, and its weighted terms that site state does not change
-        # (distance, door, material, area) under the profile: made up front, so a query only reads them
-        self._fixed: dict[int, tuple[float, ...]] = {}
-        with no_cycle_collection():
-            self._steps = {edge_id: self._make_step(edge_id) for edge_id in self.map.passages}
-            self._reprice(self.map.passages)
+        graph = semantic_map.graph
+        arrays = semantic_map.passage_arrays()
+        self._arrays = arrays
+        self._nodes: list = list(graph.nodes)
+        self._node_index: dict = {v: i for i, v in enumerate(self._nodes)}
+        attrs = [graph.nodes[v] for v in self._nodes]
+        self._node_label = [a["label"] for a in attrs]
+        self._material = np.array([a["material_cost"] for a in attrs], float)
+        self._area = np.array([a["area_cost"] for a in attrs], float)
+        self._interior = np.array([a["interior"] for a in attrs], float).reshape(len(attrs), 2)
+        m = len(arrays.head)
+        self._head_ids = [self._nodes[h] for h in arrays.head.tolist()]
+        self._door_ids = [arrays.door_keys[d] for d in arrays.door.tolist()]
+        self._door_index = {key: i for i, key in enumerate(arrays.door_keys)}
+        key_labels = [self._key_label(key, kind) for key, kind in zip(arrays.door_keys, arrays.key_kind)]
+        self._door_labels = [key_labels[d] for d in arrays.door.tolist()]
+        self._head_labels = [self._node_label[h] for h in arrays.head.tolist()]
+        self._handover = arrays.kind == HANDOVER
+        self._gaps, self._gap_count = self._route_gaps(arrays)
+        self._points: list[tuple[Waypoint, ...] | None] = [None] * m  # each passage's waypoints, made when first read
+        self._changes: dict[int, StoreyChange] = {e: self._storey_change(e) for e in np.flatnonzero(arrays.kind).tolist()}
+        self._finite = np.zeros(m)
+        self._fixed = np.zeros((m, 4))
+        # the compiled query's work arrays, kept between queries
+        csr = graph.csr()
+        self._state = np.zeros((len(self._nodes), 4))
+        self._state[:, _route_kernel.STAMP] = -1.0
+        pushes = m + int(np.diff(csr.in_ptr).max(initial=0)) + 1
+        self._heap_keys, self._heap_ranks = np.empty(pushes), np.empty(pushes, np.int64)
+        self._counter = np.zeros(1, np.int64)
+        self._query: tuple | None = None
+        self._weights: dict[str, float] = {}
+        self._start_share = np.zeros((0, 2))
+        self.set_profile(profile)
 
     # -- live changes ---------------------------------------------------------------------------
     def set_profile(self, profile: WeightProfile) -> None:
         self.profile = profile
         self._landmarks = None  # their bounds hold for one profile's weights
-        self._reprice(self.map.passages)
+        self._query = None
+        w = self._weights = profile.as_dict()
+        a = self._arrays
+        self._fixed = np.ascontiguousarray(np.column_stack((
+            w["distance"] * (a.travel_m / self.map.typical_travel_m), w["door"] * a.door_cost,
+            w["material"] * self._material[a.head], w["area"] * self._area[a.head]))).reshape(len(a.head), 4)
+        self._start_share = np.ascontiguousarray(
+            np.column_stack((w["material"] * self._material, w["area"] * self._area))).reshape(len(self._nodes), 2)
+        self._reprice(None)
 
     def set_weight(self, term: str, value: float) -> None:
         self.set_profile(self.profile.with_weight(term, value))
@@ -111,7 +143,12 @@ class RoomPlanner:
     def route(self, start: str, goal: str, *, now_s: float = 0.0, via: Sequence[str] = ()) -> RoomRoute:
         """The least-weight room route from ``start`` to ``goal`` (GlobalId, Name or LongName), through
         each of ``via`` in order. Raises :class:`NoRouteError` saying what cuts the way."""
-        stops = [self.map.building.space(key).id for key in (start, *via, goal)]
+        space = self.map.building.space
+        if not via:
+            a, b = space(start).id, space(goal).id
+            self._set_time(now_s)
+            return self._leg(a, b)
+        stops = [space(key).id for key in (start, *via, goal)]
         self._set_time(now_s)
         # A via room ends one leg and starts the next: count its own weight once.
         legs = [self._leg(a, b, count_start=i == 0) for i, (a, b) in enumerate(zip(stops, stops[1:]))]
@@ -127,7 +164,7 @@ class RoomPlanner:
             back = self.route(goal, start, now_s=now_s)
         finally:
             self.conditions.last_scanned_s = saved
-            self._reprice(self.map.passages)
+            self._reprice(None)
         return outbound, back
 
     def passage_weight(self, edge_id: int) -> float:
@@ -136,6 +173,7 @@ class RoomPlanner:
 
     # -- pricing ------------------------------------------------------------------------------------
     def _terms(self, edge_id: int, *, static_only: bool = False) -> dict[str, float]:
+        """One passage's terms, unweighted (what the arrays hold, weighted, for every passage)."""
         passage = self.map.passages[edge_id]
         head = self.map.graph.nodes[passage.head]
         return {
@@ -154,17 +192,45 @@ class RoomPlanner:
         terms["hazard"] = hazard_term(space_id in self.conditions.hazards)
         return terms
 
-    def _reprice(self, edge_ids: Iterable[int]) -> None:
-        weights = self.profile.as_dict()
-        graph = self.map.graph
-        for edge_id in edge_ids:
-            terms = self._terms(edge_id)
-            finite = sum(weights[t] * v for t, v in terms.items())
-            self._finite[edge_id] = finite
-            self._fixed[edge_id] = tuple(weights[t] * terms[t] for t in TERMS[:4])
-            passage = self.map.passages[edge_id]
-            blocked = (self._shut(passage) or passage.head in self.conditions.hazards)
-            graph.set_weight(edge_id, math.inf if blocked else finite)
+    def _reprice(self, edge_ids: Iterable[int] | None) -> None:
+        """Re-price ``edge_ids`` (None: every passage) from the fixed terms and the site state of the moment:
+        each term weighted and summed in :data:`TERMS` order, as one passage's ``sum()`` of them would."""
+        if edge_ids is None:
+            ids = np.arange(len(self._finite))
+        else:
+            ids = np.fromiter(edge_ids, np.int64)
+            if not len(ids):
+                return
+        w = self._weights
+        heads = self._arrays.head[ids]
+        conditions = self.conditions
+        scan = np.zeros(len(ids))
+        hazard = np.zeros(len(ids))
+        if conditions.last_scanned_s:
+            node_scan = {self._node_index[r]: scan_age_term(self._now_s - t, self.scan_half_life_s)
+                         for r, t in conditions.last_scanned_s.items() if r in self._node_index}
+            scan = np.array([node_scan.get(h, 0.0) for h in heads.tolist()])
+        flagged = np.zeros(len(heads), bool)
+        if conditions.hazards:
+            rows = np.array([self._node_index[r] for r in conditions.hazards if r in self._node_index], np.int64)
+            flagged = np.isin(heads, rows)
+            hazard = flagged.astype(float)
+        f = self._fixed[ids]
+        finite = ((((f[:, 0] + f[:, 1]) + f[:, 2]) + f[:, 3]) + w["scan_age"] * scan) + w["hazard"] * hazard
+        self._finite[ids] = finite
+        blocked = self._shut_mask(ids) | flagged
+        self.map.graph.set_weights(ids, np.where(blocked, math.inf, finite))
+
+    def _shut_mask(self, ids: np.ndarray | None = None) -> np.ndarray:
+        """Which passages are closed whatever the weights (:meth:`_shut`), as a mask over ``ids`` (None: all)."""
+        doors = self._arrays.door if ids is None else self._arrays.door[ids]
+        handover = self._handover if ids is None else self._handover[ids]
+        shut = np.zeros(len(doors), bool) if self.conditions.allow_handover else handover.copy()
+        if self.conditions.closed_doors:
+            closed = np.zeros(len(self._arrays.door_keys), bool)
+            closed[[self._door_index[d] for d in self.conditions.closed_doors if d in self._door_index]] = True
+            shut = shut | closed[doors]
+        return shut
 
     def _shut(self, passage: Passage) -> bool:
         """A passage closed whatever the weights: its door closed (its connection out of service), or a
@@ -175,27 +241,58 @@ class RoomPlanner:
     def _set_time(self, now_s: float) -> None:
         """Scan ages grow with time: re-price the passages into every scanned room."""
         self._now_s = now_s
-        graph = self.map.graph
-        self._reprice(e for room in self.conditions.last_scanned_s for e in graph.in_edges(room))
+        if self.conditions.last_scanned_s:
+            graph = self.map.graph
+            self._reprice(e for room in self.conditions.last_scanned_s for e in graph.in_edges(room))
 
     # -- search ---------------------------------------------------------------------------------------
     def _leg(self, start: str, goal: str, *, count_start: bool = True) -> RoomRoute:
         if start == goal:
-            return self._route_of(start, [], notes=(), count_start=count_start)
+            return self._route_of(start, _NO_EDGES, (*self._start_fixed(start, count_start).tolist(), 0.0), notes=(),
+                                  count_start=count_start)
+        query = self._query
+        if query is None or query[0] is not self.map.graph._csr:
+            query = self._prepare_query(goal, start)
+        if query is not None:
+            index = self._node_index
+            found = _route_kernel.route_search(  # type: ignore[call-arg]
+                *query[1], index[start], index[goal], *query[2], count_start)
+            if found[5] == found[5]:  # a NaN length: not reached
+                return self._route_of(start, found[0], found[1:], notes=(), count_start=count_start)
         bound = self._bound(goal, start)
-        edges = shortest_b_tree_edges(self.map.graph, start, goal, bound=bound)
         notes: list[str] = []
+        edges = shortest_b_tree_edges(self.map.graph, start, goal, bound=bound)
         if edges is None:
-            edges = shortest_b_tree_edges(
-                self.map.graph, start, goal, bound=bound,
-                weight=lambda e: None if self._shut(self.map.passages[e]) else self._finite[e],
-            )
+            edges = shortest_b_tree_edges(self.map.graph, start, goal, bound=bound,
+                                          weight=np.where(self._shut_mask(), math.inf, self._finite))
             if edges is None:
                 raise NoRouteError(self._why_no_route(start, goal))
             crossed = [self._label(r) for r in self._hazards_on(edges, start)]
             if crossed:
                 notes.append("no route avoids the construction zones: this one enters " + ", ".join(crossed))
-        return self._route_of(start, edges, notes=tuple(notes), count_start=count_start)
+        chain_ = np.array(edges, np.int64)
+        sums = _route_kernel.route_sums(chain_, self._fixed, self._gaps, self._gap_count,
+                                        *self._start_fixed(start, count_start).tolist())
+        return self._route_of(start, chain_, sums, notes=tuple(notes), count_start=count_start)
+
+    def _prepare_query(self, goal: str, start: str) -> tuple | None:
+        """The compiled query's arguments but the start, the goal and ``count_start``, kept until the
+        hypergraph's CSR arrays or the profile change; None on maps with multi-tail hyperedges (the general
+        search then decides)."""
+        graph = self.map.graph
+        if graph.has_multi_tail_edges():
+            return None
+        if self._landmarks is None:
+            self._bound(goal, start)
+        landmarks = self._landmarks
+        assert landmarks is not None
+        csr = graph.csr()
+        out_ptr, out_edges = csr.live_out()
+        self._query = (csr, (out_ptr, out_edges, csr.in_ptr, csr.in_edges, csr.first_tail, csr.head, csr.weight,
+                             landmarks.vectors, landmarks.k, _ACTIVE_LANDMARKS),
+                       (self._state, self._heap_keys, self._heap_ranks, self._counter,
+                        self._fixed, self._gaps, self._gap_count, self._start_share))
+        return self._query
 
     def _bound(self, goal: str, start: str) -> Bound | None:
         """A consistent lower bound on the weight still to go, to steer SBT towards the goal (A*).
@@ -206,87 +303,119 @@ class RoomPlanner:
         if self.map.graph.has_multi_tail_edges():
             return None
         if self._landmarks is None:
-            weights = self.profile.as_dict()
-            base = {e: sum(weights[t] * v for t, v in self._terms(e, static_only=True).items())
-                    for e in self.map.passages}
-            self._landmarks = Landmarks(self.map.graph, base.__getitem__)
-        return self._landmarks.bound(goal, start)
+            f = self._fixed
+            self._landmarks = Landmarks(self.map.graph, ((f[:, 0] + f[:, 1]) + f[:, 2]) + f[:, 3])
+        return self._landmarks.bound(goal, start, active=_ACTIVE_LANDMARKS)
 
     def _hazards_on(self, edges: list[int], start: str) -> list[str]:
-        rooms = [start] + [self.map.passages[e].head for e in edges]
+        rooms = [start] + [self._head_ids[e] for e in edges]
         return [r for r in rooms if r in self.conditions.hazards]
 
-    def _route_of(self, start: str, edges: list[int], *, notes: tuple[str, ...], count_start: bool) -> RoomRoute:
-        weights = self.profile.as_dict()
-        totals = dict.fromkeys(TERMS, 0.0)
-        if count_start:  # Eq. 2 sums the weight of every room on the path, the first included
-            for term, value in self._room_terms(start, self.map.graph.nodes[start]).items():
-                totals[term] += weights[term] * value
-        steps = [self._steps[e] for e in edges]
-        changes = tuple(replace(step.change, step=i) for i, step in enumerate(steps) if step.change is not None)
-        heads = [step.head for step in steps]
-        rooms = [start, *heads]
-        # Each term is summed edge after edge from the start room's share (sum() adds left to right).
-        # A room never scanned, or not flagged, adds exactly 0.0 to its term: only the others are priced.
-        fixed = list(zip(*(self._fixed[e] for e in edges))) or [()] * 4
-        scanned, flagged, now = self.conditions.last_scanned_s, self.conditions.hazards, self._now_s
-        dynamic = (
-            [weights["scan_age"] * scan_age_term(now - scanned[h], self.scan_half_life_s) for h in heads if h in scanned],
-            [weights["hazard"] * hazard_term(True) for h in heads if h in flagged],
-        )
-        totals = {term: sum(values, totals[term]) for term, values in zip(TERMS, (*fixed, *dynamic))}
-        # passages have one tail: the route is a chain, each step leaving the room the last one entered
-        waypoints = [Waypoint(*self.map.interior(start), "room", start), *chain.from_iterable(s.waypoints for s in steps)]
-        gaps = list(chain.from_iterable(step.gaps_m for step in steps))
-        hazards = tuple(r for r in dict.fromkeys(rooms) if r in flagged)
-        if hazards and not notes:
-            notes = ("the route starts or ends in a construction zone: " + ", ".join(map(self._label, hazards)),)
-        return RoomRoute(
-            rooms=tuple(rooms),
-            room_labels=(self._label(start), *(step.head_label for step in steps)),
-            doors=tuple(step.door for step in steps),
-            door_labels=tuple(step.door_label for step in steps),
-            waypoints=tuple(waypoints),
-            total_weight=sum(totals.values()),
-            weights=totals,
-            hazards_touched=hazards,
-            notes=notes,
-            length_m=sum(gaps),
-            storey_changes=changes,
-        )
+    def _start_fixed(self, start: str, count_start: bool) -> np.ndarray:
+        """The start room's share of the fixed terms (Eq. 2 counts the first room's weight too)."""
+        if not count_start:
+            return np.zeros(4)
+        return np.array([0.0, 0.0, 0.0 + self._start_share[self._node_index[start], 0],
+                         0.0 + self._start_share[self._node_index[start], 1]])
 
-    def _make_step(self, edge_id: int) -> _Step:
-        passage = self.map.passages[edge_id]
-        if passage.connector:
-            return self._connector_step(passage)
-        door = self._door(passage.door)
-        points = (
-            Waypoint(passage.before[0], passage.before[1], "door_before", passage.door),
-            Waypoint(door.centre[0], door.centre[1], "door", passage.door),
-            Waypoint(passage.after[0], passage.after[1], "door_after", passage.door),
-            Waypoint(*self.map.interior(passage.head), "room", passage.head),
-        )
-        xy = [self.map.interior(passage.tail), passage.before, door.centre, passage.after, self.map.interior(passage.head)]
-        gaps = (math.dist(xy[0], xy[1]), math.dist(xy[1], xy[2]), math.dist(xy[2], xy[3]), math.dist(xy[3], xy[4]))
-        return _Step(passage.door, passage.head, door.label, self._label(passage.head), points, gaps)
+    def _route_of(self, start: str, edges: np.ndarray, sums, *, notes: tuple[str, ...], count_start: bool) -> RoomRoute:
+        """The route along ``edges`` from ``start``, with the kernel's sums ``(distance, door, material, area,
+        length)``; the site-state terms (scan age, hazards) summed here, over the few rooms they touch."""
+        el = edges.tolist()
+        heads = [self._head_ids[e] for e in el]
+        rooms = (start, *heads)
+        conditions, w = self.conditions, self._weights
+        scanned, flagged = conditions.last_scanned_s, conditions.hazards
+        scan_total = hazard_total = 0.0
+        if count_start:
+            seen = scanned.get(start)
+            scan_total += w["scan_age"] * scan_age_term(None if seen is None else self._now_s - seen, self.scan_half_life_s)
+            hazard_total += w["hazard"] * hazard_term(start in flagged)
+        if scanned:
+            now, half_life = self._now_s, self.scan_half_life_s
+            scan_total = sum([w["scan_age"] * scan_age_term(now - scanned[h], half_life) for h in heads if h in scanned],
+                             scan_total)
+        hazards: tuple[str, ...] = ()
+        if flagged:
+            hazard_total = sum([w["hazard"] * hazard_term(True) for h in heads if h in flagged], hazard_total)
+            hazards = tuple(r for r in dict.fromkeys(rooms) if r in flagged)
+            if hazards and not notes:
+                notes = ("the route starts or ends in a construction zone: " + ", ".join(map(self._label, hazards)),)
+        distance, door, material, area, length = sums
+        totals = {"distance": distance, "door": door, "material": material, "area": area,
+                  "scan_age": scan_total, "hazard": hazard_total}
+        changes: tuple[StoreyChange, ...] = ()
+        if self._changes and not self._changes.keys().isdisjoint(el):
+            changes = tuple(replace(self._changes[e], step=i) for i, e in enumerate(el) if e in self._changes)
+        door_ids, door_labels, head_labels = self._door_ids, self._door_labels, self._head_labels
+        return made_route(rooms, (self._node_label[self._node_index[start]], *[head_labels[e] for e in el]),
+                          tuple([door_ids[e] for e in el]), tuple([door_labels[e] for e in el]),
+                          Deferred(partial(self._waypoints, start, el)), sum(totals.values()), totals, hazards,
+                          notes, length, changes)
 
-    def _connector_step(self, passage: Passage) -> _Step:
-        """Going up or down: to the connection's landing, over to its landing on the other storey, into
-        the room there."""
-        connection = self.map.building.connection(passage.door)
-        tail, head = self.map.graph.nodes[passage.tail], self.map.graph.nodes[passage.head]
-        label = f"{connection.label} ({passage.connector})"
-        points = (
-            Waypoint(passage.before[0], passage.before[1], "connector_start", passage.door),
-            Waypoint(passage.after[0], passage.after[1], "connector_end", passage.door),
-            Waypoint(head["interior"][0], head["interior"][1], "room", passage.head),
-        )
-        rise = passage.travel_m - math.dist(tail["interior"], passage.before) - math.dist(passage.after, head["interior"])
-        gaps = (math.dist(tail["interior"], passage.before), rise, math.dist(passage.after, head["interior"]))
+    def _waypoints(self, start: str, edges: list[int]) -> tuple[Waypoint, ...]:
+        """The route's waypoints: the start room's interior point, then each passage's (before, at and
+        after its door, the room entered; or the connection's two landings and the room)."""
+        x, y = self._interior[self._node_index[start]].tolist()
+        points = [Waypoint(x, y, "room", start)]
+        made = self._points
+        for e in edges:
+            step = made[e]
+            if step is None:
+                step = made[e] = self._step_points(e)
+            points += step
+        return tuple(points)
+
+    def _step_points(self, e: int) -> tuple[Waypoint, ...]:
+        a = self._arrays
+        door, head = self._door_ids[e], self._head_ids[e]
+        (bx, by), (ax, ay) = a.before[e].tolist(), a.after[e].tolist()
+        hx, hy = self._interior[a.head[e]].tolist()
+        if a.kind[e]:
+            return (Waypoint(bx, by, "connector_start", door), Waypoint(ax, ay, "connector_end", door),
+                    Waypoint(hx, hy, "room", head))
+        cx, cy = a.centre[e].tolist()
+        return (Waypoint(bx, by, "door_before", door), Waypoint(cx, cy, "door", door),
+                Waypoint(ax, ay, "door_after", door), Waypoint(hx, hy, "room", head))
+
+    def _route_gaps(self, a: PassageArrays) -> tuple[np.ndarray, np.ndarray]:
+        """The distances along each passage's waypoints, from the room left (math.dist, as a route's length
+        has always been summed from): four through a door, three over a change of storeys (the middle one
+        the rise, what its travel leaves)."""
+        tails = self._interior[a.tail].tolist()
+        heads = self._interior[a.head].tolist()
+        before, after, centre = a.before.tolist(), a.after.tolist(), a.centre.tolist()
+        dist = math.dist
+        first = list(map(dist, tails, before))
+        last = list(map(dist, after, heads))
+        gaps = np.zeros((len(a.head), 4))
+        gaps[:, 0] = first
+        door = a.kind == DOOR
+        middle = np.array(list(map(dist, before, centre)) if len(before) else [], float)
+        beyond = np.array(list(map(dist, centre, after)) if len(before) else [], float)
+        gaps[door, 1] = middle[door]
+        gaps[door, 2] = beyond[door]
+        gaps[door, 3] = np.asarray(last)[door] if len(last) else 0.0
+        lifts = np.flatnonzero(~door)
+        for e in lifts.tolist():
+            gaps[e, 1] = a.travel_m[e].item() - first[e] - last[e]
+            gaps[e, 2] = last[e]
+        return gaps, np.where(door, 4, 3).astype(np.int64)
+
+    def _storey_change(self, e: int) -> StoreyChange:
+        a = self._arrays
+        connection = self.map.building.connection(self._door_ids[e])
+        tail, head = self.map.graph.nodes[self._nodes[a.tail[e]]], self.map.graph.nodes[self._head_ids[e]]
         names = {s.id: s.name for s in self.map.building.storeys}
-        change = StoreyChange(0, passage.door, passage.connector, connection.label, tail["storey"], head["storey"],
-                              passage.before, passage.after, names.get(tail["storey"], ""), names.get(head["storey"], ""))
-        return _Step(passage.door, passage.head, label, self._label(passage.head), points, gaps, change)
+        before, after = tuple(a.before[e].tolist()), tuple(a.after[e].tolist())
+        return StoreyChange(0, self._door_ids[e], a.key_kind[a.door[e]], connection.label, tail["storey"],
+                            head["storey"], before, after, names.get(tail["storey"], ""), names.get(head["storey"], ""))
+
+    def _key_label(self, key: str, connector: str) -> str:
+        """What a route calls a door, or a change of storeys by ``connector``."""
+        if connector:
+            return f"{self.map.building.connection(key).label} ({connector})"
+        return self._door(key).label
 
     def _why_no_route(self, start: str, goal: str) -> str:
         a, b = self._label(start), self._label(goal)

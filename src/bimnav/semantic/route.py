@@ -2,8 +2,38 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
+
+
+class Deferred:
+    """A field value given as the function that makes it: :class:`MadeOnRead` calls it on the first read."""
+
+    __slots__ = ("make",)
+
+    def __init__(self, make: Callable[[], Any]):
+        self.make = make
+
+
+class MadeOnRead:
+    """A dataclass field that may be given as a :class:`Deferred`, and is then made when first read (and
+    kept). Anything else is stored as given. Reads, equality, ``repr``, :func:`dataclasses.replace` and
+    pickling all see the made value; a route's waypoints are made so only when someone wants them."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.slot = f"_{name}_value"
+
+    def __get__(self, obj: Any, owner: type | None = None) -> Any:
+        if obj is None:
+            raise AttributeError(self.slot)  # no default: dataclasses then asks for the field in __init__
+        value = obj.__dict__[self.slot]
+        if type(value) is Deferred:
+            value = obj.__dict__[self.slot] = value.make()
+        return value
+
+    def __set__(self, obj: Any, value: Any) -> None:
+        obj.__dict__[self.slot] = value
 
 
 @dataclass(frozen=True)
@@ -54,13 +84,17 @@ class RoomRoute:
     room_labels: tuple[str, ...]
     doors: tuple[str, ...]
     door_labels: tuple[str, ...]
-    waypoints: tuple[Waypoint, ...]
+    waypoints: tuple[Waypoint, ...]  # a MadeOnRead field (below)
     total_weight: float
     weights: dict[str, float]
     hazards_touched: tuple[str, ...] = ()
     notes: tuple[str, ...] = field(default=())
     length_m: float = 0.0
     storey_changes: tuple[StoreyChange, ...] = ()  # where it goes up or down, in order
+
+    def __getstate__(self) -> dict[str, Any]:
+        _ = self.waypoints  # made before pickling or copying: a Deferred holds its planner
+        return dict(self.__dict__)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -75,3 +109,26 @@ class RoomRoute:
             "notes": list(self.notes),
             "storey_changes": [c.to_dict() for c in self.storey_changes],
         }
+
+
+def _made_on_read(cls: type, name: str) -> None:
+    """Make ``cls``'s field ``name`` a :class:`MadeOnRead` one (after the dataclass is made, so that the field
+    keeps no default; its ``__init__`` stores the value through the descriptor)."""
+    descriptor = MadeOnRead()
+    descriptor.__set_name__(cls, name)
+    setattr(cls, name, descriptor)
+
+
+_made_on_read(RoomRoute, "waypoints")
+
+
+def made_route(rooms, room_labels, doors, door_labels, waypoints, total_weight, weights, hazards_touched, notes,
+               length_m, storey_changes) -> RoomRoute:
+    """``RoomRoute(...)`` in one step: the frozen dataclass's ``__init__`` sets its eleven fields one
+    ``object.__setattr__`` at a time, a tenth of a query on a cold cache."""
+    route = object.__new__(RoomRoute)
+    route.__dict__.update(rooms=rooms, room_labels=room_labels, doors=doors, door_labels=door_labels,
+                          _waypoints_value=waypoints, total_weight=total_weight, weights=weights,
+                          hazards_touched=hazards_touched, notes=notes, length_m=length_m,
+                          storey_changes=storey_changes)
+    return route

@@ -72,7 +72,7 @@ Bound = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # ALT: vectors (n
 _UNGUIDED: Bound = (np.zeros((0, 0)), np.zeros(0, np.int64), np.zeros(0), np.zeros(0))
 
 
-def shortest_b_tree_edges(H: Hypergraph, source: Node, target: Node, *, weight: WeightFn | None = None,
+def shortest_b_tree_edges(H: Hypergraph, source: Node, target: Node, *, weight: WeightFn | np.ndarray | None = None,
                           bound: Bound | None = None) -> list[int] | None:
     """The hyperedges of a shortest B-tree from ``source`` that reaches ``target``, tails before heads
     (:func:`b_tree_edges` of :func:`shortest_b_tree`'s answer), or None when ``target`` is not reached;

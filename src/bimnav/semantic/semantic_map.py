@@ -31,6 +31,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
+import numpy as np
 from shapely.geometry import Point
 
 from bimnav.building import Building, Door, Space, VerticalConnection
@@ -39,6 +40,7 @@ from bimnav.semantic.hypergraph import Hypergraph
 from bimnav.semantic.weights import area_term, connector_term, door_term, material_term
 
 DOOR_APPROACH_M = 0.4  # the waypoints before and after a door stand this far past the wall faces
+DOOR, CONNECTOR, HANDOVER = 0, 1, 2  # what a passage goes through (PassageArrays.kind)
 
 
 @dataclass(frozen=True)
@@ -54,6 +56,28 @@ class Passage:
     after: tuple[float, float]  # and just after it, on the head's side
     door_cost: float  # door_term (connector_term for a change of storeys), precomputed
     connector: str = ""  # a change of storeys: 'lift', 'stair', 'ramp' or 'handover' (``door`` is the connection)
+
+
+@dataclass
+class PassageArrays:
+    """The passages as flat arrays, indexed by hyperedge id (what the planner prices and routes read).
+
+    ``tail``/``head``: node indices, in the hypergraph's node order; ``door``: an index into
+    ``door_keys`` (door GlobalIds, and connection ids for changes of storeys, whose ``key_kind`` is the
+    passage's connector: ``lift``, ``stair``, ``ramp`` or ``handover``; "" for a door); ``centre``: the
+    door's centre (NaN over a change of storeys)."""
+
+    tail: np.ndarray
+    head: np.ndarray
+    travel_m: np.ndarray
+    door_cost: np.ndarray
+    before: np.ndarray  # (m, 2)
+    after: np.ndarray
+    centre: np.ndarray
+    kind: np.ndarray  # DOOR, CONNECTOR or HANDOVER
+    door: np.ndarray
+    door_keys: list[str]
+    key_kind: list[str]
 
 
 @dataclass
@@ -77,6 +101,21 @@ class SemanticMap:
 
     def interior(self, space_id: str) -> tuple[float, float]:
         return self.graph.nodes[space_id]["interior"]
+
+    @property
+    def doors(self) -> dict[str, Door]:
+        """The building's doors by GlobalId (as ``building.door(id)`` finds them, without its name indexes)."""
+        doors = self.__dict__.get("_doors")
+        if doors is None:
+            doors = self.__dict__["_doors"] = {d.id: d for d in self.building.passages}
+        return doors
+
+    def passage_arrays(self) -> PassageArrays:
+        """:attr:`passages` as flat arrays (made once)."""
+        arrays = self.__dict__.get("_arrays")
+        if arrays is None:
+            arrays = self.__dict__["_arrays"] = _arrays_of(self)
+        return arrays
 
 
 def build_semantic_map(building: Building, *, robot: RobotSpec = JACKAL) -> SemanticMap:
@@ -162,6 +201,37 @@ def _build(building: Building, robot: RobotSpec) -> SemanticMap:
     return SemanticMap(building, graph, passages, door_passages, impassable, verticals,
                        typical_travel_m=max(typical, 1e-6), large_room_m2=large_room, notes=notes,
                        connector_passages=connector_passages, unclimbable=unclimbable)
+
+
+def _arrays_of(smap: SemanticMap) -> PassageArrays:
+    passages = list(smap.passages.values())
+    if list(smap.passages) != list(range(len(passages))) or len(passages) != len(smap.graph._head):
+        raise ValueError("a semantic map's passages are its hyperedges, numbered from 0")
+    index = {v: i for i, v in enumerate(smap.graph.nodes)}
+    keys: dict[str, int] = {}
+    key_kind: list[str] = []
+    for p in passages:
+        if p.door not in keys:
+            keys[p.door] = len(keys)
+            key_kind.append(p.connector)
+    doors = smap.doors
+    nan = (math.nan, math.nan)
+    m = len(passages)
+
+    def points(values) -> np.ndarray:
+        return np.array(values, float).reshape(m, 2)
+
+    return PassageArrays(
+        tail=np.array([index[p.tail] for p in passages], np.int64),
+        head=np.array([index[p.head] for p in passages], np.int64),
+        travel_m=np.array([p.travel_m for p in passages], float),
+        door_cost=np.array([p.door_cost for p in passages], float),
+        before=points([p.before for p in passages]), after=points([p.after for p in passages]),
+        centre=points([nan if p.connector else doors[p.door].centre for p in passages]),
+        kind=np.array([HANDOVER if p.connector == "handover" else CONNECTOR if p.connector else DOOR
+                       for p in passages], np.int8),
+        door=np.array([keys[p.door] for p in passages], np.int64),
+        door_keys=list(keys), key_kind=key_kind)
 
 
 def _plural(kind: str) -> str:
