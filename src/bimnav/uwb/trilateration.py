@@ -296,7 +296,7 @@ def _resolve_mirror(estimate, xy, residuals, loss, f_scale, prefer, *, settle: b
     allows (``prefer``), or refuse — or, to ``settle``, take the point between the two. Returns the
     estimate and, when it is such a point, the vector from one image to the other (else None)."""
     centre = xy.mean(axis=0)
-    _, _, vt = np.linalg.svd(xy - centre)
+    _, _, vt = np.linalg.svd(xy - centre, full_matrices=False)  # the axes only: not an N×N U
     axis = vt[0]
     offset = estimate - centre
     mirrored = centre + 2 * np.dot(offset, axis) * axis - offset
