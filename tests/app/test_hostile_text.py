@@ -140,3 +140,87 @@ def test_the_page_shows_hostile_names_as_the_text_they_are_and_runs_none_of_them
         assert page.evaluate("document.scripts.length") == scripts
         assert page.evaluate("document.querySelectorAll('img[src=x]').length") == 0
     assert dialogs == []
+
+
+# Markdown's own syntax in a name: a table's pipe, a code span, a javascript: link, emphasis, a tag, a
+# line break and a heading after it, a list item
+MARKUP = "| `rm -rf` [x](javascript:alert(1)) *bold* _it_ <b>B</b> &amp;\n# HEADING\n- ITEM |"
+
+
+@pytest.fixture(scope="module")
+def markup_building(hostile_ifc, tmp_path_factory):
+    """The hostile model with Markdown in the start room's name (CORRIDOR OUEST) and the building's."""
+    from bimnav.ifc import load_building
+
+    model = ifcopenshell.open(str(hostile_ifc))
+    next(s for s in model.by_type("IfcSpace") if s.Name == "B-100").LongName = MARKUP
+    model.by_type("IfcBuilding")[0].Name = "<h1>Pavillon</h1> | B \x1b[31m"
+    path = tmp_path_factory.mktemp("markup") / "markup.ifc"
+    model.write(str(path))
+    building = load_building(path)
+    assert building.space("B-100").long_name == MARKUP and "<h1>" in building.name
+    return building
+
+
+def _markdown_shown_as_text(text: str) -> str:
+    """``text`` parsed as the report's reader parses it (CommonMark with GitHub's tables, raw HTML
+    allowed, as GitHub's renderer allows it): no character a terminal would act on, no raw HTML, no link,
+    no heading or list made by a name, every table row as many cells as its header (counted in the
+    source, where a parser would drop a row's extra cells); the page it renders to."""
+    import re
+
+    from markdown_it import MarkdownIt
+
+    assert _raw_on_a_terminal(text) == []
+    parser = MarkdownIt("commonmark", {"html": True}).enable(["table", "strikethrough"])
+    tokens = parser.parse(text)
+    flat = [t for token in tokens for t in [token, *(token.children or [])]]
+    assert not [t.content for t in flat if t.type in ("html_block", "html_inline")]
+    assert not [t for t in flat if t.type == "link_open"]
+    assert all(t.attrs["src"].endswith(".png") for t in flat if t.type == "image")
+    headings = [tokens[i + 1].content for i, t in enumerate(tokens) if t.type == "heading_open"]
+    assert not [h for h in headings if h.startswith("HEADING")]  # a heading of its own, made by a name
+    assert not [t for t in flat if t.type == "text" and t.content.strip() in ("ITEM", "ITEM |")]
+    block: list[int] = []
+    for line in text.splitlines() + [""]:  # each table's rows, by their unescaped pipes
+        if line.startswith("|"):
+            block.append(len(re.findall(r"(?<!\\)\|", line)))
+        elif block:
+            assert len(set(block)) == 1, block
+            block = []
+    rows = [t for t in tokens if t.type == "tr_open"]
+    assert rows  # the check above saw tables
+    html = parser.render(text)
+    assert "<script" not in html and "<img src=x" not in html and "<h1>Pavillon" not in html and "<b>B" not in html
+    return html
+
+
+@pytest.mark.slow  # Fig. 11's four missions and one random mission, on the hostile model
+def test_the_markdown_reports_show_hostile_names_as_text_in_the_same_table_shape(markup_building, tmp_path):
+    from bimnav.app.experiments.hazard import run_hazard_experiment
+    from bimnav.app.experiments.missions import run_missions_experiment
+    from bimnav.app.experiments.runner import assemble
+    from bimnav.app.experiments.uwb import _real_logs_section, _survey_row
+    from bimnav.app.text import markdown_text
+
+    building = markup_building
+    # the demo's Fig. 11 scenario with the names changed: B-100 → B-101 (SCRIPT), round HALL CENTRAL (ANSI)
+    hazard = run_hazard_experiment(tmp_path / "hazard", cases=[("hostile", building, "B-100", "B-101")])
+    assert hazard["buildings"]["hostile"]["hazard"] == ANSI  # the summary keeps the model's text as it is
+    run_missions_experiment(tmp_path / "missions", pairs=1, seeds=(0,),
+                            cases=[("hostile", building.name, building)])
+    text = assemble(tmp_path) and (tmp_path / "README.md").read_text()
+    assert text.index("| figure |") < text.index("## A* and the semantic planner")  # the agreement table too
+    html = _markdown_shown_as_text(text)
+    # each name's characters, as the report's reader sees them: the markup as text
+    assert "&lt;script&gt;window.pwned = 1&lt;/script&gt;" in html and "&lt;h1&gt;Pavillon&lt;/h1&gt; | B" in html
+    assert "`rm -rf` [x](javascript:alert(1)) *bold* _it_ &lt;b&gt;B&lt;/b&gt; &amp;amp;\\n# HEADING" in html
+    assert shown(ANSI) in html and markdown_text(ANSI) in text  # escapes written out, not sent
+    # the UWB section's rows, with anchors and reasons from a user's log
+    rows = _real_logs_section({"<i>log</i>": [{"anchor": MARKUP, "error_m": None, "plain_error_m": 0.3,
+                                                "quality": "poor", "windows": 0, "ranges_gated": 2}]})
+    rows += ("\n| beacon | result | error (m) | windows | robot time (s) | collisions |\n|---|---|---|---|---|---|\n"
+             + _survey_row({"id": SCRIPT, "phase": "failed", "reason": f"lost {MARKUP} {HUGE}", "sim_time_s": 1.0,
+                            "collisions": 0}) + "\n")
+    _markdown_shown_as_text(rows)
+    assert HUGE not in rows and len(markdown_text(HUGE)) < 200

@@ -9,6 +9,7 @@ what the file says, visibly.
 
 from __future__ import annotations
 
+import re
 import unicodedata
 
 MAX_CHARS = 120  # a name longer than this is cut, saying how long it was
@@ -36,3 +37,37 @@ def shown(text: str, *, max_chars: int = MAX_CHARS) -> str:
 
 def _escape(char: str) -> str:
     return char.encode("unicode_escape").decode("ascii") if ord(char) < 0x10000 else f"\\U{ord(char):08x}"
+
+
+
+# the characters that Markdown (CommonMark, and GitHub's tables, strikethrough and maths) may read as
+# syntax anywhere in a line: written with a backslash, which CommonMark allows before any ASCII
+# punctuation and renders as the character itself
+_MARKDOWN = set("\\`*_[]#|~$")
+# … and those it reads as syntax at the start of a line (a list, a quote, a heading's underline)
+_LEADING = re.compile(r"^(\s*)([-+=]|\d+[.)])")
+# the three that start HTML (a tag, a comment, an entity): written as entities, which every Markdown
+# renderer shows as the character
+_HTML = {"<": "&lt;", ">": "&gt;", "&": "&amp;"}
+
+
+def markdown_text(text: object, *, max_chars: int = MAX_CHARS) -> str:
+    """``text`` (a name from a model or a log, a reason naming one) as inline Markdown or a table
+    cell that shows what it says: :func:`shown` first (control, format and separator characters,
+    newlines among them, as escapes; cut to ``max_chars``), then every character Markdown or HTML
+    would act on (``|`` of a table, backticks, emphasis, links and images, ``#``, a leading list
+    marker, tags, entities) escaped. The result is one line, and renders as the text it was, never
+    as markup.
+
+    >>> markdown_text("<b>A|B</b>")
+    '&lt;b&gt;A\\\\|B&lt;/b&gt;'
+    >>> markdown_text("[x](javascript:alert(1)) *em*")
+    '\\\\[x\\\\](javascript:alert(1)) \\\\*em\\\\*'
+    >>> markdown_text("line\\n# head")
+    'line\\\\\\\\n\\\\# head'
+    >>> markdown_text("- B-101"), markdown_text("2. floor")
+    ('\\\\- B-101', '2\\\\. floor')
+    """
+    escaped = "".join(_HTML.get(c) or (f"\\{c}" if c in _MARKDOWN else c)
+                      for c in shown(str(text), max_chars=max_chars))
+    return _LEADING.sub(lambda m: m.group(1) + m.group(2)[:-1] + "\\" + m.group(2)[-1], escaped, count=1)

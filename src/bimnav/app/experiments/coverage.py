@@ -23,11 +23,13 @@ from bimnav.app.experiments.report import (
     demo_model,
     find_model,
     headline,
+    plot_text,
     show,
     spread,
     write_section,
 )
 from bimnav.app.preview import write_preview
+from bimnav.app.text import markdown_text as md
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.navigation import Site
@@ -207,7 +209,8 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goal
             entry[mode] = {k: v for k, v in r.items() if k not in ("trail", "grid")}
         entry["area_gain_m2"] = round(semantic["explored_area_m2"] - basic["explored_area_m2"], 1)
         summary["buildings"][key] = entry
-        lines += [f"### {building.name}: {entry['start']} → {entry['goal']} → {entry['start']}", "",
+        names = {k: md(entry[k]) for k in ("building", "start", "goal")}  # the model's text, shown as text
+        lines += [f"### {names['building']}: {names['start']} → {names['goal']} → {names['start']}", "",
                   "| planner | outcomes | explored area (m²) | distance (m) | time (s) | rooms |",
                   "|---|---|---|---|---|---|"]
         for mode, label in (("basic", "A*"), ("semantic", "semantic")):
@@ -219,7 +222,7 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goal
         write_preview(out_dir / picture, building, semantic["grid"],
                       routes=[(basic["trail"], "red", "A* there and back"),
                               (semantic["trail"], "gold", "semantic there and back")],
-                      title=f"{building.name}: round trips")
+                      title=f"{plot_text(building.name)}: round trips")
         lines += [f"![{key} round trips]({picture})", ""]
         if goals == 0:
             continue
@@ -235,11 +238,13 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goal
         pairs = storey_round_trips(building, building.space(start).id, goals=goals)
         storey = _storey_summary(pairs)
         entry["storey"] = storey | {"pairs_detail": pairs}
-        label = building.storey(building.space(start).storey or "").name
+        storey_name = building.storey(building.space(start).storey or "").name
+        label = md(storey_name)
         picture = f"coverage_{key}_storey.png"
-        _plot_storey(pairs, out_dir / picture, f"{building.name}, {label}: round trips from {entry['start']} "
+        _plot_storey(pairs, out_dir / picture, f"{plot_text(building.name)}, {plot_text(storey_name)}: round trips from "
+                                                   f"{plot_text(entry['start'])} "
                                                    f"to each room ({storey['scored']} rooms)")
-        lines += [f"**Every room of {label} as the goal** (round trips from {entry['start']}, planned and replayed, "
+        lines += [f"**Every room of {label} as the goal** (round trips from {names['start']}, planned and replayed, "
                   f"{storey['scored']} of {storey['pairs']} rooms of ≥ {MIN_AREA_M2:g} m² reached in both modes; mean "
                   "[95 % interval], worst room):", "",
                   "| | A* | semantic | semantic − A* |", "|---|---|---|---|",
@@ -255,7 +260,7 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goal
             g, area, extra = storey["area_per_m_gain"], storey["area_gain_m2"], storey["extra_distance_m"]
             more, scored, new_room = storey["semantic_more_per_m"], storey["scored"], storey["semantic_return_new_room"]
             summary["headline"] = [
-                headline(f"Fig. 12 ({key}, {entry['start']} → {entry['goal']} and back): floor seen, semantic − A*",
+                headline(f"Fig. 12 ({key}, {names['start']} → {names['goal']} and back): floor seen, semantic − A*",
                          "more (paths shown, no number)", f"{entry['area_gain_m2']:+.1f} m² (one pair, one seed)",
                          f"yes, by driving {semantic['distance_m']:.0f} m against {basic['distance_m']:.0f} m"),
                 headline(f"Fig. 12 over every room of {label} ({key}) as the goal: floor seen, semantic − A*",

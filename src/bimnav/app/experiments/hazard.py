@@ -17,10 +17,12 @@ from bimnav.app.experiments.report import (
     demo_model,
     find_model,
     headline,
+    plot_text,
     write_section,
 )
 from bimnav.app.preview import write_preview
 from bimnav.app.simulate import SimulationRequest, simulate
+from bimnav.app.text import markdown_text as md
 from bimnav.building import Building
 from bimnav.navigation import Mode, Site
 
@@ -54,18 +56,20 @@ def _avoidable(building: Building, start: str, goal: str, space_id: str) -> bool
     return not site.planner.route(start, goal).hazards_touched
 
 
-def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None) -> dict:
+def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None,
+                          cases: list[tuple[str, Building, str, str]] | None = None) -> dict:
+    """Fig. 11 on the demo building and Office_A, or on ``cases`` (key, building, start room, goal room)."""
     from bimnav.ifc import load_building
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    cases = [("demo", demo_model(out_dir), "CORRIDOR OUEST", "CORRIDOR EST")]
-    office_a = office_a or find_model(OFFICE_A)
     skipped = None
-    if office_a is not None and office_a.exists():
-        office = load_building(office_a)
-        cases.append(("office_a", office, *OFFICE_A_TRIP))
-    else:
-        skipped = f"{OFFICE_A} not found (pass --office-a PATH)"
+    if cases is None:
+        cases = [("demo", demo_model(out_dir), "CORRIDOR OUEST", "CORRIDOR EST")]
+        office_a = office_a or find_model(OFFICE_A)
+        if office_a is not None and office_a.exists():
+            cases.append(("office_a", load_building(office_a), *OFFICE_A_TRIP))
+        else:
+            skipped = f"{OFFICE_A} not found (pass --office-a PATH)"
     summary: dict = {"buildings": {}}
     lines = ["## A* and the semantic planner with a construction zone (paper Fig. 11)", ""]
     if skipped:
@@ -80,9 +84,9 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None) -> dic
         summary["buildings"][key] = {"building": building.name, "start": building.space(start).label,
                                      "goal": building.space(goal).label,
                                      "hazard": hazard.label if hazard else None, "runs": rows}
-        lines += [f"### {building.name}: {building.space(start).label} → {building.space(goal).label}", ""]
+        lines += [f"### {md(building.name)}: {md(building.space(start).label)} → {md(building.space(goal).label)}", ""]
         if hazard is not None:
-            lines += [f"Construction zone: **{hazard.label}** (the largest room the A* path crossed that a route "
+            lines += [f"Construction zone: **{md(hazard.label)}** (the largest room the A* path crossed that a route "
                       "can avoid).", ""]
         lines += ["| run | outcome | distance (m) | time (s) | hazard crossings | rooms |", "|---|---|---|---|---|---|"]
         for name, r in rows.items():
@@ -96,7 +100,7 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None) -> dic
                       (result["runs"][f"semantic{suffix}"][1].score.trail(), "gold", "semantic planner")]
             picture = f"hazard_{key}{suffix.replace('+', '_')}.png"
             write_preview(out_dir / picture, building, grid, hazards=hazards, routes=routes,
-                          title=f"{building.name}: driven paths{' with the construction zone' if hazards else ''}")
+                          title=f"{plot_text(building.name)}: driven paths{' with the construction zone' if hazards else ''}")
             lines += ["", f"![{key}{suffix}]({picture})"]
         lines.append("")
     headlines: list[dict] = []
@@ -105,7 +109,7 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None) -> dic
         if b["hazard"] is None or "semantic+hazard" not in runs:
             continue
         semantic, basic = runs["semantic+hazard"]["hazard_crossings"], runs["basic+hazard"]["hazard_crossings"]
-        headlines.append(headline(f"Fig. 11 ({key}, zone {b['hazard']}): crossings, semantic / A*",
+        headlines.append(headline(f"Fig. 11 ({key}, zone {md(b['hazard'])}): crossings, semantic / A*",
                              "0 / A* would cross (paths shown, no numbers)", f"{semantic} / {basic} (one seed)",
                              "yes" if semantic == 0 and basic > 0 else "no"))
     summary["headline"] = headlines

@@ -18,6 +18,7 @@ from tqdm import tqdm
 
 from bimnav.app.experiments.report import OFFICE_A, demo_model, find_model, headline, show, spread, write_section
 from bimnav.app.simulate import SimulationRequest, simulate
+from bimnav.app.text import markdown_text as md
 from bimnav.building import Building
 from bimnav.navigation import Mode, Site
 from bimnav.navigation.connectivity import floor_components
@@ -75,19 +76,22 @@ def run_pairs(building: Building, pairs: list[tuple[str, str]], seeds: tuple[int
 
 
 def run_missions_experiment(out_dir: Path, *, pairs: int = 20, seeds: tuple[int, ...] = (0, 1),
-                            models: tuple[str, ...] = MODELS) -> dict:
+                            models: tuple[str, ...] = MODELS,
+                            cases: list[tuple[str, str, Building]] | None = None) -> dict:
+    """The demo building and ``models`` (found among the shared ones), or ``cases`` (key, label, building)."""
     from bimnav.ifc import load_building
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    demo = demo_model(out_dir)
-    cases = [("demo", demo.name, demo)]
     skipped = []
-    for name in models:
-        path = find_model(name)
-        if path is None:
-            skipped.append(name)
-        else:
-            cases.append((path.stem, path.name, load_building(path)))
+    if cases is None:
+        demo = demo_model(out_dir)
+        cases = [("demo", demo.name, demo)]
+        for name in models:
+            path = find_model(name)
+            if path is None:
+                skipped.append(name)
+            else:
+                cases.append((path.stem, path.name, load_building(path)))
     summary: dict = {"pairs_per_building": pairs, "seeds": list(seeds), "buildings": {}, "skipped": skipped}
     lines = ["## Missions between random rooms of real floors", "",
              f"{pairs} random pairs of rooms (≥ {MIN_AREA_M2:g} m², one storey, joined on the grid) per building, "
@@ -99,15 +103,15 @@ def run_missions_experiment(out_dir: Path, *, pairs: int = 20, seeds: tuple[int,
         entry = run_pairs(building, random_pairs(building, pairs), seeds, label) | {"model": label}
         summary["buildings"][key] = entry
         rate = f"{entry['succeeded']}/{entry['runs']} ({entry['success_rate']:.0%})" if entry["runs"] else "-"
-        lines.append(f"| {label} | {entry['pairs']} | {entry['runs']} | {rate} | "
+        lines.append(f"| {md(label)} | {entry['pairs']} | {entry['runs']} | {rate} | "
                      f"{entry['pairs_all_seeds_succeeded']}/{entry['pairs']} | {entry['collisions']} | "
                      f"{entry['median_sim_time_s']} | {entry['median_distance_m']} |")
     failures = [(key, f) for key, e in summary["buildings"].items() for f in e["failures"]]
     lines += ["", "Failures, with the runtime's reason:" if failures else "No mission failed.", ""]
-    lines += [f"- {summary['buildings'][key]['model']}: {f['start']} → {f['goal']} (seed {f['seed']}): "
-              f"{f['outcome']}, {f['reason']}" for key, f in failures]
+    lines += [f"- {md(summary['buildings'][key]['model'])}: {md(f['start'])} → {md(f['goal'])} (seed {f['seed']}): "
+              f"{f['outcome']}, {md(f['reason'], max_chars=400)}" for key, f in failures]
     if skipped:
-        lines += ["", f"*Skipped (not found; set BIMNAV_SHARED): {', '.join(skipped)}.*"]
+        lines += ["", f"*Skipped (not found; set BIMNAV_SHARED): {', '.join(map(md, skipped))}.*"]
     outcomes = [float(r["outcome"] == "SUCCEEDED") for e in summary["buildings"].values() for r in e["runs_detail"]]
     share = spread(outcomes, worst="min")
     summary["success_rate"] = share

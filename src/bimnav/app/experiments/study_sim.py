@@ -12,6 +12,7 @@ study (`bimnav study analyze`).
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,6 +20,7 @@ import numpy as np
 
 from bimnav.app.experiments.report import demo_model, headline, show, spread, write_section
 from bimnav.app.study import StudyLog, analyze, format_tables, read_log
+from bimnav.app.text import markdown_text as md
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.building import demo as layout
@@ -330,7 +332,7 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
         rows.append(f"| {m} | " + " | ".join(show(parts[m][k], d) for k, d in (("clicks", 1), ("think_s", 1),
                     ("drive_s", 1), ("distance_m", 1), ("speed_mps", 3))) + " |")
     leg_rows = ["| leg | semantic route (m) | A* (m) | A* crosses HALL CENTRAL | A* keeping out (m) |", "|---|---|---|---|---|"]
-    leg_rows += [f"| {leg['leg']} | {leg['semantic_m']:.1f} | {leg['astar_m']:.1f} | "
+    leg_rows += [f"| {md(leg['leg'], max_chars=250)} | {leg['semantic_m']:.1f} | {leg['astar_m']:.1f} | "
                  f"{'yes' if leg['astar_crosses'] else 'no'} | {leg['astar_keepout_m']:.1f} |" for leg in legs]
     total = {k: sum(leg[k] for leg in legs) for k in ("semantic_m", "astar_m", "astar_keepout_m")}
     text = ["## The user study with simulated operators (paper Tables 2–3)", "",
@@ -343,8 +345,8 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
             *[f"- {line}" for line in model.disclosed()], "",
             f"Runs not finished (a leg failed or timed out; logged without a completion time, left out of Table 3): "
             f"basic {len(unfinished['basic'])}, semantic {len(unfinished['semantic'])}"
-            + "".join(f"\n- {m}: {u}" for m in unfinished for u in unfinished[m]), "",
-            "```", format_tables(analysis), "```", "",
+            + "".join(f"\n- {m}: {md(u, max_chars=600)}" for m in unfinished for u in unfinished[m]), "",
+            *_fenced(format_tables(analysis)), "",
             f"Completion time, semantic − basic: {show(time_diff, 1, ' s')}; explored area, semantic − basic: "
             f"{show(area_diff, 1, ' m²')}.",
             f"Runs whose path crossed HALL CENTRAL: basic {crossed['basic']:.0%}, semantic {crossed['semantic']:.0%}.",
@@ -372,6 +374,13 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
         _plot_sweep(sweep, out_dir / "study_sensitivity.png")
     _plot(analysis, runs, out_dir / "study_tables.png")
     return write_section(out_dir, "study", "\n".join(text), summary, paper=PAPER)
+
+
+def _fenced(text: str) -> list[str]:
+    """``text`` as a Markdown code block whose fence no backtick run inside it can close."""
+    longest = max((len(run) for run in re.findall(r"`+", text)), default=0)
+    fence = "`" * max(3, longest + 1)
+    return [fence, text, fence]
 
 
 def _agree(paper: float, ours: dict, otherwise: str) -> str:

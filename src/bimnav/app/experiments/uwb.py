@@ -27,6 +27,7 @@ import numpy as np
 from shapely.geometry import Point
 
 from bimnav.app.experiments.report import write_section
+from bimnav.app.text import markdown_text as md
 from bimnav.building import Asset, Building
 from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D
@@ -316,11 +317,11 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, se
     for r in summary["beacons"]:
         if r["found"]:
             ex, ey, ed = r["error_x_m"], r["error_y_m"], r["error_m"]
-            rows.append(f"| {r['id']} | {ex['mean']:.3f} | {ex['min']:.3f} | {ex['max']:.3f} | {ey['mean']:.3f} | "
+            rows.append(f"| {md(r['id'])} | {ex['mean']:.3f} | {ex['min']:.3f} | {ex['max']:.3f} | {ey['mean']:.3f} | "
                         f"{ey['min']:.3f} | {ey['max']:.3f} | {ed['mean']:.3f} | {ed['min']:.3f} | {ed['max']:.3f} |")
     write_section(out_dir, "uwb",
         "## UWB asset localization (paper Table 1, Fig. 9)\n\n"
-        f"Simulated test room, seed {seed}; device bias calibrated on beacon {summary['calibration_beacon']}: "
+        f"Simulated test room, seed {seed}; device bias calibrated on beacon {md(summary['calibration_beacon'])}: "
         f"{summary['bias_m']:.3f} m. The robot steers on, and the tag positions are, its own estimate "
         f"({summary['localization']}; {summary['pose_rmse_m']:.3f} m RMSE against the truth during the survey).\n\n"
         + "\n".join(rows)
@@ -345,7 +346,7 @@ def _seeds_section(seeds: dict) -> str:
     for r in seeds["per_beacon"].values():
         figures = (f"{r['median']:.3f} | {r['ci95'][0]:.3f}–{r['ci95'][1]:.3f} | {r['worst']:.3f}" if r["done"]
                    else "– | – | –")
-        rows.append(f"| {r['beacon']} | {r['bias']} | {r['done']}/{r['runs']} | {r['within_0_15_m']}/{r['done']} | "
+        rows.append(f"| {md(r['beacon'])} | {r['bias']} | {r['done']}/{r['runs']} | {r['within_0_15_m']}/{r['done']} | "
                     f"{figures} |")
     return (f"**The active survey over seeds {seeds['seeds'][0]}–{seeds['seeds'][-1]}**, per beacon: the tag's bias "
             "calibrated on another beacon (`uwb-calibrate`'s way), or estimated by the survey from the pattern's "
@@ -360,7 +361,7 @@ def _real_logs_section(logs: dict) -> str:
     for dataset, anchors in logs.items():
         for a in anchors:
             error = "not placed" if a["error_m"] is None else f"{a['error_m']:.3f}"
-            rows.append(f"| {dataset} | {a['anchor']} | {error} | {a['plain_error_m']:.3f} | {a['quality']} | "
+            rows.append(f"| {md(dataset)} | {md(a['anchor'])} | {error} | {a['plain_error_m']:.3f} | {a['quality']} | "
                         f"{a['windows']} | {a['ranges_gated']} |")
     return ("**Real logs** (`shared/uwb`, each anchor against its ground truth, the bias calibrated on the "
             "run's other anchors): bimnav's robust fit over all the gated ranges, beside the paper's plain "
@@ -408,5 +409,5 @@ def _plot_fig9(building: Building, summary: dict, path: Path) -> None:
 
 def _survey_row(r: dict) -> str:
     found = (f"done | {r['error_m']:.3f} | {r['windows']}" if r["phase"] == "done"
-             else f"{r['phase']}: {r['reason']} | – | –")
-    return f"| {r['id']} | {found} | {r['sim_time_s']:.0f} | {r['collisions']} |"
+             else f"{r['phase']}: {md(r['reason'], max_chars=300)} | – | –")
+    return f"| {md(r['id'])} | {found} | {r['sim_time_s']:.0f} | {r['collisions']} |"
