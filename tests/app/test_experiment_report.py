@@ -163,3 +163,28 @@ def test_the_storey_sweep_scores_each_goal_room_in_both_modes_and_draws_them(tmp
     assert summary["semantic_more_per_m"] == sum(g > 0 for g in gains)
     _plot_storey(pairs, tmp_path / "storey.png", "two goals")
     assert (tmp_path / "storey.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def _square(x: int) -> int:
+    return x * x
+
+
+def test_runs_spread_over_processes_come_back_in_order_and_as_a_single_process_computes_them(tmp_path):
+    """Issue #20's 15 minutes: the experiments' independent runs go on every core; the report must not
+    change. Here the storey sweep's replayed round trips (cheap), in one process and in two."""
+    from bimnav.app.experiments import parallel
+    from bimnav.app.experiments.coverage import storey_round_trips
+    from bimnav.app.experiments.report import demo_model
+
+    assert parallel.pmap(_square, range(5)) == [0, 1, 4, 9, 16]  # no workers open: here, in order
+    building = demo_model(tmp_path)
+    start = building.space("CORRIDOR OUEST").id
+    alone = storey_round_trips(building, start, goals=3)
+    with parallel.workers(2) as count:
+        assert count == 2 and parallel._pool is not None
+        assert parallel.pmap(_square, range(7)) == [x * x for x in range(7)]
+        with parallel.workers(2) as inner:  # an experiment inside `all`: the same processes
+            assert inner == 2
+        spread = storey_round_trips(building, start, goals=3)
+    assert parallel._pool is None
+    assert spread == alone and len(spread) == 3

@@ -113,3 +113,17 @@ def test_random_pairs_lie_on_one_storey_and_are_joined_on_the_grid(load_real):
 
     planner = Site(building).planner  # the room graph agrees: a route exists for each
     assert all(planner.route(a, b).rooms[-1] == b for a, b in pairs)
+
+
+def test_the_missions_section_is_the_same_on_two_processes_as_on_one(tmp_path):
+    from bimnav.app.experiments import parallel
+    from bimnav.app.experiments.missions import run_missions_experiment
+    from bimnav.app.experiments.report import demo_model
+
+    demo = demo_model(tmp_path)
+    cases = [("demo", demo.name, demo)]
+    alone = run_missions_experiment(tmp_path / "one", pairs=2, seeds=(0, 1), cases=cases)
+    with parallel.workers(2):
+        spread = run_missions_experiment(tmp_path / "two", pairs=2, seeds=(0, 1), cases=cases)
+    assert spread == alone and alone["buildings"]["demo"]["runs"] == 4
+    assert (tmp_path / "one" / "missions.md").read_text() == (tmp_path / "two" / "missions.md").read_text()

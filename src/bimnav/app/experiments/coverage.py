@@ -11,12 +11,14 @@ minute; the driven trip of the figure is replayed too, to show how close the two
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from bimnav.app.experiments import parallel
 from bimnav.app.experiments.report import (
     OFFICE_A,
     OFFICE_A_TRIP,
@@ -119,14 +121,30 @@ def storey_round_trips(building: Building, start: str, *, goals: int | None = No
     first so many (a test's)."""
     here = building.space(start)
     rooms = [s for s in building.spaces_on(here.storey or "") if s.id != here.id and s.area_m2 >= MIN_AREA_M2]
-    template = Site(building)
-    grid = template.grid(here.storey)
+    modes = ("basic", "semantic")
+    jobs = [(str(building.source), here.id, space.id, mode) for space in rooms[:goals] for mode in modes]
+    done = iter(parallel.pmap(_replay_job, jobs, label=f"round trips replayed from {plot_text(here.label)}"))
+    return [{"goal": space.label, **{mode: next(done) for mode in modes}} for space in rooms[:goals]]
+
+
+@functools.cache
+def _storey_grid(source: str, storey: str | None):
+    """A storey's occupancy grid, built once per process (the replays change nothing on it)."""
+    template = Site(parallel.building(source))
+    grid = template.grid(storey)
     template.close()
-    pairs = []
-    for space in rooms[:goals]:
-        runs = {mode: replayed_round_trip(building, here.id, space.id, mode, grid=grid) for mode in ("basic", "semantic")}
-        pairs.append({"goal": space.label, **runs})
-    return pairs
+    return grid
+
+
+def _replay_job(job: tuple[str, str, str, str]) -> dict:
+    source, start, goal, mode = job
+    building = parallel.building(source)
+    return replayed_round_trip(building, start, goal, mode, grid=_storey_grid(source, building.space(start).storey))
+
+
+def _round_trip_job(job: tuple[str, str, str, str]) -> dict:
+    source, start, goal, mode = job
+    return round_trip(parallel.building(source), start, goal, mode)
 
 
 def _storey_summary(pairs: list[dict]) -> dict:
@@ -188,21 +206,22 @@ def _plot_storey(pairs: list[dict], path: Path, title: str) -> None:
 def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goals: int | None = None) -> dict:
     """Fig. 12 driven on one pair per building, and replayed from its start to every room of the storey
     (``goals``: only the first so many rooms; 0: no replay at all, the driven figure alone)."""
-    from bimnav.ifc import load_building
-
     out_dir.mkdir(parents=True, exist_ok=True)
     cases = [("demo", demo_model(out_dir), "CORRIDOR OUEST", "CORRIDOR EST")]
     office_a = office_a or find_model(OFFICE_A)
     summary: dict = {"buildings": {}}
     lines = ["## Return-trip coverage, A* against the semantic planner (paper Fig. 12)", ""]
     if office_a is not None and office_a.exists():
-        office = load_building(office_a)
+        office = parallel.building(str(office_a))  # read once for every experiment of the run
         cases.append(("office_a", office, *OFFICE_A_TRIP))
     else:
         summary["skipped"] = f"{OFFICE_A} not found (pass --office-a PATH)"
         lines += [f"*Office_A skipped: {summary['skipped']}.*", ""]
+    driven = iter(parallel.pmap(_round_trip_job, [(str(building.source), start, goal, mode)
+                                                  for _, building, start, goal in cases for mode in ("basic", "semantic")],
+                                label="round trips driven"))
     for key, building, start, goal in cases:
-        runs = {mode: round_trip(building, start, goal, mode) for mode in ("basic", "semantic")}
+        runs = {mode: next(driven) for mode in ("basic", "semantic")}
         basic, semantic = runs["basic"], runs["semantic"]
         entry = {"building": building.name, "start": building.space(start).label, "goal": building.space(goal).label}
         for mode, r in runs.items():

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bimnav.app.experiments import parallel
 from bimnav.app.experiments.report import headline, show, spread, write_section
 from bimnav.building import Building
 from bimnav.geometry import Pose2D
@@ -96,8 +97,18 @@ def glass_mission(building: Building, mode: str, seed: int, sensors: SensorSpec 
     }
 
 
+def _mission_job(job: tuple[str, str, int, dict | None]) -> dict:
+    """One :func:`glass_mission` (for :func:`~bimnav.app.experiments.parallel.pmap`): the model's file, the
+    mode, the seed, the glass model's numbers that differ from the simulator's."""
+    source, mode, seed, changed = job
+    return glass_mission(parallel.building(source), mode, seed,
+                         dataclasses.replace(SensorSpec(), **changed) if changed else None)
+
+
 def run_glass_experiment(building: Building, *, seeds: int = 10) -> dict:
-    runs = {mode: [glass_mission(building, mode, seed) for seed in range(seeds)] for mode in MODES}
+    jobs = [(str(building.source), mode, seed, None) for mode in MODES for seed in range(seeds)]
+    done = iter(parallel.pmap(_mission_job, jobs, label="glass missions"))
+    runs = {mode: [next(done) for _ in range(seeds)] for mode in MODES}
     summary = {}
     for mode, results in runs.items():
         summary[mode] = {
@@ -120,15 +131,18 @@ def glass_sensitivity(building: Building, *, seeds: int = 1, base: dict | None =
     ratio (bridge ÷ filter), the filter's jumps."""
     default = SensorSpec()
     out: dict = {"seeds": seeds}
-    for name, (lower, higher) in GLASS_SWEEP.items():
+    values = {name: (lower, getattr(default, name), higher) for name, (lower, higher) in GLASS_SWEEP.items()}
+    jobs = [(str(building.source), mode, seed, {name: value}) for name, tried in values.items() for value in tried
+            if not (value == getattr(default, name) and base is not None) for mode in ("pf", "bridge")
+            for seed in range(seeds)]
+    done = iter(parallel.pmap(_mission_job, jobs, label="glass sweep missions"))
+    for name in GLASS_SWEEP:
         points = []
-        for value in (lower, getattr(default, name), higher):
+        for value in values[name]:
             if value == getattr(default, name) and base is not None:
                 runs = {mode: base[mode][:seeds] for mode in ("pf", "bridge")}
             else:
-                sensors = dataclasses.replace(default, **{name: value})  # type: ignore[arg-type]
-                runs = {mode: [glass_mission(building, mode, seed, sensors) for seed in range(seeds)]
-                        for mode in ("pf", "bridge")}
+                runs = {mode: [next(done) for _ in range(seeds)] for mode in ("pf", "bridge")}
             pf = [r["rmse_glass_m"] or 0.0 for r in runs["pf"]]
             bridge = [r["rmse_glass_m"] or 0.0 for r in runs["bridge"]]
             points.append({"value": value, "pf_rmse_glass_m": float(np.mean(pf)),

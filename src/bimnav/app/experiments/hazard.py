@@ -9,8 +9,13 @@ modes drive again. The semantic planner goes round it; A*, which knows only geom
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
+import numpy as np
+
+from bimnav.app.experiments import parallel
 from bimnav.app.experiments.report import (
     OFFICE_A,
     OFFICE_A_TRIP,
@@ -23,7 +28,9 @@ from bimnav.app.experiments.report import (
 from bimnav.app.preview import write_preview
 from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.app.text import markdown_text as md
+from bimnav.app.twin import TrialReport
 from bimnav.building import Building
+from bimnav.grid import OccupancyGrid
 from bimnav.navigation import Mode, Site
 
 PAPER = ("Fig. 11 (the paper's robot, its demo site): without hazards A* (red) and the semantic "
@@ -32,21 +39,49 @@ PAPER = ("Fig. 11 (the paper's robot, its demo site): without hazards A* (red) a
          "numbers for this figure; ours are the crossings, lengths and times above.")
 
 
+@dataclass(frozen=True)
+class Driven:
+    """What the figure keeps of a mission's twin: its grid and the path the robot drove."""
+
+    grid: OccupancyGrid
+    trail: np.ndarray
+
+
+def _mission_job(job: tuple[str, str, str, str, int, tuple[str, ...]]) -> tuple[TrialReport, Driven]:
+    """One mission (for :func:`~bimnav.app.experiments.parallel.pmap`): the model's file, the rooms, the
+    mode, the seed, the rooms flagged."""
+    source, start, goal, mode, seed, hazards = job
+    report, twin = simulate(parallel.building(source), SimulationRequest(start, goal, mode=Mode(mode), seed=seed,
+                                                                         hazards=hazards))
+    return report, Driven(twin.grid, twin.score.trail())
+
+
 def hazard_runs(building: Building, start: str, goal: str, *, seed: int = 0) -> dict:
-    runs = {}
-    for mode in ("basic", "semantic"):
-        runs[mode] = simulate(building, SimulationRequest(start, goal, mode=Mode(mode), seed=seed))
-    basic_rooms = runs["basic"][0].rooms_visited
-    ends = {building.space(start).label, building.space(goal).label}
-    crossed = sorted((s for s in building.spaces if s.label in basic_rooms and s.label not in ends),
-                     key=lambda s: -s.area_m2)
-    hazard = next((s for s in crossed if _avoidable(building, start, goal, s.id)), None)
-    if hazard is None:
-        return {"runs": runs, "hazard": None}
-    for mode in ("basic", "semantic"):
-        runs[f"{mode}+hazard"] = simulate(building, SimulationRequest(start, goal, mode=Mode(mode), seed=seed,
-                                                                      hazards=(hazard.id,)))
-    return {"runs": runs, "hazard": hazard}
+    return hazards_runs([(building, start, goal)], seed=seed)[0]
+
+
+def hazards_runs(cases: list[tuple[Building, str, str]], *, seed: int = 0) -> list[dict]:
+    """Per case (building, start, goal): a mission in each mode, then again with the largest room the A*
+    path crossed that a route can avoid flagged (``runs``: name → (report, :class:`Driven`); ``hazard``)."""
+    modes = ("basic", "semantic")
+    first = iter(parallel.pmap(_mission_job, [(str(b.source), start, goal, mode, seed, ()) for b, start, goal in cases
+                                              for mode in modes], label="Fig. 11 missions"))
+    results: list[dict[str, Any]] = []
+    for building, start, goal in cases:
+        runs = {mode: next(first) for mode in modes}
+        basic_rooms = runs["basic"][0].rooms_visited
+        ends = {building.space(start).label, building.space(goal).label}
+        crossed = sorted((s for s in building.spaces if s.label in basic_rooms and s.label not in ends),
+                         key=lambda s: -s.area_m2)
+        results.append({"runs": runs, "hazard": next((s for s in crossed if _avoidable(building, start, goal, s.id)),
+                                                     None)})
+    again = [(str(b.source), start, goal, mode, seed, (r["hazard"].id,)) for (b, start, goal), r in zip(cases, results)
+             if r["hazard"] is not None for mode in modes]
+    second = iter(parallel.pmap(_mission_job, again, label="Fig. 11 missions with the zone"))
+    for r in results:
+        if r["hazard"] is not None:
+            r["runs"] |= {f"{mode}+hazard": next(second) for mode in modes}
+    return results
 
 
 def _avoidable(building: Building, start: str, goal: str, space_id: str) -> bool:
@@ -59,15 +94,13 @@ def _avoidable(building: Building, start: str, goal: str, space_id: str) -> bool
 def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None,
                           cases: list[tuple[str, Building, str, str]] | None = None) -> dict:
     """Fig. 11 on the demo building and Office_A, or on ``cases`` (key, building, start room, goal room)."""
-    from bimnav.ifc import load_building
-
     out_dir.mkdir(parents=True, exist_ok=True)
     skipped = None
     if cases is None:
         cases = [("demo", demo_model(out_dir), "CORRIDOR OUEST", "CORRIDOR EST")]
         office_a = office_a or find_model(OFFICE_A)
         if office_a is not None and office_a.exists():
-            cases.append(("office_a", load_building(office_a), *OFFICE_A_TRIP))
+            cases.append(("office_a", parallel.building(str(office_a)), *OFFICE_A_TRIP))  # read once a run
         else:
             skipped = f"{OFFICE_A} not found (pass --office-a PATH)"
     summary: dict = {"buildings": {}}
@@ -75,8 +108,7 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None,
     if skipped:
         summary["skipped"] = skipped
         lines += [f"*Office_A skipped: {skipped}.*", ""]
-    for key, building, start, goal in cases:
-        result = hazard_runs(building, start, goal)
+    for (key, building, start, goal), result in zip(cases, hazards_runs([c[1:] for c in cases])):
         hazard = result["hazard"]
         rows = {}
         for name, (report, _) in result["runs"].items():
@@ -96,8 +128,8 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None,
             if f"basic{suffix}" not in result["runs"]:
                 continue
             grid = result["runs"][f"semantic{suffix}"][1].grid
-            routes = [(result["runs"][f"basic{suffix}"][1].score.trail(), "red", "A* (basic mode)"),
-                      (result["runs"][f"semantic{suffix}"][1].score.trail(), "gold", "semantic planner")]
+            routes = [(result["runs"][f"basic{suffix}"][1].trail, "red", "A* (basic mode)"),
+                      (result["runs"][f"semantic{suffix}"][1].trail, "gold", "semantic planner")]
             picture = f"hazard_{key}{suffix.replace('+', '_')}.png"
             write_preview(out_dir / picture, building, grid, hazards=hazards, routes=routes,
                           title=f"{plot_text(building.name)}: driven paths{' with the construction zone' if hazards else ''}")

@@ -10,12 +10,10 @@ from __future__ import annotations
 
 import random
 import statistics
-import sys
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
-
+from bimnav.app.experiments import parallel
 from bimnav.app.experiments.report import OFFICE_A, demo_model, find_model, headline, show, spread, write_section
 from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.app.text import markdown_text as md
@@ -53,17 +51,12 @@ def random_pairs(building: Building, count: int, *, seed: int = 0) -> list[tuple
 
 
 def run_pairs(building: Building, pairs: list[tuple[str, str]], seeds: tuple[int, ...], name: str) -> dict:
-    runs: list[dict[str, Any]] = []
-    with tqdm(total=len(pairs) * len(seeds), desc=f"Missions in {name}", unit="mission", file=sys.stderr,
-              disable=not sys.stderr.isatty(), leave=False) as bar:
-        for start, goal in pairs:
-            for seed in seeds:
-                report, _ = simulate(building, SimulationRequest(start, goal, mode=Mode.SEMANTIC, seed=seed))
-                runs.append({"start": building.space(start).label, "goal": building.space(goal).label, "seed": seed,
-                             "outcome": report.outcome.value, "reason": report.reason,
-                             "collisions": report.collisions, "sim_time_s": round(report.sim_time_s, 1),
-                             "distance_m": round(report.distance_m, 1)})
-                bar.update()
+    """Each pair driven under each seed, and how they went."""
+    jobs = [(str(building.source), start, goal, seed) for start, goal in pairs for seed in seeds]
+    return _scored(building, pairs, parallel.pmap(_mission_job, jobs, label=f"missions in {name}"))
+
+
+def _scored(building: Building, pairs: list[tuple[str, str]], runs: list[dict[str, Any]]) -> dict:
     succeeded = [r for r in runs if r["outcome"] == "SUCCEEDED"]
     pair_ok = sum(all(r["outcome"] == "SUCCEEDED" for r in runs if (r["start"], r["goal"]) == (
         building.space(a).label, building.space(b).label)) for a, b in pairs)
@@ -75,12 +68,26 @@ def run_pairs(building: Building, pairs: list[tuple[str, str]], seeds: tuple[int
             "failures": [r for r in runs if r["outcome"] != "SUCCEEDED"], "runs_detail": runs}
 
 
+def _mission_job(job: tuple[str, str, str, int]) -> dict[str, Any]:
+    """One mission (for :func:`~bimnav.app.experiments.parallel.pmap`): the model's file, the two rooms'
+    ids, the seed; the row the report keeps."""
+    source, start, goal, seed = job
+    building = parallel.building(source)
+    report, _ = simulate(building, SimulationRequest(start, goal, mode=Mode.SEMANTIC, seed=seed))
+    return {"start": building.space(start).label, "goal": building.space(goal).label, "seed": seed,
+            "outcome": report.outcome.value, "reason": report.reason, "collisions": report.collisions,
+            "sim_time_s": round(report.sim_time_s, 1), "distance_m": round(report.distance_m, 1)}
+
+
+def _pairs_job(job: tuple[str, int]) -> list[tuple[str, str]]:
+    source, count = job
+    return random_pairs(parallel.building(source), count)
+
+
 def run_missions_experiment(out_dir: Path, *, pairs: int = 20, seeds: tuple[int, ...] = (0, 1),
                             models: tuple[str, ...] = MODELS,
                             cases: list[tuple[str, str, Building]] | None = None) -> dict:
     """The demo building and ``models`` (found among the shared ones), or ``cases`` (key, label, building)."""
-    from bimnav.ifc import load_building
-
     out_dir.mkdir(parents=True, exist_ok=True)
     skipped = []
     if cases is None:
@@ -91,7 +98,7 @@ def run_missions_experiment(out_dir: Path, *, pairs: int = 20, seeds: tuple[int,
             if path is None:
                 skipped.append(name)
             else:
-                cases.append((path.stem, path.name, load_building(path)))
+                cases.append((path.stem, path.name, parallel.building(str(path))))  # read once a run
     summary: dict = {"pairs_per_building": pairs, "seeds": list(seeds), "buildings": {}, "skipped": skipped}
     lines = ["## Missions between random rooms of real floors", "",
              f"{pairs} random pairs of rooms (≥ {MIN_AREA_M2:g} m², one storey, joined on the grid) per building, "
@@ -99,8 +106,13 @@ def run_missions_experiment(out_dir: Path, *, pairs: int = 20, seeds: tuple[int,
              f"{', '.join(map(str, seeds))}.", "",
              "| building | pairs | missions | succeeded | pairs succeeded under every seed | collisions | "
              "median time (s) | median distance (m) |", "|---|---|---|---|---|---|---|---|"]
-    for key, label, building in cases:
-        entry = run_pairs(building, random_pairs(building, pairs), seeds, label) | {"model": label}
+    drawn = parallel.pmap(_pairs_job, [(str(building.source), pairs) for _, _, building in cases])
+    # every building's missions in one go, so that no core waits for the last mission of a building
+    jobs = [(str(building.source), start, goal, seed) for (_, _, building), chosen in zip(cases, drawn)
+            for start, goal in chosen for seed in seeds]
+    results = iter(parallel.pmap(_mission_job, jobs, label="missions"))
+    for (key, label, building), chosen in zip(cases, drawn):
+        entry = _scored(building, chosen, [next(results) for _ in range(len(chosen) * len(seeds))]) | {"model": label}
         summary["buildings"][key] = entry
         rate = f"{entry['succeeded']}/{entry['runs']} ({entry['success_rate']:.0%})" if entry["runs"] else "-"
         lines.append(f"| {md(label)} | {entry['pairs']} | {entry['runs']} | {rate} | "

@@ -4,11 +4,13 @@ with ``DIR/README.md`` joining their sections and ``DIR/summary.json`` their sum
 from __future__ import annotations
 
 import json
+import os
 import re
 import sys
 import time
 from pathlib import Path
 
+from bimnav.app.experiments import parallel
 from bimnav.app.experiments.report import demo_model
 
 NAMES = ("uwb", "glass", "hazard", "coverage", "study", "missions")
@@ -16,6 +18,13 @@ NAMES = ("uwb", "glass", "hazard", "coverage", "study", "missions")
 
 def run_experiment(name: str, out_dir: Path, *, seeds: int = 10, seed: int = 0, operators: int = 8,
                    office_a: Path | None = None, pairs: int = 20) -> dict:
+    """One experiment into ``out_dir``, its independent runs on every core (:mod:`.parallel`)."""
+    with parallel.workers():
+        return _run(name, out_dir, seeds=seeds, seed=seed, operators=operators, office_a=office_a, pairs=pairs)
+
+
+def _run(name: str, out_dir: Path, *, seeds: int, seed: int, operators: int, office_a: Path | None,
+         pairs: int) -> dict:
     if name == "uwb":
         from bimnav.app.experiments.uwb import write_uwb_experiment
 
@@ -46,17 +55,26 @@ def run_experiment(name: str, out_dir: Path, *, seeds: int = 10, seed: int = 0, 
 
 
 def run_all(out_dir: Path, **options) -> dict:
-    times = {}
-    for number, name in enumerate(NAMES, start=1):
-        print(f"[{number}/{len(NAMES)}] {name}…", file=sys.stderr, flush=True)
-        started = time.perf_counter()
-        run_experiment(name, out_dir / name, **options)
-        times[name] = round(time.perf_counter() - started, 1)
-        print(f"      done in {times[name]:.0f} s", file=sys.stderr, flush=True)
-    return assemble(out_dir, times)
+    """Every experiment of :data:`NAMES`, one after the other, each spreading its runs over the cores;
+    the time each took and the machine's load are printed and kept (``summary.json``'s ``wall_time_s``,
+    ``machine``)."""
+    times: dict[str, float] = {}
+    with parallel.workers() as count:
+        print(f"on {count} process{'es' if count > 1 else ''}; load average {os.getloadavg()[0]:.1f}",
+              file=sys.stderr, flush=True)
+        for number, name in enumerate(NAMES, start=1):
+            print(f"[{number}/{len(NAMES)}] {name}…", file=sys.stderr, flush=True)
+            started = time.perf_counter()
+            run_experiment(name, out_dir / name, **options)
+            times[name] = round(time.perf_counter() - started, 1)
+            print(f"      done in {times[name]:.0f} s (load average {os.getloadavg()[0]:.1f})", file=sys.stderr,
+                  flush=True)
+    times["total"] = round(sum(times.values()), 1)
+    return assemble(out_dir, times, machine={"processes": count, "cores": len(os.sched_getaffinity(0)),
+                                             "load_average_at_end": round(os.getloadavg()[1], 1)})
 
 
-def assemble(out_dir: Path, times: dict[str, float] | None = None) -> dict:
+def assemble(out_dir: Path, times: dict[str, float] | None = None, machine: dict | None = None) -> dict:
     """``DIR/README.md`` and ``DIR/summary.json`` from the sections in ``DIR/<name>/`` (after
     :func:`run_all`, or after one section was run again into its folder)."""
     summaries: dict = {}
@@ -72,8 +90,15 @@ def assemble(out_dir: Path, times: dict[str, float] | None = None) -> dict:
         times = json.loads((out_dir / "summary.json").read_text()).get("wall_time_s")
     times = times or {}
     summaries["wall_time_s"] = times
+    if machine is None and (out_dir / "summary.json").exists():
+        machine = json.loads((out_dir / "summary.json").read_text()).get("machine")
+    if machine:
+        summaries["machine"] = machine
     (out_dir / "summary.json").write_text(json.dumps(summaries, indent=1))
     walls = ", ".join(f"{k} {v:.0f} s" for k, v in times.items())
+    if machine:
+        walls += (f"; {machine['processes']} processes on {machine['cores']} cores, load average "
+                  f"{machine['load_average_at_end']:g} over the last 5 minutes")
     header = ("# bimnav: the paper's results, reproduced in the digital twin\n\n"
               "Gomes Braga et al. 2025, *Intuitive BIM-aided robotic navigation and assets localization with "
               "semantic user interfaces*. Every number below was computed by `bimnav experiment all`"

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bimnav.app.experiments import parallel
 from bimnav.app.experiments.report import demo_model, headline, show, spread, write_section
 from bimnav.app.study import StudyLog, analyze, format_tables, read_log
 from bimnav.app.text import markdown_text as md
@@ -148,6 +149,14 @@ def operator_run(building: Building, mode: str, participant: int, log: StudyLog,
             "finished": not failed, "failed_legs": failed, "legs": legs_done}
 
 
+def _operator_job(job: tuple[str, str, int, OperatorModel]) -> tuple[dict, list[tuple]]:
+    """One operator's run in one mode (for :func:`~bimnav.app.experiments.parallel.pmap`): the run and its
+    rows of the log."""
+    source, mode, participant, model = job
+    log = StudyLog()
+    return operator_run(parallel.building(source), mode, participant, log, seed=participant, model=model), log.rows
+
+
 def _detour(runtime, space, target, hazard: str, rng, click) -> list[tuple[float, float]]:
     """A noticing operator's fix: a point in the next room the way round passes (the semantic
     route's rooms, as the map shows them), planned again, until the line from the last point to
@@ -275,11 +284,12 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
     model = model or OperatorModel(notice_hazard_p=NOTICE_HAZARD_P, retry_p=RETRY_P)
     building = demo_model(out_dir)
     log = StudyLog()
+    jobs = [(str(building.source), mode, participant, model) for participant in range(operators)
+            for mode in (("semantic", "basic") if participant % 2 else ("basic", "semantic"))]
     runs = []
-    for participant in range(operators):
-        order = ("semantic", "basic") if participant % 2 else ("basic", "semantic")
-        for mode in order:
-            runs.append(operator_run(building, mode, participant, log, seed=participant, model=model))
+    for run, logged in parallel.pmap(_operator_job, jobs, label="operators' runs"):  # as one process logs them
+        runs.append(run)
+        log.rows.extend(logged)
     (out_dir / "study_simulated.csv").write_text(log.csv())
     analysis = analyze(read_log(out_dir / "study_simulated.csv"))  # as `bimnav study analyze` reads it
     crossed = {m: float(np.mean([r["hazard_crossings"] > 0 for r in runs if r["mode"] == m])) for m in ("basic", "semantic")}

@@ -15,17 +15,15 @@ method.
 
 from __future__ import annotations
 
-import functools
 import math
-import os
 from collections import Counter
-from concurrent.futures import ProcessPoolExecutor
 from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
 from shapely.geometry import Point
 
+from bimnav.app.experiments import parallel
 from bimnav.app.experiments.report import write_section
 from bimnav.app.text import markdown_text as md
 from bimnav.building import Asset, Building
@@ -220,29 +218,24 @@ def calibrate_tag(building: Building, reference: str, *, seed: int = 0, seconds:
 
 def _survey_job(job: tuple[str, str, int, float | None]) -> dict:
     source, beacon_id, seed, bias = job
-    return survey_beacon(_building(source), beacon_id, seed=seed, bias_m=bias)
+    return survey_beacon(parallel.building(source), beacon_id, seed=seed, bias_m=bias)
 
 
-@functools.cache
-def _building(source: str) -> Building:
-    from bimnav.ifc import load_building
+def _test_room_job(job: tuple[str, int, str]) -> dict:
+    """The test-room survey on ``localization`` (for :func:`~bimnav.app.experiments.parallel.pmap`)."""
+    source, seed, localization = job
+    return survey_test_room(parallel.building(source), seed=seed, localization=localization)
 
-    return load_building(source)
 
-
-def survey_across_seeds(building: Building, seeds: list[int], *, workers: int | None = None) -> dict:
+def survey_across_seeds(building: Building, seeds: list[int]) -> dict:
     """The active survey of every beacon on each seed, with the tag's bias calibrated on another
     beacon (:func:`reference_beacon`, :func:`calibrate_tag`) and with the bias estimated by the survey
-    itself; the runs are independent, so they go on ``workers`` processes (default: the CPUs, at most 8)."""
+    itself; the runs are independent (:func:`~bimnav.app.experiments.parallel.pmap`)."""
     calibration = {ref: calibrate_tag(building, ref) for ref in sorted(set(map(reference_beacon, BEACON_IDS)))}
     jobs = [(str(building.source), b, seed, bias) for seed in seeds for b in BEACON_IDS
             for bias in (calibration[reference_beacon(b)], None)]
-    workers = workers or min(8, len(os.sched_getaffinity(0)))
-    if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
-            results = list(pool.map(_survey_job, jobs))
-    else:
-        results = [_survey_job(job) for job in jobs]
+    with parallel.workers():  # as before: on the cores, even when called alone
+        results = parallel.pmap(_survey_job, jobs, label="active surveys")
     runs: dict[str, list[dict]] = {"calibrated": results[0::2], "estimated": results[1::2]}
     table = {}
     for kind, done in runs.items():
@@ -298,8 +291,8 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, se
     from bimnav.ifc.assets import write_assets
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    summary = survey_test_room(building, seed=seed)
-    on_truth = survey_test_room(building, seed=seed, localization="truth")
+    summary, on_truth = parallel.pmap(_test_room_job, [(str(building.source), seed, "bridge"),
+                                                       (str(building.source), seed, "truth")], label="test-room surveys")
     summary["on_true_poses"] = {k: on_truth[k] for k in ("mean_error_x_m", "mean_error_y_m", "bias_m")}
     summary["survey_seeds"] = survey_across_seeds(building, list(range(seeds)))
     calibration = summary["survey_seeds"]["calibration_m"]
