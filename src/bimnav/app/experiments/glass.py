@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import headline, show, spread, write_section
+from bimnav.app.experiments.report import headline, plot_sweep, show, spread, write_section
 from bimnav.building import Building
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
@@ -156,26 +156,14 @@ def glass_sensitivity(building: Building, *, seeds: int = 1, base: dict | None =
 
 
 def _plot_sensitivity(sweep: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    names = [k for k in GLASS_SWEEP if k in sweep]
-    fig, axes = plt.subplots(1, len(names), figsize=(3.4 * len(names), 3.4), sharey=True)
-    for ax, name in zip(np.atleast_1d(axes), names):
-        points = sweep[name]["points"]
-        x = [p["value"] for p in points]
-        ax.plot(x, [p["pf_rmse_glass_m"] for p in points], "o-", label="particle filter alone")
-        ax.plot(x, [p["bridge_rmse_glass_m"] for p in points], "s-", label="BIM-aware bridge")
-        ax.axvline(sweep[name]["default"], color="0.6", ls=":", label="the model's value")
-        ax.set_xlabel(name.removeprefix("glass_"))
-    np.atleast_1d(axes)[0].set_ylabel("RMSE along the glass (m)")
-    np.atleast_1d(axes)[0].legend(fontsize=7)
-    fig.suptitle(f"Fig. 10's headline against the lidar glass model's chosen numbers ({sweep['seeds']} seed(s))")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    panels = [{"label": name.removeprefix("glass_"), "default": sweep[name]["default"],
+               "x": [p["value"] for p in sweep[name]["points"]],
+               "series": [{"label": "particle filter alone", "y": [p["pf_rmse_glass_m"] for p in sweep[name]["points"]]},
+                          {"label": "BIM-aware bridge", "style": "s-",
+                           "y": [p["bridge_rmse_glass_m"] for p in sweep[name]["points"]]}]}
+              for name in GLASS_SWEEP if name in sweep]
+    plot_sweep(panels, path, ylabel="RMSE along the glass (m)",
+               title=f"Fig. 10's headline against the lidar glass model's chosen numbers ({sweep['seeds']} seed(s))")
 
 
 def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10, sweep_seeds: int = 1) -> dict:

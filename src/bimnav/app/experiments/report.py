@@ -81,3 +81,35 @@ def find_model(name: str) -> Path | None:
         if (root / "ifc" / name).exists():
             return root / "ifc" / name
     return None
+
+
+def plot_sweep(panels: list[dict], path: Path, *, ylabel: str, title: str,
+               hlines: Sequence[tuple[float, str, dict]] = ()) -> None:
+    """A sensitivity sweep's figure, one panel per chosen parameter, the y axis shared: each panel a dict
+    with ``label`` (its x axis), ``x``, ``series`` (each ``{"label", "y"}``, with ``low`` and ``high`` for
+    a band, ``style`` a matplotlib format), optionally ``default`` (the model's value, a dotted line) and
+    ``title``; ``hlines``: (y, label, line keywords) drawn on every panel (a threshold, the paper's value)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels) + 0.6, 3.6), sharey=True, squeeze=False)
+    for ax, panel in zip(axes[0], panels):
+        for series in panel["series"]:
+            if "low" in series:
+                ax.fill_between(panel["x"], series["low"], series["high"], alpha=0.2)
+            ax.plot(panel["x"], series["y"], series.get("style", "o-"), label=series["label"])
+        for y, label, style in hlines:
+            ax.axhline(y, label=label, **style)
+        if panel.get("default") is not None:
+            ax.axvline(panel["default"], color="0.6", ls=":", label="the model's value")
+        ax.set_xlabel(panel["label"])
+        if panel.get("title"):
+            ax.set_title(panel["title"], fontsize=9)
+    axes[0][0].set_ylabel(ylabel)
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import demo_model, headline, show, spread, write_section
+from bimnav.app.experiments.report import demo_model, headline, plot_sweep, show, spread, write_section
 from bimnav.app.study import StudyLog, analyze, format_tables, read_log
 from bimnav.app.text import markdown_text as md
 from bimnav.app.twin import digital_twin
@@ -445,29 +445,14 @@ def _sweep_text(sweep: dict) -> str:
 
 
 def _plot_sweep(sweep: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    keys = [k for k in ("think_scale", "retry_p", "semantic_slip_p", "notice_hazard_p") if k in sweep]
-    fig, axes = plt.subplots(1, len(keys), figsize=(4 * len(keys), 3.6), sharey=True)
-    for ax, key in zip(np.atleast_1d(axes), keys):
-        entry = sweep[key]
-        x = entry["x"]
-        ax.fill_between(x, [y["low"] for y in entry["y"]], [y["high"] for y in entry["y"]], alpha=0.25,
-                        label="95 % interval")
-        ax.plot(x, [y["mean"] for y in entry["y"]], "o-", label="semantic − basic, mean")
-        ax.axhline(0.0, color="0.3", lw=0.8)
-        ax.axhline(sweep["paper_s"], color="tab:green", ls="--", label="the paper (−47 s)")
-        ax.set_xlabel(entry["label"])
-        ax.set_title(entry["label"])
-    np.atleast_1d(axes)[0].set_ylabel("completion time, semantic − basic (s)")
-    np.atleast_1d(axes)[0].legend(fontsize=8)
-    fig.suptitle(f"Table 3's headline against the operator model's chosen parameters ({sweep['operators']} operators)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    panels = [{"label": sweep[key]["label"], "title": sweep[key]["label"], "x": sweep[key]["x"],
+               "series": [{"label": "semantic − basic, mean", "y": [y["mean"] for y in sweep[key]["y"]],
+                           "low": [y["low"] for y in sweep[key]["y"]], "high": [y["high"] for y in sweep[key]["y"]]}]}
+              for key in ("think_scale", "retry_p", "semantic_slip_p", "notice_hazard_p") if key in sweep]
+    plot_sweep(panels, path, ylabel="completion time, semantic − basic (s)",
+               title=f"Table 3's headline against the operator model's chosen parameters ({sweep['operators']} operators)",
+               hlines=[(0.0, "_nolegend_", {"color": "0.3", "lw": 0.8}),
+                       (sweep["paper_s"], "the paper (−47 s)", {"color": "tab:green", "ls": "--"})])
 
 
 def _plot(analysis: dict, runs: list[dict], path: Path) -> None:

@@ -15,6 +15,7 @@ method.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import Counter
 from datetime import UTC, datetime
@@ -24,7 +25,7 @@ import numpy as np
 from shapely.geometry import Point
 
 from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import write_section
+from bimnav.app.experiments.report import plot_sweep, plot_text, write_section
 from bimnav.app.text import markdown_text as md
 from bimnav.building import Asset, Building
 from bimnav.building import demo as layout
@@ -33,6 +34,7 @@ from bimnav.grid import build_occupancy_grid
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import BeaconSurvey, ControllerConfig, MissionRuntime, PurePursuit, Site
 from bimnav.sim import Simulator, demo_world
+from bimnav.sim.robot import SensorSpec
 from bimnav.uwb import calibrate_bias, ellipse, locate
 
 BEACON_IDS = tuple(b.id for b in layout.BEACONS)
@@ -53,13 +55,15 @@ def loop_path(laps: int, step_m: float = 0.05) -> np.ndarray:
 
 
 def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20, calibration_beacon: str = "A2",
-                     speed_mps: float = 0.5, min_step_m: float = 0.25, localization: str = "bridge") -> dict:
+                     speed_mps: float = 0.5, min_step_m: float = 0.25, localization: str = "bridge",
+                     trace: list | None = None) -> dict:
     """Lap the test room until every beacon has ``detections`` windows; locate the beacons.
 
     Window positions are ``min_step_m`` apart (the paper's minimum is 10 cm): at 25 cm a window of 70
     spans a whole lap of this small room, so every window sees each beacon from all round. The robot
     steers on, and the windows use, its own pose estimate (``localization``, a
-    :class:`~bimnav.localization.LocalizedPose` mode), or ``"truth"``.
+    :class:`~bimnav.localization.LocalizedPose` mode), or ``"truth"``. ``trace``: a list to which each
+    radio sweep's geometry is added (:func:`radio_geometry`), for the sensitivity sweep to hear again.
     """
     grid = build_occupancy_grid(building)
     world = demo_world(building, grid, walker=False)
@@ -81,13 +85,26 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
         errors.append(math.dist(pose.xy, simulator.true_pose().xy))
         # each range is paired with the pose of its own instant (the message's own tag position is the
         # simulator's truth, which only scores)
-        for r in simulator.uwb_ranges():
+        ranges = simulator.uwb_ranges()
+        for r in ranges:
             samples[r.beacon_id].append((pose.x_m, pose.y_m, tag_z, r.range_m))
+        if trace is not None and ranges:
+            trace += radio_geometry(world, pose, ranges[0])
         v, w = controller.command(pose)
         simulator.send_velocity(v, w)
         simulator.advance(dt)
     truth = {b.id: b.position_m for b in world.beacons}
-    arrays = {k: np.array(v) for k, v in samples.items()}
+    located = locate_test_room(building, {k: np.array(v) for k, v in samples.items()}, truth,
+                               calibration_beacon=calibration_beacon, detections=detections, min_step_m=min_step_m)
+    return {"seed": seed, "localization": localization, "pose_rmse_m": float(np.sqrt(np.mean(np.square(errors)))),
+            "sim_time_s": simulator.time_s, **located}
+
+
+def locate_test_room(building: Building, arrays: dict[str, np.ndarray], truth: dict, *, calibration_beacon: str = "A2",
+                     detections: int = 20, min_step_m: float = 0.25) -> dict:
+    """The test-room survey's beacons from what was heard (per beacon, N×4: the tag's x, y, z and the
+    range): the tag's bias calibrated on ``calibration_beacon`` at its known position, the others
+    located, each scored on its first ``detections`` windows."""
     # uwb-calibrate's way, on each beacon at its known position: the active surveys take the tag's bias
     # from one of these, never the simulator's
     calibration = {k: calibrate_bias(v[:, :3], v[:, 3], np.tile(truth[k], (len(v), 1))) for k, v in arrays.items()}
@@ -98,21 +115,193 @@ def survey_test_room(building: Building, *, seed: int = 0, detections: int = 20,
         if beacon_id == calibration_beacon:
             continue
         found = locate(beacon_id, data[:, :3], data[:, 3], anchor_z=truth[beacon_id][2], bias_m=bias,
-                       rejected=rejected, min_step_m=min_step_m)
-        if found is None:
-            results.append({"id": beacon_id, "found": False})
+                       rejected=rejected, min_step_m=min_step_m) if len(data) else None
+        if found is None or not found.windows:  # no window held (the robust fit alone placed it, if at all)
+            results.append({"id": beacon_id, "found": False, "fit_error_m": None if found is None else
+                            float(math.dist((found.x_m, found.y_m), truth[beacon_id][:2]))})
             continue
         results.append(_beacon_result(building, beacon_id, found.windows[:detections], truth[beacon_id]))
     located = [r for r in results if r["found"]]
     return {
-        "seed": seed, "localization": localization, "pose_rmse_m": float(np.sqrt(np.mean(np.square(errors)))),
         "calibration_beacon": calibration_beacon, "bias_m": bias, "calibration_m": calibration,
-        "sim_time_s": simulator.time_s,
         "beacons": results, "rejected_windows": dict(rejected),
         "mean_error_x_m": float(np.mean([r["error_x_m"]["mean"] for r in located])) if located else None,
         "mean_error_y_m": float(np.mean([r["error_y_m"]["mean"] for r in located])) if located else None,
         "paper": PAPER_TABLE_1,
     }
+
+
+def radio_geometry(world, pose: Pose2D, heard) -> list[tuple]:
+    """One radio sweep's geometry, for :func:`radio_ranges` to hear again under another radio model: per
+    beacon (all of them, those the sweep dropped too) its index, the pose the survey paired the ranges
+    with (its estimate), the tag's height, the true range from the tag (``heard``: one of the sweep's
+    ranges, which carries the tag's true position) and whether the line of sight is blocked, as the
+    simulator decides it."""
+    from bimnav.sim._raycast import line_blocked
+
+    tag = (heard.tag_x_m, heard.tag_y_m, heard.tag_z_m)
+    tx, ty = world.local(tag[0], tag[1])
+    out = []
+    for i, beacon in enumerate(world.beacons):
+        lx, ly = world.local(beacon.position_m[0], beacon.position_m[1])
+        blocked = line_blocked(world.heights, tx, ty, tag[2], lx, ly, beacon.position_m[2], world.resolution_m)
+        out.append((i, pose.x_m, pose.y_m, tag[2], math.dist(tag, beacon.position_m), float(blocked)))
+    return out
+
+
+def radio_ranges(trace: np.ndarray, beacon_ids: tuple[str, ...], sensors: SensorSpec, rng: np.random.Generator,
+                 *, nlos_share: float = 0.0) -> dict[str, np.ndarray]:
+    """The ranges of a recorded survey (:func:`radio_geometry`'s rows) heard again by the simulator's radio
+    model (``sim/robot.py``: a dropout, the device bias, Gaussian noise, a uniform NLOS bias where the
+    line of sight is blocked, an outlier) with ``sensors``' numbers; ``nlos_share``, beyond the
+    simulator's geometry: a clear line taken as blocked with this probability (people, equipment).
+    Per beacon, N×4: the paired pose's x, y, the tag's z, the range."""
+    n = len(trace)
+    true_range, blocked = trace[:, 4], trace[:, 5] > 0
+    kept = rng.random(n) >= sensors.uwb_dropout_p
+    measured = true_range + sensors.uwb_bias_m + rng.normal(0.0, sensors.uwb_noise_m, n)
+    blocked = blocked | (rng.random(n) < nlos_share)
+    low, high = sensors.uwb_nlos_bias_m
+    measured += np.where(blocked, rng.uniform(low, high, n), 0.0)
+    measured += np.where(rng.random(n) < sensors.uwb_outlier_p, rng.uniform(0.5, 3.0, n), 0.0)
+    rows = np.column_stack([trace[:, 1:4], measured])
+    return {b: rows[kept & (trace[:, 0] == i)] for i, b in enumerate(beacon_ids)}
+
+
+# the radio model's chosen numbers (``SensorSpec.uwb_*``, ``sim/robot.py``) and the values the sweep hears
+# the test-room survey again with; the NLOS bias as a multiple of the model's interval
+UWB_SWEEP = {
+    "uwb_noise_m": ("range noise σ (m)", (0.01, 0.05, 0.1, 0.2, 0.3, 0.5, 0.8)),
+    "nlos_bias_scale": ("NLOS bias (× the model's 0.1–0.6 m)", (0.0, 0.5, 1.0, 2.0, 4.0, 8.0)),
+    "nlos_share": ("clear lines taken as NLOS (share)", (0.0, 0.1, 0.25, 0.5, 0.75, 1.0)),
+    "uwb_outlier_p": ("outlier probability", (0.0, 0.03, 0.1, 0.2, 0.3, 0.4, 0.5)),
+}
+WITHIN_M = 0.15  # the headline: every test-room beacon within this of its truth
+
+
+def uwb_sensitivity(building: Building, trace: list, truth: dict, *, draws: int = 2, min_step_m: float = 0.25,
+                    detections: int = 20) -> dict:
+    """How the test-room survey's headline (every located beacon's mean error within :data:`WITHIN_M`,
+    and Table 1's mean errors) moves with each number of the radio model (:data:`UWB_SWEEP`), the others
+    at the model's: the survey's own drive (its poses and lines of sight, ``trace``) heard again
+    :func:`radio_ranges` ``draws`` times per value, the same draws (seeds 0 …) at every value."""
+    default = SensorSpec()
+    rows = np.asarray(trace, dtype=float)
+    beacon_ids = tuple(truth)
+    out: dict = {"draws": draws, "within_m": WITHIN_M, "paper": PAPER_TABLE_1, "ranges": int(len(rows)),
+                 "blocked_share": {b: float(rows[rows[:, 0] == i, 5].mean()) for i, b in enumerate(beacon_ids)}}
+    jobs = [(str(building.source), rows, truth, name, value, draws, detections, min_step_m)
+            for name, (_, values) in UWB_SWEEP.items() for value in values]
+    done = iter(parallel.pmap(_sweep_point, jobs, label="radio model sweep"))
+    for name, (label, values) in UWB_SWEEP.items():
+        points = [next(done) for _ in values]
+        model_value = {"nlos_bias_scale": 1.0, "nlos_share": 0.0}.get(name, getattr(default, name, None))
+        out[name] = {"label": label, "default": model_value, "points": points,
+                     "stops_holding": next((p["value"] for p in points if not p["holds"]), None),
+                     "stops_beating_paper": next((p["value"] for p in points if not p["beats_paper"]), None)}
+    return out
+
+
+def _sweep_point(job: tuple) -> dict:
+    """One value of one radio parameter (for :func:`~bimnav.app.experiments.parallel.pmap`): the survey's
+    drive heard again ``draws`` times, located, scored per beacon."""
+    source, rows, truth, name, value, draws, detections, min_step_m = job
+    building, default, share = parallel.building(source), SensorSpec(), 0.0
+    if name == "nlos_bias_scale":
+        low, high = default.uwb_nlos_bias_m
+        sensors = dataclasses.replace(default, uwb_nlos_bias_m=(low * value, high * value))
+    elif name == "nlos_share":
+        sensors, share = default, value
+    else:
+        sensors = dataclasses.replace(default, **{name: value})
+    beacon_ids = tuple(truth)
+    runs = [locate_test_room(building, radio_ranges(rows, beacon_ids, sensors, np.random.default_rng(draw),
+                                                    nlos_share=share), truth,
+                             detections=detections, min_step_m=min_step_m) for draw in range(draws)]
+    per_beacon = {}
+    for b in beacon_ids:
+        mine = [next(r for r in run["beacons"] if r["id"] == b) for run in runs if b != run["calibration_beacon"]]
+        if not mine:
+            continue
+        errors = [r["error_m"]["mean"] if r["found"] else math.inf for r in mine]
+        # None: on some draw no window held
+        per_beacon[b] = {"mean_m": _finite(np.mean(errors)), "worst_m": _finite(max(errors)),
+                         "located": sum(r["found"] for r in mine)}
+    table1 = [(run["mean_error_x_m"], run["mean_error_y_m"]) for run in runs]
+    beats = all(x is not None and y is not None and x <= PAPER_TABLE_1["mean_error_x_m"]
+                and y <= PAPER_TABLE_1["mean_error_y_m"] for x, y in table1)
+    holds = all(v["worst_m"] is not None and v["worst_m"] <= WITHIN_M for v in per_beacon.values())
+    return {"value": value, "per_beacon": per_beacon, "holds": holds, "beats_paper": beats,
+            "bias_m": float(np.mean([run["bias_m"] for run in runs])),
+            "mean_error_x_m": _finite(np.mean([x if x is not None else math.inf for x, _ in table1])),
+            "mean_error_y_m": _finite(np.mean([y if y is not None else math.inf for _, y in table1]))}
+
+
+def _finite(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+def _uwb_sweep_text(sweep: dict) -> str:
+    beacons = sorted({b for name in UWB_SWEEP for p in sweep[name]["points"] for b in p["per_beacon"]})
+    lines = ["### Sensitivity to the radio model (chosen, not measured on this site)", "",
+             f"The simulator's UWB model (`SensorSpec.uwb_*` in `sim/robot.py`: {SensorSpec().uwb_noise_m:g} m noise, "
+             f"a {SensorSpec().uwb_bias_m:g} m device bias, NLOS bias uniform in "
+             f"{SensorSpec().uwb_nlos_bias_m[0]:g}–{SensorSpec().uwb_nlos_bias_m[1]:g} m where a box or wall blocks the "
+             f"line, {SensorSpec().uwb_outlier_p:g} outliers of 0.5–3 m, {SensorSpec().uwb_dropout_p:g} dropouts) follows "
+             "the shared real logs but was chosen. Each number moved, the others kept: the test-room survey's own drive "
+             f"above (seed 0, its poses and lines of sight; {sweep['ranges']} beacon-sweeps) heard again by the radio "
+             f"{sweep['draws']} times per value (the same draws at every value), calibrated and located as above. "
+             "Per beacon the mean error of its windows (m; mean over the draws, the worst draw in brackets, "
+             f"✗ where no window held); *holds*: every beacon within {sweep['within_m']:g} m on every draw; *Table 1*: "
+             f"the mean errors x / y below the paper's {PAPER_TABLE_1['mean_error_x_m']} / "
+             f"{PAPER_TABLE_1['mean_error_y_m']} m on every draw. Share of each beacon's ranges whose line of sight "
+             "is blocked on this drive: " + ", ".join(f"{md(b)} {v:.0%}" for b, v in sweep["blocked_share"].items()) + ".",
+             "", "| parameter | value | " + " | ".join(md(b) for b in beacons) + " | holds | Table 1 (x / y, m) |",
+             "|---|---|" + "---|" * len(beacons) + "---|---|"]
+    said = []
+    for name in UWB_SWEEP:
+        entry = sweep[name]
+        for p in entry["points"]:
+            mark = " (the model's)" if p["value"] == entry["default"] else ""
+            cells = " | ".join(f"{p['per_beacon'][b]['mean_m']:.3f} ({p['per_beacon'][b]['worst_m']:.3f})"
+                               if p["per_beacon"][b]["worst_m"] is not None else "✗" for b in beacons)
+            table1 = ("✗" if p["mean_error_x_m"] is None or p["mean_error_y_m"] is None
+                      else f"{p['mean_error_x_m']:.3f} / {p['mean_error_y_m']:.3f}")
+            lines.append(f"| {entry['label']} | {p['value']:g}{mark} | {cells} | {'yes' if p['holds'] else 'no'} | "
+                         f"{table1} |")
+        stop, paper = entry["stops_holding"], entry["stops_beating_paper"]
+        within = (f"every beacon within {sweep['within_m']:g} m up to {_before(entry, stop)}, not from {stop:g}"
+                  if stop is not None else f"every beacon within {sweep['within_m']:g} m at every value tried "
+                  f"(up to {entry['points'][-1]['value']:g})")
+        table1 = (f"up to {_before(entry, paper)}, not from {paper:g}" if paper is not None else "at every value")
+        said.append(f"- **{entry['label']}**: {within}; Table 1's errors below the paper's {table1}.")
+    return "\n".join(lines + ["", "Where the headline stops holding:", "", *said])
+
+
+def _before(entry: dict, value: float) -> str:
+    values = [p["value"] for p in entry["points"]]
+    i = values.index(value)
+    return f"{values[i - 1]:g}" if i else "(not even at the lowest value)"
+
+
+def _plot_uwb_sweep(sweep: dict, path: Path) -> None:
+    panels = []
+    for name in UWB_SWEEP:
+        entry = sweep[name]
+        beacons = sorted({b for p in entry["points"] for b in p["per_beacon"]})
+        panels.append({"label": entry["label"], "default": entry["default"], "x": [p["value"] for p in entry["points"]],
+                       "series": [{"label": f"beacon {plot_text(b)}",
+                                   "y": [_capped(p["per_beacon"][b]["mean_m"]) for p in entry["points"]],
+                                   "low": [_capped(p["per_beacon"][b]["mean_m"]) for p in entry["points"]],
+                                   "high": [_capped(p["per_beacon"][b]["worst_m"]) for p in entry["points"]]}
+                                  for b in beacons]})
+    plot_sweep(panels, path, ylabel="window error (m; mean, band to the worst draw)",
+               title=f"The test-room survey against the radio model's chosen numbers ({sweep['draws']} draws a value)",
+               hlines=[(sweep["within_m"], f"{sweep['within_m']:g} m", {"color": "tab:red", "ls": "--"})])
+
+
+def _capped(error: float | None, top: float = 1.0) -> float:
+    return top if error is None else min(error, top)
 
 
 def _beacon_result(building: Building, beacon_id: str, windows, truth) -> dict:
@@ -221,10 +410,12 @@ def _survey_job(job: tuple[str, str, int, float | None]) -> dict:
     return survey_beacon(parallel.building(source), beacon_id, seed=seed, bias_m=bias)
 
 
-def _test_room_job(job: tuple[str, int, str]) -> dict:
-    """The test-room survey on ``localization`` (for :func:`~bimnav.app.experiments.parallel.pmap`)."""
+def _test_room_job(job: tuple[str, int, str]) -> tuple[dict, list]:
+    """The test-room survey on ``localization`` (for :func:`~bimnav.app.experiments.parallel.pmap`), and
+    its radio sweeps' geometry."""
     source, seed, localization = job
-    return survey_test_room(parallel.building(source), seed=seed, localization=localization)
+    trace: list = []
+    return survey_test_room(parallel.building(source), seed=seed, localization=localization, trace=trace), trace
 
 
 def survey_across_seeds(building: Building, seeds: list[int]) -> dict:
@@ -284,15 +475,18 @@ def real_logs(root: Path | None = None) -> dict:
     return out
 
 
-def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, seeds: int = 10) -> dict:
+def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, seeds: int = 10,
+                         sweep_draws: int = 2) -> dict:
     """``bimnav experiment uwb``: summary.json, a Table-1-style Markdown section, a Fig-9-style plot,
     and a copy of the model with the beacons written back (``with_assets.ifc``); the active survey of
-    each beacon over ``seeds`` seeds (0, 1, …), and the shared real logs against the paper's plain method."""
+    each beacon over ``seeds`` seeds (0, 1, …), the shared real logs against the paper's plain method, and
+    the radio model's sensitivity sweep (``sweep_draws`` draws a value; 0: none)."""
     from bimnav.ifc.assets import write_assets
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    summary, on_truth = parallel.pmap(_test_room_job, [(str(building.source), seed, "bridge"),
-                                                       (str(building.source), seed, "truth")], label="test-room surveys")
+    (summary, trace), (on_truth, _) = parallel.pmap(_test_room_job, [(str(building.source), seed, "bridge"),
+                                                                     (str(building.source), seed, "truth")],
+                                                    label="test-room surveys")
     summary["on_true_poses"] = {k: on_truth[k] for k in ("mean_error_x_m", "mean_error_y_m", "bias_m")}
     summary["survey_seeds"] = survey_across_seeds(building, list(range(seeds)))
     calibration = summary["survey_seeds"]["calibration_m"]
@@ -305,6 +499,13 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, se
     summary["detected_at"] = datetime.now(UTC).isoformat(timespec="seconds")
     write_assets(building.source, out_dir / "with_assets.ifc", found_assets(building, summary))
     _plot_fig9(building, summary, out_dir / "uwb_fig9.png")
+    sweep_text = ""
+    if sweep_draws:
+        truth = {b.id: b.position_m for b in layout.BEACONS}  # the world's beacons, in its order
+        summary["sensitivity"] = uwb_sensitivity(building, trace, truth, draws=sweep_draws)
+        _plot_uwb_sweep(summary["sensitivity"], out_dir / "uwb_sensitivity.png")
+        sweep_text = ("\n\n" + _uwb_sweep_text(summary["sensitivity"])
+                      + "\n\n![error per beacon against each radio parameter](uwb_sensitivity.png)\n")
     rows = ["| beacon | mean err x (m) | min | max | mean err y (m) | min | max | mean dist (m) | min | max |",
             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in summary["beacons"]:
@@ -329,7 +530,8 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, se
           "`uwb-calibrate` does, on another beacon at a known position: A2, or A3 for A2):\n\n"
           "| beacon | result | error (m) | windows | robot time (s) | collisions |\n|---|---|---|---|---|---|\n"
           + "\n".join(_survey_row(r) for r in summary["active_survey"]) + "\n\n"
-          + _seeds_section(summary["survey_seeds"]) + _real_logs_section(summary["real_logs"]), summary, paper=PAPER)
+          + _seeds_section(summary["survey_seeds"]) + _real_logs_section(summary["real_logs"]) + sweep_text,
+        summary, paper=PAPER)
     return summary
 
 
