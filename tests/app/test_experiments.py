@@ -97,7 +97,7 @@ def test_missions_between_random_rooms_of_real_floors_succeed_where_the_grid_joi
         assert entry["collisions"] == 0
     assert all(r["start"].startswith("R-") and r["goal"].startswith("R-")  # 04.ifc's derived rooms' names
                for r in summary["buildings"]["04"]["runs_detail"])
-    assert "Office_A_20110811.ifc" in (tmp_path / "missions.md").read_text()
+    assert "Office\\_A\\_20110811.ifc" in (tmp_path / "missions.md").read_text()  # as Markdown shows a name
 
 
 def test_random_pairs_lie_on_one_storey_and_are_joined_on_the_grid(load_real):
