@@ -25,6 +25,12 @@ from bimnav.building import Building
 T = TypeVar("T")
 R = TypeVar("R")
 _pool: ProcessPoolExecutor | None = None
+_worker_cpu_s = 0.0  # the processor time the workers spent on runs handed to them
+
+
+def cpu_s() -> float:
+    """The processor time spent so far by this process and, on its behalf, by the workers."""
+    return time.process_time() + _worker_cpu_s
 
 
 def cores() -> int:
@@ -69,14 +75,20 @@ def pmap(fn: Callable[[T], R], jobs: Iterable[T], *, label: str = "") -> list[R]
                 results.append(fn(job))
                 bar.update()
         else:
-            futures = [_pool.submit(fn, job) for job in jobs]
+            global _worker_cpu_s
+            futures = [_pool.submit(_timed, fn, job) for job in jobs]
             for future in as_completed(futures):
-                future.result()  # the first run that failed stops the rest
+                _worker_cpu_s += future.result()[1]  # the first run that failed stops the rest
                 bar.update()
-            results = [future.result() for future in futures]
+            results = [future.result()[0] for future in futures]
     if label:
         print(f"      {label}: {len(jobs)} runs in {time.perf_counter() - started:.0f} s", file=sys.stderr, flush=True)
     return results
+
+
+def _timed(fn: Callable[[T], R], job: T) -> tuple[R, float]:
+    started = time.process_time()
+    return fn(job), time.process_time() - started
 
 
 @functools.cache

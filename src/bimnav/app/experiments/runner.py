@@ -59,19 +59,23 @@ def run_all(out_dir: Path, **options) -> dict:
     the time each took and the machine's load are printed and kept (``summary.json``'s ``wall_time_s``,
     ``machine``)."""
     times: dict[str, float] = {}
+    cpu: dict[str, float] = {}
     with parallel.workers() as count:
         print(f"on {count} process{'es' if count > 1 else ''}; load average {os.getloadavg()[0]:.1f}",
               file=sys.stderr, flush=True)
         for number, name in enumerate(NAMES, start=1):
             print(f"[{number}/{len(NAMES)}] {name}…", file=sys.stderr, flush=True)
-            started = time.perf_counter()
+            started, processor = time.perf_counter(), parallel.cpu_s()
             run_experiment(name, out_dir / name, **options)
             times[name] = round(time.perf_counter() - started, 1)
-            print(f"      done in {times[name]:.0f} s (load average {os.getloadavg()[0]:.1f})", file=sys.stderr,
-                  flush=True)
+            cpu[name] = round(parallel.cpu_s() - processor, 1)
+            print(f"      done in {times[name]:.0f} s, {cpu[name]:.0f} s of processor time (load average "
+                  f"{os.getloadavg()[0]:.1f})", file=sys.stderr, flush=True)
     times["total"] = round(sum(times.values()), 1)
+    cpu["total"] = round(sum(cpu.values()), 1)
     return assemble(out_dir, times, machine={"processes": count, "cores": len(os.sched_getaffinity(0)),
-                                             "load_average_at_end": round(os.getloadavg()[1], 1)})
+                                             "load_average_at_end": round(os.getloadavg()[1], 1),
+                                             "processor_time_s": cpu})
 
 
 def assemble(out_dir: Path, times: dict[str, float] | None = None, machine: dict | None = None) -> dict:
@@ -99,6 +103,8 @@ def assemble(out_dir: Path, times: dict[str, float] | None = None, machine: dict
     if machine:
         walls += (f"; {machine['processes']} processes on {machine['cores']} cores, load average "
                   f"{machine['load_average_at_end']:g} over the last 5 minutes")
+        if machine.get("processor_time_s"):
+            walls += f"; processor time {machine['processor_time_s']['total']:.0f} s in all"
     header = ("# bimnav: the paper's results, reproduced in the digital twin\n\n"
               "Gomes Braga et al. 2025, *Intuitive BIM-aided robotic navigation and assets localization with "
               "semantic user interfaces*. Every number below was computed by `bimnav experiment all`"
