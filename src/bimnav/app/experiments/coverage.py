@@ -11,23 +11,27 @@ minute; the driven trip of the figure is replayed too, to show how close the two
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from bimnav.app.experiments import parallel
 from bimnav.app.experiments.report import (
     OFFICE_A,
     OFFICE_A_TRIP,
     demo_model,
     find_model,
     headline,
+    plot_text,
     show,
     spread,
     write_section,
 )
 from bimnav.app.preview import write_preview
+from bimnav.app.text import markdown_text as md
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.navigation import Site
@@ -117,14 +121,30 @@ def storey_round_trips(building: Building, start: str, *, goals: int | None = No
     first so many (a test's)."""
     here = building.space(start)
     rooms = [s for s in building.spaces_on(here.storey or "") if s.id != here.id and s.area_m2 >= MIN_AREA_M2]
-    template = Site(building)
-    grid = template.grid(here.storey)
+    modes = ("basic", "semantic")
+    jobs = [(str(building.source), here.id, space.id, mode) for space in rooms[:goals] for mode in modes]
+    done = iter(parallel.pmap(_replay_job, jobs, label=f"round trips replayed from {plot_text(here.label)}"))
+    return [{"goal": space.label, **{mode: next(done) for mode in modes}} for space in rooms[:goals]]
+
+
+@functools.cache
+def _storey_grid(source: str, storey: str | None):
+    """A storey's occupancy grid, built once per process (the replays change nothing on it)."""
+    template = Site(parallel.building(source))
+    grid = template.grid(storey)
     template.close()
-    pairs = []
-    for space in rooms[:goals]:
-        runs = {mode: replayed_round_trip(building, here.id, space.id, mode, grid=grid) for mode in ("basic", "semantic")}
-        pairs.append({"goal": space.label, **runs})
-    return pairs
+    return grid
+
+
+def _replay_job(job: tuple[str, str, str, str]) -> dict:
+    source, start, goal, mode = job
+    building = parallel.building(source)
+    return replayed_round_trip(building, start, goal, mode, grid=_storey_grid(source, building.space(start).storey))
+
+
+def _round_trip_job(job: tuple[str, str, str, str]) -> dict:
+    source, start, goal, mode = job
+    return round_trip(parallel.building(source), start, goal, mode)
 
 
 def _storey_summary(pairs: list[dict]) -> dict:
@@ -186,28 +206,30 @@ def _plot_storey(pairs: list[dict], path: Path, title: str) -> None:
 def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goals: int | None = None) -> dict:
     """Fig. 12 driven on one pair per building, and replayed from its start to every room of the storey
     (``goals``: only the first so many rooms; 0: no replay at all, the driven figure alone)."""
-    from bimnav.ifc import load_building
-
     out_dir.mkdir(parents=True, exist_ok=True)
     cases = [("demo", demo_model(out_dir), "CORRIDOR OUEST", "CORRIDOR EST")]
     office_a = office_a or find_model(OFFICE_A)
     summary: dict = {"buildings": {}}
     lines = ["## Return-trip coverage, A* against the semantic planner (paper Fig. 12)", ""]
     if office_a is not None and office_a.exists():
-        office = load_building(office_a)
+        office = parallel.building(str(office_a))  # read once for every experiment of the run
         cases.append(("office_a", office, *OFFICE_A_TRIP))
     else:
         summary["skipped"] = f"{OFFICE_A} not found (pass --office-a PATH)"
         lines += [f"*Office_A skipped: {summary['skipped']}.*", ""]
+    driven = iter(parallel.pmap(_round_trip_job, [(str(building.source), start, goal, mode)
+                                                  for _, building, start, goal in cases for mode in ("basic", "semantic")],
+                                label="round trips driven"))
     for key, building, start, goal in cases:
-        runs = {mode: round_trip(building, start, goal, mode) for mode in ("basic", "semantic")}
+        runs = {mode: next(driven) for mode in ("basic", "semantic")}
         basic, semantic = runs["basic"], runs["semantic"]
         entry = {"building": building.name, "start": building.space(start).label, "goal": building.space(goal).label}
         for mode, r in runs.items():
             entry[mode] = {k: v for k, v in r.items() if k not in ("trail", "grid")}
         entry["area_gain_m2"] = round(semantic["explored_area_m2"] - basic["explored_area_m2"], 1)
         summary["buildings"][key] = entry
-        lines += [f"### {building.name}: {entry['start']} → {entry['goal']} → {entry['start']}", "",
+        names = {k: md(entry[k]) for k in ("building", "start", "goal")}  # the model's text, shown as text
+        lines += [f"### {names['building']}: {names['start']} → {names['goal']} → {names['start']}", "",
                   "| planner | outcomes | explored area (m²) | distance (m) | time (s) | rooms |",
                   "|---|---|---|---|---|---|"]
         for mode, label in (("basic", "A*"), ("semantic", "semantic")):
@@ -219,7 +241,7 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goal
         write_preview(out_dir / picture, building, semantic["grid"],
                       routes=[(basic["trail"], "red", "A* there and back"),
                               (semantic["trail"], "gold", "semantic there and back")],
-                      title=f"{building.name}: round trips")
+                      title=f"{plot_text(building.name)}: round trips")
         lines += [f"![{key} round trips]({picture})", ""]
         if goals == 0:
             continue
@@ -235,11 +257,13 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goal
         pairs = storey_round_trips(building, building.space(start).id, goals=goals)
         storey = _storey_summary(pairs)
         entry["storey"] = storey | {"pairs_detail": pairs}
-        label = building.storey(building.space(start).storey or "").name
+        storey_name = building.storey(building.space(start).storey or "").name
+        label = md(storey_name)
         picture = f"coverage_{key}_storey.png"
-        _plot_storey(pairs, out_dir / picture, f"{building.name}, {label}: round trips from {entry['start']} "
+        _plot_storey(pairs, out_dir / picture, f"{plot_text(building.name)}, {plot_text(storey_name)}: round trips from "
+                                                   f"{plot_text(entry['start'])} "
                                                    f"to each room ({storey['scored']} rooms)")
-        lines += [f"**Every room of {label} as the goal** (round trips from {entry['start']}, planned and replayed, "
+        lines += [f"**Every room of {label} as the goal** (round trips from {names['start']}, planned and replayed, "
                   f"{storey['scored']} of {storey['pairs']} rooms of ≥ {MIN_AREA_M2:g} m² reached in both modes; mean "
                   "[95 % interval], worst room):", "",
                   "| | A* | semantic | semantic − A* |", "|---|---|---|---|",
@@ -255,7 +279,7 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goal
             g, area, extra = storey["area_per_m_gain"], storey["area_gain_m2"], storey["extra_distance_m"]
             more, scored, new_room = storey["semantic_more_per_m"], storey["scored"], storey["semantic_return_new_room"]
             summary["headline"] = [
-                headline(f"Fig. 12 ({key}, {entry['start']} → {entry['goal']} and back): floor seen, semantic − A*",
+                headline(f"Fig. 12 ({key}, {names['start']} → {names['goal']} and back): floor seen, semantic − A*",
                          "more (paths shown, no number)", f"{entry['area_gain_m2']:+.1f} m² (one pair, one seed)",
                          f"yes, by driving {semantic['distance_m']:.0f} m against {basic['distance_m']:.0f} m"),
                 headline(f"Fig. 12 over every room of {label} ({key}) as the goal: floor seen, semantic − A*",

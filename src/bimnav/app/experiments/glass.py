@@ -22,7 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from bimnav.app.experiments.report import headline, show, spread, write_section
+from bimnav.app.experiments import parallel
+from bimnav.app.experiments.report import headline, plot_sweep, show, spread, write_section
 from bimnav.building import Building
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
@@ -96,8 +97,18 @@ def glass_mission(building: Building, mode: str, seed: int, sensors: SensorSpec 
     }
 
 
+def _mission_job(job: tuple[str, str, int, dict | None]) -> dict:
+    """One :func:`glass_mission` (for :func:`~bimnav.app.experiments.parallel.pmap`): the model's file, the
+    mode, the seed, the glass model's numbers that differ from the simulator's."""
+    source, mode, seed, changed = job
+    return glass_mission(parallel.building(source), mode, seed,
+                         dataclasses.replace(SensorSpec(), **changed) if changed else None)
+
+
 def run_glass_experiment(building: Building, *, seeds: int = 10) -> dict:
-    runs = {mode: [glass_mission(building, mode, seed) for seed in range(seeds)] for mode in MODES}
+    jobs = [(str(building.source), mode, seed, None) for mode in MODES for seed in range(seeds)]
+    done = iter(parallel.pmap(_mission_job, jobs, label="glass missions"))
+    runs = {mode: [next(done) for _ in range(seeds)] for mode in MODES}
     summary = {}
     for mode, results in runs.items():
         summary[mode] = {
@@ -120,15 +131,18 @@ def glass_sensitivity(building: Building, *, seeds: int = 1, base: dict | None =
     ratio (bridge ÷ filter), the filter's jumps."""
     default = SensorSpec()
     out: dict = {"seeds": seeds}
-    for name, (lower, higher) in GLASS_SWEEP.items():
+    values = {name: (lower, getattr(default, name), higher) for name, (lower, higher) in GLASS_SWEEP.items()}
+    jobs = [(str(building.source), mode, seed, {name: value}) for name, tried in values.items() for value in tried
+            if not (value == getattr(default, name) and base is not None) for mode in ("pf", "bridge")
+            for seed in range(seeds)]
+    done = iter(parallel.pmap(_mission_job, jobs, label="glass sweep missions"))
+    for name in GLASS_SWEEP:
         points = []
-        for value in (lower, getattr(default, name), higher):
+        for value in values[name]:
             if value == getattr(default, name) and base is not None:
                 runs = {mode: base[mode][:seeds] for mode in ("pf", "bridge")}
             else:
-                sensors = dataclasses.replace(default, **{name: value})  # type: ignore[arg-type]
-                runs = {mode: [glass_mission(building, mode, seed, sensors) for seed in range(seeds)]
-                        for mode in ("pf", "bridge")}
+                runs = {mode: [next(done) for _ in range(seeds)] for mode in ("pf", "bridge")}
             pf = [r["rmse_glass_m"] or 0.0 for r in runs["pf"]]
             bridge = [r["rmse_glass_m"] or 0.0 for r in runs["bridge"]]
             points.append({"value": value, "pf_rmse_glass_m": float(np.mean(pf)),
@@ -142,26 +156,14 @@ def glass_sensitivity(building: Building, *, seeds: int = 1, base: dict | None =
 
 
 def _plot_sensitivity(sweep: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    names = [k for k in GLASS_SWEEP if k in sweep]
-    fig, axes = plt.subplots(1, len(names), figsize=(3.4 * len(names), 3.4), sharey=True)
-    for ax, name in zip(np.atleast_1d(axes), names):
-        points = sweep[name]["points"]
-        x = [p["value"] for p in points]
-        ax.plot(x, [p["pf_rmse_glass_m"] for p in points], "o-", label="particle filter alone")
-        ax.plot(x, [p["bridge_rmse_glass_m"] for p in points], "s-", label="BIM-aware bridge")
-        ax.axvline(sweep[name]["default"], color="0.6", ls=":", label="the model's value")
-        ax.set_xlabel(name.removeprefix("glass_"))
-    np.atleast_1d(axes)[0].set_ylabel("RMSE along the glass (m)")
-    np.atleast_1d(axes)[0].legend(fontsize=7)
-    fig.suptitle(f"Fig. 10's headline against the lidar glass model's chosen numbers ({sweep['seeds']} seed(s))")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    panels = [{"label": name.removeprefix("glass_"), "default": sweep[name]["default"],
+               "x": [p["value"] for p in sweep[name]["points"]],
+               "series": [{"label": "particle filter alone", "y": [p["pf_rmse_glass_m"] for p in sweep[name]["points"]]},
+                          {"label": "BIM-aware bridge", "style": "s-",
+                           "y": [p["bridge_rmse_glass_m"] for p in sweep[name]["points"]]}]}
+              for name in GLASS_SWEEP if name in sweep]
+    plot_sweep(panels, path, ylabel="RMSE along the glass (m)",
+               title=f"Fig. 10's headline against the lidar glass model's chosen numbers ({sweep['seeds']} seed(s))")
 
 
 def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10, sweep_seeds: int = 1) -> dict:

@@ -12,13 +12,16 @@ study (`bimnav study analyze`).
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from bimnav.app.experiments.report import demo_model, headline, show, spread, write_section
+from bimnav.app.experiments import parallel
+from bimnav.app.experiments.report import demo_model, headline, plot_sweep, show, spread, write_section
 from bimnav.app.study import StudyLog, analyze, format_tables, read_log
+from bimnav.app.text import markdown_text as md
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.building import demo as layout
@@ -144,6 +147,14 @@ def operator_run(building: Building, mode: str, participant: int, log: StudyLog,
             "think_mean_s": think, "distance_m": report.distance_m,
             "clicks": sum(1 for row in log.rows if row[0] == pid and row[1] == mode and row[3] == "click"),
             "finished": not failed, "failed_legs": failed, "legs": legs_done}
+
+
+def _operator_job(job: tuple[str, str, int, OperatorModel]) -> tuple[dict, list[tuple]]:
+    """One operator's run in one mode (for :func:`~bimnav.app.experiments.parallel.pmap`): the run and its
+    rows of the log."""
+    source, mode, participant, model = job
+    log = StudyLog()
+    return operator_run(parallel.building(source), mode, participant, log, seed=participant, model=model), log.rows
 
 
 def _detour(runtime, space, target, hazard: str, rng, click) -> list[tuple[float, float]]:
@@ -273,11 +284,12 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
     model = model or OperatorModel(notice_hazard_p=NOTICE_HAZARD_P, retry_p=RETRY_P)
     building = demo_model(out_dir)
     log = StudyLog()
+    jobs = [(str(building.source), mode, participant, model) for participant in range(operators)
+            for mode in (("semantic", "basic") if participant % 2 else ("basic", "semantic"))]
     runs = []
-    for participant in range(operators):
-        order = ("semantic", "basic") if participant % 2 else ("basic", "semantic")
-        for mode in order:
-            runs.append(operator_run(building, mode, participant, log, seed=participant, model=model))
+    for run, logged in parallel.pmap(_operator_job, jobs, label="operators' runs"):  # as one process logs them
+        runs.append(run)
+        log.rows.extend(logged)
     (out_dir / "study_simulated.csv").write_text(log.csv())
     analysis = analyze(read_log(out_dir / "study_simulated.csv"))  # as `bimnav study analyze` reads it
     crossed = {m: float(np.mean([r["hazard_crossings"] > 0 for r in runs if r["mode"] == m])) for m in ("basic", "semantic")}
@@ -330,7 +342,7 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
         rows.append(f"| {m} | " + " | ".join(show(parts[m][k], d) for k, d in (("clicks", 1), ("think_s", 1),
                     ("drive_s", 1), ("distance_m", 1), ("speed_mps", 3))) + " |")
     leg_rows = ["| leg | semantic route (m) | A* (m) | A* crosses HALL CENTRAL | A* keeping out (m) |", "|---|---|---|---|---|"]
-    leg_rows += [f"| {leg['leg']} | {leg['semantic_m']:.1f} | {leg['astar_m']:.1f} | "
+    leg_rows += [f"| {md(leg['leg'], max_chars=250)} | {leg['semantic_m']:.1f} | {leg['astar_m']:.1f} | "
                  f"{'yes' if leg['astar_crosses'] else 'no'} | {leg['astar_keepout_m']:.1f} |" for leg in legs]
     total = {k: sum(leg[k] for leg in legs) for k in ("semantic_m", "astar_m", "astar_keepout_m")}
     text = ["## The user study with simulated operators (paper Tables 2–3)", "",
@@ -343,8 +355,8 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
             *[f"- {line}" for line in model.disclosed()], "",
             f"Runs not finished (a leg failed or timed out; logged without a completion time, left out of Table 3): "
             f"basic {len(unfinished['basic'])}, semantic {len(unfinished['semantic'])}"
-            + "".join(f"\n- {m}: {u}" for m in unfinished for u in unfinished[m]), "",
-            "```", format_tables(analysis), "```", "",
+            + "".join(f"\n- {m}: {md(u, max_chars=600)}" for m in unfinished for u in unfinished[m]), "",
+            *_fenced(format_tables(analysis)), "",
             f"Completion time, semantic − basic: {show(time_diff, 1, ' s')}; explored area, semantic − basic: "
             f"{show(area_diff, 1, ' m²')}.",
             f"Runs whose path crossed HALL CENTRAL: basic {crossed['basic']:.0%}, semantic {crossed['semantic']:.0%}.",
@@ -372,6 +384,13 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
         _plot_sweep(sweep, out_dir / "study_sensitivity.png")
     _plot(analysis, runs, out_dir / "study_tables.png")
     return write_section(out_dir, "study", "\n".join(text), summary, paper=PAPER)
+
+
+def _fenced(text: str) -> list[str]:
+    """``text`` as a Markdown code block whose fence no backtick run inside it can close."""
+    longest = max((len(run) for run in re.findall(r"`+", text)), default=0)
+    fence = "`" * max(3, longest + 1)
+    return [fence, text, fence]
 
 
 def _agree(paper: float, ours: dict, otherwise: str) -> str:
@@ -426,29 +445,14 @@ def _sweep_text(sweep: dict) -> str:
 
 
 def _plot_sweep(sweep: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    keys = [k for k in ("think_scale", "retry_p", "semantic_slip_p", "notice_hazard_p") if k in sweep]
-    fig, axes = plt.subplots(1, len(keys), figsize=(4 * len(keys), 3.6), sharey=True)
-    for ax, key in zip(np.atleast_1d(axes), keys):
-        entry = sweep[key]
-        x = entry["x"]
-        ax.fill_between(x, [y["low"] for y in entry["y"]], [y["high"] for y in entry["y"]], alpha=0.25,
-                        label="95 % interval")
-        ax.plot(x, [y["mean"] for y in entry["y"]], "o-", label="semantic − basic, mean")
-        ax.axhline(0.0, color="0.3", lw=0.8)
-        ax.axhline(sweep["paper_s"], color="tab:green", ls="--", label="the paper (−47 s)")
-        ax.set_xlabel(entry["label"])
-        ax.set_title(entry["label"])
-    np.atleast_1d(axes)[0].set_ylabel("completion time, semantic − basic (s)")
-    np.atleast_1d(axes)[0].legend(fontsize=8)
-    fig.suptitle(f"Table 3's headline against the operator model's chosen parameters ({sweep['operators']} operators)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    panels = [{"label": sweep[key]["label"], "title": sweep[key]["label"], "x": sweep[key]["x"],
+               "series": [{"label": "semantic − basic, mean", "y": [y["mean"] for y in sweep[key]["y"]],
+                           "low": [y["low"] for y in sweep[key]["y"]], "high": [y["high"] for y in sweep[key]["y"]]}]}
+              for key in ("think_scale", "retry_p", "semantic_slip_p", "notice_hazard_p") if key in sweep]
+    plot_sweep(panels, path, ylabel="completion time, semantic − basic (s)",
+               title=f"Table 3's headline against the operator model's chosen parameters ({sweep['operators']} operators)",
+               hlines=[(0.0, "_nolegend_", {"color": "0.3", "lw": 0.8}),
+                       (sweep["paper_s"], "the paper (−47 s)", {"color": "tab:green", "ls": "--"})])
 
 
 def _plot(analysis: dict, runs: list[dict], path: Path) -> None:
