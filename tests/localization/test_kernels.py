@@ -12,10 +12,12 @@ from bimnav.localization.particle_filter import _bin_keys
 
 
 @njit(cache=True)
-def _likelihood_one_particle_at_a_time(particles, pz_cubed, res, ox, oy, ranges, angles, max_range, off_map):
-    """The likelihood field kernel as it was before beams went outermost (the reference)."""
+def _likelihood_one_particle_at_a_time(particles, field, res, ox, oy, ranges, angles, max_range, off_map):
+    """The likelihood field kernel as it was before beams went outermost (the reference), reading the
+    field as it is now: pz³ for a beam come in by the nearest surface, for one gone through, and the
+    gradient that tells them."""
     n = particles.shape[0]
-    rows, cols = pz_cubed.shape
+    rows, cols = field.shape[0], field.shape[1]
     out = np.empty(n)
     m = ranges.shape[0]
     bx = np.empty(m)
@@ -32,10 +34,12 @@ def _likelihood_one_particle_at_a_time(particles, pz_cubed, res, ox, oy, ranges,
         c, s = math.cos(particles[i, 2]), math.sin(particles[i, 2])
         p = 1.0
         for k in range(used):
-            cx = int(math.floor((x + c * bx[k] - s * by[k] - ox) * inv))
-            cy = int(math.floor((y + s * bx[k] + c * by[k] - oy) * inv))
+            wx, wy = c * bx[k] - s * by[k], s * bx[k] + c * by[k]
+            cx = int(math.floor((x + wx - ox) * inv))
+            cy = int(math.floor((y + wy - oy) * inv))
             if 0 <= cx < cols and 0 <= cy < rows:
-                p += pz_cubed[cy, cx]
+                through = wx * field[cy, cx, 2] + wy * field[cy, cx, 3] > 0.0
+                p += field[cy, cx, 1] if through else field[cy, cx, 0]
             else:
                 p += off_map
         out[i] = p
@@ -44,7 +48,10 @@ def _likelihood_one_particle_at_a_time(particles, pz_cubed, res, ox, oy, ranges,
 
 def _case(seed):
     rng = np.random.default_rng(seed)
-    field = rng.random((120, 200)).astype(np.float32) ** 3
+    field = np.empty((120, 200, 4), np.float32)
+    field[..., :2] = rng.random((120, 200, 2)) ** 3
+    heading = rng.uniform(-math.pi, math.pi, (120, 200))
+    field[..., 2], field[..., 3] = np.cos(heading), np.sin(heading)
     # a tracking cloud, a spread one, and particles off the map on every side
     particles = np.vstack([
         np.column_stack([rng.normal(5.0, 0.3, 700), rng.normal(3.0, 0.3, 700), rng.normal(0.4, 0.2, 700)]),

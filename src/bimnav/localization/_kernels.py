@@ -9,14 +9,16 @@ from numba import njit
 
 
 @njit(cache=True)
-def likelihood_weights(particles, pz_cubed, res, ox, oy, ranges, angles, max_range, off_map):
+def likelihood_weights(particles, field, res, ox, oy, ranges, angles, max_range, off_map):
     """AMCL's likelihood field model (Thrun et al., Probabilistic Robotics §6.4, as Nav2 AMCL
     combines it): for each particle, p = 1 + Σ pz³ over the beams, with
     pz = z_hit · exp(−d² / 2σ²) + z_rand / max_range, d the distance from the beam's end to the
-    nearest obstacle — precomputed per cell as ``pz_cubed`` (``off_map`` beyond the map). Beams at
-    maximum range say nothing and are skipped."""
+    obstacle surface it came in by — precomputed per cell in ``field`` (rows × cols × 4: pz³ for a
+    beam come in by the nearest surface, pz³ for one gone through it, and the unit gradient of the
+    signed distance; a beam whose direction runs along the gradient has gone through), ``off_map``
+    beyond the map. Beams at maximum range say nothing and are skipped."""
     n = particles.shape[0]
-    rows, cols = pz_cubed.shape
+    rows, cols = field.shape[0], field.shape[1]
     out = np.empty(n)
     m = ranges.shape[0]
     bx = np.empty(m)
@@ -41,18 +43,26 @@ def likelihood_weights(particles, pz_cubed, res, ox, oy, ranges, angles, max_ran
     # so the compiler runs it on vectors), then the lookups. Each particle still adds its beams in
     # beam order, so its weight is the same to the bit as one particle's beams summed at a time.
     # (A cell index from truncation is its floor: only ends at or past the map's origin are looked up.)
-    flat = pz_cubed.ravel()
+    flat = field.reshape((rows * cols, 4))
     cell = np.empty(n, np.int64)
+    wx = np.empty(n)
+    wy = np.empty(n)
     for k in range(used):
         ex, ey = bx[k], by[k]
         for i in range(n):
-            fx = (xs[i] + cos_yaw[i] * ex - sin_yaw[i] * ey - ox) * inv
-            fy = (ys[i] + sin_yaw[i] * ex + cos_yaw[i] * ey - oy) * inv
+            wx[i] = cos_yaw[i] * ex - sin_yaw[i] * ey  # the beam in the map's frame
+            wy[i] = sin_yaw[i] * ex + cos_yaw[i] * ey
+            fx = (xs[i] + wx[i] - ox) * inv
+            fy = (ys[i] + wy[i] - oy) * inv
             inside = (fx >= 0.0) & (fx < cols) & (fy >= 0.0) & (fy < rows)
             cell[i] = np.int64(fy) * cols + np.int64(fx) if inside else -1
         for i in range(n):
             j = cell[i]
-            out[i] += flat[j] if j >= 0 else off_map
+            if j >= 0:
+                through = wx[i] * flat[j, 2] + wy[i] * flat[j, 3] > 0.0
+                out[i] += flat[j, 1] if through else flat[j, 0]
+            else:
+                out[i] += off_map
     return out
 
 
@@ -117,3 +127,4 @@ def occupied_bins(particles, weights, threshold):
                 table[slot] = key
                 count += 1
     return count
+

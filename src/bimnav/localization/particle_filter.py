@@ -44,6 +44,7 @@ CLUSTER_YAW_RAD = 0.6
 # a global cloud has gathered when its strongest cluster holds this much weight (at Nav2's alphas a
 # tracking cloud is some 0.3 m and 0.2 rad wide: a tenth of it lies outside the cluster's bounds)
 GATHERED_SHARE = 0.8
+THICK_M = 1.0  # walls up to this thick are told from solid blocks by the likelihood field
 MATCH_M = 0.3  # a beam ending this close to a surface of the map is explained by it (some 1.5 sigma_hit)
 
 
@@ -60,12 +61,41 @@ class ParticleFilter:
         # centres and calls every cell of a wall 0, so a pose pushed towards the nearer wall, its beams'
         # ends sinking into it, costs nothing — a bias of up to a wall's thickness)
         half = frame.resolution_m / 2
-        outside = ndimage.distance_transform_edt(~grid.occupied) * frame.resolution_m - half
-        inside = ndimage.distance_transform_edt(grid.occupied) * frame.resolution_m - half
-        self.distance = np.clip(np.where(grid.occupied, inside, outside), 0.0, config.field_clip_m)
+        occupied = grid.occupied
+        out_cells, nearest_wall = ndimage.distance_transform_edt(~occupied, return_indices=True)
+        in_cells, nearest_free = ndimage.distance_transform_edt(occupied, return_indices=True)
+        outside = out_cells * frame.resolution_m - half
+        inside = in_cells * frame.resolution_m - half
+        self.distance = np.clip(np.where(occupied, inside, outside), 0.0, config.field_clip_m)
+        # … but measured from the surface the beam came in by. The nearest surface of a beam's end is
+        # not always that one: past the middle of a wall it is the wall's far side, and beyond the wall
+        # the far side again — so a pose a wall's thickness short of the truth, every beam on that wall
+        # ending just past its far side, would fit as well as the truth (a second mode, a thin wall's
+        # ghost: AMCL's field has it too). Which side a beam came in by, the direction of the nearest
+        # surface tells: an end whose beam runs away from it (its direction against the signed
+        # distance's gradient, which points out of walls and away from them) has gone through. Such
+        # an end lies the wall's thickness less its distance inside (or plus its distance beyond) past
+        # the surface the beam entered by, measured along the wall's normal.
+        rows_idx, cols_idx = np.indices(occupied.shape)
+        near_r = np.where(occupied, nearest_free[0], nearest_wall[0])
+        near_c = np.where(occupied, nearest_free[1], nearest_wall[1])
+        sign = np.where(occupied, 1.0, -1.0)  # out of a wall: towards its nearest free cell; else away from the wall
+        gy = sign * (near_r - rows_idx)
+        gx = sign * (near_c - cols_idx)
+        norm = np.hypot(gx, gy)
+        norm[norm == 0] = 1.0
+        # a wall's thickness at each of its cells: twice the deepest inside distance near it (walls up
+        # to THICK_M are measured; a thicker block is as good as solid)
+        reach = int(round(THICK_M / 2 / frame.resolution_m))
+        thickness = 2 * ndimage.maximum_filter(in_cells, size=2 * reach + 1) * frame.resolution_m
+        thickness_near = np.where(occupied, thickness, thickness[nearest_wall[0], nearest_wall[1]])
+        through = np.where(occupied, thickness_near - inside, thickness_near + outside)
+        through = np.clip(through, self.distance, config.field_clip_m)
         # the likelihood field itself, per cell, as AMCL precomputes it: pz³ for a beam ending there
-        # (single precision: half the memory the beams' random lookups go through, twice as fast)
-        self.pz_cubed = (self._pz(self.distance) ** 3).astype(np.float32)
+        # (single precision: half the memory the beams' random lookups go through, twice as fast), for
+        # a beam come in by the nearest surface and for one gone through, and the direction telling them
+        self.field = np.ascontiguousarray(np.stack(
+            [self._pz(self.distance) ** 3, self._pz(through) ** 3, gx / norm, gy / norm], axis=-1).astype(np.float32))
         self._off_map = float(self._pz(np.array(config.field_clip_m)) ** 3)
         self.free_cells = np.argwhere(~(grid.occupied | grid.unknown))
         self.particles = np.zeros((config.max_particles, 3))
@@ -161,15 +191,15 @@ class ParticleFilter:
         """Weigh the particles by the scan, then resample (adaptively). Returns whether it updated."""
         if not (force or self.ready()):
             return False
-        self.move()
         c = self.config
         step = max(1, len(scan.ranges_m) // c.max_beams)
         ranges = np.ascontiguousarray(scan.ranges_m[::step], dtype=float)
         angles = np.ascontiguousarray(scan.angles_rad[::step], dtype=float)
         frame = self.grid.frame
-        likelihood = _kernels.likelihood_weights(self.particles, self.pz_cubed, frame.resolution_m, frame.origin_x_m,
-                                                 frame.origin_y_m, ranges, angles,
-                                                 min(c.laser_max_range_m, scan.range_max_m), self._off_map)
+        max_range = min(c.laser_max_range_m, scan.range_max_m)
+        self.move()
+        likelihood = _kernels.likelihood_weights(self.particles, self.field, frame.resolution_m, frame.origin_x_m,
+                                                 frame.origin_y_m, ranges, angles, max_range, self._off_map)
         weights = self.weights * likelihood
         total = weights.sum()
         mean_likelihood = float(np.mean(likelihood))
