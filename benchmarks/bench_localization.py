@@ -1,6 +1,7 @@
 """Particle filter speed: one full update (odometry motion, 60-beam likelihood field, resampling)
-with 2000 particles, bimnav's compiled kernels against a plain numpy implementation of the same
-model, side by side; and a whole mission with localization in the loop against the wall clock.
+with 2000 particles — bimnav's fused kernel (the whole update in one compiled call), its step-by-step
+reference path, and a plain numpy implementation of the same model, side by side; and a whole
+mission with localization in the loop against the wall clock.
 Goals: ≥ 2,000 updates/s on one core (issue #21); the mission ≥ 60× real time.
 
     python benchmarks/bench_localization.py [--repeat N]
@@ -52,9 +53,13 @@ def numpy_update(pf: ParticleFilter, rng, step, ranges, angles) -> None:
     cx = np.floor((p[:, :1] + ranges[ok] * np.cos(a) - frame.origin_x_m) / frame.resolution_m).astype(int)
     cy = np.floor((p[:, 1:2] + ranges[ok] * np.sin(a) - frame.origin_y_m) / frame.resolution_m).astype(int)
     inside = (cx >= 0) & (cy >= 0) & (cx < frame.cols) & (cy < frame.rows)
-    d = np.where(inside, pf.distance[np.clip(cy, 0, frame.rows - 1), np.clip(cx, 0, frame.cols - 1)], 2.0)
-    pz = c.z_hit * np.exp(-(d ** 2) / (2 * c.sigma_hit ** 2)) + c.z_rand / c.laser_max_range_m
-    w = pf.weights * (1.0 + (pz ** 3).sum(axis=1))
+    # the field's cell: the distance codes of a beam come in by the nearest surface and of one gone
+    # through it, chosen by the beam's direction against the gradient's (ParticleFilter's packing)
+    v = pf.field[np.clip(cy, 0, frame.rows - 1), np.clip(cx, 0, frame.cols - 1)].astype(np.int64)
+    heading = np.floor(a * (128 / math.pi) + 64 + 512).astype(np.int64)
+    code = np.where(((heading - (v >> 16)) & 255) < 128, (v >> 8) & 255, v & 255)
+    pz3 = np.where(inside, pf.pz_table[code], pf.pz_table[-1])
+    w = pf.weights * (1.0 + pz3.sum(axis=1))
     w /= w.sum()
     positions = (rng.uniform(0, 1.0 / n) + np.arange(n) / n)
     pf.particles = p[np.minimum(np.searchsorted(np.cumsum(w), positions), n - 1)]
@@ -74,20 +79,25 @@ def main() -> None:
     scan = sim.scan()
     config = AmclConfig(min_particles=2000, max_particles=2000)
     ours, theirs = ParticleFilter(grid, config=config, seed=1), ParticleFilter(grid, config=config, seed=1)
-    ours.initialize(Pose2D(2.0, 12.0, 0.0))
-    theirs.initialize(Pose2D(2.0, 12.0, 0.0))
+    stepwise = ParticleFilter(grid, config=config, seed=1, fused=False)
+    for pf in (ours, theirs, stepwise):
+        pf.initialize(Pose2D(2.0, 12.0, 0.0))
     ranges, angles = scan.ranges_m[::6].copy(), scan.angles_rad[::6].copy()
     rng = np.random.default_rng(2)
-    odometry = [0.0]
 
-    def bimnav_update() -> None:
-        odometry[0] += 0.26
-        ours.predict(2.0 + odometry[0], 12.0, 0.0)
-        ours.correct(scan, force=True)
+    def updater(pf: ParticleFilter):
+        odometry = [0.0]
+        pf.predict(2.0, 12.0, 0.0)
 
-    ours.predict(2.0, 12.0, 0.0)
+        def update() -> None:
+            odometry[0] += 0.26
+            pf.predict(2.0 + odometry[0], 12.0, 0.0)
+            pf.correct(scan, force=True)
+        return update
+
     medians = compare({"peer: plain numpy, same model": lambda: numpy_update(theirs, rng, (0.0, 0.26, 0.0), ranges, angles),
-                       "bimnav ParticleFilter (numba kernels)": bimnav_update}, repeat=args.repeat * 10)
+                       "bimnav, step by step (fused=False)": updater(stepwise),
+                       "bimnav ParticleFilter (one fused kernel)": updater(ours)}, repeat=args.repeat * 10)
     print("\nOne full particle-filter update, 2000 particles, 60 beams, one core")
     print(f"  {'case':<44} {'median ms':>10} {'updates/s':>10} {'ratio':>7}")
     for name, median in medians.items():

@@ -37,10 +37,9 @@ def _path(points, step_m=0.05):
 def _weights(pf, poses, scan):
     c, frame = pf.config, pf.grid.frame
     step = max(1, len(scan.ranges_m) // c.max_beams)
-    return _kernels.likelihood_weights(np.array(poses, dtype=float), pf.field, frame.resolution_m, frame.origin_x_m,
-                                       frame.origin_y_m, np.ascontiguousarray(scan.ranges_m[::step]),
-                                       np.ascontiguousarray(scan.angles_rad[::step]), c.laser_max_range_m,
-                                       pf._off_map)
+    return _kernels.likelihood_weights(np.array(poses, dtype=float), pf.field, pf.pz_table, frame.resolution_m,
+                                       frame.origin_x_m, frame.origin_y_m, np.ascontiguousarray(scan.ranges_m[::step]),
+                                       np.ascontiguousarray(scan.angles_rad[::step]), c.laser_max_range_m)
 
 
 def test_a_pose_a_walls_thickness_short_of_the_truth_does_not_fit(demo_building):
@@ -100,9 +99,10 @@ def test_an_end_past_a_wall_is_measured_from_the_side_the_beam_came_in_by(demo_b
     frame = grid.frame
     xs = np.arange(4.125, 3.4, -0.05)  # cell centres, from the near surface westwards
     cells = frame.to_cells(np.column_stack([xs, np.full(len(xs), 5.5)]))
-    field = pf.field[cells[:, 0], cells[:, 1]]
-    through = np.array([-1.0, 0.0]) @ field[:, 2:].T > 0  # a beam heading west
-    scored = np.where(through, field[:, 1], field[:, 0])
+    field = pf.field[cells[:, 0], cells[:, 1]].astype(np.int64)
+    gradient = (field >> 16) & 255  # 256ths of a turn
+    through = np.abs(gradient - 128) < 64  # within a quarter turn of west (128 of 256)
+    scored = pf.pz_table[np.where(through, (field >> 8) & 255, field & 255)]
     assert np.all(np.diff(scored) < 0)  # pz³ only falls, the deeper the end
     nearest = pf.distance[cells[:, 0], cells[:, 1]]
     assert nearest[6] < nearest[2]  # … where the nearest surface's distance had come back down

@@ -9,61 +9,81 @@ from numba import njit
 
 
 @njit(cache=True)
-def likelihood_weights(particles, field, res, ox, oy, ranges, angles, max_range, off_map):
+def likelihood_weights(particles, field, pz_table, res, ox, oy, ranges, angles, max_range):
     """AMCL's likelihood field model (Thrun et al., Probabilistic Robotics §6.4, as Nav2 AMCL
     combines it): for each particle, p = 1 + Σ pz³ over the beams, with
     pz = z_hit · exp(−d² / 2σ²) + z_rand / max_range, d the distance from the beam's end to the
-    obstacle surface it came in by — precomputed per cell in ``field`` (rows × cols × 4: pz³ for a
-    beam come in by the nearest surface, pz³ for one gone through it, and the unit gradient of the
-    signed distance; a beam whose direction runs along the gradient has gone through), ``off_map``
-    beyond the map. Beams at maximum range say nothing and are skipped."""
+    obstacle surface it came in by. ``field`` (rows × cols, 32 bits a cell) holds two distance codes,
+    bits 0–7 for a beam come in by the cell's nearest surface and 8–15 for one gone through it, and in
+    bits 16–23 the direction of the signed distance's gradient (256ths of a turn): a beam whose own
+    direction lies within a quarter turn of it has gone through. ``pz_table`` holds pz³ per code, its
+    last entry for ends beyond the map. Beams at maximum range say nothing and are skipped."""
     n = particles.shape[0]
     rows, cols = field.shape[0], field.shape[1]
+    off_map = pz_table[pz_table.shape[0] - 1]
+    turn = 256.0 / (2.0 * math.pi)
     out = np.empty(n)
     m = ranges.shape[0]
-    bx = np.empty(m)
-    by = np.empty(m)
+    # The beams' ends are placed in single precision (8 lanes a vector instead of 4; a micrometre at
+    # 40 m from the origin): each beam's end in the sensor frame, and its direction in 256ths of a turn
+    # from a quarter turn plus two whole turns before it (so that with any heading in [-2π, 2π] the
+    # truncation to an integer is its floor, and a difference under half a turn means "within a
+    # quarter turn")
+    bx = np.empty(m, np.float32)
+    by = np.empty(m, np.float32)
+    bq = np.empty(m, np.float32)
     used = 0
-    for k in range(m):  # each beam's end in the sensor frame, once
+    for k in range(m):
         if ranges[k] < max_range:
             bx[used] = ranges[k] * math.cos(angles[k])
             by[used] = ranges[k] * math.sin(angles[k])
+            bq[used] = angles[k] * turn + 64.0 + 512.0
             used += 1
-    inv = 1.0 / res
-    xs = np.empty(n)
-    ys = np.empty(n)
-    cos_yaw = np.empty(n)
-    sin_yaw = np.empty(n)
+    inv = np.float32(1.0 / res)
+    ox32, oy32 = np.float32(ox), np.float32(oy)
+    cols32, rows32, zero = np.float32(cols), np.float32(rows), np.float32(0.0)
+    xs = np.empty(n, np.float32)
+    ys = np.empty(n, np.float32)
+    cos_yaw = np.empty(n, np.float32)
+    sin_yaw = np.empty(n, np.float32)
+    yq = np.empty(n, np.float32)
     for i in range(n):
         out[i] = 1.0
         xs[i], ys[i] = particles[i, 0], particles[i, 1]
         cos_yaw[i] = math.cos(particles[i, 2])
         sin_yaw[i] = math.sin(particles[i, 2])
-    # Beam by beam over every particle, in two passes: the cells the beam's ends fall in (no branch,
-    # so the compiler runs it on vectors), then the lookups. Each particle still adds its beams in
-    # beam order, so its weight is the same to the bit as one particle's beams summed at a time.
-    # (A cell index from truncation is its floor: only ends at or past the map's origin are looked up.)
-    flat = field.reshape((rows * cols, 4))
-    cell = np.empty(n, np.int64)
-    wx = np.empty(n)
-    wy = np.empty(n)
+        yq[i] = particles[i, 2] * turn
+    # Beam by beam over every particle, in two passes: the cells the beam's ends fall in and the beam's
+    # direction (no branch, so the compiler runs it on vectors), then the lookups. Each particle still
+    # adds its beams in beam order, so its weight is the same to the bit as one particle's beams summed
+    # at a time. (A cell index from truncation is its floor: only ends at or past the map's origin are
+    # looked up.)
+    flat = field.ravel()
+    cell = np.empty(n, np.int32)
+    heading = np.empty(n, np.int32)
     for k in range(used):
-        ex, ey = bx[k], by[k]
+        ex, ey, eq = bx[k], by[k], bq[k]
         for i in range(n):
-            wx[i] = cos_yaw[i] * ex - sin_yaw[i] * ey  # the beam in the map's frame
-            wy[i] = sin_yaw[i] * ex + cos_yaw[i] * ey
-            fx = (xs[i] + wx[i] - ox) * inv
-            fy = (ys[i] + wy[i] - oy) * inv
-            inside = (fx >= 0.0) & (fx < cols) & (fy >= 0.0) & (fy < rows)
-            cell[i] = np.int64(fy) * cols + np.int64(fx) if inside else -1
+            fx = (xs[i] + cos_yaw[i] * ex - sin_yaw[i] * ey - ox32) * inv
+            fy = (ys[i] + sin_yaw[i] * ex + cos_yaw[i] * ey - oy32) * inv
+            inside = (fx >= zero) & (fx < cols32) & (fy >= zero) & (fy < rows32)
+            cell[i] = np.int32(fy) * np.int32(cols) + np.int32(fx) if inside else np.int32(-1)
+            heading[i] = np.int32(yq[i] + eq)
         for i in range(n):
             j = cell[i]
             if j >= 0:
-                through = wx[i] * flat[j, 2] + wy[i] * flat[j, 3] > 0.0
-                out[i] += flat[j, 1] if through else flat[j, 0]
+                v = np.int32(flat[j])
+                through = ((heading[i] - (v >> 16)) & 255) < 128
+                out[i] += pz_table[(v >> (8 * through)) & 255]
             else:
                 out[i] += off_map
     return out
+
+
+@njit(cache=True)
+def wrap(angle):
+    """``angle`` in [−π, π), by arithmetic (a third of the time of atan2(sin, cos))."""
+    return angle - 2.0 * math.pi * math.floor((angle + math.pi) / (2.0 * math.pi))
 
 
 @njit(cache=True)
@@ -83,7 +103,7 @@ def sample_odometry(particles, d_rot1, d_trans, d_rot2, a1, a2, a3, a4, noise):
         yaw = particles[i, 2] + r1
         particles[i, 0] += t * math.cos(yaw)
         particles[i, 1] += t * math.sin(yaw)
-        particles[i, 2] = math.atan2(math.sin(yaw + r2), math.cos(yaw + r2))
+        particles[i, 2] = wrap(yaw + r2)
 
 
 @njit(cache=True)
@@ -128,3 +148,137 @@ def occupied_bins(particles, weights, threshold):
                 count += 1
     return count
 
+
+@njit(cache=True)
+def _block_sum(a, lo, n):
+    """numpy's pairwise sum of a block of at most 128: eight running sums, then the rest."""
+    if n < 8:
+        res = 0.0
+        for i in range(lo, lo + n):
+            res += a[i]
+        return res
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    while i < n - n % 8:
+        j = lo + i
+        r0 += a[j]
+        r1 += a[j + 1]
+        r2 += a[j + 2]
+        r3 += a[j + 3]
+        r4 += a[j + 4]
+        r5 += a[j + 5]
+        r6 += a[j + 6]
+        r7 += a[j + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
+
+
+@njit(cache=True)
+def pairwise_sum(a):
+    """``np.sum(a)`` to the bit: NumPy's pairwise summation (halves, split at multiples of 8, down to
+    blocks of 128), on a stack of its own (a recursive kernel does not survive numba's cache)."""
+    los = np.empty(64, np.int64)
+    ns = np.empty(64, np.int64)
+    phase = np.empty(64, np.int64)  # 0: to split, 1: left half pushed, 2: right half pushed
+    values = np.empty(64)
+    top, count = 0, 0
+    los[0], ns[0], phase[0] = 0, a.shape[0], 0
+    while top >= 0:
+        lo, n = los[top], ns[top]
+        if n <= 128:
+            values[count] = _block_sum(a, lo, n)
+            count += 1
+            top -= 1
+            continue
+        half = n // 2
+        half -= half % 8
+        if phase[top] == 0:
+            phase[top] = 1
+            top += 1
+            los[top], ns[top], phase[top] = lo, half, 0
+        elif phase[top] == 1:
+            phase[top] = 2
+            top += 1
+            los[top], ns[top], phase[top] = lo + half, n - half, 0
+        else:  # both halves summed: the left one plus the right one
+            values[count - 2] = values[count - 2] + values[count - 1]
+            count -= 1
+            top -= 1
+    return values[0]
+
+
+@njit(cache=True)
+def _running_average(average, value, alpha):
+    return value if average == 0 else average + alpha * (value - average)
+
+
+@njit(cache=True)
+def fused_update(particles, weights, rng, field, pz_table, res, ox, oy, ranges, angles, max_range,
+                 d_rot1, d_trans, d_rot2, a1, a2, a3, a4, w_slow, w_fast, alpha_slow, alpha_fast,
+                 kld_err, kld_quantile, min_particles, max_particles, free_cells):
+    """One whole update of the particle filter in one call: the odometry motion model (in place), the
+    likelihood field, the weights and the recovery's averages, KLD's particle count, low-variance
+    resampling and random injection, drawing from the filter's own generator ``rng``.
+
+    The same arithmetic and the same draws from ``rng`` in the same order (numba's generator methods
+    give numpy's numbers) as the step-by-step path of
+    :class:`~bimnav.localization.particle_filter.ParticleFilter`, numpy's pairwise sums included: the
+    same particles to the bit. Returns (particles, weights, w_slow, w_fast)."""
+    n = particles.shape[0]
+    if not (d_trans == 0.0 and d_rot2 == 0.0):  # as sample_odometry, its three normals a particle
+        n1 = min(abs(d_rot1), math.pi - abs(d_rot1))
+        n2 = min(abs(d_rot2), math.pi - abs(d_rot2))
+        s1 = math.sqrt(a1 * n1 * n1 + a2 * d_trans * d_trans)
+        st = math.sqrt(a3 * d_trans * d_trans + a4 * (n1 * n1 + n2 * n2))
+        s2 = math.sqrt(a1 * n2 * n2 + a2 * d_trans * d_trans)
+        for i in range(n):
+            g0 = rng.standard_normal()
+            g1 = rng.standard_normal()
+            g2 = rng.standard_normal()
+            r1 = d_rot1 - s1 * g0
+            t = d_trans - st * g1
+            r2 = d_rot2 - s2 * g2
+            yaw = particles[i, 2] + r1
+            particles[i, 0] += t * math.cos(yaw)
+            particles[i, 1] += t * math.sin(yaw)
+            particles[i, 2] = wrap(yaw + r2)
+    likelihood = likelihood_weights(particles, field, pz_table, res, ox, oy, ranges, angles, max_range)
+    weighed = weights * likelihood
+    total = pairwise_sum(weighed)
+    mean_likelihood = pairwise_sum(likelihood) / n
+    if not np.isfinite(total) or total <= 0:
+        weighed = np.full(n, 1.0 / n)
+    else:
+        weighed = weighed / total
+    w_slow = _running_average(w_slow, mean_likelihood, alpha_slow)
+    w_fast = _running_average(w_fast, mean_likelihood, alpha_fast)
+    inject = max(0.0, 1.0 - w_fast / w_slow) if w_slow > 0 else 0.0
+    k = occupied_bins(particles, weighed, 0.1 / n)
+    if k <= 1:
+        count = min_particles
+    else:  # Python's float ** 3 is pow(x, 3.0)
+        a = 2.0 / (9.0 * (k - 1))
+        wanted = (k - 1) / (2.0 * kld_err) * math.pow(1.0 - a + math.sqrt(a) * kld_quantile, 3.0)
+        count = int(min(max(math.ceil(wanted), min_particles), max_particles))
+    indices = low_variance_indices(weighed, count, rng.uniform(0.0, 1.0 / count))
+    fresh = np.empty((count, 3))
+    for m in range(count):
+        fresh[m, 0] = particles[indices[m], 0]
+        fresh[m, 1] = particles[indices[m], 1]
+        fresh[m, 2] = particles[indices[m], 2]
+    n_random = int(np.rint(inject * count))  # Python's round: half to even
+    if n_random:  # as ParticleFilter._random_particles: free cells, a jitter within them, a heading
+        cells = rng.integers(0, free_cells.shape[0], n_random)
+        jitter = rng.uniform(-0.5, 0.5, (n_random, 2))
+        yaws = rng.uniform(-math.pi, math.pi, n_random)
+        for m in range(n_random):
+            row, col = free_cells[cells[m], 0], free_cells[cells[m], 1]
+            fresh[m, 0] = (ox + (col + 0.5) * res) + jitter[m, 0] * res
+            fresh[m, 1] = (oy + (row + 0.5) * res) + jitter[m, 1] * res
+            fresh[m, 2] = yaws[m]
+    return fresh, np.full(count, 1.0 / count), w_slow, w_fast

@@ -44,6 +44,7 @@ CLUSTER_YAW_RAD = 0.6
 # a global cloud has gathered when its strongest cluster holds this much weight (at Nav2's alphas a
 # tracking cloud is some 0.3 m and 0.2 rad wide: a tenth of it lies outside the cluster's bounds)
 GATHERED_SHARE = 0.8
+FIELD_STEPS = 250  # the likelihood field's distances, in steps of field_clip_m / FIELD_STEPS
 THICK_M = 1.0  # walls up to this thick are told from solid blocks by the likelihood field
 MATCH_M = 0.3  # a beam ending this close to a surface of the map is explained by it (some 1.5 sigma_hit)
 
@@ -51,8 +52,12 @@ MATCH_M = 0.3  # a beam ending this close to a surface of the map is explained b
 class ParticleFilter:
     """Particles ``(x, y, yaw)`` with weights; update with odometry and laser scans."""
 
-    def __init__(self, grid: OccupancyGrid, *, config: AmclConfig = AmclConfig(), seed: int = 0):
+    def __init__(self, grid: OccupancyGrid, *, config: AmclConfig = AmclConfig(), seed: int = 0,
+                 fused: bool = True):
         self.config = config
+        # fused: each update in one compiled call; else step by step (numpy and smaller kernels), the
+        # reference it is tested against — the same arithmetic and draws, so the same particles
+        self.fused = fused
         self.grid = grid
         self.rng = np.random.default_rng(seed)
         frame = grid.frame
@@ -91,12 +96,16 @@ class ParticleFilter:
         thickness_near = np.where(occupied, thickness, thickness[nearest_wall[0], nearest_wall[1]])
         through = np.where(occupied, thickness_near - inside, thickness_near + outside)
         through = np.clip(through, self.distance, config.field_clip_m)
-        # the likelihood field itself, per cell, as AMCL precomputes it: pz³ for a beam ending there
-        # (single precision: half the memory the beams' random lookups go through, twice as fast), for
-        # a beam come in by the nearest surface and for one gone through, and the direction telling them
-        self.field = np.ascontiguousarray(np.stack(
-            [self._pz(self.distance) ** 3, self._pz(through) ** 3, gx / norm, gy / norm], axis=-1).astype(np.float32))
-        self._off_map = float(self._pz(np.array(config.field_clip_m)) ** 3)
+        # the likelihood field, per cell, as AMCL precomputes it — packed in 32 bits, as little memory as
+        # AMCL's float pz³ for the beams' random lookups to go through: the distance of a beam come in by
+        # the nearest surface and of one gone through, in FIELD_STEPS ths of field_clip_m (a table
+        # holds pz³ for each), and the direction of the gradient in 256ths of a turn
+        unit = config.field_clip_m / FIELD_STEPS
+        near_code = np.rint(self.distance / unit).astype(np.uint32)
+        through_code = np.rint(through / unit).astype(np.uint32)
+        direction = (np.rint(np.arctan2(gy, gx) * (256 / (2 * math.pi))).astype(np.int64) & 255).astype(np.uint32)
+        self.field = np.ascontiguousarray(near_code | (through_code << 8) | (direction << 16))
+        self.pz_table = self._pz(np.arange(FIELD_STEPS + 1) * unit) ** 3
         self.free_cells = np.argwhere(~(grid.occupied | grid.unknown))
         self.particles = np.zeros((config.max_particles, 3))
         self.weights = np.full(config.max_particles, 1.0 / config.max_particles)
@@ -197,9 +206,20 @@ class ParticleFilter:
         angles = np.ascontiguousarray(scan.angles_rad[::step], dtype=float)
         frame = self.grid.frame
         max_range = min(c.laser_max_range_m, scan.range_max_m)
+        if self.fused and self._ceiling <= c.max_particles:
+            # the whole update in one compiled call (a global cloud still gathering takes the steps below)
+            d_rot1, d_trans, d_rot2 = self._increment()
+            self._odom_at_update = self._odom
+            self.particles, self.weights, self.w_slow, self.w_fast = _kernels.fused_update(
+                self.particles, self.weights, self.rng, self.field, self.pz_table, frame.resolution_m,
+                frame.origin_x_m, frame.origin_y_m, ranges, angles, max_range, d_rot1, d_trans, d_rot2, c.alpha1,
+                c.alpha2, c.alpha3, c.alpha4, self.w_slow, self.w_fast, c.recovery_alpha_slow, c.recovery_alpha_fast,
+                c.kld_err, self._kld_quantile, c.min_particles, self._ceiling, self.free_cells)
+            self.updates += 1
+            return True
         self.move()
-        likelihood = _kernels.likelihood_weights(self.particles, self.field, frame.resolution_m, frame.origin_x_m,
-                                                 frame.origin_y_m, ranges, angles, max_range, self._off_map)
+        likelihood = _kernels.likelihood_weights(self.particles, self.field, self.pz_table, frame.resolution_m,
+                                                 frame.origin_x_m, frame.origin_y_m, ranges, angles, max_range)
         weights = self.weights * likelihood
         total = weights.sum()
         mean_likelihood = float(np.mean(likelihood))
