@@ -188,3 +188,51 @@ def test_runs_spread_over_processes_come_back_in_order_and_as_a_single_process_c
         spread = storey_round_trips(building, start, goals=3)
     assert parallel._pool is None
     assert spread == alone and len(spread) == 3
+
+
+def test_the_workers_end_when_the_experiment_is_killed(tmp_path):
+    """A killed `bimnav experiment` (a test's timeout) must not leave its workers running its surveys."""
+    import subprocess
+    import sys
+    import time
+
+    script = tmp_path / "killed.py"
+    script.write_text(
+        "import os, pathlib, sys, threading, time\n"
+        "from bimnav.app.experiments import parallel\n"
+        "here = pathlib.Path(sys.argv[1])\n"
+        "def run(x):\n"
+        "    (here / f'{os.getpid()}.pid').touch()\n"
+        "    while True:  # a run that never ends\n"
+        "        time.sleep(1)\n"
+        "def die():  # once both workers are on a run\n"
+        "    while len(list(here.glob('*.pid'))) < 2:\n"
+        "        time.sleep(0.05)\n"
+        "    os._exit(1)\n"
+        "if __name__ == '__main__':\n"
+        "    with parallel.workers(2):\n"
+        "        threading.Thread(target=die).start()\n"
+        "        parallel.pmap(run, [1, 2])\n")
+    out = subprocess.run([sys.executable, str(script), str(tmp_path)], capture_output=True, text=True, timeout=280)
+    assert out.returncode == 1, out.stderr
+    workers = [int(p.stem) for p in tmp_path.glob("*.pid")]
+    assert len(workers) == 2
+
+    def alive(pid: int) -> bool:
+        try:
+            return open(f"/proc/{pid}/stat").read().split()[2] != "Z"
+        except FileNotFoundError:
+            return False
+
+    import os
+    import signal
+
+    try:
+        for _ in range(1200):  # the SIGTERM comes as the parent goes; orphans would run their run for ever
+            if not any(map(alive, workers)):
+                break
+            time.sleep(0.1)
+        assert not any(map(alive, workers))
+    finally:
+        for pid in filter(alive, workers):
+            os.kill(pid, signal.SIGKILL)

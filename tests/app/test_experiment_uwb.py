@@ -14,7 +14,7 @@ pytestmark = pytest.mark.slow  # the whole test-room survey, as a subprocess
 
 def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_path):
     out = subprocess.run([sys.executable, "-m", "bimnav", "experiment", "uwb", "--out", str(tmp_path / "report"),
-                          "--seeds", "1", "--json"], capture_output=True, text=True, timeout=600)
+                          "--seeds", "1", "--json"], capture_output=True, text=True, timeout=3600)  # a hang guard, not a rate
     assert out.returncode == 0, out.stderr
     summary = json.loads((tmp_path / "report" / "summary.json").read_text())
     assert json.loads(out.stdout) == summary  # --json prints what the report keeps

@@ -51,7 +51,7 @@ def workers(count: int | None = None) -> Iterator[int]:
         yield 1 if _pool is None else _pool._max_workers  # type: ignore[attr-defined]
         return
     # forked: a worker starts with this process's imports and compiled kernels, not from nothing
-    _pool = ProcessPoolExecutor(count, mp_context=multiprocessing.get_context("fork"))
+    _pool = ProcessPoolExecutor(count, mp_context=multiprocessing.get_context("fork"), initializer=_die_with_parent)
     try:
         yield count
     finally:
@@ -84,6 +84,18 @@ def pmap(fn: Callable[[T], R], jobs: Iterable[T], *, label: str = "") -> list[R]
     if label:
         print(f"      {label}: {len(jobs)} runs in {time.perf_counter() - started:.0f} s", file=sys.stderr, flush=True)
     return results
+
+
+def _die_with_parent() -> None:
+    """A worker ends when the process that opened it does (killed by a test's timeout, say), instead of
+    running its surveys on as an orphan (Linux's PR_SET_PDEATHSIG; elsewhere nothing)."""
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
 
 
 def _timed(fn: Callable[[T], R], job: T) -> tuple[R, float]:
