@@ -213,8 +213,10 @@ def test_the_workers_end_when_the_experiment_is_killed(tmp_path):
         "    with parallel.workers(2):\n"
         "        threading.Thread(target=die).start()\n"
         "        parallel.pmap(run, [1, 2])\n")
-    out = subprocess.run([sys.executable, str(script), str(tmp_path)], capture_output=True, text=True, timeout=280)
-    assert out.returncode == 1, out.stderr
+    with (tmp_path / "stderr").open("w") as stderr:  # no pipe an orphan could hold open
+        out = subprocess.run([sys.executable, str(script), str(tmp_path)], stdout=subprocess.DEVNULL, stderr=stderr,
+                             timeout=280)
+    assert out.returncode == 1, (tmp_path / "stderr").read_text()
     workers = [int(p.stem) for p in tmp_path.glob("*.pid")]
     assert len(workers) == 2
 
