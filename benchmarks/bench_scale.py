@@ -142,13 +142,20 @@ def grid_curve(sizes: list[int]) -> list[dict]:
     rows = []
     for size in sizes:
         out = subprocess.run([sys.executable, __file__, "--grid-case", str(size)], capture_output=True, text=True,
-                             check=True, env={**os.environ, "PYTHONPATH": str(HERE)})
+                             check=True, env={**os.environ, "PYTHONPATH": _child_path()})
         row = json.loads(out.stdout.strip().splitlines()[-1])
         rows.append(row)
         print(f"  {size:>6,}² cells  rasterize {row['raster_s']:6.2f} s  A* {row['astar_s']:6.2f} s  "
               f"total {row['raster_s'] + row['astar_s']:6.2f} s  peak RSS {row['peak_rss_mb']:7.0f} MB  "
               f"(path {row['path_cells']:,} cells, cost {row['cost']:.0f})", flush=True)
     return rows
+
+
+def _child_path() -> str:
+    """The grid cases' PYTHONPATH: the benchmarks, this checkout's sources (not whichever bimnav the
+    interpreter has installed), then what the parent had."""
+    parts = [str(HERE), str(HERE.parent / "src"), os.environ.get("PYTHONPATH", "")]
+    return os.pathsep.join(p for p in parts if p)
 
 
 def filter_curve(counts: list[int]) -> list[dict]:

@@ -12,10 +12,13 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
+import shapely
 from PIL import Image, ImageDraw
 from scipy import ndimage
 from shapely.geometry import Polygon
@@ -23,7 +26,7 @@ from shapely.geometry import Polygon
 from bimnav.building import Building, Door
 from bimnav.building.robot import JACKAL
 from bimnav.errors import GridError
-from bimnav.geometry.polygons import Footprint, polygon_parts, union_footprints
+from bimnav.geometry.polygons import Footprint, union_footprints
 from bimnav.grid.frame import GridFrame
 
 ROBOT_BAND_M = JACKAL.obstacle_band_m  # the default robot's; callers pass their robot's
@@ -163,26 +166,67 @@ def rasterize(frame: GridFrame, footprints: Iterable[Footprint], *, touching: bo
 
     With ``touching``, every cell a footprint touches counts, not only those whose centre it
     covers: a 3 cm glass panel must not slip between the cell centres of a 5 cm grid.
+
+    Each polygon's exterior is filled (outline included), then its holes are cleared, polygon after
+    polygon in the footprints' order (a hole clears what earlier footprints filled too). The geometry
+    work is done on all footprints at once (shapely 2's vectorised buffer, parts, rings, coordinates,
+    one affine map to pixels in numpy); only PIL's fill of each ring is a call of its own.
     """
-    image = Image.new("1", (frame.cols, frame.rows), 0)
-    draw = ImageDraw.Draw(image)
+    image = Image.new("L", (frame.cols, frame.rows), 0)  # filled with 1, not 255: the bytes are the bools
+    rings, fills = _rings(frame, footprints, touching)
+    if rings:
+        draw = ImageDraw.Draw(image).draw
+        ink = {True: draw.draw_ink(1), False: draw.draw_ink(0)}
+        polygon = draw.draw_polygon
+        for ring, fill in zip(rings, fills):
+            polygon(ring, ink[fill], 1)
+    return np.array(image).view(bool)  # a copy: np.asarray's would be read-only
+
+
+def _rings(frame: GridFrame, footprints: Iterable[Footprint], touching: bool) -> tuple[list[list[float]], list[bool]]:
+    """The rings of the footprints' polygons in drawing order, each as a flat list ``[x0, y0, x1, y1, …]`` of
+    pixel coordinates, and whether each is filled (an exterior) or cleared (a hole).
+
+    A footprint's polygons are itself (a Polygon), its parts (a MultiPolygon), or none (None, empty, any
+    other kind), after the half-cell buffer when ``touching``: ``polygon_parts`` (bimnav.geometry.polygons)
+    of each in turn."""
+    geoms = np.array([f for f in footprints if f is not None], dtype=object)
+    if not len(geoms):
+        return [], []
+    geoms = geoms[~shapely.is_empty(geoms)]
+    if touching:
+        geoms = _buffered(geoms, frame.resolution_m / 2)
+    kind = shapely.get_type_id(geoms)
+    polygon, multi = shapely.GeometryType.POLYGON, shapely.GeometryType.MULTIPOLYGON
+    geoms = geoms[((kind == polygon) & ~shapely.is_empty(geoms)) | (kind == multi)]
+    parts = shapely.get_parts(geoms)
+    rings, owner = shapely.get_rings(parts, return_index=True)
+    if not len(rings):
+        return [], []
+    exterior = np.ones(len(rings), bool)
+    exterior[1:] = owner[1:] != owner[:-1]
+    coords = shapely.get_coordinates(rings)
     scale = 1.0 / frame.resolution_m
+    # pixel (col, row) has its centre at integer coordinates in PIL
+    xy = np.empty_like(coords)
+    xy[:, 0] = (coords[:, 0] - frame.origin_x_m) * scale - 0.5
+    xy[:, 1] = (coords[:, 1] - frame.origin_y_m) * scale - 0.5
+    flat = xy.ravel().tolist()
+    ends = np.cumsum(shapely.get_num_coordinates(rings)) * 2
+    starts = np.concatenate(([0], ends[:-1]))
+    return [flat[a:b] for a, b in zip(starts.tolist(), ends.tolist())], exterior.tolist()
 
-    def pixels(ring) -> list[tuple[float, float]]:
-        coords = np.asarray(ring.coords)
-        # pixel (col, row) has its centre at integer coordinates in PIL
-        return list(zip((coords[:, 0] - frame.origin_x_m) * scale - 0.5, (coords[:, 1] - frame.origin_y_m) * scale - 0.5))
 
-    for footprint in footprints:
-        if footprint is None or footprint.is_empty:
-            continue
-        if touching:
-            footprint = footprint.buffer(frame.resolution_m / 2, join_style="mitre")
-        for polygon in polygon_parts(footprint):
-            draw.polygon(pixels(polygon.exterior), fill=1, outline=1)
-            for hole in polygon.interiors:
-                draw.polygon(pixels(hole), fill=0, outline=0)
-    return np.array(image, dtype=bool)
+def _buffered(geoms: np.ndarray, distance_m: float) -> np.ndarray:
+    """``geom.buffer(distance_m, join_style="mitre")`` of each, vectorised; split over threads when there are
+    many (shapely releases the GIL in GEOS, and each footprint's buffer is its own)."""
+    workers = min(4, os.cpu_count() or 1, len(geoms) // 2000)
+    if workers < 2:
+        return shapely.buffer(geoms, distance_m, join_style="mitre")
+    chunks = np.array_split(geoms, workers)
+    with ThreadPoolExecutor(workers) as pool:
+        done = list(pool.map(lambda chunk: shapely.buffer(chunk, distance_m, join_style="mitre"), chunks))
+    return np.concatenate(done)
 
 
 def _pick_storey(building: Building, storey: str | None) -> tuple[str | None, float]:

@@ -70,27 +70,35 @@ class CSRHypergraph:
 
 
 def build_csr(H: Hypergraph) -> CSRHypergraph:
-    """The CSR arrays of ``H`` (O(size) Python work, once per structural change)."""
+    """The CSR arrays of ``H``: a pass over the tails and heads to index them, the stars by a stable sort.
+
+    A node's forward (backward) star lists its hyperedges in increasing id, as the hypergraph's own
+    lists do (hyperedges are only ever appended, with the next id, or removed): the stable sort of the
+    tail (head) memberships by node gives those lists, concatenated in node order."""
     nodes: list[Node] = list(H.nodes)
     index = {v: i for i, v in enumerate(nodes)}
-
-    def stars(lists: dict) -> tuple[np.ndarray, np.ndarray]:
-        counts = [len(lists[v]) for v in nodes]
-        ptr = np.zeros(len(nodes) + 1, np.int64)
-        np.cumsum(counts, out=ptr[1:])
-        flat = np.fromiter((e for v in nodes for e in lists[v]), np.int64, int(ptr[-1]))
-        return ptr, flat
-
-    out_ptr, out_edges = stars(H._out)
-    in_ptr, in_edges = stars(H._in)
-    tail_size = np.array([0 if t is None else len(t) for t in H._tail], np.int64)
-    tail_ptr = np.zeros(len(tail_size) + 1, np.int64)
+    n, m = len(nodes), len(H._head)
+    tails = H._tail
+    tail_size = np.array([0 if t is None else len(t) for t in tails] if H._multi_tail_edges or None in tails
+                         else H._tail_size, np.int64).reshape(m)
+    tail_ptr = np.zeros(m + 1, np.int64)
     np.cumsum(tail_size, out=tail_ptr[1:])
-    tail_nodes = np.fromiter((index[v] for t in H._tail if t is not None for v in t), np.int64, int(tail_ptr[-1]))
-    head = np.fromiter((index[v] for v in H._head), np.int64, len(H._head))
-    weight = np.array(H._weight, float)
-    first_tail = np.full(len(head), -1, np.int64)
+    members = [index[v] for t in tails if t is not None for v in t]  # a frozenset's own order, as SBT reads it
+    tail_nodes = np.array(members, np.int64).reshape(int(tail_ptr[-1]))
+    head = np.array([index[v] for v in H._head], np.int64).reshape(m)
     present = tail_size > 0
+
+    def stars(owner: np.ndarray, edge: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        order = np.argsort(owner, kind="stable")
+        ptr = np.zeros(n + 1, np.int64)
+        np.cumsum(np.bincount(owner, minlength=n), out=ptr[1:])
+        return ptr, edge[order]
+
+    ids = np.arange(m, dtype=np.int64)
+    out_ptr, out_edges = stars(tail_nodes, np.repeat(ids, tail_size))
+    in_ptr, in_edges = stars(head[present], ids[present])
+    weight = np.array(H._weight, float).reshape(m)
+    first_tail = np.full(m, -1, np.int64)
     first_tail[present] = tail_nodes[tail_ptr[:-1][present]]
     return CSRHypergraph(nodes, index, out_ptr, out_edges, in_ptr, in_edges, tail_ptr, tail_nodes, tail_size,
                          head, weight, first_tail, H.has_multi_tail_edges())

@@ -8,7 +8,7 @@ in place instead of rebuilding it.
 from __future__ import annotations
 
 import math
-from collections.abc import Hashable, Iterable, Iterator
+from collections.abc import Hashable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -65,6 +65,22 @@ class Hypergraph:
             self._out[node] = []
         self.nodes[node].update(attrs)
 
+    def add_nodes(self, items: Iterable[tuple[Node, dict[str, Any]]]) -> None:
+        """:meth:`add_node` for many ``(node, attrs)`` at once; a new node keeps the ``attrs`` dict given
+        (not a copy), a known one is updated from it."""
+        nodes, into, out = self.nodes, self._in, self._out
+        added = False
+        for node, attrs in items:
+            if node in nodes:
+                nodes[node].update(attrs)
+                continue
+            nodes[node] = attrs
+            into[node] = []
+            out[node] = []
+            added = True
+        if added:
+            self._csr = None
+
     def add_hyperedge(self, tail: Iterable[Node], head: Node, weight: float = 1.0, **attrs: Any) -> int:
         """Add a hyperedge from the set ``tail`` to ``head``; return its id. Missing nodes are added."""
         tail_set = frozenset(tail)
@@ -87,6 +103,34 @@ class Hypergraph:
         self._multi_tail_edges += len(tail_set) > 1
         self._dead_ends = self._live_out = self._csr = None
         return edge_id
+
+    def add_single_tail_hyperedges(self, tails: Sequence[Node], heads: Sequence[Node], weight: float = 1.0,
+                                   attrs: Sequence[dict[str, Any]] | None = None) -> range:
+        """:meth:`add_hyperedge` for many one-tail hyperedges between nodes already in the graph, in
+        order; returns their ids."""
+        if len(tails) != len(heads) or (attrs is not None and len(attrs) != len(tails)):
+            raise ValueError("one tail, one head (and one attrs dict) per hyperedge")
+        nodes = self.nodes
+        for tail, head in zip(tails, heads):
+            if tail == head:
+                raise ValueError(f"hyperedge head {head!r} is also in its tail")
+            if tail not in nodes or head not in nodes:
+                raise KeyError(f"node {tail if tail not in nodes else head!r} is not in the hypergraph")
+        _check_weight(weight)
+        first = len(self._head)
+        ids = range(first, first + len(tails))
+        sets: dict[Node, frozenset] = {}  # one frozenset per tail node, shared (they are immutable)
+        self._tail.extend([sets.get(t) or sets.setdefault(t, frozenset((t,))) for t in tails])
+        self._tail_size.extend([1] * len(tails))
+        self._head.extend(heads)
+        self._weight.extend([float(weight)] * len(tails))
+        self._attrs.extend([dict(a) for a in attrs] if attrs is not None else [{} for _ in tails])
+        into, out = self._in, self._out
+        for e, tail, head in zip(ids, tails, heads):
+            into[head].append(e)
+            out[tail].append(e)
+        self._dead_ends = self._live_out = self._csr = None
+        return ids
 
     def set_weight(self, edge_id: int, weight: float) -> None:
         """Change a hyperedge's weight; ``math.inf`` makes it unusable until changed back."""

@@ -6,6 +6,7 @@ import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from functools import partial
+from operator import attrgetter
 
 import numpy as np
 
@@ -14,7 +15,7 @@ from bimnav.semantic import _route_kernel
 from bimnav.semantic.landmarks import Landmarks
 from bimnav.semantic.route import Deferred, RoomRoute, StoreyChange, Waypoint, made_route
 from bimnav.semantic.sbt import Bound, shortest_b_tree, shortest_b_tree_edges
-from bimnav.semantic.semantic_map import DOOR, HANDOVER, Passage, PassageArrays, SemanticMap
+from bimnav.semantic.semantic_map import DOOR, HANDOVER, Passage, PassageArrays, SemanticMap, no_cycle_collection
 from bimnav.semantic.weights import (
     DEFAULT_PROFILE,
     SCAN_HALF_LIFE_S,
@@ -65,40 +66,44 @@ class RoomPlanner:
         self.scan_half_life_s = scan_half_life_s
         self._now_s = 0.0
         self._landmarks: Landmarks | None = None
-        graph = semantic_map.graph
-        arrays = semantic_map.passage_arrays()
-        self._arrays = arrays
-        self._nodes: list = list(graph.nodes)
-        self._node_index: dict = {v: i for i, v in enumerate(self._nodes)}
-        attrs = [graph.nodes[v] for v in self._nodes]
-        self._node_label = [a["label"] for a in attrs]
-        self._material = np.array([a["material_cost"] for a in attrs], float)
-        self._area = np.array([a["area_cost"] for a in attrs], float)
-        self._interior = np.array([a["interior"] for a in attrs], float).reshape(len(attrs), 2)
-        m = len(arrays.head)
-        self._head_ids = [self._nodes[h] for h in arrays.head.tolist()]
-        self._door_ids = [arrays.door_keys[d] for d in arrays.door.tolist()]
-        self._door_index = {key: i for i, key in enumerate(arrays.door_keys)}
-        key_labels = [self._key_label(key, kind) for key, kind in zip(arrays.door_keys, arrays.key_kind)]
-        self._door_labels = [key_labels[d] for d in arrays.door.tolist()]
-        self._head_labels = [self._node_label[h] for h in arrays.head.tolist()]
-        self._handover = arrays.kind == HANDOVER
-        self._gaps, self._gap_count = self._route_gaps(arrays)
-        self._points: list[tuple[Waypoint, ...] | None] = [None] * m  # each passage's waypoints, made when first read
-        self._changes: dict[int, StoreyChange] = {e: self._storey_change(e) for e in np.flatnonzero(arrays.kind).tolist()}
-        self._finite = np.zeros(m)
-        self._fixed = np.zeros((m, 4))
-        # the compiled query's work arrays, kept between queries
-        csr = graph.csr()
-        self._state = np.zeros((len(self._nodes), 4))
-        self._state[:, _route_kernel.STAMP] = -1.0
-        pushes = m + int(np.diff(csr.in_ptr).max(initial=0)) + 1
-        self._heap_keys, self._heap_ranks = np.empty(pushes), np.empty(pushes, np.int64)
-        self._counter = np.zeros(1, np.int64)
-        self._query: tuple | None = None
-        self._weights: dict[str, float] = {}
-        self._start_share = np.zeros((0, 2))
-        self.set_profile(profile)
+        with no_cycle_collection():  # it allocates a few objects per passage and keeps them all
+            graph = semantic_map.graph
+            arrays = semantic_map.passage_arrays()
+            self._arrays = arrays
+            self._nodes: list = list(graph.nodes)
+            self._node_index: dict = {v: i for i, v in enumerate(self._nodes)}
+            attrs = [graph.nodes[v] for v in self._nodes]
+            self._node_label = [a["label"] for a in attrs]
+            self._material = np.array([a["material_cost"] for a in attrs], float)
+            self._area = np.array([a["area_cost"] for a in attrs], float)
+            self._interior = np.array([a["interior"] for a in attrs], float).reshape(len(attrs), 2)
+            m = len(arrays.head)
+            self._head_ids = [self._nodes[h] for h in arrays.head.tolist()]
+            self._door_ids = [arrays.door_keys[d] for d in arrays.door.tolist()]
+            self._door_index = {key: i for i, key in enumerate(arrays.door_keys)}
+            doors = self.map.doors
+            labels = map(attrgetter("label"), (doors[key] for key, kind in zip(arrays.door_keys, arrays.key_kind) if not kind))
+            key_labels = [self._key_label(key, kind) if kind else next(labels)
+                          for key, kind in zip(arrays.door_keys, arrays.key_kind)]
+            self._door_labels = [key_labels[d] for d in arrays.door.tolist()]
+            self._head_labels = [self._node_label[h] for h in arrays.head.tolist()]
+            self._handover = arrays.kind == HANDOVER
+            self._gaps, self._gap_count = self._route_gaps(arrays)
+            self._points: list[tuple[Waypoint, ...] | None] = [None] * m  # each passage's waypoints, made when first read
+            self._changes: dict[int, StoreyChange] = {e: self._storey_change(e) for e in np.flatnonzero(arrays.kind).tolist()}
+            self._finite = np.zeros(m)
+            self._fixed = np.zeros((m, 4))
+            # the compiled query's work arrays, kept between queries
+            csr = graph.csr()
+            self._state = np.zeros((len(self._nodes), 4))
+            self._state[:, _route_kernel.STAMP] = -1.0
+            pushes = m + int(np.diff(csr.in_ptr).max(initial=0)) + 1
+            self._heap_keys, self._heap_ranks = np.empty(pushes), np.empty(pushes, np.int64)
+            self._counter = np.zeros(1, np.int64)
+            self._query: tuple | None = None
+            self._weights: dict[str, float] = {}
+            self._start_share = np.zeros((0, 2))
+            self.set_profile(profile)
 
     # -- live changes ---------------------------------------------------------------------------
     def set_profile(self, profile: WeightProfile) -> None:
@@ -415,7 +420,7 @@ class RoomPlanner:
         """What a route calls a door, or a change of storeys by ``connector``."""
         if connector:
             return f"{self.map.building.connection(key).label} ({connector})"
-        return self._door(key).label
+        return self.map.doors[key].label
 
     def _why_no_route(self, start: str, goal: str) -> str:
         a, b = self._label(start), self._label(goal)

@@ -27,11 +27,12 @@ from __future__ import annotations
 import gc
 import math
 import statistics
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
+import shapely
 from shapely.geometry import Point
 
 from bimnav.building import Building, Door, Space, VerticalConnection
@@ -41,6 +42,7 @@ from bimnav.semantic.weights import area_term, connector_term, door_term, materi
 
 DOOR_APPROACH_M = 0.4  # the waypoints before and after a door stand this far past the wall faces
 DOOR, CONNECTOR, HANDOVER = 0, 1, 2  # what a passage goes through (PassageArrays.kind)
+APPROACHES = ("none", "push", "pull")  # how a passage meets its door's panel
 
 
 @dataclass(frozen=True)
@@ -86,7 +88,7 @@ class SemanticMap:
 
     building: Building
     graph: Hypergraph
-    passages: dict[int, Passage]
+    passages: Mapping[int, Passage]  # by hyperedge id (the map's are made when read: Passages)
     door_passages: dict[str, list[int]]
     impassable: dict[str, str]
     vertical_connections: list[tuple[VerticalConnection, str | None]]
@@ -140,42 +142,74 @@ def no_cycle_collection() -> Iterator[None]:
 
 
 def _build(building: Building, robot: RobotSpec) -> SemanticMap:
+    """The map, on arrays: the door passages' geometry and costs computed for all of them at once
+    (:func:`_door_geometry`), the hyperedges added in one go, the :class:`Passage` objects made only when
+    someone reads them (:class:`Passages`); the same passages, to the bit, as one door at a time."""
     graph = Hypergraph()
-    areas = [s.area_m2 for s in building.spaces] or [1.0]
-    large_room = _percentile(areas, 95) or 1.0
-    for space in building.spaces:
-        graph.add_node(
-            space.id, space=space, name=space.name, long_name=space.long_name, label=space.label,
-            storey=space.storey, interior=space.interior_point, area_m2=space.area_m2,
-            materials=space.wall_materials, glazed=space.glazed_fraction,
-            material_cost=material_term(space.glazed_fraction), area_cost=area_term(space.area_m2, large_room),
-        )
-    passages: dict[int, Passage] = {}
+    spaces = building.spaces
+    footprints = np.array([s.footprint for s in spaces], dtype=object)
+    area_list = shapely.area(footprints).tolist() if spaces else []
+    large_room = _percentile(area_list or [1.0], 95) or 1.0
+    interiors = _interior_points(spaces, footprints)
+    graph.add_nodes((space.id, {
+        "space": space, "name": space.name, "long_name": space.long_name, "label": space.label,
+        "storey": space.storey, "interior": interior, "area_m2": area,
+        "materials": space.wall_materials, "glazed": space.glazed_fraction,
+        "material_cost": material_term(space.glazed_fraction), "area_cost": area_term(area, large_room),
+    }) for space, area, interior in zip(spaces, area_list, interiors))
     door_passages: dict[str, list[int]] = {}
     impassable: dict[str, str] = {}
     notes: list[str] = []
+    rows: list[Door] = []  # a door per passage through it
+    ordinal: list[int] = []  # and its place in ``passed``, the doors with passages
+    passed: list[Door] = []
+    tails: list[str] = []
+    heads: list[str] = []
+    nodes = graph.nodes
     for door in building.passages:
-        reason = _impassable_reason(door, robot)
-        spaces = [s for s in door.spaces if s in graph]
-        if len(spaces) < 2:
+        joined = [s for s in door.spaces if s in nodes]
+        if len(joined) < 2:
             continue
+        reason = _impassable_reason(door, robot)
         if reason:
             impassable[door.id] = reason
             continue
-        if len(spaces) > 2:
-            labels = ", ".join(graph.nodes[s]["label"] for s in spaces)
-            notes.append(f"door {door.label} joins {len(spaces)} spaces ({labels}): "
+        if len(joined) > 2:
+            labels = ", ".join(nodes[s]["label"] for s in joined)
+            notes.append(f"door {door.label} joins {len(joined)} spaces ({labels}): "
                          "passable between each pair")
-        for tail, head in _directions(door, spaces, notes):
-            passage = _passage(door, tail, head, graph)
-            edge_id = graph.add_hyperedge([tail], head, 1.0, door=door.id)
-            passages[edge_id] = passage
-            door_passages.setdefault(door.id, []).append(edge_id)
-    typical = statistics.median(p.travel_m for p in passages.values()) if passages else 1.0
+        k = len(passed)
+        if len(joined) == 2 and not door.one_way and joined[0] != joined[1]:  # _directions' plain case
+            one, other = joined
+            first = len(rows)
+            door_passages.setdefault(door.id, []).extend((first, first + 1))
+            passed.append(door)
+            rows += (door, door)
+            ordinal += (k, k)
+            tails += (one, other)
+            heads += (other, one)
+            continue
+        directions = _directions(door, joined, notes)
+        if directions:
+            passed.append(door)
+        for tail, head in directions:
+            door_passages.setdefault(door.id, []).append(len(rows))
+            rows.append(door)
+            ordinal.append(k)
+            tails.append(tail)
+            heads.append(head)
+    order = {v: i for i, v in enumerate(nodes)}
+    tail_index = np.fromiter(map(order.__getitem__, tails), np.int64, len(tails))
+    head_index = np.fromiter(map(order.__getitem__, heads), np.int64, len(heads))
+    interior = np.array([attrs["interior"] for attrs in nodes.values()], float).reshape(len(nodes), 2)
+    doors = _door_geometry(passed, np.array(ordinal, np.int64), tail_index, head_index, interior, order)
+    graph.add_single_tail_hyperedges(tails, heads, 1.0, [{"door": d.id} for d in rows])
+    typical = statistics.median(doors["travel"]) if rows else 1.0
     verticals = [(v, _space_at(building.spaces, v)) for v in building.vertical_connections]
     connector_passages: dict[str, list[int]] = {}
     unclimbable: dict[str, str] = {}
     elevations = {s.id: s.elevation_m for s in building.storeys}
+    lifts: list[Passage] = []
     for connection in building.vertical_connections:
         landings = [x for x in connection.landings if x.space in graph]
         if len(landings) < 2:
@@ -195,12 +229,143 @@ def _build(building: Building, robot: RobotSpec) -> SemanticMap:
                 travel = (math.dist(graph.nodes[tail]["interior"], a.point) + rise
                           + math.dist(b.point, graph.nodes[head]["interior"]))
                 edge_id = graph.add_hyperedge([tail], head, 1.0, door=connection.id)
-                passages[edge_id] = Passage(connection.id, tail, head, "none", travel, a.point, b.point,
-                                            connector_term(kind), kind)
+                lifts.append(Passage(connection.id, tail, head, "none", travel, a.point, b.point,
+                                     connector_term(kind), kind))
                 connector_passages.setdefault(connection.id, []).append(edge_id)
-    return SemanticMap(building, graph, passages, door_passages, impassable, verticals,
+    arrays, passages = _passage_arrays(order, rows, tails, heads, tail_index, head_index, doors, lifts)
+    smap = SemanticMap(building, graph, passages, door_passages, impassable, verticals,
                        typical_travel_m=max(typical, 1e-6), large_room_m2=large_room, notes=notes,
                        connector_passages=connector_passages, unclimbable=unclimbable)
+    smap.__dict__["_arrays"] = arrays
+    return smap
+
+
+def _interior_points(spaces: Sequence[Space], footprints: np.ndarray) -> list[tuple[float, float]]:
+    """Each space's :attr:`Space.interior_point`, the plain cases all at once.
+
+    ``interior_point`` is the centroid whenever it lies inside the room and at least half the pole of
+    inaccessibility's clearance from the walls. That clearance is at most the largest inscribed circle's
+    radius, itself at most ``sqrt(area / pi)`` and half the bounding box's narrower side: a valid polygon
+    whose centroid is inside and clears half of that bound (as every convex room's does, by a margin)
+    gets its centroid without the pole being searched for. The others ask the space.
+    """
+    if not spaces:
+        return []
+    plain = (shapely.get_type_id(footprints) == shapely.GeometryType.POLYGON) & shapely.is_valid(footprints)
+    plain &= ~shapely.is_empty(footprints)
+    centroids = shapely.centroid(footprints)
+    bounds = shapely.bounds(footprints)
+    with np.errstate(invalid="ignore"):
+        radius = np.minimum(np.sqrt(shapely.area(footprints) / math.pi),
+                            np.minimum(bounds[:, 2] - bounds[:, 0], bounds[:, 3] - bounds[:, 1]) / 2)
+        clear = shapely.distance(shapely.boundary(footprints), centroids)
+        plain &= shapely.contains(footprints, centroids) & (clear >= 0.5 * radius * (1 + 1e-6))
+    xs, ys = shapely.get_x(centroids).tolist(), shapely.get_y(centroids).tolist()
+    return [(x, y) if ok else space.interior_point for space, ok, x, y in zip(spaces, plain.tolist(), xs, ys)]
+
+
+def _door_geometry(passed: list[Door], ordinal: np.ndarray, tail: np.ndarray, head: np.ndarray,
+                   interior: np.ndarray, order: dict) -> dict:
+    """Each door passage's waypoints before and after its door, travel, approach and door cost, for all at
+    once: what ``_passage`` computed one at a time, term for term on arrays (its distances by ``math.dist``).
+
+    ``passed``: the doors, ``ordinal``: each passage's door among them; ``tail``/``head``: node indices
+    into ``interior``; ``order``: node -> index."""
+    m, k = len(ordinal), len(passed)
+    a, b = interior[tail], interior[head]
+    centre = np.array([d.centre for d in passed], float).reshape(k, 2)[ordinal]
+    normal = np.array([d.normal for d in passed], float).reshape(k, 2)[ordinal]
+    thickness = np.array([d.wall_thickness_m for d in passed], float)[ordinal]
+    cx, cy, nx, ny = centre[:, 0], centre[:, 1], normal[:, 0], normal[:, 1]
+    side = (b[:, 0] - cx) * nx + (b[:, 1] - cy) * ny - ((a[:, 0] - cx) * nx + (a[:, 1] - cy) * ny)
+    sign = np.where(side >= 0, 1.0, -1.0)
+    reach = thickness / 2 + DOOR_APPROACH_M
+    before = np.column_stack((cx - sign * reach * nx, cy - sign * reach * ny)).reshape(m, 2)
+    after = np.column_stack((cx + sign * reach * nx, cy + sign * reach * ny)).reshape(m, 2)
+    dist = math.dist
+    before_l, after_l, a_l, b_l = before.tolist(), after.tolist(), a.tolist(), b.tolist()
+    travel = [x + y + z for x, y, z in zip(map(dist, a_l, before_l), map(dist, before_l, after_l), map(dist, after_l, b_l))]
+    # approach: 0 'none' (no swing side), 1 'push' (into the swing side), 2 'pull'
+    swing = np.array([-1 if d.swing_space is None else order.get(d.swing_space, -2) for d in passed], np.int64)
+    swing = swing.reshape(k)[ordinal]
+    approach = np.where(swing == -1, 0, np.where(head == swing, 1, 2))
+    operations: dict[str, int] = {}
+    kind = np.array([operations.setdefault(d.operation, len(operations)) for d in passed], np.int64).reshape(k)
+    costs = np.array([[door_term(op, ap) for ap in APPROACHES] for op in operations], float).reshape(len(operations), 3)
+    return {"before": before, "after": after, "centre": centre, "travel": travel, "approach": approach,
+            "cost": costs[kind[ordinal], approach]}
+
+
+def _passage_arrays(order: dict, rows: list[Door], tails: list[str], heads: list[str], tail: np.ndarray,
+                    head: np.ndarray, doors: dict, lifts: list[Passage]) -> tuple[PassageArrays, Passages]:
+    """The arrays of the door passages (``rows``, in edge order) and then the changes of storeys
+    (``lifts``), and the passages they stand for."""
+    keys: dict[str, int] = {}
+    key_kind: list[str] = []
+    for door in rows:
+        if door.id not in keys:
+            keys[door.id] = len(keys)
+            key_kind.append("")
+    for p in lifts:
+        if p.door not in keys:
+            keys[p.door] = len(keys)
+            key_kind.append(p.connector)
+    k = len(lifts)
+    nan = np.full((k, 2), math.nan)
+    before = np.concatenate((doors["before"], np.array([p.before for p in lifts], float).reshape(k, 2)))
+    after = np.concatenate((doors["after"], np.array([p.after for p in lifts], float).reshape(k, 2)))
+    arrays = PassageArrays(
+        tail=np.concatenate((tail, np.array([order[p.tail] for p in lifts], np.int64))),
+        head=np.concatenate((head, np.array([order[p.head] for p in lifts], np.int64))),
+        travel_m=np.array(doors["travel"] + [p.travel_m for p in lifts], float),
+        door_cost=np.concatenate((doors["cost"], np.array([p.door_cost for p in lifts], float))),
+        before=before, after=after, centre=np.concatenate((doors["centre"], nan)),
+        kind=np.array([DOOR] * len(rows) + [HANDOVER if p.connector == "handover" else CONNECTOR for p in lifts],
+                      np.int8),
+        door=np.array([keys[d.id] for d in rows] + [keys[p.door] for p in lifts], np.int64),
+        door_keys=list(keys), key_kind=key_kind)
+    passages = Passages(rows, tails, heads, doors, lifts)
+    return arrays, passages
+
+
+class Passages(Mapping[int, Passage]):
+    """The map's passages by hyperedge id, each :class:`Passage` made when first read (a map of 100,000
+    rooms has some 240,000 of them, and a route reads its few through flat arrays)."""
+
+    def __init__(self, rows: list[Door], tails: list[str], heads: list[str], doors: dict, lifts: list[Passage]):
+        self._rows, self._tails, self._heads = rows, tails, heads
+        self._doors = doors
+        self._lifts = lifts
+        self._made: dict[int, Passage] = {}
+
+    def __getitem__(self, edge_id: int) -> Passage:
+        made = self._made.get(edge_id)
+        if made is not None:
+            return made
+        m = len(self._rows)
+        if not isinstance(edge_id, (int, np.integer)) or not 0 <= edge_id < m + len(self._lifts):
+            raise KeyError(edge_id)
+        if edge_id >= m:
+            return self._lifts[edge_id - m]
+        d = self._doors
+        before, after = d["before"][edge_id].tolist(), d["after"][edge_id].tolist()
+        made = self._made[edge_id] = Passage(self._rows[edge_id].id, self._tails[edge_id], self._heads[edge_id],
+                                             APPROACHES[d["approach"][edge_id]], d["travel"][edge_id],
+                                             (before[0], before[1]), (after[0], after[1]),
+                                             d["cost"][edge_id].item())
+        return made
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(range(len(self._rows) + len(self._lifts)))
+
+    def __len__(self) -> int:
+        return len(self._rows) + len(self._lifts)
+
+    def __contains__(self, edge_id: object) -> bool:
+        return isinstance(edge_id, (int, np.integer)) and bool(0 <= edge_id < len(self))
+
+    def __repr__(self) -> str:
+        return f"Passages({len(self)})"
 
 
 def _arrays_of(smap: SemanticMap) -> PassageArrays:
@@ -214,7 +379,7 @@ def _arrays_of(smap: SemanticMap) -> PassageArrays:
         if p.door not in keys:
             keys[p.door] = len(keys)
             key_kind.append(p.connector)
-    doors = smap.doors
+    doors = {d.id: d for d in smap.building.passages}
     nan = (math.nan, math.nan)
     m = len(passages)
 
@@ -256,25 +421,6 @@ def _directions(door: Door, spaces: Sequence[str], notes: list[str]) -> list[tup
         return [(a, b) for a, b in pairs if b == door.swing_space]
     notes.append(f"door {door.label} is one-way but its swing side is unknown: treated as two-way")
     return pairs
-
-
-def _passage(door: Door, tail: str, head: str, graph: Hypergraph) -> Passage:
-    a = graph.nodes[tail]["interior"]
-    b = graph.nodes[head]["interior"]
-    cx, cy = door.centre
-    nx, ny = door.normal
-    # Travel crosses the door towards the head's side of it.
-    side = (b[0] - cx) * nx + (b[1] - cy) * ny - ((a[0] - cx) * nx + (a[1] - cy) * ny)
-    sign = 1.0 if side >= 0 else -1.0
-    reach = door.wall_thickness_m / 2 + DOOR_APPROACH_M
-    before = (cx - sign * reach * nx, cy - sign * reach * ny)
-    after = (cx + sign * reach * nx, cy + sign * reach * ny)
-    if door.swing_space is None:
-        approach = "none"
-    else:
-        approach = "push" if head == door.swing_space else "pull"
-    travel = math.dist(a, before) + math.dist(before, after) + math.dist(after, b)
-    return Passage(door.id, tail, head, approach, travel, before, after, door_term(door.operation, approach))
 
 
 def _space_at(spaces: Sequence[Space], vertical: VerticalConnection) -> str | None:
