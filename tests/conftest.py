@@ -16,6 +16,15 @@ ROOT = Path(__file__).resolve().parents[1]
 HTTP_TIMEOUT_S = 120.0  # a request to a test's server: as long as a loaded machine takes to answer it
 
 
+def pytest_collection_modifyitems(config, items):
+    """On pytest-xdist's workers, the end-to-end tests (``slow``) first, in their order, then the rest:
+    with the scheduler handing out a test or two at a time (``--maxschedchunk``, scripts/test.sh), the
+    long tests are spread over the workers from the start and the run ends on short ones, not on one
+    long test that a single worker started last."""
+    if hasattr(config, "workerinput"):
+        items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+
+
 @pytest.fixture(autouse=True)
 def _patient_http(monkeypatch):
     """httpx's module-level requests wait for the answer (httpx gives up after 5 s by default, which a

@@ -64,13 +64,13 @@ class SimWorld:
         if not self.walkers:
             return
         frame = self.grid.frame
-        centres = []
+        cells: list[int] = []
         for walker in self.walkers:
             x, y = walker.position(time_s)
             # frame.to_cell(x, y), without its numpy scalars
-            centres.append(_index((y - frame.origin_y_m) / frame.resolution_m, frame.rows))
-            centres.append(_index((x - frame.origin_x_m) / frame.resolution_m, frame.cols))
-        centres = tuple(centres)
+            cells.append(_index((y - frame.origin_y_m) / frame.resolution_m, frame.rows))
+            cells.append(_index((x - frame.origin_x_m) / frame.resolution_m, frame.cols))
+        centres = tuple(cells)
         if centres == self._centres:
             return  # every walker on the same cell: the same discs
         new = np.array(centres, np.int64).reshape(-1, 2)
@@ -93,7 +93,7 @@ def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=()
         w for w in building.windows if w.storey == grid.storey]
     # what the cells are made from: the grid's walls, the panes and the boxes (a twin of the same
     # storey is made again and again: each mission, each test on the demo building)
-    key = (grid.frame, hashlib.blake2b(np.packbits(grid.occupied).tobytes(), digest_size=20).digest(),
+    key: tuple | None = (grid.frame, hashlib.blake2b(np.packbits(grid.occupied).tobytes(), digest_size=20).digest(),
            tuple(element.footprint.wkb for element in glass), tuple(boxes))
     try:
         hash(key)
@@ -101,7 +101,7 @@ def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=()
         key = None
     with _WORLDS_LOCK:
         made = None if key is None else _WORLDS.get(key)
-        if made is not None:
+        if key is not None and made is not None:
             _WORLDS.move_to_end(key)
     if made is None:
         made = _world_cells(grid, glass, boxes)

@@ -26,7 +26,7 @@ from schemathesis.checks import (
 from schemathesis.core.failures import FailureGroup
 from schemathesis.generation import GenerationMode
 
-from conftest import running_server
+from conftest import HTTP_TIMEOUT_S, running_server
 
 pytestmark = pytest.mark.slow  # a couple of thousand requests to a real server
 
@@ -156,7 +156,8 @@ def _fuzz(spec, operation, mode, kind, base, token, sent, failures) -> None:
                 where.pop(name, None)
         given_token = {"right": {"X-Bimnav-Token": token}}.get(kind, {}) if protected else {}
         wrong_token = {"token": wrong} if protected and kind == "wrong" else {}
-        response = case.call(base_url=base, headers=given_token, params=wrong_token)
+        # as long as a loaded machine takes to answer (schemathesis gives up after 10 s)
+        response = case.call(base_url=base, headers=given_token, params=wrong_token, timeout=HTTP_TIMEOUT_S)
         sent[(operation.label, response.status_code)] += 1
         try:
             case.validate_response(response, checks=CHECKS)
