@@ -217,3 +217,14 @@ def test_the_markdown_reports_show_hostile_names_as_text_in_the_same_table_shape
                             "collisions": 0}) + "\n")
     _markdown_shown_as_text(rows)
     assert HUGE not in rows and len(markdown_text(HUGE)) < 200
+
+
+def test_the_map_preview_draws_hostile_names_as_text(hostile_ifc, tmp_path):
+    """preview.png labels rooms by their names: a name with ``$`` would be a matplotlib formula (and an
+    unmatched one would stop the picture), control characters would be missing glyphs."""
+    model = ifcopenshell.open(str(hostile_ifc))
+    next(s for s in model.by_type("IfcSpace") if s.Name == "B-105").LongName = r"COST $\frac{ PLAN $"
+    model.write(str(tmp_path / "tex.ifc"))
+    out = _bimnav("map", tmp_path / "tex.ifc", "-o", tmp_path / "map")
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "map" / "preview.png").read_bytes()[:4] == b"\x89PNG"

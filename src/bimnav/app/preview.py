@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
 
+from bimnav.app.text import plot_text  # noqa: E402
 from bimnav.building import Building  # noqa: E402
 from bimnav.geometry.polygons import polygon_parts  # noqa: E402
 from bimnav.grid import OccupancyGrid  # noqa: E402
@@ -39,7 +40,7 @@ def write_preview(path: Path, building: Building, grid: OccupancyGrid, *, hazard
                                       edgecolor=(0.8, 0.1, 0.1) if flagged else (0.3, 0.5, 0.9, 0.5),
                                       linestyle="--" if flagged else "-", linewidth=1.2 if flagged else 0.6))
         x, y = space.interior_point
-        ax.text(x, y, space.label, ha="center", va="center", fontsize=7,
+        ax.text(x, y, plot_text(space.label, max_chars=40), ha="center", va="center", fontsize=7,
                 color="darkred" if space.id in hazard_ids else "navy")
     for wall in building.walls:
         if wall.is_glass and wall.storey == grid.storey:
@@ -57,7 +58,7 @@ def write_preview(path: Path, building: Building, grid: OccupancyGrid, *, hazard
     if routes:
         ax.legend(loc="best", fontsize=8)
     storey = next((s.name for s in building.storeys if s.id == grid.storey), "")
-    ax.set_title(title or f"{building.name} — {storey}", fontsize=10)
+    ax.set_title(title or f"{plot_text(building.name)} — {plot_text(storey)}", fontsize=10)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")

@@ -71,3 +71,10 @@ def markdown_text(text: object, *, max_chars: int = MAX_CHARS) -> str:
     escaped = "".join(_HTML.get(c) or (f"\\{c}" if c in _MARKDOWN else c)
                       for c in shown(str(text), max_chars=max_chars))
     return _LEADING.sub(lambda m: m.group(1) + m.group(2)[:-1] + "\\" + m.group(2)[-1], escaped, count=1)
+
+
+def plot_text(text: object, max_chars: int = 60) -> str:
+    """A model's name in a figure's title or label: control and bidi characters escaped and cut as the
+    CLI does (:func:`~bimnav.app.text.shown`), and ``$`` escaped, which matplotlib would read as the start
+    of a formula (and refuse the figure if unmatched)."""
+    return shown(str(text), max_chars=max_chars).replace("$", r"\$")

@@ -25,13 +25,13 @@ from bimnav.app.experiments.report import (
     demo_model,
     find_model,
     headline,
-    plot_text,
     show,
     spread,
     write_section,
 )
 from bimnav.app.preview import write_preview
 from bimnav.app.text import markdown_text as md
+from bimnav.app.text import plot_text
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.navigation import Site

@@ -22,12 +22,12 @@ from bimnav.app.experiments.report import (
     demo_model,
     find_model,
     headline,
-    plot_text,
     write_section,
 )
 from bimnav.app.preview import write_preview
 from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.app.text import markdown_text as md
+from bimnav.app.text import plot_text
 from bimnav.app.twin import TrialReport
 from bimnav.building import Building
 from bimnav.grid import OccupancyGrid

@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 
-from bimnav.app.text import shown
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 
@@ -50,13 +49,6 @@ def headline(figure: str, paper: str, ours: str, agrees: str) -> dict:
     """One row of the report's first table: what, the paper's number, ours with its interval, and
     whether they agree ("yes", "no: why", "partly: …", "not comparable: …")."""
     return {"figure": figure, "paper": paper, "bimnav": ours, "agrees": agrees}
-
-
-def plot_text(text: object, max_chars: int = 60) -> str:
-    """A model's name in a figure's title or label: control and bidi characters escaped and cut as the
-    CLI does (:func:`~bimnav.app.text.shown`), and ``$`` escaped, which matplotlib would read as the start
-    of a formula (and refuse the figure if unmatched)."""
-    return shown(str(text), max_chars=max_chars).replace("$", r"\$")
 
 
 def write_section(out_dir: Path, name: str, markdown: str, summary: dict, *, paper: str) -> dict:

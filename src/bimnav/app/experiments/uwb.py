@@ -25,8 +25,9 @@ import numpy as np
 from shapely.geometry import Point
 
 from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import plot_sweep, plot_text, write_section
+from bimnav.app.experiments.report import plot_sweep, write_section
 from bimnav.app.text import markdown_text as md
+from bimnav.app.text import plot_text
 from bimnav.building import Asset, Building
 from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D
