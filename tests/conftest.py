@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import os
 import re
 import socket
 import threading
@@ -13,6 +14,10 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # the suite already runs a worker per core: an experiment run by a test (`bimnav experiment`, in a
+    # subprocess) keeps its runs in its own process instead of opening a pool of its own per core
+    os.environ.setdefault("BIMNAV_WORKERS", "1")
 HTTP_TIMEOUT_S = 120.0  # a request to a test's server: as long as a loaded machine takes to answer it
 
 
