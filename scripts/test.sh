@@ -15,6 +15,6 @@ if [ "$#" -gt 0 ]; then
     exec .venv/bin/python -m pytest "$@"
 fi
 status=0
-.venv/bin/python -m pytest -m "not serial" --numprocesses=auto --maxprocesses=4 --maxschedchunk=2 || status=$?
-.venv/bin/python -m pytest -m serial || status=$?
+.venv/bin/python -m pytest -m "not serial" --numprocesses=auto --maxprocesses=4 --maxschedchunk=2 --durations=20 || status=$?
+.venv/bin/python -m pytest -m serial --durations=10 || status=$?
 exit "$status"
