@@ -23,8 +23,6 @@ from pathlib import Path
 
 import networkx as nx
 import numpy as np
-from halp.algorithms.directed_paths import shortest_b_tree as halp_shortest_b_tree
-from halp.directed_hypergraph import DirectedHypergraph
 from shapely.geometry import box
 
 from _timing import compare, print_table
@@ -53,8 +51,10 @@ def random_hypergraph(n: int, m: int, seed: int = 0) -> tuple[Hypergraph, nx.DiG
     return H, G
 
 
-def random_multi_tail_hypergraph(n: int, m: int, seed: int = 0) -> tuple[Hypergraph, DirectedHypergraph]:
+def random_multi_tail_hypergraph(n: int, m: int, seed: int = 0):
     """Hyperedges with 1, 2 or 3 tails (half, 30 %, 20 %), random heads and weights; ours and halp's."""
+    from halp.directed_hypergraph import DirectedHypergraph  # the peer: scripts/bench.sh installs it
+
     rng = np.random.default_rng(seed)
     H, peer = Hypergraph(), DirectedHypergraph()
     for v in range(n):
@@ -97,6 +97,8 @@ def campus(cells: int = 45, spacing_m: float = 12.0) -> Building:
 
 
 def main() -> None:
+    from halp.algorithms.directed_paths import shortest_b_tree as halp_shortest_b_tree
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
