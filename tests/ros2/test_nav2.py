@@ -45,8 +45,12 @@ class FakeNav2:
         assert self.popen.stdout is not None
         for line in self.popen.stdout:
             if line.startswith("{"):
+                try:
+                    document = json.loads(line)
+                except json.JSONDecodeError:
+                    document = {"garbled": line}  # wait_for says so, rather than this thread ending unseen
                 with self._lock:
-                    self.lines.append(json.loads(line))
+                    self.lines.append(document)
 
     def said(self, key: str) -> list:
         with self._lock:
@@ -58,11 +62,12 @@ class FakeNav2:
             values = self.said(key)
             if condition(values):
                 return values
-            if self.popen.poll() is not None:
+            if self.popen.poll() is not None or self.said("garbled"):
                 break
             time.sleep(0.02)
         stderr = self.popen.stderr.read() if self.popen.poll() is not None and self.popen.stderr else "(running)"
-        pytest.fail(f"the fake Nav2 said no fitting {key!r} within {timeout_s} s: {self.said(key)} {stderr}")
+        pytest.fail(f"the fake Nav2 said no fitting {key!r} within {timeout_s} s: {self.said(key)} {stderr} "
+                    f"{self.said('garbled')}")
 
     def end(self) -> list:
         """Close its stdin; its last pose."""

@@ -49,8 +49,15 @@ def inverse(a: Pose2D) -> Pose2D:
     return Pose2D(-c * a.x_m - s * a.y_m, s * a.x_m - c * a.y_m, -a.yaw_rad)
 
 
+_STDOUT = threading.Lock()
+
+
 def emit(document: dict) -> None:
-    print(json.dumps(document), flush=True)
+    """One JSON line, whole: the subscriptions' callbacks run on several DDS threads, and ``print`` writes a
+    line's text and its end apart, so two at once could fuse into one line that is no JSON."""
+    with _STDOUT:
+        sys.stdout.write(json.dumps(document) + "\n")
+        sys.stdout.flush()
 
 
 def main(domain: int, pose: Pose2D, probes: list[tuple[float, float]]) -> None:

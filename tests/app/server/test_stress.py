@@ -53,9 +53,13 @@ def _rates_while_reading(base: str, frames: int) -> tuple[list[float], list[floa
 
 
 def _assert_at_control_rate(rates: list[float]) -> None:
-    """The loop rates reported, past the first measured windows (0.0: none measured yet; the first one
-    may predate the stress), all at the control rate."""
-    settled = [r for r in rates if r > 0.0][5:]
+    """The loop rates reported past the first measured window, all at the control rate. 0.0: none measured
+    yet; the first window may predate the stress and hold the session's start (a cold start's first ticks
+    are slow), and a viewer is sent its rate for a second of frames, so it is skipped by its value (all of
+    one value: several windows alike, each of them kept)."""
+    measured = [r for r in rates if r > 0.0]
+    later = next((i for i, r in enumerate(measured) if r != measured[0]), 0)
+    settled = measured[later:]
     assert settled and min(settled) >= MIN_RATE_HZ, rates
 
 

@@ -14,7 +14,10 @@ import { view } from "./view.js";
 window.bimnav = { view, showRoom, transform };
 
 async function refresh(force) {
-  if (force || !view.map) view.map = await api("GET", "/api/map");
+  if (force || !view.map) {
+    view.map = await api("GET", "/api/map");
+    showStoreys();  // in the same step as the map it shows, so the picker never names another storey
+  }
   view.rooms = (await api("GET", "/api/rooms")).rooms;
   showRoomList();
   view.path = (await api("GET", "/api/path")).points;
@@ -56,7 +59,6 @@ async function onLiveState(state) {
   $("continue").hidden = !m.awaiting_operator;
   if (view.map && m.storey && m.storey !== view.map.storey) {  // the robot changed storeys: show its new one
     await refresh(true);
-    showStoreys();
   } else if (state.version !== view.version) await refresh(false);
   draw();
 }
@@ -115,7 +117,6 @@ window.addEventListener("resize", draw);
 await refresh(true);
 const derived = view.rooms.filter((r) => r.derived).length;
 $("building").textContent = view.map.building + (derived ? ` · ${derived} rooms derived from walls and doors` : "");
-showStoreys();
 if (!view.rooms.some((r) => r.storey === view.map.storey)) {  // nothing to route through: A* to a point only
   const why = "no rooms on this storey (no IfcSpace, and none could be derived from its walls and doors): " +
     "the semantic mode cannot plan; click the map to drive in the basic mode";
