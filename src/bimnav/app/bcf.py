@@ -10,18 +10,20 @@ snapshot of the robot's map around it (:mod:`bimnav.app.bcf_snapshot`). Written 
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import uuid
 from collections.abc import Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from shapely import wkt
 
 from bimnav.app.bcf_snapshot import FIELD_OF_VIEW_DEG, camera_height_m, snapshot_png
 from bimnav.building import Building, Space
 from bimnav.errors import BimnavError
-from bimnav.grid import OccupancyGrid
 from bimnav.navigation import Site
 from bimnav.navigation.deviation import Deviation
 
@@ -68,8 +70,12 @@ def site_findings(site: Site) -> list[Finding]:
 
 
 def write_bcf(path: str | Path, site: Site, findings: Sequence[Finding] | None = None, *,
-              project_name: str | None = None, resolution_m: float = 0.05) -> Path:
-    """Write ``findings`` (default: :func:`site_findings` of ``site``) to ``path`` as a BCF 3.0 file."""
+              project_name: str | None = None, resolution_m: float = 0.05,
+              lock: AbstractContextManager[Any] = contextlib.nullcontext()) -> Path:
+    """Write ``findings`` (default: :func:`site_findings` of ``site``) to ``path`` as a BCF 3.0 file.
+
+    ``site`` is read while holding ``lock`` (a server's session lock), and the snapshots drawn after it is
+    let go: a robot's control loop that shares the site does not wait for the pictures."""
     try:
         from bcf.v3 import model as mdl
         from bcf.v3.bcfxml import BcfXml
@@ -80,22 +86,22 @@ def write_bcf(path: str | Path, site: Site, findings: Sequence[Finding] | None =
     path = Path(path)
     created = datetime.datetime.now(datetime.UTC).replace(microsecond=0)
     building = site.building
-    findings = site_findings(site) if findings is None else list(findings)
+    with lock:
+        findings = site_findings(site) if findings is None else list(findings)
+        hazards = sorted(site.conditions.hazards)
+        grids = {storey: site.grid(storey, resolution_m=resolution_m)
+                 for storey in dict.fromkeys(finding.storey for finding in findings)}
     extensions = mdl.Extensions(
         topic_types=mdl.ExtensionsTopicTypes(topic_type=sorted(set(TOPIC_TYPES.values()))),
         topic_statuses=mdl.ExtensionsTopicStatuses(topic_status=[TOPIC_STATUS]),
         topic_labels=mdl.ExtensionsTopicLabels(topic_label=[AUTHOR, *sorted(TOPIC_TYPES)]),
     )
     bcf = BcfXml.create_new(project_name or building.name or "bimnav survey", extensions=extensions)
-    grids: dict[str | None, OccupancyGrid] = {}
-    hazards = sorted(site.conditions.hazards)
     for finding in findings:
         topic = bcf.add_topic(finding.title, finding.description, AUTHOR, topic_type=TOPIC_TYPES[finding.kind],
                               topic_status=TOPIC_STATUS)
         topic.topic.labels = mdl.TopicLabels(label=[AUTHOR, finding.kind])
         topic.topic.creation_date = XmlDateTime.from_datetime(created)
-        if finding.storey not in grids:
-            grids[finding.storey] = site.grid(finding.storey, resolution_m=resolution_m)
         grid = grids[finding.storey]
         height_m = camera_height_m(finding.half_width_m)
         selected = [mdl.Component(ifc_guid=guid) for guid in finding.global_ids]

@@ -40,15 +40,20 @@ def snapshot_png(building: Building, grid: OccupancyGrid, centre_xy: tuple[float
     rooms (``highlight``'s outlined in orange, ``hazards``' filled red) and, with ``cross``, the finding's
     point as a red cross."""
     cx, cy = centre_xy
-    x0, y0, x1, y1 = grid.frame.bounds
     fig, ax = plt.subplots(figsize=(SNAPSHOT_PX / 100, SNAPSHOT_PX / 100), dpi=100)
-    image = np.ones(grid.frame.shape + (3,))
-    image[grid.unknown] = (0.85, 0.85, 0.85)
-    image[grid.glass_zone & ~grid.occupied] = (0.86, 0.93, 1.0)
-    image[grid.occupied] = (0.1, 0.1, 0.1)
-    ax.imshow(image, origin="lower", extent=(x0, x1, y0, y1), interpolation="nearest")
+    window, extent = _window(grid, centre_xy, half_width_m)  # only the cells in view are drawn
+    if window is not None:
+        occupied = grid.occupied[window]
+        image = np.ones(occupied.shape + (3,))
+        image[grid.unknown[window]] = (0.85, 0.85, 0.85)
+        image[grid.glass_zone[window] & ~occupied] = (0.86, 0.93, 1.0)
+        image[occupied] = (0.1, 0.1, 0.1)
+        ax.imshow(image, origin="lower", extent=extent, interpolation="nearest")
     hazard_ids, marked = set(hazards), set(highlight)
     for space in building.spaces_on(grid.storey):
+        sx0, sy0, sx1, sy1 = space.footprint.bounds
+        if sx1 < cx - half_width_m or sx0 > cx + half_width_m or sy1 < cy - half_width_m or sy0 > cy + half_width_m:
+            continue  # out of view
         for polygon in polygon_parts(space.footprint):
             coords = np.asarray(polygon.exterior.coords)
             if space.id in hazard_ids:
@@ -67,6 +72,22 @@ def snapshot_png(building: Building, grid: OccupancyGrid, centre_xy: tuple[float
     ax.set_axis_off()
     fig.subplots_adjust(left=0, right=1, bottom=0, top=1)  # the picture is exactly the camera's square
     out = io.BytesIO()
-    fig.savefig(out, format="png", dpi=100)
+    fig.savefig(out, format="png", dpi=100, pil_kwargs={"compress_level": 1})  # a little larger, much sooner
     plt.close(fig)
     return out.getvalue()
+
+
+def _window(grid: OccupancyGrid, centre_xy: tuple[float, float], half_width_m: float):
+    """The slice of ``grid``'s cells that the square of ``half_width_m`` about ``centre_xy`` touches, and its
+    world extent ``(x0, x1, y0, y1)``; ``(None, None)`` when the square misses the grid."""
+    frame = grid.frame
+    (cx, cy), res = centre_xy, frame.resolution_m
+    col0 = max(0, math.floor((cx - half_width_m - frame.origin_x_m) / res))
+    col1 = min(frame.cols, math.ceil((cx + half_width_m - frame.origin_x_m) / res))
+    row0 = max(0, math.floor((cy - half_width_m - frame.origin_y_m) / res))
+    row1 = min(frame.rows, math.ceil((cy + half_width_m - frame.origin_y_m) / res))
+    if col0 >= col1 or row0 >= row1:
+        return None, None
+    extent = (frame.origin_x_m + col0 * res, frame.origin_x_m + col1 * res,
+              frame.origin_y_m + row0 * res, frame.origin_y_m + row1 * res)
+    return (slice(row0, row1), slice(col0, col1)), extent

@@ -58,3 +58,25 @@ def test_serve_refuses_a_world_it_cannot_drive_in_with_one_line(demo_ifc, tmp_pa
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_the_snapshots_of_a_findings_download_are_drawn_with_the_control_loop_free_to_run(demo_building, monkeypatch):
+    import threading
+
+    from bimnav.app import bcf
+    from conftest import running_server
+
+    drawn, free = bcf.snapshot_png, []
+
+    def watched(*args, **kwargs):  # another thread (the control loop's place) takes the session's lock:
+        # it may wait for a tick of the loop, never for the download (which waits for it here)
+        other = threading.Thread(target=lambda: free.append(session.lock.acquire(timeout=10) and not session.lock.release()))
+        other.start()
+        other.join()
+        return drawn(*args, **kwargs)
+
+    monkeypatch.setattr(bcf, "snapshot_png", watched)
+    with running_server(demo_building) as (base, _, session):
+        reply = httpx.get(f"{base}/api/findings.bcf", timeout=120)
+    assert reply.status_code == 200
+    assert free and all(free), free  # one snapshot per finding, none of them drawn holding the lock

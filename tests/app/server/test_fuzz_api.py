@@ -32,7 +32,9 @@ pytestmark = pytest.mark.slow  # a couple of thousand requests to a real server
 
 CHECKS = [not_a_server_error, status_code_conformance, content_type_conformance, response_schema_conformance]
 TOKENS = ("none", "wrong", "right")
-EXAMPLES = 80  # per operation, token and mode (a run stops early when hypothesis has no new input to give)
+# per operation and mode, by token (a run stops early when hypothesis has no new input to give): a request
+# without the right token is refused before its body is read, so fewer of those say as much
+EXAMPLES = {"right": 60, "none": 15, "wrong": 15}
 FIELD = re.compile(r"^malformed request: (.+)$")
 
 
@@ -142,18 +144,22 @@ def _by_status(sent) -> dict[int, int]:
 
 
 def _fuzz(spec, operation, mode, kind, base, token, sent, failures) -> None:
-    protected = any(p.name == "X-Bimnav-Token" for p in operation.iter_parameters())
+    protected = any(p.name.lower() == "x-bimnav-token" for p in operation.iter_parameters())  # as FastAPI names it
 
-    @given(case=operation.as_strategy(generation_mode=mode), wrong=st.text(min_size=1, max_size=40))
-    @settings(max_examples=EXAMPLES, deadline=None, database=None, derandomize=True,
+    # a wrong token is drawn only where one is sent: a request with nothing to vary is then sent once
+    wrongs = st.text(min_size=1, max_size=40) if protected and kind == "wrong" else st.just("")
+
+    @given(case=operation.as_strategy(generation_mode=mode), wrong=wrongs)
+    @settings(max_examples=EXAMPLES[kind] if protected else EXAMPLES["right"], deadline=None, database=None, derandomize=True,
               phases=[Phase.explicit, Phase.generate],
               suppress_health_check=list(HealthCheck))
     def run(case, wrong):
         # the token is set in place: assigning case.headers or case.query has schemathesis rewrite the
         # schema for 3.0 and choke on 3.1's prefixItems (schemathesis issue #4099)
-        for where, name in ((case.headers, "X-Bimnav-Token"), (case.query, "token")):
+        for where, name in ((case.headers, "x-bimnav-token"), (case.query, "token")):
             if protected and where:
-                where.pop(name, None)
+                for key in [key for key in where if key.lower() == name]:
+                    del where[key]
         given_token = {"right": {"X-Bimnav-Token": token}}.get(kind, {}) if protected else {}
         wrong_token = {"token": wrong} if protected and kind == "wrong" else {}
         # as long as a loaded machine takes to answer (schemathesis gives up after 10 s)

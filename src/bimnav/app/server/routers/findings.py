@@ -41,9 +41,9 @@ def elements(session: Session) -> NewElements:
 def findings_bcf(session: Session) -> Response:
     from bimnav.app.bcf import write_bcf
 
-    with tempfile.TemporaryDirectory(prefix="bimnav-bcf-") as folder, session.lock:
-        try:
-            path = write_bcf(Path(folder) / "findings.bcf", session.site)
+    with tempfile.TemporaryDirectory(prefix="bimnav-bcf-") as folder:
+        try:  # the site is read under the session's lock, the snapshots drawn with the robot driving on
+            path = write_bcf(Path(folder) / "findings.bcf", session.site, lock=session.lock)
         except BimnavError as exc:
             raise HTTPException(501, str(exc)) from None
         content = path.read_bytes()
