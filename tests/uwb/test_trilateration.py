@@ -121,3 +121,20 @@ def test_a_beacon_no_window_places_is_placed_with_a_covariance_that_says_so():
     mirrored = min(np.hypot(found.x_m - 4.0, found.y_m - 1.5), np.hypot(found.x_m - 4.0, found.y_m + 1.5))
     assert mirrored < 0.1  # the beacon, or its mirror image across the line: the ranges cannot tell
     assert found.mirror and found.std_y_m > 1.0  # … and the covariance says so, across the line
+
+
+@pytest.mark.parametrize("bias", [False, True])
+def test_the_range_residuals_jacobian_is_the_finite_differences_one(bias):
+    """The closed-form Jacobian that Trust Region Reflective is given agrees with scipy's own finite
+    differences (what it used before) at random beacons, tag positions and heights."""
+    from scipy.optimize._numdiff import approx_derivative
+
+    from bimnav.uwb.trilateration import _Ranges
+
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        tags = np.column_stack([rng.uniform(-5, 5, (30, 2)), rng.uniform(0, 1, 30)])
+        model = _Ranges(tags, rng.uniform(1, 8, 30), anchor_z=float(rng.uniform(0, 2)), bias=bias)
+        q = np.r_[rng.uniform(-6, 6, 2), [rng.uniform(0, 0.5)] if bias else []]
+        numeric = approx_derivative(model.residuals, q, method="3-point")
+        assert model.jacobian(q) == pytest.approx(numeric, abs=1e-6)

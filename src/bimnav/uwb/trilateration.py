@@ -51,6 +51,31 @@ MIN_BEARING_SPREAD_DEG = 25.0
 MAX_CONDITION = 1e3
 
 
+class _Ranges:
+    """The range residuals of a beacon at plan position ``p`` heard from tag ``positions``:
+    ``range_i − √(|xy_i − p|² + (anchor_z − z_i)²)`` (Eq. 7), and with ``bias`` the tag's range bias as a
+    third unknown (``− b``); with their Jacobian in closed form, which Trust Region Reflective would
+    otherwise estimate by finite differences (a residual call per unknown and step)."""
+
+    def __init__(self, positions: np.ndarray, ranges: np.ndarray, anchor_z: float, *, bias: bool = False) -> None:
+        self.xy, self.ranges, self.bias = positions[:, :2], ranges, bias
+        self.dz2 = (anchor_z - positions[:, 2]) ** 2
+
+    def residuals(self, q: np.ndarray) -> np.ndarray:
+        res = self.ranges - np.sqrt(((self.xy - q[:2]) ** 2).sum(axis=1) + self.dz2)
+        return res - q[2] if self.bias else res
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        offset = self.xy - q[:2]
+        distance = np.maximum(np.sqrt((offset ** 2).sum(axis=1) + self.dz2), 1e-12)
+        columns = offset / distance[:, None]  # ∂r/∂p: a range shortens as the beacon nears its tag position
+        return np.column_stack([columns, -np.ones(len(distance))]) if self.bias else columns
+
+    def fit(self, start: np.ndarray, **options):
+        """``scipy.optimize.least_squares`` (Trust Region Reflective) from ``start``."""
+        return least_squares(self.residuals, start, jac=self.jacobian, method="trf", **options)
+
+
 def trilaterate(
     positions: np.ndarray,
     ranges: np.ndarray,
@@ -84,30 +109,28 @@ def trilaterate(
     positions, ranges = _checked(positions, ranges, bias_m, lines_allowed=weak_geometry)
     xy = positions[:, :2]
     horizontal = np.sqrt(np.clip(ranges ** 2 - (anchor_z - positions[:, 2]) ** 2, 0.0, None))
-    start = _linear_estimate(xy, horizontal)
-
-    def residuals(p: np.ndarray) -> np.ndarray:
-        return ranges - np.sqrt(((xy - p) ** 2).sum(axis=1) + (anchor_z - positions[:, 2]) ** 2)
-
-    fit = least_squares(residuals, start, method="trf", loss=loss, f_scale=f_scale_m)
+    model = _Ranges(positions, ranges, anchor_z)
+    fit = model.fit(_linear_estimate(xy, horizontal), loss=loss, f_scale=f_scale_m)
     if not fit.success:
         raise DegenerateGeometryError("did not converge", fit.message)
-    best, mirror = _resolve_mirror(fit.x, xy, residuals, loss, f_scale_m, prefer, settle=weak_geometry)
+    best, mirror = _resolve_mirror(fit.x, xy, model, loss, f_scale_m, prefer, settle=weak_geometry)
     # A blocked line of sight only ever lengthens a range: drop the ranges far longer than the fit
     # says (NLOS, outliers), and fit the rest again.
-    res = residuals(best)
+    res = model.residuals(best)
     spread = max(1.4826 * float(np.median(np.abs(res - np.median(res)))), 0.03)
     keep = res <= np.median(res) + NLOS_SIGMAS * spread
     if keep.sum() >= MIN_POSITIONS and not keep.all():
         xy, positions, ranges = xy[keep], positions[keep], ranges[keep]
+        model = _Ranges(positions, ranges, anchor_z)
     if mirror is not None:  # the point between two mirror images: not a fit to refine
-        result = _result(best, anchor_z, residuals(best), fit.jac, _bearing_spread_deg(xy, best), np.inf)
+        result = _result(best, anchor_z, model.residuals(best), fit.jac, _bearing_spread_deg(xy, best), np.inf)
         across = np.outer(mirror, mirror) / 4  # half the distance between the two, squared, across the axis
         return replace(result, covariance=result.covariance + across)
-    final = least_squares(residuals, best, method="trf", loss=loss, f_scale=f_scale_m)
+    final = model.fit(best, loss=loss, f_scale=f_scale_m)
     estimate = final.x
     jacobian = final.jac
     condition = float(np.linalg.cond(jacobian))
+    residuals = model.residuals
     if weak_geometry:
         return _result(estimate, anchor_z, residuals(estimate), jacobian, _bearing_spread_deg(xy, estimate), condition)
     if not np.isfinite(condition) or condition > MAX_CONDITION:
@@ -173,20 +196,17 @@ def fit_all(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float, bias_
     positions, ranges = _checked(positions, ranges, bias_m, lines_allowed=True)
     xy = positions[:, :2]
     horizontal = np.sqrt(np.clip(ranges ** 2 - (anchor_z - positions[:, 2]) ** 2, 0.0, None))
-
-    def residuals(p: np.ndarray) -> np.ndarray:
-        return ranges - np.sqrt(((xy - p) ** 2).sum(axis=1) + (anchor_z - positions[:, 2]) ** 2)
-
-    plain = least_squares(residuals, _linear_estimate(xy, horizontal), method="trf")
-    res = residuals(plain.x)
+    model = _Ranges(positions, ranges, anchor_z)
+    plain = model.fit(_linear_estimate(xy, horizontal))
+    res = model.residuals(plain.x)
     noise = max(1.4826 * float(np.median(np.abs(res - np.median(res)))), MIN_NOISE_M)
     f_scale = HUBER_SIGMAS * noise
-    fit = least_squares(residuals, plain.x, method="trf", loss="huber", f_scale=f_scale)
-    best, mirror = _resolve_mirror(fit.x, xy, residuals, "huber", f_scale, prefer, settle=True)
+    fit = model.fit(plain.x, loss="huber", f_scale=f_scale)
+    best, mirror = _resolve_mirror(fit.x, xy, model, "huber", f_scale, prefer, settle=True)
     if mirror is not None:  # keep the image that fits better; the covariance spans the two
         best = best - mirror / 2
-        fit = least_squares(residuals, best, method="trf", loss="huber", f_scale=f_scale)
-    res = residuals(fit.x)
+        fit = model.fit(best, loss="huber", f_scale=f_scale)
+    res = model.residuals(fit.x)
     downweighted = int((np.abs(res - np.median(res)) > f_scale).sum())
     result = _result(fit.x, anchor_z, res, fit.jac, _bearing_spread_deg(xy, fit.x), float(np.linalg.cond(fit.jac)))
     shared = len(ranges) / max(min(independent or len(ranges), len(ranges)), 1)
@@ -203,9 +223,8 @@ def plain_fit(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float, bia
     """The paper's plain method, for comparison: Eq. 4–6 on every range, refined by Trust Region
     Reflective on the range residuals (Eq. 7) — no gate, no robust loss, no windows. The plan position."""
     positions, ranges = _checked(positions, ranges, bias_m, lines_allowed=True)
-    xy, dz2 = positions[:, :2], (anchor_z - positions[:, 2]) ** 2
-    start = _linear_estimate(xy, np.sqrt(np.clip(ranges ** 2 - dz2, 0.0, None)))
-    return least_squares(lambda p: ranges - np.sqrt(((xy - p) ** 2).sum(axis=1) + dz2), start, method="trf").x
+    model = _Ranges(positions, ranges, anchor_z)
+    return model.fit(_linear_estimate(model.xy, np.sqrt(np.clip(ranges ** 2 - model.dz2, 0.0, None)))).x
 
 
 def estimate_bias(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float) -> tuple[float, float]:
@@ -225,18 +244,13 @@ def estimate_bias(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float)
     (0.2, True)
     """
     positions, ranges = _checked(positions, ranges, 0.0, lines_allowed=True)
-    xy = positions[:, :2]
-    dz2 = (anchor_z - positions[:, 2]) ** 2
-    horizontal = np.sqrt(np.clip(ranges ** 2 - dz2, 0.0, None))
-
-    def residuals(q: np.ndarray) -> np.ndarray:
-        return ranges - q[2] - np.sqrt(((xy - q[:2]) ** 2).sum(axis=1) + dz2)
-
-    plain = least_squares(residuals, np.r_[_linear_estimate(xy, horizontal), 0.0], method="trf")
-    res = residuals(plain.x)
+    model = _Ranges(positions, ranges, anchor_z, bias=True)
+    horizontal = np.sqrt(np.clip(ranges ** 2 - model.dz2, 0.0, None))
+    plain = model.fit(np.r_[_linear_estimate(model.xy, horizontal), 0.0])
+    res = model.residuals(plain.x)
     noise = max(1.4826 * float(np.median(np.abs(res - np.median(res)))), MIN_NOISE_M)
-    fit = least_squares(residuals, plain.x, method="trf", loss="huber", f_scale=HUBER_SIGMAS * noise)
-    res = residuals(fit.x)
+    fit = model.fit(plain.x, loss="huber", f_scale=HUBER_SIGMAS * noise)
+    res = model.residuals(fit.x)
     sigma2 = float((res ** 2).sum() / max(len(res) - 3, 1))
     covariance = np.linalg.pinv(fit.jac.T @ fit.jac) * sigma2
     return float(fit.x[2]), float(math.sqrt(max(covariance[2, 2], 0.0)))
@@ -290,7 +304,7 @@ def _linear_estimate(xy: np.ndarray, horizontal: np.ndarray) -> np.ndarray:
 MIRROR_COST_RATIO = 2.0  # the mirror image must fit this much worse for the estimate to stand
 
 
-def _resolve_mirror(estimate, xy, residuals, loss, f_scale, prefer, *, settle: bool = False):
+def _resolve_mirror(estimate, xy, model: _Ranges, loss, f_scale, prefer, *, settle: bool = False):
     """Reflect the estimate across the trajectory's main axis and fit from there too. If the mirror
     fits about as well, the trajectory cannot tell the two sides apart: keep the side the building
     allows (``prefer``), or refuse — or, to ``settle``, take the point between the two. Returns the
@@ -300,9 +314,9 @@ def _resolve_mirror(estimate, xy, residuals, loss, f_scale, prefer, *, settle: b
     axis = vt[0]
     offset = estimate - centre
     mirrored = centre + 2 * np.dot(offset, axis) * axis - offset
-    other = least_squares(residuals, mirrored, method="trf", loss=loss, f_scale=f_scale).x
-    cost = float((residuals(estimate) ** 2).sum())
-    other_cost = float((residuals(other) ** 2).sum())
+    other = model.fit(mirrored, loss=loss, f_scale=f_scale).x
+    cost = float((model.residuals(estimate) ** 2).sum())
+    other_cost = float((model.residuals(other) ** 2).sum())
     if other_cost < cost:
         estimate, other, cost, other_cost = other, estimate, other_cost, cost
     if np.linalg.norm(other - estimate) < 0.05 or other_cost > MIRROR_COST_RATIO * cost + 1e-9:

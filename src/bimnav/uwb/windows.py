@@ -171,11 +171,12 @@ def locate_streams(
 
 def _spaced(positions: np.ndarray, ranges: np.ndarray, min_step_m: float) -> tuple[np.ndarray, np.ndarray]:
     """The samples whose tag positions are at least ``min_step_m`` from the one kept before."""
-    chosen, last = [], None
-    for i in range(len(ranges)):
-        if last is None or np.linalg.norm(positions[i, :2] - positions[last, :2]) >= min_step_m:
+    chosen: list[int] = []
+    last_x = last_y = math.nan
+    for i, (x, y) in enumerate(positions[:, :2].tolist()):  # floats: a NumPy call per sample costs 10×
+        if not chosen or math.hypot(x - last_x, y - last_y) >= min_step_m:
             chosen.append(i)
-            last = i
+            last_x, last_y = x, y
     return positions[chosen], ranges[chosen]
 
 
