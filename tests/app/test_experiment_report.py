@@ -46,6 +46,24 @@ def test_the_report_opens_with_every_number_beside_the_paper_and_counts_the_disa
     assert agreement_table({}) == ""
 
 
+def test_table_1_over_seeds_agrees_with_the_paper_only_where_every_seed_beats_it():
+    from bimnav.app.experiments.uwb import _headline, _table1_seeds
+
+    def table(xs, ys):
+        return _table1_seeds({s: {"mean_error_x_m": x, "mean_error_y_m": y} for s, (x, y) in enumerate(zip(xs, ys))})
+
+    every = table([0.02, 0.03, 0.05], [0.04, 0.10, 0.11])  # the paper: x 0.119, y 0.115
+    assert every["x"]["n"] == 3 and every["x"]["worst"] == 0.05 and every["seeds"] == [0, 1, 2]
+    assert [r["agrees"] for r in _headline(every)] == ["yes: a smaller error than the paper's on every seed"] * 2
+    assert "0.033 m [" in _headline(every)[0]["bimnav"] and "(N = 3)" in _headline(every)[0]["bimnav"]
+    one_worse = table([0.02] * 9 + [0.2], [0.02] * 10)  # the mean's interval below 0.119, one seed above it
+    assert [r["agrees"] for r in _headline(one_worse)] == ["partly: smaller on average, not on every seed",
+                                                            "yes: a smaller error than the paper's on every seed"]
+    missed = table([0.02, None], [0.03, None])  # a seed where no beacon was located
+    assert _headline(missed)[0]["agrees"] == "no: no beacon located on 1 of 2 seeds"
+    assert _headline(table([0.3, 0.4], [0.3, 0.4]))[1]["agrees"] == "no: not smaller than the paper's"
+
+
 def _run(participant: int, mode: str, think: float, drive: float, mean: float, legs=()) -> dict:
     return {"participant": f"p{participant}", "mode": mode, "think_s": think, "drive_s": drive,
             "think_mean_s": mean, "completion_time_s": think + drive, "finished": True, "legs": list(legs)}

@@ -26,6 +26,11 @@ def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_pat
     assert summary["localization"] == "bridge" and 0.01 < summary["pose_rmse_m"] < 0.1  # not the truth
     assert summary["mean_error_x_m"] <= 0.08 and summary["mean_error_y_m"] <= 0.08
     assert abs(summary["bias_m"] - 0.2) < 0.05
+    # Table 1's row of the report's first table, over the seeds run (here one: no interval)
+    table1 = summary["table1_seeds"]
+    assert table1["seeds"] == [0] and table1["x"]["mean"] == summary["mean_error_x_m"] and table1["x"]["n"] == 1
+    assert [row["agrees"] for row in summary["headline"]] == ["yes: a smaller error than the paper's on every seed"] * 2
+    assert [row["paper"] for row in summary["headline"]] == ["0.119 m", "0.115 m"]
     # … and on the simulator's true poses it does better still: localization's share of the error
     on_truth = summary["on_true_poses"]
     assert on_truth["mean_error_x_m"] <= 0.05 and on_truth["mean_error_y_m"] <= 0.05

@@ -25,7 +25,7 @@ import numpy as np
 from shapely.geometry import Point
 
 from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import plot_sweep, write_section
+from bimnav.app.experiments.report import headline, plot_sweep, show, spread, write_section
 from bimnav.app.text import markdown_text as md
 from bimnav.app.text import plot_text
 from bimnav.building import Asset, Building
@@ -485,10 +485,14 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, se
     from bimnav.ifc.assets import write_assets
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    (summary, trace), (on_truth, _) = parallel.pmap(_test_room_job, [(str(building.source), seed, "bridge"),
-                                                                     (str(building.source), seed, "truth")],
-                                                    label="test-room surveys")
+    others = [s for s in range(seeds) if s != seed]  # Table 1 over the seeds: the survey on the others too
+    (summary, trace), (on_truth, _), *more = parallel.pmap(
+        _test_room_job, [(str(building.source), s, localization) for s, localization in
+                         [(seed, "bridge"), (seed, "truth"), *((s, "bridge") for s in others)]],
+        label="test-room surveys")
     summary["on_true_poses"] = {k: on_truth[k] for k in ("mean_error_x_m", "mean_error_y_m", "bias_m")}
+    summary["table1_seeds"] = _table1_seeds({seed: summary, **{s: run for s, (run, _) in zip(others, more, strict=True)}})
+    summary["headline"] = _headline(summary["table1_seeds"])
     summary["survey_seeds"] = survey_across_seeds(building, list(range(seeds)))
     calibration = summary["survey_seeds"]["calibration_m"]
     # the seed's own surveys, with the calibrated bias: those of the seeds' table where it is one of them
@@ -522,7 +526,10 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, se
         + "\n".join(rows)
         + f"\n\nMean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "
           f"(paper: {PAPER_TABLE_1['mean_error_x_m']} / {PAPER_TABLE_1['mean_error_y_m']} m). The same survey "
-          f"on the simulator's true poses: x {on_truth['mean_error_x_m']:.3f} m, y {on_truth['mean_error_y_m']:.3f} m."
+          f"on the simulator's true poses: x {on_truth['mean_error_x_m']:.3f} m, y {on_truth['mean_error_y_m']:.3f} m. "
+          f"The same survey on each of seeds {_seed_range(summary['table1_seeds']['seeds'])} (mean [bootstrap 95 % "
+          f"interval], worst): x {show(summary['table1_seeds']['x'], 3, ' m')}, "
+          f"y {show(summary['table1_seeds']['y'], 3, ' m')}."
           "\n\n"
           "![UWB estimates](uwb_fig9.png)\n\n"
           "**Beyond the paper: the active survey.** From CORRIDOR SUD the robot heads for the test room; "
@@ -534,6 +541,43 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, se
           + _seeds_section(summary["survey_seeds"]) + _real_logs_section(summary["real_logs"]) + sweep_text,
         summary, paper=PAPER)
     return summary
+
+
+def _table1_seeds(runs: dict[int, dict]) -> dict:
+    """Table 1's mean errors (over the located beacons) of the test-room survey on each seed, with their
+    spread (:func:`~bimnav.app.experiments.report.spread`; None where no beacon was located)."""
+    seeds = sorted(runs)
+    out: dict = {"seeds": seeds}
+    for axis in ("x", "y"):
+        values = [runs[s][f"mean_error_{axis}_m"] for s in seeds]
+        out[axis] = {**spread([v for v in values if v is not None]), "per_seed": values,
+                     "missed": sum(v is None for v in values)}
+    return out
+
+
+def _seed_range(seeds: list[int]) -> str:
+    contiguous = len(seeds) > 1 and seeds == list(range(seeds[0], seeds[-1] + 1))
+    return f"{seeds[0]}–{seeds[-1]}" if contiguous else ", ".join(map(str, seeds))
+
+
+def _headline(table1: dict) -> list[dict]:
+    """The report's first-table rows: Table 1's mean errors, the paper's beside ours over the seeds."""
+    rows = []
+    for axis in ("x", "y"):
+        figure, paper = table1[axis], PAPER_TABLE_1[f"mean_error_{axis}_m"]
+        if not figure["n"]:
+            agrees = "no: no beacon located on any seed"
+        elif figure["missed"]:
+            agrees = f"no: no beacon located on {figure['missed']} of {len(table1['seeds'])} seeds"
+        elif figure["worst"] <= paper:
+            agrees = "yes: a smaller error than the paper's on every seed"
+        elif figure["high"] <= paper:
+            agrees = "partly: smaller on average, not on every seed"
+        else:
+            agrees = "no: not smaller than the paper's"
+        rows.append(headline(f"Table 1: mean error {axis} over the test room's beacons (the robot's estimate)",
+                             f"{paper:g} m", show(figure, 3, " m"), agrees))
+    return rows
 
 
 def _seeds_section(seeds: dict) -> str:
