@@ -215,8 +215,8 @@ def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10
                  show(summary["pf"]["spread"]["rmse_glass_m"], 3, " m"), "not comparable: the paper gives no number")]
     text = ("## Localization near glass (paper Fig. 10)\n\n"
             f"Over {seeds} seeds per mode, mean [bootstrap 95 % interval], worst seed (N = seeds):\n\n"
-            + "\n".join(rows) + f"\n\nThe bridge's RMSE along the glass ÷ the filter's, per seed: {show(ratio, 2)}."
-            "\n\n![error over time](glass_fig10.png)\n")
+            + "\n".join(rows) + f"\n\nThe bridge's RMSE along the glass ÷ the filter's, per seed: {show(ratio, 2)}. "
+            + against_naive(summary) + "\n\n![error over time](glass_fig10.png)\n")
     if sweep_seeds:
         sweep = glass_sensitivity(building, seeds=min(sweep_seeds, seeds), base=result["runs"])
         summary["sensitivity"] = sweep
@@ -224,6 +224,25 @@ def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10
         text += "\n" + _sensitivity_text(sweep) + "\n\n![the glass model's numbers swept](glass_sensitivity.png)\n"
     write_section(out_dir, "glass", text, summary, paper=PAPER)
     return summary
+
+
+def against_naive(summary: dict) -> str:
+    """The bridge beside the EKF that fuses every pose (``summary``'s ``naive``), per seed along the glass,
+    and which is the lower there and elsewhere (keeps the ratio's spread in ``summary``)."""
+    pairs = [(n["rmse_glass_m"], b["rmse_glass_m"]) for n, b in zip(summary["naive"]["per_seed"],
+                                                                   summary["bridge"]["per_seed"], strict=True)
+             if n["rmse_glass_m"] is not None and b["rmse_glass_m"] is not None]
+    summary["bridge_to_naive_glass_ratio"] = ratio = spread([b / max(n, 1e-9) for n, b in pairs])
+    naive_lower = sum(n < b for n, b in pairs)
+    elsewhere = [float(np.mean([r["rmse_elsewhere_m"] for r in summary[mode]["per_seed"]])) for mode in ("bridge", "naive")]
+    return (f"÷ the EKF fusing every pose's: {show(ratio, 2)}; that EKF is the lower of the two along the glass on "
+            f"{naive_lower} of {len(pairs)} seeds"
+            + (": the paper's reason to switch to dead reckoning there (a filter the panes fool) holds less when the "
+               "filter is fooled less, as this one is (its likelihood field scores a beam from the surface it came "
+               "in by), and the EKF counts each of its poses as a tenth of a fix" if naive_lower * 2 >= len(pairs) > 0
+               else "")
+            + ("; away from the glass the bridge is the lower" if elsewhere[0] < elsewhere[1] else
+               "; away from the glass the EKF is the lower too") + ".")
 
 
 def _sensitivity_text(sweep: dict) -> str:
