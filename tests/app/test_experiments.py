@@ -22,7 +22,7 @@ def office_a():
 
 
 def test_the_semantic_planner_keeps_out_of_the_construction_zone_and_a_star_does_not(tmp_path, office_a):
-    summary = run_hazard_experiment(tmp_path, office_a=office_a)
+    summary = run_hazard_experiment(tmp_path, office_a=office_a, seeds=2)
     assert set(summary["buildings"]) == {"demo", "office_a"}
     for key, b in summary["buildings"].items():
         runs = b["runs"]
@@ -33,6 +33,12 @@ def test_the_semantic_planner_keeps_out_of_the_construction_zone_and_a_star_does
         assert runs["basic"]["rooms"] == runs["basic+hazard"]["rooms"]  # A* does not even see it
         assert (tmp_path / f"hazard_{key}_hazard.png").stat().st_size > 10_000
     assert summary["buildings"]["demo"]["hazard"] == "HALL CENTRAL"  # the paper's Fig. 11 scenario
+    for key, b in summary["buildings"].items():  # the zone driven with on seeds 0-1: seed 0's runs first
+        crossings = b["crossings_over_seeds"]
+        assert b["seeds"] == [0, 1] and crossings["semantic"] == [0, 0] and all(crossings["basic"]), key
+        assert crossings["basic"][0] == b["runs"]["basic+hazard"]["hazard_crossings"]
+    assert [row["agrees"] for row in summary["headline"]] == ["yes", "yes"]
+    assert "semantic crossed on 0/2 seeds, A* on 2/2" in summary["headline"][0]["bimnav"]
     assert "beside ours" in (tmp_path / "hazard.md").read_text()
     assert json.loads((tmp_path / "summary.json").read_text()) == json.loads(json.dumps(summary))
 

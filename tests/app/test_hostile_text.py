@@ -198,7 +198,7 @@ def test_the_markdown_reports_show_hostile_names_as_text_in_the_same_table_shape
 
     building = markup_building
     # the demo's Fig. 11 scenario with the names changed: B-100 → B-101 (SCRIPT), round HALL CENTRAL (ANSI)
-    hazard = run_hazard_experiment(tmp_path / "hazard", cases=[("hostile", building, "B-100", "B-101")])
+    hazard = run_hazard_experiment(tmp_path / "hazard", cases=[("hostile", building, "B-100", "B-101")], seeds=1)
     assert hazard["buildings"]["hostile"]["hazard"] == ANSI  # the summary keeps the model's text as it is
     run_missions_experiment(tmp_path / "missions", pairs=1, seeds=(0,),
                             cases=[("hostile", building.name, building)])

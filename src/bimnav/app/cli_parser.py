@@ -192,7 +192,8 @@ def _report_commands(commands) -> None:
     experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
     experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
     experiment.add_argument("--seeds", type=_count, default=10,
-                            help="glass: how many seeds per mode; uwb: Table 1 and the active survey over seeds 0 … N-1; "
+                            help="glass: how many seeds per mode; uwb: Table 1 and the active survey over seeds "
+                                 "0 … N-1; hazard: the missions with the zone over seeds 0 … N-1; "
                                  "as-built: how many seeds (0, 1, …; 5 for issue #22)")
     experiment.add_argument("--operators", type=int, default=8, help="study: how many simulated operators")
     experiment.add_argument("--pairs", type=_count, default=20,

@@ -22,6 +22,8 @@ from bimnav.app.experiments.report import (
     demo_model,
     find_model,
     headline,
+    show,
+    spread,
     write_section,
 )
 from bimnav.app.preview import write_preview
@@ -60,9 +62,11 @@ def hazard_runs(building: Building, start: str, goal: str, *, seed: int = 0) -> 
     return hazards_runs([(building, start, goal)], seed=seed)[0]
 
 
-def hazards_runs(cases: list[tuple[Building, str, str]], *, seed: int = 0) -> list[dict]:
+def hazards_runs(cases: list[tuple[Building, str, str]], *, seed: int = 0, more_seeds: tuple[int, ...] = ()) -> list[dict]:
     """Per case (building, start, goal): a mission in each mode, then again with the largest room the A*
-    path crossed that a route can avoid flagged (``runs``: name → (report, :class:`Driven`); ``hazard``)."""
+    path crossed that a route can avoid flagged (``runs``: name → (report, :class:`Driven`); ``hazard``);
+    with ``more_seeds``, the missions with the zone on those seeds too (``crossings``: mode → the zone's
+    crossings on ``seed`` and each of them, in order)."""
     modes = ("basic", "semantic")
     first = iter(parallel.pmap(_mission_job, [(str(b.source), start, goal, mode, seed, ()) for b, start, goal in cases
                                               for mode in modes], label="Fig. 11 missions"))
@@ -75,13 +79,35 @@ def hazards_runs(cases: list[tuple[Building, str, str]], *, seed: int = 0) -> li
                          key=lambda s: -s.area_m2)
         results.append({"runs": runs, "hazard": next((s for s in crossed if _avoidable(building, start, goal, s.id)),
                                                      None)})
-    again = [(str(b.source), start, goal, mode, seed, (r["hazard"].id,)) for (b, start, goal), r in zip(cases, results)
-             if r["hazard"] is not None for mode in modes]
+    seeds = (seed, *(s for s in more_seeds if s != seed))
+    again = [(str(b.source), start, goal, mode, s, (r["hazard"].id,)) for (b, start, goal), r in zip(cases, results)
+             if r["hazard"] is not None for s in seeds for mode in modes]
     second = iter(parallel.pmap(_mission_job, again, label="Fig. 11 missions with the zone"))
     for r in results:
         if r["hazard"] is not None:
-            r["runs"] |= {f"{mode}+hazard": next(second) for mode in modes}
+            driven = [{mode: next(second) for mode in modes} for _ in seeds]
+            r["runs"] |= {f"{mode}+hazard": driven[0][mode] for mode in modes}
+            r["crossings"] = {mode: [d[mode][0].hazard_crossings for d in driven] for mode in modes}
+            r["seeds"] = list(seeds)
     return results
+
+
+def crossings_headline(key: str, hazard: str, crossings: dict[str, list[int]]) -> dict:
+    """Fig. 11's row of the report's first table: how often each mode's mission crossed the zone, over seeds."""
+    semantic, basic = crossings["semantic"], crossings["basic"]
+    n = len(semantic)
+    ours = (f"semantic crossed on {sum(c > 0 for c in semantic)}/{n} seeds, A* on {sum(c > 0 for c in basic)}/{n}; "
+            f"crossings a mission: {show(spread(semantic), 1)} / {show(spread(basic), 1)}")
+    if any(semantic):
+        agrees = "no: the semantic route crossed the zone"
+    elif all(basic):
+        agrees = "yes"
+    elif any(basic):
+        agrees = "partly: A* crossed on some seeds only"
+    else:
+        agrees = "no: A* kept out too"
+    return headline(f"Fig. 11 ({key}, zone {md(hazard)}): missions that crossed it, semantic / A*",
+                    "0 / A* would cross (paths shown, no numbers)", ours, agrees)
 
 
 def _avoidable(building: Building, start: str, goal: str, space_id: str) -> bool:
@@ -92,8 +118,9 @@ def _avoidable(building: Building, start: str, goal: str, space_id: str) -> bool
 
 
 def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None,
-                          cases: list[tuple[str, Building, str, str]] | None = None) -> dict:
-    """Fig. 11 on the demo building and Office_A, or on ``cases`` (key, building, start room, goal room)."""
+                          cases: list[tuple[str, Building, str, str]] | None = None, seeds: int = 10) -> dict:
+    """Fig. 11 on the demo building and Office_A, or on ``cases`` (key, building, start room, goal room);
+    the zone chosen on seed 0, the missions with it driven on seeds 0 … ``seeds`` − 1."""
     out_dir.mkdir(parents=True, exist_ok=True)
     skipped = None
     if cases is None:
@@ -108,14 +135,16 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None,
     if skipped:
         summary["skipped"] = skipped
         lines += [f"*Office_A skipped: {skipped}.*", ""]
-    for (key, building, start, goal), result in zip(cases, hazards_runs([c[1:] for c in cases])):
+    results = hazards_runs([c[1:] for c in cases], more_seeds=tuple(range(1, seeds)))
+    for (key, building, start, goal), result in zip(cases, results):
         hazard = result["hazard"]
         rows = {}
         for name, (report, _) in result["runs"].items():
             rows[name] = report.to_dict() | {"rooms": report.rooms_visited}
         summary["buildings"][key] = {"building": building.name, "start": building.space(start).label,
                                      "goal": building.space(goal).label,
-                                     "hazard": hazard.label if hazard else None, "runs": rows}
+                                     "hazard": hazard.label if hazard else None, "runs": rows,
+                                     "crossings_over_seeds": result.get("crossings"), "seeds": result.get("seeds")}
         lines += [f"### {md(building.name)}: {md(building.space(start).label)} → {md(building.space(goal).label)}", ""]
         if hazard is not None:
             lines += [f"Construction zone: **{md(hazard.label)}** (the largest room the A* path crossed that a route "
@@ -140,11 +169,8 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None,
         runs = b["runs"]
         if b["hazard"] is None or "semantic+hazard" not in runs:
             continue
-        semantic, basic = runs["semantic+hazard"]["hazard_crossings"], runs["basic+hazard"]["hazard_crossings"]
-        headlines.append(headline(f"Fig. 11 ({key}, zone {md(b['hazard'])}): crossings, semantic / A*",
-                             "0 / A* would cross (paths shown, no numbers)", f"{semantic} / {basic} (one seed)",
-                             "yes" if semantic == 0 and basic > 0 else "no"))
+        headlines.append(crossings_headline(key, b["hazard"], b["crossings_over_seeds"]))
     summary["headline"] = headlines
-    lines += ["One mission per mode and case (seed 0): N = 1, no interval; the missions section drives the "
-              "semantic mode over many pairs and two seeds."]
+    lines += [f"The tables and pictures are of seed 0; the zone, chosen there, is driven with on seeds 0–{seeds - 1} "
+              "(each mode a mission a seed) for the crossings in the report's first table."]
     return write_section(out_dir, "hazard", "\n".join(lines), summary, paper=PAPER)

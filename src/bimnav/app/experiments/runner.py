@@ -36,7 +36,7 @@ def _run(name: str, out_dir: Path, *, seeds: int, seed: int, operators: int, off
     if name == "hazard":
         from bimnav.app.experiments.hazard import run_hazard_experiment
 
-        return run_hazard_experiment(out_dir, office_a=office_a)
+        return run_hazard_experiment(out_dir, office_a=office_a, seeds=seeds)
     if name == "coverage":
         from bimnav.app.experiments.coverage import run_coverage_experiment
 
