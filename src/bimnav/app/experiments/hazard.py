@@ -171,6 +171,7 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None,
             continue
         headlines.append(crossings_headline(key, b["hazard"], b["crossings_over_seeds"]))
     summary["headline"] = headlines
-    lines += [f"The tables and pictures are of seed 0; the zone, chosen there, is driven with on seeds 0–{seeds - 1} "
+    driven_on = f"seeds 0–{seeds - 1}" if seeds > 1 else "seed 0 only"
+    lines += [f"The tables and pictures are of seed 0; the zone, chosen there, is driven with on {driven_on} "
               "(each mode a mission a seed) for the crossings in the report's first table."]
     return write_section(out_dir, "hazard", "\n".join(lines), summary, paper=PAPER)
