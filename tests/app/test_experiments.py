@@ -61,6 +61,9 @@ def test_simulated_operators_reproduce_the_tables_and_say_they_are_not_people(tm
     assert table2["basic"]["all"]["mean"] > table2["semantic"]["all"]["mean"]
     assert table2["semantic"]["map_click"]["mean"] == 0 and table2["basic"]["room_select"]["mean"] == 0
     assert summary["runs_crossing_hazard"]["semantic"] == 0
+    rule = summary["sensitivity"]["detour_rule"]  # the basic runs driven again with the other detour rule
+    assert rule["rules"] == ["route", "shortest"] and all(rule[r]["difference_s"]["n"] == 2 for r in rule["rules"])
+    assert rule["route"]["difference_s"] == summary["completion_difference_s"]  # the model's rule: Table 3 itself
     assert analysis["table3_differences"]["hazard_crossings"]["mean_semantic"] == 0
     text = (tmp_path / "study.md").read_text()
     assert "not people" in text and "Table 2" in text
@@ -74,7 +77,7 @@ def test_simulated_operators_reproduce_the_tables_and_say_they_are_not_people(tm
     assert format_tables(analysis) in capsys.readouterr().out
 
 
-def test_a_basic_operator_who_notices_the_red_room_keeps_out_of_it(tmp_path, monkeypatch):
+def test_a_basic_operator_who_notices_the_red_room_keeps_out_of_it_by_either_detour_rule(tmp_path):
     # the way round from BUREAU 201 to SALLE DE REUNION needs two points (CORRIDOR NORD, CORRIDOR
     # EST): one point in the first corridor still leaves a straight A* line through the hall
     from bimnav.app.experiments import study_sim
@@ -82,11 +85,15 @@ def test_a_basic_operator_who_notices_the_red_room_keeps_out_of_it(tmp_path, mon
     from bimnav.app.study import StudyLog
 
     building = demo_model(tmp_path)
-    log = StudyLog()
-    monkeypatch.setattr(study_sim, "NOTICE_HAZARD_P", 1.0)
-    run = study_sim.operator_run(building, "basic", 0, log, seed=0)
-    assert run["hazard_crossings"] == 0  # the runtime's count, from where the robot really drove
-    assert run["explored_area_m2"] > 0
+    runs = {rule: study_sim.operator_run(building, "basic", 0, StudyLog(), seed=0, model=study_sim.OperatorModel(
+        notice_hazard_p=1.0, detour=rule)) for rule in ("route", "shortest")}
+    for rule, run in runs.items():
+        assert run["hazard_crossings"] == 0, rule  # the runtime's count, from where the robot really drove
+        assert run["explored_area_m2"] > 0 and run["finished"], rule
+        assert any(leg["noticed"] for leg in run["legs"]), rule
+    # the shortest way round is shorter than the semantic route's rooms (192 m against 310 m over the
+    # task's legs, the report's leg table): the detoured legs drive less
+    assert runs["shortest"]["distance_m"] < runs["route"]["distance_m"] - 20
 
 
 @pytest.mark.slow

@@ -12,7 +12,9 @@ study (`bimnav study analyze`).
 
 from __future__ import annotations
 
+import dataclasses
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,7 +28,7 @@ from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.building import demo as layout
 from bimnav.errors import GridError, NoPathError, NoRouteError
-from bimnav.navigation import Site, plan_basic
+from bimnav.navigation import PlanningGrid, Site, plan_basic
 
 TASK = layout.STUDY_TASK
 NOTICE_HAZARD_P = 0.7  # a basic-mode operator sees that the A* line crosses the red room
@@ -48,8 +50,10 @@ class OperatorModel:
     think_s: tuple[float, float] = (2.0, 6.0)  # each operator's mean seconds per decision, uniform in this
     think_shape: float = 4.0  # each decision's seconds: gamma of this shape about the operator's mean
     semantic_slip_p: float = 0.0  # a semantic-mode operator picks a wrong room first (0: never errs)
-    # a noticing basic-mode operator's detour: points in the rooms the semantic route passes (the
-    # map shows the rooms; the operator follows the way round the planner would take)
+    # a noticing basic-mode operator's detour: "route", points in the rooms the semantic route passes
+    # (the map shows the rooms; the operator follows the way round the planner would take), or
+    # "shortest", points along the shortest way round the zone (an operator who finds the best one)
+    detour: str = "route"
 
     def disclosed(self) -> list[str]:
         low, high = self.think_s
@@ -60,8 +64,10 @@ class OperatorModel:
                 f"decision gamma-distributed about it (shape {self.think_shape:g})",
                 f"semantic-mode operators never err (slip probability {self.semantic_slip_p:g}): room, path, move, "
                 "three clicks a leg",
-                "a basic-mode detour follows the semantic route: one point in each room the room route passes, "
-                "until the A* line from the last point keeps out",
+                ("a basic-mode detour follows the semantic route: one point in each room the room route passes, "
+                 if self.detour == "route" else
+                 "a basic-mode detour follows the shortest way round the zone: one point in each room it passes, ")
+                + "until the A* line from the last point keeps out",
                 "a click is a decision: no time for the pointer's travel, for reading the map, or for learning",
                 f"each leg may take {TASK.limit_s:g} s of robot time; one that fails or times out leaves the run "
                 "unfinished (counted, not timed)"]
@@ -128,7 +134,7 @@ def operator_run(building: Building, mode: str, participant: int, log: StudyLog,
         crossed = path is not None and _crosses(runtime, path.points, hazard)
         if crossed and rng.random() < model.notice_hazard_p:
             noticed = True
-            legs = _detour(runtime, space, target, hazard, rng, click)
+            legs = _detour(runtime, space, target, hazard, rng, click, model.detour)
         click("move")
         for leg in legs:
             drive(leg, room)
@@ -157,20 +163,15 @@ def _operator_job(job: tuple[str, str, int, OperatorModel]) -> tuple[dict, list[
     return operator_run(parallel.building(source), mode, participant, log, seed=participant, model=model), log.rows
 
 
-def _detour(runtime, space, target, hazard: str, rng, click) -> list[tuple[float, float]]:
-    """A noticing operator's fix: a point in the next room the way round passes (the semantic
-    route's rooms, as the map shows them), planned again, until the line from the last point to
-    the target keeps out of the red room — a person looks at the new line before moving."""
-    here = runtime.room_at(*runtime.poses.pose().xy)
-    if here is None:
-        return [target]
-    try:
-        rooms = runtime.site.planner.route(here.id, space.id).rooms[1:-1]
-    except NoRouteError:
-        return [target]
+def _detour(runtime, space, target, hazard: str, rng, click, rule: str = "route") -> list[tuple[float, float]]:
+    """A noticing operator's fix: a point in the next room the way round passes (``rule``: the semantic
+    route's rooms, as the map shows them, or the shortest way round the zone), planned again, until the
+    line from the last point to the target keeps out of the red room — a person looks at the new line
+    before moving."""
     legs: list[tuple[float, float]] = []
-    for room_id in rooms:
-        legs.append(_point_in(runtime.building.space(room_id), rng))
+    ways = _route_points(runtime, space, rng) if rule == "route" else _shortest_way_round(runtime, target)
+    for point in ways:
+        legs.append(point)
         click("map_click")
         click("plan")
         try:
@@ -180,6 +181,39 @@ def _detour(runtime, space, target, hazard: str, rng, click) -> list[tuple[float
         if not _crosses(runtime, rest.points, hazard):
             break
     return [*legs, target]
+
+
+def _route_points(runtime, space, rng) -> Iterator[tuple[float, float]]:
+    """Where the ``route`` rule clicks, lazily (a point drawn only when clicked): one in each room of the
+    semantic route from the robot's room to ``space``, ends left out."""
+    here = runtime.room_at(*runtime.poses.pose().xy)
+    if here is None:
+        return
+    try:
+        rooms = runtime.site.planner.route(here.id, space.id).rooms[1:-1]
+    except NoRouteError:
+        return
+    for room_id in rooms:
+        yield _point_in(runtime.building.space(room_id), rng)
+
+
+def _shortest_way_round(runtime, target) -> list[tuple[float, float]]:
+    """Where the ``shortest`` rule clicks: the shortest path from the robot to ``target`` that keeps out
+    of the zone (A* with the zone blocked), a point in the middle of its stretch in each room it passes,
+    the robot's and the target's rooms left out."""
+    try:
+        way = plan_basic(PlanningGrid.from_grid(runtime.grid, keepout=True), runtime.poses.pose().xy, target)
+    except (NoPathError, GridError):
+        return []
+    stretches: list[tuple[str, list]] = []
+    for x, y in way.points[::10]:
+        room = runtime.room_at(x, y)
+        if room is None:
+            continue
+        if not stretches or stretches[-1][0] != room.id:
+            stretches.append((room.id, []))
+        stretches[-1][1].append((float(x), float(y)))
+    return [points[len(points) // 2] for _, points in stretches[1:-1]]
 
 
 def _point_in(space, rng) -> tuple[float, float]:
@@ -280,6 +314,24 @@ def sensitivity(runs: list[dict], model: OperatorModel) -> dict:
     return out
 
 
+def _other_detour_rule(building: Building, runs: list[dict], model: OperatorModel) -> dict:
+    """Table 3's headline with the other detour rule: every basic-mode run driven again by the same
+    operator (the same seed) with it, beside the same semantic runs (a rule is not a number: it needs
+    new driving, not a formula)."""
+    other = "shortest" if model.detour == "route" else "route"
+    alternative = dataclasses.replace(model, detour=other)
+    jobs = [(str(building.source), "basic", int(r["participant"].removeprefix("sim-")), alternative)
+            for r in runs if r["mode"] == "basic"]
+    again = [run for run, _ in parallel.pmap(_operator_job, jobs, label="basic runs with the other detour rule")]
+    semantic = [r for r in runs if r["mode"] == "semantic"]
+    out: dict = {"label": "the detour rule", "rules": [model.detour, other]}
+    for rule, basic in ((model.detour, [r for r in runs if r["mode"] == "basic"]), (other, again)):
+        out[rule] = {"difference_s": spread(_bootstrap_diff(semantic + basic, "completion_time_s"), worst="max"),
+                     "basic_distance_m": spread([r["distance_m"] for r in basic]),
+                     "basic_crossing_runs": float(np.mean([r["hazard_crossings"] > 0 for r in basic]))}
+    return out
+
+
 def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorModel | None = None) -> dict:
     model = model or OperatorModel(notice_hazard_p=NOTICE_HAZARD_P, retry_p=RETRY_P)
     building = demo_model(out_dir)
@@ -307,6 +359,8 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
         parts[m]["speed_mps"] = spread([p[m]["distance_m"] / p[m]["drive_s"] for p in pairs], worst="min")
     legs = route_lengths(building)
     sweep = sensitivity(runs, model)
+    if sweep:
+        sweep["detour_rule"] = _other_detour_rule(building, runs, model)
     summary = {"operators": operators, "simulated": True, "analysis": analysis, "runs_crossing_hazard": crossed,
                "unfinished_runs": {m: len(v) for m, v in unfinished.items()}, "unfinished": unfinished,
                "operator_model": {k: getattr(model, k) for k in model.__dataclass_fields__},
@@ -433,6 +487,18 @@ def _sweep_text(sweep: dict) -> str:
         where = (f"semantic significantly faster (the paper's direction) from {min(holds):g}" if holds
                  else "semantic never significantly faster over this range")
         lines.append(f"- **{entry['label']}**: {cells} — {where}.")
+    if "detour_rule" in sweep:
+        d = sweep["detour_rule"]
+        model_rule, other = d["rules"]
+        said = []
+        for rule in (model_rule, other):
+            diff, mark = d[rule]["difference_s"], " (the model's)" if rule == model_rule else ""
+            said.append(f"{_RULES[rule]}{mark}: {diff['mean']:+.0f} [{diff['low']:+.0f}, {diff['high']:+.0f}], basic "
+                        f"runs {d[rule]['basic_distance_m']['mean']:.0f} m, {d[rule]['basic_crossing_runs']:.0%} "
+                        "crossing the red room")
+        neither = all(d[rule]["difference_s"]["high"] >= 0 for rule in d["rules"])
+        lines.append(f"- **{d['label']}** (the basic runs driven again, the same operators and seeds): "
+                     + "; ".join(said) + (" — semantic significantly faster with neither." if neither else "."))
     if sweep["think_scale"].get("break_even"):
         lines.append(f"- The two modes take the same time on average when every decision takes "
                      f"{sweep['think_scale']['break_even']:.1f}× the model's think time.")
@@ -442,6 +508,9 @@ def _sweep_text(sweep: dict) -> str:
                      "runs crossing the red room: " + ", ".join(f"p = {x:g}: {c:.0%}" for x, c in
                                                                   zip(n["x"], n["crossing_runs"])) + " (paper 31.8 %).")
     return "\n".join(lines)
+
+
+_RULES = {"route": "points in the semantic route's rooms", "shortest": "points along the shortest way round"}
 
 
 def _plot_sweep(sweep: dict, path: Path) -> None:
