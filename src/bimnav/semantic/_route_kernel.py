@@ -21,21 +21,15 @@ import math
 import numpy as np
 from numba import njit
 
-from bimnav.semantic._sbt_kernel import _pop, _push, landmark_terms
+from bimnav.semantic._sbt_kernel import _pop, _push, landmark_bound, landmark_terms
 
 LABEL, BOUND, STAMP, PRED = 0, 1, 2, 3
 
 
 @njit(cache=True, inline="always")
 def _node_bound(state, v, vectors, term_index, term_value, term_sign):
-    """ALT's bound for node ``v`` (as :func:`bimnav.semantic._sbt_kernel._bound`), stored in its state row."""
-    best = 0.0
-    for j in range(term_index.shape[0]):
-        x = vectors[v, term_index[j]]
-        if x != math.inf:
-            x = term_sign[j] * (x - term_value[j])
-            if x > best:
-                best = x
+    """:func:`~bimnav.semantic._sbt_kernel.landmark_bound` for node ``v``, stored in its state row."""
+    best = landmark_bound(v, vectors, term_index, term_value, term_sign)
     state[v, BOUND] = best
     return best
 

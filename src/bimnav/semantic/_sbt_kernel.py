@@ -77,12 +77,9 @@ def landmark_terms(vectors, target, source, k, active):
     return index, values, signs
 
 
-@njit(cache=True)
-def _bound(v, cache, vectors, term_index, term_value, term_sign):
-    """ALT's landmark bound for node ``v`` (see :mod:`bimnav.semantic.landmarks`), computed once per node."""
-    best = cache[v]
-    if best >= 0.0:
-        return best
+@njit(cache=True, inline="always")
+def landmark_bound(v, vectors, term_index, term_value, term_sign):
+    """ALT's landmark bound for node ``v`` (see :mod:`bimnav.semantic.landmarks`): the largest of its terms."""
     best = 0.0
     for j in range(term_index.shape[0]):
         x = vectors[v, term_index[j]]
@@ -90,7 +87,16 @@ def _bound(v, cache, vectors, term_index, term_value, term_sign):
             x = term_sign[j] * (x - term_value[j])
             if x > best:
                 best = x
-    cache[v] = best
+    return best
+
+
+@njit(cache=True)
+def _bound(v, cache, vectors, term_index, term_value, term_sign):
+    """:func:`landmark_bound` for node ``v``, computed once per node."""
+    best = cache[v]
+    if best < 0.0:
+        best = landmark_bound(v, vectors, term_index, term_value, term_sign)
+        cache[v] = best
     return best
 
 

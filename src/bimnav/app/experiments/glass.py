@@ -207,6 +207,7 @@ def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10
                     zip(summary["pf"]["per_seed"], summary["bridge"]["per_seed"])
                     if p["rmse_glass_m"] is not None and b["rmse_glass_m"] is not None])
     summary["bridge_to_pf_glass_ratio"] = ratio
+    summary["bridge_to_naive_glass_ratio"] = spread([b / max(n, 1e-9) for n, b in _glass_pairs(summary)])
     summary["headline"] = [
         headline("Fig. 10: the bridge's error along the glass ÷ the filter's", "lower (traces only, no RMSE)",
                  show(ratio, 2), "yes: lower on every seed" if ratio["n"] and ratio["worst"] < 1 else
@@ -216,7 +217,7 @@ def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10
     text = ("## Localization near glass (paper Fig. 10)\n\n"
             f"Over {seeds} seeds per mode, mean [bootstrap 95 % interval], worst seed (N = seeds):\n\n"
             + "\n".join(rows) + f"\n\nThe bridge's RMSE along the glass ÷ the filter's, per seed: {show(ratio, 2)}. "
-            + against_naive(summary) + "\n\n![error over time](glass_fig10.png)\n")
+            + against_naive_text(summary) + "\n\n![error over time](glass_fig10.png)\n")
     if sweep_seeds:
         sweep = glass_sensitivity(building, seeds=min(sweep_seeds, seeds), base=result["runs"])
         summary["sensitivity"] = sweep
@@ -226,13 +227,17 @@ def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10
     return summary
 
 
-def against_naive(summary: dict) -> str:
-    """The bridge beside the EKF that fuses every pose (``summary``'s ``naive``), per seed along the glass,
-    and which is the lower there and elsewhere (keeps the ratio's spread in ``summary``)."""
-    pairs = [(n["rmse_glass_m"], b["rmse_glass_m"]) for n, b in zip(summary["naive"]["per_seed"],
-                                                                   summary["bridge"]["per_seed"], strict=True)
-             if n["rmse_glass_m"] is not None and b["rmse_glass_m"] is not None]
-    summary["bridge_to_naive_glass_ratio"] = ratio = spread([b / max(n, 1e-9) for n, b in pairs])
+def _glass_pairs(summary: dict) -> list[tuple[float, float]]:
+    """Per seed, the RMSE along the glass of the EKF fusing every pose and of the bridge."""
+    return [(n["rmse_glass_m"], b["rmse_glass_m"]) for n, b in zip(summary["naive"]["per_seed"],
+                                                                  summary["bridge"]["per_seed"], strict=True)
+            if n["rmse_glass_m"] is not None and b["rmse_glass_m"] is not None]
+
+
+def against_naive_text(summary: dict) -> str:
+    """The bridge beside the EKF that fuses every pose (``summary``'s ``naive``, with its
+    ``bridge_to_naive_glass_ratio``), per seed along the glass, and which is the lower there and elsewhere."""
+    pairs, ratio = _glass_pairs(summary), summary["bridge_to_naive_glass_ratio"]
     naive_lower = sum(n < b for n, b in pairs)
     elsewhere = [float(np.mean([r["rmse_elsewhere_m"] for r in summary[mode]["per_seed"]])) for mode in ("bridge", "naive")]
     return (f"÷ the EKF fusing every pose's: {show(ratio, 2)}; that EKF is the lower of the two along the glass on "

@@ -314,14 +314,13 @@ def sensitivity(runs: list[dict], model: OperatorModel) -> dict:
     return out
 
 
-def _other_detour_rule(building: Building, runs: list[dict], model: OperatorModel) -> dict:
+def _other_detour_rule(building: Building, runs: list[dict], model: OperatorModel, operators: int) -> dict:
     """Table 3's headline with the other detour rule: every basic-mode run driven again by the same
     operator (the same seed) with it, beside the same semantic runs (a rule is not a number: it needs
     new driving, not a formula)."""
     other = "shortest" if model.detour == "route" else "route"
     alternative = dataclasses.replace(model, detour=other)
-    jobs = [(str(building.source), "basic", int(r["participant"].removeprefix("sim-")), alternative)
-            for r in runs if r["mode"] == "basic"]
+    jobs = [(str(building.source), "basic", participant, alternative) for participant in range(operators)]
     again = [run for run, _ in parallel.pmap(_operator_job, jobs, label="basic runs with the other detour rule")]
     semantic = [r for r in runs if r["mode"] == "semantic"]
     out: dict = {"label": "the detour rule", "rules": [model.detour, other]}
@@ -360,7 +359,7 @@ def run_study_experiment(out_dir: Path, *, operators: int = 8, model: OperatorMo
     legs = route_lengths(building)
     sweep = sensitivity(runs, model)
     if sweep:
-        sweep["detour_rule"] = _other_detour_rule(building, runs, model)
+        sweep["detour_rule"] = _other_detour_rule(building, runs, model, operators)
     summary = {"operators": operators, "simulated": True, "analysis": analysis, "runs_crossing_hazard": crossed,
                "unfinished_runs": {m: len(v) for m, v in unfinished.items()}, "unfinished": unfinished,
                "operator_model": {k: getattr(model, k) for k in model.__dataclass_fields__},
