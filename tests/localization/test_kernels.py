@@ -15,27 +15,28 @@ from bimnav.localization.particle_filter import _bin_keys
 def _likelihood_one_particle_at_a_time(particles, field, pz_table, res, ox, oy, ranges, angles, max_range):
     """The likelihood field kernel as it was before beams went outermost (the reference), reading the
     field as it is now (two distance codes and the gradient's direction, packed) and placing the
-    beams' ends in single precision as it does."""
+    beams' ends in single precision, in cells, as it does; the beam's direction against the gradient's
+    in whole 256ths of a turn, taken modulo a turn (the kernel does it with a bit mask)."""
     n = particles.shape[0]
     rows, cols = field.shape
     turn = 256.0 / (2.0 * math.pi)
     out = np.empty(n)
-    inv = np.float32(1.0 / res)
     for i in range(n):
-        x, y = np.float32(particles[i, 0]), np.float32(particles[i, 1])
-        c, s = np.float32(math.cos(particles[i, 2])), np.float32(math.sin(particles[i, 2]))
-        q = np.float32(particles[i, 2] * turn)
+        x, y = np.float32((particles[i, 0] - ox) / res), np.float32((particles[i, 1] - oy) / res)
+        c, s = math.cos(np.float32(particles[i, 2])), math.sin(np.float32(particles[i, 2]))
+        q = round(particles[i, 2] * turn)
         p = 1.0
         for k in range(ranges.shape[0]):
             if ranges[k] >= max_range:
                 continue
-            bx, by = np.float32(ranges[k] * math.cos(angles[k])), np.float32(ranges[k] * math.sin(angles[k]))
-            fx = (x + c * bx - s * by - np.float32(ox)) * inv
-            fy = (y + s * bx + c * by - np.float32(oy)) * inv
+            bx = np.float32(ranges[k] * math.cos(angles[k]) / res)
+            by = np.float32(ranges[k] * math.sin(angles[k]) / res)
+            fx = x + c * bx - s * by
+            fy = y + s * bx + c * by
             if fx >= 0 and fy >= 0 and fx < cols and fy < rows:
                 v = np.int64(field[int(math.floor(fy)), int(math.floor(fx))])
-                heading = int(math.floor(q + np.float32(angles[k] * turn + 64.0 + 512.0)))
-                through = (heading - (v >> 16)) % 256 < 128
+                heading = q + round(angles[k] * turn)
+                through = (heading - (v >> 16) + 64) % 256 < 128  # within a quarter turn of the gradient
                 p += pz_table[(v >> 8) % 256] if through else pz_table[v % 256]
             else:
                 p += pz_table[-1]
@@ -78,3 +79,31 @@ def test_occupied_bins_counts_the_distinct_histogram_keys():
         threshold = 0.1 / len(weights)
         expected = len(set(_bin_keys(particles)[weights > threshold].tolist()))
         assert _kernels.occupied_bins(particles, weights, threshold) == expected
+
+
+def test_the_ziggurat_tables_are_numpys():
+    """Our ziggurat's tables, computed from the layers' construction, against numpy's own (as numba
+    ships them for its generator methods)."""
+    from numba.np.random import _constants as numpys
+
+    assert np.allclose(_kernels.ZIGGURAT_WI, numpys.wi_double, rtol=1e-12, atol=0)
+    assert np.allclose(_kernels.ZIGGURAT_FI, numpys.fi_double, rtol=1e-12, atol=0)
+    assert np.allclose(_kernels.ZIGGURAT_KI.astype(float), numpys.ki_double.astype(float), rtol=1e-12, atol=0)
+
+
+def test_the_motion_noise_is_standard_normal():
+    """The bulk ziggurat's numbers against the normal distribution: Kolmogorov-Smirnov over 400,000
+    draws, the moments, and the tail beyond the base layer (3.65, drawn by the slow path) as often as
+    the distribution has it; with too few words it stops and says how far it got."""
+    from scipy import stats
+
+    for seed in range(3):
+        x = _kernels.normal_noise(np.random.default_rng(seed), 400_000)
+        assert stats.kstest(x, "norm").pvalue > 1e-3
+        assert abs(x.mean()) < 0.01 and abs(x.std() - 1) < 0.01 and abs(stats.skew(x)) < 0.02
+        tail = np.mean(np.abs(x) > _kernels.ZIGGURAT_R)
+        expected = 2 * stats.norm.sf(_kernels.ZIGGURAT_R)  # 2.6e-4: about 100 draws
+        assert expected / 2 < tail < expected * 2
+    words = np.random.default_rng(0).bit_generator.random_raw(100)
+    out = np.empty(200)
+    assert _kernels.standard_normals(words, out, 0) <= 100

@@ -24,57 +24,55 @@ def likelihood_weights(particles, field, pz_table, res, ox, oy, ranges, angles, 
     turn = 256.0 / (2.0 * math.pi)
     out = np.empty(n)
     m = ranges.shape[0]
-    # The beams' ends are placed in single precision (8 lanes a vector instead of 4; a micrometre at
-    # 40 m from the origin): each beam's end in the sensor frame, and its direction in 256ths of a turn
-    # from a quarter turn plus two whole turns before it (so that with any heading in [-2π, 2π] the
-    # truncation to an integer is its floor, and a difference under half a turn means "within a
-    # quarter turn")
+    # The beams' ends are placed in single precision, in cells from the map's origin (8 lanes a vector
+    # instead of 4; a thousandth of a cell at 10,000 cells): each beam's end in the sensor frame, and
+    # its direction in whole 256ths of a turn plus three quarter turns — the particle's heading, in
+    # the same units, added to it gives a number whose bit 7 is set when the beam runs within a
+    # quarter turn of a direction 128 behind it (``through`` below: a subtraction and a mask)
     bx = np.empty(m, np.float32)
     by = np.empty(m, np.float32)
-    bq = np.empty(m, np.float32)
+    bq = np.empty(m, np.int32)
     used = 0
     for k in range(m):
         if ranges[k] < max_range:
-            bx[used] = ranges[k] * math.cos(angles[k])
-            by[used] = ranges[k] * math.sin(angles[k])
-            bq[used] = angles[k] * turn + 64.0 + 512.0
+            bx[used] = ranges[k] * math.cos(angles[k]) / res
+            by[used] = ranges[k] * math.sin(angles[k]) / res
+            bq[used] = np.int32(round(angles[k] * turn)) + 64 + 128
             used += 1
-    inv = np.float32(1.0 / res)
-    ox32, oy32 = np.float32(ox), np.float32(oy)
     cols32, rows32, zero = np.float32(cols), np.float32(rows), np.float32(0.0)
     xs = np.empty(n, np.float32)
     ys = np.empty(n, np.float32)
     cos_yaw = np.empty(n, np.float32)
     sin_yaw = np.empty(n, np.float32)
-    yq = np.empty(n, np.float32)
+    yq = np.empty(n, np.int32)
     for i in range(n):
         out[i] = 1.0
-        xs[i], ys[i] = particles[i, 0], particles[i, 1]
-        cos_yaw[i] = math.cos(particles[i, 2])
-        sin_yaw[i] = math.sin(particles[i, 2])
-        yq[i] = particles[i, 2] * turn
-    # Beam by beam over every particle, in two passes: the cells the beam's ends fall in and the beam's
-    # direction (no branch, so the compiler runs it on vectors), then the lookups. Each particle still
-    # adds its beams in beam order, so its weight is the same to the bit as one particle's beams summed
-    # at a time. (A cell index from truncation is its floor: only ends at or past the map's origin are
-    # looked up.)
+        xs[i] = (particles[i, 0] - ox) / res
+        ys[i] = (particles[i, 1] - oy) / res
+        yaw = np.float32(particles[i, 2])
+        cos_yaw[i] = math.cos(yaw)
+        sin_yaw[i] = math.sin(yaw)
+        yq[i] = np.int32(round(particles[i, 2] * turn))
+    # Beam by beam over every particle, in two passes: the cells the beam's ends fall in (no branch,
+    # so the compiler runs it on vectors), then the lookups. Each particle still adds its beams in
+    # beam order, so its weight is the same to the bit as one particle's beams summed at a time. (A
+    # cell index from truncation is its floor: only ends at or past the map's origin are looked up.)
     flat = field.ravel()
     cell = np.empty(n, np.int32)
-    heading = np.empty(n, np.int32)
     for k in range(used):
         ex, ey, eq = bx[k], by[k], bq[k]
         for i in range(n):
-            fx = (xs[i] + cos_yaw[i] * ex - sin_yaw[i] * ey - ox32) * inv
-            fy = (ys[i] + sin_yaw[i] * ex + cos_yaw[i] * ey - oy32) * inv
+            fx = xs[i] + cos_yaw[i] * ex - sin_yaw[i] * ey
+            fy = ys[i] + sin_yaw[i] * ex + cos_yaw[i] * ey
             inside = (fx >= zero) & (fx < cols32) & (fy >= zero) & (fy < rows32)
             cell[i] = np.int32(fy) * np.int32(cols) + np.int32(fx) if inside else np.int32(-1)
-            heading[i] = np.int32(yq[i] + eq)
         for i in range(n):
             j = cell[i]
             if j >= 0:
                 v = np.int32(flat[j])
-                through = ((heading[i] - (v >> 16)) & 255) < 128
-                out[i] += pz_table[(v >> (8 * through)) & 255]
+                # gone through (bit 7 set): the code in bits 8-15, else the one in bits 0-7
+                through = (yq[i] + eq - (v >> 16)) & 128
+                out[i] += pz_table[(v >> (through >> 4)) & 255]
             else:
                 out[i] += off_map
     return out
@@ -90,7 +88,9 @@ def wrap(angle):
 def sample_odometry(particles, d_rot1, d_trans, d_rot2, a1, a2, a3, a4, noise):
     """Thrun's sample_motion_model_odometry, applied in place; ``noise`` holds N×3 standard normals.
     As in AMCL, a turn's noise is measured from straight ahead or straight back, whichever is
-    nearer: backing up is a turn of π by the formula, not by the wheels."""
+    nearer: backing up is a turn of π by the formula, not by the wheels. The step's direction is
+    taken in single precision (a relative error of 1e-7 on a step of centimetres, against noise of
+    centimetres)."""
     n1 = min(abs(d_rot1), math.pi - abs(d_rot1))
     n2 = min(abs(d_rot2), math.pi - abs(d_rot2))
     s1 = math.sqrt(a1 * n1 * n1 + a2 * d_trans * d_trans)
@@ -101,9 +101,94 @@ def sample_odometry(particles, d_rot1, d_trans, d_rot2, a1, a2, a3, a4, noise):
         t = d_trans - st * noise[i, 1]
         r2 = d_rot2 - s2 * noise[i, 2]
         yaw = particles[i, 2] + r1
-        particles[i, 0] += t * math.cos(yaw)
-        particles[i, 1] += t * math.sin(yaw)
+        heading = np.float32(yaw)
+        particles[i, 0] += t * math.cos(heading)
+        particles[i, 1] += t * math.sin(heading)
         particles[i, 2] = wrap(yaw + r2)
+
+
+def _ziggurat_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Marsaglia & Tsang's ziggurat for the standard normal (2000), 256 layers, laid out as numpy's
+    (layer 0 the base with the tail; 52 bits of the word against ``ki``, scaled by ``wi``; ``fi``
+    the density at each layer's edge): a layer's right edge from the one below it, each layer of the
+    same area ``v``."""
+    r = ZIGGURAT_R
+    f = lambda x: math.exp(-0.5 * x * x)  # noqa: E731
+    v = r * f(r) + math.sqrt(math.pi / 2) * math.erfc(r / math.sqrt(2))
+    x = [0.0] * 256  # x[0] = 0: the top layer's left edge
+    x[255] = r
+    for i in range(255, 1, -1):
+        x[i - 1] = math.sqrt(-2.0 * math.log(v / x[i] + f(x[i])))
+    base = v / f(r)  # the base layer's width, the tail's area counted in
+    ki = np.array([math.floor(2.0 ** 52 * r / base), 0] + [math.floor(2.0 ** 52 * x[i - 1] / x[i]) for i in range(2, 256)],
+                  dtype=np.uint64)
+    wi = np.array([base] + x[1:]) / 2.0 ** 52
+    fi = np.array([1.0] + [f(xi) for xi in x[1:]])
+    return ki, wi, fi
+
+
+ZIGGURAT_R = 3.6541528853610088  # the base layer's right edge
+ZIGGURAT_KI, ZIGGURAT_WI, ZIGGURAT_FI = _ziggurat_tables()
+
+
+@njit(cache=True)
+def _unit(word):
+    """A uniform double in [0, 1) from a 64-bit word (numpy's next_double)."""
+    return (word >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@njit(cache=True)
+def standard_normals(words, out, done):
+    """Fill ``out[done:]`` with standard normals by the ziggurat, from ``words`` (uniform 64-bit
+    words, taken in order; a draw outside the layers' boxes takes more): numpy's algorithm on words
+    drawn in bulk, a few nanoseconds a number instead of a call into the generator for each.
+    Returns how far ``out`` is filled when the words ran out (``out.shape[0]`` once done)."""
+    ki, wi, fi = ZIGGURAT_KI, ZIGGURAT_WI, ZIGGURAT_FI
+    w, m = 0, words.shape[0]
+    i = done
+    while i < out.shape[0]:
+        if w >= m:
+            return i
+        r = words[w]
+        w += 1
+        idx = np.intp(r & np.uint64(0xFF))
+        r >>= np.uint64(8)
+        rabs = (r >> np.uint64(1)) & np.uint64(0x000FFFFFFFFFFFFF)
+        x = rabs * wi[idx] * (1.0 - 2.0 * np.float64(r & np.uint64(1)))  # the sign without a branch
+        if rabs < ki[idx]:  # inside the layer's box: 99 % of draws
+            out[i] = x
+            i += 1
+            continue
+        if idx == 0:  # the tail, beyond ZIGGURAT_R: Marsaglia's exponential rejection
+            while True:
+                if w + 1 >= m:
+                    return i
+                xx = -math.log1p(-_unit(words[w])) / ZIGGURAT_R
+                yy = -math.log1p(-_unit(words[w + 1]))
+                w += 2
+                if yy + yy > xx * xx:
+                    out[i] = -(ZIGGURAT_R + xx) if (rabs >> np.uint64(8)) & np.uint64(1) else ZIGGURAT_R + xx
+                    i += 1
+                    break
+        else:  # the wedge at the layer's edge
+            if w >= m:
+                return i
+            u = _unit(words[w])
+            w += 1
+            if (fi[idx - 1] - fi[idx]) * u + fi[idx] < math.exp(-0.5 * x * x):
+                out[i] = x
+                i += 1
+    return i
+
+
+def normal_noise(rng: np.random.Generator, count: int) -> np.ndarray:
+    """``count`` standard normals from ``rng``'s bit generator (the particle filter's motion noise)."""
+    out = np.empty(count)
+    done = 0
+    while done < count:
+        left = count - done
+        done = standard_normals(rng.bit_generator.random_raw(left + left // 16 + 64), out, done)
+    return out
 
 
 @njit(cache=True)
@@ -218,35 +303,38 @@ def _running_average(average, value, alpha):
 
 
 @njit(cache=True)
-def fused_update(particles, weights, rng, field, pz_table, res, ox, oy, ranges, angles, max_range,
-                 d_rot1, d_trans, d_rot2, a1, a2, a3, a4, w_slow, w_fast, alpha_slow, alpha_fast,
-                 kld_err, kld_quantile, min_particles, max_particles, free_cells):
-    """One whole update of the particle filter in one call: the odometry motion model (in place), the
-    likelihood field, the weights and the recovery's averages, KLD's particle count, low-variance
-    resampling and random injection, drawing from the filter's own generator ``rng``.
+def random_poses(words, free_cells, res, ox, oy):
+    """A pose in a random free cell for every four of ``words`` (uniform 64-bit words): the cell, a
+    jitter within it across and along, and a heading — AMCL's random particles."""
+    n = words.shape[0] // 4
+    out = np.empty((n, 3))
+    cells = free_cells.shape[0]
+    for m in range(n):
+        pick = min(np.int64(_unit(words[4 * m]) * cells), cells - 1)
+        row, col = free_cells[pick, 0], free_cells[pick, 1]
+        out[m, 0] = ox + (col + _unit(words[4 * m + 1])) * res
+        out[m, 1] = oy + (row + _unit(words[4 * m + 2])) * res
+        out[m, 2] = (2.0 * _unit(words[4 * m + 3]) - 1.0) * math.pi
+    return out
 
-    The same arithmetic and the same draws from ``rng`` in the same order (numba's generator methods
-    give numpy's numbers) as the step-by-step path of
+
+@njit(cache=True)
+def fused_update(particles, weights, field, pz_table, res, ox, oy, ranges, angles, max_range,
+                 d_rot1, d_trans, d_rot2, a1, a2, a3, a4, noise, comb, w_slow, w_fast, alpha_slow, alpha_fast,
+                 kld_err, kld_quantile, min_particles, max_particles):
+    """One whole update of the particle filter in one call, but for the random particles injected
+    after it: the odometry motion model (in place, with ``noise``'s N×3 normals; none when the robot
+    has not moved), the likelihood field, the weights and the recovery's averages, KLD's particle
+    count, and low-variance resampling, its comb placed by ``comb`` (uniform in [0, 1)).
+
+    The same arithmetic as the step-by-step path of
     :class:`~bimnav.localization.particle_filter.ParticleFilter`, numpy's pairwise sums included: the
-    same particles to the bit. Returns (particles, weights, w_slow, w_fast)."""
+    same particles to the bit. (No generator is passed in: numba takes some 15 µs to unbox one, a
+    thirtieth of an update; the caller draws the numbers.) Returns (particles, weights, w_slow,
+    w_fast, how many of the particles' first to replace with random ones)."""
     n = particles.shape[0]
-    if not (d_trans == 0.0 and d_rot2 == 0.0):  # as sample_odometry, its three normals a particle
-        n1 = min(abs(d_rot1), math.pi - abs(d_rot1))
-        n2 = min(abs(d_rot2), math.pi - abs(d_rot2))
-        s1 = math.sqrt(a1 * n1 * n1 + a2 * d_trans * d_trans)
-        st = math.sqrt(a3 * d_trans * d_trans + a4 * (n1 * n1 + n2 * n2))
-        s2 = math.sqrt(a1 * n2 * n2 + a2 * d_trans * d_trans)
-        for i in range(n):
-            g0 = rng.standard_normal()
-            g1 = rng.standard_normal()
-            g2 = rng.standard_normal()
-            r1 = d_rot1 - s1 * g0
-            t = d_trans - st * g1
-            r2 = d_rot2 - s2 * g2
-            yaw = particles[i, 2] + r1
-            particles[i, 0] += t * math.cos(yaw)
-            particles[i, 1] += t * math.sin(yaw)
-            particles[i, 2] = wrap(yaw + r2)
+    if noise.shape[0]:
+        sample_odometry(particles, d_rot1, d_trans, d_rot2, a1, a2, a3, a4, noise)
     likelihood = likelihood_weights(particles, field, pz_table, res, ox, oy, ranges, angles, max_range)
     weighed = weights * likelihood
     total = pairwise_sum(weighed)
@@ -265,20 +353,11 @@ def fused_update(particles, weights, rng, field, pz_table, res, ox, oy, ranges, 
         a = 2.0 / (9.0 * (k - 1))
         wanted = (k - 1) / (2.0 * kld_err) * math.pow(1.0 - a + math.sqrt(a) * kld_quantile, 3.0)
         count = int(min(max(math.ceil(wanted), min_particles), max_particles))
-    indices = low_variance_indices(weighed, count, rng.uniform(0.0, 1.0 / count))
+    indices = low_variance_indices(weighed, count, comb / count)
     fresh = np.empty((count, 3))
     for m in range(count):
         fresh[m, 0] = particles[indices[m], 0]
         fresh[m, 1] = particles[indices[m], 1]
         fresh[m, 2] = particles[indices[m], 2]
     n_random = int(np.rint(inject * count))  # Python's round: half to even
-    if n_random:  # as ParticleFilter._random_particles: free cells, a jitter within them, a heading
-        cells = rng.integers(0, free_cells.shape[0], n_random)
-        jitter = rng.uniform(-0.5, 0.5, (n_random, 2))
-        yaws = rng.uniform(-math.pi, math.pi, n_random)
-        for m in range(n_random):
-            row, col = free_cells[cells[m], 0], free_cells[cells[m], 1]
-            fresh[m, 0] = (ox + (col + 0.5) * res) + jitter[m, 0] * res
-            fresh[m, 1] = (oy + (row + 0.5) * res) + jitter[m, 1] * res
-            fresh[m, 2] = yaws[m]
-    return fresh, np.full(count, 1.0 / count), w_slow, w_fast
+    return fresh, np.full(count, 1.0 / count), w_slow, w_fast, n_random

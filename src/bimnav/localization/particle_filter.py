@@ -158,9 +158,8 @@ class ParticleFilter:
 
     def _random_particles(self, n: int) -> np.ndarray:
         frame = self.grid.frame
-        cells = self.free_cells[self.rng.integers(len(self.free_cells), size=n)]
-        xy = frame.to_world(cells) + self.rng.uniform(-0.5, 0.5, (n, 2)) * frame.resolution_m
-        return np.column_stack([xy, self.rng.uniform(-math.pi, math.pi, n)])
+        return _kernels.random_poses(self.rng.bit_generator.random_raw(4 * n), self.free_cells, frame.resolution_m,
+                                     frame.origin_x_m, frame.origin_y_m)
 
     # -- updates --------------------------------------------------------------------------------------
     def predict(self, odom_x: float, odom_y: float, odom_yaw: float) -> None:
@@ -189,7 +188,12 @@ class ParticleFilter:
             return
         c = self.config
         _kernels.sample_odometry(self.particles, d_rot1, d_trans, d_rot2, c.alpha1, c.alpha2, c.alpha3, c.alpha4,
-                                 self.rng.standard_normal((len(self.particles), 3)))
+                                 self._motion_noise(d_trans, d_rot2))
+
+    def _motion_noise(self, d_trans: float, d_rot2: float) -> np.ndarray:
+        """Three standard normals a particle for the motion model; none when the robot has not moved."""
+        count = 0 if d_trans == 0.0 and d_rot2 == 0.0 else len(self.particles)
+        return _kernels.normal_noise(self.rng, 3 * count).reshape(count, 3)
 
     def ready(self) -> bool:
         """AMCL updates only after enough motion since the last update (0.25 m or 0.2 rad)."""
@@ -210,11 +214,14 @@ class ParticleFilter:
             # the whole update in one compiled call (a global cloud still gathering takes the steps below)
             d_rot1, d_trans, d_rot2 = self._increment()
             self._odom_at_update = self._odom
-            self.particles, self.weights, self.w_slow, self.w_fast = _kernels.fused_update(
-                self.particles, self.weights, self.rng, self.field, self.pz_table, frame.resolution_m,
-                frame.origin_x_m, frame.origin_y_m, ranges, angles, max_range, d_rot1, d_trans, d_rot2, c.alpha1,
-                c.alpha2, c.alpha3, c.alpha4, self.w_slow, self.w_fast, c.recovery_alpha_slow, c.recovery_alpha_fast,
-                c.kld_err, self._kld_quantile, c.min_particles, self._ceiling, self.free_cells)
+            noise = self._motion_noise(d_trans, d_rot2)
+            self.particles, self.weights, self.w_slow, self.w_fast, n_random = _kernels.fused_update(
+                self.particles, self.weights, self.field, self.pz_table, frame.resolution_m, frame.origin_x_m,
+                frame.origin_y_m, ranges, angles, max_range, d_rot1, d_trans, d_rot2, c.alpha1, c.alpha2, c.alpha3,
+                c.alpha4, noise, self.rng.random(), self.w_slow, self.w_fast, c.recovery_alpha_slow,
+                c.recovery_alpha_fast, c.kld_err, self._kld_quantile, c.min_particles, self._ceiling)
+            if n_random:
+                self.particles[:n_random] = self._random_particles(n_random)
             self.updates += 1
             return True
         self.move()
@@ -238,7 +245,7 @@ class ParticleFilter:
     def _resample(self) -> None:
         inject = max(0.0, 1.0 - self.w_fast / self.w_slow) if self.w_slow > 0 else 0.0
         count = self._kld_count()
-        indices = _kernels.low_variance_indices(self.weights, count, float(self.rng.uniform(0, 1.0 / count)))
+        indices = _kernels.low_variance_indices(self.weights, count, self.rng.random() / count)
         fresh = self.particles[indices]
         n_random = int(round(inject * count))
         if n_random:
