@@ -8,7 +8,8 @@
    rasterized from its wall footprints (bimnav.grid.occupancy.rasterize) and searched corner to
    corner with bimnav.grid.astar, up to 10,000 × 10,000 cells (a 500 m site): goal ≤ 5 s and ≤ 1 GB
    peak resident memory at 10,000², each size measured in a fresh process (its own peak RSS).
-3. One particle-filter update (60 beams, demo building) against the number of particles.
+3. One particle-filter update (60 beams, demo building) against the number of particles: the rate
+   along bench_localization's recorded drive (a tracking filter's updates, in a row).
 
 Each curve's exponent k is the least-squares slope of log(time) on log(size): time ~ size^k.
 The plot is written to benchmarks/scale.png.
@@ -159,29 +160,32 @@ def _child_path() -> str:
 
 
 def filter_curve(counts: list[int]) -> list[dict]:
+    from bench_localization import record_drive
     from bimnav.geometry import Pose2D
     from bimnav.grid import build_occupancy_grid
     from bimnav.ifc import load_building
     from bimnav.ifc.demo import write_demo_building
     from bimnav.localization import AmclConfig, ParticleFilter
-    from bimnav.sim import Simulator, demo_world
 
     with tempfile.TemporaryDirectory() as folder:
         building = load_building(write_demo_building(Path(folder) / "demo.ifc"))
     grid = build_occupancy_grid(building)
-    scan = Simulator(demo_world(building, grid, walker=False), Pose2D(2.0, 12.0, 0.0), seed=0).scan()
+    drive = record_drive(building, grid)  # bench_localization's: a tracking filter's updates
     rows = []
+    warm = ParticleFilter(grid, seed=1)  # numba's compilation (or its cache's load) before the clock
+    warm.initialize(Pose2D(*drive[0][0]))
+    for odometry, scan in drive[1:3]:
+        warm.predict(*odometry)
+        warm.correct(scan, force=True)
     for count in counts:
         pf = ParticleFilter(grid, config=AmclConfig(min_particles=count, max_particles=count), seed=1)
-        pf.initialize(Pose2D(2.0, 12.0, 0.0))
-        pf.predict(2.0, 12.0, 0.0)
-        times = []
-        for k in range(60):
-            pf.predict(2.0 + 0.26 * (k + 1), 12.0, 0.0)
-            t0 = time.perf_counter()
+        pf.predict(*drive[0][0])
+        pf.initialize(Pose2D(*drive[0][0]))
+        started = time.perf_counter()
+        for odometry, scan in drive[1:]:
+            pf.predict(*odometry)
             pf.correct(scan, force=True)
-            times.append(time.perf_counter() - t0)
-        rows.append({"particles": count, "update_s": statistics.median(times[10:])})
+        rows.append({"particles": count, "update_s": (time.perf_counter() - started) / (len(drive) - 1)})
         print(f"  {count:>7,} particles  update {rows[-1]['update_s'] * 1e3:7.3f} ms", flush=True)
     return rows
 

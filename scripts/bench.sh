@@ -9,3 +9,5 @@ bash scripts/setup.sh test
 for bench in benchmarks/bench_*.py; do
     .venv/bin/python "$bench"
 done
+# bench_sim.py ran with the bridge in the loop (its default); the simulator alone too
+.venv/bin/python benchmarks/bench_sim.py --localization truth

@@ -144,6 +144,17 @@ def shortcut(blocked, cells):
     return cells[keep]
 
 
+@njit(cache=True, inline="always")
+def _beam_step(x0, y0, dx, dy, res, k, rows, cols):
+    """The cell (row, col) of a beam's ``k``-th step of ``res`` from ``(x0, y0)`` along ``(dx, dy)``,
+    or (-1, -1) once it has left the grid."""
+    cx = int(math.floor((x0 + dx * k * res) / res))
+    cy = int(math.floor((y0 + dy * k * res) / res))
+    if cx < 0 or cy < 0 or cx >= cols or cy >= rows:
+        return -1, -1
+    return cy, cx
+
+
 @njit(cache=True)
 def mark_seen_kernel(seen, free, x0, y0, res, angles, ranges, max_range):
     """Mark the free cells each beam crossed (up to its return, or its maximum range)."""
@@ -152,11 +163,9 @@ def mark_seen_kernel(seen, free, x0, y0, res, angles, ranges, max_range):
     for i in range(angles.shape[0]):
         reach = ranges[i] if ranges[i] < max_range else max_range
         dx, dy = math.cos(angles[i]), math.sin(angles[i])
-        n = int(reach / res)
-        for k in range(n):
-            cx = int(math.floor((x0 + dx * k * res) / res))
-            cy = int(math.floor((y0 + dy * k * res) / res))
-            if cx < 0 or cy < 0 or cx >= cols or cy >= rows:
+        for k in range(int(reach / res)):
+            cy, cx = _beam_step(x0, y0, dx, dy, res, k, rows, cols)
+            if cy < 0:
                 break
             if free[cy, cx] and not seen[cy, cx]:
                 seen[cy, cx] = True
@@ -166,7 +175,7 @@ def mark_seen_kernel(seen, free, x0, y0, res, angles, ranges, max_range):
 
 @njit(cache=True)
 def mark_seen_rooms_kernel(todo, seen, of, room_seen, x0, y0, res, angles, ranges, max_range):
-    """:func:`mark_seen_kernel` (the same cells, by the same arithmetic) on ``todo``, the free cells not yet
+    """:func:`mark_seen_kernel` (the same cells, by the same steps) on ``todo``, the free cells not yet
     seen (one array to read per step, not two): each cell it marks leaves ``todo``, joins ``seen`` and
     counts in ``room_seen`` for its room ``of`` (-1: none). Returns how many cells were new."""
     rows, cols = seen.shape
@@ -174,11 +183,9 @@ def mark_seen_rooms_kernel(todo, seen, of, room_seen, x0, y0, res, angles, range
     for i in range(angles.shape[0]):
         reach = ranges[i] if ranges[i] < max_range else max_range
         dx, dy = math.cos(angles[i]), math.sin(angles[i])
-        n = int(reach / res)
-        for k in range(n):
-            cx = int(math.floor((x0 + dx * k * res) / res))
-            cy = int(math.floor((y0 + dy * k * res) / res))
-            if cx < 0 or cy < 0 or cx >= cols or cy >= rows:
+        for k in range(int(reach / res)):
+            cy, cx = _beam_step(x0, y0, dx, dy, res, k, rows, cols)
+            if cy < 0:
                 break
             if todo[cy, cx]:
                 todo[cy, cx] = False

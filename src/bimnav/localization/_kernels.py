@@ -26,9 +26,10 @@ def likelihood_weights(particles, field, pz_table, res, ox, oy, ranges, angles, 
     m = ranges.shape[0]
     # The beams' ends are placed in single precision, in cells from the map's origin (8 lanes a vector
     # instead of 4; a thousandth of a cell at 10,000 cells): each beam's end in the sensor frame, and
-    # its direction in whole 256ths of a turn plus three quarter turns — the particle's heading, in
-    # the same units, added to it gives a number whose bit 7 is set when the beam runs within a
-    # quarter turn of a direction 128 behind it (``through`` below: a subtraction and a mask)
+    # its direction in whole 256ths of a turn plus three quarter turns: with the particle's heading
+    # added, in the same units, and a cell's gradient direction taken away, bit 7 of the sum is set
+    # when the beam runs within a quarter turn of the gradient (``through`` below: a subtraction and
+    # a mask, for any headings)
     bx = np.empty(m, np.float32)
     by = np.empty(m, np.float32)
     bq = np.empty(m, np.int32)
