@@ -104,6 +104,25 @@ def test_the_motion_noise_is_standard_normal():
         tail = np.mean(np.abs(x) > _kernels.ZIGGURAT_R)
         expected = 2 * stats.norm.sf(_kernels.ZIGGURAT_R)  # 2.6e-4: about 100 draws
         assert expected / 2 < tail < expected * 2
-    words = np.random.default_rng(0).bit_generator.random_raw(100)
-    out = np.empty(200)
-    assert _kernels.standard_normals(words, out, 0) <= 100
+    words = np.random.default_rng(0).bit_generator.random_raw(400)
+    out = np.full(200, np.nan)
+    done = _kernels.standard_normals(words[:100], out, 0)  # a word makes one number at most
+    assert 90 <= done <= 100 and np.isfinite(out[:done]).all() and np.isnan(out[done:]).all()
+    assert _kernels.standard_normals(words[100:], out, done) == 200 and np.isfinite(out).all()
+
+
+def test_random_poses_fall_uniformly_in_the_free_cells():
+    """AMCL's random particles: each in one of the free cells (its jitter within the cell), each free
+    cell as likely (chi-square over 40,000 poses in 40 cells), headings uniform over the turn."""
+    from scipy import stats
+
+    free_cells = np.array([(r, c) for r in range(3, 8) for c in range(10, 18)], dtype=np.int64)  # 40 cells
+    words = np.random.default_rng(7).bit_generator.random_raw(4 * 40_000)
+    poses = _kernels.random_poses(words, free_cells, 0.05, -1.0, 2.0)
+    cols = np.floor((poses[:, 0] + 1.0) / 0.05).astype(int)
+    rows = np.floor((poses[:, 1] - 2.0) / 0.05).astype(int)
+    index = {(r, c): i for i, (r, c) in enumerate(free_cells.tolist())}
+    picked = np.array([index[(r, c)] for r, c in zip(rows.tolist(), cols.tolist())])  # KeyError: not a free cell
+    assert stats.chisquare(np.bincount(picked, minlength=40)).pvalue > 1e-3
+    assert (poses[:, 2] >= -math.pi).all() and (poses[:, 2] < math.pi).all()
+    assert stats.kstest(poses[:, 2], stats.uniform(-math.pi, 2 * math.pi).cdf).pvalue > 1e-3
