@@ -9,12 +9,19 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh test
-.venv/bin/ruff check src tests benchmarks
-.venv/bin/mypy
+.venv/bin/ruff check src tests benchmarks scripts
 if [ "$#" -gt 0 ]; then
+    .venv/bin/mypy
     exec .venv/bin/python -m pytest "$@"
 fi
+# numba's kernels compiled into their caches beside mypy (a core each): on a fresh checkout every test
+# worker, and each of the first command-line runs the tests start, would compile them at once
+.venv/bin/python scripts/warm_kernels.py &
+warm=$!
 status=0
+.venv/bin/mypy || status=$?
+wait "$warm"
+[ "$status" -eq 0 ] || exit "$status"
 .venv/bin/python -m pytest -m "not serial" --numprocesses=auto --maxprocesses=4 --maxschedchunk=2 --durations=20 || status=$?
 .venv/bin/python -m pytest -m serial --durations=10 || status=$?
 exit "$status"

@@ -1,0 +1,50 @@
+"""Compile numba's kernels into their on-disk caches once, before the test workers start
+(scripts/test.sh runs this beside mypy). On a fresh checkout each test worker, and each of the
+first command-line runs the tests start in subprocesses, would otherwise compile the same kernels
+at the same time, some 30 s of processor time each.
+
+    .venv/bin/python scripts/warm_kernels.py
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from bimnav.app.simulate import SimulationRequest, simulate
+from bimnav.grid import GridFrame, astar, mark_seen, simplify_path
+from bimnav.ifc import load_building
+from bimnav.ifc.demo import write_demo_building
+from bimnav.navigation import Localization, Mode
+from bimnav.semantic import Hypergraph, b_tree_edges, shortest_b_tree
+
+
+def main() -> None:
+    started = time.perf_counter()
+    with tempfile.TemporaryDirectory() as folder:
+        building = load_building(write_demo_building(Path(folder) / "demo.ifc"))
+        as_built = load_building(write_demo_building(Path(folder) / "as-built.ifc", as_built=True))
+    # a mission on the bridge (sim, the cascade's planners, the follower, coverage, the filter) and
+    # one in the basic mode on the truth, in the as-built world (findings)
+    simulate(building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR NORD", max_time_s=20.0))
+    simulate(building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR NORD", mode=Mode.BASIC, max_time_s=20.0,
+                                         localization=Localization.TRUTH, world=as_built))
+    # what the missions do not reach: a whole SBT, jump point search on a uniform grid, the path's
+    # shortcuts, coverage without rooms
+    graph = Hypergraph()
+    graph.add_hyperedge({"a"}, "b", weight=1.0)
+    graph.add_hyperedge({"a", "b"}, "c", weight=2.0)
+    b_tree_edges(graph, shortest_b_tree(graph, "a")[1], "c")
+    free = np.zeros((40, 40), bool)
+    free[10:30, 20] = True
+    simplify_path(free, astar(free, (0, 0), (39, 39)))
+    mark_seen(np.zeros((40, 40), bool), ~free, GridFrame(0.0, 0.0, 0.05, rows=40, cols=40), 0.5, 0.5,
+              np.linspace(-np.pi, np.pi, 36), np.full(36, 1.5), 30.0)
+    print(f"numba's kernels compiled or loaded in {time.perf_counter() - started:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
