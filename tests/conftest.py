@@ -34,11 +34,23 @@ def pytest_collection_modifyitems(config, items):
 def _patient_http(monkeypatch):
     """httpx's module-level requests wait for the answer (httpx gives up after 5 s by default, which a
     server planning on a loaded two-core machine can take): tests wait for states, not for the clock.
-    A test that gives its own ``timeout`` keeps it."""
+    A test that gives its own ``timeout`` keeps it. They go through one client a test, made at its first
+    request (each module-level request makes a client of its own, and its TLS context: some 15 ms)."""
     import httpx
 
+    client: httpx.Client | None = None
+
+    def request(method: str, url, **options):
+        nonlocal client
+        if client is None:
+            client = httpx.Client(timeout=HTTP_TIMEOUT_S)
+        return client.request(method, url, **options)
+
     for name in ("get", "post", "put", "delete"):
-        monkeypatch.setattr(httpx, name, functools.partial(getattr(httpx, name), timeout=HTTP_TIMEOUT_S))
+        monkeypatch.setattr(httpx, name, functools.partial(request, name.upper()))
+    yield
+    if client is not None:
+        client.close()
 SHARED = ROOT.parent / "shared"
 IFC_DIR = SHARED / "ifc"
 

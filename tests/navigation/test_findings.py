@@ -117,3 +117,36 @@ def test_missions_past_the_boxes_and_the_walker_find_the_boxes_only(demo_buildin
     for e in found:
         centre = e["footprint"].centroid
         assert not np.isfinite(costs[grid.frame.to_cell(centre.x, centre.y)])
+
+
+class _LooksAfresh(ElementFinder):
+    """The finder with no memory of its last look: every look labels the evidence again."""
+
+    def update(self, now_s: float) -> None:
+        self._confirmed = None
+        super().update(now_s)
+
+
+def test_a_look_at_unchanged_evidence_records_what_a_fresh_look_would(demo_building, tmp_path):
+    """The finder skips a look whose confirmed cells are those of the last one: scan for scan, the site's
+    elements are those of a finder that looks afresh every time (the boxes found, grown, then cleared)."""
+    records = {}
+    for name, kind in (("skips", ElementFinder), ("afresh", _LooksAfresh)):
+        site = Site(demo_building, store=SiteStore(tmp_path / f"{name}.db"))
+        grid = site.grid()
+        sim = Simulator(demo_world(demo_building, grid), Pose2D(9.0, 4.0, math.pi / 2), seed=0)
+        finder = kind(site, grid)
+        after = []
+        for pose, scan in scans_standing_at(sim, [(x, 4.0, math.pi / 2) for x in (8.0, 8.5, 9.0, 9.5, 10.0)] * 2,
+                                            dwell_s=1.0):
+            finder.observe(pose, scan, scan.time_s)
+            after.append(site.new_elements())
+        clean = Simulator(build_world(demo_building, Site(demo_building).grid()), Pose2D(9.0, 4.0, math.pi / 2), seed=1)
+        for pose, scan in scans_standing_at(clean, [(x, 4.0, math.pi / 2) for x in (8.0, 8.5, 9.0, 9.5, 10.0)],
+                                            dwell_s=1.0):
+            finder.observe(pose, scan, scan.time_s)
+            after.append(site.new_elements())
+        records[name] = after
+    assert records["skips"] == records["afresh"]
+    counts = [len(found) for found in records["afresh"]]
+    assert max(counts) == len(BOXES) and counts[-1] == 0  # found, then cleared: the case is not empty

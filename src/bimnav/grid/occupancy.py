@@ -27,6 +27,7 @@ from bimnav.building import Building, Door
 from bimnav.building.robot import JACKAL
 from bimnav.errors import GridError
 from bimnav.geometry.polygons import Footprint, union_footprints
+from bimnav.grid.cache import PerObject
 from bimnav.grid.frame import GridFrame
 
 ROBOT_BAND_M = JACKAL.obstacle_band_m  # the default robot's; callers pass their robot's
@@ -34,6 +35,8 @@ SPEED_NEAR_GLASS = 0.6
 SPEED_IN_DOORWAY = 0.5
 SPEED_IN_KEEPOUT = 0.4
 DOORWAY_RADIUS_M = 1.0
+_RASTERS = PerObject(per_object=8)  # the grids rasterized from a building, by storey and options …
+_RASTERS_MAX_CELLS = 4_000_000  # … up to a 100 m square at 5 cm (a 10,000² site grid is made every time)
 
 
 @dataclass
@@ -67,6 +70,11 @@ class OccupancyGrid:
         self.keepout = rasterize(self.frame, footprints)
         self.speed = _speed(self.frame, self.glass_zone, self.keepout, self.door_cells)
 
+    def copy(self) -> OccupancyGrid:
+        """A grid of its own: its layers copied (the doors' cells, never changed, are shared)."""
+        return OccupancyGrid(self.frame, self.storey, self.occupied.copy(), self.unknown.copy(), self.keepout.copy(),
+                             self.glass_zone.copy(), self.speed.copy(), dict(self.door_cells), set(self.closed_doors))
+
 
 def build_occupancy_grid(
     building: Building,
@@ -79,10 +87,28 @@ def build_occupancy_grid(
     glass_distance_m: float = 2.5,
     padding_m: float = 1.0,
 ) -> OccupancyGrid:
-    """Rasterize one storey of ``building`` (its id or name; default: the storey with most rooms)."""
+    """Rasterize one storey of ``building`` (its id or name; default: the storey with most rooms).
+
+    Each call returns a grid of its own; the rasterizing is done once per building, storey and
+    options (a building is not changed once read), and copied after."""
     if resolution_m <= 0:
         raise GridError(f"resolution must be positive, got {resolution_m!r} m")
     storey_id, elevation = _pick_storey(building, storey)
+    hazard_ids = tuple(sorted(set(hazards)))
+    key = (storey_id, float(resolution_m), tuple(map(float, band_m)), hazard_ids, float(glass_distance_m),
+           float(padding_m))
+    grid = _RASTERS.get(building, key, lambda: _rasterized(building, storey, storey_id, elevation, resolution_m,
+                                                           band_m, hazard_ids, glass_distance_m, padding_m),
+                        keep=lambda made: made.occupied.size <= _RASTERS_MAX_CELLS).copy()
+    for door_id in closed_doors:
+        if door_id in grid.door_cells:
+            grid.set_door_closed(door_id)
+    return grid
+
+
+def _rasterized(building: Building, storey: str | None, storey_id: str | None, elevation: float, resolution_m: float,
+                band_m: tuple[float, float], hazard_ids: Sequence[str], glass_distance_m: float,
+                padding_m: float) -> OccupancyGrid:
     low, high = elevation + band_m[0], elevation + band_m[1]
 
     def on_storey(element) -> bool:
@@ -118,14 +144,9 @@ def build_occupancy_grid(
     unknown = ~_inside(frame, spaces, occupied, openings, obstacles) & ~occupied
 
     glass_zone = _near(rasterize(frame, glass, touching=True), resolution_m, glass_distance_m)
-    hazard_ids = set(hazards)
     keepout = rasterize(frame, [s.footprint for s in spaces if s.id in hazard_ids])
-    grid = OccupancyGrid(frame, storey_id, occupied, unknown, keepout, glass_zone,
+    return OccupancyGrid(frame, storey_id, occupied, unknown, keepout, glass_zone,
                          _speed(frame, glass_zone, keepout, door_cells), door_cells)
-    for door_id in closed_doors:
-        if door_id in door_cells:
-            grid.set_door_closed(door_id)
-    return grid
 
 
 def _inside(frame: GridFrame, spaces, occupied: np.ndarray, openings: dict[str, Polygon], obstacles) -> np.ndarray:

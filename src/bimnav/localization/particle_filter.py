@@ -12,6 +12,7 @@ from scipy import ndimage, stats
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
 from bimnav.grid import OccupancyGrid
+from bimnav.grid.cache import CACHE, digest
 from bimnav.localization import _kernels
 
 
@@ -61,50 +62,10 @@ class ParticleFilter:
         self.grid = grid
         self.rng = np.random.default_rng(seed)
         frame = grid.frame
-        # distance from each cell's centre to the nearest obstacle surface, on either side of it: a
-        # beam's end inside a wall is as far off as one short of it (AMCL measures to obstacle cell
-        # centres and calls every cell of a wall 0, so a pose pushed towards the nearer wall, its beams'
-        # ends sinking into it, costs nothing — a bias of up to a wall's thickness)
-        half = frame.resolution_m / 2
-        occupied = grid.occupied
-        out_cells, nearest_wall = ndimage.distance_transform_edt(~occupied, return_indices=True)
-        in_cells, nearest_free = ndimage.distance_transform_edt(occupied, return_indices=True)
-        outside = out_cells * frame.resolution_m - half
-        inside = in_cells * frame.resolution_m - half
-        self.distance = np.clip(np.where(occupied, inside, outside), 0.0, config.field_clip_m)
-        # … but measured from the surface the beam came in by. The nearest surface of a beam's end is
-        # not always that one: past the middle of a wall it is the wall's far side, and beyond the wall
-        # the far side again — so a pose a wall's thickness short of the truth, every beam on that wall
-        # ending just past its far side, would fit as well as the truth (a second mode, a thin wall's
-        # ghost: AMCL's field has it too). Which side a beam came in by, the direction of the nearest
-        # surface tells: an end whose beam runs away from it (its direction against the signed
-        # distance's gradient, which points out of walls and away from them) has gone through. Such
-        # an end lies the wall's thickness less its distance inside (or plus its distance beyond) past
-        # the surface the beam entered by, measured along the wall's normal.
-        rows_idx, cols_idx = np.indices(occupied.shape)
-        near_r = np.where(occupied, nearest_free[0], nearest_wall[0])
-        near_c = np.where(occupied, nearest_free[1], nearest_wall[1])
-        sign = np.where(occupied, 1.0, -1.0)  # out of a wall: towards its nearest free cell; else away from the wall
-        gy = sign * (near_r - rows_idx)
-        gx = sign * (near_c - cols_idx)
-        norm = np.hypot(gx, gy)
-        norm[norm == 0] = 1.0
-        # a wall's thickness at each of its cells: twice the deepest inside distance near it (walls up
-        # to THICK_M are measured; a thicker block is as good as solid)
-        reach = int(round(THICK_M / 2 / frame.resolution_m))
-        thickness = 2 * ndimage.maximum_filter(in_cells, size=2 * reach + 1) * frame.resolution_m
-        thickness_near = np.where(occupied, thickness, thickness[nearest_wall[0], nearest_wall[1]])
-        through = np.where(occupied, thickness_near - inside, thickness_near + outside)
-        through = np.clip(through, self.distance, config.field_clip_m)
-        # the likelihood field, per cell, as AMCL precomputes it — packed in 32 bits, as little memory as
-        # AMCL's float pz³ for the beams' random lookups to go through: the distance of a beam come in by
-        # the nearest surface and of one gone through, in FIELD_STEPS ths of field_clip_m (a table
-        # holds pz³ for each), and the direction of the gradient in 256ths of a turn
+        key = ("likelihood field", grid.occupied.shape, frame.resolution_m, config.field_clip_m, digest(grid.occupied))
+        self.distance, self.field = CACHE.get(key, lambda: _likelihood_field(grid.occupied, frame.resolution_m,
+                                                                            config.field_clip_m))
         unit = config.field_clip_m / FIELD_STEPS
-        near_code = np.rint(self.distance / unit).astype(np.uint32)
-        through_code = np.rint(through / unit).astype(np.uint32)
-        direction = (np.rint(np.arctan2(gy, gx) * (256 / (2 * math.pi))).astype(np.int64) & 255).astype(np.uint32)
-        self.field = np.ascontiguousarray(near_code | (through_code << 8) | (direction << 16))
         self.pz_table = self._pz(np.arange(FIELD_STEPS + 1) * unit) ** 3
         self.free_cells = np.argwhere(~(grid.occupied | grid.unknown))
         self.particles = np.zeros((config.max_particles, 3))
@@ -115,6 +76,11 @@ class ParticleFilter:
         self.updates = 0
         self._ceiling = config.max_particles
         self._kld_quantile = float(stats.norm.ppf(config.kld_z))
+        # the cluster's estimate, kept until the particles move or are weighed again (the mission asks
+        # for the pose every control tick, the particles change at AMCL's update distance):
+        # (particles, weights, moves, pose, covariance), the arrays compared by identity
+        self._moves = 0  # in-place changes to the particles
+        self._cluster_estimate: tuple | None = None
 
     def _pz(self, distance: np.ndarray) -> np.ndarray:
         c = self.config
@@ -184,6 +150,7 @@ class ParticleFilter:
         """Sample the odometry motion model for the increment since the particles last moved."""
         d_rot1, d_trans, d_rot2 = self._increment()
         self._odom_at_update = self._odom
+        self._moves += 1
         if d_trans == 0.0 and d_rot2 == 0.0:
             return
         c = self.config
@@ -222,6 +189,7 @@ class ParticleFilter:
                 c.recovery_alpha_fast, c.kld_err, self._kld_quantile, c.min_particles, self._ceiling)
             if n_random:
                 self.particles[:n_random] = self._random_particles(n_random)
+            self._moves += 1
             self.updates += 1
             return True
         self.move()
@@ -276,15 +244,20 @@ class ParticleFilter:
         ``CLUSTER_YAW_RAD`` of the fullest histogram bin. Randomly injected particles and a rival
         hypothesis elsewhere in the building do not drag it."""
         w, p = self.weights, self.particles
-        member = self._strongest_cluster()
-        cw = w[member] / w[member].sum()
-        cp = p[member]
-        x, y = float(cw @ cp[:, 0]), float(cw @ cp[:, 1])
-        yaw = math.atan2(float(cw @ np.sin(cp[:, 2])), float(cw @ np.cos(cp[:, 2])))
-        d = cp - (x, y, yaw)
-        d[:, 2] = np.arctan2(np.sin(d[:, 2]), np.cos(d[:, 2]))
-        covariance = (d * cw[:, None]).T @ d
-        pose = Pose2D(x, y, yaw)
+        cached = self._cluster_estimate
+        if cached is not None and cached[0] is p and cached[1] is w and cached[2] == self._moves:
+            pose, covariance = cached[3], cached[4].copy()
+        else:  # the particles moved or were weighed since: the cluster again
+            member = self._strongest_cluster()
+            cw = w[member] / w[member].sum()
+            cp = p[member]
+            x, y = float(cw @ cp[:, 0]), float(cw @ cp[:, 1])
+            yaw = math.atan2(float(cw @ np.sin(cp[:, 2])), float(cw @ np.cos(cp[:, 2])))
+            d = cp - (x, y, yaw)
+            d[:, 2] = np.arctan2(np.sin(d[:, 2]), np.cos(d[:, 2]))
+            covariance = (d * cw[:, None]).T @ d
+            pose = Pose2D(x, y, yaw)
+            self._cluster_estimate = (p, w, self._moves, pose, covariance.copy())
         if self._odom is not None and self._odom_at_update is not None:  # carried on since the update
             pose = pose.carried(Pose2D(*self._odom_at_update), Pose2D(*self._odom))
         return pose, covariance
@@ -330,6 +303,53 @@ class ParticleFilter:
     def gathered(self) -> bool:
         """False while a global cloud is still spread over the building."""
         return self._ceiling <= self.config.max_particles
+
+
+
+def _likelihood_field(occupied: np.ndarray, resolution_m: float, field_clip_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """The distance of each cell to the nearest obstacle surface (m, clipped), and the likelihood
+    field packed per cell (see :class:`ParticleFilter`): made once per map alike (grid.cache)."""
+    # distance from each cell's centre to the nearest obstacle surface, on either side of it: a
+    # beam's end inside a wall is as far off as one short of it (AMCL measures to obstacle cell
+    # centres and calls every cell of a wall 0, so a pose pushed towards the nearer wall, its beams'
+    # ends sinking into it, costs nothing — a bias of up to a wall's thickness)
+    half = resolution_m / 2
+    out_cells, nearest_wall = ndimage.distance_transform_edt(~occupied, return_indices=True)
+    in_cells, nearest_free = ndimage.distance_transform_edt(occupied, return_indices=True)
+    outside = out_cells * resolution_m - half
+    inside = in_cells * resolution_m - half
+    distance = np.clip(np.where(occupied, inside, outside), 0.0, field_clip_m)
+    # … but measured from the surface the beam came in by. The nearest surface of a beam's end is
+    # not always that one: past the middle of a wall it is the wall's far side, and beyond the wall
+    # the far side again — so a pose a wall's thickness short of the truth, every beam on that wall
+    # ending just past its far side, would fit as well as the truth (a second mode, a thin wall's
+    # ghost: AMCL's field has it too). Which side a beam came in by, the direction of the nearest
+    # surface tells: an end whose beam runs away from it (its direction against the signed
+    # distance's gradient, which points out of walls and away from them) has gone through. Such
+    # an end lies the wall's thickness less its distance inside (or plus its distance beyond) past
+    # the surface the beam entered by, measured along the wall's normal.
+    rows_idx, cols_idx = np.indices(occupied.shape)
+    near_r = np.where(occupied, nearest_free[0], nearest_wall[0])
+    near_c = np.where(occupied, nearest_free[1], nearest_wall[1])
+    sign = np.where(occupied, 1.0, -1.0)  # out of a wall: towards its nearest free cell; else away from the wall
+    gy = sign * (near_r - rows_idx)
+    gx = sign * (near_c - cols_idx)
+    # a wall's thickness at each of its cells: twice the deepest inside distance near it (walls up
+    # to THICK_M are measured; a thicker block is as good as solid)
+    reach = int(round(THICK_M / 2 / resolution_m))
+    thickness = 2 * ndimage.maximum_filter(in_cells, size=2 * reach + 1) * resolution_m
+    thickness_near = np.where(occupied, thickness, thickness[nearest_wall[0], nearest_wall[1]])
+    through = np.where(occupied, thickness_near - inside, thickness_near + outside)
+    through = np.clip(through, distance, field_clip_m)
+    # the likelihood field, per cell, as AMCL precomputes it — packed in 32 bits, as little memory as
+    # AMCL's float pz³ for the beams' random lookups to go through: the distance of a beam come in by
+    # the nearest surface and of one gone through, in FIELD_STEPS ths of field_clip_m (a table
+    # holds pz³ for each), and the direction of the gradient in 256ths of a turn
+    unit = field_clip_m / FIELD_STEPS
+    near_code = np.rint(distance / unit).astype(np.uint32)
+    through_code = np.rint(through / unit).astype(np.uint32)
+    direction = (np.rint(np.arctan2(gy, gx) * (256 / (2 * math.pi))).astype(np.int64) & 255).astype(np.uint32)
+    return distance, np.ascontiguousarray(near_code | (through_code << 8) | (direction << 16))
 
 
 def _bin_keys(particles: np.ndarray) -> np.ndarray:

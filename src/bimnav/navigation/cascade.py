@@ -8,10 +8,7 @@ comparison: one global A* from the robot to a clicked point, blind to semantics.
 
 from __future__ import annotations
 
-import hashlib
-import threading
-from collections import OrderedDict
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,6 +18,7 @@ from shapely.geometry import box
 from bimnav.building import Building
 from bimnav.errors import GridError, NoPathError
 from bimnav.grid import GridFrame, GridPath, OccupancyGrid, astar_on_costs, planning_costs
+from bimnav.grid.cache import CACHE, digest
 from bimnav.grid.inflation import INSCRIBED_RADIUS_M
 from bimnav.semantic import RoomRoute, Waypoint
 
@@ -40,7 +38,7 @@ class PlanningGrid:
         # planning_costs gives C-contiguous float64 costs of at least 1 (the A* heuristic's scale)
         self.costs = np.ascontiguousarray(self.costs, dtype=np.float64)
         blocked = ~np.isfinite(self.costs)
-        self._nearest = _CACHE.get(("nearest", blocked.shape, _digest(blocked)),
+        self._nearest = CACHE.get(("nearest", blocked.shape, digest(blocked)),
                                    lambda: ndimage.distance_transform_edt(blocked, return_indices=True)[1])
         self.blocked = blocked
 
@@ -48,10 +46,10 @@ class PlanningGrid:
     def from_grid(cls, grid: OccupancyGrid, *, keepout: bool = False,
                   radius_m: float = INSCRIBED_RADIUS_M) -> PlanningGrid:
         """Costs for a robot of inscribed radius ``radius_m`` (a :class:`RobotSpec`'s). The costs of
-        grids alike (the same blocked cells, resolution and radius) are made once (see :class:`_Cache`)."""
+        grids alike (the same blocked cells, resolution and radius) are made once (``grid.cache``)."""
         blocked = grid.blocked | (grid.keepout if keepout else False)  # what planning_costs inflates
-        key = ("costs", blocked.shape, grid.frame.resolution_m, float(radius_m), _digest(blocked))
-        return cls(grid, _CACHE.get(key, lambda: planning_costs(grid, keepout=keepout, radius_m=radius_m)))
+        key = ("costs", blocked.shape, grid.frame.resolution_m, float(radius_m), digest(blocked))
+        return cls(grid, CACHE.get(key, lambda: planning_costs(grid, keepout=keepout, radius_m=radius_m)))
 
     @property
     def frame(self) -> GridFrame:
@@ -71,43 +69,6 @@ class PlanningGrid:
             raise GridError(f"{what} at x={x:.2f} m, y={y:.2f} m is on an obstacle, with no free cell within "
                             f"{SNAP_RADIUS_M} m")
         return near
-
-
-class _Cache:
-    """Planning costs and nearest-free-cell maps by what they are made from, least recently used out
-    past ``max_bytes``: a storey's grid is planned on again and again (each twin, each mission, each
-    test on the demo building) and its costs take a distance transform of the whole grid. The arrays
-    handed out are read-only: they are shared."""
-
-    def __init__(self, max_bytes: int):
-        self.max_bytes = max_bytes
-        self._items: OrderedDict[tuple, np.ndarray] = OrderedDict()
-        self._lock = threading.Lock()
-
-    def get(self, key: tuple, make: Callable[[], np.ndarray]) -> np.ndarray:
-        with self._lock:
-            if key in self._items:
-                self._items.move_to_end(key)
-                return self._items[key]
-        value = np.asarray(make())
-        value.flags.writeable = False
-        with self._lock:
-            self._items[key] = value
-            while sum(v.nbytes for v in self._items.values()) > self.max_bytes and len(self._items) > 1:
-                self._items.popitem(last=False)
-        return value
-
-    def clear(self) -> None:
-        with self._lock:
-            self._items.clear()
-
-
-_CACHE = _Cache(max_bytes=256 * 2 ** 20)
-
-
-def _digest(cells: np.ndarray) -> bytes:
-    """A digest of a boolean grid, for :data:`_CACHE`'s keys."""
-    return hashlib.blake2b(np.packbits(cells).tobytes(), digest_size=20).digest()
 
 
 @dataclass(frozen=True)

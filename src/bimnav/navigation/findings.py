@@ -78,6 +78,7 @@ class ElementFinder:
         self._first_s = np.full(frame.shape, np.inf)
         self._scans = 0
         self.elements: dict[str, NewElement] = {}
+        self._confirmed: np.ndarray | None = None  # the confirmed cells at the last look at the evidence
         self._next_id = 1 + len(site.new_elements())
 
     def observe(self, pose: Pose2D, scan: LaserScan, now_s: float) -> None:
@@ -130,11 +131,18 @@ class ElementFinder:
     def update(self, now_s: float) -> None:
         """Clear the elements seen empty, grow the ones seen again, and record the new ones."""
         config, frame = self.config, self.grid.frame
+        cleared = False
         for element in list(self.elements.values()):
             if not np.any(self.log_odds[element.cells] >= config.empty_log_odds):
                 del self.elements[element.id]
                 self.site.clear_new_element(element.id)
+                cleared = True
         confirmed = self.confirmed()
+        # the same evidence as at the last look, and no element gone since: the same components, hence
+        # the same elements and nothing to record (most looks, on a drive past what the model has)
+        if not cleared and self._confirmed is not None and np.array_equal(confirmed, self._confirmed):
+            return
+        self._confirmed = confirmed
         labels, count = ndimage.label(ndimage.binary_dilation(confirmed), structure=np.ones((3, 3), bool))
         sizes = np.bincount(labels[confirmed], minlength=count + 1)
         min_cells = max(1, int(round(config.min_area_m2 / frame.resolution_m ** 2)))

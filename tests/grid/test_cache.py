@@ -1,0 +1,122 @@
+"""Grids made once and copied: what a later call gets is what a fresh rasterizing makes, and no grid
+handed out changes another."""
+
+from __future__ import annotations
+
+import gc
+
+import numpy as np
+import pytest
+
+from bimnav.grid import build_occupancy_grid, occupancy
+from bimnav.grid.cache import ArrayCache, PerObject
+from bimnav.localization import ParticleFilter
+
+LAYERS = ("occupied", "unknown", "keepout", "glass_zone", "speed")
+
+
+def _fresh(building, **options):
+    occupancy._RASTERS.clear()
+    return build_occupancy_grid(building, **options)
+
+
+def assert_same_grid(a, b):
+    assert a.frame == b.frame and a.storey == b.storey and a.closed_doors == b.closed_doors
+    for layer in LAYERS:
+        assert np.array_equal(getattr(a, layer), getattr(b, layer)), layer
+    assert a.door_cells.keys() == b.door_cells.keys()
+
+
+def test_a_grid_made_again_is_a_fresh_one_and_changing_one_changes_no_other(demo_building):
+    door = demo_building.doors[0].id
+    hazard = demo_building.space("HALL CENTRAL").id
+    first = build_occupancy_grid(demo_building, hazards=[hazard])
+    again = build_occupancy_grid(demo_building, hazards=[hazard])
+    assert all(getattr(first, layer) is not getattr(again, layer) for layer in LAYERS)
+    assert_same_grid(again, _fresh(demo_building, hazards=[hazard]))
+    first.set_door_closed(door)  # in place, as the site closes a door
+    first.occupied[:5] = True
+    later = build_occupancy_grid(demo_building, hazards=[hazard])
+    assert door not in later.closed_doors and not later.occupied[:5].all()
+    assert_same_grid(later, again)
+    # the options are part of what is kept: closed doors, hazards and the resolution each give their grid
+    closed = build_occupancy_grid(demo_building, closed_doors=[door])
+    assert_same_grid(closed, _fresh(demo_building, closed_doors=[door]))
+    assert not np.array_equal(closed.keepout, later.keepout)
+    coarse = build_occupancy_grid(demo_building, resolution_m=0.1)
+    assert coarse.frame.resolution_m == 0.1 and coarse.occupied.shape != first.occupied.shape
+
+
+def test_per_object_values_go_with_their_object_and_never_pass_to_another():
+    class Owner:
+        pass
+
+    cache = PerObject(per_object=2)
+    made = []
+
+    def make(value):
+        made.append(value)
+        return value
+
+    a = Owner()
+    assert cache.get(a, "k", lambda: make(1)) == 1 and cache.get(a, "k", lambda: make(2)) == 1
+    assert made == [1]
+    cache.get(a, "j", lambda: make(3))
+    cache.get(a, "i", lambda: make(4))  # past two values: the least recently used goes
+    assert cache.get(a, "k", lambda: make(5)) == 5
+    for _ in range(50):  # new objects often take a dead one's id: none sees the dead one's values
+        b = Owner()
+        assert cache.get(b, "k", lambda: make("b")) == "b"
+        del b
+        gc.collect()
+    assert cache.get(Owner(), "big", lambda: make(6), keep=lambda v: False) == 6
+    assert not any(entry[0]() is None for entry in cache._items.values())  # the dead ones' entries are gone
+
+
+def test_shared_arrays_are_read_only():
+    cache = ArrayCache(max_bytes=1000)
+    one, two = cache.get("pair", lambda: (np.zeros(3), np.ones(3)))
+    with pytest.raises(ValueError):
+        one[0] = 1.0
+    assert cache.get("pair", lambda: pytest.fail("made twice"))[1] is two
+    cache.get("big", lambda: np.zeros(200))  # 1,600 bytes: the pair goes, the one item past the limit stays
+    assert cache.get("pair", lambda: (np.full(3, 7.0), np.ones(3)))[0][0] == 7.0
+
+
+def test_the_filter_s_field_is_the_same_made_once_or_afresh(demo_building):
+    from bimnav.grid.cache import CACHE
+
+    grid = build_occupancy_grid(demo_building)
+    shared = ParticleFilter(grid)
+    CACHE.clear()
+    fresh = ParticleFilter(grid)
+    assert np.array_equal(shared.field, fresh.field) and np.array_equal(shared.distance, fresh.distance)
+    other = grid.copy()
+    other.occupied[grid.frame.to_cell(20.0, 10.0)] = True  # another map: another field
+    assert not np.array_equal(ParticleFilter(other).distance, shared.distance)
+
+
+def test_the_estimate_kept_between_updates_is_the_one_made_afresh(demo_building):
+    """The cluster's estimate is kept until the particles move or are weighed: over a drive, asked for
+    at every step, it is the one computed from the particles as they are (and it moves with them)."""
+    from bimnav.geometry import Pose2D
+    from bimnav.sim import Simulator, demo_world
+
+    grid = build_occupancy_grid(demo_building)
+    sim = Simulator(demo_world(demo_building, grid, walker=False), Pose2D(9.0, 4.0, 0.0), seed=4)
+    pf = ParticleFilter(grid, seed=4)
+    pf.initialize(Pose2D(9.0, 4.0, 0.0))
+    seen = set()
+    for step in range(300):
+        sim.send_velocity(0.1, 0.5)  # a small circle in SALLE D'ESSAI
+        sim.advance(0.1)
+        odom = sim.odometry()
+        pf.predict(odom.x_m, odom.y_m, odom.yaw_rad)
+        if sim.scan() is not None:
+            pf.correct(sim.scan())  # at AMCL's update distance
+        kept = pf.estimate()
+        pf._cluster_estimate = None
+        afresh = pf.estimate()
+        assert kept[0] == afresh[0] and np.array_equal(kept[1], afresh[1]), step
+        seen.add(round(kept[0].x_m, 6))
+    assert sim.collisions == 0 and pf.updates > 20 and len(seen) > 20
