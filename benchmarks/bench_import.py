@@ -5,7 +5,8 @@ default settings (one thread, openings subtracted) — what a straightforward im
 with the settings bimnav's own meshing uses (openings not subtracted, no normals, as many threads as
 cores), which compares like with like. bimnav reads everything (also windows, columns, stairs,
 curtain walls, materials, links) from the same path. Goal: bimnav's median ≤ 0.5 × the peer's with
-default settings; the same-settings row says how much of that is the settings.
+default settings; the same-settings row says how much of that is the settings. The last row is the
+model opened again, unchanged: from bimnav's building cache (``bimnav.ifc.cache``), not read.
 
     python benchmarks/bench_import.py [FILE.ifc] [--repeat N]
 """
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import tempfile
 from pathlib import Path
 
 import ifcopenshell
@@ -51,12 +53,14 @@ def main() -> None:
     parser.add_argument("file", nargs="?", type=Path, default=DEFAULT)
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
+    os.environ["BIMNAV_CACHE_DIR"] = tempfile.mkdtemp(prefix="bench-import-")  # a cache of the run's own
     medians = compare(
         {
             "peer: ifcopenshell.geom.iterator (walls, spaces, doors)": lambda: plain_iterator(args.file),
             "peer, bimnav's settings (no openings, no normals, all cores)":
                 lambda: plain_iterator(args.file, like_bimnav=True),
-            "bimnav.load_building (whole building)": lambda: load_building(args.file, progress=False),
+            "bimnav.load_building (whole building)": lambda: load_building(args.file, progress=False, cache=False),
+            "bimnav.load_building, opened again (its cache)": lambda: load_building(args.file, progress=False),
         },
         repeat=args.repeat,
     )

@@ -6,7 +6,9 @@ import contextlib
 import functools
 import os
 import re
+import shutil
 import socket
+import tempfile
 import threading
 import time
 from pathlib import Path
@@ -18,7 +20,18 @@ if os.environ.get("PYTEST_XDIST_WORKER"):
     # the suite already runs a worker per core: an experiment run by a test (`bimnav experiment`, in a
     # subprocess) keeps its runs in its own process instead of opening a pool of its own per core
     os.environ.setdefault("BIMNAV_WORKERS", "1")
+# the buildings read by this run's tests and the commands they start are kept in a cache of the run's
+# own (bimnav.ifc.cache), which its workers inherit: never the user's, never one of an earlier run
+OWN_CACHE = None
+if "BIMNAV_CACHE_DIR" not in os.environ:
+    OWN_CACHE = Path(tempfile.mkdtemp(prefix="bimnav-test-cache-"))
+    os.environ["BIMNAV_CACHE_DIR"] = str(OWN_CACHE)
 HTTP_TIMEOUT_S = 120.0  # a request to a test's server: as long as a loaded machine takes to answer it
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if OWN_CACHE is not None:
+        shutil.rmtree(OWN_CACHE, ignore_errors=True)
 
 
 def pytest_collection_modifyitems(config, items):

@@ -32,6 +32,7 @@ from bimnav.building.model import (
 )
 from bimnav.building.passages import OPENING, openings
 from bimnav.geometry.polygons import union_footprints
+from bimnav.ifc import cache as building_cache
 from bimnav.ifc import relations
 from bimnav.ifc.assets import read_assets
 from bimnav.ifc.doors import DoorFrame, SpaceIndex, door_frame, probe_sides, seat_in_wall
@@ -47,7 +48,7 @@ _NO_SWING = ("SLIDING", "ROLLINGUP", "REVOLVING", "FOLDING", "DOUBLE_SWING", "DO
 
 def load_building(
     path: str | Path, *, use_space_boundaries: bool = True, progress: bool | None = None,
-    derive_rooms: bool | None = None,
+    derive_rooms: bool | None = None, cache: bool = True,
 ) -> Building:
     """Read an IFC2X3 or IFC4 file into a :class:`Building` (metres, world coordinates).
 
@@ -60,9 +61,18 @@ def load_building(
     (:mod:`bimnav.building.derived_rooms`): None, on the storeys that have no IfcSpace (in a model
     that has some elsewhere, only those with doors: not a foundation or a roof); True, on
     every storey, in place of the model's spaces; False, never.
+
+    A model read before, unchanged, opens from bimnav's cache (:mod:`bimnav.ifc.cache`: the file's
+    content, the options and bimnav's code decide) unless ``cache`` is False.
     """
+    options = (use_space_boundaries, derive_rooms)
+    if cache and (kept := building_cache.load(Path(path), options)) is not None:
+        return kept
     ifc_file = open_ifc(path)
-    return _Reader(ifc_file, Path(path), use_space_boundaries, progress, derive_rooms).read()
+    building = _Reader(ifc_file, Path(path), use_space_boundaries, progress, derive_rooms).read()
+    if cache:
+        building_cache.store(Path(path), options, building)
+    return building
 
 
 class _Reader:
@@ -181,7 +191,7 @@ class _Reader:
         """
         parts = []
         for curtain in self.file.by_type("IfcCurtainWall"):
-            for part in ifcopenshell.util.element.get_decomposition(curtain):
+            for part in _decomposition(curtain):
                 if part.is_a("IfcPlate"):
                     parts.append((part, WallKind.CURTAIN_PANEL, curtain))
                 elif part.is_a("IfcMember"):
@@ -558,9 +568,15 @@ def _connection_kind(element: ifcopenshell.entity_instance) -> str | None:
 def _vertical_parts(element: ifcopenshell.entity_instance) -> list[ifcopenshell.entity_instance]:
     """The parts of a stair or ramp that make its plan: flights and landings, not railings."""
     return [
-        part for part in ifcopenshell.util.element.get_decomposition(element)
+        part for part in _decomposition(element)
         if part.is_a("IfcStairFlight") or part.is_a("IfcRampFlight") or part.is_a("IfcSlab")
     ]
+
+
+def _decomposition(element: ifcopenshell.entity_instance) -> list[ifcopenshell.entity_instance]:
+    """The element's parts, nested, in the file's order (IfcOpenShell gives a set: its order changes
+    from one run to the next, and with it the order of the building's walls)."""
+    return sorted(ifcopenshell.util.element.get_decomposition(element), key=lambda part: part.id())
 
 
 def _label(element: ifcopenshell.entity_instance) -> str:

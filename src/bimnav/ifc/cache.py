@@ -1,0 +1,110 @@
+"""Models read once: a building read from an IFC file is kept on disk and opens again without reading.
+
+Reading a real model takes seconds (Office_A, 4 MB, some 2.5 s; a large project minutes), and a site
+engineer opens the same model with every command. Each building read is kept, keyed by
+
+- the file's content (a BLAKE2 digest of its bytes, less the header's ``FILE_NAME``, whose time stamp
+  changes with every save of the same model: the reader reads nothing from it), and the path given
+  (the building says where it came from);
+- the reading options (space boundaries, derived rooms);
+- the code that read it: bimnav's version, a digest of bimnav's own sources, IfcOpenShell's and
+  Python's versions.
+
+An edited model, other options or another bimnav read the file afresh. The cache lives in
+``$BIMNAV_CACHE_DIR``, else ``$XDG_CACHE_HOME/bimnav``, else ``~/.cache/bimnav``; ``BIMNAV_CACHE_DIR=off``
+turns it off. The most recently used :data:`KEEP` buildings are kept. An entry that cannot be read (cut
+short, from another Python) is read afresh and written again, and a cache that cannot be written to is
+passed by: the cache never fails a load.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import os
+import pickle
+import re
+import sys
+import tempfile
+from pathlib import Path
+
+import ifcopenshell
+
+from bimnav._version import __version__
+from bimnav.building import Building
+
+KEEP = 32
+_FILE_NAME = re.compile(rb"FILE_NAME\s*\(.*?\)\s*;", re.DOTALL)
+
+
+def cache_dir() -> Path | None:
+    """Where buildings are kept; None when the cache is off."""
+    chosen = os.environ.get("BIMNAV_CACHE_DIR")
+    if chosen is not None:
+        return None if chosen.strip().lower() in ("", "off", "0", "no") else Path(chosen)
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "bimnav"
+
+
+def load(path: Path, options: tuple) -> Building | None:
+    """The building kept for ``path`` as it is now, read with ``options``; None when none is kept."""
+    entry = _entry(path, options)
+    if entry is None or not entry.is_file():
+        return None
+    try:
+        with entry.open("rb") as stream:
+            building = pickle.load(stream)
+    except Exception:  # noqa: BLE001 - cut short, written by another Python or bimnav: read afresh
+        return None
+    if not isinstance(building, Building):
+        return None
+    try:
+        os.utime(entry)  # recently used: kept longer
+    except OSError:
+        pass
+    return building
+
+
+def store(path: Path, options: tuple, building: Building) -> None:
+    """Keep ``building``, read from ``path`` with ``options``; the least recently used past :data:`KEEP` go."""
+    entry = _entry(path, options)
+    if entry is None:
+        return
+    try:
+        entry.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=entry.parent, prefix=".", suffix=".part", delete=False) as part:
+            pickle.dump(building, part, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(part.name, entry)  # whole or not at all, whoever reads it meanwhile
+        kept = sorted(entry.parent.glob("*.building"), key=lambda p: p.stat().st_mtime, reverse=True)
+        for old in kept[KEEP:]:
+            old.unlink(missing_ok=True)
+    except (OSError, pickle.PicklingError):
+        return
+
+
+def _entry(path: Path, options: tuple) -> Path | None:
+    folder = cache_dir()
+    if folder is None:
+        return None
+    try:
+        content = path.read_bytes()
+    except OSError:
+        return None  # the reader says what is wrong with the path
+    head, sep, data = content.partition(b"ENDSEC;")
+    digest = hashlib.blake2b(digest_size=20)
+    for part in (_FILE_NAME.sub(b"", head), sep, data, os.fsencode(str(path)), repr(options).encode(), _code()):
+        digest.update(len(part).to_bytes(8, "little"))
+        digest.update(part)
+    return folder / "buildings" / f"{digest.hexdigest()}.building"
+
+
+@functools.cache
+def _code() -> bytes:
+    """bimnav's version and sources, IfcOpenShell's and Python's versions: what the reading depends on."""
+    digest = hashlib.blake2b(digest_size=20)
+    digest.update(f"{__version__} {ifcopenshell.version} {sys.version}".encode())
+    package = Path(__file__).resolve().parents[1]
+    for source in sorted(package.rglob("*.py")):
+        digest.update(source.relative_to(package).as_posix().encode())
+        digest.update(source.read_bytes())
+    return digest.digest()

@@ -1,0 +1,98 @@
+"""The building cache (bimnav.ifc.cache): a model read again is the building a fresh read gives, an
+edited model is read afresh, the same model saved again is not, and a broken or unwritable cache never
+fails a load."""
+
+from __future__ import annotations
+
+import re
+import shutil
+
+import pytest
+
+from bimnav.ifc import cache, load_building, reader
+from bimnav.ifc.demo import write_demo_building
+from conftest import shared_ifc
+
+
+@pytest.fixture
+def cache_dir(tmp_path, monkeypatch):
+    folder = tmp_path / "cache"
+    monkeypatch.setenv("BIMNAV_CACHE_DIR", str(folder))
+    return folder
+
+
+def _entries(folder):
+    return sorted((folder / "buildings").glob("*.building"))
+
+
+@pytest.fixture
+def unread(monkeypatch):
+    """From here on, a load that reads the file fails the test: it must come from the cache."""
+    def read(self):
+        pytest.fail(f"{self.path} was read again")
+
+    def start():
+        monkeypatch.setattr(reader._Reader, "read", read)
+    return start
+
+
+@pytest.mark.parametrize("name", ["duplex.ifc", "04.ifc"])  # spaces from the model; rooms derived from walls
+def test_a_model_opened_again_is_the_building_a_fresh_read_gives(name, cache_dir, tmp_path, unread):
+    path = tmp_path / name
+    shutil.copy(shared_ifc(name), path)
+    fresh = load_building(path, cache=False)
+    assert _entries(cache_dir) == []
+    assert load_building(path) == fresh and len(_entries(cache_dir)) == 1
+    unread()
+    kept = load_building(path)
+    assert kept == fresh and kept.warnings == fresh.warnings and kept.source == str(path)
+    assert [s.label for s in kept.spaces] == [s.label for s in fresh.spaces]
+    # other options are another building
+    with pytest.raises(pytest.fail.Exception, match="read again"):
+        load_building(path, use_space_boundaries=False)
+
+
+def test_an_edited_model_is_read_afresh_and_one_saved_again_is_not(cache_dir, tmp_path, unread):
+    path = write_demo_building(tmp_path / "demo.ifc")
+    original = load_building(path)
+    text = path.read_text(encoding="utf-8")
+    assert "'SALLE D''ESSAI'" in text
+    path.write_text(text.replace("'SALLE D''ESSAI'", "'SALLE DE TEST'"), encoding="utf-8")
+    edited = load_building(path)
+    assert edited.space("SALLE DE TEST").id == original.space("SALLE D'ESSAI").id
+    assert len(_entries(cache_dir)) == 2
+    # the same model saved again: only the header's time stamp differs, and the kept building opens
+    restamped = re.sub(r"FILE_NAME\('([^']*)','[^']*'", r"FILE_NAME('\1','2001-01-01T00:00:00'", text)
+    assert restamped != text
+    path.write_text(restamped, encoding="utf-8")
+    unread()
+    assert load_building(path) == original
+
+
+def test_a_broken_entry_is_read_afresh_and_written_again(cache_dir, tmp_path):
+    path = write_demo_building(tmp_path / "demo.ifc")
+    building = load_building(path)
+    (entry,) = _entries(cache_dir)
+    for garbage in (b"", b"not a pickle", entry.read_bytes()[:100]):
+        entry.write_bytes(garbage)
+        assert load_building(path) == building
+        assert entry.read_bytes() not in (b"", b"not a pickle") and len(entry.read_bytes()) > 1000
+
+
+def test_a_cache_that_cannot_be_written_or_is_off_is_passed_by(tmp_path, monkeypatch):
+    path = write_demo_building(tmp_path / "demo.ifc")
+    blocker = tmp_path / "a file"
+    blocker.write_text("in the way")
+    monkeypatch.setenv("BIMNAV_CACHE_DIR", str(blocker))  # its buildings/ cannot be made
+    assert load_building(path).name
+    monkeypatch.setenv("BIMNAV_CACHE_DIR", "off")
+    assert cache.cache_dir() is None and load_building(path).name
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a file", "demo.ifc"]
+
+
+def test_the_least_recently_used_go_past_the_limit(cache_dir, tmp_path, monkeypatch):
+    monkeypatch.setattr(cache, "KEEP", 2)
+    paths = [write_demo_building(tmp_path / f"demo{i}.ifc") for i in range(3)]  # three paths: three entries
+    for path in paths:
+        load_building(path)
+    assert len(_entries(cache_dir)) == 2
