@@ -14,6 +14,11 @@ if [ "$#" -gt 0 ]; then
     .venv/bin/mypy
     exec .venv/bin/python -m pytest "$@"
 fi
+# one building cache (bimnav.ifc.cache) for the whole run, its parts and the commands they start: a
+# model any of them read, the others open; not the user's cache
+BIMNAV_CACHE_DIR="$(mktemp -d -t bimnav-test-cache-XXXXXX)"
+export BIMNAV_CACHE_DIR
+trap 'rm -rf "$BIMNAV_CACHE_DIR"' EXIT
 # numba's kernels compiled into their caches beside mypy (a core each): on a fresh checkout every test
 # worker, and each of the first command-line runs the tests start, would compile them at once
 .venv/bin/python scripts/warm_kernels.py &

@@ -14,7 +14,8 @@ pytestmark = pytest.mark.slow  # the whole test-room survey, as a subprocess
 
 def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_path):
     out = subprocess.run([sys.executable, "-m", "bimnav", "experiment", "uwb", "--out", str(tmp_path / "report"),
-                          "--seeds", "1", "--json"], capture_output=True, text=True, timeout=3600)  # a hang guard, not a rate
+                          "--seeds", "1", "--sweep-draws", "1", "--json"], capture_output=True, text=True,
+                         timeout=3600)  # a hang guard, not a rate
     assert out.returncode == 0, out.stderr
     summary = json.loads((tmp_path / "report" / "summary.json").read_text())
     assert json.loads(out.stdout) == summary  # --json prints what the report keeps
@@ -54,6 +55,7 @@ def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_pat
     assert (tmp_path / "report" / "uwb_fig9.png").read_bytes()[:4] == b"\x89PNG"
     # the radio model's sweep: at the model's own numbers the headline holds, and the report says where not
     sweep = summary["sensitivity"]
+    assert sweep["draws"] == 1  # --sweep-draws
     for name in ("uwb_noise_m", "nlos_bias_scale", "nlos_share", "uwb_outlier_p"):
         at_model = next(p for p in sweep[name]["points"] if p["value"] == sweep[name]["default"])
         assert at_model["holds"], name
@@ -144,3 +146,11 @@ def test_the_radio_sweep_finds_where_the_test_room_headline_stops_holding(tmp_pa
     uwb._plot_uwb_sweep(sweep, tmp_path / "sweep.png")
     assert (tmp_path / "sweep.png").read_bytes()[:4] == b"\x89PNG"
     assert json.loads(json.dumps(sweep, allow_nan=False)) == sweep  # plain JSON: no inf where nothing held
+
+
+def test_a_negative_number_of_sweep_draws_is_one_line_and_exit_2(tmp_path, capsys):
+    from bimnav.app.cli import main
+
+    assert main(["experiment", "uwb", "--out", str(tmp_path / "report"), "--sweep-draws", "-1"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "--sweep-draws must be 0 or more" in line and not (tmp_path / "report").exists()

@@ -135,8 +135,8 @@ def test_the_missions_section_is_the_same_on_two_processes_as_on_one(tmp_path):
 
     demo = demo_model(tmp_path)
     cases = [("demo", demo.name, demo)]
-    alone = run_missions_experiment(tmp_path / "one", pairs=2, seeds=(0, 1), cases=cases)
-    with parallel.workers(2):
-        spread = run_missions_experiment(tmp_path / "two", pairs=2, seeds=(0, 1), cases=cases)
-    assert spread == alone and alone["buildings"]["demo"]["runs"] == 4
+    alone = run_missions_experiment(tmp_path / "one", pairs=1, seeds=(0, 1), cases=cases)
+    with parallel.workers(2):  # a run on each
+        spread = run_missions_experiment(tmp_path / "two", pairs=1, seeds=(0, 1), cases=cases)
+    assert spread == alone and alone["buildings"]["demo"]["runs"] == 2
     assert (tmp_path / "one" / "missions.md").read_text() == (tmp_path / "two" / "missions.md").read_text()

@@ -46,14 +46,24 @@ def _broken_files(tmp_path):
     return files
 
 
-def test_each_broken_file_gets_one_clear_line_and_exit_status_2(tmp_path):
-    for kind, (path, expected) in _broken_files(tmp_path).items():
-        out = _inspect(path)
-        assert out.returncode == 2, kind
-        lines = out.stderr.strip().splitlines()
-        assert len(lines) == 1, (kind, out.stderr)
+def test_each_broken_file_gets_one_clear_line_and_exit_status_2(tmp_path, capsys):
+    """Each file through the command line's ``main`` (what ``bimnav`` runs), and one as a process of its
+    own: its exit status and its stderr as a shell sees them."""
+    from bimnav.app.cli import main
+
+    files = _broken_files(tmp_path)
+    for kind, (path, expected) in files.items():
+        status = main(["inspect", str(path), "--json"])
+        out = capsys.readouterr()
+        assert status == 2, kind
+        lines = out.err.strip().splitlines()
+        assert len(lines) == 1, (kind, out.err)
         assert expected in lines[0] and str(path.name) in lines[0], (kind, lines[0])
-        assert "Traceback" not in out.stderr and out.stdout == ""
+        assert "Traceback" not in out.err and out.out == ""
+    path, expected = files["corrupted"]
+    process = _inspect(path)
+    (line,) = process.stderr.strip().splitlines()
+    assert process.returncode == 2 and process.stdout == "" and expected in line and path.name in line
 
 
 def test_the_library_raises_named_errors(tmp_path):

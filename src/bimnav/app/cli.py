@@ -363,8 +363,10 @@ def _experiment(args: argparse.Namespace) -> int:
 
     if args.office_a is not None and not args.office_a.exists():
         raise BimnavError(f"{args.office_a}: no such file")
+    if args.sweep_draws < 0:
+        raise BimnavError(f"--sweep-draws must be 0 or more, got {args.sweep_draws}")
     options = {"seeds": args.seeds, "seed": args.seed, "operators": args.operators, "office_a": args.office_a,
-               "pairs": args.pairs}
+               "pairs": args.pairs, "sweep_draws": args.sweep_draws}
     if args.name == "all":
         summary = run_all(args.out, **options)
         if args.json:

@@ -195,6 +195,9 @@ def _report_commands(commands) -> None:
                             help="glass: how many seeds per mode; uwb: Table 1 and the active survey over seeds "
                                  "0 … N-1; hazard: the missions with the zone over seeds 0 … N-1; "
                                  "as-built: how many seeds (0, 1, …; 5 for issue #22)")
+    experiment.add_argument("--sweep-draws", type=int, default=2, metavar="N",
+                            help="uwb: the radio model's sensitivity sweep hears the drive again N times a value "
+                                 "(0: no sweep)")
     experiment.add_argument("--operators", type=int, default=8, help="study: how many simulated operators")
     experiment.add_argument("--pairs", type=_count, default=20,
                             help="missions: how many random pairs of rooms per building")

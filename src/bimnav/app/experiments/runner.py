@@ -17,18 +17,19 @@ NAMES = ("uwb", "glass", "hazard", "coverage", "study", "missions")
 
 
 def run_experiment(name: str, out_dir: Path, *, seeds: int = 10, seed: int = 0, operators: int = 8,
-                   office_a: Path | None = None, pairs: int = 20) -> dict:
+                   office_a: Path | None = None, pairs: int = 20, sweep_draws: int = 2) -> dict:
     """One experiment into ``out_dir``, its independent runs on every core (:mod:`.parallel`)."""
     with parallel.workers():
-        return _run(name, out_dir, seeds=seeds, seed=seed, operators=operators, office_a=office_a, pairs=pairs)
+        return _run(name, out_dir, seeds=seeds, seed=seed, operators=operators, office_a=office_a, pairs=pairs,
+                    sweep_draws=sweep_draws)
 
 
 def _run(name: str, out_dir: Path, *, seeds: int, seed: int, operators: int, office_a: Path | None,
-         pairs: int) -> dict:
+         pairs: int, sweep_draws: int) -> dict:
     if name == "uwb":
         from bimnav.app.experiments.uwb import write_uwb_experiment
 
-        return write_uwb_experiment(demo_model(out_dir), out_dir, seed=seed, seeds=seeds)
+        return write_uwb_experiment(demo_model(out_dir), out_dir, seed=seed, seeds=seeds, sweep_draws=sweep_draws)
     if name == "glass":
         from bimnav.app.experiments.glass import write_glass_experiment
 
