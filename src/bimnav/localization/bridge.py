@@ -62,7 +62,7 @@ class LocalizedPose:
         self.pf = ParticleFilter(grid, config=config, seed=seed)
         self.pf.initialize(start)
         self.ekf = PoseEkf(start)
-        self._path_ahead: np.ndarray | None = None
+        self._path_ahead: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # points, along, in glass
         self.dead_reckoning = False
         self.jumps = 0
         self.rejected = 0
@@ -225,8 +225,19 @@ class LocalizedPose:
         self.pf.initialize_global()
 
     def set_path(self, points: np.ndarray) -> None:
-        """The path the robot is about to follow: the bridge looks ``lookahead_m`` along it for glass."""
-        self._path_ahead = points
+        """The path the robot is about to follow: the bridge looks ``lookahead_m`` along it for glass.
+        Its points' distance along it and whether each is in a glass zone are taken once, here."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        if len(points) == 0:
+            self._path_ahead = None
+            return
+        frame = self.grid.frame
+        cells = frame.to_cells(points)
+        inside = (cells[:, 0] >= 0) & (cells[:, 0] < frame.rows) & (cells[:, 1] >= 0) & (cells[:, 1] < frame.cols)
+        glass = np.zeros(len(points), bool)
+        glass[inside] = self.grid.glass_zone[cells[inside, 0], cells[inside, 1]]
+        along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+        self._path_ahead = (points, along, glass)
 
     def pose(self) -> Pose2D:
         if self.mode != "pf":
@@ -241,15 +252,13 @@ class LocalizedPose:
         pose = self.ekf.pose()
         if self._in_glass(pose.x_m, pose.y_m):
             return True
-        ahead = self._path_ahead
-        if ahead is None or len(ahead) == 0:
+        if self._path_ahead is None:
             return False
-        here = np.array([pose.x_m, pose.y_m])
-        gaps = np.linalg.norm(ahead - here, axis=1)
-        start = int(np.argmin(gaps))
-        steps = np.linalg.norm(np.diff(ahead[start:], axis=0), axis=1)
-        reach = ahead[start: start + 1 + int(np.searchsorted(np.cumsum(steps), self.lookahead_m))]
-        return any(self._in_glass(x, y) for x, y in reach[::4])
+        points, along, glass = self._path_ahead
+        start = int(np.argmin((points[:, 0] - pose.x_m) ** 2 + (points[:, 1] - pose.y_m) ** 2))  # the nearest
+        # the points within lookahead_m along the path from there, every fourth
+        end = start + 1 + int(np.searchsorted(along[start + 1:] - along[start], self.lookahead_m))
+        return bool(glass[start:end:4].any())
 
     def _in_glass(self, x: float, y: float) -> bool:
         cell = self.grid.frame.to_cell(x, y)

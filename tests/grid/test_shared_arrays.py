@@ -3,8 +3,6 @@ handed out changes another."""
 
 from __future__ import annotations
 
-import gc
-
 import numpy as np
 import pytest
 
@@ -64,11 +62,13 @@ def test_per_object_values_go_with_their_object_and_never_pass_to_another():
     cache.get(a, "j", lambda: make(3))
     cache.get(a, "i", lambda: make(4))  # past two values: the least recently used goes
     assert cache.get(a, "k", lambda: make(5)) == 5
+    ids = set()
     for _ in range(50):  # new objects often take a dead one's id: none sees the dead one's values
         b = Owner()
+        ids.add(id(b))
         assert cache.get(b, "k", lambda: make("b")) == "b"
-        del b
-        gc.collect()
+        del b  # gone at once (no cycle)
+    assert len(ids) < 50  # ids were taken again
     assert cache.get(Owner(), "big", lambda: make(6), keep=lambda v: False) == 6
     assert not any(entry[0]() is None for entry in cache._items.values())  # the dead ones' entries are gone
 
