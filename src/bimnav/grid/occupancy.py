@@ -35,7 +35,7 @@ SPEED_NEAR_GLASS = 0.6
 SPEED_IN_DOORWAY = 0.5
 SPEED_IN_KEEPOUT = 0.4
 DOORWAY_RADIUS_M = 1.0
-_RASTERS = PerObject(per_object=8)  # the grids rasterized from a building, by storey and options …
+_RASTERS = PerObject(per_object=4)  # the grids rasterized from a building, by storey and options …
 _RASTERS_MAX_CELLS = 4_000_000  # … up to a 100 m square at 5 cm (a 10,000² site grid is made every time)
 
 
