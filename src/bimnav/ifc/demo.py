@@ -11,6 +11,7 @@ layout always writes the same file.
 
 from __future__ import annotations
 
+import functools
 import math
 import uuid
 from pathlib import Path
@@ -47,8 +48,15 @@ def write_demo_building(path: str | Path, *, as_built: bool = False, upper_floor
     reached by a lift and a ramp; the ground floor is the same."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    _DemoAuthor(as_built=as_built, upper_floor=upper_floor).build().write(str(path))
+    path.write_text(_authored(as_built, upper_floor), encoding="utf-8")
     return path
+
+
+@functools.cache
+def _authored(as_built: bool, upper_floor: bool) -> str:
+    """The demo model's STEP text, authored once a process (a second of IfcOpenShell's API calls; the
+    same model each time: its GlobalIds come from fixed keys)."""
+    return _DemoAuthor(as_built=as_built, upper_floor=upper_floor).build().to_string()
 
 
 def _guid(key: str) -> str:
