@@ -96,3 +96,15 @@ def test_the_least_recently_used_go_past_the_limit(cache_dir, tmp_path, monkeypa
     for path in paths:
         load_building(path)
     assert len(_entries(cache_dir)) == 2
+
+
+def test_a_building_that_cannot_be_kept_leaves_nothing_half_written(cache_dir, tmp_path, monkeypatch):
+    path = write_demo_building(tmp_path / "demo.ifc")
+
+    def disk_full(building, stream, protocol):
+        stream.write(b"half a building")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(cache.pickle, "dump", disk_full)
+    assert load_building(path).space("SALLE D'ESSAI")
+    assert list((cache_dir / "buildings").iterdir()) == []

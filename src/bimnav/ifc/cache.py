@@ -46,15 +46,30 @@ def cache_dir() -> Path | None:
     return Path(base) / "bimnav"
 
 
-def load(path: Path, options: tuple) -> Building | None:
-    """The building kept for ``path`` as it is now, read with ``options``; None when none is kept."""
-    entry = _entry(path, options)
-    if entry is None or not entry.is_file():
+def entry(path: Path, options: tuple) -> Path | None:
+    """Where the building read from ``path`` as it is now, with ``options``, is kept; None when the
+    cache is off or the file cannot be read (the reader then says what is wrong with it)."""
+    folder = cache_dir()
+    if folder is None:
         return None
+    try:
+        content = path.read_bytes()
+    except OSError:
+        return None
+    head, sep, data = content.partition(b"ENDSEC;")
+    digest = hashlib.blake2b(digest_size=20)
+    for part in (_FILE_NAME.sub(b"", head), sep, data, os.fsencode(str(path)), repr(options).encode(), _code()):
+        digest.update(len(part).to_bytes(8, "little"))
+        digest.update(part)
+    return folder / "buildings" / f"{digest.hexdigest()}.building"
+
+
+def load(entry: Path) -> Building | None:
+    """The building kept at ``entry`` (see :func:`entry`); None when none is, or it cannot be read."""
     try:
         with entry.open("rb") as stream:
             building = pickle.load(stream)
-    except Exception:  # noqa: BLE001 - cut short, written by another Python or bimnav: read afresh
+    except Exception:  # none kept, cut short, written by another Python or bimnav: read afresh
         return None
     if not isinstance(building, Building):
         return None
@@ -65,37 +80,22 @@ def load(path: Path, options: tuple) -> Building | None:
     return building
 
 
-def store(path: Path, options: tuple, building: Building) -> None:
-    """Keep ``building``, read from ``path`` with ``options``; the least recently used past :data:`KEEP` go."""
-    entry = _entry(path, options)
-    if entry is None:
-        return
+def store(entry: Path, building: Building) -> None:
+    """Keep ``building`` at ``entry``; the least recently used past :data:`KEEP` go."""
+    part = None
     try:
         entry.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=entry.parent, prefix=".", suffix=".part", delete=False) as part:
-            pickle.dump(building, part, protocol=pickle.HIGHEST_PROTOCOL)
-        os.replace(part.name, entry)  # whole or not at all, whoever reads it meanwhile
+        with tempfile.NamedTemporaryFile(dir=entry.parent, prefix=".", suffix=".part", delete=False) as stream:
+            part = Path(stream.name)
+            pickle.dump(building, stream, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(part, entry)  # whole or not at all, whoever reads it meanwhile
+        part = None
         kept = sorted(entry.parent.glob("*.building"), key=lambda p: p.stat().st_mtime, reverse=True)
         for old in kept[KEEP:]:
             old.unlink(missing_ok=True)
-    except (OSError, pickle.PicklingError):
-        return
-
-
-def _entry(path: Path, options: tuple) -> Path | None:
-    folder = cache_dir()
-    if folder is None:
-        return None
-    try:
-        content = path.read_bytes()
-    except OSError:
-        return None  # the reader says what is wrong with the path
-    head, sep, data = content.partition(b"ENDSEC;")
-    digest = hashlib.blake2b(digest_size=20)
-    for part in (_FILE_NAME.sub(b"", head), sep, data, os.fsencode(str(path)), repr(options).encode(), _code()):
-        digest.update(len(part).to_bytes(8, "little"))
-        digest.update(part)
-    return folder / "buildings" / f"{digest.hexdigest()}.building"
+    except Exception:  # a full disk, a folder in the way, another process pruning: the building is not kept
+        if part is not None:
+            part.unlink(missing_ok=True)
 
 
 @functools.cache

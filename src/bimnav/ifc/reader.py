@@ -65,13 +65,13 @@ def load_building(
     A model read before, unchanged, opens from bimnav's cache (:mod:`bimnav.ifc.cache`: the file's
     content, the options and bimnav's code decide) unless ``cache`` is False.
     """
-    options = (use_space_boundaries, derive_rooms)
-    if cache and (kept := building_cache.load(Path(path), options)) is not None:
+    entry = building_cache.entry(Path(path), (use_space_boundaries, derive_rooms)) if cache else None
+    if entry is not None and (kept := building_cache.load(entry)) is not None:
         return kept
     ifc_file = open_ifc(path)
     building = _Reader(ifc_file, Path(path), use_space_boundaries, progress, derive_rooms).read()
-    if cache:
-        building_cache.store(Path(path), options, building)
+    if entry is not None:
+        building_cache.store(entry, building)
     return building
 
 
