@@ -90,12 +90,18 @@ def test_a_cache_that_cannot_be_written_or_is_off_is_passed_by(tmp_path, monkeyp
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a file", "demo.ifc"]
 
 
-def test_the_least_recently_used_go_past_the_limit(cache_dir, tmp_path, monkeypatch):
+def test_the_least_recently_used_go_past_the_limits(cache_dir, tmp_path, monkeypatch, unread):
     monkeypatch.setattr(cache, "KEEP", 2)
-    paths = [write_demo_building(tmp_path / f"demo{i}.ifc") for i in range(3)]  # three paths: three entries
-    for path in paths:
+    paths = [write_demo_building(tmp_path / f"demo{i}.ifc") for i in range(4)]  # four paths: four entries
+    for path in paths[:3]:
         load_building(path)
     assert len(_entries(cache_dir)) == 2
+    (size,) = {entry.stat().st_size for entry in _entries(cache_dir)}
+    monkeypatch.setattr(cache, "KEEP_BYTES", int(1.5 * size))  # room for one and a half
+    load_building(paths[3])
+    assert len(_entries(cache_dir)) == 1  # the newest stays
+    unread()
+    assert load_building(paths[3]).source == str(paths[3])
 
 
 def test_a_building_that_cannot_be_kept_leaves_nothing_half_written(cache_dir, tmp_path, monkeypatch):

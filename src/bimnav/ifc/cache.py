@@ -12,9 +12,9 @@ engineer opens the same model with every command. Each building read is kept, ke
 
 An edited model, other options or another bimnav read the file afresh. The cache lives in
 ``$BIMNAV_CACHE_DIR``, else ``$XDG_CACHE_HOME/bimnav``, else ``~/.cache/bimnav``; ``BIMNAV_CACHE_DIR=off``
-turns it off. The most recently used :data:`KEEP` buildings are kept. An entry that cannot be read (cut
-short, from another Python) is read afresh and written again, and a cache that cannot be written to is
-passed by: the cache never fails a load.
+turns it off. The most recently used :data:`KEEP` buildings are kept, up to :data:`KEEP_BYTES` on
+disk. An entry that cannot be read (cut short, from another Python) is read afresh and written again,
+and a cache that cannot be written to is passed by: the cache never fails a load.
 """
 
 from __future__ import annotations
@@ -33,7 +33,8 @@ import ifcopenshell
 from bimnav._version import __version__
 from bimnav.building import Building
 
-KEEP = 32
+KEEP = 32  # buildings …
+KEEP_BYTES = 2 * 2 ** 30  # … and bytes on disk, the most recently used first
 _FILE_NAME = re.compile(rb"FILE_NAME\s*\(.*?\)\s*;", re.DOTALL)
 
 
@@ -81,7 +82,7 @@ def load(entry: Path) -> Building | None:
 
 
 def store(entry: Path, building: Building) -> None:
-    """Keep ``building`` at ``entry``; the least recently used past :data:`KEEP` go."""
+    """Keep ``building`` at ``entry``; the least recently used past :data:`KEEP` or :data:`KEEP_BYTES` go."""
     part = None
     try:
         entry.parent.mkdir(parents=True, exist_ok=True)
@@ -90,9 +91,13 @@ def store(entry: Path, building: Building) -> None:
             pickle.dump(building, stream, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(part, entry)  # whole or not at all, whoever reads it meanwhile
         part = None
-        kept = sorted(entry.parent.glob("*.building"), key=lambda p: p.stat().st_mtime, reverse=True)
-        for old in kept[KEEP:]:
-            old.unlink(missing_ok=True)
+        kept = sorted(((p.stat().st_mtime, p.stat().st_size, p) for p in entry.parent.glob("*.building")),
+                      reverse=True)
+        total = 0
+        for number, (_, size, old) in enumerate(kept):
+            total += size
+            if number >= KEEP or (number > 0 and total > KEEP_BYTES):  # the one just written stays
+                old.unlink(missing_ok=True)
     except Exception:  # a full disk, a folder in the way, another process pruning: the building is not kept
         if part is not None:
             part.unlink(missing_ok=True)
