@@ -53,17 +53,19 @@ def main() -> None:
     parser.add_argument("file", nargs="?", type=Path, default=DEFAULT)
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    os.environ["BIMNAV_CACHE_DIR"] = tempfile.mkdtemp(prefix="bench-import-")  # a cache of the run's own
-    medians = compare(
-        {
-            "peer: ifcopenshell.geom.iterator (walls, spaces, doors)": lambda: plain_iterator(args.file),
-            "peer, bimnav's settings (no openings, no normals, all cores)":
-                lambda: plain_iterator(args.file, like_bimnav=True),
-            "bimnav.load_building (whole building)": lambda: load_building(args.file, progress=False, cache=False),
-            "bimnav.load_building, opened again (its cache)": lambda: load_building(args.file, progress=False),
-        },
-        repeat=args.repeat,
-    )
+    with tempfile.TemporaryDirectory(prefix="bench-import-") as cache:
+        os.environ["BIMNAV_CACHE_DIR"] = cache  # a cache of the run's own, gone after it
+        medians = compare(
+            {
+                "peer: ifcopenshell.geom.iterator (walls, spaces, doors)": lambda: plain_iterator(args.file),
+                "peer, bimnav's settings (no openings, no normals, all cores)":
+                    lambda: plain_iterator(args.file, like_bimnav=True),
+                "bimnav.load_building (whole building)":
+                    lambda: load_building(args.file, progress=False, cache=False),
+                "bimnav.load_building, opened again (its cache)": lambda: load_building(args.file, progress=False),
+            },
+            repeat=args.repeat,
+        )
     print_table(f"Import of {args.file.name}", medians,
                 reference="peer: ifcopenshell.geom.iterator (walls, spaces, doors)", goal="bimnav ratio <= 0.5")
     same = medians["peer, bimnav's settings (no openings, no normals, all cores)"]

@@ -66,6 +66,10 @@ class GridFrame:
     def contains(self, cell: tuple[int, int]) -> bool:
         return 0 <= cell[0] < self.rows and 0 <= cell[1] < self.cols
 
+    def inside(self, cells: np.ndarray) -> np.ndarray:
+        """For N×2 ``(row, col)`` cells, which lie on the grid (:meth:`contains`, for many at once)."""
+        return (cells[:, 0] >= 0) & (cells[:, 0] < self.rows) & (cells[:, 1] >= 0) & (cells[:, 1] < self.cols)
+
     def check(self, cell: tuple[int, int], what: str) -> None:
         if not self.contains(cell):
             x, y = self.to_world(np.array([cell]))[0]

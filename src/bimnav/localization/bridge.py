@@ -233,7 +233,7 @@ class LocalizedPose:
             return
         frame = self.grid.frame
         cells = frame.to_cells(points)
-        inside = (cells[:, 0] >= 0) & (cells[:, 0] < frame.rows) & (cells[:, 1] >= 0) & (cells[:, 1] < frame.cols)
+        inside = frame.inside(cells)
         glass = np.zeros(len(points), bool)
         glass[inside] = self.grid.glass_zone[cells[inside, 0], cells[inside, 1]]
         along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])

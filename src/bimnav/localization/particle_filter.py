@@ -287,10 +287,9 @@ class ParticleFilter:
         heading = pose.yaw_rad + angles[hit]
         ends = np.column_stack([pose.x_m + ranges[hit] * np.cos(heading), pose.y_m + ranges[hit] * np.sin(heading)])
         cells = self.grid.frame.to_cells(ends)
-        rows, cols = cells[:, 0], cells[:, 1]
-        inside = (rows >= 0) & (rows < self.distance.shape[0]) & (cols >= 0) & (cols < self.distance.shape[1])
+        inside = self.grid.frame.inside(cells)  # the field is the grid's shape
         near = np.zeros(len(ends), bool)
-        near[inside] = self.distance[rows[inside], cols[inside]] <= MATCH_M
+        near[inside] = self.distance[cells[inside, 0], cells[inside, 1]] <= MATCH_M
         return float(near.mean())
 
     @property

@@ -104,8 +104,7 @@ class ElementFinder:
         ok = np.isfinite(ranges) & (ranges < config.within_m) & (ranges < scan.range_max_m)
         points = np.column_stack([pose.x_m + ranges[ok] * np.cos(angles[ok]), pose.y_m + ranges[ok] * np.sin(angles[ok])])
         cells = window.to_cells(points) if len(points) else np.zeros((0, 2), int)
-        inside = (cells[:, 0] >= 0) & (cells[:, 0] < window.rows) & (cells[:, 1] >= 0) & (cells[:, 1] < window.cols)
-        cells = cells[inside]
+        cells = cells[window.inside(cells)]
         hit = np.zeros(window.shape, bool)
         hit[cells[:, 0], cells[:, 1]] = True
         hit &= candidate

@@ -31,8 +31,7 @@ class ObstacleMemory:
         points = np.column_stack([pose.x_m + scan.ranges_m[ok] * np.cos(angles),
                                   pose.y_m + scan.ranges_m[ok] * np.sin(angles)])
         cells = frame.to_cells(points)
-        inside = (cells[:, 0] >= 0) & (cells[:, 0] < frame.rows) & (cells[:, 1] >= 0) & (cells[:, 1] < frame.cols)
-        cells = cells[inside]
+        cells = cells[frame.inside(cells)]
         unexplained = ~self.grid.occupied[cells[:, 0], cells[:, 1]]
         seen = np.zeros(frame.shape, bool)
         seen[cells[unexplained, 0], cells[unexplained, 1]] = True
