@@ -56,6 +56,17 @@ def test_closing_a_publisher_or_node_unmatches_its_peers(domain):
             writer.publisher("/c", msgs.Twist, qos.DEFAULT)
 
 
+def test_a_callback_for_a_reader_cyclone_no_longer_knows_takes_nothing_and_raises_nothing(domain):
+    """Cyclone hands a listener ``Entity.get_entity(handle)``: None when the reader was deleted while
+    data came (a subscription closed as messages arrive). That used to end in an AttributeError on
+    Cyclone's thread."""
+    heard = []
+    with Node("late", domain_id=domain, discovery_info=False) as node:
+        subscription = node.subscription("/c", msgs.Twist, qos.DEFAULT, callback=heard.append)
+        subscription._reader._listener.on_data_available(None)  # what Cyclone passes for a deleted reader
+    assert heard == []
+
+
 def test_a_topic_keeps_one_type_and_a_publisher_its_type(domain):
     with Node("typed", domain_id=domain, discovery_info=False) as node:
         cmd_vel = node.publisher("/cmd_vel", msgs.Twist, qos.DEFAULT)

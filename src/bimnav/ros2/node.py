@@ -172,7 +172,9 @@ class Node:
         full = self.topic_name(topic)
         listener = None
         if callback is not None:
-            def on_data_available(reader: DataReader) -> None:
+            def on_data_available(reader: DataReader | None) -> None:
+                if reader is None:  # Cyclone found no reader for the call: it was deleted as data came
+                    return
                 for msg in _take(reader, msg_type):
                     callback(msg)
 
