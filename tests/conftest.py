@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import io
 import os
 import re
 import shutil
 import socket
+import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -66,6 +69,29 @@ def _patient_http(monkeypatch):
         client.close()
 SHARED = ROOT.parent / "shared"
 IFC_DIR = SHARED / "ifc"
+
+
+def bimnav_cli(*args: object) -> subprocess.CompletedProcess[str]:
+    """``bimnav ARGS`` through the command line's own entry point (:func:`bimnav.app.cli.main`, which
+    ``python -m bimnav`` calls) in this process: its exit status and what it printed, as
+    :func:`subprocess.run` gives them. A test that checks the process itself (the interpreter starting,
+    a signal, a C library's output on the file descriptors) uses :func:`bimnav_process`; the others save
+    the interpreter's start, the imports and the kernels' loading (some 2 s a command)."""
+    from bimnav.app.cli import main
+
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        try:
+            status = main([str(a) for a in args])
+        except SystemExit as exc:  # argparse's usage errors, as the process would exit
+            status = exc.code if isinstance(exc.code, int) else 0 if exc.code is None else 1
+    return subprocess.CompletedProcess(["bimnav", *map(str, args)], status, stdout.getvalue(), stderr.getvalue())
+
+
+def bimnav_process(*args: object, timeout: float = 300, **options) -> subprocess.CompletedProcess[str]:
+    """``python -m bimnav ARGS`` in a process of its own (``timeout``: a hang guard, not a rate)."""
+    return subprocess.run([sys.executable, "-m", "bimnav", *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout, **options)
 
 
 def shared_ifc(name: str) -> Path:

@@ -7,8 +7,6 @@ from __future__ import annotations
 import io
 import json
 import math
-import subprocess
-import sys
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -21,6 +19,7 @@ from shapely.geometry import Point, box
 from bimnav.app.bcf_snapshot import FIELD_OF_VIEW_DEG, SNAPSHOT_PX
 from bimnav.navigation import Site, SiteStore
 from bimnav.navigation.deviation import WALL_NOT_BUILT, Deviation
+from conftest import bimnav_cli
 
 xmlschema = pytest.importorskip("xmlschema")
 bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
@@ -52,8 +51,7 @@ def survey(demo_ifc, demo_building, tmp_path_factory):
         {"points": [[18.0, 16.0], [18.0, 18.0]], "poses": [[15.0, 17.0, 0.0]], "scans": 45, "beams_through": 4180},
         60.0, 70.0, "W-B202-B203: the lidar saw through it in 45 scans"))
     site.close()
-    out = subprocess.run([sys.executable, "-m", "bimnav", "bcf", str(demo_ifc), "--state", str(where / "site.db"),
-                          "-o", str(where / "findings.bcf"), "--json"], capture_output=True, text=True, timeout=300)
+    out = bimnav_cli("bcf", demo_ifc, "--state", where / "site.db", "-o", where / "findings.bcf", "--json")
     assert out.returncode == 0, out.stderr
     return where / "findings.bcf", json.loads(out.stdout), rooms
 
@@ -159,11 +157,8 @@ def test_the_snapshot_of_a_point_finding_marks_it_at_the_centre(survey, topic_ty
 
 
 def test_bcf_refuses_a_missing_state_or_a_name_that_is_not_bcf(demo_ifc, tmp_path):
-    run = [sys.executable, "-m", "bimnav", "bcf", str(demo_ifc)]
-    missing = subprocess.run([*run, "--state", str(tmp_path / "none.db"), "-o", str(tmp_path / "f.bcf")],
-                             capture_output=True, text=True, timeout=120)
+    missing = bimnav_cli("bcf", demo_ifc, "--state", tmp_path / "none.db", "-o", tmp_path / "f.bcf")
     assert missing.returncode == 2 and "no such site state" in missing.stderr and "Traceback" not in missing.stderr
     SiteStore(tmp_path / "site.db").close()
-    wrong = subprocess.run([*run, "--state", str(tmp_path / "site.db"), "-o", str(tmp_path / "f.zip")],
-                           capture_output=True, text=True, timeout=120)
+    wrong = bimnav_cli("bcf", demo_ifc, "--state", tmp_path / "site.db", "-o", tmp_path / "f.zip")
     assert wrong.returncode == 2 and "must end in .bcf" in wrong.stderr

@@ -1,23 +1,19 @@
-"""The command line, run as a user runs it: a real process, real files."""
+"""The command line as a user runs it, on real files: through its entry point in this process
+(conftest.bimnav_cli), and ``python -m bimnav`` as a process of its own for the entry itself."""
 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 
 from bimnav.ifc import load_building
-
-
-def bimnav(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "bimnav", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout)
+from conftest import bimnav_cli as bimnav
+from conftest import bimnav_process
 
 
 def test_help_lists_the_commands():
-    out = bimnav("--help")
+    out = bimnav_process("--help")
     assert out.returncode == 0
     for command in ("demo", "inspect", "demo-building"):
         assert command in out.stdout

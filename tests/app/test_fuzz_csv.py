@@ -9,8 +9,6 @@ import csv
 import io
 import math
 import re
-import subprocess
-import sys
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -20,7 +18,7 @@ from bimnav.app.locate_assets import calibrate, locate_assets
 from bimnav.app.study import StudyLog, analyze, read_log
 from bimnav.app.uwb_files import read_anchors, read_ranges
 from bimnav.errors import BimnavError
-from conftest import SHARED
+from conftest import SHARED, bimnav_cli
 
 ANCHORS = ("anchor_id", "x", "y", "z")
 RANGES = ("t", "anchor_id", "range_m", "tag_x", "tag_y", "tag_z")
@@ -120,8 +118,7 @@ def test_a_nan_anchor_coordinate_is_refused_not_turned_into_a_nan_bias(tmp_path)
     anchors.write_text("\n".join(lines) + "\n")
     with pytest.raises(BimnavError, match=r"line 2: x of anchor 's1_a1' is not a finite number"):
         calibrate(ranges, anchors, ["s1_a1"])
-    out = subprocess.run([sys.executable, "-m", "bimnav", "uwb-calibrate", str(ranges), "--anchors", str(anchors),
-                          "--use", "s1_a1"], capture_output=True, text=True, timeout=120)
+    out = bimnav_cli("uwb-calibrate", ranges, "--anchors", anchors, "--use", "s1_a1")
     assert out.returncode == 2 and "nan" not in out.stdout and "Traceback" not in out.stderr
 
 
@@ -130,8 +127,7 @@ def test_a_nan_anchor_height_is_refused_with_its_line(tmp_path):
     provided bounds')."""
     heights = tmp_path / "z.csv"
     heights.write_text("anchor_id,z\ns1_a1,nan\n")
-    out = subprocess.run([sys.executable, "-m", "bimnav", "locate-assets", str(SHARED / "uwb" / "rcv_uwb" / "ranges.csv"),
-                          "--anchors-z", str(heights)], capture_output=True, text=True, timeout=120)
+    out = bimnav_cli("locate-assets", SHARED / "uwb" / "rcv_uwb" / "ranges.csv", "--anchors-z", heights)
     assert out.returncode == 2 and "Traceback" not in out.stderr
     assert "line 2: z of anchor 's1_a1' is not a finite number" in out.stderr
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import httpx
 import pytest
 
-from conftest import ROOT, record_pallets_before_d04, running_server
+from conftest import ROOT, bimnav_cli, record_pallets_before_d04, running_server
 
 pytestmark = pytest.mark.slow  # a real Chromium against a real server
 
@@ -141,9 +141,6 @@ def test_hybrid_mode_routes_through_an_added_room(server, page):
 
 def test_a_scripted_study_in_both_modes_gives_both_tables(server, page, tmp_path):
     """Two scripted participants (Playwright clicking, not people) do the task in both modes."""
-    import subprocess
-    import sys
-
     base = server[0]
     assert "Visit BUREAU 201" in page.locator("#study-task").inner_text()
     for participant in ("P01", "P02"):
@@ -173,8 +170,7 @@ def test_a_scripted_study_in_both_modes_gives_both_tables(server, page, tmp_path
     rows = log.read_text().splitlines()
     assert rows[0] == "participant,mode,t_s,kind,name,value"
     assert any(",click,generate," in r for r in rows) and any(",click,map," in r for r in rows)
-    out = subprocess.run([sys.executable, "-m", "bimnav", "study", "analyze", str(log)], capture_output=True,
-                         text=True, timeout=120)
+    out = bimnav_cli("study", "analyze", log)
     assert out.returncode == 0, out.stderr
     assert "Table 2: clicks per minute" in out.stdout and "Table 3: semantic − basic" in out.stdout
     assert "Wilcoxon p =" in out.stdout and "2 participants" in out.stdout

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from bimnav.grid import build_occupancy_grid
+from conftest import bimnav_cli
 
 
 def read_map_yaml(path: Path) -> dict:
@@ -68,8 +67,7 @@ def load_like_map_server(yaml_path: Path):
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory, demo_ifc):
     out = tmp_path_factory.mktemp("maps")
-    result = subprocess.run([sys.executable, "-m", "bimnav", "map", str(demo_ifc), "-o", str(out),
-                             "--hazard", "HALL CENTRAL", "--json"], capture_output=True, text=True, timeout=300)
+    result = bimnav_cli("map", demo_ifc, "-o", out, "--hazard", "HALL CENTRAL", "--json")
     assert result.returncode == 0, result.stderr
     return out, json.loads(result.stdout)
 
@@ -120,8 +118,7 @@ def test_map_refuses_bad_options(demo_ifc, tmp_path):
     for args, message in ((["--resolution", "0"], "is not a positive number"), (["--resolution", "nan"], "not a finite"),
                           (["--storey", "Attic"], "no storey called"),
                           (["--hazard", "Nowhere"], "no room called")):
-        result = subprocess.run([sys.executable, "-m", "bimnav", "map", str(demo_ifc), "-o", str(tmp_path), *args],
-                                capture_output=True, text=True, timeout=120)
+        result = bimnav_cli("map", demo_ifc, "-o", tmp_path, *args)
         assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
 
 

@@ -5,8 +5,6 @@ GlobalIds and evidence on the page, every picture a PNG beside the page, nothing
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from html.parser import HTMLParser
 
 from PIL import Image
@@ -15,6 +13,7 @@ from shapely.geometry import box
 from bimnav.app.survey_report import world_to_pixel
 from bimnav.navigation import Site, SiteStore
 from bimnav.navigation.deviation import WALL_NOT_BUILT, Deviation
+from conftest import bimnav_cli
 
 
 class Page(HTMLParser):
@@ -51,8 +50,7 @@ def test_the_report_shows_coverage_per_room_deviations_and_assets(demo_ifc, demo
                                     "W-B202-B203: the lidar saw through it in 45 scans"))
     grid = site.grid()
     site.close()
-    out = subprocess.run([sys.executable, "-m", "bimnav", "report", str(demo_ifc), "--state", str(tmp_path / "site.db"),
-                          "-o", str(tmp_path / "report"), "--json"], capture_output=True, text=True, timeout=300)
+    out = bimnav_cli("report", demo_ifc, "--state", tmp_path / "site.db", "-o", tmp_path / "report", "--json")
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout) | {"page": None} == {"page": None, "deviations": 1, "new_elements": 1, "assets": 1}
     page = Page()
@@ -72,12 +70,9 @@ def test_the_report_shows_coverage_per_room_deviations_and_assets(demo_ifc, demo
 
 
 def test_report_refuses_a_missing_state_and_an_output_that_is_a_file(demo_ifc, tmp_path):
-    run = [sys.executable, "-m", "bimnav", "report", str(demo_ifc)]
-    missing = subprocess.run([*run, "--state", str(tmp_path / "none.db"), "-o", str(tmp_path / "r")],
-                             capture_output=True, text=True, timeout=120)
+    missing = bimnav_cli("report", demo_ifc, "--state", tmp_path / "none.db", "-o", tmp_path / "r")
     assert missing.returncode == 2 and "no such site state" in missing.stderr and "Traceback" not in missing.stderr
     SiteStore(tmp_path / "site.db").close()
     (tmp_path / "file").write_text("x")
-    wrong = subprocess.run([*run, "--state", str(tmp_path / "site.db"), "-o", str(tmp_path / "file")],
-                           capture_output=True, text=True, timeout=120)
+    wrong = bimnav_cli("report", demo_ifc, "--state", tmp_path / "site.db", "-o", tmp_path / "file")
     assert wrong.returncode == 2 and "not a folder" in wrong.stderr and "Traceback" not in wrong.stderr

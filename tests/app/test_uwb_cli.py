@@ -3,20 +3,16 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from conftest import SHARED
+from conftest import SHARED, bimnav_cli
 
 RCV = SHARED / "uwb" / "rcv_uwb"
 
 
-def bimnav(*args):
-    return subprocess.run([sys.executable, "-m", "bimnav", *map(str, args)], capture_output=True, text=True,
-                          timeout=300)
+bimnav = bimnav_cli
 
 
 def test_locate_assets_json_on_a_real_log():

@@ -11,7 +11,7 @@ from shapely.geometry import box
 
 from bimnav.building.derived_rooms import derive_rooms
 from bimnav.grid import build_occupancy_grid, rasterize
-from conftest import shared_ifc
+from conftest import bimnav_cli, shared_ifc
 
 # the spaces of 4 m² or more one derived room matches with IoU >= 0.7, measured on this machine; the
 # rest are open-plan spaces the model parts with room separation lines only (no wall, no narrowing)
@@ -185,19 +185,14 @@ def test_the_copy_is_never_the_model_itself(tmp_path, load_real):
 def test_the_cli_derives_rooms_on_request_and_writes_them_into_a_copy(tmp_path):
     """plan on the demo with --derive-rooms sees R-… rooms only; inspect --write-rooms writes a copy."""
     import json
-    import subprocess
-    import sys
 
     from bimnav.ifc.demo import write_demo_building
 
     demo = write_demo_building(tmp_path / "demo.ifc")
-    run = [sys.executable, "-m", "bimnav"]
-    out = subprocess.run(run + ["inspect", str(demo), "--derive-rooms", "--json", "--write-rooms",
-                                str(tmp_path / "rooms.ifc")], capture_output=True, text=True, timeout=300)
+    out = bimnav_cli("inspect", demo, "--derive-rooms", "--json", "--write-rooms", tmp_path / "rooms.ifc")
     assert out.returncode == 0, out.stderr
     spaces = json.loads(out.stdout)["spaces"]
     assert spaces and all(s["derived"] and s["name"].startswith("R-") for s in spaces)
     assert (tmp_path / "rooms.ifc").exists() and "derived rooms into" in out.stderr
-    out = subprocess.run(run + ["plan", str(demo), "--derive-rooms", "--from", "CORRIDOR OUEST", "--to", "R-01"],
-                         capture_output=True, text=True, timeout=300)
+    out = bimnav_cli("plan", demo, "--derive-rooms", "--from", "CORRIDOR OUEST", "--to", "R-01")
     assert out.returncode == 2 and "no room called 'CORRIDOR OUEST'" in out.stderr  # the model's rooms set aside

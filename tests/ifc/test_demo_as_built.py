@@ -5,21 +5,18 @@ from CORRIDOR OUEST to CORRIDOR EST."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import pytest
 
 from bimnav.building import demo as layout
 from bimnav.ifc import load_building
 from bimnav.navigation import Site
+from conftest import bimnav_cli
 
 
 @pytest.fixture(scope="module")
 def both(tmp_path_factory):
     where = tmp_path_factory.mktemp("as-built")
-    out = subprocess.run([sys.executable, "-m", "bimnav", "demo-building", str(where / "design.ifc"), "--as-built",
-                          str(where / "asbuilt.ifc")], capture_output=True, text=True, timeout=300)
+    out = bimnav_cli("demo-building", where / "design.ifc", "--as-built", where / "asbuilt.ifc")
     assert out.returncode == 0, out.stderr
     return load_building(where / "design.ifc"), load_building(where / "asbuilt.ifc")
 

@@ -5,8 +5,6 @@ deviation property set on the wall not built; the user's file is byte for byte w
 from __future__ import annotations
 
 import hashlib
-import subprocess
-import sys
 
 import ifcopenshell
 import ifcopenshell.util.element
@@ -14,6 +12,7 @@ from shapely.geometry import box
 
 from bimnav.navigation import Site, SiteStore
 from bimnav.navigation.deviation import EXTRA_PARTITION, WALL_NOT_BUILT, Deviation
+from conftest import bimnav_cli
 
 
 def test_the_copy_gains_the_deviations_and_new_elements_and_the_original_is_untouched(demo_ifc, demo_building,
@@ -30,9 +29,8 @@ def test_the_copy_gains_the_deviations_and_new_elements_and_the_original_is_unto
                                     {"scans": 25, "elements": ["new-2"]}, 61.0, 71.0, "a partition 4.6 m long"))
     site.close()
     before = hashlib.sha256(demo_ifc.read_bytes()).hexdigest()
-    out = subprocess.run([sys.executable, "-m", "bimnav", "bcf", str(demo_ifc), "--state", str(tmp_path / "site.db"),
-                          "-o", str(tmp_path / "f.bcf"), "--write-ifc", str(tmp_path / "copy.ifc")],
-                         capture_output=True, text=True, timeout=300)
+    out = bimnav_cli("bcf", demo_ifc, "--state", tmp_path / "site.db", "-o", tmp_path / "f.bcf", "--write-ifc",
+                     tmp_path / "copy.ifc")
     assert out.returncode == 0, out.stderr
     assert hashlib.sha256(demo_ifc.read_bytes()).hexdigest() == before
     copy = ifcopenshell.open(str(tmp_path / "copy.ifc"))
@@ -53,7 +51,6 @@ def test_the_copy_gains_the_deviations_and_new_elements_and_the_original_is_unto
 
 def test_writing_the_findings_over_the_model_itself_is_refused(demo_ifc, tmp_path):
     SiteStore(tmp_path / "site.db").close()
-    out = subprocess.run([sys.executable, "-m", "bimnav", "bcf", str(demo_ifc), "--state", str(tmp_path / "site.db"),
-                          "-o", str(tmp_path / "f.bcf"), "--write-ifc", str(demo_ifc)],
-                         capture_output=True, text=True, timeout=120)
+    out = bimnav_cli("bcf", demo_ifc, "--state", tmp_path / "site.db", "-o", tmp_path / "f.bcf", "--write-ifc",
+                     demo_ifc)
     assert out.returncode == 2 and "into a copy" in out.stderr and "Traceback" not in out.stderr

@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 
 from bimnav.building import LinkSource
-from conftest import IFC_DIR, catalog_rows, leading_int, shared_ifc
+from conftest import IFC_DIR, bimnav_cli, catalog_rows, leading_int, shared_ifc
 
 CATALOG = catalog_rows()
 ALL_FILES = sorted(CATALOG)
@@ -17,10 +15,7 @@ ALL_FILES = sorted(CATALOG)
 
 @pytest.mark.parametrize("name", ALL_FILES)
 def test_inspect_json_runs_and_counts_the_catalogs_spaces(name):
-    out = subprocess.run(
-        [sys.executable, "-m", "bimnav", "inspect", str(shared_ifc(name)), "--json"],
-        capture_output=True, text=True, timeout=300,
-    )
+    out = bimnav_cli("inspect", shared_ifc(name), "--json")
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout)
     row = CATALOG[name]

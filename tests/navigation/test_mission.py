@@ -24,6 +24,7 @@ from bimnav.navigation import (
     SiteStore,
 )
 from bimnav.sim import Box, Simulator, build_world
+from conftest import bimnav_cli
 
 
 @pytest.mark.slow
@@ -193,8 +194,7 @@ def test_the_mcap_log_reads_back_with_its_four_topics(demo_ifc, tmp_path):
     from mcap_ros2.decoder import DecoderFactory
 
     log = tmp_path / "run.mcap"
-    out = subprocess.run([sys.executable, "-m", "bimnav", "simulate", str(demo_ifc), "--from", "B-100", "--to",
-                          "B-102", "--log", str(log), "--json"], capture_output=True, text=True, timeout=300)
+    out = bimnav_cli("simulate", demo_ifc, "--from", "B-100", "--to", "B-102", "--log", log, "--json")
     assert out.returncode == 0, out.stderr
     with log.open("rb") as stream:
         reader = make_reader(stream, decoder_factories=[DecoderFactory()])
@@ -214,8 +214,7 @@ def test_the_mcap_log_reads_back_with_its_four_topics(demo_ifc, tmp_path):
 
 
 def test_simulate_reports_bad_requests_in_one_line(demo_ifc):
-    out = subprocess.run([sys.executable, "-m", "bimnav", "simulate", str(demo_ifc), "--from", "Nowhere", "--to",
-                          "B-101"], capture_output=True, text=True, timeout=120)
+    out = bimnav_cli("simulate", demo_ifc, "--from", "Nowhere", "--to", "B-101")
     assert out.returncode == 2 and "no room called 'Nowhere'" in out.stderr and "Traceback" not in out.stderr
 
 
