@@ -8,7 +8,14 @@ import numpy as np
 from numba import njit
 
 from bimnav.localization import _kernels
-from bimnav.localization.particle_filter import _bin_keys
+
+
+def _bin_keys(particles: np.ndarray) -> np.ndarray:
+    """One integer per KLD histogram bin (0.5 m × 0.5 m × 10°), in numpy (the reference)."""
+    bx = np.floor(particles[:, 0] / 0.5).astype(np.int64)
+    by = np.floor(particles[:, 1] / 0.5).astype(np.int64)
+    bt = np.floor(particles[:, 2] / math.radians(10)).astype(np.int64)
+    return (bx * 1_000_003 + by) * 64 + (bt % 64)
 
 
 @njit(cache=True)
@@ -81,6 +88,22 @@ def test_occupied_bins_counts_the_distinct_histogram_keys():
         assert _kernels.occupied_bins(particles, weights, threshold) == expected
 
 
+def test_the_fullest_bin_is_the_one_sorting_the_keys_finds():
+    """The filter's estimate starts from the bin of the greatest weight: the kernel's hashing against
+    numpy's unique and weighted bincount (as the filter found it before), ties included."""
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        particles, _, _, _, _ = _case(seed)
+        weights = rng.random(len(particles))
+        if seed % 4 == 0:  # equal weights: bins of equal totals tie, the smallest key wins
+            weights[:] = 1.0 / len(weights)
+        if seed % 4 == 1:  # a few particles, every one in a bin of its own
+            particles, weights = particles[700:705], weights[700:705]
+        _, inverse = np.unique(_bin_keys(particles), return_inverse=True)
+        expected = inverse == int(np.argmax(np.bincount(inverse, weights=weights)))
+        assert np.array_equal(_kernels.fullest_bin(particles, weights), expected), seed
+
+
 def test_the_ziggurat_tables_are_numpys():
     """Our ziggurat's tables, computed from the layers' construction, against numpy's own (as numba
     ships them for its generator methods)."""
@@ -126,3 +149,31 @@ def test_random_poses_fall_uniformly_in_the_free_cells():
     assert stats.chisquare(np.bincount(picked, minlength=40)).pvalue > 1e-3
     assert (poses[:, 2] >= -math.pi).all() and (poses[:, 2] < math.pi).all()
     assert stats.kstest(poses[:, 2], stats.uniform(-math.pi, 2 * math.pi).cdf).pvalue > 1e-3
+
+
+def test_the_ekf_kernels_are_the_dense_products_they_replaced():
+    """The EKF's predict and scalar update against numpy's dense F P Fᵀ + Q and P − K (h P), as
+    ekf.PoseEkf wrote them before: random states, covariances, steps and measurement rows."""
+    from bimnav.localization.ekf import N
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        state, a = rng.normal(size=N), rng.normal(size=(N, N))
+        covariance, dt, q = a @ a.T, rng.uniform(0.01, 0.2), rng.random(N) * 1e-3
+        x, y, yaw, v, w = state[:5]
+        f = np.eye(N)
+        f[0, 2], f[0, 3] = -v * math.sin(yaw) * dt, math.cos(yaw) * dt
+        f[1, 2], f[1, 3] = v * math.cos(yaw) * dt, math.sin(yaw) * dt
+        f[2, 4] = dt
+        moved, spread = _kernels.ekf_predict(state, covariance, dt, q)
+        assert np.allclose(spread, f @ covariance @ f.T + np.diag(q), rtol=1e-12, atol=1e-14)
+        assert np.allclose(moved[:3], [x + v * math.cos(yaw) * dt, y + v * math.sin(yaw) * dt,
+                                       math.atan2(math.sin(yaw + w * dt), math.cos(yaw + w * dt))], rtol=1e-14)
+        assert np.array_equal(moved[3:], state[3:])
+        h = np.zeros(N)
+        h[rng.choice(N, 2, replace=False)] = rng.normal(size=2)
+        innovation, variance = rng.normal(), rng.uniform(1e-4, 1e-1)
+        gain = covariance @ h / (float(h @ covariance @ h) + variance)
+        updated, shrunk = _kernels.ekf_scalar_update(state, covariance, h, innovation, variance)
+        assert np.allclose(updated, state + gain * innovation, rtol=1e-12, atol=1e-14)
+        assert np.allclose(shrunk, covariance - np.outer(gain, h @ covariance), rtol=1e-12, atol=1e-12)

@@ -1,4 +1,4 @@
-"""Compiled inner loops of the particle filter (numba)."""
+"""Compiled inner loops of the particle filter and the EKF (numba)."""
 
 from __future__ import annotations
 
@@ -208,31 +208,77 @@ def low_variance_indices(weights, count, start):
 
 
 @njit(cache=True)
-def occupied_bins(particles, weights, threshold):
-    """How many KLD histogram bins (0.5 m × 0.5 m × 10°, keyed as ``particle_filter._bin_keys``)
-    hold a particle weighing more than ``threshold``: distinct keys, by open addressing."""
+def _bin_table_size(count):
+    """The open-addressing table for ``count`` keys: its size (a power of two, at least twice as many
+    slots) and the Fibonacci hash's shift."""
     size, shift = 1, 64
-    while size < 2 * particles.shape[0]:
+    while size < 2 * count:
         size *= 2
         shift -= 1
+    return size, shift
+
+
+@njit(cache=True)
+def _bin_key(x, y, yaw):
+    """A particle's KLD histogram bin (0.5 m × 0.5 m × 10°), keyed as ``particle_filter._bin_keys``."""
+    bx = np.int64(math.floor(x / 0.5))
+    by = np.int64(math.floor(y / 0.5))
+    bt = np.int64(math.floor(yaw / math.radians(10)))
+    return (bx * 1_000_003 + by) * 64 + bt % 64
+
+
+@njit(cache=True)
+def _slot(table, used, key, size, shift):
+    """The slot of ``key`` in the table, or of the free slot where it would go (linear probing)."""
+    slot = ((key * np.int64(-7046029254386353131)) >> shift) & (size - 1)  # Fibonacci hashing
+    while used[slot] and table[slot] != key:
+        slot = (slot + 1) & (size - 1)
+    return slot
+
+
+@njit(cache=True)
+def occupied_bins(particles, weights, threshold):
+    """How many KLD histogram bins hold a particle weighing more than ``threshold``: distinct keys,
+    by open addressing."""
+    size, shift = _bin_table_size(particles.shape[0])
     table = np.empty(size, np.int64)
     used = np.zeros(size, np.bool_)
-    step_yaw = math.radians(10)
     count = 0
     for i in range(particles.shape[0]):
         if weights[i] > threshold:
-            bx = np.int64(math.floor(particles[i, 0] / 0.5))
-            by = np.int64(math.floor(particles[i, 1] / 0.5))
-            bt = np.int64(math.floor(particles[i, 2] / step_yaw))
-            key = (bx * 1_000_003 + by) * 64 + bt % 64
-            slot = ((key * np.int64(-7046029254386353131)) >> shift) & (size - 1)  # Fibonacci hashing
-            while used[slot] and table[slot] != key:
-                slot = (slot + 1) & (size - 1)
+            key = _bin_key(particles[i, 0], particles[i, 1], particles[i, 2])
+            slot = _slot(table, used, key, size, shift)
             if not used[slot]:
                 used[slot] = True
                 table[slot] = key
                 count += 1
     return count
+
+
+@njit(cache=True)
+def fullest_bin(particles, weights):
+    """Which particles lie in the histogram bin of the greatest total weight (ties: the smallest key),
+    the weights summed per bin in the particles' order: what ``np.unique`` and ``np.bincount`` of the
+    keys give, by hashing instead of sorting."""
+    n = particles.shape[0]
+    size, shift = _bin_table_size(n)
+    table = np.empty(size, np.int64)
+    used = np.zeros(size, np.bool_)
+    total = np.zeros(size)
+    keys = np.empty(n, np.int64)
+    for i in range(n):
+        key = _bin_key(particles[i, 0], particles[i, 1], particles[i, 2])
+        keys[i] = key
+        slot = _slot(table, used, key, size, shift)
+        used[slot] = True
+        table[slot] = key
+        total[slot] += weights[i]
+    best = -1
+    for slot in range(size):
+        if used[slot] and (best < 0 or total[slot] > total[best]
+                           or (total[slot] == total[best] and table[slot] < table[best])):
+            best = slot
+    return keys == table[best]
 
 
 @njit(cache=True)
@@ -362,3 +408,59 @@ def fused_update(particles, weights, field, pz_table, res, ox, oy, ranges, angle
         fresh[m, 2] = particles[indices[m], 2]
     n_random = int(np.rint(inject * count))  # Python's round: half to even
     return fresh, np.full(count, 1.0 / count), w_slow, w_fast, n_random
+
+
+# -- the EKF (ekf.PoseEkf): its 9 states' small products, without numpy's per-call cost ------------
+
+
+@njit(cache=True)
+def ekf_predict(state, covariance, dt, q):
+    """The motion model's step: the new state and ``F P Fᵀ + diag(q)``, F the identity but for the
+    pose's dependence on heading and speed and the heading's on the yaw rate (the sparse product:
+    the same sums as the dense one, less its multiplications by 0 and 1)."""
+    x, y, yaw, v, w = state[0], state[1], state[2], state[3], state[4]
+    out = state.copy()
+    out[0] = x + v * math.cos(yaw) * dt
+    out[1] = y + v * math.sin(yaw) * dt
+    out[2] = math.atan2(math.sin(yaw + w * dt), math.cos(yaw + w * dt))  # as ekf._wrap
+    a, b = -v * math.sin(yaw) * dt, math.cos(yaw) * dt  # F[0, 2], F[0, 3]
+    c, d = v * math.cos(yaw) * dt, math.sin(yaw) * dt  # F[1, 2], F[1, 3]
+    m = covariance.copy()  # F P: rows 0-2 take on rows 2-4
+    n = m.shape[0]
+    for j in range(n):
+        m[0, j] = covariance[0, j] + a * covariance[2, j] + b * covariance[3, j]
+        m[1, j] = covariance[1, j] + c * covariance[2, j] + d * covariance[3, j]
+        m[2, j] = covariance[2, j] + dt * covariance[4, j]
+    p = m.copy()  # (F P) Fᵀ: columns 0-2 likewise
+    for i in range(n):
+        p[i, 0] = m[i, 0] + a * m[i, 2] + b * m[i, 3]
+        p[i, 1] = m[i, 1] + c * m[i, 2] + d * m[i, 3]
+        p[i, 2] = m[i, 2] + dt * m[i, 4]
+    for i in range(n):
+        p[i, i] += q[i]
+    return out, p
+
+
+@njit(cache=True)
+def ekf_scalar_update(state, covariance, h, innovation, variance):
+    """A scalar measurement's update: with ``s = h P hᵀ + variance`` and ``K = P hᵀ / s``, the new
+    state ``x + K · innovation`` and covariance ``P − K (h P)``."""
+    n = state.shape[0]
+    ph = np.zeros(n)  # P hᵀ
+    hp = np.zeros(n)  # h P
+    for i in range(n):
+        for j in range(n):
+            ph[i] += covariance[i, j] * h[j]
+            hp[j] += h[i] * covariance[i, j]
+    s = 0.0
+    for j in range(n):
+        s += hp[j] * h[j]
+    s += variance
+    out = state.copy()
+    p = covariance.copy()
+    for i in range(n):
+        gain = ph[i] / s
+        out[i] += gain * innovation
+        for j in range(n):
+            p[i, j] -= gain * hp[j]
+    return out, p

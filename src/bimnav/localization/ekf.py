@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from bimnav.geometry import Pose2D
+from bimnav.localization import _kernels
 
 X, Y, YAW, V, W, BIAS, SCALE, PF_ALONG, PF_ACROSS = range(9)
 N = PF_ACROSS + 1
@@ -49,15 +50,9 @@ class PoseEkf:
     def predict(self, dt_s: float) -> None:
         if dt_s <= 0:
             return
-        x, y, yaw, v, w = self.state[:5]
-        self.state[:3] = (x + v * math.cos(yaw) * dt_s, y + v * math.sin(yaw) * dt_s, _wrap(yaw + w * dt_s))
-        f = np.eye(N)
-        f[X, YAW], f[X, V] = -v * math.sin(yaw) * dt_s, math.cos(yaw) * dt_s
-        f[Y, YAW], f[Y, V] = v * math.cos(yaw) * dt_s, math.sin(yaw) * dt_s
-        f[YAW, W] = dt_s
-        q = np.diag([1e-6, 1e-6, 1e-6, (self.accel_noise * dt_s) ** 2, (self.turn_accel_noise * dt_s) ** 2,
-                     (1e-5) ** 2 * dt_s, (1e-5) ** 2 * dt_s, PF_OFFSET_WALK ** 2 * dt_s, PF_OFFSET_WALK ** 2 * dt_s])
-        self.covariance = f @ self.covariance @ f.T + q
+        q = np.array([1e-6, 1e-6, 1e-6, (self.accel_noise * dt_s) ** 2, (self.turn_accel_noise * dt_s) ** 2,
+                      (1e-5) ** 2 * dt_s, (1e-5) ** 2 * dt_s, PF_OFFSET_WALK ** 2 * dt_s, PF_OFFSET_WALK ** 2 * dt_s])
+        self.state, self.covariance = _kernels.ekf_predict(self.state, self.covariance, dt_s, q)
 
     def update_speed(self, v_mps: float, std: float = 0.02) -> None:
         """The wheels' speed: the true speed times the wheel scale. Near standstill the reading
@@ -116,10 +111,7 @@ class PoseEkf:
         self.covariance[:3, :3] = covariance
 
     def _update(self, innovation: float, h: np.ndarray, std: float) -> None:
-        s = float(h @ self.covariance @ h) + std ** 2
-        gain = self.covariance @ h / s
-        self.state = self.state + gain * innovation
-        self.covariance = self.covariance - np.outer(gain, h @ self.covariance)
+        self.state, self.covariance = _kernels.ekf_scalar_update(self.state, self.covariance, h, innovation, std ** 2)
 
 
 def _row(entries: dict[int, float]) -> np.ndarray:

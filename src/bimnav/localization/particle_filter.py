@@ -264,10 +264,8 @@ class ParticleFilter:
 
     def _strongest_cluster(self) -> np.ndarray:
         """Which particles lie within the cluster radius of the fullest histogram bin."""
-        w, p = self.weights, self.particles
-        _, inverse = np.unique(_bin_keys(p), return_inverse=True)
-        best = int(np.argmax(np.bincount(inverse, weights=w)))
-        seed = p[inverse == best]
+        p = self.particles
+        seed = p[_kernels.fullest_bin(p, self.weights)]
         cx, cy = float(np.mean(seed[:, 0])), float(np.mean(seed[:, 1]))
         cyaw = math.atan2(float(np.mean(np.sin(seed[:, 2]))), float(np.mean(np.cos(seed[:, 2]))))
         d_yaw = np.arctan2(np.sin(p[:, 2] - cyaw), np.cos(p[:, 2] - cyaw))
@@ -349,14 +347,6 @@ def _likelihood_field(occupied: np.ndarray, resolution_m: float, field_clip_m: f
     through_code = np.rint(through / unit).astype(np.uint32)
     direction = (np.rint(np.arctan2(gy, gx) * (256 / (2 * math.pi))).astype(np.int64) & 255).astype(np.uint32)
     return distance, np.ascontiguousarray(near_code | (through_code << 8) | (direction << 16))
-
-
-def _bin_keys(particles: np.ndarray) -> np.ndarray:
-    """One integer per KLD histogram bin (0.5 m × 0.5 m × 10°)."""
-    bx = np.floor(particles[:, 0] / 0.5).astype(np.int64)
-    by = np.floor(particles[:, 1] / 0.5).astype(np.int64)
-    bt = np.floor(particles[:, 2] / math.radians(10)).astype(np.int64)
-    return (bx * 1_000_003 + by) * 64 + (bt % 64)
 
 
 def _wrap(angle: float) -> float:
