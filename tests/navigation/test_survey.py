@@ -45,3 +45,22 @@ def test_ranges_heard_along_a_straight_stretch_leave_the_rough_position_open():
     ranges = np.linalg.norm(turned[:, :2] - beacon, axis=1)
     best, spread = rough_position(turned, ranges, anchor_z=0.78, candidates=candidates)
     assert spread < 2.0 and math.dist(best, beacon) < 0.3  # after a turn it is pinned
+
+
+def test_the_rough_costs_kernel_gives_the_numpy_costs_to_the_bit():
+    """The coarse search's compiled cost against the numpy it replaced (a candidates × ranges array of
+    misfits, sorted, the best two thirds averaged), on noisy ranges with NLOS ones among them."""
+    from bimnav.navigation import _kernels
+
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+        candidates = rng.uniform(-8, 8, (rng.integers(1, 400), 2))
+        positions = np.column_stack([rng.uniform(-5, 5, (n := int(rng.integers(1, 300)), 2)), np.full(n, 0.3)])
+        ranges = np.linalg.norm(positions[:, :2] - [1.0, 2.0], axis=1) + rng.normal(0, 0.05, n)
+        ranges[rng.random(n) < 0.2] += rng.uniform(0.5, 3.0)
+        horizontal = np.sqrt(np.clip(ranges ** 2 - (1.2 - positions[:, 2]) ** 2, 0, None))
+        gaps = np.linalg.norm(candidates[:, None, :] - positions[None, :, :2], axis=2)
+        misfit = np.sort(np.abs(gaps - horizontal[None, :]), axis=1)
+        keep = max(1, 2 * n // 3)
+        expected = misfit[:, :keep].mean(axis=1)
+        assert np.array_equal(_kernels.rough_costs(candidates, positions[:, :2].copy(), horizontal, keep), expected)

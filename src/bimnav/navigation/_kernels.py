@@ -1,5 +1,6 @@
 """Compiled inner loops of the path follower (numba): the pure pursuit's search along its path, what
-the depth camera sees on the path ahead, and the collision monitor's footprint sweep.
+the depth camera sees on the path ahead, and the collision monitor's footprint sweep; and the UWB
+survey's coarse search for a beacon's rough position.
 
 Each does the arithmetic of the numpy code it replaced, in the same order (``np.linalg.norm`` of a 2-vector
 is ``sqrt(dx * dx + dy * dy)``, ``np.cumsum`` a running sum), so that it gives the same floats; the tests
@@ -12,6 +13,8 @@ import math
 
 import numpy as np
 from numba import njit
+
+from bimnav.localization._kernels import pairwise_sum
 
 
 @njit(cache=True)
@@ -96,3 +99,22 @@ def footprint_touches(ranges, angles, v, w, near_m, half_l, half_w, horizon_s, s
             if abs(c * dx + s * dy) <= half_l and abs(-s * dx + c * dy) <= half_w:
                 return True
     return False
+
+
+@njit(cache=True)
+def rough_costs(candidates, xy, horizontal, keep):
+    """``survey.rough_position``'s cost of each candidate: the mean of the ``keep`` smallest misfits
+    ``| |candidate − xy_j| − horizontal_j |`` over the ranges heard (sorted, then numpy's pairwise
+    sum over the first ``keep``, divided by ``keep``: ``np.sort(...)[:, :keep].mean(axis=1)``), with no
+    candidates × ranges arrays made."""
+    n, m = candidates.shape[0], xy.shape[0]
+    out = np.empty(n)
+    row = np.empty(m)
+    for i in range(n):
+        cx, cy = candidates[i, 0], candidates[i, 1]
+        for j in range(m):
+            dx, dy = cx - xy[j, 0], cy - xy[j, 1]
+            row[j] = abs(math.sqrt(dx * dx + dy * dy) - horizontal[j])
+        row.sort()
+        out[i] = pairwise_sum(row[:keep]) / keep
+    return out

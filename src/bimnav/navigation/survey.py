@@ -10,12 +10,13 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-from shapely.geometry import Point
+import shapely
 
 from bimnav.building import Space
 from bimnav.errors import GridError, NoPathError
 from bimnav.geometry.messages import UwbRange
 from bimnav.grid import astar_on_costs
+from bimnav.navigation import _kernels
 from bimnav.navigation.cascade import MetricPath
 from bimnav.navigation.mission import MissionRuntime, MissionState
 from bimnav.uwb import Detection, locate
@@ -34,9 +35,9 @@ def rough_position(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float
     Each candidate is judged on the two thirds of the ranges it explains best: the others may have gone
     through walls (NLOS, too long)."""
     horizontal = np.sqrt(np.clip(ranges ** 2 - (anchor_z - positions[:, 2]) ** 2, 0, None))
-    gaps = np.linalg.norm(candidates[:, None, :] - positions[None, :, :2], axis=2)
-    misfit = np.sort(np.abs(gaps - horizontal[None, :]), axis=1)
-    cost = misfit[:, : max(1, 2 * misfit.shape[1] // 3)].mean(axis=1)
+    cost = _kernels.rough_costs(np.ascontiguousarray(candidates, dtype=float),
+                                np.ascontiguousarray(positions[:, :2], dtype=float), horizontal,
+                                max(1, 2 * len(ranges) // 3))
     best = candidates[int(np.argmin(cost))]
     rivals = candidates[cost <= cost.min() + AMBIGUITY_M]
     return best, float(np.linalg.norm(rivals - best, axis=1).max())
@@ -100,7 +101,7 @@ class BeaconSurvey:
         free = np.argwhere(~planning.blocked[::5, ::5]) * 5  # every 25 cm at 5 cm cells
         candidates = planning.frame.to_world(free)
         if self.room is not None:
-            candidates = candidates[[self.room.footprint.contains(Point(x, y)) for x, y in candidates]]
+            candidates = candidates[shapely.contains_xy(self.room.footprint, candidates[:, 0], candidates[:, 1])]
             if not len(candidates):
                 self.phase, self.reason = "failed", f"{self.room.label} has no free floor to look in"
                 return

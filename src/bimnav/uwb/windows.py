@@ -84,9 +84,12 @@ def gate_spikes(positions: np.ndarray, ranges: np.ndarray, *, tolerance_m: float
 def windows_of(positions: np.ndarray, ranges: np.ndarray, *, min_step_m: float = MIN_STEP_M,
                size: int = WINDOW_SIZE) -> list[tuple[np.ndarray, np.ndarray]]:
     """Consecutive windows of ``size`` samples whose tag positions are at least ``min_step_m`` apart."""
-    spaced_positions, spaced_ranges = _spaced(positions, ranges, min_step_m)
-    return [(spaced_positions[i:i + size], spaced_ranges[i:i + size])
-            for i in range(0, len(spaced_ranges) - size + 1, size)]
+    return _cut(*_spaced(positions, ranges, min_step_m), size)
+
+
+def _cut(positions: np.ndarray, ranges: np.ndarray, size: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Spaced samples cut into consecutive windows of ``size`` (a last, shorter one left out)."""
+    return [(positions[i:i + size], ranges[i:i + size]) for i in range(0, len(ranges) - size + 1, size)]
 
 
 def locate(
@@ -135,14 +138,15 @@ def locate_streams(
     """
     rejected = rejected if rejected is not None else Counter()
     mine: Counter = Counter()
-    estimates, kept_positions, kept_ranges, gated, independent = [], [], [], 0, 0
+    estimates, kept_positions, kept_ranges, spaced, gated = [], [], [], [], 0
     for positions, ranges in streams:
         positions, ranges = np.asarray(positions, dtype=float), np.asarray(ranges, dtype=float)
         keep = gate_spikes(positions, ranges)
         gated += int((~keep).sum())
         kept_positions.append(positions[keep])
         kept_ranges.append(ranges[keep])
-        independent += len(_spaced(positions[keep], ranges[keep], min_step_m)[1])
+        spaced.append(_spaced(positions[keep], ranges[keep], min_step_m))
+    independent = sum(len(r) for _, r in spaced)
     rejected["range spike"] += gated
     all_positions = np.vstack(kept_positions) if kept_positions else np.zeros((0, 3))
     all_ranges = np.concatenate(kept_ranges) if kept_ranges else np.zeros(0)
@@ -152,8 +156,8 @@ def locate_streams(
     except DegenerateGeometryError as exc:
         rejected[f"whole log: {exc.reason}"] += 1
         return None
-    for positions, ranges in zip(kept_positions, kept_ranges):
-        for window_positions, window_ranges in windows_of(positions, ranges, min_step_m=min_step_m, size=window_size):
+    for positions, ranges in spaced:
+        for window_positions, window_ranges in _cut(positions, ranges, window_size):
             try:
                 estimates.append(trilaterate(window_positions, window_ranges, anchor_z=anchor_z, bias_m=whole.bias_m,
                                              loss=loss, prefer=prefer))
