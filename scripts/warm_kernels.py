@@ -18,8 +18,9 @@ from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.grid import GridFrame, astar, mark_seen, simplify_path
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
-from bimnav.navigation import Localization, Mode
+from bimnav.navigation import Localization, Mode, rough_position
 from bimnav.semantic import Hypergraph, b_tree_edges, shortest_b_tree
+from bimnav.uwb import fit_all
 
 
 def main() -> None:
@@ -33,7 +34,7 @@ def main() -> None:
     simulate(building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR NORD", mode=Mode.BASIC, max_time_s=20.0,
                                          localization=Localization.TRUTH, world=as_built))
     # what the missions do not reach: a whole SBT, jump point search on a uniform grid, the path's
-    # shortcuts, coverage without rooms
+    # shortcuts, coverage without rooms, a UWB fit (Trust Region Reflective) and the survey's coarse search
     graph = Hypergraph()
     graph.add_hyperedge({"a"}, "b", weight=1.0)
     graph.add_hyperedge({"a", "b"}, "c", weight=2.0)
@@ -43,6 +44,11 @@ def main() -> None:
     simplify_path(free, astar(free, (0, 0), (39, 39)))
     mark_seen(np.zeros((40, 40), bool), ~free, GridFrame(0.0, 0.0, 0.05, rows=40, cols=40), 0.5, 0.5,
               np.linspace(-np.pi, np.pi, 36), np.full(36, 1.5), 30.0)
+    turn = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    tags = np.column_stack([3 + 2 * np.cos(turn), 1 + (1.5 + np.sin(5 * turn)) * np.sin(turn), np.full(40, 0.3)])
+    ranges = np.linalg.norm(tags - [4.0, 1.5, 1.2], axis=1) + 0.2
+    fit_all(tags, ranges, anchor_z=1.2, bias_m=None)
+    rough_position(tags, ranges, anchor_z=1.2, candidates=tags[:, :2].copy())
     print(f"numba's kernels compiled or loaded in {time.perf_counter() - started:.0f} s")
 
 

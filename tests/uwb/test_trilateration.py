@@ -138,3 +138,66 @@ def test_the_range_residuals_jacobian_is_the_finite_differences_one(bias):
         q = np.r_[rng.uniform(-6, 6, 2), [rng.uniform(0, 0.5)] if bias else []]
         numeric = approx_derivative(model.residuals, q, method="3-point")
         assert model.jacobian(q) == pytest.approx(numeric, abs=1e-6)
+
+
+class _NumpyRanges:
+    """The range residuals and Jacobian in numpy, as ``_Ranges`` wrote them before its compiled fit: the
+    problem handed to SciPy's own ``least_squares`` in the tests below."""
+
+    def __init__(self, tags, ranges, anchor_z, bias):
+        self.xy, self.ranges, self.bias, self.dz2 = tags[:, :2], ranges, bias, (anchor_z - tags[:, 2]) ** 2
+
+    def residuals(self, q):
+        res = self.ranges - np.sqrt(((self.xy - q[:2]) ** 2).sum(axis=1) + self.dz2)
+        return res - q[2] if self.bias else res
+
+    def jacobian(self, q):
+        offset = self.xy - q[:2]
+        distance = np.maximum(np.sqrt((offset ** 2).sum(axis=1) + self.dz2), 1e-12)
+        columns = offset / distance[:, None]
+        return np.column_stack([columns, -np.ones(len(distance))]) if self.bias else columns
+
+
+def test_the_compiled_trust_region_reflective_takes_scipys_steps():
+    """The fit (bimnav.uwb._trf) against scipy.optimize.least_squares(method="trf") on the same
+    problems: every loss, with and without the bias as an unknown, tags all round or along a line,
+    NLOS ranges among them, starts a metre off. The same answer to rounding, the same Jacobian, the
+    same termination."""
+    from scipy.optimize import least_squares
+
+    from bimnav.uwb.trilateration import _Ranges
+
+    for seed in range(150):
+        rng = np.random.default_rng(seed)
+        m, bias, beacon = int(rng.integers(6, 300)), seed % 3 == 0, rng.uniform(-5, 5, 2)
+        if seed % 5 == 0:  # nearly along a line: a mirror image fits about as well
+            tags = np.column_stack([rng.uniform(-3, 3, m), rng.normal(0, 0.05, m), np.full(m, 0.3)])
+        else:
+            turn, reach = rng.uniform(0, 2 * np.pi, m), rng.uniform(0.5, 4, m)
+            tags = np.column_stack([beacon + np.column_stack([reach * np.cos(turn), reach * np.sin(turn)]),
+                                    np.full(m, 0.3)])
+        ranges = np.linalg.norm(tags - [*beacon, 1.2], axis=1) + 0.2 * bias + rng.normal(0, 0.05, m)
+        ranges[rng.random(m) < 0.15] += rng.uniform(0.5, 3)
+        loss, f_scale = ["linear", "soft_l1", "huber", "cauchy", "arctan"][seed % 5], float(rng.choice([0.1, 1.0]))
+        start = np.r_[beacon + rng.normal(0, 1, 2), [0.0] if bias else []]
+        reference = _NumpyRanges(tags, ranges, 1.2, bias)
+        expected = least_squares(reference.residuals, start, jac=reference.jacobian, method="trf", loss=loss,
+                                 f_scale=f_scale)
+        got = _Ranges(tags, ranges, 1.2, bias=bias).fit(start, loss=loss, f_scale=f_scale)
+        assert got.x == pytest.approx(expected.x, abs=1e-7), seed
+        assert got.jac == pytest.approx(expected.jac, abs=1e-7), seed
+        assert (got.success, got.message) == (expected.success, expected.message), seed
+        assert np.array_equal(_Ranges(tags, ranges, 1.2, bias=bias).residuals(got.x), reference.residuals(got.x))
+
+
+def test_a_fit_refuses_an_unknown_loss_and_a_start_it_cannot_evaluate():
+    from bimnav.errors import BimnavError
+    from bimnav.uwb.trilateration import _Ranges
+
+    angles = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    tags = np.column_stack([3 + 2 * np.cos(angles), 1 + 2 * np.sin(angles), np.full(12, 0.8)])
+    model = _Ranges(tags, np.linalg.norm(tags - [4.0, 1.5, 1.2], axis=1), 1.2)
+    with pytest.raises(BimnavError, match="unknown loss 'l2': one of linear, soft_l1, huber, cauchy, arctan"):
+        model.fit(np.zeros(2), loss="l2")
+    with pytest.raises(BimnavError, match="must be finite"):
+        model.fit(np.array([np.nan, 0.0]))

@@ -2,8 +2,8 @@
 
 The beacon's height is known (it stands on equipment), so only its plan position is unknown.
 The paper's linear least squares (Eq. 4–6: square the range equations, subtract the last one,
-solve with the pseudo-inverse) gives the start; ``scipy.optimize.least_squares`` with the
-Trust Region Reflective method refines it on the range residuals (Eq. 7).
+solve with the pseudo-inverse) gives the start; Trust Region Reflective refines it on the range
+residuals (Eq. 7): SciPy's ``least_squares(method="trf")``, step for step, compiled (:mod:`bimnav.uwb._trf`).
 """
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from bimnav.errors import BimnavError
+from bimnav.uwb import _trf
 
 
 class DegenerateGeometryError(BimnavError):
@@ -58,22 +58,45 @@ class _Ranges:
     otherwise estimate by finite differences (a residual call per unknown and step)."""
 
     def __init__(self, positions: np.ndarray, ranges: np.ndarray, anchor_z: float, *, bias: bool = False) -> None:
-        self.xy, self.ranges, self.bias = positions[:, :2], ranges, bias
-        self.dz2 = (anchor_z - positions[:, 2]) ** 2
+        self.xy = np.ascontiguousarray(positions[:, :2], dtype=float)
+        self.ranges, self.bias = np.ascontiguousarray(ranges, dtype=float), bias
+        self.dz2 = np.ascontiguousarray((anchor_z - positions[:, 2]) ** 2, dtype=float)
 
     def residuals(self, q: np.ndarray) -> np.ndarray:
-        res = self.ranges - np.sqrt(((self.xy - q[:2]) ** 2).sum(axis=1) + self.dz2)
-        return res - q[2] if self.bias else res
+        return _trf.residuals(self.xy, self.dz2, self.ranges, self.bias, np.asarray(q, dtype=float))
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
-        offset = self.xy - q[:2]
-        distance = np.maximum(np.sqrt((offset ** 2).sum(axis=1) + self.dz2), 1e-12)
-        columns = offset / distance[:, None]  # ∂r/∂p: a range shortens as the beacon nears its tag position
-        return np.column_stack([columns, -np.ones(len(distance))]) if self.bias else columns
+        return _trf.jacobian(self.xy, self.dz2, self.bias, np.asarray(q, dtype=float))
 
-    def fit(self, start: np.ndarray, **options):
-        """``scipy.optimize.least_squares`` (Trust Region Reflective) from ``start``."""
-        return least_squares(self.residuals, start, jac=self.jacobian, method="trf", **options)
+    def fit(self, start: np.ndarray, *, loss: str = "linear", f_scale: float = 1.0) -> _Fit:
+        """Trust Region Reflective from ``start``: ``scipy.optimize.least_squares(method="trf")``'s steps,
+        compiled (:mod:`bimnav.uwb._trf`), with its loss functions (``linear``, ``soft_l1``, ``huber``,
+        ``cauchy``, ``arctan``) at scale ``f_scale``."""
+        if loss not in _trf.LOSSES:
+            raise BimnavError(f"unknown loss {loss!r}: one of {', '.join(_trf.LOSSES)}")
+        x, jac, status = _trf.trf(self.xy, self.dz2, self.ranges, self.bias, np.array(start, dtype=float),
+                                  _trf.LOSSES[loss], float(f_scale))
+        if status < 0:
+            raise BimnavError("positions and ranges must be finite")  # (the start's residuals are not)
+        return _Fit(x, jac, status)
+
+
+@dataclass(frozen=True)
+class _Fit:
+    """A fit's answer, as ``least_squares`` names it: ``x``, ``jac`` (the loss's scaled Jacobian at ``x``)
+    and whether it converged (``success``, ``message``)."""
+
+    x: np.ndarray
+    jac: np.ndarray
+    status: int
+
+    @property
+    def success(self) -> bool:
+        return self.status > 0
+
+    @property
+    def message(self) -> str:
+        return _trf.MESSAGES[self.status]
 
 
 def trilaterate(
@@ -90,14 +113,15 @@ def trilaterate(
 ) -> Trilateration:
     """The beacon at height ``anchor_z`` that best explains ``ranges`` (N) from tag ``positions`` (N×3).
 
-    ``bias_m`` is the device's known constant range bias (subtracted); ``loss`` is passed to
-    ``least_squares`` (``linear``, ``soft_l1``, ``huber``…) with ``f_scale_m``. Geometry is judged
-    relative to range, not by a fixed spread: a straight trajectory leaves a mirror solution at any
-    length, so it is refused. When a mirror solution fits about as well, ``prefer(x, y)`` (is this
-    spot possible in the building?) chooses. Raises :class:`DegenerateGeometryError` with its reason.
-    With ``weak_geometry`` a poor geometry is reported instead of refused: no straight-line, view or
-    conditioning test, and a mirror pair that fits about as well gives the point between the two (on
-    the trajectory's axis) with the half distance between them in its covariance, across the axis.
+    ``bias_m`` is the device's known constant range bias (subtracted); ``loss`` is the fit's, as
+    ``least_squares`` names it (``linear``, ``soft_l1``, ``huber``, ``cauchy``, ``arctan``), at
+    ``f_scale_m``. Geometry is judged relative to range, not by a fixed spread: a straight trajectory
+    leaves a mirror solution at any length, so it is refused. When a mirror solution fits about as
+    well, ``prefer(x, y)`` (is this spot possible in the building?) chooses. Raises
+    :class:`DegenerateGeometryError` with its reason. With ``weak_geometry`` a poor geometry is
+    reported instead of refused: no straight-line, view or conditioning test, and a mirror pair that
+    fits about as well gives the point between the two (on the trajectory's axis) with the half
+    distance between them in its covariance, across the axis.
 
     >>> angles = np.linspace(0, 2 * np.pi, 12, endpoint=False)
     >>> tags = np.column_stack([3 + 2 * np.cos(angles), 1 + 2 * np.sin(angles), np.full(12, 0.8)])
