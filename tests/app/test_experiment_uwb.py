@@ -3,19 +3,18 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+
+from conftest import bimnav_process
 
 pytestmark = pytest.mark.slow  # the whole test-room survey, as a subprocess
 
 
 def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "bimnav", "experiment", "uwb", "--out", str(tmp_path / "report"),
-                          "--seeds", "1", "--sweep-draws", "1", "--json"], capture_output=True, text=True,
-                         timeout=3600)  # a hang guard, not a rate
+    out = bimnav_process("experiment", "uwb", "--out", tmp_path / "report", "--seeds", "1", "--sweep-draws", "1",
+                         "--json", timeout=3600)
     assert out.returncode == 0, out.stderr
     summary = json.loads((tmp_path / "report" / "summary.json").read_text())
     assert json.loads(out.stdout) == summary  # --json prints what the report keeps
@@ -64,8 +63,7 @@ def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_pat
     assert (tmp_path / "report" / "uwb_sensitivity.png").read_bytes()[:4] == b"\x89PNG"
     assert "| A1 |" in (tmp_path / "report" / "uwb.md").read_text()
     # the beacons are written back into a copy of the model, and inspect lists them with their rooms
-    listed = subprocess.run([sys.executable, "-m", "bimnav", "inspect", str(tmp_path / "report" / "with_assets.ifc"),
-                             "--json"], capture_output=True, text=True, timeout=300)
+    listed = bimnav_process("inspect", tmp_path / "report" / "with_assets.ifc", "--json")
     assert listed.returncode == 0, listed.stderr
     report = json.loads(listed.stdout)
     rooms = {s["id"]: s["long_name"] for s in report["spaces"]}

@@ -6,7 +6,6 @@ terminal raw."""
 from __future__ import annotations
 
 import subprocess
-import sys
 import unicodedata
 from pathlib import Path
 
@@ -18,7 +17,7 @@ from test_gui import drawn_texts, opened
 
 from bimnav.app.route_report import route_text
 from bimnav.app.text import shown
-from conftest import ROOT, running_server
+from conftest import ROOT, bimnav_process, running_server
 
 SCRIPT = '<script>window.pwned = 1</script><img src=x onerror="window.pwned = 2">'  # B-101, was CORRIDOR EST
 ANSI = "\x1b[2J\x1b[31mHALL\x1b]0;owned\x07\r\x08 CENTRAL\x1b[0m"  # B-104: clears, recolours, retitles, rewinds
@@ -61,8 +60,7 @@ def _raw_on_a_terminal(text: str) -> list[str]:
 
 
 def _bimnav(*args) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "bimnav", *map(str, args)], capture_output=True, text=True,
-                          encoding="utf-8", timeout=300, cwd=ROOT)
+    return bimnav_process(*args, encoding="utf-8", cwd=ROOT)
 
 
 def test_the_escaping_helper_shows_every_control_format_and_separator_character_and_cuts_long_names():

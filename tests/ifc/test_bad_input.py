@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import ifcopenshell.api.aggregate
 import ifcopenshell.api.context
 import ifcopenshell.api.project
@@ -15,12 +12,11 @@ import pytest
 
 from bimnav.errors import IfcFileError, UnsupportedSchemaError
 from bimnav.ifc import load_building
-from conftest import shared_ifc
+from conftest import bimnav_process, shared_ifc
 
 
 def _inspect(path):
-    return subprocess.run([sys.executable, "-m", "bimnav", "inspect", str(path), "--json"],
-                          capture_output=True, text=True, timeout=120)
+    return bimnav_process("inspect", path, "--json", timeout=120)
 
 
 def _broken_files(tmp_path):

@@ -9,8 +9,6 @@ crossing themselves, doors taken out of their walls.
 from __future__ import annotations
 
 import re
-import subprocess
-import sys
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -18,7 +16,7 @@ from hypothesis import strategies as st
 
 from bimnav.errors import BimnavError
 from bimnav.ifc import load_building
-from conftest import shared_ifc
+from conftest import bimnav_process, shared_ifc
 
 SOURCES = ("3rooms_Heater_AirTerminal_Table_with_SB.ifc", "ExampleHOM.ifc")
 TRAILER = b"ENDSEC;\nEND-ISO-10303-21;\n"
@@ -94,8 +92,7 @@ def test_a_file_cut_and_closed_again_is_refused_as_cut(tmp_path):
     cut = data[: data.index(b"\n", len(data) // 3) + 1] + TRAILER
     path = tmp_path / "cut.ifc"
     path.write_bytes(cut)
-    out = subprocess.run([sys.executable, "-m", "bimnav", "inspect", str(path)], capture_output=True, text=True,
-                         timeout=120)
+    out = bimnav_process("inspect", path, timeout=120)
     assert out.returncode == 2 and out.stdout == ""
     assert "cut short or corrupted" in out.stderr and "Traceback" not in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1

@@ -220,7 +220,8 @@ def _bin_table_size(count):
 
 @njit(cache=True)
 def _bin_key(x, y, yaw):
-    """A particle's KLD histogram bin (0.5 m × 0.5 m × 10°), keyed as ``particle_filter._bin_keys``."""
+    """A particle's KLD histogram bin (0.5 m × 0.5 m × 10°) as one integer (the tests' numpy
+    ``_bin_keys`` is the reference)."""
     bx = np.int64(math.floor(x / 0.5))
     by = np.int64(math.floor(y / 0.5))
     bt = np.int64(math.floor(yaw / math.radians(10)))
@@ -417,7 +418,7 @@ def fused_update(particles, weights, field, pz_table, res, ox, oy, ranges, angle
 def ekf_predict(state, covariance, dt, q):
     """The motion model's step: the new state and ``F P Fᵀ + diag(q)``, F the identity but for the
     pose's dependence on heading and speed and the heading's on the yaw rate (the sparse product:
-    the same sums as the dense one, less its multiplications by 0 and 1)."""
+    the dense one's terms, less those by 0 and 1; the same to rounding, BLAS summing in its own order)."""
     x, y, yaw, v, w = state[0], state[1], state[2], state[3], state[4]
     out = state.copy()
     out[0] = x + v * math.cos(yaw) * dt

@@ -4,9 +4,6 @@ that bcf-client reads back, and the GUI links to it."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import httpx
 import pytest
 
@@ -16,6 +13,7 @@ from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import Site
 from bimnav.navigation.deviation import DOOR_BLOCKED
 from bimnav.sim._raycast import FREE, WALL
+from conftest import bimnav_process
 
 bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
 
@@ -54,8 +52,7 @@ def test_the_server_plans_on_the_design_drives_as_built_and_hands_out_the_findin
                                             (["--world", "{demo}", "--robot", "ros2"], "does not go with --robot")])
 def test_serve_refuses_a_world_it_cannot_drive_in_with_one_line(demo_ifc, tmp_path, extra, message):
     extra = [a.replace("{demo}", str(demo_ifc)).replace("missing.ifc", str(tmp_path / "missing.ifc")) for a in extra]
-    out = subprocess.run([sys.executable, "-m", "bimnav", "serve", str(demo_ifc), "--port", "0", *extra],
-                         capture_output=True, text=True, timeout=120)
+    out = bimnav_process("serve", demo_ifc, "--port", "0", *extra, timeout=120)
     assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
 
