@@ -81,9 +81,9 @@ def twin_and_operator(demo_ifc, domain: int):
         port = probe.getsockname()[1]
     twin = Process(["twin", str(demo_ifc), "--ros2"], env)
     operator = None
-    try:
-        twin.json_line("ready", START_DEADLINE_S)
+    try:  # both start at once (some 5 s each): the operator side waits for a silent robot to speak
         operator = Process(["serve", str(demo_ifc), "--robot", "ros2", "--port", str(port)], env)
+        twin.json_line("ready", START_DEADLINE_S)
         base = f"http://127.0.0.1:{port}"
         until(lambda: _answers(base) and not state(base)["link"]["silent"], "operator server hearing the twin",
               START_DEADLINE_S)
