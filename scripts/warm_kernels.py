@@ -15,9 +15,11 @@ from pathlib import Path
 import numpy as np
 
 from bimnav.app.simulate import SimulationRequest, simulate
-from bimnav.grid import GridFrame, astar, mark_seen, simplify_path
+from bimnav.geometry.messages import LaserScan
+from bimnav.grid import GridFrame, astar, build_occupancy_grid, mark_seen, simplify_path
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
+from bimnav.localization import ParticleFilter
 from bimnav.navigation import Localization, Mode, rough_position
 from bimnav.semantic import Hypergraph, b_tree_edges, shortest_b_tree
 from bimnav.uwb import fit_all
@@ -28,6 +30,12 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         building = load_building(write_demo_building(Path(folder) / "demo.ifc"))
         as_built = load_building(write_demo_building(Path(folder) / "as-built.ifc", as_built=True))
+    # the particle filter's step-by-step reference path and its uniform cloud (the missions run the
+    # fused update from a known start)
+    step_by_step = ParticleFilter(build_occupancy_grid(building), fused=False)
+    step_by_step.initialize_global(500)
+    angles = np.linspace(-np.pi, np.pi, 60, endpoint=False)
+    step_by_step.correct(LaserScan(0.0, angles, np.full(60, 3.0), 0.1, 30.0), force=True)
     # a mission on the bridge (sim, the cascade's planners, the follower, coverage, the filter) and
     # one in the basic mode on the truth, in the as-built world (findings)
     simulate(building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR NORD", max_time_s=20.0))
