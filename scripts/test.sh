@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The whole test suite: set up (with test dependencies), lint (ruff) and type-check (mypy), then run
 # pytest (tests/ and the docstring examples of src/bimnav).
-#   bash scripts/test.sh                 everything: the tests that run in real time or against the wall
-#                                        clock (marked serial: DDS, the control rate) alone,
-#                                        after the rest in parallel (pytest-xdist, one worker per core)
+#   bash scripts/test.sh                 everything: the rest in parallel (pytest-xdist, one worker per
+#                                        core) and beside it, in one process of its own, the tests that
+#                                        run in real time or against the wall clock (marked serial: DDS,
+#                                        the control rate), which the workers yield the processor to
 #   bash scripts/test.sh -m "not slow"   pytest's own arguments: one process, as given (here without the
 #                                        end-to-end tests: missions, experiments, browser, DDS)
 set -euo pipefail
@@ -27,6 +28,14 @@ status=0
 .venv/bin/mypy || status=$?
 wait "$warm"
 [ "$status" -eq 0 ] || exit "$status"
-.venv/bin/python -m pytest -m "not serial" --numprocesses=auto --maxprocesses=4 --maxschedchunk=2 --durations=20 || status=$?
-.venv/bin/python -m pytest -m serial --durations=10 || status=$?
+# the tests marked serial run in real time (DDS, the control rate) and use about a third of a core: they
+# run beside the rest, whose workers (one per core) yield the processor to them (nice 19); their report
+# follows the parallel part's
+serial_log="$(mktemp -t bimnav-serial-XXXXXX.log)"
+.venv/bin/python -m pytest -m serial --durations=10 >"$serial_log" 2>&1 &
+serial=$!
+trap 'kill "$serial" 2>/dev/null || true; rm -rf "$BIMNAV_CACHE_DIR" "$serial_log"' EXIT
+nice -n 19 .venv/bin/python -m pytest -m "not serial" --numprocesses=auto --maxprocesses=4 --maxschedchunk=2 --durations=20 || status=$?
+wait "$serial" || status=$?
+cat "$serial_log"
 exit "$status"
