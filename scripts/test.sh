@@ -9,6 +9,9 @@
 #                                        end-to-end tests: missions, experiments, browser, DDS)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Python's bytecode kept in __pycache__ (ignored by git): where the environment turns that off, every test
+# worker and every command the tests start would compile bimnav's modules and the tests' afresh
+unset PYTHONDONTWRITEBYTECODE
 bash scripts/setup.sh test
 .venv/bin/ruff check src tests benchmarks scripts
 if [ "$#" -gt 0 ]; then
