@@ -4,6 +4,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import pytest
 
@@ -116,6 +118,22 @@ def test_the_localization_choices_are_the_twins():
     from bimnav.navigation import Localization
 
     assert cli.LOCALIZATION == tuple(m.value for m in Localization)
+
+
+def test_the_weight_terms_are_the_planner_s():
+    from bimnav.app import cli_parser
+    from bimnav.semantic.weights import TERMS
+
+    assert cli_parser.WEIGHT_TERMS == TERMS
+
+
+def test_parsing_the_command_line_imports_no_numerics():
+    """``bimnav --help`` (and a wrong option) answers before numpy, numba or IfcOpenShell load."""
+    code = ("import sys, bimnav.app.cli; bimnav.app.cli.build_parser(); "
+            "print(sorted({m.split('.')[0] for m in sys.modules} & {'numpy', 'numba', 'scipy', 'ifcopenshell'}))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
 
 
 def test_a_robot_profile_changes_which_doors_the_route_may_take(demo_ifc, tmp_path):

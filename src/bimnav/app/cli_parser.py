@@ -11,7 +11,6 @@ import math
 from pathlib import Path
 
 from bimnav._version import __version__
-from bimnav.semantic.weights import TERMS
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -99,7 +98,7 @@ def _planning_commands(commands) -> None:
     _storey_options(plan)
     _robot_option(plan)
     plan.add_argument("--weight", action="append", default=[], metavar="TERM=VALUE",
-                      help=f"set a planner weight; terms: {', '.join(TERMS)} (repeatable)")
+                      help=f"set a planner weight; terms: {', '.join(WEIGHT_TERMS)} (repeatable)")
     plan.add_argument("--return", dest="round_trip", action="store_true",
                       help="plan the way back too, preferring rooms the way there did not scan")
     plan.add_argument("--json", action="store_true", help="print JSON")
@@ -369,6 +368,10 @@ def _ros2_options(parser: argparse.ArgumentParser) -> None:
 ROBOTS = ("twin", "ros2", "nav2")
 DISTROS = ("humble", "jazzy", "kilted")
 
+
+# bimnav.semantic.weights.TERMS, written out so that parsing arguments imports no numerics (bimnav.semantic
+# brings in numba; a test checks that the two agree)
+WEIGHT_TERMS = ("distance", "door", "material", "area", "scan_age", "hazard")
 
 # bimnav.navigation.Localization's values, written out so that parsing arguments imports no numerics
 # (a test checks that the two agree)
