@@ -64,3 +64,59 @@ def test_the_rough_costs_kernel_gives_the_numpy_costs_to_the_bit():
         keep = max(1, 2 * n // 3)
         expected = misfit[:, :keep].mean(axis=1)
         assert np.array_equal(_kernels.rough_costs(candidates, positions[:, :2].copy(), horizontal, keep), expected)
+
+
+def test_the_pruned_coarse_search_finds_what_pricing_every_candidate_finds():
+    """``rough_search`` prices only the candidates that may be the best or within the slack of it: the
+    same best candidate, the same rivals, each at its cost to the bit, against :func:`rough_costs` over
+    every candidate — on lattices like a floor's free cells and on scattered points, ranges heard along a
+    line (a whole arc fits) and round a turn, with NLOS ranges among them."""
+    from bimnav.navigation import _kernels
+    from bimnav.navigation.survey import AMBIGUITY_M
+
+    pruned_share = []
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        if seed % 2:
+            candidates = rng.uniform(-10, 10, (int(rng.integers(1, 3000)), 2))
+        else:
+            lattice = np.stack(np.meshgrid(np.arange(-10, 10, 0.25), np.arange(-8, 8, 0.25)), -1).reshape(-1, 2)
+            candidates = lattice[rng.random(len(lattice)) < 0.7]
+        n = int(rng.integers(1, 300))
+        if seed % 3 == 0:  # along a straight stretch
+            xy = np.column_stack([np.linspace(-2, 2, n), np.full(n, rng.uniform(-3, 3))])
+        else:
+            xy = rng.uniform(-6, 6, (n, 2))
+        beacon = rng.uniform(-8, 8, 2)
+        horizontal = np.linalg.norm(xy - beacon, axis=1) + rng.normal(0, 0.05, n)
+        horizontal[rng.random(n) < 0.2] += rng.uniform(0.5, 3.0)
+        keep = max(1, 2 * n // 3)
+        every = _kernels.rough_costs(candidates, xy, horizontal, keep)
+        found = _kernels.rough_search(candidates, xy, horizontal, keep, AMBIGUITY_M, 1.0)
+        assert np.argmin(found) == np.argmin(every)
+        assert np.array_equal(found <= found.min() + AMBIGUITY_M, every <= every.min() + AMBIGUITY_M)
+        priced = np.isfinite(found)
+        assert np.array_equal(found[priced], every[priced])
+        assert (every[~priced] > every.min() + AMBIGUITY_M).all()
+        pruned_share.append(1 - priced.mean())
+    assert np.median(pruned_share) > 0.5  # it does prune
+
+
+def test_a_long_drive_s_ranges_are_weighed_spread_over_it():
+    """After thousands of ranges the coarse search weighs ROUGH_RANGES of them spread over the whole
+    drive: a long straight stretch and then a turn pins the beacon (the turn's ranges are among them),
+    as the drive's first ranges alone, all on the line, would not."""
+    from bimnav.navigation.survey import COMPACT_M, ROUGH_RANGES
+
+    beacon = np.array([3.0, 2.0])
+    candidates = np.stack(np.meshgrid(np.arange(-8, 8.01, 0.25), np.arange(-8, 8.01, 0.25)), -1).reshape(-1, 2)
+    line = np.column_stack([np.linspace(-4, 1, 2500), np.zeros(2500), np.full(2500, 0.78)])
+    turn = np.column_stack([np.ones(2500), np.linspace(0, 3, 2500), np.full(2500, 0.78)])
+    drive = np.vstack([line, turn])
+    ranges = np.linalg.norm(drive[:, :2] - beacon, axis=1)
+    assert len(ranges) > ROUGH_RANGES
+    best, spread = rough_position(drive, ranges, anchor_z=0.78, candidates=candidates)
+    assert spread < COMPACT_M and math.dist(best, beacon) < 0.3
+    _, first_spread = rough_position(drive[:ROUGH_RANGES], ranges[:ROUGH_RANGES], anchor_z=0.78,
+                                     candidates=candidates)
+    assert first_spread > COMPACT_M  # the line alone leaves it open

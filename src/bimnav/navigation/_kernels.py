@@ -102,19 +102,86 @@ def footprint_touches(ranges, angles, v, w, near_m, half_l, half_w, horizon_s, s
 
 
 @njit(cache=True)
+def _rough_cost(cx, cy, xy, horizontal, keep, row):
+    """One candidate's cost (see :func:`rough_costs`); ``row`` is scratch of ``len(xy)``."""
+    for j in range(xy.shape[0]):
+        dx, dy = cx - xy[j, 0], cy - xy[j, 1]
+        row[j] = abs(math.sqrt(dx * dx + dy * dy) - horizontal[j])
+    row.sort()
+    return pairwise_sum(row[:keep]) / keep
+
+
+@njit(cache=True)
 def rough_costs(candidates, xy, horizontal, keep):
     """``survey.rough_position``'s cost of each candidate: the mean of the ``keep`` smallest misfits
     ``| |candidate − xy_j| − horizontal_j |`` over the ranges heard (sorted, then numpy's pairwise
     sum over the first ``keep``, divided by ``keep``: ``np.sort(...)[:, :keep].mean(axis=1)``), with no
-    candidates × ranges arrays made."""
-    n, m = candidates.shape[0], xy.shape[0]
+    candidates × ranges arrays made. Every candidate: the reference of :func:`rough_search`."""
+    n = candidates.shape[0]
     out = np.empty(n)
-    row = np.empty(m)
+    row = np.empty(xy.shape[0])
     for i in range(n):
-        cx, cy = candidates[i, 0], candidates[i, 1]
-        for j in range(m):
-            dx, dy = cx - xy[j, 0], cy - xy[j, 1]
-            row[j] = abs(math.sqrt(dx * dx + dy * dy) - horizontal[j])
-        row.sort()
-        out[i] = pairwise_sum(row[:keep]) / keep
+        out[i] = _rough_cost(candidates[i, 0], candidates[i, 1], xy, horizontal, keep, row)
+    return out
+
+
+@njit(cache=True)
+def rough_search(candidates, xy, horizontal, keep, slack, block_m):
+    """:func:`rough_costs` of the candidates that may be the cheapest or within ``slack`` of it, ``inf``
+    for the others: the same argmin and the same candidates within ``slack`` of the least cost, each
+    of those with the same cost to the bit, for a fraction of the work on a whole floor.
+
+    Branch and bound over blocks of ``block_m``: moving a candidate by ``d`` moves each misfit, and
+    so the mean of the smallest ``keep``, by at most ``d`` (the triangle inequality); a block whose
+    representative (its member nearest the members' mean) costs ``c``, its members at most ``d``
+    from it, holds no member cheaper than ``c − d``. Blocks are opened cheapest bound first, and
+    none is once its bound exceeds the least cost found plus ``slack``."""
+    n = candidates.shape[0]
+    out = np.full(n, np.inf)
+    if n == 0:
+        return out
+    row = np.empty(xy.shape[0])
+    x0, y0 = candidates[:, 0].min(), candidates[:, 1].min()
+    span = int((candidates[:, 1].max() - y0) / block_m) + 1
+    keys = np.empty(n, np.int64)
+    for i in range(n):
+        keys[i] = int((candidates[i, 0] - x0) / block_m) * span + int((candidates[i, 1] - y0) / block_m)
+    order = np.argsort(keys, kind="mergesort")
+    starts = [0]
+    for k in range(1, n):
+        if keys[order[k]] != keys[order[k - 1]]:
+            starts.append(k)
+    starts.append(n)
+    blocks = len(starts) - 1
+    bound = np.empty(blocks)
+    best = np.inf
+    for b in range(blocks):
+        first, last = starts[b], starts[b + 1]
+        mx, my = 0.0, 0.0
+        for k in range(first, last):
+            mx += candidates[order[k], 0]
+            my += candidates[order[k], 1]
+        mx, my = mx / (last - first), my / (last - first)
+        rep, near = order[first], np.inf
+        for k in range(first, last):
+            i = order[k]
+            d = math.hypot(candidates[i, 0] - mx, candidates[i, 1] - my)
+            if d < near:
+                rep, near = i, d
+        reach = 0.0
+        for k in range(first, last):
+            i = order[k]
+            reach = max(reach, math.hypot(candidates[i, 0] - candidates[rep, 0], candidates[i, 1] - candidates[rep, 1]))
+        out[rep] = _rough_cost(candidates[rep, 0], candidates[rep, 1], xy, horizontal, keep, row)
+        best = min(best, out[rep])
+        bound[b] = out[rep] - reach
+    margin = 1e-9 * (1.0 + abs(best))  # rounding in the costs compared
+    for b in np.argsort(bound):
+        if bound[b] > best + slack + margin:
+            break
+        for k in range(starts[b], starts[b + 1]):
+            i = order[k]
+            if out[i] == np.inf:
+                out[i] = _rough_cost(candidates[i, 0], candidates[i, 1], xy, horizontal, keep, row)
+                best = min(best, out[i])
     return out

@@ -25,6 +25,8 @@ SurveyPhase = Literal["listening", "surveying", "done", "failed"]
 AMBIGUITY_M = 0.1  # candidates whose misfit is within this of the best are as good as it …
 COMPACT_M = 2.0  # … and while they spread further than this from it, the rough position is not known yet
 STANDING_M = 1.0  # ranges heard from within this of one another come from one place: an arc
+SEARCH_BLOCK_M = 1.0  # the coarse search's blocks of candidates, priced by one of them first
+ROUGH_RANGES = 600  # the most ranges the coarse search weighs (a minute of them, heard at 10 Hz)
 
 
 def rough_position(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float,
@@ -33,11 +35,17 @@ def rough_position(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float
     a coarse search that needs no geometry, only to be near — and how far from it the candidates
     that explain them about as well spread (ranges heard along a straight stretch fit a whole arc).
     Each candidate is judged on the two thirds of the ranges it explains best: the others may have gone
-    through walls (NLOS, too long)."""
+    through walls (NLOS, too long). Of more than ``ROUGH_RANGES`` ranges (a long drive heard at 10 Hz),
+    that many spread evenly over them are taken, so that a look costs the same after an hour."""
+    if len(ranges) > ROUGH_RANGES:
+        taken = np.linspace(0, len(ranges) - 1, ROUGH_RANGES).round().astype(int)
+        positions, ranges = positions[taken], ranges[taken]
     horizontal = np.sqrt(np.clip(ranges ** 2 - (anchor_z - positions[:, 2]) ** 2, 0, None))
-    cost = _kernels.rough_costs(np.ascontiguousarray(candidates, dtype=float),
-                                np.ascontiguousarray(positions[:, :2], dtype=float), horizontal,
-                                max(1, 2 * len(ranges) // 3))
+    # the candidates that cannot be the best nor within AMBIGUITY_M of it are not priced (inf): on a
+    # whole floor, most of them, which keeps the look short in the control loop that makes it
+    cost = _kernels.rough_search(np.ascontiguousarray(candidates, dtype=float),
+                                 np.ascontiguousarray(positions[:, :2], dtype=float), horizontal,
+                                 max(1, 2 * len(ranges) // 3), AMBIGUITY_M, SEARCH_BLOCK_M)
     best = candidates[int(np.argmin(cost))]
     rivals = candidates[cost <= cost.min() + AMBIGUITY_M]
     return best, float(np.linalg.norm(rivals - best, axis=1).max())
