@@ -143,10 +143,10 @@ class BeaconSurvey:
                                                           within_m=2 * self.far_radius_m + 3.0)
         free = np.argwhere(~planning.blocked[::5, ::5]) * 5
         points = planning.frame.to_world(free)
-        room = self.runtime.room_at(*centre)
+        rooms = self.runtime.rooms  # on the planning grid's frame: the room of each free cell looked up
+        room = rooms.index_at(*centre)
         if room is not None:
-            inside = np.array([self.runtime.room_at(x, y) is room for x, y in points])
-            points = points[inside]
+            points = points[rooms.of[free[:, 0], free[:, 1]] == room]
         offsets = points - centre
         distance = np.linalg.norm(offsets, axis=1)
         ring = (distance >= 0.6 * self.radius_m) & (distance <= 1.2 * self.far_radius_m)
