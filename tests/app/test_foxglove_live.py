@@ -221,6 +221,30 @@ class Recorded:
         return lambda time_s, *args: self.calls.append((name, time_s if name != "scan" else time_s.time_s))
 
 
+def test_clients_that_unsubscribe_and_leave_leave_no_error_in_the_server_s_log(caplog):
+    """The server calls its listener on every event (an unsubscribe, a disconnect): none may fail."""
+    with FoxgloveLive(0) as live:
+        live.map(3.0, tiny_grid())
+
+        async def mapped(*, then_unsubscribe: bool) -> None:
+            client = await connect(live)
+            async with client.ws:
+                await client.subscribe("/map")
+                await client.until(lambda: client.received["/map"], "map")
+                if then_unsubscribe:
+                    await client.ws.send(json.dumps({"op": "unsubscribe", "subscriptionIds": [1]}))
+
+        async def session():
+            await mapped(then_unsubscribe=True)
+            await mapped(then_unsubscribe=False)  # leaves subscribed
+            # a third client's latched map comes after the server has handled the others' leaving
+            await mapped(then_unsubscribe=False)
+
+        with caplog.at_level("WARNING"):
+            asyncio.run(session())
+    assert [r.getMessage() for r in caplog.records if r.name.startswith("foxglove")] == []
+
+
 def test_the_feed_sends_the_pose_at_its_rate_and_the_rest_when_it_changes():
     now = [0.0]
     live = Recorded()
@@ -265,14 +289,15 @@ def test_the_mission_hook_shows_a_running_mission(demo_building):
                 mission = threading.Thread(target=runtime.run, kwargs={"max_time_s": 3.0, "on_tick": hook})
                 mission.start()
                 await asyncio.to_thread(mission.join, DEADLINE_S)
-                hook(runtime)  # the pose where the run left the robot (past the rate's period)
                 final = runtime.poses.pose()
 
                 def final_pose_heard():
                     poses = client.received["/robot/pose"]
                     return poses and (poses[-1].pose.position.x, poses[-1].pose.position.y) == (final.x_m, final.y_m)
 
-                await client.until(final_pose_heard, "final pose")
+                # the hook called again, as a session's next ticks call it: the pose where the run left the
+                # robot goes out once the rate's period since the last pose sent has passed
+                await client.until(final_pose_heard, "final pose", poke=lambda: hook(runtime))
                 return client
 
         client = asyncio.run(session())

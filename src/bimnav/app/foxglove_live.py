@@ -115,7 +115,7 @@ class FoxgloveLive:
         self._latched = {self._map.id(): self._map, self._plan.id(): self._plan, self._beacons.id(): self._beacons}
         self._closed = False
         self._server = foxglove.start_server(name=name, host=host, port=port, context=self._context,
-                                             server_listener=_Relatch(self))
+                                             server_listener=_relatch(self))
 
     def __enter__(self) -> FoxgloveLive:
         return self
@@ -215,14 +215,17 @@ class FoxgloveLive:
             self._log(channel, message)
 
 
-class _Relatch:
-    """The server listener (foxglove.websocket.ServerListener) that resends latched channels."""
+def _relatch(live: FoxgloveLive) -> Any:
+    """The server listener that resends the latched channels to each new subscriber. The server calls
+    every method of ``foxglove.websocket.ServerListener`` (an unsubscribe, a client's disconnect, …):
+    the others are that class's own, which do nothing."""
+    from foxglove.websocket import ServerListener
 
-    def __init__(self, live: FoxgloveLive) -> None:
-        self._live = live
+    class Relatch(ServerListener):
+        def on_subscribe(self, client: Any, channel: Any) -> None:
+            live._relatch(channel.id)
 
-    def on_subscribe(self, client: Any, channel: Any) -> None:
-        self._live._relatch(channel.id)
+    return Relatch()
 
 
 class LiveFeed:
