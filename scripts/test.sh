@@ -23,13 +23,16 @@ fi
 BIMNAV_CACHE_DIR="$(mktemp -d -t bimnav-test-cache-XXXXXX)"
 export BIMNAV_CACHE_DIR
 trap 'rm -rf "$BIMNAV_CACHE_DIR"' EXIT
-# numba's kernels compiled into their caches beside mypy (a core each): on a fresh checkout every test
-# worker, and each of the first command-line runs the tests start, would compile them at once
-.venv/bin/python scripts/warm_kernels.py &
-warm=$!
+# numba's kernels compiled into their caches, in two halves at once beside mypy: on a fresh checkout every
+# test worker, and each of the first command-line runs the tests start, would compile them at once
+.venv/bin/python scripts/warm_kernels.py missions &
+warm_missions=$!
+.venv/bin/python scripts/warm_kernels.py rest &
+warm_rest=$!
 status=0
 .venv/bin/mypy || status=$?
-wait "$warm"
+wait "$warm_missions" || status=$?
+wait "$warm_rest" || status=$?
 [ "$status" -eq 0 ] || exit "$status"
 # the tests marked serial run in real time (DDS, the control rate) and use about a third of a core: they
 # run beside the rest, whose workers (one per core) yield the processor to them (nice 19); their report

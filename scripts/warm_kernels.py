@@ -3,11 +3,16 @@
 first command-line runs the tests start in subprocesses, would otherwise compile the same kernels
 at the same time, some 30 s of processor time each.
 
-    .venv/bin/python scripts/warm_kernels.py
+    .venv/bin/python scripts/warm_kernels.py            all of them
+    .venv/bin/python scripts/warm_kernels.py missions   those a mission runs (the bridge, the simulator, ...)
+    .venv/bin/python scripts/warm_kernels.py rest       the others (SBT, jump point search, the UWB fit, ...)
+
+scripts/test.sh runs the two halves at once, beside mypy: some 20 s of compiling each on a fresh checkout.
 """
 
 from __future__ import annotations
 
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -25,8 +30,16 @@ from bimnav.semantic import Hypergraph, b_tree_edges, shortest_b_tree
 from bimnav.uwb import fit_all
 
 
-def main() -> None:
+def main(part: str = "all") -> None:
     started = time.perf_counter()
+    if part in ("all", "missions"):
+        missions()
+    if part in ("all", "rest"):
+        rest()
+    print(f"numba's kernels ({part}) compiled or loaded in {time.perf_counter() - started:.0f} s")
+
+
+def missions() -> None:
     with tempfile.TemporaryDirectory() as folder:
         building = load_building(write_demo_building(Path(folder) / "demo.ifc"))
         as_built = load_building(write_demo_building(Path(folder) / "as-built.ifc", as_built=True))
@@ -41,8 +54,11 @@ def main() -> None:
     simulate(building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR NORD", max_time_s=20.0))
     simulate(building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR NORD", mode=Mode.BASIC, max_time_s=20.0,
                                          localization=Localization.TRUTH, world=as_built))
-    # what the missions do not reach: a whole SBT, jump point search on a uniform grid, the path's
-    # shortcuts, coverage without rooms, a UWB fit (Trust Region Reflective) and the survey's coarse search
+
+
+def rest() -> None:
+    """What the missions do not reach: a whole SBT, jump point search on a uniform grid, the path's
+    shortcuts, coverage without rooms, a UWB fit (Trust Region Reflective) and the survey's coarse search."""
     graph = Hypergraph()
     graph.add_hyperedge({"a"}, "b", weight=1.0)
     graph.add_hyperedge({"a", "b"}, "c", weight=2.0)
@@ -57,8 +73,9 @@ def main() -> None:
     ranges = np.linalg.norm(tags - [4.0, 1.5, 1.2], axis=1) + 0.2
     fit_all(tags, ranges, anchor_z=1.2, bias_m=None)
     rough_position(tags, ranges, anchor_z=1.2, candidates=tags[:, :2].copy())
-    print(f"numba's kernels compiled or loaded in {time.perf_counter() - started:.0f} s")
 
 
 if __name__ == "__main__":
-    main()
+    if len(sys.argv) > 2 or (len(sys.argv) == 2 and sys.argv[1] not in ("all", "missions", "rest")):
+        sys.exit("usage: warm_kernels.py [all|missions|rest]")
+    main(*sys.argv[1:])
