@@ -4,8 +4,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh test
-# halp (Gallo's SBT in pure Python) is a peer of the benchmarks only, not a test dependency
-.venv/bin/python -c "import halp" 2>/dev/null || .venv/bin/python -m pip install -q "halp==1.0.0"
+# halp (Gallo's SBT in pure Python) is a peer of the benchmarks only: installed beside .venv, which holds
+# exactly the test lock
+peers="build/bench-peers"
+[ -d "$peers/halp" ] || .venv/bin/python -m pip install -q --no-deps --target "$peers" "halp==1.0.0"
+export PYTHONPATH="$PWD/$peers${PYTHONPATH:+:$PYTHONPATH}"
 for bench in benchmarks/bench_*.py; do
     .venv/bin/python "$bench"
 done

@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
-# Make .venv with bimnav installed, from nothing, on Debian 12 / Python 3.11.
-# Usage: scripts/setup.sh [EXTRAS]   e.g. scripts/setup.sh test
+# Make .venv with bimnav installed, from nothing, on Debian 12 / Python 3.11: exactly the versions of a
+# lock in requirements/ (hashes checked), bimnav itself editable, nothing else.
+# Usage: scripts/setup.sh          bimnav alone (requirements/runtime.txt)
+#        scripts/setup.sh test     with the test extra (requirements/test.txt), and Debian's chromium
 set -euo pipefail
 cd "$(dirname "$0")/.."
 extras="${1:-}"
+case "$extras" in
+    "" | test) ;;
+    *) echo "usage: scripts/setup.sh [test]" >&2; exit 2 ;;
+esac
 
 if ! python3 -c 'import sys; assert sys.version_info >= (3, 11)' 2>/dev/null; then
     echo "bimnav needs Python 3.11 or newer as python3" >&2
@@ -31,9 +37,17 @@ if [ "$extras" = "test" ] && [ ! -x /usr/bin/chromium ]; then
         exit 1
     fi
 fi
-stamp=".venv/.bimnav-installed${extras:+-$extras}"
-if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
-    .venv/bin/python -m pip install -q --upgrade pip
-    .venv/bin/python -m pip install -q -e ".${extras:+[$extras]}"
-    touch "$stamp"
+# the lock installed last, with the sum of it and pyproject.toml: a test environment holds everything bimnav
+# alone needs, so the demo's set-up keeps it
+stamp=".venv/.bimnav-lock"
+lock_sum() { cat "requirements/$1.txt" pyproject.toml | sha256sum | cut -d" " -f1; }
+lock="${extras:-runtime}"
+have="$(cat "$stamp" 2>/dev/null || true)"
+if [ "$have" != "$lock $(lock_sum "$lock")" ] && { [ "$lock" = test ] || [ "$have" != "test $(lock_sum test)" ]; }; then
+    rm -f "$stamp"
+    .venv/bin/python -m pip install -q --require-hashes -r "requirements/$lock.txt"
+    .venv/bin/python -m pip install -q --no-deps --no-build-isolation -e .
+    .venv/bin/python scripts/lock.py prune "requirements/$lock.txt"
+    broken="$(.venv/bin/python -m pip check)" || { echo "$broken" >&2; exit 1; }
+    echo "$lock $(lock_sum "$lock")" >"$stamp"
 fi

@@ -12,6 +12,14 @@ class BimnavError(Exception):
     """Base class of every error bimnav raises on purpose."""
 
 
+class MissingExtraError(BimnavError):
+    """An optional package that a command needs is not installed; the message names the extra to install."""
+
+    def __init__(self, feature: str, package: str, extra: str) -> None:
+        super().__init__(f"{feature} needs {package}: pip install 'bimnav[{extra}]'")
+        self.extra = extra
+
+
 class IfcFileError(BimnavError):
     """An IFC file cannot be read: missing, not IFC, truncated or corrupted."""
 

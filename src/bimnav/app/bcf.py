@@ -23,7 +23,7 @@ from shapely import wkt
 
 from bimnav.app.bcf_snapshot import FIELD_OF_VIEW_DEG, camera_height_m, snapshot_png
 from bimnav.building import Building, Space
-from bimnav.errors import BimnavError
+from bimnav.errors import BimnavError, MissingExtraError
 from bimnav.navigation import Site
 from bimnav.navigation.deviation import Deviation
 
@@ -82,7 +82,7 @@ def write_bcf(path: str | Path, site: Site, findings: Sequence[Finding] | None =
         from bcf.v3.visinfo import VisualizationInfoHandler
         from xsdata.models.datatype import XmlDateTime
     except ImportError:
-        raise BimnavError("writing BCF needs IfcOpenShell's bcf-client: pip install 'bimnav[bcf]'") from None
+        raise MissingExtraError("writing BCF", "IfcOpenShell's bcf-client", "bcf") from None
     path = Path(path)
     created = datetime.datetime.now(datetime.UTC).replace(microsecond=0)
     building = site.building

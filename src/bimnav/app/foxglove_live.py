@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from bimnav.errors import BimnavError
+from bimnav.errors import MissingExtraError
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
 from bimnav.grid import OccupancyGrid
@@ -72,7 +72,7 @@ def _foxglove() -> Any:
         import foxglove.channels
         import foxglove.messages
     except ImportError as missing:
-        raise BimnavError("Foxglove live needs foxglove-sdk: pip install 'bimnav[foxglove]'") from missing
+        raise MissingExtraError("Foxglove live", "foxglove-sdk", "foxglove") from missing
     return foxglove
 
 

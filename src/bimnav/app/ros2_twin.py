@@ -43,6 +43,7 @@ def run_twin(building: Building, options: TwinOptions = TwinOptions(), *, robot:
         raise BimnavError(f"{start_name(start)} is on no storey: the twin drives on a storey's floor")
     simulator = simulated_robot(site, site.grid(storey_of(start)), start, seed=options.seed)
     stop = stop or threading.Event()
+    feed = _foxglove(options, site, simulator)  # before the wire: a missing extra stops it before it starts
     previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         with Node("bimnav_twin", options.namespace, domain_id=options.domain_id, distro=options.distro) as node:
@@ -54,7 +55,6 @@ def run_twin(building: Building, options: TwinOptions = TwinOptions(), *, robot:
                             "start_room": start_name(start), "start": {"x": round(truth.x_m, 3), "y": round(truth.y_m, 3),
                                                                  "yaw": round(truth.yaw_rad, 4)},
                             "odom": node.topic_name("odom"), "cmd_vel": node.topic_name("cmd_vel")}})
-            feed = _foxglove(options, site, simulator)
             while not stop.wait(0.1):
                 if not runner.is_alive():
                     raise BimnavError("the twin's loop ended unexpectedly")
@@ -63,9 +63,9 @@ def run_twin(building: Building, options: TwinOptions = TwinOptions(), *, robot:
             bridge.shutdown()
             runner.join(timeout=2)
             summary = bridge.summary()
-            if feed is not None:
-                feed.live.close()
     finally:
+        if feed is not None:
+            feed.live.close()
         for s, handler in previous.items():
             signal.signal(s, handler)
     _say({"summary": summary})

@@ -65,7 +65,7 @@ class TrialReport:
         out = asdict(self) | {"outcome": self.outcome.value, "rooms_visited": list(self.rooms_visited),
                               "storeys": list(self.storeys), "connectors": list(self.connectors)}
         for key, digits in (("sim_time_s", 2), ("wall_time_s", 3), ("distance_m", 2), ("explored_area_m2", 1)):
-            out[key] = round(out[key], digits)
+            out[key] = round(getattr(self, key), digits)
         return out
 
 

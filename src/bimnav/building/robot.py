@@ -18,6 +18,7 @@ import math
 import tomllib
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
+from typing import Any
 
 from bimnav.errors import BimnavError
 
@@ -109,8 +110,9 @@ def load_robot_profile(name_or_path: str | Path) -> RobotSpec:
     if unknown:
         raise BimnavError(f"{path}: unknown robot profile field(s) {', '.join(unknown)}; "
                           f"known: {', '.join(known)}")
-    values = {key: _field_value(path, key, value, getattr(JACKAL, key)) for key, value in data.items()}
-    return replace(JACKAL, **({"name": path.stem} | values))
+    values: dict[str, Any] = {"name": path.stem}  # a file without a name is named after itself
+    values.update((key, _field_value(path, key, value, getattr(JACKAL, key))) for key, value in data.items())
+    return replace(JACKAL, **values)
 
 
 def _field_value(path: Path, key: str, value, default):

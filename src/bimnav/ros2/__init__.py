@@ -15,9 +15,9 @@ docs/ros2.md lists the topics, types, QoS, frames and network settings.
 try:
     import cyclonedds  # noqa: F401
 except ImportError as missing:  # the extra is optional: say how to get it, as one line
-    from bimnav.errors import BimnavError
+    from bimnav.errors import MissingExtraError
 
-    raise BimnavError("bimnav's ROS 2 support needs Cyclone DDS: pip install 'bimnav[ros2]'") from missing
+    raise MissingExtraError("bimnav's ROS 2 support", "Cyclone DDS", "ros2") from missing
 
 from bimnav.ros2.node import Node, Publisher, Subscription
 

@@ -77,3 +77,16 @@ def test_the_snapshots_of_a_findings_download_are_drawn_with_the_control_loop_fr
         reply = httpx.get(f"{base}/api/findings.bcf", timeout=120)
     assert reply.status_code == 200
     assert free and all(free), free  # one snapshot per finding, none of them drawn holding the lock
+
+
+def test_without_bcf_client_the_findings_download_is_a_501_naming_the_extra(demo_building, monkeypatch):
+    import sys
+
+    from conftest import running_server
+
+    for name in [n for n in sys.modules if n == "bcf" or n.startswith("bcf.")] + ["bcf"]:
+        monkeypatch.setitem(sys.modules, name, None)  # import raises ImportError, as for a package not installed
+    with running_server(demo_building) as (base, _, _session):
+        reply = httpx.get(f"{base}/api/findings.bcf", timeout=120)
+        assert httpx.get(f"{base}/api/state", timeout=120).status_code == 200  # the server goes on
+    assert reply.status_code == 501 and "pip install 'bimnav[bcf]'" in reply.json()["detail"]

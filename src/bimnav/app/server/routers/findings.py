@@ -11,7 +11,7 @@ from fastapi.responses import Response
 
 from bimnav.app.server.dependencies import Session
 from bimnav.app.server.models import Deviations, DeviationView, NewElement, NewElements
-from bimnav.errors import BimnavError
+from bimnav.errors import MissingExtraError
 from bimnav.geometry.polygons import polygon_to_coords
 
 router = APIRouter(prefix="/api", tags=["findings"])
@@ -44,7 +44,7 @@ def findings_bcf(session: Session) -> Response:
     with tempfile.TemporaryDirectory(prefix="bimnav-bcf-") as folder:
         try:  # the site is read under the session's lock, the snapshots drawn with the robot driving on
             path = write_bcf(Path(folder) / "findings.bcf", session.site, lock=session.lock)
-        except BimnavError as exc:
+        except MissingExtraError as exc:
             raise HTTPException(501, str(exc)) from None
         content = path.read_bytes()
     return Response(content, media_type="application/octet-stream",
