@@ -150,21 +150,23 @@ def demo_building(demo_ifc):
 
 
 @contextlib.contextmanager
-def running_server(building, *, speedup: float = 4.0, site=None, backend=None):
+def running_server(building, *, speedup: float = 4.0, site=None, backend=None, policy=None):
     """``(base_url, token, session)`` of a real operator server on 127.0.0.1 for ``building`` (on ``site``,
-    by default a fresh one; with ``backend``, by default the twin in the building's own world)."""
+    by default a fresh one; with ``backend``, by default the twin in the building's own world; its gate
+    with ``policy``, by default loopback's with the token ``test-token``)."""
     import uvicorn
 
     from bimnav.app.server.api import create_app
+    from bimnav.app.server.listener import Listener
     from bimnav.app.server.session import OperatorSession
     from bimnav.navigation import Site
 
     session = OperatorSession(site or Site(building), speedup=speedup, backend=backend)
-    app = create_app(session, token="test-token")
+    app = create_app(session, token="test-token", policy=policy)
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
-    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
+    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", **Listener("127.0.0.1", port).uvicorn_options()))
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()
     deadline = time.monotonic() + 20
@@ -173,7 +175,7 @@ def running_server(building, *, speedup: float = 4.0, site=None, backend=None):
     assert server.started, "the server did not start"
     session.start()
     try:
-        yield f"http://127.0.0.1:{port}", "test-token", session
+        yield f"http://127.0.0.1:{port}", app.state.token, session
     finally:
         server.should_exit = True
         thread.join(timeout=5)

@@ -20,11 +20,14 @@ ARTIFACTS = ROOT / "test-artifacts"
 
 
 @contextlib.contextmanager
-def opened(server, *, dialogs=None):
+def opened(server, *, dialogs=None, bypass_csp=True):
     """The operator page of ``server`` in Chromium, loaded and live.
 
     The page must neither fail in its scripts nor open a dialog (``alert``…); the dialogs it
-    opens are dismissed and listed in ``dialogs``, when given.
+    opens are dismissed and listed in ``dialogs``, when given. Playwright's ``wait_for_function``
+    evaluates its text in the page, which the page's content security policy forbids: the tests that
+    use it open the page past the policy (``bypass_csp``), and
+    :func:`test_the_page_works_under_its_own_content_security_policy` opens it under it.
     """
     if not Path(CHROMIUM).exists():
         pytest.fail(f"{CHROMIUM} is missing: install Debian's chromium (scripts/setup.sh does, as root)")
@@ -32,14 +35,14 @@ def opened(server, *, dialogs=None):
 
     with sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        tab = browser.new_page(viewport={"width": 1280, "height": 800})
+        tab = browser.new_page(viewport={"width": 1280, "height": 800}, bypass_csp=bypass_csp)
         errors = []
         dialogs = [] if dialogs is None else dialogs
         tab.on("pageerror", lambda error: errors.append(str(error)))
         tab.on("dialog", lambda dialog: (dialogs.append(dialog.message), dialog.dismiss()))
         base, token, _ = server
         tab.goto(f"{base}/?token={token}")
-        tab.wait_for_function("document.body.dataset.missionState !== undefined", timeout=15000)
+        tab.wait_for_selector("body[data-mission-state]", state="attached", timeout=15000)  # live
         yield tab
         browser.close()
         assert not errors, f"the page's scripts failed: {errors}"
@@ -74,6 +77,28 @@ def _until(predicate, timeout=15.0):
             return True
         time.sleep(0.05)
     return False
+
+
+def test_the_page_works_under_its_own_content_security_policy(server):
+    """No eval here (the policy forbids it): what the page shows is read from the DOM, what the robot
+    does from the API."""
+    base, _, _ = server
+    with opened(server, bypass_csp=False) as tab:
+        violations = []
+        tab.on("console", lambda m: violations.append(m.text) if "Content Security Policy" in m.text else None)
+        assert "token=" not in tab.url  # taken out of the address bar (and the history) at once
+        tab.get_by_label("Destination").fill("CORRIDOR EST")
+        tab.get_by_role("button", name="Generate path").click()  # a control request: the token in its header
+        tab.locator("#route-rooms li").nth(1).wait_for()
+        assert tab.locator("#route-rooms li").last.inner_text() == "CORRIDOR EST"
+        assert len(httpx.get(f"{base}/api/path").json()["points"]) > 10
+        tab.reload()  # the tab keeps its token, though the address no longer holds it
+        tab.wait_for_selector("body[data-mission-state]", state="attached")
+        tab.get_by_role("button", name="Move Robot").click()
+        assert _until(lambda: _state(server)["robot"]["speed"] > 0.3)
+        tab.get_by_role("button", name="Stop").click()
+        tab.wait_for_selector("body[data-mission-state=CANCELED]", state="attached")
+    assert violations == []
 
 
 def test_semantic_mode_generate_move_stop(server, page):

@@ -22,6 +22,7 @@ from typing import Any
 from shapely import wkt
 
 from bimnav.app.bcf_snapshot import FIELD_OF_VIEW_DEG, camera_height_m, snapshot_png
+from bimnav.app.text import MAX_CHARS, shown, xml_text
 from bimnav.building import Building, Space
 from bimnav.errors import BimnavError, MissingExtraError
 from bimnav.navigation import Site
@@ -96,10 +97,11 @@ def write_bcf(path: str | Path, site: Site, findings: Sequence[Finding] | None =
         topic_statuses=mdl.ExtensionsTopicStatuses(topic_status=[TOPIC_STATUS]),
         topic_labels=mdl.ExtensionsTopicLabels(topic_label=[AUTHOR, *sorted(TOPIC_TYPES)]),
     )
-    bcf = BcfXml.create_new(project_name or building.name or "bimnav survey", extensions=extensions)
-    for finding in findings:
-        topic = bcf.add_topic(finding.title, finding.description, AUTHOR, topic_type=TOPIC_TYPES[finding.kind],
-                              topic_status=TOPIC_STATUS)
+    bcf = BcfXml.create_new(xml_text(project_name or building.name or "bimnav survey", max_chars=MAX_CHARS),
+                            extensions=extensions)
+    for finding in findings:  # their text is the model's and the site's: only what XML may hold
+        topic = bcf.add_topic(xml_text(finding.title, max_chars=4 * MAX_CHARS), xml_text(finding.description),
+                              AUTHOR, topic_type=TOPIC_TYPES[finding.kind], topic_status=TOPIC_STATUS)
         topic.topic.labels = mdl.TopicLabels(label=[AUTHOR, finding.kind])
         topic.topic.creation_date = XmlDateTime.from_datetime(created)
         grid = grids[finding.storey]
@@ -128,10 +130,10 @@ def write_bcf(path: str | Path, site: Site, findings: Sequence[Finding] | None =
 
 def deviation_finding(building: Building, deviation: Deviation) -> Finding:
     """The BCF finding of one deviation (also the survey report's)."""
-    names = {**{w.id: w.name for w in building.walls}, **{d.id: d.name for d in building.doors}}
+    names = {**{w.id: shown(w.name) for w in building.walls}, **{d.id: shown(d.name) for d in building.doors}}
     footprint = wkt.loads(deviation.footprint_wkt)
     spaces = [s for s in building.spaces if s.id in deviation.global_ids]
-    where = f" in {spaces[0].label}" if deviation.element is None and spaces else ""
+    where = f" in {shown(spaces[0].label)}" if deviation.element is None and spaces else ""
     what = f" {names.get(deviation.element, deviation.element)}" if deviation.element else ""
     evidence = deviation.evidence
     description = (f"{deviation.title}{what}{where} (confidence {deviation.confidence:.2f}): {deviation.summary}. "
@@ -151,7 +153,7 @@ def _element_finding(building: Building, element: dict) -> Finding:
     footprint = wkt.loads(element["footprint_wkt"])
     centre = footprint.centroid
     space = next((s for s in building.spaces_on(element["storey"]) if s.footprint.contains(centre)), None)
-    where = f" in {space.label}" if space is not None else ""
+    where = f" in {shown(space.label)}" if space is not None else ""
     x0, y0, x1, y1 = footprint.bounds
     description = (f"Something the model lacks stands{where} at x={centre.x:.2f} m, y={centre.y:.2f} m: the lidar "
                    f"returned from it in {element['scans']} scans, from {element['poses']} robot poses "
@@ -167,7 +169,7 @@ def _element_finding(building: Building, element: dict) -> Finding:
 def _asset_finding(building: Building, asset: dict) -> Finding:
     space = _space_or_none(building, asset["space"])
     storey = space.storey if space is not None else None
-    where = f" in {space.label}" if space is not None else ""
+    where = f" in {shown(space.label)}" if space is not None else ""
     ids = _ids_of(space)
     description = (f"Beacon {asset['id']} located{where} at x={asset['x']:.2f} m, y={asset['y']:.2f} m, "
                    f"z={asset['z']:.2f} m (standard deviation {asset['std_x']:.2f} m in x, {asset['std_y']:.2f} m "
@@ -177,13 +179,14 @@ def _asset_finding(building: Building, asset: dict) -> Finding:
 
 
 def _room_finding(building: Building, space: Space, kind: str) -> Finding:
+    label = shown(space.label)
     if kind == "hazard":
-        title = f"Construction zone: {space.label}"
-        description = (f"{space.label} is flagged as a construction zone (hazard) in the site state: the robot's "
+        title = f"Construction zone: {label}"
+        description = (f"{label} is flagged as a construction zone (hazard) in the site state: the robot's "
                        f"planner keeps out of it and its grid blocks it. Area {space.area_m2:.1f} m².")
     else:
-        title = f"Unscanned room: {space.label}"
-        description = (f"The robot's lidar has not covered {space.label} in this survey: the site state has no "
+        title = f"Unscanned room: {label}"
+        description = (f"The robot's lidar has not covered {label} in this survey: the site state has no "
                        f"scan of it. Area {space.area_m2:.1f} m².")
     x, y = space.interior_point
     x0, y0, x1, y1 = space.footprint.bounds

@@ -16,6 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
 
+from bimnav.app.text import plot_text  # noqa: E402
 from bimnav.building import Building  # noqa: E402
 from bimnav.geometry.polygons import polygon_parts  # noqa: E402
 from bimnav.grid import OccupancyGrid  # noqa: E402
@@ -63,7 +64,8 @@ def snapshot_png(building: Building, grid: OccupancyGrid, centre_xy: tuple[float
                                       linewidth=2.5 if space.id in marked else 0.8))
         x, y = space.interior_point
         if abs(x - cx) < half_width_m and abs(y - cy) < half_width_m:
-            ax.text(x, y, space.label, ha="center", va="center", fontsize=7, color="navy", clip_on=True)
+            ax.text(x, y, plot_text(space.label, max_chars=40), ha="center", va="center", fontsize=7, color="navy",
+                    clip_on=True)
     if cross:
         ax.plot([cx], [cy], marker="x", markersize=12, markeredgewidth=3, color="red")
     ax.set_xlim(cx - half_width_m, cx + half_width_m)

@@ -96,33 +96,46 @@ def _demo(args: argparse.Namespace) -> int:
     from bimnav.ifc import load_building
     from bimnav.ifc.demo import write_demo_building
 
+    start = None if args.json else _server_start(args)
     with tempfile.TemporaryDirectory(prefix="bimnav-demo-") as folder:
         building = load_building(write_demo_building(Path(folder) / "bimnav-demo.ifc", upper_floor=args.upper_floor))
-        if args.json:
+        if start is None:
             _print_building(building, True)
             return 0
-        _serve_building(building, args)
+        _serve_building(building, args, start)
     return 0
 
 
 def _serve(args: argparse.Namespace) -> int:
     from bimnav.ifc import load_building
 
+    start = _server_start(args)
     building = _load(args)
     world = load_building(args.world) if getattr(args, "world", None) is not None else None
     if world is not None and args.robot != "twin":
         raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {args.robot}")
-    _serve_building(building, args, world)
+    _serve_building(building, args, start, world)
     return 0
 
 
-def _serve_building(building, args: argparse.Namespace, world=None) -> None:
+def _server_start(args: argparse.Namespace):
+    """Where the server listens and its token, checked before a model is read."""
+    from bimnav.app.server.listener import Listener
+    from bimnav.app.server.serve import session_token
+
+    listener = Listener(args.host, args.port, tls_cert=args.tls_cert, tls_key=args.tls_key,
+                        allowed_hosts=tuple(args.allowed_host))
+    return listener, session_token()
+
+
+def _serve_building(building, args: argparse.Namespace, start, world=None) -> None:
     from bimnav.app.robots import Ros2Options
     from bimnav.app.server.serve import serve
 
+    listener, token = start
     ros2 = Ros2Options(namespace=args.namespace, distro=args.distro, remaps=tuple(args.topic),
                        cmd_vel_stamped=args.cmd_vel_stamped, wait_s=5.0)
-    serve(building, host=args.host, port=args.port, state=args.state, localization=args.localization,
+    serve(building, listener=listener, token=token, state=args.state, localization=args.localization,
           uwb_bias_m=args.uwb_bias, robot=_robot(args), backend=args.robot, ros2=ros2, foxglove_port=args.foxglove,
           out_of_service=getattr(args, "out_of_service", ()), allow_handover=getattr(args, "allow_handover", False),
           world=world)

@@ -335,8 +335,15 @@ def _foxglove_option(parser: argparse.ArgumentParser) -> None:
 
 
 def _server_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    parser.add_argument("--host", default="127.0.0.1",
+                        help="address to listen on (default 127.0.0.1, this machine only); any other is reachable from "
+                             "the network, and viewing needs the token too (docs/security.md)")
     parser.add_argument("--port", type=int, default=8765)
+    parser.add_argument("--tls-cert", type=Path, metavar="CERT.pem", help="serve HTTPS with this certificate (PEM)")
+    parser.add_argument("--tls-key", type=Path, metavar="KEY.pem", help="the private key of --tls-cert (PEM)")
+    parser.add_argument("--allowed-host", action="append", default=[], metavar="NAME",
+                        help="another name the server answers to in the Host header, e.g. a reverse proxy's public "
+                             "name (repeatable); requests by any other name are refused")
     parser.add_argument("--state", type=Path, metavar="SITE.db", help="the site state (SQLite) to keep")
     parser.add_argument("--uwb-bias", type=_finite, default=0.2, metavar="B",
                         help="the UWB tag's constant range bias in metres, as `bimnav uwb-calibrate` finds it, for "

@@ -24,6 +24,7 @@ from shapely import wkt  # noqa: E402
 
 from bimnav.app.bcf import deviation_finding  # noqa: E402
 from bimnav.app.bcf_snapshot import snapshot_png  # noqa: E402
+from bimnav.app.text import plot_text, shown  # noqa: E402
 from bimnav.building import Building  # noqa: E402
 from bimnav.errors import BimnavError  # noqa: E402
 from bimnav.geometry.polygons import polygon_parts  # noqa: E402
@@ -128,7 +129,8 @@ def _plan(building: Building, grid: OccupancyGrid, site: Site, *, findings: bool
             if space.id in hazards and not findings:
                 ax.add_patch(PolygonPatch(coords, closed=True, fill=False, hatch="//", edgecolor=HAZARD, linewidth=0))
         x, y = space.interior_point
-        ax.text(x, y + 0.6, space.label, ha="center", va="bottom", fontsize=6, color="navy", clip_on=True)
+        ax.text(x, y + 0.6, plot_text(space.label, max_chars=40), ha="center", va="bottom", fontsize=6, color="navy",
+                clip_on=True)
     image = np.zeros(grid.frame.shape + (4,))
     image[grid.occupied] = (0.1, 0.1, 0.1, 1.0)
     ax.imshow(image, origin="lower", extent=(x0, x1, y0, y1), interpolation="nearest")
@@ -158,7 +160,7 @@ def _outline(ax, footprint_wkt: str, colour, label: str, x: float, y: float) -> 
                                       edgecolor=colour, linewidth=2))
     else:
         ax.plot([x], [y], marker="o", color=colour)
-    ax.text(x + 0.4, y + 0.4, label, fontsize=8, color=colour, fontweight="bold")
+    ax.text(x + 0.4, y + 0.4, plot_text(label), fontsize=8, color=colour, fontweight="bold")
 
 
 def _coverage_table(building: Building, storey: str, scanned: dict, hazards, number: int) -> str:
@@ -179,11 +181,13 @@ def _table(header, rows, *, table_id: str | None = None) -> str:
 
 def _room_label(building: Building, space_id: str | None) -> str:
     space = next((s for s in building.spaces if s.id == space_id), None)
-    return space.label if space is not None else "—"
+    return shown(space.label) if space is not None else "—"
 
 
 def _e(value) -> str:
-    return html.escape(str(value))
+    """A value as HTML text, cut (a description is some hundred characters; a name from the model, cut where
+    it is put in one, a hundred or so)."""
+    return html.escape(shown(str(value), max_chars=4000))
 
 
 _PAGE = """<!doctype html>

@@ -78,3 +78,24 @@ def plot_text(text: object, max_chars: int = 60) -> str:
     CLI does (:func:`~bimnav.app.text.shown`), and ``$`` escaped, which matplotlib would read as the start
     of a formula (and refuse the figure if unmatched)."""
     return shown(str(text), max_chars=max_chars).replace("$", r"\$")
+
+
+# what XML 1.0 allows (its Char production): a name with a BEL or an ESC in it would make a BCF file that no
+# tool reads
+_NOT_XML = re.compile("[^\t\n\r\u0020-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def xml_text(text: object, *, max_chars: int | None = None) -> str:
+    """``text`` as XML may hold it: the characters XML 1.0 forbids (C0 controls but tab and newlines,
+    surrogates, U+FFFE and U+FFFF) written as escapes, as :func:`shown` writes them, and, with
+    ``max_chars``, cut as it cuts. Escaping ``<`` and ``&`` is the XML writer's work.
+
+    >>> xml_text("door\\x07 D1\\x1b")
+    'door\\\\x07 D1\\\\x1b'
+    >>> xml_text("y" * 50, max_chars=4)
+    'yyyy… (50 characters)'
+    """
+    value = str(text)
+    cut = value if max_chars is None or len(value) <= max_chars else value[:max_chars]
+    escaped = _NOT_XML.sub(lambda m: _escape(m.group()), cut)
+    return escaped if cut is value else f"{escaped}… ({len(value)} characters)"

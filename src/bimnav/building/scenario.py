@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, replace
 
-from bimnav.errors import BimnavError
+from bimnav.errors import BimnavError, UnknownRoomError
 
 TASK_LIMIT_S = 15 * 60
 
@@ -62,14 +63,21 @@ class StudyTask:
     start: str
     limit_s: float = TASK_LIMIT_S
 
-    def describe(self) -> str:
-        return (f"Visit {', '.join(self.visit)}; do not enter {self.avoid}; return to {self.start}; "
-                f"{self.limit_s / 60:.0f} minutes at most.")
+    def describe(self, label: Callable[[str], str] = str) -> str:
+        """The task as a participant reads it, each room as ``label`` names it (a GlobalId is no name).
+
+        >>> StudyTask(("B1", "B2"), "HALL", "C").describe(str.lower)
+        'Visit b1, b2; do not enter hall; return to c; 15 minutes at most.'
+        """
+        return (f"Visit {', '.join(map(label, self.visit))}; do not enter {label(self.avoid)}; return to "
+                f"{label(self.start)}; {self.limit_s / 60:.0f} minutes at most.")
 
 
 @dataclass(frozen=True)
 class Scenario:
-    """Rooms are named as :meth:`bimnav.building.Building.space` finds them (GlobalId, Name or LongName).
+    """Rooms are named as :meth:`bimnav.building.Building.space` finds them (GlobalId, Name or LongName); a
+    model stores its scenario with GlobalIds, so that renaming a room keeps it, and the reader resolves
+    what it reads (:meth:`resolved`), dropping what names a room the model lacks.
 
     >>> s = Scenario.from_json('{"name": "site", "beacons": [{"id": "A1", "position_m": [1, 2, 0.5]}]}')
     >>> s.beacon_heights_m
@@ -85,6 +93,39 @@ class Scenario:
     boxes: tuple[Box, ...] = ()
     walkers: tuple[Walker, ...] = ()
     beacons: tuple[Beacon, ...] = field(default=())
+
+    def resolved(self, room_id: Callable[[str], str]) -> tuple[Scenario, list[str]]:
+        """This scenario with each room it names given as ``room_id`` gives it (a GlobalId), and the notes
+        of what was dropped: a room that ``room_id`` does not know (it raises :class:`UnknownRoomError`)
+        drops the start or test room it was, or the whole study task it is part of.
+
+        >>> ids = {"HALL": "0hall", "B1": "0b1"}
+        >>> def room_id(name):
+        ...     if name not in ids:
+        ...         raise UnknownRoomError(f"no room called {name!r}")
+        ...     return ids[name]
+        >>> s, notes = Scenario("x", start_room="HALL", study=StudyTask(("B1", "B9"), "HALL", "HALL")).resolved(room_id)
+        >>> s.start_room, s.study, notes
+        ('0hall', None, ["the scenario's study task: no room called 'B9'; dropped"])
+        """
+        notes: list[str] = []
+
+        def one(name: str | None, what: str) -> str | None:
+            if name is None:
+                return None
+            try:
+                return room_id(name)
+            except UnknownRoomError as exc:
+                notes.append(f"the scenario's {what}: {exc}; dropped")
+                return None
+
+        study = self.study
+        if study is not None:
+            names = (*study.visit, study.avoid, study.start)
+            rooms = [room for room in (one(name, "study task") for name in names) if room is not None]
+            study = StudyTask(tuple(rooms[:-2]), rooms[-2], rooms[-1], study.limit_s) if len(rooms) == len(names) else None
+        return replace(self, start_room=one(self.start_room, "start room"), test_room=one(self.test_room, "test room"),
+                       study=study), notes
 
     @property
     def beacon_heights_m(self) -> dict[str, float]:

@@ -33,6 +33,8 @@ import ifcopenshell.util.shape_builder
 import numpy as np
 
 from bimnav.building import demo as layout
+from bimnav.building.scenario import Scenario
+from bimnav.errors import UnknownRoomError
 from bimnav.ifc.scenario import write_scenario
 
 _NAMESPACE = uuid.UUID("9f6c1a52-4c1e-4a8e-9b0e-6d3b2f1e7a10")
@@ -94,7 +96,7 @@ class _DemoAuthor:
         )
         site = self._entity("IfcSite", "site", Name="Site")
         building = self._entity("IfcBuilding", "building", Name=layout.BUILDING_NAME)
-        write_scenario(f, building, self.scenario)
+        write_scenario(f, building, self._scenario_by_global_id())
         self.storey = self._entity("IfcBuildingStorey", "storey", Name=layout.STOREY_NAME, Elevation=0.0)
         ifcopenshell.api.aggregate.assign_object(f, products=[site], relating_object=project)
         ifcopenshell.api.aggregate.assign_object(f, products=[building], relating_object=site)
@@ -168,6 +170,21 @@ class _DemoAuthor:
     def _contain(self, *products) -> None:
         for product in products:  # one at a time: the API re-places a batch in set order
             ifcopenshell.api.spatial.assign_container(self.f, products=[product], relating_structure=self.storey)
+
+    def _scenario_by_global_id(self) -> Scenario:
+        """The scenario as the file keeps it: its rooms by their spaces' GlobalIds (a copy of the file whose
+        rooms are renamed keeps its scenario)."""
+        ids = {name: _guid(f"IfcSpace:{room.number}") for room in (*layout.ROOMS, *layout.UPPER_ROOMS)
+               for name in (room.number, room.name)}
+
+        def room_id(name: str) -> str:
+            if name not in ids:
+                raise UnknownRoomError(f"no room called {name!r} in the demo building")
+            return ids[name]
+
+        scenario, dropped = self.scenario.resolved(room_id)
+        assert not dropped, dropped  # the demo's scenario names its own rooms
+        return scenario
 
     # -- elements ------------------------------------------------------------------------------
     def _space(self, room: layout.DemoRoom) -> ifcopenshell.entity_instance:

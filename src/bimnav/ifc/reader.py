@@ -132,7 +132,7 @@ class _Reader:
                 "the model has no IfcSpace and no rooms could be derived from its walls and doors, so room "
                 f"routes are not possible (walls are still read: {len(wall_models)})"
             )
-        return Building(
+        building = Building(
             name=self._building_name(),
             schema=f.schema,
             source=str(self.path),
@@ -144,10 +144,14 @@ class _Reader:
             columns=tuple(column_models),
             vertical_connections=tuple(connections),
             assets=tuple(asset_models),
-            scenario=read_scenario(f, self.notes),
             openings=tuple(opening_models),
-            warnings=tuple(self.notes + [self._problem_line(k, v) for k, v in self.problems.items()]),
         )
+        scenario = read_scenario(f, self.notes)
+        if scenario is not None:  # by GlobalId, as the demo stores it; a room the model lacks is dropped
+            scenario, dropped = scenario.resolved(lambda room: building.space(room).id)
+            self.notes += dropped
+        return replace(building, scenario=scenario,
+                       warnings=tuple(self.notes + [self._problem_line(k, v) for k, v in self.problems.items()]))
 
     # -- geometry ----------------------------------------------------------------------------
     def _shapes(self, products, doors, windows, verticals, bar) -> dict[int, Prism]:

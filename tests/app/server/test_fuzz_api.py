@@ -26,6 +26,7 @@ from schemathesis.checks import (
 from schemathesis.core.failures import FailureGroup
 from schemathesis.generation import GenerationMode
 
+from bimnav.app.server.guard import Backoff, Policy
 from conftest import HTTP_TIMEOUT_S, running_server
 
 pytestmark = pytest.mark.slow  # a couple of thousand requests to a real server
@@ -40,7 +41,10 @@ FIELD = re.compile(r"^malformed request: (.+)$")
 
 @pytest.fixture(scope="module")
 def api(demo_building):
-    with running_server(demo_building) as (base, token, session):
+    # the gate's back-off on wrong tokens is the attack suite's (tests/app/server/test_guard.py): here each
+    # wrong token is answered as the first would be
+    policy = Policy("test-token", backoff=Backoff(allowed=1_000_000))
+    with running_server(demo_building, policy=policy) as (base, token, session):
         spec = httpx.get(f"{base}/openapi.json").raise_for_status().json()
         yield schemathesis.openapi.from_dict(_without_prefix_items(spec)), spec, base, token, session
 
@@ -147,7 +151,9 @@ def _fuzz(spec, operation, mode, kind, base, token, sent, failures) -> None:
     protected = any(p.name.lower() == "x-bimnav-token" for p in operation.iter_parameters())  # as FastAPI names it
 
     # a wrong token is drawn only where one is sent: a request with nothing to vary is then sent once
-    wrongs = st.text(min_size=1, max_size=40) if protected and kind == "wrong" else st.just("")
+    # (a header's text: visible ASCII)
+    wrongs = (st.text(st.characters(min_codepoint=0x21, max_codepoint=0x7E), min_size=1, max_size=40).filter(
+        lambda w: w != token) if protected and kind == "wrong" else st.just(""))
 
     @given(case=operation.as_strategy(generation_mode=mode), wrong=wrongs)
     @settings(max_examples=EXAMPLES[kind] if protected else EXAMPLES["right"], deadline=None, database=None, derandomize=True,
@@ -160,10 +166,10 @@ def _fuzz(spec, operation, mode, kind, base, token, sent, failures) -> None:
             if protected and where:
                 for key in [key for key in where if key.lower() == name]:
                     del where[key]
-        given_token = {"right": {"X-Bimnav-Token": token}}.get(kind, {}) if protected else {}
-        wrong_token = {"token": wrong} if protected and kind == "wrong" else {}
+        given_token = {"right": {"X-Bimnav-Token": token}, "wrong": {"X-Bimnav-Token": wrong}}.get(kind, {}) \
+            if protected else {}
         # as long as a loaded machine takes to answer (schemathesis gives up after 10 s)
-        response = case.call(base_url=base, headers=given_token, params=wrong_token, timeout=HTTP_TIMEOUT_S)
+        response = case.call(base_url=base, headers=given_token, timeout=HTTP_TIMEOUT_S)
         sent[(operation.label, response.status_code)] += 1
         try:
             case.validate_response(response, checks=CHECKS)

@@ -2,7 +2,8 @@
 
 The operations live in :mod:`bimnav.app.server.routers`, one router by concern, their bodies in
 :mod:`bimnav.app.server.models`. Viewing needs no token; every control request needs the session
-token (:func:`bimnav.app.server.dependencies.control`). Errors reach the client as one line in
+token (:func:`bimnav.app.server.dependencies.control`), and every request passes the gate of
+:mod:`bimnav.app.server.guard` first (Host, Origin, token, size, viewers). Errors reach the client as one line in
 ``detail``: an unknown room 404, no route 409, a weight it cannot take or a malformed request 422,
 anything else the session refuses 400.
 """
@@ -10,6 +11,7 @@ anything else the session refuses 400.
 from __future__ import annotations
 
 import secrets
+from collections.abc import Callable
 from importlib import resources
 
 from fastapi import FastAPI, Request
@@ -19,6 +21,7 @@ from fastapi.responses import HTMLResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException
 
+from bimnav.app.server.guard import Guard, Policy
 from bimnav.app.server.routers import ROUTERS
 from bimnav.app.server.session import OperatorSession
 from bimnav.errors import BimnavError, NoRouteError, UnknownRoomError, WeightError
@@ -26,11 +29,15 @@ from bimnav.errors import BimnavError, NoRouteError, UnknownRoomError, WeightErr
 STATUS = ((UnknownRoomError, 404), (NoRouteError, 409), (WeightError, 422), (BimnavError, 400))  # first match
 
 
-def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI:
-    app = FastAPI(title="bimnav operator API", version="1",
+def create_app(session: OperatorSession, *, token: str | None = None, policy: Policy | None = None) -> FastAPI:
+    """The app of ``session``, behind :class:`~bimnav.app.server.guard.Guard` with ``policy`` (by default:
+    on loopback, with ``token`` or a new one)."""
+    policy = policy or Policy(token or secrets.token_urlsafe(16))
+    app = FastAPI(title="bimnav operator API", version="1", docs_url=None, redoc_url=None,
                   description="Semantic navigation of a robot in a BIM-modelled building.")
-    app.state.token = token or secrets.token_urlsafe(16)
+    app.state.token = policy.token
     app.state.session = session
+    app.add_middleware(Guard, policy=policy)
     static = resources.files("bimnav.app.server") / "static"
     app.mount("/static", StaticFiles(directory=str(static)), name="static")
     # Starlette types a handler as taking any Exception; these take the one they are registered for
@@ -40,11 +47,15 @@ def create_app(session: OperatorSession, *, token: str | None = None) -> FastAPI
     for router in ROUTERS:
         app.include_router(router)
 
-    @app.get("/", response_class=HTMLResponse, include_in_schema=False)
-    def index() -> str:
-        return (static / "index.html").read_text(encoding="utf-8")
+    for path, page in (("/", "index.html"), ("/docs", "docs.html"), ("/redoc", "redoc.html")):
+        app.add_api_route(path, _page(static / page), response_class=HTMLResponse, include_in_schema=False)
 
     return app
+
+
+def _page(file) -> Callable[[], str]:
+    html = file.read_text(encoding="utf-8")
+    return lambda: html
 
 
 async def _malformed(_: Request, exc: RequestValidationError) -> JSONResponse:

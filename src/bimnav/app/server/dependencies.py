@@ -1,7 +1,9 @@
 """What the routers' handlers take: the session of the app, and the token check of control requests.
 
-Viewing needs no token; every control request needs the session token, in the ``X-Bimnav-Token``
-header or a ``token`` query parameter (the GUI takes it from the URL it was opened with).
+Viewing needs no token on loopback; every control request needs the session token, in the
+``X-Bimnav-Token`` header only. :mod:`bimnav.app.server.guard` checks it before the body is read (and
+makes a client that keeps guessing wait); :func:`control` declares the header in the API's schema and
+checks it again, for an app mounted without the gate.
 """
 
 from __future__ import annotations
@@ -9,7 +11,7 @@ from __future__ import annotations
 import secrets
 from typing import Annotated, Any
 
-from fastapi import Depends, Header, HTTPException, Query
+from fastapi import Depends, Header, HTTPException
 from starlette.requests import HTTPConnection
 
 from bimnav.app.server.models import Problem
@@ -23,9 +25,8 @@ def session_of(connection: HTTPConnection) -> OperatorSession:
 Session = Annotated[OperatorSession, Depends(session_of)]
 
 
-def control(connection: HTTPConnection, x_bimnav_token: str | None = Header(None),
-            token: str | None = Query(None, description="the session token, if not in the header")) -> None:
-    given = x_bimnav_token or token
+def control(connection: HTTPConnection, x_bimnav_token: str | None = Header(None)) -> None:
+    given = x_bimnav_token
     if not given:
         raise HTTPException(401, "this request changes the robot or the site: give the session token")
     # in constant time, as bytes: compare_digest refuses a str with non-ASCII characters (a TypeError, a 500)
@@ -36,10 +37,12 @@ def control(connection: HTTPConnection, x_bimnav_token: str | None = Header(None
 PROBLEMS = {
     400: "refused: the session cannot do it now (the message says why)",
     401: "no session token",
-    403: "a wrong session token",
+    403: "a wrong session token, or a request from another site's page",
+    413: "a request body larger than the server takes",
     404: "no such room, door or storey",
     409: "no route reaches the goal",
     422: "a malformed request, or a weight it cannot take",
+    429: "too many wrong session tokens from this address: wait as Retry-After says",
 }
 
 
@@ -51,4 +54,4 @@ def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
 def controlled(*codes: int) -> dict[str, Any]:
     """The options of a control operation: the token check, and its error responses (the token's,
     a malformed request's and ``codes``)."""
-    return {"dependencies": [Depends(control)], "responses": problems(401, 403, 422, *sorted(codes))}
+    return {"dependencies": [Depends(control)], "responses": problems(401, 403, 413, 422, 429, *sorted(codes))}

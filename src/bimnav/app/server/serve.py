@@ -5,17 +5,32 @@ from __future__ import annotations
 
 import os
 import secrets
+import sys
 from collections.abc import Sequence
 
 from bimnav.app import text
 from bimnav.app.robots import Ros2Options, TwinBackend, robot_backend
+from bimnav.app.server.guard import Policy, check_token
+from bimnav.app.server.listener import Listener
 from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.navigation import Site, SiteStore
 
 
-def serve(building: Building, *, host: str = "127.0.0.1", port: int = 8765, state=None, speedup: float = 1.0,
+def session_token() -> str:
+    """``BIMNAV_TOKEN`` if set (refused if too short to guard a robot, or not URL-safe), else a new one."""
+    given = os.environ.get("BIMNAV_TOKEN")
+    if not given:
+        return secrets.token_urlsafe(24)
+    try:
+        return check_token(given)
+    except ValueError as exc:
+        raise BimnavError(f"BIMNAV_TOKEN: {exc}") from None
+
+
+def serve(building: Building, *, listener: Listener = Listener(), token: str | None = None, state=None,
+          speedup: float = 1.0,
           localization: str = "bridge", uwb_bias_m: float = 0.2, robot: RobotSpec = JACKAL,
           backend: str = "twin", ros2: Ros2Options | None = None, foxglove_port: int | None = None,
           out_of_service: Sequence[str] = (), allow_handover: bool = False, world: Building | None = None) -> None:
@@ -26,7 +41,7 @@ def serve(building: Building, *, host: str = "127.0.0.1", port: int = 8765, stat
     from bimnav.app.server.api import create_app
     from bimnav.app.server.session import OperatorSession
 
-    token = os.environ.get("BIMNAV_TOKEN") or secrets.token_urlsafe(16)
+    token = token or session_token()
     site = Site(building, store=SiteStore(state) if state else None, robot=robot)
     for connection in out_of_service:
         site.set_out_of_service(connection)
@@ -41,20 +56,25 @@ def serve(building: Building, *, host: str = "127.0.0.1", port: int = 8765, stat
     except BaseException:
         driver.close()
         raise
-    app = create_app(session, token=token)
+    app = create_app(session, policy=Policy(token, hosts=listener.hosts(), view_needs_token=not listener.loopback))
     live = None
     if foxglove_port is not None:  # Foxglove live: map, scan, pose, plan and beacons over its WebSocket
         from bimnav.app.foxglove_live import FoxgloveLive, mission_hook
 
-        live = FoxgloveLive(foxglove_port, host)
+        live = FoxgloveLive(foxglove_port, listener.host)
         session.watchers.append(mission_hook(live))
     session.start()
-    shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
-    print(f"bimnav: {text.shown(building.name)} — open http://{shown}:{port}/?token={token}", flush=True)
+    if not listener.loopback:
+        over = "TLS" if listener.tls_cert else "plain HTTP: anyone on the network can read what passes (give " \
+                                               "--tls-cert and --tls-key, or serve behind a reverse proxy)"
+        print(f"bimnav: warning: listening on {listener.host}, reachable from the network, over {over}; viewing "
+              "needs the token too (docs/security.md)", file=sys.stderr, flush=True)
+    for url in listener.urls():
+        print(f"bimnav: {text.shown(building.name)} — open {url}/?token={token}", flush=True)
     if live is not None:
         print(f"bimnav: Foxglove live at {live.url}", flush=True)
     try:
-        uvicorn.run(app, host=host, port=port, log_level="warning")
+        uvicorn.run(app, log_level="warning", **listener.uvicorn_options())
     finally:
         session.close()
         if live is not None:

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from bimnav.app.study import StudyLog
+from bimnav.building import Building
 from bimnav.building.scenario import StudyTask
 from bimnav.errors import BimnavError
 from bimnav.navigation import Mode
@@ -49,7 +50,7 @@ class StudyMode:
             self.run = StudyRun(participant, Mode(mode), session.robot.time_s, score.hazard_crossings,
                                 len(score.rooms_visited))
             session.bump()
-            return {"task": self.task.describe(), "participant": participant, "mode": self.run.mode}
+            return {"task": describe(session.site.building, self.task), "participant": participant, "mode": self.run.mode}
 
     def click(self, name: str) -> bool:
         """Log a click on the control ``name``; False (and nothing logged) when no task is running."""
@@ -74,12 +75,17 @@ class StudyMode:
                 "completion_time_s": round(elapsed, 2),
                 "explored_area_m2": round(session.runtime.coverage.explored_m2, 1),
                 "hazard_crossings": score.hazard_crossings - run.crossings_before,
-                "rooms_visited": sum(1 for room in self.task.visit if room in visited),
+                "rooms_visited": sum(1 for room in self.task.visit if session.site.building.space(room).label in visited),
             }
             for name, value in results.items():
                 self.log.result(run.participant, run.mode.value, elapsed, name, value)
             session.bump()
             return results | {"participant": run.participant, "mode": run.mode}
+
+
+def describe(building: Building, task: StudyTask) -> str:
+    """The task as a participant reads it: its rooms by their labels (the model names them by GlobalId)."""
+    return task.describe(lambda room: building.space(room).label)
 
 
 def _score(session: OperatorSession) -> RoomTrail:

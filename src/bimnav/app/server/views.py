@@ -7,6 +7,7 @@ import math
 
 from bimnav.app.server import models
 from bimnav.app.server.session import OperatorSession
+from bimnav.app.server.study import describe
 from bimnav.geometry import Pose2D
 from bimnav.geometry.polygons import polygon_to_coords
 from bimnav.localization import LocalizedPose
@@ -136,7 +137,8 @@ def beacons(session: OperatorSession) -> models.Beacons:
 def study(session: OperatorSession) -> models.StudyView:
     mode = session.study
     run = mode.run
-    return models.StudyView(task=mode.task.describe() if mode.task else None, running=run is not None,
+    task = describe(session.site.building, mode.task) if mode.task else None
+    return models.StudyView(task=task, running=run is not None,
                             participant=run.participant if run else None, mode=run.mode if run else None)
 
 

@@ -26,7 +26,7 @@ async def live(socket: WebSocket, session: Session) -> None:
     states in between are dropped, never queued, and one that stops reading is closed after
     ``STALLED_S``. What a viewer sends is read and dropped (it commands nothing), so a client that writes
     garbage is not kept in a buffer either."""
-    await socket.accept()
+    await socket.accept(subprotocol=socket.scope.get("bimnav.subprotocol"))  # as the gate chose it
     tasks = [asyncio.create_task(_send(socket, session)), asyncio.create_task(_drain(socket))]
     try:
         await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)

@@ -1,6 +1,17 @@
-// The HTTP API and the live WebSocket. Control requests carry the session token the page was opened with.
+// The HTTP API and the live WebSocket. Requests carry the session token the page was opened with, in a
+// header: it is taken from the address once, kept for this tab only, and taken out of the address bar
+// (and so of the history) at once.
 
-const token = new URLSearchParams(location.search).get("token") || "";
+const token = (() => {
+  const url = new URL(location.href);
+  const given = url.searchParams.get("token");
+  if (given !== null) {
+    sessionStorage.setItem("bimnav-token", given);
+    url.searchParams.delete("token");
+    history.replaceState(history.state, "", url.pathname + url.search + url.hash);
+  }
+  return sessionStorage.getItem("bimnav-token") || "";
+})();
 
 /** The JSON answer of `method url` (with `body` as JSON); a refusal throws the server's reason. */
 export async function api(method, url, body) {
@@ -15,7 +26,23 @@ export async function api(method, url, body) {
 
 /** Calls `onState` with each live state (20 Hz); when the connection drops, `onLost`, and reconnects. */
 export function live(onState, onLost) {
-  const socket = new WebSocket(`${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws`);
+  // a browser cannot set a WebSocket's headers: the token goes as a subprotocol the server does not echo
+  const protocols = token ? ["bimnav", `bimnav.token.${token}`] : ["bimnav"];
+  const socket = new WebSocket(`${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws`, protocols);
   socket.onmessage = (message) => onState(JSON.parse(message.data));
   socket.onclose = () => { onLost(); setTimeout(() => live(onState, onLost), 1000); };
+}
+
+/** Saves what `url` answers as a file named `name` (a link cannot carry the token's header). */
+export async function download(url, name) {
+  const response = await fetch(url, { headers: { "X-Bimnav-Token": token } });
+  if (!response.ok) {
+    const data = await response.json().catch(() => ({}));
+    throw new Error(typeof data.detail === "string" ? data.detail : `${url}: ${response.status}`);
+  }
+  const link = document.createElement("a");
+  link.href = URL.createObjectURL(await response.blob());
+  link.download = name;
+  link.click();
+  setTimeout(() => URL.revokeObjectURL(link.href), 60000);
 }

@@ -1,7 +1,7 @@
 // The bimnav operator page: ES modules over the HTTP API and the live WebSocket; this one wires them up.
 
 import { act, afterEachAction } from "./actions.js";
-import { api, live } from "./api.js";
+import { api, download, live } from "./api.js";
 import { $, say, sayLive } from "./dom.js";
 import { canvas, draw, roomAt, transform, worldAt } from "./drawing.js";
 import {
@@ -31,6 +31,14 @@ async function refresh(force) {
   draw();
 }
 afterEachAction(refresh);
+
+// the downloads go through fetch, which carries the token (off loopback, viewing needs it too)
+for (const [id, name] of [["findings-bcf", "bimnav-findings.bcf"], ["study-csv", "bimnav-study-log.csv"]]) {
+  $(id).addEventListener("click", (event) => {
+    event.preventDefault();
+    download($(id).getAttribute("href"), name).catch((error) => say(error.message, true));
+  });
+}
 
 async function refreshBeacons() {
   view.beacons = await api("GET", "/api/beacons");
