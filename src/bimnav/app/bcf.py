@@ -10,14 +10,11 @@ snapshot of the robot's map around it (:mod:`bimnav.app.bcf_snapshot`). Written 
 
 from __future__ import annotations
 
-import contextlib
 import datetime
 import uuid
-from collections.abc import Sequence
-from contextlib import AbstractContextManager
+from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from shapely import wkt
 
@@ -25,6 +22,7 @@ from bimnav.app.bcf_snapshot import FIELD_OF_VIEW_DEG, camera_height_m, snapshot
 from bimnav.app.text import MAX_CHARS, shown, xml_text
 from bimnav.building import Building, Space
 from bimnav.errors import BimnavError, MissingExtraError
+from bimnav.grid import OccupancyGrid
 from bimnav.navigation import Site
 from bimnav.navigation.deviation import Deviation
 
@@ -70,13 +68,42 @@ def site_findings(site: Site) -> list[Finding]:
     return findings
 
 
-def write_bcf(path: str | Path, site: Site, findings: Sequence[Finding] | None = None, *,
-              project_name: str | None = None, resolution_m: float = 0.05,
-              lock: AbstractContextManager[Any] = contextlib.nullcontext()) -> Path:
-    """Write ``findings`` (default: :func:`site_findings` of ``site``) to ``path`` as a BCF 3.0 file.
+@dataclass(frozen=True)
+class BcfJob:
+    """What a BCF file of a site is made of, read from the site at once (under a server's lock): its
+    findings and what their snapshots draw. Picklable: a server renders it in a process of its own."""
 
-    ``site`` is read while holding ``lock`` (a server's session lock), and the snapshots drawn after it is
-    let go: a robot's control loop that shares the site does not wait for the pictures."""
+    project_name: str
+    findings: tuple[Finding, ...]
+    hazards: tuple[str, ...]
+    closed_doors: tuple[str, ...]  # what the grids follow from, with the model
+    grids: dict[str | None, OccupancyGrid]
+
+    @property
+    def key(self) -> Hashable:
+        """Equal for two jobs of the same site whose files are the same but for their GUIDs and dates."""
+        return self.project_name, self.findings, self.hazards, self.closed_doors
+
+
+def bcf_job(site: Site, findings: Sequence[Finding] | None = None, *, project_name: str | None = None,
+            resolution_m: float = 0.05) -> BcfJob:
+    """The job of writing ``findings`` (default: :func:`site_findings` of ``site``) as BCF."""
+    findings = tuple(site_findings(site) if findings is None else findings)
+    grids = {storey: site.grid(storey, resolution_m=resolution_m)
+             for storey in dict.fromkeys(finding.storey for finding in findings)}
+    return BcfJob(project_name or site.building.name or "bimnav survey", findings,
+                  tuple(sorted(site.conditions.hazards)), tuple(sorted(site.conditions.closed_doors)), grids)
+
+
+def write_bcf(path: str | Path, site: Site, findings: Sequence[Finding] | None = None, *,
+              project_name: str | None = None, resolution_m: float = 0.05) -> Path:
+    """Write ``findings`` (default: :func:`site_findings` of ``site``) to ``path`` as a BCF 3.0 file."""
+    return render_bcf(path, site.building, bcf_job(site, findings, project_name=project_name,
+                                                    resolution_m=resolution_m))
+
+
+def render_bcf(path: str | Path, building: Building, job: BcfJob) -> Path:
+    """Write ``job`` to ``path`` as a BCF 3.0 file, a snapshot per finding (``building`` drawn in it)."""
     try:
         from bcf.v3 import model as mdl
         from bcf.v3.bcfxml import BcfXml
@@ -86,19 +113,13 @@ def write_bcf(path: str | Path, site: Site, findings: Sequence[Finding] | None =
         raise MissingExtraError("writing BCF", "IfcOpenShell's bcf-client", "bcf") from None
     path = Path(path)
     created = datetime.datetime.now(datetime.UTC).replace(microsecond=0)
-    building = site.building
-    with lock:
-        findings = site_findings(site) if findings is None else list(findings)
-        hazards = sorted(site.conditions.hazards)
-        grids = {storey: site.grid(storey, resolution_m=resolution_m)
-                 for storey in dict.fromkeys(finding.storey for finding in findings)}
+    findings, hazards, grids = job.findings, job.hazards, job.grids
     extensions = mdl.Extensions(
         topic_types=mdl.ExtensionsTopicTypes(topic_type=sorted(set(TOPIC_TYPES.values()))),
         topic_statuses=mdl.ExtensionsTopicStatuses(topic_status=[TOPIC_STATUS]),
         topic_labels=mdl.ExtensionsTopicLabels(topic_label=[AUTHOR, *sorted(TOPIC_TYPES)]),
     )
-    bcf = BcfXml.create_new(xml_text(project_name or building.name or "bimnav survey", max_chars=MAX_CHARS),
-                            extensions=extensions)
+    bcf = BcfXml.create_new(xml_text(job.project_name, max_chars=MAX_CHARS), extensions=extensions)
     for finding in findings:  # their text is the model's and the site's: only what XML may hold
         topic = bcf.add_topic(xml_text(finding.title, max_chars=4 * MAX_CHARS), xml_text(finding.description),
                               AUTHOR, topic_type=TOPIC_TYPES[finding.kind], topic_status=TOPIC_STATUS)

@@ -90,3 +90,22 @@ def test_without_bcf_client_the_findings_download_is_a_501_naming_the_extra(demo
         reply = httpx.get(f"{base}/api/findings.bcf", timeout=120)
         assert httpx.get(f"{base}/api/state", timeout=120).status_code == 200  # the server goes on
     assert reply.status_code == 501 and "pip install 'bimnav[bcf]'" in reply.json()["detail"]
+
+
+def test_findings_downloaded_at_once_are_built_once_while_the_site_is_unchanged(demo_building):
+    from concurrent.futures import ThreadPoolExecutor
+
+    from conftest import running_server
+
+    with running_server(demo_building) as (base, token, session):
+        with session.lock:  # every room scanned already: what the robot's lidar covers next changes nothing
+            for space in demo_building.spaces:
+                session.site.mark_scanned(space.id, 0.0)
+        with ThreadPoolExecutor(8) as pool:
+            replies = list(pool.map(lambda _: httpx.get(f"{base}/api/findings.bcf", timeout=120), range(8)))
+        served = [r for r in replies if r.status_code == 200]
+        assert served and all(r.status_code in (200, 503) for r in replies)  # past 4 waiting: "try again"
+        assert len({r.content for r in served}) == 1  # one build: each names its topics by new random GUIDs
+        httpx.post(f"{base}/api/hazards", json={"room": "CORRIDOR NORD"}, headers={"X-Bimnav-Token": token})
+        changed = httpx.get(f"{base}/api/findings.bcf", timeout=120)
+        assert changed.status_code == 200 and changed.content != served[0].content  # the site changed: built anew

@@ -5,13 +5,16 @@ viewers, half-sent requests; each request sent for real to a server on 127.0.0.1
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import json
 import os
 import socket
 import ssl
+import statistics
 import subprocess
 import sys
+import threading
 import time
 from html.parser import HTMLParser
 
@@ -261,3 +264,115 @@ def test_a_weak_or_unsafe_bimnav_token_is_refused_in_one_line(token, why):
     refused = bimnav_process("demo", env=os.environ | {"BIMNAV_TOKEN": token}, timeout=120)
     assert refused.returncode == 2 and refused.stderr.strip().splitlines() == [refused.stderr.strip()]
     assert "BIMNAV_TOKEN" in refused.stderr and why in refused.stderr
+
+
+class _Attack:
+    """Attackers of one server, each in a thread of its own until :meth:`stop`: ``slow`` half-sent requests
+    kept open (each closed one opened again) and ``bodies`` clients sending 50 MB bodies without a token
+    over and over."""
+
+    def __init__(self, base: str, *, slow: int, bodies: int):
+        self.base, (self.host, self.port) = base, _host_port(base)
+        self.done = threading.Event()
+        self.sent = collections.Counter()
+        self.threads = [threading.Thread(target=self._slow, args=(slow,), daemon=True)]
+        self.threads += [threading.Thread(target=self._body, daemon=True) for _ in range(bodies)]
+        for thread in self.threads:
+            thread.start()
+
+    def _slow(self, count: int) -> None:
+        head = f"GET /api/state HTTP/1.1\r\nHost: {self.host}:{self.port}\r\nX-Slow: ".encode()
+        sockets: list[socket.socket] = []
+        while not self.done.is_set():
+            for s in [s for s in sockets if _closed(s)]:
+                sockets.remove(s)
+                s.close()
+            while len(sockets) < count and not self.done.is_set():
+                s = socket.create_connection((self.host, self.port), timeout=30)
+                s.sendall(head)
+                s.setblocking(False)
+                sockets.append(s)
+                self.sent["slow"] += 1
+            self.done.wait(0.2)
+        for s in sockets:
+            s.close()
+
+    def _body(self) -> None:
+        head = (f"POST /api/mission/plan HTTP/1.1\r\nHost: {self.host}:{self.port}\r\nContent-Type: application/json\r\n"
+                "Content-Length: 50000000\r\n\r\n").encode()
+        chunk = b"[" * (1 << 20)
+        while not self.done.is_set() and self.sent["bodies"] < 500:
+            with socket.create_connection((self.host, self.port), timeout=30) as s:
+                self.sent["bodies"] += 1
+                with contextlib.suppress(OSError):
+                    s.sendall(head)
+                    for _ in range(50):  # the server answers and closes long before the 50th megabyte
+                        s.sendall(chunk)
+
+    def stop(self) -> None:
+        self.done.set()
+        for thread in self.threads:
+            thread.join(timeout=120)
+
+
+def _closed(s: socket.socket) -> bool:
+    try:
+        return s.recv(1) == b""
+    except BlockingIOError:
+        return False
+    except OSError:
+        return True
+
+
+def _hanging_viewers(base: str, count: int) -> list[socket.socket]:
+    """``count`` WebSocket handshakes of clients that never read; the sockets the server accepted."""
+    host, port = _host_port(base)
+    accepted = []
+    for _ in range(count):
+        raw = socket.create_connection((host, port), timeout=30)
+        raw.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+        raw.sendall(f"GET /ws HTTP/1.1\r\nHost: {host}:{port}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                    "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n".encode())
+        if raw.recv(12) == b"HTTP/1.1 101":
+            accepted.append(raw)
+        else:
+            raw.close()
+    return accepted
+
+
+@pytest.mark.slow
+@pytest.mark.serial  # the control rate and the answer time, measured
+def test_the_control_loop_and_the_api_keep_pace_under_attack():
+    process, port = _demo()
+    base = f"http://127.0.0.1:{port}"
+    try:
+        _wait_listening(port, process)
+        headers = {"X-Bimnav-Token": TOKEN}
+        assert httpx.post(f"{base}/api/mission/move", json={"goal": "CORRIDOR EST"}, headers=headers).is_success
+        while httpx.get(f"{base}/api/state", timeout=60).json()["loop_rate_hz"] < 18.0:  # driving, at its rate
+            time.sleep(0.1)
+        viewers = _hanging_viewers(base, 300)
+        attack = _Attack(base, slow=300, bodies=3)
+        answers_s, rates = [], []
+        try:
+            while attack.sent["slow"] < 300:  # all 300 half-sent requests open
+                time.sleep(0.05)
+            for _ in range(40):
+                started = time.perf_counter()
+                state = httpx.get(f"{base}/api/state", headers=headers, timeout=60).json()
+                answers_s.append(time.perf_counter() - started)
+                rates.append(state["loop_rate_hz"])
+                time.sleep(0.25)
+        finally:
+            attack.stop()
+            for viewer in viewers:
+                viewer.close()
+    finally:
+        _ended(process)
+    print(f"\nunder attack ({dict(attack.sent)}, {len(viewers)} of 300 viewers accepted): /api/state answered in "
+          f"{statistics.median(answers_s) * 1e3:.0f} ms median, {max(answers_s) * 1e3:.0f} ms at most; loop "
+          f"{min(rates):.1f}-{max(rates):.1f} Hz")
+    assert len(viewers) <= 8  # the per-client cap
+    assert attack.sent["bodies"] >= 3
+    assert min(rates) >= 18.0, rates
+    assert max(answers_s) <= 0.5, answers_s

@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import secrets
 import sys
+import threading
 from collections.abc import Sequence
 
 from bimnav.app import text
@@ -16,6 +17,9 @@ from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.navigation import Site, SiteStore
+
+
+SWITCH_INTERVAL_S = 0.001
 
 
 def session_token() -> str:
@@ -57,12 +61,17 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
         driver.close()
         raise
     app = create_app(session, policy=Policy(token, hosts=listener.hosts(), view_needs_token=not listener.loopback))
+    # the process that draws the findings' files, started now rather than at the first download, mid-mission
+    threading.Thread(target=app.state.renderer.start, name="bimnav-render-start", daemon=True).start()
     live = None
     if foxglove_port is not None:  # Foxglove live: map, scan, pose, plan and beacons over its WebSocket
         from bimnav.app.foxglove_live import FoxgloveLive, mission_hook
 
         live = FoxgloveLive(foxglove_port, listener.host)
         session.watchers.append(mission_hook(live))
+    # the control loop's thread shares the interpreter with the server's: a flood of requests must not hold
+    # it from the loop for Python's default 5 ms at a time (several times a tick)
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
     session.start()
     if not listener.loopback:
         over = "TLS" if listener.tls_cert else "plain HTTP: anyone on the network can read what passes (give " \

@@ -1,0 +1,103 @@
+"""Files the server builds from the site on request (the findings as BCF, with a snapshot per finding).
+
+Heavy work, kept from the robot's control loop three ways: the site is only read here (under the
+session's lock, briefly), the file is drawn and written in a process of its own at a lower priority
+(:class:`RenderProcess`: the drawing would otherwise hold the interpreter's lock for seconds), one at a
+time; a file is kept while what it is made of is unchanged; and past a few waiting, a request is refused
+(503) rather than queued.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import tempfile
+import threading
+from collections.abc import Callable, Hashable
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+from fastapi import HTTPException
+
+from bimnav.building import Building
+
+WAITING = 4  # requests that may wait for a build in progress
+NICENESS = 10  # the render process's, above the server's: the control loop's thread comes first
+
+
+class Export:
+    """``build(job)``'s bytes for ``job()``'s job, built again only when the job's ``key`` changes."""
+
+    def __init__(self, job: Callable[[], Any], build: Callable[[Any], bytes], *, waiting: int = WAITING) -> None:
+        self._job, self._build, self._waiting_max = job, build, waiting
+        self._building = threading.Lock()  # one build at a time
+        self._count = threading.Lock()
+        self._waiting = 0
+        self._made: tuple[Hashable, bytes] | None = None
+
+    def get(self) -> bytes:
+        with self._count:
+            if self._waiting >= self._waiting_max:
+                raise HTTPException(503, "the server is building this file for other requests: try again shortly",
+                                    headers={"Retry-After": "1"})
+            self._waiting += 1
+        try:
+            with self._building:
+                job = self._job()
+                if self._made is None or self._made[0] != job.key:
+                    self._made = (job.key, self._build(job))
+                return self._made[1]
+        finally:
+            with self._count:
+                self._waiting -= 1
+
+
+class RenderProcess:
+    """A process that holds a copy of the building and renders BCF jobs for it (started when first used)."""
+
+    def __init__(self, building: Building) -> None:
+        self._building = building
+        self._pool: ProcessPoolExecutor | None = None
+        self._lock = threading.Lock()
+
+    def start(self) -> None:
+        """Start the process (its interpreter and imports, a second or two of a core) and have it ready."""
+        self._ready().submit(_warm).result()
+
+    def bcf(self, job) -> bytes:
+        return self._ready().submit(_render_bcf, job).result()
+
+    def _ready(self) -> ProcessPoolExecutor:
+        with self._lock:
+            if self._pool is None:
+                self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
+                                                 initializer=_start, initargs=(self._building,))
+            return self._pool
+
+    def close(self) -> None:
+        with self._lock:
+            if self._pool is not None:
+                self._pool.shutdown(cancel_futures=True)
+                self._pool = None
+
+
+_BUILDING: Building | None = None  # the render process's copy
+
+
+def _start(building: Building) -> None:
+    global _BUILDING
+    os.nice(NICENESS)
+    _BUILDING = building
+
+
+def _warm() -> None:
+    import bimnav.app.bcf  # noqa: F401  # matplotlib, bcf-client
+
+
+def _render_bcf(job) -> bytes:
+    from bimnav.app.bcf import render_bcf
+
+    assert _BUILDING is not None
+    with tempfile.TemporaryDirectory(prefix="bimnav-bcf-") as folder:
+        return render_bcf(Path(folder) / "findings.bcf", _BUILDING, job).read_bytes()
