@@ -19,9 +19,6 @@ from bimnav.errors import BimnavError
 from bimnav.navigation import Site, SiteStore
 
 
-SWITCH_INTERVAL_S = 0.001
-
-
 def session_token() -> str:
     """``BIMNAV_TOKEN`` if set (refused if too short to guard a robot, or not URL-safe), else a new one."""
     given = os.environ.get("BIMNAV_TOKEN")
@@ -69,9 +66,6 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
 
         live = FoxgloveLive(foxglove_port, listener.host)
         session.watchers.append(mission_hook(live))
-    # the control loop's thread shares the interpreter with the server's: a flood of requests must not hold
-    # it from the loop for Python's default 5 ms at a time (several times a tick)
-    sys.setswitchinterval(SWITCH_INTERVAL_S)
     session.start()
     if not listener.loopback:
         over = "TLS" if listener.tls_cert else "plain HTTP: anyone on the network can read what passes (give " \
