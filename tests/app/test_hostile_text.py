@@ -226,3 +226,38 @@ def test_the_map_preview_draws_hostile_names_as_text(hostile_ifc, tmp_path):
     out = _bimnav("map", tmp_path / "tex.ifc", "-o", tmp_path / "map")
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "map" / "preview.png").read_bytes()[:4] == b"\x89PNG"
+
+
+MEGA = "\x07\x1b[31mATELIER " + "X" * 10_000_000  # 10 MB, a bell and an escape in it
+
+
+@pytest.mark.slow  # two commands on a 10 MB name
+def test_a_ten_megabyte_name_with_control_characters_makes_a_bounded_report_and_a_bcf_that_is_xml(demo_ifc, tmp_path):
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    from bimnav.navigation import SiteStore
+
+    model = ifcopenshell.open(str(demo_ifc))
+    space = next(s for s in model.by_type("IfcSpace") if s.Name == "B-103")
+    space.LongName = MEGA
+    model.write(str(tmp_path / "mega.ifc"))
+    store = SiteStore(tmp_path / "site.db")
+    store.set_hazard(space.GlobalId)  # a finding that names the room: in the BCF and in the report
+    store.close()
+    report = _bimnav("report", tmp_path / "mega.ifc", "--state", tmp_path / "site.db", "-o", tmp_path / "report")
+    assert report.returncode == 0, report.stderr[-2000:]
+    page = (tmp_path / "report" / "index.html").read_text(encoding="utf-8")
+    assert len(page) < 1_000_000 and "\x07" not in page and "\x1b" not in page
+    assert "\\x07\\x1b[31mATELIER XXX" in page  # what the name says, visibly, and cut
+    bcf = _bimnav("bcf", tmp_path / "mega.ifc", "--state", tmp_path / "site.db", "-o", tmp_path / "findings.bcf")
+    assert bcf.returncode == 0, bcf.stderr[-2000:]
+    with zipfile.ZipFile(tmp_path / "findings.bcf") as archive:
+        documents = {n: archive.read(n) for n in archive.namelist() if n.endswith((".bcf", ".bcfv", ".version",
+                                                                                    ".xml", "markup.bcf"))}
+    assert any(name.endswith("markup.bcf") for name in documents)
+    for name, data in documents.items():
+        ET.fromstring(data)  # every document is XML a BIM tool can read
+        assert len(data) < 100_000, name
+    markups = b"".join(data for name, data in documents.items() if name.endswith("markup.bcf")).decode()
+    assert "Construction zone: " in markups and "\\x07\\x1b[31mATELIER XXX" in markups
