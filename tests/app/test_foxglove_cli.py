@@ -27,7 +27,7 @@ def test_serve_with_foxglove_advertises_the_map_pose_and_plan(tmp_path):
 
     demo = write_demo_building(tmp_path / "demo.ifc")
     port, live = free_port(), free_port()
-    env = os.environ | {"BIMNAV_TOKEN": "t0ken"}
+    env = os.environ | {"BIMNAV_TOKEN": "foxglove-test-t0ken"}
     server = subprocess.Popen([sys.executable, "-m", "bimnav", "serve", str(demo), "--port", str(port),
                                "--foxglove", str(live)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                               env=env)

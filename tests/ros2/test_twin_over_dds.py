@@ -29,7 +29,7 @@ from bimnav.ros2 import convert, msgs, qos
 from bimnav.ros2.node import Node
 
 pytestmark = [pytest.mark.slow, pytest.mark.serial]  # real time over DDS
-TOKEN = "twin-test-token"
+TOKEN = "twin-over-dds-test-token"
 HEADERS = {"X-Bimnav-Token": TOKEN}
 CONTROL_PERIOD_S = 1.0 / MissionConfig().control_rate_hz
 START_DEADLINE_S = 60.0

@@ -60,23 +60,23 @@ def test_serve_refuses_a_world_it_cannot_drive_in_with_one_line(demo_ifc, tmp_pa
 def test_the_snapshots_of_a_findings_download_are_drawn_with_the_control_loop_free_to_run(demo_building, monkeypatch):
     import threading
 
-    from bimnav.app import bcf
+    from bimnav.app.server.exports import RenderProcess
     from conftest import running_server
 
-    drawn, free = bcf.snapshot_png, []
+    render, free = RenderProcess.bcf, []
 
-    def watched(*args, **kwargs):  # another thread (the control loop's place) takes the session's lock:
-        # it may wait for a tick of the loop, never for the download (which waits for it here)
+    def watched(self, job):  # another thread (the control loop's place) takes the session's lock while the
+        # file is drawn: it may wait for a tick of the loop, never for the download (which waits for it here)
         other = threading.Thread(target=lambda: free.append(session.lock.acquire(timeout=10) and not session.lock.release()))
         other.start()
         other.join()
-        return drawn(*args, **kwargs)
+        return render(self, job)
 
-    monkeypatch.setattr(bcf, "snapshot_png", watched)
+    monkeypatch.setattr(RenderProcess, "bcf", watched)
     with running_server(demo_building) as (base, _, session):
         reply = httpx.get(f"{base}/api/findings.bcf", timeout=120)
     assert reply.status_code == 200
-    assert free and all(free), free  # one snapshot per finding, none of them drawn holding the lock
+    assert free == [True]  # drawn (in a process of its own) with the lock free
 
 
 def test_without_bcf_client_the_findings_download_is_a_501_naming_the_extra(demo_building, monkeypatch):

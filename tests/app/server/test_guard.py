@@ -225,7 +225,9 @@ def test_listening_on_the_network_warns_and_viewing_needs_the_token(tmp_path):
         base = f"http://127.0.0.1:{port}"
         assert httpx.get(f"{base}/api/state", timeout=60).status_code == 401
         assert httpx.get(f"{base}/api/state", headers={"X-Bimnav-Token": TOKEN}, timeout=60).status_code == 200
-        assert httpx.get(f"{base}/", timeout=60).status_code == 200  # the page's shell, no site data
+        for public in ("/", "/static/js/api.js", "/docs", "/openapi.json"):  # the page's shell and the API's docs
+            assert httpx.get(f"{base}{public}", timeout=60).status_code == 200, public
+        assert httpx.get(f"{base}/api/rooms", timeout=60).status_code == 401
         ws = f"ws://127.0.0.1:{port}/ws"
         with pytest.raises(InvalidStatus):
             connect(ws, open_timeout=60)

@@ -19,8 +19,9 @@ An ASGI middleware around the whole app (:func:`bimnav.app.server.api.create_app
    :attr:`Policy.viewers` in all (a refused one is closed before it is accepted).
 
 Every HTTP response gets the security headers of :data:`SECURITY_HEADERS` (a ``default-src 'self'``
-content security policy, no framing, no sniffing, no referrer). The page's shell (``/``, ``/static``)
-holds no site data and needs no token, so that the browser can load it before it has one.
+content security policy, no framing, no sniffing, no referrer). The page's shell (``/``, ``/static``) and
+the API's documentation hold no site data and need no token, so that a browser can load them before it
+has one.
 """
 
 from __future__ import annotations
@@ -52,7 +53,7 @@ TOKEN_ALPHABET = re.compile(r"[A-Za-z0-9._~-]+")  # URL-safe and a valid subprot
 LOOPBACK_HOSTS = frozenset({"127.0.0.1", "localhost", "::1"})
 SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
 PUBLIC_PATHS = ("/static/",)  # the page's code, no site data
-PUBLIC_EXACT = frozenset({"/", "/favicon.ico"})
+PUBLIC_EXACT = frozenset({"/", "/favicon.ico", "/docs", "/redoc", "/openapi.json"})  # the shell, the API's docs
 
 PAGE_POLICY = ("default-src 'self'; img-src 'self' data: blob:; connect-src 'self'; object-src 'none'; "
                "base-uri 'none'; form-action 'self'; frame-ancestors 'none'")
