@@ -1,4 +1,4 @@
-"""The layers of DESIGN.md hold.
+"""The layers of docs/architecture.md hold.
 
 An import only points down the list; two packages of one layer depend on each other one way only; the
 package facade (``import bimnav``) is used by the app layer alone; and each wrapped third-party library is
@@ -8,28 +8,24 @@ imported by its one adapter package (IfcOpenShell by bimnav.ifc, Cyclone DDS by 
 from __future__ import annotations
 
 import ast
+import re
 from collections import defaultdict
 from pathlib import Path
 
 from conftest import ROOT
 
 PACKAGE = ROOT / "src" / "bimnav"
-# Lower number = lower layer (DESIGN.md's numbering). Packages of one layer may import each other one way.
-LAYERS = {
-    "bimnav._version": 0,
-    "bimnav.errors": 1,
-    "bimnav.geometry": 1,
-    "bimnav.building": 2,
-    "bimnav.ifc": 3,
-    "bimnav.semantic": 4,
-    "bimnav.grid": 4,
-    "bimnav.localization": 4,
-    "bimnav.uwb": 4,
-    "bimnav.sim": 5,
-    "bimnav.navigation": 6,
-    "bimnav.ros2": 7,
-    "bimnav.app": 8,
-}
+ARCHITECTURE = ROOT / "docs" / "architecture.md"
+
+
+def architecture_layers() -> dict[str, int]:
+    """``{package: layer}`` from the layer table of docs/architecture.md (lower number = lower layer;
+    packages of one layer may import each other one way)."""
+    rows = re.findall(r"^\| (\d+) \| ([^|]+) \|", ARCHITECTURE.read_text(encoding="utf-8"), re.MULTILINE)
+    return {package: int(layer) for layer, packages in rows for package in re.findall(r"`(bimnav[\w.]*)`", packages)}
+
+
+LAYERS = architecture_layers()
 FACADE = "bimnav"
 FACADES = {FACADE, "bimnav.__main__"}  # the package's front door may reach any layer
 APP = "bimnav.app"  # the only layer that may use the facade, which imports the app-level API
@@ -249,3 +245,9 @@ def test_the_check_places_ros2_between_navigation_and_app_and_gives_it_cyclonedd
         "bimnav.ros2.wire (layer 7) imports bimnav.app.cli (layer 8)",
         "bimnav.sim.world imports cyclonedds.pub: only bimnav.ros2 may import cyclonedds",
     ]
+
+
+def test_the_architecture_table_names_every_package_of_bimnav():
+    found = {f"bimnav.{p.stem if p.is_file() else p.name}" for p in PACKAGE.iterdir()
+             if (p.suffix == ".py" and p.stem not in ("__init__", "__main__")) or (p / "__init__.py").is_file()}
+    assert found == set(LAYERS)
