@@ -186,14 +186,14 @@ def _report_commands(commands) -> None:
                                              "all"),
                             help="uwb: Table 1 and Fig. 9 in the simulated test room; glass: Fig. 10; hazard: "
                                  "Fig. 11; coverage: Fig. 12; study: Tables 2-3 with simulated operators; missions: random "
-                                 "trips on real floors; as-built: issue #22's deviations found by whole survey tours, "
+                                 "trips on real floors; as-built: the as-built demo's deviations found by whole survey tours, "
                                  "over --seeds seeds (not in all); all: every one, into DIR/<name>/ with DIR/README.md")
     experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
     experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
     experiment.add_argument("--seeds", type=_count, default=10,
                             help="glass: how many seeds per mode; uwb: Table 1 and the active survey over seeds "
                                  "0 … N-1; hazard: the missions with the zone over seeds 0 … N-1; "
-                                 "as-built: how many seeds (0, 1, …; 5 for issue #22)")
+                                 "as-built: how many seeds (0, 1, …)")
     experiment.add_argument("--sweep-draws", type=int, default=2, metavar="N",
                             help="uwb: the radio model's sensitivity sweep hears the drive again N times a value "
                                  "(0: no sweep)")

@@ -1,4 +1,4 @@
-"""Helpers around shapely polygons, the footprint type of every building element."""
+"""Functions on shapely polygons, the footprint type of every building element."""
 
 from __future__ import annotations
 

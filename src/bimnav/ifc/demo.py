@@ -150,7 +150,7 @@ class _DemoAuthor:
             self.single_materials[name] = ifcopenshell.api.material.add_material(self.f, name=name, category=category)
         return self.single_materials[name]
 
-    # -- geometry helpers ----------------------------------------------------------------------
+    # -- geometry ------------------------------------------------------------------------------
     def _place(self, product, origin, x_axis=(1.0, 0.0)) -> None:
         x = np.array([x_axis[0], x_axis[1], 0.0])
         matrix = np.eye(4)

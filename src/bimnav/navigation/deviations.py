@@ -350,7 +350,7 @@ class DeviationFinder:
         behind = set(np.unique(labels[(side <= -clear_m) & fits]))
         return bool(through & ahead & behind)
 
-    # -- helpers ------------------------------------------------------------------------------------
+    # -- the parts ------------------------------------------------------------------------------------
     def _doubles_a_wall(self, outline, u: tuple[float, float]) -> bool:
         """Whether a wall-like element lies along a BIM wall, parallel to it and mostly within
         :attr:`DeviationConfig.double_within_m` of it: that wall, seen where the pose estimate's drift

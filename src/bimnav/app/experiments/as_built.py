@@ -1,4 +1,4 @@
-"""Issue #22's done-when, with whole missions: the twin plans on the demo building's design and drives in
+"""The site as built, found on whole missions: the twin plans on the demo building's design and drives in
 its as-built variant (``bimnav demo-building --as-built``) on a survey that visits every room in turn,
 steering on its own estimate (the BIM-aware bridge); the deviations it reports are scored against the
 two files' differences — the wall the design has and the as-built file lacks (by GlobalId), the wall the
@@ -97,7 +97,7 @@ def run_as_built_experiment(out_dir: Path, *, seeds: int = 5) -> dict:
                     f"{tour['legs_succeeded']}/{tour['legs']}, {tour['rooms_scanned']} rooms scanned, "
                     f"{tour['sim_time_s']:.0f} s simulated, {tour['collisions']} collisions | "
                     f"{plain_tour['legs_succeeded']}/{plain_tour['legs']} |")
-    markdown = ("# As-built deviations (issue #22)\n\n" + (__doc__ or "") + "\n"
+    markdown = ("# As-built deviations\n\n" + (__doc__ or "") + "\n"
                 "| seed | precision | recall | found (confidence) | deviations as designed | tour as built | "
                 "tour as designed |\n| --- | --- | --- | --- | --- | --- | --- |\n" + "\n".join(rows) + "\n")
     return write_section(out_dir, "as-built", markdown, summary, paper=PAPER)

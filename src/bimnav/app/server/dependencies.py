@@ -1,4 +1,4 @@
-"""What the routers' handlers take: the session of the app, and the token check of control requests.
+"""What the routers' handlers take: the app's operator session, and the token check of control requests.
 
 Viewing needs no token on loopback; every control request needs the session token, in the
 ``X-Bimnav-Token`` header only. :mod:`bimnav.app.server.guard` checks it before the body is read (and
