@@ -41,9 +41,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from bimnav.errors import MissingExtraError
-from bimnav.geometry import Pose2D
+from bimnav.geometry import Pose2D, yaw_quaternion
 from bimnav.geometry.messages import LaserScan
-from bimnav.grid import OccupancyGrid
+from bimnav.grid import OccupancyGrid, occupancy_percent
 
 if TYPE_CHECKING:
     from bimnav.navigation import MissionRuntime
@@ -83,15 +83,12 @@ def _timestamp(fm: Any, time_s: float) -> Any:
 
 def _pose(fm: Any, x: float, y: float, yaw: float, z: float = 0.0) -> Any:
     return fm.Pose(position=fm.Vector3(x=x, y=y, z=z),
-                   orientation=fm.Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)))
+                   orientation=_quaternion(fm, yaw))
 
 
-def occupancy_values(grid: OccupancyGrid) -> np.ndarray:
-    """The grid as nav_msgs/OccupancyGrid's int8 values, ``[row, col]``: 0 free, 100 occupied, -1 unknown."""
-    values = np.zeros(grid.frame.shape, np.int8)
-    values[grid.unknown] = -1
-    values[grid.occupied] = 100
-    return values
+def _quaternion(fm: Any, yaw: float) -> Any:
+    x, y, z, w = yaw_quaternion(yaw)
+    return fm.Quaternion(x=x, y=y, z=z, w=w)
 
 
 class FoxgloveLive:
@@ -140,7 +137,7 @@ class FoxgloveLive:
             column_count=frame.cols, cell_size=fm.Vector2(x=frame.resolution_m, y=frame.resolution_m),
             row_stride=frame.cols, cell_stride=1,
             fields=[fm.PackedElementField(name="occupancy", offset=0, type=fm.PackedElementFieldNumericType.Int8)],
-            data=occupancy_values(grid).tobytes())  # row-major from cell (0, 0): the grid's own layout
+            data=occupancy_percent(grid.occupied, grid.unknown).tobytes())  # row-major from cell (0, 0): the grid's own layout
         self._log_latched(self._map, message)
 
     def scan(self, scan: LaserScan) -> None:
@@ -161,7 +158,7 @@ class FoxgloveLive:
         self._log(self._tf, fm.FrameTransform(
             timestamp=stamp, parent_frame_id=MAP_FRAME, child_frame_id=ROBOT_FRAME,
             translation=fm.Vector3(x=pose.x_m, y=pose.y_m, z=0.0),
-            rotation=fm.Quaternion(x=0.0, y=0.0, z=math.sin(pose.yaw_rad / 2), w=math.cos(pose.yaw_rad / 2))))
+            rotation=_quaternion(fm, pose.yaw_rad)))
 
     def path(self, time_s: float, points: np.ndarray) -> None:
         """The metric path (N×2 map points, in driving order) on ``/plan``; each pose faces the next point."""

@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 from mcap_ros2.writer import Writer
 
-from bimnav.geometry import Pose2D
+from bimnav.geometry import Pose2D, yaw_quaternion
 from bimnav.geometry.messages import LaserScan
-from bimnav.grid import OccupancyGrid
+from bimnav.grid import OccupancyGrid, occupancy_percent
 
 _SEP = "=" * 80
 _TIME = "int32 sec\nuint32 nanosec"
@@ -57,7 +57,7 @@ def _stamp(time_s: float) -> dict:
 
 def _pose(x: float, y: float, yaw: float) -> dict:
     return {"position": {"x": x, "y": y, "z": 0.0},
-            "orientation": {"x": 0.0, "y": 0.0, "z": math.sin(yaw / 2), "w": math.cos(yaw / 2)}}
+            "orientation": dict(zip("xyzw", yaw_quaternion(yaw)))}
 
 
 class MissionLog:
@@ -102,9 +102,7 @@ class MissionLog:
 
     def occupancy(self, time_s: float, grid: OccupancyGrid) -> None:
         frame = grid.frame
-        data = np.zeros(frame.shape, np.int8)
-        data[grid.unknown] = -1
-        data[grid.occupied] = 100
+        data = occupancy_percent(grid.occupied, grid.unknown)
         self._write("/map", time_s, {
             "header": {"stamp": _stamp(time_s), "frame_id": "map"},
             "info": {"map_load_time": _stamp(time_s), "resolution": frame.resolution_m, "width": frame.cols,

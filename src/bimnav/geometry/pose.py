@@ -44,3 +44,23 @@ class Pose2D:
         cp, sp = math.cos(self.yaw_rad), math.sin(self.yaw_rad)
         yaw = self.yaw_rad + odom_to.yaw_rad - odom_from.yaw_rad
         return Pose2D(self.x_m + cp * fx - sp * fy, self.y_m + sp * fx + cp * fy, math.atan2(math.sin(yaw), math.cos(yaw)))
+
+
+def yaw_quaternion(yaw_rad: float) -> tuple[float, float, float, float]:
+    """``(x, y, z, w)`` of the rotation by ``yaw_rad`` about +z (counter-clockwise seen from above), as
+    ROS, MCAP and Foxglove write an orientation.
+
+    >>> [round(c, 6) for c in yaw_quaternion(math.pi / 2)]
+    [0.0, 0.0, 0.707107, 0.707107]
+    """
+    return 0.0, 0.0, math.sin(yaw_rad / 2.0), math.cos(yaw_rad / 2.0)
+
+
+def quaternion_yaw(x: float, y: float, z: float, w: float) -> float:
+    """The yaw of a rotation in (−π, π] (the first angle of its z-y'-x'' decomposition); the quaternion
+    need not be normalised.
+
+    >>> round(quaternion_yaw(*yaw_quaternion(-2.5)), 12)
+    -2.5
+    """
+    return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)

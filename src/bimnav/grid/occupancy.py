@@ -38,6 +38,25 @@ DOORWAY_RADIUS_M = 1.0
 _RASTERS = PerObject(per_object=4)  # the grids rasterized from a building, by storey and options …
 _RASTERS_MAX_CELLS = 4_000_000  # … up to a 100 m square at 5 cm (a 10,000² site grid is made every time)
 
+# nav_msgs/OccupancyGrid's cell values, as ROS 2, MCAP and Foxglove carry a map: occupancy in percent, -1
+# unknown
+MAP_OCCUPIED, MAP_FREE, MAP_UNKNOWN = 100, 0, -1
+
+
+def occupancy_percent(occupied: np.ndarray, unknown: np.ndarray | None = None) -> np.ndarray:
+    """The int8 cells of a map message, ``[row, col]`` as the grid's: 100 occupied, -1 unknown (occupied
+    wins), 0 free.
+
+    >>> occupancy_percent(np.array([[True, False, False]]), np.array([[True, True, False]])).tolist()
+    [[100, -1, 0]]
+    """
+    cells = np.full(occupied.shape, MAP_FREE, np.int8)
+    if unknown is not None:
+        cells[unknown] = MAP_UNKNOWN
+    cells[occupied] = MAP_OCCUPIED
+    return cells
+
+
 
 @dataclass
 class OccupancyGrid:

@@ -18,9 +18,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from bimnav.geometry import Pose2D
+from bimnav.geometry import Pose2D, quaternion_yaw, yaw_quaternion
 from bimnav.geometry.messages import ImuReading, LaserScan, Odometry, UwbRange
 from bimnav.grid.frame import GridFrame
+from bimnav.grid.occupancy import MAP_FREE, MAP_OCCUPIED, MAP_UNKNOWN, occupancy_percent
 from bimnav.ros2 import msgs
 from bimnav.ros2.names import BASE_LINK_FRAME, MAP_FRAME, ODOM_FRAME
 
@@ -28,7 +29,7 @@ NS_PER_S = 1_000_000_000
 INT32_MIN, INT32_MAX = -(2**31), 2**31 - 1
 # nav_msgs/OccupancyGrid cell values: occupancy in percent, -1 unknown. A map read back is occupied above
 # 65 %, the occupied_thresh of Nav2's map_server and of bimnav's Nav2 map files.
-OCCUPIED, FREE, UNKNOWN = 100, 0, -1
+OCCUPIED, FREE, UNKNOWN = MAP_OCCUPIED, MAP_FREE, MAP_UNKNOWN
 OCCUPIED_ABOVE_PERCENT = 65
 # sensor_msgs/Range knows only ULTRASOUND (0) and INFRARED (1); a UWB range is neither.
 UWB_RADIATION_TYPE = 255
@@ -60,13 +61,14 @@ def header(time_s: float, frame_id: str) -> msgs.Header:
 
 def quaternion_msg(yaw_rad: float) -> msgs.Quaternion:
     """The rotation by ``yaw_rad`` about +z (counter-clockwise seen from above)."""
-    return msgs.Quaternion(x=0.0, y=0.0, z=math.sin(yaw_rad / 2.0), w=math.cos(yaw_rad / 2.0))
+    x, y, z, w = yaw_quaternion(yaw_rad)
+    return msgs.Quaternion(x=x, y=y, z=z, w=w)
 
 
 def yaw_rad(q: msgs.Quaternion) -> float:
     """The yaw of a rotation in (−π, π] (the first angle of its z-y'-x'' decomposition); the quaternion
     need not be normalised."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), q.w * q.w + q.x * q.x - q.y * q.y - q.z * q.z)
+    return quaternion_yaw(q.x, q.y, q.z, q.w)
 
 
 def pose_msg(pose: Pose2D) -> msgs.Pose:
@@ -243,11 +245,8 @@ def occupancy_grid_msg(frame: GridFrame, occupied: np.ndarray, unknown: np.ndarr
     from cell (0, 0) at ``origin`` (the outer corner of the lowest-x, lowest-y cell), as bimnav's grid
     rows already run (row 0 at the lowest y; a map image flips them). The conventions of Nav2's map
     files written by bimnav, without the image."""
-    occupied = _cells(occupied, frame, "occupied")
-    cells = np.full(frame.shape, FREE, np.int8)
-    if unknown is not None:
-        cells[_cells(unknown, frame, "unknown")] = UNKNOWN
-    cells[occupied] = OCCUPIED
+    cells = occupancy_percent(_cells(occupied, frame, "occupied"),
+                              None if unknown is None else _cells(unknown, frame, "unknown"))
     stamp = time_msg(time_s)
     return msgs.OccupancyGrid(
         header=msgs.Header(stamp=stamp, frame_id=frame_id),
