@@ -155,6 +155,7 @@ def _segment_cells(a, b, samples_per_cell=20):
 
 def test_simplified_paths_never_cross_an_occupied_cell():
     rng = np.random.default_rng(11)
+    checked = shortened = 0
     for _ in range(30):
         blocked = rng.random((40, 40)) < 0.25
         free = np.argwhere(~blocked)
@@ -170,3 +171,6 @@ def test_simplified_paths_never_cross_an_occupied_cell():
             crossed = _segment_cells(a, b)
             assert not any(blocked[r, c] for r, c in crossed if 0 <= r < 40 and 0 <= c < 40), (a, b)
         assert short.cost <= path.cost + 1e-9
+        checked += 1
+        shortened += len(short.cells) < len(path.cells)
+    assert checked >= 20 and shortened >= checked // 2, (checked, shortened)  # the draws held paths to check

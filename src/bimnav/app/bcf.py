@@ -23,6 +23,7 @@ from bimnav.app.text import MAX_CHARS, shown, xml_text
 from bimnav.building import Building, Space
 from bimnav.errors import BimnavError, MissingExtraError
 from bimnav.grid import OccupancyGrid
+from bimnav.grid.frame import RESOLUTION_M
 from bimnav.navigation import Site
 from bimnav.navigation.deviation import Deviation
 
@@ -86,7 +87,7 @@ class BcfJob:
 
 
 def bcf_job(site: Site, findings: Sequence[Finding] | None = None, *, project_name: str | None = None,
-            resolution_m: float = 0.05) -> BcfJob:
+            resolution_m: float = RESOLUTION_M) -> BcfJob:
     """The job of writing ``findings`` (default: :func:`site_findings` of ``site``) as BCF."""
     findings = tuple(site_findings(site) if findings is None else findings)
     grids = {storey: site.grid(storey, resolution_m=resolution_m)
@@ -96,7 +97,7 @@ def bcf_job(site: Site, findings: Sequence[Finding] | None = None, *, project_na
 
 
 def write_bcf(path: str | Path, site: Site, findings: Sequence[Finding] | None = None, *,
-              project_name: str | None = None, resolution_m: float = 0.05) -> Path:
+              project_name: str | None = None, resolution_m: float = RESOLUTION_M) -> Path:
     """Write ``findings`` (default: :func:`site_findings` of ``site``) to ``path`` as a BCF 3.0 file."""
     return render_bcf(path, site.building, bcf_job(site, findings, project_name=project_name,
                                                     resolution_m=resolution_m))

@@ -276,9 +276,10 @@ def _report(args: argparse.Namespace) -> int:
 
 def _map(args: argparse.Namespace) -> int:
     from bimnav.app.map_export import export_maps
+    from bimnav.grid.frame import RESOLUTION_M
 
     building = _load(args)
-    written = export_maps(building, args.out, storey=args.storey, resolution_m=args.resolution,
+    written = export_maps(building, args.out, storey=args.storey, resolution_m=args.resolution or RESOLUTION_M,
                           hazards=args.hazard, closed_doors=args.closed_door, robot=_robot(args),
                           all_storeys=args.all_storeys)
     if args.json:

@@ -117,7 +117,8 @@ def _planning_commands(commands) -> None:
     levels.add_argument("--storey", metavar="NAME", help="storey name or id (default: the one with most rooms)")
     levels.add_argument("--all-storeys", action="store_true",
                         help="every storey with rooms or walls, each in DIR/<storey name>/")
-    maps.add_argument("--resolution", type=_positive, default=0.05, metavar="M", help="cell size in metres")
+    maps.add_argument("--resolution", type=_positive, metavar="M",
+                      help="cell size in metres (default: the grid's own, 0.05)")
     _site_options(maps)
     _robot_option(maps)
     maps.add_argument("--json", action="store_true", help="print the written files as JSON")

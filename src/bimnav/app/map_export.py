@@ -13,10 +13,11 @@ from bimnav.app.nav2_map import write_map
 from bimnav.app.preview import write_preview
 from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.grid.frame import RESOLUTION_M
 from bimnav.navigation import Site
 
 
-def export_maps(building: Building, out_dir: Path, *, storey: str | None = None, resolution_m: float = 0.05,
+def export_maps(building: Building, out_dir: Path, *, storey: str | None = None, resolution_m: float = RESOLUTION_M,
                 hazards: Iterable[str] = (), closed_doors: Iterable[str] = (), robot: RobotSpec = JACKAL,
                 all_storeys: bool = False) -> list[Path]:
     """Write the Nav2 map, keep-out and glass masks, semantic map, route graph and preview for ``robot``,

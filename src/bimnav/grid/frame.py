@@ -13,6 +13,8 @@ import numpy as np
 
 from bimnav.errors import GridError
 
+RESOLUTION_M = 0.05  # the cell size of a storey's grid unless asked otherwise: 5 cm, as Nav2's maps often are
+
 
 @dataclass(frozen=True)
 class GridFrame:

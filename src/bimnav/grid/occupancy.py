@@ -28,7 +28,7 @@ from bimnav.building.robot import JACKAL
 from bimnav.errors import GridError
 from bimnav.geometry.polygons import Footprint, union_footprints
 from bimnav.grid.cache import PerObject
-from bimnav.grid.frame import GridFrame
+from bimnav.grid.frame import RESOLUTION_M, GridFrame
 
 ROBOT_BAND_M = JACKAL.obstacle_band_m  # the default robot's; callers pass their robot's
 SPEED_NEAR_GLASS = 0.6
@@ -99,7 +99,7 @@ def build_occupancy_grid(
     building: Building,
     storey: str | None = None,
     *,
-    resolution_m: float = 0.05,
+    resolution_m: float = RESOLUTION_M,
     band_m: tuple[float, float] = ROBOT_BAND_M,
     closed_doors: Iterable[str] = (),
     hazards: Iterable[str] = (),

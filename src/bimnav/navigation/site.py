@@ -21,6 +21,7 @@ from bimnav.building import Building, Door, Space, VerticalConnection
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import WeightError
 from bimnav.grid import OccupancyGrid, build_occupancy_grid, rasterize
+from bimnav.grid.frame import RESOLUTION_M
 from bimnav.navigation.deviation import DOOR_KINDS, Deviation
 from bimnav.navigation.site_store import SiteStore
 from bimnav.semantic import RoomPlanner, SiteConditions, WeightProfile, build_semantic_map
@@ -71,7 +72,7 @@ class Site:
         self.store.close()
 
     # -- what follows the site ----------------------------------------------------------------------
-    def grid(self, storey: str | None = None, *, resolution_m: float = 0.05) -> OccupancyGrid:
+    def grid(self, storey: str | None = None, *, resolution_m: float = RESOLUTION_M) -> OccupancyGrid:
         """A new occupancy grid of ``storey`` (default: the one with most rooms) for the site's robot,
         with today's construction zones and closed doors; it stays in step with later changes. A door
         the robot does not fit through (narrower than it and its margins, revolving) is closed on it, as

@@ -14,13 +14,12 @@ from bimnav.app.server.session import OperatorSession
 
 router = APIRouter(tags=["live"])
 
-PERIOD_S = 0.05  # 20 Hz, the control rate
 STALLED_S = 5.0  # a viewer that has not taken one frame for this long has stopped reading: it is let go
 
 
 @router.websocket("/ws")
 async def live(socket: WebSocket, session: Session) -> None:
-    """The live state (:class:`bimnav.app.server.models.State`) at 20 Hz, as JSON messages.
+    """The live state (:class:`bimnav.app.server.models.State`) at the control rate (20 Hz), as JSON messages.
 
     A viewer is sent the newest state only, one frame at a time: while it is slow to take a frame the
     states in between are dropped, never queued, and one that stops reading is closed after
@@ -46,7 +45,7 @@ async def _send(socket: WebSocket, session: OperatorSession) -> None:
             await asyncio.wait_for(socket.send_text(frame), STALLED_S)
         except (TimeoutError, WebSocketDisconnect, RuntimeError, OSError):
             return
-        await asyncio.sleep(max(0.0, PERIOD_S - (time.perf_counter() - started)))
+        await asyncio.sleep(max(0.0, session.runtime.dt_s - (time.perf_counter() - started)))  # the control rate
 
 
 async def _drain(socket: WebSocket) -> None:
