@@ -16,7 +16,7 @@ import pytest
 from test_gui import drawn_texts, opened
 
 from bimnav.app.route_report import route_text
-from bimnav.app.text import shown
+from bimnav.app.sanitize import shown
 from conftest import ROOT, bimnav_process, running_server
 
 SCRIPT = '<script>window.pwned = 1</script><img src=x onerror="window.pwned = 2">'  # B-101, was CORRIDOR EST
@@ -192,7 +192,7 @@ def test_the_markdown_reports_show_hostile_names_as_text_in_the_same_table_shape
     from bimnav.app.experiments.missions import run_missions_experiment
     from bimnav.app.experiments.runner import assemble
     from bimnav.app.experiments.uwb import _real_logs_section, _survey_row
-    from bimnav.app.text import markdown_text
+    from bimnav.app.sanitize import markdown_text
 
     building = markup_building
     # the demo's Fig. 11 scenario with the names changed: B-100 → B-101 (SCRIPT), round HALL CENTRAL (ANSI)

@@ -13,7 +13,7 @@ from bimnav.geometry import Pose2D
 from bimnav.grid import RoomIndex
 from bimnav.navigation import GroundTruthPose, MissionRuntime, MissionState, PlanningGrid, Site
 from bimnav.navigation.config import StoreyChangeConfig
-from bimnav.navigation.planners import PlanRequest, SemanticCascade
+from bimnav.navigation.route_planners import PlanRequest, SemanticCascade
 from bimnav.sim import Simulator, scenario_world
 from small_buildings import two_floors
 

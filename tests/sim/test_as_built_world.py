@@ -15,7 +15,7 @@ from bimnav.geometry import Pose2D
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import GroundTruthPose, MissionRuntime, Site
-from bimnav.navigation.findings import FindingsConfig
+from bimnav.navigation.element_finder import FindingsConfig
 from bimnav.sim import Simulator, as_built_world
 from bimnav.sim._raycast import FREE, WALL
 

@@ -19,7 +19,7 @@ from pathlib import Path
 from shapely import wkt
 
 from bimnav.app.bcf_snapshot import FIELD_OF_VIEW_DEG, camera_height_m, snapshot_png
-from bimnav.app.text import MAX_CHARS, shown, xml_text
+from bimnav.app.sanitize import MAX_CHARS, shown, xml_text
 from bimnav.building import Building, Space
 from bimnav.errors import BimnavError, MissingExtraError
 from bimnav.grid import OccupancyGrid

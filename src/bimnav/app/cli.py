@@ -16,7 +16,7 @@ from datetime import UTC
 from pathlib import Path
 
 from bimnav.app.cli_parser import LOCALIZATION, build_parser, cli_reference
-from bimnav.app.text import MAX_CHARS, shown
+from bimnav.app.sanitize import MAX_CHARS, shown
 from bimnav.errors import BimnavError, NoRouteError
 
 EXIT_USER_ERROR = 2

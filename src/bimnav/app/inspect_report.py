@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from bimnav.app.text import MAX_CHARS, shown
+from bimnav.app.sanitize import MAX_CHARS, shown
 from bimnav.building import Building
 from bimnav.navigation.connectivity import Connectivity
 

@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
 
-from bimnav.app.text import plot_text  # noqa: E402
+from bimnav.app.sanitize import plot_text  # noqa: E402
 from bimnav.building import Building  # noqa: E402
 from bimnav.geometry.polygons import polygon_parts  # noqa: E402
 from bimnav.grid import OccupancyGrid  # noqa: E402

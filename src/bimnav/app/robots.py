@@ -30,8 +30,8 @@ from bimnav.geometry import Pose2D
 from bimnav.grid import RoomTrail
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import Localization, MissionRuntime, MissionState, Site
-from bimnav.navigation.deviations import DeviationConfig
-from bimnav.navigation.findings import FindingsConfig
+from bimnav.navigation.deviation_finder import DeviationConfig
+from bimnav.navigation.element_finder import FindingsConfig
 from bimnav.navigation.robot import Robot
 from bimnav.sim import Simulator
 

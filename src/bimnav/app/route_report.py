@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from bimnav.app.text import MAX_CHARS, shown
+from bimnav.app.sanitize import MAX_CHARS, shown
 from bimnav.semantic import RoomRoute
 
 

@@ -10,8 +10,8 @@ from bimnav.app.twin import TrialReport, Twin, digital_twin
 from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.navigation import Localization, MissionRuntime, Mode, Site, SiteStore
-from bimnav.navigation.deviations import DeviationConfig
-from bimnav.navigation.findings import FindingsConfig
+from bimnav.navigation.deviation_finder import DeviationConfig
+from bimnav.navigation.element_finder import FindingsConfig
 
 
 @dataclass(frozen=True)

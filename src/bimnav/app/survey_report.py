@@ -24,7 +24,7 @@ from shapely import wkt  # noqa: E402
 
 from bimnav.app.bcf import deviation_finding  # noqa: E402
 from bimnav.app.bcf_snapshot import snapshot_png  # noqa: E402
-from bimnav.app.text import plot_text, shown  # noqa: E402
+from bimnav.app.sanitize import plot_text, shown  # noqa: E402
 from bimnav.building import Building  # noqa: E402
 from bimnav.errors import BimnavError  # noqa: E402
 from bimnav.geometry.polygons import polygon_parts  # noqa: E402

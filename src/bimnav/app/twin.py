@@ -23,8 +23,8 @@ from bimnav.navigation import (
     PoseSource,
     Site,
 )
-from bimnav.navigation.deviations import DeviationConfig
-from bimnav.navigation.findings import FindingsConfig
+from bimnav.navigation.deviation_finder import DeviationConfig
+from bimnav.navigation.element_finder import FindingsConfig
 from bimnav.navigation.mission import MissionState
 from bimnav.navigation.storeys import StoreySwitch
 from bimnav.sim import Simulator, TrialScore, as_built_world, scenario_world
@@ -173,8 +173,8 @@ def digital_twin(site: Site, start: Start, *, seed: int = 0, clock_offset_s: flo
     particle filter alone or the naive EKF; see :class:`bimnav.localization.LocalizedPose`), and the
     simulator's truth only scores; ``"truth"`` steers on the truth, for planning studies. With a ``world``
     the robot drives in that model of the floor (see :func:`simulated_robot`); ``elements`` has the
-    runtime record what it sees that the model lacks (:mod:`bimnav.navigation.findings`), ``deviations``
-    where what it sees contradicts the model (:mod:`bimnav.navigation.deviations`)."""
+    runtime record what it sees that the model lacks (:mod:`bimnav.navigation.element_finder`), ``deviations``
+    where what it sees contradicts the model (:mod:`bimnav.navigation.deviation_finder`)."""
     localization = Localization.parse(localization)
     grid = site.grid(storey_of(start))
     simulator = simulated_robot(site, grid, start, seed=seed, world=world)

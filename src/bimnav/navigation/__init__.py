@@ -4,9 +4,9 @@ from bimnav.navigation.cascade import MetricPath, PlanningGrid, plan_basic, plan
 from bimnav.navigation.config import MissionConfig
 from bimnav.navigation.controller import ControllerConfig, PurePursuit
 from bimnav.navigation.mission import MissionReport, MissionRuntime, MissionState
-from bimnav.navigation.planners import BasicAStar, Mode, Plan, PlanRequest, RoutePlanner, SemanticCascade
 from bimnav.navigation.recovery import Recovery, RecoveryPolicy
 from bimnav.navigation.robot import GroundTruthPose, Localization, PoseSource, Robot
+from bimnav.navigation.route_planners import BasicAStar, Mode, Plan, PlanRequest, RoutePlanner, SemanticCascade
 from bimnav.navigation.site import Site, SiteChange
 from bimnav.navigation.site_store import SiteStore
 from bimnav.navigation.survey import BeaconSurvey, rough_position

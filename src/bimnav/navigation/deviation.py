@@ -1,5 +1,5 @@
 """An as-built deviation: where the site, as the robot saw it, differs from its model in a way the model's
-keepers must hear of. The value kept in the site state; :mod:`bimnav.navigation.deviations` finds them."""
+keepers must hear of. The value kept in the site state; :mod:`bimnav.navigation.deviation_finder` finds them."""
 
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ class Deviation:
     door; None for a partition the model lacks); ``global_ids`` every GlobalId it concerns, the element
     first, then the spaces it stands in or between (and, for a partition, the walls it abuts).
     ``footprint_wkt`` is where it is (world metres), ``confidence`` in [0, 1] (see
-    :mod:`bimnav.navigation.deviations`), ``evidence`` what the robot saw: ``points`` (world x, y),
+    :mod:`bimnav.navigation.deviation_finder`), ``evidence`` what the robot saw: ``points`` (world x, y),
     ``scans``, and per kind ``poses`` (x, y, yaw of the robot), ``beams_through``/``beams_returned``/
     ``bins_absent``/``bins_judged`` (a wall), or ``elements`` (the newly seen elements it rests on) and
     ``robot_poses`` (how many distinct robot poses saw them).

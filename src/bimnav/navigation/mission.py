@@ -7,7 +7,7 @@ storey (:mod:`bimnav.navigation.storeys`): at the end of each the mission is ``C
 reason says what the robot does: rides the lift, waits for the operator's :meth:`continue_handover`),
 then the runtime takes the new storey's grid, has the robot put there (a :class:`StoreySwitch`) with its
 localization started at the connection's landing, and drives on. The runtime is made of parts: route planners
-(:mod:`bimnav.navigation.planners`), a path follower (:mod:`bimnav.navigation.following`), the
+(:mod:`bimnav.navigation.route_planners`), a path follower (:mod:`bimnav.navigation.following`), the
 recovery policy as a table (:mod:`bimnav.navigation.recovery`), coverage bookkeeping
 (:mod:`bimnav.navigation.coverage`) and the obstacle memory (:mod:`bimnav.navigation.obstacles`).
 It steers on a :class:`PoseSource`; how a run compares with a simulator's truth is the
@@ -32,13 +32,13 @@ from bimnav.navigation.config import MissionConfig
 from bimnav.navigation.controller import ControllerConfig
 from bimnav.navigation.coverage import Coverage
 from bimnav.navigation.deviation import DOOR_KINDS
-from bimnav.navigation.deviations import DeviationConfig, DeviationFinder
-from bimnav.navigation.findings import ElementFinder, FindingsConfig
+from bimnav.navigation.deviation_finder import DeviationConfig, DeviationFinder
+from bimnav.navigation.element_finder import ElementFinder, FindingsConfig
 from bimnav.navigation.following import PathFollower, ProgressChecker, Steering
 from bimnav.navigation.obstacles import ObstacleMemory, detour
-from bimnav.navigation.planners import Mode, PlanRequest, RoutePlanner, as_mode, leg_path, planners_for
 from bimnav.navigation.recovery import Recovery, Timer
 from bimnav.navigation.robot import PoseSource, Robot
+from bimnav.navigation.route_planners import Mode, PlanRequest, RoutePlanner, as_mode, leg_path, planners_for
 from bimnav.navigation.site import Site, SiteChange
 from bimnav.navigation.storeys import Leg, Phase, StoreySwitch, landing_pose, phases
 from bimnav.semantic import RoomRoute, StoreyChange

@@ -30,8 +30,8 @@ from bimnav.app.experiments.report import (
     write_section,
 )
 from bimnav.app.preview import write_preview
-from bimnav.app.text import markdown_text as md
-from bimnav.app.text import plot_text
+from bimnav.app.sanitize import markdown_text as md
+from bimnav.app.sanitize import plot_text
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.navigation import Site

@@ -22,8 +22,8 @@ import numpy as np
 
 from bimnav.app.experiments import parallel
 from bimnav.app.experiments.report import demo_model, headline, plot_sweep, show, spread, write_section
+from bimnav.app.sanitize import markdown_text as md
 from bimnav.app.study import StudyLog, analyze, format_tables, read_log
-from bimnav.app.text import markdown_text as md
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.building import demo as layout
@@ -231,7 +231,7 @@ def route_lengths(building: Building) -> list[dict]:
     flagged: the semantic route's path, the plain A* path (which may cross it), and the shortest A*
     path that keeps out of it — how much of the semantic mode's extra driving the room route itself adds."""
     from bimnav.geometry import Pose2D
-    from bimnav.navigation.planners import PlanRequest, SemanticCascade
+    from bimnav.navigation.route_planners import PlanRequest, SemanticCascade
 
     site = Site(building)
     hazard = site.set_hazard(TASK.avoid).id

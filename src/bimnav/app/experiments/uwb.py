@@ -26,8 +26,8 @@ from shapely.geometry import Point
 
 from bimnav.app.experiments import parallel
 from bimnav.app.experiments.report import headline, plot_sweep, show, spread, write_section
-from bimnav.app.text import markdown_text as md
-from bimnav.app.text import plot_text
+from bimnav.app.sanitize import markdown_text as md
+from bimnav.app.sanitize import plot_text
 from bimnav.building import Asset, Building
 from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D

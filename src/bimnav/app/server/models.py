@@ -405,7 +405,7 @@ class Deviations(BaseModel):
 
 
 class NewElement(BaseModel):
-    """What the robot keeps seeing where the model has free floor (see :mod:`bimnav.navigation.findings`)."""
+    """What the robot keeps seeing where the model has free floor (see :mod:`bimnav.navigation.element_finder`)."""
 
     id: str
     storey: str | None

@@ -9,7 +9,7 @@ import sys
 import threading
 from collections.abc import Sequence
 
-from bimnav.app import text
+from bimnav.app import sanitize
 from bimnav.app.robots import Ros2Options, TwinBackend, robot_backend
 from bimnav.app.server.guard import Policy, check_token
 from bimnav.app.server.listener import Listener
@@ -73,7 +73,7 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
         print(f"bimnav: warning: listening on {listener.host}, reachable from the network, over {over}; viewing "
               "needs the token too (docs/security.md)", file=sys.stderr, flush=True)
     for url in listener.urls():
-        print(f"bimnav: {text.shown(building.name)} — open {url}/?token={token}", flush=True)
+        print(f"bimnav: {sanitize.shown(building.name)} — open {url}/?token={token}", flush=True)
     if live is not None:
         print(f"bimnav: Foxglove live at {live.url}", flush=True)
     try:

@@ -75,7 +75,7 @@ def markdown_text(text: object, *, max_chars: int = MAX_CHARS) -> str:
 
 def plot_text(text: object, max_chars: int = 60) -> str:
     """A model's name in a figure's title or label: control and bidi characters escaped and cut as the
-    CLI does (:func:`~bimnav.app.text.shown`), and ``$`` escaped, which matplotlib would read as the start
+    CLI does (:func:`~bimnav.app.sanitize.shown`), and ``$`` escaped, which matplotlib would read as the start
     of a formula (and refuse the figure if unmatched)."""
     return shown(str(text), max_chars=max_chars).replace("$", r"\$")
 

@@ -16,7 +16,7 @@ from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D
 from bimnav.grid import planning_costs
 from bimnav.navigation import GroundTruthPose, MissionRuntime, Site, SiteStore
-from bimnav.navigation.findings import ElementFinder, FindingsConfig
+from bimnav.navigation.element_finder import ElementFinder, FindingsConfig
 from bimnav.sim import Simulator, build_world
 from bimnav.sim.scenario import demo_world
 from conftest import scans_standing_at

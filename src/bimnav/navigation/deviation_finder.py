@@ -7,7 +7,7 @@
   length; a bin is *absent* when beams went through it from several robot poses and far outnumber
   those it returned, *present* when it returned enough. A wall is not built when enough of its judged
   bins are absent (:attr:`DeviationConfig.min_absent_share`), the bins the robot had a clear view of.
-- **A partition the model lacks.** Newly seen elements (:mod:`bimnav.navigation.findings`) lying within
+- **A partition the model lacks.** Newly seen elements (:mod:`bimnav.navigation.element_finder`) lying within
   a hand's breadth of one another are one object (the lidar sees a partition's two faces as two); one
   long and thin enough is a partition, unless it runs along a BIM wall close by (that wall, where the
   pose estimate's drift put its returns).

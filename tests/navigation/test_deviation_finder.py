@@ -24,8 +24,8 @@ from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import PlanningGrid, Site, SiteStore, plan_cascade
 from bimnav.navigation.deviation import DOOR_BLOCKED, DOOR_CLOSED, EXTRA_PARTITION, WALL_NOT_BUILT
-from bimnav.navigation.deviations import DeviationFinder
-from bimnav.navigation.findings import ElementFinder
+from bimnav.navigation.deviation_finder import DeviationFinder
+from bimnav.navigation.element_finder import ElementFinder
 from bimnav.sim import Simulator, as_built_world
 from bimnav.sim._raycast import FREE
 from conftest import scans_standing_at
