@@ -1,7 +1,7 @@
 """Files the server builds from the site on request (the findings as BCF, with a snapshot per finding).
 
-Heavy work, kept from the robot's control loop three ways: the site is only read here (under the
-session's lock, briefly), the file is drawn and written in a process of its own at a lower priority
+Heavy work, kept from the robot's control loop: the site is only read here (under the session's lock,
+briefly); the file is drawn and written in a process of its own at a lower priority
 (:class:`RenderProcess`: the drawing would otherwise hold the interpreter's lock for seconds), one at a
 time; a file is kept while what it is made of is unchanged; and past a few waiting, a request is refused
 (503) rather than queued.
