@@ -76,7 +76,7 @@ def test_every_file_is_written(exported):
     out, report = exported
     names = {Path(p).name for p in report["files"]}
     assert names == {"map.yaml", "keepout_mask.yaml", "glass_mask.yaml", "semantic_map.json",
-                     "route_graph.geojson", "preview.png"}
+                     "route_graph.geojson", "preview.png", "building_semantic_map.json", "building_route_graph.geojson"}
     for stem in ("map", "keepout_mask", "glass_mask"):
         assert (out / f"{stem}.pgm").exists()
     assert (out / "preview.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -129,7 +129,7 @@ def test_map_all_storeys_writes_each_storey_of_the_upper_floor_demo_in_a_folder_
 
     building = load_building(write_demo_building(tmp_path / "upper.ifc", upper_floor=True))
     written = export_maps(building, tmp_path / "maps", all_storeys=True)
-    assert sorted({p.parent.name for p in written}) == ["R+1", "RDC"]
+    assert sorted({p.parent.name for p in written}) == ["R+1", "RDC", "maps"]  # the storeys, the building
     for storey in building.storeys:
         meta, occupied, _, _ = load_like_map_server(tmp_path / "maps" / storey.name / "map.yaml")
         walls = [w.footprint for w in building.walls if w.storey == storey.id]
@@ -137,3 +137,33 @@ def test_map_all_storeys_writes_each_storey_of_the_upper_floor_demo_in_a_folder_
         assert x0 - 1.5 <= meta["origin"][0] <= x0
         col = int((x0 + 0.05 - meta["origin"][0]) / meta["resolution"])
         assert occupied[:, col].any()  # its westmost wall is on its own map
+
+
+@pytest.mark.slow  # Office_A's three storeys exported
+def test_each_storeys_export_holds_that_storey_only_and_the_building_s_holds_them_all(load_real, tmp_path):
+    from bimnav.app.map_export import export_maps
+
+    building = load_real("Office_A_20110811.ifc")
+    export_maps(building, tmp_path, all_storeys=True)
+    whole = json.loads((tmp_path / "building_route_graph.geojson").read_text())
+    whole_rooms = {f["properties"]["metadata"]["global_id"] for f in whole["features"]
+                   if f["geometry"]["type"] == "Point" and f["properties"]["metadata"]["kind"] == "room"}
+    assert whole_rooms == {s.id for s in building.spaces if s.storey is not None}
+    per_storey: dict[str, set[str]] = {}
+    connectors = 0
+    for folder in sorted(p for p in tmp_path.iterdir() if p.is_dir()):
+        graph = json.loads((folder / "route_graph.geojson").read_text())
+        semantic = json.loads((folder / "semantic_map.json").read_text())
+        storey = semantic["storey"]
+        nodes = {f["properties"]["id"]: f["properties"]["metadata"] for f in graph["features"]
+                 if f["geometry"]["type"] == "Point"}
+        rooms = {m["global_id"] for m in nodes.values() if m["kind"] == "room"}
+        assert {building.space(r).storey for r in rooms} <= {storey}, folder.name  # the roof has walls, no rooms
+        assert {r["id"] for r in semantic["rooms"]} == rooms
+        for edge in (f["properties"] for f in graph["features"] if f["geometry"]["type"] == "MultiLineString"):
+            assert edge["startid"] in nodes and edge["endid"] in nodes  # no edge to another storey's node
+        connectors += sum(len(m.get("connectors", ())) for m in nodes.values())
+        per_storey[storey] = rooms
+    assert set().union(*per_storey.values()) == whole_rooms  # the storeys add up to the building
+    assert sum(map(len, per_storey.values())) == len(whole_rooms)
+    assert connectors > 0  # Office_A's stairs leave Level 1 and Level 2: marked on the rooms they leave from

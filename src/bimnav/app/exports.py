@@ -1,4 +1,6 @@
-"""Files for other tools: the semantic map as JSON, and as a Nav2 Route Server graph (GeoJSON)."""
+"""Files for other tools: the semantic map as JSON, and as a Nav2 Route Server graph (GeoJSON), each of the
+whole building or of one storey (its rooms, the doors between them, and the changes of storeys that leave
+it, marked as such)."""
 
 from __future__ import annotations
 
@@ -10,12 +12,24 @@ from bimnav.semantic import RoomPlanner
 from bimnav.semantic.weights import distance_term
 
 
-def semantic_map_json(planner: RoomPlanner) -> dict[str, Any]:
-    """The rooms, door passages and their current weights, as plain JSON."""
+def _on(storey: str | None, *spaces: str | None) -> bool:
+    """Whether a thing of ``spaces``' storeys belongs to the export of ``storey`` (None: every storey)."""
+    return storey is None or storey in spaces
+
+
+def semantic_map_json(planner: RoomPlanner, storey: str | None = None) -> dict[str, Any]:
+    """The rooms, door passages and their current weights, as plain JSON: of the whole building, or of
+    ``storey`` (a GlobalId): its rooms, the passages that start or end on it (a change of storeys that
+    leaves it has its ``connector`` set) and the stairs, ramps and lifts it has."""
     smap = planner.map
     building = smap.building
+
+    def storey_of(space_id: str) -> str | None:
+        return smap.space(space_id).storey
+
     return {
         "building": building.name,
+        "storey": storey,
         "source": building.source,
         "weights": planner.profile.as_dict(),
         "typical_travel_m": round(smap.typical_travel_m, 3),
@@ -28,7 +42,7 @@ def semantic_map_json(planner: RoomPlanner) -> dict[str, Any]:
                 "last_scanned_s": planner.conditions.last_scanned_s.get(space.id),
                 "outline": polygon_to_coords(space.footprint),
             }
-            for space in (smap.space(str(n)) for n in smap.graph.nodes)
+            for space in (smap.space(str(n)) for n in smap.graph.nodes) if _on(storey, space.storey)
         ],
         "passages": [
             {
@@ -38,7 +52,7 @@ def semantic_map_json(planner: RoomPlanner) -> dict[str, Any]:
                 "weight": None if math.isinf(planner.passage_weight(edge_id)) else round(planner.passage_weight(edge_id), 4),
                 "closed": p.door in planner.conditions.closed_doors,
             }
-            for edge_id, p in smap.passages.items()
+            for edge_id, p in smap.passages.items() if _on(storey, storey_of(p.tail), storey_of(p.head))
         ],
         "impassable_doors": [
             {"id": d, "name": building.door(d).name, "reason": why} for d, why in smap.impassable.items()
@@ -47,17 +61,21 @@ def semantic_map_json(planner: RoomPlanner) -> dict[str, Any]:
             {"id": v.id, "name": v.name, "kind": v.kind, "storey": v.storey, "space": space,
              "landings": [{"storey": x.storey, "space": x.space} for x in v.landings],
              "robot_cannot": smap.unclimbable.get(v.id)}
-            for v, space in smap.vertical_connections
+            for v, space in smap.vertical_connections if _on(storey, v.storey, *(x.storey for x in v.landings))
         ],
         "notes": list(smap.notes),
     }
 
 
-def route_graph_geojson(planner: RoomPlanner) -> dict[str, Any]:
+def route_graph_geojson(planner: RoomPlanner, storey: str | None = None) -> dict[str, Any]:
     """A Nav2 Route Server graph: Point nodes at room interiors and door centres, directed
     MultiLineString edges room → door → room, costs split so that both halves of a passage add
     up to its weight. Passages that are closed now, or lead into a construction zone, are left out.
     IDs are unique unsigned integers across nodes and edges, as the route server requires.
+
+    Of the whole building, or of ``storey`` (a GlobalId), the one map a Route Server graph lies on: its
+    rooms and the doors between them; a room from which a stair, ramp or lift leaves the storey lists
+    them in its metadata (``"connectors"``: id, kind, the storeys it reaches), as no edge can.
     """
     smap = planner.map
     building = smap.building
@@ -75,14 +93,24 @@ def route_graph_geojson(planner: RoomPlanner) -> dict[str, Any]:
             "properties": {"id": node_ids[key], "frame": "map", "metadata": metadata},
         })
 
+    leaving: dict[str, list[dict[str, Any]]] = {}
+    for passage in smap.passages.values():
+        if passage.connector and smap.space(passage.tail).storey != smap.space(passage.head).storey:
+            leaving.setdefault(passage.tail, []).append(
+                {"id": passage.door, "kind": passage.connector, "to_storey": smap.space(passage.head).storey or ""})
     for space_id in map(str, smap.graph.nodes):
         space = smap.space(space_id)
+        if not _on(storey, space.storey):
+            continue
         add_node(space_id, space.interior_point, {
             "kind": "room", "global_id": space.id, "name": space.name, "long_name": space.long_name,
             "storey": space.storey or "", "area_m2": round(space.area_m2, 2), "glazed": space.glazed_fraction,
             "materials": list(space.wall_materials),
-        })
+        } | ({"connectors": leaving[space_id]} if space_id in leaving and storey is not None else {}))
+    here = {p.door for p in smap.passages.values() if _on(storey, smap.space(p.tail).storey)}
     for door_id in smap.door_passages:
+        if door_id not in here:
+            continue
         door = building.door(door_id)
         add_node(door_id, door.centre, {
             "kind": "door", "global_id": door.id, "name": door.name, "operation": door.operation,
@@ -93,6 +121,8 @@ def route_graph_geojson(planner: RoomPlanner) -> dict[str, Any]:
     for edge_id, passage in smap.passages.items():
         total = planner.passage_weight(edge_id)
         if math.isinf(total) or passage.connector:  # a Route Server graph lies on one map: no change of storeys
+            continue
+        if passage.tail not in node_ids or passage.head not in node_ids:  # another storey's
             continue
         door_xy = positions[passage.door]
         first_leg = math.dist(smap.interior(passage.tail), passage.before) + math.dist(passage.before, door_xy)
@@ -112,4 +142,5 @@ def route_graph_geojson(planner: RoomPlanner) -> dict[str, Any]:
                            "cost": round(cost, 4), "overridable": True, "metadata": metadata},
         })
         next_id += 1
-    return {"type": "FeatureCollection", "name": f"bimnav route graph: {building.name}", "features": features}
+    where = "" if storey is None else f", {building.storey(storey).name}"
+    return {"type": "FeatureCollection", "name": f"bimnav route graph: {building.name}{where}", "features": features}

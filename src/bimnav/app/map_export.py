@@ -20,18 +20,19 @@ from bimnav.navigation import Site
 def export_maps(building: Building, out_dir: Path, *, storey: str | None = None, resolution_m: float = RESOLUTION_M,
                 hazards: Iterable[str] = (), closed_doors: Iterable[str] = (), robot: RobotSpec = JACKAL,
                 all_storeys: bool = False) -> list[Path]:
-    """Write the Nav2 map, keep-out and glass masks, semantic map, route graph and preview for ``robot``,
-    with the rooms ``hazards`` flagged and the doors ``closed_doors`` closed; return the paths. With
-    ``all_storeys``, each storey that has rooms or walls gets them in a folder of its own, named after it."""
+    """Write the Nav2 map, keep-out and glass masks, semantic map, route graph and preview of a storey for
+    ``robot``, with the rooms ``hazards`` flagged and the doors ``closed_doors`` closed; return the paths.
+    With ``all_storeys``, each storey that has rooms or walls gets them in a folder of its own, named after
+    it. Beside them, the whole building's semantic map and route graph (``building_*``)."""
     site = Site(building, robot=robot)
     for room in hazards:
         site.set_hazard(room)
     for door in closed_doors:
         site.set_door_closed(door)
+    written = _export_building(site, out_dir)
     if not all_storeys:
-        return _export_storey(site, out_dir, storey, resolution_m)
+        return _export_storey(site, out_dir, storey, resolution_m) + written
     mapped = {s.storey for s in building.spaces} | {w.storey for w in building.walls}
-    written: list[Path] = []
     taken: set[str] = set()
     for level in sorted((s for s in building.storeys if s.id in mapped), key=lambda s: s.elevation_m):
         name = re.sub(r"[^\w.+-]+", "_", level.name).strip("_.") or level.id
@@ -54,10 +55,23 @@ def _export_storey(site: Site, out_dir: Path, storey: str | None, resolution_m: 
         write_map(out_dir, "keepout_mask", grid.frame, grid.keepout),
         write_map(out_dir, "glass_mask", grid.frame, grid.glass_zone),
     ]
-    for name, document in (("semantic_map.json", semantic_map_json(planner)),
-                           ("route_graph.geojson", route_graph_geojson(planner))):
+    written += _write_json(out_dir, {"semantic_map.json": semantic_map_json(planner, grid.storey),
+                                     "route_graph.geojson": route_graph_geojson(planner, grid.storey)})
+    written.append(write_preview(out_dir / "preview.png", building, grid, hazards=sorted(site.conditions.hazards)))
+    return written
+
+
+def _export_building(site: Site, out_dir: Path) -> list[Path]:
+    """The whole building's semantic map and route graph, every storey's rooms on them, beside the storeys'."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return _write_json(out_dir, {"building_semantic_map.json": semantic_map_json(site.planner),
+                                 "building_route_graph.geojson": route_graph_geojson(site.planner)})
+
+
+def _write_json(out_dir: Path, documents: dict[str, dict]) -> list[Path]:
+    written = []
+    for name, document in documents.items():
         path = out_dir / name
         path.write_text(json.dumps(document, indent=1, ensure_ascii=False), encoding="utf-8")
         written.append(path)
-    written.append(write_preview(out_dir / "preview.png", building, grid, hazards=sorted(site.conditions.hazards)))
     return written
