@@ -200,3 +200,18 @@ def test_simulate_drives_a_legged_robot_up_office_a_s_stairs_and_reports_the_sto
     assert report["storeys"] == [levels["Level 1"], levels["Level 2"]]
     assert report["connectors"] and set(report["connectors"]) <= {s.GlobalId for s in model.by_type("IfcStair")}
     assert report["rooms_visited"] == ["121 · CORRIDOR", "S101 · STAIR", "S201 · STAIR", "201 · CORRIDOR"]
+
+
+def test_an_ambiguous_room_name_lists_every_candidate_with_its_id(load_real):
+    from conftest import shared_ifc
+
+    office = load_real("Office_A_20110811.ifc")
+    corridors = [s for s in office.spaces if s.long_name.upper() == "CORRIDOR"]
+    assert len(corridors) >= 6  # Office_A has six rooms called CORRIDOR
+    out = bimnav("plan", shared_ifc("Office_A_20110811.ifc"), "--from", "CORRIDOR", "--to", "GEOINT")
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert lines[0].startswith(f"bimnav: error: {len(corridors)} rooms are called 'CORRIDOR'")
+    assert len(lines) == 1 + len(corridors)
+    for space in corridors:  # each with its label, storey and id, whole
+        assert sum(space.id in line and repr(space.label) in line for line in lines[1:]) == 1, space.id

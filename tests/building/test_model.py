@@ -26,7 +26,7 @@ def test_unknown_and_ambiguous_rooms_name_the_problem():
         building.space("Attic")
     with pytest.raises(UnknownRoomError, match="did you mean 'Bedroom'"):
         building.space("Bedrom")
-    with pytest.raises(UnknownRoomError, match="2 rooms are called 'Bedroom'.*id-a.*id-b"):
+    with pytest.raises(UnknownRoomError, match="(?s)2 rooms are called 'Bedroom'.*id-a.*id-b"):
         building.space("Bedroom")
 
 

@@ -185,7 +185,7 @@ def test_rooms_on_another_storey_get_a_reason_naming_the_stairs_and_what_would_a
 def test_ambiguous_and_misspelt_rooms(load_real):
     building = load_real("duplex.ifc")
     planner = RoomPlanner(build_semantic_map(building))
-    with pytest.raises(UnknownRoomError, match="2 rooms are called 'Kitchen'.*give the id or Name"):
+    with pytest.raises(UnknownRoomError, match="(?s)2 rooms are called 'Kitchen'.*give the id or Name"):
         planner.route("Kitchen", "Foyer")
     with pytest.raises(UnknownRoomError, match="did you mean 'Kitchen'"):
         planner.route("Kitchn", "Foyer")

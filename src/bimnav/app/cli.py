@@ -29,10 +29,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(RUNNERS[args.run](args) or 0)
     except NoRouteError as exc:  # messages quote names from the model: printed as text
-        print(f"bimnav: {shown(str(exc), max_chars=4 * MAX_CHARS)}", file=sys.stderr)
+        _print_error("bimnav: ", exc)
         return EXIT_NO_ROUTE
     except BimnavError as exc:
-        print(f"bimnav: error: {shown(str(exc), max_chars=4 * MAX_CHARS)}", file=sys.stderr)
+        _print_error("bimnav: error: ", exc)
         return EXIT_USER_ERROR
     except KeyboardInterrupt:
         print("bimnav: interrupted", file=sys.stderr)
@@ -40,6 +40,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # the reader went away (`bimnav ... | head`): stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+
+
+def _print_error(prefix: str, exc: Exception) -> None:
+    """The error's message on stderr: its first line after ``prefix``, each line shown as text and cut (a
+    message that lists candidates gives them a line each, indented)."""
+    first, *more = str(exc).split("\n")
+    print(prefix + shown(first, max_chars=4 * MAX_CHARS), file=sys.stderr)
+    for line in more:
+        print("  " + shown(line.strip(), max_chars=4 * MAX_CHARS), file=sys.stderr)
 
 
 def _print_building(building, as_json: bool, joined=None) -> None:

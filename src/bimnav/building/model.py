@@ -318,9 +318,10 @@ class Building:
             hint = f"; did you mean {' or '.join(dict.fromkeys(repr(known[c]) for c in close))}?" if close else ""
             raise UnknownRoomError(f"no room called {key!r} in {where}{hint}")
         storeys = {s.id: s.name for s in self.storeys}
-        options = "; ".join(f"{s.label!r} on {storeys.get(s.storey or '', '?')} (id {s.id}, Name {s.name!r})" for s in matches)
+        options = "".join(f"\n  {s.label!r} on {storeys.get(s.storey or '', '?')} (id {s.id}, Name {s.name!r})"
+                          for s in matches)  # every one, a line each, however many
         raise UnknownRoomError(f"{len(matches)} rooms are called {key!r} in {where}; "
-                               f"give the id or Name of one, or its label: {options}")
+                               f"give the id or Name of one, or its label:{options}")
 
     def door(self, key: str) -> Door:
         """The door (or opening) whose GlobalId, label (case-insensitive) or Name is ``key``."""
