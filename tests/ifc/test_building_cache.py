@@ -92,12 +92,13 @@ def test_a_cache_that_cannot_be_written_or_is_off_is_passed_by(tmp_path, monkeyp
 
 def test_the_least_recently_used_go_past_the_limits(cache_dir, tmp_path, monkeypatch, unread):
     monkeypatch.setattr(cache, "KEEP", 2)
-    paths = [write_demo_building(tmp_path / f"demo{i}.ifc") for i in range(4)]  # four paths: four entries
+    paths = [write_demo_building(tmp_path / f"demo{i}.ifc", as_built=bool(i % 2), upper_floor=i >= 2)
+             for i in range(4)]  # four models: four entries
     for path in paths[:3]:
         load_building(path)
     assert len(_entries(cache_dir)) == 2
-    (size,) = {entry.stat().st_size for entry in _entries(cache_dir)}
-    monkeypatch.setattr(cache, "KEEP_BYTES", int(1.5 * size))  # room for one and a half
+    size = max(entry.stat().st_size for entry in _entries(cache_dir))
+    monkeypatch.setattr(cache, "KEEP_BYTES", int(1.2 * size))  # room for one, not two
     load_building(paths[3])
     assert len(_entries(cache_dir)) == 1  # the newest stays
     unread()
@@ -114,3 +115,33 @@ def test_a_building_that_cannot_be_kept_leaves_nothing_half_written(cache_dir, t
     monkeypatch.setattr(cache.pickle, "dump", disk_full)
     assert load_building(path).space("SALLE D'ESSAI")
     assert list((cache_dir / "buildings").iterdir()) == []
+
+
+def test_the_same_bytes_under_another_name_path_or_link_open_from_the_cache_as_that_file(cache_dir, tmp_path,
+                                                                                         unread, monkeypatch):
+    original = write_demo_building(tmp_path / "demo.ifc")
+    first = load_building(original)
+    (tmp_path / "copies").mkdir()
+    copy = tmp_path / "copies" / "renamed.ifc"
+    shutil.copyfile(original, copy)
+    link = tmp_path / "link.ifc"
+    link.symlink_to(original)
+    monkeypatch.chdir(tmp_path / "copies")
+    unread()
+    for path in (copy, link, "../demo.ifc", "renamed.ifc"):
+        opened = load_building(path)
+        assert opened.source == str(path) and opened.name == first.name and opened.spaces == first.spaces
+    assert len(_entries(cache_dir)) == 1
+
+
+def test_a_model_that_names_no_building_is_named_by_the_file_it_is_opened_from(cache_dir, tmp_path, unread):
+    import ifcopenshell
+
+    model = ifcopenshell.open(str(write_demo_building(tmp_path / "demo.ifc")))
+    for entity in (*model.by_type("IfcBuilding"), *model.by_type("IfcProject")):
+        entity.Name = None
+    model.write(str(tmp_path / "unnamed.ifc"))
+    assert load_building(tmp_path / "unnamed.ifc").name == "unnamed"
+    shutil.copyfile(tmp_path / "unnamed.ifc", tmp_path / "other.ifc")
+    unread()
+    assert load_building(tmp_path / "other.ifc").name == "other"

@@ -4,8 +4,8 @@ Reading a real model takes seconds (Office_A, 4 MB, some 2.5 s; a large project 
 engineer opens the same model with every command. Each building read is kept, keyed by
 
 - the file's content (a BLAKE2 digest of its bytes, less the header's ``FILE_NAME``, whose time stamp
-  changes with every save of the same model: the reader reads nothing from it), and the path given
-  (the building says where it came from);
+  changes with every save of the same model: the reader reads nothing from it), not its name: the same
+  bytes under another name, path or link are the same building (opened, it says where it came from);
 - the reading options (space boundaries, derived rooms);
 - the code that read it: bimnav's version, a digest of bimnav's own sources, IfcOpenShell's and
   Python's versions.
@@ -26,6 +26,7 @@ import pickle
 import re
 import sys
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 import ifcopenshell
@@ -59,36 +60,39 @@ def entry(path: Path, options: tuple) -> Path | None:
         return None
     head, sep, data = content.partition(b"ENDSEC;")
     digest = hashlib.blake2b(digest_size=20)
-    for part in (_FILE_NAME.sub(b"", head), sep, data, os.fsencode(str(path)), repr(options).encode(), _code()):
+    for part in (_FILE_NAME.sub(b"", head), sep, data, repr(options).encode(), _code()):
         digest.update(len(part).to_bytes(8, "little"))
         digest.update(part)
     return folder / "buildings" / f"{digest.hexdigest()}.building"
 
 
-def load(entry: Path) -> Building | None:
-    """The building kept at ``entry`` (see :func:`entry`); None when none is, or it cannot be read."""
+def load(entry: Path, path: Path) -> Building | None:
+    """The building kept at ``entry`` (see :func:`entry`) as read from ``path`` (its source, and its name
+    where the model gives none: the file's); None when none is kept, or it cannot be read."""
     try:
         with entry.open("rb") as stream:
-            building = pickle.load(stream)
+            kept = pickle.load(stream)
     except Exception:  # none kept, cut short, written by another Python or bimnav: read afresh
         return None
-    if not isinstance(building, Building):
+    if not (isinstance(kept, tuple) and len(kept) == 2 and isinstance(kept[0], Building)):
         return None
+    building, named_by_file = kept
     try:
         os.utime(entry)  # recently used: kept longer
     except OSError:
         pass
-    return building
+    return replace(building, source=str(path), name=path.stem if named_by_file else building.name)
 
 
-def store(entry: Path, building: Building) -> None:
-    """Keep ``building`` at ``entry``; the least recently used past :data:`KEEP` or :data:`KEEP_BYTES` go."""
+def store(entry: Path, building: Building, *, named_by_file: bool = False) -> None:
+    """Keep ``building`` at ``entry`` (``named_by_file``: its name is its file's, the model giving none);
+    the least recently used past :data:`KEEP` or :data:`KEEP_BYTES` go."""
     part = None
     try:
         entry.parent.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=entry.parent, prefix=".", suffix=".part", delete=False) as stream:
             part = Path(stream.name)
-            pickle.dump(building, stream, protocol=pickle.HIGHEST_PROTOCOL)
+            pickle.dump((building, named_by_file), stream, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(part, entry)  # whole or not at all, whoever reads it meanwhile
         part = None
         kept = sorted(((p.stat().st_mtime, p.stat().st_size, p) for p in entry.parent.glob("*.building")),

@@ -66,12 +66,13 @@ def load_building(
     content, the options and bimnav's code decide) unless ``cache`` is False.
     """
     entry = building_cache.entry(Path(path), (use_space_boundaries, derive_rooms)) if cache else None
-    if entry is not None and (kept := building_cache.load(entry)) is not None:
+    if entry is not None and (kept := building_cache.load(entry, Path(path))) is not None:
         return kept
     ifc_file = open_ifc(path)
-    building = _Reader(ifc_file, Path(path), use_space_boundaries, progress, derive_rooms).read()
+    reader = _Reader(ifc_file, Path(path), use_space_boundaries, progress, derive_rooms)
+    building = reader.read()
     if entry is not None:
-        building_cache.store(entry, building)
+        building_cache.store(entry, building, named_by_file=reader.named_by_file)
     return building
 
 
@@ -80,6 +81,7 @@ class _Reader:
                  derive: bool | None = None):
         self.file = ifc_file
         self.path = path
+        self.named_by_file = False  # the model names no building nor project: the file's name is used
         self.use_sb = use_sb
         self.derive = derive
         self.progress = progress
@@ -515,6 +517,7 @@ class _Reader:
             for entity in self.file.by_type(cls):
                 if entity.Name:
                     return str(entity.Name)
+        self.named_by_file = True
         return self.path.stem
 
     @staticmethod

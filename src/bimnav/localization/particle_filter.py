@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage, stats
+from scipy import ndimage, special
 
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
@@ -75,7 +75,7 @@ class ParticleFilter:
         self.w_slow = self.w_fast = 0.0
         self.updates = 0
         self._ceiling = config.max_particles
-        self._kld_quantile = float(stats.norm.ppf(config.kld_z))
+        self._kld_quantile = float(special.ndtri(config.kld_z))  # the normal's quantile (what stats.norm.ppf computes)
         # the cluster's estimate, kept until the particles move or are weighed again (the mission asks
         # for the pose every control tick, the particles change at AMCL's update distance):
         # (particles, weights, moves, pose, covariance), the arrays compared by identity
