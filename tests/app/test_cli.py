@@ -215,3 +215,17 @@ def test_an_ambiguous_room_name_lists_every_candidate_with_its_id(load_real):
     assert len(lines) == 1 + len(corridors)
     for space in corridors:  # each with its label, storey and id, whole
         assert sum(space.id in line and repr(space.label) in line for line in lines[1:]) == 1, space.id
+
+
+@pytest.mark.slow  # missions in the twin
+def test_simulate_exits_as_documented_0_succeeded_2_bad_input_3_no_route_4_not_succeeded(demo_ifc):
+    succeeded = bimnav("simulate", demo_ifc, "--from", "BUREAU 201", "--to", "CORRIDOR NORD", "--json")
+    assert succeeded.returncode == 0 and json.loads(succeeded.stdout)["outcome"] == "SUCCEEDED"
+    unknown = bimnav("simulate", demo_ifc, "--from", "BUREAU 201", "--to", "Nowhere")
+    assert unknown.returncode == 2 and unknown.stdout == "" and "no room called 'Nowhere'" in unknown.stderr
+    # BUREAU 201's one door closed: no way out; the reason on stderr, nothing on stdout
+    cut = bimnav("simulate", demo_ifc, "--from", "BUREAU 201", "--to", "CORRIDOR NORD", "--closed-door", "D07", "--json")
+    assert cut.returncode == 3 and cut.stdout == "", cut.stdout
+    assert cut.stderr.startswith("bimnav: ") and "D07" in cut.stderr
+    short = bimnav("simulate", demo_ifc, "--from", "BUREAU 201", "--to", "SALLE D'ESSAI", "--max-time", "1", "--json")
+    assert short.returncode == 4 and json.loads(short.stdout)["outcome"] != "SUCCEEDED"

@@ -9,7 +9,8 @@ from pathlib import Path
 from bimnav.app.twin import TrialReport, Twin, digital_twin
 from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
-from bimnav.navigation import Localization, MissionRuntime, Mode, Site, SiteStore
+from bimnav.errors import NoRouteError
+from bimnav.navigation import Localization, MissionRuntime, MissionState, Mode, Site, SiteStore
 from bimnav.navigation.deviation_finder import DeviationConfig
 from bimnav.navigation.element_finder import FindingsConfig
 
@@ -35,7 +36,8 @@ class SimulationRequest:
 
 def simulate(building: Building, request: SimulationRequest) -> tuple[TrialReport, Twin]:
     """Run one mission from the start room's interior point to the goal (on another storey, by the
-    stairs, ramps and lifts the robot takes); return its report."""
+    stairs, ramps and lifts the robot takes); return its report. Raises :class:`NoRouteError` when no
+    way to the goal can be planned (the closed doors, the hazards, a storey the robot cannot reach)."""
     start = building.space(request.start)
     goal = building.space(request.goal)
     site = Site(building, store=SiteStore(request.state or ":memory:"), robot=request.robot)
@@ -52,6 +54,8 @@ def simulate(building: Building, request: SimulationRequest) -> tuple[TrialRepor
                             elements=FindingsConfig() if request.world is not None else None,
                             deviations=DeviationConfig() if request.world is not None else None)
         twin.runtime.move(goal.id, mode=request.mode)
+        if twin.runtime.state == MissionState.FAILED:  # planned, no way found: there is no mission to drive
+            raise NoRouteError(twin.runtime.reason)
         if request.log is None:
             return _settled(twin, twin.run(max_time_s=request.max_time_s, realtime=request.realtime,
                                            on_tick=_carry)), twin

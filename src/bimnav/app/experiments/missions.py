@@ -18,6 +18,7 @@ from bimnav.app.experiments.report import OFFICE_A, demo_model, find_model, head
 from bimnav.app.sanitize import markdown_text as md
 from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.building import Building
+from bimnav.errors import NoRouteError
 from bimnav.navigation import Mode, Site
 from bimnav.navigation.connectivity import floor_components
 
@@ -73,10 +74,13 @@ def _mission_job(job: tuple[str, str, str, int]) -> dict[str, Any]:
     ids, the seed; the row the report keeps."""
     source, start, goal, seed = job
     building = parallel.building(source)
-    report, _ = simulate(building, SimulationRequest(start, goal, mode=Mode.SEMANTIC, seed=seed))
-    return {"start": building.space(start).label, "goal": building.space(goal).label, "seed": seed,
-            "outcome": report.outcome.value, "reason": report.reason, "collisions": report.collisions,
-            "sim_time_s": round(report.sim_time_s, 1), "distance_m": round(report.distance_m, 1)}
+    row = {"start": building.space(start).label, "goal": building.space(goal).label, "seed": seed}
+    try:
+        report, _ = simulate(building, SimulationRequest(start, goal, mode=Mode.SEMANTIC, seed=seed))
+    except NoRouteError as exc:  # a failed mission of the floor, that never left its start
+        return row | {"outcome": "FAILED", "reason": str(exc), "collisions": 0, "sim_time_s": 0.0, "distance_m": 0.0}
+    return row | {"outcome": report.outcome.value, "reason": report.reason, "collisions": report.collisions,
+                  "sim_time_s": round(report.sim_time_s, 1), "distance_m": round(report.distance_m, 1)}
 
 
 def _pairs_job(job: tuple[str, int]) -> list[tuple[str, str]]:
