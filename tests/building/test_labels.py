@@ -83,7 +83,7 @@ def test_a_room_is_found_by_its_label_as_well_as_its_id_name_and_long_name():
     assert building.space("12").id == "b"
     assert building.space("kitchen").id == "c"
     assert building.space("b").id == "b"
-    with pytest.raises(UnknownRoomError, match="'11 · Office' on .*'12 · Office' on "):
+    with pytest.raises(UnknownRoomError, match="(?s)'11 · Office' on .*'12 · Office' on "):
         building.space("Office")
 
 

@@ -136,9 +136,8 @@ def test_simulate_headless_has_the_simulated_operator_carry_the_robot_as_soon_as
                                                          out_of_service=("Lift 1",), allow_handover=True))
     assert report.outcome == MissionState.SUCCEEDED, report.reason
     assert (report.storeys, report.connectors) == (["L0", "L1"], ["handover:ST"])
-    refused, _ = simulate(two_floors(), SimulationRequest("Hall", "Office", localization="truth",
-                                                          out_of_service=("Lift 1",)))
-    assert refused.outcome == MissionState.FAILED and "--allow-handover" in refused.reason
+    with pytest.raises(NoRouteError, match="--allow-handover"):  # no way up without the hand-over: no mission
+        simulate(two_floors(), SimulationRequest("Hall", "Office", localization="truth", out_of_service=("Lift 1",)))
 
 
 def test_a_new_goal_while_riding_the_lift_is_refused_and_stop_cancels_the_ride_on_the_storey_it_left():
