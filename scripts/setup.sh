@@ -47,7 +47,8 @@ if [ "$have" != "$lock $(lock_sum "$lock")" ] && { [ "$lock" = test ] || [ "$hav
     rm -f "$stamp"
     .venv/bin/python -m pip install -q --require-hashes -r "requirements/$lock.txt"
     .venv/bin/python -m pip install -q --no-deps --no-build-isolation -e .
-    .venv/bin/python scripts/lock.py prune "requirements/$lock.txt"
     broken="$(.venv/bin/python -m pip check)" || { echo "$broken" >&2; exit 1; }
     echo "$lock $(lock_sum "$lock")" >"$stamp"
 fi
+# whatever was installed by hand since goes (the lock the environment holds says what stays)
+.venv/bin/python scripts/lock.py prune "requirements/$(cut -d" " -f1 "$stamp").txt"
