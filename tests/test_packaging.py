@@ -186,3 +186,14 @@ def test_the_wheel_installed_alone_in_a_fresh_environment_serves_the_demo(tmp_pa
     finally:
         server.terminate()
         server.wait(timeout=60)
+
+
+def test_a_missing_extra_error_pickles_as_made():  # it may cross from the render process to the server
+    import pickle
+
+    from bimnav.errors import MissingExtraError
+
+    error = MissingExtraError("writing BCF", "IfcOpenShell's bcf-client", "bcf")
+    again = pickle.loads(pickle.dumps(error))
+    assert str(again) == str(error) == "writing BCF needs IfcOpenShell's bcf-client: pip install 'bimnav[bcf]'"
+    assert again.extra == "bcf"

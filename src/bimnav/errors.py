@@ -16,8 +16,12 @@ class MissingExtraError(BimnavError):
     """An optional package that a command needs is not installed; the message names the extra to install."""
 
     def __init__(self, feature: str, package: str, extra: str) -> None:
-        super().__init__(f"{feature} needs {package}: pip install 'bimnav[{extra}]'")
+        super().__init__(feature, package, extra)  # its args: it pickles, and unpickles, as made
         self.extra = extra
+
+    def __str__(self) -> str:
+        feature, package, extra = self.args
+        return f"{feature} needs {package}: pip install 'bimnav[{extra}]'"
 
 
 class IfcFileError(BimnavError):

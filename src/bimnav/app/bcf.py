@@ -11,6 +11,7 @@ snapshot of the robot's map around it (:mod:`bimnav.app.bcf_snapshot`). Written 
 from __future__ import annotations
 
 import datetime
+import importlib.util
 import uuid
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
@@ -69,6 +70,10 @@ def site_findings(site: Site) -> list[Finding]:
     return findings
 
 
+def _no_bcf_client() -> MissingExtraError:
+    return MissingExtraError("writing BCF", "IfcOpenShell's bcf-client", "bcf")
+
+
 @dataclass(frozen=True)
 class BcfJob:
     """What a BCF file of a site is made of, read from the site at once (under a server's lock): its
@@ -88,7 +93,10 @@ class BcfJob:
 
 def bcf_job(site: Site, findings: Sequence[Finding] | None = None, *, project_name: str | None = None,
             resolution_m: float = RESOLUTION_M) -> BcfJob:
-    """The job of writing ``findings`` (default: :func:`site_findings` of ``site``) as BCF."""
+    """The job of writing ``findings`` (default: :func:`site_findings` of ``site``) as BCF; raises
+    :class:`MissingExtraError` before any work where bcf-client, which writes it, is not installed."""
+    if importlib.util.find_spec("bcf") is None:
+        raise _no_bcf_client()
     findings = tuple(site_findings(site) if findings is None else findings)
     grids = {storey: site.grid(storey, resolution_m=resolution_m)
              for storey in dict.fromkeys(finding.storey for finding in findings)}
@@ -111,7 +119,7 @@ def render_bcf(path: str | Path, building: Building, job: BcfJob) -> Path:
         from bcf.v3.visinfo import VisualizationInfoHandler
         from xsdata.models.datatype import XmlDateTime
     except ImportError:
-        raise MissingExtraError("writing BCF", "IfcOpenShell's bcf-client", "bcf") from None
+        raise _no_bcf_client() from None
     path = Path(path)
     created = datetime.datetime.now(datetime.UTC).replace(microsecond=0)
     findings, hazards, grids = job.findings, job.hazards, job.grids

@@ -21,7 +21,7 @@ from fastapi.responses import HTMLResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException
 
-from bimnav.app.server.exports import RenderProcess
+from bimnav.app.server.exports import RenderProcess, findings_export
 from bimnav.app.server.guard import Guard, Policy
 from bimnav.app.server.routers import ROUTERS
 from bimnav.app.server.session import OperatorSession
@@ -38,9 +38,9 @@ def create_app(session: OperatorSession, *, token: str | None = None, policy: Po
                   description="Semantic navigation of a robot in a BIM-modelled building.")
     app.state.token = policy.token
     app.state.session = session
-    app.state.exports = {}  # name: bimnav.app.server.exports.Export, made on the first request
-    app.state.renderer = RenderProcess(session.site.building)
-    app.router.add_event_handler("shutdown", app.state.renderer.close)
+    renderer = RenderProcess(session.site.building)  # started by serve(), or by the first download
+    app.state.renderer, app.state.findings_bcf = renderer, findings_export(session, renderer)
+    app.router.add_event_handler("shutdown", renderer.close)
     app.add_middleware(Guard, policy=policy)
     static = resources.files("bimnav.app.server") / "static"
     app.mount("/static", StaticFiles(directory=str(static)), name="static")

@@ -8,12 +8,12 @@ checks it again, for an app mounted without the gate.
 
 from __future__ import annotations
 
-import secrets
 from typing import Annotated, Any
 
 from fastapi import Depends, Header, HTTPException
 from starlette.requests import HTTPConnection
 
+from bimnav.app.server.guard import token_matches
 from bimnav.app.server.models import Problem
 from bimnav.app.server.session import OperatorSession
 
@@ -26,11 +26,9 @@ Session = Annotated[OperatorSession, Depends(session_of)]
 
 
 def control(connection: HTTPConnection, x_bimnav_token: str | None = Header(None)) -> None:
-    given = x_bimnav_token
-    if not given:
+    if not x_bimnav_token:
         raise HTTPException(401, "this request changes the robot or the site: give the session token")
-    # in constant time, as bytes: compare_digest refuses a str with non-ASCII characters (a TypeError, a 500)
-    if not secrets.compare_digest(given.encode("utf-8", "surrogateescape"), connection.app.state.token.encode()):
+    if not token_matches(x_bimnav_token, connection.app.state.token):
         raise HTTPException(403, "wrong session token")
 
 

@@ -82,6 +82,17 @@ class RenderProcess:
                 self._pool = None
 
 
+def findings_export(session, renderer: RenderProcess) -> Export:
+    """The findings of ``session``'s site as BCF, read under its lock and drawn by ``renderer``."""
+    from bimnav.app.bcf import bcf_job
+
+    def job():
+        with session.lock:  # the site read at once; the pictures are drawn with the robot driving on
+            return bcf_job(session.site)
+
+    return Export(job, renderer.bcf)
+
+
 _BUILDING: Building | None = None  # the render process's copy
 
 

@@ -82,6 +82,12 @@ def check_token(token: str) -> str:
     return token
 
 
+def token_matches(given: str, token: str) -> bool:
+    """Whether ``given`` is ``token``, in constant time, as bytes (``compare_digest`` refuses a str with
+    non-ASCII characters: a TypeError, a 500)."""
+    return secrets.compare_digest(given.encode("utf-8", "surrogateescape"), token.encode())
+
+
 def is_loopback(host: str) -> bool:
     """Whether ``host`` (an address or name to listen on) is this machine only."""
     return host in LOOPBACK_HOSTS or host.startswith("127.")
@@ -212,7 +218,7 @@ class Guard:
         wait = backoff.wait_s(client, now)
         if wait > 0:
             return 429, f"too many wrong session tokens from this address: wait {math.ceil(wait)} s", wait
-        if secrets.compare_digest(given.encode("utf-8", "surrogateescape"), self.policy.token.encode()):
+        if token_matches(given, self.policy.token):
             backoff.succeeded(client)
             return None
         backoff.failed(client, now)

@@ -3,15 +3,11 @@ the site state as a BCF 3.0 file (:mod:`bimnav.app.bcf`), what ``bimnav bcf`` wr
 
 from __future__ import annotations
 
-import importlib.util
-
 from fastapi import APIRouter, HTTPException, Request
 from fastapi.responses import Response
 
 from bimnav.app.server.dependencies import Session
-from bimnav.app.server.exports import Export
 from bimnav.app.server.models import Deviations, DeviationView, NewElement, NewElements
-from bimnav.app.server.session import OperatorSession
 from bimnav.errors import MissingExtraError
 from bimnav.geometry.polygons import polygon_to_coords
 
@@ -40,18 +36,10 @@ def elements(session: Session) -> NewElements:
             responses={200: {"content": {"application/octet-stream": {}}, "description": "a BCF 3.0 zip"},
                        501: {"description": "this installation cannot write BCF (bcf-client missing)"},
                        503: {"description": "the file is being built for other requests: try again shortly"}})
-def findings_bcf(session: Session, request: Request) -> Response:
-    state = request.app.state
-    export = state.exports.setdefault("findings.bcf", Export(lambda: _bcf_job(session), state.renderer.bcf))
-    content = export.get()
+def findings_bcf(request: Request) -> Response:
+    try:
+        content = request.app.state.findings_bcf.get()  # bimnav.app.server.exports.findings_export
+    except MissingExtraError as exc:
+        raise HTTPException(501, str(exc)) from None
     return Response(content, media_type="application/octet-stream",
                     headers={"Content-Disposition": "attachment; filename=bimnav-findings.bcf"})
-
-
-def _bcf_job(session: OperatorSession):
-    from bimnav.app.bcf import bcf_job
-
-    if importlib.util.find_spec("bcf") is None:  # said before any work (the render process would say it too)
-        raise HTTPException(501, str(MissingExtraError("writing BCF", "IfcOpenShell's bcf-client", "bcf")))
-    with session.lock:  # the site read at once; the pictures are drawn with the robot driving on
-        return bcf_job(session.site)
