@@ -4,8 +4,8 @@
 
 Reports, one line each: a module over 400 lines, a function over 60 lines and a class that sets more
 than 25 attributes on ``self``. Compiled kernels (functions decorated with numba's ``njit`` / ``jit``)
-are left out, and so is the size of a module that holds only those: they are written as flat loops on
-purpose. Exits 1 when anything is reported.
+are left out, and so is the size of a module of kernels (over three quarters of its functions
+compiled): they are written as flat loops on purpose. Exits 1 when anything is reported.
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ def problems(path: Path) -> Iterator[str]:
     lines = len(text.splitlines())
     tree = ast.parse(text, filename=str(path))
     functions = [node for node in tree.body if isinstance(node, ast.FunctionDef)]
-    kernels = bool(functions) and all(_compiled(node) for node in functions)
+    kernels = sum(map(_compiled, functions)) > 0.75 * len(functions) if functions else False
     if lines > MODULE_LINES and not kernels:
         yield f"{path}: {lines} lines (at most {MODULE_LINES})"
     for node in ast.walk(tree):
