@@ -152,7 +152,7 @@ def _serve_building(building, args: argparse.Namespace, start, world=None) -> No
 
 def _twin(args: argparse.Namespace) -> int:
     """The digital twin as a ROS 2 robot on the network (the demo building with --demo)."""
-    from bimnav.app.ros2_twin import TwinOptions, run_twin
+    from bimnav.app.telemetry.ros2_twin import TwinOptions, run_twin
     from bimnav.ifc import load_building
     from bimnav.ifc.demo import write_demo_building
 

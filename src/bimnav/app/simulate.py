@@ -59,7 +59,7 @@ def simulate(building: Building, request: SimulationRequest) -> tuple[TrialRepor
         if request.log is None:
             return _settled(twin, twin.run(max_time_s=request.max_time_s, realtime=request.realtime,
                                            on_tick=_carry)), twin
-        from bimnav.app.mcap_log import MissionLog
+        from bimnav.app.telemetry.mcap_log import MissionLog
 
         with MissionLog(request.log) as log:
             log.occupancy(0.0, twin.grid)

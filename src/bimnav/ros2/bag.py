@@ -1,47 +1,11 @@
 """Record a live DDS session to MCAP as ``ros2 bag record -s mcap`` does: the ROS 2 profile.
 
->>> from bimnav.ros2 import msgs, qos
->>> print(message_definition(msgs.PoseStamped))  # doctest: +NORMALIZE_WHITESPACE
-std_msgs/Header header
-Pose pose
-<BLANKLINE>
-================================================================================
-MSG: geometry_msgs/Pose
-Point position
-Quaternion orientation
-<BLANKLINE>
-================================================================================
-MSG: geometry_msgs/Point
-float64 x
-float64 y
-float64 z
-<BLANKLINE>
-================================================================================
-MSG: geometry_msgs/Quaternion
-float64 x
-float64 y
-float64 z
-float64 w
-<BLANKLINE>
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-<BLANKLINE>
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-<BLANKLINE>
-
 What a file holds, as rosbag2's MCAP storage plugin writes it (ros2/rosbag2, ``rosbag2_storage_mcap``
 ``mcap_storage.cpp`` and ``rosbag2_cpp`` ``local_message_definition_source.cpp``):
 
 - the header's profile ``ros2``; one schema per type, named ``pkg/msg/Name``, encoding ``ros2msg``, its
-  data the type's ``.msg`` text followed by each type it depends on (depth first, each once, in the sorted
-  order of their names) after a line of 80 ``=`` and ``MSG: pkg/Name``. bimnav writes the field and
-  constant lines of the ``.msg`` files without their comments, from the message classes themselves; a
-  type of the same package is named without its package, as the ``.msg`` files do.
+  data the type's ``.msg`` text followed by each type it depends on, written from the message classes
+  themselves (:func:`bimnav.ros2.msgs.describe.message_definition`, :mod:`bimnav.rosmsg.definitions`).
 - one channel per topic, message encoding ``cdr``, with the metadata ``offered_qos_profiles`` (the QoS
   of the writers matched when the first message came, as rosbag2 version 8 writes it) and
   ``topic_type_hash`` (RIHS01, REP 2011);
@@ -60,11 +24,11 @@ may be called from any thread.
 
 from __future__ import annotations
 
+import json
 import struct
 import threading
 import time
-import typing
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
@@ -72,7 +36,6 @@ from typing import IO, Any
 from cyclonedds._clayer import ddspy_take
 from cyclonedds.core import InstanceState, Listener, SampleState, ViewState
 from cyclonedds.idl import IdlStruct
-from cyclonedds.idl.types import array, bounded_str, sequence
 from cyclonedds.qos import Policy, Qos
 from cyclonedds.sub import DataReader
 from mcap.writer import CompressionType, Writer
@@ -80,122 +43,17 @@ from mcap.writer import CompressionType, Writer
 from bimnav._version import __version__
 from bimnav.ros2 import node as node_module
 from bimnav.ros2.msgs import Header, ros_type_name, type_hash
-from bimnav.ros2.qos import Durability, QosProfile, Reliability
+from bimnav.ros2.msgs._idl import field_hints
+from bimnav.ros2.msgs.describe import message_definition
+from bimnav.rosmsg.qos_profiles import Durability, QosProfile, Reliability, offered_qos_yaml
 
-DELIMITER = "=" * 80
 METADATA_VERSION = 8
 _TAKE_MASK = SampleState.Any | ViewState.Any | InstanceState.Any
-_PRIMITIVES = {"int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64", "float32", "float64"}
-# The constants of the .msg files of bimnav's types (their fields come from the classes)
-_CONSTANTS = {"sensor_msgs/msg/Range": ("uint8 ULTRASOUND=0", "uint8 INFRARED=1")}
-# Fields the .msg files declare as char, which reaches DDS (and the classes) as uint8
-_CHAR_FIELDS = {("rmw_dds_common/msg/Gid", "data")}
-# rmw's enums as rosbag2 writes them before version 9, and RMW_DURATION_INFINITE as {sec, nsec}
-_RMW_HISTORY = {"keep_last": 1, "keep_all": 2}
-_RMW_RELIABILITY = {Reliability.RELIABLE: 1, Reliability.BEST_EFFORT: 2}
-_RMW_DURABILITY = {Durability.TRANSIENT_LOCAL: 1, Durability.VOLATILE: 2}
-_INFINITE = {"sec": 9223372036, "nsec": 854775807}
 
 Topic = tuple[str, type[IdlStruct], QosProfile]
 
 
-# --- message definitions -------------------------------------------------------------------------------
-
-def message_definition(msg_type: type[IdlStruct]) -> str:
-    """The ``ros2msg`` schema text of ``msg_type``: its ``.msg`` lines, then each type it depends on."""
-    seen: set[str] = set()
-
-    def text_with_dependencies(current: type[IdlStruct]) -> str:
-        text = _msg_text(current)
-        for name, dependency in sorted(_dependencies(current).items()):
-            if name not in seen:
-                seen.add(name)
-                text += f"\n{DELIMITER}\nMSG: {name}\n" + text_with_dependencies(dependency)
-        return text
-
-    return text_with_dependencies(msg_type)
-
-
-def _short_name(msg_type: type[IdlStruct]) -> str:
-    package, _, name = ros_type_name(msg_type).split("/")
-    return f"{package}/{name}"
-
-
-def _msg_text(msg_type: type[IdlStruct]) -> str:
-    """The ``.msg`` file of one type, one line per constant and field, each ending in a newline."""
-    package = ros_type_name(msg_type).split("/")[0]
-    lines = list(_CONSTANTS.get(ros_type_name(msg_type), ()))
-    for name, hint in _hints(msg_type).items():
-        field_type = _field_type(hint, package)
-        if (ros_type_name(msg_type), name) in _CHAR_FIELDS:
-            field_type = field_type.replace("uint8", "char", 1)
-        lines.append(f"{field_type} {name}")
-    return "".join(line + "\n" for line in lines)
-
-
-def _hints(msg_type: type[IdlStruct]) -> dict[str, Any]:
-    return typing.get_type_hints(msg_type, include_extras=True)
-
-
-def _marker(hint: Any) -> Any:
-    return typing.get_args(hint)[1] if typing.get_origin(hint) is typing.Annotated else None
-
-
-def _field_type(hint: Any, package: str) -> str:
-    marker = _marker(hint)
-    if isinstance(marker, array):
-        return f"{_value_type(marker.subtype, package)}[{marker.length}]"
-    if isinstance(marker, sequence):
-        bound = f"<={marker.max_length}" if marker.max_length is not None else ""
-        return f"{_value_type(marker.subtype, package)}[{bound}]"
-    return _value_type(hint, package)
-
-
-def _value_type(hint: Any, package: str) -> str:
-    if isinstance(hint, type) and issubclass(hint, IdlStruct):
-        name = _short_name(hint)
-        return name.split("/")[1] if name.split("/")[0] == package else name
-    if hint is str:
-        return "string"
-    if hint is bool:
-        return "bool"
-    marker = _marker(hint)
-    if isinstance(marker, bounded_str):
-        return f"string<={marker.max_length}"
-    if isinstance(marker, str) and marker in _PRIMITIVES:
-        return marker
-    raise TypeError(f"no .msg field type for {hint!r}")
-
-
-def _dependencies(msg_type: type[IdlStruct]) -> dict[str, type[IdlStruct]]:
-    """The message types ``msg_type``'s fields name, by ``pkg/Name``."""
-    found = {}
-    for hint in _hints(msg_type).values():
-        marker = _marker(hint)
-        element = marker.subtype if isinstance(marker, (array, sequence)) else hint
-        if isinstance(element, type) and issubclass(element, IdlStruct):
-            found[_short_name(element)] = element
-    return found
-
-
 # --- QoS as rosbag2 writes it --------------------------------------------------------------------------
-
-def offered_qos_yaml(profiles: Iterable[QosProfile]) -> str:
-    """``offered_qos_profiles`` as rosbag2 (metadata version 8) writes it: a YAML list of rmw QoS."""
-    blocks = []
-    for profile in profiles:
-        history = "keep_all" if profile.depth is None else "keep_last"
-        blocks.append(
-            f"- history: {_RMW_HISTORY[history]}\n  depth: {profile.depth or 0}\n"
-            f"  reliability: {_RMW_RELIABILITY[profile.reliability]}\n"
-            f"  durability: {_RMW_DURABILITY[profile.durability]}\n"
-            f"  deadline:\n    sec: {_INFINITE['sec']}\n    nsec: {_INFINITE['nsec']}\n"
-            f"  lifespan:\n    sec: {_INFINITE['sec']}\n    nsec: {_INFINITE['nsec']}\n"
-            f"  liveliness: 1\n"
-            f"  liveliness_lease_duration:\n    sec: {_INFINITE['sec']}\n    nsec: {_INFINITE['nsec']}\n"
-            f"  avoid_ros_namespace_conventions: false")
-    return "\n".join(blocks)
-
 
 def _profile_of(dds_qos: Qos, fallback: QosProfile) -> QosProfile:
     """The ROS 2 profile of a matched writer's DDS QoS. Discovery carries its reliability and
@@ -386,8 +244,6 @@ class Recorder:
 
 def _quoted(text: str) -> str:
     """A YAML double-quoted scalar (JSON's string syntax is YAML's)."""
-    import json
-
     return json.dumps(text)
 
 
@@ -397,7 +253,7 @@ def _stamp_reader(msg_type: type[IdlStruct]) -> Callable[[bytes], int | None]:
     A ``std_msgs/Header`` that opens a message is its first 8 bytes after the encapsulation header:
     ``int32 sec``, ``uint32 nanosec`` in the byte order the encapsulation names (``00 01``: little endian).
     """
-    hints = list(_hints(msg_type).values())
+    hints = list(field_hints(msg_type).values())
     if not hints or hints[0] is not Header:
         return lambda data: None
 

@@ -1,9 +1,11 @@
 """Pure conversions between bimnav's values and ROS 2 messages (REP 103 units and axes, REP 105 frames).
 
-Times are float seconds of the robot's clock (``time_s``), stamps ``builtin_interfaces/Time``; planar
-poses are :class:`~bimnav.geometry.Pose2D` (yaw counter-clockwise from +x), 3-D poses keep z = 0 and a
-rotation about z only. Each ``*_msg`` function builds a message; the function named after the bimnav
-value reads one back.
+The numbers come from :mod:`bimnav.rosmsg.values` (shared with the MCAP log and Foxglove live); this
+module puts them into the Cyclone DDS message classes and reads messages back. Times are float seconds
+of the robot's clock (``time_s``), stamps ``builtin_interfaces/Time``; planar poses are
+:class:`~bimnav.geometry.Pose2D` (yaw counter-clockwise from +x), 3-D poses keep z = 0 and a rotation
+about z only. Each ``*_msg`` function builds a message; the function named after the bimnav value
+reads one back.
 
 >>> round(yaw_rad(quaternion_msg(1.0)), 12)
 1.0
@@ -18,15 +20,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from bimnav.geometry import Pose2D, quaternion_yaw, yaw_quaternion
+from bimnav.geometry import Pose2D, quaternion_yaw
 from bimnav.geometry.messages import ImuReading, LaserScan, Odometry, UwbRange
 from bimnav.grid.frame import GridFrame
-from bimnav.grid.occupancy import MAP_FREE, MAP_OCCUPIED, MAP_UNKNOWN, occupancy_percent
+from bimnav.grid.occupancy import MAP_FREE, MAP_OCCUPIED, MAP_UNKNOWN
 from bimnav.ros2 import msgs
-from bimnav.ros2.names import BASE_LINK_FRAME, MAP_FRAME, ODOM_FRAME
+from bimnav.rosmsg import values
+from bimnav.rosmsg.frames import BASE_LINK_FRAME, MAP_FRAME, ODOM_FRAME
+from bimnav.rosmsg.values import NS_PER_S
 
-NS_PER_S = 1_000_000_000
-INT32_MIN, INT32_MAX = -(2**31), 2**31 - 1
 # nav_msgs/OccupancyGrid cell values: occupancy in percent, -1 unknown. A map read back is occupied above
 # 65 %, the occupied_thresh of Nav2's map_server and of bimnav's Nav2 map files.
 OCCUPIED, FREE, UNKNOWN = MAP_OCCUPIED, MAP_FREE, MAP_UNKNOWN
@@ -34,7 +36,6 @@ OCCUPIED_ABOVE_PERCENT = 65
 # sensor_msgs/Range knows only ULTRASOUND (0) and INFRARED (1); a UWB range is neither.
 UWB_RADIATION_TYPE = 255
 NOT_MEASURED = -1.0  # element 0 of an Imu covariance: the quantity is not measured (sensor_msgs/Imu)
-SPACING_TOLERANCE_RAD = 1e-6
 
 RangeMsg = msgs.Range | msgs.RangeHumble
 
@@ -42,12 +43,8 @@ RangeMsg = msgs.Range | msgs.RangeHumble
 def time_msg(time_s: float) -> msgs.Time:
     """The stamp of ``time_s`` seconds, to the nearest nanosecond; ``nanosec`` is always in [0, 1e9), so a
     negative time has a negative ``sec`` and a positive ``nanosec`` (−0.25 s is −1 s + 0.75 s)."""
-    if not math.isfinite(time_s):
-        raise ValueError(f"a stamp needs a finite time, got {time_s!r} s")
-    sec, nanosec = divmod(round(time_s * NS_PER_S), NS_PER_S)
-    if not INT32_MIN <= sec <= INT32_MAX:
-        raise ValueError(f"{time_s!r} s does not fit a ROS stamp (int32 seconds)")
-    return msgs.Time(sec=sec, nanosec=nanosec)
+    stamp = values.stamp(time_s)
+    return msgs.Time(sec=stamp.sec, nanosec=stamp.nanosec)
 
 
 def seconds(stamp: msgs.Time) -> float:
@@ -61,8 +58,7 @@ def header(time_s: float, frame_id: str) -> msgs.Header:
 
 def quaternion_msg(yaw_rad: float) -> msgs.Quaternion:
     """The rotation by ``yaw_rad`` about +z (counter-clockwise seen from above)."""
-    x, y, z, w = yaw_quaternion(yaw_rad)
-    return msgs.Quaternion(x=x, y=y, z=z, w=w)
+    return _quaternion(values.quaternion(yaw_rad))
 
 
 def yaw_rad(q: msgs.Quaternion) -> float:
@@ -72,7 +68,7 @@ def yaw_rad(q: msgs.Quaternion) -> float:
 
 
 def pose_msg(pose: Pose2D) -> msgs.Pose:
-    return msgs.Pose(position=msgs.Point(x=pose.x_m, y=pose.y_m, z=0.0), orientation=quaternion_msg(pose.yaw_rad))
+    return _pose(values.pose(pose))
 
 
 def pose2d(pose: msgs.Pose) -> Pose2D:
@@ -174,16 +170,10 @@ def laser_scan_msg(scan: LaserScan, *, frame_id: str = BASE_LINK_FRAME,
                    scan_time_s: float = 0.0) -> msgs.LaserScan:
     """A lidar sweep; its beam angles must be evenly spaced (``angle_min`` and ``angle_increment`` are all
     that ROS keeps of them). Ranges with no return stay ``inf`` (REP 117)."""
-    angles = np.asarray(scan.angles_rad, dtype=float)
-    increment = float((angles[-1] - angles[0]) / (len(angles) - 1)) if len(angles) > 1 else 0.0
-    if len(angles) > 1:
-        worst = float(np.max(np.abs(angles - (angles[0] + increment * np.arange(len(angles))))))
-        if worst > SPACING_TOLERANCE_RAD:
-            raise ValueError(f"a LaserScan needs evenly spaced beams; these stray {worst:.3g} rad from even spacing")
+    angles = values.scan_angles(scan.angles_rad)
     return msgs.LaserScan(
-        header=header(scan.time_s, frame_id),
-        angle_min=float(angles[0]) if len(angles) else 0.0, angle_max=float(angles[-1]) if len(angles) else 0.0,
-        angle_increment=increment, time_increment=0.0, scan_time=scan_time_s,
+        header=header(scan.time_s, frame_id), angle_min=angles.angle_min, angle_max=angles.angle_max,
+        angle_increment=angles.angle_increment, time_increment=0.0, scan_time=scan_time_s,
         range_min=scan.range_min_m, range_max=scan.range_max_m,
         ranges=np.asarray(scan.ranges_m, dtype=np.float32).tolist(), intensities=[])
 
@@ -245,13 +235,13 @@ def occupancy_grid_msg(frame: GridFrame, occupied: np.ndarray, unknown: np.ndarr
     from cell (0, 0) at ``origin`` (the outer corner of the lowest-x, lowest-y cell), as bimnav's grid
     rows already run (row 0 at the lowest y; a map image flips them). The conventions of Nav2's map
     files written by bimnav, without the image."""
-    cells = occupancy_percent(_cells(occupied, frame, "occupied"),
-                              None if unknown is None else _cells(unknown, frame, "unknown"))
+    cells = values.map_cells(frame, occupied, unknown)
+    info = values.map_info(frame)
     stamp = time_msg(time_s)
     return msgs.OccupancyGrid(
         header=msgs.Header(stamp=stamp, frame_id=frame_id),
-        info=msgs.MapMetaData(map_load_time=stamp, resolution=frame.resolution_m, width=frame.cols, height=frame.rows,
-                              origin=pose_msg(Pose2D(frame.origin_x_m, frame.origin_y_m))),
+        info=msgs.MapMetaData(map_load_time=stamp, resolution=info.resolution, width=info.width, height=info.height,
+                              origin=_pose(info.origin)),
         data=cells.ravel().tolist())
 
 
@@ -272,13 +262,9 @@ def occupancy_grid(msg: msgs.OccupancyGrid) -> tuple[GridFrame, np.ndarray, np.n
 def path_msg(points: np.ndarray, *, time_s: float, frame_id: str = MAP_FRAME) -> msgs.Path:
     """A path through N×2 world points; each pose faces the next point (the last one keeps the heading
     of the last leg), as Nav2's planners orient theirs."""
-    xy = np.asarray(points, dtype=float).reshape(-1, 2)
-    legs = np.diff(xy, axis=0)
-    headings = np.arctan2(legs[:, 1], legs[:, 0]) if len(legs) else np.zeros(0)
-    headings = np.append(headings, headings[-1] if len(headings) else 0.0)
     stamp = header(time_s, frame_id)
-    return msgs.Path(header=stamp, poses=[msgs.PoseStamped(header=stamp, pose=pose_msg(Pose2D(x, y, yaw)))
-                                          for (x, y), yaw in zip(xy.tolist(), headings.tolist())])
+    return msgs.Path(header=stamp, poses=[msgs.PoseStamped(header=stamp, pose=_pose(pose))
+                                          for pose in values.path_poses(points)])
 
 
 def path_points(msg: msgs.Path) -> np.ndarray:
@@ -297,8 +283,10 @@ def _matrix(entries: np.ndarray, n: int, what: str) -> np.ndarray:
     return matrix
 
 
-def _cells(mask: np.ndarray, frame: GridFrame, what: str) -> np.ndarray:
-    cells = np.asarray(mask, dtype=bool)
-    if cells.shape != frame.shape:
-        raise ValueError(f"the {what} cells are {cells.shape}, the grid is {frame.shape}")
-    return cells
+def _quaternion(q: values.Quaternion) -> msgs.Quaternion:
+    return msgs.Quaternion(x=q.x, y=q.y, z=q.z, w=q.w)
+
+
+def _pose(pose: values.Pose) -> msgs.Pose:
+    p = pose.position
+    return msgs.Pose(position=msgs.Point(x=p.x, y=p.y, z=p.z), orientation=_quaternion(pose.orientation))

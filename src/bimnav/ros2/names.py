@@ -1,4 +1,5 @@
-"""ROS 2 names on DDS: node names, namespaces, topic names, the domain id and the REP 105 frames.
+"""ROS 2 names on DDS: node names, namespaces, topic names and the domain id (the REP 105 frames are
+:mod:`bimnav.rosmsg.frames`).
 
 The rules are those of rmw and rcl (ros2/rmw ``validate_node_name.c``, ``validate_namespace.c``,
 ``validate_full_topic_name.c``; ros2/rcl ``validate_topic_name.c``, ``node.c``, ``domain_id.c``) and the
@@ -32,11 +33,6 @@ import os
 from collections.abc import Mapping
 
 from bimnav.errors import BimnavError
-
-# REP 105 frames; ROS 2 has no tf_prefix: a second robot's frames are renamed where they are published.
-MAP_FRAME = "map"
-ODOM_FRAME = "odom"
-BASE_LINK_FRAME = "base_link"
 
 DOMAIN_ID_ENV = "ROS_DOMAIN_ID"
 # DDSI port mapping (base 7400, domain gain 250, offsets up to 11): the highest domain whose ports fit in 16 bits.

@@ -50,8 +50,8 @@ from bimnav.geometry.messages import ImuReading, LaserScan, ObstacleView, Odomet
 from bimnav.grid import OccupancyGrid
 from bimnav.ros2 import convert, msgs, qos
 from bimnav.ros2.msgs.nav2_msgs import KEEPOUT_FILTER, SPEED_FILTER_PERCENT
-from bimnav.ros2.names import BASE_LINK_FRAME, MAP_FRAME, ODOM_FRAME
 from bimnav.ros2.node import Node, Subscription
+from bimnav.rosmsg.frames import BASE_LINK_FRAME, MAP_FRAME, ODOM_FRAME
 
 HANDOFF_M = 1.0  # the next leg goes to Nav2 this far (along the path) before the current one ends
 MIN_LEG_M = 1.0  # a room entered less than this after the last leg's end does not start a leg of its own

@@ -25,12 +25,11 @@ import numpy as np
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import Odometry
 from bimnav.grid import OccupancyGrid
-from bimnav.ros2 import convert, msgs, qos
-from bimnav.ros2.names import MAP_FRAME, ODOM_FRAME
+from bimnav.ros2 import convert, msgs
 from bimnav.ros2.node import Node
+from bimnav.rosmsg.frames import MAP_FRAME, ODOM_FRAME
+from bimnav.rosmsg.topics import INITIAL_POSE, OPERATOR_MAP, OPERATOR_PATH, OPERATOR_POSE, TF_TOPIC
 
-MAP_TOPIC, PATH_TOPIC, POSE_TOPIC, INITIAL_POSE_TOPIC, TF_TOPIC = (
-    "map", "bimnav/path", "bimnav/pose", "initialpose", "/tf")
 PATH_REPEAT_S = 1.0  # a viewer that joins late gets the path within this long
 
 
@@ -38,13 +37,13 @@ class OperatorTopics:
     """The operator side's publishers and its ``initialpose`` listener on ``node``."""
 
     def __init__(self, node: Node) -> None:
-        self._map = node.publisher(MAP_TOPIC, msgs.OccupancyGrid, qos.LATCHED)
-        self._path = node.publisher(PATH_TOPIC, msgs.Path, qos.DEFAULT)
-        self._pose = node.publisher(POSE_TOPIC, msgs.PoseWithCovarianceStamped, qos.DEFAULT)
-        self._tf = node.publisher(TF_TOPIC, msgs.TFMessage, qos.TF)
+        self._map = node.publisher(OPERATOR_MAP.name, msgs.OccupancyGrid, OPERATOR_MAP.qos)
+        self._path = node.publisher(OPERATOR_PATH.name, msgs.Path, OPERATOR_PATH.qos)
+        self._pose = node.publisher(OPERATOR_POSE.name, msgs.PoseWithCovarianceStamped, OPERATOR_POSE.qos)
+        self._tf = node.publisher(TF_TOPIC.name, msgs.TFMessage, TF_TOPIC.qos)
         self._lock = threading.Lock()
         self._initial: list[Pose2D] = []
-        self._initial_sub = node.subscription(INITIAL_POSE_TOPIC, msgs.PoseWithCovarianceStamped, qos.DEFAULT,
+        self._initial_sub = node.subscription(INITIAL_POSE.name, msgs.PoseWithCovarianceStamped, INITIAL_POSE.qos,
                                               callback=self._on_initial_pose)
         self._path_sent: np.ndarray | None = None
         self._path_sent_s = -float("inf")

@@ -1,7 +1,8 @@
 """The digital twin as a ROS 2 robot on the wire, as Gazebo is behind its ROS bridge.
 
 A :class:`TwinBridge` runs a :class:`bimnav.sim.Simulator` in real time (its clock follows the wall
-clock) and speaks for it as a robot's own drivers would, in the node's namespace ``NS``:
+clock) and speaks for it as a robot's own drivers would, in the node's namespace ``NS``
+(:data:`bimnav.rosmsg.topics.TWIN_TOPICS`):
 
 ========================  ==========================================  ==============
 topic                     type                                        QoS
@@ -32,13 +33,12 @@ from dataclasses import dataclass, replace
 
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import Odometry
-from bimnav.ros2 import convert, msgs, qos
-from bimnav.ros2.names import BASE_LINK_FRAME, ODOM_FRAME
+from bimnav.ros2 import convert, msgs
 from bimnav.ros2.node import Node
+from bimnav.rosmsg.frames import BASE_LINK_FRAME, ODOM_FRAME
+from bimnav.rosmsg.topics import CLOCK_TOPIC, TF_TOPIC, TWIN_CMD_VEL, TWIN_IMU, TWIN_ODOM, TWIN_SCAN, TWIN_UWB
 from bimnav.sim import Simulator
 
-ODOM_TOPIC, SCAN_TOPIC, IMU_TOPIC, UWB_TOPIC, CMD_VEL_TOPIC = "odom", "scan", "imu/data", "uwb/ranges", "cmd_vel"
-TF_TOPIC, CLOCK_TOPIC = "/tf", "/clock"
 ORIGIN = Pose2D(0.0, 0.0, 0.0)
 
 
@@ -59,13 +59,13 @@ class TwinBridge:
         self.simulator, self.node, self.rates = simulator, node, rates
         self.clock_offset_s = time.time() if clock_offset_s is None else clock_offset_s
         self._start = simulator.odometry()
-        self._odom = node.publisher(ODOM_TOPIC, msgs.Odometry, qos.DEFAULT)
-        self._scan = node.publisher(SCAN_TOPIC, msgs.LaserScan, qos.SENSOR_DATA)
-        self._imu = node.publisher(IMU_TOPIC, msgs.Imu, qos.SENSOR_DATA)
+        self._odom = node.publisher(TWIN_ODOM.name, msgs.Odometry, TWIN_ODOM.qos)
+        self._scan = node.publisher(TWIN_SCAN.name, msgs.LaserScan, TWIN_SCAN.qos)
+        self._imu = node.publisher(TWIN_IMU.name, msgs.Imu, TWIN_IMU.qos)
         self._range_type = node.distro.range_type
-        self._uwb = node.publisher(UWB_TOPIC, self._range_type, qos.SENSOR_DATA)
-        self._tf = node.publisher(TF_TOPIC, msgs.TFMessage, qos.TF)
-        self._clock = node.publisher(CLOCK_TOPIC, msgs.Clock, qos.DEFAULT)
+        self._uwb = node.publisher(TWIN_UWB.name, self._range_type, TWIN_UWB.qos)
+        self._tf = node.publisher(TF_TOPIC.name, msgs.TFMessage, TF_TOPIC.qos)
+        self._clock = node.publisher(CLOCK_TOPIC.name, msgs.Clock, CLOCK_TOPIC.qos)
         self._lock = threading.Lock()
         self._command = (0.0, 0.0)
         self._commanded_at = -float("inf")  # monotonic seconds of the last command
@@ -73,7 +73,7 @@ class TwinBridge:
         self._stopping = threading.Event()
         self._last_scan_s: float | None = None
         cmd_type: type[msgs.Twist] | type[msgs.TwistStamped] = msgs.TwistStamped if cmd_vel_stamped else msgs.Twist
-        node.subscription(CMD_VEL_TOPIC, cmd_type, qos.DEFAULT, callback=self._on_command)
+        node.subscription(TWIN_CMD_VEL.name, cmd_type, TWIN_CMD_VEL.qos, callback=self._on_command)
 
     # -- the loop -----------------------------------------------------------------------------------
     def run(self) -> None:

@@ -62,7 +62,7 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
     threading.Thread(target=app.state.renderer.start, name="bimnav-render-start", daemon=True).start()
     live = None
     if foxglove_port is not None:  # Foxglove live: map, scan, pose, plan and beacons over its WebSocket
-        from bimnav.app.foxglove_live import FoxgloveLive, mission_hook
+        from bimnav.app.telemetry.foxglove_live import FoxgloveLive, mission_hook
 
         live = FoxgloveLive(foxglove_port, listener.host)
         session.watchers.append(mission_hook(live))

@@ -9,10 +9,12 @@ The message modules do not use ``from __future__ import annotations``: Cyclone r
 from its annotation, and cannot resolve one kept as a string such as ``"types.array[types.float64, 36]"``.
 """
 
+import typing
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from cyclonedds.idl import types
+from cyclonedds.idl import IdlStruct, types
+from cyclonedds.idl.types import array, sequence
 
 if TYPE_CHECKING:
     Float64Array9 = Sequence[float]
@@ -35,3 +37,21 @@ else:
 def zeros(n: int) -> "list[float]":
     """A fresh list of ``n`` zeros: the default of a fixed-size float array (a covariance)."""
     return [0.0] * n
+
+
+def field_hints(msg_type: "type[IdlStruct]") -> "dict[str, Any]":
+    """The fields of a message class and their annotated types, in declaration order."""
+    return typing.get_type_hints(msg_type, include_extras=True)
+
+
+def marker(hint: Any) -> Any:
+    """Cyclone's annotation on a field type (``'float64'``, ``array[...]``, ``bounded_str[...]``) or None."""
+    if typing.get_origin(hint) is typing.Annotated:
+        return typing.get_args(hint)[1]
+    return None
+
+
+def element(hint: Any) -> Any:
+    """The element type of an array or sequence field, the field's own type otherwise."""
+    found = marker(hint)
+    return found.subtype if isinstance(found, (array, sequence)) else hint

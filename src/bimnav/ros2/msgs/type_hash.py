@@ -21,12 +21,13 @@ from __future__ import annotations
 import hashlib
 import json
 import re
-import typing
 from functools import cache
 from typing import Any
 
 from cyclonedds.idl import IdlStruct
 from cyclonedds.idl.types import array, bounded_str, sequence
+
+from bimnav.ros2.msgs._idl import element, field_hints, marker
 
 # type_description_interfaces/msg/FieldType.msg: the value types; an array adds 48, a bounded
 # sequence 96, an unbounded sequence 144.
@@ -72,42 +73,28 @@ def type_description(msg_type: type[IdlStruct]) -> dict[str, Any]:
 
 
 def _individual(msg_type: type[IdlStruct]) -> dict[str, Any]:
-    hints = typing.get_type_hints(msg_type, include_extras=True)
     return {"type_name": ros_type_name(msg_type),
-            "fields": [{"name": name, "type": _field_type(hint)} for name, hint in hints.items()]}
+            "fields": [{"name": name, "type": _field_type(hint)} for name, hint in field_hints(msg_type).items()]}
 
 
 def _nested_types(msg_type: type[IdlStruct]) -> list[type[IdlStruct]]:
     found = []
-    for hint in typing.get_type_hints(msg_type, include_extras=True).values():
-        element = _element(hint)
-        if isinstance(element, type) and issubclass(element, IdlStruct):
-            found.append(element)
+    for hint in field_hints(msg_type).values():
+        nested = element(hint)
+        if isinstance(nested, type) and issubclass(nested, IdlStruct):
+            found.append(nested)
     return found
 
 
-def _element(hint: Any) -> Any:
-    """The element type of an array or sequence field, the field's own type otherwise."""
-    marker = _marker(hint)
-    return marker.subtype if isinstance(marker, (array, sequence)) else hint
-
-
-def _marker(hint: Any) -> Any:
-    """Cyclone's annotation on a field type (``'float64'``, ``array[...]``, ``bounded_str[...]``) or None."""
-    if typing.get_origin(hint) is typing.Annotated:
-        return typing.get_args(hint)[1]
-    return None
-
-
 def _field_type(hint: Any) -> dict[str, Any]:
-    marker = _marker(hint)
+    shape = marker(hint)
     capacity, offset = 0, 0
-    if isinstance(marker, array):
-        capacity, offset = marker.length, _ARRAY
-    elif isinstance(marker, sequence):
-        bounded = marker.max_length is not None
-        capacity, offset = (marker.max_length or 0), (_BOUNDED_SEQUENCE if bounded else _UNBOUNDED_SEQUENCE)
-    type_id, string_capacity, nested_name = _value_type(_element(hint))
+    if isinstance(shape, array):
+        capacity, offset = shape.length, _ARRAY
+    elif isinstance(shape, sequence):
+        bounded = shape.max_length is not None
+        capacity, offset = (shape.max_length or 0), (_BOUNDED_SEQUENCE if bounded else _UNBOUNDED_SEQUENCE)
+    type_id, string_capacity, nested_name = _value_type(element(hint))
     return {"type_id": type_id + offset, "capacity": capacity, "string_capacity": string_capacity,
             "nested_type_name": nested_name}
 
@@ -120,9 +107,9 @@ def _value_type(hint: Any) -> tuple[int, int, str]:
         return _FIELD_TYPE_IDS["string"], 0, ""
     if hint is bool:
         return _FIELD_TYPE_IDS["bool"], 0, ""
-    marker = _marker(hint)
-    if isinstance(marker, bounded_str):
-        return _FIELD_TYPE_IDS["bounded_string"], marker.max_length, ""
-    if isinstance(marker, str) and marker in _FIELD_TYPE_IDS:
-        return _FIELD_TYPE_IDS[marker], 0, ""
+    annotation = marker(hint)
+    if isinstance(annotation, bounded_str):
+        return _FIELD_TYPE_IDS["bounded_string"], annotation.max_length, ""
+    if isinstance(annotation, str) and annotation in _FIELD_TYPE_IDS:
+        return _FIELD_TYPE_IDS[annotation], 0, ""
     raise TypeError(f"no ROS 2 field type for {hint!r}")

@@ -25,7 +25,7 @@ The CLI's ``--foxglove PORT`` (``demo``, ``serve``, ``twin``) is::
     live.close()
 
 :func:`mission_hook` returns an ``on_tick`` callback for :meth:`bimnav.navigation.MissionRuntime.run`
-(like :meth:`bimnav.app.mcap_log.MissionLog.recorder`); a loop without a runtime (the ROS 2 twin's)
+(like :meth:`bimnav.app.telemetry.mcap_log.MissionLog.recorder`); a loop without a runtime (the ROS 2 twin's)
 calls :meth:`LiveFeed.update` itself. Both send at most ``rate_hz`` updates a second of wall time.
 """
 
@@ -41,16 +41,18 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from bimnav.errors import MissingExtraError
-from bimnav.geometry import Pose2D, yaw_quaternion
+from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
-from bimnav.grid import OccupancyGrid, occupancy_percent
+from bimnav.grid import OccupancyGrid
+from bimnav.rosmsg import topics, values
+from bimnav.rosmsg.frames import BASE_LINK_FRAME, MAP_FRAME
 
 if TYPE_CHECKING:
     from bimnav.navigation import MissionRuntime
 
-MAP_FRAME = "map"
-ROBOT_FRAME = "base_link"
-TOPICS = {"map": "/map", "scan": "/scan", "pose": "/robot/pose", "tf": "/tf", "plan": "/plan", "beacons": "/beacons"}
+# the mission log's names (and its /tf), and the beacons that only Foxglove shows
+TOPICS = {"map": topics.MAP.name, "scan": topics.SCAN.name, "pose": topics.ROBOT_POSE.name,
+          "tf": topics.TF_TOPIC.name, "plan": topics.PLAN.name, "beacons": "/beacons"}
 SUBPROTOCOL = "foxglove.sdk.v1"
 BEACON_DIAMETER_M = 0.3
 
@@ -77,18 +79,21 @@ def _foxglove() -> Any:
 
 
 def _timestamp(fm: Any, time_s: float) -> Any:
-    sec = math.floor(time_s)
-    return fm.Timestamp(int(sec), min(int(round((time_s - sec) * 1e9)), 999_999_999))
+    stamp = values.stamp(time_s)
+    return fm.Timestamp(stamp.sec, stamp.nanosec)
 
 
-def _pose(fm: Any, x: float, y: float, yaw: float, z: float = 0.0) -> Any:
-    return fm.Pose(position=fm.Vector3(x=x, y=y, z=z),
-                   orientation=_quaternion(fm, yaw))
+def _pose(fm: Any, pose: values.Pose) -> Any:
+    p = pose.position
+    return fm.Pose(position=fm.Vector3(x=p.x, y=p.y, z=p.z), orientation=_quaternion(fm, pose.orientation))
 
 
-def _quaternion(fm: Any, yaw: float) -> Any:
-    x, y, z, w = yaw_quaternion(yaw)
-    return fm.Quaternion(x=x, y=y, z=z, w=w)
+def _planar_pose(fm: Any, x: float, y: float, yaw: float, z: float = 0.0) -> Any:
+    return _pose(fm, values.pose(Pose2D(x, y, yaw), z))
+
+
+def _quaternion(fm: Any, q: values.Quaternion) -> Any:
+    return fm.Quaternion(x=q.x, y=q.y, z=q.z, w=q.w)
 
 
 class FoxgloveLive:
@@ -131,44 +136,41 @@ class FoxgloveLive:
 
     def map(self, time_s: float, grid: OccupancyGrid) -> None:
         """The occupancy grid on ``/map``."""
-        fm, frame = self._fm, grid.frame
+        fm, info = self._fm, values.map_info(grid.frame)
         message = fm.Grid(
-            timestamp=_timestamp(fm, time_s), frame_id=MAP_FRAME, pose=_pose(fm, frame.origin_x_m, frame.origin_y_m, 0.0),
-            column_count=frame.cols, cell_size=fm.Vector2(x=frame.resolution_m, y=frame.resolution_m),
-            row_stride=frame.cols, cell_stride=1,
+            timestamp=_timestamp(fm, time_s), frame_id=MAP_FRAME, pose=_pose(fm, info.origin),
+            column_count=info.width, cell_size=fm.Vector2(x=info.resolution, y=info.resolution),
+            row_stride=info.width, cell_stride=1,
             fields=[fm.PackedElementField(name="occupancy", offset=0, type=fm.PackedElementFieldNumericType.Int8)],
-            data=occupancy_percent(grid.occupied, grid.unknown).tobytes())  # row-major from cell (0, 0): the grid's own layout
+            data=values.map_cells(grid.frame, grid.occupied, grid.unknown).tobytes())
         self._log_latched(self._map, message)
 
     def scan(self, scan: LaserScan) -> None:
         """A sweep on ``/scan``, in ``base_link``: beams evenly spaced from the first angle to the last."""
         fm = self._fm
-        angles = scan.angles_rad
+        angles = values.scan_angles(scan.angles_rad)
         self._log(self._scan, fm.LaserScan(
-            timestamp=_timestamp(fm, scan.time_s), frame_id=ROBOT_FRAME, pose=_pose(fm, 0.0, 0.0, 0.0),
-            start_angle=float(angles[0]), end_angle=float(angles[-1]),
+            timestamp=_timestamp(fm, scan.time_s), frame_id=BASE_LINK_FRAME, pose=_planar_pose(fm, 0.0, 0.0, 0.0),
+            start_angle=angles.angle_min, end_angle=angles.angle_max,
             ranges=[float(r) for r in scan.ranges_m], intensities=[]))
 
     def pose(self, time_s: float, pose: Pose2D) -> None:
         """The robot's pose on ``/robot/pose`` and as the ``map`` → ``base_link`` transform on ``/tf``."""
         fm = self._fm
         stamp = _timestamp(fm, time_s)
-        self._log(self._pose, fm.PoseInFrame(timestamp=stamp, frame_id=MAP_FRAME,
-                                             pose=_pose(fm, pose.x_m, pose.y_m, pose.yaw_rad)))
+        placed = values.pose(pose)
+        self._log(self._pose, fm.PoseInFrame(timestamp=stamp, frame_id=MAP_FRAME, pose=_pose(fm, placed)))
         self._log(self._tf, fm.FrameTransform(
-            timestamp=stamp, parent_frame_id=MAP_FRAME, child_frame_id=ROBOT_FRAME,
-            translation=fm.Vector3(x=pose.x_m, y=pose.y_m, z=0.0),
-            rotation=_quaternion(fm, pose.yaw_rad)))
+            timestamp=stamp, parent_frame_id=MAP_FRAME, child_frame_id=BASE_LINK_FRAME,
+            translation=fm.Vector3(x=placed.position.x, y=placed.position.y, z=placed.position.z),
+            rotation=_quaternion(fm, placed.orientation)))
 
     def path(self, time_s: float, points: np.ndarray) -> None:
         """The metric path (N×2 map points, in driving order) on ``/plan``; each pose faces the next point."""
         fm = self._fm
-        xy = np.asarray(points, float).reshape(-1, 2)
-        headings = np.arctan2(np.diff(xy[:, 1]), np.diff(xy[:, 0])) if len(xy) > 1 else np.zeros(0)
-        yaws = np.append(headings, headings[-1] if len(headings) else 0.0)
         self._log_latched(self._plan, fm.PosesInFrame(
             timestamp=_timestamp(fm, time_s), frame_id=MAP_FRAME,
-            poses=[_pose(fm, float(x), float(y), float(yaw)) for (x, y), yaw in zip(xy, yaws)]))
+            poses=[_pose(fm, pose) for pose in values.path_poses(points)]))
 
     def beacons(self, time_s: float, beacons: Iterable[Beacon]) -> None:
         """The located beacons on ``/beacons``: one scene entity ``beacon/ID`` each (a sphere and its id);
@@ -178,9 +180,9 @@ class FoxgloveLive:
         size = fm.Vector3(x=BEACON_DIAMETER_M, y=BEACON_DIAMETER_M, z=BEACON_DIAMETER_M)
         entities = [fm.SceneEntity(
             timestamp=stamp, frame_id=MAP_FRAME, id=f"beacon/{b.id}", frame_locked=True,
-            spheres=[fm.SpherePrimitive(pose=_pose(fm, b.x_m, b.y_m, 0.0, b.z_m), size=size,
+            spheres=[fm.SpherePrimitive(pose=_planar_pose(fm, b.x_m, b.y_m, 0.0, b.z_m), size=size,
                                         color=fm.Color(r=1.0, g=0.55, b=0.0, a=1.0))],
-            texts=[fm.TextPrimitive(pose=_pose(fm, b.x_m, b.y_m, 0.0, b.z_m + BEACON_DIAMETER_M), billboard=True,
+            texts=[fm.TextPrimitive(pose=_planar_pose(fm, b.x_m, b.y_m, 0.0, b.z_m + BEACON_DIAMETER_M), billboard=True,
                                     font_size=14.0, scale_invariant=True, color=fm.Color(r=1.0, g=1.0, b=1.0, a=1.0),
                                     text=b.id)]) for b in beacons]
         deletions = [fm.SceneEntityDeletion(timestamp=stamp, type=fm.SceneEntityDeletionType.All)]

@@ -76,7 +76,7 @@ def _foxglove(options: TwinOptions, site: Site, simulator):
     """The twin in Foxglove, when asked: its true pose (a simulator's to show), the newest scan, the map."""
     if options.foxglove_port is None:
         return None
-    from bimnav.app.foxglove_live import FoxgloveLive, LiveFeed
+    from bimnav.app.telemetry.foxglove_live import FoxgloveLive, LiveFeed
 
     live = FoxgloveLive(options.foxglove_port, options.foxglove_host, name="bimnav twin")
     _say({"foxglove": live.url})

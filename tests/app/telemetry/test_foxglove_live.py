@@ -23,7 +23,7 @@ import pytest
 import websockets
 from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 
-from bimnav.app.foxglove_live import (
+from bimnav.app.telemetry.foxglove_live import (
     SUBPROTOCOL,
     TOPICS,
     Beacon,

@@ -1,0 +1,97 @@
+"""Mission logs as MCAP with ROS 2 message schemas, which Foxglove and ROS 2 tools open.
+
+Topics (:data:`bimnav.rosmsg.topics.MISSION_LOG_TOPICS`): ``/robot/pose`` (geometry_msgs/PoseStamped),
+``/plan`` (nav_msgs/Path), ``/scan`` (sensor_msgs/LaserScan, frame ``base_link``) and ``/map``
+(nav_msgs/OccupancyGrid). Each schema is the type's ``.msg`` text with its dependencies, as
+:func:`bimnav.rosmsg.message_definition` writes it (and rosbag2 does); the messages are built from
+:mod:`bimnav.rosmsg.values`, as those on the ROS 2 wire are.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+from mcap_ros2.writer import Writer
+
+from bimnav.geometry import Pose2D
+from bimnav.geometry.messages import LaserScan
+from bimnav.grid import OccupancyGrid
+from bimnav.rosmsg import message_definition, topics, values
+from bimnav.rosmsg.frames import BASE_LINK_FRAME, MAP_FRAME
+
+SCHEMAS = {t.type.short_name: message_definition(t.type) for t in topics.MISSION_LOG_TOPICS}
+TOPICS = {t.name: t.type.short_name for t in topics.MISSION_LOG_TOPICS}
+SCAN_TIME_S = 0.1
+
+
+def _header(time_s: float, frame_id: str) -> dict:
+    return {"stamp": asdict(values.stamp(time_s)), "frame_id": frame_id}
+
+
+def _pose(x: float, y: float, yaw: float) -> dict:
+    return asdict(values.pose(Pose2D(x, y, yaw)))
+
+
+class MissionLog:
+    """Write a mission as it runs; use as a context manager."""
+
+    def __init__(self, path: str | Path):
+        self._stream = open(path, "wb")
+        self._writer = Writer(self._stream)
+        self._schemas = {name: self._writer.register_msgdef(name, text) for name, text in SCHEMAS.items()}
+
+    def __enter__(self) -> MissionLog:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self._writer.finish()
+        self._stream.close()
+
+    def _write(self, topic: str, time_s: float, message: dict) -> None:
+        ns = int(time_s * 1e9)
+        self._writer.write_message(topic, self._schemas[TOPICS[topic]], message, log_time=ns, publish_time=ns)
+
+    def pose(self, time_s: float, pose: Pose2D) -> None:
+        self._write(topics.ROBOT_POSE.name, time_s, {"header": _header(time_s, MAP_FRAME),
+                                                     "pose": _pose(pose.x_m, pose.y_m, pose.yaw_rad)})
+
+    def path(self, time_s: float, points: np.ndarray) -> None:
+        """The plan through ``points`` (N×2, map frame); its poses keep yaw 0."""
+        header = _header(time_s, MAP_FRAME)
+        self._write(topics.PLAN.name, time_s, {"header": header, "poses": [
+            {"header": header, "pose": _pose(float(x), float(y), 0.0)} for x, y in points]})
+
+    def scan(self, scan: LaserScan) -> None:
+        """A sweep in ``base_link``; its beams must be evenly spaced, as a LaserScan's are."""
+        self._write(topics.SCAN.name, scan.time_s, {
+            "header": _header(scan.time_s, BASE_LINK_FRAME), **asdict(values.scan_angles(scan.angles_rad)),
+            "time_increment": 0.0, "scan_time": SCAN_TIME_S, "range_min": scan.range_min_m,
+            "range_max": scan.range_max_m, "ranges": [float(r) for r in scan.ranges_m], "intensities": []})
+
+    def occupancy(self, time_s: float, grid: OccupancyGrid) -> None:
+        cells = values.map_cells(grid.frame, grid.occupied, grid.unknown)
+        self._write(topics.MAP.name, time_s, {
+            "header": _header(time_s, MAP_FRAME),
+            "info": {"map_load_time": asdict(values.stamp(time_s)), **asdict(values.map_info(grid.frame))},
+            "data": cells.ravel().tolist()})
+
+    def recorder(self):
+        """A ``MissionRuntime.run`` ``on_tick`` callback: the pose every tick, each new plan and scan."""
+        logged = {"path": None, "scan": None}
+
+        def record(runtime) -> None:
+            time_s = runtime.robot.time_s
+            self.pose(time_s, runtime.poses.pose())
+            if runtime.path is not None and runtime.path is not logged["path"]:
+                logged["path"] = runtime.path
+                self.path(time_s, runtime.path.points)
+            if runtime.last_scan is not None and runtime.last_scan is not logged["scan"]:
+                logged["scan"] = runtime.last_scan
+                self.scan(runtime.last_scan)
+
+        return record
