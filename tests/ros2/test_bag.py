@@ -27,7 +27,8 @@ from rosbags.rosbag2 import Reader as Rosbag2Reader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from bimnav.ros2 import msgs, qos
-from bimnav.ros2.bag import Recorder, message_definition
+from bimnav.ros2.bag import Recorder
+from bimnav.ros2.msgs.describe import message_definition
 from bimnav.ros2.msgs import ros_type_name, type_hash
 from bimnav.ros2.node import Node
 

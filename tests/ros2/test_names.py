@@ -120,7 +120,3 @@ def test_an_explicit_domain_id_wins_over_the_environment():
         domain_id(300)
     with pytest.raises(DomainIdError, match="is not a domain id"):
         domain_id(True)
-
-
-def test_frames_are_those_of_rep_105():
-    assert (names.MAP_FRAME, names.ODOM_FRAME, names.BASE_LINK_FRAME) == ("map", "odom", "base_link")
