@@ -5,7 +5,8 @@ first, then, once told, a few odometry, scan and tf messages. This process recor
 :class:`bimnav.ros2.bag.Recorder` and reads the file back with ``rosbags`` (AnyReader, which builds its
 types from the file's own message definitions and, for a bag directory, checks them against the RIHS01
 hashes of metadata.yaml) and with ``mcap_ros2.reader`` (Foxglove's decoder); both must give the values
-sent. The message definitions themselves are checked against rosbags' copies of the ``.msg`` files.
+sent. The message definitions themselves are checked against rosbags' copies of the ``.msg`` files in
+tests/ros2/msgs/test_describe.py.
 """
 
 from __future__ import annotations
@@ -24,19 +25,16 @@ from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader as Rosbag2Reader
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from bimnav.ros2 import msgs, qos
 from bimnav.ros2.bag import Recorder
-from bimnav.ros2.msgs.describe import message_definition
 from bimnav.ros2.msgs import ros_type_name, type_hash
+from bimnav.ros2.msgs.describe import message_definition
 from bimnav.ros2.node import Node
 
 pytestmark = pytest.mark.serial  # real time over DDS
 
 DEADLINE_S = 30.0
-JAZZY = get_typestore(Stores.ROS2_JAZZY)
-HUMBLE = get_typestore(Stores.ROS2_HUMBLE)
 
 
 def _stamp(sec: int, nanosec: int) -> dict:
@@ -237,29 +235,6 @@ def test_a_recorded_session_reads_back_with_rosbags_and_mcap_ros2(domain, tmp_pa
     if layout == "directory":
         assert counts == {topic: len(values) for topic, (_, _, values) in STREAMS.items()}
         assert digests == {topic: type_hash(cls) for topic, (cls, _, _) in STREAMS.items()}
-
-
-ALL_TYPES = [t for t in (getattr(msgs, name) for name in msgs.__all__)
-             if isinstance(t, type) and issubclass(t, IdlStruct)]
-
-
-@pytest.mark.parametrize("cls", ALL_TYPES, ids=lambda t: t.__name__)
-def test_each_message_definition_parses_to_the_ros_distribution_own_definition(cls):
-    # rosbags keeps the .msg files of each distribution; Humble's Range and Gid differ from Jazzy's
-    store = HUMBLE if cls.__name__.endswith("Humble") else JAZZY
-    name = ros_type_name(cls)
-    if name not in store.fielddefs:
-        pytest.skip(f"{name} is not in rosbags' store")
-    parsed = get_types_from_msg(message_definition(cls), name)
-    for type_name, definition in parsed.items():
-        assert definition == store.fielddefs[type_name], type_name
-    assert set(parsed) >= {name}
-    if name.startswith("rmw_dds_common/"):
-        return  # rosbags hashes Gid's .msg char as char, rosidl as uint8 (see test_type_hash.py)
-    # the hash of what a reader rebuilds from the definition is the type's own
-    rebuilt = get_typestore(Stores.EMPTY)
-    rebuilt.register(parsed)
-    assert rebuilt.hash_rihs01(name) == type_hash(cls)
 
 
 def test_a_recorder_refuses_an_existing_bag_directory(tmp_path, domain):

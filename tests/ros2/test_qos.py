@@ -3,7 +3,6 @@ values: tests/rosmsg/test_qos_profiles.py)."""
 
 from __future__ import annotations
 
-import pytest
 from cyclonedds.qos import Policy
 from cyclonedds.util import duration
 
