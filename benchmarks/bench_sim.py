@@ -21,7 +21,7 @@ import statistics  # noqa: E402
 import tempfile  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from bimnav.app.simulate import SimulationRequest, simulate  # noqa: E402
+from bimnav.app.services.simulate import SimulationRequest, simulate  # noqa: E402
 from bimnav.ifc import load_building  # noqa: E402
 from bimnav.ifc.demo import write_demo_building  # noqa: E402
 from bimnav.navigation import Localization  # noqa: E402

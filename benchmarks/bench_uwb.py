@@ -68,8 +68,8 @@ def main() -> None:
         print_table(f"One Trust Region Reflective fit, {count} ranges ({loss} loss), median s per fit",
                     medians, reference=next(iter(medians)), goal="reported (the same fit, to 1e-7 m)")
     if (SHARED / "ranges.csv").exists():
-        from bimnav.app.locate_assets import locate_assets
-        from bimnav.app.uwb_files import read_anchors
+        from bimnav.app.services.locate_assets import locate_assets
+        from bimnav.app.services.uwb_files import read_anchors
 
         heights = {k: v[0] for k, v in read_anchors(SHARED / "anchors.csv", z_only=True).items()}
         (whole,) = compare({"locate": lambda: locate_assets(SHARED / "ranges.csv", anchors_z=heights)},

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bimnav.app.simulate import SimulationRequest, simulate
+from bimnav.app.services.simulate import SimulationRequest, simulate
 from bimnav.geometry.messages import LaserScan
 from bimnav.grid import GridFrame, astar, build_occupancy_grid, mark_seen, simplify_path
 from bimnav.ifc import load_building

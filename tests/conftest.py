@@ -72,12 +72,12 @@ IFC_DIR = SHARED / "ifc"
 
 
 def bimnav_cli(*args: object) -> subprocess.CompletedProcess[str]:
-    """``bimnav ARGS`` through the command line's own entry point (:func:`bimnav.app.cli.main`, which
+    """``bimnav ARGS`` through the command line's own entry point (:func:`bimnav.cli.main`, which
     ``python -m bimnav`` calls) in this process: its exit status and what it printed, as
     :func:`subprocess.run` gives them. A test that checks the process itself (the interpreter starting,
     a signal, a C library's output on the file descriptors) uses :func:`bimnav_process`; the others save
     the interpreter's start, the imports and the kernels' loading (some 2 s a command)."""
-    from bimnav.app.cli import main
+    from bimnav.cli import main
 
     stdout, stderr = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):

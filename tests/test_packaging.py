@@ -79,7 +79,7 @@ def _hidden(modules: list[str], argv: list[str], cwd: Path) -> subprocess.Comple
     program = ("import sys\n"
                f"for name in {modules!r}:\n"
                "    sys.modules[name] = None  # import raises ImportError, as for a package not installed\n"
-               "from bimnav.app.cli import main\n"
+               "from bimnav.cli import main\n"
                f"sys.exit(main({argv!r}))\n")
     return subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, cwd=cwd, timeout=300)
 

@@ -1,3 +1,3 @@
-from bimnav.app.cli import main
+from bimnav.cli import main
 
 raise SystemExit(main())

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from bimnav.app.cli import cli_reference
+from bimnav.cli import cli_reference
 
 ROOT = Path(__file__).resolve().parents[2]
 

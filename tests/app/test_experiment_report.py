@@ -104,7 +104,7 @@ def test_a_leg_that_times_out_is_not_logged_as_a_finished_run(tmp_path, monkeypa
     20 m from CORRIDOR OUEST, so no room is reached (the last leg, back to where it still stands, is)."""
     from bimnav.app.experiments import study_sim
     from bimnav.app.experiments.report import demo_model
-    from bimnav.app.study import StudyLog, analyze, format_tables
+    from bimnav.app.services.study import StudyLog, analyze, format_tables
 
     monkeypatch.setattr(study_sim, "TASK", dataclasses.replace(study_sim.TASK, limit_s=2.0))
     log = StudyLog()
@@ -123,7 +123,7 @@ def test_a_leg_that_times_out_is_not_logged_as_a_finished_run(tmp_path, monkeypa
 def test_a_replayed_round_trip_sees_what_its_path_passes_and_the_semantic_return_takes_another_way(tmp_path):
     from bimnav.app.experiments.coverage import replayed_round_trip
     from bimnav.app.experiments.report import demo_model
-    from bimnav.app.twin import digital_twin
+    from bimnav.app.services.twin import digital_twin
     from bimnav.navigation import Site
     from bimnav.navigation.cascade import plan_basic
 

@@ -147,7 +147,7 @@ def test_the_radio_sweep_finds_where_the_test_room_headline_stops_holding(tmp_pa
 
 
 def test_a_negative_number_of_sweep_draws_is_one_line_and_exit_2(tmp_path, capsys):
-    from bimnav.app.cli import main
+    from bimnav.cli import main
 
     assert main(["experiment", "uwb", "--out", str(tmp_path / "report"), "--sweep-draws", "-1"]) == 2
     (line,) = capsys.readouterr().err.strip().splitlines()

@@ -69,8 +69,8 @@ def test_simulated_operators_reproduce_the_tables_and_say_they_are_not_people(tm
     assert "not people" in text and "Table 2" in text
     assert "(study_tables.png)" in text and (tmp_path / "study_tables.png").read_bytes()[:4] == b"\x89PNG"
     # the log is the GUI's format: the CLI prints the same tables from it
-    from bimnav.app.cli import main
-    from bimnav.app.study import format_tables
+    from bimnav.cli import main
+    from bimnav.app.services.study import format_tables
 
     capsys.readouterr()
     assert main(["study", "analyze", str(tmp_path / "study_simulated.csv")]) == 0
@@ -82,7 +82,7 @@ def test_a_basic_operator_who_notices_the_red_room_keeps_out_of_it_by_either_det
     # EST): one point in the first corridor still leaves a straight A* line through the hall
     from bimnav.app.experiments import study_sim
     from bimnav.app.experiments.report import demo_model
-    from bimnav.app.study import StudyLog
+    from bimnav.app.services.study import StudyLog
 
     building = demo_model(tmp_path)
     runs = {rule: study_sim.operator_run(building, "basic", 0, StudyLog(), seed=0, model=study_sim.OperatorModel(

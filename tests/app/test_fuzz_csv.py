@@ -14,9 +14,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from bimnav.app.locate_assets import calibrate, locate_assets
-from bimnav.app.study import StudyLog, analyze, read_log
-from bimnav.app.uwb_files import read_anchors, read_ranges
+from bimnav.app.services.locate_assets import calibrate, locate_assets
+from bimnav.app.services.study import StudyLog, analyze, read_log
+from bimnav.app.services.uwb_files import read_anchors, read_ranges
 from bimnav.errors import BimnavError
 from conftest import SHARED, bimnav_cli
 

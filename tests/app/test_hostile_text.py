@@ -15,7 +15,7 @@ import ifcopenshell.util.element
 import pytest
 from test_gui import drawn_texts, opened
 
-from bimnav.app.route_report import route_text
+from bimnav.app.exports.route_report import route_text
 from bimnav.app.sanitize import shown
 from conftest import ROOT, bimnav_process, running_server
 

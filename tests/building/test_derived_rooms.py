@@ -106,7 +106,7 @@ def test_the_outside_a_shaft_and_nothing_are_no_rooms():
 
 
 def test_a_model_without_ifcspace_gets_rooms_that_inspect_marks_derived(load_real):
-    from bimnav.app.inspect_report import building_summary, building_table
+    from bimnav.app.exports.inspect_report import building_summary, building_table
 
     building = load_real("02.ifc")
     assert building.spaces and all(s.derived for s in building.spaces)

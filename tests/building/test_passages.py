@@ -52,7 +52,7 @@ def test_office_a_s_corridor_opens_into_the_open_office_under_a_header(load_real
 
 
 def test_inspect_lists_the_openings_apart_from_the_doors(load_real):
-    from bimnav.app.inspect_report import building_summary, building_table
+    from bimnav.app.exports.inspect_report import building_summary, building_table
 
     building = load_real("AC20-FZK-Haus.ifc")
     summary = building_summary(building)

@@ -45,7 +45,7 @@ def _broken_files(tmp_path):
 def test_each_broken_file_gets_one_clear_line_and_exit_status_2(tmp_path, capsys):
     """Each file through the command line's ``main`` (what ``bimnav`` runs), and one as a process of its
     own: its exit status and its stderr as a shell sees them."""
-    from bimnav.app.cli import main
+    from bimnav.cli import main
 
     files = _broken_files(tmp_path)
     for kind, (path, expected) in files.items():

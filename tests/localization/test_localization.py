@@ -297,7 +297,7 @@ def test_the_bridge_keeps_the_robot_on_office_a_s_long_corridors_and_open_office
     27 m away. The bridge now asks the map whether the scan fits, from the filter's pose and from the
     EKF's, before calling the robot lost, and seeds a filter that jumped again around the EKF: the
     missions succeed with the estimate within 0.3 m of the truth."""
-    from bimnav.app.simulate import SimulationRequest, simulate
+    from bimnav.app.services.simulate import SimulationRequest, simulate
 
     building = load_real("Office_A_20110811.ifc")
     for seed in (0, 1):

@@ -189,7 +189,7 @@ def test_the_surveys_deviations_go_into_a_bcf_that_bcf_client_reads_back(files, 
     """The BCF of a real survey's state: a topic per deviation, each selecting the element concerned and
     its rooms, with a snapshot."""
     bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
-    from bimnav.app.bcf import write_bcf
+    from bimnav.app.exports.bcf import write_bcf
 
     site = surveyed("as_built", 0)
     read = bcf_v3.BcfXml.load(write_bcf(tmp_path / "survey.bcf", site))

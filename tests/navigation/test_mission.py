@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from bimnav.app.simulate import SimulationRequest, simulate
+from bimnav.app.services.simulate import SimulationRequest, simulate
 from bimnav.geometry import Pose2D
 from bimnav.navigation import (
     GroundTruthPose,

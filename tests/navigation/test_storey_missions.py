@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bimnav.app.twin import digital_twin
+from bimnav.app.services.twin import digital_twin
 from bimnav.errors import BimnavError, NoRouteError, UnknownDoorError
 from bimnav.geometry import Pose2D
 from bimnav.grid import RoomIndex
@@ -130,7 +130,7 @@ def test_a_hand_over_waits_for_the_operator_s_continue_however_long_then_drives_
 
 
 def test_simulate_headless_has_the_simulated_operator_carry_the_robot_as_soon_as_a_hand_over_asks():
-    from bimnav.app.simulate import SimulationRequest, simulate
+    from bimnav.app.services.simulate import SimulationRequest, simulate
 
     report, _ = simulate(two_floors(), SimulationRequest("Hall", "Office", localization="truth",
                                                          out_of_service=("Lift 1",), allow_handover=True))

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from bimnav.app.nav2_map import write_map
+from bimnav.app.exports.nav2_map import write_map
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import ImuReading, LaserScan, Odometry, UwbRange
 from bimnav.grid.frame import GridFrame

@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 from ros2_domains import fresh_domain
 
-from bimnav.app.robots import Nav2Backend, Ros2Options, robot_backend
-from bimnav.app.twin import start_pose
+from bimnav.app.services.robots import Nav2Backend, Ros2Options, robot_backend
+from bimnav.app.services.twin import start_pose
 from bimnav.errors import BimnavError
 from bimnav.navigation import Localization, MissionState, Site
 from bimnav.ros2.nav2 import keepout_mask, leg_ends, leg_goal

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from ros2_domains import fresh_domain, wait_until
 
-from bimnav.app.robots import SILENCE_S, Ros2Backend, Ros2Options
+from bimnav.app.services.robots import SILENCE_S, Ros2Backend, Ros2Options
 from bimnav.geometry import Pose2D
 from bimnav.navigation import MissionState, Site
 from bimnav.ros2 import convert, msgs, qos
@@ -47,7 +47,7 @@ class Running:
 def wired(demo_building):
     """``(session, twin, viewer)``: an operator session on the demo building driving the twin over DDS."""
     from bimnav.app.server.session import OperatorSession
-    from bimnav.app.twin import simulated_robot
+    from bimnav.app.services.twin import simulated_robot
 
     domain = fresh_domain()
     site = Site(demo_building)

@@ -23,7 +23,7 @@ import httpx
 import pytest
 from ros2_domains import fresh_domain, wait_until
 
-from bimnav.app.robots import SILENCE_S
+from bimnav.app.services.robots import SILENCE_S
 from bimnav.navigation.config import MissionConfig
 from bimnav.ros2 import convert, msgs, qos
 from bimnav.ros2.node import Node
@@ -126,7 +126,7 @@ class Watcher:
 
 def test_the_demo_mission_over_dds_succeeds_without_collision_in_at_most_1_5x_the_in_process_time(
         demo_building, demo_ifc):
-    from bimnav.app.simulate import SimulationRequest, simulate
+    from bimnav.app.services.simulate import SimulationRequest, simulate
 
     in_process, _ = simulate(demo_building, SimulationRequest(start="CORRIDOR OUEST", goal="CORRIDOR EST"))
     assert in_process.outcome == "SUCCEEDED"

@@ -75,7 +75,7 @@ def test_a_mission_planned_on_the_design_meets_the_partition_and_finds_it(demo_b
 def test_the_twin_drives_in_the_world_it_is_given_and_plans_on_the_model(demo_building, as_built):
     """``digital_twin(world=...)`` (what ``simulate --world`` uses): the simulator holds the as-built
     partition across HALL CENTRAL, the runtime's grid does not, and the runtime records new elements."""
-    from bimnav.app.twin import digital_twin
+    from bimnav.app.services.twin import digital_twin
 
     site = Site(demo_building)
     twin = digital_twin(site, demo_building.space("CORRIDOR OUEST"), world=as_built, elements=FindingsConfig())

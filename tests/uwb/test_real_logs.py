@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.optimize import least_squares
 
-from bimnav.app.uwb_files import read_anchors, read_ranges
+from bimnav.app.services.uwb_files import read_anchors, read_ranges
 from bimnav.uwb import DegenerateGeometryError, calibrate_bias, gate_spikes, locate, trilaterate, windows_of
 from conftest import SHARED
 

@@ -8,7 +8,7 @@ import sys
 import threading
 from dataclasses import dataclass
 
-from bimnav.app.twin import simulated_robot, start_name, start_place, storey_of
+from bimnav.app.services.twin import simulated_robot, start_name, start_place, storey_of
 from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import BimnavError

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import typing
 
-from bimnav.app.cli_parser import ROBOTS
-from bimnav.app.robots import BACKENDS
+from bimnav.cli._options import ROBOTS
+from bimnav.app.services.robots import BACKENDS
 from bimnav.app.server.models import RobotLinkState
 
 

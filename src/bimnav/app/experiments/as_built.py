@@ -15,7 +15,7 @@ from shapely import wkt
 from shapely.geometry.base import BaseGeometry
 
 from bimnav.app.experiments.report import write_section
-from bimnav.app.twin import digital_twin
+from bimnav.app.services.twin import digital_twin
 from bimnav.building import Building
 from bimnav.building import demo as layout
 from bimnav.ifc import load_building

@@ -29,10 +29,10 @@ from bimnav.app.experiments.report import (
     spread,
     write_section,
 )
-from bimnav.app.preview import write_preview
+from bimnav.app.exports.preview import write_preview
 from bimnav.app.sanitize import markdown_text as md
 from bimnav.app.sanitize import plot_text
-from bimnav.app.twin import digital_twin
+from bimnav.app.services.twin import digital_twin
 from bimnav.building import Building
 from bimnav.navigation import Site
 

@@ -26,11 +26,11 @@ from bimnav.app.experiments.report import (
     spread,
     write_section,
 )
-from bimnav.app.preview import write_preview
+from bimnav.app.exports.preview import write_preview
 from bimnav.app.sanitize import markdown_text as md
 from bimnav.app.sanitize import plot_text
-from bimnav.app.simulate import SimulationRequest, simulate
-from bimnav.app.twin import TrialReport
+from bimnav.app.services.simulate import SimulationRequest, simulate
+from bimnav.app.services.twin import TrialReport
 from bimnav.building import Building
 from bimnav.grid import OccupancyGrid
 from bimnav.navigation import Mode, Site

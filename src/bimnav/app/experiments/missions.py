@@ -16,7 +16,7 @@ from typing import Any
 from bimnav.app.experiments import parallel
 from bimnav.app.experiments.report import OFFICE_A, demo_model, find_model, headline, show, spread, write_section
 from bimnav.app.sanitize import markdown_text as md
-from bimnav.app.simulate import SimulationRequest, simulate
+from bimnav.app.services.simulate import SimulationRequest, simulate
 from bimnav.building import Building
 from bimnav.errors import NoRouteError
 from bimnav.navigation import Mode, Site

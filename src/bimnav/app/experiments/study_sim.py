@@ -23,8 +23,8 @@ import numpy as np
 from bimnav.app.experiments import parallel
 from bimnav.app.experiments.report import demo_model, headline, plot_sweep, show, spread, write_section
 from bimnav.app.sanitize import markdown_text as md
-from bimnav.app.study import StudyLog, analyze, format_tables, read_log
-from bimnav.app.twin import digital_twin
+from bimnav.app.services.study import StudyLog, analyze, format_tables, read_log
+from bimnav.app.services.twin import digital_twin
 from bimnav.building import Building
 from bimnav.building import demo as layout
 from bimnav.errors import GridError, NoPathError, NoRouteError

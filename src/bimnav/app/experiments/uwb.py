@@ -445,7 +445,7 @@ def real_logs(root: Path | None = None) -> dict:
     """Per anchor of every shared log (``shared/uwb``): bimnav's error and the paper's plain method's,
     the bias calibrated on the run's other anchors (uwb-calibrate's way). Empty where the logs are absent."""
     from bimnav.app.experiments.report import find_model
-    from bimnav.app.uwb_files import read_anchors, read_ranges
+    from bimnav.app.services.uwb_files import read_anchors, read_ranges
     from bimnav.uwb import plain_fit
 
     if root is None:

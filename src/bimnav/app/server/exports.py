@@ -84,7 +84,7 @@ class RenderProcess:
 
 def findings_export(session, renderer: RenderProcess) -> Export:
     """The findings of ``session``'s site as BCF, read under its lock and drawn by ``renderer``."""
-    from bimnav.app.bcf import bcf_job
+    from bimnav.app.exports.bcf import bcf_job
 
     def job():
         with session.lock:  # the site read at once; the pictures are drawn with the robot driving on
@@ -103,11 +103,11 @@ def _start(building: Building) -> None:
 
 
 def _warm() -> None:
-    import bimnav.app.bcf  # noqa: F401  # matplotlib, bcf-client
+    import bimnav.app.exports.bcf  # noqa: F401  # matplotlib, bcf-client
 
 
 def _render_bcf(job) -> bytes:
-    from bimnav.app.bcf import render_bcf
+    from bimnav.app.exports.bcf import render_bcf
 
     assert _BUILDING is not None
     with tempfile.TemporaryDirectory(prefix="bimnav-bcf-") as folder:

@@ -1,5 +1,5 @@
 """``bimnav serve`` and ``bimnav demo``: the operator GUI on 127.0.0.1 with the simulated robot, or with a
-robot on the ROS 2 wire (``robot="ros2"``, :mod:`bimnav.app.robots`)."""
+robot on the ROS 2 wire (``robot="ros2"``, :mod:`bimnav.app.services.robots`)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import threading
 from collections.abc import Sequence
 
 from bimnav.app import sanitize
-from bimnav.app.robots import Ros2Options, TwinBackend, robot_backend
+from bimnav.app.services.robots import Ros2Options, TwinBackend, robot_backend
 from bimnav.app.server.guard import Policy, check_token
 from bimnav.app.server.listener import Listener
 from bimnav.building import Building

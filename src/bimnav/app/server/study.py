@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from bimnav.app.study import StudyLog
+from bimnav.app.services.study import StudyLog
 from bimnav.building import Building
 from bimnav.building.scenario import StudyTask
 from bimnav.errors import BimnavError

@@ -1,5 +1,5 @@
 """The survey's findings, for the model's keepers: the as-built deviations as JSON, and every finding of
-the site state as a BCF 3.0 file (:mod:`bimnav.app.bcf`), what ``bimnav bcf`` writes."""
+the site state as a BCF 3.0 file (:mod:`bimnav.app.exports.bcf`), what ``bimnav bcf`` writes."""
 
 from __future__ import annotations
 

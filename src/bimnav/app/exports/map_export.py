@@ -8,9 +8,9 @@ import re
 from collections.abc import Iterable
 from pathlib import Path
 
-from bimnav.app.exports import route_graph_geojson, semantic_map_json
-from bimnav.app.nav2_map import write_map
-from bimnav.app.preview import write_preview
+from bimnav.app.exports.exports import route_graph_geojson, semantic_map_json
+from bimnav.app.exports.nav2_map import write_map
+from bimnav.app.exports.preview import write_preview
 from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.grid.frame import RESOLUTION_M

@@ -4,7 +4,7 @@ closed or blocked), newly seen element, located asset, construction zone (hazard
 
 Each topic holds its title, a description with the evidence from the site state, and one viewpoint: a
 camera above the finding looking straight down (north up), selecting the IFC GlobalIds concerned, with a
-snapshot of the robot's map around it (:mod:`bimnav.app.bcf_snapshot`). Written with IfcOpenShell's
+snapshot of the robot's map around it (:mod:`bimnav.app.exports.bcf_snapshot`). Written with IfcOpenShell's
 ``bcf-client`` (the ``bcf`` extra). Coordinates are the building's, in metres, as read from the IFC file.
 """
 
@@ -19,7 +19,7 @@ from pathlib import Path
 
 from shapely import wkt
 
-from bimnav.app.bcf_snapshot import FIELD_OF_VIEW_DEG, camera_height_m, snapshot_png
+from bimnav.app.exports.bcf_snapshot import FIELD_OF_VIEW_DEG, camera_height_m, snapshot_png
 from bimnav.app.sanitize import MAX_CHARS, shown, xml_text
 from bimnav.building import Building, Space
 from bimnav.errors import BimnavError, MissingExtraError

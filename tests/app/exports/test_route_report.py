@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from bimnav.app.route_report import route_text
+from bimnav.app.exports.route_report import route_text
 from bimnav.building.robot import RobotSpec
 from bimnav.semantic import RoomPlanner, build_semantic_map
 from small_buildings import two_floors

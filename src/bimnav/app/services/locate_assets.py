@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bimnav.app.uwb_files import RangeLog, read_anchors, read_ranges
+from bimnav.app.services.uwb_files import RangeLog, read_anchors, read_ranges
 from bimnav.errors import BimnavError
 from bimnav.uwb import calibrate_bias, locate_streams
 

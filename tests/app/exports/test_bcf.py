@@ -16,7 +16,7 @@ import pytest
 from PIL import Image
 from shapely.geometry import Point, box
 
-from bimnav.app.bcf_snapshot import FIELD_OF_VIEW_DEG, SNAPSHOT_PX
+from bimnav.app.exports.bcf_snapshot import FIELD_OF_VIEW_DEG, SNAPSHOT_PX
 from bimnav.navigation import Site, SiteStore
 from bimnav.navigation.deviation import WALL_NOT_BUILT, Deviation
 from conftest import bimnav_cli

@@ -6,7 +6,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from bimnav.app.twin import TrialReport, Twin, digital_twin
+from bimnav.app.services.twin import TrialReport, Twin, digital_twin
 from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import NoRouteError

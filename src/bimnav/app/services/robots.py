@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from bimnav.app.twin import Start, digital_twin, start_pose, storey_of
+from bimnav.app.services.twin import Start, digital_twin, start_pose, storey_of
 from bimnav.building import Building
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
@@ -108,7 +108,7 @@ class RobotBackend(Protocol):
 
 
 class TwinBackend:
-    """The digital twin in process (:func:`bimnav.app.twin.digital_twin`); its clock counted from now."""
+    """The digital twin in process (:func:`bimnav.app.services.twin.digital_twin`); its clock counted from now."""
 
     kind = "twin"
     realtime = False

@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from bimnav.app.exports import route_graph_geojson, semantic_map_json
+from bimnav.app.exports.exports import route_graph_geojson, semantic_map_json
 from bimnav.navigation import Site
 from bimnav.semantic import RoomPlanner, build_semantic_map
 from small_buildings import two_floors

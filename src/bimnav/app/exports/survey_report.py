@@ -22,8 +22,8 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
 from shapely import wkt  # noqa: E402
 
-from bimnav.app.bcf import deviation_finding  # noqa: E402
-from bimnav.app.bcf_snapshot import snapshot_png  # noqa: E402
+from bimnav.app.exports.bcf import deviation_finding  # noqa: E402
+from bimnav.app.exports.bcf_snapshot import snapshot_png  # noqa: E402
 from bimnav.app.sanitize import plot_text, shown  # noqa: E402
 from bimnav.building import Building  # noqa: E402
 from bimnav.errors import BimnavError  # noqa: E402

@@ -10,7 +10,7 @@ from html.parser import HTMLParser
 from PIL import Image
 from shapely.geometry import box
 
-from bimnav.app.survey_report import world_to_pixel
+from bimnav.app.exports.survey_report import world_to_pixel
 from bimnav.navigation import Site, SiteStore
 from bimnav.navigation.deviation import WALL_NOT_BUILT, Deviation
 from conftest import bimnav_cli

@@ -123,7 +123,7 @@ def test_map_refuses_bad_options(demo_ifc, tmp_path):
 
 
 def test_map_all_storeys_writes_each_storey_of_the_upper_floor_demo_in_a_folder_of_its_own(tmp_path):
-    from bimnav.app.map_export import export_maps
+    from bimnav.app.exports.map_export import export_maps
     from bimnav.ifc import load_building
     from bimnav.ifc.demo import write_demo_building
 
@@ -141,7 +141,7 @@ def test_map_all_storeys_writes_each_storey_of_the_upper_floor_demo_in_a_folder_
 
 @pytest.mark.slow  # Office_A's three storeys exported
 def test_each_storeys_export_holds_that_storey_only_and_the_building_s_holds_them_all(load_real, tmp_path):
-    from bimnav.app.map_export import export_maps
+    from bimnav.app.exports.map_export import export_maps
 
     building = load_real("Office_A_20110811.ifc")
     export_maps(building, tmp_path, all_storeys=True)

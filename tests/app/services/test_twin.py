@@ -8,7 +8,7 @@ import ifcopenshell
 import numpy as np
 import pytest
 
-from bimnav.app.twin import digital_twin
+from bimnav.app.services.twin import digital_twin
 from bimnav.building.robot import LEGGED
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building

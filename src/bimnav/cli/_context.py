@@ -1,0 +1,60 @@
+"""What a command's arguments name, made for its handler: the building, its site, the robot; and the
+printing that several commands share."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+
+def load(args: argparse.Namespace):
+    """The command's building: its file, with the model options it was given."""
+    from bimnav.building.connectors import with_connectors
+    from bimnav.ifc import load_building
+
+    building = load_building(args.file, use_space_boundaries=not getattr(args, "no_space_boundaries", False),
+                             derive_rooms=True if getattr(args, "derive_rooms", False) else None)
+    connectors = getattr(args, "connectors", None)
+    return building if connectors is None else with_connectors(building, connectors)
+
+
+def site(building, args: argparse.Namespace, state: Path | None = None):
+    """The site of ``building`` for the command's robot, with its --hazard and --closed-door."""
+    from bimnav.navigation import Site, SiteStore
+
+    made = Site(building, store=SiteStore(state) if state else None, robot=robot(args))
+    for room in getattr(args, "hazard", ()):
+        made.set_hazard(room)
+    for door in getattr(args, "closed_door", ()):
+        made.set_door_closed(door)
+    for connection in getattr(args, "out_of_service", ()):
+        made.set_out_of_service(connection)
+    if getattr(args, "allow_handover", False):
+        made.set_handover_allowed(True)
+    return made
+
+
+def robot(args: argparse.Namespace):
+    """The command's robot: its --robot-profile, else the Jackal."""
+    from bimnav.building.robot import JACKAL, load_robot_profile
+
+    profile = getattr(args, "robot_profile", None)
+    return JACKAL if profile is None else load_robot_profile(profile)
+
+
+def print_json(document: Any) -> None:
+    json.dump(document, sys.stdout, indent=2, ensure_ascii=False)
+    sys.stdout.write("\n")
+
+
+def print_building(building, as_json: bool, joined=None) -> None:
+    """What bimnav extracted from a model (``inspect``, ``demo --json``): JSON or a table."""
+    from bimnav.app.exports.inspect_report import building_summary, building_table
+
+    if as_json:
+        print_json(building_summary(building, joined))
+    else:
+        print(building_table(building, joined))

@@ -1,0 +1,59 @@
+"""``bimnav serve``: the operator GUI and its API on a building."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from bimnav.cli._context import load, robot
+from bimnav.cli._options import model_option, server_options, storey_options
+from bimnav.errors import BimnavError
+
+
+def add_parser(commands: argparse._SubParsersAction) -> None:
+    serve = commands.add_parser("serve", help="the operator GUI and its API on a building, with the simulated robot "
+                                              "or a ROS 2 robot")
+    serve.add_argument("file", metavar="FILE.ifc", type=Path)
+    serve.add_argument("--world", type=Path, metavar="ASBUILT.ifc",
+                       help="the simulated robot drives in this model of the floor (the site as built) while bimnav "
+                            "plans on FILE.ifc, and finds where they differ")
+    model_option(serve)
+    server_options(serve)
+    storey_options(serve)
+    serve.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from bimnav.ifc import load_building
+
+    start = server_start(args)
+    building = load(args)
+    world = load_building(args.world) if getattr(args, "world", None) is not None else None
+    if world is not None and args.robot != "twin":
+        raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {args.robot}")
+    serve_building(building, args, start, world)
+    return 0
+
+
+def server_start(args: argparse.Namespace):
+    """Where the server listens and its token, checked before a model is read."""
+    from bimnav.app.server.listener import Listener
+    from bimnav.app.server.serve import session_token
+
+    listener = Listener(args.host, args.port, tls_cert=args.tls_cert, tls_key=args.tls_key,
+                        allowed_hosts=tuple(args.allowed_host))
+    return listener, session_token()
+
+
+def serve_building(building, args: argparse.Namespace, start, world=None) -> None:
+    """The operator server on ``building`` with the server options of ``args`` (``serve``, ``demo``)."""
+    from bimnav.app.server.serve import serve
+    from bimnav.app.services.robots import Ros2Options
+
+    listener, token = start
+    ros2 = Ros2Options(namespace=args.namespace, distro=args.distro, remaps=tuple(args.topic),
+                       cmd_vel_stamped=args.cmd_vel_stamped, wait_s=5.0)
+    serve(building, listener=listener, token=token, state=args.state, localization=args.localization,
+          uwb_bias_m=args.uwb_bias, robot=robot(args), backend=args.robot, ros2=ros2, foxglove_port=args.foxglove,
+          out_of_service=getattr(args, "out_of_service", ()), allow_handover=getattr(args, "allow_handover", False),
+          world=world)
