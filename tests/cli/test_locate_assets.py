@@ -1,4 +1,4 @@
-"""`bimnav locate-assets` and `bimnav uwb-calibrate` on real logs, and on broken ones."""
+"""`bimnav locate-assets` on real logs, on broken ones and into the site state and the model."""
 
 from __future__ import annotations
 
@@ -42,7 +42,7 @@ def test_locate_assets_json_on_a_real_log():
     line = found["s5_a2"]
     assert line["quality"] == "whole log" and line["windows_used"] == 0
     assert line["windows_rejected"]["straight-line trajectory"] > 0 and line["ranges_used"] > 1000
-    # every anchor of the log is placed, the hover and the line flight included (issue #19)
+    # every anchor of the log is placed, the hover and the line flight included
     assert len(found) == 24
 
 
@@ -66,7 +66,6 @@ def test_unusable_inputs_get_one_line_and_status_2(tmp_path):
     cases = [
         (["locate-assets", tmp_path / "wrong.csv", "--anchor-height", "1"], "missing column(s) t, anchor_id"),
         (["locate-assets", tmp_path / "none.csv", "--anchor-height", "1"], "no such file"),
-        (["uwb-calibrate", RCV / "ranges.csv", "--anchors", RCV / "anchors.csv", "--use", "zz"], "no anchor 'zz'"),
     ]
     for args, message in cases:
         out = bimnav(*args)

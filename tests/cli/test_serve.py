@@ -1,5 +1,5 @@
-"""--foxglove PORT on serve (and demo): the operator side's map, pose and plan reach a Foxglove client
-over a real WebSocket on 127.0.0.1, beside the GUI."""
+"""``bimnav serve``: what it refuses before it listens, and --foxglove PORT (on demo too): the operator
+side's map, pose and plan reach a Foxglove client over a real WebSocket on 127.0.0.1, beside the GUI."""
 
 from __future__ import annotations
 
@@ -12,13 +12,19 @@ import sys
 
 import pytest
 
-pytestmark = [pytest.mark.slow, pytest.mark.serial]
+from conftest import bimnav_cli
 
 
 def free_port() -> int:
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         return probe.getsockname()[1]
+
+
+@pytest.mark.slow
+
+
+@pytest.mark.serial
 
 
 def test_serve_with_foxglove_advertises_the_map_pose_and_plan(tmp_path):
@@ -52,3 +58,16 @@ def test_serve_with_foxglove_advertises_the_map_pose_and_plan(tmp_path):
     finally:
         server.terminate()
         server.wait(timeout=30)
+
+
+def test_a_world_is_for_the_simulated_robot_only(demo_ifc):
+    out = bimnav_cli("serve", demo_ifc, "--world", demo_ifc, "--robot", "ros2", "--port", free_port())
+    assert out.returncode == 2 and "does not go with --robot ros2" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_serve_refuses_a_missing_model_and_a_bad_robot_before_it_listens(tmp_path, demo_ifc):
+    missing = bimnav_cli("serve", tmp_path / "none.ifc", "--port", free_port())
+    assert missing.returncode == 2 and missing.stderr.startswith("bimnav: error: ")
+    assert len(missing.stderr.strip().splitlines()) == 1
+    bad = bimnav_cli("serve", demo_ifc, "--robot", "ros1")
+    assert bad.returncode == 2 and "invalid choice: 'ros1'" in bad.stderr

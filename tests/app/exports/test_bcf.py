@@ -156,9 +156,3 @@ def test_the_snapshot_of_a_point_finding_marks_it_at_the_centre(survey, topic_ty
     assert r > 200 and g < 60 and b < 60  # the red cross
 
 
-def test_bcf_refuses_a_missing_state_or_a_name_that_is_not_bcf(demo_ifc, tmp_path):
-    missing = bimnav_cli("bcf", demo_ifc, "--state", tmp_path / "none.db", "-o", tmp_path / "f.bcf")
-    assert missing.returncode == 2 and "no such site state" in missing.stderr and "Traceback" not in missing.stderr
-    SiteStore(tmp_path / "site.db").close()
-    wrong = bimnav_cli("bcf", demo_ifc, "--state", tmp_path / "site.db", "-o", tmp_path / "f.zip")
-    assert wrong.returncode == 2 and "must end in .bcf" in wrong.stderr

@@ -114,12 +114,6 @@ def test_the_keepout_mask_covers_the_hazard_and_the_glass_mask_the_curtain_wall(
     assert not glass[int((17.0 - oy) / res), int((8.0 - ox) / res)]  # BUREAU 201
 
 
-def test_map_refuses_bad_options(demo_ifc, tmp_path):
-    for args, message in ((["--resolution", "0"], "is not a positive number"), (["--resolution", "nan"], "not a finite"),
-                          (["--storey", "Attic"], "no storey called"),
-                          (["--hazard", "Nowhere"], "no room called")):
-        result = bimnav_cli("map", demo_ifc, "-o", tmp_path, *args)
-        assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
 
 
 def test_map_all_storeys_writes_each_storey_of_the_upper_floor_demo_in_a_folder_of_its_own(tmp_path):

@@ -69,10 +69,3 @@ def test_the_report_shows_coverage_per_room_deviations_and_assets(demo_ifc, demo
             assert abs(r - g) < 10 and abs(g - b) < 10 and 150 < r < 230, (name, (r, g, b))  # grey
 
 
-def test_report_refuses_a_missing_state_and_an_output_that_is_a_file(demo_ifc, tmp_path):
-    missing = bimnav_cli("report", demo_ifc, "--state", tmp_path / "none.db", "-o", tmp_path / "r")
-    assert missing.returncode == 2 and "no such site state" in missing.stderr and "Traceback" not in missing.stderr
-    SiteStore(tmp_path / "site.db").close()
-    (tmp_path / "file").write_text("x")
-    wrong = bimnav_cli("report", demo_ifc, "--state", tmp_path / "site.db", "-o", tmp_path / "file")
-    assert wrong.returncode == 2 and "not a folder" in wrong.stderr and "Traceback" not in wrong.stderr

@@ -1,0 +1,45 @@
+"""``bimnav inspect``: what bimnav extracted from a model, as JSON and as a table."""
+
+from __future__ import annotations
+
+import json
+
+from conftest import bimnav_cli as bimnav
+
+
+def test_inspect_json_has_the_documented_fields(demo_ifc):
+    out = bimnav("inspect", demo_ifc, "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert {"schema", "storeys", "spaces", "doors", "walls", "warnings"} <= set(report)
+    assert set(report["storeys"][0]) >= {"id", "name", "elevation_m"}
+    assert set(report["spaces"][0]) >= {"id", "name", "long_name", "storey", "area_m2", "centroid", "materials",
+                                        "glazed"}
+    assert set(report["doors"][0]) >= {"id", "name", "spaces", "link_source", "width_m", "operation", "one_way"}
+    assert set(report["walls"]) >= {"count", "glass_count"}
+    space_ids = {s["id"] for s in report["spaces"]}
+    assert all(set(d["spaces"]) <= space_ids for d in report["doors"])
+    assert report["walls"]["glass_count"] == 21
+
+
+def test_inspect_table_is_readable(demo_ifc):
+    out = bimnav("inspect", demo_ifc)
+    assert out.returncode == 0
+    assert "CORRIDOR OUEST <-> HALL CENTRAL" in out.stdout
+    assert "Spaces (12)" in out.stdout and "Doors (15)" in out.stdout
+    assert "(one-way)" in out.stdout
+
+
+def test_inspect_refuses_a_missing_or_broken_file_in_one_line(tmp_path):
+    missing = bimnav("inspect", tmp_path / "none.ifc")
+    assert missing.returncode == 2 and missing.stderr.startswith("bimnav: error: ")
+    assert len(missing.stderr.strip().splitlines()) == 1 and "Traceback" not in missing.stderr
+    (tmp_path / "broken.ifc").write_text("ISO-10303-21;\nthis is not a model\n")
+    broken = bimnav("inspect", tmp_path / "broken.ifc", "--json")
+    assert broken.returncode == 2 and broken.stdout == "" and "Traceback" not in broken.stderr
+
+
+def test_inspect_json_counts_agree_with_the_table(demo_ifc):
+    report = json.loads(bimnav("inspect", demo_ifc, "--json").stdout)
+    table = bimnav("inspect", demo_ifc).stdout
+    assert f"Spaces ({len(report['spaces'])})" in table and f"Doors ({len(report['doors'])})" in table
