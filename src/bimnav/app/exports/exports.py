@@ -8,7 +8,7 @@ import math
 from typing import Any
 
 from bimnav.geometry.polygons import polygon_to_coords
-from bimnav.semantic import RoomPlanner
+from bimnav.semantic import RoomPlanner, SemanticMap
 from bimnav.semantic.weights import distance_term
 
 
@@ -77,22 +77,34 @@ def route_graph_geojson(planner: RoomPlanner, storey: str | None = None) -> dict
     rooms and the doors between them; a room from which a stair, ramp or lift leaves the storey lists
     them in its metadata (``"connectors"``: id, kind, the storeys it reaches), as no edge can.
     """
-    smap = planner.map
-    building = smap.building
-    weights = planner.profile.as_dict()
-    features: list[dict[str, Any]] = []
-    node_ids: dict[str, int] = {}
-    positions: dict[str, tuple[float, float]] = {}
-
-    def add_node(key: str, xy: tuple[float, float], metadata: dict[str, Any]) -> None:
-        node_ids[key] = len(node_ids)
-        positions[key] = xy
+    building = planner.map.building
+    nodes = _route_nodes(planner.map, storey)
+    features = [
+        {"type": "Feature", "geometry": {"type": "Point", "coordinates": [round(xy[0], 4), round(xy[1], 4)]},
+         "properties": {"id": number, "frame": "map", "metadata": metadata}}
+        for number, (xy, metadata) in enumerate(nodes.values())
+    ]
+    node_ids = {key: number for number, key in enumerate(nodes)}
+    for next_id, ((start, end), (cost, metadata)) in enumerate(_route_halves(planner, nodes).items(), len(nodes)):
+        a, b = nodes[start][0], nodes[end][0]
         features.append({
             "type": "Feature",
-            "geometry": {"type": "Point", "coordinates": [round(xy[0], 4), round(xy[1], 4)]},
-            "properties": {"id": node_ids[key], "frame": "map", "metadata": metadata},
+            "geometry": {"type": "MultiLineString",
+                         "coordinates": [[[round(a[0], 4), round(a[1], 4)], [round(b[0], 4), round(b[1], 4)]]]},
+            "properties": {"id": next_id, "startid": node_ids[start], "endid": node_ids[end],
+                           "cost": round(cost, 4), "overridable": True, "metadata": metadata},
         })
+    where = "" if storey is None else f", {building.storey(storey).name}"
+    return {"type": "FeatureCollection", "name": f"bimnav route graph: {building.name}{where}", "features": features}
 
+
+_Nodes = dict[str, tuple[tuple[float, float], dict[str, Any]]]
+
+
+def _route_nodes(smap: SemanticMap, storey: str | None) -> _Nodes:
+    """The graph's nodes in ID order, rooms first, then doors: ``key → (position, metadata)``."""
+    building = smap.building
+    nodes: _Nodes = {}
     leaving: dict[str, list[dict[str, Any]]] = {}
     for passage in smap.passages.values():
         if passage.connector and smap.space(passage.tail).storey != smap.space(passage.head).storey:
@@ -102,7 +114,7 @@ def route_graph_geojson(planner: RoomPlanner, storey: str | None = None) -> dict
         space = smap.space(space_id)
         if not _on(storey, space.storey):
             continue
-        add_node(space_id, space.interior_point, {
+        nodes[space_id] = (space.interior_point, {
             "kind": "room", "global_id": space.id, "name": space.name, "long_name": space.long_name,
             "storey": space.storey or "", "area_m2": round(space.area_m2, 2), "glazed": space.glazed_fraction,
             "materials": list(space.wall_materials),
@@ -112,35 +124,30 @@ def route_graph_geojson(planner: RoomPlanner, storey: str | None = None) -> dict
         if door_id not in here:
             continue
         door = building.door(door_id)
-        add_node(door_id, door.centre, {
+        nodes[door_id] = (door.centre, {
             "kind": "door", "global_id": door.id, "name": door.name, "operation": door.operation,
             "width_m": round(door.width_m, 3), "one_way": door.one_way,
         })
+    return nodes
 
+
+def _route_halves(planner: RoomPlanner, nodes: _Nodes) -> dict[tuple[str, str], tuple[float, dict[str, Any]]]:
+    """The edges room → door and door → room with their costs: the first leg's share of the passage's
+    weight, and the rest (the cheaper where two passages share a half)."""
+    smap = planner.map
+    weights = planner.profile.as_dict()
     halves: dict[tuple[str, str], tuple[float, dict[str, Any]]] = {}
     for edge_id, passage in smap.passages.items():
         total = planner.passage_weight(edge_id)
         if math.isinf(total) or passage.connector:  # a Route Server graph lies on one map: no change of storeys
             continue
-        if passage.tail not in node_ids or passage.head not in node_ids:  # another storey's
+        if passage.tail not in nodes or passage.head not in nodes:  # another storey's
             continue
-        door_xy = positions[passage.door]
+        door_xy = nodes[passage.door][0]
         first_leg = math.dist(smap.interior(passage.tail), passage.before) + math.dist(passage.before, door_xy)
         entry = weights["distance"] * distance_term(first_leg, smap.typical_travel_m) + weights["door"] * passage.door_cost
         metadata = {"door": passage.door, "approach": passage.approach, "passage_weight": round(total, 4)}
         for key, cost in (((passage.tail, passage.door), entry), ((passage.door, passage.head), total - entry)):
             if key not in halves or cost < halves[key][0]:
                 halves[key] = (max(0.0, cost), metadata)
-    next_id = len(node_ids)
-    for (start, end), (cost, metadata) in halves.items():
-        a, b = positions[start], positions[end]
-        features.append({
-            "type": "Feature",
-            "geometry": {"type": "MultiLineString",
-                         "coordinates": [[[round(a[0], 4), round(a[1], 4)], [round(b[0], 4), round(b[1], 4)]]]},
-            "properties": {"id": next_id, "startid": node_ids[start], "endid": node_ids[end],
-                           "cost": round(cost, 4), "overridable": True, "metadata": metadata},
-        })
-        next_id += 1
-    where = "" if storey is None else f", {building.storey(storey).name}"
-    return {"type": "FeatureCollection", "name": f"bimnav route graph: {building.name}{where}", "features": features}
+    return halves

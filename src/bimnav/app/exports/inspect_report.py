@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from bimnav.app.sanitize import MAX_CHARS, shown
-from bimnav.building import Building
+from bimnav.building import Building, Door, Space
 from bimnav.navigation.connectivity import Connectivity
 
 
@@ -17,37 +17,8 @@ def building_summary(building: Building, joined: Connectivity | None = None) -> 
         "source": building.source,
         "schema": building.schema,
         "storeys": [{"id": s.id, "name": s.name, "elevation_m": s.elevation_m} for s in building.storeys],
-        "spaces": [
-            {
-                "id": s.id,
-                "name": s.name,
-                "long_name": s.long_name,
-                "storey": s.storey,
-                "area_m2": round(s.area_m2, 2),
-                "centroid": [round(c, 3) for c in s.centroid],
-                "materials": list(s.wall_materials),
-                "glazed": s.glazed_fraction,
-                "derived": s.derived,
-            }
-            for s in building.spaces
-        ],
-        "doors": [
-            {
-                "id": d.id,
-                "name": d.name,
-                "tag": d.tag,
-                "label": d.label,
-                "storey": d.storey,
-                "spaces": list(d.spaces),
-                "link_source": d.link_source.value,
-                "centre": [round(c, 3) for c in d.centre],
-                "width_m": round(d.width_m, 3),
-                "operation": d.operation,
-                "swing_space": d.swing_space,
-                "one_way": d.one_way,
-            }
-            for d in building.doors
-        ],
+        "spaces": [_space(s) for s in building.spaces],
+        "doors": [_door(d) for d in building.doors],
         "openings": [
             {"id": o.id, "label": o.label, "storey": o.storey, "spaces": list(o.spaces),
              "link_source": o.link_source.value, "centre": [round(c, 3) for c in o.centre],
@@ -78,6 +49,37 @@ def building_summary(building: Building, joined: Connectivity | None = None) -> 
     if joined is not None:
         summary["connectivity"] = connectivity_summary(joined)
     return summary
+
+
+def _space(s: Space) -> dict[str, Any]:
+    return {
+        "id": s.id,
+        "name": s.name,
+        "long_name": s.long_name,
+        "storey": s.storey,
+        "area_m2": round(s.area_m2, 2),
+        "centroid": [round(c, 3) for c in s.centroid],
+        "materials": list(s.wall_materials),
+        "glazed": s.glazed_fraction,
+        "derived": s.derived,
+    }
+
+
+def _door(d: Door) -> dict[str, Any]:
+    return {
+        "id": d.id,
+        "name": d.name,
+        "tag": d.tag,
+        "label": d.label,
+        "storey": d.storey,
+        "spaces": list(d.spaces),
+        "link_source": d.link_source.value,
+        "centre": [round(c, 3) for c in d.centre],
+        "width_m": round(d.width_m, 3),
+        "operation": d.operation,
+        "swing_space": d.swing_space,
+        "one_way": d.one_way,
+    }
 
 
 def connectivity_summary(joined: Connectivity) -> dict[str, Any]:

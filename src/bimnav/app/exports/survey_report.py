@@ -66,9 +66,29 @@ def write_report(site: Site, out_dir: str | Path) -> Path:
                   f'<img class="coverage" src="{coverage}" alt="coverage of storey {_e(storey.name)}">',
                   _coverage_table(building, storey.id, scanned, site.conditions.hazards, i),
                   "<h3>Findings</h3>", f'<img class="findings" src="{findings}" alt="findings on storey {_e(storey.name)}">']
-    parts.append("<h2>Deviations from the model</h2>")
+    parts += _deviation_sections(site, deviations, out)
+    parts.append("<h2>Elements the model lacks</h2>")
+    parts.append(_table(("", "Where", "Area (m²)", "Scans", "Poses", "Seen (s)"),
+                        [(f"E{n}", f"x={e['x']:.2f} m, y={e['y']:.2f} m", f"{e['area_m2']:.2f}", e["scans"], e["poses"],
+                          f"{e['first_s']:.1f}–{e['last_s']:.1f}") for n, e in enumerate(elements, start=1)])
+                 if elements else "<p>None seen.</p>")
+    parts.append("<h2>Assets located</h2>")
+    parts.append(_table(("", "Beacon", "Room", "x, y, z (m)", "Std x, y (m)", "Detections"),
+                        [(f"A{n}", a["id"], _room_label(building, a["space"]),
+                          f"{a['x']:.2f}, {a['y']:.2f}, {a['z']:.2f}", f"{a['std_x']:.2f}, {a['std_y']:.2f}",
+                          a["detections"]) for n, a in enumerate(assets, start=1)])
+                 if assets else "<p>None located.</p>")
+    page = out / "index.html"
+    page.write_text(_PAGE.format(title=_e(f"Site survey: {building.name}"), body="\n".join(parts)), encoding="utf-8")
+    return page
+
+
+def _deviation_sections(site: Site, deviations: list, out: Path) -> list[str]:
+    """The page's section per deviation, each with a snapshot of the map round it written into ``out``."""
+    parts = ["<h2>Deviations from the model</h2>"]
     if not deviations:
         parts.append("<p>None found.</p>")
+    building = site.building
     grids: dict[str | None, OccupancyGrid] = {}
     for n, deviation in enumerate(deviations, start=1):
         finding = deviation_finding(building, deviation)
@@ -87,20 +107,7 @@ def write_report(site: Site, out_dir: str | Path) -> Path:
                   f"{len(evidence.get('points', []))} points kept as evidence.</p>",
                   "<p>IFC GlobalIds: " + ", ".join(f"<code>{_e(g)}</code>" for g in deviation.global_ids) + "</p>",
                   f'<img src="{picture}" alt="the map round deviation D{n}"></section>']
-    parts.append("<h2>Elements the model lacks</h2>")
-    parts.append(_table(("", "Where", "Area (m²)", "Scans", "Poses", "Seen (s)"),
-                        [(f"E{n}", f"x={e['x']:.2f} m, y={e['y']:.2f} m", f"{e['area_m2']:.2f}", e["scans"], e["poses"],
-                          f"{e['first_s']:.1f}–{e['last_s']:.1f}") for n, e in enumerate(elements, start=1)])
-                 if elements else "<p>None seen.</p>")
-    parts.append("<h2>Assets located</h2>")
-    parts.append(_table(("", "Beacon", "Room", "x, y, z (m)", "Std x, y (m)", "Detections"),
-                        [(f"A{n}", a["id"], _room_label(building, a["space"]),
-                          f"{a['x']:.2f}, {a['y']:.2f}, {a['z']:.2f}", f"{a['std_x']:.2f}, {a['std_y']:.2f}",
-                          a["detections"]) for n, a in enumerate(assets, start=1)])
-                 if assets else "<p>None located.</p>")
-    page = out / "index.html"
-    page.write_text(_PAGE.format(title=_e(f"Site survey: {building.name}"), body="\n".join(parts)), encoding="utf-8")
-    return page
+    return parts
 
 
 def world_to_pixel(grid: OccupancyGrid, x: float, y: float) -> tuple[int, int]:
