@@ -24,7 +24,7 @@ from conftest import bimnav_cli
 xmlschema = pytest.importorskip("xmlschema")
 bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
 
-SCHEMAS = Path(__file__).parents[1] / "data" / "bcf"
+SCHEMAS = Path(__file__).parents[2] / "data" / "bcf"
 WALL_ID = "1VDVhH$6fNkQ8dpTZ2dS2b"  # W-B202-B203's GlobalId in the demo file (derived from its name)
 PARTS = {"markup.bcf": "markup", ".bcfv": "visinfo", "bcf.version": "version", "extensions.xml": "extensions",
          "project.bcfp": "project"}
