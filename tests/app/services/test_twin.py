@@ -122,3 +122,56 @@ def test_the_twin_goes_upstairs_in_the_demo_building_by_the_lift_and_by_the_ramp
     assert report.collisions == 0
     _assert_free_on_its_storey(site, trail)
     assert max(errors[-len(trail[levels["R+1"]]):]) < 0.5
+
+
+def test_the_start_is_the_room_asked_else_the_lowest_storey_s_first_room():
+    from bimnav.app.services.twin import start_name, start_place, storey_of
+    from small_buildings import two_floors, two_rooms
+
+    rooms = two_rooms()
+    assert start_place(rooms, "East").id == "E" and start_place(rooms, None).id == "W"
+    floors = two_floors()
+    lowest = start_place(floors, None)
+    assert storey_of(lowest) == "L0" and lowest.id in {"H0", "S0"}
+    upstairs = start_place(floors, "Office")
+    assert storey_of(upstairs) == "L1" and start_name(upstairs) == upstairs.label
+
+
+def test_a_model_without_rooms_starts_on_its_lowest_walled_storey_and_one_without_walls_is_refused():
+    from dataclasses import replace
+
+    from bimnav.app.services.twin import start_name, start_place, storey_of
+    from bimnav.errors import BimnavError
+    from small_buildings import two_rooms
+
+    bare = replace(two_rooms(), spaces=(), doors=())
+    start = start_place(bare, None)
+    assert storey_of(start) == "L0" and start_name(start) == "storey Ground"
+    with pytest.raises(BimnavError, match="no rooms and no walls"):
+        start_place(replace(bare, walls=()), None)
+
+
+def test_the_start_pose_is_inside_its_room_clear_of_every_wall_by_the_robot_s_radius():
+    from shapely.geometry import Point
+
+    from bimnav.app.services.twin import start_pose
+    from small_buildings import two_rooms
+
+    building = two_rooms()
+    site = Site(building)
+    grid = site.grid("L0")
+    for room in building.spaces:
+        pose = start_pose(site, grid, room)
+        where = Point(pose.x_m, pose.y_m)
+        assert room.footprint.contains(where) and pose.yaw_rad == 0.0
+        clearance = min(wall.footprint.distance(where) for wall in building.walls)
+        assert clearance >= site.robot.circumscribed_radius_m - grid.frame.resolution_m, (room.id, clearance)
+
+
+def test_a_trial_report_rounds_its_figures_and_names_its_outcome():
+    from bimnav.app.services.twin import TrialReport
+
+    report = TrialReport(MissionState.SUCCEEDED, "", 12.3456, 0.98765, 7.891, 33.33, 0, 0, ["A", "B"], 1)
+    out = report.to_dict()
+    assert out["outcome"] == "SUCCEEDED" and out["sim_time_s"] == 12.35 and out["wall_time_s"] == 0.988
+    assert out["distance_m"] == 7.89 and out["explored_area_m2"] == 33.3 and out["rooms_visited"] == ["A", "B"]
