@@ -137,8 +137,8 @@ def test_a_jackals_topics_are_remaps_and_a_bad_remap_says_what_is_expected(nodes
 
 
 def test_the_parsers_choices_are_the_backends_and_distributions():
-    from bimnav.cli._options import DISTROS, ROBOTS
     from bimnav.app.services.robots import BACKENDS
+    from bimnav.cli._options import DISTROS, ROBOTS
     from bimnav.ros2.msgs import Distro
 
     assert ROBOTS == tuple(BACKENDS) and DISTROS == tuple(d.value for d in Distro)

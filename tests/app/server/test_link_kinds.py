@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import typing
 
-from bimnav.cli._options import ROBOTS
-from bimnav.app.services.robots import BACKENDS
 from bimnav.app.server.models import RobotLinkState
+from bimnav.app.services.robots import BACKENDS
+from bimnav.cli._options import ROBOTS
 
 
 def test_the_state_names_every_backend():

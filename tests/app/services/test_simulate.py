@@ -22,7 +22,7 @@ def test_a_mission_between_two_rooms_succeeds_and_drives_at_least_the_straight_l
     assert report.outcome.value == "SUCCEEDED", report.reason
     assert report.collisions == 0 and report.hazard_crossings == 0
     assert report.rooms_visited[0] == building.space("W").label and report.rooms_visited[-1] == building.space("E").label
-    start, goal = building.space("W").interior_point, building.space("E").interior_point
+    start = building.space("W").interior_point
     end = twin.simulator.true_pose()
     assert building.space("E").footprint.buffer(0.3).contains(Point(end.x_m, end.y_m))
     # the robot went from near the West room's middle to the East room: at least the gap between them

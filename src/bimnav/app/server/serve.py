@@ -10,9 +10,9 @@ import threading
 from collections.abc import Sequence
 
 from bimnav.app import sanitize
-from bimnav.app.services.robots import Ros2Options, TwinBackend, robot_backend
 from bimnav.app.server.guard import Policy, check_token
 from bimnav.app.server.listener import Listener
+from bimnav.app.services.robots import Ros2Options, TwinBackend, robot_backend
 from bimnav.building import Building
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import BimnavError

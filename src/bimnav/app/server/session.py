@@ -10,9 +10,9 @@ import time
 from collections import deque
 from collections.abc import Callable, Sequence
 
-from bimnav.app.services.robots import Drive, RobotBackend, TwinBackend
 from bimnav.app.server.beacons import BeaconPanel
 from bimnav.app.server.study import StudyMode
+from bimnav.app.services.robots import Drive, RobotBackend, TwinBackend
 from bimnav.app.services.twin import Start, start_place, storey_of
 from bimnav.errors import BimnavError, NoRouteError
 from bimnav.geometry import Pose2D
