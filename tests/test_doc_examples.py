@@ -71,7 +71,7 @@ def test_the_docs_show_commands():
 
 @pytest.mark.parametrize(("where", "argv"), SHOWN, ids=[f"{w} {' '.join(a[:1])}" for w, a in SHOWN])
 def test_every_shown_command_parses(where, argv):
-    from bimnav.app.cli_parser import build_parser
+    from bimnav.cli import build_parser
 
     try:
         build_parser().parse_args(argv)
