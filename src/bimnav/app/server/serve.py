@@ -42,6 +42,10 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
     from bimnav.app.server.api import create_app
     from bimnav.app.server.session import OperatorSession
 
+    if foxglove_port is not None:  # the extra checked before anything starts (a process, a thread, the robot)
+        from bimnav.app.telemetry.foxglove_live import FoxgloveLive, foxglove_sdk, mission_hook
+
+        foxglove_sdk()
     token = token or session_token()
     site = Site(building, store=SiteStore(state) if state else None, robot=robot)
     for connection in out_of_service:
@@ -62,8 +66,6 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
     threading.Thread(target=app.state.renderer.start, name="bimnav-render-start", daemon=True).start()
     live = None
     if foxglove_port is not None:  # Foxglove live: map, scan, pose, plan and beacons over its WebSocket
-        from bimnav.app.telemetry.foxglove_live import FoxgloveLive, mission_hook
-
         live = FoxgloveLive(foxglove_port, listener.host)
         session.watchers.append(mission_hook(live))
     session.start()

@@ -67,7 +67,7 @@ class Beacon:
     z_m: float = 0.0
 
 
-def _foxglove() -> Any:
+def foxglove_sdk() -> Any:
     """The foxglove-sdk module, imported when first needed: bimnav works without it."""
     try:
         import foxglove
@@ -102,7 +102,7 @@ class FoxgloveLive:
     Use it as a context manager, or call :meth:`close`."""
 
     def __init__(self, port: int, host: str = "127.0.0.1", *, name: str = "bimnav") -> None:
-        foxglove = _foxglove()
+        foxglove = foxglove_sdk()
         self._fm = foxglove.messages
         channels = foxglove.channels
         self._lock = threading.Lock()
