@@ -16,7 +16,8 @@ from bimnav.errors import NoRouteError, UnknownRoomError
 from bimnav.semantic.landmarks import Landmarks
 from bimnav.semantic.route import RoomRoute, StoreyChange, Waypoint
 from bimnav.semantic.sbt import Bound, shortest_b_tree, shortest_b_tree_edges
-from bimnav.semantic.semantic_map import Passage, SemanticMap, no_cycle_collection
+from bimnav.semantic.passages import Passage
+from bimnav.semantic.semantic_map import SemanticMap, no_cycle_collection
 from bimnav.semantic.weights import (
     DEFAULT_PROFILE,
     SCAN_HALF_LIFE_S,

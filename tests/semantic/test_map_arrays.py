@@ -14,7 +14,8 @@ import reference_semantic_map
 
 from bimnav.building.robot import JACKAL, LEGGED
 from bimnav.semantic import build_semantic_map
-from bimnav.semantic.semantic_map import Passages, _arrays_of, _interior_points
+from bimnav.semantic.passages import Passages, arrays_of
+from bimnav.semantic.semantic_map import _interior_points
 from small_buildings import two_floors, two_rooms
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
@@ -55,7 +56,7 @@ def assert_same_map(ours, theirs) -> None:
     assert ours.typical_travel_m.hex() == theirs.typical_travel_m.hex()
     assert ours.large_room_m2.hex() == theirs.large_room_m2.hex()
     # the arrays the planner reads, made on the build, equal those made from the passages
-    made, again = ours.passage_arrays(), _arrays_of(theirs)
+    made, again = ours.passage_arrays(), arrays_of(theirs)
     for f in fields(made):
         a, b = getattr(made, f.name), getattr(again, f.name)
         assert (np.array_equal(a, b, equal_nan=True) if isinstance(a, np.ndarray) else a == b), f.name

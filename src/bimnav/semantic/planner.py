@@ -6,16 +6,17 @@ import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from functools import partial
-from operator import attrgetter
 
 import numpy as np
 
 from bimnav.errors import NoRouteError, UnknownRoomError
 from bimnav.semantic import _route_kernel
 from bimnav.semantic.landmarks import Landmarks
-from bimnav.semantic.route import Deferred, RoomRoute, StoreyChange, Waypoint, made_route
-from bimnav.semantic.sbt import Bound, shortest_b_tree, shortest_b_tree_edges
-from bimnav.semantic.semantic_map import DOOR, HANDOVER, Passage, PassageArrays, SemanticMap, no_cycle_collection
+from bimnav.semantic.no_route import why_no_route
+from bimnav.semantic.route import Deferred, RoomRoute, StoreyChange, join_legs, made_route
+from bimnav.semantic.route_steps import RouteSteps
+from bimnav.semantic.sbt import Bound, shortest_b_tree_edges
+from bimnav.semantic.semantic_map import SemanticMap, no_cycle_collection
 from bimnav.semantic.weights import (
     DEFAULT_PROFILE,
     SCAN_HALF_LIFE_S,
@@ -67,35 +68,13 @@ class RoomPlanner:
         self._now_s = 0.0
         self._landmarks: Landmarks | None = None
         with no_cycle_collection():  # it allocates a few objects per passage and keeps them all
-            graph = semantic_map.graph
-            arrays = semantic_map.passage_arrays()
-            self._arrays = arrays
-            self._nodes: list = list(graph.nodes)
-            self._node_index: dict = {v: i for i, v in enumerate(self._nodes)}
-            attrs = [graph.nodes[v] for v in self._nodes]
-            self._node_label = [a["label"] for a in attrs]
-            self._material = np.array([a["material_cost"] for a in attrs], float)
-            self._area = np.array([a["area_cost"] for a in attrs], float)
-            self._interior = np.array([a["interior"] for a in attrs], float).reshape(len(attrs), 2)
-            m = len(arrays.head)
-            self._head_ids = [self._nodes[h] for h in arrays.head.tolist()]
-            self._door_ids = [arrays.door_keys[d] for d in arrays.door.tolist()]
-            self._door_index = {key: i for i, key in enumerate(arrays.door_keys)}
-            doors = self.map.doors
-            labels = map(attrgetter("label"), (doors[key] for key, kind in zip(arrays.door_keys, arrays.key_kind) if not kind))
-            key_labels = [self._key_label(key, kind) if kind else next(labels)
-                          for key, kind in zip(arrays.door_keys, arrays.key_kind)]
-            self._door_labels = [key_labels[d] for d in arrays.door.tolist()]
-            self._head_labels = [self._node_label[h] for h in arrays.head.tolist()]
-            self._handover = arrays.kind == HANDOVER
-            self._gaps, self._gap_count = self._route_gaps(arrays)
-            self._points: list[tuple[Waypoint, ...] | None] = [None] * m  # each passage's waypoints, made when first read
-            self._changes: dict[int, StoreyChange] = {e: self._storey_change(e) for e in np.flatnonzero(arrays.kind).tolist()}
+            steps = self._steps = RouteSteps(semantic_map)
+            m = len(steps.head_ids)
             self._finite = np.zeros(m)
             self._fixed = np.zeros((m, 4))
             # the compiled query's work arrays, kept between queries
-            csr = graph.csr()
-            self._state = np.zeros((len(self._nodes), 4))
+            csr = semantic_map.graph.csr()
+            self._state = np.zeros((len(steps.nodes), 4))
             self._state[:, _route_kernel.STAMP] = -1.0
             pushes = m + int(np.diff(csr.in_ptr).max(initial=0)) + 1
             self._heap_keys, self._heap_ranks = np.empty(pushes), np.empty(pushes, np.int64)
@@ -111,12 +90,13 @@ class RoomPlanner:
         self._landmarks = None  # their bounds hold for one profile's weights
         self._query = None
         w = self._weights = profile.as_dict()
-        a = self._arrays
+        steps = self._steps
+        a = steps.arrays
         self._fixed = np.ascontiguousarray(np.column_stack((
             w["distance"] * (a.travel_m / self.map.typical_travel_m), w["door"] * a.door_cost,
-            w["material"] * self._material[a.head], w["area"] * self._area[a.head]))).reshape(len(a.head), 4)
+            w["material"] * steps.material[a.head], w["area"] * steps.area[a.head]))).reshape(len(a.head), 4)
         self._start_share = np.ascontiguousarray(
-            np.column_stack((w["material"] * self._material, w["area"] * self._area))).reshape(len(self._nodes), 2)
+            np.column_stack((w["material"] * steps.material, w["area"] * steps.area))).reshape(len(steps.nodes), 2)
         self._reprice(None)
 
     def set_weight(self, term: str, value: float) -> None:
@@ -157,7 +137,7 @@ class RoomPlanner:
         self._set_time(now_s)
         # A via room ends one leg and starts the next: count its own weight once.
         legs = [self._leg(a, b, count_start=i == 0) for i, (a, b) in enumerate(zip(stops, stops[1:]))]
-        return _join(legs) if len(legs) > 1 else legs[0]
+        return join_legs(legs) if len(legs) > 1 else legs[0]
 
     def round_trip(self, start: str, goal: str, *, now_s: float = 0.0) -> tuple[RoomRoute, RoomRoute]:
         """There and back; the way back prefers rooms the way there did not scan (paper Fig. 12)."""
@@ -206,18 +186,18 @@ class RoomPlanner:
             ids = np.fromiter(edge_ids, np.int64)
             if not len(ids):
                 return
-        w = self._weights
-        heads = self._arrays.head[ids]
+        w, index = self._weights, self._steps.node_index
+        heads = self._steps.arrays.head[ids]
         conditions = self.conditions
         scan = np.zeros(len(ids))
         hazard = np.zeros(len(ids))
         if conditions.last_scanned_s:
-            node_scan = {self._node_index[r]: scan_age_term(self._now_s - t, self.scan_half_life_s)
-                         for r, t in conditions.last_scanned_s.items() if r in self._node_index}
+            node_scan = {index[r]: scan_age_term(self._now_s - t, self.scan_half_life_s)
+                         for r, t in conditions.last_scanned_s.items() if r in index}
             scan = np.array([node_scan.get(h, 0.0) for h in heads.tolist()])
         flagged = np.zeros(len(heads), bool)
         if conditions.hazards:
-            rows = np.array([self._node_index[r] for r in conditions.hazards if r in self._node_index], np.int64)
+            rows = np.array([index[r] for r in conditions.hazards if r in index], np.int64)
             flagged = np.isin(heads, rows)
             hazard = flagged.astype(float)
         f = self._fixed[ids]
@@ -227,21 +207,17 @@ class RoomPlanner:
         self.map.graph.set_weights(ids, np.where(blocked, math.inf, finite))
 
     def _shut_mask(self, ids: np.ndarray | None = None) -> np.ndarray:
-        """Which passages are closed whatever the weights (:meth:`_shut`), as a mask over ``ids`` (None: all)."""
-        doors = self._arrays.door if ids is None else self._arrays.door[ids]
-        handover = self._handover if ids is None else self._handover[ids]
+        """Which passages are closed whatever the weights (:func:`bimnav.semantic.no_route.shut`), as a mask over
+        ``ids`` (None: all)."""
+        steps = self._steps
+        doors = steps.arrays.door if ids is None else steps.arrays.door[ids]
+        handover = steps.handover if ids is None else steps.handover[ids]
         shut = np.zeros(len(doors), bool) if self.conditions.allow_handover else handover.copy()
         if self.conditions.closed_doors:
-            closed = np.zeros(len(self._arrays.door_keys), bool)
-            closed[[self._door_index[d] for d in self.conditions.closed_doors if d in self._door_index]] = True
+            closed = np.zeros(len(steps.arrays.door_keys), bool)
+            closed[[steps.door_index[d] for d in self.conditions.closed_doors if d in steps.door_index]] = True
             shut = shut | closed[doors]
         return shut
-
-    def _shut(self, passage: Passage) -> bool:
-        """A passage closed whatever the weights: its door closed (its connection out of service), or a
-        hand-over when hand-overs are not allowed."""
-        return passage.door in self.conditions.closed_doors or (
-            passage.connector == "handover" and not self.conditions.allow_handover)
 
     def _set_time(self, now_s: float) -> None:
         """Scan ages grow with time: re-price the passages into every scanned room."""
@@ -259,7 +235,7 @@ class RoomPlanner:
         if query is None or query[0] is not self.map.graph._csr:
             query = self._prepare_query(goal, start)
         if query is not None:
-            index = self._node_index
+            index = self._steps.node_index
             found = _route_kernel.route_search(  # type: ignore[call-arg]
                 *query[1], index[start], index[goal], *query[2], count_start)
             if found[5] == found[5]:  # a NaN length: not reached
@@ -271,12 +247,12 @@ class RoomPlanner:
             edges = shortest_b_tree_edges(self.map.graph, start, goal, bound=bound,
                                           weight=np.where(self._shut_mask(), math.inf, self._finite))
             if edges is None:
-                raise NoRouteError(self._why_no_route(start, goal))
+                raise NoRouteError(why_no_route(self.map, self.conditions, start, goal))
             crossed = [self._label(r) for r in self._hazards_on(edges, start)]
             if crossed:
                 notes.append("no route avoids the construction zones: this one enters " + ", ".join(crossed))
         chain_ = np.array(edges, np.int64)
-        sums = _route_kernel.route_sums(chain_, self._fixed, self._gaps, self._gap_count,
+        sums = _route_kernel.route_sums(chain_, self._fixed, self._steps.gaps, self._steps.gap_count,
                                         *self._start_fixed(start, count_start).tolist())
         return self._route_of(start, chain_, sums, notes=tuple(notes), count_start=count_start)
 
@@ -296,7 +272,7 @@ class RoomPlanner:
         self._query = (csr, (out_ptr, out_edges, csr.in_ptr, csr.in_edges, csr.first_tail, csr.head, csr.weight,
                              landmarks.vectors, landmarks.k, _ACTIVE_LANDMARKS),
                        (self._state, self._heap_keys, self._heap_ranks, self._counter,
-                        self._fixed, self._gaps, self._gap_count, self._start_share))
+                        self._fixed, self._steps.gaps, self._steps.gap_count, self._start_share))
         return self._query
 
     def _bound(self, goal: str, start: str) -> Bound | None:
@@ -313,21 +289,23 @@ class RoomPlanner:
         return self._landmarks.bound(goal, start, active=_ACTIVE_LANDMARKS)
 
     def _hazards_on(self, edges: list[int], start: str) -> list[str]:
-        rooms = [start] + [self._head_ids[e] for e in edges]
+        rooms = [start] + [self._steps.head_ids[e] for e in edges]
         return [r for r in rooms if r in self.conditions.hazards]
 
     def _start_fixed(self, start: str, count_start: bool) -> np.ndarray:
         """The start room's share of the fixed terms (Eq. 2 counts the first room's weight too)."""
         if not count_start:
             return np.zeros(4)
-        return np.array([0.0, 0.0, 0.0 + self._start_share[self._node_index[start], 0],
-                         0.0 + self._start_share[self._node_index[start], 1]])
+        row = self._steps.node_index[start]
+        return np.array([0.0, 0.0, 0.0 + self._start_share[row, 0], 0.0 + self._start_share[row, 1]])
 
     def _route_of(self, start: str, edges: np.ndarray, sums, *, notes: tuple[str, ...], count_start: bool) -> RoomRoute:
         """The route along ``edges`` from ``start``, with the kernel's sums ``(distance, door, material, area,
         length)``; the site-state terms (scan age, hazards) summed here, over the few rooms they touch."""
         el = edges.tolist()
-        heads = [self._head_ids[e] for e in el]
+        steps = self._steps
+        head_ids = steps.head_ids
+        heads = [head_ids[e] for e in el]
         rooms = (start, *heads)
         conditions, w = self.conditions, self._weights
         scanned, flagged = conditions.last_scanned_s, conditions.hazards
@@ -350,163 +328,18 @@ class RoomPlanner:
         totals = {"distance": distance, "door": door, "material": material, "area": area,
                   "scan_age": scan_total, "hazard": hazard_total}
         changes: tuple[StoreyChange, ...] = ()
-        if self._changes and not self._changes.keys().isdisjoint(el):
-            changes = tuple(replace(self._changes[e], step=i) for i, e in enumerate(el) if e in self._changes)
-        door_ids, door_labels, head_labels = self._door_ids, self._door_labels, self._head_labels
-        return made_route(rooms, (self._node_label[self._node_index[start]], *[head_labels[e] for e in el]),
+        stepped = steps.changes
+        if stepped and not stepped.keys().isdisjoint(el):
+            changes = tuple(replace(stepped[e], step=i) for i, e in enumerate(el) if e in stepped)
+        door_ids, door_labels, head_labels = steps.door_ids, steps.door_labels, steps.head_labels
+        return made_route(rooms, (steps.node_label[steps.node_index[start]], *[head_labels[e] for e in el]),
                           tuple([door_ids[e] for e in el]), tuple([door_labels[e] for e in el]),
-                          Deferred(partial(self._waypoints, start, el)), sum(totals.values()), totals, hazards,
+                          Deferred(partial(steps.waypoints, start, el)), sum(totals.values()), totals, hazards,
                           notes, length, changes)
-
-    def _waypoints(self, start: str, edges: list[int]) -> tuple[Waypoint, ...]:
-        """The route's waypoints: the start room's interior point, then each passage's (before, at and
-        after its door, the room entered; or the connection's two landings and the room)."""
-        x, y = self._interior[self._node_index[start]].tolist()
-        points = [Waypoint(x, y, "room", start)]
-        made = self._points
-        for e in edges:
-            step = made[e]
-            if step is None:
-                step = made[e] = self._step_points(e)
-            points += step
-        return tuple(points)
-
-    def _step_points(self, e: int) -> tuple[Waypoint, ...]:
-        a = self._arrays
-        door, head = self._door_ids[e], self._head_ids[e]
-        (bx, by), (ax, ay) = a.before[e].tolist(), a.after[e].tolist()
-        hx, hy = self._interior[a.head[e]].tolist()
-        if a.kind[e]:
-            return (Waypoint(bx, by, "connector_start", door), Waypoint(ax, ay, "connector_end", door),
-                    Waypoint(hx, hy, "room", head))
-        cx, cy = a.centre[e].tolist()
-        return (Waypoint(bx, by, "door_before", door), Waypoint(cx, cy, "door", door),
-                Waypoint(ax, ay, "door_after", door), Waypoint(hx, hy, "room", head))
-
-    def _route_gaps(self, a: PassageArrays) -> tuple[np.ndarray, np.ndarray]:
-        """The distances along each passage's waypoints, from the room left (math.dist, as a route's length
-        has always been summed from): four through a door, three over a change of storeys (the middle one
-        the rise, what its travel leaves)."""
-        tails = self._interior[a.tail].tolist()
-        heads = self._interior[a.head].tolist()
-        before, after, centre = a.before.tolist(), a.after.tolist(), a.centre.tolist()
-        dist = math.dist
-        first = list(map(dist, tails, before))
-        last = list(map(dist, after, heads))
-        gaps = np.zeros((len(a.head), 4))
-        gaps[:, 0] = first
-        door = a.kind == DOOR
-        middle = np.array(list(map(dist, before, centre)) if len(before) else [], float)
-        beyond = np.array(list(map(dist, centre, after)) if len(before) else [], float)
-        gaps[door, 1] = middle[door]
-        gaps[door, 2] = beyond[door]
-        gaps[door, 3] = np.asarray(last)[door] if len(last) else 0.0
-        lifts = np.flatnonzero(~door)
-        for e in lifts.tolist():
-            gaps[e, 1] = a.travel_m[e].item() - first[e] - last[e]
-            gaps[e, 2] = last[e]
-        return gaps, np.where(door, 4, 3).astype(np.int64)
-
-    def _storey_change(self, e: int) -> StoreyChange:
-        a = self._arrays
-        connection = self.map.building.connection(self._door_ids[e])
-        tail, head = self.map.graph.nodes[self._nodes[a.tail[e]]], self.map.graph.nodes[self._head_ids[e]]
-        names = {s.id: s.name for s in self.map.building.storeys}
-        before, after = tuple(a.before[e].tolist()), tuple(a.after[e].tolist())
-        return StoreyChange(0, self._door_ids[e], a.key_kind[a.door[e]], connection.label, tail["storey"],
-                            head["storey"], before, after, names.get(tail["storey"], ""), names.get(head["storey"], ""))
-
-    def _key_label(self, key: str, connector: str) -> str:
-        """What a route calls a door, or a change of storeys by ``connector``."""
-        if connector:
-            return f"{self.map.building.connection(key).label} ({connector})"
-        return self.map.doors[key].label
-
-    def _why_no_route(self, start: str, goal: str) -> str:
-        a, b = self._label(start), self._label(goal)
-        graph = self.map.graph
-        passages = self.map.passages
-        carried = self.conditions.allow_handover
-        anywhere, _ = shortest_b_tree(
-            graph, start, weight=lambda e: None if passages[e].connector == "handover" and not carried else 1.0)
-        start_storey, goal_storey = graph.nodes[start]["storey"], graph.nodes[goal]["storey"]
-        if goal not in anywhere and start_storey == goal_storey:
-            narrow = [f"{self._door(d).label} ({why})" for d, why in self.map.impassable.items()
-                      if set(self._door(d).spaces) & set(anywhere)]
-            detail = f"; impassable doors on the way: {', '.join(narrow)}" if narrow else ""
-            return f"no route from {a} to {b}: no passable doors join them{detail}"
-        closed = self.conditions.closed_doors
-        reached, _ = shortest_b_tree(graph, start, weight=lambda e: None if self._shut(passages[e]) else 1.0)
-        cutting = sorted({
-            self._passage_label(p) for p in passages.values()
-            if p.door in closed and p.tail in reached and p.head not in reached
-        })
-        if start_storey != goal_storey:
-            return self._why_not_there(a, b, start_storey, goal_storey, reached, cutting)
-        return f"no route from {a} to {b}: closed doors cut the way: {', '.join(cutting)}"
-
-    def _why_not_there(self, a: str, b: str, start_storey: str, goal_storey: str, reached, cutting: list[str]) -> str:
-        """The robot cannot reach the goal's storey: what is closed or out of service on the way, which stairs
-        (ramps, lifts) it cannot take by itself, and what would let it."""
-        names = {s.id: s.name for s in self.map.building.storeys}
-        where = (f"no route from {a} to {b}: {b} is on {names.get(goal_storey, goal_storey)}, {a} on "
-                 f"{names.get(start_storey, start_storey)}")
-        closed = self.conditions.closed_doors
-        blocking = sorted({p.door for p in self.map.passages.values() if p.connector == "handover"
-                           and p.door not in closed and p.tail in reached and p.head not in reached})
-        parts = [f"closed or out of service on the way: {', '.join(cutting)}"] if cutting else []
-        if blocking:
-            building = self.map.building
-            connections = [building.connection(c) for c in blocking]
-            kinds = sorted({c.kind for c in connections})
-            what = " and ".join({"stair": "stairs", "lift": "lifts", "ramp": "ramps"}[k] for k in kinds)
-            listed = ", ".join(c.label for c in connections[:2]) + (
-                f" (+{len(connections) - 2} more)" if len(connections) > 2 else "")
-            reasons = "; ".join(dict.fromkeys(self.map.unclimbable[c.id] for c in connections))
-            profile = ("--robot-profile legged (it climbs stairs)" if "stair" in kinds
-                       else f"a robot profile that climbs {what}")
-            parts.append(f"the only {'other ' if cutting else ''}ways there are {what}: {listed}; {reasons}: "
-                         f"{profile} or --allow-handover (an operator carries it) would allow it")
-        if not parts:
-            parts.append("no stair, ramp or lift the robot can reach joins them")
-        return f"{where}, and " + "; ".join(parts)
-
-    def _passage_label(self, passage: Passage) -> str:
-        if passage.connector:
-            return self.map.building.connection(passage.door).label
-        return self._door(passage.door).label
 
     def _label(self, space_id: str) -> str:
         return self.map.graph.nodes[space_id]["label"]
 
-    def _door(self, door_id: str):
-        return self.map.building.door(door_id)
-
     def _known_space(self, space_id: str) -> None:
         if space_id not in self.map.graph:
             raise UnknownRoomError(f"no room with id {space_id!r} in {self.map.building.name}")
-
-
-def _join(legs: list[RoomRoute]) -> RoomRoute:
-    first = legs[0]
-    rooms, labels, doors, door_labels = list(first.rooms), list(first.room_labels), list(first.doors), list(first.door_labels)
-    waypoints = list(first.waypoints)
-    weights = dict(first.weights)
-    notes = list(first.notes)
-    for leg in legs[1:]:
-        rooms += leg.rooms[1:]
-        labels += leg.room_labels[1:]
-        doors += leg.doors
-        door_labels += leg.door_labels
-        waypoints += leg.waypoints[1:]
-        notes += leg.notes
-        for term, value in leg.weights.items():
-            weights[term] += value
-    hazards = tuple(dict.fromkeys(h for leg in legs for h in leg.hazards_touched))
-    changes, offset = [], 0
-    for leg in legs:
-        changes += [replace(c, step=c.step + offset) for c in leg.storey_changes]
-        offset += len(leg.doors)
-    return RoomRoute(tuple(rooms), tuple(labels), tuple(doors), tuple(door_labels), tuple(waypoints),
-                     sum(weights.values()), weights, hazards, tuple(notes), sum(leg.length_m for leg in legs),
-                     tuple(changes))

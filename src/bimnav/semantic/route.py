@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 
@@ -132,3 +132,29 @@ def made_route(rooms, room_labels, doors, door_labels, waypoints, total_weight, 
                           hazards_touched=hazards_touched, notes=notes, length_m=length_m,
                           storey_changes=storey_changes)
     return route
+
+
+def join_legs(legs: list[RoomRoute]) -> RoomRoute:
+    """One route through ``legs`` in order, each starting where the one before ends (a via room)."""
+    first = legs[0]
+    rooms, labels, doors, door_labels = list(first.rooms), list(first.room_labels), list(first.doors), list(first.door_labels)
+    waypoints = list(first.waypoints)
+    weights = dict(first.weights)
+    notes = list(first.notes)
+    for leg in legs[1:]:
+        rooms += leg.rooms[1:]
+        labels += leg.room_labels[1:]
+        doors += leg.doors
+        door_labels += leg.door_labels
+        waypoints += leg.waypoints[1:]
+        notes += leg.notes
+        for term, value in leg.weights.items():
+            weights[term] += value
+    hazards = tuple(dict.fromkeys(h for leg in legs for h in leg.hazards_touched))
+    changes, offset = [], 0
+    for leg in legs:
+        changes += [replace(c, step=c.step + offset) for c in leg.storey_changes]
+        offset += len(leg.doors)
+    return RoomRoute(tuple(rooms), tuple(labels), tuple(doors), tuple(door_labels), tuple(waypoints),
+                     sum(weights.values()), weights, hazards, tuple(notes), sum(leg.length_m for leg in legs),
+                     tuple(changes))

@@ -38,48 +38,8 @@ from shapely.geometry import Point
 from bimnav.building import Building, Door, Space, VerticalConnection
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.semantic.hypergraph import Hypergraph
-from bimnav.semantic.weights import area_term, connector_term, door_term, material_term
-
-DOOR_APPROACH_M = 0.4  # the waypoints before and after a door stand this far past the wall faces
-DOOR, CONNECTOR, HANDOVER = 0, 1, 2  # what a passage goes through (PassageArrays.kind)
-APPROACHES = ("none", "push", "pull")  # how a passage meets its door's panel
-
-
-@dataclass(frozen=True)
-class Passage:
-    """Going from one space into another through a door: one hyperedge of the map."""
-
-    door: str
-    tail: str
-    head: str
-    approach: str  # 'push', 'pull' or 'none'
-    travel_m: float  # tail's interior point -> door centre -> head's interior point
-    before: tuple[float, float]  # a waypoint just before the door, on the tail's side
-    after: tuple[float, float]  # and just after it, on the head's side
-    door_cost: float  # door_term (connector_term for a change of storeys), precomputed
-    connector: str = ""  # a change of storeys: 'lift', 'stair', 'ramp' or 'handover' (``door`` is the connection)
-
-
-@dataclass
-class PassageArrays:
-    """The passages as flat arrays, indexed by hyperedge id (what the planner prices and routes read).
-
-    ``tail``/``head``: node indices, in the hypergraph's node order; ``door``: an index into
-    ``door_keys`` (door GlobalIds, and connection ids for changes of storeys, whose ``key_kind`` is the
-    passage's connector: ``lift``, ``stair``, ``ramp`` or ``handover``; "" for a door); ``centre``: the
-    door's centre (NaN over a change of storeys)."""
-
-    tail: np.ndarray
-    head: np.ndarray
-    travel_m: np.ndarray
-    door_cost: np.ndarray
-    before: np.ndarray  # (m, 2)
-    after: np.ndarray
-    centre: np.ndarray
-    kind: np.ndarray  # DOOR, CONNECTOR or HANDOVER
-    door: np.ndarray
-    door_keys: list[str]
-    key_kind: list[str]
+from bimnav.semantic.passages import Passage, PassageArrays, arrays_of, door_geometry, passage_arrays
+from bimnav.semantic.weights import area_term, connector_term, material_term
 
 
 @dataclass
@@ -116,7 +76,7 @@ class SemanticMap:
         """:attr:`passages` as flat arrays (made once)."""
         arrays = self.__dict__.get("_arrays")
         if arrays is None:
-            arrays = self.__dict__["_arrays"] = _arrays_of(self)
+            arrays = self.__dict__["_arrays"] = arrays_of(self)
         return arrays
 
 
@@ -143,10 +103,37 @@ def no_cycle_collection() -> Iterator[None]:
 
 def _build(building: Building, robot: RobotSpec) -> SemanticMap:
     """The map, on arrays: the door passages' geometry and costs computed for all of them at once
-    (:func:`_door_geometry`), the hyperedges added in one go, the :class:`Passage` objects made only when
+    (:func:`door_geometry`), the hyperedges added in one go, the :class:`Passage` objects made only when
     someone reads them (:class:`Passages`); the same passages, to the bit, as one door at a time."""
     graph = Hypergraph()
-    spaces = building.spaces
+    large_room = _add_rooms(graph, building.spaces)
+    nodes = graph.nodes
+    doors = _DoorRows()
+    for door in building.passages:
+        doors.add(door, [s for s in door.spaces if s in nodes], robot, nodes)
+    order = {v: i for i, v in enumerate(nodes)}
+    tail_index = np.fromiter(map(order.__getitem__, doors.tails), np.int64, len(doors.tails))
+    head_index = np.fromiter(map(order.__getitem__, doors.heads), np.int64, len(doors.heads))
+    interior = np.array([attrs["interior"] for attrs in nodes.values()], float).reshape(len(nodes), 2)
+    geometry = door_geometry(doors.passed, np.array(doors.ordinal, np.int64), tail_index, head_index, interior, order)
+    graph.add_single_tail_hyperedges(doors.tails, doors.heads, 1.0, [{"door": d.id} for d in doors.rows])
+    typical = statistics.median(geometry["travel"]) if doors.rows else 1.0
+    verticals = [(v, _space_at(building.spaces, v)) for v in building.vertical_connections]
+    connector_passages: dict[str, list[int]] = {}
+    unclimbable: dict[str, str] = {}
+    lifts = _add_connections(graph, building, robot, connector_passages, unclimbable)
+    arrays, passages = passage_arrays(order, doors.rows, doors.tails, doors.heads, tail_index, head_index,
+                                      geometry, lifts)
+    smap = SemanticMap(building, graph, passages, doors.passages, doors.impassable, verticals,
+                       typical_travel_m=max(typical, 1e-6), large_room_m2=large_room, notes=doors.notes,
+                       connector_passages=connector_passages, unclimbable=unclimbable)
+    smap.__dict__["_arrays"] = arrays
+    return smap
+
+
+def _add_rooms(graph: Hypergraph, spaces: Sequence[Space]) -> float:
+    """The spaces as the graph's nodes, with their static terms; returns the large-room area (m², the 95th
+    percentile) the area term is scaled by."""
     footprints = np.array([s.footprint for s in spaces], dtype=object)
     area_list = shapely.area(footprints).tolist() if spaces else []
     large_room = _percentile(area_list or [1.0], 95) or 1.0
@@ -157,57 +144,60 @@ def _build(building: Building, robot: RobotSpec) -> SemanticMap:
         "materials": space.wall_materials, "glazed": space.glazed_fraction,
         "material_cost": material_term(space.glazed_fraction), "area_cost": area_term(area, large_room),
     }) for space, area, interior in zip(spaces, area_list, interiors))
-    door_passages: dict[str, list[int]] = {}
-    impassable: dict[str, str] = {}
-    notes: list[str] = []
-    rows: list[Door] = []  # a door per passage through it
-    ordinal: list[int] = []  # and its place in ``passed``, the doors with passages
-    passed: list[Door] = []
-    tails: list[str] = []
-    heads: list[str] = []
-    nodes = graph.nodes
-    for door in building.passages:
-        joined = [s for s in door.spaces if s in nodes]
+    return large_room
+
+
+@dataclass
+class _DoorRows:
+    """The door passages as they are found, one row each, in edge order."""
+
+    passages: dict[str, list[int]] = field(default_factory=dict)  # door id -> its edge ids
+    impassable: dict[str, str] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    rows: list[Door] = field(default_factory=list)  # a door per passage through it
+    ordinal: list[int] = field(default_factory=list)  # and its place in ``passed``, the doors with passages
+    passed: list[Door] = field(default_factory=list)
+    tails: list[str] = field(default_factory=list)
+    heads: list[str] = field(default_factory=list)
+
+    def add(self, door: Door, joined: list[str], robot: RobotSpec, nodes: Mapping[str, dict]) -> None:
+        """The passages through ``door``, which touches the spaces ``joined`` (those in the map)."""
         if len(joined) < 2:
-            continue
+            return
         reason = _impassable_reason(door, robot)
         if reason:
-            impassable[door.id] = reason
-            continue
+            self.impassable[door.id] = reason
+            return
         if len(joined) > 2:
             labels = ", ".join(nodes[s]["label"] for s in joined)
-            notes.append(f"door {door.label} joins {len(joined)} spaces ({labels}): "
-                         "passable between each pair")
-        k = len(passed)
+            self.notes.append(f"door {door.label} joins {len(joined)} spaces ({labels}): "
+                              "passable between each pair")
+        k = len(self.passed)
         if len(joined) == 2 and not door.one_way and joined[0] != joined[1]:  # _directions' plain case
             one, other = joined
-            first = len(rows)
-            door_passages.setdefault(door.id, []).extend((first, first + 1))
-            passed.append(door)
-            rows += (door, door)
-            ordinal += (k, k)
-            tails += (one, other)
-            heads += (other, one)
-            continue
-        directions = _directions(door, joined, notes)
+            first = len(self.rows)
+            self.passages.setdefault(door.id, []).extend((first, first + 1))
+            self.passed.append(door)
+            self.rows += (door, door)
+            self.ordinal += (k, k)
+            self.tails += (one, other)
+            self.heads += (other, one)
+            return
+        directions = _directions(door, joined, self.notes)
         if directions:
-            passed.append(door)
+            self.passed.append(door)
         for tail, head in directions:
-            door_passages.setdefault(door.id, []).append(len(rows))
-            rows.append(door)
-            ordinal.append(k)
-            tails.append(tail)
-            heads.append(head)
-    order = {v: i for i, v in enumerate(nodes)}
-    tail_index = np.fromiter(map(order.__getitem__, tails), np.int64, len(tails))
-    head_index = np.fromiter(map(order.__getitem__, heads), np.int64, len(heads))
-    interior = np.array([attrs["interior"] for attrs in nodes.values()], float).reshape(len(nodes), 2)
-    doors = _door_geometry(passed, np.array(ordinal, np.int64), tail_index, head_index, interior, order)
-    graph.add_single_tail_hyperedges(tails, heads, 1.0, [{"door": d.id} for d in rows])
-    typical = statistics.median(doors["travel"]) if rows else 1.0
-    verticals = [(v, _space_at(building.spaces, v)) for v in building.vertical_connections]
-    connector_passages: dict[str, list[int]] = {}
-    unclimbable: dict[str, str] = {}
+            self.passages.setdefault(door.id, []).append(len(self.rows))
+            self.rows.append(door)
+            self.ordinal.append(k)
+            self.tails.append(tail)
+            self.heads.append(head)
+
+
+def _add_connections(graph: Hypergraph, building: Building, robot: RobotSpec,
+                     connector_passages: dict[str, list[int]], unclimbable: dict[str, str]) -> list[Passage]:
+    """The stairs, ramps and lifts as passages between their landings (hand-overs where the robot does not
+    climb them), added to ``graph`` after the doors; fills ``connector_passages`` and ``unclimbable``."""
     elevations = {s.id: s.elevation_m for s in building.storeys}
     lifts: list[Passage] = []
     for connection in building.vertical_connections:
@@ -232,12 +222,7 @@ def _build(building: Building, robot: RobotSpec) -> SemanticMap:
                 lifts.append(Passage(connection.id, tail, head, "none", travel, a.point, b.point,
                                      connector_term(kind), kind))
                 connector_passages.setdefault(connection.id, []).append(edge_id)
-    arrays, passages = _passage_arrays(order, rows, tails, heads, tail_index, head_index, doors, lifts)
-    smap = SemanticMap(building, graph, passages, door_passages, impassable, verticals,
-                       typical_travel_m=max(typical, 1e-6), large_room_m2=large_room, notes=notes,
-                       connector_passages=connector_passages, unclimbable=unclimbable)
-    smap.__dict__["_arrays"] = arrays
-    return smap
+    return lifts
 
 
 def _interior_points(spaces: Sequence[Space], footprints: np.ndarray) -> list[tuple[float, float]]:
@@ -262,141 +247,6 @@ def _interior_points(spaces: Sequence[Space], footprints: np.ndarray) -> list[tu
         plain &= shapely.contains(footprints, centroids) & (clear >= 0.5 * radius * (1 + 1e-6))
     xs, ys = shapely.get_x(centroids).tolist(), shapely.get_y(centroids).tolist()
     return [(x, y) if ok else space.interior_point for space, ok, x, y in zip(spaces, plain.tolist(), xs, ys)]
-
-
-def _door_geometry(passed: list[Door], ordinal: np.ndarray, tail: np.ndarray, head: np.ndarray,
-                   interior: np.ndarray, order: dict) -> dict:
-    """Each door passage's waypoints before and after its door, travel, approach and door cost, for all at
-    once: what ``_passage`` computed one at a time, term for term on arrays (its distances by ``math.dist``).
-
-    ``passed``: the doors, ``ordinal``: each passage's door among them; ``tail``/``head``: node indices
-    into ``interior``; ``order``: node -> index."""
-    m, k = len(ordinal), len(passed)
-    a, b = interior[tail], interior[head]
-    centre = np.array([d.centre for d in passed], float).reshape(k, 2)[ordinal]
-    normal = np.array([d.normal for d in passed], float).reshape(k, 2)[ordinal]
-    thickness = np.array([d.wall_thickness_m for d in passed], float)[ordinal]
-    cx, cy, nx, ny = centre[:, 0], centre[:, 1], normal[:, 0], normal[:, 1]
-    side = (b[:, 0] - cx) * nx + (b[:, 1] - cy) * ny - ((a[:, 0] - cx) * nx + (a[:, 1] - cy) * ny)
-    sign = np.where(side >= 0, 1.0, -1.0)
-    reach = thickness / 2 + DOOR_APPROACH_M
-    before = np.column_stack((cx - sign * reach * nx, cy - sign * reach * ny)).reshape(m, 2)
-    after = np.column_stack((cx + sign * reach * nx, cy + sign * reach * ny)).reshape(m, 2)
-    dist = math.dist
-    before_l, after_l, a_l, b_l = before.tolist(), after.tolist(), a.tolist(), b.tolist()
-    travel = [x + y + z for x, y, z in zip(map(dist, a_l, before_l), map(dist, before_l, after_l), map(dist, after_l, b_l))]
-    # approach: 0 'none' (no swing side), 1 'push' (into the swing side), 2 'pull'
-    swing = np.array([-1 if d.swing_space is None else order.get(d.swing_space, -2) for d in passed], np.int64)
-    swing = swing.reshape(k)[ordinal]
-    approach = np.where(swing == -1, 0, np.where(head == swing, 1, 2))
-    operations: dict[str, int] = {}
-    kind = np.array([operations.setdefault(d.operation, len(operations)) for d in passed], np.int64).reshape(k)
-    costs = np.array([[door_term(op, ap) for ap in APPROACHES] for op in operations], float).reshape(len(operations), 3)
-    return {"before": before, "after": after, "centre": centre, "travel": travel, "approach": approach,
-            "cost": costs[kind[ordinal], approach]}
-
-
-def _passage_arrays(order: dict, rows: list[Door], tails: list[str], heads: list[str], tail: np.ndarray,
-                    head: np.ndarray, doors: dict, lifts: list[Passage]) -> tuple[PassageArrays, Passages]:
-    """The arrays of the door passages (``rows``, in edge order) and then the changes of storeys
-    (``lifts``), and the passages they stand for."""
-    keys: dict[str, int] = {}
-    key_kind: list[str] = []
-    for door in rows:
-        if door.id not in keys:
-            keys[door.id] = len(keys)
-            key_kind.append("")
-    for p in lifts:
-        if p.door not in keys:
-            keys[p.door] = len(keys)
-            key_kind.append(p.connector)
-    k = len(lifts)
-    nan = np.full((k, 2), math.nan)
-    before = np.concatenate((doors["before"], np.array([p.before for p in lifts], float).reshape(k, 2)))
-    after = np.concatenate((doors["after"], np.array([p.after for p in lifts], float).reshape(k, 2)))
-    arrays = PassageArrays(
-        tail=np.concatenate((tail, np.array([order[p.tail] for p in lifts], np.int64))),
-        head=np.concatenate((head, np.array([order[p.head] for p in lifts], np.int64))),
-        travel_m=np.array(doors["travel"] + [p.travel_m for p in lifts], float),
-        door_cost=np.concatenate((doors["cost"], np.array([p.door_cost for p in lifts], float))),
-        before=before, after=after, centre=np.concatenate((doors["centre"], nan)),
-        kind=np.array([DOOR] * len(rows) + [HANDOVER if p.connector == "handover" else CONNECTOR for p in lifts],
-                      np.int8),
-        door=np.array([keys[d.id] for d in rows] + [keys[p.door] for p in lifts], np.int64),
-        door_keys=list(keys), key_kind=key_kind)
-    passages = Passages(rows, tails, heads, doors, lifts)
-    return arrays, passages
-
-
-class Passages(Mapping[int, Passage]):
-    """The map's passages by hyperedge id, each :class:`Passage` made when first read (a map of 100,000
-    rooms has some 240,000 of them, and a route reads its few through flat arrays)."""
-
-    def __init__(self, rows: list[Door], tails: list[str], heads: list[str], doors: dict, lifts: list[Passage]):
-        self._rows, self._tails, self._heads = rows, tails, heads
-        self._doors = doors
-        self._lifts = lifts
-        self._made: dict[int, Passage] = {}
-
-    def __getitem__(self, edge_id: int) -> Passage:
-        made = self._made.get(edge_id)
-        if made is not None:
-            return made
-        m = len(self._rows)
-        if not isinstance(edge_id, (int, np.integer)) or not 0 <= edge_id < m + len(self._lifts):
-            raise KeyError(edge_id)
-        if edge_id >= m:
-            return self._lifts[edge_id - m]
-        d = self._doors
-        before, after = d["before"][edge_id].tolist(), d["after"][edge_id].tolist()
-        made = self._made[edge_id] = Passage(self._rows[edge_id].id, self._tails[edge_id], self._heads[edge_id],
-                                             APPROACHES[d["approach"][edge_id]], d["travel"][edge_id],
-                                             (before[0], before[1]), (after[0], after[1]),
-                                             d["cost"][edge_id].item())
-        return made
-
-    def __iter__(self) -> Iterator[int]:
-        return iter(range(len(self._rows) + len(self._lifts)))
-
-    def __len__(self) -> int:
-        return len(self._rows) + len(self._lifts)
-
-    def __contains__(self, edge_id: object) -> bool:
-        return isinstance(edge_id, (int, np.integer)) and bool(0 <= edge_id < len(self))
-
-    def __repr__(self) -> str:
-        return f"Passages({len(self)})"
-
-
-def _arrays_of(smap: SemanticMap) -> PassageArrays:
-    passages = list(smap.passages.values())
-    if list(smap.passages) != list(range(len(passages))) or len(passages) != len(smap.graph._head):
-        raise ValueError("a semantic map's passages are its hyperedges, numbered from 0")
-    index = {v: i for i, v in enumerate(smap.graph.nodes)}
-    keys: dict[str, int] = {}
-    key_kind: list[str] = []
-    for p in passages:
-        if p.door not in keys:
-            keys[p.door] = len(keys)
-            key_kind.append(p.connector)
-    doors = {d.id: d for d in smap.building.passages}
-    nan = (math.nan, math.nan)
-    m = len(passages)
-
-    def points(values) -> np.ndarray:
-        return np.array(values, float).reshape(m, 2)
-
-    return PassageArrays(
-        tail=np.array([index[p.tail] for p in passages], np.int64),
-        head=np.array([index[p.head] for p in passages], np.int64),
-        travel_m=np.array([p.travel_m for p in passages], float),
-        door_cost=np.array([p.door_cost for p in passages], float),
-        before=points([p.before for p in passages]), after=points([p.after for p in passages]),
-        centre=points([nan if p.connector else doors[p.door].centre for p in passages]),
-        kind=np.array([HANDOVER if p.connector == "handover" else CONNECTOR if p.connector else DOOR
-                       for p in passages], np.int8),
-        door=np.array([keys[p.door] for p in passages], np.int64),
-        door_keys=list(keys), key_kind=key_kind)
 
 
 def _plural(kind: str) -> str:
