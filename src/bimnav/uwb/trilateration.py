@@ -138,14 +138,7 @@ def trilaterate(
     if not fit.success:
         raise DegenerateGeometryError("did not converge", fit.message)
     best, mirror = _resolve_mirror(fit.x, xy, model, loss, f_scale_m, prefer, settle=weak_geometry)
-    # A blocked line of sight only ever lengthens a range: drop the ranges far longer than the fit
-    # says (NLOS, outliers), and fit the rest again.
-    res = model.residuals(best)
-    spread = max(1.4826 * float(np.median(np.abs(res - np.median(res)))), 0.03)
-    keep = res <= np.median(res) + NLOS_SIGMAS * spread
-    if keep.sum() >= MIN_POSITIONS and not keep.all():
-        xy, positions, ranges = xy[keep], positions[keep], ranges[keep]
-        model = _Ranges(positions, ranges, anchor_z)
+    xy, model = _without_nlos(model, best, positions, ranges, anchor_z)
     if mirror is not None:  # the point between two mirror images: not a fit to refine
         result = _result(best, anchor_z, model.residuals(best), fit.jac, _bearing_spread_deg(xy, best), np.inf)
         across = np.outer(mirror, mirror) / 4  # half the distance between the two, squared, across the axis
@@ -164,6 +157,20 @@ def trilaterate(
         raise DegenerateGeometryError("narrow view", f"the positions span {bearing:.1f}° seen from the beacon "
                                                      f"(< {min_bearing_spread_deg:g}°)")
     return _result(estimate, anchor_z, residuals(estimate), jacobian, bearing, condition)
+
+
+def _without_nlos(model: _Ranges, best: np.ndarray, positions: np.ndarray, ranges: np.ndarray,
+                  anchor_z: float) -> tuple[np.ndarray, _Ranges]:
+    """The tag's plan positions and the range model without the ranges far longer than the fit at ``best``
+    says (NLOS, outliers): a blocked line of sight only ever lengthens a range. All of them when too few
+    would be left, or none is that long."""
+    res = model.residuals(best)
+    spread = max(1.4826 * float(np.median(np.abs(res - np.median(res)))), 0.03)
+    keep = res <= np.median(res) + NLOS_SIGMAS * spread
+    if keep.sum() >= MIN_POSITIONS and not keep.all():
+        positions, ranges = positions[keep], ranges[keep]
+        model = _Ranges(positions, ranges, anchor_z)
+    return positions[:, :2], model
 
 
 HUBER_SIGMAS = 3.0  # the whole-log fit's Huber loss is quadratic out to this many noise sigmas

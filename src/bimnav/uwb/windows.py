@@ -137,8 +137,7 @@ def locate_streams(
     Reasons for rejected windows, and ``range spike`` per range gated, are counted in ``rejected``.
     """
     rejected = rejected if rejected is not None else Counter()
-    mine: Counter = Counter()
-    estimates, kept_positions, kept_ranges, spaced, gated = [], [], [], [], 0
+    kept_positions, kept_ranges, spaced, gated = [], [], [], 0
     for positions, ranges in streams:
         positions, ranges = np.asarray(positions, dtype=float), np.asarray(ranges, dtype=float)
         keep = gate_spikes(positions, ranges)
@@ -156,13 +155,8 @@ def locate_streams(
     except DegenerateGeometryError as exc:
         rejected[f"whole log: {exc.reason}"] += 1
         return None
-    for positions, ranges in spaced:
-        for window_positions, window_ranges in _cut(positions, ranges, window_size):
-            try:
-                estimates.append(trilaterate(window_positions, window_ranges, anchor_z=anchor_z, bias_m=whole.bias_m,
-                                             loss=loss, prefer=prefer))
-            except DegenerateGeometryError as exc:
-                mine[exc.reason] += 1
+    estimates, mine = _window_estimates(spaced, window_size, anchor_z=anchor_z, bias_m=whole.bias_m, loss=loss,
+                                        prefer=prefer)
     rejected.update(mine)
     fit = whole.fit
     covariance = fit.covariance
@@ -171,6 +165,23 @@ def locate_streams(
                      np.atleast_2d(covariance), tuple(estimates), "windows" if estimates else "whole log",
                      fit.residual_rms_m, whole.noise_m, fit.n_used, gated, whole.downweighted, whole.mirror,
                      dict(mine), whole.bias_m, whole.bias_std_m if bias_m is None else None)
+
+
+def _window_estimates(spaced: list[tuple[np.ndarray, np.ndarray]], window_size: int, *, anchor_z: float,
+                      bias_m: float, loss: str, prefer: Callable[[float, float], bool] | None
+                      ) -> tuple[list[Trilateration], Counter]:
+    """Each stream's windows trilaterated alone: the estimates whose geometry holds, and the reasons the
+    others were refused, counted."""
+    estimates: list[Trilateration] = []
+    refused: Counter = Counter()
+    for positions, ranges in spaced:
+        for window_positions, window_ranges in _cut(positions, ranges, window_size):
+            try:
+                estimates.append(trilaterate(window_positions, window_ranges, anchor_z=anchor_z, bias_m=bias_m,
+                                             loss=loss, prefer=prefer))
+            except DegenerateGeometryError as exc:
+                refused[exc.reason] += 1
+    return estimates, refused
 
 
 def _spaced(positions: np.ndarray, ranges: np.ndarray, min_step_m: float) -> tuple[np.ndarray, np.ndarray]:
