@@ -155,14 +155,17 @@ def _segment_cells(a, b, samples_per_cell=20):
 
 def test_simplified_paths_never_cross_an_occupied_cell():
     rng = np.random.default_rng(11)
-    checked = shortened = 0
+    checked = shortened = unreachable = 0
     for _ in range(30):
         blocked = rng.random((40, 40)) < 0.25
         free = np.argwhere(~blocked)
         start, goal = (tuple(int(v) for v in free[i]) for i in rng.choice(len(free), 2, replace=False))
         try:
             path = astar(blocked, start, goal)
-        except NoPathError:
+        except NoPathError:  # only where scipy finds no path either
+            distance = dijkstra(grid_graph(blocked, np.ones(blocked.shape)), indices=start[0] * 40 + start[1])
+            assert np.isinf(distance[goal[0] * 40 + goal[1]]), (start, goal)
+            unreachable += 1
             continue
         short = simplify_path(blocked, path)
         assert tuple(short.cells[0]) == start and tuple(short.cells[-1]) == goal
@@ -173,4 +176,5 @@ def test_simplified_paths_never_cross_an_occupied_cell():
         assert short.cost <= path.cost + 1e-9
         checked += 1
         shortened += len(short.cells) < len(path.cells)
-    assert checked >= 20 and shortened >= checked // 2, (checked, shortened)  # the draws held paths to check
+    # the draws held paths to check: a run where most draws had no path would prove nothing
+    assert checked >= 20 and shortened >= checked // 2, (checked, shortened, unreachable)

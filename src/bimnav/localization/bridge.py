@@ -1,6 +1,6 @@
 """The BIM-aware localization bridge (paper §3.1.4, Fig. 4/10), and the two baselines it beats.
 
-``mode``:
+``mode`` (a :class:`LocalizationMode`, or its value):
 
 - ``pf`` — the particle filter alone (AMCL), its pose carried forward by odometry between updates;
 - ``naive`` — an EKF on odometry and IMU that fuses every particle-filter pose;
@@ -21,6 +21,7 @@
 
 from __future__ import annotations
 
+import enum
 import math
 
 import numpy as np
@@ -48,14 +49,31 @@ RELOCALIZED_STD_M = 0.5  # a global cloud gathered this tight (a tracking one is
 RELOCALIZED_UPDATES = 3  # … this many updates running: the robot is found again
 
 
+class LocalizationMode(enum.StrEnum):
+    """How :class:`LocalizedPose` estimates the pose (the module's docstring says each in full)."""
+
+    PF = "pf"  # the particle filter alone
+    NAIVE = "naive"  # an EKF fusing every filter pose
+    BRIDGE = "bridge"  # the EKF, on dead reckoning where the BIM distrusts the lidar
+
+    @classmethod
+    def parse(cls, value: str) -> LocalizationMode:
+        """The mode named ``value``; a ValueError naming the modes for any other."""
+        try:
+            return cls(value)
+        except ValueError:
+            names = [f"{m.value!r}" for m in cls]
+            raise ValueError(f"mode must be {', '.join(names[:-1])} or {names[-1]}, got {value!r}") from None
+
+
 class LocalizedPose:
     """A :class:`bimnav.navigation.PoseSource` that localizes from the robot's own sensors."""
 
-    def __init__(self, grid: OccupancyGrid, start: Pose2D, *, mode: str = "bridge", seed: int = 0,
+    def __init__(self, grid: OccupancyGrid, start: Pose2D, *, mode: LocalizationMode | str = LocalizationMode.BRIDGE,
+                 seed: int = 0,
                  lookahead_m: float = 1.0, consistent_updates: int = 1, glass_trust: float = 0.1,
                  config: AmclConfig = AmclConfig()):
-        if mode not in ("pf", "naive", "bridge"):
-            raise ValueError(f"mode must be 'pf', 'naive' or 'bridge', got {mode!r}")
+        mode = LocalizationMode.parse(mode)
         if not 0.0 <= glass_trust <= 1.0:
             raise ValueError(f"glass_trust must lie in [0, 1], got {glass_trust}")
         self.mode, self.grid, self.lookahead_m, self.glass_trust = mode, grid, lookahead_m, glass_trust
@@ -105,18 +123,18 @@ class LocalizedPose:
         if self.lost:
             self._search(scan)
             return
-        self._switch(self.mode == "bridge" and self._lidar_distrusted())
+        self._switch(self.mode is LocalizationMode.BRIDGE and self._lidar_distrusted())
         # a freshly seeded filter takes every scan until it has settled, not only every 0.25 m
         if not self.pf.correct(scan, force=self._settling > 0):
             return
         self._settling = max(0, self._settling - 1)
         pose, covariance = self.pf.estimate()
         self._pf_pose, self._odom_at_fix = pose, self._odom
-        if self.mode == "pf":
+        if self.mode is LocalizationMode.PF:
             return
         if self.dead_reckoning and self.glass_trust == 0.0:
             return
-        if self.mode == "bridge" and not self.dead_reckoning and self._kidnapped(pose, scan):
+        if self.mode is LocalizationMode.BRIDGE and not self.dead_reckoning and self._kidnapped(pose, scan):
             return
         self._fuse(pose, covariance, scan)
 
@@ -146,7 +164,7 @@ class LocalizedPose:
         if self.dead_reckoning:
             measured = measured / self.glass_trust
         _, _, d2 = self.ekf.innovation(pose, measured)
-        if self.mode == "bridge":
+        if self.mode is LocalizationMode.BRIDGE:
             if d2 > JUMP_CHI2 or self._no_better_far_away(pose, scan):
                 self.jumps += 1
                 self.rejected += 1
@@ -240,7 +258,7 @@ class LocalizedPose:
         self._path_ahead = (points, along, glass)
 
     def pose(self) -> Pose2D:
-        if self.mode != "pf":
+        if self.mode is not LocalizationMode.PF:
             return self.ekf.pose()
         if self._odom_at_fix is None:
             return self._pf_pose
