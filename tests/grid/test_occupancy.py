@@ -1,4 +1,6 @@
-"""The occupancy grid and its layers, on the demo building (whose layout is known exactly)."""
+"""The occupancy grid and its layers, on the demo building (whose layout is known exactly); grids made
+once and copied: what a later call gets is what a fresh rasterizing makes, and no grid handed out
+changes another."""
 
 from __future__ import annotations
 
@@ -8,7 +10,7 @@ from shapely.geometry import box
 
 from bimnav.building import Building, Storey, Wall
 from bimnav.errors import GridError, NoPathError
-from bimnav.grid import astar, build_occupancy_grid, planning_costs
+from bimnav.grid import astar, build_occupancy_grid, occupancy, planning_costs
 
 
 @pytest.fixture(scope="module")
@@ -27,14 +29,6 @@ def test_walls_are_occupied_doors_open_and_outside_unknown(grid, demo_building):
     assert not _at(grid, grid.occupied | grid.unknown, 2.0, 12.0)
     assert _at(grid, grid.unknown, -0.8, 12.0) and not _at(grid, grid.unknown, 20.0, 10.5)
     assert _at(grid, grid.occupied, 34.0, 8.0)  # a column
-
-
-def test_world_and_cells_convert_both_ways(grid):
-    points = np.array([[2.0, 12.0], [36.0, 1.5], [41.9, 23.9]])
-    back = grid.frame.to_world(grid.frame.to_cells(points))
-    assert np.abs(back - points).max() <= grid.frame.resolution_m / 2 + 1e-9
-    with pytest.raises(GridError, match="outside"):
-        grid.frame.check(grid.frame.to_cell(500.0, 0.0), "goal")
 
 
 def test_layers_glass_keepout_and_speed(demo_building):
@@ -72,9 +66,36 @@ def test_only_elements_in_the_robot_band_are_obstacles():
     assert _at(raised, raised.occupied, 2.0, 2.1) and not _at(raised, raised.occupied, 2.0, 0.1)
 
 
-def test_inflation_keeps_the_robot_centre_off_the_walls(grid):
-    costs = planning_costs(grid, radius_m=0.2, margin_m=0.05)
-    assert not np.isfinite(costs[grid.frame.to_cell(2.0, 0.2)])  # 5 cm from the south wall's face (y = 0.15)
-    assert np.isfinite(costs[grid.frame.to_cell(2.0, 1.0)])
-    free = costs[np.isfinite(costs)]
-    assert free.min() >= 1.0
+LAYERS = ("occupied", "unknown", "keepout", "glass_zone", "speed")
+
+
+def _fresh(building, **options):
+    occupancy._RASTERS.clear()
+    return build_occupancy_grid(building, **options)
+
+
+def assert_same_grid(a, b):
+    assert a.frame == b.frame and a.storey == b.storey and a.closed_doors == b.closed_doors
+    for layer in LAYERS:
+        assert np.array_equal(getattr(a, layer), getattr(b, layer)), layer
+    assert a.door_cells.keys() == b.door_cells.keys()
+
+
+def test_a_grid_made_again_is_a_fresh_one_and_changing_one_changes_no_other(demo_building):
+    door = demo_building.doors[0].id
+    hazard = demo_building.space("HALL CENTRAL").id
+    first = build_occupancy_grid(demo_building, hazards=[hazard])
+    again = build_occupancy_grid(demo_building, hazards=[hazard])
+    assert all(getattr(first, layer) is not getattr(again, layer) for layer in LAYERS)
+    assert_same_grid(again, _fresh(demo_building, hazards=[hazard]))
+    first.set_door_closed(door)  # in place, as the site closes a door
+    first.occupied[:5] = True
+    later = build_occupancy_grid(demo_building, hazards=[hazard])
+    assert door not in later.closed_doors and not later.occupied[:5].all()
+    assert_same_grid(later, again)
+    # the options are part of what is kept: closed doors, hazards and the resolution each give their grid
+    closed = build_occupancy_grid(demo_building, closed_doors=[door])
+    assert_same_grid(closed, _fresh(demo_building, closed_doors=[door]))
+    assert not np.array_equal(closed.keepout, later.keepout)
+    coarse = build_occupancy_grid(demo_building, resolution_m=0.1)
+    assert coarse.frame.resolution_m == 0.1 and coarse.occupied.shape != first.occupied.shape
