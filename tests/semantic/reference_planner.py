@@ -14,9 +14,9 @@ from itertools import chain
 
 from bimnav.errors import NoRouteError, UnknownRoomError
 from bimnav.semantic.landmarks import Landmarks
+from bimnav.semantic.passage_table import Passage
 from bimnav.semantic.route import RoomRoute, StoreyChange, Waypoint
 from bimnav.semantic.sbt import Bound, shortest_b_tree, shortest_b_tree_edges
-from bimnav.semantic.passages import Passage
 from bimnav.semantic.semantic_map import SemanticMap, no_cycle_collection
 from bimnav.semantic.weights import (
     DEFAULT_PROFILE,

@@ -14,7 +14,7 @@ import reference_semantic_map
 
 from bimnav.building.robot import JACKAL, LEGGED
 from bimnav.semantic import build_semantic_map
-from bimnav.semantic.passages import Passages, arrays_of
+from bimnav.semantic.passage_table import Passages, arrays_of
 from bimnav.semantic.semantic_map import _interior_points
 from small_buildings import two_floors, two_rooms
 

@@ -1,7 +1,7 @@
 """Room-level semantic map: directed B-hypergraph of spaces and doors, and its planner."""
 
 from bimnav.semantic.hypergraph import Hyperedge, Hypergraph
-from bimnav.semantic.passages import Passage
+from bimnav.semantic.passage_table import Passage
 from bimnav.semantic.planner import RoomPlanner, SiteConditions
 from bimnav.semantic.route import RoomRoute, StoreyChange, Waypoint
 from bimnav.semantic.sbt import b_tree_edges, shortest_b_tree

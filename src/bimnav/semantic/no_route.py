@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from bimnav.semantic.passages import Passage
+from bimnav.semantic.passage_table import Passage
 from bimnav.semantic.sbt import shortest_b_tree
 from bimnav.semantic.semantic_map import SemanticMap
 

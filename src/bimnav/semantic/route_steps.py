@@ -12,7 +12,7 @@ from operator import attrgetter
 
 import numpy as np
 
-from bimnav.semantic.passages import DOOR, HANDOVER, PassageArrays
+from bimnav.semantic.passage_table import DOOR, HANDOVER, PassageArrays
 from bimnav.semantic.route import StoreyChange, Waypoint
 from bimnav.semantic.semantic_map import SemanticMap
 

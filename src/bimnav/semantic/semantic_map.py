@@ -38,7 +38,7 @@ from shapely.geometry import Point
 from bimnav.building import Building, Door, Space, VerticalConnection
 from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.semantic.hypergraph import Hypergraph
-from bimnav.semantic.passages import Passage, PassageArrays, arrays_of, door_geometry, passage_arrays
+from bimnav.semantic.passage_table import Passage, PassageArrays, arrays_of, door_geometry, passage_arrays
 from bimnav.semantic.weights import area_term, connector_term, material_term
 
 
