@@ -1,4 +1,6 @@
-"""The particle filter, the EKF and the bridge in the digital twin."""
+"""The BIM-aware bridge in the digital twin: dead reckoning along the demo building's glass curtain wall
+and back out of it, the jump gate, the look along the planned path for glass, kidnappings, and missions
+steered on its estimate."""
 
 from __future__ import annotations
 
@@ -6,85 +8,95 @@ import math
 
 import numpy as np
 import pytest
+from drives import START, drive_on_truth
 
 from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
-from bimnav.localization import LocalizedPose, ParticleFilter, PoseEkf
+from bimnav.localization import LocalizationMode, LocalizedPose
+from bimnav.localization.bridge import DEAD_RECKONING_DRIFT, JUMP_CHI2
 from bimnav.navigation import MissionRuntime, Site
 from bimnav.sim import Simulator, build_world, demo_world
 
 
-def test_the_particle_filter_tracks_a_drive_along_a_concrete_corridor(demo_building):
-    """AMCL holds the robot across the corridor and in heading. Along it, where the walls say
-    little, its cloud (headings spread by Nav2's default alphas) steps short and falls behind;
-    the EKF, which reads that lag as the filter's offset, does not."""
+def test_the_modes_are_one_enum_whose_values_callers_pass_as_strings(demo_building):
     grid = build_occupancy_grid(demo_building)
-    start = Pose2D(6.0, 22.5, 0.0)
-    sim = Simulator(build_world(demo_building, grid), start, seed=2)
-    pose = LocalizedPose(grid, start, mode="bridge", seed=2)
-    pf = pose.pf
-    pf.initialize(Pose2D(6.3, 22.3, 0.05))  # a start 35 cm and 3° off
-    sim.send_velocity(0.6, 0.0)
-    for _ in range(500):
+    assert [m.value for m in LocalizationMode] == ["pf", "naive", "bridge"]
+    for value in ("pf", "naive", "bridge"):
+        assert LocalizedPose(grid, START, mode=value).mode is LocalizationMode(value)
+    assert LocalizedPose(grid, START).mode is LocalizationMode.BRIDGE
+    with pytest.raises(ValueError, match="mode must be 'pf', 'naive' or 'bridge', got 'amcl'"):
+        LocalizedPose(grid, START, mode="amcl")
+
+
+def test_dead_reckoning_holds_exactly_while_in_the_glass_zone_and_ends_with_the_drift_said(demo_building):
+    """East along CORRIDOR SUD's curtain wall (glass out to x ≈ 31.6 m at y = 1.5 m) into CORRIDOR EST:
+    dead reckoning wherever the estimate stands in a glass cell, not once it has left; on leaving, the
+    EKF's position variance grows by the drift of the distance driven on dead reckoning."""
+    grid = build_occupancy_grid(demo_building)
+    start = Pose2D(27.0, 1.5, 0.0)
+    sim = Simulator(build_world(demo_building, grid), start, seed=0)
+    pose = LocalizedPose(grid, start, mode="bridge", seed=0)
+    sim.send_velocity(0.5, 0.0)
+    states, glass_at, grown = [], [], []
+    for _ in range(300):  # 15 s, 7.5 m
+        before = pose.ekf.covariance[0, 0]
+        driven = pose._dr_distance
+        was = pose.dead_reckoning
         sim.advance(0.05)
         pose.update(sim)
-    estimate, covariance = pf.estimate()
-    truth = sim.true_pose()
-    assert sim.distance_m > 10 and pf.updates > 20
-    assert abs(estimate.y_m - truth.y_m) < 0.1 and abs(estimate.yaw_rad - truth.yaw_rad) < 0.05
-    assert -0.4 < estimate.x_m - truth.x_m < 0.0  # behind, not lost
-    # (the bridge ends 0.03-0.24 m off over seeds 0-13, here 0.11: a lag of the filter's that the EKF
-    # has not yet learnt as its offset, as on half the seeds before the field was packed — 0.07 then)
-    assert math.dist(pose.pose().xy, truth.xy) < 0.15
-    assert 500 <= len(pf.particles) <= 2000  # KLD sampling stays within AMCL's bounds
-    assert np.all(np.linalg.eigvalsh(covariance[:2, :2]) > 0)
+        cell = grid.frame.to_cell(*pose.ekf.pose().xy)
+        states.append(pose.dead_reckoning)
+        glass_at.append(bool(grid.glass_zone[cell]))
+        if was and not pose.dead_reckoning:
+            grown.append((pose.ekf.covariance[0, 0] - before, driven))
+    truth_x = sim.true_pose().x_m
+    assert truth_x > 33.0
+    assert states[0] and not states[-1]
+    # the switch follows the glass layer at the estimate (a scan late at most: the switch is made on a scan)
+    disagree = sum(s != g for s, g in zip(states, glass_at))
+    assert disagree <= 2, disagree
+    assert len(grown) == 1  # out once, and never back in
+    growth, driven = grown[0]
+    assert driven > 2.0
+    assert growth >= (DEAD_RECKONING_DRIFT * driven + 0.05) ** 2 * 0.9  # some of it fused away in the same update
 
 
-def test_the_ekf_fuses_a_pose_and_reports_its_mahalanobis_distance():
-    ekf = PoseEkf(Pose2D(0.0, 0.0, 0.0), std_xy_m=0.5)
-    d2 = ekf.update_pose(Pose2D(0.3, 0.0, 0.0), np.diag([0.01, 0.01, 0.001]))
-    # the innovation's variance: the pose's, the particle filter's offset's (0.1 m), the measurement's
-    assert d2 == pytest.approx(0.3 ** 2 / (0.25 + 0.1 ** 2 + 0.01), rel=1e-6)
-    assert 0.25 < ekf.pose().x_m < 0.3  # pulled most of the way to the precise measurement
-    far = ekf.innovation(Pose2D(5.0, 0.0, 0.0), np.diag([0.01, 0.01, 0.001]))[2]
-    assert far > 11.34  # what the bridge rejects as a pose jump
+@pytest.mark.parametrize("seed", range(3))
+def test_the_jump_gate_refuses_a_filter_pose_far_off_and_the_naive_ekf_takes_it(demo_building, seed):
+    """Driving north along CORRIDOR OUEST with the filter seeded 1.5 m ahead of the robot, its cloud
+    tight: the bridge counts jumps and keeps the EKF on odometry; the naive EKF, fusing every filter
+    pose, is pulled towards the wrong place."""
+    grid = build_occupancy_grid(demo_building)
+    start = Pose2D(2.0, 8.0, math.pi / 2)
+    ahead = Pose2D(2.0, 9.5, math.pi / 2)
+    errors = {}
+    for mode in ("bridge", "naive"):
+        sim = Simulator(build_world(demo_building, grid), start, seed=seed)
+        pose = LocalizedPose(grid, start, mode=mode, seed=seed)
+        pose.pf.initialize(ahead, std_xy_m=0.02, std_yaw_rad=0.01)
+        _, _, d2 = pose.ekf.innovation(*pose.pf.estimate())
+        assert d2 > JUMP_CHI2  # what the gate is there for
+        sim.send_velocity(0.5, 0.0)
+        for _ in range(40):  # 2 s, 1 m: some four filter updates
+            sim.advance(0.05)
+            pose.update(sim)
+        assert pose.pf.updates >= 2
+        errors[mode] = (math.dist(pose.ekf.pose().xy, sim.true_pose().xy), pose.jumps)
+    assert errors["bridge"][0] < 0.05 and errors["bridge"][1] >= 2, errors
+    assert errors["naive"][0] > 0.1 and errors["naive"][1] == 0, errors
 
 
-def test_the_ekf_learns_the_particle_filters_offset_and_does_not_follow_it():
-    """Driving circles, fed poses that sit 8 cm behind and 5 cm to the right of the robot (in its
-    own frame, as AMCL's cloud does), the EKF finds that offset and keeps the robot where it is."""
-    rng = np.random.default_rng(1)
-    ekf = PoseEkf(Pose2D(0.0, 0.0, 0.0))
-    x = y = yaw = 0.0
-    v, w, dt = 0.5, 0.4, 0.05
-    for k in range(20 * 120):  # two minutes, some eight circles
-        ekf.update_speed(v + rng.normal(0.0, 0.01))
-        ekf.update_wheel_yaw_rate(w + rng.normal(0.0, 0.01))
-        ekf.update_yaw_rate(w + rng.normal(0.0, 0.005))
-        ekf.predict(dt)
-        x, y, yaw = x + v * math.cos(yaw) * dt, y + v * math.sin(yaw) * dt, yaw + w * dt
-        if k % 10 == 0:  # a particle-filter pose every 0.25 m, noisy, and offset
-            c, s = math.cos(yaw), math.sin(yaw)
-            fx, fy = x - 0.08 * c + 0.05 * s, y - 0.08 * s - 0.05 * c
-            ekf.update_pose(Pose2D(fx + rng.normal(0.0, 0.03), fy + rng.normal(0.0, 0.03), yaw),
-                            np.diag([0.1 ** 2, 0.1 ** 2, 0.2 ** 2]) * 10)
-    along, across = ekf.pf_offset
-    assert along == pytest.approx(-0.08, abs=0.02) and across == pytest.approx(-0.05, abs=0.02)
-    assert math.hypot(ekf.state[0] - x, ekf.state[1] - y) < 0.03  # the filter is 9.4 cm off
-
-
-def test_the_ekf_does_not_walk_the_wheel_scale_off_at_standstill():
-    """Jittering wheel readings around zero say nothing of the wheels' scale."""
-    rng = np.random.default_rng(0)
-    ekf = PoseEkf(Pose2D(0.0, 0.0, 0.0))
-    for _ in range(4000):  # 200 s at 20 Hz
-        ekf.update_speed(rng.normal(0.0, 0.01))
-        ekf.update_wheel_yaw_rate(rng.normal(0.0, 0.01))
-        ekf.update_yaw_rate(0.003 + rng.normal(0.0, 0.005))
-        ekf.predict(0.05)
-    assert ekf.wheel_scale == pytest.approx(1.0, abs=0.005)
-    assert math.hypot(ekf.state[0], ekf.state[1]) < 0.1
-    assert ekf.state[5] == pytest.approx(0.003, abs=0.001)  # the gyro bias, learnt standing still
+def test_filter_poses_near_the_ekf_pass_the_gate(demo_building):
+    grid = build_occupancy_grid(demo_building)
+    start = Pose2D(2.0, 8.0, math.pi / 2)
+    sim = Simulator(build_world(demo_building, grid), start, seed=1)
+    pose = LocalizedPose(grid, start, mode="bridge", seed=1)
+    sim.send_velocity(0.5, 0.0)
+    for _ in range(40):
+        sim.advance(0.05)
+        pose.update(sim)
+    assert pose.jumps == 0 and pose.pf.updates >= 2 and not pose.dead_reckoning
+    assert math.dist(pose.pose().xy, sim.true_pose().xy) < 0.1
 
 
 def test_a_robot_standing_still_stays_where_it_is(demo_building):
@@ -151,46 +163,6 @@ def test_the_glass_experiment_scores_every_mode(demo_building):
     assert sum(in_glass) > 0.9 * len(in_glass)  # the bridge ran on dead reckoning along the glass
 
 
-def _drive_on_truth(building, seed, pose_source, on_tick, *, goal="CORRIDOR EST"):
-    """A mission steered on the simulator's truth, while ``pose_source`` localizes from the sensors."""
-    grid = pose_source.grid
-    sim = Simulator(demo_world(building, grid), START, seed=seed)
-
-    class Truth:
-        lost = False
-
-        def update(self, robot):
-            pose_source.update(robot)
-
-        def pose(self):
-            return sim.true_pose()
-
-        def set_path(self, points):
-            pose_source.set_path(points)
-
-    runtime = MissionRuntime(Site(building), grid, sim, Truth())
-    runtime.move(goal)
-    runtime.run(max_time_s=300, on_tick=lambda rt: on_tick(sim, rt))
-    return sim
-
-
-START = Pose2D(2.0, 12.0, 0.0)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_global_initialization_from_a_uniform_cloud_finds_the_robot(demo_building, seed):
-    grid = build_occupancy_grid(demo_building)
-    pose = LocalizedPose(grid, START, mode="pf", seed=seed)
-    pose.pf.initialize_global()
-    assert len(pose.pf.particles) > 10 * pose.pf.config.max_particles
-    assert np.std(pose.pf.particles[:, 0]) > 5 and not pose.pf.gathered  # spread over the building
-    errors = []
-    sim = _drive_on_truth(demo_building, seed, pose, lambda sim, rt: errors.append(
-        math.dist(sim.true_pose().xy, pose.pf.estimate()[0].xy)) if pose.pf.gathered else None)
-    assert errors and max(errors[-100:]) < 0.3  # found, and kept, by the end of the mission
-    assert len(pose.pf.particles) <= pose.pf.config.max_particles  # back within AMCL's bounds
-    assert sim.distance_m > 20
 
 
 @pytest.mark.slow
@@ -215,7 +187,7 @@ def test_a_kidnapped_robot_is_detected_and_recovered(demo_building, seed):
                 state["found_after"] = sim.time_s - state["teleported_at"]
                 state["error_when_found"] = math.dist(sim.true_pose().xy, pose.pose().xy)
 
-    sim = _drive_on_truth(demo_building, seed, pose, kidnap)
+    sim = drive_on_truth(demo_building, seed, pose, kidnap)
     assert state["detected_after"] is not None and state["detected_after"] < 10.0
     assert pose.kidnaps == 1
     assert state["found_after"] is not None and state["found_after"] < 40.0
@@ -254,38 +226,6 @@ def test_a_lost_robot_turns_on_the_spot_until_found_then_goes_on_to_its_goal(dem
     assert math.dist(sim.true_pose().xy, pose.pose().xy) < 0.3
 
 
-def test_backing_up_is_not_a_half_turn_to_the_motion_model(demo_building):
-    # rot1 of a straight reverse is π by the formula; AMCL measures a turn's noise from straight
-    # back as well as from straight ahead, so 0.2 m backwards spreads the headings as little as 0.2 m
-    # forwards does (not by sqrt(alpha1)·π ≈ 1.4 rad)
-    grid = build_occupancy_grid(demo_building)
-    spreads = {}
-    for direction in (1.0, -1.0):
-        pf = ParticleFilter(grid, seed=0)
-        pf.initialize(Pose2D(6.0, 22.5, 0.0), std_xy_m=0.0, std_yaw_rad=0.0)
-        pf.predict(6.0, 22.5, 0.0)
-        pf.predict(6.0 + 0.2 * direction, 22.5, 0.0)
-        pf.move()
-        spreads[direction] = (float(np.std(pf.particles[:, 2])), float(np.mean(pf.particles[:, 0])))
-    assert spreads[-1.0][0] == pytest.approx(spreads[1.0][0], rel=0.1) and spreads[-1.0][0] < 0.15
-    assert spreads[1.0][1] == pytest.approx(6.2, abs=0.01) and spreads[-1.0][1] == pytest.approx(5.8, abs=0.01)
-
-
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_the_scan_fits_the_map_from_where_the_robot_is_and_not_from_a_metre_away(demo_building, seed):
-    """scan_match: the share of a real (simulated) scan's returns that end on a surface of the map.
-    From the true pose nearly all do; from a pose a metre off, or turned by 60°, far fewer."""
-    grid = build_occupancy_grid(demo_building)
-    start = Pose2D(6.0, 22.5, 0.3)
-    sim = Simulator(build_world(demo_building, grid), start, seed=seed)
-    sim.advance(0.2)
-    scan = sim.scan()
-    pf = ParticleFilter(grid, seed=seed)
-    assert pf.scan_match(start, scan) > 0.9
-    assert pf.scan_match(Pose2D(7.0, 23.2, 0.3), scan) < 0.5
-    assert pf.scan_match(Pose2D(6.0, 22.5, 0.3 + math.radians(60)), scan) < 0.5
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("start, goal, mode", [("216", "S202", "semantic"), ("S202", "S-6 STORAGE", "semantic"),
                                                ("216", "201", "basic")])
@@ -306,3 +246,42 @@ def test_the_bridge_keeps_the_robot_on_office_a_s_long_corridors_and_open_office
         assert report.collisions == 0
         assert twin.runtime.poses.kidnaps == 0
         assert math.dist(twin.simulator.true_pose().xy, twin.runtime.poses.pose().xy) < 0.3
+
+
+def _walked(grid, points, x, y, lookahead_m):
+    """The glass ahead, point by point: from the path's point nearest (x, y), every fourth point within
+    ``lookahead_m`` along the path."""
+    frame = grid.frame
+    gaps = np.linalg.norm(points - [x, y], axis=1)
+    start = int(np.argmin(gaps))
+    steps = np.linalg.norm(np.diff(points[start:], axis=0), axis=1)
+    reach = points[start: start + 1 + int(np.searchsorted(np.cumsum(steps), lookahead_m))]
+    cells = [frame.to_cell(px, py) for px, py in reach[::4]]
+    return any(frame.contains(c) and grid.glass_zone[c] for c in cells)
+
+
+def test_the_glass_ahead_is_the_point_by_point_walk_s(demo_building):
+    grid = build_occupancy_grid(demo_building)
+    assert grid.glass_zone.any()
+    rng = np.random.default_rng(7)
+    x0, y0, x1, y1 = grid.frame.bounds
+    pose = LocalizedPose(grid, Pose2D(5.0, 12.0, 0.0), mode="bridge", seed=0)
+    answers = []
+    for _ in range(300):
+        # a wandering path of 0.05 m steps, some of it outside the grid
+        start = rng.uniform([x0 - 1, y0 - 1], [x1 + 1, y1 + 1])
+        turns = np.cumsum(rng.normal(0, 0.2, int(rng.integers(1, 400))))
+        points = start + np.cumsum(0.05 * np.column_stack([np.cos(turns), np.sin(turns)]), axis=0)
+        pose.set_path(points)
+        x, y = points[int(rng.integers(len(points)))] + rng.normal(0, 0.5, 2)
+        lookahead = float(rng.uniform(0.2, 5.0))
+        pose.lookahead_m = lookahead
+        pose.ekf.state[:2] = (x, y)  # the robot's estimate, off the path
+        cell = grid.frame.to_cell(x, y)
+        in_glass = grid.frame.contains(cell) and bool(grid.glass_zone[cell])
+        walked = _walked(grid, points, x, y, lookahead)
+        assert pose._lidar_distrusted() == (in_glass or walked)
+        answers.append(walked)
+    assert 20 < sum(answers) < 280  # both answers, many times
+    pose.set_path(np.zeros((0, 2)))
+    assert pose._path_ahead is None
