@@ -57,8 +57,13 @@ def test_array_cache_keeps_what_a_plain_lru_model_keeps(seed):
     for _ in range(300):
         key = int(rng.integers(12))
         size = int(rng.integers(1, 40))  # float64: 8 bytes each
-        made = []
-        value = cache.get(key, lambda: made.append(key) or np.full(size, float(key)))
+        made: list[int] = []
+
+        def make(key=key, size=size, made=made):
+            made.append(key)
+            return np.full(size, float(key))
+
+        value = cache.get(key, make)
         hit = key in model
         assert (not made) == hit, key  # made only when the model does not hold it
         if hit:

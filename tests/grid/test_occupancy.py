@@ -9,7 +9,7 @@ import pytest
 from shapely.geometry import box
 
 from bimnav.building import Building, Storey, Wall
-from bimnav.errors import GridError, NoPathError
+from bimnav.errors import NoPathError
 from bimnav.grid import astar, build_occupancy_grid, occupancy, planning_costs
 
 

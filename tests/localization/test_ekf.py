@@ -11,7 +11,7 @@ import pytest
 
 from bimnav.geometry import Pose2D
 from bimnav.localization import PoseEkf
-from bimnav.localization.ekf import BIAS, N, PF_ALONG, PF_ACROSS, SCALE, V, W, X, Y, YAW
+from bimnav.localization.ekf import BIAS, PF_ACROSS, PF_ALONG, SCALE, YAW, N, V, W, X, Y
 
 
 def test_predict_moves_along_the_heading_and_spreads_by_the_speed_and_heading_variances():
