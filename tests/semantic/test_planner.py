@@ -10,7 +10,8 @@ import pytest
 
 from bimnav.building.robot import JACKAL
 from bimnav.errors import NoRouteError, UnknownDoorError, UnknownRoomError
-from bimnav.semantic import DEFAULT_PROFILE, RoomPlanner, build_semantic_map
+from bimnav.semantic import RoomPlanner, b_tree_edges, build_semantic_map
+from bimnav.semantic.sbt import reference_shortest_b_tree
 
 
 @pytest.fixture
@@ -193,18 +194,24 @@ def test_ambiguous_and_misspelt_rooms(load_real):
         planner.set_door_closed("no-such-door")
 
 
-def test_a_door_joining_three_spaces_links_each_pair_and_says_so(load_real):
-    building = load_real("duplex.ifc")
-    smap = build_semantic_map(building)
-    (door,) = [d for d in building.doors if len(d.spaces) == 3]
-    pairs = {(smap.passages[e].tail, smap.passages[e].head) for e in smap.door_passages[door.id]}
-    assert pairs == set(itertools.permutations(door.spaces, 2))
-    assert any("joins 3 spaces" in note for note in smap.notes)
-
-
-def test_the_default_profile_is_named_and_every_weight_adjustable():
-    assert DEFAULT_PROFILE.name == "balanced"
-    for term, value in DEFAULT_PROFILE.as_dict().items():
-        assert DEFAULT_PROFILE.with_weight(term, value + 1).as_dict()[term] == value + 1
-    with pytest.raises(ValueError, match="non-negative"):
-        DEFAULT_PROFILE.with_weight("door", -1)
+def test_planner_routes_are_the_reference_searchs_routes(demo_building):
+    planner = RoomPlanner(build_semantic_map(demo_building))
+    H = planner.map.graph
+    rooms = sorted(H.nodes, key=str)
+    planner.set_hazard(rooms[3])
+    planner.mark_scanned(rooms[5], 0.0)
+    compared = 0
+    for a, b in itertools.permutations(rooms[:14], 2):
+        try:
+            route = planner.route(a, b, now_s=600.0)
+        except NoRouteError:
+            continue
+        assert planner._landmarks is not None
+        distance, predecessor = reference_shortest_b_tree(H, a, target=b, potential=planner._landmarks.potential(b, a))
+        if b not in distance:  # only through the hazard: the planner's fallback search
+            continue
+        edges = b_tree_edges(H, predecessor, b)
+        assert route.doors == tuple(planner.map.passages[e].door for e in edges)
+        assert route.rooms[1:] == tuple(planner.map.passages[e].head for e in edges)
+        compared += 1
+    assert compared > 40

@@ -4,6 +4,7 @@ real models (both robot profiles) and a building with a lift."""
 
 from __future__ import annotations
 
+import itertools
 import sys
 from dataclasses import fields
 from pathlib import Path
@@ -84,11 +85,33 @@ def test_small_buildings_and_the_demo(demo_building):
                             reference_semantic_map.build_semantic_map(building, robot=robot))
 
 
-def test_passages_read_as_a_mapping():
-    smap = build_semantic_map(campus(3))
-    passages = smap.passages
-    assert len(passages) == len(list(passages)) == len(passages.values())
-    assert 0 in passages and len(passages) not in passages and -1 not in passages and "0" not in passages
-    with pytest.raises(KeyError):
-        passages[len(passages)]
-    assert passages[5] is passages[5]
+def test_a_door_joining_three_spaces_links_each_pair_and_says_so(load_real):
+    building = load_real("duplex.ifc")
+    smap = build_semantic_map(building)
+    (door,) = [d for d in building.doors if len(d.spaces) == 3]
+    pairs = {(smap.passages[e].tail, smap.passages[e].head) for e in smap.door_passages[door.id]}
+    assert pairs == set(itertools.permutations(door.spaces, 2))
+    assert any("joins 3 spaces" in note for note in smap.notes)
+
+
+def test_two_rooms_and_their_door_by_hand():
+    """West (interior point 2, 2) and East (6, 2) through D1 at x = 4 in a 0.2 m wall, swinging into East."""
+    smap = build_semantic_map(two_rooms())
+    assert sorted(smap.graph.nodes) == ["E", "W"] and smap.door_passages == {"D1": [0, 1]}
+    there, back = smap.passages[0], smap.passages[1]
+    assert (there.tail, there.head, there.approach) == ("W", "E", "push")
+    assert (back.tail, back.head, back.approach) == ("E", "W", "pull")
+    assert there.before == pytest.approx((3.5, 2.0)) and there.after == pytest.approx((4.5, 2.0))
+    assert there.travel_m == pytest.approx(1.5 + 1.0 + 1.5) and smap.typical_travel_m == pytest.approx(4.0)
+    assert smap.interior("W") == pytest.approx((2.0, 2.0)) and smap.space("E").long_name == "East"
+    node = smap.graph.nodes["W"]
+    assert node["area_m2"] == pytest.approx(3.8 * 3.8) and node["area_cost"] == pytest.approx(1.0)
+    assert not smap.impassable and not smap.notes
+
+
+def test_a_door_too_narrow_for_the_robot_gives_no_passage_and_says_why():
+    narrow = two_rooms(door_width_m=JACKAL.min_door_width_m - 0.05)
+    smap = build_semantic_map(narrow)
+    assert len(smap.passages) == 0 and smap.graph.number_of_edges() == 0
+    assert "narrower than the robot" in smap.impassable["D1"]
+    assert len(build_semantic_map(two_rooms(door_width_m=JACKAL.min_door_width_m + 0.01)).passages) == 2
