@@ -16,7 +16,7 @@ from reference_planner import ReferencePlanner
 from bimnav.building.robot import JACKAL, LEGGED
 from bimnav.errors import NoRouteError
 from bimnav.semantic import RoomPlanner, RoomRoute, build_semantic_map
-from small_buildings import two_floors
+from small_buildings import two_floors, two_rooms
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 from bench_semantic import campus  # noqa: E402
@@ -128,3 +128,35 @@ def test_storey_changes_and_waypoints_made_on_read():
     fresh = ours.route("Hall", "Office")
     assert replace(fresh, storey_changes=()).waypoints == expected.waypoints
     assert pickle.loads(pickle.dumps(ours.route("Hall", "Office"))) == expected
+
+
+def test_the_steps_through_a_door_by_hand():
+    """West (2, 2) to East (6, 2) through D1 at x = 4: 1.5 m to the approach point, 0.5 to the door's centre,
+    0.5 past it, 1.5 into East; the waypoints those four points and East's."""
+    from bimnav.semantic.route_steps import RouteSteps
+
+    steps = RouteSteps(build_semantic_map(two_rooms()))
+    assert steps.gaps[0].tolist() == pytest.approx([1.5, 0.5, 0.5, 1.5]) and steps.gap_count.tolist() == [4, 4]
+    assert steps.head_ids == ["E", "W"] and steps.door_ids == ["D1", "D1"] and steps.door_labels == ["D1: West ↔ East"] * 2
+    assert steps.node_label == ["West", "East"] and not steps.changes and not steps.handover.any()
+    points = steps.waypoints("W", [0])
+    assert [(round(p.x, 9), round(p.y, 9), p.kind, p.ref) for p in points] == [
+        (2.0, 2.0, "room", "W"), (3.5, 2.0, "door_before", "D1"), (4.0, 2.0, "door", "D1"),
+        (4.5, 2.0, "door_after", "D1"), (6.0, 2.0, "room", "E")]
+    back = steps.waypoints("E", [1, 0])  # and back, then through again: the step made once serves both
+    assert [p.kind for p in back] == ["room", "door_before", "door", "door_after", "room"] + [
+        "door_before", "door", "door_after", "room"]
+    assert back[5:] == points[1:] and back[1].x == pytest.approx(4.5)
+
+
+def test_a_change_of_storeys_has_three_steps_and_the_rise_between_its_landings():
+    from bimnav.semantic.route_steps import RouteSteps
+
+    smap = build_semantic_map(two_floors())
+    steps = RouteSteps(smap)
+    for e, change in steps.changes.items():
+        passage = smap.passages[e]
+        assert steps.gap_count[e] == 3 and change.kind == passage.connector and change.step == 0
+        assert sum(steps.gaps[e, :3]) == pytest.approx(passage.travel_m)
+        assert {change.from_storey, change.to_storey} == {"L0", "L1"} and change.from_storey != change.to_storey
+    assert len(steps.changes) == sum(1 for p in smap.passages.values() if p.connector)
