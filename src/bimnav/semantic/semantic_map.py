@@ -30,6 +30,7 @@ import statistics
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import shapely
@@ -160,7 +161,7 @@ class _DoorRows:
     tails: list[str] = field(default_factory=list)
     heads: list[str] = field(default_factory=list)
 
-    def add(self, door: Door, joined: list[str], robot: RobotSpec, nodes: Mapping[str, dict]) -> None:
+    def add(self, door: Door, joined: list[str], robot: RobotSpec, nodes: Mapping[Any, dict]) -> None:
         """The passages through ``door``, which touches the spaces ``joined`` (those in the map)."""
         if len(joined) < 2:
             return
