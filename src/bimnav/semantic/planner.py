@@ -48,7 +48,8 @@ class RoomPlanner:
 
     What a query reads is made up front, as flat arrays over the passages (:meth:`SemanticMap.passage_arrays`):
     each passage's weighted terms that site state does not change (distance, door, material, area) under
-    the profile, the distances along its waypoints, the node and edge indices of the compiled search. A
+    the profile, kept here with the compiled search's work arrays; what a route names and its distances
+    along the waypoints, which no weight changes, in a :class:`~bimnav.semantic.route_steps.RouteSteps`. A
     query is one compiled call (:func:`bimnav.semantic._route_kernel.route_search`: the search, the walk
     back and the sums) and a :class:`RoomRoute` built from its answer, its waypoints made when first read.
     """
