@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from bimnav.app.route_report import route_text
-from bimnav.building.robot import RobotSpec
+from bimnav.building.robot_spec import RobotSpec
 from bimnav.semantic import RoomPlanner, build_semantic_map
 from small_buildings import two_floors
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from bimnav.app.twin import digital_twin
-from bimnav.building.robot import LEGGED
+from bimnav.building.robot_spec import LEGGED
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import MissionState, Site

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from ros2_domains import fresh_domain, wait_until
 
-from bimnav.building.robot import JACKAL
+from bimnav.building.robot_spec import JACKAL
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.ros2 import convert, msgs, qos

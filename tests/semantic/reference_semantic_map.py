@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from shapely.geometry import Point
 
 from bimnav.building import Building, Door, Space, VerticalConnection
-from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.semantic.hypergraph import Hypergraph
 from bimnav.semantic.weights import area_term, connector_term, door_term, material_term
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import reference_semantic_map
 
-from bimnav.building.robot import JACKAL, LEGGED
+from bimnav.building.robot_spec import JACKAL, LEGGED
 from bimnav.semantic import build_semantic_map
 from bimnav.semantic.semantic_map import Passages, _arrays_of, _interior_points
 from small_buildings import two_floors, two_rooms

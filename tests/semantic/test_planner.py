@@ -8,7 +8,7 @@ import math
 import networkx as nx
 import pytest
 
-from bimnav.building.robot import JACKAL
+from bimnav.building.robot_spec import JACKAL
 from bimnav.errors import NoRouteError, UnknownDoorError, UnknownRoomError
 from bimnav.semantic import DEFAULT_PROFILE, RoomPlanner, build_semantic_map
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from reference_planner import ReferencePlanner
 
-from bimnav.building.robot import JACKAL, LEGGED
+from bimnav.building.robot_spec import JACKAL, LEGGED
 from bimnav.errors import NoRouteError
 from bimnav.semantic import RoomPlanner, RoomRoute, build_semantic_map
 from small_buildings import two_floors

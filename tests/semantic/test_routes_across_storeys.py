@@ -9,7 +9,7 @@ import ifcopenshell
 import networkx as nx
 import pytest
 
-from bimnav.building.robot import JACKAL, LEGGED, RobotSpec
+from bimnav.building.robot_spec import JACKAL, LEGGED, RobotSpec
 from bimnav.errors import NoRouteError
 from bimnav.semantic import RoomPlanner, build_semantic_map
 from conftest import shared_ifc

@@ -220,7 +220,7 @@ def _site(building, args: argparse.Namespace, state: Path | None = None):
 
 
 def _robot(args: argparse.Namespace):
-    from bimnav.building.robot import JACKAL, load_robot_profile
+    from bimnav.building.robot_spec import JACKAL, load_robot_profile
 
     profile = getattr(args, "robot_profile", None)
     return JACKAL if profile is None else load_robot_profile(profile)

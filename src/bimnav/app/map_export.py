@@ -12,7 +12,7 @@ from bimnav.app.exports import route_graph_geojson, semantic_map_json
 from bimnav.app.nav2_map import write_map
 from bimnav.app.preview import write_preview
 from bimnav.building import Building
-from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.grid.frame import RESOLUTION_M
 from bimnav.navigation import Site
 

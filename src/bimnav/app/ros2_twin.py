@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 from bimnav.app.twin import simulated_robot, start_name, start_place, storey_of
 from bimnav.building import Building
-from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.navigation import Site
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from bimnav.app.twin import TrialReport, Twin, digital_twin
 from bimnav.building import Building
-from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import NoRouteError
 from bimnav.navigation import Localization, MissionRuntime, MissionState, Mode, Site, SiteStore
 from bimnav.navigation.deviation_finder import DeviationConfig

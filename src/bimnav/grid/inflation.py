@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from bimnav.building.robot import JACKAL
+from bimnav.building.robot_spec import JACKAL
 from bimnav.grid.occupancy import OccupancyGrid
 
 INSCRIBED_RADIUS_M = JACKAL.inscribed_radius_m  # the default robot's; callers pass their robot's

@@ -24,7 +24,7 @@ from scipy import ndimage
 from shapely.geometry import Polygon
 
 from bimnav.building import Building, Door
-from bimnav.building.robot import JACKAL
+from bimnav.building.robot_spec import JACKAL
 from bimnav.errors import GridError
 from bimnav.geometry.polygons import Footprint, union_footprints
 from bimnav.grid.cache import PerObject

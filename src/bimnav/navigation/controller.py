@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.geometry import Pose2D
 from bimnav.navigation import _kernels
 

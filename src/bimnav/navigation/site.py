@@ -18,7 +18,7 @@ import numpy as np
 from shapely import wkt
 
 from bimnav.building import Building, Door, Space, VerticalConnection
-from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import WeightError
 from bimnav.grid import OccupancyGrid, build_occupancy_grid, rasterize
 from bimnav.grid.frame import RESOLUTION_M

@@ -18,7 +18,7 @@ from typing import Protocol
 import numpy as np
 
 from bimnav.building import Building
-from bimnav.building.robot import RobotSpec
+from bimnav.building.robot_spec import RobotSpec
 from bimnav.errors import GridError
 from bimnav.geometry import Pose2D
 from bimnav.grid import OccupancyGrid

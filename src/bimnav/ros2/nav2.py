@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import ImuReading, LaserScan, ObstacleView, Odometry, UwbRange
 from bimnav.grid import OccupancyGrid

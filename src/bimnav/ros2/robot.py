@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.geometry.messages import ImuReading, LaserScan, ObstacleView, Odometry, UwbRange
 from bimnav.ros2 import convert, msgs, qos

@@ -14,7 +14,7 @@ from bimnav.app.robots import Ros2Options, TwinBackend, robot_backend
 from bimnav.app.server.guard import Policy, check_token
 from bimnav.app.server.listener import Listener
 from bimnav.building import Building
-from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.navigation import Site, SiteStore
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from bimnav.building.robot import JACKAL, RobotSpec, load_robot_profile
+from bimnav.building.robot_spec import JACKAL, RobotSpec, load_robot_profile
 from bimnav.errors import BimnavError
 from bimnav.navigation import Site
 from small_buildings import two_rooms
