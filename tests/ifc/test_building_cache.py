@@ -28,11 +28,11 @@ def _entries(folder):
 @pytest.fixture
 def unread(monkeypatch):
     """From here on, a load that reads the file fails the test: it must come from the cache."""
-    def read(self):
-        pytest.fail(f"{self.path} was read again")
+    def read(context):
+        pytest.fail(f"{context.path} was read again")
 
     def start():
-        monkeypatch.setattr(reader._Reader, "read", read)
+        monkeypatch.setattr(reader, "read_model", read)
     return start
 
 

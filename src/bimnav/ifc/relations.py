@@ -98,3 +98,9 @@ def space_boundary_links(ifc_file: ifcopenshell.file) -> dict[int, set[str]]:
             continue
         links.setdefault(element.id(), set()).add(space.GlobalId)
     return links
+
+
+def parts_of(element: ifcopenshell.entity_instance) -> list[ifcopenshell.entity_instance]:
+    """The element's parts, nested, in the file's order (IfcOpenShell gives a set: its order changes
+    from one run to the next, and with it the order of the building's walls)."""
+    return sorted(ifcopenshell.util.element.get_decomposition(element), key=lambda part: part.id())
