@@ -14,7 +14,8 @@ An edited model, other options or another bimnav read the file afresh. The cache
 ``$BIMNAV_CACHE_DIR``, else ``$XDG_CACHE_HOME/bimnav``, else ``~/.cache/bimnav``; ``BIMNAV_CACHE_DIR=off``
 turns it off. The most recently used :data:`KEEP` buildings are kept, up to :data:`KEEP_BYTES` on
 disk. An entry that cannot be read (cut short, from another Python) is read afresh and written again,
-and a cache that cannot be written to is passed by: the cache never fails a load.
+the building read saying so in its warnings, and a cache that cannot be written to is passed by: the
+cache never fails a load.
 """
 
 from __future__ import annotations
@@ -66,15 +67,20 @@ def entry(path: Path, options: tuple) -> Path | None:
     return folder / "buildings" / f"{digest.hexdigest()}.building"
 
 
-def load(entry: Path, path: Path) -> Building | None:
+def load(entry: Path, path: Path, notes: list[str] | None = None) -> Building | None:
     """The building kept at ``entry`` (see :func:`entry`) as read from ``path`` (its source, and its name
-    where the model gives none: the file's); None when none is kept, or it cannot be read."""
+    where the model gives none: the file's); None when none is kept, or it cannot be read: then a line
+    saying what is wrong with it is added to ``notes``."""
     try:
         with entry.open("rb") as stream:
             kept = pickle.load(stream)
-    except Exception:  # none kept, cut short, written by another Python or bimnav: read afresh
+    except FileNotFoundError:  # none kept
+        return None
+    except Exception as exc:  # cut short, written by another Python: read afresh
+        _unreadable(notes, entry, f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__)
         return None
     if not (isinstance(kept, tuple) and len(kept) == 2 and isinstance(kept[0], Building)):
+        _unreadable(notes, entry, "it holds no building")
         return None
     building, named_by_file = kept
     try:
@@ -82,6 +88,12 @@ def load(entry: Path, path: Path) -> Building | None:
     except OSError:
         pass
     return replace(building, source=str(path), name=path.stem if named_by_file else building.name)
+
+
+def _unreadable(notes: list[str] | None, entry: Path, reason: str) -> None:
+    if notes is not None:
+        notes.append(f"the copy of this model in bimnav's cache cannot be read ({entry}: {reason}); "
+                     "the model was read afresh")
 
 
 def store(entry: Path, building: Building, *, named_by_file: bool = False) -> None:

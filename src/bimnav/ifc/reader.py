@@ -49,14 +49,15 @@ def load_building(
     content, the options and bimnav's code decide) unless ``cache`` is False.
     """
     entry = building_cache.entry(Path(path), (use_space_boundaries, derive_rooms)) if cache else None
-    if entry is not None and (kept := building_cache.load(entry, Path(path))) is not None:
+    unreadable: list[str] = []
+    if entry is not None and (kept := building_cache.load(entry, Path(path), unreadable)) is not None:
         return kept
     context = ReadContext(open_ifc(path), Path(path), use_space_boundaries=use_space_boundaries,
                           derive_rooms=derive_rooms, progress=progress)
     building, named_by_file = read_model(context)
     if entry is not None:
         building_cache.store(entry, building, named_by_file=named_by_file)
-    return building
+    return replace(building, warnings=(*unreadable, *building.warnings)) if unreadable else building
 
 
 @dataclass(frozen=True)

@@ -1,11 +1,13 @@
-"""The building cache (bimnav.ifc.cache): a model read again is the building a fresh read gives, an
-edited model is read afresh, the same model saved again is not, and a broken or unwritable cache never
-fails a load."""
+"""The building cache (bimnav.ifc.cache): a model read again is the building a fresh read gives, the same
+bytes under another name, path or link open from it, an edited model is read afresh, the same model saved
+again is not, and a broken or unwritable cache never fails a load (a broken entry is said)."""
 
 from __future__ import annotations
 
+import pickle
 import re
 import shutil
+from dataclasses import replace
 
 import pytest
 
@@ -69,14 +71,31 @@ def test_an_edited_model_is_read_afresh_and_one_saved_again_is_not(cache_dir, tm
     assert load_building(path) == original
 
 
-def test_a_broken_entry_is_read_afresh_and_written_again(cache_dir, tmp_path):
+def test_a_broken_entry_is_read_afresh_said_and_written_again(cache_dir, tmp_path):
     path = write_demo_building(tmp_path / "demo.ifc")
     building = load_building(path)
     (entry,) = _entries(cache_dir)
-    for garbage in (b"", b"not a pickle", entry.read_bytes()[:100]):
+    good = entry.read_bytes()
+    for garbage, reason in ((b"", "EOFError"), (b"not a pickle", "UnpicklingError"), (good[:100], "Error"),
+                            (pickle.dumps({"a": "dict"}), "it holds no building")):
         entry.write_bytes(garbage)
-        assert load_building(path) == building
+        rebuilt = load_building(path)
+        said, *rest = rebuilt.warnings
+        assert "cache cannot be read" in said and entry.name in said and reason in said, said
+        assert replace(rebuilt, warnings=tuple(rest)) == building
         assert entry.read_bytes() not in (b"", b"not a pickle") and len(entry.read_bytes()) > 1000
+        assert load_building(path) == building  # kept again: opened as it was, with nothing to say
+
+
+def test_an_entry_that_is_no_file_is_passed_by_and_said(cache_dir, tmp_path):
+    path = write_demo_building(tmp_path / "demo.ifc")
+    building = load_building(path)
+    (entry,) = _entries(cache_dir)
+    entry.unlink()
+    entry.mkdir()  # something in the way of the entry: it can be neither read nor written
+    (kept_out, *_), again = load_building(path).warnings, load_building(path)
+    assert "cache cannot be read" in kept_out and "IsADirectoryError" in kept_out
+    assert replace(again, warnings=again.warnings[1:]) == building and entry.is_dir()
 
 
 def test_a_cache_that_cannot_be_written_or_is_off_is_passed_by(tmp_path, monkeypatch):
