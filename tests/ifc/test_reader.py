@@ -1,13 +1,23 @@
-"""bimnav reads the public models in ../shared/ifc, checked against their catalog and their plans."""
+"""bimnav reads the public models in ../shared/ifc, checked against an IfcOpenShell query of the same
+file, their catalog and their plans; what a model lacks is said, and a broken file is one clear error."""
 
 from __future__ import annotations
 
 import json
 
+import ifcopenshell
+import ifcopenshell.api.aggregate
+import ifcopenshell.api.context
+import ifcopenshell.api.project
+import ifcopenshell.api.root
+import ifcopenshell.api.spatial
+import ifcopenshell.api.unit
 import pytest
 
 from bimnav.building import LinkSource
-from conftest import IFC_DIR, bimnav_cli, catalog_rows, leading_int, shared_ifc
+from bimnav.errors import IfcFileError
+from bimnav.ifc import load_building
+from conftest import IFC_DIR, bimnav_cli, bimnav_process, catalog_rows, leading_int, shared_ifc
 
 CATALOG = catalog_rows()
 ALL_FILES = sorted(CATALOG)
@@ -97,3 +107,69 @@ def test_door_operation_comes_from_the_type_when_the_door_has_none(load_real):
     operations = {d.operation for d in load_real("Office_A_20110811.ifc").doors}
     assert "NOTDEFINED" not in operations and operations
     assert IFC_DIR.exists()
+
+
+def _parts(element):
+    """Every part aggregated under ``element``, walking IfcRelAggregates by hand."""
+    out = []
+    for rel in element.IsDecomposedBy or ():
+        for part in rel.RelatedObjects:
+            out += [part, *_parts(part)]
+    return out
+
+
+@pytest.mark.parametrize("name", ALL_FILES)
+def test_the_building_holds_each_storey_space_door_and_wall_the_model_has(load_real, name):
+    """The oracle: IfcOpenShell's own query of the file; a wall is an IfcWall or a panel or mullion of a
+    curtain wall, a space an IfcSpace, each with a representation."""
+    model = ifcopenshell.open(str(shared_ifc(name)))
+    building = load_real(name)
+    drawn = [e for e in model.by_type("IfcSpace") if e.Representation is not None]
+    parts = [p for c in model.by_type("IfcCurtainWall") for p in _parts(c) if p.is_a("IfcPlate") or p.is_a("IfcMember")]
+    walls = [e for e in [*model.by_type("IfcWall"), *parts] if e.Representation is not None]
+    assert {s.id for s in building.storeys} == {e.GlobalId for e in model.by_type("IfcBuildingStorey")}
+    assert {s.id for s in building.spaces if not s.derived} == {e.GlobalId for e in drawn}
+    assert {d.id for d in building.doors} == {e.GlobalId for e in model.by_type("IfcDoor")}
+    assert sorted(w.id for w in building.walls) == sorted(e.GlobalId for e in walls)
+    assert len(building.storeys) == leading_int(CATALOG[name]["Storeys"])
+    elevations = [s.elevation_m for s in building.storeys]
+    assert elevations == sorted(elevations)
+
+
+def _incomplete_model(path):
+    """A model with a storey, a space with no geometry and a door in no wall."""
+    f = ifcopenshell.api.project.create_file(version="IFC4")
+    project = ifcopenshell.api.root.create_entity(f, ifc_class="IfcProject", name="incomplete")
+    ifcopenshell.api.unit.assign_unit(f, units=[ifcopenshell.api.unit.add_si_unit(f, unit_type="LENGTHUNIT")])
+    ifcopenshell.api.context.add_context(f, context_type="Model")
+    storey = ifcopenshell.api.root.create_entity(f, ifc_class="IfcBuildingStorey", name="L0")
+    ifcopenshell.api.aggregate.assign_object(f, products=[storey], relating_object=project)
+    space = ifcopenshell.api.root.create_entity(f, ifc_class="IfcSpace", name="Ghost room")
+    ifcopenshell.api.aggregate.assign_object(f, products=[space], relating_object=storey)
+    door = ifcopenshell.api.root.create_entity(f, ifc_class="IfcDoor", name="Lonely door")
+    ifcopenshell.api.spatial.assign_container(f, products=[door], relating_structure=storey)
+    f.write(str(path))
+    return path
+
+
+def test_what_a_model_lacks_is_a_warning_naming_the_elements(tmp_path):
+    building = load_building(_incomplete_model(tmp_path / "incomplete.ifc"))
+    text = "\n".join(building.warnings)
+    assert "spaces without geometry" in text and "Ghost room" in text
+    assert "no host wall" in text and "Lonely door" in text
+    assert len(building.doors) == 1 and building.spaces == ()
+    out = bimnav_process("inspect", tmp_path / "incomplete.ifc", "--json", timeout=120)
+    assert out.returncode == 0 and "Ghost room" in out.stdout
+
+
+def test_a_broken_file_is_one_error_naming_it_and_nothing_is_kept(tmp_path, monkeypatch):
+    monkeypatch.setenv("BIMNAV_CACHE_DIR", str(tmp_path / "cache"))
+    data = shared_ifc("3rooms_Heater_AirTerminal_Table_with_SB.ifc").read_bytes()
+    path = tmp_path / "broken.ifc"
+    middle = data.index(b"\n", len(data) // 2) + 1
+    path.write_bytes(data[:middle] + b"#77=IFCWALL('x',$,#@@@,(((;\n" + data[middle:])
+    with pytest.raises(IfcFileError) as caught:
+        load_building(path)
+    message = str(caught.value)
+    assert "\n" not in message and message.startswith(f"{path}: ") and "corrupted" in message
+    assert not list((tmp_path / "cache").rglob("*.building"))

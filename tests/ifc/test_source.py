@@ -1,27 +1,96 @@
-"""Mutated real IFC files (issue #19): whatever is done to a file, bimnav reads a Building or says in
-one line what is wrong with the file (IfcFileError, exit status 2), never a traceback.
+"""Opening IFC files (bimnav.ifc.source): each way a file can be unreadable gets one clear line naming
+it (IfcFileError, exit status 2), never a traceback.
 
-The mutations are Hypothesis's: cuts (with and without the trailer put back), byte flips, deleted
-entities, references to entities that are not there, absurd length units, spaces of no area or
-crossing themselves, doors taken out of their walls.
+Broken files by kind (missing, a folder, empty, text, ZIP, truncated, corrupted, an old schema), then
+mutated real files: whatever is done to a file, bimnav reads a Building or says in one line what is
+wrong with it. The mutations are Hypothesis's: cuts (with and without the trailer put back), byte
+flips, deleted entities, references to entities that are not there, absurd length units, spaces of no
+area or crossing themselves, doors taken out of their walls.
 """
 
 from __future__ import annotations
 
 import re
 
+import ifcopenshell
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from bimnav.errors import BimnavError
-from bimnav.ifc import load_building
+from bimnav.errors import BimnavError, IfcFileError, UnsupportedSchemaError
+from bimnav.ifc import load_building, open_ifc
 from conftest import bimnav_process, shared_ifc
 
 SOURCES = ("3rooms_Heater_AirTerminal_Table_with_SB.ifc", "ExampleHOM.ifc")
 TRAILER = b"ENDSEC;\nEND-ISO-10303-21;\n"
 FUZZ = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture],
                 derandomize=True)
+
+
+def _inspect(path):
+    return bimnav_process("inspect", path, "--json", timeout=120)
+
+
+def _broken_files(tmp_path):
+    original = shared_ifc("duplex.ifc").read_bytes()
+    half = original.index(b"\n", len(original) // 2) + 1  # corrupt whole lines in the middle
+    files = {
+        "missing": (tmp_path / "nope.ifc", "no such file"),
+        "directory": (tmp_path, "not a file"),
+        "empty": (tmp_path / "empty.ifc", "empty"),
+        "text": (tmp_path / "notes.ifc", "not an IFC file"),
+        "zip": (tmp_path / "model.ifc", "ZIP"),
+        "truncated": (tmp_path / "truncated.ifc", "truncated"),
+        "corrupted": (tmp_path / "corrupted.ifc", "corrupted"),
+        "old schema": (tmp_path / "old.ifc", "IFC2X_FINAL is not supported"),
+    }
+    files["empty"][0].write_bytes(b"")
+    files["text"][0].write_text("Meeting notes, not a model\n")
+    files["zip"][0].write_bytes(b"PK\x03\x04" + b"\x00" * 100)
+    files["truncated"][0].write_bytes(original[:half])
+    garbage = b"#99999=IFCWALL('x',$,#@@@@,(((;\n" + b"\x00\xff" * 50
+    files["corrupted"][0].write_bytes(original[:half] + garbage + original[half:])
+    files["old schema"][0].write_bytes(original.replace(b"FILE_SCHEMA(('IFC2X3'))", b"FILE_SCHEMA(('IFC2X_FINAL'))"))
+    return files
+
+
+def test_each_broken_file_gets_one_clear_line_and_exit_status_2(tmp_path, capsys):
+    """Each file through the command line's ``main`` (what ``bimnav`` runs), and one as a process of its
+    own: its exit status and its stderr as a shell sees them."""
+    from bimnav.app.cli import main
+
+    files = _broken_files(tmp_path)
+    for kind, (path, expected) in files.items():
+        status = main(["inspect", str(path), "--json"])
+        out = capsys.readouterr()
+        assert status == 2, kind
+        lines = out.err.strip().splitlines()
+        assert len(lines) == 1, (kind, out.err)
+        assert expected in lines[0] and str(path.name) in lines[0], (kind, lines[0])
+        assert "Traceback" not in out.err and out.out == ""
+    path, expected = files["corrupted"]
+    process = _inspect(path)
+    (line,) = process.stderr.strip().splitlines()
+    assert process.returncode == 2 and process.stdout == "" and expected in line and path.name in line
+
+
+def test_the_library_raises_named_errors(tmp_path):
+    files = _broken_files(tmp_path)
+    with pytest.raises(UnsupportedSchemaError):
+        load_building(files["old schema"][0])
+    with pytest.raises(IfcFileError, match="truncated"):
+        load_building(files["truncated"][0])
+    for kind, (path, expected) in files.items():
+        with pytest.raises(IfcFileError) as caught:
+            open_ifc(path)
+        assert expected in str(caught.value) and str(caught.value).startswith(f"{path}: "), kind
+
+
+def test_a_sound_file_opens_as_ifcopenshell_opens_it():
+    path = shared_ifc("ExampleHOM.ifc")
+    opened, plain = open_ifc(path), ifcopenshell.open(str(path))
+    assert opened.schema == plain.schema == "IFC4"
+    assert [e.GlobalId for e in opened.by_type("IfcRoot")] == [e.GlobalId for e in plain.by_type("IfcRoot")]
 
 
 def _lines(name: str) -> list[bytes]:
