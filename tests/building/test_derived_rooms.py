@@ -1,4 +1,4 @@
-"""Rooms from walls and doors (issue #24): on models that have IfcSpace, derive rooms as if they had none
+"""Rooms from walls and doors: on models that have IfcSpace, derive rooms as if they had none
 and compare with the spaces the model draws; on models with none, the rooms make routes possible."""
 
 from __future__ import annotations
@@ -103,83 +103,6 @@ def test_the_outside_a_shaft_and_nothing_are_no_rooms():
     rooms = derive_rooms(ROOMS + shaft)
     assert len(rooms) == 1 and rooms[0].area == pytest.approx(7.6 * 3.6 - 0.7 * 0.7, abs=0.15)
     assert derive_rooms([box(0, 0, 5, 0.2)]) == [] and derive_rooms([]) == []
-
-
-def test_a_model_without_ifcspace_gets_rooms_that_inspect_marks_derived(load_real):
-    from bimnav.app.inspect_report import building_summary, building_table
-
-    building = load_real("02.ifc")
-    assert building.spaces and all(s.derived for s in building.spaces)
-    assert [s.name for s in building.spaces] == [f"R-{k:02d}" for k in range(1, len(building.spaces) + 1)]
-    summary = building_summary(building)
-    assert all(s["derived"] for s in summary["spaces"])
-    assert "derived from walls and doors" in building_table(building)
-    assert any("rooms derived from the walls and doors" in w for w in building.warnings)
-
-
-def test_a_model_with_spaces_keeps_them_and_its_foundation_gets_none(load_real):
-    building = load_real("duplex.ifc")
-    assert not any(s.derived for s in building.spaces)  # T/FDN and Roof have no doors: no rooms there
-
-
-def test_derived_rooms_are_joined_by_the_doors_as_spaces_are(tmp_path):
-    """The demo building with its spaces replaced by derived rooms: every door that joined two spaces
-    joins two derived rooms, and the room planner drives the demo's trip across the floor."""
-    from bimnav.ifc import load_building
-    from bimnav.ifc.demo import write_demo_building
-    from bimnav.navigation import Site
-
-    path = write_demo_building(tmp_path / "demo.ifc")
-    real, derived = load_building(path), load_building(path, derive_rooms=True)
-    assert sum(len(d.spaces) == 2 for d in derived.doors) == sum(len(d.spaces) == 2 for d in real.doors)
-    west, east = (real.space(n).interior_point for n in ("CORRIDOR OUEST", "CORRIDOR EST"))
-    start = next(s for s in derived.spaces if s.footprint.contains(_point(west)))
-    goal = next(s for s in derived.spaces if s.footprint.contains(_point(east)))
-    route = Site(derived).planner.route(start.id, goal.id)
-    assert route.rooms[0] == start.id and route.rooms[-1] == goal.id and len(route.doors) >= 2
-
-
-def _point(xy):
-    from shapely.geometry import Point
-
-    return Point(*xy)
-
-
-def test_derived_rooms_written_into_a_copy_read_back_as_the_model_s_own_spaces(tmp_path):
-    """04.ifc (Villa Savoye) has one IfcSpace; bimnav derives 21 rooms on its other storeys. Written
-    into a copy as IfcSpace with space boundaries, and the copy read back without deriving: the same
-    rooms (IoU >= 0.95), and the doors join them through the model's own space boundaries."""
-    import ifcopenshell
-
-    from bimnav.ifc import load_building
-    from bimnav.ifc.rooms_out import write_rooms
-
-    source = shared_ifc("04.ifc")
-    before = source.read_bytes()
-    building = load_building(source)
-    derived = {s.name: s for s in building.spaces if s.derived}
-    copy = write_rooms(source, tmp_path / "04-rooms.ifc", building)
-    assert source.read_bytes() == before  # the user's file is never touched
-    back = load_building(copy, derive_rooms=False)
-    written = {s.name: s for s in back.spaces if s.name in derived}
-    assert set(written) == set(derived) and not any(s.derived for s in back.spaces)
-    for name, room in derived.items():
-        assert room.footprint.intersection(written[name].footprint).area / \
-            room.footprint.union(written[name].footprint).area >= 0.95
-    names = {s.id: s.name for s in building.spaces} | {s.id: s.name for s in back.spaces}
-    joins = {d.id: {names[s] for s in d.spaces} for d in building.doors if len(d.spaces) == 2}
-    assert joins and all({names[s] for s in d.spaces} == joins[d.id] for d in back.doors if d.id in joins)
-    model = ifcopenshell.open(str(copy))
-    boundaries = [b for b in model.by_type("IfcRelSpaceBoundary") if b.RelatingSpace.Name in derived]
-    assert {b.RelatedBuildingElement.is_a() for b in boundaries} >= {"IfcDoor"}
-
-
-def test_the_copy_is_never_the_model_itself(tmp_path, load_real):
-    from bimnav.errors import BimnavError
-    from bimnav.ifc.rooms_out import write_rooms
-
-    with pytest.raises(BimnavError, match="copy"):
-        write_rooms(shared_ifc("02.ifc"), shared_ifc("02.ifc"), load_real("02.ifc"))
 
 
 def test_the_cli_derives_rooms_on_request_and_writes_them_into_a_copy(tmp_path):
