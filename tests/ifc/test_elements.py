@@ -33,7 +33,8 @@ def test_each_wall_of_the_layout_is_its_centre_line_as_thick_as_it_is_and_of_its
         expected = box(min(x0, x1) - across[0], min(y0, y1) - across[1], max(x0, x1) + across[0], max(y0, y1) + across[1])
         assert wall.footprint.symmetric_difference(expected).area < 1e-6, planned.name
         assert (wall.z_min_m, wall.z_max_m) == pytest.approx((0.0, layout.WALL_HEIGHT_M))
-        assert wall.materials == tuple(dict.fromkeys(layout.MATERIALS[planned.material])) and wall.is_glass == (planned.material == "glass")
+        assert wall.materials == tuple(dict.fromkeys(layout.MATERIALS[planned.material]))  # each once
+        assert wall.is_glass == (planned.material == "glass")
         assert wall.kind is WallKind.WALL
 
 

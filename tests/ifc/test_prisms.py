@@ -1,0 +1,79 @@
+"""The geometry pass (bimnav.ifc.prisms): a prism for every product, its plan and heights those of
+IfcOpenShell's own mesh of it in world coordinates; doors keep their meshes and get no prism."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import ifcopenshell
+import ifcopenshell.geom
+import numpy as np
+import pytest
+from shapely.geometry import box
+
+from bimnav.ifc.context import ReadContext
+from bimnav.ifc.prisms import read_prisms
+from bimnav.ifc.shapes import extruded_prism
+from conftest import shared_ifc
+
+
+def _world_boxes(model, products):
+    """STEP id → (x_min, y_min, z_min, x_max, y_max, z_max) of IfcOpenShell's mesh, in metres."""
+    settings = ifcopenshell.geom.settings()
+    settings.set("use-world-coords", True)
+    settings.set("disable-opening-subtractions", True)
+    out = {}
+    iterator = ifcopenshell.geom.iterator(settings, model, 1, include=products)
+    if iterator.initialize():
+        while True:
+            shape = iterator.get()
+            xyz = np.asarray(shape.geometry.verts).reshape(-1, 3)
+            out[shape.id] = (*xyz.min(axis=0), *xyz.max(axis=0))
+            if not iterator.next():
+                break
+    return out
+
+
+@pytest.mark.parametrize("name", ["3rooms_Heater_AirTerminal_Table_with_SB.ifc", "ExampleHOM.ifc"])
+def test_each_product_s_prism_spans_what_ifcopenshell_meshes_of_it(name):
+    path = shared_ifc(name)
+    context = ReadContext(ifcopenshell.open(str(path)), Path(path), use_space_boundaries=True, derive_rooms=None,
+                          progress=False)
+    f = context.file
+    doors, windows = f.by_type("IfcDoor"), f.by_type("IfcWindow")
+    products = [*f.by_type("IfcSpace"), *f.by_type("IfcWall"), *windows, *doors]
+    done = []
+    read_prisms(context, products, doors=doors, windows=windows, on_shape=lambda: done.append(1))
+    assert len(done) == len(products)  # the progress bar sees every product once
+    assert not any(d.id() in context.prisms for d in doors) and all(d.id() in context.meshes for d in doors)
+    reference = _world_boxes(f, [p for p in products if p not in doors])
+    compared = 0
+    for product in products:
+        if product in doors or product.id() not in reference:
+            continue
+        x0, y0, z0, x1, y1, z1 = reference[product.id()]
+        prism = context.prisms[product.id()]
+        bounds = prism.footprint.bounds
+        assert bounds == pytest.approx((x0, y0, x1, y1), abs=0.02), product
+        assert (prism.z_min_m, prism.z_max_m) == pytest.approx((z0, z1), abs=0.02), product
+        compared += 1
+    assert compared >= len(products) - len(doors) - 1
+
+
+def test_a_window_with_no_extrusion_of_its_own_takes_the_plan_of_the_opening_it_fills():
+    """The duplex's two skylights are drawn as meshes; the plan of the box cut for each in the roof lies
+    within the skylight as IfcOpenShell meshes it, and covers most of it."""
+    path = shared_ifc("duplex.ifc")
+    context = ReadContext(ifcopenshell.open(str(path)), Path(path), use_space_boundaries=True, derive_rooms=None,
+                          progress=False)
+    windows = context.file.by_type("IfcWindow")
+    skylights = [w for w in windows if "Skylight" in (w.Name or "")]
+    read_prisms(context, windows, doors=[], windows=windows, on_shape=lambda: None)
+    reference = _world_boxes(context.file, skylights)
+    assert len(skylights) == 2
+    for window in skylights:
+        (fills,) = window.FillsVoids
+        assert context.prisms[window.id()] == extruded_prism(fills.RelatingOpeningElement, context.placements)
+        x0, y0, _, x1, y1, _ = reference[window.id()]
+        plan = context.prisms[window.id()].footprint
+        assert box(x0, y0, x1, y1).buffer(1e-3).contains(plan) and plan.area >= 0.7 * (x1 - x0) * (y1 - y0)
