@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from bimnav.building.robot import JACKAL, PROFILES
+from bimnav.building.robot_spec import JACKAL, PROFILES
 from bimnav.cli._context import load, print_json, robot, site
 
 

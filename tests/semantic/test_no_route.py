@@ -4,7 +4,7 @@ narrow, a door closed, a storey reached only by stairs the robot cannot climb, o
 from __future__ import annotations
 
 from bimnav.building import Building
-from bimnav.building.robot import RobotSpec
+from bimnav.building.robot_spec import RobotSpec
 from bimnav.semantic import SiteConditions, build_semantic_map
 from bimnav.semantic.no_route import shut, why_no_route
 from small_buildings import two_floors, two_rooms

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import reference_semantic_map
 
-from bimnav.building.robot import JACKAL, LEGGED
+from bimnav.building.robot_spec import JACKAL, LEGGED
 from bimnav.semantic import build_semantic_map
 from bimnav.semantic.passage_table import Passages, arrays_of
 from bimnav.semantic.semantic_map import _interior_points

@@ -39,7 +39,7 @@ def site(building, args: argparse.Namespace, state: Path | None = None):
 
 def robot(args: argparse.Namespace):
     """The command's robot: its --robot-profile, else the Jackal."""
-    from bimnav.building.robot import JACKAL, load_robot_profile
+    from bimnav.building.robot_spec import JACKAL, load_robot_profile
 
     profile = getattr(args, "robot_profile", None)
     return JACKAL if profile is None else load_robot_profile(profile)

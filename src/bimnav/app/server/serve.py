@@ -14,7 +14,7 @@ from bimnav.app.server.guard import Policy, check_token
 from bimnav.app.server.listener import Listener
 from bimnav.app.services.robots import Ros2Options, TwinBackend, robot_backend
 from bimnav.building import Building
-from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.navigation import Site, SiteStore
 
