@@ -1,0 +1,168 @@
+"""Compiled inner loops of survey planning (numba): the lidar's beams from candidate poses, and Dijkstra
+on a cost grid towards a set of targets.
+
+Kept apart so that the validating Python API in ``viewpoints.py`` and ``costs.py`` stays free of
+numba's restrictions. Costs are float64 arrays; ``inf`` marks a blocked cell.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+SQRT2 = math.sqrt(2.0)
+
+
+@njit(cache=True)
+def beams_visibility(blocked, local, row0, col0, cand_rows, cand_cols, angles, max_cells):
+    """Which of a room's cells the beams from each candidate cross: a K×N boolean array.
+
+    ``local`` is the room's bounding box (its corner at ``(row0, col0)`` of ``blocked``) holding each
+    cell's index among the room's N free cells, -1 elsewhere. A beam leaves the centre of its candidate's
+    cell along its angle and visits every cell its line passes through (Amanatides & Woo 1987), up to
+    ``max_cells`` cell lengths, stopping at the first blocked cell; it stops too where it leaves the box,
+    as a straight line never comes back into a rectangle it has left.
+    """
+    rows, cols = local.shape
+    n = 0
+    for r in range(rows):
+        for c in range(cols):
+            if local[r, c] >= 0:
+                n += 1
+    out = np.zeros((cand_rows.shape[0], n), np.bool_)
+    for k in range(cand_rows.shape[0]):
+        for i in range(angles.shape[0]):
+            _cast(blocked, local, row0, col0, cand_rows[k], cand_cols[k], angles[i], max_cells, out[k])
+    return out
+
+
+@njit(cache=True, inline="always")
+def _cast(blocked, local, row0, col0, r, c, angle, max_cells, seen):
+    dx, dy = math.cos(angle), math.sin(angle)
+    step_c = 1 if dx > 0 else -1
+    step_r = 1 if dy > 0 else -1
+    # distance along the beam (in cell lengths) to the next column / row boundary, and between them
+    t_c = 0.5 / abs(dx) if dx != 0 else np.inf
+    t_r = 0.5 / abs(dy) if dy != 0 else np.inf
+    d_c = 1.0 / abs(dx) if dx != 0 else np.inf
+    d_r = 1.0 / abs(dy) if dy != 0 else np.inf
+    rows, cols = local.shape
+    t = 0.0
+    while t <= max_cells:
+        lr, lc = r - row0, c - col0
+        if lr < 0 or lc < 0 or lr >= rows or lc >= cols or blocked[r, c]:
+            return
+        index = local[lr, lc]
+        if index >= 0:
+            seen[index] = True
+        if t_c < t_r:
+            t = t_c
+            t_c += d_c
+            c += step_c
+        else:
+            t = t_r
+            t_r += d_r
+            r += step_r
+
+
+@njit(cache=True)
+def dijkstra_to_targets(cost, source, targets, scale):
+    """Least costs from flat cell ``source`` to each flat cell of ``targets`` (inf where unreachable).
+
+    A move costs its length (1, or √2 diagonally) times the cost of the cell entered, times ``scale``;
+    a diagonal move needs both cells it passes between to be free, as :func:`bimnav.grid.astar`'s. The
+    search ends once every target is settled. The heap is an indexed binary heap with decrease-key, so
+    that each cell sits in it once.
+    """
+    rows, cols = cost.shape
+    n = rows * cols
+    dist = np.full(n, np.inf)
+    where = np.full(n, -1, np.int64)  # the cell's slot in the heap, -1: not in it
+    done = np.zeros(n, np.bool_)
+    is_target = np.zeros(n, np.bool_)
+    for t in targets:
+        is_target[t] = True
+    left = 0
+    for t in range(n):
+        if is_target[t]:
+            left += 1
+    heap = np.empty(n, np.int64)
+    size = 1
+    heap[0] = source
+    where[source] = 0
+    dist[source] = 0.0
+    drs = np.array([0, 0, 1, -1, 1, 1, -1, -1])
+    dcs = np.array([1, -1, 0, 0, 1, -1, 1, -1])
+    while size > 0 and left > 0:
+        u = heap[0]
+        size -= 1
+        where[u] = -1
+        if size > 0:
+            heap[0] = heap[size]
+            where[heap[0]] = 0
+            _sift_down(heap, where, dist, 0, size)
+        done[u] = True
+        if is_target[u]:
+            left -= 1
+        ur, uc = u // cols, u % cols
+        for k in range(8):
+            vr, vc = ur + drs[k], uc + dcs[k]
+            if vr < 0 or vr >= rows or vc < 0 or vc >= cols:
+                continue
+            cv = cost[vr, vc]
+            if cv == np.inf:
+                continue
+            v = vr * cols + vc
+            if done[v]:
+                continue
+            if k >= 4:
+                if cost[vr, uc] == np.inf or cost[ur, vc] == np.inf:
+                    continue
+                nd = dist[u] + SQRT2 * cv * scale
+            else:
+                nd = dist[u] + cv * scale
+            if nd < dist[v]:
+                dist[v] = nd
+                if where[v] < 0:
+                    heap[size] = v
+                    where[v] = size
+                    size += 1
+                _sift_up(heap, where, dist, where[v])
+    out = np.empty(targets.shape[0])
+    for i in range(targets.shape[0]):
+        out[i] = dist[targets[i]]
+    return out
+
+
+@njit(cache=True, inline="always")
+def _sift_up(heap, where, dist, i):
+    v = heap[i]
+    while i > 0:
+        p = (i - 1) >> 1
+        if dist[heap[p]] <= dist[v]:
+            break
+        heap[i] = heap[p]
+        where[heap[i]] = i
+        i = p
+    heap[i] = v
+    where[v] = i
+
+
+@njit(cache=True, inline="always")
+def _sift_down(heap, where, dist, i, size):
+    v = heap[i]
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        if child + 1 < size and dist[heap[child + 1]] < dist[heap[child]]:
+            child += 1
+        if dist[heap[child]] >= dist[v]:
+            break
+        heap[i] = heap[child]
+        where[heap[i]] = i
+        i = child
+    heap[i] = v
+    where[v] = i
