@@ -1,0 +1,25 @@
+"""Whole-floor survey planning: the poses from which the lidar sees each room's floor, the travel costs
+between them, and the order to drive them in (see docs/survey-planning.md)."""
+
+from bimnav.survey.costs import TravelGrid, travel_costs, travel_grid, unreachable_from
+from bimnav.survey.plan import SurveyOptions, SurveyPlan, SurveyStop, plan_survey
+from bimnav.survey.tour import Tour, solve_tour, tour_cost
+from bimnav.survey.viewpoints import RoomViewpoints, ViewpointOptions, greedy_cover, plan_viewpoints
+
+__all__ = [
+    "RoomViewpoints",
+    "SurveyOptions",
+    "SurveyPlan",
+    "SurveyStop",
+    "Tour",
+    "TravelGrid",
+    "ViewpointOptions",
+    "greedy_cover",
+    "plan_survey",
+    "plan_viewpoints",
+    "solve_tour",
+    "tour_cost",
+    "travel_costs",
+    "travel_grid",
+    "unreachable_from",
+]

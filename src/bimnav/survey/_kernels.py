@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 SQRT2 = math.sqrt(2.0)
 
@@ -67,102 +67,98 @@ def _cast(blocked, local, row0, col0, r, c, angle, max_cells, seen):
             r += step_r
 
 
+@njit(cache=True, parallel=True)
+def dijkstra_matrix(cost, cells, scale):
+    """``[a, b]``: the least cost from flat cell ``cells[a]`` to ``cells[b]`` (:func:`dijkstra_to_targets`
+    from each, the searches spread over the cores)."""
+    n = cells.shape[0]
+    out = np.full((n, n), np.inf)
+    for a in prange(n):
+        out[a] = dijkstra_to_targets(cost, cells[a], cells, scale)
+    return out
+
+
 @njit(cache=True)
 def dijkstra_to_targets(cost, source, targets, scale):
     """Least costs from flat cell ``source`` to each flat cell of ``targets`` (inf where unreachable).
 
     A move costs its length (1, or √2 diagonally) times the cost of the cell entered, times ``scale``;
     a diagonal move needs both cells it passes between to be free, as :func:`bimnav.grid.astar`'s. The
-    search ends once every target is settled. The heap is an indexed binary heap with decrease-key, so
-    that each cell sits in it once.
+    search ends once every target is settled.
+
+    The queue is a ring of buckets as wide as the cheapest move (Dial 1969; Dinitz 1978): every cell in
+    the lowest bucket is final whatever the order it is taken in, since a move out of it lands in a later
+    bucket. No heap, so no log factor; a cell whose cost drops is filed again and its old entry skipped.
     """
     rows, cols = cost.shape
     n = rows * cols
+    lowest, highest = np.inf, 0.0
+    for r in range(rows):
+        for c in range(cols):
+            v = cost[r, c]
+            if v < np.inf:
+                lowest = min(lowest, v)
+                highest = max(highest, v)
+    out = np.full(targets.shape[0], np.inf)
+    if lowest == np.inf or cost.flat[source] == np.inf:
+        return out
+    width = lowest * scale
+    ring = int(math.ceil(highest * SQRT2 / lowest)) + 2
     dist = np.full(n, np.inf)
-    where = np.full(n, -1, np.int64)  # the cell's slot in the heap, -1: not in it
     done = np.zeros(n, np.bool_)
     is_target = np.zeros(n, np.bool_)
-    for t in targets:
-        is_target[t] = True
     left = 0
-    for t in range(n):
-        if is_target[t]:
+    for t in targets:
+        if not is_target[t]:
+            is_target[t] = True
             left += 1
-    heap = np.empty(n, np.int64)
-    size = 1
-    heap[0] = source
-    where[source] = 0
+    head = np.full(ring, -1, np.int64)
+    capacity = 9 * n + 1  # each settled cell files at most 8 entries, and the source one
+    entry_cell = np.empty(capacity, np.int64)
+    entry_next = np.empty(capacity, np.int64)
+    entry_cell[0], entry_next[0] = source, -1
+    head[0] = 0
+    used, live = 1, 1
     dist[source] = 0.0
     drs = np.array([0, 0, 1, -1, 1, 1, -1, -1])
     dcs = np.array([1, -1, 0, 0, 1, -1, 1, -1])
-    while size > 0 and left > 0:
-        u = heap[0]
-        size -= 1
-        where[u] = -1
-        if size > 0:
-            heap[0] = heap[size]
-            where[heap[0]] = 0
-            _sift_down(heap, where, dist, 0, size)
-        done[u] = True
-        if is_target[u]:
-            left -= 1
-        ur, uc = u // cols, u % cols
-        for k in range(8):
-            vr, vc = ur + drs[k], uc + dcs[k]
-            if vr < 0 or vr >= rows or vc < 0 or vc >= cols:
+    bucket = 0
+    while live > 0 and left > 0:
+        slot = bucket % ring
+        e = head[slot]
+        head[slot] = -1
+        while e >= 0:
+            u = entry_cell[e]
+            e = entry_next[e]
+            live -= 1
+            if done[u] or int(dist[u] / width) != bucket:
                 continue
-            cv = cost[vr, vc]
-            if cv == np.inf:
-                continue
-            v = vr * cols + vc
-            if done[v]:
-                continue
-            if k >= 4:
-                if cost[vr, uc] == np.inf or cost[ur, vc] == np.inf:
+            done[u] = True
+            if is_target[u]:
+                left -= 1
+            ur, uc = u // cols, u % cols
+            for k in range(8):
+                vr, vc = ur + drs[k], uc + dcs[k]
+                if vr < 0 or vr >= rows or vc < 0 or vc >= cols:
                     continue
-                nd = dist[u] + SQRT2 * cv * scale
-            else:
-                nd = dist[u] + cv * scale
-            if nd < dist[v]:
-                dist[v] = nd
-                if where[v] < 0:
-                    heap[size] = v
-                    where[v] = size
-                    size += 1
-                _sift_up(heap, where, dist, where[v])
-    out = np.empty(targets.shape[0])
+                cv = cost[vr, vc]
+                v = vr * cols + vc
+                if cv == np.inf or done[v]:
+                    continue
+                if k >= 4:
+                    if cost[vr, uc] == np.inf or cost[ur, vc] == np.inf:
+                        continue
+                    nd = dist[u] + SQRT2 * cv * scale
+                else:
+                    nd = dist[u] + cv * scale
+                if nd < dist[v]:
+                    dist[v] = nd
+                    b = int(nd / width) % ring
+                    entry_cell[used], entry_next[used] = v, head[b]
+                    head[b] = used
+                    used += 1
+                    live += 1
+        bucket += 1
     for i in range(targets.shape[0]):
         out[i] = dist[targets[i]]
     return out
-
-
-@njit(cache=True, inline="always")
-def _sift_up(heap, where, dist, i):
-    v = heap[i]
-    while i > 0:
-        p = (i - 1) >> 1
-        if dist[heap[p]] <= dist[v]:
-            break
-        heap[i] = heap[p]
-        where[heap[i]] = i
-        i = p
-    heap[i] = v
-    where[v] = i
-
-
-@njit(cache=True, inline="always")
-def _sift_down(heap, where, dist, i, size):
-    v = heap[i]
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        if child + 1 < size and dist[heap[child + 1]] < dist[heap[child]]:
-            child += 1
-        if dist[heap[child]] >= dist[v]:
-            break
-        heap[i] = heap[child]
-        where[heap[i]] = i
-        i = child
-    heap[i] = v
-    where[v] = i

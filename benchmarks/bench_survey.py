@@ -1,0 +1,150 @@
+"""Whole-floor survey planning: its time, and its tour against PyVRP's on the same poses and costs.
+
+1. Planning the whole survey (viewpoints for every room, the travel costs between them, the tour),
+   Office_A Level 1 and a synthetic 200-room floor. Goal: ≤ 1 s for the 200 rooms.
+2. The tour alone, on each floor's viewpoints and cost matrix, against PyVRP (a hybrid genetic search,
+   given `--peer-seconds`, 10 s by default, for the same open path from the start dock to the end dock).
+   Goal: our tour's cost within 3 % of PyVRP's.
+
+    python benchmarks/bench_survey.py [--repeat N] [--peer-seconds S]
+
+PyVRP is a peer of the benchmarks only (scripts/bench.sh installs it into build/bench-peers); without it
+the tour's row says so and the rest runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+from shapely.geometry import box
+
+from _timing import compare, print_table
+from bimnav.building import Building, Door, LinkSource, Space, Storey, Wall
+from bimnav.building.robot import JACKAL
+from bimnav.grid import RoomIndex, build_occupancy_grid
+from bimnav.ifc import load_building
+from bimnav.survey import plan_survey, solve_tour, travel_costs, travel_grid
+from bimnav.survey.plan import SurveyPlan
+
+OFFICE_A = Path(__file__).resolve().parents[2] / "shared" / "ifc" / "Office_A_20110811.ifc"
+STOREY = Storey("F", "Synthetic floor", 0.0)
+ROOM_W, ROOM_D, CORRIDOR, WALL = 3.0, 4.0, 2.0, 0.2
+
+
+def office_floor(rooms_per_side: int = 10, bands: int = 10) -> Building:
+    """``bands`` corridors running east, each with ``rooms_per_side`` offices (3 × 4 m) north and south of
+    it, a door from each office to its corridor, and a spine corridor along the west end joining the
+    corridors: ``2 · rooms_per_side · bands`` offices (200 by default) and ``bands + 1`` corridors."""
+    spaces, walls, doors = [], [], []
+    band_h = 2 * ROOM_D + CORRIDOR
+    length = rooms_per_side * ROOM_W
+    height = bands * band_h
+    spine = Space("spine", "S", "Spine", STOREY.id, box(-CORRIDOR, 0.0, 0.0, height).buffer(-WALL / 2))
+    spaces.append(spine)
+    walls.append(_wall("w-west", -CORRIDOR, 0.0, -CORRIDOR, height))
+    walls.append(_wall("w-east", length, 0.0, length, height))
+    for b in range(bands):
+        y0 = b * band_h
+        yc0, yc1 = y0 + ROOM_D, y0 + ROOM_D + CORRIDOR
+        walls += [_wall(f"w{b}-s", 0.0, y0, length, y0), _wall(f"w{b}-cs", 0.0, yc0, length, yc0),
+                  _wall(f"w{b}-cn", 0.0, yc1, length, yc1)]
+        corridor = Space(f"c{b}", f"C{b}", f"Corridor {b}", STOREY.id, box(0.0, yc0, length, yc1).buffer(-WALL / 2))
+        spaces.append(corridor)
+        doors.append(_door(f"d{b}", (0.0, (yc0 + yc1) / 2), (1.0, 0.0), ("spine", corridor.id)))
+        for side, (ry0, ry1, wall_y) in enumerate(((y0, yc0, yc0), (yc1, y0 + band_h, yc1))):
+            for k in range(rooms_per_side):
+                x0 = k * ROOM_W
+                room = Space(f"r{b}-{side}-{k}", f"{b}{side}{k:02d}", f"Office {b}{side}{k:02d}", STOREY.id,
+                             box(x0, ry0, x0 + ROOM_W, ry1).buffer(-WALL / 2))
+                spaces.append(room)
+                walls.append(_wall(f"w{b}-{side}-{k}", x0, ry0, x0, ry1))
+                doors.append(_door(f"d{b}-{side}-{k}", (x0 + ROOM_W / 2, wall_y), (0.0, 1.0),
+                                   (room.id, corridor.id)))
+    walls += [_wall("w-s", -CORRIDOR, 0.0, 0.0, 0.0), _wall("w-n", -CORRIDOR, height, length, height)]
+    return Building("synthetic floor", "IFC4", "-", (STOREY,), tuple(spaces), tuple(doors), tuple(walls))
+
+
+def _wall(id_: str, x0: float, y0: float, x1: float, y1: float) -> Wall:
+    return Wall(id_, id_, STOREY.id, box(x0, y0, x1, y1).buffer(WALL / 2, join_style="mitre"), 0.0, 3.0,
+                ("Concrete",), False)
+
+
+def _door(id_: str, centre: tuple[float, float], normal: tuple[float, float], spaces: tuple[str, str]) -> Door:
+    cx, cy = centre
+    half = 0.45
+    footprint = box(cx - WALL / 2, cy - half, cx + WALL / 2, cy + half) if normal[0] else box(
+        cx - half, cy - WALL / 2, cx + half, cy + WALL / 2)
+    return Door(id_, id_, STOREY.id, centre, 0.9, 2.1, normal, "SINGLE_SWING_LEFT", spaces,
+                LinkSource.SPACE_BOUNDARY, wall_thickness_m=WALL, footprint=footprint)
+
+
+def floors() -> dict[str, tuple]:
+    """``{name: (grid, rooms, start dock)}`` of the two floors measured."""
+    office = load_building(OFFICE_A)
+    grid = build_occupancy_grid(office, "Level 1")
+    rooms = RoomIndex(grid.frame, [s for s in office.spaces if s.storey == grid.storey])
+    synthetic = office_floor()
+    sgrid = build_occupancy_grid(synthetic)
+    return {"Office_A Level 1": (grid, rooms, rooms.spaces[0].id),
+            "synthetic 200-room floor": (sgrid, RoomIndex(sgrid.frame, synthetic.spaces), "spine")}
+
+
+def tour_matrix(grid, plan: SurveyPlan) -> np.ndarray:
+    """The cost matrix of the plan's stops (start first, end last, both the dock): the tour's input."""
+    cells = np.array([s.cell for s in plan.stops[:-1]], np.int64)
+    return travel_costs(travel_grid(grid, JACKAL), cells)
+
+
+def pyvrp_tour(costs: np.ndarray, seconds: float, scale: float = 1000.0) -> float | None:
+    """PyVRP's best open path from node 0 back to node 0 through every other node (a round trip, as
+    ``solve_tour`` is asked for), in ``seconds``; None when PyVRP is not installed."""
+    try:
+        from pyvrp import Model
+        from pyvrp.stop import MaxRuntime
+    except ImportError:
+        return None
+    model = Model()
+    nodes = [model.add_location(x=0, y=0) for _ in range(len(costs))]  # where they are is in the edges
+    depot = model.add_depot(nodes[0])
+    model.add_vehicle_type(1, start_depot=depot, end_depot=depot)
+    for node in nodes[1:]:
+        model.add_client(node)
+    units = np.rint(costs * scale).astype(np.int64)
+    for a, frm in enumerate(nodes):
+        for b, to in enumerate(nodes):
+            if a != b:
+                model.add_edge(frm, to, distance=int(units[a, b]))
+    result = model.solve(stop=MaxRuntime(seconds), seed=0, display=False)
+    return result.cost() / scale
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--peer-seconds", type=float, default=10.0)
+    args = parser.parse_args()
+    for name, (grid, rooms, dock) in floors().items():
+        plan = plan_survey(grid, rooms, start=dock)  # compiles the kernels, warms the caches
+        medians = compare({"plan_survey (viewpoints + costs + tour)": lambda: plan_survey(grid, rooms, start=dock)},
+                          repeat=args.repeat)
+        short = [r.label for r in plan.short]
+        print_table(f"{name}: {len(rooms.spaces)} rooms, {len(plan.stops) - 2} viewpoints, "
+                    f"{len(plan.unreachable)} rooms unreachable, {len(short)} short of their target",
+                    medians, "plan_survey (viewpoints + costs + tour)", "≤ 1 s for 200 rooms")
+        costs = tour_matrix(grid, plan)
+        start = time.perf_counter()
+        ours = solve_tour(costs, 0, 0).cost
+        ours_s = time.perf_counter() - start
+        peer = pyvrp_tour(costs, args.peer_seconds)
+        if peer is None:
+            print(f"  tour: ours {ours:.2f} in {ours_s:.3f} s; PyVRP is not installed (scripts/bench.sh installs it)")
+        else:
+            print(f"  tour: ours {ours:.2f} in {ours_s:.3f} s, PyVRP {peer:.2f} in {args.peer_seconds:g} s, "
+                  f"ratio {ours / peer:.4f} (goal ≤ 1.03)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,112 @@
+"""The travel costs between a survey's poses: Dijkstra (1959) from each on the planning grid's costs,
+pooled to a coarser cell so that a floor's few hundred searches stay quick.
+
+The planning costs are :func:`bimnav.grid.planning_costs` for the robot (``inf`` within its radius and
+a margin of an obstacle, more near walls), times a factor in the hazards' rooms (the grid's ``keepout``
+layer; an infinite factor keeps the robot out of them). Closed doors are filled on the grid, so what
+lies behind them is unreachable. A cost is in metres, each weighted by the cost of the cells crossed
+(1 in the open, more near walls and in hazards).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from bimnav.building.robot import RobotSpec
+from bimnav.errors import BimnavError
+from bimnav.grid import OccupancyGrid, planning_costs
+from bimnav.grid.inflation import SAFETY_MARGIN_M
+from bimnav.survey import _kernels
+
+TRAVEL_CELL_M = 0.25  # the pooled cell the travel costs are searched on
+HAZARD_COST_FACTOR = 4.0  # a hazard's floor costs this many times more to cross
+
+
+@dataclass(frozen=True, eq=False)
+class TravelGrid:
+    """Travel costs pooled ``factor`` × ``factor`` fine cells to a cell: a pooled cell costs the mean of its
+    finite fine cells, and is blocked only where all of them are. ``resolution_m`` is a pooled cell's
+    size; ``standable`` the fine cells where the robot's centre may be. The pooled cell is never wider
+    than the robot's clearance, so pooling joins no two sides of a wall: a wall with the robot's
+    clearance on each side is at least two pooled cells thick."""
+
+    costs: np.ndarray
+    factor: int
+    resolution_m: float
+    standable: np.ndarray
+
+    @property
+    def fine_shape(self) -> tuple[int, int]:
+        return (int(self.standable.shape[0]), int(self.standable.shape[1]))
+
+    def pooled(self, cells: np.ndarray) -> np.ndarray:
+        """Fine ``(row, col)`` cells (N×2) → the pooled cells they lie in."""
+        return np.asarray(cells, dtype=np.int64).reshape(-1, 2) // self.factor
+
+    def reachable(self, cell: tuple[int, int]) -> np.ndarray:
+        """The fine cells whose pooled cells the robot reaches from fine ``cell`` (a boolean array of the
+        fine grid's shape). Moves do not cut corners, so this is a 4-connected region."""
+        open_ = np.isfinite(self.costs)
+        labels, _ = ndimage.label(open_)
+        pr, pc = int(cell[0]) // self.factor, int(cell[1]) // self.factor
+        if not open_[pr, pc]:
+            return np.zeros(self.fine_shape, bool)
+        region = labels == labels[pr, pc]
+        fine = np.repeat(np.repeat(region, self.factor, axis=0), self.factor, axis=1)
+        return fine[: self.fine_shape[0], : self.fine_shape[1]]
+
+
+def travel_grid(grid: OccupancyGrid, robot: RobotSpec, *, cell_m: float = TRAVEL_CELL_M,
+                hazard_cost_factor: float = HAZARD_COST_FACTOR) -> TravelGrid:
+    """The travel costs of ``grid`` for ``robot`` (see the module's docstring), pooled to cells of about
+    ``cell_m`` (a whole number of the grid's cells, at most the robot's clearance; 1 keeps the grid)."""
+    if not cell_m > 0 or not hazard_cost_factor >= 1:
+        raise BimnavError(f"the travel cell must be positive and the hazard factor at least 1, got {cell_m!r} m "
+                          f"and {hazard_cost_factor!r}")
+    resolution = grid.frame.resolution_m
+    fine = planning_costs(grid, radius_m=robot.inscribed_radius_m)
+    if grid.keepout.any():
+        fine[grid.keepout] *= hazard_cost_factor
+    clearance_cells = int((robot.inscribed_radius_m + SAFETY_MARGIN_M) / resolution)
+    factor = max(1, min(round(cell_m / resolution), clearance_cells))
+    return TravelGrid(pool(fine, factor), factor, factor * resolution, np.isfinite(fine))
+
+
+def pool(costs: np.ndarray, factor: int) -> np.ndarray:
+    """Mean of the finite costs of each ``factor`` × ``factor`` block (``inf`` where none is finite).
+
+    >>> pool(np.array([[1.0, 3.0, np.inf], [np.inf, 2.0, np.inf]]), 2).tolist()
+    [[2.0, inf]]
+    """
+    rows, cols = costs.shape
+    padded = np.full((-(-rows // factor) * factor, -(-cols // factor) * factor), np.inf)
+    padded[:rows, :cols] = costs
+    blocks = padded.reshape(padded.shape[0] // factor, factor, padded.shape[1] // factor, factor)
+    finite = np.isfinite(blocks)
+    count = finite.sum(axis=(1, 3))
+    total = np.where(finite, blocks, 0.0).sum(axis=(1, 3))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.ascontiguousarray(np.where(count > 0, total / np.maximum(count, 1), np.inf))
+
+
+def travel_costs(travel: TravelGrid, cells: np.ndarray) -> np.ndarray:
+    """The n×n matrix of least travel costs between fine ``cells`` (n×2 ``(row, col)``): ``[a, b]`` from
+    ``a`` to ``b``, ``inf`` where ``b`` cannot be reached from ``a``, 0 between cells of one pooled cell.
+    One Dijkstra per distinct pooled cell (over the cores), each ended once every other pose is settled."""
+    pooled = travel.pooled(cells)
+    rows, cols = travel.costs.shape
+    if len(pooled) and ((pooled < 0).any() or (pooled[:, 0] >= rows).any() or (pooled[:, 1] >= cols).any()):
+        raise BimnavError("a pose lies outside the travel grid")
+    flat = pooled[:, 0] * cols + pooled[:, 1]
+    unique, inverse = np.unique(flat, return_inverse=True)
+    between = _kernels.dijkstra_matrix(travel.costs, unique.astype(np.int64), travel.resolution_m)
+    inverse = inverse.reshape(-1)
+    return between[np.ix_(inverse, inverse)]
+
+
+def unreachable_from(costs: np.ndarray, node: int) -> np.ndarray:
+    """The nodes that cannot be reached from ``node``, or from which ``node`` cannot be reached back."""
+    return np.nonzero(~(np.isfinite(costs[node]) & np.isfinite(costs[:, node])))[0]

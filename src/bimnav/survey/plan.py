@@ -1,0 +1,143 @@
+"""A whole-floor survey planned at once: the viewpoints of each room asked, the travel costs between them,
+and the order that drives the least from the start dock to the end dock."""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.errors import BimnavError, NoPathError, UnknownRoomError
+from bimnav.geometry import Pose2D
+from bimnav.grid import OccupancyGrid, RoomIndex
+from bimnav.survey.costs import HAZARD_COST_FACTOR, TRAVEL_CELL_M, TravelGrid, travel_costs, travel_grid
+from bimnav.survey.tour import solve_tour
+from bimnav.survey.viewpoints import COVERAGE, RoomViewpoints, ViewpointOptions, plan_viewpoints
+
+SNAP_RADIUS_M = 0.5  # a dock pose inside the robot's clearance of a wall moves to a free cell this near
+
+
+@dataclass(frozen=True)
+class SurveyOptions:
+    """The survey's policy: the coverage asked of a room unless told per room, how candidates are drawn
+    (:class:`ViewpointOptions`), the travel grid's cell and the hazards' cost factor
+    (:func:`bimnav.survey.costs.travel_grid`), and the tour search's rounds (None: its default) and seed."""
+
+    coverage: float = COVERAGE
+    viewpoints: ViewpointOptions = ViewpointOptions()
+    travel_cell_m: float = TRAVEL_CELL_M
+    hazard_cost_factor: float = HAZARD_COST_FACTOR
+    tour_iterations: int | None = None
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class SurveyStop:
+    """One stop of the tour: a viewpoint of room ``room_id`` (None for the docks) at ``pose``."""
+
+    room_id: str | None
+    pose: Pose2D
+    cell: tuple[int, int]
+
+
+@dataclass(frozen=True, eq=False)
+class SurveyPlan:
+    """The plan: ``stops`` in driving order, the start dock first and the end dock last; ``cost`` their
+    summed travel cost (metres weighted by the cells' costs); ``rooms`` what each room asked gets (its
+    viewpoints, its share seen, why not its target); ``unreachable`` the rooms the robot cannot reach from
+    the start, with why."""
+
+    stops: tuple[SurveyStop, ...]
+    cost: float
+    rooms: tuple[RoomViewpoints, ...]
+    unreachable: Mapping[str, str]
+
+    @property
+    def short(self) -> tuple[RoomViewpoints, ...]:
+        """The rooms reached whose target is not met."""
+        return tuple(r for r in self.rooms if not r.met and r.room_id not in self.unreachable)
+
+
+def plan_survey(grid: OccupancyGrid, rooms: RoomIndex, *, start: Pose2D | str, end: Pose2D | str | None = None,
+                room_ids: Collection[str] | None = None, coverage: Mapping[str, float] | None = None,
+                robot: RobotSpec = JACKAL, options: SurveyOptions = SurveyOptions()) -> SurveyPlan:
+    """Plan a survey of ``room_ids`` (ids or labels of ``rooms``; default every room) on ``grid``.
+
+    ``start`` and ``end`` are docks: a pose, or a room (where the robot fits, the cell nearest its middle); ``end``
+    defaults to ``start``. ``coverage`` maps a room's id to its target share (others get
+    ``options.coverage``). Raises :class:`NoPathError` when the end cannot be reached from the start and
+    :class:`UnknownRoomError` for a room not on the grid.
+    """
+    travel = travel_grid(grid, robot, cell_m=options.travel_cell_m, hazard_cost_factor=options.hazard_cost_factor)
+    stand = travel.standable
+    start_cell = _dock(start, grid, rooms, stand, "start")
+    end_cell = start_cell if end is None else _dock(end, grid, rooms, stand, "end")
+    reach = travel.reachable(start_cell)
+    if not reach[end_cell]:
+        raise NoPathError(f"the end dock at cell {end_cell} cannot be reached from the start dock at {start_cell}")
+    indices = _room_indices(rooms, room_ids)
+    targets = [float((coverage or {}).get(rooms.spaces[i].id, options.coverage)) for i in indices]
+    planned = plan_viewpoints(rooms, grid.blocked, stand & reach, robot, indices, targets, options=options.viewpoints)
+    unreachable = {r.room_id: _why_unreachable(grid, rooms, i, stand)
+                   for i, r in zip(indices, planned) if not r.poses and (stand & (rooms.of == i)).any()}
+    return _tour(travel, grid, planned, start_cell, end_cell, unreachable, options)
+
+
+def _tour(travel: TravelGrid, grid: OccupancyGrid, planned: list[RoomViewpoints], start_cell: tuple[int, int],
+          end_cell: tuple[int, int], unreachable: dict[str, str], options: SurveyOptions) -> SurveyPlan:
+    owners: list[str | None] = [None, None]
+    cells = [start_cell, end_cell]
+    for room in planned:
+        owners += [room.room_id] * len(room.cells)
+        cells += [(int(r), int(c)) for r, c in room.cells]
+    costs = travel_costs(travel, np.array(cells, np.int64))
+    tour = solve_tour(costs, 0, 1, iterations=options.tour_iterations, seed=options.seed)
+    points = grid.frame.to_world(np.array([cells[k] for k in tour.order]))
+    stops = tuple(SurveyStop(owners[k], Pose2D(float(x), float(y)), cells[k])
+                  for k, (x, y) in zip(tour.order, points))
+    return SurveyPlan(stops, tour.cost, tuple(planned), unreachable)
+
+
+def _room_indices(rooms: RoomIndex, room_ids: Collection[str] | None) -> list[int]:
+    if room_ids is None:
+        return list(range(len(rooms.spaces)))
+    by_key = {s.id: i for i, s in enumerate(rooms.spaces)} | {s.label: i for i, s in enumerate(rooms.spaces)}
+    missing = [r for r in room_ids if r not in by_key]
+    if missing:
+        raise UnknownRoomError(f"no room {missing[0]!r} on this storey's grid")
+    return list(dict.fromkeys(by_key[r] for r in room_ids))
+
+
+def _dock(dock: Pose2D | str, grid: OccupancyGrid, rooms: RoomIndex, stand: np.ndarray, what: str) -> tuple[int, int]:
+    """The cell of a dock: the standable cell of a room nearest its middle, or a pose's cell (or the nearest standable one)."""
+    if isinstance(dock, str):
+        index = _room_indices(rooms, [dock])[0]
+        where = np.argwhere(stand & (rooms.of == index))
+        if not len(where):
+            raise NoPathError(f"the {what} dock, room {dock!r}, has no cell where the robot fits")
+        centre = where[np.argmin(np.abs(where - where.mean(axis=0)).sum(axis=1))]
+        return int(centre[0]), int(centre[1])
+    cell = grid.frame.to_cell(dock.x_m, dock.y_m)
+    grid.frame.check(cell, f"the {what} dock")
+    reach = int(np.ceil(SNAP_RADIUS_M / grid.frame.resolution_m))
+    r0, c0 = max(cell[0] - reach, 0), max(cell[1] - reach, 0)
+    window = stand[r0: cell[0] + reach + 1, c0: cell[1] + reach + 1]
+    near = np.argwhere(window) + (r0, c0)
+    if not len(near):
+        raise BimnavError(f"the {what} dock at x={dock.x_m:.2f} m, y={dock.y_m:.2f} m has no cell where the robot "
+                          f"fits within {SNAP_RADIUS_M} m")
+    best = near[np.argmin(np.hypot(near[:, 0] - cell[0], near[:, 1] - cell[1]))]
+    return int(best[0]), int(best[1])
+
+
+def _why_unreachable(grid: OccupancyGrid, rooms: RoomIndex, index: int, stand: np.ndarray) -> str:
+    """Why a room where the robot fits has no reachable viewpoint: the closed doors next to it, if any."""
+    label = rooms.spaces[index].label
+    near = ndimage.binary_dilation(rooms.of == index, iterations=max(1, round(0.3 / grid.frame.resolution_m)))
+    doors = sorted(d for d in grid.closed_doors if near[grid.door_cells[d]].any())
+    if doors:
+        return f"{label}: behind closed door{'s' if len(doors) > 1 else ''} {', '.join(doors)}"
+    return f"{label}: no free path from the start (the robot does not fit through the way in)"
