@@ -50,7 +50,7 @@ def office_floor(rooms_per_side: int = 10, bands: int = 10) -> Building:
         y0 = b * band_h
         yc0, yc1 = y0 + ROOM_D, y0 + ROOM_D + CORRIDOR
         walls += [_wall(f"w{b}-s", 0.0, y0, length, y0), _wall(f"w{b}-cs", 0.0, yc0, length, yc0),
-                  _wall(f"w{b}-cn", 0.0, yc1, length, yc1)]
+                  _wall(f"w{b}-cn", 0.0, yc1, length, yc1), _wall(f"w{b}-cw", 0.0, yc0, 0.0, yc1)]
         corridor = Space(f"c{b}", f"C{b}", f"Corridor {b}", STOREY.id, box(0.0, yc0, length, yc1).buffer(-WALL / 2))
         spaces.append(corridor)
         doors.append(_door(f"d{b}", (0.0, (yc0 + yc1) / 2), (1.0, 0.0), ("spine", corridor.id)))

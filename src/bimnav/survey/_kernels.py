@@ -1,5 +1,5 @@
-"""Compiled inner loops of survey planning (numba): the lidar's beams from candidate poses, and Dijkstra
-on a cost grid towards a set of targets.
+"""Compiled inner loops of survey planning (numba): the lidar's beams from candidate poses, and the
+searches on a cost grid that give the travel costs between poses.
 
 Kept apart so that the validating Python API in ``viewpoints.py`` and ``costs.py`` stays free of
 numba's restrictions. Costs are float64 arrays; ``inf`` marks a blocked cell.
@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 SQRT2 = math.sqrt(2.0)
 
@@ -67,28 +67,20 @@ def _cast(blocked, local, row0, col0, r, c, angle, max_cells, seen):
             r += step_r
 
 
-@njit(cache=True, parallel=True)
-def dijkstra_matrix(cost, cells, scale):
-    """``[a, b]``: the least cost from flat cell ``cells[a]`` to ``cells[b]`` (:func:`dijkstra_to_targets`
-    from each, the searches spread over the cores)."""
-    n = cells.shape[0]
-    out = np.full((n, n), np.inf)
-    for a in prange(n):
-        out[a] = dijkstra_to_targets(cost, cells[a], cells, scale)
-    return out
-
-
 @njit(cache=True)
-def dijkstra_to_targets(cost, source, targets, scale):
-    """Least costs from flat cell ``source`` to each flat cell of ``targets`` (inf where unreachable).
+def gate_graph(cost, nodes, is_gate, scale):
+    """The edges of the graph whose least costs are the grid's between ``nodes`` (flat cells: the poses
+    and the gates, the cells of the door openings): from each node a Dijkstra that expands no gate but
+    its source, so that it reaches the nodes of the regions the gates bound and stops there. Any path
+    on the grid from one region to another crosses a gate, so the graph's least costs are the grid's.
 
     A move costs its length (1, or √2 diagonally) times the cost of the cell entered, times ``scale``;
-    a diagonal move needs both cells it passes between to be free, as :func:`bimnav.grid.astar`'s. The
-    search ends once every target is settled.
+    a diagonal move needs both cells it passes between to be free, as :func:`bimnav.grid.astar`'s.
+    Returns the edges as arrays ``(from, to, cost)`` of node indices.
 
     The queue is a ring of buckets as wide as the cheapest move (Dial 1969; Dinitz 1978): every cell in
     the lowest bucket is final whatever the order it is taken in, since a move out of it lands in a later
-    bucket. No heap, so no log factor; a cell whose cost drops is filed again and its old entry skipped.
+    bucket; a cell whose cost drops is filed again and its old entry skipped.
     """
     rows, cols = cost.shape
     n = rows * cols
@@ -99,66 +91,74 @@ def dijkstra_to_targets(cost, source, targets, scale):
             if v < np.inf:
                 lowest = min(lowest, v)
                 highest = max(highest, v)
-    out = np.full(targets.shape[0], np.inf)
-    if lowest == np.inf or cost.flat[source] == np.inf:
-        return out
+    node_of = np.full(n, -1, np.int64)
+    for i in range(nodes.shape[0]):
+        node_of[nodes[i]] = i
     width = lowest * scale
     ring = int(math.ceil(highest * SQRT2 / lowest)) + 2
     dist = np.full(n, np.inf)
     done = np.zeros(n, np.bool_)
-    is_target = np.zeros(n, np.bool_)
-    left = 0
-    for t in targets:
-        if not is_target[t]:
-            is_target[t] = True
-            left += 1
+    touched = np.empty(n, np.int64)
     head = np.full(ring, -1, np.int64)
-    capacity = 9 * n + 1  # each settled cell files at most 8 entries, and the source one
-    entry_cell = np.empty(capacity, np.int64)
-    entry_next = np.empty(capacity, np.int64)
-    entry_cell[0], entry_next[0] = source, -1
-    head[0] = 0
-    used, live = 1, 1
-    dist[source] = 0.0
+    entry_cell = np.empty(8 * n + 1, np.int64)  # each settled cell files at most 8 entries, the source one
+    entry_next = np.empty(8 * n + 1, np.int64)
+    frm, to, weight = [], [], []
     drs = np.array([0, 0, 1, -1, 1, 1, -1, -1])
     dcs = np.array([1, -1, 0, 0, 1, -1, 1, -1])
-    bucket = 0
-    while live > 0 and left > 0:
-        slot = bucket % ring
-        e = head[slot]
-        head[slot] = -1
-        while e >= 0:
-            u = entry_cell[e]
-            e = entry_next[e]
-            live -= 1
-            if done[u] or int(dist[u] / width) != bucket:
-                continue
-            done[u] = True
-            if is_target[u]:
-                left -= 1
-            ur, uc = u // cols, u % cols
-            for k in range(8):
-                vr, vc = ur + drs[k], uc + dcs[k]
-                if vr < 0 or vr >= rows or vc < 0 or vc >= cols:
+    for a in range(nodes.shape[0]):
+        source = nodes[a]
+        if cost.flat[source] == np.inf:
+            continue
+        n_touched = 1
+        touched[0] = source
+        dist[source] = 0.0
+        entry_cell[0], entry_next[0] = source, -1
+        head[0] = 0
+        used, live, bucket = 1, 1, 0
+        while live > 0:
+            slot = bucket % ring
+            e = head[slot]
+            head[slot] = -1
+            while e >= 0:
+                u = entry_cell[e]
+                e = entry_next[e]
+                live -= 1
+                if done[u] or int(dist[u] / width) != bucket:
                     continue
-                cv = cost[vr, vc]
-                v = vr * cols + vc
-                if cv == np.inf or done[v]:
-                    continue
-                if k >= 4:
-                    if cost[vr, uc] == np.inf or cost[ur, vc] == np.inf:
+                done[u] = True
+                if node_of[u] >= 0 and u != source:
+                    frm.append(a)
+                    to.append(node_of[u])
+                    weight.append(dist[u])
+                    if is_gate[u]:
+                        continue  # a gate bounds the regions searched from here
+                ur, uc = u // cols, u % cols
+                for k in range(8):
+                    vr, vc = ur + drs[k], uc + dcs[k]
+                    if vr < 0 or vr >= rows or vc < 0 or vc >= cols:
                         continue
-                    nd = dist[u] + SQRT2 * cv * scale
-                else:
-                    nd = dist[u] + cv * scale
-                if nd < dist[v]:
-                    dist[v] = nd
-                    b = int(nd / width) % ring
-                    entry_cell[used], entry_next[used] = v, head[b]
-                    head[b] = used
-                    used += 1
-                    live += 1
-        bucket += 1
-    for i in range(targets.shape[0]):
-        out[i] = dist[targets[i]]
-    return out
+                    cv = cost[vr, vc]
+                    v = vr * cols + vc
+                    if cv == np.inf or done[v]:
+                        continue
+                    if k >= 4:
+                        if cost[vr, uc] == np.inf or cost[ur, vc] == np.inf:
+                            continue
+                        nd = dist[u] + SQRT2 * cv * scale
+                    else:
+                        nd = dist[u] + cv * scale
+                    if nd < dist[v]:
+                        if dist[v] == np.inf:
+                            touched[n_touched] = v
+                            n_touched += 1
+                        dist[v] = nd
+                        b = int(nd / width) % ring
+                        entry_cell[used], entry_next[used] = v, head[b]
+                        head[b] = used
+                        used += 1
+                        live += 1
+            bucket += 1
+        for i in range(n_touched):
+            dist[touched[i]] = np.inf
+            done[touched[i]] = False
+    return np.array(frm, np.int64), np.array(to, np.int64), np.array(weight)

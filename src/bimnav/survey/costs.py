@@ -1,5 +1,8 @@
-"""The travel costs between a survey's poses: Dijkstra (1959) from each on the planning grid's costs,
-pooled to a coarser cell so that a floor's few hundred searches stay quick.
+"""The travel costs between a survey's poses: least costs on the planning grid's costs, pooled to a
+coarser cell, found through the doors: a search from each pose and from each cell of an open door's
+opening (a gate) that stops at the gates, so that each explores a room or two, not the floor; Dijkstra
+(1959) on the graph of what they found then gives the least costs between the poses, the grid's own
+(tests/survey/test_costs.py checks them against A* on the pooled grid).
 
 The planning costs are :func:`bimnav.grid.planning_costs` for the robot (``inf`` within its radius and
 a margin of an obstacle, more near walls), times a factor in the hazards' rooms (the grid's ``keepout``
@@ -13,7 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
+from scipy import ndimage, sparse
+from scipy.sparse import csgraph
 
 from bimnav.building.robot import RobotSpec
 from bimnav.errors import BimnavError
@@ -31,12 +35,14 @@ class TravelGrid:
     finite fine cells, and is blocked only where all of them are. ``resolution_m`` is a pooled cell's
     size; ``standable`` the fine cells where the robot's centre may be. The pooled cell is never wider
     than the robot's clearance, so pooling joins no two sides of a wall: a wall with the robot's
-    clearance on each side is at least two pooled cells thick."""
+    clearance on each side is at least two pooled cells thick. ``gates`` are the flat pooled cells on the
+    middle lines of the open doors' openings that the robot may cross."""
 
     costs: np.ndarray
     factor: int
     resolution_m: float
     standable: np.ndarray
+    gates: np.ndarray
 
     @property
     def fine_shape(self) -> tuple[int, int]:
@@ -72,7 +78,27 @@ def travel_grid(grid: OccupancyGrid, robot: RobotSpec, *, cell_m: float = TRAVEL
         fine[grid.keepout] *= hazard_cost_factor
     clearance_cells = int((robot.inscribed_radius_m + SAFETY_MARGIN_M) / resolution)
     factor = max(1, min(round(cell_m / resolution), clearance_cells))
-    return TravelGrid(pool(fine, factor), factor, factor * resolution, np.isfinite(fine))
+    pooled = pool(fine, factor)
+    gates = np.zeros(pooled.shape, bool)
+    for door_id, (rows, cols) in grid.door_cells.items():
+        if door_id not in grid.closed_doors and len(rows):
+            line = _middle_line(rows, cols)
+            gates[rows[line] // factor, cols[line] // factor] = True
+    gates &= np.isfinite(pooled)
+    return TravelGrid(pooled, factor, factor * resolution, np.isfinite(fine), np.flatnonzero(gates))
+
+
+def _middle_line(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Which cells of a door's opening lie on its middle line across the passage (the opening's long
+    axis through its centre): a line any way through the door crosses, one cell thick."""
+    points = np.column_stack([rows, cols]).astype(float)
+    centred = points - points.mean(axis=0)
+    if len(points) < 2:
+        return np.ones(len(points), bool)
+    _, vectors = np.linalg.eigh(centred.T @ centred)
+    across = centred @ vectors[:, 0]  # along the least spread: the passage's direction
+    return np.abs(across) <= 0.5 + 1e-9 if (np.abs(across) <= 0.5 + 1e-9).any() else np.abs(across) <= np.abs(
+        across).min() + 1e-9
 
 
 def pool(costs: np.ndarray, factor: int) -> np.ndarray:
@@ -95,16 +121,21 @@ def pool(costs: np.ndarray, factor: int) -> np.ndarray:
 def travel_costs(travel: TravelGrid, cells: np.ndarray) -> np.ndarray:
     """The n×n matrix of least travel costs between fine ``cells`` (n×2 ``(row, col)``): ``[a, b]`` from
     ``a`` to ``b``, ``inf`` where ``b`` cannot be reached from ``a``, 0 between cells of one pooled cell.
-    One Dijkstra per distinct pooled cell (over the cores), each ended once every other pose is settled."""
+    See the module's docstring for how."""
     pooled = travel.pooled(cells)
     rows, cols = travel.costs.shape
     if len(pooled) and ((pooled < 0).any() or (pooled[:, 0] >= rows).any() or (pooled[:, 1] >= cols).any()):
         raise BimnavError("a pose lies outside the travel grid")
     flat = pooled[:, 0] * cols + pooled[:, 1]
-    unique, inverse = np.unique(flat, return_inverse=True)
-    between = _kernels.dijkstra_matrix(travel.costs, unique.astype(np.int64), travel.resolution_m)
-    inverse = inverse.reshape(-1)
-    return between[np.ix_(inverse, inverse)]
+    poses, inverse = np.unique(flat, return_inverse=True)
+    nodes = np.union1d(poses, travel.gates)  # sorted: a pose's node is found by searching for it
+    is_gate = np.zeros(rows * cols, bool)
+    is_gate[travel.gates] = True
+    frm, to, weight = _kernels.gate_graph(travel.costs, nodes, is_gate, travel.resolution_m)
+    graph = sparse.csr_matrix((weight, (frm, to)), shape=(len(nodes), len(nodes)))
+    at = np.searchsorted(nodes, poses)
+    between = csgraph.dijkstra(graph, directed=True, indices=at)[:, at]
+    return between[np.ix_(inverse.reshape(-1), inverse.reshape(-1))]
 
 
 def unreachable_from(costs: np.ndarray, node: int) -> np.ndarray:
