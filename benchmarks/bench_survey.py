@@ -128,12 +128,13 @@ def main() -> None:
     args = parser.parse_args()
     for name, (grid, rooms, dock) in floors().items():
         plan = plan_survey(grid, rooms, start=dock)  # compiles the kernels, warms the caches
-        medians = compare({"plan_survey (viewpoints + costs + tour)": lambda: plan_survey(grid, rooms, start=dock)},
+        case = "plan_survey (viewpoints + costs + tour)"
+        medians = compare({case: lambda grid=grid, rooms=rooms, dock=dock: plan_survey(grid, rooms, start=dock)},
                           repeat=args.repeat)
         short = [r.label for r in plan.short]
         print_table(f"{name}: {len(rooms.spaces)} rooms, {len(plan.stops) - 2} viewpoints, "
                     f"{len(plan.unreachable)} rooms unreachable, {len(short)} short of their target",
-                    medians, "plan_survey (viewpoints + costs + tour)", "≤ 1 s for 200 rooms")
+                    medians, case, "≤ 1 s for 200 rooms")
         costs = tour_matrix(grid, plan)
         start = time.perf_counter()
         ours = solve_tour(costs, 0, 0).cost

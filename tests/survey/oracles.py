@@ -8,8 +8,8 @@ import math
 
 import numpy as np
 import shapely
-from shapely.ops import substring
 from shapely.geometry import LineString, box
+from shapely.ops import substring
 
 from bimnav.grid import GridFrame, RoomIndex
 

@@ -5,13 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from oracles import seen_by_geometry
 
 from bimnav.building.robot import JACKAL
 from bimnav.errors import NoPathError, UnknownRoomError
 from bimnav.geometry import Pose2D
 from bimnav.grid import RoomIndex, build_occupancy_grid
 from bimnav.survey import SurveyOptions, ViewpointOptions, plan_survey, tour_cost, travel_costs, travel_grid
-from oracles import seen_by_geometry
 from small_buildings import two_rooms
 
 

@@ -7,6 +7,7 @@ import itertools
 
 import numpy as np
 import pytest
+from oracles import seen_by_geometry
 from shapely.geometry import box
 
 from bimnav.building import Building, Space, Wall
@@ -14,7 +15,6 @@ from bimnav.building.robot import JACKAL
 from bimnav.errors import BimnavError
 from bimnav.grid import RoomIndex, build_occupancy_grid
 from bimnav.survey import ViewpointOptions, greedy_cover, plan_viewpoints, travel_grid
-from oracles import seen_by_geometry
 from small_buildings import STOREY, two_rooms
 
 
