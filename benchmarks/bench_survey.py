@@ -131,10 +131,15 @@ def main() -> None:
         case = "plan_survey (viewpoints + costs + tour)"
         medians = compare({case: lambda grid=grid, rooms=rooms, dock=dock: plan_survey(grid, rooms, start=dock)},
                           repeat=args.repeat)
+        cpu = time.process_time()
+        for _ in range(args.repeat):
+            plan_survey(grid, rooms, start=dock)
+        cpu_s = (time.process_time() - cpu) / args.repeat
         short = [r.label for r in plan.short]
         print_table(f"{name}: {len(rooms.spaces)} rooms, {len(plan.stops) - 2} viewpoints, "
                     f"{len(plan.unreachable)} rooms unreachable, {len(short)} short of their target",
                     medians, case, "≤ 1 s for 200 rooms")
+        print(f"  the same, processor time of this process: {cpu_s:.3f} s a plan (the machine's load aside)")
         costs = tour_matrix(grid, plan)
         start = time.perf_counter()
         ours = solve_tour(costs, 0, 0).cost

@@ -39,8 +39,8 @@ def solve_tour(costs: np.ndarray, start: int, end: int, *, iterations: int | Non
     ``costs[a, b]`` is the cost of going from ``a`` to ``b`` (finite, non-negative; it need not equal
     ``costs[b, a]``). ``start`` may equal ``end`` (a round trip from a dock; the node is then left once
     and reached once). The path is built nearest neighbour first, then improved by Or-opt and 2-opt moves
-    on neighbour lists and ``iterations`` rounds of an iterated local search (default: 5 per node and
-    500 more); the same ``seed`` gives the same path. It is a heuristic: no bound on the gap to the
+    on neighbour lists and ``iterations`` rounds of an iterated local search (default: 2 per node and
+    200 more); the same ``seed`` gives the same path. It is a heuristic: no bound on the gap to the
     best path is proven, though on small cases it finds the optimum (tests/survey/test_tour.py checks it
     against Held–Karp).
 
@@ -65,7 +65,7 @@ def solve_tour(costs: np.ndarray, start: int, end: int, *, iterations: int | Non
         order = (start,) if n == 1 else (start, end)
         return Tour(order, tour_cost(matrix, order))
     tour = _tour_kernels.nearest_neighbour_path(matrix, start, end)
-    rounds = 5 * n + 500 if iterations is None else iterations
+    rounds = 2 * n + 200 if iterations is None else iterations
     cost = _tour_kernels.iterated_local_search(matrix, tour, neighbour_lists(matrix), rounds,
                                                min(BRIDGE_REACH, n), seed)
     return Tour(tuple(int(v) for v in tour), float(cost))

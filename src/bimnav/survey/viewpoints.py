@@ -163,6 +163,9 @@ def greedy_cover(seen: np.ndarray, need: int) -> tuple[list[int], int]:
     >>> greedy_cover(seen, 4)
     ([1, 0], 4)
     """
+    if len(seen) == 1:  # one candidate: the cover is it, or nothing
+        count = int(seen[0].sum())
+        return ([0], count) if count else ([], 0)
     gains = seen.sum(axis=1).astype(np.int64)
     covered = np.zeros(seen.shape[1], bool)
     chosen: list[int] = []
