@@ -24,7 +24,7 @@ from shapely.geometry import box
 from _timing import compare, print_table
 from bimnav.building import Building, Door, LinkSource, Space, Storey, Wall
 from bimnav.building.robot import JACKAL
-from bimnav.grid import RoomIndex, build_occupancy_grid
+from bimnav.grid import RoomIndex, astar_on_costs, build_occupancy_grid, planning_costs
 from bimnav.ifc import load_building
 from bimnav.survey import plan_survey, solve_tour, travel_costs, travel_grid
 from bimnav.survey.plan import SurveyPlan
@@ -121,6 +121,23 @@ def pyvrp_tour(costs: np.ndarray, seconds: float, scale: float = 1000.0) -> floa
     return result.cost() / scale
 
 
+def pooling_error(grid, plan: SurveyPlan, pairs: int = 30, seed: int = 0) -> tuple[float, float]:
+    """The median and largest relative difference between the pooled travel costs and A* on the grid's
+    own cells (the planning costs at 5 cm), over random pairs of the plan's viewpoints."""
+    fine = planning_costs(grid, radius_m=JACKAL.inscribed_radius_m)
+    cells = np.array([s.cell for s in plan.stops[1:-1]], np.int64)
+    rng = np.random.default_rng(seed)
+    picked = rng.choice(len(cells), (pairs, 2))
+    pooled = travel_costs(travel_grid(grid, JACKAL), cells)
+    errors = []
+    for a, b in picked:
+        if a == b or not np.isfinite(pooled[a, b]):
+            continue
+        exact = astar_on_costs(fine, tuple(cells[a]), tuple(cells[b]), min_cost=1.0).cost * grid.frame.resolution_m
+        errors.append(abs(pooled[a, b] - exact) / exact)
+    return float(np.median(errors)), float(np.max(errors))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=5)
@@ -140,6 +157,9 @@ def main() -> None:
                     f"{len(plan.unreachable)} rooms unreachable, {len(short)} short of their target",
                     medians, case, "≤ 1 s for 200 rooms")
         print(f"  the same, processor time of this process: {cpu_s:.3f} s a plan (the machine's load aside)")
+        median_error, worst_error = pooling_error(grid, plan)
+        print(f"  travel costs on the pooled grid against A* on the grid's own cells: {median_error:.1%} apart "
+              f"(median of 30 pairs), {worst_error:.1%} at most")
         costs = tour_matrix(grid, plan)
         start = time.perf_counter()
         ours = solve_tour(costs, 0, 0).cost

@@ -8,6 +8,8 @@ bash scripts/setup.sh test
 # exactly the test lock
 peers="build/bench-peers"
 [ -d "$peers/halp" ] || .venv/bin/python -m pip install -q --no-deps --target "$peers" "halp==1.0.0"
+# PyVRP (the survey tour's peer) and vrplib, the one dependency of it the test lock lacks
+[ -d "$peers/pyvrp" ] || .venv/bin/python -m pip install -q --no-deps --target "$peers" "pyvrp==0.14.1" "vrplib==2.2.0"
 export PYTHONPATH="$PWD/$peers${PYTHONPATH:+:$PYTHONPATH}"
 for bench in benchmarks/bench_*.py; do
     .venv/bin/python "$bench"
