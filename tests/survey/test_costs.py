@@ -57,7 +57,7 @@ def test_a_hazard_costs_its_factor_more_to_cross():
     assert np.isinf(keep_out[0, 2]) and np.isfinite(keep_out[0, 1])
 
 
-def test_pooling_takes_the_mean_of_the_finite_costs_and_blocks_only_fully_blocked_blocks():
+def test_pooling_takes_the_least_cost_of_a_block_and_blocks_only_fully_blocked_blocks():
     rng = np.random.default_rng(4)
     costs = rng.uniform(1.0, 4.0, (13, 17))
     costs[rng.random(costs.shape) < 0.4] = np.inf
@@ -67,7 +67,7 @@ def test_pooling_takes_the_mean_of_the_finite_costs_and_blocks_only_fully_blocke
         for c in range(6):
             block = costs[3 * r: 3 * r + 3, 3 * c: 3 * c + 3]
             finite = block[np.isfinite(block)]
-            assert pooled[r, c] == (pytest.approx(finite.mean()) if finite.size else np.inf)
+            assert pooled[r, c] == (finite.min() if finite.size else np.inf)
 
 
 def test_the_pooled_cell_is_never_wider_than_the_robots_clearance():
