@@ -13,7 +13,7 @@ from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import BimnavError, NoPathError, UnknownRoomError
 from bimnav.geometry import Pose2D
 from bimnav.grid import OccupancyGrid, RoomIndex
-from bimnav.survey.costs import HAZARD_COST_FACTOR, TRAVEL_CELL_M, TravelGrid, travel_costs, travel_grid
+from bimnav.survey.costs import HAZARD_COST_FACTOR, TRAVEL_CELL_M, TravelGrid, travel_costs, travel_grid, unreachable_from
 from bimnav.survey.tour import solve_tour
 from bimnav.survey.viewpoints import COVERAGE, RoomViewpoints, ViewpointOptions, plan_viewpoints
 
@@ -94,6 +94,14 @@ def _tour(travel: TravelGrid, grid: OccupancyGrid, planned: list[RoomViewpoints]
         owners += [room.room_id] * len(room.cells)
         cells += [(int(r), int(c)) for r, c in room.cells]
     costs = travel_costs(travel, np.array(cells, np.int64))
+    cut = set(unreachable_from(costs, 0).tolist())
+    for k in sorted(cut):  # the reachable region was searched on the same grid: none, but never silently
+        x, y = grid.frame.to_world(np.array([cells[k]]))[0]
+        unreachable.setdefault(str(owners[k]), f"a viewpoint at x={x:.2f} m, y={y:.2f} m cannot be reached from "
+                                               f"the start and back")
+    kept = [k for k in range(len(cells)) if k not in cut]
+    costs = costs[np.ix_(kept, kept)]
+    owners, cells = [owners[k] for k in kept], [cells[k] for k in kept]
     tour = solve_tour(costs, 0, 1, iterations=options.tour_iterations, seed=options.seed)
     points = grid.frame.to_world(np.array([cells[k] for k in tour.order]))
     stops = tuple(SurveyStop(owners[k], Pose2D(float(x), float(y)), cells[k])
