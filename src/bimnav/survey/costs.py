@@ -104,7 +104,7 @@ def _middle_line(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
 def pool(costs: np.ndarray, factor: int) -> np.ndarray:
     """The least cost of each ``factor`` × ``factor`` block (``inf`` where all its cells are blocked): a
     path through a block takes its cheapest cells. On Office_A Level 1 at 0.25 m, the pooled costs come
-    out 2–7 % under A*'s on the grid's own cells (benchmarks/bench_survey.py measures it); the mean of a
+    out some 2–8 % under A*'s on the grid's own cells (benchmarks/bench_survey.py measures it); the mean of a
     block's costs comes out 4–10 % over.
 
     >>> pool(np.array([[1.5, 3.0, np.inf], [np.inf, 2.0, np.inf]]), 2).tolist()
