@@ -23,7 +23,7 @@ from shapely.geometry import box
 
 from _timing import compare, print_table
 from bimnav.building import Building, Door, LinkSource, Space, Storey, Wall
-from bimnav.building.robot import JACKAL
+from bimnav.building.robot_spec import JACKAL
 from bimnav.grid import RoomIndex, astar_on_costs, build_occupancy_grid, planning_costs
 from bimnav.ifc import load_building
 from bimnav.survey import plan_survey, solve_tour, travel_costs, travel_grid

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bimnav.building.robot import JACKAL
+from bimnav.building.robot_spec import JACKAL
 from bimnav.grid import astar_on_costs, build_occupancy_grid
 from bimnav.survey import travel_costs, travel_grid, unreachable_from
 from bimnav.survey.costs import pool

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from oracles import seen_by_geometry
 
-from bimnav.building.robot import JACKAL
+from bimnav.building.robot_spec import JACKAL
 from bimnav.errors import NoPathError, UnknownRoomError
 from bimnav.geometry import Pose2D
 from bimnav.grid import RoomIndex, build_occupancy_grid

@@ -11,7 +11,7 @@ from oracles import seen_by_geometry
 from shapely.geometry import box
 
 from bimnav.building import Building, Space, Wall
-from bimnav.building.robot import JACKAL
+from bimnav.building.robot_spec import JACKAL
 from bimnav.errors import BimnavError
 from bimnav.grid import RoomIndex, build_occupancy_grid
 from bimnav.survey import ViewpointOptions, greedy_cover, plan_viewpoints, travel_grid

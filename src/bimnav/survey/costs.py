@@ -19,7 +19,7 @@ import numpy as np
 from scipy import ndimage, sparse
 from scipy.sparse import csgraph
 
-from bimnav.building.robot import RobotSpec
+from bimnav.building.robot_spec import RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.grid import OccupancyGrid, planning_costs
 from bimnav.grid.inflation import SAFETY_MARGIN_M

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from bimnav.building.robot import JACKAL, RobotSpec
+from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError, NoPathError, UnknownRoomError
 from bimnav.geometry import Pose2D
 from bimnav.grid import OccupancyGrid, RoomIndex

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from bimnav.building.robot import RobotSpec
+from bimnav.building.robot_spec import RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.grid import RoomIndex
