@@ -1,0 +1,77 @@
+"""``bimnav survey``: a whole-floor survey in the digital twin, from the dock and back."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from bimnav.app.sanitize import shown
+from bimnav.cli import EXIT_NOT_SUCCEEDED, positive
+from bimnav.cli._context import load, print_json, robot
+from bimnav.cli._options import localization_option, robot_option, site_options
+
+
+def add_parser(commands: argparse._SubParsersAction) -> None:
+    survey = commands.add_parser(
+        "survey", help="a whole-floor survey in the digital twin: every room seen, from the dock and back",
+        description="Drive the simulated robot from its dock to the viewpoints from which its lidar sees each "
+                    "room's floor to the coverage target, in the order that drives the least (hazards avoided, "
+                    "closed doors respected), and back; report each room's coverage and why a room was not "
+                    "reached. The site state learns the rooms scanned and what the robot found.",
+    )
+    survey.add_argument("file", metavar="FILE.ifc", type=Path)
+    survey.add_argument("--rooms", nargs="+", default=[], metavar="ROOM", help="these rooms (default: every room "
+                        "of the storey)")
+    survey.add_argument("--storey", metavar="NAME|ID", help="the storey to survey (default: the dock's)")
+    survey.add_argument("--stale-hours", type=positive, metavar="N",
+                        help="only the rooms not scanned for N hours (by the site state)")
+    survey.add_argument("--coverage", type=_share, default=0.9, metavar="SHARE",
+                        help="the share of each room's free floor the lidar must see (default 0.9)")
+    survey.add_argument("--dock", metavar="ROOM", help="where the robot starts and ends (default: the model's "
+                        "start room, else the first room of the lowest storey)")
+    survey.add_argument("--world", type=Path, metavar="ASBUILT.ifc",
+                        help="drive in this model of the floor (the site as built), planning on FILE.ifc")
+    site_options(survey)
+    robot_option(survey)
+    localization_option(survey)
+    survey.add_argument("--seed", type=int, default=0)
+    survey.add_argument("--state", required=True, type=Path, metavar="SITE.db",
+                        help="the site state (SQLite) to read and update")
+    survey.add_argument("--json", action="store_true", help="print JSON")
+    survey.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from bimnav.app.services.survey import SurveyRequest, run_survey
+    from bimnav.ifc import load_building
+    from bimnav.navigation import Localization
+
+    building = load(args)
+    world = load_building(args.world) if args.world is not None else None
+    result = run_survey(building, SurveyRequest(
+        rooms=tuple(args.rooms), storey=args.storey, stale_hours=args.stale_hours, coverage=args.coverage,
+        dock=args.dock, world=world, hazards=tuple(args.hazard), closed_doors=tuple(args.closed_door),
+        seed=args.seed, state=args.state, localization=Localization(args.localization), robot=robot(args),
+    ), progress=_progress)
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        print(f"{result.outcome}{': ' + result.reason if result.reason else ''}")
+        print(f"{result.distance_m} m in {result.sim_time_s} s simulated; collisions {result.collisions}; "
+              f"{len(result.new_elements)} new element(s), {len(result.deviations)} deviation(s)")
+        for room in result.rooms:
+            print(f"  {shown(room.label)}: {room.coverage:.0%}" + ("" if room.reached else f" — {shown(room.reason)}"))
+    return 0 if result.outcome == "SUCCEEDED" else EXIT_NOT_SUCCEEDED
+
+
+def _share(text: str) -> float:
+    """An argument type: a share of the floor, above 0 and at most 1."""
+    value = positive(text)
+    if value > 1.0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a share in (0, 1]")
+    return value
+
+
+def _progress(stop: int, stops: int, label: str, share: float) -> None:
+    print(f"bimnav: survey: stop {stop}/{stops}, {shown(label)} {share:.0%} seen", file=sys.stderr, flush=True)

@@ -1,0 +1,73 @@
+"""A whole-floor survey in the twin: out from the dock, every reachable room seen to its target, back."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from bimnav.app.services.survey import SurveyRequest, run_survey
+from bimnav.errors import BimnavError, UnknownRoomError
+from bimnav.ifc import load_building
+from bimnav.ifc.demo import write_demo_building
+from bimnav.navigation import Site, SiteStore
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    return load_building(write_demo_building(tmp_path_factory.mktemp("survey") / "demo.ifc"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(5))
+def test_the_demo_floor_is_surveyed_from_the_dock_and_back(demo, seed, tmp_path):
+    state = tmp_path / "site.db"
+    result = run_survey(demo, SurveyRequest(seed=seed, state=state))
+    assert result.outcome == "SUCCEEDED", result.reason
+    assert result.collisions == 0
+    rooms = {r.label: r for r in result.rooms}
+    assert set(rooms) == {s.label for s in demo.spaces}  # none left out
+    for room in result.rooms:
+        assert room.reached == (room.coverage >= 0.9) and (room.reached or room.reason), room
+    assert sum(r.reached for r in result.rooms) >= len(result.rooms) - 1
+    # the runtime's own bookkeeping (another count: every cell of the room, its own threshold) agrees:
+    # each room seen to 0.9 of its free floor is marked scanned in the site state the survey wrote
+    site = Site(demo, store=SiteStore(state))
+    try:
+        scanned = set(site.conditions.last_scanned_s)
+    finally:
+        site.close()
+    assert {r.id for r in result.rooms if r.reached} <= scanned
+    assert result.distance_m > 0 and result.sim_time_s > 0
+
+
+def test_a_room_of_another_storey_or_unknown_is_refused(demo):
+    with pytest.raises(UnknownRoomError):
+        run_survey(demo, SurveyRequest(rooms=("NO SUCH ROOM",)))
+    with pytest.raises(BimnavError, match="coverage"):
+        run_survey(demo, SurveyRequest(coverage=1.5))
+
+
+@pytest.mark.slow
+def test_the_command_surveys_two_rooms_and_ends_at_the_dock(tmp_path):
+    path = write_demo_building(tmp_path / "demo.ifc")
+    out = subprocess.run([sys.executable, "-m", "bimnav", "survey", str(path), "--rooms", "BUREAU 201", "BUREAU 202",
+                          "--state", str(tmp_path / "site.db"), "--json"], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    assert {"outcome", "run", "dock", "distance_m", "sim_time_s", "collisions", "rooms", "new_elements",
+            "deviations"} <= set(result)
+    assert [r["label"] for r in result["rooms"]] == ["BUREAU 201", "BUREAU 202"]
+    assert all(r["reached"] and r["coverage"] >= 0.9 for r in result["rooms"])
+    assert "stop 1/" in out.stderr  # progress, on stderr
+    assert math.isfinite(result["distance_m"])
+
+
+def test_the_command_names_a_bad_coverage(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "bimnav", "survey", "x.ifc", "--coverage", "2", "--state",
+                          str(tmp_path / "s.db")], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert out.returncode == 2
+    assert "--coverage" in out.stderr.strip().splitlines()[-1]
