@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from bimnav.app.experiments.report import headline, show, spread
+from bimnav.experiments.report import headline, show, spread
 
 
 def test_spread_gives_n_the_mean_a_bootstrap_interval_and_the_worst_case():
@@ -33,7 +33,7 @@ def test_spread_gives_n_the_mean_a_bootstrap_interval_and_the_worst_case():
 
 
 def test_the_report_opens_with_every_number_beside_the_paper_and_counts_the_disagreements():
-    from bimnav.app.experiments.runner import agreement_table
+    from bimnav.experiments.runner import agreement_table
 
     summaries = {"glass": {"headline": [headline("Fig. 10 ratio", "lower", "0.2 [0.1, 0.3]", "yes")]},
                  "study": {"headline": [headline("Table 3 time", "−47 s", "+80 s", "no: semantic slower"),
@@ -47,7 +47,7 @@ def test_the_report_opens_with_every_number_beside_the_paper_and_counts_the_disa
 
 
 def test_table_1_over_seeds_agrees_with_the_paper_only_where_every_seed_beats_it():
-    from bimnav.app.experiments.uwb import _headline, _table1_seeds
+    from bimnav.experiments.uwb import _headline, _table1_seeds
 
     def table(xs, ys):
         return _table1_seeds({s: {"mean_error_x_m": x, "mean_error_y_m": y} for s, (x, y) in enumerate(zip(xs, ys))})
@@ -70,7 +70,7 @@ def _run(participant: int, mode: str, think: float, drive: float, mean: float, l
 
 
 def test_the_study_sweep_moves_table_3_as_a_hand_computation_says():
-    from bimnav.app.experiments.study_sim import OperatorModel, sensitivity
+    from bimnav.experiments.study_sim import OperatorModel, sensitivity
 
     def leg(crossed, noticed, t):
         return {"crossed": crossed, "noticed": noticed, "think_s": 0.0, "drive_s": t}
@@ -102,8 +102,8 @@ def test_the_study_sweep_moves_table_3_as_a_hand_computation_says():
 def test_a_leg_that_times_out_is_not_logged_as_a_finished_run(tmp_path, monkeypatch):
     """Two seconds of robot time a leg: at most 1.6 m at the Jackal's 0.8 m/s, and BUREAU 201 is some
     20 m from CORRIDOR OUEST, so no room is reached (the last leg, back to where it still stands, is)."""
-    from bimnav.app.experiments import study_sim
-    from bimnav.app.experiments.report import demo_model
+    from bimnav.experiments import study_sim
+    from bimnav.experiments.report import demo_model
     from bimnav.app.study import StudyLog, analyze, format_tables
 
     monkeypatch.setattr(study_sim, "TASK", dataclasses.replace(study_sim.TASK, limit_s=2.0))
@@ -121,8 +121,8 @@ def test_a_leg_that_times_out_is_not_logged_as_a_finished_run(tmp_path, monkeypa
 
 
 def test_a_replayed_round_trip_sees_what_its_path_passes_and_the_semantic_return_takes_another_way(tmp_path):
-    from bimnav.app.experiments.coverage import replayed_round_trip
-    from bimnav.app.experiments.report import demo_model
+    from bimnav.experiments.coverage import replayed_round_trip
+    from bimnav.experiments.report import demo_model
     from bimnav.app.twin import digital_twin
     from bimnav.navigation import Site
     from bimnav.navigation.cascade import plan_basic
@@ -147,8 +147,8 @@ def test_a_replayed_round_trip_sees_what_its_path_passes_and_the_semantic_return
 
 
 def test_the_report_is_assembled_from_its_sections_with_the_table_first(tmp_path):
-    from bimnav.app.experiments.report import write_section
-    from bimnav.app.experiments.runner import assemble
+    from bimnav.experiments.report import write_section
+    from bimnav.experiments.runner import assemble
 
     write_section(tmp_path / "glass", "glass", "## Glass\n\n![a plot](glass.png)", {
         "headline": [headline("Fig. 10 ratio", "lower", "0.33", "yes")]}, paper="Fig. 10.")
@@ -165,8 +165,8 @@ def test_the_report_is_assembled_from_its_sections_with_the_table_first(tmp_path
 
 
 def test_the_storey_sweep_scores_each_goal_room_in_both_modes_and_draws_them(tmp_path):
-    from bimnav.app.experiments.coverage import MIN_AREA_M2, _plot_storey, _storey_summary, storey_round_trips
-    from bimnav.app.experiments.report import demo_model
+    from bimnav.experiments.coverage import MIN_AREA_M2, _plot_storey, _storey_summary, storey_round_trips
+    from bimnav.experiments.report import demo_model
 
     building = demo_model(tmp_path)
     start = building.space("CORRIDOR OUEST")
@@ -190,9 +190,9 @@ def _square(x: int) -> int:
 def test_runs_spread_over_processes_come_back_in_order_and_as_a_single_process_computes_them(tmp_path):
     """Issue #20's 15 minutes: the experiments' independent runs go on every core; the report must not
     change. Here the storey sweep's replayed round trips (cheap), in one process and in two."""
-    from bimnav.app.experiments import parallel
-    from bimnav.app.experiments.coverage import storey_round_trips
-    from bimnav.app.experiments.report import demo_model
+    from bimnav.experiments import parallel
+    from bimnav.experiments.coverage import storey_round_trips
+    from bimnav.experiments.report import demo_model
 
     assert parallel.pmap(_square, range(5)) == [0, 1, 4, 9, 16]  # no workers open: here, in order
     building = demo_model(tmp_path)
@@ -217,7 +217,7 @@ def test_the_workers_end_when_the_experiment_is_killed(tmp_path):
     script = tmp_path / "killed.py"
     script.write_text(
         "import os, pathlib, sys, threading, time\n"
-        "from bimnav.app.experiments import parallel\n"
+        "from bimnav.experiments import parallel\n"
         "here = pathlib.Path(sys.argv[1])\n"
         "def run(x):\n"
         "    (here / f'{os.getpid()}.pid').touch()\n"
@@ -259,7 +259,7 @@ def test_the_workers_end_when_the_experiment_is_killed(tmp_path):
 
 
 def test_the_glass_section_says_which_of_the_bridge_and_the_fusing_ekf_is_lower_by_seed():
-    from bimnav.app.experiments.glass import against_naive_text
+    from bimnav.experiments.glass import against_naive_text
 
     def summary(naive, bridge, naive_elsewhere=0.05, bridge_elsewhere=0.03):
         ratio = spread([b / n for n, b in zip(naive, bridge)])

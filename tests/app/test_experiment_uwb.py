@@ -81,8 +81,8 @@ def test_the_sweep_hears_a_drive_again_as_the_simulator_s_radio_hears_it(tmp_pat
     again (experiments/uwb.radio_ranges): on the model's own numbers it must hear what the simulator
     does. The robot stands where A3's line of sight is blocked by the high box and the others' are not;
     per beacon the share heard and the range's excess over the true distance agree."""
-    from bimnav.app.experiments.report import demo_model
-    from bimnav.app.experiments.uwb import radio_geometry, radio_ranges
+    from bimnav.experiments.report import demo_model
+    from bimnav.experiments.uwb import radio_geometry, radio_ranges
     from bimnav.geometry import Pose2D
     from bimnav.grid import build_occupancy_grid
     from bimnav.sim import Simulator, demo_world
@@ -122,8 +122,8 @@ def test_the_radio_sweep_finds_where_the_test_room_headline_stops_holding(tmp_pa
     """A short survey on the true poses, heard again with a quiet radio and with one whose ranges are
     half outliers or 1.5 m noisy: the headline (every beacon within 0.15 m) holds at the first and not
     at the second, and the report's text and figure say so."""
-    from bimnav.app.experiments import uwb
-    from bimnav.app.experiments.report import demo_model
+    from bimnav.experiments import uwb
+    from bimnav.experiments.report import demo_model
     from bimnav.building import demo as layout
 
     monkeypatch.setattr(uwb, "UWB_SWEEP", {"uwb_noise_m": ("range noise σ (m)", (0.01, 1.5)),

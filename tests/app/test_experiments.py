@@ -7,9 +7,9 @@ import json
 
 import pytest
 
-from bimnav.app.experiments.coverage import run_coverage_experiment
-from bimnav.app.experiments.hazard import run_hazard_experiment
-from bimnav.app.experiments.study_sim import run_study_experiment
+from bimnav.experiments.coverage import run_coverage_experiment
+from bimnav.experiments.hazard import run_hazard_experiment
+from bimnav.experiments.study_sim import run_study_experiment
 
 pytestmark = pytest.mark.slow  # each experiment flies whole simulated missions
 
@@ -80,8 +80,8 @@ def test_simulated_operators_reproduce_the_tables_and_say_they_are_not_people(tm
 def test_a_basic_operator_who_notices_the_red_room_keeps_out_of_it_by_either_detour_rule(tmp_path):
     # the way round from BUREAU 201 to SALLE DE REUNION needs two points (CORRIDOR NORD, CORRIDOR
     # EST): one point in the first corridor still leaves a straight A* line through the hall
-    from bimnav.app.experiments import study_sim
-    from bimnav.app.experiments.report import demo_model
+    from bimnav.experiments import study_sim
+    from bimnav.experiments.report import demo_model
     from bimnav.app.study import StudyLog
 
     building = demo_model(tmp_path)
@@ -101,7 +101,7 @@ def test_missions_between_random_rooms_of_real_floors_succeed_where_the_grid_joi
     """Issue #25's experiment, small: a random pair per building (the demo, Office_A, AC11, duplex, and
     04.ifc, whose rooms are derived from its walls and doors), seeds 0-1. The pairs are ones the grid
     joins and lie on one storey; every mission succeeds."""
-    from bimnav.app.experiments.missions import run_missions_experiment
+    from bimnav.experiments.missions import run_missions_experiment
 
     summary = run_missions_experiment(tmp_path, pairs=1)
     assert set(summary["buildings"]) == {"demo", "Office_A_20110811", "AC11-Institute-Var-2-IFC", "duplex", "04"}
@@ -114,7 +114,7 @@ def test_missions_between_random_rooms_of_real_floors_succeed_where_the_grid_joi
 
 
 def test_random_pairs_lie_on_one_storey_and_are_joined_on_the_grid(load_real):
-    from bimnav.app.experiments.missions import random_pairs
+    from bimnav.experiments.missions import random_pairs
 
     building = load_real("duplex.ifc")
     pairs = random_pairs(building, 30)
@@ -129,9 +129,9 @@ def test_random_pairs_lie_on_one_storey_and_are_joined_on_the_grid(load_real):
 
 
 def test_the_missions_section_is_the_same_on_two_processes_as_on_one(tmp_path):
-    from bimnav.app.experiments import parallel
-    from bimnav.app.experiments.missions import run_missions_experiment
-    from bimnav.app.experiments.report import demo_model
+    from bimnav.experiments import parallel
+    from bimnav.experiments.missions import run_missions_experiment
+    from bimnav.experiments.report import demo_model
 
     demo = demo_model(tmp_path)
     cases = [("demo", demo.name, demo)]

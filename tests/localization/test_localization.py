@@ -132,7 +132,7 @@ def test_the_glass_experiment_scores_every_mode(demo_building):
     alone is fooled; the bridge has well below its error there (0.57× on seeds 0–1 since the
     likelihood field scores a beam gone through a pane from the pane's near side, which fools the
     filter less: 0.12 m, from 0.28 m), less elsewhere, and no jump."""
-    from bimnav.app.experiments.glass import MODES, run_glass_experiment
+    from bimnav.experiments.glass import MODES, run_glass_experiment
 
     result = run_glass_experiment(demo_building, seeds=2)
     summary = result["summary"]

@@ -7,7 +7,7 @@ the layout says the pallets block — and on the as-designed world the same surv
 The done-when claim (precision and recall ≥ 0.9 over seeds 0–4) is checked here on this stop-and-look
 survey: seed 0 in every run, seeds 1–4 with the slow tests (one survey per world and seed, shared by the
 module's tests); ``bimnav experiment as-built --seeds 5`` checks it with whole survey missions. The oracle
-(:func:`bimnav.app.experiments.as_built.known_differences`) reads the two files, not the finder."""
+(:func:`bimnav.experiments.as_built.known_differences`) reads the two files, not the finder."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from scipy import ndimage
 from shapely import wkt
 from shapely.geometry import Point, box
 
-from bimnav.app.experiments.as_built import known_differences, precision_recall
+from bimnav.experiments.as_built import known_differences, precision_recall
 from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D
 from bimnav.ifc import load_building

@@ -382,7 +382,7 @@ def _uwb_calibrate(args: argparse.Namespace) -> int:
 
 
 def _experiment(args: argparse.Namespace) -> int:
-    from bimnav.app.experiments.runner import run_all, run_experiment
+    from bimnav.experiments.runner import run_all, run_experiment
 
     if args.office_a is not None and not args.office_a.exists():
         raise BimnavError(f"{args.office_a}: no such file")
@@ -403,7 +403,7 @@ def _experiment(args: argparse.Namespace) -> int:
         _print_json(summary)
         return 0
     if args.name == "glass":
-        from bimnav.app.experiments.glass import MODES
+        from bimnav.experiments.glass import MODES
 
         for mode, s in ((m, summary[m]) for m in MODES):
             print(f"{mode:<7} RMSE glass {s['rmse_glass_m']:.3f} m, elsewhere {s['rmse_elsewhere_m']:.3f} m, "

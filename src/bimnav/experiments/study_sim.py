@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import demo_model, headline, plot_sweep, show, spread, write_section
+from bimnav.experiments import parallel
+from bimnav.experiments.report import demo_model, headline, plot_sweep, show, spread, write_section
 from bimnav.app.sanitize import markdown_text as md
 from bimnav.app.study import StudyLog, analyze, format_tables, read_log
 from bimnav.app.twin import digital_twin
@@ -156,7 +156,7 @@ def operator_run(building: Building, mode: str, participant: int, log: StudyLog,
 
 
 def _operator_job(job: tuple[str, str, int, OperatorModel]) -> tuple[dict, list[tuple]]:
-    """One operator's run in one mode (for :func:`~bimnav.app.experiments.parallel.pmap`): the run and its
+    """One operator's run in one mode (for :func:`~bimnav.experiments.parallel.pmap`): the run and its
     rows of the log."""
     source, mode, participant, model = job
     log = StudyLog()

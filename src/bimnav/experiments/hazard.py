@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import (
+from bimnav.experiments import parallel
+from bimnav.experiments.report import (
     OFFICE_A,
     OFFICE_A_TRIP,
     demo_model,
@@ -50,7 +50,7 @@ class Driven:
 
 
 def _mission_job(job: tuple[str, str, str, str, int, tuple[str, ...]]) -> tuple[TrialReport, Driven]:
-    """One mission (for :func:`~bimnav.app.experiments.parallel.pmap`): the model's file, the rooms, the
+    """One mission (for :func:`~bimnav.experiments.parallel.pmap`): the model's file, the rooms, the
     mode, the seed, the rooms flagged."""
     source, start, goal, mode, seed, hazards = job
     report, twin = simulate(parallel.building(source), SimulationRequest(start, goal, mode=Mode(mode), seed=seed,

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import (
+from bimnav.experiments import parallel
+from bimnav.experiments.report import (
     OFFICE_A,
     OFFICE_A_TRIP,
     demo_model,

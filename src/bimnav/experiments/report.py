@@ -68,7 +68,7 @@ def find_model(name: str) -> Path | None:
     import os
 
     roots = [Path(os.environ["BIMNAV_SHARED"])] if os.environ.get("BIMNAV_SHARED") else []
-    roots += [Path.cwd().parent / "shared", Path(__file__).resolve().parents[5] / "shared"]
+    roots += [Path.cwd().parent / "shared", Path(__file__).resolve().parents[4] / "shared"]
     for root in roots:
         if (root / "ifc" / name).exists():
             return root / "ifc" / name

@@ -13,8 +13,8 @@ import statistics
 from pathlib import Path
 from typing import Any
 
-from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import OFFICE_A, demo_model, find_model, headline, show, spread, write_section
+from bimnav.experiments import parallel
+from bimnav.experiments.report import OFFICE_A, demo_model, find_model, headline, show, spread, write_section
 from bimnav.app.sanitize import markdown_text as md
 from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.building import Building
@@ -70,7 +70,7 @@ def _scored(building: Building, pairs: list[tuple[str, str]], runs: list[dict[st
 
 
 def _mission_job(job: tuple[str, str, str, int]) -> dict[str, Any]:
-    """One mission (for :func:`~bimnav.app.experiments.parallel.pmap`): the model's file, the two rooms'
+    """One mission (for :func:`~bimnav.experiments.parallel.pmap`): the model's file, the two rooms'
     ids, the seed; the row the report keeps."""
     source, start, goal, seed = job
     building = parallel.building(source)

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import headline, plot_sweep, show, spread, write_section
+from bimnav.experiments import parallel
+from bimnav.experiments.report import headline, plot_sweep, show, spread, write_section
 from bimnav.building import Building
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
@@ -98,7 +98,7 @@ def glass_mission(building: Building, mode: str, seed: int, sensors: SensorSpec 
 
 
 def _mission_job(job: tuple[str, str, int, dict | None]) -> dict:
-    """One :func:`glass_mission` (for :func:`~bimnav.app.experiments.parallel.pmap`): the model's file, the
+    """One :func:`glass_mission` (for :func:`~bimnav.experiments.parallel.pmap`): the model's file, the
     mode, the seed, the glass model's numbers that differ from the simulator's."""
     source, mode, seed, changed = job
     return glass_mission(parallel.building(source), mode, seed,

@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 from shapely.geometry import Point
 
-from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import headline, plot_sweep, show, spread, write_section
+from bimnav.experiments import parallel
+from bimnav.experiments.report import headline, plot_sweep, show, spread, write_section
 from bimnav.app.sanitize import markdown_text as md
 from bimnav.app.sanitize import plot_text
 from bimnav.building import Asset, Building
@@ -204,7 +204,7 @@ def uwb_sensitivity(building: Building, trace: list, truth: dict, *, draws: int 
 
 
 def _sweep_point(job: tuple) -> dict:
-    """One value of one radio parameter (for :func:`~bimnav.app.experiments.parallel.pmap`): the survey's
+    """One value of one radio parameter (for :func:`~bimnav.experiments.parallel.pmap`): the survey's
     drive heard again ``draws`` times, located, scored per beacon."""
     source, rows, truth, name, value, draws, detections, min_step_m = job
     building, default, share = parallel.building(source), SensorSpec(), 0.0
@@ -412,7 +412,7 @@ def _survey_job(job: tuple[str, str, int, float | None]) -> dict:
 
 
 def _test_room_job(job: tuple[str, int, str]) -> tuple[dict, list]:
-    """The test-room survey on ``localization`` (for :func:`~bimnav.app.experiments.parallel.pmap`), and
+    """The test-room survey on ``localization`` (for :func:`~bimnav.experiments.parallel.pmap`), and
     its radio sweeps' geometry."""
     source, seed, localization = job
     trace: list = []
@@ -422,7 +422,7 @@ def _test_room_job(job: tuple[str, int, str]) -> tuple[dict, list]:
 def survey_across_seeds(building: Building, seeds: list[int]) -> dict:
     """The active survey of every beacon on each seed, with the tag's bias calibrated on another
     beacon (:func:`reference_beacon`, :func:`calibrate_tag`) and with the bias estimated by the survey
-    itself; the runs are independent (:func:`~bimnav.app.experiments.parallel.pmap`)."""
+    itself; the runs are independent (:func:`~bimnav.experiments.parallel.pmap`)."""
     calibration = {ref: calibrate_tag(building, ref) for ref in sorted(set(map(reference_beacon, BEACON_IDS)))}
     jobs = [(str(building.source), b, seed, bias) for seed in seeds for b in BEACON_IDS
             for bias in (calibration[reference_beacon(b)], None)]
@@ -444,7 +444,7 @@ def survey_across_seeds(building: Building, seeds: list[int]) -> dict:
 def real_logs(root: Path | None = None) -> dict:
     """Per anchor of every shared log (``shared/uwb``): bimnav's error and the paper's plain method's,
     the bias calibrated on the run's other anchors (uwb-calibrate's way). Empty where the logs are absent."""
-    from bimnav.app.experiments.report import find_model
+    from bimnav.experiments.report import find_model
     from bimnav.app.uwb_files import read_anchors, read_ranges
     from bimnav.uwb import plain_fit
 
@@ -545,7 +545,7 @@ def write_uwb_experiment(building: Building, out_dir: Path, *, seed: int = 0, se
 
 def _table1_seeds(runs: dict[int, dict]) -> dict:
     """Table 1's mean errors (over the located beacons) of the test-room survey on each seed, with their
-    spread (:func:`~bimnav.app.experiments.report.spread`; None where no beacon was located)."""
+    spread (:func:`~bimnav.experiments.report.spread`; None where no beacon was located)."""
     seeds = sorted(runs)
     out: dict = {"seeds": seeds}
     for axis in ("x", "y"):

@@ -14,7 +14,7 @@ from pathlib import Path
 from shapely import wkt
 from shapely.geometry.base import BaseGeometry
 
-from bimnav.app.experiments.report import write_section
+from bimnav.experiments.report import write_section
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.building import demo as layout

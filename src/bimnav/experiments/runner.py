@@ -10,8 +10,8 @@ import sys
 import time
 from pathlib import Path
 
-from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import demo_model
+from bimnav.experiments import parallel
+from bimnav.experiments.report import demo_model
 
 NAMES = ("uwb", "glass", "hazard", "coverage", "study", "missions")
 
@@ -27,30 +27,30 @@ def run_experiment(name: str, out_dir: Path, *, seeds: int = 10, seed: int = 0, 
 def _run(name: str, out_dir: Path, *, seeds: int, seed: int, operators: int, office_a: Path | None,
          pairs: int, sweep_draws: int) -> dict:
     if name == "uwb":
-        from bimnav.app.experiments.uwb import write_uwb_experiment
+        from bimnav.experiments.uwb import write_uwb_experiment
 
         return write_uwb_experiment(demo_model(out_dir), out_dir, seed=seed, seeds=seeds, sweep_draws=sweep_draws)
     if name == "glass":
-        from bimnav.app.experiments.glass import write_glass_experiment
+        from bimnav.experiments.glass import write_glass_experiment
 
         return write_glass_experiment(demo_model(out_dir), out_dir, seeds=seeds)
     if name == "hazard":
-        from bimnav.app.experiments.hazard import run_hazard_experiment
+        from bimnav.experiments.hazard import run_hazard_experiment
 
         return run_hazard_experiment(out_dir, office_a=office_a, seeds=seeds)
     if name == "coverage":
-        from bimnav.app.experiments.coverage import run_coverage_experiment
+        from bimnav.experiments.coverage import run_coverage_experiment
 
         return run_coverage_experiment(out_dir, office_a=office_a)
     if name == "as-built":  # not in ``all``: twenty whole survey tours
-        from bimnav.app.experiments.as_built import run_as_built_experiment
+        from bimnav.experiments.as_built import run_as_built_experiment
 
         return run_as_built_experiment(out_dir, seeds=seeds)
     if name == "missions":
-        from bimnav.app.experiments.missions import run_missions_experiment
+        from bimnav.experiments.missions import run_missions_experiment
 
         return run_missions_experiment(out_dir, pairs=pairs)
-    from bimnav.app.experiments.study_sim import run_study_experiment
+    from bimnav.experiments.study_sim import run_study_experiment
 
     return run_study_experiment(out_dir, operators=operators)
 
