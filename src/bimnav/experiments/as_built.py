@@ -14,10 +14,11 @@ from pathlib import Path
 from shapely import wkt
 from shapely.geometry.base import BaseGeometry
 
-from bimnav.experiments.report import write_section
 from bimnav.app.twin import digital_twin
 from bimnav.building import Building
 from bimnav.building import demo as layout
+from bimnav.experiments import paper
+from bimnav.experiments.report import write_section
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import Site
@@ -25,11 +26,11 @@ from bimnav.navigation.deviation import DOOR_BLOCKED, DOOR_CLOSED, EXTRA_PARTITI
 from bimnav.navigation.deviation_finder import DeviationConfig
 from bimnav.navigation.element_finder import FindingsConfig
 
-TOUR = ("CORRIDOR NORD", "BUREAU 201", "BUREAU 202", "BUREAU 203", "BUREAU 204", "CORRIDOR EST", "HALL CENTRAL",
-        "SALLE DE REUNION", "CORRIDOR SUD", "SALLE D'ESSAI", "CORRIDOR OUEST")
+_PAPER = paper.section("as_built")
+TOUR = tuple(_PAPER["tour"])  # every room of the demo building in turn, from START
+START = _PAPER["start"]
 LEG_LIMIT_S = 300.0
-PAPER = ("The paper's robot updates its maps with newly detected elements (§1, §3.2) but reports no deviations "
-         "from the model; this experiment has no counterpart there.")
+PAPER = _PAPER["text"]
 
 
 def known_differences(design: Building, as_built: Building) -> list[tuple[str, object]]:
@@ -65,7 +66,7 @@ def precision_recall(found: list[Deviation], known) -> tuple[float, float]:
 def survey_tour(design: Building, world: Building, *, seed: int) -> tuple[Site, dict]:
     """Drive the tour of every room in ``world``, planning on ``design``; the site and how the tour went."""
     site = Site(design)
-    twin = digital_twin(site, design.space("CORRIDOR OUEST"), seed=seed, world=world, elements=FindingsConfig(),
+    twin = digital_twin(site, design.space(START), seed=seed, world=world, elements=FindingsConfig(),
                         deviations=DeviationConfig())
     started, outcomes = time.perf_counter(), []
     for room in TOUR:

@@ -18,7 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from bimnav.experiments import parallel
+from bimnav.app.preview import write_preview
+from bimnav.app.sanitize import markdown_text as md
+from bimnav.app.sanitize import plot_text
+from bimnav.app.twin import digital_twin
+from bimnav.building import Building
+from bimnav.experiments import paper, parallel
 from bimnav.experiments.report import (
     OFFICE_A,
     OFFICE_A_TRIP,
@@ -29,17 +34,10 @@ from bimnav.experiments.report import (
     spread,
     write_section,
 )
-from bimnav.app.preview import write_preview
-from bimnav.app.sanitize import markdown_text as md
-from bimnav.app.sanitize import plot_text
-from bimnav.app.twin import digital_twin
-from bimnav.building import Building
 from bimnav.navigation import Site
 
-PAPER = ("Fig. 12 (the paper): on the return trip A* (left) retraces the same corridor, while the "
-         "semantic planner (right) comes back through rooms not visited on the way out, so the robot "
-         "explores more of the site. The paper shows the two paths and gives no area figure; ours is the "
-         "area the lidar saw.")
+_PAPER = paper.section("coverage")
+PAPER = _PAPER["text"]
 
 
 def round_trip(building: Building, start: str, goal: str, mode: str, *, seed: int = 0) -> dict:
@@ -207,7 +205,7 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goal
     """Fig. 12 driven on one pair per building, and replayed from its start to every room of the storey
     (``goals``: only the first so many rooms; 0: no replay at all, the driven figure alone)."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    cases = [("demo", demo_model(out_dir), "CORRIDOR OUEST", "CORRIDOR EST")]
+    cases = [("demo", demo_model(out_dir), _PAPER["start"], _PAPER["goal"])]
     office_a = office_a or find_model(OFFICE_A)
     summary: dict = {"buildings": {}}
     lines = ["## Return-trip coverage, A* against the semantic planner (paper Fig. 12)", ""]
@@ -222,73 +220,102 @@ def run_coverage_experiment(out_dir: Path, *, office_a: Path | None = None, goal
                                 label="round trips driven"))
     for key, building, start, goal in cases:
         runs = {mode: next(driven) for mode in ("basic", "semantic")}
-        basic, semantic = runs["basic"], runs["semantic"]
-        entry = {"building": building.name, "start": building.space(start).label, "goal": building.space(goal).label}
-        for mode, r in runs.items():
-            entry[mode] = {k: v for k, v in r.items() if k not in ("trail", "grid")}
-        entry["area_gain_m2"] = round(semantic["explored_area_m2"] - basic["explored_area_m2"], 1)
+        entry = _entry(building, start, goal, runs)
         summary["buildings"][key] = entry
-        names = {k: md(entry[k]) for k in ("building", "start", "goal")}  # the model's text, shown as text
-        lines += [f"### {names['building']}: {names['start']} → {names['goal']} → {names['start']}", "",
-                  "| planner | outcomes | explored area (m²) | distance (m) | time (s) | rooms |",
-                  "|---|---|---|---|---|---|"]
-        for mode, label in (("basic", "A*"), ("semantic", "semantic")):
-            r = runs[mode]
-            lines.append(f"| {label} | {' / '.join(r['outcomes'])} | {r['explored_area_m2']:.1f} | "
-                         f"{r['distance_m']:.1f} | {r['sim_time_s']:.0f} | {len(set(r['rooms_visited']))} |")
-        lines += ["", f"The semantic round trip saw **{entry['area_gain_m2']:+.1f} m²** more floor than A*.", ""]
-        picture = f"coverage_{key}.png"
-        write_preview(out_dir / picture, building, semantic["grid"],
-                      routes=[(basic["trail"], "red", "A* there and back"),
-                              (semantic["trail"], "gold", "semantic there and back")],
-                      title=f"{plot_text(building.name)}: round trips")
-        lines += [f"![{key} round trips]({picture})", ""]
+        lines += _driven_section(out_dir, key, building, entry, runs)
         if goals == 0:
             continue
-        replayed = {mode: replayed_round_trip(building, start, goal, mode) for mode in ("basic", "semantic")}
-        entry["replayed"] = replayed
-        if all(r["ok"] for r in replayed.values()):
-            lines += ["Per metre driven the driven trip saw "
-                      f"{basic['explored_area_m2'] / max(basic['distance_m'], 1e-9):.1f} m²/m (A*) and "
-                      f"{semantic['explored_area_m2'] / max(semantic['distance_m'], 1e-9):.1f} m²/m (semantic). The "
-                      "same trip planned and replayed (no dynamics): A* "
-                      f"{replayed['basic']['distance_m']:.1f} m, {replayed['basic']['explored_area_m2']:.1f} m²; semantic "
-                      f"{replayed['semantic']['distance_m']:.1f} m, {replayed['semantic']['explored_area_m2']:.1f} m².", ""]
-        pairs = storey_round_trips(building, building.space(start).id, goals=goals)
-        storey = _storey_summary(pairs)
-        entry["storey"] = storey | {"pairs_detail": pairs}
-        storey_name = building.storey(building.space(start).storey or "").name
-        label = md(storey_name)
-        picture = f"coverage_{key}_storey.png"
-        _plot_storey(pairs, out_dir / picture, f"{plot_text(building.name)}, {plot_text(storey_name)}: round trips from "
-                                                   f"{plot_text(entry['start'])} "
-                                                   f"to each room ({storey['scored']} rooms)")
-        lines += [f"**Every room of {label} as the goal** (round trips from {names['start']}, planned and replayed, "
-                  f"{storey['scored']} of {storey['pairs']} rooms of ≥ {MIN_AREA_M2:g} m² reached in both modes; mean "
-                  "[95 % interval], worst room):", "",
-                  "| | A* | semantic | semantic − A* |", "|---|---|---|---|",
-                  f"| floor seen per metre (m²/m) | {show(storey['basic_area_per_m'])} | "
-                  f"{show(storey['semantic_area_per_m'])} | {show(storey['area_per_m_gain'])} |",
-                  f"| floor seen (m²) | | | {show(storey['area_gain_m2'], 1)} |",
-                  f"| distance (m) | | | {show(storey['extra_distance_m'], 1)} |", "",
-                  f"The semantic return visits a room the way out did not on {storey['semantic_return_new_room']} of "
-                  f"{storey['scored']} trips; it sees more floor per metre driven than A* on "
-                  f"{storey['semantic_more_per_m']} of {storey['scored']}." + _reading(storey), "",
-                  f"![{key} storey]({picture})", ""]
+        lines += _replayed_section(out_dir, key, building, start, goal, entry, runs, goals=goals)
         if key == "office_a" or len(cases) == 1:
-            g, area, extra = storey["area_per_m_gain"], storey["area_gain_m2"], storey["extra_distance_m"]
-            more, scored, new_room = storey["semantic_more_per_m"], storey["scored"], storey["semantic_return_new_room"]
-            summary["headline"] = [
-                headline(f"Fig. 12 ({key}, {names['start']} → {names['goal']} and back): floor seen, semantic − A*",
-                         "more (paths shown, no number)", f"{entry['area_gain_m2']:+.1f} m² (one pair, one seed)",
-                         f"yes, by driving {semantic['distance_m']:.0f} m against {basic['distance_m']:.0f} m"),
-                headline(f"Fig. 12 over every room of {label} ({key}) as the goal: floor seen, semantic − A*",
-                         "more (no number)", show(area, 1, " m²"),
-                         ("yes" if area["n"] and area["low"] > 0 else "no") +
-                         f": by driving {extra['mean']:+.1f} m more; a new room on the return on {new_room}/{scored}"),
-                headline(f"Fig. 12 per metre driven, every room of {label} ({key}): semantic − A*", "not given",
-                         show(g, 2, " m²/m"),
-                         ("no: less floor per metre" if g["n"] and g["high"] < 0 else
-                          "yes: more per metre" if g["n"] and g["low"] > 0 else "not significant either way")
-                         + f" (semantic more on {more}/{scored})")]
+            summary["headline"] = _headline(key, building, start, entry, runs)
     return write_section(out_dir, "coverage", "\n".join(lines), summary, paper=PAPER)
+
+
+def _entry(building: Building, start: str, goal: str, runs: dict[str, dict]) -> dict:
+    """What summary.json keeps of a building's driven round trips (not their trails and grids)."""
+    entry: dict = {"building": building.name, "start": building.space(start).label, "goal": building.space(goal).label}
+    for mode, r in runs.items():
+        entry[mode] = {k: v for k, v in r.items() if k not in ("trail", "grid")}
+    entry["area_gain_m2"] = round(runs["semantic"]["explored_area_m2"] - runs["basic"]["explored_area_m2"], 1)
+    return entry
+
+
+def _names(entry: dict) -> dict[str, str]:
+    return {k: md(entry[k]) for k in ("building", "start", "goal")}  # the model's text, shown as text
+
+
+def _driven_section(out_dir: Path, key: str, building: Building, entry: dict, runs: dict[str, dict]) -> list[str]:
+    """The driven round trips' table and picture."""
+    names = _names(entry)
+    lines = [f"### {names['building']}: {names['start']} → {names['goal']} → {names['start']}", "",
+             "| planner | outcomes | explored area (m²) | distance (m) | time (s) | rooms |",
+             "|---|---|---|---|---|---|"]
+    for mode, label in (("basic", "A*"), ("semantic", "semantic")):
+        r = runs[mode]
+        lines.append(f"| {label} | {' / '.join(r['outcomes'])} | {r['explored_area_m2']:.1f} | "
+                     f"{r['distance_m']:.1f} | {r['sim_time_s']:.0f} | {len(set(r['rooms_visited']))} |")
+    lines += ["", f"The semantic round trip saw **{entry['area_gain_m2']:+.1f} m²** more floor than A*.", ""]
+    picture = f"coverage_{key}.png"
+    write_preview(out_dir / picture, building, runs["semantic"]["grid"],
+                  routes=[(runs["basic"]["trail"], "red", "A* there and back"),
+                          (runs["semantic"]["trail"], "gold", "semantic there and back")],
+                  title=f"{plot_text(building.name)}: round trips")
+    return lines + [f"![{key} round trips]({picture})", ""]
+
+
+def _replayed_section(out_dir: Path, key: str, building: Building, start: str, goal: str, entry: dict,
+                      runs: dict[str, dict], *, goals: int | None) -> list[str]:
+    """The driven trip replayed, and the round trips from its start to every room of the storey
+    (kept in ``entry``), with their picture."""
+    basic, semantic = runs["basic"], runs["semantic"]
+    replayed = {mode: replayed_round_trip(building, start, goal, mode) for mode in ("basic", "semantic")}
+    entry["replayed"] = replayed
+    lines = []
+    if all(r["ok"] for r in replayed.values()):
+        lines += ["Per metre driven the driven trip saw "
+                  f"{basic['explored_area_m2'] / max(basic['distance_m'], 1e-9):.1f} m²/m (A*) and "
+                  f"{semantic['explored_area_m2'] / max(semantic['distance_m'], 1e-9):.1f} m²/m (semantic). The "
+                  "same trip planned and replayed (no dynamics): A* "
+                  f"{replayed['basic']['distance_m']:.1f} m, {replayed['basic']['explored_area_m2']:.1f} m²; semantic "
+                  f"{replayed['semantic']['distance_m']:.1f} m, {replayed['semantic']['explored_area_m2']:.1f} m².", ""]
+    pairs = storey_round_trips(building, building.space(start).id, goals=goals)
+    storey = _storey_summary(pairs)
+    entry["storey"] = storey | {"pairs_detail": pairs}
+    storey_name = building.storey(building.space(start).storey or "").name
+    picture = f"coverage_{key}_storey.png"
+    _plot_storey(pairs, out_dir / picture, f"{plot_text(building.name)}, {plot_text(storey_name)}: round trips from "
+                                           f"{plot_text(entry['start'])} to each room ({storey['scored']} rooms)")
+    return lines + [
+        f"**Every room of {md(storey_name)} as the goal** (round trips from {_names(entry)['start']}, planned and "
+        f"replayed, {storey['scored']} of {storey['pairs']} rooms of ≥ {MIN_AREA_M2:g} m² reached in both modes; mean "
+        "[95 % interval], worst room):", "",
+        "| | A* | semantic | semantic − A* |", "|---|---|---|---|",
+        f"| floor seen per metre (m²/m) | {show(storey['basic_area_per_m'])} | "
+        f"{show(storey['semantic_area_per_m'])} | {show(storey['area_per_m_gain'])} |",
+        f"| floor seen (m²) | | | {show(storey['area_gain_m2'], 1)} |",
+        f"| distance (m) | | | {show(storey['extra_distance_m'], 1)} |", "",
+        f"The semantic return visits a room the way out did not on {storey['semantic_return_new_room']} of "
+        f"{storey['scored']} trips; it sees more floor per metre driven than A* on "
+        f"{storey['semantic_more_per_m']} of {storey['scored']}." + _reading(storey), "",
+        f"![{key} storey]({picture})", ""]
+
+
+def _headline(key: str, building: Building, start: str, entry: dict, runs: dict[str, dict]) -> list[dict]:
+    """The report's first-table rows: Fig. 12 on the one pair, over every room of the storey, per metre."""
+    names, storey = _names(entry), entry["storey"]
+    label = md(building.storey(building.space(start).storey or "").name)
+    g, area, extra = storey["area_per_m_gain"], storey["area_gain_m2"], storey["extra_distance_m"]
+    more, scored, new_room = storey["semantic_more_per_m"], storey["scored"], storey["semantic_return_new_room"]
+    return [
+        headline(f"Fig. 12 ({key}, {names['start']} → {names['goal']} and back): floor seen, semantic − A*",
+                 _PAPER["one_pair"], f"{entry['area_gain_m2']:+.1f} m² (one pair, one seed)",
+                 f"yes, by driving {runs['semantic']['distance_m']:.0f} m against {runs['basic']['distance_m']:.0f} m"),
+        headline(f"Fig. 12 over every room of {label} ({key}) as the goal: floor seen, semantic − A*",
+                 _PAPER["every_room"], show(area, 1, " m²"),
+                 ("yes" if area["n"] and area["low"] > 0 else "no") +
+                 f": by driving {extra['mean']:+.1f} m more; a new room on the return on {new_room}/{scored}"),
+        headline(f"Fig. 12 per metre driven, every room of {label} ({key}): semantic − A*", _PAPER["per_metre"],
+                 show(g, 2, " m²/m"),
+                 ("no: less floor per metre" if g["n"] and g["high"] < 0 else
+                  "yes: more per metre" if g["n"] and g["low"] > 0 else "not significant either way")
+                 + f" (semantic more on {more}/{scored})")]

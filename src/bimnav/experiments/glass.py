@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from bimnav.experiments import parallel
-from bimnav.experiments.report import headline, plot_sweep, show, spread, write_section
 from bimnav.building import Building
+from bimnav.experiments import paper, parallel
+from bimnav.experiments.report import headline, plot_sweep, show, spread, write_section
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import MissionRuntime, Site
@@ -47,14 +47,11 @@ MODES = {
     "bridge": ("bridge", 0.1, "BIM-aware bridge"),
     "bridge_dead_reckoning": ("bridge", 0.0, "the paper's switch: dead reckoning in glass"),
 }
-START = Pose2D(2.0, 12.0, 0.0)
-CLOSED_ROUTES = ("HALL CENTRAL", "CORRIDOR NORD")
-PAPER = ("Fig. 10 (the paper, the real robot along a glass wall): AMCL's error grows along the glass, "
-         "and the BIM-aware bridge, switched at the corner before the wall, keeps it low. The paper plots "
-         "the two traces and gives no RMSE. In our twin the same happens: the filter alone (Nav2's defaults) "
-         "is pulled by the panes' spurious returns and jumps, while the bridge runs on calibrated dead "
-         "reckoning there and fuses the filter only weakly and through the jump gate. The paper's pure switch "
-         "drifts over the 26 m corridor more than the gated bridge does.")
+_PAPER = paper.section("glass")
+START = Pose2D(*_PAPER["start"])
+GOAL = _PAPER["goal"]
+CLOSED_ROUTES = tuple(_PAPER["closed_routes"])  # flagged, so that every mission takes CORRIDOR SUD
+PAPER = _PAPER["text"]
 
 
 def glass_mission(building: Building, mode: str, seed: int, sensors: SensorSpec | None = None) -> dict:
@@ -85,7 +82,7 @@ def glass_mission(building: Building, mode: str, seed: int, sensors: SensorSpec 
             jumps[0] += moved_estimate - moved_truth > 0.5
         last["truth"], last["estimate"] = truth.xy, estimate.xy
 
-    runtime.move("CORRIDOR EST")
+    runtime.move(GOAL)
     report = runtime.run(max_time_s=300, on_tick=record)
     errors, glass = np.array(trace["error"]), np.array(trace["glass"])
     return {
@@ -209,10 +206,10 @@ def write_glass_experiment(building: Building, out_dir: Path, *, seeds: int = 10
     summary["bridge_to_pf_glass_ratio"] = ratio
     summary["bridge_to_naive_glass_ratio"] = spread([b / max(n, 1e-9) for n, b in _glass_pairs(summary)])
     summary["headline"] = [
-        headline("Fig. 10: the bridge's error along the glass ÷ the filter's", "lower (traces only, no RMSE)",
+        headline("Fig. 10: the bridge's error along the glass ÷ the filter's", _PAPER["bridge_ratio"],
                  show(ratio, 2), "yes: lower on every seed" if ratio["n"] and ratio["worst"] < 1 else
                  ("partly: lower on average, not on every seed" if ratio["n"] and ratio["mean"] < 1 else "no")),
-        headline("Fig. 10: the filter alone's RMSE along the glass", "grows along the glass (no number)",
+        headline("Fig. 10: the filter alone's RMSE along the glass", _PAPER["filter_rmse"],
                  show(summary["pf"]["spread"]["rmse_glass_m"], 3, " m"), "not comparable: the paper gives no number")]
     text = ("## Localization near glass (paper Fig. 10)\n\n"
             f"Over {seeds} seeds per mode, mean [bootstrap 95 % interval], worst seed (N = seeds):\n\n"

@@ -15,7 +15,13 @@ from typing import Any
 
 import numpy as np
 
-from bimnav.experiments import parallel
+from bimnav.app.preview import write_preview
+from bimnav.app.sanitize import markdown_text as md
+from bimnav.app.sanitize import plot_text
+from bimnav.app.simulate import SimulationRequest, simulate
+from bimnav.app.twin import TrialReport
+from bimnav.building import Building
+from bimnav.experiments import paper, parallel
 from bimnav.experiments.report import (
     OFFICE_A,
     OFFICE_A_TRIP,
@@ -26,19 +32,11 @@ from bimnav.experiments.report import (
     spread,
     write_section,
 )
-from bimnav.app.preview import write_preview
-from bimnav.app.sanitize import markdown_text as md
-from bimnav.app.sanitize import plot_text
-from bimnav.app.simulate import SimulationRequest, simulate
-from bimnav.app.twin import TrialReport
-from bimnav.building import Building
 from bimnav.grid import OccupancyGrid
 from bimnav.navigation import Mode, Site
 
-PAPER = ("Fig. 11 (the paper's robot, its demo site): without hazards A* (red) and the semantic "
-         "planner (yellow) take comparable paths from CORRIDOR OUEST to CORRIDOR EST; with a construction "
-         "zone marked, the semantic planner goes round it while A* would cross it. The paper gives no "
-         "numbers for this figure; ours are the crossings, lengths and times above.")
+_PAPER = paper.section("hazard")
+PAPER = _PAPER["text"]
 
 
 @dataclass(frozen=True)
@@ -107,7 +105,7 @@ def crossings_headline(key: str, hazard: str, crossings: dict[str, list[int]]) -
     else:
         agrees = "no: A* kept out too"
     return headline(f"Fig. 11 ({key}, zone {md(hazard)}): missions that crossed it, semantic / A*",
-                    "0 / A* would cross (paths shown, no numbers)", ours, agrees)
+                    _PAPER["crossings"], ours, agrees)
 
 
 def _avoidable(building: Building, start: str, goal: str, space_id: str) -> bool:
@@ -124,7 +122,7 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None,
     out_dir.mkdir(parents=True, exist_ok=True)
     skipped = None
     if cases is None:
-        cases = [("demo", demo_model(out_dir), "CORRIDOR OUEST", "CORRIDOR EST")]
+        cases = [("demo", demo_model(out_dir), _PAPER["start"], _PAPER["goal"])]
         office_a = office_a or find_model(OFFICE_A)
         if office_a is not None and office_a.exists():
             cases.append(("office_a", parallel.building(str(office_a)), *OFFICE_A_TRIP))  # read once a run

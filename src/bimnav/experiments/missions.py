@@ -13,20 +13,20 @@ import statistics
 from pathlib import Path
 from typing import Any
 
-from bimnav.experiments import parallel
-from bimnav.experiments.report import OFFICE_A, demo_model, find_model, headline, show, spread, write_section
 from bimnav.app.sanitize import markdown_text as md
 from bimnav.app.simulate import SimulationRequest, simulate
 from bimnav.building import Building
 from bimnav.errors import NoRouteError
+from bimnav.experiments import paper, parallel
+from bimnav.experiments.report import demo_model, find_model, headline, show, spread, write_section
 from bimnav.navigation import Mode, Site
 from bimnav.navigation.connectivity import floor_components
 
+_PAPER = paper.section("missions")
 # 04.ifc has no IfcSpace where it is walled: its rooms are derived from the walls and doors
-MODELS = (OFFICE_A, "AC11-Institute-Var-2-IFC.ifc", "duplex.ifc", "04.ifc")
+MODELS = tuple(_PAPER["models"])
 MIN_AREA_M2 = 4.0
-PAPER = ("The paper drives its robot on one site between chosen rooms and reports no success rate over "
-         "random trips; these runs ask what a user of real models meets: any two rooms of a storey.")
+PAPER = _PAPER["text"]
 
 
 def random_pairs(building: Building, count: int, *, seed: int = 0) -> list[tuple[str, str]]:
@@ -132,7 +132,7 @@ def run_missions_experiment(out_dir: Path, *, pairs: int = 20, seeds: tuple[int,
     share = spread(outcomes, worst="min")
     summary["success_rate"] = share
     summary["headline"] = [headline("missions between random rooms of real floors: share that succeeded",
-                                    "not in the paper", show(share, 3),
+                                    _PAPER["success_rate"], show(share, 3),
                                     "not comparable: the paper drives chosen rooms of one site")]
     lines += ["", f"Share of missions that succeeded, over every building: {show(share, 3)} (the interval is the "
               "bootstrap's over the missions, which are not independent: two seeds per pair)."]

@@ -11,12 +11,13 @@ from pathlib import Path
 
 import numpy as np
 
+from bimnav.experiments import paper
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 
-OFFICE_A = "Office_A_20110811.ifc"
+OFFICE_A = paper.section("report")["office_a"]
 # the README tutorial's trip on it: a corridor on Level 1 to an office across the floor
-OFFICE_A_TRIP = ("121", "GEOINT")
+OFFICE_A_TRIP: tuple[str, str] = tuple(paper.section("report")["office_a_trip"])
 
 
 def spread(values: Sequence[float], *, worst: str = "max", resamples: int = 2000, seed: int = 0) -> dict:

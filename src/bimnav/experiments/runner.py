@@ -10,7 +10,7 @@ import sys
 import time
 from pathlib import Path
 
-from bimnav.experiments import parallel
+from bimnav.experiments import paper, parallel
 from bimnav.experiments.report import demo_model
 
 NAMES = ("uwb", "glass", "hazard", "coverage", "study", "missions")
@@ -50,7 +50,7 @@ def _run(name: str, out_dir: Path, *, seeds: int, seed: int, operators: int, off
         from bimnav.experiments.missions import run_missions_experiment
 
         return run_missions_experiment(out_dir, pairs=pairs)
-    from bimnav.experiments.study_sim import run_study_experiment
+    from bimnav.experiments.study_report import run_study_experiment
 
     return run_study_experiment(out_dir, operators=operators)
 
@@ -107,8 +107,7 @@ def assemble(out_dir: Path, times: dict[str, float] | None = None, machine: dict
         if machine.get("processor_time_s"):
             walls += f"; processor time {machine['processor_time_s']['total']:.0f} s in all"
     header = ("# bimnav: the paper's results, reproduced in the digital twin\n\n"
-              "Gomes Braga et al. 2025, *Intuitive BIM-aided robotic navigation and assets localization with "
-              "semantic user interfaces*. Every number below was computed by `bimnav experiment all`"
+              f"{paper.section('report')['citation']}. Every number below was computed by `bimnav experiment all`"
               + (f" (wall time per section: {walls})" if walls else "") + ".\n\n")
     (out_dir / "README.md").write_text(header + agreement_table(summaries) + "\n\n".join(sections))
     return summaries

@@ -13,7 +13,7 @@ from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import ImuReading, LaserScan, ObstacleView, Odometry, UwbRange
-from bimnav.sim import _raycast
+from bimnav.sim import _raycast, radio
 from bimnav.sim.world import SimWorld
 
 
@@ -48,6 +48,7 @@ class SensorSpec:
     uwb_bias_m: float = 0.2  # a constant TWR device bias (0.1–0.35 m in real logs)
     uwb_nlos_bias_m: tuple[float, float] = (0.1, 0.6)
     uwb_outlier_p: float = 0.03
+    uwb_outlier_m: tuple[float, float] = (0.5, 3.0)  # an outlier's excess, uniform in this
     uwb_dropout_p: float = 0.05
 
 
@@ -238,23 +239,15 @@ class Simulator:
         )
 
     def _uwb_sweep(self) -> list[UwbRange]:
-        s, st = self.sensors, self.state
-        tag = (st.x, st.y, self.robot.uwb_tag_height_m)
-        out = []
-        tx, ty = self.world.local(st.x, st.y)
+        """A reading of every beacon from where the robot stands (:mod:`bimnav.sim.radio`'s model)."""
+        tag = (self.state.x, self.state.y, self.robot.uwb_tag_height_m)
         # which radio paths a wall or a box is on, all beacons at once (no draws: the draws stay in order)
-        blocked = _raycast.lines_blocked(self.world.heights, tx, ty, tag[2], self._beacons_local(),
-                                         self.world.resolution_m)
-        for beacon, through in zip(self.world.beacons, blocked):
-            if self.rng.random() < s.uwb_dropout_p:
-                continue
-            true_range = math.dist(tag, beacon.position_m)
-            measured = true_range + s.uwb_bias_m + self.rng.normal(0.0, s.uwb_noise_m)
-            if through:
-                measured += self.rng.uniform(*s.uwb_nlos_bias_m)  # the signal goes through or around
-            if self.rng.random() < s.uwb_outlier_p:
-                measured += self.rng.uniform(0.5, 3.0)
-            out.append(UwbRange(self.time_s, beacon.id, measured, *tag))
+        true_ranges, blocked = radio.radio_paths(self.world, tag, self._beacons_local())
+        out = []
+        for beacon, true_range, through in zip(self.world.beacons, true_ranges, blocked):
+            measured = radio.uwb_reading(true_range, bool(through), self.sensors, self.rng)
+            if measured is not None:
+                out.append(UwbRange(self.time_s, beacon.id, measured, *tag))
         return out
 
     def _beacons_local(self) -> np.ndarray:
