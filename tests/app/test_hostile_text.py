@@ -188,11 +188,12 @@ def _markdown_shown_as_text(text: str) -> str:
 
 @pytest.mark.slow  # Fig. 11's four missions and one random mission, on the hostile model
 def test_the_markdown_reports_show_hostile_names_as_text_in_the_same_table_shape(markup_building, tmp_path):
+    from bimnav.app.sanitize import markdown_text
     from bimnav.experiments.hazard import run_hazard_experiment
     from bimnav.experiments.missions import run_missions_experiment
     from bimnav.experiments.runner import assemble
-    from bimnav.experiments.uwb import _real_logs_section, _survey_row
-    from bimnav.app.sanitize import markdown_text
+    from bimnav.experiments.uwb_survey import real_logs_section as _real_logs_section
+    from bimnav.experiments.uwb_survey import survey_row as _survey_row
 
     building = markup_building
     # the demo's Fig. 11 scenario with the names changed: B-100 → B-101 (SCRIPT), round HALL CENTRAL (ANSI)

@@ -78,7 +78,7 @@ def test_unusable_inputs_get_one_line_and_status_2(tmp_path):
 @pytest.mark.slow  # simulates the laps that record the log
 def test_located_assets_go_into_the_site_state_and_a_copy_of_the_model(tmp_path, demo_ifc):
     """A log recorded in the demo building (written here from the simulator's radio) → assets with rooms."""
-    from bimnav.experiments.uwb import loop_path
+    from bimnav.experiments.uwb_room import loop_path
     from bimnav.geometry import Pose2D
     from bimnav.grid import build_occupancy_grid
     from bimnav.ifc import load_building

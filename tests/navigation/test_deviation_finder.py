@@ -17,8 +17,8 @@ from scipy import ndimage
 from shapely import wkt
 from shapely.geometry import Point, box
 
-from bimnav.experiments.as_built import known_differences, precision_recall
 from bimnav.building import demo as layout
+from bimnav.experiments.as_built import known_differences, precision_recall
 from bimnav.geometry import Pose2D
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building

@@ -14,7 +14,7 @@ from bimnav.navigation import Site, rough_position
 @pytest.mark.slow
 @pytest.mark.parametrize("beacon_id", ["A1", "A2", "A3", "A4"])  # by walls and boxes, in corners
 def test_a_beacon_heard_is_surveyed_and_located(demo_building, beacon_id):
-    from bimnav.experiments.uwb import calibrate_tag, reference_beacon, survey_beacon
+    from bimnav.experiments.uwb_survey import calibrate_tag, reference_beacon, survey_beacon
 
     site = Site(demo_building)
     # the tag's bias as uwb-calibrate gives it, on another beacon at a known position: not the simulator's

@@ -27,7 +27,7 @@ from bimnav.navigation.deviation_finder import DeviationConfig
 from bimnav.navigation.element_finder import FindingsConfig
 
 _PAPER = paper.section("as_built")
-TOUR = tuple(_PAPER["tour"])  # every room of the demo building in turn, from START
+TOUR = tuple(_PAPER["tour"])  # the demo building's rooms in turn, from START and back
 START = _PAPER["start"]
 LEG_LIMIT_S = 300.0
 PAPER = _PAPER["text"]

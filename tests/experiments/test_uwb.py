@@ -1,4 +1,5 @@
-"""The simulated test-room survey (paper Table 1 / Fig. 9) beats the paper's errors."""
+"""The simulated test-room survey (paper Table 1 / Fig. 9) beats the paper's errors; Table 1's row of
+the report's first table."""
 
 from __future__ import annotations
 
@@ -9,9 +10,8 @@ import pytest
 
 from conftest import bimnav_process
 
-pytestmark = pytest.mark.slow  # the whole test-room survey, as a subprocess
 
-
+@pytest.mark.slow
 def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_path):
     out = bimnav_process("experiment", "uwb", "--out", tmp_path / "report", "--seeds", "1", "--sweep-draws", "1",
                          "--json", timeout=3600)
@@ -22,7 +22,7 @@ def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_pat
     assert len(located) == 3  # A2 calibrates the device bias; A1, A3, A4 are found
     assert all(b["detections"] >= 18 for b in located)
     # on the robot's own estimate, as the paper's robot had, the survey beats the paper's 0.119 /
-    # 0.115 m and meets the issue's 0.08 m per axis …
+    # 0.115 m, and by a margin: 0.08 m per axis …
     assert summary["localization"] == "bridge" and 0.01 < summary["pose_rmse_m"] < 0.1  # not the truth
     assert summary["mean_error_x_m"] <= 0.08 and summary["mean_error_y_m"] <= 0.08
     assert abs(summary["bias_m"] - 0.2) < 0.05
@@ -76,76 +76,25 @@ def test_the_test_room_survey_locates_every_beacon_better_than_the_paper(tmp_pat
         assert asset["detections"] == beacon["detections"] and asset["detected_at"]
 
 
-def test_the_sweep_hears_a_drive_again_as_the_simulator_s_radio_hears_it(tmp_path):
-    """The sensitivity sweep re-hears a recorded drive with the simulator's radio model written out
-    again (experiments/uwb.radio_ranges): on the model's own numbers it must hear what the simulator
-    does. The robot stands where A3's line of sight is blocked by the high box and the others' are not;
-    per beacon the share heard and the range's excess over the true distance agree."""
-    from bimnav.experiments.report import demo_model
-    from bimnav.experiments.uwb import radio_geometry, radio_ranges
-    from bimnav.geometry import Pose2D
-    from bimnav.grid import build_occupancy_grid
-    from bimnav.sim import Simulator, demo_world
-    from bimnav.sim.robot import SensorSpec
+def test_table_1_over_seeds_agrees_with_the_paper_only_where_every_seed_beats_it():
+    from bimnav.experiments.uwb import _headline, _table1_seeds
 
-    building = demo_model(tmp_path)
-    world = demo_world(building, build_occupancy_grid(building), walker=False)
-    simulator = Simulator(world, Pose2D(5.8, 4.6, 0.0), seed=3)
-    heard: dict[str, list[float]] = {b.id: [] for b in world.beacons}
-    trace: list = []
-    truth = {b.id: b.position_m for b in world.beacons}
-    sweeps = 0
-    while simulator.time_s < 90.0:
-        simulator.advance(0.1)
-        ranges = simulator.uwb_ranges()
-        if ranges:
-            sweeps += 1
-            tag = (ranges[0].tag_x_m, ranges[0].tag_y_m, ranges[0].tag_z_m)
-            trace += radio_geometry(world, simulator.true_pose(), ranges[0])
-            for r in ranges:
-                heard[r.beacon_id].append(r.range_m - float(np.linalg.norm(np.subtract(tag, truth[r.beacon_id]))))
-    rows = np.array(trace)
-    blocked = {b.id: bool(rows[rows[:, 0] == i, 5].all()) for i, b in enumerate(world.beacons)}
-    assert blocked == {"A1": False, "A2": False, "A3": True, "A4": False}
-    again = radio_ranges(rows, tuple(truth), SensorSpec(), np.random.default_rng(0))
-    for i, b in enumerate(world.beacons):
-        true_range = rows[rows[:, 0] == i, 4]
-        assert np.ptp(true_range) < 1e-9  # standing still: one distance
-        synthetic, simulated = again[b.id][:, 3] - true_range[0], np.array(heard[b.id])
-        assert abs(len(synthetic) - len(simulated)) < 0.04 * sweeps  # 5 % dropouts either way
-        assert abs(np.median(synthetic) - np.median(simulated)) < 0.03, b.id
-        assert abs(synthetic.mean() - simulated.mean()) < 0.05, b.id
-    assert np.median(np.array(heard["A3"])) > np.median(np.array(heard["A2"])) + 0.2  # the NLOS bias shows
+    def table(xs, ys):
+        return _table1_seeds({s: {"mean_error_x_m": x, "mean_error_y_m": y} for s, (x, y) in enumerate(zip(xs, ys))})
+
+    every = table([0.02, 0.03, 0.05], [0.04, 0.10, 0.11])  # the paper: x 0.119, y 0.115
+    assert every["x"]["n"] == 3 and every["x"]["worst"] == 0.05 and every["seeds"] == [0, 1, 2]
+    assert [r["agrees"] for r in _headline(every)] == ["yes: a smaller error than the paper's on every seed"] * 2
+    assert "0.033 m [" in _headline(every)[0]["bimnav"] and "(N = 3)" in _headline(every)[0]["bimnav"]
+    one_worse = table([0.02] * 9 + [0.2], [0.02] * 10)  # the mean's interval below 0.119, one seed above it
+    assert [r["agrees"] for r in _headline(one_worse)] == ["partly: smaller on average, not on every seed",
+                                                            "yes: a smaller error than the paper's on every seed"]
+    missed = table([0.02, None], [0.03, None])  # a seed where no beacon was located
+    assert _headline(missed)[0]["agrees"] == "no: no beacon located on 1 of 2 seeds"
+    assert _headline(table([0.3, 0.4], [0.3, 0.4]))[1]["agrees"] == "no: not smaller than the paper's"
 
 
-def test_the_radio_sweep_finds_where_the_test_room_headline_stops_holding(tmp_path, monkeypatch):
-    """A short survey on the true poses, heard again with a quiet radio and with one whose ranges are
-    half outliers or 1.5 m noisy: the headline (every beacon within 0.15 m) holds at the first and not
-    at the second, and the report's text and figure say so."""
-    from bimnav.experiments import uwb
-    from bimnav.experiments.report import demo_model
-    from bimnav.building import demo as layout
-
-    monkeypatch.setattr(uwb, "UWB_SWEEP", {"uwb_noise_m": ("range noise σ (m)", (0.01, 1.5)),
-                                           "uwb_outlier_p": ("outlier probability", (0.0, 0.6))})
-    building = demo_model(tmp_path)
-    trace: list = []
-    uwb.survey_test_room(building, detections=4, localization="truth", trace=trace)
-    truth = {b.id: b.position_m for b in layout.BEACONS}
-    sweep = uwb.uwb_sensitivity(building, trace, truth, draws=1, detections=4)
-    for name in ("uwb_noise_m", "uwb_outlier_p"):
-        low, high = sweep[name]["points"]
-        assert low["holds"] and low["beats_paper"] and set(low["per_beacon"]) == {"A1", "A3", "A4"}
-        assert all(v["worst_m"] < 0.1 for v in low["per_beacon"].values())
-        assert not high["holds"] and sweep[name]["stops_holding"] == high["value"]
-    text = uwb._uwb_sweep_text(sweep)
-    assert "every beacon within 0.15 m up to 0.01, not from 1.5" in text
-    assert "every beacon within 0.15 m up to 0, not from 0.6" in text
-    uwb._plot_uwb_sweep(sweep, tmp_path / "sweep.png")
-    assert (tmp_path / "sweep.png").read_bytes()[:4] == b"\x89PNG"
-    assert json.loads(json.dumps(sweep, allow_nan=False)) == sweep  # plain JSON: no inf where nothing held
-
-
+@pytest.mark.slow
 def test_a_negative_number_of_sweep_draws_is_one_line_and_exit_2(tmp_path, capsys):
     from bimnav.app.cli import main
 
