@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from bimnav.experiments.uwb_room import LOOP, loop_path, locate_test_room
+from bimnav.experiments.uwb_room import LOOP, locate_test_room, loop_path
 
 
 def test_the_laps_follow_the_loop_s_corners_in_small_steps_and_close():

@@ -20,7 +20,7 @@ from bimnav.sim.world import SimWorld
 @dataclass(frozen=True)
 class SensorSpec:
     """Sensor rates and noise (the lidar's beams and range are the robot's); the glass model of the
-    lidar (see ``_raycast.cast``)."""
+    lidar (see ``_raycast.cast``); the UWB radio's numbers (``uwb_*``, the model in :mod:`bimnav.sim.radio`)."""
 
     lidar_rate_hz: float = 10.0
     lidar_noise_m: float = 0.01
