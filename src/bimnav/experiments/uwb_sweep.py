@@ -107,11 +107,13 @@ def _finite(value: float) -> float | None:
 
 def sweep_section(sweep: dict) -> str:
     beacons = sorted({b for name in UWB_SWEEP for p in sweep[name]["points"] for b in p["per_beacon"]})
+    spec = SensorSpec()
     lines = ["### Sensitivity to the radio model (chosen, not measured on this site)", "",
-             f"The simulator's UWB model (`SensorSpec.uwb_*` in `sim/robot.py`: {SensorSpec().uwb_noise_m:g} m noise, "
-             f"a {SensorSpec().uwb_bias_m:g} m device bias, NLOS bias uniform in "
-             f"{SensorSpec().uwb_nlos_bias_m[0]:g}–{SensorSpec().uwb_nlos_bias_m[1]:g} m where a box or wall blocks the "
-             f"line, {SensorSpec().uwb_outlier_p:g} outliers of 0.5–3 m, {SensorSpec().uwb_dropout_p:g} dropouts) follows "
+             f"The simulator's UWB model (`SensorSpec.uwb_*` in `sim/robot.py`: {spec.uwb_noise_m:g} m noise, "
+             f"a {spec.uwb_bias_m:g} m device bias, NLOS bias uniform in "
+             f"{spec.uwb_nlos_bias_m[0]:g}–{spec.uwb_nlos_bias_m[1]:g} m where a box or wall blocks the "
+             f"line, {spec.uwb_outlier_p:g} outliers of {spec.uwb_outlier_m[0]:g}–{spec.uwb_outlier_m[1]:g} m, "
+             f"{spec.uwb_dropout_p:g} dropouts) follows "
              "the shared real logs but was chosen. Each number moved, the others kept: the test-room survey's own drive "
              f"above (seed 0, its poses and lines of sight; {sweep['ranges']} beacon-sweeps) heard again by the radio "
              f"{sweep['draws']} times per value (the same draws at every value), calibrated and located as above. "
