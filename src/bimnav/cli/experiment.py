@@ -39,7 +39,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bimnav.app.experiments.runner import run_all, run_experiment
+    from bimnav.experiments.runner import run_all, run_experiment
 
     if args.office_a is not None and not args.office_a.exists():
         raise BimnavError(f"{args.office_a}: no such file")
@@ -67,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
 def _print_summary(name: str, summary: dict) -> None:
     """The experiment's headline figures, for those that have some."""
     if name == "glass":
-        from bimnav.app.experiments.glass import MODES
+        from bimnav.experiments.glass import MODES
 
         for mode, s in ((m, summary[m]) for m in MODES):
             print(f"{mode:<7} RMSE glass {s['rmse_glass_m']:.3f} m, elsewhere {s['rmse_elsewhere_m']:.3f} m, "

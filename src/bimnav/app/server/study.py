@@ -1,6 +1,6 @@
 """Study mode in the operator session (paper §3.3.3): the scenario's task, timed and scored (on the
 twin's truth; on a real robot's estimate), every click of the participant logged
-(:class:`bimnav.app.study.StudyLog`)."""
+(:class:`bimnav.app.services.study.StudyLog`)."""
 
 from __future__ import annotations
 

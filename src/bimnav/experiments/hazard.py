@@ -15,8 +15,14 @@ from typing import Any
 
 import numpy as np
 
-from bimnav.app.experiments import parallel
-from bimnav.app.experiments.report import (
+from bimnav.app.exports.preview import write_preview
+from bimnav.app.sanitize import markdown_text as md
+from bimnav.app.sanitize import plot_text
+from bimnav.app.services.simulate import SimulationRequest, simulate
+from bimnav.app.services.twin import TrialReport
+from bimnav.building import Building
+from bimnav.experiments import paper, parallel
+from bimnav.experiments.report import (
     OFFICE_A,
     OFFICE_A_TRIP,
     demo_model,
@@ -26,19 +32,11 @@ from bimnav.app.experiments.report import (
     spread,
     write_section,
 )
-from bimnav.app.exports.preview import write_preview
-from bimnav.app.sanitize import markdown_text as md
-from bimnav.app.sanitize import plot_text
-from bimnav.app.services.simulate import SimulationRequest, simulate
-from bimnav.app.services.twin import TrialReport
-from bimnav.building import Building
 from bimnav.grid import OccupancyGrid
 from bimnav.navigation import Mode, Site
 
-PAPER = ("Fig. 11 (the paper's robot, its demo site): without hazards A* (red) and the semantic "
-         "planner (yellow) take comparable paths from CORRIDOR OUEST to CORRIDOR EST; with a construction "
-         "zone marked, the semantic planner goes round it while A* would cross it. The paper gives no "
-         "numbers for this figure; ours are the crossings, lengths and times above.")
+_PAPER = paper.section("hazard")
+PAPER = _PAPER["text"]
 
 
 @dataclass(frozen=True)
@@ -50,7 +48,7 @@ class Driven:
 
 
 def _mission_job(job: tuple[str, str, str, str, int, tuple[str, ...]]) -> tuple[TrialReport, Driven]:
-    """One mission (for :func:`~bimnav.app.experiments.parallel.pmap`): the model's file, the rooms, the
+    """One mission (for :func:`~bimnav.experiments.parallel.pmap`): the model's file, the rooms, the
     mode, the seed, the rooms flagged."""
     source, start, goal, mode, seed, hazards = job
     report, twin = simulate(parallel.building(source), SimulationRequest(start, goal, mode=Mode(mode), seed=seed,
@@ -107,7 +105,7 @@ def crossings_headline(key: str, hazard: str, crossings: dict[str, list[int]]) -
     else:
         agrees = "no: A* kept out too"
     return headline(f"Fig. 11 ({key}, zone {md(hazard)}): missions that crossed it, semantic / A*",
-                    "0 / A* would cross (paths shown, no numbers)", ours, agrees)
+                    _PAPER["crossings"], ours, agrees)
 
 
 def _avoidable(building: Building, start: str, goal: str, space_id: str) -> bool:
@@ -124,7 +122,7 @@ def run_hazard_experiment(out_dir: Path, *, office_a: Path | None = None,
     out_dir.mkdir(parents=True, exist_ok=True)
     skipped = None
     if cases is None:
-        cases = [("demo", demo_model(out_dir), "CORRIDOR OUEST", "CORRIDOR EST")]
+        cases = [("demo", demo_model(out_dir), _PAPER["start"], _PAPER["goal"])]
         office_a = office_a or find_model(OFFICE_A)
         if office_a is not None and office_a.exists():
             cases.append(("office_a", parallel.building(str(office_a)), *OFFICE_A_TRIP))  # read once a run

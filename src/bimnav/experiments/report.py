@@ -11,12 +11,13 @@ from pathlib import Path
 
 import numpy as np
 
+from bimnav.experiments import paper
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 
-OFFICE_A = "Office_A_20110811.ifc"
+OFFICE_A = paper.section("report")["office_a"]
 # the README tutorial's trip on it: a corridor on Level 1 to an office across the floor
-OFFICE_A_TRIP = ("121", "GEOINT")
+OFFICE_A_TRIP: tuple[str, str] = tuple(paper.section("report")["office_a_trip"])
 
 
 def spread(values: Sequence[float], *, worst: str = "max", resamples: int = 2000, seed: int = 0) -> dict:
@@ -68,7 +69,7 @@ def find_model(name: str) -> Path | None:
     import os
 
     roots = [Path(os.environ["BIMNAV_SHARED"])] if os.environ.get("BIMNAV_SHARED") else []
-    roots += [Path.cwd().parent / "shared", Path(__file__).resolve().parents[5] / "shared"]
+    roots += [Path.cwd().parent / "shared", Path(__file__).resolve().parents[4] / "shared"]
     for root in roots:
         if (root / "ifc" / name).exists():
             return root / "ifc" / name
