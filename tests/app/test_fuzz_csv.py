@@ -1,4 +1,4 @@
-"""Every CSV the CLI reads, fuzzed (issue #19): range logs, anchor files, study logs with NaN, inf, huge,
+"""Every CSV the CLI reads, fuzzed: range logs, anchor files, study logs with NaN, inf, huge,
 negative, text, duplicate or missing columns, or nothing at all. Each is read (the bad rows of a range
 log counted and skipped) or refused with one BimnavError line naming the file and the line or column;
 nothing downstream sees a NaN."""

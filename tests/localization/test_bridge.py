@@ -230,7 +230,7 @@ def test_a_lost_robot_turns_on_the_spot_until_found_then_goes_on_to_its_goal(dem
 @pytest.mark.parametrize("start, goal, mode", [("216", "S202", "semantic"), ("S202", "S-6 STORAGE", "semantic"),
                                                ("216", "201", "basic")])
 def test_the_bridge_keeps_the_robot_on_office_a_s_long_corridors_and_open_offices(load_real, start, goal, mode):
-    """Office_A, issue #25: out of a small room into the open office every beam's likelihood falls at
+    """Office_A: out of a small room into the open office every beam's likelihood falls at
     once (AMCL's w_fast/w_slow below 0.6), which read as a kidnapping and lost the robot; along a 20 m
     corridor the filter's cloud jumped to a look-alike place 5 m away and never came back; in basic
     mode from TEAM RM to the CORRIDOR (the issue's mission) the cloud's random recovery particles won

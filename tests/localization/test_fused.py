@@ -1,4 +1,4 @@
-"""Issue #21: the particle filter's whole update in one compiled call (``ParticleFilter(fused=True)``,
+"""the particle filter's whole update in one compiled call (``ParticleFilter(fused=True)``,
 the default) against the step-by-step path it replaced (``fused=False``, numpy and smaller
 kernels), kept as the reference: the same draws from the filter's generator in the same order and
 the same arithmetic, so the same particles to the bit — while tracking, standing still, and lost

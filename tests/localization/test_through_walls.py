@@ -1,4 +1,4 @@
-"""Issue #19 item 5: the particle filter in the test room's west end, by W-OUEST (0.3 m of concrete).
+"""the particle filter in the test room's west end, by W-OUEST (0.3 m of concrete).
 
 A likelihood field that measures a beam's end to the *nearest* surface scores a beam gone through a
 wall, ending on or just past its far side, as well as one that stopped on its near side: a pose a

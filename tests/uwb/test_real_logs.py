@@ -64,7 +64,7 @@ TOLERANCE_M = {"rcv_uwb": 0.05, "hanyang_outdoor": 0.08}
 
 @pytest.mark.parametrize("dataset", ["rcv_uwb", "hanyang_outdoor"])
 def test_every_beacon_the_paper_places_is_placed_and_none_worse(dataset):
-    """Issue #19: every anchor the paper's plain method places (every anchor of every run) is placed, on
+    """every anchor the paper's plain method places (every anchor of every run) is placed, on
     each within the tolerance of the plain method's error, and on average better than it."""
     errors, plain, _, _ = _errors(dataset)
     assert set(errors) == set(plain) and len(errors) == {"rcv_uwb": 24, "hanyang_outdoor": 32}[dataset]

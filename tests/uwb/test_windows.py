@@ -100,7 +100,7 @@ def test_a_long_first_range_or_a_short_nlos_stretch_is_dropped_and_the_rest_kept
 
 
 def test_a_beacon_no_window_places_is_placed_with_a_covariance_that_says_so():
-    """Issue #19: a straight flight (every window refused) still gives the beacon, quality "whole log",
+    """a straight flight (every window refused) still gives the beacon, quality "whole log",
     near the truth on the side it fits better, with the mirror image across the line in its covariance."""
     rng = np.random.default_rng(4)
     xs = np.linspace(0, 8, 400)

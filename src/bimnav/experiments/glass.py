@@ -3,7 +3,7 @@
 The demo building's CORRIDOR SUD runs along a glass curtain wall; with HALL CENTRAL and CORRIDOR
 NORD flagged as construction zones, every mission from CORRIDOR OUEST to CORRIDOR EST takes it.
 Four ways of steering — the particle filter alone, an EKF fusing every particle-filter pose, the
-BIM-aware bridge (in glass zones it fuses the filter's poses at a tenth of their weight and only
+BIM-aware bridge (in glass zones it fuses the filter's poses at 10 % of their weight and only
 through the jump gate), and the paper's switch (pure dead reckoning in glass zones) — each over
 several seeds, scored against the simulator's truth: RMSE in the glass zone and elsewhere, the
 largest error, estimate jumps of more than 0.5 m in one control period, missions that arrived.
@@ -241,7 +241,7 @@ def against_naive_text(summary: dict) -> str:
             f"{naive_lower} of {len(pairs)} seeds"
             + (": the paper's reason to switch to dead reckoning there (a filter the panes fool) holds less when the "
                "filter is fooled less, as this one is (its likelihood field scores a beam from the surface it came "
-               "in by), and the EKF counts each of its poses as a tenth of a fix" if naive_lower * 2 >= len(pairs) > 0
+               "in by), and the EKF counts each of its poses at 10 % of a fix" if naive_lower * 2 >= len(pairs) > 0
                else "")
             + ("; away from the glass the bridge is the lower" if elsewhere[0] < elsewhere[1] else
                "; away from the glass the EKF is the lower too") + ".")

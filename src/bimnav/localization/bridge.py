@@ -35,7 +35,7 @@ JUMP_CHI2 = 11.34  # chi-square, 3 degrees of freedom, 99 %
 PF_FLOOR = np.diag([0.05 ** 2, 0.05 ** 2, 0.03 ** 2])
 # Successive particle-filter poses are not independent fixes: its error, less its steady offset,
 # stays correlated over about 11 updates (measured in the test room). Fusing each as if it were one
-# would trust the filter that many times too much; each counts as a tenth of one.
+# would trust the filter that many times too much; each counts as 10 % of one.
 PF_CORRELATED_UPDATES = 10.0
 DEAD_RECKONING_DRIFT = 0.005  # metres of position error per metre driven on calibrated wheels and gyro
 SETTLING_SCANS = 10
@@ -156,7 +156,7 @@ class LocalizedPose:
             self._settling = SETTLING_SCANS
 
     def _fuse(self, pose: Pose2D, covariance: np.ndarray, scan) -> None:
-        """The filter's pose into the EKF, as a tenth of an independent fix (weaker in glass), through
+        """The filter's pose into the EKF, at 10 % of an independent fix (weaker in glass), through
         the bridge's jump gate. A filter whose poses the gate keeps refusing while the scan still fits
         the map from the EKF's pose has jumped to a look-alike place (along a long corridor, into the
         twin of a room): it is seeded again around the EKF, as after a glass zone."""

@@ -43,7 +43,7 @@ class AmclConfig:
 CLUSTER_RADIUS_M = 1.0
 CLUSTER_YAW_RAD = 0.6
 # a global cloud has gathered when its strongest cluster holds this much weight (at Nav2's alphas a
-# tracking cloud is some 0.3 m and 0.2 rad wide: a tenth of it lies outside the cluster's bounds)
+# tracking cloud is some 0.3 m and 0.2 rad wide: 10 % of it lies outside the cluster's bounds)
 GATHERED_SHARE = 0.8
 FIELD_STEPS = 250  # the likelihood field's distances, in steps of field_clip_m / FIELD_STEPS
 THICK_M = 1.0  # walls up to this thick are told from solid blocks by the likelihood field

@@ -125,7 +125,7 @@ _made_on_read(RoomRoute, "waypoints")
 def made_route(rooms, room_labels, doors, door_labels, waypoints, total_weight, weights, hazards_touched, notes,
                length_m, storey_changes) -> RoomRoute:
     """``RoomRoute(...)`` in one step: the frozen dataclass's ``__init__`` sets its eleven fields one
-    ``object.__setattr__`` at a time, a tenth of a query on a cold cache."""
+    ``object.__setattr__`` at a time, 10 % of a query on a cold cache."""
     route = object.__new__(RoomRoute)
     route.__dict__.update(rooms=rooms, room_labels=room_labels, doors=doors, door_labels=door_labels,
                           _waypoints_value=waypoints, total_weight=total_weight, weights=weights,
