@@ -31,8 +31,9 @@ from bimnav.semantic import RoomPlanner, SiteConditions, WeightProfile, build_se
 class SiteChange:
     """What changed: ``kind`` is ``hazard``, ``door`` (a door, or a stair, ramp or lift out of service),
     ``handover``, ``weights``, ``scan``, ``asset``, ``element`` (a newly seen element, found or cleared) or
-    ``deviation`` (an as-built deviation, found or cleared); ``ref`` the room, door, connection, asset,
-    element or deviation id (None for the weights and hand-overs)."""
+    ``deviation`` (an as-built deviation, found or cleared) or ``survey`` (a survey run recorded); ``ref``
+    the room, door, connection, asset, element or deviation id, or the run's number (None for the weights
+    and hand-overs)."""
 
     kind: str
     ref: str | None
@@ -205,6 +206,15 @@ class Site:
 
     def deviations(self) -> list[Deviation]:
         return self.store.deviations()
+
+    def record_survey_run(self, started_s: float, finished_s: float, record: dict) -> int:
+        """A survey run done (what it saw, how it went): its number in the site's history of runs."""
+        run = self.store.record_survey_run(started_s, finished_s, record)
+        self._changed("survey", str(run))
+        return run
+
+    def survey_runs(self) -> list[dict]:
+        return self.store.survey_runs()
 
     def _door_usable(self, door_id: str, usable: bool) -> None:
         self.planner.set_door_closed(door_id, not usable)

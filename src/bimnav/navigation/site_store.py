@@ -1,6 +1,7 @@
 """The site state, in SQLite (WAL): scan times per room, hazards, closed doors, assets, weights,
-the elements the robot saw that the BIM lacks, the as-built deviations, and the operator's last mission
-(so that a restart can say that one was cut short).
+the elements the robot saw that the BIM lacks, the as-built deviations, the survey runs (numbered 1, 2, …
+in the order they were made, never rewritten), and the operator's last mission (so that a restart can
+say that one was cut short).
 
 Every change is committed when it is made, so what was written survives a crash of the process.
 The planner reads its conditions and weight profile from here.
@@ -8,6 +9,7 @@ The planner reads its conditions and weight profile from here.
 
 from __future__ import annotations
 
+import json
 import sqlite3
 from pathlib import Path
 
@@ -32,6 +34,9 @@ CREATE TABLE IF NOT EXISTS deviations (
     deviation_id TEXT PRIMARY KEY, kind TEXT NOT NULL, storey TEXT, element_id TEXT, global_ids TEXT NOT NULL,
     footprint_wkt TEXT NOT NULL, x_m REAL, y_m REAL, confidence REAL, evidence TEXT NOT NULL, first_s REAL,
     last_s REAL, summary TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS survey_runs (
+    run INTEGER PRIMARY KEY AUTOINCREMENT, started_s REAL NOT NULL, finished_s REAL NOT NULL, record TEXT NOT NULL
 );
 CREATE TABLE IF NOT EXISTS mission (
     id INTEGER PRIMARY KEY CHECK (id = 1), goal TEXT NOT NULL, mode TEXT NOT NULL, state TEXT NOT NULL
@@ -97,6 +102,12 @@ class SiteStore:
         ``INTERRUPTED`` for one that was running when the process stopped; else how it ended)."""
         self._db.execute("INSERT OR REPLACE INTO mission VALUES (1, ?, ?, ?)", (goal, mode, state))
 
+    def record_survey_run(self, started_s: float, finished_s: float, record: dict) -> int:
+        """A survey run, kept as it was: its number (1, 2, … in the order the runs were made)."""
+        cursor = self._db.execute("INSERT INTO survey_runs (started_s, finished_s, record) VALUES (?, ?, ?)",
+                                  (started_s, finished_s, json.dumps(record, sort_keys=True)))
+        return int(cursor.lastrowid or 0)
+
     # -- reads ------------------------------------------------------------------------------------------
     def conditions(self) -> SiteConditions:
         """The planner's conditions: a door found closed or blocked (a deviation) is closed to it too."""
@@ -136,3 +147,9 @@ class SiteStore:
 
     def deviations(self) -> list[Deviation]:
         return [Deviation.from_row(row) for row in self._db.execute("SELECT * FROM deviations ORDER BY deviation_id")]
+
+    def survey_runs(self) -> list[dict]:
+        """Every survey run, in order: ``run``, ``started_s``, ``finished_s`` and its ``record``."""
+        rows = self._db.execute("SELECT run, started_s, finished_s, record FROM survey_runs ORDER BY run")
+        return [{"run": run, "started_s": started, "finished_s": finished, "record": json.loads(record)}
+                for run, started, finished, record in rows]

@@ -71,3 +71,24 @@ def test_the_command_names_a_bad_coverage(tmp_path):
                           str(tmp_path / "s.db")], capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert out.returncode == 2
     assert "--coverage" in out.stderr.strip().splitlines()[-1]
+
+
+@pytest.mark.slow
+def test_each_run_is_a_record_numbered_in_order_and_never_rewritten(demo, tmp_path):
+    state = tmp_path / "site.db"
+    first = run_survey(demo, SurveyRequest(rooms=("BUREAU 201",), state=state))
+    site = Site(demo, store=SiteStore(state))
+    try:
+        kept = site.survey_runs()
+    finally:
+        site.close()
+    second = run_survey(demo, SurveyRequest(rooms=("BUREAU 202",), state=state, seed=1))
+    assert (first.run, second.run) == (1, 2)
+    site = Site(demo, store=SiteStore(state))
+    try:
+        runs = site.survey_runs()
+    finally:
+        site.close()
+    assert [r["run"] for r in runs] == [1, 2] and runs[0] == kept[0]
+    assert [room["label"] for room in runs[1]["record"]["rooms"]] == ["BUREAU 202"]
+    assert runs[0]["started_s"] < runs[1]["started_s"] and runs[0]["started_s"] < runs[0]["finished_s"]

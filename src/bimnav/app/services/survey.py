@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -103,10 +103,15 @@ def run_survey(building: Building, request: SurveyRequest, *, progress: Progress
         plan = plan_survey(twin.grid, index, start=start_pose(site, twin.grid, dock), room_ids=[r.id for r in rooms],
                            coverage={r.id: request.coverage for r in rooms}, robot=site.robot,
                            options=SurveyOptions(coverage=request.coverage, seed=request.seed))
-        started = time.perf_counter()
+        started, started_s = time.perf_counter(), clock_offset_s + twin.simulator.time_s
         failures = _drive(twin, plan, index, request, progress)
         twin.runtime.settle_findings()
-        return _result(twin, plan, index, rooms, dock, failures, request, time.perf_counter() - started)
+        result = _result(twin, plan, index, rooms, dock, failures, request, time.perf_counter() - started)
+        if request.state is None:
+            return result
+        run = site.record_survey_run(started_s, clock_offset_s + twin.simulator.time_s,
+                                     result.to_dict() | {"assets": site.assets()})
+        return replace(result, run=run)
     finally:
         site.close()
 
