@@ -203,7 +203,7 @@ def record_pallets_before_d04(site, building):
     element ``new-1`` and the deviation "door found blocked" that rests on it."""
     from shapely.geometry import box
 
-    from bimnav.navigation.deviation import DOOR_BLOCKED, Deviation
+    from bimnav.navigation.deviation_record import DOOR_BLOCKED, Deviation
 
     door = building.door("D04")
     site.record_new_element("new-1", box(30.4, 21.9, 31.6, 23.1), storey=door.storey, scans=31, poses=10,

@@ -18,7 +18,7 @@ from shapely.geometry import Point, box
 
 from bimnav.app.bcf_snapshot import FIELD_OF_VIEW_DEG, SNAPSHOT_PX
 from bimnav.navigation import Site, SiteStore
-from bimnav.navigation.deviation import WALL_NOT_BUILT, Deviation
+from bimnav.navigation.deviation_record import WALL_NOT_BUILT, Deviation
 from conftest import bimnav_cli
 
 xmlschema = pytest.importorskip("xmlschema")

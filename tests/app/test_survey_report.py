@@ -12,7 +12,7 @@ from shapely.geometry import box
 
 from bimnav.app.survey_report import world_to_pixel
 from bimnav.navigation import Site, SiteStore
-from bimnav.navigation.deviation import WALL_NOT_BUILT, Deviation
+from bimnav.navigation.deviation_record import WALL_NOT_BUILT, Deviation
 from conftest import bimnav_cli
 
 

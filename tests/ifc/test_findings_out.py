@@ -11,7 +11,7 @@ import ifcopenshell.util.element
 from shapely.geometry import box
 
 from bimnav.navigation import Site, SiteStore
-from bimnav.navigation.deviation import EXTRA_PARTITION, WALL_NOT_BUILT, Deviation
+from bimnav.navigation.deviation_record import EXTRA_PARTITION, WALL_NOT_BUILT, Deviation
 from conftest import bimnav_cli
 
 

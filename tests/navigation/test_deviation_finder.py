@@ -23,8 +23,8 @@ from bimnav.geometry import Pose2D
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import PlanningGrid, Site, SiteStore, plan_cascade
-from bimnav.navigation.deviation import DOOR_BLOCKED, DOOR_CLOSED, EXTRA_PARTITION, WALL_NOT_BUILT
 from bimnav.navigation.deviation_finder import DeviationFinder
+from bimnav.navigation.deviation_record import DOOR_BLOCKED, DOOR_CLOSED, EXTRA_PARTITION, WALL_NOT_BUILT
 from bimnav.navigation.element_finder import ElementFinder
 from bimnav.sim import Simulator, as_built_world
 from bimnav.sim._raycast import FREE

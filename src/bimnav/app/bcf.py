@@ -26,7 +26,7 @@ from bimnav.errors import BimnavError, MissingExtraError
 from bimnav.grid import OccupancyGrid
 from bimnav.grid.frame import RESOLUTION_M
 from bimnav.navigation import Site
-from bimnav.navigation.deviation import Deviation
+from bimnav.navigation.deviation_record import Deviation
 
 AUTHOR = "bimnav"
 TOPIC_TYPES = {"deviation": "As-built deviation",

@@ -9,6 +9,7 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from bimnav.navigation.beacon_survey import BeaconSurvey, rough_position
     from bimnav.navigation.cascade import MetricPath, PlanningGrid, plan_basic, plan_cascade
     from bimnav.navigation.config import MissionConfig
     from bimnav.navigation.controller import ControllerConfig, PurePursuit
@@ -18,11 +19,10 @@ if TYPE_CHECKING:
     from bimnav.navigation.route_planners import BasicAStar, Mode, Plan, PlanRequest, RoutePlanner, SemanticCascade
     from bimnav.navigation.site import Site, SiteChange
     from bimnav.navigation.site_store import SiteStore
-    from bimnav.navigation.survey import BeaconSurvey, rough_position
 
 _HOMES = {
     "BasicAStar": "bimnav.navigation.route_planners",
-    "BeaconSurvey": "bimnav.navigation.survey",
+    "BeaconSurvey": "bimnav.navigation.beacon_survey",
     "ControllerConfig": "bimnav.navigation.controller",
     "GroundTruthPose": "bimnav.navigation.robot",
     "Localization": "bimnav.navigation.robot",
@@ -47,7 +47,7 @@ _HOMES = {
     "SiteStore": "bimnav.navigation.site_store",
     "plan_basic": "bimnav.navigation.cascade",
     "plan_cascade": "bimnav.navigation.cascade",
-    "rough_position": "bimnav.navigation.survey",
+    "rough_position": "bimnav.navigation.beacon_survey",
 }
 
 

@@ -41,7 +41,10 @@ class Coverage:
     def explored_m2(self) -> float:
         return float(self._seen.sum()) * self.grid.frame.resolution_m ** 2
 
-    def observe(self, pose: Pose2D, scan: LaserScan, now_s: float) -> None:
+    def observe(self, pose: Pose2D, scan: LaserScan | None, now_s: float) -> None:
+        """Mark what ``scan`` (None: no new sweep) saw from ``pose``; once a second, the rooms seen enough."""
+        if scan is None:
+            return
         if self._handed_out:
             self._recount()
         frame = self.grid.frame
@@ -58,6 +61,9 @@ class Coverage:
             if int(i) not in self._scanned:
                 self._scanned.add(int(i))
                 self.site.mark_scanned(self.rooms.spaces[int(i)].id, now_s)
+
+    def settle(self, now_s: float) -> None:
+        """Nothing waits: the rooms are marked as their floor is seen."""
 
     def _recount(self) -> None:
         """The free cells not yet seen and the cells seen per room, from :attr:`seen` as it is."""

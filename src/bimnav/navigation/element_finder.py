@@ -81,8 +81,10 @@ class ElementFinder:
         self._confirmed: np.ndarray | None = None  # the confirmed cells at the last look at the evidence
         self._next_id = 1 + len(site.new_elements())
 
-    def observe(self, pose: Pose2D, scan: LaserScan, now_s: float) -> None:
-        """Take in ``scan``, taken at ``pose`` (the robot's estimate) at ``now_s``."""
+    def observe(self, pose: Pose2D, scan: LaserScan | None, now_s: float) -> None:
+        """Take in ``scan``, taken at ``pose`` (the robot's estimate) at ``now_s`` (None: no new sweep)."""
+        if scan is None:
+            return
         config, frame = self.config, self.grid.frame
         if self._view_pose is None or math.hypot(pose.x_m - self._view_pose.x_m,
                                                  pose.y_m - self._view_pose.y_m) >= config.pose_spacing_m:
@@ -126,6 +128,9 @@ class ElementFinder:
         """The cells the evidence says are occupied: likely, from enough scans and enough poses."""
         c = self.config
         return (self.log_odds >= c.occupied_log_odds) & (self.hits >= c.min_scans) & (self.views >= c.min_poses)
+
+    def settle(self, now_s: float) -> None:
+        self.update(now_s)
 
     def update(self, now_s: float) -> None:
         """Clear the elements seen empty, grow the ones seen again, and record the new ones."""

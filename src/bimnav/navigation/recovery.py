@@ -12,30 +12,20 @@ ends, as the row says — and ends anyway if the action ended the mission. The d
     blocked       detour    2 s     go on     stopped by what the BIM lacks: plan round it
     no_progress   detour    10 s    stand     not 0.5 m further in 10 s (Nav2's progress checker)
 
-``detour`` spends one of ``max_detours`` per mission; past them the mission fails.
+``detour`` spends one of ``max_detours`` per mission; past them the mission fails. A row names its
+condition and action; each name is a function registered in :data:`CONDITIONS` or :data:`ACTIONS`
+(:mod:`bimnav.navigation.recovery_registry`; the built-in ones are in
+:mod:`bimnav.navigation.recovery_behaviours`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 from bimnav.errors import BimnavError
+from bimnav.navigation.recovery_behaviours import ACTIONS, CONDITIONS
 
-CONDITIONS = {
-    "lost": "the localizer says it has lost the robot",
-    "found_again": "the localizer has found the robot again after losing it",
-    "arrived": "the robot is at the end of its path, having come along it",
-    "blocked": "an obstacle on the path within the stop distance, or the collision monitor holds the robot",
-    "no_progress": "the robot has not moved progress_radius_m away from where it was",
-}
-ACTIONS = {
-    "spin": "turn on the spot where nothing is near, so the localizer's search gets new views; "
-            "the mission fails after give_up_s",
-    "replan": "plan again from where the robot is to what the mission was asked for (or rejoin its path)",
-    "succeed": "stop: the mission SUCCEEDED",
-    "detour": "remember what the lidar shows that the BIM lacks and follow the path round it",
-}
 THEN = ("go_on", "stand", "end_tick")
 
 
@@ -100,21 +90,3 @@ class RecoveryPolicy:
             give_up = f"{r.give_up_s:g} s" if r.give_up_s else "-"
             lines.append(f"{r.condition:<13} {r.action:<9} {after:>6}  {r.then:<9} {give_up}")
         return "\n".join(lines + [f"at most {self.max_detours} detours per mission"])
-
-
-@dataclass
-class Timer:
-    """How long a condition has held: ``held_s`` from the first tick it held; reset when it stops."""
-
-    since_s: float | None = field(default=None)
-
-    def held_s(self, holds: bool, now_s: float) -> float:
-        if not holds:
-            self.since_s = None
-            return 0.0
-        if self.since_s is None:
-            self.since_s = now_s
-        return now_s - self.since_s
-
-    def reset(self) -> None:
-        self.since_s = None

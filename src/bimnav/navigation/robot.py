@@ -41,11 +41,12 @@ class Robot(Protocol):
 
 class Localization(enum.StrEnum):
     """What the runtime steers on: the BIM-aware bridge, the particle filter alone, an EKF fusing
-    every filter pose (see :class:`bimnav.localization.LocalizedPose`), or a simulator's truth."""
+    every filter pose, the glass's included (see :class:`bimnav.localization.LocalizedPose`; its value
+    ``"naive"`` is the localizer's mode of that name), or a simulator's truth."""
 
     BRIDGE = "bridge"
     PF = "pf"
-    NAIVE = "naive"
+    EKF_EVERY_POSE = "naive"
     TRUTH = "truth"
 
     @classmethod

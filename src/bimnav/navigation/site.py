@@ -22,7 +22,7 @@ from bimnav.building.robot import JACKAL, RobotSpec
 from bimnav.errors import WeightError
 from bimnav.grid import OccupancyGrid, build_occupancy_grid, rasterize
 from bimnav.grid.frame import RESOLUTION_M
-from bimnav.navigation.deviation import DOOR_KINDS, Deviation
+from bimnav.navigation.deviation_record import DOOR_KINDS, Deviation
 from bimnav.navigation.site_store import SiteStore
 from bimnav.semantic import RoomPlanner, SiteConditions, WeightProfile, build_semantic_map
 

@@ -12,7 +12,7 @@ import sqlite3
 from pathlib import Path
 
 from bimnav.errors import BimnavError
-from bimnav.navigation.deviation import DOOR_KINDS, Deviation
+from bimnav.navigation.deviation_record import DOOR_KINDS, Deviation
 from bimnav.semantic import DEFAULT_PROFILE, SiteConditions, WeightProfile
 
 _SCHEMA = """

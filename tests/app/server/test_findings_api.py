@@ -11,7 +11,7 @@ from bimnav.app.robots import TwinBackend
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import Site
-from bimnav.navigation.deviation import DOOR_BLOCKED
+from bimnav.navigation.deviation_record import DOOR_BLOCKED
 from bimnav.sim._raycast import FREE, WALL
 from conftest import bimnav_process
 

@@ -21,8 +21,8 @@ from bimnav.building import demo as layout
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import Site
-from bimnav.navigation.deviation import DOOR_BLOCKED, DOOR_CLOSED, EXTRA_PARTITION, WALL_NOT_BUILT, Deviation
 from bimnav.navigation.deviation_finder import DeviationConfig
+from bimnav.navigation.deviation_record import DOOR_BLOCKED, DOOR_CLOSED, EXTRA_PARTITION, WALL_NOT_BUILT, Deviation
 from bimnav.navigation.element_finder import FindingsConfig
 
 TOUR = ("CORRIDOR NORD", "BUREAU 201", "BUREAU 202", "BUREAU 203", "BUREAU 204", "CORRIDOR EST", "HALL CENTRAL",

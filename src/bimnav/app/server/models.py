@@ -381,7 +381,7 @@ class StudyResults(BaseModel):
 
 
 class DeviationView(BaseModel):
-    """One as-built deviation (see :class:`bimnav.navigation.deviation.Deviation`)."""
+    """One as-built deviation (see :class:`bimnav.navigation.deviation_record.Deviation`)."""
 
     id: str
     kind: Literal["wall_not_built", "extra_partition", "door_closed", "door_blocked"]

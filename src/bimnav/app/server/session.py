@@ -9,6 +9,7 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 from bimnav.app.robots import Drive, RobotBackend, TwinBackend
 from bimnav.app.server.beacons import BeaconPanel
@@ -19,6 +20,11 @@ from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import Localization, MissionRuntime, MissionState, Mode, Site
 from bimnav.navigation.mission import Goal
+from bimnav.navigation.robot import Robot
+
+if TYPE_CHECKING:
+    from bimnav.grid import RoomTrail
+    from bimnav.sim import Simulator
 
 
 class OperatorSession:
@@ -77,8 +83,26 @@ class OperatorSession:
         if getattr(self, "drive", None) is not None:
             self.drive.close()
         self.drive = self.backend.drive(self.site, start, seed=self.seed, localization=self.localization)
-        self.runtime, self.grid, self.simulator = self.drive.runtime, self.drive.runtime.grid, self.drive.simulator
-        self.robot = self.drive.robot
+        self.grid = self.drive.runtime.grid
+
+    @property
+    def runtime(self) -> MissionRuntime:
+        """The mission runtime of the storey shown."""
+        return self.drive.runtime
+
+    @property
+    def robot(self) -> Robot:
+        return self.drive.robot
+
+    @property
+    def simulator(self) -> Simulator | None:
+        """The simulated robot's truth (None: a real robot, which has none)."""
+        return self.drive.simulator
+
+    @property
+    def room_score(self) -> RoomTrail | None:
+        """The hazard crossings and rooms visited so far (None: this robot keeps no such score)."""
+        return self.drive.score
 
     def _follow_storey(self) -> None:
         """After a change of storeys in the mission: show (and score) the storey the robot is on now."""
@@ -127,8 +151,7 @@ class OperatorSession:
             if self.silence is not None:
                 raise BimnavError(f"{self.silence}: the mission waits until its data comes again")
             if goal is None and self.runtime.state == MissionState.PAUSED:
-                self.runtime.resume()
-                self.runtime.reason = ""
+                self.runtime.resume("")
                 self.bump()
                 return
             self.runtime.move(goal, mode=mode)
@@ -143,11 +166,7 @@ class OperatorSession:
         runtime would do so at its next tick; a viewer asking in between must not see it moving)."""
         with self.lock:
             self.stops += 1
-            runtime = self.runtime
-            runtime.stop()
-            if runtime.state in (MissionState.MOVING, MissionState.PAUSED, MissionState.CHANGING_STOREY):
-                self.robot.stop()
-                runtime.state, runtime.reason = MissionState.CANCELED, "stopped by the operator"
+            if self.runtime.cancel():
                 self.bump()
             self._record_mission()
 
@@ -284,11 +303,10 @@ class OperatorSession:
             return
         silence = link.silence()
         if silence is not None and self.runtime.state == MissionState.MOVING:
-            self.runtime.pause()
-            self.runtime.reason = f"paused: {silence}"
+            self.runtime.pause(f"paused: {silence}")
             self.bump()
         elif silence is None and self.silence is not None and self.runtime.state == MissionState.PAUSED:
-            self.runtime.reason = "paused: the robot speaks again; Move to go on"
+            self.runtime.explain("paused: the robot speaks again; Move to go on")
             self.bump()
         self.silence = silence
 

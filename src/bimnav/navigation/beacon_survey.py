@@ -1,11 +1,13 @@
-"""Active UWB survey (beyond the paper, which needed a winding path driven by hand): once a beacon
-is heard, find its rough position from the ranges so far, drive a loop around it — the geometry a
-trilateration wants — and locate it."""
+"""The active UWB beacon survey (beyond the paper, which needed a winding path driven by hand): once a
+beacon is heard, find its rough position from the ranges so far, drive a loop around it — the geometry
+a trilateration wants — and locate it. It watches the drive as an observer of the runtime
+(:class:`bimnav.navigation.observers.DriveObserver`), taking each tick's pose for the ranges of that tick."""
 
 from __future__ import annotations
 
 import math
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -14,7 +16,8 @@ import shapely
 
 from bimnav.building import Space
 from bimnav.errors import GridError, NoPathError
-from bimnav.geometry.messages import UwbRange
+from bimnav.geometry import Pose2D
+from bimnav.geometry.messages import LaserScan, UwbRange
 from bimnav.grid import astar_on_costs
 from bimnav.navigation import _kernels
 from bimnav.navigation.cascade import MetricPath
@@ -53,8 +56,9 @@ def rough_position(positions: np.ndarray, ranges: np.ndarray, *, anchor_z: float
 
 @dataclass
 class BeaconSurvey:
-    """Drives ``runtime`` round one beacon and locates it. Call :meth:`step` once per control tick,
-    after the runtime's tick (so the pose it reads is the one of the ranges' instant).
+    """Drives ``runtime`` round one beacon and locates it. Attached to the runtime, it takes in the pose
+    of each tick; call :meth:`step` once per control tick, after the runtime's tick, with the ranges of
+    that tick. It detaches itself when done or failed (:meth:`close` sooner).
 
     It listens while the robot goes its way until the ranges pin a rough position (not a whole arc
     of them), then drives the survey pattern round it. ``room``, when the operator knows it, keeps
@@ -84,14 +88,28 @@ class BeaconSurvey:
     reason: str = ""
     _first_survey_sample: int = 0
     _next_look: int = 0
+    _pose: Pose2D | None = field(default=None, repr=False)  # the estimate at the last tick
+    _detach: Callable[[], None] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         self._next_look = self.min_samples
+        self._detach = self.runtime.attach(self)
+
+    def observe(self, pose: Pose2D, scan: LaserScan | None, now_s: float) -> None:
+        """The runtime's tick: the pose the ranges heard now were heard at."""
+        self._pose = pose
+
+    def settle(self, now_s: float) -> None:
+        """Nothing waits: the beacon is located when the loop ends."""
+
+    def close(self) -> None:
+        """Stop watching the drive (the survey given up, or replaced by another)."""
+        self._detach()
 
     def step(self, ranges: list[UwbRange] | None = None) -> None:
         """Take in the ranges received since the last tick (by default: read them from the robot,
         which then hands them to no one else)."""
-        pose = self.runtime.poses.pose()
+        pose = self._pose if self._pose is not None else self.runtime.poses.pose()
         tag_z = self.runtime.site.robot.uwb_tag_height_m
         for r in self.runtime.robot.uwb_ranges() if ranges is None else ranges:
             if r.beacon_id == self.beacon_id:
@@ -102,6 +120,8 @@ class BeaconSurvey:
         elif self.phase == "surveying" and self.runtime.state in (MissionState.SUCCEEDED, MissionState.FAILED,
                                                                    MissionState.CANCELED):
             self._finish()
+        if self.phase in ("done", "failed"):
+            self.close()
 
     def _start_pattern(self) -> None:
         data = np.array(self.samples)

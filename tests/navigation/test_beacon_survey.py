@@ -72,7 +72,7 @@ def test_the_pruned_coarse_search_finds_what_pricing_every_candidate_finds():
     every candidate — on lattices like a floor's free cells and on scattered points, ranges heard along a
     line (a whole arc fits) and round a turn, with NLOS ranges among them."""
     from bimnav.navigation import _kernels
-    from bimnav.navigation.survey import AMBIGUITY_M
+    from bimnav.navigation.beacon_survey import AMBIGUITY_M
 
     pruned_share = []
     for seed in range(40):
@@ -106,7 +106,7 @@ def test_a_long_drive_s_ranges_are_weighed_spread_over_it():
     """After thousands of ranges the coarse search weighs ROUGH_RANGES of them spread over the whole
     drive: a long straight stretch and then a turn pins the beacon (the turn's ranges are among them),
     as the drive's first ranges alone, all on the line, would not."""
-    from bimnav.navigation.survey import COMPACT_M, ROUGH_RANGES
+    from bimnav.navigation.beacon_survey import COMPACT_M, ROUGH_RANGES
 
     beacon = np.array([3.0, 2.0])
     candidates = np.stack(np.meshgrid(np.arange(-8, 8.01, 0.25), np.arange(-8, 8.01, 0.25)), -1).reshape(-1, 2)
