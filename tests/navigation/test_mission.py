@@ -248,3 +248,44 @@ def test_progress_names_the_room_and_the_next_door(demo_building):
     assert progress["state"] == "MOVING" and progress["room"] == "CORRIDOR OUEST"
     assert progress["next_door"] == runtime.route.door_labels[0]
     assert progress["remaining_m"] > 20
+
+
+class Recorder:
+    def __init__(self):
+        self.seen: list[tuple] = []
+        self.settled: list[float] = []
+
+    def observe(self, pose, scan, now_s):
+        self.seen.append((pose, None if scan is None else scan.time_s, now_s))
+
+    def settle(self, now_s):
+        self.settled.append(now_s)
+
+
+@pytest.mark.parametrize("offset_s", [0.0, 100.0])
+def test_an_attached_observer_gets_each_tick_s_pose_and_each_new_sweep_once_until_detached(offset_s):
+    from small_buildings import two_rooms
+
+    site = Site(two_rooms())
+    grid = site.grid("L0")
+    sim = Simulator(build_world(site.building, grid), Pose2D(1.0, 2.0, 0.0), robot=site.robot)
+    runtime = MissionRuntime(site, grid, sim, GroundTruthPose(sim), clock_offset_s=offset_s)
+    recorder = Recorder()
+    detach = runtime.attach(recorder)
+    runtime.move("East", mode="basic")
+    truth, sweeps = [], []
+    for _ in range(30):
+        truth.append((sim.true_pose(), sim.time_s + offset_s))
+        runtime.tick()
+        scan = sim.scan()
+        sweeps.append(scan.time_s if scan is not None and scan.time_s not in sweeps else None)
+        sim.advance(runtime.dt_s)
+    assert [(pose, now) for pose, _, now in recorder.seen] == truth
+    assert [t for _, t, _ in recorder.seen] == sweeps and sum(t is not None for t in sweeps) >= 2
+    runtime.settle_findings()
+    assert recorder.settled == [sim.time_s + offset_s]
+    detach()
+    runtime.tick()
+    assert len(recorder.seen) == 30
+    with pytest.raises(AttributeError):
+        runtime.state = MissionState.SUCCEEDED  # only its own transitions change the mission's state
