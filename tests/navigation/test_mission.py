@@ -289,3 +289,24 @@ def test_an_attached_observer_gets_each_tick_s_pose_and_each_new_sweep_once_unti
     assert len(recorder.seen) == 30
     with pytest.raises(AttributeError):
         runtime.state = MissionState.SUCCEEDED  # only its own transitions change the mission's state
+
+
+def test_the_runtime_is_paused_resumed_and_canceled_through_its_commands_saying_why():
+    from small_buildings import two_rooms
+
+    site = Site(two_rooms())
+    grid = site.grid("L0")
+    sim = Simulator(build_world(site.building, grid), Pose2D(1.0, 2.0, 0.0), robot=site.robot)
+    runtime = MissionRuntime(site, grid, sim, GroundTruthPose(sim))
+    assert not runtime.cancel() and runtime.state == MissionState.IDLE  # nothing going on: a Stop for the next tick
+    runtime.move("East", mode="basic")
+    runtime.tick()
+    runtime.pause("paused: the robot is silent")
+    assert (runtime.state, runtime.reason) == (MissionState.PAUSED, "paused: the robot is silent")
+    runtime.explain("paused: the robot speaks again; Move to go on")
+    runtime.resume("")
+    assert (runtime.state, runtime.reason) == (MissionState.MOVING, "")
+    assert runtime.cancel() and (runtime.state, runtime.reason) == (MissionState.CANCELED, "stopped by the operator")
+    runtime.pause()  # an ended mission is neither paused nor resumed
+    runtime.resume()
+    assert runtime.state == MissionState.CANCELED and not runtime.cancel()
