@@ -14,6 +14,8 @@ if TYPE_CHECKING:
     from bimnav.navigation.config import MissionConfig
     from bimnav.navigation.controller import ControllerConfig, PurePursuit
     from bimnav.navigation.mission import MissionReport, MissionRuntime, MissionState
+    from bimnav.navigation.mission_state import MissionStateMachine, TransitionError
+    from bimnav.navigation.observers import DriveObserver
     from bimnav.navigation.recovery import Recovery, RecoveryPolicy
     from bimnav.navigation.robot import GroundTruthPose, Localization, PoseSource, Robot
     from bimnav.navigation.route_planners import BasicAStar, Mode, Plan, PlanRequest, RoutePlanner, SemanticCascade
@@ -24,6 +26,7 @@ _HOMES = {
     "BasicAStar": "bimnav.navigation.route_planners",
     "BeaconSurvey": "bimnav.navigation.beacon_survey",
     "ControllerConfig": "bimnav.navigation.controller",
+    "DriveObserver": "bimnav.navigation.observers",
     "GroundTruthPose": "bimnav.navigation.robot",
     "Localization": "bimnav.navigation.robot",
     "MetricPath": "bimnav.navigation.cascade",
@@ -31,6 +34,7 @@ _HOMES = {
     "MissionReport": "bimnav.navigation.mission",
     "MissionRuntime": "bimnav.navigation.mission",
     "MissionState": "bimnav.navigation.mission",
+    "MissionStateMachine": "bimnav.navigation.mission_state",
     "Mode": "bimnav.navigation.route_planners",
     "Plan": "bimnav.navigation.route_planners",
     "PlanRequest": "bimnav.navigation.route_planners",
@@ -45,6 +49,7 @@ _HOMES = {
     "Site": "bimnav.navigation.site",
     "SiteChange": "bimnav.navigation.site",
     "SiteStore": "bimnav.navigation.site_store",
+    "TransitionError": "bimnav.navigation.mission_state",
     "plan_basic": "bimnav.navigation.cascade",
     "plan_cascade": "bimnav.navigation.cascade",
     "rough_position": "bimnav.navigation.beacon_survey",
@@ -62,6 +67,7 @@ __all__ = [
     "BasicAStar",
     "BeaconSurvey",
     "ControllerConfig",
+    "DriveObserver",
     "GroundTruthPose",
     "Localization",
     "MetricPath",
@@ -69,6 +75,7 @@ __all__ = [
     "MissionReport",
     "MissionRuntime",
     "MissionState",
+    "MissionStateMachine",
     "Mode",
     "Plan",
     "PlanRequest",
@@ -83,6 +90,7 @@ __all__ = [
     "Site",
     "SiteChange",
     "SiteStore",
+    "TransitionError",
     "plan_basic",
     "plan_cascade",
     "rough_position",
