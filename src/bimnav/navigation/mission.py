@@ -193,7 +193,11 @@ class MissionRuntime(OnStorey):
         """Feed ``observer`` each tick's pose and new sweep, after the storey's own observers, on
         every storey from now on; returns the function that detaches it."""
         self._attached.append(observer)
-        return lambda: self._attached.remove(observer) if observer in self._attached else None
+
+        def detach() -> None:  # by identity: observers need not compare
+            self._attached[:] = [o for o in self._attached if o is not observer]
+
+        return detach
 
     def forget_coverage(self) -> None:
         """Count the floor seen on this storey from now on only."""
