@@ -6,7 +6,7 @@ from __future__ import annotations
 from shapely.geometry import LineString, box
 
 from bimnav.experiments.as_built import TOUR, matches, precision_recall
-from bimnav.navigation.deviation import DOOR_BLOCKED, DOOR_CLOSED, EXTRA_PARTITION, WALL_NOT_BUILT, Deviation
+from bimnav.navigation.deviation_record import DOOR_BLOCKED, DOOR_CLOSED, EXTRA_PARTITION, WALL_NOT_BUILT, Deviation
 
 
 def _found(kind: str, element: str | None = None, footprint=None) -> Deviation:

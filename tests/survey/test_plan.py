@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from oracles import seen_by_geometry
 
 from bimnav.building.robot_spec import JACKAL
 from bimnav.errors import NoPathError, UnknownRoomError
@@ -13,6 +12,8 @@ from bimnav.geometry import Pose2D
 from bimnav.grid import RoomIndex, build_occupancy_grid
 from bimnav.survey import SurveyOptions, ViewpointOptions, plan_survey, tour_cost, travel_costs, travel_grid
 from small_buildings import two_rooms
+
+from .oracles import seen_by_geometry
 
 
 def _storey(building, storey=None):

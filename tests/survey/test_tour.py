@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from oracles import held_karp
 
 from bimnav.errors import BimnavError
 from bimnav.survey import solve_tour, tour_cost
+
+from .oracles import held_karp
 
 
 def metric_costs(n: int, seed: int, *, skew: float) -> np.ndarray:

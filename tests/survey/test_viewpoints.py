@@ -7,7 +7,6 @@ import itertools
 
 import numpy as np
 import pytest
-from oracles import seen_by_geometry
 from shapely.geometry import box
 
 from bimnav.building import Building, Space, Wall
@@ -16,6 +15,8 @@ from bimnav.errors import BimnavError
 from bimnav.grid import RoomIndex, build_occupancy_grid
 from bimnav.survey import ViewpointOptions, greedy_cover, plan_viewpoints, travel_grid
 from small_buildings import STOREY, two_rooms
+
+from .oracles import seen_by_geometry
 
 
 def _wall(id_: str, x0: float, y0: float, x1: float, y1: float) -> Wall:
