@@ -92,3 +92,21 @@ def test_each_run_is_a_record_numbered_in_order_and_never_rewritten(demo, tmp_pa
     assert [r["run"] for r in runs] == [1, 2] and runs[0] == kept[0]
     assert [room["label"] for room in runs[1]["record"]["rooms"]] == ["BUREAU 202"]
     assert runs[0]["started_s"] < runs[1]["started_s"] and runs[0]["started_s"] < runs[0]["finished_s"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(5))
+def test_office_a_level_1_is_surveyed_and_its_closed_off_rooms_named(seed, tmp_path):
+    """A real model: every room of Level 1 the robot can reach is seen to 0.9 of its floor, and each it
+    cannot is named with why (the plan's own search; the robot is 0.43 m wide with its margins)."""
+    from conftest import shared_ifc
+
+    office = load_building(shared_ifc("Office_A_20110811.ifc"))
+    result = run_survey(office, SurveyRequest(storey="Level 1", seed=seed, state=tmp_path / "site.db"))
+    assert result.outcome == "SUCCEEDED", result.reason
+    assert result.collisions == 0
+    level_1 = office.storey("Level 1").id
+    assert {r.id for r in result.rooms} == {s.id for s in office.spaces if s.storey == level_1}
+    missed = [r for r in result.rooms if not r.reached]
+    assert all(r.reason for r in missed) and len(missed) <= 3
+    assert all(r.coverage >= 0.9 for r in result.rooms if r.reached)
