@@ -13,7 +13,7 @@ if TYPE_CHECKING:
     from bimnav.navigation.cascade import MetricPath, PlanningGrid, plan_basic, plan_cascade
     from bimnav.navigation.config import MissionConfig
     from bimnav.navigation.controller import ControllerConfig, PurePursuit
-    from bimnav.navigation.mission import MissionReport, MissionRuntime, MissionState
+    from bimnav.navigation.mission import TERMINAL, MissionReport, MissionRuntime, MissionState
     from bimnav.navigation.mission_state import MissionStateMachine, TransitionError
     from bimnav.navigation.observers import DriveObserver
     from bimnav.navigation.recovery import Recovery, RecoveryPolicy
@@ -34,6 +34,7 @@ _HOMES = {
     "MissionReport": "bimnav.navigation.mission",
     "MissionRuntime": "bimnav.navigation.mission",
     "MissionState": "bimnav.navigation.mission",
+    "TERMINAL": "bimnav.navigation.mission",
     "MissionStateMachine": "bimnav.navigation.mission_state",
     "Mode": "bimnav.navigation.route_planners",
     "Plan": "bimnav.navigation.route_planners",
@@ -75,6 +76,7 @@ __all__ = [
     "MissionReport",
     "MissionRuntime",
     "MissionState",
+    "TERMINAL",
     "MissionStateMachine",
     "Mode",
     "Plan",

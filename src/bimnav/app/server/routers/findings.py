@@ -7,7 +7,7 @@ from fastapi import APIRouter, HTTPException, Request
 from fastapi.responses import Response
 
 from bimnav.app.server.dependencies import Session
-from bimnav.app.server.models import Deviations, DeviationView, NewElement, NewElements
+from bimnav.app.server.findings_models import Deviations, DeviationView, NewElement, NewElements
 from bimnav.errors import MissingExtraError
 from bimnav.geometry.polygons import polygon_to_coords
 
