@@ -91,9 +91,9 @@ def server_options(parser: argparse.ArgumentParser) -> None:
                         help="another name the server answers to in the Host header, e.g. a reverse proxy's public "
                              "name (repeatable); requests by any other name are refused")
     parser.add_argument("--state", type=Path, metavar="SITE.db", help="the site state (SQLite) to keep")
-    parser.add_argument("--uwb-bias", type=finite, default=0.2, metavar="B",
+    parser.add_argument("--uwb-bias", type=finite, metavar="B",
                         help="the UWB tag's constant range bias in metres, as `bimnav uwb-calibrate` finds it, for "
-                             "locating beacons (default 0.2: the simulated tag's)")
+                             "locating beacons (default: the simulated tag's, 0.2)")
     localization_option(parser)
     robot_option(parser)
     foxglove_option(parser)

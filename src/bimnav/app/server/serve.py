@@ -17,6 +17,7 @@ from bimnav.building import Building
 from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.navigation import Site, SiteStore
+from bimnav.sim import SensorSpec
 
 
 def session_token() -> str:
@@ -32,7 +33,7 @@ def session_token() -> str:
 
 def serve(building: Building, *, listener: Listener = Listener(), token: str | None = None, state=None,
           speedup: float = 1.0,
-          localization: str = "bridge", uwb_bias_m: float = 0.2, robot: RobotSpec = JACKAL,
+          localization: str = "bridge", uwb_bias_m: float = SensorSpec.uwb_bias_m, robot: RobotSpec = JACKAL,
           backend: str = "twin", ros2: Ros2Options | None = None, foxglove_port: int | None = None,
           out_of_service: Sequence[str] = (), allow_handover: bool = False, world: Building | None = None) -> None:
     """Serve the GUI and its API; with ``world`` (the site as built), the twin drives in it while bimnav

@@ -21,6 +21,7 @@ from bimnav.localization import LocalizedPose
 from bimnav.navigation import Localization, MissionRuntime, MissionState, Mode, Site
 from bimnav.navigation.mission import Goal
 from bimnav.navigation.robot import Robot
+from bimnav.sim import SensorSpec
 
 if TYPE_CHECKING:
     from bimnav.grid import RoomTrail
@@ -46,7 +47,7 @@ class OperatorSession:
     drive: Drive  # of the storey shown
 
     def __init__(self, site: Site, *, start_room: str | None = None, seed: int = 0, speedup: float = 1.0,
-                 localization: str | Localization = Localization.BRIDGE, uwb_bias_m: float = 0.2,
+                 localization: str | Localization = Localization.BRIDGE, uwb_bias_m: float = SensorSpec.uwb_bias_m,
                  beacon_heights_m: dict[str, float] | None = None, backend: RobotBackend | None = None):
         building = self.building = site.building
         scenario = building.scenario
