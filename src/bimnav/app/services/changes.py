@@ -1,0 +1,117 @@
+"""What changed on the site between two survey runs: the runs' records (``Site.survey_runs``) compared.
+
+Each record holds what the site state knew when its run ended: the deviations from the model, the
+elements the robot saw that the model lacks, the assets located, and each room surveyed with the share
+of its floor seen. Between run *since* and run *until*:
+
+- a deviation or a new element is ``new`` when *until* has it and *since* had not, ``still`` when both
+  have it, ``resolved`` when *since* had it and *until* has not (the wall built after all, the pallets
+  gone); the same one is the same id, or the same kind on the same place (footprints within 0.3 m);
+- an asset ``moved`` (``new``) when its two positions lie further apart than their located uncertainty
+  allows (twice the combined standard deviation, and at least 0.1 m);
+- a room surveyed in *until* but not seen to its target is ``room_not_seen``: ``new`` when *since* saw
+  it, ``still`` when it did not either.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+from shapely import wkt
+
+from bimnav.errors import BimnavError
+
+SAME_PLACE_M = 0.3  # two footprints this close are taken for the same finding
+MOVE_SIGMAS = 2.0
+MIN_MOVE_M = 0.1
+
+
+@dataclass(frozen=True)
+class Change:
+    kind: str  # a deviation's kind, "new_element", "asset_moved" or "room_not_seen"
+    status: str  # new, still or resolved
+    element: str | None = None  # the model element's GlobalId (a deviation), or the new element's id
+    footprint_wkt: str | None = None
+    asset: str | None = None
+    room: str | None = None  # the room's GlobalId
+    evidence: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def select_runs(runs: list[dict], since: int | None, until: int | None) -> tuple[dict, dict]:
+    """The two runs to compare (by default the last two), by number."""
+    by_number = {r["run"]: r for r in runs}
+    if len(runs) < 2 and (since is None or until is None):
+        raise BimnavError(f"comparing needs two survey runs; the site state has {len(runs)}")
+    until = runs[-1]["run"] if until is None else until
+    since = max((n for n in by_number if n < until), default=None) if since is None else since
+    for name, number in (("--since", since), ("--until", until)):
+        if number not in by_number:
+            known = ", ".join(map(str, by_number)) or "none"
+            raise BimnavError(f"{name}: no survey run {number} in the site state (its runs: {known})")
+    assert since is not None and until is not None
+    if since >= until:
+        raise BimnavError(f"--since {since} is not before --until {until}")
+    return by_number[since], by_number[until]
+
+
+def compare(before: dict, after: dict) -> list[Change]:
+    """The changes from record ``before`` to record ``after`` (each a run's ``record``)."""
+    changes = _findings(before.get("deviations", []), after.get("deviations", []), lambda d: d["kind"],
+                        lambda d: d.get("element"), lambda d: {"confidence": d.get("confidence"),
+                                                               "summary": d.get("summary")})
+    changes += _findings(before.get("new_elements", []), after.get("new_elements", []), lambda e: "new_element",
+                         lambda e: e["id"], lambda e: {"area_m2": round(e.get("area_m2", 0.0), 2),
+                                                       "scans": e.get("scans")})
+    changes += _assets(before.get("assets", []), after.get("assets", []))
+    changes += _rooms(before.get("rooms", []), after.get("rooms", []))
+    return changes
+
+
+def _findings(before: list[dict], after: list[dict], kind, element, evidence) -> list[Change]:
+    out = []
+    matched: set[int] = set()
+    for item in after:
+        twin = next((i for i, old in enumerate(before) if i not in matched and _same(old, item, kind)), None)
+        if twin is not None:
+            matched.add(twin)
+        out.append(Change(kind(item), "still" if twin is not None else "new", element(item), item["footprint_wkt"],
+                          evidence=evidence(item)))
+    out += [Change(kind(old), "resolved", element(old), old["footprint_wkt"], evidence=evidence(old))
+            for i, old in enumerate(before) if i not in matched]
+    return out
+
+
+def _same(a: dict, b: dict, kind) -> bool:
+    if a["id"] == b["id"]:
+        return True
+    if kind(a) != kind(b):
+        return False
+    return bool(wkt.loads(a["footprint_wkt"]).distance(wkt.loads(b["footprint_wkt"])) <= SAME_PLACE_M)
+
+
+def _assets(before: list[dict], after: list[dict]) -> list[Change]:
+    was = {a["id"]: a for a in before}
+    out = []
+    for asset in after:
+        old = was.get(asset["id"])
+        if old is None:
+            continue
+        moved = math.dist((old["x"], old["y"]), (asset["x"], asset["y"]))
+        sigma = math.hypot(old.get("std_x") or 0.0, old.get("std_y") or 0.0,
+                           asset.get("std_x") or 0.0, asset.get("std_y") or 0.0)
+        if moved > max(MOVE_SIGMAS * sigma, MIN_MOVE_M):
+            out.append(Change("asset_moved", "new", asset=asset["id"], room=asset.get("space"),
+                              evidence={"from": [old["x"], old["y"]], "to": [asset["x"], asset["y"]],
+                                        "moved_m": round(moved, 3), "uncertainty_m": round(MOVE_SIGMAS * sigma, 3)}))
+    return out
+
+
+def _rooms(before: list[dict], after: list[dict]) -> list[Change]:
+    seen_before = {r["id"]: r["reached"] for r in before}
+    return [Change("room_not_seen", "still" if seen_before.get(r["id"]) is False else "new", room=r["id"],
+                   evidence={"label": r["label"], "coverage": r["coverage"], "reason": r["reason"]})
+            for r in after if not r["reached"]]

@@ -1,0 +1,51 @@
+"""``bimnav changes``: what changed on the site between two survey runs."""
+
+from __future__ import annotations
+
+import argparse
+
+from bimnav.app.sanitize import shown
+from bimnav.cli._context import load, print_json, site
+from bimnav.cli._options import state_report_options
+from bimnav.errors import BimnavError
+
+
+def add_parser(commands: argparse._SubParsersAction) -> None:
+    changes = commands.add_parser(
+        "changes", help="what changed between two survey runs: deviations, new elements, assets, rooms not seen",
+        description="Compare two survey runs of the site state (by default the last two): the deviations from the "
+                    "model and the elements it lacks that are new, still there or resolved, the assets that moved "
+                    "further than their located uncertainty, and the rooms not seen this time. Writes DIR/index.html "
+                    "with a plan per storey.",
+    )
+    state_report_options(changes, out="DIR")
+    changes.add_argument("--since", type=int, metavar="RUN", help="the earlier run (default: the one before --until)")
+    changes.add_argument("--until", type=int, metavar="RUN", help="the later run (default: the last)")
+    changes.add_argument("--json", action="store_true", help="print the changes as JSON")
+    changes.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from bimnav.app.exports.changes_report import write_changes_report
+    from bimnav.app.services.changes import compare, select_runs
+
+    if not args.state.is_file():
+        raise BimnavError(f"{args.state}: no such site state file")
+    if args.out.exists() and not args.out.is_dir():
+        raise BimnavError(f"{args.out}: not a folder (the page is written with its pictures)")
+    building = load(args)
+    surveyed = site(building, args, args.state)
+    try:
+        runs = surveyed.survey_runs()
+    finally:
+        surveyed.close()
+    since, until = select_runs(runs, args.since, args.until)
+    found = compare(since["record"], until["record"])
+    page = write_changes_report(building, since, until, found, args.out)
+    if args.json:
+        print_json({"since": since["run"], "until": until["run"], "changes": [c.to_dict() for c in found]})
+    else:
+        print(f"run {since['run']} → run {until['run']}: {len(found)} change(s); wrote {page}")
+        for change in found:
+            print(f"  {change.status:8} {change.kind}: {shown(change.element or change.asset or change.room or '')}")
+    return 0

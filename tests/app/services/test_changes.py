@@ -1,0 +1,94 @@
+"""Two survey runs compared: findings new / still / resolved, assets moved beyond their uncertainty,
+rooms not seen; on hand-made records (the answer written out) and on three real surveys of the demo."""
+
+from __future__ import annotations
+
+import pytest
+
+from bimnav.app.services.changes import compare, select_runs
+from bimnav.errors import BimnavError
+
+SQUARE = "POLYGON ((0 0, 1 0, 1 1, 0 1, 0 0))"
+NEAR = "POLYGON ((1.2 0, 2 0, 2 1, 1.2 1, 1.2 0))"  # 0.2 m from SQUARE: the same place
+FAR = "POLYGON ((5 5, 6 5, 6 6, 5 6, 5 5))"
+
+
+def _deviation(id_, kind, element, footprint=SQUARE):
+    return {"id": id_, "kind": kind, "element": element, "footprint_wkt": footprint, "confidence": 0.9, "summary": id_}
+
+
+def _room(id_, reached):
+    return {"id": id_, "label": id_.upper(), "coverage": 0.95 if reached else 0.2, "reached": reached, "reason": ""}
+
+
+def test_findings_are_new_still_or_resolved_by_id_or_by_place():
+    before = {"deviations": [_deviation("wall_not_built:W1", "wall_not_built", "W1"),
+                             _deviation("extra_partition:a", "extra_partition", None),
+                             _deviation("door_blocked:D1", "door_blocked", "D1", FAR)]}
+    after = {"deviations": [_deviation("wall_not_built:W1", "wall_not_built", "W1"),
+                            _deviation("extra_partition:b", "extra_partition", None, NEAR),  # same place, new id
+                            _deviation("door_closed:D2", "door_closed", "D2", FAR)]}
+    found = {(c.kind, c.status, c.element) for c in compare(before, after)}
+    assert found == {("wall_not_built", "still", "W1"), ("extra_partition", "still", None),
+                     ("door_closed", "new", "D2"), ("door_blocked", "resolved", "D1")}
+
+
+def test_an_asset_moved_only_beyond_its_uncertainty():
+    def asset(id_, x, std):
+        return {"id": id_, "x": x, "y": 0.0, "std_x": std, "std_y": std, "space": "R1"}
+
+    before = {"assets": [asset("A", 0.0, 0.05), asset("B", 0.0, 0.5), asset("C", 0.0, 0.01)]}
+    after = {"assets": [asset("A", 0.5, 0.05), asset("B", 0.5, 0.5), asset("C", 0.05, 0.01), asset("D", 9.0, 0.1)]}
+    moved = [c for c in compare(before, after) if c.kind == "asset_moved"]
+    # A: 0.5 m against 2 × 0.1 m; B: 0.5 m within 2 × 1.0 m; C: 5 cm, under the 0.1 m floor; D: new, not moved
+    assert [(c.asset, c.evidence["moved_m"]) for c in moved] == [("A", 0.5)]
+
+
+def test_a_room_not_seen_is_new_once_and_still_after():
+    found = compare({"rooms": [_room("r1", True), _room("r2", False)]},
+                    {"rooms": [_room("r1", False), _room("r2", False), _room("r3", True)]})
+    assert {(c.room, c.status) for c in found} == {("r1", "new"), ("r2", "still")}
+
+
+def test_the_runs_compared_default_to_the_last_two_and_unknown_ones_are_named():
+    runs = [{"run": n, "record": {}} for n in (1, 2, 3)]
+    assert [r["run"] for r in select_runs(runs, None, None)] == [2, 3]
+    assert [r["run"] for r in select_runs(runs, 1, None)] == [1, 3]
+    assert [r["run"] for r in select_runs(runs, None, 2)] == [1, 2]
+    with pytest.raises(BimnavError, match="no survey run 7"):
+        select_runs(runs, 7, None)
+    with pytest.raises(BimnavError, match="not before"):
+        select_runs(runs, 3, 2)
+    with pytest.raises(BimnavError, match="two survey runs; the site state has 1"):
+        select_runs(runs[:1], None, None)
+
+
+@pytest.mark.slow
+def test_three_surveys_of_the_demo_find_the_as_built_changes_once(tmp_path):
+    """Run 1 in the design world, runs 2 and 3 in its as-built variant: 1 → 2 has the wall not built, the
+    extra partition and the blocked door as new (as the two files differ); 2 → 3 nothing new or resolved."""
+    from bimnav.app.services.survey import SurveyRequest, run_survey
+    from bimnav.building import demo as layout
+    from bimnav.ifc import load_building
+    from bimnav.ifc.demo import write_demo_building
+    from bimnav.navigation import Site, SiteStore
+
+    design = load_building(write_demo_building(tmp_path / "design.ifc"))
+    as_built = load_building(write_demo_building(tmp_path / "asbuilt.ifc", as_built=True))
+    state = tmp_path / "site.db"
+    for seed, world in enumerate((None, as_built, as_built)):
+        assert run_survey(design, SurveyRequest(world=world, seed=seed, state=state)).run == seed + 1
+    site = Site(design, store=SiteStore(state))
+    try:
+        runs = site.survey_runs()
+    finally:
+        site.close()
+    first = compare(*(r["record"] for r in select_runs(runs, 1, 2)))
+    new = {(c.kind, c.element) for c in first if c.status == "new"}
+    missing = {w.id for w in design.walls} - {w.id for w in as_built.walls}
+    assert {("wall_not_built", w) for w in missing} <= new
+    assert ("door_blocked", design.door(layout.AS_BUILT_BLOCKED_DOOR).id) in new \
+        or ("door_closed", design.door(layout.AS_BUILT_BLOCKED_DOOR).id) in new
+    assert any(kind == "extra_partition" for kind, _ in new)
+    last = compare(*(r["record"] for r in select_runs(runs, None, None)))
+    assert [c for c in last if c.status in ("new", "resolved") and c.kind != "room_not_seen"] == []
