@@ -38,6 +38,9 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     survey.add_argument("--seed", type=int, default=0)
     survey.add_argument("--state", required=True, type=Path, metavar="SITE.db",
                         help="the site state (SQLite) to read and update")
+    survey.add_argument("--resume", action="store_true",
+                        help="go on with the survey the site state holds as cut short (stopped, or its process "
+                             "killed): only its rooms not yet seen")
     survey.add_argument("--json", action="store_true", help="print JSON")
     survey.set_defaults(run=run)
 
@@ -49,10 +52,13 @@ def run(args: argparse.Namespace) -> int:
 
     building = load(args)
     world = load_building(args.world) if args.world is not None else None
+    if not args.resume:
+        _warn_if_cut_short(args.state)
     result = run_survey(building, SurveyRequest(
         rooms=tuple(args.rooms), storey=args.storey, stale_hours=args.stale_hours, coverage=args.coverage,
         dock=args.dock, world=world, hazards=tuple(args.hazard), closed_doors=tuple(args.closed_door),
         seed=args.seed, state=args.state, localization=Localization(args.localization), robot=robot(args),
+        resume=args.resume,
     ), progress=_progress)
     if args.json:
         print_json(result.to_dict())
@@ -63,6 +69,22 @@ def run(args: argparse.Namespace) -> int:
         for room in result.rooms:
             print(f"  {shown(room.label)}: {room.coverage:.0%}" + ("" if room.reached else f" — {shown(room.reason)}"))
     return 0 if result.outcome == "SUCCEEDED" else EXIT_NOT_SUCCEEDED
+
+
+def _warn_if_cut_short(state: Path) -> None:
+    from bimnav.navigation import SiteStore
+
+    if not state.is_file():
+        return
+    store = SiteStore(state)
+    try:
+        held = store.survey_progress()
+    finally:
+        store.close()
+    if held is not None:
+        print(f"bimnav: warning: {shown(str(state))} holds a survey cut short ({len(held['done'])} of "
+              f"{len(held['plan']['rooms'])} rooms seen): --resume goes on with it; this one starts afresh",
+              file=sys.stderr, flush=True)
 
 
 def _share(text: str) -> float:

@@ -38,6 +38,9 @@ CREATE TABLE IF NOT EXISTS deviations (
 CREATE TABLE IF NOT EXISTS survey_runs (
     run INTEGER PRIMARY KEY AUTOINCREMENT, started_s REAL NOT NULL, finished_s REAL NOT NULL, record TEXT NOT NULL
 );
+CREATE TABLE IF NOT EXISTS survey_progress (
+    id INTEGER PRIMARY KEY CHECK (id = 1), plan TEXT NOT NULL, started_s REAL NOT NULL, done TEXT NOT NULL
+);
 CREATE TABLE IF NOT EXISTS mission (
     id INTEGER PRIMARY KEY CHECK (id = 1), goal TEXT NOT NULL, mode TEXT NOT NULL, state TEXT NOT NULL
 );
@@ -103,10 +106,20 @@ class SiteStore:
         self._db.execute("INSERT OR REPLACE INTO mission VALUES (1, ?, ?, ?)", (goal, mode, state))
 
     def record_survey_run(self, started_s: float, finished_s: float, record: dict) -> int:
-        """A survey run, kept as it was: its number (1, 2, … in the order the runs were made)."""
-        cursor = self._db.execute("INSERT INTO survey_runs (started_s, finished_s, record) VALUES (?, ?, ?)",
-                                  (started_s, finished_s, json.dumps(record, sort_keys=True)))
+        """A survey run, kept as it was: its number (1, 2, … in the order the runs were made). The survey
+        in progress, if any, is done with."""
+        with self._db:
+            self._db.execute("BEGIN")
+            cursor = self._db.execute("INSERT INTO survey_runs (started_s, finished_s, record) VALUES (?, ?, ?)",
+                                      (started_s, finished_s, json.dumps(record, sort_keys=True)))
+            self._db.execute("DELETE FROM survey_progress")
         return int(cursor.lastrowid or 0)
+
+    def record_survey_progress(self, plan: dict, started_s: float, done: dict[str, float]) -> None:
+        """The survey under way: what it was asked (``plan``), when it started, and the rooms seen to their
+        target so far with their share; what a survey cut short resumes from."""
+        self._db.execute("INSERT OR REPLACE INTO survey_progress VALUES (1, ?, ?, ?)",
+                         (json.dumps(plan, sort_keys=True), started_s, json.dumps(done, sort_keys=True)))
 
     # -- reads ------------------------------------------------------------------------------------------
     def conditions(self) -> SiteConditions:
@@ -147,6 +160,11 @@ class SiteStore:
 
     def deviations(self) -> list[Deviation]:
         return [Deviation.from_row(row) for row in self._db.execute("SELECT * FROM deviations ORDER BY deviation_id")]
+
+    def survey_progress(self) -> dict | None:
+        """The survey cut short (``plan``, ``started_s``, ``done``), or None."""
+        row = self._db.execute("SELECT plan, started_s, done FROM survey_progress").fetchone()
+        return None if row is None else {"plan": json.loads(row[0]), "started_s": row[1], "done": json.loads(row[2])}
 
     def survey_runs(self) -> list[dict]:
         """Every survey run, in order: ``run``, ``started_s``, ``finished_s`` and its ``record``."""

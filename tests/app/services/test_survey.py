@@ -110,3 +110,45 @@ def test_office_a_level_1_is_surveyed_and_its_closed_off_rooms_named(seed, tmp_p
     missed = [r for r in result.rooms if not r.reached]
     assert all(r.reason for r in missed) and len(missed) <= 3
     assert all(r.coverage >= 0.9 for r in result.rooms if r.reached)
+
+
+@pytest.mark.slow
+def test_a_survey_killed_halfway_resumes_with_the_rooms_left_only(demo, tmp_path):
+    """The survey's process is killed once it has seen three rooms; ``resume`` drives to the rooms not yet
+    seen only, and its record names the rooms the cut-short part saw."""
+    import signal
+    import time
+
+    path = write_demo_building(tmp_path / "demo.ifc")
+    state = tmp_path / "site.db"
+    process = subprocess.Popen([sys.executable, "-m", "bimnav", "survey", str(path), "--state", str(state)],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        held = None
+        while process.poll() is None:  # the state the survey writes, read as it goes (a timeout guards the test)
+            if state.is_file():
+                store = SiteStore(state)
+                held = store.survey_progress()
+                store.close()
+                if held is not None and len(held["done"]) >= 3:
+                    break
+            time.sleep(0.05)  # a polling interval, not a wait for the survey
+        assert process.poll() is None, "the survey ended before it was cut short"
+        process.send_signal(signal.SIGKILL)
+        process.wait(timeout=60)
+    finally:
+        process.kill()
+    store = SiteStore(state)
+    held = store.survey_progress()
+    assert store.survey_runs() == [] and held is not None
+    store.close()
+    done = set(held["done"])
+    driven: list[str] = []
+    result = run_survey(demo, SurveyRequest(state=state, resume=True),
+                        progress=lambda stop, stops, label, share: driven.append(label))
+    labels = {s.id: s.label for s in demo.spaces}
+    assert set(result.resumed) == done and result.run == 1
+    assert not {labels[r] for r in done} & set(driven)  # no viewpoint of a room already seen
+    assert result.outcome == "SUCCEEDED" and all(r.reached for r in result.rooms if r.id in done)
+    with pytest.raises(BimnavError, match="no survey cut short"):
+        run_survey(demo, SurveyRequest(state=state, resume=True))

@@ -49,6 +49,7 @@ class SurveyRequest:
     localization: Localization = Localization.BRIDGE
     robot: RobotSpec = JACKAL
     leg_limit_s: float = LEG_LIMIT_S
+    resume: bool = False  # go on with the survey the site state holds as cut short: its rooms not yet seen
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,7 @@ class SurveyResult:
     wall_time_s: float
     collisions: int
     rooms: list[RoomResult]
+    resumed: list[str] = field(default_factory=list)  # the rooms an earlier, cut-short part of it saw
     new_elements: list[dict] = field(default_factory=list)
     deviations: list[dict] = field(default_factory=list)
 
@@ -97,16 +99,20 @@ def run_survey(building: Building, request: SurveyRequest, *, progress: Progress
             site.set_door_closed(door)
         clock_offset_s = time.time() if request.state else 0.0
         rooms = _rooms(building, site, request, dock, clock_offset_s)
+        earlier = _earlier(site, request, rooms, dock)
         twin = digital_twin(site, dock, seed=request.seed, localization=request.localization, world=request.world,
                             clock_offset_s=clock_offset_s, elements=FindingsConfig(), deviations=DeviationConfig())
         index = RoomIndex(twin.grid.frame, [s for s in building.spaces if s.storey == twin.grid.storey])
-        plan = plan_survey(twin.grid, index, start=start_pose(site, twin.grid, dock), room_ids=[r.id for r in rooms],
-                           coverage={r.id: request.coverage for r in rooms}, robot=site.robot,
+        todo = [r.id for r in rooms if r.id not in earlier]
+        plan = plan_survey(twin.grid, index, start=start_pose(site, twin.grid, dock), room_ids=todo,
+                           coverage={r: request.coverage for r in todo}, robot=site.robot,
                            options=SurveyOptions(coverage=request.coverage, seed=request.seed))
         started, started_s = time.perf_counter(), clock_offset_s + twin.simulator.time_s
-        failures = _drive(twin, plan, index, request, progress)
+        asked = {"rooms": [r.id for r in rooms], "coverage": request.coverage, "dock": dock.id}
+        failures = _drive(twin, plan, index, request, progress, lambda done: site.store.record_survey_progress(
+            asked, started_s, earlier | done) if request.state else None)
         twin.runtime.settle_findings()
-        result = _result(twin, plan, index, rooms, dock, failures, request, time.perf_counter() - started)
+        result = _result(twin, plan, index, rooms, dock, failures, request, time.perf_counter() - started, earlier)
         if request.state is None:
             return result
         run = site.record_survey_run(started_s, clock_offset_s + twin.simulator.time_s,
@@ -136,6 +142,22 @@ def _rooms(building: Building, site: Site, request: SurveyRequest, dock: Space, 
     return list(dict.fromkeys(rooms))
 
 
+def _earlier(site: Site, request: SurveyRequest, rooms: list[Space], dock: Space) -> dict[str, float]:
+    """With ``resume``, the rooms the survey cut short in the site state saw (its share of each); it must be
+    this survey: the same rooms, coverage and dock."""
+    if not request.resume:
+        return {}
+    held = site.store.survey_progress()
+    if held is None:
+        raise BimnavError("--resume: the site state holds no survey cut short")
+    plan = held["plan"]
+    if (plan["rooms"], plan["coverage"], plan["dock"]) != ([r.id for r in rooms], request.coverage, dock.id):
+        raise BimnavError("--resume: the survey cut short in the site state asked other rooms, coverage or dock "
+                          f"({len(plan['rooms'])} rooms to {plan['coverage']:.0%} from the dock "
+                          f"{site.building.space(plan['dock']).label})")
+    return {room: float(share) for room, share in held["done"].items()}
+
+
 def _coverage(twin: Twin, index: RoomIndex) -> np.ndarray:
     """Per room of ``index``, the share of its free cells seen so far."""
     grid = twin.grid
@@ -146,15 +168,19 @@ def _coverage(twin: Twin, index: RoomIndex) -> np.ndarray:
     return np.divide(seen, total, out=np.zeros(rooms), where=total > 0)
 
 
-def _drive(twin: Twin, plan: SurveyPlan, index: RoomIndex, request: SurveyRequest,
-           progress: Progress | None) -> dict[str, str]:
-    """Drive the plan's stops, the end dock last; the rooms whose viewpoint could not be reached, with why."""
+def _drive(twin: Twin, plan: SurveyPlan, index: RoomIndex, request: SurveyRequest, progress: Progress | None,
+           keep: Callable[[dict[str, float]], None]) -> dict[str, str]:
+    """Drive the plan's stops, the end dock last; the rooms whose viewpoint could not be reached, with why.
+    After each stop, ``keep`` is given the rooms of the plan seen to their target so far."""
     position = {s.id: i for i, s in enumerate(index.spaces)}
+    asked = [position[r.room_id] for r in plan.rooms]
     failures: dict[str, str] = {}
     stops = plan.stops[1:]
     for number, stop in enumerate(stops, 1):
         room = stop.room_id
-        if room is not None and _coverage(twin, index)[position[room]] >= request.coverage:
+        shares = _coverage(twin, index)
+        keep({index.spaces[i].id: round(float(shares[i]), 3) for i in asked if shares[i] >= request.coverage})
+        if room is not None and shares[position[room]] >= request.coverage:
             continue  # seen enough on the way
         twin.runtime.move((stop.pose.x_m, stop.pose.y_m), mode=Mode.BASIC)  # A* to the point
         report = twin.run(max_time_s=request.leg_limit_s)
@@ -167,13 +193,13 @@ def _drive(twin: Twin, plan: SurveyPlan, index: RoomIndex, request: SurveyReques
 
 
 def _result(twin: Twin, plan: SurveyPlan, index: RoomIndex, rooms: list[Space], dock: Space,
-            failures: dict[str, str], request: SurveyRequest, wall_s: float) -> SurveyResult:
+            failures: dict[str, str], request: SurveyRequest, wall_s: float, earlier: dict[str, float]) -> SurveyResult:
     shares = _coverage(twin, index)
     position = {s.id: i for i, s in enumerate(index.spaces)}
     planned = {r.room_id: r for r in plan.rooms}
     results = []
     for room in rooms:
-        share = float(shares[position[room.id]]) if room.id in position else 0.0
+        share = max(float(shares[position[room.id]]) if room.id in position else 0.0, earlier.get(room.id, 0.0))
         reached = share >= request.coverage
         reason = "" if reached else (plan.unreachable.get(room.id) or failures.get(room.id)
                                      or (planned[room.id].reason if room.id in planned else "")
@@ -185,4 +211,4 @@ def _result(twin: Twin, plan: SurveyPlan, index: RoomIndex, rooms: list[Space], 
     reason = failures.get("", "") if not home else ("" if reachable_met else "a reachable room was not seen to its target")
     return SurveyResult(outcome, reason, None, dock.label, round(twin.score.distance_m, 2),
                         round(twin.simulator.time_s, 1), round(wall_s, 1), twin.score.collisions, results,
-                        twin.site.new_elements(), [d.to_dict() for d in twin.site.deviations()])
+                        sorted(earlier), twin.site.new_elements(), [d.to_dict() for d in twin.site.deviations()])
