@@ -27,8 +27,7 @@ def architecture_layers() -> dict[str, int]:
 
 LAYERS = architecture_layers()
 FACADE = "bimnav"
-# the package's front doors may reach any layer: the facade, ``python -m bimnav`` and the command line
-# (``bimnav.app.cli``, the entry point, which runs the experiments of the layer above the app)
+# the package's front doors may reach any layer: the facade and ``python -m bimnav``
 FACADES = {FACADE, "bimnav.__main__"}
 APP = "bimnav.app"  # the only layer that may use the facade, which imports the app-level API
 ADAPTERS = {"ifcopenshell": "bimnav.ifc", "cyclonedds": "bimnav.ros2"}  # library -> its only importer
