@@ -3,6 +3,7 @@ robot on the ROS 2 wire (``robot="ros2"``, :mod:`bimnav.app.services.robots`).""
 
 from __future__ import annotations
 
+import gc
 import os
 import secrets
 import sys
@@ -79,6 +80,10 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
         print(f"bimnav: {sanitize.shown(building.name)} — open {url}/?token={token}", flush=True)
     if live is not None:
         print(f"bimnav: Foxglove live at {live.url}", flush=True)
+    # the building, its grids and the session are made: out of the collector's sight from now on, so that a
+    # full collection (set off by a burst of connections) does not hold the interpreter, and stop the control
+    # loop, for 150 ms or more while it walks them
+    gc.freeze()
     try:
         uvicorn.run(app, log_level="warning", **listener.uvicorn_options())
     finally:
