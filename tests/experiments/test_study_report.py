@@ -24,8 +24,8 @@ def test_simulated_operators_reproduce_the_tables_and_say_they_are_not_people(tm
     assert "not people" in text and "Table 2" in text
     assert "(study_tables.png)" in text and (tmp_path / "study_tables.png").read_bytes()[:4] == b"\x89PNG"
     # the log is the GUI's format: the CLI prints the same tables from it
-    from bimnav.cli import main
     from bimnav.app.services.study import format_tables
+    from bimnav.cli import main
 
     capsys.readouterr()
     assert main(["study", "analyze", str(tmp_path / "study_simulated.csv")]) == 0
