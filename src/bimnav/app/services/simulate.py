@@ -6,11 +6,11 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from bimnav.app.services.twin import TrialReport, Twin, digital_twin
+from bimnav.app.services.twin import TrialReport, Twin, digital_twin, twin_site
 from bimnav.building import Building
 from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import NoRouteError
-from bimnav.navigation import Localization, MissionRuntime, MissionState, Mode, Site, SiteStore
+from bimnav.navigation import Localization, MissionRuntime, MissionState, Mode
 from bimnav.navigation.deviation_finder import DeviationConfig
 from bimnav.navigation.element_finder import FindingsConfig
 
@@ -40,12 +40,9 @@ def simulate(building: Building, request: SimulationRequest) -> tuple[TrialRepor
     way to the goal can be planned (the closed doors, the hazards, a storey the robot cannot reach)."""
     start = building.space(request.start)
     goal = building.space(request.goal)
-    site = Site(building, store=SiteStore(request.state or ":memory:"), robot=request.robot)
+    site = twin_site(building, state=request.state, robot=request.robot, hazards=request.hazards,
+                     closed_doors=request.closed_doors)
     try:
-        for room in request.hazards:
-            site.set_hazard(room)
-        for door in request.closed_doors:
-            site.set_door_closed(door)
         for connection in request.out_of_service:
             site.set_out_of_service(connection)
         site.set_handover_allowed(request.allow_handover)

@@ -16,12 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
-from bimnav.app.services.twin import Twin, digital_twin, start_place, start_pose
+from bimnav.app.services.twin import Twin, digital_twin, start_place, start_pose, twin_site
 from bimnav.building import Building, Space
 from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError, UnknownRoomError
 from bimnav.grid import RoomIndex
-from bimnav.navigation import Localization, MissionState, Mode, Site, SiteStore
+from bimnav.navigation import Localization, MissionState, Mode, Site
 from bimnav.navigation.deviation_finder import DeviationConfig
 from bimnav.navigation.element_finder import FindingsConfig
 from bimnav.survey import SurveyOptions, SurveyPlan, plan_survey
@@ -91,12 +91,9 @@ def run_survey(building: Building, request: SurveyRequest, *, progress: Progress
     dock = start_place(building, request.dock)
     if not isinstance(dock, Space):
         raise BimnavError(f"{building.name or 'the model'} has no rooms to survey")
-    site = Site(building, store=SiteStore(request.state or ":memory:"), robot=request.robot)
+    site = twin_site(building, state=request.state, robot=request.robot, hazards=request.hazards,
+                     closed_doors=request.closed_doors)
     try:
-        for room in request.hazards:
-            site.set_hazard(room)
-        for door in request.closed_doors:
-            site.set_door_closed(door)
         clock_offset_s = time.time() if request.state else 0.0
         rooms = _rooms(building, site, request, dock, clock_offset_s)
         earlier = _earlier(site, request, rooms, dock)

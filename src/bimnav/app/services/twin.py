@@ -4,12 +4,15 @@ next storey's world built and the simulated robot set down in it at the connecti
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 from shapely.geometry import Point
 
 from bimnav.building import Building, Space, Storey
+from bimnav.building.robot_spec import RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.grid import OccupancyGrid, RoomIndex
@@ -22,6 +25,7 @@ from bimnav.navigation import (
     PlanningGrid,
     PoseSource,
     Site,
+    SiteStore,
 )
 from bimnav.navigation.deviation_finder import DeviationConfig
 from bimnav.navigation.element_finder import FindingsConfig
@@ -91,6 +95,22 @@ class Twin:
                            s.hazard_crossings, s.collisions, list(s.rooms_visited), m.replans,
                            self.site.new_elements(), list(m.storeys), list(m.connectors),
                            [d.to_dict() for d in self.site.deviations()])
+
+
+def twin_site(building: Building, *, state: Path | None, robot: RobotSpec, hazards: Iterable[str] = (),
+              closed_doors: Iterable[str] = ()) -> Site:
+    """The site a headless run in the twin works on: the state file's (or one in memory), with the run's own
+    construction zones and closed doors added."""
+    site = Site(building, store=SiteStore(state or ":memory:"), robot=robot)
+    try:
+        for room in hazards:
+            site.set_hazard(room)
+        for door in closed_doors:
+            site.set_door_closed(door)
+    except BaseException:
+        site.close()
+        raise
+    return site
 
 
 def start_place(building: Building, start_room: str | None) -> Start:
