@@ -31,7 +31,7 @@ from bimnav.ifc import load_building  # noqa: E402
 from bimnav.ifc.demo import write_demo_building  # noqa: E402
 from bimnav.localization import AmclConfig, LocalizedPose, ParticleFilter  # noqa: E402
 from bimnav.navigation import MissionRuntime, Site  # noqa: E402
-from bimnav.navigation.robot import GroundTruthPose  # noqa: E402
+from bimnav.navigation.robot_interface import GroundTruthPose  # noqa: E402
 from bimnav.sim import Simulator, demo_world  # noqa: E402
 
 

@@ -186,7 +186,7 @@ def test_the_check_catches_the_facade_used_below_the_app_layer(tmp_path):
         {
             "semantic/sbt.py": "from bimnav import load_building\n",
             "grid/astar.py": "import bimnav\n",
-            "ros2/robot.py": "from bimnav import __version__\n",
+            "ros2/robot_backend.py": "from bimnav import __version__\n",
             "navigation/mission.py": "from bimnav import semantic\nfrom bimnav import _version\n",
             "_version.py": "",
             "app/cli.py": "import bimnav\nfrom bimnav import load_building\n",
@@ -195,7 +195,7 @@ def test_the_check_catches_the_facade_used_below_the_app_layer(tmp_path):
     found = violations(fake)
     assert sorted(p.split(" ")[0] for p in found if "package facade" in p) == [
         "bimnav.grid.astar",
-        "bimnav.ros2.robot",
+        "bimnav.ros2.robot_backend",
         "bimnav.semantic.sbt",
     ]
 
@@ -233,16 +233,16 @@ def test_the_check_places_ros2_between_navigation_and_app_and_gives_it_cyclonedd
     fake = fake_package(
         tmp_path,
         {
-            "ros2/robot.py": "import cyclonedds.domain\nfrom bimnav.navigation import robot\n",
+            "ros2/robot_backend.py": "import cyclonedds.domain\nfrom bimnav.navigation import robot_interface\n",
             "ros2/wire.py": "from bimnav.app import cli\n",
-            "navigation/robot.py": "from bimnav.ros2 import robot\n",
+            "navigation/robot_interface.py": "from bimnav.ros2 import robot_backend\n",
             "sim/world.py": "from cyclonedds.pub import DataWriter\n",
-            "app/cli.py": "from bimnav.ros2.robot import Ros2Robot\n",
+            "app/cli.py": "from bimnav.ros2.robot_backend import Ros2Robot\n",
         },
     )
     found = violations(fake)
     assert sorted(found) == [
-        "bimnav.navigation.robot (layer 6) imports bimnav.ros2.robot (layer 7)",
+        "bimnav.navigation.robot_interface (layer 6) imports bimnav.ros2.robot_backend (layer 7)",
         "bimnav.ros2.wire (layer 7) imports bimnav.app.cli (layer 8)",
         "bimnav.sim.world imports cyclonedds.pub: only bimnav.ros2 may import cyclonedds",
     ]

@@ -25,10 +25,11 @@ def _parser(*groups) -> argparse.ArgumentParser:
 
 
 def test_the_server_options_default_to_this_machine_the_twin_and_the_simulated_tag_s_bias():
+    """(``--uwb-bias`` unset: the serve command takes the simulated sensor's, :class:`bimnav.sim.SensorSpec`.)"""
     args = _parser(server_options).parse_args([])
     assert (args.host, args.port, args.robot, args.distro, args.localization) == (
         "127.0.0.1", 8765, "twin", "jazzy", "bridge")
-    assert args.uwb_bias == 0.2 and args.allowed_host == [] and args.topic == [] and args.foxglove is None
+    assert args.uwb_bias is None and args.allowed_host == [] and args.topic == [] and args.foxglove is None
 
 
 def test_repeatable_options_gather_every_value_in_order():

@@ -22,7 +22,7 @@ def test_the_sweep_hears_a_drive_again_as_the_simulator_s_radio_hears_it(tmp_pat
     from bimnav.geometry import Pose2D
     from bimnav.grid import build_occupancy_grid
     from bimnav.sim import Simulator, demo_world
-    from bimnav.sim.robot import SensorSpec
+    from bimnav.sim.simulator import SensorSpec
 
     building = demo_model(tmp_path)
     world = demo_world(building, build_occupancy_grid(building), walker=False)

@@ -16,7 +16,7 @@ from bimnav.building import demo as layout
 from bimnav.geometry import Pose2D
 from bimnav.grid import planning_costs
 from bimnav.navigation import GroundTruthPose, MissionRuntime, Site, SiteStore
-from bimnav.navigation.element_finder import ElementFinder, FindingsConfig
+from bimnav.navigation.element_finder import ElementFinder, ElementFinderConfig
 from bimnav.sim import Simulator, build_world
 from bimnav.sim.scenario import demo_world
 from conftest import scans_standing_at
@@ -96,7 +96,7 @@ def test_missions_past_the_boxes_and_the_walker_find_the_boxes_only(demo_buildin
     site = Site(demo_building)
     grid = site.grid()
     sim = Simulator(demo_world(demo_building, grid), Pose2D(2.0, 12.0, 0.0), seed=0)
-    runtime = MissionRuntime(site, grid, sim, GroundTruthPose(sim), elements=FindingsConfig())
+    runtime = MissionRuntime(site, grid, sim, GroundTruthPose(sim), elements=ElementFinderConfig())
     seen = {"last": -1.0, "walker": 0}
 
     def record(r: MissionRuntime) -> None:

@@ -9,7 +9,7 @@ import pytest
 from bimnav.geometry import Pose2D
 from bimnav.navigation import GroundTruthPose, MissionConfig, MissionRuntime, Mode, PlanningGrid, Site
 from bimnav.navigation.deviation_finder import DeviationConfig, DeviationFinder
-from bimnav.navigation.element_finder import ElementFinder, FindingsConfig
+from bimnav.navigation.element_finder import ElementFinder, ElementFinderConfig
 from bimnav.navigation.storey_context import StoreyContextFactory
 from bimnav.sim import Simulator, build_world
 from small_buildings import two_floors, two_rooms
@@ -33,7 +33,7 @@ def test_deviations_bring_the_elements_they_read_and_the_observers_come_in_their
     context = StoreyContextFactory(site, MissionConfig(), deviations=DeviationConfig())(grid, "poses")
     assert isinstance(context.elements, ElementFinder) and isinstance(context.deviations, DeviationFinder)
     assert context.observers == [context.coverage, context.elements, context.deviations]
-    only_elements = StoreyContextFactory(site, MissionConfig(), elements=FindingsConfig(min_scans=3))(grid, "p")
+    only_elements = StoreyContextFactory(site, MissionConfig(), elements=ElementFinderConfig(min_scans=3))(grid, "p")
     assert only_elements.deviations is None and only_elements.elements.config.min_scans == 3
 
 

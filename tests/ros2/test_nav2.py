@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from ros2_domains import fresh_domain
 
-from bimnav.app.services.robots import Nav2Backend, Ros2Options, robot_backend
+from bimnav.app.services.robot_backends import Nav2Backend, Ros2Options, robot_backend
 from bimnav.app.services.twin import start_pose
 from bimnav.errors import BimnavError
 from bimnav.navigation import Localization, MissionState, Site

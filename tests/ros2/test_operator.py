@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from ros2_domains import fresh_domain, wait_until
 
-from bimnav.app.services.robots import SILENCE_S, Ros2Backend, Ros2Options
+from bimnav.app.services.robot_backends import SILENCE_S, Ros2Backend, Ros2Options
 from bimnav.geometry import Pose2D
 from bimnav.navigation import MissionState, Site
 from bimnav.ros2 import convert, msgs, qos

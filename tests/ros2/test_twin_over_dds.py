@@ -23,7 +23,7 @@ import httpx
 import pytest
 from ros2_domains import fresh_domain, wait_until
 
-from bimnav.app.services.robots import SILENCE_S
+from bimnav.app.services.robot_backends import SILENCE_S
 from bimnav.navigation.config import MissionConfig
 from bimnav.ros2 import convert, msgs, qos
 from bimnav.ros2.node import Node

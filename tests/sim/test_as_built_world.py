@@ -15,7 +15,7 @@ from bimnav.geometry import Pose2D
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import GroundTruthPose, MissionRuntime, Site
-from bimnav.navigation.element_finder import FindingsConfig
+from bimnav.navigation.element_finder import ElementFinderConfig
 from bimnav.sim import Simulator, as_built_world
 from bimnav.sim._raycast import FREE, WALL
 
@@ -62,7 +62,7 @@ def test_a_mission_planned_on_the_design_meets_the_partition_and_finds_it(demo_b
     grid = site.grid()
     sim = Simulator(as_built_world(as_built, grid, band_m=site.robot.obstacle_band_m, walkers=False),
                     Pose2D(2.0, 12.0, 0.0), seed=0)
-    runtime = MissionRuntime(site, grid, sim, GroundTruthPose(sim), elements=FindingsConfig())
+    runtime = MissionRuntime(site, grid, sim, GroundTruthPose(sim), elements=ElementFinderConfig())
     runtime.move("CORRIDOR EST")
     assert "HALL CENTRAL" in runtime.route.room_labels
     report = runtime.run(max_time_s=600)
@@ -78,7 +78,7 @@ def test_the_twin_drives_in_the_world_it_is_given_and_plans_on_the_model(demo_bu
     from bimnav.app.services.twin import digital_twin
 
     site = Site(demo_building)
-    twin = digital_twin(site, demo_building.space("CORRIDOR OUEST"), world=as_built, elements=FindingsConfig())
+    twin = digital_twin(site, demo_building.space("CORRIDOR OUEST"), world=as_built, elements=ElementFinderConfig())
     at = twin.grid.frame.to_cell
     assert twin.simulator.world.static[at(22.0, 10.5)] == WALL and not twin.grid.occupied[at(22.0, 10.5)]
     assert twin.report().new_elements == []  # nothing seen yet

@@ -14,7 +14,7 @@ from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
 from bimnav.sim import Simulator, _raycast, demo_world
 from bimnav.sim.radio import measured_range, radio_paths, uwb_reading, uwb_readings
-from bimnav.sim.robot import SensorSpec
+from bimnav.sim.simulator import SensorSpec
 
 SPEC = SensorSpec()
 

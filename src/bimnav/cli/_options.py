@@ -12,7 +12,7 @@ from pathlib import Path
 
 from bimnav.cli import finite
 
-# the robot backends of bimnav.app.services.robots and the distributions of bimnav.ros2.msgs.Distro
+# the robot backends of bimnav.app.services.robot_backends and the distributions of bimnav.ros2.msgs.Distro
 ROBOTS = ("twin", "ros2", "nav2")
 DISTROS = ("humble", "jazzy", "kilted")
 

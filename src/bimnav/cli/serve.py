@@ -48,7 +48,7 @@ def server_start(args: argparse.Namespace):
 def serve_building(building, args: argparse.Namespace, start, world=None) -> None:
     """The operator server on ``building`` with the server options of ``args`` (``serve``, ``demo``)."""
     from bimnav.app.server.serve import serve
-    from bimnav.app.services.robots import Ros2Options
+    from bimnav.app.services.robot_backends import Ros2Options
     from bimnav.sim import SensorSpec
 
     listener, token = start

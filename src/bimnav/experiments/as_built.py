@@ -24,7 +24,7 @@ from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import Site
 from bimnav.navigation.deviation_finder import DeviationConfig
 from bimnav.navigation.deviation_record import DOOR_BLOCKED, DOOR_CLOSED, EXTRA_PARTITION, WALL_NOT_BUILT, Deviation
-from bimnav.navigation.element_finder import FindingsConfig
+from bimnav.navigation.element_finder import ElementFinderConfig
 
 _PAPER = paper.section("as_built")
 TOUR = tuple(_PAPER["tour"])  # the demo building's rooms in turn, from START and back
@@ -66,7 +66,7 @@ def precision_recall(found: list[Deviation], known) -> tuple[float, float]:
 def survey_tour(design: Building, world: Building, *, seed: int) -> tuple[Site, dict]:
     """Drive the tour of every room in ``world``, planning on ``design``; the site and how the tour went."""
     site = Site(design)
-    twin = digital_twin(site, design.space(START), seed=seed, world=world, elements=FindingsConfig(),
+    twin = digital_twin(site, design.space(START), seed=seed, world=world, elements=ElementFinderConfig(),
                         deviations=DeviationConfig())
     started, outcomes = time.perf_counter(), []
     for room in TOUR:

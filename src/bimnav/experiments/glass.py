@@ -8,7 +8,7 @@ through the jump gate), and the paper's switch (pure dead reckoning in glass zon
 several seeds, scored against the simulator's truth: RMSE in the glass zone and elsewhere, the
 largest error, estimate jumps of more than 0.5 m in one control period, missions that arrived.
 
-The lidar's glass model (``SensorSpec.glass_*`` in ``sim/robot.py``) was chosen, not measured: the
+The lidar's glass model (``SensorSpec.glass_*`` in ``sim/simulator.py``) was chosen, not measured: the
 sensitivity sweep moves each of its five numbers to a lower and a higher value (the others kept) and
 drives the filter alone and the bridge again, to show how the headline — the bridge's RMSE along the
 glass against the filter's — moves, and where it stops holding.
@@ -29,7 +29,7 @@ from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import MissionRuntime, Site
 from bimnav.sim import Simulator, demo_world
-from bimnav.sim.robot import SensorSpec
+from bimnav.sim.simulator import SensorSpec
 
 # each chosen number of the glass model: (the model's value, a lower and a higher one to try)
 GLASS_SWEEP = {

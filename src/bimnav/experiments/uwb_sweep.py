@@ -18,7 +18,7 @@ from bimnav.experiments import paper, parallel
 from bimnav.experiments.report import plot_sweep
 from bimnav.experiments.uwb_room import PAPER_TABLE_1, locate_test_room
 from bimnav.sim.radio import uwb_readings
-from bimnav.sim.robot import SensorSpec
+from bimnav.sim.simulator import SensorSpec
 
 
 def radio_ranges(trace: np.ndarray, beacon_ids: tuple[str, ...], sensors: SensorSpec, rng: np.random.Generator,
@@ -32,7 +32,7 @@ def radio_ranges(trace: np.ndarray, beacon_ids: tuple[str, ...], sensors: Sensor
     return {b: rows[kept & (trace[:, 0] == i)] for i, b in enumerate(beacon_ids)}
 
 
-# the radio model's chosen numbers (``SensorSpec.uwb_*``, ``sim/robot.py``) and the values the sweep hears
+# the radio model's chosen numbers (``SensorSpec.uwb_*``, ``sim/simulator.py``) and the values the sweep hears
 # the test-room survey again with; the NLOS bias as a multiple of the model's interval
 UWB_SWEEP = {
     "uwb_noise_m": ("range noise σ (m)", (0.01, 0.05, 0.1, 0.2, 0.3, 0.5, 0.8)),
@@ -109,7 +109,7 @@ def sweep_section(sweep: dict) -> str:
     beacons = sorted({b for name in UWB_SWEEP for p in sweep[name]["points"] for b in p["per_beacon"]})
     spec = SensorSpec()
     lines = ["### Sensitivity to the radio model (chosen, not measured on this site)", "",
-             f"The simulator's UWB model (`SensorSpec.uwb_*` in `sim/robot.py`: {spec.uwb_noise_m:g} m noise, "
+             f"The simulator's UWB model (`SensorSpec.uwb_*` in `sim/simulator.py`: {spec.uwb_noise_m:g} m noise, "
              f"a {spec.uwb_bias_m:g} m device bias, NLOS bias uniform in "
              f"{spec.uwb_nlos_bias_m[0]:g}–{spec.uwb_nlos_bias_m[1]:g} m where a box or wall blocks the "
              f"line, {spec.uwb_outlier_p:g} outliers of {spec.uwb_outlier_m[0]:g}–{spec.uwb_outlier_m[1]:g} m, "

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from bimnav.navigation.mission_state import MissionStateMachine, TransitionError
     from bimnav.navigation.observers import DriveObserver
     from bimnav.navigation.recovery import Recovery, RecoveryPolicy
-    from bimnav.navigation.robot import GroundTruthPose, Localization, PoseSource, Robot
+    from bimnav.navigation.robot_interface import GroundTruthPose, Localization, PoseSource, Robot
     from bimnav.navigation.route_planners import BasicAStar, Mode, Plan, PlanRequest, RoutePlanner, SemanticCascade
     from bimnav.navigation.site import Site, SiteChange
     from bimnav.navigation.site_store import SiteStore
@@ -27,8 +27,8 @@ _HOMES = {
     "BeaconSurvey": "bimnav.navigation.beacon_survey",
     "ControllerConfig": "bimnav.navigation.controller",
     "DriveObserver": "bimnav.navigation.observers",
-    "GroundTruthPose": "bimnav.navigation.robot",
-    "Localization": "bimnav.navigation.robot",
+    "GroundTruthPose": "bimnav.navigation.robot_interface",
+    "Localization": "bimnav.navigation.robot_interface",
     "MetricPath": "bimnav.navigation.cascade",
     "MissionConfig": "bimnav.navigation.config",
     "MissionReport": "bimnav.navigation.mission",
@@ -40,11 +40,11 @@ _HOMES = {
     "Plan": "bimnav.navigation.route_planners",
     "PlanRequest": "bimnav.navigation.route_planners",
     "PlanningGrid": "bimnav.navigation.cascade",
-    "PoseSource": "bimnav.navigation.robot",
+    "PoseSource": "bimnav.navigation.robot_interface",
     "PurePursuit": "bimnav.navigation.controller",
     "Recovery": "bimnav.navigation.recovery",
     "RecoveryPolicy": "bimnav.navigation.recovery",
-    "Robot": "bimnav.navigation.robot",
+    "Robot": "bimnav.navigation.robot_interface",
     "RoutePlanner": "bimnav.navigation.route_planners",
     "SemanticCascade": "bimnav.navigation.route_planners",
     "Site": "bimnav.navigation.site",

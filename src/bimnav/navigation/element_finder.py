@@ -28,7 +28,7 @@ from bimnav.navigation.site import Site
 
 
 @dataclass(frozen=True)
-class FindingsConfig:
+class ElementFinderConfig:
     """When returns become an element (defaults for a 10 Hz, 360-beam lidar on a 5 cm grid)."""
 
     within_m: float = 6.0  # returns farther than this are too sparse to judge
@@ -63,7 +63,7 @@ class NewElement:
 class ElementFinder:
     """Takes in scans; keeps ``site``'s new elements on ``grid``'s storey in step with what they show."""
 
-    def __init__(self, site: Site, grid: OccupancyGrid, *, config: FindingsConfig = FindingsConfig()):
+    def __init__(self, site: Site, grid: OccupancyGrid, *, config: ElementFinderConfig = ElementFinderConfig()):
         self.site, self.grid, self.config = site, grid, config
         frame = grid.frame
         clearance = max(1, int(math.ceil(config.wall_clearance_m / frame.resolution_m)))

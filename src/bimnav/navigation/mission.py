@@ -28,13 +28,13 @@ from bimnav.navigation.config import MissionConfig
 from bimnav.navigation.controller import ControllerConfig
 from bimnav.navigation.deviation_finder import DeviationConfig
 from bimnav.navigation.deviation_record import DOOR_KINDS
-from bimnav.navigation.element_finder import FindingsConfig
+from bimnav.navigation.element_finder import ElementFinderConfig
 from bimnav.navigation.following import PathFollower, ProgressChecker, Steering
 from bimnav.navigation.mission_records import Goal, MissionReport, TickRecord
 from bimnav.navigation.mission_state import TERMINAL, MissionState, MissionStateMachine
 from bimnav.navigation.observers import DriveObserver
 from bimnav.navigation.recovery_behaviours import ACTIONS, CONDITIONS, RecoveryMemory
-from bimnav.navigation.robot import PoseSource, Robot
+from bimnav.navigation.robot_interface import PoseSource, Robot
 from bimnav.navigation.route_planners import Mode, PlanRequest, RoutePlanner, as_mode
 from bimnav.navigation.site import Site, SiteChange
 from bimnav.navigation.storey_context import OnStorey, StoreyContext, StoreyContextFactory
@@ -50,7 +50,7 @@ class MissionRuntime(OnStorey):
 
     def __init__(self, site: Site, grid: OccupancyGrid, robot: Robot, pose_source: PoseSource, *,
                  config: MissionConfig = MissionConfig(), clock_offset_s: float = 0.0,
-                 planners: dict[Mode, RoutePlanner] | None = None, elements: FindingsConfig | None = None,
+                 planners: dict[Mode, RoutePlanner] | None = None, elements: ElementFinderConfig | None = None,
                  storeys: StoreySwitch | None = None, deviations: DeviationConfig | None = None):
         self.site, self.building, self.robot = site, site.building, robot
         self.config = config

@@ -11,10 +11,10 @@ from bimnav.navigation.cascade import PlanningGrid
 from bimnav.navigation.config import MissionConfig
 from bimnav.navigation.coverage import Coverage
 from bimnav.navigation.deviation_finder import DeviationConfig, DeviationFinder
-from bimnav.navigation.element_finder import ElementFinder, FindingsConfig
+from bimnav.navigation.element_finder import ElementFinder, ElementFinderConfig
 from bimnav.navigation.observers import DriveObserver
 from bimnav.navigation.obstacles import ObstacleMemory
-from bimnav.navigation.robot import PoseSource
+from bimnav.navigation.robot_interface import PoseSource
 from bimnav.navigation.route_planners import Mode, RoutePlanner, planners_for
 from bimnav.navigation.site import Site
 
@@ -47,9 +47,9 @@ class StoreyContextFactory:
     ``deviations`` (None: not looked for) as the runtime was given them."""
 
     def __init__(self, site: Site, config: MissionConfig, *, planners: dict[Mode, RoutePlanner] | None = None,
-                 elements: FindingsConfig | None = None, deviations: DeviationConfig | None = None):
+                 elements: ElementFinderConfig | None = None, deviations: DeviationConfig | None = None):
         if deviations is not None and elements is None:
-            elements = FindingsConfig()  # partitions and blocked doors are read from the newly seen elements
+            elements = ElementFinderConfig()  # partitions and blocked doors are read from the newly seen elements
         self.site, self.config = site, config
         self.planners, self.elements, self.deviations = planners, elements, deviations
 

@@ -16,7 +16,7 @@ from bimnav.geometry import Pose2D
 from bimnav.grid import OccupancyGrid
 from bimnav.navigation.cascade import MetricPath, PlanningGrid
 from bimnav.navigation.config import StoreyChangeConfig
-from bimnav.navigation.robot import PoseSource
+from bimnav.navigation.robot_interface import PoseSource
 from bimnav.navigation.route_planners import Plan, leg_path
 from bimnav.navigation.site import Site
 from bimnav.navigation.storeys import Leg, Phase, StoreySwitch, landing_pose, phases

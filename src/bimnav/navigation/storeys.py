@@ -24,7 +24,7 @@ from bimnav.geometry import Pose2D
 from bimnav.grid import OccupancyGrid
 from bimnav.navigation.cascade import PlanningGrid
 from bimnav.navigation.config import StoreyChangeConfig
-from bimnav.navigation.robot import PoseSource
+from bimnav.navigation.robot_interface import PoseSource
 from bimnav.semantic import RoomRoute, StoreyChange
 
 

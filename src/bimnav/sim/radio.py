@@ -3,7 +3,7 @@
 A range is the true distance plus the device's constant bias and Gaussian noise, plus a uniform NLOS
 bias where a wall or a box blocks the line of sight (the signal goes through or around), plus, now and
 then, an outlier; now and then a reading is lost (a dropout). The numbers are ``SensorSpec.uwb_*``
-(``sim/robot.py``), chosen after the real logs in ``shared/uwb``.
+(``sim/simulator.py``), chosen after the real logs in ``shared/uwb``.
 
 The simulator hears one beacon at a time (:func:`uwb_reading`, its draws one by one among the
 simulator's other draws); a recorded drive is heard again many readings at once (:func:`uwb_readings`,
@@ -11,7 +11,7 @@ each draw a vector). Both add the same terms in the same order (:func:`measured_
 the generator in different patterns, so each keeps its own stream.
 
     >>> import numpy as np
-    >>> from bimnav.sim.robot import SensorSpec
+    >>> from bimnav.sim.simulator import SensorSpec
     >>> quiet = SensorSpec(uwb_noise_m=0.0, uwb_outlier_p=0.0, uwb_dropout_p=0.0)
     >>> uwb_reading(5.0, False, quiet, np.random.default_rng(0))
     5.2
@@ -27,7 +27,7 @@ import numpy as np
 from bimnav.sim import _raycast
 
 if TYPE_CHECKING:
-    from bimnav.sim.robot import SensorSpec
+    from bimnav.sim.simulator import SensorSpec
     from bimnav.sim.world import SimWorld
 
 Range = TypeVar("Range", float, np.ndarray)

@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Callable, Collection
 
 from bimnav.grid import RoomIndex, RoomTrail
-from bimnav.sim.robot import Simulator
+from bimnav.sim.simulator import Simulator
 
 
 class TrialScore(RoomTrail):

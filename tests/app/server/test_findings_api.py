@@ -7,7 +7,7 @@ from __future__ import annotations
 import httpx
 import pytest
 
-from bimnav.app.services.robots import TwinBackend
+from bimnav.app.services.robot_backends import TwinBackend
 from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import Site

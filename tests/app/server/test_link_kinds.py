@@ -6,7 +6,7 @@ from __future__ import annotations
 import typing
 
 from bimnav.app.server.models import RobotLinkState
-from bimnav.app.services.robots import BACKENDS
+from bimnav.app.services.robot_backends import BACKENDS
 from bimnav.cli._options import ROBOTS
 
 

@@ -1,5 +1,5 @@
 """``bimnav serve`` and ``bimnav demo``: the operator GUI on 127.0.0.1 with the simulated robot, or with a
-robot on the ROS 2 wire (``robot="ros2"``, :mod:`bimnav.app.services.robots`)."""
+robot on the ROS 2 wire (``robot="ros2"``, :mod:`bimnav.app.services.robot_backends`)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from bimnav.app import sanitize
 from bimnav.app.server.guard import Policy, check_token
 from bimnav.app.server.listener import Listener
-from bimnav.app.services.robots import Ros2Options, TwinBackend, robot_backend
+from bimnav.app.services.robot_backends import Ros2Options, TwinBackend, robot_backend
 from bimnav.building import Building
 from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError

@@ -1,5 +1,5 @@
 """One operator session: a building, its site, the robot driven on the storey shown (the digital twin,
-or a robot on the ROS 2 wire: :mod:`bimnav.app.services.robots`), the mission runtime and its control loop. The
+or a robot on the ROS 2 wire: :mod:`bimnav.app.services.robot_backends`), the mission runtime and its control loop. The
 storey shown is the robot's: a mission that changes storeys takes the session with it."""
 
 from __future__ import annotations
@@ -13,14 +13,14 @@ from typing import TYPE_CHECKING
 
 from bimnav.app.server.beacons import BeaconPanel
 from bimnav.app.server.study import StudyMode
-from bimnav.app.services.robots import Drive, RobotBackend, TwinBackend
+from bimnav.app.services.robot_backends import Drive, RobotBackend, TwinBackend
 from bimnav.app.services.twin import Start, start_place, storey_of
 from bimnav.errors import BimnavError, NoRouteError
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import Localization, MissionRuntime, MissionState, Mode, Site
 from bimnav.navigation.mission import Goal
-from bimnav.navigation.robot import Robot
+from bimnav.navigation.robot_interface import Robot
 from bimnav.sim import SensorSpec
 
 if TYPE_CHECKING:
@@ -31,11 +31,11 @@ if TYPE_CHECKING:
 class OperatorSession:
     """Everything the GUI drives, behind one lock; :meth:`start` runs the control loop in a thread.
 
-    The robot comes from ``backend`` (:mod:`bimnav.app.services.robots`): by default the simulated one (the
+    The robot comes from ``backend`` (:mod:`bimnav.app.services.robot_backends`): by default the simulated one (the
     digital twin of the building), or a robot on the ROS 2 wire behind the same runtime. It steers on
     its own estimate (``localization``, see :func:`bimnav.app.services.twin.digital_twin`); a simulated robot's
     truth is shown beside it (``simulator``; None for a real robot, which has no truth). A robot on a
-    network that goes silent (:meth:`bimnav.app.services.robots.RobotLink.silence`) pauses the mission, which
+    network that goes silent (:meth:`bimnav.app.services.robot_backends.RobotLink.silence`) pauses the mission, which
     the operator resumes with Move once its data flows again.
 
     Conditions on site change through ``site`` (:class:`bimnav.navigation.Site`), the study task

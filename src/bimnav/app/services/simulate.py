@@ -12,7 +12,7 @@ from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import NoRouteError
 from bimnav.navigation import Localization, MissionRuntime, MissionState, Mode
 from bimnav.navigation.deviation_finder import DeviationConfig
-from bimnav.navigation.element_finder import FindingsConfig
+from bimnav.navigation.element_finder import ElementFinderConfig
 
 
 @dataclass(frozen=True)
@@ -48,7 +48,7 @@ def simulate(building: Building, request: SimulationRequest) -> tuple[TrialRepor
         site.set_handover_allowed(request.allow_handover)
         twin = digital_twin(site, start, seed=request.seed, localization=request.localization,
                             clock_offset_s=time.time() if request.state else 0.0, world=request.world,
-                            elements=FindingsConfig() if request.world is not None else None,
+                            elements=ElementFinderConfig() if request.world is not None else None,
                             deviations=DeviationConfig() if request.world is not None else None)
         twin.runtime.move(goal.id, mode=request.mode)
         if twin.runtime.state == MissionState.FAILED:  # planned, no way found: there is no mission to drive

@@ -23,7 +23,7 @@ from bimnav.errors import BimnavError, UnknownRoomError
 from bimnav.grid import RoomIndex
 from bimnav.navigation import Localization, MissionState, Mode, Site
 from bimnav.navigation.deviation_finder import DeviationConfig
-from bimnav.navigation.element_finder import FindingsConfig
+from bimnav.navigation.element_finder import ElementFinderConfig
 from bimnav.survey import SurveyOptions, SurveyPlan, plan_survey
 
 LEG_LIMIT_S = 300.0  # the simulated time one viewpoint may take to reach before the survey gives it up
@@ -98,7 +98,7 @@ def run_survey(building: Building, request: SurveyRequest, *, progress: Progress
         rooms = _rooms(building, site, request, dock, clock_offset_s)
         earlier = _earlier(site, request, rooms, dock)
         twin = digital_twin(site, dock, seed=request.seed, localization=request.localization, world=request.world,
-                            clock_offset_s=clock_offset_s, elements=FindingsConfig(), deviations=DeviationConfig())
+                            clock_offset_s=clock_offset_s, elements=ElementFinderConfig(), deviations=DeviationConfig())
         index = RoomIndex(twin.grid.frame, [s for s in building.spaces if s.storey == twin.grid.storey])
         todo = [r.id for r in rooms if r.id not in earlier]
         plan = plan_survey(twin.grid, index, start=start_pose(site, twin.grid, dock), room_ids=todo,

@@ -28,7 +28,7 @@ from bimnav.navigation import (
     SiteStore,
 )
 from bimnav.navigation.deviation_finder import DeviationConfig
-from bimnav.navigation.element_finder import FindingsConfig
+from bimnav.navigation.element_finder import ElementFinderConfig
 from bimnav.navigation.mission import MissionState
 from bimnav.navigation.storeys import StoreySwitch
 from bimnav.sim import Simulator, TrialScore, as_built_world, scenario_world
@@ -184,7 +184,7 @@ def twin_storeys(site: Site, simulator: Simulator, score: TrialScore, *, seed: i
 
 def digital_twin(site: Site, start: Start, *, seed: int = 0, clock_offset_s: float = 0.0,
                  localization: str | Localization = Localization.BRIDGE, world: Building | None = None,
-                 elements: FindingsConfig | None = None, deviations: DeviationConfig | None = None) -> Twin:
+                 elements: ElementFinderConfig | None = None, deviations: DeviationConfig | None = None) -> Twin:
     """A runtime driving a simulated robot (the site's robot profile) that stands in ``start``'s
     room, in the world of the building's scenario (the demo building's boxes, beacons and a person
     walking).

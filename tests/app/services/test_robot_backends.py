@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from bimnav.app.services.robots import BACKENDS, Drive, Ros2Options, TwinBackend, robot_backend
+from bimnav.app.services.robot_backends import BACKENDS, Drive, Ros2Options, TwinBackend, robot_backend
 from bimnav.app.services.twin import start_pose
 from bimnav.errors import BimnavError
 from bimnav.navigation import Localization, Site

@@ -16,7 +16,7 @@ from bimnav.errors import BimnavError
 from bimnav.geometry import Pose2D
 from bimnav.ros2 import convert, msgs, qos
 from bimnav.ros2.node import Node
-from bimnav.ros2.robot import RobotTopics, Ros2Robot
+from bimnav.ros2.robot_backend import RobotTopics, Ros2Robot
 from bimnav.ros2.twin import TwinBridge, TwinRates
 
 pytestmark = pytest.mark.serial  # real time over DDS
@@ -137,7 +137,7 @@ def test_a_jackals_topics_are_remaps_and_a_bad_remap_says_what_is_expected(nodes
 
 
 def test_the_parsers_choices_are_the_backends_and_distributions():
-    from bimnav.app.services.robots import BACKENDS
+    from bimnav.app.services.robot_backends import BACKENDS
     from bimnav.cli._options import DISTROS, ROBOTS
     from bimnav.ros2.msgs import Distro
 

@@ -5,7 +5,7 @@ the mission runtime over that robot and pose source, and what the session may kn
 simulator's truth, when the robot is simulated in process; the robot's link, when it is on a network).
 
 - ``twin`` (:class:`TwinBackend`): the digital twin in process, as ``bimnav demo`` always drove it.
-- ``ros2`` (:class:`Ros2Backend`): a robot on the ROS 2 wire (:class:`bimnav.ros2.robot.Ros2Robot`),
+- ``ros2`` (:class:`Ros2Backend`): a robot on the ROS 2 wire (:class:`bimnav.ros2.robot_backend.Ros2Robot`),
   with the operator side's topics (:class:`bimnav.ros2.operator.OperatorTopics`).
 - ``nav2`` (:class:`Nav2Backend`): a robot that runs Nav2, handed bimnav's legs on ``goal_pose`` and its
   semantic layer as a keepout mask, placed by Nav2's localization (:mod:`bimnav.ros2.nav2`).
@@ -31,14 +31,14 @@ from bimnav.grid import RoomTrail
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import Localization, MissionRuntime, MissionState, Site
 from bimnav.navigation.deviation_finder import DeviationConfig
-from bimnav.navigation.element_finder import FindingsConfig
-from bimnav.navigation.robot import Robot
+from bimnav.navigation.element_finder import ElementFinderConfig
+from bimnav.navigation.robot_interface import Robot
 from bimnav.sim import Simulator
 
 if TYPE_CHECKING:
     from bimnav.ros2.nav2 import FilterMasks, Nav2Legs, Nav2Robot
     from bimnav.ros2.operator import OperatorTopics
-    from bimnav.ros2.robot import Ros2Robot
+    from bimnav.ros2.robot_backend import Ros2Robot
 
 SILENCE_S = 1.0  # no odometry or scan this long: the robot is silent
 PUBLISH_EVERY_S = 0.1  # the operator side's pose, tf and path: 10 Hz
@@ -119,7 +119,7 @@ class TwinBackend:
     def drive(self, site: Site, start: Start, *, seed: int, localization: Localization) -> Drive:
         finds = self.world is not None  # in a world unlike the model: what it lacks, and where it is wrong
         twin = digital_twin(site, start, seed=seed, clock_offset_s=time.time(), localization=localization,
-                            world=self.world, elements=FindingsConfig() if finds else None,
+                            world=self.world, elements=ElementFinderConfig() if finds else None,
                             deviations=DeviationConfig() if finds else None)
         return Drive(twin.runtime, twin.simulator, twin.score)
 
@@ -130,7 +130,7 @@ class TwinBackend:
 @dataclass(frozen=True)
 class Ros2Options:
     """A robot on the ROS 2 wire: its namespace, domain (None: ``ROS_DOMAIN_ID``), distribution, topic
-    remaps (``NAME=TOPIC``, :class:`bimnav.ros2.robot.RobotTopics`) and command type."""
+    remaps (``NAME=TOPIC``, :class:`bimnav.ros2.robot_backend.RobotTopics`) and command type."""
 
     namespace: str = ""
     domain_id: int | None = None
@@ -153,7 +153,7 @@ class Ros2Backend:
     def __post_init__(self) -> None:
         from bimnav.ros2.node import Node
         from bimnav.ros2.operator import OperatorTopics
-        from bimnav.ros2.robot import RobotTopics
+        from bimnav.ros2.robot_backend import RobotTopics
 
         o = self.options
         self.node = Node("bimnav", o.namespace, domain_id=o.domain_id, distro=o.distro)
@@ -162,7 +162,7 @@ class Ros2Backend:
         self._robot: Ros2Robot | None = None
 
     def drive(self, site: Site, start: Start, *, seed: int, localization: Localization) -> Drive:
-        from bimnav.ros2.robot import Ros2Robot
+        from bimnav.ros2.robot_backend import Ros2Robot
 
         if localization == Localization.TRUTH:
             raise BimnavError("a robot on the ROS 2 wire has no truth to steer on: choose --localization "
