@@ -44,6 +44,16 @@ def test_the_demo_floor_is_surveyed_from_the_dock_and_back(demo, seed, tmp_path)
     assert result.distance_m > 0 and result.sim_time_s > 0
 
 
+def test_a_storey_without_a_dock_docks_in_its_first_room(tmp_path):
+    from bimnav.app.services.survey import _dock
+
+    two = load_building(write_demo_building(tmp_path / "two.ifc", upper_floor=True))
+    upper = max(two.storeys, key=lambda s: s.elevation_m)
+    dock = _dock(two, SurveyRequest(storey=upper.name))
+    assert dock.storey == upper.id
+    assert _dock(two, SurveyRequest()).storey != upper.id  # the model's start room, on the lower floor
+
+
 def test_a_room_of_another_storey_or_unknown_is_refused(demo):
     with pytest.raises(UnknownRoomError):
         run_survey(demo, SurveyRequest(rooms=("NO SUCH ROOM",)))

@@ -88,7 +88,7 @@ def run_survey(building: Building, request: SurveyRequest, *, progress: Progress
     which rooms were scanned, and what the robot found."""
     if not 0.0 < request.coverage <= 1.0:
         raise BimnavError(f"the coverage target is a share of the floor, in (0, 1]: got {request.coverage}")
-    dock = start_place(building, request.dock)
+    dock = _dock(building, request)
     if not isinstance(dock, Space):
         raise BimnavError(f"{building.name or 'the model'} has no rooms to survey")
     site = twin_site(building, state=request.state, robot=request.robot, hazards=request.hazards,
@@ -117,6 +117,18 @@ def run_survey(building: Building, request: SurveyRequest, *, progress: Progress
         return replace(result, run=run)
     finally:
         site.close()
+
+
+def _dock(building: Building, request: SurveyRequest):
+    """The dock asked; else the model's start room, or with ``storey`` the first room of that storey when the
+    start room is elsewhere."""
+    dock = start_place(building, request.dock)
+    if request.dock is None and request.storey:
+        storey = building.storey(request.storey).id
+        there = [s for s in building.spaces if s.storey == storey]
+        if there and (not isinstance(dock, Space) or dock.storey != storey):
+            return there[0]
+    return dock
 
 
 def _rooms(building: Building, site: Site, request: SurveyRequest, dock: Space, clock_offset_s: float) -> list[Space]:
