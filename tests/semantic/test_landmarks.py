@@ -7,24 +7,14 @@ from __future__ import annotations
 import networkx as nx
 import numpy as np
 import pytest
+from random_graphs import random_pair
 
 from bimnav.semantic import Hypergraph
 from bimnav.semantic.landmarks import Landmarks, combined
 
 
-def _random(seed: int, n: int = 80, m: int = 300):
-    rng = np.random.default_rng(seed)
-    H, G = Hypergraph(), nx.DiGraph()
-    for v in range(n):
-        H.add_node(v)
-        G.add_node(v)
-    for _ in range(m):
-        a, b = (int(x) for x in rng.choice(n, 2, replace=False))
-        w = float(rng.uniform(0.1, 4.0))
-        H.add_hyperedge([a], b, w)
-        if not G.has_edge(a, b) or G[a][b]["weight"] > w:
-            G.add_edge(a, b, weight=w)
-    return H, G, rng
+def _random(seed: int):
+    return random_pair(seed, nodes=80, hyperedges=300, max_weight=4.0)
 
 
 @pytest.mark.parametrize("seed", range(5))

@@ -9,25 +9,15 @@ import math
 import networkx as nx
 import numpy as np
 import pytest
+from random_graphs import random_pair
 
 from bimnav.semantic import Hypergraph
 from bimnav.semantic import _route_kernel as kernel
 from bimnav.semantic.landmarks import Landmarks
 
 
-def _random(seed: int, n: int = 120, m: int = 420):
-    rng = np.random.default_rng(seed)
-    H, G = Hypergraph(), nx.DiGraph()
-    for v in range(n):
-        H.add_node(v)
-        G.add_node(v)
-    for _ in range(m):
-        a, b = (int(x) for x in rng.choice(n, 2, replace=False))
-        w = float(rng.uniform(0.1, 5.0))
-        H.add_hyperedge([a], b, w)
-        if not G.has_edge(a, b) or G[a][b]["weight"] > w:
-            G.add_edge(a, b, weight=w)
-    return H, G, rng
+def _random(seed: int):
+    return random_pair(seed, nodes=120, hyperedges=420, max_weight=5.0)
 
 
 class Query:

@@ -10,6 +10,24 @@ from pathlib import Path
 from typing import Any
 
 
+def site_state_file(path: Path) -> Path:
+    """A site state a command reads: it must be there (opening would make an empty one)."""
+    from bimnav.errors import BimnavError
+
+    if not path.is_file():
+        raise BimnavError(f"{path}: no such site state file")
+    return path
+
+
+def page_folder(path: Path) -> Path:
+    """Where a command writes a page with its pictures: a folder, made if need be."""
+    from bimnav.errors import BimnavError
+
+    if path.exists() and not path.is_dir():
+        raise BimnavError(f"{path}: not a folder (a page is written there with its pictures)")
+    return path
+
+
 def load(args: argparse.Namespace):
     """The command's building: its file, with the model options it was given."""
     from bimnav.building.connectors import with_connectors

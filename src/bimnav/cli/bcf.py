@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from bimnav.cli._context import load, print_json, site
+from bimnav.cli._context import load, print_json, site, site_state_file
 from bimnav.cli._options import state_report_options
 from bimnav.errors import BimnavError
 
@@ -29,8 +29,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from bimnav.app.exports.bcf import site_findings, write_bcf
 
-    if not args.state.is_file():
-        raise BimnavError(f"{args.state}: no such site state file")
+    site_state_file(args.state)
     if args.out.suffix.lower() != ".bcf":
         raise BimnavError(f"{args.out}: the output file must end in .bcf")
     if args.write_ifc is not None and args.write_ifc.resolve() == args.file.resolve():

@@ -5,9 +5,8 @@ from __future__ import annotations
 import argparse
 
 from bimnav.app.sanitize import shown
-from bimnav.cli._context import load, print_json, site
+from bimnav.cli._context import load, page_folder, print_json, site, site_state_file
 from bimnav.cli._options import state_report_options
-from bimnav.errors import BimnavError
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -29,10 +28,8 @@ def run(args: argparse.Namespace) -> int:
     from bimnav.app.exports.changes_report import write_changes_report
     from bimnav.app.services.changes import compare, select_runs
 
-    if not args.state.is_file():
-        raise BimnavError(f"{args.state}: no such site state file")
-    if args.out.exists() and not args.out.is_dir():
-        raise BimnavError(f"{args.out}: not a folder (the page is written with its pictures)")
+    site_state_file(args.state)
+    page_folder(args.out)
     building = load(args)
     surveyed = site(building, args, args.state)
     try:

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from bimnav.cli._context import load, print_json, site
+from bimnav.cli._context import load, page_folder, print_json, site, site_state_file
 from bimnav.cli._options import state_report_options
-from bimnav.errors import BimnavError
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -24,10 +23,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from bimnav.app.exports.survey_report import write_report
 
-    if not args.state.is_file():
-        raise BimnavError(f"{args.state}: no such site state file")
-    if args.out.exists() and not args.out.is_dir():
-        raise BimnavError(f"{args.out}: not a folder (the report is a page with its pictures)")
+    site_state_file(args.state)
+    page_folder(args.out)
     surveyed = site(load(args), args, args.state)
     try:
         page = write_report(surveyed, args.out)
