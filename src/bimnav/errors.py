@@ -47,6 +47,10 @@ class NoRouteError(BimnavError):
     """No route joins two rooms; the message says what cuts them apart."""
 
 
+class BusyError(BimnavError):
+    """The robot is busy (a mission or a survey is under way): what was asked waits for it to end or be stopped."""
+
+
 class GridError(BimnavError):
     """A grid query that cannot be answered: a point outside the grid, or on an obstacle."""
 

@@ -25,9 +25,9 @@ from bimnav.app.server.exports import RenderProcess, findings_export
 from bimnav.app.server.guard import Guard, Policy
 from bimnav.app.server.routers import ROUTERS
 from bimnav.app.server.session import OperatorSession
-from bimnav.errors import BimnavError, NoRouteError, UnknownRoomError, WeightError
+from bimnav.errors import BimnavError, BusyError, NoRouteError, UnknownRoomError, WeightError
 
-STATUS = ((UnknownRoomError, 404), (NoRouteError, 409), (WeightError, 422), (BimnavError, 400))  # first match
+STATUS = ((UnknownRoomError, 404), (NoRouteError, 409), (BusyError, 409), (WeightError, 422), (BimnavError, 400))  # first match
 
 
 def create_app(session: OperatorSession, *, token: str | None = None, policy: Policy | None = None) -> FastAPI:

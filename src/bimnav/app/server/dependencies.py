@@ -38,7 +38,7 @@ PROBLEMS = {
     403: "a wrong session token, or a request from another site's page",
     413: "a request body larger than the server takes",
     404: "no such room, door or storey",
-    409: "no route reaches the goal",
+    409: "no route reaches the goal, or the robot is busy (a mission or a survey is under way)",
     422: "a malformed request, or a weight it cannot take",
     429: "too many wrong session tokens from this address: wait as Retry-After says",
 }

@@ -13,9 +13,10 @@ from typing import TYPE_CHECKING
 
 from bimnav.app.server.beacons import BeaconPanel
 from bimnav.app.server.study import StudyMode
+from bimnav.app.server.survey_panel import SurveyPanel
 from bimnav.app.services.robot_backends import Drive, RobotBackend, TwinBackend
 from bimnav.app.services.twin import Start, start_place, storey_of
-from bimnav.errors import BimnavError, NoRouteError
+from bimnav.errors import BimnavError, BusyError, NoRouteError
 from bimnav.geometry import Pose2D
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import Localization, MissionRuntime, MissionState, Mode, Site
@@ -26,6 +27,9 @@ from bimnav.sim import SensorSpec
 if TYPE_CHECKING:
     from bimnav.grid import RoomTrail
     from bimnav.sim import Simulator
+
+
+RUNNING = frozenset({MissionState.MOVING, MissionState.PAUSED, MissionState.PLANNING, MissionState.CHANGING_STOREY})
 
 
 class OperatorSession:
@@ -65,6 +69,7 @@ class OperatorSession:
             beacon_heights_m = scenario.beacon_heights_m
         self.beacons = BeaconPanel(self, heights_m=beacon_heights_m or {}, bias_m=uwb_bias_m)
         self.study = StudyMode(self, scenario.study if scenario is not None else None)
+        self.surveys = SurveyPanel(self)
         self._place(start_place(building, start_room))
         self.trail: deque[tuple[float, float]] = deque(maxlen=4000)
         self.loop_rate_hz = 0.0
@@ -130,6 +135,16 @@ class OperatorSession:
             self.bump()
 
     # -- the mission ----------------------------------------------------------------------------------
+    @property
+    def moving(self) -> bool:
+        """A mission is under way (moving, paused, planning or changing storeys)."""
+        return self.runtime.state in RUNNING
+
+    @property
+    def busy(self) -> bool:
+        """A mission or a survey is under way: another waits for it (:class:`BusyError`)."""
+        return self.moving or self.surveys.running
+
     def plan(self, goal: Goal, *, mode: str | Mode = Mode.SEMANTIC, via: Sequence[str] = ()) -> None:
         """Plan to ``goal`` (a room, or a point in basic mode) through ``via``, without moving.
         Raises :class:`NoRouteError` with the runtime's reason when no path reaches it."""
@@ -151,6 +166,8 @@ class OperatorSession:
                 raise BimnavError("the robot was stopped while this Move waited: press Move again to go")
             if self.silence is not None:
                 raise BimnavError(f"{self.silence}: the mission waits until its data comes again")
+            if self.surveys.running:
+                raise BusyError("a survey is under way: Stop it first")
             if goal is None and self.runtime.state == MissionState.PAUSED:
                 self.runtime.resume("")
                 self.bump()
@@ -167,6 +184,7 @@ class OperatorSession:
         runtime would do so at its next tick; a viewer asking in between must not see it moving)."""
         with self.lock:
             self.stops += 1
+            self.surveys.stop()
             if self.runtime.cancel():
                 self.bump()
             self._record_mission()
@@ -188,8 +206,7 @@ class OperatorSession:
     def _record_mission(self) -> None:
         """Write the mission's state to the store when it changes between running and ended (not each tick)."""
         state = self.runtime.state
-        running = state in (MissionState.MOVING, MissionState.PAUSED, MissionState.PLANNING,
-                            MissionState.CHANGING_STOREY)
+        running = state in RUNNING
         if state == self._recorded or (not running and self._recorded is None):
             return
         self._recorded = state
@@ -277,10 +294,11 @@ class OperatorSession:
             return  # a robot that never spoke: its placeholder readings would be taken for the first ones
         changing = self.runtime.state == MissionState.CHANGING_STOREY
         self.runtime.tick()  # when no mission moves, it keeps sensing and commands nothing
+        self.surveys.step()
         if changing:
             self.bump()  # the reason says which part of the change is going on
             self._follow_storey()
-        if self._recorded is not None:
+        if self._recorded is not None and not self.surveys.running:  # a survey's legs are kept as its progress
             self._record_mission()
         for watch in self.watchers:
             watch(self.runtime)
