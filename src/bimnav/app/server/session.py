@@ -25,6 +25,7 @@ from bimnav.navigation.robot_interface import Robot
 from bimnav.sim import SensorSpec
 
 if TYPE_CHECKING:
+    from bimnav.app.services.survey import SurveyRequest
     from bimnav.grid import RoomTrail
     from bimnav.sim import Simulator
 
@@ -144,6 +145,11 @@ class OperatorSession:
     def busy(self) -> bool:
         """A mission or a survey is under way: another waits for it (:class:`BusyError`)."""
         return self.moving or self.surveys.running
+
+    def start_survey(self, request: SurveyRequest) -> None:
+        """Start a whole-floor survey from where the robot stands (:meth:`SurveyPanel.start`); raises
+        :class:`BusyError` while a mission or a survey is under way."""
+        self.surveys.start(request)
 
     def plan(self, goal: Goal, *, mode: str | Mode = Mode.SEMANTIC, via: Sequence[str] = ()) -> None:
         """Plan to ``goal`` (a room, or a point in basic mode) through ``via``, without moving.

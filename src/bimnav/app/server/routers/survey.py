@@ -19,8 +19,8 @@ def survey(session: Session) -> SurveyView:
 @router.post("", summary="Start a whole-floor survey from where the robot stands, back to the dock",
              **controlled(400, 404, 409))
 def start(request: SurveyStart, session: Session) -> SurveyView:
-    session.surveys.start(SurveyRequest(rooms=tuple(request.rooms), storey=request.storey,
-                                        stale_hours=request.stale_hours, coverage=request.coverage, dock=request.dock))
+    session.start_survey(SurveyRequest(rooms=tuple(request.rooms), storey=request.storey,
+                                       stale_hours=request.stale_hours, coverage=request.coverage, dock=request.dock))
     return SurveyView.model_validate(session.surveys.status())
 
 
