@@ -54,3 +54,41 @@ class CutShort(BaseModel):
 class SurveyView(BaseModel):
     survey: SurveyProgress | None = Field(description="the survey going on, stopped or last ended in this server")
     cut_short: CutShort | None = Field(description="the survey the site state holds as cut short, if any")
+
+
+class SurveyRunView(BaseModel):
+    """One survey run kept in the site state (its record never rewritten)."""
+
+    run: int
+    started_s: float = Field(description="Unix time")
+    finished_s: float
+    outcome: str
+    dock: str
+    rooms: int = Field(description="rooms it was asked")
+    reached: int = Field(description="rooms seen to their target")
+    distance_m: float
+    log: str | None = Field(description="its MCAP log's file name, beside the site state (none: in memory)")
+
+
+class SurveyRuns(BaseModel):
+    runs: list[SurveyRunView]
+
+
+class ChangeView(BaseModel):
+    """One change between two runs, as ``bimnav changes --json`` gives it, with its footprint's outline."""
+
+    kind: str
+    status: str = Field(description="new, still or resolved")
+    element: str | None
+    footprint_wkt: str | None
+    asset: str | None
+    room: str | None
+    evidence: dict
+    outline: list[list[tuple[float, float]]] = Field(description="the footprint's exterior rings (empty: none)")
+    at: tuple[float, float] | None = Field(description="a point on the footprint (none: no footprint)")
+
+
+class Changes(BaseModel):
+    since: int
+    until: int
+    changes: list[ChangeView]

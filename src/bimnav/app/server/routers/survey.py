@@ -1,11 +1,13 @@
-"""The whole-floor survey: start, follow, Stop, Resume."""
+"""The whole-floor survey: start, follow, Stop, Resume; the runs kept, and what changed between two."""
 
 from __future__ import annotations
 
 from fastapi import APIRouter
+from shapely import wkt
 
-from bimnav.app.server.dependencies import Session, controlled
-from bimnav.app.server.survey_models import SurveyStart, SurveyView
+from bimnav.app.server.dependencies import Session, controlled, problems
+from bimnav.app.server.survey_models import Changes, SurveyRuns, SurveyStart, SurveyView
+from bimnav.app.services.changes import compare, select_runs
 from bimnav.app.services.survey import SurveyRequest
 
 router = APIRouter(prefix="/api/survey", tags=["survey"])
@@ -34,3 +36,34 @@ def stop(session: Session) -> SurveyView:
 def resume(session: Session) -> SurveyView:
     session.surveys.resume()
     return SurveyView.model_validate(session.surveys.status())
+
+
+@router.get("/runs", summary="The survey runs kept in the site state, in order")
+def runs(session: Session) -> SurveyRuns:
+    with session.lock:
+        kept = session.site.survey_runs()
+    return SurveyRuns(runs=[{
+        "run": r["run"], "started_s": r["started_s"], "finished_s": r["finished_s"], **{
+            key: r["record"].get(key) for key in ("outcome", "dock", "distance_m", "log")},
+        "rooms": len(r["record"].get("rooms", [])), "reached": sum(x["reached"] for x in r["record"].get("rooms", []))}
+        for r in kept])
+
+
+@router.get("/changes", summary="What changed between two survey runs (by default the last two)", responses=problems(400))
+def changes(session: Session, since: int | None = None, until: int | None = None) -> Changes:
+    with session.lock:
+        kept = session.site.survey_runs()
+    before, after = select_runs(kept, since, until)
+    return Changes(since=before["run"], until=after["run"], changes=[
+        c.to_dict() | _drawn(c.footprint_wkt) for c in compare(before["record"], after["record"])])
+
+
+def _drawn(footprint: str | None) -> dict:
+    """Where the page draws a change: its footprint's exterior rings, and a point on it."""
+    if not footprint:
+        return {"outline": [], "at": None}
+    shape = wkt.loads(footprint)
+    parts = getattr(shape, "geoms", [shape])
+    rings = [[(round(x, 3), round(y, 3)) for x, y in p.exterior.coords] for p in parts if hasattr(p, "exterior")]
+    at = shape.representative_point()
+    return {"outline": rings, "at": (round(at.x, 3), round(at.y, 3))}

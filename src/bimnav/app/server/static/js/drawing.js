@@ -88,6 +88,7 @@ export function draw() {
     ctx.fillStyle = "#9e2a2a"; ctx.font = "11px system-ui"; ctx.fillText(drawnText(d.title), px, py - 9);
   }
   if (view.beacons) for (const asset of view.beacons.assets) assetMark(t, asset);
+  for (const change of view.changes) changeMark(t, change);
   if (view.trail.length > 1) line(t, view.trail, "rgba(142,68,173,0.55)", 2);
   if (view.path.length > 1) line(t, view.path, "#f1c40f", 3);
   const route = view.state && view.state.route;
@@ -131,4 +132,19 @@ function assetMark(t, { id, x, y, std_x, std_y }) {
   ctx.strokeStyle = "#8e44ad"; ctx.lineWidth = 1.5; ctx.stroke(); ctx.lineWidth = 1;
   ctx.fillStyle = "#8e44ad"; ctx.font = "12px system-ui"; ctx.textAlign = "left";
   ctx.fillText("◆ " + id, px + 6, py - 6);
+}
+
+const CHANGE_COLOURS = { new: "#c0392b", still: "#d35400", resolved: "#2e9d5b" };
+
+function changeMark(t, change) {
+  // the change view: a change's footprint (or its room, or the asset's move) in its status's colour
+  const colour = CHANGE_COLOURS[change.status];
+  const room = change.room && view.rooms.find((r) => r.id === change.room);
+  if (change.outline.length) polygon(t, change.outline, null, colour);
+  else if (room) polygon(t, room.outline, null, colour);
+  if (change.kind === "asset_moved") line(t, [change.evidence.from, change.evidence.to], colour, 2);
+  const at = change.at || (room && room.interior);
+  if (!at) return;
+  const [px, py] = t.to(at[0], at[1]);
+  ctx.lineWidth = 3; ctx.strokeStyle = colour; ctx.beginPath(); ctx.arc(px, py, 9, 0, 2 * Math.PI); ctx.stroke(); ctx.lineWidth = 1;
 }

@@ -8,6 +8,7 @@ import {
   generate, linkText, localizationText, showBeacons, showRoom, showRoomList, showRoute, showSliders, showStoreys, surveyText,
 } from "./panels.js";
 import { setUpStudy } from "./study.js";
+import { refreshSurvey, setUpSurvey } from "./survey.js";
 import { view } from "./view.js";
 
 // for a person at the browser's console, and for the browser tests
@@ -136,6 +137,8 @@ if (!view.rooms.some((r) => r.storey === view.map.storey)) {  // nothing to rout
 }
 view.weights = (await api("GET", "/api/weights")).weights;
 await setUpStudy();
+setUpSurvey();
+await refreshSurvey();
 showSliders();
 live(onLiveState, () => say("connection lost; retrying…", true));
-setInterval(async () => { view.trail = (await api("GET", "/api/trail")).points; await refreshBeacons(); }, 1000);
+setInterval(async () => { view.trail = (await api("GET", "/api/trail")).points; await refreshBeacons(); await refreshSurvey(); }, 1000);
