@@ -161,7 +161,7 @@ class SurveyRun:
         self._log = None
         if self.log_path is not None:
             self.log_path.parent.mkdir(parents=True, exist_ok=True)
-            self._log = MissionLog(self.log_path)
+            self._log = MissionLog(self.log_path, offset_s=runtime.clock_offset_s)
             self._record_log = self._log.recorder()
             self._log.occupancy(runtime.robot.time_s, runtime.grid)
         self.result: SurveyResult | None = None

@@ -35,9 +35,11 @@ def _pose(x: float, y: float, yaw: float) -> dict:
 
 
 class MissionLog:
-    """Write a mission as it runs; use as a context manager."""
+    """Write a mission as it runs; use as a context manager. Stamps are the robot's clock plus ``offset_s``
+    (the Unix time its clock started at, for a log that lines up with the site state's records)."""
 
-    def __init__(self, path: str | Path):
+    def __init__(self, path: str | Path, *, offset_s: float = 0.0):
+        self.offset_s = offset_s
         self._stream = open(path, "wb")
         self._writer = Writer(self._stream)
         self._schemas = {name: self._writer.register_msgdef(name, text) for name, text in SCHEMAS.items()}
@@ -53,27 +55,31 @@ class MissionLog:
         self._stream.close()
 
     def _write(self, topic: str, time_s: float, message: dict) -> None:
-        ns = int(time_s * 1e9)
+        ns = int(time_s * 1e9)  # time_s is already offset
         self._writer.write_message(topic, self._schemas[TOPICS[topic]], message, log_time=ns, publish_time=ns)
 
     def pose(self, time_s: float, pose: Pose2D) -> None:
+        time_s += self.offset_s
         self._write(topics.ROBOT_POSE.name, time_s, {"header": _header(time_s, MAP_FRAME),
                                                      "pose": _pose(pose.x_m, pose.y_m, pose.yaw_rad)})
 
     def path(self, time_s: float, points: np.ndarray) -> None:
         """The plan through ``points`` (N×2, map frame); its poses keep yaw 0."""
+        time_s += self.offset_s
         header = _header(time_s, MAP_FRAME)
         self._write(topics.PLAN.name, time_s, {"header": header, "poses": [
             {"header": header, "pose": _pose(float(x), float(y), 0.0)} for x, y in points]})
 
     def scan(self, scan: LaserScan) -> None:
         """A sweep in ``base_link``; its beams must be evenly spaced, as a LaserScan's are."""
-        self._write(topics.SCAN.name, scan.time_s, {
-            "header": _header(scan.time_s, BASE_LINK_FRAME), **asdict(values.scan_angles(scan.angles_rad)),
+        time_s = scan.time_s + self.offset_s
+        self._write(topics.SCAN.name, time_s, {
+            "header": _header(time_s, BASE_LINK_FRAME), **asdict(values.scan_angles(scan.angles_rad)),
             "time_increment": 0.0, "scan_time": SCAN_TIME_S, "range_min": scan.range_min_m,
             "range_max": scan.range_max_m, "ranges": [float(r) for r in scan.ranges_m], "intensities": []})
 
     def occupancy(self, time_s: float, grid: OccupancyGrid) -> None:
+        time_s += self.offset_s
         cells = values.map_cells(grid.frame, grid.occupied, grid.unknown)
         self._write(topics.MAP.name, time_s, {
             "header": _header(time_s, MAP_FRAME),
