@@ -8,6 +8,7 @@ import pytest
 
 from bimnav.cli import main
 from bimnav.ifc.demo import write_demo_building
+from bimnav.navigation.deviation_record import WALL_NOT_BUILT, Deviation
 from bimnav.navigation.site_store import SiteStore
 
 
@@ -16,8 +17,8 @@ def demo_with_runs(tmp_path):
     path = write_demo_building(tmp_path / "demo.ifc")
     state = tmp_path / "site.db"
     store = SiteStore(state)
-    wall = {"id": "wall_not_built:W", "kind": "wall_not_built", "element": "W", "confidence": 0.9, "summary": "",
-            "footprint_wkt": "POLYGON ((10 5, 10.2 5, 10.2 9, 10 9, 10 5))"}
+    wall = Deviation("wall_not_built:W", WALL_NOT_BUILT, None, "W", ("W",), "POLYGON ((10 5, 10.2 5, 10.2 9, 10 9, 10 5))",
+                     10.1, 7.0, 0.9, {"scans": 12}, 12.0, 18.0, "").to_dict()  # as a survey's record keeps it
     store.record_survey_run(0.0, 10.0, {"rooms": [], "deviations": []})
     store.record_survey_run(20.0, 30.0, {"rooms": [], "deviations": [wall]})
     store.close()

@@ -31,6 +31,8 @@ class Deviation:
     ...               {"scans": 3}, 0.0, 5.0, "D04 blocked")
     >>> Deviation.from_row(d.to_row()) == d
     True
+    >>> Deviation.from_dict(d.to_dict()) == d
+    True
     """
 
     id: str
@@ -67,6 +69,14 @@ class Deviation:
         (id_, kind, storey, element, ids, footprint, x, y, confidence, evidence, first_s, last_s, summary) = row
         return cls(id_, kind, storey, element, tuple(json.loads(ids)), footprint, float(x), float(y),
                    float(confidence), json.loads(evidence), float(first_s), float(last_s), summary)
+
+    @classmethod
+    def from_dict(cls, item: dict) -> Deviation:
+        """The deviation of :meth:`to_dict`'s JSON (a survey run's record keeps them so); its point rounded
+        to the millimetre."""
+        return cls(item["id"], item["kind"], item["storey"], item["element"], tuple(item["global_ids"]),
+                   item["footprint_wkt"], float(item["x"]), float(item["y"]), float(item["confidence"]),
+                   item["evidence"], float(item["first_s"]), float(item["last_s"]), item["summary"])
 
     def to_dict(self) -> dict:
         """Plain JSON (for the API and ``--json``)."""

@@ -10,12 +10,17 @@ of its floor seen. Between run *since* and run *until*:
 - an asset ``moved`` (``new``) when its two positions lie further apart than their located uncertainty
   allows (twice the combined standard deviation, and at least 0.1 m);
 - a room surveyed in *until* but not seen to its target is ``room_not_seen``: ``new`` when *since* saw
-  it, ``still`` when it did not either.
+  it, ``still`` when it did not either; ``resolved`` when *since* did not see it and *until* saw it.
+
+Each change of a deviation or a new element keeps ``source``, its finding's place in its run's list
+(*until*'s, or *since*'s when resolved), for the history of findings over every run
+(:mod:`bimnav.app.services.change_history`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 
 from shapely import wkt
@@ -25,6 +30,9 @@ from bimnav.errors import BimnavError
 SAME_PLACE_M = 0.3  # two footprints this close are taken for the same finding
 MOVE_SIGMAS = 2.0
 MIN_MOVE_M = 0.1
+# the lists of a run's record that hold findings, and the kind of each of their items
+FINDING_KINDS: dict[str, Callable[[dict], str]] = {"deviations": lambda d: d["kind"],
+                                                   "new_elements": lambda e: "new_element"}
 
 
 @dataclass(frozen=True)
@@ -36,9 +44,12 @@ class Change:
     asset: str | None = None
     room: str | None = None  # the room's GlobalId
     evidence: dict = field(default_factory=dict)
+    source: int | None = field(default=None, compare=False)  # the finding's index in its run's list
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        out = asdict(self)
+        del out["source"]
+        return out
 
 
 def select_runs(runs: list[dict], since: int | None, until: int | None) -> tuple[dict, dict]:
@@ -60,32 +71,39 @@ def select_runs(runs: list[dict], since: int | None, until: int | None) -> tuple
 
 def compare(before: dict, after: dict) -> list[Change]:
     """The changes from record ``before`` to record ``after`` (each a run's ``record``)."""
-    changes = _findings(before.get("deviations", []), after.get("deviations", []), lambda d: d["kind"],
+    changes = _findings(before.get("deviations", []), after.get("deviations", []), "deviations",
                         lambda d: d.get("element"), lambda d: {"confidence": d.get("confidence"),
                                                                "summary": d.get("summary")})
-    changes += _findings(before.get("new_elements", []), after.get("new_elements", []), lambda e: "new_element",
+    changes += _findings(before.get("new_elements", []), after.get("new_elements", []), "new_elements",
                          lambda e: e["id"], lambda e: {"area_m2": round(e.get("area_m2", 0.0), 2),
                                                        "scans": e.get("scans")})
-    changes += _assets(before.get("assets", []), after.get("assets", []))
+    changes += assets_moved(before.get("assets", []), after.get("assets", []))
     changes += _rooms(before.get("rooms", []), after.get("rooms", []))
     return changes
 
 
-def _findings(before: list[dict], after: list[dict], kind, element, evidence) -> list[Change]:
-    out = []
-    matched: set[int] = set()
-    for item in after:
-        twin = next((i for i, old in enumerate(before) if i not in matched and _same(old, item, kind)), None)
-        if twin is not None:
-            matched.add(twin)
-        out.append(Change(kind(item), "still" if twin is not None else "new", element(item), item["footprint_wkt"],
-                          evidence=evidence(item)))
-    out += [Change(kind(old), "resolved", element(old), old["footprint_wkt"], evidence=evidence(old))
-            for i, old in enumerate(before) if i not in matched]
+def _findings(before: list[dict], after: list[dict], group: str, element, evidence) -> list[Change]:
+    kind = FINDING_KINDS[group]
+    twins = pair_findings(before, after, kind)
+    out = [Change(kind(item), "still" if twin is not None else "new", element(item), item["footprint_wkt"],
+                  evidence=evidence(item), source=index) for index, (item, twin) in enumerate(zip(after, twins))]
+    out += [Change(kind(old), "resolved", element(old), old["footprint_wkt"], evidence=evidence(old), source=index)
+            for index, old in enumerate(before) if index not in twins]
     return out
 
 
-def _same(a: dict, b: dict, kind) -> bool:
+def pair_findings(before: list[dict], after: list[dict], kind: Callable[[dict], str]) -> list[int | None]:
+    """For each finding of ``after``, the index of the same one in ``before`` (:func:`same_finding`), or
+    None: each of ``before`` is taken once, by the first of ``after`` it matches."""
+    twins: list[int | None] = []
+    for item in after:
+        twin = next((i for i, old in enumerate(before) if i not in twins and same_finding(old, item, kind)), None)
+        twins.append(twin)
+    return twins
+
+
+def same_finding(a: dict, b: dict, kind: Callable[[dict], str]) -> bool:
+    """Whether findings ``a`` and ``b`` are the same one: the same id, or the same kind on the same place."""
     if a["id"] == b["id"]:
         return True
     if kind(a) != kind(b):
@@ -93,7 +111,8 @@ def _same(a: dict, b: dict, kind) -> bool:
     return bool(wkt.loads(a["footprint_wkt"]).distance(wkt.loads(b["footprint_wkt"])) <= SAME_PLACE_M)
 
 
-def _assets(before: list[dict], after: list[dict]) -> list[Change]:
+def assets_moved(before: list[dict], after: list[dict]) -> list[Change]:
+    """The assets of ``after`` that lie further from where ``before`` had them than their uncertainty allows."""
     was = {a["id"]: a for a in before}
     out = []
     for asset in after:
@@ -112,6 +131,11 @@ def _assets(before: list[dict], after: list[dict]) -> list[Change]:
 
 def _rooms(before: list[dict], after: list[dict]) -> list[Change]:
     seen_before = {r["id"]: r["reached"] for r in before}
-    return [Change("room_not_seen", "still" if seen_before.get(r["id"]) is False else "new", room=r["id"],
-                   evidence={"label": r["label"], "coverage": r["coverage"], "reason": r["reason"]})
-            for r in after if not r["reached"]]
+    out = []
+    for room in after:
+        if room["reached"] and seen_before.get(room["id"]) is not False:
+            continue
+        status = "resolved" if room["reached"] else "still" if seen_before.get(room["id"]) is False else "new"
+        out.append(Change("room_not_seen", status, room=room["id"], evidence={
+            "label": room["label"], "coverage": room["coverage"], "reason": room["reason"]}))
+    return out
