@@ -1,6 +1,6 @@
 """``bimnav bcf``: the site state's findings as a BCF 3.0 file, read back three ways: every XML part
-against buildingSMART's official BCF-XML 3.0 schemas (tests/data/bcf, from buildingSMART/BCF-XML's
-release_3_0 branch, commit bc48611), the zip read by hand with xml.etree, and IfcOpenShell's bcf-client."""
+against buildingSMART's official BCF-XML 3.0 schemas (:mod:`bcf_schemas`), the zip read by hand with
+xml.etree, and IfcOpenShell's bcf-client."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ import json
 import math
 import xml.etree.ElementTree as ET
 import zipfile
-from pathlib import Path
 
 import ifcopenshell
 import pytest
+from bcf_schemas import PARTS, validate_bcf
 from PIL import Image
 from shapely.geometry import Point, box
 
@@ -24,10 +24,7 @@ from conftest import bimnav_cli
 xmlschema = pytest.importorskip("xmlschema")
 bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
 
-SCHEMAS = Path(__file__).parents[2] / "data" / "bcf"
 WALL_ID = "1VDVhH$6fNkQ8dpTZ2dS2b"  # W-B202-B203's GlobalId in the demo file (derived from its name)
-PARTS = {"markup.bcf": "markup", ".bcfv": "visinfo", "bcf.version": "version", "extensions.xml": "extensions",
-         "project.bcfp": "project"}
 
 
 @pytest.fixture(scope="module")
@@ -70,16 +67,7 @@ def expected_topics(rooms) -> dict[str, tuple[list[str], tuple[float, float] | N
 
 def test_every_xml_part_is_valid_against_the_official_bcf_3_schemas(survey):
     path, _, _ = survey
-    schemas = {name: xmlschema.XMLSchema(SCHEMAS / f"{name}.xsd") for name in set(PARTS.values())}
-    checked = set()
-    with zipfile.ZipFile(path) as bcf:
-        for name in bcf.namelist():
-            kind = next((k for suffix, k in PARTS.items() if name.endswith(suffix)), None)
-            if kind is not None:
-                schemas[kind].validate(io.BytesIO(bcf.read(name)))
-                checked.add(kind)
-        assert ET.fromstring(bcf.read("bcf.version")).get("VersionId") == "3.0"
-    assert checked == set(PARTS.values())
+    assert validate_bcf(path) == set(PARTS.values())
 
 
 def test_each_topic_names_its_global_ids_and_looks_down_on_its_finding(survey, demo_ifc, demo_building):

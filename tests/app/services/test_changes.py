@@ -50,6 +50,24 @@ def test_a_room_not_seen_is_new_once_and_still_after():
     assert {(c.room, c.status) for c in found} == {("r1", "new"), ("r2", "still")}
 
 
+def test_a_room_seen_to_its_target_after_a_run_that_did_not_is_resolved():
+    found = compare({"rooms": [_room("r1", False), _room("r2", False), _room("r3", True)]},
+                    {"rooms": [_room("r1", True), _room("r2", False), _room("r3", True), _room("r4", True)]})
+    assert {(c.room, c.status) for c in found} == {("r1", "resolved"), ("r2", "still")}
+
+
+def test_a_finding_change_names_its_place_in_its_runs_list_but_not_in_json():
+    """*until*'s index for a finding there, *since*'s for one resolved."""
+    before = {"deviations": [_deviation("wall_not_built:W1", "wall_not_built", "W1"),
+                             _deviation("door_blocked:D1", "door_blocked", "D1", FAR)]}
+    after = {"deviations": [_deviation("door_closed:D2", "door_closed", "D2", "POINT (30 30)"),
+                            _deviation("wall_not_built:W1", "wall_not_built", "W1")]}
+    found = {(c.element, c.status): c.source for c in compare(before, after)}
+    assert found == {("D2", "new"): 0, ("W1", "still"): 1, ("D1", "resolved"): 1}
+    found = {(c.element, c.status): c for c in compare(before, after)}
+    assert "source" not in found[("W1", "still")].to_dict()
+
+
 def test_the_runs_compared_default_to_the_last_two_and_unknown_ones_are_named():
     runs = [{"run": n, "record": {}} for n in (1, 2, 3)]
     assert [r["run"] for r in select_runs(runs, None, None)] == [2, 3]

@@ -100,7 +100,7 @@ class FindingHistory:
                     else:
                         thread = self._thread((group, number, index), f"{group}/{number}/{item['id']}", kind(item))
                         text = f"Found in survey run {number}"
-                thread.sightings.append(Sighting(number, when_s, True, text + _detail(item)))
+                thread.sightings.append(Sighting(number, when_s, True, text + _detail(item, full=twin is None)))
                 self._threads[(group, number, index)] = thread
                 now.append(thread)
             for index, thread in enumerate(threads):
@@ -138,9 +138,10 @@ class FindingHistory:
             before = assets
 
 
-def _detail(item: dict) -> str:
+def _detail(item: dict, *, full: bool) -> str:
+    """What a run saw of ``item``: the evidence in short, and ``full``, its summary too."""
     if "area_m2" in item:  # a new element
         return f": {item['area_m2']:.2f} m² seen, in {item.get('scans', 0)} scans."
     confidence = item.get("confidence")
-    summary = f": {item['summary']}" if item.get("summary") else ""
+    summary = f": {item['summary']}" if full and item.get("summary") else ""
     return (f" (confidence {confidence:.2f})" if confidence is not None else "") + summary + "."
