@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import xml.etree.ElementTree as ET
+import zipfile
 
 import pytest
 
@@ -33,6 +35,31 @@ def test_the_last_two_runs_compared_as_json_and_a_page(demo_with_runs, tmp_path,
     assert [(c["kind"], c["status"], c["element"]) for c in result["changes"]] == [("wall_not_built", "new", "W")]
     assert set(result["changes"][0]) == {"kind", "status", "element", "footprint_wkt", "asset", "room", "evidence"}
     assert (tmp_path / "out" / "index.html").is_file()
+
+
+def test_the_bcf_beside_the_page_keeps_the_topic_of_a_finding_seen_again(demo_with_runs, tmp_path, capsys):
+    """Runs 1 → 2 and, after a third run that no longer sees the wall, 2 → 3: one topic, one GUID, Closed
+    with a third comment; read back with xml.etree."""
+    pytest.importorskip("bcf.v3.bcfxml")
+    path, state = demo_with_runs
+    assert main(["changes", str(path), "--state", str(state), "-o", str(tmp_path / "a"), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["bcf"] == str(tmp_path / "a" / "changes.bcf")
+    store = SiteStore(state)
+    store.record_survey_run(40.0, 50.0, {"rooms": [], "deviations": []})
+    store.close()
+    assert main(["changes", str(path), "--state", str(state), "-o", str(tmp_path / "b")]) == 0
+    assert "wrote 1 topic(s) into" in capsys.readouterr().out
+    (first,), (second,) = (_topics(tmp_path / name / "changes.bcf") for name in ("a", "b"))
+    assert first[0] == second[0] and (first[1], second[1]) == ("Open", "Closed")
+    assert [date for date, _ in second[2]] == ["1970-01-01T00:00:30Z", "1970-01-01T00:00:50Z"]
+    assert second[2][-1][1] == "No longer seen in survey run 3: closed." and first[2] == second[2][:1]
+
+
+def _topics(path) -> list[tuple[str, str, list[tuple[str, str]]]]:
+    with zipfile.ZipFile(path) as bcf:
+        topics = [ET.fromstring(bcf.read(n)).find("Topic") for n in bcf.namelist() if n.endswith("markup.bcf")]
+    return [(t.get("Guid"), t.get("TopicStatus"), [(c.findtext("Date"), c.findtext("Comment"))
+                                                  for c in t.findall("Comments/Comment")]) for t in topics]
 
 
 @pytest.mark.parametrize(("extra", "message"), [(["--since", "5"], "no survey run 5"),

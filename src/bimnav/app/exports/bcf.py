@@ -155,9 +155,9 @@ def render_bcf(path: str | Path, building: Building, job: BcfJob) -> Path:
         topic_statuses=mdl.ExtensionsTopicStatuses(topic_status=list(TOPIC_STATUSES)),
         topic_labels=mdl.ExtensionsTopicLabels(topic_label=[AUTHOR, *sorted(TOPIC_TYPES)]),
     )
-    bcf = BcfXml.create_new(xml_text(job.project_name, max_chars=MAX_CHARS), extensions=extensions)
-    if job.project_id is not None:
-        bcf.project_info.project.project_id = job.project_id
+    bcf = BcfXml.create_new(extensions=extensions)
+    bcf.project_info = mdl.ProjectInfo(project=mdl.Project(name=xml_text(job.project_name, max_chars=MAX_CHARS),
+                                                           project_id=job.project_id or str(uuid.uuid4())))
     for finding in findings:
         topic = _add_topic(bcf, finding, now_s)
         grid = grids[finding.storey]
@@ -193,7 +193,8 @@ def _add_topic(bcf, finding: Finding, now_s: float):
     history = finding.history or TopicHistory(str(uuid.uuid4()), TOPIC_STATUS, now_s, now_s)
     comments = [mdl.Comment(guid=c.guid, date=_date(c.date_s), author=AUTHOR, comment=xml_text(c.text))
                 for c in history.comments]
-    topic = TopicHandler(topic_dir=Path(history.guid))  # the topic's folder in the file is named by its GUID
+    # the topic's folder in the file is named by its GUID; a plain path, as bcf-client's own create_new gives
+    topic = TopicHandler(topic_dir=Path(history.guid))  # type: ignore[arg-type]
     topic.markup = mdl.Markup(topic=mdl.Topic(  # its text is the model's and the site's: only what XML may hold
         guid=history.guid, title=xml_text(finding.title, max_chars=4 * MAX_CHARS),
         description=xml_text(finding.description), creation_author=AUTHOR, creation_date=_date(history.created_s),

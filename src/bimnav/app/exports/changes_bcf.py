@@ -16,8 +16,18 @@ import uuid
 from dataclasses import replace
 from pathlib import Path
 
-from bimnav.app.exports.bcf import (Finding, TopicComment, TopicHistory, deviation_finding, element_finding, elevation_m,
-                                    ids_of, room_finding, space_or_none, write_bcf)
+from bimnav.app.exports.bcf import (
+    Finding,
+    TopicComment,
+    TopicHistory,
+    deviation_finding,
+    element_finding,
+    elevation_m,
+    ids_of,
+    room_finding,
+    space_or_none,
+    write_bcf,
+)
 from bimnav.app.sanitize import shown
 from bimnav.app.services.change_history import NAMESPACE, FindingHistory, Thread
 from bimnav.app.services.changes import Change
@@ -68,6 +78,7 @@ def _finding(building: Building, change: Change, since: dict, until: dict) -> Fi
     its description saying what changed between the two runs."""
     record = (since if change.status == "resolved" else until)["record"]
     between = f"{STATUS_WORDS[change.status]} from survey run {since['run']} to run {until['run']}. "
+    found: Finding | None
     if change.kind == "asset_moved":
         found = _moved_finding(building, change, since["run"], until["run"])
     elif change.kind == "room_not_seen":
