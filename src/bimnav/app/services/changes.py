@@ -19,6 +19,7 @@ Each change of a deviation or a new element keeps ``source``, its finding's plac
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -108,7 +109,13 @@ def same_finding(a: dict, b: dict, kind: Callable[[dict], str]) -> bool:
         return True
     if kind(a) != kind(b):
         return False
-    return bool(wkt.loads(a["footprint_wkt"]).distance(wkt.loads(b["footprint_wkt"])) <= SAME_PLACE_M)
+    return bool(_shape(a["footprint_wkt"]).distance(_shape(b["footprint_wkt"])) <= SAME_PLACE_M)
+
+
+@functools.lru_cache(maxsize=4096)
+def _shape(footprint_wkt: str):
+    """A footprint read once: the history of findings compares each with many, run after run."""
+    return wkt.loads(footprint_wkt)
 
 
 def assets_moved(before: list[dict], after: list[dict]) -> list[Change]:
