@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 import xml.etree.ElementTree as ET
 import zipfile
 
@@ -53,6 +54,18 @@ def test_the_bcf_beside_the_page_keeps_the_topic_of_a_finding_seen_again(demo_wi
     assert first[0] == second[0] and (first[1], second[1]) == ("Open", "Closed")
     assert [date for date, _ in second[2]] == ["1970-01-01T00:00:30Z", "1970-01-01T00:00:50Z"]
     assert second[2][-1][1] == "No longer seen in survey run 3: closed." and first[2] == second[2][:1]
+
+
+def test_without_bcf_client_the_page_is_written_and_a_warning_names_the_extra(demo_with_runs, tmp_path, capsys,
+                                                                               monkeypatch):
+    for name in [n for n in sys.modules if n == "bcf" or n.startswith("bcf.")] + ["bcf"]:
+        monkeypatch.setitem(sys.modules, name, None)  # import raises ImportError, as for a package not installed
+    path, state = demo_with_runs
+    assert main(["changes", str(path), "--state", str(state), "-o", str(tmp_path / "out"), "--json"]) == 0
+    out = capsys.readouterr()
+    assert json.loads(out.out)["bcf"] is None and (tmp_path / "out" / "index.html").is_file()
+    assert not (tmp_path / "out" / "changes.bcf").exists()
+    assert "changes.bcf not written" in out.err and "bimnav[bcf]" in out.err
 
 
 def _topics(path) -> list[tuple[str, str, list[tuple[str, str]]]]:
