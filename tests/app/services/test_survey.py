@@ -102,6 +102,22 @@ def test_each_run_is_a_record_numbered_in_order_and_never_rewritten(demo, tmp_pa
     assert [r["run"] for r in runs] == [1, 2] and runs[0] == kept[0]
     assert [room["label"] for room in runs[1]["record"]["rooms"]] == ["BUREAU 202"]
     assert runs[0]["started_s"] < runs[1]["started_s"] and runs[0]["started_s"] < runs[0]["finished_s"]
+    # each run's MCAP log, beside the site state: the robot's poses, plans, scans and the map, stamped in
+    # Unix time within the run, as a ROS 2 tool reads it
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    for run in runs:
+        by_topic: dict[str, list] = {}
+        with open(state.parent / "site-surveys" / run["record"]["log"], "rb") as stream:
+            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+            for _, channel, message, decoded in reader.iter_decoded_messages():
+                by_topic.setdefault(channel.topic, []).append((message.log_time / 1e9, decoded))
+        assert {"/robot/pose", "/plan", "/scan", "/map"} <= set(by_topic)
+        stamps = [stamp for messages in by_topic.values() for stamp, _ in messages]
+        assert run["started_s"] - 0.01 <= min(stamps) and max(stamps) <= run["finished_s"] + 0.01
+        header = by_topic["/robot/pose"][-1][1].header
+        assert header.frame_id == "map" and abs(header.stamp.sec - run["finished_s"]) < 2
 
 
 @pytest.mark.slow
