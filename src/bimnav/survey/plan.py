@@ -63,13 +63,15 @@ class SurveyPlan:
 
 def plan_survey(grid: OccupancyGrid, rooms: RoomIndex, *, start: Pose2D | str, end: Pose2D | str | None = None,
                 room_ids: Collection[str] | None = None, coverage: Mapping[str, float] | None = None,
-                robot: RobotSpec = JACKAL, options: SurveyOptions = SurveyOptions()) -> SurveyPlan:
+                robot: RobotSpec = JACKAL, options: SurveyOptions = SurveyOptions(),
+                door_labels: Mapping[str, str] | None = None) -> SurveyPlan:
     """Plan a survey of ``room_ids`` (ids or labels of ``rooms``; default every room) on ``grid``.
 
     ``start`` and ``end`` are docks: a pose, or a room (where the robot fits, the cell nearest its middle); ``end``
     defaults to ``start``. ``coverage`` maps a room's id to its target share (others get
-    ``options.coverage``). Raises :class:`NoPathError` when the end cannot be reached from the start and
-    :class:`UnknownRoomError` for a room not on the grid.
+    ``options.coverage``); ``door_labels`` names the grid's doors (by id) in the reasons. Raises
+    :class:`NoPathError` when the end cannot be reached from the start and :class:`UnknownRoomError` for a
+    room not on the grid.
     """
     travel = travel_grid(grid, robot, cell_m=options.travel_cell_m, hazard_cost_factor=options.hazard_cost_factor)
     stand = travel.standable
@@ -81,7 +83,7 @@ def plan_survey(grid: OccupancyGrid, rooms: RoomIndex, *, start: Pose2D | str, e
     indices = _room_indices(rooms, room_ids)
     targets = [float((coverage or {}).get(rooms.spaces[i].id, options.coverage)) for i in indices]
     planned = plan_viewpoints(rooms, grid.blocked, stand & reach, robot, indices, targets, options=options.viewpoints)
-    unreachable = {r.room_id: _why_unreachable(grid, rooms, i, stand)
+    unreachable = {r.room_id: _why_unreachable(grid, rooms, i, stand, door_labels or {})
                    for i, r in zip(indices, planned) if not r.poses and (stand & (rooms.of == i)).any()}
     return _tour(travel, grid, planned, start_cell, end_cell, unreachable, options)
 
@@ -141,11 +143,12 @@ def _dock(dock: Pose2D | str, grid: OccupancyGrid, rooms: RoomIndex, stand: np.n
     return int(best[0]), int(best[1])
 
 
-def _why_unreachable(grid: OccupancyGrid, rooms: RoomIndex, index: int, stand: np.ndarray) -> str:
+def _why_unreachable(grid: OccupancyGrid, rooms: RoomIndex, index: int, stand: np.ndarray,
+                     door_labels: Mapping[str, str]) -> str:
     """Why a room where the robot fits has no reachable viewpoint: the closed doors next to it, if any."""
     label = rooms.spaces[index].label
     near = ndimage.binary_dilation(rooms.of == index, iterations=max(1, round(0.3 / grid.frame.resolution_m)))
-    doors = sorted(d for d in grid.closed_doors if near[grid.door_cells[d]].any())
+    doors = sorted(door_labels.get(d, d) for d in grid.closed_doors if near[grid.door_cells[d]].any())
     if doors:
         return f"{label}: behind closed door{'s' if len(doors) > 1 else ''} {', '.join(doors)}"
     return f"{label}: no free path from the start (the robot does not fit through the way in)"

@@ -54,6 +54,15 @@ def test_a_storey_without_a_dock_docks_in_its_first_room(tmp_path):
     assert _dock(two, SurveyRequest()).storey != upper.id  # the model's start room, on the lower floor
 
 
+def test_a_room_behind_a_closed_door_is_reported_with_the_doors_label(demo):
+    room = demo.space("LOCAL TECHNIQUE")
+    (door,) = [d for d in demo.doors if room.id in d.spaces]
+    result = run_survey(demo, SurveyRequest(rooms=(room.label,), closed_doors=(door.id,)))
+    (seen,) = result.rooms
+    assert result.outcome == "SUCCEEDED" and not seen.reached  # back at the dock: an unreachable room is no failure
+    assert seen.reason == f"{room.label}: behind closed door {door.label}" and door.id not in seen.reason
+
+
 def test_a_room_of_another_storey_or_unknown_is_refused(demo):
     with pytest.raises(UnknownRoomError):
         run_survey(demo, SurveyRequest(rooms=("NO SUCH ROOM",)))

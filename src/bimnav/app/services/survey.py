@@ -151,7 +151,8 @@ class SurveyRun:
         self.plan = plan_survey(runtime.grid, self.index, start=start, end=start_pose(site, runtime.grid, dock),
                                 room_ids=todo,
                                 coverage={r: request.coverage for r in todo}, robot=site.robot,
-                                options=SurveyOptions(coverage=request.coverage, seed=request.seed))
+                                options=SurveyOptions(coverage=request.coverage, seed=request.seed),
+                                door_labels={d.id: d.label for d in (*building.doors, *building.openings)})
         self.asked = {"rooms": [r.id for r in self.rooms], "coverage": request.coverage, "dock": dock.id}
         self.driver = SurveyDriver(runtime, self.plan, self.index, coverage=request.coverage,
                                    leg_limit_s=request.leg_limit_s, earlier=self.earlier, on_stop=self._stopped)
