@@ -3,6 +3,12 @@ refused while under way, and resumed after the server's process is gone (``serve
 
 from __future__ import annotations
 
+import contextlib
+import os
+import signal
+import socket
+import subprocess
+import sys
 import time
 
 import httpx
@@ -94,3 +100,66 @@ def test_resume_with_nothing_cut_short_and_start_without_the_token_are_refused(s
     base, _, _ = server
     assert httpx.post(f"{base}/api/survey/resume", headers=CONTROL, timeout=30).status_code == 400
     assert httpx.post(f"{base}/api/survey", json={}, timeout=30).status_code == 401
+
+
+KILLED_TOKEN = "survey-kill-test-token"
+SERVER = """
+import sys
+from bimnav.app.server.listener import Listener
+from bimnav.app.server.serve import serve
+from bimnav.ifc import load_building
+serve(load_building(sys.argv[1]), listener=Listener("127.0.0.1", int(sys.argv[2])), state=sys.argv[3], speedup=25.0)
+"""
+
+
+KILLED = {"X-Bimnav-Token": KILLED_TOKEN}
+
+
+@contextlib.contextmanager
+def _serve_process(demo_ifc, state, port):
+    """The server ``bimnav serve FILE --state STATE`` runs (its robot's clock sped up), in a process of its own."""
+    env = os.environ | {"BIMNAV_TOKEN": KILLED_TOKEN}
+    process = subprocess.Popen([sys.executable, "-c", SERVER, str(demo_ifc), str(port), str(state)], env=env,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline:
+            assert process.poll() is None, process.stderr.read()
+            with contextlib.suppress(httpx.HTTPError):
+                if httpx.get(f"{base}/api/survey", timeout=2).status_code == 200:
+                    break
+            time.sleep(0.2)
+        yield base, process
+    finally:
+        if process.poll() is None:
+            process.kill()
+        process.wait()
+
+
+@pytest.mark.slow
+def test_a_survey_cut_short_by_killing_the_server_resumes_with_the_rooms_left(demo_ifc, tmp_path):
+    state = tmp_path / "site.db"
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    with _serve_process(demo_ifc, state, port) as (base, process):
+        started = httpx.post(f"{base}/api/survey", json={"rooms": ROOMS}, headers=KILLED, timeout=60)
+        assert started.status_code == 200, started.text
+        _until(base, lambda v: v["survey"]["rooms_done"] >= 1 and v["survey"]["stop"] >= 2)
+        process.send_signal(signal.SIGKILL)  # no shutdown: what the site state kept is all there is
+        process.wait()
+    with _serve_process(demo_ifc, state, port) as (base, _):
+        held = _survey(base)["cut_short"]
+        assert held is not None and held["rooms"] == 2 and 1 <= held["done"] < 2
+        assert httpx.post(f"{base}/api/survey/resume", headers=KILLED, timeout=60).status_code == 200
+        end = _until(base, lambda v: v["survey"]["state"] == "ENDED")["survey"]
+    result = end["result"]
+    assert result["outcome"] == "SUCCEEDED", result["reason"]
+    assert len(result["resumed"]) == held["done"] and all(r["reached"] for r in result["rooms"])
+    store = SiteStore(state)
+    try:
+        (run,) = store.survey_runs()
+    finally:
+        store.close()
+    assert run["record"]["resumed"] == result["resumed"]
