@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from bimnav.cli import finite
+from bimnav.cli import finite, positive
 
 # the robot backends of bimnav.app.services.robot_backends and the distributions of bimnav.ros2.msgs.Distro
 ROBOTS = ("twin", "ros2", "nav2")
@@ -18,6 +18,8 @@ DISTROS = ("humble", "jazzy", "kilted")
 
 # bimnav.navigation.Localization's values
 LOCALIZATION = ("bridge", "pf", "naive", "truth")
+
+DEFAULT_COVERAGE = 0.9  # bimnav.app.services.survey.SurveyRequest's
 
 
 def upper_floor_option(parser: argparse.ArgumentParser) -> None:
@@ -64,6 +66,27 @@ def site_options(parser: argparse.ArgumentParser) -> None:
                         help="flag ROOM as a construction zone (repeatable)")
     parser.add_argument("--closed-door", action="append", default=[], metavar="ID",
                         help="treat a door (GlobalId or Name) as closed (repeatable)")
+
+
+def survey_selection_options(parser: argparse.ArgumentParser) -> None:
+    """What a whole-floor survey covers (``survey``, ``survey-plan add``)."""
+    parser.add_argument("--rooms", nargs="+", default=[], metavar="ROOM", help="these rooms (default: every room "
+                        "of the storey)")
+    parser.add_argument("--storey", metavar="NAME|ID", help="the storey to survey (default: the dock's)")
+    parser.add_argument("--stale-hours", type=positive, metavar="N",
+                        help="only the rooms not scanned for N hours (by the site state)")
+    parser.add_argument("--coverage", type=share, default=DEFAULT_COVERAGE, metavar="SHARE",
+                        help=f"the share of each room's free floor the lidar must see (default {DEFAULT_COVERAGE})")
+    parser.add_argument("--dock", metavar="ROOM", help="where the robot starts and ends (default: the model's "
+                        "start room, else the first room of the lowest storey)")
+
+
+def share(text: str) -> float:
+    """An argument type: a share of the floor, above 0 and at most 1."""
+    value = positive(text)
+    if value > 1.0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a share in (0, 1]")
+    return value
 
 
 def storey_options(parser: argparse.ArgumentParser) -> None:

@@ -7,9 +7,9 @@ import sys
 from pathlib import Path
 
 from bimnav.app.sanitize import shown
-from bimnav.cli import EXIT_NOT_SUCCEEDED, positive
+from bimnav.cli import EXIT_NOT_SUCCEEDED
 from bimnav.cli._context import load, print_json, robot
-from bimnav.cli._options import localization_option, robot_option, site_options
+from bimnav.cli._options import localization_option, robot_option, site_options, survey_selection_options
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -21,15 +21,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
                     "reached. The site state learns the rooms scanned and what the robot found.",
     )
     survey.add_argument("file", metavar="FILE.ifc", type=Path)
-    survey.add_argument("--rooms", nargs="+", default=[], metavar="ROOM", help="these rooms (default: every room "
-                        "of the storey)")
-    survey.add_argument("--storey", metavar="NAME|ID", help="the storey to survey (default: the dock's)")
-    survey.add_argument("--stale-hours", type=positive, metavar="N",
-                        help="only the rooms not scanned for N hours (by the site state)")
-    survey.add_argument("--coverage", type=_share, default=0.9, metavar="SHARE",
-                        help="the share of each room's free floor the lidar must see (default 0.9)")
-    survey.add_argument("--dock", metavar="ROOM", help="where the robot starts and ends (default: the model's "
-                        "start room, else the first room of the lowest storey)")
+    survey_selection_options(survey)
     survey.add_argument("--world", type=Path, metavar="ASBUILT.ifc",
                         help="drive in this model of the floor (the site as built), planning on FILE.ifc")
     site_options(survey)
@@ -85,14 +77,6 @@ def _warn_if_cut_short(state: Path) -> None:
         print(f"bimnav: warning: {shown(str(state))} holds a survey cut short ({len(held['done'])} of "
               f"{len(held['plan']['rooms'])} rooms seen): --resume goes on with it; this one starts afresh",
               file=sys.stderr, flush=True)
-
-
-def _share(text: str) -> float:
-    """An argument type: a share of the floor, above 0 and at most 1."""
-    value = positive(text)
-    if value > 1.0:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a share in (0, 1]")
-    return value
 
 
 def _progress(stop: int, stops: int, label: str, share: float) -> None:

@@ -1,7 +1,9 @@
 """The site state, in SQLite (WAL): scan times per room, hazards, closed doors, assets, weights,
 the elements the robot saw that the BIM lacks, the as-built deviations, the survey runs (numbered 1, 2, …
-in the order they were made, never rewritten), and the operator's last mission (so that a restart can
-say that one was cut short).
+in the order they were made, never rewritten), the survey plans (a survey saved by name, with its
+schedule), and the operator's last mission (so that a restart can say that one was cut short).
+
+A file of an older bimnav gains the tables it lacks when it is opened (``CREATE TABLE IF NOT EXISTS``).
 
 Every change is committed when it is made, so what was written survives a crash of the process.
 The planner reads its conditions and weight profile from here.
@@ -40,6 +42,10 @@ CREATE TABLE IF NOT EXISTS survey_runs (
 );
 CREATE TABLE IF NOT EXISTS survey_progress (
     id INTEGER PRIMARY KEY CHECK (id = 1), plan TEXT NOT NULL, started_s REAL NOT NULL, done TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS survey_plans (
+    name TEXT PRIMARY KEY, selection TEXT NOT NULL, schedule TEXT, timezone TEXT NOT NULL, created_s REAL NOT NULL,
+    last_started_s REAL, runs TEXT NOT NULL DEFAULT '[]'
 );
 CREATE TABLE IF NOT EXISTS mission (
     id INTEGER PRIMARY KEY CHECK (id = 1), goal TEXT NOT NULL, mode TEXT NOT NULL, state TEXT NOT NULL
@@ -121,6 +127,32 @@ class SiteStore:
         self._db.execute("INSERT OR REPLACE INTO survey_progress VALUES (1, ?, ?, ?)",
                          (json.dumps(plan, sort_keys=True), started_s, json.dumps(done, sort_keys=True)))
 
+    def save_survey_plan(self, name: str, selection: dict, *, schedule: str | None, timezone: str,
+                         created_s: float) -> None:
+        """Save the survey plan ``name``: what it surveys (``selection``, JSON), its cron ``schedule`` (None: run
+        by hand only) read in ``timezone``. A plan of that name is replaced; its history (when it last started,
+        the runs it made) stays with the name."""
+        self._db.execute("INSERT INTO survey_plans (name, selection, schedule, timezone, created_s) VALUES (?, ?, ?, ?, ?) "
+                         "ON CONFLICT(name) DO UPDATE SET selection = excluded.selection, schedule = excluded.schedule, "
+                         "timezone = excluded.timezone",
+                         (name, json.dumps(selection, sort_keys=True), schedule, timezone, created_s))
+
+    def delete_survey_plan(self, name: str) -> bool:
+        """Forget the plan ``name`` (its runs stay in the survey runs); False when there was none."""
+        return self._db.execute("DELETE FROM survey_plans WHERE name = ?", (name,)).rowcount > 0
+
+    def mark_survey_plan_started(self, name: str, when_s: float) -> None:
+        self._db.execute("UPDATE survey_plans SET last_started_s = ? WHERE name = ?", (when_s, name))
+
+    def add_survey_plan_run(self, name: str, run: int) -> None:
+        """The survey run ``run`` was made by the plan ``name``."""
+        with self._db:
+            self._db.execute("BEGIN")
+            row = self._db.execute("SELECT runs FROM survey_plans WHERE name = ?", (name,)).fetchone()
+            if row is not None:
+                self._db.execute("UPDATE survey_plans SET runs = ? WHERE name = ?",
+                                 (json.dumps([*json.loads(row[0]), run]), name))
+
     # -- reads ------------------------------------------------------------------------------------------
     def conditions(self) -> SiteConditions:
         """The planner's conditions: a door found closed or blocked (a deviation) is closed to it too."""
@@ -171,3 +203,22 @@ class SiteStore:
         rows = self._db.execute("SELECT run, started_s, finished_s, record FROM survey_runs ORDER BY run")
         return [{"run": run, "started_s": started, "finished_s": finished, "record": json.loads(record)}
                 for run, started, finished, record in rows]
+
+    def survey_plans(self) -> list[dict]:
+        """Every survey plan, by name: ``name``, ``selection``, ``schedule``, ``timezone``, ``created_s``,
+        ``last_started_s`` (None: never started) and ``runs`` (the numbers of the survey runs it made)."""
+        return [_plan(row) for row in self._db.execute(f"SELECT {_PLAN_COLUMNS} FROM survey_plans ORDER BY name")]
+
+    def survey_plan(self, name: str) -> dict | None:
+        """The survey plan ``name`` (as :meth:`survey_plans` gives each), or None."""
+        row = self._db.execute(f"SELECT {_PLAN_COLUMNS} FROM survey_plans WHERE name = ?", (name,)).fetchone()
+        return None if row is None else _plan(row)
+
+
+_PLAN_COLUMNS = "name, selection, schedule, timezone, created_s, last_started_s, runs"
+
+
+def _plan(row: tuple) -> dict:
+    name, selection, schedule, timezone, created_s, last_started_s, runs = row
+    return {"name": name, "selection": json.loads(selection), "schedule": schedule, "timezone": timezone,
+            "created_s": created_s, "last_started_s": last_started_s, "runs": json.loads(runs)}
