@@ -24,6 +24,7 @@ from starlette.exceptions import HTTPException
 from bimnav.app.server.exports import RenderProcess, findings_export
 from bimnav.app.server.guard import Guard, Policy
 from bimnav.app.server.routers import ROUTERS
+from bimnav.app.server.scheduler import SurveyScheduler
 from bimnav.app.server.session import OperatorSession
 from bimnav.errors import BimnavError, NoRouteError, UnknownRoomError, WeightError
 
@@ -38,6 +39,7 @@ def create_app(session: OperatorSession, *, token: str | None = None, policy: Po
                   description="Semantic navigation of a robot in a BIM-modelled building.")
     app.state.token = policy.token
     app.state.session = session
+    app.state.scheduler = SurveyScheduler(session)  # its thread started by serve(): checks by hand elsewhere
     renderer = RenderProcess(session.site.building)  # started by serve(), or by the first download
     app.state.renderer, app.state.findings_bcf = renderer, findings_export(session, renderer)
     app.router.add_event_handler("shutdown", renderer.close)

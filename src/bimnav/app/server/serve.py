@@ -8,6 +8,7 @@ import os
 import secrets
 import sys
 import threading
+import time
 from collections.abc import Sequence
 
 from bimnav.app import sanitize
@@ -30,6 +31,22 @@ def session_token() -> str:
         return check_token(given)
     except ValueError as exc:
         raise BimnavError(f"BIMNAV_TOKEN: {exc}") from None
+
+
+def scheduled_plans(store: SiteStore, now_s: float) -> list[str]:
+    """What ``serve`` says at start-up of the survey plans of its site state: each scheduled one and its next run
+    (``due now`` for one whose time passed while no server ran: it starts once, when the robot is free)."""
+    from bimnav.app.services.survey_plans import stored_plans
+
+    lines = []
+    for plan in stored_plans(store):
+        upcoming = plan.due_at()
+        if upcoming is None:
+            continue
+        when = "due now (a run was missed)" if upcoming.timestamp() <= now_s else \
+            f"next run {upcoming.isoformat(timespec='minutes')}"
+        lines.append(f"survey plan {sanitize.shown(plan.name)} ({plan.schedule}, {plan.timezone}): {when}")
+    return lines
 
 
 def serve(building: Building, *, listener: Listener = Listener(), token: str | None = None, state=None,
@@ -71,6 +88,10 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
         live = FoxgloveLive(foxglove_port, listener.host)
         session.watchers.append(mission_hook(live))
     session.start()
+    scheduler = app.state.scheduler
+    scheduler.start()
+    for line in scheduled_plans(site.store, time.time()):
+        print(f"bimnav: {line}", flush=True)
     if not listener.loopback:
         over = "TLS" if listener.tls_cert else "plain HTTP: anyone on the network can read what passes (give " \
                                                "--tls-cert and --tls-key, or serve behind a reverse proxy)"
@@ -87,6 +108,7 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
     try:
         uvicorn.run(app, log_level="warning", **listener.uvicorn_options())
     finally:
+        scheduler.close()
         session.close()
         if live is not None:
             live.close()

@@ -1,6 +1,17 @@
 """The operator API by concern, one router each; :func:`bimnav.app.server.api.create_app` mounts them."""
 
-from bimnav.app.server.routers import beacons, findings, live, localization, mission, site, storey, study, viewing
+from bimnav.app.server.routers import (
+    beacons,
+    findings,
+    live,
+    localization,
+    mission,
+    site,
+    storey,
+    study,
+    survey_plans,
+    viewing,
+)
 
 ROUTERS = (viewing.router, mission.router, site.router, localization.router, beacons.router, storey.router,
-           study.router, live.router, findings.router)
+           study.router, live.router, findings.router, survey_plans.router)
