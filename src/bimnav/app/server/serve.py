@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from bimnav.app import sanitize
 from bimnav.app.server.guard import Policy, check_token
 from bimnav.app.server.listener import Listener
+from bimnav.app.server.scheduler import SurveyScheduler
 from bimnav.app.services.robot_backends import Ros2Options, TwinBackend, robot_backend
 from bimnav.building import Building
 from bimnav.building.robot_spec import JACKAL, RobotSpec
@@ -47,6 +48,14 @@ def scheduled_plans(store: SiteStore, now_s: float) -> list[str]:
             f"next run {upcoming.isoformat(timespec='minutes')}"
         lines.append(f"survey plan {sanitize.shown(plan.name)} ({plan.schedule}, {plan.timezone}): {when}")
     return lines
+
+
+def start_plans(scheduler: SurveyScheduler) -> SurveyScheduler:
+    """Start the survey plans' thread, saying which plans are scheduled and when they run next."""
+    scheduler.start()
+    for line in scheduled_plans(scheduler.store, time.time()):
+        print(f"bimnav: {line}", flush=True)
+    return scheduler
 
 
 def serve(building: Building, *, listener: Listener = Listener(), token: str | None = None, state=None,
@@ -88,10 +97,7 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
         live = FoxgloveLive(foxglove_port, listener.host)
         session.watchers.append(mission_hook(live))
     session.start()
-    scheduler = app.state.scheduler
-    scheduler.start()
-    for line in scheduled_plans(site.store, time.time()):
-        print(f"bimnav: {line}", flush=True)
+    scheduler = start_plans(app.state.scheduler)
     if not listener.loopback:
         over = "TLS" if listener.tls_cert else "plain HTTP: anyone on the network can read what passes (give " \
                                                "--tls-cert and --tls-key, or serve behind a reverse proxy)"

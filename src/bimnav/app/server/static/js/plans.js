@@ -7,16 +7,19 @@ import { $, el } from "./dom.js";
 
 const EVERY_MS = 5000;
 
+/** An ISO 8601 time of the API as a person reads it: "2025-03-30 18:00 (UTC+02:00)", on the plan's clock. */
+const when = (iso) => `${iso.slice(0, 10)} ${iso.slice(11, 16)} (UTC${iso.slice(19) || "+00:00"})`;
+
 /** When the plan runs next, in words: running, waiting for the robot, its next time, or by hand only. */
 function nextText(plan) {
   if (plan.state === "running") return "running now";
-  if (plan.state === "waiting") return `due ${plan.next_run}: waits for the robot`;
-  return plan.next_run ? `next ${plan.next_run}` : "by hand only";
+  if (plan.state === "waiting") return `due ${when(plan.next_run)}: waits for the robot`;
+  return plan.next_run ? `next ${when(plan.next_run)}` : "by hand only";
 }
 
 function lastText(plan) {
   const last = plan.last_run;
-  return last ? `last run ${last.run}: ${last.outcome}, ${last.started}` : "never run";
+  return last ? `last run ${last.run}: ${last.outcome}, ${when(last.started)}` : "never run";
 }
 
 function planItem(plan) {
@@ -25,10 +28,9 @@ function planItem(plan) {
                           `survey plan ${plan.name} started`).then(showPlans);
   const problem = plan.problem ? [el("span", { className: "plan-problem" }, `refused: ${plan.problem}`)] : [];
   return el("li", { dataset: { plan: plan.name, state: plan.state } },
-    el("span", {}, el("strong", { className: "plan-name" }, plan.name), " ",
-      el("span", { className: "plan-next muted" }, nextText(plan)), " · ",
-      el("span", { className: "plan-last muted" }, lastText(plan)), ...problem),
-    run);
+    el("strong", { className: "plan-name" }, plan.name), " ", run,
+    el("span", { className: "plan-next muted" }, nextText(plan)),
+    el("span", { className: "plan-last muted" }, lastText(plan)), ...problem);
 }
 
 /** The plans list, as the server has it now. */
