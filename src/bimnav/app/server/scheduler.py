@@ -88,11 +88,15 @@ class SurveyScheduler:
             self._thread.join(timeout=5)
 
     def _loop(self, period_s: float) -> None:
+        said = ""
         while not self._stop.wait(period_s):
             try:
                 self.check()
-            except Exception as exc:  # one bad check (a locked file) must not end the schedule
-                print(f"bimnav: survey plans: {exc}", file=sys.stderr, flush=True)
+                said = ""
+            except Exception as exc:  # one bad check (a locked file) must not end the schedule; said once
+                if str(exc) != said:
+                    print(f"bimnav: survey plans: {exc}", file=sys.stderr, flush=True)
+                said = str(exc)
 
     # -- starting and ending -------------------------------------------------------------------------
     def _busy(self) -> bool:
