@@ -9,9 +9,10 @@ from bimnav.app.server.routers import (
     site,
     storey,
     study,
+    survey,
     survey_plans,
     viewing,
 )
 
 ROUTERS = (viewing.router, mission.router, site.router, localization.router, beacons.router, storey.router,
-           study.router, live.router, findings.router, survey_plans.router)
+           study.router, live.router, findings.router, survey.router, survey_plans.router)
