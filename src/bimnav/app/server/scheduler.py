@@ -18,16 +18,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from bimnav.app.services.survey_plans import SurveyPlan, due, stored_plan, stored_plans
-from bimnav.errors import BimnavError
+from bimnav.errors import BimnavError, BusyError
 
 if TYPE_CHECKING:
     from bimnav.app.server.session import OperatorSession
 
 PERIOD_S = 1.0  # how often the thread checks the plans
-
-
-class RobotBusyError(BimnavError):
-    """A plan asked to start while the robot is busy (a mission or a survey)."""
 
 
 class SurveyScheduler:
@@ -59,13 +55,13 @@ class SurveyScheduler:
             return self._start(waiting[0], now_s, asked=False)
 
     def run_now(self, name: str) -> None:
-        """Start the plan ``name`` now (its schedule aside); :class:`RobotBusyError` when the robot is busy,
+        """Start the plan ``name`` now (its schedule aside); :class:`BusyError` when the robot is busy,
         :class:`bimnav.app.services.survey_plans.UnknownPlanError` when there is no such plan."""
         with self._lock, self.session.lock:
             plan = stored_plan(self.store, name)
             self._settle()
             if self._busy():
-                raise RobotBusyError(f"the robot is busy ({self._why_busy()}): survey plan {name!r} cannot start now")
+                raise BusyError(f"the robot is busy ({self._why_busy()}): survey plan {name!r} cannot start now")
             self._start(plan, self.clock(), asked=True)
 
     def status(self) -> dict:
@@ -109,12 +105,16 @@ class SurveyScheduler:
         state = None if self.store.path == ":memory:" else Path(self.store.path)
         last_run = max((run["run"] for run in self.store.survey_runs()), default=0)
         try:
-            self.session.start_survey(plan.request(state=state))
+            for room in plan.hazards:  # the plan's conditions set on the site, as `bimnav survey --hazard` does
+                self.session.site.set_hazard(room)
+            for door in plan.closed_doors:
+                self.session.site.set_door_closed(door)
+            self.session.surveys.start(plan.request(state=state))
+        except BusyError:  # taken meanwhile (a mission started from the page): the plan waits
+            if asked:
+                raise
+            return None
         except BimnavError as exc:
-            if self.session.busy:  # taken meanwhile (a mission started from the page): the plan waits
-                if asked:
-                    raise RobotBusyError(f"the robot is busy: {exc}") from None
-                return None
             self.problems[plan.name] = str(exc)
             # marked started all the same: a plan the session refuses is tried again at its next time, not each second
             self.store.mark_survey_plan_started(plan.name, now_s)

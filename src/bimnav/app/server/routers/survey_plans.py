@@ -11,7 +11,7 @@ from starlette.requests import HTTPConnection
 from bimnav.app.server.dependencies import Session, controlled
 from bimnav.app.server.models import Problem
 from bimnav.app.server.plan_models import PlanRemoved, SurveyPlanRequest, SurveyPlans, SurveyPlanView
-from bimnav.app.server.scheduler import RobotBusyError, SurveyScheduler
+from bimnav.app.server.scheduler import SurveyScheduler
 from bimnav.app.services.survey_plans import (
     PlanExistsError,
     SurveyPlan,
@@ -87,10 +87,8 @@ def remove(name: str, session: Session) -> PlanRemoved:
 def run(name: str, session: Session, connection: HTTPConnection) -> SurveyPlans:
     scheduler = _scheduler(connection)
     try:
-        scheduler.run_now(name)
+        scheduler.run_now(name)  # busy: BusyError, 409
     except UnknownPlanError as exc:
         raise HTTPException(404, str(exc)) from None
-    except RobotBusyError as exc:
-        raise HTTPException(409, str(exc)) from None
     session.bump()
     return _plans(session, scheduler)
