@@ -142,6 +142,9 @@ def test_saved_plans_come_back_as_saved_and_are_not_replaced_unasked(tmp_path):
                                timezone="Europe/Paris", created_s=10.0) == stored_plan(store, "nightly")
     with pytest.raises(PlanExistsError, match="'nightly' is already saved"):
         save_plan(store, plan)
+    for bad in ("a/b", "tab\there", " "):
+        with pytest.raises(BimnavError, match="name"):
+            save_plan(store, SurveyPlan(bad))
     with pytest.raises(BimnavError, match="schedule 'nope' is not a cron expression"):
         save_plan(store, SurveyPlan("other", schedule="nope"))
     with pytest.raises(BimnavError, match="no survey plan called 'x' in the site state \\(its plans: 'nightly'\\)"):

@@ -221,6 +221,9 @@ def save_plan(store: SiteStore, plan: SurveyPlan, *, replace: bool = False) -> S
     ``replace`` (else :class:`PlanExistsError`). Returns the plan as the site state now holds it."""
     if not plan.name.strip():
         raise BimnavError("a survey plan needs a name")
+    if "/" in plan.name or not plan.name.isprintable():
+        raise BimnavError(f"survey plan name {plan.name!r}: a name has no '/' and no control characters (it is "
+                          "part of the plan's address in the API)")
     schedule = check_schedule(plan.schedule) if plan.schedule is not None else None
     check_timezone(plan.timezone)
     if not replace and store.survey_plan(plan.name) is not None:
