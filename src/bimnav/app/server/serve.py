@@ -8,11 +8,13 @@ import os
 import secrets
 import sys
 import threading
+import time
 from collections.abc import Sequence
 
 from bimnav.app import sanitize
 from bimnav.app.server.guard import Policy, check_token
 from bimnav.app.server.listener import Listener
+from bimnav.app.server.scheduler import SurveyScheduler
 from bimnav.app.services.robot_backends import Ros2Options, TwinBackend, robot_backend
 from bimnav.building import Building
 from bimnav.building.robot_spec import JACKAL, RobotSpec
@@ -30,6 +32,30 @@ def session_token() -> str:
         return check_token(given)
     except ValueError as exc:
         raise BimnavError(f"BIMNAV_TOKEN: {exc}") from None
+
+
+def scheduled_plans(store: SiteStore, now_s: float) -> list[str]:
+    """What ``serve`` says at start-up of the survey plans of its site state: each scheduled one and its next run
+    (``due now`` for one whose time passed while no server ran: it starts once, when the robot is free)."""
+    from bimnav.app.services.survey_plans import stored_plans
+
+    lines = []
+    for plan in stored_plans(store):
+        upcoming = plan.due_at()
+        if upcoming is None:
+            continue
+        when = "due now (a run was missed)" if upcoming.timestamp() <= now_s else \
+            f"next run {upcoming.isoformat(timespec='minutes')}"
+        lines.append(f"survey plan {sanitize.shown(plan.name)} ({plan.schedule}, {plan.timezone}): {when}")
+    return lines
+
+
+def start_plans(scheduler: SurveyScheduler) -> SurveyScheduler:
+    """Start the survey plans' thread, saying which plans are scheduled and when they run next."""
+    scheduler.start()
+    for line in scheduled_plans(scheduler.store, time.time()):
+        print(f"bimnav: {line}", flush=True)
+    return scheduler
 
 
 def serve(building: Building, *, listener: Listener = Listener(), token: str | None = None, state=None,
@@ -71,6 +97,7 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
         live = FoxgloveLive(foxglove_port, listener.host)
         session.watchers.append(mission_hook(live))
     session.start()
+    scheduler = start_plans(app.state.scheduler)
     if not listener.loopback:
         over = "TLS" if listener.tls_cert else "plain HTTP: anyone on the network can read what passes (give " \
                                                "--tls-cert and --tls-key, or serve behind a reverse proxy)"
@@ -87,6 +114,7 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
     try:
         uvicorn.run(app, log_level="warning", **listener.uvicorn_options())
     finally:
+        scheduler.close()
         session.close()
         if live is not None:
             live.close()

@@ -10,8 +10,9 @@ from bimnav.app.server.routers import (
     storey,
     study,
     survey,
+    survey_plans,
     viewing,
 )
 
 ROUTERS = (viewing.router, mission.router, site.router, localization.router, beacons.router, storey.router,
-           study.router, live.router, findings.router, survey.router)
+           study.router, live.router, findings.router, survey.router, survey_plans.router)
