@@ -81,49 +81,27 @@ def test_listing_or_removing_needs_a_site_state_and_a_known_plan(tmp_path):
              "no survey plan called 'x'")
 
 
-def _survey_args(demo_ifc, state, *more: str):
-    from bimnav.cli import build_parser
-
-    args = build_parser().parse_args(["survey", str(demo_ifc), "--state", str(state), *more])
-    args.plan = "nightly"
-    return args
-
-
 @pytest.mark.slow
-def test_a_saved_plan_is_driven_by_name_and_given_its_run(demo_ifc, demo_building, tmp_path):
-    from bimnav.app.services.survey import SurveyRequest, run_survey
-    from bimnav.cli.survey_plan import survey_by_plan
-
+def test_a_saved_plan_is_driven_by_name_and_given_its_run(demo_ifc, tmp_path):
     state = tmp_path / "site.db"
     assert bimnav_cli("survey-plan", "add", demo_ifc, "nightly", "--rooms", "BUREAU 201", "--schedule", "0 18 * * *",
                       "--state", state).returncode == 0
-    asked = []
-
-    def drive(request: SurveyRequest):
-        asked.append(request)
-        return run_survey(demo_building, request)
-
     before = time.time()
-    result = survey_by_plan(_survey_args(demo_ifc, state), SurveyRequest(state=state, seed=2), drive)
-    assert [r.label for r in result.rooms] == ["BUREAU 201"] and result.run == 1
-    assert asked == [SurveyRequest(rooms=("BUREAU 201",), state=state, seed=2)]
+    out = bimnav_cli("survey", demo_ifc, "--plan", "nightly", "--state", state, "--seed", "2", "--json")
+    result = json.loads(out.stdout)
+    assert [r["label"] for r in result["rooms"]] == ["BUREAU 201"] and result["run"] == 1
+    assert out.returncode == (0 if result["outcome"] == "SUCCEEDED" else 4)
     plan = SiteStore(state).survey_plan("nightly")
     assert plan["runs"] == [1] and plan["last_started_s"] >= before
     listed = json.loads(bimnav_cli("survey-plan", "list", "--state", state, "--json").stdout)
-    assert listed[0]["last_run"]["run"] == 1 and listed[0]["last_run"]["outcome"] == result.outcome
+    assert listed[0]["last_run"]["run"] == 1 and listed[0]["last_run"]["outcome"] == result["outcome"]
 
 
 def test_a_saved_plan_refuses_the_survey_s_own_selection_beside_it(demo_ifc, tmp_path):
-    from bimnav.app.services.survey import SurveyRequest
-    from bimnav.cli.survey_plan import survey_by_plan
-    from bimnav.errors import BimnavError
-
     state = tmp_path / "site.db"
     assert bimnav_cli("survey-plan", "add", demo_ifc, "nightly", "--state", state).returncode == 0
-    with pytest.raises(BimnavError, match="--plan nightly: the plan says what to survey; leave out --rooms, --dock"):
-        survey_by_plan(_survey_args(demo_ifc, state, "--rooms", "BUREAU 201", "--dock", "HALL CENTRAL"),
-                       SurveyRequest(state=state), lambda request: pytest.fail("driven"))
-    args = _survey_args(demo_ifc, state)
-    args.plan = "other"
-    with pytest.raises(BimnavError, match="no survey plan called 'other'"):
-        survey_by_plan(args, SurveyRequest(state=state), lambda request: pytest.fail("driven"))
+    beside = bimnav_cli("survey", demo_ifc, "--plan", "nightly", "--state", state, "--rooms", "BUREAU 201",
+                        "--dock", "HALL CENTRAL")
+    _refused(beside, "--plan nightly: the plan says what to survey; leave out --rooms, --dock")
+    _refused(bimnav_cli("survey", demo_ifc, "--plan", "other", "--state", state), "no survey plan called 'other'")
+    assert SiteStore(state).survey_runs() == []

@@ -33,12 +33,15 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     survey.add_argument("--resume", action="store_true",
                         help="go on with the survey the site state holds as cut short (stopped, or its process "
                              "killed): only its rooms not yet seen")
+    survey.add_argument("--plan", metavar="NAME", help="drive the survey plan saved by this name (bimnav survey-plan "
+                        "add) now; its run is the plan's")
     survey.add_argument("--json", action="store_true", help="print JSON")
     survey.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from bimnav.app.services.survey import SurveyRequest, run_survey
+    from bimnav.cli.survey_plan import survey_by_plan
     from bimnav.ifc import load_building
     from bimnav.navigation import Localization
 
@@ -46,12 +49,17 @@ def run(args: argparse.Namespace) -> int:
     world = load_building(args.world) if args.world is not None else None
     if not args.resume:
         _warn_if_cut_short(args.state)
-    result = run_survey(building, SurveyRequest(
+    request = SurveyRequest(
         rooms=tuple(args.rooms), storey=args.storey, stale_hours=args.stale_hours, coverage=args.coverage,
         dock=args.dock, world=world, hazards=tuple(args.hazard), closed_doors=tuple(args.closed_door),
         seed=args.seed, state=args.state, localization=Localization(args.localization), robot=robot(args),
         resume=args.resume,
-    ), progress=_progress)
+    )
+
+    def drive(asked: SurveyRequest):
+        return run_survey(building, asked, progress=_progress)
+
+    result = drive(request) if args.plan is None else survey_by_plan(args, request, drive)
     if args.json:
         print_json(result.to_dict())
     else:

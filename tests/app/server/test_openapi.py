@@ -14,7 +14,8 @@ JSON_OPERATIONS = {
     "POST /api/weights", "POST /api/localization", "POST /api/beacons/locate", "POST /api/storey",
     "POST /api/study/start", "POST /api/study/click", "POST /api/study/finish", "GET /api/deviations",
     "GET /api/elements", "GET /api/survey", "POST /api/survey", "POST /api/survey/stop", "POST /api/survey/resume",
-    "GET /api/survey/plans", "POST /api/survey/plans", "POST /api/survey/plans/{name}/run",
+    "GET /api/survey/plans", "POST /api/survey/plans", "POST /api/survey/plans/{name}/run", "GET /api/survey/runs",
+    "GET /api/survey/changes",
 }
 FILE_OPERATIONS = {"GET /api/study/log.csv": "text/csv", "GET /api/findings.bcf": "application/octet-stream"}
 
