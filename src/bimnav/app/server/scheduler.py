@@ -109,7 +109,7 @@ class SurveyScheduler:
                 self.session.site.set_hazard(room)
             for door in plan.closed_doors:
                 self.session.site.set_door_closed(door)
-            self.session.surveys.start(plan.request(state=state))
+            self.session.start_survey(plan.request(state=state))
         except BusyError:  # taken meanwhile (a mission started from the page): the plan waits
             if asked:
                 raise
