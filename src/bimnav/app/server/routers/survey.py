@@ -49,7 +49,8 @@ def runs(session: Session) -> SurveyRuns:
         for r in kept])
 
 
-@router.get("/changes", summary="What changed between two survey runs (by default the last two)", responses=problems(400))
+@router.get("/changes", summary="What changed between two survey runs (by default the last two)",
+            responses=problems(400, 422))
 def changes(session: Session, since: int | None = None, until: int | None = None) -> Changes:
     with session.lock:
         kept = session.site.survey_runs()
