@@ -4,18 +4,13 @@ and ``amcl_pose``), on a domain of their own."""
 
 from __future__ import annotations
 
-import json
 import math
-import queue
-import subprocess
-import sys
-import threading
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 from ros2_domains import fresh_domain
+from ros2_processes import FakeNav2
 
 from bimnav.app.services.robot_backends import Nav2Backend, Ros2Options, robot_backend
 from bimnav.app.services.twin import start_pose
@@ -25,62 +20,7 @@ from bimnav.ros2.nav2 import keepout_mask, leg_ends, leg_goal
 
 pytestmark = pytest.mark.serial  # real time over DDS
 
-PEER = Path(__file__).with_name("test_nav2_fake_peer.py")
 MISSION_DEADLINE_S = 40.0
-
-
-class FakeNav2:
-    """The fake Nav2 process, its JSON lines collected on a thread."""
-
-    def __init__(self, domain: int, start, probes: list[tuple[float, float]]) -> None:
-        self.popen = subprocess.Popen(
-            [sys.executable, str(PEER), str(domain), str(start.x_m), str(start.y_m), str(start.yaw_rad),
-             json.dumps(probes)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        self.lines: list[dict] = []
-        self._lock = threading.Lock()
-        self._new: queue.Queue[None] = queue.Queue()
-        threading.Thread(target=self._read, daemon=True).start()
-
-    def _read(self) -> None:
-        assert self.popen.stdout is not None
-        for line in self.popen.stdout:
-            if line.startswith("{"):
-                try:
-                    document = json.loads(line)
-                except json.JSONDecodeError:
-                    document = {"garbled": line}  # wait_for says so, rather than this thread ending unseen
-                with self._lock:
-                    self.lines.append(document)
-
-    def said(self, key: str) -> list:
-        with self._lock:
-            return [line[key] for line in self.lines if key in line]
-
-    def wait_for(self, key: str, condition=lambda values: bool(values), timeout_s: float = 20.0) -> list:
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            values = self.said(key)
-            if condition(values):
-                return values
-            if self.popen.poll() is not None or self.said("garbled"):
-                break
-            time.sleep(0.02)
-        stderr = self.popen.stderr.read() if self.popen.poll() is not None and self.popen.stderr else "(running)"
-        pytest.fail(f"the fake Nav2 said no fitting {key!r} within {timeout_s} s: {self.said(key)} {stderr} "
-                    f"{self.said('garbled')}")
-
-    def end(self) -> list:
-        """Close its stdin; its last pose."""
-        if self.popen.poll() is None:
-            assert self.popen.stdin is not None
-            self.popen.stdin.close()
-            try:
-                self.popen.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.popen.kill()
-                self.popen.wait()
-        poses = self.said("pose")
-        return poses[-1] if poses else []
 
 
 @pytest.mark.slow

@@ -6,22 +6,15 @@ Each test has a domain of its own (ros2_domains) and waits for states under dead
 
 from __future__ import annotations
 
-import functools
-import json
 import math
 import os
-import queue
-import signal
-import socket
-import subprocess
-import sys
-import threading
 import time
 from contextlib import contextmanager
 
 import httpx
 import pytest
-from ros2_domains import fresh_domain, wait_until
+from ros2_domains import fresh_domain
+from ros2_processes import HEADERS, TOKEN, state, twin_and_operator, until
 
 from bimnav.app.services.robot_backends import SILENCE_S
 from bimnav.navigation.config import MissionConfig
@@ -29,83 +22,7 @@ from bimnav.ros2 import convert, msgs, qos
 from bimnav.ros2.node import Node
 
 pytestmark = [pytest.mark.slow, pytest.mark.serial]  # real time over DDS
-TOKEN = "twin-over-dds-test-token"
-HEADERS = {"X-Bimnav-Token": TOKEN}
 CONTROL_PERIOD_S = 1.0 / MissionConfig().control_rate_hz
-START_DEADLINE_S = 60.0
-
-
-class Process:
-    """A ``bimnav`` command in a subprocess, its stdout read line by line on a thread."""
-
-    def __init__(self, args: list[str], env: dict[str, str]) -> None:
-        self.popen = subprocess.Popen([sys.executable, "-m", "bimnav", *args], env=env, stdout=subprocess.PIPE,
-                                      stderr=subprocess.PIPE, text=True)
-        self.lines: queue.Queue[str] = queue.Queue()
-        threading.Thread(target=self._read, daemon=True).start()
-
-    def _read(self) -> None:
-        for line in self.popen.stdout:
-            self.lines.put(line.strip())
-
-    def json_line(self, key: str, timeout_s: float) -> dict:
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            try:
-                line = self.lines.get(timeout=0.1)
-            except queue.Empty:
-                if self.popen.poll() is not None:
-                    break
-                continue
-            if line.startswith("{") and key in (document := json.loads(line)):
-                return document[key]
-        stderr = self.popen.stderr.read() if self.popen.poll() is not None else "(still running)"
-        pytest.fail(f"no {key!r} line from bimnav {self.popen.args[3]} within {timeout_s} s: {stderr}")
-
-    def end(self) -> None:
-        if self.popen.poll() is None:
-            self.popen.send_signal(signal.SIGINT)
-            try:
-                self.popen.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.popen.kill()
-                self.popen.wait()
-
-
-@contextmanager
-def twin_and_operator(demo_ifc, domain: int):
-    """``(twin, base_url)``: the twin on the wire and the operator server driving it, both on ``domain``."""
-    env = os.environ | {"ROS_DOMAIN_ID": str(domain), "BIMNAV_TOKEN": TOKEN}
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
-    twin = Process(["twin", str(demo_ifc), "--ros2"], env)
-    operator = None
-    try:  # both start at once (some 5 s each): the operator side waits for a silent robot to speak
-        operator = Process(["serve", str(demo_ifc), "--robot", "ros2", "--port", str(port)], env)
-        twin.json_line("ready", START_DEADLINE_S)
-        base = f"http://127.0.0.1:{port}"
-        until(lambda: _answers(base) and not state(base)["link"]["silent"], "operator server hearing the twin",
-              START_DEADLINE_S)
-        yield twin, base
-    finally:
-        for process in (operator, twin):
-            if process is not None:
-                process.end()
-
-
-def _answers(base: str) -> bool:
-    try:
-        return httpx.get(f"{base}/api/state", timeout=2).status_code == 200
-    except httpx.HTTPError:
-        return False
-
-
-def state(base: str) -> dict:
-    return httpx.get(f"{base}/api/state", timeout=5).raise_for_status().json()
-
-
-until = functools.partial(wait_until, every_s=0.05)  # the server's state over HTTP: polled every 50 ms
 
 
 class Watcher:

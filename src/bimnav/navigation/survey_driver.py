@@ -53,6 +53,7 @@ class SurveyDriver:
         self._asked = [self._position[r.room_id] for r in plan.rooms]
         self._driving = False
         self._leg_s = 0.0
+        self._scan_at_start = runtime.last_scan
         runtime.forget_coverage()
 
     # -- what it has done -----------------------------------------------------------------------------
@@ -70,6 +71,11 @@ class SurveyDriver:
     def done(self) -> dict[str, float]:
         """The rooms seen to their target so far, with their share: what a resumed survey need not see again."""
         return {room: round(share, 3) for room, share in self.shares().items() if share >= self.coverage}
+
+    @property
+    def blind(self) -> bool:
+        """No lidar sweep has come since the start (a robot that publishes no scan): nothing was seen."""
+        return self.runtime.last_scan is self._scan_at_start
 
     @property
     def home(self) -> bool:

@@ -187,3 +187,40 @@ def test_a_survey_killed_halfway_resumes_with_the_rooms_left_only(demo, tmp_path
     assert result.outcome == "SUCCEEDED" and all(r.reached for r in result.rooms if r.id in done)
     with pytest.raises(BimnavError, match="no survey cut short"):
         run_survey(demo, SurveyRequest(state=state, resume=True))
+
+
+class NoLidar:
+    """The simulated robot with its lidar's topic gone quiet: no scan ever comes (as from a robot in Nav2
+    mode whose ``scan`` nobody publishes); it drives, senses its obstacles and odometry as before."""
+
+    def __init__(self, robot):
+        self.robot = robot
+
+    def scan(self):
+        return None
+
+    def __getattr__(self, name):
+        return getattr(self.robot, name)
+
+
+def test_a_robot_that_sends_no_scan_drives_the_survey_and_says_no_room_was_seen(demo):
+    from bimnav.app.services.survey import NO_SCAN, SurveyRun
+    from bimnav.app.services.twin import digital_twin, start_pose
+    from bimnav.navigation import MissionRuntime
+
+    site = Site(demo)
+    dock = demo.space("CORRIDOR OUEST")
+    twin = digital_twin(site, dock, localization="truth")  # steered on the truth: no scan needed to localize
+    runtime = MissionRuntime(site, twin.grid, NoLidar(twin.simulator), twin.runtime.poses)
+    survey = SurveyRun(site, runtime, SurveyRequest(rooms=("BUREAU 201",)), start=start_pose(site, twin.grid, dock),
+                       score=twin.score)
+    result = survey.run()
+    assert survey.driver.home and survey.driver.next == len(survey.plan.stops) - 1  # every stop driven to, and back
+    assert result.outcome == "INCOMPLETE" and result.reason == NO_SCAN and result.collisions == 0
+    (room,) = result.rooms
+    assert (room.label, room.coverage, room.reached, room.reason) == ("BUREAU 201", 0.0, False, NO_SCAN)
+    # the same survey with the lidar: seen, and no such reason
+    twin = digital_twin(site, dock, localization="truth")
+    seeing = SurveyRun(site, twin.runtime, SurveyRequest(rooms=("BUREAU 201",)),
+                       start=start_pose(site, twin.grid, dock), score=twin.score)
+    assert seeing.run().outcome == "SUCCEEDED" and not seeing.driver.blind

@@ -33,6 +33,7 @@ from bimnav.navigation.survey_driver import LEG_LIMIT_S, SurveyDriver, SurveySta
 from bimnav.survey import SurveyOptions, plan_survey
 
 HOUR_S = 3600.0
+NO_SCAN = "no lidar scan came from the robot during the survey: none of its floor was seen"
 
 
 @dataclass(frozen=True)
@@ -255,14 +256,14 @@ class SurveyRun:
         for room in self.rooms:
             share = shares.get(room.id, self.earlier.get(room.id, 0.0))
             reached = share >= request.coverage
+            short = NO_SCAN if driver.blind else f"{share:.0%} of its floor seen, short of {request.coverage:.0%}"
             reason = "" if reached else (self.plan.unreachable.get(room.id) or driver.failures.get(room.id)
-                                         or (planned[room.id].reason if room.id in planned else "")
-                                         or f"{share:.0%} of its floor seen, short of {request.coverage:.0%}")
+                                         or (planned[room.id].reason if room.id in planned else "") or short)
             results.append(RoomResult(room.id, room.label, round(share, 3), reached, reason))
         reachable_met = all(r.reached for r in results if r.id not in self.plan.unreachable)
         outcome = "SUCCEEDED" if driver.home and reachable_met else ("FAILED" if not driver.home else "INCOMPLETE")
         reason = driver.failures.get("", "") if not driver.home else \
-            ("" if reachable_met else "a reachable room was not seen to its target")
+            ("" if reachable_met else NO_SCAN if driver.blind else "a reachable room was not seen to its target")
         return SurveyResult(outcome, reason, None, self.dock.label, round(self._distance.metres, 2),
                             round(self.runtime.now_s() - self.started_s, 1), round(wall_s, 1),
                             self._distance.collisions, results, sorted(self.earlier), self.site.new_elements(),
