@@ -98,7 +98,11 @@ def test_nav2_mode_hands_nav2_each_viewpoint_as_its_legs_last_goal_and_says_the_
         with operator(demo_ifc, domain, "--robot", "nav2", "--state", str(tmp_path / "site.db")) as base:
             until(lambda: state(base)["mission"]["room"] == DOCK, "the robot placed in the dock by Nav2", 20)
             view = start_survey(base, rooms)
-            assert view["stops"] == len(stops)
+            assert view["stops"] == len(stops) and all(r["reason"] == "" for r in view["rooms"])
+            # once a viewpoint is driven to with no scan, the rooms' progress says why none is seen
+            going = until(lambda: (v := survey(base)["survey"])["stop"] >= 2 and v, "the first viewpoint passed",
+                          SURVEY_DEADLINE_S, every_s=0.2)
+            assert all("no lidar scan" in r["reason"] for r in going["rooms"]), going["rooms"]
             end = ended(base)
         goals = peer.said("goal")
     finally:

@@ -219,8 +219,10 @@ def test_a_robot_that_sends_no_scan_drives_the_survey_and_says_no_room_was_seen(
     assert result.outcome == "INCOMPLETE" and result.reason == NO_SCAN and result.collisions == 0
     (room,) = result.rooms
     assert (room.label, room.coverage, room.reached, room.reason) == ("BUREAU 201", 0.0, False, NO_SCAN)
+    assert [r["reason"] for r in survey.status()["rooms"]] == [NO_SCAN]  # as the GUI's progress shows it
     # the same survey with the lidar: seen, and no such reason
     twin = digital_twin(site, dock, localization="truth")
     seeing = SurveyRun(site, twin.runtime, SurveyRequest(rooms=("BUREAU 201",)),
                        start=start_pose(site, twin.grid, dock), score=twin.score)
     assert seeing.run().outcome == "SUCCEEDED" and not seeing.driver.blind
+    assert [r["reason"] for r in seeing.status()["rooms"]] == [""]

@@ -209,9 +209,11 @@ class SurveyRun:
         stops_done = driver.next
         left = len(driver.stops) - stops_done
         time_left = None if stops_done == 0 else round(elapsed / stops_done * left, 1)
+        blind = NO_SCAN if stops_done > 0 and driver.blind else ""  # a stop driven to, and still nothing seen
         rooms = [{"id": r.id, "label": r.label, "coverage": round(shares.get(r.id, self.earlier.get(r.id, 0.0)), 3),
-                  "done": shares.get(r.id, self.earlier.get(r.id, 0.0)) >= self.request.coverage,
-                  "reason": self.plan.unreachable.get(r.id) or driver.failures.get(r.id, "")} for r in self.rooms]
+                  "done": (done := shares.get(r.id, self.earlier.get(r.id, 0.0)) >= self.request.coverage),
+                  "reason": self.plan.unreachable.get(r.id) or driver.failures.get(r.id) or ("" if done else blind)}
+                 for r in self.rooms]
         current = driver.current
         return {"state": "ENDED" if self.result is not None else driver.state.value,
                 "dock": self.dock.label, "coverage_target": self.request.coverage,
