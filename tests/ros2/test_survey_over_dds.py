@@ -21,7 +21,7 @@ from bimnav.survey import SurveyOptions, plan_survey
 
 pytestmark = [pytest.mark.slow, pytest.mark.serial]  # real time over DDS
 DOCK = "CORRIDOR OUEST"
-SURVEY_DEADLINE_S = 180.0  # some 65 s of driving for BUREAU 201 and back (bimnav survey in the twin)
+SURVEY_DEADLINE_S = 180.0  # some 50 s of driving for HALL CENTRAL and back (bimnav survey in the twin)
 
 
 def survey(base: str) -> dict:
@@ -56,14 +56,14 @@ def test_a_survey_on_a_ros2_robot_ends_at_the_dock_with_its_room_seen_no_collisi
     dock = demo_building.space(DOCK)
     dock_pose = start_pose(site, site.grid(dock.storey), dock)
     with twin_and_operator(demo_ifc, fresh_domain(), "--state", str(site_db)) as (twin, base):
-        start_survey(base, ["BUREAU 201"])
+        start_survey(base, ["HALL CENTRAL"])
         end = ended(base)
         twin.end()
         summary = twin.json_line("summary", 10)
     result = end["result"]
     assert end["state"] == "ENDED" and result["outcome"] == "SUCCEEDED", result
     (room,) = result["rooms"]
-    assert room["label"] == "BUREAU 201" and room["reached"] and room["coverage"] >= 0.9 and room["reason"] == ""
+    assert room["label"] == "HALL CENTRAL" and room["reached"] and room["coverage"] >= 0.9 and room["reason"] == ""
     # the twin's truth, which the operator side never sees: no collision, and back at the dock
     assert summary["collisions"] == 0
     assert math.dist((summary["true_pose"]["x"], summary["true_pose"]["y"]), dock_pose.xy) < 0.5
@@ -72,7 +72,7 @@ def test_a_survey_on_a_ros2_robot_ends_at_the_dock_with_its_room_seen_no_collisi
     (run,) = runs(site_db)
     record = run["record"]
     assert run["run"] == result["run"] == 1 and record["outcome"] == "SUCCEEDED" and record["collisions"] is None
-    assert [(r["label"], r["reached"]) for r in record["rooms"]] == [("BUREAU 201", True)]
+    assert [(r["label"], r["reached"]) for r in record["rooms"]] == [("HALL CENTRAL", True)]
     log = site_db.parent / "site-surveys" / record["log"]
     assert log.is_file() and log.stat().st_size > 0
 
