@@ -223,6 +223,22 @@ AS_BUILT_BOXES: tuple[Box, ...] = (
 AS_BUILT_WALLS: tuple[DemoWall, ...] = tuple(w for w in WALLS if w.name != AS_BUILT_NOT_BUILT) + AS_BUILT_EXTRA_WALLS
 AS_BUILT_SCENARIO = replace(SCENARIO, name="bimnav demo (as built)", boxes=BOXES + AS_BUILT_BOXES)
 
+# The series of site states (``bimnav demo-building --as-built-series``): what comes and goes on the floor
+# from one survey to the next. The wall not built is put up, the partition across the hall is built, pallets
+# are stacked against D04 and later cleared, and two pallet stacks are moved between these spots (each
+# leaves a corridor or the hall wide enough to pass).
+SERIES_PALLET_SIZE_M = (1.2, 1.0)
+SERIES_PALLET_HEIGHT_M = 1.2
+SERIES_PALLET_SPOTS: tuple[tuple[float, float], ...] = (
+    (21.0, 2.2),  # CORRIDOR SUD, between D12 and D13
+    (1.0, 6.0),  # CORRIDOR OUEST, against its west wall
+    (1.0, 17.0),  # CORRIDOR OUEST, further north
+    (35.0, 4.0),  # CORRIDOR EST, south
+    (35.0, 19.0),  # CORRIDOR EST, north
+    (9.0, 12.2),  # HALL CENTRAL, against its north wall
+)
+SERIES_STACKS = ("PALLETS-1", "PALLETS-2")
+
 
 def room(number: str) -> DemoRoom:
     return next(r for r in ROOMS + UPPER_ROOMS if r.number == number)

@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from bimnav.cli import count
 from bimnav.cli._options import upper_floor_option
 from bimnav.errors import BimnavError
 
@@ -17,6 +18,17 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
                                help="also write the site as built, unlike its model: a partition between BUREAU 202 "
                                     "and 203 not built, an extra one across HALL CENTRAL, pallets against door D04 "
                                     "and in CORRIDOR SUD (the same GlobalIds for what both have)")
+    demo_building.add_argument("--as-built-series", type=Path, metavar="DIR",
+                               help="also write DIR/run-01.ifc … a series of site states of the ground floor, one a "
+                                    "survey run (a wall put up, a partition built, pallets against a door then "
+                                    "cleared, pallet stacks moved), and DIR/truth.json: the changes known between "
+                                    "consecutive runs, in the vocabulary of `bimnav changes --json`")
+    demo_building.add_argument("--runs", type=count, default=5, metavar="N",
+                               help="--as-built-series: how many runs (default 5, at least 2)")
+    demo_building.add_argument("--seed", type=int, default=0,
+                               help="--as-built-series: which changes happen at which run (default 0)")
+    demo_building.add_argument("--unchanged", action="store_true",
+                               help="--as-built-series: every run the first run's state (the truth has no change)")
     upper_floor_option(demo_building)
     demo_building.set_defaults(run=run)
 
@@ -29,8 +41,24 @@ def run(args: argparse.Namespace) -> int:
             raise BimnavError(f"{out}: the output file must end in .ifc")
     if args.as_built is not None and args.as_built.resolve() == args.out.resolve():
         raise BimnavError(f"{args.as_built}: the as-built variant needs a file of its own")
+    series = args.as_built_series
+    if series is None and (args.unchanged or args.runs != 5 or args.seed != 0):
+        raise BimnavError("--runs, --seed and --unchanged shape the series of --as-built-series DIR: give it")
+    if series is not None:
+        if series.exists() and not series.is_dir():
+            raise BimnavError(f"{series}: not a folder (--as-built-series writes its runs into one)")
+        if args.runs < 2:
+            raise BimnavError(f"--runs: a series needs at least 2 runs to change between, got {args.runs}")
+        if args.upper_floor:
+            raise BimnavError("--as-built-series: the series is of the ground floor; leave out --upper-floor")
     print(f"wrote {write_demo_building(args.out, upper_floor=args.upper_floor)}", file=sys.stderr)
     if args.as_built is not None:
         written = write_demo_building(args.as_built, as_built=True, upper_floor=args.upper_floor)
         print(f"wrote {written} (as built)", file=sys.stderr)
+    if series is not None:
+        from bimnav.ifc.demo_series import write_demo_series
+
+        truth = write_demo_series(series, runs=args.runs, seed=args.seed, unchanged=args.unchanged)
+        print(f"wrote {args.runs} runs of the site in {series} and the changes between them in {truth}",
+              file=sys.stderr)
     return 0

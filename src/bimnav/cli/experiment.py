@@ -10,7 +10,7 @@ from bimnav.cli import count
 from bimnav.cli._context import print_json
 from bimnav.errors import BimnavError
 
-NAMES = ("uwb", "glass", "hazard", "coverage", "study", "missions", "as-built", "all")
+NAMES = ("uwb", "glass", "hazard", "coverage", "study", "missions", "as-built", "survey-changes", "all")
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -19,13 +19,15 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
                             help="uwb: Table 1 and Fig. 9 in the simulated test room; glass: Fig. 10; hazard: "
                                  "Fig. 11; coverage: Fig. 12; study: Tables 2-3 with simulated operators; missions: random "
                                  "trips on real floors; as-built: the as-built demo's deviations found by whole survey tours, "
-                                 "over --seeds seeds (not in all); all: every one, into DIR/<name>/ with DIR/README.md")
+                                 "over --seeds seeds (not in all); survey-changes: the 5-run as-built series surveyed run after "
+                                 "run and the change report scored against its truth, over --seeds seeds (not in "
+                                 "all); all: every one, into DIR/<name>/ with DIR/README.md")
     experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
     experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
     experiment.add_argument("--seeds", type=count, default=10,
                             help="glass: how many seeds per mode; uwb: Table 1 and the active survey over seeds "
                                  "0 … N-1; hazard: the missions with the zone over seeds 0 … N-1; "
-                                 "as-built: how many seeds (0, 1, …)")
+                                 "as-built, survey-changes: how many seeds (0, 1, …)")
     experiment.add_argument("--sweep-draws", type=int, default=2, metavar="N",
                             help="uwb: the radio model's sensitivity sweep hears the drive again N times a value "
                                  "(0: no sweep)")
@@ -76,6 +78,12 @@ def _print_summary(name: str, summary: dict) -> None:
         for entry in summary["buildings"].values():
             print(f"{entry['model']:<32} {entry['succeeded']}/{entry['runs']} missions succeeded, "
                   f"{entry['collisions']} collisions")
+    elif name == "survey-changes":
+        for seed, entry in summary["seeds"].items():
+            series, unchanged = entry["series"], entry["unchanged"]
+            print(f"seed {seed}: precision {series['precision']:.2f}, recall {series['recall']:.2f} "
+                  f"({series['correct']}/{series['reported']} reported, {series['recalled']}/{series['known']} known); "
+                  f"unchanged series: {unchanged['reported']} reported")
     elif name == "uwb":
         print(f"mean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "
               f"(paper: 0.119 / 0.115 m)")

@@ -13,7 +13,7 @@ import tomllib
 from importlib import resources
 from typing import Any
 
-SECTIONS = ("report", "uwb", "glass", "hazard", "coverage", "study", "missions", "as_built")
+SECTIONS = ("report", "uwb", "glass", "hazard", "coverage", "study", "missions", "as_built", "survey_changes")
 
 
 @functools.cache

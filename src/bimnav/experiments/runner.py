@@ -46,6 +46,10 @@ def _run(name: str, out_dir: Path, *, seeds: int, seed: int, operators: int, off
         from bimnav.experiments.as_built import run_as_built_experiment
 
         return run_as_built_experiment(out_dir, seeds=seeds)
+    if name == "survey-changes":  # not in ``all``: ten series of five whole-floor surveys
+        from bimnav.experiments.survey_changes import run_survey_changes_experiment
+
+        return run_survey_changes_experiment(out_dir, seeds=tuple(range(seeds)))
     if name == "missions":
         from bimnav.experiments.missions import run_missions_experiment
 

@@ -48,17 +48,32 @@ def write_demo_building(path: str | Path, *, as_built: bool = False, upper_floor
     against a door and in a corridor), its elements under the same GlobalIds. With ``upper_floor``,
     the building has a storey more over CORRIDOR EST (:data:`bimnav.building.demo.UPPER_ROOMS`),
     reached by a lift and a ramp; the ground floor is the same."""
+    walls, scenario = (layout.AS_BUILT_WALLS, layout.AS_BUILT_SCENARIO) if as_built else (layout.WALLS, layout.SCENARIO)
+    return write_demo_state(path, walls, scenario, upper_floor=upper_floor)
+
+
+def write_demo_state(path: str | Path, walls: tuple[layout.DemoWall, ...], scenario: Scenario, *,
+                     upper_floor: bool = False) -> Path:
+    """Write the demo building as one state of its site to ``path`` (IFC4) and return the path: the
+    ground floor's ``walls`` (the layout's doors need their host walls) and ``scenario`` (its boxes are
+    the pallets on site), every element under the GlobalId its name gives it."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(_authored(as_built, upper_floor), encoding="utf-8")
+    path.write_text(_authored(tuple(walls), scenario, upper_floor), encoding="utf-8")
     return path
 
 
 @functools.cache
-def _authored(as_built: bool, upper_floor: bool) -> str:
+def _authored(walls: tuple[layout.DemoWall, ...], scenario: Scenario, upper_floor: bool) -> str:
     """The demo model's STEP text, authored once a process (a second of IfcOpenShell's API calls; the
     same model each time: its GlobalIds come from fixed keys)."""
-    return _DemoAuthor(as_built=as_built, upper_floor=upper_floor).build().to_string()
+    return _DemoAuthor(walls=walls, scenario=scenario, upper_floor=upper_floor).build().to_string()
+
+
+def demo_guid(ifc_class: str, key: str) -> str:
+    """The GlobalId the demo's author gives the element of ``ifc_class`` named ``key`` (a wall's, a
+    door's, a room's number), in every file it writes."""
+    return _guid(f"{ifc_class}:{key}")
 
 
 def _guid(key: str) -> str:
@@ -66,11 +81,11 @@ def _guid(key: str) -> str:
 
 
 class _DemoAuthor:
-    def __init__(self, *, as_built: bool = False, upper_floor: bool = False) -> None:
+    def __init__(self, *, walls: tuple[layout.DemoWall, ...], scenario: Scenario, upper_floor: bool = False) -> None:
         self.upper_floor = upper_floor
         self.z0 = 0.0  # the elevation of the storey being authored
-        self.wall_layout = layout.AS_BUILT_WALLS if as_built else layout.WALLS
-        self.scenario = layout.AS_BUILT_SCENARIO if as_built else layout.SCENARIO
+        self.wall_layout = walls
+        self.scenario = scenario
         self.f = ifcopenshell.api.project.create_file(version="IFC4")
         self.shape = ifcopenshell.util.shape_builder.ShapeBuilder(self.f)
         self.keyed: set[str] = set()

@@ -8,7 +8,9 @@ Robotics*, §9.2), and the number of distinct robot poses that saw it. Cells tha
 returned in enough scans and seen from enough poses join up into elements; an element is cleared once
 the robot has seen every one of its cells empty again. Each new or cleared element is written to the
 site (:meth:`bimnav.navigation.site.Site.record_new_element`), which blocks it on the grids the planner
-and the controller use.
+and the controller use. The elements the site already holds on the storey (found on an earlier run) are
+the finder's from the start, as though just seen: seen again they grow, their place seen empty clears
+them (the pallets taken away since), and each new element gets an id no element of the site had before.
 """
 
 from __future__ import annotations
@@ -18,11 +20,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import ndimage
+from shapely import wkt
 from shapely.geometry import MultiPoint
 
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
-from bimnav.grid import GridFrame, OccupancyGrid
+from bimnav.grid import GridFrame, OccupancyGrid, rasterize
 from bimnav.grid.coverage import mark_seen
 from bimnav.navigation.site import Site
 
@@ -67,7 +70,7 @@ class ElementFinder:
         self.site, self.grid, self.config = site, grid, config
         frame = grid.frame
         clearance = max(1, int(math.ceil(config.wall_clearance_m / frame.resolution_m)))
-        self._bim = grid.occupied.copy()
+        self._bim = grid.occupied & ~site.element_cells(grid)  # the model's, without what was found before
         self._candidate = ~ndimage.binary_dilation(self._bim | grid.unknown, iterations=clearance)
         self.log_odds = np.zeros(frame.shape, np.float32)
         self.hits = np.zeros(frame.shape, np.int32)
@@ -79,7 +82,19 @@ class ElementFinder:
         self._scans = 0
         self.elements: dict[str, NewElement] = {}
         self._confirmed: np.ndarray | None = None  # the confirmed cells at the last look at the evidence
-        self._next_id = 1 + len(site.new_elements())
+        self._adopt()
+
+    def _adopt(self) -> None:
+        """Take on the site's elements of this storey, on the cells where scans can judge them (one with
+        none stays the site's, as it was)."""
+        for known in self.site.new_elements():
+            if known["storey"] != self.grid.storey:
+                continue
+            footprint = wkt.loads(known["footprint_wkt"])
+            cells = rasterize(self.grid.frame, [footprint]) & self._candidate
+            if cells.any():
+                self.elements[known["id"]] = NewElement(known["id"], cells, footprint, known["scans"], known["poses"],
+                                                        known["points"], known["first_s"], known["last_s"])
 
     def observe(self, pose: Pose2D, scan: LaserScan | None, now_s: float) -> None:
         """Take in ``scan``, taken at ``pose`` (the robot's estimate) at ``now_s`` (None: no new sweep)."""
@@ -167,11 +182,12 @@ class ElementFinder:
                 element_id = touching[0].id
                 touches[element_id] = set().union(*(touches[e.id] for e in touching))
             else:
-                element_id = f"new-{self._next_id}"
-                self._next_id += 1
+                element_id = self.site.new_element_id()
                 touches[element_id] = {label}
             element = self._element(element_id, cells, now_s)
             previous = self.elements.get(element_id)
+            if previous is not None:  # the first sighting stays the first (an earlier run's, for one adopted)
+                element.first_s = min(element.first_s, previous.first_s)
             self.elements[element_id] = element
             if previous is None or previous.cells.sum() != cells.sum():  # new, or grown: the site's block follows
                 self._record(element)

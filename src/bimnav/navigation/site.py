@@ -188,6 +188,11 @@ class Site:
     def new_elements(self) -> list[dict]:
         return self.store.new_elements()
 
+    def new_element_id(self) -> str:
+        """An id for an element just found that no element of the site had before (``new-N``, N rising), so
+        that one found on a later run is never taken for another of an earlier one."""
+        return f"new-{self.store.next_element_number()}"
+
     def record_deviation(self, deviation: Deviation) -> None:
         """An as-built deviation found (or its evidence grown). A door found closed or blocked is closed
         to the planner and on every grid, until the deviation is cleared."""

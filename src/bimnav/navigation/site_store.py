@@ -30,6 +30,7 @@ CREATE TABLE IF NOT EXISTS new_elements (
     element_id TEXT PRIMARY KEY, storey TEXT, footprint_wkt TEXT NOT NULL, x_m REAL, y_m REAL, area_m2 REAL,
     scans INTEGER, poses INTEGER, points INTEGER, first_s REAL, last_s REAL
 );
+CREATE TABLE IF NOT EXISTS counters (name TEXT PRIMARY KEY, last INTEGER NOT NULL);
 CREATE TABLE IF NOT EXISTS deviations (
     deviation_id TEXT PRIMARY KEY, kind TEXT NOT NULL, storey TEXT, element_id TEXT, global_ids TEXT NOT NULL,
     footprint_wkt TEXT NOT NULL, x_m REAL, y_m REAL, confidence REAL, evidence TEXT NOT NULL, first_s REAL,
@@ -89,6 +90,16 @@ class SiteStore:
                            area_m2: float, scans: int, poses: int, points: int, first_s: float, last_s: float) -> None:
         self._db.execute("INSERT OR REPLACE INTO new_elements VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                          (element_id, storey, footprint_wkt, x_m, y_m, area_m2, scans, poses, points, first_s, last_s))
+
+    def next_element_number(self) -> int:
+        """The next number of a newly seen element's id: above every one handed out before, and above those
+        of the elements held (a state written before the counter was kept)."""
+        held = [int(i[4:]) for (i,) in self._db.execute("SELECT element_id FROM new_elements")
+                if i.startswith("new-") and i[4:].isdigit()]
+        row = self._db.execute("SELECT last FROM counters WHERE name = 'new_element'").fetchone()
+        number = max([row[0] if row else 0, *held]) + 1
+        self._db.execute("INSERT OR REPLACE INTO counters VALUES ('new_element', ?)", (number,))
+        return number
 
     def clear_new_element(self, element_id: str) -> None:
         self._db.execute("DELETE FROM new_elements WHERE element_id = ?", (element_id,))

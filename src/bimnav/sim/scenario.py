@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 from bimnav.building import Building
 from bimnav.building import demo as layout
 from bimnav.building.scenario import Scenario
@@ -28,16 +30,19 @@ def demo_world(building: Building, grid: OccupancyGrid, *, walker: bool = True) 
 
 
 def as_built_world(as_built: Building, grid: OccupancyGrid, *, band_m: tuple[float, float],
-                   walkers: bool = True) -> SimWorld:
+                   walkers: bool = True, closed_doors: Iterable[str] | None = None) -> SimWorld:
     """The world of ``as_built``, another model of the floor that ``grid`` maps (the site as built, not as
-    designed), on ``grid``'s frame: its walls, glass and scenario, with ``grid``'s doors closed; the robot
-    plans on ``grid`` and drives in this. ``band_m`` is the robot's obstacle band (``RobotSpec.obstacle_band_m``).
-    Raises :class:`BimnavError` when the two models' storeys do not line up on one frame."""
+    designed), on ``grid``'s frame: its walls, glass and scenario, with ``closed_doors`` closed (default:
+    ``grid``'s closed doors; a door the planner only keeps out of routes, found blocked by pallets, stands
+    open in the world); the robot plans on ``grid`` and drives in this. ``band_m`` is the robot's obstacle
+    band (``RobotSpec.obstacle_band_m``). Raises :class:`BimnavError` when the two models' storeys do not
+    line up on one frame."""
     if grid.storey not in {s.id for s in as_built.storeys}:
         raise BimnavError(f"{as_built.source or as_built.name}: no storey {grid.storey!r} (the model planned on "
                           "and the as-built model must share their storeys' GlobalIds)")
     built = build_occupancy_grid(as_built, grid.storey, resolution_m=grid.frame.resolution_m, band_m=band_m,
-                                 closed_doors=sorted(grid.closed_doors & {d.id for d in as_built.doors}))
+                                 closed_doors=sorted(set(grid.closed_doors if closed_doors is None else closed_doors)
+                                                     & {d.id for d in as_built.doors}))
     if built.frame != grid.frame:
         raise BimnavError(f"{as_built.source or as_built.name}: its storey's extent differs from the model planned "
                           f"on ({built.frame.bounds} against {grid.frame.bounds}): the twin cannot line them up")

@@ -6,7 +6,11 @@ of its floor seen. Between run *since* and run *until*:
 
 - a deviation or a new element is ``new`` when *until* has it and *since* had not, ``still`` when both
   have it, ``resolved`` when *since* had it and *until* has not (the wall built after all, the pallets
-  gone); the same one is the same id, or the same kind on the same place (footprints within 0.3 m);
+  gone). Two findings are the same when they have the same id; or when they are of one kind (a door
+  found closed and found blocked are one: the door is unusable) and concern the same model element
+  (the wall, the door); or, for what the model lacks (a partition, a new element), when they are of one
+  kind on the same place (footprints within 0.3 m). A finding may be the same as several (the two faces
+  of a box, seen as two elements on one run and one on the next): none of them is new or resolved;
 - an asset ``moved`` (``new``) when its two positions lie further apart than their located uncertainty
   allows (twice the combined standard deviation, and at least 0.1 m);
 - a room surveyed in *until* but not seen to its target is ``room_not_seen``: ``new`` when *since* saw
@@ -21,6 +25,7 @@ from dataclasses import asdict, dataclass, field
 from shapely import wkt
 
 from bimnav.errors import BimnavError
+from bimnav.navigation.deviation_record import DOOR_KINDS
 
 SAME_PLACE_M = 0.3  # two footprints this close are taken for the same finding
 MOVE_SIGMAS = 2.0
@@ -72,25 +77,24 @@ def compare(before: dict, after: dict) -> list[Change]:
 
 
 def _findings(before: list[dict], after: list[dict], kind, element, evidence) -> list[Change]:
-    out = []
-    matched: set[int] = set()
-    for item in after:
-        twin = next((i for i, old in enumerate(before) if i not in matched and _same(old, item, kind)), None)
-        if twin is not None:
-            matched.add(twin)
-        out.append(Change(kind(item), "still" if twin is not None else "new", element(item), item["footprint_wkt"],
-                          evidence=evidence(item)))
+    def same(a: dict, b: dict) -> bool:
+        if a["id"] == b["id"]:
+            return True
+        if _family(kind(a)) != _family(kind(b)):
+            return False
+        if kind(a) != "new_element" and (element(a) is not None or element(b) is not None):
+            return element(a) == element(b)  # a model element's deviation: the same element
+        return bool(wkt.loads(a["footprint_wkt"]).distance(wkt.loads(b["footprint_wkt"])) <= SAME_PLACE_M)
+
+    out = [Change(kind(item), "still" if any(same(old, item) for old in before) else "new", element(item),
+                  item["footprint_wkt"], evidence=evidence(item)) for item in after]
     out += [Change(kind(old), "resolved", element(old), old["footprint_wkt"], evidence=evidence(old))
-            for i, old in enumerate(before) if i not in matched]
+            for old in before if not any(same(old, item) for item in after)]
     return out
 
 
-def _same(a: dict, b: dict, kind) -> bool:
-    if a["id"] == b["id"]:
-        return True
-    if kind(a) != kind(b):
-        return False
-    return bool(wkt.loads(a["footprint_wkt"]).distance(wkt.loads(b["footprint_wkt"])) <= SAME_PLACE_M)
+def _family(kind: str) -> str:
+    return "door" if kind in DOOR_KINDS else kind
 
 
 def _assets(before: list[dict], after: list[dict]) -> list[Change]:

@@ -160,8 +160,13 @@ def simulated_robot(site: Site, grid: OccupancyGrid, start: Start, *, seed: int 
 
 
 def _world(site: Site, grid: OccupancyGrid, world: Building | None):
-    return scenario_world(site.building, grid) if world is None else \
-        as_built_world(world, grid, band_m=site.robot.obstacle_band_m)
+    """The simulated world on ``grid``: the building's scenario, or ``world`` with the doors closed by hand
+    or too narrow for the robot closed (one a deviation found blocked stands open: the pallets before it
+    are the world's own, and may be gone)."""
+    if world is None:
+        return scenario_world(site.building, grid)
+    closed = site.store.closed_doors() | set(site.planner.map.impassable)
+    return as_built_world(world, grid, band_m=site.robot.obstacle_band_m, closed_doors=closed)
 
 
 def _pose_source(localization: Localization, grid: OccupancyGrid, simulator: Simulator, start: Pose2D,
