@@ -34,3 +34,32 @@ def test_the_as_built_variant_lacks_the_partition_the_help_says_was_not_built(tm
     assert "W-B202-B203" in {w.name for w in model.walls} and "W-B202-B203" not in {w.name for w in built.walls}
     assert len(model.storeys) == len(built.storeys) == 2  # --upper-floor: R+1 on both
     assert {s.id for s in model.spaces} == {s.id for s in built.spaces}  # the same GlobalIds for what both have
+
+
+def test_the_as_built_series_writes_its_runs_and_truth(tmp_path):
+    import json
+
+    out = bimnav("demo-building", tmp_path / "demo.ifc", "--as-built-series", tmp_path / "series", "--runs", "3",
+                 "--seed", "4")
+    assert out.returncode == 0, out.stderr
+    truth = json.loads((tmp_path / "series" / "truth.json").read_text())
+    assert (truth["seed"], truth["runs"], truth["files"]) == (4, 3, ["run-01.ifc", "run-02.ifc", "run-03.ifc"])
+    assert [(p["since"], p["until"]) for p in truth["changes"]] == [(1, 2), (2, 3)]
+    assert all((tmp_path / "series" / name).is_file() for name in truth["files"])
+    same = bimnav("demo-building", tmp_path / "demo.ifc", "--as-built-series", tmp_path / "same", "--runs", "2",
+                  "--unchanged")
+    assert same.returncode == 0, same.stderr
+    assert json.loads((tmp_path / "same" / "truth.json").read_text())["changes"] == [{"since": 1, "until": 2,
+                                                                                       "changes": []}]
+
+
+def test_the_series_options_are_refused_in_one_line_where_they_make_no_sense(tmp_path):
+    (tmp_path / "file").write_text("")
+    for extra, message in ((["--unchanged"], "give it"),
+                           (["--as-built-series", tmp_path / "s", "--runs", "1"], "at least 2 runs"),
+                           (["--as-built-series", tmp_path / "file"], "not a folder"),
+                           (["--as-built-series", tmp_path / "s", "--upper-floor"], "leave out --upper-floor")):
+        out = bimnav("demo-building", tmp_path / "demo.ifc", *extra)
+        assert out.returncode == 2, extra
+        assert len(out.stderr.strip().splitlines()) == 1 and message in out.stderr, out.stderr
+    assert not (tmp_path / "demo.ifc").exists()  # refused before anything is written

@@ -19,9 +19,9 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
                             help="uwb: Table 1 and Fig. 9 in the simulated test room; glass: Fig. 10; hazard: "
                                  "Fig. 11; coverage: Fig. 12; study: Tables 2-3 with simulated operators; missions: random "
                                  "trips on real floors; as-built: the as-built demo's deviations found by whole survey tours, "
-                                 "over --seeds seeds (not in all); survey-changes: the 5-run as-built series surveyed run after "
-                                 "run and the change report scored against its truth, over --seeds seeds (not in "
-                                 "all); all: every one, into DIR/<name>/ with DIR/README.md")
+                                 "over --seeds seeds (not in all); survey-changes: the 5-run as-built series surveyed run "
+                                 "after run and the change report scored against its truth, over --seeds seeds (not "
+                                 "in all); all: every one, into DIR/<name>/ with DIR/README.md")
     experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
     experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
     experiment.add_argument("--seeds", type=count, default=10,

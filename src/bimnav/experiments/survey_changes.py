@@ -7,7 +7,7 @@ resolved.
 The score counts the change items whose status is ``new`` or ``resolved`` and whose kind is a
 deviation's or ``new_element`` (the rooms not seen and the assets moved are how the survey went, which the
 series does not script). A reported item is correct when a known change of the same run pair has its kind
-and status and, where the known change names a model element (the wall not built, the door blocked), the
+(a door found closed or blocked: either, the door unusable) and status and, where the known change names a model element (the wall not built, the door blocked), the
 same element GlobalId; else (what the model lacks: a partition, pallets) a footprint within
 :data:`bimnav.app.services.changes.SAME_PLACE_M` of the known one, the rule by which the changes service
 takes two findings for the same. Precision is the share of the reported items that are correct, recall the
@@ -31,7 +31,7 @@ from bimnav.ifc import load_building
 from bimnav.ifc.demo import write_demo_building
 from bimnav.ifc.demo_series import write_demo_series
 from bimnav.navigation import SiteStore
-from bimnav.navigation.deviation_record import KINDS
+from bimnav.navigation.deviation_record import DOOR_KINDS, KINDS
 
 SCORED_KINDS = (*KINDS, "new_element")
 PAPER = paper.section("survey_changes")["text"]
@@ -41,13 +41,19 @@ def matches(reported: dict, known: dict) -> bool:
     """Whether change item ``reported`` (as ``bimnav changes --json`` gives it) is the known change ``known``
     (an item of ``truth.json``): the same kind and status, and the same element where the known change
     names one, else footprints within ``SAME_PLACE_M``."""
-    if (reported["kind"], reported["status"]) != (known["kind"], known["status"]):
+    if (_family(reported["kind"]), reported["status"]) != (_family(known["kind"]), known["status"]):
         return False
     if known["element"] is not None:
         return reported["element"] == known["element"]
     if not reported.get("footprint_wkt"):
         return False
     return bool(wkt.loads(reported["footprint_wkt"]).distance(wkt.loads(known["footprint_wkt"])) <= SAME_PLACE_M)
+
+
+def _family(kind: str) -> str:
+    """A door found closed and one found blocked are one finding: the door unusable (pallets stacked tight
+    against a door return across its opening, as a closed leaf does)."""
+    return "door" if kind in DOOR_KINDS else kind
 
 
 def score(truth: list[dict], reports: list[dict]) -> dict:

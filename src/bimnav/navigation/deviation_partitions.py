@@ -8,8 +8,6 @@ its returns). Its confidence is how far its elements' evidence goes past the lea
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from shapely import wkt
 from shapely.geometry import Point
@@ -19,7 +17,15 @@ from bimnav.building import Wall
 from bimnav.grid import OccupancyGrid
 from bimnav.navigation.deviation_config import DeviationConfig
 from bimnav.navigation.deviation_record import EXTRA_PARTITION, Deviation
-from bimnav.navigation.deviation_shapes import axis, element_evidence, element_words, groups, sureness, width
+from bimnav.navigation.deviation_shapes import (
+    axis,
+    doubles_a_wall,
+    element_evidence,
+    element_words,
+    groups,
+    sureness,
+    width,
+)
 from bimnav.navigation.site import Site
 
 
@@ -67,14 +73,8 @@ class PartitionCheck:
         """Whether a wall-like element lies along a BIM wall, parallel to it and mostly within
         :attr:`DeviationConfig.double_within_m` of it: that wall, seen where the pose estimate's drift
         put it, not a partition of its own."""
-        c = self.config
-        for i, wall in enumerate(self.walls):
-            if abs(math.sin(math.atan2(u[1], u[0]) - self.axis_rad[i])) > math.sin(math.radians(15)):
-                continue
-            near = wall.footprint.buffer(c.double_within_m)
-            if near.intersects(outline) and near.intersection(outline).area >= 0.5 * outline.area:
-                return True
-        return False
+        return doubles_a_wall(outline, u, zip((w.footprint for w in self.walls), self.axis_rad),
+                              self.config.double_within_m)
 
     def _room_label(self, at: Point) -> str:
         space = next((s for s in self.site.building.spaces_on(self.grid.storey) if s.footprint.contains(at)), None)

@@ -3,6 +3,8 @@ elements joined into objects, and the evidence and words a deviation resting on 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from shapely import wkt
 
@@ -29,6 +31,29 @@ def width(shape, u: tuple[float, float]) -> float:
     coords = np.asarray(shape.minimum_rotated_rectangle.exterior.coords)
     across = coords @ np.array([-u[1], u[0]])
     return float(across.max() - across.min())
+
+
+def doubles_a_wall(outline, u: tuple[float, float], walls, within_m: float) -> bool:
+    """Whether ``outline`` (long axis ``u``) lies along one of ``walls`` (``(footprint, axis_rad)`` each),
+    parallel to it (within 15°) and mostly (half its area or more) within ``within_m`` of it: that wall,
+    seen where the pose estimate's drift put it, not an element of its own."""
+    heading = math.atan2(u[1], u[0])
+    for footprint, axis_rad in walls:
+        if abs(math.sin(heading - axis_rad)) > math.sin(math.radians(15)):
+            continue
+        near = footprint.buffer(within_m)
+        if near.intersects(outline) and near.intersection(outline).area >= 0.5 * outline.area:
+            return True
+    return False
+
+
+def wall_axes(walls) -> list[tuple[object, float]]:
+    """Each of ``walls`` (:class:`bimnav.building.Wall`) as ``(footprint, axis_rad)``."""
+    out = []
+    for wall in walls:
+        _, u, _ = axis(wall.footprint)
+        out.append((wall.footprint, math.atan2(u[1], u[0])))
+    return out
 
 
 def groups(elements: list[dict], gap_m: float) -> list[list[dict]]:

@@ -5,7 +5,8 @@ Each cell of the storey's grid that the BIM leaves free (and not hugging a BIM w
 the wall) carries a log-odds of being occupied, raised by a return in it and lowered by a beam that
 passes through it (the inverse sensor model of an occupancy grid, Thrun, Burgard & Fox, *Probabilistic
 Robotics*, §9.2), and the number of distinct robot poses that saw it. Cells that are likely occupied,
-returned in enough scans and seen from enough poses join up into elements; an element is cleared once
+returned in enough scans and seen from enough poses join up into elements (but for a thin strip along a
+BIM wall close by: that wall, seen where the pose estimate's drift put it); an element is cleared once
 the robot has seen every one of its cells empty again. Each new or cleared element is written to the
 site (:meth:`bimnav.navigation.site.Site.record_new_element`), which blocks it on the grids the planner
 and the controller use. The elements the site already holds on the storey (found on an earlier run) are
@@ -21,12 +22,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 from shapely import wkt
-from shapely.geometry import MultiPoint
+from shapely.geometry import MultiPoint, Point
 
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
 from bimnav.grid import GridFrame, OccupancyGrid, rasterize
 from bimnav.grid.coverage import mark_seen
+from bimnav.navigation.deviation_shapes import axis, doubles_a_wall, wall_axes, width
 from bimnav.navigation.site import Site
 
 
@@ -35,6 +37,7 @@ class ElementFinderConfig:
     """When returns become an element (defaults for a 10 Hz, 360-beam lidar on a 5 cm grid)."""
 
     within_m: float = 6.0  # returns farther than this are too sparse to judge
+    empty_within_m: float = 12.0  # a beam sees the cells it crosses empty up to this far (to its return)
     wall_clearance_m: float = 0.15  # returns this near a BIM wall or door are the wall
     hit_log_odds: float = 0.85
     miss_log_odds: float = -0.4
@@ -45,6 +48,8 @@ class ElementFinderConfig:
     min_poses: int = 3  # distinct robot poses that returned from it …
     pose_spacing_m: float = 0.4  # … at least this far apart
     min_area_m2: float = 0.02
+    double_max_width_m: float = 0.15  # a strip this thin, along a BIM wall and …
+    double_within_m: float = 0.4  # … this near it, is that wall where the pose estimate's drift put it
     check_every: int = 5  # scans between looks at the evidence
 
 
@@ -82,6 +87,8 @@ class ElementFinder:
         self._scans = 0
         self.elements: dict[str, NewElement] = {}
         self._confirmed: np.ndarray | None = None  # the confirmed cells at the last look at the evidence
+        self._element_cells: np.ndarray | None = None  # the elements' cells, all in one (None: to be made again)
+        self._walls = wall_axes([w for w in site.building.walls if w.storey == grid.storey])
         self._adopt()
 
     def _adopt(self) -> None:
@@ -107,17 +114,13 @@ class ElementFinder:
         ranges = np.asarray(scan.ranges_m, float)
         angles = np.asarray(scan.angles_rad, float) + pose.yaw_rad
         # the beams reach at most within_m: only the window of the grid around the robot takes evidence
-        r0, c0 = frame.to_cell(pose.x_m - config.within_m, pose.y_m - config.within_m)
-        r1, c1 = frame.to_cell(pose.x_m + config.within_m, pose.y_m + config.within_m)
-        box = (slice(max(r0, 0), min(r1 + 2, frame.rows)), slice(max(c0, 0), min(c1 + 2, frame.cols)))
-        window = GridFrame(frame.origin_x_m + box[1].start * frame.resolution_m,
-                           frame.origin_y_m + box[0].start * frame.resolution_m, frame.resolution_m,
-                           box[0].stop - box[0].start, box[1].stop - box[1].start)
+        box, window = self._window(pose, config.within_m)
         candidate = np.ascontiguousarray(self._candidate[box])
         reach = np.where(np.isfinite(ranges), np.minimum(ranges, config.within_m), config.within_m)
         through = np.zeros(window.shape, bool)
         mark_seen(through, candidate, window, pose.x_m, pose.y_m, angles,
                   np.maximum(reach - 2 * frame.resolution_m, 0.0), config.within_m)
+        self._see_elements_empty(pose, angles, ranges)
         ok = np.isfinite(ranges) & (ranges < config.within_m) & (ranges < scan.range_max_m)
         points = np.column_stack([pose.x_m + ranges[ok] * np.cos(angles[ok]), pose.y_m + ranges[ok] * np.sin(angles[ok])])
         cells = window.to_cells(points) if len(points) else np.zeros((0, 2), int)
@@ -139,6 +142,39 @@ class ElementFinder:
         if self._scans % config.check_every == 0:
             self.update(now_s)
 
+    def _window(self, pose: Pose2D, radius_m: float) -> tuple[tuple[slice, slice], GridFrame]:
+        """The square of the grid within ``radius_m`` of ``pose``: its slices and its frame."""
+        frame = self.grid.frame
+        r0, c0 = frame.to_cell(pose.x_m - radius_m, pose.y_m - radius_m)
+        r1, c1 = frame.to_cell(pose.x_m + radius_m, pose.y_m + radius_m)
+        box = (slice(max(r0, 0), min(r1 + 2, frame.rows)), slice(max(c0, 0), min(c1 + 2, frame.cols)))
+        return box, GridFrame(frame.origin_x_m + box[1].start * frame.resolution_m,
+                              frame.origin_y_m + box[0].start * frame.resolution_m, frame.resolution_m,
+                              box[0].stop - box[0].start, box[1].stop - box[1].start)
+
+    def _see_elements_empty(self, pose: Pose2D, angles: np.ndarray, ranges: np.ndarray) -> None:
+        """Beyond ``within_m`` and up to ``empty_within_m``, the beams see the elements' cells they cross
+        empty (an element taken away, seen from across the room; one still there stops them at its face)."""
+        config, frame = self.config, self.grid.frame
+        far = config.empty_within_m
+        if far <= config.within_m or not any(
+                e.footprint.distance(Point(pose.x_m, pose.y_m)) < far for e in self.elements.values()):
+            return
+        box, window = self._window(pose, far)
+        if self._element_cells is None:
+            self._element_cells = np.logical_or.reduce([e.cells for e in self.elements.values()])
+        mask = np.ascontiguousarray(self._element_cells[box])
+        reach = np.where(np.isfinite(ranges), np.minimum(ranges, far), far)
+        through = np.zeros(window.shape, bool)
+        mark_seen(through, mask, window, pose.x_m, pose.y_m, angles, np.maximum(reach - 2 * frame.resolution_m, 0.0),
+                  far)
+        rows, cols = np.nonzero(through)
+        x = window.origin_x_m + (cols + 0.5) * frame.resolution_m
+        y = window.origin_y_m + (rows + 0.5) * frame.resolution_m
+        beyond = np.hypot(x - pose.x_m, y - pose.y_m) > config.within_m  # nearer, the window above judged them
+        rows, cols = rows[beyond] + box[0].start, cols[beyond] + box[1].start
+        self.log_odds[rows, cols] = np.maximum(self.log_odds[rows, cols] + config.miss_log_odds, -config.clamp_log_odds)
+
     def confirmed(self) -> np.ndarray:
         """The cells the evidence says are occupied: likely, from enough scans and enough poses."""
         c = self.config
@@ -153,6 +189,7 @@ class ElementFinder:
         cleared = False
         for element in list(self.elements.values()):
             if not np.any(self.log_odds[element.cells] >= config.empty_log_odds):
+                self._element_cells = None
                 del self.elements[element.id]
                 self.site.clear_new_element(element.id)
                 cleared = True
@@ -181,10 +218,13 @@ class ElementFinder:
                     self.site.clear_new_element(other.id)
                 element_id = touching[0].id
                 touches[element_id] = set().union(*(touches[e.id] for e in touching))
+            elif self._doubles_a_wall(cells):
+                continue
             else:
                 element_id = self.site.new_element_id()
                 touches[element_id] = {label}
             element = self._element(element_id, cells, now_s)
+            self._element_cells = None
             previous = self.elements.get(element_id)
             if previous is not None:  # the first sighting stays the first (an earlier run's, for one adopted)
                 element.first_s = min(element.first_s, previous.first_s)
@@ -192,13 +232,23 @@ class ElementFinder:
             if previous is None or previous.cells.sum() != cells.sum():  # new, or grown: the site's block follows
                 self._record(element)
 
-    def _element(self, element_id: str, cells: np.ndarray, now_s: float) -> NewElement:
+    def _doubles_a_wall(self, cells: np.ndarray) -> bool:
+        """Whether ``cells`` are a thin strip along a BIM wall, close by: the wall, seen off its place."""
+        c = self.config
+        shape = self._footprint(cells)
+        _, u, _ = axis(shape)
+        return width(shape, u) <= c.double_max_width_m + self.grid.frame.resolution_m and \
+            doubles_a_wall(shape, u, self._walls, c.double_within_m)
+
+    def _footprint(self, cells: np.ndarray):
         frame = self.grid.frame
         rows, cols = np.nonzero(cells)
         centres = np.column_stack([frame.origin_x_m + (cols + 0.5) * frame.resolution_m,
                                    frame.origin_y_m + (rows + 0.5) * frame.resolution_m])
-        footprint = MultiPoint(centres).convex_hull.buffer(frame.resolution_m / 2, join_style="mitre")
-        return NewElement(element_id, cells, footprint, scans=int(self.hits[cells].max()),
+        return MultiPoint(centres).convex_hull.buffer(frame.resolution_m / 2, join_style="mitre")
+
+    def _element(self, element_id: str, cells: np.ndarray, now_s: float) -> NewElement:
+        return NewElement(element_id, cells, self._footprint(cells), scans=int(self.hits[cells].max()),
                           poses=int(self.views[cells].max()), points=int(self.hits[cells].sum()),
                           first_s=float(self._first_s[cells].min()), last_s=now_s)
 
