@@ -7,11 +7,13 @@ resolved.
 The score counts the change items whose status is ``new`` or ``resolved`` and whose kind is a
 deviation's or ``new_element`` (the rooms not seen and the assets moved are how the survey went, which the
 series does not script). A reported item is correct when a known change of the same run pair has its kind
-(a door found closed or blocked: either, the door unusable) and status and, where the known change names a model element (the wall not built, the door blocked), the
-same element GlobalId; else (what the model lacks: a partition, pallets) a footprint within
-:data:`bimnav.app.services.changes.SAME_PLACE_M` of the known one, the rule by which the changes service
-takes two findings for the same. Precision is the share of the reported items that are correct, recall the
-share of the known changes some reported item matches, each over the series' four run pairs.
+(for a door, found closed or found blocked: either, the door unusable) and its status and, where the known
+change names a model element (the wall not built, the door blocked), the same element GlobalId; else (what
+the model lacks: a partition, pallets) a footprint within :data:`bimnav.app.services.changes.SAME_PLACE_M`
+of the known one, the rule by which the changes service takes two findings for the same. Several reported
+items may match one known change (the two faces of a pallet stack seen as two elements). Precision is the
+share of the reported items that are correct, recall the share of the known changes some reported item
+matches, each over all the series' run pairs.
 """
 
 from __future__ import annotations

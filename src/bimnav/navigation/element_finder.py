@@ -23,6 +23,7 @@ import numpy as np
 from scipy import ndimage
 from shapely import wkt
 from shapely.geometry import MultiPoint, Point
+from shapely.geometry.base import BaseGeometry
 
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
@@ -60,7 +61,7 @@ class NewElement:
 
     id: str
     cells: np.ndarray = field(repr=False)  # bool mask over the grid
-    footprint: object
+    footprint: BaseGeometry
     scans: int
     poses: int
     points: int
