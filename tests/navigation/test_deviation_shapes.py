@@ -4,6 +4,7 @@ elements joined into objects against a brute-force transitive closure, and the s
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -11,7 +12,15 @@ from shapely import affinity
 from shapely.geometry import box
 
 from bimnav.navigation.deviation_config import DeviationConfig
-from bimnav.navigation.deviation_shapes import axis, element_evidence, groups, sureness, width
+from bimnav.navigation.deviation_shapes import (
+    axis,
+    doubles_a_wall,
+    element_evidence,
+    groups,
+    sureness,
+    wall_axes,
+    width,
+)
 
 
 @pytest.mark.parametrize("angle_deg", [0.0, 30.0, 90.0, 135.0])
@@ -56,3 +65,17 @@ def test_the_evidence_and_sureness_of_a_group_come_from_its_strongest_element():
     assert (evidence["elements"], evidence["scans"], evidence["robot_poses"], evidence["returns"]) == (
         ["N1", "N2"], 16, 6, 200)
     assert len(evidence["points"]) == 8  # the corners of both
+
+
+def test_a_thin_strip_along_a_wall_close_by_doubles_it_and_one_across_or_far_does_not():
+    wall = box(0.0, 12.925, 26.0, 13.075)  # a 15 cm partition along x, its face at y = 12.925
+    walls = [(wall, 0.0)]
+    strip = box(22.35, 12.65, 23.8, 12.7)  # returns off the face by the pose estimate's error
+    assert doubles_a_wall(strip, (1.0, 0.0), walls, 0.4)
+    across = box(22.0, 8.3, 22.05, 12.7)  # a partition standing against the wall, at right angles to it
+    assert not doubles_a_wall(across, (0.0, 1.0), walls, 0.4)
+    far = box(10.0, 11.7, 11.2, 11.75)  # a pallet's face, a metre before the wall
+    assert not doubles_a_wall(far, (1.0, 0.0), walls, 0.4)
+    (_, along), (_, upright) = wall_axes([SimpleNamespace(footprint=wall),
+                                          SimpleNamespace(footprint=affinity.rotate(wall, 90.0))])
+    assert abs(math.sin(along)) < 1e-9 and abs(math.cos(upright)) < 1e-9

@@ -150,3 +150,31 @@ def test_a_look_at_unchanged_evidence_records_what_a_fresh_look_would(demo_build
     assert records["skips"] == records["afresh"]
     counts = [len(found) for found in records["afresh"]]
     assert max(counts) == len(BOXES) and counts[-1] == 0  # found, then cleared: the case is not empty
+
+
+def test_an_earlier_run_s_elements_are_cleared_where_gone_and_kept_where_still_there(demo_building, tmp_path):
+    """The site state holds two elements from an earlier run: one on BOX-HIGH (still there) and one where
+    nothing stands now (the pallets taken away). A new finder, on the next run's grid, looks again."""
+    state = tmp_path / "site.db"
+    earlier = Site(demo_building, store=SiteStore(state))
+    storey = earlier.grid().storey
+    gone = box(8.8, 6.4, 9.4, 7.0)
+    for element_id, footprint in (("new-1", BOXES["BOX-HIGH"]), ("new-2", gone)):
+        earlier.record_new_element(element_id, footprint, storey=storey, scans=30, poses=5, points=300, first_s=-100.0,
+                                   last_s=-90.0)  # before this run, whose clock starts at 0
+    earlier.close()
+    site = Site(demo_building, store=SiteStore(state))
+    grid = site.grid()
+    centre = grid.frame.to_cell(gone.centroid.x, gone.centroid.y)
+    assert grid.occupied[centre]  # the planner keeps out of yesterday's pallets …
+    finder = ElementFinder(site, grid)
+    assert set(finder.elements) == {"new-1", "new-2"}
+    world = demo_world(demo_building, Site(demo_building).grid())  # the world has no pallets there
+    sim = Simulator(world, Pose2D(9.0, 4.0, math.pi / 2), seed=0)
+    look(sim, finder, [(x, 4.0, math.pi / 2) for x in (8.0, 8.5, 9.0, 9.5, 10.0)])
+    found = {e["id"]: e for e in elements(site)}
+    assert "new-2" not in found and not grid.occupied[centre]  # … until the robot sees their place empty
+    assert [i for i, e in found.items() if e["footprint"].intersects(BOXES["BOX-HIGH"])] == ["new-1"]
+    (low,) = [i for i, e in found.items() if e["footprint"].intersects(BOXES["BOX-LOW"])]
+    assert low not in ("new-1", "new-2") and int(low.split("-")[1]) > 2  # a number never handed out before
+    assert found["new-1"]["first_s"] == -100.0  # the first sighting stays the earlier run's

@@ -72,3 +72,17 @@ def test_a_file_that_is_not_a_site_state_is_refused_by_name(tmp_path):
     with pytest.raises(BimnavError, match="notes.db: not a bimnav site state"):
         SiteStore(path)
     assert path.read_bytes() == b"this is not SQLite at all " * 100  # and left as it was
+
+
+def test_element_numbers_rise_and_are_never_handed_out_again(tmp_path):
+    path = tmp_path / "site.db"
+    store = SiteStore(path)
+    # a state written before the counter was kept: the elements held set where numbers go on
+    store.record_new_element("new-7", "POINT (0 0)", storey="S", x_m=0.0, y_m=0.0, area_m2=0.1, scans=9, poses=3,
+                             points=20, first_s=0.0, last_s=1.0)
+    assert store.next_element_number() == 8
+    store.clear_new_element("new-7")
+    store.close()
+    again = SiteStore(path)
+    assert [again.next_element_number() for _ in range(2)] == [9, 10]  # new-7 gone, its number not reused
+    again.close()

@@ -90,10 +90,13 @@ class SiteStore:
                            area_m2: float, scans: int, poses: int, points: int, first_s: float, last_s: float) -> None:
         self._db.execute("INSERT OR REPLACE INTO new_elements VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                          (element_id, storey, footprint_wkt, x_m, y_m, area_m2, scans, poses, points, first_s, last_s))
+        if element_id.startswith("new-") and element_id[4:].isdigit():  # its number is taken, found or not
+            self._db.execute("INSERT INTO counters VALUES ('new_element', ?) ON CONFLICT(name) DO UPDATE SET "
+                             "last = MAX(last, excluded.last)", (int(element_id[4:]),))
 
     def next_element_number(self) -> int:
-        """The next number of a newly seen element's id: above every one handed out before, and above those
-        of the elements held (a state written before the counter was kept)."""
+        """The next number of a newly seen element's id (``new-N``): above every one handed out or recorded
+        before, and above those of the elements held (a state written before the counter was kept)."""
         held = [int(i[4:]) for (i,) in self._db.execute("SELECT element_id FROM new_elements")
                 if i.startswith("new-") and i[4:].isdigit()]
         row = self._db.execute("SELECT last FROM counters WHERE name = 'new_element'").fetchone()

@@ -92,3 +92,26 @@ def test_three_surveys_of_the_demo_find_the_as_built_changes_once(tmp_path):
     assert any(kind == "extra_partition" for kind, _ in new)
     last = compare(*(r["record"] for r in select_runs(runs, None, None)))
     assert [c for c in last if c.status in ("new", "resolved") and c.kind != "room_not_seen"] == []
+
+
+def test_a_finding_seen_as_several_is_still_and_one_by_id_is_never_taken_by_a_neighbour():
+    box_ = _deviation("new-1", "new_element", "new-1")
+    face = _deviation("new-9", "new_element", "new-9", NEAR)  # another face of the same box, 0.2 m off
+    before = {"new_elements": [box_, _deviation("new-5", "new_element", "new-5", FAR)]}
+    # new-10 lies by new-5's place and is listed first; new-5 is there still, under its id
+    after = {"new_elements": [_deviation("new-10", "new_element", "new-10", FAR), box_, face,
+                              _deviation("new-5", "new_element", "new-5", FAR)]}
+    assert {(c.element, c.status) for c in compare(before, after)} == \
+        {("new-10", "still"), ("new-1", "still"), ("new-9", "still"), ("new-5", "still")}
+    assert {(c.element, c.status) for c in compare(after, {"new_elements": [face]})} == \
+        {("new-9", "still"), ("new-10", "resolved"), ("new-5", "resolved")}  # new-1: its place seen in new-9
+
+
+def test_walls_side_by_side_are_two_findings_and_a_door_closed_then_blocked_is_one():
+    before = {"deviations": [_deviation("wall_not_built:W1", "wall_not_built", "W1"),
+                             _deviation("door_closed:D1", "door_closed", "D1", FAR)]}
+    after = {"deviations": [_deviation("wall_not_built:W2", "wall_not_built", "W2", NEAR),
+                            _deviation("door_blocked:D1", "door_blocked", "D1", FAR)]}
+    found = {(c.kind, c.status, c.element) for c in compare(before, after)}
+    assert found == {("wall_not_built", "new", "W2"), ("wall_not_built", "resolved", "W1"),
+                     ("door_blocked", "still", "D1")}

@@ -31,7 +31,7 @@ from bimnav.navigation.deviation_finder import DeviationConfig
 from bimnav.navigation.element_finder import ElementFinderConfig
 from bimnav.navigation.mission import MissionState
 from bimnav.navigation.storeys import StoreySwitch
-from bimnav.sim import Simulator, TrialScore, as_built_world, scenario_world
+from bimnav.sim import Simulator, TrialScore, as_built_world
 
 Start = Space | Storey  # the room a robot is put in, or a storey with no rooms (its free floor)
 
@@ -160,13 +160,13 @@ def simulated_robot(site: Site, grid: OccupancyGrid, start: Start, *, seed: int 
 
 
 def _world(site: Site, grid: OccupancyGrid, world: Building | None):
-    """The simulated world on ``grid``: the building's scenario, or ``world`` with the doors closed by hand
-    or too narrow for the robot closed (one a deviation found blocked stands open: the pallets before it
-    are the world's own, and may be gone)."""
-    if world is None:
-        return scenario_world(site.building, grid)
+    """The simulated world on ``grid``'s frame: ``world`` (by default the building itself, with its
+    scenario) with the doors closed by hand or too narrow for the robot closed. What the site found is
+    not the world's: a door a deviation found blocked stands open (the pallets before it are the world's
+    own, and may be gone), and the elements found on an earlier run stand only where the world has them."""
     closed = site.store.closed_doors() | set(site.planner.map.impassable)
-    return as_built_world(world, grid, band_m=site.robot.obstacle_band_m, closed_doors=closed)
+    return as_built_world(site.building if world is None else world, grid, band_m=site.robot.obstacle_band_m,
+                          closed_doors=closed)
 
 
 def _pose_source(localization: Localization, grid: OccupancyGrid, simulator: Simulator, start: Pose2D,
