@@ -6,7 +6,11 @@ of its floor seen. Between run *since* and run *until*:
 
 - a deviation or a new element is ``new`` when *until* has it and *since* had not, ``still`` when both
   have it, ``resolved`` when *since* had it and *until* has not (the wall built after all, the pallets
-  gone); the same one is the same id, or the same kind on the same place (footprints within 0.3 m);
+  gone). Two findings are the same when they have the same id; or when they are of one kind (a door
+  found closed and found blocked are one: the door is unusable) and concern the same model element
+  (the wall, the door); or, for what the model lacks (a partition, a new element), when they are of one
+  kind on the same place (footprints within 0.3 m). A finding may be the same as several (the two faces
+  of a box, seen as two elements on one run and one on the next): none of them is new or resolved;
 - an asset ``moved`` (``new``) when its two positions lie further apart than their located uncertainty
   allows (twice the combined standard deviation, and at least 0.1 m);
 - a room surveyed in *until* but not seen to its target is ``room_not_seen``: ``new`` when *since* saw
@@ -27,6 +31,7 @@ from dataclasses import asdict, dataclass, field
 from shapely import wkt
 
 from bimnav.errors import BimnavError
+from bimnav.navigation.deviation_record import DOOR_KINDS
 
 SAME_PLACE_M = 0.3  # two footprints this close are taken for the same finding
 MOVE_SIGMAS = 2.0
@@ -84,18 +89,21 @@ def compare(before: dict, after: dict) -> list[Change]:
 
 
 def _findings(before: list[dict], after: list[dict], group: str, element, evidence) -> list[Change]:
+    """Each finding of ``after`` still there when ``before`` has the same one, new when not; each of
+    ``before`` that ``after`` does not have, resolved. One finding may match several (two faces of one box)."""
     kind = FINDING_KINDS[group]
-    twins = pair_findings(before, after, kind)
-    out = [Change(kind(item), "still" if twin is not None else "new", element(item), item["footprint_wkt"],
-                  evidence=evidence(item), source=index) for index, (item, twin) in enumerate(zip(after, twins))]
+    out = [Change(kind(item), "still" if any(same_finding(old, item, kind) for old in before) else "new",
+                  element(item), item["footprint_wkt"], evidence=evidence(item), source=index)
+           for index, item in enumerate(after)]
     out += [Change(kind(old), "resolved", element(old), old["footprint_wkt"], evidence=evidence(old), source=index)
-            for index, old in enumerate(before) if index not in twins]
+            for index, old in enumerate(before) if not any(same_finding(old, item, kind) for item in after)]
     return out
 
 
 def pair_findings(before: list[dict], after: list[dict], kind: Callable[[dict], str]) -> list[int | None]:
     """For each finding of ``after``, the index of the same one in ``before`` (:func:`same_finding`), or
-    None: each of ``before`` is taken once, by the first of ``after`` it matches."""
+    None: each of ``before`` is taken once, by the first of ``after`` it matches (a finding's history
+    continues one thread)."""
     twins: list[int | None] = []
     for item in after:
         twin = next((i for i, old in enumerate(before) if i not in twins and same_finding(old, item, kind)), None)
@@ -104,12 +112,20 @@ def pair_findings(before: list[dict], after: list[dict], kind: Callable[[dict], 
 
 
 def same_finding(a: dict, b: dict, kind: Callable[[dict], str]) -> bool:
-    """Whether findings ``a`` and ``b`` are the same one: the same id, or the same kind on the same place."""
+    """Whether findings ``a`` and ``b`` are the same one: the same id; or, of the same kind (a door found
+    closed and found blocked being one), the deviation of the same model element, or what the model lacks on
+    the same place (footprints within :data:`SAME_PLACE_M`)."""
     if a["id"] == b["id"]:
         return True
-    if kind(a) != kind(b):
+    if _family(kind(a)) != _family(kind(b)):
         return False
+    if kind(a) != "new_element" and (a.get("element") is not None or b.get("element") is not None):
+        return a.get("element") == b.get("element")  # a model element's deviation: the same element
     return bool(_shape(a["footprint_wkt"]).distance(_shape(b["footprint_wkt"])) <= SAME_PLACE_M)
+
+
+def _family(kind: str) -> str:
+    return "door" if kind in DOOR_KINDS else kind
 
 
 @functools.lru_cache(maxsize=4096)
