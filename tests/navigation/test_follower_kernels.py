@@ -67,15 +67,18 @@ def _blocking_reference(pursuit: PurePursuit, pose: Pose2D, view) -> float:
 
 
 def _touches_reference(scan, v, w, config, *, horizon_s=0.5, margin_m=0.03, steps=5) -> bool:
+    """Within the margin (a box round the footprint) at a step of the motion, and nearer than the nearest
+    point is now."""
     if scan is None:
         return False
-    half_l, half_w = config.front_m + margin_m, config.width_m / 2 + margin_m
-    near = scan.ranges_m < math.hypot(half_l, half_w) + abs(v) * horizon_s
+    half_l, half_w = config.front_m, config.width_m / 2
+    near = scan.ranges_m < math.hypot(half_l + margin_m, half_w + margin_m) + abs(v) * horizon_s
     if not near.any():
         return False
     px = scan.ranges_m[near] * np.cos(scan.angles_rad[near])
     py = scan.ranges_m[near] * np.sin(scan.angles_rad[near])
-    for k in range(steps + 1):
+    limit = min(margin_m, float(np.max([np.abs(px) - half_l, np.abs(py) - half_w], axis=0).min()))
+    for k in range(1, steps + 1):
         t = horizon_s * k / steps
         yaw = w * t
         if abs(w) > 1e-6:
@@ -84,7 +87,8 @@ def _touches_reference(scan, v, w, config, *, horizon_s=0.5, margin_m=0.03, step
             x, y = v * t, 0.0
         c, s = math.cos(yaw), math.sin(yaw)
         dx, dy = px - x, py - y
-        if np.any((np.abs(c * dx + s * dy) <= half_l) & (np.abs(-s * dx + c * dy) <= half_w)):
+        off = np.maximum(np.abs(c * dx + s * dy) - half_l, np.abs(-s * dx + c * dy) - half_w)
+        if np.any((off <= margin_m) & (off < limit)):
             return True
     return False
 

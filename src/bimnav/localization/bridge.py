@@ -265,6 +265,13 @@ class LocalizedPose:
         # AMCL publishes map→odom at its updates; between them the pose follows odometry
         return self._pf_pose.carried(Pose2D(*self._odom_at_fix), Pose2D(*self._odom))
 
+    def uncertainty(self) -> tuple[float, float]:
+        """The estimate's standard deviations, position (m, along its widest axis) and heading (rad):
+        the EKF's covariance, or the particle filter's cluster's when it steers alone."""
+        covariance = self.pf.estimate()[1] if self.mode is LocalizationMode.PF else self.ekf.covariance
+        position = float(np.sqrt(max(np.linalg.eigvalsh(covariance[:2, :2])[-1], 0.0)))
+        return position, float(np.sqrt(max(covariance[2, 2], 0.0)))
+
     # -- the BIM's say ---------------------------------------------------------------------------------
     def _lidar_distrusted(self) -> bool:
         pose = self.ekf.pose()

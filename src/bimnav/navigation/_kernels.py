@@ -79,15 +79,26 @@ def blocking(path, index, x, y, yaw, ranges, angles, front_m, reach_m, corridor_
 
 
 @njit(cache=True)
-def footprint_touches(ranges, angles, v, w, near_m, half_l, half_w, horizon_s, steps):
-    """Whether a footprint ``2·half_l`` × ``2·half_w``, driven at ``(v, w)`` along its arc and looked at
-    ``steps + 1`` times over ``horizon_s``, would cover a lidar point nearer than ``near_m`` (robot frame)."""
+def footprint_touches(ranges, angles, v, w, near_m, half_l, half_w, margin_m, horizon_s, steps):
+    """Whether the robot's footprint (``2·half_l`` × ``2·half_w``), driven at ``(v, w)`` along its arc
+    and looked at ``steps`` times over ``horizon_s``, would come within ``margin_m`` of a lidar point
+    nearer than ``near_m`` (robot frame) — or, when something is within the margin already (a wall
+    beside a robot in a tight spot), nearer to a point than the nearest is now: driving along that
+    wall, or away from it, is free; closing on it is not. Distances to the footprint are taken per
+    axis (``max(|x| − half_l, |y| − half_w)``), so that the margin is a box round the footprint."""
+    nearest = math.inf  # the nearest point's distance to the footprint now
+    for j in range(ranges.shape[0]):
+        r = ranges[j]
+        if r < near_m:
+            px, py = r * math.cos(angles[j]), r * math.sin(angles[j])
+            nearest = min(nearest, max(abs(px) - half_l, abs(py) - half_w))
+    limit = min(margin_m, nearest)
     for j in range(ranges.shape[0]):
         r = ranges[j]
         if not r < near_m:
             continue
         px, py = r * math.cos(angles[j]), r * math.sin(angles[j])
-        for k in range(steps + 1):
+        for k in range(1, steps + 1):
             t = horizon_s * k / steps
             yaw = w * t
             if abs(w) > 1e-6:  # along the arc
@@ -96,7 +107,8 @@ def footprint_touches(ranges, angles, v, w, near_m, half_l, half_w, horizon_s, s
                 x, y = v * t, 0.0
             c, s = math.cos(yaw), math.sin(yaw)
             dx, dy = px - x, py - y
-            if abs(c * dx + s * dy) <= half_l and abs(-s * dx + c * dy) <= half_w:
+            off = max(abs(c * dx + s * dy) - half_l, abs(-s * dx + c * dy) - half_w)
+            if off <= margin_m and off < limit:
                 return True
     return False
 

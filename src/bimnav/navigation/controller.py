@@ -106,13 +106,16 @@ class PurePursuit:
 
 def touches(scan, v: float, w: float, config: ControllerConfig = ControllerConfig(), *, horizon_s: float = 0.5,
             margin_m: float = 0.03, steps: int = 5) -> bool:
-    """Whether the footprint, driven at ``(v, w)`` for ``horizon_s``, would touch a point the lidar
-    sees (Nav2's collision monitor, in the robot's own frame: no map, no pose estimate needed). It
-    catches what the forward depth camera cannot: a box corner beside the robot as it turns."""
+    """Whether the footprint, driven at ``(v, w)`` for ``horizon_s``, would come within ``margin_m`` of a
+    point the lidar sees (Nav2's collision monitor, in the robot's own frame: no map, no pose estimate
+    needed). It catches what the forward depth camera cannot: a box corner beside the robot as it
+    turns. A robot already that close to something (a wall beside it in a tight spot) may still drive
+    along it or away from it; only closing on it further touches."""
     if scan is None:
         return False
-    half_l, half_w = config.front_m + margin_m, config.width_m / 2 + margin_m
-    near_m = math.hypot(half_l, half_w) + abs(v) * horizon_s  # all the footprint can reach
+    half_l, half_w = config.front_m, config.width_m / 2
+    near_m = math.hypot(half_l + margin_m, half_w + margin_m) + abs(v) * horizon_s  # all the footprint can reach
     return bool(_kernels.footprint_touches(np.ascontiguousarray(scan.ranges_m, dtype=np.float64),
                                            np.ascontiguousarray(scan.angles_rad, dtype=np.float64),
-                                           float(v), float(w), near_m, half_l, half_w, float(horizon_s), int(steps)))
+                                           float(v), float(w), near_m, half_l, half_w, float(margin_m),
+                                           float(horizon_s), int(steps)))

@@ -6,6 +6,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan, ObstacleView
 from bimnav.grid import OccupancyGrid
@@ -57,12 +59,34 @@ class PathFollower:
 
 def monitored(scan: LaserScan | None, v: float, w: float, config: ControllerConfig) -> tuple[float, float, bool]:
     """The command, or the nearest one whose footprint touches nothing the lidar sees: slower,
-    turning on the spot, backing off a little, or standing still (Nav2's collision monitor). Whether
-    it is held from going on (slower is still going on)."""
-    for rank, candidate in enumerate(((v, w), (v / 2, w), (0.0, w), (-0.1, 0.0))):
-        if not touches(scan, *candidate, config):
-            return (*candidate, rank >= 2)
+    turning on the spot, pulling out of a tight spot (slowly straight on or back, away from what is
+    near: a block behind, a wall ahead), the other way, or standing still (Nav2's collision monitor).
+    Whether it is held from going on (slower, or pulling out, is still going on; turning on the spot
+    and backing the other way are not)."""
+    for candidate_v, candidate_w, held in ((v, w, False), (v / 2, w, False), (0.0, w, True)):
+        if not touches(scan, candidate_v, candidate_w, config):
+            return candidate_v, candidate_w, held
+    away = _away_from_what_is_near(scan, config)
+    for candidate_v, held in ((away * CREEP_MPS, False), (-away * CREEP_MPS, True)):
+        if not touches(scan, candidate_v, 0.0, config):
+            return candidate_v, 0.0, held
     return 0.0, 0.0, True
+
+
+CREEP_MPS = 0.1  # pulling out of a tight spot, or backing off: slowly
+NEAR_M = 0.15  # what lies this close to the footprint is what a robot pulls away from
+
+
+def _away_from_what_is_near(scan: LaserScan | None, config: ControllerConfig) -> float:
+    """+1 (straight on) or -1 (back): away from the returns within ``NEAR_M`` of the footprint, by where
+    they lie on the average along the robot (behind it: on; ahead: back)."""
+    if scan is None:
+        return 1.0
+    ok = np.isfinite(scan.ranges_m)
+    x = scan.ranges_m[ok] * np.cos(scan.angles_rad[ok])
+    y = scan.ranges_m[ok] * np.sin(scan.angles_rad[ok])
+    near = np.maximum(np.abs(x) - config.front_m, np.abs(y) - config.width_m / 2) <= NEAR_M
+    return 1.0 if not near.any() or float(x[near].mean()) <= 0.0 else -1.0
 
 
 def _index(value: float, size: int) -> int:

@@ -34,7 +34,7 @@ from bimnav.navigation.mission_records import Goal, MissionReport, TickRecord
 from bimnav.navigation.mission_state import TERMINAL, MissionState, MissionStateMachine
 from bimnav.navigation.observers import DriveObserver
 from bimnav.navigation.recovery_behaviours import ACTIONS, CONDITIONS, RecoveryMemory
-from bimnav.navigation.robot_interface import PoseSource, Robot
+from bimnav.navigation.robot_interface import PoseSource, Robot, pose_uncertainty
 from bimnav.navigation.route_planners import Mode, PlanRequest, RoutePlanner, as_mode
 from bimnav.navigation.site import Site, SiteChange
 from bimnav.navigation.storey_context import OnStorey, StoreyContext, StoreyContextFactory
@@ -307,11 +307,13 @@ class MissionRuntime(OnStorey):
     def planning_around_obstacles(self, pose: Pose2D, scan: LaserScan | None = None, *,
                                   within_m: float | None = None) -> PlanningGrid:
         """The planning grid with what the lidar shows that the BIM lacks (boxes, people) within
-        ``within_m`` (default ``obstacle_memory_m``) of ``pose``, remembered from now on, as obstacles."""
+        ``within_m`` (default ``obstacle_memory_m``) of ``pose``, remembered from now on, as obstacles;
+        a wall seen as far off as the estimate is uncertain is the wall."""
         scan = scan or self.robot.scan()
         if scan is not None:
+            position_std_m, yaw_std_rad = pose_uncertainty(self.poses, self.config.pose_std)
             self.obstacles.remember(pose, scan, within_m=self.config.obstacle_memory_m if within_m is None
-                                    else within_m)
+                                    else within_m, position_std_m=position_std_m, yaw_std_rad=yaw_std_rad)
         return self.obstacles.planning(keepout=self.mode == Mode.SEMANTIC)
 
     def leg_goal_xy(self) -> tuple[float, float] | None:

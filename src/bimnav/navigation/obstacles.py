@@ -15,26 +15,63 @@ from bimnav.navigation.cascade import PlanningGrid
 
 class ObstacleMemory:
     """Scan points that the BIM's walls do not explain, grown by ``margin_m`` (the scan shows only
-    an obstacle's near side), remembered on ``grid``'s cells from then on."""
+    an obstacle's near side), remembered on ``grid``'s cells from then on.
 
-    def __init__(self, grid: OccupancyGrid, *, margin_m: float, radius_m: float):
+    A return explains itself as the BIM's when it lies within what the pose estimate, the lidar and
+    the grid make uncertain of an occupied cell: a wall seen through the estimate's error, or on the
+    free side of its cell's edge, is the wall (:meth:`tolerance_m`), not a new obstacle beside it."""
+
+    def __init__(self, grid: OccupancyGrid, *, margin_m: float, radius_m: float, range_std_m: float = 0.01):
         self.grid = grid
         self.margin_m = margin_m
         self.radius_m = radius_m
+        self.range_std_m = range_std_m
         self.cells = np.zeros(grid.frame.shape, bool)
 
-    def remember(self, pose: Pose2D, scan: LaserScan, *, within_m: float) -> None:
-        """Take in the points of ``scan`` (taken at ``pose``) nearer than ``within_m``."""
+    def tolerance_m(self, range_m: np.ndarray, *, position_std_m: float, yaw_std_rad: float) -> np.ndarray:
+        """How far from the BIM's occupied cells a return ``range_m`` away may lie and still be the
+        BIM's: a cell (the grid draws a wall's face anywhere in its edge cells) and three standard
+        deviations of where the return lands, from the estimate's position and heading (across the
+        beam, growing with the range) and the lidar's own noise."""
+        spread = np.sqrt(position_std_m ** 2 + (range_m * yaw_std_rad) ** 2 + self.range_std_m ** 2)
+        return self.grid.frame.resolution_m + 3.0 * spread
+
+    def unexplained(self, pose: Pose2D, scan: LaserScan, *, within_m: float, position_std_m: float = 0.0,
+                    yaw_std_rad: float = 0.0) -> np.ndarray:
+        """The cells (rows, cols) of the returns of ``scan`` (taken at ``pose``) nearer than ``within_m``
+        that no occupied cell of the BIM explains."""
         frame = self.grid.frame
         ok = np.isfinite(scan.ranges_m) & (scan.ranges_m < within_m)
+        ranges = scan.ranges_m[ok]
         angles = scan.angles_rad[ok] + pose.yaw_rad
-        points = np.column_stack([pose.x_m + scan.ranges_m[ok] * np.cos(angles),
-                                  pose.y_m + scan.ranges_m[ok] * np.sin(angles)])
+        points = np.column_stack([pose.x_m + ranges * np.cos(angles), pose.y_m + ranges * np.sin(angles)])
         cells = frame.to_cells(points)
-        cells = cells[frame.inside(cells)]
-        unexplained = ~self.grid.occupied[cells[:, 0], cells[:, 1]]
+        inside = frame.inside(cells)
+        cells, ranges = cells[inside], ranges[inside]
+        if not len(cells):
+            return cells
+        tolerance = self.tolerance_m(ranges, position_std_m=position_std_m, yaw_std_rad=yaw_std_rad)
+        # the occupied cells round the returns (the grid's doors and found elements change: read afresh)
+        pad = int(np.ceil(tolerance.max() / frame.resolution_m)) + 2
+        low = np.maximum(cells.min(axis=0) - pad, 0)
+        high = np.minimum(cells.max(axis=0) + pad + 1, frame.shape)
+        window = self.grid.occupied[low[0]:high[0], low[1]:high[1]]
+        if not window.any():
+            return cells
+        to_bim = ndimage.distance_transform_edt(~window) * frame.resolution_m
+        # from a point in its cell to an occupied cell's face: the centres' distance less half a cell
+        off = to_bim[cells[:, 0] - low[0], cells[:, 1] - low[1]] - frame.resolution_m / 2
+        return cells[off > tolerance]
+
+    def remember(self, pose: Pose2D, scan: LaserScan, *, within_m: float, position_std_m: float = 0.0,
+                 yaw_std_rad: float = 0.0) -> None:
+        """Take in the points of ``scan`` (taken at ``pose``, an estimate that far uncertain) nearer than
+        ``within_m`` that the BIM does not explain."""
+        cells = self.unexplained(pose, scan, within_m=within_m, position_std_m=position_std_m,
+                                 yaw_std_rad=yaw_std_rad)
+        frame = self.grid.frame
         seen = np.zeros(frame.shape, bool)
-        seen[cells[unexplained, 0], cells[unexplained, 1]] = True
+        seen[cells[:, 0], cells[:, 1]] = True
         grow = int(round(self.margin_m / frame.resolution_m))
         self.cells |= ndimage.binary_dilation(seen, iterations=grow) if grow else seen
 

@@ -77,6 +77,13 @@ class PoseSource(Protocol):
         along it (the BIM-aware bridge distrusts the lidar before a glass zone)."""
 
 
+def pose_uncertainty(poses: PoseSource, default: tuple[float, float]) -> tuple[float, float]:
+    """How uncertain ``poses``'s estimate is, as standard deviations (position m, heading rad): what
+    its ``uncertainty()`` says, for a source that has one (a localizer's covariance), else ``default``."""
+    uncertainty = getattr(poses, "uncertainty", None)
+    return default if uncertainty is None else uncertainty()
+
+
 class GroundTruthPose:
     """The simulator's true pose: a stand-in until a localizer steers the robot instead."""
 
@@ -90,6 +97,10 @@ class GroundTruthPose:
 
     def pose(self) -> Pose2D:
         return self._simulator.true_pose()
+
+    def uncertainty(self) -> tuple[float, float]:
+        """The truth is certain."""
+        return 0.0, 0.0
 
     def set_path(self, points: np.ndarray) -> None:
         pass
