@@ -56,3 +56,26 @@ def test_pure_pursuit_does_not_take_a_later_lap_for_progress():
     for x, y in ((2.0, 0.5), (2.0, 1.5), (1.5, 2.0), (0.5, 2.0), (0.0, 1.5), (0.0, 0.5), (0.5, 0.04)):
         controller.command(Pose2D(x, y, 0.0))
     assert 168 <= controller.progress_index <= 172
+
+
+def _points(points: list[tuple[float, float]]) -> LaserScan:
+    """A scan whose beams point exactly at ``points`` (robot frame)."""
+    xy = np.array(points, dtype=float)
+    return LaserScan(0.0, np.arctan2(xy[:, 1], xy[:, 0]), np.hypot(xy[:, 0], xy[:, 1]), 0.1, 30.0)
+
+
+def test_a_robot_within_the_margin_of_a_wall_may_drive_along_it_or_away_but_not_closer():
+    # a wall 2 cm off the right side (the margin is 3 cm), from 1 m behind to 1 m ahead
+    wall = _points([(x, -(0.215 + 0.02)) for x in np.linspace(-1.0, 1.0, 201)])
+    assert not touches(wall, 0.3, 0.0) and not touches(wall, -0.1, 0.0)  # along it
+    assert touches(wall, 0.3, 1.0)  # an arc away swings the rear into it
+    assert touches(wall, 0.0, 1.0) and touches(wall, 0.0, -1.0)  # a corner swings into it either way
+    assert touches(wall, 0.3, -0.5)  # turning into it
+    assert not touches(wall, 0.0, 0.0)  # standing still closes on nothing
+    # a block 2 cm behind the rear: straight on is free; backing or turning on the spot closes on it
+    block = _points([(-(0.255 + 0.02), y) for y in np.linspace(-0.4, 0.4, 81)])
+    assert not touches(block, 0.1, 0.0) and not touches(block, 0.5, 0.0)
+    assert touches(block, -0.1, 0.0) and touches(block, 0.0, 1.0) and touches(block, 0.0, -1.0)
+    # something 2 cm in front: backing away is free, on is not
+    ahead = _points([(0.255 + 0.02, y) for y in np.linspace(-0.4, 0.4, 81)])
+    assert not touches(ahead, -0.1, 0.0) and touches(ahead, 0.1, 0.0)
