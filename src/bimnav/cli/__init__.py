@@ -6,7 +6,8 @@ handler, ``run``; :data:`COMMANDS` lists them in the order ``bimnav --help`` sho
 no numerics, so ``bimnav --help`` is instant: a handler imports what it needs when it runs.
 
 Every command maps to a library call; errors a user can cause (a missing or broken file, an unknown
-room) print one line on stderr and exit with status 2, never a traceback.
+room, a folder that cannot be written, a port taken) print one line on stderr and exit with status 2,
+never a traceback; no route is status 3, a mission or survey that does not succeed 4.
 """
 
 from __future__ import annotations
@@ -44,6 +45,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BimnavError as exc:
         _print_error("bimnav: error: ", exc)
         return EXIT_USER_ERROR
+    except OSError as exc:  # a path given that cannot be read or written, a port that cannot be taken
+        _print_error("bimnav: error: ", _os_message(exc))
+        return EXIT_USER_ERROR
     except KeyboardInterrupt:
         print("bimnav: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -74,6 +78,13 @@ def _print_error(prefix: str, exc: Exception) -> None:
         print("  " + shown(line.strip(), max_chars=4 * MAX_CHARS), file=sys.stderr)
 
 
+def _os_message(exc: OSError) -> str:
+    """What the operating system refused, and on which path: ``/x/y: No such file or directory``."""
+    reason = exc.strerror or str(exc)
+    paths = [str(p) for p in (exc.filename, exc.filename2) if p is not None]
+    return f"{' -> '.join(paths)}: {reason}" if paths else reason
+
+
 def finite(text: str) -> float:
     """An argument type: a finite number (``'nan'`` and ``'inf'`` refused)."""
     try:
@@ -90,6 +101,17 @@ def positive(text: str) -> float:
     value = finite(text)
     if value <= 0:
         raise argparse.ArgumentTypeError(f"{text!r} is not a positive number")
+    return value
+
+
+def port(text: str) -> int:
+    """An argument type: a TCP port, 0-65535 (0: any free one)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a port number") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a port (0-65535)")
     return value
 
 

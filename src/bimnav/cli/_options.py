@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from bimnav.cli import finite
+from bimnav.cli import finite, port
 
 # the robot backends of bimnav.app.services.robot_backends and the distributions of bimnav.ros2.msgs.Distro
 ROBOTS = ("twin", "ros2", "nav2")
@@ -75,7 +75,7 @@ def storey_options(parser: argparse.ArgumentParser) -> None:
 
 
 def foxglove_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--foxglove", type=int, metavar="PORT",
+    parser.add_argument("--foxglove", type=port, metavar="PORT",
                         help="also serve the map, scan, pose, plan and beacons live to Foxglove (its WebSocket "
                              "protocol, on the same host; needs bimnav[foxglove])")
 
@@ -84,7 +84,7 @@ def server_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--host", default="127.0.0.1",
                         help="address to listen on (default 127.0.0.1, this machine only); any other is reachable from "
                              "the network, and viewing needs the token too (docs/security.md)")
-    parser.add_argument("--port", type=int, default=8765)
+    parser.add_argument("--port", type=port, default=8765)
     parser.add_argument("--tls-cert", type=Path, metavar="CERT.pem", help="serve HTTPS with this certificate (PEM)")
     parser.add_argument("--tls-key", type=Path, metavar="KEY.pem", help="the private key of --tls-cert (PEM)")
     parser.add_argument("--allowed-host", action="append", default=[], metavar="NAME",
