@@ -6,7 +6,9 @@ with the settings bimnav's own meshing uses (openings not subtracted, no normals
 cores), which compares like with like. bimnav reads everything (also windows, columns, stairs,
 curtain walls, materials, links) from the same path. Goal: bimnav's median ≤ 0.5 × the peer's with
 default settings; the same-settings row says how much of that is the settings. The last row is the
-model opened again, unchanged: from bimnav's building cache (``bimnav.ifc.cache``), not read.
+model opened again, unchanged: from bimnav's building cache (``bimnav.ifc.cache``), not read; and what a
+user waits for then: ``bimnav inspect`` of the model as a new process, its building and its islands read
+from the cache (Python's start and imports included).
 
     python benchmarks/bench_import.py [FILE.ifc] [--repeat N]
 """
@@ -15,6 +17,8 @@ from __future__ import annotations
 
 import argparse
 import os
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -48,6 +52,11 @@ def plain_iterator(path: Path, *, like_bimnav: bool = False) -> int:
     return count
 
 
+def _inspect(path: Path) -> None:
+    """``bimnav inspect PATH`` in a process of its own (the cache folder: this run's, in the environment)."""
+    subprocess.run([sys.executable, "-m", "bimnav", "inspect", str(path)], check=True, stdout=subprocess.DEVNULL)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("file", nargs="?", type=Path, default=DEFAULT)
@@ -63,6 +72,7 @@ def main() -> None:
                 "bimnav.load_building (whole building)":
                     lambda: load_building(args.file, progress=False, cache=False),
                 "bimnav.load_building, opened again (its cache)": lambda: load_building(args.file, progress=False),
+                "bimnav inspect, a new process, from its cache": lambda: _inspect(args.file),
             },
             repeat=args.repeat,
         )

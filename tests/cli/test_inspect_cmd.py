@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from conftest import bimnav_cli as bimnav
 
 
@@ -43,3 +45,25 @@ def test_inspect_json_counts_agree_with_the_table(demo_ifc):
     report = json.loads(bimnav("inspect", demo_ifc, "--json").stdout)
     table = bimnav("inspect", demo_ifc).stdout
     assert f"Spaces ({len(report['spaces'])})" in table and f"Doors ({len(report['doors'])})" in table
+
+
+@pytest.mark.slow  # Office_A read afresh
+def test_inspect_from_the_cache_recomputes_nothing_and_prints_what_a_fresh_read_prints(tmp_path):
+    """Office_A's building and its islands read from the cache: no IfcOpenShell, SciPy or numba imported
+    (reading the file, rasterizing the storeys, labelling the grids' components need them)."""
+    import os
+    import subprocess
+    import sys
+
+    from conftest import ROOT, shared_ifc
+
+    probe = ("import runpy, sys; sys.argv = ['bimnav', 'inspect', sys.argv[1]]\n"
+             "try:\n    runpy.run_module('bimnav', run_name='__main__')\nexcept SystemExit:\n    pass\n"
+             "print('loaded:', sorted(m for m in ('ifcopenshell', 'scipy', 'numba') if m in sys.modules))")
+    env = os.environ | {"BIMNAV_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": str(ROOT / "src")}
+    path = str(shared_ifc("Office_A_20110811.ifc"))
+    runs = [subprocess.run([sys.executable, "-c", probe, path], capture_output=True, text=True, env=env, check=True)
+            for _ in range(2)]
+    fresh, cached = (run.stdout.rsplit("loaded: ", 1) for run in runs)
+    assert fresh[1].strip() == "['ifcopenshell', 'numba', 'scipy']" and cached[1].strip() == "[]"
+    assert cached[0] == fresh[0] and "Islands" in cached[0]

@@ -164,3 +164,41 @@ def test_a_model_that_names_no_building_is_named_by_the_file_it_is_opened_from(c
     shutil.copyfile(tmp_path / "unnamed.ifc", tmp_path / "other.ifc")
     unread()
     assert load_building(tmp_path / "other.ifc").name == "other"
+
+
+def test_a_result_made_from_a_building_is_kept_by_the_buildings_content_and_made_once(cache_dir, tmp_path):
+    building = load_building(write_demo_building(tmp_path / "demo.ifc"), progress=False)
+    made = []
+
+    def count_rooms(b):
+        made.append(b.name)
+        return len(b.spaces)
+
+    assert cache.derived("rooms", (building,), lambda: count_rooms(building)) == 12
+    assert cache.derived("rooms", (building,), lambda: count_rooms(building)) == 12
+    assert len(made) == 1  # the second call read it
+    # the same building read from another file (a copy): the same content, the same result, not made again
+    copy = load_building(shutil.copy(tmp_path / "demo.ifc", tmp_path / "copy.ifc"), progress=False)
+    assert cache.derived("rooms", (copy,), lambda: count_rooms(copy)) == 12 and len(made) == 1
+    # another building, another name or other inputs: made afresh
+    fewer = replace(building, spaces=building.spaces[:3])
+    assert cache.derived("rooms", (fewer,), lambda: count_rooms(fewer)) == 3
+    assert cache.derived("others", (building,), lambda: count_rooms(building)) == 12
+    assert cache.derived("rooms", (building, "jackal"), lambda: count_rooms(building)) == 12
+    assert len(made) == 4
+    # an entry cut short is made again and written whole
+    for kept in (cache_dir / "derived").glob("*.pickle"):
+        kept.write_bytes(kept.read_bytes()[:2])
+    assert cache.derived("rooms", (building,), lambda: count_rooms(building)) == 12 and len(made) == 5
+    assert cache.derived("rooms", (building,), lambda: count_rooms(building)) == 12 and len(made) == 5
+
+
+def test_a_result_is_made_every_time_with_the_cache_off_or_inputs_that_cannot_be_keys(monkeypatch):
+    monkeypatch.setenv("BIMNAV_CACHE_DIR", "off")
+    made = []
+    for _ in range(2):
+        cache.derived("x", (1,), lambda: made.append(1))
+    monkeypatch.setenv("BIMNAV_CACHE_DIR", "/nonexistent-for-bimnav/cache")
+    for _ in range(2):
+        cache.derived("x", (lambda: None,), lambda: made.append(1))  # a lambda pickles not
+    assert len(made) == 4

@@ -69,7 +69,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _print_error(prefix: str, exc: Exception) -> None:
+def _print_error(prefix: str, exc: Exception | str) -> None:
     """The error's message on stderr: its first line after ``prefix``, each line shown as text and cut (a
     message that lists candidates gives them a line each, indented)."""
     first, *more = str(exc).split("\n")

@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from bimnav.cli._context import load, print_building, site
+from bimnav.cli._context import load, print_building, robot, site
 from bimnav.cli._options import model_option, robot_option
 
 
@@ -28,7 +28,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bimnav.navigation.connectivity import connectivity
+    from bimnav.ifc import cache as building_cache
 
     building = load(args)
     if args.write_rooms is not None:
@@ -36,6 +36,15 @@ def run(args: argparse.Namespace) -> int:
 
         path = write_rooms(args.file, args.write_rooms, building)
         print(f"wrote {sum(s.derived for s in building.spaces)} derived rooms into {path}", file=sys.stderr)
-    joined = connectivity(site(building, args)) if building.spaces else None
+    joined = None
+    if building.spaces:  # the islands of a building and robot seen before: read from the cache
+        made = robot(args)
+        joined = building_cache.derived("connectivity", (building, made), lambda: _connectivity(building, args))
     print_building(building, args.json, joined)
     return 0
+
+
+def _connectivity(building, args: argparse.Namespace):
+    from bimnav.navigation.connectivity import connectivity
+
+    return connectivity(site(building, args))

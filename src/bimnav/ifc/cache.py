@@ -27,15 +27,16 @@ import pickle
 import re
 import sys
 import tempfile
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
-
-import ifcopenshell
+from typing import Any, TypeVar
 
 from bimnav._version import __version__
 from bimnav.building import Building
 
-KEEP = 32  # buildings …
+T = TypeVar("T")
+KEEP = 32  # buildings (and as many results made from them) …
 KEEP_BYTES = 2 * 2 ** 30  # … and bytes on disk, the most recently used first
 _FILE_NAME = re.compile(rb"FILE_NAME\s*\(.*?\)\s*;", re.DOTALL)
 
@@ -119,11 +120,68 @@ def store(entry: Path, building: Building, *, named_by_file: bool = False) -> No
             part.unlink(missing_ok=True)
 
 
+def derived(name: str, inputs: tuple, compute: Callable[[], T]) -> T:
+    """What ``compute`` makes of ``inputs`` (a building, a robot: what it depends on, picklable), kept
+    beside the buildings: a command that works the same thing out of the same building again (``inspect``'s
+    islands, some 1.5 s on Office_A) reads it instead. Keyed by the inputs' pickled bytes (a building's
+    content, less the file it was opened from), ``name`` and bimnav's code; the :data:`KEEP` most recently used are
+    kept. With the cache off, or an entry that cannot be read or written, it is worked out afresh."""
+    folder = cache_dir()
+    if folder is None:
+        return compute()
+    # a building by its content: not by the file it was opened from (the same bytes under another name)
+    keyed = tuple(replace(part, source="") if isinstance(part, Building) else part for part in inputs)
+    try:
+        key = pickle.dumps((name, keyed), protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception:  # inputs that cannot be keys: made afresh
+        return compute()
+    path = folder / "derived" / f"{name}-{hashlib.blake2b(key + _code(), digest_size=20).hexdigest()}.pickle"
+    try:
+        with path.open("rb") as stream:
+            value = pickle.load(stream)
+        os.utime(path)
+        return value
+    except Exception:  # none kept, or cut short: made afresh
+        pass
+    value = compute()
+    _keep(path, value)
+    return value
+
+
+def _keep(path: Path, value: Any) -> None:
+    part = None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".", suffix=".part", delete=False) as stream:
+            part = Path(stream.name)
+            pickle.dump(value, stream, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(part, path)
+        part = None
+        kept = sorted(((p.stat().st_mtime, p) for p in path.parent.glob("*.pickle")), reverse=True)
+        for _, old in kept[KEEP:]:
+            old.unlink(missing_ok=True)
+    except Exception:  # a full disk, a folder in the way: not kept
+        if part is not None:
+            part.unlink(missing_ok=True)
+
+
+def _ifcopenshell_version() -> str:
+    """IfcOpenShell's version as installed, read without importing it (a second's import)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("ifcopenshell")
+    except PackageNotFoundError:
+        import ifcopenshell
+
+        return ifcopenshell.version
+
+
 @functools.cache
 def _code() -> bytes:
     """bimnav's version and sources, IfcOpenShell's and Python's versions: what the reading depends on."""
     digest = hashlib.blake2b(digest_size=20)
-    digest.update(f"{__version__} {ifcopenshell.version} {sys.version}".encode())
+    digest.update(f"{__version__} {_ifcopenshell_version()} {sys.version}".encode())
     package = Path(__file__).resolve().parents[1]
     for source in sorted(package.rglob("*.py")):
         digest.update(source.relative_to(package).as_posix().encode())

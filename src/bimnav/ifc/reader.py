@@ -1,4 +1,5 @@
-"""``load_building``: an IFC file in, a :class:`bimnav.building.Building` out.
+"""Reading an IFC file into a :class:`bimnav.building.Building` (:func:`read_model`; what users call is
+:func:`bimnav.ifc.load_building`, which opens a model read before from the cache).
 
 The reading runs in steps, each in a module of its own: the geometry pass (:mod:`bimnav.ifc.prisms`),
 the storeys and obstacles (:mod:`bimnav.ifc.elements`), the spaces (:mod:`bimnav.ifc.spaces`), the
@@ -10,13 +11,11 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 import ifcopenshell
 from tqdm import tqdm
 
 from bimnav.building.model import Building
-from bimnav.ifc import cache as building_cache
 from bimnav.ifc import relations
 from bimnav.ifc.assets import read_assets
 from bimnav.ifc.context import Entities, ReadContext
@@ -24,40 +23,8 @@ from bimnav.ifc.doorways import read_doors, read_openings, read_wall_openings, w
 from bimnav.ifc.elements import CurtainPart, curtain_parts, read_columns, read_storeys, read_walls, read_windows
 from bimnav.ifc.prisms import read_prisms
 from bimnav.ifc.scenario import read_scenario
-from bimnav.ifc.source import open_ifc
 from bimnav.ifc.spaces import bounded_spaces, derived_spaces, read_spaces
 from bimnav.ifc.verticals import landed, read_verticals, vertical_elements, vertical_parts
-
-
-def load_building(
-    path: str | Path, *, use_space_boundaries: bool = True, progress: bool | None = None,
-    derive_rooms: bool | None = None, cache: bool = True,
-) -> Building:
-    """Read an IFC2X3 or IFC4 file into a :class:`Building` (metres, world coordinates).
-
-    Door–space links come from the model's IfcRelSpaceBoundary where it has them (unless
-    ``use_space_boundaries`` is False), else from geometry: both sides of the door, across its
-    host wall, are probed against the space footprints of its storey. What the model lacks is
-    reported in ``Building.warnings``; only an unreadable file raises (:class:`IfcFileError`).
-    ``progress`` shows a progress bar on stderr for imports longer than a second and a half
-    (None: only when stderr is a terminal). ``derive_rooms`` finds rooms from the walls and doors
-    (:mod:`bimnav.building.derived_rooms`): None, on the storeys that have no IfcSpace (in a model
-    that has some elsewhere, only those with doors: not a foundation or a roof); True, on
-    every storey, in place of the model's spaces; False, never.
-
-    A model read before, unchanged, opens from bimnav's cache (:mod:`bimnav.ifc.cache`: the file's
-    content, the options and bimnav's code decide) unless ``cache`` is False.
-    """
-    entry = building_cache.entry(Path(path), (use_space_boundaries, derive_rooms)) if cache else None
-    unreadable: list[str] = []
-    if entry is not None and (kept := building_cache.load(entry, Path(path), unreadable)) is not None:
-        return kept
-    context = ReadContext(open_ifc(path), Path(path), use_space_boundaries=use_space_boundaries,
-                          derive_rooms=derive_rooms, progress=progress)
-    building, named_by_file = read_model(context)
-    if entry is not None:
-        building_cache.store(entry, building, named_by_file=named_by_file)
-    return replace(building, warnings=(*unreadable, *building.warnings)) if unreadable else building
 
 
 @dataclass(frozen=True)

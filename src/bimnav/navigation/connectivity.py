@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Iterable
-from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import ndimage
@@ -18,36 +17,10 @@ from scipy import ndimage
 from bimnav.building import Space
 from bimnav.grid import rasterize
 from bimnav.navigation.cascade import PlanningGrid
+from bimnav.navigation.islands import Connectivity, Disagreement, Island
 from bimnav.navigation.site import Site
 
-
-@dataclass(frozen=True)
-class Island:
-    """Spaces of one storey that doors and openings join, largest first; ``apart_on_grid`` when the
-    grid keeps them apart from the storey's other islands too (the island is justified)."""
-
-    storey: str
-    spaces: tuple[str, ...]
-    apart_on_grid: bool
-
-
-@dataclass(frozen=True)
-class Disagreement:
-    """Two spaces the room graph and the grid see differently, the passage concerned, and why."""
-
-    storey: str
-    spaces: tuple[str, str]
-    passage: str | None
-    reason: str
-
-
-@dataclass(frozen=True)
-class Connectivity:
-    islands: tuple[Island, ...]
-    disagreements: tuple[Disagreement, ...]
-    closed_off: tuple[str, ...]  # spaces with no free floor on the grid (a room its stair fills)
-    impassable: dict[str, str]  # passage id -> why the robot cannot take it (the semantic map's reason)
-    unclimbable: dict[str, str] = field(default_factory=dict)  # stair, ramp or lift id -> why the robot cannot
+__all__ = ["Connectivity", "Disagreement", "Island", "connectivity", "floor_components"]
 
 
 def connectivity(site: Site) -> Connectivity:

@@ -6,7 +6,7 @@ from typing import Any
 
 from bimnav.app.sanitize import MAX_CHARS, shown
 from bimnav.building import Building, Door, Space
-from bimnav.navigation.connectivity import Connectivity
+from bimnav.navigation.islands import Connectivity
 
 
 def building_summary(building: Building, joined: Connectivity | None = None) -> dict[str, Any]:
