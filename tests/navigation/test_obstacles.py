@@ -52,3 +52,18 @@ def test_a_box_the_bim_lacks_is_an_obstacle_on_every_side_the_lidar_sees():
         memory.remember(pose, scan, within_m=3.0)
     assert memory.cells[grid.frame.to_cell(2.0, 2.65)] and memory.cells[grid.frame.to_cell(1.65, 3.0)]
     assert not memory.cells[grid.frame.to_cell(2.0, 1.2)]
+
+
+def test_a_box_against_a_wall_is_still_an_obstacle_at_the_most_uncertainty_allowed_for():
+    from bimnav.navigation.config import MissionConfig
+
+    site = Site(two_rooms())
+    grid = site.grid("L0")
+    crate = Box("crate", (0.35, 2.0), (0.5, 0.6), 1.0)  # 0.5 m deep, flush against the west wall's face
+    position_std_m, yaw_std_rad = MissionConfig().pose_std
+    memory = ObstacleMemory(grid, margin_m=0.15, radius_m=0.215)
+    for seed, pose in enumerate([Pose2D(2.5, 2.0, 3.1), Pose2D(2.0, 0.8, 2.5), Pose2D(3.0, 3.2, -2.8)]):
+        scan = Simulator(build_world(site.building, grid, boxes=(crate,)), pose, seed=seed).scan()
+        points = grid.frame.to_world(memory.unexplained(pose, scan, within_m=3.0, position_std_m=position_std_m,
+                                                        yaw_std_rad=yaw_std_rad))
+        assert len(points) >= 5 and all(box(0.1, 1.7, 0.6, 2.3).distance(Point(x, y)) <= 0.11 for x, y in points)

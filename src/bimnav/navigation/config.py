@@ -29,9 +29,11 @@ class MissionConfig:
     room_scanned_share: float = 0.3  # a room counts as scanned once the lidar has seen this much of its floor
     obstacle_memory_m: float = 3.0  # scan points this close that the BIM does not explain become obstacles
     obstacle_margin_m: float = 0.15
-    # how uncertain a pose source that does not say (one without ``uncertainty()``) is taken to be, as
-    # standard deviations of position (m) and heading (rad): a wall seen through that error is the wall
-    pose_std: tuple[float, float] = (0.05, 0.02)
+    # the most pose uncertainty the obstacle memory allows for, as standard deviations of position (m) and
+    # heading (rad): a wall seen through that error is the wall. A localizer's own, when smaller, is taken
+    # (the EKF's is cautious: 0.1-0.3 m where the estimate is 2-8 cm off), a source that says none is taken
+    # to be this uncertain; more would hide a box standing near a wall
+    pose_std: tuple[float, float] = (0.04, 0.015)
     progress_radius_m: float = 0.5  # the progress checker's: moving less than this is not progress
     # a localizer that has lost the robot: no driving on a pose nobody trusts — turn on the spot
     # (every 0.2 rad is a new view for the search) where nothing is this near

@@ -308,12 +308,14 @@ class MissionRuntime(OnStorey):
                                   within_m: float | None = None) -> PlanningGrid:
         """The planning grid with what the lidar shows that the BIM lacks (boxes, people) within
         ``within_m`` (default ``obstacle_memory_m``) of ``pose``, remembered from now on, as obstacles;
-        a wall seen as far off as the estimate is uncertain is the wall."""
+        a wall seen as far off as the estimate is uncertain (at most ``pose_std``) is the wall."""
         scan = scan or self.robot.scan()
         if scan is not None:
-            position_std_m, yaw_std_rad = pose_uncertainty(self.poses, self.config.pose_std)
+            at_most = self.config.pose_std
+            position_std_m, yaw_std_rad = pose_uncertainty(self.poses, at_most)
             self.obstacles.remember(pose, scan, within_m=self.config.obstacle_memory_m if within_m is None
-                                    else within_m, position_std_m=position_std_m, yaw_std_rad=yaw_std_rad)
+                                    else within_m, position_std_m=min(position_std_m, at_most[0]),
+                                    yaw_std_rad=min(yaw_std_rad, at_most[1]))
         return self.obstacles.planning(keepout=self.mode == Mode.SEMANTIC)
 
     def leg_goal_xy(self) -> tuple[float, float] | None:
