@@ -34,7 +34,7 @@ from bimnav.navigation.mission_records import Goal, MissionReport, TickRecord
 from bimnav.navigation.mission_state import TERMINAL, MissionState, MissionStateMachine
 from bimnav.navigation.observers import DriveObserver
 from bimnav.navigation.recovery_behaviours import ACTIONS, CONDITIONS, RecoveryMemory
-from bimnav.navigation.robot_interface import PoseSource, Robot
+from bimnav.navigation.robot_interface import PoseSource, Robot, pose_uncertainty
 from bimnav.navigation.route_planners import Mode, PlanRequest, RoutePlanner, as_mode
 from bimnav.navigation.site import Site, SiteChange
 from bimnav.navigation.storey_context import OnStorey, StoreyContext, StoreyContextFactory
@@ -307,11 +307,15 @@ class MissionRuntime(OnStorey):
     def planning_around_obstacles(self, pose: Pose2D, scan: LaserScan | None = None, *,
                                   within_m: float | None = None) -> PlanningGrid:
         """The planning grid with what the lidar shows that the BIM lacks (boxes, people) within
-        ``within_m`` (default ``obstacle_memory_m``) of ``pose``, remembered from now on, as obstacles."""
+        ``within_m`` (default ``obstacle_memory_m``) of ``pose``, remembered from now on, as obstacles;
+        a wall seen as far off as the estimate is uncertain (at most ``pose_std``) is the wall."""
         scan = scan or self.robot.scan()
         if scan is not None:
+            at_most = self.config.pose_std
+            position_std_m, yaw_std_rad = pose_uncertainty(self.poses, at_most)
             self.obstacles.remember(pose, scan, within_m=self.config.obstacle_memory_m if within_m is None
-                                    else within_m)
+                                    else within_m, position_std_m=min(position_std_m, at_most[0]),
+                                    yaw_std_rad=min(yaw_std_rad, at_most[1]))
         return self.obstacles.planning(keepout=self.mode == Mode.SEMANTIC)
 
     def leg_goal_xy(self) -> tuple[float, float] | None:
