@@ -86,6 +86,10 @@ class SurveyDriver:
     def current(self) -> SurveyStop | None:
         return self.stops[self.next] if self.next < len(self.stops) else None
 
+    def label(self, stop: SurveyStop) -> str:
+        """The room a stop looks at, as a person reads it ("the dock" for the docks)."""
+        return self.rooms.spaces[self._position[stop.room_id]].label if stop.room_id else "the dock"
+
     # -- driving --------------------------------------------------------------------------------------
     def step(self) -> None:
         """After a control tick: end the leg whose mission ended (or that ran too long), and start the next."""
@@ -134,8 +138,8 @@ class SurveyDriver:
     def _leg_over(self, outcome: MissionState, reason: str) -> None:
         stop = self.stops[self.next]
         if outcome != MissionState.SUCCEEDED:
-            label = self.rooms.spaces[self._position[stop.room_id]].label if stop.room_id else "the dock"
-            self.failures.setdefault(stop.room_id or "", f"{label}: a viewpoint was not reached: {reason or outcome.value}")
+            self.failures.setdefault(stop.room_id or "",
+                                     f"{self.label(stop)}: a viewpoint was not reached: {reason or outcome.value}")
         self._driving = False
         self._passed()
 

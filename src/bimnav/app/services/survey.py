@@ -218,7 +218,7 @@ class SurveyRun:
         return {"state": "ENDED" if self.result is not None else driver.state.value,
                 "dock": self.dock.label, "coverage_target": self.request.coverage,
                 "stop": min(stops_done + 1, len(driver.stops)), "stops": len(driver.stops),
-                "room": self.index.spaces[driver._position[current.room_id]].label if current and current.room_id else None,
+                "room": driver.label(current) if current and current.room_id else None,
                 "rooms_done": sum(r["done"] for r in rooms), "rooms_left": sum(not r["done"] for r in rooms),
                 "elapsed_s": round(elapsed, 1), "time_left_s": time_left, "rooms": rooms,
                 "result": None if self.result is None else self.result.to_dict()}
@@ -227,9 +227,8 @@ class SurveyRun:
         self._keep()
         if self.progress is not None and driver.next > 0:
             stop = driver.stops[driver.next - 1]
-            label = self.index.spaces[driver._position[stop.room_id]].label if stop.room_id else "the dock"
             share = driver.shares()[stop.room_id] if stop.room_id else 1.0
-            self.progress(driver.next, len(driver.stops), label, share)
+            self.progress(driver.next, len(driver.stops), driver.label(stop), share)
 
     def _keep(self) -> None:
         if self.request.state is not None:
