@@ -2,7 +2,8 @@
 # Make .venv with bimnav installed, from nothing, on Debian 12 / Python 3.11: exactly the versions of a
 # lock in requirements/ (hashes checked), bimnav itself editable, nothing else.
 # Usage: scripts/setup.sh          bimnav alone (requirements/runtime.txt)
-#        scripts/setup.sh test     with the test extra (requirements/test.txt), and Debian's chromium
+#        scripts/setup.sh test     with the test extra (requirements/test.txt), Debian's chromium, Node.js with
+#                                  the npm tools of package-lock.json (the glTF validator), libsdformat-dev
 set -euo pipefail
 cd "$(dirname "$0")/.."
 extras="${1:-}"
@@ -35,6 +36,27 @@ if [ "$extras" = "test" ] && [ ! -x /usr/bin/chromium ]; then
     else
         echo "the browser tests need Debian's chromium: sudo apt-get install chromium" >&2
         exit 1
+    fi
+fi
+if [ "$extras" = "test" ]; then
+    # The glTF tests run the Khronos validator (npm gltf-validator, locked in package-lock.json) on Debian's
+    # Node.js; the Gazebo tests compile a checker against Debian's SDFormat
+    need=()
+    command -v npm >/dev/null || need+=(nodejs npm)
+    pkg-config --exists sdformat12 2>/dev/null || need+=(libsdformat-dev pkg-config)
+    command -v g++ >/dev/null || need+=(g++)
+    if [ "${#need[@]}" -gt 0 ]; then
+        if [ "$(id -u)" = 0 ]; then
+            apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}" >/dev/null
+        else
+            echo "the 3-D export tests need Debian's ${need[*]}: sudo apt-get install ${need[*]}" >&2
+            exit 1
+        fi
+    fi
+    npm_sum="$(sha256sum package-lock.json | cut -d" " -f1)"
+    if [ "$(cat node_modules/.bimnav-lock 2>/dev/null || true)" != "$npm_sum" ]; then
+        npm ci --no-audit --no-fund --loglevel=error >/dev/null
+        echo "$npm_sum" >node_modules/.bimnav-lock
     fi
 fi
 # the lock installed last, with the sum of it and pyproject.toml: a test environment holds everything bimnav

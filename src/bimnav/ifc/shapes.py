@@ -265,10 +265,12 @@ def kernel_meshes(
     products: Iterable[ifcopenshell.entity_instance],
     *,
     on_shape: Callable[[], None] | None = None,
+    openings: bool = False,
 ) -> dict[int, Mesh]:
     """Triangle meshes (world metres) of ``products`` from ifcopenshell's multi-threaded iterator.
 
-    Keys are STEP ids. Products the kernel cannot mesh are absent.
+    Keys are STEP ids. Products the kernel cannot mesh are absent. With ``openings`` the openings of
+    walls and slabs are cut (what a 3-D world needs for its doorways); the import leaves them closed.
     """
     products = list(products)
     if not products:
@@ -276,7 +278,7 @@ def kernel_meshes(
     settings = ifcopenshell.geom.settings()
     # Local coordinates keep the kernel's cache of shared representations working (world
     # coordinates made it several times slower on real files); we place the vertices ourselves.
-    settings.set("disable-opening-subtractions", True)
+    settings.set("disable-opening-subtractions", not openings)
     settings.set("no-normals", True)
     iterator = ifcopenshell.geom.iterator(settings, ifc_file, os.cpu_count() or 1, include=products)
     meshes: dict[int, Mesh] = {}
