@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pygltflib
+
 from conftest import bimnav_cli
 
 

@@ -65,8 +65,7 @@ def read_bodies(path: str | Path, *, storey: str | None = None, openings: bool =
     only, when given); with ``openings`` the walls' openings (doorways, windows) are cut."""
     ifc_file = open_ifc(path)
     levels = _storeys(ifc_file)
-    elements = [e for e in ifc_file.by_type("IfcElement")
-                if not any(e.is_a(kind) for kind in _NOT_BODIES) and e.Representation is not None]
+    elements = body_elements(ifc_file)
     storey_ids = {e.id(): storey_of(e) for e in elements}
     if storey is not None:
         chosen = next((s for s in levels if storey in (s.id, s.name)), None)
@@ -88,6 +87,13 @@ def read_bodies(path: str | Path, *, storey: str | None = None, openings: bool =
     project = ifc_file.by_type("IfcProject")
     name = (project[0].LongName or project[0].Name or "") if project else ""
     return Bodies(name or Path(path).stem, tuple(levels), tuple(bodies))
+
+
+def body_elements(ifc_file: ifcopenshell.file) -> list[ifcopenshell.entity_instance]:
+    """The elements that may have a body: every IfcElement with a representation, but openings (and
+    other features cut from elements) and virtual elements."""
+    return [e for e in ifc_file.by_type("IfcElement")
+            if not any(e.is_a(kind) for kind in _NOT_BODIES) and e.Representation is not None]
 
 
 def _storeys(ifc_file: ifcopenshell.file) -> list[Storey]:

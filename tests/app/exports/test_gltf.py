@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -129,13 +130,9 @@ def test_validator_finds_a_broken_file(demo_glb, tmp_path):
 
 
 def _with_walls() -> list[str]:
-    """The shared models that have walls (of any kind, curtain walls' parts too: all but a glass box of plates)."""
-    names = []
-    for path in sorted(IFC_DIR.glob("*.ifc")):
-        text = path.read_bytes()
-        if b"IFCWALL" in text.upper():
-            names.append(path.name)
-    return names
+    """The shared models that have an IfcWall (or a subtype of it)."""
+    wall = re.compile(rb"=\s*IFCWALL(STANDARDCASE|ELEMENTEDCASE)?\s*\(", re.IGNORECASE)
+    return [path.name for path in sorted(IFC_DIR.glob("*.ifc")) if wall.search(path.read_bytes())]
 
 
 @pytest.mark.slow
