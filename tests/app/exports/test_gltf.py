@@ -137,7 +137,8 @@ def _with_walls() -> list[str]:
 
 @pytest.mark.slow
 def test_every_model_with_walls_is_valid_gltf(tmp_path):
-    """``bimnav export-3d`` on each shared model that has walls: the Khronos validator finds no error."""
+    """``bimnav export-3d`` on each shared model that has walls: the Khronos validator finds no error (and
+    no warning)."""
     names = _with_walls()
     assert len(names) >= 10
     written = []
@@ -148,6 +149,6 @@ def test_every_model_with_walls_is_valid_gltf(tmp_path):
         assert json.loads(done.stdout)["elements"] > 0
         written.append(out)
     reports = validate(*written)
-    assert [(Path(r["path"]).name, r["errors"]) for r in reports] == [(p.name, 0) for p in written], \
-        [r["messages"] for r in reports if r["errors"]]
+    assert [(Path(r["path"]).name, r["errors"], r["warnings"]) for r in reports] == [(p.name, 0, 0) for p in written], \
+        [r["messages"] for r in reports if r["errors"] or r["warnings"]]
     assert os.path.getsize(written[0]) > 0
