@@ -43,3 +43,34 @@ def test_inspect_json_counts_agree_with_the_table(demo_ifc):
     report = json.loads(bimnav("inspect", demo_ifc, "--json").stdout)
     table = bimnav("inspect", demo_ifc).stdout
     assert f"Spaces ({len(report['spaces'])})" in table and f"Doors ({len(report['doors'])})" in table
+
+
+def test_inspect_lists_the_model_s_schedule_and_its_json_has_it(demo_ifc, tmp_path):
+    import ifcopenshell
+    import ifcopenshell.api.sequence as sequence
+
+    model = ifcopenshell.open(str(demo_ifc))
+    walls = sorted(model.by_type("IfcWall"), key=lambda w: w.id())[:2]
+    work = sequence.add_work_schedule(model, name="Planning chantier")
+    parent = sequence.add_task(model, work_schedule=work, name="Gros oeuvre", identification="A")
+    child = sequence.add_task(model, parent_task=parent, name="Murs nord", identification="A.1")
+    sequence.edit_task_time(model, task_time=sequence.add_task_time(model, task=child),
+                            attributes={"ScheduleStart": "2026-03-02T09:00:00", "ScheduleFinish": "2026-03-06T17:00:00"})
+    for wall in walls:
+        sequence.assign_product(model, relating_product=wall, related_object=child)
+    path = tmp_path / "scheduled.ifc"
+    model.write(str(path))
+    report = json.loads(bimnav("inspect", path, "--json").stdout)
+    schedule = report["schedule"]
+    assert schedule["name"] == "Planning chantier" and schedule["source"] == "ifc"
+    assert [(t["name"], t["parent"]) for t in schedule["tasks"]] == [("Gros oeuvre", None),
+                                                                     ("Murs nord", parent.GlobalId)]
+    north = schedule["tasks"][1]
+    assert (north["start"], north["finish"]) == ("2026-03-02T09:00:00", "2026-03-06T17:00:00")
+    assert sorted(north["elements"]) == sorted(w.GlobalId for w in walls)
+    table = bimnav("inspect", path).stdout
+    assert "Schedule Planning chantier (2 tasks, from the model)" in table
+    # the summary task spans its subtask and builds what it builds; the subtask is indented under it
+    assert any(line.split() == ["Gros", "oeuvre", "2026-03-02", "2026-03-06", "2"] for line in table.splitlines())
+    assert "    Murs nord" in table
+    assert json.loads(bimnav("inspect", demo_ifc, "--json").stdout)["schedule"] is None

@@ -20,20 +20,9 @@ from bimnav.building.model import (
     WallKind,
     Window,
 )
+from bimnav.building.schedule import Schedule, Task
 
 __all__ = [
-    "Asset",
-    "Building",
-    "Column",
-    "Door",
-    "Landing",
-    "LinkSource",
-    "Space",
-    "Storey",
-    "VerticalConnection",
-    "Wall",
-    "WallKind",
-    "Window",
-    "is_glass_material",
-    "material_class",
+    "Asset", "Building", "Column", "Door", "Landing", "LinkSource", "Schedule", "Space", "Storey", "Task",
+    "VerticalConnection", "Wall", "WallKind", "Window", "is_glass_material", "material_class",
 ]

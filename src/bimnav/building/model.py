@@ -18,6 +18,7 @@ from shapely.ops import polylabel
 
 from bimnav.building.labels import door_labels, fold, space_labels
 from bimnav.building.scenario import Scenario
+from bimnav.building.schedule import Schedule
 from bimnav.errors import UnknownDoorError, UnknownRoomError
 from bimnav.geometry.polygons import Footprint
 
@@ -275,6 +276,7 @@ class Building:
     scenario: Scenario | None = None  # what comes with the model for the twin and the operator
     # ways between spaces that are not doors (open plan, room separation lines): see building.passages
     openings: tuple[Door, ...] = ()
+    schedule: Schedule | None = None  # the construction schedule: its tasks and the elements each builds
 
     def __post_init__(self) -> None:
         # a label must tell a room from every other room of the building, so the building decides

@@ -8,6 +8,7 @@ sharing one :class:`bimnav.ifc.context.ReadContext`.
 
 from __future__ import annotations
 
+import hashlib
 import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -24,6 +25,8 @@ from bimnav.ifc.doorways import read_doors, read_openings, read_wall_openings, w
 from bimnav.ifc.elements import CurtainPart, curtain_parts, read_columns, read_storeys, read_walls, read_windows
 from bimnav.ifc.prisms import read_prisms
 from bimnav.ifc.scenario import read_scenario
+from bimnav.ifc.schedule import read_schedule
+from bimnav.ifc.schedule_csv import schedule_csv_path
 from bimnav.ifc.source import open_ifc
 from bimnav.ifc.spaces import bounded_spaces, derived_spaces, read_spaces
 from bimnav.ifc.verticals import landed, read_verticals, vertical_elements, vertical_parts
@@ -45,10 +48,15 @@ def load_building(
     that has some elsewhere, only those with doors: not a foundation or a roof); True, on
     every storey, in place of the model's spaces; False, never.
 
+    The model's construction schedule (its IfcWorkSchedule, or ``DESIGN.schedule.csv`` beside
+    ``DESIGN.ifc``) is ``Building.schedule`` (:mod:`bimnav.ifc.schedule`).
+
     A model read before, unchanged, opens from bimnav's cache (:mod:`bimnav.ifc.cache`: the file's
     content, the options and bimnav's code decide) unless ``cache`` is False.
     """
-    entry = building_cache.entry(Path(path), (use_space_boundaries, derive_rooms)) if cache else None
+    beside = schedule_csv_path(Path(path))  # a schedule beside the model is part of what is read
+    schedule_key = hashlib.blake2b(beside.read_bytes(), digest_size=20).hexdigest() if beside.is_file() else None
+    entry = building_cache.entry(Path(path), (use_space_boundaries, derive_rooms, schedule_key)) if cache else None
     unreadable: list[str] = []
     if entry is not None and (kept := building_cache.load(entry, Path(path), unreadable)) is not None:
         return kept
@@ -103,7 +111,8 @@ def read_model(context: ReadContext) -> tuple[Building, bool]:
     if scenario is not None:  # by GlobalId, as the demo stores it; a room the model lacks is dropped
         scenario, dropped = scenario.resolved(lambda room: building.space(room).id)
         context.notes += dropped
-    return replace(building, scenario=scenario, warnings=context.warnings()), named_by_file
+    schedule = read_schedule(context.file, context.path, context.notes)
+    return replace(building, scenario=scenario, schedule=schedule, warnings=context.warnings()), named_by_file
 
 
 def _building(context: ReadContext, found: _Elements, name: str) -> Building:

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from datetime import datetime
 from typing import Any
 
 from bimnav.app.sanitize import MAX_CHARS, shown
-from bimnav.building import Building, Door, Space
+from bimnav.building import Building, Door, Schedule, Space
 from bimnav.navigation.connectivity import Connectivity
 
 
@@ -44,11 +45,29 @@ def building_summary(building: Building, joined: Connectivity | None = None) -> 
                           for x in v.landings]}
             for v in building.vertical_connections
         ],
+        "schedule": schedule_summary(building.schedule),
         "warnings": list(building.warnings),
     }
     if joined is not None:
         summary["connectivity"] = connectivity_summary(joined)
     return summary
+
+
+def schedule_summary(schedule: Schedule | None) -> dict[str, Any] | None:
+    """The ``schedule`` of ``inspect --json``: None where the model has none; each task's ``start`` and
+    ``finish`` its own planned dates (ISO 8601, else null), ``elements`` the GlobalIds it builds itself."""
+    if schedule is None:
+        return None
+    return {
+        "id": schedule.id, "name": schedule.name, "source": schedule.source,
+        "tasks": [{"id": t.id, "name": t.name, "identification": t.identification, "parent": t.parent,
+                   "start": _iso(t.start), "finish": _iso(t.finish), "elements": list(t.elements)}
+                  for t in schedule.tasks],
+    }
+
+
+def _iso(when: datetime | None) -> str | None:
+    return None if when is None else when.isoformat()
 
 
 def _space(s: Space) -> dict[str, Any]:
@@ -137,6 +156,8 @@ def building_table(building: Building, joined: Connectivity | None = None) -> st
     parts = sum(1 for w in building.walls if w.parent is not None)
     lines += ["", f"Walls: {len(building.walls)} ({glass} glass, {parts} curtain-wall parts); "
                   f"windows: {len(building.windows)}; columns: {len(building.columns)}"]
+    if building.schedule is not None:
+        lines += _schedule_lines(building.schedule)
     if building.assets:
         lines += ["", f"Assets ({len(building.assets)})"]
         for a in building.assets:
@@ -146,6 +167,22 @@ def building_table(building: Building, joined: Connectivity | None = None) -> st
         lines += ["", f"Warnings ({len(building.warnings)})"]
         lines += [f"  - {shown(w, max_chars=4 * MAX_CHARS)}" for w in building.warnings]
     return "\n".join(lines)
+
+
+def _schedule_lines(schedule: Schedule) -> list[str]:
+    """The schedule's tasks, nested under their parents, with their planned dates and what they build."""
+    lines = ["", f"Schedule {shown(schedule.name)!s} ({len(schedule.tasks)} tasks, from the "
+                 + ("model" if schedule.source == "ifc" else "file beside it") + ")"]
+    lines.append(_row(("Task", "Start", "Finish", "Elements"), (40, 11, 11)))
+    depth: dict[str, int] = {}
+    for task in schedule.tasks:
+        depth[task.id] = depth.get(task.parent or "", -1) + 1 if task.parent else 0
+        start, finish = schedule.span(task.id)
+        built = len(schedule.elements_of(task.id))
+        lines.append(_row(("  " * depth[task.id] + shown(task.label),
+                           start.date().isoformat() if start else "-", finish.date().isoformat() if finish else "-",
+                           str(built)), (40, 11, 11)))
+    return lines
 
 
 def _connection_lines(building: Building, joined: Connectivity | None, storey_names: dict[str, str],
