@@ -18,7 +18,22 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
                                     "and 203 not built, an extra one across HALL CENTRAL, pallets against door D04 "
                                     "and in CORRIDOR SUD (the same GlobalIds for what both have)")
     upper_floor_option(demo_building)
+    _build_series_options(demo_building)
     demo_building.set_defaults(run=run)
+
+
+def _build_series_options(parser: argparse.ArgumentParser) -> None:
+    """The demo being built: its 4-D schedule, and the site week by week (see docs/progress.md)."""
+    parser.add_argument("--schedule", action="store_true",
+                        help="write the model with its construction schedule (an IfcWorkSchedule: tasks by "
+                             "trade and zone over nine weeks, the elements each builds)")
+    parser.add_argument("--build-series", type=Path, metavar="DIR",
+                        help="also write the site at the end of each week, DIR/week-01.ifc …: the elements of "
+                             "the tasks done built, of those under way some, the rest absent (the same GlobalIds), "
+                             "and DIR/truth.json, each element's state and each task's %% complete per week "
+                             "(implies --schedule)")
+    parser.add_argument("--weeks", type=int, default=None, metavar="N",
+                        help="how many weeks --build-series writes (default: the schedule's nine)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -29,8 +44,29 @@ def run(args: argparse.Namespace) -> int:
             raise BimnavError(f"{out}: the output file must end in .ifc")
     if args.as_built is not None and args.as_built.resolve() == args.out.resolve():
         raise BimnavError(f"{args.as_built}: the as-built variant needs a file of its own")
-    print(f"wrote {write_demo_building(args.out, upper_floor=args.upper_floor)}", file=sys.stderr)
+    if args.schedule or args.build_series is not None or args.weeks is not None:
+        _write_scheduled(args)
+    else:
+        print(f"wrote {write_demo_building(args.out, upper_floor=args.upper_floor)}", file=sys.stderr)
     if args.as_built is not None:
         written = write_demo_building(args.as_built, as_built=True, upper_floor=args.upper_floor)
         print(f"wrote {written} (as built)", file=sys.stderr)
     return 0
+
+
+def _write_scheduled(args: argparse.Namespace) -> None:
+    from bimnav.building.demo_schedule import WEEKS
+    from bimnav.ifc.demo_schedule import write_build_series, write_scheduled_demo
+
+    weeks = WEEKS if args.weeks is None else args.weeks
+    if args.weeks is not None and args.build_series is None:
+        raise BimnavError("--weeks is how many weeks --build-series writes: give --build-series DIR")
+    if not 1 <= weeks <= 52:
+        raise BimnavError(f"--weeks {weeks}: give 1 to 52 weeks")
+    if args.build_series is not None and args.build_series.exists() and not args.build_series.is_dir():
+        raise BimnavError(f"{args.build_series}: not a folder (the weeks are written there)")
+    print(f"wrote {write_scheduled_demo(args.out, upper_floor=args.upper_floor)} (with its schedule)", file=sys.stderr)
+    if args.build_series is not None:
+        written = write_build_series(args.build_series, weeks, upper_floor=args.upper_floor)
+        print(f"wrote {len(written)} weeks into {args.build_series} ({written[0].name} … {written[-1].name}, "
+              "truth.json)", file=sys.stderr)
