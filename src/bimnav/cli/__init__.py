@@ -29,7 +29,7 @@ EXIT_INTERRUPTED = 130
 
 # the command modules of this package, in the order of ``bimnav --help``
 COMMANDS = ("demo", "serve", "twin", "inspect_cmd", "plan", "map", "simulate", "locate_assets", "uwb_calibrate",
-            "survey", "survey_plan", "changes", "experiment", "study", "bcf", "report", "demo_building")
+            "survey", "survey_plan", "changes", "progress", "experiment", "study", "bcf", "report", "demo_building")
 
 __all__ = ["COMMANDS", "build_parser", "cli_reference", "main"]
 

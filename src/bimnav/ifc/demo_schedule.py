@@ -67,19 +67,23 @@ def write_build_series(folder: str | Path, weeks: int, *, upper_floor: bool = Fa
     and ``truth.json``; return the weeks' files."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    schedule, pace = demo_schedule(), site_pace()
     written, truth = [], []
     for week in range(1, weeks + 1):
-        when = week_end(week)
-        model = ifcopenshell.file.from_string(_authored(False, upper_floor))
-        _remove(model, [e for e in schedule.producer if e not in pace.planned_built(when)])
         path = folder / f"week-{week:02d}.ifc"
-        model.write(str(path))
+        truth.append(write_week(path, week, upper_floor=upper_floor))
         written.append(path)
-        truth.append(_week_truth(week, when, path, model, schedule))
-    (folder / TRUTH).write_text(json.dumps({"schedule": schedule.name, "weeks": truth}, indent=1,
+    (folder / TRUTH).write_text(json.dumps({"schedule": plan.SCHEDULE_NAME, "weeks": truth}, indent=1,
                                            ensure_ascii=False) + "\n", encoding="utf-8")
     return written
+
+
+def write_week(path: str | Path, week: int, *, upper_floor: bool = False) -> dict:
+    """Write the site at the end of week ``week`` to ``path``; return its truth (a week of ``truth.json``)."""
+    schedule, when, path = demo_schedule(), week_end(week), Path(path)
+    model = ifcopenshell.file.from_string(_authored(False, upper_floor))
+    _remove(model, [e for e in schedule.producer if e not in site_pace().planned_built(when)])
+    model.write(str(path))
+    return _week_truth(week, when, path, model, schedule)
 
 
 def _remove(model: ifcopenshell.file, ids: list[str]) -> None:

@@ -13,11 +13,12 @@ is the share of its judged bins found absent times the share of its length judge
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from shapely.geometry import Point
 
-from bimnav.building import Wall
+from bimnav.building import Column, Wall
 from bimnav.building.model import WallKind
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
@@ -32,14 +33,16 @@ class WallCheck:
     """Judges the beams of scans against the storey's walls (on ``bim``: the model's occupied cells as
     designed) and says which walls were not built."""
 
-    def __init__(self, site: Site, grid: OccupancyGrid, bim: np.ndarray, config: DeviationConfig):
+    def __init__(self, site: Site, grid: OccupancyGrid, bim: np.ndarray, config: DeviationConfig,
+                 elements: Sequence[Wall | Column] | None = None):
         self.site, self.grid, self.config = site, grid, config
         frame = grid.frame
         self._blocked = bim | grid.unknown
         building = site.building
         windows = rasterize(frame, [w.footprint for w in building.windows if w.storey == grid.storey], touching=True)
-        self.walls: list[Wall] = [w for w in building.walls if w.storey == grid.storey and w.kind == WallKind.WALL
-                                  and not w.is_glass]
+        # the elements judged (default: the storey's walls that are not glass nor curtain-wall parts)
+        self.walls: list = list(elements) if elements is not None else [
+            w for w in building.walls if w.storey == grid.storey and w.kind == WallKind.WALL and not w.is_glass]
         self._wall_of = np.full(frame.shape, -1, np.int32)
         self.axis_rad = np.zeros(len(self.walls))
         self._origin = np.zeros((len(self.walls), 2))

@@ -23,6 +23,7 @@ from bimnav.errors import WeightError
 from bimnav.grid import OccupancyGrid, build_occupancy_grid, rasterize
 from bimnav.grid.frame import RESOLUTION_M
 from bimnav.navigation.deviation_record import DOOR_KINDS, Deviation
+from bimnav.navigation.element_state import NOT_OBSERVED
 from bimnav.navigation.site_store import SiteStore
 from bimnav.semantic import RoomPlanner, SiteConditions, WeightProfile, build_semantic_map
 
@@ -207,9 +208,25 @@ class Site:
     def deviations(self) -> list[Deviation]:
         return self.store.deviations()
 
+    def record_element_state(self, element_id: str, storey: str | None, state: str, evidence: dict,
+                             observed_s: float) -> None:
+        """What the lidar showed of one of the model's elements: ``built``, ``not_built`` or ``not_observed``
+        (:mod:`bimnav.navigation.build_progress`). A verdict is not undone by a later look that shows nothing."""
+        old = self.store.element_states().get(element_id) if state == NOT_OBSERVED else None
+        if old is not None and old["state"] != NOT_OBSERVED:
+            return
+        self.store.record_element_state(element_id, storey, state, evidence, observed_s)
+
+    def element_states(self) -> dict[str, dict]:
+        """The states of the elements seen since the last survey run was recorded, by element id."""
+        return self.store.element_states()
+
     def record_survey_run(self, started_s: float, finished_s: float, record: dict) -> int:
-        """A survey run done (what it saw, how it went): its number in the site's history of runs."""
-        run = self.store.record_survey_run(started_s, finished_s, record)
+        """A survey run done (what it saw, how it went): its number in the site's history of runs. The record
+        keeps, as ``element_states``, what the lidar showed of each element during the run (from ``started_s``:
+        a resumed run's earlier part included)."""
+        states = {e: s for e, s in self.store.element_states().items() if s["observed_s"] >= started_s}
+        run = self.store.record_survey_run(started_s, finished_s, record | {"element_states": states})
         self._changed("survey", str(run))
         return run
 

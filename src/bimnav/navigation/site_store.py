@@ -37,6 +37,9 @@ CREATE TABLE IF NOT EXISTS deviations (
     footprint_wkt TEXT NOT NULL, x_m REAL, y_m REAL, confidence REAL, evidence TEXT NOT NULL, first_s REAL,
     last_s REAL, summary TEXT NOT NULL
 );
+CREATE TABLE IF NOT EXISTS element_states (
+    element_id TEXT PRIMARY KEY, storey TEXT, state TEXT NOT NULL, evidence TEXT NOT NULL, observed_s REAL NOT NULL
+);
 CREATE TABLE IF NOT EXISTS survey_runs (
     run INTEGER PRIMARY KEY AUTOINCREMENT, started_s REAL NOT NULL, finished_s REAL NOT NULL, record TEXT NOT NULL
 );
@@ -111,11 +114,25 @@ class SiteStore:
         ``INTERRUPTED`` for one that was running when the process stopped; else how it ended)."""
         self._db.execute("INSERT OR REPLACE INTO mission VALUES (1, ?, ?, ?)", (goal, mode, state))
 
+    def record_element_state(self, element_id: str, storey: str | None, state: str, evidence: dict,
+                             observed_s: float) -> None:
+        """What the lidar showed of a model's element at ``observed_s`` (see :mod:`bimnav.navigation.build_progress`)."""
+        self._db.execute("INSERT OR REPLACE INTO element_states VALUES (?, ?, ?, ?, ?)",
+                         (element_id, storey, state, json.dumps(evidence, sort_keys=True), observed_s))
+
+    def element_states(self) -> dict[str, dict]:
+        """The elements' states seen since the last survey run was recorded, by element id: ``storey``,
+        ``state``, ``evidence``, ``observed_s``."""
+        rows = self._db.execute("SELECT element_id, storey, state, evidence, observed_s FROM element_states")
+        return {element: {"storey": storey, "state": state, "evidence": json.loads(evidence), "observed_s": observed}
+                for element, storey, state, evidence, observed in rows}
+
     def record_survey_run(self, started_s: float, finished_s: float, record: dict) -> int:
         """A survey run, kept as it was: its number (1, 2, … in the order the runs were made). The survey
-        in progress, if any, is done with."""
+        in progress, if any, is done with, and so are the elements' states seen (the record keeps them)."""
         with self._db:
             self._db.execute("BEGIN")
+            self._db.execute("DELETE FROM element_states")
             cursor = self._db.execute("INSERT INTO survey_runs (started_s, finished_s, record) VALUES (?, ?, ?)",
                                       (started_s, finished_s, json.dumps(record, sort_keys=True)))
             self._db.execute("DELETE FROM survey_progress")

@@ -1,12 +1,13 @@
 """What the runtime keeps of the storey it drives on, built by one factory for each storey it enters:
 the grid and the pose source, the rooms, the route planners, the planning grid, the obstacle memory,
-and the observers of the drive (coverage, newly seen elements, deviations)."""
+and the observers of the drive (coverage, newly seen elements, deviations, what stands of the model)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 from bimnav.grid import OccupancyGrid, RoomIndex
+from bimnav.navigation.build_progress import BuildProgress, is_watched
 from bimnav.navigation.cascade import PlanningGrid
 from bimnav.navigation.config import MissionConfig
 from bimnav.navigation.coverage import Coverage
@@ -33,12 +34,13 @@ class StoreyContext:
     elements: ElementFinder | None  # with ``elements``: what the lidar keeps seeing where the BIM has free floor
     deviations: DeviationFinder | None  # with ``deviations``: where the lidar contradicts the model
     planning: PlanningGrid
+    progress: BuildProgress | None = None  # with ``deviations``, for a model with a schedule: what stands of it
 
     @property
     def observers(self) -> list[DriveObserver]:
         """The storey's observers of the drive, in the order they are fed."""
         found: list[DriveObserver] = [self.coverage]
-        return found + [f for f in (self.elements, self.deviations) if f is not None]
+        return found + [f for f in (self.elements, self.deviations, self.progress) if f is not None]
 
 
 class StoreyContextFactory:
@@ -62,7 +64,9 @@ class StoreyContextFactory:
             ObstacleMemory(grid, margin_m=config.obstacle_margin_m, radius_m=site.robot.inscribed_radius_m),
             None if self.elements is None else ElementFinder(site, grid, config=self.elements),
             None if self.deviations is None else DeviationFinder(site, grid, config=self.deviations),
-            self.planning_grid(grid))
+            self.planning_grid(grid),
+            BuildProgress(site, grid, config=self.deviations)
+            if self.deviations is not None and is_watched(site.building) else None)
 
     def planning_grid(self, grid: OccupancyGrid) -> PlanningGrid:
         """``grid`` as the planners and recoveries see it: inflated by the robot's radius."""

@@ -1,0 +1,82 @@
+"""Progress against the schedule, from one survey run's record: each scheduled element's observed state,
+and per task the elements built, not built and not observed, its % complete, its plan's, and whether it is
+behind on the survey's date (see docs/progress.md).
+
+A task's ``percent_complete`` is the share of its elements (with its subtasks') the run judged and saw that
+are built: ``built / (built + not_built)``; elements not observed or not judged count neither way, and a task
+none of whose elements were judged and seen has none (null). ``planned_percent`` is the share of all its
+elements the plan has built by the date (:meth:`bimnav.building.schedule.Schedule.planned_built`). A task is
+``behind`` when its ``percent_complete`` is below the plan's share of the very elements it was judged on.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+
+from bimnav.building import Building
+from bimnav.errors import BimnavError
+from bimnav.navigation.element_state import BUILT, NOT_BUILT, NOT_JUDGED, NOT_OBSERVED
+
+JUDGED_CLASSES = {"IfcWall", "IfcWallStandardCase", "IfcColumn", "IfcMember", "IfcPlate", "IfcCurtainWall",
+                  "IfcDoor", "IfcWindow"}  # what a survey's observer looks at (of those, glass and doors: not judged)
+
+
+def select_run(runs: list[dict], number: int | None) -> dict:
+    """The survey run ``number`` of the site state's ``runs`` (None: the last)."""
+    if not runs:
+        raise BimnavError("the site state has no survey run yet: run bimnav survey first")
+    if number is None:
+        return runs[-1]
+    for run in runs:
+        if run["run"] == number:
+            return run
+    raise BimnavError(f"--run {number}: no survey run {number} in the site state (its runs: "
+                      f"{', '.join(str(r['run']) for r in runs)})")
+
+
+def element_state(building: Building, element: str, seen: dict[str, dict]) -> str:
+    """The state of ``element`` in a run that saw ``seen``: what it said; else, for what the survey looks at,
+    not observed (its storey was not driven, or nothing of it was seen); else not judged."""
+    if element in seen:
+        return str(seen[element]["state"])
+    schedule = building.schedule
+    cls = schedule.classes.get(element, "") if schedule is not None else ""
+    return NOT_OBSERVED if cls in JUDGED_CLASSES else NOT_JUDGED
+
+
+def progress(building: Building, run: dict, when: datetime | None = None) -> dict:
+    """The progress report of ``run`` (a site state's survey run) on ``when`` (default: when it finished)."""
+    schedule = building.schedule
+    if schedule is None:
+        raise BimnavError(f"{building.name or 'the model'} has no construction schedule (an IfcWorkSchedule, or "
+                          "a .schedule.csv beside it): there is nothing to measure progress against")
+    record = run["record"]
+    if "element_states" not in record:
+        raise BimnavError(f"survey run {run['run']} has no element states (it was recorded by a bimnav before "
+                          "they were kept, or for a model without a schedule): survey again")
+    when = when or datetime.fromtimestamp(run["finished_s"])
+    seen = record["element_states"]
+    states = {e: element_state(building, e, seen) for e in schedule.producer}
+    planned = schedule.planned_built(when)
+    tasks = []
+    for task in schedule.tasks:
+        elements = schedule.elements_of(task.id)
+        count = {state: sum(states[e] == state for e in elements) for state in (BUILT, NOT_BUILT, NOT_OBSERVED,
+                                                                               NOT_JUDGED)}
+        looked = [e for e in elements if states[e] in (BUILT, NOT_BUILT)]
+        percent = 100.0 * count[BUILT] / len(looked) if looked else None
+        plan_looked = 100.0 * sum(e in planned for e in looked) / len(looked) if looked else None
+        start, finish = schedule.span(task.id)
+        tasks.append({
+            "id": task.id, "identification": task.identification, "name": task.name, "parent": task.parent,
+            "planned_start": start and start.isoformat(), "planned_finish": finish and finish.isoformat(),
+            "elements": len(elements), "built": count[BUILT], "not_built": count[NOT_BUILT],
+            "not_observed": count[NOT_OBSERVED], "not_judged": count[NOT_JUDGED],
+            "percent_complete": None if percent is None else round(percent, 1),
+            "planned_percent": round(schedule.planned_percent(task.id, when), 1),
+            "behind": percent is not None and plan_looked is not None and percent < plan_looked - 1e-9,
+        })
+    return {"run": run["run"], "date": when.isoformat(timespec="seconds"), "schedule": schedule.name,
+            "elements": [{"id": e, "class": schedule.classes.get(e, ""), "state": states[e],
+                          "task": schedule.producer[e]} for e in schedule.producer],
+            "tasks": tasks}

@@ -1,0 +1,79 @@
+"""``bimnav progress``: progress against the construction schedule, from a survey run."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from datetime import datetime
+from pathlib import Path
+
+from bimnav.app.sanitize import shown
+from bimnav.cli._context import load, print_json, site, site_state_file
+from bimnav.cli._options import model_option, robot_option
+from bimnav.errors import BimnavError
+
+
+def add_parser(commands: argparse._SubParsersAction) -> None:
+    progress = commands.add_parser(
+        "progress", help="progress against the construction schedule: each element's state, each task's % complete",
+        description="From a survey run of the site state (by default the last): each scheduled element's state as "
+                    "the lidar saw it (built, not_built, not_observed, not_judged) and, per task of the model's "
+                    "schedule, its elements built, not built and not observed, its % complete, its plan's, and "
+                    "whether it is behind on the survey's date.")
+    progress.add_argument("file", metavar="FILE.ifc", type=Path)
+    progress.add_argument("--state", required=True, type=Path, metavar="SITE.db", help="the site state (SQLite)")
+    progress.add_argument("--run", type=int, metavar="RUN", help="the survey run (default: the last)")
+    progress.add_argument("--date", type=_date, metavar="DATE",
+                          help="the day the schedule is read on, ISO 8601 (2026-04-03 or 2026-04-03T17:00; "
+                               "default: when the run finished)")
+    progress.add_argument("--json", action="store_true", help="print the progress as JSON")
+    progress.add_argument("-o", "--out", type=Path, metavar="DIR",
+                          help="also write DIR/progress.json and DIR/elements.csv (one line per element)")
+    model_option(progress)
+    robot_option(progress)
+    progress.set_defaults(run=run)
+
+
+def _date(text: str) -> datetime:
+    try:
+        return datetime.fromisoformat(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is no date (write it 2026-04-03)") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    from bimnav.app.services.progress import progress, select_run
+
+    site_state_file(args.state)
+    if args.out is not None and args.out.exists() and not args.out.is_dir():
+        raise BimnavError(f"{args.out}: not a folder")
+    building = load(args)
+    surveyed = site(building, args, args.state)
+    try:
+        report = progress(building, select_run(surveyed.survey_runs(), args.run), args.date)
+    finally:
+        surveyed.close()
+    if args.out is not None:
+        _write(report, args.out)
+    if args.json:
+        print_json(report)
+        return 0
+    print(f"run {report['run']} on {report['date']}: {shown(report['schedule'])}")
+    print(f"  {'Task':<40} {'Built':>5} {'Not':>5} {'Unseen':>6} {'Done':>6} {'Plan':>6}")
+    for task in report["tasks"]:
+        done = "-" if task["percent_complete"] is None else f"{task['percent_complete']:.0f}%"
+        print(f"  {shown(task['name'])[:40]:<40} {task['built']:>5} {task['not_built']:>5} {task['not_observed']:>6} "
+              f"{done:>6} {task['planned_percent']:>5.0f}%" + ("  behind" if task["behind"] else ""))
+    return 0
+
+
+def _write(report: dict, out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "progress.json").write_text(json.dumps(report, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+    with (out / "elements.csv").open("w", newline="", encoding="utf-8") as stream:
+        writer = csv.DictWriter(stream, fieldnames=["id", "class", "state", "task"])
+        writer.writeheader()
+        writer.writerows(report["elements"])
+    print(f"wrote {out / 'progress.json'} and {out / 'elements.csv'}", file=sys.stderr)

@@ -1,0 +1,186 @@
+"""What stands of the model, element by element, as the robot's lidar sees it during a survey.
+
+An observer of the drive (like the deviation finder, whose beam check it shares:
+:class:`bimnav.navigation.deviation_walls.WallCheck`): every beam of a scan is cast on the model's grid;
+where the model says it ends on an element, the real return tells whether the element is there (a return
+within :attr:`DeviationConfig.tolerance_m`, 0.25 m, of its face), missing (the beam goes on past its far
+face) or hidden (something nearer). Each element is cut into 0.5 m stretches along its length; a stretch is
+*present* when enough beams returned from it, *absent* when beams went through it from several poses and
+far outnumber its returns. An element is
+
+- ``built`` when :attr:`ProgressConfig.min_bins` of its stretches (all, for a shorter one) are present and
+  they are at least :attr:`ProgressConfig.built_share` of those judged;
+- ``not_built`` when as many are absent and they are at least :attr:`ProgressConfig.absent_share` of those judged;
+- ``not_observed`` otherwise: too little seen of it, or what was seen does not say (never a guess).
+
+Judged: walls, partitions, columns, and the mullions of curtain walls, at the lidar's height. Not judged
+(``not_judged``): glass (walls, curtain-wall panels, windows: the lidar sees through it) and doors (a leaf
+stands open or shut, and the model has it open). States go to the site (:meth:`Site.record_element_state`),
+which keeps them in the survey run's record. It watches the storeys of a model that has a schedule.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from bimnav.building import Building
+from bimnav.building.model import WallKind
+from bimnav.geometry import Pose2D
+from bimnav.geometry.messages import LaserScan
+from bimnav.grid import OccupancyGrid
+from bimnav.navigation.deviation_config import DeviationConfig
+from bimnav.navigation.deviation_shapes import axis, width
+from bimnav.navigation.deviation_walls import WallCheck
+from bimnav.navigation.element_state import BUILT, NOT_BUILT, NOT_JUDGED, NOT_OBSERVED
+from bimnav.navigation.site import Site
+
+
+@dataclass(frozen=True)
+class ProgressConfig:
+    """When what the lidar saw of an element says it is built, or not (the beams' tests: the deviation
+    finder's :class:`DeviationConfig`, given with it)."""
+
+    min_bins: int = 2  # stretches of 0.5 m that say so (an element of fewer: all of them)
+    built_share: float = 0.5  # present among those judged: built
+    absent_share: float = 0.8  # absent among those judged: not built
+    within_m: float = 10.0  # beams are judged up to this far (the deviation finder's, where it looks farther)
+
+
+def judged(building: Building, storey: str | None) -> tuple[list, dict[str, str]]:
+    """The storey's elements a 2-D lidar can judge, and why each of the others is not judged, by id."""
+    elements: list = []
+    not_judged: dict[str, str] = {}
+    for wall in building.walls:
+        if wall.storey != storey:
+            continue
+        if wall.is_glass or wall.kind == WallKind.CURTAIN_PANEL:
+            not_judged[wall.id] = "glass: the lidar sees through it"
+        else:
+            elements.append(wall)
+    elements += [c for c in building.columns if c.storey == storey]
+    not_judged |= {w.id: "glass: the lidar sees through it" for w in building.windows if w.storey == storey}
+    not_judged |= {d.id: "a door's leaf stands open or shut" for d in building.doors if d.storey == storey}
+    return elements, not_judged
+
+
+class DeepWallCheck(WallCheck):
+    """The deviation finder's beam check, but a beam that went through a missing element goes on to judge
+    the next one behind it (up to :attr:`depth` of them): a partition not yet built does not hide the wall
+    behind it."""
+
+    depth = 3
+
+    def __init__(self, site: Site, grid: OccupancyGrid, bim: np.ndarray, config: DeviationConfig, elements: list):
+        super().__init__(site, grid, bim, config, elements)
+        self._compact = np.zeros(len(self.walls), bool)
+        for i, element in enumerate(self.walls):
+            _, u, length = axis(element.footprint)
+            self._compact[i] = width(element.footprint, u) >= 0.3 * length
+
+    def judge(self, pose: Pose2D, scan: LaserScan, now_s: float) -> None:
+        config, frame, steps = self.config, self.grid.frame, self._steps
+        angles = np.asarray(scan.angles_rad, float) + pose.yaw_rad
+        ranges = np.asarray(scan.ranges_m, float)
+        ranges = np.where(np.isfinite(ranges) & (ranges < scan.range_max_m), ranges, np.inf)
+        xs = pose.x_m + np.cos(angles)[:, None] * steps[None, :]
+        ys = pose.y_m + np.sin(angles)[:, None] * steps[None, :]
+        raw_rows = np.floor((ys - frame.origin_y_m) / frame.resolution_m).astype(np.int64)
+        raw_cols = np.floor((xs - frame.origin_x_m) / frame.resolution_m).astype(np.int64)
+        rows, cols = np.clip(raw_rows, 0, frame.rows - 1), np.clip(raw_cols, 0, frame.cols - 1)
+        outside = (rows != raw_rows) | (cols != raw_cols)  # off the grid: past the element, whatever is there
+        blocked_all = self._blocked[rows, cols] | outside
+        wall_at = np.where(outside, -1, self._wall_of[rows, cols])
+        index, beams = np.arange(len(steps))[None, :], np.arange(len(angles))
+        start, alive = np.zeros(len(angles), np.int64), np.ones(len(angles), bool)
+        reach = min(config.within_m, scan.range_max_m)
+        for _ in range(self.depth):
+            blocked = blocked_all & (index >= start[:, None])
+            first = np.argmax(blocked, axis=1)
+            label, expected = wall_at[beams, first], steps[first]
+            leaving = (index >= first[:, None]) & (wall_at != label[:, None])
+            exit_i = np.argmax(leaving, axis=1)
+            judged = alive & blocked[beams, first] & (label >= 0) & leaving[beams, exit_i] & (expected >= config.near_m)
+            judged &= steps[exit_i] + config.tolerance_m < reach
+            square = self._compact[np.maximum(label, 0)]  # a column, a mullion: no face to graze
+            judged &= square | (np.abs(np.sin(angles - self.axis_rad[np.maximum(label, 0)])) >= config.min_incidence_cos)
+            returned = judged & (np.abs(ranges - expected) <= config.tolerance_m)
+            through = judged & (ranges > steps[exit_i] + config.tolerance_m)
+            for votes, mask in ((self.returned, returned), (self.through, through)):
+                if mask.any():
+                    np.add.at(votes, self._bin(label[mask], xs[mask, first[mask]], ys[mask, first[mask]]), 1)
+            if not through.any():
+                return
+            self._keep_evidence(pose, now_s, label, through, xs[beams, first], ys[beams, first])
+            alive, start = through, exit_i
+
+
+class BuildProgress:
+    """Takes in scans (at the robot's pose estimate); writes to ``site`` the state of each element of
+    ``grid``'s storey as its evidence changes it, and every one's at :meth:`settle`."""
+
+    def __init__(self, site: Site, grid: OccupancyGrid, *, config: DeviationConfig = DeviationConfig(),
+                 progress: ProgressConfig = ProgressConfig()):
+        self.site, self.grid, self.config, self.progress = site, grid, config, progress
+        bim = grid.occupied & ~site.element_cells(grid)  # the model's, as designed: every door open
+        for cells in grid.door_cells.values():
+            bim[cells] = False
+        elements, self.not_judged = judged(site.building, grid.storey)
+        self.check = DeepWallCheck(site, grid, bim, replace(config, within_m=max(config.within_m, progress.within_m)),
+                                   elements)
+        self._scans = 0
+        self._written: dict[str, str] = {}
+
+    def observe(self, pose: Pose2D, scan: LaserScan | None, now_s: float) -> None:
+        if scan is None:
+            return
+        self.check.view_from(pose)
+        self._scans += 1
+        if self._scans % self.config.every == 0:
+            self.check.judge(pose, scan, now_s)
+        if self._scans % self.config.check_every == 0:
+            self.write(now_s, changed_only=True)
+
+    def settle(self, now_s: float) -> None:
+        self.write(now_s, changed_only=False)
+
+    def states(self) -> dict[str, dict]:
+        """Each element's state and its evidence (stretches present, absent, of how many), by id."""
+        c, check, p = self.config, self.check, self.progress
+        absent = ((check.through >= c.min_bin_beams) & (check.through_views >= c.min_bin_poses)
+                  & (check.through >= c.absent_ratio * check.returned))
+        present = (check.returned >= c.min_bin_beams) & ~absent
+        found: dict[str, dict] = {}
+        for i, element in enumerate(check.walls):
+            part = slice(check._offset[i], check._offset[i + 1])
+            n_absent, n_present = int(absent[part].sum()), int(present[part].sum())
+            bins = int(check._offset[i + 1] - check._offset[i])
+            judged_bins, enough = n_absent + n_present, min(p.min_bins, bins)
+            state = NOT_OBSERVED
+            if n_present >= enough and n_present >= p.built_share * judged_bins:
+                state = BUILT
+            elif n_absent >= enough and n_absent >= p.absent_share * judged_bins:
+                state = NOT_BUILT
+            found[element.id] = {"state": state, "evidence": {
+                "bins_present": n_present, "bins_absent": n_absent, "bins": bins, "bin_m": c.bin_m,
+                "beams_returned": int(check.returned[part].sum()), "beams_through": int(check.through[part].sum()),
+                "tolerance_m": c.tolerance_m}}
+        for element_id, why in self.not_judged.items():
+            found[element_id] = {"state": NOT_JUDGED, "evidence": {"why": why}}
+        return found
+
+    def write(self, now_s: float, *, changed_only: bool) -> None:
+        """Write the elements' states to the site (``changed_only``: those whose state changed)."""
+        for element_id, seen in self.states().items():
+            if changed_only and self._written.get(element_id) == seen["state"]:
+                continue
+            if changed_only and seen["state"] == NOT_OBSERVED and element_id not in self._written:
+                continue  # nothing seen of it yet: said at the end
+            self._written[element_id] = seen["state"]
+            self.site.record_element_state(element_id, self.grid.storey, seen["state"], seen["evidence"], now_s)
+
+
+def is_watched(building: Building) -> bool:
+    """Whether a survey of ``building`` judges its elements: it has a construction schedule."""
+    return building.schedule is not None and bool(building.schedule.tasks)

@@ -1,0 +1,82 @@
+"""What stands of the model, element by element (bimnav.navigation.build_progress): the simulated robot
+stands in the demo's hall in week 5 of its build series, where the north partitions stand and the south ones
+are not yet built; every element it gives a verdict on has the state the week's file gives it (the oracle:
+what the world was built from), the hall's own walls among them, and what a lidar cannot judge is said so.
+The site keeps the states for the survey run's record."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from bimnav.geometry import Pose2D
+from bimnav.ifc import load_building
+from bimnav.navigation import Site, SiteStore
+from bimnav.navigation.build_progress import BuildProgress, is_watched, judged
+from bimnav.navigation.element_state import BUILT, NOT_BUILT, NOT_JUDGED, NOT_OBSERVED
+from bimnav.sim import Simulator, as_built_world
+from conftest import scans_standing_at
+
+HALL = [(8.0, 10.5, 0.0), (13.0, 10.0, 1.0), (18.0, 11.0, 2.0), (24.0, 10.5, 3.0)]  # HALL CENTRAL, x 4-30, y 8-13
+
+
+@pytest.fixture(scope="module")
+def week5(tmp_path_factory):
+    from bimnav.ifc.demo_schedule import write_scheduled_demo, write_week
+
+    folder = tmp_path_factory.mktemp("week5")
+    design = load_building(write_scheduled_demo(folder / "design.ifc"))
+    truth = write_week(folder / "week-05.ifc", 5)
+    return design, load_building(folder / "week-05.ifc"), {e["id"]: e["state"] for e in truth["elements"]}
+
+
+def _observed(design, world, seed: int):
+    site = Site(design)
+    grid = site.grid(design.storeys[0].id)
+    progress = BuildProgress(site, grid)
+    sim = Simulator(as_built_world(world, grid, band_m=site.robot.obstacle_band_m), Pose2D(*HALL[0]),
+                    robot=site.robot, seed=seed)
+    for pose, scan in scans_standing_at(sim, HALL, dwell_s=1.5):
+        progress.observe(pose, scan, sim.time_s)
+    return progress.states()
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_every_verdict_is_the_week_s_truth_and_the_hall_s_walls_are_judged(week5, seed):
+    design, world, truth = week5
+    states = _observed(design, world, seed)
+    names = {w.id: w.name for w in design.walls}
+    verdicts = {e: s["state"] for e, s in states.items() if s["state"] in (BUILT, NOT_BUILT)}
+    assert all(truth[e] == state for e, state in verdicts.items()), \
+        {names.get(e, e): (state, truth[e]) for e, state in verdicts.items() if truth[e] != state}
+    by_name = {names[e]: s["state"] for e, s in states.items() if e in names}
+    assert by_name["W-HALL-N"] == BUILT and by_name["W-HALL-S"] == NOT_BUILT  # CL.1 done; CL.2 a week late
+    assert by_name["W-HALL-S-GLASS"] == NOT_JUDGED
+    hall_n = next(s for e, s in states.items() if names.get(e) == "W-HALL-N")["evidence"]
+    assert hall_n["bins_present"] >= 2 and hall_n["tolerance_m"] == 0.25
+
+
+def test_what_a_lidar_cannot_judge_is_said_and_the_rest_is_watched(week5):
+    design, _, _ = week5
+    elements, not_judged = judged(design, design.storeys[0].id)
+    assert {d.id for d in design.doors} <= set(not_judged) and {w.id for w in design.windows} <= set(not_judged)
+    assert {c.id for c in design.columns} <= {e.id for e in elements}
+    assert all(not w.is_glass for w in elements if hasattr(w, "is_glass"))
+    assert is_watched(design) and not is_watched(load_building(design.source.replace("design", "week-05")))
+
+
+def test_the_site_keeps_a_verdict_and_the_run_record_takes_the_states_seen_during_the_run(week5):
+    design, _, _ = week5
+    site = Site(design, store=SiteStore(":memory:"))
+    site.record_element_state("old", None, BUILT, {}, 5.0)  # seen before the run
+    site.record_element_state("w", None, BUILT, {"bins_present": 3}, 20.0)
+    site.record_element_state("w", None, NOT_OBSERVED, {}, 30.0)  # a later look that shows nothing
+    site.record_element_state("v", None, NOT_OBSERVED, {}, 30.0)
+    site.record_element_state("v", None, NOT_BUILT, {"bins_absent": 2}, 40.0)
+    assert site.element_states()["w"]["state"] == BUILT and site.element_states()["v"]["state"] == NOT_BUILT
+    run = site.record_survey_run(10.0, 50.0, {"rooms": []})
+    (record,) = [r["record"] for r in site.survey_runs() if r["run"] == run]
+    assert json.loads(json.dumps(record))["element_states"].keys() == {"w", "v"}
+    assert record["element_states"]["w"]["evidence"] == {"bins_present": 3}
+    assert site.element_states() == {}  # the next run starts afresh
