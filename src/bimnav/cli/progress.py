@@ -17,14 +17,14 @@ from bimnav.errors import BimnavError
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
     progress = commands.add_parser(
-        "progress", help="progress against the construction schedule: each element's state, each task's % complete",
+        "progress", help="progress against the construction schedule: each element's state, each task's %% complete",
         description="From a survey run of the site state (by default the last): each scheduled element's state as "
                     "the lidar saw it (built, not_built, not_observed, not_judged) and, per task of the model's "
                     "schedule, its elements built, not built and not observed, its % complete, its plan's, and "
                     "whether it is behind on the survey's date.")
     progress.add_argument("file", metavar="FILE.ifc", type=Path)
     progress.add_argument("--state", required=True, type=Path, metavar="SITE.db", help="the site state (SQLite)")
-    progress.add_argument("--run", type=int, metavar="RUN", help="the survey run (default: the last)")
+    progress.add_argument("--run", type=int, metavar="RUN", dest="run_number", help="the survey run (default: the last)")
     progress.add_argument("--date", type=_date, metavar="DATE",
                           help="the day the schedule is read on, ISO 8601 (2026-04-03 or 2026-04-03T17:00; "
                                "default: when the run finished)")
@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     building = load(args)
     surveyed = site(building, args, args.state)
     try:
-        report = progress(building, select_run(surveyed.survey_runs(), args.run), args.date)
+        report = progress(building, select_run(surveyed.survey_runs(), args.run_number), args.date)
     finally:
         surveyed.close()
     if args.out is not None:

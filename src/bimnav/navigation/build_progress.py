@@ -1,12 +1,12 @@
 """What stands of the model, element by element, as the robot's lidar sees it during a survey.
 
-An observer of the drive (like the deviation finder, whose beam check it shares:
-:class:`bimnav.navigation.deviation_walls.WallCheck`): every beam of a scan is cast on the model's grid;
-where the model says it ends on an element, the real return tells whether the element is there (a return
-within :attr:`DeviationConfig.tolerance_m`, 0.25 m, of its face), missing (the beam goes on past its far
-face) or hidden (something nearer). Each element is cut into 0.5 m stretches along its length; a stretch is
-*present* when enough beams returned from it, *absent* when beams went through it from several poses and
-far outnumber its returns. An element is
+An observer of the drive (like the deviation finder, whose beam check it extends:
+:class:`DeepWallCheck`): every beam of a scan, up to :attr:`ProgressConfig.within_m`, is cast on the
+model's grid; where the model says it ends on an element, the real return tells whether the element is
+there (a return within :attr:`DeviationConfig.tolerance_m`, 0.25 m, of its face), missing (the beam goes on
+past its far face: it then goes on to judge the element behind) or hidden (something nearer). Each element
+is cut into 0.5 m stretches along its length; a stretch is *present* when enough beams returned from it,
+*absent* when beams went through it from several poses and far outnumber its returns. An element is
 
 - ``built`` when :attr:`ProgressConfig.min_bins` of its stretches (all, for a shorter one) are present and
   they are at least :attr:`ProgressConfig.built_share` of those judged;

@@ -1,0 +1,57 @@
+"""Progress against the schedule from a run's record (bimnav.app.services.progress), on a schedule small
+enough to work out by hand: per task its elements by state, its % complete over what was judged and seen,
+its plan's, and whether it is behind on the date; an element the run said nothing of is not observed when a
+survey looks at its kind, else not judged; a run without states, or none, is said."""
+
+from __future__ import annotations
+
+from datetime import datetime
+
+import pytest
+
+from bimnav.app.services.progress import progress, select_run
+from bimnav.building import Building
+from bimnav.building.schedule import Schedule, Task
+from bimnav.errors import BimnavError
+
+SCHEDULE = Schedule("s", "Planning", (
+    Task("P", "Gros oeuvre"),
+    Task("A", "Murs", datetime(2026, 3, 2, 9), datetime(2026, 3, 6, 17), "P", ("w1", "w2", "w3", "w4", "s1")),
+    Task("B", "Poteaux", datetime(2026, 3, 9, 9), datetime(2026, 3, 13, 17), "P", ("c1", "c2")),
+    Task("D", "Portes", datetime(2026, 3, 16, 9), datetime(2026, 3, 20, 17), None, ("d1",)),
+), classes={"w1": "IfcWall", "w2": "IfcWall", "w3": "IfcWall", "w4": "IfcWall", "s1": "IfcSlab",
+            "c1": "IfcColumn", "c2": "IfcColumn", "d1": "IfcDoor"})
+BUILDING = Building(name="B", schema="IFC4", source="", storeys=(), spaces=(), doors=(), walls=(), schedule=SCHEDULE)
+SEEN = {"w1": "built", "w2": "built", "w3": "not_built", "c1": "not_observed", "c2": "built", "d1": "not_judged"}
+RUN = {"run": 3, "started_s": 0.0, "finished_s": 0.0,
+       "record": {"element_states": {e: {"state": s, "evidence": {}} for e, s in SEEN.items()}}}
+
+
+def test_each_task_s_progress_is_what_its_elements_say_on_the_date():
+    report = progress(BUILDING, RUN, datetime(2026, 3, 11, 9))  # Wednesday of B's week: 2 d of its 4 d 8 h
+    assert report["run"] == 3 and report["date"] == "2026-03-11T09:00:00"
+    states = {e["id"]: e["state"] for e in report["elements"]}
+    assert states == SEEN | {"w4": "not_observed", "s1": "not_judged"}  # a wall unseen; a slab, not for a lidar
+    tasks = {t["id"]: t for t in report["tasks"]}
+    a, b, d, p = tasks["A"], tasks["B"], tasks["D"], tasks["P"]
+    assert (a["built"], a["not_built"], a["not_observed"], a["not_judged"]) == (2, 1, 1, 1)
+    assert a["percent_complete"] == 66.7 and a["planned_percent"] == 100.0 and a["behind"]
+    assert (b["built"], b["not_observed"], b["percent_complete"], b["planned_percent"], b["behind"]) == \
+        (1, 1, 100.0, 0.0, False)  # ahead: a column up before the plan has any
+    assert d["percent_complete"] is None and not d["behind"]  # a door is not judged: no % from a survey
+    # the summary task: 3 of the 4 judged and seen built; the plan had 5 of its 7 by then, and 3 of those 4
+    assert (p["elements"], p["percent_complete"], p["planned_percent"], p["behind"]) == (7, 75.0, 71.4, False)
+    assert p["planned_start"] == "2026-03-02T09:00:00" and p["planned_finish"] == "2026-03-13T17:00:00"
+
+
+def test_a_run_is_chosen_by_number_and_what_is_missing_is_said():
+    runs = [{"run": 1}, {"run": 2}]
+    assert select_run(runs, None) == {"run": 2} and select_run(runs, 1) == {"run": 1}
+    with pytest.raises(BimnavError, match=r"--run 5: no survey run 5 in the site state \(its runs: 1, 2\)"):
+        select_run(runs, 5)
+    with pytest.raises(BimnavError, match="no survey run yet"):
+        select_run([], None)
+    with pytest.raises(BimnavError, match="survey run 3 has no element states"):
+        progress(BUILDING, RUN | {"record": {}})
+    with pytest.raises(BimnavError, match="has no construction schedule"):
+        progress(Building(name="B", schema="IFC4", source="", storeys=(), spaces=(), doors=(), walls=()), RUN)
