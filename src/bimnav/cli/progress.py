@@ -52,7 +52,8 @@ def run(args: argparse.Namespace) -> int:
     building = load(args)
     surveyed = site(building, args, args.state)
     try:
-        report = progress(building, select_run(surveyed.survey_runs(), args.run_number), args.date)
+        runs = surveyed.survey_runs()
+        report = progress(building, select_run(runs, args.run_number), args.date, runs)
     finally:
         surveyed.close()
     if args.out is not None:
@@ -73,7 +74,7 @@ def _write(report: dict, out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     (out / "progress.json").write_text(json.dumps(report, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
     with (out / "elements.csv").open("w", newline="", encoding="utf-8") as stream:
-        writer = csv.DictWriter(stream, fieldnames=["id", "class", "state", "task"])
+        writer = csv.DictWriter(stream, fieldnames=["id", "class", "state", "task", "first_seen_built"])
         writer.writeheader()
         writer.writerows(report["elements"])
     print(f"wrote {out / 'progress.json'} and {out / 'elements.csv'}", file=sys.stderr)

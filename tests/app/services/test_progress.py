@@ -55,3 +55,17 @@ def test_a_run_is_chosen_by_number_and_what_is_missing_is_said():
         progress(BUILDING, RUN | {"record": {}})
     with pytest.raises(BimnavError, match="has no construction schedule"):
         progress(Building(name="B", schema="IFC4", source="", storeys=(), spaces=(), doors=(), walls=()), RUN)
+
+
+def test_each_element_s_first_sighting_built_is_the_end_of_the_first_run_that_saw_it_so():
+    def run(number: int, finished_s: float, seen: dict[str, str]) -> dict:
+        return {"run": number, "started_s": 0.0, "finished_s": finished_s,
+                "record": {"element_states": {e: {"state": s, "evidence": {}} for e, s in seen.items()}}}
+
+    runs = [run(1, 1000.0, {"w1": "built", "w2": "not_built"}), run(2, 2000.0, {"w1": "not_observed", "w2": "built"}),
+            run(3, 3000.0, {"w1": "built", "w2": "built", "w3": "built"})]
+    report = progress(BUILDING, runs[1], datetime(2026, 3, 11), runs)  # up to run 2: run 3 is not yet
+    first = {e["id"]: e["first_seen_built"] for e in report["elements"]}
+    assert first["w1"] == datetime.fromtimestamp(1000.0).isoformat(timespec="seconds")
+    assert first["w2"] == datetime.fromtimestamp(2000.0).isoformat(timespec="seconds")
+    assert first["w3"] is None and first["c1"] is None

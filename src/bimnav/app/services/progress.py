@@ -11,6 +11,7 @@ elements the plan has built by the date (:meth:`bimnav.building.schedule.Schedul
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from datetime import datetime
 
 from bimnav.building import Building
@@ -44,8 +45,10 @@ def element_state(building: Building, element: str, seen: dict[str, dict]) -> st
     return NOT_OBSERVED if cls in JUDGED_CLASSES else NOT_JUDGED
 
 
-def progress(building: Building, run: dict, when: datetime | None = None) -> dict:
-    """The progress report of ``run`` (a site state's survey run) on ``when`` (default: when it finished)."""
+def progress(building: Building, run: dict, when: datetime | None = None, runs: Sequence[dict] = ()) -> dict:
+    """The progress report of ``run`` (a site state's survey run) on ``when`` (default: when it finished);
+    each element's ``first_seen_built`` is when the first of ``runs`` up to ``run`` that saw it built ended
+    (ISO 8601; null: none did)."""
     schedule = building.schedule
     if schedule is None:
         raise BimnavError(f"{building.name or 'the model'} has no construction schedule (an IfcWorkSchedule, or "
@@ -76,7 +79,18 @@ def progress(building: Building, run: dict, when: datetime | None = None) -> dic
             "planned_percent": round(schedule.planned_percent(task.id, when), 1),
             "behind": percent is not None and plan_looked is not None and percent < plan_looked - 1e-9,
         })
+    first = first_seen_built([r for r in runs if r["run"] <= run["run"]] or [run])
     return {"run": run["run"], "date": when.isoformat(timespec="seconds"), "schedule": schedule.name,
             "elements": [{"id": e, "class": schedule.classes.get(e, ""), "state": states[e],
-                          "task": schedule.producer[e]} for e in schedule.producer],
+                          "task": schedule.producer[e], "first_seen_built": first.get(e)} for e in schedule.producer],
             "tasks": tasks}
+
+
+def first_seen_built(runs: list[dict]) -> dict[str, str]:
+    """When each element was first seen built: the end of the first of ``runs`` whose record says so."""
+    first: dict[str, str] = {}
+    for run in sorted(runs, key=lambda r: r["run"]):
+        for element, seen in run["record"].get("element_states", {}).items():
+            if seen["state"] == BUILT and element not in first:
+                first[element] = datetime.fromtimestamp(run["finished_s"]).isoformat(timespec="seconds")
+    return first
