@@ -10,7 +10,8 @@ is cut into 0.5 m stretches along its length; a stretch is *present* when enough
 
 - ``built`` when :attr:`ProgressConfig.min_bins` of its stretches (all, for a shorter one) are present and
   they are at least :attr:`ProgressConfig.built_share` of those judged;
-- ``not_built`` when as many are absent and they are at least :attr:`ProgressConfig.absent_share` of those judged;
+- ``not_built`` when as many are absent and they are at least :attr:`ProgressConfig.absent_share` of those judged
+  (a stretch of a shorter element counting as absent on more beams, from more poses);
 - ``not_observed`` otherwise: too little seen of it, or what was seen does not say (never a guess).
 
 Judged: walls, partitions, columns, and the mullions of curtain walls, at the lidar's height. Not judged
@@ -45,6 +46,8 @@ class ProgressConfig:
     min_bins: int = 2  # stretches of 0.5 m that say so (an element of fewer: all of them)
     built_share: float = 0.5  # present among those judged: built
     absent_share: float = 0.8  # absent among those judged: not built
+    short_min_beams: int = 12  # beams through a stretch of an element shorter than min_bins, to say it is absent …
+    short_min_poses: int = 3  # … from this many poses
     within_m: float = 10.0  # beams are judged up to this far (the deviation finder's, where it looks farther)
 
 
@@ -151,11 +154,14 @@ class BuildProgress:
         absent = ((check.through >= c.min_bin_beams) & (check.through_views >= c.min_bin_poses)
                   & (check.through >= c.absent_ratio * check.returned))
         present = (check.returned >= c.min_bin_beams) & ~absent
+        # a short element (a column, a mullion) is said not built on more beams, from more poses
+        absent_short = absent & (check.through >= p.short_min_beams) & (check.through_views >= p.short_min_poses)
         found: dict[str, dict] = {}
         for i, element in enumerate(check.walls):
             part = slice(check._offset[i], check._offset[i + 1])
-            n_absent, n_present = int(absent[part].sum()), int(present[part].sum())
             bins = int(check._offset[i + 1] - check._offset[i])
+            n_absent = int((absent if bins >= p.min_bins else absent_short)[part].sum())
+            n_present = int(present[part].sum())
             judged_bins, enough = n_absent + n_present, min(p.min_bins, bins)
             state = NOT_OBSERVED
             if n_present >= enough and n_present >= p.built_share * judged_bins:
