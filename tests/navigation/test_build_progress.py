@@ -31,13 +31,16 @@ def week5(tmp_path_factory):
     return design, load_building(folder / "week-05.ifc"), {e["id"]: e["state"] for e in truth["elements"]}
 
 
-def _observed(design, world, seed: int):
+SOUTH = [(8.0, 1.5, 0.0), (13.0, 1.5, 1.0), (18.0, 1.5, 2.0)]  # CORRIDOR SUD, along the curtain wall
+
+
+def _observed(design, world, seed: int, poses=HALL):
     site = Site(design)
     grid = site.grid(design.storeys[0].id)
     progress = BuildProgress(site, grid)
-    sim = Simulator(as_built_world(world, grid, band_m=site.robot.obstacle_band_m), Pose2D(*HALL[0]),
+    sim = Simulator(as_built_world(world, grid, band_m=site.robot.obstacle_band_m), Pose2D(*poses[0]),
                     robot=site.robot, seed=seed)
-    for pose, scan in scans_standing_at(sim, HALL, dwell_s=1.5):
+    for pose, scan in scans_standing_at(sim, poses, dwell_s=1.5):
         progress.observe(pose, scan, sim.time_s)
     return progress.states()
 
@@ -55,6 +58,18 @@ def test_every_verdict_is_the_week_s_truth_and_the_hall_s_walls_are_judged(week5
     assert by_name["W-HALL-S-GLASS"] == NOT_JUDGED
     hall_n = next(s for e, s in states.items() if names.get(e) == "W-HALL-N")["evidence"]
     assert hall_n["bins_present"] >= 2 and hall_n["tolerance_m"] == 0.25
+
+
+def test_a_mullion_is_seen_built_but_never_said_not_built(week5):
+    design, world, truth = week5
+    states = _observed(design, world, 0, SOUTH)
+    mullions = {w.id for w in design.walls if w.kind.value == "curtain_mullion"}
+    seen = {e: s["state"] for e, s in states.items() if e in mullions}
+    assert NOT_BUILT not in seen.values() and BUILT in seen.values()
+    assert all(truth[e] == BUILT for e, state in seen.items() if state == BUILT)
+    # the south wall of the corridor, not yet built, is seen missing through its whole length
+    south = next(w.id for w in design.walls if w.name == "W-SUD")
+    assert states[south]["state"] == NOT_BUILT and truth[south] == NOT_BUILT
 
 
 def test_what_a_lidar_cannot_judge_is_said_and_the_rest_is_watched(week5):

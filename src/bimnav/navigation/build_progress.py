@@ -11,7 +11,8 @@ is cut into 0.5 m stretches along its length; a stretch is *present* when enough
 - ``built`` when :attr:`ProgressConfig.min_bins` of its stretches (all, for a shorter one) are present and
   they are at least :attr:`ProgressConfig.built_share` of those judged;
 - ``not_built`` when as many are absent and they are at least :attr:`ProgressConfig.absent_share` of those judged
-  (a stretch of a shorter element counting as absent on more beams, from more poses);
+  (a stretch of a shorter element counting as absent on more beams, from more poses; one thinner than
+  :attr:`ProgressConfig.thin_m`, a mullion, is never said not built: beams go by it at the pose's error);
 - ``not_observed`` otherwise: too little seen of it, or what was seen does not say (never a guess).
 
 Judged: walls, partitions, columns, and the mullions of curtain walls, at the lidar's height. Not judged
@@ -48,6 +49,7 @@ class ProgressConfig:
     absent_share: float = 0.8  # absent among those judged: not built
     short_min_beams: int = 12  # beams through a stretch of an element shorter than min_bins, to say it is absent …
     short_min_poses: int = 3  # … from this many poses
+    thin_m: float = 0.1  # an element thinner than this (a mullion) may be seen built, never said not built
     within_m: float = 10.0  # beams are judged up to this far (the deviation finder's, where it looks farther)
 
 
@@ -81,6 +83,8 @@ class DeepWallCheck(WallCheck):
         for i, element in enumerate(self.walls):
             _, u, length = axis(element.footprint)
             self._compact[i] = width(element.footprint, u) >= 0.3 * length
+        self.thickness_m = np.array([min(width(e.footprint, axis(e.footprint)[1]), axis(e.footprint)[2])
+                                     for e in self.walls])
 
     def judge(self, pose: Pose2D, scan: LaserScan, now_s: float) -> None:
         config, frame, steps = self.config, self.grid.frame, self._steps
@@ -161,6 +165,8 @@ class BuildProgress:
             part = slice(check._offset[i], check._offset[i + 1])
             bins = int(check._offset[i + 1] - check._offset[i])
             n_absent = int((absent if bins >= p.min_bins else absent_short)[part].sum())
+            if check.thickness_m[i] < p.thin_m:  # the beams that go by it at the pose's error say nothing of it
+                n_absent = 0
             n_present = int(present[part].sum())
             judged_bins, enough = n_absent + n_present, min(p.min_bins, bins)
             state = NOT_OBSERVED
