@@ -66,6 +66,7 @@ def test_a_mullion_is_seen_built_but_never_said_not_built(week5):
     mullions = {w.id for w in design.walls if w.kind.value == "curtain_mullion"}
     seen = {e: s["state"] for e, s in states.items() if e in mullions}
     assert NOT_BUILT not in seen.values() and BUILT in seen.values()
+    assert all(states[e]["evidence"]["one_sided"] for e in mullions)
     assert all(truth[e] == BUILT for e, state in seen.items() if state == BUILT)
     # the south wall of the corridor, not yet built, is seen missing through its whole length
     south = next(w.id for w in design.walls if w.name == "W-SUD")

@@ -165,7 +165,8 @@ class BuildProgress:
             part = slice(check._offset[i], check._offset[i + 1])
             bins = int(check._offset[i + 1] - check._offset[i])
             n_absent = int((absent if bins >= p.min_bins else absent_short)[part].sum())
-            if check.thickness_m[i] < p.thin_m:  # the beams that go by it at the pose's error say nothing of it
+            one_sided = bool(check.thickness_m[i] < p.thin_m)
+            if one_sided:  # the beams that go by it at the pose's error say nothing of it
                 n_absent = 0
             n_present = int(present[part].sum())
             judged_bins, enough = n_absent + n_present, min(p.min_bins, bins)
@@ -177,7 +178,7 @@ class BuildProgress:
             found[element.id] = {"state": state, "evidence": {
                 "bins_present": n_present, "bins_absent": n_absent, "bins": bins, "bin_m": c.bin_m,
                 "beams_returned": int(check.returned[part].sum()), "beams_through": int(check.through[part].sum()),
-                "tolerance_m": c.tolerance_m}}
+                "tolerance_m": c.tolerance_m} | ({"one_sided": True} if one_sided else {})}
         for element_id, why in self.not_judged.items():
             found[element_id] = {"state": NOT_JUDGED, "evidence": {"why": why}}
         return found

@@ -69,3 +69,12 @@ def test_each_element_s_first_sighting_built_is_the_end_of_the_first_run_that_sa
     assert first["w1"] == datetime.fromtimestamp(1000.0).isoformat(timespec="seconds")
     assert first["w2"] == datetime.fromtimestamp(2000.0).isoformat(timespec="seconds")
     assert first["w3"] is None and first["c1"] is None
+
+
+def test_an_element_a_survey_can_only_see_built_counts_in_no_task_s_percent():
+    seen = {e: {"state": "built", "evidence": {}} for e in ("w1", "w2")} | {
+        "w3": {"state": "built", "evidence": {"one_sided": True}}, "w4": {"state": "not_built", "evidence": {}}}
+    report = progress(BUILDING, {"run": 1, "started_s": 0.0, "finished_s": 0.0, "record": {"element_states": seen}},
+                      datetime(2026, 3, 11))
+    murs = next(t for t in report["tasks"] if t["id"] == "A")
+    assert murs["built"] == 3 and murs["percent_complete"] == 66.7  # w1, w2 of w1, w2, w4: w3 says only "built"

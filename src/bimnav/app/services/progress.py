@@ -3,8 +3,9 @@ and per task the elements built, not built and not observed, its % complete, its
 behind on the survey's date (see docs/progress.md).
 
 A task's ``percent_complete`` is the share of its elements (with its subtasks') the run judged and saw that
-are built: ``built / (built + not_built)``; elements not observed or not judged count neither way, and a task
-none of whose elements were judged and seen has none (null). ``planned_percent`` is the share of all its
+are built: ``built / (built + not_built)``; elements not observed or not judged count neither way, nor do those
+a survey can see built but never say not built (a mullion: ``one_sided`` in its evidence), and a task none of
+whose elements were judged and seen has none (null). ``planned_percent`` is the share of all its
 elements the plan has built by the date (:meth:`bimnav.building.schedule.Schedule.planned_built`). A task is
 ``behind`` when its ``percent_complete`` is below the plan's share of the very elements it was judged on.
 """
@@ -66,8 +67,8 @@ def progress(building: Building, run: dict, when: datetime | None = None, runs: 
         elements = schedule.elements_of(task.id)
         count = {state: sum(states[e] == state for e in elements) for state in (BUILT, NOT_BUILT, NOT_OBSERVED,
                                                                                NOT_JUDGED)}
-        looked = [e for e in elements if states[e] in (BUILT, NOT_BUILT)]
-        percent = 100.0 * count[BUILT] / len(looked) if looked else None
+        looked = [e for e in elements if states[e] in (BUILT, NOT_BUILT) and not _one_sided(seen, e)]
+        percent = 100.0 * sum(states[e] == BUILT for e in looked) / len(looked) if looked else None
         plan_looked = 100.0 * sum(e in planned for e in looked) / len(looked) if looked else None
         start, finish = schedule.span(task.id)
         tasks.append({
@@ -84,6 +85,11 @@ def progress(building: Building, run: dict, when: datetime | None = None, runs: 
             "elements": [{"id": e, "class": schedule.classes.get(e, ""), "state": states[e],
                           "task": schedule.producer[e], "first_seen_built": first.get(e)} for e in schedule.producer],
             "tasks": tasks}
+
+
+def _one_sided(seen: dict[str, dict], element: str) -> bool:
+    """Whether the run could only see ``element`` built, never say it is not (a mullion)."""
+    return bool(seen.get(element, {}).get("evidence", {}).get("one_sided"))
 
 
 def first_seen_built(runs: list[dict]) -> dict[str, str]:
