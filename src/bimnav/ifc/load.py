@@ -4,11 +4,13 @@ importing IfcOpenShell or the reader at all when the model was read before."""
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import replace
 from pathlib import Path
 
 from bimnav.building.model import Building
 from bimnav.ifc import cache as building_cache
+from bimnav.ifc.schedule_csv import schedule_csv_path
 
 
 def load_building(
@@ -27,10 +29,15 @@ def load_building(
     that has some elsewhere, only those with doors: not a foundation or a roof); True, on
     every storey, in place of the model's spaces; False, never.
 
+    The model's construction schedule (its IfcWorkSchedule, or ``DESIGN.schedule.csv`` beside
+    ``DESIGN.ifc``) is ``Building.schedule`` (:mod:`bimnav.ifc.schedule`).
+
     A model read before, unchanged, opens from bimnav's cache (:mod:`bimnav.ifc.cache`: the file's
-    content, the options and bimnav's code decide) unless ``cache`` is False.
+    content, the options, a schedule beside it and bimnav's code decide) unless ``cache`` is False.
     """
-    entry = building_cache.entry(Path(path), (use_space_boundaries, derive_rooms)) if cache else None
+    beside = schedule_csv_path(Path(path))  # a schedule beside the model is part of what is read
+    schedule_key = hashlib.blake2b(beside.read_bytes(), digest_size=20).hexdigest() if beside.is_file() else None
+    entry = building_cache.entry(Path(path), (use_space_boundaries, derive_rooms, schedule_key)) if cache else None
     unreadable: list[str] = []
     if entry is not None and (kept := building_cache.load(entry, Path(path), unreadable)) is not None:
         return kept

@@ -23,6 +23,7 @@ from bimnav.ifc.doorways import read_doors, read_openings, read_wall_openings, w
 from bimnav.ifc.elements import CurtainPart, curtain_parts, read_columns, read_storeys, read_walls, read_windows
 from bimnav.ifc.prisms import read_prisms
 from bimnav.ifc.scenario import read_scenario
+from bimnav.ifc.schedule import read_schedule
 from bimnav.ifc.spaces import bounded_spaces, derived_spaces, read_spaces
 from bimnav.ifc.verticals import landed, read_verticals, vertical_elements, vertical_parts
 
@@ -70,7 +71,8 @@ def read_model(context: ReadContext) -> tuple[Building, bool]:
     if scenario is not None:  # by GlobalId, as the demo stores it; a room the model lacks is dropped
         scenario, dropped = scenario.resolved(lambda room: building.space(room).id)
         context.notes += dropped
-    return replace(building, scenario=scenario, warnings=context.warnings()), named_by_file
+    schedule = read_schedule(context.file, context.path, context.notes)
+    return replace(building, scenario=scenario, schedule=schedule, warnings=context.warnings()), named_by_file
 
 
 def _building(context: ReadContext, found: _Elements, name: str) -> Building:
