@@ -20,6 +20,7 @@ from pathlib import Path
 import ifcopenshell
 import ifcopenshell.api.root
 
+from bimnav.building import demo as layout
 from bimnav.building import demo_schedule as plan
 from bimnav.building.schedule import Schedule, Task
 from bimnav.ifc.demo import _authored, _guid, write_demo_building
@@ -56,7 +57,7 @@ def week_end(week: int) -> datetime:
 def write_scheduled_demo(path: str | Path, *, upper_floor: bool = False) -> Path:
     """Write the demo building with its 4-D schedule to ``path`` (IFC4); return the path."""
     path = write_demo_building(path, upper_floor=upper_floor)
-    model = ifcopenshell.file.from_string(_authored(False, upper_floor))
+    model = ifcopenshell.file.from_string(_authored(layout.WALLS, layout.SCENARIO, upper_floor))
     write_schedule(model, demo_schedule())
     model.write(str(path))
     return path
@@ -80,7 +81,7 @@ def write_build_series(folder: str | Path, weeks: int, *, upper_floor: bool = Fa
 def write_week(path: str | Path, week: int, *, upper_floor: bool = False) -> dict:
     """Write the site at the end of week ``week`` to ``path``; return its truth (a week of ``truth.json``)."""
     schedule, when, path = demo_schedule(), week_end(week), Path(path)
-    model = ifcopenshell.file.from_string(_authored(False, upper_floor))
+    model = ifcopenshell.file.from_string(_authored(layout.WALLS, layout.SCENARIO, upper_floor))
     _remove(model, [e for e in schedule.producer if e not in site_pace().planned_built(when)])
     model.write(str(path))
     return _week_truth(week, when, path, model, schedule)
