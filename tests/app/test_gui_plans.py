@@ -16,7 +16,7 @@ def test_the_plans_list_shows_each_plan_s_next_and_last_run(demo_building, tmp_p
     from bimnav.navigation import Site, SiteStore
 
     store = SiteStore(tmp_path / "site.db")
-    save_plan(store, SurveyPlan("<b>nightly</b>", rooms=("BUREAU 201",), schedule="0 18 * * *",
+    save_plan(store, SurveyPlan("<b>nightly<b>", rooms=("BUREAU 201",), schedule="0 18 * * *",
                                 timezone="Europe/Paris", created_s=1.7e9))
     save_plan(store, SurveyPlan("by hand", timezone="UTC", created_s=1.7e9))
     run = store.record_survey_run(1.7e9 + 60, 1.7e9 + 660, {"outcome": "INCOMPLETE"})
@@ -25,9 +25,9 @@ def test_the_plans_list_shows_each_plan_s_next_and_last_run(demo_building, tmp_p
             opened(server, bypass_csp=False) as page:
         page.locator("#survey-plans li[data-plan]").nth(1).wait_for(timeout=15000)
         items = page.locator("#survey-plans li[data-plan]")
-        assert [items.nth(i).get_attribute("data-plan") for i in range(2)] == ["<b>nightly</b>", "by hand"]
+        assert [items.nth(i).get_attribute("data-plan") for i in range(2)] == ["<b>nightly<b>", "by hand"]
         nightly, by_hand = items.nth(0), items.nth(1)
-        assert nightly.locator(".plan-name").inner_text() == "<b>nightly</b>"  # text, never markup
+        assert nightly.locator(".plan-name").inner_text() == "<b>nightly<b>"  # text, never markup
         assert page.locator("#survey-plans b").count() == 0
         assert nightly.locator(".plan-next").inner_text() == "next 2023-11-15 18:00 (UTC+01:00)"  # Paris, winter
         assert nightly.locator(".plan-last").inner_text() == "never run"

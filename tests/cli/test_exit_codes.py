@@ -49,6 +49,10 @@ def _bad_input(demo_ifc, tmp_path) -> dict[str, list]:
         "bcf": [(demo_ifc, "--state", tmp_path / "none.db", "-o", tmp_path / "f.bcf"), "no such site state file"],
         "report": [(demo_ifc, "--state", tmp_path / "none.db", "-o", tmp_path / "r"), "no such site state file"],
         "demo-building": [(f"{UNWRITABLE}/x.ifc",), UNWRITABLE],
+        "survey-plan": [("list", "--state", tmp_path / "none.db"), "no such site state file"],
+        "progress": [(demo_ifc, "--state", tmp_path / "none.db"), "no such site state file"],
+        "export-3d": [(missing, "-o", tmp_path / "b.glb"), "no such file"],
+        "export-gazebo": [(missing, "-o", tmp_path / "world"), "no such file"],
     }
 
 

@@ -25,7 +25,17 @@ bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
 
 DAY_S = 86400.0
 NOT_SEEN = "LOCAL TECHNIQUE"  # the room the real survey could not see to its target
-GONE = "new-5"  # a new element of the real survey, gone by run 3
+
+
+def _alone(elements: list[dict]) -> str:
+    """A new element of the real survey with no other within SAME_PLACE_M (not a face of a box the others
+    still show): the one gone by run 3."""
+    from shapely import wkt
+
+    from bimnav.app.services.changes import SAME_PLACE_M
+
+    shapes = {e["id"]: wkt.loads(e["footprint_wkt"]) for e in elements}
+    return next(i for i, s in shapes.items() if all(s.distance(t) > SAME_PLACE_M for j, t in shapes.items() if j != i))
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +53,7 @@ def surveyed(demo_building, tmp_path_factory):
     store.close()
     kinds = {d["kind"] for d in run["record"]["deviations"]}
     assert {"wall_not_built", "extra_partition", "door_blocked"} <= kinds
-    assert GONE in {e["id"] for e in run["record"]["new_elements"]}
+    run["gone"] = _alone(run["record"]["new_elements"])
     assert not next(r for r in run["record"]["rooms"] if r["label"] == NOT_SEEN)["reached"]
     return run
 
@@ -65,7 +75,7 @@ def reports(surveyed, demo_building, tmp_path_factory):
     where = tmp_path_factory.mktemp("changes-bcf-runs")
     record, start, end = surveyed["record"], surveyed["started_s"], surveyed["finished_s"]
     records = [_variant(record, drop_kind="door_blocked"), record,
-               _variant(record, drop_kind="wall_not_built", drop_element=GONE, reached=NOT_SEEN)]
+               _variant(record, drop_kind="wall_not_built", drop_element=surveyed["gone"], reached=NOT_SEEN)]
     files = {}
     for number, made in enumerate(records, 1):
         site = Site(demo_building, store=SiteStore(where / "site.db"))
@@ -145,7 +155,7 @@ def test_each_topic_holds_a_comment_per_run_that_saw_it_and_is_closed_when_no_lo
 
 
 @pytest.mark.slow
-def test_a_finding_keeps_its_topics_guid_from_one_report_to_the_next(reports, demo_building):
+def test_a_finding_keeps_its_topics_guid_from_one_report_to_the_next(reports, surveyed, demo_building):
     runs, files = reports
     union = runs[1]["record"]
     first, second = ({finding_of(t, union, demo_building): (guid, t) for guid, t in read_topics(files[n]).items()}
@@ -157,7 +167,7 @@ def test_a_finding_keeps_its_topics_guid_from_one_report_to_the_next(reports, de
     closed = {f for f, (_, t) in second.items() if t["status"] == "Closed"}
     wall = next(d["id"] for d in union["deviations"] if d["kind"] == "wall_not_built")
     room = next(f"room:{r['id']}" for r in union["rooms"] if r["label"] == NOT_SEEN)
-    assert closed == {wall, GONE, room}
+    assert closed == {wall, surveyed["gone"], room}
     assert len({guid for guid, _ in first.values()}) == len(first)
 
 

@@ -62,11 +62,11 @@ class SurveyRunView(BaseModel):
     run: int
     started_s: float = Field(description="Unix time")
     finished_s: float
-    outcome: str
-    dock: str
+    outcome: str | None = Field(description="none: a record that does not say (written by an older bimnav)")
+    dock: str | None
     rooms: int = Field(description="rooms it was asked")
     reached: int = Field(description="rooms seen to their target")
-    distance_m: float
+    distance_m: float | None
     log: str | None = Field(description="its MCAP log's file name, beside the site state (none: in memory)")
 
 

@@ -45,7 +45,8 @@ def runs(session: Session) -> SurveyRuns:
     return SurveyRuns(runs=[{
         "run": r["run"], "started_s": r["started_s"], "finished_s": r["finished_s"], **{
             key: r["record"].get(key) for key in ("outcome", "dock", "distance_m", "log")},
-        "rooms": len(r["record"].get("rooms", [])), "reached": sum(x["reached"] for x in r["record"].get("rooms", []))}
+        "rooms": len(r["record"].get("rooms", [])),
+        "reached": sum(bool(x.get("reached")) for x in r["record"].get("rooms", []))}
         for r in kept])
 
 

@@ -43,7 +43,7 @@ export async function refreshSurvey() {
   $("floor-survey-rooms").replaceChildren(...(survey ? survey.rooms : []).map(roomRow));
   const { runs } = await api("GET", "/api/survey/runs");
   $("floor-survey-runs").replaceChildren(...runs.map((r) => el("li", { dataset: { run: r.run } },
-    `${new Date(r.started_s * 1000).toLocaleString()}: ${r.outcome}, ${r.reached}/${r.rooms} rooms, ${r.distance_m} m`)));
+    `${new Date(r.started_s * 1000).toLocaleString()}: ${r.outcome ?? "–"}, ${r.reached}/${r.rooms} rooms, ${r.distance_m ?? "–"} m`)));
   $("changes-open").disabled = runs.length < 2;
 }
 
