@@ -23,18 +23,22 @@ DEADLINE_S = 60.0
 
 
 def test_the_twin_is_heard_on_its_odometry_until_stopped(demo_building, capsys):
-    domain, stop, heard = fresh_domain(), threading.Event(), []
+    domain, stop, subscribed, heard = fresh_domain(), threading.Event(), threading.Event(), []
 
     def listen() -> None:
         try:
             with Node("twin_listener", "/site", domain_id=domain) as node:
                 odom = node.subscription(topics.TWIN_ODOM.name, msgs.Odometry, topics.TWIN_ODOM.qos)
+                subscribed.set()
                 heard.extend(odom.wait_for_messages(timeout_s=DEADLINE_S))
         finally:
             stop.set()
 
     listener = threading.Thread(target=listen, daemon=True)
     listener.start()
+    # the twin's node made after the listener's topic: two participants of one process creating one topic
+    # at once may fail in Cyclone DDS ("Non specific error upon initialisation of a Topic")
+    assert subscribed.wait(timeout=DEADLINE_S), "the listener did not subscribe"
     summary = run_twin(demo_building, TwinOptions(namespace="site", domain_id=domain, seed=3), stop=stop)
     listener.join(timeout=10)
 

@@ -9,7 +9,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
-from bimnav.app.services.survey import SurveyRequest, SurveyResult, SurveyRun
+from bimnav.app.services.survey import SurveyRequest, SurveyRun
 from bimnav.errors import BimnavError, BusyError
 from bimnav.sim import TrialScore
 
@@ -38,12 +38,11 @@ class SurveyHost(Protocol):
 
 
 class SurveyPanel:
-    """The survey going on (:attr:`run`), or the last one's result (:attr:`last`)."""
+    """The survey going on, stopped or last ended (:attr:`run`)."""
 
     def __init__(self, host: SurveyHost):
         self.host = host
         self.run: SurveyRun | None = None
-        self.last: SurveyResult | None = None
 
     @property
     def running(self) -> bool:
@@ -66,7 +65,7 @@ class SurveyPanel:
             survey = SurveyRun(host.site, host.runtime, _in_session(request, self.state_file, host.seed),
                                start=host.runtime.poses.pose(),
                                score=drive.score if isinstance(drive.score, TrialScore) else None)
-            self.run, self.last = survey, None
+            self.run = survey
             survey.step()  # the first leg is planned now: a stop that cannot be reached says so at once
             host.bump()
 
@@ -91,7 +90,6 @@ class SurveyPanel:
             return
         survey.step()
         if survey.result is not None:
-            self.last = survey.result
             self.host.bump()
 
     def status(self) -> dict:
