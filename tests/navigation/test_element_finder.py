@@ -178,3 +178,22 @@ def test_an_earlier_run_s_elements_are_cleared_where_gone_and_kept_where_still_t
     (low,) = [i for i, e in found.items() if e["footprint"].intersects(BOXES["BOX-LOW"])]
     assert low not in ("new-1", "new-2") and int(low.split("-")[1]) > 2  # a number never handed out before
     assert found["new-1"]["first_s"] == -100.0  # the first sighting stays the earlier run's
+
+
+@pytest.mark.parametrize(("empty", "returning", "cleared"), [(0.8, 0.0, True),  # a corner no beam crossed
+                                                              (0.8, 0.05, False),  # some of it still returns
+                                                              (0.6, 0.0, False)])  # too little of it seen
+def test_an_earlier_element_is_cleared_once_most_of_it_is_seen_empty_and_none_of_it_returns(
+        demo_building, tmp_path, empty, returning, cleared):
+    site = Site(demo_building, store=SiteStore(tmp_path / "site.db"))
+    grid = site.grid()
+    site.record_new_element("new-1", box(8.8, 6.4, 9.4, 7.0), storey=grid.storey, scans=30, poses=5, points=300,
+                            first_s=-100.0, last_s=-90.0)
+    finder = ElementFinder(site, grid)
+    rows, cols = np.nonzero(finder.elements["new-1"].cells)
+    order = np.argsort(rows * grid.frame.cols + cols)  # row by row: the part seen empty is one side of it
+    n = len(order)
+    finder.log_odds[rows[order[:int(empty * n)]], cols[order[:int(empty * n)]]] = -1.0
+    finder.log_odds[rows[order[n - int(returning * n):]], cols[order[n - int(returning * n):]]] = 1.0
+    finder.update(1.0)
+    assert ("new-1" not in {e["id"] for e in site.new_elements()}) is cleared

@@ -14,6 +14,7 @@ from bimnav.building.robot_spec import JACKAL
 from bimnav.errors import BimnavError
 from bimnav.grid import RoomIndex, build_occupancy_grid
 from bimnav.survey import ViewpointOptions, greedy_cover, plan_viewpoints, travel_grid
+from bimnav.survey.viewpoints import SURVEY_RANGE_M
 from small_buildings import STOREY, two_rooms
 
 from .oracles import seen_by_geometry
@@ -96,3 +97,27 @@ def test_the_greedy_cover_meets_the_need_and_keeps_no_pose_it_could_drop():
 def test_a_target_outside_0_1_is_refused():
     with pytest.raises(BimnavError, match="share"):
         _plan(two_rooms(), 1.5, 0)
+
+
+def corridor() -> Building:
+    """One 16 × 2 m corridor: from its middle, a 360-beam lidar sees it all, but only out to 8 m."""
+    room = Space("C", "1", "Corridor", STOREY.id, box(0.1, 0.1, 15.9, 1.9))
+    walls = (_wall("s", -0.1, -0.1, 16.1, 0.1), _wall("n", -0.1, 1.9, 16.1, 2.1), _wall("w", -0.1, -0.1, 0.1, 2.1),
+             _wall("e", 15.9, -0.1, 16.1, 2.1))
+    return Building("corridor", "IFC4", "-", (STOREY,), (room,), (), walls)
+
+
+def test_the_floor_counts_as_seen_within_the_survey_range_only():
+    building = corridor()
+    grid = build_occupancy_grid(building)
+    rooms = RoomIndex(grid.frame, building.spaces)
+    stand = travel_grid(grid, JACKAL).standable
+    (room,) = plan_viewpoints(rooms, grid.blocked, stand, JACKAL, [0], [0.95], options=ViewpointOptions())
+    truth = seen_by_geometry(rooms, 0, grid.blocked, [p.xy for p in room.poses], JACKAL.lidar_beams, SURVEY_RANGE_M)
+    assert room.met and abs(len(truth) / room.free_cells - room.share) <= 0.003
+    assert len(room.poses) >= 2  # to 6 m a pose sees 12 m of it at most, and 95 % of it is 15 m
+    (far,) = plan_viewpoints(rooms, grid.blocked, stand, JACKAL, [0], [0.95],
+                             options=ViewpointOptions(range_m=JACKAL.lidar_range_m[1]))
+    assert len(far.poses) <= len(room.poses)
+    with pytest.raises(BimnavError, match="range"):
+        ViewpointOptions(range_m=0.0)

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 from bimnav.navigation.controller import ControllerConfig
 from bimnav.navigation.recovery import RecoveryPolicy
+from bimnav.survey.viewpoints import SURVEY_RANGE_M
 
 
 @dataclass(frozen=True)
@@ -26,7 +27,8 @@ class StoreyChangeConfig:
 @dataclass(frozen=True)
 class MissionConfig:
     control_rate_hz: float = 20.0
-    room_scanned_share: float = 0.3  # a room counts as scanned once the lidar has seen this much of its floor
+    room_scanned_share: float = 0.3  # a room counts as scanned once the lidar has seen this much of its floor …
+    coverage_range_m: float = SURVEY_RANGE_M  # … within this range (farther, too sparse to judge what stands there)
     obstacle_memory_m: float = 3.0  # scan points this close that the BIM does not explain become obstacles
     obstacle_margin_m: float = 0.15
     # the most pose uncertainty the obstacle memory allows for, as standard deviations of position (m) and

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from bimnav.geometry import Pose2D
@@ -14,16 +16,17 @@ SCANS_PER_CHECK = 10  # the rooms are checked once a second at the lidar's 10 Hz
 
 
 class Coverage:
-    """Marks the free cells each scan's beams cross; a room whose floor is seen to ``scanned_share``
-    is marked scanned on the site (once per room).
+    """Marks the free cells each scan's beams cross within ``range_m`` of the lidar; a room whose floor is
+    seen to ``scanned_share`` is marked scanned on the site (once per room).
 
     It counts the cells seen per room as it marks them, and keeps the free cells not yet seen, so that
     neither a scan nor the rooms' check reads the whole grid. :attr:`seen` is the floor seen; whoever
     takes it may change it (forget the coverage so far, say): the counts are made again from it then.
     """
 
-    def __init__(self, grid: OccupancyGrid, rooms: RoomIndex, site: Site, *, scanned_share: float):
-        self.grid, self.rooms, self.site, self.scanned_share = grid, rooms, site, scanned_share
+    def __init__(self, grid: OccupancyGrid, rooms: RoomIndex, site: Site, *, scanned_share: float,
+                 range_m: float = math.inf):
+        self.grid, self.rooms, self.site, self.scanned_share, self.range_m = grid, rooms, site, scanned_share, range_m
         self._seen = np.zeros(grid.frame.shape, bool)
         self._free = ~(grid.occupied | grid.unknown)
         self._of = np.ascontiguousarray(rooms.of, dtype=np.int32)
@@ -51,7 +54,7 @@ class Coverage:
         mark_seen_rooms_kernel(self._todo, self._seen, self._of, self._room_seen, pose.x_m - frame.origin_x_m,
                                pose.y_m - frame.origin_y_m, frame.resolution_m,
                                np.ascontiguousarray(scan.angles_rad + pose.yaw_rad, dtype=float),
-                               np.ascontiguousarray(scan.ranges_m, dtype=float), scan.range_max_m)
+                               np.ascontiguousarray(scan.ranges_m, dtype=float), min(scan.range_max_m, self.range_m))
         self._scans += 1
         if self._scans < SCANS_PER_CHECK:
             return

@@ -28,6 +28,9 @@ class DeviationConfig:
     merge_gap_m: float = 0.35  # elements this near one another are one object
     double_within_m: float = 0.6  # a wall-like element mostly this near a parallel BIM wall is that wall
     door_reach_m: float = 1.5  # elements this far round a door's opening may block it
+    # the free floor this near such an element that the lidar has not seen empty may be more of it (the far
+    # side of a stack, whose near faces alone were seen)
+    hidden_reach_m: float = 1.0
     min_leaf_share: float = 0.5  # what stands in a doorway across this share of its width: the door, closed
     sure_scans: int = 16
     sure_poses: int = 6

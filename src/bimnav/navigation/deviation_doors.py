@@ -2,7 +2,9 @@
 
 Newly seen elements across half a door's width or more, within its wall's thickness, are the door leaf
 (closed); elements before the door that leave the robot no way through it, on the grid round the door
-inflated by the robot's radius, block it — where the design let it through. The confidence is how far
+inflated by the robot's radius, block it — where the design let it through. A 2-D lidar sees the faces
+of a stack turned to it: the floor near an element that no beam has seen empty counts as more of it
+(given the element finder's evidence), so that pallets seen from one side still close the way. The confidence is how far
 the elements' evidence goes past the least that makes an element.
 """
 
@@ -19,14 +21,17 @@ from bimnav.grid import OccupancyGrid, door_opening, rasterize
 from bimnav.navigation.deviation_config import DeviationConfig
 from bimnav.navigation.deviation_record import DOOR_BLOCKED, DOOR_CLOSED, Deviation
 from bimnav.navigation.deviation_shapes import element_evidence, element_words, sureness
+from bimnav.navigation.element_finder import ElementFinder
 from bimnav.navigation.site import Site
 
 
 class DoorCheck:
-    """Judges the doors of ``grid``'s storey open as designed on ``bim`` (the model's occupied cells)."""
+    """Judges the doors of ``grid``'s storey open as designed on ``bim`` (the model's occupied cells), with
+    what ``evidence`` (None: none) has seen empty."""
 
-    def __init__(self, site: Site, grid: OccupancyGrid, bim: np.ndarray, config: DeviationConfig):
-        self.site, self.grid, self.config = site, grid, config
+    def __init__(self, site: Site, grid: OccupancyGrid, bim: np.ndarray, config: DeviationConfig,
+                 evidence: ElementFinder | None = None):
+        self.site, self.grid, self.config, self.evidence = site, grid, config, evidence
         self._bim = bim
         self._blocked = bim | grid.unknown
         self._baseline: dict[str, bool] = {}  # whether the robot could pass each door as designed
@@ -81,7 +86,12 @@ class DoorCheck:
         r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1 + 1, frame.rows), min(c1 + 1, frame.cols)
         blocked = self._blocked[r0:r1, c0:c1].copy()
         if found is not None:
-            blocked |= found[r0:r1, c0:c1]
+            near = found[r0:r1, c0:c1]
+            if self.evidence is not None and near.any():
+                reach_cells = self.config.hidden_reach_m / frame.resolution_m
+                near = near | (self.evidence.unseen((slice(r0, r1), slice(c0, c1)))
+                               & (ndimage.distance_transform_edt(~near) <= reach_cells))
+            blocked |= near
         fits = ndimage.distance_transform_edt(~blocked) > radius_cells
         labels, _ = ndimage.label(fits)
         rows, cols = np.mgrid[r0:r1, c0:c1]

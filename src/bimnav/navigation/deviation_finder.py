@@ -21,6 +21,7 @@ from bimnav.navigation.deviation_doors import DoorCheck
 from bimnav.navigation.deviation_partitions import PartitionCheck
 from bimnav.navigation.deviation_record import DOOR_CLOSED, WALL_NOT_BUILT, Deviation
 from bimnav.navigation.deviation_walls import WallCheck
+from bimnav.navigation.element_finder import ElementFinder
 from bimnav.navigation.site import Site
 
 __all__ = ["DeviationConfig", "DeviationFinder"]
@@ -28,9 +29,11 @@ __all__ = ["DeviationConfig", "DeviationFinder"]
 
 class DeviationFinder:
     """Takes in scans (at the robot's pose estimate); keeps ``site``'s deviations on ``grid``'s storey in
-    step with what they and the site's newly seen elements show."""
+    step with what they and the site's newly seen elements show (``elements``, the finder of those: what
+    its beams saw empty, for the doors)."""
 
-    def __init__(self, site: Site, grid: OccupancyGrid, *, config: DeviationConfig = DeviationConfig()):
+    def __init__(self, site: Site, grid: OccupancyGrid, *, config: DeviationConfig = DeviationConfig(),
+                 elements: ElementFinder | None = None):
         self.site, self.grid, self.config = site, grid, config
         bim = grid.occupied & ~site.element_cells(grid)  # the model's, without what the robot found
         for door, cells in grid.door_cells.items():  # as designed: every door open but those closed by hand
@@ -38,7 +41,7 @@ class DeviationFinder:
                 bim[cells] = False
         self.walls = WallCheck(site, grid, bim, config)
         self.partitions = PartitionCheck(site, grid, self.walls.walls, self.walls.axis_rad, config)
-        self.doors = DoorCheck(site, grid, bim, config)
+        self.doors = DoorCheck(site, grid, bim, config, elements)
         self._scans = 0
         self.mine: set[str] = set()  # the deviations this finder recorded
 

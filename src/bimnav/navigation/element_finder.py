@@ -7,11 +7,13 @@ passes through it (the inverse sensor model of an occupancy grid, Thrun, Burgard
 Robotics*, §9.2), and the number of distinct robot poses that saw it. Cells that are likely occupied,
 returned in enough scans and seen from enough poses join up into elements (but for a thin strip along a
 BIM wall close by: that wall, seen where the pose estimate's drift put it); an element is cleared once
-the robot has seen every one of its cells empty again. Each new or cleared element is written to the
-site (:meth:`bimnav.navigation.site.Site.record_new_element`), which blocks it on the grids the planner
-and the controller use. The elements the site already holds on the storey (found on an earlier run) are
-the finder's from the start, as though just seen: seen again they grow, their place seen empty clears
-them (the pallets taken away since), and each new element gets an id no element of the site had before.
+the robot has seen most of its cells empty again and none of them returning (a corner against a wall
+that no beam crosses from where the robot drove does not keep pallets taken away on the map). Each new
+or cleared element is written to the site (:meth:`bimnav.navigation.site.Site.record_new_element`),
+which blocks it on the grids the planner and the controller use. The elements the site already holds on
+the storey (found on an earlier run) are the finder's from the start, as though just seen: seen again
+they grow, their place seen empty clears them (the pallets taken away since), and each new element gets
+an id no element of the site had before.
 """
 
 from __future__ import annotations
@@ -31,20 +33,22 @@ from bimnav.grid import GridFrame, OccupancyGrid, rasterize
 from bimnav.grid.coverage import mark_seen
 from bimnav.navigation.deviation_shapes import axis, doubles_a_wall, wall_axes, width
 from bimnav.navigation.site import Site
+from bimnav.survey.viewpoints import SURVEY_RANGE_M
 
 
 @dataclass(frozen=True)
 class ElementFinderConfig:
     """When returns become an element (defaults for a 10 Hz, 360-beam lidar on a 5 cm grid)."""
 
-    within_m: float = 6.0  # returns farther than this are too sparse to judge
+    within_m: float = SURVEY_RANGE_M  # returns farther than this are too sparse to judge
     empty_within_m: float = 12.0  # a beam sees the cells it crosses empty up to this far (to its return)
     wall_clearance_m: float = 0.15  # returns this near a BIM wall or door are the wall
     hit_log_odds: float = 0.85
     miss_log_odds: float = -0.4
     clamp_log_odds: float = 6.0
     occupied_log_odds: float = 2.0  # ~0.88: likely occupied
-    empty_log_odds: float = 0.0  # an element's cells all below this: seen empty, cleared
+    empty_log_odds: float = 0.0  # below this a cell is seen empty; an element none of whose cells is above it …
+    cleared_share: float = 0.75  # … and this share of whose cells are below it, is cleared
     min_scans: int = 8  # scans that returned from a cell
     min_poses: int = 3  # distinct robot poses that returned from it …
     pose_spacing_m: float = 0.4  # … at least this far apart
@@ -176,6 +180,11 @@ class ElementFinder:
         rows, cols = rows[beyond] + box[0].start, cols[beyond] + box[1].start
         self.log_odds[rows, cols] = np.maximum(self.log_odds[rows, cols] + config.miss_log_odds, -config.clamp_log_odds)
 
+    def unseen(self, box: tuple[slice, slice]) -> np.ndarray:
+        """The cells of ``box`` (slices of the grid) where the finder judges (free in the BIM, off its walls)
+        that no beam has yet seen empty: the far side of what stands there, for one."""
+        return self._candidate[box] & (self.log_odds[box] >= self.config.empty_log_odds)
+
     def confirmed(self) -> np.ndarray:
         """The cells the evidence says are occupied: likely, from enough scans and enough poses."""
         c = self.config
@@ -189,7 +198,9 @@ class ElementFinder:
         config, frame = self.config, self.grid.frame
         cleared = False
         for element in list(self.elements.values()):
-            if not np.any(self.log_odds[element.cells] >= config.empty_log_odds):
+            evidence = self.log_odds[element.cells]
+            if not np.any(evidence > config.empty_log_odds) and \
+                    np.count_nonzero(evidence < config.empty_log_odds) >= config.cleared_share * len(evidence):
                 self._element_cells = None
                 del self.elements[element.id]
                 self.site.clear_new_element(element.id)

@@ -58,12 +58,13 @@ class StoreyContextFactory:
     def __call__(self, grid: OccupancyGrid, poses: PoseSource) -> StoreyContext:
         site, config = self.site, self.config
         rooms = RoomIndex(grid.frame, [s for s in site.building.spaces if s.storey == grid.storey])
+        elements = None if self.elements is None else ElementFinder(site, grid, config=self.elements)
         return StoreyContext(
             grid, poses, rooms, self.planners or planners_for(site, rooms),
-            Coverage(grid, rooms, site, scanned_share=config.room_scanned_share),
+            Coverage(grid, rooms, site, scanned_share=config.room_scanned_share, range_m=config.coverage_range_m),
             ObstacleMemory(grid, margin_m=config.obstacle_margin_m, radius_m=site.robot.inscribed_radius_m),
-            None if self.elements is None else ElementFinder(site, grid, config=self.elements),
-            None if self.deviations is None else DeviationFinder(site, grid, config=self.deviations),
+            elements,
+            None if self.deviations is None else DeviationFinder(site, grid, config=self.deviations, elements=elements),
             self.planning_grid(grid),
             BuildProgress(site, grid, config=self.deviations)
             if self.deviations is not None and is_watched(site.building) else None)

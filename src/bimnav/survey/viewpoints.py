@@ -2,9 +2,9 @@
 free cells by what the beams cross from candidate poses (Chvátal 1979), the fewest poses it can keep.
 
 What a pose sees is what its 2-D lidar's beams cross (the robot spec's beam count, spread over a full
-turn, out to its range), each beam stopping at the first occupied cell: the cells the runtime's coverage
-marks from a scan taken there (:class:`bimnav.navigation.coverage.Coverage`), give or take the cells a
-beam only clips at a corner.
+turn, out to :data:`SURVEY_RANGE_M` or the lidar's range if shorter), each beam stopping at the first
+occupied cell: the cells the runtime's coverage marks from a scan taken there
+(:class:`bimnav.navigation.coverage.Coverage`), give or take the cells a beam only clips at a corner.
 """
 
 from __future__ import annotations
@@ -25,20 +25,28 @@ from bimnav.survey import _kernels
 COVERAGE = 0.9  # the share of a room's free floor to see, unless asked otherwise
 CANDIDATE_SPACING_M = 0.6  # candidate poses on a lattice this fine …
 MAX_CANDIDATES = 64  # … made coarser in a room where it would give more candidates than this
+# the floor counts as seen where the beams cross it this near the lidar: farther, a 360-beam lidar's returns
+# (1° apart, 10 cm at 6 m) are too sparse to judge what stands there (the element finder's range), so a
+# survey that saw a room only from farther would not know what changed in it
+SURVEY_RANGE_M = 6.0
 
 
 @dataclass(frozen=True)
 class ViewpointOptions:
     """How candidate poses are drawn: a lattice over the cells of the room where the robot may stand,
     ``spacing_m`` apart (coarser where it would give over ``max_candidates``), at an offset drawn from
-    ``seed``. The cell nearest the middle of where the robot may stand is tried first, alone: where it
-    sees the target share, it is the room's one viewpoint."""
+    ``seed``; each sees the floor its beams cross within ``range_m``. The cell nearest the middle of where
+    the robot may stand is tried first, alone: where it sees the target share, it is the room's one
+    viewpoint."""
 
     spacing_m: float = CANDIDATE_SPACING_M
     max_candidates: int = MAX_CANDIDATES
     seed: int = 0
+    range_m: float = SURVEY_RANGE_M
 
     def __post_init__(self) -> None:
+        if not self.range_m > 0:
+            raise BimnavError(f"the range within which the floor counts as seen must be positive, got {self.range_m!r} m")
         if not self.spacing_m > 0 or self.max_candidates < 1:
             raise BimnavError(f"candidate spacing must be positive and at least one candidate allowed, got "
                               f"{self.spacing_m!r} m and {self.max_candidates!r}")
@@ -89,7 +97,7 @@ def plan_viewpoints(rooms: RoomIndex, blocked: np.ndarray, stand: np.ndarray, ro
     blocked = np.ascontiguousarray(blocked, dtype=bool)
     boxes = ndimage.find_objects(rooms.of + 1, max_label=len(rooms.spaces))
     angles = np.linspace(0.0, 2.0 * math.pi, robot.lidar_beams, endpoint=False)
-    max_cells = robot.lidar_range_m[1] / rooms.frame.resolution_m
+    max_cells = min(robot.lidar_range_m[1], options.range_m) / rooms.frame.resolution_m
     rng = np.random.default_rng(options.seed)
     return [_room(rooms, index, boxes[index], blocked, stand, angles, max_cells, target, options, rng)
             for index, target in zip(indices, targets)]
