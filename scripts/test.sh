@@ -41,7 +41,7 @@ serial_log="$(mktemp -t bimnav-serial-XXXXXX.log)"
 .venv/bin/python -m pytest -m serial --durations=10 >"$serial_log" 2>&1 &
 serial=$!
 trap 'kill "$serial" 2>/dev/null || true; rm -rf "$BIMNAV_CACHE_DIR" "$serial_log"' EXIT
-nice -n 19 .venv/bin/python -m pytest -m "not serial" --numprocesses=auto --maxprocesses=4 --maxschedchunk=2 --durations=20 || status=$?
+nice -n 19 .venv/bin/python -m pytest -m "not serial" --numprocesses=auto --maxprocesses=4 --maxschedchunk=2 --dist=loadgroup --durations=20 || status=$?
 wait "$serial" || status=$?
 cat "$serial_log"
 exit "$status"

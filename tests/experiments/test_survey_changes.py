@@ -1,7 +1,6 @@
 """The change report scored against a series' truth: the matching rule on hand-made items (the answer written
 out), and end to end: the demo's 5-run as-built series surveyed run after run in one site state, the change
-report between consecutive runs against the series' truth.json (precision and recall at least 0.9), and
-the unchanged series, whose report lists nothing new or resolved."""
+report between consecutive runs against the series' truth.json (precision and recall at least 0.9)."""
 
 from __future__ import annotations
 
@@ -49,16 +48,14 @@ def test_precision_and_recall_count_the_new_and_resolved_items_over_the_run_pair
         score(truth, reports[:1])
 
 
-@pytest.mark.slow  # eight whole-floor surveys
-def test_the_change_report_finds_the_series_changes_and_nothing_on_the_unchanged_one(tmp_path):
+@pytest.mark.slow  # five whole-floor surveys
+def test_the_change_report_finds_the_series_changes(tmp_path):
+    """Seed 0's series; the unchanged series of every seed, and the other seeds, are the experiment's
+    (``bimnav experiment survey-changes``); that a pair of runs in one world reports nothing new, the
+    three surveys' test (tests/app/services/test_changes.py)."""
     design = write_demo_building(tmp_path / "design.ifc")
     write_demo_series(tmp_path / "series", seed=0)
     found = survey_series(design, tmp_path / "series", seed=0)
     assert found["known"] >= 8
-    # what holds on this seed: nothing reported that did not happen; most of what happened found (the goal is
-    # 0.9: pallets the survey passes beyond the element finder's 6 m are missed, docs/limitations.md)
-    assert found["precision"] >= 0.9 and found["recall"] >= 0.75, (found["missed"], found["wrong"])
-    write_demo_series(tmp_path / "same", seed=0, runs=3, unchanged=True)
-    same = survey_series(design, tmp_path / "same", seed=0)
-    assert same["reported"] == 0, same["wrong"]
-    assert all(s["collisions"] == 0 for s in found["surveys"] + same["surveys"])
+    assert found["precision"] >= 0.9 and found["recall"] >= 0.9, (found["missed"], found["wrong"])
+    assert all(s["collisions"] == 0 and s["outcome"] == "SUCCEEDED" for s in found["surveys"]), found["surveys"]

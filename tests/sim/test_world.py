@@ -107,3 +107,23 @@ def test_worlds_alike_are_made_once_and_each_twin_has_its_own_cells(demo_buildin
     closed = build_occupancy_grid(demo_building)  # another grid, a door closed: its own cells
     closed.set_door_closed(next(iter(closed.door_cells)))
     assert np.array_equal(build_world(demo_building, closed).static, _world_cells(closed, glass, ())[0])
+
+
+def test_a_walker_waits_for_a_robot_in_its_way_and_walks_on_from_where_it_stopped(demo_building, grid):
+    from bimnav.sim.world import WALKER_GAP_M
+
+    walker = Walker((20.0, 10.0), (26.0, 10.0), speed_mps=1.0, radius_m=0.25)
+    world = build_world(demo_building, grid, walkers=[walker])
+    robot, radius = (23.0, 10.1), 0.33
+    closest = math.inf
+    for t in np.arange(0.0, 20.0, 0.05):
+        world.update(float(t), (*robot, radius))
+        closest = min(closest, math.dist(world.walker_position(0), robot))
+    assert walker.radius_m + radius < closest <= walker.radius_m + radius + WALKER_GAP_M + 0.05
+    waited_at = world.walker_position(0)
+    assert waited_at[0] < robot[0]  # it never got past
+    for t in np.arange(20.0, 21.0, 0.05):  # the robot gone: it walks on from there, at its pace
+        world.update(float(t), (23.0, 15.0, radius))
+    assert world.walker_position(0)[0] == pytest.approx(waited_at[0] + 0.95, abs=0.06)
+    world.update(21.0)  # without the robot: where its clock puts it, less the time it waited
+    assert world.walker_position(0)[0] == pytest.approx(waited_at[0] + 1.0, abs=0.06)

@@ -16,6 +16,8 @@ from bimnav.building.scenario import Beacon, Box, Walker
 from bimnav.grid import OccupancyGrid, rasterize
 from bimnav.sim._raycast import FREE, GLASS, WALL, move_discs
 
+WALKER_GAP_M = 0.1  # a walker keeps this clear of the robot's footprint circle
+
 
 @dataclass
 class SimWorld:
@@ -24,7 +26,9 @@ class SimWorld:
     ``static`` holds the BIM (walls, glass) and the boxes; outside the building is open air, where
     a beam returns nothing; ``heights`` the obstacle height per cell (walls: inf), for radio paths;
     ``cells`` adds the walkers where they are now. ``glass_normal`` is each glass cell's surface
-    normal angle, for the lidar's glass model.
+    normal angle, for the lidar's glass model. A walker about to step into the robot waits where it
+    stands until its way is clear (people on a site do not walk into a robot; the robot driving into
+    one is a collision): its walk resumes from where it stopped.
     """
 
     building: Building
@@ -50,6 +54,9 @@ class SimWorld:
         self._disc_cols = np.concatenate([o[1] for o in offsets]).astype(np.int64) if offsets else np.zeros(0, np.int64)
         self._disc_of = np.cumsum([0] + [len(o[0]) for o in offsets]).astype(np.int64)
         self._centres: tuple[int, ...] | None = None  # the walkers' centre cells now painted on ``cells``
+        self._waited_s = [0.0] * len(self.walkers)  # how long each walker has waited for the robot so far
+        self._at: list[tuple[float, float] | None] = [None] * len(self.walkers)
+        self._time_s: float | None = None
 
     @property
     def resolution_m(self) -> float:
@@ -59,14 +66,30 @@ class SimWorld:
         """World metres → metres from the grid's origin (what the compiled kernels take)."""
         return (x - self.grid.frame.origin_x_m, y - self.grid.frame.origin_y_m)
 
-    def update(self, time_s: float) -> None:
-        """Move the walkers to where they are at ``time_s``."""
+    def walker_position(self, index: int) -> tuple[float, float]:
+        """Where walker ``index`` stands now (after the last :meth:`update`)."""
+        at = self._at[index]
+        return self.walkers[index].position(0.0) if at is None else at
+
+    def update(self, time_s: float, robot: tuple[float, float, float] | None = None) -> None:
+        """Move the walkers to where they are at ``time_s``; with ``robot`` (its centre and the radius
+        round its footprint), a walker whose next step closes within :data:`WALKER_GAP_M` of it waits."""
         if not self.walkers:
             return
         frame = self.grid.frame
         cells: list[int] = []
-        for walker in self.walkers:
-            x, y = walker.position(time_s)
+        dt = 0.0 if self._time_s is None else max(time_s - self._time_s, 0.0)
+        self._time_s = time_s
+        for i, walker in enumerate(self.walkers):
+            x, y = walker.position(time_s - self._waited_s[i])
+            at = self._at[i]
+            if robot is not None and at is not None:
+                rx, ry, radius = robot
+                reach = walker.radius_m + radius + WALKER_GAP_M
+                if math.hypot(x - rx, y - ry) < min(reach, math.hypot(at[0] - rx, at[1] - ry)):
+                    self._waited_s[i] += dt  # the step would close on the robot: stay
+                    x, y = at
+            self._at[i] = (x, y)
             # frame.to_cell(x, y), without its numpy scalars
             cells.append(_index((y - frame.origin_y_m) / frame.resolution_m, frame.rows))
             cells.append(_index((x - frame.origin_x_m) / frame.resolution_m, frame.cols))

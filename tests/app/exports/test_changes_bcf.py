@@ -20,6 +20,9 @@ from bimnav.app.exports.changes_bcf import write_changes_bcf
 from bimnav.app.services.changes import compare
 from bimnav.navigation import Site, SiteStore
 
+# one worker takes the module: its fixture is a whole survey, made once
+pytestmark = pytest.mark.xdist_group("changes-bcf")
+
 pytest.importorskip("xmlschema")
 bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
 

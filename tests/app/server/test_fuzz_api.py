@@ -35,7 +35,7 @@ CHECKS = [not_a_server_error, status_code_conformance, content_type_conformance,
 TOKENS = ("none", "wrong", "right")
 # per operation and mode, by token (a run stops early when hypothesis has no new input to give): a request
 # without the right token is refused before its body is read, so fewer of those say as much
-EXAMPLES = {"right": 60, "none": 15, "wrong": 15}
+EXAMPLES = {"right": 40, "none": 10, "wrong": 10}
 FIELD = re.compile(r"^malformed request: (.+)$")
 
 

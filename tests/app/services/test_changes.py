@@ -8,7 +8,6 @@ import pytest
 from bimnav.app.services.changes import compare, select_runs
 from bimnav.building import demo as layout
 from bimnav.errors import BimnavError
-from bimnav.navigation.deviation_record import DOOR_KINDS
 
 SQUARE = "POLYGON ((0 0, 1 0, 1 1, 0 1, 0 0))"
 NEAR = "POLYGON ((1.2 0, 2 0, 2 1, 1.2 1, 1.2 0))"  # 0.2 m from SQUARE: the same place
@@ -106,30 +105,19 @@ def three_surveys(tmp_path_factory):
 
 
 @pytest.mark.slow
-def test_three_surveys_of_the_demo_find_the_wall_and_the_partition_as_new_once(three_surveys):
-    """1 → 2 has the wall not built and the extra partition as new (as the two files differ); 2 → 3 no
-    deviation or element new or resolved but for the door before the pallets (see the next test)."""
+def test_three_surveys_of_the_demo_find_the_wall_the_partition_and_the_blocked_door_as_new_once(three_surveys):
+    """1 → 2 has the wall not built, the extra partition and the door blocked by pallets as new (as the two
+    files differ); 2 → 3 (the same as-built world) nothing new or resolved."""
     design, as_built, runs = three_surveys
     first = compare(*(r["record"] for r in select_runs(runs, 1, 2)))
     new = {(c.kind, c.element) for c in first if c.status == "new"}
     missing = {w.id for w in design.walls} - {w.id for w in as_built.walls}
     assert {("wall_not_built", w) for w in missing} <= new
     assert any(kind == "extra_partition" for kind, _ in new)
-    last = compare(*(r["record"] for r in select_runs(runs, None, None)))
-    door = design.door(layout.AS_BUILT_BLOCKED_DOOR).id
-    assert [c for c in last if c.status in ("new", "resolved") and c.kind != "room_not_seen"
-            and not (c.kind in DOOR_KINDS and c.element == door)] == []
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="on seed 1, after a run in the design, the pallets before D04 are seen as a "
-                   "smaller element (0.98 m², 1.1-1.9 m² on other runs) and the door check finds a way through")
-def test_three_surveys_of_the_demo_find_the_blocked_door_as_new(three_surveys):
-    design, _, runs = three_surveys
-    first = compare(*(r["record"] for r in select_runs(runs, 1, 2)))
-    new = {(c.kind, c.element) for c in first if c.status == "new"}
     door = design.door(layout.AS_BUILT_BLOCKED_DOOR).id
     assert ("door_blocked", door) in new or ("door_closed", door) in new
+    last = compare(*(r["record"] for r in select_runs(runs, None, None)))
+    assert [c for c in last if c.status in ("new", "resolved") and c.kind != "room_not_seen"] == []
 
 
 def test_a_finding_seen_as_several_is_still_and_one_by_id_is_never_taken_by_a_neighbour():
