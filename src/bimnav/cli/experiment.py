@@ -10,7 +10,7 @@ from bimnav.cli import count
 from bimnav.cli._context import print_json
 from bimnav.errors import BimnavError
 
-NAMES = ("uwb", "glass", "hazard", "coverage", "study", "missions", "as-built", "survey-changes", "all")
+NAMES = ("uwb", "glass", "hazard", "coverage", "study", "missions", "as-built", "survey-changes", "progress", "all")
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -21,13 +21,15 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
                                  "trips on real floors; as-built: the as-built demo's deviations found by whole survey tours, "
                                  "over --seeds seeds (not in all); survey-changes: the 5-run as-built series surveyed run "
                                  "after run and the change report scored against its truth, over --seeds seeds (not "
-                                 "in all); all: every one, into DIR/<name>/ with DIR/README.md")
+                                 "in all); progress: the scheduled demo's weekly build series surveyed week after week, each "
+                                 "element's state and each task's %% complete scored against its truth, over --seeds "
+                                 "seeds (not in all); all: every one, into DIR/<name>/ with DIR/README.md")
     experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
     experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
     experiment.add_argument("--seeds", type=count, default=10,
                             help="glass: how many seeds per mode; uwb: Table 1 and the active survey over seeds "
                                  "0 … N-1; hazard: the missions with the zone over seeds 0 … N-1; "
-                                 "as-built, survey-changes: how many seeds (0, 1, …)")
+                                 "as-built, survey-changes, progress: how many seeds (0, 1, …)")
     experiment.add_argument("--sweep-draws", type=int, default=2, metavar="N",
                             help="uwb: the radio model's sensitivity sweep hears the drive again N times a value "
                                  "(0: no sweep)")
@@ -84,6 +86,15 @@ def _print_summary(name: str, summary: dict) -> None:
             print(f"seed {seed}: precision {series['precision']:.2f}, recall {series['recall']:.2f} "
                   f"({series['correct']}/{series['reported']} reported, {series['recalled']}/{series['known']} known); "
                   f"unchanged series: {unchanged['reported']} reported")
+    elif name == "progress":
+        from bimnav.experiments.build_progress import WITHIN_POINTS
+
+        for seed, entry in summary["seeds"].items():
+            r = entry["rates"]
+            print(f"seed {seed}: {r['verdicts']}/{r['judged']} judged elements seen; precision built "
+                  f"{r['precision_built']:.3f}, not built {r['precision_not_built']:.3f}; recall built "
+                  f"{r['recall_built']:.3f}, not built {r['recall_not_built']:.3f}; tasks within "
+                  f"{WITHIN_POINTS:.0f} points {r['tasks_within']}/{r['tasks']}")
     elif name == "uwb":
         print(f"mean error x {summary['mean_error_x_m']:.3f} m, y {summary['mean_error_y_m']:.3f} m "
               f"(paper: 0.119 / 0.115 m)")

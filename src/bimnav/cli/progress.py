@@ -30,7 +30,10 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
                                "default: when the run finished)")
     progress.add_argument("--json", action="store_true", help="print the progress as JSON")
     progress.add_argument("-o", "--out", type=Path, metavar="DIR",
-                          help="also write DIR/progress.json and DIR/elements.csv (one line per element)")
+                          help="also write DIR/progress.json, DIR/elements.csv (one line per element), DIR/index.html "
+                               "(the report: tasks, a plan per storey coloured by state, the progress curves), "
+                               "DIR/progress.bcf (a topic per late task; needs bimnav[bcf]) and DIR/progress.ifc "
+                               "(a copy of the model with the tasks' actual dates and each element's state)")
     model_option(progress)
     robot_option(progress)
     progress.set_defaults(run=run)
@@ -53,11 +56,15 @@ def run(args: argparse.Namespace) -> int:
     surveyed = site(building, args, args.state)
     try:
         runs = surveyed.survey_runs()
-        report = progress(building, select_run(runs, args.run_number), args.date, runs)
+        chosen = select_run(runs, args.run_number)
+        report = progress(building, chosen, args.date, runs)
+        if args.out is not None:
+            _write(report, args.out)
+            earlier = [progress(building, r, None, runs) for r in runs
+                       if r["run"] < chosen["run"] and "element_states" in r["record"]]
+            _exports(args, building, surveyed, [*earlier, report])
     finally:
         surveyed.close()
-    if args.out is not None:
-        _write(report, args.out)
     if args.json:
         print_json(report)
         return 0
@@ -78,3 +85,24 @@ def _write(report: dict, out: Path) -> None:
         writer.writeheader()
         writer.writerows(report["elements"])
     print(f"wrote {out / 'progress.json'} and {out / 'elements.csv'}", file=sys.stderr)
+
+
+def _exports(args: argparse.Namespace, building, surveyed, reports: list[dict]) -> None:
+    """DIR/index.html, DIR/progress.bcf and DIR/progress.ifc of the last of ``reports`` (the earlier runs'
+    give the curves); where one cannot be written (no bcf-client, an IFC2X3 model), a warning and no file."""
+    from bimnav.app.exports.progress_bcf import FILE_NAME, write_progress_bcf
+    from bimnav.app.exports.progress_report import write_progress_report
+    from bimnav.errors import MissingExtraError
+    from bimnav.ifc.progress_out import write_progress
+
+    out, report = args.out, reports[-1]
+    print(f"wrote {write_progress_report(building, reports, out)}", file=sys.stderr)
+    try:
+        topics = write_progress_bcf(out / FILE_NAME, surveyed, report)
+        print(f"wrote {len(topics)} late task(s) into {out / FILE_NAME}", file=sys.stderr)
+    except MissingExtraError as exc:
+        print(f"bimnav: warning: {FILE_NAME} not written: {exc}", file=sys.stderr)
+    try:
+        print(f"wrote {write_progress(args.file, out / 'progress.ifc', building, report)}", file=sys.stderr)
+    except BimnavError as exc:
+        print(f"bimnav: warning: progress.ifc not written: {exc}", file=sys.stderr)

@@ -13,7 +13,8 @@ import tomllib
 from importlib import resources
 from typing import Any
 
-SECTIONS = ("report", "uwb", "glass", "hazard", "coverage", "study", "missions", "as_built", "survey_changes")
+SECTIONS = ("report", "uwb", "glass", "hazard", "coverage", "study", "missions", "as_built", "survey_changes",
+            "build_progress")
 
 
 @functools.cache

@@ -50,6 +50,10 @@ def _run(name: str, out_dir: Path, *, seeds: int, seed: int, operators: int, off
         from bimnav.experiments.survey_changes import run_survey_changes_experiment
 
         return run_survey_changes_experiment(out_dir, seeds=tuple(range(seeds)))
+    if name == "progress":  # not in ``all``: five series of eight whole-floor surveys
+        from bimnav.experiments.build_progress import run_build_progress_experiment
+
+        return run_build_progress_experiment(out_dir, seeds=tuple(range(seeds)))
     if name == "missions":
         from bimnav.experiments.missions import run_missions_experiment
 

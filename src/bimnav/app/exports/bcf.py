@@ -35,7 +35,8 @@ from bimnav.navigation.deviation_record import Deviation
 AUTHOR = "bimnav"
 TOPIC_TYPES = {"deviation": "As-built deviation",
                "element": "Element not in the model", "asset": "Located asset", "hazard": "Construction zone",
-               "unscanned": "Unscanned room", "moved": "Asset moved", "not_seen": "Room not seen"}
+               "unscanned": "Unscanned room", "moved": "Asset moved", "not_seen": "Room not seen",
+               "late": "Task behind schedule"}
 TOPIC_STATUS = "Open"
 TOPIC_STATUSES = ("Open", "Closed")
 MIN_HALF_WIDTH_M = 3.0  # the least the viewpoint and snapshot show either side of a finding

@@ -8,6 +8,10 @@ a survey can see built but never say not built (a mullion: ``one_sided`` in its 
 whose elements were judged and seen has none (null). ``planned_percent`` is the share of all its
 elements the plan has built by the date (:meth:`bimnav.building.schedule.Schedule.planned_built`). A task is
 ``behind`` when its ``percent_complete`` is below the plan's share of the very elements it was judged on.
+
+A task's ``actual_start`` is when the first of its elements was first seen built; its ``actual_finish``, once
+every element of it a survey judges is built in the run, when the last of them was first seen built (null
+before, and for a task a survey judges nothing of).
 """
 
 from __future__ import annotations
@@ -81,10 +85,20 @@ def progress(building: Building, run: dict, when: datetime | None = None, runs: 
             "behind": percent is not None and plan_looked is not None and percent < plan_looked - 1e-9,
         })
     first = first_seen_built([r for r in runs if r["run"] <= run["run"]] or [run])
+    for row in tasks:
+        row.update(_actual(schedule.elements_of(str(row["id"])), states, first))
     return {"run": run["run"], "date": when.isoformat(timespec="seconds"), "schedule": schedule.name,
             "elements": [{"id": e, "class": schedule.classes.get(e, ""), "state": states[e],
                           "task": schedule.producer[e], "first_seen_built": first.get(e)} for e in schedule.producer],
             "tasks": tasks}
+
+
+def _actual(elements: Sequence[str], states: dict[str, str], first: dict[str, str]) -> dict[str, str | None]:
+    """A task's actual start and finish (ISO 8601, or None) from its ``elements``' states and first sightings."""
+    seen = sorted(first[e] for e in elements if e in first)
+    judged = [e for e in elements if states[e] != NOT_JUDGED]
+    done = bool(judged) and all(states[e] == BUILT and e in first for e in judged)
+    return {"actual_start": seen[0] if seen else None, "actual_finish": seen[-1] if done else None}
 
 
 def _one_sided(seen: dict[str, dict], element: str) -> bool:
