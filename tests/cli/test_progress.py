@@ -48,6 +48,8 @@ def test_progress_json_has_the_issue_s_fields_and_the_late_task_behind(surveyed,
     with (tmp_path / "p" / "elements.csv").open(encoding="utf-8") as stream:
         rows = list(csv.DictReader(stream))
     assert [r["id"] for r in rows] == [e["id"] for e in report["elements"]]
+    assert {"index.html", "curves.png", "states-1.png", "progress.bcf", "progress.ifc"} <= {
+        p.name for p in (tmp_path / "p").iterdir()}  # what each holds: tests/app/exports, tests/ifc
     table = bimnav("progress", design, "--state", state, "--date", truth["date"]).stdout
     assert any(line.strip().startswith("Cloisons – zone sud") and line.endswith("behind")
                for line in table.splitlines())

@@ -87,7 +87,7 @@ def _print_summary(name: str, summary: dict) -> None:
                   f"({series['correct']}/{series['reported']} reported, {series['recalled']}/{series['known']} known); "
                   f"unchanged series: {unchanged['reported']} reported")
     elif name == "progress":
-        from bimnav.experiments.build_progress import WITHIN_POINTS
+        from bimnav.experiments.progress_series import WITHIN_POINTS
 
         for seed, entry in summary["seeds"].items():
             r = entry["rates"]

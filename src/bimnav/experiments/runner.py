@@ -51,7 +51,7 @@ def _run(name: str, out_dir: Path, *, seeds: int, seed: int, operators: int, off
 
         return run_survey_changes_experiment(out_dir, seeds=tuple(range(seeds)))
     if name == "progress":  # not in ``all``: five series of eight whole-floor surveys
-        from bimnav.experiments.build_progress import run_build_progress_experiment
+        from bimnav.experiments.progress_series import run_build_progress_experiment
 
         return run_build_progress_experiment(out_dir, seeds=tuple(range(seeds)))
     if name == "missions":

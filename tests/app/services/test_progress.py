@@ -78,3 +78,18 @@ def test_an_element_a_survey_can_only_see_built_counts_in_no_task_s_percent():
                       datetime(2026, 3, 11))
     murs = next(t for t in report["tasks"] if t["id"] == "A")
     assert murs["built"] == 3 and murs["percent_complete"] == 66.7  # w1, w2 of w1, w2, w4: w3 says only "built"
+
+
+def test_a_task_starts_when_an_element_is_first_seen_built_and_finishes_when_all_it_judges_are():
+    def run(number: int, finished_s: float, seen: dict[str, str]) -> dict:
+        return {"run": number, "started_s": 0.0, "finished_s": finished_s,
+                "record": {"element_states": {e: {"state": s, "evidence": {}} for e, s in seen.items()}}}
+
+    runs = [run(1, 1000.0, {"c1": "built", "w1": "built", "w2": "not_built"}),
+            run(2, 2000.0, {"c1": "built", "c2": "built", "w1": "built", "w2": "built", "w3": "not_observed"})]
+    tasks = {t["id"]: t for t in progress(BUILDING, runs[1], datetime(2026, 3, 11), runs)["tasks"]}
+    at = {s: datetime.fromtimestamp(s).isoformat(timespec="seconds") for s in (1000.0, 2000.0)}
+    assert (tasks["B"]["actual_start"], tasks["B"]["actual_finish"]) == (at[1000.0], at[2000.0])  # c1, then c2
+    assert (tasks["A"]["actual_start"], tasks["A"]["actual_finish"]) == (at[1000.0], None)  # w3, w4 not seen built
+    assert (tasks["P"]["actual_start"], tasks["P"]["actual_finish"]) == (at[1000.0], None)
+    assert (tasks["D"]["actual_start"], tasks["D"]["actual_finish"]) == (None, None)  # a door: not judged

@@ -21,7 +21,6 @@ matplotlib.use("Agg")
 import matplotlib.dates as mdates  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
 
 from bimnav.app.exports.survey_report import PX_PER_M, _e, _table  # noqa: E402
@@ -126,8 +125,8 @@ def _footprints(building: Building) -> dict[str, tuple[str | None, object]]:
 
 def _plan(building: Building, storey: str, states: dict[str, str],
           every: dict[str, tuple[str | None, object]]) -> bytes:
-    """The storey's plan: its rooms outlined, the walls not scheduled in grey, each scheduled element filled
-    with its state's colour."""
+    """The storey's plan, its rooms and elements and a metre round: its rooms outlined, the walls not
+    scheduled in grey, each scheduled element filled with its state's colour (the page gives the legend)."""
     footprints = {e: fp for e, (s, fp) in every.items() if s == storey}
     shapes = [s.footprint for s in building.spaces_on(storey)] + list(footprints.values())
     bounds = np.array([shape.bounds for shape in shapes if not shape.is_empty])
@@ -144,7 +143,6 @@ def _plan(building: Building, storey: str, states: dict[str, str],
         for polygon in polygon_parts(footprint):
             ax.add_patch(PolygonPatch(np.asarray(polygon.exterior.coords), closed=True, facecolor=colour,
                                       edgecolor=colour, linewidth=1.5 if state is not None else 0.5))
-    ax.legend(handles=[Patch(color=COLOURS[s], label=WORDS[s]) for s in WORDS], loc="upper right", fontsize=7)
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal")

@@ -143,7 +143,14 @@ def run_build_progress_experiment(out_dir: Path, *, seeds: tuple[int, ...] = (0,
     write_build_series(series, weeks)
     truth = json.loads((series / TRUTH).read_text(encoding="utf-8"))
     results = parallel.pmap(_one, [(design, series, seed) for seed in seeds], label="series surveyed")
-    by_seed: dict[int, dict[str, Any]] = {seed: {"rates": rates(weeks_), "weeks": weeks_} for seed, weeks_ in zip(seeds, results)}
+    return write_progress_section(out_dir, dict(zip(seeds, results)), truth)
+
+
+def write_progress_section(out_dir: Path, scores: dict[int, list[dict]], truth: dict) -> dict:
+    """The section of the weeks' ``scores`` (:func:`survey_weeks`' of each seed) against the series'
+    ``truth`` (``truth.json``): its table and figures over the seeds, into ``out_dir``; the summary."""
+    by_seed: dict[int, dict[str, Any]] = {seed: {"rates": rates(weeks), "weeks": weeks}
+                                          for seed, weeks in scores.items()}
     figures = {key: spread([s["rates"][key] for s in by_seed.values()], worst=worst) for key, worst in (
         ("precision_built", "min"), ("recall_built", "min"), ("precision_not_built", "min"),
         ("recall_not_built", "min"), ("seen_share", "min"), ("max_task_error", "max"),
