@@ -45,6 +45,8 @@ def test_each_verdict_and_each_task_s_percent_is_scored_against_the_week_s_truth
     assert (week["judged"], week["seen"]) == (6, 5)  # not d1: a door is not judged; not w4: not seen
     assert week["counts"] == {"built->built": 2, "built->not_built": 0, "not_built->built": 1,
                               "not_built->not_built": 2}
+    assert week["observed"] == {"wall/built": [3, 3], "wall/not_built": [2, 3], "mullion/built": [0, 0],
+                                "mullion/not_built": [0, 0]}  # [seen, judged]: w4 not observed
     assert week["wrong"] == [{"id": "w2", "class": "IfcWall", "said": "not_built", "truth": "built"}]
     tasks = {t["id"]: t for t in week["tasks"]}
     assert set(tasks) == {"P", "A", "B"}  # D has no % from a survey
@@ -74,6 +76,7 @@ def test_the_rates_pool_the_weeks_and_the_section_gives_them_over_the_seeds(tmp_
     assert summary["figures"]["precision_not_built"]["worst"] == pytest.approx(2 / 3)  # seed 0's
     text = (tmp_path / "progress.md").read_text(encoding="utf-8")
     assert "| precision, said not built | 0.833 [0.667, 1.000], worst 0.667 (N = 2) |" in text
+    assert "Seen: 6 of the 6 walls and columns built, 4 of the 6 not yet built" in text
     assert "(verdicts.png)" in text and "(tasks.png)" in text
     assert (tmp_path / "verdicts.png").stat().st_size > 0 and (tmp_path / "tasks.png").stat().st_size > 0
     assert (tmp_path / "summary.csv").read_text().splitlines()[1] == "0,3,6,5,1,3,0,50.0"

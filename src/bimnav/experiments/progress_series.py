@@ -58,9 +58,20 @@ def score_week(truth: dict, report: dict, record: dict) -> dict:
                       "percent_complete": task["percent_complete"], "truth": true_percent[task["id"]],
                       "error": abs(task["percent_complete"] - true_percent[task["id"]]),
                       "error_judged": abs(task["percent_complete"] - share)})
+    observed = {}  # per kind and true state: [seen, judged]
+    for family in ("wall", "mullion"):
+        for true in (BUILT, NOT_BUILT):
+            group = [e for e in judged if _family(e) == family and expected[e["id"]] == true]
+            observed[f"{family}/{true}"] = [sum(e["state"] != NOT_OBSERVED for e in group), len(group)]
     return {"week": truth["week"], "judged": len(judged), "seen": len(seen), "counts": counts, "tasks": tasks,
+            "observed": observed,
             "wrong": [{"id": e["id"], "class": e["class"], "said": e["state"], "truth": expected[e["id"]]}
                       for e in seen if e["state"] != expected[e["id"]]]}
+
+
+def _family(element: dict) -> str:
+    """A curtain wall's mullion, which a survey sees built or not at all, or a wall or column."""
+    return "mullion" if element["class"] == "IfcMember" else "wall"
 
 
 def _in_task(element: dict, task_id: str, report: dict) -> bool:
@@ -95,6 +106,7 @@ def rates(weeks: list[dict]) -> dict:
         "tasks": len(tasks), "tasks_within": sum(t["error"] <= WITHIN_POINTS for t in tasks),
         "max_task_error": max((t["error"] for t in tasks), default=0.0),
         "max_task_error_judged": max((t["error_judged"] for t in tasks), default=0.0),
+        "observed": {key: [sum(w["observed"][key][i] for w in weeks) for i in (0, 1)] for key in weeks[0]["observed"]},
     }
 
 
@@ -185,12 +197,24 @@ def _markdown(summary: dict, by_seed: dict) -> str:
         f"{s['rates']['max_task_error']:.1f} |" for seed, s in by_seed.items())
     return ("# Progress against the schedule, week after week\n\n" + (__doc__ or "") + "\n"
             "| figure | over the seeds: mean [95 % interval], worst (N) |\n| --- | --- |\n" + table + "\n\n"
-            f"{summary['verdicts']} verdicts in all, {summary['wrong']} wrong; {summary['collisions']} collisions.\n\n"
+            f"{summary['verdicts']} verdicts in all, {summary['wrong']} wrong; {summary['collisions']} collisions. "
+            + _seen_line(by_seed) + "\n\n"
             "| seed | seen / judged | precision built | recall built | precision not built | recall not built | "
             f"tasks within {WITHIN_POINTS:.0f} | largest task error |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n"
             + seeds + "\n\n![each week's verdicts over the seeds](verdicts.png)\n\n"
             "![each task's % complete over the weeks: measured (mean and range over the seeds), true, planned]"
             "(tasks.png)\n")
+
+
+def _seen_line(by_seed: dict) -> str:
+    """How many of the judged elements were seen, per kind and true state, over every seed and week."""
+    total = {key: [sum(s["rates"]["observed"][key][i] for s in by_seed.values()) for i in (0, 1)]
+             for key in next(iter(by_seed.values()))["rates"]["observed"]}
+    return (f"Seen: {total['wall/built'][0]} of the {total['wall/built'][1]} walls and columns built, "
+            f"{total['wall/not_built'][0]} of the {total['wall/not_built'][1]} not yet built, "
+            f"{total['mullion/built'][0]} of the {total['mullion/built'][1]} mullions built and "
+            f"{total['mullion/not_built'][0]} of the {total['mullion/not_built'][1]} not yet built "
+            "(a mullion is never said not built); the rest not observed.")
 
 
 def _write_csv(by_seed: dict, path: Path) -> None:
