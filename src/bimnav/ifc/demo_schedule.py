@@ -82,13 +82,14 @@ def write_week(path: str | Path, week: int, *, upper_floor: bool = False) -> dic
     """Write the site at the end of week ``week`` to ``path``; return its truth (a week of ``truth.json``)."""
     schedule, when, path = demo_schedule(), week_end(week), Path(path)
     model = ifcopenshell.file.from_string(_authored(layout.WALLS, layout.SCENARIO, upper_floor))
-    _remove(model, [e for e in schedule.producer if e not in site_pace().planned_built(when)])
+    remove_elements(model, [e for e in schedule.producer if e not in site_pace().planned_built(when)])
     model.write(str(path))
     return _week_truth(week, when, path, model, schedule)
 
 
-def _remove(model: ifcopenshell.file, ids: list[str]) -> None:
-    """Take the elements ``ids`` out of ``model``: a wall with its openings and what fills them."""
+def remove_elements(model: ifcopenshell.file, ids: list[str]) -> None:
+    """Take the elements ``ids`` (GlobalIds) out of ``model``: a wall with its openings and what fills them
+    (a site where they are not yet built)."""
     for global_id in ids:
         try:
             element = model.by_guid(global_id)
