@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
 import pytest
 
 from bimnav.geometry import Pose2D
@@ -97,16 +96,3 @@ def test_the_site_keeps_a_verdict_and_the_run_record_takes_the_states_seen_durin
     assert json.loads(json.dumps(record))["element_states"].keys() == {"w", "v"}
     assert record["element_states"]["w"]["evidence"] == {"bins_present": 3}
     assert site.element_states() == {}  # the next run starts afresh
-
-
-def test_the_cells_of_an_element_near_another_s_are_those_a_return_cannot_tell_apart():
-    from bimnav.navigation.build_progress import near_another
-
-    labels = np.full((3, 8), -1)
-    labels[1, 0:3] = 0  # a wall's end …
-    labels[1, 3:5] = 1  # … against a stub
-    labels[1, 7] = 2  # a column three cells off
-    shared = near_another(labels, 1)
-    assert shared[1].tolist() == [False, False, True, True, False, False, False, False]  # where they meet
-    assert not shared[0].any() and not shared[2].any()  # no element there
-    assert near_another(labels, 3)[1].tolist() == [True, True, True, True, True, False, False, True]

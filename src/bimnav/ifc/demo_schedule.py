@@ -25,6 +25,7 @@ from bimnav.building import demo_schedule as plan
 from bimnav.building.schedule import Schedule, Task
 from bimnav.ifc.demo import _authored, _guid, write_demo_building
 from bimnav.ifc.schedule import write_schedule
+from bimnav.ifc.source import open_ifc
 
 TRUTH = "truth.json"
 
@@ -85,6 +86,15 @@ def write_week(path: str | Path, week: int, *, upper_floor: bool = False) -> dic
     remove_elements(model, [e for e in schedule.producer if e not in site_pace().planned_built(when)])
     model.write(str(path))
     return _week_truth(week, when, path, model, schedule)
+
+
+def write_without(source: str | Path, target: str | Path, ids: list[str]) -> Path:
+    """Copy the model ``source`` to ``target`` less the elements ``ids`` (a site where they are not yet
+    built: :func:`remove_elements`); return the copy's path."""
+    model = open_ifc(source)
+    remove_elements(model, ids)
+    model.write(str(target))
+    return Path(target)
 
 
 def remove_elements(model: ifcopenshell.file, ids: list[str]) -> None:

@@ -3,10 +3,8 @@
 An observer of the drive (like the deviation finder, whose beam check it extends:
 :class:`DeepWallCheck`): every beam of a scan, up to :attr:`ProgressConfig.within_m`, is cast on the
 model's grid; where the model says it ends on an element, the real return tells whether the element is
-there (a return within :attr:`DeviationConfig.tolerance_m`, 0.25 m, of its face, unless the model has another
-element within that much behind it, or within :attr:`DeepWallCheck.shared_m` beside where it hits, either of
-which would return the same), missing (the beam goes on past its far
-face: it then goes on to judge the element behind) or hidden (something nearer). Each element
+there (a return within :attr:`DeviationConfig.tolerance_m`, 0.25 m, of its face), missing (the beam goes on
+past its far face: it then goes on to judge the element behind) or hidden (something nearer). Each element
 is cut into 0.5 m stretches along its length; a stretch is *present* when enough beams returned from it,
 *absent* when beams went through it from several poses and far outnumber its returns. An element is
 
@@ -78,11 +76,9 @@ class DeepWallCheck(WallCheck):
     behind it."""
 
     depth = 3
-    shared_m = 0.15  # a return this near another element (the pose's error) may be that one's: it says nothing
 
     def __init__(self, site: Site, grid: OccupancyGrid, bim: np.ndarray, config: DeviationConfig, elements: list):
         super().__init__(site, grid, bim, config, elements)
-        self._shared = near_another(self._wall_of, int(np.ceil(self.shared_m / grid.frame.resolution_m)))
         self._compact = np.zeros(len(self.walls), bool)
         for i, element in enumerate(self.walls):
             _, u, length = axis(element.footprint)
@@ -116,13 +112,7 @@ class DeepWallCheck(WallCheck):
             judged &= steps[exit_i] + config.tolerance_m < reach
             square = self._compact[np.maximum(label, 0)]  # a column, a mullion: no face to graze
             judged &= square | (np.abs(np.sin(angles - self.axis_rad[np.maximum(label, 0)])) >= config.min_incidence_cos)
-            # a return that the model's next element behind would give as well says nothing of this one (a
-            # stub against the wall it abuts, a wall's end at a junction)
-            beyond = blocked_all & (index >= exit_i[:, None])
-            next_i = np.argmax(beyond, axis=1)
-            ambiguous = beyond[beams, next_i] & (steps[next_i] - expected <= config.tolerance_m)
-            ambiguous |= self._shared[rows[beams, first], cols[beams, first]]
-            returned = judged & ~ambiguous & (np.abs(ranges - expected) <= config.tolerance_m)
+            returned = judged & (np.abs(ranges - expected) <= config.tolerance_m)
             through = judged & (ranges > steps[exit_i] + config.tolerance_m)
             for votes, mask in ((self.returned, returned), (self.through, through)):
                 if mask.any():
@@ -131,19 +121,6 @@ class DeepWallCheck(WallCheck):
                 return
             self._keep_evidence(pose, now_s, label, through, xs[beams, first], ys[beams, first])
             alive, start = through, exit_i
-
-
-def near_another(labels: np.ndarray, reach: int) -> np.ndarray:
-    """The cells of an element (``labels`` >= 0, an element's index a cell) within ``reach`` cells of a cell
-    of another element."""
-    rows, cols = labels.shape
-    padded = np.pad(labels, reach, constant_values=-1)
-    shared = np.zeros(labels.shape, bool)
-    for dr in range(-reach, reach + 1):
-        for dc in range(-reach, reach + 1):
-            other = padded[reach + dr:reach + dr + rows, reach + dc:reach + dc + cols]
-            shared |= (other >= 0) & (other != labels)
-    return shared & (labels >= 0)
 
 
 class BuildProgress:

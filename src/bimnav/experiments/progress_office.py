@@ -1,0 +1,84 @@
+"""Progress on a real model: Office_A (IFC2X3, no schedule of its own) given a schedule beside a copy
+(``office.schedule.csv``: for Level 1 and Level 2, the storey's envelope, then its partitions by zone, the
+quarters of the extent of its walls' centres; the envelope those within 1 m of that extent), its site a copy
+with the first half of Level 1's south-east partitions not yet built. A survey of Level 1 in the twin (bridge
+localization) is scored as the demo's weeks are (:func:`bimnav.experiments.progress_series.score_week`),
+on Friday 13 March 2026 at 17:00, when the plan has Level 1 built."""
+
+from __future__ import annotations
+
+import shutil
+from datetime import datetime
+from pathlib import Path
+
+from bimnav.app.services.progress import progress
+from bimnav.app.services.survey import SurveyRequest, run_survey
+from bimnav.building import Building
+from bimnav.ifc import load_building
+from bimnav.ifc.demo_schedule import write_without
+from bimnav.navigation import SiteStore
+
+ZONES = ("nord-ouest", "nord-est", "sud-ouest", "sud-est")
+STOREYS = ("Level 1", "Level 2")
+DATE = datetime(2026, 3, 13, 17)
+
+
+def zones(building: Building, storey: str) -> tuple[list[str], dict[str, list[str]]]:
+    """The storey's opaque walls: those within 1 m of the extent of their centres (the envelope), and the
+    others by the quarter of that extent they stand in."""
+    walls = [w for w in building.walls if w.storey == storey and not w.is_glass]
+    centres = {w.id: w.footprint.centroid for w in walls}
+    xs, ys = [c.x for c in centres.values()], [c.y for c in centres.values()]
+    x0, x1, y0, y1 = min(xs), max(xs), min(ys), max(ys)
+    envelope = [i for i, c in centres.items() if min(abs(c.x - x0), abs(c.x - x1), abs(c.y - y0), abs(c.y - y1)) < 1.0]
+    found: dict[str, list[str]] = {z: [] for z in ZONES}
+    for i, c in centres.items():
+        if i not in envelope:
+            found[("nord" if c.y >= (y0 + y1) / 2 else "sud") + "-" + ("est" if c.x >= (x0 + x1) / 2 else "ouest")].append(i)
+    return envelope, found
+
+
+def write_office_case(office: Path, folder: Path) -> tuple[Path, Path, list[str]]:
+    """``folder``/office.ifc (a copy of ``office``) with its schedule beside it, ``folder``/site.ifc; the
+    design's path, the site's, and the walls the site lacks."""
+    folder.mkdir(parents=True, exist_ok=True)
+    design = folder / "office.ifc"
+    shutil.copy(office, design)
+    building = load_building(design)
+    rows, late = ["id,task,parent,start,finish,elements"], []
+    for n, storey in enumerate(s for s in building.storeys if s.name in STOREYS):
+        envelope, by_zone = zones(building, storey.id)
+        first, week = f"N{n + 1}", 7 * n
+        rows += [f"{first},{storey.name},,,,", f"{first}.E,{storey.name} – enveloppe,{first},"
+                 f"2026-03-{2 + week:02d},2026-03-{6 + week:02d}," + " ".join(envelope)]
+        rows += [f"{first}.{k},{storey.name} – cloisons {zone},{first},2026-03-{9 + week:02d},2026-03-{13 + week:02d},"
+                 + " ".join(by_zone[zone]) for k, zone in enumerate(ZONES, start=1)]
+        if n == 0:
+            late = by_zone["sud-est"][:len(by_zone["sud-est"]) // 2]
+    (folder / "office.schedule.csv").write_text("\n".join(rows) + "\n", encoding="utf-8")
+    return design, write_without(design, folder / "site.ifc", late), late
+
+
+def survey_office(design: Path, site: Path, *, seed: int) -> dict:
+    """Survey Level 1 of ``design`` driving in ``site``; each judged element's verdict against the site's
+    file (``{"said->true": count}`` over those seen), how many were not observed, and the tasks behind."""
+    building, world = load_building(design), load_building(site)
+    state = site.with_name(f"site-{seed}.db")
+    state.unlink(missing_ok=True)
+    result = run_survey(building, SurveyRequest(storey=STOREYS[0], seed=seed, world=world, state=state))
+    store = SiteStore(state)
+    try:
+        runs = store.survey_runs()
+    finally:
+        store.close()
+    report = progress(building, runs[-1], DATE, runs)
+    standing = {w.id for w in world.walls}
+    counts: dict[str, int] = {}
+    for element in report["elements"]:
+        true = "built" if element["id"] in standing else "not_built"
+        key = f"{element['state']}->{true}"
+        counts[key] = counts.get(key, 0) + 1
+    return {"seed": seed, "outcome": result.outcome, "collisions": result.collisions, "counts": counts,
+            "behind": sorted(t["name"] for t in report["tasks"] if t["behind"]),
+            "tasks": [{k: t[k] for k in ("name", "built", "not_built", "not_observed", "percent_complete")}
+                      for t in report["tasks"]]}
