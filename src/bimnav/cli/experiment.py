@@ -23,7 +23,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
                                  "after run and the change report scored against its truth, over --seeds seeds (not "
                                  "in all); progress: the scheduled demo's weekly build series surveyed week after week, each "
                                  "element's state and each task's %% complete scored against its truth, over --seeds "
-                                 "seeds (not in all); all: every one, into DIR/<name>/ with DIR/README.md")
+                                 "seeds, and Office_A given a schedule by storey and zone (not in all); "
+                                 "all: every one, into DIR/<name>/ with DIR/README.md")
     experiment.add_argument("--out", required=True, type=Path, metavar="DIR")
     experiment.add_argument("--seed", type=int, default=0, help="uwb: the seed")
     experiment.add_argument("--seeds", type=count, default=10,
@@ -37,7 +38,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     experiment.add_argument("--pairs", type=count, default=20,
                             help="missions: how many random pairs of rooms per building")
     experiment.add_argument("--office-a", type=Path, metavar="IFC",
-                            help="hazard, coverage: Office_A_20110811.ifc (found in ../shared/ifc if omitted)")
+                            help="hazard, coverage, progress: Office_A_20110811.ifc (found in ../shared/ifc if omitted)")
     experiment.add_argument("--json", action="store_true", help="print the summary (DIR/summary.json) as JSON")
     experiment.set_defaults(run=run)
 

@@ -23,8 +23,9 @@ from typing import Any
 
 from bimnav.app.services.progress import progress
 from bimnav.app.services.survey import SurveyRequest, run_survey
-from bimnav.experiments import paper, parallel
-from bimnav.experiments.report import show, spread, write_section
+from bimnav.experiments import paper, parallel, progress_office
+from bimnav.experiments.progress_office import survey_office, write_office_case
+from bimnav.experiments.report import OFFICE_A, find_model, show, spread, write_section
 from bimnav.ifc import load_building
 from bimnav.ifc.demo_schedule import TRUTH, write_build_series, write_scheduled_demo
 from bimnav.navigation import SiteStore
@@ -146,16 +147,40 @@ def _one(job: tuple[Path, Path, int]) -> list[dict]:
 
 
 def run_build_progress_experiment(out_dir: Path, *, seeds: tuple[int, ...] = (0, 1, 2, 3, 4),
-                                  weeks: int = WEEKS) -> dict:
+                                  weeks: int = WEEKS, office_a: Path | None = None) -> dict:
     """The build series surveyed week after week for every seed of ``seeds`` and scored into ``out_dir``
-    (``progress.md``, ``summary.json``, ``summary.csv``, ``verdicts.png``, ``tasks.png``)."""
+    (``progress.md``, ``summary.json``, ``summary.csv``, ``verdicts.png``, ``tasks.png``); then, where
+    ``office_a`` (default: found in ../shared/ifc) is there, Office_A's case
+    (:mod:`bimnav.experiments.progress_office`) for each seed."""
     out_dir.mkdir(parents=True, exist_ok=True)
     design = write_scheduled_demo(out_dir / "design.ifc")
     series = out_dir / "weeks"
     write_build_series(series, weeks)
     truth = json.loads((series / TRUTH).read_text(encoding="utf-8"))
     results = parallel.pmap(_one, [(design, series, seed) for seed in seeds], label="series surveyed")
-    return write_progress_section(out_dir, dict(zip(seeds, results)), truth)
+    summary = write_progress_section(out_dir, dict(zip(seeds, results)), truth)
+    office_a = office_a or find_model(OFFICE_A)
+    if office_a is None or not office_a.exists():
+        return summary
+    office, site, _ = write_office_case(office_a, out_dir / "office_a")
+    cases = parallel.pmap(_office, [(office, site, seed) for seed in seeds], label="Office_A surveyed")
+    summary["office_a"] = cases
+    rows = "\n".join(f"| {c['seed']} | {c['outcome']} | {c['counts'].get('built->built', 0)} | "
+                     f"{c['counts'].get('not_built->not_built', 0)} | {c['counts'].get('built->not_built', 0)} | "
+                     f"{c['counts'].get('not_built->built', 0)} | {c['counts'].get('not_observed->built', 0)} / "
+                     f"{c['counts'].get('not_observed->not_built', 0)} | {', '.join(c['behind'])} |" for c in cases)
+    with (out_dir / "progress.md").open("a", encoding="utf-8") as stream:
+        stream.write("\n## Office_A\n\n" + (progress_office.__doc__ or "") + "\n| seed | outcome | built, seen built | "
+                     "not built, said not built | not built, seen built | built, said not built | not observed "
+                     "(built / not built) | tasks behind |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n"
+                     + rows + "\n")
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+def _office(job: tuple[Path, Path, int]) -> dict:
+    office, site, seed = job
+    return survey_office(office, site, seed=seed)
 
 
 def write_progress_section(out_dir: Path, scores: dict[int, list[dict]], truth: dict) -> dict:

@@ -53,7 +53,7 @@ def _run(name: str, out_dir: Path, *, seeds: int, seed: int, operators: int, off
     if name == "progress":  # not in ``all``: five series of eight whole-floor surveys
         from bimnav.experiments.progress_series import run_build_progress_experiment
 
-        return run_build_progress_experiment(out_dir, seeds=tuple(range(seeds)))
+        return run_build_progress_experiment(out_dir, seeds=tuple(range(seeds)), office_a=office_a)
     if name == "missions":
         from bimnav.experiments.missions import run_missions_experiment
 
