@@ -80,3 +80,17 @@ def test_the_rates_pool_the_weeks_and_the_section_gives_them_over_the_seeds(tmp_
     assert "(verdicts.png)" in text and "(tasks.png)" in text
     assert (tmp_path / "verdicts.png").stat().st_size > 0 and (tmp_path / "tasks.png").stat().st_size > 0
     assert (tmp_path / "summary.csv").read_text().splitlines()[1] == "0,3,6,5,1,3,0,50.0"
+
+
+def test_office_a_s_cases_are_a_table_after_the_series(tmp_path):
+    from bimnav.experiments.progress_series import write_office_table
+
+    (tmp_path / "progress.md").write_text("# the series\n", encoding="utf-8")
+    case = {"seed": 0, "outcome": "SUCCEEDED", "counts": {"built->built": 208, "not_built->not_built": 17,
+                                                         "built->not_built": 2, "not_observed->built": 247,
+                                                         "not_observed->not_built": 3},
+            "behind": ["Level 1", "Level 1 – cloisons sud-est"]}
+    write_office_table(tmp_path, [case])
+    text = (tmp_path / "progress.md").read_text(encoding="utf-8")
+    assert text.startswith("# the series\n") and "## Office_A" in text
+    assert "| 0 | SUCCEEDED | 208 | 17 | 2 | 0 | 247 / 3 | Level 1, Level 1 – cloisons sud-est |" in text

@@ -165,6 +165,14 @@ def run_build_progress_experiment(out_dir: Path, *, seeds: tuple[int, ...] = (0,
     office, site, _ = write_office_case(office_a, out_dir / "office_a")
     cases = parallel.pmap(_office, [(office, site, seed) for seed in seeds], label="Office_A surveyed")
     summary["office_a"] = cases
+    write_office_table(out_dir, cases)
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+def write_office_table(out_dir: Path, cases: list[dict]) -> None:
+    """Office_A's ``cases`` (:func:`~bimnav.experiments.progress_office.survey_office`'s, a seed each) as a
+    table at the end of ``out_dir``/progress.md."""
     rows = "\n".join(f"| {c['seed']} | {c['outcome']} | {c['counts'].get('built->built', 0)} | "
                      f"{c['counts'].get('not_built->not_built', 0)} | {c['counts'].get('built->not_built', 0)} | "
                      f"{c['counts'].get('not_built->built', 0)} | {c['counts'].get('not_observed->built', 0)} / "
@@ -174,8 +182,6 @@ def run_build_progress_experiment(out_dir: Path, *, seeds: tuple[int, ...] = (0,
                      "not built, said not built | not built, seen built | built, said not built | not observed "
                      "(built / not built) | tasks behind |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n"
                      + rows + "\n")
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
-    return summary
 
 
 def _office(job: tuple[Path, Path, int]) -> dict:
