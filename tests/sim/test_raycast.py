@@ -13,6 +13,7 @@ from bimnav.geometry import Pose2D
 from bimnav.grid import build_occupancy_grid
 from bimnav.sim import Simulator, _raycast, demo_world
 from bimnav.sim._raycast import FREE, GLASS, WALL, cast, line_blocked
+from bimnav.sim.surfaces import no_surfaces
 
 RES = 0.1
 GLASS_MODEL = dict(p_normal_return=0.5, p_oblique_pass=0.5, normal_incidence_rad=math.radians(10),
@@ -27,7 +28,9 @@ def grid(demo_building):
 def _cast(world, normals, x, y, angles, draws=None, max_range=30.0):
     angles = np.asarray(angles, float)
     draws = np.full((len(angles), 4), 0.99) if draws is None else np.asarray(draws, float)
-    return cast(world, normals, x, y, RES, angles, max_range, draws, GLASS_MODEL["p_normal_return"],
+    cells = no_surfaces(world.shape)  # no outlines: the beam meets the cells
+    return cast(world, world, cells.exact, normals, cells.segments, cells.glass, cells.normal, cells.cell_start,
+                cells.cell_segments, x, y, RES, angles, max_range, draws, GLASS_MODEL["p_normal_return"],
                 GLASS_MODEL["p_oblique_pass"], GLASS_MODEL["normal_incidence_rad"], GLASS_MODEL["spurious_spread"],
                 GLASS_MODEL["p_mirror"])
 

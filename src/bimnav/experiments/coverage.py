@@ -66,7 +66,6 @@ def replayed_round_trip(building: Building, start: str, goal: str, mode: str, *,
     the storey's occupancy grid, built once for many trips (the replay changes nothing on it)."""
     from bimnav.geometry import Pose2D
     from bimnav.geometry.messages import LaserScan
-    from bimnav.sim import _raycast
 
     site = Site(building)
     if grid is not None:
@@ -94,8 +93,8 @@ def replayed_round_trip(building: Building, start: str, goal: str, mode: str, *,
         rooms: list[str] = []
         for x, y, yaw in zip(xs, ys, yaws):
             lx, ly = world.local(float(x), float(y))
-            ranges = _raycast.cast(world.cells, world.glass_normal, lx, ly, world.resolution_m, angles + yaw, high,
-                                   draws, 1.0, 0.0, math.radians(90.0), 0.0, 0.0)
+            ranges = world.cast(lx, ly, angles + yaw, high, draws, (1.0, 0.0, math.radians(90.0), 0.0, 0.0),
+                                faces=simulator.sensors.lidar_faces)
             ranges[(ranges < low) | (ranges > high)] = np.inf
             pose = Pose2D(float(x), float(y), float(yaw))
             runtime.coverage.observe(pose, LaserScan(clock, angles, ranges, low, high), clock)

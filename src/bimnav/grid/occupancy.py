@@ -136,10 +136,7 @@ def _rasterized(building: Building, storey: str | None, storey_id: str | None, e
     def in_band(element) -> bool:
         return on_storey(element) and element.z_max_m > low and element.z_min_m < high
 
-    obstacles = [w.footprint for w in building.walls if in_band(w)]
-    obstacles += [c.footprint for c in building.columns if in_band(c)]
-    obstacles += [w.footprint for w in building.windows if in_band(w)]
-    obstacles += [v.footprint for v in building.vertical_connections if on_storey(v)]
+    obstacles = obstacle_footprints(building, storey_id, low, high)
     glass = [w.footprint for w in building.walls if w.is_glass and in_band(w)]
     glass += [w.footprint for w in building.windows if on_storey(w)]
     spaces = [s for s in building.spaces if s.storey == storey_id]
@@ -166,6 +163,23 @@ def _rasterized(building: Building, storey: str | None, storey_id: str | None, e
     keepout = rasterize(frame, [s.footprint for s in spaces if s.id in hazard_ids])
     return OccupancyGrid(frame, storey_id, occupied, unknown, keepout, glass_zone,
                          _speed(frame, glass_zone, keepout, door_cells), door_cells)
+
+
+def obstacle_footprints(building: Building, storey_id: str | None, low_m: float, high_m: float) -> list[Footprint]:
+    """The footprints of what stands in the way on storey ``storey_id`` between the heights ``low_m`` and
+    ``high_m`` (metres, absolute): its walls, columns and windows (and those on no storey) whose height
+    range meets that band, those of other storeys that stand through the whole band (a column from the
+    ground to the roof, a wall of two storeys' height), and its stairs, ramps and lifts whole. A band of one
+    height (``low_m == high_m``) is what meets a plane at that height: what a 2-D lidar mounted there sees."""
+    def meets(element) -> bool:
+        if element.storey == storey_id or element.storey is None:
+            return element.z_max_m > low_m and element.z_min_m < high_m
+        return element.z_min_m < low_m and element.z_max_m >= high_m
+
+    found = [w.footprint for w in building.walls if meets(w)]
+    found += [c.footprint for c in building.columns if meets(c)]
+    found += [w.footprint for w in building.windows if meets(w)]
+    return found + [v.footprint for v in building.vertical_connections if v.storey == storey_id or v.storey is None]
 
 
 def _inside(frame: GridFrame, spaces, occupied: np.ndarray, openings: dict[str, Polygon], obstacles) -> np.ndarray:

@@ -10,22 +10,66 @@ from numba import njit
 FREE, WALL, GLASS = 0, 1, 2
 
 
+THROUGH, RETURNED, SPURIOUS, MIRRORED = 0, 1, 2, 3  # what a beam does at a pane
+
+
 @njit(cache=True)
-def cast(world, normals, x0, y0, res, angles, max_range, draws, p_normal_return, p_oblique_pass,
-         normal_incidence_rad, spurious_spread, p_mirror):
+def _at_glass(angle, normal, draws, mirrored, p_normal_return, p_oblique_pass, normal_incidence_rad, p_mirror):
+    """What a beam heading ``angle`` does at a pane whose normal is ``normal`` (see :func:`cast`)."""
+    # angle between the beam and the pane's normal line: 0 head on, pi/2 grazing
+    incidence = abs((angle - normal + math.pi / 2) % math.pi - math.pi / 2)
+    if incidence <= normal_incidence_rad:
+        return RETURNED if draws[0] < p_normal_return else THROUGH
+    if draws[1] >= p_oblique_pass:
+        return MIRRORED if not mirrored and draws[3] < p_mirror else SPURIOUS
+    return THROUGH
+
+
+@njit(cache=True)
+def _nearest(segments, start, listed, cell, ox, oy, dx, dy, lo, hi, skip):
+    """The nearest of the segments listed for ``cell`` that the ray ``(ox, oy) + s (dx, dy)`` meets at
+    ``lo <= s <= hi`` (``skip`` left out): ``(s, index)``, or ``(inf, -1)``."""
+    best, which = np.inf, -1
+    for k in range(start[cell], start[cell + 1]):
+        e = listed[k]
+        if e == skip:
+            continue
+        ex, ey = segments[e, 2] - segments[e, 0], segments[e, 3] - segments[e, 1]
+        den = dx * ey - dy * ex
+        if abs(den) < 1e-12:
+            continue  # along the segment: it meets the segments at its ends instead
+        wx, wy = segments[e, 0] - ox, segments[e, 1] - oy
+        u = (wx * dy - wy * dx) / den
+        if u < -1e-9 or u > 1.0 + 1e-9:
+            continue
+        s = (wx * ey - wy * ex) / den
+        if lo <= s <= hi and s < best:
+            best, which = s, e
+    return best, which
+
+
+@njit(cache=True)
+def cast(cells, static, exact, normals, segments, glass, seg_normal, start, listed, x0, y0, res, angles, max_range,
+         draws, p_normal_return, p_oblique_pass, normal_incidence_rad, spurious_spread, p_mirror):
     """Ranges along ``angles`` from world point ``(x0, y0)`` (grid frame: origin at 0, 0).
 
-    ``world`` holds FREE / WALL / GLASS per cell; ``normals`` the surface normal angle of glass
-    cells. A beam stops at a wall. At glass it returns with probability ``p_normal_return`` when
-    it meets the pane within ``normal_incidence_rad`` of its normal (specular reflection back to
-    the sensor). At oblique incidence it passes through with probability ``p_oblique_pass``;
-    otherwise, with probability ``p_mirror``, the pane mirrors it (it goes on along the reflected
-    direction, and the lidar reports the whole path's length along the beam it sent: a phantom
-    point behind the glass, where the mirror image of what it hit would be), and else it returns
-    spuriously, up to ``spurious_spread`` times the pane's distance (multipath). A beam is mirrored
-    once at most. ``draws`` holds four uniform numbers per beam. Beams that hit nothing return ``inf``.
+    The beam walks the grid (Amanatides & Woo). In a cell that is ``exact`` and as the world has it
+    (``cells == static``), it meets the ``segments`` listed for the cell (``start`` / ``listed``, cell units:
+    :class:`bimnav.sim.surfaces.Surfaces`), each a wall's face or, where ``glass``, a pane's with the normal
+    ``seg_normal``: it stops at the first wall face, and a pane's second face is where it leaves that pane.
+    Any other cell not FREE (a walker, a box, a closed door) it meets where it enters it: a WALL stops it,
+    a GLASS cell is a pane with the normal ``normals`` of the cell, the rest of it the same glass.
+
+    At glass it returns with probability ``p_normal_return`` when it meets the pane within
+    ``normal_incidence_rad`` of its normal (specular reflection back to the sensor). At oblique incidence
+    it passes through with probability ``p_oblique_pass``; otherwise, with probability ``p_mirror``, the
+    pane mirrors it (it goes on along the reflected direction, and the lidar reports the whole path's
+    length along the beam it sent: a phantom point behind the glass, where the mirror image of what it hit
+    would be), and else it returns spuriously, up to ``spurious_spread`` times the pane's distance
+    (multipath). A beam is mirrored once at most. ``draws`` holds four uniform numbers per beam. Beams
+    that hit nothing return ``inf``.
     """
-    rows, cols = world.shape
+    rows, cols = cells.shape
     out = np.full(angles.shape[0], np.inf)
     limit = max_range / res
     for i in range(angles.shape[0]):
@@ -33,11 +77,12 @@ def cast(world, normals, x0, y0, res, angles, max_range, draws, p_normal_return,
         angle = angles[i]
         travelled = 0.0  # cell units, on the legs before this one
         mirrored = False
-        passed_glass = False
+        passed_glass = False  # in a glass cell's pane
+        in_pane = False  # between a pane's faces
+        skip = -1  # the pane a mirrored leg starts on
         done = False
         while not done:
             dx, dy = math.cos(angle), math.sin(angle)
-            # Amanatides & Woo traversal, in cell units
             cx, cy = int(math.floor(gx)), int(math.floor(gy))
             step_x = 1 if dx > 0 else -1
             step_y = 1 if dy > 0 else -1
@@ -46,35 +91,71 @@ def cast(world, normals, x0, y0, res, angles, max_range, draws, p_normal_return,
             t_x = ((cx + 1 - gx) if dx > 0 else (gx - cx)) * t_dx if dx != 0 else np.inf
             t_y = ((cy + 1 - gy) if dy > 0 else (gy - cy)) * t_dy if dy != 0 else np.inf
             t = 0.0
+            after = -1.0  # on this leg, the faces before this were dealt with
             done = True
-            while travelled + t <= limit:
+            stopped = False
+            while travelled + t <= limit and not stopped:
                 if cx < 0 or cy < 0 or cx >= cols or cy >= rows:
                     break
-                kind = world[cy, cx]
-                if kind == WALL:
-                    out[i] = (travelled + t) * res
-                    break
-                if kind == GLASS and not passed_glass:
-                    # angle between the beam and the pane's normal line: 0 head on, pi/2 grazing
-                    incidence = abs((angle - normals[cy, cx] + math.pi / 2) % math.pi - math.pi / 2)
-                    if incidence <= normal_incidence_rad:
-                        if draws[i, 0] < p_normal_return:
+                kind = cells[cy, cx]
+                if kind != static[cy, cx] or (kind != FREE and not exact[cy, cx]):
+                    if kind == WALL:
+                        out[i] = (travelled + t) * res
+                        break
+                    if kind == GLASS and not passed_glass:
+                        what = _at_glass(angle, normals[cy, cx], draws[i], mirrored, p_normal_return,
+                                         p_oblique_pass, normal_incidence_rad, p_mirror)
+                        if what == RETURNED:
                             out[i] = (travelled + t) * res
                             break
-                    elif draws[i, 1] >= p_oblique_pass:
-                        if not mirrored and draws[i, 3] < p_mirror:
-                            # on along the reflected direction, from where it met the pane
+                        if what == SPURIOUS:
+                            out[i] = (travelled + t) * res * (1.0 + spurious_spread * draws[i, 2])
+                            break
+                        if what == MIRRORED:
                             gx, gy = gx + dx * t, gy + dy * t
                             travelled += t
                             angle = 2.0 * normals[cy, cx] - math.pi - angle
                             mirrored = True
                             done = False
                             break
-                        out[i] = (travelled + t) * res * (1.0 + spurious_spread * draws[i, 2])
-                        break
-                    passed_glass = True  # through the pane: the rest of it is the same glass
-                elif kind != GLASS:
+                        passed_glass = True  # through the pane: the rest of it is the same glass
+                    elif kind != GLASS:
+                        passed_glass = False
+                else:
                     passed_glass = False
+                    hi = min(t_x, t_y)
+                    while True:
+                        s, e = _nearest(segments, start, listed, cy * cols + cx, gx, gy, dx, dy, max(t, after) - 1e-9,
+                                        hi + 1e-9, skip)
+                        if e < 0 or travelled + s > limit:
+                            break
+                        after, skip = s, e
+                        if not glass[e]:
+                            out[i] = (travelled + s) * res
+                            stopped = True
+                            break
+                        if in_pane:  # its far face: out of the pane
+                            in_pane = False
+                            continue
+                        what = _at_glass(angle, seg_normal[e], draws[i], mirrored, p_normal_return, p_oblique_pass,
+                                         normal_incidence_rad, p_mirror)
+                        if what == THROUGH:
+                            in_pane = True
+                            continue
+                        stopped = True
+                        if what == RETURNED:
+                            out[i] = (travelled + s) * res
+                        elif what == SPURIOUS:
+                            out[i] = (travelled + s) * res * (1.0 + spurious_spread * draws[i, 2])
+                        else:  # on along the reflected direction, from where it met the pane
+                            gx, gy = gx + dx * s, gy + dy * s
+                            travelled += s
+                            angle = 2.0 * seg_normal[e] - math.pi - angle
+                            mirrored = True
+                            done = False
+                        break
+                    if stopped:
+                        break
                 if t_x < t_y:
                     t = t_x
                     t_x += t_dx
@@ -83,7 +164,7 @@ def cast(world, normals, x0, y0, res, angles, max_range, draws, p_normal_return,
                     t = t_y
                     t_y += t_dy
                     cy += step_y
-            # a mirrored leg starts inside the pane: it must leave the glass before meeting it again
+            # a mirrored leg starts inside a glass cell: it must leave the glass before meeting it again
             passed_glass = not done
     return out
 

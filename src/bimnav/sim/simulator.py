@@ -24,6 +24,10 @@ class SensorSpec:
 
     lidar_rate_hz: float = 10.0
     lidar_noise_m: float = 0.01
+    # True: the beams meet the walls' faces at the lidar's height (bimnav.sim.surfaces), as in the 3-D world
+    # of export-gazebo; False: they stop where the grid's walls begin, the first occupied cell, as the map
+    # the localizer reads has them (a wall 2.5-7.5 cm nearer than its face on a 5 cm grid)
+    lidar_faces: bool = False
     # Glass: a pane seen within 12° of its normal reflects the beam back (a strong specular
     # return); at oblique incidence most of the beam is transmitted and the lidar sees through;
     # of the rest, most is mirrored (a phantom point behind the pane, where the mirror image of
@@ -231,12 +235,10 @@ class Simulator:
     def _cast(self, x: float, y: float, angles: np.ndarray, max_range: float, *, glass_visible: bool) -> np.ndarray:
         s = self.sensors
         draws = self.rng.random((len(angles), 4))
-        return _raycast.cast(
-            self.world.cells, self.world.glass_normal, x, y, self.world.resolution_m, angles, max_range, draws,
+        return self.world.cast(x, y, angles, max_range, draws, (
             1.0 if glass_visible else s.glass_normal_return_p, 0.0 if glass_visible else s.glass_oblique_pass_p,
             math.radians(s.glass_normal_incidence_deg), 0.0 if glass_visible else s.glass_spurious_spread,
-            0.0 if glass_visible else s.glass_mirror_p,
-        )
+            0.0 if glass_visible else s.glass_mirror_p), faces=s.lidar_faces)
 
     def _uwb_sweep(self) -> list[UwbRange]:
         """A reading of every beacon from where the robot stands (:mod:`bimnav.sim.radio`'s model)."""

@@ -12,9 +12,11 @@ import numpy as np
 from shapely.geometry import box
 
 from bimnav.building import Building
+from bimnav.building.robot_spec import JACKAL
 from bimnav.building.scenario import Beacon, Box, Walker
 from bimnav.grid import OccupancyGrid, rasterize
-from bimnav.sim._raycast import FREE, GLASS, WALL, move_discs
+from bimnav.sim._raycast import FREE, GLASS, WALL, cast, move_discs
+from bimnav.sim.surfaces import Surfaces, build_surfaces, no_surfaces
 
 
 @dataclass
@@ -24,7 +26,8 @@ class SimWorld:
     ``static`` holds the BIM (walls, glass) and the boxes; outside the building is open air, where
     a beam returns nothing; ``heights`` the obstacle height per cell (walls: inf), for radio paths;
     ``cells`` adds the walkers where they are now. ``glass_normal`` is each glass cell's surface
-    normal angle, for the lidar's glass model.
+    normal angle, for the lidar's glass model; ``surfaces`` the walls' and panes' exact outlines the
+    lidar meets (:mod:`bimnav.sim.surfaces`; without them it meets the cells).
     """
 
     building: Building
@@ -35,6 +38,7 @@ class SimWorld:
     boxes: tuple[Box, ...] = ()
     walkers: list[Walker] = field(default_factory=list)
     beacons: tuple[Beacon, ...] = ()
+    surfaces: Surfaces | None = None
 
     def __post_init__(self) -> None:
         self.cells = self.static.copy()
@@ -58,6 +62,16 @@ class SimWorld:
     def local(self, x: float, y: float) -> tuple[float, float]:
         """World metres → metres from the grid's origin (what the compiled kernels take)."""
         return (x - self.grid.frame.origin_x_m, y - self.grid.frame.origin_y_m)
+
+    def cast(self, x: float, y: float, angles: np.ndarray, max_range_m: float, draws: np.ndarray,
+             glass_model: tuple[float, float, float, float, float], *, faces: bool) -> np.ndarray:
+        """The lidar's ranges from ``(x, y)`` (grid frame, :meth:`local`) along ``angles``: ``_raycast.cast``
+        on this world's cells, and with ``faces`` on its surfaces (the walls' faces at the lidar's height;
+        without, a beam stops where it enters a cell that is not FREE, where the grid's walls begin);
+        ``glass_model`` its last five arguments, in its order."""
+        s = self.surfaces if faces and self.surfaces is not None else no_surfaces(self.static.shape)
+        return cast(self.cells, self.static, s.exact, self.glass_normal, s.segments, s.glass, s.normal, s.cell_start,
+                    s.cell_segments, x, y, self.resolution_m, angles, max_range_m, draws, *glass_model)
 
     def update(self, time_s: float) -> None:
         """Move the walkers to where they are at ``time_s``."""
@@ -88,13 +102,14 @@ def _index(value: float, size: int) -> int:
     return math.floor(min(max(value, -1.0), float(size)))
 
 
-def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=(), beacons=()) -> SimWorld:
+def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=(), beacons=(),
+                lidar_height_m: float = JACKAL.lidar_height_m) -> SimWorld:
     glass = [w for w in building.walls if w.is_glass and w.storey == grid.storey] + [
         w for w in building.windows if w.storey == grid.storey]
     # what the cells are made from: the grid's walls, the panes and the boxes (a twin of the same
     # storey is made again and again: each mission, each test on the demo building)
     key: tuple | None = (grid.frame, hashlib.blake2b(np.packbits(grid.occupied).tobytes(), digest_size=20).digest(),
-           tuple(element.footprint.wkb for element in glass), tuple(boxes))
+           tuple(element.footprint.wkb for element in glass), tuple(boxes), float(lidar_height_m))
     try:
         hash(key)
     except TypeError:  # boxes that cannot be keys: made afresh
@@ -104,17 +119,18 @@ def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=()
         if key is not None and made is not None:
             _WORLDS.move_to_end(key)
     if made is None:
-        made = _world_cells(grid, glass, boxes)
+        cells = _world_cells(grid, glass, boxes)
+        made = (*cells, build_surfaces(building, grid, glass, cells[0], height_m=lidar_height_m))
         with _WORLDS_LOCK:
             if key is not None:
                 _WORLDS[key] = made
             while len(_WORLDS) > _WORLDS_KEPT:
                 _WORLDS.popitem(last=False)
-    static, normals, heights = (a.copy() for a in made)
-    return SimWorld(building, grid, static, normals, heights, tuple(boxes), list(walkers), tuple(beacons))
+    static, normals, heights = (a.copy() for a in made[:3])
+    return SimWorld(building, grid, static, normals, heights, tuple(boxes), list(walkers), tuple(beacons), made[3])
 
 
-_WORLDS: OrderedDict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]] = OrderedDict()
+_WORLDS: OrderedDict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray, Surfaces]] = OrderedDict()
 _WORLDS_LOCK = threading.Lock()
 _WORLDS_KEPT = 8
 

@@ -166,7 +166,7 @@ def _world(site: Site, grid: OccupancyGrid, world: Building | None):
     own, and may be gone), and the elements found on an earlier run stand only where the world has them."""
     closed = site.store.closed_doors() | set(site.planner.map.impassable)
     return as_built_world(site.building if world is None else world, grid, band_m=site.robot.obstacle_band_m,
-                          closed_doors=closed)
+                          closed_doors=closed, lidar_height_m=site.robot.lidar_height_m)
 
 
 def _pose_source(localization: Localization, grid: OccupancyGrid, simulator: Simulator, start: Pose2D,
