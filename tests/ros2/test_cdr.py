@@ -38,6 +38,14 @@ TRANSFORM = {"header": {"stamp": {"sec": 12, "nanosec": 5}, "frame_id": "map"},
              "child_frame_id": "odom", "transform": {"translation": {"x": 3.0, "y": -4.0, "z": 0.0},
                                                      "rotation": {"x": 0.0, "y": 0.0, "z": -0.5, "w": 0.8660254}}}
 GID = bytes(range(1, 17))
+COLOR = {"r": 0.85, "g": 0.84, "b": 0.8, "a": 0.3}
+MARKER = {"header": {"stamp": STAMP, "frame_id": "map"}, "ns": "Level 1/IfcWall", "id": 4, "type": 11,
+          "pose": POSE, "scale": {"x": 1.0, "y": 1.0, "z": 1.0}, "color": COLOR, "lifetime": {"sec": 0, "nanosec": 0},
+          "frame_locked": True, "points": [{"x": 1.0, "y": 2.0, "z": 0.0}, {"x": -3.5, "y": 2.0, "z": 2.7},
+                                           {"x": 1e-3, "y": 4.0, "z": 2.7}],
+          "colors": [COLOR], "texture_resource": "", "uv_coordinates": [{"u": 0.5, "v": 1.0}], "text": "odd",
+          "mesh_resource": "embedded://m", "mesh_file": {"filename": "m.stl", "data": b"\x01\x02"},
+          "mesh_use_embedded_materials": True}
 
 
 def samples(msg_type: type) -> list[dict]:
@@ -85,6 +93,14 @@ def samples(msg_type: type) -> list[dict]:
                                   "variance": 0.01},
         "tf2_msgs/msg/TFMessage": {"transforms": [TRANSFORM, {**TRANSFORM, "child_frame_id": "base_link"}]},
         "rosgraph_msgs/msg/Clock": {"clock": STAMP},
+        "builtin_interfaces/msg/Duration": {"sec": 3, "nanosec": 7},
+        "std_msgs/msg/ColorRGBA": COLOR,
+        "sensor_msgs/msg/CompressedImage": {"header": HEADER, "format": "png", "data": b"\x89PNG\x00"},
+        "visualization_msgs/msg/UVCoordinate": {"u": 0.25, "v": 0.1},
+        "visualization_msgs/msg/MeshFile": {"filename": "a.dae", "data": b"xyz"},
+        "visualization_msgs/msg/Marker": MARKER,
+        "visualization_msgs/msg/MarkerArray": {"markers": [MARKER, {**MARKER, "ns": "Level 2/IfcSlab", "id": 1,
+                                                                    "points": []}]},
         "rmw_dds_common/msg/Gid": {"data": GID},
         "rmw_dds_common/msg/NodeEntitiesInfo": {"node_namespace": "/t", "node_name": "bimnav",
                                                 "reader_gid_seq": [{"data": GID}], "writer_gid_seq": []},
@@ -256,8 +272,11 @@ def test_defaults_are_those_of_the_msg_files():
 def test_only_range_and_the_gid_messages_differ_between_humble_jazzy_and_kilted():
     names = {ros_type_name(t) for t in ALL_TYPES}
     differ = {name for name in names
-              if len({repr(store.fielddefs[name]) for store in STORES.values()}) > 1}
+              if len({repr(store.fielddefs[name][1]) for store in STORES.values()}) > 1}
     assert differ == {"sensor_msgs/msg/Range", "rmw_dds_common/msg/Gid"}
+    # in their constants only (not on the wire): Marker's ARROW_STRIP, from Jazzy
+    constants = {name for name in names if len({repr(store.fielddefs[name][0]) for store in STORES.values()}) > 1}
+    assert constants == {"visualization_msgs/msg/Marker"}
 
 
 def test_a_custom_msg_registered_from_text_reads_as_bimnav_wrote_it():

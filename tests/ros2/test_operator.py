@@ -205,3 +205,17 @@ def test_the_session_senses_nothing_before_the_robot_first_speaks(demo_building)
     finally:
         session.close()
         driver.close()
+
+
+def test_viewers_get_the_latched_building_a_triangle_list_per_storey_and_class(wired, demo_building):
+    from bimnav.ifc.bodies import read_bodies
+    from bimnav.rosmsg.building_meshes import triangle_groups
+
+    _, _, viewer = wired
+    buildings = viewer.subscription("bimnav/building", msgs.MarkerArray, qos.LATCHED)  # joins after it was sent
+    markers = buildings.wait_for_messages(timeout_s=DEADLINE_S)[0].markers
+    groups = triangle_groups(read_bodies(demo_building.source))
+    assert [m.action for m in markers] == [3] + [0] * len(groups)  # DELETEALL, then each group
+    assert [(m.ns, m.type, m.header.frame_id) for m in markers[1:]] == [(g.key, 11, "map") for g in groups]
+    for marker, group in zip(markers[1:], groups):
+        assert np.array_equal(np.array([[p.x, p.y, p.z] for p in marker.points]), group.points)

@@ -1,5 +1,6 @@
 """The topic table follows ROS 2's conventions (shared/ROS2.md): sensor streams best effort, keep last 5;
-commands, odometry and poses reliable, keep last 10; maps latched; /tf with tf2's profile; REP 105's frames."""
+commands, odometry and poses reliable, keep last 10; maps (and the building's markers, drawn once) latched;
+/tf with tf2's profile; REP 105's frames."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ EXPECTED_QOS = {
     catalog.TF_MESSAGE.name: qos_profiles.TF, catalog.ODOMETRY.name: qos_profiles.DEFAULT,
     catalog.TWIST.name: qos_profiles.DEFAULT, catalog.POSE_STAMPED.name: qos_profiles.DEFAULT,
     catalog.POSE_WITH_COVARIANCE_STAMPED.name: qos_profiles.DEFAULT, catalog.PATH.name: qos_profiles.DEFAULT,
-    catalog.CLOCK.name: qos_profiles.DEFAULT,
+    catalog.CLOCK.name: qos_profiles.DEFAULT, catalog.MARKER_ARRAY.name: qos_profiles.LATCHED,
 }
 
 

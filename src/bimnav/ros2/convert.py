@@ -26,6 +26,7 @@ from bimnav.grid.frame import GridFrame
 from bimnav.grid.occupancy import MAP_FREE, MAP_OCCUPIED, MAP_UNKNOWN
 from bimnav.ros2 import msgs
 from bimnav.rosmsg import values
+from bimnav.rosmsg.building_meshes import TriangleGroup
 from bimnav.rosmsg.frames import BASE_LINK_FRAME, MAP_FRAME, ODOM_FRAME
 from bimnav.rosmsg.values import NS_PER_S
 
@@ -257,6 +258,23 @@ def occupancy_grid(msg: msgs.OccupancyGrid) -> tuple[GridFrame, np.ndarray, np.n
     frame = GridFrame(origin.x_m, origin.y_m, float(info.resolution), int(info.height), int(info.width))
     cells = np.asarray(msg.data, dtype=np.int8).reshape(frame.shape)
     return frame, cells > OCCUPIED_ABOVE_PERCENT, cells == UNKNOWN
+
+
+def building_markers_msg(groups: Sequence[TriangleGroup], *, time_s: float,
+                         frame_id: str = MAP_FRAME) -> msgs.MarkerArray:
+    """The building for RViz: a ``DELETEALL`` marker (what an earlier building drew goes), then a
+    ``TRIANGLE_LIST`` marker per storey and IFC class (:func:`bimnav.rosmsg.building_meshes.triangle_groups`),
+    its namespace the group's key (``STOREY/CLASS``, so that RViz lists each to show or hide), in ``frame_id``
+    at the identity pose, scale 1, lasting forever."""
+    header = msgs.Header(stamp=time_msg(time_s), frame_id=frame_id)
+    markers = [msgs.Marker(header=header, action=msgs.visualization_msgs.DELETEALL)]
+    for group in groups:
+        r, g, b, a = group.rgba
+        markers.append(msgs.Marker(
+            header=header, ns=group.key, id=0, type=msgs.visualization_msgs.TRIANGLE_LIST,
+            action=msgs.visualization_msgs.ADD, scale=msgs.Vector3(1.0, 1.0, 1.0),
+            color=msgs.ColorRGBA(r, g, b, a), points=[msgs.Point(*p) for p in group.points.tolist()]))
+    return msgs.MarkerArray(markers=markers)
 
 
 def path_msg(points: np.ndarray, *, time_s: float, frame_id: str = MAP_FRAME) -> msgs.Path:

@@ -7,6 +7,9 @@ topic                   type                                        QoS
 ``NS/map``              nav_msgs/OccupancyGrid (the storey's grid)  ``LATCHED`` (transient local)
 ``NS/bimnav/path``      nav_msgs/Path (the path being followed)     ``DEFAULT``
 ``NS/bimnav/pose``      geometry_msgs/PoseWithCovarianceStamped     ``DEFAULT``
+``NS/bimnav/building``  visualization_msgs/MarkerArray (the         ``LATCHED`` (transient local)
+                        building: a triangle list per storey and
+                        IFC class, in ``map``)
 ``/tf``                 ``map`` → ``odom`` (REP 105)                ``TF``
 ``NS/initialpose``      (read) PoseWithCovarianceStamped, RViz's    ``DEFAULT``
                         2D Pose Estimate
@@ -27,8 +30,9 @@ from bimnav.geometry.messages import Odometry
 from bimnav.grid import OccupancyGrid
 from bimnav.ros2 import convert, msgs
 from bimnav.ros2.node import Node
+from bimnav.rosmsg.building_meshes import TriangleGroup
 from bimnav.rosmsg.frames import MAP_FRAME, ODOM_FRAME
-from bimnav.rosmsg.topics import INITIAL_POSE, OPERATOR_MAP, OPERATOR_PATH, OPERATOR_POSE, TF_TOPIC
+from bimnav.rosmsg.topics import INITIAL_POSE, OPERATOR_BUILDING, OPERATOR_MAP, OPERATOR_PATH, OPERATOR_POSE, TF_TOPIC
 
 PATH_REPEAT_S = 1.0  # a viewer that joins late gets the path within this long
 
@@ -41,6 +45,7 @@ class OperatorTopics:
         self._path = node.publisher(OPERATOR_PATH.name, msgs.Path, OPERATOR_PATH.qos)
         self._pose = node.publisher(OPERATOR_POSE.name, msgs.PoseWithCovarianceStamped, OPERATOR_POSE.qos)
         self._tf = node.publisher(TF_TOPIC.name, msgs.TFMessage, TF_TOPIC.qos)
+        self._building = node.publisher(OPERATOR_BUILDING.name, msgs.MarkerArray, OPERATOR_BUILDING.qos)
         self._lock = threading.Lock()
         self._initial: list[Pose2D] = []
         self._initial_sub = node.subscription(INITIAL_POSE.name, msgs.PoseWithCovarianceStamped, INITIAL_POSE.qos,
@@ -51,6 +56,10 @@ class OperatorTopics:
     def publish_map(self, grid: OccupancyGrid, *, time_s: float) -> None:
         """The storey's grid, latched: walls occupied, what lies outside the building unknown."""
         self._map.publish(convert.occupancy_grid_msg(grid.frame, grid.occupied, grid.unknown, time_s=time_s))
+
+    def publish_building(self, groups: list[TriangleGroup], *, time_s: float) -> None:
+        """The building in 3-D, latched: ``export-3d``'s triangles, a marker per storey and IFC class."""
+        self._building.publish(convert.building_markers_msg(groups, time_s=time_s))
 
     def publish_pose(self, pose: Pose2D, covariance_xyyaw: np.ndarray, odometry: Odometry, *, time_s: float) -> None:
         """The estimate of the robot in ``map``, and ``map`` → ``odom`` so that tf places the robot there too."""

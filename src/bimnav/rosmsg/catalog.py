@@ -70,6 +70,24 @@ _RANGE_CONSTANTS = ("uint8 ULTRASOUND=0", "uint8 INFRARED=1")
 RANGE = _type("sensor_msgs/msg/Range", *_RANGE_FIELDS, ("variance", "float32"), constants=_RANGE_CONSTANTS)
 RANGE_HUMBLE = _type("sensor_msgs/msg/Range", *_RANGE_FIELDS, constants=_RANGE_CONSTANTS)
 
+DURATION = _type("builtin_interfaces/msg/Duration", ("sec", "int32"), ("nanosec", "uint32"))
+COLOR_RGBA = _type("std_msgs/msg/ColorRGBA", ("r", "float32"), ("g", "float32"), ("b", "float32"), ("a", "float32"))
+COMPRESSED_IMAGE = _type("sensor_msgs/msg/CompressedImage", ("header", HEADER), ("format", "string"),
+                         ("data", "uint8", "[]"))
+UV_COORDINATE = _type("visualization_msgs/msg/UVCoordinate", ("u", "float32"), ("v", "float32"))
+MESH_FILE = _type("visualization_msgs/msg/MeshFile", ("filename", "string"), ("data", "uint8", "[]"))
+_MARKER_CONSTANTS = tuple(f"int32 {name}={value}" for name, value in (
+    ("ARROW", 0), ("CUBE", 1), ("SPHERE", 2), ("CYLINDER", 3), ("LINE_STRIP", 4), ("LINE_LIST", 5), ("CUBE_LIST", 6),
+    ("SPHERE_LIST", 7), ("POINTS", 8), ("TEXT_VIEW_FACING", 9), ("MESH_RESOURCE", 10), ("TRIANGLE_LIST", 11),
+    ("ARROW_STRIP", 12), ("ADD", 0), ("MODIFY", 0), ("DELETE", 2), ("DELETEALL", 3)))
+MARKER = _type("visualization_msgs/msg/Marker", ("header", HEADER), ("ns", "string"), ("id", "int32"),
+               ("type", "int32"), ("action", "int32"), ("pose", POSE), ("scale", VECTOR3), ("color", COLOR_RGBA),
+               ("lifetime", DURATION), ("frame_locked", "bool"), ("points", POINT, "[]"), ("colors", COLOR_RGBA, "[]"),
+               ("texture_resource", "string"), ("texture", COMPRESSED_IMAGE), ("uv_coordinates", UV_COORDINATE, "[]"),
+               ("text", "string"), ("mesh_resource", "string"), ("mesh_file", MESH_FILE),
+               ("mesh_use_embedded_materials", "bool"), constants=_MARKER_CONSTANTS)
+MARKER_ARRAY = _type("visualization_msgs/msg/MarkerArray", ("markers", MARKER, "[]"))
+
 COSTMAP_FILTER_INFO = _type("nav2_msgs/msg/CostmapFilterInfo", ("header", HEADER), ("type", "uint8"),
                             ("filter_mask_topic", "string"), ("base", "float32"), ("multiplier", "float32"))
 

@@ -7,8 +7,8 @@ A name without a leading ``/`` is relative: it lands in the node's namespace (``
   same names in both (Foxglove's ``/tf`` is :data:`TF_TOPIC`);
 - the digital twin as a ROS 2 robot (:class:`bimnav.ros2.twin.TwinBridge`): what a robot's drivers publish
   and the ``cmd_vel`` they obey (``geometry_msgs/TwistStamped`` when asked for stamped commands);
-- the operator side (:class:`bimnav.ros2.operator.OperatorTopics`): the map, path and pose estimate for
-  RViz, and RViz's 2D Pose Estimate.
+- the operator side (:class:`bimnav.ros2.operator.OperatorTopics`): the map, path, pose estimate and the
+  building in 3-D for RViz, and RViz's 2D Pose Estimate.
 
 >>> [(t.name, t.type.short_name) for t in MISSION_LOG_TOPICS]  # doctest: +NORMALIZE_WHITESPACE
 [('/robot/pose', 'geometry_msgs/PoseStamped'), ('/plan', 'nav_msgs/Path'), ('/scan', 'sensor_msgs/LaserScan'),
@@ -52,5 +52,6 @@ TWIN_TOPICS = (TWIN_ODOM, TWIN_SCAN, TWIN_IMU, TWIN_UWB, TF_TOPIC, CLOCK_TOPIC, 
 OPERATOR_MAP = Topic("map", catalog.OCCUPANCY_GRID, LATCHED)
 OPERATOR_PATH = Topic("bimnav/path", catalog.PATH, DEFAULT)
 OPERATOR_POSE = Topic("bimnav/pose", catalog.POSE_WITH_COVARIANCE_STAMPED, DEFAULT)
+OPERATOR_BUILDING = Topic("bimnav/building", catalog.MARKER_ARRAY, LATCHED)
 INITIAL_POSE = Topic("initialpose", catalog.POSE_WITH_COVARIANCE_STAMPED, DEFAULT)  # read
-OPERATOR_TOPICS = (OPERATOR_MAP, OPERATOR_PATH, OPERATOR_POSE, INITIAL_POSE, TF_TOPIC)
+OPERATOR_TOPICS = (OPERATOR_MAP, OPERATOR_PATH, OPERATOR_POSE, OPERATOR_BUILDING, INITIAL_POSE, TF_TOPIC)

@@ -38,7 +38,8 @@ from bimnav.grid import GridFrame, OccupancyGrid
 
 DEADLINE_S = 20.0
 SCHEMAS = {"/map": "foxglove.Grid", "/scan": "foxglove.LaserScan", "/robot/pose": "foxglove.PoseInFrame",
-           "/tf": "foxglove.FrameTransform", "/plan": "foxglove.PosesInFrame", "/beacons": "foxglove.SceneUpdate"}
+           "/tf": "foxglove.FrameTransform", "/plan": "foxglove.PosesInFrame", "/beacons": "foxglove.SceneUpdate",
+           "/building": "foxglove.SceneUpdate"}
 
 
 def decoder(channel: dict):
@@ -209,6 +210,37 @@ def test_a_late_subscriber_gets_the_map_plan_and_beacons_sent_before_it_came():
     assert (tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w) == pytest.approx((0.0, 0.0, half, half))
     pose = client.received["/robot/pose"][0]
     assert (pose.frame_id, pose.pose.position.x, pose.pose.position.y) == ("map", 1.0, -2.0)
+
+
+def test_a_late_subscriber_gets_the_building_as_triangle_lists_per_storey_and_class():
+    from bimnav.building.model import Storey
+    from bimnav.ifc.bodies import Bodies, Body
+    from bimnav.rosmsg.building_meshes import triangle_groups
+
+    square = np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [2.0, 0.0, 3.0], [0.0, 0.0, 3.0]])
+    faces = np.array([[0, 1, 2], [0, 2, 3]])
+    bodies = Bodies("b", (Storey("s0", "Ground", 0.0),), (
+        Body("w1", "IfcWallStandardCase", "W", "s0", (), "concrete", square, faces),
+        Body("g1", "IfcWindow", "G", "s0", ("Glass",), "glass", square + [0.0, 5.0, 0.0], faces[:1])))
+    with FoxgloveLive(0) as live:
+        live.building(1.0, triangle_groups(bodies))
+
+        async def session():
+            client = await connect(live)
+            async with client.ws:
+                await client.subscribe("/building")
+                await client.until(lambda: client.received["/building"], "building")
+                return client
+
+        client = asyncio.run(session())
+    scene = client.received["/building"][0]
+    assert [d.type for d in scene.deletions] == [1]  # ALL: what an earlier building drew goes
+    assert [e.id for e in scene.entities] == ["building/Ground/IfcWall", "building/Ground/IfcWindow/glass"]
+    wall, window = (e.triangles[0] for e in scene.entities)
+    assert [(p.x, p.y, p.z) for p in wall.points] == [tuple(p) for p in square[faces].reshape(-1, 3)]
+    assert [(p.x, p.y, p.z) for p in window.points] == [(0.0, 5.0, 0.0), (2.0, 5.0, 0.0), (2.0, 5.0, 3.0)]
+    assert window.color.a == pytest.approx(0.3) and wall.color.a == 1.0
+    assert {e.frame_id for e in scene.entities} == {"map"}
 
 
 class Recorded:

@@ -20,21 +20,10 @@ import pygltflib as gl
 
 from bimnav._version import __version__
 from bimnav.ifc.bodies import Bodies, Body
+from bimnav.rosmsg.building_meshes import NO_STOREY, base_colour
 
 # map (x, y, z) -> glTF (x, z, -y), as rows of a matrix applied to column vectors
 MAP_TO_GLTF = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
-NO_STOREY = "(no storey)"
-GLASS_ALPHA = 0.3
-
-# base colours (linear RGB) by material class, then by IFC class where the material says nothing
-_BY_MATERIAL = {"glass": (0.55, 0.75, 0.85), "metal": (0.62, 0.64, 0.68), "concrete": (0.70, 0.70, 0.68),
-                "masonry": (0.66, 0.42, 0.33), "gypsum": (0.88, 0.87, 0.84), "wood": (0.60, 0.43, 0.26)}
-_BY_CLASS = {"IfcWall": (0.85, 0.84, 0.80), "IfcSlab": (0.62, 0.62, 0.62), "IfcRoof": (0.55, 0.33, 0.28),
-             "IfcDoor": (0.55, 0.38, 0.22), "IfcWindow": (0.55, 0.75, 0.85), "IfcColumn": (0.72, 0.72, 0.70),
-             "IfcBeam": (0.72, 0.72, 0.70), "IfcStair": (0.65, 0.65, 0.62), "IfcRailing": (0.40, 0.40, 0.42),
-             "IfcFurnishingElement": (0.45, 0.55, 0.70), "IfcMember": (0.45, 0.46, 0.50),
-             "IfcPlate": (0.55, 0.75, 0.85)}
-_DEFAULT = (0.75, 0.75, 0.75)
 
 
 @dataclass(frozen=True)
@@ -108,11 +97,11 @@ def _material(doc: gl.GLTF2, materials: dict[tuple[str, str], int], body: Body) 
     found = materials.get(key)
     if found is not None:
         return found
-    rgb = _BY_MATERIAL.get(body.material_class) or _BY_CLASS.get(body.ifc_class.removesuffix("StandardCase")) or _DEFAULT
+    rgba = base_colour(body)  # the colours RViz and Foxglove show too
     glass = body.is_glass
     doc.materials.append(gl.Material(
         name=f"{body.ifc_class}/{body.material_class}",
-        pbrMetallicRoughness=gl.PbrMetallicRoughness(baseColorFactor=[*rgb, GLASS_ALPHA if glass else 1.0],
+        pbrMetallicRoughness=gl.PbrMetallicRoughness(baseColorFactor=list(rgba),
                                                      metallicFactor=0.8 if body.material_class == "metal" else 0.0,
                                                      roughnessFactor=0.1 if glass else 0.8),
         alphaMode=gl.BLEND if glass else gl.OPAQUE, doubleSided=True,

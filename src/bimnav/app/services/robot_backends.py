@@ -16,6 +16,7 @@ A new backend (Nav2, a vendor SDK) is a class with :meth:`RobotBackend.drive` an
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -160,6 +161,7 @@ class Ros2Backend:
         self.topics = RobotTopics().remapped(o.remaps)
         self.operator = OperatorTopics(self.node)
         self._robot: Ros2Robot | None = None
+        self._building_sent = False
 
     def drive(self, site: Site, start: Start, *, seed: int, localization: Localization) -> Drive:
         from bimnav.ros2.robot_backend import Ros2Robot
@@ -179,7 +181,24 @@ class Ros2Backend:
         robot.tag_position = lambda: (*poses.pose().xy, site.robot.uwb_tag_height_m)
         runtime = MissionRuntime(site, grid, robot, poses)
         self.operator.publish_map(grid, time_s=time.time())
+        if not self._building_sent:
+            self._building_sent = True
+            threading.Thread(target=self._publish_building, args=(site.building,), name="bimnav-building",
+                             daemon=True).start()
         return Drive(runtime, score=_estimate_score(site, runtime), link=Ros2Link(robot, self.operator, poses))
+
+    def _publish_building(self, building: Building) -> None:
+        """The building's triangles (``export-3d``'s bodies) on ``bimnav/building``, once: read in a thread
+        of their own, as a large model takes a while and the robot need not wait for it."""
+        from bimnav.ifc.bodies import read_bodies
+        from bimnav.rosmsg.building_meshes import triangle_groups
+
+        try:
+            groups = triangle_groups(read_bodies(building.source))
+        except BimnavError as exc:  # a building not read from a file (or the file gone): no 3-D view
+            print(f"bimnav: no building on {self.node.topic_name('bimnav/building')}: {exc}", flush=True)
+            return
+        self.operator.publish_building(groups, time_s=time.time())
 
     def close(self) -> None:
         if self._robot is not None:

@@ -11,9 +11,12 @@ Foxglove's own schema (protobuf encoded), in the REP 105 frames ``map`` and ``ba
 - ``/robot/pose`` (``foxglove.PoseInFrame``, frame ``map``) and ``/tf`` (``foxglove.FrameTransform``
   ``map`` → ``base_link``), so that the 3D panel places the scan on the map;
 - ``/plan`` (``foxglove.PosesInFrame``): the metric path being followed;
-- ``/beacons`` (``foxglove.SceneUpdate``): a sphere and a label per located beacon (UWB asset).
+- ``/beacons`` (``foxglove.SceneUpdate``): a sphere and a label per located beacon (UWB asset);
+- ``/building`` (``foxglove.SceneUpdate``): the building in 3-D, ``export-3d``'s triangles, a scene entity
+  ``building/STOREY/CLASS`` per storey and IFC class (one ``TriangleListPrimitive``, glass see-through), as
+  RViz's markers on ``NS/bimnav/building``.
 
-The WebSocket protocol has no latching: the last map, plan and beacons are sent again to a client
+The WebSocket protocol has no latching: the last map, plan, beacons and building are sent again to a client
 when it subscribes to them, so a viewer that connects late still sees them. Foxglove-sdk 0.30 speaks
 the subprotocol ``foxglove.sdk.v1`` (it refuses the older ``foxglove.websocket.v1``).
 
@@ -45,6 +48,7 @@ from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
 from bimnav.grid import OccupancyGrid
 from bimnav.rosmsg import topics, values
+from bimnav.rosmsg.building_meshes import TriangleGroup
 from bimnav.rosmsg.frames import BASE_LINK_FRAME, MAP_FRAME
 
 if TYPE_CHECKING:
@@ -52,7 +56,7 @@ if TYPE_CHECKING:
 
 # the mission log's names (and its /tf), and the beacons that only Foxglove shows
 TOPICS = {"map": topics.MAP.name, "scan": topics.SCAN.name, "pose": topics.ROBOT_POSE.name,
-          "tf": topics.TF_TOPIC.name, "plan": topics.PLAN.name, "beacons": "/beacons"}
+          "tf": topics.TF_TOPIC.name, "plan": topics.PLAN.name, "beacons": "/beacons", "building": "/building"}
 SUBPROTOCOL = "foxglove.sdk.v1"
 BEACON_DIAMETER_M = 0.3
 
@@ -114,7 +118,8 @@ class FoxgloveLive:
         self._tf = channels.FrameTransformChannel(TOPICS["tf"], context=self._context)
         self._plan = channels.PosesInFrameChannel(TOPICS["plan"], context=self._context)
         self._beacons = channels.SceneUpdateChannel(TOPICS["beacons"], context=self._context)
-        self._latched = {self._map.id(): self._map, self._plan.id(): self._plan, self._beacons.id(): self._beacons}
+        self._building = channels.SceneUpdateChannel(TOPICS["building"], context=self._context)
+        self._latched = {c.id(): c for c in (self._map, self._plan, self._beacons, self._building)}
         self._closed = False
         self._server = foxglove.start_server(name=name, host=host, port=port, context=self._context,
                                              server_listener=_relatch(self))
@@ -188,6 +193,20 @@ class FoxgloveLive:
         deletions = [fm.SceneEntityDeletion(timestamp=stamp, type=fm.SceneEntityDeletionType.All)]
         self._log_latched(self._beacons, fm.SceneUpdate(deletions=deletions, entities=entities))
 
+    def building(self, time_s: float, groups: Iterable[TriangleGroup]) -> None:
+        """The building on ``/building``: a scene entity per triangle group (its key after ``building/``),
+        replacing what was there."""
+        fm = self._fm
+        stamp = _timestamp(fm, time_s)
+        entities = [fm.SceneEntity(
+            timestamp=stamp, frame_id=MAP_FRAME, id=f"building/{g.key}", frame_locked=True,
+            triangles=[fm.TriangleListPrimitive(pose=_planar_pose(fm, 0.0, 0.0, 0.0),
+                                                points=[fm.Point3(x=x, y=y, z=z) for x, y, z in g.points.tolist()],
+                                                color=fm.Color(r=g.rgba[0], g=g.rgba[1], b=g.rgba[2], a=g.rgba[3]))])
+            for g in groups]
+        deletions = [fm.SceneEntityDeletion(timestamp=stamp, type=fm.SceneEntityDeletionType.All)]
+        self._log_latched(self._building, fm.SceneUpdate(deletions=deletions, entities=entities))
+
     def close(self) -> None:
         """Stop the server (clients are disconnected). Idempotent."""
         with self._lock:
@@ -206,7 +225,7 @@ class FoxgloveLive:
         self._log(channel, message)
 
     def _relatch(self, channel_id: int) -> None:
-        """A client subscribed to ``channel_id``: send it the last map, plan or beacons again."""
+        """A client subscribed to ``channel_id``: send it the last map, plan, beacons or building again."""
         with self._lock:
             message = self._latest.get(channel_id)
             channel = self._latched.get(channel_id)

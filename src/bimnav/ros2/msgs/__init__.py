@@ -11,7 +11,8 @@ Two types differ between distributions (:class:`Distro`, docs/ros2.md): ``sensor
 (``variance`` from Iron) and ``rmw_dds_common/Gid`` (16 bytes from Iron, 24 in Humble).
 """
 
-from bimnav.ros2.msgs.builtin_interfaces import Time
+from bimnav.ros2.msgs import visualization_msgs
+from bimnav.ros2.msgs.builtin_interfaces import Duration, Time
 from bimnav.ros2.msgs.distro import Distro
 from bimnav.ros2.msgs.geometry_msgs import (
     Point,
@@ -42,15 +43,17 @@ from bimnav.ros2.msgs.rmw_dds_common import (
     ParticipantEntitiesInfoHumble,
 )
 from bimnav.ros2.msgs.rosgraph_msgs import Clock
-from bimnav.ros2.msgs.sensor_msgs import Imu, LaserScan, Range, RangeHumble
-from bimnav.ros2.msgs.std_msgs import Header
+from bimnav.ros2.msgs.sensor_msgs import CompressedImage, Imu, LaserScan, Range, RangeHumble
+from bimnav.ros2.msgs.std_msgs import ColorRGBA, Header
 from bimnav.ros2.msgs.tf2_msgs import TFMessage
 from bimnav.ros2.msgs.type_hash import ros_type_name, type_hash
+from bimnav.ros2.msgs.visualization_msgs import Marker, MarkerArray, MeshFile, UVCoordinate
 
 __all__ = [
-    "Clock", "Distro", "Gid", "GidHumble", "Header", "Imu", "LaserScan", "MapMetaData", "NodeEntitiesInfo",
-    "NodeEntitiesInfoHumble", "OccupancyGrid", "Odometry", "ParticipantEntitiesInfo", "ParticipantEntitiesInfoHumble",
-    "Path", "Point", "Pose", "PoseStamped", "PoseWithCovariance", "PoseWithCovarianceStamped", "Quaternion", "Range",
-    "RangeHumble", "TFMessage", "Time", "Transform", "TransformStamped", "Twist", "TwistStamped", "TwistWithCovariance",
-    "Vector3", "ros_type_name", "type_hash",
+    "Clock", "ColorRGBA", "CompressedImage", "Distro", "Duration", "Gid", "GidHumble", "Header", "Imu", "LaserScan",
+    "MapMetaData", "Marker", "MarkerArray", "MeshFile", "NodeEntitiesInfo", "NodeEntitiesInfoHumble", "OccupancyGrid",
+    "Odometry", "ParticipantEntitiesInfo", "ParticipantEntitiesInfoHumble", "Path", "Point", "Pose", "PoseStamped",
+    "PoseWithCovariance", "PoseWithCovarianceStamped", "Quaternion", "Range", "RangeHumble", "TFMessage", "Time",
+    "Transform", "TransformStamped", "Twist", "TwistStamped", "TwistWithCovariance", "UVCoordinate", "Vector3",
+    "ros_type_name", "type_hash", "visualization_msgs",
 ]

@@ -23,6 +23,7 @@ if TYPE_CHECKING:
     Uint8Array24 = bytes
     Float32Sequence = Sequence[float]
     Int8Sequence = Sequence[int]
+    Uint8Sequence = Sequence[int]
     String256 = str
 else:
     Float64Array9 = types.array[types.float64, 9]
@@ -31,6 +32,7 @@ else:
     Uint8Array24 = types.array[types.uint8, 24]
     Float32Sequence = types.sequence[types.float32]
     Int8Sequence = types.sequence[types.int8]
+    Uint8Sequence = types.sequence[types.uint8]
     String256 = types.bounded_str[256]
 
 

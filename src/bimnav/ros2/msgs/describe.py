@@ -21,11 +21,12 @@ from cyclonedds.idl.types import array, bounded_str, sequence
 
 from bimnav.ros2.msgs._idl import element, field_hints, marker
 from bimnav.ros2.msgs.type_hash import ros_type_name
-from bimnav.rosmsg import definitions
+from bimnav.rosmsg import catalog, definitions
 from bimnav.rosmsg.definitions import Field, MessageType
 
 # The constants of the .msg files of bimnav's types (their fields come from the classes)
-_CONSTANTS = {"sensor_msgs/msg/Range": ("uint8 ULTRASOUND=0", "uint8 INFRARED=1")}
+_CONSTANTS = {"sensor_msgs/msg/Range": ("uint8 ULTRASOUND=0", "uint8 INFRARED=1"),
+              "visualization_msgs/msg/Marker": catalog.MARKER.constants}
 # Fields the .msg files declare as char, which reaches DDS (and the classes) as uint8
 _CHAR_FIELDS = {("rmw_dds_common/msg/Gid", "data")}
 

@@ -4,7 +4,7 @@ from dataclasses import dataclass, field
 
 from cyclonedds.idl import IdlStruct, types
 
-from bimnav.ros2.msgs._idl import Float32Sequence, Float64Array9, zeros
+from bimnav.ros2.msgs._idl import Float32Sequence, Float64Array9, Uint8Sequence, zeros
 from bimnav.ros2.msgs.geometry_msgs import Quaternion, Vector3
 from bimnav.ros2.msgs.std_msgs import Header
 
@@ -73,3 +73,12 @@ class RangeHumble(IdlStruct, typename="sensor_msgs::msg::dds_::Range_"):
     min_range: types.float32 = 0.0
     max_range: types.float32 = 0.0
     range: types.float32 = 0.0
+
+
+@dataclass
+class CompressedImage(IdlStruct, typename="sensor_msgs::msg::dds_::CompressedImage_"):
+    """An image in ``format`` (``jpeg``, ``png``): the bytes of its file (a marker's texture)."""
+
+    header: Header = field(default_factory=Header)
+    format: str = ""
+    data: Uint8Sequence = field(default_factory=list)

@@ -1,8 +1,8 @@
-"""std_msgs: the header of every stamped message (``std_msgs/msg/Header``)."""
+"""std_msgs: the header of every stamped message (``std_msgs/msg/Header``) and colours (``std_msgs/msg/ColorRGBA``)."""
 
 from dataclasses import dataclass, field
 
-from cyclonedds.idl import IdlStruct
+from cyclonedds.idl import IdlStruct, types
 
 from bimnav.ros2.msgs.builtin_interfaces import Time
 
@@ -13,3 +13,13 @@ class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
 
     stamp: Time = field(default_factory=Time)
     frame_id: str = ""
+
+
+@dataclass
+class ColorRGBA(IdlStruct, typename="std_msgs::msg::dds_::ColorRGBA_"):
+    """A colour, each channel in [0, 1] (``a`` 1: opaque)."""
+
+    r: types.float32 = 0.0
+    g: types.float32 = 0.0
+    b: types.float32 = 0.0
+    a: types.float32 = 0.0
