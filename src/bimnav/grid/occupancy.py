@@ -166,15 +166,13 @@ def _rasterized(building: Building, storey: str | None, storey_id: str | None, e
 
 
 def obstacle_footprints(building: Building, storey_id: str | None, low_m: float, high_m: float) -> list[Footprint]:
-    """The footprints of what stands in the way on storey ``storey_id`` between the heights ``low_m`` and
-    ``high_m`` (metres, absolute): its walls, columns and windows (and those on no storey) whose height
-    range meets that band, those of other storeys that stand through the whole band (a column from the
-    ground to the roof, a wall of two storeys' height), and its stairs, ramps and lifts whole. A band of one
-    height (``low_m == high_m``) is what meets a plane at that height: what a 2-D lidar mounted there sees."""
+    """The footprints of what stands in the way on storey ``storey_id`` (or on none) between the heights
+    ``low_m`` and ``high_m`` (metres, absolute): walls, columns and windows whose height range meets that
+    band, and every stair, ramp and lift whole. A band of one height (``low_m == high_m``) is what meets a
+    plane at that height: what a 2-D lidar mounted there sees."""
     def meets(element) -> bool:
-        if element.storey == storey_id or element.storey is None:
-            return element.z_max_m > low_m and element.z_min_m < high_m
-        return element.z_min_m < low_m and element.z_max_m >= high_m
+        return (element.storey == storey_id or element.storey is None) and element.z_max_m > low_m \
+            and element.z_min_m < high_m
 
     found = [w.footprint for w in building.walls if meets(w)]
     found += [c.footprint for c in building.columns if meets(c)]
