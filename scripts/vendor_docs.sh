@@ -11,7 +11,7 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 (cd "$work" && npm pack --silent "$swagger" "$redoc" >/dev/null && mkdir s r \
     && tar xzf swagger-ui-dist-*.tgz -C s && tar xzf redoc-*.tgz -C r)
-rm -rf "$vendor"
+rm -rf "$vendor/swagger-ui" "$vendor/redoc"  # three.js beside them is scripts/vendor_three.sh's
 mkdir -p "$vendor/swagger-ui" "$vendor/redoc"
 cp "$work"/s/package/{swagger-ui-bundle.js,swagger-ui.css,LICENSE,NOTICE} "$vendor/swagger-ui/"
 cp "$work"/r/package/bundles/redoc.standalone.js "$work"/r/package/LICENSE "$vendor/redoc/"

@@ -43,6 +43,10 @@ class UnknownDoorError(UnknownRoomError):
     """A door named by the user matches no door of the building."""
 
 
+class UnknownElementError(UnknownRoomError):
+    """A GlobalId that names no element of the model."""
+
+
 class NoRouteError(BimnavError):
     """No route joins two rooms; the message says what cuts them apart."""
 

@@ -47,6 +47,7 @@ class RobotSpec:
     door_margin_m: float = 0.1  # free on each side of it in a doorway
     lidar_beams: int = 360
     lidar_range_m: tuple[float, float] = (0.1, 30.0)
+    lidar_height_m: float = 0.35  # its scan plane above the floor (the 3-D view draws the scan there)
     uwb_tag_height_m: float = 0.78  # the paper's Pozyx tag
     climbs: tuple[str, ...] = ("lift", "ramp")  # of CLIMBABLE: a wheeled robot rides lifts and drives ramps
 

@@ -23,6 +23,7 @@ from starlette.exceptions import HTTPException
 
 from bimnav.app.server.exports import RenderProcess, findings_export
 from bimnav.app.server.guard import Guard, Policy
+from bimnav.app.server.model3d import gltf_export
 from bimnav.app.server.routers import ROUTERS
 from bimnav.app.server.scheduler import SurveyScheduler
 from bimnav.app.server.session import OperatorSession
@@ -42,6 +43,7 @@ def create_app(session: OperatorSession, *, token: str | None = None, policy: Po
     app.state.scheduler = SurveyScheduler(session)  # its thread started by serve(): checks by hand elsewhere
     renderer = RenderProcess(session.site.building)  # started by serve(), or by the first download
     app.state.renderer, app.state.findings_bcf = renderer, findings_export(session, renderer)
+    app.state.building_glb = gltf_export(session.site.building.source, renderer)
     app.router.add_event_handler("shutdown", renderer.close)
     app.add_middleware(Guard, policy=policy)
     static = resources.files("bimnav.app.server") / "static"

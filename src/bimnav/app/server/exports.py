@@ -1,4 +1,5 @@
-"""Files the server builds from the site on request (the findings as BCF, with a snapshot per finding).
+"""Files the server builds from the site on request (the findings as BCF, with a snapshot per finding; the
+building in 3-D, :mod:`bimnav.app.server.model3d`).
 
 Heavy work, kept from the robot's control loop: the site is only read here (under the session's lock,
 briefly); the file is drawn and written in a process of its own at a lower priority
@@ -66,7 +67,12 @@ class RenderProcess:
         self._ready().submit(_warm).result()
 
     def bcf(self, job) -> bytes:
-        return self._ready().submit(_render_bcf, job).result()
+        return self.call(_render_bcf, job)
+
+    def call(self, function: Callable[..., Any], *args: Any) -> Any:
+        """``function(*args)`` in the process (a module's function, and what it takes and gives picklable);
+        what it raises is raised here."""
+        return self._ready().submit(function, *args).result()
 
     def _ready(self) -> ProcessPoolExecutor:
         with self._lock:
@@ -102,6 +108,12 @@ def _start(building: Building) -> None:
     _BUILDING = building
 
 
+def rendered_building() -> Building:
+    """The render process's copy of the building (called in that process only)."""
+    assert _BUILDING is not None, "called outside the render process"
+    return _BUILDING
+
+
 def _warm() -> None:
     import bimnav.app.exports.bcf  # noqa: F401  # matplotlib, bcf-client
 
@@ -109,6 +121,5 @@ def _warm() -> None:
 def _render_bcf(job) -> bytes:
     from bimnav.app.exports.bcf import render_bcf
 
-    assert _BUILDING is not None
     with tempfile.TemporaryDirectory(prefix="bimnav-bcf-") as folder:
-        return render_bcf(Path(folder) / "findings.bcf", _BUILDING, job).read_bytes()
+        return render_bcf(Path(folder) / "findings.bcf", rendered_building(), job).read_bytes()

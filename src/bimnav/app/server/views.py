@@ -5,7 +5,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from bimnav.app.server import models
+from bimnav.app.server.model3d_models import ScanView
 from bimnav.app.server.session import OperatorSession
 from bimnav.app.server.study import describe
 from bimnav.geometry import Pose2D
@@ -73,6 +76,21 @@ def path(session: OperatorSession) -> models.PathView:
 def trail(session: OperatorSession) -> models.Trail:
     with session.lock:
         return models.Trail(points=[(round(x, 3), round(y, 3)) for x, y in session.trail])
+
+
+def scan(session: OperatorSession) -> ScanView:
+    """The latest sweep's returns in the map frame, placed at the robot's estimate (what it steers on, as
+    the map draws it), with the height of the scan plane."""
+    with session.lock:
+        sweep, pose = session.runtime.last_scan, session.runtime.poses.pose()
+        height, storey = session.site.robot.lidar_height_m, session.storey
+    if sweep is None:
+        return ScanView(time_s=None, storey=storey, height_m=height, points=[])
+    hit = np.isfinite(sweep.ranges_m)
+    ranges, angles = sweep.ranges_m[hit], sweep.angles_rad[hit] + pose.yaw_rad
+    xs, ys = pose.x_m + ranges * np.cos(angles), pose.y_m + ranges * np.sin(angles)
+    return ScanView(time_s=round(sweep.time_s, 3), storey=storey, height_m=height,
+                    points=[(round(float(x), 3), round(float(y), 3)) for x, y in zip(xs, ys)])
 
 
 def site_map(session: OperatorSession) -> models.SiteMap:

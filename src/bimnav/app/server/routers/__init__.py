@@ -6,6 +6,7 @@ from bimnav.app.server.routers import (
     live,
     localization,
     mission,
+    model3d,
     site,
     storey,
     study,
@@ -15,4 +16,5 @@ from bimnav.app.server.routers import (
 )
 
 ROUTERS = (viewing.router, mission.router, site.router, localization.router, beacons.router, storey.router,
-           study.router, live.router, findings.router, survey.router, survey_plans.router)
+           study.router, live.router, findings.router, survey.router, survey_plans.router,
+           model3d.router)
