@@ -24,6 +24,21 @@ export async function api(method, url, body) {
   return data;
 }
 
+/** The response of a GET of `url` (a file); a refusal throws the server's reason. */
+async function fetched(url) {
+  const response = await fetch(url, { headers: { "X-Bimnav-Token": token } });
+  if (!response.ok) {
+    const data = await response.json().catch(() => ({}));
+    throw new Error(typeof data.detail === "string" ? data.detail : `${url}: ${response.status}`);
+  }
+  return response;
+}
+
+/** The bytes `url` answers (the building's glTF binary), as an ArrayBuffer. */
+export async function bytes(url) {
+  return (await fetched(url)).arrayBuffer();
+}
+
 /** Calls `onState` with each live state (20 Hz); when the connection drops, `onLost`, and reconnects. */
 export function live(onState, onLost) {
   // a browser cannot set a WebSocket's headers: the token goes as a subprotocol the server does not echo
@@ -35,13 +50,9 @@ export function live(onState, onLost) {
 
 /** Saves what `url` answers as a file named `name` (a link cannot carry the token's header). */
 export async function download(url, name) {
-  const response = await fetch(url, { headers: { "X-Bimnav-Token": token } });
-  if (!response.ok) {
-    const data = await response.json().catch(() => ({}));
-    throw new Error(typeof data.detail === "string" ? data.detail : `${url}: ${response.status}`);
-  }
+  const blob = await (await fetched(url)).blob();
   const link = document.createElement("a");
-  link.href = URL.createObjectURL(await response.blob());
+  link.href = URL.createObjectURL(blob);
   link.download = name;
   link.click();
   setTimeout(() => URL.revokeObjectURL(link.href), 60000);

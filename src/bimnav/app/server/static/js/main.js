@@ -10,9 +10,10 @@ import {
 import { setUpStudy } from "./study.js";
 import { refreshSurvey, setUpSurvey } from "./survey.js";
 import { view } from "./view.js";
+import { setUpView3d } from "./view3d.js";
 
 // for a person at the browser's console, and for the browser tests
-window.bimnav = { view, showRoom, transform };
+window.bimnav = { view, showRoom, transform, draw };
 
 async function refresh(force) {
   if (force || !view.map) {
@@ -138,6 +139,7 @@ if (!view.rooms.some((r) => r.storey === view.map.storey)) {  // nothing to rout
 view.weights = (await api("GET", "/api/weights")).weights;
 await setUpStudy();
 setUpSurvey();
+setUpView3d();
 await refreshSurvey();
 showSliders();
 live(onLiveState, () => say("connection lost; retrying…", true));

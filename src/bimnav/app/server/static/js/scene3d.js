@@ -1,0 +1,221 @@
+// The building in 3-D (three.js, served from the package: static/vendor/three, its version in VERSION there):
+// the glTF the server makes of the model (GET /api/building.glb, what `bimnav export-3d` writes), its
+// storeys shown, hidden or pulled apart, and picking an element by a click or a tap.
+//
+// The glTF is in the map frame turned to +Y up: a map point (x, y, z) is (x, z, -y) here (toScene).
+//
+// Drawn, each storey's elements are merged into one mesh (and one of its glass): a draw call costs more than its
+// triangles on a tablet's GPU and far more on a software renderer (SwiftShader), and a model has
+// hundreds of elements. The elements' own meshes stay, on a layer of their own that the camera does not
+// draw and the picking ray does: a click names the element, and an element drawn apart (a deviation's)
+// is drawn over its merged self.
+
+import * as THREE from "../vendor/three/three.module.min.js";
+import { mergeGeometries } from "../vendor/three/BufferGeometryUtils.js";
+import { GLTFLoader } from "../vendor/three/GLTFLoader.js";
+import { OrbitControls } from "../vendor/three/OrbitControls.js";
+
+export const EXPLODE_M = 4;  // the gap an exploded view adds between one storey and the next
+export const PICK_LAYER = 1;  // the elements' own meshes: picked, not drawn (unless drawn apart)
+// While the view moves, its resolution follows the frame rate: frames that come slower than the goal draw
+// fewer pixels, down to a floor, and faster ones more, up to the screen's; once still, a sharp frame.
+const GOAL_FPS = 30, MIN_RATIO = 0.35, STILL_MS = 300;
+const CLICK_PX = 6;  // a press that moves less than this is a click (a pick), more is a drag (the camera)
+
+/** A map point (x east, y north, z up; metres) in the scene's axes. */
+export const toScene = (x, y, z) => new THREE.Vector3(x, z, -y);
+
+/** The scene on `canvas`: call `load(arrayBuffer)` with the building's glTF, then `render()` when
+ *  something changed (or `frame()` each animation frame: it renders only then). */
+export function createScene(canvas) {
+  const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, powerPreference: "high-performance" });
+  const sharp = Math.min(window.devicePixelRatio || 1, 2);
+  renderer.setPixelRatio(sharp);
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color(0xeef2f6);
+  scene.add(new THREE.HemisphereLight(0xffffff, 0x8a8f96, 2.2));
+  const sun = new THREE.DirectionalLight(0xffffff, 1.4);
+  sun.position.set(0.4, 1, 0.25);
+  scene.add(sun);
+  const camera = new THREE.PerspectiveCamera(50, 1, 0.1, 5000);
+  const controls = new OrbitControls(camera, canvas);
+  controls.screenSpacePanning = false;
+  controls.maxPolarAngle = Math.PI * 0.495;  // never under the ground
+  const handle = {
+    THREE, renderer, scene, camera, controls, canvas, building: null, storeys: [], elements: new Map(),
+    overlays: new THREE.Group(), dirty: true, exploded: false, frames: 0, pickLayer: PICK_LAYER,
+    sharp, adaptive: true, interval_ms: 1000 / GOAL_FPS, last: -Infinity,
+  };
+  scene.add(handle.overlays);
+  controls.addEventListener("change", () => { handle.dirty = true; });
+  handle.render = () => {
+    resize(handle);
+    renderer.render(scene, camera);
+    handle.dirty = false;
+    handle.frames += 1;
+  };
+  handle.frame = (now) => {
+    if (handle.dirty || sizeChanged(handle)) {
+      if (handle.adaptive) adapt(handle, now);
+      handle.last = now;
+      handle.render();
+    } else if (now - handle.last > STILL_MS && renderer.getPixelRatio() < sharp) {
+      renderer.setPixelRatio(sharp);
+      handle.render();
+    }
+  };
+  handle.load = (data) => load(handle, data);
+  return handle;
+}
+
+/** The pixel ratio for the next frame, from the time since the last one drawn (when frames follow each other). */
+function adapt(handle, now) {
+  const since = now - handle.last;
+  if (since > STILL_MS) return;  // the first frame of a move: nothing to go by
+  handle.interval_ms = 0.8 * handle.interval_ms + 0.2 * since;
+  const ratio = handle.renderer.getPixelRatio(), goal = 1000 / GOAL_FPS;
+  if (handle.interval_ms > goal * 1.15 && ratio > MIN_RATIO) {
+    handle.renderer.setPixelRatio(Math.max(MIN_RATIO, ratio * 0.85));
+  } else if (handle.interval_ms < goal * 0.7 && ratio < handle.sharp) {
+    handle.renderer.setPixelRatio(Math.min(handle.sharp, ratio * 1.1));
+  }
+}
+
+function sizeChanged({ renderer, canvas }) {
+  const size = renderer.getSize(new THREE.Vector2());
+  return size.x !== canvas.clientWidth || size.y !== canvas.clientHeight;
+}
+
+function resize({ renderer, camera, canvas }) {
+  const w = canvas.clientWidth, h = canvas.clientHeight;
+  if (!w || !h) return;
+  const size = renderer.getSize(new THREE.Vector2());
+  if (size.x === w && size.y === h) return;
+  renderer.setSize(w, h, false);
+  camera.aspect = w / h;
+  camera.updateProjectionMatrix();
+}
+
+async function load(handle, data) {
+  const gltf = await new GLTFLoader().parseAsync(data, "");
+  handle.building = gltf.scene;
+  handle.scene.add(gltf.scene);
+  // the storeys are the scene's roots, lowest first, each with its elevation; then those on no storey
+  handle.storeys = gltf.scene.children.map((group) => ({
+    group, id: group.userData.global_id || null, name: group.name || "(no storey)",
+    elevation_m: group.userData.elevation_m ?? 0,
+  }));
+  gltf.scene.traverse((object) => {
+    if (!object.isMesh) return;
+    object.material = lighter(object.material);
+    object.userData.baseMaterial = object.material;
+    object.layers.set(PICK_LAYER);
+    if (object.userData.global_id) handle.elements.set(object.userData.global_id, object);
+  });
+  gltf.scene.updateMatrixWorld(true);
+  for (const storey of handle.storeys) merged(storey.group);
+  handle.box = new THREE.Box3().setFromObject(gltf.scene);
+  handle.dirty = true;
+  return handle;
+}
+
+/** One mesh of the opaque elements of `group` and one of its glass (its children, drawn in their place),
+ *  each element's colour carried by its vertices. */
+function merged(group) {
+  const byKind = new Map();  // opacity -> meshes
+  group.traverse((object) => {
+    if (object.isMesh) byKind.set(object.material.opacity, [...(byKind.get(object.material.opacity) || []), object]);
+  });
+  const toGroup = group.matrixWorld.clone().invert();
+  for (const [opacity, meshes] of byKind) {
+    // about the first element's place, not the origin: a georeferenced model keeps its millimetres in floats
+    const origin = new THREE.Vector3().setFromMatrixPosition(meshes[0].matrixWorld).applyMatrix4(toGroup);
+    const shift = new THREE.Matrix4().makeTranslation(-origin.x, -origin.y, -origin.z).multiply(toGroup);
+    const geometry = mergeGeometries(meshes.map((m) => {
+      const positions = m.geometry.attributes.position, colour = m.material.color;
+      const colours = new Float32Array(positions.count * 3);
+      for (let i = 0; i < colours.length; i += 3) colours.set([colour.r, colour.g, colour.b], i);
+      const part = new THREE.BufferGeometry().setAttribute("position", positions.clone())
+        .setAttribute("color", new THREE.BufferAttribute(colours, 3));
+      return part.setIndex(m.geometry.index).applyMatrix4(shift.clone().multiply(m.matrixWorld));
+    }));
+    const material = new THREE.MeshLambertMaterial({
+      vertexColors: true, transparent: opacity < 1, opacity, depthWrite: opacity >= 1, side: THREE.DoubleSide, flatShading: true,
+    });
+    const drawn = new THREE.Mesh(geometry, material);
+    drawn.position.copy(origin);
+    group.add(drawn);
+  }
+}
+
+const LIGHTER = new Map();
+
+/** A Lambert material in place of the file's PBR one (same colour, opacity, sides): the view draws at
+ *  its rate on a tablet, and on a software renderer, without it looking otherwise. */
+function lighter(material) {
+  if (!LIGHTER.has(material)) {
+    LIGHTER.set(material, new THREE.MeshLambertMaterial({
+      color: material.color, transparent: material.transparent, opacity: material.opacity,
+      side: material.side, depthWrite: !material.transparent, flatShading: true, name: material.name,
+    }));
+  }
+  return LIGHTER.get(material);
+}
+
+/** Show the storeys for which `shown(storey)` is true, pulled apart by EXPLODE_M each if `exploded`. */
+export function arrangeStoreys(handle, shown, exploded) {
+  handle.exploded = exploded;
+  handle.storeys.forEach((storey, i) => {
+    storey.group.visible = shown(storey);
+    storey.group.position.y = exploded ? i * EXPLODE_M : 0;
+  });
+  handle.dirty = true;
+}
+
+/** The vertical offset the storey `id` is drawn with (its share of an exploded view). */
+export function storeyOffset(handle, id) {
+  const storey = handle.storeys.find((s) => s.id === id);
+  return storey ? storey.group.position.y : 0;
+}
+
+/** The camera looking down at `point` (a THREE.Vector3) from the south-east, the building's size away. */
+export function aim(handle, point) {
+  const size = handle.box.getSize(new THREE.Vector3());
+  const reach = Math.max(size.x, size.z, 10) * 0.8;
+  handle.controls.target.copy(point);
+  handle.camera.position.set(point.x + reach * 0.55, point.y + reach * 0.75, point.z + reach * 0.75);
+  handle.camera.far = reach * 20;
+  handle.camera.updateProjectionMatrix();
+  handle.controls.update();
+  handle.dirty = true;
+}
+
+/** The element under the canvas point (`px`, `py`; CSS pixels): its mesh, or null. Hidden storeys and
+ *  the overlays are passed through. */
+export function elementAt(handle, px, py) {
+  const rect = handle.canvas.getBoundingClientRect();
+  const ndc = new THREE.Vector2((px / rect.width) * 2 - 1, -(py / rect.height) * 2 + 1);
+  const raycaster = new THREE.Raycaster();
+  raycaster.layers.set(PICK_LAYER);
+  raycaster.setFromCamera(ndc, handle.camera);
+  const hits = raycaster.intersectObject(handle.building, true);
+  const hit = hits.find((h) => shownAll(h.object) && h.object.userData.global_id);
+  return hit ? hit.object : null;
+}
+
+function shownAll(object) {
+  for (let o = object; o; o = o.parent) if (!o.visible) return false;
+  return true;
+}
+
+/** Calls `onPick(x, y)` (CSS pixels in the canvas) on a click or tap that is not a drag of the camera. */
+export function onClick(canvas, onPick) {
+  let down = null;
+  canvas.addEventListener("pointerdown", (event) => { down = [event.clientX, event.clientY]; });
+  canvas.addEventListener("pointerup", (event) => {
+    if (!down || Math.hypot(event.clientX - down[0], event.clientY - down[1]) > CLICK_PX) return;
+    down = null;
+    const rect = canvas.getBoundingClientRect();
+    onPick(event.clientX - rect.left, event.clientY - rect.top);
+  });
+}
