@@ -15,9 +15,10 @@ JSON_OPERATIONS = {
     "POST /api/study/start", "POST /api/study/click", "POST /api/study/finish", "GET /api/deviations",
     "GET /api/elements", "GET /api/survey", "POST /api/survey", "POST /api/survey/stop", "POST /api/survey/resume",
     "GET /api/survey/plans", "POST /api/survey/plans", "POST /api/survey/plans/{name}/run", "GET /api/survey/runs",
-    "GET /api/survey/changes",
+    "GET /api/survey/changes", "GET /api/model/elements/{global_id}", "GET /api/scan",
 }
-FILE_OPERATIONS = {"GET /api/study/log.csv": "text/csv", "GET /api/findings.bcf": "application/octet-stream"}
+FILE_OPERATIONS = {"GET /api/study/log.csv": "text/csv", "GET /api/findings.bcf": "application/octet-stream",
+                   "GET /api/building.glb": "model/gltf-binary"}
 
 
 @pytest.fixture(scope="module")

@@ -15,14 +15,12 @@ import hashlib
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from bimnav.app.server.exports import Export, RenderProcess, rendered_building
 from bimnav.errors import BimnavError
 
 if TYPE_CHECKING:
-    import ifcopenshell
-
     from bimnav.ifc.properties import ElementProperties
 
 
@@ -43,7 +41,7 @@ def element(renderer: RenderProcess, global_id: str) -> ElementProperties:
 
 
 # -- in the render process ----------------------------------------------------------------------------
-_OPENED: dict[str, ifcopenshell.file] = {}
+_OPENED: dict[str, Any] = {}  # the model files opened (IfcOpenShell's), by path
 
 
 def _render_gltf() -> bytes:

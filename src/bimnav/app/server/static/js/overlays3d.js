@@ -11,8 +11,8 @@ const COLOURS = { robot: 0xe74c3c, path: 0xf1c40f, scan: 0x16a085, beacon: 0x8e4
 
 const flat = (colour, extra = {}) => new THREE.MeshBasicMaterial({ color: colour, ...extra });
 // an element of the model drawn apart, over its merged self (scene3d.js): in front of it, at the same depth
-const DEVIATION = new THREE.MeshLambertMaterial({ color: COLOURS.deviation, emissive: 0x5a0f08, polygonOffset: true,
-                                                  polygonOffsetFactor: -2, polygonOffsetUnits: -2 });
+const DEVIATION = new THREE.MeshBasicMaterial({ color: COLOURS.deviation, polygonOffset: true, polygonOffsetFactor: -2,
+                                                polygonOffsetUnits: -2 });
 
 /** The overlays' objects, in `parent` (a group placed at the shown storey's floor). */
 export function createOverlays(parent) {

@@ -44,7 +44,7 @@ export function createScene(canvas) {
   const handle = {
     THREE, renderer, scene, camera, controls, canvas, building: null, storeys: [], elements: new Map(),
     overlays: new THREE.Group(), dirty: true, exploded: false, frames: 0, pickLayer: PICK_LAYER,
-    sharp, adaptive: true, interval_ms: 1000 / GOAL_FPS, last: -Infinity,
+    sharp, adaptive: true, interval_ms: 1000 / GOAL_FPS, last: -Infinity, moving: false,
   };
   scene.add(handle.overlays);
   controls.addEventListener("change", () => { handle.dirty = true; });
@@ -56,26 +56,25 @@ export function createScene(canvas) {
   };
   handle.frame = (now) => {
     if (handle.dirty || sizeChanged(handle)) {
-      if (handle.adaptive) adapt(handle, now);
+      if (handle.adaptive && handle.moving) adapt(handle, now - handle.last);
+      handle.moving = true;  // the next frame drawn follows this one
       handle.last = now;
       handle.render();
-    } else if (now - handle.last > STILL_MS && renderer.getPixelRatio() < sharp) {
-      renderer.setPixelRatio(sharp);
-      handle.render();
+    } else {
+      handle.moving = false;
+      if (now - handle.last > STILL_MS && renderer.getPixelRatio() < sharp) { renderer.setPixelRatio(sharp); handle.render(); }
     }
   };
   handle.load = (data) => load(handle, data);
   return handle;
 }
 
-/** The pixel ratio for the next frame, from the time since the last one drawn (when frames follow each other). */
-function adapt(handle, now) {
-  const since = now - handle.last;
-  if (since > STILL_MS) return;  // the first frame of a move: nothing to go by
-  handle.interval_ms = 0.8 * handle.interval_ms + 0.2 * since;
+/** The pixel ratio for the next frame, from the time since the last one (`since_ms`, frames following each other). */
+function adapt(handle, since_ms) {
+  handle.interval_ms = 0.7 * handle.interval_ms + 0.3 * since_ms;
   const ratio = handle.renderer.getPixelRatio(), goal = 1000 / GOAL_FPS;
   if (handle.interval_ms > goal * 1.15 && ratio > MIN_RATIO) {
-    handle.renderer.setPixelRatio(Math.max(MIN_RATIO, ratio * 0.85));
+    handle.renderer.setPixelRatio(Math.max(MIN_RATIO, ratio * 0.8));
   } else if (handle.interval_ms < goal * 0.7 && ratio < handle.sharp) {
     handle.renderer.setPixelRatio(Math.min(handle.sharp, ratio * 1.1));
   }
@@ -107,7 +106,6 @@ async function load(handle, data) {
   }));
   gltf.scene.traverse((object) => {
     if (!object.isMesh) return;
-    object.material = lighter(object.material);
     object.userData.baseMaterial = object.material;
     object.layers.set(PICK_LAYER);
     if (object.userData.global_id) handle.elements.set(object.userData.global_id, object);
@@ -119,8 +117,11 @@ async function load(handle, data) {
   return handle;
 }
 
+// the light baked into the merged meshes' colours, per face: a sky from above and a sun from the south-east
+const SUN = new THREE.Vector3(0.4, 1, 0.25).normalize(), AMBIENT = 0.45, SKY = 0.2, DIRECT = 0.4;
+
 /** One mesh of the opaque elements of `group` and one of its glass (its children, drawn in their place),
- *  each element's colour carried by its vertices. */
+ *  each face's colour lit once here: the view then draws with the cheapest shader there is. */
 function merged(group) {
   const byKind = new Map();  // opacity -> meshes
   group.traverse((object) => {
@@ -131,35 +132,28 @@ function merged(group) {
     // about the first element's place, not the origin: a georeferenced model keeps its millimetres in floats
     const origin = new THREE.Vector3().setFromMatrixPosition(meshes[0].matrixWorld).applyMatrix4(toGroup);
     const shift = new THREE.Matrix4().makeTranslation(-origin.x, -origin.y, -origin.z).multiply(toGroup);
-    const geometry = mergeGeometries(meshes.map((m) => {
-      const positions = m.geometry.attributes.position, colour = m.material.color;
-      const colours = new Float32Array(positions.count * 3);
-      for (let i = 0; i < colours.length; i += 3) colours.set([colour.r, colour.g, colour.b], i);
-      const part = new THREE.BufferGeometry().setAttribute("position", positions.clone())
-        .setAttribute("color", new THREE.BufferAttribute(colours, 3));
-      return part.setIndex(m.geometry.index).applyMatrix4(shift.clone().multiply(m.matrixWorld));
-    }));
-    const material = new THREE.MeshLambertMaterial({
-      vertexColors: true, transparent: opacity < 1, opacity, depthWrite: opacity >= 1, side: THREE.DoubleSide, flatShading: true,
-    });
+    const geometry = mergeGeometries(meshes.map((m) => lit(m, shift.clone().multiply(m.matrixWorld))));
+    const material = new THREE.MeshBasicMaterial({ vertexColors: true, transparent: opacity < 1, opacity,
+                                                   depthWrite: opacity >= 1, side: THREE.DoubleSide });
     const drawn = new THREE.Mesh(geometry, material);
     drawn.position.copy(origin);
     group.add(drawn);
   }
 }
 
-const LIGHTER = new Map();
-
-/** A Lambert material in place of the file's PBR one (same colour, opacity, sides): the view draws at
- *  its rate on a tablet, and on a software renderer, without it looking otherwise. */
-function lighter(material) {
-  if (!LIGHTER.has(material)) {
-    LIGHTER.set(material, new THREE.MeshLambertMaterial({
-      color: material.color, transparent: material.transparent, opacity: material.opacity,
-      side: material.side, depthWrite: !material.transparent, flatShading: true, name: material.name,
-    }));
+/** The triangles of `mesh` moved by `matrix`, each vertex coloured with its face's light (either side lit alike). */
+function lit(mesh, matrix) {
+  const part = new THREE.BufferGeometry().setAttribute("position", mesh.geometry.attributes.position.clone());
+  const flat = part.setIndex(mesh.geometry.index).applyMatrix4(matrix).toNonIndexed();
+  const p = flat.attributes.position, colour = mesh.material.color, colours = new Float32Array(p.count * 3);
+  const a = new THREE.Vector3(), b = new THREE.Vector3(), c = new THREE.Vector3();
+  for (let i = 0; i < p.count; i += 3) {
+    a.fromBufferAttribute(p, i); b.fromBufferAttribute(p, i + 1); c.fromBufferAttribute(p, i + 2);
+    const normal = c.sub(b).cross(a.sub(b)).normalize();
+    const light = AMBIENT + SKY * Math.abs(normal.y) + DIRECT * Math.abs(normal.dot(SUN));
+    for (let k = 0; k < 3; k++) colours.set([colour.r * light, colour.g * light, colour.b * light], (i + k) * 3);
   }
-  return LIGHTER.get(material);
+  return flat.setAttribute("color", new THREE.BufferAttribute(colours, 3));
 }
 
 /** Show the storeys for which `shown(storey)` is true, pulled apart by EXPLODE_M each if `exploded`. */

@@ -98,9 +98,11 @@ function sync() {
   if (changed("storey", view.map.storey)) {
     scene.overlays.position.y = floorOf(view.map.storey);
   }
-  if (view.state && changed("state", view.state)) overlays3d.placeRobot(overlays, view.state.robot);
+  // by value where a new answer often says the same (the live state 20 times a second, the beacons each second)
+  const robot = view.state && view.state.robot;
+  if (robot && changed("robot", `${robot.x} ${robot.y} ${robot.yaw}`)) overlays3d.placeRobot(overlays, robot);
   if (changed("path", view.path)) overlays3d.showPath(overlays, view.path);
-  if (view.beacons && changed("beacons", view.beacons)) overlays3d.showBeacons(overlays, view.beacons.assets);
+  if (view.beacons && changed("beacons", JSON.stringify(view.beacons.assets))) overlays3d.showBeacons(overlays, view.beacons.assets);
   if (changed("elements", view.elements) | changed("deviations", view.deviations)) {
     overlays3d.showFindings(overlays, scene.elements, view.elements, view.deviations);
   }
