@@ -120,34 +120,59 @@ async function load(handle, data) {
 // the light baked into the merged meshes' colours, per face: a sky from above and a sun from the south-east
 const SUN = new THREE.Vector3(0.4, 1, 0.25).normalize(), AMBIENT = 0.45, SKY = 0.2, DIRECT = 0.4;
 
-/** One mesh of the opaque elements of `group` and one of its glass (its children, drawn in their place),
- *  each face's colour lit once here: the view then draws with the cheapest shader there is. */
+/** The meshes of the elements of `group` merged (its children, drawn in their place): one of the opaque
+ *  bodies, one of the glass, and one of what is no closed body (a surface, seen from both sides), each
+ *  face's colour lit once here: the view then draws with the cheapest shader there is. */
 function merged(group) {
-  const byKind = new Map();  // opacity -> meshes
+  const kinds = new Map();  // "opacity open" -> [mesh, its signed volume]
   group.traverse((object) => {
-    if (object.isMesh) byKind.set(object.material.opacity, [...(byKind.get(object.material.opacity) || []), object]);
+    if (!object.isMesh) return;
+    const volume = signedVolume(object);
+    const key = `${object.material.opacity} ${Math.abs(volume) < OPEN_M3}`;
+    kinds.set(key, [...(kinds.get(key) || []), [object, volume]]);
   });
   const toGroup = group.matrixWorld.clone().invert();
-  for (const [opacity, meshes] of byKind) {
+  for (const [key, meshes] of kinds) {
+    const [opacity, open] = [Number(key.split(" ")[0]), key.endsWith("true")];
     // about the first element's place, not the origin: a georeferenced model keeps its millimetres in floats
-    const origin = new THREE.Vector3().setFromMatrixPosition(meshes[0].matrixWorld).applyMatrix4(toGroup);
+    const origin = new THREE.Vector3().setFromMatrixPosition(meshes[0][0].matrixWorld).applyMatrix4(toGroup);
     const shift = new THREE.Matrix4().makeTranslation(-origin.x, -origin.y, -origin.z).multiply(toGroup);
-    const geometry = mergeGeometries(meshes.map((m) => lit(m, shift.clone().multiply(m.matrixWorld))));
+    const geometry = mergeGeometries(meshes.map(([m, volume]) => lit(m, shift.clone().multiply(m.matrixWorld), volume < 0)));
+    // a closed body's back faces never show: they are not drawn (half the work)
     const material = new THREE.MeshBasicMaterial({ vertexColors: true, transparent: opacity < 1, opacity,
-                                                   depthWrite: opacity >= 1, side: THREE.DoubleSide });
+                                                   depthWrite: opacity >= 1, side: open ? THREE.DoubleSide : THREE.FrontSide });
     const drawn = new THREE.Mesh(geometry, material);
     drawn.position.copy(origin);
     group.add(drawn);
   }
 }
 
-/** The triangles of `mesh` moved by `matrix`, each vertex coloured with its face's light (either side lit alike). */
-function lit(mesh, matrix) {
+const OPEN_M3 = 1e-6;  // a body enclosing less than this is a surface
+
+/** The volume `mesh` encloses in the scene, negative when its faces turn inwards (or it is mirrored). */
+function signedVolume(mesh) {
+  const p = mesh.geometry.attributes.position, index = mesh.geometry.index.array;
+  const a = new THREE.Vector3(), b = new THREE.Vector3(), c = new THREE.Vector3();
+  let volume = 0;
+  for (let i = 0; i < index.length; i += 3) {
+    a.fromBufferAttribute(p, index[i]); b.fromBufferAttribute(p, index[i + 1]); c.fromBufferAttribute(p, index[i + 2]);
+    volume += a.dot(b.cross(c)) / 6;
+  }
+  return volume * Math.sign(mesh.matrixWorld.determinant());
+}
+
+/** The triangles of `mesh` moved by `matrix` (turned outwards if `inwards`), each vertex coloured with its
+ *  face's light (either side lit alike). */
+function lit(mesh, matrix, inwards) {
   const part = new THREE.BufferGeometry().setAttribute("position", mesh.geometry.attributes.position.clone());
   const flat = part.setIndex(mesh.geometry.index).applyMatrix4(matrix).toNonIndexed();
   const p = flat.attributes.position, colour = mesh.material.color, colours = new Float32Array(p.count * 3);
   const a = new THREE.Vector3(), b = new THREE.Vector3(), c = new THREE.Vector3();
   for (let i = 0; i < p.count; i += 3) {
+    if (inwards) {
+      a.fromBufferAttribute(p, i); b.fromBufferAttribute(p, i + 1);
+      p.setXYZ(i, b.x, b.y, b.z); p.setXYZ(i + 1, a.x, a.y, a.z);
+    }
     a.fromBufferAttribute(p, i); b.fromBufferAttribute(p, i + 1); c.fromBufferAttribute(p, i + 2);
     const normal = c.sub(b).cross(a.sub(b)).normalize();
     const light = AMBIENT + SKY * Math.abs(normal.y) + DIRECT * Math.abs(normal.dot(SUN));

@@ -106,11 +106,15 @@ function sync() {
   if (changed("elements", view.elements) | changed("deviations", view.deviations)) {
     overlays3d.showFindings(overlays, scene.elements, view.elements, view.deviations);
   }
+  // the scan while the robot moves (and once where it stops): a standing robot's next sweep looks the same
   const now = performance.now();
-  if (now - three.scanAt > SCAN_EVERY_MS && !three.scanning) {
+  if (now - three.scanAt > SCAN_EVERY_MS && !three.scanning && three.scannedAt !== seen.robot) {
+    const at = seen.robot;
     three.scanAt = now; three.scanning = true;
-    api("GET", "/api/scan").then((scan) => { if (changed("scan", scan.time_s)) overlays3d.showScan(overlays, scan); })
-      .catch(() => {}).finally(() => { three.scanning = false; });
+    api("GET", "/api/scan").then((scan) => {
+      if (changed("scan", scan.time_s)) overlays3d.showScan(overlays, scan);
+      if (scan.time_s !== null) three.scannedAt = at;
+    }).catch(() => {}).finally(() => { three.scanning = false; });
   }
 }
 
