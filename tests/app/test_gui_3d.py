@@ -102,3 +102,26 @@ def test_a_wall_clicked_in_the_3d_view_shows_its_global_id_and_the_robot_moves_i
         page.locator("#storeys3d input").first.uncheck()
         page.mouse.click(canvas["x"] + x, canvas["y"] + y)
         page.wait_for_selector("#element-panel", state="hidden")
+
+
+def test_the_3d_view_draws_under_the_page_s_own_content_security_policy(server, demo_ifc):
+    """three.js and the glTF come from the server itself: nothing the policy refuses (no eval, no inline
+    script, no other origin), read from the DOM, the policy in force."""
+    from bimnav.ifc.bodies import read_bodies
+
+    with opened(server, bypass_csp=False) as tab:
+        violations = []
+        tab.on("console", lambda m: violations.append(m.text) if "Content Security Policy" in m.text else None)
+        tab.get_by_role("tab", name="3-D").click()
+        tab.wait_for_selector("#view3d[data-loaded=true]", state="attached", timeout=60000)
+        bodies = len(read_bodies(demo_ifc).bodies)
+        assert tab.locator("#view3d-status").inner_text() == f"{bodies} elements on 1 storey"
+        tab.set_viewport_size({"width": 1024, "height": 768})  # a tablet: the view and its tabs fit
+        for name in ("Map", "3-D"):
+            box = tab.get_by_role("tab", name=name, exact=True).bounding_box()
+            assert box and box["x"] + box["width"] <= 1024 and box["y"] + box["height"] <= 768
+        scene = tab.locator("#scene").bounding_box()
+        assert scene["width"] > 400 and scene["height"] > 400
+        tab.get_by_role("tab", name="Map").click()  # and back: the map again, drawn
+        assert tab.locator("#map").is_visible() and tab.locator("#view3d").is_hidden()
+    assert violations == []
