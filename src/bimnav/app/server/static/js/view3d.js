@@ -69,7 +69,7 @@ function arrange() {
   const boxes = [...$("storeys3d").querySelectorAll("input")];
   three.scene3d.arrangeStoreys(three.scene, (storey) => boxes[three.scene.storeys.indexOf(storey)].checked,
                                $("explode").checked);
-  three.seen.storey = null;  // the overlays follow their storey's place
+  three.scene.overlays.position.y = floorOf(view.map.storey);  // the overlays follow their storey's place
 }
 
 function aimAtRobot() {
@@ -95,8 +95,10 @@ function loop(now = performance.now()) {
 function sync() {
   const { scene, overlays, overlays3d, seen } = three;
   const changed = (key, value) => { if (seen[key] === value) return false; seen[key] = value; scene.dirty = true; return true; };
-  if (changed("storey", view.map.storey)) {
-    scene.overlays.position.y = floorOf(view.map.storey);
+  if (changed("storey", view.map.storey)) {  // at first, and when the robot changes storeys: its own shown
+    const box = [...$("storeys3d").querySelectorAll("input")].find((b) => b.dataset.storey === view.map.storey);
+    if (box && !box.checked) box.checked = true;
+    arrange();
   }
   // by value where a new answer often says the same (the live state 20 times a second, the beacons each second)
   const robot = view.state && view.state.robot;
