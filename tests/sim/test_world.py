@@ -13,7 +13,7 @@ from bimnav.building.scenario import Walker
 from bimnav.grid import build_occupancy_grid
 from bimnav.sim import build_world
 from bimnav.sim._raycast import FREE, GLASS, WALL
-from bimnav.sim.world import _normal_angle
+from bimnav.sim.surfaces import pane_normal_angle
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +26,7 @@ def test_a_pane_s_normal_is_perpendicular_to_its_long_side(angle_deg):
     from shapely import affinity
 
     pane = affinity.rotate(box(-1.0, -0.015, 1.0, 0.015), angle_deg, origin=(0, 0))
-    normal = _normal_angle(pane)
+    normal = pane_normal_angle(pane)
     along = math.radians(angle_deg)
     # perpendicular to the long side, either way round
     assert abs(math.cos(normal - along)) < 1e-9 and abs(abs(math.sin(normal - along)) - 1) < 1e-9

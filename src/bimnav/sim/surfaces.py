@@ -59,7 +59,7 @@ def build_surfaces(building: Building, grid: OccupancyGrid, glass: Sequence, sta
     obstacles += [d.footprint if d.footprint is not None else door_opening(d) for d in doors if d.id in grid.closed_doors]
     solid = shapely.union_all(obstacles) if obstacles else _EMPTY
     cut = shapely.union_all(openings) if openings else _EMPTY
-    panes = [(shapely.difference(shapely.intersection(g.footprint, solid), cut), _normal_angle(g.footprint))
+    panes = [(shapely.difference(shapely.intersection(g.footprint, solid), cut), pane_normal_angle(g.footprint))
              for g in glass if g.footprint is not None and not g.footprint.is_empty]
     panes_union = shapely.union_all([p for p, _ in panes]) if panes else _EMPTY
     walls = shapely.difference(shapely.difference(solid, panes_union), cut)
@@ -117,7 +117,7 @@ def _index(segments: np.ndarray, rows: int, cols: int) -> tuple[np.ndarray, np.n
     return np.cumsum(start), pairs[:, 1].astype(np.int32)
 
 
-def _normal_angle(footprint) -> float:
+def pane_normal_angle(footprint) -> float:
     """The normal of a pane: perpendicular to the long side of its minimum rotated rectangle."""
     coords = list(footprint.minimum_rotated_rectangle.exterior.coords)
     (x0, y0), (x1, y1), (x2, y2) = coords[:3]

@@ -16,7 +16,7 @@ from bimnav.building.robot_spec import JACKAL
 from bimnav.building.scenario import Beacon, Box, Walker
 from bimnav.grid import OccupancyGrid, rasterize
 from bimnav.sim._raycast import FREE, GLASS, WALL, cast, move_discs
-from bimnav.sim.surfaces import Surfaces, build_surfaces, no_surfaces
+from bimnav.sim.surfaces import Surfaces, build_surfaces, no_surfaces, pane_normal_angle
 
 WALKER_GAP_M = 0.1  # a walker keeps this clear of the robot's footprint circle
 
@@ -166,7 +166,7 @@ def _world_cells(grid: OccupancyGrid, glass, boxes) -> tuple[np.ndarray, np.ndar
     for element in glass:
         cells = np.nonzero(rasterize(frame, [element.footprint], touching=True) & grid.occupied)
         static[cells] = GLASS
-        normals[cells] = _normal_angle(element.footprint)
+        normals[cells] = pane_normal_angle(element.footprint)
     heights = np.where(static != FREE, np.inf, 0.0)
     for item in boxes:
         (cx, cy), (sx, sy) = item.centre, item.size_m
@@ -175,13 +175,3 @@ def _world_cells(grid: OccupancyGrid, glass, boxes) -> tuple[np.ndarray, np.ndar
         heights[covered] = item.height_m
     return static, normals, heights
 
-
-def _normal_angle(footprint) -> float:
-    """The normal of a pane: perpendicular to the long side of its minimum rotated rectangle."""
-    coords = list(footprint.minimum_rotated_rectangle.exterior.coords)
-    (x0, y0), (x1, y1), (x2, y2) = coords[:3]
-    if math.hypot(x1 - x0, y1 - y0) >= math.hypot(x2 - x1, y2 - y1):
-        along = math.atan2(y1 - y0, x1 - x0)
-    else:
-        along = math.atan2(y2 - y1, x2 - x1)
-    return along + math.pi / 2
