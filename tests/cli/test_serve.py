@@ -7,6 +7,7 @@ import asyncio
 import json
 import os
 import socket
+import struct
 import subprocess
 import sys
 
@@ -44,20 +45,27 @@ def test_serve_with_foxglove_advertises_the_map_pose_and_plan(tmp_path):
         else:
             pytest.fail(server.stderr.read())
 
-        async def advertised() -> set[str]:
+        async def advertised() -> tuple[set[str], int]:
+            """The topics advertised, and the size of the first message on /building (its meshes)."""
             async with websockets.connect(f"ws://127.0.0.1:{live}", subprotocols=["foxglove.sdk.v1"]) as ws:
-                topics: set[str] = set()
-                while "/map" not in topics or "/robot/pose" not in topics:
+                channels: dict[str, int] = {}
+                while not {"/map", "/robot/pose", "/building"} <= set(channels):
                     message = await asyncio.wait_for(ws.recv(), timeout=30)
                     if isinstance(message, str) and json.loads(message).get("op") == "advertise":
-                        topics |= {c["topic"] for c in json.loads(message)["channels"]}
-                return topics
+                        channels |= {c["topic"]: c["id"] for c in json.loads(message)["channels"]}
+                await ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": 7, "channelId":
+                                                                               channels["/building"]}]}))
+                while True:  # the building is read in the background, then latched: it comes when it is read
+                    message = await asyncio.wait_for(ws.recv(), timeout=120)
+                    if isinstance(message, bytes) and struct.unpack_from("<BI", message)[1] == 7:
+                        return set(channels), len(message)
 
-        topics = asyncio.run(advertised())
+        topics, building_bytes = asyncio.run(advertised())
         assert {"/map", "/robot/pose", "/scan"} <= topics
+        assert building_bytes > 100_000  # the demo's walls, doors and glass as triangles
     finally:
         server.terminate()
-        server.wait(timeout=30)
+        server.wait(timeout=120)  # a loaded machine: the control loop, Foxglove and the renderer stop first
 
 
 def test_a_world_is_for_the_simulated_robot_only(demo_ifc):

@@ -99,8 +99,8 @@ def storey_options(parser: argparse.ArgumentParser) -> None:
 
 def foxglove_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--foxglove", type=port, metavar="PORT",
-                        help="also serve the map, scan, pose, plan and beacons live to Foxglove (its WebSocket "
-                             "protocol, on the same host; needs bimnav[foxglove])")
+                        help="also serve the map, scan, pose, plan, beacons and the building in 3-D live to Foxglove "
+                             "(its WebSocket protocol, on the same host; needs bimnav[foxglove])")
 
 
 def server_options(parser: argparse.ArgumentParser) -> None:

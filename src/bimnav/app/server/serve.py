@@ -71,7 +71,7 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
     from bimnav.app.server.session import OperatorSession
 
     if foxglove_port is not None:  # the extra checked before anything starts (a process, a thread, the robot)
-        from bimnav.app.telemetry.foxglove_live import FoxgloveLive, foxglove_sdk, mission_hook
+        from bimnav.app.telemetry.foxglove_live import FoxgloveLive, foxglove_sdk, mission_hook, send_building
 
         foxglove_sdk()
     token = token or session_token()
@@ -96,6 +96,8 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
     if foxglove_port is not None:  # Foxglove live: map, scan, pose, plan and beacons over its WebSocket
         live = FoxgloveLive(foxglove_port, listener.host)
         session.watchers.append(mission_hook(live))
+        threading.Thread(target=send_building, args=(live, building), name="bimnav-foxglove-building",
+                         daemon=True).start()
     session.start()
     scheduler = start_plans(app.state.scheduler)
     if not listener.loopback:

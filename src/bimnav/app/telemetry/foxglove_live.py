@@ -43,7 +43,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from bimnav.errors import MissingExtraError
+from bimnav.errors import BimnavError, MissingExtraError
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
 from bimnav.grid import OccupancyGrid
@@ -52,6 +52,7 @@ from bimnav.rosmsg.building_meshes import TriangleGroup
 from bimnav.rosmsg.frames import BASE_LINK_FRAME, MAP_FRAME
 
 if TYPE_CHECKING:
+    from bimnav.building import Building
     from bimnav.navigation import MissionRuntime
 
 # the mission log's names (and its /tf), and the beacons that only Foxglove shows
@@ -288,6 +289,20 @@ class LiveFeed:
             return False
         self._sent[what] = key
         return True
+
+
+def send_building(live: FoxgloveLive, building: Building) -> None:
+    """The building's triangles (``export-3d``'s bodies) on ``/building``, once: call it in a thread of its
+    own, as reading a large model's bodies takes a while and nothing need wait for it."""
+    from bimnav.ifc.bodies import read_bodies
+    from bimnav.rosmsg.building_meshes import triangle_groups
+
+    try:
+        groups = triangle_groups(read_bodies(building.source))
+    except BimnavError as exc:  # a building not read from a file (or the file gone): no 3-D view
+        print(f"bimnav: no building in Foxglove: {exc}", flush=True)
+        return
+    live.building(time.time(), groups)
 
 
 def runtime_beacons(runtime: MissionRuntime) -> list[Beacon]:

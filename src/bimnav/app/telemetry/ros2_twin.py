@@ -76,9 +76,11 @@ def _foxglove(options: TwinOptions, site: Site, simulator):
     """The twin in Foxglove, when asked: its true pose (a simulator's to show), the newest scan, the map."""
     if options.foxglove_port is None:
         return None
-    from bimnav.app.telemetry.foxglove_live import FoxgloveLive, LiveFeed
+    from bimnav.app.telemetry.foxglove_live import FoxgloveLive, LiveFeed, send_building
 
     live = FoxgloveLive(options.foxglove_port, options.foxglove_host, name="bimnav twin")
+    threading.Thread(target=send_building, args=(live, site.building), name="bimnav-foxglove-building",
+                     daemon=True).start()
     _say({"foxglove": live.url})
     return LiveFeed(live)
 
