@@ -3,6 +3,8 @@ detour that keeps a path clear of them."""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+
 import numpy as np
 from scipy import ndimage
 
@@ -19,7 +21,11 @@ class ObstacleMemory:
 
     A return explains itself as the BIM's when it lies within what the pose estimate, the lidar and
     the grid make uncertain of an occupied cell: a wall seen through the estimate's error, or on the
-    free side of its cell's edge, is the wall (:meth:`tolerance_m`), not a new obstacle beside it."""
+    free side of its cell's edge, is the wall (:meth:`tolerance_m`), not a new obstacle beside it.
+
+    ``agents`` says where the other robots of a fleet are (world x, y): a return within
+    ``agent_radius_m`` of one is that robot, which will move, so it is not remembered; it is an obstacle
+    of the plan made now only."""
 
     def __init__(self, grid: OccupancyGrid, *, margin_m: float, radius_m: float, range_std_m: float = 0.01):
         self.grid = grid
@@ -27,6 +33,8 @@ class ObstacleMemory:
         self.radius_m = radius_m
         self.range_std_m = range_std_m
         self.cells = np.zeros(grid.frame.shape, bool)
+        self.agents: Callable[[], Sequence[tuple[float, float]]] = tuple
+        self.agent_radius_m = 0.0
 
     def tolerance_m(self, range_m: np.ndarray, *, position_std_m: float, yaw_std_rad: float) -> np.ndarray:
         """How far from the BIM's occupied cells a return ``range_m`` away may lie and still be the
@@ -70,6 +78,11 @@ class ObstacleMemory:
         cells = self.unexplained(pose, scan, within_m=within_m, position_std_m=position_std_m,
                                  yaw_std_rad=yaw_std_rad)
         frame = self.grid.frame
+        agents = np.asarray(self.agents(), float).reshape(-1, 2)
+        if len(agents) and len(cells):
+            points = frame.to_world(cells)
+            near = np.hypot(points[:, None, 0] - agents[None, :, 0], points[:, None, 1] - agents[None, :, 1])
+            cells = cells[(near > self.agent_radius_m).all(axis=1)]
         seen = np.zeros(frame.shape, bool)
         seen[cells[:, 0], cells[:, 1]] = True
         grow = int(round(self.margin_m / frame.resolution_m))
@@ -79,12 +92,24 @@ class ObstacleMemory:
         """The planning grid with the remembered obstacles as walls (and the construction zones
         blocked too, with ``keepout``)."""
         saved = self.grid.occupied
-        self.grid.occupied = saved | self.cells
+        self.grid.occupied = saved | self.cells | self._agent_cells()
         try:
             costs = planning_costs(self.grid, radius_m=self.radius_m, keepout=keepout)
         finally:
             self.grid.occupied = saved
         return PlanningGrid(self.grid, costs)
+
+
+    def _agent_cells(self) -> np.ndarray:
+        """The other robots, as discs of ``agent_radius_m`` on the grid."""
+        frame = self.grid.frame
+        out = np.zeros(frame.shape, bool)
+        n = int(np.ceil(self.agent_radius_m / frame.resolution_m))
+        for x, y in self.agents():
+            r, c = frame.to_cell(x, y)
+            rows, cols = np.mgrid[max(r - n, 0):min(r + n + 1, frame.rows), max(c - n, 0):min(c + n + 1, frame.cols)]
+            out[rows, cols] |= np.hypot(rows - r, cols - c) * frame.resolution_m <= self.agent_radius_m
+        return out
 
 
 def detour(planning: PlanningGrid, rest: np.ndarray, start: tuple[int, int],

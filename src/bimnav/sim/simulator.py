@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -15,6 +16,9 @@ from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import ImuReading, LaserScan, ObstacleView, Odometry, UwbRange
 from bimnav.sim import _raycast, radio
 from bimnav.sim.world import SimWorld
+
+if TYPE_CHECKING:
+    from bimnav.sim.fleet import RobotBodies
 
 
 @dataclass(frozen=True)
@@ -78,6 +82,7 @@ class Simulator:
         self._odom_scale = 1.0 + self.rng.normal(0.0, self.sensors.odom_scale_error)
         self.collisions = 0
         self.distance_m = 0.0
+        self.bodies: RobotBodies | None = None  # the fleet's other robots, in this one's world (bimnav.sim.fleet)
         self._set_down(self.start)
         self._watchers: list[Callable[[Pose2D], None]] = []
         s = self.sensors
@@ -188,6 +193,8 @@ class Simulator:
                 self.collisions += 1
             self._contact_at = (st.x, st.y)
             st.v = st.w = 0.0
+        elif self.bodies is not None and self.bodies.touching(self, x, y, yaw):
+            st.v = st.w = 0.0  # it stops at another robot as at a wall; the fleet counts the contact
         else:
             if self._contact_at is not None and math.dist(self._contact_at, (x, y)) > 0.1:
                 self._contact_at = None
@@ -229,6 +236,13 @@ class Simulator:
             self._uwb += self._uwb_sweep()
 
     def _cast(self, x: float, y: float, angles: np.ndarray, max_range: float, *, glass_visible: bool) -> np.ndarray:
+        if self.bodies is not None:
+            with self.bodies.painted(self):
+                return self._cast_cells(x, y, angles, max_range, glass_visible=glass_visible)
+        return self._cast_cells(x, y, angles, max_range, glass_visible=glass_visible)
+
+    def _cast_cells(self, x: float, y: float, angles: np.ndarray, max_range: float, *,
+                    glass_visible: bool) -> np.ndarray:
         s = self.sensors
         draws = self.rng.random((len(angles), 4))
         return _raycast.cast(

@@ -1,0 +1,121 @@
+"""Traffic between robots on one floor, as plain data: the passages each path claims, their
+reservations, and the cycles of robots waiting on each other.
+
+The model is Open-RMF's traffic schedule (``rmf_traffic``): a robot announces what it is about to
+occupy and waits, or goes another way, while another holds it. Here what is held is a *passage*, a
+stretch of floor too narrow for two robots (:func:`bimnav.grid.passages.narrow_passages`): a robot
+reserves the passages ahead of it before it comes near them and gives each back once it is out. The
+passages that follow one another closely along a path are one *claim*, reserved all at once or not
+at all, so that a robot never waits for one passage while it stands in another (holding while
+waiting is what makes a cycle of waits, a deadlock; Coffman et al. 1971). Waits that a reservation
+does not explain (a robot that stands in another's way) still make cycles: :func:`find_cycle`
+finds one in the wait-for graph, for the fleet to break.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from bimnav.errors import BimnavError
+
+
+@dataclass(frozen=True)
+class Claim:
+    """Passages a path crosses one after the other, from path index ``start`` to ``end`` (both in)."""
+
+    start: int
+    end: int
+    passages: frozenset[int]
+
+
+def path_claims(labels: Sequence[int] | np.ndarray, step_m: Sequence[float] | np.ndarray, *,
+                join_within_m: float) -> list[Claim]:
+    """The claims of a path: ``labels`` the passage label of each of its points (0: none), ``step_m``
+    the length of each step between points (one fewer); runs of passages less than ``join_within_m``
+    apart along the path are one claim.
+
+    >>> path_claims([0, 1, 1, 0, 2, 0, 0, 0, 3, 0], [1.0] * 9, join_within_m=2.5)
+    [Claim(start=1, end=4, passages=frozenset({1, 2})), Claim(start=8, end=8, passages=frozenset({3}))]
+    """
+    labels = np.asarray(labels)
+    step_m = np.asarray(step_m, float)
+    if len(step_m) != max(len(labels) - 1, 0):
+        raise BimnavError(f"a path of {len(labels)} points has {max(len(labels) - 1, 0)} steps, got {len(step_m)}")
+    if join_within_m < 0:
+        raise BimnavError(f"join_within_m must be ≥ 0, got {join_within_m!r}")
+    along = np.concatenate([[0.0], np.cumsum(step_m)])
+    claims: list[Claim] = []
+    for i in np.flatnonzero(labels):
+        i = int(i)
+        if claims and along[i] - along[claims[-1].end] < join_within_m:
+            last = claims[-1]
+            claims[-1] = Claim(last.start, i, last.passages | {int(labels[i])})
+        else:
+            claims.append(Claim(i, i, frozenset({int(labels[i])})))
+    return claims
+
+
+class Reservations:
+    """Who holds which passage. A request is all or nothing: granted when no other robot holds any
+    of its passages."""
+
+    def __init__(self) -> None:
+        self.holder: dict[int, str] = {}
+
+    def request(self, robot: str, passages: Iterable[int]) -> bool:
+        """Reserve ``passages`` for ``robot`` if no other robot holds one of them; whether it did."""
+        wanted = set(passages)
+        if any(self.holder.get(p, robot) != robot for p in wanted):
+            return False
+        for p in wanted:
+            self.holder[p] = robot
+        return True
+
+    def blockers(self, robot: str, passages: Iterable[int]) -> set[str]:
+        """The other robots holding one of ``passages``."""
+        return {self.holder[p] for p in passages if self.holder.get(p, robot) != robot}
+
+    def held(self, robot: str) -> set[int]:
+        return {p for p, r in self.holder.items() if r == robot}
+
+    def keep_only(self, robot: str, passages: Iterable[int]) -> None:
+        """Give back what ``robot`` holds except ``passages``."""
+        keep = set(passages)
+        for p in [p for p, r in self.holder.items() if r == robot and p not in keep]:
+            del self.holder[p]
+
+
+def find_cycle(waits: Mapping[str, Iterable[str]]) -> list[str] | None:
+    """A cycle in the wait-for graph (``waits[a]``: the robots ``a`` waits on), as the robots along it
+    in order (the first waits on the second, …, the last on the first), or None. Iterative depth-first
+    search, nodes visited in sorted order so the answer does not depend on the mapping's.
+
+    >>> find_cycle({"a": ["b"], "b": ["c"], "c": ["a"], "d": ["a"]})
+    ['a', 'b', 'c']
+    >>> find_cycle({"a": ["b"], "b": []}) is None
+    True
+    """
+    graph = {node: sorted(set(targets)) for node, targets in waits.items()}
+    done: set[str] = set()
+    for root in sorted(graph):
+        if root in done:
+            continue
+        path: list[str] = [root]
+        on_path = {root}
+        pending = [iter(graph.get(root, ()))]
+        while pending:
+            nxt = next(pending[-1], None)
+            if nxt is None:
+                done.add(path[-1])
+                on_path.discard(path.pop())
+                pending.pop()
+            elif nxt in on_path:
+                return path[path.index(nxt):]
+            elif nxt not in done:
+                path.append(nxt)
+                on_path.add(nxt)
+                pending.append(iter(graph.get(nxt, ())))
+    return None
