@@ -28,10 +28,10 @@ def upper_floor_option(parser: argparse.ArgumentParser) -> None:
                              "EST), reached by a lift (ASCENSEUR 1) and a ramp (RAMPE 1); the ground floor is the same")
 
 
-def trip_options(parser: argparse.ArgumentParser) -> None:
+def trip_options(parser: argparse.ArgumentParser, *, required: bool = True) -> None:
     parser.add_argument("file", metavar="FILE.ifc", type=Path)
-    parser.add_argument("--from", dest="start", required=True, metavar="ROOM")
-    parser.add_argument("--to", dest="goal", required=True, metavar="ROOM")
+    parser.add_argument("--from", dest="start", required=required, metavar="ROOM")
+    parser.add_argument("--to", dest="goal", required=required, metavar="ROOM")
     model_option(parser)
 
 

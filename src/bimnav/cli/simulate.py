@@ -1,4 +1,5 @@
-"""``bimnav simulate``: one whole mission in the digital twin, headless."""
+"""``bimnav simulate``: one whole mission in the digital twin, headless; or, with ``--robots``, a fleet
+taking random missions on one storey (:mod:`bimnav.cli._fleet`)."""
 
 from __future__ import annotations
 
@@ -8,17 +9,21 @@ from pathlib import Path
 from bimnav.app.sanitize import shown
 from bimnav.cli import EXIT_NOT_SUCCEEDED, positive
 from bimnav.cli._context import load, print_json, robot
+from bimnav.cli._fleet import check_one_mission, fleet_options, run_fleet
 from bimnav.cli._options import localization_option, robot_option, site_options, storey_options, trip_options
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
     sim = commands.add_parser(
-        "simulate", help="one whole mission in the digital twin, headless",
+        "simulate", help="one whole mission in the digital twin, headless (or a fleet's random missions)",
         description="Drive the simulated Jackal from one room to another in the building's digital twin "
                     "(lidar with glass effects, odometry, depth camera; the demo building adds boxes, "
-                    "a person walking and UWB beacons) and report how it went.",
+                    "a person walking and UWB beacons) and report how it went. With --robots N, N robots "
+                    "on one storey run --missions M random missions between its rooms together instead, "
+                    "each taking the next as its last ends, keeping out of each other's way in the narrow "
+                    "passages (docs/fleet.md).",
     )
-    trip_options(sim)
+    trip_options(sim, required=False)
     sim.add_argument("--mode", choices=("semantic", "basic"), default="semantic",
                      help="semantic: the room route and the cascade; basic: one A* to the goal's centre")
     site_options(sim)
@@ -33,6 +38,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     sim.add_argument("--world", type=Path, metavar="ASBUILT.ifc",
                      help="drive in this model of the floor (the site as built, e.g. demo-building --as-built), "
                           "planning on FILE.ifc; what the robot sees that FILE.ifc lacks is recorded")
+    fleet_options(sim)
     sim.add_argument("--json", action="store_true", help="print JSON")
     sim.set_defaults(run=run)
 
@@ -42,6 +48,9 @@ def run(args: argparse.Namespace) -> int:
     from bimnav.ifc import load_building
     from bimnav.navigation import Localization, Mode
 
+    if args.robots is not None:
+        return run_fleet(args)
+    check_one_mission(args)
     building = load(args)
     world = load_building(args.world) if args.world is not None else None
     report, _ = simulate(building, SimulationRequest(

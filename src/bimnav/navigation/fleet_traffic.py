@@ -16,6 +16,7 @@ from bimnav.errors import BimnavError
 from bimnav.grid import OccupancyGrid
 from bimnav.grid.passages import narrow_passages
 from bimnav.navigation.cascade import MetricPath
+from bimnav.navigation.make_way import aside
 from bimnav.navigation.mission import MissionRuntime
 from bimnav.navigation.mission_state import MissionState
 from bimnav.navigation.traffic import Claim, Reservations, find_cycle, path_claims
@@ -25,11 +26,16 @@ from bimnav.navigation.traffic import Claim, Reservations, find_cycle, path_clai
 class TrafficConfig:
     """How the fleet keeps out of each other's way (distances in metres, times in seconds of robot time)."""
 
-    pass_width_m: float | None = None  # narrower floor is a passage for one robot; None: 3.5 robot widths
+    # narrower floor is a passage for one robot. None: 4.5 robot widths, so that a robot can go round
+    # another that stands on a corridor's centre line, as clear of its body as of the walls
+    pass_width_m: float | None = None
     buffer_m: float = 0.5  # a passage reaches this far beyond its narrow floor: the robot is wholly out
     reserve_ahead_m: float = 2.0  # a robot reserves a passage this far before it along its path
     join_within_m: float = 3.0  # passages closer than this along a path are reserved together
     blocked_by_robot_m: float = 1.5  # a robot stopped by what is in front waits on a robot this near ahead
+    follow_gap_m: float = 2.0  # a robot held behind another going its way drives on once it is this far ahead
+    make_way_m: float = 0.9  # a waiting robot in another's way steps this far clear of its path (and of robots)
+    make_way_within_m: float = 4.0  # to a spot no further than this
     cycle_patience_s: float = 10.0  # a cycle of waits lasting this long is a deadlock
     max_wait_s: float = 300.0  # no robot waits longer for a passage: its mission fails, saying on whom
 
@@ -39,7 +45,7 @@ class TrafficConfig:
                               f"({self.reserve_ahead_m} m): a robot must not wait for a passage while it holds one")
 
     def passing_width_m(self, robot: RobotSpec) -> float:
-        return self.pass_width_m if self.pass_width_m is not None else 3.5 * robot.width_m
+        return self.pass_width_m if self.pass_width_m is not None else 4.5 * robot.width_m
 
 
 def floor_passages(grid: OccupancyGrid, robot: RobotSpec, config: TrafficConfig) -> np.ndarray:
@@ -60,6 +66,9 @@ class TrafficControl:
         self.waits: dict[str, set[str]] = {}
         self._claims: dict[str, tuple[MetricPath, list[Claim], np.ndarray]] = {}
         self._waiting_since: dict[str, float] = {}
+        self._following: dict[str, tuple[str, bool]] = {}  # held behind, or giving way (True) to, whom
+        self.making_way: dict[str, str] = {}  # robots stepping aside → the goal of the mission they left
+        self.made_way = 0
         self._cycle_since: float | None = None
 
     def passage_at(self, x_m: float, y_m: float) -> int:
@@ -67,16 +76,19 @@ class TrafficControl:
         inside = 0 <= r < self.frame.rows and 0 <= c < self.frame.cols
         return int(self.labels[r, c]) if inside else 0
 
-    def others(self, name: str) -> list[tuple[float, float]]:
-        """Where the other robots believe they are."""
-        return [(p.x_m, p.y_m) for other, rt in self.runtimes.items() if other != name for p in [rt.poses.pose()]]
+    def others(self, name: str, within_m: float = math.inf) -> list[tuple[float, float]]:
+        """Where the other robots (no further than ``within_m`` from ``name``) believe they are."""
+        return [(p.x_m, p.y_m) for other, rt in self.runtimes.items()
+                if other != name and self._distance(name, other) <= within_m for p in [rt.poses.pose()]]
 
     def step(self, now_s: float) -> None:
         self.waits = {name: self._drive(name, runtime, now_s) for name, runtime in self.runtimes.items()}
         for name, runtime in self.runtimes.items():
-            blocker = self._in_the_way(name, runtime)
+            blocker = self._follow(name, runtime)
             if blocker is not None:
                 self.waits[name].add(blocker)
+        for name in sorted(self._waiting_since):
+            self._make_way(name)
         cycle = find_cycle(self.waits)
         if cycle is None:
             self._cycle_since = None
@@ -91,6 +103,8 @@ class TrafficControl:
         pose = runtime.poses.pose()
         here = {self.passage_at(pose.x_m, pose.y_m)} - {0}
         driving = runtime.state in (MissionState.MOVING, MissionState.PAUSED) and runtime._follower is not None
+        if name in self._following:
+            return set()  # standing behind another: its passages wait
         if not driving:
             self._waiting_since.pop(name, None)
             self.reservations.request(name, here)
@@ -111,7 +125,7 @@ class TrafficControl:
             self.reservations.keep_only(name, keep | want)
             if name in self._waiting_since:
                 del self._waiting_since[name]
-                runtime.resume("")
+                _drive_on(runtime)
             return set()
         self.reservations.keep_only(name, keep)
         blockers = self.reservations.blockers(name, want)
@@ -136,19 +150,78 @@ class TrafficControl:
             self._claims[name] = cached
         return cached[1], cached[2]
 
-    def _in_the_way(self, name: str, runtime: MissionRuntime) -> str | None:
-        """The robot nearest ahead of ``name`` when something in front stops it, within reach."""
+    def _follow(self, name: str, runtime: MissionRuntime) -> str | None:
+        """Hold a robot stopped behind another that drives its way until that one is ``follow_gap_m``
+        ahead (going round it would only meet it again); and of two robots that meet head-on, hold the
+        one named later while the other goes round it (the runtime's detour: both turning aside at once
+        would meet again). The robot it waits on, or None. A robot stopped by one that stands goes round it."""
+        held = self._following.get(name)
+        if held is not None:
+            ahead, head_on = held
+            if runtime.state != MissionState.PAUSED:  # ended meanwhile
+                del self._following[name]
+                return None
+            if self.runtimes[ahead].state == MissionState.MOVING and (
+                    self._distance(name, ahead) < self.config.follow_gap_m if head_on
+                    else self._ahead(name, ahead, self.config.follow_gap_m) and self._driving_along(name, ahead)):
+                return ahead
+            del self._following[name]
+            _drive_on(runtime)
+            return None
         if runtime.state != MissionState.MOVING or runtime.memory.blocked.since_s is None:
             return None
+        ahead = next((other for other in sorted(self.runtimes, key=lambda o: self._distance(name, o))
+                      if other != name and self._ahead(name, other, self.config.blocked_by_robot_m)), None)
+        if ahead is None or self.runtimes[ahead].state != MissionState.MOVING:
+            return None
+        if self._driving_along(name, ahead):
+            self._following[name] = (ahead, False)
+            runtime.pause(f"following {ahead}")
+        elif self._ahead(ahead, name, self.config.blocked_by_robot_m) and name > ahead:
+            self._following[name] = (ahead, True)
+            runtime.pause(f"giving way to {ahead}")
+        else:
+            return None
+        return ahead
+
+    def _make_way(self, name: str) -> None:
+        """A robot waiting for a passage that stands in the way of one coming at it (the holder, on
+        its way out, say) steps aside: its mission is left for a short one to the nearest spot clear of
+        the other's path, and taken up again from there (:attr:`making_way`)."""
+        runtime = self.runtimes[name]
+        coming = [other for other, rt in self.runtimes.items() if other != name and rt.state == MissionState.MOVING
+                  and rt._follower is not None and self._ahead(other, name, self.config.blocked_by_robot_m + 0.5)]
+        if not coming or runtime.asked is None or not isinstance(runtime.asked[0], str):
+            return
         pose = runtime.poses.pose()
-        best, best_m = None, self.config.blocked_by_robot_m
-        for other, rt in self.runtimes.items():
-            p = rt.poses.pose()
-            d = math.hypot(p.x_m - pose.x_m, p.y_m - pose.y_m)
-            bearing = math.atan2(p.y_m - pose.y_m, p.x_m - pose.x_m) - pose.yaw_rad
-            if other != name and d < best_m and math.cos(bearing) > 0:
-                best, best_m = other, d
-        return best
+        keep_clear = [np.array(self.others(name))]
+        for other in coming:
+            follower = self.runtimes[other].follower
+            keep_clear.append(follower.path.points[follower.progress_index:])
+        path = aside(runtime.planning_around_obstacles(pose), (pose.x_m, pose.y_m), np.vstack(keep_clear),
+                     clear_m=self.config.make_way_m, within_m=self.config.make_way_within_m)
+        if path is None:
+            return
+        del self._waiting_since[name]
+        self.making_way[name] = runtime.asked[0]
+        self.made_way += 1
+        runtime.follow(path)
+        runtime.explain(f"making way for {', '.join(coming)}")
+
+    def _distance(self, a: str, b: str) -> float:
+        p, q = self.runtimes[a].poses.pose(), self.runtimes[b].poses.pose()
+        return math.hypot(q.x_m - p.x_m, q.y_m - p.y_m)
+
+    def _ahead(self, a: str, b: str, within_m: float) -> bool:
+        """Whether ``b`` is in front of ``a``, nearer than ``within_m``."""
+        p, q = self.runtimes[a].poses.pose(), self.runtimes[b].poses.pose()
+        bearing = math.atan2(q.y_m - p.y_m, q.x_m - p.x_m) - p.yaw_rad
+        return a != b and self._distance(a, b) < within_m and math.cos(bearing) > 0.5
+
+    def _driving_along(self, a: str, b: str) -> bool:
+        """Whether ``b`` heads within 60° of ``a``'s heading."""
+        yaw_a, yaw_b = self.runtimes[a].poses.pose().yaw_rad, self.runtimes[b].poses.pose().yaw_rad
+        return math.cos(yaw_b - yaw_a) > 0.5
 
     def _break(self, cycle: list[str]) -> None:
         """A deadlock: the robot of the cycle that waits on a reservation (else the last) gives way,
@@ -157,5 +230,12 @@ class TrafficControl:
         self._cycle_since = None
         victim = max((name for name in cycle if name in self._waiting_since), default=max(cycle))
         self._waiting_since.pop(victim, None)
+        self._following.pop(victim, None)
         self.runtimes[victim].fail(f"deadlock: {' → '.join(cycle + cycle[:1])} waited on each other; "
                                    f"{victim} gave way")
+
+
+def _drive_on(runtime: MissionRuntime) -> None:
+    """Resume a robot the traffic held: not blocked and not stuck for the time it stood."""
+    runtime.resume("")
+    runtime.memory.reset_motion()

@@ -73,25 +73,18 @@ class RobotBodies:
             if other is simulator:
                 continue
             st, spec = other.state, other.robot
-            pair = (min(me, j), max(me, j))
-            if math.hypot(st.x - x, st.y - y) > robot.circumscribed_radius_m + spec.circumscribed_radius_m:
-                self._clear(pair, x, y)
-                continue
-            theirs = _to_world(other._footprint, st.x, st.y, st.yaw)
-            if (_inside(mine, st.x, st.y, st.yaw, spec.length_m, spec.width_m)
-                    or _inside(theirs, x, y, yaw, robot.length_m, robot.width_m)):
+            pair = (me, j)  # who moved into whom, and where the mover was
+            near = math.hypot(st.x - x, st.y - y) <= robot.circumscribed_radius_m + spec.circumscribed_radius_m
+            if near and (_inside(mine, st.x, st.y, st.yaw, spec.length_m, spec.width_m)
+                         or _inside(_to_world(other._footprint, st.x, st.y, st.yaw), x, y, yaw, robot.length_m,
+                                    robot.width_m)):
                 touched = True
-                if pair not in self._contacts:
+                if pair not in self._contacts and (j, me) not in self._contacts:
                     self.collisions += 1
                 self._contacts[pair] = (x, y)
-            else:
-                self._clear(pair, x, y)
+            elif pair in self._contacts and math.dist(self._contacts[pair], (x, y)) > CONTACT_CLEARED_M:
+                del self._contacts[pair]
         return touched
-
-    def _clear(self, pair: tuple[int, int], x: float, y: float) -> None:
-        at = self._contacts.get(pair)
-        if at is not None and math.dist(at, (x, y)) > CONTACT_CLEARED_M:
-            del self._contacts[pair]
 
     @contextmanager
     def painted(self, simulator: Simulator) -> Iterator[None]:

@@ -8,7 +8,7 @@ import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from bimnav.app.services.twin import Twin, digital_twin, start_pose
+from bimnav.app.services.twin import Twin, digital_twin, start_pose, twin_site
 from bimnav.building import Building, Space
 from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
@@ -19,6 +19,7 @@ from bimnav.navigation.mission import TERMINAL
 from bimnav.sim.fleet import RobotBodies
 
 MIN_AREA_M2 = 4.0  # the rooms missions go between, as in the missions experiment
+AGENT_MARGIN_M = 0.05  # beyond another robot's circumscribed circle: where its estimate may be off
 
 
 @dataclass(frozen=True)
@@ -31,6 +32,8 @@ class FleetRequest:
     robot: RobotSpec = JACKAL
     max_mission_s: float = 900.0
     traffic: TrafficConfig = field(default_factory=TrafficConfig)
+    hazards: tuple[str, ...] = ()
+    closed_doors: tuple[str, ...] = ()
     starts: tuple[str, ...] = ()  # the robots' rooms; by default drawn from the storey's
     goals: tuple[tuple[str, ...], ...] = ()  # each robot's missions in order; by default drawn at random
 
@@ -117,7 +120,8 @@ def simulate_fleet(building: Building, request: FleetRequest,
         raise BimnavError(f"a fleet needs at least one robot and no fewer than 0 missions, got "
                           f"{request.robots} robots and {request.missions} missions")
     storey = _storey(building, request.storey)
-    site = Site(building, robot=request.robot)
+    site = twin_site(building, state=None, robot=request.robot, hazards=request.hazards,
+                     closed_doors=request.closed_doors)
     try:
         grid = site.grid(storey)
         labels = floor_passages(grid, site.robot, request.traffic)
@@ -139,10 +143,9 @@ def _run(site, twins: dict[str, Twin], starts, missions: _Missions, grid, labels
     bodies = RobotBodies([t.simulator for t in twins.values()])
     runtimes = {name: t.runtime for name, t in twins.items()}
     traffic = TrafficControl(labels, grid, runtimes, request.traffic)
-    radius = 2 * site.robot.circumscribed_radius_m
-    for name, runtime in runtimes.items():
-        runtime.obstacles.agents = lambda name=name: traffic.others(name)
-        runtime.obstacles.agent_radius_m = radius
+    for name, runtime in runtimes.items():  # another robot's body: its returns, and what a detour keeps clear of
+        runtime.obstacles.agents = lambda name=name, near=runtime.config.obstacle_memory_m: traffic.others(name, near)
+        runtime.obstacles.agent_radius_m = site.robot.circumscribed_radius_m + AGENT_MARGIN_M
     report = FleetReport(robots=len(twins))
     here = {name: room.id for name, room in zip(twins, starts)}
     going: dict[str, tuple[str, float] | None] = dict.fromkeys(twins)
@@ -155,11 +158,14 @@ def _run(site, twins: dict[str, Twin], starts, missions: _Missions, grid, labels
             trip = going[name]
             if trip is not None and runtime.state not in TERMINAL and now - trip[1] > request.max_mission_s:
                 runtime.fail(f"not there after {request.max_mission_s:.0f} s")
+            if trip is not None and runtime.state in TERMINAL and name in traffic.making_way:
+                runtime.move(traffic.making_way.pop(name))  # stepped aside: the mission goes on from there
             if trip is not None and runtime.state in TERMINAL:
                 _ended(report, name, here[name], trip, runtime, site, now)
                 if runtime.state == MissionState.SUCCEEDED:
                     here[name] = trip[0]
                 going[name] = trip = None
+                report.sim_time_s = now
                 if on_progress is not None:
                     on_progress(report)
             if trip is None:

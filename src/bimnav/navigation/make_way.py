@@ -1,0 +1,44 @@
+"""Making way: a robot that stands where another must pass steps aside to the nearest spot clear of
+the other's path."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from bimnav.errors import GridError, NoPathError
+from bimnav.grid import astar_on_costs
+from bimnav.navigation.cascade import MetricPath, PlanningGrid
+
+
+def aside(planning: PlanningGrid, at_xy: tuple[float, float], keep_clear: np.ndarray, *, clear_m: float,
+          within_m: float) -> MetricPath | None:
+    """The path from ``at_xy`` to the free cell nearest it (by the length of the way there, no further
+    than ``within_m`` as the crow flies) that lies at least ``clear_m`` from every point of
+    ``keep_clear`` (N×2 world points: the other robot's path ahead, and the other robots); None if
+    there is none.
+
+    """
+    frame = planning.grid.frame
+    try:
+        start = planning.free_cell_near(*at_xy, "the robot")
+    except GridError:
+        return None
+    near = np.zeros(frame.shape, bool)
+    cells = frame.to_cells(np.asarray(keep_clear, float).reshape(-1, 2))
+    cells = cells[frame.inside(cells)]
+    near[cells[:, 0], cells[:, 1]] = True
+    far = ndimage.distance_transform_edt(~near) * frame.resolution_m >= clear_m if near.any() \
+        else np.ones(frame.shape, bool)
+    rows, cols = np.nonzero(far & ~planning.blocked)
+    reach = np.hypot(rows - start[0], cols - start[1]) * frame.resolution_m
+    order = np.argsort(reach)
+    for k in order[:40]:  # the nearest first: the way there is no shorter than the line
+        if reach[k] > within_m:
+            break
+        try:
+            found = astar_on_costs(planning.costs, start, (int(rows[k]), int(cols[k])), min_cost=1.0)
+        except NoPathError:
+            continue
+        return MetricPath(found.cells, frame.to_world(found.cells), found.cost, 0)
+    return None
