@@ -17,11 +17,13 @@ from bimnav.errors import GridError
 
 
 def narrow_passages(free: np.ndarray, resolution_m: float, *, pass_width_m: float, robot_radius_m: float = 0.0,
-                    buffer_m: float = 0.0) -> tuple[np.ndarray, int]:
+                    buffer_m: float = 0.0, narrow: np.ndarray | None = None) -> tuple[np.ndarray, int]:
     """The passages of the ``free`` floor (a boolean grid of ``resolution_m`` cells) narrower than
     ``pass_width_m`` (m): an int32 grid of passage labels (0 off every passage), and how many. Only
     narrow cells a robot's centre can stand on (``robot_radius_m`` from every wall) make a passage: the
-    corners of a room, which no disc reaches into, are too close to its walls for that.
+    corners of a room, which no disc reaches into, are too close to its walls for that. ``narrow``
+    adds cells known to be narrow (the openings of doors narrower than ``pass_width_m``: in a thin
+    wall, discs from both sides reach into a door's opening).
 
     A corridor 1 m wide between two rooms is one passage; the rooms, 3 m wide, are not:
 
@@ -42,8 +44,10 @@ def narrow_passages(free: np.ndarray, resolution_m: float, *, pass_width_m: floa
     centres = clearance >= radius  # where a disc of the passing width stands on free floor ...
     # ... and what it covers: within its radius of such a centre
     wide = ndimage.distance_transform_edt(~centres) <= radius if centres.any() else np.zeros_like(free)
-    narrow = free & ~wide & (clearance * resolution_m >= robot_radius_m)
-    if buffer_m > 0 and narrow.any():
-        narrow = free & (ndimage.distance_transform_edt(~narrow) * resolution_m <= buffer_m)
-    labels, count = ndimage.label(narrow, structure=np.ones((3, 3), bool))
+    tight = free & ~wide & (clearance * resolution_m >= robot_radius_m)
+    if narrow is not None:
+        tight |= free & np.asarray(narrow, bool)
+    if buffer_m > 0 and tight.any():
+        tight = free & (ndimage.distance_transform_edt(~tight) * resolution_m <= buffer_m)
+    labels, count = ndimage.label(tight, structure=np.ones((3, 3), bool))
     return labels.astype(np.int32), int(count)

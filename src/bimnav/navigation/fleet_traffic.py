@@ -6,11 +6,12 @@ gives way."""
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
+from bimnav.building import Door
 from bimnav.building.robot_spec import RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.grid import OccupancyGrid
@@ -48,10 +49,18 @@ class TrafficConfig:
         return self.pass_width_m if self.pass_width_m is not None else 4.5 * robot.width_m
 
 
-def floor_passages(grid: OccupancyGrid, robot: RobotSpec, config: TrafficConfig) -> np.ndarray:
-    """The passage labels of ``grid``'s free floor for ``robot`` (see :func:`narrow_passages`)."""
-    labels, _ = narrow_passages(~grid.occupied, grid.frame.resolution_m, pass_width_m=config.passing_width_m(robot),
-                                robot_radius_m=robot.inscribed_radius_m, buffer_m=config.buffer_m)
+def floor_passages(grid: OccupancyGrid, robot: RobotSpec, config: TrafficConfig,
+                   doors: Iterable[Door] = ()) -> np.ndarray:
+    """The passage labels of ``grid``'s free floor for ``robot`` (see :func:`narrow_passages`), the
+    openings of ``doors`` narrower than the passing width among them."""
+    width = config.passing_width_m(robot)
+    openings = np.zeros(grid.frame.shape, bool)
+    for door in doors:
+        if door.id in grid.door_cells and door.width_m < width:
+            rows, cols = grid.door_cells[door.id]
+            openings[rows, cols] = True
+    labels, _ = narrow_passages(~grid.occupied, grid.frame.resolution_m, pass_width_m=width,
+                                robot_radius_m=robot.inscribed_radius_m, buffer_m=config.buffer_m, narrow=openings)
     return labels
 
 
@@ -68,7 +77,8 @@ class TrafficControl:
         self._waiting_since: dict[str, float] = {}
         self._following: dict[str, tuple[str, bool]] = {}  # held behind, or giving way (True) to, whom
         self.making_way: dict[str, str] = {}  # robots stepping aside → the goal of the mission they left
-        self.made_way = 0
+        self.made_way = 0  # how often a waiting robot stepped aside
+        self.passage_waits = 0  # how often a robot was held before a passage another held
         self._cycle_since: float | None = None
 
     def passage_at(self, x_m: float, y_m: float) -> int:
@@ -129,6 +139,8 @@ class TrafficControl:
             return set()
         self.reservations.keep_only(name, keep)
         blockers = self.reservations.blockers(name, want)
+        if name not in self._waiting_since:
+            self.passage_waits += 1
         since = self._waiting_since.setdefault(name, now_s)
         if runtime.state == MissionState.MOVING:
             runtime.pause(f"waiting for {', '.join(sorted(blockers))} to clear the passage ahead")

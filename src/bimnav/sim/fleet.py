@@ -53,6 +53,7 @@ class RobotBodies:
         self.collisions = 0
         self._contacts: dict[tuple[int, int], tuple[float, float]] = {}
         self._points: dict[int, np.ndarray] = {}
+        self._at: dict[int, tuple[tuple, np.ndarray]] = {}
         for simulator in self.simulators:
             simulator.bodies = self
 
@@ -86,24 +87,33 @@ class RobotBodies:
                 del self._contacts[pair]
         return touched
 
-    @contextmanager
-    def painted(self, simulator: Simulator) -> Iterator[None]:
-        """The other robots' bodies on ``simulator``'s world cells, for as long as the block runs."""
-        world = simulator.world
-        frame = world.grid.frame
-        spacing = frame.resolution_m / 2
-        cells = []
-        for other in self.others(simulator):
-            key = id(other)
+    def _cells(self, simulator: Simulator, frame) -> np.ndarray:
+        """The cells ``simulator``'s body covers now (made again only once it has moved)."""
+        st = simulator.state
+        key = id(simulator)
+        made = self._at.get(key)
+        if made is None or made[0] != (st.x, st.y, st.yaw, frame):
             if key not in self._points:
-                self._points[key] = _body_points(other.robot.length_m, other.robot.width_m, spacing)
-            st = other.state
-            cells.append(frame.to_cells(_to_world(self._points[key], st.x, st.y, st.yaw)))
+                self._points[key] = _body_points(simulator.robot.length_m, simulator.robot.width_m,
+                                                 frame.resolution_m / 2)
+            cells = frame.to_cells(_to_world(self._points[key], st.x, st.y, st.yaw))
+            inside = (cells[:, 0] >= 0) & (cells[:, 1] >= 0) & (cells[:, 0] < frame.rows) & (cells[:, 1] < frame.cols)
+            made = ((st.x, st.y, st.yaw, frame), cells[inside])
+            self._at[key] = made
+        return made[1]
+
+    @contextmanager
+    def painted(self, simulator: Simulator, within_m: float = math.inf) -> Iterator[None]:
+        """The bodies of the other robots within ``within_m`` on ``simulator``'s world cells, for as
+        long as the block runs."""
+        world, me = simulator.world, simulator.state
+        reach = within_m + simulator.robot.circumscribed_radius_m
+        cells = [self._cells(other, world.grid.frame) for other in self.others(simulator)
+                 if math.hypot(other.state.x - me.x, other.state.y - me.y) <= reach]
         if not cells:
             yield
             return
         at = np.vstack(cells)
-        at = at[(at[:, 0] >= 0) & (at[:, 1] >= 0) & (at[:, 0] < frame.rows) & (at[:, 1] < frame.cols)]
         saved = world.cells[at[:, 0], at[:, 1]].copy()
         world.cells[at[:, 0], at[:, 1]] = WALL
         try:

@@ -237,7 +237,7 @@ class Simulator:
 
     def _cast(self, x: float, y: float, angles: np.ndarray, max_range: float, *, glass_visible: bool) -> np.ndarray:
         if self.bodies is not None:
-            with self.bodies.painted(self):
+            with self.bodies.painted(self, max_range):
                 return self._cast_cells(x, y, angles, max_range, glass_visible=glass_visible)
         return self._cast_cells(x, y, angles, max_range, glass_visible=glass_visible)
 

@@ -8,7 +8,7 @@ import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from bimnav.app.services.twin import Twin, digital_twin, start_pose, twin_site
+from bimnav.app.services.twin import digital_twin, start_pose, twin_site
 from bimnav.building import Building, Space
 from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
@@ -48,13 +48,16 @@ class FleetReport:
     robot_collisions: int = 0
     collisions: int = 0
     sim_time_s: float = 0.0
+    passage_waits: int = 0  # how often a robot stood before a passage another held
+    made_way: int = 0  # how often a waiting robot stepped aside for one coming out
     failures: list[dict] = field(default_factory=list)
     runs: list[dict] = field(default_factory=list)  # every mission: robot, from, to, outcome, sim_time_s
 
     def to_dict(self) -> dict:
         return {"robots": self.robots, "missions": self.missions, "succeeded": self.succeeded, "failed": self.failed,
                 "deadlocks": self.deadlocks, "robot_collisions": self.robot_collisions, "collisions": self.collisions,
-                "sim_time_s": round(self.sim_time_s, 1), "failures": self.failures, "runs": self.runs}
+                "sim_time_s": round(self.sim_time_s, 1), "passage_waits": self.passage_waits, "made_way": self.made_way,
+                "failures": self.failures, "runs": self.runs}
 
 
 def mission_rooms(site: Site, storey: str, labels) -> list[Space]:
@@ -79,7 +82,7 @@ def mission_rooms(site: Site, storey: str, labels) -> list[Space]:
 
 def _storey(building: Building, name: str | None) -> str:
     if name is None:
-        return max(building.storeys, key=lambda s: len(building.spaces_on(s.id))).id
+        return max(building.storeys, key=lambda s: len(list(building.spaces_on(s.id)))).id
     for storey in building.storeys:
         if name in (storey.id, storey.name):
             return storey.id
@@ -88,23 +91,22 @@ def _storey(building: Building, name: str | None) -> str:
 
 
 class _Missions:
-    """Hands each robot its next mission: the given goals in order, or a room drawn at random that no
-    other robot stands in or goes to."""
+    """Hands each robot its next mission: its given goals in order, or a room drawn at random that no
+    other robot stands in or goes to, until ``missions`` have been handed out."""
 
     def __init__(self, request: FleetRequest, rooms: list[Space], rng: random.Random):
         self.request, self.rooms, self.rng = request, rooms, rng
         self.left = request.missions
+        self.given = [list(goals) for goals in request.goals]
 
-    def next_goal(self, index: int, here: str, taken: set[str]) -> str | None:
+    def next_goal(self, index: int, here: str | None, taken: set[str]) -> str | None:
         if self.left <= 0:
             return None
         if self.request.goals:
-            goals = self.request.goals[index] if index < len(self.request.goals) else ()
-            done = self.request.missions - self.left  # goals given: the missions are theirs, in turn
-            if not goals:
+            if index >= len(self.given) or not self.given[index]:
                 return None
             self.left -= 1
-            return goals[done % len(goals)]
+            return self.given[index].pop(0)
         free = [r.id for r in self.rooms if r.id != here and r.id not in taken]
         if not free:
             return None
@@ -112,93 +114,115 @@ class _Missions:
         return self.rng.choice(free)
 
 
+class FleetRun:
+    """The robots of a :class:`FleetRequest` standing in their rooms, ready to :meth:`run`: their twins
+    (one shared site, each robot's body in the others' worlds) and the traffic control between them."""
+
+    def __init__(self, building: Building, request: FleetRequest):
+        if request.robots < 1 or request.missions < 0:
+            raise BimnavError(f"a fleet needs at least one robot and no fewer than 0 missions, got "
+                              f"{request.robots} robots and {request.missions} missions")
+        self.request = request
+        storey = _storey(building, request.storey)
+        self.site = twin_site(building, state=None, robot=request.robot, hazards=request.hazards,
+                              closed_doors=request.closed_doors)
+        try:
+            self.grid = self.site.grid(storey)
+            self.labels = floor_passages(self.grid, self.site.robot, request.traffic, building.doors)
+            rooms = mission_rooms(self.site, storey, self.labels)
+            rng = random.Random(request.seed)
+            starts = [building.space(s) for s in request.starts] or rng.sample(rooms, min(request.robots, len(rooms)))
+            if len(starts) < request.robots:
+                raise BimnavError(f"{request.robots} robots need as many rooms to start in; the storey has "
+                                  f"{len(starts)} fit for missions")
+            self.twins = {f"r{i + 1}": digital_twin(self.site, room, seed=request.seed * 100 + i,
+                                                    localization=request.localization)
+                          for i, room in enumerate(starts[:request.robots])}
+        except BaseException:
+            self.site.close()
+            raise
+        self.missions = _Missions(request, rooms, rng)
+        self.here: dict[str, str | None] = {name: room.id for name, room in zip(self.twins, starts)}
+        self.bodies = RobotBodies([t.simulator for t in self.twins.values()])
+        self.runtimes = {name: t.runtime for name, t in self.twins.items()}
+        self.traffic = TrafficControl(self.labels, self.grid, self.runtimes, request.traffic)
+        for name, runtime in self.runtimes.items():  # another robot's body: not remembered, kept clear of
+            runtime.obstacles.agents = lambda name=name, near=runtime.config.obstacle_memory_m: \
+                self.traffic.others(name, near)
+            runtime.obstacles.agent_radius_m = self.site.robot.circumscribed_radius_m + AGENT_MARGIN_M
+
+    def run(self, on_progress: Callable[[FleetReport], None] | None = None) -> FleetReport:
+        """Tick every robot and the traffic until every mission has ended; then close the site."""
+        try:
+            return self._run(on_progress)
+        finally:
+            self.site.close()
+
+    def _run(self, on_progress) -> FleetReport:
+        report = FleetReport(robots=len(self.twins))
+        going: dict[str, tuple[str, float] | None] = dict.fromkeys(self.twins)
+        dt = next(iter(self.runtimes.values())).dt_s
+        now = 0.0
+        while True:
+            for i, (name, runtime) in enumerate(self.runtimes.items()):
+                trip = going[name]
+                if trip is not None and self._ended(report, name, trip, now):
+                    going[name] = trip = None
+                    if on_progress is not None:
+                        on_progress(report)
+                if trip is None:
+                    taken = {g[0] for g in going.values() if g is not None} | {
+                        h for n, h in self.here.items() if n != name and h is not None}
+                    goal = self.missions.next_goal(i, self.here[name], taken)
+                    if goal is not None:
+                        going[name] = (goal, now)
+                        runtime.move(goal)  # no way planned: FAILED at once, and ended at the next tick
+            if all(g is None for g in going.values()):
+                break
+            self.traffic.step(now)
+            for runtime in self.runtimes.values():
+                runtime.tick()
+            for twin in self.twins.values():
+                twin.simulator.advance(dt)
+            now += dt
+        report.deadlocks = self.traffic.deadlocks
+        report.passage_waits, report.made_way = self.traffic.passage_waits, self.traffic.made_way
+        report.robot_collisions = self.bodies.collisions
+        report.collisions = sum(t.simulator.collisions for t in self.twins.values())
+        report.sim_time_s = now
+        return report
+
+    def _ended(self, report: FleetReport, name: str, trip: tuple[str, float], now: float) -> bool:
+        """Whether ``name``'s mission has ended (recorded in ``report``); one that ran too long fails,
+        one left to make way goes on."""
+        runtime = self.runtimes[name]
+        if runtime.state not in TERMINAL and now - trip[1] > self.request.max_mission_s:
+            runtime.fail(f"not there after {self.request.max_mission_s:.0f} s")
+        if runtime.state in TERMINAL and name in self.traffic.making_way:
+            runtime.move(self.traffic.making_way.pop(name))  # stepped aside: the mission goes on from there
+        if runtime.state not in TERMINAL:
+            return False
+        building = self.site.building
+        start = self.here[name]
+        row = {"robot": name, "from": building.space(start).label if start else None,
+               "to": building.space(trip[0]).label, "outcome": runtime.state.value, "sim_time_s": round(now - trip[1], 1)}
+        report.missions += 1
+        report.sim_time_s = now
+        report.runs.append(row)
+        if runtime.state == MissionState.SUCCEEDED:
+            report.succeeded += 1
+            self.here[name] = trip[0]
+        else:
+            report.failed += 1
+            report.failures.append({"robot": name, "from": row["from"], "to": row["to"], "reason": runtime.reason})
+            pose = runtime.poses.pose()
+            room = runtime.room_at(pose.x_m, pose.y_m)
+            self.here[name] = room.id if room is not None else None
+        return True
+
+
 def simulate_fleet(building: Building, request: FleetRequest,
                    on_progress: Callable[[FleetReport], None] | None = None) -> FleetReport:
     """Run ``request.missions`` missions with ``request.robots`` robots together on one storey; each
     robot takes the next as its last ends. Deterministic under ``request.seed``."""
-    if request.robots < 1 or request.missions < 0:
-        raise BimnavError(f"a fleet needs at least one robot and no fewer than 0 missions, got "
-                          f"{request.robots} robots and {request.missions} missions")
-    storey = _storey(building, request.storey)
-    site = twin_site(building, state=None, robot=request.robot, hazards=request.hazards,
-                     closed_doors=request.closed_doors)
-    try:
-        grid = site.grid(storey)
-        labels = floor_passages(grid, site.robot, request.traffic)
-        rooms = mission_rooms(site, storey, labels)
-        rng = random.Random(request.seed)
-        starts = [building.space(s) for s in request.starts] or rng.sample(rooms, min(request.robots, len(rooms)))
-        if len(starts) < request.robots:
-            raise BimnavError(f"{request.robots} robots need as many rooms to start in; the storey has "
-                              f"{len(starts)} fit for missions")
-        twins = {f"r{i + 1}": digital_twin(site, room, seed=request.seed * 100 + i, localization=request.localization)
-                 for i, room in enumerate(starts)}
-        return _run(site, twins, starts, _Missions(request, rooms, rng), grid, labels, request, on_progress)
-    finally:
-        site.close()
-
-
-def _run(site, twins: dict[str, Twin], starts, missions: _Missions, grid, labels, request: FleetRequest,
-         on_progress) -> FleetReport:
-    bodies = RobotBodies([t.simulator for t in twins.values()])
-    runtimes = {name: t.runtime for name, t in twins.items()}
-    traffic = TrafficControl(labels, grid, runtimes, request.traffic)
-    for name, runtime in runtimes.items():  # another robot's body: its returns, and what a detour keeps clear of
-        runtime.obstacles.agents = lambda name=name, near=runtime.config.obstacle_memory_m: traffic.others(name, near)
-        runtime.obstacles.agent_radius_m = site.robot.circumscribed_radius_m + AGENT_MARGIN_M
-    report = FleetReport(robots=len(twins))
-    here = {name: room.id for name, room in zip(twins, starts)}
-    going: dict[str, tuple[str, float] | None] = dict.fromkeys(twins)
-    names = list(twins)
-    dt = next(iter(runtimes.values())).dt_s
-    now = 0.0
-    while True:
-        for i, name in enumerate(names):
-            runtime = runtimes[name]
-            trip = going[name]
-            if trip is not None and runtime.state not in TERMINAL and now - trip[1] > request.max_mission_s:
-                runtime.fail(f"not there after {request.max_mission_s:.0f} s")
-            if trip is not None and runtime.state in TERMINAL and name in traffic.making_way:
-                runtime.move(traffic.making_way.pop(name))  # stepped aside: the mission goes on from there
-            if trip is not None and runtime.state in TERMINAL:
-                _ended(report, name, here[name], trip, runtime, site, now)
-                if runtime.state == MissionState.SUCCEEDED:
-                    here[name] = trip[0]
-                going[name] = trip = None
-                report.sim_time_s = now
-                if on_progress is not None:
-                    on_progress(report)
-            if trip is None:
-                taken = {g[0] for g in going.values() if g is not None} | {h for n, h in here.items() if n != name}
-                goal = missions.next_goal(i, here[name], taken)
-                if goal is not None:
-                    going[name] = (goal, now)
-                    runtime.move(goal)
-                    if runtime.state == MissionState.FAILED:  # no way planned: it ends where it began
-                        continue
-        if all(g is None for g in going.values()):
-            break
-        traffic.step(now)
-        for name in names:
-            runtimes[name].tick()
-        for name in names:
-            twins[name].simulator.advance(dt)
-        now += dt
-    report.deadlocks = traffic.deadlocks
-    report.robot_collisions = bodies.collisions
-    report.collisions = sum(t.simulator.collisions for t in twins.values())
-    report.sim_time_s = now
-    return report
-
-
-def _ended(report: FleetReport, name: str, start: str, trip: tuple[str, float], runtime, site: Site, now: float) -> None:
-    building = site.building
-    row = {"robot": name, "from": building.space(start).label, "to": building.space(trip[0]).label,
-           "outcome": runtime.state.value, "sim_time_s": round(now - trip[1], 1)}
-    report.missions += 1
-    report.runs.append(row)
-    if runtime.state == MissionState.SUCCEEDED:
-        report.succeeded += 1
-    else:
-        report.failed += 1
-        report.failures.append({"robot": name, "from": row["from"], "to": row["to"], "reason": runtime.reason})
+    return FleetRun(building, request).run(on_progress)
