@@ -40,8 +40,11 @@ def run_fleet(args: argparse.Namespace) -> int:
                            closed_doors=tuple(args.closed_door))
 
     def progress(report) -> None:
+        last = report.runs[-1]
+        why = f": {last['robot']} {last['outcome']}: {report.failures[-1]['reason']}" if last["outcome"] != "SUCCEEDED" \
+            else ""
         print(f"bimnav: {report.missions}/{args.missions} missions ended ({report.failed} failed, "
-              f"{report.sim_time_s:.0f} s simulated)", file=sys.stderr, flush=True)
+              f"{report.sim_time_s:.0f} s simulated){shown(why)}", file=sys.stderr, flush=True)
 
     report = simulate_fleet(building, request, on_progress=progress)
     result = report.to_dict()

@@ -115,6 +115,10 @@ class TrafficControl:
         driving = runtime.state in (MissionState.MOVING, MissionState.PAUSED) and runtime._follower is not None
         if name in self._following:
             return set()  # standing behind another: its passages wait
+        if name in self.making_way:  # stepping aside, out of the passages it is in: it holds where it is only
+            self.reservations.request(name, here)
+            self.reservations.keep_only(name, here)
+            return set()
         if not driving:
             self._waiting_since.pop(name, None)
             self.reservations.request(name, here)
@@ -127,10 +131,12 @@ class TrafficControl:
         for claim in claims:
             if claim.start <= index <= claim.end:
                 keep |= claim.passages
-        self.reservations.request(name, keep)
         ahead = next((c for c in claims if c.start > index), None)
         want = ahead.passages if ahead is not None and along[ahead.start] - along[index] <= self.config.reserve_ahead_m \
             else frozenset()
+        if not self.reservations.request(name, keep):  # in a claim another holds part of: hold where it stands
+            self.reservations.request(name, here)
+            keep, want = here, keep | want
         if not want or self.reservations.request(name, keep | want):
             self.reservations.keep_only(name, keep | want)
             if name in self._waiting_since:
@@ -173,7 +179,10 @@ class TrafficControl:
             if runtime.state != MissionState.PAUSED:  # ended meanwhile
                 del self._following[name]
                 return None
-            if self.runtimes[ahead].state == MissionState.MOVING and (
+            state = self.runtimes[ahead].state
+            if state == MissionState.PAUSED and not head_on and self._ahead(name, ahead, self.config.follow_gap_m):
+                return ahead  # queued behind one that waits
+            if state == MissionState.MOVING and (
                     self._distance(name, ahead) < self.config.follow_gap_m if head_on
                     else self._ahead(name, ahead, self.config.follow_gap_m) and self._driving_along(name, ahead)):
                 return ahead
@@ -184,9 +193,12 @@ class TrafficControl:
             return None
         ahead = next((other for other in sorted(self.runtimes, key=lambda o: self._distance(name, o))
                       if other != name and self._ahead(name, other, self.config.blocked_by_robot_m)), None)
-        if ahead is None or self.runtimes[ahead].state != MissionState.MOVING:
+        if ahead is None or self.runtimes[ahead].state not in (MissionState.MOVING, MissionState.PAUSED):
             return None
-        if self._driving_along(name, ahead):
+        if self.runtimes[ahead].state == MissionState.PAUSED:  # it waits (for a passage, behind another): queue
+            self._following[name] = (ahead, False)
+            runtime.pause(f"waiting behind {ahead}")
+        elif self._driving_along(name, ahead):
             self._following[name] = (ahead, False)
             runtime.pause(f"following {ahead}")
         elif self._ahead(ahead, name, self.config.blocked_by_robot_m) and name > ahead:
@@ -198,27 +210,46 @@ class TrafficControl:
 
     def _make_way(self, name: str) -> None:
         """A robot waiting for a passage that stands in the way of one coming at it (the holder, on
-        its way out, say) steps aside: its mission is left for a short one to the nearest spot clear of
-        the other's path, and taken up again from there (:attr:`making_way`)."""
+        its way out, say) steps aside (:meth:`_step_aside`)."""
+        coming = [other for other, rt in self.runtimes.items() if other != name and other not in self.making_way
+                  and rt.state == MissionState.MOVING and rt._follower is not None
+                  and self._ahead(other, name, self.config.blocked_by_robot_m + 0.5) and self._on_path_of(name, other)]
+        if coming:
+            self._step_aside(name, coming)
+
+    def _on_path_of(self, name: str, other: str) -> bool:
+        """Whether ``name`` stands within ``make_way_m`` of the next few metres of ``other``'s path."""
+        follower = self.runtimes[other].follower
+        ahead = follower.path.points[follower.progress_index:follower.progress_index + 80]
+        pose = self.runtimes[name].poses.pose()
+        return len(ahead) > 0 and bool(np.min(np.hypot(ahead[:, 0] - pose.x_m, ahead[:, 1] - pose.y_m))
+                                       < self.config.make_way_m)
+
+    def _step_aside(self, name: str, others: list[str]) -> bool:
+        """``name`` leaves its mission for a short one to the nearest spot clear of the paths ahead of
+        ``others`` (and of every robot), and takes it up again from there (:attr:`making_way`); whether
+        it could."""
         runtime = self.runtimes[name]
-        coming = [other for other, rt in self.runtimes.items() if other != name and rt.state == MissionState.MOVING
-                  and rt._follower is not None and self._ahead(other, name, self.config.blocked_by_robot_m + 0.5)]
-        if not coming or runtime.asked is None or not isinstance(runtime.asked[0], str):
-            return
+        if runtime.asked is None or not isinstance(runtime.asked[0], str):
+            return False
         pose = runtime.poses.pose()
-        keep_clear = [np.array(self.others(name))]
-        for other in coming:
-            follower = self.runtimes[other].follower
-            keep_clear.append(follower.path.points[follower.progress_index:])
+        keep_clear = [np.array(self.others(name)).reshape(-1, 2)]
+        for other in others:
+            rt = self.runtimes[other]
+            if rt._follower is not None:
+                keep_clear.append(rt.follower.path.points[rt.follower.progress_index:])
         path = aside(runtime.planning_around_obstacles(pose), (pose.x_m, pose.y_m), np.vstack(keep_clear),
-                     clear_m=self.config.make_way_m, within_m=self.config.make_way_within_m)
+                     clear_m=self.config.make_way_m, within_m=self.config.make_way_within_m, off=self.labels > 0,
+                     margin_m=runtime.controller_config.goal_tolerance_m + 0.1)
         if path is None:
-            return
-        del self._waiting_since[name]
+            return False
+        self._waiting_since.pop(name, None)
+        self._following.pop(name, None)
         self.making_way[name] = runtime.asked[0]
         self.made_way += 1
         runtime.follow(path)
-        runtime.explain(f"making way for {', '.join(coming)}")
+        runtime.explain(f"making way for {', '.join(others)}")
+        return True
 
     def _distance(self, a: str, b: str) -> float:
         p, q = self.runtimes[a].poses.pose(), self.runtimes[b].poses.pose()
@@ -236,11 +267,14 @@ class TrafficControl:
         return math.cos(yaw_b - yaw_a) > 0.5
 
     def _break(self, cycle: list[str]) -> None:
-        """A deadlock: the robot of the cycle that waits on a reservation (else the last) gives way,
-        its mission ending FAILED with the cycle named; it takes its next mission from where it is."""
+        """A deadlock: the robot of the cycle that waits on a reservation (else the last) gives way: it
+        steps aside, clear of the others' paths; where there is no room for that its mission ends FAILED
+        with the cycle named, and it takes its next mission from where it is."""
         self.deadlocks += 1
         self._cycle_since = None
         victim = max((name for name in cycle if name in self._waiting_since), default=max(cycle))
+        if self._step_aside(victim, [n for n in cycle if n != victim]):
+            return
         self._waiting_since.pop(victim, None)
         self._following.pop(victim, None)
         self.runtimes[victim].fail(f"deadlock: {' → '.join(cycle + cycle[:1])} waited on each other; "

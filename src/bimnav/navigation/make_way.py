@@ -12,11 +12,12 @@ from bimnav.navigation.cascade import MetricPath, PlanningGrid
 
 
 def aside(planning: PlanningGrid, at_xy: tuple[float, float], keep_clear: np.ndarray, *, clear_m: float,
-          within_m: float) -> MetricPath | None:
+          within_m: float, off: np.ndarray | None = None, margin_m: float = 0.0) -> MetricPath | None:
     """The path from ``at_xy`` to the free cell nearest it (by the length of the way there, no further
     than ``within_m`` as the crow flies) that lies at least ``clear_m`` from every point of
-    ``keep_clear`` (N×2 world points: the other robot's path ahead, and the other robots); None if
-    there is none.
+    ``keep_clear`` (N×2 world points: the other robot's path ahead, and the other robots) and off the
+    cells ``off`` marks (the passages, where it would stand in someone's way again), both by ``margin_m``
+    more (a robot stops short of its goal by its goal tolerance); None if there is none.
 
     """
     frame = planning.grid.frame
@@ -28,9 +29,11 @@ def aside(planning: PlanningGrid, at_xy: tuple[float, float], keep_clear: np.nda
     cells = frame.to_cells(np.asarray(keep_clear, float).reshape(-1, 2))
     cells = cells[frame.inside(cells)]
     near[cells[:, 0], cells[:, 1]] = True
-    far = ndimage.distance_transform_edt(~near) * frame.resolution_m >= clear_m if near.any() \
-        else np.ones(frame.shape, bool)
-    rows, cols = np.nonzero(far & ~planning.blocked)
+    spots = ~planning.blocked
+    for mask, distance_m in ((near, clear_m + margin_m), (off, margin_m)):
+        if mask is not None and mask.any():
+            spots &= ndimage.distance_transform_edt(~mask) * frame.resolution_m >= max(distance_m, frame.resolution_m)
+    rows, cols = np.nonzero(spots)
     reach = np.hypot(rows - start[0], cols - start[1]) * frame.resolution_m
     order = np.argsort(reach)
     for k in order[:40]:  # the nearest first: the way there is no shorter than the line
