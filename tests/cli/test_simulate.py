@@ -49,3 +49,15 @@ def test_simulate_refuses_bad_options_before_it_drives(demo_ifc):
                           (["--localization", "gps"], "invalid choice: 'gps'")):
         out = bimnav("simulate", demo_ifc, "--from", "BUREAU 201", "--to", "CORRIDOR NORD", *args)
         assert out.returncode == 2 and message in out.stderr and out.stdout == "", args
+
+
+def test_simulate_needs_one_missions_rooms_or_a_fleet_and_not_both(demo_ifc, capsys):
+    from bimnav.cli import main
+
+    assert main(["simulate", str(demo_ifc)]) == 2
+    assert "simulate needs --from and --to (one mission), or --robots N (a fleet)" in capsys.readouterr().err
+    assert main(["simulate", str(demo_ifc), "--robots", "2", "--from", "BUREAU 201"]) == 2
+    assert "--robots draws the fleet's missions itself" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_:
+        main(["simulate", str(demo_ifc), "--robots", "0"])
+    assert exit_.value.code == 2 and "'0' is not a positive number" in capsys.readouterr().err

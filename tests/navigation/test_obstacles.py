@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from shapely.geometry import Point, box
 
 from bimnav.building.scenario import Box
@@ -67,3 +68,24 @@ def test_a_box_against_a_wall_is_still_an_obstacle_at_the_most_uncertainty_allow
         points = grid.frame.to_world(memory.unexplained(pose, scan, within_m=3.0, position_std_m=position_std_m,
                                                         yaw_std_rad=yaw_std_rad))
         assert len(points) >= 5 and all(box(0.1, 1.7, 0.6, 2.3).distance(Point(x, y)) <= 0.11 for x, y in points)
+
+
+def test_another_robot_of_the_fleet_is_not_remembered_but_a_plan_made_now_keeps_clear_of_it():
+    from bimnav.sim.fleet import RobotBodies
+
+    site = Site(two_rooms())
+    grid = site.grid("L0")
+    me, other = Pose2D(1.0, 2.0, 0.0), Pose2D(2.2, 2.0, 0.0)
+    sims = [Simulator(build_world(site.building, grid), pose, seed=i) for i, pose in enumerate((me, other))]
+    RobotBodies(sims)
+    sims[0].advance(0.2)
+    scan = sims[0].scan()
+    memory = ObstacleMemory(grid, margin_m=0.15, radius_m=0.215)
+    assert len(memory.unexplained(me, scan, within_m=3.0)) > 0  # the lidar sees the other robot
+    memory.agents, memory.agent_radius_m = (lambda: [(other.x_m, other.y_m)]), 0.4
+    memory.remember(me, scan, within_m=3.0)
+    assert not memory.cells.any()  # ... which will move: not remembered
+    planning = memory.planning(keepout=False)
+    assert not np.isfinite(planning.costs[grid.frame.to_cell(other.x_m, other.y_m)])  # but kept clear of now
+    memory.agents = tuple
+    assert np.isfinite(memory.planning(keepout=False).costs[grid.frame.to_cell(other.x_m, other.y_m)])

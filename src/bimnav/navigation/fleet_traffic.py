@@ -132,8 +132,8 @@ class TrafficControl:
             if claim.start <= index <= claim.end:
                 keep |= claim.passages
         ahead = next((c for c in claims if c.start > index), None)
-        want = ahead.passages if ahead is not None and along[ahead.start] - along[index] <= self.config.reserve_ahead_m \
-            else frozenset()
+        want: set[int] = set(ahead.passages) if ahead is not None and \
+            along[ahead.start] - along[index] <= self.config.reserve_ahead_m else set()
         if not self.reservations.request(name, keep):  # in a claim another holds part of: hold where it stands
             self.reservations.request(name, here)
             keep, want = here, keep | want
@@ -191,10 +191,11 @@ class TrafficControl:
             return None
         if runtime.state != MissionState.MOVING or runtime.memory.blocked.since_s is None:
             return None
-        ahead = next((other for other in sorted(self.runtimes, key=lambda o: self._distance(name, o))
-                      if other != name and self._ahead(name, other, self.config.blocked_by_robot_m)), None)
-        if ahead is None or self.runtimes[ahead].state not in (MissionState.MOVING, MissionState.PAUSED):
+        nearest = next((other for other in sorted(self.runtimes, key=lambda o: self._distance(name, o))
+                        if other != name and self._ahead(name, other, self.config.blocked_by_robot_m)), None)
+        if nearest is None or self.runtimes[nearest].state not in (MissionState.MOVING, MissionState.PAUSED):
             return None
+        ahead = nearest
         if self.runtimes[ahead].state == MissionState.PAUSED:  # it waits (for a passage, behind another): queue
             self._following[name] = (ahead, False)
             runtime.pause(f"waiting behind {ahead}")

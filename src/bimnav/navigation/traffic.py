@@ -48,8 +48,7 @@ def path_claims(labels: Sequence[int] | np.ndarray, step_m: Sequence[float] | np
         raise BimnavError(f"join_within_m must be ≥ 0, got {join_within_m!r}")
     along = np.concatenate([[0.0], np.cumsum(step_m)])
     claims: list[Claim] = []
-    for i in np.flatnonzero(labels):
-        i = int(i)
+    for i in (int(k) for k in np.flatnonzero(labels)):
         if claims and along[i] - along[claims[-1].end] < join_within_m:
             last = claims[-1]
             claims[-1] = Claim(last.start, i, last.passages | {int(labels[i])})

@@ -7,6 +7,7 @@ from __future__ import annotations
 import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 
 from bimnav.app.services.twin import digital_twin, start_pose, twin_site
 from bimnav.building import Building, Space
@@ -147,8 +148,7 @@ class FleetRun:
         self.runtimes = {name: t.runtime for name, t in self.twins.items()}
         self.traffic = TrafficControl(self.labels, self.grid, self.runtimes, request.traffic)
         for name, runtime in self.runtimes.items():  # another robot's body: not remembered, kept clear of
-            runtime.obstacles.agents = lambda name=name, near=runtime.config.obstacle_memory_m: \
-                self.traffic.others(name, near)
+            runtime.obstacles.agents = partial(self.traffic.others, name, runtime.config.obstacle_memory_m)
             runtime.obstacles.agent_radius_m = self.site.robot.circumscribed_radius_m + AGENT_MARGIN_M
 
     def run(self, on_progress: Callable[[FleetReport], None] | None = None) -> FleetReport:
