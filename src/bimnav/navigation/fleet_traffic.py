@@ -22,6 +22,8 @@ from bimnav.navigation.mission import MissionRuntime
 from bimnav.navigation.mission_state import MissionState
 from bimnav.navigation.traffic import Claim, Reservations, find_cycle, path_claims
 
+CYCLE_GONE_S = 2.0  # a cycle of waits that comes and goes (robots that hold and let go in turn) goes on
+
 
 @dataclass(frozen=True)
 class TrafficConfig:
@@ -80,6 +82,7 @@ class TrafficControl:
         self.made_way = 0  # how often a waiting robot stepped aside
         self.passage_waits = 0  # how often a robot was held before a passage another held
         self._cycle_since: float | None = None
+        self._cycle_seen_s = -math.inf
 
     def passage_at(self, x_m: float, y_m: float) -> int:
         r, c = self.frame.to_cell(x_m, y_m)
@@ -101,8 +104,10 @@ class TrafficControl:
             self._make_way(name)
         cycle = find_cycle(self.waits)
         if cycle is None:
-            self._cycle_since = None
+            if now_s - self._cycle_seen_s > CYCLE_GONE_S:
+                self._cycle_since = None
             return
+        self._cycle_seen_s = now_s
         if self._cycle_since is None:
             self._cycle_since = now_s
         if now_s - self._cycle_since >= self.config.cycle_patience_s:
@@ -170,8 +175,9 @@ class TrafficControl:
 
     def _follow(self, name: str, runtime: MissionRuntime) -> str | None:
         """Hold a robot stopped behind another that drives its way until that one is ``follow_gap_m``
-        ahead (going round it would only meet it again); and of two robots that meet head-on, hold the
-        one named later while the other goes round it (the runtime's detour: both turning aside at once
+        ahead (going round it would only meet it again); and of two robots that meet head-on, the one
+        named later gives way: it pulls over, clear of the other's path, or where there is no room for
+        that stands while the other goes round it (the runtime's detour: both turning aside at once
         would meet again). The robot it waits on, or None. A robot stopped by one that stands goes round it."""
         held = self._following.get(name)
         if held is not None:
@@ -196,6 +202,8 @@ class TrafficControl:
         if nearest is None or self.runtimes[nearest].state not in (MissionState.MOVING, MissionState.PAUSED):
             return None
         ahead = nearest
+        if self._following.get(ahead, ("",))[0] == name:
+            return None  # it stands for this one (giving way, queued behind it): go round it
         if self.runtimes[ahead].state == MissionState.PAUSED:  # it waits (for a passage, behind another): queue
             self._following[name] = (ahead, False)
             runtime.pause(f"waiting behind {ahead}")
@@ -203,7 +211,9 @@ class TrafficControl:
             self._following[name] = (ahead, False)
             runtime.pause(f"following {ahead}")
         elif self._ahead(ahead, name, self.config.blocked_by_robot_m) and name > ahead:
-            self._following[name] = (ahead, True)
+            if self._step_aside(name, [ahead]):  # pulls over, clear of the other's way
+                return None
+            self._following[name] = (ahead, True)  # no room to: stands while the other goes round
             runtime.pause(f"giving way to {ahead}")
         else:
             return None
