@@ -22,6 +22,7 @@ from bimnav.navigation.mission import MissionRuntime
 from bimnav.navigation.mission_state import MissionState
 from bimnav.navigation.traffic import Claim, Reservations, find_cycle, path_claims
 
+ASIDE_AGAIN_S = 5.0  # a robot that found no room to step aside looks again after this long (the search is costly)
 CYCLE_GONE_S = 2.0  # a cycle of waits that comes and goes (robots that hold and let go in turn) goes on
 
 
@@ -83,6 +84,8 @@ class TrafficControl:
         self.passage_waits = 0  # how often a robot was held before a passage another held
         self._cycle_since: float | None = None
         self._cycle_seen_s = -math.inf
+        self._no_room_at: dict[str, float] = {}  # when a robot last found no room to step aside
+        self._now_s = 0.0
 
     def passage_at(self, x_m: float, y_m: float) -> int:
         r, c = self.frame.to_cell(x_m, y_m)
@@ -95,6 +98,7 @@ class TrafficControl:
                 if other != name and self._distance(name, other) <= within_m for p in [rt.poses.pose()]]
 
     def step(self, now_s: float) -> None:
+        self._now_s = now_s
         self.waits = {name: self._drive(name, runtime, now_s) for name, runtime in self.runtimes.items()}
         for name, runtime in self.runtimes.items():
             blocker = self._follow(name, runtime)
@@ -243,6 +247,8 @@ class TrafficControl:
         runtime = self.runtimes[name]
         if runtime.asked is None or not isinstance(runtime.asked[0], str):
             return False
+        if self._now_s - self._no_room_at.get(name, -math.inf) < ASIDE_AGAIN_S:
+            return False
         pose = runtime.poses.pose()
         keep_clear = [np.array(self.others(name)).reshape(-1, 2)]
         for other in others:
@@ -253,6 +259,7 @@ class TrafficControl:
                      clear_m=self.config.make_way_m, within_m=self.config.make_way_within_m, off=self.labels > 0,
                      margin_m=runtime.controller_config.goal_tolerance_m + 0.1)
         if path is None:
+            self._no_room_at[name] = self._now_s
             return False
         self._waiting_since.pop(name, None)
         self._following.pop(name, None)

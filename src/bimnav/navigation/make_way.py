@@ -25,15 +25,20 @@ def aside(planning: PlanningGrid, at_xy: tuple[float, float], keep_clear: np.nda
         start = planning.free_cell_near(*at_xy, "the robot")
     except GridError:
         return None
-    near = np.zeros(frame.shape, bool)
-    cells = frame.to_cells(np.asarray(keep_clear, float).reshape(-1, 2))
-    cells = cells[frame.inside(cells)]
+    # only the window the spot can lie in, and as far again round it for what it keeps clear of
+    reach = int(np.ceil((within_m + clear_m + margin_m) / frame.resolution_m)) + 1
+    r0, c0 = max(start[0] - reach, 0), max(start[1] - reach, 0)
+    window = (slice(r0, min(start[0] + reach + 1, frame.rows)), slice(c0, min(start[1] + reach + 1, frame.cols)))
+    near = np.zeros(frame.shape, bool)[window]
+    cells = frame.to_cells(np.asarray(keep_clear, float).reshape(-1, 2)) - (r0, c0)
+    cells = cells[(cells >= 0).all(axis=1) & (cells[:, 0] < near.shape[0]) & (cells[:, 1] < near.shape[1])]
     near[cells[:, 0], cells[:, 1]] = True
-    spots = ~planning.blocked
-    for mask, distance_m in ((near, clear_m + margin_m), (off, margin_m)):
+    spots = ~planning.blocked[window]
+    for mask, distance_m in ((near, clear_m + margin_m), (None if off is None else off[window], margin_m)):
         if mask is not None and mask.any():
             spots &= ndimage.distance_transform_edt(~mask) * frame.resolution_m >= max(distance_m, frame.resolution_m)
     rows, cols = np.nonzero(spots)
+    rows, cols = rows + r0, cols + c0
     reach = np.hypot(rows - start[0], cols - start[1]) * frame.resolution_m
     order = np.argsort(reach)
     for k in order[:40]:  # the nearest first: the way there is no shorter than the line
