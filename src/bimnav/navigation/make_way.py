@@ -39,10 +39,9 @@ def aside(planning: PlanningGrid, at_xy: tuple[float, float], keep_clear: np.nda
             spots &= ndimage.distance_transform_edt(~mask) * frame.resolution_m >= max(distance_m, frame.resolution_m)
     rows, cols = np.nonzero(spots)
     rows, cols = rows + r0, cols + c0
-    reach = np.hypot(rows - start[0], cols - start[1]) * frame.resolution_m
-    order = np.argsort(reach)
-    for k in order[:40]:  # the nearest first: the way there is no shorter than the line
-        if reach[k] > within_m:
+    line_m = np.hypot(rows - start[0], cols - start[1]) * frame.resolution_m
+    for k in np.argsort(line_m)[:40]:  # the nearest first: the way there is no shorter than the line
+        if line_m[k] > within_m:
             break
         try:
             found = astar_on_costs(planning.costs, start, (int(rows[k]), int(cols[k])), min_cost=1.0)
