@@ -100,7 +100,6 @@ class Simulator:
         self._footprint = np.column_stack([gx.ravel(), gy.ravel()])
         self._footprint_x = np.ascontiguousarray(self._footprint[:, 0])
         self._footprint_y = np.ascontiguousarray(self._footprint[:, 1])
-        self._radius_m = math.hypot(self.robot.length_m, self.robot.width_m) / 2  # round the footprint
         self.world.update(0.0)
         if self._collides(self.state.x, self.state.y, self.state.yaw):
             raise ValueError(f"the robot cannot start at {self.start}: it overlaps an obstacle")
@@ -190,7 +189,7 @@ class Simulator:
         x = st.x + st.v * math.cos(st.yaw + st.w * dt / 2) * dt
         y = st.y + st.v * math.sin(st.yaw + st.w * dt / 2) * dt
         self.time_s += dt
-        self.world.update(self.time_s, (st.x, st.y, self._radius_m))
+        self.world.update(self.time_s, (st.x, st.y, self.robot.circumscribed_radius_m))
         if self._collides(x, y, yaw):
             # it stops at the wall: no pose inside an obstacle, ever. One contact is one collision,
             # however long the robot keeps pushing.

@@ -58,6 +58,15 @@ def start_plans(scheduler: SurveyScheduler) -> SurveyScheduler:
     return scheduler
 
 
+def _warn_if_reachable(listener: Listener) -> None:
+    """A warning on stderr when the server listens beyond this machine."""
+    if not listener.loopback:
+        over = "TLS" if listener.tls_cert else "plain HTTP: anyone on the network can read what passes (give " \
+                                               "--tls-cert and --tls-key, or serve behind a reverse proxy)"
+        print(f"bimnav: warning: listening on {listener.host}, reachable from the network, over {over}; viewing "
+              "needs the token too (docs/security.md)", file=sys.stderr, flush=True)
+
+
 def serve(building: Building, *, listener: Listener = Listener(), token: str | None = None, state=None,
           speedup: float = 1.0,
           localization: str = "bridge", uwb_bias_m: float = SensorSpec.uwb_bias_m, robot: RobotSpec = JACKAL,
@@ -93,18 +102,13 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
     # the process that draws the findings' files, started now rather than at the first download, mid-mission
     threading.Thread(target=app.state.renderer.start, name="bimnav-render-start", daemon=True).start()
     live = None
-    if foxglove_port is not None:  # Foxglove live: map, scan, pose, plan and beacons over its WebSocket
+    if foxglove_port is not None:  # Foxglove live: map, scan, pose, plan, beacons and the building, over its WebSocket
         live = FoxgloveLive(foxglove_port, listener.host)
         session.watchers.append(mission_hook(live))
-        threading.Thread(target=send_building, args=(live, building), name="bimnav-foxglove-building",
-                         daemon=True).start()
+        send_building(live, building)
     session.start()
     scheduler = start_plans(app.state.scheduler)
-    if not listener.loopback:
-        over = "TLS" if listener.tls_cert else "plain HTTP: anyone on the network can read what passes (give " \
-                                               "--tls-cert and --tls-key, or serve behind a reverse proxy)"
-        print(f"bimnav: warning: listening on {listener.host}, reachable from the network, over {over}; viewing "
-              "needs the token too (docs/security.md)", file=sys.stderr, flush=True)
+    _warn_if_reachable(listener)
     for url in listener.urls():
         print(f"bimnav: {sanitize.shown(building.name)} — open {url}/?token={token}", flush=True)
     if live is not None:

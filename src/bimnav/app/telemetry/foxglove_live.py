@@ -291,18 +291,24 @@ class LiveFeed:
         return True
 
 
-def send_building(live: FoxgloveLive, building: Building) -> None:
-    """The building's triangles (``export-3d``'s bodies) on ``/building``, once: call it in a thread of its
-    own, as reading a large model's bodies takes a while and nothing need wait for it."""
-    from bimnav.ifc.bodies import read_bodies
-    from bimnav.rosmsg.building_meshes import triangle_groups
+def send_building(live: FoxgloveLive, building: Building) -> threading.Thread:
+    """The building's triangles (``export-3d``'s bodies) on ``/building``, once, from a thread of its own
+    (reading a large model's bodies takes a while, and nothing need wait for it): the thread, started."""
 
-    try:
-        groups = triangle_groups(read_bodies(building.source))
-    except BimnavError as exc:  # a building not read from a file (or the file gone): no 3-D view
-        print(f"bimnav: no building in Foxglove: {exc}", flush=True)
-        return
-    live.building(time.time(), groups)
+    def send() -> None:
+        from bimnav.ifc.bodies import read_bodies
+        from bimnav.rosmsg.building_meshes import triangle_groups
+
+        try:
+            groups = triangle_groups(read_bodies(building.source))
+        except BimnavError as exc:  # a building not read from a file (or the file gone): no 3-D view
+            print(f"bimnav: no building in Foxglove: {exc}", flush=True)
+            return
+        live.building(time.time(), groups)
+
+    thread = threading.Thread(target=send, name="bimnav-foxglove-building", daemon=True)
+    thread.start()
+    return thread
 
 
 def runtime_beacons(runtime: MissionRuntime) -> list[Beacon]:

@@ -79,8 +79,7 @@ def _foxglove(options: TwinOptions, site: Site, simulator):
     from bimnav.app.telemetry.foxglove_live import FoxgloveLive, LiveFeed, send_building
 
     live = FoxgloveLive(options.foxglove_port, options.foxglove_host, name="bimnav twin")
-    threading.Thread(target=send_building, args=(live, site.building), name="bimnav-foxglove-building",
-                     daemon=True).start()
+    send_building(live, site.building)
     _say({"foxglove": live.url})
     return LiveFeed(live)
 
