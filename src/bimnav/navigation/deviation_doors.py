@@ -4,8 +4,8 @@ Newly seen elements across half a door's width or more, within its wall's thickn
 (closed); elements before the door that leave the robot no way through it, on the grid round the door
 inflated by the robot's radius, block it — where the design let it through. A 2-D lidar sees the faces
 of a stack turned to it: the floor near an element that no beam has seen empty counts as more of it
-(given the element finder's evidence), so that pallets seen from one side still close the way. The confidence is how far
-the elements' evidence goes past the least that makes an element.
+(given the element finder's evidence), so that pallets seen from one side still close the way. The
+confidence is how far the elements' evidence goes past the least that makes an element.
 """
 
 from __future__ import annotations
