@@ -257,7 +257,7 @@ class SurveyRun:
         for room in self.rooms:
             share = shares.get(room.id, self.earlier.get(room.id, 0.0))
             reached = share >= request.coverage
-            short = NO_SCAN if driver.blind else f"{share:.0%} of its floor seen, short of {request.coverage:.0%}"
+            short = NO_SCAN if driver.blind else f"{share:.1%} of its floor seen, short of {request.coverage:.0%}"
             reason = "" if reached else (self.plan.unreachable.get(room.id) or driver.failures.get(room.id)
                                          or (planned[room.id].reason if room.id in planned else "") or short)
             results.append(RoomResult(room.id, room.label, round(share, 3), reached, reason))
