@@ -103,7 +103,7 @@ def test_a_mission_or_survey_that_does_not_succeed_is_status_4_with_its_report_o
     status, out, err = _run(capsys, "simulate", demo_ifc, "--from", "BUREAU 201", "--to", "SALLE D'ESSAI",
                             "--max-time", "1", "--json")
     assert status == 4 and json.loads(out)["outcome"] == "FAILED", err
-    # every bit of a room's free floor is more than the robot sees from its viewpoints
-    status, out, err = _run(capsys, "survey", demo_ifc, "--state", tmp_path / "site.db", "--rooms", "SALLE DE REUNION",
-                            "--dock", "SALLE DE REUNION", "--coverage", "1.0", "--json")
+    # every bit of a room's free floor: the floor under the twin's boxes (not in the BIM) is never seen
+    status, out, err = _run(capsys, "survey", demo_ifc, "--state", tmp_path / "site.db", "--rooms", "SALLE D'ESSAI",
+                            "--dock", "SALLE D'ESSAI", "--coverage", "1.0", "--json")
     assert status == 4 and json.loads(out)["outcome"] == "INCOMPLETE", err
