@@ -25,6 +25,18 @@ def record_weeks(tmp_path_factory) -> tuple[Path, Path, list[dict]]:
     return _made[0]
 
 
+def recorded_runs(tmp_path_factory):
+    """:func:`record_weeks`'s design, read, with the runs its site state holds and the truths:
+    ``(design path, building, runs, truths)``."""
+    design, state, truths = record_weeks(tmp_path_factory)
+    store = SiteStore(state)
+    try:
+        runs = store.survey_runs()
+    finally:
+        store.close()
+    return design, load_building(design), runs, truths
+
+
 def _record(folder: Path) -> tuple[Path, Path, list[dict]]:
     design = write_scheduled_demo(folder / "design.ifc")
     glass = {w.id for w in load_building(design).walls if w.is_glass}

@@ -19,16 +19,11 @@ from bimnav.app.services.progress import progress
 from bimnav.errors import BimnavError
 from bimnav.ifc import load_building
 from bimnav.ifc.progress_out import PSET, write_progress
-from bimnav.navigation import SiteStore
-from progress_weeks import JUDGED, record_weeks
+from progress_weeks import JUDGED, recorded_runs
 
 
 def test_the_copy_holds_each_task_s_actual_dates_and_each_element_s_state(tmp_path_factory, tmp_path):
-    design, state, truths = record_weeks(tmp_path_factory)
-    building = load_building(design)
-    store = SiteStore(state)
-    runs = store.survey_runs()
-    store.close()
+    design, building, runs, truths = recorded_runs(tmp_path_factory)
     report = progress(building, runs[-1], None, runs)
     before = design.read_bytes()
     copy = write_progress(design, tmp_path / "progress.ifc", building, report)

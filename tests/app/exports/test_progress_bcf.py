@@ -12,9 +12,8 @@ from bcf_schemas import PARTS, validate_bcf
 
 from bimnav.app.exports.progress_bcf import write_progress_bcf
 from bimnav.app.services.progress import progress
-from bimnav.ifc import load_building
-from bimnav.navigation import Site, SiteStore
-from progress_weeks import JUDGED, record_weeks
+from bimnav.navigation import Site
+from progress_weeks import JUDGED, recorded_runs
 
 pytest.importorskip("xmlschema")
 bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
@@ -22,11 +21,7 @@ bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
 
 @pytest.fixture(scope="module")
 def late(tmp_path_factory):
-    design, state, truths = record_weeks(tmp_path_factory)
-    building = load_building(design)
-    store = SiteStore(state)
-    runs = store.survey_runs()
-    store.close()
+    _, building, runs, truths = recorded_runs(tmp_path_factory)
     site = Site(building)
     where = tmp_path_factory.mktemp("progress-bcf")
     files = []

@@ -15,18 +15,12 @@ from shapely.ops import unary_union
 from bimnav.app.exports.progress_report import COLOURS, CURVES, write_progress_report
 from bimnav.app.exports.survey_report import PX_PER_M
 from bimnav.app.services.progress import progress
-from bimnav.ifc import load_building
-from bimnav.navigation import SiteStore
-from progress_weeks import judged_built, record_weeks
+from progress_weeks import judged_built, recorded_runs
 
 
 @pytest.fixture(scope="module")
 def written(tmp_path_factory):
-    design, state, truths = record_weeks(tmp_path_factory)
-    building = load_building(design)
-    store = SiteStore(state)
-    runs = store.survey_runs()
-    store.close()
+    _, building, runs, truths = recorded_runs(tmp_path_factory)
     reports = [progress(building, run, None, runs) for run in runs]
     page = write_progress_report(building, reports, tmp_path_factory.mktemp("progress-report"))
     return building, truths, reports, page
