@@ -149,6 +149,39 @@ def demo_building(demo_ifc):
     return load_building(demo_ifc)
 
 
+# the tests that start from the demo's two survey runs share one worker (``--dist=loadgroup``), where
+# the runs are made once
+DEMO_SURVEYS = pytest.mark.xdist_group("demo-surveys")
+
+
+@pytest.fixture(scope="session")
+def demo_survey_runs(demo_building, tmp_path_factory):
+    """``copy(folder) -> (site.db, as_built)``: a fresh copy of one site state holding two real surveys of
+    the demo, run 1 (seed 0) in its design world and run 2 (seed 1) in its as-built variant (a wall not
+    built, an extra partition, a door blocked by pallets), both SUCCEEDED; and the as-built model. Mark
+    the test :data:`DEMO_SURVEYS`."""
+    import sqlite3
+
+    from bimnav.app.services.survey import SurveyRequest, run_survey
+    from bimnav.ifc import load_building
+    from bimnav.ifc.demo import write_demo_building
+
+    folder = tmp_path_factory.mktemp("demo-surveys")
+    as_built = load_building(write_demo_building(folder / "asbuilt.ifc", as_built=True))
+    made = folder / "site.db"
+    for seed, world in enumerate((None, as_built)):
+        outcome = run_survey(demo_building, SurveyRequest(world=world, seed=seed, state=made))
+        assert (outcome.run, outcome.outcome) == (seed + 1, "SUCCEEDED")
+
+    def copy(where: Path) -> tuple[Path, object]:
+        target = where / "site.db"
+        with contextlib.closing(sqlite3.connect(made)) as source, contextlib.closing(sqlite3.connect(target)) as to:
+            source.backup(to)
+        return target, as_built
+
+    return copy
+
+
 @contextlib.contextmanager
 def running_server(building, *, speedup: float = 4.0, site=None, backend=None, policy=None):
     """``(base_url, token, session)`` of a real operator server on 127.0.0.1 for ``building`` (on ``site``,

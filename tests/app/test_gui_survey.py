@@ -6,21 +6,16 @@ from __future__ import annotations
 import pytest
 from test_gui import ARTIFACTS, opened
 
-from bimnav.app.services.survey import SurveyRequest, run_survey
-from bimnav.ifc import load_building
-from bimnav.ifc.demo import write_demo_building
 from bimnav.navigation import Site, SiteStore
 from bimnav.navigation.deviation_record import DOOR_BLOCKED, EXTRA_PARTITION, WALL_NOT_BUILT
-from conftest import running_server
+from conftest import DEMO_SURVEYS, running_server
 
-pytestmark = pytest.mark.slow  # a real Chromium against a real server, after two surveys
+pytestmark = [pytest.mark.slow, DEMO_SURVEYS]  # a real Chromium against a real server, after two surveys
 
 
-def test_a_survey_is_started_followed_stopped_and_its_changes_viewed_from_the_page(demo_building, tmp_path):
-    state = tmp_path / "site.db"
-    as_built = load_building(write_demo_building(tmp_path / "asbuilt.ifc", as_built=True))
-    for world in (None, as_built):  # run 1 in the design, run 2 in the floor as built
-        assert run_survey(demo_building, SurveyRequest(state=state, world=world)).outcome == "SUCCEEDED"
+def test_a_survey_is_started_followed_stopped_and_its_changes_viewed_from_the_page(
+        demo_building, demo_survey_runs, tmp_path):
+    state, _ = demo_survey_runs(tmp_path)  # run 1 in the design, run 2 in the floor as built
     site = Site(demo_building, store=SiteStore(state))
     with running_server(demo_building, site=site, speedup=50.0) as server, opened(server) as page:
         page.wait_for_selector("#floor-survey-runs li[data-run='2']", timeout=10000)

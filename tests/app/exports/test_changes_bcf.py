@@ -19,9 +19,9 @@ from bcf_schemas import PARTS, validate_bcf
 from bimnav.app.exports.changes_bcf import write_changes_bcf
 from bimnav.app.services.changes import compare
 from bimnav.navigation import Site, SiteStore
+from conftest import DEMO_SURVEYS
 
-# one worker takes the module: its fixture is a whole survey, made once
-pytestmark = pytest.mark.xdist_group("changes-bcf")
+pytestmark = DEMO_SURVEYS
 
 pytest.importorskip("xmlschema")
 bcf_v3 = pytest.importorskip("bcf.v3.bcfxml")
@@ -42,17 +42,11 @@ def _alone(elements: list[dict]) -> str:
 
 
 @pytest.fixture(scope="module")
-def surveyed(demo_building, tmp_path_factory):
-    """The record of one real survey of the as-built demo (planned on the design) in a fresh site state."""
-    from bimnav.app.services.survey import SurveyRequest, run_survey
-    from bimnav.ifc import load_building
-    from bimnav.ifc.demo import write_demo_building
-
-    where = tmp_path_factory.mktemp("changes-bcf")
-    as_built = load_building(write_demo_building(where / "asbuilt.ifc", as_built=True))
-    assert run_survey(demo_building, SurveyRequest(world=as_built, seed=0, state=where / "survey.db")).run == 1
-    store = SiteStore(where / "survey.db")
-    (run,) = store.survey_runs()
+def surveyed(demo_survey_runs, tmp_path_factory):
+    """The record of a real survey of the as-built demo (planned on the design): the shared run 2."""
+    state, _ = demo_survey_runs(tmp_path_factory.mktemp("changes-bcf"))
+    store = SiteStore(state)
+    run = store.survey_runs()[1]
     store.close()
     kinds = {d["kind"] for d in run["record"]["deviations"]}
     assert {"wall_not_built", "extra_partition", "door_blocked"} <= kinds

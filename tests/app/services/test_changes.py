@@ -8,6 +8,7 @@ import pytest
 from bimnav.app.services.changes import compare, select_runs
 from bimnav.building import demo as layout
 from bimnav.errors import BimnavError
+from conftest import DEMO_SURVEYS
 
 SQUARE = "POLYGON ((0 0, 1 0, 1 1, 0 1, 0 0))"
 NEAR = "POLYGON ((1.2 0, 2 0, 2 1, 1.2 1, 1.2 0))"  # 0.2 m from SQUARE: the same place
@@ -83,28 +84,23 @@ def test_the_runs_compared_default_to_the_last_two_and_unknown_ones_are_named():
 
 
 @pytest.fixture(scope="module")
-def three_surveys(tmp_path_factory):
-    """Run 1 in the demo's design world, runs 2 and 3 in its as-built variant: the design, the as-built
-    model and the runs' records."""
+def three_surveys(demo_building, demo_survey_runs, tmp_path_factory):
+    """The demo's two shared survey runs (run 1 in its design world, run 2 in its as-built variant) and
+    run 3 (seed 2) in the as-built world again: the design, the as-built model and the runs' records."""
     from bimnav.app.services.survey import SurveyRequest, run_survey
-    from bimnav.ifc import load_building
-    from bimnav.ifc.demo import write_demo_building
     from bimnav.navigation import Site, SiteStore
 
-    folder = tmp_path_factory.mktemp("three-surveys")
-    design = load_building(write_demo_building(folder / "design.ifc"))
-    as_built = load_building(write_demo_building(folder / "asbuilt.ifc", as_built=True))
-    state = folder / "site.db"
-    for seed, world in enumerate((None, as_built, as_built)):
-        assert run_survey(design, SurveyRequest(world=world, seed=seed, state=state)).run == seed + 1
-    site = Site(design, store=SiteStore(state))
+    state, as_built = demo_survey_runs(tmp_path_factory.mktemp("three-surveys"))
+    assert run_survey(demo_building, SurveyRequest(world=as_built, seed=2, state=state)).run == 3
+    site = Site(demo_building, store=SiteStore(state))
     try:
-        return design, as_built, site.survey_runs()
+        return demo_building, as_built, site.survey_runs()
     finally:
         site.close()
 
 
 @pytest.mark.slow
+@DEMO_SURVEYS
 def test_three_surveys_of_the_demo_find_the_wall_the_partition_and_the_blocked_door_as_new_once(three_surveys):
     """1 → 2 has the wall not built, the extra partition and the door blocked by pallets as new (as the two
     files differ); 2 → 3 (the same as-built world) nothing new or resolved."""
