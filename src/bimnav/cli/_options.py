@@ -70,8 +70,8 @@ def site_options(parser: argparse.ArgumentParser) -> None:
 
 def survey_selection_options(parser: argparse.ArgumentParser) -> None:
     """What a whole-floor survey covers (``survey``, ``survey-plan add``)."""
-    parser.add_argument("--rooms", nargs="+", default=[], metavar="ROOM", help="these rooms (default: every room "
-                        "of the storey)")
+    parser.add_argument("--rooms", nargs="+", default=[], metavar="ROOM", action=_Rooms,
+                        help="these rooms (default: every room of the storey)")
     parser.add_argument("--storey", metavar="NAME|ID", help="the storey to survey (default: the dock's)")
     parser.add_argument("--stale-hours", type=positive, metavar="N",
                         help="only the rooms not scanned for N hours (by the site state)")
@@ -79,6 +79,17 @@ def survey_selection_options(parser: argparse.ArgumentParser) -> None:
                         help=f"the share of each room's free floor the lidar must see (default {DEFAULT_COVERAGE})")
     parser.add_argument("--dock", metavar="ROOM", help="where the robot starts and ends (default: the model's "
                         "start room, else the first room of the lowest storey)")
+
+
+class _Rooms(argparse.Action):
+    """``--rooms``, whose list would swallow a model file named after it: refused with how to write it."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        model = next((v for v in values if v.lower().endswith((".ifc", ".ifczip", ".ifcxml"))), None)
+        if model is not None:
+            raise argparse.ArgumentError(self, f"{model!r} is a model file, not a room: put FILE.ifc before "
+                                         "--rooms, or the options after it")
+        setattr(namespace, self.dest, list(values))
 
 
 def share(text: str) -> float:

@@ -92,6 +92,19 @@ def test_the_command_names_a_bad_coverage(tmp_path):
     assert "--coverage" in out.stderr.strip().splitlines()[-1]
 
 
+def test_a_model_file_after_the_room_list_is_named_not_taken_for_a_room(tmp_path):
+    """``--rooms A B FILE.ifc`` would read FILE.ifc as a room and then miss the model: refused, saying so;
+    the same rooms with the file first are read."""
+    from bimnav.cli import build_parser
+
+    out = subprocess.run([sys.executable, "-m", "bimnav", "survey", "--rooms", "BUREAU 201", "site.IFC", "--state",
+                          str(tmp_path / "s.db")], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert out.returncode == 2
+    assert "'site.IFC' is a model file, not a room" in out.stderr.strip().splitlines()[-1]
+    args = build_parser().parse_args(["survey", "site.ifc", "--rooms", "BUREAU 201", "ifc", "--state", "s.db"])
+    assert (args.file.name, args.rooms) == ("site.ifc", ["BUREAU 201", "ifc"])
+
+
 @pytest.mark.slow
 def test_each_run_is_a_record_numbered_in_order_and_never_rewritten(demo, tmp_path):
     state = tmp_path / "site.db"
