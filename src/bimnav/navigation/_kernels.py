@@ -1,6 +1,7 @@
 """Compiled inner loops of the path follower (numba): the pure pursuit's search along its path, what
-the depth camera sees on the path ahead, and the collision monitor's footprint sweep; and the UWB
-survey's coarse search for a beacon's rough position.
+the depth camera sees on the path ahead, and the collision monitor's footprint sweep; the wall check's
+march of a scan's beams through the walls; and the UWB survey's coarse search for a beacon's rough
+position.
 
 Each does the arithmetic of the numpy code it replaced, in the same order (``np.linalg.norm`` of a 2-vector
 is ``sqrt(dx * dx + dy * dy)``, ``np.cumsum`` a running sum), so that it gives the same floats; the tests
@@ -197,3 +198,31 @@ def rough_search(candidates, xy, horizontal, keep, slack, block_m):
                 out[i] = _rough_cost(candidates[i, 0], candidates[i, 1], xy, horizontal, keep, row)
                 best = min(best, out[i])
     return out
+
+
+@njit(cache=True)
+def wall_crossings(blocked, wall_of, x, y, cos, sin, steps, origin_x, origin_y, resolution):
+    """Each beam marched from ``(x, y)`` along ``(cos, sin)`` by ``steps`` (m) over the grid (its cells
+    clipped to the grid, as the wall check's numpy did): the step of the first ``blocked`` cell, the wall
+    there (``wall_of``, -1: none), and the first step after it off that wall. Returns ``(first, exit,
+    label, crossed)``; ``crossed``: a wall was met and left within the steps."""
+    n, m = cos.shape[0], steps.shape[0]
+    rows, cols = blocked.shape
+    first = np.zeros(n, np.int64)
+    exit_ = np.zeros(n, np.int64)
+    label = np.full(n, -1, np.int32)
+    crossed = np.zeros(n, np.bool_)
+    for b in range(n):
+        met = -1
+        for k in range(m):
+            r = min(max(int(math.floor((y + sin[b] * steps[k] - origin_y) / resolution)), 0), rows - 1)
+            c = min(max(int(math.floor((x + cos[b] * steps[k] - origin_x) / resolution)), 0), cols - 1)
+            if met < 0:
+                if blocked[r, c]:
+                    met, first[b], label[b] = k, k, wall_of[r, c]
+                    if label[b] < 0:
+                        break
+            elif wall_of[r, c] != label[b]:
+                exit_[b], crossed[b] = k, True
+                break
+    return first, exit_, label, crossed

@@ -23,6 +23,7 @@ from bimnav.building.model import WallKind
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
 from bimnav.grid import OccupancyGrid, rasterize
+from bimnav.navigation import _kernels
 from bimnav.navigation.deviation_config import DeviationConfig
 from bimnav.navigation.deviation_record import WALL_NOT_BUILT, Deviation
 from bimnav.navigation.deviation_shapes import axis, width
@@ -78,30 +79,23 @@ class WallCheck:
         angles = np.asarray(scan.angles_rad, float) + pose.yaw_rad
         ranges = np.asarray(scan.ranges_m, float)
         ranges = np.where(np.isfinite(ranges) & (ranges < scan.range_max_m), ranges, np.inf)
-        steps = self._steps
-        xs = pose.x_m + np.cos(angles)[:, None] * steps[None, :]
-        ys = pose.y_m + np.sin(angles)[:, None] * steps[None, :]
-        rows = np.clip(np.floor((ys - frame.origin_y_m) / frame.resolution_m).astype(np.int64), 0, frame.rows - 1)
-        cols = np.clip(np.floor((xs - frame.origin_x_m) / frame.resolution_m).astype(np.int64), 0, frame.cols - 1)
-        blocked = self._blocked[rows, cols]
-        first = np.argmax(blocked, axis=1)
-        beams = np.arange(len(angles))
-        label = self._wall_of[rows[beams, first], cols[beams, first]]
+        steps, cos, sin = self._steps, np.cos(angles), np.sin(angles)
+        first, exit_i, label, crossed = _kernels.wall_crossings(self._blocked, self._wall_of, pose.x_m, pose.y_m, cos,
+                                                                sin, steps, frame.origin_x_m, frame.origin_y_m,
+                                                                frame.resolution_m)
         expected = steps[first]
-        after = np.arange(len(steps))[None, :] >= first[:, None]
-        leaving = after & (self._wall_of[rows, cols] != label[:, None])
-        exit_i = np.argmax(leaving, axis=1)
-        judged = blocked[beams, first] & (label >= 0) & leaving[beams, exit_i] & (expected >= config.near_m)
+        judged = crossed & (expected >= config.near_m)
         judged &= steps[exit_i] + config.tolerance_m < min(config.within_m, scan.range_max_m)
         wall_axis = self.axis_rad[np.maximum(label, 0)]
         judged &= np.abs(np.sin(angles - wall_axis)) >= config.min_incidence_cos
         returned = judged & (np.abs(ranges - expected) <= config.tolerance_m)
         through = judged & (ranges > steps[exit_i] + config.tolerance_m)
+        hit_x, hit_y = pose.x_m + cos * expected, pose.y_m + sin * expected  # where each beam met its wall
         for votes, mask in ((self.returned, returned), (self.through, through)):
             if mask.any():
-                np.add.at(votes, self._bin(label[mask], xs[mask, first[mask]], ys[mask, first[mask]]), 1)
+                np.add.at(votes, self._bin(label[mask], hit_x[mask], hit_y[mask]), 1)
         if through.any():
-            self._keep_evidence(pose, now_s, label, through, xs[beams, first], ys[beams, first])
+            self._keep_evidence(pose, now_s, label, through, hit_x, hit_y)
 
     def _keep_evidence(self, pose: Pose2D, now_s: float, label: np.ndarray, through: np.ndarray,
                        hit_x: np.ndarray, hit_y: np.ndarray) -> None:

@@ -13,6 +13,7 @@ grid tests only the few segments of the cells it passes.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -76,8 +77,10 @@ def build_surfaces(building: Building, grid: OccupancyGrid, glass: Sequence, sta
                     exact)
 
 
+@functools.lru_cache(maxsize=4)
 def no_surfaces(shape: tuple[int, int]) -> Surfaces:
-    """None: a beam meets every cell that is not FREE where it enters it."""
+    """None: a beam meets every cell that is not FREE where it enters it (one per grid shape: its index
+    is a grid's size, read by every cast)."""
     return Surfaces(np.zeros((0, 4)), np.zeros(0, bool), np.zeros(0), np.zeros(shape[0] * shape[1] + 1, np.int64),
                     np.zeros(0, np.int32), np.zeros(shape, bool))
 

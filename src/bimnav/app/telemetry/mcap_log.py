@@ -4,34 +4,35 @@ Topics (:data:`bimnav.rosmsg.topics.MISSION_LOG_TOPICS`): ``/robot/pose`` (geome
 ``/plan`` (nav_msgs/Path), ``/scan`` (sensor_msgs/LaserScan, frame ``base_link``) and ``/map``
 (nav_msgs/OccupancyGrid). Each schema is the type's ``.msg`` text with its dependencies, as
 :func:`bimnav.rosmsg.message_definition` writes it (and rosbag2 does); the messages are built from
-:mod:`bimnav.rosmsg.values`, as those on the ROS 2 wire are.
+:mod:`bimnav.rosmsg.values`, as those on the ROS 2 wire are, and written in CDR by
+:mod:`bimnav.rosmsg.cdr`.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
-from mcap_ros2.writer import Writer
+from mcap.well_known import MessageEncoding, Profile, SchemaEncoding
+from mcap.writer import LIBRARY_IDENTIFIER, Writer
 
+from bimnav._version import __version__
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
 from bimnav.grid import OccupancyGrid
 from bimnav.rosmsg import message_definition, topics, values
+from bimnav.rosmsg.cdr import encoder
 from bimnav.rosmsg.frames import BASE_LINK_FRAME, MAP_FRAME
 
-SCHEMAS = {t.type.short_name: message_definition(t.type) for t in topics.MISSION_LOG_TOPICS}
-TOPICS = {t.name: t.type.short_name for t in topics.MISSION_LOG_TOPICS}
 SCAN_TIME_S = 0.1
 
 
 def _header(time_s: float, frame_id: str) -> dict:
-    return {"stamp": asdict(values.stamp(time_s)), "frame_id": frame_id}
+    return {"stamp": values.stamp(time_s), "frame_id": frame_id}
 
 
-def _pose(x: float, y: float, yaw: float) -> dict:
-    return asdict(values.pose(Pose2D(x, y, yaw)))
+def _pose(x: float, y: float, yaw: float) -> values.Pose:
+    return values.pose(Pose2D(x, y, yaw))
 
 
 class MissionLog:
@@ -42,7 +43,13 @@ class MissionLog:
         self.offset_s = offset_s
         self._stream = open(path, "wb")
         self._writer = Writer(self._stream)
-        self._schemas = {name: self._writer.register_msgdef(name, text) for name, text in SCHEMAS.items()}
+        self._writer.start(profile=Profile.ROS2, library=f"{LIBRARY_IDENTIFIER} bimnav/{__version__}")
+        self._channels = {}
+        for topic in topics.MISSION_LOG_TOPICS:
+            schema = self._writer.register_schema(topic.type.short_name, SchemaEncoding.ROS2,
+                                                  message_definition(topic.type).encode())
+            channel = self._writer.register_channel(topic.name, MessageEncoding.CDR, schema)
+            self._channels[topic.name] = (channel, encoder(topic.type))
 
     def __enter__(self) -> MissionLog:
         return self
@@ -56,7 +63,8 @@ class MissionLog:
 
     def _write(self, topic: str, time_s: float, message: dict) -> None:
         ns = int(time_s * 1e9)  # time_s is already offset
-        self._writer.write_message(topic, self._schemas[TOPICS[topic]], message, log_time=ns, publish_time=ns)
+        channel, encode = self._channels[topic]
+        self._writer.add_message(channel, log_time=ns, data=encode(message), publish_time=ns)
 
     def pose(self, time_s: float, pose: Pose2D) -> None:
         time_s += self.offset_s
@@ -74,17 +82,17 @@ class MissionLog:
         """A sweep in ``base_link``; its beams must be evenly spaced, as a LaserScan's are."""
         time_s = scan.time_s + self.offset_s
         self._write(topics.SCAN.name, time_s, {
-            "header": _header(time_s, BASE_LINK_FRAME), **asdict(values.scan_angles(scan.angles_rad)),
+            "header": _header(time_s, BASE_LINK_FRAME), **vars(values.scan_angles(scan.angles_rad)),
             "time_increment": 0.0, "scan_time": SCAN_TIME_S, "range_min": scan.range_min_m,
-            "range_max": scan.range_max_m, "ranges": [float(r) for r in scan.ranges_m], "intensities": []})
+            "range_max": scan.range_max_m, "ranges": scan.ranges_m, "intensities": ()})
 
     def occupancy(self, time_s: float, grid: OccupancyGrid) -> None:
         time_s += self.offset_s
         cells = values.map_cells(grid.frame, grid.occupied, grid.unknown)
         self._write(topics.MAP.name, time_s, {
             "header": _header(time_s, MAP_FRAME),
-            "info": {"map_load_time": asdict(values.stamp(time_s)), **asdict(values.map_info(grid.frame))},
-            "data": cells.ravel().tolist()})
+            "info": {"map_load_time": values.stamp(time_s), **vars(values.map_info(grid.frame))},
+            "data": cells.ravel()})
 
     def recorder(self):
         """A ``MissionRuntime.run`` ``on_tick`` callback: the pose every tick, each new plan and scan."""
