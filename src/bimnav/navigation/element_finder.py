@@ -130,18 +130,21 @@ class ElementFinder:
         points = np.column_stack([pose.x_m + ranges[ok] * np.cos(angles[ok]), pose.y_m + ranges[ok] * np.sin(angles[ok])])
         cells = window.to_cells(points) if len(points) else np.zeros((0, 2), int)
         cells = cells[window.inside(cells)]
-        hit = np.zeros(window.shape, bool)
-        hit[cells[:, 0], cells[:, 1]] = True
-        hit &= candidate
-        through &= ~hit
-        log_odds, last_view, first_s = self.log_odds[box], self._last_view[box], self._first_s[box]  # views
-        log_odds[through] += config.miss_log_odds
-        log_odds[hit] += config.hit_log_odds
-        np.clip(log_odds, -config.clamp_log_odds, config.clamp_log_odds, out=log_odds)
-        self.hits[box][hit] += 1
-        new_view = hit & (last_view < self._view)
-        self.views[box][new_view] += 1
+        cells = cells[candidate[cells[:, 0], cells[:, 1]]]
+        through[cells[:, 0], cells[:, 1]] = False
+        # the evidence of the cells the scan saw, by their flat index in the grid (not the whole window)
+        rows, cols = np.nonzero(through)
+        seen = (rows + box[0].start) * frame.cols + cols + box[1].start
+        hit = np.unique((cells[:, 0] + box[0].start) * frame.cols + cells[:, 1] + box[1].start)
+        log_odds, clamp = self.log_odds.reshape(-1), config.clamp_log_odds
+        log_odds[seen] = np.clip(log_odds[seen] + config.miss_log_odds, -clamp, clamp)
+        log_odds[hit] = np.clip(log_odds[hit] + config.hit_log_odds, -clamp, clamp)
+        self.hits.reshape(-1)[hit] += 1
+        last_view = self._last_view.reshape(-1)
+        new_view = hit[last_view[hit] < self._view]
+        self.views.reshape(-1)[new_view] += 1
         last_view[new_view] = self._view
+        first_s = self._first_s.reshape(-1)
         first_s[hit] = np.minimum(first_s[hit], now_s)
         self._scans += 1
         if self._scans % config.check_every == 0:
