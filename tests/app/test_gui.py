@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import math
 import time
 from pathlib import Path
 
@@ -110,17 +111,19 @@ def test_semantic_mode_generate_move_stop(server, page):
     before = _state(server)["robot"]
     page.get_by_role("button", name="Move Robot").click()
     assert _until(lambda: _state(server)["robot"]["speed"] > 0.3)
-    page.wait_for_timeout(800)
-    moved = _state(server)["robot"]
-    assert (moved["x"], moved["y"]) != (before["x"], before["y"])
-    drawn = page.evaluate("bimnav.view.state.robot")  # the page's arrow follows the live pose
-    assert abs(drawn["x"] - moved["x"]) < 1.0
+    away = f"Math.hypot(bimnav.view.state.robot.x - {before['x']}, bimnav.view.state.robot.y - {before['y']}) > 0.5"
+    page.wait_for_function(away)  # the page's arrow follows the live pose
     assert page.locator("#localization").inner_text().startswith("bridge · lidar ·")  # what it steers on
     ARTIFACTS.mkdir(exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "gui-semantic.png"))
     print(f"screenshot: {ARTIFACTS / 'gui-semantic.png'}")
     page.get_by_role("button", name="Stop").click()  # the API halts the robot before it answers (test_stress)
     assert _until(lambda: _state(server)["robot"]["speed"] == 0.0)
+    stopped = _state(server)["robot"]
+    assert math.hypot(stopped["x"] - before["x"], stopped["y"] - before["y"]) > 0.5
+    # and comes to rest where the robot stopped (its estimate may still settle by a few centimetres)
+    page.wait_for_function(f"Math.hypot(bimnav.view.state.robot.x - {stopped['x']}, "
+                           f"bimnav.view.state.robot.y - {stopped['y']}) < 0.2")
     assert _until(lambda: page.evaluate("document.body.dataset.missionState") == "CANCELED")
 
 
