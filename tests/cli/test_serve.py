@@ -3,11 +3,8 @@ side's map, pose and plan reach a Foxglove client over a real WebSocket on 127.0
 
 from __future__ import annotations
 
-import asyncio
-import json
 import os
 import socket
-import struct
 import subprocess
 import sys
 
@@ -29,8 +26,8 @@ def free_port() -> int:
 
 
 def test_serve_with_foxglove_advertises_the_map_pose_and_plan(tmp_path):
-    websockets = pytest.importorskip("websockets")
     from bimnav.ifc.demo import write_demo_building
+    from foxglove_client import first_message
 
     demo = write_demo_building(tmp_path / "demo.ifc")
     port, live = free_port(), free_port()
@@ -45,24 +42,9 @@ def test_serve_with_foxglove_advertises_the_map_pose_and_plan(tmp_path):
         else:
             pytest.fail(server.stderr.read())
 
-        async def advertised() -> tuple[set[str], int]:
-            """The topics advertised, and the size of the first message on /building (its meshes)."""
-            async with websockets.connect(f"ws://127.0.0.1:{live}", subprotocols=["foxglove.sdk.v1"]) as ws:
-                channels: dict[str, int] = {}
-                while not {"/map", "/robot/pose", "/building"} <= set(channels):
-                    message = await asyncio.wait_for(ws.recv(), timeout=30)
-                    if isinstance(message, str) and json.loads(message).get("op") == "advertise":
-                        channels |= {c["topic"]: c["id"] for c in json.loads(message)["channels"]}
-                await ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": 7, "channelId":
-                                                                               channels["/building"]}]}))
-                while True:  # the building is read in the background, then latched: it comes when it is read
-                    message = await asyncio.wait_for(ws.recv(), timeout=120)
-                    if isinstance(message, bytes) and struct.unpack_from("<BI", message)[1] == 7:
-                        return set(channels), len(message)
-
-        topics, building_bytes = asyncio.run(advertised())
+        topics, building = first_message(live, "/building", wait_for={"/map", "/robot/pose"})
         assert {"/map", "/robot/pose", "/scan"} <= topics
-        assert building_bytes > 100_000  # the demo's walls, doors and glass as triangles
+        assert len(building) > 100_000  # the demo's walls, doors and glass as triangles
     finally:
         server.terminate()
         server.wait(timeout=120)  # a loaded machine: the control loop, Foxglove and the renderer stop first

@@ -14,7 +14,17 @@ from contextlib import contextmanager
 import httpx
 import pytest
 from ros2_domains import fresh_domain
-from ros2_processes import HEADERS, TOKEN, state, twin_and_operator, until
+from ros2_processes import (
+    HEADERS,
+    START_DEADLINE_S,
+    TOKEN,
+    Process,
+    dds_env,
+    free_port,
+    state,
+    twin_and_operator,
+    until,
+)
 
 from bimnav.app.services.robot_backends import SILENCE_S
 from bimnav.navigation.config import MissionConfig
@@ -139,3 +149,20 @@ def test_stop_halts_the_twin_and_a_killed_twin_pauses_the_mission_with_no_comman
             assert refused.status_code == 400 and "silent" in refused.json()["detail"]
     finally:
         watcher.node.close()
+
+
+def test_the_twin_shows_itself_and_its_building_in_foxglove(demo_ifc):
+    """``twin --ros2 --foxglove PORT``: besides the wire, a Foxglove client sees the twin's pose and map
+    advertised and gets the building's triangles on ``/building`` once they are read."""
+    from foxglove_client import first_message
+
+    live = free_port()
+    twin = Process(["twin", str(demo_ifc), "--ros2", "--foxglove", str(live)], dds_env(fresh_domain()))
+    try:
+        assert twin.json_line("foxglove", START_DEADLINE_S).endswith(f":{live}")
+        topics, building = first_message(live, "/building", wait_for={"/robot/pose", "/map"})
+        assert {"/scan", "/robot/pose", "/map"} <= topics
+        assert len(building) > 100_000  # the demo's walls, doors and glass as triangles
+        twin.json_line("ready", START_DEADLINE_S)
+    finally:
+        twin.end()
