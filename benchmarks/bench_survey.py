@@ -5,8 +5,12 @@
 2. The tour alone, on each floor's viewpoints and cost matrix, against PyVRP (a hybrid genetic search,
    given `--peer-seconds`, 10 s by default, for the same open path from the start dock to the end dock).
    Goal: our tour's cost within 3 % of PyVRP's.
+3. The survey split across 3 robots (Office_A Level 1, the docks `bimnav survey --robots 3` gives them),
+   its makespan (the longest robot's route) against PyVRP's best: PyVRP minimises the summed distance,
+   so its makespan is found by bisection on a limit on each route's distance (``max_distance``), each
+   probe given `--peer-seconds`. Goal: ours within 5 % of PyVRP's; and the time the split takes.
 
-    python benchmarks/bench_survey.py [--repeat N] [--peer-seconds S]
+    python benchmarks/bench_survey.py [--repeat N] [--peer-seconds S] [--robots K]
 
 PyVRP is a peer of the benchmarks only (scripts/bench.sh installs it into build/bench-peers); without it
 the tour's row says so and the rest runs.
@@ -26,8 +30,8 @@ from bimnav.building import Building, Door, LinkSource, Space, Storey, Wall
 from bimnav.building.robot_spec import JACKAL
 from bimnav.grid import RoomIndex, astar_on_costs, build_occupancy_grid, planning_costs
 from bimnav.ifc import load_building
-from bimnav.survey import plan_survey, solve_tour, travel_costs, travel_grid
-from bimnav.survey.plan import SurveyPlan
+from bimnav.survey import plan_survey, solve_tour, split_tour, travel_costs, travel_grid
+from bimnav.survey.plan import SurveyPlan, plan_split_survey
 
 OFFICE_A = Path(__file__).resolve().parents[2] / "shared" / "ifc" / "Office_A_20110811.ifc"
 STOREY = Storey("F", "Synthetic floor", 0.0)
@@ -121,6 +125,67 @@ def pyvrp_tour(costs: np.ndarray, seconds: float, scale: float = 1000.0) -> floa
     return result.cost() / scale
 
 
+def split_instance(robots: int) -> tuple[np.ndarray, int]:
+    """Office_A Level 1's viewpoints and the docks of ``robots`` robots as ``bimnav survey --robots`` gives
+    them: the cost matrix (the docks first) and how many docks."""
+    from bimnav.app.services.survey import SurveyRequest
+    from bimnav.app.services.survey_fleet import fleet_docks
+
+    office = load_building(OFFICE_A)
+    grid = build_occupancy_grid(office, "Level 1")
+    rooms = RoomIndex(grid.frame, [s for s in office.spaces if s.storey == grid.storey])
+    docks = fleet_docks(office, SurveyRequest(storey="Level 1"), robots)
+    split = plan_split_survey(grid, rooms, docks=[d.id for d in docks])
+    cells = [p.stops[0].cell for p in split.plans] + [s.cell for p in split.plans for s in p.stops[1:-1]]
+    return travel_costs(travel_grid(grid, JACKAL), np.array(cells, np.int64)), robots
+
+
+def pyvrp_makespan(costs: np.ndarray, robots: int, seconds: float, scale: float = 1000.0,
+                   tolerance: float = 0.002) -> tuple[float, int] | None:
+    """PyVRP's least makespan for ``robots`` robots, robot ``k`` from node ``k`` and back to it, through
+    every other node: bisection on ``max_distance`` (a limit on each route), each probe a solve of
+    ``seconds``; a probe that finds a solution within the limit lowers the upper end to its makespan. The
+    range starts at the makespan of PyVRP's least summed distance and at the larger of two lower bounds
+    (that sum shared evenly; the farthest viewpoint's round trip from its nearest dock). Returns the best
+    makespan and the probes made; None when PyVRP is not installed."""
+    try:
+        from pyvrp import Model
+        from pyvrp.stop import MaxRuntime
+    except ImportError:
+        return None
+    units = np.rint(costs * scale).astype(np.int64)
+
+    def solve(limit: int | None):
+        model = Model()
+        nodes = [model.add_location(x=0, y=0) for _ in range(len(costs))]
+        for k in range(robots):
+            depot = model.add_depot(nodes[k])
+            model.add_vehicle_type(1, start_depot=depot, end_depot=depot,
+                                   **({} if limit is None else {"max_distance": limit}))
+        for node in nodes[robots:]:
+            model.add_client(node)
+        for a, frm in enumerate(nodes):
+            for b, to in enumerate(nodes):
+                if a != b:
+                    model.add_edge(frm, to, distance=int(units[a, b]))
+        result = model.solve(stop=MaxRuntime(seconds), seed=0, display=False)
+        if not result.is_feasible():
+            return None
+        return result.cost(), max(route.distance() for route in result.best.routes())
+
+    total, hi = solve(None)
+    trips = (units[:robots, robots:] + units[robots:, :robots].T).min(axis=0)
+    lo, probes = max(total / robots, float(trips.max())), 1
+    while hi > lo * (1 + tolerance):
+        probes += 1
+        found = solve(int((lo + hi) / 2))
+        if found is None:
+            lo = (lo + hi) / 2
+        else:
+            hi = found[1]
+    return hi / scale, probes
+
+
 def pooling_error(grid, plan: SurveyPlan, pairs: int = 30, seed: int = 0) -> tuple[float, float]:
     """The median and largest relative difference between the pooled travel costs and A* on the grid's
     own cells (the planning costs at 5 cm), over random pairs of the plan's viewpoints."""
@@ -142,7 +207,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--peer-seconds", type=float, default=10.0)
+    parser.add_argument("--robots", type=int, default=3)
     args = parser.parse_args()
+    split_row(args)
     for name, (grid, rooms, dock) in floors().items():
         plan = plan_survey(grid, rooms, start=dock)  # compiles the kernels, warms the caches
         case = "plan_survey (viewpoints + costs + tour)"
@@ -170,6 +237,25 @@ def main() -> None:
         else:
             print(f"  tour: ours {ours:.2f} in {ours_s:.3f} s, PyVRP {peer:.2f} in {args.peer_seconds:g} s, "
                   f"ratio {ours / peer:.4f} (goal ≤ 1.03)")
+
+
+
+def split_row(args) -> None:
+    costs, robots = split_instance(args.robots)
+    docks = [(k, k) for k in range(robots)]
+    ours = split_tour(costs, docks)  # compiles the kernels
+    medians = compare({"split_tour": lambda: split_tour(costs, docks)}, repeat=args.repeat)
+    alone = solve_tour(costs[np.ix_(np.r_[0, robots:len(costs)], np.r_[0, robots:len(costs)])], 0, 0).cost
+    print_table(f"Office_A Level 1 split across {robots} robots: {len(costs) - robots} viewpoints", medians,
+                "split_tour", "reported")
+    print(f"  makespan {ours.makespan:.2f} (routes {', '.join(f'{c:.2f}' for c in ours.costs)}); one robot's "
+          f"tour from the first dock {alone:.2f}: {ours.makespan / alone:.3f} of it")
+    peer = pyvrp_makespan(costs, robots, args.peer_seconds)
+    if peer is None:
+        print("  PyVRP is not installed (scripts/bench.sh installs it)")
+    else:
+        print(f"  PyVRP's makespan {peer[0]:.2f} after {peer[1]} probes of {args.peer_seconds:g} s; ratio "
+              f"{ours.makespan / peer[0]:.4f} (goal ≤ 1.05)")
 
 
 if __name__ == "__main__":

@@ -73,3 +73,21 @@ def held_karp(costs: np.ndarray, start: int, end: int) -> float:
                 best[chosen, last] = min(best[rest, k] + float(costs[k, last]) for k in rest)
     everything = frozenset(inner)
     return min(best[everything, last] + float(costs[last, end]) for last in inner)
+
+
+def best_split(costs: np.ndarray, docks: list[tuple[int, int]], dwell: np.ndarray) -> float:
+    """The least makespan of routes from each robot's start through its share of the nodes that are no
+    dock to its end, by trying every share of the nodes and every order of each share."""
+    taken = {v for dock in docks for v in dock}
+    nodes = [v for v in range(len(costs)) if v not in taken]
+    memo: dict[tuple[int, tuple[int, ...]], float] = {}
+
+    def route(k: int, share: tuple[int, ...]) -> float:
+        if (k, share) not in memo:
+            start, end = docks[k]
+            memo[k, share] = min(sum(costs[a, b] for a, b in itertools.pairwise((start, *order, end)))
+                                 + sum(dwell[v] for v in order) for order in itertools.permutations(share))
+        return memo[k, share]
+
+    return min(max(route(k, tuple(v for v, a in zip(nodes, owners) if a == k)) for k in range(len(docks)))
+               for owners in itertools.product(range(len(docks)), repeat=len(nodes)))

@@ -16,12 +16,20 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from bimnav.grid import RoomIndex
+from bimnav.grid import OccupancyGrid, RoomIndex
 from bimnav.navigation.mission import TERMINAL, MissionRuntime, MissionState
 from bimnav.navigation.route_planners import Mode
 from bimnav.survey import SurveyPlan, SurveyStop
 
 LEG_LIMIT_S = 300.0  # the driving time one stop may take to reach before the survey gives it up
+
+
+def floor_shares(grid: OccupancyGrid, rooms: RoomIndex, seen: np.ndarray) -> np.ndarray:
+    """Each room's share 0–1 of its free floor that is ``seen`` (in the order of ``rooms.spaces``)."""
+    free = ~(grid.occupied | grid.unknown) & (rooms.of >= 0)
+    total = np.bincount(rooms.of[free], minlength=len(rooms.spaces))
+    got = np.bincount(rooms.of[free & seen], minlength=len(rooms.spaces))
+    return np.divide(got, total, out=np.zeros(len(total)), where=total > 0)
 
 
 class SurveyState(enum.Enum):
@@ -35,14 +43,17 @@ class SurveyDriver:
 
     ``coverage`` is each room's target share; ``earlier`` the rooms an earlier, cut-short part of the
     same survey saw, with their share; ``on_stop`` is called at each stop reached or passed over (to
-    keep the survey's progress, to show it). Coverage counts the floor seen from the driver's start.
+    keep the survey's progress, to show it). Coverage counts the floor seen from the driver's start: by
+    ``runtime``'s lidar, or what ``seen`` returns (the floor a fleet has seen together).
     """
 
     def __init__(self, runtime: MissionRuntime, plan: SurveyPlan, rooms: RoomIndex, *, coverage: float,
                  leg_limit_s: float = LEG_LIMIT_S, earlier: Mapping[str, float] | None = None,
-                 on_stop: Callable[[SurveyDriver], None] | None = None):
+                 on_stop: Callable[[SurveyDriver], None] | None = None,
+                 seen: Callable[[], np.ndarray] | None = None):
         self.runtime, self.plan, self.rooms, self.coverage = runtime, plan, rooms, coverage
         self.leg_limit_s, self.on_stop = leg_limit_s, on_stop
+        self.seen = seen if seen is not None else lambda: runtime.coverage.seen
         self.earlier = dict(earlier or {})
         self.stops: tuple[SurveyStop, ...] = plan.stops[1:]
         self.failures: dict[str, str] = {}  # room id ("" for the end dock) → why its stop was not reached
@@ -59,12 +70,7 @@ class SurveyDriver:
     # -- what it has done -----------------------------------------------------------------------------
     def shares(self) -> dict[str, float]:
         """Each room asked: the share of its free floor seen (this run, or the earlier part, whichever is more)."""
-        grid = self.runtime.grid
-        of = self.rooms.of
-        free = ~(grid.occupied | grid.unknown) & (of >= 0)
-        total = np.bincount(of[free], minlength=len(self.rooms.spaces))
-        seen = np.bincount(of[free & self.runtime.coverage.seen], minlength=len(self.rooms.spaces))
-        share = np.divide(seen, total, out=np.zeros(len(total)), where=total > 0)
+        share = floor_shares(self.runtime.grid, self.rooms, self.seen())
         return {self.rooms.spaces[i].id: max(float(share[i]), self.earlier.get(self.rooms.spaces[i].id, 0.0))
                 for i in self._asked}
 

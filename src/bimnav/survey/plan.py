@@ -1,9 +1,10 @@
 """A whole-floor survey planned at once: the viewpoints of each room asked, the travel costs between them,
-and the order that drives the least from the start dock to the end dock."""
+and the order that drives the least from the start dock to the end dock; or the same split across several
+robots, each from its dock and back."""
 
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,6 +15,7 @@ from bimnav.errors import BimnavError, NoPathError, UnknownRoomError
 from bimnav.geometry import Pose2D
 from bimnav.grid import OccupancyGrid, RoomIndex
 from bimnav.survey.costs import HAZARD_COST_FACTOR, TRAVEL_CELL_M, TravelGrid, travel_costs, travel_grid, unreachable_from
+from bimnav.survey.split import split_tour
 from bimnav.survey.tour import solve_tour
 from bimnav.survey.viewpoints import COVERAGE, RoomViewpoints, ViewpointOptions, plan_viewpoints
 
@@ -74,24 +76,73 @@ def plan_survey(grid: OccupancyGrid, rooms: RoomIndex, *, start: Pose2D | str, e
     room not on the grid.
     """
     travel = travel_grid(grid, robot, cell_m=options.travel_cell_m, hazard_cost_factor=options.hazard_cost_factor)
+    start_cell = _dock(start, grid, rooms, travel.standable, "start")
+    end_cell = start_cell if end is None else _dock(end, grid, rooms, travel.standable, "end")
+    planned, unreachable = _viewpoints(grid, rooms, travel, {"start dock": start_cell, "end dock": end_cell},
+                                       room_ids, coverage, robot, options, door_labels)
+    costs, owners, cells = _nodes(travel, grid, planned, [start_cell, end_cell], unreachable)
+    tour = solve_tour(costs, 0, 1, iterations=options.tour_iterations, seed=options.seed)
+    return SurveyPlan(_stops(grid, owners, cells, tour.order), tour.cost, tuple(planned), unreachable)
+
+
+@dataclass(frozen=True, eq=False)
+class SplitSurveyPlan:
+    """A survey split across robots: ``plans[k]`` robot ``k``'s (from its dock and back to it; each with
+    every room asked in its ``rooms``, whoever sees it); ``makespan`` the cost of the longest."""
+
+    plans: tuple[SurveyPlan, ...]
+    makespan: float
+
+
+def plan_split_survey(grid: OccupancyGrid, rooms: RoomIndex, *, docks: Sequence[Pose2D | str],
+                      room_ids: Collection[str] | None = None, coverage: Mapping[str, float] | None = None,
+                      robot: RobotSpec = JACKAL, options: SurveyOptions = SurveyOptions(),
+                      door_labels: Mapping[str, str] | None = None) -> SplitSurveyPlan:
+    """Plan a survey of ``room_ids`` as :func:`plan_survey` does, split across one robot per dock in
+    ``docks`` (each from its dock and back to it) so that the last is back soonest
+    (:func:`bimnav.survey.split.split_tour`). Raises :class:`NoPathError` when a dock cannot be reached
+    from the first."""
+    if not docks:
+        raise BimnavError("a split survey needs at least one robot's dock")
+    travel = travel_grid(grid, robot, cell_m=options.travel_cell_m, hazard_cost_factor=options.hazard_cost_factor)
+    cells = [_dock(d, grid, rooms, travel.standable, f"r{k + 1}") for k, d in enumerate(docks)]
+    names = {f"r{k + 1}'s dock": cell for k, cell in enumerate(cells)}
+    planned, unreachable = _viewpoints(grid, rooms, travel, names, room_ids, coverage, robot, options, door_labels)
+    costs, owners, nodes = _nodes(travel, grid, planned, cells, unreachable)
+    split = split_tour(costs, [(k, k) for k in range(len(cells))], iterations=options.tour_iterations,
+                       seed=options.seed)
+    plans = tuple(SurveyPlan(_stops(grid, owners, nodes, route), cost, tuple(planned), unreachable)
+                  for route, cost in zip(split.routes, split.costs))
+    return SplitSurveyPlan(plans, split.makespan)
+
+
+def _viewpoints(grid: OccupancyGrid, rooms: RoomIndex, travel: TravelGrid, docks: Mapping[str, tuple[int, int]],
+                room_ids: Collection[str] | None, coverage: Mapping[str, float] | None, robot: RobotSpec,
+                options: SurveyOptions, door_labels: Mapping[str, str] | None) -> tuple[list[RoomViewpoints],
+                                                                                     dict[str, str]]:
+    """The viewpoints of the rooms asked that the robot reaches from the first of the ``docks`` (by name), and
+    why the others have none; every dock must be reachable from the first."""
     stand = travel.standable
-    start_cell = _dock(start, grid, rooms, stand, "start")
-    end_cell = start_cell if end is None else _dock(end, grid, rooms, stand, "end")
-    reach = travel.reachable(start_cell)
-    if not reach[end_cell]:
-        raise NoPathError(f"the end dock at cell {end_cell} cannot be reached from the start dock at {start_cell}")
+    reach = travel.reachable(next(iter(docks.values())))
+    (first, start), *others = docks.items()
+    for name, cell in others:
+        if not reach[cell]:
+            raise NoPathError(f"the {name} at cell {cell} cannot be reached from the {first} at {start}")
     indices = _room_indices(rooms, room_ids)
     targets = [float((coverage or {}).get(rooms.spaces[i].id, options.coverage)) for i in indices]
     planned = plan_viewpoints(rooms, grid.blocked, stand & reach, robot, indices, targets, options=options.viewpoints)
     unreachable = {r.room_id: _why_unreachable(grid, rooms, i, stand, door_labels or {})
                    for i, r in zip(indices, planned) if not r.poses and (stand & (rooms.of == i)).any()}
-    return _tour(travel, grid, planned, start_cell, end_cell, unreachable, options)
+    return planned, unreachable
 
 
-def _tour(travel: TravelGrid, grid: OccupancyGrid, planned: list[RoomViewpoints], start_cell: tuple[int, int],
-          end_cell: tuple[int, int], unreachable: dict[str, str], options: SurveyOptions) -> SurveyPlan:
-    owners: list[str | None] = [None, None]
-    cells = [start_cell, end_cell]
+def _nodes(travel: TravelGrid, grid: OccupancyGrid, planned: list[RoomViewpoints], docks: list[tuple[int, int]],
+           unreachable: dict[str, str]) -> tuple[np.ndarray, list[str | None], list[tuple[int, int]]]:
+    """The docks' and the viewpoints' travel costs (the docks first), their rooms (None for a dock) and
+    cells, less the viewpoints that cannot be reached from the first dock and back (added to
+    ``unreachable``)."""
+    owners: list[str | None] = [None] * len(docks)
+    cells = list(docks)
     for room in planned:
         owners += [room.room_id] * len(room.cells)
         cells += [(int(r), int(c)) for r, c in room.cells]
@@ -102,13 +153,13 @@ def _tour(travel: TravelGrid, grid: OccupancyGrid, planned: list[RoomViewpoints]
         unreachable.setdefault(str(owners[k]), f"a viewpoint at x={x:.2f} m, y={y:.2f} m cannot be reached from "
                                                f"the start and back")
     kept = [k for k in range(len(cells)) if k not in cut]
-    costs = costs[np.ix_(kept, kept)]
-    owners, cells = [owners[k] for k in kept], [cells[k] for k in kept]
-    tour = solve_tour(costs, 0, 1, iterations=options.tour_iterations, seed=options.seed)
-    points = grid.frame.to_world(np.array([cells[k] for k in tour.order]))
-    stops = tuple(SurveyStop(owners[k], Pose2D(float(x), float(y)), cells[k])
-                  for k, (x, y) in zip(tour.order, points))
-    return SurveyPlan(stops, tour.cost, tuple(planned), unreachable)
+    return costs[np.ix_(kept, kept)], [owners[k] for k in kept], [cells[k] for k in kept]
+
+
+def _stops(grid: OccupancyGrid, owners: list[str | None], cells: list[tuple[int, int]],
+           order: Sequence[int]) -> tuple[SurveyStop, ...]:
+    points = grid.frame.to_world(np.array([cells[k] for k in order]))
+    return tuple(SurveyStop(owners[k], Pose2D(float(x), float(y)), cells[k]) for k, (x, y) in zip(order, points))
 
 
 def _room_indices(rooms: RoomIndex, room_ids: Collection[str] | None) -> list[int]:
