@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from bimnav.app.sanitize import shown
-from bimnav.cli import EXIT_NOT_SUCCEEDED
+from bimnav.cli import EXIT_NOT_SUCCEEDED, count
 from bimnav.cli._context import load, print_json, robot
 from bimnav.cli._options import localization_option, robot_option, site_options, survey_selection_options
 
@@ -27,6 +27,10 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     site_options(survey)
     robot_option(survey)
     localization_option(survey)
+    survey.add_argument("--robots", type=count, default=1, metavar="N",
+                        help="split the survey across N robots, each from a dock of its own and back (the first at "
+                             "--dock, the others in the rooms nearest it), so that the last is back soonest; they "
+                             "share what they see, and the traffic control keeps them out of each other's way")
     survey.add_argument("--seed", type=int, default=0)
     survey.add_argument("--state", required=True, type=Path, metavar="SITE.db",
                         help="the site state (SQLite) to read and update")
@@ -59,6 +63,8 @@ def run(args: argparse.Namespace) -> int:
     def drive(asked: SurveyRequest):
         return run_survey(building, asked, progress=_progress)
 
+    if args.robots > 1:
+        return _fleet(args, building, request)
     result = drive(request) if args.plan is None else survey_by_plan(args, request, drive)
     if args.json:
         print_json(result.to_dict())
@@ -68,6 +74,32 @@ def run(args: argparse.Namespace) -> int:
               f"{len(result.new_elements)} new element(s), {len(result.deviations)} deviation(s)")
         for room in result.rooms:
             print(f"  {shown(room.label)}: {room.coverage:.0%}" + ("" if room.reached else f" — {shown(room.reason)}"))
+    return 0 if result.outcome == "SUCCEEDED" else EXIT_NOT_SUCCEEDED
+
+
+def _fleet(args: argparse.Namespace, building, request) -> int:
+    from bimnav.app.services.survey_fleet import run_fleet_survey
+    from bimnav.errors import BimnavError
+
+    alone = [flag for flag, given in (("--resume", args.resume), ("--plan", args.plan), ("--world", args.world))
+             if given]
+    if alone:
+        raise BimnavError(f"{', '.join(alone)} drive{'s' if len(alone) == 1 else ''} one robot's survey: "
+                          f"leave {'it' if len(alone) == 1 else 'them'} out with --robots {args.robots}")
+    result = run_fleet_survey(building, request, args.robots)
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        print(f"{result.outcome}{': ' + result.reason if result.reason else ''}")
+        print(f"{len(result.robots)} robots, the last back after {result.sim_time_s} s simulated; robot-robot "
+              f"collisions {result.robot_collisions}, collisions {result.collisions}, deadlocks {result.deadlocks}")
+        for part in result.robots:
+            print(f"  {part.robot} from {shown(part.dock)}: {part.stops} viewpoints, {part.distance_m} m, back after "
+                  f"{part.sim_time_s} s" + ("" if part.home else " — not back at its dock"))
+        for room in result.rooms:
+            by = ", ".join(f"{robot} {share:.0%}" for robot, share in room.seen_by.items())
+            print(f"  {shown(room.label)}: {room.coverage:.0%}" + (f" ({by})" if by else "")
+                  + ("" if room.reached else f" — {shown(room.reason)}"))
     return 0 if result.outcome == "SUCCEEDED" else EXIT_NOT_SUCCEEDED
 
 

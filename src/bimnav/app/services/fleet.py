@@ -8,6 +8,7 @@ import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import partial
+from pathlib import Path
 
 from bimnav.app.services.twin import digital_twin, start_pose, twin_site
 from bimnav.building import Building, Space
@@ -37,6 +38,8 @@ class FleetRequest:
     closed_doors: tuple[str, ...] = ()
     starts: tuple[str, ...] = ()  # the robots' rooms; by default drawn from the storey's
     goals: tuple[tuple[str, ...], ...] = ()  # each robot's missions in order; by default drawn at random
+    state: Path | None = None  # the site state (SQLite) to read and update; None: one in memory
+    clock_offset_s: float = 0.0  # the robots' clocks: the simulated time plus this (the Unix time, with a state)
 
 
 @dataclass
@@ -125,7 +128,7 @@ class FleetRun:
                               f"{request.robots} robots and {request.missions} missions")
         self.request = request
         storey = _storey(building, request.storey)
-        self.site = twin_site(building, state=None, robot=request.robot, hazards=request.hazards,
+        self.site = twin_site(building, state=request.state, robot=request.robot, hazards=request.hazards,
                               closed_doors=request.closed_doors)
         try:
             self.grid = self.site.grid(storey)
@@ -137,7 +140,8 @@ class FleetRun:
                 raise BimnavError(f"{request.robots} robots need as many rooms to start in; the storey has "
                                   f"{len(starts)} fit for missions")
             self.twins = {f"r{i + 1}": digital_twin(self.site, room, seed=request.seed * 100 + i,
-                                                    localization=request.localization)
+                                                    localization=request.localization,
+                                                    clock_offset_s=request.clock_offset_s)
                           for i, room in enumerate(starts[:request.robots])}
         except BaseException:
             self.site.close()

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -47,6 +47,7 @@ class FleetRoom:
     label: str
     coverage: float  # the share 0–1 of its free floor the fleet saw
     reached: bool
+    reason: str  # why not, when not
     seen_by: dict[str, float]  # each robot that saw some of it: the share it saw
 
 
@@ -64,6 +65,7 @@ class FleetSurveyResult:
     deadlocks: int
     passage_waits: int
     reason: str = ""
+    run: int | None = None  # the run's number in the site state (None without one)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -103,7 +105,8 @@ class FleetSurvey:
         self.fleet = FleetRun(building, FleetRequest(
             robots=robots, missions=0, storey=self.docks[0].storey, seed=request.seed,
             localization=request.localization, robot=request.robot, hazards=request.hazards,
-            closed_doors=request.closed_doors, starts=tuple(d.id for d in self.docks)))
+            closed_doors=request.closed_doors, starts=tuple(d.id for d in self.docks), state=request.state,
+            clock_offset_s=time.time() if request.state else 0.0))
         site, grid = self.fleet.site, self.fleet.grid
         try:
             self.rooms = _rooms(building, site, request, self.docks[0], 0.0)
@@ -151,7 +154,15 @@ class FleetSurvey:
             for twin in twins.values():
                 twin.simulator.advance(dt)
             now += dt
-        return self._result(ended, time.perf_counter() - wall)
+        result = self._result(ended, time.perf_counter() - wall)
+        if self.request.state is None:
+            return result
+        for runtime in runtimes.values():
+            runtime.settle_findings()
+        first = next(iter(runtimes.values()))
+        record = result.to_dict() | {"assets": fleet.site.assets(), "new_elements": fleet.site.new_elements(),
+                                     "deviations": [d.to_dict() for d in fleet.site.deviations()]}
+        return replace(result, run=fleet.site.record_survey_run(first.clock_offset_s, first.now_s(), record))
 
     def _result(self, ended: dict[str, float], wall_s: float) -> FleetSurveyResult:
         fleet, coverage = self.fleet, self.request.coverage
@@ -164,8 +175,11 @@ class FleetSurvey:
         each = {name: dict(zip(ids, floor_shares(fleet.grid, self.index, rt.coverage.seen).tolist()))
                 for name, rt in fleet.runtimes.items()}
         unreachable = self.plan.plans[0].unreachable
+        failed = {room: why for d in self.drivers.values() for room, why in d.failures.items()}
         rooms = [FleetRoom(r.id, r.label, round(together[r.id], 3), together[r.id] >= coverage,
-                           {name: round(s[r.id], 3) for name, s in each.items() if s.get(r.id, 0.0) > 0.0})
+                           "" if together[r.id] >= coverage else unreachable.get(r.id) or failed.get(r.id)
+                           or f"{together[r.id]:.1%} of its floor seen, short of {coverage:.0%}",
+                           {name: round(s[r.id], 3) for name, s in each.items() if s[r.id] > 0.0})
                  for r in self.rooms]
         met = all(r.reached for r in rooms if r.id not in unreachable)
         home = all(p.home for p in parts)
