@@ -30,8 +30,8 @@ from bimnav.building import Building, Door, LinkSource, Space, Storey, Wall
 from bimnav.building.robot_spec import JACKAL
 from bimnav.grid import RoomIndex, astar_on_costs, build_occupancy_grid, planning_costs
 from bimnav.ifc import load_building
-from bimnav.survey import plan_survey, solve_tour, split_tour, travel_costs, travel_grid
-from bimnav.survey.plan import SurveyPlan, plan_split_survey
+from bimnav.survey import plan_split_survey, plan_survey, solve_tour, split_tour, travel_costs, travel_grid
+from bimnav.survey.plan import SurveyPlan
 
 OFFICE_A = Path(__file__).resolve().parents[2] / "shared" / "ifc" / "Office_A_20110811.ifc"
 STOREY = Storey("F", "Synthetic floor", 0.0)
@@ -245,9 +245,14 @@ def split_row(args) -> None:
     docks = [(k, k) for k in range(robots)]
     ours = split_tour(costs, docks)  # compiles the kernels
     medians = compare({"split_tour": lambda: split_tour(costs, docks)}, repeat=args.repeat)
+    cpu = time.process_time()
+    for _ in range(args.repeat):
+        split_tour(costs, docks)
+    cpu_s = (time.process_time() - cpu) / args.repeat
     alone = solve_tour(costs[np.ix_(np.r_[0, robots:len(costs)], np.r_[0, robots:len(costs)])], 0, 0).cost
     print_table(f"Office_A Level 1 split across {robots} robots: {len(costs) - robots} viewpoints", medians,
                 "split_tour", "reported")
+    print(f"  the same, processor time of this process: {cpu_s:.3f} s a split (the machine's load aside)")
     print(f"  makespan {ours.makespan:.2f} (routes {', '.join(f'{c:.2f}' for c in ours.costs)}); one robot's "
           f"tour from the first dock {alone:.2f}: {ours.makespan / alone:.3f} of it")
     peer = pyvrp_makespan(costs, robots, args.peer_seconds)

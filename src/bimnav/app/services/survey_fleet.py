@@ -25,8 +25,7 @@ from bimnav.errors import BimnavError
 from bimnav.grid import RoomIndex
 from bimnav.navigation.fleet_traffic import TrafficConfig, floor_passages
 from bimnav.navigation.survey_driver import SurveyDriver, SurveyState, floor_shares
-from bimnav.survey import SurveyOptions
-from bimnav.survey.plan import SplitSurveyPlan, plan_split_survey
+from bimnav.survey import SplitSurveyPlan, SurveyOptions, plan_split_survey
 
 
 @dataclass(frozen=True)
