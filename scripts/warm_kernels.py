@@ -27,6 +27,7 @@ from bimnav.ifc.demo import write_demo_building
 from bimnav.localization import ParticleFilter
 from bimnav.navigation import Localization, Mode, rough_position
 from bimnav.semantic import Hypergraph, b_tree_edges, shortest_b_tree
+from bimnav.survey import split_tour
 from bimnav.uwb import fit_all
 
 
@@ -58,7 +59,8 @@ def missions() -> None:
 
 def rest() -> None:
     """What the missions do not reach: a whole SBT, jump point search on a uniform grid, the path's
-    shortcuts, coverage without rooms, a UWB fit (Trust Region Reflective) and the survey's coarse search."""
+    shortcuts, coverage without rooms, a UWB fit (Trust Region Reflective), the survey's coarse search and
+    its split across robots."""
     graph = Hypergraph()
     graph.add_hyperedge({"a"}, "b", weight=1.0)
     graph.add_hyperedge({"a", "b"}, "c", weight=2.0)
@@ -73,6 +75,8 @@ def rest() -> None:
     ranges = np.linalg.norm(tags - [4.0, 1.5, 1.2], axis=1) + 0.2
     fit_all(tags, ranges, anchor_z=1.2, bias_m=None)
     rough_position(tags, ranges, anchor_z=1.2, candidates=tags[:, :2].copy())
+    points = np.random.default_rng(0).uniform(0.0, 10.0, (12, 2))
+    split_tour(np.linalg.norm(points[:, None] - points[None], axis=2), [(0, 0), (1, 1)], iterations=5)
 
 
 if __name__ == "__main__":

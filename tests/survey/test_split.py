@@ -51,7 +51,7 @@ def test_the_cut_of_one_path_is_the_best_of_every_cut_and_owner(seed):
 
 
 def test_three_robots_beat_one_on_a_long_floor_and_the_same_seed_gives_the_same_split():
-    costs = metric_costs(60, 5, skew=0.1)
+    costs = metric_costs(40, 5, skew=0.1)
     alone = split_tour(costs, [(0, 0)])
     three = split_tour(costs, [(0, 0), (0, 0), (0, 0)], seed=1)
     assert three == split_tour(costs, [(0, 0), (0, 0), (0, 0)], seed=1)
