@@ -47,7 +47,11 @@ def test_two_robots_survey_four_offices_from_their_own_docks_and_share_what_they
     assert {r["label"]: r["seen_by"] for r in run["record"]["rooms"]} == {r.label: r.seen_by for r in result.rooms}
 
 
-def test_a_survey_of_several_robots_refuses_what_only_one_robot_does(demo_path, tmp_path, capsys):
-    code = main(["survey", str(demo_path), "--robots", "2", "--resume", "--state", str(tmp_path / "s.db")])
+@pytest.mark.parametrize(("flags", "message"), [
+    (["--robots", "2", "--resume"], "--resume drives one robot's survey: leave it out with --robots 2"),
+    (["--robots", "11"], "a survey is split across 1 to 10 robots, got 11"),
+])
+def test_a_survey_of_several_robots_refuses_what_it_cannot_do_in_one_line(demo_path, tmp_path, capsys, flags, message):
+    code = main(["survey", str(demo_path), *flags, "--state", str(tmp_path / "s.db")])
     assert code == 2
-    assert "--resume drives one robot's survey: leave it out with --robots 2" in capsys.readouterr().err
+    assert capsys.readouterr().err == f"bimnav: error: {message}\n"

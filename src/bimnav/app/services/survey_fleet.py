@@ -26,6 +26,7 @@ from bimnav.grid import RoomIndex
 from bimnav.navigation.fleet_traffic import TrafficConfig, floor_passages
 from bimnav.navigation.survey_driver import SurveyDriver, SurveyState, floor_shares
 from bimnav.survey import SplitSurveyPlan, SurveyOptions, plan_split_survey
+from bimnav.survey.split import MAX_ROBOTS
 
 
 @dataclass(frozen=True)
@@ -96,8 +97,8 @@ class FleetSurvey:
     to :meth:`run`."""
 
     def __init__(self, building: Building, request: SurveyRequest, robots: int):
-        if robots < 1:
-            raise BimnavError(f"a survey needs at least one robot, got {robots}")
+        if not 1 <= robots <= MAX_ROBOTS:
+            raise BimnavError(f"a survey is split across 1 to {MAX_ROBOTS} robots, got {robots}")
         if not 0.0 < request.coverage <= 1.0:
             raise BimnavError(f"the coverage target is a share of the floor, in (0, 1]: got {request.coverage}")
         self.request, self.docks = request, fleet_docks(building, request, robots)
