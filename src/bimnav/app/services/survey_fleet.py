@@ -109,7 +109,8 @@ class FleetSurvey:
             clock_offset_s=time.time() if request.state else 0.0))
         site, grid = self.fleet.site, self.fleet.grid
         try:
-            self.rooms = _rooms(building, site, request, self.docks[0], 0.0)
+            now_s = next(iter(self.fleet.runtimes.values())).now_s()  # the Unix time, with a site state
+            self.rooms = _rooms(building, site, request, self.docks[0], now_s)
             self.index = RoomIndex(grid.frame, [s for s in building.spaces if s.storey == grid.storey])
             self.plan: SplitSurveyPlan = plan_split_survey(
                 grid, self.index, docks=[start_pose(site, grid, d) for d in self.docks],
