@@ -117,13 +117,12 @@ class FleetSurvey:
                 room_ids=[r.id for r in self.rooms], coverage={r.id: request.coverage for r in self.rooms},
                 robot=site.robot, options=SurveyOptions(coverage=request.coverage, seed=request.seed),
                 door_labels={d.id: d.label for d in (*building.doors, *building.openings)})
+            self.drivers = {name: SurveyDriver(rt, part, self.index, coverage=request.coverage,
+                                               leg_limit_s=request.leg_limit_s, seen=self.seen)
+                            for (name, rt), part in zip(self.fleet.runtimes.items(), self.plan.plans)}
         except BaseException:
             site.close()
             raise
-        runtimes = self.fleet.runtimes
-        self.drivers = {name: SurveyDriver(rt, part, self.index, coverage=request.coverage,
-                                           leg_limit_s=request.leg_limit_s, seen=self.seen)
-                        for (name, rt), part in zip(runtimes.items(), self.plan.plans)}
 
     def seen(self) -> np.ndarray:
         """The floor the fleet has seen together."""
