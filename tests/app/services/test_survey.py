@@ -45,13 +45,13 @@ def test_the_demo_floor_is_surveyed_from_the_dock_and_back(demo, seed, tmp_path)
 
 
 def test_a_storey_without_a_dock_docks_in_its_first_room(tmp_path):
-    from bimnav.app.services.survey import _dock
+    from bimnav.app.services.survey import survey_dock
 
     two = load_building(write_demo_building(tmp_path / "two.ifc", upper_floor=True))
     upper = max(two.storeys, key=lambda s: s.elevation_m)
-    dock = _dock(two, SurveyRequest(storey=upper.name))
+    dock = survey_dock(two, SurveyRequest(storey=upper.name))
     assert dock.storey == upper.id
-    assert _dock(two, SurveyRequest()).storey != upper.id  # the model's start room, on the lower floor
+    assert survey_dock(two, SurveyRequest()).storey != upper.id  # the model's start room, on the lower floor
 
 
 def test_a_room_behind_a_closed_door_is_reported_with_the_doors_label(demo):

@@ -138,14 +138,14 @@ class SurveyRun:
         if not 0.0 < request.coverage <= 1.0:
             raise BimnavError(f"the coverage target is a share of the floor, in (0, 1]: got {request.coverage}")
         building = site.building
-        dock = _dock(building, request)
+        dock = survey_dock(building, request)
         if not isinstance(dock, Space):
             raise BimnavError(f"{building.name or 'the model'} has no rooms to survey")
         if dock.storey != runtime.grid.storey:
             raise BimnavError(f"the dock {dock.label} is on storey {building.storey(dock.storey or '').name}, the robot "
                               f"on {building.storey(runtime.grid.storey or '').name}: a survey drives the robot's storey")
         self.site, self.runtime, self.request, self.dock, self.progress = site, runtime, request, dock, progress
-        self.rooms = _rooms(building, site, request, dock, runtime.now_s())
+        self.rooms = survey_rooms(building, site, request, dock, runtime.now_s())
         self.earlier = _earlier(site, request, self.rooms, dock)
         self.index = RoomIndex(runtime.grid.frame, [s for s in building.spaces if s.storey == runtime.grid.storey])
         todo = [r.id for r in self.rooms if r.id not in self.earlier]
@@ -274,7 +274,7 @@ class SurveyRun:
 def run_survey(building: Building, request: SurveyRequest, *, progress: Progress | None = None) -> SurveyResult:
     """Plan and drive the survey ``request`` asks in the twin, from its dock; the site state
     (``request.state``) learns which rooms were scanned, and what the robot found."""
-    dock = _dock(building, request)
+    dock = survey_dock(building, request)
     if not isinstance(dock, Space):
         raise BimnavError(f"{building.name or 'the model'} has no rooms to survey")
     site = twin_site(building, state=request.state, robot=request.robot, hazards=request.hazards,
@@ -300,7 +300,7 @@ def _log_path(state: Path, started_s: float) -> Path:
     return path
 
 
-def _dock(building: Building, request: SurveyRequest):
+def survey_dock(building: Building, request: SurveyRequest):
     """The dock asked; else the model's start room, or with ``storey`` the first room of that storey when the
     start room is elsewhere."""
     dock = start_place(building, request.dock)
@@ -312,7 +312,7 @@ def _dock(building: Building, request: SurveyRequest):
     return dock
 
 
-def _rooms(building: Building, site: Site, request: SurveyRequest, dock: Space, clock_offset_s: float) -> list[Space]:
+def survey_rooms(building: Building, site: Site, request: SurveyRequest, dock: Space, clock_offset_s: float) -> list[Space]:
     """The rooms asked, on the dock's storey."""
     storey = building.storey(request.storey).id if request.storey else dock.storey
     if storey != dock.storey:

@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from bimnav.app.services.fleet import FleetRequest, FleetRun, mission_rooms
-from bimnav.app.services.survey import SurveyRequest, _dock, _rooms
+from bimnav.app.services.survey import SurveyRequest, survey_dock, survey_rooms
 from bimnav.app.services.twin import start_pose, twin_site
 from bimnav.building import Building, Space
 from bimnav.errors import BimnavError
@@ -74,7 +74,7 @@ class FleetSurveyResult:
 def fleet_docks(building: Building, request: SurveyRequest, robots: int) -> list[Space]:
     """The survey's dock, then for each other robot the room fit for missions whose standing spot lies
     nearest the dock's (straight across), in that order."""
-    dock = _dock(building, request)
+    dock = survey_dock(building, request)
     if not isinstance(dock, Space):
         raise BimnavError(f"{building.name or 'the model'} has no rooms to survey")
     site = twin_site(building, state=None, robot=request.robot, hazards=request.hazards,
@@ -110,7 +110,7 @@ class FleetSurvey:
         site, grid = self.fleet.site, self.fleet.grid
         try:
             now_s = next(iter(self.fleet.runtimes.values())).now_s()  # the Unix time, with a site state
-            self.rooms = _rooms(building, site, request, self.docks[0], now_s)
+            self.rooms = survey_rooms(building, site, request, self.docks[0], now_s)
             self.index = RoomIndex(grid.frame, [s for s in building.spaces if s.storey == grid.storey])
             self.plan: SplitSurveyPlan = plan_split_survey(
                 grid, self.index, docks=[start_pose(site, grid, d) for d in self.docks],
