@@ -43,6 +43,10 @@ class UnknownDoorError(UnknownRoomError):
     """A door named by the user matches no door of the building."""
 
 
+class UnknownRobotError(UnknownRoomError):
+    """A robot named by the user is none of the server's fleet."""
+
+
 class UnknownElementError(UnknownRoomError):
     """A GlobalId that names no element of the model."""
 

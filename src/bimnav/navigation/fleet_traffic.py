@@ -87,6 +87,14 @@ class TrafficControl:
         self._no_room_at: dict[str, float] = {}  # when a robot last found no room to step aside
         self._now_s = 0.0
 
+    def forget(self, name: str) -> None:
+        """The operator gave ``name`` a command of their own (a new goal, Stop): the traffic lets go of
+        what it held the robot for (a step aside is not taken up again; it no longer follows, gives way
+        or waits); the reservations follow at the next :meth:`step`."""
+        self.making_way.pop(name, None)
+        self._following.pop(name, None)
+        self._waiting_since.pop(name, None)
+
     def passage_at(self, x_m: float, y_m: float) -> int:
         r, c = self.frame.to_cell(x_m, y_m)
         inside = 0 <= r < self.frame.rows and 0 <= c < self.frame.cols

@@ -53,16 +53,19 @@ class OperatorSession:
 
     def __init__(self, site: Site, *, start_room: str | None = None, seed: int = 0, speedup: float = 1.0,
                  localization: str | Localization = Localization.BRIDGE, uwb_bias_m: float = SensorSpec.uwb_bias_m,
-                 beacon_heights_m: dict[str, float] | None = None, backend: RobotBackend | None = None):
+                 beacon_heights_m: dict[str, float] | None = None, backend: RobotBackend | None = None,
+                 lock: threading.RLock | None = None):
         building = self.building = site.building
         scenario = building.scenario
         self.site = site
-        self.lock = threading.RLock()
+        self.lock = lock or threading.RLock()  # a fleet's robots share one (:class:`bimnav.app.server.fleet.Fleet`)
         self.backend = backend or TwinBackend()
         self.speedup = 1.0 if self.backend.realtime else speedup
         self.silence: str | None = None  # why the robot counts as silent, while it does
         # called with the runtime after every control tick, in the loop (Foxglove live, recorders)
         self.watchers: list[Callable[[MissionRuntime], None]] = []
+        # called when the operator gives the robot a new command (Move, Stop): a fleet's traffic forgets its hold
+        self.commanded: list[Callable[[], None]] = []
         self.seed = seed
         self.localization = Localization.parse(localization)
         self.version = 0  # bumped whenever the plan or the site changes, so viewers refetch
@@ -174,6 +177,8 @@ class OperatorSession:
                 raise BimnavError(f"{self.silence}: the mission waits until its data comes again")
             if self.surveys.running:
                 raise BusyError("a survey is under way: Stop it first")
+            for hook in self.commanded:
+                hook()
             if goal is None and self.runtime.state == MissionState.PAUSED:
                 self.runtime.resume("")
                 self.bump()
@@ -190,6 +195,8 @@ class OperatorSession:
         runtime would do so at its next tick; a viewer asking in between must not see it moving)."""
         with self.lock:
             self.stops += 1
+            for hook in self.commanded:
+                hook()
             self.surveys.stop()
             if self.runtime.cancel():
                 self.bump()
@@ -276,23 +283,10 @@ class OperatorSession:
             self.backend.close()
 
     def _loop(self) -> None:
-        dt = self.runtime.dt_s
-        next_tick = time.perf_counter()
-        ticks, window_start = 0, time.perf_counter()
-        while self._running:
-            with self.lock:
-                self._tick(dt)
-            ticks += 1
-            now = time.perf_counter()
-            if now - window_start >= 1.0:
-                self.loop_rate_hz = ticks / (now - window_start)
-                ticks, window_start = 0, now
-            next_tick += dt / self.speedup
-            delay = next_tick - time.perf_counter()
-            if delay > 0:
-                time.sleep(delay)
-            else:
-                next_tick = time.perf_counter()
+        def rate(hz: float) -> None:
+            self.loop_rate_hz = hz
+        paced(self._tick, dt_s=self.runtime.dt_s, speedup=self.speedup, lock=self.lock,
+              running=lambda: self._running, on_rate=rate)
 
     def _tick(self, dt_s: float) -> None:
         self._watch_link()
@@ -337,3 +331,26 @@ class OperatorSession:
 
     def bump(self) -> None:
         self.version += 1
+
+
+def paced(step: Callable[[float], None], *, dt_s: float, speedup: float, lock: threading.RLock,
+          running: Callable[[], bool], on_rate: Callable[[float], None]) -> None:
+    """Call ``step(dt_s)`` under ``lock`` every ``dt_s / speedup`` seconds while ``running()``; a step
+    that overruns its period delays the next, never crowds them; ``on_rate`` gets the steps per second
+    of each second."""
+    next_tick = time.perf_counter()
+    ticks, window_start = 0, time.perf_counter()
+    while running():
+        with lock:
+            step(dt_s)
+        ticks += 1
+        now = time.perf_counter()
+        if now - window_start >= 1.0:
+            on_rate(ticks / (now - window_start))
+            ticks, window_start = 0, now
+        next_tick += dt_s / speedup
+        delay = next_tick - time.perf_counter()
+        if delay > 0:
+            time.sleep(delay)
+        else:
+            next_tick = time.perf_counter()
