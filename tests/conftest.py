@@ -150,10 +150,11 @@ def demo_building(demo_ifc):
 
 
 @contextlib.contextmanager
-def running_server(building, *, speedup: float = 4.0, site=None, backend=None, policy=None):
+def running_server(building, *, speedup: float = 4.0, site=None, backend=None, policy=None, robots: int = 1):
     """``(base_url, token, session)`` of a real operator server on 127.0.0.1 for ``building`` (on ``site``,
     by default a fresh one; with ``backend``, by default the twin in the building's own world; its gate
-    with ``policy``, by default loopback's with the token ``test-token``)."""
+    with ``policy``, by default loopback's with the token ``test-token``). With ``robots`` above 1, a fleet
+    of that many twins (:class:`bimnav.app.server.fleet.Fleet`), given in place of the session."""
     import uvicorn
 
     from bimnav.app.server.api import create_app
@@ -161,8 +162,14 @@ def running_server(building, *, speedup: float = 4.0, site=None, backend=None, p
     from bimnav.app.server.session import OperatorSession
     from bimnav.navigation import Site
 
-    session = OperatorSession(site or Site(building), speedup=speedup, backend=backend)
-    app = create_app(session, token="test-token", policy=policy)
+    from bimnav.app.server.fleet import Fleet
+
+    if robots > 1:
+        fleet = Fleet.twins(site or Site(building), robots, speedup=speedup)
+    else:
+        fleet = Fleet.of(OperatorSession(site or Site(building), speedup=speedup, backend=backend))
+    session = fleet.first
+    app = create_app(session, token="test-token", policy=policy, fleet=fleet)
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
@@ -173,13 +180,13 @@ def running_server(building, *, speedup: float = 4.0, site=None, backend=None, p
     while not server.started and time.monotonic() < deadline:
         time.sleep(0.05)
     assert server.started, "the server did not start"
-    session.start()
+    fleet.start()
     try:
-        yield f"http://127.0.0.1:{port}", app.state.token, session
+        yield f"http://127.0.0.1:{port}", app.state.token, session if robots == 1 else fleet
     finally:
         server.should_exit = True
         thread.join(timeout=5)
-        session.close()
+        fleet.close()
 
 
 def scans_standing_at(sim, poses, *, dwell_s: float):

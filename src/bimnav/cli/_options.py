@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from bimnav.cli import finite, port, positive
+from bimnav.cli import count, finite, port, positive
 
 # the robot backends of bimnav.app.services.robot_backends and the distributions of bimnav.ros2.msgs.Distro
 ROBOTS = ("twin", "ros2", "nav2")
@@ -124,6 +124,10 @@ def server_options(parser: argparse.ArgumentParser) -> None:
                         help="twin: the simulated robot in process (default); ros2: a robot on the ROS 2 network "
                              "(its NS/odom, NS/scan, NS/imu/data, NS/uwb/ranges in, NS/cmd_vel out); nav2: a robot "
                              "that runs Nav2 (bimnav hands it the legs on goal_pose and its masks, see docs/ros2.md)")
+    parser.add_argument("--robots", type=count, default=1, metavar="N",
+                        help="with --robot twin: N simulated robots on one site, r1 to rN (default 1), the first where "
+                             "one robot starts, the others each in a room of its own nearby; the traffic control keeps "
+                             "them out of each other's way (docs/fleet.md)")
     parser.add_argument("--topic", action="append", default=[], metavar="NAME=TOPIC",
                         help="with --robot ros2: rename one of the robot's topics (odom, scan, imu, uwb, cmd_vel), "
                              "e.g. scan=/front/scan (repeatable)")

@@ -58,4 +58,4 @@ def serve_building(building, args: argparse.Namespace, start, world=None) -> Non
     serve(building, listener=listener, token=token, state=args.state, localization=args.localization,
           uwb_bias_m=bias_m, robot=robot(args), backend=args.robot, ros2=ros2, foxglove_port=args.foxglove,
           out_of_service=getattr(args, "out_of_service", ()), allow_handover=getattr(args, "allow_handover", False),
-          world=world)
+          world=world, robots=getattr(args, "robots", 1))

@@ -22,6 +22,7 @@ from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException
 
 from bimnav.app.server.exports import RenderProcess, findings_export
+from bimnav.app.server.fleet import Fleet
 from bimnav.app.server.guard import Guard, Policy
 from bimnav.app.server.model3d import gltf_export
 from bimnav.app.server.routers import ROUTERS
@@ -32,14 +33,17 @@ from bimnav.errors import BimnavError, BusyError, NoRouteError, UnknownRoomError
 STATUS = ((UnknownRoomError, 404), (NoRouteError, 409), (BusyError, 409), (WeightError, 422), (BimnavError, 400))  # first match
 
 
-def create_app(session: OperatorSession, *, token: str | None = None, policy: Policy | None = None) -> FastAPI:
+def create_app(session: OperatorSession, *, token: str | None = None, policy: Policy | None = None,
+               fleet: Fleet | None = None) -> FastAPI:
     """The app of ``session``, behind :class:`~bimnav.app.server.guard.Guard` with ``policy`` (by default:
-    on loopback, with ``token`` or a new one)."""
+    on loopback, with ``token`` or a new one); with ``fleet`` (whose first robot ``session`` is), its robots
+    by id at ``/api/robots/…``, else ``session``'s robot alone as ``r1``."""
     policy = policy or Policy(token or secrets.token_urlsafe(16))
     app = FastAPI(title="bimnav operator API", version="1", docs_url=None, redoc_url=None,
                   description="Semantic navigation of a robot in a BIM-modelled building.")
     app.state.token = policy.token
     app.state.session = session
+    app.state.fleet = fleet or Fleet.of(session)
     app.state.scheduler = SurveyScheduler(session)  # its thread started by serve(): checks by hand elsewhere
     renderer = RenderProcess(session.site.building)  # started by serve(), or by the first download
     app.state.renderer, app.state.findings_bcf = renderer, findings_export(session, renderer)

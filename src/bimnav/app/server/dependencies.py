@@ -8,7 +8,7 @@ checks it again, for an app mounted without the gate.
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 from fastapi import Depends, Header, HTTPException
 from starlette.requests import HTTPConnection
@@ -17,12 +17,28 @@ from bimnav.app.server.guard import token_matches
 from bimnav.app.server.models import Problem
 from bimnav.app.server.session import OperatorSession
 
+if TYPE_CHECKING:
+    from bimnav.app.server.fleet import Fleet
+
 
 def session_of(connection: HTTPConnection) -> OperatorSession:
     return connection.app.state.session
 
 
 Session = Annotated[OperatorSession, Depends(session_of)]
+
+
+def fleet_of(connection: HTTPConnection) -> Fleet:
+    return connection.app.state.fleet
+
+
+def robot_of(robot_id: str, connection: HTTPConnection) -> OperatorSession:
+    """The session of the robot the address names (an unknown one: 404, naming the fleet's robots)."""
+    return fleet_of(connection).robot(robot_id)
+
+
+FleetOf = Annotated["Fleet", Depends(fleet_of)]
+RobotSession = Annotated[OperatorSession, Depends(robot_of)]
 
 
 def control(connection: HTTPConnection, x_bimnav_token: str | None = Header(None)) -> None:
@@ -37,7 +53,7 @@ PROBLEMS = {
     401: "no session token",
     403: "a wrong session token, or a request from another site's page",
     413: "a request body larger than the server takes",
-    404: "no such room, door or storey",
+    404: "no such room, door, storey or robot",
     409: "no route reaches the goal, or the robot is busy (a mission or a survey is under way)",
     422: "a malformed request, or a weight it cannot take",
     429: "too many wrong session tokens from this address: wait as Retry-After says",

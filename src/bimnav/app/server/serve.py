@@ -71,13 +71,15 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
           speedup: float = 1.0,
           localization: str = "bridge", uwb_bias_m: float = SensorSpec.uwb_bias_m, robot: RobotSpec = JACKAL,
           backend: str = "twin", ros2: Ros2Options | None = None, foxglove_port: int | None = None,
-          out_of_service: Sequence[str] = (), allow_handover: bool = False, world: Building | None = None) -> None:
+          out_of_service: Sequence[str] = (), allow_handover: bool = False, world: Building | None = None,
+          robots: int = 1) -> None:
     """Serve the GUI and its API; with ``world`` (the site as built), the twin drives in it while bimnav
-    plans on ``building``, and finds what the model lacks and where it is wrong."""
+    plans on ``building``, and finds what the model lacks and where it is wrong; with ``robots`` above 1,
+    that many simulated robots on the one site (:class:`bimnav.app.server.fleet.Fleet`)."""
     import uvicorn
 
     from bimnav.app.server.api import create_app
-    from bimnav.app.server.session import OperatorSession
+    from bimnav.app.server.fleet import Fleet
 
     if foxglove_port is not None:  # the extra checked before anything starts (a process, a thread, the robot)
         from bimnav.app.telemetry.foxglove_live import FoxgloveLive, foxglove_sdk, mission_hook, send_building
@@ -91,14 +93,18 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
         site.set_handover_allowed(True)
     if world is not None and backend != "twin":
         raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {backend}")
-    driver = TwinBackend(world) if world is not None else robot_backend(backend, ros2=ros2)
-    try:
-        session = OperatorSession(site, speedup=speedup, localization=localization, uwb_bias_m=uwb_bias_m,
-                                  backend=driver)
+    if robots > 1 and backend != "twin":
+        raise BimnavError(f"--robots {robots} drives simulated robots: it does not go with --robot {backend}")
+    driver = TwinBackend(world) if world is not None or robots > 1 else robot_backend(backend, ros2=ros2)
+    try:  # a fleet's robots are twins, each with its own backend
+        fleet = Fleet.twins(site, robots, speedup=speedup, localization=localization, uwb_bias_m=uwb_bias_m,
+                            backend=lambda: driver if robots == 1 else TwinBackend(world))
     except BaseException:
         driver.close()
         raise
-    app = create_app(session, policy=Policy(token, hosts=listener.hosts(), view_needs_token=not listener.loopback))
+    session = fleet.first
+    app = create_app(session, policy=Policy(token, hosts=listener.hosts(), view_needs_token=not listener.loopback),
+                     fleet=fleet)
     # the process that draws the findings' files, started now rather than at the first download, mid-mission
     threading.Thread(target=app.state.renderer.start, name="bimnav-render-start", daemon=True).start()
     live = None
@@ -106,7 +112,7 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
         live = FoxgloveLive(foxglove_port, listener.host)
         session.watchers.append(mission_hook(live))
         send_building(live, building)
-    session.start()
+    fleet.start()
     scheduler = start_plans(app.state.scheduler)
     _warn_if_reachable(listener)
     for url in listener.urls():
@@ -121,6 +127,6 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
         uvicorn.run(app, log_level="warning", **listener.uvicorn_options())
     finally:
         scheduler.close()
-        session.close()
+        fleet.close()
         if live is not None:
             live.close()

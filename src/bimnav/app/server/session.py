@@ -224,9 +224,10 @@ class OperatorSession:
             return
         self._recorded = state
         stored = "RUNNING" if running else state.value
-        self.site.store.record_mission(self._goal_label(), self.runtime.mode.value, stored)
+        self.site.store.record_mission(self.goal_label(), self.runtime.mode.value, stored)
 
-    def _goal_label(self) -> str:
+    def goal_label(self) -> str:
+        """Where the mission goes: its room's label, or the point."""
         route = self.runtime.route
         if route is not None and route.rooms:
             return self.building.space(route.rooms[-1]).label

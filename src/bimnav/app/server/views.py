@@ -7,14 +7,14 @@ import math
 
 import numpy as np
 
-from bimnav.app.server import models
+from bimnav.app.server import fleet_models, models
 from bimnav.app.server.model3d_models import ScanView
 from bimnav.app.server.session import OperatorSession
 from bimnav.app.server.study import describe
 from bimnav.geometry import Pose2D
 from bimnav.geometry.polygons import polygon_to_coords
 from bimnav.localization import LocalizedPose
-from bimnav.navigation import BeaconSurvey
+from bimnav.navigation import BeaconSurvey, MissionState
 
 
 def state(session: OperatorSession) -> models.State:
@@ -162,3 +162,21 @@ def study(session: OperatorSession) -> models.StudyView:
 
 def _pose(pose: Pose2D) -> models.Pose:
     return models.Pose(x=round(pose.x_m, 3), y=round(pose.y_m, 3), yaw=round(pose.yaw_rad, 4))
+
+
+def fleet_robot(robot_id: str, session: OperatorSession) -> fleet_models.FleetRobot:
+    """One robot of the fleet, for the fleet panel."""
+    with session.lock:
+        runtime = session.runtime
+        pose, progress, link = runtime.poses.pose(), runtime.progress(), session.drive.link
+        path = runtime.path
+        going = runtime.state not in (MissionState.IDLE,) and (runtime.route is not None or path is not None)
+        return fleet_models.FleetRobot(
+            id=robot_id, pose=_pose(pose), storey=progress["storey"], status=runtime.state,
+            reason=progress["reason"], room=progress["room"], mission=session.goal_label() if going else None,
+            silent=session.silence is not None, last_heard_s=0.0 if link is None else _rounded(link.heard_ago_s()),
+            path=[] if path is None else [(round(x, 3), round(y, 3)) for x, y in path.points[::8]])
+
+
+def _rounded(value: float | None) -> float | None:
+    return None if value is None else round(value, 2)

@@ -55,6 +55,9 @@ class RobotLink(Protocol):
     def silence(self) -> str | None:
         """Why the robot counts as silent now, or None while its data flows."""
 
+    def heard_ago_s(self) -> float | None:
+        """How long ago the robot last spoke (None: it never has)."""
+
     def after_tick(self, runtime: MissionRuntime) -> list[Pose2D]:
         """Publish what viewers see; return the poses an operator gave on the network (RViz's)."""
 
@@ -215,6 +218,9 @@ class _WireLink:
 
     def ready(self) -> bool:
         return self.robot.heard()
+
+    def heard_ago_s(self) -> float | None:
+        return self.robot.silent_s() if self.robot.heard() else None
 
     def silence(self) -> str | None:
         silent = self.robot.silent_s()

@@ -7,6 +7,7 @@ from bimnav.app.server.routers import (
     localization,
     mission,
     model3d,
+    robots,
     site,
     storey,
     study,
@@ -17,4 +18,4 @@ from bimnav.app.server.routers import (
 
 ROUTERS = (viewing.router, mission.router, site.router, localization.router, beacons.router, storey.router,
            study.router, live.router, findings.router, survey.router, survey_plans.router,
-           model3d.router)
+           model3d.router, robots.router)

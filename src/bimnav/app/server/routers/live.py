@@ -9,8 +9,9 @@ import time
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 
 from bimnav.app.server import views
-from bimnav.app.server.dependencies import Session
+from bimnav.app.server.dependencies import Session, fleet_of
 from bimnav.app.server.session import OperatorSession
+from bimnav.errors import UnknownRobotError
 
 router = APIRouter(tags=["live"])
 
@@ -18,14 +19,21 @@ STALLED_S = 5.0  # a viewer that has not taken one frame for this long has stopp
 
 
 @router.websocket("/ws")
-async def live(socket: WebSocket, session: Session) -> None:
-    """The live state (:class:`bimnav.app.server.models.State`) at the control rate (20 Hz), as JSON messages.
+async def live(socket: WebSocket, session: Session, robot: str | None = None) -> None:
+    """The live state (:class:`bimnav.app.server.models.State`) at the control rate (20 Hz), as JSON messages:
+    the first robot's, or with ``?robot=ID`` that robot's of the fleet (an unknown one: closed with code 4404).
 
     A viewer is sent the newest state only, one frame at a time: while it is slow to take a frame the
     states in between are dropped, never queued, and one that stops reading is closed after
     ``STALLED_S``. What a viewer sends is read and dropped (it commands nothing), so a client that writes
     garbage is not kept in a buffer either."""
     await socket.accept(subprotocol=socket.scope.get("bimnav.subprotocol"))  # as the gate chose it
+    if robot is not None:
+        try:
+            session = fleet_of(socket).robot(robot)
+        except UnknownRobotError as exc:
+            await socket.close(code=4404, reason=str(exc)[:120])
+            return
     tasks = [asyncio.create_task(_send(socket, session)), asyncio.create_task(_drain(socket))]
     try:
         await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
