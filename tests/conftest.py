@@ -226,3 +226,11 @@ def server(demo_building):
     """A running server on the demo building (robot clock × 4)."""
     with running_server(demo_building) as running:
         yield running
+
+
+@pytest.fixture(scope="session")
+def fleet_server(demo_building):
+    """A running server with two simulated robots (r1, r2) on the demo building (robot clock × 4), shared by
+    the fleet's API and page tests: each leaves both robots at rest."""
+    with running_server(demo_building, robots=2) as running:
+        yield running

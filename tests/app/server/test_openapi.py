@@ -16,6 +16,10 @@ JSON_OPERATIONS = {
     "GET /api/elements", "GET /api/survey", "POST /api/survey", "POST /api/survey/stop", "POST /api/survey/resume",
     "GET /api/survey/plans", "POST /api/survey/plans", "POST /api/survey/plans/{name}/run", "GET /api/survey/runs",
     "GET /api/survey/changes", "GET /api/model/elements/{global_id}", "GET /api/scan",
+    "GET /api/robots", "POST /api/missions", "GET /api/robots/{robot_id}/state", "GET /api/robots/{robot_id}/path",
+    "GET /api/robots/{robot_id}/trail", "POST /api/robots/{robot_id}/mission/plan",
+    "POST /api/robots/{robot_id}/mission/move", "POST /api/robots/{robot_id}/mission/stop",
+    "POST /api/robots/{robot_id}/mission/continue", "POST /api/robots/{robot_id}/localization",
 }
 FILE_OPERATIONS = {"GET /api/study/log.csv": "text/csv", "GET /api/findings.bcf": "application/octet-stream",
                    "GET /api/building.glb": "model/gltf-binary"}

@@ -39,13 +39,24 @@ export async function bytes(url) {
   return (await fetched(url)).arrayBuffer();
 }
 
-/** Calls `onState` with each live state (20 Hz); when the connection drops, `onLost`, and reconnects. */
-export function live(onState, onLost) {
+/** Calls `onState` with each live state (20 Hz) of the robot `query()` names (the first by default); when
+ *  the connection drops, `onLost`, and reconnects. `restart()` on what it returns follows `query()` anew. */
+export function live(onState, onLost, query = () => "") {
   // a browser cannot set a WebSocket's headers: the token goes as a subprotocol the server does not echo
   const protocols = token ? ["bimnav", `bimnav.token.${token}`] : ["bimnav"];
-  const socket = new WebSocket(`${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws`, protocols);
-  socket.onmessage = (message) => onState(JSON.parse(message.data));
-  socket.onclose = () => { onLost(); setTimeout(() => live(onState, onLost), 1000); };
+  let socket, restarting = false;
+  const open = () => {
+    socket = new WebSocket(`${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws${query()}`, protocols);
+    socket.onmessage = (message) => onState(JSON.parse(message.data));
+    socket.onclose = () => {
+      const again = restarting;
+      restarting = false;
+      if (!again) onLost();
+      setTimeout(open, again ? 0 : 1000);
+    };
+  };
+  open();
+  return { restart() { restarting = true; socket.close(); } };
 }
 
 /** Saves what `url` answers as a file named `name` (a link cannot carry the token's header). */

@@ -1,6 +1,7 @@
 // The map: rooms, walls, glass, doors, beacons, the path and the robot, drawn on the canvas.
 
 import { $, drawnText } from "./dom.js";
+import { colour, isFleet } from "./fleet.js";
 import { view } from "./view.js";
 
 export const canvas = $("map");
@@ -106,13 +107,31 @@ export function draw() {
     ctx.strokeStyle = "#c0392b"; ctx.lineWidth = 2;
     ctx.beginPath(); ctx.moveTo(px - 7, py - 7); ctx.lineTo(px + 7, py + 7); ctx.moveTo(px + 7, py - 7); ctx.lineTo(px - 7, py + 7); ctx.stroke();
   }
+  const s = Math.max(8, 0.5 * t.scale);
+  if (isFleet()) drawFleet(t, s);
   if (view.state) {
-    const s = Math.max(8, 0.5 * t.scale);
     const loc = view.state.localization;
     // the simulator's truth as a hollow outline (a real robot has none), the robot's own estimate filled
     if (loc.source !== "truth" && loc.truth) robotMark(t, loc.truth, s, null, "rgba(44,62,80,0.7)");
-    robotMark(t, view.state.robot, s, loc.lost ? "#7f8c8d" : "#e74c3c", null);
+    robotMark(t, view.state.robot, s, loc.lost ? "#7f8c8d" : colour(view.robot), null);
+    if (isFleet()) robotName(t, view.state.robot, view.robot, s);
   }
+}
+
+function drawFleet(t, s) {
+  // the robots not picked: each in its colour with its path, a silent one hollow (its mission paused)
+  for (const robot of view.fleet) {
+    if (robot.id === view.robot || robot.storey !== view.map.storey) continue;
+    if (robot.path.length > 1) line(t, robot.path, colour(robot.id), 2);
+    robotMark(t, robot.pose, s * 0.85, robot.silent ? null : colour(robot.id), robot.silent ? colour(robot.id) : null);
+    robotName(t, robot.pose, robot.id, s);
+  }
+}
+
+function robotName(t, { x, y }, id, s) {
+  const [px, py] = t.to(x, y);
+  ctx.fillStyle = colour(id); ctx.font = "bold 11px system-ui"; ctx.textAlign = "left";
+  ctx.fillText(drawnText(id), px + s, py - s);
 }
 
 function robotMark(t, { x, y, yaw }, s, fill, stroke) {

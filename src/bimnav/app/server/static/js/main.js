@@ -4,6 +4,7 @@ import { act, afterEachAction } from "./actions.js";
 import { api, download, live } from "./api.js";
 import { $, say, sayLive } from "./dom.js";
 import { canvas, draw, roomAt, transform, worldAt } from "./drawing.js";
+import { afterEachPick, colour, liveQuery, pick, refreshFleet, robotUrl } from "./fleet.js";
 import {
   generate, linkText, localizationText, showBeacons, showRoom, showRoomList, showRoute, showSliders, showStoreys, surveyText,
 } from "./panels.js";
@@ -13,7 +14,7 @@ import { view } from "./view.js";
 import { setUpView3d } from "./view3d.js";
 
 // for a person at the browser's console, and for the browser tests
-window.bimnav = { view, showRoom, transform, draw };
+window.bimnav = { view, showRoom, transform, draw, colour };
 
 async function refresh(force) {
   if (force || !view.map) {
@@ -22,10 +23,11 @@ async function refresh(force) {
   }
   view.rooms = (await api("GET", "/api/rooms")).rooms;
   showRoomList();
-  view.path = (await api("GET", "/api/path")).points;
+  await refreshFleet();
+  view.path = (await api("GET", robotUrl("/api/path"))).points;
   view.elements = (await api("GET", "/api/elements")).elements;  // what the robot found the model lacks
   view.deviations = (await api("GET", "/api/deviations")).deviations.filter((d) => d.storey === view.map.storey);
-  view.state = await api("GET", "/api/state");
+  view.state = await api("GET", robotUrl("/api/state"));
   view.version = view.state.version;
   await refreshBeacons();
   if (view.selected) showRoom(view.selected);
@@ -86,7 +88,7 @@ canvas.addEventListener("mouseup", (event) => {
   const dragged = Math.hypot(event.clientX - start.px[0], event.clientY - start.px[1]) > 8;
   const [tx, ty] = worldAt(event);
   const yaw = dragged ? Math.atan2(ty - y, tx - x) : null;
-  act(() => api("POST", "/api/localization", { x, y, yaw }), `robot pose set at x ${x.toFixed(2)}, y ${y.toFixed(2)}`);
+  act(() => api("POST", robotUrl("/api/localization"), { x, y, yaw }), `robot pose set at x ${x.toFixed(2)}, y ${y.toFixed(2)}`);
 });
 canvas.addEventListener("click", (event) => {
   if (view.poseJustSet) { view.poseJustSet = false; return; }
@@ -100,21 +102,21 @@ $("set-pose").onclick = () => {
   view.settingPose = true; canvas.classList.add("setting-pose");
   say("press where the robot is, and drag the way it faces");
 };
-$("relocalize").onclick = () => act(() => api("POST", "/api/localization", { relocalize: true }),
+$("relocalize").onclick = () => act(() => api("POST", robotUrl("/api/localization"), { relocalize: true }),
                                     "relocalizing: the robot searches the storey (on a mission it turns on the spot until found)");
 
 $("generate").onclick = generate;
-$("move").onclick = () => act(() => api("POST", "/api/mission/move", {}), "moving");
-$("stop").onclick = () => act(() => api("POST", "/api/mission/stop"), "stopping");
-$("continue").onclick = () => act(() => api("POST", "/api/mission/continue"), "going on from the landing");
+$("move").onclick = () => act(() => api("POST", robotUrl("/api/mission/move"), {}), "moving");
+$("stop").onclick = () => act(() => api("POST", robotUrl("/api/mission/stop")), "stopping");
+$("continue").onclick = () => act(() => api("POST", robotUrl("/api/mission/continue")), "going on from the landing");
 $("basic-plan").onclick = () => view.basicGoal
-  ? act(() => api("POST", "/api/mission/plan", { mode: "basic", goal_xy: view.basicGoal }), "path ready")
+  ? act(() => api("POST", robotUrl("/api/mission/plan"), { mode: "basic", goal_xy: view.basicGoal }), "path ready")
   : say("click the map to set a goal", true);
-$("basic-move").onclick = () => act(() => api("POST", "/api/mission/move", {}), "moving");
-$("basic-stop").onclick = () => act(() => api("POST", "/api/mission/stop"), "stopping");
+$("basic-move").onclick = () => act(() => api("POST", robotUrl("/api/mission/move"), {}), "moving");
+$("basic-stop").onclick = () => act(() => api("POST", robotUrl("/api/mission/stop")), "stopping");
 $("mode-semantic").onclick = () => setMode("semantic");
 $("mode-basic").onclick = () => setMode("basic");
-$("warning-go").onclick = () => { $("warning").hidden = true; act(() => api("POST", "/api/mission/move", {}), "moving"); };
+$("warning-go").onclick = () => { $("warning").hidden = true; act(() => api("POST", robotUrl("/api/mission/move"), {}), "moving"); };
 $("warning-cancel").onclick = () => { $("warning").hidden = true; say("not going"); };
 $("destination").addEventListener("change", () => {
   view.via = [];  // a new destination starts a new route
@@ -142,5 +144,12 @@ setUpSurvey();
 setUpView3d();
 await refreshSurvey();
 showSliders();
-live(onLiveState, () => say("connection lost; retrying…", true));
-setInterval(async () => { view.trail = (await api("GET", "/api/trail")).points; await refreshBeacons(); await refreshSurvey(); }, 1000);
+const socket = live(onLiveState, () => say("connection lost; retrying…", true), liveQuery);
+afterEachPick(async () => {  // another robot picked: its live state, its path and trail
+  view.trail = [];
+  socket.restart();
+  await refresh(false);
+});
+$("robot").onchange = () => pick($("robot").value);
+setInterval(async () => { view.trail = (await api("GET", robotUrl("/api/trail"))).points; await refreshBeacons(); await refreshSurvey(); }, 1000);
+setInterval(async () => { if (view.fleet.length > 1) { await refreshFleet(); draw(); } }, 500);

@@ -4,6 +4,7 @@ import { act } from "./actions.js";
 import { api } from "./api.js";
 import { $, el, say } from "./dom.js";
 import { draw } from "./drawing.js";
+import { robotUrl } from "./fleet.js";
 import { view } from "./view.js";
 
 const roomLabel = (id) => (view.rooms.find((r) => r.id === id) || { label: id }).label;
@@ -104,7 +105,7 @@ export async function generate() {
   if (!goal) { say("choose a destination first", true); return; }
   const room = view.rooms.find((r) => r.label === goal || r.name === goal || r.id === goal);
   if (room) showRoom(room.id);
-  const state = await act(() => api("POST", "/api/mission/plan", { mode: "semantic", goal: room ? room.id : goal, via: view.via }),
+  const state = await act(() => api("POST", robotUrl("/api/mission/plan"), { mode: "semantic", goal: room ? room.id : goal, via: view.via }),
                           view.via.length ? `path ready, via ${view.via.length} room(s)` : "path ready");
   if (state && state.route && state.route.hazards_touched.length) {
     warn(state.route.notes.join("; ") || "this route crosses a construction zone");

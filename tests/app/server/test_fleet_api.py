@@ -1,0 +1,112 @@
+"""Several robots in one server (``serve --robots N``): each addressed by id, all on one site, a mission
+for "any" to the free robot that does it cheapest, today's single-robot paths the first robot's."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import httpx
+import pytest
+
+from bimnav.navigation.mission import TERMINAL
+
+ENDED = {state.value for state in TERMINAL} | {"IDLE"}
+
+
+def _robots(base: str) -> dict[str, dict]:
+    return {r["id"]: r for r in httpx.get(f"{base}/api/robots").raise_for_status().json()["robots"]}
+
+
+def _until(predicate, timeout_s: float = 120.0) -> bool:
+    """Wait for a state the robots reach (the bound only ends a test that would hang)."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@pytest.fixture
+def fleet(fleet_server):
+    base, token, fleet = fleet_server
+    headers = {"X-Bimnav-Token": token}
+    yield base, headers, fleet
+    for robot in ("r1", "r2"):
+        httpx.post(f"{base}/api/robots/{robot}/mission/stop", headers=headers).raise_for_status()
+
+
+def test_the_fleet_lists_each_robot_in_a_room_of_its_own_and_the_first_is_todays_robot(fleet):
+    base, _, _ = fleet
+    robots = _robots(base)
+    assert list(robots) == ["r1", "r2"]
+    assert robots["r1"]["room"] != robots["r2"]["room"]
+    for robot in robots.values():
+        assert robot["last_heard_s"] == 0.0 and not robot["silent"] and "battery" not in robot  # no battery known
+    state = httpx.get(f"{base}/api/state").json()["robot"]  # today's path: the first robot
+    mine = httpx.get(f"{base}/api/robots/r1/state").json()["robot"]
+    assert math.dist((state["x"], state["y"]), (mine["x"], mine["y"])) < 0.2
+    other = httpx.get(f"{base}/api/robots/r2/state").json()["robot"]
+    assert math.dist((other["x"], other["y"]), (robots["r2"]["pose"]["x"], robots["r2"]["pose"]["y"])) < 0.2
+
+
+def test_an_unknown_robot_is_404_naming_the_fleets_robots(fleet):
+    base, headers, _ = fleet
+    for response in (httpx.get(f"{base}/api/robots/r9/state"),
+                     httpx.post(f"{base}/api/robots/r9/mission/move", json={"goal": "HALL CENTRAL"}, headers=headers),
+                     httpx.post(f"{base}/api/missions", json={"robot": "r9", "goal": "HALL CENTRAL"}, headers=headers)):
+        assert response.status_code == 404
+        assert response.json()["detail"] == "no robot 'r9' in this fleet: it has r1, r2"
+
+
+def test_a_mission_for_any_takes_a_room_and_is_refused_a_point(fleet):
+    base, headers, _ = fleet
+    response = httpx.post(f"{base}/api/missions", json={"robot": "any", "goal_xy": [5.0, 5.0]}, headers=headers)
+    assert response.status_code == 400
+    assert "goes to a room" in response.json()["detail"]
+    unknown = httpx.post(f"{base}/api/missions", json={"robot": "any", "goal": "NO SUCH ROOM"}, headers=headers)
+    assert unknown.status_code == 404
+
+
+def test_two_robots_driven_at_once_both_arrive_on_the_one_site(fleet):
+    base, headers, fleet_ = fleet
+    start = _robots(base)
+    goals = {"r1": "HALL CENTRAL", "r2": "CORRIDOR NORD"}  # the nearest rooms of each
+    for robot, goal in goals.items():
+        httpx.post(f"{base}/api/robots/{robot}/mission/move", json={"goal": goal}, headers=headers).raise_for_status()
+    moving = _robots(base)
+    assert {r["mission"] for r in moving.values()} == set(goals.values())
+    assert all(r["path"] for r in moving.values())  # each its own path
+    assert _until(lambda: all(r["status"] in ENDED for r in _robots(base).values()))
+    end = _robots(base)
+    for robot, goal in goals.items():
+        assert end[robot]["status"] == "SUCCEEDED", end[robot]
+        assert end[robot]["room"] == goal
+        moved = math.dist((start[robot]["pose"]["x"], start[robot]["pose"]["y"]),
+                          (end[robot]["pose"]["x"], end[robot]["pose"]["y"]))
+        assert moved > 3.0
+    sessions = fleet_.robots
+    assert sessions["r1"].site is sessions["r2"].site  # one site: what either scanned, both plan with
+    scanned = {r["label"] for r in httpx.get(f"{base}/api/rooms").json()["rooms"] if r["scan_age_s"] is not None}
+    assert set(goals.values()) <= scanned
+    assert fleet_.bodies.collisions == 0
+
+
+def test_any_goes_to_the_free_robot_whose_route_is_shortest(fleet):
+    base, headers, fleet_ = fleet
+    robots = _robots(base)
+    planner = fleet_.first.site.planner
+    rooms = {r["label"]: r for r in httpx.get(f"{base}/api/rooms").json()["rooms"]}
+    here = {name: rooms[r["room"]]["id"] for name, r in robots.items()}
+    # the oracle: each robot's room route from where it stands, the one of least length
+    goal = "SALLE DE REUNION"
+    lengths = {name: planner.route(room, goal).length_m for name, room in here.items()}
+    nearest = min(lengths, key=lengths.get)
+    given = httpx.post(f"{base}/api/missions", json={"robot": "any", "goal": goal}, headers=headers)
+    assert given.raise_for_status().json()["robot"] == nearest
+    # the nearest is busy now: the other takes the next mission for any
+    other = httpx.post(f"{base}/api/missions", json={"robot": "any", "goal": "BUREAU 204"}, headers=headers)
+    assert other.raise_for_status().json()["robot"] != nearest
+    busy = httpx.post(f"{base}/api/missions", json={"robot": "any", "goal": "HALL CENTRAL"}, headers=headers)
+    assert busy.status_code == 409 and "no robot is free" in busy.json()["detail"]

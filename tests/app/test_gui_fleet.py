@@ -1,0 +1,62 @@
+"""The operator page with a fleet, in Debian's Chromium against a real server of two simulated robots:
+each robot drawn in its own colour, the robot picker commands one, the fleet panel shows both."""
+
+from __future__ import annotations
+
+import math
+
+import httpx
+import pytest
+
+from test_gui import ARTIFACTS, opened
+
+pytestmark = pytest.mark.slow  # a real Chromium against a real server
+
+GOALS = ("HALL CENTRAL", "CORRIDOR NORD", "CORRIDOR OUEST", "BUREAU 201")
+
+
+def _robots(base: str) -> dict[str, dict]:
+    return {r["id"]: r for r in httpx.get(f"{base}/api/robots").json()["robots"]}
+
+
+def _command(page, robot: str, goal: str) -> None:
+    """Pick ``robot`` in the picker, plan to ``goal`` and move, as an operator does."""
+    page.get_by_label("Robot").select_option(robot)
+    page.wait_for_function(f"bimnav.view.state && document.querySelector('#fleet li.picked').dataset.robot === '{robot}'")
+    page.get_by_label("Destination").fill(goal)
+    page.get_by_role("button", name="Generate path").click()
+    page.wait_for_function(f"[...document.querySelectorAll('#route-rooms li')].at(-1)?.innerText === {goal!r}")
+    page.get_by_role("button", name="Move Robot").click()
+
+
+def test_two_robots_commanded_from_the_page_both_move_each_drawn_in_its_colour(fleet_server):
+    base, token, _ = fleet_server
+    headers = {"X-Bimnav-Token": token}
+    start = _robots(base)
+    rooms = {robot["room"] for robot in start.values()}
+    goals = dict(zip(start, [g for g in GOALS if g not in rooms]))
+    with opened(fleet_server) as page:
+        page.wait_for_selector("#fleet li[data-robot=r2]")
+        assert page.get_by_label("Robot").is_visible()
+        assert page.locator("#fleet li").all_inner_texts()[0].startswith("r1")
+        for robot, goal in goals.items():
+            _command(page, robot, goal)
+        # both move in the page's own view of the fleet (its panel, and the poses it draws)
+        page.wait_for_function("""(start) => bimnav.view.fleet.length === 2 && bimnav.view.fleet.every((r) =>
+            Math.hypot(r.pose.x - start[r.id][0], r.pose.y - start[r.id][1]) > 1.0 && r.path.length > 1)""",
+                               arg={name: [r["pose"]["x"], r["pose"]["y"]] for name, r in start.items()}, timeout=60000)
+        assert set(page.locator("#fleet li").evaluate_all("rows => rows.map((r) => r.dataset.status)")) <= {
+            "MOVING", "PAUSED", "SUCCEEDED"}
+        colours = page.evaluate("bimnav.view.fleet.map((r) => bimnav.colour(r.id))")
+        assert len(set(colours)) == 2
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.screenshot(path=str(ARTIFACTS / "gui-fleet.png"))
+        page.get_by_role("button", name="Stop").click()  # the robot picked last: r2
+        page.wait_for_selector("body[data-mission-state=CANCELED], body[data-mission-state=SUCCEEDED]",
+                               state="attached")
+    moved = _robots(base)
+    for robot in start:
+        assert math.dist((start[robot]["pose"]["x"], start[robot]["pose"]["y"]),
+                         (moved[robot]["pose"]["x"], moved[robot]["pose"]["y"])) > 1.0
+    assert moved["r2"]["status"] in ("CANCELED", "SUCCEEDED")
+    httpx.post(f"{base}/api/robots/r1/mission/stop", headers=headers).raise_for_status()
