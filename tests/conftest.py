@@ -158,11 +158,10 @@ def running_server(building, *, speedup: float = 4.0, site=None, backend=None, p
     import uvicorn
 
     from bimnav.app.server.api import create_app
+    from bimnav.app.server.fleet import Fleet
     from bimnav.app.server.listener import Listener
     from bimnav.app.server.session import OperatorSession
     from bimnav.navigation import Site
-
-    from bimnav.app.server.fleet import Fleet
 
     if robots > 1:
         fleet = Fleet.twins(site or Site(building), robots, speedup=speedup)

@@ -7,7 +7,6 @@ import math
 
 import httpx
 import pytest
-
 from test_gui import ARTIFACTS, opened
 
 pytestmark = pytest.mark.slow  # a real Chromium against a real server

@@ -75,8 +75,8 @@ def assign(costs: Mapping[str, Mapping[str, float | None]]) -> dict[str, str]:
     matrix = np.full((len(tasks), len(robots)), cannot)
     for i, task in enumerate(tasks):
         for j, robot in enumerate(robots):
-            cost = costs[task].get(robot)
-            if cost is not None:
-                matrix[i, j] = cost
+            bid = costs[task].get(robot)
+            if bid is not None:
+                matrix[i, j] = bid
     rows, cols = linear_sum_assignment(matrix)
     return {tasks[i]: robots[j] for i, j in zip(rows, cols) if costs[tasks[i]].get(robots[j]) is not None}

@@ -10,6 +10,7 @@ import sys
 import threading
 import time
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from bimnav.app import sanitize
 from bimnav.app.server.guard import Policy, check_token
@@ -21,6 +22,9 @@ from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.navigation import Site, SiteStore
 from bimnav.sim import SensorSpec
+
+if TYPE_CHECKING:
+    from bimnav.app.server.fleet import Fleet
 
 
 def session_token() -> str:
@@ -67,6 +71,23 @@ def _warn_if_reachable(listener: Listener) -> None:
               "needs the token too (docs/security.md)", file=sys.stderr, flush=True)
 
 
+def _fleet(site: Site, *, robots: int, backend: str, ros2: Ros2Options | None, world: Building | None,
+           **options) -> Fleet:
+    """The robots the server drives: one of ``backend``, or ``robots`` twins, each with a backend of its own."""
+    from bimnav.app.server.fleet import Fleet
+
+    if world is not None and backend != "twin":
+        raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {backend}")
+    if robots > 1 and backend != "twin":
+        raise BimnavError(f"--robots {robots} drives simulated robots: it does not go with --robot {backend}")
+    driver = TwinBackend(world) if world is not None or robots > 1 else robot_backend(backend, ros2=ros2)
+    try:
+        return Fleet.twins(site, robots, backend=lambda: driver if robots == 1 else TwinBackend(world), **options)
+    except BaseException:
+        driver.close()
+        raise
+
+
 def serve(building: Building, *, listener: Listener = Listener(), token: str | None = None, state=None,
           speedup: float = 1.0,
           localization: str = "bridge", uwb_bias_m: float = SensorSpec.uwb_bias_m, robot: RobotSpec = JACKAL,
@@ -79,7 +100,6 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
     import uvicorn
 
     from bimnav.app.server.api import create_app
-    from bimnav.app.server.fleet import Fleet
 
     if foxglove_port is not None:  # the extra checked before anything starts (a process, a thread, the robot)
         from bimnav.app.telemetry.foxglove_live import FoxgloveLive, foxglove_sdk, mission_hook, send_building
@@ -91,17 +111,8 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
         site.set_out_of_service(connection)
     if allow_handover:  # the GUI asks the operator to carry the robot, and waits for Continue
         site.set_handover_allowed(True)
-    if world is not None and backend != "twin":
-        raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {backend}")
-    if robots > 1 and backend != "twin":
-        raise BimnavError(f"--robots {robots} drives simulated robots: it does not go with --robot {backend}")
-    driver = TwinBackend(world) if world is not None or robots > 1 else robot_backend(backend, ros2=ros2)
-    try:  # a fleet's robots are twins, each with its own backend
-        fleet = Fleet.twins(site, robots, speedup=speedup, localization=localization, uwb_bias_m=uwb_bias_m,
-                            backend=lambda: driver if robots == 1 else TwinBackend(world))
-    except BaseException:
-        driver.close()
-        raise
+    fleet = _fleet(site, robots=robots, backend=backend, ros2=ros2, world=world, speedup=speedup,
+                   localization=localization, uwb_bias_m=uwb_bias_m)
     session = fleet.first
     app = create_app(session, policy=Policy(token, hosts=listener.hosts(), view_needs_token=not listener.loopback),
                      fleet=fleet)
