@@ -131,11 +131,16 @@ def server_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--topic", action="append", default=[], metavar="NAME=TOPIC",
                         help="with --robot ros2: rename one of the robot's topics (odom, scan, imu, uwb, cmd_vel), "
                              "e.g. scan=/front/scan (repeatable)")
-    ros2_options(parser)
+    ros2_options(parser, several=True)
 
 
-def ros2_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--namespace", default="", metavar="NS", help="the robot's ROS 2 namespace (default: none)")
+def ros2_options(parser: argparse.ArgumentParser, *, several: bool = False) -> None:
+    if several:
+        parser.add_argument("--namespace", action="append", default=[], metavar="NS",
+                            help="the robot's ROS 2 namespace (default: none); repeated, one robot each (a fleet, "
+                                 "its robots named by their namespaces)")
+    else:
+        parser.add_argument("--namespace", default="", metavar="NS", help="the robot's ROS 2 namespace (default: none)")
     parser.add_argument("--cmd-vel-stamped", action="store_true",
                         help="velocity commands as geometry_msgs/TwistStamped (Nav2's default from Kilted) "
                              "instead of Twist")

@@ -52,10 +52,12 @@ def serve_building(building, args: argparse.Namespace, start, world=None) -> Non
     from bimnav.sim import SensorSpec
 
     listener, token = start
-    ros2 = Ros2Options(namespace=args.namespace, distro=args.distro, remaps=tuple(args.topic),
+    namespaces = args.namespace or [""]
+    ros2 = Ros2Options(namespace=namespaces[0], distro=args.distro, remaps=tuple(args.topic),
                        cmd_vel_stamped=args.cmd_vel_stamped, wait_s=5.0)
     bias_m = args.uwb_bias if args.uwb_bias is not None else SensorSpec.uwb_bias_m
     serve(building, listener=listener, token=token, state=args.state, localization=args.localization,
           uwb_bias_m=bias_m, robot=robot(args), backend=args.robot, ros2=ros2, foxglove_port=args.foxglove,
           out_of_service=getattr(args, "out_of_service", ()), allow_handover=getattr(args, "allow_handover", False),
-          world=world, robots=getattr(args, "robots", 1))
+          world=world, robots=getattr(args, "robots", 1),
+          namespaces=tuple(namespaces))

@@ -23,7 +23,8 @@ class BeaconHost(Protocol):
     @property
     def lock(self) -> AbstractContextManager: ...
 
-    building: Building
+    @property
+    def building(self) -> Building: ...
 
     @property
     def runtime(self) -> MissionRuntime: ...

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from functools import partial
 
 from bimnav.app.server.session import OperatorSession, paced
@@ -25,6 +25,11 @@ from bimnav.navigation.mission import TERMINAL
 from bimnav.sim.fleet import RobotBodies
 
 ANY = "any"  # a mission for the free robot that does it cheapest
+
+
+def robot_id(namespace: str) -> str:
+    """A robot on the wire's id in the API: its ROS 2 namespace without its slashes (``/site/r1`` → ``site-r1``)."""
+    return namespace.strip("/").replace("/", "-") or "robot"
 
 
 class Fleet:
@@ -53,20 +58,26 @@ class Fleet:
         return cls({"r1": session})
 
     @classmethod
-    def twins(cls, site: Site, count: int, *, speedup: float = 1.0,
-              localization: str | Localization = Localization.BRIDGE,
-              backend: Callable[[], RobotBackend] = TwinBackend, config: TrafficConfig = TrafficConfig(),
+    def twins(cls, site: Site, count: int, *, backend: Callable[[], RobotBackend] = TwinBackend,
               **options) -> Fleet:
-        """``count`` simulated robots on ``site``: the first where a single robot starts, the others each
-        in a room of its own on that floor (rooms of 4 m² or more where a robot stands off every passage),
-        the nearest to the first robot's first. ``options`` go to each :class:`OperatorSession`."""
+        """``count`` simulated robots on ``site``, ``r1`` to ``rN`` (see :meth:`make`)."""
         if count < 1:
             raise BimnavError(f"--robots must be 1 or more, got {count}")
+        return cls.make(site, {f"r{i + 1}": backend for i in range(count)}, **options)
+
+    @classmethod
+    def make(cls, site: Site, backends: Mapping[str, Callable[[], RobotBackend]], *, speedup: float = 1.0,
+             localization: str | Localization = Localization.BRIDGE, config: TrafficConfig = TrafficConfig(),
+             **options) -> Fleet:
+        """A robot by id of each backend on ``site``: the first where a single robot starts, the others
+        each in a room of its own on that floor (rooms of 4 m² or more where a robot stands off every
+        passage), the nearest to the first robot's first. ``options`` go to each :class:`OperatorSession`."""
         lock = threading.RLock()
-        first = OperatorSession(site, speedup=speedup, localization=localization, backend=backend(), lock=lock,
-                                **options)
-        sessions = {"r1": first}
-        if count == 1:
+        names = list(backends)
+        first = OperatorSession(site, speedup=speedup, localization=localization, backend=backends[names[0]](),
+                                lock=lock, **options)
+        sessions = {names[0]: first}
+        if len(names) == 1:
             return cls(sessions)
         try:
             start = first.placed
@@ -75,13 +86,13 @@ class Fleet:
             labels = floor_passages(first.grid, site.robot, config, site.building.doors)
             rooms = sorted((r for r in mission_rooms(site, first.storey, labels) if r.id != start.id),
                            key=lambda r: math.dist(r.interior_point, start.interior_point))
-            if len(rooms) < count - 1:
-                raise BimnavError(f"{count} robots need as many rooms to start in; the storey has "
+            if len(rooms) < len(names) - 1:
+                raise BimnavError(f"{len(names)} robots need as many rooms to start in; the storey has "
                                   f"{len(rooms) + 1} fit for them")
-            for i, room in enumerate(rooms[:count - 1], start=2):
-                sessions[f"r{i}"] = OperatorSession(site, start_room=room.id, seed=i - 1, speedup=speedup,
-                                                    localization=localization, backend=backend(), lock=lock,
-                                                    **options)
+            for i, (name, room) in enumerate(zip(names[1:], rooms), start=1):
+                sessions[name] = OperatorSession(site, start_room=room.id, seed=i, speedup=speedup,
+                                                 localization=localization, backend=backends[name](), lock=lock,
+                                                 records_mission=False, **options)
         except BaseException:
             for session in sessions.values():
                 session.close()
@@ -91,8 +102,8 @@ class Fleet:
         for name, runtime in runtimes.items():  # another robot's body: not remembered, kept clear of
             runtime.obstacles.agents = partial(traffic.others, name, runtime.config.obstacle_memory_m)
             runtime.obstacles.agent_radius_m = site.robot.circumscribed_radius_m + AGENT_MARGIN_M
-        bodies = RobotBodies([s.simulator for s in sessions.values() if s.simulator is not None])
-        return cls(sessions, traffic=traffic, bodies=bodies)
+        simulated = [s.simulator for s in sessions.values() if s.simulator is not None]
+        return cls(sessions, traffic=traffic, bodies=RobotBodies(simulated) if simulated else None)
 
     def robot(self, robot_id: str) -> OperatorSession:
         """The session of ``robot_id``; :class:`UnknownRobotError` (404) names the fleet's robots."""

@@ -10,6 +10,8 @@ import sys
 import threading
 import time
 from collections.abc import Sequence
+from dataclasses import replace
+from functools import partial
 from typing import TYPE_CHECKING
 
 from bimnav.app import sanitize
@@ -17,6 +19,7 @@ from bimnav.app.server.guard import Policy, check_token
 from bimnav.app.server.listener import Listener
 from bimnav.app.server.scheduler import SurveyScheduler
 from bimnav.app.services.robot_backends import Ros2Options, TwinBackend, robot_backend
+from bimnav.app.services.twin import start_name
 from bimnav.building import Building
 from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
@@ -72,14 +75,22 @@ def _warn_if_reachable(listener: Listener) -> None:
 
 
 def _fleet(site: Site, *, robots: int, backend: str, ros2: Ros2Options | None, world: Building | None,
-           **options) -> Fleet:
-    """The robots the server drives: one of ``backend``, or ``robots`` twins, each with a backend of its own."""
-    from bimnav.app.server.fleet import Fleet
+           namespaces: Sequence[str] = (), **options) -> Fleet:
+    """The robots the server drives: one of ``backend``; ``robots`` twins; or a robot on the wire in each
+    of several ``namespaces`` (each with a backend of its own)."""
+    from bimnav.app.server.fleet import Fleet, robot_id
 
     if world is not None and backend != "twin":
         raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {backend}")
     if robots > 1 and backend != "twin":
-        raise BimnavError(f"--robots {robots} drives simulated robots: it does not go with --robot {backend}")
+        raise BimnavError(f"--robots {robots} drives simulated robots: with --robot {backend}, give one "
+                          "--namespace per robot")
+    if len(namespaces) > 1:
+        if backend == "twin":
+            raise BimnavError("--namespace names robots on the ROS 2 wire: give --robot ros2 or nav2 with it")
+        wire = ros2 or Ros2Options()
+        return Fleet.make(site, {robot_id(ns): partial(robot_backend, backend, ros2=replace(wire, namespace=ns))
+                                 for ns in namespaces}, **options)
     driver = TwinBackend(world) if world is not None or robots > 1 else robot_backend(backend, ros2=ros2)
     try:
         return Fleet.twins(site, robots, backend=lambda: driver if robots == 1 else TwinBackend(world), **options)
@@ -93,7 +104,7 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
           localization: str = "bridge", uwb_bias_m: float = SensorSpec.uwb_bias_m, robot: RobotSpec = JACKAL,
           backend: str = "twin", ros2: Ros2Options | None = None, foxglove_port: int | None = None,
           out_of_service: Sequence[str] = (), allow_handover: bool = False, world: Building | None = None,
-          robots: int = 1) -> None:
+          robots: int = 1, namespaces: Sequence[str] = ()) -> None:
     """Serve the GUI and its API; with ``world`` (the site as built), the twin drives in it while bimnav
     plans on ``building``, and finds what the model lacks and where it is wrong; with ``robots`` above 1,
     that many simulated robots on the one site (:class:`bimnav.app.server.fleet.Fleet`)."""
@@ -111,8 +122,8 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
         site.set_out_of_service(connection)
     if allow_handover:  # the GUI asks the operator to carry the robot, and waits for Continue
         site.set_handover_allowed(True)
-    fleet = _fleet(site, robots=robots, backend=backend, ros2=ros2, world=world, speedup=speedup,
-                   localization=localization, uwb_bias_m=uwb_bias_m)
+    fleet = _fleet(site, robots=robots, backend=backend, ros2=ros2, world=world, namespaces=namespaces,
+                   speedup=speedup, localization=localization, uwb_bias_m=uwb_bias_m)
     session = fleet.first
     app = create_app(session, policy=Policy(token, hosts=listener.hosts(), view_needs_token=not listener.loopback),
                      fleet=fleet)
@@ -126,6 +137,10 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
     fleet.start()
     scheduler = start_plans(app.state.scheduler)
     _warn_if_reachable(listener)
+    if len(fleet.robots) > 1:
+        for name, placed in fleet.robots.items():
+            print(f"bimnav: robot {sanitize.shown(name)} assumed in {sanitize.shown(start_name(placed.placed))}",
+                  flush=True)
     for url in listener.urls():
         print(f"bimnav: {sanitize.shown(building.name)} — open {url}/?token={token}", flush=True)
     if live is not None:

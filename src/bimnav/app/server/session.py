@@ -26,6 +26,7 @@ from bimnav.sim import SensorSpec
 
 if TYPE_CHECKING:
     from bimnav.app.services.survey import SurveyRequest
+    from bimnav.building import Building
     from bimnav.grid import RoomTrail
     from bimnav.sim import Simulator
 
@@ -54,8 +55,8 @@ class OperatorSession:
     def __init__(self, site: Site, *, start_room: str | None = None, seed: int = 0, speedup: float = 1.0,
                  localization: str | Localization = Localization.BRIDGE, uwb_bias_m: float = SensorSpec.uwb_bias_m,
                  beacon_heights_m: dict[str, float] | None = None, backend: RobotBackend | None = None,
-                 lock: threading.RLock | None = None):
-        building = self.building = site.building
+                 lock: threading.RLock | None = None, records_mission: bool = True):
+        building = site.building
         scenario = building.scenario
         self.site = site
         self.lock = lock or threading.RLock()  # a fleet's robots share one (:class:`bimnav.app.server.fleet.Fleet`)
@@ -79,7 +80,9 @@ class OperatorSession:
         self.loop_rate_hz = 0.0
         self.stops = 0  # Stop presses so far: a Move that waited for the lock across one of them is void
         # the mission that was running when the last process on this site state stopped (None: none was)
-        self.interrupted = self._interrupted_mission()
+        # (a fleet's first robot alone keeps its mission in the site state, which holds one)
+        self.records_mission = records_mission
+        self.interrupted = self._interrupted_mission() if records_mission else None
         self._recorded: MissionState | None = None  # the state of the mission last written to the store
         self._thread: threading.Thread | None = None
         self._running = False
@@ -94,6 +97,10 @@ class OperatorSession:
             self.drive.close()
         self.drive = self.backend.drive(self.site, start, seed=self.seed, localization=self.localization)
         self.grid = self.drive.runtime.grid
+
+    @property
+    def building(self) -> Building:
+        return self.site.building
 
     @property
     def runtime(self) -> MissionRuntime:
@@ -220,7 +227,7 @@ class OperatorSession:
         """Write the mission's state to the store when it changes between running and ended (not each tick)."""
         state = self.runtime.state
         running = state in RUNNING
-        if state == self._recorded or (not running and self._recorded is None):
+        if not self.records_mission or state == self._recorded or (not running and self._recorded is None):
             return
         self._recorded = state
         stored = "RUNNING" if running else state.value
