@@ -79,3 +79,15 @@ def test_serve_refuses_a_missing_model_and_a_bad_robot_before_it_listens(tmp_pat
     assert len(missing.stderr.strip().splitlines()) == 1
     bad = bimnav_cli("serve", demo_ifc, "--robot", "ros1")
     assert bad.returncode == 2 and "invalid choice: 'ros1'" in bad.stderr
+
+
+def test_a_fleet_is_of_twins_or_of_robots_named_by_their_namespaces(demo_ifc):
+    twins_on_the_wire = bimnav_cli("serve", demo_ifc, "--robots", "2", "--robot", "ros2", "--port", free_port())
+    assert twins_on_the_wire.returncode == 2 and "Traceback" not in twins_on_the_wire.stderr
+    assert "--robots 2 drives simulated robots: with --robot ros2, give one --namespace per robot" in \
+        twins_on_the_wire.stderr
+    namespaced_twins = bimnav_cli("serve", demo_ifc, "--namespace", "r1", "--namespace", "r2", "--port", free_port())
+    assert namespaced_twins.returncode == 2
+    assert "--namespace names robots on the ROS 2 wire" in namespaced_twins.stderr
+    no_robot = bimnav_cli("serve", demo_ifc, "--robots", "0")
+    assert no_robot.returncode == 2 and "'0' is not a positive number" in no_robot.stderr

@@ -7,7 +7,6 @@ from pathlib import Path
 
 from bimnav.cli._context import load, robot
 from bimnav.cli._options import model_option, server_options, storey_options
-from bimnav.errors import BimnavError
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -29,8 +28,6 @@ def run(args: argparse.Namespace) -> int:
     start = server_start(args)
     building = load(args)
     world = load_building(args.world) if getattr(args, "world", None) is not None else None
-    if world is not None and args.robot != "twin":
-        raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {args.robot}")
     serve_building(building, args, start, world)
     return 0
 
@@ -38,8 +35,10 @@ def run(args: argparse.Namespace) -> int:
 def server_start(args: argparse.Namespace):
     """Where the server listens and its token, checked before a model is read."""
     from bimnav.app.server.listener import Listener
-    from bimnav.app.server.serve import session_token
+    from bimnav.app.server.serve import check_robots, session_token
 
+    check_robots(robots=getattr(args, "robots", 1), backend=args.robot, namespaces=args.namespace,
+                 world=getattr(args, "world", None) is not None)
     listener = Listener(args.host, args.port, tls_cert=args.tls_cert, tls_key=args.tls_key,
                         allowed_hosts=tuple(args.allowed_host))
     return listener, session_token()

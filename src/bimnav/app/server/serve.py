@@ -74,20 +74,25 @@ def _warn_if_reachable(listener: Listener) -> None:
               "needs the token too (docs/security.md)", file=sys.stderr, flush=True)
 
 
+def check_robots(*, robots: int, backend: str, namespaces: Sequence[str], world: bool) -> None:
+    """Refuse robots that do not go together (checked before a model is read, and again by :func:`serve`)."""
+    if world and backend != "twin":
+        raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {backend}")
+    if robots > 1 and backend != "twin":
+        raise BimnavError(f"--robots {robots} drives simulated robots: with --robot {backend}, give one "
+                          "--namespace per robot")
+    if len(namespaces) > 1 and backend == "twin":
+        raise BimnavError("--namespace names robots on the ROS 2 wire: give --robot ros2 or nav2 with it")
+
+
 def _fleet(site: Site, *, robots: int, backend: str, ros2: Ros2Options | None, world: Building | None,
            namespaces: Sequence[str] = (), **options) -> Fleet:
     """The robots the server drives: one of ``backend``; ``robots`` twins; or a robot on the wire in each
     of several ``namespaces`` (each with a backend of its own)."""
     from bimnav.app.server.fleet import Fleet, robot_id
 
-    if world is not None and backend != "twin":
-        raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {backend}")
-    if robots > 1 and backend != "twin":
-        raise BimnavError(f"--robots {robots} drives simulated robots: with --robot {backend}, give one "
-                          "--namespace per robot")
+    check_robots(robots=robots, backend=backend, namespaces=namespaces, world=world is not None)
     if len(namespaces) > 1:
-        if backend == "twin":
-            raise BimnavError("--namespace names robots on the ROS 2 wire: give --robot ros2 or nav2 with it")
         wire = ros2 or Ros2Options()
         return Fleet.make(site, {robot_id(ns): partial(robot_backend, backend, ros2=replace(wire, namespace=ns))
                                  for ns in namespaces}, **options)
