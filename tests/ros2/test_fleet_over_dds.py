@@ -47,7 +47,7 @@ def test_two_twins_on_dds_each_finish_a_mission_at_once_and_a_killed_twin_pauses
                 _move(base, name, goal)
             done = until(lambda: _ended(robots := _robots(base)) and robots, "both missions ended", 90)
             assert {name: (r["status"], r["room"]) for name, r in done.items()} == {
-                name: ("SUCCEEDED", goal) for name, goal in GOALS.items()}
+                name: ("SUCCEEDED", goal) for name, goal in GOALS.items()}, done
 
             for name, goal in START.items():  # back again, and one twin killed on the way
                 _move(base, name, goal)

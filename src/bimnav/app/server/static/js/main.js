@@ -23,7 +23,6 @@ async function refresh(force) {
   }
   view.rooms = (await api("GET", "/api/rooms")).rooms;
   showRoomList();
-  await refreshFleet();
   view.path = (await api("GET", robotUrl("/api/path"))).points;
   view.elements = (await api("GET", "/api/elements")).elements;  // what the robot found the model lacks
   view.deviations = (await api("GET", "/api/deviations")).deviations.filter((d) => d.storey === view.map.storey);
@@ -126,6 +125,7 @@ $("destination").addEventListener("change", () => {
 $("storey").onchange = () => act(() => api("POST", "/api/storey", { storey: $("storey").value }), "storey changed");
 window.addEventListener("resize", draw);
 
+await refreshFleet();  // before the first views: whose they are
 await refresh(true);
 const derived = view.rooms.filter((r) => r.derived).length;
 $("building").textContent = view.map.building + (derived ? ` · ${derived} rooms derived from walls and doors` : "");
