@@ -1,0 +1,61 @@
+"""The fleet of one operator server, without HTTP: where its robots start, and what its control loop does
+with a robot that stepped aside for another (it takes its mission up again, unless the operator spoke)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from bimnav.app.server.fleet import Fleet, robot_id
+from bimnav.errors import BimnavError, UnknownRobotError
+from bimnav.navigation import MissionState, Site
+
+
+@pytest.fixture(scope="module")
+def fleet(demo_building):
+    made = Fleet.twins(Site(demo_building), 3)
+    yield made
+    made.close()
+
+
+def test_a_robot_on_the_wire_is_named_by_its_namespace():
+    assert robot_id("r1") == "r1" and robot_id("/r2") == "r2" and robot_id("/site/r3/") == "site-r3"
+    assert robot_id("") == "robot"
+
+
+def test_the_robots_start_each_in_a_room_of_their_own_the_nearest_to_the_first_first(fleet):
+    rooms = [session.placed for session in fleet.robots.values()]
+    assert list(fleet.robots) == ["r1", "r2", "r3"] and len({r.id for r in rooms}) == 3
+    first = rooms[0].interior_point
+    away = [math.dist(first, room.interior_point) for room in rooms[1:]]
+    assert away == sorted(away)
+    for session, room in zip(fleet.robots.values(), rooms):  # each stands in its room
+        pose = session.runtime.poses.pose()
+        assert session.runtime.room_at(pose.x_m, pose.y_m).id == room.id
+    assert len({id(s.site) for s in fleet.robots.values()}) == 1 and fleet.traffic is not None
+
+
+def test_an_unknown_robot_and_too_many_robots_are_refused_by_name(fleet, demo_building):
+    with pytest.raises(UnknownRobotError, match="no robot 'r7' in this fleet: it has r1, r2, r3"):
+        fleet.robot("r7")
+    with pytest.raises(BimnavError, match="40 robots need as many rooms to start in"):
+        Fleet.twins(Site(demo_building), 40)
+
+
+def test_a_robot_that_stepped_aside_takes_its_mission_up_again_unless_stopped(fleet):
+    r2, r3 = fleet.robots["r2"], fleet.robots["r3"]
+    traffic = fleet.traffic
+    goal = fleet.robots["r1"].placed.id
+    # r2's short leg aside has ended: the traffic hands it its mission back
+    traffic.making_way["r2"] = goal
+    r2.runtime.fail("the leg aside ended")
+    fleet.step(r2.runtime.dt_s)
+    assert r2.runtime.state == MissionState.MOVING and r2.runtime.asked[0] == goal
+    assert "r2" not in traffic.making_way
+    # r3 steps aside too, but the operator stops it meanwhile: it stays stopped
+    traffic.making_way["r3"] = goal
+    r3.stop()
+    fleet.step(r3.runtime.dt_s)
+    assert r3.runtime.state == MissionState.CANCELED and "r3" not in traffic.making_way
+    r2.stop()
