@@ -110,3 +110,21 @@ def test_any_goes_to_the_free_robot_whose_route_is_shortest(fleet):
     assert other.raise_for_status().json()["robot"] != nearest
     busy = httpx.post(f"{base}/api/missions", json={"robot": "any", "goal": "HALL CENTRAL"}, headers=headers)
     assert busy.status_code == 409 and "no robot is free" in busy.json()["detail"]
+
+
+def test_the_live_state_of_a_robot_picked_by_id_is_that_robots(fleet):
+    import json
+
+    from websockets.exceptions import ConnectionClosed
+    from websockets.sync.client import connect
+
+    base, _, _ = fleet
+    robots = _robots(base)
+    live = base.replace("http", "ws") + "/ws"
+    for name in ("r1", "r2"):
+        with connect(f"{live}?robot={name}") as socket:
+            pose = json.loads(socket.recv(timeout=10))["robot"]
+        assert math.dist((pose["x"], pose["y"]), (robots[name]["pose"]["x"], robots[name]["pose"]["y"])) < 0.2
+    with connect(f"{live}?robot=r9") as socket, pytest.raises(ConnectionClosed) as closed:
+        socket.recv(timeout=10)
+    assert closed.value.rcvd.code == 4404 and "no robot 'r9'" in closed.value.rcvd.reason
