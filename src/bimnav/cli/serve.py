@@ -7,7 +7,6 @@ from pathlib import Path
 
 from bimnav.cli._context import load, robot
 from bimnav.cli._options import model_option, server_options, storey_options
-from bimnav.errors import BimnavError
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -29,8 +28,6 @@ def run(args: argparse.Namespace) -> int:
     start = server_start(args)
     building = load(args)
     world = load_building(args.world) if getattr(args, "world", None) is not None else None
-    if world is not None and args.robot != "twin":
-        raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {args.robot}")
     serve_building(building, args, start, world)
     return 0
 
@@ -38,8 +35,10 @@ def run(args: argparse.Namespace) -> int:
 def server_start(args: argparse.Namespace):
     """Where the server listens and its token, checked before a model is read."""
     from bimnav.app.server.listener import Listener
-    from bimnav.app.server.serve import session_token
+    from bimnav.app.server.serve import check_robots, session_token
 
+    check_robots(robots=getattr(args, "robots", 1), backend=args.robot, namespaces=args.namespace,
+                 world=getattr(args, "world", None) is not None)
     listener = Listener(args.host, args.port, tls_cert=args.tls_cert, tls_key=args.tls_key,
                         allowed_hosts=tuple(args.allowed_host))
     return listener, session_token()
@@ -52,10 +51,12 @@ def serve_building(building, args: argparse.Namespace, start, world=None) -> Non
     from bimnav.sim import SensorSpec
 
     listener, token = start
-    ros2 = Ros2Options(namespace=args.namespace, distro=args.distro, remaps=tuple(args.topic),
+    namespaces = args.namespace or [""]
+    ros2 = Ros2Options(namespace=namespaces[0], distro=args.distro, remaps=tuple(args.topic),
                        cmd_vel_stamped=args.cmd_vel_stamped, wait_s=5.0)
     bias_m = args.uwb_bias if args.uwb_bias is not None else SensorSpec.uwb_bias_m
     serve(building, listener=listener, token=token, state=args.state, localization=args.localization,
           uwb_bias_m=bias_m, robot=robot(args), backend=args.robot, ros2=ros2, foxglove_port=args.foxglove,
           out_of_service=getattr(args, "out_of_service", ()), allow_handover=getattr(args, "allow_handover", False),
-          world=world)
+          world=world, robots=getattr(args, "robots", 1),
+          namespaces=tuple(namespaces))
