@@ -56,7 +56,7 @@ function line(t, points, color, width) {
 }
 
 export function draw() {
-  if (!view.map) return;
+  if (!view.map || canvas.hidden) return;  // behind the 3-D view: drawn when the map is shown again
   const ratio = window.devicePixelRatio || 1;
   canvas.width = canvas.clientWidth * ratio; canvas.height = canvas.clientHeight * ratio;
   ctx.setTransform(ratio, 0, 0, ratio, 0, 0);

@@ -4,7 +4,7 @@
 // latter on their elements.
 
 import * as THREE from "../vendor/three/three.module.min.js";
-import { toScene } from "./scene3d.js";
+import { paint, toScene } from "./scene3d.js";
 
 const PATH_WIDTH_M = 0.15, NEW_ELEMENT_HEIGHT_M = 1.0, MARK_HEIGHT_M = 1.6, MIN_STD_M = 0.05;
 const COLOURS = { robot: 0xe74c3c, path: 0xf1c40f, scan: 0x16a085, beacon: 0x8e44ad, element: 0xe67e22, deviation: 0xc0392b };
@@ -27,7 +27,8 @@ export function createOverlays(parent) {
 function robotMark() {
   // a Jackal-sized body and a nose pointing along its heading (+x of its own frame)
   const robot = new THREE.Group();
-  const body = new THREE.Mesh(new THREE.BoxGeometry(0.51, 0.3, 0.43), new THREE.MeshLambertMaterial({ color: COLOURS.robot }));
+  const box = paint(new THREE.BoxGeometry(0.51, 0.3, 0.43).toNonIndexed(), new THREE.Color(COLOURS.robot).convertSRGBToLinear());
+  const body = new THREE.Mesh(box, new THREE.MeshBasicMaterial({ vertexColors: true }));  // lit as the building is
   body.position.y = 0.15;
   const nose = new THREE.Mesh(new THREE.ConeGeometry(0.12, 0.3, 12), flat(0x7b241c));
   nose.rotation.z = -Math.PI / 2;

@@ -17,10 +17,16 @@ import { OrbitControls } from "../vendor/three/OrbitControls.js";
 
 export const EXPLODE_M = 4;  // the gap an exploded view adds between one storey and the next
 export const PICK_LAYER = 1;  // the elements' own meshes: picked, not drawn (unless drawn apart)
-// While the view moves, its resolution follows the frame rate: frames that come slower than the goal draw
-// fewer pixels, down to a floor, and faster ones more, up to the screen's; once still, a sharp frame.
-const GOAL_FPS = 30, MIN_RATIO = 0.35, STILL_MS = 300;
+// While the view moves, its resolution follows the frame rate, in steps: one down when the frames come
+// slower than the goal, one up when they come at about the screen's rate; once still, a sharp frame. In
+// steps, not at each frame: a new resolution is a new drawing buffer, which costs a frame of its own.
+const GOAL_FPS = 30, SCREEN_FPS = 60, STEPS = [1, 0.8, 0.65, 0.5, 0.4, 0.3], STILL_MS = 300;
+const FRAMES_DOWN = 3, FRAMES_UP = 20;  // frames paced after a step before the next one, down and up
 const CLICK_PX = 6;  // a press that moves less than this is a click (a pick), more is a drag (the camera)
+
+// Colours go to the screen as they are written, with no sRGB encoding per pixel (on a software renderer
+// that encoding is a quarter of a frame): the building's lit colours are encoded once, per face (paint).
+THREE.ColorManagement.enabled = false;
 
 /** A map point (x east, y north, z up; metres) in the scene's axes. */
 export const toScene = (x, y, z) => new THREE.Vector3(x, z, -y);
@@ -29,14 +35,11 @@ export const toScene = (x, y, z) => new THREE.Vector3(x, z, -y);
  *  something changed (or `frame()` each animation frame: it renders only then). */
 export function createScene(canvas) {
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, powerPreference: "high-performance" });
+  renderer.outputColorSpace = THREE.LinearSRGBColorSpace;  // as written: see ColorManagement above
   const sharp = Math.min(window.devicePixelRatio || 1, 2);
   renderer.setPixelRatio(sharp);
   const scene = new THREE.Scene();
   scene.background = new THREE.Color(0xeef2f6);
-  scene.add(new THREE.HemisphereLight(0xffffff, 0x8a8f96, 2.2));
-  const sun = new THREE.DirectionalLight(0xffffff, 1.4);
-  sun.position.set(0.4, 1, 0.25);
-  scene.add(sun);
   const camera = new THREE.PerspectiveCamera(50, 1, 0.1, 5000);
   const controls = new OrbitControls(camera, canvas);
   controls.screenSpacePanning = false;
@@ -44,52 +47,54 @@ export function createScene(canvas) {
   const handle = {
     THREE, renderer, scene, camera, controls, canvas, building: null, storeys: [], elements: new Map(),
     overlays: new THREE.Group(), dirty: true, exploded: false, frames: 0, pickLayer: PICK_LAYER,
-    sharp, adaptive: true, interval_ms: 1000 / GOAL_FPS, last: -Infinity, moving: false,
+    sharp, adaptive: true, step: 0, paced: 0, interval_ms: 1000 / GOAL_FPS, last: -Infinity, movedAt: -Infinity,
+    drewLast: false, resized: true,
   };
   scene.add(handle.overlays);
   controls.addEventListener("change", () => { handle.dirty = true; });
+  new ResizeObserver(() => { handle.resized = true; }).observe(canvas);  // not read each frame: that lays the page out
   handle.render = () => {
-    resize(handle);
+    if (handle.resized) resize(handle);
     renderer.render(scene, camera);
     handle.dirty = false;
     handle.frames += 1;
   };
   handle.frame = (now) => {
-    if (handle.dirty || sizeChanged(handle)) {
-      if (handle.adaptive && handle.moving) adapt(handle, now - handle.last);
-      handle.moving = true;  // the next frame drawn follows this one
-      handle.last = now;
-      handle.render();
-    } else {
-      handle.moving = false;
-      if (now - handle.last > STILL_MS && renderer.getPixelRatio() < sharp) { renderer.setPixelRatio(sharp); handle.render(); }
+    const drawing = handle.dirty || handle.resized;
+    if (drawing && handle.drewLast && handle.adaptive) {  // frames following each other: the view moves
+      pace(handle, now - handle.last);
+      handle.movedAt = now;
+    } else if (now - handle.movedAt > STILL_MS && renderer.getPixelRatio() !== sharp) {
+      renderer.setPixelRatio(sharp);
+      handle.dirty = true;
     }
+    handle.drewLast = handle.dirty || handle.resized;
+    if (!handle.drewLast) return;
+    handle.last = now;
+    handle.render();
   };
   handle.load = (data) => load(handle, data);
   return handle;
 }
 
-/** The pixel ratio for the next frame, from the time since the last one (`since_ms`, frames following each other). */
-function adapt(handle, since_ms) {
-  handle.interval_ms = 0.7 * handle.interval_ms + 0.3 * since_ms;
-  const ratio = handle.renderer.getPixelRatio(), goal = 1000 / GOAL_FPS;
-  if (handle.interval_ms > goal * 1.15 && ratio > MIN_RATIO) {
-    handle.renderer.setPixelRatio(Math.max(MIN_RATIO, ratio * 0.8));
-  } else if (handle.interval_ms < goal * 0.7 && ratio < handle.sharp) {
-    handle.renderer.setPixelRatio(Math.min(handle.sharp, ratio * 1.1));
-  }
+/** The resolution for the next frame, from the time since the last one (`since_ms`, frames following each
+ *  other): a motion starts at the step the last one ended at. */
+function pace(handle, since_ms) {
+  const { renderer, sharp } = handle;
+  handle.interval_ms = 0.8 * handle.interval_ms + 0.2 * since_ms;
+  handle.paced += 1;
+  let step = handle.step;
+  if (handle.interval_ms > 1000 / GOAL_FPS && step < STEPS.length - 1 && handle.paced >= FRAMES_DOWN) step += 1;
+  else if (handle.interval_ms < 1150 / SCREEN_FPS && step > 0 && handle.paced >= FRAMES_UP) step -= 1;
+  if (step !== handle.step) { handle.step = step; handle.paced = 0; }
+  if (renderer.getPixelRatio() !== sharp * STEPS[step]) renderer.setPixelRatio(sharp * STEPS[step]);
 }
 
-function sizeChanged({ renderer, canvas }) {
-  const size = renderer.getSize(new THREE.Vector2());
-  return size.x !== canvas.clientWidth || size.y !== canvas.clientHeight;
-}
-
-function resize({ renderer, camera, canvas }) {
+function resize(handle) {
+  const { renderer, camera, canvas } = handle;
   const w = canvas.clientWidth, h = canvas.clientHeight;
-  if (!w || !h) return;
-  const size = renderer.getSize(new THREE.Vector2());
-  if (size.x === w && size.y === h) return;
+  if (!w || !h) return;  // hidden: sized when shown
+  handle.resized = false;
   renderer.setSize(w, h, false);
   camera.aspect = w / h;
   camera.updateProjectionMatrix();
@@ -161,24 +166,34 @@ function signedVolume(mesh) {
   return volume * Math.sign(mesh.matrixWorld.determinant());
 }
 
-/** The triangles of `mesh` moved by `matrix` (turned outwards if `inwards`), each vertex coloured with its
- *  face's light (either side lit alike). */
+/** The triangles of `mesh` moved by `matrix` (turned outwards if `inwards`), each face painted in its
+ *  material's colour, lit. */
 function lit(mesh, matrix, inwards) {
   const part = new THREE.BufferGeometry().setAttribute("position", mesh.geometry.attributes.position.clone());
   const flat = part.setIndex(mesh.geometry.index).applyMatrix4(matrix).toNonIndexed();
-  const p = flat.attributes.position, colour = mesh.material.color, colours = new Float32Array(p.count * 3);
-  const a = new THREE.Vector3(), b = new THREE.Vector3(), c = new THREE.Vector3();
-  for (let i = 0; i < p.count; i += 3) {
-    if (inwards) {
+  if (inwards) {
+    const p = flat.attributes.position, a = new THREE.Vector3(), b = new THREE.Vector3();
+    for (let i = 0; i < p.count; i += 3) {
       a.fromBufferAttribute(p, i); b.fromBufferAttribute(p, i + 1);
       p.setXYZ(i, b.x, b.y, b.z); p.setXYZ(i + 1, a.x, a.y, a.z);
     }
+  }
+  return paint(flat, mesh.material.color);
+}
+
+/** `geometry` (not indexed) with a colour per vertex: its face's light on `colour` (linear, as glTF's
+ *  are), either side lit alike, encoded for the screen (sRGB) here rather than per pixel. */
+export function paint(geometry, colour) {
+  const p = geometry.attributes.position, colours = new Float32Array(p.count * 3);
+  const a = new THREE.Vector3(), b = new THREE.Vector3(), c = new THREE.Vector3(), shade = new THREE.Color();
+  for (let i = 0; i < p.count; i += 3) {
     a.fromBufferAttribute(p, i); b.fromBufferAttribute(p, i + 1); c.fromBufferAttribute(p, i + 2);
     const normal = c.sub(b).cross(a.sub(b)).normalize();
     const light = AMBIENT + SKY * Math.abs(normal.y) + DIRECT * Math.abs(normal.dot(SUN));
-    for (let k = 0; k < 3; k++) colours.set([colour.r * light, colour.g * light, colour.b * light], (i + k) * 3);
+    shade.setRGB(colour.r * light, colour.g * light, colour.b * light).convertLinearToSRGB();
+    for (let k = 0; k < 3; k++) colours.set([shade.r, shade.g, shade.b], (i + k) * 3);
   }
-  return flat.setAttribute("color", new THREE.BufferAttribute(colours, 3));
+  return geometry.setAttribute("color", new THREE.BufferAttribute(colours, 3));
 }
 
 /** Show the storeys for which `shown(storey)` is true, pulled apart by EXPLODE_M each if `exploded`. */
