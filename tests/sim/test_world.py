@@ -127,3 +127,26 @@ def test_a_walker_waits_for_a_robot_in_its_way_and_walks_on_from_where_it_stoppe
     assert world.walker_position(0)[0] == pytest.approx(waited_at[0] + 0.95, abs=0.06)
     world.update(21.0)  # without the robot: where its clock puts it, less the time it waited
     assert world.walker_position(0)[0] == pytest.approx(waited_at[0] + 1.0, abs=0.06)
+
+
+@pytest.mark.parametrize(("z_max_m", "expected_m"), [(3.0, 1.0), (0.3, None)])
+def test_the_lidar_on_the_faces_meets_a_column_of_another_storey_that_stands_through_its_plane(
+        demo_building, grid, z_max_m, expected_m):
+    """A column the model files on another storey (a pilotis from the ground to the roof) is met where it
+    stands at the lidar's height (0.35 m): 1 m ahead, on its face; one that ends below that height is not."""
+    from dataclasses import replace
+
+    from bimnav.building.model import Column
+    from bimnav.geometry import Pose2D
+    from bimnav.sim import SensorSpec, Simulator
+
+    column = Column("pilotis", "pilotis", "another storey", box(9.0, 16.85, 9.3, 17.15), -3.0, z_max_m)
+    building = replace(demo_building, columns=(*demo_building.columns, column))
+    exact = SensorSpec(lidar_faces=True, lidar_noise_m=0.0)
+    scan = Simulator(build_world(building, grid), Pose2D(8.0, 17.0, 0.0), sensors=exact).scan()
+    ahead = int(np.argmin(np.abs(scan.angles_rad)))
+    without = Simulator(build_world(demo_building, grid), Pose2D(8.0, 17.0, 0.0), sensors=exact).scan()
+    if expected_m is None:
+        assert scan.ranges_m[ahead] == without.ranges_m[ahead] and without.ranges_m[ahead] > 1.5
+    else:
+        assert scan.ranges_m[ahead] == pytest.approx(expected_m / math.cos(scan.angles_rad[ahead]), abs=1e-3)

@@ -165,14 +165,17 @@ def _rasterized(building: Building, storey: str | None, storey_id: str | None, e
                          _speed(frame, glass_zone, keepout, door_cells), door_cells)
 
 
-def obstacle_footprints(building: Building, storey_id: str | None, low_m: float, high_m: float) -> list[Footprint]:
+def obstacle_footprints(building: Building, storey_id: str | None, low_m: float, high_m: float, *,
+                        every_storey: bool = False) -> list[Footprint]:
     """The footprints of what stands in the way on storey ``storey_id`` (or on none) between the heights
     ``low_m`` and ``high_m`` (metres, absolute): walls, columns and windows whose height range meets that
     band, and every stair, ramp and lift whole. A band of one height (``low_m == high_m``) is what meets a
-    plane at that height: what a 2-D lidar mounted there sees."""
+    plane at that height. With ``every_storey`` the walls, columns and windows of the other storeys that
+    meet the band count too: what stands there whatever storey the model files it on (a column from the
+    ground to the roof, a wall of a double-height hall), as a 2-D lidar mounted at that height sees it."""
     def meets(element) -> bool:
-        return (element.storey == storey_id or element.storey is None) and element.z_max_m > low_m \
-            and element.z_min_m < high_m
+        return (every_storey or element.storey == storey_id or element.storey is None) \
+            and element.z_max_m > low_m and element.z_min_m < high_m
 
     found = [w.footprint for w in building.walls if meets(w)]
     found += [c.footprint for c in building.columns if meets(c)]

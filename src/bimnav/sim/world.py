@@ -14,6 +14,7 @@ from shapely.geometry import box
 from bimnav.building import Building
 from bimnav.building.robot_spec import JACKAL
 from bimnav.building.scenario import Beacon, Box, Walker
+from bimnav.geometry.polygons import Footprint
 from bimnav.grid import OccupancyGrid, rasterize
 from bimnav.sim._raycast import FREE, GLASS, WALL, cast, move_discs
 from bimnav.sim.surfaces import Surfaces, build_surfaces, no_surfaces, pane_normal_angle
@@ -131,8 +132,10 @@ def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=()
         w for w in building.windows if w.storey == grid.storey]
     # what the cells are made from: the grid's walls, the panes and the boxes (a twin of the same
     # storey is made again and again: each mission, each test on the demo building)
+    # and what the lidar meets beside the grid: the elements of other storeys that stand through its plane
     key: tuple | None = (grid.frame, hashlib.blake2b(np.packbits(grid.occupied).tobytes(), digest_size=20).digest(),
-           tuple(element.footprint.wkb for element in glass), tuple(boxes), float(lidar_height_m))
+           tuple(element.footprint.wkb for element in glass), tuple(boxes), float(lidar_height_m),
+           tuple(f.wkb for f in _through(building, grid, lidar_height_m)))
     try:
         hash(key)
     except TypeError:  # boxes that cannot be keys: made afresh
@@ -151,6 +154,14 @@ def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=()
                 _WORLDS.popitem(last=False)
     static, normals, heights = (a.copy() for a in made[:3])
     return SimWorld(building, grid, static, normals, heights, tuple(boxes), list(walkers), tuple(beacons), made[3])
+
+
+def _through(building: Building, grid: OccupancyGrid, height_m: float) -> list[Footprint]:
+    """The footprints of the walls, columns and windows of the storeys other than ``grid``'s that meet the
+    plane ``height_m`` above its floor."""
+    z = (building.storey(grid.storey).elevation_m if grid.storey is not None else 0.0) + height_m
+    elements: list = [*building.walls, *building.columns, *building.windows]
+    return [e.footprint for e in elements if e.storey not in (grid.storey, None) and e.z_min_m < z < e.z_max_m]
 
 
 _WORLDS: OrderedDict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray, Surfaces]] = OrderedDict()
