@@ -21,7 +21,7 @@ export const PICK_LAYER = 1;  // the elements' own meshes: picked, not drawn (un
 // slower than the goal, one up when they come at about the screen's rate; once still, a sharp frame. In
 // steps, not at each frame: a new resolution is a new drawing buffer, which costs a frame of its own.
 const GOAL_FPS = 30, SCREEN_FPS = 60, STEPS = [1, 0.8, 0.65, 0.5, 0.4, 0.3], STILL_MS = 300;
-const FRAMES_DOWN = 3, FRAMES_UP = 20;  // frames paced after a step before the next one, down and up
+const FRAMES_DOWN = 2, FRAMES_UP = 20;  // frames paced after a step before the next one, down and up
 const CLICK_PX = 6;  // a press that moves less than this is a click (a pick), more is a drag (the camera)
 
 // Colours go to the screen as they are written, with no sRGB encoding per pixel (on a software renderer
@@ -55,6 +55,7 @@ export function createScene(canvas) {
   new ResizeObserver(() => { handle.resized = true; }).observe(canvas);  // not read each frame: that lays the page out
   handle.render = () => {
     if (handle.resized) resize(handle);
+    nearestFirst(handle);
     renderer.render(scene, camera);
     handle.dirty = false;
     handle.frames += 1;
@@ -116,7 +117,7 @@ async function load(handle, data) {
     if (object.userData.global_id) handle.elements.set(object.userData.global_id, object);
   });
   gltf.scene.updateMatrixWorld(true);
-  for (const storey of handle.storeys) merged(storey.group);
+  for (const storey of handle.storeys) storey.opaque = merged(storey.group);
   handle.box = new THREE.Box3().setFromObject(gltf.scene);
   handle.dirty = true;
   return handle;
@@ -127,7 +128,8 @@ const SUN = new THREE.Vector3(0.4, 1, 0.25).normalize(), AMBIENT = 0.45, SKY = 0
 
 /** The meshes of the elements of `group` merged (its children, drawn in their place): one of the opaque
  *  bodies, one of the glass, and one of what is no closed body (a surface, seen from both sides), each
- *  face's colour lit once here: the view then draws with the cheapest shader there is. */
+ *  face's colour lit once here: the view then draws with the cheapest shader there is. Returns the
+ *  opaque ones. */
 function merged(group) {
   const kinds = new Map();  // "opacity open" -> [mesh, its signed volume]
   group.traverse((object) => {
@@ -136,7 +138,7 @@ function merged(group) {
     const key = `${object.material.opacity} ${Math.abs(volume) < OPEN_M3}`;
     kinds.set(key, [...(kinds.get(key) || []), [object, volume]]);
   });
-  const toGroup = group.matrixWorld.clone().invert();
+  const toGroup = group.matrixWorld.clone().invert(), opaque = [];
   for (const [key, meshes] of kinds) {
     const [opacity, open] = [Number(key.split(" ")[0]), key.endsWith("true")];
     // about the first element's place, not the origin: a georeferenced model keeps its millimetres in floats
@@ -149,6 +151,19 @@ function merged(group) {
     const drawn = new THREE.Mesh(geometry, material);
     drawn.position.copy(origin);
     group.add(drawn);
+    if (opacity >= 1) opaque.push(drawn);
+  }
+  return opaque;
+}
+
+/** The storeys' opaque meshes drawn nearest the camera first: those under it from the top down, then those
+ *  over it from the bottom up. A nearer storey's floor hides the farther ones, whose pixels the depth test
+ *  then drops before they are shaded (three.js would draw them in the order their materials were made). */
+function nearestFirst(handle) {
+  const y = handle.camera.position.y;
+  for (const storey of handle.storeys) {
+    const floor = storey.elevation_m + storey.group.position.y;
+    for (const mesh of storey.opaque || []) mesh.renderOrder = floor <= y ? y - floor : 1e6 + floor - y;
   }
 }
 
