@@ -8,6 +8,10 @@ import os
 import subprocess
 import sys
 
+import pytest
+
+from bimnav.errors import UnknownRoomError
+from bimnav.ifc import load_building
 from conftest import ROOT, shared_ifc
 
 PROBE = """
@@ -33,3 +37,28 @@ def test_a_model_read_before_opens_without_importing_ifcopenshell_or_the_reader(
     assert "ifcopenshell" in first["loaded"] and "bimnav.ifc.reader" in first["loaded"]
     again = _probe(path, tmp_path / "cache")
     assert again["loaded"] == [] and (again["spaces"], again["doors"]) == (first["spaces"], first["doors"])
+
+
+@pytest.mark.parametrize("name, storey", [("Office_A_20110811.ifc", "Level 2"), ("duplex.ifc", "Level 1")])
+def test_one_storey_read_is_the_whole_read_s_storey(load_real, name, storey):
+    whole = load_real(name)
+    level = whole.storey(storey)
+    one = load_building(shared_ifc(name), storey=level.name, progress=False, cache=False)
+    assert one.storeys == (level,)
+
+    def on_level(items):
+        return sorted((i.id, round(i.footprint.area, 6)) for i in items if i.storey == level.id)
+
+    for kind in ("spaces", "walls", "windows", "columns"):
+        assert on_level(getattr(one, kind)) == on_level(getattr(whole, kind)), kind
+        assert len(getattr(one, kind)) == len(on_level(getattr(one, kind)))
+    assert on_level(whole.spaces)
+    for kind in ("doors", "openings"):
+        assert ({(d.id, d.spaces) for d in getattr(one, kind)}
+                == {(d.id, d.spaces) for d in getattr(whole, kind) if d.storey == level.id}), kind
+
+
+def test_a_storey_the_model_lacks_is_named_with_those_it_has():
+    known = r"\(it has: 'Level 1', 'Level 2', 'T/FDN', 'Roof'\)"
+    with pytest.raises(UnknownRoomError, match=r"no storey called 'Level 9' in duplex.ifc " + known):
+        load_building(shared_ifc("duplex.ifc"), storey="Level 9", cache=False)

@@ -43,7 +43,7 @@ def test_each_product_s_prism_spans_what_ifcopenshell_meshes_of_it(name):
     doors, windows = f.by_type("IfcDoor"), f.by_type("IfcWindow")
     products = [*f.by_type("IfcSpace"), *f.by_type("IfcWall"), *windows, *doors]
     done = []
-    read_prisms(context, products, doors=doors, windows=windows, on_shape=lambda: done.append(1))
+    read_prisms(context, products, doors=doors, windows=windows, on_shape=lambda _: done.append(1))
     assert len(done) == len(products)  # the progress bar sees every product once
     assert not any(d.id() in context.prisms for d in doors) and all(d.id() in context.meshes for d in doors)
     reference = _world_boxes(f, [p for p in products if p not in doors])
@@ -68,7 +68,7 @@ def test_a_window_with_no_extrusion_of_its_own_takes_the_plan_of_the_opening_it_
                           progress=False)
     windows = context.file.by_type("IfcWindow")
     skylights = [w for w in windows if "Skylight" in (w.Name or "")]
-    read_prisms(context, windows, doors=[], windows=windows, on_shape=lambda: None)
+    read_prisms(context, windows, doors=[], windows=windows, on_shape=lambda _: None)
     reference = _world_boxes(context.file, skylights)
     assert len(skylights) == 2
     for window in skylights:

@@ -109,6 +109,16 @@ def test_every_space_and_door_is_on_a_storey_that_holds_it(model, name):
         assert relations.storey_of(element) == parent
 
 
+@pytest.mark.parametrize("name", ["Office_A_20110811.ifc", "AC11-Institute-Var-2-IFC.ifc", "duplex.ifc"])
+def test_the_storey_index_finds_the_storey_that_storey_of_finds_for_every_product(model, name):
+    f = model(name)
+    index = relations.StoreyIndex(f)
+    products = f.by_type("IfcProduct")
+    found = [index.storey_of(p) for p in products]
+    assert found == [relations.storey_of(p) for p in products]
+    assert sum(s is not None for s in found) > 0.9 * len(products)
+
+
 def test_only_the_demo_s_one_way_door_is_one_way(demo_ifc):
     f = ifcopenshell.open(str(demo_ifc))
     one_way = {d.Name for d in f.by_type("IfcDoor") if relations.is_one_way(d)}

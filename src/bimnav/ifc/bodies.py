@@ -74,7 +74,7 @@ def read_bodies(path: str | Path, *, storey: str | None = None, openings: bool =
             raise UnknownRoomError(f"no storey called {storey!r} in {Path(path).name} (it has: {known})")
         elements = [e for e in elements if storey_ids[e.id()] == chosen.id]
         levels = [chosen]
-    meshes = kernel_meshes(ifc_file, elements, on_shape=on_shape, openings=openings)
+    meshes = kernel_meshes(ifc_file, elements, on_shape=(lambda _: on_shape()) if on_shape else None, openings=openings)
     bodies = []
     for element in elements:
         mesh = meshes.get(element.id())

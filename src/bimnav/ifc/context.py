@@ -10,6 +10,7 @@ from pathlib import Path
 import ifcopenshell
 import ifcopenshell.util.unit
 
+from bimnav.errors import UnknownRoomError
 from bimnav.ifc import relations
 from bimnav.ifc.doors import DoorFrame, door_frame
 from bimnav.ifc.shapes import Mesh, Placements, Prism
@@ -20,10 +21,11 @@ SHOWN = 5  # elements named per warning; the rest are counted
 
 class ReadContext:
     """The state of one reading: ``prisms`` and ``meshes`` (by STEP id) once the geometry is read,
-    ``problems`` (what, elements) and ``notes`` as the readers find them."""
+    ``problems`` (what, elements) and ``notes`` as the readers find them; ``storey``, the one storey read
+    (an IfcBuildingStorey, from a name or GlobalId), or None for all."""
 
     def __init__(self, ifc_file: ifcopenshell.file, path: Path, *, use_space_boundaries: bool,
-                 derive_rooms: bool | None, progress: bool | None) -> None:
+                 derive_rooms: bool | None, progress: bool | None, storey: str | None = None) -> None:
         self.file = ifc_file
         self.path = path
         self.use_sb = use_space_boundaries
@@ -35,6 +37,20 @@ class ReadContext:
         self.placements = Placements(self.scale)
         self.prisms: dict[int, Prism] = {}
         self.meshes: dict[int, Mesh] = {}
+        self.storeys = relations.StoreyIndex(ifc_file)
+        self.storey = self._chosen(storey) if storey is not None else None
+
+    def _chosen(self, key: str) -> ifcopenshell.entity_instance:
+        levels = self.file.by_type("IfcBuildingStorey")
+        for storey in levels:
+            if key in (storey.GlobalId, storey.Name):
+                return storey
+        known = ", ".join(repr(s.Name or s.GlobalId) for s in levels[:8]) + (", …" if len(levels) > 8 else "")
+        raise UnknownRoomError(f"no storey called {key!r} in {self.path.name} (it has: {known or 'none'})")
+
+    def keeps(self, element: ifcopenshell.entity_instance) -> bool:
+        """Whether the element is read: always, unless one storey is read and it is on another (or none)."""
+        return self.storey is None or self.storeys.storey_of(element) == self.storey
 
     def _unit_scale(self) -> float:
         try:
@@ -49,11 +65,16 @@ class ReadContext:
 
     def storey_id(self, element: ifcopenshell.entity_instance) -> str | None:
         """The GlobalId of the element's storey; an element on none is said."""
-        storey = relations.storey_of(element)
+        storey = self.storeys.storey_of(element)
         if storey is None:
             self.problem("not on any storey", element)
             return None
         return storey.GlobalId
+
+    def storey_of(self, element: ifcopenshell.entity_instance) -> str | None:
+        """The GlobalId of the element's storey, None when it is on none (unsaid)."""
+        storey = self.storeys.storey_of(element)
+        return storey.GlobalId if storey is not None else None
 
     def prism(self, element: ifcopenshell.entity_instance, what: str) -> Prism | None:
         """The element's prism; one without a plan is said, as one of ``what`` skipped."""

@@ -13,9 +13,12 @@ CurtainPart = tuple[ifcopenshell.entity_instance, WallKind, ifcopenshell.entity_
 
 
 def read_storeys(context: ReadContext) -> list[Storey]:
-    """The storeys, lowest first, at the elevation of their placement (else of their attribute)."""
+    """The storeys, lowest first, at the elevation of their placement (else of their attribute); only the
+    context's one storey when it reads one."""
     storeys = []
     for storey in context.file.by_type("IfcBuildingStorey"):
+        if context.storey is not None and storey != context.storey:
+            continue
         if storey.ObjectPlacement is not None:
             elevation = float(context.placements.of(storey)[2, 3])
         else:

@@ -15,7 +15,7 @@ from bimnav.ifc.schedule_csv import schedule_csv_path
 
 def load_building(
     path: str | Path, *, use_space_boundaries: bool = True, progress: bool | None = None,
-    derive_rooms: bool | None = None, cache: bool = True,
+    derive_rooms: bool | None = None, cache: bool = True, storey: str | None = None,
 ) -> Building:
     """Read an IFC2X3 or IFC4 file into a :class:`Building` (metres, world coordinates).
 
@@ -29,6 +29,10 @@ def load_building(
     that has some elsewhere, only those with doors: not a foundation or a roof); True, on
     every storey, in place of the model's spaces; False, never.
 
+    ``storey`` (a storey's name or GlobalId) reads only that storey: its elements, spaces and doors, the
+    building's only storey (what ``map --storey`` and ``serve --storey`` need, without reading the rest of
+    a big model's geometry); a name the model lacks raises :class:`bimnav.errors.UnknownRoomError`.
+
     The model's construction schedule (its IfcWorkSchedule, or ``DESIGN.schedule.csv`` beside
     ``DESIGN.ifc``) is ``Building.schedule`` (:mod:`bimnav.ifc.schedule`).
 
@@ -37,7 +41,7 @@ def load_building(
     """
     beside = schedule_csv_path(Path(path))  # a schedule beside the model is part of what is read
     schedule_key = hashlib.blake2b(beside.read_bytes(), digest_size=20).hexdigest() if beside.is_file() else None
-    entry = building_cache.entry(Path(path), (use_space_boundaries, derive_rooms, schedule_key)) if cache else None
+    entry = building_cache.entry(Path(path), (use_space_boundaries, derive_rooms, schedule_key, storey)) if cache else None
     unreadable: list[str] = []
     if entry is not None and (kept := building_cache.load(entry, Path(path), unreadable)) is not None:
         return kept
@@ -46,7 +50,7 @@ def load_building(
     from bimnav.ifc.source import open_ifc
 
     context = ReadContext(open_ifc(path), Path(path), use_space_boundaries=use_space_boundaries,
-                          derive_rooms=derive_rooms, progress=progress)
+                          derive_rooms=derive_rooms, progress=progress, storey=storey)
     building, named_by_file = read_model(context)
     if entry is not None:
         building_cache.store(entry, building, named_by_file=named_by_file)

@@ -13,9 +13,9 @@ from bimnav.ifc.shapes import Prism, extruded_prism, kernel_meshes
 
 def read_prisms(context: ReadContext, products: Entities, *,
                 doors: Entities, windows: Entities,
-                on_shape: Callable[[], None]) -> None:
+                on_shape: Callable[[ifcopenshell.entity_instance], None]) -> None:
     """Fill ``context.prisms`` for ``products`` and ``context.meshes`` for what the kernel meshed (the
-    doors, always); ``on_shape`` is called once per product done."""
+    doors, always); ``on_shape`` is called with each product done."""
     kernel_only = {e.id() for e in doors}
     window_ids = {e.id() for e in windows}
     for_kernel: list[ifcopenshell.entity_instance] = []
@@ -29,8 +29,8 @@ def read_prisms(context: ReadContext, products: Entities, *,
             for_kernel.append(product)
         else:
             context.prisms[product.id()] = prism
-            on_shape()
-    context.meshes = kernel_meshes(context.file, for_kernel, on_shape=on_shape)
+            on_shape(product)
+    context.meshes = kernel_meshes(context.file, for_kernel, on_shape=lambda key: on_shape(context.file.by_id(key)))
     for product in for_kernel:
         if product.id() in kernel_only:
             continue  # doors are read from their meshes in their own frame

@@ -10,13 +10,13 @@ sharing one :class:`bimnav.ifc.context.ReadContext`.
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import ifcopenshell
 from tqdm import tqdm
 
 from bimnav.building.model import Building
-from bimnav.ifc import relations
 from bimnav.ifc.assets import read_assets
 from bimnav.ifc.context import Entities, ReadContext
 from bimnav.ifc.doorways import read_doors, read_openings, read_wall_openings, wall_holes
@@ -42,10 +42,17 @@ class _Elements:
     holes: list[tuple[ifcopenshell.entity_instance, ifcopenshell.entity_instance]]
 
     @classmethod
-    def of(cls, ifc_file: ifcopenshell.file) -> _Elements:
-        return cls(ifc_file.by_type("IfcSpace"), ifc_file.by_type("IfcDoor"), ifc_file.by_type("IfcWall"),
-                   curtain_parts(ifc_file), ifc_file.by_type("IfcColumn"), ifc_file.by_type("IfcWindow"),
-                   vertical_elements(ifc_file), wall_holes(ifc_file))
+    def of(cls, context: ReadContext) -> _Elements:
+        """The elements of the context's file (of its one storey, when it reads one)."""
+        ifc_file, keeps = context.file, context.keeps
+
+        def kept(kind: str) -> list[ifcopenshell.entity_instance]:
+            return [e for e in ifc_file.by_type(kind) if keeps(e)]
+
+        return cls(kept("IfcSpace"), kept("IfcDoor"), kept("IfcWall"),
+                   [p for p in curtain_parts(ifc_file) if keeps(p[2])], kept("IfcColumn"), kept("IfcWindow"),
+                   [e for e in vertical_elements(ifc_file) if keeps(e)],
+                   [h for h in wall_holes(ifc_file) if keeps(h[1])])
 
     def products(self) -> list[ifcopenshell.entity_instance]:
         """Every product whose plan is read (the stairs' and ramps' parts aside)."""
@@ -55,16 +62,18 @@ class _Elements:
 
 def read_model(context: ReadContext) -> tuple[Building, bool]:
     """The building of the context's file, and whether it is named by the file (the model names none)."""
-    found = _Elements.of(context.file)
+    found = _Elements.of(context)
     products = found.products()
+    of_storey = f", {context.storey.Name or context.storey.GlobalId}" if context.storey is not None else ""
     bar = tqdm(
-        total=len(products), desc=f"Reading {context.path.name}", unit="element", delay=1.5,
+        total=len(products), desc=f"Reading {context.path.name}{of_storey}", unit="element", delay=1.5,
         disable=(not sys.stderr.isatty()) if context.progress is None else not context.progress,
         file=sys.stderr, leave=False,
     )
     with bar:
         parts = [part for vertical in found.verticals for part in vertical_parts(vertical)]
-        read_prisms(context, [*products, *parts], doors=found.doors, windows=found.windows, on_shape=bar.update)
+        read_prisms(context, [*products, *parts], doors=found.doors, windows=found.windows,
+                    on_shape=_progress(context, bar))
     name, named_by_file = _building_name(context)
     building = _building(context, found, name)
     scenario = read_scenario(context.file, context.notes)
@@ -90,7 +99,8 @@ def _building(context: ReadContext, found: _Elements, name: str) -> Building:
     doors = read_doors(context, found.doors, spaces, walls_by_id)
     openings = (read_wall_openings(context, found.holes, spaces, walls_by_id, storeys)
                 + read_openings(context, spaces, [*walls, *columns, *windows, *verticals], storeys))
-    assets = read_assets(context.file, relations.storey_of, {s.id for s in spaces})
+    assets = [a for a in read_assets(context.file, context.storeys.storey_of, {s.id for s in spaces})
+              if context.storey is None or a.storey == context.storey.GlobalId]
     connections = landed(context, verticals, storeys, spaces)
     if not spaces:
         context.notes.append(
@@ -103,6 +113,21 @@ def _building(context: ReadContext, found: _Elements, name: str) -> Building:
         columns=tuple(columns), vertical_connections=tuple(connections), assets=tuple(assets),
         openings=tuple(openings),
     )
+
+
+def _progress(context: ReadContext, bar: tqdm) -> Callable[[ifcopenshell.entity_instance], None]:
+    """What the geometry pass calls for each product done: the bar moves on and names the product's storey."""
+    shown: list[str | None] = [None]
+
+    def done(product: ifcopenshell.entity_instance) -> None:
+        bar.update()
+        storey = context.storeys.storey_of(product)
+        name = (storey.Name or storey.GlobalId) if storey is not None else None
+        if name != shown[0] and name is not None and not bar.disable:
+            shown[0] = name
+            bar.set_postfix_str(name, refresh=False)
+
+    return done
 
 
 def _building_name(context: ReadContext) -> tuple[str, bool]:

@@ -29,6 +29,70 @@ def storey_of(element: ifcopenshell.entity_instance) -> ifcopenshell.entity_inst
     return None
 
 
+class StoreyIndex:
+    """:func:`storey_of` for the elements of a whole file, from its relationships read once.
+
+    ``storey_of`` walks IfcOpenShell's inverse attributes one element at a time (half a millisecond each);
+    this reads every containment, aggregation, nesting, filling and voiding of the file in one pass and
+    walks the same way up plain dictionaries, as ``ifcopenshell.util.element.get_container`` and
+    ``get_aggregate`` do.
+    """
+
+    def __init__(self, ifc_file: ifcopenshell.file) -> None:
+        self._contained: dict[int, ifcopenshell.entity_instance] = {}
+        for rel in ifc_file.by_type("IfcRelContainedInSpatialStructure"):
+            structure = rel.RelatingStructure
+            for element in rel.RelatedElements or ():
+                self._contained.setdefault(element.id(), structure)
+        self._aggregate = _wholes(ifc_file, "IfcRelAggregates", "RelatedObjects", "RelatingObject")
+        # the parent of an element that no structure contains, in get_parent's order of preference
+        self._parent = {**_wholes(ifc_file, "IfcRelVoidsElement", "RelatedOpeningElement", "RelatingBuildingElement"),
+                        **_wholes(ifc_file, "IfcRelFillsElement", "RelatedBuildingElement", "RelatingOpeningElement"),
+                        **_wholes(ifc_file, "IfcRelNests", "RelatedObjects", "RelatingObject"),
+                        **self._aggregate}
+        self._storeys: dict[int, ifcopenshell.entity_instance | None] = {}
+
+    def _container(self, element: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
+        for _ in range(16):
+            key = element.id()
+            if key in self._contained:
+                return self._contained[key]
+            parent = self._parent.get(key)
+            if parent is None:
+                return None
+            element = parent
+        return None
+
+    def storey_of(self, element: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
+        """The IfcBuildingStorey the element belongs to (as :func:`storey_of` finds it), else None."""
+        key = element.id()
+        if key not in self._storeys:
+            self._storeys[key] = self._walk(element)
+        return self._storeys[key]
+
+    def _walk(self, element: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
+        current = element
+        for _ in range(16):
+            parent = self._container(current) or self._aggregate.get(current.id())
+            if parent is None:
+                return None
+            if parent.is_a("IfcBuildingStorey"):
+                return parent
+            current = parent
+        return None
+
+
+def _wholes(ifc_file: ifcopenshell.file, kind: str, parts: str, whole: str) -> dict[int, ifcopenshell.entity_instance]:
+    """For each part (STEP id) of the relationships ``kind``, its whole (the first relationship naming it)."""
+    out: dict[int, ifcopenshell.entity_instance] = {}
+    for rel in ifc_file.by_type(kind):
+        related = getattr(rel, parts)
+        for part in related if isinstance(related, tuple) else (related,):
+            if part is not None:
+                out.setdefault(part.id(), getattr(rel, whole))
+    return out
+
+
 def materials_of(element: ifcopenshell.entity_instance) -> tuple[tuple[str, ...], bool]:
     """``(names, is_glass)`` of every material of an element or its type.
 

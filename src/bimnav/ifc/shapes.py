@@ -264,13 +264,14 @@ def kernel_meshes(
     ifc_file: ifcopenshell.file,
     products: Iterable[ifcopenshell.entity_instance],
     *,
-    on_shape: Callable[[], None] | None = None,
+    on_shape: Callable[[int], None] | None = None,
     openings: bool = False,
 ) -> dict[int, Mesh]:
     """Triangle meshes (world metres) of ``products`` from ifcopenshell's multi-threaded iterator.
 
-    Keys are STEP ids. Products the kernel cannot mesh are absent. With ``openings`` the openings of
-    walls and slabs are cut (what a 3-D world needs for its doorways); the import leaves them closed.
+    Keys are STEP ids; ``on_shape`` is called with each one meshed. Products the kernel cannot mesh are
+    absent. With ``openings`` the openings of walls and slabs are cut (what a 3-D world needs for its
+    doorways); the import leaves them closed.
     """
     products = list(products)
     if not products:
@@ -294,7 +295,7 @@ def kernel_meshes(
             np.asarray(geometry.faces, dtype=int).reshape(-1, 3),
         )
         if on_shape is not None:
-            on_shape()
+            on_shape(shape.id)
         if not iterator.next():
             break
     return meshes

@@ -12,7 +12,7 @@ from bimnav.building.boundaries import Boundary, bounding_summary
 from bimnav.building.derived_rooms import derive_rooms
 from bimnav.building.model import Column, Space, Storey, Wall, Window
 from bimnav.ifc import relations
-from bimnav.ifc.context import Entities, ReadContext, storey_of
+from bimnav.ifc.context import Entities, ReadContext
 
 DERIVE_BAND_M = (0.1, 1.8)  # what stands in this band above a floor bounds the rooms derived on it
 
@@ -37,7 +37,7 @@ def derived_spaces(context: ReadContext, spaces: list[Space], storeys: list[Stor
     some, with doors (on every storey, in place of the model's, when asked), named R-01, R-02, … over
     the building."""
     with_spaces = {s.storey for s in spaces}
-    with_doors = {storey_of(d) for d in doors}
+    with_doors = {context.storey_of(d) for d in doors}
     kept = [s for s in spaces if not context.derive]
     derived: list[Space] = []
     for storey in storeys:
@@ -47,7 +47,7 @@ def derived_spaces(context: ReadContext, spaces: list[Space], storeys: list[Stor
             continue
         low, high = storey.elevation_m + DERIVE_BAND_M[0], storey.elevation_m + DERIVE_BAND_M[1]
         plans = [o.footprint for o in obstacles if o.storey == storey.id and o.z_min_m < high and o.z_max_m > low]
-        plans += [context.door_frame(d).footprint for d in doors if storey_of(d) == storey.id]
+        plans += [context.door_frame(d).footprint for d in doors if context.storey_of(d) == storey.id]
         found = derive_rooms(plans) if plans else []
         for footprint in found:
             number = len(derived) + 1

@@ -1,0 +1,134 @@
+"""Big real models: ``bimnav.load_building`` on the big IFC4 files of ``make_big_ifc.py`` against IfcOpenShell's
+iterator with the same settings, time and peak memory, each case in a process of its own.
+
+    python benchmarks/bench_bigifc.py FILE.ifc [FILE.ifc ...] [--repeat N] [--storey NAME]
+
+Cases, each a fresh Python process (so its peak resident memory is its own), interleaved over ``--repeat``
+rounds; the table gives the median time and the peak memory:
+
+- ``open``: ``ifcopenshell.open`` alone: what IfcOpenShell holds for the opened file;
+- ``peer``: opened, then ``ifcopenshell.geom.iterator`` over the walls, spaces and doors with bimnav's
+  meshing settings (no opening subtraction, no normals) on every core (``os.cpu_count()``);
+- ``load``: ``load_building`` of the whole building, not from the cache;
+- ``storey``: ``load_building(storey=...)``: one storey, as ``map --storey`` and ``serve --storey`` read it;
+- ``cached``: ``load_building`` again, from the building cache that ``load`` filled.
+
+Goals (issue 42): load ≤ 0.5 × peer, load's peak memory ≤ 1.5 × open's, storey ≤ 0.25 × load. With several
+files the time and memory of ``load`` are fitted against the file size on log-log axes (the exponent; goal ≤ 1.1).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+CASES = ("open", "peer", "load", "storey", "cached")
+
+
+def _case(name: str, path: Path, storey: str | None) -> None:
+    """Run one case in this process and print its seconds and peak resident memory (MB) as JSON."""
+    start = time.perf_counter()
+    if name in ("open", "peer"):
+        import ifcopenshell
+        import ifcopenshell.geom
+
+        model = ifcopenshell.open(str(path))
+        if name == "peer":
+            products = [*model.by_type("IfcWall"), *model.by_type("IfcSpace"), *model.by_type("IfcDoor")]
+            settings = ifcopenshell.geom.settings()
+            settings.set("disable-opening-subtractions", True)
+            settings.set("no-normals", True)
+            iterator = ifcopenshell.geom.iterator(settings, model, os.cpu_count() or 1, include=products)
+            if iterator.initialize():
+                while True:
+                    iterator.get()
+                    if not iterator.next():
+                        break
+    else:
+        from bimnav.ifc import load_building
+
+        load_building(path, progress=False, cache=name == "cached", storey=storey if name == "storey" else None)
+    seconds = time.perf_counter() - start
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
+    print(json.dumps({"s": seconds, "peak_mb": peak_mb}))
+
+
+def _run(name: str, path: Path, storey: str | None) -> dict[str, float]:
+    command = [sys.executable, __file__, str(path), "--case", name]
+    if storey:
+        command += ["--storey", storey]
+    out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _first_storey(path: Path) -> str:
+    """The name of the first storey with spaces (what a user would pick)."""
+    import ifcopenshell
+
+    model = ifcopenshell.open(str(path))
+    for storey in model.by_type("IfcBuildingStorey"):
+        if any(o.is_a("IfcSpace") for rel in storey.IsDecomposedBy for o in rel.RelatedObjects):
+            return str(storey.Name)
+    return str(model.by_type("IfcBuildingStorey")[0].Name)
+
+
+def measure(path: Path, *, repeat: int, storey: str | None) -> dict[str, dict[str, float]]:
+    """Median seconds and the largest peak memory of each case on ``path``."""
+    samples: dict[str, list[dict[str, float]]] = {name: [] for name in CASES}
+    for _ in range(repeat):
+        for name in CASES:
+            samples[name].append(_run(name, path, storey))
+    return {name: {"s": statistics.median(r["s"] for r in runs), "peak_mb": max(r["peak_mb"] for r in runs)}
+            for name, runs in samples.items()}
+
+
+def exponent(sizes: list[float], values: list[float]) -> float:
+    """The slope of log(value) against log(size), least squares."""
+    xs, ys = [math.log(s) for s in sizes], [math.log(v) for v in values]
+    mx, my = statistics.fmean(xs), statistics.fmean(ys)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("files", nargs="+", type=Path)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--storey", help="the storey the one-storey case reads (default: the first with spaces)")
+    parser.add_argument("--case", choices=CASES, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.case:
+        _case(args.case, args.files[0], args.storey)
+        return
+    results = {}
+    with tempfile.TemporaryDirectory(prefix="bench-bigifc-") as cache:
+        os.environ["BIMNAV_CACHE_DIR"] = cache  # a cache of the run's own, gone after it
+        for path in args.files:
+            results[path] = measure(path, repeat=args.repeat, storey=args.storey or _first_storey(path))
+    print(f"\nBig models ({os.cpu_count()} cores, median of {args.repeat}, each case a process of its own)")
+    print(f"  {'file':<14} {'MB':>6} {'case':<8} {'median s':>9} {'peak MB':>8} {'ratio':>7}")
+    for path, cases in results.items():
+        size = path.stat().st_size / 1e6
+        for name, r in cases.items():
+            reference = {"load": "peer", "storey": "load", "cached": "load"}.get(name)
+            ratio = f"{r['s'] / cases[reference]['s']:7.3f}" if reference else ""
+            print(f"  {path.name:<14} {size:6.1f} {name:<8} {r['s']:9.2f} {r['peak_mb']:8.0f} {ratio}")
+        print(f"  {'':<14} {'':>6} memory: load / open = {cases['load']['peak_mb'] / cases['open']['peak_mb']:.2f}")
+    if len(results) >= 2:
+        sizes = [p.stat().st_size for p in results]
+        for what in ("s", "peak_mb"):
+            fit = exponent(sizes, [cases["load"][what] for cases in results.values()])
+            print(f"  load {'time' if what == 's' else 'peak memory'} ~ size^{fit:.2f} (goal <= 1.1)")
+    print("  goals: load <= 0.5 x peer; load's peak memory <= 1.5 x open's; storey <= 0.25 x load")
+
+
+if __name__ == "__main__":
+    main()
