@@ -28,13 +28,14 @@ def page_folder(path: Path) -> Path:
     return path
 
 
-def load(args: argparse.Namespace):
-    """The command's building: its file, with the model options it was given."""
+def load(args: argparse.Namespace, *, storey: str | None = None):
+    """The command's building: its file, with the model options it was given; only the storey named
+    ``storey`` when given (a big model's other storeys are not read)."""
     from bimnav.building.connectors import with_connectors
     from bimnav.ifc import load_building
 
     building = load_building(args.file, use_space_boundaries=not getattr(args, "no_space_boundaries", False),
-                             derive_rooms=True if getattr(args, "derive_rooms", False) else None)
+                             derive_rooms=True if getattr(args, "derive_rooms", False) else None, storey=storey)
     connectors = getattr(args, "connectors", None)
     return building if connectors is None else with_connectors(building, connectors)
 

@@ -21,7 +21,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     maps.add_argument("-o", "--out", required=True, type=Path, metavar="DIR")
     model_option(maps)
     levels = maps.add_mutually_exclusive_group()
-    levels.add_argument("--storey", metavar="NAME", help="storey name or id (default: the one with most rooms)")
+    levels.add_argument("--storey", metavar="NAME",
+                        help="storey name or id (default: the one with most rooms); only its elements are read")
     levels.add_argument("--all-storeys", action="store_true",
                         help="every storey with rooms or walls, each in DIR/<storey name>/")
     maps.add_argument("--resolution", type=positive, metavar="M",
@@ -36,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     from bimnav.app.exports.map_export import export_maps
     from bimnav.grid.frame import RESOLUTION_M
 
-    building = load(args)
+    building = load(args, storey=args.storey)
     written = export_maps(building, args.out, storey=args.storey, resolution_m=args.resolution or RESOLUTION_M,
                           hazards=args.hazard, closed_doors=args.closed_door, robot=robot(args),
                           all_storeys=args.all_storeys)

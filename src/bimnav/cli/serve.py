@@ -17,6 +17,9 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     serve.add_argument("--world", type=Path, metavar="ASBUILT.ifc",
                        help="the simulated robot drives in this model of the floor (the site as built) while bimnav "
                             "plans on FILE.ifc, and finds where they differ")
+    serve.add_argument("--storey", metavar="NAME",
+                       help="read and serve only this storey of the model (name or GlobalId): a big model opens in a "
+                            "fraction of the time of the whole")
     model_option(serve)
     server_options(serve)
     storey_options(serve)
@@ -27,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
     from bimnav.ifc import load_building
 
     start = server_start(args)
-    building = load(args)
+    building = load(args, storey=args.storey)
     world = load_building(args.world) if getattr(args, "world", None) is not None else None
     if world is not None and args.robot != "twin":
         raise BimnavError(f"--world gives the simulated robot its world: it does not go with --robot {args.robot}")
