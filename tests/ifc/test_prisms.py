@@ -13,7 +13,7 @@ from shapely.geometry import box
 
 from bimnav.ifc.context import ReadContext
 from bimnav.ifc.prisms import read_prisms
-from bimnav.ifc.shapes import extruded_prism
+from bimnav.ifc.shapes import extruded_prism, kernel_meshes
 from conftest import shared_ifc
 
 
@@ -77,3 +77,21 @@ def test_a_window_with_no_extrusion_of_its_own_takes_the_plan_of_the_opening_it_
         x0, y0, _, x1, y1, _ = reference[window.id()]
         plan = context.prisms[window.id()].footprint
         assert box(x0, y0, x1, y1).buffer(1e-3).contains(plan) and plan.area >= 0.7 * (x1 - x0) * (y1 - y0)
+
+
+def test_meshes_made_while_the_extrusions_are_read_are_the_kernel_s_alone():
+    """The kernel meshes the doors and the bodies that are no extrusions on its threads while the extrusions
+    are read: the same meshes, for the same products, as the kernel gives them run by itself."""
+    path = shared_ifc("duplex.ifc")
+    context = ReadContext(ifcopenshell.open(str(path)), Path(path), use_space_boundaries=True, derive_rooms=None,
+                          progress=False)
+    f = context.file
+    doors, windows = f.by_type("IfcDoor"), f.by_type("IfcWindow")
+    products = [*f.by_type("IfcSpace"), *f.by_type("IfcWall"), *f.by_type("IfcSlab"), *windows, *doors]
+    read_prisms(context, products, doors=doors, windows=windows, on_shape=lambda _: None)
+    alone = kernel_meshes(f, [p for p in products if p.id() in context.meshes])
+    assert len(context.meshes) > len(doors) and alone.keys() == context.meshes.keys()
+    for key, mesh in alone.items():
+        read = context.meshes[key]
+        assert np.array_equal(mesh.verts, read.verts) and np.array_equal(mesh.faces, read.faces)
+    assert all(p.id() in context.prisms for p in products if p not in doors and p.id() in alone)

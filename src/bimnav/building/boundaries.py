@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import shapely
 from shapely import STRtree
@@ -34,6 +35,16 @@ class Boundary:
     footprint: Footprint
     materials: tuple[str, ...]
     is_glass: bool
+
+    # An element bounds a dozen spaces: its zone and axis are worked out once, not once per space.
+    @cached_property
+    def zone(self) -> Footprint:
+        """The footprint grown by the element's reach."""
+        return self.footprint.buffer(GLASS_REACH_M if self.is_glass else WALL_REACH_M)
+
+    @cached_property
+    def long_axis(self) -> tuple[float, float] | None:
+        return _long_axis(self.footprint)
 
 
 def bounding_summary(
@@ -58,7 +69,7 @@ def bounding_summary(
     glazed_parts = []
     for i in tree.query(ring.buffer(GLASS_REACH_M)):
         element = boundaries[int(i)]
-        contact = _contact(edges, element.footprint, GLASS_REACH_M if element.is_glass else WALL_REACH_M)
+        contact = _contact(edges, element)
         length = sum(part.length for part in contact)  # pieces of distinct edges never overlap
         if length < MIN_SHARED_LENGTH_M:
             continue
@@ -85,10 +96,9 @@ def _edges(ring) -> list[tuple[LineString, tuple[float, float]]]:
     return out
 
 
-def _contact(edges, footprint: Footprint, reach: float) -> list:
-    """The stretches of the outline (one piece per edge) that run alongside ``footprint`` within ``reach``."""
-    axis = _long_axis(footprint)
-    zone = footprint.buffer(reach)
+def _contact(edges, element: Boundary) -> list:
+    """The stretches of the outline (one piece per edge) that run alongside the element within its reach."""
+    axis, zone = element.long_axis, element.zone
     parts = [
         edge.intersection(zone)
         for edge, direction in edges

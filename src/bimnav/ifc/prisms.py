@@ -8,36 +8,56 @@ from collections.abc import Callable
 import ifcopenshell
 
 from bimnav.ifc.context import Entities, ReadContext
-from bimnav.ifc.shapes import Prism, extruded_prism, kernel_meshes
+from bimnav.ifc.shapes import Meshing, Prism, body_representation, extruded_prism, kernel_meshes
 
 
 def read_prisms(context: ReadContext, products: Entities, *,
                 doors: Entities, windows: Entities,
                 on_shape: Callable[[ifcopenshell.entity_instance], None]) -> None:
     """Fill ``context.prisms`` for ``products`` and ``context.meshes`` for what the kernel meshed (the
-    doors, always); ``on_shape`` is called with each product done."""
+    doors, always); ``on_shape`` is called with each product done.
+
+    What the kernel must mesh in any case (the doors, bodies that are not extrusions) it meshes on its
+    own threads, on every core, while the extrusions are read here; what turns out not to be a plain
+    vertical extrusion follows it.
+    """
     kernel_only = {e.id() for e in doors}
     window_ids = {e.id() for e in windows}
-    for_kernel: list[ifcopenshell.entity_instance] = []
+    first = [p for p in products if p.id() in kernel_only or (p.id() not in window_ids and not _extrusions_only(p))]
+    first_ids = {p.id() for p in first}
+    meshing = Meshing(context.file, first)
+    later: list[ifcopenshell.entity_instance] = []
     for product in products:
-        prism = None
-        if product.id() not in kernel_only:
-            prism = extruded_prism(product, context.placements)
-            if prism is None and product.id() in window_ids:
-                prism = _opening_prism(context, product)
+        if product.id() in first_ids:
+            continue
+        prism = extruded_prism(product, context.placements)
+        if prism is None and product.id() in window_ids:
+            prism = _opening_prism(context, product)
         if prism is None:
-            for_kernel.append(product)
+            later.append(product)
         else:
             context.prisms[product.id()] = prism
             on_shape(product)
-    context.meshes = kernel_meshes(context.file, for_kernel, on_shape=lambda key: on_shape(context.file.by_id(key)))
-    for product in for_kernel:
+
+    def meshed(key: int) -> None:
+        on_shape(context.file.by_id(key))
+
+    context.meshes = meshing.collect(meshed)
+    context.meshes.update(kernel_meshes(context.file, later, on_shape=meshed))
+    for product in [*first, *later]:
         if product.id() in kernel_only:
             continue  # doors are read from their meshes in their own frame
         mesh = context.meshes.get(product.id())
         prism = mesh.prism() if mesh is not None else None
         if prism is not None:
             context.prisms[product.id()] = prism
+
+
+def _extrusions_only(product: ifcopenshell.entity_instance) -> bool:
+    # What extruded_prism can read at all: a body of extrusions, clipped or not (a cheap look, no geometry).
+    rep = body_representation(product)
+    return rep is not None and bool(rep.Items) and all(
+        item.is_a() in ("IfcExtrudedAreaSolid", "IfcBooleanClippingResult") for item in rep.Items)
 
 
 def _opening_prism(context: ReadContext, element: ifcopenshell.entity_instance) -> Prism | None:

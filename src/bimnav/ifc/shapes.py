@@ -273,32 +273,43 @@ def kernel_meshes(
     absent. With ``openings`` the openings of walls and slabs are cut (what a 3-D world needs for its
     doorways); the import leaves them closed.
     """
-    products = list(products)
-    if not products:
-        return {}
-    settings = ifcopenshell.geom.settings()
-    # Local coordinates keep the kernel's cache of shared representations working (world
-    # coordinates made it several times slower on real files); we place the vertices ourselves.
-    settings.set("disable-opening-subtractions", not openings)
-    settings.set("no-normals", True)
-    iterator = ifcopenshell.geom.iterator(settings, ifc_file, os.cpu_count() or 1, include=products)
-    meshes: dict[int, Mesh] = {}
-    if not iterator.initialize():
+    return Meshing(ifc_file, products, openings=openings).collect(on_shape)
+
+
+class Meshing:
+    """The kernel meshing ``products`` on every core from the moment it is made (its threads run while
+    Python does other work); :meth:`collect` waits for the meshes (see :func:`kernel_meshes`)."""
+
+    def __init__(self, ifc_file: ifcopenshell.file, products: Iterable[ifcopenshell.entity_instance], *,
+                 openings: bool = False) -> None:
+        products = list(products)
+        self._iterator = None
+        if products:
+            settings = ifcopenshell.geom.settings()
+            # Local coordinates keep the kernel's cache of shared representations working (world
+            # coordinates made it several times slower on real files); we place the vertices ourselves.
+            settings.set("disable-opening-subtractions", not openings)
+            settings.set("no-normals", True)
+            iterator = ifcopenshell.geom.iterator(settings, ifc_file, os.cpu_count() or 1, include=products)
+            self._iterator = iterator if iterator.initialize() else None
+
+    def collect(self, on_shape: Callable[[int], None] | None = None) -> dict[int, Mesh]:
+        meshes: dict[int, Mesh] = {}
+        iterator, self._iterator = self._iterator, None
+        while iterator is not None:
+            shape = iterator.get()
+            geometry = shape.geometry
+            local = np.asarray(geometry.verts, dtype=float).reshape(-1, 3)
+            transform = np.asarray(shape.transformation.matrix, dtype=float).reshape(4, 4).T  # column-major
+            meshes[shape.id] = Mesh(
+                local @ transform[:3, :3].T + transform[:3, 3],
+                np.asarray(geometry.faces, dtype=int).reshape(-1, 3),
+            )
+            if on_shape is not None:
+                on_shape(shape.id)
+            if not iterator.next():
+                break
         return meshes
-    while True:
-        shape = iterator.get()
-        geometry = shape.geometry
-        local = np.asarray(geometry.verts, dtype=float).reshape(-1, 3)
-        transform = np.asarray(shape.transformation.matrix, dtype=float).reshape(4, 4).T  # column-major
-        meshes[shape.id] = Mesh(
-            local @ transform[:3, :3].T + transform[:3, 3],
-            np.asarray(geometry.faces, dtype=int).reshape(-1, 3),
-        )
-        if on_shape is not None:
-            on_shape(shape.id)
-        if not iterator.next():
-            break
-    return meshes
 
 
 def virtual_boundaries(ifc_file: ifcopenshell.file, placements: Placements) -> dict[str, list[LineString]]:
