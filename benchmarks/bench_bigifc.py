@@ -11,7 +11,10 @@ rounds; the table gives the median time and the peak memory:
   meshing settings (no opening subtraction, no normals) on every core (``os.cpu_count()``);
 - ``load``: ``load_building`` of the whole building, not from the cache;
 - ``storey``: ``load_building(storey=...)``: one storey, as ``map --storey`` and ``serve --storey`` read it;
-- ``cached``: ``load_building`` again, from the building cache that ``load`` filled.
+- ``cached``: ``load_building`` again, from the building cache that ``load`` filled;
+- ``later`` (``--later``, once, after the rounds): the steps after the import on the cached building: the
+  semantic map (the hypergraph), the room planner and a route between the first and the last room with
+  doors, one storey's occupancy grid, and ``bimnav inspect`` and ``bimnav map --storey`` as new processes.
 
 Goals (issue 42): load ≤ 0.5 × peer, load's peak memory ≤ 1.5 × open's, storey ≤ 0.25 × load. With several
 files the time and memory of ``load`` are fitted against the file size on log-log axes (the exponent; goal ≤ 1.1).
@@ -32,6 +35,7 @@ import time
 from pathlib import Path
 
 CASES = ("open", "peer", "load", "storey", "cached")
+HERE = Path(__file__).resolve().parent
 
 
 def _case(name: str, path: Path, storey: str | None) -> None:
@@ -60,6 +64,60 @@ def _case(name: str, path: Path, storey: str | None) -> None:
     seconds = time.perf_counter() - start
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
     print(json.dumps({"s": seconds, "peak_mb": peak_mb}))
+
+
+def _later(path: Path, storey: str | None) -> None:
+    """Time the steps after the import on the cached building; print them as JSON (seconds)."""
+    from bimnav.ifc import load_building
+    from bimnav.navigation import Site
+    from bimnav.semantic import RoomPlanner, build_semantic_map
+
+    times: dict[str, float] = {}
+
+    def timed(name, run):
+        start = time.perf_counter()
+        value = run()
+        times[name] = time.perf_counter() - start
+        return value
+
+    building = timed("open from the cache", lambda: load_building(path, progress=False))
+    semantic_map = timed("semantic map (hypergraph)", lambda: build_semantic_map(building))
+    planner = timed("room planner", lambda: RoomPlanner(semantic_map))
+    linked = sorted({room for door in building.doors if len(door.spaces) == 2 for room in door.spaces})
+    timed("first route (planner's arrays made)", lambda: planner.route(linked[0], linked[-1]))
+    timed("route query", lambda: planner.route(linked[-1], linked[0]))
+    level = building.storey(storey).id if storey else None
+    timed("one storey's grid", lambda: Site(building).grid(level))
+    env = os.environ | {"PYTHONPATH": str(HERE.parent / "src")}
+    timed("bimnav inspect (new process)", lambda: subprocess.run(
+        [sys.executable, "-m", "bimnav", "inspect", str(path)], check=True, capture_output=True, env=env))
+    with tempfile.TemporaryDirectory() as out:
+        timed("bimnav map --storey (new process)", lambda: subprocess.run(
+            [sys.executable, "-m", "bimnav", "map", str(path), "-o", out, "--storey", storey or building.storeys[0].name],
+            check=True, capture_output=True, env=env))
+    print(json.dumps(times))
+
+
+def plot(results: dict[Path, dict[str, dict[str, float]]], out: Path) -> None:
+    """Time and peak memory of the whole read against the file size, log-log, with the peer's time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sizes = [p.stat().st_size / 1e6 for p in results]
+    figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+    for case, style in (("load", "o-"), ("peer", "s--"), ("storey", "^-")):
+        left.loglog(sizes, [r[case]["s"] for r in results.values()], style, label=case)
+    for case, style in (("load", "o-"), ("open", "s--")):
+        right.loglog(sizes, [r[case]["peak_mb"] for r in results.values()], style, label=case)
+    left.set(xlabel="IFC file (MB)", ylabel="time (s)", title="time against file size")
+    right.set(xlabel="IFC file (MB)", ylabel="peak resident memory (MB)", title="memory against file size")
+    for axes in (left, right):
+        axes.legend()
+        axes.grid(True, which="both", alpha=0.3)
+    figure.tight_layout()
+    figure.savefig(out, dpi=100)
 
 
 def _run(name: str, path: Path, storey: str | None) -> dict[str, float]:
@@ -103,16 +161,24 @@ def main() -> None:
     parser.add_argument("files", nargs="+", type=Path)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--storey", help="the storey the one-storey case reads (default: the first with spaces)")
-    parser.add_argument("--case", choices=CASES, help=argparse.SUPPRESS)
+    parser.add_argument("--later", action="store_true", help="also time the steps after the import")
+    parser.add_argument("--case", choices=(*CASES, "later"), help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.case == "later":
+        _later(args.files[0], args.storey)
+        return
     if args.case:
         _case(args.case, args.files[0], args.storey)
         return
     results = {}
     with tempfile.TemporaryDirectory(prefix="bench-bigifc-") as cache:
         os.environ["BIMNAV_CACHE_DIR"] = cache  # a cache of the run's own, gone after it
+        later = {}
         for path in args.files:
-            results[path] = measure(path, repeat=args.repeat, storey=args.storey or _first_storey(path))
+            storey = args.storey or _first_storey(path)
+            results[path] = measure(path, repeat=args.repeat, storey=storey)
+            if args.later:
+                later[path] = _run("later", path, storey)
     print(f"\nBig models ({os.cpu_count()} cores, median of {args.repeat}, each case a process of its own)")
     print(f"  {'file':<14} {'MB':>6} {'case':<8} {'median s':>9} {'peak MB':>8} {'ratio':>7}")
     for path, cases in results.items():
@@ -128,6 +194,13 @@ def main() -> None:
             fit = exponent(sizes, [cases["load"][what] for cases in results.values()])
             print(f"  load {'time' if what == 's' else 'peak memory'} ~ size^{fit:.2f} (goal <= 1.1)")
     print("  goals: load <= 0.5 x peer; load's peak memory <= 1.5 x open's; storey <= 0.25 x load")
+    for path, times in later.items():
+        print(f"\n  after the import, {path.name}:")
+        for name, seconds in times.items():
+            print(f"    {name:<40} {seconds:8.3f} s")
+    if len(results) >= 2:
+        plot(results, HERE / "scale_ifc.png")
+        print(f"\n  plot: {HERE / 'scale_ifc.png'}")
 
 
 if __name__ == "__main__":
