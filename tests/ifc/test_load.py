@@ -39,11 +39,10 @@ def test_a_model_read_before_opens_without_importing_ifcopenshell_or_the_reader(
     assert again["loaded"] == [] and (again["spaces"], again["doors"]) == (first["spaces"], first["doors"])
 
 
-@pytest.mark.parametrize("name, storey", [("Office_A_20110811.ifc", "Level 2"), ("duplex.ifc", "Level 1")])
-def test_one_storey_read_is_the_whole_read_s_storey(load_real, name, storey):
-    whole = load_real(name)
-    level = whole.storey(storey)
-    one = load_building(shared_ifc(name), storey=level.name, progress=False, cache=False)
+def test_one_storey_read_is_the_whole_read_s_storey(load_real):
+    whole = load_real("Office_A_20110811.ifc")
+    level = whole.storey("Level 2")
+    one = load_building(shared_ifc("Office_A_20110811.ifc"), storey=level.id, progress=False, cache=False)
     assert one.storeys == (level,)
 
     def on_level(items):

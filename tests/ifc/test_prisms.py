@@ -81,7 +81,8 @@ def test_a_window_with_no_extrusion_of_its_own_takes_the_plan_of_the_opening_it_
 
 def test_meshes_made_while_the_extrusions_are_read_are_the_kernel_s_alone():
     """The kernel meshes the doors and the bodies that are no extrusions on its threads while the extrusions
-    are read: the same meshes, for the same products, as the kernel gives them run by itself."""
+    are read: the doors keep the meshes the kernel gives run by itself, the others the prisms of those
+    meshes (which are not kept)."""
     path = shared_ifc("duplex.ifc")
     context = ReadContext(ifcopenshell.open(str(path)), Path(path), use_space_boundaries=True, derive_rooms=None,
                           progress=False)
@@ -89,9 +90,14 @@ def test_meshes_made_while_the_extrusions_are_read_are_the_kernel_s_alone():
     doors, windows = f.by_type("IfcDoor"), f.by_type("IfcWindow")
     products = [*f.by_type("IfcSpace"), *f.by_type("IfcWall"), *f.by_type("IfcSlab"), *windows, *doors]
     read_prisms(context, products, doors=doors, windows=windows, on_shape=lambda _: None)
-    alone = kernel_meshes(f, [p for p in products if p.id() in context.meshes])
-    assert len(context.meshes) > len(doors) and alone.keys() == context.meshes.keys()
-    for key, mesh in alone.items():
-        read = context.meshes[key]
+    alone = kernel_meshes(f, products)
+    assert context.meshes.keys() == {d.id() for d in doors}
+    for door in doors:
+        read, mesh = context.meshes[door.id()], alone[door.id()]
         assert np.array_equal(mesh.verts, read.verts) and np.array_equal(mesh.faces, read.faces)
-    assert all(p.id() in context.prisms for p in products if p not in doors and p.id() in alone)
+    meshed = [p for p in products if p not in doors and p not in windows and extruded_prism(p, context.placements) is None]
+    assert meshed
+    for product in meshed:
+        prism, reference = context.prisms[product.id()], alone[product.id()].prism()
+        assert prism.footprint.equals_exact(reference.footprint, 0.0), product
+        assert (prism.z_min_m, prism.z_max_m) == (reference.z_min_m, reference.z_max_m)

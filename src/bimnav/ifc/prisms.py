@@ -8,14 +8,14 @@ from collections.abc import Callable
 import ifcopenshell
 
 from bimnav.ifc.context import Entities, ReadContext
-from bimnav.ifc.shapes import Meshing, Prism, body_representation, extruded_prism, kernel_meshes
+from bimnav.ifc.shapes import Meshing, Prism, body_representation, extruded_prism
 
 
 def read_prisms(context: ReadContext, products: Entities, *,
                 doors: Entities, windows: Entities,
                 on_shape: Callable[[ifcopenshell.entity_instance], None]) -> None:
-    """Fill ``context.prisms`` for ``products`` and ``context.meshes`` for what the kernel meshed (the
-    doors, always); ``on_shape`` is called with each product done.
+    """Fill ``context.prisms`` for ``products`` and ``context.meshes`` for the doors (always meshed: the
+    other meshes become prisms as they come and are not kept); ``on_shape`` is called with each product done.
 
     What the kernel must mesh in any case (the doors, bodies that are not extrusions) it meshes on its
     own threads, on every core, while the extrusions are read here; what turns out not to be a plain
@@ -25,7 +25,7 @@ def read_prisms(context: ReadContext, products: Entities, *,
     window_ids = {e.id() for e in windows}
     first = [p for p in products if p.id() in kernel_only or (p.id() not in window_ids and not _extrusions_only(p))]
     first_ids = {p.id() for p in first}
-    meshing = Meshing(context.file, first)
+    started = Meshing(context.file, first)
     later: list[ifcopenshell.entity_instance] = []
     for product in products:
         if product.id() in first_ids:
@@ -38,19 +38,13 @@ def read_prisms(context: ReadContext, products: Entities, *,
         else:
             context.prisms[product.id()] = prism
             on_shape(product)
-
-    def meshed(key: int) -> None:
-        on_shape(context.file.by_id(key))
-
-    context.meshes = meshing.collect(meshed)
-    context.meshes.update(kernel_meshes(context.file, later, on_shape=meshed))
-    for product in [*first, *later]:
-        if product.id() in kernel_only:
-            continue  # doors are read from their meshes in their own frame
-        mesh = context.meshes.get(product.id())
-        prism = mesh.prism() if mesh is not None else None
-        if prism is not None:
-            context.prisms[product.id()] = prism
+    for meshing in (started, Meshing(context.file, later)):
+        for key, mesh in meshing:  # streamed: only the doors' meshes are kept
+            if key in kernel_only:
+                context.meshes[key] = mesh  # doors are read from their meshes in their own frame
+            elif (prism := mesh.prism()) is not None:
+                context.prisms[key] = prism
+            on_shape(context.file.by_id(key))
 
 
 def _extrusions_only(product: ifcopenshell.entity_instance) -> bool:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 
 import ifcopenshell
@@ -278,7 +278,7 @@ def kernel_meshes(
 
 class Meshing:
     """The kernel meshing ``products`` on every core from the moment it is made (its threads run while
-    Python does other work); :meth:`collect` waits for the meshes (see :func:`kernel_meshes`)."""
+    Python does other work); iterating it, or :meth:`collect`, waits for the meshes (see :func:`kernel_meshes`)."""
 
     def __init__(self, ifc_file: ifcopenshell.file, products: Iterable[ifcopenshell.entity_instance], *,
                  openings: bool = False) -> None:
@@ -293,22 +293,25 @@ class Meshing:
             iterator = ifcopenshell.geom.iterator(settings, ifc_file, os.cpu_count() or 1, include=products)
             self._iterator = iterator if iterator.initialize() else None
 
-    def collect(self, on_shape: Callable[[int], None] | None = None) -> dict[int, Mesh]:
-        meshes: dict[int, Mesh] = {}
+    def __iter__(self) -> Iterator[tuple[int, Mesh]]:
+        """Each product's STEP id and mesh as the kernel gives them (once: the meshing is then used up)."""
         iterator, self._iterator = self._iterator, None
         while iterator is not None:
             shape = iterator.get()
             geometry = shape.geometry
             local = np.asarray(geometry.verts, dtype=float).reshape(-1, 3)
             transform = np.asarray(shape.transformation.matrix, dtype=float).reshape(4, 4).T  # column-major
-            meshes[shape.id] = Mesh(
-                local @ transform[:3, :3].T + transform[:3, 3],
-                np.asarray(geometry.faces, dtype=int).reshape(-1, 3),
-            )
-            if on_shape is not None:
-                on_shape(shape.id)
+            yield shape.id, Mesh(local @ transform[:3, :3].T + transform[:3, 3],
+                                 np.asarray(geometry.faces, dtype=int).reshape(-1, 3))
             if not iterator.next():
                 break
+
+    def collect(self, on_shape: Callable[[int], None] | None = None) -> dict[int, Mesh]:
+        meshes: dict[int, Mesh] = {}
+        for key, mesh in self:
+            meshes[key] = mesh
+            if on_shape is not None:
+                on_shape(key)
         return meshes
 
 
