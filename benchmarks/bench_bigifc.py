@@ -13,8 +13,8 @@ rounds; the table gives the median time and the peak memory:
 - ``storey``: ``load_building(storey=...)``: one storey, as ``map --storey`` and ``serve --storey`` read it;
 - ``cached``: ``load_building`` again, from the building cache that ``load`` filled;
 - ``later`` (``--later``, once, after the rounds): the steps after the import on the cached building: the
-  semantic map (the hypergraph), the room planner and a route between the first and the last room with
-  doors, one storey's occupancy grid, and ``bimnav inspect`` and ``bimnav map --storey`` as new processes.
+  semantic map (the hypergraph), the room planner and a route between two rooms of the one-storey case's
+  storey, that storey's occupancy grid, and ``bimnav inspect`` and ``bimnav map --storey`` as new processes.
 
 Goals (issue 42): load ≤ 0.5 × peer, load's peak memory ≤ 1.5 × open's, storey ≤ 0.25 × load. With several
 files the time and memory of ``load`` are fitted against the file size on log-log axes (the exponent; goal ≤ 1.1).
@@ -83,10 +83,12 @@ def _later(path: Path, storey: str | None) -> None:
     building = timed("open from the cache", lambda: load_building(path, progress=False))
     semantic_map = timed("semantic map (hypergraph)", lambda: build_semantic_map(building))
     planner = timed("room planner", lambda: RoomPlanner(semantic_map))
-    linked = sorted({room for door in building.doors if len(door.spaces) == 2 for room in door.spaces})
+    level = building.storey(storey).id if storey else building.storeys[0].id
+    # two rooms of the storey (another storey of these towers is up the stairs, which the robot does not climb)
+    linked = sorted({room for door in building.doors if len(door.spaces) == 2 and door.storey == level
+                     for room in door.spaces})
     timed("first route (planner's arrays made)", lambda: planner.route(linked[0], linked[-1]))
     timed("route query", lambda: planner.route(linked[-1], linked[0]))
-    level = building.storey(storey).id if storey else None
     timed("one storey's grid", lambda: Site(building).grid(level))
     env = os.environ | {"PYTHONPATH": str(HERE.parent / "src")}
     timed("bimnav inspect (new process)", lambda: subprocess.run(
