@@ -11,7 +11,8 @@ rounds; the table gives the median time and the peak memory:
   meshing settings (no opening subtraction, no normals) on every core (``os.cpu_count()``);
 - ``load``: ``load_building`` of the whole building, not from the cache;
 - ``storey``: ``load_building(storey=...)``: one storey, as ``map --storey`` and ``serve --storey`` read it;
-- ``cached``: ``load_building`` again, from the building cache that ``load`` filled;
+- ``stored``: ``load_building`` with the building cache on, in the run's own cache folder: in the first
+  round the model is not in it, so this is a read and the building stored (later rounds open it from there);
 - ``later`` (``--later``, once, after the rounds): the steps after the import on the cached building: the
   semantic map (the hypergraph), the room planner and a route between two rooms of the one-storey case's
   storey, that storey's occupancy grid, and ``bimnav inspect`` and ``bimnav map --storey`` as new processes.
@@ -34,7 +35,7 @@ import tempfile
 import time
 from pathlib import Path
 
-CASES = ("open", "peer", "load", "storey", "cached")
+CASES = ("open", "peer", "load", "storey", "stored")
 HERE = Path(__file__).resolve().parent
 
 
@@ -60,7 +61,7 @@ def _case(name: str, path: Path, storey: str | None) -> None:
     else:
         from bimnav.ifc import load_building
 
-        load_building(path, progress=False, cache=name == "cached", storey=storey if name == "storey" else None)
+        load_building(path, progress=False, cache=name == "stored", storey=storey if name == "storey" else None)
     seconds = time.perf_counter() - start
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
     print(json.dumps({"s": seconds, "peak_mb": peak_mb}))
@@ -80,7 +81,7 @@ def _later(path: Path, storey: str | None) -> None:
         times[name] = time.perf_counter() - start
         return value
 
-    building = timed("open from the cache", lambda: load_building(path, progress=False))
+    building = timed("open from the cache (stored by the stored case)", lambda: load_building(path, progress=False))
     semantic_map = timed("semantic map (hypergraph)", lambda: build_semantic_map(building))
     planner = timed("room planner", lambda: RoomPlanner(semantic_map))
     level = building.storey(storey).id if storey else building.storeys[0].id
@@ -186,7 +187,7 @@ def main() -> None:
     for path, cases in results.items():
         size = path.stat().st_size / 1e6
         for name, r in cases.items():
-            reference = {"load": "peer", "storey": "load", "cached": "load"}.get(name)
+            reference = {"load": "peer", "storey": "load", "stored": "load"}.get(name)
             ratio = f"{r['s'] / cases[reference]['s']:7.3f}" if reference else ""
             print(f"  {path.name:<14} {size:6.1f} {name:<8} {r['s']:9.2f} {r['peak_mb']:8.0f} {ratio}")
         print(f"  {'':<14} {'':>6} memory: load / open = {cases['load']['peak_mb'] / cases['open']['peak_mb']:.2f}")
@@ -199,7 +200,7 @@ def main() -> None:
     for path, times in later.items():
         print(f"\n  after the import, {path.name}:")
         for name, seconds in times.items():
-            print(f"    {name:<40} {seconds:8.3f} s")
+            print(f"    {name:<50} {seconds:8.3f} s")
     if len(results) >= 2:
         plot(results, HERE / "scale_ifc.png")
         print(f"\n  plot: {HERE / 'scale_ifc.png'}")
