@@ -182,3 +182,14 @@ def test_a_name_that_holds_a_hash_is_no_reference(tmp_path):
     path = tmp_path / "hash.ifc"
     path.write_bytes(renamed)
     assert "Room #98765" in {s.name for s in load_building(path).spaces}
+
+
+def test_a_reference_written_with_leading_zeros_is_to_the_entity_it_numbers(tmp_path):
+    """``#012`` is entity 12: the references are compared as written first, then as numbers."""
+    data = shared_ifc("3rooms_Heater_AirTerminal_Table_with_SB.ifc").read_bytes()
+    body = data.index(b"DATA;")
+    padded, count = re.subn(rb"#(\d+)([,)])", rb"#0\1\2", data[body:], count=1)
+    assert count == 1
+    path = tmp_path / "padded.ifc"
+    path.write_bytes(data[:body] + padded)
+    assert open_ifc(path).schema == "IFC4"

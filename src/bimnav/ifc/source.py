@@ -63,10 +63,13 @@ def _check_references(path: Path) -> None:
     data = path.read_bytes()
     start = data.find(b"DATA;")
     body = _STRING.sub(b"''", data[start:] if start >= 0 else data)  # a name may hold '#3'
-    defined = {int(n) for n in _DEFINED.findall(body)}
-    if not defined:
+    defined_text = set(_DEFINED.findall(body))
+    if not defined_text:
         raise IfcFileError(f"{path}: the IFC file holds no entities (its DATA section is empty)")
-    missing = {int(n) for n in _REFERENCE.findall(body)} - defined
+    # compared as written first (no int made per reference: a second of a 50 MB file); only where some
+    # differ (a name written #012, or truly missing) as numbers
+    missing_text = set(_REFERENCE.findall(body)) - defined_text
+    missing = {int(n) for n in missing_text} - {int(n) for n in defined_text} if missing_text else set()
     if missing:
         shown = ", ".join(f"#{n}" for n in sorted(missing)[:3])
         raise IfcFileError(f"{path}: the IFC file is cut short or corrupted: {len(missing)} entities it refers to "
