@@ -13,7 +13,7 @@ from shapely.geometry import box
 
 from bimnav.ifc.context import ReadContext
 from bimnav.ifc.prisms import read_prisms
-from bimnav.ifc.shapes import extruded_prism
+from bimnav.ifc.shapes import extruded_prism, kernel_meshes
 from conftest import shared_ifc
 
 
@@ -43,7 +43,7 @@ def test_each_product_s_prism_spans_what_ifcopenshell_meshes_of_it(name):
     doors, windows = f.by_type("IfcDoor"), f.by_type("IfcWindow")
     products = [*f.by_type("IfcSpace"), *f.by_type("IfcWall"), *windows, *doors]
     done = []
-    read_prisms(context, products, doors=doors, windows=windows, on_shape=lambda: done.append(1))
+    read_prisms(context, products, doors=doors, windows=windows, on_shape=lambda _: done.append(1))
     assert len(done) == len(products)  # the progress bar sees every product once
     assert not any(d.id() in context.prisms for d in doors) and all(d.id() in context.meshes for d in doors)
     reference = _world_boxes(f, [p for p in products if p not in doors])
@@ -68,7 +68,7 @@ def test_a_window_with_no_extrusion_of_its_own_takes_the_plan_of_the_opening_it_
                           progress=False)
     windows = context.file.by_type("IfcWindow")
     skylights = [w for w in windows if "Skylight" in (w.Name or "")]
-    read_prisms(context, windows, doors=[], windows=windows, on_shape=lambda: None)
+    read_prisms(context, windows, doors=[], windows=windows, on_shape=lambda _: None)
     reference = _world_boxes(context.file, skylights)
     assert len(skylights) == 2
     for window in skylights:
@@ -77,3 +77,27 @@ def test_a_window_with_no_extrusion_of_its_own_takes_the_plan_of_the_opening_it_
         x0, y0, _, x1, y1, _ = reference[window.id()]
         plan = context.prisms[window.id()].footprint
         assert box(x0, y0, x1, y1).buffer(1e-3).contains(plan) and plan.area >= 0.7 * (x1 - x0) * (y1 - y0)
+
+
+def test_meshes_made_while_the_extrusions_are_read_are_the_kernel_s_alone():
+    """The kernel meshes the doors and the bodies that are no extrusions on its threads while the extrusions
+    are read: the doors keep the meshes the kernel gives run by itself, the others the prisms of those
+    meshes (which are not kept)."""
+    path = shared_ifc("duplex.ifc")
+    context = ReadContext(ifcopenshell.open(str(path)), Path(path), use_space_boundaries=True, derive_rooms=None,
+                          progress=False)
+    f = context.file
+    doors, windows = f.by_type("IfcDoor"), f.by_type("IfcWindow")
+    products = [*f.by_type("IfcSpace"), *f.by_type("IfcWall"), *f.by_type("IfcSlab"), *windows, *doors]
+    read_prisms(context, products, doors=doors, windows=windows, on_shape=lambda _: None)
+    alone = kernel_meshes(f, products)
+    assert context.meshes.keys() == {d.id() for d in doors}
+    for door in doors:
+        read, mesh = context.meshes[door.id()], alone[door.id()]
+        assert np.array_equal(mesh.verts, read.verts) and np.array_equal(mesh.faces, read.faces)
+    meshed = [p for p in products if p not in doors and p not in windows and extruded_prism(p, context.placements) is None]
+    assert meshed
+    for product in meshed:
+        prism, reference = context.prisms[product.id()], alone[product.id()].prism()
+        assert prism.footprint.equals_exact(reference.footprint, 0.0), product
+        assert (prism.z_min_m, prism.z_max_m) == (reference.z_min_m, reference.z_max_m)
