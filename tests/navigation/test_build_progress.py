@@ -9,7 +9,9 @@ from __future__ import annotations
 import json
 
 import pytest
+from shapely.geometry import box
 
+from bimnav.building import Building, Space, Wall
 from bimnav.geometry import Pose2D
 from bimnav.ifc import load_building
 from bimnav.navigation import Site, SiteStore
@@ -17,6 +19,7 @@ from bimnav.navigation.build_progress import BuildProgress, is_watched, judged
 from bimnav.navigation.element_state import BUILT, NOT_BUILT, NOT_JUDGED, NOT_OBSERVED
 from bimnav.sim import Simulator, as_built_world
 from conftest import scans_standing_at
+from small_buildings import STOREY
 
 HALL = [(8.0, 10.5, 0.0), (13.0, 10.0, 1.0), (18.0, 11.0, 2.0), (24.0, 10.5, 3.0)]  # HALL CENTRAL, x 4-30, y 8-13
 
@@ -96,3 +99,41 @@ def test_the_site_keeps_a_verdict_and_the_run_record_takes_the_states_seen_durin
     assert json.loads(json.dumps(record))["element_states"].keys() == {"w", "v"}
     assert record["element_states"]["w"]["evidence"] == {"bins_present": 3}
     assert site.element_states() == {}  # the next run starts afresh
+
+
+def _room(stub_m: float | None) -> Building:
+    """A room 6 m by 4 m; with ``stub_m``, a stub that long (0.12 m thick) standing against its north wall."""
+    walls = tuple(Wall(w, w, STOREY.id, box(*xy), 0.0, 3.0, ("Concrete",), False) for w, xy in (
+        ("south", (-0.1, -0.1, 6.1, 0.1)), ("north", (-0.1, 3.9, 6.1, 4.1)),
+        ("west", (-0.1, -0.1, 0.1, 4.1)), ("east", (5.9, -0.1, 6.1, 4.1))))
+    if stub_m is not None:
+        walls += (Wall("stub", "stub", STOREY.id, box(3.0, 3.9 - stub_m, 3.12, 3.9), 0.0, 3.0, ("Concrete",), False),)
+    return Building("room", "IFC4", "-", (STOREY,), (Space("R", "1", "Room", STOREY.id, box(0.1, 0.1, 5.9, 3.9)),),
+                    (), walls)
+
+
+ROOM = [(1.5, 1.5, 0.5), (3.0, 1.2, 1.5), (4.5, 1.6, 2.5), (2.2, 2.6, 0.0), (4.0, 2.8, 3.0)]
+
+
+@pytest.mark.parametrize(("stub_m", "seed"), [(0.39, 0), (0.39, 1), (0.55, 0)])
+def test_a_stub_against_a_wall_is_judged_on_its_own_returns_not_the_wall_s(stub_m, seed):
+    """Were a stub not built, the beams that hit it near the wall it abuts would return from that wall,
+    within the tolerance of its face: they say nothing of it. The oracle is the world: with the stub, it is
+    seen built or not observed; without it, it is never seen built (the shorter one, a single stretch, is
+    seen through from enough poses to be said not built) while the wall behind it is seen built."""
+    design = _room(stub_m)
+    said = {}
+    for built in (True, False):
+        site = Site(design)
+        grid = site.grid(STOREY.id)
+        progress = BuildProgress(site, grid)
+        world = as_built_world(_room(stub_m if built else None), grid, band_m=site.robot.obstacle_band_m)
+        sim = Simulator(world, Pose2D(*ROOM[0]), robot=site.robot, seed=seed)
+        for pose, scan in scans_standing_at(sim, ROOM, dwell_s=1.5):
+            progress.observe(pose, scan, sim.time_s)
+        states = progress.states()
+        said[built] = states["stub"]["state"]
+        assert states["north"]["state"] == BUILT
+    assert said[True] in (BUILT, NOT_OBSERVED) and said[False] in (NOT_BUILT, NOT_OBSERVED)
+    if stub_m < 0.5:  # one stretch, seen from every side
+        assert (said[True], said[False]) == (BUILT, NOT_BUILT)

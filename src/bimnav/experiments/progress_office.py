@@ -14,6 +14,7 @@ from pathlib import Path
 from bimnav.app.services.progress import progress
 from bimnav.app.services.survey import SurveyRequest, run_survey
 from bimnav.building import Building
+from bimnav.building.progress_basis import BUILT, NOT_BUILT, percent_built
 from bimnav.ifc import load_building
 from bimnav.ifc.demo_schedule import write_without
 from bimnav.navigation import SiteStore
@@ -63,6 +64,8 @@ def survey_office(design: Path, site: Path, *, seed: int) -> dict:
     """Survey Level 1 of ``design`` driving in ``site``; each judged element's verdict against the site's
     file (``{"said->true": count}`` over those seen), how many were not observed, and the tasks behind."""
     building, world = load_building(design), load_building(site)
+    schedule = building.schedule
+    assert schedule is not None  # the CSV beside the copy
     state = site.with_name(f"site-{seed}.db")
     state.unlink(missing_ok=True)
     result = run_survey(building, SurveyRequest(storey=STOREYS[0], seed=seed, world=world, state=state))
@@ -72,13 +75,24 @@ def survey_office(design: Path, site: Path, *, seed: int) -> dict:
     finally:
         store.close()
     report = progress(building, runs[-1], DATE, runs)
-    standing = {w.id for w in world.walls}
+    standing = {w.id for w in world.walls} | {c.id for c in world.columns}
     counts: dict[str, int] = {}
+    truth: dict[str, str] = {}
     for element in report["elements"]:
-        true = "built" if element["id"] in standing else "not_built"
+        truth[element["id"]] = true = BUILT if element["id"] in standing else NOT_BUILT
         key = f"{element['state']}->{true}"
         counts[key] = counts.get(key, 0) + 1
     return {"seed": seed, "outcome": result.outcome, "collisions": result.collisions, "counts": counts,
             "behind": sorted(t["name"] for t in report["tasks"] if t["behind"]),
-            "tasks": [{k: t[k] for k in ("name", "built", "not_built", "not_observed", "percent_complete")}
-                      for t in report["tasks"]]}
+            "tasks": [_task(schedule.elements_of(t["id"]), t, truth, report) for t in report["tasks"]]}
+
+
+def _task(elements: tuple[str, ...], task: dict, truth: dict[str, str], report: dict) -> dict:
+    """A task of ``report`` with its true % complete (every element it measures, as the site has it) and the
+    distance of its measured % from it (None: the survey measured nothing of it)."""
+    lengths = {e["id"]: e["length_m"] for e in report["elements"] if e.get("length_m")}
+    true = percent_built(elements, truth, lengths).percent
+    error = None if task["percent_complete"] is None or true is None else abs(task["percent_complete"] - true)
+    return {k: task[k] for k in ("name", "built", "not_built", "not_observed", "percent_complete", "basis",
+                                 "observed_share")} | {"truth": None if true is None else round(true, 1),
+                                                       "error": error}

@@ -7,9 +7,12 @@ Each element's verdict is scored among the elements a survey judges (walls, part
 not glass, not doors) and saw (``built`` or ``not_built``; ``not_observed`` is counted apart, as the share
 of the judged elements seen, and never as either): a state's precision is the share of the elements said to
 be in it that the week's file has so, its recall the share of the elements seen that the file has so that
-were said so. A task's % complete error is its distance in points from the truth's % complete, which counts
-every element of the task (glass and doors too), and, apart, from the truth's share of the very elements
-its % was measured on (what the survey's verdicts alone make of it). Each figure is given over the seeds
+were said so. A task's % complete error is its distance in points from the truth's % complete on the same
+definition (:mod:`bimnav.building.progress_basis`): the length built of every element of the task a survey
+measures (opaque walls, partitions, columns), observed or not, over their length, as the week's file has them;
+apart, its distance from the truth's share of the very elements it saw (what the survey's verdicts alone make
+of it), and from the share of all the task's elements built, by count (glass, doors and mullions too: what a
+lidar does not measure). Each figure is given over the seeds
 (mean, 95 % bootstrap interval of the mean, worst seed).
 """
 
@@ -23,6 +26,7 @@ from typing import Any
 
 from bimnav.app.services.progress import progress
 from bimnav.app.services.survey import SurveyRequest, run_survey
+from bimnav.building.progress_basis import percent_built
 from bimnav.experiments import paper, parallel, progress_office
 from bimnav.experiments.progress_office import survey_office, write_office_case
 from bimnav.experiments.report import OFFICE_A, find_model, show, spread, write_section
@@ -44,21 +48,24 @@ def score_week(truth: dict, report: dict, record: dict) -> dict:
     seen = [e for e in judged if e["state"] != NOT_OBSERVED]
     counts = {f"{said}->{true}": sum(e["state"] == said and expected[e["id"]] == true for e in seen)
               for said in (BUILT, NOT_BUILT) for true in (BUILT, NOT_BUILT)}
-    true_percent = {t["id"]: t["percent_complete"] for t in truth["tasks"]}
-    states = {e["id"]: e["state"] for e in report["elements"]}
-    one_sided = {e for e, s in record["element_states"].items() if s.get("evidence", {}).get("one_sided")}
+    count_percent = {t["id"]: t["percent_complete"] for t in truth["tasks"]}
+    lengths = {e["id"]: e["length_m"] for e in report["elements"] if e.get("length_m")}
     members = {e["id"]: e for e in report["elements"]}
+    states = {e: s for e, s in expected.items() if e in members}
     tasks = []
     for task in report["tasks"]:
         if task["percent_complete"] is None:
             continue
-        looked = [e for e, m in members.items() if _in_task(m, task["id"], report)
-                  and states[e] in (BUILT, NOT_BUILT) and e not in one_sided]
-        share = 100.0 * sum(expected[e] == BUILT for e in looked) / len(looked)
+        mine = [e for e, m in members.items() if _in_task(m, task["id"], report)]
+        exact = percent_built(mine, states, lengths).percent  # every measured element, as its file has it
+        looked = [e for e in mine if e in lengths and members[e]["state"] in (BUILT, NOT_BUILT)]
+        share = percent_built(looked, states, lengths).percent
+        if exact is None or share is None:  # none of its measured elements seen: no % to score
+            continue
         tasks.append({"id": task["id"], "identification": task["identification"],
-                      "percent_complete": task["percent_complete"], "truth": true_percent[task["id"]],
-                      "error": abs(task["percent_complete"] - true_percent[task["id"]]),
-                      "error_judged": abs(task["percent_complete"] - share)})
+                      "percent_complete": task["percent_complete"], "truth": round(exact, 3), "basis": task["basis"],
+                      "error": abs(task["percent_complete"] - exact), "error_judged": abs(task["percent_complete"] - share),
+                      "error_count": abs(task["percent_complete"] - count_percent[task["id"]])})
     observed = {}  # per kind and true state: [seen, judged]
     for family in ("wall", "mullion"):
         for true in (BUILT, NOT_BUILT):
@@ -107,6 +114,7 @@ def rates(weeks: list[dict]) -> dict:
         "tasks": len(tasks), "tasks_within": sum(t["error"] <= WITHIN_POINTS for t in tasks),
         "max_task_error": max((t["error"] for t in tasks), default=0.0),
         "max_task_error_judged": max((t["error_judged"] for t in tasks), default=0.0),
+        "max_task_error_count": max((t["error_count"] for t in tasks), default=0.0),
         "observed": {key: [sum(w["observed"][key][i] for w in weeks) for i in (0, 1)] for key in weeks[0]["observed"]},
     }
 
@@ -176,12 +184,19 @@ def write_office_table(out_dir: Path, cases: list[dict]) -> None:
     rows = "\n".join(f"| {c['seed']} | {c['outcome']} | {c['counts'].get('built->built', 0)} | "
                      f"{c['counts'].get('not_built->not_built', 0)} | {c['counts'].get('built->not_built', 0)} | "
                      f"{c['counts'].get('not_built->built', 0)} | {c['counts'].get('not_observed->built', 0)} / "
-                     f"{c['counts'].get('not_observed->not_built', 0)} | {', '.join(c['behind'])} |" for c in cases)
+                     f"{c['counts'].get('not_observed->not_built', 0)} | {_office_tasks(c)} | {', '.join(c['behind'])} |"
+                     for c in cases)
     with (out_dir / "progress.md").open("a", encoding="utf-8") as stream:
         stream.write("\n## Office_A\n\n" + (progress_office.__doc__ or "") + "\n| seed | outcome | built, seen built | "
                      "not built, said not built | not built, seen built | built, said not built | not observed "
-                     "(built / not built) | tasks behind |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n"
-                     + rows + "\n")
+                     f"(built / not built) | tasks' % within {WITHIN_POINTS:.0f} points (largest error) | tasks behind |\n"
+                     "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n" + rows + "\n")
+
+
+def _office_tasks(case: dict) -> str:
+    """How many of a case's measured tasks are within the bound of their truth, of how many, and the largest error."""
+    errors = [t["error"] for t in case.get("tasks", []) if t.get("error") is not None]
+    return f"{sum(e <= WITHIN_POINTS for e in errors)}/{len(errors)} ({max(errors, default=0.0):.1f})"
 
 
 def _office(job: tuple[Path, Path, int]) -> dict:
@@ -197,7 +212,7 @@ def write_progress_section(out_dir: Path, scores: dict[int, list[dict]], truth: 
     figures = {key: spread([s["rates"][key] for s in by_seed.values()], worst=worst) for key, worst in (
         ("precision_built", "min"), ("recall_built", "min"), ("precision_not_built", "min"),
         ("recall_not_built", "min"), ("seen_share", "min"), ("max_task_error", "max"),
-        ("max_task_error_judged", "max"))}
+        ("max_task_error_judged", "max"), ("max_task_error_count", "max"))}
     figures["tasks_within_share"] = spread([s["rates"]["tasks_within"] / max(1, s["rates"]["tasks"])
                                             for s in by_seed.values()], worst="min")
     summary = {"seeds": by_seed, "figures": figures,
@@ -215,7 +230,9 @@ _ROWS = (("precision, said built", "precision_built", 3), ("recall, built", "rec
          ("judged elements seen (share)", "seen_share", 3),
          (f"tasks' % within {WITHIN_POINTS:.0f} points of the truth (share)", "tasks_within_share", 3),
          ("largest task % error against the truth (points)", "max_task_error", 1),
-         ("largest task % error against the truth of the elements judged (points)", "max_task_error_judged", 1))
+         ("largest task % error against the truth of the elements observed (points)", "max_task_error_judged", 1),
+         ("largest task % distance from the share of all its elements built, by count (points)",
+          "max_task_error_count", 1))
 
 
 def _markdown(summary: dict, by_seed: dict) -> str:

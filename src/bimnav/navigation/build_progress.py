@@ -4,7 +4,10 @@ An observer of the drive (like the deviation finder, whose beam check it extends
 :class:`DeepWallCheck`): every beam of a scan, up to :attr:`ProgressConfig.within_m`, is cast on the
 model's grid; where the model says it ends on an element, the real return tells whether the element is
 there (a return within :attr:`DeviationConfig.tolerance_m`, 0.25 m, of its face), missing (the beam goes on
-past its far face: it then goes on to judge the element behind) or hidden (something nearer). Each element
+past its far face: it then goes on to judge the element behind) or hidden (something nearer). A return says
+nothing of an element where the model has something else right behind it, within the tolerance and
+:attr:`DeepWallCheck.margin_m` more: were the element not built, the beam would return from that one as near
+(a short stub against the wall it abuts, whose returns are the wall's; a wall's end at a junction). Each element
 is cut into 0.5 m stretches along its length; a stretch is *present* when enough beams returned from it,
 *absent* when beams went through it from several poses and far outnumber its returns. An element is
 
@@ -29,6 +32,7 @@ import numpy as np
 
 from bimnav.building import Building
 from bimnav.building.model import WallKind
+from bimnav.building.progress_basis import THIN_M
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
 from bimnav.grid import OccupancyGrid
@@ -49,7 +53,7 @@ class ProgressConfig:
     absent_share: float = 0.8  # absent among those judged: not built
     short_min_beams: int = 12  # beams through a stretch of an element shorter than min_bins, to say it is absent …
     short_min_poses: int = 3  # … from this many poses
-    thin_m: float = 0.1  # an element thinner than this (a mullion) may be seen built, never said not built
+    thin_m: float = THIN_M  # an element thinner than this (a mullion) may be seen built, never said not built
     within_m: float = 10.0  # beams are judged up to this far (the deviation finder's, where it looks farther)
 
 
@@ -76,6 +80,7 @@ class DeepWallCheck(WallCheck):
     behind it."""
 
     depth = 3
+    margin_m = 0.05  # the element behind must be this much farther than the tolerance for a return to count
 
     def __init__(self, site: Site, grid: OccupancyGrid, bim: np.ndarray, config: DeviationConfig, elements: list):
         super().__init__(site, grid, bim, config, elements)
@@ -112,7 +117,12 @@ class DeepWallCheck(WallCheck):
             judged &= steps[exit_i] + config.tolerance_m < reach
             square = self._compact[np.maximum(label, 0)]  # a column, a mullion: no face to graze
             judged &= square | (np.abs(np.sin(angles - self.axis_rad[np.maximum(label, 0)])) >= config.min_incidence_cos)
-            returned = judged & (np.abs(ranges - expected) <= config.tolerance_m)
+            # a return the model's next element behind (or its unknown) would give as well, were this one not
+            # built, says nothing of it: a stub's sides against the wall it abuts, a wall's end at a junction
+            behind = blocked_all & (index >= exit_i[:, None])
+            next_i = np.argmax(behind, axis=1)
+            alone = ~behind[beams, next_i] | (steps[next_i] - expected > config.tolerance_m + self.margin_m)
+            returned = judged & alone & (np.abs(ranges - expected) <= config.tolerance_m)
             through = judged & (ranges > steps[exit_i] + config.tolerance_m)
             for votes, mask in ((self.returned, returned), (self.through, through)):
                 if mask.any():

@@ -1,16 +1,19 @@
 """Progress against the schedule from a run's record (bimnav.app.services.progress), on a schedule small
-enough to work out by hand: per task its elements by state, its % complete over what was judged and seen,
-its plan's, and whether it is behind on the date; an element the run said nothing of is not observed when a
-survey looks at its kind, else not judged; a run without states, or none, is said."""
+enough to work out by hand: per task its elements by state, its % complete (the length built of its walls and
+columns seen over their length, standing for those not seen, and said so), its plan's, and whether it is
+behind on the date; an element the run said nothing of is not observed when a survey looks at its kind, else
+not judged; a run without states, or none, is said."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from datetime import datetime
 
 import pytest
+from shapely.geometry import box
 
 from bimnav.app.services.progress import progress, select_run
-from bimnav.building import Building
+from bimnav.building import Building, Column, Wall
 from bimnav.building.schedule import Schedule, Task
 from bimnav.errors import BimnavError
 
@@ -21,7 +24,16 @@ SCHEDULE = Schedule("s", "Planning", (
     Task("D", "Portes", datetime(2026, 3, 16, 9), datetime(2026, 3, 20, 17), None, ("d1",)),
 ), classes={"w1": "IfcWall", "w2": "IfcWall", "w3": "IfcWall", "w4": "IfcWall", "s1": "IfcSlab",
             "c1": "IfcColumn", "c2": "IfcColumn", "d1": "IfcDoor"})
-BUILDING = Building(name="B", schema="IFC4", source="", storeys=(), spaces=(), doors=(), walls=(), schedule=SCHEDULE)
+
+def _wall(id_: str, x1: float, y0: float, thick: float = 0.2) -> Wall:
+    return Wall(id_, id_, None, box(0.0, y0, x1, y0 + thick), 0.0, 3.0, ("Concrete",), False)
+
+
+# w1 4 m long, w2 and w3 2 m, w4 1 m; the columns 0.4 m square; the slab and the door: no length of theirs counts
+WALLS = (_wall("w1", 4.0, 0.0), _wall("w2", 2.0, 1.0), _wall("w3", 2.0, 2.0), _wall("w4", 1.0, 3.0))
+COLUMNS = tuple(Column(c, c, None, box(x, 5.0, x + 0.4, 5.4), 0.0, 3.0) for c, x in (("c1", 0.0), ("c2", 1.0)))
+BUILDING = Building(name="B", schema="IFC4", source="", storeys=(), spaces=(), doors=(), walls=WALLS,
+                    columns=COLUMNS, schedule=SCHEDULE)
 SEEN = {"w1": "built", "w2": "built", "w3": "not_built", "c1": "not_observed", "c2": "built", "d1": "not_judged"}
 RUN = {"run": 3, "started_s": 0.0, "finished_s": 0.0,
        "record": {"element_states": {e: {"state": s, "evidence": {}} for e, s in SEEN.items()}}}
@@ -35,12 +47,19 @@ def test_each_task_s_progress_is_what_its_elements_say_on_the_date():
     tasks = {t["id"]: t for t in report["tasks"]}
     a, b, d, p = tasks["A"], tasks["B"], tasks["D"], tasks["P"]
     assert (a["built"], a["not_built"], a["not_observed"], a["not_judged"]) == (2, 1, 1, 1)
-    assert a["percent_complete"] == 66.7 and a["planned_percent"] == 100.0 and a["behind"]
+    # w1 and w2 (6 m) built of w1, w2, w3 seen (8 m); w4 (1 m) not seen: the 75 % stands for it too
+    assert (a["percent_complete"], a["basis"], a["observed_share"], a["measured"]) == (75.0, "extrapolated", 0.889, 4)
+    assert a["planned_percent"] == 100.0 and a["behind"]
     assert (b["built"], b["not_observed"], b["percent_complete"], b["planned_percent"], b["behind"]) == \
         (1, 1, 100.0, 0.0, False)  # ahead: a column up before the plan has any
-    assert d["percent_complete"] is None and not d["behind"]  # a door is not judged: no % from a survey
-    # the summary task: 3 of the 4 judged and seen built; the plan had 5 of its 7 by then, and 3 of those 4
-    assert (p["elements"], p["percent_complete"], p["planned_percent"], p["behind"]) == (7, 75.0, 71.4, False)
+    assert (b["basis"], b["observed_share"]) == ("extrapolated", 0.5)
+    assert d["percent_complete"] is None and d["basis"] is None and not d["behind"]  # doors: no % from a survey
+    assert (d["measured"], d["observed_share"]) == (0, None)
+    # the summary task: 6.4 m built of the 8.4 m seen (w1, w2, w3, c2); the plan had 5 of its 7 elements by
+    # then, and of the 8.4 m seen the 8 m of w1, w2, w3: behind
+    assert (p["elements"], p["percent_complete"], p["planned_percent"], p["behind"]) == (7, 76.2, 71.4, True)
+    lengths = {e["id"]: e["length_m"] for e in report["elements"]}
+    assert lengths == {"w1": 4.0, "w2": 2.0, "w3": 2.0, "w4": 1.0, "c1": 0.4, "c2": 0.4, "s1": None, "d1": None}
     assert p["planned_start"] == "2026-03-02T09:00:00" and p["planned_finish"] == "2026-03-13T17:00:00"
 
 
@@ -72,12 +91,14 @@ def test_each_element_s_first_sighting_built_is_the_end_of_the_first_run_that_sa
 
 
 def test_an_element_a_survey_can_only_see_built_counts_in_no_task_s_percent():
-    seen = {e: {"state": "built", "evidence": {}} for e in ("w1", "w2")} | {
-        "w3": {"state": "built", "evidence": {"one_sided": True}}, "w4": {"state": "not_built", "evidence": {}}}
-    report = progress(BUILDING, {"run": 1, "started_s": 0.0, "finished_s": 0.0, "record": {"element_states": seen}},
+    thin = replace(BUILDING, walls=(*WALLS[:2], _wall("w3", 2.0, 2.0, thick=0.05), WALLS[3]))  # w3: a lining
+    seen = {e: {"state": "built", "evidence": {}} for e in ("w1", "w2", "w3")} | {
+        "w4": {"state": "not_built", "evidence": {}}}
+    report = progress(thin, {"run": 1, "started_s": 0.0, "finished_s": 0.0, "record": {"element_states": seen}},
                       datetime(2026, 3, 11))
     murs = next(t for t in report["tasks"] if t["id"] == "A")
-    assert murs["built"] == 3 and murs["percent_complete"] == 66.7  # w1, w2 of w1, w2, w4: w3 says only "built"
+    # w1, w2 (6 m) of w1, w2, w4 (7 m), all three seen: w3, thinner than 0.1 m, may be seen built, never not
+    assert (murs["built"], murs["percent_complete"], murs["basis"], murs["measured"]) == (3, 85.7, "observed", 3)
 
 
 def test_a_task_starts_when_an_element_is_first_seen_built_and_finishes_when_all_it_judges_are():

@@ -2,12 +2,15 @@
 and per task the elements built, not built and not observed, its % complete, its plan's, and whether it is
 behind on the survey's date (see docs/progress.md).
 
-A task's ``percent_complete`` is the share of its elements (with its subtasks') the run judged and saw that
-are built: ``built / (built + not_built)``; elements not observed or not judged count neither way, nor do those
-a survey can see built but never say not built (a mullion: ``one_sided`` in its evidence), and a task none of
-whose elements were judged and seen has none (null). ``planned_percent`` is the share of all its
-elements the plan has built by the date (:meth:`bimnav.building.schedule.Schedule.planned_built`). A task is
-``behind`` when its ``percent_complete`` is below the plan's share of the very elements it was judged on.
+A task's ``percent_complete`` is the share of its work done, measured on its elements (with its subtasks')
+that a survey can say built or not built (opaque walls, partitions and columns, each weighing its length:
+:mod:`bimnav.building.progress_basis`): the length built of those the run observed over the length observed.
+Where some were not observed the % stands for them too (``basis``: ``extrapolated``, else ``observed``), and
+``observed_share`` says how much of the measured length the run saw; glass, doors, mullions and what a lidar
+does not see count in no %, and a task none of whose measured elements was observed has none (null).
+``planned_percent`` is the share of all its elements the plan has built by the date
+(:meth:`bimnav.building.schedule.Schedule.planned_built`). A task is ``behind`` when its ``percent_complete``
+is below the plan's share, by length, of the very elements it was measured on.
 
 A task's ``actual_start`` is when the first of its elements was first seen built; its ``actual_finish``, once
 every element of it a survey judges is built in the run, when the last of them was first seen built (null
@@ -20,6 +23,7 @@ from collections.abc import Sequence
 from datetime import datetime
 
 from bimnav.building import Building
+from bimnav.building.progress_basis import measured_lengths, percent_built
 from bimnav.errors import BimnavError
 from bimnav.navigation.element_state import BUILT, NOT_BUILT, NOT_JUDGED, NOT_OBSERVED
 
@@ -66,30 +70,34 @@ def progress(building: Building, run: dict, when: datetime | None = None, runs: 
     seen = record["element_states"]
     states = {e: element_state(building, e, seen) for e in schedule.producer}
     planned = schedule.planned_built(when)
+    lengths = measured_lengths(building)
     tasks = []
     for task in schedule.tasks:
         elements = schedule.elements_of(task.id)
         count = {state: sum(states[e] == state for e in elements) for state in (BUILT, NOT_BUILT, NOT_OBSERVED,
                                                                                NOT_JUDGED)}
-        looked = [e for e in elements if states[e] in (BUILT, NOT_BUILT) and not _one_sided(seen, e)]
-        percent = 100.0 * sum(states[e] == BUILT for e in looked) / len(looked) if looked else None
-        plan_looked = 100.0 * sum(e in planned for e in looked) / len(looked) if looked else None
+        measured = percent_built(elements, states, lengths)
+        percent = measured.percent
+        looked = [e for e in elements if e in lengths and states[e] in (BUILT, NOT_BUILT)]
+        plan_looked = percent_built(looked, {e: BUILT if e in planned else NOT_BUILT for e in looked}, lengths)
         start, finish = schedule.span(task.id)
         tasks.append({
             "id": task.id, "identification": task.identification, "name": task.name, "parent": task.parent,
             "planned_start": start and start.isoformat(), "planned_finish": finish and finish.isoformat(),
             "elements": len(elements), "built": count[BUILT], "not_built": count[NOT_BUILT],
             "not_observed": count[NOT_OBSERVED], "not_judged": count[NOT_JUDGED],
-            "percent_complete": None if percent is None else round(percent, 1),
+            "percent_complete": None if percent is None else round(percent, 1), "basis": measured.basis,
+            "measured": measured.measured, "observed_share": _round(measured.observed_share, 3),
             "planned_percent": round(schedule.planned_percent(task.id, when), 1),
-            "behind": percent is not None and plan_looked is not None and percent < plan_looked - 1e-9,
+            "behind": percent is not None and percent < (plan_looked.percent or 0.0) - 1e-9,
         })
     first = first_seen_built([r for r in runs if r["run"] <= run["run"]] or [run])
     for row in tasks:
         row.update(_actual(schedule.elements_of(str(row["id"])), states, first))
     return {"run": run["run"], "date": when.isoformat(timespec="seconds"), "schedule": schedule.name,
             "elements": [{"id": e, "class": schedule.classes.get(e, ""), "state": states[e],
-                          "task": schedule.producer[e], "first_seen_built": first.get(e)} for e in schedule.producer],
+                          "task": schedule.producer[e], "length_m": _length(lengths, e),
+                          "first_seen_built": first.get(e)} for e in schedule.producer],
             "tasks": tasks}
 
 
@@ -101,9 +109,13 @@ def _actual(elements: Sequence[str], states: dict[str, str], first: dict[str, st
     return {"actual_start": seen[0] if seen else None, "actual_finish": seen[-1] if done else None}
 
 
-def _one_sided(seen: dict[str, dict], element: str) -> bool:
-    """Whether the run could only see ``element`` built, never say it is not (a mullion)."""
-    return bool(seen.get(element, {}).get("evidence", {}).get("one_sided"))
+def _length(lengths: dict[str, float], element: str) -> float | None:
+    """The length ``element`` weighs in its task's % (m, to the cm), or None: it counts in none."""
+    return _round(lengths.get(element), 2)
+
+
+def _round(value: float | None, digits: int) -> float | None:
+    return None if value is None else round(value, digits)
 
 
 def first_seen_built(runs: list[dict]) -> dict[str, str]:
