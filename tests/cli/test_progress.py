@@ -31,6 +31,14 @@ def surveyed(tmp_path_factory):
     return design, folder / "site.db", truth
 
 
+def _sides(footprint):
+    """The sides of ``footprint``'s minimum rotated rectangle, as pairs of shapely points."""
+    from shapely.geometry import Point
+
+    corners = [Point(c) for c in footprint.minimum_rotated_rectangle.exterior.coords]
+    return list(zip(corners, corners[1:]))
+
+
 def test_progress_json_has_the_issue_s_fields_and_the_late_task_behind(surveyed, tmp_path):
     design, state, truth = surveyed
     out = bimnav("progress", design, "--state", state, "--json", "--date", truth["date"], "-o", tmp_path / "p")
@@ -41,13 +49,21 @@ def test_progress_json_has_the_issue_s_fields_and_the_late_task_behind(surveyed,
     assert set(report["tasks"][0]) >= {"id", "name", "planned_start", "planned_finish", "elements", "built",
                                        "not_built", "not_observed", "percent_complete", "behind"}
     tasks = {t["identification"]: t for t in report["tasks"]}
-    assert tasks["CL.2"]["behind"] and tasks["CL.2"]["percent_complete"] == 25.0  # 1 of its 4 opaque walls
+    # 1 of its 4 opaque walls built, by length: each wall's length its footprint's longest side
+    walls = {w.id: w for w in load_building(design).walls if not w.is_glass}
+    sides = {i: max(a.distance(b) for a, b in _sides(w.footprint)) for i, w in walls.items()}
+    cl2 = [e for e in truth["elements"] if e["task"] == tasks["CL.2"]["id"] and e["id"] in walls]
+    assert len(cl2) == 4 and sum(e["state"] == "built" for e in cl2) == 1
+    share = 100 * sum(sides[e["id"]] for e in cl2 if e["state"] == "built") / sum(sides[e["id"]] for e in cl2)
+    assert tasks["CL.2"]["behind"] and tasks["CL.2"]["percent_complete"] == pytest.approx(share, abs=0.05)
+    assert (tasks["CL.2"]["basis"], tasks["CL.2"]["observed_share"], tasks["CL.2"]["measured"]) == ("observed", 1.0, 4)
     assert not tasks["CL.1"]["behind"] and tasks["CL.1"]["percent_complete"] == 100.0
     assert tasks["ME.1"]["percent_complete"] is None  # doors: not judged
     assert json.loads((tmp_path / "p" / "progress.json").read_text(encoding="utf-8")) == report
     with (tmp_path / "p" / "elements.csv").open(encoding="utf-8") as stream:
         rows = list(csv.DictReader(stream))
     assert [r["id"] for r in rows] == [e["id"] for e in report["elements"]]
+    assert [r["length_m"] for r in rows] == [str(e["length_m"] or "") for e in report["elements"]]
     assert {"index.html", "curves.png", "states-1.png", "progress.bcf", "progress.ifc"} <= {
         p.name for p in (tmp_path / "p").iterdir()}  # what each holds: tests/app/exports, tests/ifc
     table = bimnav("progress", design, "--state", state, "--date", truth["date"]).stdout

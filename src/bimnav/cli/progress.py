@@ -72,8 +72,11 @@ def run(args: argparse.Namespace) -> int:
     print(f"  {'Task':<40} {'Built':>5} {'Not':>5} {'Unseen':>6} {'Done':>6} {'Plan':>6}")
     for task in report["tasks"]:
         done = "-" if task["percent_complete"] is None else f"{task['percent_complete']:.0f}%"
+        done += "*" if task["basis"] == "extrapolated" else ""
         print(f"  {shown(task['name'])[:40]:<40} {task['built']:>5} {task['not_built']:>5} {task['not_observed']:>6} "
               f"{done:>6} {task['planned_percent']:>5.0f}%" + ("  behind" if task["behind"] else ""))
+    if any(task["basis"] == "extrapolated" for task in report["tasks"]):
+        print("  * from the part of its walls and columns the survey saw, standing for the rest")
     return 0
 
 
@@ -81,7 +84,8 @@ def _write(report: dict, out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     (out / "progress.json").write_text(json.dumps(report, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
     with (out / "elements.csv").open("w", newline="", encoding="utf-8") as stream:
-        writer = csv.DictWriter(stream, fieldnames=["id", "class", "state", "task", "first_seen_built"])
+        writer = csv.DictWriter(stream, fieldnames=["id", "class", "state", "task", "length_m",
+                                                         "first_seen_built"])
         writer.writeheader()
         writer.writerows(report["elements"])
     print(f"wrote {out / 'progress.json'} and {out / 'elements.csv'}", file=sys.stderr)

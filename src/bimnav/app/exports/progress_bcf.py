@@ -55,9 +55,10 @@ def late_findings(building: Building, report: dict) -> list[Finding]:
         names = ", ".join(f"{shown(shapes[e][0]) or e} ({e})" for e in missing)
         description = (f"Task {shown(label)} (planned {task['planned_start']} to {task['planned_finish']}) is behind "
                        f"on {report['date']}: survey run {report['run']} saw {task['percent_complete']:.0f} % of the "
-                       f"elements it judged built, where the plan has {task['planned_percent']:.0f} % of the task "
-                       f"built. {task['built']} built, {task['not_built']} not built, {task['not_observed']} not "
-                       f"observed, {task['not_judged']} not judged. Not built: {names}.")
+                       f"length of its walls and columns built ({_basis(task)}), where the plan has "
+                       f"{task['planned_percent']:.0f} % of the task built. {task['built']} built, "
+                       f"{task['not_built']} not built, {task['not_observed']} not observed, "
+                       f"{task['not_judged']} not judged. Not built: {names}.")
         guid = str(uuid.uuid5(NAMESPACE, f"{report['schedule']}/{task['id']}"))
         findings.append(Finding(
             "late", f"Behind schedule: {shown(label)}", description, tuple(missing), storey, x, y,
@@ -68,3 +69,10 @@ def late_findings(building: Building, report: dict) -> list[Finding]:
 
 def _seconds(iso: str) -> float:
     return datetime.fromisoformat(iso).timestamp()
+
+
+def _basis(task: dict) -> str:
+    """What a late task's % was measured on, in words."""
+    if task.get("basis") == "extrapolated":
+        return f"from the {100 * task['observed_share']:.0f} % of that length it saw"
+    return "all of it seen"

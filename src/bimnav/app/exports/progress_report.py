@@ -98,6 +98,8 @@ def _tasks_table(schedule: Schedule, tasks: Sequence[dict]) -> str:
     rows = []
     for t in tasks:
         done = "—" if t["percent_complete"] is None else f"{t['percent_complete']:.0f} %"
+        if t.get("basis") == "extrapolated":  # from the part of its measured length seen, standing for the rest
+            done += f" (of the {100 * t['observed_share']:.0f} % seen)"
         planned = f"{(t['planned_start'] or '?')[:10]} – {(t['planned_finish'] or '?')[:10]}"
         actual = f"{(t['actual_start'] or '…')[:10]} – {(t['actual_finish'] or '…')[:10]}" if t["actual_start"] else ""
         cells = (f"{'&nbsp;' * 4 * depth.get(t['id'], 0)}{_e(t['identification'])} {_e(t['name'])}", _e(planned),
