@@ -5,9 +5,10 @@ An observer of the drive (like the deviation finder, whose beam check it extends
 model's grid; where the model says it ends on an element, the real return tells whether the element is
 there (a return within :attr:`DeviationConfig.tolerance_m`, 0.25 m, of its face), missing (the beam goes on
 past its far face: it then goes on to judge the element behind) or hidden (something nearer). A return says
-nothing of an element where the model has something else right behind it, within the tolerance and
+nothing of an element where the model has something opaque right behind it, within the tolerance and
 :attr:`DeepWallCheck.margin_m` more: were the element not built, the beam would return from that one as near
-(a short stub against the wall it abuts, whose returns are the wall's; a wall's end at a junction). Each element
+(a short stub against the wall it abuts, whose returns are the wall's; a wall's end at a junction). Glass
+behind it (a mullion's panes) does not count: the lidar sees through it. Each element
 is cut into 0.5 m stretches along its length; a stretch is *present* when enough beams returned from it,
 *absent* when beams went through it from several poses and far outnumber its returns. An element is
 
@@ -35,7 +36,7 @@ from bimnav.building.model import WallKind
 from bimnav.building.progress_basis import THIN_M
 from bimnav.geometry import Pose2D
 from bimnav.geometry.messages import LaserScan
-from bimnav.grid import OccupancyGrid
+from bimnav.grid import OccupancyGrid, rasterize
 from bimnav.navigation.deviation_config import DeviationConfig
 from bimnav.navigation.deviation_shapes import axis, width
 from bimnav.navigation.deviation_walls import WallCheck
@@ -90,6 +91,12 @@ class DeepWallCheck(WallCheck):
             self._compact[i] = width(element.footprint, u) >= 0.3 * length
         self.thickness_m = np.array([min(width(e.footprint, axis(e.footprint)[1]), axis(e.footprint)[2])
                                      for e in self.walls])
+        building = site.building
+        glass = [w.footprint for w in building.walls if w.storey == grid.storey
+                 and (w.is_glass or w.kind == WallKind.CURTAIN_PANEL)]
+        glass += [w.footprint for w in building.windows if w.storey == grid.storey]
+        # what the lidar sees through: were an element before it not built, the beam would go on past it
+        self._see_through = rasterize(grid.frame, glass, touching=True) & (self._wall_of < 0)
 
     def judge(self, pose: Pose2D, scan: LaserScan, now_s: float) -> None:
         config, frame, steps = self.config, self.grid.frame, self._steps
@@ -103,6 +110,7 @@ class DeepWallCheck(WallCheck):
         rows, cols = np.clip(raw_rows, 0, frame.rows - 1), np.clip(raw_cols, 0, frame.cols - 1)
         outside = (rows != raw_rows) | (cols != raw_cols)  # off the grid: past the element, whatever is there
         blocked_all = self._blocked[rows, cols] | outside
+        opaque_all = blocked_all & (outside | ~self._see_through[rows, cols])
         wall_at = np.where(outside, -1, self._wall_of[rows, cols])
         index, beams = np.arange(len(steps))[None, :], np.arange(len(angles))
         start, alive = np.zeros(len(angles), np.int64), np.ones(len(angles), bool)
@@ -119,7 +127,7 @@ class DeepWallCheck(WallCheck):
             judged &= square | (np.abs(np.sin(angles - self.axis_rad[np.maximum(label, 0)])) >= config.min_incidence_cos)
             # a return the model's next element behind (or its unknown) would give as well, were this one not
             # built, says nothing of it: a stub's sides against the wall it abuts, a wall's end at a junction
-            behind = blocked_all & (index >= exit_i[:, None])
+            behind = opaque_all & (index >= exit_i[:, None])
             next_i = np.argmax(behind, axis=1)
             alone = ~behind[beams, next_i] | (steps[next_i] - expected > config.tolerance_m + self.margin_m)
             returned = judged & alone & (np.abs(ranges - expected) <= config.tolerance_m)
