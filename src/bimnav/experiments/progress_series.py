@@ -187,7 +187,7 @@ def write_office_table(out_dir: Path, cases: list[dict]) -> None:
                      f"{c['counts'].get('not_observed->not_built', 0)} | {_office_tasks(c)} | {', '.join(c['behind'])} |"
                      for c in cases)
     with (out_dir / "progress.md").open("a", encoding="utf-8") as stream:
-        stream.write("\n## Office_A\n\n" + (progress_office.__doc__ or "") + "\n| seed | outcome | built, seen built | "
+        stream.write("\n## Office_A\n\n" + (progress_office.__doc__ or "") + "\n\n| seed | outcome | built, seen built | "
                      "not built, said not built | not built, seen built | built, said not built | not observed "
                      f"(built / not built) | tasks' % within {WITHIN_POINTS:.0f} points (largest error) | tasks behind |\n"
                      "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n" + rows + "\n")
