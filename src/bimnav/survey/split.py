@@ -22,7 +22,7 @@ import numpy as np
 
 from bimnav.errors import BimnavError
 from bimnav.survey import _split_kernels, _tour_kernels
-from bimnav.survey.tour import BRIDGE_REACH, neighbour_lists, solve_tour
+from bimnav.survey.tour import BRIDGE_REACH, cost_matrix, neighbour_lists, solve_tour
 
 MAX_ROBOTS = 10  # the cut's dynamic programme runs over every set of robots: 2^K of them
 EPS = 1e-9
@@ -77,12 +77,8 @@ def split_tour(costs: np.ndarray, docks: Sequence[tuple[int, int]], *, dwell: np
 
 
 def _checked(costs, docks, dwell, iterations):
-    matrix = np.ascontiguousarray(costs, dtype=np.float64)
-    n = matrix.shape[0] if matrix.ndim == 2 else 0
-    if matrix.ndim != 2 or matrix.shape[1] != n or n == 0:
-        raise BimnavError(f"costs must be a square matrix, got shape {np.shape(costs)}")
-    if not np.isfinite(matrix).all() or (matrix < 0).any():
-        raise BimnavError("costs must be finite and non-negative: leave out the nodes that cannot be reached")
+    matrix = cost_matrix(costs)
+    n = matrix.shape[0]
     if not 1 <= len(docks) <= MAX_ROBOTS:
         raise BimnavError(f"a split is for 1 to {MAX_ROBOTS} robots, got {len(docks)}")
     pairs = np.asarray(docks, dtype=np.int64).reshape(len(docks), -1)

@@ -33,6 +33,17 @@ def tour_cost(costs: np.ndarray, order: tuple[int, ...] | list[int] | np.ndarray
     return float(np.asarray(costs, dtype=float)[order[:-1], order[1:]].sum())
 
 
+def cost_matrix(costs) -> np.ndarray:
+    """``costs`` as a contiguous float64 square matrix, checked: finite, non-negative, not empty."""
+    matrix = np.ascontiguousarray(costs, dtype=np.float64)
+    n = matrix.shape[0] if matrix.ndim == 2 else 0
+    if matrix.ndim != 2 or matrix.shape[1] != n or n == 0:
+        raise BimnavError(f"costs must be a square matrix, got shape {np.shape(costs)}")
+    if not np.isfinite(matrix).all() or (matrix < 0).any():
+        raise BimnavError("costs must be finite and non-negative: leave out the nodes that cannot be reached")
+    return matrix
+
+
 def solve_tour(costs: np.ndarray, start: int, end: int, *, iterations: int | None = None, seed: int = 0) -> Tour:
     """A short open path from node ``start`` through every node of ``costs`` to node ``end``.
 
@@ -48,12 +59,8 @@ def solve_tour(costs: np.ndarray, start: int, end: int, *, iterations: int | Non
     >>> solve_tour(costs, 0, 3)
     Tour(order=(0, 1, 2, 3), cost=3.0)
     """
-    matrix = np.ascontiguousarray(costs, dtype=np.float64)
-    n = matrix.shape[0] if matrix.ndim == 2 else 0
-    if matrix.ndim != 2 or matrix.shape[1] != n or n == 0:
-        raise BimnavError(f"costs must be a square matrix, got shape {np.shape(costs)}")
-    if not np.isfinite(matrix).all() or (matrix < 0).any():
-        raise BimnavError("costs must be finite and non-negative: leave out the nodes that cannot be reached")
+    matrix = cost_matrix(costs)
+    n = matrix.shape[0]
     for name, node in (("start", start), ("end", end)):
         if not 0 <= node < n:
             raise BimnavError(f"{name} node {node} is not one of the {n} nodes")
