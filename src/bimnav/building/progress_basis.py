@@ -19,7 +19,12 @@ import numpy as np
 from bimnav.building.model import Building, WallKind
 
 THIN_M = 0.1  # an element thinner than this is seen built or not at all: it counts in no task's %
-BUILT, NOT_BUILT = "built", "not_built"
+# the states a survey gives an element (bimnav.navigation.build_progress)
+BUILT = "built"  # the lidar saw it where the model has it, within the tolerance
+NOT_BUILT = "not_built"  # a clear view of where it should be, and nothing there
+NOT_OBSERVED = "not_observed"  # no clear view of it: said so, never guessed
+NOT_JUDGED = "not_judged"  # what a 2-D lidar cannot judge (glass, door leaves, what is not at its height)
+STATES = (BUILT, NOT_BUILT, NOT_OBSERVED, NOT_JUDGED)
 OBSERVED, EXTRAPOLATED = "observed", "extrapolated"  # a % from all its measured elements, or from some
 
 
