@@ -28,8 +28,8 @@ from conftest import bimnav_cli
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", range(20))  # twenty seeds, a test each (they run in parallel)
-def test_twenty_seeds_from_corridor_ouest_to_corridor_est_all_succeed_steered_by_the_bridge(demo_building, seed):
+@pytest.mark.parametrize("seed", range(10))  # ten seeds, a test each (many more missions: `bimnav experiment missions`)
+def test_ten_seeds_from_corridor_ouest_to_corridor_est_all_succeed_steered_by_the_bridge(demo_building, seed):
     report, _ = simulate(demo_building, SimulationRequest("CORRIDOR OUEST", "CORRIDOR EST", seed=seed,
                                                           localization="bridge"))
     assert report.outcome == "SUCCEEDED" and report.collisions == 0

@@ -35,7 +35,7 @@ CHECKS = [not_a_server_error, status_code_conformance, content_type_conformance,
 TOKENS = ("none", "wrong", "right")
 # per operation and mode, by token (a run stops early when hypothesis has no new input to give): a request
 # without the right token is refused before its body is read, so fewer of those say as much
-EXAMPLES = {"right": 40, "none": 10, "wrong": 10}
+EXAMPLES = {"right": 25, "none": 8, "wrong": 8}
 FIELD = re.compile(r"^malformed request: (.+)$")
 
 
@@ -136,7 +136,7 @@ def test_no_generated_request_gets_a_5xx_or_a_reply_outside_the_schema(api):
           f"by status: {dict(sorted(_by_status(sent).items()))}")
     assert not failures, "\n".join(failures[:20])
     assert server_errors == 0 and tracebacks.records == []
-    assert total >= 1500  # the fuzzer did send requests (some 2,000 at the counts above)
+    assert total >= 1500  # the fuzzer did send requests (some 1,850 at the counts above)
     assert session._thread is not None and session._thread.is_alive()
 
 

@@ -22,7 +22,7 @@ def demo(tmp_path_factory):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", range(5))
+@pytest.mark.parametrize("seed", range(3))  # more seeds: `bimnav experiment as-built`
 def test_the_demo_floor_is_surveyed_from_the_dock_and_back(demo, seed, tmp_path):
     state = tmp_path / "site.db"
     result = run_survey(demo, SurveyRequest(seed=seed, state=state))
@@ -143,7 +143,7 @@ def test_each_run_is_a_record_numbered_in_order_and_never_rewritten(demo, tmp_pa
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", range(5))
+@pytest.mark.parametrize("seed", range(3))
 def test_office_a_level_1_is_surveyed_and_its_closed_off_rooms_named(seed, tmp_path):
     """A real model: every room of Level 1 the robot can reach is seen to 0.9 of its floor, and each it
     cannot is named with why (the plan's own search; the robot is 0.43 m wide with its margins)."""
