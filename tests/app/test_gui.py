@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import time
 from pathlib import Path
@@ -168,8 +169,19 @@ def test_hybrid_mode_routes_through_an_added_room(server, page):
 
 
 def test_a_scripted_study_in_both_modes_gives_both_tables(server, page, tmp_path):
-    """Two scripted participants (Playwright clicking, not people) do the task in both modes."""
+    """Two scripted participants (Playwright clicking, not people) do the task in both modes, each
+    stopping the robot once it has gone its own distance (P02 farther: their times differ)."""
     base = server[0]
+
+    def path() -> list:
+        return httpx.get(f"{base}/api/path").json()["points"]
+
+    def replanned(before: list) -> bool:
+        return path() not in ([], before)
+
+    def gone(start: dict, metres: float) -> bool:
+        robot = _state(server)["robot"]
+        return math.hypot(robot["x"] - start["x"], robot["y"] - start["y"]) > metres
     assert "Visit BUREAU 201" in page.locator("#study-task").inner_text()
     for participant in ("P01", "P02"):
         for mode in ("semantic", "basic"):
@@ -186,10 +198,12 @@ def test_a_scripted_study_in_both_modes_gives_both_tables(server, page, tmp_path
                 box = page.locator("#map").bounding_box()
                 page.mouse.click(box["x"] + box["width"] * (0.25 if participant == "P01" else 0.3),
                                  box["y"] + box["height"] * 0.35)
+                planned = path()
                 page.get_by_role("button", name="Plan", exact=True).click()
-                page.wait_for_timeout(300)
+                assert _until(functools.partial(replanned, planned), timeout=60)  # the basic path, planned
                 page.get_by_role("button", name="Move", exact=True).click()
-            page.wait_for_timeout(1500 if participant == "P01" else 2500)
+            distance_m = 0.5 if participant == "P01" else 1.0
+            assert _until(functools.partial(gone, _state(server)["robot"], distance_m), timeout=120)
             page.get_by_role("button", name="Stop", exact=True if mode == "basic" else False).first.click()
             page.get_by_role("button", name="Finish task").click()
             page.wait_for_function("bimnav.view.study === null")
@@ -219,7 +233,7 @@ def test_closing_a_door_from_the_room_panel_reroutes(server, page):
 
 def test_the_page_is_usable_on_a_1024_by_768_tablet(server, page):
     page.set_viewport_size({"width": 1024, "height": 768})
-    page.wait_for_timeout(300)
+    page.wait_for_function("window.innerWidth === 1024 && window.innerHeight === 768")
     for name in ("Generate path", "Move Robot", "Stop"):
         box = page.get_by_role("button", name=name, exact=True).bounding_box()
         assert box and box["x"] + box["width"] <= 1024 and box["y"] + box["height"] <= 768

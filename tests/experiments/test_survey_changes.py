@@ -48,15 +48,14 @@ def test_precision_and_recall_count_the_new_and_resolved_items_over_the_run_pair
         score(truth, reports[:1])
 
 
-@pytest.mark.slow  # three whole-floor surveys
+@pytest.mark.slow  # five whole-floor surveys
 def test_the_change_report_finds_the_series_changes(tmp_path):
-    """Seed 0's series of three runs: eight changes between them, of every kind the series makes (new
-    elements, a wall not built, an extra partition, a blocked door). The five-run series, its unchanged
-    twin and the other seeds are the experiment's (``bimnav experiment survey-changes``); that a pair of
-    runs in one world reports nothing new, the three surveys' test (tests/app/services/test_changes.py)."""
+    """Seed 0's series; the unchanged series of every seed, and the other seeds, are the experiment's
+    (``bimnav experiment survey-changes``); that a pair of runs in one world reports nothing new, the
+    three surveys' test (tests/app/services/test_changes.py)."""
     design = write_demo_building(tmp_path / "design.ifc")
-    write_demo_series(tmp_path / "series", runs=3, seed=0)
+    write_demo_series(tmp_path / "series", seed=0)
     found = survey_series(design, tmp_path / "series", seed=0)
-    assert found["known"] == 8
+    assert found["known"] >= 8
     assert found["precision"] >= 0.9 and found["recall"] >= 0.9, (found["missed"], found["wrong"])
     assert all(s["collisions"] == 0 and s["outcome"] == "SUCCEEDED" for s in found["surveys"]), found["surveys"]
