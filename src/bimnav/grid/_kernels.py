@@ -156,8 +156,10 @@ def _beam_step(x0, y0, dx, dy, res, k, rows, cols):
 
 
 @njit(cache=True)
-def mark_seen_kernel(seen, free, x0, y0, res, angles, ranges, max_range):
-    """Mark the free cells each beam crossed (up to its return, or its maximum range)."""
+def mark_seen_kernel(seen, free, x0, y0, res, angles, ranges, max_range, marked):
+    """Mark the free cells each beam crossed (up to its return, or its maximum range); the flat index of
+    each cell newly marked goes into ``marked`` (as long as ``seen`` has cells), in the order marked.
+    Returns how many were."""
     rows, cols = seen.shape
     count = 0
     for i in range(angles.shape[0]):
@@ -169,6 +171,7 @@ def mark_seen_kernel(seen, free, x0, y0, res, angles, ranges, max_range):
                 break
             if free[cy, cx] and not seen[cy, cx]:
                 seen[cy, cx] = True
+                marked[count] = cy * cols + cx
                 count += 1
     return count
 

@@ -123,8 +123,8 @@ class ElementFinder:
         candidate = np.ascontiguousarray(self._candidate[box])
         reach = np.where(np.isfinite(ranges), np.minimum(ranges, config.within_m), config.within_m)
         through = np.zeros(window.shape, bool)
-        mark_seen(through, candidate, window, pose.x_m, pose.y_m, angles,
-                  np.maximum(reach - 2 * frame.resolution_m, 0.0), config.within_m)
+        crossed = mark_seen(through, candidate, window, pose.x_m, pose.y_m, angles,
+                            np.maximum(reach - 2 * frame.resolution_m, 0.0), config.within_m)
         self._see_elements_empty(pose, angles, ranges)
         ok = np.isfinite(ranges) & (ranges < config.within_m) & (ranges < scan.range_max_m)
         points = np.column_stack([pose.x_m + ranges[ok] * np.cos(angles[ok]), pose.y_m + ranges[ok] * np.sin(angles[ok])])
@@ -133,7 +133,7 @@ class ElementFinder:
         cells = cells[candidate[cells[:, 0], cells[:, 1]]]
         through[cells[:, 0], cells[:, 1]] = False
         # the evidence of the cells the scan saw, by their flat index in the grid (not the whole window)
-        rows, cols = np.nonzero(through)
+        rows, cols = np.divmod(crossed[through.reshape(-1)[crossed]], window.cols)
         seen = (rows + box[0].start) * frame.cols + cols + box[1].start
         hit = np.unique((cells[:, 0] + box[0].start) * frame.cols + cells[:, 1] + box[1].start)
         log_odds, clamp = self.log_odds.reshape(-1), config.clamp_log_odds
@@ -174,9 +174,8 @@ class ElementFinder:
         mask = np.ascontiguousarray(self._element_cells[box])
         reach = np.where(np.isfinite(ranges), np.minimum(ranges, far), far)
         through = np.zeros(window.shape, bool)
-        mark_seen(through, mask, window, pose.x_m, pose.y_m, angles, np.maximum(reach - 2 * frame.resolution_m, 0.0),
-                  far)
-        rows, cols = np.nonzero(through)
+        rows, cols = np.divmod(mark_seen(through, mask, window, pose.x_m, pose.y_m, angles,
+                                         np.maximum(reach - 2 * frame.resolution_m, 0.0), far), window.cols)
         x = window.origin_x_m + (cols + 0.5) * frame.resolution_m
         y = window.origin_y_m + (rows + 0.5) * frame.resolution_m
         beyond = np.hypot(x - pose.x_m, y - pose.y_m) > config.within_m  # nearer, the window above judged them
