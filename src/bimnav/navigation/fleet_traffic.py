@@ -1,7 +1,8 @@
-"""The traffic of a fleet on one floor: each robot's runtime reserves the narrow passages ahead of it
-(:mod:`bimnav.navigation.traffic`), stands while another robot holds one, and drives on once it is
-given; a cycle of robots waiting on each other that lasts is a deadlock, broken by the robot that
-gives way."""
+"""The traffic of a fleet: each robot's runtime reserves the narrow passages ahead of it
+(:mod:`bimnav.navigation.traffic`), and the lift it is about to ride (one robot per car:
+:mod:`bimnav.navigation.lift_traffic`), stands while another robot holds one, and drives on once it
+is given; a cycle of robots waiting on each other that lasts is a deadlock, broken by the robot that
+gives way. Robots on different storeys do not meet."""
 
 from __future__ import annotations
 
@@ -17,9 +18,11 @@ from bimnav.errors import BimnavError
 from bimnav.grid import OccupancyGrid
 from bimnav.grid.passages import narrow_passages
 from bimnav.navigation.cascade import MetricPath
+from bimnav.navigation.lift_traffic import Floors
 from bimnav.navigation.make_way import aside
 from bimnav.navigation.mission import MissionRuntime
 from bimnav.navigation.mission_state import MissionState
+from bimnav.navigation.site import Site
 from bimnav.navigation.traffic import Claim, Reservations, find_cycle, path_claims
 
 ASIDE_AGAIN_S = 5.0  # a robot that found no room to step aside looks again after this long (the search is costly)
@@ -42,6 +45,7 @@ class TrafficConfig:
     make_way_within_m: float = 4.0  # to a spot no further than this
     cycle_patience_s: float = 10.0  # a cycle of waits lasting this long is a deadlock
     max_wait_s: float = 300.0  # no robot waits longer for a passage: its mission fails, saying on whom
+    landing_m: float = 1.0  # a lift's landing, held as a passage: the floor this near where a robot takes the car
 
     def __post_init__(self) -> None:
         if self.join_within_m <= self.reserve_ahead_m:
@@ -67,13 +71,25 @@ def floor_passages(grid: OccupancyGrid, robot: RobotSpec, config: TrafficConfig,
     return labels
 
 
+def fleet_floors(site: Site, storeys: Iterable[str], config: TrafficConfig) -> Floors:
+    """The passages of each of ``storeys`` for the site's robot (:func:`floor_passages`) and the lifts'
+    landings and cars between them (:meth:`Floors.of`)."""
+    grids = {storey: site.grid(storey) for storey in storeys}
+    labels = {storey: floor_passages(grid, site.robot, config, site.building.doors) for storey, grid in grids.items()}
+    return Floors.of(site.building, grids, labels, config.landing_m)
+
+
 class TrafficControl:
-    """Called once per control period before the runtimes tick: reserves, holds and lets go."""
+    """Called once per control period before the runtimes tick: reserves, holds and lets go. ``labels``
+    are the passages of ``grid``'s storey; ``floors``, where the fleet drives on several storeys, those of
+    each (``labels`` among them) with the lifts between them."""
 
     def __init__(self, labels: np.ndarray, grid: OccupancyGrid, runtimes: Mapping[str, MissionRuntime],
-                 config: TrafficConfig = TrafficConfig()):
+                 config: TrafficConfig = TrafficConfig(), *, floors: Floors | None = None):
         self.labels, self.frame, self.runtimes, self.config = labels, grid.frame, dict(runtimes), config
-        self.reservations = Reservations()
+        self.floors = floors or Floors({grid.storey or "": labels}, {grid.storey or "": grid.frame})
+        self.storey = grid.storey or ""
+        self.reservations = Reservations(first_come=self.floors.cars.values())  # a car: first come, first served
         self.deadlocks = 0
         self.waits: dict[str, set[str]] = {}
         self._claims: dict[str, tuple[MetricPath, list[Claim], np.ndarray]] = {}
@@ -95,19 +111,22 @@ class TrafficControl:
         self._following.pop(name, None)
         self._waiting_since.pop(name, None)
 
-    def passage_at(self, x_m: float, y_m: float) -> int:
-        r, c = self.frame.to_cell(x_m, y_m)
-        inside = 0 <= r < self.frame.rows and 0 <= c < self.frame.cols
-        return int(self.labels[r, c]) if inside else 0
+    def passage_at(self, x_m: float, y_m: float, storey: str | None = None) -> int:
+        """The passage at ``(x_m, y_m)`` on ``storey`` (by default :attr:`labels`' storey); 0: none."""
+        return self.floors.passage_at(self.storey if storey is None else storey, x_m, y_m)
+
+    def storey_of(self, name: str) -> str:
+        return self.runtimes[name].grid.storey or ""
 
     def others(self, name: str, within_m: float = math.inf) -> list[tuple[float, float]]:
-        """Where the other robots (no further than ``within_m`` from ``name``) believe they are."""
+        """Where the other robots on ``name``'s storey (no further than ``within_m`` from it) believe they are."""
         return [(p.x_m, p.y_m) for other, rt in self.runtimes.items()
-                if other != name and self._distance(name, other) <= within_m for p in [rt.poses.pose()]]
+                if other != name and self._distance(name, other) <= min(within_m, 1e9) for p in [rt.poses.pose()]]
 
     def step(self, now_s: float) -> None:
         self._now_s = now_s
         self.waits = {name: self._drive(name, runtime, now_s) for name, runtime in self.runtimes.items()}
+        self.reservations.end_round()
         for name, runtime in self.runtimes.items():
             blocker = self._follow(name, runtime)
             if blocker is not None:
@@ -128,7 +147,7 @@ class TrafficControl:
     def _drive(self, name: str, runtime: MissionRuntime, now_s: float) -> set[str]:
         """Reserve what ``name`` stands in and what is ahead of it; hold it or let it go. Its waits."""
         pose = runtime.poses.pose()
-        here = {self.passage_at(pose.x_m, pose.y_m)} - {0}
+        here = ({self.passage_at(pose.x_m, pose.y_m, self.storey_of(name))} | self.floors.riding(runtime)) - {0}
         driving = runtime.state in (MissionState.MOVING, MissionState.PAUSED) and runtime._follower is not None
         if name in self._following:
             return set()  # standing behind another: its passages wait
@@ -166,7 +185,7 @@ class TrafficControl:
             self.passage_waits += 1
         since = self._waiting_since.setdefault(name, now_s)
         if runtime.state == MissionState.MOVING:
-            runtime.pause(f"waiting for {', '.join(sorted(blockers))} to clear the passage ahead")
+            runtime.pause(self.floors.waiting_for(want, blockers))
         if now_s - since > self.config.max_wait_s:
             del self._waiting_since[name]
             self.deadlocks += 1
@@ -178,9 +197,10 @@ class TrafficControl:
         cached = self._claims.get(name)
         if cached is None or cached[0] is not path:
             cells = path.cells
-            labels = self.labels[cells[:, 0], cells[:, 1]]
+            labels = self.floors.labels[self.storey_of(name)][cells[:, 0], cells[:, 1]]
             step_m = np.linalg.norm(np.diff(path.points, axis=0), axis=1)
             claims = path_claims(labels, step_m, join_within_m=self.config.join_within_m)
+            claims = self.floors.lift_claims(self.runtimes[name], path, claims)
             cached = (path, claims, np.concatenate([[0.0], np.cumsum(step_m)]))
             self._claims[name] = cached
         return cached[1], cached[2]
@@ -261,10 +281,11 @@ class TrafficControl:
         keep_clear = [np.array(self.others(name)).reshape(-1, 2)]
         for other in others:
             rt = self.runtimes[other]
-            if rt._follower is not None:
+            if rt._follower is not None and self.storey_of(other) == self.storey_of(name):
                 keep_clear.append(rt.follower.path.points[rt.follower.progress_index:])
+        passages = self.floors.labels[self.storey_of(name)]
         path = aside(runtime.planning_around_obstacles(pose), (pose.x_m, pose.y_m), np.vstack(keep_clear),
-                     clear_m=self.config.make_way_m, within_m=self.config.make_way_within_m, off=self.labels > 0,
+                     clear_m=self.config.make_way_m, within_m=self.config.make_way_within_m, off=passages > 0,
                      margin_m=runtime.controller_config.goal_tolerance_m + 0.1)
         if path is None:
             self._no_room_at[name] = self._now_s
@@ -278,11 +299,16 @@ class TrafficControl:
         return True
 
     def _distance(self, a: str, b: str) -> float:
+        """How far apart ``a`` and ``b`` are (on different storeys: infinitely)."""
+        if self.storey_of(a) != self.storey_of(b):
+            return math.inf
         p, q = self.runtimes[a].poses.pose(), self.runtimes[b].poses.pose()
         return math.hypot(q.x_m - p.x_m, q.y_m - p.y_m)
 
     def _ahead(self, a: str, b: str, within_m: float) -> bool:
         """Whether ``b`` is in front of ``a``, nearer than ``within_m``."""
+        if self._distance(a, b) >= within_m:
+            return False
         p, q = self.runtimes[a].poses.pose(), self.runtimes[b].poses.pose()
         bearing = math.atan2(q.y_m - p.y_m, q.x_m - p.x_m) - p.yaw_rad
         return a != b and self._distance(a, b) < within_m and math.cos(bearing) > 0.5

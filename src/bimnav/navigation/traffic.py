@@ -59,23 +59,57 @@ def path_claims(labels: Sequence[int] | np.ndarray, step_m: Sequence[float] | np
 
 class Reservations:
     """Who holds which passage. A request is all or nothing: granted when no other robot holds any
-    of its passages."""
+    of its passages. The passages in ``first_come`` (a lift's car) go in the order they were asked
+    for: a robot refused one queues for it, and no robot that asked later is given it first.
 
-    def __init__(self) -> None:
+    >>> cars = Reservations(first_come={-1})
+    >>> cars.request("a", {-1}), cars.request("c", {-1}), cars.request("b", {-1})
+    (True, False, False)
+    >>> cars.keep_only("a", ()); cars.request("b", {-1}), cars.request("c", {-1})
+    (False, True)
+    """
+
+    def __init__(self, first_come: Iterable[int] = ()) -> None:
         self.holder: dict[int, str] = {}
+        self.first_come = frozenset(first_come)
+        self.queue: dict[int, list[str]] = {}  # a first-come passage → who waits for it, in the order they asked
+        self._asked: set[tuple[str, int]] = set()  # who asked for which queued passage since :meth:`end_round`
 
     def request(self, robot: str, passages: Iterable[int]) -> bool:
-        """Reserve ``passages`` for ``robot`` if no other robot holds one of them; whether it did."""
+        """Reserve ``passages`` for ``robot`` if no other robot holds one of them (nor queued before it
+        for one that goes first come, first served); whether it did."""
         wanted = set(passages)
-        if any(self.holder.get(p, robot) != robot for p in wanted):
+        queued = wanted & self.first_come
+        self._asked |= {(robot, p) for p in queued}
+        if self.blockers(robot, wanted):
+            for p in queued:
+                if self.holder.get(p) != robot and robot not in self.queue.setdefault(p, []):
+                    self.queue[p].append(robot)
             return False
         for p in wanted:
             self.holder[p] = robot
+            if robot in self.queue.get(p, ()):
+                self.queue[p].remove(robot)
         return True
 
     def blockers(self, robot: str, passages: Iterable[int]) -> set[str]:
-        """The other robots holding one of ``passages``."""
-        return {self.holder[p] for p in passages if self.holder.get(p, robot) != robot}
+        """The other robots holding one of ``passages``, or queued before ``robot`` for one."""
+        out = set()
+        for p in passages:
+            if self.holder.get(p) == robot:
+                continue
+            if p in self.holder:
+                out.add(self.holder[p])
+            line = self.queue.get(p, [])
+            out.update(line[:line.index(robot)] if robot in line else line)
+        return out
+
+    def end_round(self) -> None:
+        """Every robot has asked for what it wants this round: one that no longer asks for a queued
+        passage (it went another way, its mission ended) leaves its queue."""
+        for p, line in self.queue.items():
+            line[:] = [r for r in line if (r, p) in self._asked]
+        self._asked = set()
 
     def held(self, robot: str) -> set[int]:
         return {p for p, r in self.holder.items() if r == robot}

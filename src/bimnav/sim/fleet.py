@@ -1,5 +1,6 @@
 """Several simulated robots in one world: each is in the others' (their lidars and depth cameras see
-its body), and two robots touching is a robot-robot collision, counted once per contact."""
+its body), and two robots touching is a robot-robot collision, counted once per contact. Robots on
+different storeys are in different worlds: they neither see nor touch each other."""
 
 from __future__ import annotations
 
@@ -39,6 +40,10 @@ def _inside(points: np.ndarray, x: float, y: float, yaw: float, length_m: float,
     return bool(np.any((np.abs(along) <= length_m / 2) & (np.abs(across) <= width_m / 2)))
 
 
+def _same_storey(a: Simulator, b: Simulator) -> bool:
+    return a.world.grid.storey == b.world.grid.storey
+
+
 class RobotBodies:
     """The robots of one fleet, their bodies in each other's worlds.
 
@@ -62,7 +67,8 @@ class RobotBodies:
         simulator.bodies = self
 
     def others(self, simulator: Simulator) -> Iterator[Simulator]:
-        return (s for s in self.simulators if s is not simulator)
+        """The other robots on ``simulator``'s storey."""
+        return (s for s in self.simulators if s is not simulator and _same_storey(s, simulator))
 
     def touching(self, simulator: Simulator, x: float, y: float, yaw: float) -> bool:
         """Whether ``simulator``'s robot at ``(x, y, yaw)`` would touch another; a new contact is counted."""
@@ -72,6 +78,9 @@ class RobotBodies:
         mine = _to_world(simulator._footprint, x, y, yaw)
         for j, other in enumerate(self.simulators):
             if other is simulator:
+                continue
+            if not _same_storey(other, simulator):  # in another world: a contact there has ended
+                self._contacts.pop((me, j), None)
                 continue
             st, spec = other.state, other.robot
             pair = (me, j)  # who moved into whom, and where the mover was

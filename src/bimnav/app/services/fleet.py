@@ -1,6 +1,6 @@
-"""A fleet in the digital twin: several robots on one floor of one site, each in the others' world,
-taking random missions between rooms one after the other while the traffic control keeps them out of
-each other's way (:mod:`bimnav.navigation.fleet_traffic`)."""
+"""A fleet in the digital twin: several robots on one floor of one site (or on all its storeys, sharing
+its lifts), each in the others' world, taking random missions between rooms one after the other while
+the traffic control keeps them out of each other's way (:mod:`bimnav.navigation.fleet_traffic`)."""
 
 from __future__ import annotations
 
@@ -13,22 +13,24 @@ from pathlib import Path
 from bimnav.app.services.twin import digital_twin, start_pose, twin_site
 from bimnav.building import Building, Space
 from bimnav.building.robot_spec import JACKAL, RobotSpec
-from bimnav.errors import BimnavError
-from bimnav.navigation import Localization, MissionState, Site
+from bimnav.errors import BimnavError, NoRouteError
+from bimnav.navigation import Localization, MissionState, Mode, Site
 from bimnav.navigation.connectivity import floor_components
-from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, floor_passages
+from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, fleet_floors, floor_passages
+from bimnav.navigation.lift_traffic import Floors
 from bimnav.navigation.mission import TERMINAL
 from bimnav.sim.fleet import RobotBodies
 
 MIN_AREA_M2 = 4.0  # the rooms missions go between, as in the missions experiment
 AGENT_MARGIN_M = 0.05  # beyond another robot's circumscribed circle: where its estimate may be off
+ALL_STOREYS = "all"  # FleetRequest.storey: missions between the rooms of every storey
 
 
 @dataclass(frozen=True)
 class FleetRequest:
     robots: int
     missions: int
-    storey: str | None = None  # GlobalId or name; None: the storey with the most rooms
+    storey: str | None = None  # GlobalId or name; None: the storey with the most rooms; "all": every storey
     seed: int = 0
     localization: Localization = Localization.TRUTH
     robot: RobotSpec = JACKAL
@@ -84,6 +86,37 @@ def mission_rooms(site: Site, storey: str, labels) -> list[Space]:
     return out
 
 
+def rooms_across(site: Site, floors: Floors, first: str) -> list[Space]:
+    """The rooms of every storey of ``floors`` missions go between (:func:`mission_rooms` on each, with
+    the lifts' landings among the passages), those of ``first`` first, and only those the robot can
+    reach from them (by the lifts, ramps and stairs it takes)."""
+    rooms: list[Space] = []
+    for storey, labels in floors.labels.items():
+        try:
+            rooms += mission_rooms(site, storey, labels)
+        except BimnavError:  # no room of 4 m² on that storey
+            continue
+    if not rooms or rooms[0].storey != first:
+        raise BimnavError("no room of 4 m² or more on that storey: nothing to send a fleet between")
+    reachable = []
+    for room in rooms:
+        try:
+            site.planner.route(rooms[0].id, room.id)
+        except NoRouteError:
+            continue
+        reachable.append(room)
+    return reachable
+
+
+def _floors(building: Building, site: Site, first: str, config: TrafficConfig) -> Floors:
+    """The floors of every storey with rooms, ``first`` first; refused where only one has any."""
+    storeys = [first] + [s.id for s in building.storeys if s.id != first and any(building.spaces_on(s.id))]
+    if len(storeys) < 2:
+        raise BimnavError(f"storey {ALL_STOREYS!r} sends the fleet across storeys, and {building.name} has rooms "
+                          "on one storey only: leave the storey out")
+    return fleet_floors(site, storeys, config)
+
+
 def _storey(building: Building, name: str | None) -> str:
     if name is None:
         return max(building.storeys, key=lambda s: len(list(building.spaces_on(s.id)))).id
@@ -127,13 +160,19 @@ class FleetRun:
             raise BimnavError(f"a fleet needs at least one robot and no fewer than 0 missions, got "
                               f"{request.robots} robots and {request.missions} missions")
         self.request = request
-        storey = _storey(building, request.storey)
+        across = request.storey == ALL_STOREYS
+        storey = _storey(building, None if across else request.storey)
         self.site = twin_site(building, state=request.state, robot=request.robot, hazards=request.hazards,
                               closed_doors=request.closed_doors)
         try:
             self.grid = self.site.grid(storey)
-            self.labels = floor_passages(self.grid, self.site.robot, request.traffic, building.doors)
-            rooms = mission_rooms(self.site, storey, self.labels)
+            floors = _floors(building, self.site, storey, request.traffic) if across else None
+            if floors is not None:
+                self.labels = floors.labels[storey]
+                rooms = rooms_across(self.site, floors, storey)
+            else:
+                self.labels = floor_passages(self.grid, self.site.robot, request.traffic, building.doors)
+                rooms = mission_rooms(self.site, storey, self.labels)
             rng = random.Random(request.seed)
             starts = [building.space(s) for s in request.starts] or rng.sample(rooms, min(request.robots, len(rooms)))
             if len(starts) < request.robots:
@@ -150,7 +189,7 @@ class FleetRun:
         self.here: dict[str, str | None] = {name: room.id for name, room in zip(self.twins, starts)}
         self.bodies = RobotBodies([t.simulator for t in self.twins.values()])
         self.runtimes = {name: t.runtime for name, t in self.twins.items()}
-        self.traffic = TrafficControl(self.labels, self.grid, self.runtimes, request.traffic)
+        self.traffic = TrafficControl(self.labels, self.grid, self.runtimes, request.traffic, floors=floors)
         for name, runtime in self.runtimes.items():  # another robot's body: not remembered, kept clear of
             runtime.obstacles.agents = partial(self.traffic.others, name, runtime.config.obstacle_memory_m)
             runtime.obstacles.agent_radius_m = self.site.robot.circumscribed_radius_m + AGENT_MARGIN_M
@@ -203,7 +242,10 @@ class FleetRun:
         if runtime.state not in TERMINAL and now - trip[1] > self.request.max_mission_s:
             runtime.fail(f"not there after {self.request.max_mission_s:.0f} s")
         if runtime.state in TERMINAL and name in self.traffic.making_way:
-            runtime.move(self.traffic.making_way.pop(name))  # stepped aside: the mission goes on from there
+            goal = self.traffic.making_way.pop(name)  # stepped aside: the mission goes on from there (a room
+            # upstairs through the rooms and the lift: the mode of the step aside, basic, drives one storey)
+            upstairs = self.site.building.space(goal).storey != runtime.grid.storey
+            runtime.move(goal, mode=Mode.SEMANTIC if upstairs else None)
         if runtime.state not in TERMINAL:
             return False
         building = self.site.building
