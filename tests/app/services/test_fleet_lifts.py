@@ -1,6 +1,6 @@
-"""A fleet across two storeys in the twin: two robots on the ground floor, each sent to the room above
-its own, both by the one lift at once. One rides while the other waits off the landing and out of the
-doors; never two robots in the car; both arrive."""
+"""A fleet across two storeys in the twin: one robot sent upstairs and one downstairs, both by the one
+lift at once. One rides while the other waits on its floor, off the landing and out of the doors;
+never two robots in the car; both arrive."""
 
 from __future__ import annotations
 
@@ -36,10 +36,10 @@ def lift_floors() -> Building:
 
 
 @pytest.mark.slow
-def test_two_robots_sent_upstairs_by_one_lift_at_once_take_the_car_in_turn_and_both_arrive():
+def test_a_robot_going_up_and_one_going_down_by_one_lift_at_once_take_the_car_in_turn_and_both_arrive():
     building = lift_floors()
-    run = FleetRun(building, FleetRequest(robots=2, missions=2, storey="all", starts=("W0", "E0"),
-                                          goals=(("W1",), ("E1",)), localization="truth"))
+    run = FleetRun(building, FleetRequest(robots=2, missions=2, storey="all", starts=("W0", "E1"),
+                                          goals=(("W1",), ("E0",)), localization="truth"))
     traffic = run.traffic
     landing = {p.storey: p.point for p in building.connection("LF").landings}
     in_car: list[set[str]] = []  # each control period: who is at the lift, calling it, in it or leaving it
@@ -67,9 +67,10 @@ def test_two_robots_sent_upstairs_by_one_lift_at_once_take_the_car_in_turn_and_b
     assert max(len(robots) for robots in in_car) == 1  # never two robots at the car, in it or leaving it
     assert sorted(rode) == ["r1", "r2"]  # both rode
     assert list(waited) == [rode[1]]  # the second waited for the first, …
-    for storey, x, y in waited[rode[1]]:  # … on the ground floor, off the landing and out of every doorway
-        assert storey == "L0" and traffic.passage_at(x, y, storey) == 0
-        assert math.dist((x, y), landing["L0"]) > traffic.config.landing_m
+    start = {"r1": "L0", "r2": "L1"}[rode[1]]
+    for storey, x, y in waited[rode[1]]:  # … on its own floor, off the landing and out of every doorway
+        assert storey == start and traffic.passage_at(x, y, storey) == 0
+        assert math.dist((x, y), landing[storey]) > traffic.config.landing_m
     assert {row["robot"]: (row["from"], row["to"]) for row in report.runs} == {
-        "r1": ("West 0", "West 1"), "r2": ("East 0", "East 1")}
-    assert {name: runtime.grid.storey for name, runtime in run.runtimes.items()} == {"r1": "L1", "r2": "L1"}
+        "r1": ("West 0", "West 1"), "r2": ("East 1", "East 0")}
+    assert {name: runtime.grid.storey for name, runtime in run.runtimes.items()} == {"r1": "L1", "r2": "L0"}
