@@ -1,4 +1,5 @@
-"""``bimnav simulate --robots N --missions M``: a fleet's random missions on one storey of the twin."""
+"""``bimnav simulate --robots N --missions M``: a fleet's random missions on one storey of the twin, or
+across all its storeys (``--storey all``)."""
 
 from __future__ import annotations
 
@@ -13,11 +14,14 @@ from bimnav.errors import BimnavError
 
 def fleet_options(parser: argparse.ArgumentParser) -> None:
     fleet = parser.add_argument_group("a fleet (in place of --from and --to)")
-    fleet.add_argument("--robots", type=count, metavar="N", help="simulate N robots together on one storey")
+    fleet.add_argument("--robots", type=count, metavar="N",
+                       help="simulate N robots together on one storey (or on all of them: --storey all)")
     fleet.add_argument("--missions", type=count, default=10, metavar="M",
                        help="with --robots: how many random missions between rooms, in all (default 10)")
-    fleet.add_argument("--storey", metavar="NAME|ID",
-                       help="with --robots: the storey the fleet drives on (default: the one with the most rooms)")
+    fleet.add_argument("--storey", metavar="NAME|ID|all",
+                       help="with --robots: the storey the fleet drives on (default: the one with the most rooms); "
+                            "all: missions between the rooms of every storey, by the lifts (one robot per car), "
+                            "ramps and stairs the robot takes")
 
 
 def check_one_mission(args: argparse.Namespace) -> None:

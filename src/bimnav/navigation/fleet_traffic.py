@@ -98,6 +98,9 @@ class TrafficControl:
         self.making_way: dict[str, str] = {}  # robots stepping aside → the goal of the mission they left
         self.made_way = 0  # how often a waiting robot stepped aside
         self.passage_waits = 0  # how often a robot was held before a passage another held
+        self.lift_waits = 0  # of those, how often before a lift's car another held (or was in line for)
+        self.lift_rides = 0  # how often a robot took a lift
+        self._in_car: set[str] = set()
         self._cycle_since: float | None = None
         self._cycle_seen_s = -math.inf
         self._no_room_at: dict[str, float] = {}  # when a robot last found no room to step aside
@@ -147,7 +150,11 @@ class TrafficControl:
     def _drive(self, name: str, runtime: MissionRuntime, now_s: float) -> set[str]:
         """Reserve what ``name`` stands in and what is ahead of it; hold it or let it go. Its waits."""
         pose = runtime.poses.pose()
-        here = ({self.passage_at(pose.x_m, pose.y_m, self.storey_of(name))} | self.floors.riding(runtime)) - {0}
+        riding = self.floors.riding(runtime)
+        if riding and name not in self._in_car:
+            self.lift_rides += 1
+        (self._in_car.add if riding else self._in_car.discard)(name)
+        here = ({self.passage_at(pose.x_m, pose.y_m, self.storey_of(name))} | riding) - {0}
         driving = runtime.state in (MissionState.MOVING, MissionState.PAUSED) and runtime._follower is not None
         if name in self._following:
             return set()  # standing behind another: its passages wait
@@ -183,6 +190,7 @@ class TrafficControl:
         blockers = self.reservations.blockers(name, want)
         if name not in self._waiting_since:
             self.passage_waits += 1
+            self.lift_waits += bool(want & set(self.floors.cars.values()))
         since = self._waiting_since.setdefault(name, now_s)
         if runtime.state == MissionState.MOVING:
             runtime.pause(self.floors.waiting_for(want, blockers))

@@ -56,6 +56,8 @@ class FleetReport:
     sim_time_s: float = 0.0
     passage_waits: int = 0  # how often a robot stood before a passage another held
     made_way: int = 0  # how often a waiting robot stepped aside for one coming out
+    lift_rides: int = 0  # how often a robot took a lift
+    lift_waits: int = 0  # how often a robot stood waiting for a lift's car another held
     failures: list[dict] = field(default_factory=list)
     runs: list[dict] = field(default_factory=list)  # every mission: robot, from, to, outcome, sim_time_s
 
@@ -63,7 +65,7 @@ class FleetReport:
         return {"robots": self.robots, "missions": self.missions, "succeeded": self.succeeded, "failed": self.failed,
                 "deadlocks": self.deadlocks, "robot_collisions": self.robot_collisions, "collisions": self.collisions,
                 "sim_time_s": round(self.sim_time_s, 1), "passage_waits": self.passage_waits, "made_way": self.made_way,
-                "failures": self.failures, "runs": self.runs}
+                "lift_rides": self.lift_rides, "lift_waits": self.lift_waits, "failures": self.failures, "runs": self.runs}
 
 
 def mission_rooms(site: Site, storey: str, labels) -> list[Space]:
@@ -230,6 +232,7 @@ class FleetRun:
             now += dt
         report.deadlocks = self.traffic.deadlocks
         report.passage_waits, report.made_way = self.traffic.passage_waits, self.traffic.made_way
+        report.lift_rides, report.lift_waits = self.traffic.lift_rides, self.traffic.lift_waits
         report.robot_collisions = self.bodies.collisions
         report.collisions = sum(t.simulator.collisions for t in self.twins.values())
         report.sim_time_s = now
