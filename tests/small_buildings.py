@@ -58,3 +58,27 @@ def two_floors(*, lift: bool = True) -> Building:
                                               z_range_m=(0.0, 2.4)))
     landed = tuple(land(c, storeys, spaces) for c in connections)
     return Building("two floors", "IFC4", "-", storeys, spaces, doors, (), vertical_connections=landed)
+
+
+def lift_floors(*, stair_west: bool = False) -> Building:
+    """Two storeys 3 m apart, each West (0–4 m), a hall (4–10 m) and East (10–14 m), 4 m deep, joined
+    by doors 0.9 m wide (one robot wide) at x = 4 and x = 10; a lift in the hall's north side whose
+    shaft the upper hall is drawn over; with ``stair_west``, a stair in West as well."""
+    from bimnav.building import VerticalConnection
+    from bimnav.building.connectors import land
+
+    storeys = (STOREY, UPPER)
+    spaces, doors = [], []
+    for n, storey in enumerate(storeys):
+        for key, name, x0, x1 in (("W", "West", 0.1, 3.9), ("H", "Hall", 4.1, 9.9), ("E", "East", 10.1, 13.9)):
+            spaces.append(Space(f"{key}{n}", f"{key}{n}", f"{name} {n}", storey.id, box(x0, 0.1, x1, 3.9)))
+        for key, x, rooms in (("DW", 4.0, ("W", "H")), ("DE", 10.0, ("H", "E"))):
+            doors.append(Door(f"{key}{n}", f"{key}{n}", storey.id, (x, 2.0), 0.9, 2.1, (1.0, 0.0), "SLIDING_TO_LEFT",
+                              (f"{rooms[0]}{n}", f"{rooms[1]}{n}"), LinkSource.SPACE_BOUNDARY, wall_thickness_m=0.2,
+                              footprint=box(x - 0.1, 1.55, x + 0.1, 2.45)))
+    connections = [VerticalConnection("LF", "Lift 1", "lift", "L0", box(6.4, 2.7, 7.6, 3.8), z_range_m=(0.0, 2.4))]
+    if stair_west:
+        connections.append(VerticalConnection("ST", "Stair A", "stair", "L0", box(0.4, 0.3, 3.0, 1.5),
+                                              z_range_m=(0.0, 2.8)))
+    return Building("lift floors", "IFC4", "-", storeys, tuple(spaces), tuple(doors), (),
+                    vertical_connections=tuple(land(c, storeys, tuple(spaces)) for c in connections))

@@ -15,7 +15,7 @@ from bimnav.errors import BimnavError
 from bimnav.navigation import Site
 from bimnav.navigation.fleet_traffic import TrafficConfig, fleet_floors
 from bimnav.navigation.traffic import Reservations, find_cycle, path_claims
-from small_buildings import two_floors, two_rooms
+from small_buildings import lift_floors, two_floors, two_rooms
 
 CAR = -1
 RIDE_S = 5  # the time steps a ride takes, from entering the car to out of the landing upstairs
@@ -119,3 +119,28 @@ def test_the_claim_of_a_path_to_a_lift_takes_the_car_and_the_landing_it_rides_to
 def test_a_fleet_across_storeys_is_refused_on_a_building_of_one_storey():
     with pytest.raises(BimnavError, match="sends the fleet across storeys, and two rooms has rooms on one storey"):
         FleetRun(two_rooms(), FleetRequest(robots=1, missions=1, storey="all"))
+
+
+@pytest.mark.parametrize("ahead", [0, 1, 2])
+def test_a_robot_that_climbs_stairs_takes_them_when_waiting_for_the_car_would_take_longer(ahead):
+    from bimnav.building.robot_spec import LEGGED
+    from bimnav.navigation.lift_or_stairs import SAVES, route_time_s, stairs_instead
+
+    site = Site(lift_floors(stair_west=True), robot=LEGGED)
+    twin = digital_twin(site, site.building.space("Hall 0"), localization="truth")
+    runtime = twin.runtime
+    runtime.move("East 1")  # the planner's way: the lift in the hall, not the stair in West
+    assert [c.kind for c in runtime.route.storey_changes] == ["lift"]
+    by_lift = route_time_s(runtime.route, runtime)
+    site.planner.set_door_closed("LF")
+    by_stairs = route_time_s(site.planner.route("Hall 0", "East 1"), runtime)
+    site.planner.set_door_closed("LF", False)
+    ride_s = 3.0 + 10.0 + 4.0 + 3.0 * 1.0 + 4.0  # call, wait, enter, ride 3 m at 1 s/m, leave
+    expected = by_stairs <= SAVES * (by_lift + ahead * ride_s)  # the stairs' way does not pass the lift's landing
+    assert stairs_instead(runtime, ahead) is expected
+    assert expected is (ahead > 0)  # the lift is quicker with no one in it, the stairs behind one ride or more
+    kinds = [c.kind for c in runtime.route.storey_changes]
+    assert kinds == (["stair"] if expected else ["lift"])
+    assert runtime.reason == ("lift Lift 1 taken: going by the stairs" if expected else "")
+    assert "LF" not in site.planner.conditions.closed_doors  # closed for this robot's plan only
+    assert [c.kind for c in site.planner.route("Hall 0", "East 1").storey_changes] == ["lift"]

@@ -18,6 +18,7 @@ from bimnav.errors import BimnavError
 from bimnav.grid import OccupancyGrid
 from bimnav.grid.passages import narrow_passages
 from bimnav.navigation.cascade import MetricPath
+from bimnav.navigation.lift_or_stairs import stairs_instead
 from bimnav.navigation.lift_traffic import Floors
 from bimnav.navigation.make_way import aside
 from bimnav.navigation.mission import MissionRuntime
@@ -100,6 +101,7 @@ class TrafficControl:
         self.passage_waits = 0  # how often a robot was held before a passage another held
         self.lift_waits = 0  # of those, how often before a lift's car another held (or was in line for)
         self.lift_rides = 0  # how often a robot took a lift
+        self.by_stairs = 0  # how often a robot that found a lift's car taken went by the stairs instead
         self._in_car: set[str] = set()
         self._cycle_since: float | None = None
         self._cycle_seen_s = -math.inf
@@ -189,8 +191,14 @@ class TrafficControl:
         self.reservations.keep_only(name, keep)
         blockers = self.reservations.blockers(name, want)
         if name not in self._waiting_since:
+            cars = want & set(self.floors.cars.values())
+            if cars and stairs_instead(runtime, len(self.reservations.blockers(name, cars)),
+                                            self.config.landing_m):
+                self.reservations.keep_only(name, here)  # another way: what it holds of this one, given back
+                self.by_stairs += 1
+                return set()
             self.passage_waits += 1
-            self.lift_waits += bool(want & set(self.floors.cars.values()))
+            self.lift_waits += bool(cars)
         since = self._waiting_since.setdefault(name, now_s)
         if runtime.state == MissionState.MOVING:
             runtime.pause(self.floors.waiting_for(want, blockers))

@@ -58,6 +58,7 @@ class FleetReport:
     made_way: int = 0  # how often a waiting robot stepped aside for one coming out
     lift_rides: int = 0  # how often a robot took a lift
     lift_waits: int = 0  # how often a robot stood waiting for a lift's car another held
+    by_stairs: int = 0  # how often a robot that found a lift's car taken went by the stairs instead
     failures: list[dict] = field(default_factory=list)
     runs: list[dict] = field(default_factory=list)  # every mission: robot, from, to, outcome, sim_time_s
 
@@ -65,7 +66,8 @@ class FleetReport:
         return {"robots": self.robots, "missions": self.missions, "succeeded": self.succeeded, "failed": self.failed,
                 "deadlocks": self.deadlocks, "robot_collisions": self.robot_collisions, "collisions": self.collisions,
                 "sim_time_s": round(self.sim_time_s, 1), "passage_waits": self.passage_waits, "made_way": self.made_way,
-                "lift_rides": self.lift_rides, "lift_waits": self.lift_waits, "failures": self.failures, "runs": self.runs}
+                "lift_rides": self.lift_rides, "lift_waits": self.lift_waits, "by_stairs": self.by_stairs,
+                "failures": self.failures, "runs": self.runs}
 
 
 def mission_rooms(site: Site, storey: str, labels) -> list[Space]:
@@ -233,6 +235,7 @@ class FleetRun:
         report.deadlocks = self.traffic.deadlocks
         report.passage_waits, report.made_way = self.traffic.passage_waits, self.traffic.made_way
         report.lift_rides, report.lift_waits = self.traffic.lift_rides, self.traffic.lift_waits
+        report.by_stairs = self.traffic.by_stairs
         report.robot_collisions = self.bodies.collisions
         report.collisions = sum(t.simulator.collisions for t in self.twins.values())
         report.sim_time_s = now
