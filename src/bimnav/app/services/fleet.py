@@ -194,9 +194,18 @@ class FleetRun:
         self.bodies = RobotBodies([t.simulator for t in self.twins.values()])
         self.runtimes = {name: t.runtime for name, t in self.twins.items()}
         self.traffic = TrafficControl(self.labels, self.grid, self.runtimes, request.traffic, floors=floors)
-        for name, runtime in self.runtimes.items():  # another robot's body: not remembered, kept clear of
-            runtime.obstacles.agents = partial(self.traffic.others, name, runtime.config.obstacle_memory_m)
-            runtime.obstacles.agent_radius_m = self.site.robot.circumscribed_radius_m + AGENT_MARGIN_M
+        self._told: dict[str, object] = {}
+        self.know_the_others()
+
+    def know_the_others(self) -> None:
+        """Another robot's body: not remembered, kept clear of; told each runtime's obstacle memory anew
+        when it has a new one (each storey has its own)."""
+        for name, runtime in self.runtimes.items():
+            obstacles = runtime.obstacles
+            if self._told.get(name) is not obstacles:
+                obstacles.agents = partial(self.traffic.others, name, runtime.config.obstacle_memory_m)
+                obstacles.agent_radius_m = self.site.robot.circumscribed_radius_m + AGENT_MARGIN_M
+                self._told[name] = obstacles
 
     def run(self, on_progress: Callable[[FleetReport], None] | None = None) -> FleetReport:
         """Tick every robot and the traffic until every mission has ended; then close the site."""
@@ -226,6 +235,7 @@ class FleetRun:
                         runtime.move(goal)  # no way planned: FAILED at once, and ended at the next tick
             if all(g is None for g in going.values()):
                 break
+            self.know_the_others()
             self.traffic.step(now)
             for runtime in self.runtimes.values():
                 runtime.tick()
