@@ -12,7 +12,7 @@ import pytest
 from bimnav.app.services.fleet import FleetRequest, FleetRun
 from bimnav.app.services.twin import digital_twin
 from bimnav.errors import BimnavError
-from bimnav.navigation import Site
+from bimnav.navigation import MissionState, Site
 from bimnav.navigation.fleet_traffic import TrafficConfig, fleet_floors
 from bimnav.navigation.traffic import Reservations, find_cycle, path_claims
 from small_buildings import lift_floors, two_floors, two_rooms
@@ -99,7 +99,7 @@ def test_a_lift_s_landings_are_passages_of_their_storeys_and_no_two_storeys_shar
     assert labels[0] and labels[1] and not labels[0] & labels[1]
 
 
-def test_the_claim_of_a_path_to_a_lift_takes_the_car_and_the_landing_it_rides_to(lift_site):
+def test_the_claim_of_a_path_to_a_lift_takes_the_car_and_at_the_lift_the_landing_it_rides_to(lift_site):
     floors = fleet_floors(lift_site, ["L0", "L1"], TrafficConfig())
     twin = digital_twin(lift_site, lift_site.building.space("Stair 0"), localization="truth")
     runtime = twin.runtime
@@ -110,10 +110,17 @@ def test_the_claim_of_a_path_to_a_lift_takes_the_car_and_the_landing_it_rides_to
     plain = path_claims(floors.labels["L0"][cells[:, 0], cells[:, 1]], step_m, join_within_m=3.0)
     claims = floors.lift_claims(runtime, path, plain)
     last = claims[-1]
+    car, downstairs, upstairs = floors.cars["LF"], floors.landings[("LF", "L0")], floors.landings[("LF", "L1")]
     assert last.end == len(path.points) - 1
-    assert {floors.cars["LF"], floors.landings[("LF", "L0")], floors.landings[("LF", "L1")]} <= last.passages
+    assert {car, downstairs} <= last.passages and upstairs not in last.passages
     assert [c.passages - last.passages for c in claims[:-1]] == [c.passages - last.passages for c in plain[:-1]]
     assert not floors.riding(runtime)  # not changing storeys yet: nothing held for a ride
+    runtime.move()
+    while runtime.state != MissionState.CHANGING_STOREY and runtime.robot.time_s < 60.0:
+        runtime.tick()
+        runtime.robot.advance(runtime.dt_s)
+    assert runtime.state == MissionState.CHANGING_STOREY, runtime.reason
+    assert floors.riding(runtime) == {car, upstairs}  # at the lift: the car and the landing it rides to
 
 
 def test_a_fleet_across_storeys_is_refused_on_a_building_of_one_storey():

@@ -166,8 +166,11 @@ class TrafficControl:
             return set()
         if not driving:
             self._waiting_since.pop(name, None)
-            self.reservations.request(name, here)
+            given = self.reservations.request(name, here)
             self.reservations.keep_only(name, here)
+            if riding:  # at the lift: the car waits until the landing it rides to is clear
+                runtime.storey_change.held = not given
+                return set() if given else self.reservations.blockers(name, riding)
             return set()
         follower = runtime.follower
         claims, along = self._path_claims(name, follower.path)
@@ -340,7 +343,8 @@ class TrafficControl:
         with the cycle named, and it takes its next mission from where it is."""
         self.deadlocks += 1
         self._cycle_since = None
-        victim = max((name for name in cycle if name in self._waiting_since), default=max(cycle))
+        movable = [n for n in cycle if self.runtimes[n].state != MissionState.CHANGING_STOREY] or cycle
+        victim = max((name for name in movable if name in self._waiting_since), default=max(movable))
         if self._step_aside(victim, [n for n in cycle if n != victim]):
             return
         self._waiting_since.pop(victim, None)

@@ -4,9 +4,10 @@ robot, reserved in the traffic schedule as a passage is (:mod:`bimnav.navigation
 Each storey has its own passage labels (kept apart: no two storeys share a label), and on each storey
 a lift reaches, its **landing** (the floor within ``landing_m`` of where a robot waits for the car and
 steps off it) is a passage of its own. A robot whose leg ends at a lift claims, all at once, the
-passages before it, the landing, the **car** and the landing on the storey it rides to; it keeps the
-car and that landing through the ride and gives them back once it is out of the landing upstairs (the
-reservation covers the ride and the exits). A robot that finds the car taken stands before its claim,
+passages before it, the landing and the **car**; at the landing it takes the landing on the storey it
+rides to as well (the car waits until that is clear), keeps the car and that landing through the ride
+and gives them back once it is out of the landing upstairs (the reservation covers the ride and the
+exits). A robot that finds the car taken stands before its claim,
 off the landing, as before a passage another holds, and the wait is a wait on the car's holder in
 the fleet's wait-for graph.
 """
@@ -73,8 +74,8 @@ class Floors:
         return int(labels[r, c]) if 0 <= r < frame.rows and 0 <= c < frame.cols else 0
 
     def riding(self, runtime: MissionRuntime) -> set[int]:
-        """What ``runtime``'s robot holds while it changes storeys by a lift: the car and the landing it
-        rides to (nothing otherwise)."""
+        """What ``runtime``'s robot holds while it changes storeys by a lift, from when it stands at the
+        landing: the car and the landing it rides to (nothing otherwise)."""
         change = runtime.storey_change.change_ahead if runtime.state == MissionState.CHANGING_STOREY else None
         if change is None or change.connector not in self.cars:
             return set()
@@ -82,15 +83,15 @@ class Floors:
 
     def lift_claims(self, runtime: MissionRuntime, path: MetricPath, claims: list[Claim]) -> list[Claim]:
         """``claims`` of ``runtime``'s ``path`` with the lifts in them: the claim ending at a lift's landing
-        (the leg ends there) takes the car and the landing it rides to too; the claim leaving the landing
-        a lift has set the robot down on takes the car, until the robot is out."""
+        (the leg ends there) takes the car too; the claim leaving the landing a lift has set the robot
+        down on takes the car, until the robot is out. (The landing it rides to it takes at the lift:
+        :meth:`riding`.)"""
         driver = runtime.storey_change
         points = path.points
         ahead = driver.change_ahead
         if (ahead is not None and ahead.connector in self.cars and len(points)
                 and np.hypot(*(points[-1] - np.asarray(ahead.start_xy))) <= self.landing_m):
-            extra = {self.cars[ahead.connector], self.landings.get((ahead.connector, ahead.to_storey), 0)} - {0}
-            claims = _with(claims, len(points) - 1, extra)
+            claims = _with(claims, len(points) - 1, {self.cars[ahead.connector]})
         behind = driver.legs[driver.leg - 1].change if 0 < driver.leg <= len(driver.legs) else None
         if (behind is not None and behind.connector in self.cars and len(points)
                 and np.hypot(*(points[0] - np.asarray(behind.end_xy))) <= self.landing_m):

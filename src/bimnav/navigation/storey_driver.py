@@ -36,6 +36,7 @@ class StoreyChangeDriver:
         self._phases: list[Phase] = []  # what is left of the change of storeys going on
         self._phase_since_s = 0.0
         self._continued = False
+        self.held = False  # the change waits, its phase starting again once let go (a fleet's lift car waiting)
         self.storeys: list[str] = [storey]  # the storeys driven on this mission, in order
         self.connectors: list[str] = []  # the connections taken between them
         self.explored_before_m2 = 0.0  # on the storeys left behind
@@ -43,6 +44,7 @@ class StoreyChangeDriver:
     def new_mission(self, storey: str) -> None:
         """A mission starts on ``storey``: no change going on, no storeys driven yet but this one."""
         self._phases = []
+        self.held = False
         self.storeys, self.connectors = [storey], []
 
     def drive(self, legs: tuple[Leg, ...]) -> None:
@@ -64,7 +66,7 @@ class StoreyChangeDriver:
     def begin(self, change: StoreyChange, now_s: float) -> str:
         """At the landing: start taking ``change``; returns what its first phase is."""
         self._phases = list(phases(change, self.building, self.config))
-        self._phase_since_s, self._continued = now_s, False
+        self._phase_since_s, self._continued, self.held = now_s, False, False
         return self._phases[0].what
 
     @property
@@ -84,6 +86,9 @@ class StoreyChangeDriver:
         """Let the phase going on run to ``now_s``: still ``waiting``, on to the ``next_phase``, or
         ``done`` (the robot is to be put on the next storey)."""
         phase = self._phases[0]
+        if self.held:
+            self._phase_since_s = now_s
+            return "waiting"
         done = self._continued if phase.duration_s is None else now_s - self._phase_since_s >= phase.duration_s
         if not done:
             return "waiting"
