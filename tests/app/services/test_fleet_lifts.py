@@ -55,3 +55,12 @@ def test_a_robot_going_up_and_one_going_down_by_one_lift_at_once_take_the_car_in
     assert {row["robot"]: (row["from"], row["to"]) for row in report.runs} == {
         "r1": ("West 0", "West 1"), "r2": ("East 1", "East 0")}
     assert {name: runtime.grid.storey for name, runtime in run.runtimes.items()} == {"r1": "L1", "r2": "L0"}
+
+
+def test_simulate_refuses_a_fleet_across_storeys_on_a_building_of_one_storey_in_one_line(demo_ifc, capsys):
+    from bimnav.cli import main
+
+    assert main(["simulate", str(demo_ifc), "--robots", "2", "--storey", "all"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "storey 'all' sends the fleet across storeys" in err
+    assert "has rooms on one storey only: leave the storey out" in err

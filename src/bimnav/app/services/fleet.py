@@ -112,13 +112,13 @@ def rooms_across(site: Site, floors: Floors, first: str) -> list[Space]:
     return reachable
 
 
-def _floors(building: Building, site: Site, first: str, config: TrafficConfig) -> Floors:
-    """The floors of every storey with rooms, ``first`` first; refused where only one has any."""
+def _storeys_across(building: Building, first: str) -> list[str]:
+    """Every storey with rooms, ``first`` first; refused where only one has any."""
     storeys = [first] + [s.id for s in building.storeys if s.id != first and any(building.spaces_on(s.id))]
     if len(storeys) < 2:
         raise BimnavError(f"storey {ALL_STOREYS!r} sends the fleet across storeys, and {building.name} has rooms "
                           "on one storey only: leave the storey out")
-    return fleet_floors(site, storeys, config)
+    return storeys
 
 
 def _storey(building: Building, name: str | None) -> str:
@@ -166,11 +166,12 @@ class FleetRun:
         self.request = request
         across = request.storey == ALL_STOREYS
         storey = _storey(building, None if across else request.storey)
+        storeys = _storeys_across(building, storey) if across else [storey]
         self.site = twin_site(building, state=request.state, robot=request.robot, hazards=request.hazards,
                               closed_doors=request.closed_doors)
         try:
             self.grid = self.site.grid(storey)
-            floors = _floors(building, self.site, storey, request.traffic) if across else None
+            floors = fleet_floors(self.site, storeys, request.traffic) if across else None
             if floors is not None:
                 self.labels = floors.labels[storey]
                 rooms = rooms_across(self.site, floors, storey)
