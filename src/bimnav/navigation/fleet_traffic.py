@@ -126,7 +126,8 @@ class TrafficControl:
     def others(self, name: str, within_m: float = math.inf) -> list[tuple[float, float]]:
         """Where the other robots on ``name``'s storey (no further than ``within_m`` from it) believe they are."""
         return [(p.x_m, p.y_m) for other, rt in self.runtimes.items()
-                if other != name and self._distance(name, other) <= min(within_m, 1e9) for p in [rt.poses.pose()]]
+                if other != name and math.isfinite(d := self._distance(name, other)) and d <= within_m
+                for p in [rt.poses.pose()]]
 
     def step(self, now_s: float) -> None:
         self._now_s = now_s
@@ -195,8 +196,8 @@ class TrafficControl:
         blockers = self.reservations.blockers(name, want)
         if name not in self._waiting_since:
             cars = want & set(self.floors.cars.values())
-            if cars and stairs_instead(runtime, len(self.reservations.blockers(name, cars)),
-                                            self.config.landing_m):
+            before = len(self.reservations.blockers(name, cars))  # the car's holder and those in line before it
+            if cars and stairs_instead(runtime, before, self.config.landing_m):
                 self.reservations.keep_only(name, here)  # another way: what it holds of this one, given back
                 self.by_stairs += 1
                 return set()
