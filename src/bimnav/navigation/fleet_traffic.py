@@ -153,10 +153,7 @@ class TrafficControl:
     def _drive(self, name: str, runtime: MissionRuntime, now_s: float) -> set[str]:
         """Reserve what ``name`` stands in and what is ahead of it; hold it or let it go. Its waits."""
         pose = runtime.poses.pose()
-        riding = self.floors.riding(runtime)
-        if riding and name not in self._in_car:
-            self.lift_rides += 1
-        (self._in_car.add if riding else self._in_car.discard)(name)
+        riding = self._riding(name, runtime)
         here = ({self.passage_at(pose.x_m, pose.y_m, self.storey_of(name))} | riding) - {0}
         driving = runtime.state in (MissionState.MOVING, MissionState.PAUSED) and runtime._follower is not None
         if name in self._following:
@@ -194,15 +191,8 @@ class TrafficControl:
             return set()
         self.reservations.keep_only(name, keep)
         blockers = self.reservations.blockers(name, want)
-        if name not in self._waiting_since:
-            cars = want & set(self.floors.cars.values())
-            before = len(self.reservations.blockers(name, cars))  # the car's holder and those in line before it
-            if cars and stairs_instead(runtime, before, self.config.landing_m):
-                self.reservations.keep_only(name, here)  # another way: what it holds of this one, given back
-                self.by_stairs += 1
-                return set()
-            self.passage_waits += 1
-            self.lift_waits += bool(cars)
+        if name not in self._waiting_since and self._another_way(name, runtime, want, here):
+            return set()
         since = self._waiting_since.setdefault(name, now_s)
         if runtime.state == MissionState.MOVING:
             runtime.pause(self.floors.waiting_for(want, blockers))
@@ -212,6 +202,27 @@ class TrafficControl:
             runtime.fail(f"waited {self.config.max_wait_s:.0f} s for {', '.join(sorted(blockers))} to clear "
                          "the passage ahead")
         return blockers
+
+    def _riding(self, name: str, runtime: MissionRuntime) -> set[int]:
+        """What ``name`` holds for the ride it is taking in a lift (:meth:`Floors.riding`), the rides counted."""
+        riding = self.floors.riding(runtime)
+        if riding and name not in self._in_car:
+            self.lift_rides += 1
+        (self._in_car.add if riding else self._in_car.discard)(name)
+        return riding
+
+    def _another_way(self, name: str, runtime: MissionRuntime, want: set[int], here: set[int]) -> bool:
+        """``name`` is about to wait for ``want``: where that is a lift's car, whether it goes by the stairs
+        instead (:func:`stairs_instead`; what it holds of this way given back); the waits counted."""
+        cars = want & set(self.floors.cars.values())
+        before = len(self.reservations.blockers(name, cars))  # the car's holder and those in line before it
+        if cars and stairs_instead(runtime, before, self.config.landing_m):
+            self.reservations.keep_only(name, here)
+            self.by_stairs += 1
+            return True
+        self.passage_waits += 1
+        self.lift_waits += bool(cars)
+        return False
 
     def _path_claims(self, name: str, path: MetricPath) -> tuple[list[Claim], np.ndarray]:
         cached = self._claims.get(name)
