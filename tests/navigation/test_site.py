@@ -95,3 +95,40 @@ def test_unsubscribed_listeners_hear_nothing_more(site):
     site.mark_scanned("E", 2.0)
     assert [c.ref for c in heard] == ["W"]
     assert np.isclose(site.conditions.last_scanned_s["E"], 2.0)
+
+
+def test_a_robot_of_another_profile_plans_on_the_same_site_and_every_change_reaches_both():
+    from shapely.geometry import box
+
+    from bimnav.building.robot_spec import JACKAL, LEGGED
+
+    # a 0.66 m door: the Jackal fits through it (0.43 m and 0.1 m each side), the legged robot (0.5 m) does not
+    jackal = Site(two_rooms(door_width_m=0.66), robot=JACKAL)
+    legged = jackal.for_robot(LEGGED)
+    assert legged is not jackal and legged.for_robot(LEGGED) is legged and legged.for_robot(JACKAL) is jackal
+    assert legged.store is jackal.store and legged.robot == LEGGED
+    assert jackal.planner.route("West", "East").doors == ("D1",)
+    with pytest.raises(NoRouteError):
+        legged.planner.route("West", "East")
+    grids = {"jackal": jackal.grid(), "legged": legged.grid()}
+    door = grids["jackal"].frame.to_cell(4.0, 2.0)
+    assert not grids["jackal"].occupied[door] and grids["legged"].occupied[door]  # closed on the legged robot's
+    heard = []
+    jackal.subscribe(heard.append)
+    legged.set_hazard("East")  # made through one, on both
+    x, y = jackal.building.space("East").interior_point
+    assert all(g.keepout[g.frame.to_cell(x, y)] for g in grids.values())
+    assert jackal.conditions.hazards == legged.conditions.hazards == {"E"} == jackal.store.conditions().hazards
+    jackal.mark_scanned("W", 5.0)
+    assert legged.conditions.last_scanned_s == {"W": 5.0}
+    jackal.set_door_closed("D1")
+    jackal.set_door_closed("D1", False)  # open again: still too narrow for the legged robot
+    assert not grids["jackal"].occupied[door] and grids["legged"].occupied[door]
+    legged.record_new_element("new-1", box(1.0, 1.0, 1.5, 1.5), storey="L0", scans=3, poses=2, points=40,
+                              first_s=0.0, last_s=1.0)
+    inside = grids["jackal"].frame.to_cell(1.2, 1.2)
+    assert all(g.occupied[inside] for g in grids.values())
+    jackal.clear_new_element("new-1")
+    assert not any(g.occupied[inside] for g in grids.values())
+    assert [c.kind for c in heard] == ["hazard", "scan", "door", "door", "element", "element"]
+    assert jackal.version == legged.version == len(heard)

@@ -6,10 +6,16 @@ method of :class:`Site`, which writes it to the site store (SQLite, so it surviv
 re-prices the room planner, updates the zone layers of every grid it has handed out, bumps its
 version and tells its subscribers. The API, the CLI, the simulator runs, the exports and the
 experiments all change the site through it, so none of them can forget one of those steps.
+
+A fleet of robots of different profiles plans on one site: :meth:`Site.for_robot` gives the site as
+another robot plans it (its own room planner and grids, for the doors it fits through and what it
+climbs), sharing the store, the version and the subscribers; a change made through any of them is made
+on every one.
 """
 
 from __future__ import annotations
 
+import copy
 import weakref
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
@@ -41,6 +47,15 @@ class SiteChange:
     version: int
 
 
+class _Family:
+    """The sites of one site state, one per robot profile: what they share besides the store."""
+
+    def __init__(self) -> None:
+        self.members: list[Site] = []
+        self.version = 0
+        self.subscribers: list[Callable[[SiteChange], None]] = []
+
+
 class Site:
     """One building's site conditions: the store, the planner's live weights, the grids' zone layers.
 
@@ -50,17 +65,41 @@ class Site:
     (0, [])
     """
 
-    def __init__(self, building: Building, *, store: SiteStore | None = None, robot: RobotSpec = JACKAL):
+    def __init__(self, building: Building, *, store: SiteStore | None = None, robot: RobotSpec = JACKAL,
+                 _family: _Family | None = None):
         self.building = building
         self.robot = robot
         self.store = store if store is not None else SiteStore()
-        self.planner = RoomPlanner(build_semantic_map(building, robot=robot), profile=self.store.profile(),
-                                   conditions=self.store.conditions())
-        self.version = 0
+        self._family = _family or _Family()
+        first = self._family.members[0] if self._family.members else None
+        # a robot of another profile plans with the conditions and weights of the site it joins
+        self.planner = RoomPlanner(build_semantic_map(building, robot=robot),
+                                   profile=first.profile if first else self.store.profile(),
+                                   conditions=copy.deepcopy(first.conditions) if first else self.store.conditions())
         self._grids: list[weakref.ref[OccupancyGrid]] = []  # the site does not keep a storey's grid alive
-        self._subscribers: list[Callable[[SiteChange], None]] = []
         # the cells each newly seen element blocks on each live grid, to free them when it is cleared
         self._element_cells: dict[str, list[tuple[weakref.ref[OccupancyGrid], np.ndarray]]] = {}
+        self._family.members.append(self)
+
+    def for_robot(self, robot: RobotSpec) -> Site:
+        """This site as ``robot`` plans it: itself for its own robot, else the site of that profile on the
+        same store (made at the first call), whose planner and grids every later change reaches too.
+
+        >>> from bimnav.building import Building
+        >>> from bimnav.building.robot_spec import LEGGED
+        >>> site = Site(Building("empty", "IFC4", "", (), (), (), ()))
+        >>> legged = site.for_robot(LEGGED)
+        >>> (legged.robot.name, legged.store is site.store, site.for_robot(LEGGED) is legged)
+        ('legged', True, True)
+        """
+        for member in self._family.members:
+            if member.robot == robot:
+                return member
+        return Site(self.building, store=self.store, robot=robot, _family=self._family)
+
+    @property
+    def version(self) -> int:
+        return self._family.version
 
     @property
     def conditions(self) -> SiteConditions:
@@ -93,29 +132,36 @@ class Site:
 
     def subscribe(self, listener: Callable[[SiteChange], None]) -> Callable[[], None]:
         """Call ``listener`` after every change; returns the function that unsubscribes it."""
-        self._subscribers.append(listener)
-        return lambda: self._subscribers.remove(listener) if listener in self._subscribers else None
+        subscribers = self._family.subscribers
+        subscribers.append(listener)
+        return lambda: subscribers.remove(listener) if listener in subscribers else None
+
+    def _sites(self) -> list[Site]:
+        """Every robot profile's site of this site state (this one among them)."""
+        return list(self._family.members)
 
     # -- changes ------------------------------------------------------------------------------------
     def set_hazard(self, room: str, flagged: bool = True) -> Space:
         """Flag (or clear) a room, by GlobalId, Name or LongName, as a construction zone."""
         space = self.building.space(room)
-        self.planner.set_hazard(space.id, flagged)
         self.store.set_hazard(space.id, flagged)
-        for grid in self._live_grids():
-            grid.set_keepout([s.footprint for s in self.building.spaces
-                              if s.storey == grid.storey and s.id in self.conditions.hazards])
+        for site in self._sites():
+            site.planner.set_hazard(space.id, flagged)
+            for grid in site._live_grids():
+                grid.set_keepout([s.footprint for s in self.building.spaces
+                                  if s.storey == grid.storey and s.id in site.conditions.hazards])
         self._changed("hazard", space.id)
         return space
 
     def set_door_closed(self, door: str, closed: bool = True) -> Door:
         """Close (or open) a door, by GlobalId or Name."""
         found = self.building.door(door)
-        self.planner.set_door_closed(found.id, closed)
         self.store.set_door_closed(found.id, closed)
-        for grid in self._live_grids():
-            if found.id in grid.door_cells:
-                grid.set_door_closed(found.id, closed or found.id in self.planner.map.impassable)
+        for site in self._sites():
+            site.planner.set_door_closed(found.id, closed)
+            for grid in site._live_grids():
+                if found.id in grid.door_cells:
+                    grid.set_door_closed(found.id, closed or found.id in site.planner.map.impassable)
         self._changed("door", found.id)
         return found
 
@@ -123,18 +169,21 @@ class Site:
         """Take a stair, ramp or lift (by GlobalId or Name) out of service (or put it back): no route takes
         it, not even by a hand-over."""
         found = self.building.connection(connection)
-        self.planner.set_door_closed(found.id, out)
+        for site in self._sites():
+            site.planner.set_door_closed(found.id, out)
         self.store.set_door_closed(found.id, out)
         self._changed("door", found.id)
         return found
 
     def set_handover_allowed(self, allowed: bool = True) -> None:
         """Let an operator carry the robot over the stairs (ramps, lifts) it cannot climb, or not."""
-        self.planner.set_handover_allowed(allowed)
+        for site in self._sites():
+            site.planner.set_handover_allowed(allowed)
         self._changed("handover", None)
 
     def set_profile(self, profile: WeightProfile) -> None:
-        self.planner.set_profile(profile)
+        for site in self._sites():
+            site.planner.set_profile(profile)
         self.store.set_profile(profile)
         self._changed("weights", None)
 
@@ -153,7 +202,8 @@ class Site:
 
     def mark_scanned(self, room: str, when_s: float) -> None:
         """The robot's lidar has covered the room (a GlobalId) at ``when_s``."""
-        self.planner.mark_scanned(room, when_s)
+        for site in self._sites():
+            site.planner.mark_scanned(room, when_s)
         self.store.mark_scanned(room, when_s)
         self._changed("scan", room)
 
@@ -175,15 +225,17 @@ class Site:
         self.store.record_new_element(element_id, footprint.wkt, storey=storey, x_m=footprint.centroid.x,
                                       y_m=footprint.centroid.y, area_m2=footprint.area, scans=scans, poses=poses,
                                       points=points, first_s=first_s, last_s=last_s)
-        self._unblock_element(element_id)
-        for grid in self._live_grids():
-            self._block_element(grid, element_id, storey, footprint.wkt)
+        for site in self._sites():
+            site._unblock_element(element_id)
+            for grid in site._live_grids():
+                site._block_element(grid, element_id, storey, footprint.wkt)
         self._changed("element", element_id)
 
     def clear_new_element(self, element_id: str) -> None:
         """The robot saw the place of a newly seen element empty again: it is gone, and so is its block."""
         self.store.clear_new_element(element_id)
-        self._unblock_element(element_id)
+        for site in self._sites():
+            site._unblock_element(element_id)
         self._changed("element", element_id)
 
     def new_elements(self) -> list[dict]:
@@ -239,10 +291,11 @@ class Site:
         return self.store.survey_runs()
 
     def _door_usable(self, door_id: str, usable: bool) -> None:
-        self.planner.set_door_closed(door_id, not usable)
-        for grid in self._live_grids():
-            if door_id in grid.door_cells:
-                grid.set_door_closed(door_id, not usable or door_id in self.planner.map.impassable)
+        for site in self._sites():
+            site.planner.set_door_closed(door_id, not usable)
+            for grid in site._live_grids():
+                if door_id in grid.door_cells:
+                    grid.set_door_closed(door_id, not usable or door_id in site.planner.map.impassable)
 
     def element_cells(self, grid: OccupancyGrid) -> np.ndarray:
         """The cells of ``grid`` that newly seen elements block (and the model does not)."""
@@ -269,7 +322,7 @@ class Site:
                     grid.set_door_closed(door, True)
 
     def _changed(self, kind: str, ref: str | None) -> None:
-        self.version += 1
+        self._family.version += 1
         change = SiteChange(kind, ref, self.version)
-        for listener in list(self._subscribers):
+        for listener in list(self._family.subscribers):
             listener(change)
