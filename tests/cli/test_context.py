@@ -39,3 +39,35 @@ def test_print_json_writes_utf_8_text_that_reads_back(capsys):
     out = capsys.readouterr().out
     assert "—" in out and "\\u" not in out and out.endswith("}\n")
     assert json.loads(out) == document
+
+
+def test_each_robot_has_the_profile_named_for_it_and_one_not_named_is_a_jackal(tmp_path):
+    from bimnav.cli._context import robot_profiles
+
+    def profiles(text):
+        return robot_profiles(argparse.Namespace(robot_profile=text), ["r1", "r2", "r3"])
+
+    assert profiles(None) == dict.fromkeys(["r1", "r2", "r3"], JACKAL)
+    assert profiles("legged") == dict.fromkeys(["r1", "r2", "r3"], PROFILES["legged"])  # one name: every robot's
+    (tmp_path / "wide.toml").write_text("width_m = 0.8\n")
+    mixed = profiles(f"r1=legged, r3={tmp_path / 'wide.toml'}")
+    assert list(mixed) == ["r1", "r2", "r3"]
+    assert (mixed["r1"], mixed["r2"], mixed["r3"].width_m) == (PROFILES["legged"], JACKAL, 0.8)
+
+
+def test_a_profile_for_a_robot_that_is_not_there_or_not_a_profile_or_not_a_pair_is_refused_by_name():
+    import pytest
+
+    from bimnav.cli._context import robot_profiles
+    from bimnav.errors import BimnavError
+
+    ids = ["r1", "r2"]
+    for text, message in (("r1=jackal,r9=legged", "there is no robot 'r9'; the robots are r1, r2"),
+                          ("r1=hover", "robot profile 'hover': neither a built-in profile"),
+                          ("r1=jackal,legged", "'legged' is not ID=NAME|FILE"),
+                          ("r1=", "'r1=' is not ID=NAME|FILE"),
+                          ("r1=jackal,r1=legged", "robot r1 is given two profiles")):
+        with pytest.raises(BimnavError, match=message):
+            robot_profiles(argparse.Namespace(robot_profile=text), ids)
+    with pytest.raises(BimnavError, match="goes with --robots N"):
+        robot(argparse.Namespace(robot_profile="r1=legged"))

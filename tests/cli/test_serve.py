@@ -73,3 +73,11 @@ def test_a_fleet_is_of_twins_or_of_robots_named_by_their_namespaces(demo_ifc):
     assert "--namespace names robots on the ROS 2 wire" in namespaced_twins.stderr
     no_robot = bimnav_cli("serve", demo_ifc, "--robots", "0")
     assert no_robot.returncode == 2 and "'0' is not a positive number" in no_robot.stderr
+
+
+def test_a_profile_for_each_robot_names_robots_of_the_fleet_and_profiles_there_are(demo_ifc):
+    for profile, message in (("r1=jackal,r9=legged", "there is no robot 'r9'; the robots are r1, r2"),
+                             ("r2=hover", "robot profile 'hover': neither a built-in profile")):
+        out = bimnav_cli("serve", demo_ifc, "--robots", "2", "--robot-profile", profile, "--port", free_port())
+        assert out.returncode == 2 and message in out.stderr, out.stderr
+        assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr

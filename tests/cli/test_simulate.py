@@ -58,6 +58,8 @@ def test_simulate_needs_one_missions_rooms_or_a_fleet_and_not_both(demo_ifc, cap
     assert "simulate needs --from and --to (one mission), or --robots N (a fleet)" in capsys.readouterr().err
     assert main(["simulate", str(demo_ifc), "--robots", "2", "--from", "BUREAU 201"]) == 2
     assert "--robots draws the fleet's missions itself" in capsys.readouterr().err
+    assert main(["simulate", str(demo_ifc), "--robots", "2", "--robot-profile", "r1=legged,r3=jackal"]) == 2
+    assert "there is no robot 'r3'; the robots are r1, r2" in capsys.readouterr().err
     with pytest.raises(SystemExit) as exit_:
         main(["simulate", str(demo_ifc), "--robots", "0"])
     assert exit_.value.code == 2 and "'0' is not a positive number" in capsys.readouterr().err

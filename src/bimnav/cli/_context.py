@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -59,9 +60,43 @@ def site(building, args: argparse.Namespace, state: Path | None = None):
 def robot(args: argparse.Namespace):
     """The command's robot: its --robot-profile, else the Jackal."""
     from bimnav.building.robot_spec import JACKAL, load_robot_profile
+    from bimnav.errors import BimnavError
 
     profile = getattr(args, "robot_profile", None)
+    if profile is not None and _per_robot(profile):
+        raise BimnavError(f"--robot-profile {profile!r} gives a profile to each robot by id: that goes with "
+                          "--robots N (or several --namespace), not one robot")
     return JACKAL if profile is None else load_robot_profile(profile)
+
+
+def _per_robot(text: str) -> bool:
+    return "=" in text and not Path(text).is_file()
+
+
+def robot_profiles(args: argparse.Namespace, ids: Sequence[str]) -> dict[str, Any]:
+    """Each robot's profile by id (in ``ids``' order): ``--robot-profile NAME|FILE`` is every robot's;
+    ``--robot-profile r1=jackal,r2=legged`` names each robot's (one left out is a Jackal). A robot named
+    that is not one of ``ids``, one named twice, or a pair that is not ``ID=NAME|FILE``: a
+    :class:`BimnavError` naming it."""
+    from bimnav.building.robot_spec import JACKAL, load_robot_profile
+    from bimnav.errors import BimnavError
+
+    text = getattr(args, "robot_profile", None)
+    if text is None or not _per_robot(text):
+        every = robot(args)
+        return dict.fromkeys(ids, every)
+    given: dict[str, Any] = {}
+    for pair in text.split(","):
+        name, _, profile = (part.strip() for part in pair.partition("="))
+        if not name or not profile or "=" in profile:
+            raise BimnavError(f"--robot-profile {text!r}: {pair.strip()!r} is not ID=NAME|FILE "
+                              "(e.g. r1=jackal,r2=legged)")
+        if name not in ids:
+            raise BimnavError(f"--robot-profile {text!r}: there is no robot {name!r}; the robots are {', '.join(ids)}")
+        if name in given:
+            raise BimnavError(f"--robot-profile {text!r}: robot {name} is given two profiles")
+        given[name] = load_robot_profile(profile)
+    return {name: given.get(name, JACKAL) for name in ids}
 
 
 def print_json(document: Any) -> None:

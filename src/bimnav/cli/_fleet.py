@@ -7,7 +7,7 @@ import sys
 
 from bimnav.app.sanitize import shown
 from bimnav.cli import EXIT_NOT_SUCCEEDED, count
-from bimnav.cli._context import load, print_json, robot
+from bimnav.cli._context import load, print_json, robot_profiles
 from bimnav.errors import BimnavError
 
 
@@ -33,9 +33,10 @@ def run_fleet(args: argparse.Namespace) -> int:
 
     if args.start is not None or args.goal is not None:
         raise BimnavError("--robots draws the fleet's missions itself: give it no --from or --to")
+    profiles = robot_profiles(args, [f"r{i + 1}" for i in range(args.robots)])  # checked before the model is read
     building = load(args)
     request = FleetRequest(robots=args.robots, missions=args.missions, storey=args.storey, seed=args.seed,
-                           localization=Localization(args.localization), robot=robot(args),
+                           localization=Localization(args.localization), profiles=tuple(profiles.values()),
                            max_mission_s=args.max_time, hazards=tuple(args.hazard),
                            closed_doors=tuple(args.closed_door))
 

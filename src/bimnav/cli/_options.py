@@ -54,11 +54,12 @@ def model_option(parser: argparse.ArgumentParser) -> None:
                              "and size_m (docs/storeys.md)")
 
 
-def robot_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--robot-profile", metavar="NAME|FILE",
+def robot_option(parser: argparse.ArgumentParser, *, fleet: bool = False) -> None:
+    parser.add_argument("--robot-profile", metavar="NAME|FILE" + ("|ID=NAME,…" if fleet else ""),
                         help="the robot's size, limits, sensors and what it climbs: a built-in profile (jackal, the "
                              "default, and wheeled: lifts and ramps; legged: stairs too) or a TOML file of RobotSpec "
-                             "fields")
+                             "fields" + ("; every robot's, or each robot's by id (r1=jackal,r2=legged: a robot not "
+                                         "named is a jackal)" if fleet else ""))
 
 
 def site_options(parser: argparse.ArgumentParser) -> None:
@@ -129,7 +130,7 @@ def server_options(parser: argparse.ArgumentParser) -> None:
                         help="the UWB tag's constant range bias in metres, as `bimnav uwb-calibrate` finds it, for "
                              "locating beacons (default: the simulated tag's, 0.2)")
     localization_option(parser)
-    robot_option(parser)
+    robot_option(parser, fleet=True)
     foxglove_option(parser)
     parser.add_argument("--robot", choices=ROBOTS, default="twin",
                         help="twin: the simulated robot in process (default); ros2: a robot on the ROS 2 network "

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from bimnav.cli._context import load, robot
+from bimnav.cli._context import load, robot_profiles
 from bimnav.cli._options import model_option, server_options, storey_options
 
 
@@ -36,15 +36,18 @@ def run(args: argparse.Namespace) -> int:
 
 
 def server_start(args: argparse.Namespace):
-    """Where the server listens and its token, checked before a model is read."""
+    """Where the server listens, its token and each robot's profile by id, checked before a model is read."""
+    from bimnav.app.server.fleet import robot_ids
     from bimnav.app.server.listener import Listener
     from bimnav.app.server.serve import check_robots, session_token
 
-    check_robots(robots=getattr(args, "robots", 1), backend=args.robot, namespaces=args.namespace,
+    robots = getattr(args, "robots", 1)
+    check_robots(robots=robots, backend=args.robot, namespaces=args.namespace,
                  world=getattr(args, "world", None) is not None)
+    profiles = robot_profiles(args, robot_ids(robots, args.namespace))
     listener = Listener(args.host, args.port, tls_cert=args.tls_cert, tls_key=args.tls_key,
                         allowed_hosts=tuple(args.allowed_host))
-    return listener, session_token()
+    return listener, session_token(), profiles
 
 
 def serve_building(building, args: argparse.Namespace, start, world=None) -> None:
@@ -53,13 +56,13 @@ def serve_building(building, args: argparse.Namespace, start, world=None) -> Non
     from bimnav.app.services.robot_backends import Ros2Options
     from bimnav.sim import SensorSpec
 
-    listener, token = start
+    listener, token, profiles = start
     namespaces = args.namespace or [""]
     ros2 = Ros2Options(namespace=namespaces[0], distro=args.distro, remaps=tuple(args.topic),
                        cmd_vel_stamped=args.cmd_vel_stamped, wait_s=5.0)
     bias_m = args.uwb_bias if args.uwb_bias is not None else SensorSpec.uwb_bias_m
     serve(building, listener=listener, token=token, state=args.state, localization=args.localization,
-          uwb_bias_m=bias_m, robot=robot(args), backend=args.robot, ros2=ros2, foxglove_port=args.foxglove,
+          uwb_bias_m=bias_m, profiles=profiles, backend=args.robot, ros2=ros2, foxglove_port=args.foxglove,
           out_of_service=getattr(args, "out_of_service", ()), allow_handover=getattr(args, "allow_handover", False),
           world=world, robots=getattr(args, "robots", 1),
           namespaces=tuple(namespaces))

@@ -28,7 +28,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
                      help="semantic: the room route and the cascade; basic: one A* to the goal's centre")
     site_options(sim)
     storey_options(sim)
-    robot_option(sim)
+    robot_option(sim, fleet=True)
     sim.add_argument("--seed", type=int, default=0)
     localization_option(sim)
     sim.add_argument("--realtime", action="store_true", help="run at the pace of the robot's clock")

@@ -59,3 +59,37 @@ def test_a_robot_that_stepped_aside_takes_its_mission_up_again_unless_stopped(fl
     fleet.step(r3.runtime.dt_s)
     assert r3.runtime.state == MissionState.CANCELED and "r3" not in traffic.making_way
     r2.stop()
+
+
+def test_any_goes_to_a_robot_whose_own_profile_climbs_the_stair_the_route_needs():
+    from bimnav.building.robot_spec import JACKAL, LEGGED
+    from bimnav.errors import NoRouteError
+    from small_buildings import two_floors
+
+    # the only way up is the stair: the legged robot r1 (in the hall) climbs it, the Jackal r2 (in the stairwell,
+    # at its foot) does not
+    mixed = Fleet.twins(Site(two_floors(lift=False)), 2, profiles={"r1": LEGGED}, localization="truth")
+    try:
+        r1, r2 = mixed.robots["r1"], mixed.robots["r2"]
+        assert (r1.site.robot, r2.site.robot, r1.placed.label, r2.placed.label) == (LEGGED, JACKAL, "Hall", "Stair 0")
+        assert r1.site.store is r2.site.store
+        with pytest.raises(NoRouteError):
+            r2.site.planner.route("S0", "Office")  # the oracle: the Jackal's own planner has no way up
+        up = r1.site.planner.route("H0", "Office")
+        assert [c.kind for c in up.storey_changes] == ["stair"]
+        bids = {b.robot: b.cost_s for b in mixed.bids("Office")}
+        assert bids == {"r1": pytest.approx(up.length_m / LEGGED.max_speed_mps), "r2": None}
+        assert mixed.dispatch("any", "Office") == "r1"
+        assert mixed.dispatch("any", "Stair 0") == "r2"  # on the floor, the nearer robot: the Jackal standing there
+        r1.site.set_handover_allowed(True)  # an operator may carry a robot up: the Jackal bids too
+        carried = r2.site.planner.route("S0", "Office")
+        assert [c.kind for c in carried.storey_changes] == ["handover"]
+        costs = {"r1": up.length_m / LEGGED.max_speed_mps, "r2": carried.length_m / JACKAL.max_speed_mps}
+        assert {b.robot: b.cost_s for b in mixed.bids("Office")} == pytest.approx(costs)
+        assert mixed.dispatch("any", "Office") == min(costs, key=costs.get)
+        r2.site.set_hazard("Hall")  # made on r2's site, r1 plans with it: the legged robot's route prices it
+        assert r1.site.planner.route("H0", "Office").hazards_touched == ("H0",)
+        with pytest.raises(BimnavError, match="a profile for r7, which is not a robot of this fleet: it has r1, r2"):
+            Fleet.twins(Site(two_floors(lift=False)), 2, profiles={"r7": LEGGED})
+    finally:
+        mixed.close()

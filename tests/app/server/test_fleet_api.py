@@ -44,6 +44,8 @@ def test_the_fleet_lists_each_robot_in_a_room_of_its_own_and_the_first_is_todays
     assert robots["r1"]["room"] != robots["r2"]["room"]
     for robot in robots.values():
         assert robot["last_heard_s"] == 0.0 and not robot["silent"] and "battery" not in robot  # no battery known
+        assert robot["profile"] == {"name": "jackal", "length_m": 0.51, "width_m": 0.43, "max_speed_mps": 1.0,
+                                    "climbs": ["lift", "ramp"]}  # the default profile, every robot's
     state = httpx.get(f"{base}/api/state").json()["robot"]  # today's path: the first robot
     mine = httpx.get(f"{base}/api/robots/r1/state").json()["robot"]
     assert math.dist((state["x"], state["y"]), (mine["x"], mine["y"])) < 0.2

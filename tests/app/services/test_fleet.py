@@ -78,3 +78,20 @@ def test_two_robots_standing_in_a_door_each_waiting_on_the_other_are_a_deadlock_
     assert report.deadlocks == 1 and report.made_way >= 1  # broken: r2 backed out of the door
     assert (report.missions, report.succeeded) == (2, 2), report.failures
     assert report.robot_collisions == 0 and report.collisions == 0
+
+
+def test_robots_of_two_profiles_each_plan_and_drive_as_their_own_and_both_arrive(building):
+    from bimnav.app.services.fleet import AGENT_MARGIN_M
+    from bimnav.building.robot_spec import JACKAL, LEGGED
+
+    run = _swap(building, goals=(("E",), ("W",)), profiles=(JACKAL, LEGGED))
+    r1, r2 = run.twins["r1"], run.twins["r2"]
+    assert (r1.runtime.site.robot, r2.runtime.site.robot) == (JACKAL, LEGGED)
+    assert (r1.simulator.robot, r2.simulator.robot) == (JACKAL, LEGGED)  # each body its own size
+    footprints = [(r.runtime.controller_config.front_m, r.runtime.controller_config.width_m) for r in (r1, r2)]
+    assert footprints == [(JACKAL.front_m, JACKAL.width_m), (LEGGED.front_m, LEGGED.width_m)]  # steered as its own
+    assert r1.runtime.site.store is r2.runtime.site.store
+    assert r1.runtime.obstacles.agent_radius_m == LEGGED.circumscribed_radius_m + AGENT_MARGIN_M  # the larger body
+    report = run.run()
+    assert (report.succeeded, report.failed, report.deadlocks) == (2, 0, 0), report.failures
+    assert report.robot_collisions == 0 and report.collisions == 0

@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from functools import partial
 
 from bimnav.app.server.session import OperatorSession, paced
-from bimnav.app.services.fleet import AGENT_MARGIN_M, mission_rooms
+from bimnav.app.services.fleet import agent_radius_m, mission_rooms, traffic_robot
 from bimnav.app.services.robot_backends import RobotBackend, TwinBackend
 from bimnav.building import Space
+from bimnav.building.robot_spec import RobotSpec
 from bimnav.errors import BimnavError, BusyError, NoRouteError, UnknownRobotError
 from bimnav.navigation import Localization, MissionState, Site
 from bimnav.navigation.dispatch import Bid, cheapest_robot, route_cost_s
@@ -30,6 +31,17 @@ ANY = "any"  # a mission for the free robot that does it cheapest
 def robot_id(namespace: str) -> str:
     """A robot on the wire's id in the API: its ROS 2 namespace without its slashes (``/site/r1`` → ``site-r1``)."""
     return namespace.strip("/").replace("/", "-") or "robot"
+
+
+def robot_ids(robots: int, namespaces: Sequence[str] = ()) -> list[str]:
+    """The ids of a server's robots: each namespace's, for several on the wire; else ``r1`` to ``rN``.
+
+    >>> robot_ids(2), robot_ids(1, ["/a", "/b"])
+    (['r1', 'r2'], ['a', 'b'])
+    """
+    if len(namespaces) > 1:
+        return [robot_id(ns) for ns in namespaces]
+    return [f"r{i + 1}" for i in range(robots)]
 
 
 class Fleet:
@@ -63,19 +75,26 @@ class Fleet:
         """``count`` simulated robots on ``site``, ``r1`` to ``rN`` (see :meth:`make`)."""
         if count < 1:
             raise BimnavError(f"--robots must be 1 or more, got {count}")
-        return cls.make(site, {f"r{i + 1}": backend for i in range(count)}, **options)
+        return cls.make(site, dict.fromkeys(robot_ids(count), backend), **options)
 
     @classmethod
     def make(cls, site: Site, backends: Mapping[str, Callable[[], RobotBackend]], *, speedup: float = 1.0,
              localization: str | Localization = Localization.BRIDGE, config: TrafficConfig = TrafficConfig(),
-             **options) -> Fleet:
+             profiles: Mapping[str, RobotSpec] | None = None, **options) -> Fleet:
         """A robot by id of each backend on ``site``: the first where a single robot starts, the others
         each in a room of its own on that floor (rooms of 4 m² or more where a robot stands off every
-        passage), the nearest to the first robot's first. ``options`` go to each :class:`OperatorSession`."""
+        passage), the nearest to the first robot's first. Each robot plans and drives as its profile in
+        ``profiles`` (by id; one not there, as the site's robot) on the one site (:meth:`Site.for_robot`).
+        ``options`` go to each :class:`OperatorSession`."""
         lock = threading.RLock()
         names = list(backends)
-        first = OperatorSession(site, speedup=speedup, localization=localization, backend=backends[names[0]](),
-                                lock=lock, **options)
+        unknown = sorted(set(profiles or {}) - set(names))
+        if unknown:
+            raise BimnavError(f"a profile for {', '.join(unknown)}, which is not a robot of this fleet: it has "
+                              f"{', '.join(names)}")
+        specs = {name: (profiles or {}).get(name, site.robot) for name in names}
+        first = OperatorSession(site.for_robot(specs[names[0]]), speedup=speedup, localization=localization,
+                                backend=backends[names[0]](), lock=lock, **options)
         sessions = {names[0]: first}
         if len(names) == 1:
             return cls(sessions)
@@ -83,14 +102,14 @@ class Fleet:
             start = first.placed
             if not isinstance(start, Space):
                 raise BimnavError(f"{site.building.name} has no rooms: a fleet's robots start each in a room")
-            labels = floor_passages(first.grid, site.robot, config, site.building.doors)
-            rooms = sorted((r for r in mission_rooms(site, first.storey, labels) if r.id != start.id),
+            labels = floor_passages(first.grid, traffic_robot(specs.values()), config, site.building.doors)
+            rooms = sorted((r for r in mission_rooms(first.site, first.storey, labels) if r.id != start.id),
                            key=lambda r: math.dist(r.interior_point, start.interior_point))
             if len(rooms) < len(names) - 1:
                 raise BimnavError(f"{len(names)} robots need as many rooms to start in; the storey has "
                                   f"{len(rooms) + 1} fit for them")
             for i, (name, room) in enumerate(zip(names[1:], rooms), start=1):
-                sessions[name] = OperatorSession(site, start_room=room.id, seed=i, speedup=speedup,
+                sessions[name] = OperatorSession(site.for_robot(specs[name]), start_room=room.id, seed=i, speedup=speedup,
                                                  localization=localization, backend=backends[name](), lock=lock,
                                                  records_mission=False, **options)
         except BaseException:
@@ -101,7 +120,7 @@ class Fleet:
         traffic = TrafficControl(labels, first.grid, runtimes, config)
         for name, runtime in runtimes.items():  # another robot's body: not remembered, kept clear of
             runtime.obstacles.agents = partial(traffic.others, name, runtime.config.obstacle_memory_m)
-            runtime.obstacles.agent_radius_m = site.robot.circumscribed_radius_m + AGENT_MARGIN_M
+            runtime.obstacles.agent_radius_m = agent_radius_m(specs.values())
         simulated = [s.simulator for s in sessions.values() if s.simulator is not None]
         return cls(sessions, traffic=traffic, bodies=RobotBodies(simulated) if simulated else None)
 
@@ -117,10 +136,9 @@ class Fleet:
     def bids(self, goal: str) -> list[Bid]:
         """Each robot's bid for a mission to the room ``goal``: its travel time from the room its estimate
         puts it in (none where no route its profile can take reaches it), free while idle and heard."""
-        site = self.first.site
         out = []
         for name, session in self.robots.items():
-            runtime = session.runtime
+            runtime, site = session.runtime, session.site  # each plans as its own profile
             pose = runtime.poses.pose()
             room = runtime.room_at(pose.x_m, pose.y_m)
             cost = None

@@ -9,6 +9,16 @@ from bimnav.app.server.models import MoveRequest, Point, Pose, State, absent_whe
 from bimnav.navigation import MissionState
 
 
+class RobotProfile(BaseModel):
+    """The robot profile a robot plans and drives with (``--robot-profile``)."""
+
+    name: str
+    length_m: float
+    width_m: float
+    max_speed_mps: float
+    climbs: list[str] = Field(..., description="the storey changes it can take itself: lift, ramp, stair")
+
+
 class FleetRobot(BaseModel):
     """One robot of the fleet, as the fleet panel shows it."""
 
@@ -23,6 +33,7 @@ class FleetRobot(BaseModel):
     last_heard_s: float | SkipJsonSchema[None] = absent_when_unknown(
         "seconds since the robot last spoke (0 for the simulated robot, which always does)")
     battery: float | SkipJsonSchema[None] = absent_when_unknown("its charge, 0 to 1")
+    profile: RobotProfile
     path: list[Point] = Field(..., description="the metric path it follows, every 8th point")
 
 

@@ -9,7 +9,7 @@ import secrets
 import sys
 import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from functools import partial
 from typing import TYPE_CHECKING
@@ -109,10 +109,11 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
           localization: str = "bridge", uwb_bias_m: float = SensorSpec.uwb_bias_m, robot: RobotSpec = JACKAL,
           backend: str = "twin", ros2: Ros2Options | None = None, foxglove_port: int | None = None,
           out_of_service: Sequence[str] = (), allow_handover: bool = False, world: Building | None = None,
-          robots: int = 1, namespaces: Sequence[str] = ()) -> None:
+          robots: int = 1, namespaces: Sequence[str] = (), profiles: Mapping[str, RobotSpec] | None = None) -> None:
     """Serve the GUI and its API; with ``world`` (the site as built), the twin drives in it while bimnav
     plans on ``building``, and finds what the model lacks and where it is wrong; with ``robots`` above 1,
-    that many simulated robots on the one site (:class:`bimnav.app.server.fleet.Fleet`)."""
+    that many simulated robots on the one site (:class:`bimnav.app.server.fleet.Fleet`), each of its profile in
+    ``profiles`` (by id; one not there is ``robot``)."""
     import uvicorn
 
     from bimnav.app.server.api import create_app
@@ -122,13 +123,15 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
 
         foxglove_sdk()
     token = token or session_token()
+    if profiles:
+        robot = next(iter(profiles.values()))  # the first robot's: the site's
     site = Site(building, store=SiteStore(state) if state else None, robot=robot)
     for connection in out_of_service:
         site.set_out_of_service(connection)
     if allow_handover:  # the GUI asks the operator to carry the robot, and waits for Continue
         site.set_handover_allowed(True)
     fleet = _fleet(site, robots=robots, backend=backend, ros2=ros2, world=world, namespaces=namespaces,
-                   speedup=speedup, localization=localization, uwb_bias_m=uwb_bias_m)
+                   speedup=speedup, localization=localization, uwb_bias_m=uwb_bias_m, profiles=profiles)
     session = fleet.first
     app = create_app(session, policy=Policy(token, hosts=listener.hosts(), view_needs_token=not listener.loopback),
                      fleet=fleet)

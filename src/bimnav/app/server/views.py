@@ -11,6 +11,7 @@ from bimnav.app.server import fleet_models, models
 from bimnav.app.server.model3d_models import ScanView
 from bimnav.app.server.session import OperatorSession
 from bimnav.app.server.study import describe
+from bimnav.building.robot_spec import RobotSpec
 from bimnav.geometry import Pose2D
 from bimnav.geometry.polygons import polygon_to_coords
 from bimnav.localization import LocalizedPose
@@ -175,7 +176,13 @@ def fleet_robot(robot_id: str, session: OperatorSession) -> fleet_models.FleetRo
             id=robot_id, pose=_pose(pose), storey=progress["storey"], status=runtime.state,
             reason=progress["reason"], room=progress["room"], mission=session.goal_label() if going else None,
             silent=session.silence is not None, last_heard_s=0.0 if link is None else _rounded(link.heard_ago_s()),
+            profile=_profile(session.site.robot),
             path=[] if path is None else [(round(x, 3), round(y, 3)) for x, y in path.points[::8]])
+
+
+def _profile(robot: RobotSpec) -> fleet_models.RobotProfile:
+    return fleet_models.RobotProfile(name=robot.name, length_m=robot.length_m, width_m=robot.width_m,
+                                     max_speed_mps=robot.max_speed_mps, climbs=list(robot.climbs))
 
 
 def _rounded(value: float | None) -> float | None:

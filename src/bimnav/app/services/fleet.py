@@ -5,7 +5,7 @@ each other's way (:mod:`bimnav.navigation.fleet_traffic`)."""
 from __future__ import annotations
 
 import random
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
@@ -32,6 +32,7 @@ class FleetRequest:
     seed: int = 0
     localization: Localization = Localization.TRUTH
     robot: RobotSpec = JACKAL
+    profiles: tuple[RobotSpec, ...] = ()  # each robot's, r1 first; none: every robot is ``robot``
     max_mission_s: float = 900.0
     traffic: TrafficConfig = field(default_factory=TrafficConfig)
     hazards: tuple[str, ...] = ()
@@ -62,6 +63,27 @@ class FleetReport:
                 "deadlocks": self.deadlocks, "robot_collisions": self.robot_collisions, "collisions": self.collisions,
                 "sim_time_s": round(self.sim_time_s, 1), "passage_waits": self.passage_waits, "made_way": self.made_way,
                 "failures": self.failures, "runs": self.runs}
+
+
+def fleet_profiles(request: FleetRequest) -> tuple[RobotSpec, ...]:
+    """Each robot's profile, r1 first."""
+    if not request.profiles:
+        return (request.robot,) * request.robots
+    if len(request.profiles) != request.robots:
+        raise BimnavError(f"{request.robots} robots need as many profiles, got {len(request.profiles)}")
+    return request.profiles
+
+
+def traffic_robot(profiles: Iterable[RobotSpec]) -> RobotSpec:
+    """The robot the fleet's passages are drawn for: the widest (a passage too narrow for two of it is one
+    whoever meets in it)."""
+    return max(profiles, key=lambda p: p.width_m)
+
+
+def agent_radius_m(profiles: Iterable[RobotSpec]) -> float:
+    """How far from where another robot stands its body may reach: the largest circle of the fleet's
+    robots, and a margin."""
+    return max(p.circumscribed_radius_m for p in profiles) + AGENT_MARGIN_M
 
 
 def mission_rooms(site: Site, storey: str, labels) -> list[Space]:
@@ -128,18 +150,19 @@ class FleetRun:
                               f"{request.robots} robots and {request.missions} missions")
         self.request = request
         storey = _storey(building, request.storey)
-        self.site = twin_site(building, state=request.state, robot=request.robot, hazards=request.hazards,
+        profiles = fleet_profiles(request)
+        self.site = twin_site(building, state=request.state, robot=profiles[0], hazards=request.hazards,
                               closed_doors=request.closed_doors)
         try:
             self.grid = self.site.grid(storey)
-            self.labels = floor_passages(self.grid, self.site.robot, request.traffic, building.doors)
+            self.labels = floor_passages(self.grid, traffic_robot(profiles), request.traffic, building.doors)
             rooms = mission_rooms(self.site, storey, self.labels)
             rng = random.Random(request.seed)
             starts = [building.space(s) for s in request.starts] or rng.sample(rooms, min(request.robots, len(rooms)))
             if len(starts) < request.robots:
                 raise BimnavError(f"{request.robots} robots need as many rooms to start in; the storey has "
                                   f"{len(starts)} fit for missions")
-            self.twins = {f"r{i + 1}": digital_twin(self.site, room, seed=request.seed * 100 + i,
+            self.twins = {f"r{i + 1}": digital_twin(self.site.for_robot(profiles[i]), room, seed=request.seed * 100 + i,
                                                     localization=request.localization,
                                                     clock_offset_s=request.clock_offset_s)
                           for i, room in enumerate(starts[:request.robots])}
@@ -153,7 +176,7 @@ class FleetRun:
         self.traffic = TrafficControl(self.labels, self.grid, self.runtimes, request.traffic)
         for name, runtime in self.runtimes.items():  # another robot's body: not remembered, kept clear of
             runtime.obstacles.agents = partial(self.traffic.others, name, runtime.config.obstacle_memory_m)
-            runtime.obstacles.agent_radius_m = self.site.robot.circumscribed_radius_m + AGENT_MARGIN_M
+            runtime.obstacles.agent_radius_m = agent_radius_m(profiles)
 
     def run(self, on_progress: Callable[[FleetReport], None] | None = None) -> FleetReport:
         """Tick every robot and the traffic until every mission has ended; then close the site."""
