@@ -130,3 +130,17 @@ def test_the_live_state_of_a_robot_picked_by_id_is_that_robots(fleet):
     with connect(f"{live}?robot=r9") as socket, pytest.raises(ConnectionClosed) as closed:
         socket.recv(timeout=10)
     assert closed.value.rcvd.code == 4404 and "no robot 'r9'" in closed.value.rcvd.reason
+
+
+def test_a_survey_for_an_unknown_or_busy_robot_is_refused_and_each_robots_survey_is_its_own(fleet):
+    base, headers, _ = fleet
+    unknown = httpx.post(f"{base}/api/survey", json={"robot": "r9"}, headers=headers)
+    assert unknown.status_code == 404 and unknown.json()["detail"] == "no robot 'r9' in this fleet: it has r1, r2"
+    assert httpx.get(f"{base}/api/robots/r9/survey").status_code == 404
+    httpx.post(f"{base}/api/robots/r1/mission/move", json={"goal": "SALLE DE REUNION"},
+               headers=headers).raise_for_status()
+    for robot in ("r1", ["r2", "r1"]):
+        busy = httpx.post(f"{base}/api/survey", json={"robot": robot}, headers=headers)
+        assert busy.status_code == 409 and "busy" in busy.json()["detail"], busy.json()
+    mine = httpx.get(f"{base}/api/robots/r2/survey").raise_for_status().json()
+    assert mine["robot"] == "r2" and httpx.get(f"{base}/api/survey").json()["robot"] == "r1"

@@ -20,6 +20,7 @@ JSON_OPERATIONS = {
     "GET /api/robots/{robot_id}/trail", "POST /api/robots/{robot_id}/mission/plan",
     "POST /api/robots/{robot_id}/mission/move", "POST /api/robots/{robot_id}/mission/stop",
     "POST /api/robots/{robot_id}/mission/continue", "POST /api/robots/{robot_id}/localization",
+    "GET /api/robots/{robot_id}/survey",
 }
 FILE_OPERATIONS = {"GET /api/study/log.csv": "text/csv", "GET /api/findings.bcf": "application/octet-stream",
                    "GET /api/building.glb": "model/gltf-binary"}

@@ -13,6 +13,7 @@ import threading
 from collections.abc import Callable, Mapping, Sequence
 from functools import partial
 
+from bimnav.app.server.fleet_survey import FleetSurveyRun
 from bimnav.app.server.session import OperatorSession, paced
 from bimnav.app.services.fleet import agent_radius_m, mission_rooms, traffic_robot
 from bimnav.app.services.robot_backends import RobotBackend, TwinBackend
@@ -61,6 +62,7 @@ class Fleet:
         self._running = False
         self._thread: threading.Thread | None = None
         self._now_s = 0.0
+        self.survey: FleetSurveyRun | None = None  # the survey split across robots going on, or the last
         if traffic is not None:
             for name, session in robots.items():
                 session.commanded.append(partial(traffic.forget, name))
@@ -195,6 +197,8 @@ class Fleet:
             self.traffic.step(self._now_s)
         for session in self.robots.values():
             session._tick(dt_s)
+        if self.survey is not None:
+            self.survey.step()
         if self.traffic is not None:
             for name, session in self.robots.items():
                 self._take_up(name, session)

@@ -17,6 +17,10 @@ class SurveyStart(BaseModel):
     stale_hours: Finite | None = Field(None, gt=0, description="only the rooms not scanned for this many hours")
     coverage: Finite = Field(0.9, gt=0, le=1, description="the share of each room's free floor the lidar must see")
     dock: str | None = Field(None, description="where the survey ends (a room; by default the model's start room)")
+    robot: str | list[str] | None = Field(
+        None, description="who drives it: a robot's id (by default the first robot's), any (the free robot whose tour "
+                          "is cheapest from where it stands), all (split across the free robots, each from where it "
+                          "stands and back there), or a list of robots' ids to split it across")
 
 
 class SurveyRoom(BaseModel):
@@ -51,9 +55,30 @@ class CutShort(BaseModel):
     dock: str
 
 
+class SurveyPart(BaseModel):
+    robot: str
+    survey: SurveyProgress | None = Field(description="its part, as it goes (its rooms' shares: seen by the fleet)")
+
+
+class FleetSurveyView(BaseModel):
+    """A survey split across robots: each robot's part, and once every part has ended, the run's record."""
+
+    robots: list[str]
+    state: str = Field(description="RUNNING, or ENDED once every part has ended (or been stopped)")
+    parts: list[SurveyPart]
+    result: dict | None = Field(description="the run's record once ended, as `bimnav survey --robots N --json` prints it")
+    run: int | None = Field(description="its number in the site state (none: a site state in memory, or not ended)")
+
+
 class SurveyView(BaseModel):
+    robot: str = Field(description="the robot whose survey `survey` is")
     survey: SurveyProgress | None = Field(description="the survey going on, stopped or last ended in this server")
     cut_short: CutShort | None = Field(description="the survey the site state holds as cut short, if any")
+    fleet: FleetSurveyView | None = Field(description="the survey split across robots going on, or the last")
+
+
+class SurveyGiven(SurveyView):
+    robots: list[str] = Field(description="the robots that took the survey (more than one: it is split across them)")
 
 
 class SurveyRunView(BaseModel):

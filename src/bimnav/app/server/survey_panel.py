@@ -4,6 +4,7 @@ by the server's process ending, when the site state is a file: ``serve --state``
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from contextlib import AbstractContextManager
 from dataclasses import replace
 from pathlib import Path
@@ -14,8 +15,11 @@ from bimnav.errors import BimnavError, BusyError
 from bimnav.sim import TrialScore
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from bimnav.app.services.robot_backends import Drive
     from bimnav.navigation import MissionRuntime, Site
+    from bimnav.survey import SurveyPlan
 
 
 class SurveyHost(Protocol):
@@ -54,17 +58,21 @@ class SurveyPanel:
         path = self.host.site.store.path
         return None if path == ":memory:" else Path(path)
 
-    def start(self, request: SurveyRequest) -> None:
-        """Start ``request``'s survey from where the robot stands; refused (:class:`BusyError`) while the
-        robot is on a mission or a survey."""
+    def start(self, request: SurveyRequest, *, plan: SurveyPlan | None = None,
+              seen: Callable[[], np.ndarray] | None = None) -> None:
+        """Start ``request``'s survey from where the robot stands (on ``plan``, when it is made already);
+        refused (:class:`BusyError`) while the robot is on a mission or a survey. With ``seen`` (the floor a
+        fleet has seen together) it is a robot's part of a fleet's survey, whose record is the fleet's: the
+        part keeps none of its own (no progress, log or run in the site state)."""
         host = self.host
         with host.lock:
             if self.running or host.moving:
                 raise BusyError("the robot is busy (a mission or a survey is under way): Stop it first")
             drive = host.drive  # a simulated robot's truth scores it; a real one has none
-            survey = SurveyRun(host.site, host.runtime, _in_session(request, self.state_file, host.seed),
+            state = None if seen is not None else self.state_file
+            survey = SurveyRun(host.site, host.runtime, _in_session(request, state, host.seed),
                                start=host.runtime.poses.pose(),
-                               score=drive.score if isinstance(drive.score, TrialScore) else None)
+                               score=drive.score if isinstance(drive.score, TrialScore) else None, plan=plan, seen=seen)
             self.run = survey
             survey.step()  # the first leg is planned now: a stop that cannot be reached says so at once
             host.bump()

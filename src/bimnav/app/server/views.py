@@ -4,10 +4,11 @@ models (:mod:`bimnav.app.server.models`), rounded for the wire."""
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from bimnav.app.server import fleet_models, models
+from bimnav.app.server import fleet_models, models, survey_models
 from bimnav.app.server.model3d_models import ScanView
 from bimnav.app.server.session import OperatorSession
 from bimnav.app.server.study import describe
@@ -16,6 +17,9 @@ from bimnav.geometry import Pose2D
 from bimnav.geometry.polygons import polygon_to_coords
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import BeaconSurvey, MissionState
+
+if TYPE_CHECKING:
+    from bimnav.app.server.fleet import Fleet
 
 
 def state(session: OperatorSession) -> models.State:
@@ -178,6 +182,14 @@ def fleet_robot(robot_id: str, session: OperatorSession) -> fleet_models.FleetRo
             silent=session.silence is not None, last_heard_s=0.0 if link is None else _rounded(link.heard_ago_s()),
             profile=_profile(session.site.robot),
             path=[] if path is None else [(round(x, 3), round(y, 3)) for x, y in path.points[::8]])
+
+
+def survey_view(fleet: Fleet, robot_id: str) -> survey_models.SurveyView:
+    """``robot_id``'s survey (going on, stopped or last ended), and the survey split across robots."""
+    session = fleet.robot(robot_id)
+    with session.lock:
+        split = None if fleet.survey is None else fleet.survey.status()
+        return survey_models.SurveyView.model_validate({"robot": robot_id, **session.surveys.status(), "fleet": split})
 
 
 def _profile(robot: RobotSpec) -> fleet_models.RobotProfile:

@@ -13,11 +13,13 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Protocol
+
+import numpy as np
 
 from bimnav.app.services.twin import digital_twin, start_place, start_pose, twin_site
 from bimnav.app.telemetry.mcap_log import MissionLog
@@ -30,7 +32,7 @@ from bimnav.navigation import Localization, MissionRuntime, Site
 from bimnav.navigation.deviation_finder import DeviationConfig
 from bimnav.navigation.element_finder import ElementFinderConfig
 from bimnav.navigation.survey_driver import LEG_LIMIT_S, SurveyDriver, SurveyState
-from bimnav.survey import SurveyOptions, plan_survey
+from bimnav.survey import SurveyOptions, SurveyPlan, plan_survey
 
 HOUR_S = 3600.0
 NO_SCAN = "no lidar scan came from the robot during the survey: none of its floor was seen"
@@ -131,10 +133,15 @@ class SurveyRun:
 
     Whoever ticks the runtime calls :meth:`step` after each tick (:func:`run_survey` headless, the operator
     server in its control loop); :attr:`result` is set once the survey has ended.
+
+    A robot's part of a survey split across a fleet comes with its ``plan`` made (from ``start`` to its
+    end), and with ``seen``, the floor the fleet has seen together: a viewpoint whose room the fleet has
+    seen to its target is passed over.
     """
 
     def __init__(self, site: Site, runtime: MissionRuntime, request: SurveyRequest, *, start: Pose2D,
-                 score: Score | None = None, progress: Progress | None = None):
+                 score: Score | None = None, progress: Progress | None = None, plan: SurveyPlan | None = None,
+                 seen: Callable[[], np.ndarray] | None = None):
         if not 0.0 < request.coverage <= 1.0:
             raise BimnavError(f"the coverage target is a share of the floor, in (0, 1]: got {request.coverage}")
         building = site.building
@@ -148,15 +155,12 @@ class SurveyRun:
         self.rooms = survey_rooms(building, site, request, dock, runtime.now_s())
         self.earlier = _earlier(site, request, self.rooms, dock)
         self.index = RoomIndex(runtime.grid.frame, [s for s in building.spaces if s.storey == runtime.grid.storey])
-        todo = [r.id for r in self.rooms if r.id not in self.earlier]
-        self.plan = plan_survey(runtime.grid, self.index, start=start, end=start_pose(site, runtime.grid, dock),
-                                room_ids=todo,
-                                coverage={r: request.coverage for r in todo}, robot=site.robot,
-                                options=SurveyOptions(coverage=request.coverage, seed=request.seed),
-                                door_labels={d.id: d.label for d in (*building.doors, *building.openings)})
+        self.plan = plan or plan_tour(site, runtime, request, self.index, start=start, end=dock,
+                                      rooms=[r.id for r in self.rooms if r.id not in self.earlier])
         self.asked = {"rooms": [r.id for r in self.rooms], "coverage": request.coverage, "dock": dock.id}
         self.driver = SurveyDriver(runtime, self.plan, self.index, coverage=request.coverage,
-                                   leg_limit_s=request.leg_limit_s, earlier=self.earlier, on_stop=self._stopped)
+                                   leg_limit_s=request.leg_limit_s, earlier=self.earlier, on_stop=self._stopped,
+                                   seen=seen)
         self.started_s, self._wall = runtime.now_s(), time.perf_counter()
         self._distance = _Odometer(runtime, score)
         self.log_path = _log_path(request.state, self.started_s) if request.state is not None else None
@@ -269,6 +273,17 @@ class SurveyRun:
                             round(self.runtime.now_s() - self.started_s, 1), round(wall_s, 1),
                             self._distance.collisions, results, sorted(self.earlier), self.site.new_elements(),
                             [d.to_dict() for d in self.site.deviations()])
+
+
+def plan_tour(site: Site, runtime: MissionRuntime, request: SurveyRequest, index: RoomIndex, *, start: Pose2D,
+              end: Space, rooms: Sequence[str]) -> SurveyPlan:
+    """The tour of ``rooms``' viewpoints for ``runtime``'s robot (``site``'s profile, on its grid) from
+    ``start`` to the dock ``end``, as ``request`` asks."""
+    building = site.building
+    return plan_survey(runtime.grid, index, start=start, end=start_pose(site, runtime.grid, end), room_ids=rooms,
+                       coverage=dict.fromkeys(rooms, request.coverage), robot=site.robot,
+                       options=SurveyOptions(coverage=request.coverage, seed=request.seed),
+                       door_labels={d.id: d.label for d in (*building.doors, *building.openings)})
 
 
 def run_survey(building: Building, request: SurveyRequest, *, progress: Progress | None = None) -> SurveyResult:

@@ -10,6 +10,7 @@ from bimnav.app.server import models, views
 from bimnav.app.server.dependencies import FleetOf, RobotSession, controlled, problems
 from bimnav.app.server.fleet import ANY
 from bimnav.app.server.fleet_models import FleetView, MissionGiven, MissionRequest
+from bimnav.app.server.survey_models import SurveyView
 from bimnav.errors import BimnavError
 
 router = APIRouter(prefix="/api", tags=["fleet"])
@@ -48,6 +49,12 @@ def path(session: RobotSession) -> models.PathView:
 @router.get(ROBOT + "/trail", summary="Where one robot has been", responses=problems(404))
 def trail(session: RobotSession) -> models.Trail:
     return views.trail(session)
+
+
+@router.get(ROBOT + "/survey", summary="One robot's survey (going on, stopped or last ended), and the split one",
+            responses=problems(404))
+def survey(robot_id: str, fleet: FleetOf) -> SurveyView:
+    return views.survey_view(fleet, robot_id)
 
 
 @router.post(ROBOT + "/mission/plan", summary="Plan one robot's mission without moving", **controlled(400, 404, 409))

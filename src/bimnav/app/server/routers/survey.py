@@ -5,8 +5,10 @@ from __future__ import annotations
 from fastapi import APIRouter
 from shapely import wkt
 
-from bimnav.app.server.dependencies import Session, controlled, problems
-from bimnav.app.server.survey_models import Changes, SurveyRuns, SurveyStart, SurveyView
+from bimnav.app.server.dependencies import FleetOf, Session, controlled, problems
+from bimnav.app.server.fleet_survey import start_survey
+from bimnav.app.server.survey_models import Changes, SurveyGiven, SurveyRuns, SurveyStart, SurveyView
+from bimnav.app.server.views import survey_view
 from bimnav.app.services.changes import compare, select_runs
 from bimnav.app.services.survey import SurveyRequest
 
@@ -14,28 +16,29 @@ router = APIRouter(prefix="/api/survey", tags=["survey"])
 
 
 @router.get("", summary="The survey going on (rooms done and left, each room's share seen, time left), or the last")
-def survey(session: Session) -> SurveyView:
-    return SurveyView.model_validate(session.surveys.status())
+def survey(fleet: FleetOf) -> SurveyView:
+    return survey_view(fleet, next(iter(fleet.robots)))
 
 
-@router.post("", summary="Start a whole-floor survey from where the robot stands, back to the dock",
-             **controlled(400, 404, 409))
-def start(request: SurveyStart, session: Session) -> SurveyView:
-    session.start_survey(SurveyRequest(rooms=tuple(request.rooms), storey=request.storey,
-                                       stale_hours=request.stale_hours, coverage=request.coverage, dock=request.dock))
-    return SurveyView.model_validate(session.surveys.status())
+@router.post("", summary="Start a whole-floor survey from where the robot stands, back to the dock: by a robot, "
+                         "by any, or split across robots", **controlled(400, 404, 409))
+def start(request: SurveyStart, fleet: FleetOf) -> SurveyGiven:
+    robots = start_survey(fleet, SurveyRequest(rooms=tuple(request.rooms), storey=request.storey,
+                                               stale_hours=request.stale_hours, coverage=request.coverage,
+                                               dock=request.dock), request.robot)
+    return SurveyGiven(robots=robots, **survey_view(fleet, robots[0]).model_dump())
 
 
 @router.post("/stop", summary="Stop the survey; the site state keeps it to resume", **controlled())
-def stop(session: Session) -> SurveyView:
+def stop(session: Session, fleet: FleetOf) -> SurveyView:
     session.stop()
-    return SurveyView.model_validate(session.surveys.status())
+    return survey_view(fleet, next(iter(fleet.robots)))
 
 
 @router.post("/resume", summary="Go on with the survey cut short: its rooms not yet seen", **controlled(400, 404, 409))
-def resume(session: Session) -> SurveyView:
+def resume(session: Session, fleet: FleetOf) -> SurveyView:
     session.surveys.resume()
-    return SurveyView.model_validate(session.surveys.status())
+    return survey_view(fleet, next(iter(fleet.robots)))
 
 
 @router.get("/runs", summary="The survey runs kept in the site state, in order")
