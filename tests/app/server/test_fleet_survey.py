@@ -44,7 +44,8 @@ def test_a_survey_for_all_is_split_across_the_robots_each_from_where_it_stands_a
     assert sorted(len(p.stops) - 2 for p in split.plan.plans) == [1, 1]  # a viewpoint each: its own room's
     record = _until_recorded(fleet)
     assert record["outcome"] == "SUCCEEDED" and split.status()["state"] == "ENDED"
-    assert [(p["robot"], p["dock"], p["home"]) for p in record["robots"]] == [("r1", "West", True), ("r2", "East", True)]
+    parts = [(p["robot"], p["dock"], p["home"], p["outcome"]) for p in record["robots"]]
+    assert parts == [("r1", "West", True, "SUCCEEDED"), ("r2", "East", True, "SUCCEEDED")]
     for room in record["rooms"]:  # seen by the fleet: at least what either robot saw, at most what both did
         shares = room["seen_by"].values()
         assert room["reached"] and max(shares) - 1e-3 <= room["coverage"] <= min(1.0, sum(shares)) + 1e-3

@@ -187,11 +187,13 @@ class FleetSurveyRun:
             assert run is not None
             failed.update(run.driver.failures)
             result = run.result
+            # a part's own outcome is its drive's: the rooms are the fleet's, judged below
+            outcome = "STOPPED" if result is None else "SUCCEEDED" if run.driver.home else "FAILED"
             parts.append({"robot": name, "dock": self.docks[name].label, "stops": len(part.stops) - 2,
-                          "planned_cost": round(part.cost, 2), "home": run.driver.home,
-                          "outcome": "STOPPED" if result is None else result.outcome,
+                          "planned_cost": round(part.cost, 2), "home": run.driver.home, "outcome": outcome,
                           "distance_m": None if result is None else result.distance_m,
-                          "sim_time_s": round(run.runtime.now_s() - self.started_s, 1),
+                          "sim_time_s": round((run.runtime.now_s() - self.started_s) if result is None
+                                              else result.sim_time_s, 1),
                           "failures": sorted(run.driver.failures.values())})
         rooms = [{"id": r.id, "label": r.label, "coverage": round(together[r.id], 3),
                   "reached": together[r.id] >= coverage,
