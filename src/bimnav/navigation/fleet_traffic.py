@@ -72,11 +72,12 @@ def floor_passages(grid: OccupancyGrid, robot: RobotSpec, config: TrafficConfig,
     return labels
 
 
-def fleet_floors(site: Site, storeys: Iterable[str], config: TrafficConfig) -> Floors:
-    """The passages of each of ``storeys`` for the site's robot (:func:`floor_passages`) and the lifts'
-    landings and cars between them (:meth:`Floors.of`)."""
+def fleet_floors(site: Site, storeys: Iterable[str], config: TrafficConfig, robot: RobotSpec | None = None) -> Floors:
+    """The passages of each of ``storeys`` for ``robot`` (by default the site's; :func:`floor_passages`) and
+    the lifts' landings and cars between them (:meth:`Floors.of`)."""
+    robot = robot or site.robot
     grids = {storey: site.grid(storey) for storey in storeys}
-    labels = {storey: floor_passages(grid, site.robot, config, site.building.doors) for storey, grid in grids.items()}
+    labels = {storey: floor_passages(grid, robot, config, site.building.doors) for storey, grid in grids.items()}
     return Floors.of(site.building, grids, labels, config.landing_m)
 
 
