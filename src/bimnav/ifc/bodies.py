@@ -4,6 +4,11 @@ Each element's body comes from IfcOpenShell's iterator with the import's setting
 (:func:`bimnav.ifc.shapes.kernel_meshes`), in the map frame of ``bimnav map``: the model's world
 coordinates in metres, z up (ENU, REP 103). Spaces, openings and virtual elements have no body here:
 only what stands in the building.
+
+Each body has a role (:func:`role_of`): the building's ``structure`` (walls, slabs, columns, beams, curtain
+walls and their parts, doors, windows, stairs, railings, lifts, ...), or the design model's ``contents``
+(furniture, the services' terminals, runs and devices, building-element proxies, plants), which a
+construction site does not have yet. The split is by IFC class, here only (:data:`CONTENTS_CLASSES`).
 """
 
 from __future__ import annotations
@@ -26,6 +31,13 @@ from bimnav.ifc.source import open_ifc
 
 # what is no body of the building: cut from others (openings), or not there (virtual elements)
 _NOT_BODIES = ("IfcFeatureElement", "IfcVirtualElement")
+# the design model's contents, with their subclasses (IFC2X3 and IFC4): furniture and furnishing, every
+# distribution element (air terminals, sanitary terminals, lights, pipes, ducts, fittings, devices, sensors),
+# IFC2X3's electrical and equipment elements, proxies (shrubs, baths, wardrobes: what the authoring tool had
+# no class for) and IFC4's geographic elements (trees); every other element is the building's structure
+CONTENTS_CLASSES = ("IfcFurnishingElement", "IfcDistributionElement", "IfcElectricalElement",
+                    "IfcEquipmentElement", "IfcBuildingElementProxy", "IfcGeographicElement")
+STRUCTURE, CONTENTS = "structure", "contents"
 
 
 @dataclass(frozen=True)
@@ -40,6 +52,11 @@ class Body:
     material_class: str  # glass, metal, concrete, masonry, gypsum, wood or other (bimnav.building.materials)
     verts: np.ndarray
     faces: np.ndarray
+    role: str = STRUCTURE  # STRUCTURE or CONTENTS (:func:`role_of`)
+
+    @property
+    def is_contents(self) -> bool:
+        return self.role == CONTENTS
 
     @property
     def is_glass(self) -> bool:
@@ -83,7 +100,7 @@ def read_bodies(path: str | Path, *, storey: str | None = None, openings: bool =
         materials, glass = relations.materials_of(element)
         kind = "glass" if glass or _unnamed_panel(element, materials) else _material_class(materials)
         bodies.append(Body(element.GlobalId, element.is_a(), element.Name or "", storey_ids[element.id()], materials,
-                           kind, mesh.verts, mesh.faces))
+                           kind, mesh.verts, mesh.faces, role_of(element)))
     project = ifc_file.by_type("IfcProject")
     name = (project[0].LongName or project[0].Name or "") if project else ""
     return Bodies(name or Path(path).stem, tuple(levels), tuple(bodies))
@@ -94,6 +111,12 @@ def body_elements(ifc_file: ifcopenshell.file) -> list[ifcopenshell.entity_insta
     other features cut from elements) and virtual elements."""
     return [e for e in ifc_file.by_type("IfcElement")
             if not any(e.is_a(kind) for kind in _NOT_BODIES) and e.Representation is not None]
+
+
+def role_of(element: ifcopenshell.entity_instance) -> str:
+    """:data:`CONTENTS` for an element of one of :data:`CONTENTS_CLASSES` (or of a subclass), else
+    :data:`STRUCTURE`."""
+    return CONTENTS if any(element.is_a(kind) for kind in CONTENTS_CLASSES) else STRUCTURE
 
 
 def _storeys(ifc_file: ifcopenshell.file) -> list[Storey]:

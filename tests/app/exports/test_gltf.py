@@ -116,6 +116,14 @@ def test_against_ifcopenshell_in_world_coordinates(tmp_path):
         turned = np.column_stack([x, z, -y])
         np.testing.assert_allclose(points[guid].min(axis=0), turned.min(axis=0), atol=1e-4)
         np.testing.assert_allclose(points[guid].max(axis=0), turned.max(axis=0), atol=1e-4)
+    # each node's role by its class, as IFC's class tree has it: the furniture (IfcFurnishingElement's
+    # IfcFurniture), the services (IfcDistributionElement's IfcAirTerminal, IfcSpaceHeater) and the proxy
+    # are contents, the walls, windows, slabs and doors structure
+    doc, _ = read_back(tmp_path / "three.glb")
+    roles = {n.extras["ifc_class"]: n.extras["role"] for n in doc.nodes if n.mesh is not None}
+    assert roles == {"IfcFurniture": "contents", "IfcAirTerminal": "contents", "IfcSpaceHeater": "contents",
+                     "IfcBuildingElementProxy": "contents", "IfcWall": "structure", "IfcWindow": "structure",
+                     "IfcSlab": "structure", "IfcDoor": "structure"}
 
 
 def test_validator_finds_a_broken_file(demo_glb, tmp_path):

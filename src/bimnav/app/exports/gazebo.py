@@ -1,11 +1,15 @@
 """``bimnav export-gazebo``: the building as a Gazebo world (SDFormat 1.9, Gazebo Harmonic and later).
 
-The world holds one static model, ``building``, whose one link has a visual and a collision per storey
-and kind (the structure, the glass), each a Wavefront OBJ mesh in the map frame of ``bimnav map``
-(metres, z up, as Gazebo's world frame is); the doors are left out and the walls' openings cut, so every
-door stands open. Glass is drawn transparent (``<transparency>``) and carries a ``<laser_retro>`` of its
-own, which Gazebo's ``gpu_lidar`` returns as the intensity of a beam it hits. A ground plane lies under
-the lowest body, and a frame ``robot_spawn`` holds the pose the digital twin puts the robot at.
+A construction site has its structure, not yet the design model's contents. The world holds one static
+model, ``building``: the structure (:data:`bimnav.ifc.bodies.STRUCTURE`: walls, slabs, columns, beams,
+curtain walls, windows, stairs, railings, ...), whose one link has a visual and a collision per storey and
+kind (the structure, the glass), each a Wavefront OBJ mesh in the map frame of ``bimnav map`` (metres, z up,
+as Gazebo's world frame is); the doors are left out and the walls' openings cut, so every door stands open.
+The contents (furniture, the services' terminals, proxies: :data:`bimnav.ifc.bodies.CONTENTS_CLASSES`) are a
+model of their own, ``contents/model.sdf``, which the world includes only when asked (``contents=True``).
+Glass is drawn transparent (``<transparency>``) and carries a ``<laser_retro>`` of its own, which Gazebo's
+``gpu_lidar`` returns as the intensity of a beam it hits. A ground plane lies under the lowest body, and a
+frame ``robot_spawn`` holds the pose the digital twin puts the robot at.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ GLASS_RETRO = 100.0  # gpu_lidar's intensity of a beam on glass (Gazebo clips la
 STRUCTURE_RETRO = 1000.0
 _KINDS = (("structure", (0.82, 0.81, 0.78, 1.0), 0.0, STRUCTURE_RETRO),
           ("glass", (0.55, 0.75, 0.85, 1.0 - GLASS_TRANSPARENCY), GLASS_TRANSPARENCY, GLASS_RETRO))
+CONTENTS_DIR = "contents"  # the contents' model folder (model.sdf, model.config, meshes/) in the world's
 
 
 @dataclass(frozen=True)
@@ -43,43 +48,72 @@ class Spawn:
 
 @dataclass(frozen=True)
 class GazeboWorld:
-    """What was written: the world file, its meshes and README, and the parts counted."""
+    """What was written: the world file, its meshes and README, and the parts counted; the contents'
+    model (None when the model has no contents), its meshes and elements, and whether the world includes it."""
 
     world: Path
     meshes: tuple[Path, ...]
     readme: Path
     bodies: int
     doors_left_out: int
+    contents: Path | None = None
+    contents_meshes: tuple[Path, ...] = ()
+    contents_bodies: int = 0
+    contents_included: bool = False
 
 
-def write_gazebo(bodies: Bodies, spawn: Spawn, out_dir: Path) -> GazeboWorld:
-    """Write ``world.sdf``, ``meshes/*.obj`` and ``README.md`` into ``out_dir``."""
+def write_gazebo(bodies: Bodies, spawn: Spawn, out_dir: Path, *, contents: bool = False) -> GazeboWorld:
+    """Write ``world.sdf``, ``meshes/*.obj``, ``README.md`` and the contents' model ``contents/`` into
+    ``out_dir``; with ``contents`` the world includes the contents."""
     standing = [b for b in bodies.bodies if not b.is_door]
-    if not standing:
+    structure = [b for b in standing if not b.is_contents]
+    furnishing = [b for b in standing if b.is_contents]
+    if not structure:
         from bimnav.errors import BimnavError
 
-        raise BimnavError(f"{bodies.name}: no element but doors has a body: nothing to build a world of")
-    (out_dir / "meshes").mkdir(parents=True, exist_ok=True)
+        what = "doors and contents (furniture, services, proxies)" if furnishing else "doors"
+        raise BimnavError(f"{bodies.name}: no element but {what} has a body: no structure to build a world of")
+    names = {s.id: s.name for s in bodies.storeys}
+    storeys = {key: f"{index:02d}_{_slug(names.get(key or '', 'no storey'))}"
+               for index, key in enumerate(dict.fromkeys(b.storey for b in standing), start=1)}
+    parts, meshes = _meshes(structure, storeys, out_dir, "structure")
+    model, contents_meshes = None, ()
+    if furnishing:
+        model = out_dir / CONTENTS_DIR / "model.sdf"
+        contents_parts, contents_meshes = _meshes(furnishing, storeys, model.parent, "contents")
+        model.write_text(_contents_sdf(bodies.name, contents_parts), encoding="utf-8")
+        (model.parent / "model.config").write_text(_model_config(bodies.name), encoding="utf-8")
+    included = contents and model is not None
+    low = min(float(b.verts[:, 2].min()) for b in structure)
+    world = out_dir / "world.sdf"
+    world.write_text(_world_sdf(bodies.name, parts, _ground(structure, low), spawn, included), encoding="utf-8")
+    readme = out_dir / "README.md"
+    readme.write_text(_readme(bodies.name, spawn, len(structure), len(furnishing), included), encoding="utf-8")
+    return GazeboWorld(world, meshes, readme, len(structure), len(bodies.bodies) - len(standing), model,
+                       contents_meshes, len(furnishing), included)
+
+
+def _meshes(group: list[Body], storeys: dict[str | None, str], folder: Path,
+            label: str) -> tuple[list[str], tuple[Path, ...]]:
+    """The bodies of ``group`` as ``folder/meshes/NN_STOREY_LABEL.obj`` and, for their glass,
+    ``NN_STOREY_glass.obj`` (``NN_STOREY_LABEL_glass.obj`` but for the structure), and the visuals and
+    collisions that draw them (their URIs relative to ``folder``)."""
+    (folder / "meshes").mkdir(parents=True, exist_ok=True)
     parts, meshes = [], []
-    storey_names = {s.id: s.name for s in bodies.storeys}
-    keys = list(dict.fromkeys(b.storey for b in standing))
-    for index, key in enumerate(keys, start=1):
-        slug = _slug(storey_names.get(key or "", "no storey"))
+    for key, stem in storeys.items():
         for kind, rgba, transparency, retro in _KINDS:
-            group = [b for b in standing if b.storey == key and b.is_glass == (kind == "glass")]
-            if not group:
+            chosen = [b for b in group if b.storey == key and b.is_glass == (kind == "glass")]
+            if not chosen:
                 continue
-            name = f"{index:02d}_{slug}_{kind}"
-            path = out_dir / "meshes" / f"{name}.obj"
-            _write_obj(path, group)
+            if kind != "glass":
+                name = f"{stem}_{label}"
+            else:
+                name = f"{stem}_glass" if label == "structure" else f"{stem}_{label}_glass"
+            path = folder / "meshes" / f"{name}.obj"
+            _write_obj(path, chosen)
             meshes.append(path)
             parts.append(_visual_and_collision(name, f"meshes/{path.name}", rgba, transparency, retro))
-    low = min(float(b.verts[:, 2].min()) for b in standing)
-    world = out_dir / "world.sdf"
-    world.write_text(_world_sdf(bodies.name, parts, _ground(standing, low), spawn), encoding="utf-8")
-    readme = out_dir / "README.md"
-    readme.write_text(_readme(bodies.name, spawn, len(standing)), encoding="utf-8")
-    return GazeboWorld(world, tuple(meshes), readme, len(standing), len(bodies.bodies) - len(standing))
+    return parts, tuple(meshes)
 
 
 def twin_spawn(building: Building, start_room: str | None = None, robot: RobotSpec = JACKAL) -> Spawn:
@@ -140,7 +174,20 @@ def _ground(bodies: list[Body], z_m: float) -> str:
             f"        </visual>\n      </link>\n    </model>\n")
 
 
-def _world_sdf(name: str, parts: list[str], ground: str, spawn: Spawn) -> str:
+def _contents_sdf(name: str, parts: list[str]) -> str:
+    return (f'<?xml version="1.0" ?>\n<!-- {escape(name).replace("--", "- -")}: the contents, written by bimnav '
+            f'export-gazebo -->\n<sdf version="{SDF_VERSION}">\n  <model name="contents">\n'
+            f'    <static>true</static>\n    <link name="contents">\n{"".join(parts)}    </link>\n  </model>\n</sdf>\n')
+
+
+def _model_config(name: str) -> str:
+    return ('<?xml version="1.0" ?>\n<model>\n  <name>contents</name>\n  <version>1.0</version>\n'
+            f'  <sdf version="{SDF_VERSION}">model.sdf</sdf>\n'
+            f"  <description>{escape(name)}: the design model's contents (furniture, services, proxies), written "
+            "by bimnav export-gazebo</description>\n</model>\n")
+
+
+def _world_sdf(name: str, parts: list[str], ground: str, spawn: Spawn, contents: bool) -> str:
     pose = spawn.pose
     return (f'<?xml version="1.0" ?>\n<!-- {escape(name).replace("--", "- -")}: written by bimnav export-gazebo -->\n'
             f'<sdf version="{SDF_VERSION}">\n  <world name="{WORLD}">\n'
@@ -160,12 +207,14 @@ def _world_sdf(name: str, parts: list[str], ground: str, spawn: Spawn) -> str:
             f"{ground}"
             '    <model name="building">\n      <static>true</static>\n      <link name="structure">\n'
             f"{''.join(parts)}      </link>\n    </model>\n"
+            + (f"    <include>\n      <uri>model://{CONTENTS_DIR}</uri>\n      <name>contents</name>\n    </include>\n"
+               if contents else "") +
             f'    <frame name="robot_spawn">\n'
             f"      <pose>{pose.x_m:.4f} {pose.y_m:.4f} {spawn.z_m:.4f} 0 0 {pose.yaw_rad:.6f}</pose>\n    </frame>\n"
             "  </world>\n</sdf>\n")
 
 
-def _readme(name: str, spawn: Spawn, count: int) -> str:
+def _readme(name: str, spawn: Spawn, count: int, contents: int, included: bool) -> str:
     pose = spawn.pose
     at = f"{pose.x_m:.3f} {pose.y_m:.3f} {spawn.z_m:.3f}"
     position = f"x: {pose.x_m:.3f}, y: {pose.y_m:.3f}, z: {spawn.z_m + 0.05:.3f}"
@@ -174,6 +223,7 @@ def _readme(name: str, spawn: Spawn, count: int) -> str:
 
 Written by `bimnav export-gazebo`: `world.sdf` (SDFormat {SDF_VERSION}, for Gazebo Harmonic and later) and its
 meshes in `meshes/` ({count} elements of the model, in the map frame of `bimnav map`: metres, z up).
+{_contents_note(contents, included)}
 Every door is open (the doors are left out, the walls' openings cut); glass is transparent and has its own
 `laser_retro` ({GLASS_RETRO:g}; the rest {STRUCTURE_RETRO:g}), which `gpu_lidar` gives as a beam's intensity.
 
@@ -193,3 +243,20 @@ gz service -s /world/{WORLD}/create --reqtype gz.msgs.EntityFactory --reptype gz
 
 (5 cm above the floor, so that the robot's wheels do not start inside it.)
 """
+
+
+def _contents_note(contents: int, included: bool) -> str:
+    """What the README says of the contents' model."""
+    if not contents:
+        return "The world is the building's structure; the model has no contents (furniture, services, proxies).\n"
+    where = (f"`world.sdf` includes it (`<include>` of `model://{CONTENTS_DIR}`, found on `GZ_SIM_RESOURCE_PATH`; "
+             "written with `--contents`)" if included else
+             f"`world.sdf` does not include it: a construction site has its structure, not yet the design model's "
+             f"contents. `bimnav export-gazebo --contents` writes a world that includes it; or add it to a running "
+             f"world:\n\n```bash\ngz service -s /world/{WORLD}/create --reqtype gz.msgs.EntityFactory "
+             f"--reptype gz.msgs.Boolean --timeout 5000 \\\n  --req 'sdf_filename: \"{CONTENTS_DIR}/model.sdf\", "
+             f"name: \"contents\"'\n```")
+    return (f"The world is the building's structure (walls, slabs, columns, beams, curtain walls, windows, stairs, "
+            f"railings). The design model's contents, {contents} elements (furniture, the services' terminals "
+            f"and devices, proxies), are the static model `{CONTENTS_DIR}/model.sdf` (its meshes in "
+            f"`{CONTENTS_DIR}/meshes/`); {where}.\n")

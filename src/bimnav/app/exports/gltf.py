@@ -4,9 +4,10 @@ The map frame of ``bimnav map`` (x east, y north, z up, metres) turned to glTF's
 specification requires: a point ``(x, y, z)`` of the map is ``(x, z, -y)`` in the file (a rotation
 of -90° about x, so faces keep their winding). The scene's roots are the storeys, lowest first, each
 a node whose children are its elements; an element's node is named by its GlobalId and carries its
-IFC class, name, storey and materials in ``extras``. Each node's translation (a double in the
-JSON) holds the element's place, its vertices (single floats) are relative to it: a georeferenced
-model's large coordinates keep their millimetres.
+IFC class, name, storey, materials and role in ``extras`` (``structure`` or ``contents``,
+:func:`bimnav.ifc.bodies.role_of`: a viewer shows the whole model, and can hide what a construction site does
+not have yet). Each node's translation (a double in the JSON) holds the element's place, its vertices
+(single floats) are relative to it: a georeferenced model's large coordinates keep their millimetres.
 """
 
 from __future__ import annotations
@@ -88,7 +89,7 @@ def _storey_nodes(doc: gl.GLTF2, bodies: Bodies, element_nodes: dict[str | None,
 
 def _extras(body: Body) -> dict:
     return {"global_id": body.id, "ifc_class": body.ifc_class, "name": body.name, "storey": body.storey,
-            "materials": list(body.materials), "material_class": body.material_class}
+            "materials": list(body.materials), "material_class": body.material_class, "role": body.role}
 
 
 def _material(doc: gl.GLTF2, materials: dict[tuple[str, str], int], body: Body) -> int:
