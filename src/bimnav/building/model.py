@@ -20,7 +20,7 @@ from bimnav.building.labels import door_labels, fold, space_labels
 from bimnav.building.scenario import Scenario
 from bimnav.building.schedule import Schedule
 from bimnav.errors import UnknownDoorError, UnknownRoomError
-from bimnav.geometry.polygons import Footprint
+from bimnav.geometry.polygons import Footprint, WallHole
 
 
 class LinkSource(enum.StrEnum):
@@ -174,6 +174,7 @@ class Wall:
     is_glass: bool
     kind: WallKind = WallKind.WALL
     parent: str | None = None  # the IfcCurtainWall a panel or mullion belongs to
+    holes: tuple[WallHole, ...] = ()  # the openings cut in it that no door or window fills: a lidar sees through
 
 
 @dataclass(frozen=True)

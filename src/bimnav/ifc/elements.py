@@ -3,9 +3,13 @@ and columns, each from its prism."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import ifcopenshell
+import numpy as np
 
 from bimnav.building.model import Column, Storey, Wall, WallKind, Window
+from bimnav.geometry.polygons import WallHole
 from bimnav.ifc import relations
 from bimnav.ifc.context import Entities, ReadContext
 
@@ -42,9 +46,18 @@ def curtain_parts(ifc_file: ifcopenshell.file) -> list[CurtainPart]:
     return parts
 
 
-def read_walls(context: ReadContext, walls: Entities,
-               parts: list[CurtainPart]) -> list[Wall]:
-    """The walls, then the curtain-wall parts, with their materials and whether they are glass."""
+def read_walls(context: ReadContext, walls: Entities, parts: list[CurtainPart],
+               holes: Iterable[tuple[ifcopenshell.entity_instance, ifcopenshell.entity_instance]] = ()) -> list[Wall]:
+    """The walls, then the curtain-wall parts, with their materials and whether they are glass; each wall
+    with the prisms of its ``holes`` (``(opening, wall)``: the openings no door or window fills)."""
+    cut: dict[str, list[WallHole]] = {}
+    for hole, host in holes:
+        prism = context.prisms.get(hole.id())
+        if prism is not None and not prism.footprint.is_empty:
+            mesh = context.meshes.get(hole.id())  # none where the hole is a vertical extrusion: its prism is exact
+            triangles = () if mesh is None else tuple(np.round(mesh.verts[mesh.faces], 5).ravel().tolist())
+            cut.setdefault(host.GlobalId, []).append(
+                WallHole(prism.footprint, prism.z_min_m, prism.z_max_m, triangles))
     out = []
     for wall in walls:
         prism = context.prism(wall, "walls")
@@ -53,7 +66,7 @@ def read_walls(context: ReadContext, walls: Entities,
         materials, glass = relations.materials_of(wall)
         out.append(Wall(id=wall.GlobalId, name=wall.Name or "", storey=context.storey_id(wall),
                         footprint=prism.footprint, z_min_m=prism.z_min_m, z_max_m=prism.z_max_m,
-                        materials=materials, is_glass=glass))
+                        materials=materials, is_glass=glass, holes=tuple(cut.get(wall.GlobalId, ()))))
     for part, kind, curtain in parts:
         prism = context.prism(part, "curtain-wall parts")
         if prism is None:

@@ -13,15 +13,18 @@ from bimnav.ifc.shapes import Meshing, Prism, body_representation, extruded_pris
 
 def read_prisms(context: ReadContext, products: Entities, *,
                 doors: Entities, windows: Entities,
-                on_shape: Callable[[ifcopenshell.entity_instance], None]) -> None:
+                on_shape: Callable[[ifcopenshell.entity_instance], None], keep: Entities = ()) -> None:
     """Fill ``context.prisms`` for ``products`` and ``context.meshes`` for the doors (always meshed: the
-    other meshes become prisms as they come and are not kept); ``on_shape`` is called with each product done.
+    other meshes become prisms as they come and are not kept) and for those of ``keep`` the kernel meshes
+    (a prism too: the walls' holes, whose sections a lidar sees through); ``on_shape`` is called with each
+    product done.
 
     What the kernel must mesh in any case (the doors, bodies that are not extrusions) it meshes on its
     own threads, on every core, while the extrusions are read here; what turns out not to be a plain
     vertical extrusion follows it.
     """
     kernel_only = {e.id() for e in doors}
+    kept = {e.id() for e in keep}
     window_ids = {e.id() for e in windows}
     first = [p for p in products if p.id() in kernel_only or (p.id() not in window_ids and not _extrusions_only(p))]
     first_ids = {p.id() for p in first}
@@ -44,6 +47,8 @@ def read_prisms(context: ReadContext, products: Entities, *,
                 context.meshes[key] = mesh  # doors are read from their meshes in their own frame
             elif (prism := mesh.prism()) is not None:
                 context.prisms[key] = prism
+                if key in kept:
+                    context.meshes[key] = mesh
             on_shape(context.file.by_id(key))
 
 

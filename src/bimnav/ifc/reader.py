@@ -73,7 +73,7 @@ def read_model(context: ReadContext) -> tuple[Building, bool]:
     with bar:
         parts = [part for vertical in found.verticals for part in vertical_parts(vertical)]
         read_prisms(context, [*products, *parts], doors=found.doors, windows=found.windows,
-                    on_shape=_progress(context, bar))
+                    on_shape=_progress(context, bar), keep=[hole for hole, _ in found.holes])
     name, named_by_file = _building_name(context)
     building = _building(context, found, name)
     scenario = read_scenario(context.file, context.notes)
@@ -88,7 +88,7 @@ def _building(context: ReadContext, found: _Elements, name: str) -> Building:
     """The building ``name`` read from the elements once their prisms are known."""
     storeys = read_storeys(context)
     spaces = read_spaces(context, found.spaces)
-    walls = read_walls(context, found.walls, found.parts)
+    walls = read_walls(context, found.walls, found.parts, found.holes)
     windows = read_windows(context, found.windows)
     columns = read_columns(context, found.columns)
     verticals = read_verticals(context, found.verticals)

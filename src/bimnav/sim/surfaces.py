@@ -6,7 +6,8 @@ robot's whole obstacle band, so a beam stopped where it enters a wall's first ce
 a half short of the wall's face (some 5 cm on a 5 cm grid), and stops at a window whose sill is above the
 lidar. The lidar casts on outlines instead: the footprints of what meets the plane of its beams
 (:func:`bimnav.grid.obstacle_footprints` at that one height, of whatever storey: a column the model files on
-the ground floor that stands through this one is met too), less the doors' openings the grid carved (the
+the ground floor that stands through this one is met too; the walls' holes at that height no door or window
+fills cut out, as a curtain wall's opening in its wall), less the doors' openings the grid carved (the
 doorways' jambs are faces then), with the glass (curtain-wall panels, windows) at that height cut out of the
 walls as panes of their own. Each segment is listed in every cell it crosses, so that a beam walking the
 grid tests only the few segments of the cells it passes.
@@ -53,7 +54,7 @@ def build_surfaces(building: Building, grid: OccupancyGrid, glass: Sequence, sta
     height cut out as panes; ``static`` the world's cells (FREE 0)."""
     frame = grid.frame
     z = (building.storey(grid.storey).elevation_m if grid.storey is not None else 0.0) + height_m
-    obstacles = [f for f in obstacle_footprints(building, grid.storey, z, z, every_storey=True)
+    obstacles = [f for f in obstacle_footprints(building, grid.storey, z, z, every_storey=True, holes=True)
                  if f is not None and not f.is_empty]
     glass = [g for g in glass if g.z_min_m < z < g.z_max_m]
     doors = [d for d in building.passages if d.id in grid.door_cells]
