@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from shapely.geometry import GeometryCollection, LineString, MultiPolygon, Point, Polygon, box
 
-from bimnav.geometry.polygons import as_polygon, polygon_parts, polygon_to_coords, union_footprints
+from bimnav.geometry.polygons import WallHole, as_polygon, polygon_parts, polygon_to_coords, section_of_mesh, union_footprints
 
 
 def _random_boxes(rng, n):
@@ -90,3 +90,26 @@ def test_the_parts_of_a_footprint():
     assert polygon_parts(Polygon()) == []
     assert polygon_parts(box(0, 0, 1, 1)) == [box(0, 0, 1, 1)]
     assert len(polygon_parts(MultiPolygon([box(0, 0, 1, 1), box(3, 3, 4, 4)]))) == 2
+
+
+def _slanted_hole(z0: float, z1: float) -> np.ndarray:
+    """The closed mesh (12 triangles) of an opening that follows a ramp: at height z it runs from
+    x = z + 1 to x = z + 2, through a wall from y = -0.05 to 0.25."""
+    profile = [(z0 + 1, z0), (z0 + 2, z0), (z1 + 2, z1), (z1 + 1, z1)]  # x, z: counter-clockwise
+    verts = np.array([(x, y, z) for y in (-0.05, 0.25) for x, z in profile])
+    faces = [(0, 1, 2), (0, 2, 3), (4, 6, 5), (4, 7, 6)]
+    faces += [(i, (i + 1) % 4, (i + 1) % 4 + 4) for i in range(4)] + [(i, (i + 1) % 4 + 4, i + 4) for i in range(4)]
+    return verts[np.array(faces)]
+
+
+def test_a_hole_is_cut_at_a_height_where_it_is_not_its_plan():
+    """Oracle: the slanted opening's section at height z is x from z + 1 to z + 2 (its plan, x 1.5 to 4.5,
+    would cut three times as much)."""
+    triangles = _slanted_hole(0.5, 2.5)
+    hole = WallHole(box(1.5, -0.05, 4.5, 0.25), 0.5, 2.5, tuple(triangles.ravel().tolist()))
+    for z in (0.6, 1.0, 1.7, 2.4):
+        cut = hole.section(z)
+        assert cut.symmetric_difference(box(z + 1, -0.05, z + 2, 0.25)).area < 1e-9, z
+        assert section_of_mesh(triangles, z).equals(cut)
+    assert hole.section(0.4).is_empty and hole.section(2.6).is_empty
+    assert WallHole(box(0, 0, 1, 1), 0.0, 1.0).section(0.5).equals(box(0, 0, 1, 1))

@@ -99,3 +99,23 @@ def test_a_grid_made_again_is_a_fresh_one_and_changing_one_changes_no_other(demo
     assert not np.array_equal(closed.keepout, later.keepout)
     coarse = build_occupancy_grid(demo_building, resolution_m=0.1)
     assert coarse.frame.resolution_m == 0.1 and coarse.occupied.shape != first.occupied.shape
+
+
+def test_a_walls_holes_are_cut_where_they_span_the_band_when_asked():
+    """A wall 6 m long with an opening that follows a ramp (x from z + 1 to z + 2 between 0.5 and 2.5 m):
+    at 1 m the lidar's outline lacks x 2 to 3 (oracle: 5 of its 6 m stand); the grid's keeps the wall whole."""
+    from bimnav.geometry.polygons import WallHole
+    from bimnav.grid import obstacle_footprints
+
+    profile = [(1.5, 0.5), (2.5, 0.5), (4.5, 2.5), (3.5, 2.5)]  # x, z
+    verts = np.array([(x, y, z) for y in (-0.05, 0.25) for x, z in profile])
+    faces = [(0, 1, 2), (0, 2, 3), (4, 6, 5), (4, 7, 6)]
+    faces += [(i, (i + 1) % 4, (i + 1) % 4 + 4) for i in range(4)] + [(i, (i + 1) % 4 + 4, i + 4) for i in range(4)]
+    hole = WallHole(box(1.5, -0.05, 4.5, 0.25), 0.5, 2.5, tuple(verts[np.array(faces)].ravel().tolist()))
+    wall = Wall("w", "ramp wall", "S", box(0, 0, 6, 0.2), 0.0, 3.0, (), False, holes=(hole,))
+    building = Building("b", "-", "-", (Storey("S", "L0", 0.0),), (), (), (wall,))
+    [cut] = obstacle_footprints(building, "S", 1.0, 1.0, holes=True)
+    assert cut.area == pytest.approx(1.0) and cut.symmetric_difference(
+        box(0, 0, 6, 0.2).difference(box(2, 0, 3, 0.2))).area < 1e-9
+    assert [f.area for f in obstacle_footprints(building, "S", 2.8, 2.8, holes=True)] == pytest.approx([1.2])
+    assert [f.area for f in obstacle_footprints(building, "S", 1.0, 1.0)] == pytest.approx([1.2])

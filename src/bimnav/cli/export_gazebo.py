@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from bimnav.cli._context import load, print_json, robot
 from bimnav.cli._options import model_option, robot_option
 from bimnav.errors import BimnavError
+
+if TYPE_CHECKING:
+    from bimnav.app.exports.gazebo import GazeboWorld
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -57,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _contents(written) -> str:
+def _contents(written: GazeboWorld) -> str:
     if written.contents is None:
         return ""
     return (f", {written.contents_bodies} contents in {written.contents}"

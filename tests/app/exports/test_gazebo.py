@@ -152,3 +152,41 @@ def test_a_real_model_on_two_storeys(sdf_check, tmp_path):
     assert (status, errors) == (0, "")
     meshes = [Path(m).name for m in json.loads(done.stdout)["meshes"]]
     assert {m.split("_")[1] for m in meshes} == {"Erdgeschoss", "Dachgeschoss"}
+
+
+@pytest.mark.slow  # a real model with contents, read with its openings cut: some 4 s
+def test_the_contents_are_a_model_the_world_includes_when_asked(sdf_check, tmp_path):
+    """The furniture, air terminals, heaters and the proxy of the three-room model (by IFC class, as
+    IfcOpenShell lists them) are the model contents/model.sdf and in no mesh of the world; ``--contents``
+    includes it, and the parser finds it (on SDF_PATH, as Gazebo on GZ_SIM_RESOURCE_PATH)."""
+    import os
+
+    import ifcopenshell
+
+    from bimnav.app.exports.gazebo import Spawn, write_gazebo
+    from bimnav.geometry import Pose2D
+
+    path = shared_ifc("3rooms_Heater_AirTerminal_Table_with_SB.ifc")
+    model = ifcopenshell.open(str(path))
+    contents = {e.GlobalId for kind in ("IfcFurniture", "IfcAirTerminal", "IfcSpaceHeater", "IfcBuildingElementProxy")
+                for e in model.by_type(kind)}
+    bodies = read_bodies(path, openings=True)
+    plain = write_gazebo(bodies, Spawn(Pose2D(0.0, 0.0, 0.0), 0.0, "-"), tmp_path / "plain")
+    assert plain.contents_bodies == len(contents) == 8 and not plain.contents_included
+    world_names = {n for mesh in plain.meshes for n in _obj(mesh)[2]}
+    assert world_names and not world_names & contents
+    assert {n for mesh in plain.contents_meshes for n in _obj(mesh)[2]} == contents
+    status, lines, errors = check(sdf_check, plain.world)
+    assert (status, errors) == (0, "") and not [line for line in lines if line.startswith("model contents")]
+    assert "--contents" in plain.readme.read_text()
+    out = tmp_path / "with"
+    done = bimnav_cli("export-gazebo", path, "-o", out, "--contents", "--json")
+    assert done.returncode == 0, done.stderr
+    written = json.loads(done.stdout)["contents"]
+    assert written["included"] and written["elements"] == 8
+    env = {**os.environ, "SDF_PATH": str(out)}
+    done = subprocess.run([str(sdf_check), str(out / "world.sdf")], capture_output=True, text=True, timeout=300, env=env)
+    assert (done.returncode, done.stderr) == (0, "")
+    assert "model contents static=1 links=1" in done.stdout.splitlines()
+    uris = [line.split()[4].removeprefix("uri=") for line in done.stdout.splitlines() if line.startswith("visual contents")]
+    assert uris and all((out / "contents" / uri).is_file() for uri in uris)

@@ -77,7 +77,8 @@ def write_gazebo(bodies: Bodies, spawn: Spawn, out_dir: Path, *, contents: bool 
     storeys = {key: f"{index:02d}_{_slug(names.get(key or '', 'no storey'))}"
                for index, key in enumerate(dict.fromkeys(b.storey for b in standing), start=1)}
     parts, meshes = _meshes(structure, storeys, out_dir, "structure")
-    model, contents_meshes = None, ()
+    model: Path | None = None
+    contents_meshes: tuple[Path, ...] = ()
     if furnishing:
         model = out_dir / CONTENTS_DIR / "model.sdf"
         contents_parts, contents_meshes = _meshes(furnishing, storeys, model.parent, "contents")
