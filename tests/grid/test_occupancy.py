@@ -114,8 +114,8 @@ def test_a_walls_holes_are_cut_where_they_span_the_band_when_asked():
     hole = WallHole(box(1.5, -0.05, 4.5, 0.25), 0.5, 2.5, tuple(verts[np.array(faces)].ravel().tolist()))
     wall = Wall("w", "ramp wall", "S", box(0, 0, 6, 0.2), 0.0, 3.0, (), False, holes=(hole,))
     building = Building("b", "-", "-", (Storey("S", "L0", 0.0),), (), (), (wall,))
-    [cut] = obstacle_footprints(building, "S", 1.0, 1.0, holes=True)
+    [cut] = obstacle_footprints(building, "S", 1.0, 1.0, sections=True)
     assert cut.area == pytest.approx(1.0) and cut.symmetric_difference(
         box(0, 0, 6, 0.2).difference(box(2, 0, 3, 0.2))).area < 1e-9
-    assert [f.area for f in obstacle_footprints(building, "S", 2.8, 2.8, holes=True)] == pytest.approx([1.2])
+    assert [f.area for f in obstacle_footprints(building, "S", 2.8, 2.8, sections=True)] == pytest.approx([1.2])
     assert [f.area for f in obstacle_footprints(building, "S", 1.0, 1.0)] == pytest.approx([1.2])

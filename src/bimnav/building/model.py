@@ -38,6 +38,7 @@ class WallKind(enum.StrEnum):
     WALL = "wall"
     CURTAIN_PANEL = "curtain_panel"  # an IfcPlate of an IfcCurtainWall
     CURTAIN_MULLION = "curtain_mullion"  # an IfcMember of an IfcCurtainWall
+    RAILING = "railing"  # an IfcRailing (Building.railings, not among its walls)
 
 
 @dataclass(frozen=True)
@@ -175,6 +176,7 @@ class Wall:
     kind: WallKind = WallKind.WALL
     parent: str | None = None  # the IfcCurtainWall a panel or mullion belongs to
     holes: tuple[WallHole, ...] = ()  # the openings cut in it that no door or window fills: a lidar sees through
+    triangles: tuple[float, ...] = ()  # its body (9 floats a triangle) where no upright prism: cut at a height
 
 
 @dataclass(frozen=True)
@@ -278,6 +280,7 @@ class Building:
     # ways between spaces that are not doors (open plan, room separation lines): see building.passages
     openings: tuple[Door, ...] = ()
     schedule: Schedule | None = None  # the construction schedule: its tasks and the elements each builds
+    railings: tuple[Wall, ...] = ()  # the IfcRailings, as walls of the kind RAILING: what a lidar meets
 
     def __post_init__(self) -> None:
         # a label must tell a room from every other room of the building, so the building decides

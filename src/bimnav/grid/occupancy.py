@@ -26,7 +26,7 @@ from shapely.geometry import Polygon
 from bimnav.building import Building, Door
 from bimnav.building.robot_spec import JACKAL
 from bimnav.errors import GridError
-from bimnav.geometry.polygons import Footprint, union_footprints
+from bimnav.geometry.polygons import Footprint, section_of_mesh, union_footprints
 from bimnav.grid.cache import PerObject
 from bimnav.grid.frame import RESOLUTION_M, GridFrame
 
@@ -166,7 +166,7 @@ def _rasterized(building: Building, storey: str | None, storey_id: str | None, e
 
 
 def obstacle_footprints(building: Building, storey_id: str | None, low_m: float, high_m: float, *,
-                        every_storey: bool = False, holes: bool = False) -> list[Footprint]:
+                        every_storey: bool = False, sections: bool = False) -> list[Footprint]:
     """The footprints of what stands in the way on storey ``storey_id`` (or on none) between the heights
     ``low_m`` and ``high_m`` (metres, absolute): walls, columns and windows whose height range meets that
     band, and every stair, ramp and lift whole. A band of one height (``low_m == high_m``) is what meets a
@@ -177,18 +177,23 @@ def obstacle_footprints(building: Building, storey_id: str | None, low_m: float,
         return (every_storey or element.storey == storey_id or element.storey is None) \
             and element.z_max_m > low_m and element.z_min_m < high_m
 
-    found = [_cut(w, low_m, high_m) if holes else w.footprint for w in building.walls if meets(w)]
+    found = [_cut(w, low_m, high_m) if sections else w.footprint for w in building.walls if meets(w)]
+    found += [_cut(r, low_m, high_m) for r in building.railings if meets(r)] if sections else []
     found += [c.footprint for c in building.columns if meets(c)]
     found += [w.footprint for w in building.windows if meets(w)]
     return found + [v.footprint for v in building.vertical_connections if v.storey == storey_id or v.storey is None]
 
 
 def _cut(wall, low_m: float, high_m: float) -> Footprint:
-    """The wall's footprint less what its holes leave open from ``low_m`` to ``high_m`` (their sections at
-    both heights)."""
+    """The wall from ``low_m`` to ``high_m``: its footprint (the section of its body at both heights, where
+    that is no upright prism) less what its holes leave open there (their sections at both heights)."""
+    plan = wall.footprint
+    if wall.triangles:
+        body = np.asarray(wall.triangles, dtype=float).reshape(-1, 3, 3)
+        plan = union_footprints([section_of_mesh(body, low_m), section_of_mesh(body, high_m)])
     through = [hole.section(low_m).intersection(hole.section(high_m)) for hole in wall.holes]
     through = [t for t in through if not t.is_empty]
-    return wall.footprint.difference(union_footprints(through)) if through else wall.footprint
+    return plan.difference(union_footprints(through)) if through else plan
 
 
 def _inside(frame: GridFrame, spaces, occupied: np.ndarray, openings: dict[str, Polygon], obstacles) -> np.ndarray:

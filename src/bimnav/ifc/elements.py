@@ -12,6 +12,7 @@ from bimnav.building.model import Column, Storey, Wall, WallKind, Window
 from bimnav.geometry.polygons import WallHole
 from bimnav.ifc import relations
 from bimnav.ifc.context import Entities, ReadContext
+from bimnav.ifc.shapes import Mesh
 
 CurtainPart = tuple[ifcopenshell.entity_instance, WallKind, ifcopenshell.entity_instance]
 
@@ -54,8 +55,8 @@ def read_walls(context: ReadContext, walls: Entities, parts: list[CurtainPart],
     for hole, host in holes:
         prism = context.prisms.get(hole.id())
         if prism is not None and not prism.footprint.is_empty:
-            mesh = context.meshes.get(hole.id())  # none where the hole is a vertical extrusion: its prism is exact
-            triangles = () if mesh is None else tuple(np.round(mesh.verts[mesh.faces], 5).ravel().tolist())
+            # no mesh where the hole is a vertical extrusion: its prism is exact
+            triangles = _triangles(context.meshes.get(hole.id()))
             cut.setdefault(host.GlobalId, []).append(
                 WallHole(prism.footprint, prism.z_min_m, prism.z_max_m, triangles))
     out = []
@@ -66,7 +67,8 @@ def read_walls(context: ReadContext, walls: Entities, parts: list[CurtainPart],
         materials, glass = relations.materials_of(wall)
         out.append(Wall(id=wall.GlobalId, name=wall.Name or "", storey=context.storey_id(wall),
                         footprint=prism.footprint, z_min_m=prism.z_min_m, z_max_m=prism.z_max_m,
-                        materials=materials, is_glass=glass, holes=tuple(cut.get(wall.GlobalId, ()))))
+                        materials=materials, is_glass=glass, holes=tuple(cut.get(wall.GlobalId, ())),
+                        triangles=_triangles(context.meshes.get(wall.id()))))
     for part, kind, curtain in parts:
         prism = context.prism(part, "curtain-wall parts")
         if prism is None:
@@ -78,6 +80,25 @@ def read_walls(context: ReadContext, walls: Entities, parts: list[CurtainPart],
                         footprint=prism.footprint, z_min_m=prism.z_min_m, z_max_m=prism.z_max_m,
                         materials=materials, is_glass=glass, kind=kind, parent=curtain.GlobalId))
     return out
+
+
+def read_railings(context: ReadContext, railings: Entities) -> list[Wall]:
+    """The railings with a plan (walls of the kind RAILING), with their bodies where they slope (a ramp's)."""
+    out = []
+    for railing in railings:
+        prism = context.prism(railing, "railings")
+        if prism is not None:
+            materials, glass = relations.materials_of(railing)
+            out.append(Wall(id=railing.GlobalId, name=railing.Name or "", storey=context.storey_id(railing),
+                            footprint=prism.footprint, z_min_m=prism.z_min_m, z_max_m=prism.z_max_m,
+                            materials=materials, is_glass=glass, kind=WallKind.RAILING,
+                            triangles=_triangles(context.meshes.get(railing.id()))))
+    return out
+
+
+def _triangles(mesh: Mesh | None) -> tuple[float, ...]:
+    """A mesh's triangles as 9 floats each (to a hundredth of a millimetre), () for none."""
+    return () if mesh is None else tuple(np.round(mesh.verts[mesh.faces], 5).ravel().tolist())
 
 
 def read_windows(context: ReadContext, windows: Entities) -> list[Window]:

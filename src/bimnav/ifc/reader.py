@@ -20,7 +20,7 @@ from bimnav.building.model import Building
 from bimnav.ifc.assets import read_assets
 from bimnav.ifc.context import Entities, ReadContext
 from bimnav.ifc.doorways import read_doors, read_openings, read_wall_openings, wall_holes
-from bimnav.ifc.elements import CurtainPart, curtain_parts, read_columns, read_storeys, read_walls, read_windows
+from bimnav.ifc.elements import CurtainPart, curtain_parts, read_columns, read_railings, read_storeys, read_walls, read_windows
 from bimnav.ifc.prisms import read_prisms
 from bimnav.ifc.scenario import read_scenario
 from bimnav.ifc.schedule import read_schedule
@@ -40,6 +40,7 @@ class _Elements:
     windows: Entities
     verticals: Entities
     holes: list[tuple[ifcopenshell.entity_instance, ifcopenshell.entity_instance]]
+    railings: Entities
 
     @classmethod
     def of(cls, context: ReadContext) -> _Elements:
@@ -52,12 +53,12 @@ class _Elements:
         return cls(kept("IfcSpace"), kept("IfcDoor"), kept("IfcWall"),
                    [p for p in curtain_parts(ifc_file) if keeps(p[2])], kept("IfcColumn"), kept("IfcWindow"),
                    [e for e in vertical_elements(ifc_file) if keeps(e)],
-                   [h for h in wall_holes(ifc_file) if keeps(h[1])])
+                   [h for h in wall_holes(ifc_file) if keeps(h[1])], kept("IfcRailing"))
 
     def products(self) -> list[ifcopenshell.entity_instance]:
         """Every product whose plan is read (the stairs' and ramps' parts aside)."""
         return [*self.spaces, *self.walls, *(p for p, _, _ in self.parts), *self.columns, *self.windows,
-                *self.verticals, *self.doors, *(hole for hole, _ in self.holes)]
+                *self.verticals, *self.doors, *(hole for hole, _ in self.holes), *self.railings]
 
 
 def read_model(context: ReadContext) -> tuple[Building, bool]:
@@ -73,7 +74,8 @@ def read_model(context: ReadContext) -> tuple[Building, bool]:
     with bar:
         parts = [part for vertical in found.verticals for part in vertical_parts(vertical)]
         read_prisms(context, [*products, *parts], doors=found.doors, windows=found.windows,
-                    on_shape=_progress(context, bar), keep=[hole for hole, _ in found.holes])
+                    on_shape=_progress(context, bar), keep=[hole for hole, _ in found.holes],
+                    sloped=[*found.walls, *found.railings])
     name, named_by_file = _building_name(context)
     building = _building(context, found, name)
     scenario = read_scenario(context.file, context.notes)
@@ -89,6 +91,7 @@ def _building(context: ReadContext, found: _Elements, name: str) -> Building:
     storeys = read_storeys(context)
     spaces = read_spaces(context, found.spaces)
     walls = read_walls(context, found.walls, found.parts, found.holes)
+    railings = read_railings(context, found.railings)
     windows = read_windows(context, found.windows)
     columns = read_columns(context, found.columns)
     verticals = read_verticals(context, found.verticals)
@@ -111,7 +114,7 @@ def _building(context: ReadContext, found: _Elements, name: str) -> Building:
         name=name, schema=context.file.schema, source=str(context.path), storeys=tuple(storeys),
         spaces=tuple(spaces), doors=tuple(doors), walls=tuple(walls), windows=tuple(windows),
         columns=tuple(columns), vertical_connections=tuple(connections), assets=tuple(assets),
-        openings=tuple(openings),
+        openings=tuple(openings), railings=tuple(railings),
     )
 
 

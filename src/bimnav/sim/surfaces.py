@@ -6,8 +6,9 @@ robot's whole obstacle band, so a beam stopped where it enters a wall's first ce
 a half short of the wall's face (some 5 cm on a 5 cm grid), and stops at a window whose sill is above the
 lidar. The lidar casts on outlines instead: the footprints of what meets the plane of its beams
 (:func:`bimnav.grid.obstacle_footprints` at that one height, of whatever storey: a column the model files on
-the ground floor that stands through this one is met too; the walls' holes at that height no door or window
-fills cut out, as a curtain wall's opening in its wall), less the doors' openings the grid carved (the
+the ground floor that stands through this one is met too; each wall as its body is at that height: cut by a
+ramp's sloped plane, its holes that no door or window fills cut out, as a curtain wall's opening in its wall),
+less the doors' openings the grid carved (the
 doorways' jambs are faces then), with the glass (curtain-wall panels, windows) at that height cut out of the
 walls as panes of their own. Each segment is listed in every cell it crosses, so that a beam walking the
 grid tests only the few segments of the cells it passes.
@@ -25,6 +26,7 @@ import shapely
 from shapely.geometry.base import BaseGeometry
 
 from bimnav.building import Building
+from bimnav.building.model import LinkSource
 from bimnav.grid import OccupancyGrid, obstacle_footprints
 from bimnav.grid.occupancy import door_opening
 
@@ -54,11 +56,15 @@ def build_surfaces(building: Building, grid: OccupancyGrid, glass: Sequence, sta
     height cut out as panes; ``static`` the world's cells (FREE 0)."""
     frame = grid.frame
     z = (building.storey(grid.storey).elevation_m if grid.storey is not None else 0.0) + height_m
-    obstacles = [f for f in obstacle_footprints(building, grid.storey, z, z, every_storey=True, holes=True)
+    obstacles = [f for f in obstacle_footprints(building, grid.storey, z, z, every_storey=True, sections=True)
                  if f is not None and not f.is_empty]
     glass = [g for g in glass if g.z_min_m < z < g.z_max_m]
     doors = [d for d in building.passages if d.id in grid.door_cells]
-    openings = [door_opening(d) for d in doors if d.id not in grid.closed_doors]
+    # a hole in a wall the model has as a doorway is cut as its wall's hole (its section at this height: one
+    # that follows a ramp is narrower than its opening), not as the door's opening
+    holed = {w.id for w in building.walls if w.holes}
+    openings = [door_opening(d) for d in doors if d.id not in grid.closed_doors
+                and not (d.link_source is LinkSource.WALL_OPENING and d.host_wall in holed)]
     # a closed door is its leaf: the door's own footprint (else its opening) in the wall
     obstacles += [d.footprint if d.footprint is not None else door_opening(d) for d in doors if d.id in grid.closed_doors]
     solid = shapely.union_all(obstacles) if obstacles else _EMPTY
