@@ -174,14 +174,22 @@ def obstacle_footprints(building: Building, storey_id: str | None, low_m: float,
     meet the band count too: what stands there whatever storey the model files it on (a column from the
     ground to the roof, a wall of a double-height hall), as a 2-D lidar mounted at that height sees it."""
     def meets(element) -> bool:
-        return (every_storey or element.storey == storey_id or element.storey is None) \
-            and element.z_max_m > low_m and element.z_min_m < high_m
+        # a lidar's plane (sections) meets what begins at it (a transom's underside at the lidar's height, to a
+        # micrometre), not what ends there
+        if sections:
+            heights = element.z_min_m <= high_m + _ON_PLANE_M and element.z_max_m > low_m + _ON_PLANE_M
+        else:
+            heights = element.z_max_m > low_m and element.z_min_m < high_m
+        return (every_storey or element.storey == storey_id or element.storey is None) and heights
 
     found = [_cut(w, low_m, high_m) if sections else w.footprint for w in building.walls if meets(w)]
     found += [_cut(r, low_m, high_m) for r in building.railings if meets(r)] if sections else []
     found += [c.footprint for c in building.columns if meets(c)]
     found += [w.footprint for w in building.windows if meets(w)]
     return found + [v.footprint for v in building.vertical_connections if v.storey == storey_id or v.storey is None]
+
+
+_ON_PLANE_M = 1e-6
 
 
 def _cut(wall, low_m: float, high_m: float) -> Footprint:

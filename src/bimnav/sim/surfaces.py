@@ -58,7 +58,7 @@ def build_surfaces(building: Building, grid: OccupancyGrid, glass: Sequence, sta
     z = (building.storey(grid.storey).elevation_m if grid.storey is not None else 0.0) + height_m
     obstacles = [f for f in obstacle_footprints(building, grid.storey, z, z, every_storey=True, sections=True)
                  if f is not None and not f.is_empty]
-    glass = [g for g in glass if g.z_min_m < z < g.z_max_m]
+    glass = [g for g in glass if g.z_min_m <= z + 1e-6 and g.z_max_m > z + 1e-6]  # as obstacle_footprints
     doors = [d for d in building.passages if d.id in grid.door_cells]
     # a hole in a wall the model has as a doorway is cut as its wall's hole (its section at this height: one
     # that follows a ramp is narrower than its opening), not as the door's opening
