@@ -119,3 +119,38 @@ def test_a_walls_holes_are_cut_where_they_span_the_band_when_asked():
         box(0, 0, 6, 0.2).difference(box(2, 0, 3, 0.2))).area < 1e-9
     assert [f.area for f in obstacle_footprints(building, "S", 2.8, 2.8, sections=True)] == pytest.approx([1.2])
     assert [f.area for f in obstacle_footprints(building, "S", 1.0, 1.0)] == pytest.approx([1.2])
+
+
+def _hexahedron(corners) -> tuple[float, ...]:
+    """The 12 triangles of a hexahedron: four bottom corners, then the four above them."""
+    v = np.asarray(corners, dtype=float)
+    faces = [(0, 2, 1), (0, 3, 2), (4, 5, 6), (4, 6, 7)]
+    faces += [(i, (i + 1) % 4, (i + 1) % 4 + 4) for i in range(4)] + [(i, (i + 1) % 4 + 4, i + 4) for i in range(4)]
+    return tuple(v[np.array(faces)].ravel().tolist())
+
+
+def test_a_wall_clipped_by_a_slope_is_its_section_at_the_lidars_plane():
+    """A wall 6 m long whose top rises from 1 m to 4 m along it (a ramp's wall): at 2.5 m it stands from
+    x = 3 on (oracle: where its top is above 2.5 m); the grid's band keeps its whole plan."""
+    from bimnav.grid import obstacle_footprints
+
+    bottom = [(0, 0, 0), (6, 0, 0), (6, 0.2, 0), (0, 0.2, 0)]
+    top = [(0, 0, 1), (6, 0, 4), (6, 0.2, 4), (0, 0.2, 1)]
+    wall = Wall("w", "ramp wall", "S", box(0, 0, 6, 0.2), 0.0, 4.0, (), False, triangles=_hexahedron(bottom + top))
+    building = Building("b", "-", "-", (Storey("S", "L0", 0.0),), (), (), (wall,))
+    [cut] = obstacle_footprints(building, "S", 2.5, 2.5, sections=True)
+    assert cut.symmetric_difference(box(3, 0, 6, 0.2)).area < 1e-9
+    assert [f.area for f in obstacle_footprints(building, "S", 2.5, 2.5)] == pytest.approx([1.2])
+
+
+def test_the_lidars_plane_meets_what_begins_on_it_not_what_ends_there():
+    """Heights a float's width off the plane (3.3 + 0.35 against a transom read at 3.6500000000000004)."""
+    from bimnav.grid import obstacle_footprints
+
+    z = 3.3 + 0.35
+    transom = Wall("t", "transom", "S", box(0, 0, 1, 0.05), 3.6500000000000004, 3.7, (), False)
+    panel = Wall("p", "panel", "S", box(0, 1, 1, 1.02), 3.475, 3.6500000000000004, (), True)
+    building = Building("b", "-", "-", (Storey("S", "L0", 3.3),), (), (), (transom, panel))
+    [met] = obstacle_footprints(building, "S", z, z, sections=True)
+    assert met.equals(transom.footprint)
+    assert [f.equals(panel.footprint) for f in obstacle_footprints(building, "S", z, z)] == [True]

@@ -103,3 +103,20 @@ def test_curtain_wall_parts_are_their_plates_and_members(name):
     for part, kind, curtain in parts:
         assert kind is (WallKind.CURTAIN_PANEL if part.is_a("IfcPlate") else WallKind.CURTAIN_MULLION)
         assert part in _aggregated(curtain)
+
+
+def test_the_railings_are_read_with_their_bodies_where_they_slope(load_real):
+    """04.ifc's railings (oracle: IfcOpenShell's list of its IfcRailings): a railing along the ramp, rising
+    more than a metre, is cut at a height from its body, a stretch of its plan."""
+    from bimnav.geometry.polygons import section_of_mesh
+    from conftest import shared_ifc
+
+    building = load_real("04.ifc")
+    expected = {r.GlobalId for r in ifcopenshell.open(str(shared_ifc("04.ifc"))).by_type("IfcRailing") if r.Representation}
+    assert {r.id for r in building.railings} == expected and len(expected) >= 5
+    assert {r.kind for r in building.railings} == {WallKind.RAILING} and not {r.id for r in building.walls} & expected
+    shaped = [r for r in building.railings if r.triangles]  # no upright prism
+    cuts = [section_of_mesh(np.asarray(r.triangles).reshape(-1, 3, 3), (r.z_min_m + r.z_max_m) / 2) for r in shaped]
+    assert all(0 < c.area and c.difference(r.footprint.buffer(1e-4)).area < 1e-9 for r, c in zip(shaped, cuts))
+    # along the ramp: at mid-height, a short stretch of the plan
+    assert [r.name for r, c in zip(shaped, cuts) if c.area < 0.5 * r.footprint.area]

@@ -191,6 +191,21 @@ def test_office_a_level_1s_beams_agree_with_the_twins(load_real, tmp_path):
         _disconnect(made)
 
 
+@pytest.mark.slow  # 04.ifc's bodies of every storey with their openings cut, and its building: some 30 s
+def test_04s_f2_beams_agree_with_the_twins(load_real, tmp_path):
+    """KIT-style curtain walls and Villa Savoye's ramp: walls clipped by the ramp's slope, the openings
+    it passes through, a curtain wall in its wall's opening, transoms whose undersides lie on the lidar's
+    plane, railings. The whole model is exported: its columns and double-height walls stand through F2
+    from the storeys below."""
+    from conftest import shared_ifc
+
+    made = scene(load_real("04.ifc"), "F2", shared_ifc("04.ifc"), tmp_path, whole=True)
+    try:
+        assert cast_both(made).share >= 0.99
+    finally:
+        _disconnect(made)
+
+
 def _report(building: Building, storey: str | None, ifc: Path, out: Path) -> None:
     made = scene(building, storey, ifc, out, whole=True)
     beams = cast_both(made)
