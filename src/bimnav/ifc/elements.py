@@ -78,7 +78,8 @@ def read_walls(context: ReadContext, walls: Entities, parts: list[CurtainPart],
         glass = glass or (kind is WallKind.CURTAIN_PANEL and not materials)
         out.append(Wall(id=part.GlobalId, name=part.Name or curtain.Name or "", storey=context.storey_id(curtain),
                         footprint=prism.footprint, z_min_m=prism.z_min_m, z_max_m=prism.z_max_m,
-                        materials=materials, is_glass=glass, kind=kind, parent=curtain.GlobalId))
+                        materials=materials, is_glass=glass, kind=kind, parent=curtain.GlobalId,
+                        triangles=_triangles(context.meshes.get(part.id()))))
     return out
 
 

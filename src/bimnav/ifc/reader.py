@@ -75,7 +75,7 @@ def read_model(context: ReadContext) -> tuple[Building, bool]:
         parts = [part for vertical in found.verticals for part in vertical_parts(vertical)]
         read_prisms(context, [*products, *parts], doors=found.doors, windows=found.windows,
                     on_shape=_progress(context, bar), keep=[hole for hole, _ in found.holes],
-                    sloped=[*found.walls, *found.railings])
+                    sloped=[*found.walls, *(p for p, _, _ in found.parts), *found.railings])
     name, named_by_file = _building_name(context)
     building = _building(context, found, name)
     scenario = read_scenario(context.file, context.notes)

@@ -1,6 +1,7 @@
 """The 3-D world agrees with the 2-D twin: the meshes of ``export-gazebo`` (what a Gazebo user gets) loaded
-into PyBullet, the lidar's 360 beams cast on them at the lidar's height from 200 random free poses, against
-the beams of bimnav's own simulated lidar (glass as a wall, no noise) from the same poses.
+into PyBullet, the lidar's 360 beams cast on them at the lidar's height (a millimetre above it) from 200
+random free poses, against the beams of bimnav's own simulated lidar (glass as a wall, no noise) from the
+same poses, on the same plane.
 
 A beam agrees when both return within 2 cm of each other, or neither returns (both beyond the lidar's
 range or out of the building); one that returns in one world only disagrees. PyBullet's ray test on the
@@ -32,6 +33,9 @@ from bimnav.sim import SensorSpec, Simulator, SimWorld, build_world
 
 TOLERANCE_M = 0.02
 POSES = 200
+# both worlds' beams a millimetre above the lidar's height: a face on the plane itself (04.ifc's transoms'
+# undersides lie at 0.35 m above F2) is a ray along a face, a tie PyBullet breaks either way mesh by mesh
+PLANE_M = JACKAL.lidar_height_m + 0.001
 # the twin's lidar with nothing but the geometry: on the walls' faces, no noise, glass a wall
 EXACT = SensorSpec(lidar_faces=True, lidar_noise_m=0.0, glass_normal_return_p=1.0, glass_oblique_pass_p=0.0,
                    glass_mirror_p=0.0, glass_spurious_spread=0.0)
@@ -103,7 +107,8 @@ def scene(building: Building, storey: str | None, ifc: Path, out: Path, *, whole
     elevation = building.storey(grid.storey).elevation_m if grid.storey else 0.0
     bodies = read_bodies(ifc, storey=None if whole else grid.storey, openings=True)  # as export-gazebo reads them
     written = write_gazebo(bodies, Spawn(Pose2D(0.0, 0.0, 0.0), elevation, "-"), out)
-    return Scene(build_world(building, grid), elevation, list(written.meshes), bullet_world(list(written.meshes)))
+    return Scene(build_world(building, grid, lidar_height_m=PLANE_M), elevation, list(written.meshes),
+                 bullet_world(list(written.meshes)))
 
 
 def cast_both(scene: Scene, *, seed: int = 0, sensors: SensorSpec = EXACT) -> Beams:
@@ -116,7 +121,7 @@ def cast_both(scene: Scene, *, seed: int = 0, sensors: SensorSpec = EXACT) -> Be
     for pose in free_poses(scene.world, POSES, seed):
         scan = Simulator(world, pose, sensors=sensors).scan()
         angles = pose.yaw_rad + scan.angles_rad
-        start = np.tile([pose.x_m, pose.y_m, scene.elevation_m + JACKAL.lidar_height_m], (len(angles), 1))
+        start = np.tile([pose.x_m, pose.y_m, scene.elevation_m + PLANE_M], (len(angles), 1))
         end = start + high * np.column_stack([np.cos(angles), np.sin(angles), np.zeros(len(angles))])
         hits = pybullet.rayTestBatch(start.tolist(), end.tolist(), physicsClientId=scene.client)
         ranges = np.array([h[2] * high if h[0] >= 0 else np.inf for h in hits])
