@@ -20,7 +20,7 @@ from bimnav.building.labels import door_labels, fold, space_labels
 from bimnav.building.scenario import Scenario
 from bimnav.building.schedule import Schedule
 from bimnav.errors import UnknownDoorError, UnknownRoomError
-from bimnav.geometry.polygons import Footprint
+from bimnav.geometry.polygons import Footprint, WallHole
 
 
 class LinkSource(enum.StrEnum):
@@ -38,6 +38,7 @@ class WallKind(enum.StrEnum):
     WALL = "wall"
     CURTAIN_PANEL = "curtain_panel"  # an IfcPlate of an IfcCurtainWall
     CURTAIN_MULLION = "curtain_mullion"  # an IfcMember of an IfcCurtainWall
+    RAILING = "railing"  # an IfcRailing (Building.railings, not among its walls)
 
 
 @dataclass(frozen=True)
@@ -174,6 +175,8 @@ class Wall:
     is_glass: bool
     kind: WallKind = WallKind.WALL
     parent: str | None = None  # the IfcCurtainWall a panel or mullion belongs to
+    holes: tuple[WallHole, ...] = ()  # the openings cut in it that no door or window fills: a lidar sees through
+    triangles: tuple[float, ...] = ()  # its body (9 floats a triangle) where no upright prism: cut at a height
 
 
 @dataclass(frozen=True)
@@ -277,6 +280,7 @@ class Building:
     # ways between spaces that are not doors (open plan, room separation lines): see building.passages
     openings: tuple[Door, ...] = ()
     schedule: Schedule | None = None  # the construction schedule: its tasks and the elements each builds
+    railings: tuple[Wall, ...] = ()  # the IfcRailings, as walls of the kind RAILING: what a lidar meets
 
     def __post_init__(self) -> None:
         # a label must tell a room from every other room of the building, so the building decides
