@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bimnav.building import Door
+from bimnav.building import Building, Door
 from bimnav.building.robot_spec import RobotSpec
 from bimnav.errors import BimnavError
 from bimnav.grid import OccupancyGrid
@@ -23,6 +23,7 @@ from bimnav.navigation.lift_traffic import Floors
 from bimnav.navigation.make_way import aside
 from bimnav.navigation.mission import MissionRuntime
 from bimnav.navigation.mission_state import MissionState
+from bimnav.navigation.route_planners import Mode
 from bimnav.navigation.site import Site
 from bimnav.navigation.traffic import Claim, Reservations, find_cycle, path_claims
 
@@ -370,3 +371,11 @@ def _drive_on(runtime: MissionRuntime) -> None:
     """Resume a robot the traffic held: not blocked and not stuck for the time it stood."""
     runtime.resume("")
     runtime.memory.reset_motion()
+
+
+def take_up(runtime: MissionRuntime, goal: str, building: Building) -> None:
+    """The leg aside has ended: ``runtime``'s mission to room ``goal`` goes on from where it stepped aside,
+    to a room on another storey in the semantic mode (through the rooms and the lifts), else in the leg's
+    own, basic mode (straight to the room, round the robot it made way for)."""
+    elsewhere = building.space(goal).storey != runtime.grid.storey
+    runtime.move(goal, mode=Mode.SEMANTIC if elsewhere else None)

@@ -22,7 +22,7 @@ from bimnav.building.robot_spec import RobotSpec
 from bimnav.errors import BimnavError, BusyError, NoRouteError, UnknownRobotError
 from bimnav.navigation import Localization, MissionState, Site
 from bimnav.navigation.dispatch import Bid, cheapest_robot, route_cost_s
-from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, floor_passages
+from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, floor_passages, take_up
 from bimnav.navigation.mission import TERMINAL
 from bimnav.sim.fleet import RobotBodies
 
@@ -221,5 +221,5 @@ class Fleet:
         if runtime.state in TERMINAL and name in self.traffic.making_way:
             goal = self.traffic.making_way.pop(name)
             if runtime.state != MissionState.CANCELED:
-                runtime.move(goal)
+                take_up(runtime, goal, session.site.building)
                 session.bump()

@@ -14,9 +14,9 @@ from bimnav.app.services.twin import digital_twin, start_pose, twin_site
 from bimnav.building import Building, Space
 from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError, NoRouteError
-from bimnav.navigation import Localization, MissionState, Mode, Site
+from bimnav.navigation import Localization, MissionState, Site
 from bimnav.navigation.connectivity import floor_components
-from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, fleet_floors, floor_passages
+from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, fleet_floors, floor_passages, take_up
 from bimnav.navigation.lift_traffic import Floors
 from bimnav.navigation.mission import TERMINAL
 from bimnav.sim.fleet import RobotBodies
@@ -284,10 +284,7 @@ class FleetRun:
         if runtime.state not in TERMINAL and now - trip[1] > self.request.max_mission_s:
             runtime.fail(f"not there after {self.request.max_mission_s:.0f} s")
         if runtime.state in TERMINAL and name in self.traffic.making_way:
-            goal = self.traffic.making_way.pop(name)  # stepped aside: the mission goes on from there (a room
-            # upstairs through the rooms and the lift: the mode of the step aside, basic, drives one storey)
-            upstairs = self.site.building.space(goal).storey != runtime.grid.storey
-            runtime.move(goal, mode=Mode.SEMANTIC if upstairs else None)
+            take_up(runtime, self.traffic.making_way.pop(name), self.site.building)
         if runtime.state not in TERMINAL:
             return False
         building = self.site.building
