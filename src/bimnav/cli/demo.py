@@ -29,9 +29,11 @@ def run(args: argparse.Namespace) -> int:
 
     start = None if args.json else server_start(args)
     with tempfile.TemporaryDirectory(prefix="bimnav-demo-") as folder:
-        building = load_building(write_demo_building(Path(folder) / "bimnav-demo.ifc", upper_floor=args.upper_floor))
+        def read():
+            return load_building(write_demo_building(Path(folder) / "bimnav-demo.ifc", upper_floor=args.upper_floor))
+
         if start is None:
-            print_building(building, True)
+            print_building(read(), True)
             return 0
-        serve_building(building, args, start)
+        serve_building(read, args, start, name="bimnav-demo.ifc")  # read once the server listens
     return 0

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from bimnav.cli._context import load, robot
 from bimnav.cli._options import model_option, server_options, storey_options
+from bimnav.errors import BimnavError
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -29,9 +30,14 @@ def run(args: argparse.Namespace) -> int:
     from bimnav.ifc import load_building
 
     start = server_start(args)
-    building = load(args, storey=args.storey)
-    world = load_building(args.world) if getattr(args, "world", None) is not None else None
-    serve_building(building, args, start, world)
+    if not args.file.is_file():  # what can be told before the server listens is told at once
+        raise BimnavError(f"{args.file}: {'no such file' if not args.file.exists() else 'not a file'}")
+
+    def read():
+        return load(args, storey=args.storey)
+
+    world = (lambda: load_building(args.world)) if getattr(args, "world", None) is not None else None
+    serve_building(read, args, start, world, name=args.file.name)
     return 0
 
 
@@ -47,19 +53,21 @@ def server_start(args: argparse.Namespace):
     return listener, session_token()
 
 
-def serve_building(building, args: argparse.Namespace, start, world=None) -> None:
-    """The operator server on ``building`` with the server options of ``args`` (``serve``, ``demo``)."""
+def serve_building(building, args: argparse.Namespace, start, world=None, *, name: str | None = None) -> None:
+    """The operator server on ``building`` (or what a function reads, once the server listens: ``name`` says
+    what meanwhile) with the server options of ``args`` (``serve``, ``demo``)."""
     from bimnav.app.server.serve import serve
-    from bimnav.app.services.robot_backends import Ros2Options
-    from bimnav.sim import SensorSpec
 
     listener, token = start
     namespaces = args.namespace or [""]
-    ros2 = Ros2Options(namespace=namespaces[0], distro=args.distro, remaps=tuple(args.topic),
-                       cmd_vel_stamped=args.cmd_vel_stamped, wait_s=5.0)
-    bias_m = args.uwb_bias if args.uwb_bias is not None else SensorSpec.uwb_bias_m
+    ros2 = None
+    if args.robot != "twin":  # the ROS 2 backends' module: seconds of imports a simulated robot does without
+        from bimnav.app.services.robot_backends import Ros2Options
+
+        ros2 = Ros2Options(namespace=namespaces[0], distro=args.distro, remaps=tuple(args.topic),
+                           cmd_vel_stamped=args.cmd_vel_stamped, wait_s=5.0)
     serve(building, listener=listener, token=token, state=args.state, localization=args.localization,
-          uwb_bias_m=bias_m, robot=robot(args), backend=args.robot, ros2=ros2, foxglove_port=args.foxglove,
+          uwb_bias_m=args.uwb_bias, robot=robot(args) if getattr(args, "robot_profile", None) else None,
+          backend=args.robot, ros2=ros2, foxglove_port=args.foxglove,
           out_of_service=getattr(args, "out_of_service", ()), allow_handover=getattr(args, "allow_handover", False),
-          world=world, robots=getattr(args, "robots", 1),
-          namespaces=tuple(namespaces))
+          world=world, robots=getattr(args, "robots", 1), namespaces=tuple(namespaces), name=name)

@@ -5,7 +5,9 @@ engineer opens the same model with every command. Each building read is kept, ke
 
 - the file's content (a BLAKE2 digest of its bytes, less the header's ``FILE_NAME``, whose time stamp
   changes with every save of the same model: the reader reads nothing from it), not its name: the same
-  bytes under another name, path or link are the same building (opened, it says where it came from);
+  bytes under another name, path or link are the same building (opened, it says where it came from). The
+  digest of a file is recorded with its inode, size and times, and read from that record while they are
+  unchanged (:func:`content_digest` says why that is safe): a 200 MB model is not read again to know it;
 - the reading options (space boundaries, derived rooms);
 - the code that read it: bimnav's version, a digest of bimnav's own sources, IfcOpenShell's and
   Python's versions.
@@ -21,12 +23,14 @@ cache never fails a load.
 from __future__ import annotations
 
 import functools
+import gc
 import hashlib
 import os
 import pickle
 import re
 import sys
 import tempfile
+import time
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -57,21 +61,105 @@ def entry(path: Path, options: tuple) -> Path | None:
     if folder is None:
         return None
     try:
-        content = path.read_bytes()
+        content = content_digest(path, folder / "files")
     except OSError:
         return None
-    head, sep, data = content.partition(b"ENDSEC;")
     digest = hashlib.blake2b(digest_size=20)
-    for part in (_FILE_NAME.sub(b"", head), sep, data, repr(options).encode(), _code()):
+    for part in (content, repr(options).encode(), _code()):
         digest.update(len(part).to_bytes(8, "little"))
         digest.update(part)
     return folder / "buildings" / f"{digest.hexdigest()}.building"
+
+
+def content_digest(path: Path, records: Path | None = None) -> bytes:
+    """The digest of ``path``'s bytes less the header's ``FILE_NAME``; with ``records`` (a folder), taken from
+    the record of its last digest when the file has not changed since, and recorded when it was worked out.
+
+    A record holds the file's device, inode, size, modification and change times (ns) when its digest was
+    worked out, and is used only while all five are the same. Any write to the file, and any setting of its
+    times (``touch``, a copy that keeps them), sets its change time to the clock's now, which no program can
+    set back; a file replaced (a save, ``mv``) is another inode. A record is written only when the file did
+    not change while it was read (the same five before and after) and last changed :data:`SETTLED_S` or more
+    before: a change in the same tick of the file system's clock as the one recorded (its timestamps are
+    coarser than a nanosecond) would leave the times as they were, and cannot come that late. So a record
+    stands for the bytes it was made from, unless the system's clock is set back past the file's last change."""
+    before = os.stat(path)
+    stamp = _stamp(before)
+    named = hashlib.blake2b(os.fsencode(os.path.realpath(path)), digest_size=16).hexdigest()
+    record = None if records is None else records / named
+    if record is not None:
+        try:
+            *kept, digest = record.read_text(encoding="ascii").split()
+            if tuple(int(v) for v in kept) == stamp:
+                return bytes.fromhex(digest)
+        except (OSError, ValueError):
+            pass
+    made = _content_digest(path)
+    settled = time.time_ns() - max(before.st_mtime_ns, before.st_ctime_ns) >= SETTLED_S * 1e9
+    if record is not None and settled and _stamp(os.stat(path)) == stamp:
+        _write_record(record, " ".join(map(str, stamp)) + " " + made.hex())
+    return made
+
+
+SETTLED_S = 2.0  # a file changed this long before its digest is recorded; sooner, the record waits for a later read
+RECORDS = 256  # the records of files' digests kept, the most recently written
+
+
+def _stamp(status: os.stat_result) -> tuple[int, ...]:
+    return status.st_dev, status.st_ino, status.st_size, status.st_mtime_ns, status.st_ctime_ns
+
+
+def _content_digest(path: Path) -> bytes:
+    """BLAKE2 of the header less ``FILE_NAME`` (whose time stamp changes with every save of the same model: the
+    reader reads nothing from it), ``ENDSEC;`` and the rest, each with its length; read in chunks."""
+    digest = hashlib.blake2b(digest_size=20)
+    size = path.stat().st_size
+    with path.open("rb") as stream:
+        first = stream.read(_CHUNK)
+        while b"ENDSEC;" not in first and len(first) < size:  # a header longer than a chunk
+            more = stream.read(_CHUNK)
+            if not more:
+                break
+            first += more
+        head, sep, data = first.partition(b"ENDSEC;")
+        for part in (_FILE_NAME.sub(b"", head), sep):
+            digest.update(len(part).to_bytes(8, "little"))
+            digest.update(part)
+        digest.update((size - len(head) - len(sep)).to_bytes(8, "little"))
+        digest.update(data)
+        while chunk := stream.read(_CHUNK):  # hashlib lets go of the interpreter on a chunk this big
+            digest.update(chunk)
+    return digest.digest()
+
+
+_CHUNK = 8 * 2 ** 20
+
+
+def _write_record(record: Path, text: str) -> None:
+    part = None
+    try:
+        record.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile("w", dir=record.parent, prefix=".", suffix=".part", delete=False,
+                                         encoding="ascii") as stream:
+            part = Path(stream.name)
+            stream.write(text)
+        os.replace(part, record)
+        part = None
+        kept = sorted(((p.stat().st_mtime, p) for p in record.parent.iterdir() if not p.name.startswith(".")),
+                      reverse=True)
+        for _, old in kept[RECORDS:]:
+            old.unlink(missing_ok=True)
+    except OSError:  # a full disk, a folder in the way: the next read works the digest out again
+        if part is not None:
+            part.unlink(missing_ok=True)
 
 
 def load(entry: Path, path: Path, notes: list[str] | None = None) -> Building | None:
     """The building kept at ``entry`` (see :func:`entry`) as read from ``path`` (its source, and its name
     where the model gives none: the file's); None when none is kept, or it cannot be read: then a line
     saying what is wrong with it is added to ``notes``."""
+    collecting = gc.isenabled()
+    gc.disable()  # the collector would walk the millions of objects being made, again and again (half the time)
     try:
         with entry.open("rb") as stream:
             kept = pickle.load(stream)
@@ -80,6 +168,9 @@ def load(entry: Path, path: Path, notes: list[str] | None = None) -> Building | 
     except Exception as exc:  # cut short, written by another Python: read afresh
         _unreadable(notes, entry, f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__)
         return None
+    finally:
+        if collecting:
+            gc.enable()
     if not (isinstance(kept, tuple) and len(kept) == 2 and isinstance(kept[0], Building)):
         _unreadable(notes, entry, "it holds no building")
         return None

@@ -199,10 +199,14 @@ def _demo(*args: str, env: dict | None = None) -> tuple[subprocess.Popen[str], i
 
 
 def _wait_listening(port: int, process: subprocess.Popen[str], scheme: str = "http", client=httpx) -> None:
+    """Until the server is ready (it listens first, and answers 503 while it reads the building)."""
     while True:
         try:
-            client.get(f"{scheme}://127.0.0.1:{port}/", timeout=60)
-            return
+            health = client.get(f"{scheme}://127.0.0.1:{port}/api/health", timeout=60,
+                                headers={"X-Bimnav-Token": TOKEN})
+            if health.json().get("ready"):
+                return
+            time.sleep(0.1)
         except httpx.ConnectError:
             assert process.poll() is None, process.stderr.read() if process.stderr else ""
             time.sleep(0.1)

@@ -11,6 +11,7 @@ anything else the session refuses 400.
 from __future__ import annotations
 
 import secrets
+import time
 from collections.abc import Callable
 from importlib import resources
 
@@ -34,14 +35,16 @@ STATUS = ((UnknownRoomError, 404), (NoRouteError, 409), (BusyError, 409), (Weigh
 
 
 def create_app(session: OperatorSession, *, token: str | None = None, policy: Policy | None = None,
-               fleet: Fleet | None = None) -> FastAPI:
+               fleet: Fleet | None = None, started_s: float | None = None) -> FastAPI:
     """The app of ``session``, behind :class:`~bimnav.app.server.guard.Guard` with ``policy`` (by default:
     on loopback, with ``token`` or a new one); with ``fleet`` (whose first robot ``session`` is), its robots
-    by id at ``/api/robots/…``, else ``session``'s robot alone as ``r1``."""
+    by id at ``/api/robots/…``, else ``session``'s robot alone as ``r1``; ``started_s`` (monotonic) when the server
+    started listening, by default now."""
     policy = policy or Policy(token or secrets.token_urlsafe(16))
     app = FastAPI(title="bimnav operator API", version="1", docs_url=None, redoc_url=None,
                   description="Semantic navigation of a robot in a BIM-modelled building.")
     app.state.token = policy.token
+    app.state.started_s = started_s if started_s is not None else time.monotonic()
     app.state.session = session
     app.state.fleet = fleet or Fleet.of(session)
     app.state.scheduler = SurveyScheduler(session)  # its thread started by serve(): checks by hand elsewhere

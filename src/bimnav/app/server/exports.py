@@ -90,9 +90,9 @@ class RenderProcess:
 
 def findings_export(session, renderer: RenderProcess) -> Export:
     """The findings of ``session``'s site as BCF, read under its lock and drawn by ``renderer``."""
-    from bimnav.app.exports.bcf import bcf_job
-
     def job():
+        from bimnav.app.exports.bcf import bcf_job  # matplotlib: imported at the first download, not at the start
+
         with session.lock:  # the site read at once; the pictures are drawn with the robot driving on
             return bcf_job(session.site)
 

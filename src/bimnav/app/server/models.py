@@ -38,6 +38,16 @@ class Problem(BaseModel):
     detail: str
 
 
+class Health(BaseModel):
+    """How the server's start goes: ``ready`` once the building is read and the robot started (before, the
+    page and this answer only: ``reading`` the building, ``starting`` the robot, or ``failed``)."""
+
+    phase: Literal["reading", "starting", "ready", "failed"]
+    ready: bool
+    message: str
+    elapsed_s: float = Field(description="seconds since the server started listening")
+
+
 # -- requests ----------------------------------------------------------------------------------------
 class GoalRequest(BaseModel):
     goal: str | None = Field(None, description="a room: GlobalId, Name or LongName (semantic mode)")

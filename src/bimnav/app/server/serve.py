@@ -9,25 +9,25 @@ import secrets
 import sys
 import threading
 import time
-from collections.abc import Sequence
-from dataclasses import replace
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import TYPE_CHECKING
 
 from bimnav.app import sanitize
 from bimnav.app.server.guard import Policy, check_token
 from bimnav.app.server.listener import Listener
-from bimnav.app.server.scheduler import SurveyScheduler
-from bimnav.app.services.robot_backends import Ros2Options, TwinBackend, robot_backend
-from bimnav.app.services.twin import start_name
-from bimnav.building import Building
-from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError
-from bimnav.navigation import Site, SiteStore
-from bimnav.sim import SensorSpec
 
-if TYPE_CHECKING:
+FAILURE_SHOWN_S = 5.0  # how long a failed start waits for an open page to show it
+
+if TYPE_CHECKING:  # the rest is imported by the start-up thread, once the server listens: seconds of imports
     from bimnav.app.server.fleet import Fleet
+    from bimnav.app.server.scheduler import SurveyScheduler
+    from bimnav.app.services.robot_backends import Ros2Options
+    from bimnav.building import Building
+    from bimnav.building.robot_spec import RobotSpec
+    from bimnav.navigation import Site, SiteStore
 
 
 def session_token() -> str:
@@ -90,6 +90,7 @@ def _fleet(site: Site, *, robots: int, backend: str, ros2: Ros2Options | None, w
     """The robots the server drives: one of ``backend``; ``robots`` twins; or a robot on the wire in each
     of several ``namespaces`` (each with a backend of its own)."""
     from bimnav.app.server.fleet import Fleet, robot_id
+    from bimnav.app.services.robot_backends import Ros2Options, TwinBackend, robot_backend
 
     check_robots(robots=robots, backend=backend, namespaces=namespaces, world=world is not None)
     if len(namespaces) > 1:
@@ -104,24 +105,110 @@ def _fleet(site: Site, *, robots: int, backend: str, ros2: Ros2Options | None, w
         raise
 
 
-def serve(building: Building, *, listener: Listener = Listener(), token: str | None = None, state=None,
-          speedup: float = 1.0,
-          localization: str = "bridge", uwb_bias_m: float = SensorSpec.uwb_bias_m, robot: RobotSpec = JACKAL,
+@dataclass
+class _Started:
+    """What the start-up thread made, closed when the server ends; the exception that ended it."""
+
+    closing: list[Callable[[], None]] = field(default_factory=list)
+    error: BaseException | None = None
+    stopping: bool = False
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+    def keep(self, close: Callable[[], None]) -> None:
+        with self.lock:
+            self.closing.append(close)
+            if self.stopping:  # the server ended while this was being made: nothing will close it later
+                self.close()
+
+    def close(self) -> None:
+        while self.closing:
+            self.closing.pop()()
+
+
+def serve(building: Building | Callable[[], Building], *, listener: Listener = Listener(), token: str | None = None,
+          state=None, speedup: float = 1.0,
+          localization: str = "bridge", uwb_bias_m: float | None = None, robot: RobotSpec | None = None,
           backend: str = "twin", ros2: Ros2Options | None = None, foxglove_port: int | None = None,
-          out_of_service: Sequence[str] = (), allow_handover: bool = False, world: Building | None = None,
-          robots: int = 1, namespaces: Sequence[str] = ()) -> None:
+          out_of_service: Sequence[str] = (), allow_handover: bool = False,
+          world: Building | Callable[[], Building | None] | None = None,
+          robots: int = 1, namespaces: Sequence[str] = (), name: str | None = None) -> None:
     """Serve the GUI and its API; with ``world`` (the site as built), the twin drives in it while bimnav
     plans on ``building``, and finds what the model lacks and where it is wrong; with ``robots`` above 1,
-    that many simulated robots on the one site (:class:`bimnav.app.server.fleet.Fleet`)."""
+    that many simulated robots on the one site (:class:`bimnav.app.server.fleet.Fleet`). ``uwb_bias_m`` None:
+    the simulated tag's (:class:`bimnav.sim.SensorSpec`); ``robot`` None: the Jackal.
+
+    The server listens at once and shows its page, saying what it is doing (:mod:`bimnav.app.server.starting`),
+    while a thread reads the building (``building`` and ``world`` may be functions that read them; ``name``
+    names it meanwhile) and starts the robot. A failure there ends the server (once a page open meanwhile has
+    shown it) and is raised here."""
     import uvicorn
 
-    from bimnav.app.server.api import create_app
+    from bimnav.app.server.starting import Starting
 
     if foxglove_port is not None:  # the extra checked before anything starts (a process, a thread, the robot)
-        from bimnav.app.telemetry.foxglove_live import FoxgloveLive, foxglove_sdk, mission_hook, send_building
+        from bimnav.app.telemetry.foxglove_live import foxglove_sdk
 
         foxglove_sdk()
+    check_robots(robots=robots, backend=backend, namespaces=namespaces, world=world is not None)
     token = token or session_token()
+    policy = Policy(token, hosts=listener.hosts(), view_needs_token=not listener.loopback)
+    shown = name or ("" if callable(building) else building.name)
+    made = _Started()
+    options = dict(state=state, speedup=speedup, localization=localization, uwb_bias_m=uwb_bias_m, robot=robot,
+                   backend=backend, ros2=ros2, foxglove_port=foxglove_port, out_of_service=out_of_service,
+                   allow_handover=allow_handover, robots=robots, namespaces=namespaces, policy=policy,
+                   host=listener.host)
+
+    def set_up() -> None:
+        gc.disable()  # the building's objects are many and live for ever: no collection walks them meanwhile
+        try:
+            read = building() if callable(building) else building
+            drives_in = world() if callable(world) else world
+            starting.starting(f"starting the robot in {sanitize.shown(read.name)}")
+            starting.ready(_operator_app(read, drives_in, made, started_s=starting.started_s, **options))
+        except BaseException as exc:  # shown on the page, then raised by serve() once the server has ended
+            made.error = exc
+            starting.failed(str(exc) if isinstance(exc, BimnavError) else f"{type(exc).__name__}: {exc}")
+            if starting.polled.is_set():  # a page is open: it says why before the server goes
+                starting.failure_seen.wait(FAILURE_SHOWN_S)
+            server.should_exit = True
+        finally:
+            gc.freeze()  # what was made is out of the collector's sight (see _operator_app)
+            gc.enable()
+
+    def listening() -> None:
+        _warn_if_reachable(listener)
+        for url in listener.urls():
+            print(f"bimnav: {sanitize.shown(shown)} — open {url}/?token={token}", flush=True)
+        threading.Thread(target=set_up, name="bimnav-start", daemon=True).start()
+
+    starting = Starting(policy, source=sanitize.shown(shown), on_startup=listening)
+    server = uvicorn.Server(uvicorn.Config(starting, log_level="warning", **listener.uvicorn_options()))
+    try:
+        server.run()
+    finally:
+        with made.lock:
+            made.stopping = True
+            made.close()
+    if made.error is not None:
+        raise made.error
+
+
+def _operator_app(building: Building, world: Building | None, made: _Started, *, policy: Policy, host: str,
+                  started_s: float,
+                  state, speedup: float, localization: str, uwb_bias_m: float | None, robot: RobotSpec | None,
+                  backend: str,
+                  ros2: Ros2Options | None, foxglove_port: int | None, out_of_service: Sequence[str],
+                  allow_handover: bool, robots: int, namespaces: Sequence[str]):
+    """The operator app on ``building``, its robots started (what it starts kept in ``made``, to close)."""
+    from bimnav.app.server.api import create_app
+    from bimnav.app.services.twin import start_name
+    from bimnav.building.robot_spec import JACKAL
+    from bimnav.navigation import Site, SiteStore
+    from bimnav.sim import SensorSpec
+
+    robot = robot or JACKAL
+    uwb_bias_m = SensorSpec.uwb_bias_m if uwb_bias_m is None else uwb_bias_m
     site = Site(building, store=SiteStore(state) if state else None, robot=robot)
     for connection in out_of_service:
         site.set_out_of_service(connection)
@@ -129,35 +216,29 @@ def serve(building: Building, *, listener: Listener = Listener(), token: str | N
         site.set_handover_allowed(True)
     fleet = _fleet(site, robots=robots, backend=backend, ros2=ros2, world=world, namespaces=namespaces,
                    speedup=speedup, localization=localization, uwb_bias_m=uwb_bias_m)
+    made.keep(fleet.close)
     session = fleet.first
-    app = create_app(session, policy=Policy(token, hosts=listener.hosts(), view_needs_token=not listener.loopback),
-                     fleet=fleet)
+    app = create_app(session, policy=policy, fleet=fleet, started_s=started_s)
+    made.keep(app.state.renderer.close)
     # the process that draws the findings' files, started now rather than at the first download, mid-mission
     threading.Thread(target=app.state.renderer.start, name="bimnav-render-start", daemon=True).start()
-    live = None
     if foxglove_port is not None:  # Foxglove live: map, scan, pose, plan, beacons and the building, over its WebSocket
-        live = FoxgloveLive(foxglove_port, listener.host)
+        from bimnav.app.telemetry.foxglove_live import FoxgloveLive, mission_hook, send_building
+
+        live = FoxgloveLive(foxglove_port, host)
+        made.keep(live.close)
         session.watchers.append(mission_hook(live))
         send_building(live, building)
     fleet.start()
-    scheduler = start_plans(app.state.scheduler)
-    _warn_if_reachable(listener)
+    made.keep(start_plans(app.state.scheduler).close)
     if len(fleet.robots) > 1:
         for name, placed in fleet.robots.items():
             print(f"bimnav: robot {sanitize.shown(name)} assumed in {sanitize.shown(start_name(placed.placed))}",
                   flush=True)
-    for url in listener.urls():
-        print(f"bimnav: {sanitize.shown(building.name)} — open {url}/?token={token}", flush=True)
-    if live is not None:
+    print(f"bimnav: {sanitize.shown(building.name)} ready", flush=True)
+    if foxglove_port is not None:
         print(f"bimnav: Foxglove live at {live.url}", flush=True)
-    # the building, its grids and the session are made: out of the collector's sight from now on, so that a
-    # full collection (set off by a burst of connections) does not hold the interpreter, and stop the control
-    # loop, for 150 ms or more while it walks them
-    gc.freeze()
-    try:
-        uvicorn.run(app, log_level="warning", **listener.uvicorn_options())
-    finally:
-        scheduler.close()
-        fleet.close()
-        if live is not None:
-            live.close()
+    # the building, its grids and the session are made: frozen out of the collector's sight by the caller, so
+    # that a full collection (set off by a burst of connections) does not hold the interpreter, and stop the
+    # control loop, for 150 ms or more while it walks them
+    return app

@@ -2,12 +2,21 @@
 
 from __future__ import annotations
 
+import time
+
 from fastapi import APIRouter
+from starlette.requests import HTTPConnection
 
 from bimnav.app.server import models, views
 from bimnav.app.server.dependencies import Session
 
 router = APIRouter(prefix="/api", tags=["views"])
+
+
+@router.get("/health", summary="Whether the server is ready: the building read and the robot started")
+def health(connection: HTTPConnection) -> models.Health:
+    return models.Health(phase="ready", ready=True, message="ready",
+                         elapsed_s=round(time.monotonic() - connection.app.state.started_s, 3))
 
 
 @router.get("/state", summary="The robot's pose, the mission and the route")

@@ -8,6 +8,7 @@ import { afterEachPick, colour, liveQuery, pick, refreshFleet, robotUrl } from "
 import {
   generate, linkText, localizationText, showBeacons, showRoom, showRoomList, showRoute, showSliders, showStoreys, surveyText,
 } from "./panels.js";
+import { started } from "./starting.js";
 import { setUpStudy } from "./study.js";
 import { refreshSurvey, setUpSurvey } from "./survey.js";
 import { view } from "./view.js";
@@ -125,6 +126,7 @@ $("destination").addEventListener("change", () => {
 $("storey").onchange = () => act(() => api("POST", "/api/storey", { storey: $("storey").value }), "storey changed");
 window.addEventListener("resize", draw);
 
+await started();  // the building read and the robot started (the page says so meanwhile)
 await refreshFleet();  // before the first views: whose they are
 await refresh(true);
 const derived = view.rooms.filter((r) => r.derived).length;

@@ -4,6 +4,7 @@
 import { act } from "./actions.js";
 import { api } from "./api.js";
 import { $, el } from "./dom.js";
+import { started } from "./starting.js";
 
 const EVERY_MS = 5000;
 
@@ -41,5 +42,7 @@ export async function showPlans() {
   $("survey-plans-reason").textContent = answer.reason || "";
 }
 
-showPlans().catch(() => {});
-setInterval(() => showPlans().catch(() => {}), EVERY_MS);
+started().then(() => {
+  showPlans().catch(() => {});
+  setInterval(() => showPlans().catch(() => {}), EVERY_MS);
+});
