@@ -202,3 +202,51 @@ def test_a_result_is_made_every_time_with_the_cache_off_or_inputs_that_cannot_be
     for _ in range(2):
         cache.derived("x", (lambda: None,), lambda: made.append(1))  # a lambda pickles not
     assert len(made) == 4
+
+
+def _settled(path, monkeypatch):
+    """Taken as changed long ago: its digest is recorded at its next read (a file's change time cannot be set back)."""
+    monkeypatch.setattr(cache, "SETTLED_S", 0.0)
+    return path
+
+
+def test_a_file_digest_is_recorded_and_an_edit_that_keeps_its_size_and_mtime_is_seen(tmp_path, monkeypatch):
+    import hashlib
+    import os
+
+    path = tmp_path / "model.ifc"
+    path.write_bytes(b"ISO-10303-21;\nHEADER;\nFILE_NAME('a','2001-01-01');\nENDSEC;\nDATA;\n#1=IFCWALL('x');\n")
+    records = tmp_path / "records"
+    first = cache.content_digest(path, records)
+    assert first == cache.content_digest(path) and not list(records.glob("*")), "a file just written is not recorded"
+    _settled(path, monkeypatch)
+    assert cache.content_digest(path, records) == first and len(list(records.iterdir())) == 1
+    with monkeypatch.context() as unhashed:  # unchanged: the record answers, the file is not read
+        unhashed.setattr(cache, "_content_digest", lambda p: pytest.fail(f"{p} was hashed again"))
+        assert cache.content_digest(path, records) == first
+    times = os.stat(path)
+    path.write_bytes(path.read_bytes().replace(b"'x'", b"'y'"))  # same size
+    os.utime(path, ns=(times.st_atime_ns, times.st_mtime_ns))  # and the same modification time
+    edited = cache.content_digest(path, records)
+    # the oracle: a digest of the new bytes worked out here, the header's FILE_NAME left out
+    head, sep, data = path.read_bytes().partition(b"ENDSEC;")
+    expected = hashlib.blake2b(digest_size=20)
+    for part in (re.sub(rb"FILE_NAME\s*\(.*?\)\s*;", b"", head, flags=re.DOTALL), sep, data):
+        expected.update(len(part).to_bytes(8, "little"))
+        expected.update(part)
+    assert edited != first and edited == expected.digest()
+
+
+def test_a_settled_model_edited_in_place_is_read_afresh(cache_dir, tmp_path, monkeypatch, unread):
+    import os
+
+    path = _settled(write_demo_building(tmp_path / "demo.ifc"), monkeypatch)
+    original = load_building(path)
+    assert load_building(path) == original and len(list((cache_dir / "files").iterdir())) == 1
+    times, text = os.stat(path), path.read_bytes()
+    path.write_bytes(text.replace(b"'SALLE D''ESSAI'", b"'SALLE D''ESSAX'"))  # as long, its times put back
+    os.utime(path, ns=(times.st_atime_ns, times.st_mtime_ns))
+    edited = load_building(path)
+    assert edited.space("SALLE D'ESSAX").id == original.space("SALLE D'ESSAI").id
+    unread()
+    assert load_building(path) == edited
