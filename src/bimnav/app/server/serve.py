@@ -182,14 +182,17 @@ def serve(building: Building | Callable[[], Building], *, listener: Listener = L
             print(f"bimnav: {sanitize.shown(shown)} — open {url}/?token={token}", flush=True)
         threading.Thread(target=set_up, name="bimnav-start", daemon=True).start()
 
-    starting = Starting(policy, source=sanitize.shown(shown), on_startup=listening)
+    def stopped() -> None:
+        with made.lock:
+            made.stopping = True
+            made.close()
+
+    starting = Starting(policy, source=sanitize.shown(shown), on_startup=listening, on_shutdown=stopped)
     server = uvicorn.Server(uvicorn.Config(starting, log_level="warning", **listener.uvicorn_options()))
     try:
         server.run()
     finally:
-        with made.lock:
-            made.stopping = True
-            made.close()
+        stopped()
     if made.error is not None:
         raise made.error
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable
 from contextlib import asynccontextmanager
 from importlib import resources
 from typing import Any
@@ -39,9 +40,11 @@ PAGES = (("/", "index.html"), ("/docs", "docs.html"), ("/redoc", "redoc.html"))
 
 class Starting:
     """The app that stands for the operator app until :meth:`ready` hands it over (see the module's text);
-    ``source`` names what is read (a file's name), for the messages."""
+    ``source`` names what is read (a file's name), for the messages; ``on_startup`` and ``on_shutdown`` are called as
+    the server starts and stops (the operator app, once it is made, has no start and stop of its own)."""
 
-    def __init__(self, policy: Policy, *, source: str, on_startup=None) -> None:
+    def __init__(self, policy: Policy, *, source: str, on_startup: Callable[[], None] | None = None,
+                 on_shutdown: Callable[[], None] | None = None) -> None:
         self.phase, self.message = READING, f"reading the building {source}"
         self.app: ASGIApp | None = None
         self.started_s = time.monotonic()
@@ -52,7 +55,7 @@ class Starting:
         routes += [Route("/api/health", self._health), Mount("/static", StaticFiles(directory=str(static))),
                    Route("/{path:path}", self._refused, methods=METHODS),
                    WebSocketRoute("/{path:path}", self._socket_refused)]
-        self._loading = Guard(Starlette(routes=routes, lifespan=_lifespan(on_startup)), policy)
+        self._loading = Guard(Starlette(routes=routes, lifespan=_lifespan(on_startup, on_shutdown)), policy)
 
     def starting(self, message: str) -> None:
         self.phase, self.message = STARTING, message
@@ -100,11 +103,15 @@ def _page(file):
     return page
 
 
-def _lifespan(on_startup):
+def _lifespan(on_startup, on_shutdown):
+    """Calls ``on_startup`` as uvicorn starts, ``on_shutdown`` as it stops (on SIGTERM, uvicorn raises the signal
+    again once it has stopped: what the caller would do after the server ends it does not get to)."""
     @asynccontextmanager
     async def lifespan(_):
         if on_startup is not None:
             on_startup()
         yield
+        if on_shutdown is not None:
+            on_shutdown()
 
     return lifespan
