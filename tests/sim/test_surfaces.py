@@ -8,6 +8,7 @@ import math
 from dataclasses import replace
 
 import numpy as np
+import shapely
 import pytest
 from shapely.geometry import box
 from test_raycast import _slab
@@ -85,3 +86,31 @@ def test_a_pane_meets_the_beam_at_its_face_and_returns_it_or_lets_it_through():
     assert _cast(world, 2.0, 2.0, 0.0, OPAQUE)[0] == pytest.approx(0.8)
     # from behind the pane, the same: its east face
     assert _cast(world, 3.5, 2.0, math.pi, HEAD_ON["normal_return"])[0] == pytest.approx(3.5 - 2.82)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_cell_index_lists_each_segment_once_in_every_cell_it_crosses_and_no_far_one(seed):
+    from bimnav.sim.surfaces import _index
+
+    rng = np.random.default_rng(seed)
+    rows, cols = 40, 60
+    segments = np.column_stack([rng.uniform(-3, cols + 3, (80, 1)), rng.uniform(-3, rows + 3, (80, 1)),
+                                rng.uniform(-3, cols + 3, (80, 1)), rng.uniform(-3, rows + 3, (80, 1))])
+    start, listed = _index(segments, rows, cols)
+    assert start.shape == (rows * cols + 1,) and start[-1] == len(listed)
+    held = {cell: listed[start[cell]:start[cell + 1]] for cell in range(rows * cols)}
+    assert all(np.all(np.diff(ids) > 0) for ids in held.values())  # each once, in order
+    # the oracle: the cells each segment passes through, sampled a thousand times finer
+    for number, (x0, y0, x1, y1) in enumerate(segments):
+        t = np.linspace(0.0, 1.0, 4000)
+        x, y = x0 + (x1 - x0) * t, y0 + (y1 - y0) * t
+        inside = (x >= 0) & (y >= 0) & (x < cols) & (y < rows)
+        for cell in set((np.floor(y[inside]).astype(int) * cols + np.floor(x[inside]).astype(int)).tolist()):
+            assert number in held[cell], (number, cell)
+    for cell, ids in held.items():  # and none listed where it passes farther than a quarter cell
+        row, col = divmod(cell, cols)
+        for number in ids:
+            x0, y0, x1, y1 = segments[number]
+            near = shapely.distance(shapely.box(col, row, col + 1, row + 1),
+                                    shapely.LineString([(x0, y0), (x1, y1)]))
+            assert near <= 0.25, (number, cell, near)

@@ -275,9 +275,11 @@ def _directions(door: Door, spaces: Sequence[str], notes: list[str]) -> list[tup
 
 
 def _space_at(spaces: Sequence[Space], vertical: VerticalConnection) -> str | None:
-    point = vertical.footprint.representative_point()
+    point = Point(vertical.footprint.representative_point())
     for space in spaces:
-        if space.storey == vertical.storey and space.footprint.buffer(0.5).contains(Point(point)):
+        # a space farther than 0.5 m is outside its buffer (which lies inside the true offset): no buffer made
+        if space.storey == vertical.storey and space.footprint.distance(point) <= 0.5 \
+                and space.footprint.buffer(0.5).contains(point):
             return space.id
     return None
 

@@ -116,10 +116,12 @@ def _index(segments: np.ndarray, rows: int, cols: int) -> tuple[np.ndarray, np.n
             inside = (cx >= 0) & (cy >= 0) & (cx < cols) & (cy < rows)
             cells.append(cy[inside] * cols + cx[inside])
             owners.append(owner[inside])
-    pairs = np.unique(np.column_stack([np.concatenate(cells), np.concatenate(owners)]), axis=0)
+    # each (cell, segment) once, by cell then segment: one integer each, as a 1-D sort is many times a 2-D one's speed
+    keys = np.unique(np.concatenate(cells) * len(segments) + np.concatenate(owners))
+    cell, listed = np.divmod(keys, len(segments))
     start = np.zeros(rows * cols + 1, np.int64)
-    np.add.at(start, pairs[:, 0] + 1, 1)
-    return np.cumsum(start), pairs[:, 1].astype(np.int32)
+    np.add.at(start, cell + 1, 1)
+    return np.cumsum(start), listed.astype(np.int32)
 
 
 def pane_normal_angle(footprint) -> float:
