@@ -1,18 +1,25 @@
-"""``bimnav serve`` on a big model: how long after the model is read the first page answers.
+"""``bimnav serve`` on a big model: how long after the model is read the first page answers, and how fast the
+page draws the storey shown.
 
 Each run starts two new processes on the same model, opened from the building cache (a first run reads
 it into the cache): the peer reads the model alone (``load_building`` in a fresh Python, its start and
-imports included) and ``bimnav serve FILE.ifc`` runs until its first page (``GET /``) and the map of its
-storey (``GET /api/map``) answer. The serve's time less the read's is what the server adds after the
-model is read. Goal: the first page ≤ 1 s after the model opens from the building cache.
+imports included) and ``bimnav serve FILE.ifc`` runs until its first page (``GET /``) answers, then until it
+is ready (``/api/health``) and the map of its storey (``GET /api/map``, 503 while the server starts) answers.
+The serve's times less the read's are what the server adds after the model is read. Goal: the first page
+≤ 1 s after the model opens from the building cache.
 
-    python benchmarks/make_big_ifc.py build/big-200.ifc --target-mb 200
-    python benchmarks/bench_serve_big.py build/big-200.ifc [--runs N] [--storey NAME]
+Then the page in headless Chromium (1280 × 800) on a server ready on the same model: the 2-D map of the storey
+shown drawn each animation frame for ``--seconds``, ``--runs`` times (what ``bench_gui3d.py`` calls its peer).
+Goal: ≥ 30 frames per second.
+
+    python benchmarks/make_big_ifc.py build/big200.ifc
+    python benchmarks/bench_serve_big.py build/big200.ifc [--runs N] [--storey NAME] [--seconds S]
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import socket
 import statistics
@@ -24,6 +31,9 @@ from pathlib import Path
 import httpx
 
 TOKEN = "bench-serve-big-token-0123456789"
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync"]
 
 
 def read_alone(model: Path) -> float:
@@ -33,8 +43,9 @@ def read_alone(model: Path) -> float:
     return time.monotonic() - started
 
 
-def serve_until_answered(model: Path, extra: list[str]) -> tuple[float, float]:
-    """Seconds from the process's start to the first page, and to the storey's map."""
+@contextlib.contextmanager
+def serving(model: Path, extra: list[str]):
+    """``(base_url, process, started)`` of ``bimnav serve MODEL`` on a free port (``started``: monotonic)."""
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
@@ -42,19 +53,71 @@ def serve_until_answered(model: Path, extra: list[str]) -> tuple[float, float]:
     server = subprocess.Popen([sys.executable, "-m", "bimnav", "serve", str(model), "--port", str(port), *extra],
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=os.environ | {"BIMNAV_TOKEN": TOKEN})
     try:
-        while True:
-            if server.poll() is not None:
-                raise SystemExit(f"bimnav serve ended: {server.stderr.read().decode()}")
-            try:
-                if httpx.get(f"http://127.0.0.1:{port}/", timeout=5).status_code == 200:
-                    page = time.monotonic() - started
-                    httpx.get(f"http://127.0.0.1:{port}/api/map", timeout=120).raise_for_status()
-                    return page, time.monotonic() - started
-            except httpx.TransportError:
-                time.sleep(0.05)
+        yield f"http://127.0.0.1:{port}", server, started
     finally:
         server.terminate()
         server.wait(timeout=60)
+
+
+def _until(server: subprocess.Popen, answered) -> None:
+    while True:
+        if server.poll() is not None:
+            raise SystemExit(f"bimnav serve ended: {server.stderr.read().decode() if server.stderr else ''}")
+        try:
+            if answered():
+                return
+        except httpx.TransportError:
+            pass
+        time.sleep(0.02)
+
+
+def serve_until_answered(model: Path, extra: list[str]) -> tuple[float, float, float]:
+    """Seconds from the process's start to the first page, to the server ready, and to the storey's map."""
+    with serving(model, extra) as (base, server, started):
+        _until(server, lambda: httpx.get(f"{base}/", timeout=5).status_code == 200)
+        page = time.monotonic() - started
+        _until(server, lambda: httpx.get(f"{base}/api/health", timeout=5).json()["ready"])
+        ready = time.monotonic() - started
+        _until(server, lambda: httpx.get(f"{base}/api/map", timeout=120).status_code == 200)
+        return page, ready, time.monotonic() - started
+
+
+# in the page: the 2-D map drawn each animation frame for `seconds`, per second (bench_gui3d.py's peer)
+MAP = """async (seconds) => {
+  let frames = 0;
+  const start = performance.now();
+  await new Promise((done) => {
+    const step = (now) => {
+      bimnav.draw();
+      frames += 1;
+      if (now - start < seconds * 1000) requestAnimationFrame(step); else done();
+    };
+    requestAnimationFrame(step);
+  });
+  return frames / ((performance.now() - start) / 1000);
+}"""
+SHOWN = """() => ({ walls: bimnav.view.map.walls.length, doors: bimnav.view.map.doors.length,
+  rooms: bimnav.view.rooms.filter((r) => r.storey === bimnav.view.map.storey).length,
+  all_rooms: bimnav.view.rooms.length, storey: bimnav.view.map.storey })"""
+
+
+def map_frame_rate(model: Path, extra: list[str], *, seconds: float, runs: int) -> tuple[list[float], dict, float]:
+    """The map's frames per second, ``runs`` times; what it draws; seconds from the page's load to its live map."""
+    from playwright.sync_api import sync_playwright
+
+    with serving(model, extra) as (base, server, _), sync_playwright() as playwright:
+        _until(server, lambda: httpx.get(f"{base}/api/health", timeout=5).json()["ready"])
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+        page = browser.new_page(viewport={"width": 1280, "height": 800}, bypass_csp=True)
+        opened = time.monotonic()
+        page.goto(f"{base}/?token={TOKEN}")
+        page.wait_for_selector("body[data-mission-state]", state="attached", timeout=600000)
+        live = time.monotonic() - opened
+        page.evaluate(MAP, 1.0)  # warm
+        rates = [page.evaluate(MAP, seconds) for _ in range(runs)]
+        shown = page.evaluate(SHOWN)
+        browser.close()
+    return rates, shown, live
 
 
 def main() -> None:
@@ -62,22 +125,30 @@ def main() -> None:
     parser.add_argument("model", type=Path)
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--storey", help="serve only this storey (serve --storey)")
+    parser.add_argument("--seconds", type=float, default=3.0, help="how long each frame-rate run draws")
     args = parser.parse_args()
     extra = ["--storey", args.storey] if args.storey else []
     print(f"{args.model} ({args.model.stat().st_size / 1e6:.1f} MB), {os.cpu_count()} cores; warming the cache",
           flush=True)
     serve_until_answered(args.model, extra)
-    reads, pages, maps = [], [], []
+    reads, pages, readies, maps = [], [], [], []
     for run in range(args.runs):
         reads.append(read_alone(args.model))
-        page, drawn = serve_until_answered(args.model, extra)
+        page, ready, drawn = serve_until_answered(args.model, extra)
         pages.append(page)
+        readies.append(ready)
         maps.append(drawn)
-        print(f"run {run + 1}: read alone {reads[-1]:.2f} s, serve's first page {page:.2f} s, its map {drawn:.2f} s",
-              flush=True)
-    read, page, drawn = (statistics.median(v) for v in (reads, pages, maps))
+        print(f"run {run + 1}: read alone {reads[-1]:.2f} s, serve's first page {page:.2f} s, ready {ready:.2f} s, "
+              f"its map {drawn:.2f} s", flush=True)
+    read, page, ready, drawn = (statistics.median(v) for v in (reads, pages, readies, maps))
     print(f"median of {args.runs}: read alone {read:.2f} s; first page {page:.2f} s ({page - read:+.2f} s after "
-          f"the read, ratio {page / read:.2f}); the map {drawn:.2f} s ({drawn - read:+.2f} s after the read)")
+          f"the read); ready {ready:.2f} s ({ready - read:+.2f} s after the read); the map {drawn:.2f} s "
+          f"({drawn - read:+.2f} s after the read)", flush=True)
+    rates, shown, live = map_frame_rate(args.model, extra, seconds=args.seconds, runs=args.runs)
+    print(f"the page in headless Chromium: live {live:.2f} s after it was opened; the map of storey {shown['storey']} "
+          f"({shown['walls']} walls, {shown['doors']} doors, {shown['rooms']} of {shown['all_rooms']} rooms) drawn at "
+          f"{', '.join(f'{r:.1f}' for r in rates)} frames per second, median {statistics.median(rates):.1f} "
+          "(goal >= 30)")
 
 
 if __name__ == "__main__":
