@@ -8,8 +8,8 @@ import math
 from dataclasses import replace
 
 import numpy as np
-import shapely
 import pytest
+import shapely
 from shapely.geometry import box
 from test_raycast import _slab
 

@@ -8,7 +8,8 @@ import pytest
 from bimnav.navigation import Localization, MissionState, Mode
 
 JSON_OPERATIONS = {
-    "GET /api/health", "GET /api/state", "GET /api/map", "GET /api/rooms", "GET /api/path", "GET /api/trail", "GET /api/weights",
+    "GET /api/health", "GET /api/state", "GET /api/map", "GET /api/rooms", "GET /api/path", "GET /api/trail",
+    "GET /api/weights",
     "GET /api/beacons", "GET /api/study", "POST /api/mission/plan", "POST /api/mission/move",
     "POST /api/mission/stop", "POST /api/mission/continue", "POST /api/hazards", "POST /api/doors",
     "POST /api/weights", "POST /api/localization", "POST /api/beacons/locate", "POST /api/storey",
