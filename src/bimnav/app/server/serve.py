@@ -24,6 +24,7 @@ FAILURE_SHOWN_S = 5.0  # how long a failed start waits for an open page to show 
 if TYPE_CHECKING:  # the rest is imported by the start-up thread, once the server listens: seconds of imports
     from bimnav.app.server.fleet import Fleet
     from bimnav.app.server.scheduler import SurveyScheduler
+    from bimnav.app.server.starting import Starting
     from bimnav.app.services.robot_backends import Ros2Options
     from bimnav.building import Building
     from bimnav.building.robot_spec import RobotSpec
@@ -124,6 +125,31 @@ class _Started:
         while self.closing:
             self.closing.pop()()
 
+    def stop(self) -> None:
+        """The server ends: close what was made, and what is made from now on as it is made."""
+        with self.lock:
+            self.stopping = True
+            self.close()
+
+    def set_up(self, starting: Starting, server, building, world, options: dict) -> None:
+        """Read the building (and ``world``) if they are functions, start the operator app and hand it to
+        ``starting``; a failure is shown there (to a page open meanwhile) and ends ``server``."""
+        gc.disable()  # the building's objects are many and live for ever: no collection walks them meanwhile
+        try:
+            read = building() if callable(building) else building
+            drives_in = world() if callable(world) else world
+            starting.starting(f"starting the robot in {sanitize.shown(read.name)}")
+            starting.ready(_operator_app(read, drives_in, self, started_s=starting.started_s, **options))
+        except BaseException as exc:  # shown on the page, then raised by serve() once the server has ended
+            self.error = exc
+            starting.failed(str(exc) if isinstance(exc, BimnavError) else f"{type(exc).__name__}: {exc}")
+            if starting.polled.is_set():  # a page is open: it says why before the server goes
+                starting.failure_seen.wait(FAILURE_SHOWN_S)
+            server.should_exit = True
+        finally:
+            gc.freeze()  # what was made is out of the collector's sight (see _operator_app)
+            gc.enable()
+
 
 def serve(building: Building | Callable[[], Building], *, listener: Listener = Listener(), token: str | None = None,
           state=None, speedup: float = 1.0,
@@ -159,40 +185,19 @@ def serve(building: Building | Callable[[], Building], *, listener: Listener = L
                    allow_handover=allow_handover, robots=robots, namespaces=namespaces, policy=policy,
                    host=listener.host)
 
-    def set_up() -> None:
-        gc.disable()  # the building's objects are many and live for ever: no collection walks them meanwhile
-        try:
-            read = building() if callable(building) else building
-            drives_in = world() if callable(world) else world
-            starting.starting(f"starting the robot in {sanitize.shown(read.name)}")
-            starting.ready(_operator_app(read, drives_in, made, started_s=starting.started_s, **options))
-        except BaseException as exc:  # shown on the page, then raised by serve() once the server has ended
-            made.error = exc
-            starting.failed(str(exc) if isinstance(exc, BimnavError) else f"{type(exc).__name__}: {exc}")
-            if starting.polled.is_set():  # a page is open: it says why before the server goes
-                starting.failure_seen.wait(FAILURE_SHOWN_S)
-            server.should_exit = True
-        finally:
-            gc.freeze()  # what was made is out of the collector's sight (see _operator_app)
-            gc.enable()
-
     def listening() -> None:
         _warn_if_reachable(listener)
         for url in listener.urls():
             print(f"bimnav: {sanitize.shown(shown)} — open {url}/?token={token}", flush=True)
-        threading.Thread(target=set_up, name="bimnav-start", daemon=True).start()
+        threading.Thread(target=made.set_up, args=(starting, server, building, world, options), name="bimnav-start",
+                         daemon=True).start()
 
-    def stopped() -> None:
-        with made.lock:
-            made.stopping = True
-            made.close()
-
-    starting = Starting(policy, source=sanitize.shown(shown), on_startup=listening, on_shutdown=stopped)
+    starting = Starting(policy, source=sanitize.shown(shown), on_startup=listening, on_shutdown=made.stop)
     server = uvicorn.Server(uvicorn.Config(starting, log_level="warning", **listener.uvicorn_options()))
     try:
         server.run()
     finally:
-        stopped()
+        made.stop()
     if made.error is not None:
         raise made.error
 
