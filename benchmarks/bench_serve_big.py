@@ -96,6 +96,11 @@ MAP = """async (seconds) => {
   });
   return frames / ((performance.now() - start) / 1000);
 }"""
+# in the page: milliseconds one draw of the map takes, the median of 41 (what the drawing costs, apart from the
+# browser's frames)
+DRAW = """() => { const t = [];
+  for (let i = 0; i < 41; i++) { const s = performance.now(); bimnav.draw(); t.push(performance.now() - s); }
+  return t.sort((a, b) => a - b)[20]; }"""
 SHOWN = """() => ({ walls: bimnav.view.map.walls.length, doors: bimnav.view.map.doors.length,
   rooms: bimnav.view.rooms.filter((r) => r.storey === bimnav.view.map.storey).length,
   all_rooms: bimnav.view.rooms.length, storey: bimnav.view.map.storey })"""
@@ -115,7 +120,7 @@ def map_frame_rate(model: Path, extra: list[str], *, seconds: float, runs: int) 
         live = time.monotonic() - opened
         page.evaluate(MAP, 1.0)  # warm
         rates = [page.evaluate(MAP, seconds) for _ in range(runs)]
-        shown = page.evaluate(SHOWN)
+        shown = page.evaluate(SHOWN) | {"draw_ms": page.evaluate(DRAW)}
         browser.close()
     return rates, shown, live
 
@@ -148,7 +153,7 @@ def main() -> None:
     print(f"the page in headless Chromium: live {live:.2f} s after it was opened; the map of storey {shown['storey']} "
           f"({shown['walls']} walls, {shown['doors']} doors, {shown['rooms']} of {shown['all_rooms']} rooms) drawn at "
           f"{', '.join(f'{r:.1f}' for r in rates)} frames per second, median {statistics.median(rates):.1f} "
-          "(goal >= 30)")
+          f"(goal >= 30); one draw {shown['draw_ms']:.1f} ms (median of 41)")
 
 
 if __name__ == "__main__":
