@@ -71,6 +71,15 @@ SHARED = ROOT.parent / "shared"
 IFC_DIR = SHARED / "ifc"
 
 
+def until(condition, timeout_s: float = 60.0, every_s: float = 0.05):
+    """``condition()``'s first truthy value, polled every ``every_s`` (a state the test waits for, never a
+    time); its last falsy value after ``timeout_s``, which only ends a test that would hang: assert it."""
+    deadline = time.monotonic() + timeout_s
+    while not (value := condition()) and time.monotonic() < deadline:
+        time.sleep(every_s)
+    return value
+
+
 def bimnav_cli(*args: object) -> subprocess.CompletedProcess[str]:
     """``bimnav ARGS`` through the command line's own entry point (:func:`bimnav.cli.main`, which
     ``python -m bimnav`` calls) in this process: its exit status and what it printed, as

@@ -5,13 +5,12 @@ from __future__ import annotations
 import contextlib
 import functools
 import math
-import time
 from pathlib import Path
 
 import httpx
 import pytest
 
-from conftest import ROOT, bimnav_cli, record_pallets_before_d04, running_server
+from conftest import ROOT, bimnav_cli, record_pallets_before_d04, running_server, until
 
 pytestmark = pytest.mark.slow  # a real Chromium against a real server
 
@@ -72,15 +71,6 @@ def _state(server):
     return httpx.get(f"{server[0]}/api/state").json()
 
 
-def _until(predicate, timeout=15.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
-
-
 def test_the_page_works_under_its_own_content_security_policy(server):
     """No eval here (the policy forbids it): what the page shows is read from the DOM, what the robot
     does from the API."""
@@ -97,7 +87,7 @@ def test_the_page_works_under_its_own_content_security_policy(server):
         tab.reload()  # the tab keeps its token, though the address no longer holds it
         tab.wait_for_selector("body[data-mission-state]", state="attached")
         tab.get_by_role("button", name="Move Robot").click()
-        assert _until(lambda: _state(server)["robot"]["speed"] > 0.3)
+        assert until(lambda: _state(server)["robot"]["speed"] > 0.3)
         tab.get_by_role("button", name="Stop").click()
         tab.wait_for_selector("body[data-mission-state=CANCELED]", state="attached")
     assert violations == []
@@ -111,7 +101,7 @@ def test_semantic_mode_generate_move_stop(server, page):
     assert page.evaluate("bimnav.view.path.length") > 10  # the path is drawn
     before = _state(server)["robot"]
     page.get_by_role("button", name="Move Robot").click()
-    assert _until(lambda: _state(server)["robot"]["speed"] > 0.3)
+    assert until(lambda: _state(server)["robot"]["speed"] > 0.3)
     away = f"Math.hypot(bimnav.view.state.robot.x - {before['x']}, bimnav.view.state.robot.y - {before['y']}) > 0.5"
     page.wait_for_function(away)  # the page's arrow follows the live pose
     assert page.locator("#localization").inner_text().startswith("bridge · lidar ·")  # what it steers on
@@ -119,13 +109,13 @@ def test_semantic_mode_generate_move_stop(server, page):
     page.screenshot(path=str(ARTIFACTS / "gui-semantic.png"))
     print(f"screenshot: {ARTIFACTS / 'gui-semantic.png'}")
     page.get_by_role("button", name="Stop").click()  # the API halts the robot before it answers (test_stress)
-    assert _until(lambda: _state(server)["robot"]["speed"] == 0.0)
+    assert until(lambda: _state(server)["robot"]["speed"] == 0.0)
     stopped = _state(server)["robot"]
     assert math.hypot(stopped["x"] - before["x"], stopped["y"] - before["y"]) > 0.5
     # and comes to rest where the robot stopped (its estimate may still settle by a few centimetres)
     page.wait_for_function(f"Math.hypot(bimnav.view.state.robot.x - {stopped['x']}, "
                            f"bimnav.view.state.robot.y - {stopped['y']}) < 0.2")
-    assert _until(lambda: page.evaluate("document.body.dataset.missionState") == "CANCELED")
+    assert until(lambda: page.evaluate("document.body.dataset.missionState") == "CANCELED")
 
 
 def test_a_slider_replans_around_a_hazard(server, page):
@@ -147,13 +137,13 @@ def test_basic_mode_click_plan_move(server, page):
     box = page.locator("#map").bounding_box()
     page.mouse.click(box["x"] + box["width"] * 0.8, box["y"] + box["height"] * 0.5)  # in CORRIDOR EST
     page.get_by_role("button", name="Plan", exact=True).click()
-    assert _until(lambda: len(httpx.get(f"{server[0]}/api/path").json()["points"]) > 10)
+    assert until(lambda: len(httpx.get(f"{server[0]}/api/path").json()["points"]) > 10)
     page.get_by_role("button", name="Move", exact=True).click()
-    assert _until(lambda: _state(server)["mission"]["state"] == "MOVING")
+    assert until(lambda: _state(server)["mission"]["state"] == "MOVING")
     assert _state(server)["mission"]["mode"] == "basic"
     assert _state(server)["route"] is None  # basic mode: A* only, no rooms
     page.get_by_role("button", name="Stop", exact=True).click()
-    assert _until(lambda: _state(server)["robot"]["speed"] == 0.0)
+    assert until(lambda: _state(server)["robot"]["speed"] == 0.0)
 
 
 def test_hybrid_mode_routes_through_an_added_room(server, page):
@@ -200,10 +190,10 @@ def test_a_scripted_study_in_both_modes_gives_both_tables(server, page, tmp_path
                                  box["y"] + box["height"] * 0.35)
                 planned = path()
                 page.get_by_role("button", name="Plan", exact=True).click()
-                assert _until(functools.partial(replanned, planned), timeout=60)  # the basic path, planned
+                assert until(functools.partial(replanned, planned), 60)  # the basic path, planned
                 page.get_by_role("button", name="Move", exact=True).click()
             distance_m = 0.5 if participant == "P01" else 1.0
-            assert _until(functools.partial(gone, _state(server)["robot"], distance_m), timeout=120)
+            assert until(functools.partial(gone, _state(server)["robot"], distance_m), 120)
             page.get_by_role("button", name="Stop", exact=True if mode == "basic" else False).first.click()
             page.get_by_role("button", name="Finish task").click()
             page.wait_for_function("bimnav.view.study === null")
@@ -256,7 +246,7 @@ def test_set_robot_pose_by_pressing_and_dragging_on_the_map(server, page):
     page.mouse.down()
     page.mouse.move(box["x"] + qx, box["y"] + qy, steps=5)
     page.mouse.up()
-    assert _until(lambda: math.dist((_state(server)["robot"]["x"], _state(server)["robot"]["y"]), target) < 0.15)
+    assert until(lambda: math.dist((_state(server)["robot"]["x"], _state(server)["robot"]["y"]), target) < 0.15)
     robot = _state(server)["robot"]
     assert abs(math.remainder(robot["yaw"] - math.pi / 2, 2 * math.pi)) < 0.1
     assert _state(server)["localization"]["error_m"] > 3.5  # the robot believes the operator, who was wrong
@@ -270,7 +260,7 @@ def test_a_beacon_is_located_from_its_row_and_drawn_on_the_map(demo_building):
         page.get_by_label("Destination").dispatch_event("change")
         assert page.evaluate("bimnav.view.selected") == demo_building.space("SALLE D'ESSAI").id
         page.locator("#locate-A4").click()
-        assert _until(lambda: "listening" in page.locator("#survey-status").inner_text()
+        assert until(lambda: "listening" in page.locator("#survey-status").inner_text()
                       or "surveying" in page.locator("#survey-status").inner_text(), timeout=5)
         page.wait_for_function("document.querySelector('#survey-status').textContent.includes('located')",
                                timeout=90000)

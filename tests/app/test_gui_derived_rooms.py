@@ -8,9 +8,9 @@ import math
 
 import pytest
 from shapely import Point
-from test_gui import _state, _until, opened
+from test_gui import _state, opened
 
-from conftest import running_server
+from conftest import running_server, until
 
 pytestmark = pytest.mark.slow  # a real Chromium against a real server
 
@@ -50,7 +50,7 @@ def test_an_operator_picks_a_derived_room_and_the_twin_drives_there(name, load_r
         page.mouse.click(box["x"] + px, box["y"] + py)
         page.get_by_role("button", name="Plan", exact=True).click()
         page.get_by_role("button", name="Move", exact=True).click()
-        assert _until(lambda: _state(server)["mission"]["mode"] == "basic" and _mission_done(server), 60)
+        assert until(lambda: _state(server)["mission"]["mode"] == "basic" and _mission_done(server), 60)
         assert math.dist(_truth(server), target) < 0.5
 
         # then the derived room, by its name, in semantic mode: back to its centre
@@ -64,7 +64,7 @@ def test_an_operator_picks_a_derived_room_and_the_twin_drives_there(name, load_r
         page.wait_for_function("(label) => [...document.querySelectorAll('#route-rooms li')].at(-1)?.textContent"
                                " === label", arg=start_label)
         page.get_by_role("button", name="Move Robot").click()
-        assert _until(lambda: _state(server)["mission"]["mode"] == "semantic" and _mission_done(server), 60)
+        assert until(lambda: _state(server)["mission"]["mode"] == "semantic" and _mission_done(server), 60)
         assert math.dist(_truth(server), room.interior_point) < 0.5
 
         if unreachable is not None:  # glass partitions and no door between the rooms
@@ -113,5 +113,5 @@ def test_a_model_with_no_rooms_at_all_opens_in_basic_mode_and_says_why_not_seman
         page.mouse.click(box["x"] + px, box["y"] + py)
         page.get_by_role("button", name="Plan", exact=True).click()
         page.get_by_role("button", name="Move", exact=True).click()
-        assert _until(lambda: _mission_done(server), 60)
+        assert until(lambda: _mission_done(server), 60)
         assert math.dist(_truth(server), target) < 0.5

@@ -5,9 +5,9 @@ Continue, and once pressed the robot drives on and the page follows it to the up
 from __future__ import annotations
 
 import pytest
-from test_gui import ARTIFACTS, _state, _until, opened
+from test_gui import ARTIFACTS, _state, opened
 
-from conftest import running_server
+from conftest import running_server, until
 from small_buildings import two_floors
 
 pytestmark = pytest.mark.slow  # a real Chromium against a real server
@@ -40,7 +40,7 @@ def test_the_operator_carries_the_robot_upstairs_presses_continue_and_the_page_f
         page.screenshot(path=str(ARTIFACTS / "gui-handover.png"))
         print(f"screenshot: {ARTIFACTS / 'gui-handover.png'}")
         continue_button.click()
-        assert _until(lambda: _state(server)["mission"]["state"] == "SUCCEEDED", 60)
+        assert until(lambda: _state(server)["mission"]["state"] == "SUCCEEDED", 60)
         page.wait_for_function("bimnav.view.map.storey === 'L1'")
         assert page.locator("#storey").input_value() == "L1"
         assert continue_button.is_hidden()

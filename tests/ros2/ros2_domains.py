@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import itertools
 import os
-import time
 
 import pytest
+
+from conftest import until
 
 # 1..200: clear of 0 (everyone's default) and of the doctests' 231. Each pytest-xdist worker has a band of
 # its own (gw0 1..50, gw1 51..100, ...; one band per worker up to 4) and each run starts at a place of its own
@@ -24,10 +25,7 @@ def fresh_domain() -> int:
 
 def wait_until(condition, what: str, timeout_s: float, every_s: float = 0.01):
     """``condition()``'s first truthy value, polled every ``every_s``; the test fails after ``timeout_s``."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = condition()
-        if value:
-            return value
-        time.sleep(every_s)
-    pytest.fail(f"no {what} within {timeout_s} s")
+    value = until(condition, timeout_s, every_s)
+    if not value:
+        pytest.fail(f"no {what} within {timeout_s} s")
+    return value

@@ -4,28 +4,18 @@ for "any" to the free robot that does it cheapest, today's single-robot paths th
 from __future__ import annotations
 
 import math
-import time
 
 import httpx
 import pytest
 
 from bimnav.navigation.mission import TERMINAL
+from conftest import until
 
 ENDED = {state.value for state in TERMINAL} | {"IDLE"}
 
 
 def _robots(base: str) -> dict[str, dict]:
     return {r["id"]: r for r in httpx.get(f"{base}/api/robots").raise_for_status().json()["robots"]}
-
-
-def _until(predicate, timeout_s: float = 120.0) -> bool:
-    """Wait for a state the robots reach (the bound only ends a test that would hang)."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 @pytest.fixture
@@ -80,7 +70,7 @@ def test_two_robots_driven_at_once_both_arrive_on_the_one_site(fleet):
     moving = _robots(base)
     assert {r["mission"] for r in moving.values()} == set(goals.values())
     assert all(r["path"] for r in moving.values())  # each its own path
-    assert _until(lambda: all(r["status"] in ENDED for r in _robots(base).values()))
+    assert until(lambda: all(r["status"] in ENDED for r in _robots(base).values()), 120)
     end = _robots(base)
     for robot, goal in goals.items():
         assert end[robot]["status"] == "SUCCEEDED", end[robot]
