@@ -17,6 +17,8 @@ import httpx
 import pytest
 from packaging.requirements import Requirement
 
+from conftest import until
+
 ROOT = Path(__file__).resolve().parents[1]
 LOCKS = ROOT / "requirements"
 _PIN = re.compile(r"^([A-Za-z0-9][A-Za-z0-9._-]*)==([^\s;\\]+)", re.MULTILINE)
@@ -178,6 +180,8 @@ def test_the_wheel_installed_alone_in_a_fresh_environment_serves_the_demo(tmp_pa
         base = f"http://127.0.0.1:{port}"
         page = _first_answer(f"{base}/", server)
         assert page.status_code == 200 and 'src="/static/js/main.js"' in page.text
+        # the page comes at once; the API once the building is read and the robot started
+        assert until(lambda: httpx.get(f"{base}/api/health", timeout=60).json()["ready"], 300)
         assert httpx.get(f"{base}/api/state", timeout=60).status_code == 200
         for name in sorted(shipped):
             path = name.removeprefix("bimnav/app/server")
