@@ -97,6 +97,12 @@ class DeepWallCheck(WallCheck):
         glass += [w.footprint for w in building.windows if w.storey == grid.storey]
         # what the lidar sees through: were an element before it not built, the beam would go on past it
         self._see_through = rasterize(grid.frame, glass, touching=True) & (self._wall_of < 0)
+        # the cells that another element shares with the one they are labelled with (at a junction, the
+        # neighbour's end within this one's cells): were this one not built, a beam would return there
+        claims = np.zeros(grid.frame.shape, np.int16)
+        for element in self.walls:
+            claims += rasterize(grid.frame, [element.footprint], touching=True) & bim
+        self._shared = claims > 1
 
     def judge(self, pose: Pose2D, scan: LaserScan, now_s: float) -> None:
         config, frame, steps = self.config, self.grid.frame, self._steps
@@ -112,6 +118,7 @@ class DeepWallCheck(WallCheck):
         blocked_all = self._blocked[rows, cols] | outside
         opaque_all = blocked_all & (outside | ~self._see_through[rows, cols])
         wall_at = np.where(outside, -1, self._wall_of[rows, cols])
+        shared_all = self._shared[rows, cols] & ~outside
         index, beams = np.arange(len(steps))[None, :], np.arange(len(angles))
         start, alive = np.zeros(len(angles), np.int64), np.ones(len(angles), bool)
         reach = min(config.within_m, scan.range_max_m)
@@ -126,12 +133,16 @@ class DeepWallCheck(WallCheck):
             square = self._compact[np.maximum(label, 0)]  # a column, a mullion: no face to graze
             judged &= square | (np.abs(np.sin(angles - self.axis_rad[np.maximum(label, 0)])) >= config.min_incidence_cos)
             # a return the model's next element behind (or its unknown) would give as well, were this one not
-            # built, says nothing of it: a stub's sides against the wall it abuts, a wall's end at a junction
-            behind = opaque_all & (index >= exit_i[:, None])
+            # built, says nothing of it: a stub's sides against the wall it abuts, a wall's end at a junction.
+            # The next one is looked for from the face on, in the cells this one shares with it (its raster is
+            # wider than it: seen obliquely, a neighbour's end right behind a stub is past its raster by more
+            # than the tolerance). Nor does a beam that went on past such a place: the neighbour was not there
+            # either, so what it shows is the pose's error, not whether this one stands.
+            behind = opaque_all & ((index >= exit_i[:, None]) | (shared_all & (index >= first[:, None])))
             next_i = np.argmax(behind, axis=1)
             alone = ~behind[beams, next_i] | (steps[next_i] - expected > config.tolerance_m + self.margin_m)
             returned = judged & alone & (np.abs(ranges - expected) <= config.tolerance_m)
-            through = judged & (ranges > steps[exit_i] + config.tolerance_m)
+            through = judged & alone & (ranges > steps[exit_i] + config.tolerance_m)
             for votes, mask in ((self.returned, returned), (self.through, through)):
                 if mask.any():
                     np.add.at(votes, self._bin(label[mask], xs[mask, first[mask]], ys[mask, first[mask]]), 1)
