@@ -137,3 +137,64 @@ def test_a_stub_against_a_wall_is_judged_on_its_own_returns_not_the_wall_s(stub_
     assert said[True] in (BUILT, NOT_OBSERVED) and said[False] in (NOT_BUILT, NOT_OBSERVED)
     if stub_m < 0.5:  # one stretch, seen from every side
         assert (said[True], said[False]) == (BUILT, NOT_BUILT)
+
+
+def _between(stub: bool, wall_a: bool, *, stub_first: bool) -> Building:
+    """A room 8 m by 5 m crossed by a wall A from its west wall to x = 4.0 and a wall B from x = 4.0 to its
+    east wall, 0.43 m further north; with ``stub``, the 0.55 m partition joining them (A's end under it, B's
+    end against its east side), listed before or after the others (``stub_first``), as one stands in
+    Office_A; with ``wall_a``, A."""
+    walls = [Wall(w, w, STOREY.id, box(*xy), 0.0, 3.0, ("Concrete",), False) for w, xy in (
+        ("south", (-0.1, -0.1, 8.1, 0.1)), ("north", (-0.1, 4.9, 8.1, 5.1)), ("west", (-0.1, -0.1, 0.1, 5.1)),
+        ("east", (7.9, -0.1, 8.1, 5.1)), ("A", (0.1, 2.0, 4.0, 2.12)), ("B", (4.0, 2.55, 7.9, 2.67)))
+        if w != "A" or wall_a]
+    if stub:
+        walls.insert(0 if stub_first else len(walls), Wall("stub", "stub", STOREY.id, box(3.88, 2.12, 4.0, 2.67),
+                                                            0.0, 3.0, ("Concrete",), False))
+    return Building("between", "IFC4", "-", (STOREY,), (Space("S", "1", "South", STOREY.id, box(0.1, 0.1, 7.9, 2.0)),
+                                                        Space("N", "2", "North", STOREY.id, box(0.1, 2.67, 7.9, 4.9))),
+                    (), tuple(walls))
+
+
+# south-west of the stub, looking across where A should be at its west side; south-east, at its east side
+BETWEEN = [(1.3, 0.5, 0.6), (1.6, 0.6, 0.6), (1.0, 0.8, 0.6), (1.9, 0.4, 0.7), (7.5, 0.4, 2.4), (7.2, 0.9, 2.4)]
+
+
+def _stub_seen(stub_first: bool, built: bool, error: tuple[float, float]) -> dict:
+    """What a survey from :data:`BETWEEN` says of the walls round the stub, the stub built or not and A not
+    yet built, the pose estimate off by ``error``."""
+    site = Site(_between(True, True, stub_first=stub_first))
+    grid = site.grid(STOREY.id)
+    progress = BuildProgress(site, grid)
+    world = as_built_world(_between(built, False, stub_first=stub_first), grid, band_m=site.robot.obstacle_band_m)
+    sim = Simulator(world, Pose2D(*BETWEEN[0]), robot=site.robot, seed=0)
+    for pose, scan in scans_standing_at(sim, BETWEEN, dwell_s=1.0):
+        progress.observe(Pose2D(pose.x_m + error[0], pose.y_m + error[1], pose.yaw_rad), scan, sim.time_s)
+    return progress.states()
+
+
+@pytest.fixture(scope="module")
+def stub_between():
+    return {(first, built): _stub_seen(first, built, (0.0, 0.0)) for first in (True, False) for built in (True, False)}
+
+
+@pytest.mark.parametrize("stub_first", [True, False])
+def test_a_stub_between_two_walls_is_judged_on_its_own_faces_whichever_the_model_lists_first(stub_between, stub_first):
+    """Where the stub is not built, the beams through where it should be meet B's end right behind its west
+    face, within the tolerance: they say nothing of it, whichever of the two the model lists first (the cells
+    they share go to the first). The oracle is the world: the stub is said built where it stands and not
+    built where it does not, A (not yet built) not built and B built; and the same beams returned from it either
+    way."""
+    for built in (True, False):
+        states = stub_between[(stub_first, built)]
+        assert states["stub"]["state"] == (BUILT if built else NOT_BUILT), states["stub"]
+        assert (states["A"]["state"], states["B"]["state"]) == (NOT_BUILT, BUILT)
+        other = stub_between[(not stub_first, built)]["stub"]["evidence"]
+        assert states["stub"]["evidence"]["beams_returned"] == other["beams_returned"]
+
+
+def test_a_stub_between_two_walls_is_never_seen_built_on_their_faces_at_the_pose_s_error():
+    """The pose estimate 0.1 m off (within the tolerance): B's face near the corner it makes with the stub lands
+    on the stub, where it is not built too; its returns do not make it built."""
+    states = _stub_seen(True, False, (-0.1, -0.1))
+    assert states["stub"]["state"] != BUILT and states["B"]["state"] == BUILT
