@@ -7,7 +7,9 @@ there (a return within :attr:`DeviationConfig.tolerance_m`, 0.25 m, of its face)
 past its far face: it then goes on to judge the element behind) or hidden (something nearer). A return says
 nothing of an element where the model has something opaque right behind it, within the tolerance and
 :attr:`DeepWallCheck.margin_m` more: were the element not built, the beam would return from that one as near
-(a short stub against the wall it abuts, whose returns are the wall's; a wall's end at a junction). Glass
+(a short stub against the wall it abuts, whose returns are the wall's; a wall's end at a junction). It is
+looked for from the element's face on, in the cells the element shares with another too (whichever the model
+lists first), and a beam that went on past such a place says nothing of the element either. Glass
 behind it (a mullion's panes) does not count: the lidar sees through it. Each element
 is cut into 0.5 m stretches along its length; a stretch is *present* when enough beams returned from it,
 *absent* when beams went through it from several poses and far outnumber its returns. An element is
