@@ -309,7 +309,7 @@ def _plot_verdicts(by_seed: dict, path: Path) -> None:
 
 def _plot_tasks(by_seed: dict, truth: dict, path: Path) -> None:
     """A panel per task the survey measures: its % complete per week (mean and range over the seeds), the truth's
-    and the plan's."""
+    (as the table scores it, by length) and the plan's."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -332,8 +332,11 @@ def _plot_tasks(by_seed: dict, truth: dict, path: Path) -> None:
         means = [sum(m) / len(m) for m in measured if m]
         ax.fill_between(shown_weeks, [min(m) for m in measured if m], [max(m) for m in measured if m], alpha=0.3)
         ax.plot(shown_weeks, means, marker="o", markersize=3, label="surveyed")
-        ax.plot(weeks, [true[(w, task)]["percent_complete"] or 0.0 for w in weeks], color="black", linestyle="--",
-                label="truth")
+        # the truth the table scores against: the task's length built over all its measured elements
+        scored = [next((t["truth"] for s in by_seed.values() for t in s["weeks"][i]["tasks"] if t["id"] == task), None)
+                  for i in range(len(weeks))]
+        ax.plot([w for w, t in zip(weeks, scored) if t is not None], [t for t in scored if t is not None],
+                color="black", linestyle="--", label="truth")
         ax.plot(weeks, [true[(w, task)]["planned_percent"] for w in weeks], color="grey", linestyle=":",
                 label="plan")
         ax.set_title(names[task], fontsize=9)
