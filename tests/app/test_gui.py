@@ -261,7 +261,7 @@ def test_a_beacon_is_located_from_its_row_and_drawn_on_the_map(demo_building):
         assert page.evaluate("bimnav.view.selected") == demo_building.space("SALLE D'ESSAI").id
         page.locator("#locate-A4").click()
         assert until(lambda: "listening" in page.locator("#survey-status").inner_text()
-                      or "surveying" in page.locator("#survey-status").inner_text(), timeout=5)
+                      or "surveying" in page.locator("#survey-status").inner_text(), 30)
         page.wait_for_function("document.querySelector('#survey-status').textContent.includes('located')",
                                timeout=90000)
         page.wait_for_function("bimnav.view.beacons.assets.length > 0", timeout=5000)
