@@ -23,6 +23,7 @@ from pathlib import Path
 import uvicorn
 from playwright.sync_api import sync_playwright
 
+from _page import MAP_FPS
 from bimnav.app.server.api import create_app
 from bimnav.app.server.session import OperatorSession
 from bimnav.ifc import load_building
@@ -56,20 +57,6 @@ ORBIT = """async ([seconds, adaptive]) => {
            calls: info.calls, triangles: info.triangles };
 }"""
 
-# in the page: the 2-D map drawn each animation frame for `seconds`, per second
-MAP = """async (seconds) => {
-  let frames = 0;
-  const start = performance.now();
-  await new Promise((done) => {
-    const step = (now) => {
-      bimnav.draw();
-      frames += 1;
-      if (now - start < seconds * 1000) requestAnimationFrame(step); else done();
-    };
-    requestAnimationFrame(step);
-  });
-  return frames / ((performance.now() - start) / 1000);
-}"""
 
 
 @contextlib.contextmanager
@@ -114,7 +101,7 @@ def measure(model: Path, *, seconds: float, runs: int) -> dict:
             const e = gl.getExtension('WEBGL_debug_renderer_info'); return gl.getParameter(e.UNMASKED_RENDERER_WEBGL); })()""")
         elements = page.evaluate("bimnav.view3d.elements.size")
         page.get_by_role("tab", name="Map").click()
-        peer = [page.evaluate(MAP, seconds) for _ in range(runs)]
+        peer = [page.evaluate(MAP_FPS, seconds) for _ in range(runs)]
         browser.close()
     return {"shipped": shipped, "full": full, "peer": peer, "loaded_s": loaded_s, "renderer": renderer,
             "elements": elements}

@@ -30,6 +30,8 @@ from pathlib import Path
 
 import httpx
 
+from _page import MAP_FPS
+
 TOKEN = "bench-serve-big-token-0123456789"
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
@@ -82,20 +84,6 @@ def serve_until_answered(model: Path, extra: list[str]) -> tuple[float, float, f
         return page, ready, time.monotonic() - started
 
 
-# in the page: the 2-D map drawn each animation frame for `seconds`, per second (bench_gui3d.py's peer)
-MAP = """async (seconds) => {
-  let frames = 0;
-  const start = performance.now();
-  await new Promise((done) => {
-    const step = (now) => {
-      bimnav.draw();
-      frames += 1;
-      if (now - start < seconds * 1000) requestAnimationFrame(step); else done();
-    };
-    requestAnimationFrame(step);
-  });
-  return frames / ((performance.now() - start) / 1000);
-}"""
 # in the page: milliseconds one draw of the map takes, the median of 41 (what the drawing costs, apart from the
 # browser's frames)
 DRAW = """() => { const t = [];
@@ -118,8 +106,8 @@ def map_frame_rate(model: Path, extra: list[str], *, seconds: float, runs: int) 
         page.goto(f"{base}/?token={TOKEN}")
         page.wait_for_selector("body[data-mission-state]", state="attached", timeout=600000)
         live = time.monotonic() - opened
-        page.evaluate(MAP, 1.0)  # warm
-        rates = [page.evaluate(MAP, seconds) for _ in range(runs)]
+        page.evaluate(MAP_FPS, 1.0)  # warm
+        rates = [page.evaluate(MAP_FPS, seconds) for _ in range(runs)]
         shown = page.evaluate(SHOWN) | {"draw_ms": page.evaluate(DRAW)}
         browser.close()
     return rates, shown, live
