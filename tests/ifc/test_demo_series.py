@@ -125,3 +125,15 @@ def test_the_unchanged_series_has_no_change_and_a_seed_writes_the_same_series(tm
 def test_a_series_of_fewer_than_two_runs_is_refused(tmp_path):
     with pytest.raises(BimnavError, match="at least 2 runs"):
         write_demo_series(tmp_path, runs=1)
+
+
+@pytest.mark.parametrize("runs", [3, 5, 8])
+def test_a_spot_a_stack_left_stays_empty_that_run(runs):
+    """Where one stack left a spot and another stood in it by the evening, the floor looks the same to every
+    sensor though the truth would list two changes: the series never does that (3-run seed 0 delivers its
+    second stack on the day the first moves)."""
+    for seed in range(200):
+        states = site_states(runs, seed=seed)
+        for before, after in zip(states, states[1:]):
+            left = {spot for spot, now in zip(before.stacks, after.stacks) if spot is not None and spot != now}
+            assert not left & set(after.stacks), (seed, before.stacks, after.stacks)

@@ -5,7 +5,7 @@ Each state is the demo floor as built on the evening of a run (:class:`SiteState
 BUREAU 202 and 203 not built until some run, then put up; the partition across HALL CENTRAL built from
 some run on; pallets stacked against door D04 from some run, cleared at a later one (or not within the
 series); two pallet stacks moved between spots in the corridors and the hall (the second delivered at
-some run). A seed draws at which runs these happen; the same seed writes the same files. Every element
+some run; a spot a stack left stays empty that run). A seed draws at which runs these happen; the same seed writes the same files. Every element
 keeps its GlobalId in every file where it exists (GlobalIds come from element names,
 :func:`bimnav.ifc.demo.demo_guid`); the pallets are the files' scenario boxes.
 
@@ -79,8 +79,9 @@ def site_states(runs: int, *, seed: int = 0, unchanged: bool = False) -> list[Si
     states = []
     for run in range(1, runs + 1):
         if run > 1:
-            for i in range(len(stacks)):
-                free = [s for s in range(spots) if s not in stacks]
+            before = tuple(stacks)  # a spot a stack left this run stays empty until the next: one filled
+            for i in range(len(stacks)):  # again by another stack the same day no survey could tell apart
+                free = [s for s in range(spots) if s not in stacks and s not in before]
                 if i == 1 and run == delivered_at:
                     stacks[i] = int(rng.choice(free))
                 elif stacks[i] is not None and rng.random() < MOVE_CHANCE:
