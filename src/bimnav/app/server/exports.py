@@ -54,6 +54,13 @@ class Export:
                 self._waiting -= 1
 
 
+class RenderClosedError(HTTPException):
+    """A render asked for after :meth:`RenderProcess.close`: the server is stopping (503)."""
+
+    def __init__(self) -> None:
+        super().__init__(503, "the server is stopping: nothing more is rendered")
+
+
 class RenderProcess:
     """A process that holds a copy of the building and renders BCF jobs for it (started when first used)."""
 
@@ -61,10 +68,16 @@ class RenderProcess:
         self._building = building
         self._pool: ProcessPoolExecutor | None = None
         self._lock = threading.Lock()
+        self._closed = False
 
     def start(self) -> None:
-        """Start the process (its interpreter and imports, a second or two of a core) and have it ready."""
-        self._ready().submit(_warm).result()
+        """Start the process (its interpreter and imports, a second or two of a core) and have it ready;
+        nothing once :meth:`close` was called (a server stopped while its start thread had yet to get here)."""
+        try:
+            pool = self._ready()
+        except RenderClosedError:
+            return
+        pool.submit(_warm).result()
 
     def bcf(self, job) -> bytes:
         return self.call(_render_bcf, job)
@@ -76,13 +89,17 @@ class RenderProcess:
 
     def _ready(self) -> ProcessPoolExecutor:
         with self._lock:
+            if self._closed:
+                raise RenderClosedError
             if self._pool is None:
                 self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
                                                  initializer=_start, initargs=(self._building,))
             return self._pool
 
     def close(self) -> None:
+        """Stop the process (once a job it runs is done) and start none again."""
         with self._lock:
+            self._closed = True
             if self._pool is not None:
                 self._pool.shutdown(cancel_futures=True)
                 self._pool = None
