@@ -1,8 +1,10 @@
 """The change report scored against a series' truth: the matching rule on hand-made items (the answer written
-out), and end to end: the demo's 5-run as-built series surveyed run after run in one site state, the change
-report between consecutive runs against the series' truth.json (precision and recall at least 0.9)."""
+out), and end to end: a 3-run as-built series of the demo surveyed run after run in one site state, the
+change report between consecutive runs against the series' truth.json (precision and recall at least 0.9)."""
 
 from __future__ import annotations
+
+import json
 
 import pytest
 
@@ -48,14 +50,19 @@ def test_precision_and_recall_count_the_new_and_resolved_items_over_the_run_pair
         score(truth, reports[:1])
 
 
-@pytest.mark.slow  # five whole-floor surveys
+@pytest.mark.slow  # three whole-floor surveys
 def test_the_change_report_finds_the_series_changes(tmp_path):
-    """Seed 0's series; the unchanged series of every seed, and the other seeds, are the experiment's
-    (``bimnav experiment survey-changes``); that a pair of runs in one world reports nothing new, the
-    three surveys' test (tests/app/services/test_changes.py)."""
+    """Seed 2's 3-run series, where every kind of change comes and goes: a partition and pallets against a
+    door new, then the door cleared and the wall put up, pallets delivered and moved. The 5-run series of
+    several seeds and the unchanged series are the experiment's (``bimnav experiment survey-changes``); that
+    a pair of runs in one world reports nothing new, the three surveys' test
+    (tests/app/services/test_changes.py)."""
     design = write_demo_building(tmp_path / "design.ifc")
-    write_demo_series(tmp_path / "series", seed=0)
-    found = survey_series(design, tmp_path / "series", seed=0)
-    assert found["known"] >= 8
+    truth = json.loads(write_demo_series(tmp_path / "series", runs=3, seed=2).read_text())
+    kinds = {(c["kind"], c["status"]) for pair in truth["changes"] for c in pair["changes"]}
+    assert kinds >= {("wall_not_built", "resolved"), ("extra_partition", "new"), ("door_blocked", "new"),
+                     ("door_blocked", "resolved"), ("new_element", "new"), ("new_element", "resolved")}
+    found = survey_series(design, tmp_path / "series", seed=2)
+    assert found["known"] >= 10
     assert found["precision"] >= 0.9 and found["recall"] >= 0.9, (found["missed"], found["wrong"])
     assert all(s["collisions"] == 0 and s["outcome"] == "SUCCEEDED" for s in found["surveys"]), found["surveys"]
