@@ -5,9 +5,9 @@ Each state is the demo floor as built on the evening of a run (:class:`SiteState
 BUREAU 202 and 203 not built until some run, then put up; the partition across HALL CENTRAL built from
 some run on; pallets stacked against door D04 from some run, cleared at a later one (or not within the
 series); two pallet stacks moved between spots in the corridors and the hall (the second delivered at
-some run; a spot a stack left stays empty that run). A seed draws at which runs these happen; the same seed writes the same files. Every element
-keeps its GlobalId in every file where it exists (GlobalIds come from element names,
-:func:`bimnav.ifc.demo.demo_guid`); the pallets are the files' scenario boxes.
+some run; a spot a stack left stays empty that run). A seed draws at which runs these happen; the same
+seed writes the same files. Every element keeps its GlobalId in every file where it exists (GlobalIds
+come from element names, :func:`bimnav.ifc.demo.demo_guid`); the pallets are the files' scenario boxes.
 
 ``truth.json`` holds, for each run *k* ≥ 2, the changes since run *k* − 1 in the vocabulary of
 ``bimnav changes --json`` (:mod:`bimnav.app.services.changes`): ``kind`` (a deviation's kind or
