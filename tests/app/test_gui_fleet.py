@@ -59,3 +59,49 @@ def test_two_robots_commanded_from_the_page_both_move_each_drawn_in_its_colour(f
                          (moved[robot]["pose"]["x"], moved[robot]["pose"]["y"])) > 1.0
     assert moved["r2"]["status"] in ("CANCELED", "SUCCEEDED")
     httpx.post(f"{base}/api/robots/r1/mission/stop", headers=headers).raise_for_status()
+
+
+def _moved(page, robot: str, start: dict, metres: float) -> None:
+    """Wait until the page's view of the fleet has ``robot`` ``metres`` or more from where it stood."""
+    page.wait_for_function("([id, x, y, m]) => { const r = bimnav.view.fleet.find((r) => r.id === id);"
+                           " return r && Math.hypot(r.pose.x - x, r.pose.y - y) >= m; }",
+                           arg=[robot, start[robot]["pose"]["x"], start[robot]["pose"]["y"], metres], timeout=60000)
+
+
+def test_a_survey_split_across_all_from_the_panel_then_one_to_the_robot_chosen_and_only_it_drives(fleet_server):
+    base, _, _ = fleet_server
+    with opened(fleet_server) as page:
+        page.wait_for_selector("#floor-survey-who:not([hidden])")
+        choice = page.get_by_label("Surveyed by")
+        assert page.locator("#floor-survey-robot option").evaluate_all("os => os.map((o) => o.value)") == [
+            "r1", "r2", "any", "all"]
+        assert choice.input_value() == "r1"  # the robot picked on the page
+        # all: split across both (each robot stands in a room), a line for each robot's part
+        choice.select_option("all")
+        page.locator("#floor-survey-start").click()
+        for robot in ("r1", "r2"):
+            page.wait_for_selector(f"#floor-survey-parts li[data-robot={robot}][data-state=RUNNING]", timeout=30000)
+        assert "stop " in page.locator("#floor-survey-parts li[data-robot=r1]").inner_text()
+        page.locator("#floor-survey-stop").click()  # every part
+        page.wait_for_selector("#floor-survey-start:not([hidden])", timeout=15000)
+        split = httpx.get(f"{base}/api/survey").json()["fleet"]
+        assert split["robots"] == ["r1", "r2"] and split["state"] == "ENDED"
+        # one robot chosen: the page follows it, and only it drives
+        page.wait_for_function("bimnav.view.fleet.every((r) => r.status !== 'MOVING')")
+        start = _robots(base)
+        choice.select_option("r2")
+        page.locator("#floor-survey-start").click()
+        page.wait_for_selector("#floor-survey[data-robot=r2][data-state=RUNNING]", timeout=30000)
+        assert page.get_by_label("Robot").input_value() == "r2"
+        assert page.locator("#floor-survey-progress").inner_text().startswith("r2: RUNNING · stop ")
+        _moved(page, "r2", start, 1.0)
+        now = _robots(base)
+        assert now["r2"]["status"] == "MOVING" and now["r1"]["status"] != "MOVING"
+        assert math.dist((start["r1"]["pose"]["x"], start["r1"]["pose"]["y"]),
+                         (now["r1"]["pose"]["x"], now["r1"]["pose"]["y"])) < 0.3
+        assert httpx.get(f"{base}/api/robots/r1/survey").json()["survey"]["state"] != "RUNNING"
+        assert page.locator("#floor-survey-parts li[data-state=RUNNING]").count() == 0  # the split one's parts ended
+        page.locator("#floor-survey-stop").click()
+        page.wait_for_selector("#floor-survey-start:not([hidden])", timeout=15000)
+    assert httpx.get(f"{base}/api/robots/r2/survey").json()["survey"]["state"] != "RUNNING"
+    assert all(r["status"] != "MOVING" for r in _robots(base).values())

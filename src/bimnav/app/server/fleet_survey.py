@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from bimnav.app.services.survey import SurveyRequest, plan_tour, survey_dock, survey_rooms
+from bimnav.app.services.survey import SurveyRequest, SurveyRun, plan_tour, survey_dock, survey_rooms
 from bimnav.building import Space
 from bimnav.errors import BimnavError, BusyError, NoPathError
 from bimnav.grid import RoomIndex
@@ -134,10 +134,13 @@ class FleetSurveyRun:
         self.record: dict | None = None  # once every part has ended
         self.run: int | None = None  # its number in the site state (None: a site state in memory)
         started: list[OperatorSession] = []
+        self.parts: dict[str, SurveyRun] = {}  # each robot's part (a robot's next survey is not the split one's)
         try:
             for (name, session), part in zip(self.sessions.items(), self.plan.plans):
                 session.surveys.start(replace(request, dock=self.docks[name].id), plan=part, seen=self.seen)
                 started.append(session)
+                assert session.surveys.run is not None
+                self.parts[name] = session.surveys.run
         except BaseException:
             for session in started:
                 session.stop()
@@ -156,7 +159,7 @@ class FleetSurveyRun:
 
     @property
     def running(self) -> bool:
-        return any(s.surveys.running for s in self.sessions.values())
+        return any(run.running for run in self.parts.values())
 
     def step(self) -> None:
         """After the fleet's tick: once every part has ended (or been stopped), the run's record."""
@@ -182,9 +185,8 @@ class FleetSurveyRun:
                 for n, s in self.sessions.items()}
         parts: list[dict[str, Any]] = []
         failed: dict[str, str] = {}
-        for (name, session), part in zip(self.sessions.items(), self.plan.plans):
-            run = session.surveys.run
-            assert run is not None
+        for name, part in zip(self.sessions, self.plan.plans):
+            run = self.parts[name]
             failed.update(run.driver.failures)
             result = run.result
             # a part's own outcome is its drive's: the rooms are the fleet's, judged below
@@ -217,8 +219,7 @@ class FleetSurveyRun:
     def status(self) -> dict:
         """The split survey as the operator follows it: each robot's part, and the record once it has ended."""
         parts = []
-        for name, session in self.sessions.items():
-            run = session.surveys.run
-            parts.append({"robot": name, "survey": None if run is None else run.status()})
+        for name, run in self.parts.items():
+            parts.append({"robot": name, "survey": run.status()})
         return {"robots": self.names, "state": "RUNNING" if self.record is None else "ENDED", "parts": parts,
                 "result": self.record, "run": self.run}

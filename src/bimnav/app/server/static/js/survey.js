@@ -1,10 +1,14 @@
 // The floor survey: start, follow (rooms done and left, each room's share seen, time left), Stop,
 // Resume; the runs kept in the site state, and what changed between the last two, drawn on the map.
+// With a fleet the survey goes to the robot chosen, to "any" (the free robot whose tour is cheapest) or
+// to "all" (split across the free robots); the panel follows the picked robot's survey, and a split
+// survey's parts, one line per robot.
 
 import { act } from "./actions.js";
 import { api } from "./api.js";
 import { $, el } from "./dom.js";
 import { draw } from "./drawing.js";
+import { colour, isFleet, pick, robotUrl } from "./fleet.js";
 import { view } from "./view.js";
 
 const KINDS = {
@@ -21,25 +25,59 @@ export function setUpSurvey() {
   $("floor-survey-start").onclick = () => {
     const coverage = Number($("floor-survey-coverage").value) / 100;
     const stale = $("floor-survey-stale").value;
-    const body = { coverage, ...(stale ? { stale_hours: Number(stale) } : {}) };
-    act(() => api("POST", "/api/survey", body), "survey started").then(refreshSurvey);
+    const robot = isFleet() ? $("floor-survey-robot").value : null;
+    const body = { coverage, ...(stale ? { stale_hours: Number(stale) } : {}), ...(robot ? { robot } : {}) };
+    act(() => api("POST", "/api/survey", body), "survey started").then(async (given) => {
+      if (given && !given.robots.includes(view.robot)) pick(given.robots[0]);  // follow a robot that took it
+      await refreshSurvey();
+    });
   };
-  $("floor-survey-stop").onclick = () => act(() => api("POST", "/api/survey/stop"), "survey stopped: Resume goes on").then(refreshSurvey);
+  $("floor-survey-stop").onclick = () => act(stopSurvey, "survey stopped: Resume goes on").then(refreshSurvey);
   $("floor-survey-resume").onclick = () => act(() => api("POST", "/api/survey/resume"), "survey resumed").then(refreshSurvey);
   $("changes-open").onclick = () => openChanges();
   $("changes-close").onclick = () => { view.changes = []; $("changes-panel").hidden = true; draw(); };
 }
 
-/** Reads the survey and its runs again, and shows them. */
+/** Stop the picked robot's survey; with a survey split across robots that the picked robot drives a
+ * part of, every part. */
+function stopSurvey() {
+  if (!isFleet()) return api("POST", "/api/survey/stop");
+  const split = view.splitSurvey;
+  const robots = split && split.state === "RUNNING" && split.robots.includes(view.robot) ? split.robots : [view.robot];
+  return Promise.all(robots.map((r) => api("POST", `/api/robots/${encodeURIComponent(r)}/mission/stop`)));
+}
+
+let chosenFor = null;  // the picked robot the survey's robot choice last followed
+
+/** The fleet's robots, "any" and "all" to choose from; the choice follows the robot picked on the page
+ * unless "any" or "all" is chosen. */
+function showSurveyors() {
+  const choice = $("floor-survey-robot");
+  const ids = view.fleet.map((r) => r.id);
+  if (choice.options.length !== ids.length + 2) {
+    choice.replaceChildren(...ids.map((id) => el("option", { value: id }, id)),
+      el("option", { value: "any" }, "any (the cheapest)"), el("option", { value: "all" }, "all (split)"));
+    $("floor-survey-who").hidden = false;
+  }
+  if ((chosenFor !== view.robot && ids.includes(choice.value)) || !choice.value) choice.value = view.robot;
+  chosenFor = view.robot;
+}
+
+/** Reads the survey (the picked robot's, and the one split across robots) and its runs again, and shows them. */
 export async function refreshSurvey() {
-  const { survey, cut_short: cut } = await api("GET", "/api/survey");
+  const fleet = isFleet();
+  if (fleet) showSurveyors();
+  const { survey, cut_short: cut, fleet: split, robot } = await api("GET", robotUrl("/api/survey"));
   view.survey = survey;
-  const running = survey && survey.state === "RUNNING";
+  view.splitSurvey = split;
+  const running = (survey && survey.state === "RUNNING") || (split && split.state === "RUNNING" && split.robots.includes(robot));
   $("floor-survey-start").hidden = running;
   $("floor-survey-stop").hidden = !running;
   $("floor-survey-resume").hidden = !cut;
   $("floor-survey").dataset.state = survey ? survey.state : "NONE";
-  $("floor-survey-progress").textContent = progressText(survey, cut);
+  $("floor-survey").dataset.robot = robot;
+  $("floor-survey-progress").textContent = (fleet ? `${robot}: ` : "") + progressText(survey, cut);
+  $("floor-survey-parts").replaceChildren(...(split ? split.parts : []).map(partRow));
   $("floor-survey-rooms").replaceChildren(...(survey ? survey.rooms : []).map(roomRow));
   const { runs } = await api("GET", "/api/survey/runs");
   $("floor-survey-runs").replaceChildren(...runs.map((r) => el("li", { dataset: { run: r.run } },
@@ -58,6 +96,16 @@ function progressText(survey, cut) {
   const where = survey.room ? ` (${survey.room})` : " (the dock)";
   return `${survey.state} · stop ${survey.stop}/${survey.stops}${where} · ${survey.rooms_done} rooms done, ` +
     `${survey.rooms_left} left${left}`;
+}
+
+/** One robot's part of a split survey: its stop, its rooms done (the fleet's), or how it ended. */
+function partRow({ robot, survey }) {
+  const mark = el("span", { className: "swatch" });
+  mark.style.background = colour(robot);
+  const how = !survey ? "not started" : survey.state === "ENDED"
+    ? `${survey.result.outcome} · ${survey.result.distance_m} m`
+    : `${survey.state} · stop ${survey.stop}/${survey.stops}${survey.room ? ` (${survey.room})` : ""} · ${survey.rooms_done} rooms done`;
+  return el("li", { dataset: { robot, state: survey ? survey.state : "NONE" } }, mark, el("strong", {}, robot), ` ${how}`);
 }
 
 function roomRow(room) {
