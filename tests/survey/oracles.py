@@ -77,15 +77,17 @@ def held_karp(costs: np.ndarray, start: int, end: int) -> float:
 
 def best_split(costs: np.ndarray, docks: list[tuple[int, int]], dwell: np.ndarray) -> float:
     """The least makespan of routes from each robot's start through its share of the nodes that are no
-    dock to its end, by trying every share of the nodes and every order of each share."""
+    dock to its end, by trying every share of the nodes and every order of each share. ``costs`` is
+    every robot's matrix, or one per robot (``costs[k]``; inf where robot ``k`` cannot go)."""
     taken = {v for dock in docks for v in dock}
-    nodes = [v for v in range(len(costs)) if v not in taken]
+    each = costs if costs.ndim == 3 else np.stack([costs] * len(docks))
+    nodes = [v for v in range(each.shape[1]) if v not in taken]
     memo: dict[tuple[int, tuple[int, ...]], float] = {}
 
     def route(k: int, share: tuple[int, ...]) -> float:
         if (k, share) not in memo:
             start, end = docks[k]
-            memo[k, share] = min(sum(costs[a, b] for a, b in itertools.pairwise((start, *order, end)))
+            memo[k, share] = min(sum(each[k, a, b] for a, b in itertools.pairwise((start, *order, end)))
                                  + sum(dwell[v] for v in order) for order in itertools.permutations(share))
         return memo[k, share]
 

@@ -37,7 +37,7 @@ def test_the_cut_of_one_path_is_the_best_of_every_cut_and_owner(seed):
     starts, ends = np.array([0, 1, 2]), np.array([0, 1, 0])
     seq = np.arange(3, 10)
     dwell = np.zeros(10)
-    robots, bounds = _split_kernels.best_cut(costs, dwell, seq, starts, ends)
+    robots, bounds = _split_kernels.best_cut(np.stack([costs] * 3), dwell, seq, starts, ends)
     got = max(_split_kernels.route_cost(costs, dwell, np.array([starts[k], *seq[bounds[p]:bounds[p + 1]], ends[k]]),
                                         bounds[p + 1] - bounds[p] + 2) for p, k in enumerate(robots))
     best = np.inf
@@ -48,6 +48,28 @@ def test_the_cut_of_one_path_is_the_best_of_every_cut_and_owner(seed):
                                  for p, k in enumerate(owners)))
     assert got == pytest.approx(best, rel=1e-12)
     assert sorted(robots.tolist()) == [0, 1, 2] and bounds[0] == 0 and bounds[-1] == len(seq)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_robots_of_two_speeds_split_by_time_optimally_and_none_is_given_what_it_cannot_reach(seed):
+    costs = metric_costs(8, seed, skew=0.2)
+    fast = 1.0 + np.random.default_rng(seed).uniform(0.5, 2.0)  # robot 1's speed over robot 0's
+    each = np.stack([costs, costs / fast])
+    each[1, :, 7] = each[1, 7, :] = np.inf  # robot 1 cannot reach node 7
+    each[1, 7, 7] = 0.0
+    docks = [(0, 0), (1, 1)]
+    split = split_tour(each, docks, seed=seed)
+    assert split.makespan == pytest.approx(best_split(each, docks, np.zeros(8)), rel=1e-9)
+    assert 7 in split.routes[0] and 7 not in split.routes[1]
+    for k, (route, cost) in enumerate(zip(split.routes, split.costs)):
+        assert cost == pytest.approx(tour_cost(each[k], route))
+
+
+def test_a_node_no_robot_reaches_is_named():
+    each = np.stack([metric_costs(5, 0, skew=0.0)] * 2)
+    each[:, 0, 4] = np.inf
+    with pytest.raises(BimnavError, match="node 4 cannot be reached by any robot"):
+        split_tour(each, [(0, 0), (0, 0)])
 
 
 def test_three_robots_beat_one_on_a_long_floor_and_the_same_seed_gives_the_same_split():

@@ -2,8 +2,9 @@
 one per robot, and the moves between two robots' routes (relocate, swap, 2-opt*) that shorten the longer.
 
 The routes are the rows of ``routes`` (K × capacity): row ``k`` holds ``lens[k]`` nodes, robot ``k``'s
-start first and its end last (the same node for a round trip), its viewpoints between. A route's cost
-is the sum of the matrix's entries along it plus the ``dwell`` of its viewpoints. A move between routes
+start first and its end last (the same node for a round trip), its viewpoints between. Each robot has
+its own matrix (``costs[k]``, K × n × n: robots of different speeds, or grids): a route's cost is the sum
+of its robot's matrix's entries along it plus the ``dwell`` of its viewpoints. A move between routes
 ``a`` and ``b`` is taken when it makes the longer of the two shorter, or keeps it and makes their sum
 smaller: the routes' costs, sorted longest first, then fall lexicographically, so the search ends.
 """
@@ -37,15 +38,16 @@ def _chunk(costs, seq, fwd, stay, i, j, start, end):
 @njit(cache=True)
 def best_cut(costs, dwell, seq, starts, ends):
     """Cut ``seq`` (viewpoints in order) into ``K`` consecutive parts, some maybe empty, and give each to
-    one robot (``starts[k]`` → part → ``ends[k]``) so that the longest route is shortest: a dynamic
+    one robot (``starts[k]`` → part → ``ends[k]``, priced on ``costs[k]``) so that the longest route is shortest: a dynamic
     programme over the prefixes of ``seq`` and the sets of robots used (``2^K · K · m²`` steps, Prins
     2004's split generalised to robots at several docks). Returns the robot of each part, in order, and
     the part boundaries (K + 1 indices into ``seq``)."""
     m, k_all = seq.shape[0], starts.shape[0]
-    fwd = np.zeros(max(m, 1))
+    fwd = np.zeros((k_all, max(m, 1)))
     stay = np.zeros(m + 1)
-    for t in range(1, m):
-        fwd[t] = fwd[t - 1] + costs[seq[t - 1], seq[t]]
+    for k in range(k_all):
+        for t in range(1, m):
+            fwd[k, t] = fwd[k, t - 1] + costs[k, seq[t - 1], seq[t]]
     for t in range(m):
         stay[t + 1] = stay[t] + dwell[seq[t]]
     full = (1 << k_all) - 1
@@ -62,7 +64,7 @@ def best_cut(costs, dwell, seq, starts, ends):
                 for i in range(j + 1):
                     if best[before, i] == np.inf:
                         continue
-                    value = max(best[before, i], _chunk(costs, seq, fwd, stay, i, j, starts[k], ends[k]))
+                    value = max(best[before, i], _chunk(costs[k], seq, fwd[k], stay, i, j, starts[k], ends[k]))
                     if value < best[mask, j] - EPS:
                         best[mask, j], came_robot[mask, j], came_at[mask, j] = value, k, i
     robots = np.empty(k_all, np.int64)
@@ -96,23 +98,25 @@ def _better(new_a, new_b, old_a, old_b):
 
 
 @njit(cache=True)
-def _best_move(costs, dwell, ra, la, rb, lb, ca, cb, fa, sa, fb, sb):
-    """The best move between routes ``ra`` and ``rb`` (costs ``ca``, ``cb``): (kind, i, j, new_a, new_b)
-    with kind 0 for none, 1 relocate ``ra[i]`` to after ``rb[j]``, 2 swap ``ra[i]`` and ``rb[j]``,
-    3 2-opt* (``ra[..i] + rb[j+1..lb-2] + ra[la-1]`` and ``rb[..j] + ra[i+1..la-2] + rb[lb-1]``)."""
+def _best_move(ma, mb, dwell, ra, la, rb, lb, ca, cb, fa, sa, fb, sb, fab, fba):
+    """The best move between routes ``ra`` and ``rb`` (costs ``ca``, ``cb``; their robots' matrices ``ma``,
+    ``mb``; ``fa``/``fb`` their prefix costs on their own matrix, ``fab`` ``ra``'s on ``mb`` and ``fba``
+    ``rb``'s on ``ma``): (kind, i, j, new_a, new_b) with kind 0 for none, 1 relocate ``ra[i]`` to after
+    ``rb[j]``, 2 swap ``ra[i]`` and ``rb[j]``, 3 2-opt* (``ra[..i] + rb[j+1..lb-2] + ra[la-1]`` and
+    ``rb[..j] + ra[i+1..la-2] + rb[lb-1]``)."""
     best = (0, 0, 0, ca, cb)
     for i in range(1, la - 1):
         u, p, q = ra[i], ra[i - 1], ra[i + 1]
-        out_a = ca - costs[p, u] - costs[u, q] + costs[p, q] - dwell[u]
+        out_a = ca - ma[p, u] - ma[u, q] + ma[p, q] - dwell[u]
         for j in range(lb - 1):
             x, y = rb[j], rb[j + 1]
-            new_b = cb + costs[x, u] + costs[u, y] - costs[x, y] + dwell[u]
+            new_b = cb + mb[x, u] + mb[u, y] - mb[x, y] + dwell[u]
             if _better(out_a, new_b, best[3], best[4]):
                 best = (1, i, j, out_a, new_b)
             if j >= 1:  # swap u and v = rb[j] in place
                 v, vp = rb[j], rb[j - 1]
-                new_a = ca - costs[p, u] - costs[u, q] + costs[p, v] + costs[v, q] - dwell[u] + dwell[v]
-                swap_b = cb - costs[vp, v] - costs[v, y] + costs[vp, u] + costs[u, y] - dwell[v] + dwell[u]
+                new_a = ca - ma[p, u] - ma[u, q] + ma[p, v] + ma[v, q] - dwell[u] + dwell[v]
+                swap_b = cb - mb[vp, v] - mb[v, y] + mb[vp, u] + mb[u, y] - dwell[v] + dwell[u]
                 if _better(new_a, swap_b, best[3], best[4]):
                     best = (2, i, j, new_a, swap_b)
     for i in range(la - 1):
@@ -122,15 +126,15 @@ def _best_move(costs, dwell, ra, la, rb, lb, ca, cb, fa, sa, fb, sb):
             end_a, end_b = ra[la - 1], rb[lb - 1]
             # a: ra[0..i], then rb[j+1..lb-2], then end_a
             if j + 1 <= lb - 2:
-                new_a = fa[i] + sa[i] + costs[ra[i], rb[j + 1]] + fb[lb - 2] - fb[j + 1] + sb[lb - 2] - sb[j] \
-                    + costs[rb[lb - 2], end_a]
+                new_a = fa[i] + sa[i] + ma[ra[i], rb[j + 1]] + fba[lb - 2] - fba[j + 1] + sb[lb - 2] - sb[j] \
+                    + ma[rb[lb - 2], end_a]
             else:
-                new_a = fa[i] + sa[i] + costs[ra[i], end_a]
+                new_a = fa[i] + sa[i] + ma[ra[i], end_a]
             if i + 1 <= la - 2:
-                new_b = fb[j] + sb[j] + costs[rb[j], ra[i + 1]] + fa[la - 2] - fa[i + 1] + sa[la - 2] - sa[i] \
-                    + costs[ra[la - 2], end_b]
+                new_b = fb[j] + sb[j] + mb[rb[j], ra[i + 1]] + fab[la - 2] - fab[i + 1] + sa[la - 2] - sa[i] \
+                    + mb[ra[la - 2], end_b]
             else:
-                new_b = fb[j] + sb[j] + costs[rb[j], end_b]
+                new_b = fb[j] + sb[j] + mb[rb[j], end_b]
             if _better(new_a, new_b, best[3], best[4]):
                 best = (3, i, j, new_a, new_b)
     return best
@@ -167,6 +171,7 @@ def inter_route_search(costs, dwell, routes, lens, route_costs):
     ``route_costs`` changed in place). Returns how many moves were made."""
     k_all, cap = routes.shape
     fa, sa, fb, sb = np.empty(cap), np.empty(cap), np.empty(cap), np.empty(cap)
+    fab, fba, scratch = np.empty(cap), np.empty(cap), np.empty(cap)
     moves = 0
     improved = True
     while improved:
@@ -175,15 +180,18 @@ def inter_route_search(costs, dwell, routes, lens, route_costs):
             for b in range(k_all):
                 if a == b:
                     continue
-                _prefix(costs, dwell, routes[a], lens[a], fa, sa)
-                _prefix(costs, dwell, routes[b], lens[b], fb, sb)
-                kind, i, j, new_a, new_b = _best_move(costs, dwell, routes[a], lens[a], routes[b], lens[b],
-                                                      route_costs[a], route_costs[b], fa, sa, fb, sb)
+                _prefix(costs[a], dwell, routes[a], lens[a], fa, sa)
+                _prefix(costs[b], dwell, routes[b], lens[b], fb, sb)
+                _prefix(costs[b], dwell, routes[a], lens[a], fab, scratch)
+                _prefix(costs[a], dwell, routes[b], lens[b], fba, scratch)
+                kind, i, j, new_a, new_b = _best_move(costs[a], costs[b], dwell, routes[a], lens[a], routes[b],
+                                                      lens[b], route_costs[a], route_costs[b], fa, sa, fb, sb, fab,
+                                                      fba)
                 if kind == 0:
                     continue
                 _apply(routes, lens, a, b, kind, i, j)
-                route_costs[a] = route_cost(costs, dwell, routes[a], lens[a])
-                route_costs[b] = route_cost(costs, dwell, routes[b], lens[b])
+                route_costs[a] = route_cost(costs[a], dwell, routes[a], lens[a])
+                route_costs[b] = route_cost(costs[b], dwell, routes[b], lens[b])
                 moves += 1
                 improved = True
     return moves

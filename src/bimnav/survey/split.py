@@ -46,18 +46,25 @@ def split_tour(costs: np.ndarray, docks: Sequence[tuple[int, int]], *, dwell: np
                iterations: int | None = None, seed: int = 0) -> Split:
     """Routes for ``len(docks)`` robots through every node of ``costs`` that is no dock, of least makespan.
 
-    ``costs[a, b]`` is the cost of going from ``a`` to ``b`` (finite, non-negative, maybe asymmetric);
-    ``docks[k]`` is robot ``k``'s ``(start, end)`` (equal for a round trip; robots may share a dock);
-    ``dwell[v]`` the time spent at node ``v`` in the same units (default 0). ``iterations`` rounds of the
-    iterated local search (default: 2 per viewpoint and 50 more); the same ``seed`` gives the same split.
-    A heuristic: on small cases it finds the optimum (tests/survey/test_split.py checks it by brute force).
+    ``costs[a, b]`` is the cost of going from ``a`` to ``b`` (finite, non-negative, maybe asymmetric),
+    the same for every robot; or ``costs[k, a, b]`` robot ``k``'s (robots of different speeds: each its
+    travel time), with ``inf`` where robot ``k`` cannot go (a node it cannot reach is not given to it;
+    every node that is no dock must be reachable by some robot). ``docks[k]`` is robot ``k``'s ``(start,
+    end)`` (equal for a round trip; robots may share a dock); ``dwell[v]`` the time spent at node ``v`` in
+    the same units (default 0). ``iterations`` rounds of the iterated local search (default: 2 per
+    viewpoint and 50 more); the same ``seed`` gives the same split. A heuristic: on small cases it finds
+    the optimum (tests/survey/test_split.py checks it by brute force).
 
     >>> costs = np.array([[0, 9, 1, 9], [9, 0, 9, 1], [1, 9, 0, 9], [9, 1, 9, 0]], float)
     >>> split_tour(costs, [(0, 0), (1, 1)])
     Split(routes=((0, 2, 0), (1, 3, 1)), costs=(2.0, 2.0))
+    >>> fast = split_tour(np.stack([costs, costs / 10]), [(0, 0), (1, 1)])  # the second ten times as fast
+    >>> fast.routes, round(fast.makespan, 2)
+    (((0, 0), (1, 2, 3, 1)), 1.9)
     """
-    matrix, stay, starts, ends = _checked(costs, docks, dwell, iterations)
-    n = matrix.shape[0]
+    matrices, stay, starts, ends = _checked(costs, docks, dwell, iterations)
+    matrix = matrices  # K × n × n: robot k's matrix is matrices[k]
+    n = matrix.shape[1]
     is_dock = np.zeros(n, bool)
     is_dock[starts] = is_dock[ends] = True
     clients = np.flatnonzero(~is_dock)
@@ -67,20 +74,48 @@ def split_tour(costs: np.ndarray, docks: Sequence[tuple[int, int]], *, dwell: np
     routes[:, 0], routes[:, 1] = starts, ends
     if len(clients):
         _cut(matrix, stay, clients, starts, ends, routes, lens)
-    route_costs = np.array([_split_kernels.route_cost(matrix, stay, routes[k], lens[k]) for k in range(robots)])
+    route_costs = np.array([_split_kernels.route_cost(matrix[k], stay, routes[k], lens[k]) for k in range(robots)])
     if len(clients) and robots > 1:
         rounds = 2 * len(clients) + 50 if iterations is None else iterations
         routes, lens, route_costs = _search(matrix, stay, routes, lens, route_costs, rounds,
                                             np.random.default_rng(seed))
-    return Split(tuple(tuple(int(v) for v in routes[k, :lens[k]]) for k in range(robots)),
-                 tuple(float(c) for c in route_costs))
+    split = Split(tuple(tuple(int(v) for v in routes[k, :lens[k]]) for k in range(robots)),
+                  tuple(float(c) for c in route_costs))
+    _check_reached(split, np.asarray(costs, dtype=np.float64))
+    return split
+
+
+def _check_reached(split: Split, costs: np.ndarray) -> None:
+    """No route goes where its robot cannot (the search found a split without: else one clear error)."""
+    for k, route in enumerate(split.routes):
+        matrix = costs[k] if costs.ndim == 3 else costs
+        for a, b in zip(route[:-1], route[1:]):
+            if not np.isfinite(matrix[a, b]):
+                raise BimnavError(f"no split found: robot {k} would go from node {a} to node {b}, where it "
+                                  "cannot; give the node to a robot that reaches it")
+
+
+def _matrices(costs, robots: int) -> np.ndarray:
+    """Every robot's matrix (K × n × n), checked; where a robot cannot go, a cost no route takes while
+    another robot can (a multiple of every finite cost summed)."""
+    raw = np.asarray(costs, dtype=np.float64)
+    if raw.ndim != 3:
+        return np.ascontiguousarray(np.broadcast_to(cost_matrix(raw), (robots, *raw.shape)))
+    if raw.shape[0] != robots or raw.shape[1] != raw.shape[2] or raw.shape[1] == 0:
+        raise BimnavError(f"each robot's costs must be a square matrix, one per robot ({robots}), got shape "
+                          f"{raw.shape}")
+    if np.isnan(raw).any() or (raw < 0).any() or np.isneginf(raw).any():
+        raise BimnavError("costs must be non-negative (inf where a robot cannot go)")
+    finite = np.isfinite(raw)
+    big = 1e3 * (raw[finite].sum() + 1.0)
+    return np.ascontiguousarray(np.where(finite, raw, big))
 
 
 def _checked(costs, docks, dwell, iterations):
-    matrix = cost_matrix(costs)
-    n = matrix.shape[0]
     if not 1 <= len(docks) <= MAX_ROBOTS:
         raise BimnavError(f"a split is for 1 to {MAX_ROBOTS} robots, got {len(docks)}")
+    matrix = _matrices(costs, len(docks))
+    n = matrix.shape[1]
     pairs = np.asarray(docks, dtype=np.int64).reshape(len(docks), -1)
     if pairs.shape[1] != 2:
         raise BimnavError(f"each robot's dock is a (start, end) pair of nodes, got {docks!r}")
@@ -92,13 +127,22 @@ def _checked(costs, docks, dwell, iterations):
         raise BimnavError(f"dwell must be {n} finite, non-negative times, one per node")
     if iterations is not None and iterations < 0:
         raise BimnavError(f"iterations must be non-negative, got {iterations}")
+    raw = np.asarray(costs, dtype=np.float64)
+    if raw.ndim == 3:
+        docked = set(pairs.ravel().tolist())
+        there = np.isfinite(raw[np.arange(len(pairs)), pairs[:, 0], :]) & np.isfinite(raw[np.arange(len(pairs)), :,
+                                                                                          pairs[:, 1]])
+        alone = [v for v in range(n) if v not in docked and not there[:, v].any()]
+        if alone:
+            raise BimnavError(f"node {alone[0]} cannot be reached by any robot from its start and back to its end")
     return matrix, stay, np.ascontiguousarray(pairs[:, 0]), np.ascontiguousarray(pairs[:, 1])
 
 
 def _cut(matrix, stay, clients, starts, ends, routes, lens) -> None:
     """The one-robot tour from the first dock through every viewpoint, cut at its best into the routes."""
     nodes = np.concatenate([[starts[0]], clients, [ends[0]]])
-    tour = solve_tour(matrix[np.ix_(nodes, nodes)], 0, len(nodes) - 1)
+    cheapest = matrix.min(axis=0)  # between two viewpoints, the fastest robot's cost
+    tour = solve_tour(cheapest[np.ix_(nodes, nodes)], 0, len(nodes) - 1)
     seq = np.ascontiguousarray(nodes[list(tour.order[1:-1])])
     robots, bounds = _split_kernels.best_cut(matrix, stay, seq, starts, ends)
     for part, k in enumerate(robots):
@@ -116,7 +160,7 @@ def _search(matrix, stay, routes, lens, route_costs, rounds, rng):
     for _ in range(rounds):
         routes, lens, route_costs = best[0].copy(), best[1].copy(), best[2].copy()
         _perturb(matrix, stay, routes, lens, rng)
-        route_costs[:] = [_split_kernels.route_cost(matrix, stay, routes[k], lens[k]) for k in range(len(lens))]
+        route_costs[:] = [_split_kernels.route_cost(matrix[k], stay, routes[k], lens[k]) for k in range(len(lens))]
         _local(matrix, stay, routes, lens, route_costs, rng)
         if _no_worse(route_costs, best[2]):
             best = (routes, lens, route_costs)
@@ -136,7 +180,7 @@ def _perturb(matrix, stay, routes, lens, rng) -> None:
     """Move one to three viewpoints, the first from the longest route, each to its cheapest place in
     another route drawn at random."""
     robots = len(lens)
-    longest = int(np.argmax([_split_kernels.route_cost(matrix, stay, routes[k], lens[k]) for k in range(robots)]))
+    longest = int(np.argmax([_split_kernels.route_cost(matrix[k], stay, routes[k], lens[k]) for k in range(robots)]))
     for move in range(1 + int(rng.integers(3))):
         source = longest if move == 0 else int(rng.integers(robots))
         if lens[source] <= 2:
@@ -147,7 +191,8 @@ def _perturb(matrix, stay, routes, lens, rng) -> None:
         routes[source, i:lens[source] - 1] = routes[source, i + 1:lens[source]].copy()
         lens[source] -= 1
         route = routes[target, :lens[target]]
-        added = matrix[route[:-1], u] + matrix[u, route[1:]] - matrix[route[:-1], route[1:]]
+        into = matrix[target]
+        added = into[route[:-1], u] + into[u, route[1:]] - into[route[:-1], route[1:]]
         j = int(np.argmin(added))
         routes[target, j + 2:lens[target] + 1] = routes[target, j + 1:lens[target]].copy()
         routes[target, j + 1] = u
@@ -171,7 +216,7 @@ def _reorder(matrix, stay, routes, lens, route_costs, k: int, rounds: int, seed:
     nodes = routes[k, :lens[k]].copy()
     if len(nodes) < 5:
         return False
-    sub = np.ascontiguousarray(matrix[np.ix_(nodes, nodes)])
+    sub = np.ascontiguousarray(matrix[k][np.ix_(nodes, nodes)])
     order = np.arange(len(nodes))
     before = float(_tour_kernels.path_cost(sub, order))
     after = _tour_kernels.iterated_local_search(sub, order, neighbour_lists(sub), rounds,
@@ -179,5 +224,5 @@ def _reorder(matrix, stay, routes, lens, route_costs, k: int, rounds: int, seed:
     if after >= before - EPS:
         return False
     routes[k, :lens[k]] = nodes[order]
-    route_costs[k] = _split_kernels.route_cost(matrix, stay, routes[k], lens[k])
+    route_costs[k] = _split_kernels.route_cost(matrix[k], stay, routes[k], lens[k])
     return True
