@@ -8,7 +8,7 @@ from pathlib import Path
 
 from bimnav.app.sanitize import shown
 from bimnav.cli import EXIT_NOT_SUCCEEDED, count
-from bimnav.cli._context import load, print_json, robot
+from bimnav.cli._context import load, print_json, robot, robot_profiles
 from bimnav.cli._options import localization_option, robot_option, site_options, survey_selection_options
 
 
@@ -25,7 +25,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     survey.add_argument("--world", type=Path, metavar="ASBUILT.ifc",
                         help="drive in this model of the floor (the site as built), planning on FILE.ifc")
     site_options(survey)
-    robot_option(survey)
+    robot_option(survey, fleet=True)
     localization_option(survey)
     survey.add_argument("--robots", type=count, default=1, metavar="N",
                         help="split the survey across N robots, each from a dock of its own and back (the first at "
@@ -36,7 +36,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
                         help="the site state (SQLite) to read and update")
     survey.add_argument("--resume", action="store_true",
                         help="go on with the survey the site state holds as cut short (stopped, or its process "
-                             "killed): only its rooms not yet seen")
+                             "killed): only its rooms not yet seen; with --robots, each robot goes on with the stops "
+                             "of its part it had not reached")
     survey.add_argument("--plan", metavar="NAME", help="drive the survey plan saved by this name (bimnav survey-plan "
                         "add) now; its run is the plan's")
     survey.add_argument("--json", action="store_true", help="print JSON")
@@ -49,6 +50,8 @@ def run(args: argparse.Namespace) -> int:
     from bimnav.ifc import load_building
     from bimnav.navigation import Localization
 
+    # each robot's profile, checked before the model is read
+    profiles = robot_profiles(args, [f"r{i + 1}" for i in range(args.robots)]) if args.robots > 1 else None
     building = load(args)
     world = load_building(args.world) if args.world is not None else None
     if not args.resume:
@@ -56,15 +59,15 @@ def run(args: argparse.Namespace) -> int:
     request = SurveyRequest(
         rooms=tuple(args.rooms), storey=args.storey, stale_hours=args.stale_hours, coverage=args.coverage,
         dock=args.dock, world=world, hazards=tuple(args.hazard), closed_doors=tuple(args.closed_door),
-        seed=args.seed, state=args.state, localization=Localization(args.localization), robot=robot(args),
-        resume=args.resume,
+        seed=args.seed, state=args.state, localization=Localization(args.localization),
+        robot=robot(args) if profiles is None else profiles["r1"], resume=args.resume,
     )
 
     def drive(asked: SurveyRequest):
         return run_survey(building, asked, progress=_progress)
 
-    if args.robots > 1:
-        return _fleet(args, building, request)
+    if profiles is not None:
+        return _fleet(args, building, request, tuple(profiles.values()))
     result = drive(request) if args.plan is None else survey_by_plan(args, request, drive)
     if args.json:
         print_json(result.to_dict())
@@ -77,16 +80,15 @@ def run(args: argparse.Namespace) -> int:
     return 0 if result.outcome == "SUCCEEDED" else EXIT_NOT_SUCCEEDED
 
 
-def _fleet(args: argparse.Namespace, building, request) -> int:
+def _fleet(args: argparse.Namespace, building, request, profiles) -> int:
     from bimnav.app.services.survey_fleet import run_fleet_survey
     from bimnav.errors import BimnavError
 
-    alone = [flag for flag, given in (("--resume", args.resume), ("--plan", args.plan), ("--world", args.world))
-             if given]
+    alone = [flag for flag, given in (("--plan", args.plan), ("--world", args.world)) if given]
     if alone:
         raise BimnavError(f"{', '.join(alone)} drive{'s' if len(alone) == 1 else ''} one robot's survey: "
                           f"leave {'it' if len(alone) == 1 else 'them'} out with --robots {args.robots}")
-    result = run_fleet_survey(building, request, args.robots)
+    result = run_fleet_survey(building, request, args.robots, profiles, progress=_fleet_progress)
     if args.json:
         print_json(result.to_dict())
     else:
@@ -117,6 +119,10 @@ def _warn_if_cut_short(state: Path) -> None:
         print(f"bimnav: warning: {shown(str(state))} holds a survey cut short ({len(held['done'])} of "
               f"{len(held['plan']['rooms'])} rooms seen): --resume goes on with it; this one starts afresh",
               file=sys.stderr, flush=True)
+
+
+def _fleet_progress(robot: str, stop: int, stops: int, label: str, share: float) -> None:
+    print(f"bimnav: survey: {robot}: stop {stop}/{stops}, {shown(label)} {share:.0%} seen", file=sys.stderr, flush=True)
 
 
 def _progress(stop: int, stops: int, label: str, share: float) -> None:

@@ -97,23 +97,60 @@ class SplitSurveyPlan:
 def plan_split_survey(grid: OccupancyGrid, rooms: RoomIndex, *, docks: Sequence[Pose2D | str],
                       room_ids: Collection[str] | None = None, coverage: Mapping[str, float] | None = None,
                       robot: RobotSpec = JACKAL, options: SurveyOptions = SurveyOptions(),
-                      door_labels: Mapping[str, str] | None = None) -> SplitSurveyPlan:
+                      door_labels: Mapping[str, str] | None = None,
+                      fleet: Sequence[tuple[OccupancyGrid, RobotSpec]] | None = None) -> SplitSurveyPlan:
     """Plan a survey of ``room_ids`` as :func:`plan_survey` does, split across one robot per dock in
     ``docks`` (each from its dock and back to it) so that the last is back soonest
     (:func:`bimnav.survey.split.split_tour`). Raises :class:`NoPathError` when a dock cannot be reached
-    from the first."""
+    from the first.
+
+    The viewpoints are ``robot``'s on ``grid`` (give the widest robot's: every robot fits where they are).
+    Without ``fleet`` every robot is ``robot``, and the split weighs its travel costs. With ``fleet``, each
+    robot's own grid and profile (one per dock), it weighs time: each robot's travel costs on its own grid
+    divided by its top speed (a plan's ``cost`` is then in seconds at top speed), and a viewpoint a robot
+    cannot reach from its dock and back is not given to it."""
     if not docks:
         raise BimnavError("a split survey needs at least one robot's dock")
+    if fleet is not None and len(fleet) != len(docks):
+        raise BimnavError(f"{len(docks)} docks need as many robots' grids and profiles, got {len(fleet)}")
     travel = travel_grid(grid, robot, cell_m=options.travel_cell_m, hazard_cost_factor=options.hazard_cost_factor)
     cells = [_dock(d, grid, rooms, travel.standable, f"r{k + 1}") for k, d in enumerate(docks)]
     names = {f"r{k + 1}'s dock": cell for k, cell in enumerate(cells)}
     planned, unreachable = _viewpoints(grid, rooms, travel, names, room_ids, coverage, robot, options, door_labels)
     costs, owners, nodes = _nodes(travel, grid, planned, cells, unreachable)
+    if fleet is not None:
+        costs, owners, nodes = _in_time(grid, robot, travel, fleet, options, owners, nodes, unreachable)
     split = split_tour(costs, [(k, k) for k in range(len(cells))], iterations=options.tour_iterations,
                        seed=options.seed)
     plans = tuple(SurveyPlan(_stops(grid, owners, nodes, route), cost, tuple(planned), unreachable)
                   for route, cost in zip(split.routes, split.costs))
     return SplitSurveyPlan(plans, split.makespan)
+
+
+def _in_time(grid: OccupancyGrid, robot: RobotSpec, travel: TravelGrid,
+             fleet: Sequence[tuple[OccupancyGrid, RobotSpec]], options: SurveyOptions, owners: list[str | None],
+             cells: list[tuple[int, int]], unreachable: dict[str, str]):
+    """Each robot's travel times between the nodes (K × n × n: its travel costs on its own grid over its
+    top speed), less the viewpoints no robot reaches from its dock and back (added to ``unreachable``)."""
+    grids: dict[tuple[int, RobotSpec], TravelGrid] = {(id(grid), robot): travel}
+    for own, spec in fleet:
+        if own.blocked.shape != grid.blocked.shape or own.frame.resolution_m != grid.frame.resolution_m:
+            raise BimnavError(f"robot {spec.name}'s grid is not of the survey's storey and resolution")
+        if (id(own), spec) not in grids:
+            grids[id(own), spec] = travel_grid(own, spec, cell_m=options.travel_cell_m,
+                                               hazard_cost_factor=options.hazard_cost_factor)
+    where = np.array(cells, np.int64)
+    times = np.stack([travel_costs(grids[id(own), spec], where) / spec.max_speed_mps for own, spec in fleet])
+    docks = np.arange(len(fleet))
+    reached = (np.isfinite(times[docks, docks, :]) & np.isfinite(times[docks, :, docks])).any(axis=0)
+    reached[docks] = True
+    for k in np.flatnonzero(~reached):
+        x, y = grid.frame.to_world(np.array([cells[k]]))[0]
+        unreachable.setdefault(str(owners[k]), f"a viewpoint at x={x:.2f} m, y={y:.2f} m cannot be reached by any "
+                                               f"robot from its dock and back")
+    kept = np.flatnonzero(reached)
+    return (np.ascontiguousarray(times[:, kept][:, :, kept]), [owners[k] for k in kept],
+            [cells[k] for k in kept])
 
 
 def _viewpoints(grid: OccupancyGrid, rooms: RoomIndex, travel: TravelGrid, docks: Mapping[str, tuple[int, int]],

@@ -129,7 +129,8 @@ class FleetSurveyRun:
             grid, self.index, docks=[s.runtime.poses.pose() for s in self.sessions.values()], room_ids=ids,
             coverage=dict.fromkeys(ids, request.coverage), robot=site.robot,
             options=SurveyOptions(coverage=request.coverage, seed=request.seed),
-            door_labels={d.id: d.label for d in (*building.doors, *building.openings)})
+            door_labels={d.id: d.label for d in (*building.doors, *building.openings)},
+            fleet=[(s.runtime.grid, s.site.robot) for s in self.sessions.values()])  # in time: each its speed
         self.started_s, self._wall = runtime.now_s(), time.perf_counter()
         self.record: dict | None = None  # once every part has ended
         self.run: int | None = None  # its number in the site state (None: a site state in memory)

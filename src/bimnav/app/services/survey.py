@@ -163,7 +163,7 @@ class SurveyRun:
                                    seen=seen)
         self.started_s, self._wall = runtime.now_s(), time.perf_counter()
         self._distance = _Odometer(runtime, score)
-        self.log_path = _log_path(request.state, self.started_s) if request.state is not None else None
+        self.log_path = log_path(request.state, self.started_s) if request.state is not None else None
         self._log = None
         if self.log_path is not None:
             self.log_path.parent.mkdir(parents=True, exist_ok=True)
@@ -304,7 +304,7 @@ def run_survey(building: Building, request: SurveyRequest, *, progress: Progress
         site.close()
 
 
-def _log_path(state: Path, started_s: float) -> Path:
+def log_path(state: Path, started_s: float) -> Path:
     """Where a run's MCAP log goes: beside the site state, named by the run's start (UTC)."""
     stamp = datetime.fromtimestamp(started_s, UTC).strftime("%Y%m%dT%H%M%SZ")
     folder = state.parent / f"{state.stem}-surveys"
@@ -356,6 +356,9 @@ def _earlier(site: Site, request: SurveyRequest, rooms: list[Space], dock: Space
     if held is None:
         raise BimnavError("--resume: the site state holds no survey cut short")
     plan = held["plan"]
+    if "robots" in plan:
+        raise BimnavError(f"--resume: the survey cut short in the site state was split across {len(plan['robots'])} "
+                          f"robots: resume it with --robots {len(plan['robots'])}")
     if (plan["rooms"], plan["coverage"], plan["dock"]) != ([r.id for r in rooms], request.coverage, dock.id):
         raise BimnavError("--resume: the survey cut short in the site state asked other rooms, coverage or dock "
                           f"({len(plan['rooms'])} rooms to {plan['coverage']:.0%} from the dock "

@@ -2,7 +2,9 @@
 
 Topics (:data:`bimnav.rosmsg.topics.MISSION_LOG_TOPICS`): ``/robot/pose`` (geometry_msgs/PoseStamped),
 ``/plan`` (nav_msgs/Path), ``/scan`` (sensor_msgs/LaserScan, frame ``base_link``) and ``/map``
-(nav_msgs/OccupancyGrid). Each schema is the type's ``.msg`` text with its dependencies, as
+(nav_msgs/OccupancyGrid). A fleet's log puts each robot's pose, plan and scan under its namespace, as
+ROS 2 names a multi-robot system's topics (``/r1/robot/pose``, ``/r1/plan``, ``/r1/scan`` in frame
+``r1/base_link``); the map, the site's, is one ``/map``. Each schema is the type's ``.msg`` text with its dependencies, as
 :func:`bimnav.rosmsg.message_definition` writes it (and rosbag2 does); the messages are built from
 :mod:`bimnav.rosmsg.values`, as those on the ROS 2 wire are, and written in CDR by
 :mod:`bimnav.rosmsg.cdr`.
@@ -39,7 +41,7 @@ class MissionLog:
     """Write a mission as it runs; use as a context manager. Stamps are the robot's clock plus ``offset_s``
     (the Unix time its clock started at, for a log that lines up with the site state's records)."""
 
-    def __init__(self, path: str | Path, *, offset_s: float = 0.0):
+    def __init__(self, path: str | Path, *, offset_s: float = 0.0, namespaces: tuple[str, ...] = ()):
         self.offset_s = offset_s
         self._stream = open(path, "wb")
         self._writer = Writer(self._stream)
@@ -48,8 +50,10 @@ class MissionLog:
         for topic in topics.MISSION_LOG_TOPICS:
             schema = self._writer.register_schema(topic.type.short_name, SchemaEncoding.ROS2,
                                                   message_definition(topic.type).encode())
-            channel = self._writer.register_channel(topic.name, MessageEncoding.CDR, schema)
-            self._channels[topic.name] = (channel, encoder(topic.type))
+            for ns in (None,) if topic is topics.MAP or not namespaces else namespaces:
+                name = _named(topic.name, ns)
+                channel = self._writer.register_channel(name, MessageEncoding.CDR, schema)
+                self._channels[name] = (channel, encoder(topic.type))
 
     def __enter__(self) -> MissionLog:
         return self
@@ -66,23 +70,25 @@ class MissionLog:
         channel, encode = self._channels[topic]
         self._writer.add_message(channel, log_time=ns, data=encode(message), publish_time=ns)
 
-    def pose(self, time_s: float, pose: Pose2D) -> None:
+    def pose(self, time_s: float, pose: Pose2D, ns: str | None = None) -> None:
+        """Where the robot is (robot ``ns`` of a fleet's log)."""
         time_s += self.offset_s
-        self._write(topics.ROBOT_POSE.name, time_s, {"header": _header(time_s, MAP_FRAME),
-                                                     "pose": _pose(pose.x_m, pose.y_m, pose.yaw_rad)})
+        self._write(_named(topics.ROBOT_POSE.name, ns), time_s, {"header": _header(time_s, MAP_FRAME),
+                                                                 "pose": _pose(pose.x_m, pose.y_m, pose.yaw_rad)})
 
-    def path(self, time_s: float, points: np.ndarray) -> None:
+    def path(self, time_s: float, points: np.ndarray, ns: str | None = None) -> None:
         """The plan through ``points`` (N×2, map frame); its poses keep yaw 0."""
         time_s += self.offset_s
         header = _header(time_s, MAP_FRAME)
-        self._write(topics.PLAN.name, time_s, {"header": header, "poses": [
+        self._write(_named(topics.PLAN.name, ns), time_s, {"header": header, "poses": [
             {"header": header, "pose": _pose(float(x), float(y), 0.0)} for x, y in points]})
 
-    def scan(self, scan: LaserScan) -> None:
-        """A sweep in ``base_link``; its beams must be evenly spaced, as a LaserScan's are."""
+    def scan(self, scan: LaserScan, ns: str | None = None) -> None:
+        """A sweep in ``base_link`` (``ns/base_link``); its beams must be evenly spaced, as a LaserScan's are."""
         time_s = scan.time_s + self.offset_s
-        self._write(topics.SCAN.name, time_s, {
-            "header": _header(time_s, BASE_LINK_FRAME), **vars(values.scan_angles(scan.angles_rad)),
+        frame = BASE_LINK_FRAME if ns is None else f"{ns}/{BASE_LINK_FRAME}"
+        self._write(_named(topics.SCAN.name, ns), time_s, {
+            "header": _header(time_s, frame), **vars(values.scan_angles(scan.angles_rad)),
             "time_increment": 0.0, "scan_time": SCAN_TIME_S, "range_min": scan.range_min_m,
             "range_max": scan.range_max_m, "ranges": scan.ranges_m, "intensities": ()})
 
@@ -94,18 +100,24 @@ class MissionLog:
             "info": {"map_load_time": values.stamp(time_s), **vars(values.map_info(grid.frame))},
             "data": cells.ravel()})
 
-    def recorder(self):
-        """A ``MissionRuntime.run`` ``on_tick`` callback: the pose every tick, each new plan and scan."""
+    def recorder(self, ns: str | None = None):
+        """A ``MissionRuntime.run`` ``on_tick`` callback: the pose every tick, each new plan and scan (of
+        robot ``ns`` of a fleet's log)."""
         logged = {"path": None, "scan": None}
 
         def record(runtime) -> None:
             time_s = runtime.robot.time_s
-            self.pose(time_s, runtime.poses.pose())
+            self.pose(time_s, runtime.poses.pose(), ns)
             if runtime.path is not None and runtime.path is not logged["path"]:
                 logged["path"] = runtime.path
-                self.path(time_s, runtime.path.points)
+                self.path(time_s, runtime.path.points, ns)
             if runtime.last_scan is not None and runtime.last_scan is not logged["scan"]:
                 logged["scan"] = runtime.last_scan
-                self.scan(runtime.last_scan)
+                self.scan(runtime.last_scan, ns)
 
         return record
+
+
+def _named(topic: str, ns: str | None) -> str:
+    """``topic`` (absolute) under namespace ``ns``: ``/r1/scan``."""
+    return topic if ns is None else f"/{ns}{topic}"
