@@ -68,29 +68,19 @@ def _moved(page, robot: str, start: dict, metres: float) -> None:
                            arg=[robot, start[robot]["pose"]["x"], start[robot]["pose"]["y"], metres], timeout=60000)
 
 
-def test_a_survey_split_across_all_from_the_panel_then_one_to_the_robot_chosen_and_only_it_drives(fleet_server):
-    base, _, _ = fleet_server
+def test_a_survey_goes_to_the_robot_chosen_in_the_panel_and_only_it_drives_and_a_split_ones_parts_are_shown(
+        fleet_server):
+    base, token, _ = fleet_server
     with opened(fleet_server) as page:
         page.wait_for_selector("#floor-survey-who:not([hidden])")
         choice = page.get_by_label("Surveyed by")
         assert page.locator("#floor-survey-robot option").evaluate_all("os => os.map((o) => o.value)") == [
             "r1", "r2", "any", "all"]
         assert choice.input_value() == "r1"  # the robot picked on the page
-        # all: split across both (each robot stands in a room), a line for each robot's part
-        choice.select_option("all")
-        page.locator("#floor-survey-start").click()
-        for robot in ("r1", "r2"):
-            page.wait_for_selector(f"#floor-survey-parts li[data-robot={robot}][data-state=RUNNING]", timeout=30000)
-        assert "stop " in page.locator("#floor-survey-parts li[data-robot=r1]").inner_text()
-        page.locator("#floor-survey-stop").click()  # every part
-        page.wait_for_selector("#floor-survey-start:not([hidden])", timeout=15000)
-        split = httpx.get(f"{base}/api/survey").json()["fleet"]
-        assert split["robots"] == ["r1", "r2"] and split["state"] == "ENDED"
-        # one robot chosen: the page follows it, and only it drives
-        page.wait_for_function("bimnav.view.fleet.every((r) => r.status !== 'MOVING')")
         start = _robots(base)
         choice.select_option("r2")
         page.locator("#floor-survey-start").click()
+        # the page follows the robot that took it: its survey, its progress
         page.wait_for_selector("#floor-survey[data-robot=r2][data-state=RUNNING]", timeout=30000)
         assert page.get_by_label("Robot").input_value() == "r2"
         assert page.locator("#floor-survey-progress").inner_text().startswith("r2: RUNNING · stop ")
@@ -99,9 +89,22 @@ def test_a_survey_split_across_all_from_the_panel_then_one_to_the_robot_chosen_a
         assert now["r2"]["status"] == "MOVING" and now["r1"]["status"] != "MOVING"
         assert math.dist((start["r1"]["pose"]["x"], start["r1"]["pose"]["y"]),
                          (now["r1"]["pose"]["x"], now["r1"]["pose"]["y"])) < 0.3
-        assert httpx.get(f"{base}/api/robots/r1/survey").json()["survey"]["state"] != "RUNNING"
-        assert page.locator("#floor-survey-parts li[data-state=RUNNING]").count() == 0  # the split one's parts ended
+        r1 = httpx.get(f"{base}/api/robots/r1/survey").json()["survey"]
+        assert r1 is None or r1["state"] != "RUNNING"
+        assert page.locator("#floor-survey-parts li").count() == 0  # not split
         page.locator("#floor-survey-stop").click()
         page.wait_for_selector("#floor-survey-start:not([hidden])", timeout=15000)
-    assert httpx.get(f"{base}/api/robots/r2/survey").json()["survey"]["state"] != "RUNNING"
+        assert httpx.get(f"{base}/api/robots/r2/survey").json()["survey"]["state"] != "RUNNING"
+        # a survey split across both (two offices, to plan it quickly): a line for each robot's part
+        page.wait_for_function("bimnav.view.fleet.every((r) => r.status !== 'MOVING')")
+        given = httpx.post(f"{base}/api/survey", json={"robot": "all", "rooms": ["BUREAU 201", "BUREAU 202"]},
+                           headers={"X-Bimnav-Token": token}, timeout=60)
+        assert given.status_code == 200, given.text
+        for robot in ("r1", "r2"):
+            page.wait_for_selector(f"#floor-survey-parts li[data-robot={robot}][data-state=RUNNING]", timeout=15000)
+        assert "stop " in page.locator("#floor-survey-parts li[data-robot=r1]").inner_text()
+        page.locator("#floor-survey-stop").click()  # every part
+        page.wait_for_selector("#floor-survey-start:not([hidden])", timeout=15000)
+    split = httpx.get(f"{base}/api/survey").json()["fleet"]
+    assert split["robots"] == ["r1", "r2"] and split["state"] == "ENDED"
     assert all(r["status"] != "MOVING" for r in _robots(base).values())

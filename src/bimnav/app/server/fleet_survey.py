@@ -32,6 +32,7 @@ if TYPE_CHECKING:
     from bimnav.app.server.session import OperatorSession
 
 ANY, ALL = "any", "all"
+NEAR_ROOM_M = 1.0  # a robot standing in a door takes the room this near for its part's dock
 
 
 def free(session: OperatorSession) -> bool:
@@ -148,11 +149,20 @@ class FleetSurveyRun:
             raise
 
     def _room(self, name: str, session: OperatorSession) -> Space:
+        """The room robot ``name`` stands in; in a door (in no room), the nearest within NEAR_ROOM_M."""
         pose = session.runtime.poses.pose()
         room = session.runtime.room_at(pose.x_m, pose.y_m)
-        if room is None:
-            raise BimnavError(f"robot {name} stands in no room: a robot's part of a survey starts and ends in one")
-        return room
+        if room is not None:
+            return room
+        rooms = session.runtime.rooms
+        cells = np.argwhere(rooms.of >= 0)
+        if len(cells):
+            here = np.array(rooms.frame.to_cell(pose.x_m, pose.y_m))
+            gap = np.hypot(*(cells - here).T)
+            if gap.min() * rooms.frame.resolution_m <= NEAR_ROOM_M:
+                row, col = cells[int(np.argmin(gap))]
+                return rooms.spaces[int(rooms.of[row, col])]
+        raise BimnavError(f"robot {name} stands in no room: a robot's part of a survey starts and ends in one")
 
     def seen(self) -> np.ndarray:
         """The floor the robots of the survey have seen together."""
