@@ -84,8 +84,8 @@ class FleetSurveyResult:
 
 
 def fleet_docks(building: Building, request: SurveyRequest, robots: int) -> list[Space]:
-    """The survey's dock, then for each other robot the room fit for missions (for ``request``'s robot:
-    give the widest) whose standing spot lies nearest the dock's (straight across), in that order."""
+    """The survey's dock, then for each other robot the room fit for missions (for ``request``'s robot,
+    the first's) whose standing spot lies nearest the dock's (straight across), in that order."""
     dock = survey_dock(building, request)
     if not isinstance(dock, Space):
         raise BimnavError(f"{building.name or 'the model'} has no rooms to survey")
@@ -122,7 +122,7 @@ class FleetSurvey:
         widest = traffic_robot(profiles or (request.robot,))
         self.request, self.progress = request, progress
         self.docks = [building.space(d) for d in held["plan"]["docks"]] if held else \
-            fleet_docks(building, replace(request, robot=widest), robots)
+            fleet_docks(building, request, robots)
         self.fleet = FleetRun(building, FleetRequest(
             robots=robots, missions=0, storey=self.docks[0].storey, seed=request.seed,
             localization=request.localization, robot=request.robot, profiles=profiles, hazards=request.hazards,
