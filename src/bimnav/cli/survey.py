@@ -52,6 +52,8 @@ def run(args: argparse.Namespace) -> int:
 
     # each robot's profile, checked before the model is read
     profiles = robot_profiles(args, [f"r{i + 1}" for i in range(args.robots)]) if args.robots > 1 else None
+    if args.resume:
+        _check_resumable(args)  # before the model is read
     building = load(args)
     world = load_building(args.world) if args.world is not None else None
     if not args.resume:
@@ -103,6 +105,21 @@ def _fleet(args: argparse.Namespace, building, request, profiles) -> int:
             print(f"  {shown(room.label)}: {room.coverage:.0%}" + (f" ({by})" if by else "")
                   + ("" if room.reached else f" — {shown(room.reason)}"))
     return 0 if result.outcome == "SUCCEEDED" else EXIT_NOT_SUCCEEDED
+
+
+def _check_resumable(args: argparse.Namespace) -> None:
+    """A survey split across robots is resumed by as many robots, and one robot's by one."""
+    from bimnav.app.services.survey import SurveyRequest
+    from bimnav.app.services.survey_fleet import held_split, split_robots
+    from bimnav.errors import BimnavError
+
+    if args.robots > 1:
+        held_split(SurveyRequest(state=args.state, coverage=args.coverage), args.robots)
+        return
+    held = split_robots(args.state)
+    if held is not None and held != args.robots:
+        raise BimnavError(f"--resume: the survey cut short in the site state was split across {held} robots: resume "
+                          f"it with --robots {held}")
 
 
 def _warn_if_cut_short(state: Path) -> None:

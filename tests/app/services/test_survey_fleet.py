@@ -109,13 +109,29 @@ def test_two_robots_of_two_profiles_survey_four_offices_cut_short_and_resumed_sh
 
 @pytest.mark.parametrize(("flags", "message"), [
     (["--robots", "2", "--resume"], "--resume: the site state holds no survey cut short"),
-    (["--robots", "2", "--world", "DEMO"], "--world drives one robot's survey: leave it out with --robots 2"),
     (["--robots", "2", "--robot-profile", "r3=legged"],
      "--robot-profile 'r3=legged': there is no robot 'r3'; the robots are r1, r2"),
     (["--robots", "11"], "a survey is split across 1 to 10 robots, got 11"),
 ])
 def test_a_survey_of_several_robots_refuses_what_it_cannot_do_in_one_line(demo_path, tmp_path, capsys, flags, message):
-    flags = [str(demo_path) if flag == "DEMO" else flag for flag in flags]
     code = main(["survey", str(demo_path), *flags, "--state", str(tmp_path / "s.db")])
+    assert code == 2
+    assert capsys.readouterr().err == f"bimnav: error: {message}\n"
+
+
+@pytest.mark.parametrize(("robots", "message"), [
+    ([], "--resume: the survey cut short in the site state was split across 2 robots: resume it with --robots 2"),
+    (["--robots", "3"], "--resume: the survey cut short in the site state was split across 2 robots: resume it "
+                        "with --robots 2"),
+])
+def test_a_split_survey_cut_short_is_resumed_only_by_as_many_robots(demo_path, tmp_path, capsys, robots, message):
+    state = tmp_path / "s.db"
+    store = SiteStore(state)
+    try:
+        store.record_survey_progress({"rooms": [], "coverage": 0.9, "dock": "", "robots": ["r1", "r2"], "docks": [],
+                                      "parts": {}, "unreachable": {}}, 0.0, {})
+    finally:
+        store.close()
+    code = main(["survey", str(demo_path), "--resume", *robots, "--state", str(state)])
     assert code == 2
     assert capsys.readouterr().err == f"bimnav: error: {message}\n"

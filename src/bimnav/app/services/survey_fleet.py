@@ -16,6 +16,7 @@ import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 from functools import partial
+from pathlib import Path
 
 import numpy as np
 
@@ -270,6 +271,19 @@ def run_fleet_survey(building: Building, request: SurveyRequest, robots: int, pr
     """Plan the survey ``request`` asks, split across ``robots`` robots (each of its profile in
     ``profiles``, when given), and drive it in the twin; ``progress`` is told each stop of each robot."""
     return FleetSurvey(building, request, robots, profiles, progress=progress).run()
+
+
+def split_robots(state: Path | None) -> int | None:
+    """How many robots the survey the site state holds as cut short was split across (None: none held, or
+    one robot's)."""
+    if state is None or not state.is_file():
+        return None
+    store = SiteStore(state)
+    try:
+        held = store.survey_progress()
+    finally:
+        store.close()
+    return len(held["plan"]["robots"]) if held is not None and "robots" in held["plan"] else None
 
 
 def held_split(request: SurveyRequest, robots: int) -> dict:
