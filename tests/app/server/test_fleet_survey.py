@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 import pytest
+from mcap.reader import make_reader
 
 from bimnav.app.server.fleet import Fleet
 from bimnav.app.server.fleet_survey import start_survey
@@ -32,7 +33,7 @@ def _until_recorded(fleet: Fleet, max_ticks: int = 20_000) -> dict:
     raise AssertionError(fleet.survey.status())
 
 
-def test_a_survey_for_all_is_split_across_the_robots_each_from_where_it_stands_and_recorded_once(fleet):
+def test_a_survey_for_all_is_split_across_the_robots_each_from_where_it_stands_and_recorded_once(fleet, tmp_path):
     assert {n: s.placed.label for n, s in fleet.robots.items()} == {"r1": "West", "r2": "East"}
     assert start_survey(fleet, SurveyRequest(), "all") == ["r1", "r2"]
     split = fleet.survey
@@ -51,6 +52,10 @@ def test_a_survey_for_all_is_split_across_the_robots_each_from_where_it_stands_a
         assert room["reached"] and max(shares) - 1e-3 <= room["coverage"] <= min(1.0, sum(shares)) + 1e-3
     runs = fleet.first.site.survey_runs()  # one run in the site state, with each robot's part
     assert [r["run"] for r in runs] == [split.run] and runs[0]["record"]["robots"] == record["robots"]
+    log = tmp_path / "site-surveys" / record["log"]  # one MCAP log, each robot's topics under its namespace
+    with log.open("rb") as stream:
+        topics = {c.topic for c in make_reader(stream).get_summary().channels.values()}
+    assert topics == {"/map", *(f"/{r}/{t}" for r in ("r1", "r2") for t in ("robot/pose", "plan", "scan"))}
     assert not any(s.busy for s in fleet.robots.values())
 
 

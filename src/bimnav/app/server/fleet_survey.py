@@ -12,13 +12,15 @@ with each robot's part and who saw how much of each room.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from bimnav.app.services.survey import SurveyRequest, SurveyRun, plan_tour, survey_dock, survey_rooms
+from bimnav.app.services.survey import SurveyRequest, SurveyRun, log_path, plan_tour, survey_dock, survey_rooms
+from bimnav.app.telemetry.mcap_log import MissionLog
 from bimnav.building import Space
 from bimnav.errors import BimnavError, BusyError, NoPathError
 from bimnav.grid import RoomIndex
@@ -147,6 +149,20 @@ class FleetSurveyRun:
             for session in started:
                 session.stop()
             raise
+        self._open_log(runtime, grid)
+
+    def _open_log(self, runtime, grid) -> None:
+        """With a site state in a file, one MCAP log beside it, as one robot's survey keeps: each robot's
+        topics under its namespace (``/r1/robot/pose``, ``/r1/scan``, …), the site's map once."""
+        path = next(iter(self.sessions.values())).site.store.path
+        self.log_path = None if path == ":memory:" else log_path(Path(path), self.started_s)
+        self._log: MissionLog | None = None
+        self._records: dict[str, Callable] = {}
+        if self.log_path is not None:
+            self.log_path.parent.mkdir(parents=True, exist_ok=True)
+            self._log = MissionLog(self.log_path, offset_s=runtime.clock_offset_s, namespaces=tuple(self.names))
+            self._log.occupancy(runtime.robot.time_s, grid)
+            self._records = {name: self._log.recorder(name) for name in self.names}
 
     def _room(self, name: str, session: OperatorSession) -> Space:
         """The room robot ``name`` stands in; in a door (in no room), the nearest within NEAR_ROOM_M."""
@@ -173,8 +189,14 @@ class FleetSurveyRun:
         return any(run.running for run in self.parts.values())
 
     def step(self) -> None:
-        """After the fleet's tick: once every part has ended (or been stopped), the run's record."""
+        """After the fleet's tick: the log's step; once every part has ended (or been stopped), the run's record."""
+        if self.record is None:
+            for name, record in self._records.items():
+                record(self.sessions[name].runtime)
         if self.record is None and not self.running:
+            if self._log is not None:
+                self._log.close()
+                self._log, self._records = None, {}
             self.record = self._record()
             site = next(iter(self.sessions.values())).site
             if site.store.path != ":memory:":
@@ -224,7 +246,8 @@ class FleetSurveyRun:
                 "planned_makespan": round(self.plan.makespan, 2),
                 "distance_m": round(sum(p["distance_m"] or 0.0 for p in parts), 2),
                 "sim_time_s": round(self._now() - self.started_s, 1),
-                "wall_time_s": round(time.perf_counter() - self._wall, 1), "assets": site.assets(),
+                "wall_time_s": round(time.perf_counter() - self._wall, 1),
+                "log": None if self.log_path is None else self.log_path.name, "assets": site.assets(),
                 "new_elements": site.new_elements(), "deviations": [d.to_dict() for d in site.deviations()]}
 
     def status(self) -> dict:

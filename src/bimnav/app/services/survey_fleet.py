@@ -108,8 +108,9 @@ def fleet_docks(building: Building, request: SurveyRequest, robots: int) -> list
 class FleetSurvey:
     """The survey ``request`` asks, split across ``robots`` twins standing at :func:`fleet_docks`, ready
     to :meth:`run`; each robot of its own profile in ``profiles`` (r1's first; none: each is
-    ``request.robot``). With profiles the split weighs each robot's travel time on its own grid
-    (:func:`bimnav.survey.plan_split_survey`'s ``fleet``)."""
+    ``request.robot``). The split weighs each robot's travel time on its own grid
+    (:func:`bimnav.survey.plan_split_survey`'s ``fleet``); with ``request.resume``, each robot goes on
+    with the stops of its part the site state holds as not reached (:func:`held_split`)."""
 
     def __init__(self, building: Building, request: SurveyRequest, robots: int,
                  profiles: tuple[RobotSpec, ...] = (), *, progress: FleetProgress | None = None):
