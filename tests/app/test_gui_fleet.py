@@ -100,9 +100,12 @@ def test_a_survey_goes_to_the_robot_chosen_in_the_panel_and_only_it_drives_and_a
         given = httpx.post(f"{base}/api/survey", json={"robot": "all", "rooms": ["BUREAU 201", "BUREAU 202"]},
                            headers={"X-Bimnav-Token": token}, timeout=60)
         assert given.status_code == 200, given.text
-        for robot in ("r1", "r2"):
-            page.wait_for_selector(f"#floor-survey-parts li[data-robot={robot}][data-state=RUNNING]", timeout=15000)
-        assert "stop " in page.locator("#floor-survey-parts li[data-robot=r1]").inner_text()
+        page.wait_for_selector("#floor-survey-parts li[data-robot=r2]", state="attached", timeout=15000)
+        rows = page.locator("#floor-survey-parts li")
+        assert rows.evaluate_all("rows => rows.map((r) => r.dataset.robot)") == ["r1", "r2"]
+        # a part given no office ends at once; one given some drives: its line says its stop
+        page.wait_for_selector("#floor-survey-parts li[data-state=RUNNING]", timeout=15000)
+        assert "stop " in page.locator("#floor-survey-parts li[data-state=RUNNING]").first.inner_text()
         page.locator("#floor-survey-stop").click()  # every part
         page.wait_for_selector("#floor-survey-start:not([hidden])", timeout=15000)
     split = httpx.get(f"{base}/api/survey").json()["fleet"]
