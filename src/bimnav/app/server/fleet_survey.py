@@ -12,13 +12,15 @@ with each robot's part and who saw how much of each room.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from bimnav.app.services.survey import SurveyRequest, plan_tour, survey_dock, survey_rooms
+from bimnav.app.services.survey import SurveyRequest, SurveyRun, log_path, plan_tour, survey_dock, survey_rooms
+from bimnav.app.telemetry.mcap_log import MissionLog
 from bimnav.building import Space
 from bimnav.errors import BimnavError, BusyError, NoPathError
 from bimnav.grid import RoomIndex
@@ -32,6 +34,7 @@ if TYPE_CHECKING:
     from bimnav.app.server.session import OperatorSession
 
 ANY, ALL = "any", "all"
+NEAR_ROOM_M = 1.0  # a robot standing in a door takes the room this near for its part's dock
 
 
 def free(session: OperatorSession) -> bool:
@@ -129,26 +132,53 @@ class FleetSurveyRun:
             grid, self.index, docks=[s.runtime.poses.pose() for s in self.sessions.values()], room_ids=ids,
             coverage=dict.fromkeys(ids, request.coverage), robot=site.robot,
             options=SurveyOptions(coverage=request.coverage, seed=request.seed),
-            door_labels={d.id: d.label for d in (*building.doors, *building.openings)})
+            door_labels={d.id: d.label for d in (*building.doors, *building.openings)},
+            fleet=[(s.runtime.grid, s.site.robot) for s in self.sessions.values()])  # in time: each its speed
         self.started_s, self._wall = runtime.now_s(), time.perf_counter()
         self.record: dict | None = None  # once every part has ended
         self.run: int | None = None  # its number in the site state (None: a site state in memory)
         started: list[OperatorSession] = []
+        self.parts: dict[str, SurveyRun] = {}  # each robot's part (a robot's next survey is not the split one's)
         try:
             for (name, session), part in zip(self.sessions.items(), self.plan.plans):
                 session.surveys.start(replace(request, dock=self.docks[name].id), plan=part, seen=self.seen)
                 started.append(session)
+                assert session.surveys.run is not None
+                self.parts[name] = session.surveys.run
         except BaseException:
             for session in started:
                 session.stop()
             raise
+        self._open_log(runtime, grid)
+
+    def _open_log(self, runtime, grid) -> None:
+        """With a site state in a file, one MCAP log beside it, as one robot's survey keeps: each robot's
+        topics under its namespace (``/r1/robot/pose``, ``/r1/scan``, …), the site's map once."""
+        path = next(iter(self.sessions.values())).site.store.path
+        self.log_path = None if path == ":memory:" else log_path(Path(path), self.started_s)
+        self._log: MissionLog | None = None
+        self._records: dict[str, Callable] = {}
+        if self.log_path is not None:
+            self.log_path.parent.mkdir(parents=True, exist_ok=True)
+            self._log = MissionLog(self.log_path, offset_s=runtime.clock_offset_s, namespaces=tuple(self.names))
+            self._log.occupancy(runtime.robot.time_s, grid)
+            self._records = {name: self._log.recorder(name) for name in self.names}
 
     def _room(self, name: str, session: OperatorSession) -> Space:
+        """The room robot ``name`` stands in; in a door (in no room), the nearest within NEAR_ROOM_M."""
         pose = session.runtime.poses.pose()
         room = session.runtime.room_at(pose.x_m, pose.y_m)
-        if room is None:
-            raise BimnavError(f"robot {name} stands in no room: a robot's part of a survey starts and ends in one")
-        return room
+        if room is not None:
+            return room
+        rooms = session.runtime.rooms
+        cells = np.argwhere(rooms.of >= 0)
+        if len(cells):
+            here = np.array(rooms.frame.to_cell(pose.x_m, pose.y_m))
+            gap = np.hypot(*(cells - here).T)
+            if gap.min() * rooms.frame.resolution_m <= NEAR_ROOM_M:
+                row, col = cells[int(np.argmin(gap))]
+                return rooms.spaces[int(rooms.of[row, col])]
+        raise BimnavError(f"robot {name} stands in no room: a robot's part of a survey starts and ends in one")
 
     def seen(self) -> np.ndarray:
         """The floor the robots of the survey have seen together."""
@@ -156,11 +186,17 @@ class FleetSurveyRun:
 
     @property
     def running(self) -> bool:
-        return any(s.surveys.running for s in self.sessions.values())
+        return any(run.running for run in self.parts.values())
 
     def step(self) -> None:
-        """After the fleet's tick: once every part has ended (or been stopped), the run's record."""
+        """After the fleet's tick: the log's step; once every part has ended (or been stopped), the run's record."""
+        if self.record is None:
+            for name, record in self._records.items():
+                record(self.sessions[name].runtime)
         if self.record is None and not self.running:
+            if self._log is not None:
+                self._log.close()
+                self._log, self._records = None, {}
             self.record = self._record()
             site = next(iter(self.sessions.values())).site
             if site.store.path != ":memory:":
@@ -182,9 +218,8 @@ class FleetSurveyRun:
                 for n, s in self.sessions.items()}
         parts: list[dict[str, Any]] = []
         failed: dict[str, str] = {}
-        for (name, session), part in zip(self.sessions.items(), self.plan.plans):
-            run = session.surveys.run
-            assert run is not None
+        for name, part in zip(self.sessions, self.plan.plans):
+            run = self.parts[name]
             failed.update(run.driver.failures)
             result = run.result
             # a part's own outcome is its drive's: the rooms are the fleet's, judged below
@@ -211,14 +246,14 @@ class FleetSurveyRun:
                 "planned_makespan": round(self.plan.makespan, 2),
                 "distance_m": round(sum(p["distance_m"] or 0.0 for p in parts), 2),
                 "sim_time_s": round(self._now() - self.started_s, 1),
-                "wall_time_s": round(time.perf_counter() - self._wall, 1), "assets": site.assets(),
+                "wall_time_s": round(time.perf_counter() - self._wall, 1),
+                "log": None if self.log_path is None else self.log_path.name, "assets": site.assets(),
                 "new_elements": site.new_elements(), "deviations": [d.to_dict() for d in site.deviations()]}
 
     def status(self) -> dict:
         """The split survey as the operator follows it: each robot's part, and the record once it has ended."""
         parts = []
-        for name, session in self.sessions.items():
-            run = session.surveys.run
-            parts.append({"robot": name, "survey": None if run is None else run.status()})
+        for name, run in self.parts.items():
+            parts.append({"robot": name, "survey": run.status()})
         return {"robots": self.names, "state": "RUNNING" if self.record is None else "ENDED", "parts": parts,
                 "result": self.record, "run": self.run}
