@@ -22,15 +22,19 @@ SHOWN = 5  # elements named per warning; the rest are counted
 class ReadContext:
     """The state of one reading: ``prisms`` and ``meshes`` (by STEP id) once the geometry is read,
     ``problems`` (what, elements) and ``notes`` as the readers find them; ``storey``, the one storey read
-    (an IfcBuildingStorey, from a name or GlobalId), or None for all."""
+    (an IfcBuildingStorey, from a name or GlobalId), or None for all; ``direct``: the bodies bimnav reads
+    itself (mapped extrusions, upright profiles, the doors' vertices) are read without the kernel (False:
+    only plain vertical extrusions are, the reference that reading is checked against)."""
 
     def __init__(self, ifc_file: ifcopenshell.file, path: Path, *, use_space_boundaries: bool,
-                 derive_rooms: bool | None, progress: bool | None, storey: str | None = None) -> None:
+                 derive_rooms: bool | None, progress: bool | None, storey: str | None = None,
+                 direct: bool = True) -> None:
         self.file = ifc_file
         self.path = path
         self.use_sb = use_space_boundaries
         self.derive = derive_rooms
         self.progress = progress
+        self.direct = direct
         self.problems: dict[str, list[str]] = defaultdict(list)
         self.notes: list[str] = []
         self.scale = self._unit_scale()

@@ -11,9 +11,8 @@ wall keeps its door openings closed anyway (doors are carved by the grid from si
 
 from __future__ import annotations
 
-import math
 import os
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 
 import ifcopenshell
@@ -24,6 +23,7 @@ import shapely
 from shapely.geometry import LineString, Polygon
 
 from bimnav.geometry.polygons import Footprint, union_footprints
+from bimnav.ifc.profiles import axis2placement, curve_points, mapping_target, profile_rings, unit
 
 # Representation identifiers that are not the solid body of an element.
 _NOT_BODY = {"Axis", "FootPrint", "Box", "Annotation", "Profile", "Reference", "Clearance", "CoG"}
@@ -41,7 +41,8 @@ class Prism:
 
 @dataclass(frozen=True)
 class Mesh:
-    """Triangles from the geometry kernel, world metres: ``verts`` N×3, ``faces`` M×3."""
+    """Triangles from the geometry kernel, world metres: ``verts`` N×3, ``faces`` M×3 (none for a door's
+    body read without the kernel: its vertices only, those of the kernel's mesh)."""
 
     verts: np.ndarray
     faces: np.ndarray
@@ -100,7 +101,7 @@ class Placements:
         key = placement.id()
         cached = self._axis.get(key)
         if cached is None:
-            cached = _axis2placement(placement, self.unit_scale)
+            cached = axis2placement(placement, self.unit_scale)
             self._axis[key] = cached
         return cached
 
@@ -117,43 +118,109 @@ def body_representation(product: ifcopenshell.entity_instance) -> ifcopenshell.e
     return candidates[0] if candidates else None
 
 
-def extruded_prism(product: ifcopenshell.entity_instance, placements: Placements) -> Prism | None:
-    """The prism of a product whose body is made only of vertical extrusions, else None.
-
-    None means "ask the geometry kernel", never "no geometry".
-    """
+def body_items(product: ifcopenshell.entity_instance, placements: Placements, *,
+               mapped: bool = True) -> list[tuple[ifcopenshell.entity_instance, np.ndarray]] | None:
+    """The items of a product's body, each with its 4×4 world transform (metres), a mapped item's
+    (``mapped``) replaced by the items it maps; None when it has none, or a mapping the reading leaves to
+    the kernel (or ``mapped`` is False and it has one)."""
     rep = body_representation(product)
     if rep is None or not rep.Items:
         return None
-    matrix = placements.of(product)
-    found = [_item_prism(item, matrix, placements) for item in rep.Items]
-    prisms = [p for p in found if p is not None]
-    if len(prisms) < len(found):
+    out: list[tuple[ifcopenshell.entity_instance, np.ndarray]] = []
+    pending = [(item, placements.of(product)) for item in reversed(rep.Items)]
+    while pending:
+        item, matrix = pending.pop()
+        if item.is_a() != "IfcMappedItem":
+            out.append((item, matrix))
+            continue
+        source, target = item.get_argument(0), item.get_argument(1)  # MappingSource, MappingTarget
+        operator = mapping_target(target, placements.unit_scale) if mapped else None
+        if operator is None:
+            return None
+        mapped_items = source.get_argument(1).Items  # MappedRepresentation
+        if any(_circle(i) for i in mapped_items):
+            return None  # as before mapped items were read: the kernel's circle, not a 32-gon
+        inner = matrix @ operator @ placements.axis(source.get_argument(0))  # MappingOrigin
+        pending += [(i, inner) for i in reversed(mapped_items)]
+    return out
+
+
+def _circle(item: ifcopenshell.entity_instance) -> bool:
+    while item.is_a() == "IfcBooleanClippingResult":
+        item = item.FirstOperand
+    return item.is_a() == "IfcExtrudedAreaSolid" and item.SweptArea.is_a() == "IfcCircleProfileDef"
+
+
+def extruded_prism(product: ifcopenshell.entity_instance, placements: Placements, *, mapped: bool = True,
+                   sideways: bool = False) -> Prism | None:
+    """The prism of a product whose body is made only of vertical extrusions (of mapped items, with
+    ``mapped``) and, with ``sideways``, of extrusions of profiles standing upright (a door's or window's
+    frame: their plan, not their section at every height), else None.
+
+    None means "ask the geometry kernel", never "no geometry".
+    """
+    items = body_items(product, placements, mapped=mapped)
+    if items is None:
         return None
+    prisms = []
+    for item, matrix in items:
+        prism = _item_prism(item, matrix, placements, sideways)
+        if prism is None:
+            return None
+        prisms.append(prism)
     footprint = prisms[0].footprint if len(prisms) == 1 else union_footprints(p.footprint for p in prisms)
     if footprint.is_empty:
         return None
     return Prism(footprint, min(p.z_min_m for p in prisms), max(p.z_max_m for p in prisms))
 
 
-def _item_prism(item: ifcopenshell.entity_instance, matrix: np.ndarray, placements: Placements) -> Prism | None:
-    if item.is_a("IfcBooleanClippingResult"):
+def body_points(product: ifcopenshell.entity_instance, placements: Placements) -> np.ndarray | None:
+    """The vertices (world metres, N×3) of a body made only of extrusions of polygons, mapped or not, in
+    any direction: the vertices of the kernel's mesh of it; else None (ask the kernel)."""
+    items = body_items(product, placements)
+    if items is None:
+        return None
+    points = []
+    for item, matrix in items:
+        if item.is_a() != "IfcExtrudedAreaSolid" or item.SweptArea.is_a() == "IfcCircleProfileDef":
+            return None  # a circle the kernel meshes with vertices of its own
+        rings = profile_rings(item.SweptArea)
+        if rings is None:
+            return None
+        base, sweep = _extrusion(item, matrix, placements, np.vstack(rings))
+        points += [base, base + sweep]
+    return np.vstack(points)
+
+
+def _extrusion(item: ifcopenshell.entity_instance, matrix: np.ndarray, placements: Placements,
+               profile: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """An extrusion's profile points in the world (N×3, metres) and the vector it is swept along."""
+    world = matrix @ placements.axis(item.Position)
+    pts = np.asarray(profile, dtype=float)[:, :2] * placements.unit_scale
+    base = (np.column_stack([pts, np.zeros(len(pts)), np.ones(len(pts))]) @ world.T)[:, :3]
+    direction = world[:3, :3] @ np.array(unit(item.ExtrudedDirection.DirectionRatios))
+    return base, direction * float(item.Depth) * placements.unit_scale
+
+
+def _item_prism(item: ifcopenshell.entity_instance, matrix: np.ndarray, placements: Placements,
+                sideways: bool = False) -> Prism | None:
+    kind = item.is_a()
+    if kind == "IfcBooleanClippingResult":
         # A clipping by planes that face up or down (a sloped roof, a floor) trims heights, not
         # the plan; any other clipping may cut the plan and goes to the kernel.
         if not _clips_only_heights(item, matrix, placements):
             return None
         return _item_prism(item.FirstOperand, matrix, placements)
-    if item.is_a() != "IfcExtrudedAreaSolid":
+    if kind != "IfcExtrudedAreaSolid":
         return None
     scale = placements.unit_scale
-    position = placements.axis(item.Position)
-    world = matrix @ position
+    world = matrix @ placements.axis(item.Position)
     if abs(world[2, 2]) < _VERTICAL:  # the profile plane is not horizontal
-        return None
-    direction = world[:3, :3] @ np.array(_unit(item.ExtrudedDirection.DirectionRatios))
+        return _upright_profile_prism(item, matrix, placements) if sideways and abs(world[2, 2]) < 1e-9 else None
+    direction = world[:3, :3] @ np.array(unit(item.ExtrudedDirection.DirectionRatios))
     if abs(direction[2]) < _VERTICAL:
         return None
-    rings = _profile_rings(item.SweptArea)
+    rings = profile_rings(item.SweptArea)
     if rings is None:
         return None
     world_rings = []
@@ -171,6 +238,21 @@ def _item_prism(item: ifcopenshell.entity_instance, matrix: np.ndarray, placemen
     return Prism(footprint, min(z0, z1), max(z0, z1))
 
 
+def _upright_profile_prism(item: ifcopenshell.entity_instance, matrix: np.ndarray,
+                           placements: Placements) -> Prism | None:
+    """The plan of a profile standing upright swept along a vector: in plan the profile is a segment, swept a
+    parallelogram, the hull of its points where the sweep starts and ends (the union of the kernel's faces)."""
+    rings = profile_rings(item.SweptArea)
+    if rings is None or item.SweptArea.is_a() == "IfcCircleProfileDef":
+        return None
+    base, sweep = _extrusion(item, matrix, placements, rings[0])
+    ends = np.vstack([base, base + sweep])
+    plan = shapely.convex_hull(shapely.multipoints(ends[:, :2]))
+    if not isinstance(plan, Polygon) or plan.area <= 0.0:
+        return None
+    return Prism(plan, float(ends[:, 2].min()), float(ends[:, 2].max()))
+
+
 def _clips_only_heights(item: ifcopenshell.entity_instance, matrix: np.ndarray, placements: Placements) -> bool:
     while item.is_a("IfcBooleanClippingResult"):
         half_space = item.SecondOperand
@@ -184,80 +266,6 @@ def _clips_only_heights(item: ifcopenshell.entity_instance, matrix: np.ndarray, 
             return False
         item = item.FirstOperand
     return True
-
-
-def _axis2placement(placement: ifcopenshell.entity_instance | None, scale: float) -> np.ndarray:
-    # Plain floats, not numpy: thousands of tiny 3-vectors per file, where numpy's call overhead
-    # dominated the import.
-    matrix = np.eye(4)
-    if placement is None:
-        return matrix
-    location = tuple(placement.Location.Coordinates) + (0.0, 0.0)
-    if placement.is_a("IfcAxis2Placement2D"):
-        x = _unit(placement.RefDirection.DirectionRatios[:2] if placement.RefDirection else (1.0, 0.0))
-        matrix[:2, 0] = x[:2]
-        matrix[:2, 1] = (-x[1], x[0])
-        matrix[:2, 3] = location[:2]
-    else:
-        z = _unit(placement.Axis.DirectionRatios if getattr(placement, "Axis", None) else (0.0, 0.0, 1.0))
-        ref = _unit(placement.RefDirection.DirectionRatios if placement.RefDirection else (1.0, 0.0, 0.0))
-        d = ref[0] * z[0] + ref[1] * z[1] + ref[2] * z[2]
-        x = (ref[0] - d * z[0], ref[1] - d * z[1], ref[2] - d * z[2])
-        if math.hypot(*x) < 1e-9:  # a RefDirection along the axis: IFC's default x instead
-            ref = (1.0, 0.0, 0.0) if abs(z[0]) < 0.9 else (0.0, 1.0, 0.0)
-            d = ref[0] * z[0] + ref[1] * z[1] + ref[2] * z[2]
-            x = (ref[0] - d * z[0], ref[1] - d * z[1], ref[2] - d * z[2])
-        x = _unit(x)
-        y = (z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0])
-        matrix[:3, :3] = np.array((x, y, z)).T
-        matrix[:3, 3] = location[:3]
-    matrix[:3, 3] *= scale
-    return matrix
-
-
-def _unit(vector: Sequence[float]) -> tuple[float, float, float]:
-    v = (tuple(vector) + (0.0, 0.0, 0.0))[:3]
-    norm = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-    return (v[0] / norm, v[1] / norm, v[2] / norm)
-
-
-def _profile_rings(profile: ifcopenshell.entity_instance) -> list[np.ndarray] | None:
-    """Outer ring then inner rings of a profile, in profile coordinates (file units)."""
-    kind = profile.is_a()
-    if kind == "IfcRectangleProfileDef":
-        hx, hy = profile.XDim / 2.0, profile.YDim / 2.0
-        corners = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
-        return [_place_2d(corners, profile.Position)]
-    if kind == "IfcCircleProfileDef":
-        angles = np.linspace(0.0, 2.0 * np.pi, 32, endpoint=False)
-        circle = profile.Radius * np.column_stack([np.cos(angles), np.sin(angles)])
-        return [_place_2d(circle, profile.Position)]
-    if kind in ("IfcArbitraryClosedProfileDef", "IfcArbitraryProfileDefWithVoids"):
-        curves = [profile.OuterCurve, *(getattr(profile, "InnerCurves", None) or ())]
-        rings = [_curve_points(c) for c in curves]
-        closed = [r for r in rings if r is not None]
-        return closed if len(closed) == len(rings) else None
-    return None
-
-
-def _place_2d(points: np.ndarray, position: ifcopenshell.entity_instance | None) -> np.ndarray:
-    matrix = _axis2placement(position, 1.0)
-    return points @ matrix[:2, :2].T + matrix[:2, 3]
-
-
-def _curve_points(curve: ifcopenshell.entity_instance) -> np.ndarray | None:
-    if curve.is_a("IfcPolyline"):
-        return np.array([p.Coordinates[:2] for p in curve.Points], dtype=float)
-    if curve.is_a("IfcIndexedPolyCurve"):
-        coords = np.asarray(curve.Points.CoordList, dtype=float)[:, :2]
-        segments = curve.Segments
-        if segments is None:
-            return coords
-        if not all(s.is_a("IfcLineIndex") for s in segments):
-            return None  # arcs: leave them to the kernel
-        indices = [i for s in segments for i in s.wrappedValue]
-        return coords[np.asarray(indices, dtype=int) - 1]
-    return None
 
 
 def kernel_meshes(
@@ -367,10 +375,10 @@ def _plan_line(surface: ifcopenshell.entity_instance, placements: Placements, sp
 def _boundary_points(curve: ifcopenshell.entity_instance) -> np.ndarray | None:
     """The 2D vertices of a polyline, or of a composite curve of polylines, in the file's units."""
     if curve.is_a("IfcCompositeCurve"):  # Ifc2DCompositeCurve too
-        parts = [_curve_points(segment.ParentCurve) for segment in curve.Segments]
+        parts = [curve_points(segment.ParentCurve) for segment in curve.Segments]
         found = [p for p in parts if p is not None]
         return np.vstack(found) if found and len(found) == len(parts) else None
-    return _curve_points(curve)
+    return curve_points(curve)
 
 
 def _plan_trace(xy: np.ndarray) -> LineString:
