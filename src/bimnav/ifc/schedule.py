@@ -21,7 +21,6 @@ from datetime import datetime
 from pathlib import Path
 
 import ifcopenshell
-import ifcopenshell.api.sequence
 import ifcopenshell.util.sequence
 
 from bimnav.building.schedule import Schedule, Task
@@ -88,6 +87,8 @@ def write_schedule(model: ifcopenshell.file, schedule: Schedule) -> ifcopenshell
     """Write ``schedule`` into ``model`` as an IfcWorkSchedule (PLANNED) of IfcTasks with their IfcTaskTime,
     nested as it nests them, each task's elements its outputs; its tasks' ids become their GlobalIds. An
     element the model lacks is left out. Returns the IfcWorkSchedule."""
+    import ifcopenshell.api.sequence  # half a second of imports, which reading a model does without
+
     work = ifcopenshell.api.sequence.add_work_schedule(model, name=schedule.name, predefined_type="PLANNED")
     if schedule.id:
         work.GlobalId = schedule.id

@@ -9,8 +9,8 @@ from dataclasses import replace
 from shapely import STRtree
 
 from bimnav.building.boundaries import Boundary, bounding_summary
-from bimnav.building.derived_rooms import derive_rooms
 from bimnav.building.model import Column, Space, Storey, Wall, Window
+from bimnav.geometry.polygons import Footprint
 from bimnav.ifc import relations
 from bimnav.ifc.context import Entities, ReadContext
 
@@ -48,7 +48,7 @@ def derived_spaces(context: ReadContext, spaces: list[Space], storeys: list[Stor
         low, high = storey.elevation_m + DERIVE_BAND_M[0], storey.elevation_m + DERIVE_BAND_M[1]
         plans = [o.footprint for o in obstacles if o.storey == storey.id and o.z_min_m < high and o.z_max_m > low]
         plans += [context.door_frame(d).footprint for d in doors if context.storey_of(d) == storey.id]
-        found = derive_rooms(plans) if plans else []
+        found = _derive_rooms(plans) if plans else []
         for footprint in found:
             number = len(derived) + 1
             derived.append(Space(f"{storey.id}:R-{number:02d}", f"R-{number:02d}", "", storey.id, footprint,
@@ -76,3 +76,9 @@ def bounded_spaces(spaces: list[Space], walls: list[Wall], windows: list[Window]
         materials, glazed = bounding_summary(space.footprint, boundaries, trees[space.storey])
         out.append(replace(space, wall_materials=materials, glazed_fraction=glazed))
     return out
+
+
+def _derive_rooms(plans: list[Footprint]) -> list[Footprint]:
+    from bimnav.building.derived_rooms import derive_rooms  # SciPy's imagery: only for a storey it derives
+
+    return derive_rooms(plans)
