@@ -1,7 +1,7 @@
 """Big real models: ``bimnav.load_building`` on the big IFC4 files of ``make_big_ifc.py`` against IfcOpenShell's
 iterator with the same settings, time and peak memory, each case in a process of its own.
 
-    python benchmarks/bench_bigifc.py FILE.ifc [FILE.ifc ...] [--repeat N] [--storey NAME]
+    python benchmarks/bench_bigifc.py FILE.ifc [FILE.ifc ...] [--repeat N] [--storey NAME] [--cases open,peer,load]
 
 Cases, each a fresh Python process (so its peak resident memory is its own), interleaved over ``--repeat``
 rounds; the table gives the median time and the peak memory:
@@ -111,9 +111,11 @@ def plot(results: dict[Path, dict[str, dict[str, float]]], out: Path) -> None:
     sizes = [p.stat().st_size / 1e6 for p in results]
     figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
     for case, style in (("load", "o-"), ("peer", "s--"), ("storey", "^-")):
-        left.loglog(sizes, [r[case]["s"] for r in results.values()], style, label=case)
+        if all(case in r for r in results.values()):
+            left.loglog(sizes, [r[case]["s"] for r in results.values()], style, label=case)
     for case, style in (("load", "o-"), ("open", "s--")):
-        right.loglog(sizes, [r[case]["peak_mb"] for r in results.values()], style, label=case)
+        if all(case in r for r in results.values()):
+            right.loglog(sizes, [r[case]["peak_mb"] for r in results.values()], style, label=case)
     left.set(xlabel="IFC file (MB)", ylabel="time (s)", title="time against file size")
     right.set(xlabel="IFC file (MB)", ylabel="peak resident memory (MB)", title="memory against file size")
     for axes in (left, right):
@@ -142,12 +144,15 @@ def _first_storey(path: Path) -> str:
     return str(model.by_type("IfcBuildingStorey")[0].Name)
 
 
-def measure(path: Path, *, repeat: int, storey: str | None) -> dict[str, dict[str, float]]:
-    """Median seconds and the largest peak memory of each case on ``path``."""
-    samples: dict[str, list[dict[str, float]]] = {name: [] for name in CASES}
+def measure(path: Path, *, repeat: int, storey: str | None,
+            cases: tuple[str, ...] = CASES) -> dict[str, dict[str, float]]:
+    """Median seconds and the largest peak memory of each of ``cases`` on ``path``, interleaved over the rounds."""
+    samples: dict[str, list[dict[str, float]]] = {name: [] for name in cases}
     for _ in range(repeat):
-        for name in CASES:
+        for name in cases:
             samples[name].append(_run(name, path, storey))
+            print(f"  {path.name} {name}: {samples[name][-1]['s']:.2f} s, {samples[name][-1]['peak_mb']:.0f} MB, "
+                  f"load average {os.getloadavg()[0]:.1f}", file=sys.stderr, flush=True)
     return {name: {"s": statistics.median(r["s"] for r in runs), "peak_mb": max(r["peak_mb"] for r in runs)}
             for name, runs in samples.items()}
 
@@ -165,6 +170,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--storey", help="the storey the one-storey case reads (default: the first with spaces)")
     parser.add_argument("--later", action="store_true", help="also time the steps after the import")
+    parser.add_argument("--cases", default=",".join(CASES), help="the cases to run, comma-separated (default: all)")
     parser.add_argument("--case", choices=(*CASES, "later"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.case == "later":
@@ -179,7 +185,7 @@ def main() -> None:
         later = {}
         for path in args.files:
             storey = args.storey or _first_storey(path)
-            results[path] = measure(path, repeat=args.repeat, storey=storey)
+            results[path] = measure(path, repeat=args.repeat, storey=storey, cases=tuple(args.cases.split(",")))
             if args.later:
                 later[path] = _run("later", path, storey)
     print(f"\nBig models ({os.cpu_count()} cores, median of {args.repeat}, each case a process of its own)")
@@ -188,9 +194,10 @@ def main() -> None:
         size = path.stat().st_size / 1e6
         for name, r in cases.items():
             reference = {"load": "peer", "storey": "load", "stored": "load"}.get(name)
-            ratio = f"{r['s'] / cases[reference]['s']:7.3f}" if reference else ""
+            ratio = f"{r['s'] / cases[reference]['s']:7.3f}" if reference in cases else ""
             print(f"  {path.name:<14} {size:6.1f} {name:<8} {r['s']:9.2f} {r['peak_mb']:8.0f} {ratio}")
-        print(f"  {'':<14} {'':>6} memory: load / open = {cases['load']['peak_mb'] / cases['open']['peak_mb']:.2f}")
+        if "load" in cases and "open" in cases:
+            print(f"  {'':<14} {'':>6} memory: load / open = {cases['load']['peak_mb'] / cases['open']['peak_mb']:.2f}")
     if len(results) >= 2:
         sizes = [p.stat().st_size for p in results]
         for what in ("s", "peak_mb"):
