@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
+import numpy as np
 import shapely
 from shapely import STRtree
 from shapely.geometry import LineString
@@ -84,28 +85,27 @@ def bounding_summary(
     return materials, round(glazed, 4)
 
 
-def _edges(ring) -> list[tuple[LineString, tuple[float, float]]]:
+def _edges(ring) -> tuple[np.ndarray, np.ndarray]:
+    """The outline's edges (an array of segments) and their unit directions (N×2)."""
     lines = getattr(ring, "geoms", [ring])
-    out = []
+    out, directions = [], []
     for line in lines:
         coords = list(line.coords)
         for a, b in zip(coords, coords[1:]):
             length = math.dist(a, b)
             if length > 1e-9:
-                out.append((LineString([a, b]), ((b[0] - a[0]) / length, (b[1] - a[1]) / length)))
-    return out
+                out.append(LineString([a, b]))
+                directions.append(((b[0] - a[0]) / length, (b[1] - a[1]) / length))
+    return np.array(out, dtype=object), np.array(directions, dtype=float).reshape(-1, 2)
 
 
-def _contact(edges, element: Boundary) -> list:
+def _contact(edges: tuple[np.ndarray, np.ndarray], element: Boundary) -> list:
     """The stretches of the outline (one piece per edge) that run alongside the element within its reach."""
-    axis, zone = element.long_axis, element.zone
-    parts = [
-        edge.intersection(zone)
-        for edge, direction in edges
-        if (axis is None or abs(direction[0] * axis[0] + direction[1] * axis[1]) >= _ALONGSIDE_COS)
-        and edge.intersects(zone)
-    ]
-    return [p for p in parts if not p.is_empty]
+    (lines, directions), axis, zone = edges, element.long_axis, element.zone
+    near = shapely.intersects(lines, zone)  # the edges all at once: thousands of spaces' outlines in a big model
+    if axis is not None:
+        near &= np.abs(directions[:, 0] * axis[0] + directions[:, 1] * axis[1]) >= _ALONGSIDE_COS
+    return [p for p in shapely.intersection(lines[near], zone) if not p.is_empty]
 
 
 def _long_axis(footprint: Footprint) -> tuple[float, float] | None:

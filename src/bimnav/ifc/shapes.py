@@ -73,6 +73,8 @@ class Placements:
         self.unit_scale = unit_scale
         self._local: dict[int, np.ndarray] = {}
         self._axis: dict[int, np.ndarray] = {}
+        # a product's body items and their transforms (shapes.body_items), by STEP id and whether mapped
+        self.bodies: dict[tuple[int, bool], list[tuple[ifcopenshell.entity_instance, np.ndarray]] | None] = {}
 
     def of(self, product: ifcopenshell.entity_instance) -> np.ndarray:
         """The 4×4 world transform of a product's ObjectPlacement (identity when it has none)."""
@@ -122,7 +124,15 @@ def body_items(product: ifcopenshell.entity_instance, placements: Placements, *,
                mapped: bool = True) -> list[tuple[ifcopenshell.entity_instance, np.ndarray]] | None:
     """The items of a product's body, each with its 4×4 world transform (metres), a mapped item's
     (``mapped``) replaced by the items it maps; None when it has none, or a mapping the reading leaves to
-    the kernel (or ``mapped`` is False and it has one)."""
+    the kernel (or ``mapped`` is False and it has one). Found once a product (``placements`` keeps them)."""
+    key = (product.id(), mapped)
+    if key not in placements.bodies:
+        placements.bodies[key] = _body_items(product, placements, mapped)
+    return placements.bodies[key]
+
+
+def _body_items(product: ifcopenshell.entity_instance, placements: Placements,
+                mapped: bool) -> list[tuple[ifcopenshell.entity_instance, np.ndarray]] | None:
     rep = body_representation(product)
     if rep is None or not rep.Items:
         return None
