@@ -4,7 +4,7 @@ iterator with the same settings, time and peak memory, each case in a process of
     python benchmarks/bench_bigifc.py FILE.ifc [FILE.ifc ...] [--repeat N] [--storey NAME] [--cases open,peer,load]
 
 Cases, each a fresh Python process (so its peak resident memory is its own), interleaved over ``--repeat``
-rounds; the table gives the median time and the peak memory:
+rounds; the table gives the median time, the median processor time (all threads) and the peak memory:
 
 - ``open``: ``ifcopenshell.open`` alone: what IfcOpenShell holds for the opened file;
 - ``peer``: opened, then ``ifcopenshell.geom.iterator`` over the walls, spaces and doors with bimnav's
@@ -63,8 +63,10 @@ def _case(name: str, path: Path, storey: str | None) -> None:
 
         load_building(path, progress=False, cache=name == "stored", storey=storey if name == "storey" else None)
     seconds = time.perf_counter() - start
-    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
-    print(json.dumps({"s": seconds, "peak_mb": peak_mb}))
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    # the processor time of all its threads, the start and imports included: on a shared machine the wall
+    # time of a process with one busy thread grows with the load more than that of one waiting on others
+    print(json.dumps({"s": seconds, "peak_mb": usage.ru_maxrss / 1024.0, "cpu_s": usage.ru_utime + usage.ru_stime}))
 
 
 def _later(path: Path, storey: str | None) -> None:
@@ -151,10 +153,11 @@ def measure(path: Path, *, repeat: int, storey: str | None,
     for _ in range(repeat):
         for name in cases:
             samples[name].append(_run(name, path, storey))
-            print(f"  {path.name} {name}: {samples[name][-1]['s']:.2f} s, {samples[name][-1]['peak_mb']:.0f} MB, "
+            print(f"  {path.name} {name}: {samples[name][-1]['s']:.2f} s ({samples[name][-1]['cpu_s']:.2f} s of "
+                  f"processor), {samples[name][-1]['peak_mb']:.0f} MB, "
                   f"load average {os.getloadavg()[0]:.1f}", file=sys.stderr, flush=True)
-    return {name: {"s": statistics.median(r["s"] for r in runs), "peak_mb": max(r["peak_mb"] for r in runs)}
-            for name, runs in samples.items()}
+    return {name: {"s": statistics.median(r["s"] for r in runs), "peak_mb": max(r["peak_mb"] for r in runs),
+                   "cpu_s": statistics.median(r["cpu_s"] for r in runs)} for name, runs in samples.items()}
 
 
 def exponent(sizes: list[float], values: list[float]) -> float:
@@ -189,13 +192,13 @@ def main() -> None:
             if args.later:
                 later[path] = _run("later", path, storey)
     print(f"\nBig models ({os.cpu_count()} cores, median of {args.repeat}, each case a process of its own)")
-    print(f"  {'file':<14} {'MB':>6} {'case':<8} {'median s':>9} {'peak MB':>8} {'ratio':>7}")
+    print(f"  {'file':<14} {'MB':>6} {'case':<8} {'median s':>9} {'cpu s':>8} {'peak MB':>8} {'ratio':>7}")
     for path, cases in results.items():
         size = path.stat().st_size / 1e6
         for name, r in cases.items():
             reference = {"load": "peer", "storey": "load", "stored": "load"}.get(name)
             ratio = f"{r['s'] / cases[reference]['s']:7.3f}" if reference in cases else ""
-            print(f"  {path.name:<14} {size:6.1f} {name:<8} {r['s']:9.2f} {r['peak_mb']:8.0f} {ratio}")
+            print(f"  {path.name:<14} {size:6.1f} {name:<8} {r['s']:9.2f} {r['cpu_s']:8.2f} {r['peak_mb']:8.0f} {ratio}")
         if "load" in cases and "open" in cases:
             print(f"  {'':<14} {'':>6} memory: load / open = {cases['load']['peak_mb'] / cases['open']['peak_mb']:.2f}")
     if len(results) >= 2:
