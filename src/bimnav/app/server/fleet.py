@@ -15,14 +15,14 @@ from functools import partial
 
 from bimnav.app.server.fleet_survey import FleetSurveyRun
 from bimnav.app.server.session import OperatorSession, paced
-from bimnav.app.services.fleet import agent_radius_m, mission_rooms, traffic_robot
+from bimnav.app.services.fleet import KnowTheOthers, agent_radius_m, mission_rooms, storeys_with_rooms, traffic_robot
 from bimnav.app.services.robot_backends import RobotBackend, TwinBackend
 from bimnav.building import Space
 from bimnav.building.robot_spec import RobotSpec
 from bimnav.errors import BimnavError, BusyError, NoRouteError, UnknownRobotError
 from bimnav.navigation import Localization, MissionState, Site
 from bimnav.navigation.dispatch import Bid, cheapest_robot, route_cost_s
-from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, floor_passages, take_up
+from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, fleet_floors, take_up
 from bimnav.navigation.mission import TERMINAL
 from bimnav.sim.fleet import RobotBodies
 
@@ -58,7 +58,7 @@ class Fleet:
         self.traffic, self.bodies = traffic, bodies
         self.first = next(iter(robots.values()))
         self.lock = self.first.lock
-        self.storey = self.first.storey  # the storey the traffic control keeps
+        self._others: KnowTheOthers | None = None  # tells each runtime where the other robots are
         self._running = False
         self._thread: threading.Thread | None = None
         self._now_s = 0.0
@@ -104,7 +104,9 @@ class Fleet:
             start = first.placed
             if not isinstance(start, Space):
                 raise BimnavError(f"{site.building.name} has no rooms: a fleet's robots start each in a room")
-            labels = floor_passages(first.grid, traffic_robot(specs.values()), config, site.building.doors)
+            floors = fleet_floors(site, storeys_with_rooms(site.building, first.storey), config,
+                                  traffic_robot(specs.values()))
+            labels = floors.labels[first.storey]
             rooms = sorted((r for r in mission_rooms(first.site, first.storey, labels) if r.id != start.id),
                            key=lambda r: math.dist(r.interior_point, start.interior_point))
             if len(rooms) < len(names) - 1:
@@ -119,12 +121,12 @@ class Fleet:
                 session.close()
             raise
         runtimes = {name: s.runtime for name, s in sessions.items()}
-        traffic = TrafficControl(labels, first.grid, runtimes, config)
-        for name, runtime in runtimes.items():  # another robot's body: not remembered, kept clear of
-            runtime.obstacles.agents = partial(traffic.others, name, runtime.config.obstacle_memory_m)
-            runtime.obstacles.agent_radius_m = agent_radius_m(specs.values())
+        traffic = TrafficControl(labels, first.grid, runtimes, config, floors=floors)
         simulated = [s.simulator for s in sessions.values() if s.simulator is not None]
-        return cls(sessions, traffic=traffic, bodies=RobotBodies(simulated) if simulated else None)
+        fleet = cls(sessions, traffic=traffic, bodies=RobotBodies(simulated) if simulated else None)
+        fleet._others = KnowTheOthers(traffic, agent_radius_m(specs.values()))
+        fleet._others(runtimes)
+        return fleet
 
     def robot(self, robot_id: str) -> OperatorSession:
         """The session of ``robot_id``; :class:`UnknownRobotError` (404) names the fleet's robots."""
@@ -205,13 +207,16 @@ class Fleet:
         self._now_s += dt_s
 
     def _keep_traffic(self) -> None:
-        """The traffic control keeps the robots on its storey; one driven to another is let go there."""
-        here = {name: s.runtime for name, s in self.robots.items() if s.storey == self.storey}
+        """The traffic control keeps the robots on the storeys it has passages for (every storey with
+        rooms); one driven to another is let go there. Each runtime knows where the others are."""
         assert self.traffic is not None
+        here = {name: s.runtime for name, s in self.robots.items() if s.storey in self.traffic.floors.labels}
         for name in set(self.traffic.runtimes) - set(here):
             self.traffic.forget(name)
             self.traffic.reservations.keep_only(name, ())
         self.traffic.runtimes = here
+        if self._others is not None:
+            self._others(here)
 
     def _take_up(self, name: str, session: OperatorSession) -> None:
         """A robot that has stepped aside for another takes its mission up again from there (an operator's

@@ -5,7 +5,7 @@ the traffic control keeps them out of each other's way (:mod:`bimnav.navigation.
 from __future__ import annotations
 
 import random
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
@@ -18,7 +18,7 @@ from bimnav.navigation import Localization, MissionState, Site
 from bimnav.navigation.connectivity import floor_components
 from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, fleet_floors, floor_passages, take_up
 from bimnav.navigation.lift_traffic import Floors
-from bimnav.navigation.mission import TERMINAL
+from bimnav.navigation.mission import TERMINAL, MissionRuntime
 from bimnav.sim.fleet import RobotBodies
 
 MIN_AREA_M2 = 4.0  # the rooms missions go between, as in the missions experiment
@@ -134,9 +134,32 @@ def rooms_across(site: Site, floors: Floors, first: str) -> list[Space]:
     return reachable
 
 
+def storeys_with_rooms(building: Building, first: str) -> list[str]:
+    """Every storey with rooms, ``first`` first."""
+    return [first] + [s.id for s in building.storeys if s.id != first and any(building.spaces_on(s.id))]
+
+
+class KnowTheOthers:
+    """Another robot's body, for each runtime of a fleet: not remembered as an obstacle, kept clear of
+    (by the largest robot's circle, ``radius_m``); each runtime's obstacle memory is told anew when it
+    has a new one (each storey has its own)."""
+
+    def __init__(self, traffic: TrafficControl, radius_m: float):
+        self.traffic, self.radius_m = traffic, radius_m
+        self._told: dict[str, object] = {}
+
+    def __call__(self, runtimes: Mapping[str, MissionRuntime]) -> None:
+        for name, runtime in runtimes.items():
+            obstacles = runtime.obstacles
+            if self._told.get(name) is not obstacles:
+                obstacles.agents = partial(self.traffic.others, name, runtime.config.obstacle_memory_m)
+                obstacles.agent_radius_m = self.radius_m
+                self._told[name] = obstacles
+
+
 def _storeys_across(building: Building, first: str) -> list[str]:
     """Every storey with rooms, ``first`` first; refused where only one has any."""
-    storeys = [first] + [s.id for s in building.storeys if s.id != first and any(building.spaces_on(s.id))]
+    storeys = storeys_with_rooms(building, first)
     if len(storeys) < 2:
         raise BimnavError(f"storey {ALL_STOREYS!r} sends the fleet across storeys, and {building.name} has rooms "
                           "on one storey only: leave the storey out")
@@ -219,19 +242,12 @@ class FleetRun:
         self.bodies = RobotBodies([t.simulator for t in self.twins.values()])
         self.runtimes = {name: t.runtime for name, t in self.twins.items()}
         self.traffic = TrafficControl(self.labels, self.grid, self.runtimes, request.traffic, floors=floors)
-        self._agent_radius_m = agent_radius_m(profiles)
-        self._told: dict[str, object] = {}
+        self._others = KnowTheOthers(self.traffic, agent_radius_m(profiles))
         self.know_the_others()
 
     def know_the_others(self) -> None:
-        """Another robot's body: not remembered, kept clear of (by the largest robot's circle); told each
-        runtime's obstacle memory anew when it has a new one (each storey has its own)."""
-        for name, runtime in self.runtimes.items():
-            obstacles = runtime.obstacles
-            if self._told.get(name) is not obstacles:
-                obstacles.agents = partial(self.traffic.others, name, runtime.config.obstacle_memory_m)
-                obstacles.agent_radius_m = self._agent_radius_m
-                self._told[name] = obstacles
+        """Each runtime knows where the other robots are (:class:`KnowTheOthers`)."""
+        self._others(self.runtimes)
 
     def run(self, on_progress: Callable[[FleetReport], None] | None = None) -> FleetReport:
         """Tick every robot and the traffic until every mission has ended; then close the site."""
