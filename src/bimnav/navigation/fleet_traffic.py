@@ -105,6 +105,7 @@ class TrafficControl:
         self.lift_rides = 0  # how often a robot took a lift
         self.by_stairs = 0  # how often a robot that found a lift's car taken went by the stairs instead
         self._in_car: set[str] = set()
+        self._car_held_since: dict[str, float] = {}  # since when a robot at a lift waits for the landing it rides to
         self._cycle_since: float | None = None
         self._cycle_seen_s = -math.inf
         self._no_room_at: dict[str, float] = {}  # when a robot last found no room to step aside
@@ -169,8 +170,8 @@ class TrafficControl:
             given = self.reservations.request(name, here)
             self.reservations.keep_only(name, here)
             if riding:  # at the lift: the car waits until the landing it rides to is clear
-                runtime.storey_change.held = not given
-                return set() if given else self.reservations.blockers(name, riding)
+                return self._hold_the_car(name, runtime, riding, given, now_s)
+            self._car_held_since.pop(name, None)
             return set()
         follower = runtime.follower
         claims, along = self._path_claims(name, follower.path)
@@ -203,6 +204,23 @@ class TrafficControl:
             self.deadlocks += 1
             runtime.fail(f"waited {self.config.max_wait_s:.0f} s for {', '.join(sorted(blockers))} to clear "
                          "the passage ahead")
+        return blockers
+
+    def _hold_the_car(self, name: str, runtime: MissionRuntime, riding: set[int], given: bool, now_s: float) -> set[str]:
+        """``name`` is at the lift: its car waits while another robot stands on the landing it rides to
+        (the robots it waits on), for ``max_wait_s`` at most: then its mission ends FAILED, saying on whom
+        it waited (a robot standing there for good does not hold the car for good), and counts as a deadlock."""
+        runtime.storey_change.held = not given
+        if given:
+            self._car_held_since.pop(name, None)
+            return set()
+        blockers = self.reservations.blockers(name, riding)
+        if now_s - self._car_held_since.setdefault(name, now_s) > self.config.max_wait_s:
+            del self._car_held_since[name]
+            self.deadlocks += 1
+            runtime.storey_change.held = False
+            runtime.fail(f"waited {self.config.max_wait_s:.0f} s at the lift for {', '.join(sorted(blockers))} to "
+                         "clear the landing it rides to")
         return blockers
 
     def _riding(self, name: str, runtime: MissionRuntime) -> set[int]:
