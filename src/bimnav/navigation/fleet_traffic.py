@@ -8,13 +8,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
 
 import numpy as np
 
-from bimnav.building import Building, Door
+from bimnav.building import Door
 from bimnav.building.robot_spec import RobotSpec
-from bimnav.errors import BimnavError
 from bimnav.grid import OccupancyGrid
 from bimnav.grid.passages import narrow_passages
 from bimnav.navigation.cascade import MetricPath
@@ -23,39 +21,11 @@ from bimnav.navigation.lift_traffic import Floors
 from bimnav.navigation.make_way import aside
 from bimnav.navigation.mission import MissionRuntime
 from bimnav.navigation.mission_state import MissionState
-from bimnav.navigation.route_planners import Mode
 from bimnav.navigation.site import Site
-from bimnav.navigation.traffic import Claim, Reservations, find_cycle, path_claims
+from bimnav.navigation.traffic import Claim, Reservations, TrafficConfig, find_cycle, path_claims
 
 ASIDE_AGAIN_S = 5.0  # a robot that found no room to step aside looks again after this long (the search is costly)
 CYCLE_GONE_S = 2.0  # a cycle of waits that comes and goes (robots that hold and let go in turn) goes on
-
-
-@dataclass(frozen=True)
-class TrafficConfig:
-    """How the fleet keeps out of each other's way (distances in metres, times in seconds of robot time)."""
-
-    # narrower floor is a passage for one robot. None: 4.5 robot widths, so that a robot can go round
-    # another that stands on a corridor's centre line, as clear of its body as of the walls
-    pass_width_m: float | None = None
-    buffer_m: float = 0.5  # a passage reaches this far beyond its narrow floor: the robot is wholly out
-    reserve_ahead_m: float = 2.0  # a robot reserves a passage this far before it along its path
-    join_within_m: float = 3.0  # passages closer than this along a path are reserved together
-    blocked_by_robot_m: float = 1.5  # a robot stopped by what is in front waits on a robot this near ahead
-    follow_gap_m: float = 2.0  # a robot held behind another going its way drives on once it is this far ahead
-    make_way_m: float = 0.9  # a waiting robot in another's way steps this far clear of its path (and of robots)
-    make_way_within_m: float = 4.0  # to a spot no further than this
-    cycle_patience_s: float = 10.0  # a cycle of waits lasting this long is a deadlock
-    max_wait_s: float = 300.0  # no robot waits longer for a passage: its mission fails, saying on whom
-    landing_m: float = 1.0  # a lift's landing, held as a passage: the floor this near where a robot takes the car
-
-    def __post_init__(self) -> None:
-        if self.join_within_m <= self.reserve_ahead_m:
-            raise BimnavError(f"join_within_m ({self.join_within_m} m) must exceed reserve_ahead_m "
-                              f"({self.reserve_ahead_m} m): a robot must not wait for a passage while it holds one")
-
-    def passing_width_m(self, robot: RobotSpec) -> float:
-        return self.pass_width_m if self.pass_width_m is not None else 4.5 * robot.width_m
 
 
 def floor_passages(grid: OccupancyGrid, robot: RobotSpec, config: TrafficConfig,
@@ -105,6 +75,7 @@ class TrafficControl:
         self.lift_rides = 0  # how often a robot took a lift
         self.by_stairs = 0  # how often a robot that found a lift's car taken went by the stairs instead
         self._in_car: set[str] = set()
+        self._car_aside: dict[str, frozenset[int]] = {}  # a robot waiting for a car out of the way → its claim
         self._car_held_since: dict[str, float] = {}  # since when a robot at a lift waits for the landing it rides to
         self._cycle_since: float | None = None
         self._cycle_seen_s = -math.inf
@@ -118,6 +89,7 @@ class TrafficControl:
         self.making_way.pop(name, None)
         self._following.pop(name, None)
         self._waiting_since.pop(name, None)
+        self._car_aside.pop(name, None)
 
     def passage_at(self, x_m: float, y_m: float, storey: str | None = None) -> int:
         """The passage at ``(x_m, y_m)`` on ``storey`` (by default :attr:`labels`' storey); 0: none."""
@@ -162,9 +134,12 @@ class TrafficControl:
         if name in self._following:
             return set()  # standing behind another: its passages wait
         if name in self.making_way:  # stepping aside, out of the passages it is in: it holds where it is only
-            self.reservations.request(name, here)
-            self.reservations.keep_only(name, here)
-            return set()
+            car = self._car_aside.get(name, frozenset())  # and keeps its place in the car's line
+            got = bool(car) and self.reservations.request(name, here | car)
+            if not got:
+                self.reservations.request(name, here)
+            self.reservations.keep_only(name, here | car if got else here)
+            return self.reservations.blockers(name, car) if car and not got else set()
         if not driving:
             self._waiting_since.pop(name, None)
             given = self.reservations.request(name, here)
@@ -181,8 +156,11 @@ class TrafficControl:
             if claim.start <= index <= claim.end:
                 keep |= claim.passages
         ahead = next((c for c in claims if c.start > index), None)
-        want: set[int] = set(ahead.passages) if ahead is not None and \
-            along[ahead.start] - along[index] <= self.config.reserve_ahead_m else set()
+        aside = self._car_aside.get(name)  # waiting out of the way for the car: it asks from there
+        if aside is not None and (ahead is None or not aside & ahead.passages):
+            aside = self._car_aside.pop(name, None) and None  # in its claim now, or going another way
+        want: set[int] = set(ahead.passages) if ahead is not None and (
+            aside is not None or along[ahead.start] - along[index] <= self.config.reserve_ahead_m) else set()
         if not self.reservations.request(name, keep):  # in a claim another holds part of: hold where it stands
             self.reservations.request(name, here)
             keep, want = here, keep | want
@@ -194,8 +172,9 @@ class TrafficControl:
             return set()
         self.reservations.keep_only(name, keep)
         blockers = self.reservations.blockers(name, want)
-        if name not in self._waiting_since and self._another_way(name, runtime, want, here):
-            return set()
+        if name not in self._waiting_since and aside is None and (
+                self._another_way(name, runtime, want, here) or self._aside_for_car(name, runtime, want, blockers)):
+            return set() if name not in self.making_way else blockers
         since = self._waiting_since.setdefault(name, now_s)
         if runtime.state == MissionState.MOVING:
             runtime.pause(self.floors.waiting_for(want, blockers))
@@ -222,6 +201,20 @@ class TrafficControl:
             runtime.fail(f"waited {self.config.max_wait_s:.0f} s at the lift for {', '.join(sorted(blockers))} to "
                          "clear the landing it rides to")
         return blockers
+
+    def _aside_for_car(self, name: str, runtime: MissionRuntime, want: set[int], blockers: set[str]) -> bool:
+        """``name`` is refused a claim with a lift's car in it: it waits for the car out of the way, at
+        a spot clear of its own way to the landing (the way out of the lift for the robot it sets down)
+        and of the robots ahead, off every passage, keeping its place in the car's line
+        (:meth:`_step_aside`); whether it could."""
+        if not want & set(self.floors.cars.values()):
+            return False
+        follower = runtime.follower
+        if not self._step_aside(name, sorted(blockers), keep_clear=follower.path.points[follower.progress_index:]):
+            return False
+        self._car_aside[name] = frozenset(want)
+        runtime.explain(f"{self.floors.waiting_for(want, blockers)}; waiting out of the way")
+        return True
 
     def _riding(self, name: str, runtime: MissionRuntime) -> set[int]:
         """What ``name`` holds for the ride it is taking in a lift (:meth:`Floors.riding`), the rides counted."""
@@ -319,7 +312,7 @@ class TrafficControl:
         return len(ahead) > 0 and bool(np.min(np.hypot(ahead[:, 0] - pose.x_m, ahead[:, 1] - pose.y_m))
                                        < self.config.make_way_m)
 
-    def _step_aside(self, name: str, others: list[str]) -> bool:
+    def _step_aside(self, name: str, others: list[str], keep_clear: np.ndarray | None = None) -> bool:
         """``name`` leaves its mission for a short one to the nearest spot clear of the paths ahead of
         ``others`` (and of every robot), and takes it up again from there (:attr:`making_way`); whether
         it could."""
@@ -329,13 +322,13 @@ class TrafficControl:
         if self._now_s - self._no_room_at.get(name, -math.inf) < ASIDE_AGAIN_S:
             return False
         pose = runtime.poses.pose()
-        keep_clear = [np.array(self.others(name)).reshape(-1, 2)]
+        clear = [np.array(self.others(name)).reshape(-1, 2)] + ([] if keep_clear is None else [keep_clear])
         for other in others:
             rt = self.runtimes[other]
             if rt._follower is not None and self.storey_of(other) == self.storey_of(name):
-                keep_clear.append(rt.follower.path.points[rt.follower.progress_index:])
+                clear.append(rt.follower.path.points[rt.follower.progress_index:])
         passages = self.floors.labels[self.storey_of(name)]
-        path = aside(runtime.planning_around_obstacles(pose), (pose.x_m, pose.y_m), np.vstack(keep_clear),
+        path = aside(runtime.planning_around_obstacles(pose), (pose.x_m, pose.y_m), np.vstack(clear),
                      clear_m=self.config.make_way_m, within_m=self.config.make_way_within_m, off=passages > 0,
                      margin_m=runtime.controller_config.goal_tolerance_m + 0.1)
         if path is None:
@@ -389,11 +382,3 @@ def _drive_on(runtime: MissionRuntime) -> None:
     """Resume a robot the traffic held: not blocked and not stuck for the time it stood."""
     runtime.resume("")
     runtime.memory.reset_motion()
-
-
-def take_up(runtime: MissionRuntime, goal: str, building: Building) -> None:
-    """The leg aside has ended: ``runtime``'s mission to room ``goal`` goes on from where it stepped aside,
-    to a room on another storey in the semantic mode (through the rooms and the lifts), else in the leg's
-    own, basic mode (straight to the room, round the robot it made way for)."""
-    elsewhere = building.space(goal).storey != runtime.grid.storey
-    runtime.move(goal, mode=Mode.SEMANTIC if elsewhere else None)

@@ -3,12 +3,19 @@ the other's path."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from scipy import ndimage
 
 from bimnav.errors import GridError, NoPathError
 from bimnav.grid import astar_on_costs
 from bimnav.navigation.cascade import MetricPath, PlanningGrid
+from bimnav.navigation.route_planners import Mode
+
+if TYPE_CHECKING:
+    from bimnav.building import Building
+    from bimnav.navigation.mission import MissionRuntime
 
 
 def aside(planning: PlanningGrid, at_xy: tuple[float, float], keep_clear: np.ndarray, *, clear_m: float,
@@ -49,3 +56,11 @@ def aside(planning: PlanningGrid, at_xy: tuple[float, float], keep_clear: np.nda
             continue
         return MetricPath(found.cells, frame.to_world(found.cells), found.cost, 0)
     return None
+
+
+def take_up(runtime: MissionRuntime, goal: str, building: Building) -> None:
+    """The leg aside has ended: ``runtime``'s mission to room ``goal`` goes on from where it stepped aside,
+    to a room on another storey in the semantic mode (through the rooms and the lifts), else in the leg's
+    own, basic mode (straight to the room, round the robot it made way for)."""
+    elsewhere = building.space(goal).storey != runtime.grid.storey
+    runtime.move(goal, mode=Mode.SEMANTIC if elsewhere else None)

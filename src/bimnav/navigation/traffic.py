@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bimnav.building.robot_spec import RobotSpec
 from bimnav.errors import BimnavError
 
 
@@ -29,6 +30,33 @@ class Claim:
     start: int
     end: int
     passages: frozenset[int]
+
+
+@dataclass(frozen=True)
+class TrafficConfig:
+    """How the fleet keeps out of each other's way (distances in metres, times in seconds of robot time)."""
+
+    # narrower floor is a passage for one robot. None: 4.5 robot widths, so that a robot can go round
+    # another that stands on a corridor's centre line, as clear of its body as of the walls
+    pass_width_m: float | None = None
+    buffer_m: float = 0.5  # a passage reaches this far beyond its narrow floor: the robot is wholly out
+    reserve_ahead_m: float = 2.0  # a robot reserves a passage this far before it along its path
+    join_within_m: float = 3.0  # passages closer than this along a path are reserved together
+    blocked_by_robot_m: float = 1.5  # a robot stopped by what is in front waits on a robot this near ahead
+    follow_gap_m: float = 2.0  # a robot held behind another going its way drives on once it is this far ahead
+    make_way_m: float = 0.9  # a waiting robot in another's way steps this far clear of its path (and of robots)
+    make_way_within_m: float = 4.0  # to a spot no further than this
+    cycle_patience_s: float = 10.0  # a cycle of waits lasting this long is a deadlock
+    max_wait_s: float = 300.0  # no robot waits longer for a passage: its mission fails, saying on whom
+    landing_m: float = 1.0  # a lift's landing, held as a passage: the floor this near where a robot takes the car
+
+    def __post_init__(self) -> None:
+        if self.join_within_m <= self.reserve_ahead_m:
+            raise BimnavError(f"join_within_m ({self.join_within_m} m) must exceed reserve_ahead_m "
+                              f"({self.reserve_ahead_m} m): a robot must not wait for a passage while it holds one")
+
+    def passing_width_m(self, robot: RobotSpec) -> float:
+        return self.pass_width_m if self.pass_width_m is not None else 4.5 * robot.width_m
 
 
 def path_claims(labels: Sequence[int] | np.ndarray, step_m: Sequence[float] | np.ndarray, *,

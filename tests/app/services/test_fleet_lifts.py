@@ -25,6 +25,7 @@ def test_a_robot_going_up_and_one_going_down_by_one_lift_at_once_take_the_car_in
     in_car: list[set[str]] = []  # each control period: who is at the lift, calling it, in it or leaving it
     waited: dict[str, list[tuple[str, float, float]]] = {}  # who stood waiting for the car: storey, where
     rode: list[str] = []  # in the order they entered the car
+    trails: dict[str, list[tuple[str, float, float]]] = {}  # where each robot drove: storey, where
     traffic_step = traffic.step
 
     def step(now_s: float) -> None:
@@ -32,6 +33,7 @@ def test_a_robot_going_up_and_one_going_down_by_one_lift_at_once_take_the_car_in
         at_lift = set()
         for name, runtime in run.runtimes.items():
             truth = run.twins[name].simulator.true_pose()
+            trails.setdefault(name, []).append((runtime.grid.storey, truth.x_m, truth.y_m))
             if runtime.state == MissionState.CHANGING_STOREY and runtime.reason.startswith(LIFT_PHASES):
                 at_lift.add(name)
                 if runtime.reason.startswith("entering lift") and name not in rode:
@@ -49,9 +51,12 @@ def test_a_robot_going_up_and_one_going_down_by_one_lift_at_once_take_the_car_in
     assert sorted(rode) == ["r1", "r2"]  # both rode
     assert list(waited) == [rode[1]]  # the second waited for the first, …
     start = {"r1": "L0", "r2": "L1"}[rode[1]]
-    for storey, x, y in waited[rode[1]]:  # … on its own floor, off the landing and out of every doorway
+    out = [(x, y) for storey, x, y in trails[rode[0]] if storey == start]  # the first one's way out of the car there
+    for storey, x, y in waited[rode[1]]:  # … on its own floor, off the landing and out of every doorway, …
         assert storey == start and traffic.passage_at(x, y, storey) == 0
         assert math.dist((x, y), landing[storey]) > traffic.config.landing_m
+        # … and out of the way of the first one coming out of the car there (its body's circle and a margin clear)
+        assert min(math.dist((x, y), p) for p in out) > 2 * run.twins[rode[0]].simulator.robot.circumscribed_radius_m
     assert {row["robot"]: (row["from"], row["to"]) for row in report.runs} == {
         "r1": ("West 0", "West 1"), "r2": ("East 1", "East 0")}
     assert {name: runtime.grid.storey for name, runtime in run.runtimes.items()} == {"r1": "L1", "r2": "L0"}

@@ -22,7 +22,8 @@ from bimnav.building.robot_spec import RobotSpec
 from bimnav.errors import BimnavError, BusyError, NoRouteError, UnknownRobotError
 from bimnav.navigation import Localization, MissionState, Site
 from bimnav.navigation.dispatch import Bid, cheapest_robot, route_cost_s
-from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, fleet_floors, take_up
+from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, fleet_floors
+from bimnav.navigation.make_way import take_up
 from bimnav.navigation.mission import TERMINAL
 from bimnav.sim.fleet import RobotBodies
 

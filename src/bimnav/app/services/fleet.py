@@ -16,8 +16,9 @@ from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import BimnavError, NoRouteError
 from bimnav.navigation import Localization, MissionState, Site
 from bimnav.navigation.connectivity import floor_components
-from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, fleet_floors, floor_passages, take_up
+from bimnav.navigation.fleet_traffic import TrafficConfig, TrafficControl, fleet_floors, floor_passages
 from bimnav.navigation.lift_traffic import Floors
+from bimnav.navigation.make_way import take_up
 from bimnav.navigation.mission import TERMINAL, MissionRuntime
 from bimnav.sim.fleet import RobotBodies
 
