@@ -81,6 +81,34 @@ def test_a_site_file_declares_a_hoist_onto_the_rooms_it_names(tmp_path):
     assert [(x.storey, x.space) for x in hoist.landings] == [("L0", "H0"), ("L1", "H1")]  # lowest first
 
 
+def test_a_lift_that_fills_its_small_room_has_its_landing_in_the_corridor_beside_it_where_a_robot_stands():
+    from shapely.geometry import box
+
+    from bimnav.building import Space, Storey, VerticalConnection
+    from bimnav.building.connectors import CLEAR_M, STAND_M, land
+
+    storeys = (Storey("L0", "Ground", 0.0), Storey("L1", "Upper", 3.0))
+    # on each floor a shaft room 2.1 × 2.5 m (the car 1.6 × 1.6 m in it leaves strips 0.25 m wide), and east of
+    # it, across a 0.1 m wall, a corridor 2.4 m wide; south, across a 0.12 m wall, an office
+    spaces = tuple(Space(f"{key}{n}", f"{key}{n}", f"{name} {n}", storey.id, footprint)
+                   for n, storey in enumerate(storeys)
+                   for key, name, footprint in (("S", "Shaft", box(0.0, 0.0, 2.1, 2.5)),
+                                                ("C", "Corridor", box(2.2, -6.0, 4.6, 8.0)),
+                                                ("O", "Office", box(-4.0, -4.0, 2.1, -0.12))))
+    car = box(0.25, 0.45, 1.85, 2.05)
+    lift = land(VerticalConnection("LF", "Hoist", "lift", "L0", car, z_range_m=(0.0, 2.4)), storeys, spaces)
+    for landing in lift.landings:
+        corridor = next(s for s in spaces if s.id == landing.space)
+        assert corridor.long_name.startswith("Corridor")  # not the shaft room, whose strips no robot fits in
+        spot = Point(landing.point)
+        assert spot.buffer(STAND_M).within(corridor.footprint)  # room to stand there
+        assert spot.distance(car) >= CLEAR_M and spot.distance(car) <= 2.5  # beside the car, off it
+    # a lift with room round it in its own room keeps its landing there (the middle of the free part)
+    wide = land(VerticalConnection("LF", "Lift", "lift", "L0", box(0.1, 0.1, 1.0, 1.0), z_range_m=(0.0, 2.4)),
+                storeys, spaces)
+    assert [x.space for x in wide.landings] == ["S0", "S1"]
+
+
 @pytest.mark.parametrize("text, problem", [
     ("", "expected one or more \\[\\[connector\\]\\] tables"),
     ("[[connector]]\nname = 'X'\nkind = 'ladder'\n", "kind must be one of lift, ramp, stair"),

@@ -41,6 +41,8 @@ KINDS = ("lift", "ramp", "stair")
 REACH_M = 0.5  # a storey's floor this far above a stair's top tread (or below its foot) is still reached
 CLEAR_M = 0.3  # a robot waits this far off a connection's plan, in the space it opens onto
 NEAR_M = 1.0  # with no space over it, a connection opens onto a space of that storey this close
+STAND_M = 0.3  # a landing lies this far at least from the edges of the free floor it is on: a robot stands there
+BESIDE_M = 1.5  # a connection filling its room has its landing in the next space, this far from it at most
 STAIR_WORDS = {"stair", "stairs", "staircase", "stairwell", "stairway", "treppe", "treppenhaus", "escalier",
                "escalera", "scala", "楼梯"}
 DEFAULT_SIZE_M = (1.5, 1.5)
@@ -75,6 +77,10 @@ def _landing(footprint: Footprint, storey: str, spaces: Sequence[Space]) -> Land
     space: Space | None = None
     if over:
         space = max(over, key=lambda pair: (pair[0], pair[1].id))[1]
+        if _standing_point(space, footprint) == space.interior_point:  # it fills its room: wait beside the room
+            beside = _beside(footprint, [sp for sp in spaces if sp is not space])
+            if beside is not None:
+                return Landing(storey, beside[0].id, beside[1])
     else:
         near = [(sp.footprint.distance(footprint), sp.id, sp) for sp in spaces]
         near = [n for n in near if n[0] <= NEAR_M]
@@ -85,15 +91,31 @@ def _landing(footprint: Footprint, storey: str, spaces: Sequence[Space]) -> Land
     return Landing(storey, space.id, _standing_point(space, footprint))
 
 
-def _standing_point(space: Space, footprint: Footprint) -> tuple[float, float]:
-    """The middle of the largest part of ``space`` the connection leaves free, else the space's own."""
-    free = polygon_parts(as_polygon(space.footprint.difference(footprint.buffer(CLEAR_M))))
+def _standing_point(space: Space, footprint: Footprint, within: Footprint | None = None) -> tuple[float, float]:
+    """The middle of the largest part of ``space`` (within ``within``) the connection leaves free, where
+    that part is wide enough to stand in (:data:`STAND_M` from its edges); else the space's own point."""
+    room = space.footprint if within is None else space.footprint.intersection(within)
+    free = polygon_parts(as_polygon(room.difference(footprint.buffer(CLEAR_M))))
     if free:
         largest = max(free, key=lambda p: p.area)
         if largest.area >= 0.25:
             pole = polylabel(largest, tolerance=0.05)
-            return (float(pole.x), float(pole.y))
+            if largest.exterior.distance(pole) >= STAND_M:
+                return (float(pole.x), float(pole.y))
     return space.interior_point
+
+
+def _beside(footprint: Footprint, spaces: Sequence[Space]) -> tuple[Space, tuple[float, float]] | None:
+    """A connection that fills the room it stands in (a lift in a shaft room, the free floor round it
+    too narrow to stand on): the nearest space within :data:`NEAR_M`, and the middle of the part of it
+    within :data:`BESIDE_M` of the connection that it leaves free; None where none has room to stand."""
+    reach = footprint.buffer(CLEAR_M + BESIDE_M)
+    for _, _, space in sorted((sp.footprint.distance(footprint), sp.id, sp) for sp in spaces
+                              if sp.footprint.distance(footprint) <= NEAR_M):
+        point = _standing_point(space, footprint, within=reach)
+        if point != space.interior_point:
+            return space, point
+    return None
 
 
 def stairwells(spaces: Sequence[Space], storeys: Sequence[Storey],
