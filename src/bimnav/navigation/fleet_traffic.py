@@ -67,8 +67,7 @@ class TrafficControl:
         self.waits: dict[str, set[str]] = {}
         self._claims: dict[str, tuple[MetricPath, list[Claim], np.ndarray]] = {}
         self._waiting_since: dict[str, float] = {}
-        self._following: dict[str, tuple[str, bool | None]] = {}  # held behind, giving way (True) to, or (None)
-        # waiting for whom to step aside
+        self._following: dict[str, tuple[str, bool]] = {}  # held behind, or giving way (True) to, whom
         self.making_way: dict[str, str] = {}  # robots stepping aside → the goal of the mission they left
         self.made_way = 0  # how often a waiting robot stepped aside
         self.passage_waits = 0  # how often a robot was held before a passage another held
@@ -263,9 +262,7 @@ class TrafficControl:
                 del self._following[name]
                 return None
             state = self.runtimes[ahead].state
-            if head_on is None and ahead in self.making_way and self._distance(name, ahead) < self.config.follow_gap_m:
-                return ahead  # it is still stepping out of the way
-            if state == MissionState.PAUSED and head_on is False and self._ahead(name, ahead, self.config.follow_gap_m):
+            if state == MissionState.PAUSED and not head_on and self._ahead(name, ahead, self.config.follow_gap_m):
                 return ahead  # queued behind one that waits
             if state == MissionState.MOVING and (
                     self._distance(name, ahead) < self.config.follow_gap_m if head_on
@@ -282,11 +279,7 @@ class TrafficControl:
             return None
         ahead = nearest
         if self._following.get(ahead, ("",))[0] == name:
-            return None  # it stands for this one (giving way, queued behind it, waiting for it to step aside): go round it
-        if ahead in self.making_way and name not in self.making_way:  # it steps aside: let it (it may cross the way)
-            self._following[name] = (ahead, None)
-            runtime.pause(f"waiting for {ahead} to make way")
-            return ahead
+            return None  # it stands for this one (giving way, queued behind it): go round it
         if self.runtimes[ahead].state == MissionState.PAUSED:  # it waits (for a passage, behind another): queue
             self._following[name] = (ahead, False)
             runtime.pause(f"waiting behind {ahead}")
