@@ -79,13 +79,13 @@ def test_a_robot_standing_for_good_on_the_landing_upstairs_holds_the_car_no_long
     landing = next(p.point for p in building.connection("LF").landings if p.storey == "L1")
     # r2 stands on the lift's landing upstairs with no mission: it stands there for good
     run = FleetRun(building, FleetRequest(robots=2, missions=1, storey="all", starts=("W0", "H1"), goals=(("W1",), ()),
-                                          localization="truth", traffic=TrafficConfig(max_wait_s=20.0)))
+                                          localization="truth", traffic=TrafficConfig(max_wait_s=5.0)))
     simulator = run.twins["r2"].simulator
     simulator.place(simulator.world, Pose2D(landing[0], landing[1], 0.0))
     r2 = run.runtimes["r2"].poses.pose()
     assert math.dist((r2.x_m, r2.y_m), landing) <= run.traffic.config.landing_m
     report = run.run()
     assert (report.missions, report.succeeded, report.deadlocks, report.lift_rides) == (1, 0, 1, 1)
-    assert report.failures[0]["reason"] == "waited 20 s at the lift for r2 to clear the landing it rides to"
-    assert report.sim_time_s < 120  # the car was let go after the limit, not held until the mission's time ran out
+    assert report.failures[0]["reason"] == "waited 5 s at the lift for r2 to clear the landing it rides to"
+    assert report.sim_time_s < 60  # the car was let go after the limit, not held until the mission's time ran out
     assert run.runtimes["r1"].grid.storey == "L0"  # it never rode
