@@ -18,6 +18,8 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from bimnav.building.kept import kept
+
 T = TypeVar("T")
 
 
@@ -35,7 +37,7 @@ class ArrayCache:
             if key in self._items:
                 self._items.move_to_end(key)
                 return self._items[key]
-        made = make()
+        made = kept("arrays", None, key, make, worth=_worth_keeping)
         value = tuple(np.asarray(a) for a in made) if isinstance(made, tuple) else np.asarray(made)
         for array in value if isinstance(value, tuple) else (value,):
             array.flags.writeable = False
@@ -98,6 +100,14 @@ class PerObject:
     def clear(self) -> None:
         with self._lock:
             self._items.clear()
+
+
+KEPT_BYTES = 4 * 2 ** 20  # arrays this large are kept between processes too (bimnav.building.kept)
+
+
+def _worth_keeping(made: Any) -> bool:
+    arrays = made if isinstance(made, tuple) else (made,)
+    return sum(np.asarray(a).nbytes for a in arrays) >= KEPT_BYTES
 
 
 def digest(cells: np.ndarray) -> bytes:

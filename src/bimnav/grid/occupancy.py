@@ -24,6 +24,7 @@ from scipy import ndimage
 from shapely.geometry import Polygon
 
 from bimnav.building import Building, Door
+from bimnav.building.kept import kept
 from bimnav.building.robot_spec import JACKAL
 from bimnav.errors import GridError
 from bimnav.geometry.polygons import Footprint, section_of_mesh, union_footprints
@@ -116,8 +117,9 @@ def build_occupancy_grid(
     hazard_ids = tuple(sorted(set(hazards)))
     key = (storey_id, float(resolution_m), tuple(map(float, band_m)), hazard_ids, float(glass_distance_m),
            float(padding_m))
-    grid = _RASTERS.get(building, key, lambda: _rasterized(building, storey, storey_id, elevation, resolution_m,
-                                                           band_m, hazard_ids, glass_distance_m, padding_m),
+    grid = _RASTERS.get(building, key, lambda: kept("storey raster", building, key, lambda: _rasterized(
+                            building, storey, storey_id, elevation, resolution_m, band_m, hazard_ids, glass_distance_m,
+                            padding_m)),
                         keep=lambda made: made.occupied.size <= _RASTERS_MAX_CELLS).copy()
     for door_id in closed_doors:
         if door_id in grid.door_cells:

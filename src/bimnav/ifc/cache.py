@@ -15,8 +15,10 @@ engineer opens the same model with every command. Each building read is kept, ke
 An edited model, other options or another bimnav read the file afresh. The cache lives in
 ``$BIMNAV_CACHE_DIR``, else ``$XDG_CACHE_HOME/bimnav``, else ``~/.cache/bimnav``; ``BIMNAV_CACHE_DIR=off``
 turns it off. The most recently used :data:`KEEP` buildings are kept, up to :data:`KEEP_BYTES` on
-disk. An entry that cannot be read (cut short, from another Python) is read afresh and written again,
-the building read saying so in its warnings, and a cache that cannot be written to is passed by: the
+disk. What is made from a building opened or stored here (its semantic map, a storey's raster, the twin's
+world) is kept beside it (:mod:`bimnav.ifc.beside`). An entry that cannot be read (cut short, from another
+Python) is read afresh and written again, the building read saying so in its warnings, and a cache that cannot
+be written to is passed by: the
 cache never fails a load.
 """
 
@@ -38,6 +40,8 @@ from typing import Any, TypeVar
 
 from bimnav._version import __version__
 from bimnav.building import Building
+from bimnav.building.kept import set_keeper
+from bimnav.ifc.beside import Beside
 
 T = TypeVar("T")
 KEEP = 32  # buildings (and as many results made from them) …
@@ -179,7 +183,9 @@ def load(entry: Path, path: Path, notes: list[str] | None = None) -> Building | 
         os.utime(entry)  # recently used: kept longer
     except OSError:
         pass
-    return replace(building, source=str(path), name=path.stem if named_by_file else building.name)
+    opened = replace(building, source=str(path), name=path.stem if named_by_file else building.name)
+    BESIDE.know(opened, entry)
+    return opened
 
 
 def _unreadable(notes: list[str] | None, entry: Path, reason: str) -> None:
@@ -199,6 +205,7 @@ def store(entry: Path, building: Building, *, named_by_file: bool = False) -> No
             pickle.dump((building, named_by_file), stream, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(part, entry)  # whole or not at all, whoever reads it meanwhile
         part = None
+        BESIDE.know(building, entry)
         kept = sorted(((p.stat().st_mtime, p.stat().st_size, p) for p in entry.parent.glob("*.building")),
                       reverse=True)
         total = 0
@@ -278,3 +285,7 @@ def _code() -> bytes:
         digest.update(source.relative_to(package).as_posix().encode())
         digest.update(source.read_bytes())
     return digest.digest()
+
+
+BESIDE = Beside(cache_dir, _code)  # what is made from the buildings kept here, kept beside them
+set_keeper(BESIDE)

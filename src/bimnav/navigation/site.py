@@ -24,6 +24,7 @@ import numpy as np
 from shapely import wkt
 
 from bimnav.building import Building, Door, Space, VerticalConnection
+from bimnav.building.kept import kept
 from bimnav.building.robot_spec import JACKAL, RobotSpec
 from bimnav.errors import WeightError
 from bimnav.grid import OccupancyGrid, build_occupancy_grid, rasterize
@@ -73,7 +74,8 @@ class Site:
         self._family = _family or _Family()
         first = self._family.members[0] if self._family.members else None
         # a robot of another profile plans with the conditions and weights of the site it joins
-        self.planner = RoomPlanner(build_semantic_map(building, robot=robot),
+        smap = kept("semantic map", building, robot, lambda: build_semantic_map(building, robot=robot))
+        self.planner = RoomPlanner(smap,
                                    profile=first.profile if first else self.store.profile(),
                                    conditions=copy.deepcopy(first.conditions) if first else self.store.conditions())
         self._grids: list[weakref.ref[OccupancyGrid]] = []  # the site does not keep a storey's grid alive

@@ -12,6 +12,7 @@ import numpy as np
 from shapely.geometry import box
 
 from bimnav.building import Building
+from bimnav.building.kept import kept
 from bimnav.building.robot_spec import JACKAL
 from bimnav.building.scenario import Beacon, Box, Walker
 from bimnav.geometry.polygons import Footprint
@@ -145,8 +146,11 @@ def build_world(building: Building, grid: OccupancyGrid, *, boxes=(), walkers=()
         if key is not None and made is not None:
             _WORLDS.move_to_end(key)
     if made is None:
-        cells = _world_cells(grid, glass, boxes)
-        made = (*cells, build_surfaces(building, grid, glass, cells[0], height_m=lidar_height_m))
+        def make() -> tuple:
+            cells = _world_cells(grid, glass, boxes)
+            return (*cells, build_surfaces(building, grid, glass, cells[0], height_m=lidar_height_m))
+        # and in the next process that opens the same building from the building cache
+        made = make() if key is None else kept("sim world", building, key, make)
         with _WORLDS_LOCK:
             if key is not None:
                 _WORLDS[key] = made

@@ -60,3 +60,21 @@ def test_continue_with_no_hand_over_waiting_is_refused_in_one_line(server):
     assert refused.status_code == 400
     assert refused.json() == {"detail": "no hand-over is waiting for the operator: nothing to continue"}
     assert httpx.get(f"{base}/api/state").json()["mission"]["awaiting_operator"] is False
+
+
+def test_the_rooms_of_one_storey_and_every_room_without_outlines(server):
+    base, _, session = server
+    building, storey = session.building, session.storey
+    every = httpx.get(f"{base}/api/rooms").json()["rooms"]
+    assert [r["id"] for r in every] == [s.id for s in sorted(building.spaces, key=lambda s: s.label)]
+    shown = httpx.get(f"{base}/api/rooms", params={"storey": storey}).json()["rooms"]
+    assert shown == [r for r in every if r["storey"] == storey] and shown
+    by_name = httpx.get(f"{base}/api/rooms", params={"storey": building.storey(storey).name}).json()["rooms"]
+    assert by_name == shown
+    bare = httpx.get(f"{base}/api/rooms", params={"outlines": "false"}).json()["rooms"]
+    assert [r | {"outline": []} for r in every] == [r for r in bare if r["outline"] == []] == bare
+    refused = httpx.get(f"{base}/api/rooms", params={"storey": "Level 99"})
+    assert refused.status_code == 404 and "Level 99" in refused.json()["detail"]
+    with_rooms = {s.storey for s in building.spaces}
+    assert [s["id"] for s in httpx.get(f"{base}/api/map").json()["storeys"]] == [
+        s.id for s in building.storeys if s.id in with_rooms]

@@ -308,7 +308,7 @@ class Room(BaseModel):
 
 
 class Rooms(BaseModel):
-    rooms: list[Room] = Field(..., description="every room of the building, by label")
+    rooms: list[Room] = Field(..., description="every room of the building (or of the storey asked for), by label")
     version: int
 
 

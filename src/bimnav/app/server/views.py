@@ -12,9 +12,11 @@ from bimnav.app.server import fleet_models, models, survey_models
 from bimnav.app.server.model3d_models import ScanView
 from bimnav.app.server.session import OperatorSession
 from bimnav.app.server.study import describe
+from bimnav.building import Space
 from bimnav.building.robot_spec import RobotSpec
 from bimnav.geometry import Pose2D
 from bimnav.geometry.polygons import polygon_to_coords
+from bimnav.grid.cache import PerObject
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import BeaconSurvey, MissionState
 
@@ -112,27 +114,60 @@ def site_map(session: OperatorSession) -> models.SiteMap:
         doors=[models.MapDoor(id=d.id, name=d.name, label=d.label, centre=d.centre, width_m=d.width_m,
                               spaces=list(d.spaces), closed=d.id in closed)
                for d in b.doors if d.storey == storey],
-        storeys=[models.StoreyRef(id=s.id, name=s.name) for s in b.storeys if any(True for _ in b.spaces_on(s.id))],
+        storeys=[models.StoreyRef(id=s.id, name=s.name) for s in b.storeys if s.id in _storeys_with_rooms(b)],
     )
 
 
-def rooms(session: OperatorSession) -> models.Rooms:
-    """Every room with its attributes: area, materials, scan age, hazard, assets."""
+def _storeys_with_rooms(building) -> frozenset[str]:
+    """The ids of the storeys that have rooms, found in one pass over the rooms (not one per storey: a big
+    model's 156 storeys of 5,148 rooms took 1.5 s that way), kept while the building lives."""
+    return _ROOMS_ON.get(building, "storeys", lambda: frozenset(s.storey for s in building.spaces if s.storey))
+
+
+def rooms(session: OperatorSession, storey: str | None = None, *, outlines: bool = True) -> models.Rooms:
+    """The rooms with their attributes: area, materials, scan age, hazard, assets; every room of the building, or
+    those of ``storey`` (its id or name; one the building lacks: :class:`bimnav.errors.UnknownRoomError`);
+    without ``outlines``, each room's outline left empty (the list of every room of a big model without them is
+    a sixth of the bytes)."""
+    building = session.building
+    wanted = None if storey is None else building.storey(storey).id
     with session.lock:
         now = session.runtime.now_s()
         conditions = session.site.conditions
-        assets = session.site.assets()
+        in_room: dict[str | None, list[str]] = {}
+        for asset in session.site.assets():
+            in_room.setdefault(asset["space"], []).append(asset["id"])
         out = []
-        for space in session.building.spaces:
+        for space, fixed in _fixed(building):
+            if wanted is not None and space.storey != wanted:
+                continue
             scanned = conditions.last_scanned_s.get(space.id)
-            out.append(models.Room(
-                id=space.id, name=space.name, long_name=space.long_name, label=space.label, storey=space.storey,
-                area_m2=round(space.area_m2, 1), materials=list(space.wall_materials), glazed=space.glazed_fraction,
-                interior=tuple(round(c, 3) for c in space.interior_point), outline=polygon_to_coords(space.footprint),
-                hazard=space.id in conditions.hazards, derived=space.derived,
-                scan_age_s=None if scanned is None else round(now - scanned, 1),
-                assets=[a["id"] for a in assets if a["space"] == space.id]))
-        return models.Rooms(rooms=sorted(out, key=lambda r: r.label), version=session.version)
+            out.append(models.Room.model_construct(
+                **fixed, outline=_outline(building, space) if outlines else [], hazard=space.id in conditions.hazards,
+                scan_age_s=None if scanned is None else round(now - scanned, 1), assets=in_room.get(space.id, [])))
+        return models.Rooms(rooms=out, version=session.version)
+
+
+_ROOMS_ON = PerObject(per_object=4)  # what a building's rooms give the views, made once per building
+
+
+def _fixed(building) -> list[tuple[Space, dict]]:
+    """Each room by label with what of it never changes (all but its outline, hazard, scan age and assets)."""
+    def make() -> list[tuple[Space, dict]]:
+        made = [(space, dict(id=space.id, name=space.name, long_name=space.long_name, label=space.label,
+                             storey=space.storey, area_m2=round(space.area_m2, 1), materials=list(space.wall_materials),
+                             glazed=space.glazed_fraction, interior=tuple(round(c, 3) for c in space.interior_point),
+                             derived=space.derived))
+                for space in building.spaces]
+        return sorted(made, key=lambda pair: pair[1]["label"])
+    return _ROOMS_ON.get(building, "fixed", make)
+
+
+def _outline(building, space: Space) -> list:
+    made: dict[str, list] = _ROOMS_ON.get(building, "outlines", dict)  # by room, as each is first asked for
+    if space.id not in made:
+        made[space.id] = polygon_to_coords(space.footprint)
+    return made[space.id]
 
 
 def weights(session: OperatorSession) -> models.Weights:

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import time
+from typing import Annotated
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Query
 from starlette.requests import HTTPConnection
 
 from bimnav.app.server import models, views
-from bimnav.app.server.dependencies import Session
+from bimnav.app.server.dependencies import Session, problems
 
 router = APIRouter(prefix="/api", tags=["views"])
 
@@ -29,9 +30,14 @@ def site_map(session: Session) -> models.SiteMap:
     return views.site_map(session)
 
 
-@router.get("/rooms", summary="Rooms with their attributes: area, materials, scan age, hazards, assets")
-def rooms(session: Session) -> models.Rooms:
-    return views.rooms(session)
+@router.get("/rooms", summary="Rooms with their attributes: area, materials, scan age, hazards, assets",
+            responses=problems(404, 422))
+def rooms(session: Session,
+          storey: Annotated[str | None, Query(description="only this storey's rooms (its GlobalId or name); "
+                                                         "by default every room of the building")] = None,
+          outlines: Annotated[bool, Query(description="false: each room's outline left empty (a big model's "
+                                                      "list of every room, for its names)")] = True) -> models.Rooms:
+    return views.rooms(session, storey, outlines=outlines)
 
 
 @router.get("/path", summary="The metric path the robot follows, world metres")

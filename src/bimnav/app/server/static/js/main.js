@@ -22,8 +22,7 @@ async function refresh(force) {
     view.map = await api("GET", "/api/map");
     showStoreys();  // in the same step as the map it shows, so the picker never names another storey
   }
-  view.rooms = (await api("GET", "/api/rooms")).rooms;
-  showRoomList();
+  await refreshRooms();
   view.path = (await api("GET", robotUrl("/api/path"))).points;
   view.elements = (await api("GET", "/api/elements")).elements;  // what the robot found the model lacks
   view.deviations = (await api("GET", "/api/deviations")).deviations.filter((d) => d.storey === view.map.storey);
@@ -33,8 +32,32 @@ async function refresh(force) {
   if (view.selected) showRoom(view.selected);
   showRoute();
   draw();
+  await refreshElsewhere();
 }
 afterEachAction(refresh);
+
+// The rooms of the storey shown, with their outlines (what the map draws; a big model's other storeys' thousands
+// are not fetched for it), and those of the other storeys without outlines (the destinations that change storeys),
+// fetched again when the storey shown changes or the room chosen is on another storey (its panel shows them).
+const elsewhere = { storey: null, rooms: [] };
+
+async function refreshRooms() {
+  const storey = view.map.storey;
+  const here = (await api("GET", storey ? `/api/rooms?storey=${encodeURIComponent(storey)}` : "/api/rooms")).rooms;
+  view.rooms = storey ? [...here, ...elsewhere.rooms.filter((r) => r.storey !== storey)] : here;
+  showRoomList();
+}
+
+async function refreshElsewhere() {
+  const storey = view.map.storey;
+  const chosen = view.selected && !view.rooms.some((r) => r.id === view.selected && r.storey === storey);
+  if (!storey || (elsewhere.storey === storey && !chosen)) return;
+  elsewhere.storey = storey;
+  elsewhere.rooms = (await api("GET", "/api/rooms?outlines=false")).rooms.filter((r) => r.storey !== storey);
+  view.rooms = [...view.rooms.filter((r) => r.storey === storey), ...elsewhere.rooms];
+  showRoomList();
+  if (chosen) showRoom(view.selected);
+}
 
 // the downloads go through fetch, which carries the token (off loopback, viewing needs it too)
 for (const [id, name] of [["findings-bcf", "bimnav-findings.bcf"], ["study-csv", "bimnav-study-log.csv"]]) {
