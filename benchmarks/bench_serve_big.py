@@ -4,7 +4,8 @@ page draws the storey shown.
 Each run starts two new processes on the same model, opened from the building cache (a first run reads
 it into the cache): the peer reads the model alone (``load_building`` in a fresh Python, its start and
 imports included) and ``bimnav serve FILE.ifc`` runs until its first page (``GET /``) answers, then until it
-is ready (``/api/health``) and the map of its storey (``GET /api/map``, 503 while the server starts) answers.
+is ready (``/api/health``), its first live state comes on the WebSocket (``/ws``) and the map of its storey
+(``GET /api/map``) and that storey's rooms (``GET /api/rooms?storey=``) answer.
 The serve's times less the read's are what the server adds after the model is read. Goal: the first page
 ≤ 1 s after the model opens from the building cache.
 
@@ -29,6 +30,7 @@ import time
 from pathlib import Path
 
 import httpx
+from websockets.sync.client import connect
 
 from _page import MAP_FPS
 
@@ -73,15 +75,20 @@ def _until(server: subprocess.Popen, answered) -> None:
         time.sleep(0.02)
 
 
-def serve_until_answered(model: Path, extra: list[str]) -> tuple[float, float, float]:
-    """Seconds from the process's start to the first page, to the server ready, and to the storey's map."""
+def serve_until_answered(model: Path, extra: list[str]) -> tuple[float, float, float, float]:
+    """Seconds from the process's start to the first page, to the server ready, to the storey's map and its rooms
+    (what the page asks for), and to the first live state on the WebSocket (what the page waits for)."""
     with serving(model, extra) as (base, server, started):
         _until(server, lambda: httpx.get(f"{base}/", timeout=5).status_code == 200)
         page = time.monotonic() - started
         _until(server, lambda: httpx.get(f"{base}/api/health", timeout=5).json()["ready"])
         ready = time.monotonic() - started
-        _until(server, lambda: httpx.get(f"{base}/api/map", timeout=120).status_code == 200)
-        return page, ready, time.monotonic() - started
+        with connect(f"ws://{base.removeprefix('http://')}/ws", open_timeout=120) as socket:
+            socket.recv(timeout=120)
+            live = time.monotonic() - started
+        storey = httpx.get(f"{base}/api/map", timeout=120).raise_for_status().json()["storey"]
+        httpx.get(f"{base}/api/rooms", params={"storey": storey}, timeout=120).raise_for_status()
+        return page, ready, time.monotonic() - started, live
 
 
 # in the page: milliseconds one draw of the map takes, the median of 41 (what the drawing costs, apart from the
@@ -124,19 +131,22 @@ def main() -> None:
     print(f"{args.model} ({args.model.stat().st_size / 1e6:.1f} MB), {os.cpu_count()} cores; warming the cache",
           flush=True)
     serve_until_answered(args.model, extra)
-    reads, pages, readies, maps = [], [], [], []
+    reads, pages, readies, maps, lives = [], [], [], [], []
     for run in range(args.runs):
         reads.append(read_alone(args.model))
-        page, ready, drawn = serve_until_answered(args.model, extra)
+        page, ready, drawn, live = serve_until_answered(args.model, extra)
         pages.append(page)
         readies.append(ready)
         maps.append(drawn)
-        print(f"run {run + 1}: read alone {reads[-1]:.2f} s, serve's first page {page:.2f} s, ready {ready:.2f} s, "
-              f"its map {drawn:.2f} s", flush=True)
-    read, page, ready, drawn = (statistics.median(v) for v in (reads, pages, readies, maps))
+        lives.append(live)
+        print(f"run {run + 1} (load average {os.getloadavg()[0]:.1f}): read alone {reads[-1]:.2f} s, serve's first "
+              f"page {page:.2f} s, ready {ready:.2f} s, first live state {live:.2f} s, its map and rooms {drawn:.2f} s",
+              flush=True)
+    read, page, ready, drawn, live = (statistics.median(v) for v in (reads, pages, readies, maps, lives))
     print(f"median of {args.runs}: read alone {read:.2f} s; first page {page:.2f} s ({page - read:+.2f} s after "
-          f"the read); ready {ready:.2f} s ({ready - read:+.2f} s after the read); the map {drawn:.2f} s "
-          f"({drawn - read:+.2f} s after the read)", flush=True)
+          f"the read); ready {ready:.2f} s ({ready - read:+.2f} s after the read); the first live state {live:.2f} s "
+          f"({live - read:+.2f} s after the read); the map and its rooms {drawn:.2f} s ({drawn - read:+.2f} s after "
+          f"the read)", flush=True)
     rates, shown, live = map_frame_rate(args.model, extra, seconds=args.seconds, runs=args.runs)
     print(f"the page in headless Chromium: live {live:.2f} s after it was opened; the map of storey {shown['storey']} "
           f"({shown['walls']} walls, {shown['doors']} doors, {shown['rooms']} of {shown['all_rooms']} rooms) drawn at "

@@ -127,3 +127,16 @@ def test_a_value_kept_that_cannot_be_read_is_made_afresh(cache_dir, demo_file, m
     made = _made(monkeypatch)
     site = Site(load_building(demo_file))
     assert made == ["semantic map"] and len(site.planner.map.graph.nodes) > 0
+
+
+def test_another_process_is_handed_the_way_to_open_the_building_not_the_building(cache_dir, demo_file):
+    import pickle
+
+    from bimnav.ifc.cache import reopen
+
+    assert reopen(load_building(demo_file, cache=False)) is None  # made here: it is sent whole
+    building = load_building(demo_file)
+    handed = reopen(building)
+    assert handed is not None and len(pickle.dumps(handed)) < 1000 < len(pickle.dumps(building)) // 10
+    opened = pickle.loads(pickle.dumps(handed)).open()
+    assert opened == building and opened.source == building.source and opened is not building

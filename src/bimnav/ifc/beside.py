@@ -29,7 +29,7 @@ class Beside:
 
     def __init__(self, folder: Callable[[], Path | None], code: Callable[[], bytes]) -> None:
         self._folder, self._code = folder, code
-        self._known: dict[int, tuple[weakref.ref, bytes]] = {}
+        self._known: dict[int, tuple[weakref.ref, Path]] = {}
         self._lock = threading.Lock()
 
     def know(self, building: object, entry: Path) -> None:
@@ -38,12 +38,17 @@ class Beside:
             with self._lock:
                 self._known.pop(number, None)
         with self._lock:
-            self._known[id(building)] = (weakref.ref(building, forget), entry.stem.encode())
+            self._known[id(building)] = (weakref.ref(building, forget), entry)
 
-    def building_key(self, building: object) -> bytes | None:
+    def entry_of(self, building: object) -> Path | None:
+        """The building cache's entry ``building`` was opened from or stored in (None: it knows it not)."""
         with self._lock:
             known = self._known.get(id(building))
         return known[1] if known is not None and known[0]() is building else None
+
+    def building_key(self, building: object) -> bytes | None:
+        entry = self.entry_of(building)
+        return None if entry is None else entry.stem.encode()
 
     def _path(self, name: str, key: tuple) -> Path | None:
         folder = self._folder()

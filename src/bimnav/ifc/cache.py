@@ -34,13 +34,14 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, TypeVar
 
 from bimnav._version import __version__
 from bimnav.building import Building
 from bimnav.building.kept import set_keeper
+from bimnav.errors import BimnavError
 from bimnav.ifc.beside import Beside
 
 T = TypeVar("T")
@@ -285,6 +286,27 @@ def _code() -> bytes:
         digest.update(source.relative_to(package).as_posix().encode())
         digest.update(source.read_bytes())
     return digest.digest()
+
+
+@dataclass(frozen=True)
+class Reopen:
+    """The building kept at ``entry`` as opened from ``source``, for another process to open (:meth:`open`) rather
+    than be sent: a big model's building takes seconds to pickle, the entry a moment to read."""
+
+    entry: str
+    source: str
+
+    def open(self) -> Building:
+        opened = load(Path(self.entry), Path(self.source))
+        if opened is None:
+            raise BimnavError(f"{self.source}: its copy in bimnav's cache ({self.entry}) is gone or cannot be read")
+        return opened
+
+
+def reopen(building: Building) -> Reopen | None:
+    """How another process opens ``building`` from the cache (None: it was not opened from it, nor stored in it)."""
+    entry = BESIDE.entry_of(building)
+    return None if entry is None or not building.source else Reopen(str(entry), building.source)
 
 
 BESIDE = Beside(cache_dir, _code)  # what is made from the buildings kept here, kept beside them

@@ -17,11 +17,14 @@ import threading
 from collections.abc import Callable, Hashable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fastapi import HTTPException
 
 from bimnav.building import Building
+
+if TYPE_CHECKING:
+    from bimnav.ifc.cache import Reopen
 
 WAITING = 4  # requests that may wait for a build in progress
 NICENESS = 10  # the render process's, above the server's: the control loop's thread comes first
@@ -77,8 +80,11 @@ class RenderProcess:
     def _ready(self) -> ProcessPoolExecutor:
         with self._lock:
             if self._pool is None:
+                from bimnav.ifc.cache import reopen  # a building from the cache is opened there, not sent
+
+                sent = reopen(self._building) or self._building
                 self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
-                                                 initializer=_start, initargs=(self._building,))
+                                                 initializer=_start, initargs=(sent,))
             return self._pool
 
     def close(self) -> None:
@@ -102,10 +108,10 @@ def findings_export(session, renderer: RenderProcess) -> Export:
 _BUILDING: Building | None = None  # the render process's copy
 
 
-def _start(building: Building) -> None:
+def _start(building: Building | Reopen) -> None:
     global _BUILDING
     os.nice(NICENESS)
-    _BUILDING = building
+    _BUILDING = building if isinstance(building, Building) else building.open()
 
 
 def rendered_building() -> Building:
