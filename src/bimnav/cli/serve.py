@@ -42,9 +42,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def server_start(args: argparse.Namespace):
-    """Where the server listens, its token and each robot's profile by id, checked before a model is read."""
-    from bimnav.app.server.fleet import robot_ids
+    """Where the server listens, its token and each robot's profile by id, checked before a model is read (the
+    robots' ids from their own module, not the fleet's: its imports took seconds before the server listened)."""
     from bimnav.app.server.listener import Listener
+    from bimnav.app.server.robot_ids import robot_ids
     from bimnav.app.server.serve import check_robots, session_token
 
     robots = getattr(args, "robots", 1)

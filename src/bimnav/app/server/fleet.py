@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from functools import partial
 
+from bimnav.app.server import robot_ids as _ids
 from bimnav.app.server.fleet_survey import FleetSurveyRun
+from bimnav.app.server.robot_ids import robot_ids
 from bimnav.app.server.session import OperatorSession, paced
 from bimnav.app.services.fleet import agent_radius_m, mission_rooms, traffic_robot
 from bimnav.app.services.robot_backends import RobotBackend, TwinBackend
@@ -27,22 +29,7 @@ from bimnav.navigation.mission import TERMINAL
 from bimnav.sim.fleet import RobotBodies
 
 ANY = "any"  # a mission for the free robot that does it cheapest
-
-
-def robot_id(namespace: str) -> str:
-    """A robot on the wire's id in the API: its ROS 2 namespace without its slashes (``/site/r1`` → ``site-r1``)."""
-    return namespace.strip("/").replace("/", "-") or "robot"
-
-
-def robot_ids(robots: int, namespaces: Sequence[str] = ()) -> list[str]:
-    """The ids of a server's robots: each namespace's, for several on the wire; else ``r1`` to ``rN``.
-
-    >>> robot_ids(2), robot_ids(1, ["/a", "/b"])
-    (['r1', 'r2'], ['a', 'b'])
-    """
-    if len(namespaces) > 1:
-        return [robot_id(ns) for ns in namespaces]
-    return [f"r{i + 1}" for i in range(robots)]
+robot_id = _ids.robot_id  # (its home: bimnav.app.server.robot_ids)
 
 
 class Fleet:

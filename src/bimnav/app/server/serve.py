@@ -90,7 +90,8 @@ def _fleet(site: Site, *, robots: int, backend: str, ros2: Ros2Options | None, w
            namespaces: Sequence[str] = (), **options) -> Fleet:
     """The robots the server drives: one of ``backend``; ``robots`` twins; or a robot on the wire in each
     of several ``namespaces`` (each with a backend of its own)."""
-    from bimnav.app.server.fleet import Fleet, robot_id
+    from bimnav.app.server.fleet import Fleet
+    from bimnav.app.server.robot_ids import robot_id
     from bimnav.app.services.robot_backends import Ros2Options, TwinBackend, robot_backend
 
     check_robots(robots=robots, backend=backend, namespaces=namespaces, world=world is not None)
