@@ -19,7 +19,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
 from bimnav.errors import BimnavError
 
@@ -125,6 +124,8 @@ def analyze(rows: list[dict]) -> dict:
             entry = {"participants": len(people), "mean_semantic": float(np.mean(semantic)),
                      "mean_basic": float(np.mean(basic)), "mean_difference": float(np.mean(differences))}
             if len(people) >= 2 and np.any(differences != 0):
+                from scipy import stats  # here, not at the server's start: a third of a second of imports
+
                 entry["wilcoxon_p"] = float(stats.wilcoxon(semantic, basic).pvalue)
                 entry["paired_t_p"] = float(stats.ttest_rel(semantic, basic).pvalue)
             table3[metric] = entry
