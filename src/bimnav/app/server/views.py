@@ -127,8 +127,8 @@ def _storeys_with_rooms(building) -> frozenset[str]:
 def rooms(session: OperatorSession, storey: str | None = None, *, outlines: bool = True) -> models.Rooms:
     """The rooms with their attributes: area, materials, scan age, hazard, assets; every room of the building, or
     those of ``storey`` (its id or name; one the building lacks: :class:`bimnav.errors.UnknownRoomError`);
-    without ``outlines``, each room's outline left empty (the list of every room of a big model without them is
-    a sixth of the bytes)."""
+    without ``outlines``, each room's outline left empty (a big model's every room, for the names of those on
+    other storeys)."""
     building = session.building
     wanted = None if storey is None else building.storey(storey).id
     with session.lock:
@@ -138,29 +138,34 @@ def rooms(session: OperatorSession, storey: str | None = None, *, outlines: bool
         for asset in session.site.assets():
             in_room.setdefault(asset["space"], []).append(asset["id"])
         out = []
-        for space, fixed in _fixed(building):
+        for space in _by_label(building):
             if wanted is not None and space.storey != wanted:
                 continue
             scanned = conditions.last_scanned_s.get(space.id)
             out.append(models.Room.model_construct(
-                **fixed, outline=_outline(building, space) if outlines else [], hazard=space.id in conditions.hazards,
-                scan_age_s=None if scanned is None else round(now - scanned, 1), assets=in_room.get(space.id, [])))
+                **_fixed(building, space), outline=_outline(building, space) if outlines else [],
+                hazard=space.id in conditions.hazards, scan_age_s=None if scanned is None else round(now - scanned, 1),
+                assets=in_room.get(space.id, [])))
         return models.Rooms(rooms=out, version=session.version)
 
 
 _ROOMS_ON = PerObject(per_object=4)  # what a building's rooms give the views, made once per building
 
 
-def _fixed(building) -> list[tuple[Space, dict]]:
-    """Each room by label with what of it never changes (all but its outline, hazard, scan age and assets)."""
-    def make() -> list[tuple[Space, dict]]:
-        made = [(space, dict(id=space.id, name=space.name, long_name=space.long_name, label=space.label,
-                             storey=space.storey, area_m2=round(space.area_m2, 1), materials=list(space.wall_materials),
-                             glazed=space.glazed_fraction, interior=tuple(round(c, 3) for c in space.interior_point),
-                             derived=space.derived))
-                for space in building.spaces]
-        return sorted(made, key=lambda pair: pair[1]["label"])
-    return _ROOMS_ON.get(building, "fixed", make)
+def _by_label(building) -> list[Space]:
+    return _ROOMS_ON.get(building, "by label", lambda: sorted(building.spaces, key=lambda space: space.label))
+
+
+def _fixed(building, space: Space) -> dict:
+    """What of a room never changes (all but its outline, hazard, scan age and assets), made as it is first asked
+    for: a storey's rooms do not wait for a big model's thousands."""
+    made: dict[str, dict] = _ROOMS_ON.get(building, "fixed", dict)
+    if space.id not in made:
+        made[space.id] = dict(id=space.id, name=space.name, long_name=space.long_name, label=space.label,
+                              storey=space.storey, area_m2=round(space.area_m2, 1), materials=list(space.wall_materials),
+                              glazed=space.glazed_fraction, interior=tuple(round(c, 3) for c in space.interior_point),
+                              derived=space.derived)
+    return made[space.id]
 
 
 def _outline(building, space: Space) -> list:
