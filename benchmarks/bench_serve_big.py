@@ -63,6 +63,10 @@ def serving(model: Path, extra: list[str]):
         server.wait(timeout=60)
 
 
+POLL_S = 0.1  # between polls: one every 20 ms made the start it measured 2–3 s slower (its requests and its own
+# client's work on the same two cores); the page polls every 0.3 s
+
+
 def _until(server: subprocess.Popen, answered) -> None:
     while True:
         if server.poll() is not None:
@@ -72,7 +76,7 @@ def _until(server: subprocess.Popen, answered) -> None:
                 return
         except httpx.TransportError:
             pass
-        time.sleep(0.02)
+        time.sleep(POLL_S)
 
 
 def serve_until_answered(model: Path, extra: list[str]) -> tuple[float, float, float, float]:
