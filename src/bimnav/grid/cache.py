@@ -4,7 +4,9 @@ A storey is rasterized, inflated and turned into a likelihood field again and ag
 mission, each operator session, each test on the same building), and each takes distance transforms
 of the whole grid. :class:`ArrayCache` keeps such arrays by what they are made from (a digest of the
 cells, the resolution, the radius …); :class:`PerObject` keeps values made from one object (a
-building) while it lives. What they hand out is shared: arrays read-only, or copied by the caller.
+building) while it lives. What they hand out is shared: arrays read-only, or copied by the caller. An array
+of :data:`KEPT_BYTES` or more is kept between processes too, where the building cache keeps values
+(:mod:`bimnav.building.kept`): a big storey's distance fields take seconds to make.
 """
 
 from __future__ import annotations
