@@ -4,7 +4,9 @@ A storey is rasterized, inflated and turned into a likelihood field again and ag
 mission, each operator session, each test on the same building), and each takes distance transforms
 of the whole grid. :class:`ArrayCache` keeps such arrays by what they are made from (a digest of the
 cells, the resolution, the radius …); :class:`PerObject` keeps values made from one object (a
-building) while it lives. What they hand out is shared: arrays read-only, or copied by the caller.
+building) while it lives. What they hand out is shared: arrays read-only, or copied by the caller. An array
+of :data:`KEPT_BYTES` or more is kept between processes too, where the building cache keeps values
+(:mod:`bimnav.building.kept`): a big storey's distance fields take seconds to make.
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ from collections.abc import Callable, Hashable
 from typing import Any, TypeVar
 
 import numpy as np
+
+from bimnav.building.kept import kept
 
 T = TypeVar("T")
 
@@ -35,7 +39,7 @@ class ArrayCache:
             if key in self._items:
                 self._items.move_to_end(key)
                 return self._items[key]
-        made = make()
+        made = kept("arrays", None, key, make, worth=_worth_keeping)
         value = tuple(np.asarray(a) for a in made) if isinstance(made, tuple) else np.asarray(made)
         for array in value if isinstance(value, tuple) else (value,):
             array.flags.writeable = False
@@ -98,6 +102,14 @@ class PerObject:
     def clear(self) -> None:
         with self._lock:
             self._items.clear()
+
+
+KEPT_BYTES = 4 * 2 ** 20  # arrays this large are kept between processes too (bimnav.building.kept)
+
+
+def _worth_keeping(made: Any) -> bool:
+    arrays = made if isinstance(made, tuple) else (made,)
+    return sum(np.asarray(a).nbytes for a in arrays) >= KEPT_BYTES
 
 
 def digest(cells: np.ndarray) -> bytes:

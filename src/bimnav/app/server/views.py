@@ -12,9 +12,11 @@ from bimnav.app.server import fleet_models, models, survey_models
 from bimnav.app.server.model3d_models import ScanView
 from bimnav.app.server.session import OperatorSession
 from bimnav.app.server.study import describe
+from bimnav.building import Space
 from bimnav.building.robot_spec import RobotSpec
 from bimnav.geometry import Pose2D
 from bimnav.geometry.polygons import polygon_to_coords
+from bimnav.grid.cache import PerObject
 from bimnav.localization import LocalizedPose
 from bimnav.navigation import BeaconSurvey, MissionState
 
@@ -112,27 +114,65 @@ def site_map(session: OperatorSession) -> models.SiteMap:
         doors=[models.MapDoor(id=d.id, name=d.name, label=d.label, centre=d.centre, width_m=d.width_m,
                               spaces=list(d.spaces), closed=d.id in closed)
                for d in b.doors if d.storey == storey],
-        storeys=[models.StoreyRef(id=s.id, name=s.name) for s in b.storeys if any(True for _ in b.spaces_on(s.id))],
+        storeys=[models.StoreyRef(id=s.id, name=s.name) for s in b.storeys if s.id in _storeys_with_rooms(b)],
     )
 
 
-def rooms(session: OperatorSession) -> models.Rooms:
-    """Every room with its attributes: area, materials, scan age, hazard, assets."""
+def _storeys_with_rooms(building) -> frozenset[str]:
+    """The ids of the storeys that have rooms, found in one pass over the rooms (not one per storey: a big
+    model's 156 storeys of 5,148 rooms took 1.5 s that way), kept while the building lives."""
+    return _ROOMS_ON.get(building, "storeys", lambda: frozenset(s.storey for s in building.spaces if s.storey))
+
+
+def rooms(session: OperatorSession, storey: str | None = None, *, outlines: bool = True) -> models.Rooms:
+    """The rooms with their attributes: area, materials, scan age, hazard, assets; every room of the building, or
+    those of ``storey`` (its id or name; one the building lacks: :class:`bimnav.errors.UnknownRoomError`);
+    without ``outlines``, each room's outline left empty (a big model's every room, for the names of those on
+    other storeys)."""
+    building = session.building
+    wanted = None if storey is None else building.storey(storey).id
     with session.lock:
         now = session.runtime.now_s()
         conditions = session.site.conditions
-        assets = session.site.assets()
+        in_room: dict[str | None, list[str]] = {}
+        for asset in session.site.assets():
+            in_room.setdefault(asset["space"], []).append(asset["id"])
         out = []
-        for space in session.building.spaces:
+        for space in _by_label(building):
+            if wanted is not None and space.storey != wanted:
+                continue
             scanned = conditions.last_scanned_s.get(space.id)
-            out.append(models.Room(
-                id=space.id, name=space.name, long_name=space.long_name, label=space.label, storey=space.storey,
-                area_m2=round(space.area_m2, 1), materials=list(space.wall_materials), glazed=space.glazed_fraction,
-                interior=tuple(round(c, 3) for c in space.interior_point), outline=polygon_to_coords(space.footprint),
-                hazard=space.id in conditions.hazards, derived=space.derived,
-                scan_age_s=None if scanned is None else round(now - scanned, 1),
-                assets=[a["id"] for a in assets if a["space"] == space.id]))
-        return models.Rooms(rooms=sorted(out, key=lambda r: r.label), version=session.version)
+            out.append(models.Room.model_construct(
+                **_fixed(building, space), outline=_outline(building, space) if outlines else [],
+                hazard=space.id in conditions.hazards, scan_age_s=None if scanned is None else round(now - scanned, 1),
+                assets=in_room.get(space.id, [])))
+        return models.Rooms(rooms=out, version=session.version)
+
+
+_ROOMS_ON = PerObject(per_object=4)  # what a building's rooms give the views, made once per building
+
+
+def _by_label(building) -> list[Space]:
+    return _ROOMS_ON.get(building, "by label", lambda: sorted(building.spaces, key=lambda space: space.label))
+
+
+def _fixed(building, space: Space) -> dict:
+    """What of a room never changes (all but its outline, hazard, scan age and assets), made as it is first asked
+    for: a storey's rooms do not wait for a big model's thousands."""
+    made: dict[str, dict] = _ROOMS_ON.get(building, "fixed", dict)
+    if space.id not in made:
+        made[space.id] = dict(id=space.id, name=space.name, long_name=space.long_name, label=space.label,
+                              storey=space.storey, area_m2=round(space.area_m2, 1), materials=list(space.wall_materials),
+                              glazed=space.glazed_fraction, interior=tuple(round(c, 3) for c in space.interior_point),
+                              derived=space.derived)
+    return made[space.id]
+
+
+def _outline(building, space: Space) -> list:
+    made: dict[str, list] = _ROOMS_ON.get(building, "outlines", dict)  # by room, as each is first asked for
+    if space.id not in made:
+        made[space.id] = polygon_to_coords(space.footprint)
+    return made[space.id]
 
 
 def weights(session: OperatorSession) -> models.Weights:
