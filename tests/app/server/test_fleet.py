@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from bimnav.app.server.fleet import Fleet, robot_id
+from bimnav.app.server.fleet import Fleet
 from bimnav.errors import BimnavError, UnknownRobotError
 from bimnav.navigation import MissionState, Site
 
@@ -17,11 +17,6 @@ def fleet(demo_building):
     made = Fleet.twins(Site(demo_building), 3)
     yield made
     made.close()
-
-
-def test_a_robot_on_the_wire_is_named_by_its_namespace():
-    assert robot_id("r1") == "r1" and robot_id("/r2") == "r2" and robot_id("/site/r3/") == "site-r3"
-    assert robot_id("") == "robot"
 
 
 def test_the_robots_start_each_in_a_room_of_their_own_the_nearest_to_the_first_first(fleet):

@@ -13,7 +13,6 @@ import threading
 from collections.abc import Callable, Mapping
 from functools import partial
 
-from bimnav.app.server import robot_ids as _ids
 from bimnav.app.server.fleet_survey import FleetSurveyRun
 from bimnav.app.server.robot_ids import robot_ids
 from bimnav.app.server.session import OperatorSession, paced
@@ -30,7 +29,6 @@ from bimnav.navigation.mission import TERMINAL
 from bimnav.sim.fleet import RobotBodies
 
 ANY = "any"  # a mission for the free robot that does it cheapest
-robot_id = _ids.robot_id  # (its home: bimnav.app.server.robot_ids)
 
 
 class Fleet:
