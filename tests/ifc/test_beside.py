@@ -140,3 +140,22 @@ def test_another_process_is_handed_the_way_to_open_the_building_not_the_building
     assert handed is not None and len(pickle.dumps(handed)) < 1000 < len(pickle.dumps(building)) // 10
     opened = pickle.loads(pickle.dumps(handed)).open()
     assert opened == building and opened.source == building.source and opened is not building
+
+
+def test_the_least_recently_used_go_past_the_count_or_the_bytes_but_never_the_newest(tmp_path):
+    import os
+
+    from bimnav.ifc.beside import prune
+
+    files = []
+    for age, size in enumerate([50, 40, 30, 20, 10]):  # the first the newest
+        path = tmp_path / f"v{age}.pickle"
+        path.write_bytes(bytes(size))
+        os.utime(path, (1e9 - age, 1e9 - age))
+        files.append(path)
+    prune(tmp_path.glob("*.pickle"), keep=4, keep_bytes=10_000)
+    assert [p.exists() for p in files] == [True, True, True, True, False]
+    prune(tmp_path.glob("*.pickle"), keep=4, keep_bytes=100)  # 50 + 40 fit, 30 more does not
+    assert [p.exists() for p in files] == [True, True, False, False, False]
+    prune(tmp_path.glob("*.pickle"), keep=4, keep_bytes=1)
+    assert [p.exists() for p in files] == [True, False, False, False, False]

@@ -4,8 +4,8 @@
 file's content, the reading options and bimnav's code) and keeps what :func:`bimnav.building.kept.kept` asks it
 to in ``beside/`` next to the buildings: one pickle a value, named by a digest of the building's entry, the
 value's name, its options and bimnav's code. The building and its parts are written as references and read back
-as the live building's own. The :data:`KEEP` most recently used values are kept; one that cannot be read or
-written is made afresh, never failing the caller.
+as the live building's own. The :data:`KEEP` most recently used values are kept, up to :data:`KEEP_BYTES` in
+all; one that cannot be read or written is made afresh, never failing the caller.
 """
 
 from __future__ import annotations
@@ -17,11 +17,12 @@ import pickle
 import tempfile
 import threading
 import weakref
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import IO, Any
 
-KEEP = 128  # values, the most recently used
+KEEP = 128  # values, the most recently used …
+KEEP_BYTES = 4 * 2 ** 30  # … and bytes on disk (a big site's distance fields are hundreds of MB)
 
 
 class Beside:
@@ -85,12 +86,27 @@ class Beside:
                 _Writer(stream, building).dump(value)
             os.replace(part, path)
             part = None
-            kept = sorted(((p.stat().st_mtime, p) for p in path.parent.glob("*.pickle")), reverse=True)
-            for _, old in kept[KEEP:]:
-                old.unlink(missing_ok=True)
+            prune(path.parent.glob("*.pickle"), KEEP, KEEP_BYTES)
         except Exception:  # a full disk, a value that cannot be written: not kept
             if part is not None:
                 part.unlink(missing_ok=True)
+
+
+def prune(paths: Iterable[Path], keep: int, keep_bytes: int) -> None:
+    """Remove the least recently used of ``paths`` (by modification time) past the ``keep`` most recent or
+    ``keep_bytes`` in all; the most recent stays, however large."""
+    listed = []
+    for path in paths:
+        try:
+            stat = path.stat()
+        except OSError:  # gone meanwhile: another process pruned it
+            continue
+        listed.append((stat.st_mtime, stat.st_size, path))
+    total = 0
+    for number, (_, size, path) in enumerate(sorted(listed, reverse=True)):
+        total += size
+        if number >= keep or (number > 0 and total > keep_bytes):
+            path.unlink(missing_ok=True)
 
 
 def _parts(building: object | None) -> dict[int, tuple[str, int]]:

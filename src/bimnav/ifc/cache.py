@@ -42,7 +42,7 @@ from bimnav._version import __version__
 from bimnav.building import Building
 from bimnav.building.kept import set_keeper
 from bimnav.errors import BimnavError
-from bimnav.ifc.beside import Beside
+from bimnav.ifc.beside import Beside, prune
 
 T = TypeVar("T")
 KEEP = 32  # buildings (and as many results made from them) …
@@ -207,13 +207,7 @@ def store(entry: Path, building: Building, *, named_by_file: bool = False) -> No
         os.replace(part, entry)  # whole or not at all, whoever reads it meanwhile
         part = None
         BESIDE.know(building, entry)
-        kept = sorted(((p.stat().st_mtime, p.stat().st_size, p) for p in entry.parent.glob("*.building")),
-                      reverse=True)
-        total = 0
-        for number, (_, size, old) in enumerate(kept):
-            total += size
-            if number >= KEEP or (number > 0 and total > KEEP_BYTES):  # the one just written stays
-                old.unlink(missing_ok=True)
+        prune(entry.parent.glob("*.building"), KEEP, KEEP_BYTES)  # the one just written stays
     except Exception:  # a full disk, a folder in the way, another process pruning: the building is not kept
         if part is not None:
             part.unlink(missing_ok=True)
