@@ -217,13 +217,12 @@ def derived(name: str, inputs: tuple, compute: Callable[[], T]) -> T:
     """What ``compute`` makes of ``inputs`` (a building, a robot: what it depends on, picklable), kept
     beside the buildings: a command that works the same thing out of the same building again (``inspect``'s
     islands, some 1.5 s on Office_A) reads it instead. Keyed by the inputs' pickled bytes (a building's
-    content, less the file it was opened from), ``name`` and bimnav's code; the :data:`KEEP` most recently used are
-    kept. With the cache off, or an entry that cannot be read or written, it is worked out afresh."""
+    content, :func:`_by_content`), ``name`` and bimnav's code; the :data:`KEEP` most recently used are kept, up
+    to :data:`KEEP_BYTES`. With the cache off, or an entry that cannot be read or written, it is worked out afresh."""
     folder = cache_dir()
     if folder is None:
         return compute()
-    # a building by its content: not by the file it was opened from (the same bytes under another name)
-    keyed = tuple(replace(part, source="") if isinstance(part, Building) else part for part in inputs)
+    keyed = tuple(_by_content(part) if isinstance(part, Building) else part for part in inputs)
     try:
         key = pickle.dumps((name, keyed), protocol=pickle.HIGHEST_PROTOCOL)
     except Exception:  # inputs that cannot be keys: made afresh
@@ -241,6 +240,14 @@ def derived(name: str, inputs: tuple, compute: Callable[[], T]) -> T:
     return value
 
 
+def _by_content(building: Building) -> object:
+    """A building as a key, by its content, not by the file it was opened from (the same bytes under another
+    name): the name of the entry it was opened from or stored in (a digest of its file's content, its reading
+    options and bimnav's code), else the building itself (pickled: seconds on a model of hundreds of MB)."""
+    entry = BESIDE.entry_of(building)
+    return ("entry", entry.stem) if entry is not None else replace(building, source="")
+
+
 def _keep(path: Path, value: Any) -> None:
     part = None
     try:
@@ -250,9 +257,7 @@ def _keep(path: Path, value: Any) -> None:
             pickle.dump(value, stream, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(part, path)
         part = None
-        kept = sorted(((p.stat().st_mtime, p) for p in path.parent.glob("*.pickle")), reverse=True)
-        for _, old in kept[KEEP:]:
-            old.unlink(missing_ok=True)
+        prune(path.parent.glob("*.pickle"), KEEP, KEEP_BYTES)
     except Exception:  # a full disk, a folder in the way: not kept
         if part is not None:
             part.unlink(missing_ok=True)
