@@ -4,9 +4,11 @@ with a robot that stepped aside for another (it takes its mission up again, unle
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import pytest
 
+from bimnav.app.server import views
 from bimnav.app.server.fleet import Fleet
 from bimnav.errors import BimnavError, UnknownRobotError
 from bimnav.navigation import MissionState, Site
@@ -43,11 +45,19 @@ def test_a_robot_that_stepped_aside_takes_its_mission_up_again_unless_stopped(fl
     traffic = fleet.traffic
     goal = fleet.robots["r1"].placed.id
     # r2's short leg aside has ended: the traffic hands it its mission back
+    # as the traffic sends it aside: on a mission to r1's room, r2 follows a leg of its own (the basic mode)
+    r2.runtime.plan(goal)
+    leg = r2.runtime.path
+    r2.runtime.follow(replace(leg, cells=leg.cells[:5], points=leg.points[:5]))
     traffic.making_way["r2"] = goal
+    label = fleet.robots["r1"].placed.label
+    assert views.fleet_robot("r2", r2, goal).mission == label  # while aside: its mission is still the room
     r2.runtime.fail("the leg aside ended")
     fleet.step(r2.runtime.dt_s)
     assert r2.runtime.state == MissionState.MOVING and r2.runtime.asked[0] == goal
     assert "r2" not in traffic.making_way
+    # taken up in the basic mode (no room route), the fleet panel still names the room, not a point
+    assert r2.runtime.route is None and views.fleet_robot("r2", r2).mission == label
     # r3 steps aside too, but the operator stops it meanwhile: it stays stopped
     traffic.making_way["r3"] = goal
     r3.stop()

@@ -234,10 +234,12 @@ class OperatorSession:
         self.site.store.record_mission(self.goal_label(), self.runtime.mode.value, stored)
 
     def goal_label(self) -> str:
-        """Where the mission goes: its room's label, or the point."""
-        route = self.runtime.route
+        """Where the mission goes: its room's label (a room driven to in the basic mode too), or the point."""
+        route, asked = self.runtime.route, self.runtime.asked
         if route is not None and route.rooms:
             return self.building.space(route.rooms[-1]).label
+        if asked is not None and isinstance(asked[0], str):
+            return self.building.space(asked[0]).label
         path = self.runtime.path
         return "a point" if path is None else "({:.2f}, {:.2f})".format(*path.points[-1])
 

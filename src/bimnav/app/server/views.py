@@ -209,16 +209,21 @@ def _pose(pose: Pose2D) -> models.Pose:
     return models.Pose(x=round(pose.x_m, 3), y=round(pose.y_m, 3), yaw=round(pose.yaw_rad, 4))
 
 
-def fleet_robot(robot_id: str, session: OperatorSession) -> fleet_models.FleetRobot:
-    """One robot of the fleet, for the fleet panel."""
+def fleet_robot(robot_id: str, session: OperatorSession, aside_for: str | None = None) -> fleet_models.FleetRobot:
+    """One robot of the fleet, for the fleet panel; ``aside_for``: the room of the mission it is stepping
+    aside from (the traffic control's), which stays its mission meanwhile."""
     with session.lock:
         runtime = session.runtime
         pose, progress, link = runtime.poses.pose(), runtime.progress(), session.drive.link
         path = runtime.path
         going = runtime.state not in (MissionState.IDLE,) and (runtime.route is not None or path is not None)
+        if aside_for is not None:
+            mission: str | None = session.building.space(aside_for).label
+        else:
+            mission = session.goal_label() if going else None
         return fleet_models.FleetRobot(
             id=robot_id, pose=_pose(pose), storey=progress["storey"], status=runtime.state,
-            reason=progress["reason"], room=progress["room"], mission=session.goal_label() if going else None,
+            reason=progress["reason"], room=progress["room"], mission=mission,
             silent=session.silence is not None, last_heard_s=0.0 if link is None else _rounded(link.heard_ago_s()),
             profile=_profile(session.site.robot),
             path=[] if path is None else [(round(x, 3), round(y, 3)) for x, y in path.points[::8]])

@@ -19,7 +19,8 @@ ROBOT = "/robots/{robot_id}"
 
 @router.get("/robots", summary="Every robot: its pose, status, mission, battery if known, and when last heard")
 def robots(fleet: FleetOf) -> FleetView:
-    return FleetView(robots=[views.fleet_robot(name, session) for name, session in fleet.robots.items()])
+    aside = {} if fleet.traffic is None else dict(fleet.traffic.making_way)
+    return FleetView(robots=[views.fleet_robot(name, session, aside.get(name)) for name, session in fleet.robots.items()])
 
 
 @router.post("/missions", summary="A mission for a robot, or for any: the free robot that does it cheapest",
