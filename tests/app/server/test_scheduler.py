@@ -69,9 +69,11 @@ def test_a_due_plan_starts_a_survey_and_a_second_one_waits_until_it_ends(session
     clock.now_s = EVENING + 3600  # 19:00: "later" is due too, the robot busy with "evening"
 
     def never_two():
-        assert scheduler.check() is None  # nothing else starts while the survey runs
-        status = scheduler.status()
-        if session.busy:
+        with session.lock:  # the survey ends on a control tick, under the lock: busy and the check see one state
+            if not session.busy:
+                return  # it has just ended: the check after the wait starts "later"
+            assert scheduler.check() is None  # nothing else starts while the survey runs
+            status = scheduler.status()
             assert status["running"] == "evening" and status["waiting"] == ["later"]
             assert status["reason"].startswith("the robot is busy (survey plan 'evening' runs)")
 
